@@ -1,0 +1,103 @@
+//! Integrators: fixed-step RK4 (paper-faithful) and adaptive, event-accurate DOP853.
+//!
+//! Both drive an [`Observer`] with the states at output instants, so analyses
+//! (trajectory recording, Poincare sampling, spectra) need no stored trajectory.
+
+pub mod rk4;
+
+use crate::error::{GearError, Result};
+
+/// Counters of one integration run.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Stats {
+    /// Accepted steps.
+    pub steps: u64,
+    /// Rejected steps (adaptive methods).
+    pub rejected: u64,
+    /// Right-hand-side evaluations.
+    pub rhs_evals: u64,
+    /// State events located (all switching functions).
+    pub events: u64,
+    /// Contact losses: |delta| falling below b (leaving drive or back contact).
+    pub contact_losses: u64,
+    /// Impacts: regaining contact (|delta| rising above b).
+    pub impacts: u64,
+    /// Impacts on the back side (delta < -b).
+    pub back_impacts: u64,
+}
+
+/// Receives the state at output instants.
+pub trait Observer {
+    /// Called with `t` and the state at each output instant, in increasing time order.
+    fn observe(&mut self, t: f64, x: &[f64]);
+}
+
+/// Records every output (t, x) in flat row-major storage.
+#[derive(Clone, Debug, Default)]
+pub struct Recorder {
+    pub dim: usize,
+    pub t: Vec<f64>,
+    pub x: Vec<f64>,
+}
+
+impl Recorder {
+    pub fn new(dim: usize) -> Self {
+        Self { dim, t: Vec::new(), x: Vec::new() }
+    }
+    pub fn with_capacity(dim: usize, n: usize) -> Self {
+        Self { dim, t: Vec::with_capacity(n), x: Vec::with_capacity(n * dim) }
+    }
+    pub fn len(&self) -> usize {
+        self.t.len()
+    }
+    pub fn is_empty(&self) -> bool {
+        self.t.is_empty()
+    }
+    pub fn last(&self) -> Option<&[f64]> {
+        if self.t.is_empty() {
+            None
+        } else {
+            Some(&self.x[self.x.len() - self.dim..])
+        }
+    }
+}
+
+impl Observer for Recorder {
+    fn observe(&mut self, t: f64, x: &[f64]) {
+        self.t.push(t);
+        self.x.extend_from_slice(x);
+    }
+}
+
+/// An observer that ignores everything (only the final state is wanted).
+pub struct NoObserver;
+impl Observer for NoObserver {
+    fn observe(&mut self, _t: f64, _x: &[f64]) {}
+}
+
+/// Fails with the index of the first non-finite component, if any.
+#[inline]
+pub(crate) fn check_finite(t: f64, x: &[f64]) -> Result<()> {
+    if let Some(i) = x.iter().position(|v| !v.is_finite()) {
+        return Err(GearError::NonFinite { t, component: i });
+    }
+    Ok(())
+}
+
+/// Classifies a located crossing of switching function `i` of a backlash model
+/// (g0 = delta - b, g1 = delta + b) into contact loss / impact counters.
+/// `rising` is true when g_i goes from negative to positive.
+#[inline]
+pub(crate) fn count_backlash_event(stats: &mut Stats, i: usize, rising: bool) {
+    stats.events += 1;
+    match (i, rising) {
+        (0, true) => stats.impacts += 1,        // delta rises above b: drive-side impact
+        (0, false) => stats.contact_losses += 1, // drive-side contact lost
+        (1, false) => {
+            stats.impacts += 1; // delta falls below -b: back-side impact
+            stats.back_impacts += 1;
+        }
+        (1, true) => stats.contact_losses += 1, // back-side contact lost
+        _ => {}
+    }
+}

@@ -1,0 +1,13 @@
+//! geardyn-core: nonlinear dynamics of geared rotor-bearing systems.
+//!
+//! Models implement [`model::Model`]; integrators in [`integrate`] drive
+//! observers; analyses (Poincare maps, Lyapunov exponents, sweeps) are built on
+//! top and never depend on a particular model.
+
+pub mod error;
+pub mod integrate;
+pub mod model;
+pub mod models;
+
+pub use error::{GearError, Result};
+pub use model::{Mode, Model};

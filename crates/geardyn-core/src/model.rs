@@ -1,0 +1,93 @@
+//! The model trait: what an integrator needs to know about a system.
+//!
+//! A model is a vector field that is smooth *within a mode*. A mode is made of
+//! a contact state (from the signs of the switching functions, e.g. `delta - b`
+//! and `delta + b`) and a time phase (which piece of a piecewise-in-time
+//! excitation such as a rectangular mesh stiffness is active). An accurate
+//! integrator freezes the mode over a step, cuts the step where a switching
+//! function changes sign (a state event) and lands exactly on the known time
+//! breaks, so that every step sees a smooth vector field.
+
+/// The frozen mode of a step: contact state and time phase.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub struct Mode {
+    /// Contact state: 0 separated, +1 drive-side contact, -1 back-side contact.
+    /// Models without contact use 0.
+    pub contact: i8,
+    /// Index of the piece of a piecewise-in-time excitation (0 if none).
+    pub phase: u32,
+}
+
+/// A dynamical system `dx/dt = f(t, x, mode)`.
+pub trait Model: Send + Sync {
+    /// Number of state variables.
+    fn dim(&self) -> usize;
+
+    /// Number of switching functions (0 for a smooth model).
+    fn n_switch(&self) -> usize {
+        0
+    }
+
+    /// Right-hand side in a fixed mode. Must not allocate.
+    fn rhs(&self, t: f64, x: &[f64], mode: Mode, dx: &mut [f64]);
+
+    /// Values of the switching functions; a sign change marks a change of mode.
+    fn switching(&self, _t: f64, _x: &[f64], _g: &mut [f64]) {}
+
+    /// Contact state from the signs of the switching functions (`above[i]` is
+    /// true when `g_i > 0`).
+    fn contact_from_signs(&self, _above: &[bool]) -> i8 {
+        0
+    }
+
+    /// Piece of the piecewise-in-time excitation active at time `t`
+    /// (right-continuous: at a break, the new piece).
+    fn time_phase(&self, _t: f64) -> u32 {
+        0
+    }
+
+    /// The first instant strictly after `t` (by more than a few ulps) at which the
+    /// excitation is discontinuous in time; `f64::INFINITY` if none.
+    fn next_time_break(&self, _t: f64) -> f64 {
+        f64::INFINITY
+    }
+
+    /// Natural absolute scale of each state component, used to build default
+    /// absolute tolerances and divergence norms. Defaults to 1.
+    fn state_scale(&self, scale: &mut [f64]) {
+        scale.iter_mut().for_each(|s| *s = 1.0);
+    }
+
+    /// Names of the state components.
+    fn state_names(&self) -> Vec<String> {
+        (0..self.dim()).map(|i| format!("x{i}")).collect()
+    }
+
+    /// Names of derived observables (e.g. `delta`, `mesh_force`).
+    fn observable_names(&self) -> Vec<&'static str> {
+        Vec::new()
+    }
+
+    /// Derived observables at a state (mode taken from the state itself).
+    fn observe(&self, _t: f64, _x: &[f64], _out: &mut [f64]) {}
+
+    /// Mode of a state, read from the state itself (signs of the switching
+    /// functions, time phase at `t`). Allocation-free for up to 8 switching
+    /// functions.
+    fn mode_at(&self, t: f64, x: &[f64]) -> Mode {
+        let n = self.n_switch();
+        let mut g = [0.0f64; 8];
+        let mut above = [false; 8];
+        debug_assert!(n <= 8);
+        if n > 0 {
+            self.switching(t, x, &mut g[..n]);
+            for i in 0..n {
+                above[i] = g[i] > 0.0;
+            }
+        }
+        Mode {
+            contact: self.contact_from_signs(&above[..n]),
+            phase: self.time_phase(t),
+        }
+    }
+}

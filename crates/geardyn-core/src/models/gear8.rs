@@ -1,0 +1,460 @@
+//! The 8-DOF coupled lateral-torsional spur gear rotor bearing model
+//! (Zhou et al. 2015, Eq. 1-7, with the corrections of docs/model.md).
+//!
+//! State: `[th_d, x1, y1, th1, x2, y2, th2, th_l]` then their velocities.
+
+use super::mesh::{self, Harmonic, MeshDamping, MeshStiffness, StiffnessShape};
+use crate::error::{GearError, Result};
+use crate::model::{Mode, Model};
+use std::f64::consts::PI;
+
+/// Physical parameters of the 8-DOF model (SI units; phases in rad).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Gear8Params {
+    pub z1: u32,
+    pub z2: u32,
+    pub rb1: f64,
+    pub rb2: f64,
+    pub m1: f64,
+    pub m2: f64,
+    pub j1: f64,
+    pub j2: f64,
+    pub jd: f64,
+    pub jl: f64,
+    pub alpha_deg: f64,
+    pub km: f64,
+    pub cm: f64,
+    pub rho1: f64,
+    pub rho2: f64,
+    pub kt1: f64,
+    pub kt2: f64,
+    pub ct1: f64,
+    pub ct2: f64,
+    pub kx1: f64,
+    pub ky1: f64,
+    pub kx2: f64,
+    pub ky2: f64,
+    pub cx1: f64,
+    pub cy1: f64,
+    pub cx2: f64,
+    pub cy2: f64,
+    pub em: f64,
+    pub er: f64,
+    pub tdm: f64,
+    pub tlm: f64,
+    pub tdr: f64,
+    pub tlr: f64,
+    pub b: f64,
+    pub g: f64,
+    pub phi_m: f64,
+    pub phi_d: f64,
+    pub phi_l: f64,
+    pub speed_rpm: f64,
+    pub stiffness: StiffnessShape,
+    pub phi_k: f64,
+    pub damping: MeshDamping,
+}
+
+impl Gear8Params {
+    /// Table 1 of the seed paper with the documented defaults (800 r/min).
+    pub fn zhou2015() -> Self {
+        Self {
+            z1: 20,
+            z2: 20,
+            rb1: 0.1,
+            rb2: 0.1,
+            m1: 100.0,
+            m2: 100.0,
+            j1: 1.0,
+            j2: 1.0,
+            jd: 0.3,
+            jl: 0.3,
+            alpha_deg: 20.0,
+            km: 5e8,
+            cm: 1.2e3,
+            rho1: 1.5e-5,
+            rho2: 1.5e-5,
+            kt1: 9e6,
+            kt2: 9e6,
+            ct1: 4e2,
+            ct2: 4e2,
+            kx1: 1e8,
+            ky1: 1e8,
+            kx2: 1e8,
+            ky2: 1e8,
+            cx1: 5e2,
+            cy1: 5e2,
+            cx2: 5e2,
+            cy2: 5e2,
+            em: 2e-5,
+            er: 3e-5,
+            tdm: 400.0,
+            tlm: 400.0,
+            tdr: 300.0,
+            tlr: 300.0,
+            b: 4e-5,
+            g: 9.81,
+            phi_m: 0.0,
+            phi_d: 0.0,
+            phi_l: 0.0,
+            speed_rpm: 800.0,
+            stiffness: StiffnessShape::Rectangular { eps: 1.557, kd_ks: 1.5 },
+            phi_k: 0.0,
+            damping: MeshDamping::ContactOnly,
+        }
+    }
+}
+
+/// Names of the 16 state components.
+pub const STATE_NAMES: [&str; 16] = [
+    "th_d", "x1", "y1", "th1", "x2", "y2", "th2", "th_l", "dth_d", "dx1", "dy1", "dth1", "dx2", "dy2", "dth2", "dth_l",
+];
+
+/// Names of the observables returned by [`Model::observe`].
+pub const OBSERVABLES: [&str; 5] = ["delta", "delta_dot", "mesh_force", "stiffness", "ste"];
+
+/// The 8-DOF model, parameters converted once.
+#[derive(Clone, Debug)]
+pub struct Gear8 {
+    pub p: Gear8Params,
+    /// Driving gear speed w1 (rad/s), driven w2 = w1 z1 / z2.
+    pub w1: f64,
+    pub w2: f64,
+    pub mesh: MeshStiffness,
+    pub ste: Harmonic,
+    pub td: Harmonic,
+    pub tl: Harmonic,
+    sa: f64,
+    ca: f64,
+}
+
+impl Gear8 {
+    pub fn new(p: Gear8Params) -> Result<Self> {
+        if !(p.speed_rpm > 0.0 && p.speed_rpm.is_finite()) {
+            return Err(GearError::InvalidParameter {
+                field: "speed_rpm".into(),
+                value: format!("{}", p.speed_rpm),
+                allowed: "a finite input speed > 0 r/min".into(),
+            });
+        }
+        if p.z1 == 0 || p.z2 == 0 {
+            return Err(GearError::InvalidParameter {
+                field: "z1/z2".into(),
+                value: format!("{}/{}", p.z1, p.z2),
+                allowed: "tooth counts >= 1".into(),
+            });
+        }
+        let w1 = 2.0 * PI * p.speed_rpm / 60.0;
+        let w2 = w1 * p.z1 as f64 / p.z2 as f64;
+        let wm = p.z1 as f64 * w1;
+        let mesh = MeshStiffness::new(p.stiffness.clone(), p.km, wm, p.phi_k)?;
+        let alpha = p.alpha_deg.to_radians();
+        Ok(Self {
+            w1,
+            w2,
+            mesh,
+            ste: Harmonic { mean: p.em, amp: p.er, w: wm, phase: p.phi_m },
+            td: Harmonic { mean: p.tdm, amp: p.tdr, w: w1, phase: p.phi_d },
+            tl: Harmonic { mean: p.tlm, amp: p.tlr, w: w2, phase: p.phi_l },
+            sa: alpha.sin(),
+            ca: alpha.cos(),
+            p,
+        })
+    }
+
+    /// Mesh period T_m (s).
+    pub fn mesh_period(&self) -> f64 {
+        self.mesh.tm
+    }
+
+    /// Common excitation period T = T1 z2 / gcd(z1, z2) (s).
+    pub fn excitation_period(&self) -> f64 {
+        2.0 * PI / self.w1 * (self.p.z2 / gcd(self.p.z1, self.p.z2)) as f64
+    }
+
+    /// Shaft revolution period of gear 1, T1 = 2 pi / w1 (s).
+    pub fn revolution_period(&self) -> f64 {
+        2.0 * PI / self.w1
+    }
+
+    /// Dynamic transmission error delta (Eq. 4) and its rate.
+    #[inline]
+    pub fn delta(&self, t: f64, x: &[f64]) -> (f64, f64) {
+        let p = &self.p;
+        let (s1, c1) = (self.w1 * t + x[3]).sin_cos();
+        let (s2, c2) = (self.w2 * t + x[6]).sin_cos();
+        let dphi1 = self.w1 + x[11];
+        let dphi2 = self.w2 + x[14];
+        let delta = p.rb1 * x[3] - p.rb2 * x[6]
+            + (x[1] + p.rho1 * c1 - x[4] - p.rho2 * c2) * self.sa
+            + (x[2] + p.rho1 * s1 - x[5] - p.rho2 * s2) * self.ca
+            - self.ste.value(t);
+        let ddelta = p.rb1 * x[11] - p.rb2 * x[14]
+            + (x[9] - p.rho1 * dphi1 * s1 - x[12] + p.rho2 * dphi2 * s2) * self.sa
+            + (x[10] + p.rho1 * dphi1 * c1 - x[13] - p.rho2 * dphi2 * c2) * self.ca
+            - self.ste.rate(t);
+        (delta, ddelta)
+    }
+
+    /// Mesh force for a frozen mode.
+    #[inline]
+    pub fn mesh_force(&self, t: f64, x: &[f64], mode: Mode) -> f64 {
+        let (d, dd) = self.delta(t, x);
+        let k = self.mesh.value(t, mode.phase);
+        mesh::mesh_force(mode.contact, d, dd, k, self.p.cm, self.p.b, self.p.damping)
+    }
+
+    /// Static equilibrium under the mean loads (T_dm, T_lm, gravity, e_m),
+    /// mean stiffness and full contact, zero velocities; the rigid-body mode
+    /// is pinned by th1 = 0. Requires T_lm = T_dm rb2 / rb1.
+    pub fn static_equilibrium(&self) -> Result<[f64; 16]> {
+        let p = &self.p;
+        let f = p.tdm / p.rb1;
+        let imbalance = p.tlm - f * p.rb2;
+        if imbalance.abs() > 1e-9 * (p.tlm.abs() + p.tdm.abs() + 1.0) {
+            return Err(GearError::InvalidParameter {
+                field: "Tlm".into(),
+                value: format!("{}", p.tlm),
+                allowed: format!(
+                    "a static equilibrium needs Tlm = Tdm * rb2 / rb1 = {} N m (otherwise the train accelerates); pass x0 explicitly",
+                    f * p.rb2
+                ),
+            });
+        }
+        let mut q = [0.0; 16];
+        let th1 = 0.0;
+        q[3] = th1;
+        q[0] = th1 + p.tdm / p.kt1;
+        q[1] = -f * self.sa / p.kx1;
+        q[2] = (-f * self.ca - p.m1 * p.g) / p.ky1;
+        q[4] = f * self.sa / p.kx2;
+        q[5] = (f * self.ca - p.m2 * p.g) / p.ky2;
+        let delta = if f > 0.0 {
+            p.b + f / p.km
+        } else if f < 0.0 {
+            -p.b + f / p.km
+        } else {
+            0.0
+        };
+        q[6] = (p.rb1 * th1 + (q[1] - q[4]) * self.sa + (q[2] - q[5]) * self.ca - p.em - delta) / p.rb2;
+        q[7] = q[6] - p.tlm / p.kt2;
+        Ok(q)
+    }
+
+    fn length_scale(&self) -> f64 {
+        if self.p.b > 0.0 {
+            self.p.b
+        } else {
+            ((self.p.tdm / self.p.rb1).abs() / self.p.km).max(1e-6)
+        }
+    }
+}
+
+fn gcd(a: u32, b: u32) -> u32 {
+    if b == 0 {
+        a
+    } else {
+        gcd(b, a % b)
+    }
+}
+
+impl Model for Gear8 {
+    fn dim(&self) -> usize {
+        16
+    }
+
+    fn n_switch(&self) -> usize {
+        2
+    }
+
+    #[inline]
+    fn rhs(&self, t: f64, x: &[f64], mode: Mode, dx: &mut [f64]) {
+        let p = &self.p;
+        let (thd, x1, y1, th1, x2, y2, th2, thl) = (x[0], x[1], x[2], x[3], x[4], x[5], x[6], x[7]);
+        let (vd, vx1, vy1, v1, vx2, vy2, v2, vl) = (x[8], x[9], x[10], x[11], x[12], x[13], x[14], x[15]);
+        let (s1, c1) = (self.w1 * t + th1).sin_cos();
+        let (s2, c2) = (self.w2 * t + th2).sin_cos();
+        let dphi1 = self.w1 + v1;
+        let dphi2 = self.w2 + v2;
+        let ste = self.ste.value(t);
+        let dste = self.ste.rate(t);
+        let delta = p.rb1 * th1 - p.rb2 * th2
+            + (x1 + p.rho1 * c1 - x2 - p.rho2 * c2) * self.sa
+            + (y1 + p.rho1 * s1 - y2 - p.rho2 * s2) * self.ca
+            - ste;
+        let ddelta = p.rb1 * v1 - p.rb2 * v2
+            + (vx1 - p.rho1 * dphi1 * s1 - vx2 + p.rho2 * dphi2 * s2) * self.sa
+            + (vy1 + p.rho1 * dphi1 * c1 - vy2 - p.rho2 * dphi2 * c2) * self.ca
+            - dste;
+        let k = self.mesh.value(t, mode.phase);
+        let f = mesh::mesh_force(mode.contact, delta, ddelta, k, p.cm, p.b, p.damping);
+
+        // Gear 1: the 3x3 block [m 0 -m rho s; 0 m m rho c; -m rho s, m rho c, J + m rho^2]
+        // has the exact solution J th'' = F_th + rho (s F_x - c F_y).
+        let fx1 = p.m1 * p.rho1 * dphi1 * dphi1 * c1 - f * self.sa - p.cx1 * vx1 - p.kx1 * x1;
+        let fy1 = p.m1 * p.rho1 * dphi1 * dphi1 * s1 - f * self.ca - p.m1 * p.g - p.cy1 * vy1 - p.ky1 * y1;
+        let ft1 = -p.ct1 * (v1 - vd) - p.kt1 * (th1 - thd) - f * p.rb1;
+        let a1 = (ft1 + p.rho1 * (s1 * fx1 - c1 * fy1)) / p.j1;
+        // Gear 2, mesh force with the opposite sign, shaft 2 to the load.
+        let fx2 = p.m2 * p.rho2 * dphi2 * dphi2 * c2 + f * self.sa - p.cx2 * vx2 - p.kx2 * x2;
+        let fy2 = p.m2 * p.rho2 * dphi2 * dphi2 * s2 + f * self.ca - p.m2 * p.g - p.cy2 * vy2 - p.ky2 * y2;
+        let ft2 = -p.ct2 * (v2 - vl) - p.kt2 * (th2 - thl) + f * p.rb2;
+        let a2 = (ft2 + p.rho2 * (s2 * fx2 - c2 * fy2)) / p.j2;
+
+        dx[..8].copy_from_slice(&x[8..16]);
+        dx[8] = (self.td.value(t) - p.ct1 * (vd - v1) - p.kt1 * (thd - th1)) / p.jd;
+        dx[9] = fx1 / p.m1 + p.rho1 * s1 * a1;
+        dx[10] = fy1 / p.m1 - p.rho1 * c1 * a1;
+        dx[11] = a1;
+        dx[12] = fx2 / p.m2 + p.rho2 * s2 * a2;
+        dx[13] = fy2 / p.m2 - p.rho2 * c2 * a2;
+        dx[14] = a2;
+        dx[15] = (-self.tl.value(t) - p.ct2 * (vl - v2) - p.kt2 * (thl - th2)) / p.jl;
+    }
+
+    #[inline]
+    fn switching(&self, t: f64, x: &[f64], g: &mut [f64]) {
+        let (d, _) = self.delta(t, x);
+        g[0] = d - self.p.b;
+        g[1] = d + self.p.b;
+    }
+
+    #[inline]
+    fn contact_from_signs(&self, above: &[bool]) -> i8 {
+        mesh::contact_from_signs(above)
+    }
+
+    #[inline]
+    fn time_phase(&self, t: f64) -> u32 {
+        self.mesh.phase(t)
+    }
+
+    fn next_time_break(&self, t: f64) -> f64 {
+        self.mesh.next_break(t)
+    }
+
+    fn state_scale(&self, scale: &mut [f64]) {
+        let l = self.length_scale();
+        let wm = self.mesh.wm;
+        let pos = [l / self.p.rb1, l, l, l / self.p.rb1, l, l, l / self.p.rb2, l / self.p.rb2];
+        for i in 0..8 {
+            scale[i] = pos[i];
+            scale[i + 8] = pos[i] * wm;
+        }
+    }
+
+    fn state_names(&self) -> Vec<String> {
+        STATE_NAMES.iter().map(|s| s.to_string()).collect()
+    }
+
+    fn observable_names(&self) -> Vec<&'static str> {
+        OBSERVABLES.to_vec()
+    }
+
+    fn observe(&self, t: f64, x: &[f64], out: &mut [f64]) {
+        let mode = self.mode_at(t, x);
+        let (d, dd) = self.delta(t, x);
+        let k = self.mesh.value(t, mode.phase);
+        out[0] = d;
+        out[1] = dd;
+        out[2] = mesh::mesh_force(mode.contact, d, dd, k, self.p.cm, self.p.b, self.p.damping);
+        out[3] = k;
+        out[4] = self.ste.value(t);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn mean_load_model() -> Gear8 {
+        let mut p = Gear8Params::zhou2015();
+        p.rho1 = 0.0;
+        p.rho2 = 0.0;
+        p.er = 0.0;
+        p.tdr = 0.0;
+        p.tlr = 0.0;
+        p.stiffness = StiffnessShape::Constant;
+        Gear8::new(p).unwrap()
+    }
+
+    #[test]
+    fn static_equilibrium_is_at_rest() {
+        let m = mean_load_model();
+        let x = m.static_equilibrium().unwrap();
+        let mut dx = [0.0; 16];
+        let mode = m.mode_at(0.37, &x);
+        assert_eq!(mode.contact, 1);
+        m.rhs(0.37, &x, mode, &mut dx);
+        // accelerations relative to the size of the individual force terms
+        for i in 8..16 {
+            assert!(dx[i].abs() < 1e-6, "acceleration {i} = {}", dx[i]);
+        }
+        let f = m.mesh_force(0.37, &x, mode);
+        assert!((f - 400.0 / 0.1).abs() < 1e-9 * 4000.0, "mesh force {f}");
+    }
+
+    #[test]
+    fn unbalanced_torque_has_no_equilibrium() {
+        let mut p = Gear8Params::zhou2015();
+        p.tlm = 300.0;
+        let m = Gear8::new(p).unwrap();
+        assert!(m.static_equilibrium().is_err());
+    }
+
+    #[test]
+    fn eccentric_block_solution_matches_dense_solve() {
+        // Compare the closed-form 3x3 solution with Gaussian elimination of the
+        // mass matrix written as in Eq. 6 (rows 2-4).
+        let mut p = Gear8Params::zhou2015();
+        p.rho1 = 0.02; // exaggerated so that the coupling matters
+        p.rho2 = 0.03;
+        let m = Gear8::new(p.clone()).unwrap();
+        let mut x = m.static_equilibrium().unwrap();
+        for (i, v) in x.iter_mut().enumerate() {
+            *v += 1e-6 * ((i as f64) * 1.7).sin();
+        }
+        let t = 0.0123;
+        let mode = m.mode_at(t, &x);
+        let mut dx = [0.0; 16];
+        m.rhs(t, &x, mode, &mut dx);
+        let f = m.mesh_force(t, &x, mode);
+        let phi1 = m.w1 * t + x[3];
+        let dphi1 = m.w1 + x[11];
+        let (s, c) = phi1.sin_cos();
+        let (mm, r) = (p.m1, p.rho1);
+        // M a = rhs, in the paper's row form
+        let mat = [[mm, 0.0, -mm * r * s], [0.0, mm, mm * r * c], [-mm * r * s, mm * r * c, p.j1 + mm * r * r]];
+        let rhs = [
+            mm * r * dphi1 * dphi1 * c - f * m.sa - p.cx1 * x[9] - p.kx1 * x[1],
+            mm * r * dphi1 * dphi1 * s - f * m.ca - mm * p.g - p.cy1 * x[10] - p.ky1 * x[2],
+            -p.ct1 * (x[11] - x[8]) - p.kt1 * (x[3] - x[0]) - f * p.rb1,
+        ];
+        let a = [dx[9], dx[10], dx[11]];
+        for i in 0..3 {
+            let lhs: f64 = (0..3).map(|j| mat[i][j] * a[j]).sum();
+            assert!((lhs - rhs[i]).abs() < 1e-9 * rhs[i].abs().max(1.0), "row {i}: {lhs} vs {}", rhs[i]);
+        }
+    }
+
+    #[test]
+    fn rigid_body_mode_is_neutral() {
+        // Rotating the whole train by th_i = s / rb_i (keeping delta) changes no force
+        // when eccentricity is absent.
+        let m = mean_load_model();
+        let x = m.static_equilibrium().unwrap();
+        let mut y = x;
+        let s = 1e-3;
+        y[0] += s / 0.1;
+        y[3] += s / 0.1;
+        y[6] += s / 0.1;
+        y[7] += s / 0.1;
+        let (mut a, mut b) = ([0.0; 16], [0.0; 16]);
+        let mode = m.mode_at(0.0, &x);
+        m.rhs(0.0, &x, mode, &mut a);
+        m.rhs(0.0, &y, mode, &mut b);
+        for i in 8..16 {
+            assert!((a[i] - b[i]).abs() < 1e-6, "{i}: {} {}", a[i], b[i]);
+        }
+    }
+}

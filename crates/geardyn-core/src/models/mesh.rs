@@ -1,0 +1,256 @@
+//! Mesh excitations shared by the gear models: time-varying mesh stiffness,
+//! static transmission error, fluctuating torques and the backlash force law.
+
+use crate::error::{GearError, Result};
+use std::f64::consts::PI;
+
+/// Shape of the time-varying mesh stiffness k(t).
+#[derive(Clone, Debug, PartialEq)]
+pub enum StiffnessShape {
+    /// Rectangular wave (Fig. 2 of the seed paper): in each mesh period the
+    /// double-tooth zone (k_d) lasts (eps - 1) T_m, then the single-tooth zone
+    /// (k_s) lasts (2 - eps) T_m. Mean k_m, ratio k_d / k_s.
+    Rectangular { eps: f64, kd_ks: f64 },
+    /// k_m (1 + a cos(w_m t + phi_k)).
+    Harmonic { amplitude: f64 },
+    /// k_m (1 + sum_n a_n cos(n (w_m t + phi_k)) + b_n sin(n (w_m t + phi_k))).
+    Fourier { cos: Vec<f64>, sin: Vec<f64> },
+    /// k_m at all times.
+    Constant,
+}
+
+/// Time-varying mesh stiffness with its time breaks.
+#[derive(Clone, Debug)]
+pub struct MeshStiffness {
+    pub shape: StiffnessShape,
+    pub km: f64,
+    /// Mesh circular frequency w_m (rad/s).
+    pub wm: f64,
+    /// Mesh period T_m = 2 pi / w_m (s).
+    pub tm: f64,
+    /// Phase phi_k (rad), a time shift phi_k / w_m of the whole pattern.
+    pub phi_k: f64,
+    kd: f64,
+    ks: f64,
+    /// Time offset of the pattern: double contact starts at t_k + n T_m.
+    tk: f64,
+    /// Length of the double-tooth zone (eps - 1) T_m.
+    tdouble: f64,
+}
+
+impl MeshStiffness {
+    pub fn new(shape: StiffnessShape, km: f64, wm: f64, phi_k: f64) -> Result<Self> {
+        let tm = 2.0 * PI / wm;
+        let (mut kd, mut ks, mut tdouble) = (km, km, 0.0);
+        if let StiffnessShape::Rectangular { eps, kd_ks } = shape {
+            if !(eps > 1.0 && eps < 2.0) {
+                return Err(GearError::InvalidParameter {
+                    field: "eps".into(),
+                    value: format!("{eps}"),
+                    allowed: "contact ratio strictly between 1 and 2".into(),
+                });
+            }
+            if !(kd_ks >= 1.0) {
+                return Err(GearError::InvalidParameter {
+                    field: "kd_ks".into(),
+                    value: format!("{kd_ks}"),
+                    allowed: "ratio k_d / k_s >= 1".into(),
+                });
+            }
+            // k_m = (eps - 1) k_d + (2 - eps) k_s with k_d = r k_s.
+            ks = km / ((eps - 1.0) * kd_ks + (2.0 - eps));
+            kd = kd_ks * ks;
+            tdouble = (eps - 1.0) * tm;
+        }
+        Ok(Self { shape, km, wm, tm, phi_k, kd, ks, tk: phi_k / wm, tdouble })
+    }
+
+    /// Double- and single-tooth stiffness (k_d, k_s) of the rectangular shape.
+    pub fn levels(&self) -> (f64, f64) {
+        (self.kd, self.ks)
+    }
+
+    /// Whether k(t) has jumps in time.
+    pub fn has_breaks(&self) -> bool {
+        matches!(self.shape, StiffnessShape::Rectangular { .. })
+    }
+
+    /// Piece of the rectangular wave active at t (0: double, 1: single), right-continuous.
+    #[inline]
+    pub fn phase(&self, t: f64) -> u32 {
+        if !self.has_breaks() {
+            return 0;
+        }
+        let mut n = ((t - self.tk) / self.tm).floor();
+        // Correct the rounding of the division so that landing exactly on a
+        // break computed by `next_break` gives the new piece.
+        if t >= self.tk + (n + 1.0) * self.tm {
+            n += 1.0;
+        } else if t < self.tk + n * self.tm {
+            n -= 1.0;
+        }
+        let start = self.tk + n * self.tm;
+        if t >= start + self.tdouble {
+            1
+        } else {
+            0
+        }
+    }
+
+    /// Stiffness at time t in the frozen piece `phase`.
+    #[inline]
+    pub fn value(&self, t: f64, phase: u32) -> f64 {
+        match &self.shape {
+            StiffnessShape::Rectangular { .. } => {
+                if phase == 0 {
+                    self.kd
+                } else {
+                    self.ks
+                }
+            }
+            StiffnessShape::Harmonic { amplitude } => {
+                self.km * (1.0 + amplitude * (self.wm * t + self.phi_k).cos())
+            }
+            StiffnessShape::Fourier { cos, sin } => {
+                let th = self.wm * t + self.phi_k;
+                let mut k = 1.0;
+                for (n, a) in cos.iter().enumerate() {
+                    k += a * ((n as f64 + 1.0) * th).cos();
+                }
+                for (n, b) in sin.iter().enumerate() {
+                    k += b * ((n as f64 + 1.0) * th).sin();
+                }
+                self.km * k
+            }
+            StiffnessShape::Constant => self.km,
+        }
+    }
+
+    /// Stiffness at t, piece read from t itself.
+    #[inline]
+    pub fn at(&self, t: f64) -> f64 {
+        self.value(t, self.phase(t))
+    }
+
+    /// First break strictly after t (by more than 1e-12 T_m).
+    pub fn next_break(&self, t: f64) -> f64 {
+        if !self.has_breaks() {
+            return f64::INFINITY;
+        }
+        let tol = 1e-12 * self.tm + 4.0 * f64::EPSILON * t.abs();
+        let n = ((t - self.tk) / self.tm).floor() - 1.0;
+        for j in 0..4 {
+            let start = self.tk + (n + j as f64) * self.tm;
+            for cand in [start, start + self.tdouble] {
+                if cand > t + tol {
+                    return cand;
+                }
+            }
+        }
+        // unreachable in exact arithmetic
+        self.tk + (n + 4.0) * self.tm
+    }
+}
+
+/// How the mesh damping acts.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum MeshDamping {
+    /// c_m d(delta)/dt only in contact (Eq. 3): the force jumps at contact.
+    ContactOnly,
+    /// c_m d(delta)/dt at all times (as Eq. 8).
+    Always,
+}
+
+/// The backlash force law of Eq. 3 for a frozen contact state.
+#[inline]
+pub fn mesh_force(contact: i8, delta: f64, ddelta: f64, k: f64, cm: f64, b: f64, damping: MeshDamping) -> f64 {
+    let elastic = match contact {
+        1 => k * (delta - b),
+        -1 => k * (delta + b),
+        _ => 0.0,
+    };
+    let viscous = if contact != 0 || damping == MeshDamping::Always { cm * ddelta } else { 0.0 };
+    elastic + viscous
+}
+
+/// Contact state from the switching functions g0 = delta - b, g1 = delta + b.
+#[inline]
+pub fn contact_from_signs(above: &[bool]) -> i8 {
+    if above[0] {
+        1
+    } else if !above[1] {
+        -1
+    } else {
+        0
+    }
+}
+
+/// A harmonic signal `mean + amp sin(w t + phase)`.
+#[derive(Clone, Copy, Debug)]
+pub struct Harmonic {
+    pub mean: f64,
+    pub amp: f64,
+    pub w: f64,
+    pub phase: f64,
+}
+
+impl Harmonic {
+    #[inline]
+    pub fn value(&self, t: f64) -> f64 {
+        self.mean + self.amp * (self.w * t + self.phase).sin()
+    }
+    #[inline]
+    pub fn rate(&self, t: f64) -> f64 {
+        self.amp * self.w * (self.w * t + self.phase).cos()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn rect() -> MeshStiffness {
+        MeshStiffness::new(StiffnessShape::Rectangular { eps: 1.557, kd_ks: 1.5 }, 5e8, 2.0 * PI * 266.0, 0.3).unwrap()
+    }
+
+    #[test]
+    fn rectangular_mean_is_km() {
+        let k = rect();
+        // average over one period by fine midpoint sampling
+        let n = 200_000;
+        let t0 = 0.123;
+        let mean: f64 = (0..n).map(|i| k.at(t0 + (i as f64 + 0.5) / n as f64 * k.tm)).sum::<f64>() / n as f64;
+        assert!((mean / 5e8 - 1.0).abs() < 1e-4, "mean {mean}");
+        let (kd, ks) = k.levels();
+        assert!((kd / ks - 1.5).abs() < 1e-12);
+    }
+
+    #[test]
+    fn breaks_are_increasing_and_switch_phase() {
+        let k = rect();
+        let mut t = 0.0;
+        let mut last_phase = k.phase(t);
+        let mut count = 0;
+        while t < 10.0 * k.tm {
+            let nb = k.next_break(t);
+            assert!(nb > t);
+            let p = k.phase(nb);
+            assert_ne!(p, last_phase, "phase must change at a break (t = {nb})");
+            // just before the break, the old phase
+            assert_eq!(k.phase(nb - 1e-9 * k.tm), last_phase);
+            last_phase = p;
+            t = nb;
+            count += 1;
+        }
+        assert!(count >= 19 && count <= 21, "two breaks per mesh period, got {count}");
+    }
+
+    #[test]
+    fn force_law() {
+        let d = MeshDamping::ContactOnly;
+        assert_eq!(mesh_force(0, 0.5, 3.0, 10.0, 2.0, 1.0, d), 0.0);
+        assert_eq!(mesh_force(1, 1.5, 3.0, 10.0, 2.0, 1.0, d), 5.0 + 6.0);
+        assert_eq!(mesh_force(-1, -1.5, 3.0, 10.0, 2.0, 1.0, d), -5.0 + 6.0);
+        assert_eq!(mesh_force(0, 0.5, 3.0, 10.0, 2.0, 1.0, MeshDamping::Always), 6.0);
+    }
+}
