@@ -1,1 +1,158 @@
+//! Thin PyO3 bindings of geardyn-core: numpy arrays in and out, the GIL
+//! released during integration. No physics here.
 
+mod convert;
+
+use convert::{build_model, AnyModel};
+use geardyn_core::integrate::{rk4, Recorder, Stats};
+use geardyn_core::{GearError, Model};
+use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2};
+use pyo3::exceptions::{PyRuntimeError, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+
+pyo3::create_exception!(_core, IntegrationError, PyRuntimeError, "Numerical failure of an integration (blow-up, step-size collapse, too many steps, chattering).");
+
+pub(crate) fn to_py_err(e: GearError) -> PyErr {
+    match e {
+        GearError::InvalidParameter { .. } | GearError::InvalidArgument(_) => PyValueError::new_err(e.to_string()),
+        _ => IntegrationError::new_err(e.to_string()),
+    }
+}
+
+fn stats_dict<'py>(py: Python<'py>, s: &Stats) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("steps", s.steps)?;
+    d.set_item("rejected", s.rejected)?;
+    d.set_item("rhs_evals", s.rhs_evals)?;
+    d.set_item("events", s.events)?;
+    d.set_item("contact_losses", s.contact_losses)?;
+    d.set_item("impacts", s.impacts)?;
+    d.set_item("back_impacts", s.back_impacts)?;
+    Ok(d)
+}
+
+/// Model facts: dimension, state and observable names, periods.
+#[pyfunction]
+fn model_info<'py>(py: Python<'py>, model: &str, params: &Bound<'py, PyDict>) -> PyResult<Bound<'py, PyDict>> {
+    let m = build_model(model, params)?;
+    let d = PyDict::new(py);
+    d.set_item("dim", m.dim())?;
+    d.set_item("state_names", m.state_names())?;
+    d.set_item("observable_names", m.observable_names())?;
+    d.set_item("mesh_period", m.mesh_period())?;
+    d.set_item("excitation_period", m.excitation_period())?;
+    d.set_item("revolution_period", m.revolution_period())?;
+    let mut scale = vec![0.0; m.dim()];
+    m.state_scale(&mut scale);
+    d.set_item("state_scale", scale)?;
+    Ok(d)
+}
+
+/// Static equilibrium (start state) of a model.
+#[pyfunction]
+fn static_equilibrium<'py>(py: Python<'py>, model: &str, params: &Bound<'py, PyDict>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    let m = build_model(model, params)?;
+    let x = m.static_equilibrium().map_err(to_py_err)?;
+    Ok(PyArray1::from_vec(py, x))
+}
+
+/// Right-hand side at one state, the mode read from the state itself.
+#[pyfunction]
+fn rhs<'py>(py: Python<'py>, model: &str, params: &Bound<'py, PyDict>, t: f64, x: PyReadonlyArray1<'py, f64>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    let m = build_model(model, params)?;
+    let x = x.as_slice()?;
+    check_dim(&m, x.len())?;
+    let mut dx = vec![0.0; m.dim()];
+    m.rhs(t, x, m.mode_at(t, x), &mut dx);
+    Ok(PyArray1::from_vec(py, dx))
+}
+
+/// Observables (delta, mesh force, ...) at each row of `x`.
+#[pyfunction]
+fn observe<'py>(
+    py: Python<'py>,
+    model: &str,
+    params: &Bound<'py, PyDict>,
+    t: PyReadonlyArray1<'py, f64>,
+    x: PyReadonlyArray2<'py, f64>,
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let m = build_model(model, params)?;
+    let t = t.as_slice()?;
+    let xa = x.as_array();
+    let (n, d) = (xa.nrows(), xa.ncols());
+    check_dim(&m, d)?;
+    if t.len() != n {
+        return Err(PyValueError::new_err(format!("t has {} rows, x has {n}", t.len())));
+    }
+    let nobs = m.observable_names().len();
+    let xs: Vec<f64> = xa.iter().copied().collect();
+    let out = py.detach(|| {
+        let mut out = vec![0.0; n * nobs];
+        for i in 0..n {
+            m.observe(t[i], &xs[i * d..(i + 1) * d], &mut out[i * nobs..(i + 1) * nobs]);
+        }
+        out
+    });
+    Ok(PyArray1::from_vec(py, out).reshape([n, nobs])?)
+}
+
+fn check_dim(m: &AnyModel, d: usize) -> PyResult<()> {
+    if d != m.dim() {
+        return Err(PyValueError::new_err(format!("state has {d} components, the model has {}", m.dim())));
+    }
+    Ok(())
+}
+
+/// Fixed-step RK4 from (t0, x0) to t_end with step dt, output every `save_every` steps.
+/// Returns (t, x, stats).
+#[pyfunction]
+#[pyo3(signature = (model, params, x0, t0, t_end, dt, save_every=1))]
+#[allow(clippy::too_many_arguments)]
+fn integrate_rk4<'py>(
+    py: Python<'py>,
+    model: &str,
+    params: &Bound<'py, PyDict>,
+    x0: PyReadonlyArray1<'py, f64>,
+    t0: f64,
+    t_end: f64,
+    dt: f64,
+    save_every: u64,
+) -> PyResult<(Bound<'py, PyArray1<f64>>, Bound<'py, PyArray2<f64>>, Bound<'py, PyDict>)> {
+    let m = build_model(model, params)?;
+    let mut x = x0.as_slice()?.to_vec();
+    check_dim(&m, x.len())?;
+    let dim = m.dim();
+    let nsteps = ((t_end - t0) / dt).ceil().max(0.0) as usize;
+    let cap = (nsteps / save_every.max(1) as usize + 2).min(50_000_000);
+    let (rec, stats) = py.detach(|| {
+        let mut rec = Recorder::with_capacity(dim, cap);
+        let opts = rk4::Rk4Options { dt, save_every };
+        let r = rk4::integrate(&m, t0, &mut x, t_end, opts, &mut rec);
+        r.map(|s| (rec, s))
+    })
+    .map_err(to_py_err)?;
+    finish(py, rec, &stats)
+}
+
+type Out<'py> = (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray2<f64>>, Bound<'py, PyDict>);
+
+fn finish<'py>(py: Python<'py>, rec: Recorder, stats: &Stats) -> PyResult<Out<'py>> {
+    let n = rec.len();
+    let dim = rec.dim;
+    let t = PyArray1::from_vec(py, rec.t);
+    let x = PyArray1::from_vec(py, rec.x).reshape([n, dim])?;
+    Ok((t, x, stats_dict(py, stats)?))
+}
+
+#[pymodule]
+fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add("IntegrationError", m.py().get_type::<IntegrationError>())?;
+    m.add_function(wrap_pyfunction!(model_info, m)?)?;
+    m.add_function(wrap_pyfunction!(static_equilibrium, m)?)?;
+    m.add_function(wrap_pyfunction!(rhs, m)?)?;
+    m.add_function(wrap_pyfunction!(observe, m)?)?;
+    m.add_function(wrap_pyfunction!(integrate_rk4, m)?)?;
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    Ok(())
+}

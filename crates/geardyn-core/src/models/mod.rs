@@ -3,6 +3,12 @@
 pub mod gear8;
 pub mod mesh;
 pub mod reference;
+pub mod sdof;
+pub mod torsional2;
 
 pub use gear8::{Gear8, Gear8Params};
 pub use mesh::{MeshDamping, MeshStiffness, StiffnessShape};
+pub use sdof::{Sdof, SdofParams};
+pub use torsional2::Torsional2;
+pub mod any;
+pub use any::AnyModel;

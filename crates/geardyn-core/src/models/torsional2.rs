@@ -1,0 +1,408 @@
+//! The 2-DOF torsional spur gear model of "Shen [36]" (Eq. 8 of the seed paper),
+//! used by the seed paper (Fig. 4) as the reference the 8-DOF model is compared to.
+//!
+//! State: `[th_a, th_b, dth_a, dth_b]`, the angles relative to the nominal
+//! rotation (phi = w t + th, as in the 8-DOF model). Equations:
+//!
+//! ```text
+//! J_a th_a'' + R_a F = T_a(t),    J_b th_b'' - R_b F = -T_b(t),
+//! F = c delta' + K(t) f(delta)    (damping always on, as Eq. 8 writes it),
+//! delta = R_a th_a - R_b th_b - e(t),
+//! ```
+//!
+//! with J_a = J1, J_b = J2, R_a = rb1, R_b = rb2, c = c_m, K(t) the mesh
+//! stiffness of the 8-DOF model, f the dead zone of half-backlash b, and
+//! T_a = T_d(t), T_b = T_l(t) (docs/model.md section 5).
+
+use super::gear8::Gear8Params;
+use super::mesh::{self, Harmonic, MeshDamping, MeshStiffness};
+use crate::error::{GearError, Result};
+use crate::model::{Mode, Model};
+use std::f64::consts::PI;
+
+/// Names of the 4 state components.
+pub const STATE_NAMES: [&str; 4] = ["th_a", "th_b", "dth_a", "dth_b"];
+
+/// Names of the observables returned by [`Model::observe`].
+pub const OBSERVABLES: [&str; 5] = ["delta", "delta_dot", "mesh_force", "stiffness", "ste"];
+
+/// The 2-DOF torsional model, parameters converted once.
+#[derive(Clone, Debug)]
+pub struct Torsional2 {
+    /// Gear inertias J_a = J1, J_b = J2 (kg m^2).
+    pub ja: f64,
+    pub jb: f64,
+    /// Base radii R_a = rb1, R_b = rb2 (m).
+    pub ra: f64,
+    pub rb: f64,
+    /// Mesh damping c = c_m (N s/m).
+    pub cm: f64,
+    /// Half backlash b (m).
+    pub b: f64,
+    /// How the mesh damping acts; [`MeshDamping::Always`] by default (Eq. 8).
+    pub damping: MeshDamping,
+    /// Driving gear speed w1 (rad/s), driven w2 = w1 z1 / z2.
+    pub w1: f64,
+    pub w2: f64,
+    pub mesh: MeshStiffness,
+    /// Static transmission error e(t) = e_m + e_r sin(w_m t + phi_m).
+    pub ste: Harmonic,
+    /// Driving torque T_a = T_d(t) and load torque T_b = T_l(t).
+    pub td: Harmonic,
+    pub tl: Harmonic,
+    z1: u32,
+    z2: u32,
+}
+
+impl Torsional2 {
+    /// Builds the model from the parameters of the 8-DOF model (J1, J2, rb1,
+    /// rb2, km, cm, b, stiffness shape and phase, e_m, e_r, torques, phases,
+    /// speed). The mesh damping is [`MeshDamping::Always`] whatever `p.damping`
+    /// says (Eq. 8); override with [`Torsional2::with_damping`].
+    pub fn from_gear8(p: &Gear8Params) -> Result<Self> {
+        if !(p.speed_rpm > 0.0 && p.speed_rpm.is_finite()) {
+            return Err(GearError::InvalidParameter {
+                field: "speed_rpm".into(),
+                value: format!("{}", p.speed_rpm),
+                allowed: "a finite input speed > 0 r/min".into(),
+            });
+        }
+        if p.z1 == 0 || p.z2 == 0 {
+            return Err(GearError::InvalidParameter {
+                field: "z1/z2".into(),
+                value: format!("{}/{}", p.z1, p.z2),
+                allowed: "tooth counts >= 1".into(),
+            });
+        }
+        for (field, v) in [("j1", p.j1), ("j2", p.j2), ("rb1", p.rb1), ("rb2", p.rb2)] {
+            if !(v > 0.0 && v.is_finite()) {
+                return Err(GearError::InvalidParameter {
+                    field: field.into(),
+                    value: format!("{v}"),
+                    allowed: "a finite value > 0".into(),
+                });
+            }
+        }
+        if !(p.b >= 0.0 && p.b.is_finite()) {
+            return Err(GearError::InvalidParameter {
+                field: "b".into(),
+                value: format!("{}", p.b),
+                allowed: "a finite half backlash >= 0".into(),
+            });
+        }
+        let w1 = 2.0 * PI * p.speed_rpm / 60.0;
+        let w2 = w1 * p.z1 as f64 / p.z2 as f64;
+        let wm = p.z1 as f64 * w1;
+        let mesh = MeshStiffness::new(p.stiffness.clone(), p.km, wm, p.phi_k)?;
+        Ok(Self {
+            ja: p.j1,
+            jb: p.j2,
+            ra: p.rb1,
+            rb: p.rb2,
+            cm: p.cm,
+            b: p.b,
+            damping: MeshDamping::Always,
+            w1,
+            w2,
+            mesh,
+            ste: Harmonic { mean: p.em, amp: p.er, w: wm, phase: p.phi_m },
+            td: Harmonic { mean: p.tdm, amp: p.tdr, w: w1, phase: p.phi_d },
+            tl: Harmonic { mean: p.tlm, amp: p.tlr, w: w2, phase: p.phi_l },
+            z1: p.z1,
+            z2: p.z2,
+        })
+    }
+
+    /// The same model with another mesh damping law.
+    pub fn with_damping(mut self, damping: MeshDamping) -> Self {
+        self.damping = damping;
+        self
+    }
+
+    /// Mesh period T_m (s).
+    pub fn mesh_period(&self) -> f64 {
+        self.mesh.tm
+    }
+
+    /// Common excitation period T = T1 z2 / gcd(z1, z2) (s).
+    pub fn excitation_period(&self) -> f64 {
+        2.0 * PI / self.w1 * (self.z2 / gcd(self.z1, self.z2)) as f64
+    }
+
+    /// Shaft revolution period of gear a, T1 = 2 pi / w1 (s).
+    pub fn revolution_period(&self) -> f64 {
+        2.0 * PI / self.w1
+    }
+
+    /// Dynamic transmission error delta = R_a th_a - R_b th_b - e(t) and its rate.
+    #[inline]
+    pub fn delta(&self, t: f64, x: &[f64]) -> (f64, f64) {
+        let d = self.ra * x[0] - self.rb * x[1] - self.ste.value(t);
+        let dd = self.ra * x[2] - self.rb * x[3] - self.ste.rate(t);
+        (d, dd)
+    }
+
+    /// Mesh force for a frozen mode.
+    #[inline]
+    pub fn mesh_force(&self, t: f64, x: &[f64], mode: Mode) -> f64 {
+        let (d, dd) = self.delta(t, x);
+        let k = self.mesh.value(t, mode.phase);
+        mesh::mesh_force(mode.contact, d, dd, k, self.cm, self.b, self.damping)
+    }
+
+    /// Static equilibrium under the mean loads (T_dm, T_lm, e_m), mean
+    /// stiffness and full contact, zero velocities; the rigid-body mode is
+    /// pinned by th_a = 0. Requires T_lm = T_dm rb2 / rb1.
+    pub fn static_equilibrium(&self) -> Result<[f64; 4]> {
+        let f = self.td.mean / self.ra;
+        let imbalance = self.tl.mean - f * self.rb;
+        if imbalance.abs() > 1e-9 * (self.tl.mean.abs() + self.td.mean.abs() + 1.0) {
+            return Err(GearError::InvalidParameter {
+                field: "Tlm".into(),
+                value: format!("{}", self.tl.mean),
+                allowed: format!(
+                    "a static equilibrium needs Tlm = Tdm * rb2 / rb1 = {} N m (otherwise the train accelerates); pass x0 explicitly",
+                    f * self.rb
+                ),
+            });
+        }
+        let km = self.mesh.km;
+        let delta = if f > 0.0 {
+            self.b + f / km
+        } else if f < 0.0 {
+            -self.b + f / km
+        } else {
+            0.0
+        };
+        let tha = 0.0;
+        let thb = (self.ra * tha - self.ste.mean - delta) / self.rb;
+        Ok([tha, thb, 0.0, 0.0])
+    }
+
+    fn length_scale(&self) -> f64 {
+        if self.b > 0.0 {
+            self.b
+        } else {
+            ((self.td.mean / self.ra).abs() / self.mesh.km).max(1e-6)
+        }
+    }
+}
+
+fn gcd(a: u32, b: u32) -> u32 {
+    if b == 0 {
+        a
+    } else {
+        gcd(b, a % b)
+    }
+}
+
+impl Model for Torsional2 {
+    fn dim(&self) -> usize {
+        4
+    }
+
+    fn n_switch(&self) -> usize {
+        2
+    }
+
+    #[inline]
+    fn rhs(&self, t: f64, x: &[f64], mode: Mode, dx: &mut [f64]) {
+        let f = self.mesh_force(t, x, mode);
+        dx[0] = x[2];
+        dx[1] = x[3];
+        dx[2] = (self.td.value(t) - self.ra * f) / self.ja;
+        dx[3] = (self.rb * f - self.tl.value(t)) / self.jb;
+    }
+
+    #[inline]
+    fn switching(&self, t: f64, x: &[f64], g: &mut [f64]) {
+        let (d, _) = self.delta(t, x);
+        g[0] = d - self.b;
+        g[1] = d + self.b;
+    }
+
+    #[inline]
+    fn contact_from_signs(&self, above: &[bool]) -> i8 {
+        mesh::contact_from_signs(above)
+    }
+
+    #[inline]
+    fn time_phase(&self, t: f64) -> u32 {
+        self.mesh.phase(t)
+    }
+
+    fn next_time_break(&self, t: f64) -> f64 {
+        self.mesh.next_break(t)
+    }
+
+    fn state_scale(&self, scale: &mut [f64]) {
+        let l = self.length_scale();
+        let wm = self.mesh.wm;
+        scale[0] = l / self.ra;
+        scale[1] = l / self.rb;
+        scale[2] = scale[0] * wm;
+        scale[3] = scale[1] * wm;
+    }
+
+    fn state_names(&self) -> Vec<String> {
+        STATE_NAMES.iter().map(|s| s.to_string()).collect()
+    }
+
+    fn observable_names(&self) -> Vec<&'static str> {
+        OBSERVABLES.to_vec()
+    }
+
+    fn observe(&self, t: f64, x: &[f64], out: &mut [f64]) {
+        let mode = self.mode_at(t, x);
+        let (d, dd) = self.delta(t, x);
+        let k = self.mesh.value(t, mode.phase);
+        out[0] = d;
+        out[1] = dd;
+        out[2] = mesh::mesh_force(mode.contact, d, dd, k, self.cm, self.b, self.damping);
+        out[3] = k;
+        out[4] = self.ste.value(t);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::models::mesh::StiffnessShape;
+
+    fn mean_load_params() -> Gear8Params {
+        let mut p = Gear8Params::zhou2015();
+        p.er = 0.0;
+        p.tdr = 0.0;
+        p.tlr = 0.0;
+        p.stiffness = StiffnessShape::Constant;
+        p
+    }
+
+    /// Unequal gears, so that a swapped R or J shows up.
+    fn unequal_params() -> Gear8Params {
+        let mut p = mean_load_params();
+        p.j1 = 0.8;
+        p.j2 = 1.7;
+        p.rb1 = 0.08;
+        p.rb2 = 0.13;
+        p.z2 = 33;
+        p.tlm = p.tdm * p.rb2 / p.rb1;
+        p
+    }
+
+    #[test]
+    fn static_equilibrium_is_at_rest() {
+        for p in [mean_load_params(), unequal_params()] {
+            let m = Torsional2::from_gear8(&p).unwrap();
+            assert_eq!(m.damping, MeshDamping::Always);
+            let x = m.static_equilibrium().unwrap();
+            let t = 0.37;
+            let mode = m.mode_at(t, &x);
+            assert_eq!(mode.contact, 1);
+            let mut dx = [0.0; 4];
+            m.rhs(t, &x, mode, &mut dx);
+            for (i, v) in dx.iter().enumerate() {
+                assert!(v.abs() < 1e-6, "derivative {i} = {v}");
+            }
+            let f = m.mesh_force(t, &x, mode);
+            let f0 = p.tdm / p.rb1;
+            assert!((f - f0).abs() < 1e-9 * f0, "mesh force {f} vs {f0}");
+            let (d, _) = m.delta(t, &x);
+            assert!((d - (p.b + f0 / p.km)).abs() < 1e-12, "delta {d}");
+        }
+    }
+
+    #[test]
+    fn unbalanced_torque_has_no_equilibrium() {
+        let mut p = Gear8Params::zhou2015();
+        p.tlm = 300.0;
+        let m = Torsional2::from_gear8(&p).unwrap();
+        assert!(m.static_equilibrium().is_err());
+    }
+
+    #[test]
+    fn rigid_body_mode_is_neutral() {
+        // th_a += s / R_a, th_b += s / R_b keeps delta, hence every force.
+        let mut p = unequal_params();
+        p.er = 3e-5; // a time-varying e(t) and k(t) do not matter for neutrality
+        p.stiffness = StiffnessShape::Rectangular { eps: 1.557, kd_ks: 1.5 };
+        let m = Torsional2::from_gear8(&p).unwrap();
+        let mut x = m.static_equilibrium().unwrap();
+        x[2] = 0.3;
+        x[3] = -0.2;
+        let s = 1e-3;
+        let mut y = x;
+        y[0] += s / p.rb1;
+        y[1] += s / p.rb2;
+        let t = 0.0123;
+        let mode = m.mode_at(t, &x);
+        assert_eq!(mode, m.mode_at(t, &y));
+        let (mut a, mut b) = ([0.0; 4], [0.0; 4]);
+        m.rhs(t, &x, mode, &mut a);
+        m.rhs(t, &y, mode, &mut b);
+        for i in 0..4 {
+            assert!((a[i] - b[i]).abs() <= 1e-9 * a[i].abs().max(1.0), "{i}: {} {}", a[i], b[i]);
+        }
+    }
+
+    #[test]
+    fn linear_limit_obeys_reduced_oscillator() {
+        // b = 0, constant stiffness, constant e and torques: the relative
+        // coordinate obeys m_e delta'' + c delta' + k delta = m_e (R_a T_a / J_a + R_b T_b / J_b)
+        // with m_e = 1 / (R_a^2 / J_a + R_b^2 / J_b).
+        let mut p = unequal_params();
+        p.b = 0.0;
+        p.tlm = 650.0; // unbalanced on purpose: the forcing term must be right
+        let m = Torsional2::from_gear8(&p).unwrap();
+        let (ja, jb, ra, rb) = (p.j1, p.j2, p.rb1, p.rb2);
+        let me = 1.0 / (ra * ra / ja + rb * rb / jb);
+        // deterministic pseudo-random states
+        let mut seed: u64 = 0x9E37_79B9_7F4A_7C15;
+        let mut rnd = || {
+            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+        };
+        for _ in 0..8 {
+            let x = [1e-3 * rnd(), 1e-3 * rnd(), 0.5 * rnd(), 0.5 * rnd()];
+            let t = 0.1 * rnd().abs();
+            let mode = m.mode_at(t, &x);
+            let mut dx = [0.0; 4];
+            m.rhs(t, &x, mode, &mut dx);
+            let (d, dd) = m.delta(t, &x);
+            let ddd_model = ra * dx[2] - rb * dx[3]; // e'' = 0
+            let ddd_formula = (me * (ra * p.tdm / ja + rb * p.tlm / jb) - p.cm * dd - p.km * d) / me;
+            let scale = ddd_formula.abs().max(p.km * d.abs() / me);
+            assert!(
+                (ddd_model - ddd_formula).abs() < 1e-9 * scale,
+                "delta'' {ddd_model} vs {ddd_formula}"
+            );
+        }
+    }
+
+    #[test]
+    fn contact_only_damping_override() {
+        let p = mean_load_params();
+        let m = Torsional2::from_gear8(&p).unwrap().with_damping(MeshDamping::ContactOnly);
+        // inside the gap with a relative velocity: no force with contact-only damping
+        let x = [0.0, -p.em / p.rb2, 0.1, 0.0];
+        let mode = m.mode_at(0.0, &x);
+        assert_eq!(mode.contact, 0);
+        assert_eq!(m.mesh_force(0.0, &x, mode), 0.0);
+        let m2 = Torsional2::from_gear8(&p).unwrap();
+        let f = m2.mesh_force(0.0, &x, mode);
+        assert!((f - p.cm * p.rb1 * 0.1).abs() < 1e-9, "always-on damping force {f}");
+    }
+
+    #[test]
+    fn periods_and_breaks() {
+        let m = Torsional2::from_gear8(&Gear8Params::zhou2015()).unwrap();
+        let t1 = 60.0 / 800.0;
+        assert!((m.revolution_period() - t1).abs() < 1e-15);
+        assert!((m.excitation_period() - t1).abs() < 1e-15);
+        assert!((m.mesh_period() - t1 / 20.0).abs() < 1e-15);
+        let tb = m.next_time_break(0.0);
+        assert!((tb - 0.557 * m.mesh_period()).abs() < 1e-12 * t1, "first break {tb}");
+        assert_eq!(m.time_phase(0.0), 0);
+        assert_eq!(m.time_phase(tb), 1);
+    }
+}

@@ -1,0 +1,122 @@
+//! Conversion of a validated parameter dict (from the Python side) into a core model.
+
+pub use geardyn_core::models::AnyModel;
+use geardyn_core::models::{Gear8, Gear8Params, MeshDamping, Sdof, SdofParams, StiffnessShape, Torsional2};
+use pyo3::exceptions::{PyKeyError, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+
+fn get_f64(d: &Bound<'_, PyDict>, key: &str) -> PyResult<f64> {
+    match d.get_item(key)? {
+        Some(v) => v.extract::<f64>().map_err(|_| PyValueError::new_err(format!("parameter '{key}' must be a number"))),
+        None => Err(PyKeyError::new_err(format!("parameter '{key}' is missing"))),
+    }
+}
+
+fn get_u32(d: &Bound<'_, PyDict>, key: &str) -> PyResult<u32> {
+    match d.get_item(key)? {
+        Some(v) => v.extract::<u32>().map_err(|_| PyValueError::new_err(format!("parameter '{key}' must be a positive integer"))),
+        None => Err(PyKeyError::new_err(format!("parameter '{key}' is missing"))),
+    }
+}
+
+fn get_str(d: &Bound<'_, PyDict>, key: &str, default: &str) -> PyResult<String> {
+    match d.get_item(key)? {
+        Some(v) => v.extract::<String>(),
+        None => Ok(default.to_string()),
+    }
+}
+
+fn get_vec(d: &Bound<'_, PyDict>, key: &str) -> PyResult<Vec<f64>> {
+    match d.get_item(key)? {
+        Some(v) => v.extract::<Vec<f64>>(),
+        None => Ok(Vec::new()),
+    }
+}
+
+fn gear8_params(d: &Bound<'_, PyDict>) -> PyResult<Gear8Params> {
+    let stiffness = match get_str(d, "stiffness", "rectangular")?.as_str() {
+        "rectangular" => StiffnessShape::Rectangular { eps: get_f64(d, "eps")?, kd_ks: get_f64(d, "kd_ks")? },
+        "harmonic" => StiffnessShape::Harmonic { amplitude: get_f64(d, "k_amp")? },
+        "fourier" => StiffnessShape::Fourier { cos: get_vec(d, "k_cos")?, sin: get_vec(d, "k_sin")? },
+        "constant" => StiffnessShape::Constant,
+        other => {
+            return Err(PyValueError::new_err(format!(
+                "parameter 'stiffness' = '{other}': allowed 'rectangular', 'harmonic', 'fourier', 'constant'"
+            )))
+        }
+    };
+    let damping = match get_str(d, "mesh_damping", "contact")?.as_str() {
+        "contact" => MeshDamping::ContactOnly,
+        "always" => MeshDamping::Always,
+        other => return Err(PyValueError::new_err(format!("parameter 'mesh_damping' = '{other}': allowed 'contact', 'always'"))),
+    };
+    Ok(Gear8Params {
+        z1: get_u32(d, "z1")?,
+        z2: get_u32(d, "z2")?,
+        rb1: get_f64(d, "rb1")?,
+        rb2: get_f64(d, "rb2")?,
+        m1: get_f64(d, "m1")?,
+        m2: get_f64(d, "m2")?,
+        j1: get_f64(d, "J1")?,
+        j2: get_f64(d, "J2")?,
+        jd: get_f64(d, "Jd")?,
+        jl: get_f64(d, "Jl")?,
+        alpha_deg: get_f64(d, "alpha_deg")?,
+        km: get_f64(d, "km")?,
+        cm: get_f64(d, "cm")?,
+        rho1: get_f64(d, "rho1")?,
+        rho2: get_f64(d, "rho2")?,
+        kt1: get_f64(d, "kt1")?,
+        kt2: get_f64(d, "kt2")?,
+        ct1: get_f64(d, "ct1")?,
+        ct2: get_f64(d, "ct2")?,
+        kx1: get_f64(d, "kx1")?,
+        ky1: get_f64(d, "ky1")?,
+        kx2: get_f64(d, "kx2")?,
+        ky2: get_f64(d, "ky2")?,
+        cx1: get_f64(d, "cx1")?,
+        cy1: get_f64(d, "cy1")?,
+        cx2: get_f64(d, "cx2")?,
+        cy2: get_f64(d, "cy2")?,
+        em: get_f64(d, "em")?,
+        er: get_f64(d, "er")?,
+        tdm: get_f64(d, "Tdm")?,
+        tlm: get_f64(d, "Tlm")?,
+        tdr: get_f64(d, "Tdr")?,
+        tlr: get_f64(d, "Tlr")?,
+        b: get_f64(d, "b")?,
+        g: get_f64(d, "g")?,
+        phi_m: get_f64(d, "phi_m")?,
+        phi_d: get_f64(d, "phi_d")?,
+        phi_l: get_f64(d, "phi_l")?,
+        speed_rpm: get_f64(d, "speed_rpm")?,
+        stiffness,
+        phi_k: get_f64(d, "phi_k").unwrap_or(0.0),
+        damping,
+    })
+}
+
+/// Builds the named model from a parameter dict.
+pub fn build_model(name: &str, d: &Bound<'_, PyDict>) -> PyResult<AnyModel> {
+    match name {
+        "gear8" => Ok(AnyModel::Gear8(Gear8::new(gear8_params(d)?).map_err(crate::to_py_err)?)),
+        "torsional2" => {
+            let p = gear8_params(d)?;
+            let m = Torsional2::from_gear8(&p).map_err(crate::to_py_err)?.with_damping(p.damping);
+            Ok(AnyModel::Torsional2(m))
+        }
+        "sdof" => {
+            let p = SdofParams {
+                zeta: get_f64(d, "zeta")?,
+                fm: get_f64(d, "fm")?,
+                omega: get_f64(d, "omega")?,
+                b: get_f64(d, "b")?,
+                k_cos: get_vec(d, "k_cos")?,
+                ft: get_vec(d, "ft")?,
+            };
+            Ok(AnyModel::Sdof(Sdof::new(p).map_err(crate::to_py_err)?))
+        }
+        other => Err(PyValueError::new_err(format!("unknown model '{other}': allowed 'gear8', 'torsional2', 'sdof'"))),
+    }
+}

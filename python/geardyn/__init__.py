@@ -1,0 +1,33 @@
+"""geardyn: nonlinear dynamics of geared rotor-bearing systems.
+
+A Rust core (models, event-accurate integrators) under a Python API::
+
+    import geardyn
+    p = geardyn.presets.zhou2015().replace(er=4.8e-5)
+    traj = geardyn.simulate(p, revolutions=50, transient_revolutions=200)
+    traj["y1"], traj.delta, traj.mesh_force
+"""
+
+from __future__ import annotations
+
+from . import presets
+from ._core import __version__
+from .errors import GeardynError, IntegrationError, ParameterError
+from .params import GearParams, SdofParams, load_params
+from .simulate import model_info, simulate, static_equilibrium
+from .trajectory import Trajectory
+
+__all__ = [
+    "__version__",
+    "presets",
+    "GearParams",
+    "SdofParams",
+    "load_params",
+    "simulate",
+    "static_equilibrium",
+    "model_info",
+    "Trajectory",
+    "GeardynError",
+    "ParameterError",
+    "IntegrationError",
+]

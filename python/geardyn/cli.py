@@ -1,0 +1,127 @@
+"""The `geardyn` command line."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+from typing import Sequence
+
+from .errors import GeardynError, IntegrationError
+
+
+def _param_args(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--preset", default="zhou2015", help="built-in parameter set: zhou2015 (default), shen2dof, kahraman_singh1991")
+    p.add_argument("--params", metavar="FILE.toml", help="TOML parameter file (keys override the preset)")
+    p.add_argument("--set", metavar="NAME=VALUE", action="append", default=[], help="set one parameter field (repeatable), e.g. --set er=4.8e-5")
+    p.add_argument("--speed", metavar="RPM", type=float, help="input speed in r/min (short for --set speed_rpm=RPM)")
+
+
+def build_params(args: argparse.Namespace):
+    """The parameter set described by --preset, --params, --set and --speed."""
+    from . import presets
+    from .params import load_params, parse_assignment
+
+    p = presets.get(args.preset)
+    if args.params:
+        p = load_params(args.params, base=p)
+    changes = dict(parse_assignment(s, type(p)) for s in args.set)
+    if args.speed is not None:
+        if "speed_rpm" not in type(p).field_names():
+            raise GeardynError(f"--speed does not apply to the model '{p.model}'")
+        changes["speed_rpm"] = args.speed
+    return p.replace(**changes) if changes else p
+
+
+def cmd_simulate(args: argparse.Namespace) -> int:
+    from .simulate import simulate
+
+    p = build_params(args)
+    traj = simulate(
+        p,
+        t_end=args.t_end,
+        revolutions=None if args.t_end is not None else args.revolutions,
+        transient_revolutions=args.transient,
+        method=args.method,
+        steps_per_mesh=args.steps_per_mesh,
+        save_every=args.save_every,
+    )
+    print(f"simulated {len(traj)} outputs of model '{p.model}' to t = {traj.t[-1]:.6g}; {traj.stats['steps']} steps")
+    if args.out:
+        out = Path(args.out)
+        out.parent.mkdir(parents=True, exist_ok=True)
+        traj.to_xarray().to_netcdf(out)
+        print(f"wrote {out}")
+    if args.plot:
+        from .plots import save_trajectory_figures
+
+        coord = args.coord or ("y1" if p.model == "gear8" else "delta" if p.model == "torsional2" else "x")
+        for path in save_trajectory_figures(traj, args.plot, coord):
+            print(f"wrote {path}")
+    return 0
+
+
+def cmd_params(args: argparse.Namespace) -> int:
+    p = build_params(args)
+    if args.out:
+        p.to_toml(args.out)
+        print(f"wrote {args.out}")
+    else:
+        print(p.describe() if args.describe else p.to_toml(), end="\n" if args.describe else "")
+    return 0
+
+
+def make_parser() -> argparse.ArgumentParser:
+    from . import __version__
+
+    ap = argparse.ArgumentParser(prog="geardyn", description="Nonlinear dynamics of geared rotor-bearing systems.")
+    ap.add_argument("--version", action="version", version=f"geardyn {__version__}")
+    sub = ap.add_subparsers(dest="command", metavar="COMMAND")
+
+    s = sub.add_parser("simulate", help="integrate a model and write the trajectory (NetCDF) and figures",
+                       description="Integrate a model from its static equilibrium and write the trajectory.")
+    _param_args(s)
+    s.add_argument("--revolutions", type=float, default=50.0, help="revolutions of gear 1 to record (default 50)")
+    s.add_argument("--transient", type=float, default=0.0, help="revolutions to discard first (default 0)")
+    s.add_argument("--t-end", type=float, help="absolute end time in s (instead of --revolutions)")
+    s.add_argument("--method", default="rk4", help="integrator (default rk4)")
+    s.add_argument("--steps-per-mesh", type=int, default=200, help="RK4 steps per mesh period (default 200)")
+    s.add_argument("--save-every", type=int, default=1, help="record every N-th step (default 1)")
+    s.add_argument("--out", metavar="FILE.nc", help="write the trajectory as NetCDF")
+    s.add_argument("--plot", metavar="DIR", help="write waveform.png and phase_portrait.png into DIR")
+    s.add_argument("--coord", help="coordinate to plot (default y1 for the 8-DOF model)")
+    s.set_defaults(func=cmd_simulate)
+
+    pp = sub.add_parser("params", help="print or write a parameter set as TOML",
+                        description="Print a parameter set (preset plus changes) as TOML, or write it to a file.")
+    _param_args(pp)
+    pp.add_argument("--out", metavar="FILE.toml", help="write the TOML to FILE")
+    pp.add_argument("--describe", action="store_true", help="print a table of fields, units and meanings")
+    pp.set_defaults(func=cmd_params)
+    return ap
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    ap = make_parser()
+    args = ap.parse_args(argv)
+    if not getattr(args, "func", None):
+        ap.print_help()
+        return 2
+    try:
+        return args.func(args)
+    except (GeardynError, ValueError) as e:
+        print(f"geardyn: error: {e}", file=sys.stderr)
+        return 2
+    except IntegrationError as e:
+        print(f"geardyn: integration failed: {e}", file=sys.stderr)
+        return 3
+    except KeyboardInterrupt:
+        print("geardyn: interrupted", file=sys.stderr)
+        return 130
+    except OSError as e:
+        print(f"geardyn: error: {e}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

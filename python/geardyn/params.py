@@ -1,0 +1,312 @@
+"""Typed, immutable, validated parameter sets.
+
+Field names are the seed paper's symbols (SI units; phases in rad, the pressure
+angle `alpha_deg` in degrees, the input speed `speed_rpm` in r/min). Every field
+carries its unit, its rule and a description in its metadata: the one source of
+truth for validation messages, TOML keys, `--set` on the CLI and the docs.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, ClassVar, Mapping
+
+from . import _rules as R
+from .errors import ParameterError
+
+
+def _f(default: Any, unit: str, rule: R.Rule, doc: str) -> Any:
+    return field(default=default, metadata={"unit": unit, "rule": rule, "doc": doc})
+
+
+class _ParamSet:
+    """Behaviour shared by the parameter sets (validation, replace, TOML)."""
+
+    MODELS: ClassVar[tuple[str, ...]] = ()
+
+    def __post_init__(self) -> None:
+        for f in dataclasses.fields(self):
+            v = getattr(self, f.name)
+            rule: R.Rule = f.metadata["rule"]
+            if rule.kind == "seq" and isinstance(v, list):
+                object.__setattr__(self, f.name, tuple(v))
+                v = tuple(v)
+            if rule.kind == "real" and isinstance(v, int) and not isinstance(v, bool):
+                object.__setattr__(self, f.name, float(v))
+                v = float(v)
+            if not rule.ok(v):
+                raise ParameterError(
+                    f"invalid parameter '{f.name}' = {v!r} ({f.metadata['unit'] or 'dimensionless'}): "
+                    f"allowed {rule.allowed}"
+                )
+        self._check_relations()
+
+    def _check_relations(self) -> None:  # pragma: no cover - overridden
+        pass
+
+    # -- construction -------------------------------------------------------
+    @classmethod
+    def field_names(cls) -> tuple[str, ...]:
+        return tuple(f.name for f in dataclasses.fields(cls))  # type: ignore[arg-type]
+
+    @classmethod
+    def field_info(cls, name: str) -> Mapping[str, Any]:
+        for f in dataclasses.fields(cls):  # type: ignore[arg-type]
+            if f.name == name:
+                return f.metadata
+        raise ParameterError(cls._unknown(name))
+
+    @classmethod
+    def _unknown(cls, name: str) -> str:
+        hint = R.closest(name, cls.field_names())
+        msg = f"unknown parameter '{name}' for {cls.__name__}"
+        return msg + (f" (did you mean '{hint}'?)" if hint else f"; known: {', '.join(cls.field_names())}")
+
+    @classmethod
+    def from_dict(cls, data: Mapping[str, Any], base: "_ParamSet | None" = None):
+        """Builds a set from a mapping; unknown keys are rejected with a hint."""
+        for k in data:
+            if k not in cls.field_names():
+                raise ParameterError(cls._unknown(k))
+        start = dataclasses.asdict(base) if base is not None else {}
+        start.update(data)
+        return cls(**start)
+
+    def replace(self, **changes: Any):
+        """A new parameter set with `changes` applied (validated)."""
+        for k in changes:
+            if k not in self.field_names():
+                raise ParameterError(self._unknown(k))
+        return dataclasses.replace(self, **changes)  # type: ignore[type-var]
+
+    def to_dict(self) -> dict[str, Any]:
+        d = dataclasses.asdict(self)  # type: ignore[call-overload]
+        return {k: (list(v) if isinstance(v, tuple) else v) for k, v in d.items()}
+
+    # -- TOML ---------------------------------------------------------------
+    def to_toml(self, path: str | Path | None = None) -> str:
+        """Writes the set as TOML (to `path` if given) and returns the text."""
+        import tomli_w
+
+        text = f"# geardyn parameter set ({type(self).__name__}); SI units, see docs/model.md\n"
+        text += tomli_w.dumps(self.to_dict())
+        if path is not None:
+            Path(path).write_text(text)
+        return text
+
+    def describe(self) -> str:
+        """A table of every field with its value, unit and meaning."""
+        rows = []
+        for f in dataclasses.fields(self):  # type: ignore[arg-type]
+            rows.append(f"{f.name:<14} {getattr(self, f.name)!s:<22} {f.metadata['unit']:<10} {f.metadata['doc']}")
+        return "\n".join(rows)
+
+    def core_dict(self) -> dict[str, Any]:
+        """The flat record handed to the Rust core."""
+        return self.to_dict()
+
+
+@dataclass(frozen=True)
+class GearParams(_ParamSet):
+    """Parameters of the 8-DOF gear-rotor-bearing model and its 2-DOF torsional reduction.
+
+    Defaults are Table 1 of Zhou et al. (2015) with the values that paper leaves
+    open fixed as in docs/model.md (contact ratio 1.557, k_d/k_s = 1.5, 800 r/min).
+    """
+
+    MODELS: ClassVar[tuple[str, ...]] = ("gear8", "torsional2")
+
+    model: str = _f("gear8", "", R.choice("gear8", "torsional2"), "model: 8-DOF lateral-torsional or 2-DOF torsional (Eq. 8)")
+    z1: int = _f(20, "", R.TEETH, "teeth of the driving gear")
+    z2: int = _f(20, "", R.TEETH, "teeth of the driven gear")
+    rb1: float = _f(0.1, "m", R.POSITIVE, "base radius of the driving gear")
+    rb2: float = _f(0.1, "m", R.POSITIVE, "base radius of the driven gear")
+    m1: float = _f(100.0, "kg", R.POSITIVE, "mass of the driving gear")
+    m2: float = _f(100.0, "kg", R.POSITIVE, "mass of the driven gear")
+    J1: float = _f(1.0, "kg m^2", R.POSITIVE, "moment of inertia of the driving gear")
+    J2: float = _f(1.0, "kg m^2", R.POSITIVE, "moment of inertia of the driven gear")
+    Jd: float = _f(0.3, "kg m^2", R.POSITIVE, "moment of inertia of the input (driver)")
+    Jl: float = _f(0.3, "kg m^2", R.POSITIVE, "moment of inertia of the output (load)")
+    alpha_deg: float = _f(20.0, "deg", R.interval(0.0, 90.0), "pressure angle")
+    km: float = _f(5e8, "N/m", R.POSITIVE, "mean mesh stiffness")
+    cm: float = _f(1.2e3, "N s/m", R.NONNEG, "mesh damping")
+    rho1: float = _f(1.5e-5, "m", R.NONNEG, "eccentricity of the driving gear")
+    rho2: float = _f(1.5e-5, "m", R.NONNEG, "eccentricity of the driven gear")
+    kt1: float = _f(9e6, "N m/rad", R.POSITIVE, "torsional stiffness of shaft 1 (driver to gear 1)")
+    kt2: float = _f(9e6, "N m/rad", R.POSITIVE, "torsional stiffness of shaft 2 (gear 2 to load)")
+    ct1: float = _f(4e2, "N m s/rad", R.NONNEG, "torsional damping of shaft 1")
+    ct2: float = _f(4e2, "N m s/rad", R.NONNEG, "torsional damping of shaft 2")
+    kx1: float = _f(1e8, "N/m", R.POSITIVE, "lateral stiffness of bearing 1, x")
+    ky1: float = _f(1e8, "N/m", R.POSITIVE, "lateral stiffness of bearing 1, y")
+    kx2: float = _f(1e8, "N/m", R.POSITIVE, "lateral stiffness of bearing 2, x")
+    ky2: float = _f(1e8, "N/m", R.POSITIVE, "lateral stiffness of bearing 2, y")
+    cx1: float = _f(5e2, "N s/m", R.NONNEG, "lateral damping of bearing 1, x")
+    cy1: float = _f(5e2, "N s/m", R.NONNEG, "lateral damping of bearing 1, y")
+    cx2: float = _f(5e2, "N s/m", R.NONNEG, "lateral damping of bearing 2, x")
+    cy2: float = _f(5e2, "N s/m", R.NONNEG, "lateral damping of bearing 2, y")
+    em: float = _f(2e-5, "m", R.FINITE, "mean static transmission error")
+    er: float = _f(3e-5, "m", R.NONNEG, "amplitude of the static transmission error (error fluctuation)")
+    Tdm: float = _f(400.0, "N m", R.FINITE, "mean driving torque")
+    Tlm: float = _f(400.0, "N m", R.FINITE, "mean load torque")
+    Tdr: float = _f(300.0, "N m", R.NONNEG, "amplitude of the driving torque fluctuation")
+    Tlr: float = _f(300.0, "N m", R.NONNEG, "amplitude of the load torque fluctuation")
+    b: float = _f(4e-5, "m", R.NONNEG, "half of the gear backlash")
+    g: float = _f(9.81, "m/s^2", R.FINITE, "gravity (acts along -y)")
+    eps: float = _f(1.557, "", R.interval(1.0, 2.0), "contact ratio (rectangular stiffness)")
+    kd_ks: float = _f(1.5, "", R.Rule("real", lo=1.0, lo_open=False), "double- to single-tooth stiffness ratio")
+    phi_m: float = _f(0.0, "rad", R.FINITE, "phase of the static transmission error")
+    phi_d: float = _f(0.0, "rad", R.FINITE, "phase of the driving torque fluctuation")
+    phi_l: float = _f(0.0, "rad", R.FINITE, "phase of the load torque fluctuation")
+    speed_rpm: float = _f(800.0, "r/min", R.POSITIVE, "input (driving gear) speed")
+    stiffness: str = _f("rectangular", "", R.choice("rectangular", "harmonic", "fourier", "constant"), "shape of the mesh stiffness k(t)")
+    phi_k: float = _f(0.0, "rad", R.FINITE, "phase of the mesh stiffness (time shift phi_k / w_m)")
+    k_amp: float = _f(0.2, "", R.interval(-1.0, 1.0), "relative amplitude a of the harmonic stiffness k_m (1 + a cos(w_m t + phi_k))")
+    k_cos: tuple = _f((), "", R.SEQ, "relative cosine coefficients of the Fourier stiffness")
+    k_sin: tuple = _f((), "", R.SEQ, "relative sine coefficients of the Fourier stiffness")
+    mesh_damping: str = _f("contact", "", R.choice("contact", "always"), "mesh damping only in contact (Eq. 3) or always on (Eq. 8)")
+
+    def _check_relations(self) -> None:
+        if not math.isclose(self.rb2 / self.rb1, self.z2 / self.z1, rel_tol=1e-9):
+            raise ParameterError(
+                f"invalid parameter 'rb2' = {self.rb2!r} (m): allowed rb2 = rb1 * z2 / z1 = "
+                f"{self.rb1 * self.z2 / self.z1!r} (base radii of a gear pair are proportional to the teeth)"
+            )
+        if self.stiffness == "fourier":
+            total = sum(abs(a) for a in self.k_cos) + sum(abs(a) for a in self.k_sin)
+            if total >= 1.0:
+                raise ParameterError(
+                    f"invalid parameter 'k_cos'/'k_sin' (sum of |coefficients| = {total:g}): allowed a sum < 1 "
+                    "(the stiffness must stay positive)"
+                )
+
+    # -- derived quantities -------------------------------------------------
+    @property
+    def w1(self) -> float:
+        """Driving gear speed (rad/s)."""
+        return 2.0 * math.pi * self.speed_rpm / 60.0
+
+    @property
+    def f_r(self) -> float:
+        """Rotational frequency of the driving gear (Hz)."""
+        return self.speed_rpm / 60.0
+
+    @property
+    def f_m(self) -> float:
+        """Mesh frequency (Hz)."""
+        return self.z1 * self.f_r
+
+    @property
+    def mesh_period(self) -> float:
+        """Mesh period T_m (s)."""
+        return 1.0 / self.f_m
+
+    @property
+    def revolution_period(self) -> float:
+        """Period of one revolution of the driving gear T1 (s)."""
+        return 1.0 / self.f_r
+
+    @property
+    def excitation_period(self) -> float:
+        """Common period of all excitations T = T1 z2 / gcd(z1, z2) (s)."""
+        return self.revolution_period * self.z2 / math.gcd(self.z1, self.z2)
+
+
+@dataclass(frozen=True)
+class SdofParams(_ParamSet):
+    """The classic dimensionless single-DOF gear pair (Kahraman & Singh, JSV 146(1), 1991).
+
+    x'' + 2 zeta x' + k(tau) f(x) = F_m + sum_i F_ti (i Omega)^2 cos(i Omega tau),
+    k(tau) = 1 + sum_j k_cos[j] cos((j+1) Omega tau), f the dead zone of half-width b.
+    """
+
+    MODELS: ClassVar[tuple[str, ...]] = ("sdof",)
+
+    model: str = _f("sdof", "", R.choice("sdof"), "model: dimensionless single-DOF gear pair")
+    zeta: float = _f(0.05, "", R.NONNEG, "damping ratio")
+    fm: float = _f(0.1, "", R.FINITE, "mean dimensionless load F_m")
+    omega: float = _f(0.5, "", R.POSITIVE, "dimensionless mesh frequency Omega")
+    b: float = _f(1.0, "", R.NONNEG, "dimensionless half-backlash")
+    k_cos: tuple = _f((-0.2, -0.1, -0.05), "", R.SEQ, "relative cosine coefficients of k(tau)")
+    ft: tuple = _f((0.01, 0.004, 0.002), "", R.SEQ, "transmission-error harmonics F_ti")
+
+    def _check_relations(self) -> None:
+        total = sum(abs(a) for a in self.k_cos)
+        if total >= 1.0:
+            raise ParameterError(
+                f"invalid parameter 'k_cos' (sum of |coefficients| = {total:g}): allowed a sum < 1 (k must stay positive)"
+            )
+
+    @property
+    def excitation_period(self) -> float:
+        return 2.0 * math.pi / self.omega
+
+    @property
+    def mesh_period(self) -> float:
+        return self.excitation_period
+
+    @property
+    def revolution_period(self) -> float:
+        return self.excitation_period
+
+
+ParamSet = GearParams | SdofParams
+
+_CLASSES: dict[str, type] = {"gear8": GearParams, "torsional2": GearParams, "sdof": SdofParams}
+
+
+def params_class(model: str) -> type:
+    """The parameter class of a model name."""
+    try:
+        return _CLASSES[model]
+    except KeyError:
+        raise ParameterError(f"invalid parameter 'model' = {model!r}: allowed one of {', '.join(map(repr, _CLASSES))}") from None
+
+
+def load_params(path: str | Path, base: ParamSet | None = None) -> ParamSet:
+    """Reads a TOML parameter file. Keys not given take the values of `base`
+    (default: the preset of the file's `model`, `zhou2015` for gear models)."""
+    try:
+        import tomllib
+    except ModuleNotFoundError:  # Python < 3.11
+        import tomli as tomllib  # type: ignore[no-redef]
+
+    p = Path(path)
+    try:
+        data = tomllib.loads(p.read_text())
+    except FileNotFoundError:
+        raise ParameterError(f"parameter file '{p}' does not exist") from None
+    except tomllib.TOMLDecodeError as e:
+        raise ParameterError(f"parameter file '{p}' is not valid TOML: {e}") from None
+    model = data.get("model", base.model if base is not None else "gear8")
+    cls = params_class(model)
+    if base is None or not isinstance(base, cls):
+        from . import presets
+
+        base = presets.default_for(model)
+    return cls.from_dict(data, base=base)
+
+
+def parse_assignment(text: str, cls: type = GearParams) -> tuple[str, Any]:
+    """Parses a `name=value` string (CLI `--set`) into a typed pair."""
+    if "=" not in text:
+        raise ParameterError(f"--set expects NAME=VALUE, got {text!r}")
+    name, raw = (s.strip() for s in text.split("=", 1))
+    info = cls.field_info(name)
+    rule: R.Rule = info["rule"]
+    try:
+        if rule.kind == "int":
+            value: Any = int(raw)
+        elif rule.kind == "real":
+            value = float(raw)
+        elif rule.kind == "seq":
+            value = tuple(float(v) for v in raw.strip("[]()").split(",") if v.strip())
+        elif rule.kind == "bool":
+            value = raw.lower() in ("1", "true", "yes", "on")
+        else:
+            value = raw
+    except ValueError:
+        raise ParameterError(f"invalid parameter '{name}' = {raw!r}: allowed {rule.allowed}") from None
+    return name, value

@@ -1,0 +1,43 @@
+"""Built-in parameter sets."""
+
+from __future__ import annotations
+
+from .errors import ParameterError
+from .params import GearParams, SdofParams
+
+
+def zhou2015() -> GearParams:
+    """Table 1 of Zhou et al. (2015) with the documented defaults, 800 r/min."""
+    return GearParams()
+
+
+def shen2dof() -> GearParams:
+    """The 2-DOF torsional model of Eq. 8 ("Shen [36]") with the Table 1 values,
+    damping always on, at 4000 r/min (Fig. 4)."""
+    return GearParams(model="torsional2", mesh_damping="always", speed_rpm=4000.0)
+
+
+def kahraman_singh1991() -> SdofParams:
+    """The dimensionless single-DOF gear pair of Kahraman & Singh (1991)."""
+    return SdofParams()
+
+
+PRESETS = {"zhou2015": zhou2015, "shen2dof": shen2dof, "kahraman_singh1991": kahraman_singh1991}
+
+
+def get(name: str):
+    """A preset by name."""
+    try:
+        return PRESETS[name]()
+    except KeyError:
+        from ._rules import closest
+
+        hint = closest(name, list(PRESETS))
+        raise ParameterError(
+            f"unknown preset '{name}'" + (f" (did you mean '{hint}'?)" if hint else "") + f"; allowed: {', '.join(PRESETS)}"
+        ) from None
+
+
+def default_for(model: str):
+    """The preset a model's TOML file starts from."""
+    return {"gear8": zhou2015, "torsional2": shen2dof, "sdof": kahraman_singh1991}[model]()

@@ -1,0 +1,117 @@
+"""The result of a simulation: times, states, derived observables."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from functools import cached_property
+from typing import Any
+
+import numpy as np
+
+from . import _core
+
+
+@dataclass(frozen=True, eq=False)
+class Trajectory:
+    """A simulated trajectory.
+
+    Attributes
+    ----------
+    t : (n,) array of times (s; dimensionless time for the SDOF model).
+    x : (n, dim) array of states, columns named by `state_names`.
+    params : the parameter set that produced it.
+    method : the integrator used.
+    stats : step, RHS-evaluation and contact-event counts of the recorded run.
+    """
+
+    t: np.ndarray
+    x: np.ndarray
+    params: Any
+    method: str
+    stats: dict = field(default_factory=dict)
+    state_names: tuple[str, ...] = ()
+    observable_names: tuple[str, ...] = ()
+
+    def __len__(self) -> int:
+        return len(self.t)
+
+    @cached_property
+    def _observables(self) -> np.ndarray:
+        return _core.observe(self.params.model, self.params.core_dict(), np.ascontiguousarray(self.t), np.ascontiguousarray(self.x))
+
+    def __getitem__(self, name: str) -> np.ndarray:
+        """A state component (`"y1"`, `"dth1"`) or an observable (`"delta"`, `"mesh_force"`)."""
+        if name in self.state_names:
+            return self.x[:, self.state_names.index(name)]
+        if name in self.observable_names:
+            return self._observables[:, self.observable_names.index(name)]
+        from ._rules import closest
+        from .errors import ParameterError
+
+        names = self.state_names + self.observable_names
+        hint = closest(name, names)
+        raise ParameterError(
+            f"unknown quantity '{name}'" + (f" (did you mean '{hint}'?)" if hint else "") + f"; allowed: {', '.join(names)}"
+        )
+
+    @property
+    def names(self) -> tuple[str, ...]:
+        return self.state_names + self.observable_names
+
+    @property
+    def delta(self) -> np.ndarray:
+        """Dynamic transmission error along the line of action (m)."""
+        return self["delta"]
+
+    @property
+    def mesh_force(self) -> np.ndarray:
+        """Dynamic mesh force F_m (N)."""
+        return self["mesh_force"]
+
+    @property
+    def stiffness(self) -> np.ndarray:
+        """Mesh stiffness k(t) at the output times (N/m)."""
+        return self["stiffness"]
+
+    @property
+    def final_state(self) -> np.ndarray:
+        return self.x[-1].copy()
+
+    def to_xarray(self):
+        """An `xarray.Dataset` with every state and observable over `time`."""
+        import xarray as xr
+
+        from . import __version__
+
+        data = {n: ("time", self.x[:, i]) for i, n in enumerate(self.state_names)}
+        obs = self._observables
+        data.update({n: ("time", obs[:, i]) for i, n in enumerate(self.observable_names)})
+        ds = xr.Dataset(data, coords={"time": self.t})
+        ds["time"].attrs["units"] = "s" if self.params.model != "sdof" else "1"
+        units = _units(self.params.model)
+        for n, u in units.items():
+            if n in ds:
+                ds[n].attrs["units"] = u
+        ds.attrs.update(
+            {
+                "geardyn_version": __version__,
+                "model": self.params.model,
+                "method": self.method,
+                "params_toml": self.params.to_toml(),
+                **{f"stats_{k}": int(v) for k, v in self.stats.items()},
+            }
+        )
+        return ds
+
+
+def _units(model: str) -> dict[str, str]:
+    if model == "sdof":
+        return {}
+    u = {"delta": "m", "delta_dot": "m/s", "mesh_force": "N", "stiffness": "N/m", "ste": "m"}
+    for n in ("x1", "y1", "x2", "y2"):
+        u[n] = "m"
+        u["d" + n] = "m/s"
+    for n in ("th_d", "th1", "th2", "th_l", "th_a", "th_b"):
+        u[n] = "rad"
+        u["d" + n] = "rad/s"
+    return u
