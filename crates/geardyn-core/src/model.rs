@@ -71,6 +71,15 @@ pub trait Model: Send + Sync {
     /// Derived observables at a state (mode taken from the state itself).
     fn observe(&self, _t: f64, _x: &[f64], _out: &mut [f64]) {}
 
+    /// Right-hand side with the mode read from the state itself (the plain
+    /// piecewise form of fixed-step codes). Models may override it to share
+    /// work between the switching functions and the force law.
+    #[inline]
+    fn rhs_plain(&self, t: f64, x: &[f64], dx: &mut [f64]) {
+        let mode = self.mode_at(t, x);
+        self.rhs(t, x, mode, dx);
+    }
+
     /// Mode of a state, read from the state itself (signs of the switching
     /// functions, time phase at `t`). Allocation-free for up to 8 switching
     /// functions.

@@ -57,10 +57,7 @@ pub fn integrate<M: Model + ?Sized, O: Observer>(
     for i in 1..=nsteps {
         let t_next = if i == nsteps { t_end } else { t0 + i as f64 * opts.dt };
         let h = t_next - t;
-        let f = |tt: f64, xx: &[f64], out: &mut [f64]| {
-            let mode = model.mode_at(tt, xx);
-            model.rhs(tt, xx, mode, out);
-        };
+        let f = |tt: f64, xx: &[f64], out: &mut [f64]| model.rhs_plain(tt, xx, out);
         f(t, x, k1);
         for j in 0..n {
             xs[j] = x[j] + 0.5 * h * k1[j];

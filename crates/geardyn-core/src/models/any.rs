@@ -91,6 +91,10 @@ impl Model for AnyModel {
         delegate!(self, m => m.observe(t, x, out))
     }
     #[inline]
+    fn rhs_plain(&self, t: f64, x: &[f64], dx: &mut [f64]) {
+        delegate!(self, m => m.rhs_plain(t, x, dx))
+    }
+    #[inline]
     fn mode_at(&self, t: f64, x: &[f64]) -> Mode {
         delegate!(self, m => m.mode_at(t, x))
     }

@@ -241,6 +241,63 @@ impl Gear8 {
         Ok(q)
     }
 
+    /// Right-hand side in the frozen `mode`, or in the mode of the state itself.
+    #[inline(always)]
+    fn eval(&self, t: f64, x: &[f64], mode: Option<Mode>, dx: &mut [f64]) {
+        let p = &self.p;
+        let (thd, x1, y1, th1, x2, y2, th2, thl) = (x[0], x[1], x[2], x[3], x[4], x[5], x[6], x[7]);
+        let (vd, vx1, vy1, v1, vx2, vy2, v2, vl) = (x[8], x[9], x[10], x[11], x[12], x[13], x[14], x[15]);
+        let (s1, c1) = (self.w1 * t + th1).sin_cos();
+        let (s2, c2) = (self.w2 * t + th2).sin_cos();
+        let dphi1 = self.w1 + v1;
+        let dphi2 = self.w2 + v2;
+        let ste = self.ste.value(t);
+        let dste = self.ste.rate(t);
+        let delta = p.rb1 * th1 - p.rb2 * th2
+            + (x1 + p.rho1 * c1 - x2 - p.rho2 * c2) * self.sa
+            + (y1 + p.rho1 * s1 - y2 - p.rho2 * s2) * self.ca
+            - ste;
+        let ddelta = p.rb1 * v1 - p.rb2 * v2
+            + (vx1 - p.rho1 * dphi1 * s1 - vx2 + p.rho2 * dphi2 * s2) * self.sa
+            + (vy1 + p.rho1 * dphi1 * c1 - vy2 - p.rho2 * dphi2 * c2) * self.ca
+            - dste;
+        // Frozen mode (accurate integrators) or the mode read from this state.
+        let mode = mode.unwrap_or_else(|| Mode {
+            contact: if delta > p.b {
+                1
+            } else if delta < -p.b {
+                -1
+            } else {
+                0
+            },
+            phase: self.mesh.phase(t),
+        });
+        let k = self.mesh.value(t, mode.phase);
+        let f = mesh::mesh_force(mode.contact, delta, ddelta, k, p.cm, p.b, p.damping);
+
+        // Gear 1: the 3x3 block [m 0 -m rho s; 0 m m rho c; -m rho s, m rho c, J + m rho^2]
+        // has the exact solution J th'' = F_th + rho (s F_x - c F_y).
+        let fx1 = p.m1 * p.rho1 * dphi1 * dphi1 * c1 - f * self.sa - p.cx1 * vx1 - p.kx1 * x1;
+        let fy1 = p.m1 * p.rho1 * dphi1 * dphi1 * s1 - f * self.ca - p.m1 * p.g - p.cy1 * vy1 - p.ky1 * y1;
+        let ft1 = -p.ct1 * (v1 - vd) - p.kt1 * (th1 - thd) - f * p.rb1;
+        let a1 = (ft1 + p.rho1 * (s1 * fx1 - c1 * fy1)) / p.j1;
+        // Gear 2, mesh force with the opposite sign, shaft 2 to the load.
+        let fx2 = p.m2 * p.rho2 * dphi2 * dphi2 * c2 + f * self.sa - p.cx2 * vx2 - p.kx2 * x2;
+        let fy2 = p.m2 * p.rho2 * dphi2 * dphi2 * s2 + f * self.ca - p.m2 * p.g - p.cy2 * vy2 - p.ky2 * y2;
+        let ft2 = -p.ct2 * (v2 - vl) - p.kt2 * (th2 - thl) + f * p.rb2;
+        let a2 = (ft2 + p.rho2 * (s2 * fx2 - c2 * fy2)) / p.j2;
+
+        dx[..8].copy_from_slice(&x[8..16]);
+        dx[8] = (self.td.value(t) - p.ct1 * (vd - v1) - p.kt1 * (thd - th1)) / p.jd;
+        dx[9] = fx1 / p.m1 + p.rho1 * s1 * a1;
+        dx[10] = fy1 / p.m1 - p.rho1 * c1 * a1;
+        dx[11] = a1;
+        dx[12] = fx2 / p.m2 + p.rho2 * s2 * a2;
+        dx[13] = fy2 / p.m2 - p.rho2 * c2 * a2;
+        dx[14] = a2;
+        dx[15] = (-self.tl.value(t) - p.ct2 * (vl - v2) - p.kt2 * (thl - th2)) / p.jl;
+    }
+
     fn length_scale(&self) -> f64 {
         if self.p.b > 0.0 {
             self.p.b
@@ -269,47 +326,12 @@ impl Model for Gear8 {
 
     #[inline]
     fn rhs(&self, t: f64, x: &[f64], mode: Mode, dx: &mut [f64]) {
-        let p = &self.p;
-        let (thd, x1, y1, th1, x2, y2, th2, thl) = (x[0], x[1], x[2], x[3], x[4], x[5], x[6], x[7]);
-        let (vd, vx1, vy1, v1, vx2, vy2, v2, vl) = (x[8], x[9], x[10], x[11], x[12], x[13], x[14], x[15]);
-        let (s1, c1) = (self.w1 * t + th1).sin_cos();
-        let (s2, c2) = (self.w2 * t + th2).sin_cos();
-        let dphi1 = self.w1 + v1;
-        let dphi2 = self.w2 + v2;
-        let ste = self.ste.value(t);
-        let dste = self.ste.rate(t);
-        let delta = p.rb1 * th1 - p.rb2 * th2
-            + (x1 + p.rho1 * c1 - x2 - p.rho2 * c2) * self.sa
-            + (y1 + p.rho1 * s1 - y2 - p.rho2 * s2) * self.ca
-            - ste;
-        let ddelta = p.rb1 * v1 - p.rb2 * v2
-            + (vx1 - p.rho1 * dphi1 * s1 - vx2 + p.rho2 * dphi2 * s2) * self.sa
-            + (vy1 + p.rho1 * dphi1 * c1 - vy2 - p.rho2 * dphi2 * c2) * self.ca
-            - dste;
-        let k = self.mesh.value(t, mode.phase);
-        let f = mesh::mesh_force(mode.contact, delta, ddelta, k, p.cm, p.b, p.damping);
+        self.eval(t, x, Some(mode), dx);
+    }
 
-        // Gear 1: the 3x3 block [m 0 -m rho s; 0 m m rho c; -m rho s, m rho c, J + m rho^2]
-        // has the exact solution J th'' = F_th + rho (s F_x - c F_y).
-        let fx1 = p.m1 * p.rho1 * dphi1 * dphi1 * c1 - f * self.sa - p.cx1 * vx1 - p.kx1 * x1;
-        let fy1 = p.m1 * p.rho1 * dphi1 * dphi1 * s1 - f * self.ca - p.m1 * p.g - p.cy1 * vy1 - p.ky1 * y1;
-        let ft1 = -p.ct1 * (v1 - vd) - p.kt1 * (th1 - thd) - f * p.rb1;
-        let a1 = (ft1 + p.rho1 * (s1 * fx1 - c1 * fy1)) / p.j1;
-        // Gear 2, mesh force with the opposite sign, shaft 2 to the load.
-        let fx2 = p.m2 * p.rho2 * dphi2 * dphi2 * c2 + f * self.sa - p.cx2 * vx2 - p.kx2 * x2;
-        let fy2 = p.m2 * p.rho2 * dphi2 * dphi2 * s2 + f * self.ca - p.m2 * p.g - p.cy2 * vy2 - p.ky2 * y2;
-        let ft2 = -p.ct2 * (v2 - vl) - p.kt2 * (th2 - thl) + f * p.rb2;
-        let a2 = (ft2 + p.rho2 * (s2 * fx2 - c2 * fy2)) / p.j2;
-
-        dx[..8].copy_from_slice(&x[8..16]);
-        dx[8] = (self.td.value(t) - p.ct1 * (vd - v1) - p.kt1 * (thd - th1)) / p.jd;
-        dx[9] = fx1 / p.m1 + p.rho1 * s1 * a1;
-        dx[10] = fy1 / p.m1 - p.rho1 * c1 * a1;
-        dx[11] = a1;
-        dx[12] = fx2 / p.m2 + p.rho2 * s2 * a2;
-        dx[13] = fy2 / p.m2 - p.rho2 * c2 * a2;
-        dx[14] = a2;
-        dx[15] = (-self.tl.value(t) - p.ct2 * (vl - v2) - p.kt2 * (thl - th2)) / p.jl;
+    #[inline]
+    fn rhs_plain(&self, t: f64, x: &[f64], dx: &mut [f64]) {
+        self.eval(t, x, None, dx);
     }
 
     #[inline]
@@ -318,6 +340,7 @@ impl Model for Gear8 {
         g[0] = d - self.p.b;
         g[1] = d + self.p.b;
     }
+
 
     #[inline]
     fn contact_from_signs(&self, above: &[bool]) -> i8 {
