@@ -80,6 +80,46 @@ pub trait Model: Send + Sync {
         self.rhs(t, x, mode, dx);
     }
 
+    /// Called by the event-locating integrators right after a state event of
+    /// switching function `i`, before the step restarts in mode `after`.
+    /// Wrappers such as the variational equations apply the saltation matrix
+    /// here. Default: nothing (the state itself is continuous).
+    fn apply_event(&self, _t: f64, _x: &mut [f64], _i: usize, _before: Mode, _after: Mode) {}
+
+    /// Removes from a difference or tangent vector its components along the
+    /// neutral directions of the model (e.g. the free rotation of a whole gear
+    /// train and its rate), so that divergence is measured in the reduced
+    /// coordinates. Default: nothing.
+    fn remove_neutral(&self, _v: &mut [f64]) {}
+
+    /// Gradient of switching function `i` with respect to the state (into
+    /// `grad`) and its explicit time derivative (returned). Default: central
+    /// finite differences on the state scale (models up to 64 states).
+    fn switching_gradient(&self, t: f64, x: &[f64], i: usize, grad: &mut [f64]) -> f64 {
+        let n = self.dim();
+        let m = self.n_switch();
+        assert!(n <= 64 && m <= 8 && i < m, "switching_gradient: unsupported size");
+        let mut scale = [0.0f64; 64];
+        self.state_scale(&mut scale[..n]);
+        let mut xp = [0.0f64; 64];
+        xp[..n].copy_from_slice(x);
+        let (mut gp, mut gm) = ([0.0f64; 8], [0.0f64; 8]);
+        for j in 0..n {
+            let h = 1e-6 * scale[j].max(1e-300);
+            xp[j] = x[j] + h;
+            self.switching(t, &xp[..n], &mut gp[..m]);
+            xp[j] = x[j] - h;
+            self.switching(t, &xp[..n], &mut gm[..m]);
+            xp[j] = x[j];
+            grad[j] = (gp[i] - gm[i]) / (2.0 * h);
+        }
+        // time step of a fallback without knowledge of the model's time scale
+        let ht = 1e-8 * (1.0 + t.abs());
+        self.switching(t + ht, x, &mut gp[..m]);
+        self.switching(t - ht, x, &mut gm[..m]);
+        (gp[i] - gm[i]) / (2.0 * ht)
+    }
+
     /// Mode of a state, read from the state itself (signs of the switching
     /// functions, time phase at `t`). Allocation-free for up to 8 switching
     /// functions.

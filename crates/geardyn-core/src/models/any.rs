@@ -90,6 +90,15 @@ impl Model for AnyModel {
     fn observe(&self, t: f64, x: &[f64], out: &mut [f64]) {
         delegate!(self, m => m.observe(t, x, out))
     }
+    fn apply_event(&self, t: f64, x: &mut [f64], i: usize, before: Mode, after: Mode) {
+        delegate!(self, m => m.apply_event(t, x, i, before, after))
+    }
+    fn remove_neutral(&self, v: &mut [f64]) {
+        delegate!(self, m => m.remove_neutral(v))
+    }
+    fn switching_gradient(&self, t: f64, x: &[f64], i: usize, grad: &mut [f64]) -> f64 {
+        delegate!(self, m => m.switching_gradient(t, x, i, grad))
+    }
     #[inline]
     fn rhs_plain(&self, t: f64, x: &[f64], dx: &mut [f64]) {
         delegate!(self, m => m.rhs_plain(t, x, dx))

@@ -342,6 +342,36 @@ impl Model for Gear8 {
     }
 
 
+    fn switching_gradient(&self, t: f64, x: &[f64], _i: usize, grad: &mut [f64]) -> f64 {
+        // Both switching functions are delta -+ b: the gradient of delta (Eq. 4).
+        let p = &self.p;
+        let (s1, c1) = (self.w1 * t + x[3]).sin_cos();
+        let (s2, c2) = (self.w2 * t + x[6]).sin_cos();
+        let r1 = p.rho1 * (c1 * self.ca - s1 * self.sa);
+        let r2 = p.rho2 * (c2 * self.ca - s2 * self.sa);
+        grad.iter_mut().for_each(|g| *g = 0.0);
+        grad[1] = self.sa;
+        grad[2] = self.ca;
+        grad[3] = p.rb1 + r1;
+        grad[4] = -self.sa;
+        grad[5] = -self.ca;
+        grad[6] = -p.rb2 - r2;
+        self.w1 * r1 - self.w2 * r2 - self.ste.rate(t)
+    }
+
+    fn remove_neutral(&self, v: &mut [f64]) {
+        // Rigid rotation of the train (th_d = th1 = s / rb1, th2 = th_l = s / rb2)
+        // and its rate: pin th1 (and dth1) to zero along that direction.
+        let ratio = self.p.rb1 / self.p.rb2;
+        for off in [0usize, 8] {
+            let a = v[off + 3];
+            v[off] -= a;
+            v[off + 3] = 0.0;
+            v[off + 6] -= a * ratio;
+            v[off + 7] -= a * ratio;
+        }
+    }
+
     #[inline]
     fn contact_from_signs(&self, above: &[bool]) -> i8 {
         mesh::contact_from_signs(above)
@@ -479,5 +509,67 @@ mod tests {
         for i in 8..16 {
             assert!((a[i] - b[i]).abs() < 1e-6, "{i}: {} {}", a[i], b[i]);
         }
+    }
+}
+
+#[cfg(test)]
+mod gradient_tests {
+    use super::*;
+
+    /// The default finite-difference gradient of the trait, for comparison.
+    struct FdOnly<'a>(&'a Gear8);
+    impl Model for FdOnly<'_> {
+        fn dim(&self) -> usize {
+            16
+        }
+        fn n_switch(&self) -> usize {
+            2
+        }
+        fn rhs(&self, t: f64, x: &[f64], mode: Mode, dx: &mut [f64]) {
+            self.0.rhs(t, x, mode, dx)
+        }
+        fn switching(&self, t: f64, x: &[f64], g: &mut [f64]) {
+            self.0.switching(t, x, g)
+        }
+        fn state_scale(&self, s: &mut [f64]) {
+            self.0.state_scale(s)
+        }
+    }
+
+    #[test]
+    fn analytic_switching_gradient_matches_finite_differences() {
+        let mut p = Gear8Params::zhou2015();
+        p.rho1 = 3e-3;
+        p.rho2 = 2e-3;
+        let m = Gear8::new(p).unwrap();
+        let mut x = m.static_equilibrium().unwrap();
+        x[3] += 0.3;
+        x[6] -= 0.2;
+        let t = 0.0137;
+        let (mut ga, mut gf) = ([0.0; 16], [0.0; 16]);
+        let dta = m.switching_gradient(t, &x, 0, &mut ga);
+        let dtf = FdOnly(&m).switching_gradient(t, &x, 0, &mut gf);
+        for j in 0..16 {
+            assert!((ga[j] - gf[j]).abs() < 1e-6 * (ga[j].abs() + 1e-3), "d/dx{j}: {} vs {}", ga[j], gf[j]);
+        }
+        assert!((dta - dtf).abs() < 1e-5 * dta.abs(), "d/dt: {dta} vs {dtf}");
+    }
+
+    #[test]
+    fn remove_neutral_kills_the_rigid_mode_only() {
+        let m = Gear8::new(Gear8Params::zhou2015()).unwrap();
+        let mut v = [0.0; 16];
+        for (j, r) in [(0, 10.0), (3, 10.0), (6, 10.0), (7, 10.0)] {
+            v[j] = r; // rigid rotation s = 1 with rb = 0.1
+            v[j + 8] = 2.0 * r;
+        }
+        m.remove_neutral(&mut v);
+        assert!(v.iter().all(|a| a.abs() < 1e-12), "{v:?}");
+        let mut w = [0.0; 16];
+        w[1] = 1.0;
+        w[0] = 0.5; // shaft twist th_d - th1
+        m.remove_neutral(&mut w);
+        assert_eq!(w[1], 1.0);
+        assert_eq!(w[0] - w[3], 0.5);
     }
 }

@@ -191,6 +191,12 @@ impl Model for Sdof {
     }
 
     #[inline]
+    fn switching_gradient(&self, _t: f64, _x: &[f64], _i: usize, grad: &mut [f64]) -> f64 {
+        grad[0] = 1.0;
+        grad[1] = 0.0;
+        0.0
+    }
+
     fn contact_from_signs(&self, above: &[bool]) -> i8 {
         mesh::contact_from_signs(above)
     }

@@ -221,6 +221,24 @@ impl Model for Torsional2 {
         g[1] = d + self.b;
     }
 
+    fn switching_gradient(&self, t: f64, _x: &[f64], _i: usize, grad: &mut [f64]) -> f64 {
+        grad[0] = self.ra;
+        grad[1] = -self.rb;
+        grad[2] = 0.0;
+        grad[3] = 0.0;
+        -self.ste.rate(t)
+    }
+
+    fn remove_neutral(&self, v: &mut [f64]) {
+        // rigid rotation th_a = s / R_a, th_b = s / R_b and its rate: pin th_a
+        let ratio = self.ra / self.rb;
+        for off in [0usize, 2] {
+            let a = v[off];
+            v[off] = 0.0;
+            v[off + 1] -= a * ratio;
+        }
+    }
+
     #[inline]
     fn contact_from_signs(&self, above: &[bool]) -> i8 {
         mesh::contact_from_signs(above)
