@@ -16,6 +16,8 @@ from .errors import GeardynError, IntegrationError, ParameterError
 from .params import GearParams, SdofParams, load_params
 from .simulate import model_info, simulate, static_equilibrium
 from .trajectory import Trajectory
+from .spectrum import Peak, Spectrum, amplitude_spectrum, spectrum
+from .chaos01 import ZeroOneResult, zero_one_test
 
 __all__ = [
     "__version__",
@@ -27,6 +29,12 @@ __all__ = [
     "static_equilibrium",
     "model_info",
     "Trajectory",
+    "Spectrum",
+    "Peak",
+    "amplitude_spectrum",
+    "spectrum",
+    "zero_one_test",
+    "ZeroOneResult",
     "GeardynError",
     "ParameterError",
     "IntegrationError",

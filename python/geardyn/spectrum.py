@@ -1,0 +1,269 @@
+"""Amplitude spectra of uniformly sampled signals and of trajectories.
+
+Definitions
+-----------
+For samples x_k = x(t0 + k dt), k = 0..N-1, with the mean (or a linear trend)
+removed and an optional window w_k applied, the single-sided amplitude
+spectrum at f_j = j / (N dt), j = 0..floor(N/2), is
+
+    A_j = s_j |X_j| / sum_k w_k,      X_j = sum_k w_k x_k exp(-2 pi i j k / N),
+
+with s_j = 2 except s_0 = 1 and, for even N, s_{N/2} = 1 (those bins have no
+mirror image). With the rectangular window (w_k = 1) a sinusoid
+A sin(2 pi f t + p) with f = j / (N dt), 0 < j < N/2, gives exactly A_j = A.
+The periodic Hann window w_k = (1 - cos(2 pi k / N)) / 2 is divided by its
+coherent gain sum_k w_k / N = 1/2, so an on-bin sinusoid still peaks at A (its
+two neighbour bins get A/2).
+
+The record must span an integer number of periods of every component for the
+amplitudes to be exact (no leakage): sample at t0 + k dt, k = 0..N-1, with
+N dt a multiple of the period, *without* the end point t0 + N dt.
+`spectrum` drops that end point when a trajectory includes it.
+
+Peaks are labelled as combination tones a f_r + b f_m of the rotational
+frequency f_r and the mesh frequency f_m (sidebands of gear spectra; e.g.
+Randall, "A new method of modeling gear faults", J. Mech. Des. 104, 1982).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from .errors import ParameterError
+
+WINDOWS = ("rect", "hann")
+DETRENDS = ("mean", "linear", "none")
+MIN_SAMPLES = 4
+MAX_A = 40  # largest |a| in a label a f_r + b f_m
+MAX_B = 6  # largest |b|
+
+
+@dataclass(frozen=True)
+class Peak:
+    """A spectral line: bin frequency (Hz), amplitude, and its combination label ("" if none)."""
+
+    frequency: float
+    amplitude: float
+    label: str = ""
+
+
+@dataclass(frozen=True, eq=False)
+class Spectrum:
+    """A single-sided amplitude spectrum.
+
+    Attributes
+    ----------
+    frequency : (m,) bin frequencies j / (N dt) (Hz, or cycles per unit time).
+    amplitude : (m,) amplitudes, in the units of the signal (see module docstring).
+    f_r, f_m : rotational and mesh frequency used to label peaks (optional).
+    window : the window applied ("rect" or "hann").
+    """
+
+    frequency: np.ndarray
+    amplitude: np.ndarray
+    f_r: float | None = None
+    f_m: float | None = None
+    window: str = "rect"
+
+    @property
+    def df(self) -> float:
+        """Frequency resolution 1 / (N dt)."""
+        return float(self.frequency[1] - self.frequency[0])
+
+    def in_orders(self, base: float | str) -> np.ndarray:
+        """Frequencies as orders of `base`: a frequency (Hz) or "f_r" / "f_m"."""
+        if isinstance(base, str):
+            if base not in ("f_r", "f_m"):
+                raise ParameterError(f"invalid argument 'base' = {base!r}: allowed a frequency > 0, 'f_r' or 'f_m'")
+            value = getattr(self, base)
+            if value is None:
+                raise ParameterError(f"invalid argument 'base' = {base!r}: this spectrum has no {base}")
+            base = value
+        _check_positive("base", base)
+        return self.frequency / float(base)
+
+    def peaks(self, n: int = 10, rel_height: float = 1e-3) -> list[Peak]:
+        """The `n` largest local maxima above `rel_height` * max amplitude, largest first.
+
+        With f_r and/or f_m known, each peak gets the label of a combination
+        a f_r + b f_m (|a| <= 40, |b| <= 6, not both 0) within the tolerance
+        max(df / 2, f_r / 100) of its frequency (f_m / 100 without f_r); among
+        several, the smallest |a| + |b| wins, then the smallest |b|, then the
+        nearest. A base that is not known takes coefficient 0 only.
+        """
+        if not isinstance(n, (int, np.integer)) or isinstance(n, bool) or n < 1:
+            raise ParameterError(f"invalid argument 'n' = {n!r}: allowed an integer >= 1")
+        if not (_is_real(rel_height) and 0.0 <= rel_height < 1.0):
+            raise ParameterError(f"invalid argument 'rel_height' = {rel_height!r}: allowed a number >= 0 and < 1")
+        from scipy.signal import find_peaks
+
+        amp = self.amplitude
+        top = float(np.max(amp)) if amp.size else 0.0
+        if top <= 0.0:
+            return []
+        idx, _ = find_peaks(amp, height=rel_height * top)
+        idx = idx[np.argsort(-amp[idx], kind="stable")][:n]
+        return [Peak(float(self.frequency[i]), float(amp[i]), self.label(float(self.frequency[i]))) for i in idx]
+
+    def label(self, f: float) -> str:
+        """The combination label of frequency `f` (see `peaks`); "" if none fits."""
+        if self.f_r is None and self.f_m is None:
+            return ""
+        fr = self.f_r or 0.0
+        fm = self.f_m or 0.0
+        a = np.arange(-MAX_A, MAX_A + 1) if self.f_r is not None else np.zeros(1, dtype=int)
+        b = np.arange(-MAX_B, MAX_B + 1) if self.f_m is not None else np.zeros(1, dtype=int)
+        A, B = (m.ravel() for m in np.meshgrid(a, b))
+        dist = np.abs(A * fr + B * fm - f)
+        tol = max(0.5 * self.df, 0.01 * (fr if self.f_r is not None else fm))
+        ok = (dist <= tol) & ((A != 0) | (B != 0))
+        if not ok.any():
+            return ""
+        A, B, dist = A[ok], B[ok], dist[ok]
+        best = np.lexsort((dist, np.abs(B), np.abs(A) + np.abs(B)))[0]
+        return combination_label(int(A[best]), int(B[best]))
+
+    def to_xarray(self):
+        """An `xarray.DataArray` of the amplitude over `frequency` (f_r, f_m, window in attrs)."""
+        import xarray as xr
+
+        da = xr.DataArray(self.amplitude, coords={"frequency": self.frequency}, dims="frequency", name="amplitude")
+        da["frequency"].attrs["units"] = "Hz"
+        da.attrs["window"] = self.window
+        for k in ("f_r", "f_m"):
+            if getattr(self, k) is not None:
+                da.attrs[k] = float(getattr(self, k))
+        return da
+
+
+def combination_label(a: int, b: int) -> str:
+    """Text of a f_r + b f_m, positive term first: "f_m", "2f_m - f_r", "3f_r - f_m"."""
+    terms = [(c, name) for c, name in ((b, "f_m"), (a, "f_r")) if c != 0]
+    terms.sort(key=lambda t: t[0] < 0)  # stable: f_m first unless it is negative
+    out = ""
+    for i, (c, name) in enumerate(terms):
+        mag = "" if abs(c) == 1 else str(abs(c))
+        if i == 0:
+            out = ("-" if c < 0 else "") + mag + name
+        else:
+            out += (" - " if c < 0 else " + ") + mag + name
+    return out
+
+
+def amplitude_spectrum(
+    signal: Any,
+    dt: float,
+    *,
+    window: str | None = None,
+    detrend: str | None = "mean",
+    f_r: float | None = None,
+    f_m: float | None = None,
+) -> Spectrum:
+    """Single-sided amplitude spectrum of `signal` sampled every `dt` (see module docstring).
+
+    Parameters
+    ----------
+    signal : (N,) real samples at t0 + k dt, k = 0..N-1 (no end point), N >= 4,
+        spanning an integer number of periods for leakage-free amplitudes.
+    dt : sampling step (s), > 0.
+    window : None or "rect" (none), or "hann" (periodic, coherent-gain corrected).
+    detrend : "mean" (default), "linear" or None/"none", applied before the window.
+    f_r, f_m : rotational and mesh frequency (Hz) stored for `Spectrum.peaks` labels.
+    """
+    x = np.asarray(signal, dtype=float)
+    if x.ndim != 1:
+        raise ParameterError(f"invalid argument 'signal': shape {x.shape}, allowed a 1-D array")
+    if x.size < MIN_SAMPLES:
+        raise ParameterError(f"invalid argument 'signal': {x.size} samples, allowed at least {MIN_SAMPLES}")
+    if not np.all(np.isfinite(x)):
+        raise ParameterError("invalid argument 'signal': all values must be finite")
+    _check_positive("dt", dt)
+    for name, v in (("f_r", f_r), ("f_m", f_m)):
+        if v is not None:
+            _check_positive(name, v)
+    win = "rect" if window is None else window
+    if win not in WINDOWS:
+        raise ParameterError(f"invalid argument 'window' = {window!r}: allowed None or one of {', '.join(map(repr, WINDOWS))}")
+    trend = "none" if detrend is None else detrend
+    if trend not in DETRENDS:
+        raise ParameterError(f"invalid argument 'detrend' = {detrend!r}: allowed None or one of {', '.join(map(repr, DETRENDS))}")
+
+    n = x.size
+    if trend == "mean":
+        x = x - x.mean()
+    elif trend == "linear":
+        from scipy.signal import detrend as _detrend
+
+        x = _detrend(x, type="linear")
+    w = 0.5 - 0.5 * np.cos(2.0 * np.pi * np.arange(n) / n) if win == "hann" else np.ones(n)
+    amp = np.abs(np.fft.rfft(w * x)) / w.sum()
+    amp[1 : (n + 1) // 2] *= 2.0  # bins with a negative-frequency mirror
+    freq = np.fft.rfftfreq(n, d=float(dt))
+    amp.flags.writeable = False
+    freq.flags.writeable = False
+    return Spectrum(
+        frequency=freq,
+        amplitude=amp,
+        f_r=None if f_r is None else float(f_r),
+        f_m=None if f_m is None else float(f_m),
+        window=win,
+    )
+
+
+def spectrum(
+    traj: Any,
+    coord: str,
+    *,
+    f_r: float | None = None,
+    f_m: float | None = None,
+    window: str | None = None,
+    detrend: str | None = "mean",
+) -> Spectrum:
+    """Amplitude spectrum of the quantity `coord` of a `Trajectory` (`traj[coord]` over `traj.t`).
+
+    The output times must be uniform. If the record spans an integer number of
+    excitation periods `traj.params.excitation_period` (to 1e-9 relative), its
+    last sample is the end point of that span and is dropped. f_r and f_m
+    default to `params.f_r` and `params.f_m` (gear models) or to
+    f_m = omega / (2 pi) (SDOF model, cycles per unit dimensionless time).
+    """
+    t = np.asarray(traj.t, dtype=float)
+    x = np.asarray(traj[coord], dtype=float)
+    if t.size < MIN_SAMPLES + 1:
+        raise ParameterError(f"invalid argument 'traj': {t.size} samples, allowed at least {MIN_SAMPLES + 1}")
+    steps = np.diff(t)
+    dt = float(steps[0])
+    if not (dt > 0 and np.allclose(steps, dt, rtol=1e-6, atol=0.0)):
+        raise ParameterError(
+            "invalid argument 'traj': output times are not uniformly spaced "
+            f"(steps from {steps.min()!r} to {steps.max()!r}); allowed a uniform time grid"
+        )
+    params = traj.params
+    period = getattr(params, "excitation_period", None)
+    if period:
+        cycles = (t[-1] - t[0]) / period
+        if round(cycles) >= 1 and abs(cycles - round(cycles)) <= 1e-9 * cycles:
+            t, x = t[:-1], x[:-1]
+    if f_r is None:
+        f_r = getattr(params, "f_r", None)
+    if f_m is None:
+        f_m = getattr(params, "f_m", None)
+        if f_m is None and getattr(params, "omega", None) is not None:
+            f_m = params.omega / (2.0 * math.pi)
+    return amplitude_spectrum(x, dt, window=window, detrend=detrend, f_r=f_r, f_m=f_m)
+
+
+def _is_real(v: Any) -> bool:
+    return isinstance(v, (int, float, np.integer, np.floating)) and not isinstance(v, bool)
+
+
+def _check_positive(name: str, v: Any) -> None:
+    if not (_is_real(v) and math.isfinite(v) and v > 0):
+        raise ParameterError(f"invalid argument '{name}' = {v!r}: allowed a finite number > 0")
+
+
+__all__ = ["Spectrum", "Peak", "amplitude_spectrum", "spectrum", "combination_label"]
