@@ -45,6 +45,7 @@ def cmd_simulate(args: argparse.Namespace) -> int:
         method=args.method,
         steps_per_mesh=args.steps_per_mesh,
         save_every=args.save_every,
+        rtol=args.rtol,
     )
     print(f"simulated {len(traj)} outputs of model '{p.model}' to t = {traj.t[-1]:.6g}; {traj.stats['steps']} steps")
     if args.out:
@@ -58,6 +59,28 @@ def cmd_simulate(args: argparse.Namespace) -> int:
         coord = args.coord or ("y1" if p.model == "gear8" else "delta" if p.model == "torsional2" else "x")
         for path in save_trajectory_figures(traj, args.plot, coord):
             print(f"wrote {path}")
+    return 0
+
+
+def cmd_analyze(args: argparse.Namespace) -> int:
+    from .analysis import analyze
+
+    p = build_params(args)
+    an = analyze(p, transient_revolutions=args.transient, samples=args.samples, coord=args.coord,
+                 lyapunov_periods=args.lyapunov_periods, rtol=args.rtol)
+    cl = an.classification
+    print(f"motion: {cl.label} (distinct section points {cl.distinct_points}; contact: {cl.contact})")
+    if an.lyapunov_tangent is not None:
+        lt = an.lyapunov_tangent
+        print(f"lambda_max (tangent, saltation): {lt.largest:.4g} +- {lt.stderr:.2g} 1/s ({lt.per_period:.4g} per period)")
+    if an.lyapunov_two_trajectory is not None:
+        lb = an.lyapunov_two_trajectory
+        print(f"lambda_max (two-trajectory):     {lb.largest:.4g} +- {lb.stderr:.2g} 1/s")
+    if an.K is not None:
+        print(f"0-1 test K = {an.K:.3f}")
+    print("leading peaks: " + ", ".join(f"{pk.label or '?'} {pk.frequency:.1f} Hz ({pk.amplitude:.3g})" for pk in an.peaks[:5]))
+    for kind, path in an.save(args.out).items():
+        print(f"wrote {path}")
     return 0
 
 
@@ -84,13 +107,25 @@ def make_parser() -> argparse.ArgumentParser:
     s.add_argument("--revolutions", type=float, default=50.0, help="revolutions of gear 1 to record (default 50)")
     s.add_argument("--transient", type=float, default=0.0, help="revolutions to discard first (default 0)")
     s.add_argument("--t-end", type=float, help="absolute end time in s (instead of --revolutions)")
-    s.add_argument("--method", default="rk4", help="integrator (default rk4)")
+    s.add_argument("--method", default="dop853", choices=["dop853", "rk4"], help="integrator (default dop853)")
+    s.add_argument("--rtol", type=float, default=1e-9, help="DOP853 relative tolerance (default 1e-9)")
     s.add_argument("--steps-per-mesh", type=int, default=200, help="RK4 steps per mesh period (default 200)")
     s.add_argument("--save-every", type=int, default=1, help="record every N-th step (default 1)")
     s.add_argument("--out", metavar="FILE.nc", help="write the trajectory as NetCDF")
     s.add_argument("--plot", metavar="DIR", help="write waveform.png and phase_portrait.png into DIR")
     s.add_argument("--coord", help="coordinate to plot (default y1 for the 8-DOF model)")
     s.set_defaults(func=cmd_simulate)
+
+    a = sub.add_parser("analyze", help="classify one operating point: Poincare map, spectrum, Lyapunov, 0-1 test, four-panel figure",
+                       description="Run to steady state and compute the paper's four views plus the numbers that decide the motion type.")
+    _param_args(a)
+    a.add_argument("--transient", type=float, default=200.0, help="transient revolutions of gear 1 (default 200)")
+    a.add_argument("--samples", type=int, default=100, help="sampled excitation periods = Poincare points (default 100)")
+    a.add_argument("--lyapunov-periods", type=int, default=100, help="periods averaged for lambda_max (default 100; 0 = skip)")
+    a.add_argument("--coord", help="response to show (default y1 for the 8-DOF model)")
+    a.add_argument("--rtol", type=float, default=1e-9, help="DOP853 relative tolerance (default 1e-9)")
+    a.add_argument("--out", required=True, metavar="DIR", help="output folder (four_panel.png, analysis.json, analysis.nc)")
+    a.set_defaults(func=cmd_analyze)
 
     pp = sub.add_parser("params", help="print or write a parameter set as TOML",
                         description="Print a parameter set (preset plus changes) as TOML, or write it to a file.")

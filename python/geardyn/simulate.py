@@ -11,7 +11,12 @@ from .errors import ParameterError
 from .params import GearParams, SdofParams
 from .trajectory import Trajectory
 
-METHODS = ("rk4",)
+METHODS = ("dop853", "rk4")
+
+
+def check_method(method: str) -> None:
+    if method not in METHODS:
+        raise ParameterError(f"invalid argument 'method' = {method!r}: allowed one of {', '.join(map(repr, METHODS))}")
 
 
 def model_info(p: GearParams | SdofParams) -> dict:
@@ -34,11 +39,16 @@ def simulate(
     *,
     x0: Sequence[float] | np.ndarray | None = None,
     t0: float = 0.0,
-    method: str = "rk4",
+    method: str = "dop853",
     steps_per_mesh: int = 200,
     save_every: int = 1,
     revolutions: float | None = None,
     transient_revolutions: float = 0.0,
+    rtol: float = 1e-9,
+    atol: Sequence[float] | np.ndarray | None = None,
+    samples_per_mesh: int | None = 50,
+    t_eval: Sequence[float] | np.ndarray | None = None,
+    max_steps: int = 50_000_000,
 ) -> Trajectory:
     """Integrates the model of `p` and returns the recorded `Trajectory`.
 
@@ -48,14 +58,20 @@ def simulate(
     t_end : absolute end time (s). The run covers [t0, t_end]; excitations use absolute time.
     x0 : start state (16 values for the 8-DOF model); default: `static_equilibrium(p)`.
     t0 : start time (s).
-    method : "rk4" (fixed step, paper-faithful).
+    method : "dop853" (default: adaptive 8th order, contact events located, lands on
+        every stiffness switch) or "rk4" (fixed step, paper-faithful).
     steps_per_mesh : RK4 steps per mesh period, dt = T_m / steps_per_mesh.
-    save_every : record every N-th step (the first and last state always).
+    save_every : RK4: record every N-th step (the first and last state always).
+    rtol, atol : DOP853 relative tolerance and absolute tolerances (one per state;
+        default rtol times the model's state scale, see docs/numerics.md).
+    samples_per_mesh : DOP853: uniform outputs per mesh period from the dense
+        output (None: the natural step ends, which are not uniform).
+    t_eval : DOP853: explicit output times (absolute), instead of samples_per_mesh.
+    max_steps : DOP853: step limit before an IntegrationError.
     revolutions : instead of `t_end`, record this many revolutions of gear 1 ...
     transient_revolutions : ... after discarding this many (integrated, not recorded).
     """
-    if method not in METHODS:
-        raise ParameterError(f"invalid argument 'method' = {method!r}: allowed one of {', '.join(map(repr, METHODS))}")
+    check_method(method)
     _positive_int("steps_per_mesh", steps_per_mesh)
     _positive_int("save_every", save_every)
     if not (np.isfinite(transient_revolutions) and transient_revolutions >= 0):
@@ -76,11 +92,37 @@ def simulate(
     d = p.core_dict()
     info = _core.model_info(p.model, d)
     x = _start_state(p, x0, info["dim"])
-    dt = info["mesh_period"] / steps_per_mesh
-    if t_rec > t0:
-        _, xt, _ = _core.integrate_rk4(p.model, d, x, float(t0), t_rec, dt, 1 << 62)
-        x = np.ascontiguousarray(xt[-1])
-    t, xs, stats = _core.integrate_rk4(p.model, d, x, t_rec, float(t_end), dt, int(save_every))
+    if method == "rk4":
+        dt = info["mesh_period"] / steps_per_mesh
+        if t_rec > t0:
+            _, xt, _ = _core.integrate_rk4(p.model, d, x, float(t0), t_rec, dt, 1 << 62)
+            x = np.ascontiguousarray(xt[-1])
+        t, xs, stats = _core.integrate_rk4(p.model, d, x, t_rec, float(t_end), dt, int(save_every))
+    else:
+        if not (np.isfinite(rtol) and 1e-15 <= rtol < 1):
+            raise ParameterError(f"invalid argument 'rtol' = {rtol!r}: allowed 1e-15 <= rtol < 1")
+        at = None
+        if atol is not None:
+            at = np.ascontiguousarray(np.asarray(atol, dtype=float).ravel())
+            if at.shape != (info["dim"],) or not np.all(at > 0):
+                raise ParameterError(f"invalid argument 'atol': allowed {info['dim']} positive values")
+        if t_rec > t0:
+            _, xt, _ = _core.integrate_dop853(p.model, d, x, float(t0), t_rec, rtol=rtol, atol=at,
+                                              t_eval=np.array([t_rec]), max_steps=max_steps)
+            x = np.ascontiguousarray(xt[-1])
+        if t_eval is not None:
+            te = np.ascontiguousarray(np.asarray(t_eval, dtype=float).ravel())
+            if np.any(np.diff(te) < 0) or not np.all(np.isfinite(te)):
+                raise ParameterError("invalid argument 't_eval': allowed finite, increasing times")
+        elif samples_per_mesh is not None:
+            _positive_int("samples_per_mesh", samples_per_mesh)
+            h = info["mesh_period"] / samples_per_mesh
+            n = int(np.floor((t_end - t_rec) / h * (1 + 1e-12)))
+            te = t_rec + h * np.arange(1, n + 1)
+        else:
+            te = None
+        t, xs, stats = _core.integrate_dop853(p.model, d, x, t_rec, float(t_end), rtol=rtol, atol=at, t_eval=te,
+                                              max_steps=max_steps)
     return Trajectory(
         t=t,
         x=xs,

@@ -4,10 +4,12 @@
 //! observers; analyses (Poincare maps, Lyapunov exponents, sweeps) are built on
 //! top and never depend on a particular model.
 
+pub mod analysis;
 pub mod error;
 pub mod integrate;
 pub mod model;
 pub mod models;
+pub mod solve;
 
 pub use error::{GearError, Result};
 pub use model::{Mode, Model};

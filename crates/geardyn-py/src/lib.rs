@@ -1,6 +1,7 @@
 //! Thin PyO3 bindings of geardyn-core: numpy arrays in and out, the GIL
 //! released during integration. No physics here.
 
+mod analysis;
 mod convert;
 
 use convert::{build_model, AnyModel};
@@ -20,7 +21,7 @@ pub(crate) fn to_py_err(e: GearError) -> PyErr {
     }
 }
 
-fn stats_dict<'py>(py: Python<'py>, s: &Stats) -> PyResult<Bound<'py, PyDict>> {
+pub(crate) fn stats_dict<'py>(py: Python<'py>, s: &Stats) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
     d.set_item("steps", s.steps)?;
     d.set_item("rejected", s.rejected)?;
@@ -135,9 +136,9 @@ fn integrate_rk4<'py>(
     finish(py, rec, &stats)
 }
 
-type Out<'py> = (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray2<f64>>, Bound<'py, PyDict>);
+pub(crate) type Out<'py> = (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray2<f64>>, Bound<'py, PyDict>);
 
-fn finish<'py>(py: Python<'py>, rec: Recorder, stats: &Stats) -> PyResult<Out<'py>> {
+pub(crate) fn finish<'py>(py: Python<'py>, rec: Recorder, stats: &Stats) -> PyResult<Out<'py>> {
     let n = rec.len();
     let dim = rec.dim;
     let t = PyArray1::from_vec(py, rec.t);
@@ -153,6 +154,10 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(rhs, m)?)?;
     m.add_function(wrap_pyfunction!(observe, m)?)?;
     m.add_function(wrap_pyfunction!(integrate_rk4, m)?)?;
+    m.add_function(wrap_pyfunction!(analysis::integrate_dop853, m)?)?;
+    m.add_function(wrap_pyfunction!(analysis::steady_state, m)?)?;
+    m.add_function(wrap_pyfunction!(analysis::lyapunov_exponents, m)?)?;
+    m.add_function(wrap_pyfunction!(analysis::sweep_points, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

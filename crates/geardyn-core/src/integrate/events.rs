@@ -14,7 +14,7 @@
 /// `(fb > 0) == new_above` (new side at `b`), with `fa = f(a)`, `fb = f(b)`.
 /// Uses the Illinois variant of regula falsi with a bisection safeguard
 /// (bisects whenever an interpolation step fails to halve the bracket twice in
-/// a row), and stops when the bracket is at most a few ulps wide (or its ends
+/// a row), and stops when the bracket is at most 1-2 ulps wide (or its ends
 /// are adjacent floats). Returns `(t, f(t))` with `t` on the new side: the right
 /// end of the final bracket. At most `max_iter` evaluations of `f`.
 pub fn locate_transition<F: FnMut(f64) -> f64>(
@@ -36,7 +36,7 @@ pub fn locate_transition<F: FnMut(f64) -> f64>(
     let mut slow = 0u32;
     for _ in 0..max_iter {
         let width = b - a;
-        let tol = 4.0 * f64::EPSILON * a.abs().max(b.abs());
+        let tol = f64::EPSILON * a.abs().max(b.abs());
         if width <= tol {
             break;
         }

@@ -3,6 +3,9 @@
 //! Both drive an [`Observer`] with the states at output instants, so analyses
 //! (trajectory recording, Poincare sampling, spectra) need no stored trajectory.
 
+pub mod dop853;
+pub mod dop853_tableau;
+pub mod events;
 pub mod rk4;
 
 use crate::error::{GearError, Result};
@@ -30,6 +33,16 @@ pub struct Stats {
 pub trait Observer {
     /// Called with `t` and the state at each output instant, in increasing time order.
     fn observe(&mut self, t: f64, x: &[f64]);
+
+    /// Called when an integrator that supports stops (`dop853`) lands exactly
+    /// on `stops[index]` = `t`; `x` is the state there (the end of a step, not
+    /// an interpolant). Use it for stroboscopic (Poincare) sampling.
+    fn on_stop(&mut self, _index: usize, _t: f64, _x: &[f64]) {}
+
+    /// Called at each state event: switching function `i` changed sign at `t`
+    /// (`rising`: from negative to positive); `x` is the state the integration
+    /// restarts from. Use it for impact maps / event statistics.
+    fn on_event(&mut self, _t: f64, _x: &[f64], _i: usize, _rising: bool) {}
 }
 
 /// Records every output (t, x) in flat row-major storage.

@@ -59,3 +59,36 @@ impl Model for Lorenz {
         dx[2] = x[0] * x[1] - self.beta * x[2];
     }
 }
+
+/// Harmonically forced damped oscillator x'' + 2 zeta wn x' + wn^2 x = f cos(w t).
+#[derive(Clone, Copy, Debug)]
+pub struct ForcedOscillator {
+    pub wn: f64,
+    pub zeta: f64,
+    pub f: f64,
+    pub w: f64,
+}
+
+impl ForcedOscillator {
+    /// The periodic steady state (x, x') at time t.
+    pub fn steady(&self, t: f64) -> [f64; 2] {
+        let (wn, z, w) = (self.wn, self.zeta, self.w);
+        let re = wn * wn - w * w;
+        let im = 2.0 * z * wn * w;
+        let den = re * re + im * im;
+        // x = Re{ f / (re + i im) e^{i w t} }
+        let (a, b) = (self.f * re / den, -self.f * im / den);
+        let (s, c) = (w * t).sin_cos();
+        [a * c - b * s, -w * (a * s + b * c)]
+    }
+}
+
+impl Model for ForcedOscillator {
+    fn dim(&self) -> usize {
+        2
+    }
+    fn rhs(&self, t: f64, x: &[f64], _mode: Mode, dx: &mut [f64]) {
+        dx[0] = x[1];
+        dx[1] = -2.0 * self.zeta * self.wn * x[1] - self.wn * self.wn * x[0] + self.f * (self.w * t).cos();
+    }
+}

@@ -1,0 +1,228 @@
+//! Steady-state sampling in one pass: stroboscopic Poincare points at
+//! `t_s + k T` (landed on exactly, as time stops) and a uniformly sampled
+//! series of chosen channels for spectra, after a transient.
+
+use crate::error::{GearError, Result};
+use crate::integrate::{rk4, NoObserver, Observer, Stats};
+use crate::model::Model;
+use crate::solve::{propagate, Method};
+
+/// What to sample.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SteadyOptions {
+    /// Transient integrated first, not sampled (model time units).
+    pub transient: f64,
+    /// Section period T (the common excitation period, or the mesh period).
+    pub period: f64,
+    /// Number of Poincare points (and of sampled periods).
+    pub samples: usize,
+    /// Uniform series samples per period (0: no series).
+    pub series_per_period: usize,
+    /// Channels of the series: indices into `[state..., observables...]`.
+    pub channels: Vec<usize>,
+}
+
+/// The sampled steady state.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct SteadyResult {
+    /// Start of the sampled part t_s (the first Poincare point).
+    pub t_start: f64,
+    /// Poincare points, `samples x dim`, row-major (full states).
+    pub poincare: Vec<f64>,
+    /// Series, `(samples * series_per_period) x channels`, row-major, at
+    /// `t_s + j T / series_per_period` (no end point).
+    pub series: Vec<f64>,
+    /// Counters of the sampled part (events: contact losses and impacts).
+    pub stats: Stats,
+    /// Counters of the transient.
+    pub transient_stats: Stats,
+    /// State at `t_s + samples T`.
+    pub final_state: Vec<f64>,
+}
+
+struct Sampler<'a, M: Model + ?Sized> {
+    model: &'a M,
+    dim: usize,
+    t_start: f64,
+    dt_series: f64,
+    n_series: usize,
+    channels: &'a [usize],
+    obs_buf: Vec<f64>,
+    out: &'a mut SteadyResult,
+    period: f64,
+    poincare_len: usize,
+    /// RK4 only: observation counter and strides.
+    count: u64,
+    rk4_series_stride: u64,
+    rk4_poincare_stride: u64,
+    rk4: bool,
+}
+
+impl<M: Model + ?Sized> Sampler<'_, M> {
+    fn record_series(&mut self, t: f64, x: &[f64]) {
+        if self.out.series.len() >= self.n_series * self.channels.len() {
+            return;
+        }
+        let need_obs = self.channels.iter().any(|&c| c >= self.dim);
+        if need_obs {
+            self.model.observe(t, x, &mut self.obs_buf);
+        }
+        for &c in self.channels {
+            let v = if c < self.dim { x[c] } else { self.obs_buf[c - self.dim] };
+            self.out.series.push(v);
+        }
+    }
+}
+
+impl<M: Model + ?Sized> Observer for Sampler<'_, M> {
+    fn observe(&mut self, t: f64, x: &[f64]) {
+        if self.rk4 {
+            let c = self.count;
+            self.count += 1;
+            if self.rk4_series_stride > 0 && c % self.rk4_series_stride == 0 {
+                self.record_series(t, x);
+            }
+            if c % self.rk4_poincare_stride == 0 {
+                self.push_poincare(x);
+            }
+            return;
+        }
+        // DOP853: t0 and the t_eval points (the series grid), then t_end.
+        let j = ((t - self.t_start) / self.dt_series).round();
+        if self.dt_series.is_finite() && (t - (self.t_start + j * self.dt_series)).abs() <= 1e-9 * self.dt_series {
+            self.record_series(t, x);
+        }
+        if t == self.t_start {
+            self.push_poincare(x);
+        }
+    }
+    fn on_stop(&mut self, _k: usize, t: f64, x: &[f64]) {
+        // stops include the section times t_s + k T (and possibly the caller's own)
+        let k = ((t - self.t_start) / self.period).round();
+        if !self.rk4 && k >= 1.0 && (t - (self.t_start + k * self.period)).abs() <= 1e-9 * self.period {
+            self.push_poincare(x);
+        }
+    }
+}
+
+impl<M: Model + ?Sized> Sampler<'_, M> {
+    fn push_poincare(&mut self, x: &[f64]) {
+        if self.out.poincare.len() < self.poincare_len {
+            self.out.poincare.extend_from_slice(x);
+        }
+    }
+}
+
+/// Runs the transient and samples the steady state from `(t0, x0)`.
+pub fn sample<M: Model + ?Sized>(model: &M, t0: f64, x0: &[f64], opts: &SteadyOptions, method: &Method) -> Result<SteadyResult> {
+    let n = model.dim();
+    let nobs = model.observable_names().len();
+    if x0.len() != n {
+        return Err(GearError::InvalidArgument(format!("x0 has {} components, the model has {n}", x0.len())));
+    }
+    if !(opts.period > 0.0 && opts.period.is_finite()) || !(opts.transient >= 0.0 && opts.transient.is_finite()) {
+        return Err(GearError::InvalidArgument(format!("period = {} must be > 0 and transient = {} >= 0", opts.period, opts.transient)));
+    }
+    if opts.samples == 0 {
+        return Err(GearError::InvalidArgument("samples must be >= 1".into()));
+    }
+    if let Some(&c) = opts.channels.iter().find(|&&c| c >= n + nobs) {
+        return Err(GearError::InvalidArgument(format!("channel {c} out of range (model has {} states and {nobs} observables)", n)));
+    }
+    let mut x = x0.to_vec();
+    let t_s = t0 + opts.transient;
+    let transient_stats = if opts.transient > 0.0 { propagate(model, t0, &mut x, t_s, method, &mut NoObserver)? } else { Stats::default() };
+    let t_e = t_s + opts.samples as f64 * opts.period;
+    let m = opts.series_per_period;
+    let n_series = if opts.channels.is_empty() { 0 } else { opts.samples * m };
+    let mut out = SteadyResult { t_start: t_s, transient_stats, ..Default::default() };
+    out.poincare.reserve_exact(opts.samples * n);
+    out.series.reserve_exact(n_series * opts.channels.len());
+    let poincare_len = opts.samples * n;
+    let stats = {
+        let mut sampler = Sampler {
+            model,
+            dim: n,
+            t_start: t_s,
+            dt_series: if m > 0 { opts.period / m as f64 } else { f64::INFINITY },
+            n_series,
+            channels: &opts.channels,
+            obs_buf: vec![0.0; nobs],
+            out: &mut out,
+            period: opts.period,
+            poincare_len,
+            count: 0,
+            rk4_series_stride: 0,
+            rk4_poincare_stride: 1,
+            rk4: false,
+        };
+        match method {
+            Method::Rk4 { dt } => {
+                let per = opts.period / dt;
+                let steps = per.round();
+                if (per - steps).abs() > 1e-9 * per || steps < 1.0 {
+                    return Err(GearError::InvalidArgument(format!("RK4 step {dt} must divide the section period {}", opts.period)));
+                }
+                let steps = steps as u64;
+                if m > 0 && steps % m as u64 != 0 {
+                    return Err(GearError::InvalidArgument(format!(
+                        "RK4: {steps} steps per period are not a multiple of {m} series samples per period"
+                    )));
+                }
+                sampler.rk4 = true;
+                sampler.rk4_poincare_stride = steps;
+                sampler.rk4_series_stride = if m > 0 { steps / m as u64 } else { 0 };
+                let dt_exact = opts.period / steps as f64;
+                rk4::integrate(model, t_s, &mut x, t_e, rk4::Rk4Options { dt: dt_exact, save_every: 1 }, &mut sampler)?
+            }
+            Method::Dop853(o) => {
+                let stops: Vec<f64> = (1..opts.samples).map(|k| t_s + k as f64 * opts.period).collect();
+                let t_eval: Vec<f64> = if n_series > 0 { (1..n_series).map(|j| t_s + j as f64 * opts.period / m as f64).collect() } else { Vec::new() };
+                let mut merged = o.stops.clone();
+                merged.extend_from_slice(&stops);
+                merged.sort_by(|a, b| a.partial_cmp(b).unwrap());
+                merged.dedup();
+                let o2 = crate::integrate::dop853::Dop853Options { stops: merged, t_eval, ..o.clone() };
+                crate::integrate::dop853::integrate(model, t_s, &mut x, t_e, &o2, &mut sampler)?
+            }
+        }
+    };
+    out.stats = stats;
+    out.final_state = x;
+    Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::models::reference::ForcedOscillator;
+
+    #[test]
+    fn poincare_and_series_of_a_forced_oscillator_match_the_steady_state() {
+        let m = ForcedOscillator { wn: 2.0, zeta: 0.2, f: 1.0, w: 1.5 };
+        let period = 2.0 * std::f64::consts::PI / m.w;
+        let opts = SteadyOptions { transient: 60.0 * period + 0.3, period, samples: 5, series_per_period: 16, channels: vec![0, 1] };
+        for method in [Method::dop853(&m, 1e-11), Method::Rk4 { dt: period / 800.0 }] {
+            let r = sample(&m, 0.0, &[0.0, 0.0], &opts, &method).unwrap();
+            assert_eq!(r.poincare.len(), 5 * 2);
+            assert_eq!(r.series.len(), 5 * 16 * 2);
+            for k in 0..5 {
+                let ex = m.steady(r.t_start + k as f64 * period);
+                assert!((r.poincare[2 * k] - ex[0]).abs() < 1e-8, "{method:?} k={k}: {} vs {}", r.poincare[2 * k], ex[0]);
+                assert!((r.poincare[2 * k + 1] - ex[1]).abs() < 1e-8);
+            }
+            for j in 0..80 {
+                let ex = m.steady(r.t_start + j as f64 * period / 16.0);
+                assert!((r.series[2 * j] - ex[0]).abs() < 1e-8, "{method:?} j={j}");
+                assert!((r.series[2 * j + 1] - ex[1]).abs() < 1e-8);
+            }
+        }
+    }
+
+    #[test]
+    fn rk4_step_must_divide_the_period() {
+        let m = ForcedOscillator { wn: 2.0, zeta: 0.2, f: 1.0, w: 1.5 };
+        let opts = SteadyOptions { transient: 0.0, period: 1.0, samples: 2, series_per_period: 0, channels: vec![] };
+        assert!(sample(&m, 0.0, &[0.0, 0.0], &opts, &Method::Rk4 { dt: 0.3 }).is_err());
+    }
+}

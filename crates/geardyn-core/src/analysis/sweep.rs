@@ -1,0 +1,134 @@
+//! Parameter sweeps: many independent operating points, in parallel on
+//! threads (rayon), or in sequence with each point starting from the previous
+//! point's final state (continuation-style, to expose hysteresis and jumps).
+//!
+//! Every point is integrated on its own from its own start state, so the
+//! results are bit-identical whatever the number of threads.
+
+use super::lyapunov::{self, LyapunovOptions};
+use super::steady::{self, SteadyOptions, SteadyResult};
+use crate::error::{GearError, Result};
+use crate::integrate::dop853::Dop853Options;
+use crate::model::Model;
+use crate::models::AnyModel;
+use crate::solve::Method;
+use rayon::prelude::*;
+
+/// Integrator choice for a sweep (built per point from the point's own model).
+#[derive(Clone, Debug, PartialEq)]
+pub enum MethodSpec {
+    /// RK4 with this many steps per mesh period.
+    Rk4 { steps_per_mesh: u32 },
+    /// DOP853 with events at this relative tolerance (scaled absolute tolerances).
+    Dop853 { rtol: f64 },
+}
+
+impl MethodSpec {
+    pub fn build(&self, model: &AnyModel) -> Method {
+        match self {
+            MethodSpec::Rk4 { steps_per_mesh } => Method::Rk4 { dt: model.mesh_period() / *steps_per_mesh as f64 },
+            MethodSpec::Dop853 { rtol } => Method::Dop853(Dop853Options::new(model, *rtol)),
+        }
+    }
+}
+
+/// What to compute at every point.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SweepSpec {
+    /// Transient, in revolutions of the driving gear (excitation periods for the SDOF model).
+    pub transient_revolutions: f64,
+    /// Poincare points (= sampled section periods).
+    pub samples: usize,
+    /// Section at the mesh period instead of the common excitation period.
+    pub mesh_section: bool,
+    /// Series samples per section period for spectra (0: none).
+    pub series_per_period: usize,
+    /// Series channels (indices into `[state..., observables...]`).
+    pub channels: Vec<usize>,
+    pub method: MethodSpec,
+    /// Largest Lyapunov exponent (tangent method, with saltation) over this many
+    /// section periods after the sampled part (0: none).
+    pub lyapunov_periods: usize,
+}
+
+/// The result of one point.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct PointResult {
+    pub steady: SteadyResult,
+    /// Section period used (model time units).
+    pub period: f64,
+    /// Largest Lyapunov exponent (1 / time unit) and its standard error; NaN if not asked.
+    pub lyapunov: f64,
+    pub lyapunov_stderr: f64,
+    /// Final state and time (start of the next point in a continuation sweep).
+    pub final_state: Vec<f64>,
+    pub final_time: f64,
+    /// The failure of this point, if any (its data are then empty).
+    pub error: Option<String>,
+}
+
+/// Runs one point from `(t0, x0)` (`None`: the model's static equilibrium).
+pub fn run_point(model: &AnyModel, t0: f64, x0: Option<&[f64]>, spec: &SweepSpec) -> Result<PointResult> {
+    let x0 = match x0 {
+        Some(x) => x.to_vec(),
+        None => model.static_equilibrium()?,
+    };
+    if !(spec.transient_revolutions >= 0.0 && spec.transient_revolutions.is_finite()) {
+        return Err(GearError::InvalidArgument(format!("transient_revolutions = {} must be >= 0", spec.transient_revolutions)));
+    }
+    let period = if spec.mesh_section { model.mesh_period() } else { model.excitation_period() };
+    let method = spec.method.build(model);
+    let opts = SteadyOptions {
+        transient: spec.transient_revolutions * model.revolution_period(),
+        period,
+        samples: spec.samples,
+        series_per_period: spec.series_per_period,
+        channels: spec.channels.clone(),
+    };
+    let st = steady::sample(model, t0, &x0, &opts, &method)?;
+    let t_end = st.t_start + spec.samples as f64 * period;
+    let (mut lam, mut lam_se) = (f64::NAN, f64::NAN);
+    if spec.lyapunov_periods > 0 {
+        let lopts = LyapunovOptions { interval: period, n_intervals: spec.lyapunov_periods.max(2), ..Default::default() };
+        let r = lyapunov::tangent(model, t_end, &st.final_state, &lopts, &method)?;
+        lam = r.exponents[0];
+        lam_se = r.stderr;
+    }
+    let final_state = st.final_state.clone();
+    Ok(PointResult { steady: st, period, lyapunov: lam, lyapunov_stderr: lam_se, final_state, final_time: t_end, error: None })
+}
+
+fn failed(e: GearError) -> PointResult {
+    PointResult { error: Some(e.to_string()), lyapunov: f64::NAN, lyapunov_stderr: f64::NAN, ..Default::default() }
+}
+
+/// Runs independent points in parallel on `threads` threads (0: rayon's default).
+pub fn run_parallel(models: &[AnyModel], x0: Option<&[f64]>, spec: &SweepSpec, threads: usize) -> Result<Vec<PointResult>> {
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .map_err(|e| GearError::InvalidArgument(format!("cannot start {threads} threads: {e}")))?;
+    Ok(pool.install(|| models.par_iter().map(|m| run_point(m, 0.0, x0, spec).unwrap_or_else(failed)).collect()))
+}
+
+/// Runs the points in order, each from the previous point's final state and
+/// time (the first from `(0, x0)` or its static equilibrium), so that the
+/// excitation phase carries over. After a failed point the next one restarts
+/// from its own static equilibrium at t = 0.
+pub fn run_follow(models: &[AnyModel], x0: Option<&[f64]>, spec: &SweepSpec) -> Vec<PointResult> {
+    let mut out = Vec::with_capacity(models.len());
+    let mut start: Option<Vec<f64>> = x0.map(|x| x.to_vec());
+    let mut t0 = 0.0;
+    for m in models {
+        let r = run_point(m, t0, start.as_deref(), spec).unwrap_or_else(failed);
+        if r.error.is_none() && r.final_state.len() == m.dim() {
+            start = Some(r.final_state.clone());
+            t0 = r.final_time;
+        } else {
+            start = None;
+            t0 = 0.0;
+        }
+        out.push(r);
+    }
+    out
+}

@@ -1,0 +1,1204 @@
+//! Adaptive, event-accurate Dormand-Prince 8(5,3) (DOP853).
+//!
+//! The method of Hairer, Norsett & Wanner (Solving ODEs I, Sec. II.10; code
+//! `dop853.f`): 12 stages of order 8, error estimated by the combined 5th- and
+//! 3rd-order estimators, step-size control with safety factor 0.9 and growth
+//! limits [1/3, 6], Hairer's initial step guess, and a 7th-order dense output
+//! from three extra stages (computed lazily, only for steps that need it).
+//!
+//! # Modes, time breaks and stops
+//! The [`Mode`] is frozen over each step: the contact state comes from the
+//! *tracked* signs of the switching functions (never re-read from a state that
+//! lies on a switching surface), and the time phase is
+//! `model.time_phase(t + h / 2)`, which is right because no step crosses a
+//! time break: steps are shortened to land exactly on the next of
+//! `model.next_time_break(t)`, the next entry of [`Dop853Options::stops`] and
+//! `t_end`. Output times ([`Dop853Options::t_eval`]) never cut steps: they are
+//! produced from the dense output, so the step sequence (and the final state,
+//! bit for bit) does not depend on them.
+//!
+//! # State events
+//! With [`Dop853Options::events`] and `model.n_switch() > 0`, after each accepted
+//! step the switching functions are evaluated at the step end and, to catch a
+//! double crossing inside the step, at `interior_samples` interior points of the
+//! cubic Hermite interpolant (no extra stage). Only if one of them shows a sign
+//! different from the tracked one is the full 7th-order dense output built: the
+//! sign change is bracketed again on it and the first crossing located with an
+//! Illinois root finder to a bracket of 1-2 ulps in time. The state is set to
+//! the dense output at the event time t* taken on the *new* side of the surface
+//! (so `g_i(t*, x*)` is at round-off and its classification agrees with the
+//! flipped sign), the tracked sign is flipped (as is that of any other switching
+//! function found on its new side at t*), the event is counted, the first-same-as-last
+//! stage is discarded and the integration restarts at t* with the new mode and
+//! the step size of the step just accepted.
+//!
+//! A step that starts at an event of `g_i` and is shorter than 16 ulps of `t`
+//! (a landing on a stop right after an event) cannot move the state off the
+//! surface; a sign change of `g_i` at its end is a round-off artifact and is
+//! ignored. Every other located crossing is processed, including an immediate
+//! re-crossing (grazing); runaway sequences are reported as
+//! [`GearError::Chattering`] when more than `chatter_events` events fall within
+//! `chatter_window`.
+//!
+//! Without `events`, the signs are re-read at every step end (the mode changes
+//! at step ends, without location: first order at contact changes); such
+//! changes are still counted and reported to [`Observer::on_event`] with the
+//! step-end state.
+//!
+//! The controller has no PI (Lund) stabilization (beta = 0, Hairer's default
+//! for DOP853); stiff-ish problems at loose tolerances run at the stability
+//! limit with many rejected steps (about 25% for the gear model at rtol 1e-6).
+//!
+//! # Output
+//! The observer receives `(t0, x0)` first. Then, if `t_eval` is empty, the state
+//! at every accepted step end (including steps ending at events and stops);
+//! otherwise the dense-output state at each `t_eval` point in `(t0, t_end]`.
+//! At every stop `stops[k]` in `(t0, t_end]` it also receives
+//! [`Observer::on_stop`]`(k, t, x)` with the exact state of the landing step, and
+//! at every state event [`Observer::on_event`]. `t_end` is always observed last,
+//! exactly once.
+
+// Negated comparisons are deliberate: they reject NaN.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
+use super::dop853_tableau::{A, B, BHH, C, D, E5, N_STAGES, N_STAGES_EXTENDED};
+use super::events::{locate_transition, ChatterMonitor};
+use super::{check_finite, count_backlash_event, Observer, Stats};
+use crate::error::{GearError, Result};
+use crate::model::{Mode, Model};
+
+/// Safety factor of the step-size controller.
+const SAFETY: f64 = 0.9;
+/// Smallest step-size ratio h_new / h (Hairer's fac1 = 0.333).
+const FAC_MIN: f64 = 0.333;
+/// Largest step-size ratio h_new / h (Hairer's fac2 = 6).
+const FAC_MAX: f64 = 6.0;
+/// Consecutive non-finite trial steps (each with h / 10) before giving up.
+const MAX_NONFINITE_RETRIES: u32 = 8;
+
+/// Options of a DOP853 run.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Dop853Options {
+    /// Relative tolerance (scalar).
+    pub rtol: f64,
+    /// Absolute tolerance per component (`len == dim`, each > 0). Empty:
+    /// [`default_atol`]`(model, rtol)`.
+    pub atol: Vec<f64>,
+    /// Initial step; `None`: Hairer's initial step guess.
+    pub h0: Option<f64>,
+    /// Largest step.
+    pub h_max: f64,
+    /// Largest number of step attempts (accepted + rejected) before
+    /// [`GearError::TooManySteps`].
+    pub max_steps: u64,
+    /// Sorted output times, produced from the dense output (they never cut
+    /// steps). Points outside `(t0, t_end]` are ignored. Empty: natural output.
+    pub t_eval: Vec<f64>,
+    /// Sorted times the integrator lands on exactly (steps are cut there);
+    /// [`Observer::on_stop`] is called at each of them in `(t0, t_end]`.
+    pub stops: Vec<f64>,
+    /// Locate the sign changes of the switching functions (state events).
+    pub events: bool,
+    /// Chattering: more than this many events within `chatter_window` is an
+    /// error (0 disables the check).
+    pub chatter_events: u64,
+    /// Time window of the chattering check (model time units).
+    pub chatter_window: f64,
+    /// Interior points per step at which the switching functions are checked
+    /// (on the cubic Hermite interpolant) to catch double crossings.
+    pub interior_samples: u32,
+}
+
+impl Default for Dop853Options {
+    /// rtol 1e-9, atol from the model scales, Hairer's initial step, no step
+    /// limit, 10^7 steps, natural output, events on, chattering = more than 64
+    /// events within 1e-9 time units, 3 interior event samples.
+    fn default() -> Self {
+        Self {
+            rtol: 1e-9,
+            atol: Vec::new(),
+            h0: None,
+            h_max: f64::INFINITY,
+            max_steps: 10_000_000,
+            t_eval: Vec::new(),
+            stops: Vec::new(),
+            events: true,
+            chatter_events: 64,
+            chatter_window: 1e-9,
+            interior_samples: 3,
+        }
+    }
+}
+
+impl Dop853Options {
+    /// Defaults with `rtol` and `atol = default_atol(model, rtol)`.
+    pub fn new<M: Model + ?Sized>(model: &M, rtol: f64) -> Self {
+        Self { rtol, atol: default_atol(model, rtol), ..Self::default() }
+    }
+}
+
+/// Default absolute tolerances: `atol[i] = rtol * scale[i]` with `scale` from
+/// [`Model::state_scale`].
+///
+/// With the mixed error weight `atol_i + rtol |y_i|`, this asks for a relative
+/// accuracy `rtol` with respect to `max(|y_i|, scale_i)`: components that pass
+/// through zero (velocities, oscillating displacements) are measured against
+/// their natural size instead of an arbitrary absolute number.
+pub fn default_atol<M: Model + ?Sized>(model: &M, rtol: f64) -> Vec<f64> {
+    let mut scale = vec![1.0; model.dim()];
+    model.state_scale(&mut scale);
+    scale.iter().map(|s| (rtol * s.abs()).max(f64::MIN_POSITIVE)).collect()
+}
+
+/// Integrates `model` from `(t0, x)` to `t_end` (forward, `t_end >= t0`) with
+/// DOP853; writes the final state into `x`. See the module documentation for
+/// the mode logic, events and what the observer receives.
+pub fn integrate<M: Model + ?Sized, O: Observer>(
+    model: &M,
+    t0: f64,
+    x: &mut [f64],
+    t_end: f64,
+    opts: &Dop853Options,
+    obs: &mut O,
+) -> Result<Stats> {
+    let n = model.dim();
+    validate(model, t0, x, t_end, opts)?;
+    let atol_owned;
+    let atol: &[f64] = if opts.atol.is_empty() {
+        atol_owned = default_atol(model, opts.rtol);
+        &atol_owned
+    } else {
+        &opts.atol
+    };
+    let rtol = opts.rtol;
+    let mut stats = Stats::default();
+    check_finite(t0, x)?;
+    obs.observe(t0, x);
+    if t_end == t0 {
+        return Ok(stats);
+    }
+
+    // ---- workspace (allocated once) ----
+    let mut k = vec![0.0; N_STAGES_EXTENDED * n];
+    let mut ys = vec![0.0; n];
+    let mut ynew = vec![0.0; n];
+    let mut scratch = vec![0.0; 2 * n];
+    let mut cont = vec![0.0; 8 * n];
+    let mut xe = vec![0.0; n];
+    let ns = model.n_switch();
+    let mut g_start = vec![0.0; ns];
+    let mut g_end = vec![0.0; ns];
+    let mut g_prev = vec![0.0; ns];
+    let mut g_cur = vec![0.0; ns];
+    let mut g_tmp = vec![0.0; ns];
+    let mut above = vec![false; ns];
+    let mut chatter = ChatterMonitor::new(opts.chatter_events, opts.chatter_window);
+    let backlash = is_backlash_model(model);
+    let locate = opts.events && ns > 0;
+    let m_int = opts.interior_samples as usize;
+
+    if ns > 0 {
+        model.switching(t0, x, &mut g_start);
+        for i in 0..ns {
+            above[i] = g_start[i] > 0.0;
+        }
+    }
+    let mut contact = model.contact_from_signs(&above);
+
+    let mut ie = opts.t_eval.partition_point(|&te| te <= t0);
+    let mut is = opts.stops.partition_point(|&ts| ts <= t0);
+    let mut last_obs = t0;
+    let mut t = t0;
+
+    // ---- initial step ----
+    let mode0 = Mode { contact, phase: model.time_phase(t0) };
+    model.rhs(t0, x, mode0, &mut k[..n]);
+    stats.rhs_evals += 1;
+    let mut k1_mode = Some(mode0);
+    let mut h = match opts.h0 {
+        Some(h0) => h0,
+        None => {
+            stats.rhs_evals += 1;
+            initial_step(model, t0, x, mode0, &k[..n], opts.h_max, rtol, atol, &mut ys, &mut xe)
+        }
+    };
+    h = h.min(opts.h_max).min(t_end - t0);
+
+    let mut attempts: u64 = 0;
+    let mut last_rejected = false;
+    let mut nonfinite_tries = 0u32;
+    // Switching function whose event started the current step, if any.
+    let mut restart_fn: Option<usize> = None;
+
+    while t < t_end {
+        if attempts >= opts.max_steps {
+            return Err(GearError::TooManySteps { t, max_steps: opts.max_steps });
+        }
+        if !(h > 16.0 * f64::EPSILON * t.abs()) || h < 1e-300 {
+            return Err(GearError::StepSizeUnderflow { t, h });
+        }
+        // ---- target: the step lands on the next break, stop or t_end ----
+        let mut target = t_end;
+        let next_break = model.next_time_break(t);
+        if next_break > t {
+            target = target.min(next_break);
+        }
+        if is < opts.stops.len() {
+            target = target.min(opts.stops[is]);
+        }
+        let (h_step, t_new, clamped) =
+            if t + 1.01 * h >= target { (target - t, target, true) } else { (h, t + h, false) };
+        let mode = Mode { contact, phase: model.time_phase(t + 0.5 * h_step) };
+        if k1_mode != Some(mode) {
+            model.rhs(t, x, mode, &mut k[..n]);
+            stats.rhs_evals += 1;
+            k1_mode = Some(mode);
+        }
+        attempts += 1;
+        let err = dop853_step(model, t, h_step, mode, x, &mut k, &mut ys, &mut ynew, &mut scratch, atol, rtol);
+        stats.rhs_evals += (N_STAGES - 1) as u64;
+
+        if !err.is_finite() {
+            nonfinite_tries += 1;
+            if nonfinite_tries > MAX_NONFINITE_RETRIES {
+                let component = ynew.iter().position(|v| !v.is_finite()).unwrap_or(0);
+                return Err(GearError::NonFinite { t: t_new, component });
+            }
+            stats.rejected += 1;
+            last_rejected = true;
+            h = 0.1 * h_step;
+            continue;
+        }
+        nonfinite_tries = 0;
+        let fac11 = err.powf(0.125);
+        if err > 1.0 {
+            // ---- rejected ----
+            stats.rejected += 1;
+            last_rejected = true;
+            h = h_step / (1.0 / FAC_MIN).min(fac11 / SAFETY);
+            continue;
+        }
+
+        // ---- accepted ----
+        let fac = (1.0 / FAC_MAX).max((1.0 / FAC_MIN).min(fac11 / SAFETY));
+        let mut h_next = h_step / fac;
+        if last_rejected {
+            h_next = h_next.min(h_step);
+        } else if clamped {
+            // A step shortened for a landing says little about the next one.
+            h_next = h_next.max(h);
+        }
+        last_rejected = false;
+        model.rhs(t_new, &ynew, mode, &mut k[12 * n..13 * n]);
+        stats.rhs_evals += 1;
+        stats.steps += 1;
+        check_finite(t_new, &ynew)?;
+
+        // Hermite part of the dense output (no extra stage); the full 7th-order
+        // polynomial is completed only when needed.
+        let mut dense_full = false;
+        let need_hermite = (locate && m_int > 0) || ie < opts.t_eval.len() && opts.t_eval[ie] <= t_new;
+        if need_hermite {
+            hermite_coefficients(n, h_step, x, &ynew, &k, &mut cont);
+        }
+
+        // ---- state events ----
+        let mut event: Option<f64> = None;
+        if ns > 0 {
+            model.switching(t_new, &ynew, &mut g_end);
+        }
+        if locate {
+            let tiny_step = h_step <= 16.0 * f64::EPSILON * t.abs();
+            let ignored = |i: usize| tiny_step && restart_fn == Some(i);
+            let mut suspect = (0..ns).any(|i| !ignored(i) && (g_end[i] > 0.0) != above[i]);
+            if !suspect && m_int > 0 {
+                for q in 1..=m_int {
+                    let theta = q as f64 / (m_int + 1) as f64;
+                    dense_eval(&cont, n, theta, false, &mut xe);
+                    model.switching(t + theta * h_step, &xe, &mut g_cur);
+                    if (0..ns).any(|i| !ignored(i) && (g_cur[i] > 0.0) != above[i]) {
+                        suspect = true;
+                        break;
+                    }
+                }
+            }
+            if suspect {
+                if !need_hermite {
+                    hermite_coefficients(n, h_step, x, &ynew, &k, &mut cont);
+                }
+                dense_coefficients(model, t, h_step, mode, x, &mut k, &mut ys, &mut cont);
+                stats.rhs_evals += 3;
+                dense_full = true;
+                // Bracket the first sign change on the accurate dense output.
+                g_prev.copy_from_slice(&g_start);
+                let mut t_prev = t;
+                let mut best: Option<f64> = None;
+                for q in 1..=m_int + 1 {
+                    let tq = if q == m_int + 1 {
+                        g_cur.copy_from_slice(&g_end);
+                        t_new
+                    } else {
+                        let tq = t + (q as f64 / (m_int + 1) as f64) * h_step;
+                        state_at(&cont, n, t, h_step, t_new, &ynew, tq, &mut xe);
+                        model.switching(tq, &xe, &mut g_cur);
+                        tq
+                    };
+                    let mut found = false;
+                    for i in 0..ns {
+                        if ignored(i) || (g_cur[i] > 0.0) == above[i] {
+                            continue;
+                        }
+                        found = true;
+                        let root = if (g_prev[i] > 0.0) != above[i] {
+                            // Left end already on the new side (after an ignored
+                            // round-off artifact): the crossing is at the start.
+                            t_prev
+                        } else {
+                            let mut gi = |tau: f64| {
+                                state_at(&cont, n, t, h_step, t_new, &ynew, tau, &mut xe);
+                                model.switching(tau, &xe, &mut g_tmp);
+                                g_tmp[i]
+                            };
+                            locate_transition(&mut gi, t_prev, g_prev[i], tq, g_cur[i], !above[i], 200).0
+                        };
+                        if best.map_or(true, |b| root < b) {
+                            best = Some(root);
+                        }
+                    }
+                    if found {
+                        break;
+                    }
+                    std::mem::swap(&mut g_prev, &mut g_cur);
+                    t_prev = tq;
+                }
+                event = best;
+            }
+        }
+        let t_eff = event.unwrap_or(t_new);
+
+        // ---- dense outputs in (t, t_eff] ----
+        while ie < opts.t_eval.len() && opts.t_eval[ie] <= t_eff {
+            let te = opts.t_eval[ie];
+            if te == t_new {
+                obs.observe(te, &ynew);
+            } else {
+                if !dense_full {
+                    dense_coefficients(model, t, h_step, mode, x, &mut k, &mut ys, &mut cont);
+                    stats.rhs_evals += 3;
+                    dense_full = true;
+                }
+                state_at(&cont, n, t, h_step, t_new, &ynew, te, &mut xe);
+                obs.observe(te, &xe);
+            }
+            last_obs = te;
+            ie += 1;
+        }
+
+        if let Some(ts) = event {
+            // ---- restart at the event ----
+            state_at(&cont, n, t, h_step, t_new, &ynew, ts, &mut xe);
+            x.copy_from_slice(&xe);
+            model.switching(ts, x, &mut g_start);
+            let mut first = None;
+            let mut before = mode;
+            for j in 0..ns {
+                let new_above = g_start[j] > 0.0;
+                if new_above != above[j] {
+                    above[j] = new_above;
+                    // Jump map of wrapped models (saltation of tangent vectors).
+                    let after = Mode { contact: model.contact_from_signs(&above), phase: mode.phase };
+                    model.apply_event(ts, x, j, before, after);
+                    before = after;
+                    if backlash {
+                        count_backlash_event(&mut stats, j, new_above);
+                    } else {
+                        stats.events += 1;
+                    }
+                    obs.on_event(ts, x, j, new_above);
+                    first.get_or_insert(j);
+                    if let Some(count) = chatter.push(ts) {
+                        return Err(GearError::Chattering { t: ts, events: count, window: opts.chatter_window });
+                    }
+                }
+            }
+            contact = model.contact_from_signs(&above);
+            restart_fn = first;
+            k1_mode = None; // discard FSAL: the mode changed
+            h = if clamped { h_step.max(h) } else { h_step };
+            t = ts;
+        } else {
+            // ---- normal step end ----
+            x.copy_from_slice(&ynew);
+            {
+                let (k1, rest) = k.split_at_mut(n);
+                k1.copy_from_slice(&rest[11 * n..12 * n]);
+            }
+            std::mem::swap(&mut g_start, &mut g_end);
+            if ns > 0 && !locate {
+                // Without location the mode follows the signs at step ends.
+                let mut changed = false;
+                for j in 0..ns {
+                    let new_above = g_start[j] > 0.0;
+                    if new_above != above[j] {
+                        above[j] = new_above;
+                        changed = true;
+                        if backlash {
+                            count_backlash_event(&mut stats, j, new_above);
+                        } else {
+                            stats.events += 1;
+                        }
+                        obs.on_event(t_new, x, j, new_above);
+                    }
+                }
+                if changed {
+                    contact = model.contact_from_signs(&above);
+                }
+            }
+            restart_fn = None;
+            h = h_next;
+            t = t_new;
+        }
+        h = h.min(opts.h_max);
+
+        if opts.t_eval.is_empty() && t > last_obs {
+            obs.observe(t, x);
+            last_obs = t;
+        }
+        while is < opts.stops.len() && opts.stops[is] <= t {
+            if opts.stops[is] == t {
+                obs.on_stop(is, t, x);
+            }
+            is += 1;
+        }
+    }
+    if last_obs < t_end {
+        obs.observe(t_end, x);
+    }
+    Ok(stats)
+}
+
+fn validate<M: Model + ?Sized>(model: &M, t0: f64, x: &[f64], t_end: f64, opts: &Dop853Options) -> Result<()> {
+    let n = model.dim();
+    let bad = |s: String| Err(GearError::InvalidArgument(s));
+    if x.len() != n {
+        return bad(format!("x0 has {} components, the model has {n}", x.len()));
+    }
+    if !(t0.is_finite() && t_end.is_finite() && t_end >= t0) {
+        return bad(format!("need finite t_end = {t_end} >= t0 = {t0}"));
+    }
+    if !(opts.rtol >= 0.0 && opts.rtol.is_finite()) {
+        return bad(format!("rtol = {} must be finite and >= 0", opts.rtol));
+    }
+    if !opts.atol.is_empty() {
+        if opts.atol.len() != n {
+            return bad(format!("atol has {} components, the model has {n}", opts.atol.len()));
+        }
+        if let Some(i) = opts.atol.iter().position(|a| !(*a > 0.0 && a.is_finite())) {
+            return bad(format!("atol[{i}] = {} must be finite and > 0", opts.atol[i]));
+        }
+    } else if !(opts.rtol > 0.0) {
+        return bad("rtol = 0 needs explicit atol > 0".into());
+    }
+    if let Some(h0) = opts.h0 {
+        if !(h0 > 0.0 && h0.is_finite()) {
+            return bad(format!("h0 = {h0} must be finite and > 0"));
+        }
+    }
+    if !(opts.h_max > 0.0) {
+        return bad(format!("h_max = {} must be > 0", opts.h_max));
+    }
+    let sorted = |v: &[f64]| v.iter().all(|x| !x.is_nan()) && v.windows(2).all(|w| w[0] <= w[1]);
+    if !sorted(&opts.t_eval) {
+        return bad("t_eval must be sorted (non-decreasing) and free of NaN".into());
+    }
+    if !sorted(&opts.stops) {
+        return bad("stops must be sorted (non-decreasing) and free of NaN".into());
+    }
+    if opts.chatter_events > 0 && !(opts.chatter_window >= 0.0) {
+        return bad(format!("chatter_window = {} must be >= 0", opts.chatter_window));
+    }
+    Ok(())
+}
+
+/// Whether the switching functions follow the backlash convention
+/// (g0 = delta - b, g1 = delta + b with contact +1 / 0 / -1), judged from
+/// `contact_from_signs`: only then are events classified into contact losses
+/// and impacts.
+fn is_backlash_model<M: Model + ?Sized>(model: &M) -> bool {
+    model.n_switch() == 2
+        && model.contact_from_signs(&[true, true]) == 1
+        && model.contact_from_signs(&[false, true]) == 0
+        && model.contact_from_signs(&[false, false]) == -1
+}
+
+/// One DOP853 trial step from (t, x) with k[0] = f(t, x) already set: fills
+/// stages 1..=11, `ynew`, and returns the scaled error (<= 1: accept).
+#[allow(clippy::too_many_arguments)]
+#[inline]
+fn dop853_step<M: Model + ?Sized>(
+    model: &M,
+    t: f64,
+    h: f64,
+    mode: Mode,
+    x: &[f64],
+    k: &mut [f64],
+    ys: &mut [f64],
+    ynew: &mut [f64],
+    scratch: &mut [f64],
+    atol: &[f64],
+    rtol: f64,
+) -> f64 {
+    let n = x.len();
+    for s in 1..N_STAGES {
+        stage(model, t, h, mode, x, k, ys, s);
+    }
+    // Weighted sums of the stages, stage by stage (contiguous, vectorizable).
+    let (e5, e3) = scratch.split_at_mut(n);
+    ynew.fill(0.0);
+    e5.fill(0.0);
+    e3.fill(0.0);
+    for j in 0..N_STAGES {
+        let kj = &k[j * n..(j + 1) * n];
+        let (b, e, c) = (B[j], E5[j], B[j] - BHH[j]);
+        for i in 0..n {
+            ynew[i] += b * kj[i];
+            e5[i] += e * kj[i];
+            e3[i] += c * kj[i];
+        }
+    }
+    let mut err5 = 0.0;
+    let mut err3 = 0.0;
+    for i in 0..n {
+        let yn = x[i] + h * ynew[i];
+        ynew[i] = yn;
+        let sk = atol[i] + rtol * x[i].abs().max(yn.abs());
+        err5 += (e5[i] / sk) * (e5[i] / sk);
+        err3 += (e3[i] / sk) * (e3[i] / sk);
+    }
+    let mut deno = err5 + 0.01 * err3;
+    if deno <= 0.0 {
+        deno = 1.0;
+    }
+    h.abs() * err5 * (1.0 / (n as f64 * deno)).sqrt()
+}
+
+/// Stage `s`: k[s] = f(t + c_s h, x + h sum_{j<s} a_sj k_j).
+#[allow(clippy::too_many_arguments)]
+#[inline]
+fn stage<M: Model + ?Sized>(model: &M, t: f64, h: f64, mode: Mode, x: &[f64], k: &mut [f64], ys: &mut [f64], s: usize) {
+    let n = x.len();
+    let (done, rest) = k.split_at_mut(s * n);
+    ys.fill(0.0);
+    for (j, &a) in A[s][..s].iter().enumerate() {
+        if a != 0.0 {
+            for (y, &kv) in ys.iter_mut().zip(&done[j * n..(j + 1) * n]) {
+                *y += a * kv;
+            }
+        }
+    }
+    for (y, &xv) in ys.iter_mut().zip(x) {
+        *y = xv + h * *y;
+    }
+    model.rhs(t + C[s] * h, ys, mode, &mut rest[..n]);
+}
+
+/// Cubic Hermite part of the dense output (cont[0..4]).
+fn hermite_coefficients(n: usize, h: f64, x: &[f64], ynew: &[f64], k: &[f64], cont: &mut [f64]) {
+    for i in 0..n {
+        let ydiff = ynew[i] - x[i];
+        let bspl = h * k[i] - ydiff;
+        cont[i] = x[i];
+        cont[n + i] = ydiff;
+        cont[2 * n + i] = bspl;
+        cont[3 * n + i] = ydiff - h * k[12 * n + i] - bspl;
+    }
+}
+
+/// The three extra stages and the 7th-order terms cont[4..8] of the dense output.
+#[allow(clippy::too_many_arguments)]
+fn dense_coefficients<M: Model + ?Sized>(
+    model: &M,
+    t: f64,
+    h: f64,
+    mode: Mode,
+    x: &[f64],
+    k: &mut [f64],
+    ys: &mut [f64],
+    cont: &mut [f64],
+) {
+    let n = x.len();
+    for s in 13..N_STAGES_EXTENDED {
+        stage(model, t, h, mode, x, k, ys, s);
+    }
+    for (r, d) in D.iter().enumerate() {
+        let c = &mut cont[(4 + r) * n..(5 + r) * n];
+        c.fill(0.0);
+        for (j, &dj) in d.iter().enumerate() {
+            if dj != 0.0 {
+                for (ci, &kv) in c.iter_mut().zip(&k[j * n..(j + 1) * n]) {
+                    *ci += dj * kv;
+                }
+            }
+        }
+        for ci in c.iter_mut() {
+            *ci *= h;
+        }
+    }
+}
+
+/// Dense output at theta in [0, 1] (cubic Hermite only unless `full`).
+#[inline]
+fn dense_eval(cont: &[f64], n: usize, theta: f64, full: bool, out: &mut [f64]) {
+    let s = theta;
+    let s1 = 1.0 - theta;
+    for i in 0..n {
+        let conpar = if full {
+            cont[4 * n + i] + s * (cont[5 * n + i] + s1 * (cont[6 * n + i] + s * cont[7 * n + i]))
+        } else {
+            0.0
+        };
+        out[i] = cont[i] + s * (cont[n + i] + s1 * (cont[2 * n + i] + s * (cont[3 * n + i] + s1 * conpar)));
+    }
+}
+
+/// The (full) dense-output state at time `tau` of the step [t, t_new]; the
+/// step-end state itself at `t_new`.
+#[allow(clippy::too_many_arguments)]
+#[inline]
+fn state_at(cont: &[f64], n: usize, t: f64, h: f64, t_new: f64, ynew: &[f64], tau: f64, out: &mut [f64]) {
+    if tau == t_new {
+        out.copy_from_slice(ynew);
+    } else {
+        dense_eval(cont, n, (tau - t) / h, true, out);
+    }
+}
+
+/// Hairer's initial step guess (`hinit` of dop853.f, order 8, RMS norms).
+#[allow(clippy::too_many_arguments)]
+fn initial_step<M: Model + ?Sized>(
+    model: &M,
+    t: f64,
+    x: &[f64],
+    mode: Mode,
+    f0: &[f64],
+    h_max: f64,
+    rtol: f64,
+    atol: &[f64],
+    y1: &mut [f64],
+    f1: &mut [f64],
+) -> f64 {
+    let n = x.len();
+    let nf = n as f64;
+    let (mut dnf, mut dny) = (0.0, 0.0);
+    for i in 0..n {
+        let sk = atol[i] + rtol * x[i].abs();
+        dnf += (f0[i] / sk).powi(2);
+        dny += (x[i] / sk).powi(2);
+    }
+    dnf /= nf;
+    dny /= nf;
+    let mut h = if dnf <= 1e-10 || dny <= 1e-10 { 1e-6 } else { (dny / dnf).sqrt() * 0.01 };
+    h = h.min(h_max);
+    for i in 0..n {
+        y1[i] = x[i] + h * f0[i];
+    }
+    model.rhs(t + h, y1, mode, f1);
+    let mut der2 = 0.0;
+    for i in 0..n {
+        let sk = atol[i] + rtol * x[i].abs();
+        der2 += ((f1[i] - f0[i]) / sk).powi(2);
+    }
+    let der2 = (der2 / nf).sqrt() / h;
+    let der12 = der2.abs().max(dnf.sqrt());
+    let h1 = if der12 <= 1e-15 { (h * 1e-3).max(1e-6) } else { (0.01 / der12).powf(1.0 / 8.0) };
+    let h = (100.0 * h).min(h1).min(h_max);
+    if h.is_finite() && h > 0.0 {
+        h
+    } else {
+        1e-6f64.min(h_max)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::integrate::{rk4, NoObserver};
+    use crate::models::reference::{LinearOscillator, Lorenz};
+    use crate::models::{Gear8, Gear8Params};
+
+    /// Records everything the integrator reports.
+    #[derive(Default)]
+    struct Log {
+        t: Vec<f64>,
+        x: Vec<Vec<f64>>,
+        stops: Vec<(usize, f64, Vec<f64>)>,
+        events: Vec<(f64, Vec<f64>, usize, bool)>,
+    }
+    impl Observer for Log {
+        fn observe(&mut self, t: f64, x: &[f64]) {
+            self.t.push(t);
+            self.x.push(x.to_vec());
+        }
+        fn on_stop(&mut self, index: usize, t: f64, x: &[f64]) {
+            self.stops.push((index, t, x.to_vec()));
+        }
+        fn on_event(&mut self, t: f64, x: &[f64], i: usize, rising: bool) {
+            self.events.push((t, x.to_vec(), i, rising));
+        }
+    }
+
+    const OSC: LinearOscillator = LinearOscillator { wn: 1.0, zeta: 0.1 };
+
+    fn osc_error(rtol: f64, t_end: f64) -> (f64, Stats) {
+        let mut x = [1.0, 0.0];
+        let opts = Dop853Options::new(&OSC, rtol);
+        let st = integrate(&OSC, 0.0, &mut x, t_end, &opts, &mut NoObserver).unwrap();
+        let ex = OSC.exact(t_end, 1.0, 0.0);
+        ((x[0] - ex[0]).abs().max((x[1] - ex[1]).abs()), st)
+    }
+
+    /// Options that force fixed steps of size h (the error test always passes).
+    fn fixed(h: f64) -> Dop853Options {
+        Dop853Options { rtol: 1.0, atol: vec![1e30; 2], h0: Some(h), h_max: h, ..Dop853Options::default() }
+    }
+
+    #[test]
+    fn fixed_step_convergence_order_is_8() {
+        let t_end = 8.0;
+        let mut errs = Vec::new();
+        for n in [8u64, 16, 32] {
+            let h = t_end / n as f64;
+            let mut x = [1.0, 0.0];
+            let st = integrate(&OSC, 0.0, &mut x, t_end, &fixed(h), &mut NoObserver).unwrap();
+            assert_eq!(st.steps, n);
+            assert_eq!(st.rejected, 0);
+            let ex = OSC.exact(t_end, 1.0, 0.0);
+            errs.push((x[0] - ex[0]).abs().max((x[1] - ex[1]).abs()));
+        }
+        for w in errs.windows(2) {
+            let order = (w[0] / w[1]).log2();
+            assert!(order > 7.3 && order < 9.0, "observed order {order} (errors {errs:?})");
+        }
+    }
+
+    #[test]
+    fn error_is_proportional_to_tolerance() {
+        let rtols = [1e-4, 1e-6, 1e-8, 1e-10, 1e-12];
+        let errs: Vec<f64> = rtols.iter().map(|&r| osc_error(r, 20.0).0).collect();
+        for (r, e) in rtols.iter().zip(&errs) {
+            assert!(*e < 10.0 * r, "rtol {r}: error {e}");
+        }
+        for w in errs.windows(2) {
+            assert!(w[1] < w[0] / 10.0, "errors do not fall with the tolerance: {errs:?}");
+        }
+        assert!(errs[4] < 1e-6 * errs[0], "{errs:?}");
+    }
+
+    #[test]
+    fn dense_output_is_accurate_and_does_not_change_the_steps() {
+        let rtol = 1e-9;
+        let t_end = 20.0;
+        let mut opts = Dop853Options::new(&OSC, rtol);
+        let mut xa = [1.0, 0.0];
+        let mut nat = Log::default();
+        let sa = integrate(&OSC, 0.0, &mut xa, t_end, &opts, &mut nat).unwrap();
+        // natural output: t0, then every step end, t_end once
+        assert_eq!(nat.t.len() as u64, sa.steps + 1);
+        assert_eq!(nat.t[0], 0.0);
+        assert_eq!(*nat.t.last().unwrap(), t_end);
+        assert!(nat.t.windows(2).all(|w| w[0] < w[1]));
+
+        opts.t_eval = (0..=410).map(|i| i as f64 * 0.05 - 0.5).collect(); // includes t <= t0, and t_end
+        let mut xb = [1.0, 0.0];
+        let mut log = Log::default();
+        let sb = integrate(&OSC, 0.0, &mut xb, t_end, &opts, &mut log).unwrap();
+        assert_eq!(xa, xb, "outputs changed the final state");
+        assert_eq!((sa.steps, sa.rejected), (sb.steps, sb.rejected));
+        assert!(sb.rhs_evals > sa.rhs_evals, "dense stages are counted");
+        // t0 once, then the points in (t0, t_end]; t_end (in t_eval) once
+        let expect: Vec<f64> = std::iter::once(0.0).chain(opts.t_eval.iter().copied().filter(|&t| t > 0.0)).collect();
+        assert_eq!(log.t, expect);
+        let mut worst: f64 = 0.0;
+        for (t, x) in log.t.iter().zip(&log.x) {
+            let ex = OSC.exact(*t, 1.0, 0.0);
+            worst = worst.max((x[0] - ex[0]).abs()).max((x[1] - ex[1]).abs());
+        }
+        assert!(worst < 20.0 * rtol, "dense output error {worst}");
+        assert_eq!(log.x.last().unwrap()[..], xb[..]);
+
+        // t_eval without t_end: t_end is still observed last, once
+        opts.t_eval = vec![1.0, 2.5];
+        let mut log = Log::default();
+        integrate(&OSC, 0.0, &mut [1.0, 0.0], t_end, &opts, &mut log).unwrap();
+        assert_eq!(log.t, vec![0.0, 1.0, 2.5, t_end]);
+    }
+
+    #[test]
+    fn stops_are_landed_on_exactly() {
+        let m = Lorenz::default();
+        let stops: Vec<f64> = (1..=25).map(|k| 0.1 * k as f64 + 1e-3 * (k as f64).sin()).collect();
+        let mut opts = Dop853Options::new(&m, 1e-10);
+        opts.stops = stops.clone();
+        opts.stops.push(3.0); // a stop at t_end
+        opts.t_eval = vec![stops[3], stops[7], 2.0];
+        let x0 = [1.0, 1.0, 20.0];
+        let mut x = x0;
+        let mut log = Log::default();
+        let st = integrate(&m, 0.0, &mut x, 3.0, &opts, &mut log).unwrap();
+        assert_eq!(log.stops.len(), 26);
+        for (k, (idx, t, xs)) in log.stops.iter().enumerate() {
+            assert_eq!(*idx, k);
+            assert_eq!(*t, opts.stops[k], "stop {k} not landed on exactly");
+            if let Some(j) = log.t.iter().position(|tt| tt == t) {
+                assert_eq!(&log.x[j], xs, "t_eval at a stop must give the step-end state");
+            }
+        }
+        assert_eq!(log.t, vec![0.0, stops[3], stops[7], 2.0, 3.0]);
+        assert_eq!(log.stops.last().unwrap().2[..], x[..]);
+        // natural output shows the stops as step ends
+        opts.t_eval.clear();
+        let mut nat = Log::default();
+        let mut y = x0;
+        let st2 = integrate(&m, 0.0, &mut y, 3.0, &opts, &mut nat).unwrap();
+        assert_eq!(x, y);
+        assert_eq!(st.steps, st2.steps);
+        for s in &stops {
+            assert!(nat.t.contains(s));
+        }
+        // without stops: same trajectory to within the tolerance
+        let mut z = x0;
+        integrate(&m, 0.0, &mut z, 3.0, &Dop853Options::new(&m, 1e-10), &mut NoObserver).unwrap();
+        for i in 0..3 {
+            assert!((z[i] - x[i]).abs() < 1e-6 * (1.0 + z[i].abs()), "{z:?} vs {x:?}");
+        }
+    }
+
+    /// x' = +1 on the first 40% of each period, -1.5 on the rest: piecewise
+    /// constant in time, so a step that never straddles a break is exact.
+    struct Saw {
+        period: f64,
+    }
+    impl Saw {
+        fn exact(&self, t: f64) -> f64 {
+            let per = 0.4 - 1.5 * 0.6;
+            let k = (t / self.period).floor();
+            let r = t - k * self.period;
+            k * per * self.period
+                + if r < 0.4 * self.period { r } else { 0.4 * self.period - 1.5 * (r - 0.4 * self.period) }
+        }
+    }
+    impl Model for Saw {
+        fn dim(&self) -> usize {
+            1
+        }
+        fn rhs(&self, _t: f64, _x: &[f64], mode: Mode, dx: &mut [f64]) {
+            dx[0] = if mode.phase == 0 { 1.0 } else { -1.5 };
+        }
+        fn time_phase(&self, t: f64) -> u32 {
+            let r = t / self.period - (t / self.period).floor();
+            u32::from(r >= 0.4)
+        }
+        fn next_time_break(&self, t: f64) -> f64 {
+            let k = (t / self.period).floor();
+            for cand in [k * self.period + 0.4 * self.period, (k + 1.0) * self.period, (k + 1.4) * self.period] {
+                if cand > t * (1.0 + 1e-14) + 1e-300 {
+                    return cand;
+                }
+            }
+            unreachable!()
+        }
+    }
+
+    #[test]
+    fn time_breaks_are_landed_on() {
+        let m = Saw { period: 0.3 };
+        let mut x = [0.0];
+        let opts = Dop853Options { rtol: 1e-3, atol: vec![1e-3], ..Dop853Options::default() };
+        let mut log = Log::default();
+        let st = integrate(&m, 0.0, &mut x, 2.0, &opts, &mut log).unwrap();
+        assert!((x[0] - m.exact(2.0)).abs() < 1e-13, "{} vs {}", x[0], m.exact(2.0));
+        for (t, x) in log.t.iter().zip(&log.x) {
+            assert!((x[0] - m.exact(*t)).abs() < 1e-13, "t = {t}");
+        }
+        assert!(st.steps >= 14, "at least one step per piece");
+    }
+
+    /// x'' = -1 above the switching surface x = 0, +1 below: events at
+    /// t_k = (2k + 1) sqrt(2) from x(0) = 1 at rest; piecewise quadratic, so the
+    /// dense output is exact and so must be the event times.
+    struct SignOscillator;
+    impl Model for SignOscillator {
+        fn dim(&self) -> usize {
+            2
+        }
+        fn n_switch(&self) -> usize {
+            1
+        }
+        fn rhs(&self, _t: f64, x: &[f64], mode: Mode, dx: &mut [f64]) {
+            dx[0] = x[1];
+            dx[1] = -f64::from(mode.contact);
+        }
+        fn switching(&self, _t: f64, x: &[f64], g: &mut [f64]) {
+            g[0] = x[0];
+        }
+        fn contact_from_signs(&self, above: &[bool]) -> i8 {
+            if above[0] {
+                1
+            } else {
+                -1
+            }
+        }
+    }
+
+    #[test]
+    fn events_of_a_piecewise_smooth_model_are_exact() {
+        let m = SignOscillator;
+        let mut x = [1.0, 0.0];
+        let mut log = Log::default();
+        let t_end = 20.0;
+        let st = integrate(&m, 0.0, &mut x, t_end, &Dop853Options::new(&m, 1e-6), &mut log).unwrap();
+        let s2 = 2f64.sqrt();
+        let n_expect = ((t_end / s2 - 1.0) / 2.0).floor() as usize + 1;
+        assert_eq!(log.events.len(), n_expect);
+        assert_eq!(st.events, n_expect as u64);
+        assert_eq!(st.impacts + st.contact_losses, 0, "not a backlash model");
+        for (k, (t, xe, i, rising)) in log.events.iter().enumerate() {
+            let tk = (2 * k + 1) as f64 * s2;
+            assert!((t - tk).abs() < 1e-13 * tk, "event {k}: {t} vs {tk}");
+            assert_eq!(*i, 0);
+            assert_eq!(*rising, k % 2 == 1);
+            // |g| within a couple of ulps of t times |g'| = sqrt(2)
+            assert!(xe[0].abs() <= 4.0 * f64::EPSILON * t * s2, "g = {}", xe[0]);
+            assert_eq!(xe[0] > 0.0, *rising, "restart state on the new side");
+        }
+        // final state: x on the last parabola
+        let k = n_expect - 1;
+        let tau = t_end - (2 * k + 1) as f64 * s2;
+        let sgn = if k % 2 == 0 { -1.0 } else { 1.0 }; // velocity sign after event k
+        let (xe, ve) = (sgn * s2 * tau - sgn * 0.5 * tau * tau, sgn * s2 - sgn * tau);
+        assert!((x[0] - xe).abs() < 1e-12 && (x[1] - ve).abs() < 1e-12, "{x:?} vs {xe}, {ve}");
+    }
+
+    /// x' = 1; g = 0.01 - (x - 0.5)^2 is positive only on (0.4, 0.6): a double
+    /// crossing inside a single step must be found by the interior samples.
+    struct Window;
+    impl Model for Window {
+        fn dim(&self) -> usize {
+            1
+        }
+        fn n_switch(&self) -> usize {
+            1
+        }
+        fn rhs(&self, _t: f64, _x: &[f64], _mode: Mode, dx: &mut [f64]) {
+            dx[0] = 1.0;
+        }
+        fn switching(&self, _t: f64, x: &[f64], g: &mut [f64]) {
+            g[0] = 0.01 - (x[0] - 0.5) * (x[0] - 0.5);
+        }
+    }
+
+    #[test]
+    fn double_crossing_inside_a_step_is_found() {
+        let opts = Dop853Options { rtol: 1e-6, atol: vec![1e-6], h0: Some(1.0), ..Dop853Options::default() };
+        let mut log = Log::default();
+        let st = integrate(&Window, 0.0, &mut [0.0], 1.0, &opts, &mut log).unwrap();
+        assert_eq!(st.events, 2);
+        // (the dense output of x' = 1 is exact up to the rounding of its coefficients)
+        assert!((log.events[0].0 - 0.4).abs() < 1e-14 && log.events[0].3, "{:?}", log.events);
+        assert!((log.events[1].0 - 0.6).abs() < 1e-14 && !log.events[1].3, "{:?}", log.events);
+        // without interior samples the single step misses them
+        let opts = Dop853Options { interior_samples: 0, ..opts };
+        let st = integrate(&Window, 0.0, &mut [0.0], 1.0, &opts, &mut NoObserver).unwrap();
+        assert_eq!(st.events, 0);
+    }
+
+    fn gear(er: f64) -> Gear8 {
+        let mut p = Gear8Params::zhou2015();
+        p.er = er;
+        Gear8::new(p).unwrap()
+    }
+
+    /// Max over components of |a - b| / scale.
+    fn scaled_diff(m: &Gear8, a: &[f64], b: &[f64]) -> f64 {
+        let mut s = [0.0; 16];
+        m.state_scale(&mut s);
+        (0..16).map(|i| (a[i] - b[i]).abs() / s[i]).fold(0.0, f64::max)
+    }
+
+    fn gear_run(m: &Gear8, rtol: f64, t_end: f64, events: bool) -> ([f64; 16], Stats, Log) {
+        let mut x = m.static_equilibrium().unwrap();
+        let opts = Dop853Options { events, ..Dop853Options::new(m, rtol) };
+        let mut log = Log::default();
+        let st = integrate(m, 0.0, &mut x, t_end, &opts, &mut log).unwrap();
+        (x, st, log)
+    }
+
+    #[test]
+    fn gear_events_are_located_to_round_off() {
+        let m = gear(6e-5);
+        let t_end = 10.0 * m.mesh_period();
+        let b = m.p.b;
+        let (_, st, log) = gear_run(&m, 1e-9, t_end, true);
+        assert!(st.contact_losses >= 5 && st.impacts >= 5, "{st:?}");
+        assert_eq!(st.events as usize, log.events.len());
+        assert!(st.contact_losses.abs_diff(st.impacts) <= 1);
+        let mut g = [0.0; 2];
+        for (t, x, i, rising) in &log.events {
+            m.switching(*t, x, &mut g);
+            assert!(g[*i].abs() <= 1e-12 * b, "|g{i}| = {:e} at t = {t}", g[*i].abs());
+            assert_eq!(g[*i] > 0.0, *rising, "restart state must be on the new side");
+        }
+        // events are alternately losses and impacts on the drive side here
+        for w in log.events.windows(2) {
+            assert_ne!(w[0].3, w[1].3);
+        }
+        // event times agree across tolerances (to far better than a step)
+        let (_, _, fine) = gear_run(&m, 1e-12, t_end, true);
+        assert_eq!(fine.events.len(), log.events.len());
+        for (a, c) in log.events.iter().zip(&fine.events) {
+            assert!((a.0 - c.0).abs() < 1e-6 * m.mesh_period(), "{} vs {}", a.0, c.0);
+        }
+    }
+
+    #[test]
+    fn gear_error_is_proportional_to_tolerance() {
+        let m = gear(6e-5);
+        let t_end = 10.0 * m.mesh_period();
+        let (xref, _, _) = gear_run(&m, 1e-13, t_end, true);
+        let rtols = [1e-6, 1e-7, 1e-8, 1e-9, 1e-10];
+        let errs: Vec<f64> = rtols.iter().map(|&r| scaled_diff(&m, &gear_run(&m, r, t_end, true).0, &xref)).collect();
+        eprintln!("gear errors vs rtol: {errs:?}");
+        for (r, e) in rtols.iter().zip(&errs) {
+            assert!(*e < 100.0 * r && *e > 1e-3 * r, "rtol {r}: scaled error {e} ({errs:?})");
+        }
+        let slope = (errs[0] / errs[4]).log10() / 4.0;
+        assert!(slope > 0.75, "error vs tolerance slope {slope} ({errs:?})");
+        // without location the contact changes cost accuracy (first order)
+        let e_off = scaled_diff(&m, &gear_run(&m, 1e-10, t_end, false).0, &xref);
+        assert!(e_off > 100.0 * errs[4], "events off {e_off:e} vs on {:e}", errs[4]);
+    }
+
+    #[test]
+    fn gear_rk4_converges_to_dop853() {
+        // The fixed-step RK4 reads the mode from the state at every stage: near
+        // contact changes (force jump of c_m delta') and off-grid stiffness
+        // breaks it is first order, with an error constant that depends on
+        // where each discontinuity falls inside its step. Averaging over a few
+        // nearby step sizes removes that scatter; the mean difference to
+        // DOP853 must then halve with the step.
+        let m = gear(6e-5);
+        let tm = m.mesh_period();
+        let t_end = 5.0 * tm;
+        let (xref, st, _) = gear_run(&m, 1e-12, t_end, true);
+        assert!(st.events >= 10, "{st:?}");
+        let means: Vec<f64> = [2000.0, 4000.0, 8000.0, 16000.0]
+            .iter()
+            .map(|&n0| {
+                let fs = [1.0, 1.07, 1.15, 1.23, 1.32, 1.41];
+                fs.iter()
+                    .map(|f| {
+                        let mut x = m.static_equilibrium().unwrap();
+                        let o = rk4::Rk4Options { dt: tm / (n0 * f), save_every: u64::MAX };
+                        rk4::integrate(&m, 0.0, &mut x, t_end, o, &mut NoObserver).unwrap();
+                        scaled_diff(&m, &x, &xref)
+                    })
+                    .sum::<f64>()
+                    / fs.len() as f64
+            })
+            .collect();
+        for w in means.windows(2) {
+            let r = w[0] / w[1];
+            assert!(r > 1.3 && r < 4.0, "halving the step: ratio {r} ({means:?})");
+        }
+        let r = means[0] / means[3];
+        assert!(r > 4.0 && r < 20.0, "dt / 8: ratio {r}, first order expects 8 ({means:?})");
+        assert!(means[3] < 3e-4, "{means:?}");
+    }
+
+    /// x' = -1 above x = 0, +1 below: sliding at x = 0 makes events chatter.
+    struct Sliding;
+    impl Model for Sliding {
+        fn dim(&self) -> usize {
+            1
+        }
+        fn n_switch(&self) -> usize {
+            1
+        }
+        fn rhs(&self, _t: f64, _x: &[f64], mode: Mode, dx: &mut [f64]) {
+            dx[0] = -f64::from(mode.contact);
+        }
+        fn switching(&self, _t: f64, x: &[f64], g: &mut [f64]) {
+            g[0] = x[0];
+        }
+        fn contact_from_signs(&self, above: &[bool]) -> i8 {
+            if above[0] {
+                1
+            } else {
+                -1
+            }
+        }
+    }
+
+    struct Blowup; // x' = x^2, x(0) = 1: singular at t = 1
+    impl Model for Blowup {
+        fn dim(&self) -> usize {
+            1
+        }
+        fn rhs(&self, _t: f64, x: &[f64], _mode: Mode, dx: &mut [f64]) {
+            dx[0] = x[0] * x[0];
+        }
+    }
+
+    struct NanField;
+    impl Model for NanField {
+        fn dim(&self) -> usize {
+            1
+        }
+        fn rhs(&self, _t: f64, x: &[f64], _mode: Mode, dx: &mut [f64]) {
+            dx[0] = (-1.0 - x[0]).sqrt();
+        }
+    }
+
+    #[test]
+    fn failures_are_reported() {
+        let r = integrate(&Sliding, 0.0, &mut [1.0], 3.0, &Dop853Options::new(&Sliding, 1e-8), &mut NoObserver);
+        match r {
+            Err(GearError::Chattering { t, events, .. }) => {
+                assert!((t - 1.0).abs() < 1e-12, "t = {t}");
+                assert_eq!(events, 65);
+            }
+            other => panic!("expected chattering, got {other:?}"),
+        }
+        let r = integrate(&Blowup, 0.0, &mut [1.0], 2.0, &Dop853Options::new(&Blowup, 1e-8), &mut NoObserver);
+        assert!(matches!(r, Err(GearError::StepSizeUnderflow { t, .. }) if (t - 1.0).abs() < 1e-6), "{r:?}");
+        let r = integrate(&NanField, 0.0, &mut [0.0], 1.0, &Dop853Options::new(&NanField, 1e-8), &mut NoObserver);
+        assert!(matches!(r, Err(GearError::NonFinite { component: 0, .. })), "{r:?}");
+        let m = Lorenz::default();
+        let opts = Dop853Options { max_steps: 10, ..Dop853Options::new(&m, 1e-8) };
+        let r = integrate(&m, 0.0, &mut [1.0, 1.0, 1.0], 10.0, &opts, &mut NoObserver);
+        assert!(matches!(r, Err(GearError::TooManySteps { max_steps: 10, .. })), "{r:?}");
+        let bad = [
+            Dop853Options { atol: vec![1e-9; 2], ..Dop853Options::default() },
+            Dop853Options { stops: vec![2.0, 1.0], ..Dop853Options::default() },
+            Dop853Options { t_eval: vec![f64::NAN], ..Dop853Options::default() },
+            Dop853Options { rtol: -1.0, ..Dop853Options::default() },
+        ];
+        for o in &bad {
+            let r = integrate(&m, 0.0, &mut [1.0, 1.0, 1.0], 1.0, o, &mut NoObserver);
+            assert!(matches!(r, Err(GearError::InvalidArgument(_))), "{o:?}: {r:?}");
+        }
+        assert!(integrate(&m, 1.0, &mut [1.0, 1.0, 1.0], 0.0, &Dop853Options::default(), &mut NoObserver).is_err());
+    }
+
+    #[test]
+    fn default_atol_follows_the_state_scale() {
+        let m = gear(3e-5);
+        let a = default_atol(&m, 1e-8);
+        let mut s = [0.0; 16];
+        m.state_scale(&mut s);
+        for i in 0..16 {
+            assert!((a[i] - 1e-8 * s[i]).abs() <= 1e-15 * a[i]);
+        }
+        assert_eq!(Dop853Options::new(&m, 1e-8).atol, a);
+    }
+}

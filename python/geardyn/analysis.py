@@ -1,0 +1,325 @@
+"""Steady-state analysis: Poincare maps, spectra, Lyapunov exponents, the 0-1
+test and the motion classification of one operating point."""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Sequence
+
+import numpy as np
+
+from . import _core
+from .chaos01 import zero_one_test
+from .classify import Classification, classify
+from .errors import ParameterError
+from .params import GearParams, SdofParams
+from .simulate import _start_state, check_method, model_info
+from .spectrum import Spectrum, amplitude_spectrum
+
+SECTIONS = ("excitation", "mesh")
+
+
+def _channels(p, coords: Sequence[str]) -> tuple[list[int], list[str]]:
+    info = model_info(p)
+    names = list(info["state_names"]) + list(info["observable_names"])
+    idx = []
+    for c in coords:
+        if c not in names:
+            from ._rules import closest
+
+            hint = closest(c, names)
+            raise ParameterError(
+                f"invalid coordinate '{c}'" + (f" (did you mean '{hint}'?)" if hint else "") + f": allowed {', '.join(names)}"
+            )
+        idx.append(names.index(c))
+    return idx, names
+
+
+def default_coord(p) -> str:
+    """The response the paper plots: y1 for the 8-DOF model, delta for the 2-DOF, x for the SDOF."""
+    return {"gear8": "y1", "torsional2": "delta", "sdof": "x"}[p.model]
+
+
+def velocity_of(p, coord: str) -> str:
+    """The velocity paired with a coordinate in phase portraits."""
+    if coord in ("delta",):
+        return "delta_dot"
+    return "d" + coord
+
+
+@dataclass(frozen=True)
+class SteadyState:
+    """A sampled steady state of one operating point.
+
+    `poincare` holds the full states at the section times `t_section`;
+    `series` the channels `coords` at `t_series` (uniform, an integer number of
+    section periods, no end point); `stats` the step and contact-event counts
+    of the sampled part.
+    """
+
+    params: Any
+    coords: tuple[str, ...]
+    period: float
+    t_section: np.ndarray
+    poincare: np.ndarray
+    t_series: np.ndarray
+    series: np.ndarray
+    stats: dict
+    final_state: np.ndarray
+    final_time: float
+    state_names: tuple[str, ...]
+
+    def section(self, coord: str) -> np.ndarray:
+        """Poincare points of one state coordinate."""
+        if coord not in self.state_names:
+            raise ParameterError(f"invalid coordinate '{coord}' for a Poincare map: allowed a state, one of {', '.join(self.state_names)}")
+        return self.poincare[:, self.state_names.index(coord)]
+
+    def __getitem__(self, coord: str) -> np.ndarray:
+        """The sampled series of a channel."""
+        if coord not in self.coords:
+            raise ParameterError(f"'{coord}' was not sampled: sampled channels are {', '.join(self.coords)}")
+        return self.series[:, self.coords.index(coord)]
+
+    def spectrum(self, coord: str, window: str | None = None) -> Spectrum:
+        dt = self.t_series[1] - self.t_series[0]
+        f_r = getattr(self.params, "f_r", None) if self.params.model != "sdof" else None
+        f_m = self.params.f_m if self.params.model != "sdof" else self.params.omega / (2 * np.pi)
+        return amplitude_spectrum(self[coord], dt, window=window, f_r=f_r, f_m=f_m)
+
+
+def steady_state(
+    p: GearParams | SdofParams,
+    *,
+    transient_revolutions: float = 200.0,
+    samples: int = 100,
+    coords: Sequence[str] | None = None,
+    section: str = "excitation",
+    series_per_mesh: int = 32,
+    method: str = "dop853",
+    rtol: float = 1e-9,
+    steps_per_mesh: int = 200,
+    x0=None,
+    t0: float = 0.0,
+) -> SteadyState:
+    """Integrates a transient of `transient_revolutions` revolutions of gear 1, then
+    samples `samples` section periods: the Poincare points (full states, landed on
+    exactly) and a uniform series of `coords` with `series_per_mesh` samples per
+    mesh period (for spectra)."""
+    check_method(method)
+    if section not in SECTIONS:
+        raise ParameterError(f"invalid argument 'section' = {section!r}: allowed one of {', '.join(map(repr, SECTIONS))}")
+    if not (isinstance(samples, int) and samples >= 2):
+        raise ParameterError(f"invalid argument 'samples' = {samples!r}: allowed an integer >= 2")
+    if not (np.isfinite(transient_revolutions) and transient_revolutions >= 0):
+        raise ParameterError(f"invalid argument 'transient_revolutions' = {transient_revolutions!r}: allowed a number >= 0")
+    coords = tuple(coords) if coords else (default_coord(p), velocity_of(p, default_coord(p)))
+    idx, names = _channels(p, coords)
+    info = model_info(p)
+    period = info["mesh_period"] if section == "mesh" else info["excitation_period"]
+    meshes_per_period = int(round(period / info["mesh_period"]))
+    per_period = series_per_mesh * max(meshes_per_period, 1)
+    if method == "rk4" and (steps_per_mesh % series_per_mesh):
+        raise ParameterError(
+            f"invalid argument 'series_per_mesh' = {series_per_mesh}: with RK4 it must divide steps_per_mesh = {steps_per_mesh}"
+        )
+    x = _start_state(p, x0, info["dim"])
+    d = _core.steady_state(
+        p.model, p.core_dict(), x, float(t0), transient_revolutions * info["revolution_period"], period, samples,
+        per_period, idx, method=method, steps_per_mesh=steps_per_mesh, rtol=rtol,
+    )
+    t_s = d["t_start"]
+    return SteadyState(
+        params=p,
+        coords=coords,
+        period=period,
+        t_section=t_s + period * np.arange(samples),
+        poincare=d["poincare"],
+        t_series=t_s + (period / per_period) * np.arange(samples * per_period),
+        series=d["series"],
+        stats=d["stats"],
+        final_state=d["final_state"],
+        final_time=d["final_time"],
+        state_names=tuple(info["state_names"]),
+    )
+
+
+def poincare(
+    p: GearParams | SdofParams,
+    transient_revolutions: float = 200.0,
+    samples: int = 100,
+    coords: Sequence[str] = ("y1",),
+    **kwargs: Any,
+) -> np.ndarray:
+    """Stroboscopic Poincare points (samples x len(coords)) at t_s + k T after the transient.
+
+    Keyword arguments go to `steady_state` (section="mesh" samples at the mesh period)."""
+    st = steady_state(p, transient_revolutions=transient_revolutions, samples=samples, coords=None, **kwargs)
+    return np.column_stack([st.section(c) for c in coords])
+
+
+@dataclass(frozen=True)
+class LyapunovEstimate:
+    """A Lyapunov computation: exponents in 1/s (1/time unit for the SDOF model)."""
+
+    kind: str
+    exponents: np.ndarray
+    stderr: float
+    period: float
+    running: np.ndarray
+    saltation: bool
+
+    @property
+    def largest(self) -> float:
+        return float(self.exponents[0])
+
+    @property
+    def per_period(self) -> float:
+        """Largest exponent per section period (lambda * T)."""
+        return self.largest * self.period
+
+
+def lyapunov(
+    p: GearParams | SdofParams,
+    *,
+    transient_revolutions: float = 200.0,
+    periods: int = 200,
+    kind: str = "tangent",
+    n_exponents: int = 1,
+    saltation: bool = True,
+    d0: float = 1e-9,
+    rtol: float | None = None,
+    x0=None,
+    t0: float = 0.0,
+    interval: float | None = None,
+) -> LyapunovEstimate:
+    """Largest Lyapunov exponent (or the leading `n_exponents`) after a transient.
+
+    kind "tangent": variational equations with the saltation matrix at contact
+    changes; "two_trajectory": Benettin's renormalised nearby trajectory (scaled
+    separation `d0`). Renormalisation every excitation period (or `interval`).
+    The neutral rigid-body rotation is projected out (docs/analysis.md)."""
+    if kind not in ("tangent", "two_trajectory"):
+        raise ParameterError(f"invalid argument 'kind' = {kind!r}: allowed 'tangent', 'two_trajectory'")
+    if not (isinstance(periods, int) and periods >= 10):
+        raise ParameterError(f"invalid argument 'periods' = {periods!r}: allowed an integer >= 10")
+    info = model_info(p)
+    period = interval if interval is not None else info["excitation_period"]
+    rtol = rtol if rtol is not None else (1e-10 if kind == "tangent" else 1e-12)
+    x = _start_state(p, x0, info["dim"])
+    t_tr = float(t0) + transient_revolutions * info["revolution_period"]
+    if t_tr > t0:
+        _, xt, _ = _core.integrate_dop853(p.model, p.core_dict(), x, float(t0), t_tr, rtol=rtol, t_eval=np.array([t_tr]))
+        x = np.ascontiguousarray(xt[-1])
+    d = _core.lyapunov_exponents(
+        p.model, p.core_dict(), x, t_tr, period, periods, kind=kind, n_exponents=n_exponents, saltation=saltation,
+        d0=d0, rtol=rtol,
+    )
+    return LyapunovEstimate(kind, d["exponents"], float(d["stderr"]), period, d["running"], saltation)
+
+
+@dataclass(frozen=True)
+class Analysis:
+    """Everything the paper shows for one operating point, with the numbers."""
+
+    steady: SteadyState
+    coord: str
+    spectrum: Spectrum
+    classification: Classification
+    lyapunov_tangent: LyapunovEstimate | None = None
+    lyapunov_two_trajectory: LyapunovEstimate | None = None
+    K: float | None = None
+    peaks: list = field(default_factory=list)
+
+    def to_dict(self) -> dict[str, Any]:
+        p = self.steady.params
+        out: dict[str, Any] = {
+            "model": p.model,
+            "coord": self.coord,
+            "params": p.to_dict(),
+            "classification": self.classification.to_dict(),
+            "K": self.K,
+            "peaks": [{"frequency_hz": pk.frequency, "amplitude": pk.amplitude, "label": pk.label} for pk in self.peaks],
+            "events": dict(self.steady.stats),
+        }
+        for name, est in (("lyapunov_tangent", self.lyapunov_tangent), ("lyapunov_two_trajectory", self.lyapunov_two_trajectory)):
+            if est is not None:
+                out[name] = {"exponent_per_s": est.largest, "per_period": est.per_period, "stderr_per_s": est.stderr}
+        return out
+
+    def save(self, out_dir: str | Path) -> dict[str, Path]:
+        """Writes analysis.json, analysis.nc (series, section points) and the four-panel PNG."""
+        from .figures import four_panel
+
+        out = Path(out_dir)
+        out.mkdir(parents=True, exist_ok=True)
+        paths = {"json": out / "analysis.json", "netcdf": out / "analysis.nc", "figure": out / "four_panel.png"}
+        paths["json"].write_text(json.dumps(self.to_dict(), indent=2, default=_jsonable))
+        self.to_xarray().to_netcdf(paths["netcdf"])
+        four_panel(self, paths["figure"])
+        return paths
+
+    def to_xarray(self):
+        import xarray as xr
+
+        st = self.steady
+        ds = xr.Dataset(
+            {c: ("time", st[c]) for c in st.coords},
+            coords={"time": st.t_series, "section_time": st.t_section, "state": list(st.state_names)},
+        )
+        ds["poincare"] = (("section_time", "state"), st.poincare)
+        ds["amplitude"] = ("frequency", self.spectrum.amplitude)
+        ds = ds.assign_coords(frequency=self.spectrum.frequency)
+        ds.attrs["analysis_json"] = json.dumps(self.to_dict(), default=_jsonable)
+        ds.attrs["params_toml"] = st.params.to_toml()
+        return ds
+
+
+def _jsonable(o: Any) -> Any:
+    if isinstance(o, (np.floating, np.integer)):
+        return o.item()
+    if isinstance(o, np.ndarray):
+        return o.tolist()
+    raise TypeError(type(o))
+
+
+def analyze(
+    p: GearParams | SdofParams,
+    *,
+    transient_revolutions: float = 200.0,
+    samples: int = 100,
+    coord: str | None = None,
+    lyapunov_periods: int = 100,
+    both_methods: bool = True,
+    rtol: float = 1e-9,
+    window: str | None = None,
+) -> Analysis:
+    """The paper's four views of one operating point, decided by numbers: Poincare
+    points, spectrum with labelled peaks, largest Lyapunov exponent (tangent and,
+    with `both_methods`, two-trajectory), the 0-1 test and the classification."""
+    coord = coord or default_coord(p)
+    vel = velocity_of(p, coord)
+    st = steady_state(p, transient_revolutions=transient_revolutions, samples=samples, coords=(coord, vel), rtol=rtol)
+    spec = st.spectrum(coord, window=window)
+    lam_t = lam_b = None
+    if lyapunov_periods:
+        lam_t = lyapunov(p, transient_revolutions=0.0, periods=lyapunov_periods, kind="tangent",
+                         x0=st.final_state, t0=st.final_time)
+        if both_methods:
+            lam_b = lyapunov(p, transient_revolutions=0.0, periods=lyapunov_periods, kind="two_trajectory",
+                             x0=st.final_state, t0=st.final_time)
+    meshes = max(int(round(st.period / model_info(p)["mesh_period"])), 1)
+    per_mesh = len(st.t_series) // (samples * meshes)
+    K = zero_one_test(st[coord][::per_mesh]).K if len(st[coord][::per_mesh]) >= 100 else None
+    sect_coords = [c for c in (coord, vel) if c in st.state_names] or list(st.state_names[:2])
+    pts = np.column_stack([st.section(c) for c in sect_coords])
+    cls = classify(
+        pts, period=st.period,
+        lyapunov=None if lam_t is None else lam_t.largest,
+        lyapunov_stderr=None if lam_t is None else lam_t.stderr,
+        K=K, contact_losses=st.stats["contact_losses"], impacts=st.stats["impacts"],
+        back_impacts=st.stats["back_impacts"], samples=samples,
+    )
+    return Analysis(st, coord, spec, cls, lam_t, lam_b, K, spec.peaks(8))
