@@ -315,8 +315,9 @@ def analyze(
     K = zero_one_test(st[coord][::per_mesh]).K if len(st[coord][::per_mesh]) >= 100 else None
     sect_coords = [c for c in (coord, vel) if c in st.state_names] or list(st.state_names[:2])
     pts = np.column_stack([st.section(c) for c in sect_coords])
+    size = [np.ptp(st[c]) if c in st.coords else np.ptp(st.section(c)) for c in sect_coords]
     cls = classify(
-        pts, period=st.period,
+        pts, period=st.period, scale=size,
         lyapunov=None if lam_t is None else lam_t.largest,
         lyapunov_stderr=None if lam_t is None else lam_t.stderr,
         K=K, contact_losses=st.stats["contact_losses"], impacts=st.stats["impacts"],

@@ -57,13 +57,21 @@ class Classification:
         return d
 
 
-def find_period(points: np.ndarray, rel_tol: float = 1e-4, abs_floor: float = 0.0, max_period: int = MAX_PERIOD) -> int | None:
-    """Smallest n such that the section points repeat with period n, or None."""
+def _tolerance(pts: np.ndarray, scale, rel_tol: float, abs_floor: float) -> float:
+    size = np.ptp(pts, axis=0) if scale is None else np.broadcast_to(np.asarray(scale, dtype=float), pts.shape[1:])
+    return max(rel_tol * float(np.max(size)), abs_floor)
+
+
+def find_period(points: np.ndarray, rel_tol: float = 1e-4, abs_floor: float = 0.0, max_period: int = MAX_PERIOD,
+                scale=None) -> int | None:
+    """Smallest n such that the section points repeat with period n, or None.
+
+    `scale` is the attractor size per coordinate (e.g. the range of the sampled
+    series); default: the range of the section points themselves."""
     pts = _as_points(points)
     m = len(pts)
-    size = np.ptp(pts, axis=0)
-    tol = np.maximum(rel_tol * np.max(size), abs_floor)
-    if np.all(size <= tol):
+    tol = _tolerance(pts, scale, rel_tol, abs_floor)
+    if np.all(np.ptp(pts, axis=0) <= tol):
         return 1
     for n in range(1, min(max_period, m // 2) + 1):
         if np.all(np.abs(pts[n:] - pts[:-n]) <= tol):
@@ -71,10 +79,10 @@ def find_period(points: np.ndarray, rel_tol: float = 1e-4, abs_floor: float = 0.
     return None
 
 
-def distinct_points(points: np.ndarray, rel_tol: float = 1e-4, abs_floor: float = 0.0) -> int:
+def distinct_points(points: np.ndarray, rel_tol: float = 1e-4, abs_floor: float = 0.0, scale=None) -> int:
     """Number of distinct section points (greedy clustering at the tolerance)."""
     pts = _as_points(points)
-    tol = max(rel_tol * float(np.max(np.ptp(pts, axis=0))), abs_floor)
+    tol = _tolerance(pts, scale, rel_tol, abs_floor)
     centres: list[np.ndarray] = []
     for p in pts:
         if not any(np.all(np.abs(p - c) <= tol) for c in centres):
@@ -102,6 +110,7 @@ def classify(
     impacts: float | None = None,
     back_impacts: float | None = None,
     samples: int | None = None,
+    scale=None,
     rel_tol: float = 1e-4,
     abs_floor: float = 0.0,
     lyap_min: float = 0.01,
@@ -109,12 +118,13 @@ def classify(
 ) -> Classification:
     """Classifies a steady motion from its Poincare points (samples x coords) and,
     where given, its largest Lyapunov exponent (with standard error), its 0-1 test
-    K, and the event counts over the `samples` sampled periods."""
+    K, and the event counts over the `samples` sampled periods. `scale`: the
+    attractor size per coordinate for the tolerance (default: the points' range)."""
     if not (0 < rel_tol < 1):
         raise ParameterError(f"invalid argument 'rel_tol' = {rel_tol!r}: allowed 0 < rel_tol < 1")
     pts = _as_points(points)
-    n = find_period(pts, rel_tol, abs_floor)
-    nd = distinct_points(pts, rel_tol, abs_floor)
+    n = find_period(pts, rel_tol, abs_floor, scale=scale)
+    nd = distinct_points(pts, rel_tol, abs_floor, scale=scale)
     notes: list[str] = []
     lam_T = None if lyapunov is None or not np.isfinite(lyapunov) else lyapunov * period
     se_T = None if lyapunov_stderr is None or not np.isfinite(lyapunov_stderr) else lyapunov_stderr * period

@@ -38,7 +38,7 @@ pub struct LyapunovOptions {
 
 impl Default for LyapunovOptions {
     fn default() -> Self {
-        Self { interval: 1.0, n_intervals: 200, n_exponents: 1, saltation: true, windows: 10, d0: 1e-9 }
+        Self { interval: 1.0, n_intervals: 200, n_exponents: 1, saltation: true, windows: 10, d0: 1e-7 }
     }
 }
 

@@ -57,7 +57,10 @@ impl<'a, M: Model + ?Sized> Variational<'a, M> {
             out[..n].iter_mut().for_each(|o| *o = 0.0);
             return;
         }
-        let h = 1e-7 / nv;
+        // A perturbation of 1e-4 in the scaled norm: round-off noise of the
+        // difference stays ~1e-12 relative (below the step-size control), while
+        // the truncation error is smooth and O(h^2).
+        let h = 1e-4 / nv;
         let (mut xp, mut xm) = ([0.0; MAX_DIM], [0.0; MAX_DIM]);
         let (mut fp, mut fm) = ([0.0; MAX_DIM], [0.0; MAX_DIM]);
         for i in 0..n {
@@ -134,5 +137,80 @@ impl<M: Model + ?Sized> Model for Variational<'_, M> {
                 v[l] += a * (fp[l] - fm[l]);
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::integrate::{NoObserver, Observer};
+    #[allow(unused_imports)]
+    use crate::models::{Gear8, Gear8Params};
+    use crate::solve::{propagate, Method};
+
+    struct Count(u64);
+    impl Observer for Count {
+        fn observe(&mut self, _t: f64, _x: &[f64]) {}
+        fn on_event(&mut self, _t: f64, _x: &[f64], _i: usize, _r: bool) {
+            self.0 += 1;
+        }
+    }
+
+    /// Propagates a tangent vector over an interval with contact events and
+    /// compares it with central differences of the flow map itself.
+    fn tangent_error(saltation: bool) -> (f64, u64) {
+        let mut p = Gear8Params::zhou2015();
+        p.er = 4.8e-5;
+        p.cm = 4e4; // strong contact damping: a large force jump at contact changes
+        let m = Gear8::new(p).unwrap();
+        let mut x = m.static_equilibrium().unwrap().to_vec();
+        let tm = m.mesh_period();
+        // find an interval of two mesh periods that contains contact events
+        let mut t0 = 0.0;
+        let base = Method::dop853(&m, 1e-12);
+        loop {
+            let mut probe = x.clone();
+            let mut c = Count(0);
+            propagate(&m, t0, &mut probe, t0 + 2.0 * tm, &base, &mut c).unwrap();
+            if c.0 >= 2 || t0 > 2000.0 * tm {
+                break;
+            }
+            x = probe;
+            t0 += 2.0 * tm;
+        }
+        let t1 = t0 + 2.0 * tm;
+        let mut scale = [0.0; 16];
+        m.state_scale(&mut scale);
+        let v: Vec<f64> = (0..16).map(|i| scale[i] * ((i as f64) * 0.37).cos()).collect();
+        // variational propagation
+        let var = Variational::new(&m, 1, saltation);
+        let mut z = x.clone();
+        z.extend_from_slice(&v);
+        let meth = Method::dop853(&var, 1e-12);
+        let mut count = Count(0);
+        propagate(&var, t0, &mut z, t1, &meth, &mut count).unwrap();
+        // flow-map differences
+        let eps = 1e-6;
+        let (mut xp, mut xm) = (x.clone(), x.clone());
+        for i in 0..16 {
+            xp[i] += eps * v[i];
+            xm[i] -= eps * v[i];
+        }
+        let fine = Method::dop853(&m, 1e-13);
+        propagate(&m, t0, &mut xp, t1, &fine, &mut NoObserver).unwrap();
+        propagate(&m, t0, &mut xm, t1, &fine, &mut NoObserver).unwrap();
+        let fd: Vec<f64> = (0..16).map(|i| (xp[i] - xm[i]) / (2.0 * eps)).collect();
+        let diff: Vec<f64> = (0..16).map(|i| z[16 + i] - fd[i]).collect();
+        (var.norm(&diff) / var.norm(&fd), count.0)
+    }
+
+    #[test]
+    fn saltation_makes_tangent_vectors_match_the_flow_map() {
+        let (with, events) = tangent_error(true);
+        let (without, _) = tangent_error(false);
+        eprintln!("saltation check: with {with:e}, without {without:e}, events {events}");
+        assert!(events >= 2, "the interval must contain contact events ({events})");
+        assert!(with < 1e-4, "with saltation: relative error {with:e}");
+        assert!(without > 100.0 * with && without > 1e-3, "without saltation: {without:e} (with: {with:e})");
     }
 }
