@@ -14,7 +14,7 @@ def run(*args):
 def test_simulate_writes_netcdf_and_plots(tmp_path):
     out = tmp_path / "run.nc"
     rc = main(["simulate", "--preset", "zhou2015", "--set", "er=4.8e-5", "--speed", "800", "--revolutions", "2",
-               "--transient", "1", "--out", str(out), "--plot", str(tmp_path / "fig")])
+               "--transient", "1", "--method", "rk4", "--out", str(out), "--plot", str(tmp_path / "fig")])
     assert rc == 0
     ds = xr.open_dataset(out)
     assert "y1" in ds and "delta" in ds and ds.sizes["time"] == 2 * 20 * 200 + 1

@@ -21,7 +21,7 @@ def test_static_equilibrium_has_zero_acceleration(preset):
 
 def test_mean_mesh_force_in_equilibrium_is_tdm_over_rb1(preset):
     p = mean_load(preset)
-    tr = geardyn.simulate(p, t_end=10 * p.mesh_period, steps_per_mesh=100)
+    tr = geardyn.simulate(p, t_end=10 * p.mesh_period, steps_per_mesh=100, method="rk4")
     assert tr.mesh_force[0] == pytest.approx(p.Tdm / p.rb1, rel=1e-12)
     # and it stays there: the equilibrium is a fixed point
     assert np.allclose(tr.mesh_force, p.Tdm / p.rb1, rtol=1e-9)
@@ -32,7 +32,7 @@ def test_time_mean_of_mesh_force_transmits_the_torque(preset):
     # <F_m> rb1 = Tdm (the fluctuating torque has zero mean): an independent check
     # of signs and of the force law with contact loss.
     p = preset.replace(er=1e-5)
-    tr = geardyn.simulate(p, revolutions=40, transient_revolutions=60, steps_per_mesh=200)
+    tr = geardyn.simulate(p, revolutions=40, transient_revolutions=60, steps_per_mesh=200, method="rk4")
     assert np.mean(tr.mesh_force[:-1]) * p.rb1 == pytest.approx(p.Tdm, rel=0.02)
 
 
@@ -42,7 +42,7 @@ def test_unbalanced_torque_has_no_equilibrium(preset):
 
 
 def test_delta_matches_eq4(preset):
-    tr = geardyn.simulate(preset, t_end=3 * preset.mesh_period, steps_per_mesh=50)
+    tr = geardyn.simulate(preset, t_end=3 * preset.mesh_period, steps_per_mesh=50, method="rk4")
     p = preset
     a = np.deg2rad(p.alpha_deg)
     w1 = 2 * np.pi * p.speed_rpm / 60
@@ -65,7 +65,7 @@ def test_delta_matches_eq4(preset):
 
 
 def test_rectangular_stiffness_levels(preset):
-    tr = geardyn.simulate(preset, t_end=2 * preset.mesh_period, steps_per_mesh=1000)
+    tr = geardyn.simulate(preset, t_end=2 * preset.mesh_period, steps_per_mesh=1000, method="rk4")
     k = tr.stiffness[:-1]
     ks = preset.km / ((preset.eps - 1) * preset.kd_ks + 2 - preset.eps)
     assert np.unique(k) == pytest.approx([ks, preset.kd_ks * ks], rel=1e-12)

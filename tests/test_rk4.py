@@ -14,19 +14,19 @@ def smooth(p):
 
 def test_smooth_case_keeps_contact(preset):
     p = smooth(preset)
-    tr = geardyn.simulate(p, t_end=20 * p.mesh_period, steps_per_mesh=100)
+    tr = geardyn.simulate(p, t_end=20 * p.mesh_period, steps_per_mesh=100, method="rk4")
     assert np.all(tr.delta > p.b)
 
 
 def test_rk4_fourth_order_convergence(preset):
     p = smooth(preset)
     t_end = 20 * p.mesh_period
-    ref = geardyn.simulate(p, t_end=t_end, steps_per_mesh=1600).final_state
+    ref = geardyn.simulate(p, t_end=t_end, steps_per_mesh=1600, method="rk4").final_state
     scale = np.array(geardyn.model_info(p)["state_scale"])
     errs = []
     ns = (50, 100, 200)
     for n in ns:
-        x = geardyn.simulate(p, t_end=t_end, steps_per_mesh=n).final_state
+        x = geardyn.simulate(p, t_end=t_end, steps_per_mesh=n, method="rk4").final_state
         errs.append(np.max(np.abs(x - ref) / scale))
     orders = np.log2(np.array(errs[:-1]) / np.array(errs[1:]))
     assert np.all(orders > 3.7), (errs, orders)
@@ -59,7 +59,7 @@ def test_energy_is_conserved_at_rk4_rate(preset):
     t_end = 100 * p.mesh_period
     drift = {}
     for n in (125, 250, 500, 1000):
-        tr = geardyn.simulate(p, t_end=t_end, x0=x0, steps_per_mesh=n, save_every=n)
+        tr = geardyn.simulate(p, t_end=t_end, x0=x0, steps_per_mesh=n, save_every=n, method="rk4")
         e = energy(p, tr)
         drift[n] = abs(e[-1] - e[0]) / e[0]
     rates = [np.log2(drift[a] / drift[2 * a]) for a in (125, 250, 500)]

@@ -189,7 +189,7 @@ def lyapunov(
     kind: str = "tangent",
     n_exponents: int = 1,
     saltation: bool = True,
-    d0: float = 1e-9,
+    d0: float = 1e-7,
     rtol: float | None = None,
     x0=None,
     t0: float = 0.0,

@@ -134,7 +134,7 @@ pub fn steady_state<'py>(
 
 /// Lyapunov exponents from (t0, x0): kind "tangent" or "two_trajectory".
 #[pyfunction]
-#[pyo3(signature = (model, params, x0, t0, interval, n_intervals, kind="tangent", n_exponents=1, saltation=true, d0=1e-9, windows=10, method="dop853", steps_per_mesh=200, rtol=1e-10))]
+#[pyo3(signature = (model, params, x0, t0, interval, n_intervals, kind="tangent", n_exponents=1, saltation=true, d0=1e-7, windows=10, method="dop853", steps_per_mesh=200, rtol=1e-10))]
 #[allow(clippy::too_many_arguments)]
 pub fn lyapunov_exponents<'py>(
     py: Python<'py>,

@@ -1,0 +1,100 @@
+"""Steady-state analysis: Lyapunov exponents by two methods on the gear model,
+Poincare maps, classification of known regimes, the analyze command."""
+
+import json
+
+import numpy as np
+import pytest
+
+import geardyn
+from geardyn.analysis import analyze, lyapunov, poincare, steady_state
+from geardyn.chaos01 import zero_one_test
+from geardyn.classify import classify
+from geardyn.cli import main
+
+
+def _both(p, periods):
+    st = steady_state(p, samples=5)
+    kw = dict(periods=periods, x0=st.final_state, t0=st.final_time, transient_revolutions=0)
+    return lyapunov(p, kind="tangent", **kw), lyapunov(p, kind="two_trajectory", **kw)
+
+
+def test_lyapunov_methods_agree_in_a_chaotic_gear_regime(preset):
+    t, b = _both(preset.replace(er=4.8e-5), 80)
+    assert t.largest > 10 * t.stderr and t.largest > 0
+    assert abs(t.largest - b.largest) < 3 * (t.stderr + b.stderr)
+
+
+def test_lyapunov_methods_agree_in_a_periodic_impacting_gear_regime(preset):
+    p = preset.replace(er=2e-5)
+    t, b = _both(p, 60)
+    st = steady_state(p, samples=5)
+    assert st.stats["contact_losses"] > 0  # the orbit has impacts: saltation is exercised
+    assert t.largest < 0 and b.largest < 0
+    assert abs(t.largest - b.largest) < 3 * (t.stderr + b.stderr) + 0.5
+
+
+def _sdof(**kw):
+    s = geardyn.presets.kahraman_singh1991()
+    scale = kw.pop("ft_scale", 1.0)
+    return s.replace(ft=tuple(scale * f for f in s.ft), **kw)
+
+
+@pytest.mark.parametrize("case,expected", [
+    (dict(), "period-1"),
+    (dict(omega=1.2, ft_scale=5.0), "period-2"),
+    (dict(omega=1.5, ft_scale=10.0), "chaotic"),
+])
+def test_classification_of_sdof_regimes(case, expected):
+    an = analyze(_sdof(**case), transient_revolutions=400, samples=128, lyapunov_periods=150)
+    assert an.classification.label == expected, an.classification
+    if expected == "chaotic":
+        assert an.K > 0.8
+        b = an.lyapunov_two_trajectory
+        assert abs(an.lyapunov_tangent.largest - b.largest) < 3 * (an.lyapunov_tangent.stderr + b.stderr)
+    else:
+        # a stable periodic orbit: both exponents equal -zeta (trace = -2 zeta, linear between impacts)
+        assert an.lyapunov_tangent.largest < 0
+
+
+def test_quasi_periodic_two_frequency_signal_is_classified_quasi_periodic():
+    k = np.arange(2000)
+    w = np.sqrt(2.0)
+    pts = np.column_stack([np.sin(2 * np.pi * w * k), np.cos(2 * np.pi * w * k)])  # a circle, never closing
+    sig = np.sin(2 * np.pi * w * k * 0.37) + 0.5 * np.sin(2 * np.pi * k * 0.37)
+    K = zero_one_test(sig).K
+    cl = classify(pts, K=K)
+    assert cl.label == "quasi-periodic" and cl.distinct_points > 64
+    # a period-3 set is recognised as such
+    p3 = np.tile([[0.0, 1.0], [1.0, 0.0], [0.5, 0.5]], (20, 1))
+    assert classify(p3).label == "period-3"
+
+
+def test_poincare_points_of_period_one_repeat_and_rk4_agrees():
+    s = _sdof()
+    a = poincare(s, transient_revolutions=400, samples=10, coords=("x", "dx"))
+    assert np.ptp(a, axis=0).max() < 1e-7
+    b = poincare(s, transient_revolutions=400, samples=10, coords=("x", "dx"), method="rk4", steps_per_mesh=1600)
+    assert np.allclose(a, b, atol=1e-5)
+
+
+def test_steady_state_events_and_spectrum(preset):
+    st = steady_state(preset.replace(er=4.8e-5), samples=20)
+    assert st.stats["impacts"] > 0 and st.stats["back_impacts"] > 0
+    sp = st.spectrum("y1")
+    top = {pk.label for pk in sp.peaks(3)}
+    assert {"f_r", "f_m"} <= top
+
+
+def test_analyze_cli_writes_figure_and_numbers(tmp_path):
+    rc = main(["analyze", "--preset", "zhou2015", "--set", "er=4.8e-5", "--speed", "800", "--transient", "20",
+               "--samples", "20", "--lyapunov-periods", "20", "--out", str(tmp_path)])
+    assert rc == 0
+    d = json.loads((tmp_path / "analysis.json").read_text())
+    assert d["classification"]["label"] in ("chaotic", "quasi-periodic") or d["classification"]["label"].startswith("period-")
+    assert "exponent_per_s" in d["lyapunov_tangent"] and d["peaks"]
+    assert (tmp_path / "four_panel.png").stat().st_size > 10_000
+    import xarray as xr
+
+    ds = xr.open_dataset(tmp_path / "analysis.nc")
+    assert ds.sizes["section_time"] == 20 and "y1" in ds
