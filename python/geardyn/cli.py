@@ -84,6 +84,54 @@ def cmd_analyze(args: argparse.Namespace) -> int:
     return 0
 
 
+def parse_range(text: str):
+    """START:STOP:N (N values, both ends included) or a comma-separated list."""
+    import numpy as np
+
+    try:
+        if ":" in text:
+            a, b, n = text.split(":")
+            n = int(n)
+            if n < 1:
+                raise ValueError
+            return np.linspace(float(a), float(b), n)
+        return np.array([float(v) for v in text.split(",") if v.strip()])
+    except ValueError:
+        raise GeardynError(f"invalid --range {text!r}: allowed START:STOP:N (e.g. 0:5e-5:201) or a list a,b,c") from None
+
+
+def cmd_sweep(args: argparse.Namespace) -> int:
+    from .sweep import sweep
+
+    p = build_params(args)
+    params = args.param.split(",")
+    ranges = [parse_range(r) for r in args.range]
+    if len(ranges) != len(params):
+        raise GeardynError(f"--param names {len(params)} parameter(s) but --range was given {len(ranges)} time(s)")
+    ds = sweep(p, params[0] if len(params) == 1 else params, ranges[0] if len(params) == 1 else ranges,
+               transient_revolutions=args.transient, samples=args.samples, coords=args.coords.split(","),
+               lyapunov=args.lyapunov, workers=args.workers, store=args.out, resume=args.resume, follow=args.follow,
+               dask=args.dask, method=args.method, rtol=args.rtol, progress=not args.quiet)
+    failed = int((ds["error"] != "").sum())
+    print(f"wrote {args.out} ({int(ds['done'].sum())} points" + (f", {failed} failed" if failed else "") + ")")
+    if args.netcdf:
+        from .sweep_store import _quiet
+
+        ds.to_netcdf(args.netcdf)
+        print(f"wrote {args.netcdf}")
+    return 0 if not failed else 3
+
+
+def cmd_plot(args: argparse.Namespace) -> int:
+    from .sweep_figures import plot_sweep
+    from .sweep_store import open_sweep
+
+    ds = open_sweep(args.store)
+    plot_sweep(ds, args.kind, args.out, coord=args.coord)
+    print(f"wrote {args.out}")
+    return 0
+
+
 def cmd_params(args: argparse.Namespace) -> int:
     p = build_params(args)
     if args.out:
@@ -126,6 +174,34 @@ def make_parser() -> argparse.ArgumentParser:
     a.add_argument("--rtol", type=float, default=1e-9, help="DOP853 relative tolerance (default 1e-9)")
     a.add_argument("--out", required=True, metavar="DIR", help="output folder (four_panel.png, analysis.json, analysis.nc)")
     a.set_defaults(func=cmd_analyze)
+
+    w = sub.add_parser("sweep", help="bifurcation diagram / waterfall data over a parameter range, into a Zarr store",
+                       description="Sweep one parameter (or a grid of two) to steady state at every value.")
+    _param_args(w)
+    w.add_argument("--param", required=True, help="field to sweep (e.g. er, speed_rpm; T_r sets Tdr = Tlr); two names a,b for a grid")
+    w.add_argument("--range", required=True, action="append", help="START:STOP:N or a,b,c (once per swept parameter)")
+    w.add_argument("--out", required=True, metavar="STORE.zarr", help="Zarr store, written chunk by chunk")
+    w.add_argument("--netcdf", metavar="FILE.nc", help="also export the result as NetCDF")
+    w.add_argument("--resume", action="store_true", help="complete an interrupted sweep in STORE")
+    w.add_argument("--workers", type=int, help="threads (default: all cores)")
+    w.add_argument("--follow", action="store_true", help="continuation: start each value from the previous state, up then down")
+    w.add_argument("--lyapunov", action="store_true", help="largest Lyapunov exponent at every value")
+    w.add_argument("--dask", metavar="ADDRESS", help="run on Dask: tcp://HOST:PORT or local:N")
+    w.add_argument("--transient", type=float, default=200.0, help="transient revolutions (default 200)")
+    w.add_argument("--samples", type=int, default=100, help="sampled periods = Poincare points per value (default 100)")
+    w.add_argument("--coords", default="y1", help="channels, comma-separated (default y1)")
+    w.add_argument("--method", default="dop853", choices=["dop853", "rk4"], help="integrator (default dop853)")
+    w.add_argument("--rtol", type=float, default=1e-9, help="DOP853 relative tolerance (default 1e-9)")
+    w.add_argument("--quiet", action="store_true", help="no progress line")
+    w.set_defaults(func=cmd_sweep)
+
+    pl = sub.add_parser("plot", help="draw a sweep store: bifurcation diagram, waterfall spectrum or classification map",
+                        description="Draw a figure from a sweep store without recomputing.")
+    pl.add_argument("store", help="sweep store (.zarr)")
+    pl.add_argument("--kind", default="bifurcation", choices=["bifurcation", "waterfall", "map"], help="figure kind")
+    pl.add_argument("--coord", help="channel to draw (default: the first)")
+    pl.add_argument("--out", required=True, metavar="FIG.png", help="output image")
+    pl.set_defaults(func=cmd_plot)
 
     pp = sub.add_parser("params", help="print or write a parameter set as TOML",
                         description="Print a parameter set (preset plus changes) as TOML, or write it to a file.")

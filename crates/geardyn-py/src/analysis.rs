@@ -177,7 +177,7 @@ pub fn lyapunov_exponents<'py>(
 
 /// A sweep over parameter dicts (one per point). Returns a list of point dicts.
 #[pyfunction]
-#[pyo3(signature = (model, params_list, transient_revolutions, samples, series_per_period, channels, method="dop853", steps_per_mesh=200, rtol=1e-9, mesh_section=false, lyapunov_periods=0, threads=0, follow=false, x0=None))]
+#[pyo3(signature = (model, params_list, transient_revolutions, samples, series_per_period, channels, method="dop853", steps_per_mesh=200, rtol=1e-9, mesh_section=false, lyapunov_periods=0, threads=0, follow=false, x0=None, t0=0.0))]
 #[allow(clippy::too_many_arguments)]
 pub fn sweep_points<'py>(
     py: Python<'py>,
@@ -195,6 +195,7 @@ pub fn sweep_points<'py>(
     threads: usize,
     follow: bool,
     x0: Option<PyReadonlyArray1<'py, f64>>,
+    t0: f64,
 ) -> PyResult<Bound<'py, PyList>> {
     let mut models = Vec::with_capacity(params_list.len());
     for item in params_list.iter() {
@@ -217,7 +218,7 @@ pub fn sweep_points<'py>(
     let results = py
         .detach(|| {
             if follow {
-                Ok(sweep::run_follow(&models, x0v.as_deref(), &spec))
+                Ok(sweep::run_follow(&models, t0, x0v.as_deref(), &spec))
             } else {
                 sweep::run_parallel(&models, x0v.as_deref(), &spec, threads)
             }

@@ -112,13 +112,13 @@ pub fn run_parallel(models: &[AnyModel], x0: Option<&[f64]>, spec: &SweepSpec, t
 }
 
 /// Runs the points in order, each from the previous point's final state and
-/// time (the first from `(0, x0)` or its static equilibrium), so that the
+/// time (the first from `(t0, x0)` or its static equilibrium at 0), so that the
 /// excitation phase carries over. After a failed point the next one restarts
 /// from its own static equilibrium at t = 0.
-pub fn run_follow(models: &[AnyModel], x0: Option<&[f64]>, spec: &SweepSpec) -> Vec<PointResult> {
+pub fn run_follow(models: &[AnyModel], t0: f64, x0: Option<&[f64]>, spec: &SweepSpec) -> Vec<PointResult> {
     let mut out = Vec::with_capacity(models.len());
     let mut start: Option<Vec<f64>> = x0.map(|x| x.to_vec());
-    let mut t0 = 0.0;
+    let mut t0 = if x0.is_some() { t0 } else { 0.0 };
     for m in models {
         let r = run_point(m, t0, start.as_deref(), spec).unwrap_or_else(failed);
         if r.error.is_none() && r.final_state.len() == m.dim() {
@@ -131,4 +131,56 @@ pub fn run_follow(models: &[AnyModel], x0: Option<&[f64]>, spec: &SweepSpec) -> 
         out.push(r);
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::models::{Sdof, SdofParams};
+
+    fn sdof(omega: f64) -> AnyModel {
+        AnyModel::Sdof(Sdof::new(SdofParams { omega, ..SdofParams::kahraman_singh1991() }).unwrap())
+    }
+
+    fn spec() -> SweepSpec {
+        SweepSpec {
+            transient_revolutions: 50.0,
+            samples: 8,
+            mesh_section: false,
+            series_per_period: 16,
+            channels: vec![0],
+            method: MethodSpec::Dop853 { rtol: 1e-9 },
+            lyapunov_periods: 0,
+        }
+    }
+
+    #[test]
+    fn threads_do_not_change_results() {
+        let models: Vec<AnyModel> = (0..6).map(|i| sdof(0.4 + 0.1 * i as f64)).collect();
+        let a = run_parallel(&models, None, &spec(), 1).unwrap();
+        let b = run_parallel(&models, None, &spec(), 2).unwrap();
+        for (x, y) in a.iter().zip(&b) {
+            // bit-identical (NaN-aware for the absent exponents)
+            assert!(x.steady == y.steady && x.final_state == y.final_state, "results differ between 1 and 2 threads");
+            assert_eq!(x.lyapunov.to_bits(), y.lyapunov.to_bits());
+        }
+        assert!(a.iter().all(|r| r.error.is_none() && r.steady.poincare.len() == 16));
+    }
+
+    #[test]
+    fn follow_continues_from_the_previous_point() {
+        let models: Vec<AnyModel> = (0..3).map(|_| sdof(0.5)).collect();
+        let r = run_follow(&models, 0.0, None, &spec());
+        // same parameters: the second point starts where the first ended
+        assert_eq!(r[1].steady.t_start, r[0].final_time + 50.0 * r[0].period);
+        assert!(r.iter().all(|p| p.error.is_none()));
+    }
+
+    #[test]
+    fn a_failing_point_is_reported_not_fatal() {
+        let mut s = spec();
+        s.transient_revolutions = -1.0;
+        let r = run_parallel(&[sdof(0.5)], None, &s, 1).unwrap();
+        assert!(r[0].error.as_deref().unwrap().contains("transient_revolutions"));
+    }
 }

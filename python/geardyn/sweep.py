@@ -1,0 +1,292 @@
+"""Parameter sweeps: bifurcation diagrams and waterfall spectra.
+
+Each operating point is run to steady state in the Rust core (in parallel on
+threads, or in sequence with `follow=True`), then reduced here to Poincare
+points, spectra, extremes, contact counts and the classification. Results are
+an `xarray.Dataset`; with `store=` every finished chunk of points is written to
+a Zarr store at once, and `resume=True` computes only the missing chunks.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+from dataclasses import dataclass
+from typing import Any, Sequence
+
+import numpy as np
+
+from . import _core
+from .chaos01 import zero_one_test
+from .classify import classify
+from .errors import GeardynError, ParameterError
+from .params import GearParams, SdofParams
+from .progress import Progress
+from .simulate import check_method, model_info
+from .spectrum import amplitude_spectrum
+
+#: Parameter aliases: "T_r" is the paper's load fluctuation, Tdr = Tlr = T_r.
+ALIASES = {"T_r": ("Tdr", "Tlr")}
+MOTION_CODES = {"period-n": 0, "quasi-periodic": 1, "chaotic": 2}
+
+
+@dataclass(frozen=True)
+class SweepSpec:
+    """What is computed at every point (stored with the results, checked on resume)."""
+
+    params: tuple[str, ...]
+    values: tuple[tuple[float, ...], ...]
+    transient_revolutions: float
+    samples: int
+    coords: tuple[str, ...]
+    spectrum: bool
+    lyapunov: bool
+    lyapunov_periods: int
+    follow: bool
+    method: str
+    rtol: float
+    steps_per_mesh: int
+    series_per_mesh: int
+    section: str
+    max_order: float
+
+    def to_json(self) -> str:
+        return json.dumps(self.__dict__, sort_keys=True)
+
+
+def expand(p, name: str, value: float):
+    """`p` with the swept field (or alias) set to `value`."""
+    fields = ALIASES.get(name, (name,))
+    changes = {}
+    for f in fields:
+        info = type(p).field_info(f)
+        changes[f] = int(round(value)) if info["rule"].kind == "int" else float(value)
+    return p.replace(**changes)
+
+
+def grid_points(spec: SweepSpec) -> list[tuple[float, ...]]:
+    """The points of the sweep, row-major over the parameters; follow mode runs up then down."""
+    if len(spec.params) == 1:
+        pts = [(v,) for v in spec.values[0]]
+    else:
+        pts = [(a, b) for a in spec.values[0] for b in spec.values[1]]
+    if spec.follow:
+        pts = pts + pts[::-1]
+    return pts
+
+
+def _check(p, params: Sequence[str], values: Sequence[Sequence[float]]) -> None:
+    for name, vals in zip(params, values):
+        fields = ALIASES.get(name, (name,))
+        for f in fields:
+            if f not in type(p).field_names():
+                from ._rules import closest
+
+                hint = closest(name, list(type(p).field_names()) + list(ALIASES))
+                raise ParameterError(f"invalid sweep parameter '{name}'" + (f" (did you mean '{hint}'?)" if hint else ""))
+            rule = type(p).field_info(f)["rule"]
+            if rule.kind not in ("real", "int"):
+                raise ParameterError(f"invalid sweep parameter '{name}': only numeric fields can be swept")
+        if len(vals) < 1:
+            raise ParameterError(f"invalid sweep values for '{name}': at least one value is needed")
+        for v in vals:
+            expand(p, name, v)  # validates every value with the field's own rule
+
+
+def run_chunk(p, spec: SweepSpec, points: Sequence[tuple[float, ...]], threads: int = 1,
+              x0: np.ndarray | None = None, t0: float = 0.0) -> list[dict]:
+    """Runs and reduces a chunk of points (a pure function: also the Dask task)."""
+    models = [p if not pt else _apply(p, spec.params, pt) for pt in points]
+    info = model_info(models[0])
+    names = list(info["state_names"]) + list(info["observable_names"])
+    chan = [names.index(c) for c in spec.coords]
+    period0 = info["mesh_period"] if spec.section == "mesh" else info["excitation_period"]
+    meshes = max(int(round(period0 / info["mesh_period"])), 1)
+    per_period = spec.series_per_mesh * meshes
+    raw = _core.sweep_points(
+        models[0].model, [m.core_dict() for m in models], spec.transient_revolutions, spec.samples, per_period, chan,
+        method=spec.method, steps_per_mesh=spec.steps_per_mesh, rtol=spec.rtol, mesh_section=spec.section == "mesh",
+        lyapunov_periods=spec.lyapunov_periods if spec.lyapunov else 0, threads=threads, follow=spec.follow,
+        x0=x0, t0=t0,
+    )
+    return [_reduce(m, spec, r, chan, len(info["state_names"]), per_period) for m, r in zip(models, raw)]
+
+
+def _apply(p, params, pt):
+    for name, v in zip(params, pt):
+        p = expand(p, name, v)
+    return p
+
+
+def _f_ref(p) -> float:
+    return p.f_r if p.model != "sdof" else p.omega / (2 * math.pi)
+
+
+def n_orders(spec: SweepSpec, p) -> int:
+    """Spectrum bins kept: orders 0 .. max_order of f_ref at the bin spacing 1/(samples T)."""
+    info = model_info(p)
+    period = info["mesh_period"] if spec.section == "mesh" else info["excitation_period"]
+    spacing = 1.0 / (spec.samples * period) / _f_ref(p)
+    return int(math.floor(spec.max_order / spacing + 1e-9)) + 1
+
+
+def _reduce(p, spec: SweepSpec, r: dict, chan: list[int], dim: int, per_period: int) -> dict:
+    nc = len(spec.coords)
+    out: dict[str, Any] = {"error": r["error"] or ""}
+    n_ord = n_orders(spec, p) if spec.spectrum else 0
+    if r["error"]:
+        out.update(
+            poincare=np.full((spec.samples, nc), np.nan), amplitude=np.full((nc, n_ord), np.nan),
+            minimum=np.full(nc, np.nan), maximum=np.full(nc, np.nan), rms=np.full(nc, np.nan),
+            contact_losses=-1, impacts=-1, back_impacts=-1, lyapunov=np.nan, lyapunov_stderr=np.nan, K=np.nan,
+            motion=-1, period=0, final_state=np.full(dim, np.nan), final_time=np.nan,
+        )
+        return out
+    states = r["poincare"]
+    t_sec = r["t_start"] + r["period"] * np.arange(len(states))
+    obs = None
+    cols = []
+    for c in chan:
+        if c < dim:
+            cols.append(states[:, c])
+        else:
+            if obs is None:
+                obs = _core.observe(p.model, p.core_dict(), np.ascontiguousarray(t_sec), np.ascontiguousarray(states))
+            cols.append(obs[:, c - dim])
+    pts = np.column_stack(cols)
+    series = r["series"]
+    dt = r["period"] / per_period
+    amp = np.zeros((nc, n_ord))
+    if spec.spectrum:
+        for j in range(nc):
+            sp = amplitude_spectrum(series[:, j], dt)
+            amp[j] = sp.amplitude[:n_ord]
+    st = r["stats"]
+    lam = float(r["lyapunov"])
+    lam_se = float(r["lyapunov_stderr"])
+    stride = max(per_period // max(int(round(r["period"] * p.f_m)) if p.model != "sdof" else 1, 1), 1)
+    sig = series[::stride, 0]
+    K = zero_one_test(sig, n_c=25).K if len(sig) >= 100 and np.ptp(sig) > 0 else np.nan
+    cl = classify(pts, period=r["period"], scale=np.ptp(series, axis=0) if len(series) else None,
+                  lyapunov=lam if np.isfinite(lam) else None, lyapunov_stderr=lam_se if np.isfinite(lam_se) else None,
+                  K=K if np.isfinite(K) else None, contact_losses=st["contact_losses"], impacts=st["impacts"],
+                  back_impacts=st["back_impacts"], samples=spec.samples)
+    out.update(
+        poincare=pts, amplitude=amp, minimum=series.min(axis=0), maximum=series.max(axis=0),
+        rms=np.sqrt(np.mean((series - series.mean(axis=0)) ** 2, axis=0)),
+        contact_losses=st["contact_losses"], impacts=st["impacts"], back_impacts=st["back_impacts"],
+        lyapunov=lam, lyapunov_stderr=lam_se, K=K, motion=MOTION_CODES[cl.kind], period=cl.period or 0,
+        final_state=r["final_state"], final_time=r["final_time"],
+    )
+    return out
+
+
+def sweep(
+    p: GearParams | SdofParams,
+    param: str | Sequence[str],
+    values: Sequence[float] | Sequence[Sequence[float]],
+    *,
+    transient_revolutions: float = 200.0,
+    samples: int = 100,
+    coords: Sequence[str] = ("y1",),
+    spectrum: bool = True,
+    lyapunov: bool = False,
+    lyapunov_periods: int = 50,
+    workers: int | None = None,
+    store: str | os.PathLike | None = None,
+    resume: bool = False,
+    follow: bool = False,
+    dask: Any = None,
+    method: str = "dop853",
+    rtol: float = 1e-9,
+    steps_per_mesh: int = 200,
+    series_per_mesh: int = 16,
+    section: str = "excitation",
+    max_order: float | None = None,
+    chunk_size: int | None = None,
+    progress: bool = False,
+):
+    """Sweeps one parameter (or a 2-D grid of two) and returns an `xarray.Dataset`.
+
+    Parameters
+    ----------
+    p : base parameter set.
+    param : a numeric field name (e.g. "er", "speed_rpm"; "T_r" sets Tdr = Tlr),
+        or a pair of names for a 2-D grid.
+    values : the values (a pair of sequences for a grid).
+    transient_revolutions, samples : revolutions discarded, then section periods sampled
+        (= Poincare points per value).
+    coords : channels sampled: states ("y1", "dx2", ...) or observables ("delta", "mesh_force").
+    spectrum : amplitude spectra of `coords` (orders of f_r up to `max_order`, default 3 f_m).
+    lyapunov : largest Lyapunov exponent (tangent method, saltation) over `lyapunov_periods`.
+    workers : threads (default: all cores). Results do not depend on it.
+    store : Zarr store written chunk by chunk; `resume=True` completes an interrupted one.
+    follow : continuation: each value starts from the previous final state, swept up
+        then down (dimension `branch`), so hysteresis and jumps show.
+    dask : a dask.distributed Client, a scheduler address "tcp://HOST:PORT" or "local:N".
+    method, rtol, steps_per_mesh : integrator ("dop853" or "rk4") and its settings.
+    series_per_mesh : series samples per mesh period for spectra (a divisor of steps_per_mesh for RK4).
+    section : "excitation" (default, period T) or "mesh" (period T_m).
+    """
+    from . import sweep_store
+
+    check_method(method)
+    params = (param,) if isinstance(param, str) else tuple(param)
+    if len(params) not in (1, 2):
+        raise ParameterError(f"invalid argument 'param': one name or a pair of names, got {param!r}")
+    vals = (tuple(float(v) for v in values),) if len(params) == 1 else tuple(tuple(float(v) for v in vv) for vv in values)
+    if len(vals) != len(params):
+        raise ParameterError("invalid argument 'values': one sequence per swept parameter")
+    if follow and len(params) != 1:
+        raise ParameterError("follow=True needs a one-parameter sweep")
+    if section not in ("excitation", "mesh"):
+        raise ParameterError(f"invalid argument 'section' = {section!r}: allowed 'excitation', 'mesh'")
+    if not (isinstance(samples, int) and samples >= 2):
+        raise ParameterError(f"invalid argument 'samples' = {samples!r}: allowed an integer >= 2")
+    if method == "rk4" and steps_per_mesh % series_per_mesh:
+        raise ParameterError(f"invalid argument 'series_per_mesh' = {series_per_mesh}: must divide steps_per_mesh with RK4")
+    _check(p, params, vals)
+    from .analysis import _channels
+
+    _channels(p, coords)
+    if max_order is None:
+        max_order = 3.0 * p.z1 if p.model != "sdof" else 4.0
+    spec = SweepSpec(params, vals, float(transient_revolutions), samples, tuple(coords), bool(spectrum), bool(lyapunov),
+                     int(lyapunov_periods), bool(follow), method, float(rtol), int(steps_per_mesh), int(series_per_mesh),
+                     section, float(max_order))
+    points = grid_points(spec)
+    workers = workers or os.cpu_count() or 1
+    if not (isinstance(workers, int) and workers >= 1):
+        raise ParameterError(f"invalid argument 'workers' = {workers!r}: allowed an integer >= 1")
+    chunk = chunk_size or (8 if follow else max(2 * workers, 4))
+    if store is None and resume:
+        raise ParameterError("resume=True needs a store")
+    target = sweep_store.Target(p, spec, points, chunk, store, resume)
+    bar = Progress(len(points), label="sweep", enabled=progress)
+    bar.skip(target.n_done())
+    try:
+        if dask is not None:
+            from .sweep_dask import run_dask
+
+            run_dask(dask, p, spec, target, bar)
+        elif follow:
+            _run_follow(p, spec, target, bar)
+        else:
+            for a, b in target.todo():
+                target.write(a, run_chunk(p, spec, points[a:b], threads=workers))
+                bar.update(b - a)
+    except KeyboardInterrupt:
+        where = f"; finished points are in {store}, continue with resume=True (CLI: --resume)" if store else ""
+        raise GeardynError(f"sweep interrupted after {bar.done}/{len(points)} points{where}") from None
+    return target.result()
+
+
+def _run_follow(p, spec: SweepSpec, target, bar: Progress) -> None:
+    # The up and down branches form one continuous path: each chunk continues
+    # from the final state of the point before it.
+    points = grid_points(spec)
+    for a, b in target.todo():
+        x0, t0 = target.start_of(a)
+        target.write(a, run_chunk(p, spec, points[a:b], threads=1, x0=x0, t0=t0))
+        bar.update(b - a)

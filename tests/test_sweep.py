@@ -1,0 +1,122 @@
+"""Sweeps: determinism over threads and Dask workers, resume after a kill,
+continuation (hysteresis), the T_r alias, CLI and figures."""
+
+import os
+import signal
+import subprocess
+import sys
+import textwrap
+
+import numpy as np
+import pytest
+
+import geardyn
+from geardyn.cli import main
+from geardyn.errors import ParameterError
+from geardyn.sweep import sweep
+from geardyn.sweep_store import open_sweep
+
+FAST = dict(transient_revolutions=20, samples=12)
+VARS = ("poincare", "amplitude", "minimum", "maximum", "rms", "contact_losses", "impacts", "motion", "final_state", "K")
+
+
+def same(a, b):
+    for v in VARS:
+        assert np.array_equal(a[v].values, b[v].values, equal_nan=True), v
+
+
+def test_one_and_two_threads_are_bit_identical(preset):
+    vals = np.linspace(1e-5, 5e-5, 4)
+    same(sweep(preset, "er", vals, workers=1, **FAST), sweep(preset, "er", vals, workers=2, **FAST))
+
+
+def test_dask_local_cluster_equals_local_run(preset):
+    pytest.importorskip("distributed")
+    vals = np.linspace(2e-5, 5e-5, 4)
+    local = sweep(preset, "er", vals, workers=1, chunk_size=2, **FAST)
+    dist = sweep(preset, "er", vals, dask="local:2", chunk_size=1, **FAST)
+    same(local, dist)
+
+
+SCRIPT = textwrap.dedent("""
+    import numpy as np, geardyn
+    from geardyn.sweep import sweep
+    p = geardyn.presets.zhou2015()
+    sweep(p, "er", np.linspace(0, 5e-5, 24), transient_revolutions=60, samples=12, workers=1, chunk_size=2,
+          store={store!r}, progress=True)
+""")
+
+
+def test_resume_after_kill_equals_uninterrupted_run(tmp_path, preset):
+    store = tmp_path / "s.zarr"
+    proc = subprocess.Popen([sys.executable, "-c", SCRIPT.format(store=str(store))], stderr=subprocess.PIPE, text=True)
+    for line in proc.stderr:
+        if line.startswith("sweep: 6/24"):
+            os.kill(proc.pid, signal.SIGKILL)
+            break
+    proc.wait()
+    partial = open_sweep(store)  # readable after the kill
+    n_done = int(partial["done"].sum())
+    assert 6 <= n_done < 24
+    resumed = sweep(preset, "er", np.linspace(0, 5e-5, 24), transient_revolutions=60, samples=12, workers=2,
+                    chunk_size=2, store=store, resume=True)
+    full = sweep(preset, "er", np.linspace(0, 5e-5, 24), transient_revolutions=60, samples=12, workers=2)
+    same(resumed, full)
+    assert bool(open_sweep(store)["done"].all())
+    # the points computed before the kill were kept, not recomputed: same bits either way,
+    # and resuming a finished store computes nothing
+    again = sweep(preset, "er", np.linspace(0, 5e-5, 24), transient_revolutions=60, samples=12, chunk_size=2,
+                  store=store, resume=True)
+    same(again, full)
+    with pytest.raises(ParameterError, match="cannot resume"):
+        sweep(preset, "er", np.linspace(0, 5e-5, 24), transient_revolutions=61, samples=12, chunk_size=2,
+              store=store, resume=True)
+
+
+def test_follow_shows_hysteresis_near_primary_resonance():
+    s = geardyn.presets.kahraman_singh1991()
+    ds = sweep(s, "omega", np.linspace(0.6, 1.0, 9), transient_revolutions=100, samples=16, coords=("x",),
+               follow=True, spectrum=False)
+    up = ds.rms.sel(coord="x", branch="up")
+    down = ds.rms.sel(coord="x", branch="down")
+    ratio = (down / up).values
+    assert ratio.max() > 2.0, ratio  # the jump: a high-amplitude branch coming down, low going up
+    assert np.allclose(ratio[[0, -1]], 1.0, rtol=0.05)  # single-valued far from the resonance
+
+
+def test_load_fluctuation_alias_sets_both_torques(preset):
+    ds = sweep(preset.replace(speed_rpm=500), "T_r", [0.0, 600.0], **FAST)
+    assert list(ds["T_r"].values) == [0.0, 600.0]
+    from geardyn.sweep import expand
+
+    q = expand(preset, "T_r", 600.0)
+    assert q.Tdr == 600.0 and q.Tlr == 600.0
+
+
+def test_bad_sweep_input(preset):
+    with pytest.raises(ParameterError, match="did you mean 'er'"):
+        sweep(preset, "err", [1.0])
+    with pytest.raises(ParameterError, match="'eps'"):
+        sweep(preset, "eps", [1.2, 2.5])
+    with pytest.raises(ParameterError, match="only numeric"):
+        sweep(preset, "stiffness", [1.0])
+
+
+def test_cli_sweep_and_plots(tmp_path):
+    store = tmp_path / "s.zarr"
+    rc = main(["sweep", "--preset", "zhou2015", "--param", "er", "--range", "1e-5:5e-5:3", "--speed", "800",
+               "--transient", "10", "--samples", "8", "--out", str(store), "--quiet", "--netcdf", str(tmp_path / "s.nc")])
+    assert rc == 0 and (tmp_path / "s.nc").exists()
+    for kind in ("bifurcation", "waterfall"):
+        assert main(["plot", str(store), "--kind", kind, "--out", str(tmp_path / f"{kind}.png")]) == 0
+        assert (tmp_path / f"{kind}.png").stat().st_size > 5000
+    grid = tmp_path / "g.zarr"
+    rc = main(["sweep", "--param", "eps,kd_ks", "--range", "1.4:1.7:2", "--range", "1.2,1.8", "--transient", "10",
+               "--samples", "8", "--out", str(grid), "--quiet"])
+    assert rc == 0
+    assert main(["plot", str(grid), "--kind", "map", "--out", str(tmp_path / "map.png")]) == 0
+    ds = open_sweep(grid)
+    assert ds["motion"].dims == ("eps", "kd_ks")
+    r = subprocess.run([sys.executable, "-m", "geardyn.cli", "plot", str(grid), "--kind", "bifurcation", "--out",
+                        str(tmp_path / "x.png")], capture_output=True, text=True)
+    assert r.returncode == 2 and "one-parameter" in r.stderr and "Traceback" not in r.stderr
