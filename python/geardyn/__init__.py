@@ -16,6 +16,10 @@ from .errors import GeardynError, IntegrationError, ParameterError
 from .params import GearParams, SdofParams, load_params
 from .simulate import model_info, simulate, static_equilibrium
 from .trajectory import Trajectory
+from .analysis import analyze, lyapunov, poincare, steady_state
+from .sweep import sweep
+from .sweep_store import open_sweep
+from .reproduce import reproduce
 from .spectrum import Peak, Spectrum, amplitude_spectrum, spectrum
 from .chaos01 import ZeroOneResult, zero_one_test
 
@@ -29,6 +33,13 @@ __all__ = [
     "static_equilibrium",
     "model_info",
     "Trajectory",
+    "analyze",
+    "lyapunov",
+    "poincare",
+    "steady_state",
+    "sweep",
+    "open_sweep",
+    "reproduce",
     "Spectrum",
     "Peak",
     "amplitude_spectrum",

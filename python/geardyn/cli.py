@@ -132,6 +132,19 @@ def cmd_plot(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_reproduce(args: argparse.Namespace) -> int:
+    from .reproduce import reproduce
+
+    r = reproduce(args.out, quick=args.quick, workers=args.workers, dask=args.dask, quiet=args.quiet)
+    from collections import Counter
+
+    c = Counter(v.verdict for v in r["verdicts"])
+    print(f"verdicts: {c.get('reproduced', 0)} reproduced, {c.get('partly', 0)} partly, {c.get('not reproduced', 0)} not "
+          f"(of {len(r['verdicts'])} claims)")
+    print(f"report: {r['report_html']} (and {r['report_md'].name}); figures fig4.png ... fig12.png in {args.out}")
+    return 0
+
+
 def cmd_params(args: argparse.Namespace) -> int:
     p = build_params(args)
     if args.out:
@@ -202,6 +215,15 @@ def make_parser() -> argparse.ArgumentParser:
     pl.add_argument("--coord", help="channel to draw (default: the first)")
     pl.add_argument("--out", required=True, metavar="FIG.png", help="output image")
     pl.set_defaults(func=cmd_plot)
+
+    r = sub.add_parser("reproduce", help="reproduce every study of the seed paper (Figs. 4-12) and write a report",
+                       description="Run the paper's studies, draw its figures, check its claims, write report.html and report.md.")
+    r.add_argument("--out", default="reproduction", metavar="DIR", help="output folder (default ./reproduction)")
+    r.add_argument("--quick", action="store_true", help="coarse grids (a few minutes on 2 cores)")
+    r.add_argument("--workers", type=int, help="threads (default: all cores)")
+    r.add_argument("--dask", metavar="ADDRESS", help="run the sweeps on Dask: tcp://HOST:PORT or local:N")
+    r.add_argument("--quiet", action="store_true", help="no progress output")
+    r.set_defaults(func=cmd_reproduce)
 
     pp = sub.add_parser("params", help="print or write a parameter set as TOML",
                         description="Print a parameter set (preset plus changes) as TOML, or write it to a file.")

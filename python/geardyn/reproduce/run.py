@@ -1,0 +1,122 @@
+"""Runs the studies into `OUT/data`, resuming from what is already there."""
+
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import ParameterError
+from .studies import STUDIES, Sizes, Study, base_params
+
+
+def _log(msg: str, quiet: bool) -> None:
+    if not quiet:
+        print(f"[reproduce] {msg}", file=sys.stderr, flush=True)
+
+
+def run_sweep(study: Study, sizes: Sizes, data: Path, workers, dask, quiet: bool):
+    from ..sweep import sweep
+
+    p = base_params(study)
+    store = data / f"{study.fig}.zarr"
+    kw = dict(transient_revolutions=sizes.transient, samples=sizes.samples, coords=("y1", "dy1"), lyapunov=sizes.lyapunov,
+              lyapunov_periods=max(sizes.lyapunov_periods, 10), workers=workers, dask=dask, store=store,
+              series_per_mesh=sizes.series_per_mesh, progress=not quiet)
+    try:
+        return sweep(p, study.param, study.values(sizes), resume=True, **kw)
+    except ParameterError as e:
+        if "cannot resume" not in str(e):
+            raise
+        _log(f"{store.name} was made with other settings: recomputing it", quiet)
+        return sweep(p, study.param, study.values(sizes), resume=False, **kw)
+
+
+def run_point(study: Study, sizes: Sizes, data: Path, quiet: bool):
+    """The four-panel analysis; reused from data/figN/ when its inputs match."""
+    from ..analysis import analyze
+
+    p = base_params(study)
+    out = data / study.fig
+    key = json.dumps({"params": p.to_dict(), "sizes": sizes.__dict__}, sort_keys=True, default=list)
+    stamp = out / "inputs.json"
+    if stamp.exists() and stamp.read_text() == key and (out / "analysis.json").exists():
+        return json.loads((out / "analysis.json").read_text())
+    an = analyze(p, transient_revolutions=sizes.transient, samples=sizes.point_samples,
+                 lyapunov_periods=sizes.point_lyapunov_periods)
+    an.save(out)
+    stamp.write_text(key)
+    return json.loads((out / "analysis.json").read_text())
+
+
+def run_compare(study: Study, sizes: Sizes, data: Path, quiet: bool):
+    """Fig. 4: the dynamic transmission error of the 2-DOF and the 8-DOF model."""
+    import xarray as xr
+
+    from .. import presets
+    from ..simulate import simulate
+
+    path = data / "fig4.nc"
+    key = json.dumps(sizes.__dict__, sort_keys=True, default=list)
+    if path.exists():
+        old = xr.open_dataset(path)
+        if old.attrs.get("sizes") == key:
+            return old.load()
+    p8 = presets.zhou2015().replace(speed_rpm=study.speed_rpm)
+    p2 = presets.shen2dof().replace(speed_rpm=study.speed_rpm)
+    tr = max(sizes.transient / 4, 5)
+    n_rev = 2.0
+    a = simulate(p8, revolutions=n_rev, transient_revolutions=tr, samples_per_mesh=64)
+    b = simulate(p2, revolutions=n_rev, transient_revolutions=tr, samples_per_mesh=64)
+    ds = xr.Dataset({"delta_8dof": ("time", a.delta), "delta_2dof": ("time", b.delta[: len(a.t)]),
+                     "mesh_force_8dof": ("time", a.mesh_force), "mesh_force_2dof": ("time", b.mesh_force[: len(a.t)])},
+                    coords={"time": a.t})
+    ds.attrs["sizes"] = key
+    ds.attrs["speed_rpm"] = study.speed_rpm
+    ds.to_netcdf(path)
+    return ds
+
+
+def run_sensitivity(sizes: Sizes, data: Path, workers, dask, quiet: bool) -> dict:
+    """Onset of chaos in the Fig. 5 sweep for a grid of (eps, kd_ks)."""
+    from .. import presets
+    from ..sweep import sweep
+
+    base = presets.zhou2015()
+    ers = np.linspace(0.0, 5e-5, sizes.sens_er_values)
+    rows = []
+    for eps in sizes.sens_eps:
+        for r in sizes.sens_kd_ks:
+            p = base.replace(eps=float(eps), kd_ks=float(r))
+            store = data / f"sens_eps{eps:g}_kd{r:g}.zarr"
+            kw = dict(transient_revolutions=sizes.transient, samples=sizes.samples, coords=("y1",), spectrum=False,
+                      workers=workers, dask=dask, store=store, series_per_mesh=sizes.series_per_mesh, progress=False)
+            try:
+                ds = sweep(p, "er", ers, resume=True, **kw)
+            except ParameterError:
+                ds = sweep(p, "er", ers, resume=False, **kw)
+            chaotic = ds["er"].values[ds["motion"].values == 2]
+            rows.append({"eps": float(eps), "kd_ks": float(r), "onset_er": float(chaotic.min()) if len(chaotic) else None,
+                         "chaotic_fraction": float(np.mean(ds["motion"].values == 2))})
+            _log(f"sensitivity eps={eps:g} kd_ks={r:g}: onset of chaos at er = {rows[-1]['onset_er']}", quiet)
+    return {"er_values": ers.tolist(), "rows": rows}
+
+
+def run_all(out: Path, sizes: Sizes, workers=None, dask=None, quiet: bool = False) -> dict:
+    data = out / "data"
+    data.mkdir(parents=True, exist_ok=True)
+    results: dict = {}
+    for st in STUDIES:
+        _log(f"{st.fig}: {st.title}", quiet)
+        if st.kind == "sweep":
+            results[st.fig] = run_sweep(st, sizes, data, workers, dask, quiet)
+        elif st.kind == "point":
+            results[st.fig] = run_point(st, sizes, data, quiet)
+        else:
+            results[st.fig] = run_compare(st, sizes, data, quiet)
+    _log("sensitivity of the onset of chaos to eps and kd_ks", quiet)
+    results["sensitivity"] = run_sensitivity(sizes, data, workers, dask, quiet)
+    (data / "sensitivity.json").write_text(json.dumps(results["sensitivity"], indent=2))
+    return results
