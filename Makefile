@@ -9,7 +9,7 @@ STAMP := $(VENV)/.geardyn-built
 SOURCES := $(shell find crates python -name '*.rs' -o -name '*.py' -o -name 'Cargo.toml') Cargo.toml pyproject.toml
 DEMO_OUT ?= demo
 
-.PHONY: install demo test test-rust test-python bench clean
+.PHONY: install demo reproduce-full test test-rust test-python bench clean
 
 install: $(STAMP)
 
@@ -22,9 +22,11 @@ $(STAMP): $(PY) $(SOURCES)
 	touch $(STAMP)
 
 demo: install
-	$(VENV)/bin/geardyn simulate --preset zhou2015 --speed 800 --transient 200 --revolutions 50 \
-		--out $(DEMO_OUT)/run.nc --plot $(DEMO_OUT)
-	@echo "figures and data in $(DEMO_OUT)/"
+	$(VENV)/bin/geardyn reproduce --quick --out $(DEMO_OUT)
+	@echo "report: $(DEMO_OUT)/report.html (figures fig4.png ... fig12.png, data in $(DEMO_OUT)/data)"
+
+reproduce-full: install
+	$(VENV)/bin/geardyn reproduce --out reproduction
 
 test: test-rust test-python
 

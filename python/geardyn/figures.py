@@ -53,6 +53,7 @@ def four_panel(an: "Analysis", path: str | Path | None = None, *, revolutions_sh
     axs[1, 1].set_title("(d) Poincare map")
     for ax in axs.flat:
         ax.grid(alpha=0.3)
+        ax.ticklabel_format(axis="both", style="sci", scilimits=(-3, 4))
     cl = an.classification
     lam = f", lambda_max = {cl.lyapunov:.3g} 1/s" if cl.lyapunov is not None else ""
     K = f", K = {cl.K:.2f}" if cl.K is not None else ""

@@ -17,11 +17,24 @@ CODES = {"periodic": (0,), "quasi-periodic": (1,), "chaotic": (2,), "non-periodi
 REPRODUCED, PARTLY, NOT = "reproduced", "partly", "not reproduced"
 
 REASON = (
-    "the paper leaves the contact ratio, k_d/k_s, the excitation phases, the transient and the RK4 step "
-    "open (docs/model.md gives geardyn's documented choices), and it judged motion types by eye, while "
-    "geardyn locates every contact event and decides by Poincare periodicity, the 0-1 test and, where computed, "
-    "the largest Lyapunov exponent"
+    "The paper leaves the contact ratio, k_d/k_s, the excitation phases, the transient length and the RK4 step "
+    "open (docs/model.md gives geardyn's documented choices); it judged motion types by eye from fixed-step runs, "
+    "while geardyn locates every contact event and decides by Poincare periodicity, the 0-1 test and, where "
+    "computed, the largest Lyapunov exponent. A claim that is not reproduced most likely depends on one of those "
+    "undetermined values (see the sensitivity section) or on the paper's reading of its own diagrams."
 )
+#: Short, claim-type specific likely reasons for a claim that does not hold.
+REASONS = {
+    "motion": "motion types shift with the undetermined stiffness shape and transient; a period-1 motion dominated by "
+              "f_r sampled once per mesh period (not per revolution) shows z1 points and reads as nT- or quasi-periodic",
+    "dominant": "the ranking of the spectral lines depends on the undetermined stiffness ratio and phases",
+    "trend": "the amplitude trend depends on where the motion type changes along the sweep",
+    "crossing": "the crossing point depends on the undetermined phases of the torque and error excitations",
+    "point": "the motion at one operating point is sensitive to the undetermined values (see the sweep around it)",
+    "peaks": "the ranking of the spectral lines depends on the undetermined stiffness ratio and phases",
+    "speed": "the speed trend compares motion types across sweeps, each sensitive to the undetermined values",
+    "fig4": "the amplitude ratio depends on the lateral coupling, the bearing values and the eccentricity",
+}
 
 
 @dataclass(frozen=True)
@@ -92,7 +105,7 @@ def motion_claim(cid, fig, text, lo, hi, kind, unit) -> "Claim":
               f"all classes there: {_classes(ds, lo, hi)}")
         return _verdict(frac), ev, {"fraction": frac, "hits": hit, "values": n}
 
-    return Claim(cid, fig, text, check)
+    return Claim(cid, fig, text, check, "motion")
 
 
 def dominant_claim(cid, fig, text, lo, hi, first: str, second: str | None, unit) -> "Claim":
@@ -110,7 +123,7 @@ def dominant_claim(cid, fig, text, lo, hi, first: str, second: str | None, unit)
         what = f"{first} largest" + (f" and {second} second" if second else "")
         return _verdict(frac), f"{what} at {int(ok.sum())} of {ok.size} values in [{lo:g}, {hi:g}] {unit} ({100 * frac:.0f} %)", {"fraction": frac}
 
-    return Claim(cid, fig, text, check)
+    return Claim(cid, fig, text, check, "dominant")
 
 
 def trend_claim(cid, fig, text, order_name: str) -> "Claim":
@@ -125,7 +138,7 @@ def trend_claim(cid, fig, text, order_name: str) -> "Claim":
         v = REPRODUCED if rho > 0.5 else PARTLY if rho > 0.0 else NOT
         return v, f"rank correlation of the {order_name} amplitude with {_param(ds)}: {rho:+.2f} (from {a[0]:.3g} to {a[-1]:.3g} m)", {"spearman": rho}
 
-    return Claim(cid, fig, text, check)
+    return Claim(cid, fig, text, check, "trend")
 
 
 def crossing_claim(cid, fig, text, at: float, unit) -> "Claim":
@@ -144,7 +157,7 @@ def crossing_claim(cid, fig, text, at: float, unit) -> "Claim":
         v = REPRODUCED if abs(first - at) <= 0.1 * span else PARTLY
         return v, f"f_r exceeds f_m from {first:g} {unit} on (paper: {at:g} {unit})", {"crossing": first}
 
-    return Claim(cid, fig, text, check)
+    return Claim(cid, fig, text, check, "crossing")
 
 
 def point_claim(cid, fig, text, kind) -> "Claim":
@@ -155,13 +168,13 @@ def point_claim(cid, fig, text, kind) -> "Claim":
         is_kind = (kind == "chaotic" and label == "chaotic") or (kind == "periodic" and label.startswith("period-"))
         lt = an.get("lyapunov_tangent", {})
         lb = an.get("lyapunov_two_trajectory", {})
-        ev = (f"geardyn: {label} ({cl['distinct_points']} distinct section points), lambda_max = "
+        ev = (f"{label} ({cl['distinct_points']} distinct section points), lambda_max = "
               f"{lt.get('exponent_per_s', float('nan')):.3g} +- {lt.get('stderr_per_s', float('nan')):.2g} 1/s (tangent), "
               f"{lb.get('exponent_per_s', float('nan')):.3g} 1/s (two-trajectory), K = {an.get('K') if an.get('K') is None else round(an['K'], 2)}, "
               f"contact: {cl.get('contact')}")
         return (REPRODUCED if is_kind else NOT), ev, {"label": label}
 
-    return Claim(cid, fig, text, check)
+    return Claim(cid, fig, text, check, "point")
 
 
 def peaks_claim(cid, fig, text, first: str, second: str) -> "Claim":
@@ -173,7 +186,7 @@ def peaks_claim(cid, fig, text, first: str, second: str) -> "Claim":
         ev = "leading peaks: " + ", ".join(f"{pk['label'] or '?'} ({pk['amplitude']:.3g})" for pk in an["peaks"][:4])
         return (REPRODUCED if ok else PARTLY if part else NOT), ev, {"peaks": labels[:4]}
 
-    return Claim(cid, fig, text, check)
+    return Claim(cid, fig, text, check, "peaks")
 
 
 def speed_claim(cid, text, figs: tuple[str, ...], what: str, increasing: bool) -> "Claim":
@@ -194,7 +207,7 @@ def speed_claim(cid, text, figs: tuple[str, ...], what: str, increasing: bool) -
         ev = f"{label} at " + ", ".join(f"{f}: {v:.3g}" for f, v in zip(figs, vals))
         return (REPRODUCED if mono else PARTLY if some else NOT), ev, {"values": vals}
 
-    return Claim(cid, "+".join(figs), text, check)
+    return Claim(cid, "+".join(figs), text, check, "speed")
 
 
 def fig4_claim(cid, text) -> "Claim":
@@ -206,7 +219,7 @@ def fig4_claim(cid, text) -> "Claim":
         ev = f"RMS of the dynamic transmission error: 8-DOF {r8:.3g} m, 2-DOF {r2:.3g} m (ratio {r8 / r2:.2f})"
         return (REPRODUCED if r8 > r2 else NOT), ev, {"rms_8dof": r8, "rms_2dof": r2}
 
-    return Claim(cid, "fig4", text, check)
+    return Claim(cid, "fig4", text, check, "fig4")
 
 
 @dataclass(frozen=True)
@@ -215,6 +228,7 @@ class Claim:
     fig: str
     text: str
     check: Callable
+    kind: str = "motion"
 
     def evaluate(self, results: dict) -> Verdict:
         try:
@@ -222,7 +236,7 @@ class Claim:
         except KeyError as e:
             v, ev, measured = NOT, f"no data for {e}", {}
         if v != REPRODUCED:
-            ev += f". Likely reason: {REASON}"
+            ev += f". Likely reason: {REASONS[self.kind]}"
         return Verdict(self.claim_id, self.fig, self.text, v, ev, measured)
 
 

@@ -6,7 +6,7 @@ import base64
 import html
 from pathlib import Path
 
-from .claims import NOT, PARTLY, REPRODUCED, Verdict
+from .claims import NOT, PARTLY, REASON, REPRODUCED, Verdict
 from .studies import STUDIES
 
 
@@ -33,7 +33,9 @@ def sensitivity_lines(sens: dict) -> list[str]:
 
 
 def write_markdown(out: Path, verdicts: list[Verdict], figures: dict, sens: dict, header: str) -> Path:
-    lines = ["# geardyn reproduction of Zhou et al. (2015)", "", header, "", f"**Summary:** {_counts(verdicts)}.", ""]
+    lines = ["# geardyn reproduction of Zhou et al. (2015)", "", header, "", f"**Summary:** {_counts(verdicts)}.", "",
+             "Verdicts: *reproduced* when at least 70 % of the values in the paper's range (or the paper's trend) agree, "
+             "*partly* from 30 %, otherwise *not reproduced*. " + REASON, ""]
     for st in STUDIES:
         lines += [f"## {st.fig.replace('fig', 'Fig. ')}: {st.title}", "", f"![{st.fig}]({figures[st.fig].name})", ""]
         mine = [v for v in verdicts if st.fig in v.fig.split("+")]
@@ -60,7 +62,9 @@ def write_html(out: Path, verdicts: list[Verdict], figures: dict, sens: dict, he
              "<style>body{font-family:sans-serif;max-width:1100px;margin:2em auto;line-height:1.4}"
              "td,th{border:1px solid #ccc;padding:4px 8px}table{border-collapse:collapse}.v{font-weight:bold}</style>",
              "</head><body>", "<h1>geardyn reproduction of Zhou et al. (2015)</h1>", f"<p>{html.escape(header)}</p>",
-             f"<p><b>Summary:</b> {html.escape(_counts(verdicts))}.</p>"]
+             f"<p><b>Summary:</b> {html.escape(_counts(verdicts))}.</p>",
+             "<p>Verdicts: <i>reproduced</i> when at least 70 % of the values in the paper's range (or the paper's trend) "
+             f"agree, <i>partly</i> from 30 %, otherwise <i>not reproduced</i>. {html.escape(REASON)}</p>"]
     for st in STUDIES:
         parts.append(f"<h2>{html.escape(st.fig.replace('fig', 'Fig. '))}: {html.escape(st.title)}</h2>")
         parts.append(img(figures[st.fig]))

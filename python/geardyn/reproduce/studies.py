@@ -30,7 +30,7 @@ class Sizes:
 
 QUICK = Sizes(er_values=21, tr_values=19, transient=100, samples=40, lyapunov=False, lyapunov_periods=0,
               point_samples=60, point_lyapunov_periods=60, sens_eps=(1.45, 1.557, 1.7), sens_kd_ks=(1.3, 1.5, 1.8),
-              sens_er_values=9)
+              sens_er_values=17)
 FULL = Sizes(er_values=201, tr_values=181, transient=200, samples=100, lyapunov=True, lyapunov_periods=30,
              point_samples=100, point_lyapunov_periods=200, sens_eps=(1.4, 1.5, 1.557, 1.65, 1.75),
              sens_kd_ks=(1.2, 1.35, 1.5, 1.75, 2.0), sens_er_values=21)

@@ -1,0 +1,87 @@
+"""The reproduction at a reduced size: every figure and report section exists,
+verdicts are computed from the stored data, the report's numbers are the data's."""
+
+import json
+import re
+
+import numpy as np
+import pytest
+
+import geardyn
+from geardyn.reproduce import CLAIMS, TEST
+from geardyn.reproduce.claims import evaluate_all, motion_fraction
+from geardyn.reproduce.studies import STUDIES
+from geardyn.sweep_store import open_sweep
+
+
+@pytest.fixture(scope="module")
+def run(tmp_path_factory):
+    out = tmp_path_factory.mktemp("repro")
+    r = geardyn.reproduce(out, sizes=TEST, quiet=True)
+    return out, r
+
+
+def test_every_figure_and_section_exists(run):
+    out, r = run
+    for st in STUDIES:
+        assert (out / f"{st.fig}.png").stat().st_size > 10_000, st.fig
+    assert (out / "sensitivity.png").exists()
+    md = (out / "report.md").read_text()
+    html = (out / "report.html").read_text()
+    for n in range(4, 13):
+        assert f"## Fig. {n}:" in md
+        assert f"Fig. {n}:" in html
+    assert "## Sensitivity" in md and "data:image/png;base64," in html
+    assert "<img src=\"http" not in html  # self-contained
+    for c in CLAIMS:
+        assert f"**Claim {c.claim_id}**" in md
+    # the data behind every figure
+    for st in STUDIES:
+        if st.kind == "sweep":
+            assert open_sweep(out / "data" / f"{st.fig}.zarr")["done"].all()
+        elif st.kind == "point":
+            assert (out / "data" / st.fig / "analysis.nc").exists()
+    assert (out / "data" / "fig4.nc").exists()
+
+
+def test_report_numbers_equal_the_stored_data(run):
+    out, r = run
+    md = (out / "report.md").read_text()
+    ds = open_sweep(out / "data" / "fig5.zarr")
+    frac, hit, n = motion_fraction(ds, 3.2e-5, 5.0e-5, "chaotic")
+    m = re.search(r"Claim 5d\*\*.*?\n  - geardyn: (\d+) of (\d+) values", md)
+    assert m and (int(m.group(1)), int(m.group(2))) == (hit, n)
+    saved = {v["claim_id"]: v for v in json.loads((out / "verdicts.json").read_text())}
+    for v in r["verdicts"]:
+        assert saved[v.claim_id]["verdict"] == v.verdict
+        assert f"**verdict: {v.verdict}**" in md
+
+
+def test_verdicts_follow_the_data(run):
+    out, r = run
+    results = {st.fig: (open_sweep(out / "data" / f"{st.fig}.zarr") if st.kind == "sweep" else None) for st in STUDIES}
+    for st in STUDIES:
+        if st.kind == "point":
+            results[st.fig] = json.loads((out / "data" / st.fig / "analysis.json").read_text())
+    import xarray as xr
+
+    results["fig4"] = xr.open_dataset(out / "data" / "fig4.nc")
+    base = {v.claim_id: v.verdict for v in evaluate_all(results)}
+    assert base == {v.claim_id: v.verdict for v in r["verdicts"]}
+    # make the whole Fig. 5 sweep chaotic: the chaos claim must hold, the quasi-periodic one must fail
+    results["fig5"] = results["fig5"].copy()
+    results["fig5"]["motion"][:] = 2
+    changed = {v.claim_id: v.verdict for v in evaluate_all(results)}
+    assert changed["5d"] == "reproduced" and changed["5b"] == "not reproduced"
+    results["fig5"]["motion"][:] = 1
+    assert {v.claim_id: v.verdict for v in evaluate_all(results)}["5d"] == "not reproduced"
+
+
+def test_rerun_reuses_the_stores(run):
+    out, r = run
+    files = sorted((out / "data").rglob("*"))
+    stamps = {f: f.stat().st_mtime_ns for f in files if f.is_file() and f.name != "sensitivity.json"}
+    r2 = geardyn.reproduce(out, sizes=TEST, quiet=True)
+    assert [v.verdict for v in r2["verdicts"]] == [v.verdict for v in r["verdicts"]]
+    # nothing was recomputed: the stored data files are untouched
+    assert {f: f.stat().st_mtime_ns for f in stamps} == stamps
