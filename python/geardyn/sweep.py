@@ -140,7 +140,7 @@ def _reduce(p, spec: SweepSpec, r: dict, chan: list[int], dim: int, per_period: 
             poincare=np.full((spec.samples, nc), np.nan), amplitude=np.full((nc, n_ord), np.nan),
             minimum=np.full(nc, np.nan), maximum=np.full(nc, np.nan), rms=np.full(nc, np.nan),
             contact_losses=-1, impacts=-1, back_impacts=-1, lyapunov=np.nan, lyapunov_stderr=np.nan, K=np.nan,
-            motion=-1, period=0, final_state=np.full(dim, np.nan), final_time=np.nan,
+            motion=-1, period=0, final_state=np.full(dim, np.nan), final_time=np.nan, steps=-1, rhs_evals=-1,
         )
         return out
     states = r["poincare"]
@@ -178,6 +178,7 @@ def _reduce(p, spec: SweepSpec, r: dict, chan: list[int], dim: int, per_period: 
         contact_losses=st["contact_losses"], impacts=st["impacts"], back_impacts=st["back_impacts"],
         lyapunov=lam, lyapunov_stderr=lam_se, K=K, motion=MOTION_CODES[cl.kind], period=cl.period or 0,
         final_state=r["final_state"], final_time=r["final_time"],
+        steps=st["steps"] + r["transient_stats"]["steps"], rhs_evals=st["rhs_evals"] + r["transient_stats"]["rhs_evals"],
     )
     return out
 

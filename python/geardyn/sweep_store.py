@@ -57,6 +57,8 @@ class Target:
             "period": np.zeros(n, dtype=np.int16),
             "final_state": np.full((n, dim), np.nan),
             "final_time": np.full(n, np.nan),
+            "steps": np.full(n, -1, dtype=np.int64),
+            "rhs_evals": np.full(n, -1, dtype=np.int64),
             "error": np.full(n, "", dtype="<U240"),
             "done": np.zeros(n, dtype=bool),
         }
