@@ -16,7 +16,7 @@ def measure(revolutions: float = 300, repeats: int = 5) -> dict:
     best = float("inf")
     for _ in range(repeats):
         t = time.perf_counter()
-        tr = geardyn.simulate(p, revolutions=revolutions, steps_per_mesh=steps_per_mesh, save_every=1000)
+        tr = geardyn.simulate(p, revolutions=revolutions, steps_per_mesh=steps_per_mesh, save_every=1000, method="rk4")
         best = min(best, time.perf_counter() - t)
     steps = tr.stats["steps"]
     return {"revolutions": revolutions, "steps": steps, "wall_s": best, "ns_per_step": best / steps * 1e9,
