@@ -83,8 +83,8 @@ class _ParamSet:
         return dataclasses.replace(self, **changes)  # type: ignore[type-var]
 
     def to_dict(self) -> dict[str, Any]:
-        d = dataclasses.asdict(self)  # type: ignore[call-overload]
-        return {k: (list(v) if isinstance(v, tuple) else v) for k, v in d.items()}
+        """Every field by name (tuples as lists), a new dict each call."""
+        return {f.name: (list(v) if isinstance(v := getattr(self, f.name), tuple) else v) for f in dataclasses.fields(self)}
 
     # -- TOML ---------------------------------------------------------------
     def to_toml(self, path: str | Path | None = None) -> str:
@@ -105,8 +105,12 @@ class _ParamSet:
         return "\n".join(rows)
 
     def core_dict(self) -> dict[str, Any]:
-        """The flat record handed to the Rust core."""
-        return self.to_dict()
+        """The flat record handed to the Rust core (built once per set; read-only)."""
+        d = self.__dict__.get("_core_dict")
+        if d is None:
+            d = self.to_dict()
+            object.__setattr__(self, "_core_dict", d)
+        return d
 
 
 @dataclass(frozen=True)

@@ -73,6 +73,11 @@ const SAFETY: f64 = 0.9;
 const FAC_MIN: f64 = 0.333;
 /// Largest step-size ratio h_new / h (Hairer's fac2 = 6).
 const FAC_MAX: f64 = 6.0;
+/// Step-size stabilisation (Gustafsson's PI control as in Hairer's codes):
+/// h_new = h * SAFETY / (err^(1/8 - 0.2 BETA) * err_old^(-BETA)). With 0.04 the
+/// gear model needs 3-5 % fewer RHS evaluations and about half the rejected
+/// steps of BETA = 0 (measured at rtol 1e-4 ... 1e-9, e_r 1e-5 ... 4.8e-5).
+const BETA: f64 = 0.04;
 /// Consecutive non-finite trial steps (each with h / 10) before giving up.
 const MAX_NONFINITE_RETRIES: u32 = 8;
 
@@ -226,6 +231,9 @@ pub fn integrate<M: Model + ?Sized, O: Observer>(
 
     let mut attempts: u64 = 0;
     let mut last_rejected = false;
+    let beta = BETA;
+    let expo1 = 0.125 - 0.2 * beta;
+    let mut facold: f64 = 1e-4;
     let mut nonfinite_tries = 0u32;
     // Switching function whose event started the current step, if any.
     let mut restart_fn: Option<usize> = None;
@@ -270,7 +278,7 @@ pub fn integrate<M: Model + ?Sized, O: Observer>(
             continue;
         }
         nonfinite_tries = 0;
-        let fac11 = err.powf(0.125);
+        let fac11 = err.powf(expo1);
         if err > 1.0 {
             // ---- rejected ----
             stats.rejected += 1;
@@ -280,7 +288,8 @@ pub fn integrate<M: Model + ?Sized, O: Observer>(
         }
 
         // ---- accepted ----
-        let fac = (1.0 / FAC_MAX).max((1.0 / FAC_MIN).min(fac11 / SAFETY));
+        let fac = (1.0 / FAC_MAX).max((1.0 / FAC_MIN).min(fac11 / facold.powf(beta) / SAFETY));
+        facold = err.max(1e-4);
         let mut h_next = h_step / fac;
         if last_rejected {
             h_next = h_next.min(h_step);

@@ -126,6 +126,11 @@ pub struct Gear8 {
     pub tl: Harmonic,
     sa: f64,
     ca: f64,
+    equal_speeds: bool,
+    sin_phi_d: f64,
+    cos_phi_d: f64,
+    sin_phi_l: f64,
+    cos_phi_l: f64,
 }
 
 impl Gear8 {
@@ -158,6 +163,11 @@ impl Gear8 {
             tl: Harmonic { mean: p.tlm, amp: p.tlr, w: w2, phase: p.phi_l },
             sa: alpha.sin(),
             ca: alpha.cos(),
+            equal_speeds: p.z1 == p.z2,
+            sin_phi_d: p.phi_d.sin(),
+            cos_phi_d: p.phi_d.cos(),
+            sin_phi_l: p.phi_l.sin(),
+            cos_phi_l: p.phi_l.cos(),
             p,
         })
     }
@@ -181,18 +191,21 @@ impl Gear8 {
     #[inline]
     pub fn delta(&self, t: f64, x: &[f64]) -> (f64, f64) {
         let p = &self.p;
-        let (s1, c1) = (self.w1 * t + x[3]).sin_cos();
-        let (s2, c2) = (self.w2 * t + x[6]).sin_cos();
+        let (sw1, cw1) = (self.w1 * t).sin_cos();
+        let (sw2, cw2) = if self.equal_speeds { (sw1, cw1) } else { (self.w2 * t).sin_cos() };
+        let (s1, c1) = rotate(sw1, cw1, x[3]);
+        let (s2, c2) = rotate(sw2, cw2, x[6]);
         let dphi1 = self.w1 + x[11];
         let dphi2 = self.w2 + x[14];
+        let (ste, dste) = self.ste.value_rate(t);
         let delta = p.rb1 * x[3] - p.rb2 * x[6]
             + (x[1] + p.rho1 * c1 - x[4] - p.rho2 * c2) * self.sa
             + (x[2] + p.rho1 * s1 - x[5] - p.rho2 * s2) * self.ca
-            - self.ste.value(t);
+            - ste;
         let ddelta = p.rb1 * x[11] - p.rb2 * x[14]
             + (x[9] - p.rho1 * dphi1 * s1 - x[12] + p.rho2 * dphi2 * s2) * self.sa
             + (x[10] + p.rho1 * dphi1 * c1 - x[13] - p.rho2 * dphi2 * c2) * self.ca
-            - self.ste.rate(t);
+            - dste;
         (delta, ddelta)
     }
 
@@ -247,12 +260,13 @@ impl Gear8 {
         let p = &self.p;
         let (thd, x1, y1, th1, x2, y2, th2, thl) = (x[0], x[1], x[2], x[3], x[4], x[5], x[6], x[7]);
         let (vd, vx1, vy1, v1, vx2, vy2, v2, vl) = (x[8], x[9], x[10], x[11], x[12], x[13], x[14], x[15]);
-        let (s1, c1) = (self.w1 * t + th1).sin_cos();
-        let (s2, c2) = (self.w2 * t + th2).sin_cos();
+        let (sw1, cw1) = (self.w1 * t).sin_cos();
+        let (sw2, cw2) = if self.equal_speeds { (sw1, cw1) } else { (self.w2 * t).sin_cos() };
+        let (s1, c1) = rotate(sw1, cw1, th1);
+        let (s2, c2) = rotate(sw2, cw2, th2);
         let dphi1 = self.w1 + v1;
         let dphi2 = self.w2 + v2;
-        let ste = self.ste.value(t);
-        let dste = self.ste.rate(t);
+        let (ste, dste) = self.ste.value_rate(t);
         let delta = p.rb1 * th1 - p.rb2 * th2
             + (x1 + p.rho1 * c1 - x2 - p.rho2 * c2) * self.sa
             + (y1 + p.rho1 * s1 - y2 - p.rho2 * s2) * self.ca
@@ -287,15 +301,18 @@ impl Gear8 {
         let ft2 = -p.ct2 * (v2 - vl) - p.kt2 * (th2 - thl) + f * p.rb2;
         let a2 = (ft2 + p.rho2 * (s2 * fx2 - c2 * fy2)) / p.j2;
 
+        // Torques from the same sin_cos of w1 t (and w2 t).
+        let td = self.td.mean + self.td.amp * (sw1 * self.cos_phi_d + cw1 * self.sin_phi_d);
+        let tl = self.tl.mean + self.tl.amp * (sw2 * self.cos_phi_l + cw2 * self.sin_phi_l);
         dx[..8].copy_from_slice(&x[8..16]);
-        dx[8] = (self.td.value(t) - p.ct1 * (vd - v1) - p.kt1 * (thd - th1)) / p.jd;
+        dx[8] = (td - p.ct1 * (vd - v1) - p.kt1 * (thd - th1)) / p.jd;
         dx[9] = fx1 / p.m1 + p.rho1 * s1 * a1;
         dx[10] = fy1 / p.m1 - p.rho1 * c1 * a1;
         dx[11] = a1;
         dx[12] = fx2 / p.m2 + p.rho2 * s2 * a2;
         dx[13] = fy2 / p.m2 - p.rho2 * c2 * a2;
         dx[14] = a2;
-        dx[15] = (-self.tl.value(t) - p.ct2 * (vl - v2) - p.kt2 * (thl - th2)) / p.jl;
+        dx[15] = (-tl - p.ct2 * (vl - v2) - p.kt2 * (thl - th2)) / p.jl;
     }
 
     fn length_scale(&self) -> f64 {
@@ -305,6 +322,29 @@ impl Gear8 {
             ((self.p.tdm / self.p.rb1).abs() / self.p.km).max(1e-6)
         }
     }
+}
+
+/// sin and cos of a small angle: Taylor polynomials for |x| < 1/32 (errors
+/// below 1e-22 relative), `sin_cos` otherwise.
+#[inline(always)]
+fn sin_cos_small(x: f64) -> (f64, f64) {
+    if x.abs() < 0.03125 {
+        let x2 = x * x;
+        let s = x * (1.0 - x2 / 6.0 * (1.0 - x2 / 20.0 * (1.0 - x2 / 42.0 * (1.0 - x2 / 72.0))));
+        let c = 1.0 - x2 / 2.0 * (1.0 - x2 / 12.0 * (1.0 - x2 / 30.0 * (1.0 - x2 / 56.0 * (1.0 - x2 / 90.0))));
+        (s, c)
+    } else {
+        x.sin_cos()
+    }
+}
+
+/// sin and cos of `w t + th` from those of `w t` and of the (usually small)
+/// deviation `th`: cheaper than a full `sin_cos`, and `th` is not rounded into
+/// the large nominal angle.
+#[inline(always)]
+fn rotate(swt: f64, cwt: f64, th: f64) -> (f64, f64) {
+    let (st, ct) = sin_cos_small(th);
+    (swt * ct + cwt * st, cwt * ct - swt * st)
 }
 
 fn gcd(a: u32, b: u32) -> u32 {
@@ -571,5 +611,21 @@ mod gradient_tests {
         m.remove_neutral(&mut w);
         assert_eq!(w[1], 1.0);
         assert_eq!(w[0] - w[3], 0.5);
+    }
+}
+
+#[cfg(test)]
+mod trig_tests {
+    use super::*;
+
+    #[test]
+    fn small_angle_rotation_matches_libm() {
+        for k in 0..2000 {
+            let th = (k as f64 - 1000.0) * 7.3e-5; // up to 0.073: both branches
+            let wt = 0.37 + k as f64 * 1.9;
+            let (s, c) = rotate(wt.sin(), wt.cos(), th);
+            let (se, ce) = (wt + th).sin_cos();
+            assert!((s - se).abs() < 4e-15 * (1.0 + wt.abs() * 1e-1) && (c - ce).abs() < 4e-15 * (1.0 + wt.abs() * 1e-1), "{k}: {s} {se}");
+        }
     }
 }

@@ -199,6 +199,12 @@ impl Harmonic {
     pub fn value(&self, t: f64) -> f64 {
         self.mean + self.amp * (self.w * t + self.phase).sin()
     }
+    /// Value and rate from one `sin_cos`.
+    #[inline]
+    pub fn value_rate(&self, t: f64) -> (f64, f64) {
+        let (s, c) = (self.w * t + self.phase).sin_cos();
+        (self.mean + self.amp * s, self.amp * self.w * c)
+    }
     #[inline]
     pub fn rate(&self, t: f64) -> f64 {
         self.amp * self.w * (self.w * t + self.phase).cos()
