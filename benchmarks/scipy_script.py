@@ -13,8 +13,13 @@ import math
 import numpy as np
 
 
-def make_rhs(p):
-    """Returns f(t, X) for a `geardyn.GearParams` (model gear8), numpy only."""
+def make_rhs(p, contact=None, stiffness_piece=None):
+    """Returns f(t, X) for a `geardyn.GearParams` (model gear8), numpy only.
+
+    `contact` (+1, 0, -1) freezes the force law instead of reading it from the
+    sign of delta, and `stiffness_piece` (0 double, 1 single) freezes the
+    rectangular stiffness: used to restart a solver at every contact event and
+    stiffness switch."""
     a = math.radians(p.alpha_deg)
     sa, ca = math.sin(a), math.cos(a)
     w1 = 2 * math.pi * p.speed_rpm / 60
@@ -26,6 +31,8 @@ def make_rhs(p):
     kd = r * ks
 
     def stiffness(t):
+        if stiffness_piece is not None:
+            return kd if stiffness_piece == 0 else ks
         if p.stiffness == "constant":
             return p.km
         if p.stiffness == "harmonic":
@@ -48,9 +55,10 @@ def make_rhs(p):
         ddelta = (p.rb1 * v1 - p.rb2 * v2 + (vx1 - p.rho1 * d1 * s1 - vx2 + p.rho2 * d2 * s2) * sa
                   + (vy1 + p.rho1 * d1 * c1 - vy2 - p.rho2 * d2 * c2) * ca - de)
         k = stiffness(t)
-        if delta > p.b:
+        mode = contact if contact is not None else (1 if delta > p.b else -1 if delta < -p.b else 0)
+        if mode == 1:
             F = p.cm * ddelta + k * (delta - p.b)
-        elif delta < -p.b:
+        elif mode == -1:
             F = p.cm * ddelta + k * (delta + p.b)
         else:
             F = p.cm * ddelta if p.mesh_damping == "always" else 0.0

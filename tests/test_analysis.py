@@ -26,7 +26,7 @@ def test_lyapunov_methods_agree_in_a_chaotic_gear_regime(preset):
 
 
 def test_lyapunov_methods_agree_in_a_periodic_impacting_gear_regime(preset):
-    p = preset.replace(er=2e-5)
+    p = preset.replace(er=1.6e-5)  # period-1 with one drive-side impact per period
     t, b = _both(p, 60)
     st = steady_state(p, samples=5)
     assert st.stats["contact_losses"] > 0  # the orbit has impacts: saltation is exercised

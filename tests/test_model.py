@@ -79,3 +79,15 @@ def test_models_are_reachable():
     assert s.x.shape[1] == 2 and np.all(np.isfinite(s.x))
     t2 = geardyn.simulate(geardyn.presets.shen2dof(), revolutions=2)
     assert t2.x.shape[1] == 4 and "delta" in t2.names
+
+
+def test_numerical_failure_is_reported_with_time_and_cause(preset):
+    with pytest.raises(geardyn.IntegrationError, match=r"more than 50 steps .* t = "):
+        geardyn.simulate(preset, revolutions=1, max_steps=50)
+
+
+def test_default_method_is_dop853_with_events(preset):
+    tr = geardyn.simulate(preset.replace(er=4.8e-5), revolutions=2)
+    assert tr.method == "dop853" and tr.stats["events"] > 0 and tr.stats["impacts"] > 0
+    # uniform outputs from the dense output: 50 per mesh period
+    assert np.allclose(np.diff(tr.t), preset.mesh_period / 50)
