@@ -3,7 +3,7 @@
 //!
 //! State: `[th_d, x1, y1, th1, x2, y2, th2, th_l]` then their velocities.
 
-use super::mesh::{self, Harmonic, MeshDamping, MeshStiffness, StiffnessShape};
+use super::mesh::{self, gcd, Harmonic, MeshDamping, MeshStiffness, StiffnessShape};
 use crate::error::{GearError, Result};
 use crate::model::{Mode, Model};
 use std::f64::consts::PI;
@@ -111,7 +111,7 @@ pub const STATE_NAMES: [&str; 16] = [
 ];
 
 /// Names of the observables returned by [`Model::observe`].
-pub const OBSERVABLES: [&str; 5] = ["delta", "delta_dot", "mesh_force", "stiffness", "ste"];
+pub use super::mesh::OBSERVABLES;
 
 /// The 8-DOF model, parameters converted once.
 #[derive(Clone, Debug)]
@@ -222,18 +222,7 @@ impl Gear8 {
     /// is pinned by th1 = 0. Requires T_lm = T_dm rb2 / rb1.
     pub fn static_equilibrium(&self) -> Result<[f64; 16]> {
         let p = &self.p;
-        let f = p.tdm / p.rb1;
-        let imbalance = p.tlm - f * p.rb2;
-        if imbalance.abs() > 1e-9 * (p.tlm.abs() + p.tdm.abs() + 1.0) {
-            return Err(GearError::InvalidParameter {
-                field: "Tlm".into(),
-                value: format!("{}", p.tlm),
-                allowed: format!(
-                    "a static equilibrium needs Tlm = Tdm * rb2 / rb1 = {} N m (otherwise the train accelerates); pass x0 explicitly",
-                    f * p.rb2
-                ),
-            });
-        }
+        let f = mesh::balanced_mesh_force(p.tdm, p.tlm, p.rb1, p.rb2)?;
         let mut q = [0.0; 16];
         let th1 = 0.0;
         q[3] = th1;
@@ -242,13 +231,7 @@ impl Gear8 {
         q[2] = (-f * self.ca - p.m1 * p.g) / p.ky1;
         q[4] = f * self.sa / p.kx2;
         q[5] = (f * self.ca - p.m2 * p.g) / p.ky2;
-        let delta = if f > 0.0 {
-            p.b + f / p.km
-        } else if f < 0.0 {
-            -p.b + f / p.km
-        } else {
-            0.0
-        };
+        let delta = mesh::static_delta(f, p.b, p.km);
         q[6] = (p.rb1 * th1 + (q[1] - q[4]) * self.sa + (q[2] - q[5]) * self.ca - p.em - delta) / p.rb2;
         q[7] = q[6] - p.tlm / p.kt2;
         Ok(q)
@@ -316,11 +299,7 @@ impl Gear8 {
     }
 
     fn length_scale(&self) -> f64 {
-        if self.p.b > 0.0 {
-            self.p.b
-        } else {
-            ((self.p.tdm / self.p.rb1).abs() / self.p.km).max(1e-6)
-        }
+        mesh::length_scale(self.p.b, self.p.tdm / self.p.rb1, self.p.km)
     }
 }
 
@@ -347,13 +326,6 @@ fn rotate(swt: f64, cwt: f64, th: f64) -> (f64, f64) {
     (swt * ct + cwt * st, cwt * ct - swt * st)
 }
 
-fn gcd(a: u32, b: u32) -> u32 {
-    if b == 0 {
-        a
-    } else {
-        gcd(b, a % b)
-    }
-}
 
 impl Model for Gear8 {
     fn dim(&self) -> usize {

@@ -185,6 +185,56 @@ pub fn contact_from_signs(above: &[bool]) -> i8 {
     }
 }
 
+/// Greatest common divisor (for the common excitation period of a gear pair).
+pub fn gcd(a: u32, b: u32) -> u32 {
+    if b == 0 {
+        a
+    } else {
+        gcd(b, a % b)
+    }
+}
+
+/// The mean mesh force `F = Tdm / rb1` of a static equilibrium, which exists
+/// only when the mean torques balance: `Tlm = Tdm rb2 / rb1`.
+pub fn balanced_mesh_force(tdm: f64, tlm: f64, rb1: f64, rb2: f64) -> Result<f64> {
+    let f = tdm / rb1;
+    if (tlm - f * rb2).abs() > 1e-9 * (tlm.abs() + tdm.abs() + 1.0) {
+        return Err(GearError::InvalidParameter {
+            field: "Tlm".into(),
+            value: format!("{tlm}"),
+            allowed: format!(
+                "a static equilibrium needs Tlm = Tdm * rb2 / rb1 = {} N m (otherwise the train accelerates); pass x0 explicitly",
+                f * rb2
+            ),
+        });
+    }
+    Ok(f)
+}
+
+/// Mesh deflection in static contact under the mean force `f`.
+pub fn static_delta(f: f64, b: f64, km: f64) -> f64 {
+    if f > 0.0 {
+        b + f / km
+    } else if f < 0.0 {
+        -b + f / km
+    } else {
+        0.0
+    }
+}
+
+/// Length scale of a backlash model: the half-backlash, or the static mesh
+/// deflection when there is no backlash.
+pub fn length_scale(b: f64, f_mean: f64, km: f64) -> f64 {
+    if b > 0.0 {
+        b
+    } else {
+        (f_mean.abs() / km).max(1e-6)
+    }
+}
+
+/// The observables `[delta, delta_dot, mesh_force, stiffness, ste]`.
+pub const OBSERVABLES: [&str; 5] = ["delta", "delta_dot", "mesh_force", "stiffness", "ste"];
+
 /// A harmonic signal `mean + amp sin(w t + phase)`.
 #[derive(Clone, Copy, Debug)]
 pub struct Harmonic {

@@ -15,7 +15,7 @@
 //! T_a = T_d(t), T_b = T_l(t) (docs/model.md section 5).
 
 use super::gear8::Gear8Params;
-use super::mesh::{self, Harmonic, MeshDamping, MeshStiffness};
+use super::mesh::{self, gcd, Harmonic, MeshDamping, MeshStiffness};
 use crate::error::{GearError, Result};
 use crate::model::{Mode, Model};
 use std::f64::consts::PI;
@@ -24,7 +24,7 @@ use std::f64::consts::PI;
 pub const STATE_NAMES: [&str; 4] = ["th_a", "th_b", "dth_a", "dth_b"];
 
 /// Names of the observables returned by [`Model::observe`].
-pub const OBSERVABLES: [&str; 5] = ["delta", "delta_dot", "mesh_force", "stiffness", "ste"];
+pub use super::mesh::OBSERVABLES;
 
 /// The 2-DOF torsional model, parameters converted once.
 #[derive(Clone, Debug)]
@@ -154,47 +154,18 @@ impl Torsional2 {
     /// stiffness and full contact, zero velocities; the rigid-body mode is
     /// pinned by th_a = 0. Requires T_lm = T_dm rb2 / rb1.
     pub fn static_equilibrium(&self) -> Result<[f64; 4]> {
-        let f = self.td.mean / self.ra;
-        let imbalance = self.tl.mean - f * self.rb;
-        if imbalance.abs() > 1e-9 * (self.tl.mean.abs() + self.td.mean.abs() + 1.0) {
-            return Err(GearError::InvalidParameter {
-                field: "Tlm".into(),
-                value: format!("{}", self.tl.mean),
-                allowed: format!(
-                    "a static equilibrium needs Tlm = Tdm * rb2 / rb1 = {} N m (otherwise the train accelerates); pass x0 explicitly",
-                    f * self.rb
-                ),
-            });
-        }
-        let km = self.mesh.km;
-        let delta = if f > 0.0 {
-            self.b + f / km
-        } else if f < 0.0 {
-            -self.b + f / km
-        } else {
-            0.0
-        };
+        let f = mesh::balanced_mesh_force(self.td.mean, self.tl.mean, self.ra, self.rb)?;
+        let delta = mesh::static_delta(f, self.b, self.mesh.km);
         let tha = 0.0;
         let thb = (self.ra * tha - self.ste.mean - delta) / self.rb;
         Ok([tha, thb, 0.0, 0.0])
     }
 
     fn length_scale(&self) -> f64 {
-        if self.b > 0.0 {
-            self.b
-        } else {
-            ((self.td.mean / self.ra).abs() / self.mesh.km).max(1e-6)
-        }
+        mesh::length_scale(self.b, self.td.mean / self.ra, self.mesh.km)
     }
 }
 
-fn gcd(a: u32, b: u32) -> u32 {
-    if b == 0 {
-        a
-    } else {
-        gcd(b, a % b)
-    }
-}
 
 impl Model for Torsional2 {
     fn dim(&self) -> usize {
