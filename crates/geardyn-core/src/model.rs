@@ -34,6 +34,14 @@ pub trait Model: Send + Sync {
     /// Values of the switching functions; a sign change marks a change of mode.
     fn switching(&self, _t: f64, _x: &[f64], _g: &mut [f64]) {}
 
+    /// Switching functions and their time derivatives along the flow, if the
+    /// model can give them cheaply (returns false otherwise, the default).
+    /// Integrators use the rates to screen each step for crossings with a
+    /// cubic Hermite model of every `g_i` instead of sampling the state.
+    fn switching_rates(&self, _t: f64, _x: &[f64], _g: &mut [f64], _gdot: &mut [f64]) -> bool {
+        false
+    }
+
     /// Contact state from the signs of the switching functions (`above[i]` is
     /// true when `g_i > 0`).
     fn contact_from_signs(&self, _above: &[bool]) -> i8 {

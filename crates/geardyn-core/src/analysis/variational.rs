@@ -98,6 +98,9 @@ impl<M: Model + ?Sized> Model for Variational<'_, M> {
     fn switching(&self, t: f64, z: &[f64], g: &mut [f64]) {
         self.base.switching(t, &z[..self.n], g)
     }
+    fn switching_rates(&self, t: f64, z: &[f64], g: &mut [f64], gdot: &mut [f64]) -> bool {
+        self.base.switching_rates(t, &z[..self.n], g, gdot)
+    }
     fn contact_from_signs(&self, above: &[bool]) -> i8 {
         self.base.contact_from_signs(above)
     }

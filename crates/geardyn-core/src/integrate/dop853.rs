@@ -192,6 +192,8 @@ pub fn integrate<M: Model + ?Sized, O: Observer>(
     let mut xe = vec![0.0; n];
     let ns = model.n_switch();
     let mut g_start = vec![0.0; ns];
+    let mut gd_start = vec![0.0; ns];
+    let mut gd_end = vec![0.0; ns];
     let mut g_end = vec![0.0; ns];
     let mut g_prev = vec![0.0; ns];
     let mut g_cur = vec![0.0; ns];
@@ -202,6 +204,9 @@ pub fn integrate<M: Model + ?Sized, O: Observer>(
     let locate = opts.events && ns > 0;
     let m_int = opts.interior_samples as usize;
 
+    // Models that give the rates of their switching functions are screened
+    // per step with a cubic Hermite model of each g (no state sampling).
+    let rates = ns > 0 && model.switching_rates(t0, x, &mut g_start, &mut gd_start);
     if ns > 0 {
         model.switching(t0, x, &mut g_start);
         for i in 0..ns {
@@ -306,21 +311,27 @@ pub fn integrate<M: Model + ?Sized, O: Observer>(
         // Hermite part of the dense output (no extra stage); the full 7th-order
         // polynomial is completed only when needed.
         let mut dense_full = false;
-        let need_hermite = (locate && m_int > 0) || ie < opts.t_eval.len() && opts.t_eval[ie] <= t_new;
+        let need_hermite = (locate && m_int > 0 && !rates) || ie < opts.t_eval.len() && opts.t_eval[ie] <= t_new;
         if need_hermite {
             hermite_coefficients(n, h_step, x, &ynew, &k, &mut cont);
         }
 
         // ---- state events ----
         let mut event: Option<f64> = None;
-        if ns > 0 {
+        if rates {
+            model.switching_rates(t_new, &ynew, &mut g_end, &mut gd_end);
+        } else if ns > 0 {
             model.switching(t_new, &ynew, &mut g_end);
         }
         if locate {
             let tiny_step = h_step <= 16.0 * f64::EPSILON * t.abs();
             let ignored = |i: usize| tiny_step && restart_fn == Some(i);
             let mut suspect = (0..ns).any(|i| !ignored(i) && (g_end[i] > 0.0) != above[i]);
-            if !suspect && m_int > 0 {
+            if !suspect && rates && m_int > 0 {
+                suspect = (0..ns).any(|i| {
+                    !ignored(i) && hermite_may_cross(g_start[i], gd_start[i], g_end[i], gd_end[i], h_step, above[i])
+                });
+            } else if !suspect && m_int > 0 {
                 for q in 1..=m_int {
                     let theta = q as f64 / (m_int + 1) as f64;
                     dense_eval(&cont, n, theta, false, &mut xe);
@@ -407,7 +418,11 @@ pub fn integrate<M: Model + ?Sized, O: Observer>(
             // ---- restart at the event ----
             state_at(&cont, n, t, h_step, t_new, &ynew, ts, &mut xe);
             x.copy_from_slice(&xe);
-            model.switching(ts, x, &mut g_start);
+            if rates {
+                model.switching_rates(ts, x, &mut g_start, &mut gd_start);
+            } else {
+                model.switching(ts, x, &mut g_start);
+            }
             let mut first = None;
             let mut before = mode;
             for j in 0..ns {
@@ -443,6 +458,7 @@ pub fn integrate<M: Model + ?Sized, O: Observer>(
                 k1.copy_from_slice(&rest[11 * n..12 * n]);
             }
             std::mem::swap(&mut g_start, &mut g_end);
+            std::mem::swap(&mut gd_start, &mut gd_end);
             if ns > 0 && !locate {
                 // Without location the mode follows the signs at step ends.
                 let mut changed = false;
@@ -527,6 +543,45 @@ fn validate<M: Model + ?Sized>(model: &M, t0: f64, x: &[f64], t_end: f64, opts: 
         return bad(format!("chatter_window = {} must be >= 0", opts.chatter_window));
     }
     Ok(())
+}
+
+/// Screens one step for a crossing of a switching function from its values
+/// and rates at both ends: the cubic Hermite model `p` of `g` on the step is
+/// "suspect" if it reaches the other side of zero, or comes within a margin of
+/// it (5 % of its own variation over the step, covering the model's error),
+/// anywhere in the step, including between the ends (double crossings).
+fn hermite_may_cross(g0: f64, d0: f64, g1: f64, d1: f64, h: f64, above: bool) -> bool {
+    // orient so that the tracked side is positive
+    let s = if above { 1.0 } else { -1.0 };
+    let (a0, a1, m0, m1) = (s * g0, s * g1, s * d0 * h, s * d1 * h);
+    // p(u) = a0 h00 + m0 h10 + a1 h01 + m1 h11, u in [0, 1]
+    let c3 = 2.0 * a0 + m0 - 2.0 * a1 + m1;
+    let c2 = -3.0 * a0 - 2.0 * m0 + 3.0 * a1 - m1;
+    let c1 = m0;
+    let c0 = a0;
+    let p = |u: f64| ((c3 * u + c2) * u + c1) * u + c0;
+    let variation = (a1 - a0).abs() + 0.25 * (m0.abs() + m1.abs());
+    let margin = 0.05 * variation;
+    let mut lowest = a0.min(a1);
+    // extrema: p'(u) = 3 c3 u^2 + 2 c2 u + c1 = 0
+    let (qa, qb, qc) = (3.0 * c3, 2.0 * c2, c1);
+    if qa.abs() > 1e-300 {
+        let disc = qb * qb - 4.0 * qa * qc;
+        if disc >= 0.0 {
+            let r = disc.sqrt();
+            for u in [(-qb - r) / (2.0 * qa), (-qb + r) / (2.0 * qa)] {
+                if u > 0.0 && u < 1.0 {
+                    lowest = lowest.min(p(u));
+                }
+            }
+        }
+    } else if qb.abs() > 1e-300 {
+        let u = -qc / qb;
+        if u > 0.0 && u < 1.0 {
+            lowest = lowest.min(p(u));
+        }
+    }
+    lowest <= margin
 }
 
 /// Whether the switching functions follow the backlash convention
@@ -1209,5 +1264,81 @@ mod tests {
             assert!((a[i] - 1e-8 * s[i]).abs() <= 1e-15 * a[i]);
         }
         assert_eq!(Dop853Options::new(&m, 1e-8).atol, a);
+    }
+}
+
+#[cfg(test)]
+mod rate_screen_tests {
+    use super::*;
+    use crate::integrate::NoObserver;
+    use crate::models::{Gear8, Gear8Params};
+
+    /// The gear model without its switching rates: screened by state sampling.
+    struct Sampled(Gear8);
+    impl Model for Sampled {
+        fn dim(&self) -> usize {
+            16
+        }
+        fn n_switch(&self) -> usize {
+            2
+        }
+        fn rhs(&self, t: f64, x: &[f64], mode: Mode, dx: &mut [f64]) {
+            self.0.rhs(t, x, mode, dx)
+        }
+        fn switching(&self, t: f64, x: &[f64], g: &mut [f64]) {
+            self.0.switching(t, x, g)
+        }
+        fn contact_from_signs(&self, a: &[bool]) -> i8 {
+            self.0.contact_from_signs(a)
+        }
+        fn time_phase(&self, t: f64) -> u32 {
+            self.0.time_phase(t)
+        }
+        fn next_time_break(&self, t: f64) -> f64 {
+            self.0.next_time_break(t)
+        }
+        fn state_scale(&self, s: &mut [f64]) {
+            self.0.state_scale(s)
+        }
+    }
+
+    #[test]
+    fn rate_screening_finds_the_events_state_sampling_finds() {
+        for er in [3e-5, 4.8e-5] {
+            let mut p = Gear8Params::zhou2015();
+            p.er = er;
+            let m = Gear8::new(p).unwrap();
+            let s = Sampled(m.clone());
+            let t_end = 30.0 * m.mesh_period();
+            let x0 = m.static_equilibrium().unwrap();
+            let mut r = x0;
+            let reference = integrate(&s, 0.0, &mut r, t_end, &Dop853Options::new(&s, 1e-12), &mut NoObserver).unwrap();
+            assert!(reference.events > 10);
+            let mut scale = [0.0; 16];
+            m.state_scale(&mut scale);
+            for rtol in [1e-5, 1e-6, 1e-9] {
+                let (mut a, mut b) = (x0, x0);
+                let sa = integrate(&m, 0.0, &mut a, t_end, &Dop853Options::new(&m, rtol), &mut NoObserver).unwrap();
+                let sb = integrate(&s, 0.0, &mut b, t_end, &Dop853Options::new(&s, rtol), &mut NoObserver).unwrap();
+                // the rate screen finds every event of the tight reference, state sampling
+                // at loose tolerances may miss short separations
+                assert_eq!(sa.events, reference.events, "er {er}, rtol {rtol}");
+                assert!(sb.events <= reference.events);
+                let d = (0..16).map(|i| ((a[i] - r[i]) / scale[i]).abs()).fold(0.0, f64::max);
+                assert!(d < 1e3 * rtol, "er {er}, rtol {rtol}: error {d:e}");
+            }
+        }
+    }
+
+    #[test]
+    fn hermite_screen_sees_double_crossings_and_clear_steps() {
+        // g from +1 down to about -0.2 and back to +1 within the step (double crossing)
+        assert!(hermite_may_cross(1.0, -4.8, 1.0, 4.8, 1.0, true));
+        // far from zero, monotone: clear
+        assert!(!hermite_may_cross(1.0, -0.1, 0.9, -0.1, 1.0, true));
+        // sign change at the end
+        assert!(hermite_may_cross(0.1, -1.0, -0.1, -1.0, 0.2, true));
+        // the tracked side is negative
+        assert!(!hermite_may_cross(-1.0, 0.1, -0.9, 0.1, 1.0, false));
     }
 }

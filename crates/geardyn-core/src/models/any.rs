@@ -68,6 +68,10 @@ impl Model for AnyModel {
         delegate!(self, m => m.switching(t, x, g))
     }
     #[inline]
+    fn switching_rates(&self, t: f64, x: &[f64], g: &mut [f64], gdot: &mut [f64]) -> bool {
+        delegate!(self, m => m.switching_rates(t, x, g, gdot))
+    }
+    #[inline]
     fn contact_from_signs(&self, above: &[bool]) -> i8 {
         delegate!(self, m => m.contact_from_signs(above))
     }

@@ -354,6 +354,16 @@ impl Model for Gear8 {
     }
 
 
+    #[inline]
+    fn switching_rates(&self, t: f64, x: &[f64], g: &mut [f64], gdot: &mut [f64]) -> bool {
+        let (d, dd) = self.delta(t, x);
+        g[0] = d - self.p.b;
+        g[1] = d + self.p.b;
+        gdot[0] = dd;
+        gdot[1] = dd;
+        true
+    }
+
     fn switching_gradient(&self, t: f64, x: &[f64], _i: usize, grad: &mut [f64]) -> f64 {
         // Both switching functions are delta -+ b: the gradient of delta (Eq. 4).
         let p = &self.p;

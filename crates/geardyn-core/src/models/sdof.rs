@@ -191,6 +191,15 @@ impl Model for Sdof {
     }
 
     #[inline]
+    #[inline]
+    fn switching_rates(&self, _t: f64, x: &[f64], g: &mut [f64], gdot: &mut [f64]) -> bool {
+        g[0] = x[0] - self.p.b;
+        g[1] = x[0] + self.p.b;
+        gdot[0] = x[1];
+        gdot[1] = x[1];
+        true
+    }
+
     fn switching_gradient(&self, _t: f64, _x: &[f64], _i: usize, grad: &mut [f64]) -> f64 {
         grad[0] = 1.0;
         grad[1] = 0.0;

@@ -192,6 +192,16 @@ impl Model for Torsional2 {
         g[1] = d + self.b;
     }
 
+    #[inline]
+    fn switching_rates(&self, t: f64, x: &[f64], g: &mut [f64], gdot: &mut [f64]) -> bool {
+        let (d, dd) = self.delta(t, x);
+        g[0] = d - self.b;
+        g[1] = d + self.b;
+        gdot[0] = dd;
+        gdot[1] = dd;
+        true
+    }
+
     fn switching_gradient(&self, t: f64, _x: &[f64], _i: usize, grad: &mut [f64]) -> f64 {
         grad[0] = self.ra;
         grad[1] = -self.rb;
