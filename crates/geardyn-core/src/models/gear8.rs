@@ -127,6 +127,8 @@ pub struct Gear8 {
     sa: f64,
     ca: f64,
     equal_speeds: bool,
+    /// 1 / [J1, J2, Jd, Jl, m1, m2]: multiplications in the RHS instead of divisions.
+    inv: [f64; 6],
     sin_phi_d: f64,
     cos_phi_d: f64,
     sin_phi_l: f64,
@@ -164,6 +166,7 @@ impl Gear8 {
             sa: alpha.sin(),
             ca: alpha.cos(),
             equal_speeds: p.z1 == p.z2,
+            inv: [1.0 / p.j1, 1.0 / p.j2, 1.0 / p.jd, 1.0 / p.jl, 1.0 / p.m1, 1.0 / p.m2],
             sin_phi_d: p.phi_d.sin(),
             cos_phi_d: p.phi_d.cos(),
             sin_phi_l: p.phi_l.sin(),
@@ -277,25 +280,25 @@ impl Gear8 {
         let fx1 = p.m1 * p.rho1 * dphi1 * dphi1 * c1 - f * self.sa - p.cx1 * vx1 - p.kx1 * x1;
         let fy1 = p.m1 * p.rho1 * dphi1 * dphi1 * s1 - f * self.ca - p.m1 * p.g - p.cy1 * vy1 - p.ky1 * y1;
         let ft1 = -p.ct1 * (v1 - vd) - p.kt1 * (th1 - thd) - f * p.rb1;
-        let a1 = (ft1 + p.rho1 * (s1 * fx1 - c1 * fy1)) / p.j1;
+        let a1 = (ft1 + p.rho1 * (s1 * fx1 - c1 * fy1)) * self.inv[0];
         // Gear 2, mesh force with the opposite sign, shaft 2 to the load.
         let fx2 = p.m2 * p.rho2 * dphi2 * dphi2 * c2 + f * self.sa - p.cx2 * vx2 - p.kx2 * x2;
         let fy2 = p.m2 * p.rho2 * dphi2 * dphi2 * s2 + f * self.ca - p.m2 * p.g - p.cy2 * vy2 - p.ky2 * y2;
         let ft2 = -p.ct2 * (v2 - vl) - p.kt2 * (th2 - thl) + f * p.rb2;
-        let a2 = (ft2 + p.rho2 * (s2 * fx2 - c2 * fy2)) / p.j2;
+        let a2 = (ft2 + p.rho2 * (s2 * fx2 - c2 * fy2)) * self.inv[1];
 
         // Torques from the same sin_cos of w1 t (and w2 t).
         let td = self.td.mean + self.td.amp * (sw1 * self.cos_phi_d + cw1 * self.sin_phi_d);
         let tl = self.tl.mean + self.tl.amp * (sw2 * self.cos_phi_l + cw2 * self.sin_phi_l);
         dx[..8].copy_from_slice(&x[8..16]);
-        dx[8] = (td - p.ct1 * (vd - v1) - p.kt1 * (thd - th1)) / p.jd;
-        dx[9] = fx1 / p.m1 + p.rho1 * s1 * a1;
-        dx[10] = fy1 / p.m1 - p.rho1 * c1 * a1;
+        dx[8] = (td - p.ct1 * (vd - v1) - p.kt1 * (thd - th1)) * self.inv[2];
+        dx[9] = fx1 * self.inv[4] + p.rho1 * s1 * a1;
+        dx[10] = fy1 * self.inv[4] - p.rho1 * c1 * a1;
         dx[11] = a1;
-        dx[12] = fx2 / p.m2 + p.rho2 * s2 * a2;
-        dx[13] = fy2 / p.m2 - p.rho2 * c2 * a2;
+        dx[12] = fx2 * self.inv[5] + p.rho2 * s2 * a2;
+        dx[13] = fy2 * self.inv[5] - p.rho2 * c2 * a2;
         dx[14] = a2;
-        dx[15] = (-tl - p.ct2 * (vl - v2) - p.kt2 * (thl - th2)) / p.jl;
+        dx[15] = (-tl - p.ct2 * (vl - v2) - p.kt2 * (thl - th2)) * self.inv[3];
     }
 
     fn length_scale(&self) -> f64 {
