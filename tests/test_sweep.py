@@ -31,11 +31,17 @@ def test_one_and_two_threads_are_bit_identical(preset):
 
 
 def test_dask_local_cluster_equals_local_run(preset):
-    pytest.importorskip("distributed")
+    distributed = pytest.importorskip("distributed")
     vals = np.linspace(2e-5, 5e-5, 4)
     local = sweep(preset, "er", vals, workers=1, chunk_size=2, **FAST)
     dist = sweep(preset, "er", vals, dask="local:2", chunk_size=1, **FAST)
     same(local, dist)
+    # a scheduler reached by its tcp:// address on loopback, 2 worker processes
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
+                                  dashboard_address=None) as cluster:
+        assert cluster.scheduler_address.startswith("tcp://127.0.0.1")
+        remote = sweep(preset, "er", vals, dask=cluster.scheduler_address, chunk_size=1, **FAST)
+    same(local, remote)
 
 
 SCRIPT = textwrap.dedent("""
