@@ -14,13 +14,14 @@ from .errors import GeardynError, ParameterError
 
 
 def connect(dask: Any):
-    """A Client from a Client, "tcp://HOST:PORT" or "local:N" (a LocalCluster of N worker processes)."""
+    """(client, cluster or None, whether geardyn opened the client) from a Client,
+    "tcp://HOST:PORT" or "local:N" (a LocalCluster of N worker processes)."""
     try:
         from distributed import Client, LocalCluster
     except ImportError:  # pragma: no cover - depends on the extra
         raise GeardynError("Dask is not installed: pip install 'geardyn[distributed]'") from None
     if isinstance(dask, Client):
-        return dask, None
+        return dask, None, False
     if isinstance(dask, str) and dask.startswith("local:"):
         try:
             n = int(dask.split(":", 1)[1])
@@ -30,10 +31,10 @@ def connect(dask: Any):
             raise ParameterError(f"invalid Dask address {dask!r}: allowed 'local:N' with N >= 1, or 'tcp://HOST:PORT'")
         cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None,
                                host="127.0.0.1")
-        return Client(cluster), cluster
+        return Client(cluster), cluster, True
     if isinstance(dask, str) and "://" in dask:
         try:
-            return Client(dask, timeout=30), None
+            return Client(dask, timeout=30), None, True
         except OSError as e:
             raise GeardynError(f"cannot reach the Dask scheduler at {dask}: {e}") from None
     raise ParameterError(f"invalid Dask address {dask!r}: allowed a Client, 'tcp://HOST:PORT' or 'local:N'")
@@ -46,7 +47,7 @@ def run_dask(dask: Any, p, spec, target, bar) -> None:
 
     if spec.follow:
         raise ParameterError("follow=True is sequential and cannot be distributed; run it locally")
-    client, cluster = connect(dask)
+    client, cluster, owned = connect(dask)
     try:
         futures = {}
         for a, b in target.todo():
@@ -58,6 +59,7 @@ def run_dask(dask: Any, p, spec, target, bar) -> None:
             target.write(a, res)
             bar.update(len(res))
     finally:
-        if cluster is not None:
+        if owned:
             client.close()
+        if cluster is not None:
             cluster.close()
