@@ -126,3 +126,19 @@ def test_cli_sweep_and_plots(tmp_path):
     r = subprocess.run([sys.executable, "-m", "geardyn.cli", "plot", str(grid), "--kind", "bifurcation", "--out",
                         str(tmp_path / "x.png")], capture_output=True, text=True)
     assert r.returncode == 2 and "one-parameter" in r.stderr and "Traceback" not in r.stderr
+
+
+def test_looser_transient_reaches_the_same_attractors(preset):
+    vals = np.linspace(0, 5e-5, 6)
+    kw = dict(transient_revolutions=100, samples=20, workers=2)
+    a = sweep(preset, "er", vals, transient_rtol=None, **kw)  # the transient at rtol too
+    b = sweep(preset, "er", vals, **kw)  # default: transient at 1e-6
+    periodic = a["motion"].values == 0
+    assert periodic.any() and (~periodic).any()
+    # the same periodic points; the non-periodic ones stay non-periodic (which of quasi-periodic
+    # and chaotic the 0-1 test says near K = 0.5 is not a property of the transient)
+    assert list(periodic) == list(b["motion"].values == 0)
+    # periodic points: the same section points to well within the classification tolerance
+    pa = a["poincare"].values[periodic]
+    pb = b["poincare"].values[periodic]
+    assert np.max(np.abs(pa - pb)) < 1e-6 * np.max(np.abs(pa))

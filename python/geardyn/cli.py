@@ -111,7 +111,8 @@ def cmd_sweep(args: argparse.Namespace) -> int:
     ds = sweep(p, params[0] if len(params) == 1 else params, ranges[0] if len(params) == 1 else ranges,
                transient_revolutions=args.transient, samples=args.samples, coords=args.coords.split(","),
                lyapunov=args.lyapunov, workers=args.workers, store=args.out, resume=args.resume, follow=args.follow,
-               dask=args.dask, method=args.method, rtol=args.rtol, progress=not args.quiet)
+               dask=args.dask, method=args.method, rtol=args.rtol, progress=not args.quiet,
+               transient_rtol="auto" if args.transient_rtol is None else args.transient_rtol)
     failed = int((ds["error"] != "").sum())
     print(f"wrote {args.out} ({int(ds['done'].sum())} points" + (f", {failed} failed" if failed else "") + ")")
     if args.netcdf:
@@ -205,6 +206,8 @@ def make_parser() -> argparse.ArgumentParser:
     w.add_argument("--coords", default="y1", help="channels, comma-separated (default y1)")
     w.add_argument("--method", default="dop853", choices=["dop853", "rk4"], help="integrator (default dop853)")
     w.add_argument("--rtol", type=float, default=1e-9, help="DOP853 relative tolerance (default 1e-9)")
+    w.add_argument("--transient-rtol", type=float, default=None,
+                   help="DOP853 tolerance of the transient only (default: max(--rtol, 1e-6))")
     w.add_argument("--quiet", action="store_true", help="no progress line")
     w.set_defaults(func=cmd_sweep)
 

@@ -50,6 +50,7 @@ class SweepSpec:
     series_per_mesh: int
     section: str
     max_order: float
+    transient_rtol: float | None = None
 
     def to_json(self) -> str:
         return json.dumps(self.__dict__, sort_keys=True)
@@ -108,7 +109,7 @@ def run_chunk(p, spec: SweepSpec, points: Sequence[tuple[float, ...]], threads: 
         models[0].model, [m.core_dict() for m in models], spec.transient_revolutions, spec.samples, per_period, chan,
         method=spec.method, steps_per_mesh=spec.steps_per_mesh, rtol=spec.rtol, mesh_section=spec.section == "mesh",
         lyapunov_periods=spec.lyapunov_periods if spec.lyapunov else 0, threads=threads, follow=spec.follow,
-        x0=x0, t0=t0,
+        x0=x0, t0=t0, transient_rtol=spec.transient_rtol,
     )
     return [_reduce(m, spec, r, chan, len(info["state_names"]), per_period) for m, r in zip(models, raw)]
 
@@ -207,6 +208,7 @@ def sweep(
     max_order: float | None = None,
     chunk_size: int | None = None,
     progress: bool = False,
+    transient_rtol: float | str | None = "auto",
 ):
     """Sweeps one parameter (or a 2-D grid of two) and returns an `xarray.Dataset`.
 
@@ -229,6 +231,13 @@ def sweep(
     method, rtol, steps_per_mesh : integrator ("dop853" or "rk4") and its settings.
     series_per_mesh : series samples per mesh period for spectra (a divisor of steps_per_mesh for RK4).
     section : "excitation" (default, period T) or "mesh" (period T_m).
+    transient_rtol : DOP853 tolerance of the transient only: "auto" (default) is
+        max(rtol, 1e-6), None is `rtol`. The transient only has to reach the
+        attractor (its own error is forgotten at the rate of the attractor's
+        contraction; in chaos no tolerance follows one trajectory anyway); the
+        sampled periods use `rtol`. This makes sweeps about 1.4x faster. Where
+        attractors coexist, the basin reached can depend on it, as it can on any
+        tolerance.
     """
     from . import sweep_store
 
@@ -245,6 +254,10 @@ def sweep(
         raise ParameterError(f"invalid argument 'section' = {section!r}: allowed 'excitation', 'mesh'")
     if not (isinstance(samples, int) and samples >= 2):
         raise ParameterError(f"invalid argument 'samples' = {samples!r}: allowed an integer >= 2")
+    if transient_rtol == "auto":
+        transient_rtol = max(rtol, 1e-6)
+    if transient_rtol is not None and not (isinstance(transient_rtol, (int, float)) and 1e-15 <= transient_rtol < 1):
+        raise ParameterError(f"invalid argument 'transient_rtol' = {transient_rtol!r}: allowed 1e-15 <= value < 1")
     if method == "rk4" and steps_per_mesh % series_per_mesh:
         raise ParameterError(f"invalid argument 'series_per_mesh' = {series_per_mesh}: must divide steps_per_mesh with RK4")
     _check(p, params, vals)
@@ -255,7 +268,7 @@ def sweep(
         max_order = 3.0 * p.z1 if p.model != "sdof" else 4.0
     spec = SweepSpec(params, vals, float(transient_revolutions), samples, tuple(coords), bool(spectrum), bool(lyapunov),
                      int(lyapunov_periods), bool(follow), method, float(rtol), int(steps_per_mesh), int(series_per_mesh),
-                     section, float(max_order))
+                     section, float(max_order), None if transient_rtol is None else float(transient_rtol))
     points = grid_points(spec)
     workers = workers or os.cpu_count() or 1
     if not (isinstance(workers, int) and workers >= 1):

@@ -177,7 +177,7 @@ pub fn lyapunov_exponents<'py>(
 
 /// A sweep over parameter dicts (one per point). Returns a list of point dicts.
 #[pyfunction]
-#[pyo3(signature = (model, params_list, transient_revolutions, samples, series_per_period, channels, method="dop853", steps_per_mesh=200, rtol=1e-9, mesh_section=false, lyapunov_periods=0, threads=0, follow=false, x0=None, t0=0.0))]
+#[pyo3(signature = (model, params_list, transient_revolutions, samples, series_per_period, channels, method="dop853", steps_per_mesh=200, rtol=1e-9, mesh_section=false, lyapunov_periods=0, threads=0, follow=false, x0=None, t0=0.0, transient_rtol=None))]
 #[allow(clippy::too_many_arguments)]
 pub fn sweep_points<'py>(
     py: Python<'py>,
@@ -196,6 +196,7 @@ pub fn sweep_points<'py>(
     follow: bool,
     x0: Option<PyReadonlyArray1<'py, f64>>,
     t0: f64,
+    transient_rtol: Option<f64>,
 ) -> PyResult<Bound<'py, PyList>> {
     let mut models = Vec::with_capacity(params_list.len());
     for item in params_list.iter() {
@@ -210,6 +211,7 @@ pub fn sweep_points<'py>(
         channels,
         method: method_spec(method, steps_per_mesh, rtol)?,
         lyapunov_periods,
+        transient_rtol,
     };
     let x0v = match x0 {
         Some(a) => Some(a.as_slice()?.to_vec()),

@@ -115,6 +115,19 @@ impl<M: Model + ?Sized> Sampler<'_, M> {
 
 /// Runs the transient and samples the steady state from `(t0, x0)`.
 pub fn sample<M: Model + ?Sized>(model: &M, t0: f64, x0: &[f64], opts: &SteadyOptions, method: &Method) -> Result<SteadyResult> {
+    sample_with_transient(model, t0, x0, opts, method, method)
+}
+
+/// As [`sample`], with a separate method for the transient (which only has to
+/// reach the attractor, e.g. a looser tolerance).
+pub fn sample_with_transient<M: Model + ?Sized>(
+    model: &M,
+    t0: f64,
+    x0: &[f64],
+    opts: &SteadyOptions,
+    method: &Method,
+    transient_method: &Method,
+) -> Result<SteadyResult> {
     let n = model.dim();
     let nobs = model.observable_names().len();
     if x0.len() != n {
@@ -131,7 +144,8 @@ pub fn sample<M: Model + ?Sized>(model: &M, t0: f64, x0: &[f64], opts: &SteadyOp
     }
     let mut x = x0.to_vec();
     let t_s = t0 + opts.transient;
-    let transient_stats = if opts.transient > 0.0 { propagate(model, t0, &mut x, t_s, method, &mut NoObserver)? } else { Stats::default() };
+    let transient_stats =
+        if opts.transient > 0.0 { propagate(model, t0, &mut x, t_s, transient_method, &mut NoObserver)? } else { Stats::default() };
     let t_e = t_s + opts.samples as f64 * opts.period;
     let m = opts.series_per_period;
     let n_series = if opts.channels.is_empty() { 0 } else { opts.samples * m };

@@ -49,6 +49,9 @@ pub struct SweepSpec {
     /// Largest Lyapunov exponent (tangent method, with saltation) over this many
     /// section periods after the sampled part (0: none).
     pub lyapunov_periods: usize,
+    /// Relative tolerance of the transient (DOP853 only; `None`: that of `method`).
+    /// The transient only has to reach the attractor.
+    pub transient_rtol: Option<f64>,
 }
 
 /// The result of one point.
@@ -85,7 +88,11 @@ pub fn run_point(model: &AnyModel, t0: f64, x0: Option<&[f64]>, spec: &SweepSpec
         series_per_period: spec.series_per_period,
         channels: spec.channels.clone(),
     };
-    let st = steady::sample(model, t0, &x0, &opts, &method)?;
+    let transient_method = match (&spec.method, spec.transient_rtol) {
+        (MethodSpec::Dop853 { .. }, Some(r)) => MethodSpec::Dop853 { rtol: r }.build(model),
+        _ => method.clone(),
+    };
+    let st = steady::sample_with_transient(model, t0, &x0, &opts, &method, &transient_method)?;
     let t_end = st.t_start + spec.samples as f64 * period;
     let (mut lam, mut lam_se) = (f64::NAN, f64::NAN);
     if spec.lyapunov_periods > 0 {
@@ -151,6 +158,7 @@ mod tests {
             channels: vec![0],
             method: MethodSpec::Dop853 { rtol: 1e-9 },
             lyapunov_periods: 0,
+            transient_rtol: None,
         }
     }
 
