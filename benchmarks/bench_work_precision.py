@@ -31,7 +31,7 @@ TITLE = "Work-precision: final-state error vs cost (8-DOF model, 800 r/min)"
 
 TARGET = 1e-8  # m
 RK4_STEPS = (50, 100, 200, 400, 800, 1600, 3200)
-DOP_RTOLS = (1e-3, 1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9, 1e-10, 1e-11, 1e-12)
+DOP_RTOLS = (1e-2, 3e-3, 1e-3, 1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9, 1e-10, 1e-11, 1e-12)
 SCIPY_RTOLS = (1e-2, 1e-3, 1e-4, 1e-6, 1e-8)
 REF_RTOL, CHECK_RTOL = 1e-13, 1e-12
 ROUNDS = 15  # interleaved timing rounds for geardyn runs (milliseconds each): best of 15
@@ -295,7 +295,7 @@ def report() -> str:
             "RK4 is 4th order (slope -4) only when the vector field is smooth; every discontinuity inside a step "
             "(stiffness switch off the step grid, contact change) makes it first order (slope -1). "
             "DOP853 error stays proportional to rtol (slope ~1) because its steps never straddle a discontinuity.",
-            "", "| case | RK4 slope (steps/mesh range) | DOP853 slope vs rtol (1e-3..1e-12) |", "|---|---|---|"]
+            "", "| case | RK4 slope (steps/mesh range) | DOP853 slope vs rtol (1e-2..1e-12) |", "|---|---|---|"]
     for name, rk, dp, rng in rows:
         a, b = orders(rk, dp)
         out.append(f"| {name} | {a:.2f} ({rng}) | {b:.2f} |")
