@@ -201,3 +201,13 @@ def test_spectrum_of_simulated_trajectory():
     assert "f_m" in labels
     with pytest.raises(ParameterError, match="unknown quantity"):
         spectrum(traj, "nope")
+
+
+def test_dimensionless_model_spectrum_is_not_labelled_hz():
+    import geardyn
+    from geardyn.analysis import steady_state
+
+    st = steady_state(geardyn.presets.kahraman_singh1991(), transient_revolutions=20, samples=8)
+    sp = st.spectrum("x")
+    assert sp.units == "1/time unit"
+    assert sp.to_xarray()["frequency"].attrs["units"] == "1/time unit"

@@ -87,7 +87,8 @@ class SteadyState:
         dt = self.t_series[1] - self.t_series[0]
         f_r = getattr(self.params, "f_r", None) if self.params.model != "sdof" else None
         f_m = self.params.f_m if self.params.model != "sdof" else self.params.omega / (2 * np.pi)
-        return amplitude_spectrum(self[coord], dt, window=window, f_r=f_r, f_m=f_m)
+        units = "1/time unit" if self.params.model == "sdof" else "Hz"
+        return amplitude_spectrum(self[coord], dt, window=window, f_r=f_r, f_m=f_m, units=units)
 
 
 def steady_state(

@@ -38,7 +38,7 @@ def four_panel(an: "Analysis", path: str | Path | None = None, *, revolutions_sh
     for pk in an.peaks[:5]:
         if pk.frequency <= fmax and pk.label:
             axs[0, 1].annotate(pk.label, (pk.frequency, pk.amplitude), fontsize=8, xytext=(3, 3), textcoords="offset points")
-    axs[0, 1].set_xlabel("frequency (Hz)")
+    axs[0, 1].set_xlabel(f"frequency ({sp.units})")
     axs[0, 1].set_ylabel(f"amplitude of {c}")
     axs[0, 1].set_title("(b) frequency spectrum")
     if v in st.coords:

@@ -68,6 +68,7 @@ class Spectrum:
     f_r: float | None = None
     f_m: float | None = None
     window: str = "rect"
+    units: str = "Hz"
 
     @property
     def df(self) -> float:
@@ -132,7 +133,7 @@ class Spectrum:
         import xarray as xr
 
         da = xr.DataArray(self.amplitude, coords={"frequency": self.frequency}, dims="frequency", name="amplitude")
-        da["frequency"].attrs["units"] = "Hz"
+        da["frequency"].attrs["units"] = self.units
         da.attrs["window"] = self.window
         for k in ("f_r", "f_m"):
             if getattr(self, k) is not None:
@@ -162,8 +163,10 @@ def amplitude_spectrum(
     detrend: str | None = "mean",
     f_r: float | None = None,
     f_m: float | None = None,
+    units: str = "Hz",
 ) -> Spectrum:
     """Single-sided amplitude spectrum of `signal` sampled every `dt` (see module docstring).
+    `units` names the frequency unit (Hz; cycles per time unit for dimensionless models).
 
     Parameters
     ----------
@@ -206,6 +209,7 @@ def amplitude_spectrum(
     amp.flags.writeable = False
     freq.flags.writeable = False
     return Spectrum(
+        units=units,
         frequency=freq,
         amplitude=amp,
         f_r=None if f_r is None else float(f_r),
@@ -254,7 +258,8 @@ def spectrum(
         f_m = getattr(params, "f_m", None)
         if f_m is None and getattr(params, "omega", None) is not None:
             f_m = params.omega / (2.0 * math.pi)
-    return amplitude_spectrum(x, dt, window=window, detrend=detrend, f_r=f_r, f_m=f_m)
+    units = "1/time unit" if getattr(params, "model", "") == "sdof" else "Hz"
+    return amplitude_spectrum(x, dt, window=window, detrend=detrend, f_r=f_r, f_m=f_m, units=units)
 
 
 def _is_real(v: Any) -> bool:

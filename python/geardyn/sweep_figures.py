@@ -77,11 +77,13 @@ def waterfall(ds, coord: str | None = None, ax=None, *, max_lines: int = 60):
     if ax is None:
         fig = plt.figure(figsize=(8, 5.5))
         ax = fig.add_subplot(projection="3d")
+    peak = np.nanmax(amp) if np.isfinite(amp).any() else 1.0
+    exp = int(np.floor(np.log10(peak))) if peak > 0 else 0
     for i in range(0, len(x), step):
-        ax.plot(f, np.full_like(f, x[i]), amp[i], lw=0.6, color=plt.cm.viridis(i / max(len(x) - 1, 1)))
+        ax.plot(f, np.full_like(f, x[i]), amp[i] / 10.0**exp, lw=0.6, color=plt.cm.viridis(i / max(len(x) - 1, 1)))
     ax.set_xlabel("frequency (Hz)" if fdim == "frequency" else "order of f_r")
     ax.set_ylabel(name)
-    ax.set_zlabel(f"amplitude of {coord}")
+    ax.set_zlabel(f"amplitude of {coord} (x 1e{exp})", labelpad=6)
     ax.set_title("3-D frequency spectrum")
     ax.view_init(elev=28, azim=-60)
     return ax
