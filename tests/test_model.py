@@ -91,3 +91,9 @@ def test_default_method_is_dop853_with_events(preset):
     assert tr.method == "dop853" and tr.stats["events"] > 0 and tr.stats["impacts"] > 0
     # uniform outputs from the dense output: 50 per mesh period
     assert np.allclose(np.diff(tr.t), preset.mesh_period / 50)
+
+
+def test_uniform_outputs_have_no_duplicate_end_point(preset):
+    tr = geardyn.simulate(preset, revolutions=3)
+    assert len(tr) == 3 * 20 * 50 + 1
+    assert np.all(np.diff(tr.t) > 0.5 * preset.mesh_period / 50)

@@ -119,6 +119,7 @@ def simulate(
             h = info["mesh_period"] / samples_per_mesh
             n = int(np.floor((t_end - t_rec) / h * (1 + 1e-12)))
             te = t_rec + h * np.arange(1, n + 1)
+            te = te[te < t_end - 1e-9 * h]  # t_end itself is always output, once
         else:
             te = None
         t, xs, stats = _core.integrate_dop853(p.model, d, x, t_rec, float(t_end), rtol=rtol, atol=at, t_eval=te,
