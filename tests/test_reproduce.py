@@ -4,7 +4,6 @@ verdicts are computed from the stored data, the report's numbers are the data's.
 import json
 import re
 
-import numpy as np
 import pytest
 
 import geardyn

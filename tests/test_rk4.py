@@ -1,7 +1,6 @@
 """RK4: convergence order on a smooth configuration and energy conservation."""
 
 import numpy as np
-import pytest
 
 import geardyn
 

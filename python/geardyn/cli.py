@@ -116,7 +116,6 @@ def cmd_sweep(args: argparse.Namespace) -> int:
     failed = int((ds["error"] != "").sum())
     print(f"wrote {args.out} ({int(ds['done'].sum())} points" + (f", {failed} failed" if failed else "") + ")")
     if args.netcdf:
-        from .sweep_store import _quiet
 
         ds.to_netcdf(args.netcdf)
         print(f"wrote {args.netcdf}")

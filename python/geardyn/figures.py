@@ -9,7 +9,6 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
 
 if TYPE_CHECKING:  # pragma: no cover
     from .analysis import Analysis
@@ -65,4 +64,4 @@ def four_panel(an: "Analysis", path: str | Path | None = None, *, revolutions_sh
     return fig
 
 
-__all__ = ["four_panel", "np"]
+__all__ = ["four_panel"]

@@ -8,7 +8,6 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
 
 from .trajectory import Trajectory  # noqa: E402
 
@@ -57,4 +56,4 @@ def save_trajectory_figures(traj: Trajectory, out_dir: str | Path, coord: str = 
     return paths
 
 
-__all__ = ["waveform", "phase_portrait", "save_trajectory_figures", "np"]
+__all__ = ["waveform", "phase_portrait", "save_trajectory_figures"]

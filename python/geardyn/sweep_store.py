@@ -5,7 +5,6 @@ atomically), so an interrupted sweep loses no finished point and can resume."""
 from __future__ import annotations
 
 import json
-import math
 import warnings
 from pathlib import Path
 from typing import Any
@@ -225,4 +224,4 @@ def _f_ref_of(p, spec, pt) -> float:
     return _f_ref(_apply(p, spec.params, pt))
 
 
-__all__ = ["Target", "open_sweep", "tidy", "math"]
+__all__ = ["Target", "open_sweep", "tidy"]

@@ -5,7 +5,7 @@ store under the output folder, so an interrupted reproduction resumes."""
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -81,4 +81,4 @@ def base_params(study: Study):
     return p.replace(**dict(study.fixed)) if study.fixed else p
 
 
-__all__ = ["Sizes", "QUICK", "FULL", "TEST", "Study", "STUDIES", "by_fig", "base_params", "replace"]
+__all__ = ["Sizes", "QUICK", "FULL", "TEST", "Study", "STUDIES", "by_fig", "base_params"]
