@@ -84,3 +84,12 @@ def test_rerun_reuses_the_stores(run):
     assert [v.verdict for v in r2["verdicts"]] == [v.verdict for v in r["verdicts"]]
     # nothing was recomputed: the stored data files are untouched
     assert {f: f.stat().st_mtime_ns for f in stamps} == stamps
+
+
+def test_mesh_section_probe_is_reported(run):
+    out, r = run
+    v = {x.claim_id: x for x in r["verdicts"]}
+    for cid, probe in (("5b", "fig5_mesh_section.json"), ("9b", "fig9_mesh_section.json")):
+        data = json.loads((out / "data" / probe).read_text())
+        assert data["mesh"]["samples"] == 60
+        assert f"shows {data['mesh']['distinct_points']} distinct points of 60" in v[cid].evidence

@@ -97,13 +97,21 @@ def _classes(ds, lo, hi) -> str:
     return ", ".join(parts) or "no values"
 
 
-def motion_claim(cid, fig, text, lo, hi, kind, unit) -> "Claim":
+def motion_claim(cid, fig, text, lo, hi, kind, unit, probe: str | None = None) -> "Claim":
     def check(res):
         ds = res[fig]
         frac, hit, n = motion_fraction(ds, lo, hi, kind)
         ev = (f"{hit} of {n} values in [{lo:g}, {hi:g}] {unit} are {kind} ({100 * frac:.0f} %); "
               f"all classes there: {_classes(ds, lo, hi)}")
-        return _verdict(frac), ev, {"fraction": frac, "hits": hit, "values": n}
+        measured = {"fraction": frac, "hits": hit, "values": n}
+        if probe and probe in res:
+            pr = res[probe]
+            ev += (f". At {pr['param']} = {pr['value']:g} {unit} the motion is {pr['excitation']['label']} at the "
+                   f"excitation section ({_points(pr['excitation']['distinct_points'])}), while a section "
+                   f"once per mesh period shows {pr['mesh']['distinct_points']} distinct points of "
+                   f"{pr['mesh']['samples']} ({pr['mesh']['label']})")
+            measured["mesh_section"] = pr["mesh"]
+        return _verdict(frac), ev, measured
 
     return Claim(cid, fig, text, check, "motion")
 
@@ -240,6 +248,10 @@ class Claim:
         return Verdict(self.claim_id, self.fig, self.text, v, ev, measured)
 
 
+def _points(n: int) -> str:
+    return f"{n} distinct point" + ("" if n == 1 else "s")
+
+
 def _z1(ds) -> int:
     import tomllib
 
@@ -259,7 +271,7 @@ NM = "N m"
 CLAIMS: tuple[Claim, ...] = (
     fig4_claim("4a", "The vibration amplitudes of the 8-DOF model are larger than those of the 2-DOF model of Shen [36]."),
     dominant_claim("5a", "fig5", "At 800 r/min, f_r and f_m are the main components: f_m is the second largest after f_r for e_r in [0, 0.7]e-5 m.", 0.0, 0.7e-5, "f_r", "f_m", M),
-    motion_claim("5b", "fig5", "Quasi-periodic motion for e_r in [0, 0.7]e-5 m (Fig. 5b).", 0.0, 0.7e-5, "quasi-periodic", M),
+    motion_claim("5b", "fig5", "Quasi-periodic motion for e_r in [0, 0.7]e-5 m (Fig. 5b).", 0.0, 0.7e-5, "quasi-periodic", M, "fig5_mesh"),
     motion_claim("5c", "fig5", "nT-periodic motion for e_r in [0.7, 3.2]e-5 m.", 0.7e-5, 3.2e-5, "periodic", M),
     motion_claim("5d", "fig5", "Chaotic motion for e_r in [3.2, 5.0]e-5 m.", 3.2e-5, 5.0e-5, "chaotic", M),
     trend_claim("5e", "fig5", "The amplitudes of f_m (and f_r) increase markedly with the error fluctuation.", "f_m"),
@@ -269,7 +281,7 @@ CLAIMS: tuple[Claim, ...] = (
     speed_claim("578a", "With increasing speed (600, 800, 1000 r/min) the vibration amplitude increases.", ("fig7", "fig5", "fig8"), "rms", True),
     speed_claim("578b", "With increasing speed (600, 800, 1000 r/min) the region of chaotic motion narrows.", ("fig7", "fig5", "fig8"), "chaos", False),
     dominant_claim("9a", "fig9", "At 500 r/min the amplitude of f_m is the largest for T_r in [0, 120] N m.", 0.0, 120.0, "f_m", None, NM),
-    motion_claim("9b", "fig9", "Quasi-periodic motion for T_r in [0, 120] N m.", 0.0, 120.0, "quasi-periodic", NM),
+    motion_claim("9b", "fig9", "Quasi-periodic motion for T_r in [0, 120] N m.", 0.0, 120.0, "quasi-periodic", NM, "fig9_mesh"),
     motion_claim("9c", "fig9", "Chaotic motion as T_r increases from 120 to 560 N m.", 120.0, 560.0, "chaotic", NM),
     crossing_claim("9d", "fig9", "The amplitude of f_r exceeds that of f_m at T_r = 325 N m.", 325.0, NM),
     motion_claim("9e", "fig9", "nT-periodic motion for T_r in [560, 610] N m and in [670, 780] N m (quasi-periodic between).", 560.0, 780.0, "periodic", NM),

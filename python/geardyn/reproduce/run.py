@@ -79,6 +79,34 @@ def run_compare(study: Study, sizes: Sizes, data: Path, quiet: bool):
     return ds
 
 
+def run_mesh_probe(study: Study, value: float, sizes: Sizes, data: Path) -> dict:
+    """The paper's "quasi-periodic" at small excitation, read with a mesh-period
+    section: one operating point of `study` sampled once per mesh period."""
+    from ..analysis import steady_state
+    from ..classify import classify
+    from ..sweep import expand
+
+    p = expand(base_params(study), study.param, value)
+    path = data / f"{study.fig}_mesh_section.json"
+    key = json.dumps({"params": p.to_dict(), "sizes": sizes.__dict__}, sort_keys=True, default=list)
+    if path.exists():
+        old = json.loads(path.read_text())
+        if old.get("key") == key:
+            return old
+    samples = 3 * p.z1
+    mesh = steady_state(p, transient_revolutions=sizes.transient, samples=samples, section="mesh",
+                        series_per_mesh=sizes.series_per_mesh)
+    exc = steady_state(p, transient_revolutions=sizes.transient, samples=max(sizes.samples, 8),
+                       series_per_mesh=sizes.series_per_mesh)
+    out = {"key": key, "param": study.param, "value": value}
+    for name, st in (("mesh", mesh), ("excitation", exc)):
+        pts = np.column_stack([st.section("y1"), st.section("dy1")])
+        cl = classify(pts, period=st.period, scale=[np.ptp(st["y1"]), np.ptp(st["dy1"])])
+        out[name] = {"label": cl.label, "distinct_points": cl.distinct_points, "samples": len(pts)}
+    path.write_text(json.dumps(out, indent=2))
+    return out
+
+
 def run_sensitivity(sizes: Sizes, data: Path, workers, dask, quiet: bool) -> dict:
     """Onset of chaos in the Fig. 5 sweep for a grid of (eps, kd_ks)."""
     from .. import presets
@@ -116,6 +144,11 @@ def run_all(out: Path, sizes: Sizes, workers=None, dask=None, quiet: bool = Fals
             results[st.fig] = run_point(st, sizes, data, quiet)
         else:
             results[st.fig] = run_compare(st, sizes, data, quiet)
+    _log("the small-excitation motions at a mesh-period section", quiet)
+    from .studies import by_fig
+
+    results["fig5_mesh"] = run_mesh_probe(by_fig("fig5"), 0.35e-5, sizes, data)
+    results["fig9_mesh"] = run_mesh_probe(by_fig("fig9"), 60.0, sizes, data)
     _log("sensitivity of the onset of chaos to eps and kd_ks", quiet)
     results["sensitivity"] = run_sensitivity(sizes, data, workers, dask, quiet)
     (data / "sensitivity.json").write_text(json.dumps(results["sensitivity"], indent=2))
