@@ -142,3 +142,26 @@ def test_looser_transient_reaches_the_same_attractors(preset):
     pa = a["poincare"].values[periodic]
     pb = b["poincare"].values[periodic]
     assert np.max(np.abs(pa - pb)) < 1e-6 * np.max(np.abs(pa))
+
+
+def test_ctrl_c_keeps_finished_chunks_and_says_how_to_resume(tmp_path):
+    store = tmp_path / "s.zarr"
+    code = textwrap.dedent(f"""
+        import sys, numpy as np, geardyn
+        from geardyn.cli import main
+        sw = sys.modules["geardyn.sweep"]
+        real = sw.run_chunk
+        calls = []
+        def flaky(*a, **k):
+            calls.append(1)
+            if len(calls) == 3:
+                raise KeyboardInterrupt
+            return real(*a, **k)
+        sw.run_chunk = flaky
+        sys.exit(main(["sweep", "--param", "er", "--range", "0:5e-5:8", "--transient", "5", "--samples", "4",
+                       "--workers", "1", "--out", {str(store)!r}, "--quiet"]))
+    """)
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert r.returncode == 130, r.stderr
+    assert "resume" in r.stderr and "Traceback" not in r.stderr
+    assert int(open_sweep(store)["done"].sum()) == 4  # two chunks of 2 finished before the interrupt

@@ -7,7 +7,7 @@ import sys
 from pathlib import Path
 from typing import Sequence
 
-from .errors import GeardynError, IntegrationError
+from .errors import GeardynError, IntegrationError, Interrupted
 
 
 def _param_args(p: argparse.ArgumentParser) -> None:
@@ -244,6 +244,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 2
     try:
         return args.func(args)
+    except Interrupted as e:
+        print(f"geardyn: {e}", file=sys.stderr)
+        return 130
     except (GeardynError, ValueError) as e:
         print(f"geardyn: error: {e}", file=sys.stderr)
         return 2

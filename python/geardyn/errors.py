@@ -18,4 +18,8 @@ class ParameterError(GeardynError, ValueError):
     """A parameter or argument has an invalid value (names field, value, allowed range)."""
 
 
-__all__ = ["GeardynError", "ParameterError", "IntegrationError"]
+class Interrupted(GeardynError):
+    """A long run was interrupted (Ctrl-C); finished work is kept where stated."""
+
+
+__all__ = ["GeardynError", "ParameterError", "IntegrationError", "Interrupted"]

@@ -20,7 +20,7 @@ import numpy as np
 from . import _core
 from .chaos01 import zero_one_test
 from .classify import classify
-from .errors import GeardynError, ParameterError
+from .errors import Interrupted, ParameterError
 from .params import GearParams, SdofParams
 from .progress import Progress
 from .simulate import check_method, model_info
@@ -292,7 +292,7 @@ def sweep(
                 bar.update(b - a)
     except KeyboardInterrupt:
         where = f"; finished points are in {store}, continue with resume=True (CLI: --resume)" if store else ""
-        raise GeardynError(f"sweep interrupted after {bar.done}/{len(points)} points{where}") from None
+        raise Interrupted(f"sweep interrupted after {bar.done}/{len(points)} points{where}") from None
     return target.result()
 
 
