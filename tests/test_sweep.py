@@ -158,10 +158,10 @@ def test_ctrl_c_keeps_finished_chunks_and_says_how_to_resume(tmp_path):
                 raise KeyboardInterrupt
             return real(*a, **k)
         sw.run_chunk = flaky
-        sys.exit(main(["sweep", "--param", "er", "--range", "0:5e-5:8", "--transient", "5", "--samples", "4",
+        sys.exit(main(["sweep", "--param", "er", "--range", "0:5e-5:12", "--transient", "5", "--samples", "4",
                        "--workers", "1", "--out", {str(store)!r}, "--quiet"]))
     """)
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
     assert r.returncode == 130, r.stderr
     assert "resume" in r.stderr and "Traceback" not in r.stderr
-    assert int(open_sweep(store)["done"].sum()) == 4  # two chunks of 2 finished before the interrupt
+    assert int(open_sweep(store)["done"].sum()) == 8  # two chunks of 4 finished before the interrupt
