@@ -104,6 +104,15 @@ class _ParamSet:
             rows.append(f"{f.name:<14} {getattr(self, f.name)!s:<22} {f.metadata['unit']:<10} {f.metadata['doc']}")
         return "\n".join(rows)
 
+    def _memo(self, name: str, make):
+        """A value derived once per (immutable) parameter set."""
+        key = "_memo_" + name
+        v = self.__dict__.get(key)
+        if v is None:
+            v = make()
+            object.__setattr__(self, key, v)
+        return v
+
     def core_dict(self) -> dict[str, Any]:
         """The flat record handed to the Rust core (built once per set; read-only)."""
         d = self.__dict__.get("_core_dict")

@@ -21,14 +21,14 @@ def check_method(method: str) -> None:
 
 def model_info(p: GearParams | SdofParams) -> dict:
     """Dimension, state/observable names and periods of the model of `p`."""
-    return _core.model_info(p.model, p.core_dict())
+    return p._memo("model_info", lambda: _core.model_info(p.model, p.core_dict()))
 
 
 def static_equilibrium(p: GearParams | SdofParams) -> np.ndarray:
     """Static equilibrium under the mean loads, mean stiffness and full contact,
     zero velocities (rigid-body mode pinned by th1 = 0). See docs/model.md."""
     try:
-        return _core.static_equilibrium(p.model, p.core_dict())
+        return p._memo("x_eq", lambda: _core.static_equilibrium(p.model, p.core_dict())).copy()
     except ValueError as e:
         raise ParameterError(str(e)) from None
 
@@ -90,7 +90,7 @@ def simulate(
             f"invalid argument 't_end' = {t_end!r}: allowed an absolute time > t0 + transient = {t_rec!r} s"
         )
     d = p.core_dict()
-    info = _core.model_info(p.model, d)
+    info = model_info(p)
     x = _start_state(p, x0, info["dim"])
     if method == "rk4":
         dt = info["mesh_period"] / steps_per_mesh
