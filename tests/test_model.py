@@ -97,3 +97,12 @@ def test_uniform_outputs_have_no_duplicate_end_point(preset):
     tr = geardyn.simulate(preset, revolutions=3)
     assert len(tr) == 3 * 20 * 50 + 1
     assert np.all(np.diff(tr.t) > 0.5 * preset.mesh_period / 50)
+
+
+def test_wrong_start_state_length_is_a_clear_error(preset):
+    from geardyn import _core
+
+    with pytest.raises(ValueError, match="state has 3 components, the model has 16"):
+        _core.lyapunov_exponents("gear8", preset.core_dict(), np.zeros(3), 0.0, 0.075, 10)
+    with pytest.raises(ValueError, match="state has 3 components"):
+        _core.steady_state("gear8", preset.core_dict(), np.zeros(3), 0.0, 0.0, 0.075, 2, 0, [])

@@ -2,7 +2,7 @@
 //! exponents, sweeps. Arrays in and out; the GIL is released while the core runs.
 
 use crate::convert::{build_model, AnyModel};
-use crate::{finish, stats_dict, to_py_err, Out};
+use crate::{check_dim, finish, stats_dict, to_py_err, Out};
 use geardyn_core::analysis::lyapunov::{self, LyapunovOptions};
 use geardyn_core::analysis::steady::{self, SteadyOptions};
 use geardyn_core::analysis::sweep::{self, MethodSpec, PointResult, SweepSpec};
@@ -56,9 +56,7 @@ pub fn integrate_dop853<'py>(
 ) -> PyResult<Out<'py>> {
     let m = build_model(model, params)?;
     let mut x = x0.as_slice()?.to_vec();
-    if x.len() != m.dim() {
-        return Err(PyValueError::new_err(format!("x0 has {} values, the model has {} states", x.len(), m.dim())));
-    }
+    check_dim(&m, x.len())?;
     let opts = Dop853Options {
         rtol,
         atol: atol_vec(&m, rtol, atol)?,
@@ -123,6 +121,7 @@ pub fn steady_state<'py>(
 ) -> PyResult<Bound<'py, PyDict>> {
     let m = build_model(model, params)?;
     let x0 = x0.as_slice()?.to_vec();
+    check_dim(&m, x0.len())?;
     let meth = method_spec(method, steps_per_mesh, rtol)?.build(&m);
     let opts = SteadyOptions { transient, period, samples, series_per_period, channels };
     let nch = opts.channels.len();
@@ -155,6 +154,7 @@ pub fn lyapunov_exponents<'py>(
 ) -> PyResult<Bound<'py, PyDict>> {
     let m = build_model(model, params)?;
     let x0 = x0.as_slice()?.to_vec();
+    check_dim(&m, x0.len())?;
     let meth: Method = method_spec(method, steps_per_mesh, rtol)?.build(&m);
     let opts = LyapunovOptions { interval, n_intervals, n_exponents, saltation, windows, d0 };
     let r = py
@@ -217,6 +217,9 @@ pub fn sweep_points<'py>(
         Some(a) => Some(a.as_slice()?.to_vec()),
         None => None,
     };
+    if let (Some(x), Some(m)) = (&x0v, models.first()) {
+        check_dim(m, x.len())?;
+    }
     let results = py
         .detach(|| {
             if follow {

@@ -98,7 +98,7 @@ fn observe<'py>(
     Ok(PyArray1::from_vec(py, out).reshape([n, nobs])?)
 }
 
-fn check_dim(m: &AnyModel, d: usize) -> PyResult<()> {
+pub(crate) fn check_dim(m: &AnyModel, d: usize) -> PyResult<()> {
     if d != m.dim() {
         return Err(PyValueError::new_err(format!("state has {d} components, the model has {}", m.dim())));
     }

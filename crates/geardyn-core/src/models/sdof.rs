@@ -191,7 +191,6 @@ impl Model for Sdof {
     }
 
     #[inline]
-    #[inline]
     fn switching_rates(&self, _t: f64, x: &[f64], g: &mut [f64], gdot: &mut [f64]) -> bool {
         g[0] = x[0] - self.p.b;
         g[1] = x[0] + self.p.b;
