@@ -37,6 +37,10 @@ def make_rhs(p, contact=None, stiffness_piece=None):
             return p.km
         if p.stiffness == "harmonic":
             return p.km * (1 + p.k_amp * math.cos(wm * t + p.phi_k))
+        if p.stiffness == "fourier":
+            th = wm * t + p.phi_k
+            return p.km * (1.0 + sum(a * math.cos(n * th) for n, a in enumerate(p.k_cos, start=1))
+                           + sum(b * math.sin(n * th) for n, b in enumerate(p.k_sin, start=1)))
         if p.stiffness != "rectangular":
             raise NotImplementedError(p.stiffness)
         s = (t - p.phi_k / wm) % tm

@@ -19,6 +19,7 @@ spec.loader.exec_module(scipy_script)
     {},
     {"er": 4.8e-5, "rho1": 2e-3, "rho2": 5e-3},
     {"stiffness": "harmonic", "k_amp": 0.3, "mesh_damping": "always"},
+    {"stiffness": "fourier", "k_cos": (0.2, -0.1, 0.05), "k_sin": (0.15, 0.0, -0.04), "phi_k": 0.7, "er": 4.8e-5},
     {"z2": 31, "rb2": 0.155, "Tlm": 620.0, "speed_rpm": 1500.0},
 ])
 def test_rhs_agrees_with_numpy_implementation(preset, changes):

@@ -65,6 +65,9 @@ def test_verdicts_follow_the_data(run):
     import xarray as xr
 
     results["fig4"] = xr.open_dataset(out / "data" / "fig4.nc")
+    for probe in ("fig5_mesh", "fig9_mesh"):  # the claims that cite a probe need it: missing, it is an error
+        results[probe] = json.loads((out / "data" / f"{probe}_section.json").read_text())
+    results["sensitivity"] = json.loads((out / "data" / "sensitivity.json").read_text())
     base = {v.claim_id: v.verdict for v in evaluate_all(results)}
     assert base == {v.claim_id: v.verdict for v in r["verdicts"]}
     # make the whole Fig. 5 sweep chaotic: the chaos claim must hold, the quasi-periodic one must fail

@@ -13,6 +13,8 @@ from typing import Callable
 
 import numpy as np
 
+from ..errors import GeardynError
+
 CODES = {"periodic": (0,), "quasi-periodic": (1,), "chaotic": (2,), "non-periodic": (1, 2)}
 REPRODUCED, PARTLY, NOT = "reproduced", "partly", "not reproduced"
 
@@ -20,21 +22,17 @@ REASON = (
     "The paper leaves the contact ratio, k_d/k_s, the excitation phases, the transient length and the RK4 step "
     "open (docs/model.md gives geardyn's documented choices); it judged motion types by eye from fixed-step runs, "
     "while geardyn locates every contact event and decides by Poincare periodicity, the 0-1 test and, where "
-    "computed, the largest Lyapunov exponent. A claim that is not reproduced most likely depends on one of those "
-    "undetermined values (see the sensitivity section) or on the paper's reading of its own diagrams."
+    "computed, the largest Lyapunov exponent. Each claim that does not hold names the likely reason its own data "
+    "show (where the claimed behaviour is found instead, which line leads, ...); the sensitivity section shows how "
+    "far the onset of chaos moves with the undetermined stiffness shape."
 )
-#: Short, claim-type specific likely reasons for a claim that does not hold.
-REASONS = {
-    "motion": "motion types shift with the undetermined stiffness shape and transient; a period-1 motion dominated by "
-              "f_r sampled once per mesh period (not per revolution) shows z1 points and reads as nT- or quasi-periodic",
-    "dominant": "the ranking of the spectral lines depends on the undetermined stiffness ratio and phases",
-    "trend": "the amplitude trend depends on where the motion type changes along the sweep",
-    "crossing": "the crossing point depends on the undetermined phases of the torque and error excitations",
-    "point": "the motion at one operating point is sensitive to the undetermined values (see the sweep around it)",
-    "peaks": "the ranking of the spectral lines depends on the undetermined stiffness ratio and phases",
-    "speed": "the speed trend compares motion types across sweeps, each sensitive to the undetermined values",
-    "fig4": "the amplitude ratio depends on the lateral coupling, the bearing values and the eccentricity",
-}
+
+
+class ClaimDataError(GeardynError, KeyError):
+    """A claim's study, probe or attribute is missing from the results: an error, never a silent verdict."""
+
+    def __str__(self) -> str:  # KeyError would quote the message
+        return str(self.args[0]) if self.args else ""
 
 
 @dataclass(frozen=True)
@@ -89,38 +87,109 @@ def _verdict(frac: float) -> str:
     return REPRODUCED if frac >= 0.7 else PARTLY if frac >= 0.3 else NOT
 
 
+def _study(res: dict, key: str, cid: str):
+    if key not in res:
+        raise ClaimDataError(f"claim {cid}: no results for {key!r} (have: {', '.join(sorted(map(str, res))) or 'none'})")
+    return res[key]
+
+
+NAMES = {0: "periodic", 1: "quasi-periodic", 2: "chaotic", -1: "failed"}
+
+
 def _classes(ds, lo, hi) -> str:
     sel = _in(ds, lo, hi)
     m = ds["motion"].values[sel]
-    names = {0: "periodic", 1: "quasi-periodic", 2: "chaotic", -1: "failed"}
-    parts = [f"{int((m == c).sum())} {names[c]}" for c in (0, 1, 2, -1) if (m == c).any()]
+    parts = [f"{int((m == c).sum())} {NAMES[c]}" for c in (0, 1, 2, -1) if (m == c).any()]
     return ", ".join(parts) or "no values"
+
+
+def _where(ds, kind) -> tuple[float, float] | None:
+    """The range of swept values where the motion is of `kind` (None: nowhere)."""
+    x = ds[_param(ds)].values
+    hit = np.isin(ds["motion"].values, CODES[kind])
+    return (float(x[hit].min()), float(x[hit].max())) if hit.any() else None
+
+
+def _mesh_probe_explains(pr: dict, kind: str) -> bool:
+    """The probe supports the mesh-period reading: periodic at the excitation section,
+    but many points (read as quasi-periodic or n-periodic) at a mesh-period section."""
+    exc, mesh = pr["excitation"], pr["mesh"]
+    return (kind in ("quasi-periodic", "non-periodic") and exc["label"].startswith("period-")
+            and mesh["distinct_points"] > 2 * exc["distinct_points"])
+
+
+def _motion_reason(ds, res, lo, hi, kind, unit, probe) -> str:
+    reasons = []
+    sel = _in(ds, lo, hi)
+    m = ds["motion"].values[sel]
+    if (m == -1).any():
+        reasons.append(f"{int((m == -1).sum())} values in the range failed to integrate")
+    if probe and probe in res and _mesh_probe_explains(res[probe], kind):
+        pr = res[probe]
+        reasons.append(f"the motion is {pr['excitation']['label']} at the excitation section, and sampled once per mesh "
+                       f"period (not per revolution) it shows {pr['mesh']['distinct_points']} points, which reads as "
+                       f"{kind}")
+    found = _where(ds, kind)
+    counts = {NAMES[c]: int((m == c).sum()) for c in (0, 1, 2) if (m == c).any()}
+    main = max(counts, key=counts.get) if counts else None
+    if found is None:
+        reasons.append(f"no value of the sweep shows {kind} motion; the range is mostly {main}" if main
+                       else f"no value of the sweep shows {kind} motion")
+    else:
+        where = f"at {found[0]:g} {unit} only" if found[0] == found[1] else f"for {found[0]:g} to {found[1]:g} {unit}"
+        reasons.append(f"{kind} motion occurs {where} in this sweep"
+                       + (f"; the paper's range is mostly {main} here" if main and main != kind else ""))
+    sens = res.get("sensitivity")
+    if kind == "chaotic" and sens and _param(ds) == "er":
+        onsets = [r["onset_er"] for r in sens["rows"] if r["onset_er"] is not None]
+        if onsets:
+            reasons.append(f"over the (eps, k_d/k_s) grid of the sensitivity study the onset of chaos moves between "
+                           f"{min(onsets):.3g} and {max(onsets):.3g} m")
+    return "; ".join(reasons)
 
 
 def motion_claim(cid, fig, text, lo, hi, kind, unit, probe: str | None = None) -> "Claim":
     def check(res):
-        ds = res[fig]
+        ds = _study(res, fig, cid)
         frac, hit, n = motion_fraction(ds, lo, hi, kind)
         ev = (f"{hit} of {n} values in [{lo:g}, {hi:g}] {unit} are {kind} ({100 * frac:.0f} %); "
               f"all classes there: {_classes(ds, lo, hi)}")
         measured = {"fraction": frac, "hits": hit, "values": n}
-        if probe and probe in res:
-            pr = res[probe]
+        if probe:
+            pr = _study(res, probe, cid)
             ev += (f". At {pr['param']} = {pr['value']:g} {unit} the motion is {pr['excitation']['label']} at the "
                    f"excitation section ({_points(pr['excitation']['distinct_points'])}), while a section "
                    f"once per mesh period shows {pr['mesh']['distinct_points']} distinct points of "
                    f"{pr['mesh']['samples']} ({pr['mesh']['label']})")
             measured["mesh_section"] = pr["mesh"]
-        return _verdict(frac), ev, measured
+        v = _verdict(frac)
+        return v, ev, measured, ("" if v == REPRODUCED else _motion_reason(ds, res, lo, hi, kind, unit, probe))
 
     return Claim(cid, fig, text, check, "motion")
+
+
+def _line_name(order: float, z1: int) -> str:
+    from ..spectrum import combination_label
+
+    for m in range(-3, 4):  # order = n + m z1 with small integers
+        n = order - m * z1
+        if abs(n - round(n)) < 1e-9 and abs(round(n)) <= 3 * z1:
+            label = combination_label(int(round(n)), m)
+            if label and abs(round(n)) <= 4:
+                return label
+    return f"{order:g} f_r"
+
+
+def _most_common(orders, z1: int) -> str:
+    vals, counts = np.unique(np.round(np.asarray(orders, float), 9), return_counts=True)
+    return f"{_line_name(float(vals[np.argmax(counts)]), z1)} ({int(counts.max())} of {len(orders)} values)"
 
 
 def dominant_claim(cid, fig, text, lo, hi, first: str, second: str | None, unit) -> "Claim":
     """`first` has the largest amplitude (and `second` the second largest) in [lo, hi]."""
 
     def check(res):
-        ds = res[fig]
+        ds = _study(res, fig, cid)
         z1 = _z1(ds)
         order = {"f_r": 1.0, "f_m": float(z1)}
         sel = _in(ds, lo, hi)
@@ -129,7 +198,21 @@ def dominant_claim(cid, fig, text, lo, hi, first: str, second: str | None, unit)
             ok &= rank_of(ds, order[second])[sel] == 2
         frac = float(ok.mean()) if ok.size else float("nan")
         what = f"{first} largest" + (f" and {second} second" if second else "")
-        return _verdict(frac), f"{what} at {int(ok.sum())} of {ok.size} values in [{lo:g}, {hi:g}] {unit} ({100 * frac:.0f} %)", {"fraction": frac}
+        v = _verdict(frac)
+        reason = ""
+        if v != REPRODUCED:
+            amp = ds["amplitude"].sel(coord="y1").values[sel][:, 1:]
+            orders = ds["order"].values[1:]
+            ranked = orders[np.argsort(-amp, axis=1)]  # orders by decreasing amplitude, per value
+            first_ok = rank_of(ds, order[first])[sel] == 1
+            if not ok.size:
+                reason = "no swept value lies in the paper's range"
+            elif second and first_ok.mean() >= 0.7:
+                reason = (f"{first} is the largest at {int(first_ok.sum())} of {ok.size} values, but the second line is "
+                          f"most often {_most_common(ranked[~ok, 1], z1)}")
+            else:
+                reason = f"the largest line is most often {_most_common(ranked[~first_ok, 0], z1)}"
+        return v, f"{what} at {int(ok.sum())} of {ok.size} values in [{lo:g}, {hi:g}] {unit} ({100 * frac:.0f} %)", {"fraction": frac}, reason
 
     return Claim(cid, fig, text, check, "dominant")
 
@@ -138,13 +221,18 @@ def trend_claim(cid, fig, text, order_name: str) -> "Claim":
     """The amplitude at f_r or f_m increases over the sweep (Spearman rank correlation > 0.5)."""
 
     def check(res):
-        ds = res[fig]
+        ds = _study(res, fig, cid)
         order = 1.0 if order_name == "f_r" else float(_z1(ds))
         a = amp_at(ds, order)
         x = ds[_param(ds)].values
         rho = _spearman(x, a)
         v = REPRODUCED if rho > 0.5 else PARTLY if rho > 0.0 else NOT
-        return v, f"rank correlation of the {order_name} amplitude with {_param(ds)}: {rho:+.2f} (from {a[0]:.3g} to {a[-1]:.3g} m)", {"spearman": rho}
+        reason = ""
+        if v != REPRODUCED:
+            k = int(np.nanargmax(a))
+            reason = (f"the {order_name} amplitude peaks at {_param(ds)} = {x[k]:g} ({a[k]:.3g} m) and ends at "
+                      f"{a[-1]:.3g} m: it does not grow steadily over the sweep")
+        return v, f"rank correlation of the {order_name} amplitude with {_param(ds)}: {rho:+.2f} (from {a[0]:.3g} to {a[-1]:.3g} m)", {"spearman": rho}, reason
 
     return Claim(cid, fig, text, check, "trend")
 
@@ -153,24 +241,32 @@ def crossing_claim(cid, fig, text, at: float, unit) -> "Claim":
     """The f_r amplitude exceeds the f_m amplitude from about `at` on."""
 
     def check(res):
-        ds = res[fig]
+        ds = _study(res, fig, cid)
         fr, fm = amp_at(ds, 1.0), amp_at(ds, float(_z1(ds)))
         x = ds[_param(ds)].values
         above = fr > fm
         idx = np.nonzero(above & np.concatenate([[True], ~above[:-1]]))[0]
         first = float(x[idx[-1]]) if len(idx) and above[idx[-1]:].all() else None
         if first is None:
-            return NOT, "the f_r amplitude does not stay above f_m to the end of the sweep", {"crossing": None}
+            if above.any():
+                last = float(x[np.nonzero(above)[0][-1]])
+                reason = (f"f_r exceeds f_m at {int(above.sum())} of {above.size} values but not after "
+                          f"{last:g} {unit}")
+            else:
+                reason = "f_m stays above f_r at every value of the sweep"
+            return NOT, "the f_r amplitude does not stay above f_m to the end of the sweep", {"crossing": None}, reason
         span = x[-1] - x[0]
         v = REPRODUCED if abs(first - at) <= 0.1 * span else PARTLY
-        return v, f"f_r exceeds f_m from {first:g} {unit} on (paper: {at:g} {unit})", {"crossing": first}
+        reason = "" if v == REPRODUCED else (f"the crossing lies {abs(first - at):g} {unit} "
+                                             f"{'above' if first > at else 'below'} the paper's value")
+        return v, f"f_r exceeds f_m from {first:g} {unit} on (paper: {at:g} {unit})", {"crossing": first}, reason
 
     return Claim(cid, fig, text, check, "crossing")
 
 
 def point_claim(cid, fig, text, kind) -> "Claim":
     def check(res):
-        an = res[fig]
+        an = _study(res, fig, cid)
         cl = an["classification"]
         label = cl["label"]
         is_kind = (kind == "chaotic" and label == "chaotic") or (kind == "periodic" and label.startswith("period-"))
@@ -180,19 +276,35 @@ def point_claim(cid, fig, text, kind) -> "Claim":
               f"{lt.get('exponent_per_s', float('nan')):.3g} +- {lt.get('stderr_per_s', float('nan')):.2g} 1/s (tangent), "
               f"{lb.get('exponent_per_s', float('nan')):.3g} 1/s (two-trajectory), K = {an.get('K') if an.get('K') is None else round(an['K'], 2)}, "
               f"contact: {cl.get('contact')}")
-        return (REPRODUCED if is_kind else NOT), ev, {"label": label}
+        reason = ""
+        if not is_kind:
+            if label.startswith("period-"):
+                reason = f"the section points repeat with period {cl['period']} ({cl['distinct_points']} distinct points)"
+            elif cl.get("lyapunov_per_period") is not None:
+                reason = (f"the section points do not repeat and lambda_max T = {cl['lyapunov_per_period']:.3g} "
+                          f"{'is above' if label == 'chaotic' else 'is not above'} the chaos threshold")
+            else:
+                reason = f"the section points do not repeat and the 0-1 test gives K = {an.get('K')}"
+        return (REPRODUCED if is_kind else NOT), ev, {"label": label}, reason
 
     return Claim(cid, fig, text, check, "point")
 
 
 def peaks_claim(cid, fig, text, first: str, second: str) -> "Claim":
     def check(res):
-        an = res[fig]
+        an = _study(res, fig, cid)
         labels = [pk["label"] for pk in an["peaks"]]
         ok = labels[:2] == [first, second]
         part = first in labels[:2] and second in labels[:3]
         ev = "leading peaks: " + ", ".join(f"{pk['label'] or '?'} ({pk['amplitude']:.3g})" for pk in an["peaks"][:4])
-        return (REPRODUCED if ok else PARTLY if part else NOT), ev, {"peaks": labels[:4]}
+        reason = ""
+        if not ok:
+            rank = {name: (labels.index(name) + 1 if name in labels else None) for name in (first, second)}
+            reason = ", ".join(f"{name} ranks {r if r else f'below the {len(labels)} leading peaks'}"
+                               for name, r in rank.items())
+            reason = reason.replace(" ranks 1", " is the largest") + (f"; the largest line is {labels[0] or 'unlabelled'}"
+                                                                       if labels and labels[0] not in (first, second) else "")
+        return (REPRODUCED if ok else PARTLY if part else NOT), ev, {"peaks": labels[:4]}, reason
 
     return Claim(cid, fig, text, check, "peaks")
 
@@ -203,7 +315,7 @@ def speed_claim(cid, text, figs: tuple[str, ...], what: str, increasing: bool) -
     def check(res):
         vals = []
         for f in figs:
-            ds = res[f]
+            ds = _study(res, f, cid)
             if what == "chaos":
                 vals.append(float(np.mean(ds["motion"].values == 2)))
             else:
@@ -213,19 +325,24 @@ def speed_claim(cid, text, figs: tuple[str, ...], what: str, increasing: bool) -
         some = (d > 0).any() if increasing else (d < 0).any()
         label = "chaotic fraction" if what == "chaos" else "mean RMS of y1 (m)"
         ev = f"{label} at " + ", ".join(f"{f}: {v:.3g}" for f, v in zip(figs, vals))
-        return (REPRODUCED if mono else PARTLY if some else NOT), ev, {"values": vals}
+        reason = ""
+        if not mono:
+            bad = [f"{figs[i]} to {figs[i + 1]}" for i in range(len(d)) if (d[i] <= 0 if increasing else d[i] >= 0)]
+            reason = f"the {label} does not {'rise' if increasing else 'fall'} from " + " and from ".join(bad)
+        return (REPRODUCED if mono else PARTLY if some else NOT), ev, {"values": vals}, reason
 
     return Claim(cid, "+".join(figs), text, check, "speed")
 
 
 def fig4_claim(cid, text) -> "Claim":
     def check(res):
-        ds = res["fig4"]
+        ds = _study(res, "fig4", cid)
         d8 = ds["delta_8dof"].values
         d2 = ds["delta_2dof"].values
         r8, r2 = float(np.std(d8)), float(np.std(d2))
         ev = f"RMS of the dynamic transmission error: 8-DOF {r8:.3g} m, 2-DOF {r2:.3g} m (ratio {r8 / r2:.2f})"
-        return (REPRODUCED if r8 > r2 else NOT), ev, {"rms_8dof": r8, "rms_2dof": r2}
+        reason = "" if r8 > r2 else f"the 2-DOF model's RMS is {r2 / r8:.2f}x that of the 8-DOF model at this speed"
+        return (REPRODUCED if r8 > r2 else NOT), ev, {"rms_8dof": r8, "rms_2dof": r2}, reason
 
     return Claim(cid, "fig4", text, check, "fig4")
 
@@ -239,13 +356,43 @@ class Claim:
     kind: str = "motion"
 
     def evaluate(self, results: dict) -> Verdict:
+        """The verdict from `results`; a missing study, probe, variable or attribute
+        raises `ClaimDataError` (never a silent "not reproduced")."""
         try:
-            v, ev, measured = self.check(results)
+            v, ev, measured, reason = self.check(results)
+        except ClaimDataError:
+            raise
         except KeyError as e:
-            v, ev, measured = NOT, f"no data for {e}", {}
-        if v != REPRODUCED:
-            ev += f". Likely reason: {REASONS[self.kind]}"
+            raise ClaimDataError(f"claim {self.claim_id}: missing data {e}") from None
+        if v != REPRODUCED and reason:
+            ev += f". Likely reason: {reason}"
+        measured = {**measured, "likely_reason": reason}
         return Verdict(self.claim_id, self.fig, self.text, v, ev, measured)
+
+
+def sensitivity_summary(sens: dict, paper_onset: float = 3.2e-5) -> str:
+    """What the sensitivity grid shows about the onset of chaos, from its spread:
+    whether the onset stays on one side of the paper's value over every setting of
+    the undetermined (eps, k_d/k_s), or moves across it."""
+    rows = sens["rows"]
+    ers = np.asarray(sens["er_values"], dtype=float)
+    step = float(np.min(np.diff(ers))) if len(ers) > 1 else float("nan")
+    onsets = [r["onset_er"] for r in rows if r["onset_er"] is not None]
+    if not onsets:
+        return f"No setting of the grid becomes chaotic in e_r <= {ers.max():.3g} m."
+    lo, hi = min(onsets), max(onsets)
+    text = (f"Over this grid the onset of chaos lies between {lo:.3g} m and {hi:.3g} m (a spread of {hi - lo:.2g} m, "
+            f"{(hi - lo) / step:.0f} grid steps of {step:.2g} m; {len(onsets)} of {len(rows)} settings become chaotic "
+            f"below e_r = {ers.max():.3g} m; the paper: {paper_onset:.3g} m). ")
+    if len(onsets) < len(rows):
+        return text + (f"{len(rows) - len(onsets)} settings show no chaos at all: whether chaos sets in within the "
+                       "range depends on the undetermined stiffness shape.")
+    if hi < paper_onset or lo > paper_onset:
+        side = "below" if hi < paper_onset else "above"
+        return text + (f"Every setting puts the onset {side} the paper's value, so that difference does not hinge on "
+                       "the undetermined stiffness shape.")
+    return text + ("The onset moves across the paper's value within the grid: agreement with the paper hinges on the "
+                   "undetermined stiffness shape.")
 
 
 def _points(n: int) -> str:
@@ -259,8 +406,11 @@ def _z1(ds) -> int:
 
 
 def _spearman(x, y) -> float:
-    rx = np.argsort(np.argsort(x))
-    ry = np.argsort(np.argsort(y))
+    """Spearman's rank correlation with tied values at their average rank (a flat series
+    has no trend: 0, not the +1 that ranking ties in index order would give)."""
+    from scipy.stats import rankdata
+
+    rx, ry = rankdata(x), rankdata(y)
     if np.std(rx) == 0 or np.std(ry) == 0:
         return 0.0
     return float(np.corrcoef(rx, ry)[0, 1])

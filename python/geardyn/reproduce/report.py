@@ -6,7 +6,7 @@ import base64
 import html
 from pathlib import Path
 
-from .claims import NOT, PARTLY, REASON, REPRODUCED, Verdict
+from .claims import NOT, PARTLY, REASON, REPRODUCED, Verdict, sensitivity_summary
 from .studies import STUDIES
 
 
@@ -21,14 +21,7 @@ def sensitivity_lines(sens: dict) -> list[str]:
     for r in rows:
         onset = "none" if r["onset_er"] is None else f"{r['onset_er']:.3g}"
         out.append(f"| {r['eps']:g} | {r['kd_ks']:g} | {onset} | {r['chaotic_fraction']:.2f} |")
-    onsets = [r["onset_er"] for r in rows if r["onset_er"] is not None]
-    if onsets:
-        out.append("")
-        out.append(f"Over this grid the onset of chaos lies between {min(onsets):.3g} m and {max(onsets):.3g} m "
-                   f"({len(onsets)} of {len(rows)} settings become chaotic below e_r = 5e-5 m; the paper: 3.2e-5 m). "
-                   "A conclusion that holds over the whole grid does not hinge on the undetermined stiffness shape.")
-    else:
-        out.append("\nNo setting of the grid becomes chaotic in e_r <= 5e-5 m.")
+    out += ["", sensitivity_summary(sens)]
     return out
 
 
