@@ -71,7 +71,7 @@ def test_toml_round_trip(tmp_path, preset):
     q.to_toml(path)
     assert geardyn.load_params(path) == q
     s = geardyn.presets.kahraman_singh1991().replace(zeta=0.07)
-    s.to_toml(path)
+    s.to_toml(path, overwrite=True)  # replacing a parameter file needs overwrite=True
     assert geardyn.load_params(path) == s
 
 

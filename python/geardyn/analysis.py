@@ -250,15 +250,18 @@ class Analysis:
                 out[name] = {"exponent_per_s": est.largest, "per_period": est.per_period, "stderr_per_s": est.stderr}
         return out
 
-    def save(self, out_dir: str | Path) -> dict[str, Path]:
-        """Writes analysis.json, analysis.nc (series, section points) and the four-panel PNG."""
+    def save(self, out_dir: str | Path, *, overwrite: bool = False) -> dict[str, Path]:
+        """Writes analysis.json, analysis.nc (series, section points) and the four-panel PNG
+        into `out_dir` (created if only its last level is missing), each atomically. An
+        existing file is replaced only with `overwrite=True`, and only a geardyn one."""
+        from .atomic import check_files_in, make_folder, write_netcdf, write_text
         from .figures import four_panel
 
-        out = Path(out_dir)
-        out.mkdir(parents=True, exist_ok=True)
+        out = check_files_in(out_dir, ANALYSIS_FILES, overwrite)
+        make_folder(out)
         paths = {"json": out / "analysis.json", "netcdf": out / "analysis.nc", "figure": out / "four_panel.png"}
-        paths["json"].write_text(json.dumps(self.to_dict(), indent=2, default=_jsonable))
-        self.to_xarray().to_netcdf(paths["netcdf"])
+        write_text(paths["json"], json.dumps(self.to_dict(), indent=2, default=_jsonable))
+        write_netcdf(self.to_xarray(), paths["netcdf"])
         four_panel(self, paths["figure"])
         return paths
 
@@ -276,6 +279,10 @@ class Analysis:
         ds.attrs["analysis_json"] = json.dumps(self.to_dict(), default=_jsonable)
         ds.attrs["params_toml"] = st.params.to_toml()
         return ds
+
+
+#: The files `Analysis.save` writes and the kind of geardyn result each is.
+ANALYSIS_FILES = {"analysis.json": "analysis json", "analysis.nc": "analysis netcdf", "four_panel.png": "figure"}
 
 
 def _jsonable(o: Any) -> Any:

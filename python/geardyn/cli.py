@@ -34,9 +34,16 @@ def build_params(args: argparse.Namespace):
 
 
 def cmd_simulate(args: argparse.Namespace) -> int:
+    from .atomic import check_files_in, check_output
     from .simulate import simulate
 
     p = build_params(args)
+    # every output is checked before the integration starts
+    if args.out:
+        check_output(args.out, "trajectory", args.overwrite)
+    if args.plot:
+        check_files_in(args.plot, {"waveform.png": "figure", "phase_portrait.png": "figure"}, args.overwrite,
+                       option="--plot")
     traj = simulate(
         p,
         t_end=args.t_end,
@@ -49,23 +56,25 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     )
     print(f"simulated {len(traj)} outputs of model '{p.model}' to t = {traj.t[-1]:.6g}; {traj.stats['steps']} steps")
     if args.out:
-        out = Path(args.out)
-        out.parent.mkdir(parents=True, exist_ok=True)
-        traj.to_xarray().to_netcdf(out)
+        from .atomic import write_netcdf
+
+        out = write_netcdf(traj.to_xarray(), args.out)
         print(f"wrote {out}")
     if args.plot:
         from .plots import save_trajectory_figures
 
         coord = args.coord or ("y1" if p.model == "gear8" else "delta" if p.model == "torsional2" else "x")
-        for path in save_trajectory_figures(traj, args.plot, coord):
+        for path in save_trajectory_figures(traj, args.plot, coord, overwrite=args.overwrite):
             print(f"wrote {path}")
     return 0
 
 
 def cmd_analyze(args: argparse.Namespace) -> int:
-    from .analysis import analyze
+    from .analysis import ANALYSIS_FILES, analyze
+    from .atomic import check_files_in
 
     p = build_params(args)
+    check_files_in(args.out, ANALYSIS_FILES, args.overwrite)
     an = analyze(p, transient_revolutions=args.transient, samples=args.samples, coord=args.coord,
                  lyapunov_periods=args.lyapunov_periods, rtol=args.rtol)
     cl = an.classification
@@ -79,7 +88,7 @@ def cmd_analyze(args: argparse.Namespace) -> int:
     if an.K is not None:
         print(f"0-1 test K = {an.K:.3f}")
     print("leading peaks: " + ", ".join(f"{pk.label or '?'} {pk.frequency:.1f} Hz ({pk.amplitude:.3g})" for pk in an.peaks[:5]))
-    for kind, path in an.save(args.out).items():
+    for kind, path in an.save(args.out, overwrite=args.overwrite).items():
         print(f"wrote {path}")
     return 0
 
@@ -104,30 +113,38 @@ def cmd_sweep(args: argparse.Namespace) -> int:
     from .sweep import sweep
 
     p = build_params(args)
+    if args.netcdf:
+        from .atomic import check_output
+
+        check_output(args.netcdf, "sweep netcdf", args.overwrite, option="--netcdf")
     params = args.param.split(",")
     ranges = [parse_range(r) for r in args.range]
     if len(ranges) != len(params):
         raise GeardynError(f"--param names {len(params)} parameter(s) but --range was given {len(ranges)} time(s)")
     ds = sweep(p, params[0] if len(params) == 1 else params, ranges[0] if len(params) == 1 else ranges,
                transient_revolutions=args.transient, samples=args.samples, coords=args.coords.split(","),
-               lyapunov=args.lyapunov, workers=args.workers, store=args.out, resume=args.resume, follow=args.follow,
+               lyapunov=args.lyapunov, workers=args.workers, store=args.out, resume=args.resume,
+               overwrite=args.overwrite, follow=args.follow,
                dask=args.dask, method=args.method, rtol=args.rtol, progress=not args.quiet,
                transient_rtol="auto" if args.transient_rtol is None else args.transient_rtol)
     failed = int((ds["error"] != "").sum())
     print(f"wrote {args.out} ({int(ds['done'].sum())} points" + (f", {failed} failed" if failed else "") + ")")
     if args.netcdf:
+        from .atomic import write_netcdf
 
-        ds.to_netcdf(args.netcdf)
+        write_netcdf(ds, args.netcdf)
         print(f"wrote {args.netcdf}")
     return 0 if not failed else 3
 
 
 def cmd_plot(args: argparse.Namespace) -> int:
+    from .atomic import check_output
     from .sweep_figures import plot_sweep
     from .sweep_store import open_sweep
 
+    check_output(args.out, "figure", args.overwrite)
     ds = open_sweep(args.store)
-    plot_sweep(ds, args.kind, args.out, coord=args.coord)
+    plot_sweep(ds, args.kind, args.out, coord=args.coord, overwrite=args.overwrite)
     print(f"wrote {args.out}")
     return 0
 
@@ -135,7 +152,8 @@ def cmd_plot(args: argparse.Namespace) -> int:
 def cmd_reproduce(args: argparse.Namespace) -> int:
     from .reproduce import reproduce
 
-    r = reproduce(args.out, quick=args.quick, workers=args.workers, dask=args.dask, quiet=args.quiet)
+    r = reproduce(args.out, quick=args.quick, workers=args.workers, dask=args.dask, quiet=args.quiet,
+                  overwrite=args.overwrite)
     from collections import Counter
 
     c = Counter(v.verdict for v in r["verdicts"])
@@ -148,7 +166,7 @@ def cmd_reproduce(args: argparse.Namespace) -> int:
 def cmd_params(args: argparse.Namespace) -> int:
     p = build_params(args)
     if args.out:
-        p.to_toml(args.out)
+        p.to_toml(args.out, overwrite=args.overwrite)
         print(f"wrote {args.out}")
     else:
         print(p.describe() if args.describe else p.to_toml(), end="\n" if args.describe else "")
@@ -175,6 +193,7 @@ def make_parser() -> argparse.ArgumentParser:
     s.add_argument("--out", metavar="FILE.nc", help="write the trajectory as NetCDF")
     s.add_argument("--plot", metavar="DIR", help="write waveform.png and phase_portrait.png into DIR")
     s.add_argument("--coord", help="coordinate to plot (default y1 for the 8-DOF model)")
+    s.add_argument("--overwrite", action="store_true", help="replace an existing geardyn result of the same kind at the output path(s)")
     s.set_defaults(func=cmd_simulate)
 
     a = sub.add_parser("analyze", help="classify one operating point: Poincare map, spectrum, Lyapunov, 0-1 test, four-panel figure",
@@ -186,6 +205,7 @@ def make_parser() -> argparse.ArgumentParser:
     a.add_argument("--coord", help="response to show (default y1 for the 8-DOF model)")
     a.add_argument("--rtol", type=float, default=1e-9, help="DOP853 relative tolerance (default 1e-9)")
     a.add_argument("--out", required=True, metavar="DIR", help="output folder (four_panel.png, analysis.json, analysis.nc)")
+    a.add_argument("--overwrite", action="store_true", help="replace an existing geardyn result of the same kind at the output path(s)")
     a.set_defaults(func=cmd_analyze)
 
     w = sub.add_parser("sweep", help="bifurcation diagram / waterfall data over a parameter range, into a Zarr store",
@@ -196,6 +216,8 @@ def make_parser() -> argparse.ArgumentParser:
     w.add_argument("--out", required=True, metavar="STORE.zarr", help="Zarr store, written chunk by chunk")
     w.add_argument("--netcdf", metavar="FILE.nc", help="also export the result as NetCDF")
     w.add_argument("--resume", action="store_true", help="complete an interrupted sweep in STORE")
+    w.add_argument("--overwrite", action="store_true",
+                   help="replace an existing sweep store (and --netcdf file) made by geardyn")
     w.add_argument("--workers", type=int, help="threads (default: all cores)")
     w.add_argument("--follow", action="store_true", help="continuation: start each value from the previous state, up then down")
     w.add_argument("--lyapunov", action="store_true", help="largest Lyapunov exponent at every value")
@@ -216,6 +238,7 @@ def make_parser() -> argparse.ArgumentParser:
     pl.add_argument("--kind", default="bifurcation", choices=["bifurcation", "waterfall", "map"], help="figure kind")
     pl.add_argument("--coord", help="channel to draw (default: the first)")
     pl.add_argument("--out", required=True, metavar="FIG.png", help="output image")
+    pl.add_argument("--overwrite", action="store_true", help="replace an existing geardyn figure at --out")
     pl.set_defaults(func=cmd_plot)
 
     r = sub.add_parser("reproduce", help="reproduce every study of the seed paper (Figs. 4-12) and write a report",
@@ -225,6 +248,8 @@ def make_parser() -> argparse.ArgumentParser:
     r.add_argument("--workers", type=int, help="threads (default: all cores)")
     r.add_argument("--dask", metavar="ADDRESS", help="run the sweeps on Dask: tcp://HOST:PORT or local:N")
     r.add_argument("--quiet", action="store_true", help="no progress output")
+    r.add_argument("--overwrite", action="store_true",
+                   help="recompute data in OUT that was made with other settings (default: refuse)")
     r.set_defaults(func=cmd_reproduce)
 
     pp = sub.add_parser("params", help="print or write a parameter set as TOML",
@@ -232,6 +257,7 @@ def make_parser() -> argparse.ArgumentParser:
     _param_args(pp)
     pp.add_argument("--out", metavar="FILE.toml", help="write the TOML to FILE")
     pp.add_argument("--describe", action="store_true", help="print a table of fields, units and meanings")
+    pp.add_argument("--overwrite", action="store_true", help="replace an existing geardyn parameter file at --out")
     pp.set_defaults(func=cmd_params)
     return ap
 

@@ -59,7 +59,9 @@ def four_panel(an: "Analysis", path: str | Path | None = None, *, revolutions_sh
     fig.suptitle(title or f"{st.params.model}: {cl.label}{lam}{K}")
     fig.tight_layout()
     if path is not None:
-        fig.savefig(path, dpi=110)
+        from .atomic import save_figure
+
+        save_figure(fig, path, dpi=110)
         plt.close(fig)
     return fig
 

@@ -87,14 +87,17 @@ class _ParamSet:
         return {f.name: (list(v) if isinstance(v := getattr(self, f.name), tuple) else v) for f in dataclasses.fields(self)}
 
     # -- TOML ---------------------------------------------------------------
-    def to_toml(self, path: str | Path | None = None) -> str:
-        """Writes the set as TOML (to `path` if given) and returns the text."""
+    def to_toml(self, path: str | Path | None = None, *, overwrite: bool = False) -> str:
+        """Returns the set as TOML and writes it to `path` if given (atomically; an existing
+        file is replaced only with `overwrite=True`, and only a geardyn parameter file)."""
         import tomli_w
 
         text = f"# geardyn parameter set ({type(self).__name__}); SI units, see docs/model.md\n"
         text += tomli_w.dumps(self.to_dict())
         if path is not None:
-            Path(path).write_text(text)
+            from .atomic import check_output, write_text
+
+            write_text(check_output(path, "parameter set", overwrite), text)
         return text
 
     def describe(self) -> str:

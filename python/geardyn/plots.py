@@ -40,17 +40,21 @@ def phase_portrait(traj: Trajectory, coord: str = "y1", ax=None):
     return ax
 
 
-def save_trajectory_figures(traj: Trajectory, out_dir: str | Path, coord: str = "y1") -> list[Path]:
-    """Writes waveform.png and phase_portrait.png into `out_dir`; returns the paths."""
-    out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
+def save_trajectory_figures(traj: Trajectory, out_dir: str | Path, coord: str = "y1", *,
+                            overwrite: bool = False) -> list[Path]:
+    """Writes waveform.png and phase_portrait.png into `out_dir` (created if only its last
+    level is missing); an existing figure is replaced only with `overwrite=True`."""
+    from .atomic import check_files_in, make_folder, save_figure
+
+    out = make_folder(check_files_in(out_dir, {"waveform.png": "figure", "phase_portrait.png": "figure"}, overwrite,
+                                     option="--plot"), option="--plot")
     paths = []
     for name, fn in (("waveform", waveform), ("phase_portrait", phase_portrait)):
         ax = fn(traj, coord)
         fig = ax.figure
         fig.tight_layout()
         path = out / f"{name}.png"
-        fig.savefig(path, dpi=120)
+        save_figure(fig, path, dpi=120)
         plt.close(fig)
         paths.append(path)
     return paths

@@ -184,6 +184,42 @@ def _reduce(p, spec: SweepSpec, r: dict, chan: list[int], dim: int, per_period: 
     return out
 
 
+def make_spec(p, param, values, *, transient_revolutions: float = 200.0, samples: int = 100,
+              coords: Sequence[str] = ("y1",), spectrum: bool = True, lyapunov: bool = False, lyapunov_periods: int = 50,
+              follow: bool = False, method: str = "dop853", rtol: float = 1e-9, steps_per_mesh: int = 200,
+              series_per_mesh: int = 16, section: str = "excitation", max_order: float | None = None,
+              transient_rtol: float | str | None = "auto") -> SweepSpec:
+    """The checked `SweepSpec` of a sweep (arguments as `sweep`)."""
+    check_method(method)
+    params = (param,) if isinstance(param, str) else tuple(param)
+    if len(params) not in (1, 2):
+        raise ParameterError(f"invalid argument 'param': one name or a pair of names, got {param!r}")
+    vals = (tuple(float(v) for v in values),) if len(params) == 1 else tuple(tuple(float(v) for v in vv) for vv in values)
+    if len(vals) != len(params):
+        raise ParameterError("invalid argument 'values': one sequence per swept parameter")
+    if follow and len(params) != 1:
+        raise ParameterError("follow=True needs a one-parameter sweep")
+    if section not in ("excitation", "mesh"):
+        raise ParameterError(f"invalid argument 'section' = {section!r}: allowed 'excitation', 'mesh'")
+    if not (isinstance(samples, int) and samples >= 2):
+        raise ParameterError(f"invalid argument 'samples' = {samples!r}: allowed an integer >= 2")
+    if transient_rtol == "auto":
+        transient_rtol = max(rtol, 1e-6)
+    if transient_rtol is not None and not (isinstance(transient_rtol, (int, float)) and 1e-15 <= transient_rtol < 1):
+        raise ParameterError(f"invalid argument 'transient_rtol' = {transient_rtol!r}: allowed 1e-15 <= value < 1")
+    if method == "rk4" and steps_per_mesh % series_per_mesh:
+        raise ParameterError(f"invalid argument 'series_per_mesh' = {series_per_mesh}: must divide steps_per_mesh with RK4")
+    _check(p, params, vals)
+    from .analysis import _channels
+
+    _channels(p, coords)
+    if max_order is None:
+        max_order = 3.0 * p.z1 if p.model != "sdof" else 4.0
+    return SweepSpec(params, vals, float(transient_revolutions), samples, tuple(coords), bool(spectrum), bool(lyapunov),
+                     int(lyapunov_periods), bool(follow), method, float(rtol), int(steps_per_mesh), int(series_per_mesh),
+                     section, float(max_order), None if transient_rtol is None else float(transient_rtol))
+
+
 def sweep(
     p: GearParams | SdofParams,
     param: str | Sequence[str],
@@ -198,6 +234,7 @@ def sweep(
     workers: int | None = None,
     store: str | os.PathLike | None = None,
     resume: bool = False,
+    overwrite: bool = False,
     follow: bool = False,
     dask: Any = None,
     method: str = "dop853",
@@ -225,6 +262,10 @@ def sweep(
     lyapunov : largest Lyapunov exponent (tangent method, saltation) over `lyapunov_periods`.
     workers : threads (default: all cores). Results do not depend on it.
     store : Zarr store written chunk by chunk; `resume=True` completes an interrupted one.
+        An existing store is never replaced unless `overwrite=True` (and only if it is a
+        geardyn sweep store); nothing else at that path is ever replaced.
+    overwrite : replace an existing sweep store at `store` (with `resume=True`: only if
+        it was made with other settings).
     follow : continuation: each value starts from the previous final state, swept up
         then down (dimension `branch`), so hysteresis and jumps show.
     dask : a dask.distributed Client, a scheduler address "tcp://HOST:PORT" or "local:N".
@@ -241,34 +282,10 @@ def sweep(
     """
     from . import sweep_store
 
-    check_method(method)
-    params = (param,) if isinstance(param, str) else tuple(param)
-    if len(params) not in (1, 2):
-        raise ParameterError(f"invalid argument 'param': one name or a pair of names, got {param!r}")
-    vals = (tuple(float(v) for v in values),) if len(params) == 1 else tuple(tuple(float(v) for v in vv) for vv in values)
-    if len(vals) != len(params):
-        raise ParameterError("invalid argument 'values': one sequence per swept parameter")
-    if follow and len(params) != 1:
-        raise ParameterError("follow=True needs a one-parameter sweep")
-    if section not in ("excitation", "mesh"):
-        raise ParameterError(f"invalid argument 'section' = {section!r}: allowed 'excitation', 'mesh'")
-    if not (isinstance(samples, int) and samples >= 2):
-        raise ParameterError(f"invalid argument 'samples' = {samples!r}: allowed an integer >= 2")
-    if transient_rtol == "auto":
-        transient_rtol = max(rtol, 1e-6)
-    if transient_rtol is not None and not (isinstance(transient_rtol, (int, float)) and 1e-15 <= transient_rtol < 1):
-        raise ParameterError(f"invalid argument 'transient_rtol' = {transient_rtol!r}: allowed 1e-15 <= value < 1")
-    if method == "rk4" and steps_per_mesh % series_per_mesh:
-        raise ParameterError(f"invalid argument 'series_per_mesh' = {series_per_mesh}: must divide steps_per_mesh with RK4")
-    _check(p, params, vals)
-    from .analysis import _channels
-
-    _channels(p, coords)
-    if max_order is None:
-        max_order = 3.0 * p.z1 if p.model != "sdof" else 4.0
-    spec = SweepSpec(params, vals, float(transient_revolutions), samples, tuple(coords), bool(spectrum), bool(lyapunov),
-                     int(lyapunov_periods), bool(follow), method, float(rtol), int(steps_per_mesh), int(series_per_mesh),
-                     section, float(max_order), None if transient_rtol is None else float(transient_rtol))
+    spec = make_spec(p, param, values, transient_revolutions=transient_revolutions, samples=samples, coords=coords,
+                     spectrum=spectrum, lyapunov=lyapunov, lyapunov_periods=lyapunov_periods, follow=follow,
+                     method=method, rtol=rtol, steps_per_mesh=steps_per_mesh, series_per_mesh=series_per_mesh,
+                     section=section, max_order=max_order, transient_rtol=transient_rtol)
     points = grid_points(spec)
     workers = workers or os.cpu_count() or 1
     if not (isinstance(workers, int) and workers >= 1):
@@ -276,7 +293,7 @@ def sweep(
     chunk = chunk_size or (8 if follow else max(2 * workers, 4))
     if store is None and resume:
         raise ParameterError("resume=True needs a store")
-    target = sweep_store.Target(p, spec, points, chunk, store, resume)
+    target = sweep_store.Target(p, spec, points, chunk, store, resume, overwrite)
     bar = Progress(len(points), label="sweep", enabled=progress)
     bar.skip(target.n_done())
     try:
@@ -292,7 +309,9 @@ def sweep(
                 bar.update(b - a)
     except KeyboardInterrupt:
         where = f"; finished points are in {store}, continue with resume=True (CLI: --resume)" if store else ""
-        raise Interrupted(f"sweep interrupted after {bar.done}/{len(points)} points{where}") from None
+        err = Interrupted(f"sweep interrupted after {bar.done}/{len(points)} points{where}")
+        err.done, err.total = bar.done, len(points)
+        raise err from None
     return target.result()
 
 

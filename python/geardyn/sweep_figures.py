@@ -115,8 +115,9 @@ def classification_map(ds, ax=None):
     return ax
 
 
-def plot_sweep(ds, kind: str, out: str | Path, coord: str | None = None) -> Path:
-    """Writes one figure of a sweep dataset."""
+def plot_sweep(ds, kind: str, out: str | Path, coord: str | None = None, *, overwrite: bool = False) -> Path:
+    """Writes one figure of a sweep dataset to `out` (atomically; an existing geardyn
+    figure is replaced only with `overwrite=True`)."""
     if kind == "bifurcation":
         ax = bifurcation(ds, coord)
     elif kind == "waterfall":
@@ -127,8 +128,9 @@ def plot_sweep(ds, kind: str, out: str | Path, coord: str | None = None) -> Path
         raise ParameterError(f"invalid figure kind {kind!r}: allowed 'bifurcation', 'waterfall', 'map'")
     fig = ax.figure
     fig.tight_layout()
-    out = Path(out)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(out, dpi=120)
+    from .atomic import check_output, save_figure
+
+    out = check_output(out, "figure", overwrite)
+    save_figure(fig, out, dpi=120)
     plt.close(fig)
     return out

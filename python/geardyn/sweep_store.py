@@ -11,6 +11,7 @@ from typing import Any
 
 import numpy as np
 
+from .atomic import check_output, is_sweep_store, store_progress
 from .errors import ParameterError
 from .simulate import model_info
 
@@ -30,7 +31,7 @@ def _quiet():
 class Target:
     """In-memory results of a sweep plus their optional Zarr store."""
 
-    def __init__(self, p, spec, points, chunk: int, store, resume: bool):
+    def __init__(self, p, spec, points, chunk: int, store, resume: bool, overwrite: bool = False):
         from . import __version__
         from .sweep import n_orders
 
@@ -74,10 +75,28 @@ class Target:
         self.f_ref = np.array([_f_ref_of(p, spec, pt) for pt in points])
         self.order = np.arange(n_ord) / (spec.samples * _period(p, spec) * self.f_ref[0]) if n_ord else np.zeros(0)
         if self.store is not None:
-            if resume and Path(self.store).exists():
+            self._open(resume, overwrite)
+
+    def _open(self, resume: bool, overwrite: bool) -> None:
+        """Resumes, replaces or creates the store; refuses whatever would lose data."""
+        path = Path(self.store)
+        if resume and not path.exists():
+            raise ParameterError(f"sweep store '{self.store}' does not exist: nothing to resume (start it without --resume)")
+        if resume and is_sweep_store(path):
+            if self._matches(path):
                 self._load()
-            else:
-                self._create()
+                return
+            if not overwrite:
+                raise ParameterError(
+                    f"cannot resume '{self.store}': it was made with other parameters or sweep settings "
+                    "(use a new store, or replace it with --overwrite)"
+                )
+        hint = ""
+        if is_sweep_store(path) and not overwrite:
+            done, n = store_progress(path)
+            hint = "continue it with --resume" if done < n else "it is complete: read it with open_sweep or geardyn plot"
+        check_output(path, "sweep store", overwrite, hint=hint)
+        self._create()
 
     # -- bookkeeping ----------------------------------------------------------
     def chunks(self) -> list[tuple[int, int]]:
@@ -144,6 +163,11 @@ class Target:
         return c
 
     def _create(self) -> None:
+        path = Path(self.store)
+        if path.exists() and is_sweep_store(path):
+            import shutil
+
+            shutil.rmtree(path)  # a geardyn sweep store, replaced as asked (overwrite=True)
         ds = self._dataset()
         enc = {k: {"chunks": (self.chunk,) + ds[k].shape[1:]} for k in self.arrays}
         ctx = _quiet()
@@ -151,6 +175,10 @@ class Target:
             ds.to_zarr(self.store, mode="w", encoding=enc, compute=True)
         finally:
             ctx.__exit__(None, None, None)
+
+    def _matches(self, path: Path) -> bool:
+        attrs = json.loads((path / "zarr.json").read_text()).get("attributes", {})
+        return attrs.get("spec_json") == self.attrs["spec_json"] and attrs.get("params_toml") == self.attrs["params_toml"]
 
     def _load(self) -> None:
         import xarray as xr
@@ -160,11 +188,6 @@ class Target:
             old = xr.open_zarr(self.store).load()
         finally:
             ctx.__exit__(None, None, None)
-        if old.attrs.get("spec_json") != self.attrs["spec_json"] or old.attrs.get("params_toml") != self.attrs["params_toml"]:
-            raise ParameterError(
-                f"cannot resume '{self.store}': it was made with other parameters or sweep settings "
-                "(use a new store, or run without resume to overwrite it)"
-            )
         for k in self.arrays:
             self.arrays[k][...] = old[k].values
 
@@ -211,6 +234,22 @@ def open_sweep(store: str | Path):
     if "spec_json" not in ds.attrs:
         raise ParameterError(f"'{store}' is not a geardyn sweep store")
     return tidy(ds)
+
+
+def store_matches(store: str | Path, p, param, values, **settings) -> bool:
+    """Whether the sweep store at `store` was made with these parameters and sweep
+    settings (the arguments of `sweep`; those that do not shape the results are ignored)."""
+    import inspect
+
+    from .sweep import make_spec
+
+    known = inspect.signature(make_spec).parameters
+    spec = make_spec(p, param, values, **{k: v for k, v in settings.items() if k in known})
+    try:
+        attrs = json.loads((Path(store) / "zarr.json").read_text()).get("attributes", {})
+    except Exception:
+        return False
+    return attrs.get("spec_json") == spec.to_json() and attrs.get("params_toml") == p.to_toml()
 
 
 def _period(p, spec) -> float:

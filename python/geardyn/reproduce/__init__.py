@@ -18,17 +18,25 @@ from .studies import FULL, QUICK, STUDIES, TEST, Sizes
 
 
 def reproduce(out: str | Path = "reproduction", *, quick: bool = True, workers: int | None = None, dask=None,
-              quiet: bool = False, sizes: Sizes | None = None) -> dict:
+              quiet: bool = False, sizes: Sizes | None = None, overwrite: bool = False) -> dict:
     """Runs every study of the paper into `out` (resuming from its stores), writes
     fig4.png ... fig12.png, sensitivity.png, report.md, report.html and
-    verdicts.json; returns the verdicts and the paths."""
-    from .. import __version__
+    verdicts.json; returns the verdicts and the paths.
 
-    out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
+    Running it again on the same `out` resumes: data computed with the same settings
+    is kept (each store verified first), figures and report are drawn again from it.
+    Data computed with other settings is replaced only with `overwrite=True`; a file
+    in the way that geardyn did not write is never touched (the call refuses)."""
+    from .. import __version__
+    from ..atomic import check_files_in, make_folder, written
+
     sizes = sizes or (QUICK if quick else FULL)
+    files = {f"{st.fig}.png": "figure" for st in STUDIES}
+    files.update({"sensitivity.png": "figure", "report.md": "report", "report.html": "report", "verdicts.json": "verdicts"})
+    # reproduce's own figures and report are redrawn from the kept data: replacing them is its resume
+    out = make_folder(check_files_in(out, files, overwrite=True))
     t0 = time.perf_counter()
-    results = run_all(out, sizes, workers=workers, dask=dask, quiet=quiet)
+    results = run_all(out, sizes, workers=workers, dask=dask, quiet=quiet, overwrite=overwrite)
     figures = {}
     for st in STUDIES:
         path = out / f"{st.fig}.png"
@@ -39,7 +47,8 @@ def reproduce(out: str | Path = "reproduction", *, quick: bool = True, workers: 
         else:
             import shutil
 
-            shutil.copyfile(out / "data" / st.fig / "four_panel.png", path)
+            with written(path) as tmp:
+                shutil.copyfile(out / "data" / st.fig / "four_panel.png", tmp)
             figures[st.fig] = path
     figures["sensitivity"] = fig_sensitivity(results["sensitivity"], out / "sensitivity.png")
     verdicts = evaluate_all(results)
@@ -50,7 +59,9 @@ def reproduce(out: str | Path = "reproduction", *, quick: bool = True, workers: 
               f"computed in {time.perf_counter() - t0:.0f} s. Data behind every figure: data/.")
     md = write_markdown(out, verdicts, figures, results["sensitivity"], header)
     ht = write_html(out, verdicts, figures, results["sensitivity"], header)
-    (out / "verdicts.json").write_text(json.dumps([v.to_dict() for v in verdicts], indent=2, default=str))
+    from ..atomic import write_text
+
+    write_text(out / "verdicts.json", json.dumps([v.to_dict() for v in verdicts], indent=2, default=str))
     return {"verdicts": verdicts, "report_md": md, "report_html": ht, "figures": figures}
 
 

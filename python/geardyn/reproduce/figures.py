@@ -10,6 +10,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from ..atomic import save_figure  # noqa: E402
 from ..sweep_figures import bifurcation, waterfall  # noqa: E402
 
 
@@ -24,7 +25,7 @@ def fig_sweep(ds, title: str, path: Path) -> Path:
     ax2.set_title("(b) bifurcation diagram")
     fig.suptitle(title)
     fig.tight_layout()
-    fig.savefig(path, dpi=100)
+    save_figure(fig, path, dpi=100)
     plt.close(fig)
     return path
 
@@ -57,7 +58,7 @@ def fig_compare(ds, title: str, path: Path, mesh_periods: float = 6.0) -> Path:
         ax.grid(alpha=0.3)
     fig.suptitle(title)
     fig.tight_layout()
-    fig.savefig(path, dpi=100)
+    save_figure(fig, path, dpi=100)
     plt.close(fig)
     return path
 
@@ -85,6 +86,6 @@ def fig_sensitivity(sens: dict, path: Path) -> Path:
     fig.colorbar(im, ax=ax, label="onset of chaos, e_r (1e-5 m)")
     ax.set_title("Fig. 5 sweep: onset of chaos vs the undetermined stiffness shape")
     fig.tight_layout()
-    fig.savefig(path, dpi=100)
+    save_figure(fig, path, dpi=100)
     plt.close(fig)
     return path

@@ -6,6 +6,7 @@ import base64
 import html
 from pathlib import Path
 
+from ..atomic import write_text
 from .claims import NOT, PARTLY, REASON, REPRODUCED, Verdict, sensitivity_summary
 from .studies import STUDIES
 
@@ -41,7 +42,7 @@ def write_markdown(out: Path, verdicts: list[Verdict], figures: dict, sens: dict
     lines += ["## All verdicts", "", "| claim | figure | verdict |", "|---|---|---|"]
     lines += [f"| {v.claim_id} | {v.fig} | {v.verdict} |" for v in verdicts]
     path = out / "report.md"
-    path.write_text("\n".join(lines) + "\n")
+    write_text(path, "\n".join(lines) + "\n")
     return path
 
 
@@ -80,5 +81,5 @@ def write_html(out: Path, verdicts: list[Verdict], figures: dict, sens: dict, he
     parts += [f"<tr><td>{v.claim_id}</td><td>{v.fig}</td><td style='color:{color[v.verdict]}'>{v.verdict}</td></tr>" for v in verdicts]
     parts.append("</table></body></html>")
     path = out / "report.html"
-    path.write_text("\n".join(parts))
+    write_text(path, "\n".join(parts))
     return path

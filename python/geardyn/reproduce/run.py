@@ -8,7 +8,8 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import ParameterError
+from ..atomic import make_folder, write_netcdf, write_text
+from ..errors import Interrupted, ParameterError
 from .studies import STUDIES, Sizes, Study, base_params
 
 
@@ -17,24 +18,39 @@ def _log(msg: str, quiet: bool) -> None:
         print(f"[reproduce] {msg}", file=sys.stderr, flush=True)
 
 
-def run_sweep(study: Study, sizes: Sizes, data: Path, workers, dask, quiet: bool):
-    from ..sweep import sweep
+def _other_settings(path: Path, overwrite: bool, quiet: bool) -> None:
+    """`path` holds a result computed with other settings: recompute it only if told to."""
+    if not overwrite:
+        raise ParameterError(f"'{path}' was computed with other settings: run reproduce with --overwrite to recompute it "
+                             "(or choose another --out)")
+    _log(f"{path.name} was made with other settings: recomputing it (--overwrite)", quiet)
 
+
+def _study_sweep(p, param, values, store: Path, overwrite: bool, quiet: bool, **kw):
+    """A sweep into `store`: resumed (after verifying the store) when it exists with the
+    same settings, replaced only with `overwrite`."""
+    from ..sweep import sweep
+    from ..sweep_store import store_matches
+
+    if store.exists() and not store_matches(store, p, param, values, **kw):
+        _other_settings(store, overwrite, quiet)
+    try:
+        return sweep(p, param, values, store=store, resume=store.exists(), overwrite=overwrite, **kw)
+    except Interrupted as e:
+        raise Interrupted(f"reproduction interrupted in {store.name} ({e.done}/{e.total} points kept); "
+                          "run the same reproduce command again to continue") from None
+
+
+def run_sweep(study: Study, sizes: Sizes, data: Path, workers, dask, quiet: bool, overwrite: bool = False):
     p = base_params(study)
     store = data / f"{study.fig}.zarr"
     kw = dict(transient_revolutions=sizes.transient, samples=sizes.samples, coords=("y1", "dy1"), lyapunov=sizes.lyapunov,
-              lyapunov_periods=max(sizes.lyapunov_periods, 10), workers=workers, dask=dask, store=store,
+              lyapunov_periods=max(sizes.lyapunov_periods, 10), workers=workers, dask=dask,
               series_per_mesh=sizes.series_per_mesh, progress=not quiet)
-    try:
-        return sweep(p, study.param, study.values(sizes), resume=True, **kw)
-    except ParameterError as e:
-        if "cannot resume" not in str(e):
-            raise
-        _log(f"{store.name} was made with other settings: recomputing it", quiet)
-        return sweep(p, study.param, study.values(sizes), resume=False, **kw)
+    return _study_sweep(p, study.param, study.values(sizes), store, overwrite, quiet, **kw)
 
 
-def run_point(study: Study, sizes: Sizes, data: Path, quiet: bool):
+def run_point(study: Study, sizes: Sizes, data: Path, quiet: bool, overwrite: bool = False):
     """The four-panel analysis; reused from data/figN/ when its inputs match."""
     from ..analysis import analyze
 
@@ -44,14 +60,16 @@ def run_point(study: Study, sizes: Sizes, data: Path, quiet: bool):
     stamp = out / "inputs.json"
     if stamp.exists() and stamp.read_text() == key and (out / "analysis.json").exists():
         return json.loads((out / "analysis.json").read_text())
+    if stamp.exists():
+        _other_settings(out, overwrite, quiet)
     an = analyze(p, transient_revolutions=sizes.transient, samples=sizes.point_samples,
                  lyapunov_periods=sizes.point_lyapunov_periods)
-    an.save(out)
-    stamp.write_text(key)
+    an.save(out, overwrite=True)  # this study's own analysis: same settings (or --overwrite)
+    write_text(stamp, key)
     return json.loads((out / "analysis.json").read_text())
 
 
-def run_compare(study: Study, sizes: Sizes, data: Path, quiet: bool):
+def run_compare(study: Study, sizes: Sizes, data: Path, quiet: bool, overwrite: bool = False):
     """Fig. 4: the dynamic transmission error of the 2-DOF and the 8-DOF model."""
     import xarray as xr
 
@@ -61,9 +79,10 @@ def run_compare(study: Study, sizes: Sizes, data: Path, quiet: bool):
     path = data / "fig4.nc"
     key = json.dumps(sizes.__dict__, sort_keys=True, default=list)
     if path.exists():
-        old = xr.open_dataset(path)
-        if old.attrs.get("sizes") == key:
-            return old.load()
+        with xr.open_dataset(path) as old:
+            if old.attrs.get("sizes") == key:
+                return old.load()
+        _other_settings(path, overwrite, quiet)
     p8 = presets.zhou2015().replace(speed_rpm=study.speed_rpm)
     p2 = presets.shen2dof().replace(speed_rpm=study.speed_rpm)
     tr = max(sizes.transient / 4, 5)
@@ -75,11 +94,12 @@ def run_compare(study: Study, sizes: Sizes, data: Path, quiet: bool):
                     coords={"time": a.t})
     ds.attrs["sizes"] = key
     ds.attrs["speed_rpm"] = study.speed_rpm
-    ds.to_netcdf(path)
+    write_netcdf(ds, path)
     return ds
 
 
-def run_mesh_probe(study: Study, value: float, sizes: Sizes, data: Path) -> dict:
+def run_mesh_probe(study: Study, value: float, sizes: Sizes, data: Path, quiet: bool = True,
+                   overwrite: bool = False) -> dict:
     """The paper's "quasi-periodic" at small excitation, read with a mesh-period
     section: one operating point of `study` sampled once per mesh period."""
     from ..analysis import steady_state
@@ -93,6 +113,7 @@ def run_mesh_probe(study: Study, value: float, sizes: Sizes, data: Path) -> dict
         old = json.loads(path.read_text())
         if old.get("key") == key:
             return old
+        _other_settings(path, overwrite, quiet)
     samples = 3 * p.z1
     mesh = steady_state(p, transient_revolutions=sizes.transient, samples=samples, section="mesh",
                         series_per_mesh=sizes.series_per_mesh)
@@ -103,14 +124,13 @@ def run_mesh_probe(study: Study, value: float, sizes: Sizes, data: Path) -> dict
         pts = np.column_stack([st.section("y1"), st.section("dy1")])
         cl = classify(pts, period=st.period, scale=[np.ptp(st["y1"]), np.ptp(st["dy1"])])
         out[name] = {"label": cl.label, "distinct_points": cl.distinct_points, "samples": len(pts)}
-    path.write_text(json.dumps(out, indent=2))
+    write_text(path, json.dumps(out, indent=2))
     return out
 
 
-def run_sensitivity(sizes: Sizes, data: Path, workers, dask, quiet: bool) -> dict:
+def run_sensitivity(sizes: Sizes, data: Path, workers, dask, quiet: bool, overwrite: bool = False) -> dict:
     """Onset of chaos in the Fig. 5 sweep for a grid of (eps, kd_ks)."""
     from .. import presets
-    from ..sweep import sweep
 
     base = presets.zhou2015()
     ers = np.linspace(0.0, 5e-5, sizes.sens_er_values)
@@ -120,11 +140,8 @@ def run_sensitivity(sizes: Sizes, data: Path, workers, dask, quiet: bool) -> dic
             p = base.replace(eps=float(eps), kd_ks=float(r))
             store = data / f"sens_eps{eps:g}_kd{r:g}.zarr"
             kw = dict(transient_revolutions=sizes.transient, samples=sizes.samples, coords=("y1",), spectrum=False,
-                      workers=workers, dask=dask, store=store, series_per_mesh=sizes.series_per_mesh, progress=False)
-            try:
-                ds = sweep(p, "er", ers, resume=True, **kw)
-            except ParameterError:
-                ds = sweep(p, "er", ers, resume=False, **kw)
+                      workers=workers, dask=dask, series_per_mesh=sizes.series_per_mesh, progress=False)
+            ds = _study_sweep(p, "er", ers, store, overwrite, quiet, **kw)
             chaotic = ds["er"].values[ds["motion"].values == 2]
             rows.append({"eps": float(eps), "kd_ks": float(r), "onset_er": float(chaotic.min()) if len(chaotic) else None,
                          "chaotic_fraction": float(np.mean(ds["motion"].values == 2))})
@@ -132,24 +149,23 @@ def run_sensitivity(sizes: Sizes, data: Path, workers, dask, quiet: bool) -> dic
     return {"er_values": ers.tolist(), "rows": rows}
 
 
-def run_all(out: Path, sizes: Sizes, workers=None, dask=None, quiet: bool = False) -> dict:
-    data = out / "data"
-    data.mkdir(parents=True, exist_ok=True)
+def run_all(out: Path, sizes: Sizes, workers=None, dask=None, quiet: bool = False, overwrite: bool = False) -> dict:
+    data = make_folder(out / "data")
     results: dict = {}
     for st in STUDIES:
         _log(f"{st.fig}: {st.title}", quiet)
         if st.kind == "sweep":
-            results[st.fig] = run_sweep(st, sizes, data, workers, dask, quiet)
+            results[st.fig] = run_sweep(st, sizes, data, workers, dask, quiet, overwrite)
         elif st.kind == "point":
-            results[st.fig] = run_point(st, sizes, data, quiet)
+            results[st.fig] = run_point(st, sizes, data, quiet, overwrite)
         else:
-            results[st.fig] = run_compare(st, sizes, data, quiet)
+            results[st.fig] = run_compare(st, sizes, data, quiet, overwrite)
     _log("the small-excitation motions at a mesh-period section", quiet)
     from .studies import by_fig
 
-    results["fig5_mesh"] = run_mesh_probe(by_fig("fig5"), 0.35e-5, sizes, data)
-    results["fig9_mesh"] = run_mesh_probe(by_fig("fig9"), 60.0, sizes, data)
+    results["fig5_mesh"] = run_mesh_probe(by_fig("fig5"), 0.35e-5, sizes, data, quiet, overwrite)
+    results["fig9_mesh"] = run_mesh_probe(by_fig("fig9"), 60.0, sizes, data, quiet, overwrite)
     _log("sensitivity of the onset of chaos to eps and kd_ks", quiet)
-    results["sensitivity"] = run_sensitivity(sizes, data, workers, dask, quiet)
-    (data / "sensitivity.json").write_text(json.dumps(results["sensitivity"], indent=2))
+    results["sensitivity"] = run_sensitivity(sizes, data, workers, dask, quiet, overwrite)
+    write_text(data / "sensitivity.json", json.dumps(results["sensitivity"], indent=2))
     return results
