@@ -22,7 +22,9 @@ def _both(p, periods):
 def test_lyapunov_methods_agree_in_a_chaotic_gear_regime(preset):
     t, b = _both(preset.replace(er=4.8e-5), 80)
     assert t.largest > 10 * t.stderr and t.largest > 0
-    assert abs(t.largest - b.largest) < 3 * (t.stderr + b.stderr)
+    # both follow the same trajectory segment, so they differ by much less than their
+    # independent errors: measured 52.0 +- 3.8 (tangent), 54.4 +- 3.4 1/s, difference 2.4 1/s
+    assert abs(t.largest - b.largest) < t.stderr + b.stderr
 
 
 def test_lyapunov_methods_agree_in_a_periodic_impacting_gear_regime(preset):
@@ -31,7 +33,8 @@ def test_lyapunov_methods_agree_in_a_periodic_impacting_gear_regime(preset):
     st = steady_state(p, samples=5)
     assert st.stats["contact_losses"] > 0  # the orbit has impacts: saltation is exercised
     assert t.largest < 0 and b.largest < 0
-    assert abs(t.largest - b.largest) < 3 * (t.stderr + b.stderr) + 0.5
+    # measured -1.557 (tangent) and -1.629 1/s (two-trajectory): difference 0.072 1/s
+    assert abs(t.largest - b.largest) < 0.25
 
 
 def _sdof(**kw):
@@ -48,13 +51,27 @@ def _sdof(**kw):
 def test_classification_of_sdof_regimes(case, expected):
     an = analyze(_sdof(**case), transient_revolutions=400, samples=128, lyapunov_periods=150)
     assert an.classification.label == expected, an.classification
+    b = an.lyapunov_two_trajectory
     if expected == "chaotic":
         assert an.K > 0.8
-        b = an.lyapunov_two_trajectory
-        assert abs(an.lyapunov_tangent.largest - b.largest) < 3 * (an.lyapunov_tangent.stderr + b.stderr)
+        # measured 0.0714 +- 0.0062 (tangent), 0.0686 +- 0.0044: difference 0.0028
+        assert abs(an.lyapunov_tangent.largest - b.largest) < an.lyapunov_tangent.stderr + b.stderr
     else:
-        # a stable periodic orbit: both exponents equal -zeta (trace = -2 zeta, linear between impacts)
-        assert an.lyapunov_tangent.largest < 0
+        # a stable periodic orbit: the two methods agree (measured difference 2.1e-4 at period 1,
+        # 3.7e-4 at period 2) and the largest exponent lies at -zeta (a complex pair,
+        # measured -0.0502) or above it (a real pair, -0.0469 at period 2)
+        assert abs(an.lyapunov_tangent.largest - b.largest) < 2e-3
+        assert -1.01 * _sdof().zeta < an.lyapunov_tangent.largest < 0
+
+
+@pytest.mark.parametrize("case", [dict(), dict(omega=1.2, ft_scale=5.0)])
+def test_sdof_exponents_sum_to_minus_two_zeta(case):
+    # Liouville: the trace of the Jacobian is -2 zeta everywhere and the vector field is
+    # continuous at the backlash (no saltation), so the two exponents sum to -2 zeta
+    s = _sdof(**case)
+    lam = lyapunov(s, transient_revolutions=400, periods=150, n_exponents=2)
+    # measured |sum + 2 zeta| = 1.0e-12 (period 1) and 9.7e-14 (period 2)
+    assert abs(lam.exponents.sum() + 2 * s.zeta) < 1e-11
 
 
 def test_quasi_periodic_two_frequency_signal_is_classified_quasi_periodic():
@@ -75,7 +92,8 @@ def test_poincare_points_of_period_one_repeat_and_rk4_agrees():
     a = poincare(s, transient_revolutions=400, samples=10, coords=("x", "dx"))
     assert np.ptp(a, axis=0).max() < 1e-7
     b = poincare(s, transient_revolutions=400, samples=10, coords=("x", "dx"), method="rk4", steps_per_mesh=1600)
-    assert np.allclose(a, b, atol=1e-5)
+    # measured max |a - b| = 3.6e-8 (RK4 is first order across the impacts)
+    assert np.max(np.abs(a - b)) < 2e-7
 
 
 def test_steady_state_events_and_spectrum(preset):
@@ -91,7 +109,9 @@ def test_analyze_cli_writes_figure_and_numbers(tmp_path):
                "--samples", "20", "--lyapunov-periods", "20", "--out", str(tmp_path)])
     assert rc == 0
     d = json.loads((tmp_path / "analysis.json").read_text())
-    assert d["classification"]["label"] in ("chaotic", "quasi-periodic") or d["classification"]["label"].startswith("period-")
+    # the chaotic reference point (measured lambda = 50.6 +- 3.3 1/s over 20 periods, K = 0.68)
+    assert d["classification"]["label"] == "chaotic" and d["classification"]["contact"] == "double-sided impact"
+    assert d["lyapunov_tangent"]["exponent_per_s"] > 3 * d["lyapunov_tangent"]["stderr_per_s"]
     assert "exponent_per_s" in d["lyapunov_tangent"] and d["peaks"]
     assert (tmp_path / "four_panel.png").stat().st_size > 10_000
     import xarray as xr

@@ -77,7 +77,7 @@ def test_dop853_with_events_agrees_with_scipy_restarted_at_events(preset, er):
     assert n_events >= 2 and tr.stats["events"] == n_events
     scale = np.array(geardyn.model_info(p)["state_scale"])
     err = np.max(np.abs(tr.final_state - ref) / scale)
-    assert err < 1e-8, err
+    assert err < 5e-12, err  # measured 6.2e-13 (er = 3e-5) and 8.9e-13 (er = 4.8e-5), in the scaled norm
     # and RK4 at 200 steps per mesh period is far off: first order across the discontinuities
     rk = geardyn.simulate(p, t_end=t_end, method="rk4", steps_per_mesh=200).final_state
     assert np.max(np.abs(rk - ref) / scale) > 100 * err

@@ -33,7 +33,8 @@ def test_time_mean_of_mesh_force_transmits_the_torque(preset):
     # of signs and of the force law with contact loss.
     p = preset.replace(er=1e-5)
     tr = geardyn.simulate(p, revolutions=40, transient_revolutions=60, steps_per_mesh=200, method="rk4")
-    assert np.mean(tr.mesh_force[:-1]) * p.rb1 == pytest.approx(p.Tdm, rel=0.02)
+    # measured relative difference 1.1e-3 (a finite run of 40 revolutions)
+    assert np.mean(tr.mesh_force[:-1]) * p.rb1 == pytest.approx(p.Tdm, rel=5e-3)
 
 
 def test_unbalanced_torque_has_no_equilibrium(preset):

@@ -123,8 +123,8 @@ def cmd_sweep(args: argparse.Namespace) -> int:
         raise GeardynError(f"--param names {len(params)} parameter(s) but --range was given {len(ranges)} time(s)")
     ds = sweep(p, params[0] if len(params) == 1 else params, ranges[0] if len(params) == 1 else ranges,
                transient_revolutions=args.transient, samples=args.samples, coords=args.coords.split(","),
-               lyapunov=args.lyapunov, workers=args.workers, store=args.out, resume=args.resume,
-               overwrite=args.overwrite, follow=args.follow,
+               lyapunov=args.lyapunov, lyapunov_periods=args.lyapunov_periods, workers=args.workers, store=args.out,
+               resume=args.resume, overwrite=args.overwrite, follow=args.follow,
                dask=args.dask, method=args.method, rtol=args.rtol, progress=not args.quiet,
                transient_rtol="auto" if args.transient_rtol is None else args.transient_rtol)
     failed = int((ds["error"] != "").sum())
@@ -221,6 +221,7 @@ def make_parser() -> argparse.ArgumentParser:
     w.add_argument("--workers", type=int, help="threads (default: all cores)")
     w.add_argument("--follow", action="store_true", help="continuation: start each value from the previous state, up then down")
     w.add_argument("--lyapunov", action="store_true", help="largest Lyapunov exponent at every value")
+    w.add_argument("--lyapunov-periods", type=int, default=50, help="periods averaged for lambda_max with --lyapunov (default 50)")
     w.add_argument("--dask", metavar="ADDRESS", help="run on Dask: tcp://HOST:PORT or local:N")
     w.add_argument("--transient", type=float, default=200.0, help="transient revolutions (default 200)")
     w.add_argument("--samples", type=int, default=100, help="sampled periods = Poincare points per value (default 100)")

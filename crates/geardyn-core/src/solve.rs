@@ -72,3 +72,81 @@ pub fn accumulate(a: &mut Stats, b: &Stats) {
     a.impacts += b.impacts;
     a.back_impacts += b.back_impacts;
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::integrate::{NoObserver, Recorder};
+    use crate::models::{Gear8, Gear8Params};
+
+    fn gear() -> Gear8 {
+        let mut p = Gear8Params::zhou2015();
+        p.er = 4.8e-5;
+        Gear8::new(p).unwrap()
+    }
+
+    #[test]
+    fn propagate_is_the_chosen_integrator() {
+        let m = gear();
+        let x0 = m.static_equilibrium().unwrap();
+        let t1 = 3.0 * m.mesh_period();
+        // RK4: the same steps as rk4::integrate, outputs at every step
+        let dt = m.mesh_period() / 100.0;
+        let (mut a, mut b) = (x0, x0);
+        let mut rec = Recorder::new(16);
+        let sa = propagate(&m, 0.0, &mut a, t1, &Method::Rk4 { dt }, &mut rec).unwrap();
+        let sb = rk4::integrate(&m, 0.0, &mut b, t1, rk4::Rk4Options { dt, save_every: 1 }, &mut NoObserver).unwrap();
+        assert_eq!((a, sa), (b, sb));
+        assert_eq!(sa.steps, 300);
+        assert_eq!(rec.len(), 2); // save_every = u64::MAX: the start and the end only
+        // DOP853: the same as dop853::integrate with the same options
+        let meth = Method::dop853(&m, 1e-9);
+        let (mut a, mut b) = (x0, x0);
+        let sa = propagate(&m, 0.0, &mut a, t1, &meth, &mut NoObserver).unwrap();
+        let sb = dop853::integrate(&m, 0.0, &mut b, t1, &Dop853Options::new(&m, 1e-9), &mut NoObserver).unwrap();
+        assert_eq!((a, sa), (b, sb));
+        assert!(sa.events > 0);
+    }
+
+    #[test]
+    fn method_variants_keep_the_settings() {
+        let m = gear();
+        let d = Method::dop853(&m, 1e-7);
+        let with = d.with_t_eval(vec![0.1, 0.2]).with_stops(vec![0.3]);
+        match (&d, &with) {
+            (Method::Dop853(a), Method::Dop853(b)) => {
+                assert_eq!((b.stops.clone(), b.t_eval.is_empty()), (vec![0.3], true)); // stops clear the outputs
+                assert_eq!((b.rtol, &b.atol), (a.rtol, &a.atol));
+            }
+            _ => unreachable!(),
+        }
+        match d.with_t_eval(vec![0.1]) {
+            Method::Dop853(o) => assert_eq!(o.t_eval, vec![0.1]),
+            _ => unreachable!(),
+        }
+        // RK4 has a fixed grid: stops and outputs do not apply
+        let r = Method::Rk4 { dt: 1e-4 };
+        assert_eq!(r.with_stops(vec![1.0]), r);
+        assert_eq!(r.with_t_eval(vec![1.0]), r);
+        assert_eq!(r.for_model(&m), r);
+        // for a wrapped model of another dimension the absolute tolerances are rebuilt
+        let v = crate::analysis::variational::Variational::new(&m, 2, true);
+        match d.for_model(&v) {
+            Method::Dop853(o) => {
+                assert_eq!(o.atol.len(), 48);
+                assert_eq!(o.atol, dop853::default_atol(&v, 1e-7));
+                assert_eq!(o.rtol, 1e-7);
+            }
+            _ => unreachable!(),
+        }
+    }
+
+    #[test]
+    fn accumulate_adds_every_counter() {
+        let a0 = Stats { steps: 1, rejected: 2, rhs_evals: 3, events: 4, contact_losses: 5, impacts: 6, back_impacts: 7 };
+        let b = Stats { steps: 10, rejected: 20, rhs_evals: 30, events: 40, contact_losses: 50, impacts: 60, back_impacts: 70 };
+        let mut a = a0;
+        accumulate(&mut a, &b);
+        assert_eq!(a, Stats { steps: 11, rejected: 22, rhs_evals: 33, events: 44, contact_losses: 55, impacts: 66, back_impacts: 77 });
+    }
+}

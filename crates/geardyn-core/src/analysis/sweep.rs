@@ -177,11 +177,47 @@ mod tests {
 
     #[test]
     fn follow_continues_from_the_previous_point() {
-        let models: Vec<AnyModel> = (0..3).map(|_| sdof(0.5)).collect();
+        let models: Vec<AnyModel> = (0..3).map(|i| sdof(0.5 + 0.05 * i as f64)).collect();
         let r = run_follow(&models, 0.0, None, &spec());
-        // same parameters: the second point starts where the first ended
-        assert_eq!(r[1].steady.t_start, r[0].final_time + 50.0 * r[0].period);
         assert!(r.iter().all(|p| p.error.is_none()));
+        for i in 1..3 {
+            // point i starts from the final state and time of point i - 1: the same bits as a run
+            // started there explicitly, and not those of a run from the point's own equilibrium
+            let prev = &r[i - 1];
+            assert_eq!(r[i].steady.t_start, prev.final_time + 50.0 * r[i].period);
+            let explicit = run_point(&models[i], prev.final_time, Some(&prev.final_state), &spec()).unwrap();
+            assert!(r[i].steady == explicit.steady && r[i].final_state == explicit.final_state);
+            assert_eq!(r[i].final_time, explicit.final_time);
+            let fresh = run_point(&models[i], 0.0, None, &spec()).unwrap();
+            assert_ne!(r[i].final_state, fresh.final_state);
+        }
+    }
+
+    fn chaotic_sdof() -> AnyModel {
+        let mut p = SdofParams { omega: 1.5, ..SdofParams::kahraman_singh1991() };
+        p.ft.iter_mut().for_each(|f| *f *= 10.0);
+        AnyModel::Sdof(Sdof::new(p).unwrap())
+    }
+
+    #[test]
+    fn lyapunov_in_a_sweep_is_the_tangent_exponent_from_the_final_state() {
+        let mut s = spec();
+        s.transient_revolutions = 400.0;
+        s.lyapunov_periods = 100;
+        let models = [sdof(0.5), chaotic_sdof()];
+        let r = run_parallel(&models, None, &s, 2).unwrap();
+        for (m, p) in models.iter().zip(&r) {
+            let opts = LyapunovOptions { interval: p.period, n_intervals: 100, ..Default::default() };
+            let direct = lyapunov::tangent(m, p.final_time, &p.final_state, &opts, &s.method.build(m)).unwrap();
+            assert_eq!((p.lyapunov, p.lyapunov_stderr), (direct.exponents[0], direct.stderr));
+        }
+        // the periodic orbit: a complex pair of exponents with real part -zeta (measured -0.04968)
+        assert!((r[0].lyapunov + 0.05).abs() < 1e-3, "{}", r[0].lyapunov);
+        // the chaotic reference point (measured 0.067 +- 0.010)
+        assert!(r[1].lyapunov > 3.0 * r[1].lyapunov_stderr, "{} +- {}", r[1].lyapunov, r[1].lyapunov_stderr);
+        // the same bits on one thread
+        let one = run_parallel(&models, None, &s, 1).unwrap();
+        assert!(one.iter().zip(&r).all(|(a, b)| a.lyapunov.to_bits() == b.lyapunov.to_bits()));
     }
 
     #[test]

@@ -213,7 +213,7 @@ mod tests {
         let (without, _) = tangent_error(false);
         eprintln!("saltation check: with {with:e}, without {without:e}, events {events}");
         assert!(events >= 2, "the interval must contain contact events ({events})");
-        assert!(with < 1e-4, "with saltation: relative error {with:e}");
+        assert!(with < 1e-8, "with saltation: relative error {with:e}"); // measured 1.4e-9
         assert!(without > 100.0 * with && without > 1e-3, "without saltation: {without:e} (with: {with:e})");
     }
 }

@@ -1342,3 +1342,55 @@ mod rate_screen_tests {
         assert!(!hermite_may_cross(-1.0, 0.1, -0.9, 0.1, 1.0, false));
     }
 }
+
+#[cfg(test)]
+mod nonfinite_tests {
+    use super::*;
+    use crate::integrate::NoObserver;
+
+    /// x' = -x, with a field that is NaN outside |x| <= 1.5: a too-large trial step
+    /// leaves the domain at its stages, a smaller one does not.
+    struct Bounded;
+    impl Model for Bounded {
+        fn dim(&self) -> usize {
+            1
+        }
+        fn rhs(&self, _t: f64, x: &[f64], _mode: Mode, dx: &mut [f64]) {
+            dx[0] = if x[0].abs() <= 1.5 { -x[0] } else { f64::NAN };
+        }
+    }
+
+    /// A field that is NaN everywhere.
+    struct Nan;
+    impl Model for Nan {
+        fn dim(&self) -> usize {
+            1
+        }
+        fn rhs(&self, _t: f64, _x: &[f64], _mode: Mode, dx: &mut [f64]) {
+            dx[0] = f64::NAN;
+        }
+    }
+
+    #[test]
+    fn a_non_finite_trial_step_is_retried_smaller() {
+        let opts = Dop853Options { h0: Some(50.0), ..Dop853Options::new(&Bounded, 1e-10) };
+        let mut x = [1.0];
+        let st = integrate(&Bounded, 0.0, &mut x, 20.0, &opts, &mut NoObserver).unwrap();
+        assert!(st.rejected >= 1, "{st:?}");
+        assert!((x[0] - (-20.0f64).exp()).abs() < 1e-10 * 1.0, "x = {:e}", x[0]);
+    }
+
+    #[test]
+    fn repeated_non_finite_trial_steps_are_a_non_finite_error() {
+        // h0 = 1 and each retry at h / 10: the ninth trial (the eighth retry) ends at 1e-8 and fails
+        let opts = Dop853Options { h0: Some(1.0), ..Dop853Options::new(&Nan, 1e-8) };
+        let r = integrate(&Nan, 0.0, &mut [0.0], 1.0, &opts, &mut NoObserver);
+        match r {
+            Err(GearError::NonFinite { t, component: 0 }) => {
+                let expected = 0.1f64.powi(MAX_NONFINITE_RETRIES as i32);
+                assert!((t - expected).abs() < 1e-12 * expected, "t = {t:e}, expected {expected:e}");
+            }
+            other => panic!("expected NonFinite, got {other:?}"),
+        }
+    }
+}

@@ -478,13 +478,39 @@ mod tests {
         assert!(E5.iter().any(|&e| e != 0.0));
     }
 
+    /// The dense output over one step of y' = g(t) (a quadrature: the stages are g at the
+    /// stage times), at theta in [0, 1], built from A, B, C and D as the integrator does.
+    fn dense_quadrature(g: impl Fn(f64) -> f64, t0: f64, h: f64, theta: f64, with_d: bool) -> f64 {
+        let k: Vec<f64> = (0..N_STAGES_EXTENDED).map(|j| g(t0 + C[j] * h)).collect();
+        let ydiff = h * (0..N_STAGES).map(|i| B[i] * k[i]).sum::<f64>();
+        let bspl = h * k[0] - ydiff;
+        let c3 = ydiff - h * k[12] - bspl;
+        let d: Vec<f64> = (0..4).map(|r| if with_d { h * (0..16).map(|j| D[r][j] * k[j]).sum::<f64>() } else { 0.0 }).collect();
+        let (s, s1) = (theta, 1.0 - theta);
+        let conpar = d[0] + s * (d[1] + s1 * (d[2] + s * d[3]));
+        s * (ydiff + s1 * (bspl + s * (c3 + s1 * conpar)))
+    }
+
     #[test]
-    fn dense_terms_vanish_at_the_ends() {
-        // cont[4..8] multiply theta^2 (1-theta)^2 ...: any consistent set has
-        // sum_i d_ri = 0 (the interpolant of y' = const is exact).
-        for (r, d) in D.iter().enumerate() {
-            let s: f64 = d.iter().sum();
-            assert!(s.abs() < 1e-12, "row {r}: {s}");
+    fn dense_terms_make_the_interpolant_seventh_order() {
+        // C[12] = 1: the Hermite part uses the derivative at the step end
+        assert_eq!(C[12], 1.0);
+        // y' = (p+1) t^p, y = t^(p+1): exact inside the step up to degree 7 with the D terms
+        let (t0, h): (f64, f64) = (0.3, 0.7);
+        for p in 0..=6 {
+            let g = |t: f64| (p as f64 + 1.0) * t.powi(p);
+            for theta in [0.1, 0.35, 0.5, 0.8] {
+                let exact = (t0 + theta * h).powi(p + 1) - t0.powi(p + 1);
+                let err = (dense_quadrature(g, t0, h, theta, true) - exact).abs();
+                assert!(err < 1e-14, "degree {}: theta {theta}: error {err:e}", p + 1);
+                // without the D terms the cubic Hermite part is exact only to degree 3
+                let herm = (dense_quadrature(g, t0, h, theta, false) - exact).abs();
+                assert!(p < 3 || herm > 1e-4, "degree {}: theta {theta}: hermite error {herm:e}", p + 1);
+            }
         }
+        // degree 9 is not exact: the interpolant is of order 7, not more
+        let g = |t: f64| 9.0 * t.powi(8);
+        let err = (dense_quadrature(g, t0, h, 0.5, true) - ((t0 + 0.5 * h).powi(9) - t0.powi(9))).abs();
+        assert!(err > 1e-9, "{err:e}");
     }
 }

@@ -114,3 +114,39 @@ pub(crate) fn count_backlash_event(stats: &mut Stats, i: usize, rising: bool) {
         _ => {}
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn check_finite_names_the_first_bad_component() {
+        assert!(check_finite(0.0, &[1.0, -2.0, 0.0]).is_ok());
+        assert_eq!(check_finite(3.5, &[1.0, f64::INFINITY, f64::NAN]), Err(GearError::NonFinite { t: 3.5, component: 1 }));
+        assert_eq!(check_finite(0.0, &[f64::NAN]), Err(GearError::NonFinite { t: 0.0, component: 0 }));
+    }
+
+    #[test]
+    fn backlash_events_are_counted_by_side_and_direction() {
+        let count = |i: usize, rising: bool| {
+            let mut s = Stats::default();
+            count_backlash_event(&mut s, i, rising);
+            (s.events, s.contact_losses, s.impacts, s.back_impacts)
+        };
+        assert_eq!(count(0, true), (1, 0, 1, 0)); // delta rises above b: drive-side impact
+        assert_eq!(count(0, false), (1, 1, 0, 0)); // drive-side contact lost
+        assert_eq!(count(1, false), (1, 0, 1, 1)); // delta falls below -b: back-side impact
+        assert_eq!(count(1, true), (1, 1, 0, 0)); // back-side contact lost
+        assert_eq!(count(2, true), (1, 0, 0, 0)); // another switching function: an event only
+    }
+
+    #[test]
+    fn recorder_keeps_every_output_in_order() {
+        let mut r = Recorder::with_capacity(2, 4);
+        assert!(r.is_empty() && r.last().is_none());
+        r.observe(0.0, &[1.0, 2.0]);
+        r.observe(0.5, &[3.0, 4.0]);
+        assert_eq!((r.len(), r.t.clone(), r.x.clone()), (2, vec![0.0, 0.5], vec![1.0, 2.0, 3.0, 4.0]));
+        assert_eq!(r.last(), Some(&[3.0, 4.0][..]));
+    }
+}

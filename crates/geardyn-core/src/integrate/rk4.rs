@@ -84,3 +84,94 @@ pub fn integrate<M: Model + ?Sized, O: Observer>(
     }
     Ok(stats)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::integrate::{NoObserver, Recorder};
+    use crate::model::Mode;
+
+    /// x'' = -x: a smooth field with the exact solution (cos t, -sin t).
+    struct Oscillator;
+    impl Model for Oscillator {
+        fn dim(&self) -> usize {
+            2
+        }
+        fn rhs(&self, _t: f64, x: &[f64], _mode: Mode, dx: &mut [f64]) {
+            dx[0] = x[1];
+            dx[1] = -x[0];
+        }
+    }
+
+    fn error(dt: f64, t_end: f64) -> f64 {
+        let mut x = [1.0, 0.0];
+        integrate(&Oscillator, 0.0, &mut x, t_end, Rk4Options { dt, save_every: 1 }, &mut NoObserver).unwrap();
+        (x[0] - t_end.cos()).abs().max((x[1] + t_end.sin()).abs())
+    }
+
+    #[test]
+    fn fourth_order_on_a_smooth_field() {
+        let errs: Vec<f64> = [0.1, 0.05, 0.025].iter().map(|&dt| error(dt, 10.0)).collect();
+        for w in errs.windows(2) {
+            let order = (w[0] / w[1]).log2();
+            // measured 4.00 and 4.00
+            assert!((order - 4.0).abs() < 0.05, "observed order {order} ({errs:?})");
+        }
+    }
+
+    #[test]
+    fn the_last_step_is_shortened_to_land_on_t_end() {
+        let mut rec = Recorder::new(2);
+        let mut x = [1.0, 0.0];
+        // 1.05 / 0.1: ten full steps and a last one of 0.05
+        let st = integrate(&Oscillator, 0.0, &mut x, 1.05, Rk4Options { dt: 0.1, save_every: 4 }, &mut rec).unwrap();
+        assert_eq!(st.steps, 11);
+        assert_eq!(st.rhs_evals, 44);
+        assert_eq!(*rec.t.last().unwrap(), 1.05); // exactly t_end
+        // outputs: t0, every 4th step, and the last state once
+        assert_eq!(rec.t.len(), 4);
+        assert!((rec.t[1] - 0.4).abs() < 1e-15 && (rec.t[2] - 0.8).abs() < 1e-15);
+        assert_eq!(rec.last().unwrap(), &x[..]);
+        // a span that is a whole number of steps up to round-off gets no extra sliver step
+        let mut y = [1.0, 0.0];
+        let st = integrate(&Oscillator, 0.0, &mut y, 0.3, Rk4Options { dt: 0.1, save_every: 1 }, &mut NoObserver).unwrap();
+        assert_eq!(st.steps, 3); // 0.3 / 0.1 = 2.9999999999999996 in floating point
+        // the shortened step is a true RK4 step: its error is that of the run
+        assert!(error(0.1, 1.05) < 1e-5);
+        // t_end = t0: nothing integrated, the start observed once
+        let mut rec = Recorder::new(2);
+        let st = integrate(&Oscillator, 2.0, &mut [1.0, 0.0], 2.0, Rk4Options { dt: 0.1, save_every: 1 }, &mut rec).unwrap();
+        assert_eq!((st.steps, rec.t.clone()), (0, vec![2.0]));
+    }
+
+    struct Blowup; // x' = x^2 from 1: infinite at t = 1
+    impl Model for Blowup {
+        fn dim(&self) -> usize {
+            1
+        }
+        fn rhs(&self, _t: f64, x: &[f64], _mode: Mode, dx: &mut [f64]) {
+            dx[0] = x[0] * x[0];
+        }
+    }
+
+    #[test]
+    fn failures_and_bad_arguments() {
+        let r = integrate(&Blowup, 0.0, &mut [1.0], 2.0, Rk4Options { dt: 0.01, save_every: 1 }, &mut NoObserver);
+        match r {
+            Err(GearError::NonFinite { t, component: 0 }) => assert!(t > 0.99 && t < 2.0, "t = {t}"),
+            other => panic!("expected NonFinite, got {other:?}"),
+        }
+        let o = Rk4Options { dt: 0.1, save_every: 1 };
+        let bad = [
+            integrate(&Oscillator, 0.0, &mut [1.0], 1.0, o, &mut NoObserver),
+            integrate(&Oscillator, 0.0, &mut [1.0, 0.0], 1.0, Rk4Options { dt: 0.0, save_every: 1 }, &mut NoObserver),
+            integrate(&Oscillator, 0.0, &mut [1.0, 0.0], 1.0, Rk4Options { dt: f64::NAN, save_every: 1 }, &mut NoObserver),
+            integrate(&Oscillator, 1.0, &mut [1.0, 0.0], 0.0, o, &mut NoObserver),
+        ];
+        for r in bad {
+            assert!(matches!(r, Err(GearError::InvalidArgument(_))), "{r:?}");
+        }
+        let r = integrate(&Oscillator, 0.0, &mut [f64::NAN, 0.0], 1.0, o, &mut NoObserver);
+        assert!(matches!(r, Err(GearError::NonFinite { t, component: 0 }) if t == 0.0), "{r:?}");
+    }
+}

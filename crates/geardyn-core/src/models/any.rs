@@ -112,3 +112,82 @@ impl Model for AnyModel {
         delegate!(self, m => m.mode_at(t, x))
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::models::{Gear8Params, SdofParams};
+
+    fn models() -> (Vec<AnyModel>, Vec<Box<dyn Model>>) {
+        let mut p = Gear8Params::zhou2015();
+        p.er = 4.8e-5;
+        let g = Gear8::new(p.clone()).unwrap();
+        let t = Torsional2::from_gear8(&p).unwrap();
+        let s = Sdof::new(SdofParams::kahraman_singh1991()).unwrap();
+        (
+            vec![AnyModel::Gear8(g.clone()), AnyModel::Torsional2(t.clone()), AnyModel::Sdof(s.clone())],
+            vec![Box::new(g), Box::new(t), Box::new(s)],
+        )
+    }
+
+    #[test]
+    fn every_call_reaches_the_wrapped_model() {
+        let (any, inner) = models();
+        for (a, m) in any.iter().zip(&inner) {
+            let n = m.dim();
+            assert_eq!((a.dim(), a.n_switch()), (n, m.n_switch()));
+            assert_eq!(a.state_names(), m.state_names());
+            assert_eq!(a.observable_names(), m.observable_names());
+            let x: Vec<f64> = a.static_equilibrium().unwrap().iter().enumerate().map(|(i, v)| v + 1e-6 * (i as f64).sin()).collect();
+            let t = 0.0123 * a.mesh_period();
+            for contact in [-1i8, 0, 1] {
+                let mode = Mode { contact, phase: a.time_phase(t) };
+                let (mut da, mut dm) = (vec![0.0; n], vec![0.0; n]);
+                a.rhs(t, &x, mode, &mut da);
+                m.rhs(t, &x, mode, &mut dm);
+                assert_eq!(da, dm);
+            }
+            let (mut da, mut dm) = (vec![0.0; n], vec![0.0; n]);
+            a.rhs_plain(t, &x, &mut da);
+            m.rhs_plain(t, &x, &mut dm);
+            assert_eq!(da, dm);
+            assert_eq!(a.mode_at(t, &x), m.mode_at(t, &x));
+            let k = a.n_switch();
+            let (mut ga, mut gm) = (vec![0.0; k], vec![0.0; k]);
+            a.switching(t, &x, &mut ga);
+            m.switching(t, &x, &mut gm);
+            assert_eq!(ga, gm);
+            let (mut sa, mut sm) = (vec![0.0; n], vec![0.0; n]);
+            a.state_scale(&mut sa);
+            m.state_scale(&mut sm);
+            assert_eq!(sa, sm);
+            let no = a.observable_names().len();
+            let (mut oa, mut om) = (vec![0.0; no], vec![0.0; no]);
+            a.observe(t, &x, &mut oa);
+            m.observe(t, &x, &mut om);
+            assert_eq!(oa, om);
+            assert_eq!(a.next_time_break(t), m.next_time_break(t));
+            if k > 0 {
+                let (mut na, mut nm) = (vec![0.0; n], vec![0.0; n]);
+                assert_eq!(a.switching_gradient(t, &x, 0, &mut na), m.switching_gradient(t, &x, 0, &mut nm));
+                assert_eq!(na, nm);
+            }
+        }
+    }
+
+    #[test]
+    fn periods_and_start_states() {
+        let (any, _) = models();
+        let (g, t, s) = (&any[0], &any[1], &any[2]);
+        let tm = 60.0 / 800.0 / 20.0;
+        for m in [g, t] {
+            assert!((m.mesh_period() - tm).abs() < 1e-15 && (m.revolution_period() - 20.0 * tm).abs() < 1e-15);
+            assert!((m.excitation_period() - 20.0 * tm).abs() < 1e-15); // z1 = z2: one revolution
+            assert_eq!(m.static_equilibrium().unwrap().len(), m.dim());
+        }
+        // the SDOF model: time in excitation periods, at rest at x = 0
+        assert_eq!(s.revolution_period(), s.excitation_period());
+        assert!((s.excitation_period() - 2.0 * std::f64::consts::PI / 0.5).abs() < 1e-14);
+        assert_eq!(s.static_equilibrium().unwrap(), vec![0.0, 0.0]);
+    }
+}
