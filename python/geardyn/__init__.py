@@ -12,7 +12,7 @@ from __future__ import annotations
 
 from . import presets
 from ._core import __version__
-from .errors import GeardynError, IntegrationError, ParameterError
+from .errors import GeardynError, IntegrationError, Interrupted, OutputTooLarge, ParameterError
 from .params import GearParams, SdofParams, load_params
 from .simulate import model_info, simulate, static_equilibrium
 from .trajectory import Trajectory
@@ -49,4 +49,6 @@ __all__ = [
     "GeardynError",
     "ParameterError",
     "IntegrationError",
+    "Interrupted",
+    "OutputTooLarge",
 ]

@@ -11,14 +11,48 @@ from typing import Any, Sequence
 import numpy as np
 
 from . import _core
+from . import _rules as R
 from .chaos01 import zero_one_test
 from .classify import Classification, classify
 from .errors import ParameterError
 from .params import GearParams, SdofParams
-from .simulate import _start_state, check_method, model_info
+from .simulate import (
+    DEFAULT_MAX_OUTPUT_BYTES,
+    OUTPUT_BYTES,
+    RTOL,
+    STEPS_PER_MESH,
+    TIME,
+    TRANSIENT,
+    _min_steps_check,
+    _start_state,
+    check_method,
+    check_output_size,
+    check_params,
+    model_info,
+)
 from .spectrum import Spectrum, amplitude_spectrum
 
 SECTIONS = ("excitation", "mesh")
+
+#: Step limit of the core's analysis runs (each transient or sampled stretch).
+CORE_MAX_STEPS = 10_000_000
+SAMPLES = R.integer(2, 10_000_000)
+SERIES_PER_MESH = R.integer(1, 10_000)
+PERIODS = R.integer(10, 10_000_000)
+WINDOWS = ("rect", "hann")
+
+
+def _coords(coords: Any) -> tuple:
+    """A channel list: one name or a sequence of names."""
+    if isinstance(coords, str):
+        return (coords,)
+    try:
+        out = tuple(coords)
+    except TypeError:
+        raise ParameterError(f"invalid argument 'coords' = {R.show(coords)}: allowed a list of channel names") from None
+    if not out or not all(isinstance(c, str) for c in out):
+        raise ParameterError(f"invalid argument 'coords' = {R.show(coords)}: allowed a non-empty list of channel names")
+    return out
 
 
 def _channels(p, coords: Sequence[str]) -> tuple[list[int], list[str]]:
@@ -27,11 +61,10 @@ def _channels(p, coords: Sequence[str]) -> tuple[list[int], list[str]]:
     idx = []
     for c in coords:
         if c not in names:
-            from ._rules import closest
-
-            hint = closest(c, names)
+            hint = R.closest(c, names)
+            shown = c if isinstance(c, str) and len(c) <= R.SHOW_LIMIT else R.show(c)
             raise ParameterError(
-                f"invalid coordinate '{c}'" + (f" (did you mean '{hint}'?)" if hint else "") + f": allowed {', '.join(names)}"
+                f"invalid coordinate '{shown}'" + (f" (did you mean '{hint}'?)" if hint else "") + f": allowed {', '.join(names)}"
             )
         idx.append(names.index(c))
     return idx, names
@@ -104,19 +137,28 @@ def steady_state(
     steps_per_mesh: int = 200,
     x0=None,
     t0: float = 0.0,
+    max_output_bytes: float = DEFAULT_MAX_OUTPUT_BYTES,
 ) -> SteadyState:
     """Integrates a transient of `transient_revolutions` revolutions of gear 1, then
     samples `samples` section periods: the Poincare points (full states, landed on
     exactly) and a uniform series of `coords` with `series_per_mesh` samples per
-    mesh period (for spectra)."""
-    check_method(method)
-    if section not in SECTIONS:
-        raise ParameterError(f"invalid argument 'section' = {section!r}: allowed one of {', '.join(map(repr, SECTIONS))}")
-    if not (isinstance(samples, int) and samples >= 2):
-        raise ParameterError(f"invalid argument 'samples' = {samples!r}: allowed an integer >= 2")
-    if not (np.isfinite(transient_revolutions) and transient_revolutions >= 0):
-        raise ParameterError(f"invalid argument 'transient_revolutions' = {transient_revolutions!r}: allowed a number >= 0")
-    coords = tuple(coords) if coords else (default_coord(p), velocity_of(p, default_coord(p)))
+    mesh period (for spectra). Every argument is checked first; outputs over
+    `max_output_bytes` (default 2 GiB) are refused (`OutputTooLarge`)."""
+    check_params(p)
+    method = check_method(method)
+    section = R.choice(*SECTIONS).check("section", section)
+    samples = SAMPLES.check("samples", samples)
+    transient_revolutions = TRANSIENT.check("transient_revolutions", transient_revolutions)
+    series_per_mesh = SERIES_PER_MESH.check("series_per_mesh", series_per_mesh)
+    steps_per_mesh = STEPS_PER_MESH.check("steps_per_mesh", steps_per_mesh)
+    t0 = TIME.check("t0", t0)
+    budget = OUTPUT_BYTES.check("max_output_bytes", max_output_bytes)
+    if method == "dop853":
+        rtol = RTOL.check("rtol", rtol)
+    if coords is None or (isinstance(coords, (tuple, list)) and not coords):
+        coords = (default_coord(p), velocity_of(p, default_coord(p)))
+    else:
+        coords = _coords(coords)
     idx, names = _channels(p, coords)
     info = model_info(p)
     period = info["mesh_period"] if section == "mesh" else info["excitation_period"]
@@ -126,9 +168,14 @@ def steady_state(
         raise ParameterError(
             f"invalid argument 'series_per_mesh' = {series_per_mesh}: with RK4 it must divide steps_per_mesh = {steps_per_mesh}"
         )
+    # Poincare states + section time, and per series sample the channels, its time and its output request.
+    check_output_size(samples, info["dim"] + 2 + per_period * (len(idx) + 2), budget,
+                      "fewer samples or a smaller series_per_mesh", what="the sampled steady state")
+    t_tr = transient_revolutions * info["revolution_period"]
+    _min_steps_check(p, t_tr + samples * period, info["mesh_period"], CORE_MAX_STEPS)
     x = _start_state(p, x0, info["dim"])
     d = _core.steady_state(
-        p.model, p.core_dict(), x, float(t0), transient_revolutions * info["revolution_period"], period, samples,
+        p.model, p.core_dict(), x, float(t0), t_tr, period, samples,
         per_period, idx, method=method, steps_per_mesh=steps_per_mesh, rtol=rtol,
     )
     t_s = d["t_start"]
@@ -201,18 +248,27 @@ def lyapunov(
     kind "tangent": variational equations with the saltation matrix at contact
     changes; "two_trajectory": Benettin's renormalised nearby trajectory (scaled
     separation `d0`). Renormalisation every excitation period (or `interval`).
-    The neutral rigid-body rotation is projected out (docs/analysis.md)."""
-    if kind not in ("tangent", "two_trajectory"):
-        raise ParameterError(f"invalid argument 'kind' = {kind!r}: allowed 'tangent', 'two_trajectory'")
-    if not (isinstance(periods, int) and periods >= 10):
-        raise ParameterError(f"invalid argument 'periods' = {periods!r}: allowed an integer >= 10")
+    The neutral rigid-body rotation is projected out (docs/analysis.md).
+    Every argument is checked first; Ctrl-C stops it with `geardyn.Interrupted`."""
+    check_params(p)
+    kind = R.choice("tangent", "two_trajectory").check("kind", kind)
+    periods = PERIODS.check("periods", periods)
+    transient_revolutions = TRANSIENT.check("transient_revolutions", transient_revolutions)
+    t0 = TIME.check("t0", t0)
+    saltation = R.Rule("bool").check("saltation", saltation)
+    d0 = R.upto(1e-2).check("d0", d0)
     info = model_info(p)
+    n_exponents = R.integer(1, info["dim"]).check("n_exponents", n_exponents)
+    if interval is not None:
+        interval = R.upto(1e9).check("interval", interval)
+    rtol = RTOL.check("rtol", rtol) if rtol is not None else (1e-10 if kind == "tangent" else 1e-12)
     period = interval if interval is not None else info["excitation_period"]
-    rtol = rtol if rtol is not None else (1e-10 if kind == "tangent" else 1e-12)
+    t_tr = t0 + transient_revolutions * info["revolution_period"]
+    _min_steps_check(p, t_tr - t0 + periods * period, info["mesh_period"], CORE_MAX_STEPS)
     x = _start_state(p, x0, info["dim"])
-    t_tr = float(t0) + transient_revolutions * info["revolution_period"]
     if t_tr > t0:
-        _, xt, _ = _core.integrate_dop853(p.model, p.core_dict(), x, float(t0), t_tr, rtol=rtol, t_eval=np.array([t_tr]))
+        _, xt, _ = _core.integrate_dop853(p.model, p.core_dict(), x, float(t0), t_tr, rtol=rtol, t_eval=np.array([t_tr]),
+                                          max_outputs=4)
         x = np.ascontiguousarray(xt[-1])
     d = _core.lyapunov_exponents(
         p.model, p.core_dict(), x, t_tr, period, periods, kind=kind, n_exponents=n_exponents, saltation=saltation,
@@ -306,9 +362,25 @@ def analyze(
 ) -> Analysis:
     """The paper's four views of one operating point, decided by numbers: Poincare
     points, spectrum with labelled peaks, largest Lyapunov exponent (tangent and,
-    with `both_methods`, two-trajectory), the 0-1 test and the classification."""
+    with `both_methods`, two-trajectory), the 0-1 test and the classification.
+
+    Every argument is checked before anything is integrated; Ctrl-C stops it
+    with `geardyn.Interrupted`."""
+    check_params(p)
+    lyapunov_periods = R.integer(0, 10_000_000).check("lyapunov_periods", lyapunov_periods)
+    if 0 < lyapunov_periods < 10:
+        raise ParameterError(f"invalid argument 'lyapunov_periods' = {lyapunov_periods}: allowed 0 (skip) or an integer >= 10")
+    both_methods = R.Rule("bool").check("both_methods", both_methods)
+    if window is not None:
+        window = R.choice(*WINDOWS).check("window", window)
+    if coord is not None and not isinstance(coord, str):
+        raise ParameterError(f"invalid argument 'coord' = {R.show(coord)}: allowed a channel name")
+    rtol = RTOL.check("rtol", rtol)
     coord = coord or default_coord(p)
     vel = velocity_of(p, coord)
+    _channels(p, (coord,))
+    if vel not in model_info(p)["state_names"] + model_info(p)["observable_names"]:
+        vel = coord
     st = steady_state(p, transient_revolutions=transient_revolutions, samples=samples, coords=(coord, vel), rtol=rtol)
     spec = st.spectrum(coord, window=window)
     lam_t = lam_b = None

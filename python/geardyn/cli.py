@@ -7,7 +7,7 @@ import sys
 from pathlib import Path
 from typing import Sequence
 
-from .errors import GeardynError, IntegrationError, Interrupted
+from .errors import GeardynError, IntegrationError, Interrupted, ParameterError
 
 
 def _param_args(p: argparse.ArgumentParser) -> None:
@@ -18,41 +18,123 @@ def _param_args(p: argparse.ArgumentParser) -> None:
 
 
 def build_params(args: argparse.Namespace):
-    """The parameter set described by --preset, --params, --set and --speed."""
+    """The parameter set described by --preset, --params, --set and --speed.
+
+    A field set twice (two --set, or --set speed_rpm=... with --speed) is an error."""
     from . import presets
     from .params import load_params, parse_assignment
 
     p = presets.get(args.preset)
     if args.params:
         p = load_params(args.params, base=p)
-    changes = dict(parse_assignment(s, type(p)) for s in args.set)
+    changes: dict = {}
+    for text in args.set:
+        name, value = parse_assignment(text, type(p))
+        if name in changes:
+            raise ParameterError(f"--set {name} is given twice ({changes[name]!r} and {value!r}): give each field once")
+        changes[name] = value
     if args.speed is not None:
         if "speed_rpm" not in type(p).field_names():
-            raise GeardynError(f"--speed does not apply to the model '{p.model}'")
+            raise ParameterError(f"--speed does not apply to the model '{p.model}'")
+        if "speed_rpm" in changes:
+            raise ParameterError("--speed and --set speed_rpm=... both set the speed: give one")
         changes["speed_rpm"] = args.speed
     return p.replace(**changes) if changes else p
 
 
+def parse_bytes(text: str) -> float:
+    """A size such as 2GiB, 500MB, 1e9 (bytes) for --max-output."""
+    import re
+
+    m = re.fullmatch(r"\s*([0-9.eE+-]+)\s*([KMGT]i?B|B)?\s*", text or "")
+    units = {None: 1, "B": 1, "KB": 1e3, "MB": 1e6, "GB": 1e9, "TB": 1e12,
+             "KiB": 1 << 10, "MiB": 1 << 20, "GiB": 1 << 30, "TiB": 1 << 40}
+    try:
+        if m is None:
+            raise ValueError
+        n = float(m.group(1)) * units[m.group(2)]
+        if not (n > 0 and n < float("inf")):
+            raise ValueError
+        return n
+    except ValueError:
+        from ._rules import show
+
+        raise ParameterError(f"invalid --max-output {show(text)}: allowed a size > 0 such as 2GiB, 500MB or 1e9 (bytes)") from None
+
+
+def check_writable(path: str | None, option: str) -> None:
+    """Refuses an output path that cannot be written, before any work is done:
+    the nearest existing folder must take a file (probed with an unnamed
+    temporary file, which leaves nothing behind; no folder is created here)."""
+    import tempfile
+
+    if not path:
+        return
+    target = Path(path)
+    probe = target if target.is_dir() else target.parent
+    while not probe.exists() and probe != probe.parent:
+        probe = probe.parent
+    if not probe.is_dir():
+        raise ParameterError(f"{option} '{path}' cannot be created: '{probe}' is not a folder")
+    try:
+        with tempfile.TemporaryFile(dir=probe):
+            pass
+    except OSError as e:
+        raise ParameterError(f"{option} '{path}' cannot be written: {e.strerror or e} in '{probe}'") from None
+
+
+def _only_with_method(args: argparse.Namespace, options: dict[str, str]) -> None:
+    """Options that mean something for one method only are errors with the other."""
+    for dest, method in options.items():
+        if getattr(args, dest) is not None and args.method != method:
+            flag = "--" + dest.replace("_", "-")
+            raise ParameterError(f"{flag} applies to --method {method} only (this run uses --method {args.method})")
+
+
+def _check_coord(p, coord: str | None) -> str:
+    from .analysis import _channels, default_coord
+
+    coord = coord or default_coord(p)
+    _channels(p, (coord,))
+    return coord
+
+
 def cmd_simulate(args: argparse.Namespace) -> int:
     from .atomic import check_files_in, check_output
-    from .simulate import simulate
+    from .simulate import DEFAULT_MAX_OUTPUT_BYTES, SAMPLES_PER_MESH, SAVE_EVERY, STEPS_PER_MESH, simulate
 
     p = build_params(args)
+    if args.t_end is not None and args.revolutions is not None:
+        raise ParameterError("--t-end and --revolutions contradict each other: give one (--t-end: absolute end time "
+                             "in s; --revolutions: revolutions of gear 1 recorded after --transient)")
+    for name, rule in (("steps_per_mesh", STEPS_PER_MESH), ("save_every", SAVE_EVERY), ("samples_per_mesh", SAMPLES_PER_MESH)):
+        if getattr(args, name) is not None:
+            rule.check(name, getattr(args, name))
+    _only_with_method(args, {"steps_per_mesh": "rk4", "save_every": "rk4", "rtol": "dop853", "samples_per_mesh": "dop853"})
+    coord = _check_coord(p, args.coord)
+    if args.coord and not args.plot:
+        raise ParameterError("--coord chooses the plotted coordinate: it needs --plot DIR")
+    budget = parse_bytes(args.max_output) if args.max_output is not None else DEFAULT_MAX_OUTPUT_BYTES
     # every output is checked before the integration starts
     if args.out:
         check_output(args.out, "trajectory", args.overwrite)
     if args.plot:
         check_files_in(args.plot, {"waveform.png": "figure", "phase_portrait.png": "figure"}, args.overwrite,
                        option="--plot")
+    check_writable(args.out, "--out")
+    check_writable(args.plot, "--plot")
+    kw = dict(samples_per_mesh=args.samples_per_mesh) if args.samples_per_mesh is not None else {}
     traj = simulate(
         p,
         t_end=args.t_end,
-        revolutions=None if args.t_end is not None else args.revolutions,
+        revolutions=None if args.t_end is not None else (50.0 if args.revolutions is None else args.revolutions),
         transient_revolutions=args.transient,
         method=args.method,
-        steps_per_mesh=args.steps_per_mesh,
-        save_every=args.save_every,
-        rtol=args.rtol,
+        steps_per_mesh=200 if args.steps_per_mesh is None else args.steps_per_mesh,
+        save_every=1 if args.save_every is None else args.save_every,
+        rtol=1e-9 if args.rtol is None else args.rtol,
+        max_output_bytes=budget,
+        **kw,
     )
     print(f"simulated {len(traj)} outputs of model '{p.model}' to t = {traj.t[-1]:.6g}; {traj.stats['steps']} steps")
     if args.out:
@@ -63,7 +145,6 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     if args.plot:
         from .plots import save_trajectory_figures
 
-        coord = args.coord or ("y1" if p.model == "gear8" else "delta" if p.model == "torsional2" else "x")
         for path in save_trajectory_figures(traj, args.plot, coord, overwrite=args.overwrite):
             print(f"wrote {path}")
     return 0
@@ -74,8 +155,10 @@ def cmd_analyze(args: argparse.Namespace) -> int:
     from .atomic import check_files_in
 
     p = build_params(args)
+    coord = _check_coord(p, args.coord)
     check_files_in(args.out, ANALYSIS_FILES, args.overwrite)
-    an = analyze(p, transient_revolutions=args.transient, samples=args.samples, coord=args.coord,
+    check_writable(args.out, "--out")
+    an = analyze(p, transient_revolutions=args.transient, samples=args.samples, coord=coord,
                  lyapunov_periods=args.lyapunov_periods, rtol=args.rtol)
     cl = an.classification
     print(f"motion: {cl.label} (distinct section points {cl.distinct_points}; contact: {cl.contact})")
@@ -109,6 +192,24 @@ def parse_range(text: str):
         raise GeardynError(f"invalid --range {text!r}: allowed START:STOP:N (e.g. 0:5e-5:201) or a list a,b,c") from None
 
 
+def check_sweep_names(p, names: Sequence[str]) -> None:
+    """Each --param must be a numeric field of the model (or an alias such as T_r):
+    otherwise the error lists the sweepable names and suggests the nearest."""
+    from ._rules import closest, show
+    from .sweep import ALIASES
+
+    cls = type(p)
+    sweepable = [f for f in cls.field_names() if cls.field_info(f)["rule"].kind in ("real", "int")]
+    sweepable += [a for a, fields in ALIASES.items() if all(f in sweepable for f in fields)]
+    for name in names:
+        if name not in sweepable:
+            hint = closest(name, sweepable)
+            raise ParameterError(
+                f"invalid --param {show(name)}" + (f" (did you mean '{hint}'?)" if hint else "")
+                + f": sweepable parameters of the model '{p.model}' are {', '.join(sweepable)}"
+            )
+
+
 def cmd_sweep(args: argparse.Namespace) -> int:
     from .sweep import sweep
 
@@ -118,6 +219,7 @@ def cmd_sweep(args: argparse.Namespace) -> int:
 
         check_output(args.netcdf, "sweep netcdf", args.overwrite, option="--netcdf")
     params = args.param.split(",")
+    check_sweep_names(p, params)
     ranges = [parse_range(r) for r in args.range]
     if len(ranges) != len(params):
         raise GeardynError(f"--param names {len(params)} parameter(s) but --range was given {len(ranges)} time(s)")
@@ -183,13 +285,15 @@ def make_parser() -> argparse.ArgumentParser:
     s = sub.add_parser("simulate", help="integrate a model and write the trajectory (NetCDF) and figures",
                        description="Integrate a model from its static equilibrium and write the trajectory.")
     _param_args(s)
-    s.add_argument("--revolutions", type=float, default=50.0, help="revolutions of gear 1 to record (default 50)")
+    s.add_argument("--revolutions", type=float, help="revolutions of gear 1 to record (default 50)")
     s.add_argument("--transient", type=float, default=0.0, help="revolutions to discard first (default 0)")
     s.add_argument("--t-end", type=float, help="absolute end time in s (instead of --revolutions)")
     s.add_argument("--method", default="dop853", choices=["dop853", "rk4"], help="integrator (default dop853)")
-    s.add_argument("--rtol", type=float, default=1e-9, help="DOP853 relative tolerance (default 1e-9)")
-    s.add_argument("--steps-per-mesh", type=int, default=200, help="RK4 steps per mesh period (default 200)")
-    s.add_argument("--save-every", type=int, default=1, help="record every N-th step (default 1)")
+    s.add_argument("--rtol", type=float, help="DOP853 relative tolerance, 1e-14 ... 1e-2 (default 1e-9)")
+    s.add_argument("--samples-per-mesh", type=int, help="DOP853 outputs per mesh period (default 50)")
+    s.add_argument("--steps-per-mesh", type=int, help="RK4 steps per mesh period (default 200)")
+    s.add_argument("--save-every", type=int, help="RK4: record every N-th step (default 1)")
+    s.add_argument("--max-output", metavar="SIZE", help="memory budget of the recorded trajectory, e.g. 4GiB (default 2GiB)")
     s.add_argument("--out", metavar="FILE.nc", help="write the trajectory as NetCDF")
     s.add_argument("--plot", metavar="DIR", help="write waveform.png and phase_portrait.png into DIR")
     s.add_argument("--coord", help="coordinate to plot (default y1 for the 8-DOF model)")
@@ -203,7 +307,7 @@ def make_parser() -> argparse.ArgumentParser:
     a.add_argument("--samples", type=int, default=100, help="sampled excitation periods = Poincare points (default 100)")
     a.add_argument("--lyapunov-periods", type=int, default=100, help="periods averaged for lambda_max (default 100; 0 = skip)")
     a.add_argument("--coord", help="response to show (default y1 for the 8-DOF model)")
-    a.add_argument("--rtol", type=float, default=1e-9, help="DOP853 relative tolerance (default 1e-9)")
+    a.add_argument("--rtol", type=float, default=1e-9, help="DOP853 relative tolerance, 1e-14 ... 1e-2 (default 1e-9)")
     a.add_argument("--out", required=True, metavar="DIR", help="output folder (four_panel.png, analysis.json, analysis.nc)")
     a.add_argument("--overwrite", action="store_true", help="replace an existing geardyn result of the same kind at the output path(s)")
     a.set_defaults(func=cmd_analyze)
@@ -274,12 +378,12 @@ def main(argv: Sequence[str] | None = None) -> int:
     except Interrupted as e:
         print(f"geardyn: {e}", file=sys.stderr)
         return 130
-    except (GeardynError, ValueError) as e:
-        print(f"geardyn: error: {e}", file=sys.stderr)
-        return 2
     except IntegrationError as e:
         print(f"geardyn: integration failed: {e}", file=sys.stderr)
         return 3
+    except (GeardynError, ValueError) as e:
+        print(f"geardyn: error: {e}", file=sys.stderr)
+        return 2
     except KeyboardInterrupt:
         print("geardyn: interrupted", file=sys.stderr)
         return 130

@@ -1,13 +1,23 @@
-"""Exceptions of geardyn.
+"""Exceptions of geardyn: every error geardyn raises on purpose is a `GeardynError`.
 
-`ParameterError` is a user error (bad input): the CLI prints it as one line.
-`IntegrationError` is a numerical failure (blow-up, step-size collapse, too many
-steps, chattering); it comes from the Rust core with the time and the cause.
+- `ParameterError` (also a `ValueError`): a bad parameter or argument; the
+  message names the field or option, the value and what is allowed. The CLI
+  prints it as one line and exits with 2.
+- `OutputTooLarge` (also a `MemoryError`): a run would record more than its
+  output budget (`max_output_bytes`); the message gives the estimate and the
+  option that reduces it. Raised before any integration starts. Exit code 2.
+- `IntegrationError` (also a `RuntimeError`): a numerical failure (blow-up,
+  step-size collapse, too many steps, chattering) with the time and the cause,
+  from the Rust core. Exit code 3.
+- `Interrupted` (also a `KeyboardInterrupt`): Ctrl-C (SIGINT) stopped a long
+  run; the core stops within a few thousand steps. Exit code 130.
+
+The Rust bindings raise these classes (they look them up in this module), so
+`except RuntimeError` / `except ValueError` / `except KeyboardInterrupt`
+callers keep working.
 """
 
 from __future__ import annotations
-
-from ._core import IntegrationError
 
 
 class GeardynError(Exception):
@@ -18,8 +28,16 @@ class ParameterError(GeardynError, ValueError):
     """A parameter or argument has an invalid value (names field, value, allowed range)."""
 
 
-class Interrupted(GeardynError):
+class OutputTooLarge(GeardynError, MemoryError):
+    """The requested output would exceed the memory budget (gives the estimate and how to reduce it)."""
+
+
+class IntegrationError(GeardynError, RuntimeError):
+    """Numerical failure of an integration (blow-up, step-size collapse, too many steps, chattering)."""
+
+
+class Interrupted(GeardynError, KeyboardInterrupt):
     """A long run was interrupted (Ctrl-C); finished work is kept where stated."""
 
 
-__all__ = ["GeardynError", "ParameterError", "IntegrationError", "Interrupted"]
+__all__ = ["GeardynError", "ParameterError", "OutputTooLarge", "IntegrationError", "Interrupted"]

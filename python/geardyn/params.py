@@ -18,6 +18,23 @@ from . import _rules as R
 from .errors import ParameterError
 
 
+# Plausibility bounds: values a real gear pair can have. Outside them a run can
+# only end in TooManySteps after minutes (e.g. e_r = 1e100 m, 1e-300 r/min), so
+# they are refused up front (docs/numerics.md, "Failure modes").
+#: Most terms of a Fourier stiffness or transmission-error series.
+MAX_TERMS = 10_000
+#: Largest parameter file read (bytes).
+MAX_TOML_BYTES = 1 << 20
+LENGTH = R.upto(1e-2, lo_open=False)  # eccentricities, error amplitude, backlash: [0, 1 cm]
+MASS = R.interval(1e-3, 1e6, False, False)
+INERTIA = R.interval(1e-6, 1e6, False, False)
+STIFFNESS = R.upto(1e11)
+DAMPING = R.upto(1e7, lo_open=False)
+TORQUE_AMP = R.upto(1e7, lo_open=False)
+PHASE = R.within(1e3)
+COEFFS = R.seq(1.0, MAX_TERMS)
+
+
 def _f(default: Any, unit: str, rule: R.Rule, doc: str) -> Any:
     return field(default=default, metadata={"unit": unit, "rule": rule, "doc": doc})
 
@@ -31,17 +48,9 @@ class _ParamSet:
         for f in dataclasses.fields(self):
             v = getattr(self, f.name)
             rule: R.Rule = f.metadata["rule"]
-            if rule.kind == "seq" and isinstance(v, list):
-                object.__setattr__(self, f.name, tuple(v))
-                v = tuple(v)
-            if rule.kind == "real" and isinstance(v, int) and not isinstance(v, bool):
-                object.__setattr__(self, f.name, float(v))
-                v = float(v)
-            if not rule.ok(v):
-                raise ParameterError(
-                    f"invalid parameter '{f.name}' = {v!r} ({f.metadata['unit'] or 'dimensionless'}): "
-                    f"allowed {rule.allowed}"
-                )
+            w = rule.check(f.name, v, unit=f.metadata["unit"], what="parameter")
+            if w is not v:
+                object.__setattr__(self, f.name, w)
         self._check_relations()
 
     def _check_relations(self) -> None:  # pragma: no cover - overridden
@@ -62,12 +71,15 @@ class _ParamSet:
     @classmethod
     def _unknown(cls, name: str) -> str:
         hint = R.closest(name, cls.field_names())
-        msg = f"unknown parameter '{name}' for {cls.__name__}"
+        shown = name if isinstance(name, str) and len(name) <= R.SHOW_LIMIT else R.show(name)
+        msg = f"unknown parameter '{shown}' for {cls.__name__}"
         return msg + (f" (did you mean '{hint}'?)" if hint else f"; known: {', '.join(cls.field_names())}")
 
     @classmethod
     def from_dict(cls, data: Mapping[str, Any], base: "_ParamSet | None" = None):
         """Builds a set from a mapping; unknown keys are rejected with a hint."""
+        if not isinstance(data, Mapping):
+            raise ParameterError(f"invalid parameters {R.show(data)}: allowed a mapping of field names to values")
         for k in data:
             if k not in cls.field_names():
                 raise ParameterError(cls._unknown(k))
@@ -104,7 +116,10 @@ class _ParamSet:
         """A table of every field with its value, unit and meaning."""
         rows = []
         for f in dataclasses.fields(self):  # type: ignore[arg-type]
-            rows.append(f"{f.name:<14} {getattr(self, f.name)!s:<22} {f.metadata['unit']:<10} {f.metadata['doc']}")
+            rows.append(
+                f"{f.name:<14} {R.show(getattr(self, f.name), 40):<22} {f.metadata['unit']:<10} {f.metadata['doc']}"
+                f" (allowed: {f.metadata['rule'].allowed})"
+            )
         return "\n".join(rows)
 
     def _memo(self, name: str, make):
@@ -136,52 +151,52 @@ class GearParams(_ParamSet):
     MODELS: ClassVar[tuple[str, ...]] = ("gear8", "torsional2")
 
     model: str = _f("gear8", "", R.choice("gear8", "torsional2"), "model: 8-DOF lateral-torsional or 2-DOF torsional (Eq. 8)")
-    z1: int = _f(20, "", R.TEETH, "teeth of the driving gear")
-    z2: int = _f(20, "", R.TEETH, "teeth of the driven gear")
-    rb1: float = _f(0.1, "m", R.POSITIVE, "base radius of the driving gear")
-    rb2: float = _f(0.1, "m", R.POSITIVE, "base radius of the driven gear")
-    m1: float = _f(100.0, "kg", R.POSITIVE, "mass of the driving gear")
-    m2: float = _f(100.0, "kg", R.POSITIVE, "mass of the driven gear")
-    J1: float = _f(1.0, "kg m^2", R.POSITIVE, "moment of inertia of the driving gear")
-    J2: float = _f(1.0, "kg m^2", R.POSITIVE, "moment of inertia of the driven gear")
-    Jd: float = _f(0.3, "kg m^2", R.POSITIVE, "moment of inertia of the input (driver)")
-    Jl: float = _f(0.3, "kg m^2", R.POSITIVE, "moment of inertia of the output (load)")
+    z1: int = _f(20, "", R.integer(1, 1000), "teeth of the driving gear")
+    z2: int = _f(20, "", R.integer(1, 1000), "teeth of the driven gear")
+    rb1: float = _f(0.1, "m", R.interval(1e-4, 10.0, False, False), "base radius of the driving gear")
+    rb2: float = _f(0.1, "m", R.interval(1e-4, 10.0, False, False), "base radius of the driven gear")
+    m1: float = _f(100.0, "kg", MASS, "mass of the driving gear")
+    m2: float = _f(100.0, "kg", MASS, "mass of the driven gear")
+    J1: float = _f(1.0, "kg m^2", INERTIA, "moment of inertia of the driving gear")
+    J2: float = _f(1.0, "kg m^2", INERTIA, "moment of inertia of the driven gear")
+    Jd: float = _f(0.3, "kg m^2", INERTIA, "moment of inertia of the input (driver)")
+    Jl: float = _f(0.3, "kg m^2", INERTIA, "moment of inertia of the output (load)")
     alpha_deg: float = _f(20.0, "deg", R.interval(0.0, 90.0), "pressure angle")
-    km: float = _f(5e8, "N/m", R.POSITIVE, "mean mesh stiffness")
-    cm: float = _f(1.2e3, "N s/m", R.NONNEG, "mesh damping")
-    rho1: float = _f(1.5e-5, "m", R.NONNEG, "eccentricity of the driving gear")
-    rho2: float = _f(1.5e-5, "m", R.NONNEG, "eccentricity of the driven gear")
-    kt1: float = _f(9e6, "N m/rad", R.POSITIVE, "torsional stiffness of shaft 1 (driver to gear 1)")
-    kt2: float = _f(9e6, "N m/rad", R.POSITIVE, "torsional stiffness of shaft 2 (gear 2 to load)")
-    ct1: float = _f(4e2, "N m s/rad", R.NONNEG, "torsional damping of shaft 1")
-    ct2: float = _f(4e2, "N m s/rad", R.NONNEG, "torsional damping of shaft 2")
-    kx1: float = _f(1e8, "N/m", R.POSITIVE, "lateral stiffness of bearing 1, x")
-    ky1: float = _f(1e8, "N/m", R.POSITIVE, "lateral stiffness of bearing 1, y")
-    kx2: float = _f(1e8, "N/m", R.POSITIVE, "lateral stiffness of bearing 2, x")
-    ky2: float = _f(1e8, "N/m", R.POSITIVE, "lateral stiffness of bearing 2, y")
-    cx1: float = _f(5e2, "N s/m", R.NONNEG, "lateral damping of bearing 1, x")
-    cy1: float = _f(5e2, "N s/m", R.NONNEG, "lateral damping of bearing 1, y")
-    cx2: float = _f(5e2, "N s/m", R.NONNEG, "lateral damping of bearing 2, x")
-    cy2: float = _f(5e2, "N s/m", R.NONNEG, "lateral damping of bearing 2, y")
-    em: float = _f(2e-5, "m", R.FINITE, "mean static transmission error")
-    er: float = _f(3e-5, "m", R.NONNEG, "amplitude of the static transmission error (error fluctuation)")
-    Tdm: float = _f(400.0, "N m", R.FINITE, "mean driving torque")
-    Tlm: float = _f(400.0, "N m", R.FINITE, "mean load torque")
-    Tdr: float = _f(300.0, "N m", R.NONNEG, "amplitude of the driving torque fluctuation")
-    Tlr: float = _f(300.0, "N m", R.NONNEG, "amplitude of the load torque fluctuation")
-    b: float = _f(4e-5, "m", R.NONNEG, "half of the gear backlash")
-    g: float = _f(9.81, "m/s^2", R.FINITE, "gravity (acts along -y)")
+    km: float = _f(5e8, "N/m", STIFFNESS, "mean mesh stiffness")
+    cm: float = _f(1.2e3, "N s/m", DAMPING, "mesh damping")
+    rho1: float = _f(1.5e-5, "m", LENGTH, "eccentricity of the driving gear")
+    rho2: float = _f(1.5e-5, "m", LENGTH, "eccentricity of the driven gear")
+    kt1: float = _f(9e6, "N m/rad", STIFFNESS, "torsional stiffness of shaft 1 (driver to gear 1)")
+    kt2: float = _f(9e6, "N m/rad", STIFFNESS, "torsional stiffness of shaft 2 (gear 2 to load)")
+    ct1: float = _f(4e2, "N m s/rad", DAMPING, "torsional damping of shaft 1")
+    ct2: float = _f(4e2, "N m s/rad", DAMPING, "torsional damping of shaft 2")
+    kx1: float = _f(1e8, "N/m", STIFFNESS, "lateral stiffness of bearing 1, x")
+    ky1: float = _f(1e8, "N/m", STIFFNESS, "lateral stiffness of bearing 1, y")
+    kx2: float = _f(1e8, "N/m", STIFFNESS, "lateral stiffness of bearing 2, x")
+    ky2: float = _f(1e8, "N/m", STIFFNESS, "lateral stiffness of bearing 2, y")
+    cx1: float = _f(5e2, "N s/m", DAMPING, "lateral damping of bearing 1, x")
+    cy1: float = _f(5e2, "N s/m", DAMPING, "lateral damping of bearing 1, y")
+    cx2: float = _f(5e2, "N s/m", DAMPING, "lateral damping of bearing 2, x")
+    cy2: float = _f(5e2, "N s/m", DAMPING, "lateral damping of bearing 2, y")
+    em: float = _f(2e-5, "m", R.within(1e-2), "mean static transmission error")
+    er: float = _f(3e-5, "m", LENGTH, "amplitude of the static transmission error (error fluctuation)")
+    Tdm: float = _f(400.0, "N m", R.within(1e7), "mean driving torque")
+    Tlm: float = _f(400.0, "N m", R.within(1e7), "mean load torque")
+    Tdr: float = _f(300.0, "N m", TORQUE_AMP, "amplitude of the driving torque fluctuation")
+    Tlr: float = _f(300.0, "N m", TORQUE_AMP, "amplitude of the load torque fluctuation")
+    b: float = _f(4e-5, "m", LENGTH, "half of the gear backlash")
+    g: float = _f(9.81, "m/s^2", R.within(1e3), "gravity (acts along -y)")
     eps: float = _f(1.557, "", R.interval(1.0, 2.0), "contact ratio (rectangular stiffness)")
-    kd_ks: float = _f(1.5, "", R.Rule("real", lo=1.0, lo_open=False), "double- to single-tooth stiffness ratio")
-    phi_m: float = _f(0.0, "rad", R.FINITE, "phase of the static transmission error")
-    phi_d: float = _f(0.0, "rad", R.FINITE, "phase of the driving torque fluctuation")
-    phi_l: float = _f(0.0, "rad", R.FINITE, "phase of the load torque fluctuation")
-    speed_rpm: float = _f(800.0, "r/min", R.POSITIVE, "input (driving gear) speed")
+    kd_ks: float = _f(1.5, "", R.interval(1.0, 10.0, False, False), "double- to single-tooth stiffness ratio")
+    phi_m: float = _f(0.0, "rad", PHASE, "phase of the static transmission error")
+    phi_d: float = _f(0.0, "rad", PHASE, "phase of the driving torque fluctuation")
+    phi_l: float = _f(0.0, "rad", PHASE, "phase of the load torque fluctuation")
+    speed_rpm: float = _f(800.0, "r/min", R.interval(0.1, 1e5, False, False), "input (driving gear) speed")
     stiffness: str = _f("rectangular", "", R.choice("rectangular", "harmonic", "fourier", "constant"), "shape of the mesh stiffness k(t)")
-    phi_k: float = _f(0.0, "rad", R.FINITE, "phase of the mesh stiffness (time shift phi_k / w_m)")
+    phi_k: float = _f(0.0, "rad", PHASE, "phase of the mesh stiffness (time shift phi_k / w_m)")
     k_amp: float = _f(0.2, "", R.interval(-1.0, 1.0), "relative amplitude a of the harmonic stiffness k_m (1 + a cos(w_m t + phi_k))")
-    k_cos: tuple = _f((), "", R.SEQ, "relative cosine coefficients of the Fourier stiffness")
-    k_sin: tuple = _f((), "", R.SEQ, "relative sine coefficients of the Fourier stiffness")
+    k_cos: tuple = _f((), "", COEFFS, "relative cosine coefficients of the Fourier stiffness")
+    k_sin: tuple = _f((), "", COEFFS, "relative sine coefficients of the Fourier stiffness")
     mesh_damping: str = _f("contact", "", R.choice("contact", "always"), "mesh damping only in contact (Eq. 3) or always on (Eq. 8)")
 
     def _check_relations(self) -> None:
@@ -241,12 +256,12 @@ class SdofParams(_ParamSet):
     MODELS: ClassVar[tuple[str, ...]] = ("sdof",)
 
     model: str = _f("sdof", "", R.choice("sdof"), "model: dimensionless single-DOF gear pair")
-    zeta: float = _f(0.05, "", R.NONNEG, "damping ratio")
-    fm: float = _f(0.1, "", R.FINITE, "mean dimensionless load F_m")
-    omega: float = _f(0.5, "", R.POSITIVE, "dimensionless mesh frequency Omega")
-    b: float = _f(1.0, "", R.NONNEG, "dimensionless half-backlash")
-    k_cos: tuple = _f((-0.2, -0.1, -0.05), "", R.SEQ, "relative cosine coefficients of k(tau)")
-    ft: tuple = _f((0.01, 0.004, 0.002), "", R.SEQ, "transmission-error harmonics F_ti")
+    zeta: float = _f(0.05, "", R.upto(10.0, lo_open=False), "damping ratio")
+    fm: float = _f(0.1, "", R.within(100.0), "mean dimensionless load F_m")
+    omega: float = _f(0.5, "", R.interval(0.01, 100.0, False, False), "dimensionless mesh frequency Omega")
+    b: float = _f(1.0, "", R.upto(100.0, lo_open=False), "dimensionless half-backlash")
+    k_cos: tuple = _f((-0.2, -0.1, -0.05), "", COEFFS, "relative cosine coefficients of k(tau)")
+    ft: tuple = _f((0.01, 0.004, 0.002), "", R.seq(100.0, MAX_TERMS), "transmission-error harmonics F_ti")
 
     def _check_relations(self) -> None:
         total = sum(abs(a) for a in self.k_cos)
@@ -273,17 +288,19 @@ ParamSet = GearParams | SdofParams
 _CLASSES: dict[str, type] = {"gear8": GearParams, "torsional2": GearParams, "sdof": SdofParams}
 
 
-def params_class(model: str) -> type:
+def params_class(model: Any) -> type:
     """The parameter class of a model name."""
-    try:
+    if isinstance(model, str) and model in _CLASSES:
         return _CLASSES[model]
-    except KeyError:
-        raise ParameterError(f"invalid parameter 'model' = {model!r}: allowed one of {', '.join(map(repr, _CLASSES))}") from None
+    raise ParameterError(f"invalid parameter 'model' = {R.show(model)}: allowed one of {', '.join(map(repr, _CLASSES))}")
 
 
 def load_params(path: str | Path, base: ParamSet | None = None) -> ParamSet:
     """Reads a TOML parameter file. Keys not given take the values of `base`
-    (default: the preset of the file's `model`, `zhou2015` for gear models)."""
+    (default: the preset of the file's `model`, `zhou2015` for gear models).
+
+    Errors name the file and, for a bad key or value, its line. A file larger
+    than `MAX_TOML_BYTES` (1 MiB) or without any parameter is refused."""
     try:
         import tomllib
     except ModuleNotFoundError:  # Python < 3.11
@@ -291,24 +308,70 @@ def load_params(path: str | Path, base: ParamSet | None = None) -> ParamSet:
 
     p = Path(path)
     try:
-        data = tomllib.loads(p.read_text())
+        size = p.stat().st_size
+        if size > MAX_TOML_BYTES:
+            raise ParameterError(
+                f"parameter file '{p}' is {size} bytes: allowed at most {MAX_TOML_BYTES} bytes (1 MiB)"
+            )
+        text = p.read_bytes().decode("utf-8")
     except FileNotFoundError:
         raise ParameterError(f"parameter file '{p}' does not exist") from None
+    except UnicodeDecodeError as e:
+        raise ParameterError(f"parameter file '{p}' is not UTF-8 text ({e.reason} at byte {e.start})") from None
+    except OSError as e:
+        raise ParameterError(f"parameter file '{p}' cannot be read: {e.strerror or e}") from None
+    try:
+        data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as e:
-        raise ParameterError(f"parameter file '{p}' is not valid TOML: {e}") from None
+        raise ParameterError(f"parameter file '{p}' is not valid TOML: {R.clip(str(e), 200)}") from None
+    if not data:
+        raise ParameterError(f"parameter file '{p}' holds no parameters (an empty file is refused; write NAME = VALUE lines)")
+
+    def where(key: Any) -> str:
+        line = _line_of(text, key)
+        return f"parameter file '{p}'" + (f", line {line}" if line else "")
+
     model = data.get("model", base.model if base is not None else "gear8")
-    cls = params_class(model)
+    try:
+        cls = params_class(model)
+    except ParameterError as e:
+        raise ParameterError(f"{where('model')}: {e}") from None
+    for k, v in data.items():
+        if k not in cls.field_names():
+            raise ParameterError(f"{where(k)}: {cls._unknown(k)}")
+        info = cls.field_info(k)
+        try:
+            info["rule"].check(k, v, unit=info["unit"], what="parameter")
+        except ParameterError as e:
+            raise ParameterError(f"{where(k)}: {e}") from None
     if base is None or not isinstance(base, cls):
         from . import presets
 
         base = presets.default_for(model)
-    return cls.from_dict(data, base=base)
+    try:
+        return cls.from_dict(data, base=base)
+    except ParameterError as e:  # a relation between fields (e.g. rb2 = rb1 z2 / z1)
+        named = next((k for k in data if f"'{k}'" in str(e)), None)
+        raise ParameterError(f"{where(named) if named else f'parameter file {chr(39)}{p}{chr(39)}'}: {e}") from None
+
+
+def _line_of(text: str, key: Any) -> int | None:
+    """The line (1-based) where `key` is assigned in a TOML text, if found."""
+    import re
+
+    if not isinstance(key, str):
+        return None
+    pat = re.compile(r"^\s*(?:" + re.escape(key) + r"|\"" + re.escape(key) + r"\"|'" + re.escape(key) + r"')\s*=")
+    for i, line in enumerate(text.splitlines(), 1):
+        if pat.match(line):
+            return i
+    return None
 
 
 def parse_assignment(text: str, cls: type = GearParams) -> tuple[str, Any]:
     """Parses a `name=value` string (CLI `--set`) into a typed pair."""
     if "=" not in text:
-        raise ParameterError(f"--set expects NAME=VALUE, got {text!r}")
+        raise ParameterError(f"--set expects NAME=VALUE, got {R.show(text)}")
     name, raw = (s.strip() for s in text.split("=", 1))
     info = cls.field_info(name)
     rule: R.Rule = info["rule"]
@@ -324,5 +387,5 @@ def parse_assignment(text: str, cls: type = GearParams) -> tuple[str, Any]:
         else:
             value = raw
     except ValueError:
-        raise ParameterError(f"invalid parameter '{name}' = {raw!r}: allowed {rule.allowed}") from None
+        raise ParameterError(f"invalid parameter '{name}' = {R.show(raw)}: allowed {rule.allowed}") from None
     return name, value

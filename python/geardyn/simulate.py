@@ -1,36 +1,91 @@
-"""Time integration from Python: `simulate` and the start state."""
+"""Time integration from Python: `simulate` and the start state.
+
+Every argument is checked before any integration starts (one `ParameterError`
+naming the argument, the value and what is allowed), and the memory of the
+recorded outputs is estimated first: a run that would record more than
+`max_output_bytes` (default 2 GiB) is refused with `OutputTooLarge`, giving the
+estimate and the argument that reduces it.
+"""
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from typing import Any, Sequence
 
 import numpy as np
 
 from . import _core
-from .errors import ParameterError
+from . import _rules as R
+from .errors import OutputTooLarge, ParameterError
 from .params import GearParams, SdofParams
 from .trajectory import Trajectory
 
 METHODS = ("dop853", "rk4")
 
+#: Default memory budget of the recorded outputs of one call (bytes).
+DEFAULT_MAX_OUTPUT_BYTES = 2 << 30
 
-def check_method(method: str) -> None:
-    if method not in METHODS:
-        raise ParameterError(f"invalid argument 'method' = {method!r}: allowed one of {', '.join(map(repr, METHODS))}")
+#: Allowed DOP853 relative tolerances: below 1e-14 the step collapses to
+#: round-off; above 1e-2 the events and the dynamics are not resolved.
+RTOL = R.interval(1e-14, 1e-2, False, False)
+#: Absolute times (s): |t| <= 1e9 s keeps a step of 1e-6 s above 16 ulp(t).
+TIME = R.within(1e9)
+REVOLUTIONS = R.upto(1e9)
+TRANSIENT = R.upto(1e9, lo_open=False)
+STEPS_PER_MESH = R.integer(1, 1_000_000)
+SAMPLES_PER_MESH = R.integer(1, 100_000)
+SAVE_EVERY = R.integer(1, 1 << 62)
+MAX_STEPS = R.integer(1, 10**12)
+OUTPUT_BYTES = R.Rule("real", lo=0.0)
+
+
+def check_method(method: Any) -> str:
+    return R.choice(*METHODS).check("method", method)
+
+
+def check_params(p: Any) -> None:
+    """A ParameterError unless `p` is a parameter set (GearParams / SdofParams)."""
+    if isinstance(p, (GearParams, SdofParams)):
+        return
+    hint = " (a dict: GearParams.from_dict(d, base=geardyn.presets.zhou2015()))" if isinstance(p, Mapping) else ""
+    raise ParameterError(
+        f"invalid argument 'p' = {R.show(p)}: allowed a parameter set, e.g. geardyn.presets.zhou2015() "
+        f"or GearParams(...){hint}"
+    )
 
 
 def model_info(p: GearParams | SdofParams) -> dict:
     """Dimension, state/observable names and periods of the model of `p`."""
+    check_params(p)
     return p._memo("model_info", lambda: _core.model_info(p.model, p.core_dict()))
 
 
 def static_equilibrium(p: GearParams | SdofParams) -> np.ndarray:
     """Static equilibrium under the mean loads, mean stiffness and full contact,
     zero velocities (rigid-body mode pinned by th1 = 0). See docs/model.md."""
+    check_params(p)
     try:
         return p._memo("x_eq", lambda: _core.static_equilibrium(p.model, p.core_dict())).copy()
     except ValueError as e:
         raise ParameterError(str(e)) from None
+
+
+def format_bytes(n: float) -> str:
+    """`n` bytes as a short text (GiB, MiB, KiB)."""
+    for unit, size in (("GiB", 1 << 30), ("MiB", 1 << 20), ("KiB", 1 << 10)):
+        if n >= size:
+            return f"{n / size:.3g} {unit}"
+    return f"{int(n)} bytes"
+
+
+def check_output_size(n_outputs: float, values: int, budget: float, reduce: str, what: str = "the trajectory") -> None:
+    """OutputTooLarge if `n_outputs` rows of `values` float64 exceed `budget` bytes."""
+    need = float(n_outputs) * values * 8
+    if need > budget:
+        raise OutputTooLarge(
+            f"{what} would hold {n_outputs:.4g} outputs of {values} values ({format_bytes(need)}), over the "
+            f"output budget max_output_bytes = {format_bytes(budget)}: {reduce}"
+        )
 
 
 def simulate(
@@ -49,6 +104,7 @@ def simulate(
     samples_per_mesh: int | None = 50,
     t_eval: Sequence[float] | np.ndarray | None = None,
     max_steps: int = 50_000_000,
+    max_output_bytes: float = DEFAULT_MAX_OUTPUT_BYTES,
 ) -> Trajectory:
     """Integrates the model of `p` and returns the recorded `Trajectory`.
 
@@ -57,73 +113,113 @@ def simulate(
     p : parameter set (`geardyn.presets.zhou2015()`, ...); `p.model` picks the model.
     t_end : absolute end time (s). The run covers [t0, t_end]; excitations use absolute time.
     x0 : start state (16 values for the 8-DOF model); default: `static_equilibrium(p)`.
-    t0 : start time (s).
+    t0 : start time (s), |t0| <= 1e9.
     method : "dop853" (default: adaptive 8th order, contact events located, lands on
         every stiffness switch) or "rk4" (fixed step, paper-faithful).
-    steps_per_mesh : RK4 steps per mesh period, dt = T_m / steps_per_mesh.
+    steps_per_mesh : RK4 steps per mesh period, dt = T_m / steps_per_mesh (1 ... 1e6).
     save_every : RK4: record every N-th step (the first and last state always).
-    rtol, atol : DOP853 relative tolerance and absolute tolerances (one per state;
-        default rtol times the model's state scale, see docs/numerics.md).
+    rtol, atol : DOP853 relative tolerance (1e-14 <= rtol <= 1e-2) and absolute
+        tolerances (one positive value per state; default rtol times the model's
+        state scale, see docs/numerics.md).
     samples_per_mesh : DOP853: uniform outputs per mesh period from the dense
         output (None: the natural step ends, which are not uniform).
-    t_eval : DOP853: explicit output times (absolute), instead of samples_per_mesh.
-    max_steps : DOP853: step limit before an IntegrationError.
+    t_eval : DOP853: explicit output times (absolute, increasing, inside the
+        recorded window [t0 + transient, t_end]), instead of samples_per_mesh.
+    max_steps : step limit (DOP853: attempts, else an IntegrationError; RK4: the
+        run is refused up front if it needs more steps).
     revolutions : instead of `t_end`, record this many revolutions of gear 1 ...
     transient_revolutions : ... after discarding this many (integrated, not recorded).
+    max_output_bytes : memory budget of the recorded outputs (default 2 GiB):
+        a larger run is refused with `OutputTooLarge` before it starts.
+
+    Ctrl-C stops a long run with `geardyn.Interrupted` (within ~0.1 s).
     """
-    check_method(method)
-    _positive_int("steps_per_mesh", steps_per_mesh)
-    _positive_int("save_every", save_every)
-    if not (np.isfinite(transient_revolutions) and transient_revolutions >= 0):
-        raise ParameterError(f"invalid argument 'transient_revolutions' = {transient_revolutions!r}: allowed a number >= 0")
+    check_params(p)
+    method = check_method(method)
+    steps_per_mesh = STEPS_PER_MESH.check("steps_per_mesh", steps_per_mesh)
+    save_every = SAVE_EVERY.check("save_every", save_every)
+    transient_revolutions = TRANSIENT.check("transient_revolutions", transient_revolutions)
+    t0 = TIME.check("t0", t0)
+    max_steps = MAX_STEPS.check("max_steps", max_steps)
+    budget = OUTPUT_BYTES.check("max_output_bytes", max_output_bytes)
     if (t_end is None) == (revolutions is None):
         raise ParameterError("give exactly one of 't_end' (absolute end time, s) and 'revolutions'")
-    t_rev = p.revolution_period
-    t_rec = float(t0) + transient_revolutions * t_rev
+    info = model_info(p)
+    dim, nobs = info["dim"], len(info["observable_names"])
+    t_rev = info["revolution_period"]
+    t_rec = t0 + transient_revolutions * t_rev
     if revolutions is not None:
-        if not (np.isfinite(revolutions) and revolutions > 0):
-            raise ParameterError(f"invalid argument 'revolutions' = {revolutions!r}: allowed a number > 0")
+        revolutions = REVOLUTIONS.check("revolutions", revolutions)
         t_end = t_rec + revolutions * t_rev
-    assert t_end is not None
+    else:
+        t_end = TIME.check("t_end", t_end)
     if not (np.isfinite(t_end) and t_end > t_rec):
         raise ParameterError(
-            f"invalid argument 't_end' = {t_end!r}: allowed an absolute time > t0 + transient = {t_rec!r} s"
+            f"invalid argument 't_end' = {R.show(t_end)}: allowed an absolute time > t0 + transient = {t_rec!r} s"
         )
+    x = _start_state(p, x0, dim)
+    per_output = 1 + dim + nobs + 1  # t, the state, the observables, the output time asked for
     d = p.core_dict()
-    info = model_info(p)
-    x = _start_state(p, x0, info["dim"])
+    tm = info["mesh_period"]
     if method == "rk4":
-        dt = info["mesh_period"] / steps_per_mesh
+        dt = tm / steps_per_mesh
+        nsteps = (t_end - t0) / dt
+        if nsteps > max_steps:
+            raise ParameterError(
+                f"RK4 would take {nsteps:.4g} steps (steps_per_mesh = {steps_per_mesh}), more than "
+                f"max_steps = {max_steps}: fewer revolutions, fewer steps_per_mesh or a larger max_steps"
+            )
+        n_rec = np.floor((t_end - t_rec) / dt) / save_every + 2
+        check_output_size(n_rec, per_output, budget, "raise save_every, fewer revolutions or a shorter window")
+        max_out = int(n_rec) + 2
         if t_rec > t0:
-            _, xt, _ = _core.integrate_rk4(p.model, d, x, float(t0), t_rec, dt, 1 << 62)
+            _, xt, _ = _core.integrate_rk4(p.model, d, x, t0, t_rec, dt, 1 << 62, max_outputs=4)
             x = np.ascontiguousarray(xt[-1])
-        t, xs, stats = _core.integrate_rk4(p.model, d, x, t_rec, float(t_end), dt, int(save_every))
+        t, xs, stats = _core.integrate_rk4(p.model, d, x, t_rec, float(t_end), dt, save_every, max_outputs=max_out)
     else:
-        if not (np.isfinite(rtol) and 1e-15 <= rtol < 1):
-            raise ParameterError(f"invalid argument 'rtol' = {rtol!r}: allowed 1e-15 <= rtol < 1")
+        rtol = RTOL.check("rtol", rtol)
         at = None
         if atol is not None:
-            at = np.ascontiguousarray(np.asarray(atol, dtype=float).ravel())
-            if at.shape != (info["dim"],) or not np.all(at > 0):
-                raise ParameterError(f"invalid argument 'atol': allowed {info['dim']} positive values")
-        if t_rec > t0:
-            _, xt, _ = _core.integrate_dop853(p.model, d, x, float(t0), t_rec, rtol=rtol, atol=at,
-                                              t_eval=np.array([t_rec]), max_steps=max_steps)
-            x = np.ascontiguousarray(xt[-1])
+            at = _array("atol", atol, (dim,), f"{dim} finite values > 0")
+            if not np.all(at > 0):
+                raise ParameterError(f"invalid argument 'atol' = {R.show(atol)}: allowed {dim} finite values > 0")
+        _min_steps_check(p, t_end - t0, tm, max_steps)
+        te = None
         if t_eval is not None:
-            te = np.ascontiguousarray(np.asarray(t_eval, dtype=float).ravel())
-            if np.any(np.diff(te) < 0) or not np.all(np.isfinite(te)):
-                raise ParameterError("invalid argument 't_eval': allowed finite, increasing times")
+            te = _array("t_eval", t_eval, None, "a 1-D list of finite, increasing times")
+            if np.any(np.diff(te) < 0):
+                raise ParameterError(f"invalid argument 't_eval' = {R.show(t_eval)}: allowed increasing times")
+            if te.size and (te[0] < t_rec or te[-1] > t_end):
+                raise ParameterError(
+                    f"invalid argument 't_eval': times from {float(te[0])!r} to {float(te[-1])!r} s given, allowed times in the "
+                    f"recorded window [{t_rec!r}, {t_end!r}] s"
+                )
+            check_output_size(te.size + 2, per_output, budget, "fewer t_eval times")
+            max_out = te.size + 2
         elif samples_per_mesh is not None:
-            _positive_int("samples_per_mesh", samples_per_mesh)
-            h = info["mesh_period"] / samples_per_mesh
-            n = int(np.floor((t_end - t_rec) / h * (1 + 1e-12)))
+            samples_per_mesh = SAMPLES_PER_MESH.check("samples_per_mesh", samples_per_mesh)
+            h = tm / samples_per_mesh
+            n = int(min(np.floor((t_end - t_rec) / h * (1 + 1e-12)), 1e18))
+            check_output_size(n + 2, per_output, budget,
+                              "lower samples_per_mesh (CLI --samples-per-mesh), fewer revolutions or a shorter window")
             te = t_rec + h * np.arange(1, n + 1)
             te = te[te < t_end - 1e-9 * h]  # t_end itself is always output, once
-        else:
-            te = None
-        t, xs, stats = _core.integrate_dop853(p.model, d, x, t_rec, float(t_end), rtol=rtol, atol=at, t_eval=te,
-                                              max_steps=max_steps)
+            max_out = te.size + 2
+        else:  # natural step ends: the count is known only as the run goes
+            max_out = max(int(budget // (per_output * 8)), 2)
+        if t_rec > t0:
+            _, xt, _ = _core.integrate_dop853(p.model, d, x, t0, t_rec, rtol=rtol, atol=at,
+                                              t_eval=np.array([t_rec]), max_steps=max_steps, max_outputs=4)
+            x = np.ascontiguousarray(xt[-1])
+        try:
+            t, xs, stats = _core.integrate_dop853(p.model, d, x, t_rec, float(t_end), rtol=rtol, atol=at, t_eval=te,
+                                                  max_steps=max_steps, max_outputs=max_out)
+        except OutputTooLarge:
+            raise OutputTooLarge(
+                f"the trajectory reached {max_out} outputs of {per_output} values, the output budget "
+                f"max_output_bytes = {format_bytes(budget)}: give samples_per_mesh or t_eval, fewer revolutions "
+                "or a shorter window"
+            ) from None
     return Trajectory(
         t=t,
         x=xs,
@@ -135,17 +231,34 @@ def simulate(
     )
 
 
+def _min_steps_check(p: Any, span: float, tm: float, max_steps: int) -> None:
+    """DOP853 lands on both stiffness switches of every mesh period of the
+    rectangular stiffness: a run needing more than `max_steps` for that alone
+    is refused at once instead of failing after max_steps steps."""
+    if getattr(p, "stiffness", None) == "rectangular":
+        need = 2.0 * span / tm
+        if need > max_steps:
+            raise ParameterError(
+                f"the run spans {span / tm:.4g} mesh periods and needs at least {need:.4g} steps (two stiffness "
+                f"switches per mesh period), more than max_steps = {max_steps}: fewer revolutions or a larger max_steps"
+            )
+
+
+def _array(name: str, v: Any, shape: tuple | None, allowed: str) -> np.ndarray:
+    """`v` as a contiguous float array of `shape` (1-D if None), all finite."""
+    try:
+        a = np.asarray(v, dtype=float)
+    except (TypeError, ValueError, OverflowError):
+        raise ParameterError(f"invalid argument '{name}' = {R.show(v)}: allowed {allowed}") from None
+    if shape is None and a.ndim == 0:
+        a = a.reshape(1)
+    if (shape is not None and a.shape != shape) or (shape is None and a.ndim != 1) or not np.all(np.isfinite(a)):
+        got = f" (shape {a.shape})" if a.size <= 8 and (a.ndim != 1 or shape is not None and a.shape != shape) else ""
+        raise ParameterError(f"invalid argument '{name}' = {R.show(v)}{got}: allowed {allowed}")
+    return np.ascontiguousarray(a)
+
+
 def _start_state(p: Any, x0: Any, dim: int) -> np.ndarray:
     if x0 is None:
         return static_equilibrium(p)
-    x = np.ascontiguousarray(np.asarray(x0, dtype=float).ravel())
-    if x.shape != (dim,):
-        raise ParameterError(f"invalid argument 'x0': {x.size} values given, the model '{p.model}' has {dim} states")
-    if not np.all(np.isfinite(x)):
-        raise ParameterError("invalid argument 'x0': all values must be finite")
-    return x
-
-
-def _positive_int(name: str, v: Any) -> None:
-    if not isinstance(v, (int, np.integer)) or isinstance(v, bool) or v < 1:
-        raise ParameterError(f"invalid argument '{name}' = {v!r}: allowed an integer >= 1")
+    return _array("x0", x0, (dim,), f"{dim} finite values (the states of the model '{p.model}')")

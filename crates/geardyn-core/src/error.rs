@@ -15,8 +15,12 @@ pub enum GearError {
     Chattering { t: f64, events: u64, window: f64 },
     #[error("invalid argument: {0}")]
     InvalidArgument(String),
-    #[error("interrupted")]
-    Interrupted,
+    #[error("interrupted at t = {t:.9e} s")]
+    Interrupted { t: f64 },
+    #[error("the recorded output reached its limit of {limit} outputs (memory budget); record fewer outputs")]
+    OutputLimit { limit: u64 },
+    #[error("could not allocate {bytes} bytes for the output; record fewer outputs")]
+    OutOfMemory { bytes: u64 },
 }
 
 pub type Result<T> = std::result::Result<T, GearError>;

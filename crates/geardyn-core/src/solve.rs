@@ -3,7 +3,7 @@
 
 use crate::error::Result;
 use crate::integrate::dop853::{self, Dop853Options};
-use crate::integrate::{rk4, Observer, Stats};
+use crate::integrate::{rk4, Interrupt, Observer, Stats};
 use crate::model::Model;
 
 /// An integration method with its settings.
@@ -34,6 +34,15 @@ impl Method {
         match self {
             Method::Rk4 { dt } => Method::Rk4 { dt: *dt },
             Method::Dop853(o) => Method::Dop853(Dop853Options { t_eval, ..o.clone() }),
+        }
+    }
+
+    /// The same method, stopped by `interrupt` (DOP853 only: RK4 runs of the
+    /// analyses are not interruptible; `rk4::integrate_with` is).
+    pub fn with_interrupt(&self, interrupt: Interrupt) -> Self {
+        match self {
+            Method::Rk4 { dt } => Method::Rk4 { dt: *dt },
+            Method::Dop853(o) => Method::Dop853(Dop853Options { interrupt, ..o.clone() }),
         }
     }
 

@@ -2,16 +2,15 @@
 //! exponents, sweeps. Arrays in and out; the GIL is released while the core runs.
 
 use crate::convert::{build_model, AnyModel};
-use crate::{check_dim, finish, stats_dict, to_py_err, Out};
+use crate::{check_dim, finish, stats_dict, to_py_err, Out, SignalWatch};
 use geardyn_core::analysis::lyapunov::{self, LyapunovOptions};
 use geardyn_core::analysis::steady::{self, SteadyOptions};
 use geardyn_core::analysis::sweep::{self, MethodSpec, PointResult, SweepSpec};
 use geardyn_core::integrate::dop853::{self, Dop853Options};
-use geardyn_core::integrate::Recorder;
+use geardyn_core::integrate::{Observer, Recorder};
 use geardyn_core::solve::Method;
 use geardyn_core::Model;
 use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1};
-use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 
@@ -19,7 +18,7 @@ fn method_spec(method: &str, steps_per_mesh: u32, rtol: f64) -> PyResult<MethodS
     match method {
         "rk4" => Ok(MethodSpec::Rk4 { steps_per_mesh }),
         "dop853" => Ok(MethodSpec::Dop853 { rtol }),
-        other => Err(PyValueError::new_err(format!("invalid argument 'method' = '{other}': allowed 'dop853', 'rk4'"))),
+        other => Err(crate::parameter_error(format!("invalid argument 'method' = '{other}': allowed 'dop853', 'rk4'"))),
     }
 }
 
@@ -29,7 +28,7 @@ fn atol_vec(m: &AnyModel, rtol: f64, atol: Option<PyReadonlyArray1<'_, f64>>) ->
         Some(a) => {
             let v = a.as_slice()?.to_vec();
             if v.len() != m.dim() {
-                return Err(PyValueError::new_err(format!("atol has {} values, the model has {} states", v.len(), m.dim())));
+                return Err(crate::parameter_error(format!("atol has {} values, the model has {} states", v.len(), m.dim())));
             }
             Ok(v)
         }
@@ -37,9 +36,10 @@ fn atol_vec(m: &AnyModel, rtol: f64, atol: Option<PyReadonlyArray1<'_, f64>>) ->
 }
 
 /// DOP853 with events from (t0, x0) to t_end; outputs at `t_eval` (dense output)
-/// or at every step. Returns (t, x, stats).
+/// or at every step, at most `max_outputs` of them. Ctrl-C stops it
+/// (geardyn.Interrupted). Returns (t, x, stats).
 #[pyfunction]
-#[pyo3(signature = (model, params, x0, t0, t_end, rtol=1e-9, atol=None, t_eval=None, max_steps=50_000_000, events=true))]
+#[pyo3(signature = (model, params, x0, t0, t_end, rtol=1e-9, atol=None, t_eval=None, max_steps=50_000_000, events=true, max_outputs=None))]
 #[allow(clippy::too_many_arguments)]
 pub fn integrate_dop853<'py>(
     py: Python<'py>,
@@ -53,29 +53,44 @@ pub fn integrate_dop853<'py>(
     t_eval: Option<PyReadonlyArray1<'py, f64>>,
     max_steps: u64,
     events: bool,
+    max_outputs: Option<u64>,
 ) -> PyResult<Out<'py>> {
     let m = build_model(model, params)?;
     let mut x = x0.as_slice()?.to_vec();
     check_dim(&m, x.len())?;
+    let watch = SignalWatch::new();
+    let t_eval = match t_eval {
+        Some(a) => {
+            let a = a.as_slice()?;
+            let mut v = Vec::new();
+            v.try_reserve_exact(a.len()).map_err(|_| to_py_err(geardyn_core::GearError::OutOfMemory { bytes: 8 * a.len() as u64 }))?;
+            v.extend_from_slice(a);
+            v
+        }
+        None => Vec::new(),
+    };
     let opts = Dop853Options {
         rtol,
         atol: atol_vec(&m, rtol, atol)?,
-        t_eval: match t_eval {
-            Some(a) => a.as_slice()?.to_vec(),
-            None => Vec::new(),
-        },
+        t_eval,
         max_steps,
         events,
+        interrupt: watch.interrupt.clone(),
         ..Dop853Options::default()
     };
     let dim = m.dim();
+    let max_len = max_outputs.unwrap_or(u64::MAX);
     let cap = if opts.t_eval.is_empty() { 1024 } else { opts.t_eval.len() + 2 };
     let (rec, stats) = py
         .detach(|| {
-            let mut rec = Recorder::with_capacity(dim, cap);
-            dop853::integrate(&m, t0, &mut x, t_end, &opts, &mut rec).map(|s| (rec, s))
+            let mut rec = Recorder::try_with_capacity(dim, cap, max_len)?;
+            let s = dop853::integrate(&m, t0, &mut x, t_end, &opts, &mut rec)?;
+            match rec.is_full() {
+                Some(limit) => Err(geardyn_core::GearError::OutputLimit { limit }),
+                None => Ok((rec, s)),
+            }
         })
-        .map_err(to_py_err)?;
+        .map_err(|e| watch.error(e))?;
     finish(py, rec, &stats)
 }
 
@@ -122,10 +137,11 @@ pub fn steady_state<'py>(
     let m = build_model(model, params)?;
     let x0 = x0.as_slice()?.to_vec();
     check_dim(&m, x0.len())?;
-    let meth = method_spec(method, steps_per_mesh, rtol)?.build(&m);
+    let watch = SignalWatch::new();
+    let meth = method_spec(method, steps_per_mesh, rtol)?.build(&m).with_interrupt(watch.interrupt.clone());
     let opts = SteadyOptions { transient, period, samples, series_per_period, channels };
     let nch = opts.channels.len();
-    let r = py.detach(|| steady::sample(&m, t0, &x0, &opts, &meth)).map_err(to_py_err)?;
+    let r = py.detach(|| steady::sample(&m, t0, &x0, &opts, &meth)).map_err(|e| watch.error(e))?;
     let t_end = r.t_start + samples as f64 * period;
     let pr = PointResult { final_state: r.final_state.clone(), final_time: t_end, steady: r, period, lyapunov: f64::NAN, lyapunov_stderr: f64::NAN, error: None };
     point_dict(py, pr, m.dim(), nch)
@@ -155,7 +171,8 @@ pub fn lyapunov_exponents<'py>(
     let m = build_model(model, params)?;
     let x0 = x0.as_slice()?.to_vec();
     check_dim(&m, x0.len())?;
-    let meth: Method = method_spec(method, steps_per_mesh, rtol)?.build(&m);
+    let watch = SignalWatch::new();
+    let meth: Method = method_spec(method, steps_per_mesh, rtol)?.build(&m).with_interrupt(watch.interrupt.clone());
     let opts = LyapunovOptions { interval, n_intervals, n_exponents, saltation, windows, d0 };
     let r = py
         .detach(|| match kind {
@@ -163,7 +180,7 @@ pub fn lyapunov_exponents<'py>(
             "two_trajectory" => lyapunov::two_trajectory(&m, t0, &x0, &opts, &meth),
             other => Err(geardyn_core::GearError::InvalidArgument(format!("kind = '{other}': allowed 'tangent', 'two_trajectory'"))),
         })
-        .map_err(to_py_err)?;
+        .map_err(|e| watch.error(e))?;
     let d = PyDict::new(py);
     d.set_item("exponents", PyArray1::from_vec(py, r.exponents))?;
     d.set_item("running", PyArray1::from_vec(py, r.running))?;
@@ -200,7 +217,7 @@ pub fn sweep_points<'py>(
 ) -> PyResult<Bound<'py, PyList>> {
     let mut models = Vec::with_capacity(params_list.len());
     for item in params_list.iter() {
-        let d = item.cast_into::<PyDict>().map_err(|_| PyValueError::new_err("params_list must hold dicts"))?;
+        let d = item.cast_into::<PyDict>().map_err(|_| crate::parameter_error("params_list must hold dicts".to_string()))?;
         models.push(build_model(model, &d)?);
     }
     let spec = SweepSpec {

@@ -2,21 +2,20 @@
 
 pub use geardyn_core::models::AnyModel;
 use geardyn_core::models::{Gear8, Gear8Params, MeshDamping, Sdof, SdofParams, StiffnessShape, Torsional2};
-use pyo3::exceptions::{PyKeyError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 fn get_f64(d: &Bound<'_, PyDict>, key: &str) -> PyResult<f64> {
     match d.get_item(key)? {
-        Some(v) => v.extract::<f64>().map_err(|_| PyValueError::new_err(format!("parameter '{key}' must be a number"))),
-        None => Err(PyKeyError::new_err(format!("parameter '{key}' is missing"))),
+        Some(v) => v.extract::<f64>().map_err(|_| crate::parameter_error(format!("parameter '{key}' must be a number"))),
+        None => Err(crate::parameter_error(format!("parameter '{key}' is missing"))),
     }
 }
 
 fn get_u32(d: &Bound<'_, PyDict>, key: &str) -> PyResult<u32> {
     match d.get_item(key)? {
-        Some(v) => v.extract::<u32>().map_err(|_| PyValueError::new_err(format!("parameter '{key}' must be a positive integer"))),
-        None => Err(PyKeyError::new_err(format!("parameter '{key}' is missing"))),
+        Some(v) => v.extract::<u32>().map_err(|_| crate::parameter_error(format!("parameter '{key}' must be a positive integer"))),
+        None => Err(crate::parameter_error(format!("parameter '{key}' is missing"))),
     }
 }
 
@@ -41,7 +40,7 @@ fn gear8_params(d: &Bound<'_, PyDict>) -> PyResult<Gear8Params> {
         "fourier" => StiffnessShape::Fourier { cos: get_vec(d, "k_cos")?, sin: get_vec(d, "k_sin")? },
         "constant" => StiffnessShape::Constant,
         other => {
-            return Err(PyValueError::new_err(format!(
+            return Err(crate::parameter_error(format!(
                 "parameter 'stiffness' = '{other}': allowed 'rectangular', 'harmonic', 'fourier', 'constant'"
             )))
         }
@@ -49,7 +48,7 @@ fn gear8_params(d: &Bound<'_, PyDict>) -> PyResult<Gear8Params> {
     let damping = match get_str(d, "mesh_damping", "contact")?.as_str() {
         "contact" => MeshDamping::ContactOnly,
         "always" => MeshDamping::Always,
-        other => return Err(PyValueError::new_err(format!("parameter 'mesh_damping' = '{other}': allowed 'contact', 'always'"))),
+        other => return Err(crate::parameter_error(format!("parameter 'mesh_damping' = '{other}': allowed 'contact', 'always'"))),
     };
     Ok(Gear8Params {
         z1: get_u32(d, "z1")?,
@@ -117,6 +116,6 @@ pub fn build_model(name: &str, d: &Bound<'_, PyDict>) -> PyResult<AnyModel> {
             };
             Ok(AnyModel::Sdof(Sdof::new(p).map_err(crate::to_py_err)?))
         }
-        other => Err(PyValueError::new_err(format!("unknown model '{other}': allowed 'gear8', 'torsional2', 'sdof'"))),
+        other => Err(crate::parameter_error(format!("unknown model '{other}': allowed 'gear8', 'torsional2', 'sdof'"))),
     }
 }

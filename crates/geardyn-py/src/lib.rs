@@ -3,23 +3,16 @@
 
 mod analysis;
 mod convert;
+mod errors;
 
 use convert::{build_model, AnyModel};
-use geardyn_core::integrate::{rk4, Recorder, Stats};
-use geardyn_core::{GearError, Model};
+use geardyn_core::integrate::{rk4, Observer, Recorder, Stats};
+use geardyn_core::Model;
 use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2};
-use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-pyo3::create_exception!(_core, IntegrationError, PyRuntimeError, "Numerical failure of an integration (blow-up, step-size collapse, too many steps, chattering).");
-
-pub(crate) fn to_py_err(e: GearError) -> PyErr {
-    match e {
-        GearError::InvalidParameter { .. } | GearError::InvalidArgument(_) => PyValueError::new_err(e.to_string()),
-        _ => IntegrationError::new_err(e.to_string()),
-    }
-}
+pub(crate) use errors::{parameter_error, to_py_err, SignalWatch};
 
 pub(crate) fn stats_dict<'py>(py: Python<'py>, s: &Stats) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
@@ -84,7 +77,7 @@ fn observe<'py>(
     let (n, d) = (xa.nrows(), xa.ncols());
     check_dim(&m, d)?;
     if t.len() != n {
-        return Err(PyValueError::new_err(format!("t has {} rows, x has {n}", t.len())));
+        return Err(crate::parameter_error(format!("t has {} rows, x has {n}", t.len())));
     }
     let nobs = m.observable_names().len();
     let xs: Vec<f64> = xa.iter().copied().collect();
@@ -100,15 +93,16 @@ fn observe<'py>(
 
 pub(crate) fn check_dim(m: &AnyModel, d: usize) -> PyResult<()> {
     if d != m.dim() {
-        return Err(PyValueError::new_err(format!("state has {d} components, the model has {}", m.dim())));
+        return Err(crate::parameter_error(format!("state has {d} components, the model has {}", m.dim())));
     }
     Ok(())
 }
 
-/// Fixed-step RK4 from (t0, x0) to t_end with step dt, output every `save_every` steps.
+/// Fixed-step RK4 from (t0, x0) to t_end with step dt, output every `save_every` steps,
+/// at most `max_outputs` outputs. Ctrl-C stops it (geardyn.Interrupted).
 /// Returns (t, x, stats).
 #[pyfunction]
-#[pyo3(signature = (model, params, x0, t0, t_end, dt, save_every=1))]
+#[pyo3(signature = (model, params, x0, t0, t_end, dt, save_every=1, max_outputs=None))]
 #[allow(clippy::too_many_arguments)]
 fn integrate_rk4<'py>(
     py: Python<'py>,
@@ -119,20 +113,27 @@ fn integrate_rk4<'py>(
     t_end: f64,
     dt: f64,
     save_every: u64,
+    max_outputs: Option<u64>,
 ) -> PyResult<(Bound<'py, PyArray1<f64>>, Bound<'py, PyArray2<f64>>, Bound<'py, PyDict>)> {
     let m = build_model(model, params)?;
     let mut x = x0.as_slice()?.to_vec();
     check_dim(&m, x.len())?;
     let dim = m.dim();
-    let nsteps = ((t_end - t0) / dt).ceil().max(0.0) as usize;
-    let cap = (nsteps / save_every.max(1) as usize + 2).min(50_000_000);
-    let (rec, stats) = py.detach(|| {
-        let mut rec = Recorder::with_capacity(dim, cap);
-        let opts = rk4::Rk4Options { dt, save_every };
-        let r = rk4::integrate(&m, t0, &mut x, t_end, opts, &mut rec);
-        r.map(|s| (rec, s))
-    })
-    .map_err(to_py_err)?;
+    let max_len = max_outputs.unwrap_or(u64::MAX);
+    let nsteps = ((t_end - t0) / dt).ceil().max(0.0);
+    let cap = (nsteps / save_every.max(1) as f64 + 2.0).min(1e7) as usize;
+    let watch = SignalWatch::new();
+    let (rec, stats) = py
+        .detach(|| {
+            let mut rec = Recorder::try_with_capacity(dim, cap, max_len)?;
+            let opts = rk4::Rk4Options { dt, save_every };
+            let s = rk4::integrate_with(&m, t0, &mut x, t_end, opts, &watch.interrupt, &mut rec)?;
+            match rec.is_full() {
+                Some(limit) => Err(geardyn_core::GearError::OutputLimit { limit }),
+                None => Ok((rec, s)),
+            }
+        })
+        .map_err(|e| watch.error(e))?;
     finish(py, rec, &stats)
 }
 
@@ -148,7 +149,6 @@ pub(crate) fn finish<'py>(py: Python<'py>, rec: Recorder, stats: &Stats) -> PyRe
 
 #[pymodule]
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
-    m.add("IntegrationError", m.py().get_type::<IntegrationError>())?;
     m.add_function(wrap_pyfunction!(model_info, m)?)?;
     m.add_function(wrap_pyfunction!(static_equilibrium, m)?)?;
     m.add_function(wrap_pyfunction!(rhs, m)?)?;

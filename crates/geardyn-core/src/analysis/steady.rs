@@ -150,8 +150,12 @@ pub fn sample_with_transient<M: Model + ?Sized>(
     let m = opts.series_per_period;
     let n_series = if opts.channels.is_empty() { 0 } else { opts.samples * m };
     let mut out = SteadyResult { t_start: t_s, transient_stats, ..Default::default() };
-    out.poincare.reserve_exact(opts.samples * n);
-    out.series.reserve_exact(n_series * opts.channels.len());
+    // Fallible: a huge request is an error, never an abort of the process.
+    let n_poincare = opts.samples.saturating_mul(n);
+    let n_values = n_series.saturating_mul(opts.channels.len());
+    let bytes = (n_poincare as u64).saturating_add(n_values as u64).saturating_mul(8);
+    out.poincare.try_reserve_exact(n_poincare).map_err(|_| GearError::OutOfMemory { bytes })?;
+    out.series.try_reserve_exact(n_values).map_err(|_| GearError::OutOfMemory { bytes })?;
     let poincare_len = opts.samples * n;
     let stats = {
         let mut sampler = Sampler {

@@ -63,7 +63,7 @@
 
 use super::dop853_tableau::{A, B, BHH, C, D, E5, N_STAGES, N_STAGES_EXTENDED};
 use super::events::{locate_transition, ChatterMonitor};
-use super::{check_finite, count_backlash_event, Observer, Stats};
+use super::{check_finite, check_stop, count_backlash_event, Interrupt, Observer, Stats, INTERRUPT_STRIDE};
 use crate::error::{GearError, Result};
 use crate::model::{Mode, Model};
 
@@ -112,6 +112,9 @@ pub struct Dop853Options {
     /// Interior points per step at which the switching functions are checked
     /// (on the cubic Hermite interpolant) to catch double crossings.
     pub interior_samples: u32,
+    /// Checked before the first step and every [`INTERRUPT_STRIDE`] step
+    /// attempts: a request stops the run with [`GearError::Interrupted`].
+    pub interrupt: Interrupt,
 }
 
 impl Default for Dop853Options {
@@ -131,6 +134,7 @@ impl Default for Dop853Options {
             chatter_events: 64,
             chatter_window: 1e-9,
             interior_samples: 3,
+            interrupt: Interrupt::none(),
         }
     }
 }
@@ -244,6 +248,9 @@ pub fn integrate<M: Model + ?Sized, O: Observer>(
     let mut restart_fn: Option<usize> = None;
 
     while t < t_end {
+        if attempts % INTERRUPT_STRIDE == 0 {
+            check_stop(&opts.interrupt, obs, t)?;
+        }
         if attempts >= opts.max_steps {
             return Err(GearError::TooManySteps { t, max_steps: opts.max_steps });
         }

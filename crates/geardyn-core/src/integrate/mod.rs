@@ -9,6 +9,92 @@ pub mod events;
 pub mod rk4;
 
 use crate::error::{GearError, Result};
+use std::fmt;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+
+/// Step attempts between two checks of the [`Interrupt`] and of
+/// [`Observer::is_full`] (also checked before the first step of every run).
+/// About 1.5 ms of work for the 8-DOF gear model.
+pub const INTERRUPT_STRIDE: u64 = 1024;
+
+/// A request to stop a run early (Ctrl-C), checked by the integrators every
+/// [`INTERRUPT_STRIDE`] steps: a shared flag that another thread or a signal
+/// handler sets, and/or a callback that is asked at each check (the Python
+/// bindings use it to run Python's signal check). A run that sees the request
+/// returns [`GearError::Interrupted`]; the step sequence does not depend on it.
+#[derive(Clone, Default)]
+pub struct Interrupt {
+    flag: Option<Arc<AtomicBool>>,
+    poll: Option<Arc<dyn Fn() -> bool + Send + Sync>>,
+}
+
+impl Interrupt {
+    /// Never interrupts.
+    pub fn none() -> Self {
+        Self::default()
+    }
+    /// Interrupts once `flag` is set (e.g. by `flag.store(true, Relaxed)` in another thread).
+    pub fn from_flag(flag: Arc<AtomicBool>) -> Self {
+        Self { flag: Some(flag), poll: None }
+    }
+    /// Asks `poll` at every check; `true` interrupts. It must be cheap or throttle itself.
+    pub fn from_poll(poll: impl Fn() -> bool + Send + Sync + 'static) -> Self {
+        Self { flag: None, poll: Some(Arc::new(poll)) }
+    }
+    /// Whether the run should stop now.
+    #[inline]
+    pub fn requested(&self) -> bool {
+        if let Some(f) = &self.flag {
+            if f.load(Ordering::Relaxed) {
+                return true;
+            }
+        }
+        match &self.poll {
+            Some(p) => p(),
+            None => false,
+        }
+    }
+    /// Whether this never interrupts.
+    pub fn is_none(&self) -> bool {
+        self.flag.is_none() && self.poll.is_none()
+    }
+}
+
+impl PartialEq for Interrupt {
+    /// Equal when they share the same flag and callback (or both have none).
+    fn eq(&self, other: &Self) -> bool {
+        let same_flag = match (&self.flag, &other.flag) {
+            (None, None) => true,
+            (Some(a), Some(b)) => Arc::ptr_eq(a, b),
+            _ => false,
+        };
+        let same_poll = match (&self.poll, &other.poll) {
+            (None, None) => true,
+            (Some(a), Some(b)) => std::ptr::addr_eq(Arc::as_ptr(a), Arc::as_ptr(b)),
+            _ => false,
+        };
+        same_flag && same_poll
+    }
+}
+
+impl fmt::Debug for Interrupt {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.debug_struct("Interrupt").field("flag", &self.flag.is_some()).field("poll", &self.poll.is_some()).finish()
+    }
+}
+
+/// The periodic check of the integrators: an interrupt request or a full observer.
+#[inline]
+pub(crate) fn check_stop<O: Observer + ?Sized>(interrupt: &Interrupt, obs: &O, t: f64) -> Result<()> {
+    if interrupt.requested() {
+        return Err(GearError::Interrupted { t });
+    }
+    if let Some(limit) = obs.is_full() {
+        return Err(GearError::OutputLimit { limit });
+    }
+    Ok(())
+}
 
 /// Counters of one integration run.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -43,22 +129,48 @@ pub trait Observer {
     /// (`rising`: from negative to positive); `x` is the state the integration
     /// restarts from. Use it for impact maps / event statistics.
     fn on_event(&mut self, _t: f64, _x: &[f64], _i: usize, _rising: bool) {}
+
+    /// `Some(limit)` once the observer can take no more outputs (its budget
+    /// of `limit` outputs is spent or an allocation failed): the integrators
+    /// then stop with [`GearError::OutputLimit`] at their next check.
+    fn is_full(&self) -> Option<u64> {
+        None
+    }
 }
 
-/// Records every output (t, x) in flat row-major storage.
+/// Records every output (t, x) in flat row-major storage, at most `max_len`
+/// outputs; growth is fallible (`try_reserve`), so a huge run never aborts the
+/// process: past the limit or on a failed allocation the recorder stops taking
+/// outputs and reports itself full ([`Observer::is_full`]).
 #[derive(Clone, Debug, Default)]
 pub struct Recorder {
     pub dim: usize,
     pub t: Vec<f64>,
     pub x: Vec<f64>,
+    /// Most outputs recorded (`u64::MAX`: no limit but the memory).
+    pub max_len: u64,
+    /// Set when an output was dropped (limit reached or allocation failed).
+    pub overflow: bool,
 }
 
 impl Recorder {
     pub fn new(dim: usize) -> Self {
-        Self { dim, t: Vec::new(), x: Vec::new() }
+        Self { dim, t: Vec::new(), x: Vec::new(), max_len: u64::MAX, overflow: false }
     }
+    /// Room for `n` outputs up front (infallible: use [`Recorder::try_with_capacity`] for large `n`).
     pub fn with_capacity(dim: usize, n: usize) -> Self {
-        Self { dim, t: Vec::with_capacity(n), x: Vec::with_capacity(n * dim) }
+        Self { dim, t: Vec::with_capacity(n), x: Vec::with_capacity(n * dim), max_len: u64::MAX, overflow: false }
+    }
+    /// Room for `n` outputs (fails with [`GearError::OutOfMemory`] instead of
+    /// aborting), and at most `max_len` outputs in all.
+    pub fn try_with_capacity(dim: usize, n: usize, max_len: u64) -> Result<Self> {
+        let n = n.min(usize::try_from(max_len).unwrap_or(usize::MAX));
+        let mut r = Self { dim, t: Vec::new(), x: Vec::new(), max_len, overflow: false };
+        let bytes = (n as u64).saturating_mul(dim as u64 + 1).saturating_mul(8);
+        let nx = n.checked_mul(dim).ok_or(GearError::OutOfMemory { bytes })?;
+        r.t.try_reserve_exact(n).map_err(|_| GearError::OutOfMemory { bytes })?;
+        r.x.try_reserve_exact(nx).map_err(|_| GearError::OutOfMemory { bytes })?;
+        Ok(r)
     }
     pub fn len(&self) -> usize {
         self.t.len()
@@ -76,9 +188,18 @@ impl Recorder {
 }
 
 impl Observer for Recorder {
+    #[inline]
     fn observe(&mut self, t: f64, x: &[f64]) {
+        if self.overflow || self.t.len() as u64 >= self.max_len || self.t.try_reserve(1).is_err() || self.x.try_reserve(x.len()).is_err() {
+            self.overflow = true;
+            return;
+        }
         self.t.push(t);
         self.x.extend_from_slice(x);
+    }
+
+    fn is_full(&self) -> Option<u64> {
+        self.overflow.then_some(self.max_len)
     }
 }
 

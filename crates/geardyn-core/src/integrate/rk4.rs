@@ -5,7 +5,7 @@
 //! a stiffness switch lose accuracy there. This method is kept for
 //! paper-faithful runs; `dop853` is the accurate one.
 
-use super::{check_finite, Observer, Stats};
+use super::{check_finite, check_stop, Interrupt, Observer, Stats, INTERRUPT_STRIDE};
 use crate::error::{GearError, Result};
 use crate::model::Model;
 
@@ -28,6 +28,20 @@ pub fn integrate<M: Model + ?Sized, O: Observer>(
     opts: Rk4Options,
     obs: &mut O,
 ) -> Result<Stats> {
+    integrate_with(model, t0, x, t_end, opts, &Interrupt::none(), obs)
+}
+
+/// As [`integrate`], checking `interrupt` (and a full observer) before the
+/// first step and every [`INTERRUPT_STRIDE`] steps.
+pub fn integrate_with<M: Model + ?Sized, O: Observer>(
+    model: &M,
+    t0: f64,
+    x: &mut [f64],
+    t_end: f64,
+    opts: Rk4Options,
+    interrupt: &Interrupt,
+    obs: &mut O,
+) -> Result<Stats> {
     let n = model.dim();
     if x.len() != n {
         return Err(GearError::InvalidArgument(format!("x0 has {} components, the model has {n}", x.len())));
@@ -35,8 +49,8 @@ pub fn integrate<M: Model + ?Sized, O: Observer>(
     if !(opts.dt > 0.0 && opts.dt.is_finite()) {
         return Err(GearError::InvalidArgument(format!("dt = {} must be finite and > 0", opts.dt)));
     }
-    if !(t_end >= t0) {
-        return Err(GearError::InvalidArgument(format!("t_end = {t_end} must be >= t0 = {t0}")));
+    if !(t0.is_finite() && t_end.is_finite() && t_end >= t0) {
+        return Err(GearError::InvalidArgument(format!("need finite t_end = {t_end} >= t0 = {t0}")));
     }
     let save_every = opts.save_every.max(1);
     check_finite(t0, x)?;
@@ -55,6 +69,9 @@ pub fn integrate<M: Model + ?Sized, O: Observer>(
     }
     let mut t = t0;
     for i in 1..=nsteps {
+        if (i - 1) % INTERRUPT_STRIDE == 0 {
+            check_stop(interrupt, obs, t)?;
+        }
         let t_next = if i == nsteps { t_end } else { t0 + i as f64 * opts.dt };
         let h = t_next - t;
         let f = |tt: f64, xx: &[f64], out: &mut [f64]| model.rhs_plain(tt, xx, out);
