@@ -211,3 +211,20 @@ def test_dimensionless_model_spectrum_is_not_labelled_hz():
     sp = st.spectrum("x")
     assert sp.units == "1/time unit"
     assert sp.to_xarray()["frequency"].attrs["units"] == "1/time unit"
+
+
+def test_split_line_is_one_labelled_peak():
+    # A line at 12 f_r whose amplitude changes sign over the record,
+    # cos(2 pi 12 f_r t) cos(2 pi t / T_record), has its energy at 12 f_r +- df and
+    # none at 12 f_r itself: one feature, labelled (12 f_r = f_m - 8 f_r), not two
+    # unlabelled peaks. This is the split line of the chaotic Fig. 10 spectrum.
+    f0 = 12 * F_R
+    t_rec = REVS / F_R
+    x = 2.0 * np.sin(2 * np.pi * F_M * T) + np.cos(2 * np.pi * f0 * T) * np.cos(2 * np.pi * T / t_rec)
+    s = amplitude_spectrum(x, DT, f_r=F_R, f_m=F_M)
+    peaks = s.peaks(n=3)
+    assert [p.label for p in peaks] == ["f_m", "f_m - 8f_r"]
+    assert abs(peaks[1].frequency - f0) == pytest.approx(s.df)
+    # a bin one step off a line is labelled; two steps off (here half of f_r) is not
+    assert s.label(f0 + s.df) == "f_m - 8f_r"
+    assert s.label(f0 + 2 * s.df) == ""

@@ -9,54 +9,90 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from . import figure_style as S  # noqa: E402
 
 if TYPE_CHECKING:  # pragma: no cover
     from .analysis import Analysis
 
+MODEL_NAMES = {"gear8": "8-DOF model", "torsional2": "2-DOF torsional model", "sdof": "SDOF gear pair (dimensionless)"}
 
-def four_panel(an: "Analysis", path: str | Path | None = None, *, revolutions_shown: float = 5.0, title: str | None = None):
-    """(a) time waveform, (b) amplitude spectrum, (c) phase portrait, (d) Poincare map,
-    as in the seed paper's Figs. 6 and 10, with the classification in the title."""
+
+def operating_point(p) -> str:
+    """The operating point in words: model, speed and the excitation values."""
+    parts = [MODEL_NAMES.get(p.model, p.model)]
+    if p.model == "sdof":
+        parts.append(f"omega = {p.omega:g}")
+        return ", ".join(parts)
+    parts.append(f"{p.speed_rpm:g} r/min")
+    parts.append(f"e_r = {p.er * 1e6:.3g} um")
+    if p.Tdr == p.Tlr:
+        parts.append(f"T_r = {p.Tdr:g} N m")
+    else:
+        parts.append(f"T_dr = {p.Tdr:g} N m, T_lr = {p.Tlr:g} N m")
+    return ", ".join(parts)
+
+
+def four_panel(an: "Analysis", path: str | Path | None = None, *, revolutions_shown: float = 5.0, title: str | None = None,
+               figure: str | None = None):
+    """(a) time waveform, (b) amplitude spectrum, (c) phase portrait (coloured by
+    time), (d) Poincare map, as in the seed paper's Figs. 6 and 10. The title
+    names `figure` (e.g. "Fig. 10"), the operating point and the classification."""
+    from .analysis import velocity_of
+    from .plots import draw_phase
+
     st = an.steady
     c = an.coord
-    from .analysis import velocity_of
-
-    v = velocity_of(st.params, c)
-    fig, axs = plt.subplots(2, 2, figsize=(10, 7.5))
+    p = st.params
+    model = p.model
+    v = velocity_of(p, c)
+    kc, _ = S.scale(model, c)
+    kv, _ = S.scale(model, v)
+    fig, axs = plt.subplots(2, 2, figsize=(11, 8))
     t = st.t_series
-    t_rev = st.params.revolution_period
+    t_rev = p.revolution_period if model != "sdof" else st.period
     show = t <= t[0] + revolutions_shown * t_rev
-    axs[0, 0].plot(t[show], st[c][show], lw=0.7)
-    axs[0, 0].set_xlabel("t (s)" if st.params.model != "sdof" else "tau")
-    axs[0, 0].set_ylabel(c)
-    axs[0, 0].set_title("(a) time waveform")
+    axs[0, 0].plot(t[show], kc * st[c][show], lw=0.7)
+    axs[0, 0].set_xlabel(S.time_label(model))
+    axs[0, 0].set_ylabel(S.label(model, c))
+    axs[0, 0].set_title(f"(a) time waveform ({revolutions_shown:g} {'revolutions' if model != 'sdof' else 'periods'})")
     sp = an.spectrum
     fmax = min(sp.frequency[-1], 3.2 * (sp.f_m or sp.frequency[-1]))
-    sel = sp.frequency <= fmax
-    axs[0, 1].plot(sp.frequency[sel], sp.amplitude[sel], lw=0.7)
-    for pk in an.peaks[:5]:
-        if pk.frequency <= fmax and pk.label:
-            axs[0, 1].annotate(pk.label, (pk.frequency, pk.amplitude), fontsize=8, xytext=(3, 3), textcoords="offset points")
-    axs[0, 1].set_xlabel(f"frequency ({sp.units})")
-    axs[0, 1].set_ylabel(f"amplitude of {c}")
+    sel = (sp.frequency <= fmax) & (sp.frequency > 0)
+    amp = kc * sp.amplitude
+    axs[0, 1].plot(sp.frequency[sel], amp[sel], lw=0.7)
+    top = float(amp[sel].max()) if sel.any() else 1.0
+    shown = [pk for pk in an.peaks[:5] if pk.frequency <= fmax and pk.label]
+    for i, pk in enumerate(shown):
+        axs[0, 1].annotate(pk.label, (pk.frequency, kc * pk.amplitude), fontsize=8, xytext=(4, 2 + 9 * (i % 2)),
+                           textcoords="offset points")
+    axs[0, 1].set_ylim(0, 1.18 * top)
+    axs[0, 1].set_xlim(0, fmax)
+    axs[0, 1].set_xlabel(S.frequency_label(model))
+    axs[0, 1].set_ylabel(S.label(model, c, "amplitude of"))
     axs[0, 1].set_title("(b) frequency spectrum")
     if v in st.coords:
-        axs[1, 0].plot(st[c], st[v], lw=0.3)
-        axs[1, 0].set_ylabel(v)
-    axs[1, 0].set_xlabel(c)
-    axs[1, 0].set_title("(c) phase portrait")
+        draw_phase(axs[1, 0], kc * st[c], kv * st[v], t, S.time_label(model))
+        axs[1, 0].set_ylabel(S.label(model, v))
+    axs[1, 0].set_xlabel(S.label(model, c))
+    axs[1, 0].set_title("(c) phase portrait (colour: time)")
+    n_pts = 0
     if c in st.state_names and v in st.state_names:
-        axs[1, 1].plot(st.section(c), st.section(v), ".", ms=3)
-        axs[1, 1].set_xlabel(c)
-        axs[1, 1].set_ylabel(v)
-    axs[1, 1].set_title("(d) Poincare map")
+        px, pv = kc * st.section(c), kv * st.section(v)
+        n_pts = len(px)
+        axs[1, 1].plot(px, pv, "o", ms=2.2 if n_pts > 150 else 3.5, mew=0, color="0.15", alpha=0.8)
+        axs[1, 1].set_xlabel(S.label(model, c))
+        axs[1, 1].set_ylabel(S.label(model, v))
+    axs[1, 1].set_title(f"(d) Poincare map ({n_pts} points, once per excitation period)")
     for ax in axs.flat:
         ax.grid(alpha=0.3)
-        ax.ticklabel_format(axis="both", style="sci", scilimits=(-3, 4))
+        S.plain_ticks(ax)
     cl = an.classification
     lam = f", lambda_max = {cl.lyapunov:.3g} 1/s" if cl.lyapunov is not None else ""
     K = f", K = {cl.K:.2f}" if cl.K is not None else ""
-    fig.suptitle(title or f"{st.params.model}: {cl.label}{lam}{K}")
+    head = f"{figure}: " if figure else ""
+    fig.suptitle(title or f"{head}{operating_point(p)}\nmotion: {cl.label}{lam}{K}")
     fig.tight_layout()
     if path is not None:
         from .atomic import save_figure
@@ -66,4 +102,4 @@ def four_panel(an: "Analysis", path: str | Path | None = None, *, revolutions_sh
     return fig
 
 
-__all__ = ["four_panel"]
+__all__ = ["four_panel", "operating_point"]

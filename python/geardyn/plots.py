@@ -1,4 +1,7 @@
-"""Matplotlib figures of trajectories (headless: the Agg backend)."""
+"""Matplotlib figures of trajectories (headless: the Agg backend).
+
+Displacements are shown in um, velocities in m/s, angles in rad; the
+dimensionless SDOF model says "dimensionless" on its axes."""
 
 from __future__ import annotations
 
@@ -8,36 +11,57 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
 
+from . import figure_style as S  # noqa: E402
 from .trajectory import Trajectory  # noqa: E402
 
 
-def _label(traj: Trajectory, name: str) -> str:
-    units = traj.to_xarray()[name].attrs.get("units", "") if name in traj.names else ""
-    return f"{name} ({units})" if units else name
+def _velocity(traj: Trajectory, coord: str) -> str:
+    return "d" + coord if ("d" + coord) in traj.names else coord + "_dot"
 
 
 def waveform(traj: Trajectory, coord: str = "y1", ax=None):
     """Time waveform of one coordinate."""
     ax = ax or plt.figure(figsize=(7, 3)).gca()
-    ax.plot(traj.t, traj[coord], lw=0.7)
-    ax.set_xlabel("t (s)" if traj.params.model != "sdof" else "tau")
-    ax.set_ylabel(_label(traj, coord))
+    model = traj.params.model
+    k, _ = S.scale(model, coord)
+    ax.plot(traj.t, k * np.asarray(traj[coord]), lw=0.7)
+    ax.set_xlabel(S.time_label(model))
+    ax.set_ylabel(S.label(model, coord))
     ax.set_title(f"Time waveform of {coord}")
+    S.plain_ticks(ax, "y")
     ax.grid(alpha=0.3)
     return ax
 
 
 def phase_portrait(traj: Trajectory, coord: str = "y1", ax=None):
-    """Phase portrait (coordinate vs. its velocity)."""
-    ax = ax or plt.figure(figsize=(4.5, 4)).gca()
-    vel = "d" + coord if ("d" + coord) in traj.names else coord + "_dot"
-    ax.plot(traj[coord], traj[vel], lw=0.5)
-    ax.set_xlabel(_label(traj, coord))
-    ax.set_ylabel(_label(traj, vel))
+    """Phase portrait (coordinate vs. its velocity), coloured by time so the
+    structure of a long record stays visible."""
+    ax = ax or plt.figure(figsize=(5.2, 4)).gca()
+    model = traj.params.model
+    vel = _velocity(traj, coord)
+    kx, _ = S.scale(model, coord)
+    kv, _ = S.scale(model, vel)
+    draw_phase(ax, kx * np.asarray(traj[coord]), kv * np.asarray(traj[vel]), np.asarray(traj.t), S.time_label(model))
+    ax.set_xlabel(S.label(model, coord))
+    ax.set_ylabel(S.label(model, vel))
     ax.set_title(f"Phase portrait of {coord}")
+    S.plain_ticks(ax, "x")
     ax.grid(alpha=0.3)
     return ax
+
+
+def draw_phase(ax, x, v, t, t_label: str):
+    """Thin line segments coloured by time, with a colourbar."""
+    from matplotlib.collections import LineCollection
+
+    seg = np.stack([np.column_stack([x[:-1], v[:-1]]), np.column_stack([x[1:], v[1:]])], axis=1)
+    lc = LineCollection(seg, array=t[:-1], cmap="viridis", linewidths=0.3, alpha=0.35 if len(x) > 5000 else 0.7)
+    ax.add_collection(lc)
+    ax.autoscale_view()
+    ax.figure.colorbar(lc, ax=ax, label=t_label, pad=0.02)
+    return lc
 
 
 def save_trajectory_figures(traj: Trajectory, out_dir: str | Path, coord: str = "y1", *,
@@ -60,4 +84,4 @@ def save_trajectory_figures(traj: Trajectory, out_dir: str | Path, coord: str = 
     return paths
 
 
-__all__ = ["waveform", "phase_portrait", "save_trajectory_figures"]
+__all__ = ["waveform", "phase_portrait", "draw_phase", "save_trajectory_figures"]

@@ -88,13 +88,19 @@ class Spectrum:
         return self.frequency / float(base)
 
     def peaks(self, n: int = 10, rel_height: float = 1e-3) -> list[Peak]:
-        """The `n` largest local maxima above `rel_height` * max amplitude, largest first.
+        """The `n` largest spectral features above `rel_height` * max amplitude, largest first.
+
+        A feature is a local maximum of the amplitude; local maxima within half
+        the smallest base frequency (f_r, else f_m) of each other are one feature (a line
+        broadened or split over neighbouring bins), represented by its largest bin.
 
         With f_r and/or f_m known, each peak gets the label of a combination
         a f_r + b f_m (|a| <= 40, |b| <= 6, not both 0) within the tolerance
-        max(df / 2, f_r / 100) of its frequency (f_m / 100 without f_r); among
-        several, the smallest |a| + |b| wins, then the smallest |b|, then the
-        nearest. A base that is not known takes coefficient 0 only.
+        max(df, f_r / 100) of its frequency (f_m / 100 without f_r): one bin,
+        because a line off the bin grid, or one whose amplitude or phase wanders
+        over the record (as in chaotic motion), peaks in a bin next to its
+        frequency. Among several, the smallest |a| + |b| wins, then the smallest
+        |b|, then the nearest. A base that is not known takes coefficient 0 only.
         """
         if not isinstance(n, (int, np.integer)) or isinstance(n, bool) or n < 1:
             raise ParameterError(f"invalid argument 'n' = {n!r}: allowed an integer >= 1")
@@ -106,7 +112,9 @@ class Spectrum:
         top = float(np.max(amp)) if amp.size else 0.0
         if top <= 0.0:
             return []
-        idx, _ = find_peaks(amp, height=rel_height * top)
+        base = self.f_r if self.f_r is not None else self.f_m
+        distance = int(math.floor(0.5 * base / self.df)) + 1 if base and amp.size > 1 else 1
+        idx, _ = find_peaks(amp, height=rel_height * top, distance=distance)
         idx = idx[np.argsort(-amp[idx], kind="stable")][:n]
         return [Peak(float(self.frequency[i]), float(amp[i]), self.label(float(self.frequency[i]))) for i in idx]
 
@@ -120,7 +128,7 @@ class Spectrum:
         b = np.arange(-MAX_B, MAX_B + 1) if self.f_m is not None else np.zeros(1, dtype=int)
         A, B = (m.ravel() for m in np.meshgrid(a, b))
         dist = np.abs(A * fr + B * fm - f)
-        tol = max(0.5 * self.df, 0.01 * (fr if self.f_r is not None else fm))
+        tol = max(self.df, 0.01 * (fr if self.f_r is not None else fm)) * (1.0 + 1e-9)
         ok = (dist <= tol) & ((A != 0) | (B != 0))
         if not ok.any():
             return ""

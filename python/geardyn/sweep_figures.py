@@ -1,4 +1,7 @@
-"""Figures of sweeps: bifurcation diagram, 3-D waterfall spectrum, classification map."""
+"""Figures of sweeps: bifurcation diagram, 3-D waterfall spectrum, classification map.
+
+Colours and labels come from `figure_style`: one colour per motion class in
+every plot, every axis with its quantity and unit (displacements in um)."""
 
 from __future__ import annotations
 
@@ -11,10 +14,9 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from . import figure_style as S  # noqa: E402
 from .errors import ParameterError  # noqa: E402
-
-MOTION_COLORS = {0: "tab:blue", 1: "tab:green", 2: "tab:red", -1: "black"}
-MOTION_NAMES = {0: "periodic", 1: "quasi-periodic", 2: "chaotic", -1: "failed"}
+from .figure_style import BRANCH_MARKERS, MOTION_COLORS, MOTION_NAMES  # noqa: E402
 
 
 def _spec(ds) -> dict:
@@ -31,86 +33,112 @@ def _coord(ds, coord):
 
 
 def bifurcation(ds, coord: str | None = None, ax=None, *, colored: bool = True):
-    """Poincare points of `coord` against the swept parameter (one-parameter sweeps)."""
+    """Poincare points of `coord` against the swept parameter (one-parameter sweeps),
+    coloured by motion class; the branches of a follow sweep differ by marker."""
     spec = _spec(ds)
     if len(spec["params"]) != 1:
         raise ParameterError("a bifurcation diagram needs a one-parameter sweep (use kind 'map' for grids)")
     name = spec["params"][0]
     coord = _coord(ds, coord)
-    ax = ax or plt.figure(figsize=(7, 4.5)).gca()
-    branches = ds["branch"].values if "branch" in ds.dims else [None]
+    model = S.params_model(ds)
+    kx, _ = S.scale(model, name)
+    ky, _ = S.scale(model, coord)
+    ax = ax or plt.figure(figsize=(7.5, 4.8)).gca()
+    branches = list(ds["branch"].values) if "branch" in ds.dims else [None]
+    handles = {}
+    n_samples = ds.sizes.get("sample", 1)
+    ms = 2.5 if n_samples <= 60 else 1.6
     for br in branches:
         sub = ds.sel(branch=br) if br is not None else ds
         x = sub[name].values
         pts = sub["poincare"].sel(coord=coord).values  # (param, sample)
         mot = sub["motion"].values
+        marker = BRANCH_MARKERS.get(str(br), "o") if br is not None else "o"
         for code in np.unique(mot):
             sel = mot == code
             xs = np.repeat(x[sel], pts.shape[1])
-            label = MOTION_NAMES.get(int(code), "?") + (f" ({br})" if br is not None else "")
-            color = MOTION_COLORS.get(int(code), "gray") if colored and br is None else None
-            ax.plot(xs, pts[sel].ravel(), linestyle="none", color=color, marker=".", ms=1.5 if br is None else 2.5,
-                    label=label, alpha=0.8 if br is None else 0.5)
-    ax.set_xlabel(name)
-    ax.set_ylabel(f"{coord} at the Poincare section")
+            color = MOTION_COLORS.get(int(code), "gray") if colored else "0.3"
+            h = ax.plot(kx * xs, ky * pts[sel].ravel(), linestyle="none", color=color, marker=marker,
+                        ms=ms if marker == "o" else ms + 1.5, mew=0.6 if marker == "x" else 0, alpha=0.7)[0]
+            handles.setdefault((int(code), br), h)
+    ax.set_xlabel(S.label(model, name))
+    ax.set_ylabel(S.label(model, coord, "Poincare points of"))
     ax.set_title("Bifurcation diagram")
-    leg = ax.legend(markerscale=8, fontsize=8, loc="best")
+    labels = [MOTION_NAMES.get(c, "?") + (f", branch {br}" if br is not None else "") for c, br in handles]
+    leg = ax.legend(list(handles.values()), labels, markerscale=2.5, fontsize=8, loc="upper left",
+                    bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0, title="motion")
     for h in leg.legend_handles:
         h.set_alpha(1)
+    S.plain_ticks(ax)
     ax.grid(alpha=0.3)
     return ax
 
 
 def waterfall(ds, coord: str | None = None, ax=None, *, max_lines: int = 60):
-    """3-D amplitude spectrum over frequency and the swept parameter (paper Fig. 5a style)."""
+    """3-D amplitude spectrum over frequency and the swept parameter (paper Fig. 5a
+    style); each line coloured by the swept value, with a colourbar."""
     spec = _spec(ds)
     if len(spec["params"]) != 1 or "amplitude" not in ds or ds["amplitude"].size == 0:
         raise ParameterError("a waterfall needs a one-parameter sweep with spectra")
     name = spec["params"][0]
     coord = _coord(ds, coord)
+    model = S.params_model(ds)
+    kx, _ = S.scale(model, name)
+    ka, _ = S.scale(model, coord)
     sub = ds.sel(branch="up") if "branch" in ds.dims else ds
     fdim = "frequency" if "frequency" in sub.dims else "order"
     f = sub[fdim].values
-    amp = sub["amplitude"].sel(coord=coord).values  # (param, f)
-    x = sub[name].values
+    amp = ka * sub["amplitude"].sel(coord=coord).values  # (param, f)
+    x = kx * sub[name].values
     step = max(1, len(x) // max_lines)
     if ax is None:
-        fig = plt.figure(figsize=(8, 5.5))
+        fig = plt.figure(figsize=(8.5, 5.8))
         ax = fig.add_subplot(projection="3d")
-    peak = np.nanmax(amp) if np.isfinite(amp).any() else 1.0
-    exp = int(np.floor(np.log10(peak))) if peak > 0 else 0
+    from matplotlib.colors import Normalize
+
+    norm = Normalize(vmin=float(x.min()), vmax=float(x.max()) if x.max() > x.min() else float(x.min()) + 1.0)
+    cmap = plt.cm.viridis
     for i in range(0, len(x), step):
-        ax.plot(f, np.full_like(f, x[i]), amp[i] / 10.0**exp, lw=0.6, color=plt.cm.viridis(i / max(len(x) - 1, 1)))
-    ax.set_xlabel("frequency (Hz)" if fdim == "frequency" else "order of f_r")
-    ax.set_ylabel(name)
-    ax.set_zlabel(f"amplitude of {coord} (x 1e{exp})", labelpad=6)
+        ax.plot(f, np.full_like(f, x[i]), amp[i], lw=0.6, color=cmap(norm(x[i])))
+    ax.set_xlabel(S.frequency_label(model) if fdim == "frequency" else "order of f_r (dimensionless)", labelpad=6)
+    ax.set_ylabel(S.label(model, name), labelpad=6)
+    ax.set_zlabel(S.label(model, coord, "amplitude of"), labelpad=8)
+    S.plain_ticks(ax, "x", "y", "z")
     ax.set_title("3-D frequency spectrum")
     ax.view_init(elev=28, azim=-60)
+    sm = plt.cm.ScalarMappable(norm=norm, cmap=cmap)
+    ax.figure.colorbar(sm, ax=ax, shrink=0.55, pad=0.2, label=S.label(model, name, "swept"))
     return ax
 
 
 def classification_map(ds, ax=None):
-    """Motion type over a two-parameter grid."""
+    """Motion type over a two-parameter grid (numbers in cells: the period n)."""
     spec = _spec(ds)
     if len(spec["params"]) != 2:
         raise ParameterError("a classification map needs a two-parameter sweep")
     a, b = spec["params"]
+    model = S.params_model(ds)
+    ka, _ = S.scale(model, a)
+    kb, _ = S.scale(model, b)
     m = ds["motion"].transpose(a, b).values
-    ax = ax or plt.figure(figsize=(6, 5)).gca()
+    ax = ax or plt.figure(figsize=(7.2, 5)).gca()
     from matplotlib.colors import ListedColormap
 
     cmap = ListedColormap([MOTION_COLORS[k] for k in (-1, 0, 1, 2)])
-    ax.pcolormesh(ds[b].values, ds[a].values, m, cmap=cmap, vmin=-1.5, vmax=2.5, shading="nearest")
+    ax.pcolormesh(kb * ds[b].values, ka * ds[a].values, m, cmap=cmap, vmin=-1.5, vmax=2.5, shading="nearest")
     per = ds["period"].transpose(a, b).values
     for i, va in enumerate(ds[a].values):
         for j, vb in enumerate(ds[b].values):
             if m[i, j] == 0 and per[i, j] > 0:
-                ax.text(vb, va, str(per[i, j]), ha="center", va="center", fontsize=7, color="white")
-    ax.set_xlabel(b)
-    ax.set_ylabel(a)
+                ax.text(kb * vb, ka * va, str(per[i, j]), ha="center", va="center", fontsize=7, color="white")
+    ax.set_xlabel(S.label(model, b))
+    ax.set_ylabel(S.label(model, a))
     from matplotlib.patches import Patch
 
-    ax.legend(handles=[Patch(color=MOTION_COLORS[k], label=MOTION_NAMES[k]) for k in (0, 1, 2)], fontsize=8, loc="best")
+    present = [k for k in (0, 1, 2, -1) if (m == k).any()] or [0, 1, 2]
+    ax.legend(handles=[Patch(color=MOTION_COLORS[k], label=MOTION_NAMES[k]) for k in present], fontsize=8,
+              loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0, title="motion")
+    S.plain_ticks(ax)
     ax.set_title("Motion type (numbers: period n)")
     return ax
 
@@ -127,10 +155,12 @@ def plot_sweep(ds, kind: str, out: str | Path, coord: str | None = None, *, over
     else:
         raise ParameterError(f"invalid figure kind {kind!r}: allowed 'bifurcation', 'waterfall', 'map'")
     fig = ax.figure
-    fig.tight_layout()
     from .atomic import check_output, save_figure
 
     out = check_output(out, "figure", overwrite)
-    save_figure(fig, out, dpi=120)
+    save_figure(fig, out, dpi=120, bbox_inches="tight", pad_inches=0.15)
     plt.close(fig)
     return out
+
+
+__all__ = ["bifurcation", "waterfall", "classification_map", "plot_sweep", "MOTION_COLORS", "MOTION_NAMES"]

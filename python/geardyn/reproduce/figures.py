@@ -1,4 +1,4 @@
-"""The paper's figure layouts, drawn from the stored data."""
+"""The paper's figure layouts, drawn from the stored data (units from `figure_style`)."""
 
 from __future__ import annotations
 
@@ -11,81 +11,113 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from ..atomic import save_figure  # noqa: E402
+from .. import figure_style as S  # noqa: E402
 from ..sweep_figures import bifurcation, waterfall  # noqa: E402
+
+#: The two models of Fig. 4, named the same way in every panel.
+FIG4_MODELS = (("delta_2dof", "2-DOF model (Eq. 8)", "#0072B2"), ("delta_8dof", "8-DOF model", "#D55E00"))
 
 
 def fig_sweep(ds, title: str, path: Path) -> Path:
     """3-D waterfall spectrum (a) beside the bifurcation diagram (b), as Figs. 5, 7-9, 11, 12."""
-    fig = plt.figure(figsize=(13, 5))
+    fig = plt.figure(figsize=(15, 5.6))
     ax1 = fig.add_subplot(1, 2, 1, projection="3d")
     waterfall(ds, "y1", ax=ax1)
     ax1.set_title("(a) 3-D frequency spectrum of y1")
     ax2 = fig.add_subplot(1, 2, 2)
     bifurcation(ds, "y1", ax=ax2)
-    ax2.set_title("(b) bifurcation diagram")
+    ax2.set_title(f"(b) bifurcation diagram ({ds.sizes.get('sample', 0)} Poincare points per value)")
     fig.suptitle(title)
-    fig.tight_layout()
-    save_figure(fig, path, dpi=100)
+    save_figure(fig, path, dpi=100, bbox_inches="tight", pad_inches=0.2)
     plt.close(fig)
     return path
 
 
-def fig_compare(ds, title: str, path: Path, mesh_periods: float = 6.0) -> Path:
-    """Fig. 4: dynamic transmission error of the 2-DOF (blue) and 8-DOF (red) models."""
+def fig_compare(ds, title: str, path: Path, revolutions: float = 1.0) -> Path:
+    """Fig. 4: dynamic transmission error of the 2-DOF and the 8-DOF models over
+    `revolutions` revolutions of gear 1 (a) and its amplitude spectrum without the
+    DC bin (b); displacements in um."""
     t = ds["time"].values
-    f_m = 20 * float(ds.attrs["speed_rpm"]) / 60.0
-    sel = t <= t[0] + mesh_periods / f_m
-    fig, axs = plt.subplots(1, 2, figsize=(12, 4))
-    axs[0].plot(t[sel], ds["delta_2dof"].values[sel], color="tab:blue", lw=1, label="2-DOF (Eq. 8)")
-    axs[0].plot(t[sel], ds["delta_8dof"].values[sel], color="tab:red", lw=1, label="8-DOF")
-    axs[0].set_xlabel("t (s)")
-    axs[0].set_ylabel("dynamic transmission error delta (m)")
-    axs[0].legend(fontsize=8)
-    axs[0].set_title("(a) waveforms")
-    for name, color in (("delta_2dof", "tab:blue"), ("delta_8dof", "tab:red")):
-        x = ds[name].values
-        x = x[: len(x) - 1] - np.mean(x[: len(x) - 1])
-        dt = t[1] - t[0]
-        amp = 2 * np.abs(np.fft.rfft(x)) / len(x)
-        f = np.fft.rfftfreq(len(x), dt)
-        keep = f <= 4 * f_m
-        axs[1].semilogy(f[keep], amp[keep] + 1e-16, color=color, lw=0.8, label=name.split("_")[1])
+    speed = float(ds.attrs["speed_rpm"])
+    f_r = speed / 60.0
+    f_m = 20 * f_r
+    sel = t <= t[0] + revolutions / f_r + 1e-12
+    fig, axs = plt.subplots(1, 2, figsize=(13, 4.6))
+    dt = t[1] - t[0]
+    lows, highs = [], []
+    for name, lab, color in FIG4_MODELS:
+        x = ds[name].values * 1e6
+        axs[0].plot((t[sel] - t[0]) * 1e3, x[sel], color=color, lw=1, label=lab)
+        y = x[: len(x) - 1] - np.mean(x[: len(x) - 1])  # the record without its end point: whole revolutions
+        amp = 2 * np.abs(np.fft.rfft(y)) / len(y)
+        f = np.fft.rfftfreq(len(y), dt)
+        keep = (f > 0) & (f <= 4 * f_m)
+        axs[1].semilogy(f[keep], amp[keep], color=color, lw=0.9, label=lab)
+        lows.append(float(amp[keep].min()))
+        highs.append(float(amp[keep].max()))
+    axs[0].set_xlabel(f"time after the transient (ms; one revolution = {1e3 / f_r:.3g} ms)")
+    axs[0].set_ylabel("dynamic transmission error delta (um)")
+    axs[0].set_title(f"(a) waveforms over {revolutions:g} revolution{'s' if revolutions != 1 else ''} of gear 1")
     axs[1].set_xlabel("frequency (Hz)")
-    axs[1].set_ylabel("amplitude (m)")
-    axs[1].legend(fontsize=8)
-    axs[1].set_title("(b) spectra")
+    axs[1].set_ylabel("amplitude of delta (um)")
+    axs[1].set_title("(b) amplitude spectra (DC removed)")
+    for k in (1, 2, 3, 4):
+        axs[1].axvline(k * f_m, color="0.6", lw=0.6, ls=":")
+        axs[1].annotate(f"{k}f_m" if k > 1 else "f_m", (k * f_m, 1.0), xycoords=("data", "axes fraction"),
+                        xytext=(2, -10), textcoords="offset points", fontsize=8, color="0.35")
+    axs[1].set_ylim(bottom=max(min(lows), 1e-6 * max(highs)), top=3 * max(highs))
     for ax in axs:
         ax.grid(alpha=0.3)
-    fig.suptitle(title)
-    fig.tight_layout()
-    save_figure(fig, path, dpi=100)
+    S.plain_ticks(axs[0])
+    handles, labels = axs[0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="upper center", ncol=2, bbox_to_anchor=(0.5, 0.93), fontsize=9, frameon=False)
+    fig.suptitle(title, y=1.0)
+    fig.tight_layout(rect=(0, 0, 1, 0.9))
+    save_figure(fig, path, dpi=100, bbox_inches="tight", pad_inches=0.2)
     plt.close(fig)
     return path
+
+
+def _text_color(rgba) -> str:
+    r, g, b = rgba[:3]
+    return "black" if 0.299 * r + 0.587 * g + 0.114 * b > 0.5 else "white"
 
 
 def fig_sensitivity(sens: dict, path: Path) -> Path:
-    """Onset of chaos (smallest chaotic e_r) over the (eps, kd_ks) grid."""
+    """Onset of chaos (smallest chaotic e_r, in um) over the (eps, kd_ks) grid."""
     rows = sens["rows"]
     eps = sorted({r["eps"] for r in rows})
     kd = sorted({r["kd_ks"] for r in rows})
+    ers = np.asarray(sens.get("er_values", [0.0, 5e-5]), dtype=float) * 1e6
+    step = float(ers[1] - ers[0]) if len(ers) > 1 else 1.0
     grid = np.full((len(eps), len(kd)), np.nan)
     for r in rows:
         if r["onset_er"] is not None:
-            grid[eps.index(r["eps"]), kd.index(r["kd_ks"])] = r["onset_er"]
-    fig, ax = plt.subplots(figsize=(6, 4.5))
-    im = ax.imshow(grid * 1e5, origin="lower", cmap="magma_r", aspect="auto",
+            grid[eps.index(r["eps"]), kd.index(r["kd_ks"])] = r["onset_er"] * 1e6
+    fig, ax = plt.subplots(figsize=(7, 5))
+    finite = grid[np.isfinite(grid)]
+    lo, hi = (float(finite.min()), float(finite.max())) if finite.size else (0.0, 1.0)
+    if hi - lo < step:
+        lo, hi = lo - step / 2, hi + step / 2
+    cmap = plt.get_cmap("viridis")
+    im = ax.imshow(grid, origin="lower", cmap=cmap, vmin=lo, vmax=hi, aspect="auto",
                    extent=(-0.5, len(kd) - 0.5, -0.5, len(eps) - 0.5))
+    ax.set_facecolor("0.85")
     ax.set_xticks(range(len(kd)), [f"{v:g}" for v in kd])
     ax.set_yticks(range(len(eps)), [f"{v:g}" for v in eps])
     for i in range(len(eps)):
         for j in range(len(kd)):
-            txt = "none" if np.isnan(grid[i, j]) else f"{grid[i, j]:.2f}"
-            ax.text(j, i, txt, ha="center", va="center", fontsize=8, color="tab:blue")
-    ax.set_xlabel("k_d / k_s")
-    ax.set_ylabel("contact ratio eps")
-    fig.colorbar(im, ax=ax, label="onset of chaos, e_r (1e-5 m)")
-    ax.set_title("Fig. 5 sweep: onset of chaos vs the undetermined stiffness shape")
+            if np.isnan(grid[i, j]):
+                ax.text(j, i, "no chaos", ha="center", va="center", fontsize=9, color="black")
+            else:
+                rgba = cmap((grid[i, j] - lo) / (hi - lo))
+                ax.text(j, i, f"{grid[i, j]:.1f} um", ha="center", va="center", fontsize=9, color=_text_color(rgba))
+    ax.set_xlabel("stiffness ratio k_d / k_s (dimensionless)")
+    ax.set_ylabel("contact ratio eps (dimensionless)")
+    fig.colorbar(im, ax=ax, label="onset of chaos, smallest chaotic e_r (um)")
+    ax.set_title(f"Fig. 5 sweep (800 r/min): onset of chaos vs the stiffness shape\n"
+                 f"({len(ers)} values of e_r, grid step {step:.3g} um)")
     fig.tight_layout()
-    save_figure(fig, path, dpi=100)
+    save_figure(fig, path, dpi=100, bbox_inches="tight", pad_inches=0.2)
     plt.close(fig)
     return path

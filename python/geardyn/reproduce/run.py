@@ -65,6 +65,9 @@ def run_point(study: Study, sizes: Sizes, data: Path, quiet: bool, overwrite: bo
     an = analyze(p, transient_revolutions=sizes.transient, samples=sizes.point_samples,
                  lyapunov_periods=sizes.point_lyapunov_periods)
     an.save(out, overwrite=True)  # this study's own analysis: same settings (or --overwrite)
+    from ..figures import four_panel
+
+    four_panel(an, out / "four_panel.png", figure=study.fig.replace("fig", "Fig. "))  # titled with its figure
     write_text(stamp, key)
     return json.loads((out / "analysis.json").read_text())
 

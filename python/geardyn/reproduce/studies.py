@@ -20,7 +20,7 @@ class Sizes:
     samples: int
     lyapunov: bool
     lyapunov_periods: int
-    point_samples: int  # sampled periods of the four-panel studies
+    point_samples: int  # sampled periods of the four-panel studies (= Poincare points; >= 300 to read a map)
     point_lyapunov_periods: int
     sens_eps: tuple[float, ...]
     sens_kd_ks: tuple[float, ...]
@@ -29,10 +29,10 @@ class Sizes:
 
 
 QUICK = Sizes(er_values=21, tr_values=19, transient=100, samples=40, lyapunov=False, lyapunov_periods=0,
-              point_samples=60, point_lyapunov_periods=60, sens_eps=(1.45, 1.557, 1.7), sens_kd_ks=(1.3, 1.5, 1.8),
+              point_samples=300, point_lyapunov_periods=60, sens_eps=(1.45, 1.557, 1.7), sens_kd_ks=(1.3, 1.5, 1.8),
               sens_er_values=17)
 FULL = Sizes(er_values=201, tr_values=181, transient=200, samples=100, lyapunov=True, lyapunov_periods=30,
-             point_samples=100, point_lyapunov_periods=200, sens_eps=(1.4, 1.5, 1.557, 1.65, 1.75),
+             point_samples=300, point_lyapunov_periods=200, sens_eps=(1.4, 1.5, 1.557, 1.65, 1.75),
              sens_kd_ks=(1.2, 1.35, 1.5, 1.75, 2.0), sens_er_values=21)
 TEST = Sizes(er_values=4, tr_values=4, transient=10, samples=8, lyapunov=False, lyapunov_periods=0,
              point_samples=10, point_lyapunov_periods=12, sens_eps=(1.5, 1.6), sens_kd_ks=(1.5,), sens_er_values=3,
