@@ -12,7 +12,9 @@ from pathlib import Path
 
 from .claims import CLAIMS, evaluate_all
 from .figures import fig_compare, fig_sensitivity, fig_sweep
-from .report import write_html, write_markdown
+from .consistency import check as check_consistency
+from .report import copy_docs, write_html, write_markdown
+from .runinfo import run_info
 from .run import run_all
 from .studies import FULL, QUICK, STUDIES, TEST, Sizes
 
@@ -27,8 +29,7 @@ def reproduce(out: str | Path = "reproduction", *, quick: bool = True, workers: 
     is kept (each store verified first), figures and report are drawn again from it.
     Data computed with other settings is replaced only with `overwrite=True`; a file
     in the way that geardyn did not write is never touched (the call refuses)."""
-    from .. import __version__
-    from ..atomic import check_files_in, make_folder, written
+    from ..atomic import check_files_in, make_folder, write_text, written
 
     sizes = sizes or (QUICK if quick else FULL)
     files = {f"{st.fig}.png": "figure" for st in STUDIES}
@@ -52,15 +53,16 @@ def reproduce(out: str | Path = "reproduction", *, quick: bool = True, workers: 
             figures[st.fig] = path
     figures["sensitivity"] = fig_sensitivity(results["sensitivity"], out / "sensitivity.png")
     verdicts = evaluate_all(results)
+    consistency = check_consistency(results, sizes, out / "data", workers=workers)
+    text = json.dumps(consistency, indent=2, default=str)
+    cpath = out / "data" / "consistency.json"
+    if not cpath.exists() or cpath.read_text() != text:  # kept as is when a rerun finds the same
+        write_text(cpath, text)
     mode = "quick" if sizes is QUICK else "full" if sizes is FULL else "custom"
-    header = (f"geardyn {__version__}, {mode} run ({sizes.er_values} values per e_r sweep, {sizes.tr_values} per T_r sweep, "
-              f"{sizes.transient:g} transient revolutions, {sizes.samples} section periods per value; motion classes from "
-              f"Poincare periodicity{', Lyapunov exponents' if sizes.lyapunov else ''} and the 0-1 test), "
-              f"computed in {time.perf_counter() - t0:.0f} s. Data behind every figure: data/.")
-    md = write_markdown(out, verdicts, figures, results["sensitivity"], header)
-    ht = write_html(out, verdicts, figures, results["sensitivity"], header)
-    from ..atomic import write_text
-
+    info = run_info(mode, sizes, time.perf_counter() - t0, results.get("stored_before", []))
+    copy_docs(out)
+    md = write_markdown(out, verdicts, figures, results["sensitivity"], info, consistency)
+    ht = write_html(out, verdicts, figures, results["sensitivity"], info, consistency)
     write_text(out / "verdicts.json", json.dumps([v.to_dict() for v in verdicts], indent=2, default=str))
     return {"verdicts": verdicts, "report_md": md, "report_html": ht, "figures": figures}
 

@@ -1,4 +1,9 @@
-"""report.md and a self-contained report.html (figures embedded)."""
+"""report.md and a self-contained report.html (figures embedded).
+
+Layout: run facts (mode, commit, date, machine, reused stores), contents,
+the summary table (claim, paper says, geardyn finds, verdict), the agreement
+between studies, one section per figure linking to its claims, every claim once,
+the sensitivity study, the data and the docs."""
 
 from __future__ import annotations
 
@@ -6,9 +11,18 @@ import base64
 import html
 from pathlib import Path
 
+from . import claim_names
 from ..atomic import write_text
 from .claims import NOT, PARTLY, REASON, REPRODUCED, Verdict, sensitivity_summary
+from .consistency import describe as describe_pair
 from .studies import STUDIES
+
+#: Verdicts resting on fewer grid values than this get a note beside them.
+FEW_VALUES = 10
+COLOR = {REPRODUCED: "#1a7f37", PARTLY: "#9a6700", NOT: "#cf222e"}
+DOCS = (("model.md", "the equations as implemented, departures from the paper, assumed values"),
+        ("numerics.md", "integrators, contact events, tolerances"),
+        ("analysis.md", "Poincare maps, spectra, Lyapunov exponents, the 0-1 test, classification, store layout"))
 
 
 def _counts(verdicts: list[Verdict]) -> str:
@@ -16,70 +30,226 @@ def _counts(verdicts: list[Verdict]) -> str:
     return f"{n[REPRODUCED]} reproduced, {n[PARTLY]} partly, {n[NOT]} not reproduced (of {len(verdicts)} claims)"
 
 
+def _fig_title(fig: str) -> str:
+    return fig.replace("fig", "Fig. ")
+
+
+def _anchor(kind: str, key: str) -> str:
+    return f"{kind}-{key}"
+
+
+def few_points_note(v: Verdict, mode: str) -> str:
+    """A note when a verdict rests on few grid values ("" otherwise)."""
+    n = v.measured.get("values") if isinstance(v.measured, dict) else None
+    if not isinstance(n, int) or n >= FEW_VALUES:
+        return ""
+    run = "this quick run" if mode == "quick" else "this run"
+    return f"rests on {n} grid value{'s' if n != 1 else ''} in {run}; the full run (make reproduce-full) has about ten times more"
+
+
+def _short(evidence: str, n: int = 180) -> str:
+    first = evidence.split(". Likely reason:")[0]
+    return first if len(first) <= n else first[: n - 3].rsplit(" ", 1)[0] + " ..."
+
+
 def sensitivity_lines(sens: dict) -> list[str]:
     rows = sens["rows"]
-    out = ["| eps | k_d/k_s | onset of chaos e_r (m) | chaotic fraction of the sweep |", "|---|---|---|---|"]
+    out = ["| eps | k_d/k_s | onset of chaos e_r (um) | chaotic fraction of the sweep |", "|---|---|---|---|"]
     for r in rows:
-        onset = "none" if r["onset_er"] is None else f"{r['onset_er']:.3g}"
+        onset = "none" if r["onset_er"] is None else f"{r['onset_er'] * 1e6:.3g}"
         out.append(f"| {r['eps']:g} | {r['kd_ks']:g} | {onset} | {r['chaotic_fraction']:.2f} |")
     out += ["", sensitivity_summary(sens)]
     return out
 
 
-def write_markdown(out: Path, verdicts: list[Verdict], figures: dict, sens: dict, header: str) -> Path:
-    lines = ["# geardyn reproduction of Zhou et al. (2015)", "", header, "", f"**Summary:** {_counts(verdicts)}.", "",
-             "Verdicts: *reproduced* when at least 70 % of the values in the paper's range (or the paper's trend) agree, "
-             "*partly* from 30 %, otherwise *not reproduced*. " + REASON, ""]
+def _claims_of(fig: str, verdicts: list[Verdict]) -> list[Verdict]:
+    return [v for v in verdicts if fig in v.fig.split("+")]
+
+
+def _facts(info: dict) -> list[tuple[str, str]]:
+    reused = info.get("stored_before") or []
+    return [
+        ("run", info["run"]),
+        ("geardyn", f"{info['version']}, commit {info['commit']}"),
+        ("date", info["date"]),
+        ("machine", info["machine"]),
+        ("computed in", f"{info['seconds']:.0f} s"),
+        ("stores reused", ("existing stores in data/ for " + ", ".join(_fig_title(f) for f in reused)
+                           + ": their results are reused where their inputs match (a store made with other settings "
+                             "is recomputed)") if reused else "none: every study was computed in this run"),
+    ]
+
+
+def write_markdown(out: Path, verdicts: list[Verdict], figures: dict, sens: dict, info: dict,
+                   consistency: list[dict] | None = None) -> Path:
+    consistency = consistency or []
+    mode = info.get("mode", "")
+    L = ["# geardyn reproduction of Zhou et al. (2015)", ""]
+    L += [f"- **{k}:** {v}" for k, v in _facts(info)] + [""]
+    L += ["## Contents", "", "- [Summary](#summary)", "- [Agreement between studies](#agreement-between-studies)"]
+    L += [f"- [{_fig_title(st.fig)}: {st.title}](#{_anchor('fig', st.fig)})" for st in STUDIES]
+    L += ["- [Claims](#claims)", "- [Sensitivity](#sensitivity)", "- [Data and documentation](#data-and-documentation)", ""]
+    L += ["## Summary", "", f"**{_counts(verdicts)}**, {info['run']}.", "",
+          "| claim | paper says | geardyn finds | verdict |", "|---|---|---|---|"]
+    for v in verdicts:
+        note = few_points_note(v, mode)
+        L.append(f"| [{claim_names.name(v.claim_id)}](#claim-{v.claim_id}) ({v.claim_id}) | "
+                 f"{claim_names.paper_says(v.claim_id, v.claim)} | {_short(v.evidence)} | **{v.verdict}**"
+                 + (f" ({note})" if note else "") + " |")
+    L += ["", "Verdicts: *reproduced* when at least 70 % of the values in the paper's range (or the paper's trend) agree, "
+          "*partly* from 30 %, otherwise *not reproduced*. " + REASON, ""]
+    L += ["## Agreement between studies", ""]
+    L += [f"- {describe_pair(e)}" for e in consistency] or ["- no four-panel study lies on a sweep's grid"]
+    L.append("")
     for st in STUDIES:
-        lines += [f"## {st.fig.replace('fig', 'Fig. ')}: {st.title}", "", f"![{st.fig}]({figures[st.fig].name})", ""]
-        mine = [v for v in verdicts if st.fig in v.fig.split("+")]
-        for v in mine:
-            lines += [f"- **Claim {v.claim_id}** ({v.fig}): {v.claim}", f"  - geardyn: {v.evidence}",
-                      f"  - **verdict: {v.verdict}**"]
-        lines.append("")
-    lines += ["## Sensitivity: the onset of chaos in the Fig. 5 sweep", "", f"![sensitivity]({figures['sensitivity'].name})",
-              ""] + sensitivity_lines(sens) + [""]
-    lines += ["## All verdicts", "", "| claim | figure | verdict |", "|---|---|---|"]
-    lines += [f"| {v.claim_id} | {v.fig} | {v.verdict} |" for v in verdicts]
+        mine = _claims_of(st.fig, verdicts)
+        L += [f"<a id='{_anchor('fig', st.fig)}'></a>", "", f"## {_fig_title(st.fig)}: {st.title}", "",
+              f"![{_alt(st)}]({figures[st.fig].name})", "",
+              "Claims: " + (", ".join(f"[{claim_names.name(v.claim_id)}](#claim-{v.claim_id}) ({v.verdict})"
+                                      for v in mine) or "none"), ""]
+    L += ["## Claims", ""]
+    for v in verdicts:
+        note = few_points_note(v, mode)
+        figs = ", ".join(_fig_title(f) for f in v.fig.split("+"))
+        links = ", ".join(f"[{_fig_title(f)}](#{_anchor('fig', f)})" for f in v.fig.split("+"))
+        L += [f"<a id='claim-{v.claim_id}'></a>", "", f"### {claim_names.name(v.claim_id)} ({v.claim_id}, {figs})", "",
+              f"- **Claim {v.claim_id}** ({links}), the paper: {v.claim}",
+              f"  - geardyn: {v.evidence}", f"  - **verdict: {v.verdict}**" + (f" ({note})" if note else ""), ""]
+    L += ["## Sensitivity", "", "The onset of chaos in the Fig. 5 sweep over the contact ratio and the stiffness ratio "
+          "the paper leaves open.", "", f"![{_SENS_ALT}]({figures['sensitivity'].name})", ""] + sensitivity_lines(sens) + [""]
+    L += ["## Data and documentation", ""] + [f"- [{t}]({p}): {d}" for t, p, d in data_links(out)]
+    L += [f"- [{n}]({p}): {d}" for n, p, d in doc_links(out)] + [""]
     path = out / "report.md"
-    write_text(path, "\n".join(lines) + "\n")
+    write_text(path, "\n".join(L) + "\n")
     return path
 
 
-def write_html(out: Path, verdicts: list[Verdict], figures: dict, sens: dict, header: str) -> Path:
-    def img(p: Path) -> str:
-        data = base64.b64encode(p.read_bytes()).decode()
-        return f'<img src="data:image/png;base64,{data}" style="max-width:100%">'
+_SENS_ALT = "Heat map of the onset of chaos (smallest chaotic e_r, in um) over the contact ratio and k_d/k_s"
 
-    color = {REPRODUCED: "#1a7f37", PARTLY: "#9a6700", NOT: "#cf222e"}
-    parts = ["<!doctype html><html><head><meta charset='utf-8'><title>geardyn reproduction of Zhou et al. (2015)</title>",
-             "<style>body{font-family:sans-serif;max-width:1100px;margin:2em auto;line-height:1.4}"
-             "td,th{border:1px solid #ccc;padding:4px 8px}table{border-collapse:collapse}.v{font-weight:bold}</style>",
-             "</head><body>", "<h1>geardyn reproduction of Zhou et al. (2015)</h1>", f"<p>{html.escape(header)}</p>",
-             f"<p><b>Summary:</b> {html.escape(_counts(verdicts))}.</p>",
-             "<p>Verdicts: <i>reproduced</i> when at least 70 % of the values in the paper's range (or the paper's trend) "
-             f"agree, <i>partly</i> from 30 %, otherwise <i>not reproduced</i>. {html.escape(REASON)}</p>"]
+
+def _alt(st) -> str:
+    if st.kind == "sweep":
+        return (f"{_fig_title(st.fig)}: 3-D amplitude spectrum of y1 and bifurcation diagram of y1 over "
+                f"{'e_r' if st.param == 'er' else 'T_r'} at {st.speed_rpm:g} r/min, coloured by motion class")
+    if st.kind == "point":
+        return f"{_fig_title(st.fig)}: time waveform, spectrum, phase portrait and Poincare map: {st.title}"
+    return f"{_fig_title(st.fig)}: dynamic transmission error of the 2-DOF and 8-DOF models and their spectra"
+
+
+def data_links(out: Path) -> list[tuple[str, str, str]]:
+    """(text, relative path, description) of the data files that exist in `out`."""
+    rows = []
     for st in STUDIES:
-        parts.append(f"<h2>{html.escape(st.fig.replace('fig', 'Fig. '))}: {html.escape(st.title)}</h2>")
-        parts.append(img(figures[st.fig]))
-        parts.append("<ul>")
-        for v in (v for v in verdicts if st.fig in v.fig.split("+")):
-            parts.append(f"<li><b>Claim {v.claim_id}</b>: {html.escape(v.claim)}<br>geardyn: {html.escape(v.evidence)}<br>"
-                         f"<span class='v' style='color:{color[v.verdict]}'>verdict: {v.verdict}</span></li>")
-        parts.append("</ul>")
-    parts.append("<h2>Sensitivity: the onset of chaos in the Fig. 5 sweep</h2>")
-    parts.append(img(figures["sensitivity"]))
+        p = {"sweep": f"data/{st.fig}.zarr", "point": f"data/{st.fig}/analysis.json", "compare": "data/fig4.nc"}[st.kind]
+        if (out / p).exists():
+            rows.append((p, p, f"data behind {_fig_title(st.fig)}"))
+    for p, d in (("data/sensitivity.json", "the sensitivity grid"), ("verdicts.json", "every verdict with its numbers")):
+        rows.append((p, p, d))
+    return rows
+
+
+def doc_links(out: Path) -> list[tuple[str, str, str]]:
+    """The documentation, copied beside the report (docs/) when the sources are at hand."""
+    rows = []
+    for name, desc in DOCS:
+        if (out / "docs" / name).exists():
+            rows.append((f"docs/{name}", f"docs/{name}", desc))
+    return rows
+
+
+def copy_docs(out: Path) -> None:
+    """Copies docs/*.md of the geardyn sources (an editable or source install) beside the report."""
+    import shutil
+
+    src = Path(__file__).resolve().parents[3] / "docs"
+    if not src.is_dir():
+        return
+    (out / "docs").mkdir(exist_ok=True)
+    for name, _ in DOCS:
+        if not (src / name).exists():
+            continue
+        dst = out / "docs" / name
+        first = (src / name).read_text().split("\n", 1)[0]
+        if dst.exists() and dst.read_text().split("\n", 1)[0] != first:
+            continue  # not a copy of this geardyn document: left alone
+        shutil.copyfile(src / name, dst)
+
+
+def write_html(out: Path, verdicts: list[Verdict], figures: dict, sens: dict, info: dict,
+               consistency: list[dict] | None = None) -> Path:
+    consistency = consistency or []
+    mode = info.get("mode", "")
+    e = html.escape
+
+    def img(p: Path, alt: str) -> str:
+        data = base64.b64encode(p.read_bytes()).decode()
+        return f'<img src="data:image/png;base64,{data}" alt="{e(alt)}" style="max-width:100%">'
+
+    def verdict_span(v: Verdict) -> str:
+        note = few_points_note(v, mode)
+        return (f"<span class='v' style='color:{COLOR[v.verdict]}'>{e(v.verdict)}</span>"
+                + (f" <span class='note'>({e(note)})</span>" if note else ""))
+
+    def claim_link(v: Verdict) -> str:
+        return f"<a href='#claim-{e(v.claim_id)}'>{e(claim_names.name(v.claim_id))}</a>"
+
+    P = ["<!doctype html><html><head><meta charset='utf-8'><title>geardyn reproduction of Zhou et al. (2015)</title>",
+         "<style>body{font-family:sans-serif;max-width:1150px;margin:2em auto;padding:0 1em;line-height:1.45}"
+         "td,th{border:1px solid #ccc;padding:4px 8px;vertical-align:top}table{border-collapse:collapse}"
+         ".v{font-weight:bold}.note{color:#555;font-size:90%}.flag{color:#cf222e;font-weight:bold}"
+         "nav ul{columns:2}</style></head><body>",
+         "<h1>geardyn reproduction of Zhou et al. (2015)</h1>", "<table class='facts'>"]
+    P += [f"<tr><th>{e(k)}</th><td>{e(v)}</td></tr>" for k, v in _facts(info)]
+    P.append("</table>")
+    toc = [("summary", "Summary"), ("agreement", "Agreement between studies")]
+    toc += [(_anchor("fig", st.fig), f"{_fig_title(st.fig)}: {st.title}") for st in STUDIES]
+    toc += [("claims", "Claims"), ("sensitivity", "Sensitivity"), ("data", "Data and documentation")]
+    P.append("<nav><h2>Contents</h2><ul>" + "".join(f"<li><a href='#{a}'>{e(t)}</a></li>" for a, t in toc) + "</ul></nav>")
+    P += [f"<h2 id='summary'>Summary</h2><p><b>{e(_counts(verdicts))}</b>, {e(info['run'])}.</p>",
+          "<table><tr><th>claim</th><th>paper says</th><th>geardyn finds</th><th>verdict</th></tr>"]
+    for v in verdicts:
+        P.append(f"<tr><td>{claim_link(v)} ({e(v.claim_id)})</td><td>{e(claim_names.paper_says(v.claim_id, v.claim))}</td>"
+                 f"<td>{e(_short(v.evidence))}</td><td>{verdict_span(v)}</td></tr>")
+    P.append("</table>")
+    P.append("<p>Verdicts: <i>reproduced</i> when at least 70 % of the values in the paper's range (or the paper's trend) "
+             f"agree, <i>partly</i> from 30 %, otherwise <i>not reproduced</i>. {e(REASON)}</p>")
+    P.append("<h2 id='agreement'>Agreement between studies</h2><ul>")
+    for c in consistency:
+        text = describe_pair(c)
+        if text.startswith("CONTRADICTION. "):
+            text = text[len("CONTRADICTION. "):]
+            P.append(f"<li><span class='flag'>Contradiction.</span> {e(text)}</li>")
+        else:
+            P.append(f"<li>{e(text)}</li>")
+    if not consistency:
+        P.append("<li>no four-panel study lies on a sweep's grid</li>")
+    P.append("</ul>")
+    for st in STUDIES:
+        mine = _claims_of(st.fig, verdicts)
+        P.append(f"<h2 id='{_anchor('fig', st.fig)}'>{e(_fig_title(st.fig))}: {e(st.title)}</h2>")
+        P.append(img(figures[st.fig], _alt(st)))
+        P.append("<p>Claims: " + (", ".join(f"{claim_link(v)} ({verdict_span(v)})" for v in mine) or "none") + "</p>")
+    P.append("<h2 id='claims'>Claims</h2>")
+    for v in verdicts:
+        figs = ", ".join(f"<a href='#{_anchor('fig', f)}'>{e(_fig_title(f))}</a>" for f in v.fig.split("+"))
+        P.append(f"<h3 id='claim-{e(v.claim_id)}'>{e(claim_names.name(v.claim_id))} ({e(v.claim_id)})</h3>"
+                 f"<p>Figures: {figs}</p><table>"
+                 f"<tr><th>paper</th><td>{e(v.claim)}</td></tr>"
+                 f"<tr><th>geardyn</th><td>{e(v.evidence)}</td></tr>"
+                 f"<tr><th>verdict</th><td>{verdict_span(v)}</td></tr></table>")
+    P.append("<h2 id='sensitivity'>Sensitivity</h2><p>The onset of chaos in the Fig. 5 sweep over the contact ratio and "
+             "the stiffness ratio the paper leaves open.</p>")
+    P.append(img(figures["sensitivity"], _SENS_ALT))
     rows = sens["rows"]
-    parts.append("<table><tr><th>eps</th><th>k_d/k_s</th><th>onset of chaos e_r (m)</th><th>chaotic fraction</th></tr>")
+    P.append("<table><tr><th>eps</th><th>k_d/k_s</th><th>onset of chaos e_r (um)</th><th>chaotic fraction</th></tr>")
     for r in rows:
-        onset = "none" if r["onset_er"] is None else f"{r['onset_er']:.3g}"
-        parts.append(f"<tr><td>{r['eps']:g}</td><td>{r['kd_ks']:g}</td><td>{onset}</td><td>{r['chaotic_fraction']:.2f}</td></tr>")
-    parts.append("</table>")
-    tail = sensitivity_lines(sens)[len(rows) + 2:]
-    parts += [f"<p>{html.escape(t)}</p>" for t in tail if t]
-    parts.append("<h2>All verdicts</h2><table><tr><th>claim</th><th>figure</th><th>verdict</th></tr>")
-    parts += [f"<tr><td>{v.claim_id}</td><td>{v.fig}</td><td style='color:{color[v.verdict]}'>{v.verdict}</td></tr>" for v in verdicts]
-    parts.append("</table></body></html>")
+        onset = "none" if r["onset_er"] is None else f"{r['onset_er'] * 1e6:.3g}"
+        P.append(f"<tr><td>{r['eps']:g}</td><td>{r['kd_ks']:g}</td><td>{onset}</td><td>{r['chaotic_fraction']:.2f}</td></tr>")
+    P.append("</table>")
+    P += [f"<p>{e(t)}</p>" for t in sensitivity_lines(sens)[len(rows) + 2:] if t.strip()]
+    P.append("<h2 id='data'>Data and documentation</h2><ul>")
+    P += [f"<li><a href='{e(p)}'>{e(t)}</a>: {e(d)}</li>" for t, p, d in data_links(out) + doc_links(out)]
+    P.append("</ul></body></html>")
     path = out / "report.html"
-    write_text(path, "\n".join(parts))
+    write_text(path, "\n".join(P))
     return path

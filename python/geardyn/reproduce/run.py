@@ -152,9 +152,15 @@ def run_sensitivity(sizes: Sizes, data: Path, workers, dask, quiet: bool, overwr
     return {"er_values": ers.tolist(), "rows": rows}
 
 
+def _stored(study: Study, data: Path) -> bool:
+    """Whether results of `study` are already on disk (they are reused where their inputs match)."""
+    return {"sweep": data / f"{study.fig}.zarr", "point": data / study.fig / "inputs.json",
+            "compare": data / "fig4.nc"}[study.kind].exists()
+
+
 def run_all(out: Path, sizes: Sizes, workers=None, dask=None, quiet: bool = False, overwrite: bool = False) -> dict:
     data = make_folder(out / "data")
-    results: dict = {}
+    results: dict = {"stored_before": [st.fig for st in STUDIES if _stored(st, data)]}
     for st in STUDIES:
         _log(f"{st.fig}: {st.title}", quiet)
         if st.kind == "sweep":
