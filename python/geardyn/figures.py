@@ -35,9 +35,10 @@ def operating_point(p) -> str:
 
 
 def four_panel(an: "Analysis", path: str | Path | None = None, *, revolutions_shown: float = 5.0, title: str | None = None,
-               figure: str | None = None):
+               figure: str | None = None, phase_revolutions: float = 30.0):
     """(a) time waveform, (b) amplitude spectrum, (c) phase portrait (coloured by
-    time), (d) Poincare map, as in the seed paper's Figs. 6 and 10. The title
+    time, over the first `phase_revolutions`), (d) Poincare map, as in the seed
+    paper's Figs. 6 and 10. The title
     names `figure` (e.g. "Fig. 10"), the operating point and the classification."""
     from .analysis import velocity_of
     from .plots import draw_phase
@@ -64,19 +65,26 @@ def four_panel(an: "Analysis", path: str | Path | None = None, *, revolutions_sh
     axs[0, 1].plot(sp.frequency[sel], amp[sel], lw=0.7)
     top = float(amp[sel].max()) if sel.any() else 1.0
     shown = [pk for pk in an.peaks[:5] if pk.frequency <= fmax and pk.label]
-    for i, pk in enumerate(shown):
-        axs[0, 1].annotate(pk.label, (pk.frequency, kc * pk.amplitude), fontsize=8, xytext=(4, 2 + 9 * (i % 2)),
-                           textcoords="offset points")
-    axs[0, 1].set_ylim(0, 1.18 * top)
+    placed: list[tuple[float, float]] = []  # (frequency, text height) of the labels drawn
+    for pk in shown:  # largest first; a label near an earlier one goes above it
+        x, y = pk.frequency, kc * pk.amplitude
+        ty = max([y + 0.02 * top] + [py + 0.07 * top for px, py in placed if abs(px - x) < 0.1 * fmax])
+        axs[0, 1].annotate(pk.label, (x, y), xytext=(x + 0.005 * fmax, ty), textcoords="data", fontsize=8,
+                           arrowprops=dict(arrowstyle="-", lw=0.4, color="0.5") if ty > y + 0.03 * top else None)
+        placed.append((x, ty))
+    axs[0, 1].set_ylim(0, max([1.12 * top] + [py + 0.08 * top for _, py in placed]))
     axs[0, 1].set_xlim(0, fmax)
     axs[0, 1].set_xlabel(S.frequency_label(model))
     axs[0, 1].set_ylabel(S.label(model, c, "amplitude of"))
     axs[0, 1].set_title("(b) frequency spectrum")
+    phase = t <= t[0] + phase_revolutions * t_rev
     if v in st.coords:
-        draw_phase(axs[1, 0], kc * st[c], kv * st[v], t, S.time_label(model))
+        draw_phase(axs[1, 0], kc * st[c][phase], kv * st[v][phase], t[phase], S.time_label(model))
         axs[1, 0].set_ylabel(S.label(model, v))
     axs[1, 0].set_xlabel(S.label(model, c))
-    axs[1, 0].set_title("(c) phase portrait (colour: time)")
+    shown_rev = min(phase_revolutions, (t[-1] - t[0]) / t_rev)
+    axs[1, 0].set_title(f"(c) phase portrait ({shown_rev:.3g} {'revolutions' if model != 'sdof' else 'periods'}, "
+                        "colour: time)")
     n_pts = 0
     if c in st.state_names and v in st.state_names:
         px, pv = kc * st.section(c), kv * st.section(v)

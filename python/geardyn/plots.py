@@ -57,7 +57,7 @@ def draw_phase(ax, x, v, t, t_label: str):
     from matplotlib.collections import LineCollection
 
     seg = np.stack([np.column_stack([x[:-1], v[:-1]]), np.column_stack([x[1:], v[1:]])], axis=1)
-    lc = LineCollection(seg, array=t[:-1], cmap="viridis", linewidths=0.3, alpha=0.35 if len(x) > 5000 else 0.7)
+    lc = LineCollection(seg, array=t[:-1], cmap="viridis", linewidths=0.3, alpha=0.5 if len(x) > 5000 else 0.8)
     ax.add_collection(lc)
     ax.autoscale_view()
     ax.figure.colorbar(lc, ax=ax, label=t_label, pad=0.02)

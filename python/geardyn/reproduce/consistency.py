@@ -97,7 +97,8 @@ def _rerun(sw: Study, param: str, value: float, spec: dict, sizes: Sizes, data: 
 
 def describe(e: dict) -> str:
     """One paragraph on one pair of studies (computed numbers only)."""
-    where = f"{e['param']} = {e['value']:g}" + ("" if e["on_grid"] else f" (nearest sweep value {e['grid_value']:g})")
+    where = f"{_value(e['param'], e['value'])}" + (
+        "" if e["on_grid"] else f" (nearest sweep value {_value(e['param'], e['grid_value'])})")
     sw_ev = (f"K = {e['sweep_K']:.2f}" if e["sweep_K"] is not None else "no K") + (
         f", lambda_max = {e['sweep_lambda']:.3g} 1/s" if e["sweep_lambda"] is not None else "")
     pt_ev = (f"lambda_max = {e['point_lambda']:.3g} +- {e['point_lambda_stderr']:.2g} 1/s"
@@ -118,6 +119,13 @@ def describe(e: dict) -> str:
         why = (f" Re-run with the sweep's method and {r['samples']} sampled periods, the point is still {rr}: the two "
                f"methods disagree here; a Lyapunov exponent several standard errors from zero is the stronger evidence.")
     return "CONTRADICTION. " + head + why
+
+
+def _value(param: str, v: float) -> str:
+    from ..figure_style import label, scale
+
+    k, unit = scale("gear8", param)
+    return f"{label('gear8', param).rsplit(' (', 1)[0]} = {k * v:.4g} {unit}"
 
 
 def _fig(f: str) -> str:
