@@ -6,7 +6,9 @@ PYTHON ?= python3
 VENV ?= .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.geardyn-built
-SOURCES := $(shell find crates python -name '*.rs' -o -name '*.py' -o -name 'Cargo.toml') Cargo.toml pyproject.toml
+# What the Rust extension is built from. Python files are not in it: the editable
+# install uses python/geardyn in place, so editing a .py file needs no rebuild.
+SOURCES := $(shell find crates -name '*.rs' -o -name 'Cargo.toml') Cargo.toml Cargo.lock pyproject.toml
 DEMO_OUT ?= demo
 
 .PHONY: install demo reproduce-full test test-rust test-python bench clean
@@ -14,12 +16,15 @@ DEMO_OUT ?= demo
 install: $(STAMP)
 
 $(PY):
+	@echo "[make install] creating the virtual environment $(VENV)"
 	$(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip
 
 $(STAMP): $(PY) $(SOURCES)
+	@echo "[make install] building the Rust extension and installing geardyn into $(VENV) (1-4 minutes, quiet while cargo compiles)"
 	$(PY) -m pip install --quiet -e ".[test]"
 	touch $(STAMP)
+	@echo "[make install] done: $(VENV)/bin/geardyn"
 
 demo: install
 	$(VENV)/bin/geardyn reproduce --quick --out $(DEMO_OUT)
@@ -31,9 +36,11 @@ reproduce-full: install
 test: test-rust test-python
 
 test-rust:
+	@echo "[make test] cargo test of the Rust core (compiles the tests first: up to a few minutes the first time)"
 	cargo test --workspace --exclude geardyn-py --quiet
 
 test-python: install
+	@echo "[make test] pytest: the Python package, figures, the reproduction at a tiny size, the report in a browser"
 	$(PY) -m pytest -q
 
 bench: install
