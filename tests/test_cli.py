@@ -5,6 +5,7 @@ import pytest
 import xarray as xr
 
 from geardyn.cli import main
+from geardyn.sweep_store import open_sweep
 
 
 def run(*args):
@@ -45,10 +46,57 @@ def test_user_errors_exit_nonzero_without_traceback(args, fragment):
     assert r.stderr.count("\n") == 1
 
 
-def test_help_on_every_command():
-    for cmd in ([], ["simulate"], ["params"]):
-        r = run(*cmd, "--help")
-        assert r.returncode == 0 and "usage: geardyn" in r.stdout
+COMMANDS = ("simulate", "analyze", "sweep", "plot", "reproduce", "params")
+
+
+def test_help_on_every_command(capsys):
+    r = run("--help")
+    assert r.returncode == 0 and "usage: geardyn" in r.stdout
+    for cmd in COMMANDS:
+        assert f"    {cmd}" in r.stdout  # listed with its one-line help
+    parser_options = {"simulate": "--revolutions", "analyze": "--lyapunov-periods", "sweep": "--follow",
+                      "plot": "--kind", "reproduce": "--quick", "params": "--describe"}
+    for cmd in COMMANDS:
+        with pytest.raises(SystemExit) as e:
+            main([cmd, "--help"])
+        out = capsys.readouterr().out
+        assert e.value.code == 0, cmd
+        assert out.startswith(f"usage: geardyn {cmd}") and parser_options[cmd] in out, cmd
+    # no command: the overview, and a user-error exit
+    assert main([]) == 2
+
+
+def test_integration_failure_exits_3_with_one_line(capsys):
+    # RK4 far beyond its stability limit (mesh stiffness 1e14 N/m at 200 steps per mesh period)
+    assert main(["simulate", "--method", "rk4", "--set", "km=1e14", "--revolutions", "1"]) == 3
+    err = capsys.readouterr().err
+    assert err.startswith("geardyn: integration failed: non-finite state at t = ")
+    assert err.count("\n") == 1 and "Traceback" not in err
+
+
+def test_failed_sweep_points_exit_3_and_are_stored(tmp_path, capsys):
+    store = tmp_path / "f.zarr"
+    rc = main(["sweep", "--method", "rk4", "--set", "km=1e14", "--param", "er", "--range", "1e-5,2e-5", "--transient",
+               "1", "--samples", "4", "--out", str(store), "--quiet"])
+    assert rc == 3
+    assert "2 points, 2 failed" in capsys.readouterr().out
+    ds = open_sweep(store)
+    assert list(ds["motion"].values) == [-1, -1] and all("non-finite state" in e for e in ds["error"].values)
+
+
+def test_params_describe_lists_every_field(capsys):
+    from geardyn.params import GearParams, SdofParams
+
+    for preset, cls in (("zhou2015", GearParams), ("kahraman_singh1991", SdofParams)):
+        assert main(["params", "--preset", preset, "--set", "b=2e-5" if cls is GearParams else "b=0.5", "--describe"]) == 0
+        rows = {line.split()[0]: line for line in capsys.readouterr().out.splitlines() if line.strip()}
+        for name in cls.field_names():
+            info = cls.field_info(name)
+            assert name in rows, name
+            assert info["doc"] in rows[name], name
+            if info["unit"]:
+                assert f" {info['unit']} " in rows[name], name
+        assert rows["b"].split()[1] == ("2e-05" if cls is GearParams else "0.5")  # the value after --set
 
 
 def test_params_prints_toml(tmp_path):

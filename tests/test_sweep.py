@@ -53,7 +53,21 @@ SCRIPT = textwrap.dedent("""
 """)
 
 
-def test_resume_after_kill_equals_uninterrupted_run(tmp_path, preset):
+def counting(monkeypatch):
+    """Counts the points `sweep` computes (every computation goes through run_chunk)."""
+    sw = sys.modules["geardyn.sweep"]  # the module (geardyn.sweep is the function)
+    computed = []
+    real = sw.run_chunk
+
+    def run_chunk(p, spec, points, *a, **k):
+        computed.extend(points)
+        return real(p, spec, points, *a, **k)
+
+    monkeypatch.setattr(sw, "run_chunk", run_chunk)
+    return computed
+
+
+def test_resume_after_kill_equals_uninterrupted_run(tmp_path, preset, monkeypatch):
     store = tmp_path / "s.zarr"
     proc = subprocess.Popen([sys.executable, "-c", SCRIPT.format(store=str(store))], stderr=subprocess.PIPE, text=True)
     for line in proc.stderr:
@@ -61,18 +75,24 @@ def test_resume_after_kill_equals_uninterrupted_run(tmp_path, preset):
             os.kill(proc.pid, signal.SIGKILL)
             break
     proc.wait()
-    partial = open_sweep(store)  # readable after the kill
+    partial = open_sweep(store).load()  # readable after the kill
     n_done = int(partial["done"].sum())
     assert 6 <= n_done < 24
+    computed = counting(monkeypatch)
     resumed = sweep(preset, "er", np.linspace(0, 5e-5, 24), transient_revolutions=60, samples=12, workers=2,
                     chunk_size=2, store=store, resume=True)
+    # the points finished before the kill were kept, not recomputed: only the others were run
+    assert len(computed) == 24 - n_done
+    done = partial["done"].values
+    assert not set(computed) & {(v,) for v in partial["er"].values[done]}
     full = sweep(preset, "er", np.linspace(0, 5e-5, 24), transient_revolutions=60, samples=12, workers=2)
     same(resumed, full)
     assert bool(open_sweep(store)["done"].all())
-    # the points computed before the kill were kept, not recomputed: same bits either way,
-    # and resuming a finished store computes nothing
+    # resuming a finished store computes nothing
+    computed.clear()
     again = sweep(preset, "er", np.linspace(0, 5e-5, 24), transient_revolutions=60, samples=12, chunk_size=2,
                   store=store, resume=True)
+    assert computed == []
     same(again, full)
     with pytest.raises(ParameterError, match="cannot resume"):
         sweep(preset, "er", np.linspace(0, 5e-5, 24), transient_revolutions=61, samples=12, chunk_size=2,
@@ -165,3 +185,42 @@ def test_ctrl_c_keeps_finished_chunks_and_says_how_to_resume(tmp_path):
     assert r.returncode == 130, r.stderr
     assert "resume" in r.stderr and "Traceback" not in r.stderr
     assert int(open_sweep(store)["done"].sum()) == 8  # two chunks of 4 finished before the interrupt
+
+
+def test_cli_sweep_options_give_the_api_results(tmp_path, monkeypatch):
+    s = geardyn.presets.kahraman_singh1991()
+    omegas = np.linspace(0.6, 1.0, 5)
+    base = ["sweep", "--preset", "kahraman_singh1991", "--param", "omega", "--range", "0.6:1.0:5", "--transient", "50",
+            "--samples", "8", "--coords", "x", "--quiet"]
+    kw = dict(transient_revolutions=50, samples=8, coords=("x",))
+    # --follow: continuation up and down
+    assert main(base + ["--follow", "--out", str(tmp_path / "f.zarr")]) == 0
+    f = open_sweep(tmp_path / "f.zarr")
+    assert set(f["rms"].dims) >= {"omega", "branch"}
+    same(f, sweep(s, "omega", omegas, follow=True, **kw))
+    # --method rk4 (series samples on the step grid: 10 per mesh period at 100 steps)
+    assert main(base + ["--method", "rk4", "--steps-per-mesh", "100", "--out", str(tmp_path / "r.zarr")]) == 0
+    r = open_sweep(tmp_path / "r.zarr")
+    same(r, sweep(s, "omega", omegas, method="rk4", steps_per_mesh=100, series_per_mesh=10, **kw))
+    plain = sweep(s, "omega", omegas, **kw)
+    assert not np.array_equal(r["poincare"].values, plain["poincare"].values)  # it is another integrator
+    # --resume after an interrupt: only the missing chunk is computed
+    sw = sys.modules["geardyn.sweep"]
+    real, calls = sw.run_chunk, []
+
+    def interrupted(*a, **k):
+        calls.append(1)
+        if len(calls) == 2:
+            raise KeyboardInterrupt
+        return real(*a, **k)
+
+    monkeypatch.setattr(sw, "run_chunk", interrupted)
+    assert main(base + ["--workers", "1", "--out", str(tmp_path / "i.zarr")]) == 130
+    assert int(open_sweep(tmp_path / "i.zarr")["done"].sum()) == 4  # one chunk of 4 points
+    computed = counting(monkeypatch)
+    assert main(base + ["--workers", "1", "--resume", "--out", str(tmp_path / "i.zarr")]) == 0
+    assert computed == [(1.0,)]
+    same(open_sweep(tmp_path / "i.zarr"), plain)
+    # --dask local:2 (distributed is in the test extra)
+    assert main(base + ["--dask", "local:2", "--out", str(tmp_path / "d.zarr")]) == 0
+    same(open_sweep(tmp_path / "d.zarr"), plain)

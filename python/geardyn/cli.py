@@ -210,6 +210,16 @@ def check_sweep_names(p, names: Sequence[str]) -> None:
             )
 
 
+def _series_per_mesh(args: argparse.Namespace) -> int:
+    """--series-per-mesh, by default 16; with RK4 the largest divisor of --steps-per-mesh up to 16
+    (the series samples lie on the RK4 step grid)."""
+    if args.series_per_mesh is not None:
+        return args.series_per_mesh
+    if args.method != "rk4" or args.steps_per_mesh < 1:
+        return 16
+    return max(d for d in range(1, 17) if args.steps_per_mesh % d == 0)
+
+
 def cmd_sweep(args: argparse.Namespace) -> int:
     from .sweep import sweep
 
@@ -227,7 +237,8 @@ def cmd_sweep(args: argparse.Namespace) -> int:
                transient_revolutions=args.transient, samples=args.samples, coords=args.coords.split(","),
                lyapunov=args.lyapunov, lyapunov_periods=args.lyapunov_periods, workers=args.workers, store=args.out,
                resume=args.resume, overwrite=args.overwrite, follow=args.follow,
-               dask=args.dask, method=args.method, rtol=args.rtol, progress=not args.quiet,
+               dask=args.dask, method=args.method, rtol=args.rtol, steps_per_mesh=args.steps_per_mesh,
+               series_per_mesh=_series_per_mesh(args), progress=not args.quiet,
                transient_rtol="auto" if args.transient_rtol is None else args.transient_rtol)
     failed = int((ds["error"] != "").sum())
     print(f"wrote {args.out} ({int(ds['done'].sum())} points" + (f", {failed} failed" if failed else "") + ")")
@@ -331,6 +342,10 @@ def make_parser() -> argparse.ArgumentParser:
     w.add_argument("--samples", type=int, default=100, help="sampled periods = Poincare points per value (default 100)")
     w.add_argument("--coords", default="y1", help="channels, comma-separated (default y1)")
     w.add_argument("--method", default="dop853", choices=["dop853", "rk4"], help="integrator (default dop853)")
+    w.add_argument("--steps-per-mesh", type=int, default=200, help="RK4 steps per mesh period (default 200)")
+    w.add_argument("--series-per-mesh", type=int, default=None,
+                   help="series samples per mesh period for spectra (default 16; with RK4 the largest divisor of "
+                        "--steps-per-mesh up to 16)")
     w.add_argument("--rtol", type=float, default=1e-9, help="DOP853 relative tolerance (default 1e-9)")
     w.add_argument("--transient-rtol", type=float, default=None,
                    help="DOP853 tolerance of the transient only (default: max(--rtol, 1e-6))")
