@@ -67,8 +67,8 @@ def test_help_on_every_command(capsys):
 
 
 def test_integration_failure_exits_3_with_one_line(capsys):
-    # RK4 far beyond its stability limit (mesh stiffness 1e14 N/m at 200 steps per mesh period)
-    assert main(["simulate", "--method", "rk4", "--set", "km=1e14", "--revolutions", "1"]) == 3
+    # RK4 beyond its stability limit: one step per mesh period is w dt = 12 for the mesh mode
+    assert main(["simulate", "--method", "rk4", "--steps-per-mesh", "1", "--revolutions", "10"]) == 3
     err = capsys.readouterr().err
     assert err.startswith("geardyn: integration failed: non-finite state at t = ")
     assert err.count("\n") == 1 and "Traceback" not in err
@@ -76,8 +76,8 @@ def test_integration_failure_exits_3_with_one_line(capsys):
 
 def test_failed_sweep_points_exit_3_and_are_stored(tmp_path, capsys):
     store = tmp_path / "f.zarr"
-    rc = main(["sweep", "--method", "rk4", "--set", "km=1e14", "--param", "er", "--range", "1e-5,2e-5", "--transient",
-               "1", "--samples", "4", "--out", str(store), "--quiet"])
+    rc = main(["sweep", "--method", "rk4", "--steps-per-mesh", "1", "--param", "er", "--range", "1e-5,2e-5",
+               "--transient", "10", "--samples", "4", "--out", str(store), "--quiet"])
     assert rc == 3
     assert "2 points, 2 failed" in capsys.readouterr().out
     ds = open_sweep(store)

@@ -12,14 +12,15 @@ P = geardyn.presets.zhou2015()
 TM = P.mesh_period
 
 
-@pytest.mark.parametrize("rtol", [0.0, -1e-9, 1.0, 2.0, 1e-16, float("nan"), float("inf")])
+@pytest.mark.parametrize("rtol", [0.0, -1e-9, 1.0, 2.0, 0.5, 1e-16, 1e-15, float("nan"), float("inf")])
 def test_rtol_outside_the_allowed_range(rtol):
+    # allowed 1e-14 <= rtol <= 1e-2 (below: the step collapses to round-off; above: events unresolved)
     with pytest.raises(ParameterError, match="'rtol'"):
         geardyn.simulate(P, t_end=TM, rtol=rtol)
 
 
 @pytest.mark.parametrize("atol", [[1e-9] * 3, [1e-9] * 17, [-1e-9] * 16, [0.0] * 16, [float("nan")] * 16,
-                                  [1e-9] * 15 + [-1.0]])
+                                  [1e-9] * 15 + [-1.0], [float("inf")] * 16, np.full((4, 4), 1e-9)])
 def test_atol_needs_one_positive_value_per_state(atol):
     with pytest.raises(ParameterError, match="'atol'"):
         geardyn.simulate(P, t_end=TM, atol=atol)
@@ -35,7 +36,8 @@ def test_atol_is_used():
     assert tighter.stats["steps"] > loose.stats["steps"]
 
 
-@pytest.mark.parametrize("t_eval", [[0.5 * TM, 0.2 * TM], [float("nan")], [0.1 * TM, float("inf")]])
+@pytest.mark.parametrize("t_eval", [[0.5 * TM, 0.2 * TM], [float("nan")], [0.1 * TM, float("inf")],
+                                    [0.5 * TM, 2 * TM], [-0.1 * TM, 0.5 * TM], np.full((2, 2), 0.5 * TM)])
 def test_t_eval_must_be_finite_and_increasing(t_eval):
     with pytest.raises(ParameterError, match="'t_eval'"):
         geardyn.simulate(P, t_end=TM, t_eval=t_eval)
@@ -49,7 +51,7 @@ def test_t_eval_times_are_the_output_times():
 
 @pytest.mark.parametrize("x0,fragment", [
     (np.zeros(3), "'x0'"), (np.zeros(17), "'x0'"), (np.full(16, np.nan), "'x0'"),
-    (np.r_[np.zeros(15), np.inf], "'x0'"),
+    (np.r_[np.zeros(15), np.inf], "'x0'"), (np.zeros((4, 4)), "'x0'"),
 ])
 def test_x0_needs_every_state_finite(x0, fragment):
     with pytest.raises(ParameterError, match=fragment):
@@ -72,6 +74,8 @@ def test_x0_needs_every_state_finite(x0, fragment):
     (dict(t_end=TM, steps_per_mesh=0, method="rk4"), "'steps_per_mesh'"),
     (dict(t_end=TM, save_every=0, method="rk4"), "'save_every'"),
     (dict(t_end=TM, method="euler"), "'method'"),
+    (dict(t_end=TM, t0=float("nan")), "'t0'"),
+    (dict(t_end=TM, max_steps=0), "'max_steps'"),
 ])
 def test_end_time_revolutions_and_counts(kw, fragment):
     with pytest.raises(ParameterError, match=fragment):
