@@ -207,6 +207,8 @@ def simulate(
             max_out = te.size + 2
         else:  # natural step ends: the count is known only as the run goes
             max_out = max(int(budget // (per_output * 8)), 2)
+        if te is not None and te.size == 0:
+            te = np.array([float(t_end)])  # an empty list would mean "every step end" to the core
         if t_rec > t0:
             _, xt, _ = _core.integrate_dop853(p.model, d, x, t0, t_rec, rtol=rtol, atol=at,
                                               t_eval=np.array([t_rec]), max_steps=max_steps, max_outputs=4)
