@@ -22,6 +22,7 @@ from .sweep_store import open_sweep
 from .reproduce import reproduce
 from .spectrum import Peak, Spectrum, amplitude_spectrum, spectrum
 from .chaos01 import ZeroOneResult, zero_one_test
+from .drift import DriftWarning, GeardynWarning, operating_point
 
 __all__ = [
     "__version__",
@@ -51,4 +52,7 @@ __all__ = [
     "IntegrationError",
     "Interrupted",
     "OutputTooLarge",
+    "GeardynWarning",
+    "DriftWarning",
+    "operating_point",
 ]

@@ -10,7 +10,7 @@ from typing import Any, Sequence
 
 import numpy as np
 
-from . import _core
+from . import _core, drift
 from . import _rules as R
 from .chaos01 import zero_one_test
 from .classify import Classification, classify
@@ -121,7 +121,7 @@ class SteadyState:
         f_r = getattr(self.params, "f_r", None) if self.params.model != "sdof" else None
         f_m = self.params.f_m if self.params.model != "sdof" else self.params.omega / (2 * np.pi)
         units = "1/time unit" if self.params.model == "sdof" else "Hz"
-        return amplitude_spectrum(self[coord], dt, window=window, f_r=f_r, f_m=f_m, units=units)
+        return drift.tagged_spectrum(amplitude_spectrum(self[coord], dt, window=window, f_r=f_r, f_m=f_m, units=units), self)
 
 
 def steady_state(
@@ -179,7 +179,7 @@ def steady_state(
         per_period, idx, method=method, steps_per_mesh=steps_per_mesh, rtol=rtol,
     )
     t_s = d["t_start"]
-    return SteadyState(
+    return drift.checked_steady(SteadyState(
         params=p,
         coords=coords,
         period=period,
@@ -191,7 +191,7 @@ def steady_state(
         final_state=d["final_state"],
         final_time=d["final_time"],
         state_names=tuple(info["state_names"]),
-    )
+    ))
 
 
 def poincare(
@@ -300,6 +300,7 @@ class Analysis:
             "K": self.K,
             "peaks": [{"frequency_hz": pk.frequency, "amplitude": pk.amplitude, "label": pk.label} for pk in self.peaks],
             "events": dict(self.steady.stats),
+            "mean_speed_rpm": getattr(self.steady, "mean_speed_rpm", None),
         }
         for name, est in (("lyapunov_tangent", self.lyapunov_tangent), ("lyapunov_two_trajectory", self.lyapunov_two_trajectory)):
             if est is not None:

@@ -385,6 +385,9 @@ def make_parser() -> argparse.ArgumentParser:
 def main(argv: Sequence[str] | None = None) -> int:
     ap = make_parser()
     args = ap.parse_args(argv)
+    from .drift import one_line_warnings
+
+    one_line_warnings()
     if not getattr(args, "func", None):
         ap.print_help()
         return 2

@@ -198,6 +198,16 @@ class GearParams(_ParamSet):
     k_cos: tuple = _f((), "", COEFFS, "relative cosine coefficients of the Fourier stiffness")
     k_sin: tuple = _f((), "", COEFFS, "relative sine coefficients of the Fourier stiffness")
     mesh_damping: str = _f("contact", "", R.choice("contact", "always"), "mesh damping only in contact (Eq. 3) or always on (Eq. 8)")
+    # Drives and loads (docs/model.md, "Drives and loads"); speeds are deviations from the nominal speed.
+    drive: str = _f("torque", "", R.choice("torque", "speed", "linear"),
+                    "driver model: torque Tdm + Tdr sin(w1 t + phi_d); speed: prescribed w1 + speed_ripple sin(w1 t + phi_d) "
+                    "(Tdr unused; reaction torque T_drive); linear: Tdm - drive_slope (w - w1) + Tdr sin(w1 t + phi_d)")
+    drive_slope: float = _f(0.0, "N m s/rad", R.NONNEG, "slope c of the linear drive T_d = Tdm - c (w - w1) (> 0 with drive = 'linear')")
+    speed_ripple: float = _f(0.0, "rad/s", R.NONNEG, "amplitude of the driver speed ripple (drive = 'speed')")
+    load: str = _f("torque", "", R.choice("torque", "linear", "quadratic"),
+                   "load model: torque Tlm + Tlr sin(w2 t + phi_l); linear: + load_slope (w - w2); "
+                   "quadratic: Tlm (w / w2)^2 + Tlr sin(w2 t + phi_l) (fan, propeller, rotor)")
+    load_slope: float = _f(0.0, "N m s/rad", R.NONNEG, "slope c of the linear load T_l = Tlm + c (w - w2) (> 0 with load = 'linear')")
 
     def _check_relations(self) -> None:
         if not math.isclose(self.rb2 / self.rb1, self.z2 / self.z1, rel_tol=1e-9):
@@ -205,6 +215,7 @@ class GearParams(_ParamSet):
                 f"invalid parameter 'rb2' = {self.rb2!r} (m): allowed rb2 = rb1 * z2 / z1 = "
                 f"{self.rb1 * self.z2 / self.z1!r} (base radii of a gear pair are proportional to the teeth)"
             )
+        self._check_drive_and_load()
         if self.stiffness == "fourier":
             total = sum(abs(a) for a in self.k_cos) + sum(abs(a) for a in self.k_sin)
             if total >= 1.0:
@@ -212,6 +223,14 @@ class GearParams(_ParamSet):
                     f"invalid parameter 'k_cos'/'k_sin' (sum of |coefficients| = {total:g}): allowed a sum < 1 "
                     "(the stiffness must stay positive)"
                 )
+
+    def _check_drive_and_load(self) -> None:
+        if self.drive == "linear" and not self.drive_slope > 0:
+            raise ParameterError(f"invalid parameter 'drive_slope' = {self.drive_slope!r} (N m s/rad): allowed a slope > 0 with drive = 'linear'")
+        if self.load == "linear" and not self.load_slope > 0:
+            raise ParameterError(f"invalid parameter 'load_slope' = {self.load_slope!r} (N m s/rad): allowed a slope > 0 with load = 'linear'")
+        if self.load == "quadratic" and not self.Tlm > 0:
+            raise ParameterError(f"invalid parameter 'Tlm' = {self.Tlm!r} (N m): allowed a load torque > 0 at the nominal speed with load = 'quadratic'")
 
     # -- derived quantities -------------------------------------------------
     @property

@@ -14,7 +14,7 @@ from typing import Any, Sequence
 
 import numpy as np
 
-from . import _core
+from . import _core, drift
 from . import _rules as R
 from .errors import OutputTooLarge, ParameterError
 from .params import GearParams, SdofParams
@@ -222,7 +222,7 @@ def simulate(
                 f"max_output_bytes = {format_bytes(budget)}: give samples_per_mesh or t_eval, fewer revolutions "
                 "or a shorter window"
             ) from None
-    return Trajectory(
+    return drift.checked_trajectory(Trajectory(
         t=t,
         x=xs,
         params=p,
@@ -230,7 +230,7 @@ def simulate(
         stats=stats,
         state_names=tuple(info["state_names"]),
         observable_names=tuple(info["observable_names"]),
-    )
+    ))
 
 
 def _min_steps_check(p: Any, span: float, tm: float, max_steps: int) -> None:

@@ -17,7 +17,7 @@ from typing import Any, Sequence
 
 import numpy as np
 
-from . import _core
+from . import _core, drift
 from .chaos01 import zero_one_test
 from .classify import classify
 from .errors import Interrupted, ParameterError
@@ -312,7 +312,7 @@ def sweep(
         err = Interrupted(f"sweep interrupted after {bar.done}/{len(points)} points{where}")
         err.done, err.total = bar.done, len(points)
         raise err from None
-    return target.result()
+    return drift.checked_sweep(p, spec, target.result())
 
 
 def _run_follow(p, spec: SweepSpec, target, bar: Progress) -> None:

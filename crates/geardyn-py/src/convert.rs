@@ -1,7 +1,7 @@
 //! Conversion of a validated parameter dict (from the Python side) into a core model.
 
 pub use geardyn_core::models::AnyModel;
-use geardyn_core::models::{Gear8, Gear8Params, MeshDamping, Sdof, SdofParams, StiffnessShape, Torsional2};
+use geardyn_core::models::{DriveLaw, Gear8, Gear8Params, LoadLaw, MeshDamping, Sdof, SdofParams, StiffnessShape, Torsional2};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
@@ -50,7 +50,21 @@ fn gear8_params(d: &Bound<'_, PyDict>) -> PyResult<Gear8Params> {
         "always" => MeshDamping::Always,
         other => return Err(crate::parameter_error(format!("parameter 'mesh_damping' = '{other}': allowed 'contact', 'always'"))),
     };
+    let drive = match get_str(d, "drive", "torque")?.as_str() {
+        "torque" => DriveLaw::Torque,
+        "speed" => DriveLaw::Speed { ripple: get_f64(d, "speed_ripple").unwrap_or(0.0) },
+        "linear" => DriveLaw::Linear { slope: get_f64(d, "drive_slope").unwrap_or(0.0) },
+        other => return Err(crate::parameter_error(format!("parameter 'drive' = '{other}': allowed 'torque', 'speed', 'linear'"))),
+    };
+    let load = match get_str(d, "load", "torque")?.as_str() {
+        "torque" => LoadLaw::Torque,
+        "linear" => LoadLaw::Linear { slope: get_f64(d, "load_slope").unwrap_or(0.0) },
+        "quadratic" => LoadLaw::Quadratic,
+        other => return Err(crate::parameter_error(format!("parameter 'load' = '{other}': allowed 'torque', 'linear', 'quadratic'"))),
+    };
     Ok(Gear8Params {
+        drive,
+        load,
         z1: get_u32(d, "z1")?,
         z2: get_u32(d, "z2")?,
         rb1: get_f64(d, "rb1")?,

@@ -37,6 +37,8 @@ fn model_info<'py>(py: Python<'py>, model: &str, params: &Bound<'py, PyDict>) ->
     d.set_item("mesh_period", m.mesh_period())?;
     d.set_item("excitation_period", m.excitation_period())?;
     d.set_item("revolution_period", m.revolution_period())?;
+    // mean speed of the drive and load laws' balance over the nominal speed (NaN: none)
+    d.set_item("operating_speed_ratio", m.operating_point().map_or(f64::NAN, |r| r.map_or(f64::NAN, |o| 1.0 + o.u)))?;
     let mut scale = vec![0.0; m.dim()];
     m.state_scale(&mut scale);
     d.set_item("state_scale", scale)?;

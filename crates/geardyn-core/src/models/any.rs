@@ -1,7 +1,7 @@
 //! A model chosen at run time, dispatched statically (one `match` per call,
 //! inlined; no virtual calls in the hot loops).
 
-use super::{Gear8, Sdof, Torsional2};
+use super::{Gear8, OperatingPoint, Sdof, Torsional2};
 use crate::error::Result;
 use crate::model::{Mode, Model};
 
@@ -38,6 +38,15 @@ impl AnyModel {
             AnyModel::Gear8(m) => m.revolution_period(),
             AnyModel::Torsional2(m) => m.revolution_period(),
             AnyModel::Sdof(m) => m.excitation_period(),
+        }
+    }
+    /// The operating point of the drive and load laws (the SDOF model: none,
+    /// its dimensionless time has no speed).
+    pub fn operating_point(&self) -> Option<Result<OperatingPoint>> {
+        match self {
+            AnyModel::Gear8(m) => Some(m.operating_point()),
+            AnyModel::Torsional2(m) => Some(m.operating_point()),
+            AnyModel::Sdof(_) => None,
         }
     }
     /// The documented start state: static equilibrium (gear models) or rest at 0 (SDOF).

@@ -3,6 +3,7 @@
 //!
 //! State: `[th_d, x1, y1, th1, x2, y2, th2, th_l]` then their velocities.
 
+use super::drive::{self, DriveLaw, LoadLaw, OperatingPoint};
 use super::mesh::{self, gcd, Harmonic, MeshDamping, MeshStiffness, StiffnessShape};
 use crate::error::{GearError, Result};
 use crate::model::{Mode, Model};
@@ -53,6 +54,9 @@ pub struct Gear8Params {
     pub stiffness: StiffnessShape,
     pub phi_k: f64,
     pub damping: MeshDamping,
+    /// Drive and load models (docs/model.md, "Drives and loads").
+    pub drive: DriveLaw,
+    pub load: LoadLaw,
 }
 
 impl Gear8Params {
@@ -101,6 +105,8 @@ impl Gear8Params {
             stiffness: StiffnessShape::Rectangular { eps: 1.557, kd_ks: 1.5 },
             phi_k: 0.0,
             damping: MeshDamping::ContactOnly,
+            drive: DriveLaw::Torque,
+            load: LoadLaw::Torque,
         }
     }
 }
@@ -133,6 +139,8 @@ pub struct Gear8 {
     cos_phi_d: f64,
     sin_phi_l: f64,
     cos_phi_l: f64,
+    /// Driver angle of the static equilibrium (the start of a prescribed speed).
+    thd0: f64,
 }
 
 impl Gear8 {
@@ -156,7 +164,11 @@ impl Gear8 {
         let wm = p.z1 as f64 * w1;
         let mesh = MeshStiffness::new(p.stiffness.clone(), p.km, wm, p.phi_k)?;
         let alpha = p.alpha_deg.to_radians();
+        drive::validate(&p.drive, &p.load, p.tlm)?;
+        // a prescribed speed carries the mean load: the shaft twist of Tlm rb1 / rb2
+        let thd0 = if p.drive.is_kinematic() { p.tlm * p.rb1 / p.rb2 / p.kt1 } else { 0.0 };
         Ok(Self {
+            thd0,
             w1,
             w2,
             mesh,
@@ -220,24 +232,78 @@ impl Gear8 {
         mesh::mesh_force(mode.contact, d, dd, k, self.p.cm, self.p.b, self.p.damping)
     }
 
-    /// Static equilibrium under the mean loads (T_dm, T_lm, gravity, e_m),
-    /// mean stiffness and full contact, zero velocities; the rigid-body mode
-    /// is pinned by th1 = 0. Requires T_lm = T_dm rb2 / rb1.
+    /// The operating point: the mean speed at which the drive and load laws
+    /// balance (the nominal speed for balanced constant torques or a prescribed speed).
+    pub fn operating_point(&self) -> Result<OperatingPoint> {
+        let p = &self.p;
+        drive::operating_point(&p.drive, &p.load, p.tdm, p.tlm, p.rb1, p.rb2, self.w1, self.w2)
+    }
+
+    /// Mass of the rigid-body mode referred to the line of action,
+    /// `(Jd + J1 + m1 rho1^2) / rb1^2 + (J2 + m2 rho2^2 + Jl) / rb2^2` (kg).
+    pub fn rigid_mass(&self) -> f64 {
+        let p = &self.p;
+        (p.jd + p.j1 + p.m1 * p.rho1 * p.rho1) / (p.rb1 * p.rb1) + (p.j2 + p.m2 * p.rho2 * p.rho2 + p.jl) / (p.rb2 * p.rb2)
+    }
+
+    /// Line-of-action speed `v = rb1 dth1 = rb2 dth2` of the rigid-body mode
+    /// at t = 0 on its periodic motion: the operating speed plus the periodic
+    /// response to the harmonic torques (zero mean). Exactly 0.0 when the two
+    /// fluctuating torques cancel in the rigid mode (the seed's z1 = z2).
+    pub fn rigid_start_speed(&self, op: &OperatingPoint) -> f64 {
+        let p = &self.p;
+        if let DriveLaw::Speed { ripple } = p.drive {
+            return p.rb1 * ripple * p.phi_d.sin();
+        }
+        let c = p.drive.damping() / (p.rb1 * p.rb1) + p.load.damping(p.tlm, op.u, self.w2) / (p.rb2 * p.rb2);
+        let harm = [(p.tdr / p.rb1, self.w1, p.phi_d), (-p.tlr / p.rb2, self.w2, p.phi_l)];
+        let v = drive::periodic_rigid_velocity(self.rigid_mass(), c, &harm);
+        if op.u == 0.0 {
+            v
+        } else {
+            v + p.rb1 * op.u * self.w1
+        }
+    }
+
+    /// Static equilibrium under the mean loads of the operating point (T_d, T_l,
+    /// gravity, e_m), mean stiffness and full contact; the rigid-body mode is
+    /// pinned by th1 = 0 and, when it is free, moves on its periodic motion
+    /// (`rigid_start_speed`). For constant torques it requires T_lm = T_dm rb2 / rb1.
     pub fn static_equilibrium(&self) -> Result<[f64; 16]> {
         let p = &self.p;
-        let f = mesh::balanced_mesh_force(p.tdm, p.tlm, p.rb1, p.rb2)?;
+        let op = self.operating_point()?;
+        let f = op.td / p.rb1;
         let mut q = [0.0; 16];
         let th1 = 0.0;
         q[3] = th1;
-        q[0] = th1 + p.tdm / p.kt1;
+        q[0] = th1 + op.td / p.kt1;
         q[1] = -f * self.sa / p.kx1;
         q[2] = (-f * self.ca - p.m1 * p.g) / p.ky1;
         q[4] = f * self.sa / p.kx2;
         q[5] = (f * self.ca - p.m2 * p.g) / p.ky2;
         let delta = mesh::static_delta(f, p.b, p.km);
         q[6] = (p.rb1 * th1 + (q[1] - q[4]) * self.sa + (q[2] - q[5]) * self.ca - p.em - delta) / p.rb2;
-        q[7] = q[6] - p.tlm / p.kt2;
+        q[7] = q[6] - op.tl / p.kt2;
+        let v = self.rigid_start_speed(&op);
+        if v != 0.0 {
+            for (i, r) in [(8, p.rb1), (11, p.rb1), (14, p.rb2), (15, p.rb2)] {
+                q[i] = v / r;
+            }
+        }
         Ok(q)
+    }
+
+    /// Driver and load torques (N m) at a state: the laws' values, and for a
+    /// prescribed speed the reaction torque the motor supplies.
+    pub fn torques(&self, t: f64, x: &[f64]) -> (f64, f64) {
+        let p = &self.p;
+        let tl = p.load.torque(self.tl.value(t), self.tl.mean, x[15], self.w2);
+        let shaft = p.ct1 * (x[8] - x[11]) + p.kt1 * (x[0] - x[3]);
+        let td = match p.drive {
+            DriveLaw::Speed { .. } => p.jd * p.drive.prescribed(self.thd0, &self.td, t).2 + shaft,
+            _ => p.drive.torque(self.td.value(t), x[8]),
+        };
+        (td, tl)
     }
 
     /// Right-hand side in the frozen `mode`, or in the mode of the state itself.
@@ -290,8 +356,13 @@ impl Gear8 {
         // Torques from the same sin_cos of w1 t (and w2 t).
         let td = self.td.mean + self.td.amp * (sw1 * self.cos_phi_d + cw1 * self.sin_phi_d);
         let tl = self.tl.mean + self.tl.amp * (sw2 * self.cos_phi_l + cw2 * self.sin_phi_l);
+        let tl = p.load.torque(tl, self.tl.mean, vl, self.w2);
         dx[..8].copy_from_slice(&x[8..16]);
-        dx[8] = (td - p.ct1 * (vd - v1) - p.kt1 * (thd - th1)) * self.inv[2];
+        dx[8] = match p.drive {
+            // kinematic driver: its acceleration is prescribed
+            DriveLaw::Speed { ripple } => ripple * self.w1 * (cw1 * self.cos_phi_d - sw1 * self.sin_phi_d),
+            drive => (drive.torque(td, vd) - p.ct1 * (vd - v1) - p.kt1 * (thd - th1)) * self.inv[2],
+        };
         dx[9] = fx1 * self.inv[4] + p.rho1 * s1 * a1;
         dx[10] = fy1 * self.inv[4] - p.rho1 * c1 * a1;
         dx[11] = a1;
@@ -385,10 +456,20 @@ impl Model for Gear8 {
     }
 
     fn remove_neutral(&self, v: &mut [f64]) {
+        // A prescribed speed: no rigid-body mode; the kinematic driver's own
+        // components influence nothing (its acceleration is prescribed).
+        if self.p.drive.is_kinematic() {
+            v[0] = 0.0;
+            v[8] = 0.0;
+            return;
+        }
         // Rigid rotation of the train (th_d = th1 = s / rb1, th2 = th_l = s / rb2)
-        // and its rate: pin th1 (and dth1) to zero along that direction.
+        // and its rate: pin th1 (and dth1) to zero along that direction. A
+        // torque-speed law damps the rate: then only the rotation is neutral.
         let ratio = self.p.rb1 / self.p.rb2;
-        for off in [0usize, 8] {
+        let speed_law = self.p.drive != DriveLaw::Torque || self.p.load != LoadLaw::Torque;
+        for off in if speed_law { &[0usize][..] } else { &[0usize, 8][..] } {
+            let off = *off;
             let a = v[off + 3];
             v[off] -= a;
             v[off + 3] = 0.0;
@@ -438,6 +519,7 @@ impl Model for Gear8 {
         out[2] = mesh::mesh_force(mode.contact, d, dd, k, self.p.cm, self.p.b, self.p.damping);
         out[3] = k;
         out[4] = self.ste.value(t);
+        (out[5], out[6]) = self.torques(t, x);
     }
 }
 
@@ -611,6 +693,141 @@ mod trig_tests {
             let (s, c) = rotate(wt.sin(), wt.cos(), th);
             let (se, ce) = (wt + th).sin_cos();
             assert!((s - se).abs() < 4e-15 * (1.0 + wt.abs() * 1e-1) && (c - ce).abs() < 4e-15 * (1.0 + wt.abs() * 1e-1), "{k}: {s} {se}");
+        }
+    }
+}
+
+#[cfg(test)]
+mod drive_tests {
+    use super::*;
+    use crate::analysis::variational::Variational;
+    use crate::integrate::NoObserver;
+    use crate::solve::{propagate, Method};
+
+    /// The seed's pair with z2 = 40 (rb2 = 0.2 m, m2 = 200 kg, J2 = 4 kg m^2,
+    /// balanced mean torques, Tlr = 600 N m).
+    fn unequal() -> Gear8Params {
+        let mut p = Gear8Params::zhou2015();
+        (p.z2, p.rb2, p.m2, p.j2, p.tlm, p.tlr) = (40, 0.2, 200.0, 4.0, 800.0, 600.0);
+        p
+    }
+
+    #[test]
+    fn seed_start_has_exactly_zero_velocities() {
+        let x = Gear8::new(Gear8Params::zhou2015()).unwrap().static_equilibrium().unwrap();
+        assert!(x[8..].iter().all(|v| *v == 0.0), "{:?}", &x[8..]);
+    }
+
+    #[test]
+    fn unequal_start_has_the_zero_mean_rigid_speed() {
+        // v(0) = -F1 / (M w1) + F2 / (M w2) for phases 0 (no damping of the rigid mode)
+        let m = Gear8::new(unequal()).unwrap();
+        let x = m.static_equilibrium().unwrap();
+        let mm = m.rigid_mass();
+        let v = -3000.0 / (mm * m.w1) + 3000.0 / (mm * m.w2);
+        assert!((x[11] * 0.1 - v).abs() < 1e-14 * v.abs() && (x[14] * 0.2 - v).abs() < 1e-14 * v.abs());
+        assert_eq!(x[8], x[11]);
+        assert_eq!(x[15], x[14]);
+    }
+
+    #[test]
+    fn operating_point_of_speed_laws_is_at_rest_in_the_moving_frame() {
+        // without fluctuations, eccentricity and transmission error the start of
+        // each law is an equilibrium turning at the balance speed
+        let laws = [
+            (DriveLaw::Torque, LoadLaw::Quadratic),
+            (DriveLaw::Linear { slope: 40.0 }, LoadLaw::Linear { slope: 30.0 }),
+            (DriveLaw::Linear { slope: 40.0 }, LoadLaw::Quadratic),
+            (DriveLaw::Speed { ripple: 0.0 }, LoadLaw::Quadratic),
+        ];
+        for (drive, load) in laws {
+            let mut p = unequal();
+            (p.tdm, p.tdr, p.tlr, p.rho1, p.rho2, p.er) = (404.0, 0.0, 0.0, 0.0, 0.0, 0.0);
+            p.stiffness = StiffnessShape::Constant;
+            (p.drive, p.load) = (drive, load);
+            let m = Gear8::new(p).unwrap();
+            let x = m.static_equilibrium().unwrap();
+            let op = m.operating_point().unwrap();
+            assert_eq!(op.u == 0.0, drive.is_kinematic());
+            assert!((x[11] - op.u * m.w1).abs() < 1e-14 && (x[14] - op.u * m.w2).abs() < 1e-14);
+            let mut dx = [0.0; 16];
+            m.rhs(0.37, &x, m.mode_at(0.37, &x), &mut dx);
+            for i in 8..16 {
+                // force terms are ~1e4 N, ~4e3 N m: 1e-9 relative
+                assert!(dx[i].abs() < 1e-6, "{drive:?} {load:?}: acceleration {i} = {}", dx[i]);
+            }
+            let mut obs = [0.0; 7];
+            m.observe(0.37, &x, &mut obs);
+            assert!((obs[5] * 0.2 / 0.1 - obs[6]).abs() < 1e-9 * obs[6], "torques {} {}", obs[5], obs[6]);
+        }
+    }
+
+    #[test]
+    fn prescribed_speed_keeps_the_driver_angle_to_the_bit() {
+        let mut p = unequal();
+        p.drive = DriveLaw::Speed { ripple: 0.0 };
+        let m = Gear8::new(p).unwrap();
+        let x0 = m.static_equilibrium().unwrap();
+        let mut x = x0.to_vec();
+        propagate(&m, 0.0, &mut x, 4.0 * m.revolution_period(), &Method::dop853(&m, 1e-9), &mut NoObserver).unwrap();
+        assert_eq!(x[0], x0[0]);
+        assert_eq!(x[8], 0.0);
+        assert!(x.iter().all(|v| v.is_finite()));
+    }
+
+    #[test]
+    fn tangent_vectors_of_the_speed_laws_match_the_flow_map() {
+        // the variational equations (directional differences of the model's own
+        // right-hand side) carry the law derivatives: compare with central
+        // differences of the flow map over two mesh periods (constant stiffness,
+        // in contact: no events)
+        for (drive, load) in [(DriveLaw::Linear { slope: 4e3 }, LoadLaw::Quadratic), (DriveLaw::Torque, LoadLaw::Linear { slope: 3e3 })] {
+            let mut p = unequal();
+            (p.er, p.rho1, p.rho2) = (0.0, 0.0, 0.0);
+            p.stiffness = StiffnessShape::Constant;
+            (p.drive, p.load) = (drive, load);
+            let m = Gear8::new(p).unwrap();
+            let x = m.static_equilibrium().unwrap().to_vec();
+            let (t0, t1) = (0.0, 2.0 * m.mesh_period());
+            let mut scale = [0.0; 16];
+            m.state_scale(&mut scale);
+            // a rigid-speed direction: the laws act on it directly
+            let mut v = [0.0; 16];
+            for (i, r) in [(8, 0.1), (11, 0.1), (14, 0.2), (15, 0.2)] {
+                v[i] = scale[11] * 0.1 / r;
+            }
+            v[1] = scale[1];
+            let var = Variational::new(&m, 1, true);
+            let mut z = x.clone();
+            z.extend_from_slice(&v);
+            propagate(&var, t0, &mut z, t1, &Method::dop853(&var, 1e-12), &mut NoObserver).unwrap();
+            let eps = 1e-3;
+            let (mut xp, mut xm) = (x.clone(), x.clone());
+            for i in 0..16 {
+                xp[i] += eps * v[i];
+                xm[i] -= eps * v[i];
+            }
+            let fine = Method::dop853(&m, 1e-13);
+            propagate(&m, t0, &mut xp, t1, &fine, &mut NoObserver).unwrap();
+            propagate(&m, t0, &mut xm, t1, &fine, &mut NoObserver).unwrap();
+            let fd: Vec<f64> = (0..16).map(|i| (xp[i] - xm[i]) / (2.0 * eps)).collect();
+            let diff: Vec<f64> = (0..16).map(|i| z[16 + i] - fd[i]).collect();
+            let err = var.norm(&diff) / var.norm(&fd);
+            // the same tangent without the laws (constant torques) differs by O(1):
+            // the laws' derivatives are what the comparison checks
+            let mut q = m.p.clone();
+            (q.drive, q.load) = (DriveLaw::Torque, LoadLaw::Torque);
+            let m0 = Gear8::new(q).unwrap();
+            let var0 = Variational::new(&m0, 1, true);
+            let mut z0 = x.clone();
+            z0.extend_from_slice(&v);
+            propagate(&var0, t0, &mut z0, t1, &Method::dop853(&var0, 1e-12), &mut NoObserver).unwrap();
+            let d0: Vec<f64> = (0..16).map(|i| z0[16 + i] - fd[i]).collect();
+            let without = var.norm(&d0) / var.norm(&fd);
+            eprintln!("{drive:?} {load:?}: tangent vs flow map {err:e}, without the laws {without:e}");
+            // measured: 4.9e-11 and 5.5e-11 (without the laws: O(1))
+            assert!(err < 5e-10, "{drive:?} {load:?}: relative error {err:e}");
+            assert!(without > 1e-2, "{drive:?} {load:?}: the laws do not matter here ({without:e})");
         }
     }
 }

@@ -232,8 +232,10 @@ pub fn length_scale(b: f64, f_mean: f64, km: f64) -> f64 {
     }
 }
 
-/// The observables `[delta, delta_dot, mesh_force, stiffness, ste]`.
-pub const OBSERVABLES: [&str; 5] = ["delta", "delta_dot", "mesh_force", "stiffness", "ste"];
+/// The observables of the gear models: the mesh quantities, then the driver
+/// torque `T_drive` (for a prescribed speed the reaction torque the motor
+/// supplies) and the load torque `T_load` (N m).
+pub const OBSERVABLES: [&str; 7] = ["delta", "delta_dot", "mesh_force", "stiffness", "ste", "T_drive", "T_load"];
 
 /// A harmonic signal `mean + amp sin(w t + phase)`.
 #[derive(Clone, Copy, Debug)]

@@ -1,11 +1,13 @@
 //! The gear models of geardyn and small reference systems used in tests.
 
+pub mod drive;
 pub mod gear8;
 pub mod mesh;
 pub mod reference;
 pub mod sdof;
 pub mod torsional2;
 
+pub use drive::{DriveLaw, LoadLaw, OperatingPoint};
 pub use gear8::{Gear8, Gear8Params};
 pub use mesh::{MeshDamping, MeshStiffness, StiffnessShape};
 pub use sdof::{Sdof, SdofParams};

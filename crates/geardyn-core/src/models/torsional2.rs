@@ -14,6 +14,7 @@
 //! stiffness of the 8-DOF model, f the dead zone of half-backlash b, and
 //! T_a = T_d(t), T_b = T_l(t) (docs/model.md section 5).
 
+use super::drive::{self, DriveLaw, LoadLaw, OperatingPoint};
 use super::gear8::Gear8Params;
 use super::mesh::{self, gcd, Harmonic, MeshDamping, MeshStiffness};
 use crate::error::{GearError, Result};
@@ -50,6 +51,10 @@ pub struct Torsional2 {
     /// Driving torque T_a = T_d(t) and load torque T_b = T_l(t).
     pub td: Harmonic,
     pub tl: Harmonic,
+    /// Drive (of gear a) and load (of gear b) models; with a prescribed speed
+    /// gear a is kinematic.
+    pub drive: DriveLaw,
+    pub load: LoadLaw,
     z1: u32,
     z2: u32,
 }
@@ -94,7 +99,10 @@ impl Torsional2 {
         let w2 = w1 * p.z1 as f64 / p.z2 as f64;
         let wm = p.z1 as f64 * w1;
         let mesh = MeshStiffness::new(p.stiffness.clone(), p.km, wm, p.phi_k)?;
+        drive::validate(&p.drive, &p.load, p.tlm)?;
         Ok(Self {
+            drive: p.drive,
+            load: p.load,
             ja: p.j1,
             jb: p.j2,
             ra: p.rb1,
@@ -150,15 +158,59 @@ impl Torsional2 {
         mesh::mesh_force(mode.contact, d, dd, k, self.cm, self.b, self.damping)
     }
 
-    /// Static equilibrium under the mean loads (T_dm, T_lm, e_m), mean
-    /// stiffness and full contact, zero velocities; the rigid-body mode is
-    /// pinned by th_a = 0. Requires T_lm = T_dm rb2 / rb1.
+    /// The operating point: the mean speed at which the drive and load laws balance.
+    pub fn operating_point(&self) -> Result<OperatingPoint> {
+        drive::operating_point(&self.drive, &self.load, self.td.mean, self.tl.mean, self.ra, self.rb, self.w1, self.w2)
+    }
+
+    /// Line-of-action speed `v = R_a dth_a = R_b dth_b` of the rigid-body mode
+    /// at t = 0 on its periodic motion (mass `J_a / R_a^2 + J_b / R_b^2`):
+    /// the operating speed plus the zero-mean periodic response to the
+    /// harmonic torques; exactly 0.0 when they cancel in the rigid mode.
+    pub fn rigid_start_speed(&self, op: &OperatingPoint) -> f64 {
+        if let DriveLaw::Speed { ripple } = self.drive {
+            return self.ra * ripple * self.td.phase.sin();
+        }
+        let mass = self.ja / (self.ra * self.ra) + self.jb / (self.rb * self.rb);
+        let c = self.drive.damping() / (self.ra * self.ra) + self.load.damping(self.tl.mean, op.u, self.w2) / (self.rb * self.rb);
+        let harm = [(self.td.amp / self.ra, self.w1, self.td.phase), (-self.tl.amp / self.rb, self.w2, self.tl.phase)];
+        let v = drive::periodic_rigid_velocity(mass, c, &harm);
+        if op.u == 0.0 {
+            v
+        } else {
+            v + self.ra * op.u * self.w1
+        }
+    }
+
+    /// Static equilibrium under the mean loads of the operating point, mean
+    /// stiffness and full contact; the rigid-body mode is pinned by th_a = 0
+    /// and moves on its periodic motion (`rigid_start_speed`). For constant
+    /// torques it requires T_lm = T_dm rb2 / rb1.
     pub fn static_equilibrium(&self) -> Result<[f64; 4]> {
-        let f = mesh::balanced_mesh_force(self.td.mean, self.tl.mean, self.ra, self.rb)?;
+        let op = self.operating_point()?;
+        let f = op.td / self.ra;
         let delta = mesh::static_delta(f, self.b, self.mesh.km);
         let tha = 0.0;
         let thb = (self.ra * tha - self.ste.mean - delta) / self.rb;
+        let v = self.rigid_start_speed(&op);
+        if v != 0.0 {
+            return Ok([tha, thb, v / self.ra, v / self.rb]);
+        }
         Ok([tha, thb, 0.0, 0.0])
+    }
+
+    /// Torque on gear a (for a prescribed speed the reaction the motor
+    /// supplies) and load torque on gear b (N m) at a state.
+    pub fn torques(&self, t: f64, x: &[f64]) -> (f64, f64) {
+        let tl = self.load.torque(self.tl.value(t), self.tl.mean, x[3], self.w2);
+        let td = match self.drive {
+            DriveLaw::Speed { .. } => {
+                let f = self.mesh_force(t, x, self.mode_at(t, x));
+                self.ja * self.drive.prescribed(0.0, &self.td, t).2 + self.ra * f
+            }
+            _ => self.drive.torque(self.td.value(t), x[2]),
+        };
+        (td, tl)
     }
 
     fn length_scale(&self) -> f64 {
@@ -181,8 +233,12 @@ impl Model for Torsional2 {
         let f = self.mesh_force(t, x, mode);
         dx[0] = x[2];
         dx[1] = x[3];
-        dx[2] = (self.td.value(t) - self.ra * f) / self.ja;
-        dx[3] = (self.rb * f - self.tl.value(t)) / self.jb;
+        dx[2] = match self.drive {
+            // kinematic gear a: its acceleration is prescribed
+            DriveLaw::Speed { .. } => self.drive.prescribed(0.0, &self.td, t).2,
+            drive => (drive.torque(self.td.value(t), x[2]) - self.ra * f) / self.ja,
+        };
+        dx[3] = (self.rb * f - self.load.torque(self.tl.value(t), self.tl.mean, x[3], self.w2)) / self.jb;
     }
 
     #[inline]
@@ -211,9 +267,19 @@ impl Model for Torsional2 {
     }
 
     fn remove_neutral(&self, v: &mut [f64]) {
-        // rigid rotation th_a = s / R_a, th_b = s / R_b and its rate: pin th_a
+        // A prescribed speed: no rigid-body mode; gear a's own components
+        // influence nothing (its acceleration is prescribed).
+        if self.drive.is_kinematic() {
+            v[0] = 0.0;
+            v[2] = 0.0;
+            return;
+        }
+        // rigid rotation th_a = s / R_a, th_b = s / R_b and its rate: pin th_a;
+        // a torque-speed law damps the rate, then only the rotation is neutral
         let ratio = self.ra / self.rb;
-        for off in [0usize, 2] {
+        let speed_law = self.drive != DriveLaw::Torque || self.load != LoadLaw::Torque;
+        for off in if speed_law { &[0usize][..] } else { &[0usize, 2][..] } {
+            let off = *off;
             let a = v[off];
             v[off] = 0.0;
             v[off + 1] -= a * ratio;
@@ -260,6 +326,7 @@ impl Model for Torsional2 {
         out[2] = mesh::mesh_force(mode.contact, d, dd, k, self.cm, self.b, self.damping);
         out[3] = k;
         out[4] = self.ste.value(t);
+        (out[5], out[6]) = self.torques(t, x);
     }
 }
 
@@ -390,6 +457,42 @@ mod tests {
         let m2 = Torsional2::from_gear8(&p).unwrap();
         let f = m2.mesh_force(0.0, &x, mode);
         assert!((f - p.cm * p.rb1 * 0.1).abs() < 1e-9, "always-on damping force {f}");
+    }
+
+    #[test]
+    fn drive_laws_start_at_their_operating_point() {
+        // unequal gears, 1 % more driver torque than the load takes at nominal speed
+        let laws = [
+            (DriveLaw::Torque, LoadLaw::Quadratic),
+            (DriveLaw::Linear { slope: 40.0 }, LoadLaw::Linear { slope: 30.0 }),
+            (DriveLaw::Speed { ripple: 0.0 }, LoadLaw::Quadratic),
+        ];
+        for (drive, load) in laws {
+            let mut p = unequal_params();
+            p.rb2 = p.rb1 * 33.0 / 20.0; // in the ratio of the teeth (w2 = w1 z1 / z2)
+            p.tlm = p.tdm * p.rb2 / p.rb1;
+            p.tdm *= 1.01;
+            (p.drive, p.load) = (drive, load);
+            let m = Torsional2::from_gear8(&p).unwrap();
+            let op = m.operating_point().unwrap();
+            let x = m.static_equilibrium().unwrap();
+            assert!((x[2] - op.u * m.w1).abs() < 1e-14 && (x[3] - op.u * m.w2).abs() < 1e-14);
+            let mut dx = [0.0; 4];
+            m.rhs(0.37, &x, m.mode_at(0.37, &x), &mut dx);
+            assert!(dx[2].abs() < 1e-9 && dx[3].abs() < 1e-9, "{drive:?} {load:?}: {dx:?}");
+            let mut obs = [0.0; 7];
+            m.observe(0.37, &x, &mut obs);
+            // the torques balance through the mesh force
+            assert!((obs[5] - p.rb1 * obs[2]).abs() < 1e-9 * obs[5], "{drive:?}: T_drive {} F {}", obs[5], obs[2]);
+            assert!((obs[6] - p.rb2 * obs[2]).abs() < 1e-9 * obs[6], "{load:?}: T_load {} F {}", obs[6], obs[2]);
+        }
+        // a prescribed speed: gear a is kinematic, no neutral rigid mode is removed
+        let mut p = unequal_params();
+        p.drive = DriveLaw::Speed { ripple: 0.0 };
+        let m = Torsional2::from_gear8(&p).unwrap();
+        let mut v = [1.0, 2.0, 3.0, 4.0];
+        m.remove_neutral(&mut v);
+        assert_eq!(v, [0.0, 2.0, 0.0, 4.0]);
     }
 
     #[test]

@@ -1,0 +1,276 @@
+//! Drive and load models of the gear models: how the driver torque `T_d` and
+//! the load torque `T_l` depend on time and speed, and the operating point
+//! (the mean speed at which they balance) with the start on the periodic
+//! rigid-body motion.
+//!
+//! Speeds are deviations from the nominal rotation, as the states: the driver
+//! turns at `w1 + dth_d`, the load at `w2 + dth_l`. The harmonic parts
+//! `Tdr sin(w1 t + phi_d)` and `Tlr sin(w2 t + phi_l)` are added to every law
+//! except the prescribed speed (docs/model.md, "Drives and loads").
+
+use super::mesh::Harmonic;
+use crate::error::{GearError, Result};
+
+/// How the driver is driven.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum DriveLaw {
+    /// `T_d = Tdm + Tdr sin(w1 t + phi_d)` (the seed paper's).
+    Torque,
+    /// Prescribed speed: `dth_d = ripple sin(w1 t + phi_d)` (rad/s), the driver
+    /// angle `th_d0 + ripple / w1 (cos phi_d - cos(w1 t + phi_d))`. The driver
+    /// DOF is kinematic; its torque is the reaction the motor must supply.
+    Speed { ripple: f64 },
+    /// Linear motor characteristic `T_d = Tdm - slope dth_d + Tdr sin(w1 t + phi_d)`
+    /// (N m s/rad; `Tdm` is the torque at the nominal speed).
+    Linear { slope: f64 },
+}
+
+/// How the load resists.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum LoadLaw {
+    /// `T_l = Tlm + Tlr sin(w2 t + phi_l)` (the seed paper's).
+    Torque,
+    /// Linear generator characteristic `T_l = Tlm + slope dth_l + Tlr sin(w2 t + phi_l)`.
+    Linear { slope: f64 },
+    /// Fan / propeller / rotor load `T_l = Tlm s |s| + Tlr sin(w2 t + phi_l)`,
+    /// `s = (w2 + dth_l) / w2`: `k w^2` with `k = Tlm / w2^2`.
+    Quadratic,
+}
+
+impl DriveLaw {
+    /// Whether the driver DOF is kinematic (prescribed speed).
+    #[inline]
+    pub fn is_kinematic(&self) -> bool {
+        matches!(self, DriveLaw::Speed { .. })
+    }
+
+    /// Driver torque from its harmonic part `harm` (mean + fluctuation) and
+    /// the driver speed deviation `v`. Not meaningful for a prescribed speed.
+    #[inline(always)]
+    pub fn torque(&self, harm: f64, v: f64) -> f64 {
+        match *self {
+            DriveLaw::Linear { slope } => harm - slope * v,
+            _ => harm,
+        }
+    }
+
+    /// Prescribed driver angle offset, speed and acceleration at `t`, from the
+    /// start angle `th0` (`w1`, `phi_d` from the drive's harmonic).
+    #[inline(always)]
+    pub fn prescribed(&self, th0: f64, h: &Harmonic, t: f64) -> (f64, f64, f64) {
+        match *self {
+            DriveLaw::Speed { ripple } if ripple != 0.0 => {
+                let (s, c) = (h.w * t + h.phase).sin_cos();
+                (th0 + ripple / h.w * (h.phase.cos() - c), ripple * s, ripple * h.w * c)
+            }
+            _ => (th0, 0.0, 0.0),
+        }
+    }
+
+    /// d T_d / d(speed deviation) at the operating point, in N m s/rad.
+    pub fn damping(&self) -> f64 {
+        match *self {
+            DriveLaw::Linear { slope } => slope,
+            _ => 0.0,
+        }
+    }
+}
+
+impl LoadLaw {
+    /// Load torque from its harmonic part and the load speed deviation `v`
+    /// (`w2`: nominal load speed).
+    #[inline(always)]
+    pub fn torque(&self, harm: f64, mean: f64, v: f64, w2: f64) -> f64 {
+        match *self {
+            LoadLaw::Torque => harm,
+            LoadLaw::Linear { slope } => harm + slope * v,
+            LoadLaw::Quadratic => {
+                let s = 1.0 + v / w2;
+                harm + mean * (s * s.abs() - 1.0)
+            }
+        }
+    }
+
+    /// d T_l / d(speed deviation) at the relative speed deviation `u` (N m s/rad).
+    pub fn damping(&self, mean: f64, u: f64, w2: f64) -> f64 {
+        match *self {
+            LoadLaw::Torque => 0.0,
+            LoadLaw::Linear { slope } => slope,
+            LoadLaw::Quadratic => 2.0 * mean * (1.0 + u).abs() / w2,
+        }
+    }
+}
+
+fn invalid(field: &str, value: String, allowed: String) -> GearError {
+    GearError::InvalidParameter { field: field.into(), value, allowed }
+}
+
+/// Checks the coefficients of the laws.
+pub fn validate(drive: &DriveLaw, load: &LoadLaw, tlm: f64) -> Result<()> {
+    match *drive {
+        DriveLaw::Linear { slope } if !(slope > 0.0 && slope.is_finite()) => {
+            return Err(invalid("drive_slope", format!("{slope}"), "a finite slope > 0 N m s/rad with drive = 'linear'".into()))
+        }
+        DriveLaw::Speed { ripple } if !(ripple >= 0.0 && ripple.is_finite()) => {
+            return Err(invalid("speed_ripple", format!("{ripple}"), "a finite amplitude >= 0 rad/s".into()))
+        }
+        _ => {}
+    }
+    match *load {
+        LoadLaw::Linear { slope } if !(slope > 0.0 && slope.is_finite()) => {
+            Err(invalid("load_slope", format!("{slope}"), "a finite slope > 0 N m s/rad with load = 'linear'".into()))
+        }
+        LoadLaw::Quadratic if !(tlm > 0.0 && tlm.is_finite()) => Err(invalid(
+            "Tlm",
+            format!("{tlm}"),
+            "a load torque > 0 N m at the nominal speed with load = 'quadratic' (T_l = Tlm (w / w2)^2)".into(),
+        )),
+        _ => Ok(()),
+    }
+}
+
+/// The operating point of a gear pair: the mean speed at which the mean
+/// driver and load torques balance through the mesh, `T_d rb2 / rb1 = T_l`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct OperatingPoint {
+    /// Relative speed deviation `u` from the nominal speed: every angle turns at
+    /// `(1 + u)` times its nominal speed, `dth_i = u w_i`.
+    pub u: f64,
+    /// Mean driver torque (N m) and mean load torque (N m) there.
+    pub td: f64,
+    pub tl: f64,
+}
+
+/// Solves the balance `T_d(u) rb2 / rb1 = T_l(u)` of the mean torques in
+/// closed form (`w1`, `w2` nominal speeds; `tdm`, `tlm` the torques at the
+/// nominal speed). The torque/torque case needs `Tlm = Tdm rb2 / rb1` (the
+/// train has no speed of its own) and returns `td = tdm`, `tl = tlm` exactly.
+pub fn operating_point(drive: &DriveLaw, load: &LoadLaw, tdm: f64, tlm: f64, rb1: f64, rb2: f64, w1: f64, w2: f64) -> Result<OperatingPoint> {
+    let r = rb2 / rb1;
+    validate(drive, load, tlm)?;
+    let (u, td) = match (*drive, *load) {
+        (DriveLaw::Speed { .. }, _) => (0.0, tlm / r),
+        (DriveLaw::Torque, LoadLaw::Torque) => {
+            super::mesh::balanced_mesh_force(tdm, tlm, rb1, rb2)?;
+            (0.0, tdm)
+        }
+        (DriveLaw::Torque, LoadLaw::Linear { slope }) => ((tdm * r - tlm) / (slope * w2), tdm),
+        (DriveLaw::Linear { slope }, LoadLaw::Torque) => {
+            let u = (tdm * r - tlm) / (slope * w1 * r);
+            (u, tdm - slope * u * w1)
+        }
+        (DriveLaw::Linear { slope: cd }, LoadLaw::Linear { slope: cl }) => {
+            let u = (tdm * r - tlm) / (cd * w1 * r + cl * w2);
+            (u, tdm - cd * u * w1)
+        }
+        (drive, LoadLaw::Quadratic) => {
+            // tlm (1 + u)^2 = r (tdm - cd w1 u): a u^2 + b u + c = 0 with a = tlm,
+            // b = 2 tlm + r cd w1, c = tlm - r tdm; the root with 1 + u > 0 in the
+            // cancellation-free form 2 (-c) / (b + sqrt(b^2 - 4 a c)).
+            let cd = drive.damping();
+            let b = 2.0 * tlm + r * cd * w1;
+            let c = tlm - r * tdm;
+            let disc = b * b - 4.0 * tlm * c;
+            let u = -2.0 * c / (b + disc.max(0.0).sqrt());
+            if !(disc >= 0.0) || !(1.0 + u > 0.0) || !u.is_finite() {
+                return Err(invalid(
+                    "Tdm",
+                    format!("{tdm}"),
+                    format!("a driver torque that can turn the quadratic load forward (Tdm > 0 with Tlm = {tlm} N m)"),
+                ));
+            }
+            (u, tdm - cd * u * w1)
+        }
+    };
+    let tl = match *load {
+        LoadLaw::Torque => tlm,
+        LoadLaw::Linear { slope } => tlm + slope * u * w2,
+        LoadLaw::Quadratic => tlm * (1.0 + u) * (1.0 + u),
+    };
+    if !(u.is_finite() && 1.0 + u > 0.0) {
+        return Err(invalid(
+            "Tdm",
+            format!("{tdm}"),
+            format!("torques whose balance keeps the train turning forward (the balance speed is {:.4} times nominal)", 1.0 + u),
+        ));
+    }
+    Ok(OperatingPoint { u, td, tl })
+}
+
+/// Velocity at `t = 0` of the periodic forced motion of a rigid-body mode
+/// `M v' + C v = sum_k F_k sin(w_k t + phi_k)` (the harmonic torques referred to
+/// the mode): `v(0) = sum_k F_k (C sin phi_k - M w_k cos phi_k) / (C^2 + M^2 w_k^2)`.
+/// Its mean is zero, so started there the mode does not drift. For `C = 0` and
+/// two equal harmonics of opposite sign the terms cancel exactly (0.0).
+pub fn periodic_rigid_velocity(mass: f64, damping: f64, harmonics: &[(f64, f64, f64)]) -> f64 {
+    let mut v = 0.0;
+    for &(f, w, phi) in harmonics {
+        if f != 0.0 {
+            let (s, c) = phi.sin_cos();
+            v += f * (damping * s - mass * w * c) / (damping * damping + mass * mass * w * w);
+        }
+    }
+    v
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn balance_points_solve_the_torque_balance() {
+        let (rb1, rb2, w1) = (0.1, 0.2, 83.0);
+        let w2 = w1 * rb1 / rb2;
+        let laws = [
+            (DriveLaw::Torque, LoadLaw::Linear { slope: 3.0 }),
+            (DriveLaw::Linear { slope: 2.0 }, LoadLaw::Torque),
+            (DriveLaw::Linear { slope: 2.0 }, LoadLaw::Linear { slope: 5.0 }),
+            (DriveLaw::Torque, LoadLaw::Quadratic),
+            (DriveLaw::Linear { slope: 4.0 }, LoadLaw::Quadratic),
+        ];
+        for (d, l) in laws {
+            let op = operating_point(&d, &l, 420.0, 800.0, rb1, rb2, w1, w2).unwrap();
+            // the laws themselves, evaluated at the balance speed
+            let td = d.torque(420.0, op.u * w1);
+            let tl = l.torque(800.0, 800.0, op.u * w2, w2);
+            assert!((td * rb2 / rb1 - tl).abs() < 1e-10 * tl, "{d:?} {l:?}: {td} {tl}");
+            assert!((op.td - td).abs() < 1e-10 * td && (op.tl - tl).abs() < 1e-10 * tl);
+            assert!(op.u > 0.0 && op.u < 1.0, "{d:?} {l:?}: u = {}", op.u);
+        }
+        // balanced torques: the nominal speed, exactly
+        let op = operating_point(&DriveLaw::Torque, &LoadLaw::Torque, 400.0, 800.0, rb1, rb2, w1, w2).unwrap();
+        assert_eq!((op.u, op.td, op.tl), (0.0, 400.0, 800.0));
+        assert!(operating_point(&DriveLaw::Torque, &LoadLaw::Torque, 400.0, 700.0, rb1, rb2, w1, w2).is_err());
+        assert!(operating_point(&DriveLaw::Torque, &LoadLaw::Quadratic, -1.0, 800.0, rb1, rb2, w1, w2).is_err());
+        assert!(operating_point(&DriveLaw::Linear { slope: 0.0 }, &LoadLaw::Torque, 400.0, 800.0, rb1, rb2, w1, w2).is_err());
+    }
+
+    #[test]
+    fn periodic_rigid_velocity_has_zero_mean_speed() {
+        // integrate M v' + C v = F(t) over many periods from v(0): the mean of v is zero
+        let (m, c) = (237.5, 3.0);
+        let h = [(3000.0, 83.0, 0.3), (-3000.0, 41.5, -0.2)];
+        for damping in [0.0, c] {
+            let mut v = periodic_rigid_velocity(m, damping, &h);
+            let (n, tend) = (400_000, 2.0 * std::f64::consts::PI / 41.5 * 4.0);
+            let dt = tend / n as f64;
+            let f = |t: f64, v: f64| (h.iter().map(|&(a, w, p)| a * (w * t + p).sin()).sum::<f64>() - damping * v) / m;
+            let mut sum = 0.0;
+            for i in 0..n {
+                let t = i as f64 * dt;
+                let k1 = f(t, v);
+                let k2 = f(t + dt / 2.0, v + dt / 2.0 * k1);
+                let k3 = f(t + dt / 2.0, v + dt / 2.0 * k2);
+                let k4 = f(t + dt, v + dt * k3);
+                let vn = v + dt / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+                sum += 0.5 * (v + vn) * dt;
+                v = vn;
+            }
+            let amp = 3000.0 / (m * 41.5);
+            // measured: 2e-9 of the amplitude (trapezoid over 4 periods)
+            assert!((sum / tend).abs() < 1e-7 * amp, "mean {} vs amplitude {amp}", sum / tend);
+        }
+        // equal and opposite harmonics cancel to an exact zero
+        assert_eq!(periodic_rigid_velocity(260.0, 0.0, &[(3000.0, 83.7, 0.0), (-3000.0, 83.7, 0.0)]), 0.0);
+    }
+}
