@@ -248,7 +248,7 @@ def test_bounds_at_their_extremes_run_or_fail_fast(preset):
 # ---- item 7: output memory estimated before integrating ----------------------------------------------------------
 
 def test_huge_outputs_are_refused_up_front(preset):
-    with pytest.raises(OutputTooLarge, match=r"1e\+08 outputs of 23 values \(17.1 GiB\).*samples_per_mesh"):
+    with pytest.raises(OutputTooLarge, match=r"1e\+08 outputs of 25 values \(18.6 GiB\).*samples_per_mesh"):
         geardyn.simulate(preset, revolutions=1e5)
     with pytest.raises(OutputTooLarge, match="save_every"):
         geardyn.simulate(preset, revolutions=1e4, method="rk4", max_steps=10**9)
@@ -276,7 +276,7 @@ def test_cli_refuses_huge_outputs_in_one_line(tmp_path, monkeypatch, capsys):
     monkeypatch.chdir(tmp_path)
     assert main(["simulate", "--revolutions", "1e5"]) == 2
     msg = capsys.readouterr().err
-    assert "17.1 GiB" in msg and "--samples-per-mesh" in msg and msg.count("\n") == 1
+    assert "18.6 GiB" in msg and "--samples-per-mesh" in msg and msg.count("\n") == 1
     assert main(["simulate", "--revolutions", "1e9"]) == 2
     assert "max_steps" in capsys.readouterr().err
 
