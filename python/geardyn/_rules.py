@@ -13,6 +13,8 @@ import numbers
 from dataclasses import dataclass
 from typing import Any, Sequence
 
+import numpy as np
+
 from .errors import ParameterError
 
 #: Longest text of a value echoed in an error message (longer ones end in "...").
@@ -24,7 +26,7 @@ def show(v: Any, limit: int = SHOW_LIMIT) -> str:
     if isinstance(v, (list, tuple)) and len(v) > 8:
         head = ", ".join(show(a, 24) for a in v[:4])
         return f"[{head}, ... ({len(v)} values)]"
-    if type(v).__name__ == "ndarray" and getattr(v, "size", 0) > 8:
+    if isinstance(v, np.ndarray) and v.size > 8:
         return f"<array of shape {v.shape}>"
     if isinstance(v, str) and len(v) > limit:
         return repr(v[:limit]) + "..."
@@ -42,16 +44,17 @@ def clip(text: str, limit: int = SHOW_LIMIT) -> str:
 
 def _is_number(v: Any) -> bool:
     """A real number that is not a bool (Python or numpy ints and floats)."""
-    return isinstance(v, numbers.Real) and not isinstance(v, (bool, _np_bool()))
+    t = type(v)
+    if t is float or t is int:
+        return True
+    return isinstance(v, numbers.Real) and not isinstance(v, (bool, np.bool_))
 
 
-def _np_bool():
-    try:
-        import numpy as np
-
-        return np.bool_
-    except ImportError:  # pragma: no cover
-        return bool
+def _is_integer(v: Any) -> bool:
+    t = type(v)
+    if t is int:
+        return True
+    return isinstance(v, numbers.Integral) and not isinstance(v, (bool, np.bool_))
 
 
 def _fmt(x: float) -> str:
@@ -102,15 +105,15 @@ class Rule:
             if isinstance(v, str) and v in self.choices:
                 return v
         elif self.kind == "bool":
-            if isinstance(v, (bool, _np_bool())):
+            if isinstance(v, (bool, np.bool_)):
                 return bool(v)
         elif self.kind == "int":
-            if isinstance(v, numbers.Integral) and not isinstance(v, (bool, _np_bool())):
+            if _is_integer(v):
                 v = int(v)
                 if v >= self.lo and (self.hi is None or v <= self.hi):
                     return v
         elif self.kind == "seq":
-            if isinstance(v, (tuple, list)) or type(v).__name__ == "ndarray" and getattr(v, "ndim", 0) == 1:
+            if isinstance(v, (tuple, list)) or isinstance(v, np.ndarray) and v.ndim == 1:
                 if self.max_len is None or len(v) <= self.max_len:
                     out = tuple(self._real(a, self.lo, self.hi, False, False) for a in v)
                     if all(a is not None for a in out):
@@ -123,12 +126,15 @@ class Rule:
 
     @staticmethod
     def _real(v: Any, lo, hi, lo_open: bool, hi_open: bool) -> float | None:
-        if not _is_number(v):
+        if type(v) is float:
+            x = v
+        elif not _is_number(v):
             return None
-        try:
-            x = float(v)
-        except (OverflowError, ValueError, TypeError):
-            return None
+        else:
+            try:
+                x = float(v)
+            except (OverflowError, ValueError, TypeError):
+                return None
         if not math.isfinite(x):
             return None
         if lo is not None and (x <= lo if lo_open else x < lo):
