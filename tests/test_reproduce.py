@@ -96,3 +96,37 @@ def test_mesh_section_probe_is_reported(run):
         data = json.loads((out / "data" / probe).read_text())
         assert data["mesh"]["samples"] == 60
         assert f"shows {data['mesh']['distinct_points']} distinct points of 60" in v[cid].evidence
+
+
+def test_interrupted_reproduction_resumes_to_the_uninterrupted_result(run, tmp_path, monkeypatch):
+    import sys
+
+    import numpy as np
+
+    from geardyn.errors import Interrupted
+
+    out, r = run
+    sw = sys.modules["geardyn.sweep"]
+    real, calls = sw.run_chunk, []
+
+    def interrupted(*a, **k):
+        calls.append(1)
+        if len(calls) == 4:  # inside the third study's sweep (Fig. 7)
+            raise KeyboardInterrupt
+        return real(*a, **k)
+
+    monkeypatch.setattr(sw, "run_chunk", interrupted)
+    with pytest.raises(Interrupted):
+        geardyn.reproduce(tmp_path, sizes=TEST, quiet=True)
+    assert not (tmp_path / "report.md").exists()
+    monkeypatch.setattr(sw, "run_chunk", real)
+    again = geardyn.reproduce(tmp_path, sizes=TEST, quiet=True)
+    assert [(v.claim_id, v.verdict, v.evidence) for v in again["verdicts"]] == \
+        [(v.claim_id, v.verdict, v.evidence) for v in r["verdicts"]]
+    for st in STUDIES:
+        if st.kind == "sweep":
+            a, b = open_sweep(out / "data" / f"{st.fig}.zarr"), open_sweep(tmp_path / "data" / f"{st.fig}.zarr")
+            for v in ("poincare", "amplitude", "motion", "final_state", "rms", "K"):
+                assert np.array_equal(a[v].values, b[v].values, equal_nan=True), (st.fig, v)
+    assert json.loads((tmp_path / "data" / "sensitivity.json").read_text()) == \
+        json.loads((out / "data" / "sensitivity.json").read_text())
