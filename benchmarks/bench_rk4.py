@@ -23,8 +23,14 @@ def measure(revolutions: float = 300, repeats: int = 5) -> dict:
             "ns_per_rhs": best / tr.stats["rhs_evals"] * 1e9}
 
 
+#: Key numbers of the last report() (see benchmarks/run.py).
+SUMMARY: list[str] = []
+
+
 def report() -> str:
     r = measure()
+    SUMMARY[:] = [f"RK4, 8-DOF model, 300 revolutions at 200 steps per mesh period: {r['ns_per_step']:.0f} ns per step "
+                  f"({r['ns_per_rhs']:.0f} ns per RHS evaluation)."]
     return (
         "| case | steps | best wall time (s) | ns / step | ns / RHS |\n|---|---|---|---|---|\n"
         f"| zhou2015, 800 r/min, {r['revolutions']:g} revolutions, RK4 200 steps/mesh | {r['steps']} | "

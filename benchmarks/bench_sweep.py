@@ -38,6 +38,10 @@ def _scipy_per_point(revs: float = 2.0) -> tuple[float, int]:
     return (time.perf_counter() - t) * 300.0 / revs, nfev
 
 
+#: Key numbers of the last report() (see benchmarks/run.py).
+SUMMARY: list[str] = []
+
+
 def report() -> str:
     t1, ds = _sweep(workers=1)
     t2, ds2 = _sweep(workers=2)
@@ -67,6 +71,8 @@ def report() -> str:
         f"Motion classes over the sweep: {int((ds['motion'] == 0).sum())} periodic, {int((ds['motion'] == 1).sum())} quasi-periodic, "
         f"{int((ds['motion'] == 2).sum())} chaotic.",
     ]
+    SUMMARY[:] = [f"Fig. 5 sweep (201 values, 300 revolutions each): {t1:.1f} s on 1 thread, {t2:.1f} s on 2 "
+                  f"({t1 / t2:.2f}x), bit-identical: {same}; {201 * sp / t2:.0f}x faster than the SciPy script."]
     return "\n".join(out) + "\n"
 
 

@@ -30,6 +30,9 @@ import scipy_script
 TITLE = "Work-precision: final-state error vs cost (8-DOF model, 800 r/min)"
 
 TARGET = 1e-8  # m
+#: Key numbers of the last report() as sentences; benchmarks/run.py puts them in the
+#: generated summary of docs/benchmarks.md, which docs/numerics.md refers to.
+SUMMARY: list[str] = []
 RK4_STEPS = (50, 100, 200, 400, 800, 1600, 3200)
 DOP_RTOLS = (1e-2, 3e-3, 1e-3, 1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9, 1e-10, 1e-11, 1e-12)
 SCIPY_RTOLS = (1e-2, 1e-3, 1e-4, 1e-6, 1e-8)
@@ -296,9 +299,44 @@ def report() -> str:
             "(stiffness switch off the step grid, contact change) makes it first order (slope -1). "
             "DOP853 error stays proportional to rtol (slope ~1) because its steps never straddle a discontinuity.",
             "", "| case | RK4 slope (steps/mesh range) | DOP853 slope vs rtol (1e-2..1e-12) |", "|---|---|---|"]
+    slopes = []
     for name, rk, dp, rng in rows:
         a, b = orders(rk, dp)
+        slopes.append((a, b))
         out.append(f"| {name} | {a:.2f} ({rng}) | {b:.2f} |")
+
+    # the key numbers, for the generated summary
+    def ratio_range(pts, case):  # final-state error / (rtol b), DOP853 rtol 1e-3 .. 1e-12
+        r = [d["err"] / (d["setting"] * case.p.b) for d in pts if d["setting"] <= 1e-3]
+        return min(r), max(r)
+
+    spm = {r: (next(d for d in dop if d["setting"] == r)["steps"] / c.periods,
+               next(d for d in dopc if d["setting"] == r)["steps"] / cl.periods) for r in (1e-3, 1e-6, 1e-9, 1e-12)}
+    lo1, hi1 = ratio_range(dop, c)
+    lo2, hi2 = ratio_range(dopc, cl)
+    SUMMARY[:] = [
+        f"A `simulate()` call has a fixed cost of {overhead * 1e6:.0f} us (a zero-length run).",
+        f"DOP853 at rtol 1e-9 over 200 mesh periods: {(wl - overhead) / st['rhs_evals'] * 1e9:.0f} ns per RHS "
+        f"evaluation (the method's own work included), {(wl - overhead) / att * 1e6:.2f} us per step attempt; "
+        f"RK4: {(wk - overhead) / stk['steps'] * 1e9:.0f} ns per step, {(wk - overhead) / stk['rhs_evals'] * 1e9:.0f} ns "
+        "per RHS evaluation.",
+        "DOP853 steps per mesh period from the static equilibrium (er = 1e-5, 20 T_m, no contact loss / "
+        "er = 3e-5, 5 T_m, contact loss): "
+        + "; ".join(f"rtol {r:.0e}: {a:.1f} / {b:.1f}" for r, (a, b) in spm.items()) + ".",
+        f"Final-state error / (rtol b), rtol 1e-3 .. 1e-12: {lo1:.2g} to {hi1:.2g} (er = 1e-5, 20 T_m) and "
+        f"{lo2:.2g} to {hi2:.2g} (er = 3e-5, 5 T_m); DOP853 slopes of log error against log rtol "
+        f"{slopes[1][1]:.2f} and {slopes[2][1]:.2f}; RK4 slopes {slopes[0][0]:.2f} (smooth field), "
+        f"{slopes[1][0]:.2f} and {slopes[2][0]:.2f} (stiffness switches, contact loss).",
+    ]
+    if wr and best_sp:
+        SUMMARY.append(
+            f"At a final-state error of {TARGET:g} m (er = 1e-5, 20 T_m): geardyn DOP853 {w0 * 1e3:.3g} ms and "
+            f"{r0:.0f} RHS evaluations; RK4 {wr * 1e3:.3g} ms, {wr / w0:.3g}x the wall time and "
+            f"{costs['geardyn rk4'][1][0] / r0:.3g}x the RHS evaluations ({(wr - overhead) / (w0 - overhead):.3g}x "
+            f"without the per-call cost; target 10x); the best SciPy script {best_sp * 1e3:.3g} ms, "
+            f"{best_sp / w0:.3g}x the wall time of DOP853 (target 1000x) with "
+            f"{min(costs[k][1][0] for k in ('SciPy RK45', 'SciPy DOP853') if costs[k][1][0]) / r0:.3g}x its RHS "
+            "evaluations.")
     return "\n".join(out) + "\n"
 
 

@@ -1,22 +1,33 @@
-"""Runs every benchmark and writes docs/benchmarks.md.
+"""Runs the benchmarks and writes docs/benchmarks.md.
 
-Run: make bench   (or .venv/bin/python benchmarks/run.py)
-Timings are best-of-N wall times on this machine; compare ratios within one run.
+Run: make bench   (or .venv/bin/python benchmarks/run.py [rk4] [work_precision] [sweep])
+
+With names, only those benchmarks run and only their sections of
+docs/benchmarks.md (between `<!-- bench: NAME -->` markers) are replaced; the
+others stay as they were measured, each section naming its own commit, date and
+machine. The "Summary" section at the top is generated from the key numbers of
+each benchmark (their `SUMMARY` lines); docs/numerics.md refers to it instead of
+copying numbers. Timings are best-of-N wall times on this machine; compare
+ratios within one section.
 """
 
 from __future__ import annotations
 
 import os
 import platform
+import re
 import subprocess
 import sys
 from datetime import date
 from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
+DOC = HERE.parent / "docs" / "benchmarks.md"
 sys.path.insert(0, str(HERE))
 
-import bench_rk4  # noqa: E402
+#: name -> module, in the order of the document
+BENCHMARKS = {"rk4": "bench_rk4", "work_precision": "bench_work_precision", "sweep": "bench_sweep"}
+TITLES = {"rk4": "RK4 cost per step"}
 
 
 def machine() -> str:
@@ -31,27 +42,54 @@ def machine() -> str:
     return f"{cpu}, {os.cpu_count()} logical cores, {platform.system()} {platform.release()}, Python {platform.python_version()}"
 
 
-def main() -> None:
-    sections = [("RK4 cost per step", bench_rk4.report)]
-    extra = [m for m in ("bench_work_precision", "bench_sweep") if (HERE / f"{m}.py").exists()]
-    for name in extra:
-        mod = __import__(name)
-        sections.append((mod.TITLE, mod.report))
+def block(text: str, key: str) -> str | None:
+    """The text between `<!-- bench: key -->` and `<!-- /bench: key -->`, or None."""
+    m = re.search(rf"<!-- bench: {re.escape(key)} -->\n(.*?)<!-- /bench: {re.escape(key)} -->\n", text, re.S)
+    return m.group(1) if m else None
+
+
+def marked(key: str, body: str) -> str:
+    return f"<!-- bench: {key} -->\n{body.rstrip()}\n<!-- /bench: {key} -->\n"
+
+
+def main(names: list[str]) -> None:
+    unknown = [n for n in names if n not in BENCHMARKS]
+    if unknown:
+        sys.exit(f"unknown benchmark(s) {', '.join(unknown)}: allowed {', '.join(BENCHMARKS)}")
+    names = names or list(BENCHMARKS)
+    old = DOC.read_text() if DOC.exists() else ""
     rev = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True, cwd=HERE).stdout.strip()
+    stamp = f"Measured at commit {rev}, {date.today().isoformat()}, on {machine()}."
+    sections, summaries = {}, {}
+    for key, modname in BENCHMARKS.items():
+        if key in names:
+            mod = __import__(modname)
+            title = getattr(mod, "TITLE", TITLES.get(key, key))
+            print(f"running: {title}", file=sys.stderr)
+            body = mod.report()
+            sections[key] = marked(key, f"## {title}\n\n{stamp}\n\n{body}")
+            summaries[key] = marked(f"summary {key}", "\n".join(f"- {line}" for line in getattr(mod, "SUMMARY", [])))
+        else:
+            prev, prev_sum = block(old, key), block(old, f"summary {key}")
+            if prev is None:
+                continue  # never measured
+            sections[key] = marked(key, prev)
+            summaries[key] = marked(f"summary {key}", prev_sum or "")
     out = [
         "# Benchmarks",
         "",
-        f"Machine: {machine()}. Commit {rev}, {date.today().isoformat()}.",
-        "Command: `make bench` (`.venv/bin/python benchmarks/run.py`), which rewrites this file.",
-        "Times are best-of-N wall times; this machine is shared, so compare ratios within one run.",
+        "Command: `make bench` (`.venv/bin/python benchmarks/run.py [NAME ...]`), which rewrites this file "
+        "(with names, only those sections). Times are best-of-N wall times; the machine may be shared, so "
+        "compare ratios within one section. Every number below is written by the benchmark scripts.",
         "",
+        "## Summary",
+        "",
+        *[summaries[k] for k in BENCHMARKS if k in summaries],
+        *[sections[k] for k in BENCHMARKS if k in sections],
     ]
-    for title, fn in sections:
-        print(f"running: {title}", file=sys.stderr)
-        out += [f"## {title}", "", fn(), ""]
-    (HERE.parent / "docs" / "benchmarks.md").write_text("\n".join(out))
-    print("\n".join(out))
+    DOC.write_text("\n".join(out))
+    print(DOC.read_text())
 
 
 if __name__ == "__main__":
-    main()
+    main(sys.argv[1:])

@@ -257,11 +257,14 @@ mod tests {
         let m = LinearOscillator { wn: 3.0, zeta: 0.1 };
         let opts = LyapunovOptions { interval: 0.5, n_intervals: 400, n_exponents: 2, ..Default::default() };
         let r = tangent(&m, 0.0, &[1.0, 0.0], &opts, &Method::dop853(&m, 1e-10)).unwrap();
+        // a complex pair: both exponents -zeta wn = -0.3, measured within 4.1e-5 (finite averaging
+        // of a rotating vector), their sum -2 zeta wn to 9.9e-12
         for e in &r.exponents {
-            assert!((e + 0.3).abs() < 0.01, "{:?}", r.exponents);
+            assert!((e + 0.3).abs() < 2e-4, "{:?}", r.exponents);
         }
+        assert!((r.exponents[0] + r.exponents[1] + 0.6).abs() < 1e-10, "{:?}", r.exponents);
         let b = two_trajectory(&m, 0.0, &[1.0, 0.0], &LyapunovOptions { n_exponents: 1, d0: 1e-6, ..opts }, &Method::dop853(&m, 1e-12)).unwrap();
-        assert!((b.exponents[0] + 0.3).abs() < 0.01, "{:?}", b.exponents);
+        assert!((b.exponents[0] + 0.3).abs() < 3e-3, "{:?}", b.exponents); // measured 5.8e-4
     }
 
     #[test]
@@ -276,7 +279,7 @@ mod tests {
         let r = tangent(&m, 100.0 * period, &x, &opts, &Method::dop853(&m, 1e-10)).unwrap();
         assert!(r.exponents[0] > 0.05, "{:?}", r.exponents);
         let sum: f64 = r.exponents.iter().sum();
-        assert!((sum + 0.25).abs() < 2e-3, "sum {sum}");
+        assert!((sum + 0.25).abs() < 1e-8, "sum {sum}"); // measured 1.6e-9
         let b = two_trajectory(&m, 100.0 * period, &x, &LyapunovOptions { n_exponents: 1, ..opts }, &Method::dop853(&m, 1e-12)).unwrap();
         assert!((b.exponents[0] - r.exponents[0]).abs() < 3.0 * (b.stderr + r.stderr) + 0.01, "{} vs {}", b.exponents[0], r.exponents[0]);
     }
