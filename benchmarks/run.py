@@ -74,7 +74,7 @@ def main(names: list[str]) -> None:
             if prev is None:
                 continue  # never measured
             sections[key] = marked(key, prev)
-            summaries[key] = marked(f"summary {key}", prev_sum or "")
+            summaries[key] = marked(f"summary {key}", prev_sum or f"- {key}: no summary yet (`benchmarks/run.py {key}` writes it).")
     out = [
         "# Benchmarks",
         "",
