@@ -61,8 +61,9 @@ def model_info(p: GearParams | SdofParams) -> dict:
 
 
 def static_equilibrium(p: GearParams | SdofParams) -> np.ndarray:
-    """Static equilibrium under the mean loads, mean stiffness and full contact,
-    zero velocities (rigid-body mode pinned by th1 = 0). See docs/model.md."""
+    """Static equilibrium under the mean loads of the operating point, mean stiffness
+    and full contact; the rigid-body mode pinned by th1 = 0 and moving on its periodic
+    motion (zero velocities for the seed's z1 = z2). See docs/model.md, section 4."""
     check_params(p)
     try:
         return p._memo("x_eq", lambda: _core.static_equilibrium(p.model, p.core_dict())).copy()
