@@ -19,6 +19,9 @@ from .trajectory import Trajectory
 from .analysis import analyze, lyapunov, poincare, steady_state
 from .sweep import sweep
 from .sweep_store import open_sweep
+from .verify import StoreDamaged, VerifyReport, verify
+from .store_lock import StoreLocked
+from .atomic import OutputExists
 from .reproduce import reproduce
 from .spectrum import Peak, Spectrum, amplitude_spectrum, spectrum
 from .chaos01 import ZeroOneResult, zero_one_test
@@ -40,6 +43,11 @@ __all__ = [
     "steady_state",
     "sweep",
     "open_sweep",
+    "verify",
+    "VerifyReport",
+    "StoreDamaged",
+    "StoreLocked",
+    "OutputExists",
     "reproduce",
     "Spectrum",
     "Peak",

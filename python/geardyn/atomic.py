@@ -154,6 +154,12 @@ def _is_cwd_or_above(path: Path) -> bool:
 
 
 # -- deciding whether a path may be written -------------------------------------
+def refuse_cwd(path: str | os.PathLike, kind: str, option: str = "--out") -> None:
+    """Refuses the current folder (or one above it) as the path of a result."""
+    if _is_cwd_or_above(Path(path)):
+        raise OutputExists(f"{option} '{path}' is the current folder (or above it): choose a new name for the {kind}")
+
+
 def check_output(path: str | os.PathLike, kind: str, overwrite: bool = False, *, option: str = "--out",
                  hint: str = "") -> Path:
     """Checks that `path` may be written as a result of `kind` (a key of `KINDS`) and
@@ -163,8 +169,7 @@ def check_output(path: str | os.PathLike, kind: str, overwrite: bool = False, *,
     `hint` adds another way out to the message (e.g. "continue it with --resume")."""
     p = Path(path)
     test, name = KINDS[kind]
-    if _is_cwd_or_above(p):
-        raise OutputExists(f"{option} '{path}' is the current folder (or above it): choose a new name for the {kind}")
+    refuse_cwd(p, kind, option)
     if p.exists() or p.is_symlink():
         if p.is_dir() and not p.is_symlink() and kind == "sweep store" and not any(p.iterdir()):
             return p  # an empty folder holds nothing to lose

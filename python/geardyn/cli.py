@@ -186,10 +186,25 @@ def parse_range(text: str):
             n = int(n)
             if n < 1:
                 raise ValueError
-            return np.linspace(float(a), float(b), n)
-        return np.array([float(v) for v in text.split(",") if v.strip()])
+            lo, hi = float(a), float(b)
+        else:
+            vals = np.array([float(v) for v in text.split(",") if v.strip()])
     except ValueError:
-        raise GeardynError(f"invalid --range {text!r}: allowed START:STOP:N (e.g. 0:5e-5:201) or a list a,b,c") from None
+        raise GeardynError(f"invalid --range {text[:80]!r}: allowed START:STOP:N (e.g. 0:5e-5:201) or a list a,b,c") from None
+    if ":" in text:
+        if n > MAX_RANGE_VALUES:
+            raise GeardynError(f"invalid --range {text!r}: N = {n} values, allowed at most {MAX_RANGE_VALUES}")
+        if n > 1 and not lo < hi:
+            raise GeardynError(f"invalid --range {text!r}: START must be below STOP (a sweep runs upwards; --follow "
+                               "also runs it back down)")
+        return np.linspace(lo, hi, n)
+    if len(vals) > MAX_RANGE_VALUES:
+        raise GeardynError(f"invalid --range: {len(vals)} values, allowed at most {MAX_RANGE_VALUES}")
+    return vals
+
+
+#: The most values one --range may give (each is a steady-state run).
+MAX_RANGE_VALUES = 1_000_000
 
 
 def check_sweep_names(p, names: Sequence[str]) -> None:
@@ -239,9 +254,16 @@ def cmd_sweep(args: argparse.Namespace) -> int:
                resume=args.resume, overwrite=args.overwrite, follow=args.follow,
                dask=args.dask, method=args.method, rtol=args.rtol, steps_per_mesh=args.steps_per_mesh,
                series_per_mesh=_series_per_mesh(args), progress=not args.quiet,
-               transient_rtol="auto" if args.transient_rtol is None else args.transient_rtol)
+               transient_rtol="auto" if args.transient_rtol is None else args.transient_rtol,
+               dask_timeout=args.dask_timeout)
     failed = int((ds["error"] != "").sum())
     print(f"wrote {args.out} ({int(ds['done'].sum())} points" + (f", {failed} failed" if failed else "") + ")")
+    if failed:
+        from .sweep import failure_reasons
+
+        print("failed points by reason (geardyn sweep ... --resume retries them):", file=sys.stderr)
+        for line in failure_reasons(ds):
+            print(f"  {line}", file=sys.stderr)
     if args.netcdf:
         from .atomic import write_netcdf
 
@@ -260,6 +282,14 @@ def cmd_plot(args: argparse.Namespace) -> int:
     plot_sweep(ds, args.kind, args.out, coord=args.coord, overwrite=args.overwrite)
     print(f"wrote {args.out}")
     return 0
+
+
+def cmd_verify(args: argparse.Namespace) -> int:
+    from .verify import verify
+
+    rep = verify(args.store)
+    print(rep)
+    return 0 if rep.ok else 1
 
 
 def cmd_reproduce(args: argparse.Namespace) -> int:
@@ -338,6 +368,8 @@ def make_parser() -> argparse.ArgumentParser:
     w.add_argument("--lyapunov", action="store_true", help="largest Lyapunov exponent at every value")
     w.add_argument("--lyapunov-periods", type=int, default=50, help="periods averaged for lambda_max with --lyapunov (default 50)")
     w.add_argument("--dask", metavar="ADDRESS", help="run on Dask: tcp://HOST:PORT or local:N")
+    w.add_argument("--dask-timeout", type=float, default=300.0, metavar="SECONDS",
+                   help="give up when the Dask cluster has had no worker for this long (default 300)")
     w.add_argument("--transient", type=float, default=200.0, help="transient revolutions (default 200)")
     w.add_argument("--samples", type=int, default=100, help="sampled periods = Poincare points per value (default 100)")
     w.add_argument("--coords", default="y1", help="channels, comma-separated (default y1)")
@@ -361,6 +393,11 @@ def make_parser() -> argparse.ArgumentParser:
     pl.add_argument("--overwrite", action="store_true", help="replace an existing geardyn figure at --out")
     pl.set_defaults(func=cmd_plot)
 
+    v = sub.add_parser("verify", help="check a sweep store: checksums, completion record, per variable and chunk",
+                       description="Verify every chunk of every variable of a sweep store (exit 0 intact, 1 damaged).")
+    v.add_argument("store", help="sweep store (.zarr)")
+    v.set_defaults(func=cmd_verify)
+
     r = sub.add_parser("reproduce", help="reproduce every study of the seed paper (Figs. 4-12) and write a report",
                        description="Run the paper's studies, draw its figures, check its claims, write report.html and report.md.")
     r.add_argument("--out", default="reproduction", metavar="DIR", help="output folder (default ./reproduction)")
@@ -383,6 +420,8 @@ def make_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
+    import logging
+
     ap = make_parser()
     args = ap.parse_args(argv)
     from .drift import one_line_warnings
@@ -391,6 +430,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     if not getattr(args, "func", None):
         ap.print_help()
         return 2
+    log = logging.getLogger("geardyn")  # store repairs, stale locks, retried points: one line each
+    handler = logging.StreamHandler(sys.stderr)
+    handler.setFormatter(logging.Formatter("geardyn: %(message)s"))
+    log.addHandler(handler)
     try:
         return args.func(args)
     except Interrupted as e:
@@ -408,6 +451,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     except OSError as e:
         print(f"geardyn: error: {e}", file=sys.stderr)
         return 2
+    finally:
+        log.removeHandler(handler)
 
 
 if __name__ == "__main__":  # pragma: no cover

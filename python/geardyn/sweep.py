@@ -12,6 +12,7 @@ from __future__ import annotations
 import json
 import math
 import os
+import re
 from dataclasses import dataclass
 from typing import Any, Sequence
 
@@ -184,6 +185,40 @@ def _reduce(p, spec: SweepSpec, r: dict, chan: list[int], dim: int, per_period: 
     return out
 
 
+#: The most threads a sweep may start, per core (more only costs start-up time).
+MAX_WORKERS_PER_CORE = 8
+
+
+def _is_int(v) -> bool:
+    return isinstance(v, (int, np.integer)) and not isinstance(v, bool)
+
+
+def _memory_limit() -> int:
+    try:
+        return os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES") // 2
+    except (ValueError, OSError, AttributeError):  # pragma: no cover - not Linux
+        return 8 << 30
+
+
+def result_bytes(p, spec: SweepSpec, n_points: int) -> int:
+    """Bytes the results of a sweep take in memory (they are kept there, and in the store)."""
+    nc = len(spec.coords)
+    n_ord = n_orders(spec, p) if spec.spectrum else 0
+    dim = model_info(p)["dim"]
+    per_point = 8 * (spec.samples * nc + nc * n_ord + 3 * nc + dim + 12) + 4 * 240 + 1
+    return int(n_points) * per_point
+
+
+def check_memory(p, spec: SweepSpec, n_points: int) -> None:
+    """Refuses, before any work, a sweep whose results would not fit in memory."""
+    need, limit = result_bytes(p, spec, n_points), _memory_limit()
+    if need > limit:
+        raise ParameterError(
+            f"the sweep's results need about {need / 1e9:.3g} GB ({n_points} points x {need / n_points / 1e3:.3g} kB), "
+            f"more than half of this machine's memory ({2 * limit / 1e9:.3g} GB): use fewer values (--range), fewer "
+            "--samples or channels (--coords), or a smaller max_order / spectrum=False")
+
+
 def make_spec(p, param, values, *, transient_revolutions: float = 200.0, samples: int = 100,
               coords: Sequence[str] = ("y1",), spectrum: bool = True, lyapunov: bool = False, lyapunov_periods: int = 50,
               follow: bool = False, method: str = "dop853", rtol: float = 1e-9, steps_per_mesh: int = 200,
@@ -207,6 +242,11 @@ def make_spec(p, param, values, *, transient_revolutions: float = 200.0, samples
         transient_rtol = max(rtol, 1e-6)
     if transient_rtol is not None and not (isinstance(transient_rtol, (int, float)) and 1e-15 <= transient_rtol < 1):
         raise ParameterError(f"invalid argument 'transient_rtol' = {transient_rtol!r}: allowed 1e-15 <= value < 1")
+    if not (_is_int(series_per_mesh) and series_per_mesh >= 1):
+        raise ParameterError(f"invalid argument 'series_per_mesh' = {series_per_mesh!r}: allowed an integer >= 1")
+    if max_order is not None and not (isinstance(max_order, (int, float, np.number)) and not isinstance(max_order, bool)
+                                      and math.isfinite(max_order) and max_order >= 0):
+        raise ParameterError(f"invalid argument 'max_order' = {max_order!r}: allowed a finite number >= 0 (orders of f_r)")
     if method == "rk4" and steps_per_mesh % series_per_mesh:
         raise ParameterError(f"invalid argument 'series_per_mesh' = {series_per_mesh}: must divide steps_per_mesh with RK4")
     _check(p, params, vals)
@@ -246,6 +286,7 @@ def sweep(
     chunk_size: int | None = None,
     progress: bool = False,
     transient_rtol: float | str | None = "auto",
+    dask_timeout: float = 300.0,
 ):
     """Sweeps one parameter (or a 2-D grid of two) and returns an `xarray.Dataset`.
 
@@ -269,6 +310,8 @@ def sweep(
     follow : continuation: each value starts from the previous final state, swept up
         then down (dimension `branch`), so hysteresis and jumps show.
     dask : a dask.distributed Client, a scheduler address "tcp://HOST:PORT" or "local:N".
+    dask_timeout : seconds without any Dask worker before the sweep gives up (its
+        finished chunks stay in the store; resume later).
     method, rtol, steps_per_mesh : integrator ("dop853" or "rk4") and its settings.
     series_per_mesh : series samples per mesh period for spectra (a divisor of steps_per_mesh for RK4).
     section : "excitation" (default, period T) or "mesh" (period T_m).
@@ -287,12 +330,19 @@ def sweep(
                      method=method, rtol=rtol, steps_per_mesh=steps_per_mesh, series_per_mesh=series_per_mesh,
                      section=section, max_order=max_order, transient_rtol=transient_rtol)
     points = grid_points(spec)
-    workers = workers or os.cpu_count() or 1
-    if not (isinstance(workers, int) and workers >= 1):
-        raise ParameterError(f"invalid argument 'workers' = {workers!r}: allowed an integer >= 1")
-    chunk = chunk_size or (8 if follow else max(2 * workers, 4))
+    cores = os.cpu_count() or 1
+    if workers is None:
+        workers = cores
+    if not (_is_int(workers) and 1 <= workers <= MAX_WORKERS_PER_CORE * cores):
+        raise ParameterError(f"invalid argument 'workers' (--workers) = {workers!r}: allowed an integer from 1 to "
+                             f"{MAX_WORKERS_PER_CORE * cores} ({MAX_WORKERS_PER_CORE} x the {cores} cores)")
+    workers = int(workers)
+    if chunk_size is not None and not (_is_int(chunk_size) and chunk_size >= 1):
+        raise ParameterError(f"invalid argument 'chunk_size' = {chunk_size!r}: allowed an integer >= 1 (points per chunk)")
+    chunk = int(chunk_size) if chunk_size is not None else (8 if follow else max(2 * workers, 4))
     if store is None and resume:
         raise ParameterError("resume=True needs a store")
+    check_memory(p, spec, len(points))
     target = sweep_store.Target(p, spec, points, chunk, store, resume, overwrite)
     bar = Progress(len(points), label="sweep", enabled=progress)
     bar.skip(target.n_done())
@@ -300,7 +350,7 @@ def sweep(
         if dask is not None:
             from .sweep_dask import run_dask
 
-            run_dask(dask, p, spec, target, bar)
+            run_dask(dask, p, spec, target, bar, lost_workers_timeout=dask_timeout)
         elif follow:
             _run_follow(p, spec, target, bar)
         else:
@@ -312,7 +362,35 @@ def sweep(
         err = Interrupted(f"sweep interrupted after {bar.done}/{len(points)} points{where}")
         err.done, err.total = bar.done, len(points)
         raise err from None
+    finally:
+        target.close()
     return drift.checked_sweep(p, spec, target.result())
+
+
+_NUMBER = re.compile(r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?")
+
+
+def failure_reasons(ds) -> list[str]:
+    """The failed points of a sweep Dataset grouped by reason (numbers in the message
+    ignored), most frequent first: "COUNT x REASON (at NAME = V, ...)"."""
+    err = ds["error"]
+    groups: dict[str, list] = {}
+    for idx, msg in np.ndenumerate(err.values):
+        if not msg:
+            continue
+        where = ", ".join(f"{d} = {_fmt(ds[d].values[i])}" for d, i in zip(err.dims, idx))
+        g = groups.setdefault(_NUMBER.sub("#", str(msg)), [str(msg), 0, []])
+        g[1] += 1
+        g[2].append(where)
+    lines = []
+    for example, count, wheres in sorted(groups.values(), key=lambda g: -g[1]):
+        more = f"; {count - 3} more" if count > 3 else ""
+        lines.append(f"{count} x {example} (at {'; '.join(wheres[:3])}{more})")
+    return lines
+
+
+def _fmt(v) -> str:
+    return f"{v:g}" if isinstance(v, (float, np.floating)) else str(v)
 
 
 def _run_follow(p, spec: SweepSpec, target, bar: Progress) -> None:

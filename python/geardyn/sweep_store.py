@@ -1,31 +1,63 @@
-"""Where sweep results go: memory, and optionally a Zarr store written chunk by
-chunk (data first, then the chunk's `done` flags; zarr writes each chunk file
-atomically), so an interrupted sweep loses no finished point and can resume."""
+"""Where sweep results go: memory, and optionally a Zarr store that proves what it holds.
+
+The store (Zarr v3, one folder) is built under a temporary name with every array
+and its metadata, then renamed into place: a store that exists is complete in
+its layout. Every chunk of every variable is compressed with zstd and carries a
+CRC32C checksum (the `crc32c` codec), and each finished chunk of points is
+written data first, then its `done` flags (the completion record). Before a
+store is resumed, plotted or reproduced it is verified (`geardyn.verify`):
+damaged or missing chunks are named and recomputed (or the read refuses),
+never taken as values. A lock file `STORE.lock` keeps a second writer out.
+Points that failed keep their reason in `error` and are retried on resume.
+"""
 
 from __future__ import annotations
 
 import json
+import logging
+import os
 import warnings
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from .atomic import check_output, is_sweep_store, store_progress
+from .atomic import check_output, is_sweep_store, refuse_cwd, remove, store_progress, temporary_name
 from .errors import ParameterError
 from .simulate import model_info
+from .store_lock import StoreLock
+from .verify import DATA_VARS, StoreDamaged, read_store
 
-VARS_POINT = ("contact_losses", "impacts", "back_impacts", "lyapunov", "lyapunov_stderr", "K", "motion", "period",
-              "final_time", "error")
+log = logging.getLogger("geardyn")
+#: Layout version of the store (2: checksums, completion record, chunk size in the attributes).
+STORE_FORMAT = 2
 
 
 def _quiet():
-    ctx = warnings.catch_warnings()
-    ctx.__enter__()
+    """Silences zarr's format warnings and makes it write every chunk, even one
+    equal to the fill value (so a missing chunk file always means damage)."""
+    import contextlib
+
+    import zarr
+
+    ctx = contextlib.ExitStack()
+    ctx.enter_context(warnings.catch_warnings())
+    ctx.enter_context(zarr.config.set({"array.write_empty_chunks": True}))
     warnings.filterwarnings("ignore", message=".*does not have a Zarr V3 specification.*")
+    warnings.filterwarnings("ignore", message=".*consolidated metadata.*")
     warnings.filterwarnings("ignore", category=UserWarning, module="zarr")
     warnings.filterwarnings("ignore", category=FutureWarning, module="zarr")
     return ctx
+
+
+def _codecs():
+    from zarr.codecs import Crc32cCodec, ZstdCodec
+
+    return [ZstdCodec(level=3), Crc32cCodec()]
+
+
+def _points_text(a: int, b: int) -> str:
+    return f"points {a}-{b - 1}"
 
 
 class Target:
@@ -74,18 +106,45 @@ class Target:
         }
         self.f_ref = np.array([_f_ref_of(p, spec, pt) for pt in points])
         self.order = np.arange(n_ord) / (spec.samples * _period(p, spec) * self.f_ref[0]) if n_ord else np.zeros(0)
+        self.attrs["chunk_points"] = int(chunk)
+        self.attrs["store_format"] = STORE_FORMAT
+        self.lock = None
+        self.retried = 0
         if self.store is not None:
-            self._open(resume, overwrite)
+            path = Path(self.store)
+            refuse_cwd(path, "sweep store")
+            if resume and not path.exists():
+                raise ParameterError(f"sweep store '{self.store}' does not exist: nothing to resume (start it without "
+                                     "--resume)")
+            if path.parent.exists():
+                self.lock = StoreLock(path).acquire()
+            try:
+                self._open(resume, overwrite)
+            except BaseException:
+                self.close()
+                raise
+
+    def close(self) -> None:
+        """Releases the store's write lock."""
+        if self.lock is not None:
+            self.lock.release()
+            self.lock = None
 
     def _open(self, resume: bool, overwrite: bool) -> None:
         """Resumes, replaces or creates the store; refuses whatever would lose data."""
         path = Path(self.store)
+        self._clean_temporaries(path)
         if resume and not path.exists():
             raise ParameterError(f"sweep store '{self.store}' does not exist: nothing to resume (start it without --resume)")
         if resume and is_sweep_store(path):
             if self._matches(path):
-                self._load()
-                return
+                try:
+                    self._load()
+                    return
+                except StoreDamaged as e:
+                    if not overwrite:
+                        raise
+                    log.warning(f"{e}: recomputing it (overwrite)")
             if not overwrite:
                 raise ParameterError(
                     f"cannot resume '{self.store}': it was made with other parameters or sweep settings "
@@ -120,17 +179,20 @@ class Target:
         return np.ascontiguousarray(x), t
 
     def write(self, a: int, results: list[dict]) -> None:
+        """Keeps the results of points a.. and writes their chunk to the store: every
+        variable first, the `done` record last (the proof that the chunk is complete)."""
         b = a + len(results)
         for i, r in enumerate(results):
             for k, v in r.items():
                 self.arrays[k][a + i] = v
         self.arrays["done"][a:b] = True
         if self.store is not None:
-            ds = self._dataset(slice(a, b))
             ctx = _quiet()
             try:
-                ds.drop_vars(["done"]).to_zarr(self.store, region={"point": slice(a, b)})
-                ds[["done"]].to_zarr(self.store, region={"point": slice(a, b)})
+                for k in DATA_VARS:
+                    if k != "done":
+                        self._zarr(k)[a:b] = self.arrays[k][a:b]
+                self._zarr("done")[a:b] = self.arrays["done"][a:b]
             finally:
                 ctx.__exit__(None, None, None)
 
@@ -163,33 +225,87 @@ class Target:
         return c
 
     def _create(self) -> None:
-        path = Path(self.store)
-        if path.exists() and is_sweep_store(path):
-            import shutil
+        self._build(replace=Path(self.store).exists())
 
-            shutil.rmtree(path)  # a geardyn sweep store, replaced as asked (overwrite=True)
+    def _build(self, replace: bool) -> None:
+        """Writes the whole store (every array, as it is in memory) under a temporary
+        name, then renames it into place; `replace` swaps out what is there (an empty
+        folder, or a geardyn store being replaced or repaired)."""
+        path = Path(self.store)
+        tmp = temporary_name(path)
         ds = self._dataset()
-        enc = {k: {"chunks": (self.chunk,) + ds[k].shape[1:]} for k in self.arrays}
+        enc = {k: {"chunks": (self.chunk,) + ds[k].shape[1:], "compressors": _codecs()} for k in self.arrays}
         ctx = _quiet()
         try:
-            ds.to_zarr(self.store, mode="w", encoding=enc, compute=True)
+            ds.to_zarr(str(tmp), mode="w-", encoding=enc, compute=True, write_empty_chunks=True, consolidated=True)
+            if replace and path.exists():
+                old = temporary_name(path.with_name(path.name + ".old"))
+                os.rename(path, old)
+                os.rename(tmp, path)
+                remove(old)
+            else:
+                os.rename(tmp, path)
+        except BaseException:
+            remove(tmp)
+            raise
         finally:
             ctx.__exit__(None, None, None)
+        self._arrays_on_disk = None
+
+    def _zarr(self, name: str):
+        import zarr
+
+        if getattr(self, "_arrays_on_disk", None) is None:
+            self._arrays_on_disk = {}
+        if name not in self._arrays_on_disk:
+            self._arrays_on_disk[name] = zarr.open_array(store=self.store, path=name, mode="r+")
+        return self._arrays_on_disk[name]
 
     def _matches(self, path: Path) -> bool:
         attrs = json.loads((path / "zarr.json").read_text()).get("attributes", {})
         return attrs.get("spec_json") == self.attrs["spec_json"] and attrs.get("params_toml") == self.attrs["params_toml"]
 
     def _load(self) -> None:
-        import xarray as xr
+        """Reads the verified chunks of the store; damaged ones are named and recomputed,
+        failed points retried. A store with damage is rebuilt (atomically) from its
+        verified chunks before the sweep goes on."""
+        rep, attrs, values, good = read_store(self.store)
+        if int(attrs.get("chunk_points", self.chunk)) != self.chunk:
+            self.chunk = int(attrs["chunk_points"])  # the store's chunking decides
+            self.attrs["chunk_points"] = self.chunk
+        for i, (a, b) in enumerate(self.chunks()):
+            if good[i]:
+                for k in self.arrays:
+                    self.arrays[k][a:b] = values[k][a:b]
+        by_chunk: dict[int, list[str]] = {}
+        for p in rep.problems:
+            by_chunk.setdefault(p.chunk, []).append(f"'{p.variable}' {p.reason}")
+        for i, why in sorted(by_chunk.items()):
+            a, b = self.chunks()[i]
+            log.warning(f"sweep store '{self.store}': chunk {i} ({_points_text(a, b)}) is damaged ({'; '.join(why)}): "
+                        "recomputing it")
+        failed = np.flatnonzero(self.arrays["done"] & (self.arrays["error"] != ""))
+        if len(failed):
+            for a, b in self.chunks():
+                if np.any((self.arrays["error"][a:b] != "") & self.arrays["done"][a:b]):
+                    self.arrays["done"][a:b] = False
+            self.retried = len(failed)
+            log.warning(f"sweep store '{self.store}': retrying {len(failed)} failed point(s) "
+                        f"({', '.join(map(str, failed[:10]))}{', ...' if len(failed) > 10 else ''})")
+        if rep.problems:
+            self._build(replace=True)
 
-        ctx = _quiet()
-        try:
-            old = xr.open_zarr(self.store).load()
-        finally:
-            ctx.__exit__(None, None, None)
-        for k in self.arrays:
-            self.arrays[k][...] = old[k].values
+    def _clean_temporaries(self, path: Path) -> None:
+        """Removes stores left half-built by a geardyn process that no longer runs."""
+        from .store_lock import _alive
+
+        for tmp in path.parent.glob(f".{path.stem}.tmp-*{path.suffix}"):
+            try:
+                pid = int(tmp.name[len(f".{path.stem}.tmp-"):].split("-")[0])
+            except ValueError:
+                continue
+            if pid != os.getpid() and not _alive(pid):
+                remove(tmp)
 
     def result(self):
         """The sweep as a Dataset with the swept parameters as dimensions."""
@@ -220,20 +336,52 @@ def tidy(ds):
     return ds
 
 
-def open_sweep(store: str | Path):
-    """Opens a sweep store (finished or partial; `done` marks the computed points)."""
-    import xarray as xr
+def spec_from_json(text: str):
+    """The `SweepSpec` stored in a sweep store's attributes."""
+    from .sweep import SweepSpec
 
-    if not Path(store).exists():
-        raise ParameterError(f"sweep store '{store}' does not exist")
-    ctx = _quiet()
-    try:
-        ds = xr.open_zarr(str(store)).load()
-    finally:
-        ctx.__exit__(None, None, None)
-    if "spec_json" not in ds.attrs:
-        raise ParameterError(f"'{store}' is not a geardyn sweep store")
-    return tidy(ds)
+    d = json.loads(text)
+    d["params"] = tuple(d["params"])
+    d["values"] = tuple(tuple(v) for v in d["values"])
+    d["coords"] = tuple(d["coords"])
+    return SweepSpec(**d)
+
+
+def params_from_toml(text: str):
+    """The parameter set stored in a sweep store's attributes."""
+    import tomllib
+
+    from . import presets
+    from .params import params_class
+
+    data = tomllib.loads(text)
+    model = data.get("model", "gear8")
+    return params_class(model).from_dict(data, base=presets.default_for(model))
+
+
+def open_sweep(store: str | Path, *, verify: bool = True):
+    """Opens a sweep store (finished or partial; `done` marks the computed points).
+
+    The store is verified first (checksums, completion record): a damaged or
+    missing chunk raises `StoreDamaged` naming it (resume the sweep to recompute
+    it); it is never read as values. `verify=False` skips nothing of that: the
+    damaged points are then returned as not done (NaN) instead."""
+    rep, attrs, values, good = read_store(store)
+    if verify and not rep.ok:
+        raise StoreDamaged(f"sweep store '{store}' has damaged or missing chunks ({'; '.join(map(str, rep.problems[:4]))}"
+                           f"{'; ...' if len(rep.problems) > 4 else ''}): run the same sweep with --resume to recompute "
+                           "them (geardyn verify lists them all)")
+    p = params_from_toml(attrs["params_toml"])
+    spec = spec_from_json(attrs["spec_json"])
+    from .sweep import grid_points
+
+    t = Target(p, spec, grid_points(spec), int(attrs["chunk_points"]), None, False)
+    for i, (a, b) in enumerate(t.chunks()):
+        if good[i]:
+            for k in t.arrays:
+                t.arrays[k][a:b] = values[k][a:b]
+    t.attrs.update({k: v for k, v in attrs.items() if k in t.attrs})
+    return t.result()
 
 
 def store_matches(store: str | Path, p, param, values, **settings) -> bool:
@@ -263,4 +411,4 @@ def _f_ref_of(p, spec, pt) -> float:
     return _f_ref(_apply(p, spec.params, pt))
 
 
-__all__ = ["Target", "open_sweep", "tidy"]
+__all__ = ["Target", "open_sweep", "tidy", "store_matches", "spec_from_json", "params_from_toml"]

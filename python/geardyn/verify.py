@@ -1,0 +1,180 @@
+"""Verifying a sweep store: what it holds is proved before it is read as values.
+
+Every chunk of every variable is stored with a CRC32C checksum (the Zarr v3
+`crc32c` codec, after zstd), and the `done` array is the completion record: the
+points of a chunk are marked done only after all their data is written. A chunk
+counts as computed when its `done` flags are set and every variable's chunk of
+those points is present and decodes (checksum verified). Anything else is a
+problem: a missing variable, a missing chunk file, a checksum mismatch or
+decompression error, or a `done` record that is itself damaged. Problems are
+reported per variable and chunk, never read as values.
+
+    report = geardyn.verify("sweep.zarr")      # CLI: geardyn verify sweep.zarr
+    report.ok, report.problems, print(report)
+"""
+
+from __future__ import annotations
+
+import json
+import warnings
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from .atomic import is_sweep_store
+from .errors import GeardynError, ParameterError
+
+#: The data variables of a sweep store, the completion record `done` last.
+DATA_VARS = ("poincare", "amplitude", "minimum", "maximum", "rms", "contact_losses", "impacts", "back_impacts",
+             "lyapunov", "lyapunov_stderr", "K", "motion", "period", "final_state", "final_time", "steps", "rhs_evals",
+             "error", "done")
+
+
+class StoreDamaged(GeardynError, ValueError):
+    """A sweep store has damaged or missing chunks (or metadata)."""
+
+
+@dataclass(frozen=True)
+class Problem:
+    """One damaged piece of a store: a variable's chunk (or the whole variable)."""
+
+    variable: str
+    chunk: int
+    start: int
+    stop: int
+    reason: str
+
+    def __str__(self) -> str:
+        return f"'{self.variable}' chunk {self.chunk} (points {self.start}-{self.stop - 1}): {self.reason}"
+
+
+@dataclass
+class VerifyReport:
+    """What a sweep store holds: points, chunks, which are done, what is damaged."""
+
+    store: str
+    points: int
+    chunk_size: int
+    done: int = 0
+    failed: int = 0
+    problems: list[Problem] = field(default_factory=list)
+
+    @property
+    def ok(self) -> bool:
+        """No damaged or missing chunk (a partial store can be ok: its undone chunks are just not computed)."""
+        return not self.problems
+
+    @property
+    def chunks(self) -> int:
+        return -(-self.points // self.chunk_size) if self.chunk_size else 0
+
+    @property
+    def damaged_chunks(self) -> list[int]:
+        return sorted({p.chunk for p in self.problems})
+
+    def summary(self) -> str:
+        """One line: state of the store."""
+        state = "intact" if self.ok else f"DAMAGED: {len(self.damaged_chunks)} of {self.chunks} chunks"
+        failed = f", {self.failed} failed" if self.failed else ""
+        return (f"sweep store '{self.store}': {state}; {self.done} of {self.points} points done{failed} "
+                f"({len(DATA_VARS)} variables x {self.chunks} chunks of {self.chunk_size} points checked)")
+
+    def __str__(self) -> str:
+        return "\n".join([self.summary()] + [f"  {p}" for p in self.problems])
+
+
+def _chunk_file(root: Path, name: str, arr, i: int) -> Path:
+    key = arr.metadata.encode_chunk_key((i,) + (0,) * (arr.ndim - 1))
+    return root / name / key
+
+
+def read_store(store: str | Path) -> tuple[VerifyReport, dict, dict[str, np.ndarray], np.ndarray]:
+    """Verifies a sweep store and reads what it proves: (report, root attributes,
+    {variable: values} with only verified chunks filled in, per-chunk `good` flags).
+    A chunk is good when its points are done and every variable's chunk decodes."""
+    import zarr
+
+    from .sweep_store import spec_from_json
+
+    root = Path(store)
+    if not root.exists():
+        raise ParameterError(f"sweep store '{store}' does not exist")
+    if not is_sweep_store(root):
+        raise ParameterError(f"'{store}' is not a geardyn sweep store (or its settings record zarr.json is damaged)")
+    attrs = json.loads((root / "zarr.json").read_text())["attributes"]
+    if "chunk_points" not in attrs:
+        raise StoreDamaged(f"sweep store '{store}' was made by an older geardyn, without the checksums and completion "
+                           "record that prove its contents: recompute it (geardyn sweep ... --overwrite)")
+    try:
+        spec = spec_from_json(attrs["spec_json"])
+        n = len(spec.values[0]) * (len(spec.values[1]) if len(spec.values) > 1 else 1) * (2 if spec.follow else 1)
+        chunk = int(attrs["chunk_points"])
+    except (KeyError, ValueError, TypeError) as e:
+        raise StoreDamaged(f"sweep store '{store}': its settings record is damaged ({e})") from None
+    rep = VerifyReport(str(store), n, chunk)
+    nch = rep.chunks
+    bounds = [(i * chunk, min((i + 1) * chunk, n)) for i in range(nch)]
+
+    def bad_all(name: str, reason: str) -> None:
+        rep.problems.extend(Problem(name, i, a, b, reason) for i, (a, b) in enumerate(bounds))
+
+    values: dict[str, np.ndarray] = {}
+    ok_var = {}  # variable -> per-chunk bool
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        for name in DATA_VARS:
+            try:
+                arr = zarr.open_array(store=str(root), path=name, mode="r")
+            except Exception as e:
+                bad_all(name, "variable missing" if not (root / name / "zarr.json").exists()
+                        else f"metadata unreadable ({type(e).__name__})")
+                ok_var[name] = np.zeros(nch, bool)
+                continue
+            if arr.shape[:1] != (n,) or arr.chunks[0] != chunk:
+                bad_all(name, f"shape {arr.shape} or chunks {arr.chunks} do not match the sweep")
+                ok_var[name] = np.zeros(nch, bool)
+                continue
+            data = np.full(arr.shape, arr.fill_value, dtype=arr.dtype) if arr.dtype.kind != "U" else \
+                np.full(arr.shape, "", dtype=arr.dtype)
+            good = np.ones(nch, bool)
+            for i, (a, b) in enumerate(bounds):
+                if arr.size and not _chunk_file(root, name, arr, i).exists():
+                    rep.problems.append(Problem(name, i, a, b, "chunk missing"))
+                    good[i] = False
+                    continue
+                try:
+                    data[a:b] = arr[a:b]
+                except Exception as e:
+                    msg = str(e).split("\n")[0][:80]
+                    rep.problems.append(Problem(name, i, a, b, "checksum mismatch" if "checksum" in msg.lower()
+                                                else f"cannot decode ({type(e).__name__}: {msg})"))
+                    good[i] = False
+            values[name] = data
+            ok_var[name] = good
+    done = values.get("done", np.zeros(n, bool)).astype(bool)
+    claimed = np.array([bool(done[a:b].all()) for a, b in bounds]) & ok_var["done"]
+    # problems only matter in chunks that claim to be done (the rest is simply not computed yet),
+    # and always in the completion record itself
+    rep.problems = [p for p in rep.problems if p.variable == "done" or claimed[p.chunk]]
+    chunk_good = claimed.copy()
+    for name in DATA_VARS:
+        chunk_good &= ok_var[name]
+    done_out = np.zeros(n, bool)
+    for (a, b), g in zip(bounds, chunk_good):
+        done_out[a:b] = g
+    values["done"] = done_out
+    rep.done = int(sum(b - a for (a, b), g in zip(bounds, chunk_good) if g))
+    if "error" in values:
+        rep.failed = int(sum(int((values["error"][a:b] != "").sum()) for (a, b), g in zip(bounds, chunk_good) if g))
+    rep.problems.sort(key=lambda p: (p.chunk, DATA_VARS.index(p.variable)))
+    return rep, attrs, values, chunk_good
+
+
+def verify(store: str | Path) -> VerifyReport:
+    """Checks every chunk of every variable of a sweep store (checksums, presence,
+    completion record) and reports per variable and chunk; reads nothing as values."""
+    return read_store(store)[0]
+
+
+__all__ = ["verify", "read_store", "VerifyReport", "Problem", "StoreDamaged", "DATA_VARS"]
