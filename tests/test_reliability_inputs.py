@@ -219,7 +219,7 @@ def test_fourier_terms_are_limited(preset):
 @pytest.mark.parametrize(
     "field,value",
     [("er", 1e100), ("speed_rpm", 1e-300), ("speed_rpm", 2e5), ("b", 1.0), ("km", 1e30), ("z1", 10**30),
-     ("Tdm", 1e12), ("kd_ks", 1e6), ("phi_k", 1e300), ("m1", 1e-30)],
+     ("Tdm", 1e12), ("kd_ks", 1e6), ("phi_k", 1e300), ("m1", 1e-30), ("drive_slope", 1e300), ("speed_ripple", 1e300)],
 )
 def test_implausible_values_are_refused(preset, field, value):
     with pytest.raises(ParameterError, match=f"'{field}'.*allowed"):

@@ -202,12 +202,12 @@ class GearParams(_ParamSet):
     drive: str = _f("torque", "", R.choice("torque", "speed", "linear"),
                     "driver model: torque Tdm + Tdr sin(w1 t + phi_d); speed: prescribed w1 + speed_ripple sin(w1 t + phi_d) "
                     "(Tdr unused; reaction torque T_drive); linear: Tdm - drive_slope (w - w1) + Tdr sin(w1 t + phi_d)")
-    drive_slope: float = _f(0.0, "N m s/rad", R.NONNEG, "slope c of the linear drive T_d = Tdm - c (w - w1) (> 0 with drive = 'linear')")
-    speed_ripple: float = _f(0.0, "rad/s", R.NONNEG, "amplitude of the driver speed ripple (drive = 'speed')")
+    drive_slope: float = _f(0.0, "N m s/rad", DAMPING, "slope c of the linear drive T_d = Tdm - c (w - w1) (> 0 with drive = 'linear')")
+    speed_ripple: float = _f(0.0, "rad/s", R.upto(1e4, lo_open=False), "amplitude of the driver speed ripple (drive = 'speed')")
     load: str = _f("torque", "", R.choice("torque", "linear", "quadratic"),
                    "load model: torque Tlm + Tlr sin(w2 t + phi_l); linear: + load_slope (w - w2); "
                    "quadratic: Tlm (w / w2)^2 + Tlr sin(w2 t + phi_l) (fan, propeller, rotor)")
-    load_slope: float = _f(0.0, "N m s/rad", R.NONNEG, "slope c of the linear load T_l = Tlm + c (w - w2) (> 0 with load = 'linear')")
+    load_slope: float = _f(0.0, "N m s/rad", DAMPING, "slope c of the linear load T_l = Tlm + c (w - w2) (> 0 with load = 'linear')")
 
     def _check_relations(self) -> None:
         if not math.isclose(self.rb2 / self.rb1, self.z2 / self.z1, rel_tol=1e-9):
