@@ -545,3 +545,21 @@ def test_dask_cluster_lost_mid_sweep(tmp_path, monkeypatch, capsys, event):
         if cluster.poll() is None:
             os.killpg(cluster.pid, signal.SIGKILL)
         cluster.wait()
+
+
+def test_reproduce_verifies_its_stores_and_recomputes_damage(tmp_path, caplog):
+    import dataclasses
+
+    from geardyn.reproduce.run import run_sweep
+    from geardyn.reproduce.studies import by_fig
+
+    small = dataclasses.replace(TEST, er_values=3, transient=2, samples=4)
+    full = run_sweep(by_fig("fig5"), small, tmp_path, None, None, True)
+    store = tmp_path / "fig5.zarr"
+    chunk_file(store, "poincare", 0).write_bytes(b"bit rot")
+    assert not geardyn.verify(store).ok
+    with caplog.at_level("WARNING", logger="geardyn"):
+        again = run_sweep(by_fig("fig5"), small, tmp_path, None, None, True)
+    assert "chunk 0 (points 0-" in caplog.text and "'poincare' checksum mismatch): recomputing it" in caplog.text
+    assert geardyn.verify(store).ok
+    assert np.array_equal(again["poincare"].values, full["poincare"].values, equal_nan=True)

@@ -175,6 +175,9 @@ class Target:
         x = self.arrays["final_state"][a - 1]
         t = float(self.arrays["final_time"][a - 1])
         if not np.all(np.isfinite(x)):
+            why = self.arrays["error"][a - 1] or "no final state"
+            log.warning(f"continuation: point {a - 1} failed ({why}); point {a} starts again from the static "
+                        "equilibrium")
             return None, 0.0
         return np.ascontiguousarray(x), t
 
@@ -364,8 +367,9 @@ def open_sweep(store: str | Path, *, verify: bool = True):
 
     The store is verified first (checksums, completion record): a damaged or
     missing chunk raises `StoreDamaged` naming it (resume the sweep to recompute
-    it); it is never read as values. `verify=False` skips nothing of that: the
-    damaged points are then returned as not done (NaN) instead."""
+    it); it is never read as values. With `verify=False` the verification still
+    runs, but damaged chunks come back as not done (`done` False, values NaN)
+    instead of raising."""
     rep, attrs, values, good = read_store(store)
     if verify and not rep.ok:
         raise StoreDamaged(f"sweep store '{store}' has damaged or missing chunks ({'; '.join(map(str, rep.problems[:4]))}"

@@ -138,8 +138,16 @@ def read_store(store: str | Path) -> tuple[VerifyReport, dict, dict[str, np.ndar
             data = np.full(arr.shape, arr.fill_value, dtype=arr.dtype) if arr.dtype.kind != "U" else \
                 np.full(arr.shape, "", dtype=arr.dtype)
             good = np.ones(nch, bool)
+            present = [not arr.size or _chunk_file(root, name, arr, i).exists() for i in range(nch)]
+            if all(present):
+                try:  # the common case: one read of the whole variable, every checksum verified
+                    data[...] = arr[...]
+                    values[name], ok_var[name] = data, good
+                    continue
+                except Exception:
+                    pass  # find the damaged chunks one by one
             for i, (a, b) in enumerate(bounds):
-                if arr.size and not _chunk_file(root, name, arr, i).exists():
+                if not present[i]:
                     rep.problems.append(Problem(name, i, a, b, "chunk missing"))
                     good[i] = False
                     continue

@@ -91,7 +91,9 @@ def _rerun(sw: Study, param: str, value: float, spec: dict, sizes: Sizes, data: 
                workers=workers, progress=False)
     res = {"key": key, "samples": int(sizes.point_samples), "class": CLASS_NAMES[int(ds["motion"].values[0])],
            "K": _f(ds["K"].values[0]), "lambda": _f(ds["lyapunov"].values[0])}
-    path.write_text(json.dumps(res, indent=2))
+    from ..atomic import write_text
+
+    write_text(path, json.dumps(res, indent=2))
     return res
 
 

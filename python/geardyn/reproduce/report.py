@@ -12,7 +12,7 @@ import html
 from pathlib import Path
 
 from . import claim_names
-from ..atomic import write_text
+from ..atomic import write_text, written
 from .claims import NOT, PARTLY, REASON, REPRODUCED, Verdict, sensitivity_summary
 from .consistency import describe as describe_pair
 from .studies import STUDIES
@@ -172,7 +172,8 @@ def copy_docs(out: Path) -> None:
         first = (src / name).read_text().split("\n", 1)[0]
         if dst.exists() and dst.read_text().split("\n", 1)[0] != first:
             continue  # not a copy of this geardyn document: left alone
-        shutil.copyfile(src / name, dst)
+        with written(dst) as tmp:
+            shutil.copyfile(src / name, tmp)
 
 
 def write_html(out: Path, verdicts: list[Verdict], figures: dict, sens: dict, info: dict,
