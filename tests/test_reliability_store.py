@@ -563,3 +563,35 @@ def test_reproduce_verifies_its_stores_and_recomputes_damage(tmp_path, caplog):
     assert "chunk 0 (points 0-" in caplog.text and "'poincare' checksum mismatch): recomputing it" in caplog.text
     assert geardyn.verify(store).ok
     assert np.array_equal(again["poincare"].values, full["poincare"].values, equal_nan=True)
+
+
+HOLD_LOCK = """
+import sys, time, numpy as np, geardyn
+import geardyn.sweep_store as st
+real = st.Target.write
+def write(self, a, res):
+    real(self, a, res)
+    print("wrote", a, flush=True)
+    time.sleep(60)  # sweep A, still running with its first chunk written
+st.Target.write = write
+from geardyn.sweep import sweep
+sweep(geardyn.presets.kahraman_singh1991(), "omega", np.linspace(0.8, 0.9, 4), transient_revolutions=5, samples=4,
+      coords=("x",), store=sys.argv[1], chunk_size=2)
+"""
+
+
+def test_sweep_b_on_the_store_of_a_running_sweep_a_is_refused(tmp_path, capsys):
+    store = tmp_path / "m.zarr"
+    a = subprocess.Popen([sys.executable, "-c", HOLD_LOCK, str(store)], stdout=subprocess.PIPE, text=True)
+    try:
+        assert a.stdout.readline().startswith("wrote 0")
+        other = [x if x != "0.8:0.9:4" else "0.5:0.6:3" for x in TINY]
+        for extra in ([], ["--resume"], ["--overwrite"]):
+            rc = main(["sweep", *other, "--out", str(store), *extra])
+            one_line_error(capsys, rc, f"is being written by pid {a.pid}")
+    finally:
+        a.kill()
+        a.wait()
+    rep = geardyn.verify(store)
+    assert rep.ok and rep.done == 2 and rep.points == 4  # A's store, A's points only
+    assert main(["verify", str(tmp_path / "nothing.zarr")]) == 2
