@@ -595,3 +595,11 @@ def test_sweep_b_on_the_store_of_a_running_sweep_a_is_refused(tmp_path, capsys):
     rep = geardyn.verify(store)
     assert rep.ok and rep.done == 2 and rep.points == 4  # A's store, A's points only
     assert main(["verify", str(tmp_path / "nothing.zarr")]) == 2
+
+
+def test_dask_timeout_is_checked(capsys, tmp_path):
+    one_line_error(capsys, main(["sweep", *TINY, "--out", str(tmp_path / "s.zarr"), "--dask-timeout", "5"]),
+                   "--dask-timeout applies to --dask runs only")
+    with pytest.raises(geardyn.ParameterError, match="'dask_timeout'"):
+        tiny(dask="local:1", dask_timeout=0, store=tmp_path / "s.zarr")
+    assert not list(tmp_path.iterdir())

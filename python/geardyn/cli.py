@@ -239,6 +239,8 @@ def cmd_sweep(args: argparse.Namespace) -> int:
     from .sweep import sweep
 
     p = build_params(args)
+    if args.dask_timeout is not None and not args.dask:
+        raise ParameterError("--dask-timeout applies to --dask runs only")
     if args.netcdf:
         from .atomic import check_output
 
@@ -255,7 +257,7 @@ def cmd_sweep(args: argparse.Namespace) -> int:
                dask=args.dask, method=args.method, rtol=args.rtol, steps_per_mesh=args.steps_per_mesh,
                series_per_mesh=_series_per_mesh(args), progress=not args.quiet,
                transient_rtol="auto" if args.transient_rtol is None else args.transient_rtol,
-               dask_timeout=args.dask_timeout)
+               dask_timeout=300.0 if args.dask_timeout is None else args.dask_timeout)
     failed = int((ds["error"] != "").sum())
     print(f"wrote {args.out} ({int(ds['done'].sum())} points" + (f", {failed} failed" if failed else "") + ")")
     if failed:
@@ -368,7 +370,7 @@ def make_parser() -> argparse.ArgumentParser:
     w.add_argument("--lyapunov", action="store_true", help="largest Lyapunov exponent at every value")
     w.add_argument("--lyapunov-periods", type=int, default=50, help="periods averaged for lambda_max with --lyapunov (default 50)")
     w.add_argument("--dask", metavar="ADDRESS", help="run on Dask: tcp://HOST:PORT or local:N")
-    w.add_argument("--dask-timeout", type=float, default=300.0, metavar="SECONDS",
+    w.add_argument("--dask-timeout", type=float, default=None, metavar="SECONDS",
                    help="give up when the Dask cluster has had no worker for this long (default 300)")
     w.add_argument("--transient", type=float, default=200.0, help="transient revolutions (default 200)")
     w.add_argument("--samples", type=int, default=100, help="sampled periods = Poincare points per value (default 100)")

@@ -342,6 +342,9 @@ def sweep(
     chunk = int(chunk_size) if chunk_size is not None else (8 if follow else max(2 * workers, 4))
     if store is None and resume:
         raise ParameterError("resume=True needs a store")
+    if not (isinstance(dask_timeout, (int, float)) and not isinstance(dask_timeout, bool) and dask_timeout > 0):
+        raise ParameterError(f"invalid argument 'dask_timeout' (--dask-timeout) = {dask_timeout!r}: allowed a number "
+                             "of seconds > 0")
     check_memory(p, spec, len(points))
     target = sweep_store.Target(p, spec, points, chunk, store, resume, overwrite)
     bar = Progress(len(points), label="sweep", enabled=progress)

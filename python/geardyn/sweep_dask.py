@@ -65,9 +65,6 @@ def run_dask(dask: Any, p, spec, target, bar, lost_workers_timeout: float = 300.
     finished chunks stay in the store)."""
     if spec.follow:
         raise ParameterError("follow=True is sequential and cannot be distributed; run it locally")
-    if not (isinstance(lost_workers_timeout, (int, float)) and lost_workers_timeout > 0):
-        raise ParameterError(f"invalid argument 'dask_timeout' (--dask-timeout) = {lost_workers_timeout!r}: allowed "
-                             "a number of seconds > 0")
     import logging
 
     # distributed's own reconnect and comm warnings would bury the one line this ends with
