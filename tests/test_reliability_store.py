@@ -344,7 +344,7 @@ def test_a_store_killed_while_being_created_does_not_exist(tmp_path, capsys):
     assert not list(tmp_path.glob(".s.tmp-*")) and geardyn.verify(store).ok
 
 
-def test_kill_mid_sweep_then_resume_reports_the_stale_lock(tmp_path):
+def test_kill_mid_sweep_then_resume_reports_the_stale_lock(tmp_path, capsys):
     store = tmp_path / "s.zarr"
     code = KILL_AT_RENAME.replace('if ".tmp-" in str(a)', 'if False').replace(
         "sweep(", "import geardyn.sweep as sw\nreal_write = geardyn.sweep_store.Target.write\n"
@@ -353,10 +353,9 @@ def test_kill_mid_sweep_then_resume_reports_the_stale_lock(tmp_path):
     r = subprocess.run([sys.executable, "-c", code, str(store)], capture_output=True, text=True)
     assert r.returncode == -9, r.stderr
     assert (tmp_path / "s.zarr.lock").exists()
-    r = subprocess.run([sys.executable, "-m", "geardyn.cli", "sweep", *TINY[:-1], "--out", str(store), "--resume"],
-                       capture_output=True, text=True)
-    assert r.returncode == 0, r.stderr
-    assert "removing a stale lock" in r.stderr and "Traceback" not in r.stderr
+    assert main(["sweep", *TINY, "--out", str(store), "--resume"]) == 0
+    err = capsys.readouterr().err
+    assert "removing a stale lock" in err and "Traceback" not in err
     assert geardyn.verify(store).ok and geardyn.verify(store).done == 4
 
 
