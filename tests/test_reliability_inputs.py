@@ -344,3 +344,20 @@ def test_ctrl_c_exits_the_cli_with_130(tmp_path):
     assert time.monotonic() - t < 2.0  # measured 0.4-0.5 s, interpreter exit included
     assert pr.returncode == 130 and out == ""
     assert err.startswith("geardyn: interrupted at t = ") and err.count("\n") == 1
+
+
+@pytest.mark.parametrize(
+    "args,fragment",
+    [
+        (["simulate", "--samples-per-mesh", "1e9"], "invalid int value: '1e9'"),
+        (["simulate", "--method", "euler"], "invalid choice: 'euler'"),
+        (["sweep", "--range", "0:1:2"], "required: --param, --out"),
+        (["simulate", "--rtol", "x" * 100_000], "invalid float value"),
+    ],
+)
+def test_usage_errors_are_one_short_line(capsys, args, fragment):
+    with pytest.raises(SystemExit) as e:
+        main(args)
+    assert e.value.code == 2
+    err = capsys.readouterr().err
+    assert fragment in err and err.count("\n") == 1 and len(err) < 500 and "usage:" not in err

@@ -318,10 +318,20 @@ def cmd_params(args: argparse.Namespace) -> int:
     return 0
 
 
+class OneLineParser(argparse.ArgumentParser):
+    """An argument parser whose usage errors are one line (no usage block),
+    with long values cut (a 50 MB argument is not echoed)."""
+
+    def error(self, message: str):  # type: ignore[override]
+        from ._rules import clip
+
+        self.exit(2, f"{self.prog}: error: {clip(message, 300)} (see {self.prog} --help)\n")
+
+
 def make_parser() -> argparse.ArgumentParser:
     from . import __version__
 
-    ap = argparse.ArgumentParser(prog="geardyn", description="Nonlinear dynamics of geared rotor-bearing systems.")
+    ap = OneLineParser(prog="geardyn", description="Nonlinear dynamics of geared rotor-bearing systems.")
     ap.add_argument("--version", action="version", version=f"geardyn {__version__}")
     sub = ap.add_subparsers(dest="command", metavar="COMMAND")
 
