@@ -155,7 +155,8 @@ class Rule:
         try:
             return self.normalize(v)
         except ValueError:
-            u = f" ({unit or 'dimensionless'})" if unit is not None else ""
+            numeric = self.kind in ("real", "int", "seq")  # a choice or a flag has no unit
+            u = f" ({unit or 'dimensionless'})" if unit is not None and numeric else ""
             extra = ""
             if self.kind == "seq" and self.max_len is not None and isinstance(v, (list, tuple)) and len(v) > self.max_len:
                 extra = f" ({len(v)} given)"

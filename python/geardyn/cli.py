@@ -123,6 +123,10 @@ def cmd_simulate(args: argparse.Namespace) -> int:
                        option="--plot")
     check_writable(args.out, "--out")
     check_writable(args.plot, "--plot")
+    if args.csv:
+        from .export import check_csv
+
+        check_csv(args.csv, args.overwrite)
     kw = dict(samples_per_mesh=args.samples_per_mesh) if args.samples_per_mesh is not None else {}
     traj = simulate(
         p,
@@ -136,12 +140,19 @@ def cmd_simulate(args: argparse.Namespace) -> int:
         max_output_bytes=budget,
         **kw,
     )
-    print(f"simulated {len(traj)} outputs of model '{p.model}' to t = {traj.t[-1]:.6g}; {traj.stats['steps']} steps")
+    t_unit = " s" if p.model != "sdof" else " (dimensionless time)"
+    print(f"simulated {len(traj)} outputs of model '{p.model}' to t = {traj.t[-1]:.6g}{t_unit}; {traj.stats['steps']} steps")
     if args.out:
         from .atomic import write_netcdf
 
         out = write_netcdf(traj.to_xarray(), args.out)
         print(f"wrote {out}")
+    if args.csv:
+        from .export import trajectory_csv
+
+        print(f"wrote {trajectory_csv(traj, args.csv, overwrite=args.overwrite)}")
+    if not (args.out or args.csv or args.plot):
+        print("nothing saved: add --out FILE.nc (NetCDF), --csv FILE.csv or --plot DIR to keep the result")
     if args.plot:
         from .plots import save_trajectory_figures
 
@@ -245,6 +256,10 @@ def cmd_sweep(args: argparse.Namespace) -> int:
         from .atomic import check_output
 
         check_output(args.netcdf, "sweep netcdf", args.overwrite, option="--netcdf")
+    if args.csv:
+        from .export import check_csv
+
+        check_csv(args.csv, args.overwrite)
     params = args.param.split(",")
     check_sweep_names(p, params)
     ranges = [parse_range(r) for r in args.range]
@@ -259,7 +274,8 @@ def cmd_sweep(args: argparse.Namespace) -> int:
                transient_rtol="auto" if args.transient_rtol is None else args.transient_rtol,
                dask_timeout=300.0 if args.dask_timeout is None else args.dask_timeout)
     failed = int((ds["error"] != "").sum())
-    print(f"wrote {args.out} ({int(ds['done'].sum())} points" + (f", {failed} failed" if failed else "") + ")")
+    done = int(ds["done"].sum())
+    print(f"wrote {args.out} ({done} point{'s' if done != 1 else ''}" + (f", {failed} failed" if failed else "") + ")")
     if failed:
         from .sweep import failure_reasons
 
@@ -271,6 +287,10 @@ def cmd_sweep(args: argparse.Namespace) -> int:
 
         write_netcdf(ds, args.netcdf)
         print(f"wrote {args.netcdf}")
+    if args.csv:
+        from .export import sweep_summary_csv
+
+        print(f"wrote {sweep_summary_csv(ds, args.csv, overwrite=args.overwrite)} (one row per value)")
     return 0 if not failed else 3
 
 
@@ -349,6 +369,7 @@ def make_parser() -> argparse.ArgumentParser:
     s.add_argument("--max-output", metavar="SIZE", help="memory budget of the recorded trajectory, e.g. 4GiB (default 2GiB)")
     s.add_argument("--out", metavar="FILE.nc", help="write the trajectory as NetCDF")
     s.add_argument("--plot", metavar="DIR", help="write waveform.png and phase_portrait.png into DIR")
+    s.add_argument("--csv", metavar="FILE.csv", help="also write the trajectory as CSV (time, every state and observable, SI units)")
     s.add_argument("--coord", help="coordinate to plot (default y1 for the 8-DOF model)")
     s.add_argument("--overwrite", action="store_true", help="replace an existing geardyn result of the same kind at the output path(s)")
     s.set_defaults(func=cmd_simulate)
@@ -372,6 +393,8 @@ def make_parser() -> argparse.ArgumentParser:
     w.add_argument("--range", required=True, action="append", help="START:STOP:N or a,b,c (once per swept parameter)")
     w.add_argument("--out", required=True, metavar="STORE.zarr", help="Zarr store, written chunk by chunk")
     w.add_argument("--netcdf", metavar="FILE.nc", help="also export the result as NetCDF")
+    w.add_argument("--csv", metavar="FILE.csv", help="also export a summary as CSV: one row per value (class, period, K, "
+                                                     "lambda_max, min/max/RMS of each channel)")
     w.add_argument("--resume", action="store_true", help="complete an interrupted sweep in STORE")
     w.add_argument("--overwrite", action="store_true",
                    help="replace an existing sweep store (and --netcdf file) made by geardyn")
@@ -399,7 +422,8 @@ def make_parser() -> argparse.ArgumentParser:
     pl = sub.add_parser("plot", help="draw a sweep store: bifurcation diagram, waterfall spectrum or classification map",
                         description="Draw a figure from a sweep store without recomputing.")
     pl.add_argument("store", help="sweep store (.zarr)")
-    pl.add_argument("--kind", default="bifurcation", choices=["bifurcation", "waterfall", "map"], help="figure kind")
+    pl.add_argument("--kind", default="bifurcation", choices=["bifurcation", "waterfall", "map"],
+                    help="figure kind: bifurcation (default), waterfall (3-D spectrum) or map (two-parameter grids)")
     pl.add_argument("--coord", help="channel to draw (default: the first)")
     pl.add_argument("--out", required=True, metavar="FIG.png", help="output image")
     pl.add_argument("--overwrite", action="store_true", help="replace an existing geardyn figure at --out")
@@ -413,7 +437,7 @@ def make_parser() -> argparse.ArgumentParser:
     r = sub.add_parser("reproduce", help="reproduce every study of the seed paper (Figs. 4-12) and write a report",
                        description="Run the paper's studies, draw its figures, check its claims, write report.html and report.md.")
     r.add_argument("--out", default="reproduction", metavar="DIR", help="output folder (default ./reproduction)")
-    r.add_argument("--quick", action="store_true", help="coarse grids (a few minutes on 2 cores)")
+    r.add_argument("--quick", action="store_true", help="coarse grids: about 2 minutes on 2 cores (without it the full grids: about 10 minutes)")
     r.add_argument("--workers", type=int, help="threads (default: all cores)")
     r.add_argument("--dask", metavar="ADDRESS", help="run the sweeps on Dask: tcp://HOST:PORT or local:N")
     r.add_argument("--quiet", action="store_true", help="no progress output")

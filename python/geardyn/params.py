@@ -104,7 +104,8 @@ class _ParamSet:
         file is replaced only with `overwrite=True`, and only a geardyn parameter file)."""
         import tomli_w
 
-        text = f"# geardyn parameter set ({type(self).__name__}); SI units, see docs/model.md\n"
+        units = "SI units" if type(self).__name__ != "SdofParams" else "dimensionless quantities"
+        text = f"# geardyn parameter set ({type(self).__name__}); {units}, see docs/model.md\n"
         text += tomli_w.dumps(self.to_dict())
         if path is not None:
             from .atomic import check_output, write_text
@@ -114,10 +115,12 @@ class _ParamSet:
 
     def describe(self) -> str:
         """A table of every field with its value, unit and meaning."""
-        rows = []
+        rows = [f"{'field':<14} {'value':<22} {'unit':<13} meaning (allowed values)"]
         for f in dataclasses.fields(self):  # type: ignore[arg-type]
+            numeric = f.metadata["rule"].kind in ("real", "int", "seq")
+            unit = f.metadata["unit"] or ("dimensionless" if numeric else "-")
             rows.append(
-                f"{f.name:<14} {R.show(getattr(self, f.name), 40):<22} {f.metadata['unit']:<10} {f.metadata['doc']}"
+                f"{f.name:<14} {R.show(getattr(self, f.name), 40):<22} {unit:<13} {f.metadata['doc']}"
                 f" (allowed: {f.metadata['rule'].allowed})"
             )
         return "\n".join(rows)

@@ -7,13 +7,18 @@ import time
 
 
 class Progress:
-    """Prints `label: done/total points, rate, ETA` as work completes."""
+    """Prints `label: done/total points, rate, ETA` as work completes.
 
-    def __init__(self, total: int, label: str = "sweep", enabled: bool = True, stream=None):
+    `enabled=None` shows it only when the stream is a terminal (quiet in scripts,
+    pipes and logs); True or False decide explicitly."""
+
+    def __init__(self, total: int, label: str = "sweep", enabled: bool | None = True, stream=None):
         self.total = total
         self.label = label
-        self.enabled = enabled
         self.stream = stream or sys.stderr
+        if enabled is None:
+            enabled = bool(getattr(self.stream, "isatty", lambda: False)())
+        self.enabled = enabled
         self.start = time.perf_counter()
         self.done = 0
         self.skipped = 0
@@ -33,5 +38,6 @@ class Progress:
         eta = (self.total - self.done) / rate if rate and rate > 0 else float("nan")
         tty = getattr(self.stream, "isatty", lambda: False)()
         end = "\r" if tty and self.done < self.total else "\n"
-        self.stream.write(f"{self.label}: {self.done}/{self.total} points, {rate:.2f} points/s, ETA {eta:.0f} s{end}")
+        unit = "point" if self.total == 1 else "points"
+        self.stream.write(f"{self.label}: {self.done}/{self.total} {unit}, {rate:.2f} points/s, ETA {eta:.0f} s{end}")
         self.stream.flush()

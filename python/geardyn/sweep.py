@@ -284,7 +284,7 @@ def sweep(
     section: str = "excitation",
     max_order: float | None = None,
     chunk_size: int | None = None,
-    progress: bool = False,
+    progress: bool | None = None,
     transient_rtol: float | str | None = "auto",
     dask_timeout: float = 300.0,
 ):
@@ -322,6 +322,8 @@ def sweep(
         sampled periods use `rtol`. This makes sweeps about 1.4x faster. Where
         attractors coexist, the basin reached can depend on it, as it can on any
         tolerance.
+    progress : a progress line on stderr: None (default) when stderr is a terminal,
+        True always, False never.
     """
     from . import sweep_store
 

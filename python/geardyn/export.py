@@ -1,0 +1,109 @@
+"""CSV exports a spreadsheet or pandas reads directly: a trajectory (one row per
+output time) and a sweep summary (one row per swept value).
+
+The first line is a comment naming the content ("# geardyn ..."); read with
+``pandas.read_csv(path, comment="#")``. Column names carry their units, e.g.
+``y1 (m)``, ``t (s)``, ``K (dimensionless)``."""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+from pathlib import Path
+
+import numpy as np
+
+from .errors import GeardynError
+
+MARK = "# geardyn "
+
+
+def _unit(model: str, name: str) -> str:
+    from .figure_style import base_unit
+
+    return base_unit(model, name) or "dimensionless"
+
+
+def check_csv(path, overwrite: bool, option: str = "--csv") -> Path:
+    """An existing file is replaced only with `overwrite` and only if geardyn wrote it."""
+    p = Path(path)
+    if p.exists():
+        mine = p.is_file() and p.read_text(errors="replace")[: len(MARK)] == MARK
+        if not (overwrite and mine):
+            what = "a geardyn CSV export" if mine else "a file geardyn did not write"
+            raise GeardynError(f"{option} '{path}' exists ({what}): "
+                               + ("add --overwrite to replace it" if mine else "choose another name"))
+    if not p.parent.exists():
+        raise GeardynError(f"{option} '{path}': the folder '{p.parent}' does not exist")
+    return p
+
+
+def _write(path: Path, title: str, header: list[str], rows) -> Path:
+    from .atomic import write_text
+
+    buf = io.StringIO()
+    buf.write(f"{MARK}{title}\n")
+    w = csv.writer(buf, lineterminator="\n")
+    w.writerow(header)
+    w.writerows(rows)
+    return write_text(path, buf.getvalue())
+
+
+def trajectory_csv(traj, path, *, overwrite: bool = False) -> Path:
+    """Every state and observable of a `Trajectory` over time, in SI units."""
+    from . import __version__
+
+    path = check_csv(path, overwrite)
+    model = traj.params.model
+    names = list(traj.names)
+    t_unit = "s" if model != "sdof" else "dimensionless"
+    header = [f"t ({t_unit})"] + [f"{n} ({_unit(model, n)})" for n in names]
+    cols = np.column_stack([traj.t] + [np.asarray(traj[n]) for n in names])
+    rows = ([repr(float(v)) for v in r] for r in cols)
+    return _write(path, f"trajectory of model '{model}' (geardyn {__version__})", header, rows)
+
+
+def sweep_summary_csv(ds, path, *, overwrite: bool = False) -> Path:
+    """One row per swept value (and branch): the swept values, the motion class and
+    its numbers (period, K, lambda_max, contact events) and min / max / RMS of each channel."""
+    from . import __version__
+    from .figure_style import MOTION_NAMES, params_model
+
+    path = check_csv(path, overwrite)
+    spec = json.loads(ds.attrs["spec_json"])
+    params = spec["params"]
+    model = params_model(ds)
+    coords = [str(c) for c in ds["coord"].values]
+    sub = ds.stack(point=[d for d in ds["motion"].dims]) if ds["motion"].ndim > 1 else ds
+    dims = list(ds["motion"].dims)
+    header = [f"{p} ({_unit(model, p)})" for p in params] + (["branch"] if "branch" in dims else [])
+    header += ["done", "motion", "motion code", "period n", "K (dimensionless)",
+               f"lambda_max ({'1/s' if model != 'sdof' else '1/time unit'})", "contact losses", "back impacts"]
+    for c in coords:
+        u = _unit(model, c)
+        header += [f"{c} min ({u})", f"{c} max ({u})", f"{c} rms ({u})"]
+    rows = []
+    n = sub["motion"].size
+    for i in range(n):
+        pt = sub.isel(point=i) if "point" in sub.dims else sub.isel({dims[0]: i})
+        row = [repr(float(pt[p].values)) for p in params]
+        if "branch" in dims:
+            row.append(str(pt["branch"].values))
+        code = int(pt["motion"].values)
+        row += [bool(pt["done"].values), MOTION_NAMES.get(code, "?"), code, int(pt["period"].values),
+                _num(pt["K"].values), _num(pt["lyapunov"].values), int(pt["contact_losses"].values),
+                int(pt["back_impacts"].values)]
+        for c in coords:
+            row += [_num(pt[k].sel(coord=c).values) for k in ("minimum", "maximum", "rms")]
+        rows.append(row)
+    return _write(path, f"sweep summary over {', '.join(params)} of model '{model}' (geardyn {__version__})", header,
+                  rows)
+
+
+def _num(v) -> str:
+    v = float(v)
+    return repr(v) if np.isfinite(v) else ""
+
+
+__all__ = ["trajectory_csv", "sweep_summary_csv", "check_csv"]
