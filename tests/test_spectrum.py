@@ -228,3 +228,27 @@ def test_split_line_is_one_labelled_peak():
     # a bin one step off a line is labelled; two steps off (here half of f_r) is not
     assert s.label(f0 + s.df) == "f_m - 8f_r"
     assert s.label(f0 + 2 * s.df) == ""
+
+
+def test_peak_of_a_continuous_band_is_named_broad_band():
+    # band-limited noise around 7.7 f_r (no combination tone) plus two lines: the
+    # band's peak is "broad band" whatever combination it happens to lie near; the
+    # lines keep their labels
+    rng = np.random.default_rng(0)
+    n_rev, spr = 64, 256
+    dt = 1.0 / (F_R * spr)
+    t = np.arange(n_rev * spr) * dt
+    f = np.fft.rfftfreq(t.size, dt)
+    band = np.exp(-0.5 * ((f - 7.7 * F_R) / (0.8 * F_R)) ** 2) * np.exp(2j * np.pi * rng.random(f.size))
+    noise = np.fft.irfft(band, t.size)
+    noise *= 0.3 / np.abs(noise).max()
+    x = 2.0 * np.sin(2 * np.pi * F_M * t) + 0.7 * np.sin(2 * np.pi * F_R * t) + noise
+    s = amplitude_spectrum(x, dt, f_r=F_R, f_m=F_M)
+    peaks = s.peaks(n=3)
+    assert [p.label for p in peaks[:2]] == ["f_m", "f_r"]
+    assert peaks[2].label == "broad band" and abs(peaks[2].frequency - 7.7 * F_R) < F_R
+    # the split line of test_split_line_is_one_labelled_peak is a line, not a band
+    # (at this finer resolution, where the band test applies)
+    x = 2.0 * np.sin(2 * np.pi * F_M * t) + np.cos(2 * np.pi * 12 * F_R * t) * np.cos(2 * np.pi * t * F_R / n_rev)
+    split = amplitude_spectrum(x, dt, f_r=F_R, f_m=F_M).peaks(n=2)[1]
+    assert split.label == "f_m - 8f_r" and abs(split.frequency - 12 * F_R) == pytest.approx(F_R / n_rev)

@@ -40,6 +40,8 @@ DETRENDS = ("mean", "linear", "none")
 MIN_SAMPLES = 4
 MAX_A = 40  # largest |a| in a label a f_r + b f_m
 MAX_B = 6  # largest |b|
+LINE_BINS = 2  # bins either side of a peak that hold a line's power
+BROAD_BAND = "broad band"  # the label of a peak of a continuous band (no combination tone)
 
 
 @dataclass(frozen=True)
@@ -101,6 +103,9 @@ class Spectrum:
         over the record (as in chaotic motion), peaks in a bin next to its
         frequency. Among several, the smallest |a| + |b| wins, then the smallest
         |b|, then the nearest. A base that is not known takes coefficient 0 only.
+        A peak of a continuous band (chaotic motion) is no line: labelled
+        "broad band" when the two bins either side of it hold less than half
+        the power within half a base frequency of it.
         """
         if not isinstance(n, (int, np.integer)) or isinstance(n, bool) or n < 1:
             raise ParameterError(f"invalid argument 'n' = {n!r}: allowed an integer >= 1")
@@ -113,10 +118,23 @@ class Spectrum:
         if top <= 0.0:
             return []
         base = self.f_r if self.f_r is not None else self.f_m
-        distance = int(math.floor(0.5 * base / self.df)) + 1 if base and amp.size > 1 else 1
-        idx, _ = find_peaks(amp, height=rel_height * top, distance=distance)
+        half = int(math.floor(0.5 * base / self.df)) if base and amp.size > 1 else 0
+        idx, _ = find_peaks(amp, height=rel_height * top, distance=half + 1)
         idx = idx[np.argsort(-amp[idx], kind="stable")][:n]
-        return [Peak(float(self.frequency[i]), float(amp[i]), self.label(float(self.frequency[i]))) for i in idx]
+        return [Peak(float(self.frequency[i]), float(amp[i]),
+                     BROAD_BAND if self._is_broad(int(i), half - 1) else self.label(float(self.frequency[i])))
+                for i in idx]
+
+    def _is_broad(self, i: int, half: int) -> bool:
+        """Whether the feature at bin `i` is part of a continuous band rather than a
+        line: its two bins either side hold less than half the power within
+        `half` bins of it (a line, on or off the bin grid, holds most of it)."""
+        if half < 2 * LINE_BINS:
+            return False  # too coarse a resolution to tell
+        p = self.amplitude.astype(float) ** 2
+        core = p[max(i - LINE_BINS, 0): i + LINE_BINS + 1].sum()
+        total = p[max(i - half, 0): i + half + 1].sum()
+        return bool(core < 0.5 * total)
 
     def label(self, f: float) -> str:
         """The combination label of frequency `f` (see `peaks`); "" if none fits."""
@@ -279,4 +297,4 @@ def _check_positive(name: str, v: Any) -> None:
         raise ParameterError(f"invalid argument '{name}' = {v!r}: allowed a finite number > 0")
 
 
-__all__ = ["Spectrum", "Peak", "amplitude_spectrum", "spectrum", "combination_label"]
+__all__ = ["Spectrum", "Peak", "amplitude_spectrum", "spectrum", "combination_label", "BROAD_BAND"]
