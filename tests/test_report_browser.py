@@ -15,8 +15,6 @@ from urllib.parse import unquote, urlparse
 
 import pytest
 
-import geardyn
-from geardyn.reproduce import TEST
 
 BROWSER = shutil.which("chromium") or shutil.which("chromium-browser")
 
@@ -47,10 +45,8 @@ def browser():
 
 
 @pytest.fixture(scope="module")
-def report(tmp_path_factory):
-    out = tmp_path_factory.mktemp("browser")
-    r = geardyn.reproduce(out, sizes=TEST, quiet=True)
-    return out, Path(r["report_html"])
+def report(tiny_reproduction):
+    return tiny_reproduction, tiny_reproduction / "report.html"
 
 
 def _chromium(browser, *args, timeout=120):

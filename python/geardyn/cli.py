@@ -437,7 +437,8 @@ def make_parser() -> argparse.ArgumentParser:
     r = sub.add_parser("reproduce", help="reproduce every study of the seed paper (Figs. 4-12) and write a report",
                        description="Run the paper's studies, draw its figures, check its claims, write report.html and report.md.")
     r.add_argument("--out", default="reproduction", metavar="DIR", help="output folder (default ./reproduction)")
-    r.add_argument("--quick", action="store_true", help="coarse grids: about 2 minutes on 2 cores (without it the full grids: about 10 minutes)")
+    r.add_argument("--quick", action="store_true",
+                   help="coarse grids: about 2 minutes on 2 cores (without it the full grids: about 7 minutes)")
     r.add_argument("--workers", type=int, help="threads (default: all cores)")
     r.add_argument("--dask", metavar="ADDRESS", help="run the sweeps on Dask: tcp://HOST:PORT or local:N")
     r.add_argument("--quiet", action="store_true", help="no progress output")
