@@ -286,13 +286,20 @@ def test_cli_refuses_huge_outputs_in_one_line(tmp_path, monkeypatch, capsys):
 # Each call takes 5-20 s without an interrupt (thousands of revolutions).
 SCRIPT = """
 import sys, geardyn
+from geardyn import _core
 from geardyn.cli import main
 p = geardyn.presets.zhou2015()
+x0, tm = geardyn.static_equilibrium(p), geardyn.model_info(p)["mesh_period"]
 calls = [
     ("simulate", lambda: geardyn.simulate(p, revolutions=1, transient_revolutions=20000)),
     ("rk4", lambda: geardyn.simulate(p, revolutions=1, transient_revolutions=5000, method="rk4", max_steps=10**9)),
     ("lyapunov", lambda: geardyn.lyapunov(p, transient_revolutions=0, periods=100000)),
     ("steady_state", lambda: geardyn.steady_state(p, transient_revolutions=20000)),
+    ("steady_state_rk4", lambda: geardyn.steady_state(p, transient_revolutions=5000, method="rk4",
+                                                      series_per_mesh=20)),
+    ("steady_state_rk4_sampling", lambda: geardyn.steady_state(p, transient_revolutions=0, samples=100000,
+                                                               method="rk4", series_per_mesh=1, coords=["x1"])),
+    ("lyapunov_rk4", lambda: _core.lyapunov_exponents(p.model, p.core_dict(), x0, 0.0, tm, 10**7, method="rk4")),
     ("analyze", lambda: main(["analyze", "--transient", "20000", "--out", "an"])),
 ]
 for name, call in calls:
@@ -307,12 +314,14 @@ for name, call in calls:
 
 
 def test_ctrl_c_raises_interrupted_promptly(tmp_path):
-    """SIGINT during simulate (DOP853, RK4), lyapunov, steady_state and the
+    """SIGINT during simulate (DOP853, RK4), lyapunov, steady_state (DOP853; RK4
+    in the transient and in the sampled part), the RK4 Lyapunov binding and the
     analyze command: each returns within 2 s with geardyn.Interrupted (the CLI
     with exit status 130 and one line)."""
     pr = subprocess.Popen([sys.executable, "-c", SCRIPT], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
                           cwd=tmp_path)
-    names = ["simulate", "rk4", "lyapunov", "steady_state", "analyze"]
+    names = ["simulate", "rk4", "lyapunov", "steady_state", "steady_state_rk4", "steady_state_rk4_sampling", "lyapunov_rk4",
+             "analyze"]
     try:
         for name in names:
             assert pr.stdout.readline().split() == ["ready", name]
@@ -321,7 +330,7 @@ def test_ctrl_c_raises_interrupted_promptly(tmp_path):
             pr.send_signal(signal.SIGINT)
             line = pr.stdout.readline()
             dt = time.monotonic() - t
-            assert dt < 2.0, (name, dt)  # measured 0.004-0.10 s (signals are checked at most every 0.1 s)
+            assert dt < 2.0, (name, dt)  # measured 0.004-0.10 s, RK4 analyses 0.004-0.098 s (signals checked every <= 0.1 s)
             if name == "analyze":
                 assert line.split() == ["returned", "analyze", "130"]
             else:

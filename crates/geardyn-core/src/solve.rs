@@ -9,13 +9,19 @@ use crate::model::Model;
 /// An integration method with its settings.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Method {
-    /// Fixed-step RK4 with step `dt` (the force law read from the state at each stage).
-    Rk4 { dt: f64 },
+    /// Fixed-step RK4 with step `dt` (the force law read from the state at each
+    /// stage), checking `interrupt` every [`INTERRUPT_STRIDE`](crate::integrate::INTERRUPT_STRIDE) steps.
+    Rk4 { dt: f64, interrupt: Interrupt },
     /// Adaptive DOP853 with events and time stops. `atol` empty: scaled defaults.
     Dop853(Dop853Options),
 }
 
 impl Method {
+    /// RK4 with step `dt`, never interrupted.
+    pub fn rk4(dt: f64) -> Self {
+        Method::Rk4 { dt, interrupt: Interrupt::none() }
+    }
+
     /// DOP853 with `rtol` and the model's default absolute tolerances.
     pub fn dop853<M: Model + ?Sized>(model: &M, rtol: f64) -> Self {
         Method::Dop853(Dop853Options::new(model, rtol))
@@ -24,7 +30,7 @@ impl Method {
     /// The same method with the given time stops (ignored by RK4, whose grid is fixed).
     pub fn with_stops(&self, stops: Vec<f64>) -> Self {
         match self {
-            Method::Rk4 { dt } => Method::Rk4 { dt: *dt },
+            Method::Rk4 { .. } => self.clone(),
             Method::Dop853(o) => Method::Dop853(Dop853Options { stops, t_eval: Vec::new(), ..o.clone() }),
         }
     }
@@ -32,16 +38,15 @@ impl Method {
     /// The same method with uniform outputs at `t_eval` (DOP853: dense output).
     pub fn with_t_eval(&self, t_eval: Vec<f64>) -> Self {
         match self {
-            Method::Rk4 { dt } => Method::Rk4 { dt: *dt },
+            Method::Rk4 { .. } => self.clone(),
             Method::Dop853(o) => Method::Dop853(Dop853Options { t_eval, ..o.clone() }),
         }
     }
 
-    /// The same method, stopped by `interrupt` (DOP853 only: RK4 runs of the
-    /// analyses are not interruptible; `rk4::integrate_with` is).
+    /// The same method, stopped by `interrupt` (either integrator).
     pub fn with_interrupt(&self, interrupt: Interrupt) -> Self {
         match self {
-            Method::Rk4 { dt } => Method::Rk4 { dt: *dt },
+            Method::Rk4 { dt, .. } => Method::Rk4 { dt: *dt, interrupt },
             Method::Dop853(o) => Method::Dop853(Dop853Options { interrupt, ..o.clone() }),
         }
     }
@@ -49,7 +54,7 @@ impl Method {
     /// The method for a wrapped (augmented) model: absolute tolerances rebuilt for it.
     pub fn for_model<M: Model + ?Sized>(&self, model: &M) -> Self {
         match self {
-            Method::Rk4 { dt } => Method::Rk4 { dt: *dt },
+            Method::Rk4 { .. } => self.clone(),
             Method::Dop853(o) => Method::Dop853(Dop853Options { atol: dop853::default_atol(model, o.rtol), ..o.clone() }),
         }
     }
@@ -66,7 +71,9 @@ pub fn propagate<M: Model + ?Sized, O: Observer>(
     obs: &mut O,
 ) -> Result<Stats> {
     match method {
-        Method::Rk4 { dt } => rk4::integrate(model, t0, x, t1, rk4::Rk4Options { dt: *dt, save_every: u64::MAX }, obs),
+        Method::Rk4 { dt, interrupt } => {
+            rk4::integrate_with(model, t0, x, t1, rk4::Rk4Options { dt: *dt, save_every: u64::MAX }, interrupt, obs)
+        }
         Method::Dop853(o) => dop853::integrate(model, t0, x, t1, o, obs),
     }
 }
@@ -103,7 +110,7 @@ mod tests {
         let dt = m.mesh_period() / 100.0;
         let (mut a, mut b) = (x0, x0);
         let mut rec = Recorder::new(16);
-        let sa = propagate(&m, 0.0, &mut a, t1, &Method::Rk4 { dt }, &mut rec).unwrap();
+        let sa = propagate(&m, 0.0, &mut a, t1, &Method::rk4(dt), &mut rec).unwrap();
         let sb = rk4::integrate(&m, 0.0, &mut b, t1, rk4::Rk4Options { dt, save_every: 1 }, &mut NoObserver).unwrap();
         assert_eq!((a, sa), (b, sb));
         assert_eq!(sa.steps, 300);
@@ -134,7 +141,7 @@ mod tests {
             _ => unreachable!(),
         }
         // RK4 has a fixed grid: stops and outputs do not apply
-        let r = Method::Rk4 { dt: 1e-4 };
+        let r = Method::rk4(1e-4);
         assert_eq!(r.with_stops(vec![1.0]), r);
         assert_eq!(r.with_t_eval(vec![1.0]), r);
         assert_eq!(r.for_model(&m), r);

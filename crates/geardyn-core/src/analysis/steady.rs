@@ -175,7 +175,7 @@ pub fn sample_with_transient<M: Model + ?Sized>(
             rk4: false,
         };
         match method {
-            Method::Rk4 { dt } => {
+            Method::Rk4 { dt, interrupt } => {
                 let per = opts.period / dt;
                 let steps = per.round();
                 if (per - steps).abs() > 1e-9 * per || steps < 1.0 {
@@ -191,7 +191,7 @@ pub fn sample_with_transient<M: Model + ?Sized>(
                 sampler.rk4_poincare_stride = steps;
                 sampler.rk4_series_stride = if m > 0 { steps / m as u64 } else { 0 };
                 let dt_exact = opts.period / steps as f64;
-                rk4::integrate(model, t_s, &mut x, t_e, rk4::Rk4Options { dt: dt_exact, save_every: 1 }, &mut sampler)?
+                rk4::integrate_with(model, t_s, &mut x, t_e, rk4::Rk4Options { dt: dt_exact, save_every: 1 }, interrupt, &mut sampler)?
             }
             Method::Dop853(o) => {
                 let stops: Vec<f64> = (1..opts.samples).map(|k| t_s + k as f64 * opts.period).collect();
@@ -220,7 +220,7 @@ mod tests {
         let m = ForcedOscillator { wn: 2.0, zeta: 0.2, f: 1.0, w: 1.5 };
         let period = 2.0 * std::f64::consts::PI / m.w;
         let opts = SteadyOptions { transient: 60.0 * period + 0.3, period, samples: 5, series_per_period: 16, channels: vec![0, 1] };
-        for method in [Method::dop853(&m, 1e-11), Method::Rk4 { dt: period / 800.0 }] {
+        for method in [Method::dop853(&m, 1e-11), Method::rk4(period / 800.0)] {
             let r = sample(&m, 0.0, &[0.0, 0.0], &opts, &method).unwrap();
             assert_eq!(r.poincare.len(), 5 * 2);
             assert_eq!(r.series.len(), 5 * 16 * 2);
@@ -238,9 +238,30 @@ mod tests {
     }
 
     #[test]
+    fn rk4_runs_stop_on_the_interrupt_of_their_method() {
+        use crate::integrate::Interrupt;
+        use std::sync::atomic::AtomicBool;
+        use std::sync::Arc;
+        let m = ForcedOscillator { wn: 2.0, zeta: 0.2, f: 1.0, w: 1.5 };
+        let period = 2.0 * std::f64::consts::PI / m.w;
+        let stop = Method::rk4(period / 800.0).with_interrupt(Interrupt::from_flag(Arc::new(AtomicBool::new(true))));
+        // in the transient (propagate) and in the sampled part (no transient)
+        for transient in [10.0 * period, 0.0] {
+            let opts = SteadyOptions { transient, period, samples: 4, series_per_period: 16, channels: vec![0] };
+            let r = sample(&m, 0.0, &[0.0, 0.0], &opts, &stop);
+            assert!(matches!(r, Err(GearError::Interrupted { .. })), "transient {transient}: {r:?}");
+            // a flag that is never set changes no bit
+            let never = Method::rk4(period / 800.0).with_interrupt(Interrupt::from_flag(Arc::new(AtomicBool::new(false))));
+            let a = sample(&m, 0.0, &[0.0, 0.0], &opts, &never).unwrap();
+            let b = sample(&m, 0.0, &[0.0, 0.0], &opts, &Method::rk4(period / 800.0)).unwrap();
+            assert_eq!(a, b);
+        }
+    }
+
+    #[test]
     fn rk4_step_must_divide_the_period() {
         let m = ForcedOscillator { wn: 2.0, zeta: 0.2, f: 1.0, w: 1.5 };
         let opts = SteadyOptions { transient: 0.0, period: 1.0, samples: 2, series_per_period: 0, channels: vec![] };
-        assert!(sample(&m, 0.0, &[0.0, 0.0], &opts, &Method::Rk4 { dt: 0.3 }).is_err());
+        assert!(sample(&m, 0.0, &[0.0, 0.0], &opts, &Method::rk4(0.3)).is_err());
     }
 }

@@ -26,7 +26,7 @@ pub enum MethodSpec {
 impl MethodSpec {
     pub fn build(&self, model: &AnyModel) -> Method {
         match self {
-            MethodSpec::Rk4 { steps_per_mesh } => Method::Rk4 { dt: model.mesh_period() / *steps_per_mesh as f64 },
+            MethodSpec::Rk4 { steps_per_mesh } => Method::rk4(model.mesh_period() / *steps_per_mesh as f64),
             MethodSpec::Dop853 { rtol } => Method::Dop853(Dop853Options::new(model, *rtol)),
         }
     }
