@@ -114,6 +114,27 @@ def test_unequal_pair_analyze_chaotic_case_with_lyapunov():
     assert abs(st0.mean_speed_rpm / p.speed_rpm - 1) < 1e-4
 
 
+@pytest.mark.parametrize("er, transient, measured", [
+    # (tangent, two-trajectory) in 1/s over 20 periods, +- their standard errors
+    (1e-5, 40, ((-1.13, 0.19), (-1.30, 0.20))),  # periodic, in contact: the slow bearing mode
+    (3e-5, 20, ((22.3, 3.2), (24.5, 3.2))),  # the case: chaotic, with impacts
+])
+def test_unequal_pair_tangent_and_two_trajectory_exponents_agree(er, transient, measured):
+    # the tangent method on a train whose angles swing by 0.09 rad: its closed-form
+    # Jacobian product keeps it as cheap as the two-trajectory method (before, the
+    # directional difference of the right-hand side lost digits there and the step
+    # collapsed: 1e6 steps for 10 periods); the two methods are independent
+    p = pair(er=er)
+    st = geardyn.steady_state(p, transient_revolutions=transient, samples=12)
+    tan, two = (geardyn.lyapunov(p, transient_revolutions=0, periods=20, kind=kind, x0=st.final_state,
+                                 t0=st.final_time) for kind in ("tangent", "two_trajectory"))
+    combined = tan.stderr + two.stderr
+    assert abs(tan.largest - two.largest) < 2 * combined, (tan.largest, two.largest, combined)
+    for est, (value, se) in zip((tan, two), measured):
+        assert abs(est.largest - value) < 3 * se, (est.kind, est.largest, est.stderr)
+        assert np.sign(est.largest) == np.sign(value)
+
+
 # -- 2. drives and loads -------------------------------------------------------
 
 def test_prescribed_speed_driver_angle_is_exactly_nominal():

@@ -66,6 +66,14 @@ pub trait Model: Send + Sync {
         scale.iter_mut().for_each(|s| *s = 1.0);
     }
 
+    /// Jacobian-vector product `out = J(t, x; mode) v` of [`Model::rhs`] in the
+    /// frozen `mode`, in closed form. Returns false (the default) if the model
+    /// has none; the variational equations then use a directional difference of
+    /// `rhs`. Must not allocate.
+    fn jvp(&self, _t: f64, _x: &[f64], _mode: Mode, _v: &[f64], _out: &mut [f64]) -> bool {
+        false
+    }
+
     /// Names of the state components.
     fn state_names(&self) -> Vec<String> {
         (0..self.dim()).map(|i| format!("x{i}")).collect()

@@ -73,6 +73,10 @@ impl Model for AnyModel {
         delegate!(self, m => m.rhs(t, x, mode, dx))
     }
     #[inline]
+    fn jvp(&self, t: f64, x: &[f64], mode: Mode, v: &[f64], out: &mut [f64]) -> bool {
+        delegate!(self, m => m.jvp(t, x, mode, v, out))
+    }
+    #[inline]
     fn switching(&self, t: f64, x: &[f64], g: &mut [f64]) {
         delegate!(self, m => m.switching(t, x, g))
     }
@@ -155,6 +159,10 @@ mod tests {
                 a.rhs(t, &x, mode, &mut da);
                 m.rhs(t, &x, mode, &mut dm);
                 assert_eq!(da, dm);
+                let v: Vec<f64> = (0..n).map(|i| ((i as f64) * 0.7).cos()).collect();
+                let (mut ja, mut jm) = (vec![0.0; n], vec![0.0; n]);
+                assert_eq!(a.jvp(t, &x, mode, &v, &mut ja), m.jvp(t, &x, mode, &v, &mut jm));
+                assert_eq!(ja, jm);
             }
             let (mut da, mut dm) = (vec![0.0; n], vec![0.0; n]);
             a.rhs_plain(t, &x, &mut da);

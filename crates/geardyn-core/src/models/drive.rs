@@ -67,7 +67,7 @@ impl DriveLaw {
         }
     }
 
-    /// d T_d / d(speed deviation) at the operating point, in N m s/rad.
+    /// `-d T_d / d(speed deviation)` (the same at every speed), in N m s/rad.
     pub fn damping(&self) -> f64 {
         match *self {
             DriveLaw::Linear { slope } => slope,

@@ -130,11 +130,11 @@ pub struct Gear8 {
     pub ste: Harmonic,
     pub td: Harmonic,
     pub tl: Harmonic,
-    sa: f64,
-    ca: f64,
-    equal_speeds: bool,
+    pub(super) sa: f64,
+    pub(super) ca: f64,
+    pub(super) equal_speeds: bool,
     /// 1 / [J1, J2, Jd, Jl, m1, m2]: multiplications in the RHS instead of divisions.
-    inv: [f64; 6],
+    pub(super) inv: [f64; 6],
     sin_phi_d: f64,
     cos_phi_d: f64,
     sin_phi_l: f64,
@@ -395,7 +395,7 @@ fn sin_cos_small(x: f64) -> (f64, f64) {
 /// deviation `th`: cheaper than a full `sin_cos`, and `th` is not rounded into
 /// the large nominal angle.
 #[inline(always)]
-fn rotate(swt: f64, cwt: f64, th: f64) -> (f64, f64) {
+pub(super) fn rotate(swt: f64, cwt: f64, th: f64) -> (f64, f64) {
     let (st, ct) = sin_cos_small(th);
     (swt * ct + cwt * st, cwt * ct - swt * st)
 }
@@ -418,6 +418,12 @@ impl Model for Gear8 {
     #[inline]
     fn rhs_plain(&self, t: f64, x: &[f64], dx: &mut [f64]) {
         self.eval(t, x, None, dx);
+    }
+
+    #[inline]
+    fn jvp(&self, t: f64, x: &[f64], mode: Mode, v: &[f64], out: &mut [f64]) -> bool {
+        self.tangent(t, x, mode, v, out);
+        true
     }
 
     #[inline]

@@ -173,6 +173,15 @@ pub fn mesh_force(contact: i8, delta: f64, ddelta: f64, k: f64, cm: f64, b: f64,
     elastic + viscous
 }
 
+/// Partial derivatives `(dF/d delta, dF/d delta')` of [`mesh_force`] in a frozen
+/// contact state (the law is linear there).
+#[inline]
+pub fn mesh_force_slopes(contact: i8, k: f64, cm: f64, damping: MeshDamping) -> (f64, f64) {
+    let elastic = if contact != 0 { k } else { 0.0 };
+    let viscous = if contact != 0 || damping == MeshDamping::Always { cm } else { 0.0 };
+    (elastic, viscous)
+}
+
 /// Contact state from the switching functions g0 = delta - b, g1 = delta + b.
 #[inline]
 pub fn contact_from_signs(above: &[bool]) -> i8 {

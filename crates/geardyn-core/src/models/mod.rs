@@ -2,6 +2,7 @@
 
 pub mod drive;
 pub mod gear8;
+mod jacobian;
 pub mod mesh;
 pub mod reference;
 pub mod sdof;

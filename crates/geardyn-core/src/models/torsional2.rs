@@ -242,6 +242,12 @@ impl Model for Torsional2 {
     }
 
     #[inline]
+    fn jvp(&self, t: f64, x: &[f64], mode: Mode, v: &[f64], out: &mut [f64]) -> bool {
+        self.tangent(t, x, mode, v, out);
+        true
+    }
+
+    #[inline]
     fn switching(&self, t: f64, x: &[f64], g: &mut [f64]) {
         let (d, _) = self.delta(t, x);
         g[0] = d - self.b;
