@@ -224,3 +224,25 @@ def test_cli_sweep_options_give_the_api_results(tmp_path, monkeypatch):
     # --dask local:2 (distributed is in the test extra)
     assert main(base + ["--dask", "local:2", "--out", str(tmp_path / "d.zarr")]) == 0
     same(open_sweep(tmp_path / "d.zarr"), plain)
+
+
+def test_store_keeps_the_mean_speed_of_every_point(tmp_path, preset, capsys):
+    """`mean_speed_rpm` is stored per point (units r/min), checksummed like every
+    variable and read back by open_sweep bit for bit."""
+    store = tmp_path / "s.zarr"
+    ds = sweep(preset, "speed_rpm", [700.0, 900.0], transient_revolutions=4, samples=4, workers=1, chunk_size=1,
+               store=store)
+    back = open_sweep(store)
+    assert np.array_equal(back["mean_speed_rpm"].values, ds["mean_speed_rpm"].values)
+    assert back["mean_speed_rpm"].attrs["units"] == ds["mean_speed_rpm"].attrs["units"] == "r/min"
+    # the default start is on the periodic rigid-body motion: each point turns at its own nominal speed
+    dev = np.abs(ds["mean_speed_rpm"].values / np.array([700.0, 900.0]) - 1)
+    assert np.all(dev < 5e-6), dev  # measured 3.5e-8 and 8.6e-7
+    assert main(["verify", str(store)]) == 0
+    assert "intact" in capsys.readouterr().out
+    # a flipped byte in its chunk is found like in any other variable
+    f = next(p for p in sorted((store / "mean_speed_rpm" / "c").rglob("*")) if p.is_file())
+    data = bytearray(f.read_bytes())
+    data[len(data) // 2] ^= 0x01
+    f.write_bytes(bytes(data))
+    assert [p.variable for p in geardyn.verify(store).problems] == ["mean_speed_rpm"]

@@ -110,21 +110,33 @@ def tagged_spectrum(spec: Any, st: Any) -> Any:
     return spec
 
 
-def checked_sweep(p: Any, spec: Any, ds: Any) -> Any:
-    """Hook of `sweep`: mean speed of every point from its start (th = 0 at t = 0,
-    the default start) to its final state, as `ds.mean_speed_rpm`; one warning
-    for the whole sweep, with the worst point."""
+#: Attributes of the sweep variable `mean_speed_rpm`.
+SWEEP_SPEED_ATTRS = {"units": "r/min", "long_name": "mean speed of the driving gear over the run"}
+
+
+def point_mean_speed_rpm(p: Any, final_state: np.ndarray, final_time: float, state_names: Any) -> float:
+    """Mean speed (r/min) of the driving gear of one sweep point `p` from its
+    start (th = 0 at t = 0, the default start) to its final state at
+    `final_time`. NaN for the SDOF model and for a point without a final state."""
     name = _ANGLE.get(p.model)
-    if name is None or "final_state" not in ds or name not in ds["state"].values:
+    if name is None or name not in list(state_names) or not (math.isfinite(final_time) and final_time > 0):
+        return math.nan
+    nominal = p.speed_rpm
+    w1 = 2 * np.pi * nominal / 60.0
+    th = float(final_state[list(state_names).index(name)])
+    return float((1.0 + th / (w1 * final_time)) * nominal)
+
+
+def checked_sweep(p: Any, spec: Any, ds: Any) -> Any:
+    """Hook of `sweep`: one warning for the whole sweep, with the worst point, when
+    the mean speeds of its points (`ds.mean_speed_rpm`, from `point_mean_speed_rpm`)
+    drift."""
+    if _ANGLE.get(p.model) is None or "mean_speed_rpm" not in ds:
         return ds
     nominal = p.speed_rpm
     if "speed_rpm" in spec.params and "speed_rpm" in ds.coords:
         nominal = ds["speed_rpm"]
-    w1 = 2 * np.pi * nominal / 60.0
-    th = ds["final_state"].sel(state=name)
-    ratio = 1.0 + th / (w1 * ds["final_time"])
-    ds["mean_speed_rpm"] = ratio * nominal
-    ds["mean_speed_rpm"].attrs.update(units="r/min", long_name="mean speed of the driving gear over the run")
+    ratio = ds["mean_speed_rpm"] / nominal
     dev = np.abs(np.asarray(ratio, dtype=float) - 1.0)
     if np.any(np.isfinite(dev)) and np.nanmax(dev) > TOLERANCE:
         worst = float(np.asarray(ratio, dtype=float).ravel()[np.nanargmax(dev.ravel())])

@@ -143,6 +143,7 @@ def _reduce(p, spec: SweepSpec, r: dict, chan: list[int], dim: int, per_period: 
             minimum=np.full(nc, np.nan), maximum=np.full(nc, np.nan), rms=np.full(nc, np.nan),
             contact_losses=-1, impacts=-1, back_impacts=-1, lyapunov=np.nan, lyapunov_stderr=np.nan, K=np.nan,
             motion=-1, period=0, final_state=np.full(dim, np.nan), final_time=np.nan, steps=-1, rhs_evals=-1,
+            mean_speed_rpm=np.nan,
         )
         return out
     states = r["poincare"]
@@ -181,6 +182,7 @@ def _reduce(p, spec: SweepSpec, r: dict, chan: list[int], dim: int, per_period: 
         lyapunov=lam, lyapunov_stderr=lam_se, K=K, motion=MOTION_CODES[cl.kind], period=cl.period or 0,
         final_state=r["final_state"], final_time=r["final_time"],
         steps=st["steps"] + r["transient_stats"]["steps"], rhs_evals=st["rhs_evals"] + r["transient_stats"]["rhs_evals"],
+        mean_speed_rpm=drift.point_mean_speed_rpm(p, r["final_state"], r["final_time"], model_info(p)["state_names"]),
     )
     return out
 

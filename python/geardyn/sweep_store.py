@@ -22,6 +22,7 @@ from typing import Any
 
 import numpy as np
 
+from . import drift
 from .atomic import check_output, is_sweep_store, refuse_cwd, remove, store_progress, temporary_name
 from .errors import ParameterError
 from .simulate import model_info
@@ -29,8 +30,9 @@ from .store_lock import StoreLock
 from .verify import DATA_VARS, StoreDamaged, read_store
 
 log = logging.getLogger("geardyn")
-#: Layout version of the store (2: checksums, completion record, chunk size in the attributes).
-STORE_FORMAT = 2
+#: Layout version of the store (2: checksums, completion record, chunk size in the
+#: attributes; 3: the per-point mean speed `mean_speed_rpm`).
+STORE_FORMAT = 3
 
 
 def _quiet():
@@ -91,6 +93,7 @@ class Target:
             "final_time": np.full(n, np.nan),
             "steps": np.full(n, -1, dtype=np.int64),
             "rhs_evals": np.full(n, -1, dtype=np.int64),
+            "mean_speed_rpm": np.full(n, np.nan),
             "error": np.full(n, "", dtype="<U240"),
             "done": np.zeros(n, dtype=bool),
         }
@@ -210,7 +213,8 @@ class Target:
             "minimum": ("point", "coord"), "maximum": ("point", "coord"), "rms": ("point", "coord"),
             "final_state": ("point", "state"),
         }
-        data = {k: (dims.get(k, ("point",)), A[k][sl]) for k in A}
+        attrs = {"mean_speed_rpm": drift.SWEEP_SPEED_ATTRS}
+        data = {k: (dims.get(k, ("point",)), A[k][sl], dict(attrs.get(k, {}))) for k in A}
         ds = xr.Dataset(data)
         if sl == slice(None):
             ds = ds.assign_coords(self._coords())

@@ -28,7 +28,7 @@ from .errors import GeardynError, ParameterError
 #: The data variables of a sweep store, the completion record `done` last.
 DATA_VARS = ("poincare", "amplitude", "minimum", "maximum", "rms", "contact_losses", "impacts", "back_impacts",
              "lyapunov", "lyapunov_stderr", "K", "motion", "period", "final_state", "final_time", "steps", "rhs_evals",
-             "error", "done")
+             "mean_speed_rpm", "error", "done")
 
 
 class StoreDamaged(GeardynError, ValueError):
