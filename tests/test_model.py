@@ -107,3 +107,14 @@ def test_wrong_start_state_length_is_a_clear_error(preset):
         _core.lyapunov_exponents("gear8", preset.core_dict(), np.zeros(3), 0.0, 0.075, 10)
     with pytest.raises(ValueError, match="state has 3 components"):
         _core.steady_state("gear8", preset.core_dict(), np.zeros(3), 0.0, 0.0, 0.075, 2, 0, [])
+
+
+@pytest.mark.parametrize("name", ["zhou2015", "shen2dof"])
+def test_every_dimensional_output_carries_a_unit(name):
+    # Every state and observable of the dimensional models has a units attribute in the
+    # exported dataset (the drive/load torques were once exported without one).
+    p = geardyn.presets.get(name)
+    ds = geardyn.simulate(p, revolutions=0.2).to_xarray()
+    missing = [v for v in ds.data_vars if not ds[v].attrs.get("units")]
+    assert missing == [], f"{name}: outputs without units: {missing}"
+    assert ds["time"].attrs["units"] == "s"

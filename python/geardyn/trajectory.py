@@ -107,7 +107,8 @@ class Trajectory:
 def _units(model: str) -> dict[str, str]:
     if model == "sdof":
         return {}
-    u = {"delta": "m", "delta_dot": "m/s", "mesh_force": "N", "stiffness": "N/m", "ste": "m"}
+    u = {"delta": "m", "delta_dot": "m/s", "mesh_force": "N", "stiffness": "N/m", "ste": "m",
+         "T_drive": "N m", "T_load": "N m"}
     for n in ("x1", "y1", "x2", "y2"):
         u[n] = "m"
         u["d" + n] = "m/s"
