@@ -72,6 +72,10 @@ def test_sdof_exponents_sum_to_minus_two_zeta(case):
     lam = lyapunov(s, transient_revolutions=400, periods=150, n_exponents=2)
     # measured |sum + 2 zeta| = 1.0e-12 (period 1) and 9.7e-14 (period 2)
     assert abs(lam.exponents.sum() + 2 * s.zeta) < 1e-11
+    # largest first, as documented (a complex pair at period 1 came out in either order before the spectrum
+    # was sorted), and the running estimate is that of the largest
+    assert lam.exponents[0] >= lam.exponents[1] and lam.largest == lam.exponents[0]
+    assert abs(lam.running[-1] - lam.largest) <= 1e-12 * abs(lam.largest)
 
 
 def test_quasi_periodic_two_frequency_signal_is_classified_quasi_periodic():

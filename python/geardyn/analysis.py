@@ -210,7 +210,8 @@ def poincare(
 
 @dataclass(frozen=True)
 class LyapunovEstimate:
-    """A Lyapunov computation: exponents in 1/s (1/time unit for the SDOF model)."""
+    """A Lyapunov computation: exponents in 1/s (1/time unit for the SDOF model),
+    sorted largest first; `stderr` and `running` are those of the largest."""
 
     kind: str
     exponents: np.ndarray

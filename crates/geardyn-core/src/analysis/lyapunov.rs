@@ -86,21 +86,30 @@ fn unit_noise(seed: u64, i: usize) -> f64 {
     (z >> 11) as f64 / (1u64 << 52) as f64 - 1.0
 }
 
+/// The averages of the interval logs: the exponents sorted descending (ties in
+/// the order of the tangent vectors), and the running estimate, window means and
+/// standard error of the largest one (the first after sorting). Gram-Schmidt
+/// puts the largest exponent first only in the limit: over a finite time a
+/// complex pair (equal exponents) or a short run can come out in either order.
 fn summarize(logs: &[Vec<f64>], interval: f64, windows: usize) -> (Vec<f64>, Vec<f64>, Vec<f64>, f64) {
     let m = logs.len();
     let k = logs[0].len();
     let total = m as f64 * interval;
-    let exps: Vec<f64> = (0..k).map(|j| logs.iter().map(|l| l[j]).sum::<f64>() / total).collect();
+    let raw: Vec<f64> = (0..k).map(|j| logs.iter().map(|l| l[j]).sum::<f64>() / total).collect();
+    let mut order: Vec<usize> = (0..k).collect();
+    order.sort_by(|&a, &b| raw[b].partial_cmp(&raw[a]).unwrap_or(std::cmp::Ordering::Equal)); // stable
+    let exps: Vec<f64> = order.iter().map(|&j| raw[j]).collect();
+    let lead = order[0];
     let mut running = Vec::with_capacity(m);
     let mut acc = 0.0;
     for (i, l) in logs.iter().enumerate() {
-        acc += l[0];
+        acc += l[lead];
         running.push(acc / ((i + 1) as f64 * interval));
     }
     let w = windows.clamp(1, m);
     let per = m / w;
     let means: Vec<f64> = (0..w)
-        .map(|i| logs[i * per..(i + 1) * per].iter().map(|l| l[0]).sum::<f64>() / (per as f64 * interval))
+        .map(|i| logs[i * per..(i + 1) * per].iter().map(|l| l[lead]).sum::<f64>() / (per as f64 * interval))
         .collect();
     let mean = means.iter().sum::<f64>() / w as f64;
     let var = if w > 1 { means.iter().map(|a| (a - mean) * (a - mean)).sum::<f64>() / (w - 1) as f64 } else { 0.0 };
@@ -265,6 +274,41 @@ mod tests {
         assert!((r.exponents[0] + r.exponents[1] + 0.6).abs() < 1e-10, "{:?}", r.exponents);
         let b = two_trajectory(&m, 0.0, &[1.0, 0.0], &LyapunovOptions { n_exponents: 1, d0: 1e-6, ..opts }, &Method::dop853(&m, 1e-12)).unwrap();
         assert!((b.exponents[0] + 0.3).abs() < 3e-3, "{:?}", b.exponents); // measured 5.8e-4
+    }
+
+    #[test]
+    fn spectra_come_sorted_descending() {
+        // a complex pair: equal exponents -zeta wn = -0.3; the Gram-Schmidt order of the finite-time
+        // averages varies with the run (before sorting: ascending for 0.5 x 400, 0.5 x 3, 0.7 x 11)
+        let m = LinearOscillator { wn: 3.0, zeta: 0.1 };
+        for (interval, n_intervals) in [(0.5, 400), (0.5, 3), (0.7, 11), (0.3, 7), (1.0, 3)] {
+            let opts = LyapunovOptions { interval, n_intervals, n_exponents: 2, windows: 2, ..Default::default() };
+            let r = tangent(&m, 0.0, &[1.0, 0.0], &opts, &Method::dop853(&m, 1e-10)).unwrap();
+            assert!(r.exponents[0] >= r.exponents[1], "{interval} x {n_intervals}: {:?}", r.exponents);
+            // the sum is exact whatever the order: -2 zeta wn (measured within 1.9e-11)
+            assert!((r.exponents[0] + r.exponents[1] + 0.6).abs() < 1e-10, "{:?}", r.exponents);
+            // the running estimate and window means are those of the first (largest) exponent
+            assert!((r.running.last().unwrap() - r.exponents[0]).abs() < 1e-12 * r.exponents[0].abs().max(1.0));
+            let mean = r.window_means.iter().sum::<f64>() / r.window_means.len() as f64;
+            if n_intervals % 2 == 0 {
+                assert!((mean - r.exponents[0]).abs() < 1e-12, "{mean} vs {:?}", r.exponents);
+            }
+        }
+        // distinct exponents: the overdamped oscillator, -zeta wn +- wn sqrt(zeta^2 - 1)
+        let m = LinearOscillator { wn: 1.0, zeta: 2.0 };
+        let opts = LyapunovOptions { interval: 0.5, n_intervals: 400, n_exponents: 2, ..Default::default() };
+        let r = tangent(&m, 0.0, &[1.0, 0.0], &opts, &Method::dop853(&m, 1e-10)).unwrap();
+        let exact = [-2.0 + 3f64.sqrt(), -2.0 - 3f64.sqrt()];
+        for (e, x) in r.exponents.iter().zip(exact) {
+            assert!((e - x).abs() < 0.03, "{:?} vs {exact:?}", r.exponents); // measured 6.4e-3 (finite averaging)
+        }
+        // Lorenz: three distinct exponents, sorted
+        let l = Lorenz::default();
+        let mut x = [1.0, 1.0, 20.0];
+        settle(&l, &mut x, 20.0);
+        let opts = LyapunovOptions { interval: 0.2, n_intervals: 50, n_exponents: 3, ..Default::default() };
+        let r = tangent(&l, 20.0, &x, &opts, &Method::dop853(&l, 1e-10)).unwrap();
+        assert!(r.exponents.windows(2).all(|w| w[0] >= w[1]), "{:?}", r.exponents);
     }
 
     #[test]
