@@ -5,7 +5,7 @@ import pytest
 
 import geardyn
 from geardyn.errors import ParameterError
-from geardyn.spectrum import Spectrum, amplitude_spectrum, combination_label, spectrum
+from geardyn.spectrum import Spectrum, amplitude_spectrum, combination_label, driven_frequency, spectrum
 
 F_R = 800.0 / 60.0  # 13.333... Hz
 F_M = 20.0 * F_R
@@ -252,3 +252,32 @@ def test_peak_of_a_continuous_band_is_named_broad_band():
     x = 2.0 * np.sin(2 * np.pi * F_M * t) + np.cos(2 * np.pi * 12 * F_R * t) * np.cos(2 * np.pi * t * F_R / n_rev)
     split = amplitude_spectrum(x, dt, f_r=F_R, f_m=F_M).peaks(n=2)[1]
     assert split.label == "f_m - 8f_r" and abs(split.frequency - 12 * F_R) == pytest.approx(F_R / n_rev)
+
+
+def test_unequal_pair_lines_of_the_driven_gear_are_named():
+    # z1 = 20, z2 = 40: the driven gear turns at f_r2 = f_r / 2. A signal made of
+    # f_r2, f_r1, f_m - f_r2 and 3 f_r2 (lines of both gears' rotation) is labelled with
+    # the gears named apart; without f_r2 the odd multiples of f_r2 have no label.
+    # 3 f_r2 = f_r1 + f_r2: the label with the fewest orders wins (see Spectrum.peaks).
+    f_r1, z1, z2 = F_R, 20, 40
+    f_r2 = f_r1 * z1 / z2
+    f_m = z1 * f_r1
+    t = np.arange(8 * SAMPLES_PER_REV) * DT  # 8 driver revolutions = 4 driven ones
+    lines = [(f_r2, 1.0), (f_r1, 0.6), (f_m - f_r2, 0.4), (3 * f_r2, 0.2)]
+    x = sum(a * np.sin(2 * np.pi * f * t) for f, a in lines)
+    s = amplitude_spectrum(x, DT, f_r=f_r1, f_m=f_m, f_r2=f_r2)
+    assert [(round(p.frequency, 6), p.label) for p in s.peaks(n=4)] == [
+        (round(f_r2, 6), "f_r2"), (round(f_r1, 6), "f_r1"), (round(f_m - f_r2, 6), "f_m - f_r2"),
+        (round(3 * f_r2, 6), "f_r1 + f_r2")]
+    plain = amplitude_spectrum(x, DT, f_r=f_r1, f_m=f_m)
+    assert plain.label(f_r2) == "" and plain.label(3 * f_r2) == ""
+    assert s.to_xarray().attrs["f_r2"] == pytest.approx(f_r2, rel=1e-15)
+
+
+def test_driven_frequency_only_for_unequal_pairs():
+    p = geardyn.presets.zhou2015()
+    assert driven_frequency(p) is None  # z1 = z2: one f_r names both gears
+    q = p.replace(z2=40, rb2=0.2, m2=200.0, J2=4.0, Tlm=800.0, Tlr=600.0)
+    assert driven_frequency(q) == pytest.approx(p.f_r / 2, rel=1e-15)
+    sim = geardyn.simulate(q, revolutions=2, transient_revolutions=0)
+    assert spectrum(sim, "y1").f_r2 == pytest.approx(p.f_r / 2, rel=1e-15)

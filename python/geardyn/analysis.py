@@ -30,7 +30,7 @@ from .simulate import (
     check_params,
     model_info,
 )
-from .spectrum import Spectrum, amplitude_spectrum
+from .spectrum import Spectrum, amplitude_spectrum, driven_frequency
 
 SECTIONS = ("excitation", "mesh")
 
@@ -121,7 +121,9 @@ class SteadyState:
         f_r = getattr(self.params, "f_r", None) if self.params.model != "sdof" else None
         f_m = self.params.f_m if self.params.model != "sdof" else self.params.omega / (2 * np.pi)
         units = "1/time unit" if self.params.model == "sdof" else "Hz"
-        return drift.tagged_spectrum(amplitude_spectrum(self[coord], dt, window=window, f_r=f_r, f_m=f_m, units=units), self)
+        f_r2 = driven_frequency(self.params) if self.params.model != "sdof" else None
+        return drift.tagged_spectrum(amplitude_spectrum(self[coord], dt, window=window, f_r=f_r, f_m=f_m, units=units,
+                                                        f_r2=f_r2), self)
 
 
 def steady_state(

@@ -23,6 +23,9 @@ N dt a multiple of the period, *without* the end point t0 + N dt.
 Peaks are labelled as combination tones a f_r + b f_m of the rotational
 frequency f_r and the mesh frequency f_m (sidebands of gear spectra; e.g.
 Randall, "A new method of modeling gear faults", J. Mech. Des. 104, 1982).
+When the driven gear turns at another speed (z1 != z2), its rotational
+frequency f_r2 = f_r z1 / z2 enters as well: labels a f_r1 + c f_r2 + b f_m,
+with the two gears named apart.
 """
 
 from __future__ import annotations
@@ -40,6 +43,7 @@ DETRENDS = ("mean", "linear", "none")
 MIN_SAMPLES = 4
 MAX_A = 40  # largest |a| in a label a f_r + b f_m
 MAX_B = 6  # largest |b|
+MAX_C = 10  # largest |c| in a f_r1 + c f_r2 + b f_m (driven gear of an unequal pair)
 LINE_BINS = 2  # bins either side of a peak that hold a line's power
 BROAD_BAND = "broad band"  # the label of a peak of a continuous band (no combination tone)
 
@@ -62,6 +66,8 @@ class Spectrum:
     frequency : (m,) bin frequencies j / (N dt) (Hz, or cycles per unit time).
     amplitude : (m,) amplitudes, in the units of the signal (see module docstring).
     f_r, f_m : rotational and mesh frequency used to label peaks (optional).
+    f_r2 : rotational frequency of the driven gear, given only when it differs from
+        f_r (z1 != z2); labels then name the gears apart (f_r1, f_r2).
     window : the window applied ("rect" or "hann").
     """
 
@@ -71,6 +77,7 @@ class Spectrum:
     f_m: float | None = None
     window: str = "rect"
     units: str = "Hz"
+    f_r2: float | None = None
 
     @property
     def df(self) -> float:
@@ -103,6 +110,9 @@ class Spectrum:
         over the record (as in chaotic motion), peaks in a bin next to its
         frequency. Among several, the smallest |a| + |b| wins, then the smallest
         |b|, then the nearest. A base that is not known takes coefficient 0 only.
+        With f_r2 (an unequal pair) the labels are a f_r1 + c f_r2 + b f_m
+        (|c| <= 10), the tolerance uses the smaller rotational frequency, and
+        the smallest |a| + |b| + |c| wins, then the smallest |b|, then |c|.
         A peak of a continuous band (chaotic motion) is no line: labelled
         "broad band" when the two bins either side of it hold less than half
         the power within half a base frequency of it.
@@ -118,6 +128,8 @@ class Spectrum:
         if top <= 0.0:
             return []
         base = self.f_r if self.f_r is not None else self.f_m
+        if self.f_r2 is not None and base:
+            base = min(base, self.f_r2)
         half = int(math.floor(0.5 * base / self.df)) if base and amp.size > 1 else 0
         idx, _ = find_peaks(amp, height=rel_height * top, distance=half + 1)
         idx = idx[np.argsort(-amp[idx], kind="stable")][:n]
@@ -144,15 +156,22 @@ class Spectrum:
         fm = self.f_m or 0.0
         a = np.arange(-MAX_A, MAX_A + 1) if self.f_r is not None else np.zeros(1, dtype=int)
         b = np.arange(-MAX_B, MAX_B + 1) if self.f_m is not None else np.zeros(1, dtype=int)
-        A, B = (m.ravel() for m in np.meshgrid(a, b))
-        dist = np.abs(A * fr + B * fm - f)
-        tol = max(self.df, 0.01 * (fr if self.f_r is not None else fm)) * (1.0 + 1e-9)
-        ok = (dist <= tol) & ((A != 0) | (B != 0))
+        fr2 = self.f_r2 or 0.0
+        c = np.arange(-MAX_C, MAX_C + 1) if self.f_r2 is not None else np.zeros(1, dtype=int)
+        A, B, C = (m.ravel() for m in np.meshgrid(a, b, c))
+        dist = np.abs(A * fr + B * fm + C * fr2 - f)
+        small = fr if self.f_r is not None else fm
+        if self.f_r2 is not None:
+            small = min(small, fr2)
+        tol = max(self.df, 0.01 * small) * (1.0 + 1e-9)
+        ok = (dist <= tol) & ((A != 0) | (B != 0) | (C != 0))
         if not ok.any():
             return ""
-        A, B, dist = A[ok], B[ok], dist[ok]
-        best = np.lexsort((dist, np.abs(B), np.abs(A) + np.abs(B)))[0]
-        return combination_label(int(A[best]), int(B[best]))
+        A, B, C, dist = A[ok], B[ok], C[ok], dist[ok]
+        best = np.lexsort((dist, np.abs(C), np.abs(B), np.abs(A) + np.abs(B) + np.abs(C)))[0]
+        if self.f_r2 is None:
+            return combination_label(int(A[best]), int(B[best]))
+        return _terms_label([(int(B[best]), "f_m"), (int(A[best]), "f_r1"), (int(C[best]), "f_r2")])
 
     def to_xarray(self):
         """An `xarray.DataArray` of the amplitude over `frequency` (f_r, f_m, window in attrs)."""
@@ -161,7 +180,7 @@ class Spectrum:
         da = xr.DataArray(self.amplitude, coords={"frequency": self.frequency}, dims="frequency", name="amplitude")
         da["frequency"].attrs["units"] = self.units
         da.attrs["window"] = self.window
-        for k in ("f_r", "f_m"):
+        for k in ("f_r", "f_m", "f_r2"):
             if getattr(self, k) is not None:
                 da.attrs[k] = float(getattr(self, k))
         return da
@@ -169,7 +188,13 @@ class Spectrum:
 
 def combination_label(a: int, b: int) -> str:
     """Text of a f_r + b f_m, positive term first: "f_m", "2f_m - f_r", "3f_r - f_m"."""
-    terms = [(c, name) for c, name in ((b, "f_m"), (a, "f_r")) if c != 0]
+    return _terms_label([(b, "f_m"), (a, "f_r")])
+
+
+def _terms_label(pairs: list[tuple[int, str]]) -> str:
+    """Text of sum c_i name_i over the non-zero c_i, in the given order but with a
+    positive term first."""
+    terms = [(c, name) for c, name in pairs if c != 0]
     terms.sort(key=lambda t: t[0] < 0)  # stable: f_m first unless it is negative
     out = ""
     for i, (c, name) in enumerate(terms):
@@ -190,6 +215,7 @@ def amplitude_spectrum(
     f_r: float | None = None,
     f_m: float | None = None,
     units: str = "Hz",
+    f_r2: float | None = None,
 ) -> Spectrum:
     """Single-sided amplitude spectrum of `signal` sampled every `dt` (see module docstring).
     `units` names the frequency unit (Hz; cycles per time unit for dimensionless models).
@@ -202,6 +228,7 @@ def amplitude_spectrum(
     window : None or "rect" (none), or "hann" (periodic, coherent-gain corrected).
     detrend : "mean" (default), "linear" or None/"none", applied before the window.
     f_r, f_m : rotational and mesh frequency (Hz) stored for `Spectrum.peaks` labels.
+    f_r2 : rotational frequency of the driven gear (Hz), only when it differs from f_r.
     """
     x = np.asarray(signal, dtype=float)
     if x.ndim != 1:
@@ -211,7 +238,7 @@ def amplitude_spectrum(
     if not np.all(np.isfinite(x)):
         raise ParameterError("invalid argument 'signal': all values must be finite")
     _check_positive("dt", dt)
-    for name, v in (("f_r", f_r), ("f_m", f_m)):
+    for name, v in (("f_r", f_r), ("f_m", f_m), ("f_r2", f_r2)):
         if v is not None:
             _check_positive(name, v)
     win = "rect" if window is None else window
@@ -241,6 +268,7 @@ def amplitude_spectrum(
         f_r=None if f_r is None else float(f_r),
         f_m=None if f_m is None else float(f_m),
         window=win,
+        f_r2=None if f_r2 is None else float(f_r2),
     )
 
 
@@ -285,7 +313,17 @@ def spectrum(
         if f_m is None and getattr(params, "omega", None) is not None:
             f_m = params.omega / (2.0 * math.pi)
     units = "1/time unit" if getattr(params, "model", "") == "sdof" else "Hz"
-    return amplitude_spectrum(x, dt, window=window, detrend=detrend, f_r=f_r, f_m=f_m, units=units)
+    return amplitude_spectrum(x, dt, window=window, detrend=detrend, f_r=f_r, f_m=f_m, units=units,
+                              f_r2=driven_frequency(params))
+
+
+def driven_frequency(params: Any) -> float | None:
+    """Rotational frequency f_r2 = f_r z1 / z2 of the driven gear (Hz) when it differs
+    from the driver's (z1 != z2), else None (one f_r names both gears)."""
+    z1, z2, f_r = (getattr(params, k, None) for k in ("z1", "z2", "f_r"))
+    if z1 is None or z2 is None or f_r is None or z1 == z2:
+        return None
+    return float(f_r) * z1 / z2
 
 
 def _is_real(v: Any) -> bool:
@@ -297,4 +335,4 @@ def _check_positive(name: str, v: Any) -> None:
         raise ParameterError(f"invalid argument '{name}' = {v!r}: allowed a finite number > 0")
 
 
-__all__ = ["Spectrum", "Peak", "amplitude_spectrum", "spectrum", "combination_label", "BROAD_BAND"]
+__all__ = ["Spectrum", "Peak", "amplitude_spectrum", "spectrum", "combination_label", "driven_frequency", "BROAD_BAND"]
