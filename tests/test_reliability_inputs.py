@@ -51,6 +51,14 @@ CLI_CASES = [
     (["simulate", "--revolutions", "1", "--plot", "afile/figs"], "--plot 'afile/figs'"),
     (["analyze", "--out", "afile/an"], "--out 'afile/an'"),
     (["sweep", "--param", "foo", "--range", "0:1e-5:2", "--out", "s.zarr"], "sweepable parameters of the model 'gear8' are"),
+    # sweep checks its integrator settings by the rules of simulate/analyze, naming the option, before any store
+    (["sweep", "--param", "er", "--range", "0:1e-5:2", "--transient", "1", "--samples", "4", "--out", "s.zarr", "--rtol", "0"], "'rtol' (--rtol) = 0.0: allowed a finite number >= 1e-14"),
+    (["sweep", "--param", "er", "--range", "0:1e-5:2", "--transient", "1", "--samples", "4", "--out", "s.zarr", "--rtol", "2"], "'rtol' (--rtol) = 2.0"),
+    (["sweep", "--param", "er", "--range", "0:1e-5:2", "--transient", "1", "--samples", "4", "--out", "s.zarr", "--rtol", "1e-15"], "'rtol' (--rtol) = 1e-15"),
+    (["sweep", "--param", "er", "--range", "0:1e-5:2", "--transient", "1", "--samples", "4", "--out", "s.zarr", "--transient=-1"], "'transient_revolutions' (--transient) = -1.0"),
+    (["sweep", "--param", "er", "--range", "0:1e-5:2", "--transient", "1", "--samples", "4", "--out", "s.zarr", "--transient-rtol", "2"], "'transient_rtol' (--transient-rtol) = 2.0"),
+    (["sweep", "--param", "er", "--range", "0:1e-5:2", "--transient", "1", "--samples", "4", "--out", "s.zarr", "--samples", "1"], "'samples' (--samples) = 1"),
+    (["sweep", "--param", "er", "--range", "0:1e-5:2", "--transient", "1", "--samples", "4", "--out", "s.zarr", "--method", "rk4", "--steps-per-mesh", "0"], "'steps_per_mesh' (--steps-per-mesh) = 0"),
 ]
 
 
@@ -64,6 +72,21 @@ def test_cli_refuses_before_any_work(tmp_path, monkeypatch, capsys, args, fragme
     assert fragment in err and err.count("\n") == 1
     assert out == ""  # nothing was simulated
     assert sorted(os.listdir(tmp_path)) == before  # no folder or file created
+
+
+@pytest.mark.parametrize("kwargs,fragment", [
+    (dict(rtol=0), "'rtol' (--rtol) = 0"), (dict(rtol=1e-15), "'rtol' (--rtol) = 1e-15"),
+    (dict(transient_revolutions=-1), "'transient_revolutions' (--transient) = -1"),
+    (dict(samples=1), "'samples' (--samples) = 1"), (dict(transient_rtol=0.0), "'transient_rtol' (--transient-rtol)"),
+    (dict(lyapunov=True, lyapunov_periods=3), "'lyapunov_periods' (--lyapunov-periods) = 3"),
+])
+def test_sweep_arguments_are_checked_before_any_store(tmp_path, preset, kwargs, fragment):
+    store = tmp_path / "s.zarr"
+    kwargs = {"transient_revolutions": 1, "samples": 4, **kwargs}
+    with pytest.raises(ParameterError) as e:
+        geardyn.sweep(preset, "er", [0.0, 1e-5], store=store, **kwargs)
+    assert fragment in str(e.value)
+    assert not store.exists() and os.listdir(tmp_path) == []
 
 
 def test_cli_user_error_is_one_line_without_traceback(tmp_path):

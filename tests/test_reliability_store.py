@@ -433,7 +433,7 @@ def test_failed_points_report_their_reasons_and_are_retried_on_resume(tmp_path, 
 @pytest.mark.parametrize("kw,fragment", [
     (dict(chunk_size=-1), "'chunk_size' = -1"),
     (dict(chunk_size=0), "'chunk_size' = 0"),
-    (dict(series_per_mesh=0), "'series_per_mesh' = 0"),
+    (dict(series_per_mesh=0), "'series_per_mesh' (--series-per-mesh) = 0"),
     (dict(max_order=-1), "'max_order' = -1"),
     (dict(workers=0), "'workers' (--workers) = 0"),
     (dict(workers=100000), "allowed an integer from 1 to"),

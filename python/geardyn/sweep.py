@@ -24,7 +24,8 @@ from .classify import classify
 from .errors import Interrupted, ParameterError
 from .params import GearParams, SdofParams
 from .progress import Progress
-from .simulate import check_method, model_info
+from .analysis import PERIODS, SAMPLES, SERIES_PER_MESH
+from .simulate import RTOL, STEPS_PER_MESH, TRANSIENT, check_method, model_info
 from .spectrum import amplitude_spectrum
 
 #: Parameter aliases: "T_r" is the paper's load fluctuation, Tdr = Tlr = T_r.
@@ -221,6 +222,16 @@ def check_memory(p, spec: SweepSpec, n_points: int) -> None:
             "--samples or channels (--coords), or a smaller max_order / spectrum=False")
 
 
+def _option(rule, name: str, value, option: str | None = None):
+    """`value` checked by the same rule as simulate/analyze; the error names the
+    argument and its command-line option."""
+    try:
+        return rule.check(name, value)
+    except ParameterError as e:
+        opt = option or "--" + name.replace("_", "-")
+        raise ParameterError(str(e).replace(f"'{name}'", f"'{name}' ({opt})", 1)) from None
+
+
 def make_spec(p, param, values, *, transient_revolutions: float = 200.0, samples: int = 100,
               coords: Sequence[str] = ("y1",), spectrum: bool = True, lyapunov: bool = False, lyapunov_periods: int = 50,
               follow: bool = False, method: str = "dop853", rtol: float = 1e-9, steps_per_mesh: int = 200,
@@ -238,14 +249,18 @@ def make_spec(p, param, values, *, transient_revolutions: float = 200.0, samples
         raise ParameterError("follow=True needs a one-parameter sweep")
     if section not in ("excitation", "mesh"):
         raise ParameterError(f"invalid argument 'section' = {section!r}: allowed 'excitation', 'mesh'")
-    if not (isinstance(samples, int) and samples >= 2):
-        raise ParameterError(f"invalid argument 'samples' = {samples!r}: allowed an integer >= 2")
+    samples = _option(SAMPLES, "samples", samples)
+    transient_revolutions = _option(TRANSIENT, "transient_revolutions", transient_revolutions, "--transient")
+    steps_per_mesh = _option(STEPS_PER_MESH, "steps_per_mesh", steps_per_mesh)
+    series_per_mesh = _option(SERIES_PER_MESH, "series_per_mesh", series_per_mesh)
+    if lyapunov:
+        lyapunov_periods = _option(PERIODS, "lyapunov_periods", lyapunov_periods)
+    if method == "dop853":
+        rtol = _option(RTOL, "rtol", rtol)
     if transient_rtol == "auto":
         transient_rtol = max(rtol, 1e-6)
-    if transient_rtol is not None and not (isinstance(transient_rtol, (int, float)) and 1e-15 <= transient_rtol < 1):
-        raise ParameterError(f"invalid argument 'transient_rtol' = {transient_rtol!r}: allowed 1e-15 <= value < 1")
-    if not (_is_int(series_per_mesh) and series_per_mesh >= 1):
-        raise ParameterError(f"invalid argument 'series_per_mesh' = {series_per_mesh!r}: allowed an integer >= 1")
+    elif transient_rtol is not None:
+        transient_rtol = _option(RTOL, "transient_rtol", transient_rtol)
     if max_order is not None and not (isinstance(max_order, (int, float, np.number)) and not isinstance(max_order, bool)
                                       and math.isfinite(max_order) and max_order >= 0):
         raise ParameterError(f"invalid argument 'max_order' = {max_order!r}: allowed a finite number >= 0 (orders of f_r)")
