@@ -171,6 +171,26 @@ def test_reproduce_out_refuses_files_it_did_not_write(tmp_path):
     assert (d / "report.md").read_text() == "my report" and not (d / "data").exists()
 
 
+def test_reproduce_out_dot_and_its_parents_are_refused(tmp_path, capsys, monkeypatch):
+    work = tmp_path / "work"
+    work.mkdir()
+    monkeypatch.chdir(work)
+    (work / "thesis.txt").write_text("x")
+    for out in (".", str(work), str(tmp_path)):
+        rc = main(["reproduce", "--quick", "--quiet", "--out", out])
+        one_line_error(capsys, rc, "current folder")
+    assert sorted(os.listdir(work)) == ["thesis.txt"]
+
+
+def test_reproduce_into_a_foreign_folder_is_refused(tmp_path, capsys):
+    d = tmp_path / "rp"
+    d.mkdir()
+    (d / "thesis.txt").write_text("x")
+    rc = main(["reproduce", "--quick", "--quiet", "--out", str(d)])
+    one_line_error(capsys, rc, "not a geardyn reproduction: choose an empty or new folder")
+    assert tree(d) == {"thesis.txt": b"x"}
+
+
 # -- item 2: the store proves what it holds -----------------------------------------------------
 VARS = ("poincare", "rms", "contact_losses", "motion", "final_state", "error", "done")
 

@@ -34,6 +34,7 @@ def reproduce(out: str | Path = "reproduction", *, quick: bool = True, workers: 
     sizes = sizes or (QUICK if quick else FULL)
     files = {f"{st.fig}.png": "figure" for st in STUDIES}
     files.update({"sensitivity.png": "figure", "report.md": "report", "report.html": "report", "verdicts.json": "verdicts"})
+    check_reproduction_folder(out, files)
     # reproduce's own figures and report are redrawn from the kept data: replacing them is its resume
     out = make_folder(check_files_in(out, files, overwrite=True))
     t0 = time.perf_counter()
@@ -65,6 +66,24 @@ def reproduce(out: str | Path = "reproduction", *, quick: bool = True, workers: 
     ht = write_html(out, verdicts, figures, results["sensitivity"], info, consistency)
     write_text(out / "verdicts.json", json.dumps([v.to_dict() for v in verdicts], indent=2, default=str))
     return {"verdicts": verdicts, "report_md": md, "report_html": ht, "figures": figures}
+
+
+def check_reproduction_folder(out: str | Path, files: dict[str, str], option: str = "--out") -> None:
+    """Refuses, before anything is written, the current folder (or one above it) and
+    a non-empty folder that holds no earlier reproduction (none of its `data`
+    folder or the files in `files`): reproduce writes only into a new, an empty or
+    its own folder."""
+    from ..atomic import OutputExists, refuse_cwd
+
+    refuse_cwd(out, "reproduction", option)
+    p = Path(out)
+    if not p.is_dir() or not any(p.iterdir()):
+        return
+    if (p / "data").is_dir() or any((p / name).exists() for name in files):
+        return  # an earlier reproduction: resumed (its files are checked one by one)
+    n = sum(1 for _ in p.iterdir())
+    raise OutputExists(f"{option} '{out}' is a folder with {n} entr{'y' if n == 1 else 'ies'} that is not a geardyn "
+                       "reproduction: choose an empty or new folder")
 
 
 __all__ = ["reproduce", "Sizes", "QUICK", "FULL", "TEST", "CLAIMS"]
