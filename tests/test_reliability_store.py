@@ -566,6 +566,26 @@ def test_dask_cluster_lost_mid_sweep(tmp_path, monkeypatch, capsys, event):
         cluster.wait()
 
 
+@pytest.mark.parametrize("address,fragment", [
+    ("bogus", "invalid argument 'dask' (--dask) = 'bogus': allowed"),
+    ("local:0", "invalid argument 'dask' (--dask) = 'local:0'"),
+    ("tcp://127.0.0.1:1", "cannot reach the Dask scheduler at tcp://127.0.0.1:1 (--dask)"),
+])
+def test_a_bad_dask_address_is_refused_before_the_store_exists(tmp_path, capsys, address, fragment):
+    pytest.importorskip("distributed")
+    store = tmp_path / "x.zarr"
+    rc = main(["sweep", *TINY, "--dask", address, "--dask-timeout", "1", "--out", str(store)])
+    one_line_error(capsys, rc, fragment)
+    assert os.listdir(tmp_path) == []
+    # a partial store to resume is left exactly as it was
+    tiny(store=store, chunk_size=2)
+    mark_undone(store, 2)
+    before = tree(store)
+    rc = main(["sweep", *TINY, "--dask", address, "--dask-timeout", "1", "--out", str(store), "--resume"])
+    one_line_error(capsys, rc, fragment)
+    assert tree(store) == before
+
+
 def test_reproduce_verifies_its_stores_and_recomputes_damage(tmp_path, caplog):
     import dataclasses
 

@@ -326,9 +326,11 @@ def sweep(
         it was made with other settings).
     follow : continuation: each value starts from the previous final state, swept up
         then down (dimension `branch`), so hysteresis and jumps show.
-    dask : a dask.distributed Client, a scheduler address "tcp://HOST:PORT" or "local:N".
+    dask : a dask.distributed Client, a scheduler address "tcp://HOST:PORT", a scheduler
+        file (JSON) or "local:N"; checked and connected before the store is created.
     dask_timeout : seconds without any Dask worker before the sweep gives up (its
-        finished chunks stay in the store; resume later).
+        finished chunks stay in the store; resume later); also the wait for the
+        scheduler to answer (at most 30 s).
     method, rtol, steps_per_mesh : integrator ("dop853" or "rk4") and its settings.
     series_per_mesh : series samples per mesh period for spectra (a divisor of steps_per_mesh for RK4).
     section : "excitation" (default, period T) or "mesh" (period T_m).
@@ -364,15 +366,31 @@ def sweep(
     if not (isinstance(dask_timeout, (int, float)) and not isinstance(dask_timeout, bool) and dask_timeout > 0):
         raise ParameterError(f"invalid argument 'dask_timeout' (--dask-timeout) = {dask_timeout!r}: allowed a number "
                              "of seconds > 0")
+    if dask is not None:
+        from .sweep_dask import check_address
+
+        if follow:
+            raise ParameterError("follow=True is sequential and cannot be distributed; run it locally")
+        check_address(dask)
     check_memory(p, spec, len(points))
-    target = sweep_store.Target(p, spec, points, chunk, store, resume, overwrite)
+    conn = None
+    if dask is not None:  # connected before the store exists: an unreachable scheduler leaves nothing behind
+        from .sweep_dask import close, connect
+
+        conn = connect(dask, timeout=min(30.0, dask_timeout))
+    try:
+        target = sweep_store.Target(p, spec, points, chunk, store, resume, overwrite)
+    except BaseException:
+        if conn is not None:
+            close(*conn)
+        raise
     bar = Progress(len(points), label="sweep", enabled=progress)
     bar.skip(target.n_done())
     try:
-        if dask is not None:
+        if conn is not None:
             from .sweep_dask import run_dask
 
-            run_dask(dask, p, spec, target, bar, lost_workers_timeout=dask_timeout)
+            run_dask(conn[0], p, spec, target, bar, lost_workers_timeout=dask_timeout)
         elif follow:
             _run_follow(p, spec, target, bar)
         else:
@@ -386,6 +404,8 @@ def sweep(
         raise err from None
     finally:
         target.close()
+        if conn is not None:
+            close(*conn)
     return drift.checked_sweep(p, spec, target.result())
 
 

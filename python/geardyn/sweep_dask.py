@@ -8,36 +8,68 @@ local run: every point is integrated on its own.
 
 from __future__ import annotations
 
+import os
+import re
 from typing import Any
 
+from ._rules import show
 from .errors import GeardynError, ParameterError
 
 
-def connect(dask: Any):
-    """(client, cluster or None, whether geardyn opened the client) from a Client,
-    "tcp://HOST:PORT" or "local:N" (a LocalCluster of N worker processes)."""
+ALLOWED = "a Client, 'local:N' (N >= 1 worker processes), 'tcp://HOST:PORT' or a scheduler file (JSON)"
+
+
+def check_address(dask: Any) -> None:
+    """Refuses, before any work, a `dask` value that is none of the allowed forms."""
     try:
-        from distributed import Client, LocalCluster
+        from distributed import Client
     except ImportError:  # pragma: no cover - depends on the extra
         raise GeardynError("Dask is not installed: pip install 'geardyn[distributed]'") from None
     if isinstance(dask, Client):
+        return
+    if isinstance(dask, str):
+        if dask.startswith("local:"):
+            n = dask.split(":", 1)[1]
+            if n.isdigit() and int(n) >= 1:
+                return
+        elif re.fullmatch(r"[a-z]+://[^\s/:]+(:\d+)?/?", dask):
+            return
+        elif os.path.isfile(dask):
+            return
+    raise ParameterError(f"invalid argument 'dask' (--dask) = {show(dask)}: allowed {ALLOWED}")
+
+
+def connect(dask: Any, timeout: float = 30.0):
+    """(client, cluster or None, whether geardyn opened the client) from a Client,
+    "tcp://HOST:PORT", a scheduler file or "local:N" (a LocalCluster of N worker
+    processes). A scheduler that does not answer within `timeout` seconds is a
+    GeardynError."""
+    check_address(dask)
+    from distributed import Client, LocalCluster
+
+    if isinstance(dask, Client):
         return dask, None, False
-    if isinstance(dask, str) and dask.startswith("local:"):
-        try:
-            n = int(dask.split(":", 1)[1])
-        except ValueError:
-            n = 0
-        if n < 1:
-            raise ParameterError(f"invalid Dask address {dask!r}: allowed 'local:N' with N >= 1, or 'tcp://HOST:PORT'")
-        cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None,
-                               host="127.0.0.1")
+    if dask.startswith("local:"):
+        cluster = LocalCluster(n_workers=int(dask.split(":", 1)[1]), threads_per_worker=1, processes=True,
+                               dashboard_address=None, host="127.0.0.1")
         return Client(cluster), cluster, True
-    if isinstance(dask, str) and "://" in dask:
+    try:
+        if "://" in dask:
+            return Client(dask, timeout=timeout), None, True
+        return Client(scheduler_file=dask, timeout=timeout), None, True
+    except (OSError, TimeoutError, ValueError, KeyError) as e:
+        raise GeardynError(f"cannot reach the Dask scheduler at {dask} (--dask): {e}") from None
+
+
+def close(client, cluster, owned: bool) -> None:
+    """Closes what `connect` opened (a Client passed in is left open)."""
+    if owned:
         try:
-            return Client(dask, timeout=30), None, True
-        except OSError as e:
-            raise GeardynError(f"cannot reach the Dask scheduler at {dask}: {e}") from None
-    raise ParameterError(f"invalid Dask address {dask!r}: allowed a Client, 'tcp://HOST:PORT' or 'local:N'")
+            client.close(timeout=5)
+        except Exception:  # a client whose scheduler is gone cannot close cleanly
+            pass
+    if cluster is not None:
+        cluster.close()
 
 
 class DaskLost(GeardynError):
@@ -131,10 +163,4 @@ def _run(dask, p, spec, target, bar, lost_workers_timeout) -> None:
                 raise _lost(f"the Dask cluster at {address} has had no worker for {lost_workers_timeout:g} s "
                             "(--dask-timeout)", target, bar)
     finally:
-        if owned:
-            try:
-                client.close(timeout=5)
-            except Exception:  # a client whose scheduler is gone cannot close cleanly
-                pass
-        if cluster is not None:
-            cluster.close()
+        close(client, cluster, owned)

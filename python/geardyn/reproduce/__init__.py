@@ -35,6 +35,10 @@ def reproduce(out: str | Path = "reproduction", *, quick: bool = True, workers: 
     files = {f"{st.fig}.png": "figure" for st in STUDIES}
     files.update({"sensitivity.png": "figure", "report.md": "report", "report.html": "report", "verdicts.json": "verdicts"})
     check_reproduction_folder(out, files)
+    if dask is not None:  # a bad address is refused before any folder or store exists
+        from ..sweep_dask import check_address
+
+        check_address(dask)
     # reproduce's own figures and report are redrawn from the kept data: replacing them is its resume
     out = make_folder(check_files_in(out, files, overwrite=True))
     t0 = time.perf_counter()
