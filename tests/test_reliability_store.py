@@ -83,7 +83,7 @@ def test_finished_store_is_replaced_only_with_overwrite(tmp_path, capsys):
     # another range onto the same store: refused without --overwrite, replaced with it
     other = [a if a != "0.8:0.9:4" else "0.8:0.9:3" for a in TINY]
     rc = main(["sweep", *other, "--out", str(store), "--resume"])
-    one_line_error(capsys, rc, "other parameters or sweep settings")
+    one_line_error(capsys, rc, "other settings: 'values' (--range) stored 4 values 0.8 ... 0.9, requested 3 values 0.8 ... 0.9")
     assert main(["sweep", *other, "--out", str(store), "--overwrite"]) == 0
     assert open_sweep(store).sizes["omega"] == 3
 
@@ -298,6 +298,48 @@ def test_verify_reports_an_intact_partial_store(finished, capsys):
     assert main(["verify", str(store)]) == 0
     out = capsys.readouterr().out
     assert "intact; 2 of 4 points done" in out
+
+
+def test_verify_counts_in_the_singular_and_plural(tmp_path, capsys):
+    one = tmp_path / "one.zarr"
+    tiny(store=one, chunk_size=4)
+    assert main(["verify", str(one)]) == 0
+    out = capsys.readouterr().out
+    assert "x 1 chunk of 4 points checked)" in out and "1 chunks" not in out, out
+    two = tmp_path / "two.zarr"
+    sweep(geardyn.presets.kahraman_singh1991(), "omega", [0.8], store=two, **TINY_KW)
+    assert main(["verify", str(two)]) == 0
+    out = capsys.readouterr().out
+    from geardyn.verify import DATA_VARS
+
+    assert f"1 of 1 point done ({len(DATA_VARS)} variables x 1 chunk of 1 point checked)" in out, out
+
+
+def test_ctrl_c_says_resume_in_the_words_of_the_caller(tmp_path, monkeypatch, capsys):
+    sw = importlib.import_module("geardyn.sweep")
+
+    def interrupted(*a, **k):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(sw, "run_chunk", interrupted)
+    with pytest.raises(geardyn.errors.Interrupted) as e:
+        tiny(store=tmp_path / "p.zarr")
+    assert "continue with resume=True" in str(e.value) and "--resume" not in str(e.value)
+    assert main(["sweep", *TINY, "--out", str(tmp_path / "c.zarr")]) == 130
+    err = capsys.readouterr().err
+    assert "continue with --resume" in err and "resume=True" not in err and err.count("\n") == 1, err
+
+
+def test_a_resume_with_other_settings_names_what_differs(tmp_path, capsys):
+    store = tmp_path / "L.zarr"
+    assert main(["sweep", *TINY, "--out", str(store)]) == 0
+    other = [a if a != "4" else "5" for a in TINY]  # --samples 5
+    rc = main(["sweep", *other, "--rtol", "1e-8", "--out", str(store), "--resume"])
+    err = one_line_error(capsys, rc, "cannot resume")
+    assert "'samples' (--samples) stored 4, requested 5" in err and "'rtol' (--rtol) stored 1e-09, requested 1e-08" in err
+    rc = main(["sweep", *TINY, "--set", "zeta=0.07", "--out", str(store), "--resume"])
+    err = one_line_error(capsys, rc, "parameter 'zeta' stored 0.05, requested 0.07")
+    assert "--overwrite" in err
 
 
 # -- item 3: one writer per store -------------------------------------------------------------

@@ -474,13 +474,13 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         return args.func(args)
     except Interrupted as e:
-        print(f"geardyn: {e}", file=sys.stderr)
+        print(f"geardyn: {getattr(e, 'cli_message', e)}", file=sys.stderr)
         return 130
     except IntegrationError as e:
         print(f"geardyn: integration failed: {e}", file=sys.stderr)
         return 3
-    except (GeardynError, ValueError) as e:
-        print(f"geardyn: error: {e}", file=sys.stderr)
+    except (GeardynError, ValueError) as e:  # cli_message: the wording of an error for the command line
+        print(f"geardyn: error: {getattr(e, 'cli_message', e)}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         print("geardyn: interrupted", file=sys.stderr)

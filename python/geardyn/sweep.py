@@ -398,8 +398,10 @@ def sweep(
                 target.write(a, run_chunk(p, spec, points[a:b], threads=workers))
                 bar.update(b - a)
     except KeyboardInterrupt:
-        where = f"; finished points are in {store}, continue with resume=True (CLI: --resume)" if store else ""
-        err = Interrupted(f"sweep interrupted after {bar.done}/{len(points)} points{where}")
+        head = f"sweep interrupted after {bar.done}/{len(points)} points"
+        where = f"; finished points are in {store}, continue with " if store else ""
+        err = Interrupted(head + (where + "resume=True" if store else ""))
+        err.cli_message = head + (where + "--resume" if store else "")  # the command line's own wording
         err.done, err.total = bar.done, len(points)
         raise err from None
     finally:

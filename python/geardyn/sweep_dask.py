@@ -81,9 +81,13 @@ POLL_S = 0.5
 
 
 def _lost(msg: str, target, bar) -> DaskLost:
-    kept = (f"; the {bar.done} finished points are kept in {target.store}: continue with --resume "
-            "(Python: resume=True)") if target.store else "; nothing was stored (no store given)"
-    return DaskLost(f"{msg} after {bar.done}/{len(target.points)} points{kept}")
+    head = f"{msg} after {bar.done}/{len(target.points)} points"
+    if not target.store:
+        return DaskLost(f"{head}; nothing was stored (no store given)")
+    kept = f"{head}; the {bar.done} finished points are kept in {target.store}: continue with "
+    err = DaskLost(kept + "resume=True")
+    err.cli_message = kept + "--resume"  # the command line's own wording
+    return err
 
 
 def _n_workers(client) -> int:

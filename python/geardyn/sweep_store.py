@@ -62,6 +62,22 @@ def _points_text(a: int, b: int) -> str:
     return f"points {a}-{b - 1}"
 
 
+def _values(values) -> str:
+    """Swept values in short: "4 values 0.8 ... 0.9" per swept parameter."""
+    try:
+        return " x ".join(f"{len(v)} values {v[0]:g} ... {v[-1]:g}" if len(v) > 1 else f"1 value {v[0]:g}" for v in values)
+    except (TypeError, IndexError, ValueError):
+        return repr(values)[:60]
+
+
+#: Command-line options of the sweep settings a store records.
+SETTING_OPTIONS = {"params": "--param", "values": "--range", "transient_revolutions": "--transient",
+                   "samples": "--samples", "coords": "--coords", "lyapunov": "--lyapunov",
+                   "lyapunov_periods": "--lyapunov-periods", "follow": "--follow", "method": "--method",
+                   "rtol": "--rtol", "steps_per_mesh": "--steps-per-mesh", "series_per_mesh": "--series-per-mesh",
+                   "transient_rtol": "--transient-rtol"}
+
+
 class Target:
     """In-memory results of a sweep plus their optional Zarr store."""
 
@@ -150,7 +166,7 @@ class Target:
                     log.warning(f"{e}: recomputing it (overwrite)")
             if not overwrite:
                 raise ParameterError(
-                    f"cannot resume '{self.store}': it was made with other parameters or sweep settings "
+                    f"cannot resume '{self.store}': it was made with other settings: {self._differences(path)} "
                     "(use a new store, or replace it with --overwrite)"
                 )
         hint = ""
@@ -271,6 +287,31 @@ class Target:
     def _matches(self, path: Path) -> bool:
         attrs = json.loads((path / "zarr.json").read_text()).get("attributes", {})
         return attrs.get("spec_json") == self.attrs["spec_json"] and attrs.get("params_toml") == self.attrs["params_toml"]
+
+    def _differences(self, path: Path, most: int = 3) -> str:
+        """The settings in which the store at `path` differs from this sweep:
+        "NAME stored V, requested W; ..." (at most `most`, then a count)."""
+        import tomllib
+
+        from ._rules import show
+
+        attrs = json.loads((path / "zarr.json").read_text()).get("attributes", {})
+        diffs = []
+        for what, stored, asked in (("", attrs.get("spec_json"), self.attrs["spec_json"]),
+                                    ("parameter ", attrs.get("params_toml"), self.attrs["params_toml"])):
+            try:
+                old = json.loads(stored) if what == "" else tomllib.loads(stored)
+            except (TypeError, ValueError):
+                diffs.append(f"{what or 'sweep '}settings unreadable in the store")
+                continue
+            new = json.loads(asked) if what == "" else tomllib.loads(asked)
+            for key in sorted(set(old) | set(new)):
+                if old.get(key) != new.get(key):
+                    name = f"{what}'{key}'" + (f" ({SETTING_OPTIONS[key]})" if what == "" and key in SETTING_OPTIONS else "")
+                    shown = _values if what == "" and key == "values" else (lambda v: show(v, 60))
+                    diffs.append(f"{name} stored {shown(old.get(key))}, requested {shown(new.get(key))}")
+        more = f"; and {len(diffs) - most} more" if len(diffs) > most else ""
+        return "; ".join(diffs[:most]) + more if diffs else "its recorded settings differ"
 
     def _load(self) -> None:
         """Reads the verified chunks of the store; damaged ones are named and recomputed,

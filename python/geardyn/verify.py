@@ -31,6 +31,11 @@ DATA_VARS = ("poincare", "amplitude", "minimum", "maximum", "rms", "contact_loss
              "mean_speed_rpm", "error", "done")
 
 
+def _count(n: int, noun: str) -> str:
+    """"1 chunk", "2 chunks"."""
+    return f"{n} {noun}" if n == 1 else f"{n} {noun}s"
+
+
 class StoreDamaged(GeardynError, ValueError):
     """A sweep store has damaged or missing chunks (or metadata)."""
 
@@ -75,10 +80,11 @@ class VerifyReport:
 
     def summary(self) -> str:
         """One line: state of the store."""
-        state = "intact" if self.ok else f"DAMAGED: {len(self.damaged_chunks)} of {self.chunks} chunks"
+        state = "intact" if self.ok else f"DAMAGED: {len(self.damaged_chunks)} of {_count(self.chunks, 'chunk')}"
         failed = f", {self.failed} failed" if self.failed else ""
-        return (f"sweep store '{self.store}': {state}; {self.done} of {self.points} points done{failed} "
-                f"({len(DATA_VARS)} variables x {self.chunks} chunks of {self.chunk_size} points checked)")
+        return (f"sweep store '{self.store}': {state}; {self.done} of {_count(self.points, 'point')} done{failed} "
+                f"({_count(len(DATA_VARS), 'variable')} x {_count(self.chunks, 'chunk')} of "
+                f"{_count(min(self.chunk_size, self.points) or self.chunk_size, 'point')} checked)")
 
     def __str__(self) -> str:
         return "\n".join([self.summary()] + [f"  {p}" for p in self.problems])
