@@ -104,6 +104,10 @@ def waterfall(ds, coord: str | None = None, ax=None, *, max_lines: int = 60):
     ax.set_ylabel(S.label(model, name), labelpad=6)
     ax.set_zlabel(S.label(model, coord, "amplitude of"), labelpad=8)
     S.plain_ticks(ax, "x", "y", "z")
+    from matplotlib.ticker import MaxNLocator
+
+    ax.xaxis.set_major_locator(MaxNLocator(5))  # tick labels on a slanted axis need room
+    ax.yaxis.set_major_locator(MaxNLocator(5))
     ax.set_title("3-D frequency spectrum")
     ax.view_init(elev=28, azim=-60)
     sm = plt.cm.ScalarMappable(norm=norm, cmap=cmap)
