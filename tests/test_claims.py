@@ -111,9 +111,30 @@ def test_speed_checker_flips():
     assert verdict("578a", three([1.0, 2.0, 3.0], "rms")).verdict == REPRODUCED
     assert verdict("578a", three([1.0, 3.0, 2.0], "rms")).verdict == PARTLY
     v = verdict("578a", three([3.0, 2.0, 1.0], "rms"))
-    assert v.verdict == NOT and "does not rise from fig7 to fig5 and from fig5 to fig8" in v.evidence
+    assert v.verdict == NOT and "RMS of y1 falls with speed: 3 m at 600 r/min, 2 m at 800 r/min and 1 m at 1000 r/min" in v.evidence
     assert verdict("578b", three([8, 5, 2], "chaos")).verdict == REPRODUCED
     assert verdict("578b", three([2, 5, 8], "chaos")).verdict == NOT
+
+
+def test_speed_reason_says_what_the_values_do_with_their_speeds():
+    def chaos(counts):
+        return {f: sweep_ds("er", ER, motion=(np.arange(11) < k) * 2) for f, k in zip(("fig7", "fig5", "fig8"), counts)}
+
+    # the opposite of the claimed narrowing: the reason gives the fractions at their speeds, rising
+    v = verdict("578b", chaos([0, 6, 9]))
+    assert v.verdict == NOT
+    assert v.measured["likely_reason"] == ("the chaotic fraction rises with speed: 0 at 600 r/min, 0.545 at 800 r/min "
+                                           "and 0.818 at 1000 r/min"), v.measured["likely_reason"]
+    assert "fig7 (600 r/min): 0" in v.evidence
+    # a change of direction is told step by step
+    v = verdict("578b", chaos([2, 6, 4]))
+    assert v.verdict == PARTLY
+    assert ("0.182 at 600 r/min, 0.545 at 800 r/min and 0.364 at 1000 r/min: it rises from 600 r/min to 800 r/min "
+            "and falls from 800 r/min to 1000 r/min") in v.evidence
+    # the speed comes from the results where they carry it
+    res = chaos([0, 6, 9])
+    res["fig7"].attrs["speed_rpm"] = 650.0
+    assert "0 at 650 r/min" in verdict("578b", res).evidence
 
 
 def test_fig4_checker_flips():
@@ -147,11 +168,67 @@ def test_motion_reason_names_the_mesh_section_only_where_the_probe_supports_it()
     assert v.verdict == REPRODUCED and "Likely reason" not in v.evidence
     v = verdict("5d", {"fig5": sweep_ds("er", ER, motion=np.where(ER <= 2e-5, 2, 0)), "sensitivity": sens})
     assert v.verdict == NOT and "mesh" not in v.evidence
-    assert "chaotic motion occurs for 0 to 2e-05 m in this sweep" in v.evidence
-    assert "onset of chaos moves between 1.5e-05 and 2.5e-05 m" in v.evidence
+    assert "chaotic motion is found at 5 of 11 values of the sweep: 0 to 2e-05 m" in v.evidence
+    assert "onset of chaos in this sweep moves between 1.5e-05 and 2.5e-05 m" in v.evidence
     # a quasi-periodic claim reproduced: no reason
     assert "Likely reason" not in verdict("5b", {"fig5": sweep_ds("er", ER, motion=np.ones(11, int)),
                                                  "fig5_mesh": PROBE_MESH}).evidence
+
+
+def test_sensitivity_reason_only_for_the_sweep_the_grid_was_computed_for():
+    sens = {"study": "fig5", "speed_rpm": 800.0, "er_values": list(ER), "rows": [{"onset_er": 2e-5}, {"onset_er": 2.5e-5}]}
+    none = np.zeros(11, int)  # no chaos anywhere: 5d, 7a and 8a are not reproduced
+    res = {f: sweep_ds("er", ER, motion=none) for f in ("fig5", "fig7", "fig8")}
+    res["sensitivity"] = sens
+    assert "sensitivity study" in verdict("5d", res).evidence
+    for cid in ("7a", "8a"):  # other speeds: the 800 r/min grid says nothing about their onset
+        v = verdict(cid, res)
+        assert v.verdict == NOT and "sensitivity" not in v.evidence, v.evidence
+    # the grid's own metadata decides, not the claim id: a grid at 600 r/min explains 7a only
+    res["sensitivity"] = {k: v for k, v in sens.items() if k != "study"} | {"speed_rpm": 600.0}
+    assert "sensitivity study" in verdict("7a", res).evidence
+    assert "sensitivity" not in verdict("5d", res).evidence
+    # a grid stored without metadata is the Fig. 5 sweep's, as the reproduction computes it
+    res["sensitivity"] = {"er_values": list(ER), "rows": sens["rows"]}
+    assert "sensitivity study" in verdict("5d", res).evidence
+    assert "sensitivity" not in verdict("7a", res).evidence
+
+
+def test_where_the_motion_is_found_lists_contiguous_stretches():
+    # 9e (periodic in [560, 780] N m): periodic at 0-100 and 800-900 N m, not in between
+    motion = np.where((TR <= 100) | (TR >= 800), 0, 1)
+    v = verdict("9e", {"fig9": sweep_ds("T_r", TR, motion=motion)})
+    assert v.verdict == NOT
+    assert "periodic motion is found at 4 of 10 values of the sweep: 0 to 100 N m and 800 to 900 N m" in v.evidence
+    assert "for 0 to 900" not in v.evidence
+    # three stretches, one of them a single value; the sweep order of the data does not matter
+    motion = np.where((TR <= 100) | (TR == 500) | (TR >= 800), 0, 1)
+    ds = sweep_ds("T_r", TR[::-1], motion=motion[::-1])
+    v = verdict("9e", {"fig9": ds})
+    assert "at 5 of 10 values of the sweep: 0 to 100 N m, 500 N m and 800 to 900 N m" in v.evidence
+    # a single value
+    v = verdict("9c", {"fig9": sweep_ds("T_r", TR, motion=np.where(TR == 600, 2, 0))})
+    assert "chaotic motion is found only at 600 N m;" in v.evidence
+
+
+def test_counts_of_one_read_as_english():
+    # 5a with a single value in its range, f_m largest there
+    v = verdict("5a", {"fig5": sweep_ds("er", [0.0, 1e-5, 2e-5], lines={1: 1.0, Z1: 2.0})})
+    assert "f_r largest and f_m second at 0 of 1 value in [0, 7e-06] m (0 %)" in v.evidence
+    assert "the largest line is f_m (at the single such value)" in v.evidence and "1 of 1" not in v.evidence
+    v = verdict("5b", {"fig5": sweep_ds("er", [0.0, 1e-5, 2e-5], motion=[1, 0, 0]), "fig5_mesh": PROBE_FLAT})
+    assert v.evidence.startswith("the single value in [0, 7e-06] m is quasi-periodic (100 %)"), v.evidence
+    v = verdict("9c", {"fig9": sweep_ds("T_r", TR, motion=np.where(TR == 200, 2, 0))})
+    assert v.evidence.startswith("1 of 4 values in [120, 560] N m is chaotic"), v.evidence
+    v = verdict("5b", {"fig5": sweep_ds("er", ER, motion=np.zeros(11, int)), "fig5_mesh": PROBE_FLAT})
+    assert "shows 1 distinct point of 60 (period-1)" in v.evidence
+    v = verdict("6a", {"fig6": analysis("period-1", period=1)})
+    assert "period-1 (1 distinct section point)" in v.evidence and "(1 distinct point)" in v.evidence
+    v = verdict("10b", {"fig10": analysis("period-1", 1, peaks=("f_m",))})
+    assert "f_r ranks below the only peak found" in v.evidence
+    text = sensitivity_summary(sens([2e-5, 2.25e-5, None], ers=np.linspace(0, 5e-5, 21)))
+    assert "1 grid step of 2.5e-06 m" in text and "1 grid steps" not in text
+    assert "1 setting shows no chaos at all" in text
 
 
 def test_likely_reasons_are_specific_to_each_claim():
@@ -186,5 +263,5 @@ def test_sensitivity_sentence_follows_the_grid_spread():
     across = sensitivity_summary(sens([2e-5, 4e-5]))
     assert "moves across the paper's value" in across and "hinges on" in across and "does not" not in across
     some = sensitivity_summary(sens([2e-5, None]))
-    assert "1 settings show no chaos at all" in some and "does not hinge" not in some
+    assert "1 setting shows no chaos at all" in some and "does not hinge" not in some
     assert sensitivity_summary(sens([None, None])).startswith("No setting of the grid becomes chaotic")

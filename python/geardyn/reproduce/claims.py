@@ -103,11 +103,64 @@ def _classes(ds, lo, hi) -> str:
     return ", ".join(parts) or "no values"
 
 
-def _where(ds, kind) -> tuple[float, float] | None:
-    """The range of swept values where the motion is of `kind` (None: nowhere)."""
-    x = ds[_param(ds)].values
-    hit = np.isin(ds["motion"].values, CODES[kind])
-    return (float(x[hit].min()), float(x[hit].max())) if hit.any() else None
+def _plural(n: int, noun: str, plural: str | None = None) -> str:
+    """`n noun` with the noun in the plural unless n == 1 ("1 grid step", "3 grid steps")."""
+    return f"{n} {noun if n == 1 else plural or noun + 's'}"
+
+
+def _of(hit: int, n: int, noun: str = "value") -> str:
+    """"hit of n values"; "the single value" where the only one is a hit, "0 of 1 value" where it is not."""
+    if n == 1:
+        return f"the single {noun}" if hit == 1 else f"{hit} of 1 {noun}"
+    return f"{hit} of {_plural(n, noun)}"
+
+
+def _where(ds, kind) -> list[tuple[float, float]]:
+    """The contiguous stretches of the sweep (first and last swept value of each, in
+    increasing order) where the motion is of `kind`; empty where it is found nowhere."""
+    x = np.asarray(ds[_param(ds)].values, dtype=float)
+    order = np.argsort(x, kind="stable")
+    x = x[order]
+    hit = np.isin(ds["motion"].values[order], CODES[kind])
+    runs, start = [], None
+    for i, h in enumerate(hit):
+        if h and start is None:
+            start = i
+        if start is not None and (not h or i == len(hit) - 1):
+            end = i if h else i - 1
+            runs.append((float(x[start]), float(x[end])))
+            start = None
+    return runs
+
+
+def _stretches(runs: list[tuple[float, float]], unit: str, most: int = 4) -> str:
+    """"0 to 120 N m, 780 to 800 N m and 900 N m": the stretches, each with the unit."""
+    parts = [f"{a:g} {unit}" if a == b else f"{a:g} to {b:g} {unit}" for a, b in runs[:most]]
+    if len(runs) > most:
+        parts.append(_plural(len(runs) - most, "more stretch", "more stretches"))
+    return parts[0] if len(parts) == 1 else ", ".join(parts[:-1]) + " and " + parts[-1]
+
+
+def _speed(ds, fig: str) -> float | None:
+    """The input speed (r/min) of the study `fig`: from its results, else from the study table."""
+    if "speed_rpm" in getattr(ds, "attrs", {}):
+        return float(ds.attrs["speed_rpm"])
+    from .studies import STUDIES
+
+    return next((st.speed_rpm for st in STUDIES if st.fig == fig), None)
+
+
+def _sensitivity_applies(sens: dict, ds, fig: str) -> bool:
+    """Whether the sensitivity grid was computed for the sweep `fig`: the same study, or an
+    e_r sweep at the same speed. A grid without that metadata is the Fig. 5 sweep's (the
+    only one the reproduction computes)."""
+    if _param(ds) != "er":
+        return False
+    study = sens.get("study", "fig5" if "speed_rpm" not in sens else None)
+    if study is not None:
+        return study == fig
+    speed = _speed(ds, fig)
+    return speed is not None and abs(float(sens["speed_rpm"]) - speed) < 1e-9
 
 
 def _mesh_probe_explains(pr: dict, kind: str) -> bool:
@@ -118,12 +171,13 @@ def _mesh_probe_explains(pr: dict, kind: str) -> bool:
             and mesh["distinct_points"] > 2 * exc["distinct_points"])
 
 
-def _motion_reason(ds, res, lo, hi, kind, unit, probe) -> str:
+def _motion_reason(ds, res, fig, lo, hi, kind, unit, probe) -> str:
     reasons = []
     sel = _in(ds, lo, hi)
     m = ds["motion"].values[sel]
     if (m == -1).any():
-        reasons.append(f"{int((m == -1).sum())} values in the range failed to integrate")
+        nf = int((m == -1).sum())
+        reasons.append(f"{_plural(nf, 'value')} in the range failed to integrate")
     if probe and probe in res and _mesh_probe_explains(res[probe], kind):
         pr = res[probe]
         reasons.append(f"the motion is {pr['excitation']['label']} at the excitation section, and sampled once per mesh "
@@ -132,19 +186,22 @@ def _motion_reason(ds, res, lo, hi, kind, unit, probe) -> str:
     found = _where(ds, kind)
     counts = {NAMES[c]: int((m == c).sum()) for c in (0, 1, 2) if (m == c).any()}
     main = max(counts, key=counts.get) if counts else None
-    if found is None:
+    if not found:
         reasons.append(f"no value of the sweep shows {kind} motion; the range is mostly {main}" if main
                        else f"no value of the sweep shows {kind} motion")
     else:
-        where = f"at {found[0]:g} {unit} only" if found[0] == found[1] else f"for {found[0]:g} to {found[1]:g} {unit}"
-        reasons.append(f"{kind} motion occurs {where} in this sweep"
+        n_all = int(ds["motion"].values.size)
+        n_hit = int(np.isin(ds["motion"].values, CODES[kind]).sum())
+        where = (f"only at {_stretches(found, unit)}" if n_hit == 1 else
+                 f"at {_of(n_hit, n_all)} of the sweep: {_stretches(found, unit)}")
+        reasons.append(f"{kind} motion is found {where}"
                        + (f"; the paper's range is mostly {main} here" if main and main != kind else ""))
     sens = res.get("sensitivity")
-    if kind == "chaotic" and sens and _param(ds) == "er":
+    if kind == "chaotic" and sens and _sensitivity_applies(sens, ds, fig):
         onsets = [r["onset_er"] for r in sens["rows"] if r["onset_er"] is not None]
         if onsets:
-            reasons.append(f"over the (eps, k_d/k_s) grid of the sensitivity study the onset of chaos moves between "
-                           f"{min(onsets):.3g} and {max(onsets):.3g} m")
+            reasons.append(f"over the (eps, k_d/k_s) grid of the sensitivity study the onset of chaos in this sweep "
+                           f"moves between {min(onsets):.3g} and {max(onsets):.3g} m")
     return "; ".join(reasons)
 
 
@@ -152,18 +209,19 @@ def motion_claim(cid, fig, text, lo, hi, kind, unit, probe: str | None = None) -
     def check(res):
         ds = _study(res, fig, cid)
         frac, hit, n = motion_fraction(ds, lo, hi, kind)
-        ev = (f"{hit} of {n} values in [{lo:g}, {hi:g}] {unit} are {kind} ({100 * frac:.0f} %); "
+        ev = (f"{_of(hit, n)} in [{lo:g}, {hi:g}] {unit} {'is' if n == 1 or hit == 1 else 'are'} {kind} "
+              f"({100 * frac:.0f} %); "
               f"all classes there: {_classes(ds, lo, hi)}")
         measured = {"fraction": frac, "hits": hit, "values": n}
         if probe:
             pr = _study(res, probe, cid)
             ev += (f". At {pr['param']} = {pr['value']:g} {unit} the motion is {pr['excitation']['label']} at the "
                    f"excitation section ({_points(pr['excitation']['distinct_points'])}), while a section "
-                   f"once per mesh period shows {pr['mesh']['distinct_points']} distinct points of "
+                   f"once per mesh period shows {_points(pr['mesh']['distinct_points'])} of "
                    f"{pr['mesh']['samples']} ({pr['mesh']['label']})")
             measured["mesh_section"] = pr["mesh"]
         v = _verdict(frac)
-        return v, ev, measured, ("" if v == REPRODUCED else _motion_reason(ds, res, lo, hi, kind, unit, probe))
+        return v, ev, measured, ("" if v == REPRODUCED else _motion_reason(ds, res, fig, lo, hi, kind, unit, probe))
 
     return Claim(cid, fig, text, check, "motion")
 
@@ -182,7 +240,10 @@ def _line_name(order: float, z1: int) -> str:
 
 def _most_common(orders, z1: int) -> str:
     vals, counts = np.unique(np.round(np.asarray(orders, float), 9), return_counts=True)
-    return f"{_line_name(float(vals[np.argmax(counts)]), z1)} ({int(counts.max())} of {len(orders)} values)"
+    name = _line_name(float(vals[np.argmax(counts)]), z1)
+    if len(orders) == 1:
+        return f"{name} (at the single such value)"
+    return f"most often {name} ({_of(int(counts.max()), len(orders))})"
 
 
 def dominant_claim(cid, fig, text, lo, hi, first: str, second: str | None, unit) -> "Claim":
@@ -208,11 +269,11 @@ def dominant_claim(cid, fig, text, lo, hi, first: str, second: str | None, unit)
             if not ok.size:
                 reason = "no swept value lies in the paper's range"
             elif second and first_ok.mean() >= 0.7:
-                reason = (f"{first} is the largest at {int(first_ok.sum())} of {ok.size} values, but the second line is "
-                          f"most often {_most_common(ranked[~ok, 1], z1)}")
+                reason = (f"{first} is the largest at {_of(int(first_ok.sum()), ok.size)}, but the second line is "
+                          f"{_most_common(ranked[~ok, 1], z1)}")
             else:
-                reason = f"the largest line is most often {_most_common(ranked[~first_ok, 0], z1)}"
-        return v, f"{what} at {int(ok.sum())} of {ok.size} values in [{lo:g}, {hi:g}] {unit} ({100 * frac:.0f} %)", {"fraction": frac}, reason
+                reason = f"the largest line is {_most_common(ranked[~first_ok, 0], z1)}"
+        return v, f"{what} at {_of(int(ok.sum()), ok.size)} in [{lo:g}, {hi:g}] {unit} ({100 * frac:.0f} %)", {"fraction": frac}, reason
 
     return Claim(cid, fig, text, check, "dominant")
 
@@ -250,7 +311,7 @@ def crossing_claim(cid, fig, text, at: float, unit) -> "Claim":
         if first is None:
             if above.any():
                 last = float(x[np.nonzero(above)[0][-1]])
-                reason = (f"f_r exceeds f_m at {int(above.sum())} of {above.size} values but not after "
+                reason = (f"f_r exceeds f_m at {_of(int(above.sum()), above.size)} but not after "
                           f"{last:g} {unit}")
             else:
                 reason = "f_m stays above f_r at every value of the sweep"
@@ -272,14 +333,14 @@ def point_claim(cid, fig, text, kind) -> "Claim":
         is_kind = (kind == "chaotic" and label == "chaotic") or (kind == "periodic" and label.startswith("period-"))
         lt = an.get("lyapunov_tangent", {})
         lb = an.get("lyapunov_two_trajectory", {})
-        ev = (f"{label} ({cl['distinct_points']} distinct section points), lambda_max = "
+        ev = (f"{label} ({_plural(cl['distinct_points'], 'distinct section point')}), lambda_max = "
               f"{lt.get('exponent_per_s', float('nan')):.3g} +- {lt.get('stderr_per_s', float('nan')):.2g} 1/s (tangent), "
               f"{lb.get('exponent_per_s', float('nan')):.3g} 1/s (two-trajectory), K = {an.get('K') if an.get('K') is None else round(an['K'], 2)}, "
               f"contact: {cl.get('contact')}")
         reason = ""
         if not is_kind:
             if label.startswith("period-"):
-                reason = f"the section points repeat with period {cl['period']} ({cl['distinct_points']} distinct points)"
+                reason = f"the section points repeat with period {cl['period']} ({_points(cl['distinct_points'])})"
             elif cl.get("lyapunov_per_period") is not None:
                 reason = (f"the section points do not repeat and lambda_max T = {cl['lyapunov_per_period']:.3g} "
                           f"{'is above' if label == 'chaotic' else 'is not above'} the chaos threshold")
@@ -300,7 +361,7 @@ def peaks_claim(cid, fig, text, first: str, second: str) -> "Claim":
         reason = ""
         if not ok:
             rank = {name: (labels.index(name) + 1 if name in labels else None) for name in (first, second)}
-            reason = ", ".join(f"{name} ranks {r if r else f'below the {len(labels)} leading peaks'}"
+            reason = ", ".join(f"{name} ranks {r if r else f'below the {len(labels)} leading peaks' if len(labels) != 1 else 'below the only peak found'}"
                                for name, r in rank.items())
             reason = reason.replace(" ranks 1", " is the largest") + (f"; the largest line is {labels[0] or 'unlabelled'}"
                                                                        if labels and labels[0] not in (first, second) else "")
@@ -313,9 +374,10 @@ def speed_claim(cid, text, figs: tuple[str, ...], what: str, increasing: bool) -
     """Across speeds (figs in increasing speed order): a quantity increases / decreases."""
 
     def check(res):
-        vals = []
+        vals, speeds = [], []
         for f in figs:
             ds = _study(res, f, cid)
+            speeds.append(_speed(ds, f))
             if what == "chaos":
                 vals.append(float(np.mean(ds["motion"].values == 2)))
             else:
@@ -324,14 +386,30 @@ def speed_claim(cid, text, figs: tuple[str, ...], what: str, increasing: bool) -
         mono = np.all(d > 0) if increasing else np.all(d < 0)
         some = (d > 0).any() if increasing else (d < 0).any()
         label = "chaotic fraction" if what == "chaos" else "mean RMS of y1 (m)"
-        ev = f"{label} at " + ", ".join(f"{f}: {v:.3g}" for f, v in zip(figs, vals))
-        reason = ""
-        if not mono:
-            bad = [f"{figs[i]} to {figs[i + 1]}" for i in range(len(d)) if (d[i] <= 0 if increasing else d[i] >= 0)]
-            reason = f"the {label} does not {'rise' if increasing else 'fall'} from " + " and from ".join(bad)
+        at = [f"{f} ({s:g} r/min)" if s is not None else f for f, s in zip(figs, speeds)]
+        ev = f"{label} at " + ", ".join(f"{a}: {v:.3g}" for a, v in zip(at, vals))
+        reason = "" if mono else _trend_reason(label.removesuffix(" (m)"), "" if what == "chaos" else " m", vals, speeds, figs)
         return (REPRODUCED if mono else PARTLY if some else NOT), ev, {"values": vals}, reason
 
     return Claim(cid, "+".join(figs), text, check, "speed")
+
+
+def _trend_reason(label: str, unit: str, vals, speeds, figs) -> str:
+    """What the values across speeds do: "the chaotic fraction rises with speed: 0 at 600 r/min,
+    0.52 at 800 r/min and 0.81 at 1000 r/min", or step by step where the direction changes."""
+    names = [f"{s:g} r/min" if s is not None else f for s, f in zip(speeds, figs)]
+    pts = [f"{v:.3g}{unit} at {n}" for v, n in zip(vals, names)]
+    listed = ", ".join(pts[:-1]) + " and " + pts[-1]
+    d = np.diff(vals)
+    if np.all(d > 0):
+        return f"the {label} rises with speed: {listed}"
+    if np.all(d < 0):
+        return f"the {label} falls with speed: {listed}"
+    if np.all(d == 0):
+        return f"the {label} is {vals[0]:.3g}{unit} at every speed ({', '.join(names)})"
+    word = lambda x: "rises" if x > 0 else "falls" if x < 0 else "stays the same"  # noqa: E731
+    steps = [f"{word(d[i])} from {names[i]} to {names[i + 1]}" for i in range(len(d))]
+    return f"the {label} is {listed}: it " + " and ".join(steps)
 
 
 def fig4_claim(cid, text) -> "Claim":
@@ -382,10 +460,12 @@ def sensitivity_summary(sens: dict, paper_onset: float = 3.2e-5) -> str:
         return f"No setting of the grid becomes chaotic in e_r <= {ers.max():.3g} m."
     lo, hi = min(onsets), max(onsets)
     text = (f"Over this grid the onset of chaos lies between {lo:.3g} m and {hi:.3g} m (a spread of {hi - lo:.2g} m, "
-            f"{(hi - lo) / step:.0f} grid steps of {step:.2g} m; {len(onsets)} of {len(rows)} settings become chaotic "
+            f"{_plural(int(round((hi - lo) / step)), 'grid step')} of {step:.2g} m; {_of(len(onsets), len(rows), 'setting')} "
+            f"{'becomes' if len(rows) == 1 else 'become'} chaotic "
             f"below e_r = {ers.max():.3g} m; the paper: {paper_onset:.3g} m). ")
     if len(onsets) < len(rows):
-        return text + (f"{len(rows) - len(onsets)} settings show no chaos at all: whether chaos sets in within the "
+        k = len(rows) - len(onsets)
+        return text + (f"{_plural(k, 'setting')} {'shows' if k == 1 else 'show'} no chaos at all: whether chaos sets in within the "
                        "range depends on the undetermined stiffness shape.")
     if hi < paper_onset or lo > paper_onset:
         side = "below" if hi < paper_onset else "above"

@@ -149,7 +149,8 @@ def run_sensitivity(sizes: Sizes, data: Path, workers, dask, quiet: bool, overwr
             rows.append({"eps": float(eps), "kd_ks": float(r), "onset_er": float(chaotic.min()) if len(chaotic) else None,
                          "chaotic_fraction": float(np.mean(ds["motion"].values == 2))})
             _log(f"sensitivity eps={eps:g} kd_ks={r:g}: onset of chaos at er = {rows[-1]['onset_er']}", quiet)
-    return {"er_values": ers.tolist(), "rows": rows}
+    # the sweep the grid varies (the claims attach its spread only to that sweep's onset of chaos)
+    return {"study": "fig5", "speed_rpm": float(base.speed_rpm), "er_values": ers.tolist(), "rows": rows}
 
 
 def _stored(study: Study, data: Path) -> bool:
