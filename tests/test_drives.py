@@ -370,13 +370,25 @@ def test_no_drift_warning_for_the_seed_and_the_default_start():
 
 
 def test_sweep_warns_once_for_drifting_points():
-    p = pair(load="quadratic", Tdm=404.0)
-    with pytest.warns(DriftWarning, match="sweep") as rec:
-        ds = geardyn.sweep(p, "er", [1e-5, 2e-5, 3e-5], transient_revolutions=4, samples=4, workers=1)
+    # torque-speed laws off their balance are refused before integration
+    # (test_analyze_and_sweep_refuse_laws_that_balance_off_speed_rpm); a drift left
+    # after that (e.g. by the losses) warns once for the whole sweep, worst point shown
+    import xarray as xr
+
+    from geardyn.sweep import make_spec
+
+    p = pair(load="quadratic")
+    spec = make_spec(p, "er", [1e-5, 2e-5, 3e-5], transient_revolutions=4, samples=4)
+    ds = xr.Dataset({"mean_speed_rpm": ("er", [800.0, 803.0, 801.0])}, coords={"er": [1e-5, 2e-5, 3e-5]})
+    with pytest.warns(DriftWarning, match=r"sweep \(2 of 3 points.*\+0\.375 %") as rec:
+        geardyn.drift.checked_sweep(p, spec, ds)
     assert len([r for r in rec if issubclass(r.category, DriftWarning)]) == 1
-    expect = geardyn.operating_point(p)
-    # the mean over the whole run (transient included) from the start at the balance speed
-    assert np.all(np.abs(ds["mean_speed_rpm"].values / expect - 1) < 1e-3)
+    # balanced at speed_rpm (Tlm = Tdm rb2 / rb1): no warning, the speed measured
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", DriftWarning)
+        ds = geardyn.sweep(p, "er", [1e-5, 2e-5], transient_revolutions=4, samples=4, workers=1)
+    # measured: 3.9e-4 below nominal (the losses' drag on the flat quadratic balance)
+    assert np.all(np.abs(ds["mean_speed_rpm"].values / 800.0 - 1) < 1e-3)
 
 
 def test_cli_prints_the_drift_warning_as_one_line(capsys, tmp_path):
@@ -386,3 +398,82 @@ def test_cli_prints_the_drift_warning_as_one_line(capsys, tmp_path):
     assert rc == 0
     err = [line for line in capsys.readouterr().err.splitlines() if "drift" in line]
     assert len(err) == 1 and err[0].startswith("geardyn: warning: rigid-body drift")
+
+
+# An unequal pair whose common excitation period (31 revolutions of gear 1) is
+# longer than a short run: z1 = 25, z2 = 31.
+UNEQUAL = ["--preset", "zhou2015", "--set", "z1=25", "--set", "z2=31", "--set", "rb2=0.124", "--set", "Tlr=372",
+           "--speed", "1500"]
+LINEAR_LAWS = ["--set", "load=linear", "--set", "load_slope=5", "--set", "drive=linear", "--set", "drive_slope=10"]
+
+
+def unequal(**kw):
+    return geardyn.presets.zhou2015().replace(z1=25, z2=31, rb2=0.124, Tlr=372.0, speed_rpm=1500.0, **kw)
+
+
+def test_short_run_of_an_unequal_pair_measures_its_mean_speed():
+    # 20 revolutions, shorter than the 31 of the common period: measured by the fit
+    # of the rigid motion's harmonics, not NaN. Balanced (Tlm = Tdm rb2 / rb1 = 496):
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", DriftWarning)
+        tr = geardyn.simulate(unequal(Tlm=496.0), revolutions=20)
+    # measured: 7.3e-7 relative
+    assert abs(tr.mean_speed_rpm / 1500.0 - 1) < 3e-6
+    # a start off the periodic rigid motion turns at a constant offset speed (no
+    # torque-speed law damps the rigid mode): the 20-revolution fit equals the plain
+    # measure over two whole common periods (62 revolutions)
+    p = unequal(Tlm=496.0)
+    runs = []
+    for revs in (20, 62):
+        with pytest.warns(DriftWarning):
+            runs.append(geardyn.simulate(p, revolutions=revs, x0=_old_start(p)))
+    short, whole = runs
+    assert abs(whole.mean_speed_rpm / 1500.0 - 1) > 1e-3  # measured: -0.136 %
+    # measured: 1.2e-6 relative (the plain mean over the 20 revolutions: 4.8e-5)
+    assert short.mean_speed_rpm == pytest.approx(whole.mean_speed_rpm, rel=1e-5)
+    # under one revolution of the slower gear there is nothing to fit: NaN (documented)
+    assert math.isnan(geardyn.simulate(unequal(Tlm=496.0), revolutions=1).mean_speed_rpm)
+
+
+def test_short_run_drift_of_torque_speed_laws_is_reported(capsys, tmp_path):
+    # the report's run: the laws balance 4 % slow; 20 revolutions after a transient of 20
+    rc = main(["simulate", *UNEQUAL, "--set", "Tlm=600", *LINEAR_LAWS, "--transient", "20", "--revolutions", "20",
+               "--out", str(tmp_path / "u7.nc")])
+    assert rc == 0
+    err = [line for line in capsys.readouterr().err.splitlines() if "drift" in line]
+    assert len(err) == 1 and "set Tlm=496" in err[0] and "simulate" in err[0]
+    p = unequal(Tlm=600.0, load="linear", load_slope=5.0, drive="linear", drive_slope=10.0)
+    with pytest.warns(DriftWarning, match="set Tlm=496"):
+        tr = geardyn.simulate(p, revolutions=20, transient_revolutions=20)
+    th = tr["th1"]
+    plain = 1 + (th[-1] - th[0]) / (p.w1 * (tr.t[-1] - tr.t[0]))
+    # the fit agrees with the plain mean over the window (biased by the rigid
+    # oscillation); measured: 1.7e-5 apart, both -4.03 %
+    assert tr.mean_speed_rpm / 1500.0 == pytest.approx(plain, abs=1e-4)
+    # and with the analytic balance of the laws; measured: 6.8e-8 relative
+    assert tr.mean_speed_rpm == pytest.approx(geardyn.operating_point(p), rel=5e-7)
+
+
+def test_analyze_and_sweep_refuse_laws_that_balance_off_speed_rpm(capsys, tmp_path):
+    # the report's run (shortened: the refusal comes before any integration)
+    args = [*UNEQUAL, "--set", "Tlm=700", "--set", "drive=linear", "--set", "drive_slope=40", "--set", "load=quadratic"]
+    rc = main(["analyze", *args, "--transient", "1e6", "--samples", "50", "--lyapunov-periods", "20",
+               "--out", str(tmp_path / "ua")])
+    assert rc == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].count("analyze refused") == 1 and "set Tlm=496 " in err[0]
+    assert not (tmp_path / "ua").exists()
+    p = unequal(Tlm=700.0, drive="linear", drive_slope=40.0, load="quadratic")
+    with pytest.raises(geardyn.ParameterError, match=r"analyze refused .* set Tlm=496 "):
+        geardyn.analyze(p, transient_revolutions=1e6)
+    with pytest.raises(geardyn.ParameterError, match=r"sweep \(point Tlm=700\) refused \(rigid-body drift\): .* set Tlm=496 "):
+        geardyn.sweep(p, "Tlm", [496.0, 700.0], transient_revolutions=1e6, workers=1)
+    # the advice converges in one step: the laws balance exactly at speed_rpm there
+    q = p.replace(Tlm=geardyn.drift.balancing_load_torque(p))
+    assert geardyn.operating_point(q) == pytest.approx(1500.0, rel=1e-12)
+    assert geardyn.drift.off_operating_point(q) is None
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", DriftWarning)
+        an = geardyn.analyze(q, transient_revolutions=20, samples=8, lyapunov_periods=0)
+    # measured: 1.3e-4 relative (the losses' drag on the quadratic load)
+    assert abs(an.steady.mean_speed_rpm / 1500.0 - 1) < 5e-4

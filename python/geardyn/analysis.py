@@ -145,7 +145,8 @@ def steady_state(
     samples `samples` section periods: the Poincare points (full states, landed on
     exactly) and a uniform series of `coords` with `series_per_mesh` samples per
     mesh period (for spectra). Every argument is checked first; outputs over
-    `max_output_bytes` (default 2 GiB) are refused (`OutputTooLarge`)."""
+    `max_output_bytes` (default 2 GiB) are refused (`OutputTooLarge`). Torque-speed
+    laws that balance off `speed_rpm` warn (`DriftWarning`; `analyze` and `sweep` refuse them)."""
     check_params(p)
     method = check_method(method)
     section = R.choice(*SECTIONS).check("section", section)
@@ -369,8 +370,10 @@ def analyze(
     with `both_methods`, two-trajectory), the 0-1 test and the classification.
 
     Every argument is checked before anything is integrated; Ctrl-C stops it
-    with `geardyn.Interrupted`."""
+    with `geardyn.Interrupted`. Torque-speed laws that balance off `speed_rpm`
+    are refused first (`drift.off_operating_point`: the angles would drift)."""
     check_params(p)
+    drift.refuse_off_operating_point(p, "analyze")
     lyapunov_periods = R.integer(0, 10_000_000).check("lyapunov_periods", lyapunov_periods)
     if 0 < lyapunov_periods < 10:
         raise ParameterError(f"invalid argument 'lyapunov_periods' = {lyapunov_periods}: allowed 0 (skip) or an integer >= 10")

@@ -9,6 +9,12 @@ stiffness, transmission error, torque fluctuations) keep the nominal speed.
 the driving gear of every run, attach it to their results (`mean_speed_rpm`)
 and warn once (`DriftWarning`) when it deviates from the nominal speed by more
 than `TOLERANCE` (relative), with the measured drift and the options that fix it.
+
+Torque-speed laws are checked before anything is integrated: their torques
+`Tdm`, `Tlm` are defined at `speed_rpm`, so where `operating_point(p)` is off
+`speed_rpm` the run would drift. `analyze` and `sweep` refuse
+such parameters (`ParameterError`), `simulate` and `steady_state` warn; all name the load torque
+that balances the laws at `speed_rpm` in closed form (`Tlm = Tdm rb2 / rb1`).
 """
 
 from __future__ import annotations
@@ -49,7 +55,14 @@ def mean_speed_ratio(p: Any, t: np.ndarray, states: np.ndarray, names: tuple[str
     """Mean speed of the driving gear over the record divided by the nominal
     speed, measured over the longest window of a whole number of excitation
     periods (so that the periodic rigid-body motion averages out exactly).
-    NaN for the SDOF model or a record shorter than one excitation period."""
+
+    A record shorter than one excitation period (the common period of both
+    gears, z2 / gcd(z1, z2) revolutions of gear 1) but at least one revolution
+    of the slower gear is measured by a least-squares fit of
+    `th = a + b t + (sin, cos) at w1, w2 and the mesh frequency` (`_fitted_speed`):
+    the periodic rigid-body motion is a sum of those harmonics, so `b` is its
+    drift alone. NaN for the SDOF model and for a record too short to check
+    (under one revolution of the slower gear, or fewer than 16 samples)."""
     name = _ANGLE.get(p.model)
     if name is None or name not in names or len(t) < 2:
         return math.nan
@@ -57,10 +70,79 @@ def mean_speed_ratio(p: Any, t: np.ndarray, states: np.ndarray, names: tuple[str
     T = p.excitation_period
     n = math.floor((t[-1] - t[0]) / T * (1 + 1e-12))
     if n < 1:
-        return math.nan
+        return _fitted_speed(p, np.asarray(t, dtype=float), np.asarray(th, dtype=float))
     t_b = t[0] + n * T
     th_b = th[-1] if t_b >= t[-1] else float(np.interp(t_b, t, th))
     return 1.0 + (th_b - th[0]) / (p.w1 * n * T)
+
+
+def _fitted_speed(p: Any, t: np.ndarray, th: np.ndarray) -> float:
+    """`1 + b / w1` from the least-squares fit `th = a + b t + sum_k (c_k sin w_k t + d_k cos w_k t)`
+    over the forcing frequencies w1, w2 = w1 z1 / z2 and the mesh frequency z1 w1
+    (docs/model.md, "Operating point"). NaN under one period of the slower gear."""
+    w1 = p.w1
+    w2 = w1 * p.z1 / p.z2
+    span = t[-1] - t[0]
+    if len(t) < 16 or span * min(w1, w2) < 2 * np.pi * (1 - 1e-9):
+        return math.nan
+    tc = t - t[0]
+    cols = [np.ones_like(tc), tc]
+    for w in sorted({w1, w2, w1 * p.z1}):
+        cols += [np.sin(w * tc), np.cos(w * tc)]
+    A = np.column_stack(cols)
+    scale = np.linalg.norm(A, axis=0)
+    coef, *_ = np.linalg.lstsq(A / scale, th, rcond=None)
+    return float(1.0 + coef[1] / scale[1] / w1)
+
+
+def balancing_load_torque(p: Any) -> float:
+    """The mean load torque (N m) that balances the drive and load laws of `p` at
+    `speed_rpm`: every law's torque at the nominal speed is `Tdm` (driver) and
+    `Tlm` (load), so the balance `T_d rb2 / rb1 = T_l` there is `Tlm = Tdm rb2 / rb1`."""
+    return float(p.Tdm * p.rb2 / p.rb1)
+
+
+def off_operating_point(p: Any) -> str | None:
+    """Why the torque-speed laws of `p` would make a run drift (one sentence), or None:
+    the laws balance (`operating_point(p)`) more than `TOLERANCE` off `speed_rpm`,
+    while the excitations that follow the rotation keep `speed_rpm`. Checked
+    before any integration; the advice (`balancing_load_torque`) converges in one
+    step because the laws' torques are defined at `speed_rpm`."""
+    if _ANGLE.get(p.model) is None or getattr(p, "drive", "torque") == "speed":
+        return None
+    if getattr(p, "drive", "torque") == "torque" and getattr(p, "load", "torque") == "torque":
+        return None  # no speed of its own: balanced torques are required by the model
+    nominal = p.speed_rpm
+    try:
+        op = operating_point(p)
+    except ValueError:
+        return None  # invalid laws: the model's own error names them
+    if not math.isfinite(op) or abs(op / nominal - 1) <= TOLERANCE:
+        return None
+    return (f"the drive and load laws (drive={p.drive!r}, load={p.load!r}) balance at {op:.6g} r/min, "
+            f"{(op / nominal - 1) * 100:+.3g} % off speed_rpm = {nominal:g} (tolerance {TOLERANCE * 100:g} %), while the mesh and "
+            "torque excitations turn at speed_rpm, so the angles would drift. The laws' torques Tdm and Tlm are defined at "
+            f"speed_rpm, so balance them there: set Tlm={balancing_load_torque(p):.10g} (= Tdm rb2 / rb1), "
+            f"or Tdm={p.Tlm * p.rb1 / p.rb2:.10g} (= Tlm rb1 / rb2)")
+
+
+def refuse_off_operating_point(p: Any, where: str) -> None:
+    """Raises `ParameterError` (before any integration) where `off_operating_point` objects."""
+    msg = off_operating_point(p)
+    if msg is not None:
+        from .errors import ParameterError
+
+        raise ParameterError(f"{where} refused (rigid-body drift): {msg}")
+
+
+def refuse_off_operating_points(p: Any, spec: Any, points: Any) -> None:
+    """`refuse_off_operating_point` for every point of a sweep (the first offending one is named)."""
+    from .sweep import _apply
+
+    for pt in points:
+        q = p if not pt else _apply(p, spec.params, pt)
+        at = ", ".join(f"{k}={v:g}" for k, v in zip(spec.params, pt))
+        refuse_off_operating_point(q, f"sweep (point {at})" if pt else "sweep")
 
 
 def _message(p: Any, ratio: float, where: str) -> str:
@@ -68,10 +150,9 @@ def _message(p: Any, ratio: float, where: str) -> str:
     msg = (f"rigid-body drift in {where}: the driving gear turns at {ratio * nominal:.6g} r/min on average, "
            f"{(ratio - 1) * 100:+.3g} % off the nominal speed_rpm = {nominal:g} (tolerance {TOLERANCE * 100:g} %); "
            "the mesh and torque excitations keep the nominal speed, so the angles drift. ")
-    op = operating_point(p)
-    if math.isfinite(op) and abs(op / nominal - 1) > TOLERANCE:
-        return msg + (f"The drive and load laws balance at {op:.6g} r/min: set speed_rpm={op:.8g}, "
-                      "or balance the torques at the nominal speed (Tlm = Tdm rb2 / rb1).")
+    off = off_operating_point(p)
+    if off is not None:
+        return msg + "The cause: " + off
     return msg + ("Fixes: start from the default start state (on the periodic rigid-body motion) instead of an explicit "
                   "x0; a speed-regulated drive (drive='speed'); a torque-speed law (drive='linear' with drive_slope, "
                   "load='linear' with load_slope, or load='quadratic').")
@@ -88,10 +169,16 @@ def _tag(obj: Any, p: Any, ratio: float) -> None:
 
 
 def checked_trajectory(tr: Any) -> Any:
-    """Hook of `simulate`: measures the mean speed (`tr.mean_speed_rpm`), warns if it drifts."""
+    """Hook of `simulate`: measures the mean speed (`tr.mean_speed_rpm`), warns if it
+    drifts; with torque-speed laws off their operating point the warning is
+    `off_operating_point`'s (the laws' balance and the load torque that fixes it)."""
     ratio = mean_speed_ratio(tr.params, tr.t, tr.x, tr.state_names)
     _tag(tr, tr.params, ratio)
-    warn_if_drifting(tr.params, ratio, "simulate", stacklevel=3)
+    off = off_operating_point(tr.params)
+    if off is not None:
+        warnings.warn(DriftWarning(f"rigid-body drift in simulate: {off}"), stacklevel=3)
+    else:
+        warn_if_drifting(tr.params, ratio, "simulate", stacklevel=3)
     return tr
 
 
@@ -100,7 +187,11 @@ def checked_steady(st: Any) -> Any:
     periods (`st.mean_speed_rpm`), warns if it drifts."""
     ratio = mean_speed_ratio(st.params, st.t_section, st.poincare, st.state_names)
     _tag(st, st.params, ratio)
-    warn_if_drifting(st.params, ratio, "the steady state (Poincare sections and spectra)", stacklevel=3)
+    off = off_operating_point(st.params)
+    if off is not None:
+        warnings.warn(DriftWarning(f"rigid-body drift in steady_state (Poincare sections and spectra): {off}"), stacklevel=3)
+    else:
+        warn_if_drifting(st.params, ratio, "the steady state (Poincare sections and spectra)", stacklevel=3)
     return st
 
 

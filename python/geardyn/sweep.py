@@ -372,6 +372,7 @@ def sweep(
         if follow:
             raise ParameterError("follow=True is sequential and cannot be distributed; run it locally")
         check_address(dask)
+    drift.refuse_off_operating_points(p, spec, points)
     check_memory(p, spec, len(points))
     conn = None
     if dask is not None:  # connected before the store exists: an unreachable scheduler leaves nothing behind
