@@ -200,3 +200,21 @@ def test_reproduction_figures_have_units(sweeps, tmp_path):
     assert texts == ["21.9 um", "25.0 um", "no chaos", "no chaos"]
     lo, hi = sens_fig.axes[0].images[0].get_clim()
     assert (lo, hi) == pytest.approx((21.875, 25.0))
+
+
+def test_standalone_sweep_figures_name_the_operating_point(sweeps, tmp_path):
+    # `geardyn plot` titles name the fixed speed of the sweep; a sweep over the speed
+    # itself (the e_r x speed grid) names none.
+    from geardyn.sweep_figures import operating_point_text
+
+    one, _, grid = sweeps
+    assert operating_point_text(one) == "800 r/min"
+    assert operating_point_text(grid) == ""
+    from geardyn.sweep_figures import plot_sweep, sweep_axes
+
+    assert sweep_axes(one, "bifurcation", "y1").get_title() == "Bifurcation diagram, 800 r/min"
+    assert sweep_axes(one, "waterfall", "y1").get_title() == "3-D frequency spectrum, 800 r/min"
+    assert sweep_axes(grid, "map").get_title() == "Motion type (numbers: period n)"
+    assert bifurcation(one, "y1").get_title() == "Bifurcation diagram"  # the plain axes function is unchanged
+    plt.close("all")
+    assert plot_sweep(one, "waterfall", tmp_path / "w.png").exists()

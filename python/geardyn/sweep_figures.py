@@ -147,9 +147,23 @@ def classification_map(ds, ax=None):
     return ax
 
 
-def plot_sweep(ds, kind: str, out: str | Path, coord: str | None = None, *, overwrite: bool = False) -> Path:
-    """Writes one figure of a sweep dataset to `out` (atomically; an existing geardyn
-    figure is replaced only with `overwrite=True`)."""
+def operating_point_text(ds) -> str:
+    """The fixed operating point of a sweep for a figure title ("800 r/min"), or ""
+    when the speed is swept or the model has none (dimensionless SDOF)."""
+    import tomllib
+
+    try:
+        params = tomllib.loads(ds.attrs.get("params_toml", ""))
+    except tomllib.TOMLDecodeError:
+        return ""
+    speed = params.get("speed_rpm")
+    if speed is None or "speed_rpm" in _spec(ds).get("params", ()):
+        return ""
+    return f"{float(speed):g} r/min"
+
+
+def sweep_axes(ds, kind: str, coord: str | None = None):
+    """The axes of one figure of a sweep dataset, titled with its operating point."""
     if kind == "bifurcation":
         ax = bifurcation(ds, coord)
     elif kind == "waterfall":
@@ -158,6 +172,16 @@ def plot_sweep(ds, kind: str, out: str | Path, coord: str | None = None, *, over
         ax = classification_map(ds)
     else:
         raise ParameterError(f"invalid figure kind {kind!r}: allowed 'bifurcation', 'waterfall', 'map'")
+    point = operating_point_text(ds)
+    if point:
+        ax.set_title(f"{ax.get_title()}, {point}")
+    return ax
+
+
+def plot_sweep(ds, kind: str, out: str | Path, coord: str | None = None, *, overwrite: bool = False) -> Path:
+    """Writes one figure of a sweep dataset to `out` (atomically; an existing geardyn
+    figure is replaced only with `overwrite=True`)."""
+    ax = sweep_axes(ds, kind, coord)
     fig = ax.figure
     from .atomic import check_output, save_figure
 
