@@ -13,8 +13,6 @@ ratios within one section.
 
 from __future__ import annotations
 
-import os
-import platform
 import re
 import subprocess
 import sys
@@ -25,21 +23,11 @@ HERE = Path(__file__).resolve().parent
 DOC = HERE.parent / "docs" / "benchmarks.md"
 sys.path.insert(0, str(HERE))
 
+from geardyn.reproduce.runinfo import machine  # noqa: E402  (one description of the machine)
+
 #: name -> module, in the order of the document
 BENCHMARKS = {"rk4": "bench_rk4", "work_precision": "bench_work_precision", "sweep": "bench_sweep"}
 TITLES = {"rk4": "RK4 cost per step"}
-
-
-def machine() -> str:
-    cpu = platform.processor() or ""
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                cpu = line.split(":", 1)[1].strip()
-                break
-    except OSError:
-        pass
-    return f"{cpu}, {os.cpu_count()} logical cores, {platform.system()} {platform.release()}, Python {platform.python_version()}"
 
 
 def block(text: str, key: str) -> str | None:
