@@ -6,15 +6,18 @@
 - `OutputTooLarge` (also a `MemoryError`): a run would record more than its
   output budget (`max_output_bytes`); the message gives the estimate and the
   option that reduces it. Raised before any integration starts. Exit code 2.
-- `IntegrationError` (also a `RuntimeError`): a numerical failure (blow-up,
-  step-size collapse, too many steps, chattering) with the time and the cause,
-  from the Rust core. Exit code 3.
+- `IntegrationError` (also a `RuntimeError`): a numerical failure with the
+  time and the cause, from the Rust core. Exit code 3. One subclass per kind:
+  `BlowUpError` (a non-finite state: the solution blew up), `StepSizeError`
+  (the step size collapsed), `TooManyStepsError` (more than `max_steps`
+  steps), `ChatteringError` (contact events that do not resolve, grazing).
 - `Interrupted` (also a `KeyboardInterrupt`): Ctrl-C (SIGINT) stopped a long
   run; the core stops within a few thousand steps. Exit code 130.
 
-The Rust bindings raise these classes (they look them up in this module), so
-`except RuntimeError` / `except ValueError` / `except KeyboardInterrupt`
-callers keep working.
+The Rust bindings raise these classes (they look them up in this module; the
+table from each core error kind to its class is in
+`crates/geardyn-py/src/errors.rs`), so `except RuntimeError` / `except
+ValueError` / `except KeyboardInterrupt` callers keep working.
 """
 
 from __future__ import annotations
@@ -36,8 +39,25 @@ class IntegrationError(GeardynError, RuntimeError):
     """Numerical failure of an integration (blow-up, step-size collapse, too many steps, chattering)."""
 
 
+class BlowUpError(IntegrationError):
+    """The state became non-finite (the solution blew up); gives the time and the component."""
+
+
+class StepSizeError(IntegrationError):
+    """The adaptive step size collapsed (tolerance too tight or a singular vector field)."""
+
+
+class TooManyStepsError(IntegrationError):
+    """The run needed more than `max_steps` steps; gives where it stopped."""
+
+
+class ChatteringError(IntegrationError):
+    """Contact events accumulate without resolving (grazing contact); gives the count and the window."""
+
+
 class Interrupted(GeardynError, KeyboardInterrupt):
     """A long run was interrupted (Ctrl-C); finished work is kept where stated."""
 
 
-__all__ = ["GeardynError", "ParameterError", "OutputTooLarge", "IntegrationError", "Interrupted"]
+__all__ = ["GeardynError", "ParameterError", "OutputTooLarge", "IntegrationError", "BlowUpError", "StepSizeError",
+           "TooManyStepsError", "ChatteringError", "Interrupted"]

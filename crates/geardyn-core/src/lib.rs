@@ -6,10 +6,12 @@
 
 pub mod analysis;
 pub mod error;
+pub mod facts;
 pub mod integrate;
 pub mod model;
 pub mod models;
 pub mod solve;
 
 pub use error::{GearError, Result};
+pub use facts::{ModelFacts, Quantity};
 pub use model::{Mode, Model};

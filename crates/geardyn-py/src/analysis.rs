@@ -1,43 +1,16 @@
-//! Bindings of the analyses: DOP853 runs, steady-state sampling, Lyapunov
-//! exponents, sweeps. Arrays in and out; the GIL is released while the core runs.
+//! Bindings of the analyses by model name (shims over `Model`'s methods, kept
+//! while callers move to the model object) and of sweeps over many models.
 
-use crate::convert::{build_model, AnyModel};
-use crate::{check_dim, finish, stats_dict, to_py_err, Out, SignalWatch};
-use geardyn_core::analysis::lyapunov::{self, LyapunovOptions};
-use geardyn_core::analysis::steady::{self, SteadyOptions};
-use geardyn_core::analysis::sweep::{self, MethodSpec, PointResult, SweepSpec};
-use geardyn_core::integrate::dop853::{self, Dop853Options};
-use geardyn_core::integrate::{Observer, Recorder};
-use geardyn_core::solve::Method;
+use crate::convert::{build_model, method_spec};
+use crate::model::{check_dim, point_dict, Out, PyModel};
+use crate::to_py_err;
+use geardyn_core::analysis::sweep::{self, SweepSpec};
 use geardyn_core::Model;
-use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1};
+use numpy::PyReadonlyArray1;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 
-fn method_spec(method: &str, steps_per_mesh: u32, rtol: f64) -> PyResult<MethodSpec> {
-    match method {
-        "rk4" => Ok(MethodSpec::Rk4 { steps_per_mesh }),
-        "dop853" => Ok(MethodSpec::Dop853 { rtol }),
-        other => Err(crate::parameter_error(format!("invalid argument 'method' = '{other}': allowed 'dop853', 'rk4'"))),
-    }
-}
-
-fn atol_vec(m: &AnyModel, rtol: f64, atol: Option<PyReadonlyArray1<'_, f64>>) -> PyResult<Vec<f64>> {
-    match atol {
-        None => Ok(dop853::default_atol(m, rtol)),
-        Some(a) => {
-            let v = a.as_slice()?.to_vec();
-            if v.len() != m.dim() {
-                return Err(crate::parameter_error(format!("atol has {} values, the model has {} states", v.len(), m.dim())));
-            }
-            Ok(v)
-        }
-    }
-}
-
-/// DOP853 with events from (t0, x0) to t_end; outputs at `t_eval` (dense output)
-/// or at every step, at most `max_outputs` of them. Ctrl-C stops it
-/// (geardyn.Interrupted). Returns (t, x, stats).
+/// DOP853 with events (see `Model.integrate_dop853`).
 #[pyfunction]
 #[pyo3(signature = (model, params, x0, t0, t_end, rtol=1e-9, atol=None, t_eval=None, max_steps=50_000_000, events=true, max_outputs=None))]
 #[allow(clippy::too_many_arguments)]
@@ -55,67 +28,10 @@ pub fn integrate_dop853<'py>(
     events: bool,
     max_outputs: Option<u64>,
 ) -> PyResult<Out<'py>> {
-    let m = build_model(model, params)?;
-    let mut x = x0.as_slice()?.to_vec();
-    check_dim(&m, x.len())?;
-    let watch = SignalWatch::new();
-    let t_eval = match t_eval {
-        Some(a) => {
-            let a = a.as_slice()?;
-            let mut v = Vec::new();
-            v.try_reserve_exact(a.len()).map_err(|_| to_py_err(geardyn_core::GearError::OutOfMemory { bytes: 8 * a.len() as u64 }))?;
-            v.extend_from_slice(a);
-            v
-        }
-        None => Vec::new(),
-    };
-    let opts = Dop853Options {
-        rtol,
-        atol: atol_vec(&m, rtol, atol)?,
-        t_eval,
-        max_steps,
-        events,
-        interrupt: watch.interrupt.clone(),
-        ..Dop853Options::default()
-    };
-    let dim = m.dim();
-    let max_len = max_outputs.unwrap_or(u64::MAX);
-    let cap = if opts.t_eval.is_empty() { 1024 } else { opts.t_eval.len() + 2 };
-    let (rec, stats) = py
-        .detach(|| {
-            let mut rec = Recorder::try_with_capacity(dim, cap, max_len)?;
-            let s = dop853::integrate(&m, t0, &mut x, t_end, &opts, &mut rec)?;
-            match rec.is_full() {
-                Some(limit) => Err(geardyn_core::GearError::OutputLimit { limit }),
-                None => Ok((rec, s)),
-            }
-        })
-        .map_err(|e| watch.error(e))?;
-    finish(py, rec, &stats)
+    PyModel::build(model, params)?.integrate_dop853(py, x0, t0, t_end, rtol, atol, t_eval, max_steps, events, max_outputs)
 }
 
-fn arr2<'py>(py: Python<'py>, v: Vec<f64>, cols: usize) -> PyResult<Bound<'py, PyArray2<f64>>> {
-    let rows = if cols == 0 { 0 } else { v.len() / cols };
-    Ok(PyArray1::from_vec(py, v).reshape([rows, cols])?)
-}
-
-fn point_dict<'py>(py: Python<'py>, r: PointResult, dim: usize, nch: usize) -> PyResult<Bound<'py, PyDict>> {
-    let d = PyDict::new(py);
-    d.set_item("t_start", r.steady.t_start)?;
-    d.set_item("period", r.period)?;
-    d.set_item("poincare", arr2(py, r.steady.poincare, dim)?)?;
-    d.set_item("series", arr2(py, r.steady.series, nch)?)?;
-    d.set_item("stats", stats_dict(py, &r.steady.stats)?)?;
-    d.set_item("transient_stats", stats_dict(py, &r.steady.transient_stats)?)?;
-    d.set_item("lyapunov", r.lyapunov)?;
-    d.set_item("lyapunov_stderr", r.lyapunov_stderr)?;
-    d.set_item("final_state", PyArray1::from_vec(py, r.final_state))?;
-    d.set_item("final_time", r.final_time)?;
-    d.set_item("error", r.error)?;
-    Ok(d)
-}
-
-/// Transient, then Poincare points and a uniform series of `channels`.
+/// Transient, then Poincare points and a uniform series (see `Model.steady_state`).
 #[pyfunction]
 #[pyo3(signature = (model, params, x0, t0, transient, period, samples, series_per_period, channels, method="dop853", steps_per_mesh=200, rtol=1e-9))]
 #[allow(clippy::too_many_arguments)]
@@ -134,20 +50,10 @@ pub fn steady_state<'py>(
     steps_per_mesh: u32,
     rtol: f64,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let m = build_model(model, params)?;
-    let x0 = x0.as_slice()?.to_vec();
-    check_dim(&m, x0.len())?;
-    let watch = SignalWatch::new();
-    let meth = method_spec(method, steps_per_mesh, rtol)?.build(&m).with_interrupt(watch.interrupt.clone());
-    let opts = SteadyOptions { transient, period, samples, series_per_period, channels };
-    let nch = opts.channels.len();
-    let r = py.detach(|| steady::sample(&m, t0, &x0, &opts, &meth)).map_err(|e| watch.error(e))?;
-    let t_end = r.t_start + samples as f64 * period;
-    let pr = PointResult { final_state: r.final_state.clone(), final_time: t_end, steady: r, period, lyapunov: f64::NAN, lyapunov_stderr: f64::NAN, error: None };
-    point_dict(py, pr, m.dim(), nch)
+    PyModel::build(model, params)?.steady_state(py, x0, t0, transient, period, samples, series_per_period, channels, method, steps_per_mesh, rtol)
 }
 
-/// Lyapunov exponents from (t0, x0): kind "tangent" or "two_trajectory".
+/// Lyapunov exponents (see `Model.lyapunov_exponents`).
 #[pyfunction]
 #[pyo3(signature = (model, params, x0, t0, interval, n_intervals, kind="tangent", n_exponents=1, saltation=true, d0=1e-7, windows=10, method="dop853", steps_per_mesh=200, rtol=1e-10))]
 #[allow(clippy::too_many_arguments)]
@@ -168,28 +74,8 @@ pub fn lyapunov_exponents<'py>(
     steps_per_mesh: u32,
     rtol: f64,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let m = build_model(model, params)?;
-    let x0 = x0.as_slice()?.to_vec();
-    check_dim(&m, x0.len())?;
-    let watch = SignalWatch::new();
-    let meth: Method = method_spec(method, steps_per_mesh, rtol)?.build(&m).with_interrupt(watch.interrupt.clone());
-    let opts = LyapunovOptions { interval, n_intervals, n_exponents, saltation, windows, d0 };
-    let r = py
-        .detach(|| match kind {
-            "tangent" => lyapunov::tangent(&m, t0, &x0, &opts, &meth),
-            "two_trajectory" => lyapunov::two_trajectory(&m, t0, &x0, &opts, &meth),
-            other => Err(geardyn_core::GearError::InvalidArgument(format!("kind = '{other}': allowed 'tangent', 'two_trajectory'"))),
-        })
-        .map_err(|e| watch.error(e))?;
-    let d = PyDict::new(py);
-    d.set_item("exponents", PyArray1::from_vec(py, r.exponents))?;
-    d.set_item("running", PyArray1::from_vec(py, r.running))?;
-    d.set_item("window_means", PyArray1::from_vec(py, r.window_means))?;
-    d.set_item("stderr", r.stderr)?;
-    d.set_item("stats", stats_dict(py, &r.stats)?)?;
-    d.set_item("final_state", PyArray1::from_vec(py, r.final_state))?;
-    d.set_item("t_end", r.t_end)?;
-    Ok(d)
+    PyModel::build(model, params)?
+        .lyapunov_exponents(py, x0, t0, interval, n_intervals, kind, n_exponents, saltation, d0, windows, method, steps_per_mesh, rtol)
 }
 
 /// A sweep over parameter dicts (one per point). Returns a list of point dicts.

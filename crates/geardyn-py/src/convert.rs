@@ -1,5 +1,9 @@
-//! Conversion of a validated parameter dict (from the Python side) into a core model.
+//! Conversions between Python and the core, in one place: a validated
+//! parameter dict into a core model, a method name into the core's method, the
+//! integrator statistics into a dict.
 
+use geardyn_core::analysis::sweep::MethodSpec;
+use geardyn_core::integrate::Stats;
 pub use geardyn_core::models::AnyModel;
 use geardyn_core::models::{DriveLaw, Gear8, Gear8Params, LoadLaw, MeshDamping, Sdof, SdofParams, StiffnessShape, Torsional2};
 use pyo3::prelude::*;
@@ -132,4 +136,27 @@ pub fn build_model(name: &str, d: &Bound<'_, PyDict>) -> PyResult<AnyModel> {
         }
         other => Err(crate::parameter_error(format!("unknown model '{other}': allowed 'gear8', 'torsional2', 'sdof'"))),
     }
+}
+
+/// The method of the analyses from its name and options ("rk4": steps per mesh
+/// period; "dop853": relative tolerance).
+pub fn method_spec(method: &str, steps_per_mesh: u32, rtol: f64) -> PyResult<MethodSpec> {
+    match method {
+        "rk4" => Ok(MethodSpec::Rk4 { steps_per_mesh }),
+        "dop853" => Ok(MethodSpec::Dop853 { rtol }),
+        other => Err(crate::parameter_error(format!("invalid argument 'method' = '{other}': allowed 'dop853', 'rk4'"))),
+    }
+}
+
+/// The integrator statistics of a run as a dict.
+pub fn stats_dict<'py>(py: Python<'py>, s: &Stats) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("steps", s.steps)?;
+    d.set_item("rejected", s.rejected)?;
+    d.set_item("rhs_evals", s.rhs_evals)?;
+    d.set_item("events", s.events)?;
+    d.set_item("contact_losses", s.contact_losses)?;
+    d.set_item("impacts", s.impacts)?;
+    d.set_item("back_impacts", s.back_impacts)?;
+    Ok(d)
 }

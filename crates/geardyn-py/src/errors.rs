@@ -1,9 +1,20 @@
 //! Core errors as geardyn's Python exceptions, and Ctrl-C during a core run.
 //!
-//! The exception classes live in `geardyn.errors` (Python); they are looked up
-//! once. Bad inputs become `ParameterError` (a `ValueError`), output limits
-//! `OutputTooLarge` (a `MemoryError`), an interrupt `Interrupted` (a
-//! `KeyboardInterrupt`), every other failure `IntegrationError` (a `RuntimeError`).
+//! Every core error kind maps to one class of `geardyn.errors` (Python), here
+//! and nowhere else ([`to_py_err`], one arm per `GearError` variant, so a new
+//! variant must be given its class). The classes are looked up once; their
+//! bases keep `except ValueError` / `MemoryError` / `RuntimeError` /
+//! `KeyboardInterrupt` callers working:
+//!
+//! | core error | Python class | base |
+//! |---|---|---|
+//! | `InvalidParameter`, `InvalidArgument` | `ParameterError` | `ValueError` |
+//! | `OutputLimit`, `OutOfMemory` | `OutputTooLarge` | `MemoryError` |
+//! | `NonFinite` | `BlowUpError` | `IntegrationError` (`RuntimeError`) |
+//! | `StepSizeUnderflow` | `StepSizeError` | `IntegrationError` |
+//! | `TooManySteps` | `TooManyStepsError` | `IntegrationError` |
+//! | `Chattering` | `ChatteringError` | `IntegrationError` |
+//! | `Interrupted` | `Interrupted` | `KeyboardInterrupt` |
 
 use geardyn_core::integrate::Interrupt;
 use geardyn_core::GearError;
@@ -14,36 +25,73 @@ use pyo3::types::PyType;
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
-static PARAMETER_ERROR: PyOnceLock<Py<PyType>> = PyOnceLock::new();
-static OUTPUT_TOO_LARGE: PyOnceLock<Py<PyType>> = PyOnceLock::new();
-static INTEGRATION_ERROR: PyOnceLock<Py<PyType>> = PyOnceLock::new();
-static INTERRUPTED: PyOnceLock<Py<PyType>> = PyOnceLock::new();
+/// A class of `geardyn.errors`, looked up once, and the built-in base raised
+/// if that module cannot be imported.
+struct PyClass {
+    name: &'static str,
+    cell: PyOnceLock<Py<PyType>>,
+    fallback: fn(String) -> PyErr,
+}
 
-fn raise(py: Python<'_>, cell: &'static PyOnceLock<Py<PyType>>, name: &str, msg: String, fallback: fn(String) -> PyErr) -> PyErr {
-    match cell.import(py, "geardyn.errors", name) {
-        Ok(cls) => PyErr::from_type(cls.clone(), msg),
-        Err(_) => fallback(msg),
+impl PyClass {
+    const fn new(name: &'static str, fallback: fn(String) -> PyErr) -> Self {
+        Self { name, cell: PyOnceLock::new(), fallback }
+    }
+
+    fn err(&'static self, py: Python<'_>, msg: String) -> PyErr {
+        match self.cell.import(py, "geardyn.errors", self.name) {
+            Ok(cls) => PyErr::from_type(cls.clone(), msg),
+            Err(_) => (self.fallback)(msg),
+        }
     }
 }
 
+static PARAMETER_ERROR: PyClass = PyClass::new("ParameterError", PyValueError::new_err);
+static OUTPUT_TOO_LARGE: PyClass = PyClass::new("OutputTooLarge", PyMemoryError::new_err);
+static BLOW_UP: PyClass = PyClass::new("BlowUpError", PyRuntimeError::new_err);
+static STEP_SIZE: PyClass = PyClass::new("StepSizeError", PyRuntimeError::new_err);
+static TOO_MANY_STEPS: PyClass = PyClass::new("TooManyStepsError", PyRuntimeError::new_err);
+static CHATTERING: PyClass = PyClass::new("ChatteringError", PyRuntimeError::new_err);
+static INTERRUPTED: PyClass = PyClass::new("Interrupted", PyKeyboardInterrupt::new_err);
+
 /// A geardyn `ParameterError` with `msg`.
 pub(crate) fn parameter_error(msg: String) -> PyErr {
-    Python::attach(|py| raise(py, &PARAMETER_ERROR, "ParameterError", msg, PyValueError::new_err))
+    Python::attach(|py| PARAMETER_ERROR.err(py, msg))
 }
 
-/// The Python exception of a core error.
+/// The Python exception of a core error (the table of the module documentation).
 pub(crate) fn to_py_err(e: GearError) -> PyErr {
+    let class = match e {
+        GearError::InvalidParameter { .. } | GearError::InvalidArgument(_) => &PARAMETER_ERROR,
+        GearError::OutputLimit { .. } | GearError::OutOfMemory { .. } => &OUTPUT_TOO_LARGE,
+        GearError::NonFinite { .. } => &BLOW_UP,
+        GearError::StepSizeUnderflow { .. } => &STEP_SIZE,
+        GearError::TooManySteps { .. } => &TOO_MANY_STEPS,
+        GearError::Chattering { .. } => &CHATTERING,
+        GearError::Interrupted { .. } => &INTERRUPTED,
+    };
     let msg = e.to_string();
-    Python::attach(|py| match e {
-        GearError::InvalidParameter { .. } | GearError::InvalidArgument(_) => {
-            raise(py, &PARAMETER_ERROR, "ParameterError", msg, PyValueError::new_err)
-        }
-        GearError::OutputLimit { .. } | GearError::OutOfMemory { .. } => {
-            raise(py, &OUTPUT_TOO_LARGE, "OutputTooLarge", msg, PyMemoryError::new_err)
-        }
-        GearError::Interrupted { .. } => raise(py, &INTERRUPTED, "Interrupted", msg, PyKeyboardInterrupt::new_err),
-        _ => raise(py, &INTEGRATION_ERROR, "IntegrationError", msg, PyRuntimeError::new_err),
-    })
+    Python::attach(|py| class.err(py, msg))
+}
+
+/// The exception the bindings raise for the core error of kind `kind` (the
+/// name of a core error variant, with sample values), for the tests of the
+/// mapping. Not part of geardyn's API.
+#[pyfunction(name = "_mapped_error")]
+pub(crate) fn mapped_error(kind: &str) -> PyResult<PyErr> {
+    let e = match kind {
+        "InvalidParameter" => GearError::InvalidParameter { field: "km".into(), value: "-1".into(), allowed: "a value > 0".into() },
+        "InvalidArgument" => GearError::InvalidArgument("rtol = 0: allowed > 0".into()),
+        "NonFinite" => GearError::NonFinite { t: 0.5, component: 3 },
+        "StepSizeUnderflow" => GearError::StepSizeUnderflow { t: 0.5, h: 1e-20 },
+        "TooManySteps" => GearError::TooManySteps { t: 0.5, max_steps: 10 },
+        "Chattering" => GearError::Chattering { t: 0.5, events: 1000, window: 1e-9 },
+        "Interrupted" => GearError::Interrupted { t: 0.5 },
+        "OutputLimit" => GearError::OutputLimit { limit: 4 },
+        "OutOfMemory" => GearError::OutOfMemory { bytes: 1 << 40 },
+        other => return Err(parameter_error(format!("unknown core error kind '{other}'"))),
+    };
+    Ok(to_py_err(e))
 }
 
 /// How often a running core call runs Python's signal handlers.

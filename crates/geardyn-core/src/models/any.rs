@@ -208,3 +208,10 @@ mod tests {
         assert_eq!(s.static_equilibrium().unwrap(), vec![0.0, 0.0]);
     }
 }
+
+impl AnyModel {
+    /// The facts of the wrapped model (see [`crate::facts`]).
+    pub fn facts(&self) -> crate::facts::ModelFacts {
+        delegate!(self, m => m.facts())
+    }
+}

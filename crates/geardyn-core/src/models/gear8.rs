@@ -837,3 +837,46 @@ mod drive_tests {
         }
     }
 }
+
+/// The SI unit of a state component or observable of the gear models (8-DOF
+/// and 2-DOF): angles in rad, displacements and transmission errors in m, their
+/// rates per second, the mesh force in N, the stiffness in N/m, torques in N m.
+pub(super) fn gear_unit(name: &str) -> &'static str {
+    match name {
+        "x1" | "y1" | "x2" | "y2" | "delta" | "ste" => "m",
+        "dx1" | "dy1" | "dx2" | "dy2" | "delta_dot" => "m/s",
+        "th_d" | "th1" | "th2" | "th_l" | "th_a" | "th_b" => "rad",
+        "dth_d" | "dth1" | "dth2" | "dth_l" | "dth_a" | "dth_b" => "rad/s",
+        "mesh_force" => "N",
+        "stiffness" => "N/m",
+        "T_drive" | "T_load" => "N m",
+        _ => "",
+    }
+}
+
+impl Gear8 {
+    /// The facts of this model (names, units, frequencies, periods, figure defaults).
+    pub fn facts(&self) -> crate::facts::ModelFacts {
+        let p = &self.p;
+        let f_r = p.speed_rpm / 60.0;
+        let t1 = self.revolution_period();
+        crate::facts::ModelFacts {
+            display_name: "8-DOF model",
+            states: crate::facts::quantities(&STATE_NAMES, gear_unit),
+            observables: crate::facts::quantities(&OBSERVABLES, gear_unit),
+            time_unit: "s",
+            rotation_frequency: Some(f_r),
+            driven_frequency: (p.z1 != p.z2).then(|| f_r * p.z1 as f64 / p.z2 as f64),
+            mesh_frequency: p.z1 as f64 * f_r,
+            mesh_period: self.mesh_period(),
+            default_coordinate: "y1",
+            drive_angle: Some("th1"),
+            poincare_period: self.excitation_period(),
+            // mesh stiffness and transmission error, drive torque (w1), load torque (w2)
+            excitation_periods: crate::facts::distinct_periods(&[self.mesh_period(), t1, 2.0 * PI / self.w2]),
+            revolution_period: t1,
+            revolution_word: "revolutions",
+            max_spectrum_order: 3.0 * p.z1 as f64,
+        }
+    }
+}

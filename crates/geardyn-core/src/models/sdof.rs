@@ -313,3 +313,29 @@ mod tests {
         assert!(Sdof::new(base).is_ok());
     }
 }
+
+impl Sdof {
+    /// The facts of this model: dimensionless, no rotation; one excitation
+    /// period 2 pi / Omega stands for a "revolution" (called a period).
+    pub fn facts(&self) -> crate::facts::ModelFacts {
+        use crate::facts::DIMENSIONLESS;
+        let t = self.excitation_period();
+        crate::facts::ModelFacts {
+            display_name: "SDOF gear pair (dimensionless)",
+            states: crate::facts::quantities(&STATE_NAMES, |_| DIMENSIONLESS),
+            observables: crate::facts::quantities(&OBSERVABLES, |_| DIMENSIONLESS),
+            time_unit: DIMENSIONLESS,
+            rotation_frequency: None,
+            driven_frequency: None,
+            mesh_frequency: self.p.omega / (2.0 * PI),
+            mesh_period: self.mesh_period(),
+            default_coordinate: "x",
+            drive_angle: None,
+            poincare_period: t,
+            excitation_periods: vec![t],
+            revolution_period: t,
+            revolution_word: "periods",
+            max_spectrum_order: 4.0,
+        }
+    }
+}

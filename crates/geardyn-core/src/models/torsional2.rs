@@ -57,6 +57,8 @@ pub struct Torsional2 {
     pub load: LoadLaw,
     z1: u32,
     z2: u32,
+    /// Driving gear speed (r/min), kept for the reference frequencies of [`Torsional2::facts`].
+    speed_rpm: f64,
 }
 
 impl Torsional2 {
@@ -118,6 +120,7 @@ impl Torsional2 {
             tl: Harmonic { mean: p.tlm, amp: p.tlr, w: w2, phase: p.phi_l },
             z1: p.z1,
             z2: p.z2,
+            speed_rpm: p.speed_rpm,
         })
     }
 
@@ -512,5 +515,31 @@ mod tests {
         assert!((tb - 0.557 * m.mesh_period()).abs() < 1e-12 * t1, "first break {tb}");
         assert_eq!(m.time_phase(0.0), 0);
         assert_eq!(m.time_phase(tb), 1);
+    }
+}
+
+impl Torsional2 {
+    /// The facts of this model (names, units, frequencies, periods, figure defaults).
+    pub fn facts(&self) -> crate::facts::ModelFacts {
+        let f_r = self.speed_rpm / 60.0;
+        let t1 = self.revolution_period();
+        crate::facts::ModelFacts {
+            display_name: "2-DOF torsional model",
+            states: crate::facts::quantities(&STATE_NAMES, super::gear8::gear_unit),
+            observables: crate::facts::quantities(&OBSERVABLES, super::gear8::gear_unit),
+            time_unit: "s",
+            rotation_frequency: Some(f_r),
+            driven_frequency: (self.z1 != self.z2).then(|| f_r * self.z1 as f64 / self.z2 as f64),
+            mesh_frequency: self.z1 as f64 * f_r,
+            mesh_period: self.mesh_period(),
+            default_coordinate: "delta",
+            drive_angle: Some("th_a"),
+            poincare_period: self.excitation_period(),
+            // mesh stiffness and transmission error, drive torque (w1), load torque (w2)
+            excitation_periods: crate::facts::distinct_periods(&[self.mesh_period(), t1, 2.0 * PI / self.w2]),
+            revolution_period: t1,
+            revolution_word: "revolutions",
+            max_spectrum_order: 3.0 * self.z1 as f64,
+        }
     }
 }

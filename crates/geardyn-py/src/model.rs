@@ -1,0 +1,385 @@
+//! `geardyn._core.Model`: a core model built once from (model name, parameter
+//! dict) and reused by every run on it. Arrays in and out; the GIL is released
+//! while the core runs and Ctrl-C stops a run (`geardyn.Interrupted`).
+
+use crate::convert::{build_model, method_spec, stats_dict, AnyModel};
+use crate::errors::{parameter_error, to_py_err, SignalWatch};
+use geardyn_core::analysis::lyapunov::{self, LyapunovOptions};
+use geardyn_core::analysis::steady::{self, SteadyOptions};
+use geardyn_core::analysis::sweep::PointResult;
+use geardyn_core::integrate::dop853::{self, Dop853Options};
+use geardyn_core::integrate::{rk4, Observer, Recorder, Stats};
+use geardyn_core::{GearError, Model, ModelFacts, Quantity};
+use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2};
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyTuple};
+
+/// A compiled model: built once from a model name ("gear8", "torsional2",
+/// "sdof") and a validated parameter dict, then reused by every run on it.
+/// Immutable; safe to share between threads.
+#[pyclass(name = "Model", module = "geardyn._core", frozen)]
+pub struct PyModel {
+    pub(crate) model: AnyModel,
+    name: String,
+    /// The parameter dict it was built from (for pickling).
+    params: Py<PyDict>,
+}
+
+/// (t, x, stats) of a run.
+pub(crate) type Out<'py> = (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray2<f64>>, Bound<'py, PyDict>);
+
+fn finish<'py>(py: Python<'py>, rec: Recorder, stats: &Stats) -> PyResult<Out<'py>> {
+    let n = rec.len();
+    let dim = rec.dim;
+    let t = PyArray1::from_vec(py, rec.t);
+    let x = PyArray1::from_vec(py, rec.x).reshape([n, dim])?;
+    Ok((t, x, stats_dict(py, stats)?))
+}
+
+pub(crate) fn arr2<'py>(py: Python<'py>, v: Vec<f64>, cols: usize) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let rows = if cols == 0 { 0 } else { v.len() / cols };
+    Ok(PyArray1::from_vec(py, v).reshape([rows, cols])?)
+}
+
+/// One sampled steady state (of `steady_state` or of a sweep point) as a dict.
+pub(crate) fn point_dict<'py>(py: Python<'py>, r: PointResult, dim: usize, nch: usize) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("t_start", r.steady.t_start)?;
+    d.set_item("period", r.period)?;
+    d.set_item("poincare", arr2(py, r.steady.poincare, dim)?)?;
+    d.set_item("series", arr2(py, r.steady.series, nch)?)?;
+    d.set_item("stats", stats_dict(py, &r.steady.stats)?)?;
+    d.set_item("transient_stats", stats_dict(py, &r.steady.transient_stats)?)?;
+    d.set_item("lyapunov", r.lyapunov)?;
+    d.set_item("lyapunov_stderr", r.lyapunov_stderr)?;
+    d.set_item("final_state", PyArray1::from_vec(py, r.final_state))?;
+    d.set_item("final_time", r.final_time)?;
+    d.set_item("error", r.error)?;
+    Ok(d)
+}
+
+fn quantities<'py>(py: Python<'py>, qs: &[Quantity]) -> PyResult<Bound<'py, PyTuple>> {
+    let items: Vec<(&str, &str)> = qs.iter().map(|q| (q.name, q.unit)).collect();
+    PyTuple::new(py, items)
+}
+
+fn facts_dict<'py>(py: Python<'py>, f: &ModelFacts) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("display_name", f.display_name)?;
+    d.set_item("states", quantities(py, &f.states)?)?;
+    d.set_item("observables", quantities(py, &f.observables)?)?;
+    d.set_item("time_unit", f.time_unit)?;
+    d.set_item("rotation_frequency", f.rotation_frequency)?;
+    d.set_item("driven_frequency", f.driven_frequency)?;
+    d.set_item("mesh_frequency", f.mesh_frequency)?;
+    d.set_item("reference_frequency", f.reference_frequency())?;
+    d.set_item("mesh_period", f.mesh_period)?;
+    d.set_item("default_coordinate", f.default_coordinate)?;
+    d.set_item("drive_angle", f.drive_angle)?;
+    d.set_item("poincare_period", f.poincare_period)?;
+    d.set_item("excitation_periods", f.excitation_periods.clone())?;
+    d.set_item("revolution_period", f.revolution_period)?;
+    d.set_item("revolution_word", f.revolution_word)?;
+    d.set_item("max_spectrum_order", f.max_spectrum_order)?;
+    Ok(d)
+}
+
+impl PyModel {
+    /// Builds the named model from a parameter dict (the one conversion, in `convert.rs`).
+    pub(crate) fn build(name: &str, params: &Bound<'_, PyDict>) -> PyResult<Self> {
+        Ok(Self { model: build_model(name, params)?, name: name.to_string(), params: params.copy()?.unbind() })
+    }
+
+    fn check_dim(&self, d: usize) -> PyResult<()> {
+        check_dim(&self.model, d)
+    }
+}
+
+pub(crate) fn check_dim(m: &AnyModel, d: usize) -> PyResult<()> {
+    if d != m.dim() {
+        return Err(parameter_error(format!("state has {d} components, the model has {}", m.dim())));
+    }
+    Ok(())
+}
+
+fn atol_vec(m: &AnyModel, rtol: f64, atol: Option<PyReadonlyArray1<'_, f64>>) -> PyResult<Vec<f64>> {
+    match atol {
+        None => Ok(dop853::default_atol(m, rtol)),
+        Some(a) => {
+            let v = a.as_slice()?.to_vec();
+            if v.len() != m.dim() {
+                return Err(parameter_error(format!("atol has {} values, the model has {} states", v.len(), m.dim())));
+            }
+            Ok(v)
+        }
+    }
+}
+
+#[pymethods]
+impl PyModel {
+    /// Model(model, params): builds the model `model` ("gear8", "torsional2",
+    /// "sdof") from a dict of its parameters (`ParamSet.core_dict()`), once.
+    /// A bad name or value raises geardyn.ParameterError.
+    #[new]
+    fn py_new(model: &str, params: &Bound<'_, PyDict>) -> PyResult<Self> {
+        Self::build(model, params)
+    }
+
+    /// The model's name ("gear8", "torsional2", "sdof").
+    #[getter]
+    fn name(&self) -> &str {
+        &self.name
+    }
+
+    /// Number of state components.
+    #[getter]
+    fn dim(&self) -> usize {
+        self.model.dim()
+    }
+
+    fn __repr__(&self) -> String {
+        format!("geardyn._core.Model('{}', dim={})", self.name, self.model.dim())
+    }
+
+    /// Pickles as (name, parameter dict): the model is rebuilt on loading.
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, (String, Py<PyDict>))> {
+        let m = slf.get();
+        Ok((slf.get_type().into_any(), (m.name.clone(), m.params.clone_ref(slf.py()))))
+    }
+
+    /// Dimension, state and observable names, mesh / excitation / revolution
+    /// periods, the mean speed ratio of the operating point (NaN: none) and the
+    /// natural scale of each state.
+    pub(crate) fn info<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let m = &self.model;
+        let d = PyDict::new(py);
+        d.set_item("dim", m.dim())?;
+        d.set_item("state_names", m.state_names())?;
+        d.set_item("observable_names", m.observable_names())?;
+        d.set_item("mesh_period", m.mesh_period())?;
+        d.set_item("excitation_period", m.excitation_period())?;
+        d.set_item("revolution_period", m.revolution_period())?;
+        // mean speed of the drive and load laws' balance over the nominal speed (NaN: none)
+        d.set_item("operating_speed_ratio", m.operating_point().map_or(f64::NAN, |r| r.map_or(f64::NAN, |o| 1.0 + o.u)))?;
+        let mut scale = vec![0.0; m.dim()];
+        m.state_scale(&mut scale);
+        d.set_item("state_scale", scale)?;
+        Ok(d)
+    }
+
+    /// The model's facts: display name, states and observables as (name, unit)
+    /// pairs, time unit ("s" or "1"), reference frequencies (rotation, driven
+    /// gear or None, mesh; per time unit), default coordinate, drive angle (or
+    /// None), Poincare section period, excitation periods, revolution period
+    /// and word, default highest spectrum order.
+    pub(crate) fn facts<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        facts_dict(py, &self.model.facts())
+    }
+
+    /// The documented start state: static equilibrium (gear models) or rest (SDOF).
+    pub(crate) fn static_equilibrium<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let x = self.model.static_equilibrium().map_err(to_py_err)?;
+        Ok(PyArray1::from_vec(py, x))
+    }
+
+    /// Right-hand side dx/dt at (t, x), the mode read from the state itself.
+    pub(crate) fn rhs<'py>(&self, py: Python<'py>, t: f64, x: PyReadonlyArray1<'py, f64>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let m = &self.model;
+        let x = x.as_slice()?;
+        self.check_dim(x.len())?;
+        let mut dx = vec![0.0; m.dim()];
+        m.rhs(t, x, m.mode_at(t, x), &mut dx);
+        Ok(PyArray1::from_vec(py, dx))
+    }
+
+    /// Observables (delta, mesh force, ...) at each row of `x` (times `t`).
+    pub(crate) fn observe<'py>(&self, py: Python<'py>, t: PyReadonlyArray1<'py, f64>, x: PyReadonlyArray2<'py, f64>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let m = &self.model;
+        let t = t.as_slice()?;
+        let xa = x.as_array();
+        let (n, d) = (xa.nrows(), xa.ncols());
+        self.check_dim(d)?;
+        if t.len() != n {
+            return Err(parameter_error(format!("t has {} rows, x has {n}", t.len())));
+        }
+        let nobs = m.observable_names().len();
+        let xs: Vec<f64> = xa.iter().copied().collect();
+        let out = py.detach(|| {
+            let mut out = vec![0.0; n * nobs];
+            for i in 0..n {
+                m.observe(t[i], &xs[i * d..(i + 1) * d], &mut out[i * nobs..(i + 1) * nobs]);
+            }
+            out
+        });
+        Ok(PyArray1::from_vec(py, out).reshape([n, nobs])?)
+    }
+
+    /// Fixed-step RK4 from (t0, x0) to t_end with step dt, an output every
+    /// `save_every` steps, at most `max_outputs` outputs. Returns (t, x, stats).
+    #[pyo3(signature = (x0, t0, t_end, dt, save_every=1, max_outputs=None))]
+    #[allow(clippy::too_many_arguments)]
+    pub(crate) fn integrate_rk4<'py>(
+        &self,
+        py: Python<'py>,
+        x0: PyReadonlyArray1<'py, f64>,
+        t0: f64,
+        t_end: f64,
+        dt: f64,
+        save_every: u64,
+        max_outputs: Option<u64>,
+    ) -> PyResult<Out<'py>> {
+        let m = &self.model;
+        let mut x = x0.as_slice()?.to_vec();
+        self.check_dim(x.len())?;
+        let dim = m.dim();
+        let max_len = max_outputs.unwrap_or(u64::MAX);
+        let nsteps = ((t_end - t0) / dt).ceil().max(0.0);
+        let cap = (nsteps / save_every.max(1) as f64 + 2.0).min(1e7) as usize;
+        let watch = SignalWatch::new();
+        let (rec, stats) = py
+            .detach(|| {
+                let mut rec = Recorder::try_with_capacity(dim, cap, max_len)?;
+                let opts = rk4::Rk4Options { dt, save_every };
+                let s = rk4::integrate_with(m, t0, &mut x, t_end, opts, &watch.interrupt, &mut rec)?;
+                match rec.is_full() {
+                    Some(limit) => Err(GearError::OutputLimit { limit }),
+                    None => Ok((rec, s)),
+                }
+            })
+            .map_err(|e| watch.error(e))?;
+        finish(py, rec, &stats)
+    }
+
+    /// DOP853 with events from (t0, x0) to t_end; outputs at `t_eval` (dense
+    /// output) or at every step, at most `max_outputs` of them. Returns (t, x, stats).
+    #[pyo3(signature = (x0, t0, t_end, rtol=1e-9, atol=None, t_eval=None, max_steps=50_000_000, events=true, max_outputs=None))]
+    #[allow(clippy::too_many_arguments)]
+    pub(crate) fn integrate_dop853<'py>(
+        &self,
+        py: Python<'py>,
+        x0: PyReadonlyArray1<'py, f64>,
+        t0: f64,
+        t_end: f64,
+        rtol: f64,
+        atol: Option<PyReadonlyArray1<'py, f64>>,
+        t_eval: Option<PyReadonlyArray1<'py, f64>>,
+        max_steps: u64,
+        events: bool,
+        max_outputs: Option<u64>,
+    ) -> PyResult<Out<'py>> {
+        let m = &self.model;
+        let mut x = x0.as_slice()?.to_vec();
+        self.check_dim(x.len())?;
+        let watch = SignalWatch::new();
+        let t_eval = match t_eval {
+            Some(a) => {
+                let a = a.as_slice()?;
+                let mut v = Vec::new();
+                v.try_reserve_exact(a.len()).map_err(|_| to_py_err(GearError::OutOfMemory { bytes: 8 * a.len() as u64 }))?;
+                v.extend_from_slice(a);
+                v
+            }
+            None => Vec::new(),
+        };
+        let opts = Dop853Options {
+            rtol,
+            atol: atol_vec(m, rtol, atol)?,
+            t_eval,
+            max_steps,
+            events,
+            interrupt: watch.interrupt.clone(),
+            ..Dop853Options::default()
+        };
+        let dim = m.dim();
+        let max_len = max_outputs.unwrap_or(u64::MAX);
+        let cap = if opts.t_eval.is_empty() { 1024 } else { opts.t_eval.len() + 2 };
+        let (rec, stats) = py
+            .detach(|| {
+                let mut rec = Recorder::try_with_capacity(dim, cap, max_len)?;
+                let s = dop853::integrate(m, t0, &mut x, t_end, &opts, &mut rec)?;
+                match rec.is_full() {
+                    Some(limit) => Err(GearError::OutputLimit { limit }),
+                    None => Ok((rec, s)),
+                }
+            })
+            .map_err(|e| watch.error(e))?;
+        finish(py, rec, &stats)
+    }
+
+    /// Transient from (t0, x0), then `samples` Poincare points at the given
+    /// section `period` and a uniform series of the state `channels`
+    /// (`series_per_period` per period). Returns a dict.
+    #[pyo3(signature = (x0, t0, transient, period, samples, series_per_period, channels, method="dop853", steps_per_mesh=200, rtol=1e-9))]
+    #[allow(clippy::too_many_arguments)]
+    pub(crate) fn steady_state<'py>(
+        &self,
+        py: Python<'py>,
+        x0: PyReadonlyArray1<'py, f64>,
+        t0: f64,
+        transient: f64,
+        period: f64,
+        samples: usize,
+        series_per_period: usize,
+        channels: Vec<usize>,
+        method: &str,
+        steps_per_mesh: u32,
+        rtol: f64,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let m = &self.model;
+        let x0 = x0.as_slice()?.to_vec();
+        self.check_dim(x0.len())?;
+        let watch = SignalWatch::new();
+        let meth = method_spec(method, steps_per_mesh, rtol)?.build(m).with_interrupt(watch.interrupt.clone());
+        let opts = SteadyOptions { transient, period, samples, series_per_period, channels };
+        let nch = opts.channels.len();
+        let r = py.detach(|| steady::sample(m, t0, &x0, &opts, &meth)).map_err(|e| watch.error(e))?;
+        let t_end = r.t_start + samples as f64 * period;
+        let pr = PointResult { final_state: r.final_state.clone(), final_time: t_end, steady: r, period, lyapunov: f64::NAN, lyapunov_stderr: f64::NAN, error: None };
+        point_dict(py, pr, m.dim(), nch)
+    }
+
+    /// Lyapunov exponents from (t0, x0) over `n_intervals` renormalisation
+    /// intervals: kind "tangent" (variational equations, saltation at impacts)
+    /// or "two_trajectory". Returns a dict.
+    #[pyo3(signature = (x0, t0, interval, n_intervals, kind="tangent", n_exponents=1, saltation=true, d0=1e-7, windows=10, method="dop853", steps_per_mesh=200, rtol=1e-10))]
+    #[allow(clippy::too_many_arguments)]
+    pub(crate) fn lyapunov_exponents<'py>(
+        &self,
+        py: Python<'py>,
+        x0: PyReadonlyArray1<'py, f64>,
+        t0: f64,
+        interval: f64,
+        n_intervals: usize,
+        kind: &str,
+        n_exponents: usize,
+        saltation: bool,
+        d0: f64,
+        windows: usize,
+        method: &str,
+        steps_per_mesh: u32,
+        rtol: f64,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let m = &self.model;
+        let x0 = x0.as_slice()?.to_vec();
+        self.check_dim(x0.len())?;
+        let watch = SignalWatch::new();
+        let meth = method_spec(method, steps_per_mesh, rtol)?.build(m).with_interrupt(watch.interrupt.clone());
+        let opts = LyapunovOptions { interval, n_intervals, n_exponents, saltation, windows, d0 };
+        let r = py
+            .detach(|| match kind {
+                "tangent" => lyapunov::tangent(m, t0, &x0, &opts, &meth),
+                "two_trajectory" => lyapunov::two_trajectory(m, t0, &x0, &opts, &meth),
+                other => Err(GearError::InvalidArgument(format!("kind = '{other}': allowed 'tangent', 'two_trajectory'"))),
+            })
+            .map_err(|e| watch.error(e))?;
+        let d = PyDict::new(py);
+        d.set_item("exponents", PyArray1::from_vec(py, r.exponents))?;
+        d.set_item("running", PyArray1::from_vec(py, r.running))?;
+        d.set_item("window_means", PyArray1::from_vec(py, r.window_means))?;
+        d.set_item("stderr", r.stderr)?;
+        d.set_item("stats", stats_dict(py, &r.stats)?)?;
+        d.set_item("final_state", PyArray1::from_vec(py, r.final_state))?;
+        d.set_item("t_end", r.t_end)?;
+        Ok(d)
+    }
+}
