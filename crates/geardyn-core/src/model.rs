@@ -1,21 +1,48 @@
 //! The model trait: what an integrator needs to know about a system.
 //!
 //! A model is a vector field that is smooth *within a mode*. A mode is made of
-//! a contact state (from the signs of the switching functions, e.g. `delta - b`
-//! and `delta + b`) and a time phase (which piece of a piecewise-in-time
-//! excitation such as a rectangular mesh stiffness is active). An accurate
+//! the sign pattern of all switching functions (one bit per function, e.g.
+//! `delta_j - b_j` and `delta_j + b_j` for every backlash mesh j; the models
+//! read the contact state of each mesh from it) and a time phase (which piece
+//! of a piecewise-in-time excitation such as a rectangular mesh stiffness is
+//! active). At most [`MAX_SWITCH`] switching functions. An accurate
 //! integrator freezes the mode over a step, cuts the step where a switching
 //! function changes sign (a state event) and lands exactly on the known time
 //! breaks, so that every step sees a smooth vector field.
 
-/// The frozen mode of a step: contact state and time phase.
+/// Most switching functions of a model: the sign pattern of a [`Mode`] is a
+/// `u64`. The integrators refuse a model with more when a run starts.
+pub const MAX_SWITCH: usize = 64;
+
+/// The frozen mode of a step: the tracked signs of the switching functions and
+/// the time phase.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub struct Mode {
-    /// Contact state: 0 separated, +1 drive-side contact, -1 back-side contact.
-    /// Models without contact use 0.
-    pub contact: i8,
+    /// Sign pattern of the switching functions: bit `i` is set when `g_i > 0`
+    /// (`g_i == 0` counts as not above). Models without switching functions use 0.
+    pub signs: u64,
     /// Index of the piece of a piecewise-in-time excitation (0 if none).
     pub phase: u32,
+}
+
+impl Mode {
+    /// Whether switching function `i` is on its positive side (`g_i > 0`).
+    #[inline]
+    pub fn above(self, i: usize) -> bool {
+        self.signs >> i & 1 == 1
+    }
+
+    /// The sign pattern of `above` (`above[i]`: `g_i > 0`; at most [`MAX_SWITCH`] entries).
+    #[inline]
+    pub fn signs_of(above: impl IntoIterator<Item = bool>) -> u64 {
+        above.into_iter().enumerate().fold(0, |s, (i, a)| s | (u64::from(a) << i))
+    }
+
+    /// The same mode with the sign of switching function `i` flipped.
+    #[inline]
+    pub fn flipped(self, i: usize) -> Self {
+        Self { signs: self.signs ^ (1 << i), phase: self.phase }
+    }
 }
 
 /// A dynamical system `dx/dt = f(t, x, mode)`.
@@ -42,10 +69,12 @@ pub trait Model: Send + Sync {
         false
     }
 
-    /// Contact state from the signs of the switching functions (`above[i]` is
-    /// true when `g_i > 0`).
-    fn contact_from_signs(&self, _above: &[bool]) -> i8 {
-        0
+    /// The contact surface that switching function `i` belongs to (e.g. the
+    /// mesh whose backlash it bounds). Chattering is detected per surface:
+    /// events on different surfaces never add up to a chatter. Default: `i`
+    /// (every function its own surface).
+    fn contact_surface(&self, i: usize) -> usize {
+        i
     }
 
     /// Piece of the piecewise-in-time excitation active at time `t`
@@ -114,12 +143,12 @@ pub trait Model: Send + Sync {
     fn switching_gradient(&self, t: f64, x: &[f64], i: usize, grad: &mut [f64]) -> f64 {
         let n = self.dim();
         let m = self.n_switch();
-        assert!(n <= 64 && m <= 8 && i < m, "switching_gradient: unsupported size");
+        assert!(n <= 64 && m <= MAX_SWITCH && i < m, "switching_gradient: unsupported size");
         let mut scale = [0.0f64; 64];
         self.state_scale(&mut scale[..n]);
         let mut xp = [0.0f64; 64];
         xp[..n].copy_from_slice(x);
-        let (mut gp, mut gm) = ([0.0f64; 8], [0.0f64; 8]);
+        let (mut gp, mut gm) = ([0.0f64; MAX_SWITCH], [0.0f64; MAX_SWITCH]);
         for j in 0..n {
             let h = 1e-6 * scale[j].max(1e-300);
             xp[j] = x[j] + h;
@@ -137,22 +166,23 @@ pub trait Model: Send + Sync {
     }
 
     /// Mode of a state, read from the state itself (signs of the switching
-    /// functions, time phase at `t`). Allocation-free for up to 8 switching
-    /// functions.
+    /// functions, time phase at `t`). Allocation-free (up to [`MAX_SWITCH`]
+    /// switching functions).
     fn mode_at(&self, t: f64, x: &[f64]) -> Mode {
         let n = self.n_switch();
-        let mut g = [0.0f64; 8];
-        let mut above = [false; 8];
-        debug_assert!(n <= 8);
-        if n > 0 {
+        assert!(n <= MAX_SWITCH, "a model has at most {MAX_SWITCH} switching functions, this one {n}");
+        let signs = if n == 0 {
+            0
+        } else if n <= 8 {
+            // the common small case without clearing the whole buffer
+            let mut g = [0.0f64; 8];
             self.switching(t, x, &mut g[..n]);
-            for i in 0..n {
-                above[i] = g[i] > 0.0;
-            }
-        }
-        Mode {
-            contact: self.contact_from_signs(&above[..n]),
-            phase: self.time_phase(t),
-        }
+            Mode::signs_of(g[..n].iter().map(|&v| v > 0.0))
+        } else {
+            let mut g = [0.0f64; MAX_SWITCH];
+            self.switching(t, x, &mut g[..n]);
+            Mode::signs_of(g[..n].iter().map(|&v| v > 0.0))
+        };
+        Mode { signs, phase: self.time_phase(t) }
     }
 }

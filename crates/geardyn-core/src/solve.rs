@@ -84,9 +84,6 @@ pub fn accumulate(a: &mut Stats, b: &Stats) {
     a.rejected += b.rejected;
     a.rhs_evals += b.rhs_evals;
     a.events += b.events;
-    a.contact_losses += b.contact_losses;
-    a.impacts += b.impacts;
-    a.back_impacts += b.back_impacts;
 }
 
 #[cfg(test)]
@@ -159,10 +156,10 @@ mod tests {
 
     #[test]
     fn accumulate_adds_every_counter() {
-        let a0 = Stats { steps: 1, rejected: 2, rhs_evals: 3, events: 4, contact_losses: 5, impacts: 6, back_impacts: 7 };
-        let b = Stats { steps: 10, rejected: 20, rhs_evals: 30, events: 40, contact_losses: 50, impacts: 60, back_impacts: 70 };
+        let a0 = Stats { steps: 1, rejected: 2, rhs_evals: 3, events: 4 };
+        let b = Stats { steps: 10, rejected: 20, rhs_evals: 30, events: 40 };
         let mut a = a0;
         accumulate(&mut a, &b);
-        assert_eq!(a, Stats { steps: 11, rejected: 22, rhs_evals: 33, events: 44, contact_losses: 55, impacts: 66, back_impacts: 77 });
+        assert_eq!(a, Stats { steps: 11, rejected: 22, rhs_evals: 33, events: 44 });
     }
 }

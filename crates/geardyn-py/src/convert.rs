@@ -4,6 +4,7 @@
 
 use geardyn_core::analysis::sweep::MethodSpec;
 use geardyn_core::integrate::Stats;
+use geardyn_core::models::mesh::ContactCounter;
 pub use geardyn_core::models::AnyModel;
 use geardyn_core::models::{DriveLaw, Gear8, Gear8Params, LoadLaw, MeshDamping, Sdof, SdofParams, StiffnessShape, Torsional2};
 use pyo3::prelude::*;
@@ -148,15 +149,17 @@ pub fn method_spec(method: &str, steps_per_mesh: u32, rtol: f64) -> PyResult<Met
     }
 }
 
-/// The integrator statistics of a run as a dict.
-pub fn stats_dict<'py>(py: Python<'py>, s: &Stats) -> PyResult<Bound<'py, PyDict>> {
+/// The integrator statistics of a run and its contact events (sums over the
+/// meshes) as a dict.
+pub fn stats_dict<'py>(py: Python<'py>, s: &Stats, contacts: &ContactCounter) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
     d.set_item("steps", s.steps)?;
     d.set_item("rejected", s.rejected)?;
     d.set_item("rhs_evals", s.rhs_evals)?;
     d.set_item("events", s.events)?;
-    d.set_item("contact_losses", s.contact_losses)?;
-    d.set_item("impacts", s.impacts)?;
-    d.set_item("back_impacts", s.back_impacts)?;
+    let c = contacts.total();
+    d.set_item("contact_losses", c.contact_losses)?;
+    d.set_item("impacts", c.impacts)?;
+    d.set_item("back_impacts", c.back_impacts)?;
     Ok(d)
 }

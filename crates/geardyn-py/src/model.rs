@@ -8,7 +8,8 @@ use geardyn_core::analysis::lyapunov::{self, LyapunovOptions};
 use geardyn_core::analysis::steady::{self, SteadyOptions};
 use geardyn_core::analysis::sweep::PointResult;
 use geardyn_core::integrate::dop853::{self, Dop853Options};
-use geardyn_core::integrate::{rk4, Observer, Recorder, Stats};
+use geardyn_core::integrate::{rk4, Observer, Recorder, Stats, Tee};
+use geardyn_core::models::mesh::ContactCounter;
 use geardyn_core::{GearError, Model, ModelFacts, Quantity};
 use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::prelude::*;
@@ -28,12 +29,12 @@ pub struct PyModel {
 /// (t, x, stats) of a run.
 pub(crate) type Out<'py> = (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray2<f64>>, Bound<'py, PyDict>);
 
-fn finish<'py>(py: Python<'py>, rec: Recorder, stats: &Stats) -> PyResult<Out<'py>> {
+fn finish<'py>(py: Python<'py>, rec: Recorder, stats: &Stats, contacts: &ContactCounter) -> PyResult<Out<'py>> {
     let n = rec.len();
     let dim = rec.dim;
     let t = PyArray1::from_vec(py, rec.t);
     let x = PyArray1::from_vec(py, rec.x).reshape([n, dim])?;
-    Ok((t, x, stats_dict(py, stats)?))
+    Ok((t, x, stats_dict(py, stats, contacts)?))
 }
 
 pub(crate) fn arr2<'py>(py: Python<'py>, v: Vec<f64>, cols: usize) -> PyResult<Bound<'py, PyArray2<f64>>> {
@@ -48,8 +49,8 @@ pub(crate) fn point_dict<'py>(py: Python<'py>, r: PointResult, dim: usize, nch: 
     d.set_item("period", r.period)?;
     d.set_item("poincare", arr2(py, r.steady.poincare, dim)?)?;
     d.set_item("series", arr2(py, r.steady.series, nch)?)?;
-    d.set_item("stats", stats_dict(py, &r.steady.stats)?)?;
-    d.set_item("transient_stats", stats_dict(py, &r.steady.transient_stats)?)?;
+    d.set_item("stats", stats_dict(py, &r.steady.stats, &r.contacts)?)?;
+    d.set_item("transient_stats", stats_dict(py, &r.steady.transient_stats, &r.transient_contacts)?)?;
     d.set_item("lyapunov", r.lyapunov)?;
     d.set_item("lyapunov_stderr", r.lyapunov_stderr)?;
     d.set_item("final_state", PyArray1::from_vec(py, r.final_state))?;
@@ -247,7 +248,8 @@ impl PyModel {
                 }
             })
             .map_err(|e| watch.error(e))?;
-        finish(py, rec, &stats)
+        // RK4 locates no events: no contact event is counted
+        finish(py, rec, &stats, &m.contact_counter())
     }
 
     /// DOP853 with events from (t0, x0) to t_end; outputs at `t_eval` (dense
@@ -293,17 +295,18 @@ impl PyModel {
         let dim = m.dim();
         let max_len = max_outputs.unwrap_or(u64::MAX);
         let cap = if opts.t_eval.is_empty() { 1024 } else { opts.t_eval.len() + 2 };
-        let (rec, stats) = py
+        let (rec, stats, contacts) = py
             .detach(|| {
                 let mut rec = Recorder::try_with_capacity(dim, cap, max_len)?;
-                let s = dop853::integrate(m, t0, &mut x, t_end, &opts, &mut rec)?;
+                let mut contacts = m.contact_counter();
+                let s = dop853::integrate(m, t0, &mut x, t_end, &opts, &mut Tee(&mut rec, &mut contacts))?;
                 match rec.is_full() {
                     Some(limit) => Err(GearError::OutputLimit { limit }),
-                    None => Ok((rec, s)),
+                    None => Ok((rec, s, contacts)),
                 }
             })
             .map_err(|e| watch.error(e))?;
-        finish(py, rec, &stats)
+        finish(py, rec, &stats, &contacts)
     }
 
     /// Transient from (t0, x0), then `samples` Poincare points at the given
@@ -332,9 +335,22 @@ impl PyModel {
         let meth = method_spec(method, steps_per_mesh, rtol)?.build(m).with_interrupt(watch.interrupt.clone());
         let opts = SteadyOptions { transient, period, samples, series_per_period, channels };
         let nch = opts.channels.len();
-        let r = py.detach(|| steady::sample(m, t0, &x0, &opts, &meth)).map_err(|e| watch.error(e))?;
+        let (mut transient_contacts, mut contacts) = (m.contact_counter(), m.contact_counter());
+        let r = py
+            .detach(|| steady::sample_observed(m, t0, &x0, &opts, &meth, &meth, &mut transient_contacts, &mut contacts))
+            .map_err(|e| watch.error(e))?;
         let t_end = r.t_start + samples as f64 * period;
-        let pr = PointResult { final_state: r.final_state.clone(), final_time: t_end, steady: r, period, lyapunov: f64::NAN, lyapunov_stderr: f64::NAN, error: None };
+        let pr = PointResult {
+            final_state: r.final_state.clone(),
+            final_time: t_end,
+            steady: r,
+            contacts,
+            transient_contacts,
+            period,
+            lyapunov: f64::NAN,
+            lyapunov_stderr: f64::NAN,
+            error: None,
+        };
         point_dict(py, pr, m.dim(), nch)
     }
 
@@ -365,10 +381,11 @@ impl PyModel {
         let watch = SignalWatch::new();
         let meth = method_spec(method, steps_per_mesh, rtol)?.build(m).with_interrupt(watch.interrupt.clone());
         let opts = LyapunovOptions { interval, n_intervals, n_exponents, saltation, windows, d0 };
+        let mut contacts = m.contact_counter();
         let r = py
             .detach(|| match kind {
-                "tangent" => lyapunov::tangent(m, t0, &x0, &opts, &meth),
-                "two_trajectory" => lyapunov::two_trajectory(m, t0, &x0, &opts, &meth),
+                "tangent" => lyapunov::tangent_observed(m, t0, &x0, &opts, &meth, &mut contacts),
+                "two_trajectory" => lyapunov::two_trajectory_observed(m, t0, &x0, &opts, &meth, &mut contacts),
                 other => Err(GearError::InvalidArgument(format!("kind = '{other}': allowed 'tangent', 'two_trajectory'"))),
             })
             .map_err(|e| watch.error(e))?;
@@ -377,7 +394,7 @@ impl PyModel {
         d.set_item("running", PyArray1::from_vec(py, r.running))?;
         d.set_item("window_means", PyArray1::from_vec(py, r.window_means))?;
         d.set_item("stderr", r.stderr)?;
-        d.set_item("stats", stats_dict(py, &r.stats)?)?;
+        d.set_item("stats", stats_dict(py, &r.stats, &contacts)?)?;
         d.set_item("final_state", PyArray1::from_vec(py, r.final_state))?;
         d.set_item("t_end", r.t_end)?;
         Ok(d)

@@ -15,7 +15,7 @@
 
 use super::variational::{Variational, MAX_DIM};
 use crate::error::{GearError, Result};
-use crate::integrate::{NoObserver, Stats};
+use crate::integrate::{NoObserver, Observer, Stats};
 use crate::model::Model;
 use crate::solve::{accumulate, propagate, Method};
 
@@ -118,6 +118,20 @@ fn summarize(logs: &[Vec<f64>], interval: f64, windows: usize) -> (Vec<f64>, Vec
 
 /// Tangent-space exponents from `(t0, x0)` (take `x0` on the attractor).
 pub fn tangent<M: Model + ?Sized>(model: &M, t0: f64, x0: &[f64], opts: &LyapunovOptions, method: &Method) -> Result<LyapunovResult> {
+    tangent_observed(model, t0, x0, opts, method, &mut NoObserver)
+}
+
+/// As [`tangent`], reporting the run to `obs` as well (e.g. a model's contact
+/// counter; it sees the state with the tangent vectors appended, and the
+/// events of the model's own switching functions).
+pub fn tangent_observed<M: Model + ?Sized, O: Observer>(
+    model: &M,
+    t0: f64,
+    x0: &[f64],
+    opts: &LyapunovOptions,
+    method: &Method,
+    obs: &mut O,
+) -> Result<LyapunovResult> {
     let n = model.dim();
     check(opts, n)?;
     let k = opts.n_exponents;
@@ -139,7 +153,7 @@ pub fn tangent<M: Model + ?Sized>(model: &M, t0: f64, x0: &[f64], opts: &Lyapuno
     let mut r = vec![0.0; k];
     for step in 0..opts.n_intervals {
         let t1 = t0 + (step + 1) as f64 * opts.interval;
-        let s = propagate(&var, t, &mut z, t1, &method, &mut NoObserver)?;
+        let s = propagate(&var, t, &mut z, t1, &method, obs)?;
         accumulate(&mut stats, &s);
         t = t1;
         orthonormalize(&var, &mut z[n..], n, k, Some(&mut r));
@@ -178,6 +192,19 @@ fn orthonormalize<M: Model + ?Sized>(var: &Variational<'_, M>, vs: &mut [f64], n
 
 /// Two-trajectory (Benettin) largest exponent from `(t0, x0)`.
 pub fn two_trajectory<M: Model + ?Sized>(model: &M, t0: f64, x0: &[f64], opts: &LyapunovOptions, method: &Method) -> Result<LyapunovResult> {
+    two_trajectory_observed(model, t0, x0, opts, method, &mut NoObserver)
+}
+
+/// As [`two_trajectory`], reporting the reference trajectory's run to `obs`
+/// as well (not the perturbed one's).
+pub fn two_trajectory_observed<M: Model + ?Sized, O: Observer>(
+    model: &M,
+    t0: f64,
+    x0: &[f64],
+    opts: &LyapunovOptions,
+    method: &Method,
+    obs: &mut O,
+) -> Result<LyapunovResult> {
     let n = model.dim();
     check(opts, n)?;
     if !(opts.d0 > 0.0 && opts.d0 < 1e-2) {
@@ -196,7 +223,7 @@ pub fn two_trajectory<M: Model + ?Sized>(model: &M, t0: f64, x0: &[f64], opts: &
     let mut t = t0;
     for step in 0..opts.n_intervals {
         let t1 = t0 + (step + 1) as f64 * opts.interval;
-        let s = propagate(model, t, &mut x, t1, method, &mut NoObserver)?;
+        let s = propagate(model, t, &mut x, t1, method, &mut *obs)?;
         accumulate(&mut stats, &s);
         propagate(model, t, &mut xp, t1, method, &mut NoObserver)?;
         t = t1;

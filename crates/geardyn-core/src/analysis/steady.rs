@@ -1,9 +1,13 @@
 //! Steady-state sampling in one pass: stroboscopic Poincare points at
 //! `t_s + k T` (landed on exactly, as time stops) and a uniformly sampled
 //! series of chosen channels for spectra, after a transient.
+//!
+//! The sampling knows nothing of the model: what its state events mean (e.g.
+//! contact losses and impacts per mesh) is counted by observers the caller
+//! passes to [`sample_observed`].
 
 use crate::error::{GearError, Result};
-use crate::integrate::{rk4, NoObserver, Observer, Stats};
+use crate::integrate::{rk4, NoObserver, Observer, Stats, Tee};
 use crate::model::Model;
 use crate::solve::{propagate, Method};
 
@@ -32,7 +36,7 @@ pub struct SteadyResult {
     /// Series, `(samples * series_per_period) x channels`, row-major, at
     /// `t_s + j T / series_per_period` (no end point).
     pub series: Vec<f64>,
-    /// Counters of the sampled part (events: contact losses and impacts).
+    /// Integrator counters of the sampled part.
     pub stats: Stats,
     /// Counters of the transient.
     pub transient_stats: Stats,
@@ -128,6 +132,24 @@ pub fn sample_with_transient<M: Model + ?Sized>(
     method: &Method,
     transient_method: &Method,
 ) -> Result<SteadyResult> {
+    sample_observed(model, t0, x0, opts, method, transient_method, &mut NoObserver, &mut NoObserver)
+}
+
+/// As [`sample_with_transient`], also reporting everything the integrators
+/// report to two more observers: `transient_obs` during the transient, `obs`
+/// during the sampled part (e.g. a model's [`crate::models::mesh::ContactCounter`]).
+/// They do not change a bit of the result.
+#[allow(clippy::too_many_arguments)]
+pub fn sample_observed<M: Model + ?Sized, A: Observer, B: Observer>(
+    model: &M,
+    t0: f64,
+    x0: &[f64],
+    opts: &SteadyOptions,
+    method: &Method,
+    transient_method: &Method,
+    transient_obs: &mut A,
+    obs: &mut B,
+) -> Result<SteadyResult> {
     let n = model.dim();
     let nobs = model.observable_names().len();
     if x0.len() != n {
@@ -145,7 +167,7 @@ pub fn sample_with_transient<M: Model + ?Sized>(
     let mut x = x0.to_vec();
     let t_s = t0 + opts.transient;
     let transient_stats =
-        if opts.transient > 0.0 { propagate(model, t0, &mut x, t_s, transient_method, &mut NoObserver)? } else { Stats::default() };
+        if opts.transient > 0.0 { propagate(model, t0, &mut x, t_s, transient_method, transient_obs)? } else { Stats::default() };
     let t_e = t_s + opts.samples as f64 * opts.period;
     let m = opts.series_per_period;
     let n_series = if opts.channels.is_empty() { 0 } else { opts.samples * m };
@@ -191,7 +213,7 @@ pub fn sample_with_transient<M: Model + ?Sized>(
                 sampler.rk4_poincare_stride = steps;
                 sampler.rk4_series_stride = if m > 0 { steps / m as u64 } else { 0 };
                 let dt_exact = opts.period / steps as f64;
-                rk4::integrate_with(model, t_s, &mut x, t_e, rk4::Rk4Options { dt: dt_exact, save_every: 1 }, interrupt, &mut sampler)?
+                rk4::integrate_with(model, t_s, &mut x, t_e, rk4::Rk4Options { dt: dt_exact, save_every: 1 }, interrupt, &mut Tee(&mut sampler, &mut *obs))?
             }
             Method::Dop853(o) => {
                 let stops: Vec<f64> = (1..opts.samples).map(|k| t_s + k as f64 * opts.period).collect();
@@ -201,7 +223,7 @@ pub fn sample_with_transient<M: Model + ?Sized>(
                 merged.sort_by(|a, b| a.partial_cmp(b).unwrap());
                 merged.dedup();
                 let o2 = crate::integrate::dop853::Dop853Options { stops: merged, t_eval, ..o.clone() };
-                crate::integrate::dop853::integrate(model, t_s, &mut x, t_e, &o2, &mut sampler)?
+                crate::integrate::dop853::integrate(model, t_s, &mut x, t_e, &o2, &mut Tee(&mut sampler, &mut *obs))?
             }
         }
     };

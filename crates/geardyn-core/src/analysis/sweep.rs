@@ -10,6 +10,7 @@ use super::steady::{self, SteadyOptions, SteadyResult};
 use crate::error::{GearError, Result};
 use crate::integrate::dop853::Dop853Options;
 use crate::model::Model;
+use crate::models::mesh::ContactCounter;
 use crate::models::AnyModel;
 use crate::solve::Method;
 use rayon::prelude::*;
@@ -58,6 +59,10 @@ pub struct SweepSpec {
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct PointResult {
     pub steady: SteadyResult,
+    /// Contact losses and impacts per mesh in the sampled part.
+    pub contacts: ContactCounter,
+    /// The same in the transient.
+    pub transient_contacts: ContactCounter,
     /// Section period used (model time units).
     pub period: f64,
     /// Largest Lyapunov exponent (1 / time unit) and its standard error; NaN if not asked.
@@ -92,7 +97,8 @@ pub fn run_point(model: &AnyModel, t0: f64, x0: Option<&[f64]>, spec: &SweepSpec
         (MethodSpec::Dop853 { .. }, Some(r)) => MethodSpec::Dop853 { rtol: r }.build(model),
         _ => method.clone(),
     };
-    let st = steady::sample_with_transient(model, t0, &x0, &opts, &method, &transient_method)?;
+    let (mut transient_contacts, mut contacts) = (model.contact_counter(), model.contact_counter());
+    let st = steady::sample_observed(model, t0, &x0, &opts, &method, &transient_method, &mut transient_contacts, &mut contacts)?;
     let t_end = st.t_start + spec.samples as f64 * period;
     let (mut lam, mut lam_se) = (f64::NAN, f64::NAN);
     if spec.lyapunov_periods > 0 {
@@ -102,7 +108,17 @@ pub fn run_point(model: &AnyModel, t0: f64, x0: Option<&[f64]>, spec: &SweepSpec
         lam_se = r.stderr;
     }
     let final_state = st.final_state.clone();
-    Ok(PointResult { steady: st, period, lyapunov: lam, lyapunov_stderr: lam_se, final_state, final_time: t_end, error: None })
+    Ok(PointResult {
+        steady: st,
+        contacts,
+        transient_contacts,
+        period,
+        lyapunov: lam,
+        lyapunov_stderr: lam_se,
+        final_state,
+        final_time: t_end,
+        error: None,
+    })
 }
 
 fn failed(e: GearError) -> PointResult {

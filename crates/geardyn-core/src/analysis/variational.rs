@@ -134,8 +134,8 @@ impl<M: Model + ?Sized> Model for Variational<'_, M> {
     fn switching_rates(&self, t: f64, z: &[f64], g: &mut [f64], gdot: &mut [f64]) -> bool {
         self.base.switching_rates(t, &z[..self.n], g, gdot)
     }
-    fn contact_from_signs(&self, above: &[bool]) -> i8 {
-        self.base.contact_from_signs(above)
+    fn contact_surface(&self, i: usize) -> usize {
+        self.base.contact_surface(i)
     }
     fn time_phase(&self, t: f64) -> u32 {
         self.base.time_phase(t)
@@ -289,7 +289,7 @@ mod tests {
         for (j, a) in [0.0, 1.0].into_iter().enumerate() {
             let mut x = x0;
             turn(&m, &mut x, a);
-            let (t, mode) = (0.0123, Mode { contact: 1, phase: 0 });
+            let (t, mode) = (0.0123, Mode { signs: crate::models::mesh::signs_of_contact(0, 1), phase: 0 });
             let var = Variational::new(&m, 1, true);
             let (mut exact, mut diff) = ([0.0; 16], [0.0; 16]);
             assert!(m.jvp(t, &x, mode, &v, &mut exact));

@@ -7,9 +7,10 @@
 //! from three extra stages (computed lazily, only for steps that need it).
 //!
 //! # Modes, time breaks and stops
-//! The [`Mode`] is frozen over each step: the contact state comes from the
-//! *tracked* signs of the switching functions (never re-read from a state that
-//! lies on a switching surface), and the time phase is
+//! The [`Mode`] is frozen over each step: its sign pattern is the *tracked*
+//! signs of the switching functions (a `u64` bitset, never re-read from a state
+//! that lies on a switching surface; at most [`MAX_SWITCH`] functions), and the
+//! time phase is
 //! `model.time_phase(t + h / 2)`, which is right because no step crosses a
 //! time break: steps are shortened to land exactly on the next of
 //! `model.next_time_break(t)`, the next entry of [`Dop853Options::stops`] and
@@ -28,7 +29,8 @@
 //! the dense output at the event time t* taken on the *new* side of the surface
 //! (so `g_i(t*, x*)` is at round-off and its classification agrees with the
 //! flipped sign), the tracked sign is flipped (as is that of any other switching
-//! function found on its new side at t*), the event is counted, the first-same-as-last
+//! function found on its new side at t*), the event is counted and reported
+//! to [`Observer::on_event`] (after [`Model::apply_event`]), the first-same-as-last
 //! stage is discarded and the integration restarts at t* with the new mode and
 //! the step size of the step just accepted.
 //!
@@ -37,17 +39,19 @@
 //! surface; a sign change of `g_i` at its end is a round-off artifact and is
 //! ignored. Every other located crossing is processed, including an immediate
 //! re-crossing (grazing); runaway sequences are reported as
-//! [`GearError::Chattering`] when more than `chatter_events` events fall within
-//! `chatter_window`.
+//! [`GearError::Chattering`] when more than `chatter_events` events on one
+//! contact surface ([`Model::contact_surface`], one monitor per surface) fall
+//! within `chatter_window`.
 //!
 //! Without `events`, the signs are re-read at every step end (the mode changes
 //! at step ends, without location: first order at contact changes); such
 //! changes are still counted and reported to [`Observer::on_event`] with the
 //! step-end state.
 //!
-//! The controller has no PI (Lund) stabilization (beta = 0, Hairer's default
-//! for DOP853); stiff-ish problems at loose tolerances run at the stability
-//! limit with many rejected steps (about 25% for the gear model at rtol 1e-6).
+//! The controller has Gustafsson's PI stabilization as in Hairer's codes
+//! ([`BETA`] = 0.04 where Hairer's DOP853 default is 0): the gear model then
+//! needs fewer function evaluations and about half the rejected steps of
+//! beta = 0 (docs/numerics.md, section 3).
 //!
 //! # Output
 //! The observer receives `(t0, x0)` first. Then, if `t_eval` is empty, the state
@@ -63,9 +67,9 @@
 
 use super::dop853_tableau::{A, B, BHH, C, D, E5, N_STAGES, N_STAGES_EXTENDED};
 use super::events::{locate_transition, ChatterMonitor};
-use super::{check_finite, check_stop, count_backlash_event, Interrupt, Observer, Stats, INTERRUPT_STRIDE};
+use super::{check_finite, check_stop, Interrupt, Observer, Stats, INTERRUPT_STRIDE};
 use crate::error::{GearError, Result};
-use crate::model::{Mode, Model};
+use crate::model::{Mode, Model, MAX_SWITCH};
 
 /// Safety factor of the step-size controller.
 const SAFETY: f64 = 0.9;
@@ -104,8 +108,8 @@ pub struct Dop853Options {
     pub stops: Vec<f64>,
     /// Locate the sign changes of the switching functions (state events).
     pub events: bool,
-    /// Chattering: more than this many events within `chatter_window` is an
-    /// error (0 disables the check).
+    /// Chattering: more than this many events on one contact surface within
+    /// `chatter_window` is an error (0 disables the check).
     pub chatter_events: u64,
     /// Time window of the chattering check (model time units).
     pub chatter_window: f64,
@@ -202,9 +206,13 @@ pub fn integrate<M: Model + ?Sized, O: Observer>(
     let mut g_prev = vec![0.0; ns];
     let mut g_cur = vec![0.0; ns];
     let mut g_tmp = vec![0.0; ns];
-    let mut above = vec![false; ns];
-    let mut chatter = ChatterMonitor::new(opts.chatter_events, opts.chatter_window);
-    let backlash = is_backlash_model(model);
+    // Tracked signs: bit i set when g_i > 0.
+    let mut signs: u64 = 0;
+    let above = |signs: u64, i: usize| signs >> i & 1 == 1;
+    // One chatter monitor per contact surface.
+    let surface: Vec<usize> = (0..ns).map(|i| model.contact_surface(i)).collect();
+    let n_surfaces = surface.iter().map(|&c| c + 1).max().unwrap_or(0);
+    let mut chatter = vec![ChatterMonitor::new(opts.chatter_events, opts.chatter_window); n_surfaces];
     let locate = opts.events && ns > 0;
     let m_int = opts.interior_samples as usize;
 
@@ -213,11 +221,8 @@ pub fn integrate<M: Model + ?Sized, O: Observer>(
     let rates = ns > 0 && model.switching_rates(t0, x, &mut g_start, &mut gd_start);
     if ns > 0 {
         model.switching(t0, x, &mut g_start);
-        for i in 0..ns {
-            above[i] = g_start[i] > 0.0;
-        }
+        signs = Mode::signs_of(g_start.iter().map(|&g| g > 0.0));
     }
-    let mut contact = model.contact_from_signs(&above);
 
     let mut ie = opts.t_eval.partition_point(|&te| te <= t0);
     let mut is = opts.stops.partition_point(|&ts| ts <= t0);
@@ -225,7 +230,7 @@ pub fn integrate<M: Model + ?Sized, O: Observer>(
     let mut t = t0;
 
     // ---- initial step ----
-    let mode0 = Mode { contact, phase: model.time_phase(t0) };
+    let mode0 = Mode { signs, phase: model.time_phase(t0) };
     model.rhs(t0, x, mode0, &mut k[..n]);
     stats.rhs_evals += 1;
     let mut k1_mode = Some(mode0);
@@ -268,7 +273,7 @@ pub fn integrate<M: Model + ?Sized, O: Observer>(
         }
         let (h_step, t_new, clamped) =
             if t + 1.01 * h >= target { (target - t, target, true) } else { (h, t + h, false) };
-        let mode = Mode { contact, phase: model.time_phase(t + 0.5 * h_step) };
+        let mode = Mode { signs, phase: model.time_phase(t + 0.5 * h_step) };
         if k1_mode != Some(mode) {
             model.rhs(t, x, mode, &mut k[..n]);
             stats.rhs_evals += 1;
@@ -333,17 +338,17 @@ pub fn integrate<M: Model + ?Sized, O: Observer>(
         if locate {
             let tiny_step = h_step <= 16.0 * f64::EPSILON * t.abs();
             let ignored = |i: usize| tiny_step && restart_fn == Some(i);
-            let mut suspect = (0..ns).any(|i| !ignored(i) && (g_end[i] > 0.0) != above[i]);
+            let mut suspect = (0..ns).any(|i| !ignored(i) && (g_end[i] > 0.0) != above(signs, i));
             if !suspect && rates && m_int > 0 {
                 suspect = (0..ns).any(|i| {
-                    !ignored(i) && hermite_may_cross(g_start[i], gd_start[i], g_end[i], gd_end[i], h_step, above[i])
+                    !ignored(i) && hermite_may_cross(g_start[i], gd_start[i], g_end[i], gd_end[i], h_step, above(signs, i))
                 });
             } else if !suspect && m_int > 0 {
                 for q in 1..=m_int {
                     let theta = q as f64 / (m_int + 1) as f64;
                     dense_eval(&cont, n, theta, false, &mut xe);
                     model.switching(t + theta * h_step, &xe, &mut g_cur);
-                    if (0..ns).any(|i| !ignored(i) && (g_cur[i] > 0.0) != above[i]) {
+                    if (0..ns).any(|i| !ignored(i) && (g_cur[i] > 0.0) != above(signs, i)) {
                         suspect = true;
                         break;
                     }
@@ -372,11 +377,11 @@ pub fn integrate<M: Model + ?Sized, O: Observer>(
                     };
                     let mut found = false;
                     for i in 0..ns {
-                        if ignored(i) || (g_cur[i] > 0.0) == above[i] {
+                        if ignored(i) || (g_cur[i] > 0.0) == above(signs, i) {
                             continue;
                         }
                         found = true;
-                        let root = if (g_prev[i] > 0.0) != above[i] {
+                        let root = if (g_prev[i] > 0.0) != above(signs, i) {
                             // Left end already on the new side (after an ignored
                             // round-off artifact): the crossing is at the start.
                             t_prev
@@ -386,7 +391,7 @@ pub fn integrate<M: Model + ?Sized, O: Observer>(
                                 model.switching(tau, &xe, &mut g_tmp);
                                 g_tmp[i]
                             };
-                            locate_transition(&mut gi, t_prev, g_prev[i], tq, g_cur[i], !above[i], 200).0
+                            locate_transition(&mut gi, t_prev, g_prev[i], tq, g_cur[i], !above(signs, i), 200).0
                         };
                         if best.map_or(true, |b| root < b) {
                             best = Some(root);
@@ -434,25 +439,20 @@ pub fn integrate<M: Model + ?Sized, O: Observer>(
             let mut before = mode;
             for j in 0..ns {
                 let new_above = g_start[j] > 0.0;
-                if new_above != above[j] {
-                    above[j] = new_above;
+                if new_above != above(signs, j) {
                     // Jump map of wrapped models (saltation of tangent vectors).
-                    let after = Mode { contact: model.contact_from_signs(&above), phase: mode.phase };
+                    let after = before.flipped(j);
+                    signs = after.signs;
                     model.apply_event(ts, x, j, before, after);
                     before = after;
-                    if backlash {
-                        count_backlash_event(&mut stats, j, new_above);
-                    } else {
-                        stats.events += 1;
-                    }
+                    stats.events += 1;
                     obs.on_event(ts, x, j, new_above);
                     first.get_or_insert(j);
-                    if let Some(count) = chatter.push(ts) {
+                    if let Some(count) = chatter[surface[j]].push(ts) {
                         return Err(GearError::Chattering { t: ts, events: count, window: opts.chatter_window });
                     }
                 }
             }
-            contact = model.contact_from_signs(&above);
             restart_fn = first;
             k1_mode = None; // discard FSAL: the mode changed
             h = if clamped { h_step.max(h) } else { h_step };
@@ -468,22 +468,13 @@ pub fn integrate<M: Model + ?Sized, O: Observer>(
             std::mem::swap(&mut gd_start, &mut gd_end);
             if ns > 0 && !locate {
                 // Without location the mode follows the signs at step ends.
-                let mut changed = false;
                 for j in 0..ns {
                     let new_above = g_start[j] > 0.0;
-                    if new_above != above[j] {
-                        above[j] = new_above;
-                        changed = true;
-                        if backlash {
-                            count_backlash_event(&mut stats, j, new_above);
-                        } else {
-                            stats.events += 1;
-                        }
+                    if new_above != above(signs, j) {
+                        signs ^= 1 << j;
+                        stats.events += 1;
                         obs.on_event(t_new, x, j, new_above);
                     }
-                }
-                if changed {
-                    contact = model.contact_from_signs(&above);
                 }
             }
             restart_fn = None;
@@ -546,6 +537,9 @@ fn validate<M: Model + ?Sized>(model: &M, t0: f64, x: &[f64], t_end: f64, opts: 
     if !sorted(&opts.stops) {
         return bad("stops must be sorted (non-decreasing) and free of NaN".into());
     }
+    if model.n_switch() > MAX_SWITCH {
+        return bad(format!("the model has {} switching functions, at most {MAX_SWITCH} are supported", model.n_switch()));
+    }
     if opts.chatter_events > 0 && !(opts.chatter_window >= 0.0) {
         return bad(format!("chatter_window = {} must be >= 0", opts.chatter_window));
     }
@@ -589,17 +583,6 @@ fn hermite_may_cross(g0: f64, d0: f64, g1: f64, d1: f64, h: f64, above: bool) ->
         }
     }
     lowest <= margin
-}
-
-/// Whether the switching functions follow the backlash convention
-/// (g0 = delta - b, g1 = delta + b with contact +1 / 0 / -1), judged from
-/// `contact_from_signs`: only then are events classified into contact losses
-/// and impacts.
-fn is_backlash_model<M: Model + ?Sized>(model: &M) -> bool {
-    model.n_switch() == 2
-        && model.contact_from_signs(&[true, true]) == 1
-        && model.contact_from_signs(&[false, true]) == 0
-        && model.contact_from_signs(&[false, false]) == -1
 }
 
 /// One DOP853 trial step from (t, x) with k[0] = f(t, x) already set: fills
@@ -794,6 +777,7 @@ fn initial_step<M: Model + ?Sized>(
 mod tests {
     use super::*;
     use crate::integrate::{rk4, NoObserver};
+    use crate::models::mesh::ContactCounter;
     use crate::models::reference::{LinearOscillator, Lorenz};
     use crate::models::{Gear8, Gear8Params};
 
@@ -1007,17 +991,10 @@ mod tests {
         }
         fn rhs(&self, _t: f64, x: &[f64], mode: Mode, dx: &mut [f64]) {
             dx[0] = x[1];
-            dx[1] = -f64::from(mode.contact);
+            dx[1] = if mode.above(0) { -1.0 } else { 1.0 };
         }
         fn switching(&self, _t: f64, x: &[f64], g: &mut [f64]) {
             g[0] = x[0];
-        }
-        fn contact_from_signs(&self, above: &[bool]) -> i8 {
-            if above[0] {
-                1
-            } else {
-                -1
-            }
         }
     }
 
@@ -1032,7 +1009,6 @@ mod tests {
         let n_expect = ((t_end / s2 - 1.0) / 2.0).floor() as usize + 1;
         assert_eq!(log.events.len(), n_expect);
         assert_eq!(st.events, n_expect as u64);
-        assert_eq!(st.impacts + st.contact_losses, 0, "not a backlash model");
         for (k, (t, xe, i, rising)) in log.events.iter().enumerate() {
             let tk = (2 * k + 1) as f64 * s2;
             assert!((t - tk).abs() < 1e-13 * tk, "event {k}: {t} vs {tk}");
@@ -1110,9 +1086,12 @@ mod tests {
         let t_end = 10.0 * m.mesh_period();
         let b = m.p.b;
         let (_, st, log) = gear_run(&m, 1e-9, t_end, true);
-        assert!(st.contact_losses >= 5 && st.impacts >= 5, "{st:?}");
+        let mut c = ContactCounter::new(1);
+        log.events.iter().for_each(|(t, x, i, rising)| c.on_event(*t, x, *i, *rising));
+        let c = c.total();
+        assert!(c.contact_losses >= 5 && c.impacts >= 5, "{c:?}");
         assert_eq!(st.events as usize, log.events.len());
-        assert!(st.contact_losses.abs_diff(st.impacts) <= 1);
+        assert!(c.contact_losses.abs_diff(c.impacts) <= 1);
         let mut g = [0.0; 2];
         for (t, x, i, rising) in &log.events {
             m.switching(*t, x, &mut g);
@@ -1196,17 +1175,10 @@ mod tests {
             1
         }
         fn rhs(&self, _t: f64, _x: &[f64], mode: Mode, dx: &mut [f64]) {
-            dx[0] = -f64::from(mode.contact);
+            dx[0] = if mode.above(0) { -1.0 } else { 1.0 };
         }
         fn switching(&self, _t: f64, x: &[f64], g: &mut [f64]) {
             g[0] = x[0];
-        }
-        fn contact_from_signs(&self, above: &[bool]) -> i8 {
-            if above[0] {
-                1
-            } else {
-                -1
-            }
         }
     }
 
@@ -1295,8 +1267,8 @@ mod rate_screen_tests {
         fn switching(&self, t: f64, x: &[f64], g: &mut [f64]) {
             self.0.switching(t, x, g)
         }
-        fn contact_from_signs(&self, a: &[bool]) -> i8 {
-            self.0.contact_from_signs(a)
+        fn contact_surface(&self, i: usize) -> usize {
+            self.0.contact_surface(i)
         }
         fn time_phase(&self, t: f64) -> u32 {
             self.0.time_phase(t)

@@ -3,7 +3,7 @@
 //! floating-point numbers, and a chatter monitor.
 //!
 //! Switching functions are classified as `above = g > 0` (as in
-//! [`crate::model::Model::contact_from_signs`]); `g == 0` counts as "not above".
+//! the sign pattern of a [`crate::model::Mode`]); `g == 0` counts as "not above".
 //! The root finder therefore works on the classification, not on `g == 0`: it
 //! returns the left-most point it found on the *new* side, so that the state an
 //! integrator restarts from is always consistent with the flipped sign.

@@ -2,6 +2,9 @@
 //!
 //! Both drive an [`Observer`] with the states at output instants, so analyses
 //! (trajectory recording, Poincare sampling, spectra) need no stored trajectory.
+//! The integrators know nothing of gears: their [`Stats`] are generic counters,
+//! and what a state event means (a contact loss, an impact) is counted by the
+//! model's own observer, composed with the others by [`Tee`].
 
 pub mod dop853;
 pub mod dop853_tableau;
@@ -105,14 +108,10 @@ pub struct Stats {
     pub rejected: u64,
     /// Right-hand-side evaluations.
     pub rhs_evals: u64,
-    /// State events located (all switching functions).
+    /// State events: sign changes of the switching functions (all of them;
+    /// what they mean, e.g. contact losses and impacts, the model's own
+    /// observer counts, see [`crate::models::mesh::ContactCounter`]).
     pub events: u64,
-    /// Contact losses: |delta| falling below b (leaving drive or back contact).
-    pub contact_losses: u64,
-    /// Impacts: regaining contact (|delta| rising above b).
-    pub impacts: u64,
-    /// Impacts on the back side (delta < -b).
-    pub back_impacts: u64,
 }
 
 /// Receives the state at output instants.
@@ -218,21 +217,46 @@ pub(crate) fn check_finite(t: f64, x: &[f64]) -> Result<()> {
     Ok(())
 }
 
-/// Classifies a located crossing of switching function `i` of a backlash model
-/// (g0 = delta - b, g1 = delta + b) into contact loss / impact counters.
-/// `rising` is true when g_i goes from negative to positive.
-#[inline]
-pub(crate) fn count_backlash_event(stats: &mut Stats, i: usize, rising: bool) {
-    stats.events += 1;
-    match (i, rising) {
-        (0, true) => stats.impacts += 1,        // delta rises above b: drive-side impact
-        (0, false) => stats.contact_losses += 1, // drive-side contact lost
-        (1, false) => {
-            stats.impacts += 1; // delta falls below -b: back-side impact
-            stats.back_impacts += 1;
-        }
-        (1, true) => stats.contact_losses += 1, // back-side contact lost
-        _ => {}
+/// Two observers fed with everything, in order (`.0` first): e.g. a
+/// [`Recorder`] and a model's event counter. Full when either is full.
+pub struct Tee<A, B>(pub A, pub B);
+
+impl<A: Observer, B: Observer> Observer for Tee<A, B> {
+    #[inline]
+    fn observe(&mut self, t: f64, x: &[f64]) {
+        self.0.observe(t, x);
+        self.1.observe(t, x);
+    }
+    #[inline]
+    fn on_stop(&mut self, index: usize, t: f64, x: &[f64]) {
+        self.0.on_stop(index, t, x);
+        self.1.on_stop(index, t, x);
+    }
+    #[inline]
+    fn on_event(&mut self, t: f64, x: &[f64], i: usize, rising: bool) {
+        self.0.on_event(t, x, i, rising);
+        self.1.on_event(t, x, i, rising);
+    }
+    fn is_full(&self) -> Option<u64> {
+        self.0.is_full().or_else(|| self.1.is_full())
+    }
+}
+
+impl<O: Observer + ?Sized> Observer for &mut O {
+    #[inline]
+    fn observe(&mut self, t: f64, x: &[f64]) {
+        (**self).observe(t, x)
+    }
+    #[inline]
+    fn on_stop(&mut self, index: usize, t: f64, x: &[f64]) {
+        (**self).on_stop(index, t, x)
+    }
+    #[inline]
+    fn on_event(&mut self, t: f64, x: &[f64], i: usize, rising: bool) {
+        (**self).on_event(t, x, i, rising)
+    }
+    fn is_full(&self) -> Option<u64> {
+        (**self).is_full()
     }
 }
 
@@ -248,17 +272,33 @@ mod tests {
     }
 
     #[test]
-    fn backlash_events_are_counted_by_side_and_direction() {
-        let count = |i: usize, rising: bool| {
-            let mut s = Stats::default();
-            count_backlash_event(&mut s, i, rising);
-            (s.events, s.contact_losses, s.impacts, s.back_impacts)
-        };
-        assert_eq!(count(0, true), (1, 0, 1, 0)); // delta rises above b: drive-side impact
-        assert_eq!(count(0, false), (1, 1, 0, 0)); // drive-side contact lost
-        assert_eq!(count(1, false), (1, 0, 1, 1)); // delta falls below -b: back-side impact
-        assert_eq!(count(1, true), (1, 1, 0, 0)); // back-side contact lost
-        assert_eq!(count(2, true), (1, 0, 0, 0)); // another switching function: an event only
+    fn tee_feeds_both_observers_and_is_full_when_either_is() {
+        #[derive(Default)]
+        struct Log(Vec<String>);
+        impl Observer for Log {
+            fn observe(&mut self, t: f64, _x: &[f64]) {
+                self.0.push(format!("o{t}"));
+            }
+            fn on_stop(&mut self, k: usize, _t: f64, _x: &[f64]) {
+                self.0.push(format!("s{k}"));
+            }
+            fn on_event(&mut self, _t: f64, _x: &[f64], i: usize, rising: bool) {
+                self.0.push(format!("e{i}{rising}"));
+            }
+        }
+        let (mut a, mut b) = (Log::default(), Log::default());
+        let mut tee = Tee(&mut a, &mut b);
+        tee.observe(1.0, &[]);
+        tee.on_stop(2, 1.0, &[]);
+        tee.on_event(1.0, &[], 3, true);
+        assert_eq!(tee.is_full(), None);
+        assert_eq!(a.0, vec!["o1", "s2", "e3true"]);
+        assert_eq!(a.0, b.0);
+        let mut r = Recorder::new(1);
+        r.max_len = 0;
+        r.observe(0.0, &[1.0]);
+        assert_eq!(Tee(NoObserver, r.clone()).is_full(), Some(0));
+        assert_eq!(Tee(r, NoObserver).is_full(), Some(0));
     }
 
     #[test]

@@ -1,6 +1,7 @@
 //! A model chosen at run time, dispatched statically (one `match` per call,
 //! inlined; no virtual calls in the hot loops).
 
+use super::mesh::ContactCounter;
 use super::{Gear8, OperatingPoint, Sdof, Torsional2};
 use crate::error::Result;
 use crate::model::{Mode, Model};
@@ -24,6 +25,17 @@ macro_rules! delegate {
 }
 
 impl AnyModel {
+    /// Number of backlash meshes (switching functions `2j`, `2j + 1` for mesh `j`,
+    /// see [`super::mesh`]): one for each of today's models.
+    pub fn meshes(&self) -> usize {
+        match self {
+            AnyModel::Gear8(_) | AnyModel::Torsional2(_) | AnyModel::Sdof(_) => 1,
+        }
+    }
+    /// A counter of contact losses and impacts per mesh, to observe a run with.
+    pub fn contact_counter(&self) -> ContactCounter {
+        ContactCounter::new(self.meshes())
+    }
     /// Mesh period (s; dimensionless for the SDOF model).
     pub fn mesh_period(&self) -> f64 {
         delegate!(self, m => m.mesh_period())
@@ -85,8 +97,8 @@ impl Model for AnyModel {
         delegate!(self, m => m.switching_rates(t, x, g, gdot))
     }
     #[inline]
-    fn contact_from_signs(&self, above: &[bool]) -> i8 {
-        delegate!(self, m => m.contact_from_signs(above))
+    fn contact_surface(&self, i: usize) -> usize {
+        delegate!(self, m => m.contact_surface(i))
     }
     #[inline]
     fn time_phase(&self, t: f64) -> u32 {
@@ -154,7 +166,7 @@ mod tests {
             let x: Vec<f64> = a.static_equilibrium().unwrap().iter().enumerate().map(|(i, v)| v + 1e-6 * (i as f64).sin()).collect();
             let t = 0.0123 * a.mesh_period();
             for contact in [-1i8, 0, 1] {
-                let mode = Mode { contact, phase: a.time_phase(t) };
+                let mode = Mode { signs: crate::models::mesh::signs_of_contact(0, contact), phase: a.time_phase(t) };
                 let (mut da, mut dm) = (vec![0.0; n], vec![0.0; n]);
                 a.rhs(t, &x, mode, &mut da);
                 m.rhs(t, &x, mode, &mut dm);

@@ -229,7 +229,7 @@ impl Gear8 {
     pub fn mesh_force(&self, t: f64, x: &[f64], mode: Mode) -> f64 {
         let (d, dd) = self.delta(t, x);
         let k = self.mesh.value(t, mode.phase);
-        mesh::mesh_force(mode.contact, d, dd, k, self.p.cm, self.p.b, self.p.damping)
+        mesh::mesh_force(mesh::contact(mode.signs, 0), d, dd, k, self.p.cm, self.p.b, self.p.damping)
     }
 
     /// The operating point: the mean speed at which the drive and load laws
@@ -328,18 +328,21 @@ impl Gear8 {
             + (vy1 + p.rho1 * dphi1 * c1 - vy2 - p.rho2 * dphi2 * c2) * self.ca
             - dste;
         // Frozen mode (accurate integrators) or the mode read from this state.
-        let mode = mode.unwrap_or_else(|| Mode {
-            contact: if delta > p.b {
-                1
-            } else if delta < -p.b {
-                -1
-            } else {
-                0
-            },
-            phase: self.mesh.phase(t),
-        });
-        let k = self.mesh.value(t, mode.phase);
-        let f = mesh::mesh_force(mode.contact, delta, ddelta, k, p.cm, p.b, p.damping);
+        let (contact, phase) = match mode {
+            Some(m) => (mesh::contact(m.signs, 0), m.phase),
+            None => (
+                if delta > p.b {
+                    1
+                } else if delta < -p.b {
+                    -1
+                } else {
+                    0
+                },
+                self.mesh.phase(t),
+            ),
+        };
+        let k = self.mesh.value(t, phase);
+        let f = mesh::mesh_force(contact, delta, ddelta, k, p.cm, p.b, p.damping);
 
         // Gear 1: the 3x3 block [m 0 -m rho s; 0 m m rho c; -m rho s, m rho c, J + m rho^2]
         // has the exact solution J th'' = F_th + rho (s F_x - c F_y).
@@ -484,9 +487,9 @@ impl Model for Gear8 {
         }
     }
 
-    #[inline]
-    fn contact_from_signs(&self, above: &[bool]) -> i8 {
-        mesh::contact_from_signs(above)
+    /// Both switching functions bound the backlash of the one mesh.
+    fn contact_surface(&self, i: usize) -> usize {
+        mesh::mesh_of_switch(i)
     }
 
     #[inline]
@@ -522,7 +525,7 @@ impl Model for Gear8 {
         let k = self.mesh.value(t, mode.phase);
         out[0] = d;
         out[1] = dd;
-        out[2] = mesh::mesh_force(mode.contact, d, dd, k, self.p.cm, self.p.b, self.p.damping);
+        out[2] = mesh::mesh_force(mesh::contact(mode.signs, 0), d, dd, k, self.p.cm, self.p.b, self.p.damping);
         out[3] = k;
         out[4] = self.ste.value(t);
         (out[5], out[6]) = self.torques(t, x);
@@ -550,7 +553,7 @@ mod tests {
         let x = m.static_equilibrium().unwrap();
         let mut dx = [0.0; 16];
         let mode = m.mode_at(0.37, &x);
-        assert_eq!(mode.contact, 1);
+        assert_eq!(mesh::contact(mode.signs, 0), 1);
         m.rhs(0.37, &x, mode, &mut dx);
         // accelerations relative to the size of the individual force terms
         for i in 8..16 {

@@ -48,8 +48,8 @@ impl Gear8 {
             + (wx1 - p.rho1 * (w1 * s1 + dphi1 * ds1) - wx2 + p.rho2 * (w2 * s2 + dphi2 * ds2)) * self.sa
             + (wy1 + p.rho1 * (w1 * c1 + dphi1 * dc1) - wy2 - p.rho2 * (w2 * c2 + dphi2 * dc2)) * self.ca;
         let k = self.mesh.value(t, mode.phase);
-        let f = mesh::mesh_force(mode.contact, delta, ddelta, k, p.cm, p.b, p.damping);
-        let (kf, cf) = mesh::mesh_force_slopes(mode.contact, k, p.cm, p.damping);
+        let f = mesh::mesh_force(mesh::contact(mode.signs, 0), delta, ddelta, k, p.cm, p.b, p.damping);
+        let (kf, cf) = mesh::mesh_force_slopes(mesh::contact(mode.signs, 0), k, p.cm, p.damping);
         let df = kf * t_delta + cf * t_ddelta;
 
         // Gear 1: forces of the 3x3 block and their derivatives.
@@ -93,7 +93,7 @@ impl Torsional2 {
     #[inline]
     pub(super) fn tangent(&self, t: f64, x: &[f64], mode: Mode, u: &[f64], out: &mut [f64]) {
         let k = self.mesh.value(t, mode.phase);
-        let (kf, cf) = mesh::mesh_force_slopes(mode.contact, k, self.cm, self.damping);
+        let (kf, cf) = mesh::mesh_force_slopes(mesh::contact(mode.signs, 0), k, self.cm, self.damping);
         let df = kf * (self.ra * u[0] - self.rb * u[1]) + cf * (self.ra * u[2] - self.rb * u[3]);
         out[0] = u[2];
         out[1] = u[3];
@@ -165,7 +165,7 @@ mod tests {
                     let v: Vec<f64> = (0..16).map(|i| scale[i] * ((i * 5 + k) as f64 * 0.37).cos()).collect();
                     let t = 0.0123 + k as f64 * 1.7e-3;
                     for contact in [-1i8, 0, 1] {
-                        let e = jvp_vs_difference(&m, t, &x, Mode { contact, phase: 0 }, &v, 1e-4);
+                        let e = jvp_vs_difference(&m, t, &x, Mode { signs: mesh::signs_of_contact(0, contact), phase: 0 }, &v, 1e-4);
                         worst = worst.max(e);
                         // measured worst 5.4e-11 (round-off and O(h^2) of the difference)
                         assert!(e < 5e-10, "{drive:?} {load:?} {damping:?} contact {contact}: {e:e}");
@@ -191,7 +191,7 @@ mod tests {
                 let x: Vec<f64> = (0..4).map(|i| x0[i] + 2.0 * scale[i] * (i as f64 * 1.3).sin()).collect();
                 let v: Vec<f64> = (0..4).map(|i| scale[i] * (i as f64 * 0.9 + 0.2).cos()).collect();
                 for contact in [-1i8, 0, 1] {
-                    let e = jvp_vs_difference(&m, 0.0137, &x, Mode { contact, phase: 0 }, &v, 1e-4);
+                    let e = jvp_vs_difference(&m, 0.0137, &x, Mode { signs: mesh::signs_of_contact(0, contact), phase: 0 }, &v, 1e-4);
                     worst = worst.max(e);
                     // measured worst 1.6e-12
                     assert!(e < 1e-11, "{drive:?} {load:?} {damping:?} contact {contact}: {e:e}");

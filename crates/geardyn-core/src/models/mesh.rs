@@ -1,7 +1,11 @@
 //! Mesh excitations shared by the gear models: time-varying mesh stiffness,
-//! static transmission error, fluctuating torques and the backlash force law.
+//! static transmission error, fluctuating torques, the backlash force law, the
+//! convention of the backlash switching functions (the contact state of every
+//! mesh read from the sign pattern of a [`crate::model::Mode`]) and the
+//! per-mesh counter of contact losses and impacts ([`ContactCounter`]).
 
 use crate::error::{GearError, Result};
+use crate::integrate::Observer;
 use std::f64::consts::PI;
 
 /// Shape of the time-varying mesh stiffness k(t).
@@ -182,15 +186,126 @@ pub fn mesh_force_slopes(contact: i8, k: f64, cm: f64, damping: MeshDamping) -> 
     (elastic, viscous)
 }
 
-/// Contact state from the switching functions g0 = delta - b, g1 = delta + b.
+// ---- the backlash convention of the switching functions ----
+//
+// A model with backlash meshes j = 0, 1, ... gives each two switching
+// functions, g_{2j} = delta_j - b_j and g_{2j+1} = delta_j + b_j: mesh j is in
+// drive-side contact when g_{2j} > 0, in back-side contact when g_{2j+1} <= 0,
+// separated otherwise. Its contact surface (for chattering) is j.
+
+/// Index of the switching function `delta_j - b_j` of mesh `j` (the next one,
+/// `delta_j + b_j`, follows it).
 #[inline]
-pub fn contact_from_signs(above: &[bool]) -> i8 {
-    if above[0] {
+pub const fn switch_of_mesh(j: usize) -> usize {
+    2 * j
+}
+
+/// The mesh that switching function `i` belongs to.
+#[inline]
+pub const fn mesh_of_switch(i: usize) -> usize {
+    i / 2
+}
+
+/// Contact state of mesh `j` read from the sign pattern of a mode: +1 drive-side
+/// contact (`delta_j > b_j`), -1 back-side contact (`delta_j <= -b_j`), 0 separated.
+#[inline]
+pub fn contact(signs: u64, j: usize) -> i8 {
+    let i = switch_of_mesh(j);
+    if signs >> i & 1 == 1 {
         1
-    } else if !above[1] {
+    } else if signs >> (i + 1) & 1 == 0 {
         -1
     } else {
         0
+    }
+}
+
+/// The sign bits of mesh `j` in contact state `c` (+1, 0, -1), e.g. to build
+/// a mode by hand: drive side both functions positive, separated only
+/// `delta_j + b_j`, back side none.
+#[inline]
+pub fn signs_of_contact(j: usize, c: i8) -> u64 {
+    let bits: u64 = match c {
+        1 => 0b11,
+        0 => 0b10,
+        _ => 0b00,
+    };
+    bits << switch_of_mesh(j)
+}
+
+/// Contact events of one backlash mesh.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct MeshContacts {
+    /// Contact losses: |delta| falling below b (leaving drive or back contact).
+    pub contact_losses: u64,
+    /// Impacts: regaining contact (|delta| rising above b), on either side.
+    pub impacts: u64,
+    /// Impacts on the back side (delta falling below -b).
+    pub back_impacts: u64,
+}
+
+impl MeshContacts {
+    /// Counts one crossing of switching function `side` (0: `delta - b`,
+    /// 1: `delta + b`) of this mesh; `rising`: from negative to positive.
+    #[inline]
+    pub fn count(&mut self, side: usize, rising: bool) {
+        match (side, rising) {
+            (0, true) => self.impacts += 1,         // delta rises above b: drive-side impact
+            (0, false) => self.contact_losses += 1, // drive-side contact lost
+            (_, false) => {
+                self.impacts += 1; // delta falls below -b: back-side impact
+                self.back_impacts += 1;
+            }
+            (_, true) => self.contact_losses += 1, // back-side contact lost
+        }
+    }
+
+    /// Adds the counts of `other`.
+    pub fn add(&mut self, other: &MeshContacts) {
+        self.contact_losses += other.contact_losses;
+        self.impacts += other.impacts;
+        self.back_impacts += other.back_impacts;
+    }
+}
+
+/// Counts contact losses and impacts per backlash mesh from the state events of
+/// a run (an [`Observer`]: compose it with others by [`crate::integrate::Tee`]).
+/// Events of switching functions beyond its meshes are ignored.
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct ContactCounter {
+    /// One entry per mesh.
+    pub meshes: Vec<MeshContacts>,
+}
+
+impl ContactCounter {
+    /// A counter for `n_meshes` meshes (allocated once).
+    pub fn new(n_meshes: usize) -> Self {
+        Self { meshes: vec![MeshContacts::default(); n_meshes] }
+    }
+
+    /// Sums over the meshes.
+    pub fn total(&self) -> MeshContacts {
+        let mut t = MeshContacts::default();
+        self.meshes.iter().for_each(|m| t.add(m));
+        t
+    }
+
+    /// Adds the counts of `other` mesh by mesh (same number of meshes).
+    pub fn add(&mut self, other: &ContactCounter) {
+        debug_assert_eq!(self.meshes.len(), other.meshes.len());
+        self.meshes.iter_mut().zip(&other.meshes).for_each(|(a, b)| a.add(b));
+    }
+}
+
+impl Observer for ContactCounter {
+    #[inline]
+    fn observe(&mut self, _t: f64, _x: &[f64]) {}
+
+    #[inline]
+    fn on_event(&mut self, _t: f64, _x: &[f64], i: usize, rising: bool) {
+        if let Some(m) = self.meshes.get_mut(mesh_of_switch(i)) {
+            m.count(i - switch_of_mesh(mesh_of_switch(i)), rising);
+        }
     }
 }
 
@@ -310,6 +425,45 @@ mod tests {
             count += 1;
         }
         assert!(count >= 19 && count <= 21, "two breaks per mesh period, got {count}");
+    }
+
+    #[test]
+    fn contact_of_each_mesh_is_read_from_its_own_bits() {
+        // (g_{2j} > 0, g_{2j+1} > 0) -> contact of mesh j
+        for (a0, a1, c) in [(true, true, 1), (false, true, 0), (false, false, -1)] {
+            for j in 0..4 {
+                let signs = (u64::from(a0) | u64::from(a1) << 1) << (2 * j);
+                assert_eq!(contact(signs, j), c);
+                assert_eq!(signs_of_contact(j, c), signs);
+                // the other meshes see no bits: back-side contact
+                assert_eq!(contact(signs, (j + 1) % 4), -1);
+            }
+        }
+        // mesh 1 in drive contact, mesh 0 separated, mesh 2 back side
+        let s = signs_of_contact(0, 0) | signs_of_contact(1, 1) | signs_of_contact(2, -1);
+        assert_eq!((contact(s, 0), contact(s, 1), contact(s, 2)), (0, 1, -1));
+        assert_eq!(crate::model::Mode { signs: s, phase: 0 }.above(3), true);
+    }
+
+    #[test]
+    fn contact_events_are_counted_per_mesh_by_side_and_direction() {
+        let count = |i: usize, rising: bool| {
+            let mut c = ContactCounter::new(2);
+            c.on_event(0.0, &[], i, rising);
+            c
+        };
+        let m = |l, i, b| MeshContacts { contact_losses: l, impacts: i, back_impacts: b };
+        let z = MeshContacts::default();
+        assert_eq!(count(0, true).meshes, vec![m(0, 1, 0), z]); // delta rises above b: drive-side impact
+        assert_eq!(count(0, false).meshes, vec![m(1, 0, 0), z]); // drive-side contact lost
+        assert_eq!(count(1, false).meshes, vec![m(0, 1, 1), z]); // delta falls below -b: back-side impact
+        assert_eq!(count(1, true).meshes, vec![m(1, 0, 0), z]); // back-side contact lost
+        assert_eq!(count(2, true).meshes, vec![z, m(0, 1, 0)]); // the second mesh
+        assert_eq!(count(3, false).meshes, vec![z, m(0, 1, 1)]);
+        assert_eq!(count(4, true).meshes, vec![z, z]); // beyond the meshes: ignored
+        let mut a = count(1, false);
+        a.add(&count(2, false));
+        assert_eq!(a.total(), m(1, 1, 1));
     }
 
     #[test]

@@ -157,7 +157,7 @@ impl Sdof {
     /// Restoring force k(tau) f(x) for a frozen contact state (no damping).
     #[inline]
     pub fn mesh_force(&self, t: f64, x: &[f64], mode: Mode) -> f64 {
-        mesh::mesh_force(mode.contact, x[0], 0.0, self.stiffness(t), 0.0, self.p.b, MeshDamping::ContactOnly)
+        mesh::mesh_force(mesh::contact(mode.signs, 0), x[0], 0.0, self.stiffness(t), 0.0, self.p.b, MeshDamping::ContactOnly)
     }
 
     fn length_scale(&self) -> f64 {
@@ -205,8 +205,9 @@ impl Model for Sdof {
         0.0
     }
 
-    fn contact_from_signs(&self, above: &[bool]) -> i8 {
-        mesh::contact_from_signs(above)
+    /// Both switching functions bound the backlash of the one mesh.
+    fn contact_surface(&self, i: usize) -> usize {
+        mesh::mesh_of_switch(i)
     }
 
     fn state_scale(&self, scale: &mut [f64]) {
@@ -275,7 +276,7 @@ mod tests {
         for (xv, fx) in [(2.5, 1.5), (-3.0, -2.0)] {
             let x = [xv, 0.7];
             let mode = m.mode_at(tau, &x);
-            assert_eq!(mode.contact, if xv > 0.0 { 1 } else { -1 });
+            assert_eq!(mesh::contact(mode.signs, 0), if xv > 0.0 { 1 } else { -1 });
             let mut dx = [0.0; 2];
             m.rhs(tau, &x, mode, &mut dx);
             assert_eq!(dx[0], 0.7);
@@ -291,7 +292,7 @@ mod tests {
         for xv in [-0.999, -0.3, 0.0, 0.5, 0.999] {
             let x = [xv, -0.4];
             let mode = m.mode_at(tau, &x);
-            assert_eq!(mode.contact, 0);
+            assert_eq!(mesh::contact(mode.signs, 0), 0);
             assert_eq!(m.mesh_force(tau, &x, mode), 0.0);
             let mut dx = [0.0; 2];
             m.rhs(tau, &x, mode, &mut dx);

@@ -158,7 +158,7 @@ impl Torsional2 {
     pub fn mesh_force(&self, t: f64, x: &[f64], mode: Mode) -> f64 {
         let (d, dd) = self.delta(t, x);
         let k = self.mesh.value(t, mode.phase);
-        mesh::mesh_force(mode.contact, d, dd, k, self.cm, self.b, self.damping)
+        mesh::mesh_force(mesh::contact(mode.signs, 0), d, dd, k, self.cm, self.b, self.damping)
     }
 
     /// The operating point: the mean speed at which the drive and load laws balance.
@@ -295,9 +295,9 @@ impl Model for Torsional2 {
         }
     }
 
-    #[inline]
-    fn contact_from_signs(&self, above: &[bool]) -> i8 {
-        mesh::contact_from_signs(above)
+    /// Both switching functions bound the backlash of the one mesh.
+    fn contact_surface(&self, i: usize) -> usize {
+        mesh::mesh_of_switch(i)
     }
 
     #[inline]
@@ -332,7 +332,7 @@ impl Model for Torsional2 {
         let k = self.mesh.value(t, mode.phase);
         out[0] = d;
         out[1] = dd;
-        out[2] = mesh::mesh_force(mode.contact, d, dd, k, self.cm, self.b, self.damping);
+        out[2] = mesh::mesh_force(mesh::contact(mode.signs, 0), d, dd, k, self.cm, self.b, self.damping);
         out[3] = k;
         out[4] = self.ste.value(t);
         (out[5], out[6]) = self.torques(t, x);
@@ -373,7 +373,7 @@ mod tests {
             let x = m.static_equilibrium().unwrap();
             let t = 0.37;
             let mode = m.mode_at(t, &x);
-            assert_eq!(mode.contact, 1);
+            assert_eq!(mesh::contact(mode.signs, 0), 1);
             let mut dx = [0.0; 4];
             m.rhs(t, &x, mode, &mut dx);
             for (i, v) in dx.iter().enumerate() {
@@ -461,7 +461,7 @@ mod tests {
         // inside the gap with a relative velocity: no force with contact-only damping
         let x = [0.0, -p.em / p.rb2, 0.1, 0.0];
         let mode = m.mode_at(0.0, &x);
-        assert_eq!(mode.contact, 0);
+        assert_eq!(mesh::contact(mode.signs, 0), 0);
         assert_eq!(m.mesh_force(0.0, &x, mode), 0.0);
         let m2 = Torsional2::from_gear8(&p).unwrap();
         let f = m2.mesh_force(0.0, &x, mode);
