@@ -23,7 +23,8 @@ import time
 import numpy as np
 
 import geardyn
-from geardyn.simulate import model_info, static_equilibrium
+from geardyn.model import model_info
+from geardyn.simulate import static_equilibrium
 
 import scipy_script
 

@@ -5,7 +5,7 @@ import pytest
 import xarray as xr
 
 from geardyn.cli import main
-from geardyn.sweep_store import open_sweep
+from geardyn.sweep.store import open_sweep
 
 
 def run(*args):

@@ -375,7 +375,7 @@ def test_sweep_warns_once_for_drifting_points():
     # after that (e.g. by the losses) warns once for the whole sweep, worst point shown
     import xarray as xr
 
-    from geardyn.sweep import make_spec
+    from geardyn.sweep.spec import make_spec
 
     p = pair(load="quadratic")
     spec = make_spec(p, "er", [1e-5, 2e-5, 3e-5], transient_revolutions=4, samples=4)

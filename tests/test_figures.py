@@ -15,11 +15,11 @@ import pytest  # noqa: E402
 import xarray as xr  # noqa: E402
 
 import geardyn  # noqa: E402
-from geardyn import figure_style as S  # noqa: E402
-from geardyn.figures import four_panel  # noqa: E402
-from geardyn.plots import phase_portrait, waveform  # noqa: E402
+from geardyn.plot import style as S  # noqa: E402
+from geardyn.plot.analysis import four_panel  # noqa: E402
+from geardyn.plot.trajectory import phase_portrait, waveform  # noqa: E402
 from geardyn.reproduce.figures import fig_compare, fig_sensitivity, fig_sweep  # noqa: E402
-from geardyn.sweep_figures import bifurcation, classification_map, waterfall  # noqa: E402
+from geardyn.plot.sweep import bifurcation, classification_map, waterfall  # noqa: E402
 
 UNITS = {"um", "m", "m/s", "s", "ms", "Hz", "N", "N m", "N/m", "rad", "rad/s", "r/min"}
 UNIT_RE = re.compile(r"\(([^()]*)\)\s*$")
@@ -205,12 +205,12 @@ def test_reproduction_figures_have_units(sweeps, tmp_path):
 def test_standalone_sweep_figures_name_the_operating_point(sweeps, tmp_path):
     # `geardyn plot` titles name the fixed speed of the sweep; a sweep over the speed
     # itself (the e_r x speed grid) names none.
-    from geardyn.sweep_figures import operating_point_text
+    from geardyn.plot.sweep import operating_point_text
 
     one, _, grid = sweeps
     assert operating_point_text(one) == "800 r/min"
     assert operating_point_text(grid) == ""
-    from geardyn.sweep_figures import plot_sweep, sweep_axes
+    from geardyn.plot.sweep import plot_sweep, sweep_axes
 
     assert sweep_axes(one, "bifurcation", "y1").get_title() == "Bifurcation diagram, 800 r/min"
     assert sweep_axes(one, "waterfall", "y1").get_title() == "3-D frequency spectrum, 800 r/min"

@@ -18,8 +18,8 @@ import geardyn
 from geardyn.atomic import OutputExists
 from geardyn.cli import main
 from geardyn.reproduce import TEST
-from geardyn.sweep import sweep
-from geardyn.sweep_store import open_sweep
+from geardyn.sweep.run import sweep
+from geardyn.sweep.store import open_sweep
 
 TINY = ["--preset", "kahraman_singh1991", "--param", "omega", "--range", "0.8:0.9:4", "--transient", "5",
         "--samples", "4", "--coords", "x", "--quiet"]
@@ -316,7 +316,7 @@ def test_verify_counts_in_the_singular_and_plural(tmp_path, capsys):
 
 
 def test_ctrl_c_says_resume_in_the_words_of_the_caller(tmp_path, monkeypatch, capsys):
-    sw = importlib.import_module("geardyn.sweep")
+    sw = importlib.import_module("geardyn.sweep.run")
 
     def interrupted(*a, **k):
         raise KeyboardInterrupt
@@ -379,7 +379,7 @@ def test_a_stale_lock_is_reported_and_taken_over(tmp_path, caplog, capsys):
 # -- item 4: stores appear complete or not at all ----------------------------------------------
 KILL_AT_RENAME = """
 import os, signal, sys, numpy as np, geardyn
-from geardyn.sweep import sweep
+from geardyn.sweep.run import sweep
 real = os.rename
 def rename(a, b):
     if ".tmp-" in str(a):
@@ -409,9 +409,9 @@ def test_a_store_killed_while_being_created_does_not_exist(tmp_path, capsys):
 def test_kill_mid_sweep_then_resume_reports_the_stale_lock(tmp_path, capsys):
     store = tmp_path / "s.zarr"
     code = KILL_AT_RENAME.replace('if ".tmp-" in str(a)', 'if False').replace(
-        "sweep(", "import geardyn.sweep as sw\nreal_write = geardyn.sweep_store.Target.write\n"
+        "sweep(", "from geardyn.sweep import store as sweep_store\nreal_write = sweep_store.Target.write\n"
         "def write(self, a, res):\n    real_write(self, a, res)\n    if a >= 2: os.kill(os.getpid(), signal.SIGKILL)\n"
-        "geardyn.sweep_store.Target.write = write\nsweep(", 1).replace("store=sys.argv[1])", "store=sys.argv[1], chunk_size=2)")
+        "sweep_store.Target.write = write\nsweep(", 1).replace("store=sys.argv[1])", "store=sys.argv[1], chunk_size=2)")
     r = subprocess.run([sys.executable, "-c", code, str(store)], capture_output=True, text=True)
     assert r.returncode == -9, r.stderr
     assert (tmp_path / "s.zarr.lock").exists()
@@ -455,7 +455,7 @@ def test_an_empty_parameter_file_is_an_error_naming_it(tmp_path, capsys):
 
 # -- item 6: failed points keep their reason and are retried ------------------------------------
 def fail_points(monkeypatch, which):
-    sw = importlib.import_module("geardyn.sweep")
+    sw = importlib.import_module("geardyn.sweep.run")
 
     real = sw._core.sweep_points
 
@@ -516,10 +516,11 @@ def test_bad_ranges_are_refused(tmp_path, capsys, rng, fragment):
 
 
 def test_the_results_memory_is_estimated_before_the_sweep(monkeypatch, tmp_path):
-    sw = importlib.import_module("geardyn.sweep")
+    sw = importlib.import_module("geardyn.sweep.run")
+    from geardyn.sweep.spec import make_spec
 
     p = geardyn.presets.kahraman_singh1991()
-    spec = sw.make_spec(p, "omega", [0.8, 0.9], samples=100, coords=("x",), spectrum=False)
+    spec = make_spec(p, "omega", [0.8, 0.9], samples=100, coords=("x",), spectrum=False)
     # 100 samples x 1 channel + 3 extremes + 2 states + 12 scalars, in float64, plus the error text
     assert sw.result_bytes(p, spec, 10) == 10 * (8 * (100 + 3 + 2 + 12) + 960 + 1)
     monkeypatch.setattr(sw, "_memory_limit", lambda: 50_000)
@@ -531,7 +532,7 @@ def test_the_results_memory_is_estimated_before_the_sweep(monkeypatch, tmp_path)
 
 # -- reproduce: verified stores, guarded recomputation, an honest interrupt message ------------------
 def test_reproduce_interrupt_message_suggests_only_what_it_has(tmp_path, monkeypatch):
-    sw = importlib.import_module("geardyn.sweep")
+    sw = importlib.import_module("geardyn.sweep.run")
     from geardyn.reproduce.run import run_sweep
     from geardyn.reproduce.studies import by_fig
 
@@ -581,7 +582,7 @@ def test_dask_cluster_lost_mid_sweep(tmp_path, monkeypatch, capsys, event):
     try:
         address = cluster.stdout.readline().strip()
         assert address.startswith("tcp://127.0.0.1:"), address
-        store_mod = importlib.import_module("geardyn.sweep_store")
+        store_mod = importlib.import_module("geardyn.sweep.store")
         real = store_mod.Target.write
 
         def write_then_lose_the_cluster(self, a, res):
@@ -648,14 +649,14 @@ def test_reproduce_verifies_its_stores_and_recomputes_damage(tmp_path, caplog):
 
 HOLD_LOCK = """
 import sys, time, numpy as np, geardyn
-import geardyn.sweep_store as st
+from geardyn.sweep import store as st
 real = st.Target.write
 def write(self, a, res):
     real(self, a, res)
     print("wrote", a, flush=True)
     time.sleep(60)  # sweep A, still running with its first chunk written
 st.Target.write = write
-from geardyn.sweep import sweep
+from geardyn.sweep.run import sweep
 sweep(geardyn.presets.kahraman_singh1991(), "omega", np.linspace(0.8, 0.9, 4), transient_revolutions=5, samples=4,
       coords=("x",), store=sys.argv[1], chunk_size=2)
 """

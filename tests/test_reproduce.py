@@ -10,7 +10,7 @@ import geardyn
 from geardyn.reproduce import CLAIMS, TEST
 from geardyn.reproduce.claims import evaluate_all, motion_fraction
 from geardyn.reproduce.studies import STUDIES
-from geardyn.sweep_store import open_sweep
+from geardyn.sweep.store import open_sweep
 
 
 @pytest.fixture(scope="module")
@@ -106,7 +106,7 @@ def test_interrupted_reproduction_resumes_to_the_uninterrupted_result(run, tmp_p
     from geardyn.errors import Interrupted
 
     out, r = run
-    sw = sys.modules["geardyn.sweep"]
+    sw = sys.modules["geardyn.sweep.run"]
     real, calls = sw.run_chunk, []
 
     def interrupted(*a, **k):

@@ -13,8 +13,8 @@ import pytest
 import geardyn
 from geardyn.cli import main
 from geardyn.errors import ParameterError
-from geardyn.sweep import sweep
-from geardyn.sweep_store import open_sweep
+from geardyn.sweep.run import sweep
+from geardyn.sweep.store import open_sweep
 
 FAST = dict(transient_revolutions=20, samples=12)
 VARS = ("poincare", "amplitude", "minimum", "maximum", "rms", "contact_losses", "impacts", "motion", "final_state", "K")
@@ -46,7 +46,7 @@ def test_dask_local_cluster_equals_local_run(preset):
 
 SCRIPT = textwrap.dedent("""
     import numpy as np, geardyn
-    from geardyn.sweep import sweep
+    from geardyn.sweep.run import sweep
     p = geardyn.presets.zhou2015()
     sweep(p, "er", np.linspace(0, 5e-5, 24), transient_revolutions=60, samples=12, workers=1, chunk_size=2,
           store={store!r}, progress=True)
@@ -55,7 +55,7 @@ SCRIPT = textwrap.dedent("""
 
 def counting(monkeypatch):
     """Counts the points `sweep` computes (every computation goes through run_chunk)."""
-    sw = sys.modules["geardyn.sweep"]  # the module (geardyn.sweep is the function)
+    sw = sys.modules["geardyn.sweep.run"]  # the module (geardyn.sweep is the function)
     computed = []
     real = sw.run_chunk
 
@@ -113,7 +113,7 @@ def test_follow_shows_hysteresis_near_primary_resonance():
 def test_load_fluctuation_alias_sets_both_torques(preset):
     ds = sweep(preset.replace(speed_rpm=500), "T_r", [0.0, 600.0], **FAST)
     assert list(ds["T_r"].values) == [0.0, 600.0]
-    from geardyn.sweep import expand
+    from geardyn.sweep.spec import expand
 
     q = expand(preset, "T_r", 600.0)
     assert q.Tdr == 600.0 and q.Tlr == 600.0
@@ -169,7 +169,7 @@ def test_ctrl_c_keeps_finished_chunks_and_says_how_to_resume(tmp_path):
     code = textwrap.dedent(f"""
         import sys, numpy as np, geardyn
         from geardyn.cli import main
-        sw = sys.modules["geardyn.sweep"]
+        sw = sys.modules["geardyn.sweep.run"]
         real = sw.run_chunk
         calls = []
         def flaky(*a, **k):
@@ -205,7 +205,7 @@ def test_cli_sweep_options_give_the_api_results(tmp_path, monkeypatch):
     plain = sweep(s, "omega", omegas, **kw)
     assert not np.array_equal(r["poincare"].values, plain["poincare"].values)  # it is another integrator
     # --resume after an interrupt: only the missing chunk is computed
-    sw = sys.modules["geardyn.sweep"]
+    sw = sys.modules["geardyn.sweep.run"]
     real, calls = sw.run_chunk, []
 
     def interrupted(*a, **k):

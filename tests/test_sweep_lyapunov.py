@@ -9,8 +9,8 @@ import pytest
 import geardyn
 from geardyn.analysis import lyapunov
 from geardyn.cli import main
-from geardyn.sweep import sweep
-from geardyn.sweep_store import open_sweep
+from geardyn.sweep.run import sweep
+from geardyn.sweep.store import open_sweep
 
 REFERENCE = [1.6e-5, 4.8e-5]  # period-1 with drive-side impacts; chaotic (lambda about 52 1/s)
 KW = dict(lyapunov=True, lyapunov_periods=60, transient_revolutions=100, samples=10)

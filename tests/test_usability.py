@@ -78,7 +78,7 @@ def test_sweep_summary_csv(tmp_path, capsys):
     assert "(2 points)" in capsys.readouterr().out
     rows = _read_csv(path)
     header, body = rows[0], rows[1:]
-    from geardyn.sweep_store import open_sweep
+    from geardyn.sweep.store import open_sweep
 
     ds = open_sweep(store)
     assert header[0] == "er (m)" and "y1 rms (m)" in header and "dy1 max (m/s)" in header

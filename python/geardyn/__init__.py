@@ -14,11 +14,11 @@ from . import presets
 from ._core import __version__
 from .errors import GeardynError, IntegrationError, Interrupted, OutputTooLarge, ParameterError
 from .params import GearParams, SdofParams, load_params
-from .simulate import model_info, simulate, static_equilibrium
+from .model import model_info
+from .simulate import simulate, static_equilibrium
 from .trajectory import Trajectory
 from .analysis import analyze, lyapunov, poincare, steady_state
-from .sweep import sweep
-from .sweep_store import open_sweep
+from .sweep.store import open_sweep
 from .verify import StoreDamaged, VerifyReport, verify
 from .store_lock import StoreLocked
 from .atomic import OutputExists
@@ -26,6 +26,13 @@ from .reproduce import reproduce
 from .spectrum import Peak, Spectrum, amplitude_spectrum, spectrum
 from .chaos01 import ZeroOneResult, zero_one_test
 from .drift import DriftWarning, GeardynWarning, operating_point
+
+# Bound last: the name `geardyn.sweep` is the function, while the package of the
+# same name (geardyn/sweep/) is reached by its submodules' full names
+# (`geardyn.sweep.run`, `geardyn.sweep.store`, ...), which the import system finds
+# in sys.modules. Everything above has loaded that package already, so no later
+# import rebinds this name.
+from .sweep.run import sweep  # noqa: E402
 
 __all__ = [
     "__version__",

@@ -8,6 +8,7 @@ see `show`) and says what is allowed.
 
 from __future__ import annotations
 
+import difflib
 import math
 import numbers
 from dataclasses import dataclass
@@ -200,8 +201,6 @@ def choice(*names: str) -> Rule:
 
 def closest(name: str, candidates: Sequence[str]) -> str | None:
     """The candidate most similar to `name` (for "did you mean" hints)."""
-    import difflib
-
     if not isinstance(name, str):
         return None
     name = name[:200]

@@ -5,7 +5,6 @@ from __future__ import annotations
 
 import json
 from dataclasses import dataclass, field
-from pathlib import Path
 from typing import Any, Sequence
 
 import numpy as np
@@ -15,6 +14,7 @@ from . import _rules as R
 from .chaos01 import zero_one_test
 from .classify import Classification, classify
 from .errors import ParameterError
+from .model import check_params, model_info
 from .params import GearParams, SdofParams
 from .simulate import (
     DEFAULT_MAX_OUTPUT_BYTES,
@@ -27,8 +27,6 @@ from .simulate import (
     _start_state,
     check_method,
     check_output_size,
-    check_params,
-    model_info,
 )
 from .spectrum import Spectrum, amplitude_spectrum, driven_frequency
 
@@ -311,23 +309,8 @@ class Analysis:
                 out[name] = {"exponent_per_s": est.largest, "per_period": est.per_period, "stderr_per_s": est.stderr}
         return out
 
-    def save(self, out_dir: str | Path, *, overwrite: bool = False) -> dict[str, Path]:
-        """Writes analysis.json, analysis.nc (series, section points) and the four-panel PNG
-        into `out_dir` (created if only its last level is missing), each atomically. An
-        existing file is replaced only with `overwrite=True`, and only a geardyn one."""
-        from .atomic import check_files_in, make_folder, write_netcdf, write_text
-        from .figures import four_panel
-
-        out = check_files_in(out_dir, ANALYSIS_FILES, overwrite)
-        make_folder(out)
-        paths = {"json": out / "analysis.json", "netcdf": out / "analysis.nc", "figure": out / "four_panel.png"}
-        write_text(paths["json"], json.dumps(self.to_dict(), indent=2, default=_jsonable))
-        write_netcdf(self.to_xarray(), paths["netcdf"])
-        four_panel(self, paths["figure"])
-        return paths
-
     def to_xarray(self):
-        import xarray as xr
+        import xarray as xr  # heavy: imported on first use
 
         st = self.steady
         ds = xr.Dataset(
@@ -340,10 +323,6 @@ class Analysis:
         ds.attrs["analysis_json"] = json.dumps(self.to_dict(), default=_jsonable)
         ds.attrs["params_toml"] = st.params.to_toml()
         return ds
-
-
-#: The files `Analysis.save` writes and the kind of geardyn result each is.
-ANALYSIS_FILES = {"analysis.json": "analysis json", "analysis.nc": "analysis netcdf", "four_panel.png": "figure"}
 
 
 def _jsonable(o: Any) -> Any:

@@ -22,6 +22,9 @@ import shutil
 from pathlib import Path
 from typing import Callable, Iterator
 
+import numpy as np
+
+from ._core import __version__
 from .errors import GeardynError
 
 #: The tag written into every PNG geardyn draws (a PNG text chunk), by which a later
@@ -37,7 +40,7 @@ class OutputExists(GeardynError, ValueError):
 # -- what is at a path ---------------------------------------------------------
 def _netcdf_attrs(path: Path) -> dict:
     try:
-        import xarray as xr
+        import xarray as xr  # heavy: imported on first use
 
         with xr.open_dataset(path) as ds:
             return dict(ds.attrs)
@@ -120,8 +123,7 @@ KINDS: dict[str, tuple[Callable[[Path], bool], str]] = {
 def store_progress(path: str | os.PathLike) -> tuple[int, int]:
     """(points done, points) of a sweep store from its `done` record; (0, 0) if unreadable."""
     try:
-        import numpy as np
-        import zarr
+        import zarr  # heavy: imported on first use
 
         done = np.asarray(zarr.open_array(str(Path(path) / "done"), mode="r")[...])
         return int(done.sum()), int(done.size)
@@ -278,8 +280,6 @@ def write_netcdf(ds, path: str | os.PathLike) -> Path:
 
 def save_figure(fig, path: str | os.PathLike, **kw) -> Path:
     """Saves a matplotlib figure as PNG to `path` atomically, tagged as a geardyn figure."""
-    from . import __version__
-
     meta = {"Software": f"{PNG_TAG} (geardyn {__version__})"}
     with written(path) as tmp:
         fig.savefig(tmp, format="png", metadata=meta, **kw)

@@ -3,11 +3,33 @@
 from __future__ import annotations
 
 import argparse
+import logging
+import re
 import sys
+import tempfile
+from collections import Counter
 from pathlib import Path
 from typing import Sequence
 
+import numpy as np
+
+from . import presets
+from ._core import __version__
+from ._rules import clip, closest, show
+from .analysis import _channels, analyze, default_coord
+from .atomic import check_files_in, check_output, write_netcdf
+from .drift import one_line_warnings
 from .errors import GeardynError, IntegrationError, Interrupted, ParameterError
+from .export import ANALYSIS_FILES, check_csv, save_analysis, sweep_summary_csv, trajectory_csv
+from .params import load_params, parse_assignment
+from .plot.sweep import plot_sweep
+from .plot.trajectory import save_trajectory_figures
+from .reproduce import reproduce
+from .simulate import DEFAULT_MAX_OUTPUT_BYTES, SAMPLES_PER_MESH, SAVE_EVERY, STEPS_PER_MESH, simulate
+from .sweep.run import failure_reasons, sweep
+from .sweep.spec import ALIASES
+from .sweep.store import open_sweep
+from .verify import verify
 
 
 def _param_args(p: argparse.ArgumentParser) -> None:
@@ -21,9 +43,6 @@ def build_params(args: argparse.Namespace):
     """The parameter set described by --preset, --params, --set and --speed.
 
     A field set twice (two --set, or --set speed_rpm=... with --speed) is an error."""
-    from . import presets
-    from .params import load_params, parse_assignment
-
     p = presets.get(args.preset)
     if args.params:
         p = load_params(args.params, base=p)
@@ -44,8 +63,6 @@ def build_params(args: argparse.Namespace):
 
 def parse_bytes(text: str) -> float:
     """A size such as 2GiB, 500MB, 1e9 (bytes) for --max-output."""
-    import re
-
     m = re.fullmatch(r"\s*([0-9.eE+-]+)\s*([KMGT]i?B|B)?\s*", text or "")
     units = {None: 1, "B": 1, "KB": 1e3, "MB": 1e6, "GB": 1e9, "TB": 1e12,
              "KiB": 1 << 10, "MiB": 1 << 20, "GiB": 1 << 30, "TiB": 1 << 40}
@@ -57,8 +74,6 @@ def parse_bytes(text: str) -> float:
             raise ValueError
         return n
     except ValueError:
-        from ._rules import show
-
         raise ParameterError(f"invalid --max-output {show(text)}: allowed a size > 0 such as 2GiB, 500MB or 1e9 (bytes)") from None
 
 
@@ -66,8 +81,6 @@ def check_writable(path: str | None, option: str) -> None:
     """Refuses an output path that cannot be written, before any work is done:
     the nearest existing folder must take a file (probed with an unnamed
     temporary file, which leaves nothing behind; no folder is created here)."""
-    import tempfile
-
     if not path:
         return
     target = Path(path)
@@ -92,17 +105,12 @@ def _only_with_method(args: argparse.Namespace, options: dict[str, str]) -> None
 
 
 def _check_coord(p, coord: str | None) -> str:
-    from .analysis import _channels, default_coord
-
     coord = coord or default_coord(p)
     _channels(p, (coord,))
     return coord
 
 
 def cmd_simulate(args: argparse.Namespace) -> int:
-    from .atomic import check_files_in, check_output
-    from .simulate import DEFAULT_MAX_OUTPUT_BYTES, SAMPLES_PER_MESH, SAVE_EVERY, STEPS_PER_MESH, simulate
-
     p = build_params(args)
     if args.t_end is not None and args.revolutions is not None:
         raise ParameterError("--t-end and --revolutions contradict each other: give one (--t-end: absolute end time "
@@ -124,8 +132,6 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     check_writable(args.out, "--out")
     check_writable(args.plot, "--plot")
     if args.csv:
-        from .export import check_csv
-
         check_csv(args.csv, args.overwrite)
     kw = dict(samples_per_mesh=args.samples_per_mesh) if args.samples_per_mesh is not None else {}
     traj = simulate(
@@ -143,28 +149,19 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     t_unit = " s" if p.model != "sdof" else " (dimensionless time)"
     print(f"simulated {len(traj)} outputs of model '{p.model}' to t = {traj.t[-1]:.6g}{t_unit}; {traj.stats['steps']} steps")
     if args.out:
-        from .atomic import write_netcdf
-
         out = write_netcdf(traj.to_xarray(), args.out)
         print(f"wrote {out}")
     if args.csv:
-        from .export import trajectory_csv
-
         print(f"wrote {trajectory_csv(traj, args.csv, overwrite=args.overwrite)}")
     if not (args.out or args.csv or args.plot):
         print("nothing saved: add --out FILE.nc (NetCDF), --csv FILE.csv or --plot DIR to keep the result")
     if args.plot:
-        from .plots import save_trajectory_figures
-
         for path in save_trajectory_figures(traj, args.plot, coord, overwrite=args.overwrite):
             print(f"wrote {path}")
     return 0
 
 
 def cmd_analyze(args: argparse.Namespace) -> int:
-    from .analysis import ANALYSIS_FILES, analyze
-    from .atomic import check_files_in
-
     p = build_params(args)
     coord = _check_coord(p, args.coord)
     check_files_in(args.out, ANALYSIS_FILES, args.overwrite)
@@ -182,15 +179,13 @@ def cmd_analyze(args: argparse.Namespace) -> int:
     if an.K is not None:
         print(f"0-1 test K = {an.K:.3f}")
     print("leading peaks: " + ", ".join(f"{pk.label or '?'} {pk.frequency:.1f} Hz ({pk.amplitude:.3g})" for pk in an.peaks[:5]))
-    for kind, path in an.save(args.out, overwrite=args.overwrite).items():
+    for kind, path in save_analysis(an, args.out, overwrite=args.overwrite).items():
         print(f"wrote {path}")
     return 0
 
 
 def parse_range(text: str):
     """START:STOP:N (N values, both ends included) or a comma-separated list."""
-    import numpy as np
-
     try:
         if ":" in text:
             a, b, n = text.split(":")
@@ -221,9 +216,6 @@ MAX_RANGE_VALUES = 1_000_000
 def check_sweep_names(p, names: Sequence[str]) -> None:
     """Each --param must be a numeric field of the model (or an alias such as T_r):
     otherwise the error lists the sweepable names and suggests the nearest."""
-    from ._rules import closest, show
-    from .sweep import ALIASES
-
     cls = type(p)
     sweepable = [f for f in cls.field_names() if cls.field_info(f)["rule"].kind in ("real", "int")]
     sweepable += [a for a, fields in ALIASES.items() if all(f in sweepable for f in fields)]
@@ -247,18 +239,12 @@ def _series_per_mesh(args: argparse.Namespace) -> int:
 
 
 def cmd_sweep(args: argparse.Namespace) -> int:
-    from .sweep import sweep
-
     p = build_params(args)
     if args.dask_timeout is not None and not args.dask:
         raise ParameterError("--dask-timeout applies to --dask runs only")
     if args.netcdf:
-        from .atomic import check_output
-
         check_output(args.netcdf, "sweep netcdf", args.overwrite, option="--netcdf")
     if args.csv:
-        from .export import check_csv
-
         check_csv(args.csv, args.overwrite)
     params = args.param.split(",")
     check_sweep_names(p, params)
@@ -277,28 +263,18 @@ def cmd_sweep(args: argparse.Namespace) -> int:
     done = int(ds["done"].sum())
     print(f"wrote {args.out} ({done} point{'s' if done != 1 else ''}" + (f", {failed} failed" if failed else "") + ")")
     if failed:
-        from .sweep import failure_reasons
-
         print("failed points by reason (geardyn sweep ... --resume retries them):", file=sys.stderr)
         for line in failure_reasons(ds):
             print(f"  {line}", file=sys.stderr)
     if args.netcdf:
-        from .atomic import write_netcdf
-
         write_netcdf(ds, args.netcdf)
         print(f"wrote {args.netcdf}")
     if args.csv:
-        from .export import sweep_summary_csv
-
         print(f"wrote {sweep_summary_csv(ds, args.csv, overwrite=args.overwrite)} (one row per value)")
     return 0 if not failed else 3
 
 
 def cmd_plot(args: argparse.Namespace) -> int:
-    from .atomic import check_output
-    from .sweep_figures import plot_sweep
-    from .sweep_store import open_sweep
-
     check_output(args.out, "figure", args.overwrite)
     ds = open_sweep(args.store)
     plot_sweep(ds, args.kind, args.out, coord=args.coord, overwrite=args.overwrite)
@@ -307,19 +283,14 @@ def cmd_plot(args: argparse.Namespace) -> int:
 
 
 def cmd_verify(args: argparse.Namespace) -> int:
-    from .verify import verify
-
     rep = verify(args.store)
     print(rep)
     return 0 if rep.ok else 1
 
 
 def cmd_reproduce(args: argparse.Namespace) -> int:
-    from .reproduce import reproduce
-
     r = reproduce(args.out, quick=args.quick, workers=args.workers, dask=args.dask, quiet=args.quiet,
                   overwrite=args.overwrite)
-    from collections import Counter
 
     c = Counter(v.verdict for v in r["verdicts"])
     print(f"verdicts: {c.get('reproduced', 0)} reproduced, {c.get('partly', 0)} partly, {c.get('not reproduced', 0)} not "
@@ -343,14 +314,11 @@ class OneLineParser(argparse.ArgumentParser):
     with long values cut (a 50 MB argument is not echoed)."""
 
     def error(self, message: str):  # type: ignore[override]
-        from ._rules import clip
 
         self.exit(2, f"{self.prog}: error: {clip(message, 300)} (see {self.prog} --help)\n")
 
 
 def make_parser() -> argparse.ArgumentParser:
-    from . import __version__
-
     ap = OneLineParser(prog="geardyn", description="Nonlinear dynamics of geared rotor-bearing systems.")
     ap.add_argument("--version", action="version", version=f"geardyn {__version__}")
     sub = ap.add_subparsers(dest="command", metavar="COMMAND")
@@ -457,11 +425,8 @@ def make_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    import logging
-
     ap = make_parser()
     args = ap.parse_args(argv)
-    from .drift import one_line_warnings
 
     one_line_warnings()
     if not getattr(args, "func", None):

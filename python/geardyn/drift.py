@@ -26,6 +26,9 @@ from typing import Any
 
 import numpy as np
 
+from .errors import ParameterError
+from .model import model_info
+
 #: Relative deviation of the mean speed from the nominal speed that warns.
 TOLERANCE = 1e-3
 
@@ -46,8 +49,6 @@ def operating_point(p: Any) -> float:
     laws of `p` balance: `speed_rpm` for balanced constant torques or a
     prescribed speed, the analytic balance point for torque-speed laws
     (docs/model.md, "Drives and loads"). NaN where no balance exists."""
-    from .simulate import model_info
-
     return float(p.speed_rpm * model_info(p)["operating_speed_ratio"])
 
 
@@ -130,19 +131,7 @@ def refuse_off_operating_point(p: Any, where: str) -> None:
     """Raises `ParameterError` (before any integration) where `off_operating_point` objects."""
     msg = off_operating_point(p)
     if msg is not None:
-        from .errors import ParameterError
-
         raise ParameterError(f"{where} refused (rigid-body drift): {msg}")
-
-
-def refuse_off_operating_points(p: Any, spec: Any, points: Any) -> None:
-    """`refuse_off_operating_point` for every point of a sweep (the first offending one is named)."""
-    from .sweep import _apply
-
-    for pt in points:
-        q = p if not pt else _apply(p, spec.params, pt)
-        at = ", ".join(f"{k}={v:g}" for k, v in zip(spec.params, pt))
-        refuse_off_operating_point(q, f"sweep (point {at})" if pt else "sweep")
 
 
 def _message(p: Any, ratio: float, where: str) -> str:

@@ -1,5 +1,6 @@
-"""CSV exports a spreadsheet or pandas reads directly: a trajectory (one row per
-output time) and a sweep summary (one row per swept value).
+"""Result files: CSV exports a spreadsheet or pandas reads directly (a trajectory,
+one row per output time; a sweep summary, one row per swept value) and the folder
+of an analysis (`save_analysis`: numbers, data and the four-panel figure).
 
 The first line is a comment naming the content ("# geardyn ..."); read with
 ``pandas.read_csv(path, comment="#")``. Column names carry their units, e.g.
@@ -14,14 +15,17 @@ from pathlib import Path
 
 import numpy as np
 
+from ._core import __version__
+from .analysis import Analysis, _jsonable
+from .atomic import check_files_in, make_folder, write_netcdf, write_text
 from .errors import GeardynError
+from .plot.analysis import four_panel
+from .plot.style import MOTION_NAMES, base_unit, params_model
 
 MARK = "# geardyn "
 
 
 def _unit(model: str, name: str) -> str:
-    from .figure_style import base_unit
-
     return base_unit(model, name) or "dimensionless"
 
 
@@ -40,8 +44,6 @@ def check_csv(path, overwrite: bool, option: str = "--csv") -> Path:
 
 
 def _write(path: Path, title: str, header: list[str], rows) -> Path:
-    from .atomic import write_text
-
     buf = io.StringIO()
     buf.write(f"{MARK}{title}\n")
     w = csv.writer(buf, lineterminator="\n")
@@ -52,8 +54,6 @@ def _write(path: Path, title: str, header: list[str], rows) -> Path:
 
 def trajectory_csv(traj, path, *, overwrite: bool = False) -> Path:
     """Every state and observable of a `Trajectory` over time, in SI units."""
-    from . import __version__
-
     path = check_csv(path, overwrite)
     model = traj.params.model
     names = list(traj.names)
@@ -67,9 +67,6 @@ def trajectory_csv(traj, path, *, overwrite: bool = False) -> Path:
 def sweep_summary_csv(ds, path, *, overwrite: bool = False) -> Path:
     """One row per swept value (and branch): the swept values, the motion class and
     its numbers (period, K, lambda_max, contact events) and min / max / RMS of each channel."""
-    from . import __version__
-    from .figure_style import MOTION_NAMES, params_model
-
     path = check_csv(path, overwrite)
     spec = json.loads(ds.attrs["spec_json"])
     params = spec["params"]
@@ -106,4 +103,21 @@ def _num(v) -> str:
     return repr(v) if np.isfinite(v) else ""
 
 
-__all__ = ["trajectory_csv", "sweep_summary_csv", "check_csv"]
+#: The files `save_analysis` writes and the kind of geardyn result each is.
+ANALYSIS_FILES = {"analysis.json": "analysis json", "analysis.nc": "analysis netcdf", "four_panel.png": "figure"}
+
+
+def save_analysis(an: Analysis, out_dir: str | Path, *, overwrite: bool = False) -> dict[str, Path]:
+    """Writes analysis.json, analysis.nc (series, section points) and the four-panel PNG
+    of `an` into `out_dir` (created if only its last level is missing), each atomically.
+    An existing file is replaced only with `overwrite=True`, and only a geardyn one."""
+    out = check_files_in(out_dir, ANALYSIS_FILES, overwrite)
+    make_folder(out)
+    paths = {"json": out / "analysis.json", "netcdf": out / "analysis.nc", "figure": out / "four_panel.png"}
+    write_text(paths["json"], json.dumps(an.to_dict(), indent=2, default=_jsonable))
+    write_netcdf(an.to_xarray(), paths["netcdf"])
+    four_panel(an, paths["figure"])
+    return paths
+
+
+__all__ = ["trajectory_csv", "sweep_summary_csv", "check_csv", "save_analysis", "ANALYSIS_FILES"]

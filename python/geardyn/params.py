@@ -10,11 +10,16 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import re
+import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, ClassVar, Mapping
 
+import tomli_w
+
 from . import _rules as R
+from .atomic import check_output, write_text
 from .errors import ParameterError
 
 
@@ -102,14 +107,10 @@ class _ParamSet:
     def to_toml(self, path: str | Path | None = None, *, overwrite: bool = False) -> str:
         """Returns the set as TOML and writes it to `path` if given (atomically; an existing
         file is replaced only with `overwrite=True`, and only a geardyn parameter file)."""
-        import tomli_w
-
         units = "SI units" if type(self).__name__ != "SdofParams" else "dimensionless quantities"
         text = f"# geardyn parameter set ({type(self).__name__}); {units}, see docs/model.md\n"
         text += tomli_w.dumps(self.to_dict())
         if path is not None:
-            from .atomic import check_output, write_text
-
             write_text(check_output(path, "parameter set", overwrite), text)
         return text
 
@@ -317,17 +318,23 @@ def params_class(model: Any) -> type:
     raise ParameterError(f"invalid parameter 'model' = {R.show(model)}: allowed one of {', '.join(map(repr, _CLASSES))}")
 
 
+def default_for(model: str) -> ParamSet:
+    """The parameter set a model's TOML file starts from: Table 1 at 800 r/min for
+    "gear8" (`presets.zhou2015`), the Fig. 4 case at 4000 r/min with damping always
+    on for "torsional2" (`presets.shen2dof`), the Kahraman-Singh pair for "sdof"
+    (`presets.kahraman_singh1991`)."""
+    cls = params_class(model)  # an unknown model is a ParameterError naming the known ones
+    if model == "torsional2":
+        return cls(model="torsional2", mesh_damping="always", speed_rpm=4000.0)
+    return cls()
+
+
 def load_params(path: str | Path, base: ParamSet | None = None) -> ParamSet:
     """Reads a TOML parameter file. Keys not given take the values of `base`
     (default: the preset of the file's `model`, `zhou2015` for gear models).
 
     Errors name the file and, for a bad key or value, its line. A file larger
     than `MAX_TOML_BYTES` (1 MiB) or without any parameter is refused."""
-    try:
-        import tomllib
-    except ModuleNotFoundError:  # Python < 3.11
-        import tomli as tomllib  # type: ignore[no-redef]
-
     p = Path(path)
     try:
         size = p.stat().st_size
@@ -367,9 +374,7 @@ def load_params(path: str | Path, base: ParamSet | None = None) -> ParamSet:
         except ParameterError as e:
             raise ParameterError(f"{where(k)}: {e}") from None
     if base is None or not isinstance(base, cls):
-        from . import presets
-
-        base = presets.default_for(model)
+        base = default_for(model)
     try:
         return cls.from_dict(data, base=base)
     except ParameterError as e:  # a relation between fields (e.g. rb2 = rb1 z2 / z1)
@@ -379,8 +384,6 @@ def load_params(path: str | Path, base: ParamSet | None = None) -> ParamSet:
 
 def _line_of(text: str, key: Any) -> int | None:
     """The line (1-based) where `key` is assigned in a TOML text, if found."""
-    import re
-
     if not isinstance(key, str):
         return None
     pat = re.compile(r"^\s*(?:" + re.escape(key) + r"|\"" + re.escape(key) + r"\"|'" + re.escape(key) + r"')\s*=")

@@ -2,8 +2,9 @@
 
 from __future__ import annotations
 
+from ._rules import closest
 from .errors import ParameterError
-from .params import GearParams, SdofParams
+from .params import GearParams, SdofParams, default_for
 
 
 def zhou2015() -> GearParams:
@@ -14,7 +15,7 @@ def zhou2015() -> GearParams:
 def shen2dof() -> GearParams:
     """The 2-DOF torsional model of Eq. 8 ("Shen [36]") with the Table 1 values,
     damping always on, at 4000 r/min (Fig. 4)."""
-    return GearParams(model="torsional2", mesh_damping="always", speed_rpm=4000.0)
+    return default_for("torsional2")
 
 
 def kahraman_singh1991() -> SdofParams:
@@ -30,14 +31,8 @@ def get(name: str):
     try:
         return PRESETS[name]()
     except KeyError:
-        from ._rules import closest
-
         hint = closest(name, list(PRESETS))
         raise ParameterError(
             f"unknown preset '{name}'" + (f" (did you mean '{hint}'?)" if hint else "") + f"; allowed: {', '.join(PRESETS)}"
         ) from None
 
-
-def default_for(model: str):
-    """The preset a model's TOML file starts from."""
-    return {"gear8": zhou2015, "torsional2": shen2dof, "sdof": kahraman_singh1991}[model]()

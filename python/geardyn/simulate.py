@@ -9,7 +9,6 @@ estimate and the argument that reduces it.
 
 from __future__ import annotations
 
-from collections.abc import Mapping
 from typing import Any, Sequence
 
 import numpy as np
@@ -17,6 +16,7 @@ import numpy as np
 from . import _core, drift
 from . import _rules as R
 from .errors import OutputTooLarge, ParameterError
+from .model import check_params, model_info
 from .params import GearParams, SdofParams
 from .trajectory import Trajectory
 
@@ -41,23 +41,6 @@ OUTPUT_BYTES = R.Rule("real", lo=0.0)
 
 def check_method(method: Any) -> str:
     return R.choice(*METHODS).check("method", method)
-
-
-def check_params(p: Any) -> None:
-    """A ParameterError unless `p` is a parameter set (GearParams / SdofParams)."""
-    if isinstance(p, (GearParams, SdofParams)):
-        return
-    hint = " (a dict: GearParams.from_dict(d, base=geardyn.presets.zhou2015()))" if isinstance(p, Mapping) else ""
-    raise ParameterError(
-        f"invalid argument 'p' = {R.show(p)}: allowed a parameter set, e.g. geardyn.presets.zhou2015() "
-        f"or GearParams(...){hint}"
-    )
-
-
-def model_info(p: GearParams | SdofParams) -> dict:
-    """Dimension, state/observable names and periods of the model of `p`."""
-    check_params(p)
-    return p._memo("model_info", lambda: _core.model_info(p.model, p.core_dict()))
 
 
 def static_equilibrium(p: GearParams | SdofParams) -> np.ndarray:

@@ -121,7 +121,7 @@ class Spectrum:
             raise ParameterError(f"invalid argument 'n' = {n!r}: allowed an integer >= 1")
         if not (_is_real(rel_height) and 0.0 <= rel_height < 1.0):
             raise ParameterError(f"invalid argument 'rel_height' = {rel_height!r}: allowed a number >= 0 and < 1")
-        from scipy.signal import find_peaks
+        from scipy.signal import find_peaks  # heavy: imported on first use
 
         amp = self.amplitude
         top = float(np.max(amp)) if amp.size else 0.0
@@ -175,7 +175,7 @@ class Spectrum:
 
     def to_xarray(self):
         """An `xarray.DataArray` of the amplitude over `frequency` (f_r, f_m, window in attrs)."""
-        import xarray as xr
+        import xarray as xr  # heavy: imported on first use
 
         da = xr.DataArray(self.amplitude, coords={"frequency": self.frequency}, dims="frequency", name="amplitude")
         da["frequency"].attrs["units"] = self.units
@@ -252,7 +252,7 @@ def amplitude_spectrum(
     if trend == "mean":
         x = x - x.mean()
     elif trend == "linear":
-        from scipy.signal import detrend as _detrend
+        from scipy.signal import detrend as _detrend  # heavy: imported on first use
 
         x = _detrend(x, type="linear")
     w = 0.5 - 0.5 * np.cos(2.0 * np.pi * np.arange(n) / n) if win == "hann" else np.ones(n)

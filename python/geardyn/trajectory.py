@@ -9,6 +9,9 @@ from typing import Any
 import numpy as np
 
 from . import _core
+from ._core import __version__
+from ._rules import closest
+from .errors import ParameterError
 
 
 @dataclass(frozen=True, eq=False)
@@ -45,9 +48,6 @@ class Trajectory:
             return self.x[:, self.state_names.index(name)]
         if name in self.observable_names:
             return self._observables[:, self.observable_names.index(name)]
-        from ._rules import closest
-        from .errors import ParameterError
-
         names = self.state_names + self.observable_names
         hint = closest(name, names)
         raise ParameterError(
@@ -79,9 +79,7 @@ class Trajectory:
 
     def to_xarray(self):
         """An `xarray.Dataset` with every state and observable over `time`."""
-        import xarray as xr
-
-        from . import __version__
+        import xarray as xr  # heavy: imported on first use
 
         data = {n: ("time", self.x[:, i]) for i, n in enumerate(self.state_names)}
         obs = self._observables

@@ -24,6 +24,7 @@ import numpy as np
 
 from .atomic import is_sweep_store
 from .errors import GeardynError, ParameterError
+from .sweep.spec import spec_from_json
 
 #: The data variables of a sweep store, the completion record `done` last.
 DATA_VARS = ("poincare", "amplitude", "minimum", "maximum", "rms", "contact_losses", "impacts", "back_impacts",
@@ -99,9 +100,7 @@ def read_store(store: str | Path) -> tuple[VerifyReport, dict, dict[str, np.ndar
     """Verifies a sweep store and reads what it proves: (report, root attributes,
     {variable: values} with only verified chunks filled in, per-chunk `good` flags).
     A chunk is good when its points are done and every variable's chunk decodes."""
-    import zarr
-
-    from .sweep_store import spec_from_json
+    import zarr  # heavy: imported on first use
 
     root = Path(store)
     if not root.exists():

@@ -7,16 +7,19 @@ figures, check each of the paper's claims against the data, write a report.
 from __future__ import annotations
 
 import json
+import shutil
 import time
 from pathlib import Path
 
+from ..atomic import OutputExists, check_files_in, make_folder, refuse_cwd, write_text, written
+from ..sweep.dask import check_address
 from .claims import CLAIMS, evaluate_all
-from .figures import fig_compare, fig_sensitivity, fig_sweep
 from .consistency import check as check_consistency
+from .figures import fig_compare, fig_sensitivity, fig_sweep
 from .report import copy_docs, write_html, write_markdown
-from .runinfo import run_info
 from .run import run_all
-from .studies import FULL, QUICK, STUDIES, TEST, Sizes
+from .runinfo import run_info
+from .studies import FULL, QUICK, STUDIES, Sizes, TEST
 
 
 def reproduce(out: str | Path = "reproduction", *, quick: bool = True, workers: int | None = None, dask=None,
@@ -29,14 +32,11 @@ def reproduce(out: str | Path = "reproduction", *, quick: bool = True, workers: 
     is kept (each store verified first), figures and report are drawn again from it.
     Data computed with other settings is replaced only with `overwrite=True`; a file
     in the way that geardyn did not write is never touched (the call refuses)."""
-    from ..atomic import check_files_in, make_folder, write_text, written
-
     sizes = sizes or (QUICK if quick else FULL)
     files = {f"{st.fig}.png": "figure" for st in STUDIES}
     files.update({"sensitivity.png": "figure", "report.md": "report", "report.html": "report", "verdicts.json": "verdicts"})
     check_reproduction_folder(out, files)
     if dask is not None:  # a bad address is refused before any folder or store exists
-        from ..sweep_dask import check_address
 
         check_address(dask)
     # reproduce's own figures and report are redrawn from the kept data: replacing them is its resume
@@ -51,8 +51,6 @@ def reproduce(out: str | Path = "reproduction", *, quick: bool = True, workers: 
         elif st.kind == "compare":
             figures[st.fig] = fig_compare(results[st.fig], f"Fig. 4: {st.title}", path)
         else:
-            import shutil
-
             with written(path) as tmp:
                 shutil.copyfile(out / "data" / st.fig / "four_panel.png", tmp)
             figures[st.fig] = path
@@ -77,8 +75,6 @@ def check_reproduction_folder(out: str | Path, files: dict[str, str], option: st
     a non-empty folder that holds no earlier reproduction (none of its `data`
     folder or the files in `files`): reproduce writes only into a new, an empty or
     its own folder."""
-    from ..atomic import OutputExists, refuse_cwd
-
     refuse_cwd(out, "reproduction", option)
     p = Path(out)
     if not p.is_dir() or not any(p.iterdir()):

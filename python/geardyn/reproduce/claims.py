@@ -8,12 +8,16 @@ Nothing here is a stored answer: every number comes from the data."""
 
 from __future__ import annotations
 
+import json
+import tomllib
 from dataclasses import dataclass
 from typing import Callable
 
 import numpy as np
 
 from ..errors import GeardynError
+from ..spectrum import combination_label
+from .studies import STUDIES
 
 CODES = {"periodic": (0,), "quasi-periodic": (1,), "chaotic": (2,), "non-periodic": (1, 2)}
 REPRODUCED, PARTLY, NOT = "reproduced", "partly", "not reproduced"
@@ -49,8 +53,6 @@ class Verdict:
 
 
 def _param(ds) -> str:
-    import json
-
     return json.loads(ds.attrs["spec_json"])["params"][0]
 
 
@@ -145,7 +147,6 @@ def _speed(ds, fig: str) -> float | None:
     """The input speed (r/min) of the study `fig`: from its results, else from the study table."""
     if "speed_rpm" in getattr(ds, "attrs", {}):
         return float(ds.attrs["speed_rpm"])
-    from .studies import STUDIES
 
     return next((st.speed_rpm for st in STUDIES if st.fig == fig), None)
 
@@ -227,8 +228,6 @@ def motion_claim(cid, fig, text, lo, hi, kind, unit, probe: str | None = None) -
 
 
 def _line_name(order: float, z1: int) -> str:
-    from ..spectrum import combination_label
-
     for m in range(-3, 4):  # order = n + m z1 with small integers
         n = order - m * z1
         if abs(n - round(n)) < 1e-9 and abs(round(n)) <= 3 * z1:
@@ -480,15 +479,13 @@ def _points(n: int) -> str:
 
 
 def _z1(ds) -> int:
-    import tomllib
-
     return int(tomllib.loads(ds.attrs["params_toml"].split("\n", 1)[1])["z1"])
 
 
 def _spearman(x, y) -> float:
     """Spearman's rank correlation with tied values at their average rank (a flat series
     has no trend: 0, not the +1 that ranking ties in index order would give)."""
-    from scipy.stats import rankdata
+    from scipy.stats import rankdata  # heavy: imported on first use
 
     rx, ry = rankdata(x), rankdata(y)
     if np.std(rx) == 0 or np.std(ry) == 0:

@@ -10,6 +10,9 @@ from pathlib import Path
 
 import numpy as np
 
+from ..atomic import write_text
+from ..plot.style import label, scale
+from ..sweep.run import sweep
 from .studies import STUDIES, Sizes, Study, base_params
 
 CLASS_NAMES = {0: "periodic", 1: "quasi-periodic", 2: "chaotic", -1: "failed"}
@@ -43,8 +46,6 @@ def _method(lyapunov: bool) -> str:
 def check(results: dict, sizes: Sizes, data: Path, workers=None) -> list[dict]:
     """One entry per (point study, sweep) pair: both classes and, where they
     differ, the sweep's method re-run at the point study's data length."""
-    from ..sweep import sweep
-
     out = []
     for pt, sw, param, value in _pairs():
         ds = results[sw.fig]
@@ -91,7 +92,6 @@ def _rerun(sw: Study, param: str, value: float, spec: dict, sizes: Sizes, data: 
                workers=workers, progress=False)
     res = {"key": key, "samples": int(sizes.point_samples), "class": CLASS_NAMES[int(ds["motion"].values[0])],
            "K": _f(ds["K"].values[0]), "lambda": _f(ds["lyapunov"].values[0])}
-    from ..atomic import write_text
 
     write_text(path, json.dumps(res, indent=2))
     return res
@@ -124,8 +124,6 @@ def describe(e: dict) -> str:
 
 
 def _value(param: str, v: float) -> str:
-    from ..figure_style import label, scale
-
     k, unit = scale("gear8", param)
     return f"{label('gear8', param).rsplit(' (', 1)[0]} = {k * v:.4g} {unit}"
 

@@ -1,4 +1,4 @@
-"""The paper's figure layouts, drawn from the stored data (units from `figure_style`)."""
+"""The paper's figure layouts, drawn from the stored data (units from `geardyn.plot.style`)."""
 
 from __future__ import annotations
 
@@ -11,8 +11,8 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from ..atomic import save_figure  # noqa: E402
-from .. import figure_style as S  # noqa: E402
-from ..sweep_figures import bifurcation, waterfall  # noqa: E402
+from ..plot import style as S  # noqa: E402
+from ..plot.sweep import bifurcation, waterfall  # noqa: E402
 
 #: The two models of Fig. 4, named the same way in every panel.
 FIG4_MODELS = (("delta_2dof", "2-DOF model (Eq. 8)", "#0072B2"), ("delta_8dof", "8-DOF model", "#D55E00"))

@@ -9,10 +9,11 @@ from __future__ import annotations
 
 import base64
 import html
+import shutil
 from pathlib import Path
 
-from . import claim_names
 from ..atomic import write_text, written
+from . import claim_names
 from .claims import NOT, PARTLY, REASON, REPRODUCED, Verdict, sensitivity_summary
 from .consistency import describe as describe_pair
 from .studies import STUDIES
@@ -159,8 +160,6 @@ def doc_links(out: Path) -> list[tuple[str, str, str]]:
 
 def copy_docs(out: Path) -> None:
     """Copies docs/*.md of the geardyn sources (an editable or source install) beside the report."""
-    import shutil
-
     src = Path(__file__).resolve().parents[3] / "docs"
     if not src.is_dir():
         return

@@ -8,9 +8,18 @@ from pathlib import Path
 
 import numpy as np
 
+from .. import presets
+from ..analysis import analyze, steady_state
 from ..atomic import make_folder, write_netcdf, write_text
+from ..classify import classify
 from ..errors import Interrupted, ParameterError
-from .studies import STUDIES, Sizes, Study, base_params
+from ..export import save_analysis
+from ..plot.analysis import four_panel
+from ..simulate import simulate
+from ..sweep.run import sweep
+from ..sweep.spec import expand
+from ..sweep.store import store_matches
+from .studies import STUDIES, Sizes, Study, base_params, by_fig
 
 
 def _log(msg: str, quiet: bool) -> None:
@@ -29,9 +38,6 @@ def _other_settings(path: Path, overwrite: bool, quiet: bool) -> None:
 def _study_sweep(p, param, values, store: Path, overwrite: bool, quiet: bool, **kw):
     """A sweep into `store`: resumed (after verifying the store) when it exists with the
     same settings, replaced only with `overwrite`."""
-    from ..sweep import sweep
-    from ..sweep_store import store_matches
-
     if store.exists() and not store_matches(store, p, param, values, **kw):
         _other_settings(store, overwrite, quiet)
     try:
@@ -52,8 +58,6 @@ def run_sweep(study: Study, sizes: Sizes, data: Path, workers, dask, quiet: bool
 
 def run_point(study: Study, sizes: Sizes, data: Path, quiet: bool, overwrite: bool = False):
     """The four-panel analysis; reused from data/figN/ when its inputs match."""
-    from ..analysis import analyze
-
     p = base_params(study)
     out = data / study.fig
     key = json.dumps({"params": p.to_dict(), "sizes": sizes.__dict__}, sort_keys=True, default=list)
@@ -64,9 +68,7 @@ def run_point(study: Study, sizes: Sizes, data: Path, quiet: bool, overwrite: bo
         _other_settings(out, overwrite, quiet)
     an = analyze(p, transient_revolutions=sizes.transient, samples=sizes.point_samples,
                  lyapunov_periods=sizes.point_lyapunov_periods)
-    an.save(out, overwrite=True)  # this study's own analysis: same settings (or --overwrite)
-    from ..figures import four_panel
-
+    save_analysis(an, out, overwrite=True)  # this study's own analysis: same settings (or --overwrite)
     four_panel(an, out / "four_panel.png", figure=study.fig.replace("fig", "Fig. "))  # titled with its figure
     write_text(stamp, key)
     return json.loads((out / "analysis.json").read_text())
@@ -74,10 +76,7 @@ def run_point(study: Study, sizes: Sizes, data: Path, quiet: bool, overwrite: bo
 
 def run_compare(study: Study, sizes: Sizes, data: Path, quiet: bool, overwrite: bool = False):
     """Fig. 4: the dynamic transmission error of the 2-DOF and the 8-DOF model."""
-    import xarray as xr
-
-    from .. import presets
-    from ..simulate import simulate
+    import xarray as xr  # heavy: imported on first use
 
     path = data / "fig4.nc"
     key = json.dumps(sizes.__dict__, sort_keys=True, default=list)
@@ -105,10 +104,6 @@ def run_mesh_probe(study: Study, value: float, sizes: Sizes, data: Path, quiet: 
                    overwrite: bool = False) -> dict:
     """The paper's "quasi-periodic" at small excitation, read with a mesh-period
     section: one operating point of `study` sampled once per mesh period."""
-    from ..analysis import steady_state
-    from ..classify import classify
-    from ..sweep import expand
-
     p = expand(base_params(study), study.param, value)
     path = data / f"{study.fig}_mesh_section.json"
     key = json.dumps({"params": p.to_dict(), "sizes": sizes.__dict__}, sort_keys=True, default=list)
@@ -133,8 +128,6 @@ def run_mesh_probe(study: Study, value: float, sizes: Sizes, data: Path, quiet: 
 
 def run_sensitivity(sizes: Sizes, data: Path, workers, dask, quiet: bool, overwrite: bool = False) -> dict:
     """Onset of chaos in the Fig. 5 sweep for a grid of (eps, kd_ks)."""
-    from .. import presets
-
     base = presets.zhou2015()
     ers = np.linspace(0.0, 5e-5, sizes.sens_er_values)
     rows = []
@@ -171,7 +164,6 @@ def run_all(out: Path, sizes: Sizes, workers=None, dask=None, quiet: bool = Fals
         else:
             results[st.fig] = run_compare(st, sizes, data, quiet, overwrite)
     _log("the small-excitation motions at a mesh-period section", quiet)
-    from .studies import by_fig
 
     results["fig5_mesh"] = run_mesh_probe(by_fig("fig5"), 0.35e-5, sizes, data, quiet, overwrite)
     results["fig9_mesh"] = run_mesh_probe(by_fig("fig9"), 60.0, sizes, data, quiet, overwrite)

@@ -9,6 +9,8 @@ import platform
 import subprocess
 from pathlib import Path
 
+from .._core import __version__
+
 
 def commit() -> str:
     """The git commit of the geardyn sources ("+ local changes" when the tree differs), or "unknown"."""
@@ -39,8 +41,6 @@ def machine() -> str:
 
 
 def run_info(mode: str, sizes, seconds: float, stored_before: list[str]) -> dict:
-    from .. import __version__
-
     label = {"quick": "QUICK run (coarse grids: geardyn reproduce --quick)",
              "full": "FULL run (the full grids: geardyn reproduce)"}.get(mode, "CUSTOM-size run")
     detail = (f"{sizes.er_values} values per e_r sweep, {sizes.tr_values} per T_r sweep, {sizes.transient:g} transient "

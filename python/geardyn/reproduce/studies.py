@@ -9,6 +9,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .. import presets
+
 
 @dataclass(frozen=True)
 class Sizes:
@@ -75,8 +77,6 @@ def by_fig(fig: str) -> Study:
 
 
 def base_params(study: Study):
-    from .. import presets
-
     p = presets.zhou2015().replace(speed_rpm=study.speed_rpm)
     return p.replace(**dict(study.fixed)) if study.fixed else p
 

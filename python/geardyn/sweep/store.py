@@ -13,21 +13,28 @@ Points that failed keep their reason in `error` and are retried on resume.
 
 from __future__ import annotations
 
+import contextlib
+import inspect
 import json
 import logging
 import os
+import tomllib
 import warnings
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from . import drift
-from .atomic import check_output, is_sweep_store, refuse_cwd, remove, store_progress, temporary_name
-from .errors import ParameterError
-from .simulate import model_info
-from .store_lock import StoreLock
-from .verify import DATA_VARS, StoreDamaged, read_store
+from .. import drift
+from .._core import __version__
+from .._rules import show
+from ..atomic import check_output, is_sweep_store, refuse_cwd, remove, store_progress, temporary_name
+from ..errors import ParameterError
+from ..model import model_info
+from ..params import default_for, params_class
+from ..store_lock import StoreLock, _alive
+from ..verify import DATA_VARS, StoreDamaged, read_store
+from .spec import apply_point, grid_points, make_spec, n_orders, reference_frequency, spec_from_json
 
 log = logging.getLogger("geardyn")
 #: Layout version of the store (2: checksums, completion record, chunk size in the
@@ -38,9 +45,7 @@ STORE_FORMAT = 3
 def _quiet():
     """Silences zarr's format warnings and makes it write every chunk, even one
     equal to the fill value (so a missing chunk file always means damage)."""
-    import contextlib
-
-    import zarr
+    import zarr  # heavy: imported on first use
 
     ctx = contextlib.ExitStack()
     ctx.enter_context(warnings.catch_warnings())
@@ -53,7 +58,7 @@ def _quiet():
 
 
 def _codecs():
-    from zarr.codecs import Crc32cCodec, ZstdCodec
+    from zarr.codecs import Crc32cCodec, ZstdCodec  # heavy: imported on first use
 
     return [ZstdCodec(level=3), Crc32cCodec()]
 
@@ -82,9 +87,6 @@ class Target:
     """In-memory results of a sweep plus their optional Zarr store."""
 
     def __init__(self, p, spec, points, chunk: int, store, resume: bool, overwrite: bool = False):
-        from . import __version__
-        from .sweep import n_orders
-
         self.p, self.spec, self.points, self.chunk = p, spec, points, chunk
         self.store = None if store is None else str(Path(store))
         n, ns, nc = len(points), spec.samples, len(spec.coords)
@@ -220,7 +222,7 @@ class Target:
 
     # -- datasets -------------------------------------------------------------
     def _dataset(self, sl: slice | None = None):
-        import xarray as xr
+        import xarray as xr  # heavy: imported on first use
 
         sl = sl or slice(None)
         A = self.arrays
@@ -276,7 +278,7 @@ class Target:
         self._arrays_on_disk = None
 
     def _zarr(self, name: str):
-        import zarr
+        import zarr  # heavy: imported on first use
 
         if getattr(self, "_arrays_on_disk", None) is None:
             self._arrays_on_disk = {}
@@ -291,10 +293,6 @@ class Target:
     def _differences(self, path: Path, most: int = 3) -> str:
         """The settings in which the store at `path` differs from this sweep:
         "NAME stored V, requested W; ..." (at most `most`, then a count)."""
-        import tomllib
-
-        from ._rules import show
-
         attrs = json.loads((path / "zarr.json").read_text()).get("attributes", {})
         diffs = []
         for what, stored, asked in (("", attrs.get("spec_json"), self.attrs["spec_json"]),
@@ -345,8 +343,6 @@ class Target:
 
     def _clean_temporaries(self, path: Path) -> None:
         """Removes stores left half-built by a geardyn process that no longer runs."""
-        from .store_lock import _alive
-
         for tmp in path.parent.glob(f".{path.stem}.tmp-*{path.suffix}"):
             try:
                 pid = int(tmp.name[len(f".{path.stem}.tmp-"):].split("-")[0])
@@ -369,7 +365,7 @@ def tidy(ds):
         n = ds.sizes["point"] // 2
         up = ds.isel(point=slice(0, n))
         down = ds.isel(point=slice(n, 2 * n)).isel(point=slice(None, None, -1))
-        import xarray as xr
+        import xarray as xr  # heavy: imported on first use
 
         ds = xr.concat([up.drop_vars("branch"), down.drop_vars("branch")], dim="branch").assign_coords(branch=["up", "down"])
         ds = ds.swap_dims(point=params[0])
@@ -384,27 +380,11 @@ def tidy(ds):
     return ds
 
 
-def spec_from_json(text: str):
-    """The `SweepSpec` stored in a sweep store's attributes."""
-    from .sweep import SweepSpec
-
-    d = json.loads(text)
-    d["params"] = tuple(d["params"])
-    d["values"] = tuple(tuple(v) for v in d["values"])
-    d["coords"] = tuple(d["coords"])
-    return SweepSpec(**d)
-
-
 def params_from_toml(text: str):
     """The parameter set stored in a sweep store's attributes."""
-    import tomllib
-
-    from . import presets
-    from .params import params_class
-
     data = tomllib.loads(text)
     model = data.get("model", "gear8")
-    return params_class(model).from_dict(data, base=presets.default_for(model))
+    return params_class(model).from_dict(data, base=default_for(model))
 
 
 def open_sweep(store: str | Path, *, verify: bool = True):
@@ -422,8 +402,6 @@ def open_sweep(store: str | Path, *, verify: bool = True):
                            "them (geardyn verify lists them all)")
     p = params_from_toml(attrs["params_toml"])
     spec = spec_from_json(attrs["spec_json"])
-    from .sweep import grid_points
-
     t = Target(p, spec, grid_points(spec), int(attrs["chunk_points"]), None, False)
     for i, (a, b) in enumerate(t.chunks()):
         if good[i]:
@@ -436,10 +414,6 @@ def open_sweep(store: str | Path, *, verify: bool = True):
 def store_matches(store: str | Path, p, param, values, **settings) -> bool:
     """Whether the sweep store at `store` was made with these parameters and sweep
     settings (the arguments of `sweep`; those that do not shape the results are ignored)."""
-    import inspect
-
-    from .sweep import make_spec
-
     known = inspect.signature(make_spec).parameters
     spec = make_spec(p, param, values, **{k: v for k, v in settings.items() if k in known})
     try:
@@ -455,9 +429,7 @@ def _period(p, spec) -> float:
 
 
 def _f_ref_of(p, spec, pt) -> float:
-    from .sweep import _apply, _f_ref
-
-    return _f_ref(_apply(p, spec.params, pt))
+    return reference_frequency(apply_point(p, spec.params, pt))
 
 
-__all__ = ["Target", "open_sweep", "tidy", "store_matches", "spec_from_json", "params_from_toml"]
+__all__ = ["Target", "open_sweep", "tidy", "store_matches", "params_from_toml"]

@@ -1,106 +1,40 @@
-"""Parameter sweeps: bifurcation diagrams and waterfall spectra.
+"""Running a sweep: every point to steady state, reduced to what is stored.
 
 Each operating point is run to steady state in the Rust core (in parallel on
 threads, or in sequence with `follow=True`), then reduced here to Poincare
 points, spectra, extremes, contact counts and the classification. Results are
 an `xarray.Dataset`; with `store=` every finished chunk of points is written to
-a Zarr store at once, and `resume=True` computes only the missing chunks.
+a Zarr store at once (`geardyn.sweep.store`), and `resume=True` computes only the
+missing chunks; `dask=` sends the chunks to a cluster (`geardyn.sweep.dask`).
 """
 
 from __future__ import annotations
 
-import json
-import math
 import os
 import re
-from dataclasses import dataclass
 from typing import Any, Sequence
 
 import numpy as np
 
-from . import _core, drift
-from .chaos01 import zero_one_test
-from .classify import classify
-from .errors import Interrupted, ParameterError
-from .params import GearParams, SdofParams
-from .progress import Progress
-from .analysis import PERIODS, SAMPLES, SERIES_PER_MESH
-from .simulate import RTOL, STEPS_PER_MESH, TRANSIENT, check_method, model_info
-from .spectrum import amplitude_spectrum
+from .. import _core, drift
+from ..chaos01 import zero_one_test
+from ..classify import classify
+from ..errors import Interrupted, ParameterError
+from ..model import model_info
+from ..params import GearParams, SdofParams
+from ..progress import Progress
+from ..spectrum import amplitude_spectrum
+from . import dask as dask_runner
+from .spec import SweepSpec, apply_point, grid_points, make_spec, n_orders
+from .store import Target
 
-#: Parameter aliases: "T_r" is the paper's load fluctuation, Tdr = Tlr = T_r.
-ALIASES = {"T_r": ("Tdr", "Tlr")}
 MOTION_CODES = {"period-n": 0, "quasi-periodic": 1, "chaotic": 2}
-
-
-@dataclass(frozen=True)
-class SweepSpec:
-    """What is computed at every point (stored with the results, checked on resume)."""
-
-    params: tuple[str, ...]
-    values: tuple[tuple[float, ...], ...]
-    transient_revolutions: float
-    samples: int
-    coords: tuple[str, ...]
-    spectrum: bool
-    lyapunov: bool
-    lyapunov_periods: int
-    follow: bool
-    method: str
-    rtol: float
-    steps_per_mesh: int
-    series_per_mesh: int
-    section: str
-    max_order: float
-    transient_rtol: float | None = None
-
-    def to_json(self) -> str:
-        return json.dumps(self.__dict__, sort_keys=True)
-
-
-def expand(p, name: str, value: float):
-    """`p` with the swept field (or alias) set to `value`."""
-    fields = ALIASES.get(name, (name,))
-    changes = {}
-    for f in fields:
-        info = type(p).field_info(f)
-        changes[f] = int(round(value)) if info["rule"].kind == "int" else float(value)
-    return p.replace(**changes)
-
-
-def grid_points(spec: SweepSpec) -> list[tuple[float, ...]]:
-    """The points of the sweep, row-major over the parameters; follow mode runs up then down."""
-    if len(spec.params) == 1:
-        pts = [(v,) for v in spec.values[0]]
-    else:
-        pts = [(a, b) for a in spec.values[0] for b in spec.values[1]]
-    if spec.follow:
-        pts = pts + pts[::-1]
-    return pts
-
-
-def _check(p, params: Sequence[str], values: Sequence[Sequence[float]]) -> None:
-    for name, vals in zip(params, values):
-        fields = ALIASES.get(name, (name,))
-        for f in fields:
-            if f not in type(p).field_names():
-                from ._rules import closest
-
-                hint = closest(name, list(type(p).field_names()) + list(ALIASES))
-                raise ParameterError(f"invalid sweep parameter '{name}'" + (f" (did you mean '{hint}'?)" if hint else ""))
-            rule = type(p).field_info(f)["rule"]
-            if rule.kind not in ("real", "int"):
-                raise ParameterError(f"invalid sweep parameter '{name}': only numeric fields can be swept")
-        if len(vals) < 1:
-            raise ParameterError(f"invalid sweep values for '{name}': at least one value is needed")
-        for v in vals:
-            expand(p, name, v)  # validates every value with the field's own rule
 
 
 def run_chunk(p, spec: SweepSpec, points: Sequence[tuple[float, ...]], threads: int = 1,
               x0: np.ndarray | None = None, t0: float = 0.0) -> list[dict]:
     """Runs and reduces a chunk of points (a pure function: also the Dask task)."""
-    models = [p if not pt else _apply(p, spec.params, pt) for pt in points]
+    models = [p if not pt else apply_point(p, spec.params, pt) for pt in points]
     info = model_info(models[0])
     names = list(info["state_names"]) + list(info["observable_names"])
     chan = [names.index(c) for c in spec.coords]
@@ -114,24 +48,6 @@ def run_chunk(p, spec: SweepSpec, points: Sequence[tuple[float, ...]], threads: 
         x0=x0, t0=t0, transient_rtol=spec.transient_rtol,
     )
     return [_reduce(m, spec, r, chan, len(info["state_names"]), per_period) for m, r in zip(models, raw)]
-
-
-def _apply(p, params, pt):
-    for name, v in zip(params, pt):
-        p = expand(p, name, v)
-    return p
-
-
-def _f_ref(p) -> float:
-    return p.f_r if p.model != "sdof" else p.omega / (2 * math.pi)
-
-
-def n_orders(spec: SweepSpec, p) -> int:
-    """Spectrum bins kept: orders 0 .. max_order of f_ref at the bin spacing 1/(samples T)."""
-    info = model_info(p)
-    period = info["mesh_period"] if spec.section == "mesh" else info["excitation_period"]
-    spacing = 1.0 / (spec.samples * period) / _f_ref(p)
-    return int(math.floor(spec.max_order / spacing + 1e-9)) + 1
 
 
 def _reduce(p, spec: SweepSpec, r: dict, chan: list[int], dim: int, per_period: int) -> dict:
@@ -222,61 +138,6 @@ def check_memory(p, spec: SweepSpec, n_points: int) -> None:
             "--samples or channels (--coords), or a smaller max_order / spectrum=False")
 
 
-def _option(rule, name: str, value, option: str | None = None):
-    """`value` checked by the same rule as simulate/analyze; the error names the
-    argument and its command-line option."""
-    try:
-        return rule.check(name, value)
-    except ParameterError as e:
-        opt = option or "--" + name.replace("_", "-")
-        raise ParameterError(str(e).replace(f"'{name}'", f"'{name}' ({opt})", 1)) from None
-
-
-def make_spec(p, param, values, *, transient_revolutions: float = 200.0, samples: int = 100,
-              coords: Sequence[str] = ("y1",), spectrum: bool = True, lyapunov: bool = False, lyapunov_periods: int = 50,
-              follow: bool = False, method: str = "dop853", rtol: float = 1e-9, steps_per_mesh: int = 200,
-              series_per_mesh: int = 16, section: str = "excitation", max_order: float | None = None,
-              transient_rtol: float | str | None = "auto") -> SweepSpec:
-    """The checked `SweepSpec` of a sweep (arguments as `sweep`)."""
-    check_method(method)
-    params = (param,) if isinstance(param, str) else tuple(param)
-    if len(params) not in (1, 2):
-        raise ParameterError(f"invalid argument 'param': one name or a pair of names, got {param!r}")
-    vals = (tuple(float(v) for v in values),) if len(params) == 1 else tuple(tuple(float(v) for v in vv) for vv in values)
-    if len(vals) != len(params):
-        raise ParameterError("invalid argument 'values': one sequence per swept parameter")
-    if follow and len(params) != 1:
-        raise ParameterError("follow=True needs a one-parameter sweep")
-    if section not in ("excitation", "mesh"):
-        raise ParameterError(f"invalid argument 'section' = {section!r}: allowed 'excitation', 'mesh'")
-    samples = _option(SAMPLES, "samples", samples)
-    transient_revolutions = _option(TRANSIENT, "transient_revolutions", transient_revolutions, "--transient")
-    steps_per_mesh = _option(STEPS_PER_MESH, "steps_per_mesh", steps_per_mesh)
-    series_per_mesh = _option(SERIES_PER_MESH, "series_per_mesh", series_per_mesh)
-    if lyapunov:
-        lyapunov_periods = _option(PERIODS, "lyapunov_periods", lyapunov_periods)
-    if method == "dop853":
-        rtol = _option(RTOL, "rtol", rtol)
-    if transient_rtol == "auto":
-        transient_rtol = max(rtol, 1e-6)
-    elif transient_rtol is not None:
-        transient_rtol = _option(RTOL, "transient_rtol", transient_rtol)
-    if max_order is not None and not (isinstance(max_order, (int, float, np.number)) and not isinstance(max_order, bool)
-                                      and math.isfinite(max_order) and max_order >= 0):
-        raise ParameterError(f"invalid argument 'max_order' = {max_order!r}: allowed a finite number >= 0 (orders of f_r)")
-    if method == "rk4" and steps_per_mesh % series_per_mesh:
-        raise ParameterError(f"invalid argument 'series_per_mesh' = {series_per_mesh}: must divide steps_per_mesh with RK4")
-    _check(p, params, vals)
-    from .analysis import _channels
-
-    _channels(p, coords)
-    if max_order is None:
-        max_order = 3.0 * p.z1 if p.model != "sdof" else 4.0
-    return SweepSpec(params, vals, float(transient_revolutions), samples, tuple(coords), bool(spectrum), bool(lyapunov),
-                     int(lyapunov_periods), bool(follow), method, float(rtol), int(steps_per_mesh), int(series_per_mesh),
-                     section, float(max_order), None if transient_rtol is None else float(transient_rtol))
-
-
 def sweep(
     p: GearParams | SdofParams,
     param: str | Sequence[str],
@@ -344,8 +205,6 @@ def sweep(
     progress : a progress line on stderr: None (default) when stderr is a terminal,
         True always, False never.
     """
-    from . import sweep_store
-
     spec = make_spec(p, param, values, transient_revolutions=transient_revolutions, samples=samples, coords=coords,
                      spectrum=spectrum, lyapunov=lyapunov, lyapunov_periods=lyapunov_periods, follow=follow,
                      method=method, rtol=rtol, steps_per_mesh=steps_per_mesh, series_per_mesh=series_per_mesh,
@@ -367,31 +226,25 @@ def sweep(
         raise ParameterError(f"invalid argument 'dask_timeout' (--dask-timeout) = {dask_timeout!r}: allowed a number "
                              "of seconds > 0")
     if dask is not None:
-        from .sweep_dask import check_address
-
         if follow:
             raise ParameterError("follow=True is sequential and cannot be distributed; run it locally")
-        check_address(dask)
-    drift.refuse_off_operating_points(p, spec, points)
+        dask_runner.check_address(dask)
+    refuse_off_operating_points(p, spec, points)
     check_memory(p, spec, len(points))
     conn = None
     if dask is not None:  # connected before the store exists: an unreachable scheduler leaves nothing behind
-        from .sweep_dask import close, connect
-
-        conn = connect(dask, timeout=min(30.0, dask_timeout))
+        conn = dask_runner.connect(dask, timeout=min(30.0, dask_timeout))
     try:
-        target = sweep_store.Target(p, spec, points, chunk, store, resume, overwrite)
+        target = Target(p, spec, points, chunk, store, resume, overwrite)
     except BaseException:
         if conn is not None:
-            close(*conn)
+            dask_runner.close(*conn)
         raise
     bar = Progress(len(points), label="sweep", enabled=progress)
     bar.skip(target.n_done())
     try:
         if conn is not None:
-            from .sweep_dask import run_dask
-
-            run_dask(conn[0], p, spec, target, bar, lost_workers_timeout=dask_timeout)
+            dask_runner.run_dask(conn[0], run_chunk, p, spec, target, bar, lost_workers_timeout=dask_timeout)
         elif follow:
             _run_follow(p, spec, target, bar)
         else:
@@ -408,7 +261,7 @@ def sweep(
     finally:
         target.close()
         if conn is not None:
-            close(*conn)
+            dask_runner.close(*conn)
     return drift.checked_sweep(p, spec, target.result())
 
 
@@ -436,6 +289,14 @@ def failure_reasons(ds) -> list[str]:
 
 def _fmt(v) -> str:
     return f"{v:g}" if isinstance(v, (float, np.floating)) else str(v)
+
+
+def refuse_off_operating_points(p: Any, spec: SweepSpec, points: Any) -> None:
+    """`drift.refuse_off_operating_point` for every point of a sweep (the first offending one is named)."""
+    for pt in points:
+        q = p if not pt else apply_point(p, spec.params, pt)
+        at = ", ".join(f"{k}={v:g}" for k, v in zip(spec.params, pt))
+        drift.refuse_off_operating_point(q, f"sweep (point {at})" if pt else "sweep")
 
 
 def _run_follow(p, spec: SweepSpec, target, bar: Progress) -> None:

@@ -1,11 +1,12 @@
 """Figures of sweeps: bifurcation diagram, 3-D waterfall spectrum, classification map.
 
-Colours and labels come from `figure_style`: one colour per motion class in
+Colours and labels come from `geardyn.plot.style`: one colour per motion class in
 every plot, every axis with its quantity and unit (displacements in um)."""
 
 from __future__ import annotations
 
 import json
+import tomllib
 from pathlib import Path
 
 import matplotlib
@@ -13,10 +14,14 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+from matplotlib.colors import ListedColormap, Normalize  # noqa: E402
+from matplotlib.patches import Patch  # noqa: E402
+from matplotlib.ticker import MaxNLocator  # noqa: E402
 
-from . import figure_style as S  # noqa: E402
-from .errors import ParameterError  # noqa: E402
-from .figure_style import BRANCH_MARKERS, MOTION_COLORS, MOTION_NAMES  # noqa: E402
+from ..atomic import check_output, save_figure  # noqa: E402
+from ..errors import ParameterError  # noqa: E402
+from . import style as S  # noqa: E402
+from .style import BRANCH_MARKERS, MOTION_COLORS, MOTION_NAMES  # noqa: E402
 
 
 def _spec(ds) -> dict:
@@ -94,8 +99,6 @@ def waterfall(ds, coord: str | None = None, ax=None, *, max_lines: int = 60):
     if ax is None:
         fig = plt.figure(figsize=(8.5, 5.8))
         ax = fig.add_subplot(projection="3d")
-    from matplotlib.colors import Normalize
-
     norm = Normalize(vmin=float(x.min()), vmax=float(x.max()) if x.max() > x.min() else float(x.min()) + 1.0)
     cmap = plt.cm.viridis
     for i in range(0, len(x), step):
@@ -104,8 +107,6 @@ def waterfall(ds, coord: str | None = None, ax=None, *, max_lines: int = 60):
     ax.set_ylabel(S.label(model, name), labelpad=6)
     ax.set_zlabel(S.label(model, coord, "amplitude of"), labelpad=8)
     S.plain_ticks(ax, "x", "y", "z")
-    from matplotlib.ticker import MaxNLocator
-
     ax.xaxis.set_major_locator(MaxNLocator(5))  # tick labels on a slanted axis need room
     ax.yaxis.set_major_locator(MaxNLocator(5))
     ax.set_title("3-D frequency spectrum")
@@ -126,8 +127,6 @@ def classification_map(ds, ax=None):
     kb, _ = S.scale(model, b)
     m = ds["motion"].transpose(a, b).values
     ax = ax or plt.figure(figsize=(7.2, 5)).gca()
-    from matplotlib.colors import ListedColormap
-
     cmap = ListedColormap([MOTION_COLORS[k] for k in (-1, 0, 1, 2)])
     ax.pcolormesh(kb * ds[b].values, ka * ds[a].values, m, cmap=cmap, vmin=-1.5, vmax=2.5, shading="nearest")
     per = ds["period"].transpose(a, b).values
@@ -137,8 +136,6 @@ def classification_map(ds, ax=None):
                 ax.text(kb * vb, ka * va, str(per[i, j]), ha="center", va="center", fontsize=7, color="white")
     ax.set_xlabel(S.label(model, b))
     ax.set_ylabel(S.label(model, a))
-    from matplotlib.patches import Patch
-
     present = [k for k in (0, 1, 2, -1) if (m == k).any()] or [0, 1, 2]
     ax.legend(handles=[Patch(color=MOTION_COLORS[k], label=MOTION_NAMES[k]) for k in present], fontsize=8,
               loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0, title="motion")
@@ -150,8 +147,6 @@ def classification_map(ds, ax=None):
 def operating_point_text(ds) -> str:
     """The fixed operating point of a sweep for a figure title ("800 r/min"), or ""
     when the speed is swept or the model has none (dimensionless SDOF)."""
-    import tomllib
-
     try:
         params = tomllib.loads(ds.attrs.get("params_toml", ""))
     except tomllib.TOMLDecodeError:
@@ -183,8 +178,6 @@ def plot_sweep(ds, kind: str, out: str | Path, coord: str | None = None, *, over
     figure is replaced only with `overwrite=True`)."""
     ax = sweep_axes(ds, kind, coord)
     fig = ax.figure
-    from .atomic import check_output, save_figure
-
     out = check_output(out, "figure", overwrite)
     save_figure(fig, out, dpi=120, bbox_inches="tight", pad_inches=0.15)
     plt.close(fig)

@@ -3,18 +3,16 @@
 from __future__ import annotations
 
 from pathlib import Path
-from typing import TYPE_CHECKING
 
 import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
 
-from . import figure_style as S  # noqa: E402
-
-if TYPE_CHECKING:  # pragma: no cover
-    from .analysis import Analysis
+from ..analysis import Analysis, velocity_of  # noqa: E402
+from ..atomic import save_figure  # noqa: E402
+from . import style as S  # noqa: E402
+from .trajectory import draw_phase  # noqa: E402
 
 MODEL_NAMES = {"gear8": "8-DOF model", "torsional2": "2-DOF torsional model", "sdof": "SDOF gear pair (dimensionless)"}
 
@@ -34,15 +32,12 @@ def operating_point(p) -> str:
     return ", ".join(parts)
 
 
-def four_panel(an: "Analysis", path: str | Path | None = None, *, revolutions_shown: float = 5.0, title: str | None = None,
+def four_panel(an: Analysis, path: str | Path | None = None, *, revolutions_shown: float = 5.0, title: str | None = None,
                figure: str | None = None, phase_revolutions: float = 30.0):
     """(a) time waveform, (b) amplitude spectrum, (c) phase portrait (coloured by
     time, over the first `phase_revolutions`), (d) Poincare map, as in the seed
     paper's Figs. 6 and 10. The title
     names `figure` (e.g. "Fig. 10"), the operating point and the classification."""
-    from .analysis import velocity_of
-    from .plots import draw_phase
-
     st = an.steady
     c = an.coord
     p = st.params
@@ -103,8 +98,6 @@ def four_panel(an: "Analysis", path: str | Path | None = None, *, revolutions_sh
     fig.suptitle(title or f"{head}{operating_point(p)}\nmotion: {cl.label}{lam}{K}")
     fig.tight_layout()
     if path is not None:
-        from .atomic import save_figure
-
         save_figure(fig, path, dpi=110)
         plt.close(fig)
     return fig

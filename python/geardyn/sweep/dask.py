@@ -1,6 +1,7 @@
 """Distributed sweeps: chunks of points as Dask tasks (dask.distributed).
 
-Each task runs `geardyn.sweep.run_chunk` (one thread per task) on a worker; the
+Each task runs the chunk function it is given (`geardyn.sweep.run.run_chunk`, one
+thread per task) on a worker; the
 results come back to this process, which writes them to the store as they
 complete, so a lost client loses only unfinished chunks. The numbers equal a
 local run: every point is integrated on its own.
@@ -8,12 +9,15 @@ local run: every point is integrated on its own.
 
 from __future__ import annotations
 
+import logging
 import os
 import re
-from typing import Any
+import time
+from concurrent.futures import CancelledError
+from typing import Any, Callable
 
-from ._rules import show
-from .errors import GeardynError, ParameterError
+from .._rules import show
+from ..errors import GeardynError, ParameterError
 
 
 ALLOWED = "a Client, 'local:N' (N >= 1 worker processes), 'tcp://HOST:PORT' or a scheduler file (JSON)"
@@ -22,7 +26,7 @@ ALLOWED = "a Client, 'local:N' (N >= 1 worker processes), 'tcp://HOST:PORT' or a
 def check_address(dask: Any) -> None:
     """Refuses, before any work, a `dask` value that is none of the allowed forms."""
     try:
-        from distributed import Client
+        from distributed import Client  # heavy: imported on first use
     except ImportError:  # pragma: no cover - depends on the extra
         raise GeardynError("Dask is not installed: pip install 'geardyn[distributed]'") from None
     if isinstance(dask, Client):
@@ -45,7 +49,7 @@ def connect(dask: Any, timeout: float = 30.0):
     processes). A scheduler that does not answer within `timeout` seconds is a
     GeardynError."""
     check_address(dask)
-    from distributed import Client, LocalCluster
+    from distributed import Client, LocalCluster  # heavy: imported on first use
 
     if isinstance(dask, Client):
         return dask, None, False
@@ -94,33 +98,27 @@ def _n_workers(client) -> int:
     return len(client.scheduler_info(n_workers=-1).get("workers", {}))
 
 
-def run_dask(dask: Any, p, spec, target, bar, lost_workers_timeout: float = 300.0) -> None:
-    """Runs the pending chunks of `target` as Dask tasks and writes each result as it
+def run_dask(dask: Any, task: Callable, p, spec, target, bar, lost_workers_timeout: float = 300.0) -> None:
+    """Runs the pending chunks of `target` as Dask tasks (`task(p, spec, points, 1)`,
+    one thread each) and writes each result as it
     arrives. A lost scheduler, or a cluster without any worker for
     `lost_workers_timeout` seconds, ends the sweep with one `DaskLost` line (the
     finished chunks stay in the store)."""
     if spec.follow:
         raise ParameterError("follow=True is sequential and cannot be distributed; run it locally")
-    import logging
-
     # distributed's own reconnect and comm warnings would bury the one line this ends with
     quiet = logging.getLogger("distributed")
     level = quiet.level
     quiet.setLevel(logging.CRITICAL)
     try:
-        _run(dask, p, spec, target, bar, lost_workers_timeout)
+        _run(dask, task, p, spec, target, bar, lost_workers_timeout)
     finally:
         quiet.setLevel(level)
 
 
-def _run(dask, p, spec, target, bar, lost_workers_timeout) -> None:
-    import time
-    from concurrent.futures import CancelledError
-
-    from distributed import wait
-    from distributed.comm.core import CommClosedError
-
-    from .sweep import run_chunk
+def _run(dask, task, p, spec, target, bar, lost_workers_timeout) -> None:
+    from distributed import wait  # heavy: imported on first use
+    from distributed.comm.core import CommClosedError  # heavy: imported on first use
 
     client, cluster, owned = connect(dask)
     address = getattr(client.scheduler, "address", None) or str(dask)
@@ -128,7 +126,7 @@ def _run(dask, p, spec, target, bar, lost_workers_timeout) -> None:
     try:
         futures = {}
         for a, b in target.todo():
-            fut = client.submit(run_chunk, p, spec, target.points[a:b], 1, pure=False, key=f"geardyn-chunk-{a}-{id(target)}")
+            fut = client.submit(task, p, spec, target.points[a:b], 1, pure=False, key=f"geardyn-chunk-{a}-{id(target)}")
             futures[fut] = a
         pending = set(futures)
         no_workers_since = None

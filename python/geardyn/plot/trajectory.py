@@ -13,8 +13,11 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from . import figure_style as S  # noqa: E402
-from .trajectory import Trajectory  # noqa: E402
+from matplotlib.collections import LineCollection  # noqa: E402
+
+from ..atomic import check_files_in, make_folder, save_figure  # noqa: E402
+from ..trajectory import Trajectory  # noqa: E402
+from . import style as S  # noqa: E402
 
 
 def _velocity(traj: Trajectory, coord: str) -> str:
@@ -54,8 +57,6 @@ def phase_portrait(traj: Trajectory, coord: str = "y1", ax=None):
 
 def draw_phase(ax, x, v, t, t_label: str):
     """Thin line segments coloured by time, with a colourbar."""
-    from matplotlib.collections import LineCollection
-
     seg = np.stack([np.column_stack([x[:-1], v[:-1]]), np.column_stack([x[1:], v[1:]])], axis=1)
     lc = LineCollection(seg, array=t[:-1], cmap="viridis", linewidths=0.3, alpha=0.5 if len(x) > 5000 else 0.8)
     ax.add_collection(lc)
@@ -68,8 +69,6 @@ def save_trajectory_figures(traj: Trajectory, out_dir: str | Path, coord: str = 
                             overwrite: bool = False) -> list[Path]:
     """Writes waveform.png and phase_portrait.png into `out_dir` (created if only its last
     level is missing); an existing figure is replaced only with `overwrite=True`."""
-    from .atomic import check_files_in, make_folder, save_figure
-
     out = make_folder(check_files_in(out_dir, {"waveform.png": "figure", "phase_portrait.png": "figure"}, overwrite,
                                      option="--plot"), option="--plot")
     paths = []

@@ -6,9 +6,15 @@ same colour in every plot and every axis names its quantity and unit."""
 
 from __future__ import annotations
 
+import tomllib
+
 import matplotlib
 
 matplotlib.use("Agg")
+from matplotlib.ticker import ScalarFormatter  # noqa: E402
+
+from ..params import GearParams  # noqa: E402
+from ..trajectory import _units  # noqa: E402
 
 #: Motion codes of sweep stores (see docs/analysis.md) and their names.
 MOTION_NAMES = {0: "periodic", 1: "quasi-periodic", 2: "chaotic", -1: "failed"}
@@ -33,13 +39,9 @@ def base_unit(model: str, name: str) -> str:
         return ""
     if name == "T_r":
         return "N m"
-    from .trajectory import _units
-
     u = _units(model)
     if name in u:
         return u[name]
-    from .params import GearParams
-
     if name in GearParams.field_names():
         return GearParams.field_info(name)["unit"]
     return ""
@@ -71,8 +73,6 @@ def frequency_label(model: str) -> str:
 
 def plain_ticks(ax, *axes: str) -> None:
     """Plain tick labels without an offset or a shared exponent (data already in display units)."""
-    from matplotlib.ticker import ScalarFormatter
-
     for a in axes or ("x", "y"):
         fmt = ScalarFormatter(useOffset=False)
         fmt.set_scientific(False)
@@ -84,8 +84,6 @@ def params_model(ds) -> str:
     m = ds.attrs.get("model")
     if m:
         return m
-    import tomllib
-
     text = ds.attrs.get("params_toml", "")
     try:
         return tomllib.loads(text.split("\n", 1)[1] if text.startswith("#") else text).get("model", "gear8")

@@ -1,0 +1,169 @@
+"""What a sweep computes: the checked specification (`SweepSpec`) and its grid of points.
+
+A `SweepSpec` holds every setting that shapes the results; it is stored with
+them (`spec_json`) and compared on resume. `grid_points` lays the swept values
+out row-major (continuation sweeps run up, then down), `apply_point` sets a
+point's values on a parameter set.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import dataclass
+from typing import Sequence
+
+import numpy as np
+
+from .._rules import closest
+from ..analysis import PERIODS, SAMPLES, SERIES_PER_MESH, _channels
+from ..errors import ParameterError
+from ..model import model_info
+from ..simulate import RTOL, STEPS_PER_MESH, TRANSIENT, check_method
+
+#: Parameter aliases: "T_r" is the paper's load fluctuation, Tdr = Tlr = T_r.
+ALIASES = {"T_r": ("Tdr", "Tlr")}
+
+
+@dataclass(frozen=True)
+class SweepSpec:
+    """What is computed at every point (stored with the results, checked on resume)."""
+
+    params: tuple[str, ...]
+    values: tuple[tuple[float, ...], ...]
+    transient_revolutions: float
+    samples: int
+    coords: tuple[str, ...]
+    spectrum: bool
+    lyapunov: bool
+    lyapunov_periods: int
+    follow: bool
+    method: str
+    rtol: float
+    steps_per_mesh: int
+    series_per_mesh: int
+    section: str
+    max_order: float
+    transient_rtol: float | None = None
+
+    def to_json(self) -> str:
+        return json.dumps(self.__dict__, sort_keys=True)
+
+
+def expand(p, name: str, value: float):
+    """`p` with the swept field (or alias) set to `value`."""
+    fields = ALIASES.get(name, (name,))
+    changes = {}
+    for f in fields:
+        info = type(p).field_info(f)
+        changes[f] = int(round(value)) if info["rule"].kind == "int" else float(value)
+    return p.replace(**changes)
+
+
+def grid_points(spec: SweepSpec) -> list[tuple[float, ...]]:
+    """The points of the sweep, row-major over the parameters; follow mode runs up then down."""
+    if len(spec.params) == 1:
+        pts = [(v,) for v in spec.values[0]]
+    else:
+        pts = [(a, b) for a in spec.values[0] for b in spec.values[1]]
+    if spec.follow:
+        pts = pts + pts[::-1]
+    return pts
+
+
+def _check(p, params: Sequence[str], values: Sequence[Sequence[float]]) -> None:
+    for name, vals in zip(params, values):
+        fields = ALIASES.get(name, (name,))
+        for f in fields:
+            if f not in type(p).field_names():
+                hint = closest(name, list(type(p).field_names()) + list(ALIASES))
+                raise ParameterError(f"invalid sweep parameter '{name}'" + (f" (did you mean '{hint}'?)" if hint else ""))
+            rule = type(p).field_info(f)["rule"]
+            if rule.kind not in ("real", "int"):
+                raise ParameterError(f"invalid sweep parameter '{name}': only numeric fields can be swept")
+        if len(vals) < 1:
+            raise ParameterError(f"invalid sweep values for '{name}': at least one value is needed")
+        for v in vals:
+            expand(p, name, v)  # validates every value with the field's own rule
+
+
+def apply_point(p, params: Sequence[str], pt: Sequence[float]):
+    """`p` with the values `pt` of the swept `params` (aliases expanded)."""
+    for name, v in zip(params, pt):
+        p = expand(p, name, v)
+    return p
+
+
+def reference_frequency(p) -> float:
+    """The frequency the spectrum orders count in: f_r (Hz), or Omega/2pi for the SDOF model."""
+    return p.f_r if p.model != "sdof" else p.omega / (2 * math.pi)
+
+
+def n_orders(spec: SweepSpec, p) -> int:
+    """Spectrum bins kept: orders 0 .. max_order of f_ref at the bin spacing 1/(samples T)."""
+    info = model_info(p)
+    period = info["mesh_period"] if spec.section == "mesh" else info["excitation_period"]
+    spacing = 1.0 / (spec.samples * period) / reference_frequency(p)
+    return int(math.floor(spec.max_order / spacing + 1e-9)) + 1
+
+
+def _option(rule, name: str, value, option: str | None = None):
+    """`value` checked by the same rule as simulate/analyze; the error names the
+    argument and its command-line option."""
+    try:
+        return rule.check(name, value)
+    except ParameterError as e:
+        opt = option or "--" + name.replace("_", "-")
+        raise ParameterError(str(e).replace(f"'{name}'", f"'{name}' ({opt})", 1)) from None
+
+
+def make_spec(p, param, values, *, transient_revolutions: float = 200.0, samples: int = 100,
+              coords: Sequence[str] = ("y1",), spectrum: bool = True, lyapunov: bool = False, lyapunov_periods: int = 50,
+              follow: bool = False, method: str = "dop853", rtol: float = 1e-9, steps_per_mesh: int = 200,
+              series_per_mesh: int = 16, section: str = "excitation", max_order: float | None = None,
+              transient_rtol: float | str | None = "auto") -> SweepSpec:
+    """The checked `SweepSpec` of a sweep (arguments as `sweep`)."""
+    check_method(method)
+    params = (param,) if isinstance(param, str) else tuple(param)
+    if len(params) not in (1, 2):
+        raise ParameterError(f"invalid argument 'param': one name or a pair of names, got {param!r}")
+    vals = (tuple(float(v) for v in values),) if len(params) == 1 else tuple(tuple(float(v) for v in vv) for vv in values)
+    if len(vals) != len(params):
+        raise ParameterError("invalid argument 'values': one sequence per swept parameter")
+    if follow and len(params) != 1:
+        raise ParameterError("follow=True needs a one-parameter sweep")
+    if section not in ("excitation", "mesh"):
+        raise ParameterError(f"invalid argument 'section' = {section!r}: allowed 'excitation', 'mesh'")
+    samples = _option(SAMPLES, "samples", samples)
+    transient_revolutions = _option(TRANSIENT, "transient_revolutions", transient_revolutions, "--transient")
+    steps_per_mesh = _option(STEPS_PER_MESH, "steps_per_mesh", steps_per_mesh)
+    series_per_mesh = _option(SERIES_PER_MESH, "series_per_mesh", series_per_mesh)
+    if lyapunov:
+        lyapunov_periods = _option(PERIODS, "lyapunov_periods", lyapunov_periods)
+    if method == "dop853":
+        rtol = _option(RTOL, "rtol", rtol)
+    if transient_rtol == "auto":
+        transient_rtol = max(rtol, 1e-6)
+    elif transient_rtol is not None:
+        transient_rtol = _option(RTOL, "transient_rtol", transient_rtol)
+    if max_order is not None and not (isinstance(max_order, (int, float, np.number)) and not isinstance(max_order, bool)
+                                      and math.isfinite(max_order) and max_order >= 0):
+        raise ParameterError(f"invalid argument 'max_order' = {max_order!r}: allowed a finite number >= 0 (orders of f_r)")
+    if method == "rk4" and steps_per_mesh % series_per_mesh:
+        raise ParameterError(f"invalid argument 'series_per_mesh' = {series_per_mesh}: must divide steps_per_mesh with RK4")
+    _check(p, params, vals)
+    _channels(p, coords)
+    if max_order is None:
+        max_order = 3.0 * p.z1 if p.model != "sdof" else 4.0
+    return SweepSpec(params, vals, float(transient_revolutions), samples, tuple(coords), bool(spectrum), bool(lyapunov),
+                     int(lyapunov_periods), bool(follow), method, float(rtol), int(steps_per_mesh), int(series_per_mesh),
+                     section, float(max_order), None if transient_rtol is None else float(transient_rtol))
+
+
+def spec_from_json(text: str):
+    """The `SweepSpec` stored in a sweep store's attributes."""
+    d = json.loads(text)
+    d["params"] = tuple(d["params"])
+    d["values"] = tuple(tuple(v) for v in d["values"])
+    d["coords"] = tuple(d["coords"])
+    return SweepSpec(**d)
