@@ -130,11 +130,11 @@ def simulate(
         raise ParameterError("give exactly one of 't_end' (absolute end time, s) and 'revolutions'")
     info = model_info(p)
     dim, nobs = info["dim"], len(info["observable_names"])
-    t_rev = info["revolution_period"]
-    t_rec = t0 + transient_revolutions * t_rev
+    revolution_period = info["revolution_period"]
+    t_rec = t0 + transient_revolutions * revolution_period
     if revolutions is not None:
         revolutions = REVOLUTIONS.check("revolutions", revolutions)
-        t_end = t_rec + revolutions * t_rev
+        t_end = t_rec + revolutions * revolution_period
     else:
         t_end = TIME.check("t_end", t_end)
     if not (np.isfinite(t_end) and t_end > t_rec):
@@ -144,9 +144,9 @@ def simulate(
     x = _start_state(p, x0, dim)
     per_output = 1 + dim + nobs + 1  # t, the state, the observables, the output time asked for
     d = p.core_dict()
-    tm = info["mesh_period"]
+    mesh_period = info["mesh_period"]
     if method == "rk4":
-        dt = tm / steps_per_mesh
+        dt = mesh_period / steps_per_mesh
         nsteps = (t_end - t0) / dt
         if nsteps > max_steps:
             raise ParameterError(
@@ -167,7 +167,7 @@ def simulate(
             at = _array("atol", atol, (dim,), f"{dim} finite values > 0")
             if not np.all(at > 0):
                 raise ParameterError(f"invalid argument 'atol' = {R.show(atol)}: allowed {dim} finite values > 0")
-        _min_steps_check(p, t_end - t0, tm, max_steps)
+        _min_steps_check(p, t_end - t0, mesh_period, max_steps)
         te = None
         if t_eval is not None:
             te = _array("t_eval", t_eval, None, "a 1-D list of finite, increasing times")
@@ -182,7 +182,7 @@ def simulate(
             max_out = te.size + 2
         elif samples_per_mesh is not None:
             samples_per_mesh = SAMPLES_PER_MESH.check("samples_per_mesh", samples_per_mesh)
-            h = tm / samples_per_mesh
+            h = mesh_period / samples_per_mesh
             n = int(min(np.floor((t_end - t_rec) / h * (1 + 1e-12)), 1e18))
             check_output_size(n + 2, per_output, budget,
                               "lower samples_per_mesh (CLI --samples-per-mesh), fewer revolutions or a shorter window")
@@ -217,15 +217,15 @@ def simulate(
     ))
 
 
-def _min_steps_check(p: Any, span: float, tm: float, max_steps: int) -> None:
+def _min_steps_check(p: Any, span: float, mesh_period: float, max_steps: int) -> None:
     """DOP853 lands on both stiffness switches of every mesh period of the
     rectangular stiffness: a run needing more than `max_steps` for that alone
     is refused at once instead of failing after max_steps steps."""
     if getattr(p, "stiffness", None) == "rectangular":
-        need = 2.0 * span / tm
+        need = 2.0 * span / mesh_period
         if need > max_steps:
             raise ParameterError(
-                f"the run spans {span / tm:.4g} mesh periods and needs at least {need:.4g} steps (two stiffness "
+                f"the run spans {span / mesh_period:.4g} mesh periods and needs at least {need:.4g} steps (two stiffness "
                 f"switches per mesh period), more than max_steps = {max_steps}: fewer revolutions or a larger max_steps"
             )
 

@@ -17,7 +17,7 @@ from .trajectory import draw_phase  # noqa: E402
 MODEL_NAMES = {"gear8": "8-DOF model", "torsional2": "2-DOF torsional model", "sdof": "SDOF gear pair (dimensionless)"}
 
 
-def operating_point(p) -> str:
+def operating_point_text(p) -> str:
     """The operating point in words: model, speed and the excitation values."""
     parts = [MODEL_NAMES.get(p.model, p.model)]
     if p.model == "sdof":
@@ -47,8 +47,8 @@ def four_panel(an: Analysis, path: str | Path | None = None, *, revolutions_show
     kv, _ = S.scale(model, v)
     fig, axs = plt.subplots(2, 2, figsize=(11, 8))
     t = st.t_series
-    t_rev = p.revolution_period if model != "sdof" else st.period
-    show = t <= t[0] + revolutions_shown * t_rev
+    revolution_period = p.revolution_period if model != "sdof" else st.period
+    show = t <= t[0] + revolutions_shown * revolution_period
     axs[0, 0].plot(t[show], kc * st[c][show], lw=0.7)
     axs[0, 0].set_xlabel(S.time_label(model))
     axs[0, 0].set_ylabel(S.label(model, c))
@@ -72,12 +72,12 @@ def four_panel(an: Analysis, path: str | Path | None = None, *, revolutions_show
     axs[0, 1].set_xlabel(S.frequency_label(model))
     axs[0, 1].set_ylabel(S.label(model, c, "amplitude of"))
     axs[0, 1].set_title("(b) frequency spectrum")
-    phase = t <= t[0] + phase_revolutions * t_rev
+    phase = t <= t[0] + phase_revolutions * revolution_period
     if v in st.coords:
         draw_phase(axs[1, 0], kc * st[c][phase], kv * st[v][phase], t[phase], S.time_label(model))
         axs[1, 0].set_ylabel(S.label(model, v))
     axs[1, 0].set_xlabel(S.label(model, c))
-    shown_rev = min(phase_revolutions, (t[-1] - t[0]) / t_rev)
+    shown_rev = min(phase_revolutions, (t[-1] - t[0]) / revolution_period)
     axs[1, 0].set_title(f"(c) phase portrait ({shown_rev:.3g} {'revolutions' if model != 'sdof' else 'periods'}, "
                         "colour: time)")
     n_pts = 0
@@ -95,7 +95,7 @@ def four_panel(an: Analysis, path: str | Path | None = None, *, revolutions_show
     lam = f", lambda_max = {cl.lyapunov:.3g} 1/s" if cl.lyapunov is not None else ""
     K = f", K = {cl.K:.2f}" if cl.K is not None else ""
     head = f"{figure}: " if figure else ""
-    fig.suptitle(title or f"{head}{operating_point(p)}\nmotion: {cl.label}{lam}{K}")
+    fig.suptitle(title or f"{head}{operating_point_text(p)}\nmotion: {cl.label}{lam}{K}")
     fig.tight_layout()
     if path is not None:
         save_figure(fig, path, dpi=110)
@@ -103,4 +103,4 @@ def four_panel(an: Analysis, path: str | Path | None = None, *, revolutions_show
     return fig
 
 
-__all__ = ["four_panel", "operating_point"]
+__all__ = ["four_panel", "operating_point_text"]
