@@ -178,3 +178,28 @@ def test_sweep_is_the_function_and_the_package_imports_in_either_order():
     for first in orders:
         r = _fresh(first + SWEEP_IS_THE_FUNCTION)
         assert r.returncode == 0 and r.stdout.strip() == "ok", f"first {first!r}:\n{r.stderr[-2000:]}"
+
+
+#: Libraries a function may import on first use (heavy, or optional extras).
+HEAVY = ("xarray", "zarr", "scipy", "distributed", "matplotlib", "dask")
+
+
+def test_function_level_imports_are_only_heavy_libraries_and_say_so():
+    """Everything else is imported at module level, where the import graph shows it."""
+    bad = []
+    for mod, path in _modules().items():
+        lines = path.read_text().splitlines()
+        for fn in ast.walk(ast.parse(path.read_text())):
+            if not isinstance(fn, (ast.FunctionDef, ast.AsyncFunctionDef)):
+                continue
+            for node in ast.walk(fn):
+                if isinstance(node, ast.Import):
+                    roots = [a.name.split(".")[0] for a in node.names]
+                elif isinstance(node, ast.ImportFrom):
+                    roots = [(node.module or "").split(".")[0] if not node.level else "geardyn"]
+                else:
+                    continue
+                line = lines[node.lineno - 1]
+                if any(r not in HEAVY for r in roots) or "# heavy" not in line:
+                    bad.append(f"{mod}:{node.lineno}: {line.strip()}")
+    assert not bad, "function-level imports that are not a commented heavy library:\n" + "\n".join(bad)
