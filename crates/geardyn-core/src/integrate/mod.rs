@@ -6,8 +6,11 @@
 //! and what a state event means (a contact loss, an impact) is counted by the
 //! model's own observer, composed with the others by [`Tee`].
 
+pub mod controller;
 pub mod dop853;
+pub mod dop853_stepper;
 pub mod dop853_tableau;
+pub mod event_locator;
 pub mod events;
 pub mod rk4;
 

@@ -1,0 +1,440 @@
+//! One DOP853 step at a time: the stages, the error estimate, and the dense
+//! output of the step just taken (Hairer, Norsett & Wanner, Solving ODEs I,
+//! Sec. II.10, code `dop853.f`; tableau in [`super::dop853_tableau`]).
+//!
+//! Stages 0..11 form the step, stage 12 is `f(t_new, y_new)` (first same as
+//! last: it becomes stage 0 of the next step unless the mode changes), stages
+//! 13..15 serve the 7th-order dense output. The dense output has two parts,
+//! both built lazily for the accepted step: the cubic Hermite part (from `y`,
+//! `y_new`, `f(t)`, `f(t_new)`: no extra stage) on first use, and the full
+//! 7th-order polynomial (3 extra stages) only when an accurate state inside the
+//! step is asked for. The stepper owns its workspace (allocated once) and
+//! counts its right-hand-side evaluations.
+
+use super::dop853_tableau::{A, B, BHH, C, D, E5, N_STAGES, N_STAGES_EXTENDED};
+use super::event_locator::DenseOutput;
+use crate::model::{Mode, Model};
+
+/// What became of one trial step.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum StepOutcome {
+    /// The scaled error is at most 1: the end state and its derivative (the
+    /// FSAL stage) are ready, and so is the dense output.
+    Accepted { err: f64 },
+    /// The scaled error exceeds 1.
+    Rejected { err: f64 },
+    /// The error estimate is not finite (the field left its domain in a stage).
+    NonFinite,
+}
+
+/// The DOP853 stepper: the current state, the stages of the last trial step
+/// and its dense output.
+#[derive(Clone, Debug)]
+pub struct Dop853Stepper {
+    n: usize,
+    /// Stages, `N_STAGES_EXTENDED x n`.
+    k: Vec<f64>,
+    /// State at the start of the step.
+    y: Vec<f64>,
+    /// State at the end of the last trial step.
+    y_new: Vec<f64>,
+    /// Stage state.
+    ys: Vec<f64>,
+    /// The two error estimators.
+    scratch: Vec<f64>,
+    /// Dense-output coefficients, `8 x n` (Hermite part 0..4, 7th-order part 4..8).
+    cont: Vec<f64>,
+    /// The mode in which stage 0 holds `f(t, y)`, if it does.
+    k1_mode: Option<Mode>,
+    /// The last trial step: start, size, end (as landed on), mode.
+    t: f64,
+    h: f64,
+    t_new: f64,
+    mode: Mode,
+    hermite_ready: bool,
+    full_ready: bool,
+    /// Right-hand-side evaluations so far.
+    pub rhs_evals: u64,
+}
+
+impl Dop853Stepper {
+    /// A stepper starting from `x0` (allocates the workspace once).
+    pub fn new(x0: &[f64]) -> Self {
+        let n = x0.len();
+        Self {
+            n,
+            k: vec![0.0; N_STAGES_EXTENDED * n],
+            y: x0.to_vec(),
+            y_new: vec![0.0; n],
+            ys: vec![0.0; n],
+            scratch: vec![0.0; 2 * n],
+            cont: vec![0.0; 8 * n],
+            k1_mode: None,
+            t: 0.0,
+            h: 0.0,
+            t_new: 0.0,
+            mode: Mode::default(),
+            hermite_ready: false,
+            full_ready: false,
+            rhs_evals: 0,
+        }
+    }
+
+    /// The state at the start of the next step.
+    pub fn state(&self) -> &[f64] {
+        &self.y
+    }
+
+    /// The state at the start of the next step, to change at an event (jump maps).
+    pub fn state_mut(&mut self) -> &mut [f64] {
+        &mut self.y
+    }
+
+    /// The end state of the last trial step.
+    pub fn end_state(&self) -> &[f64] {
+        &self.y_new
+    }
+
+    /// Makes stage 0 hold `f(t, y)` in `mode` (one evaluation unless it
+    /// already does: first same as last).
+    #[inline]
+    pub fn first_stage<M: Model + ?Sized>(&mut self, model: &M, t: f64, mode: Mode) {
+        if self.k1_mode != Some(mode) {
+            model.rhs(t, &self.y, mode, &mut self.k[..self.n]);
+            self.rhs_evals += 1;
+            self.k1_mode = Some(mode);
+        }
+    }
+
+    /// Hairer's initial step guess (`hinit` of dop853.f, order 8, RMS norms)
+    /// from `(t, y)` in `mode`, with stage 0 set by [`Self::first_stage`].
+    /// One right-hand-side evaluation.
+    pub fn initial_step<M: Model + ?Sized>(&mut self, model: &M, t: f64, mode: Mode, h_max: f64, rtol: f64, atol: &[f64]) -> f64 {
+        self.rhs_evals += 1;
+        let n = self.n;
+        let (x, f0) = (&self.y, &self.k[..n]);
+        let (y1, f1) = (&mut self.ys, &mut self.y_new);
+        let nf = n as f64;
+        let (mut dnf, mut dny) = (0.0, 0.0);
+        for i in 0..n {
+            let sk = atol[i] + rtol * x[i].abs();
+            dnf += (f0[i] / sk).powi(2);
+            dny += (x[i] / sk).powi(2);
+        }
+        dnf /= nf;
+        dny /= nf;
+        let mut h = if dnf <= 1e-10 || dny <= 1e-10 { 1e-6 } else { (dny / dnf).sqrt() * 0.01 };
+        h = h.min(h_max);
+        for i in 0..n {
+            y1[i] = x[i] + h * f0[i];
+        }
+        model.rhs(t + h, y1, mode, f1);
+        let mut der2 = 0.0;
+        for i in 0..n {
+            let sk = atol[i] + rtol * x[i].abs();
+            der2 += ((f1[i] - f0[i]) / sk).powi(2);
+        }
+        let der2 = (der2 / nf).sqrt() / h;
+        let der12 = der2.abs().max(dnf.sqrt());
+        let h1 = if der12 <= 1e-15 { (h * 1e-3).max(1e-6) } else { (0.01 / der12).powf(1.0 / 8.0) };
+        let h = (100.0 * h).min(h1).min(h_max);
+        if h.is_finite() && h > 0.0 {
+            h
+        } else {
+            1e-6f64.min(h_max)
+        }
+    }
+
+    /// Attempts the step from `(t, y)` of size `h` ending at `t_new` (`t + h`,
+    /// or the target landed on exactly) in `mode`. Accepted: the end state
+    /// and the FSAL stage `f(t_new, y_new)` are computed.
+    #[allow(clippy::too_many_arguments)]
+    #[inline]
+    pub fn attempt<M: Model + ?Sized>(&mut self, model: &M, t: f64, h: f64, t_new: f64, mode: Mode, atol: &[f64], rtol: f64) -> StepOutcome {
+        self.first_stage(model, t, mode);
+        (self.t, self.h, self.t_new, self.mode) = (t, h, t_new, mode);
+        self.hermite_ready = false;
+        self.full_ready = false;
+        let err = self.trial(model, atol, rtol);
+        self.rhs_evals += (N_STAGES - 1) as u64;
+        if !err.is_finite() {
+            return StepOutcome::NonFinite;
+        }
+        if err > 1.0 {
+            return StepOutcome::Rejected { err };
+        }
+        let n = self.n;
+        model.rhs(t_new, &self.y_new, mode, &mut self.k[12 * n..13 * n]);
+        self.rhs_evals += 1;
+        StepOutcome::Accepted { err }
+    }
+
+    /// Index of the first non-finite component of the last trial's end state (0 if none).
+    pub fn first_non_finite(&self) -> usize {
+        self.y_new.iter().position(|v| !v.is_finite()).unwrap_or(0)
+    }
+
+    /// Moves to the end of the accepted step: the end state becomes the start
+    /// state, the FSAL stage the first stage.
+    #[inline]
+    pub fn advance(&mut self) {
+        std::mem::swap(&mut self.y, &mut self.y_new);
+        let n = self.n;
+        let (k1, rest) = self.k.split_at_mut(n);
+        k1.copy_from_slice(&rest[11 * n..12 * n]);
+    }
+
+    /// Restarts from the accurate dense-output state at `tau` of the accepted
+    /// step (an event): the first stage is discarded (the mode changes).
+    pub fn restart_at<M: Model + ?Sized>(&mut self, model: &M, tau: f64) {
+        if tau == self.t_new {
+            self.y.copy_from_slice(&self.y_new);
+        } else {
+            self.full(model);
+            dense_eval(&self.cont, self.n, (tau - self.t) / self.h, true, &mut self.y);
+        }
+        self.k1_mode = None;
+    }
+
+    /// The dense output of the accepted step.
+    pub fn dense<'a, M: Model + ?Sized>(&'a mut self, model: &'a M) -> Dop853Dense<'a, M> {
+        Dop853Dense { model, s: self }
+    }
+
+    /// Stages 1..=11, `y_new`, and the scaled error (<= 1: accept).
+    #[inline]
+    fn trial<M: Model + ?Sized>(&mut self, model: &M, atol: &[f64], rtol: f64) -> f64 {
+        let n = self.n;
+        let (t, h, mode) = (self.t, self.h, self.mode);
+        for s in 1..N_STAGES {
+            stage(model, t, h, mode, &self.y, &mut self.k, &mut self.ys, s);
+        }
+        // Weighted sums of the stages, stage by stage (contiguous, vectorizable).
+        let (x, k, ynew) = (&self.y, &self.k, &mut self.y_new);
+        let (e5, e3) = self.scratch.split_at_mut(n);
+        ynew.fill(0.0);
+        e5.fill(0.0);
+        e3.fill(0.0);
+        for j in 0..N_STAGES {
+            let kj = &k[j * n..(j + 1) * n];
+            let (b, e, c) = (B[j], E5[j], B[j] - BHH[j]);
+            for i in 0..n {
+                ynew[i] += b * kj[i];
+                e5[i] += e * kj[i];
+                e3[i] += c * kj[i];
+            }
+        }
+        let mut err5 = 0.0;
+        let mut err3 = 0.0;
+        for i in 0..n {
+            let yn = x[i] + h * ynew[i];
+            ynew[i] = yn;
+            let sk = atol[i] + rtol * x[i].abs().max(yn.abs());
+            err5 += (e5[i] / sk) * (e5[i] / sk);
+            err3 += (e3[i] / sk) * (e3[i] / sk);
+        }
+        let mut deno = err5 + 0.01 * err3;
+        if deno <= 0.0 {
+            deno = 1.0;
+        }
+        h.abs() * err5 * (1.0 / (n as f64 * deno)).sqrt()
+    }
+
+    /// Cubic Hermite part of the dense output (cont[0..4]), once per step.
+    fn hermite(&mut self) {
+        if self.hermite_ready {
+            return;
+        }
+        let (n, h) = (self.n, self.h);
+        let (x, ynew, k, cont) = (&self.y, &self.y_new, &self.k, &mut self.cont);
+        for i in 0..n {
+            let ydiff = ynew[i] - x[i];
+            let bspl = h * k[i] - ydiff;
+            cont[i] = x[i];
+            cont[n + i] = ydiff;
+            cont[2 * n + i] = bspl;
+            cont[3 * n + i] = ydiff - h * k[12 * n + i] - bspl;
+        }
+        self.hermite_ready = true;
+    }
+
+    /// The three extra stages and the 7th-order terms cont[4..8], once per step.
+    fn full<M: Model + ?Sized>(&mut self, model: &M) {
+        if self.full_ready {
+            return;
+        }
+        self.hermite();
+        let (n, t, h, mode) = (self.n, self.t, self.h, self.mode);
+        for s in 13..N_STAGES_EXTENDED {
+            stage(model, t, h, mode, &self.y, &mut self.k, &mut self.ys, s);
+        }
+        self.rhs_evals += 3;
+        for (r, d) in D.iter().enumerate() {
+            let c = &mut self.cont[(4 + r) * n..(5 + r) * n];
+            c.fill(0.0);
+            for (j, &dj) in d.iter().enumerate() {
+                if dj != 0.0 {
+                    for (ci, &kv) in c.iter_mut().zip(&self.k[j * n..(j + 1) * n]) {
+                        *ci += dj * kv;
+                    }
+                }
+            }
+            for ci in c.iter_mut() {
+                *ci *= h;
+            }
+        }
+        self.full_ready = true;
+    }
+}
+
+/// Stage `s`: k[s] = f(t + c_s h, x + h sum_{j<s} a_sj k_j).
+#[allow(clippy::too_many_arguments)]
+#[inline]
+fn stage<M: Model + ?Sized>(model: &M, t: f64, h: f64, mode: Mode, x: &[f64], k: &mut [f64], ys: &mut [f64], s: usize) {
+    let n = x.len();
+    let (done, rest) = k.split_at_mut(s * n);
+    ys.fill(0.0);
+    for (j, &a) in A[s][..s].iter().enumerate() {
+        if a != 0.0 {
+            for (y, &kv) in ys.iter_mut().zip(&done[j * n..(j + 1) * n]) {
+                *y += a * kv;
+            }
+        }
+    }
+    for (y, &xv) in ys.iter_mut().zip(x) {
+        *y = xv + h * *y;
+    }
+    model.rhs(t + C[s] * h, ys, mode, &mut rest[..n]);
+}
+
+/// Dense output at theta in [0, 1] (cubic Hermite only unless `full`).
+#[inline]
+fn dense_eval(cont: &[f64], n: usize, theta: f64, full: bool, out: &mut [f64]) {
+    let s = theta;
+    let s1 = 1.0 - theta;
+    for i in 0..n {
+        let conpar = if full {
+            cont[4 * n + i] + s * (cont[5 * n + i] + s1 * (cont[6 * n + i] + s * cont[7 * n + i]))
+        } else {
+            0.0
+        };
+        out[i] = cont[i] + s * (cont[n + i] + s1 * (cont[2 * n + i] + s * (cont[3 * n + i] + s1 * conpar)));
+    }
+}
+
+/// The dense output of the stepper's accepted step (needs the model for the
+/// extra stages of the 7th-order part).
+pub struct Dop853Dense<'a, M: Model + ?Sized> {
+    model: &'a M,
+    s: &'a mut Dop853Stepper,
+}
+
+impl<M: Model + ?Sized> DenseOutput for Dop853Dense<'_, M> {
+    fn step(&self) -> (f64, f64, f64) {
+        (self.s.t, self.s.h, self.s.t_new)
+    }
+
+    /// The cubic Hermite interpolant (no extra stage).
+    fn estimate(&mut self, theta: f64, out: &mut [f64]) {
+        self.s.hermite();
+        dense_eval(&self.s.cont, self.s.n, theta, false, out);
+    }
+
+    /// Builds the 7th-order part (3 extra stages) unless done for this step.
+    fn prepare_accurate(&mut self) {
+        self.s.full(self.model);
+    }
+
+    /// The 7th-order dense output at `tau`; the step-end state itself at `t_new`.
+    fn state_at(&mut self, tau: f64, out: &mut [f64]) {
+        if tau == self.s.t_new {
+            out.copy_from_slice(&self.s.y_new);
+        } else {
+            self.s.full(self.model);
+            dense_eval(&self.s.cont, self.s.n, (tau - self.s.t) / self.s.h, true, out);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::models::reference::LinearOscillator;
+
+    const OSC: LinearOscillator = LinearOscillator { wn: 1.0, zeta: 0.1 };
+
+    fn accepted(s: &mut Dop853Stepper, t: f64, h: f64) -> f64 {
+        match s.attempt(&OSC, t, h, t + h, Mode::default(), &[1e30; 2], 1.0) {
+            StepOutcome::Accepted { err } => err,
+            other => panic!("{other:?}"),
+        }
+    }
+
+    #[test]
+    fn one_step_is_eighth_order_and_counts_its_stages() {
+        // local error of one step from the exact state: O(h^9), halving h divides it by ~512
+        let errs: Vec<f64> = [0.8, 0.4]
+            .iter()
+            .map(|&h| {
+                let mut s = Dop853Stepper::new(&[1.0, 0.0]);
+                accepted(&mut s, 0.0, h);
+                assert_eq!(s.rhs_evals, 13, "first stage, 11 stages, FSAL");
+                s.advance();
+                let ex = OSC.exact(h, 1.0, 0.0);
+                (s.state()[0] - ex[0]).abs().max((s.state()[1] - ex[1]).abs())
+            })
+            .collect();
+        let order = (errs[0] / errs[1]).log2();
+        // measured 9.15
+        assert!(order > 8.7 && order < 9.6, "local order {order} ({errs:?})");
+    }
+
+    #[test]
+    fn fsal_saves_the_first_stage_of_the_next_step_in_the_same_mode() {
+        let mut s = Dop853Stepper::new(&[1.0, 0.0]);
+        accepted(&mut s, 0.0, 0.1);
+        s.advance();
+        accepted(&mut s, 0.1, 0.1);
+        assert_eq!(s.rhs_evals, 13 + 12);
+        // another mode: the first stage is evaluated again
+        s.advance();
+        s.attempt(&OSC, 0.2, 0.1, 0.3, Mode { contact: 1, phase: 0 }, &[1e30; 2], 1.0);
+        assert_eq!(s.rhs_evals, 13 + 12 + 13);
+    }
+
+    #[test]
+    fn dense_output_is_lazy_accurate_and_exact_at_the_step_end() {
+        let mut s = Dop853Stepper::new(&[1.0, 0.0]);
+        let h = 0.5;
+        accepted(&mut s, 0.0, h);
+        let mut out = [0.0; 2];
+        // the Hermite estimate costs no evaluation
+        s.dense(&OSC).estimate(0.5, &mut out);
+        assert_eq!(s.rhs_evals, 13);
+        let ex = OSC.exact(0.25, 1.0, 0.0);
+        let hermite_err = (out[0] - ex[0]).abs();
+        // the full polynomial: 3 extra stages, once
+        s.dense(&OSC).state_at(0.25, &mut out);
+        s.dense(&OSC).state_at(0.4, &mut out);
+        assert_eq!(s.rhs_evals, 16);
+        let ex = OSC.exact(0.4, 1.0, 0.0);
+        let full_err = (out[0] - ex[0]).abs().max((out[1] - ex[1]).abs());
+        // measured: Hermite 1.4e-4 (at 0.25), 7th order 3.8e-9 (at 0.4) for h = 0.5
+        assert!(full_err < 2e-8 && hermite_err > 1e4 * full_err, "{hermite_err:e} {full_err:e}");
+        // at the step end: the end state, bit for bit
+        s.dense(&OSC).state_at(h, &mut out);
+        assert_eq!(&out[..], s.end_state());
+    }
+
+    #[test]
+    fn outcomes_of_bad_steps() {
+        let mut s = Dop853Stepper::new(&[1.0, 0.0]);
+        // a step far too large for the tolerance is rejected
+        let r = s.attempt(&OSC, 0.0, 5.0, 5.0, Mode::default(), &[1e-12; 2], 1e-12);
+        assert!(matches!(r, StepOutcome::Rejected { err } if err > 1.0), "{r:?}");
+        assert_eq!(s.rhs_evals, 12, "no FSAL stage for a rejected step");
+        let mut s = Dop853Stepper::new(&[f64::NAN, 0.0]);
+        assert_eq!(s.attempt(&OSC, 0.0, 0.1, 0.1, Mode::default(), &[1e-6; 2], 1e-6), StepOutcome::NonFinite);
+        assert_eq!(s.first_non_finite(), 0);
+    }
+}
