@@ -6,7 +6,7 @@
 use geardyn_core::integrate::dop853::{self, Dop853Options};
 use geardyn_core::integrate::{rk4, Interrupt, NoObserver, Observer, Recorder, INTERRUPT_STRIDE};
 use geardyn_core::models::{Gear8, Gear8Params};
-use geardyn_core::solve::{propagate, Method};
+use geardyn_core::solve::{propagate, Solver};
 use geardyn_core::GearError;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::Arc;
@@ -25,7 +25,8 @@ fn a_set_flag_stops_both_integrators_before_the_first_step() {
     let mut x = x0.clone();
     assert_eq!(dop853::integrate(&m, 0.0, &mut x, 1.0, &opts, &mut NoObserver), Err(GearError::Interrupted { t: 0.0 }));
     let mut x = x0.clone();
-    let r = rk4::integrate_with(&m, 0.0, &mut x, 1.0, rk4::Rk4Options { dt: 1e-5, save_every: 1 }, &opts.interrupt, &mut NoObserver);
+    let ro = rk4::Rk4Options { save_every: 1, interrupt: opts.interrupt.clone(), ..rk4::Rk4Options::new(1e-5) };
+    let r = rk4::integrate(&m, 0.0, &mut x, 1.0, &ro, &mut NoObserver);
     assert_eq!(r, Err(GearError::Interrupted { t: 0.0 }));
     assert_eq!(x, x0); // nothing integrated
 }
@@ -43,7 +44,7 @@ fn the_poll_is_asked_every_stride_and_stops_the_run_where_it_says() {
     assert!(matches!(r, Err(GearError::Interrupted { t }) if t > 0.0 && t < 100.0), "{r:?}");
     assert_eq!(asked.load(Ordering::Relaxed), 3);
     // the same through the analyses' entry point
-    let meth = Method::dop853(&m, 1e-9).with_interrupt(Interrupt::from_flag(Arc::new(AtomicBool::new(true))));
+    let meth = Solver::dop853(&m, 1e-9).with_interrupt(Interrupt::from_flag(Arc::new(AtomicBool::new(true))));
     let mut x = x0.clone();
     assert!(matches!(propagate(&m, 0.0, &mut x, 1.0, &meth, &mut NoObserver), Err(GearError::Interrupted { .. })));
     assert!(INTERRUPT_STRIDE >= 256 && INTERRUPT_STRIDE <= 8192);
@@ -68,10 +69,11 @@ fn an_interrupt_that_is_never_requested_changes_nothing() {
     assert_eq!(xa, xb);
     // RK4 as well
     let (mut xa, mut xb) = (x0.clone(), x0.clone());
-    let o = rk4::Rk4Options { dt: 1e-5, save_every: 7 };
+    let o = rk4::Rk4Options { save_every: 7, ..rk4::Rk4Options::new(1e-5) };
+    let ow = rk4::Rk4Options { interrupt: Interrupt::from_flag(Arc::new(AtomicBool::new(false))), ..o.clone() };
     let (mut ra, mut rb) = (Recorder::new(16), Recorder::new(16));
-    rk4::integrate(&m, 0.0, &mut xa, 0.05, o, &mut ra).unwrap();
-    rk4::integrate_with(&m, 0.0, &mut xb, 0.05, o, &Interrupt::from_flag(Arc::new(AtomicBool::new(false))), &mut rb).unwrap();
+    rk4::integrate(&m, 0.0, &mut xa, 0.05, &o, &mut ra).unwrap();
+    rk4::integrate(&m, 0.0, &mut xb, 0.05, &ow, &mut rb).unwrap();
     assert_eq!((ra.x, xa), (rb.x, xb));
 }
 
@@ -87,7 +89,7 @@ fn a_full_recorder_stops_the_run() {
     assert_eq!(rec.is_full(), Some(10));
     let mut rec = Recorder::try_with_capacity(16, 4, 10).unwrap();
     let mut x = x0.clone();
-    let r = rk4::integrate(&m, 0.0, &mut x, 0.3, rk4::Rk4Options { dt: 1e-5, save_every: 1 }, &mut rec);
+    let r = rk4::integrate(&m, 0.0, &mut x, 0.3, &rk4::Rk4Options { save_every: 1, ..rk4::Rk4Options::new(1e-5) }, &mut rec);
     assert_eq!(r, Err(GearError::OutputLimit { limit: 10 }));
 }
 
@@ -103,7 +105,7 @@ fn a_huge_allocation_is_an_error_not_an_abort() {
 fn rk4_rejects_an_infinite_end_time() {
     let (m, x0) = gear();
     let mut x = x0.clone();
-    let r = rk4::integrate(&m, 0.0, &mut x, f64::INFINITY, rk4::Rk4Options { dt: 1e-5, save_every: 1 }, &mut NoObserver);
+    let r = rk4::integrate(&m, 0.0, &mut x, f64::INFINITY, &rk4::Rk4Options { save_every: 1, ..rk4::Rk4Options::new(1e-5) }, &mut NoObserver);
     assert!(matches!(r, Err(GearError::InvalidArgument(_))));
     let r = dop853::integrate(&m, 0.0, &mut x, f64::INFINITY, &Dop853Options::new(&m, 1e-9), &mut NoObserver);
     assert!(matches!(r, Err(GearError::InvalidArgument(_))));

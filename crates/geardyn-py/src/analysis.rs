@@ -1,7 +1,7 @@
 //! Bindings of the analyses by model name (shims over `Model`'s methods, kept
 //! while callers move to the model object) and of sweeps over many models.
 
-use crate::convert::{build_model, method_spec};
+use crate::convert::{self, build_model};
 use crate::model::{check_dim, point_dict, Out, PyModel};
 use crate::to_py_err;
 use geardyn_core::analysis::sweep::{self, SweepSpec};
@@ -112,7 +112,7 @@ pub fn sweep_points<'py>(
         mesh_section,
         series_per_period,
         channels,
-        method: method_spec(method, steps_per_mesh, rtol)?,
+        method: convert::method(method, steps_per_mesh, None, rtol, None)?,
         lyapunov_periods,
         transient_rtol,
     };

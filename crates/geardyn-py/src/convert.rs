@@ -1,11 +1,12 @@
 //! Conversions between Python and the core, in one place: a validated
-//! parameter dict into a core model, a method name into the core's method, the
+//! parameter dict into a core model, the method arguments into the core's
+//! [`Method`] (the one place they are converted), the
 //! integrator statistics into a dict.
 
-use geardyn_core::analysis::sweep::MethodSpec;
 use geardyn_core::integrate::Stats;
 use geardyn_core::models::mesh::ContactCounter;
 pub use geardyn_core::models::AnyModel;
+use geardyn_core::solve::{Method, Rk4Step};
 use geardyn_core::models::{DriveLaw, Gear8, Gear8Params, LoadLaw, MeshDamping, Sdof, SdofParams, StiffnessShape, Torsional2};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -139,12 +140,13 @@ pub fn build_model(name: &str, d: &Bound<'_, PyDict>) -> PyResult<AnyModel> {
     }
 }
 
-/// The method of the analyses from its name and options ("rk4": steps per mesh
-/// period; "dop853": relative tolerance).
-pub fn method_spec(method: &str, steps_per_mesh: u32, rtol: f64) -> PyResult<MethodSpec> {
-    match method {
-        "rk4" => Ok(MethodSpec::Rk4 { steps_per_mesh }),
-        "dop853" => Ok(MethodSpec::Dop853 { rtol }),
+/// The integration method from the Python arguments: `"rk4"` with a step
+/// `dt` or else `steps_per_mesh` steps per mesh period; `"dop853"` with `rtol`
+/// and optional `atol` (one per state, checked when it is resolved).
+pub fn method(name: &str, steps_per_mesh: u32, dt: Option<f64>, rtol: f64, atol: Option<Vec<f64>>) -> PyResult<Method> {
+    match name {
+        "rk4" => Ok(Method::Rk4 { step: dt.map_or(Rk4Step::PerMeshPeriod(steps_per_mesh), Rk4Step::Dt) }),
+        "dop853" => Ok(Method::Dop853 { rtol, atol }),
         other => Err(crate::parameter_error(format!("invalid argument 'method' = '{other}': allowed 'dop853', 'rk4'"))),
     }
 }

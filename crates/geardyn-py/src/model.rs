@@ -2,14 +2,16 @@
 //! dict) and reused by every run on it. Arrays in and out; the GIL is released
 //! while the core runs and Ctrl-C stops a run (`geardyn.Interrupted`).
 
-use crate::convert::{build_model, method_spec, stats_dict, AnyModel};
+use crate::convert::{self, build_model, stats_dict, AnyModel};
 use crate::errors::{parameter_error, to_py_err, SignalWatch};
 use geardyn_core::analysis::lyapunov::{self, LyapunovOptions};
 use geardyn_core::analysis::steady::{self, SteadyOptions};
 use geardyn_core::analysis::sweep::PointResult;
-use geardyn_core::integrate::dop853::{self, Dop853Options};
-use geardyn_core::integrate::{rk4, Observer, Recorder, Stats, Tee};
+use geardyn_core::integrate::dop853::Dop853Options;
+use geardyn_core::integrate::rk4::Rk4Options;
+use geardyn_core::integrate::{Observer, Recorder, Stats, Tee};
 use geardyn_core::models::mesh::ContactCounter;
+use geardyn_core::solve::{propagate, Solver};
 use geardyn_core::{GearError, Model, ModelFacts, Quantity};
 use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::prelude::*;
@@ -101,19 +103,6 @@ pub(crate) fn check_dim(m: &AnyModel, d: usize) -> PyResult<()> {
         return Err(parameter_error(format!("state has {d} components, the model has {}", m.dim())));
     }
     Ok(())
-}
-
-fn atol_vec(m: &AnyModel, rtol: f64, atol: Option<PyReadonlyArray1<'_, f64>>) -> PyResult<Vec<f64>> {
-    match atol {
-        None => Ok(dop853::default_atol(m, rtol)),
-        Some(a) => {
-            let v = a.as_slice()?.to_vec();
-            if v.len() != m.dim() {
-                return Err(parameter_error(format!("atol has {} values, the model has {} states", v.len(), m.dim())));
-            }
-            Ok(v)
-        }
-    }
 }
 
 #[pymethods]
@@ -237,11 +226,15 @@ impl PyModel {
         let nsteps = ((t_end - t0) / dt).ceil().max(0.0);
         let cap = (nsteps / save_every.max(1) as f64 + 2.0).min(1e7) as usize;
         let watch = SignalWatch::new();
+        let solver = match convert::method("rk4", 0, Some(dt), 0.0, None)?.resolve(m).map_err(to_py_err)? {
+            Solver::Rk4(o) => Solver::Rk4(Rk4Options { save_every, ..o }),
+            other => other,
+        }
+        .with_interrupt(watch.interrupt.clone());
         let (rec, stats) = py
             .detach(|| {
                 let mut rec = Recorder::try_with_capacity(dim, cap, max_len)?;
-                let opts = rk4::Rk4Options { dt, save_every };
-                let s = rk4::integrate_with(m, t0, &mut x, t_end, opts, &watch.interrupt, &mut rec)?;
+                let s = propagate(m, t0, &mut x, t_end, &solver, &mut rec)?;
                 match rec.is_full() {
                     Some(limit) => Err(GearError::OutputLimit { limit }),
                     None => Ok((rec, s)),
@@ -283,23 +276,23 @@ impl PyModel {
             }
             None => Vec::new(),
         };
-        let opts = Dop853Options {
-            rtol,
-            atol: atol_vec(m, rtol, atol)?,
-            t_eval,
-            max_steps,
-            events,
-            interrupt: watch.interrupt.clone(),
-            ..Dop853Options::default()
+        let atol = match atol {
+            Some(a) => Some(a.as_slice()?.to_vec()),
+            None => None,
         };
+        let cap = if t_eval.is_empty() { 1024 } else { t_eval.len() + 2 };
+        let solver = match convert::method("dop853", 0, None, rtol, atol)?.resolve(m).map_err(to_py_err)? {
+            Solver::Dop853(o) => Solver::Dop853(Dop853Options { t_eval, max_steps, events, ..o }),
+            other => other,
+        }
+        .with_interrupt(watch.interrupt.clone());
         let dim = m.dim();
         let max_len = max_outputs.unwrap_or(u64::MAX);
-        let cap = if opts.t_eval.is_empty() { 1024 } else { opts.t_eval.len() + 2 };
         let (rec, stats, contacts) = py
             .detach(|| {
                 let mut rec = Recorder::try_with_capacity(dim, cap, max_len)?;
                 let mut contacts = m.contact_counter();
-                let s = dop853::integrate(m, t0, &mut x, t_end, &opts, &mut Tee(&mut rec, &mut contacts))?;
+                let s = propagate(m, t0, &mut x, t_end, &solver, &mut Tee(&mut rec, &mut contacts))?;
                 match rec.is_full() {
                     Some(limit) => Err(GearError::OutputLimit { limit }),
                     None => Ok((rec, s, contacts)),
@@ -332,12 +325,12 @@ impl PyModel {
         let x0 = x0.as_slice()?.to_vec();
         self.check_dim(x0.len())?;
         let watch = SignalWatch::new();
-        let meth = method_spec(method, steps_per_mesh, rtol)?.build(m).with_interrupt(watch.interrupt.clone());
+        let solver = convert::method(method, steps_per_mesh, None, rtol, None)?.resolve(m).map_err(to_py_err)?.with_interrupt(watch.interrupt.clone());
         let opts = SteadyOptions { transient, period, samples, series_per_period, channels };
         let nch = opts.channels.len();
         let (mut transient_contacts, mut contacts) = (m.contact_counter(), m.contact_counter());
         let r = py
-            .detach(|| steady::sample_observed(m, t0, &x0, &opts, &meth, &meth, &mut transient_contacts, &mut contacts))
+            .detach(|| steady::sample_observed(m, t0, &x0, &opts, &solver, &solver, &mut transient_contacts, &mut contacts))
             .map_err(|e| watch.error(e))?;
         let t_end = r.t_start + samples as f64 * period;
         let pr = PointResult {
@@ -379,13 +372,13 @@ impl PyModel {
         let x0 = x0.as_slice()?.to_vec();
         self.check_dim(x0.len())?;
         let watch = SignalWatch::new();
-        let meth = method_spec(method, steps_per_mesh, rtol)?.build(m).with_interrupt(watch.interrupt.clone());
+        let solver = convert::method(method, steps_per_mesh, None, rtol, None)?.resolve(m).map_err(to_py_err)?.with_interrupt(watch.interrupt.clone());
         let opts = LyapunovOptions { interval, n_intervals, n_exponents, saltation, windows, d0 };
         let mut contacts = m.contact_counter();
         let r = py
             .detach(|| match kind {
-                "tangent" => lyapunov::tangent_observed(m, t0, &x0, &opts, &meth, &mut contacts),
-                "two_trajectory" => lyapunov::two_trajectory_observed(m, t0, &x0, &opts, &meth, &mut contacts),
+                "tangent" => lyapunov::tangent_observed(m, t0, &x0, &opts, &solver, &mut contacts),
+                "two_trajectory" => lyapunov::two_trajectory_observed(m, t0, &x0, &opts, &solver, &mut contacts),
                 other => Err(GearError::InvalidArgument(format!("kind = '{other}': allowed 'tangent', 'two_trajectory'"))),
             })
             .map_err(|e| watch.error(e))?;

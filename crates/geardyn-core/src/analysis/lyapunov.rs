@@ -17,7 +17,7 @@ use super::variational::{Variational, MAX_DIM};
 use crate::error::{GearError, Result};
 use crate::integrate::{NoObserver, Observer, Stats};
 use crate::model::Model;
-use crate::solve::{accumulate, propagate, Method};
+use crate::solve::{accumulate, propagate, Solver};
 
 /// Settings of a Lyapunov computation.
 #[derive(Clone, Debug, PartialEq)]
@@ -117,8 +117,8 @@ fn summarize(logs: &[Vec<f64>], interval: f64, windows: usize) -> (Vec<f64>, Vec
 }
 
 /// Tangent-space exponents from `(t0, x0)` (take `x0` on the attractor).
-pub fn tangent<M: Model + ?Sized>(model: &M, t0: f64, x0: &[f64], opts: &LyapunovOptions, method: &Method) -> Result<LyapunovResult> {
-    tangent_observed(model, t0, x0, opts, method, &mut NoObserver)
+pub fn tangent<M: Model + ?Sized>(model: &M, t0: f64, x0: &[f64], opts: &LyapunovOptions, solver: &Solver) -> Result<LyapunovResult> {
+    tangent_observed(model, t0, x0, opts, solver, &mut NoObserver)
 }
 
 /// As [`tangent`], reporting the run to `obs` as well (e.g. a model's contact
@@ -129,14 +129,14 @@ pub fn tangent_observed<M: Model + ?Sized, O: Observer>(
     t0: f64,
     x0: &[f64],
     opts: &LyapunovOptions,
-    method: &Method,
+    solver: &Solver,
     obs: &mut O,
 ) -> Result<LyapunovResult> {
     let n = model.dim();
     check(opts, n)?;
     let k = opts.n_exponents;
     let var = Variational::new(model, k, opts.saltation);
-    let method = method.for_model(&var);
+    let solver = solver.for_model(&var);
     let mut z = vec![0.0; n * (1 + k)];
     z[..n].copy_from_slice(x0);
     let mut scale = vec![1.0; n];
@@ -153,7 +153,7 @@ pub fn tangent_observed<M: Model + ?Sized, O: Observer>(
     let mut r = vec![0.0; k];
     for step in 0..opts.n_intervals {
         let t1 = t0 + (step + 1) as f64 * opts.interval;
-        let s = propagate(&var, t, &mut z, t1, &method, obs)?;
+        let s = propagate(&var, t, &mut z, t1, &solver, obs)?;
         accumulate(&mut stats, &s);
         t = t1;
         orthonormalize(&var, &mut z[n..], n, k, Some(&mut r));
@@ -191,8 +191,8 @@ fn orthonormalize<M: Model + ?Sized>(var: &Variational<'_, M>, vs: &mut [f64], n
 }
 
 /// Two-trajectory (Benettin) largest exponent from `(t0, x0)`.
-pub fn two_trajectory<M: Model + ?Sized>(model: &M, t0: f64, x0: &[f64], opts: &LyapunovOptions, method: &Method) -> Result<LyapunovResult> {
-    two_trajectory_observed(model, t0, x0, opts, method, &mut NoObserver)
+pub fn two_trajectory<M: Model + ?Sized>(model: &M, t0: f64, x0: &[f64], opts: &LyapunovOptions, solver: &Solver) -> Result<LyapunovResult> {
+    two_trajectory_observed(model, t0, x0, opts, solver, &mut NoObserver)
 }
 
 /// As [`two_trajectory`], reporting the reference trajectory's run to `obs`
@@ -202,7 +202,7 @@ pub fn two_trajectory_observed<M: Model + ?Sized, O: Observer>(
     t0: f64,
     x0: &[f64],
     opts: &LyapunovOptions,
-    method: &Method,
+    solver: &Solver,
     obs: &mut O,
 ) -> Result<LyapunovResult> {
     let n = model.dim();
@@ -223,9 +223,9 @@ pub fn two_trajectory_observed<M: Model + ?Sized, O: Observer>(
     let mut t = t0;
     for step in 0..opts.n_intervals {
         let t1 = t0 + (step + 1) as f64 * opts.interval;
-        let s = propagate(model, t, &mut x, t1, method, &mut *obs)?;
+        let s = propagate(model, t, &mut x, t1, solver, &mut *obs)?;
         accumulate(&mut stats, &s);
-        propagate(model, t, &mut xp, t1, method, &mut NoObserver)?;
+        propagate(model, t, &mut xp, t1, solver, &mut NoObserver)?;
         t = t1;
         for i in 0..n {
             d[i] = xp[i] - x[i];
@@ -269,7 +269,7 @@ mod tests {
     }
 
     fn settle<M: Model>(m: &M, x: &mut [f64], t: f64) {
-        propagate(m, 0.0, x, t, &Method::dop853(m, 1e-10), &mut NoObserver).unwrap();
+        propagate(m, 0.0, x, t, &Solver::dop853(m, 1e-10), &mut NoObserver).unwrap();
     }
 
     #[test]
@@ -278,13 +278,13 @@ mod tests {
         let mut x = [1.0, 1.0, 20.0];
         settle(&m, &mut x, 50.0);
         let opts = LyapunovOptions { interval: 0.2, n_intervals: 3000, n_exponents: 3, ..Default::default() };
-        let r = tangent(&m, 50.0, &x, &opts, &Method::dop853(&m, 1e-10)).unwrap();
+        let r = tangent(&m, 50.0, &x, &opts, &Solver::dop853(&m, 1e-10)).unwrap();
         // lambda_1 ~ 0.9056 (Sprott 2003); sum = trace = -(sigma + 1 + beta) exactly
         assert!((r.exponents[0] - 0.906).abs() < 0.04, "{:?} +- {}", r.exponents, r.stderr);
         assert!(r.exponents[1].abs() < 0.02, "{:?}", r.exponents);
         let sum: f64 = r.exponents.iter().sum();
         assert!((sum + 13.0 + 2.0 / 3.0).abs() < 1e-3, "sum {sum}");
-        let b = two_trajectory(&m, 50.0, &x, &LyapunovOptions { n_exponents: 1, ..opts }, &Method::dop853(&m, 1e-12)).unwrap();
+        let b = two_trajectory(&m, 50.0, &x, &LyapunovOptions { n_exponents: 1, ..opts }, &Solver::dop853(&m, 1e-12)).unwrap();
         assert!((b.exponents[0] - r.exponents[0]).abs() < 3.0 * (b.stderr + r.stderr) + 0.02, "{} vs {}", b.exponents[0], r.exponents[0]);
     }
 
@@ -292,14 +292,14 @@ mod tests {
     fn damped_oscillator_exponents_are_minus_zeta_wn() {
         let m = LinearOscillator { wn: 3.0, zeta: 0.1 };
         let opts = LyapunovOptions { interval: 0.5, n_intervals: 400, n_exponents: 2, ..Default::default() };
-        let r = tangent(&m, 0.0, &[1.0, 0.0], &opts, &Method::dop853(&m, 1e-10)).unwrap();
+        let r = tangent(&m, 0.0, &[1.0, 0.0], &opts, &Solver::dop853(&m, 1e-10)).unwrap();
         // a complex pair: both exponents -zeta wn = -0.3, measured within 4.1e-5 (finite averaging
         // of a rotating vector), their sum -2 zeta wn to 9.9e-12
         for e in &r.exponents {
             assert!((e + 0.3).abs() < 2e-4, "{:?}", r.exponents);
         }
         assert!((r.exponents[0] + r.exponents[1] + 0.6).abs() < 1e-10, "{:?}", r.exponents);
-        let b = two_trajectory(&m, 0.0, &[1.0, 0.0], &LyapunovOptions { n_exponents: 1, d0: 1e-6, ..opts }, &Method::dop853(&m, 1e-12)).unwrap();
+        let b = two_trajectory(&m, 0.0, &[1.0, 0.0], &LyapunovOptions { n_exponents: 1, d0: 1e-6, ..opts }, &Solver::dop853(&m, 1e-12)).unwrap();
         assert!((b.exponents[0] + 0.3).abs() < 3e-3, "{:?}", b.exponents); // measured 5.8e-4
     }
 
@@ -310,7 +310,7 @@ mod tests {
         let m = LinearOscillator { wn: 3.0, zeta: 0.1 };
         for (interval, n_intervals) in [(0.5, 400), (0.5, 3), (0.7, 11), (0.3, 7), (1.0, 3)] {
             let opts = LyapunovOptions { interval, n_intervals, n_exponents: 2, windows: 2, ..Default::default() };
-            let r = tangent(&m, 0.0, &[1.0, 0.0], &opts, &Method::dop853(&m, 1e-10)).unwrap();
+            let r = tangent(&m, 0.0, &[1.0, 0.0], &opts, &Solver::dop853(&m, 1e-10)).unwrap();
             assert!(r.exponents[0] >= r.exponents[1], "{interval} x {n_intervals}: {:?}", r.exponents);
             // the sum is exact whatever the order: -2 zeta wn (measured within 1.9e-11)
             assert!((r.exponents[0] + r.exponents[1] + 0.6).abs() < 1e-10, "{:?}", r.exponents);
@@ -324,7 +324,7 @@ mod tests {
         // distinct exponents: the overdamped oscillator, -zeta wn +- wn sqrt(zeta^2 - 1)
         let m = LinearOscillator { wn: 1.0, zeta: 2.0 };
         let opts = LyapunovOptions { interval: 0.5, n_intervals: 400, n_exponents: 2, ..Default::default() };
-        let r = tangent(&m, 0.0, &[1.0, 0.0], &opts, &Method::dop853(&m, 1e-10)).unwrap();
+        let r = tangent(&m, 0.0, &[1.0, 0.0], &opts, &Solver::dop853(&m, 1e-10)).unwrap();
         let exact = [-2.0 + 3f64.sqrt(), -2.0 - 3f64.sqrt()];
         for (e, x) in r.exponents.iter().zip(exact) {
             assert!((e - x).abs() < 0.03, "{:?} vs {exact:?}", r.exponents); // measured 6.4e-3 (finite averaging)
@@ -334,7 +334,7 @@ mod tests {
         let mut x = [1.0, 1.0, 20.0];
         settle(&l, &mut x, 20.0);
         let opts = LyapunovOptions { interval: 0.2, n_intervals: 50, n_exponents: 3, ..Default::default() };
-        let r = tangent(&l, 20.0, &x, &opts, &Method::dop853(&l, 1e-10)).unwrap();
+        let r = tangent(&l, 20.0, &x, &opts, &Solver::dop853(&l, 1e-10)).unwrap();
         assert!(r.exponents.windows(2).all(|w| w[0] >= w[1]), "{:?}", r.exponents);
     }
 
@@ -347,11 +347,11 @@ mod tests {
         let mut x = [0.1, 0.0];
         settle(&m, &mut x, 100.0 * period);
         let opts = LyapunovOptions { interval: period, n_intervals: 400, n_exponents: 2, ..Default::default() };
-        let r = tangent(&m, 100.0 * period, &x, &opts, &Method::dop853(&m, 1e-10)).unwrap();
+        let r = tangent(&m, 100.0 * period, &x, &opts, &Solver::dop853(&m, 1e-10)).unwrap();
         assert!(r.exponents[0] > 0.05, "{:?}", r.exponents);
         let sum: f64 = r.exponents.iter().sum();
         assert!((sum + 0.25).abs() < 1e-8, "sum {sum}"); // measured 1.6e-9
-        let b = two_trajectory(&m, 100.0 * period, &x, &LyapunovOptions { n_exponents: 1, ..opts }, &Method::dop853(&m, 1e-12)).unwrap();
+        let b = two_trajectory(&m, 100.0 * period, &x, &LyapunovOptions { n_exponents: 1, ..opts }, &Solver::dop853(&m, 1e-12)).unwrap();
         assert!((b.exponents[0] - r.exponents[0]).abs() < 3.0 * (b.stderr + r.stderr) + 0.01, "{} vs {}", b.exponents[0], r.exponents[0]);
     }
 }

@@ -7,9 +7,9 @@
 //! passes to [`sample_observed`].
 
 use crate::error::{GearError, Result};
-use crate::integrate::{rk4, NoObserver, Observer, Stats, Tee};
+use crate::integrate::{NoObserver, Observer, Stats, Tee};
 use crate::model::Model;
-use crate::solve::{propagate, Method};
+use crate::solve::{propagate, Solver};
 
 /// What to sample.
 #[derive(Clone, Debug, PartialEq)]
@@ -55,11 +55,6 @@ struct Sampler<'a, M: Model + ?Sized> {
     out: &'a mut SteadyResult,
     period: f64,
     poincare_len: usize,
-    /// RK4 only: observation counter and strides.
-    count: u64,
-    rk4_series_stride: u64,
-    rk4_poincare_stride: u64,
-    rk4: bool,
 }
 
 impl<M: Model + ?Sized> Sampler<'_, M> {
@@ -80,18 +75,8 @@ impl<M: Model + ?Sized> Sampler<'_, M> {
 
 impl<M: Model + ?Sized> Observer for Sampler<'_, M> {
     fn observe(&mut self, t: f64, x: &[f64]) {
-        if self.rk4 {
-            let c = self.count;
-            self.count += 1;
-            if self.rk4_series_stride > 0 && c % self.rk4_series_stride == 0 {
-                self.record_series(t, x);
-            }
-            if c % self.rk4_poincare_stride == 0 {
-                self.push_poincare(x);
-            }
-            return;
-        }
-        // DOP853: t0 and the t_eval points (the series grid), then t_end.
+        // t0 and the t_eval points (the series grid), then t_end (or, without
+        // a series, the natural outputs).
         let j = ((t - self.t_start) / self.dt_series).round();
         if self.dt_series.is_finite() && (t - (self.t_start + j * self.dt_series)).abs() <= 1e-9 * self.dt_series {
             self.record_series(t, x);
@@ -103,7 +88,7 @@ impl<M: Model + ?Sized> Observer for Sampler<'_, M> {
     fn on_stop(&mut self, _k: usize, t: f64, x: &[f64]) {
         // stops include the section times t_s + k T (and possibly the caller's own)
         let k = ((t - self.t_start) / self.period).round();
-        if !self.rk4 && k >= 1.0 && (t - (self.t_start + k * self.period)).abs() <= 1e-9 * self.period {
+        if k >= 1.0 && (t - (self.t_start + k * self.period)).abs() <= 1e-9 * self.period {
             self.push_poincare(x);
         }
     }
@@ -118,21 +103,23 @@ impl<M: Model + ?Sized> Sampler<'_, M> {
 }
 
 /// Runs the transient and samples the steady state from `(t0, x0)`.
-pub fn sample<M: Model + ?Sized>(model: &M, t0: f64, x0: &[f64], opts: &SteadyOptions, method: &Method) -> Result<SteadyResult> {
-    sample_with_transient(model, t0, x0, opts, method, method)
+/// The solver is fitted to the section period first
+/// ([`Solver::fitted_to_period`]: an RK4 step must divide it).
+pub fn sample<M: Model + ?Sized>(model: &M, t0: f64, x0: &[f64], opts: &SteadyOptions, solver: &Solver) -> Result<SteadyResult> {
+    sample_with_transient(model, t0, x0, opts, solver, solver)
 }
 
-/// As [`sample`], with a separate method for the transient (which only has to
+/// As [`sample`], with a separate solver for the transient (which only has to
 /// reach the attractor, e.g. a looser tolerance).
 pub fn sample_with_transient<M: Model + ?Sized>(
     model: &M,
     t0: f64,
     x0: &[f64],
     opts: &SteadyOptions,
-    method: &Method,
-    transient_method: &Method,
+    solver: &Solver,
+    transient_solver: &Solver,
 ) -> Result<SteadyResult> {
-    sample_observed(model, t0, x0, opts, method, transient_method, &mut NoObserver, &mut NoObserver)
+    sample_observed(model, t0, x0, opts, solver, transient_solver, &mut NoObserver, &mut NoObserver)
 }
 
 /// As [`sample_with_transient`], also reporting everything the integrators
@@ -145,8 +132,8 @@ pub fn sample_observed<M: Model + ?Sized, A: Observer, B: Observer>(
     t0: f64,
     x0: &[f64],
     opts: &SteadyOptions,
-    method: &Method,
-    transient_method: &Method,
+    solver: &Solver,
+    transient_solver: &Solver,
     transient_obs: &mut A,
     obs: &mut B,
 ) -> Result<SteadyResult> {
@@ -164,10 +151,11 @@ pub fn sample_observed<M: Model + ?Sized, A: Observer, B: Observer>(
     if let Some(&c) = opts.channels.iter().find(|&&c| c >= n + nobs) {
         return Err(GearError::InvalidArgument(format!("channel {c} out of range (model has {} states and {nobs} observables)", n)));
     }
+    let solver = solver.fitted_to_period(opts.period)?;
     let mut x = x0.to_vec();
     let t_s = t0 + opts.transient;
     let transient_stats =
-        if opts.transient > 0.0 { propagate(model, t0, &mut x, t_s, transient_method, transient_obs)? } else { Stats::default() };
+        if opts.transient > 0.0 { propagate(model, t0, &mut x, t_s, transient_solver, transient_obs)? } else { Stats::default() };
     let t_e = t_s + opts.samples as f64 * opts.period;
     let m = opts.series_per_period;
     let n_series = if opts.channels.is_empty() { 0 } else { opts.samples * m };
@@ -191,41 +179,12 @@ pub fn sample_observed<M: Model + ?Sized, A: Observer, B: Observer>(
             out: &mut out,
             period: opts.period,
             poincare_len,
-            count: 0,
-            rk4_series_stride: 0,
-            rk4_poincare_stride: 1,
-            rk4: false,
         };
-        match method {
-            Method::Rk4 { dt, interrupt } => {
-                let per = opts.period / dt;
-                let steps = per.round();
-                if (per - steps).abs() > 1e-9 * per || steps < 1.0 {
-                    return Err(GearError::InvalidArgument(format!("RK4 step {dt} must divide the section period {}", opts.period)));
-                }
-                let steps = steps as u64;
-                if m > 0 && steps % m as u64 != 0 {
-                    return Err(GearError::InvalidArgument(format!(
-                        "RK4: {steps} steps per period are not a multiple of {m} series samples per period"
-                    )));
-                }
-                sampler.rk4 = true;
-                sampler.rk4_poincare_stride = steps;
-                sampler.rk4_series_stride = if m > 0 { steps / m as u64 } else { 0 };
-                let dt_exact = opts.period / steps as f64;
-                rk4::integrate_with(model, t_s, &mut x, t_e, rk4::Rk4Options { dt: dt_exact, save_every: 1 }, interrupt, &mut Tee(&mut sampler, &mut *obs))?
-            }
-            Method::Dop853(o) => {
-                let stops: Vec<f64> = (1..opts.samples).map(|k| t_s + k as f64 * opts.period).collect();
-                let t_eval: Vec<f64> = if n_series > 0 { (1..n_series).map(|j| t_s + j as f64 * opts.period / m as f64).collect() } else { Vec::new() };
-                let mut merged = o.stops.clone();
-                merged.extend_from_slice(&stops);
-                merged.sort_by(|a, b| a.partial_cmp(b).unwrap());
-                merged.dedup();
-                let o2 = crate::integrate::dop853::Dop853Options { stops: merged, t_eval, ..o.clone() };
-                crate::integrate::dop853::integrate(model, t_s, &mut x, t_e, &o2, &mut Tee(&mut sampler, &mut *obs))?
-            }
-        }
+        // Poincare points at the stops t_s + k T, the series at the t_eval points.
+        let stops: Vec<f64> = (1..opts.samples).map(|k| t_s + k as f64 * opts.period).collect();
+        let t_eval: Vec<f64> = if n_series > 0 { (1..n_series).map(|j| t_s + j as f64 * opts.period / m as f64).collect() } else { Vec::new() };
+        let run = solver.with_outputs(&stops, t_eval);
+        propagate(model, t_s, &mut x, t_e, &run, &mut Tee(&mut sampler, &mut *obs))?
     };
     out.stats = stats;
     out.final_state = x;
@@ -242,7 +201,7 @@ mod tests {
         let m = ForcedOscillator { wn: 2.0, zeta: 0.2, f: 1.0, w: 1.5 };
         let period = 2.0 * std::f64::consts::PI / m.w;
         let opts = SteadyOptions { transient: 60.0 * period + 0.3, period, samples: 5, series_per_period: 16, channels: vec![0, 1] };
-        for method in [Method::dop853(&m, 1e-11), Method::rk4(period / 800.0)] {
+        for method in [Solver::dop853(&m, 1e-11), Solver::rk4(period / 800.0)] {
             let r = sample(&m, 0.0, &[0.0, 0.0], &opts, &method).unwrap();
             assert_eq!(r.poincare.len(), 5 * 2);
             assert_eq!(r.series.len(), 5 * 16 * 2);
@@ -266,16 +225,16 @@ mod tests {
         use std::sync::Arc;
         let m = ForcedOscillator { wn: 2.0, zeta: 0.2, f: 1.0, w: 1.5 };
         let period = 2.0 * std::f64::consts::PI / m.w;
-        let stop = Method::rk4(period / 800.0).with_interrupt(Interrupt::from_flag(Arc::new(AtomicBool::new(true))));
+        let stop = Solver::rk4(period / 800.0).with_interrupt(Interrupt::from_flag(Arc::new(AtomicBool::new(true))));
         // in the transient (propagate) and in the sampled part (no transient)
         for transient in [10.0 * period, 0.0] {
             let opts = SteadyOptions { transient, period, samples: 4, series_per_period: 16, channels: vec![0] };
             let r = sample(&m, 0.0, &[0.0, 0.0], &opts, &stop);
             assert!(matches!(r, Err(GearError::Interrupted { .. })), "transient {transient}: {r:?}");
             // a flag that is never set changes no bit
-            let never = Method::rk4(period / 800.0).with_interrupt(Interrupt::from_flag(Arc::new(AtomicBool::new(false))));
+            let never = Solver::rk4(period / 800.0).with_interrupt(Interrupt::from_flag(Arc::new(AtomicBool::new(false))));
             let a = sample(&m, 0.0, &[0.0, 0.0], &opts, &never).unwrap();
-            let b = sample(&m, 0.0, &[0.0, 0.0], &opts, &Method::rk4(period / 800.0)).unwrap();
+            let b = sample(&m, 0.0, &[0.0, 0.0], &opts, &Solver::rk4(period / 800.0)).unwrap();
             assert_eq!(a, b);
         }
     }
@@ -284,6 +243,6 @@ mod tests {
     fn rk4_step_must_divide_the_period() {
         let m = ForcedOscillator { wn: 2.0, zeta: 0.2, f: 1.0, w: 1.5 };
         let opts = SteadyOptions { transient: 0.0, period: 1.0, samples: 2, series_per_period: 0, channels: vec![] };
-        assert!(sample(&m, 0.0, &[0.0, 0.0], &opts, &Method::rk4(0.3)).is_err());
+        assert!(sample(&m, 0.0, &[0.0, 0.0], &opts, &Solver::rk4(0.3)).is_err());
     }
 }

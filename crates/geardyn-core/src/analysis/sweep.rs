@@ -8,30 +8,11 @@
 use super::lyapunov::{self, LyapunovOptions};
 use super::steady::{self, SteadyOptions, SteadyResult};
 use crate::error::{GearError, Result};
-use crate::integrate::dop853::Dop853Options;
 use crate::model::Model;
 use crate::models::mesh::ContactCounter;
 use crate::models::AnyModel;
 use crate::solve::Method;
 use rayon::prelude::*;
-
-/// Integrator choice for a sweep (built per point from the point's own model).
-#[derive(Clone, Debug, PartialEq)]
-pub enum MethodSpec {
-    /// RK4 with this many steps per mesh period.
-    Rk4 { steps_per_mesh: u32 },
-    /// DOP853 with events at this relative tolerance (scaled absolute tolerances).
-    Dop853 { rtol: f64 },
-}
-
-impl MethodSpec {
-    pub fn build(&self, model: &AnyModel) -> Method {
-        match self {
-            MethodSpec::Rk4 { steps_per_mesh } => Method::rk4(model.mesh_period() / *steps_per_mesh as f64),
-            MethodSpec::Dop853 { rtol } => Method::Dop853(Dop853Options::new(model, *rtol)),
-        }
-    }
-}
 
 /// What to compute at every point.
 #[derive(Clone, Debug, PartialEq)]
@@ -46,7 +27,8 @@ pub struct SweepSpec {
     pub series_per_period: usize,
     /// Series channels (indices into `[state..., observables...]`).
     pub channels: Vec<usize>,
-    pub method: MethodSpec,
+    /// The method, resolved against each point's own model.
+    pub method: Method,
     /// Largest Lyapunov exponent (tangent method, with saltation) over this many
     /// section periods after the sampled part (0: none).
     pub lyapunov_periods: usize,
@@ -85,7 +67,7 @@ pub fn run_point(model: &AnyModel, t0: f64, x0: Option<&[f64]>, spec: &SweepSpec
         return Err(GearError::InvalidArgument(format!("transient_revolutions = {} must be >= 0", spec.transient_revolutions)));
     }
     let period = if spec.mesh_section { model.mesh_period() } else { model.excitation_period() };
-    let method = spec.method.build(model);
+    let solver = spec.method.resolve(model)?;
     let opts = SteadyOptions {
         transient: spec.transient_revolutions * model.revolution_period(),
         period,
@@ -93,17 +75,17 @@ pub fn run_point(model: &AnyModel, t0: f64, x0: Option<&[f64]>, spec: &SweepSpec
         series_per_period: spec.series_per_period,
         channels: spec.channels.clone(),
     };
-    let transient_method = match (&spec.method, spec.transient_rtol) {
-        (MethodSpec::Dop853 { .. }, Some(r)) => MethodSpec::Dop853 { rtol: r }.build(model),
-        _ => method.clone(),
+    let transient_solver = match spec.transient_rtol {
+        Some(r) => spec.method.with_rtol(r).resolve(model)?,
+        None => solver.clone(),
     };
     let (mut transient_contacts, mut contacts) = (model.contact_counter(), model.contact_counter());
-    let st = steady::sample_observed(model, t0, &x0, &opts, &method, &transient_method, &mut transient_contacts, &mut contacts)?;
+    let st = steady::sample_observed(model, t0, &x0, &opts, &solver, &transient_solver, &mut transient_contacts, &mut contacts)?;
     let t_end = st.t_start + spec.samples as f64 * period;
     let (mut lam, mut lam_se) = (f64::NAN, f64::NAN);
     if spec.lyapunov_periods > 0 {
         let lopts = LyapunovOptions { interval: period, n_intervals: spec.lyapunov_periods.max(2), ..Default::default() };
-        let r = lyapunov::tangent(model, t_end, &st.final_state, &lopts, &method)?;
+        let r = lyapunov::tangent(model, t_end, &st.final_state, &lopts, &solver)?;
         lam = r.exponents[0];
         lam_se = r.stderr;
     }
@@ -172,7 +154,7 @@ mod tests {
             mesh_section: false,
             series_per_period: 16,
             channels: vec![0],
-            method: MethodSpec::Dop853 { rtol: 1e-9 },
+            method: Method::dop853(1e-9),
             lyapunov_periods: 0,
             transient_rtol: None,
         }
@@ -224,7 +206,7 @@ mod tests {
         let r = run_parallel(&models, None, &s, 2).unwrap();
         for (m, p) in models.iter().zip(&r) {
             let opts = LyapunovOptions { interval: p.period, n_intervals: 100, ..Default::default() };
-            let direct = lyapunov::tangent(m, p.final_time, &p.final_state, &opts, &s.method.build(m)).unwrap();
+            let direct = lyapunov::tangent(m, p.final_time, &p.final_state, &opts, &s.method.resolve(m).unwrap()).unwrap();
             assert_eq!((p.lyapunov, p.lyapunov_stderr), (direct.exponents[0], direct.stderr));
         }
         // the periodic orbit: a complex pair of exponents with real part -zeta (measured -0.04968)

@@ -182,7 +182,7 @@ mod tests {
     use crate::integrate::{NoObserver, Observer};
     #[allow(unused_imports)]
     use crate::models::{Gear8, Gear8Params};
-    use crate::solve::{propagate, Method};
+    use crate::solve::{propagate, Solver};
 
     struct Count(u64);
     impl Observer for Count {
@@ -197,7 +197,7 @@ mod tests {
         let mut x = m.static_equilibrium().unwrap().to_vec();
         let tm = m.mesh_period();
         let mut t0 = 0.0;
-        let base = Method::dop853(m, 1e-12);
+        let base = Solver::dop853(m, 1e-12);
         loop {
             let mut probe = x.clone();
             let mut c = Count(0);
@@ -216,7 +216,7 @@ mod tests {
         let mut z = x.to_vec();
         z.extend_from_slice(v);
         let mut count = Count(0);
-        propagate(&var, t0, &mut z, t0 + 2.0 * m.mesh_period(), &Method::dop853(&var, 1e-12), &mut count).unwrap();
+        propagate(&var, t0, &mut z, t0 + 2.0 * m.mesh_period(), &Solver::dop853(&var, 1e-12), &mut count).unwrap();
         (z[16..].to_vec(), count.0)
     }
 
@@ -244,7 +244,7 @@ mod tests {
         let v: Vec<f64> = (0..16).map(|i| (xp[i] - xm[i]) / (2.0 * eps)).collect();
         let (tangent, events) = propagate_tangent(&m, t0, &x, &v, saltation);
         // flow-map differences
-        let fine = Method::dop853(&m, 1e-13);
+        let fine = Solver::dop853(&m, 1e-13);
         let t1 = t0 + 2.0 * m.mesh_period();
         propagate(&m, t0, &mut xp, t1, &fine, &mut NoObserver).unwrap();
         propagate(&m, t0, &mut xm, t1, &fine, &mut NoObserver).unwrap();
@@ -308,14 +308,14 @@ mod tests {
         let m = Gear8::new(p).unwrap();
         let mut x = m.static_equilibrium().unwrap().to_vec();
         let t0 = 10.0 * m.revolution_period();
-        propagate(&m, 0.0, &mut x, t0, &Method::dop853(&m, 1e-9), &mut NoObserver).unwrap();
+        propagate(&m, 0.0, &mut x, t0, &Solver::dop853(&m, 1e-9), &mut NoObserver).unwrap();
         let opts = LyapunovOptions { interval: m.excitation_period(), n_intervals: 10, ..Default::default() };
         offsets
             .iter()
             .map(|&a| {
                 let mut y = x.clone();
                 turn(&m, &mut y, a);
-                let r = tangent(&m, t0, &y, &opts, &Method::dop853(&m, 1e-10)).unwrap();
+                let r = tangent(&m, t0, &y, &opts, &Solver::dop853(&m, 1e-10)).unwrap();
                 (r.exponents[0], r.stderr, r.stats.steps)
             })
             .collect()

@@ -1148,8 +1148,8 @@ mod tests {
                 fs.iter()
                     .map(|f| {
                         let mut x = m.static_equilibrium().unwrap();
-                        let o = rk4::Rk4Options { dt: tm / (n0 * f), save_every: u64::MAX };
-                        rk4::integrate(&m, 0.0, &mut x, t_end, o, &mut NoObserver).unwrap();
+                        let o = rk4::Rk4Options::new(tm / (n0 * f));
+                        rk4::integrate(&m, 0.0, &mut x, t_end, &o, &mut NoObserver).unwrap();
                         scaled_diff(&m, &x, &xref)
                     })
                     .sum::<f64>()

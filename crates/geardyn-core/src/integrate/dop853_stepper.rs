@@ -398,7 +398,7 @@ mod tests {
         assert_eq!(s.rhs_evals, 13 + 12);
         // another mode: the first stage is evaluated again
         s.advance();
-        s.attempt(&OSC, 0.2, 0.1, 0.3, Mode { contact: 1, phase: 0 }, &[1e30; 2], 1.0);
+        s.attempt(&OSC, 0.2, 0.1, 0.3, Mode { signs: 1, phase: 0 }, &[1e30; 2], 1.0);
         assert_eq!(s.rhs_evals, 13 + 12 + 13);
     }
 

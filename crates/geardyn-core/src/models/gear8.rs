@@ -711,7 +711,7 @@ mod drive_tests {
     use super::*;
     use crate::analysis::variational::Variational;
     use crate::integrate::NoObserver;
-    use crate::solve::{propagate, Method};
+    use crate::solve::{propagate, Solver};
 
     /// The seed's pair with z2 = 40 (rb2 = 0.2 m, m2 = 200 kg, J2 = 4 kg m^2,
     /// balanced mean torques, Tlr = 600 N m).
@@ -778,7 +778,7 @@ mod drive_tests {
         let m = Gear8::new(p).unwrap();
         let x0 = m.static_equilibrium().unwrap();
         let mut x = x0.to_vec();
-        propagate(&m, 0.0, &mut x, 4.0 * m.revolution_period(), &Method::dop853(&m, 1e-9), &mut NoObserver).unwrap();
+        propagate(&m, 0.0, &mut x, 4.0 * m.revolution_period(), &Solver::dop853(&m, 1e-9), &mut NoObserver).unwrap();
         assert_eq!(x[0], x0[0]);
         assert_eq!(x[8], 0.0);
         assert!(x.iter().all(|v| v.is_finite()));
@@ -809,14 +809,14 @@ mod drive_tests {
             let var = Variational::new(&m, 1, true);
             let mut z = x.clone();
             z.extend_from_slice(&v);
-            propagate(&var, t0, &mut z, t1, &Method::dop853(&var, 1e-12), &mut NoObserver).unwrap();
+            propagate(&var, t0, &mut z, t1, &Solver::dop853(&var, 1e-12), &mut NoObserver).unwrap();
             let eps = 1e-3;
             let (mut xp, mut xm) = (x.clone(), x.clone());
             for i in 0..16 {
                 xp[i] += eps * v[i];
                 xm[i] -= eps * v[i];
             }
-            let fine = Method::dop853(&m, 1e-13);
+            let fine = Solver::dop853(&m, 1e-13);
             propagate(&m, t0, &mut xp, t1, &fine, &mut NoObserver).unwrap();
             propagate(&m, t0, &mut xm, t1, &fine, &mut NoObserver).unwrap();
             let fd: Vec<f64> = (0..16).map(|i| (xp[i] - xm[i]) / (2.0 * eps)).collect();
@@ -830,7 +830,7 @@ mod drive_tests {
             let var0 = Variational::new(&m0, 1, true);
             let mut z0 = x.clone();
             z0.extend_from_slice(&v);
-            propagate(&var0, t0, &mut z0, t1, &Method::dop853(&var0, 1e-12), &mut NoObserver).unwrap();
+            propagate(&var0, t0, &mut z0, t1, &Solver::dop853(&var0, 1e-12), &mut NoObserver).unwrap();
             let d0: Vec<f64> = (0..16).map(|i| z0[16 + i] - fd[i]).collect();
             let without = var.norm(&d0) / var.norm(&fd);
             eprintln!("{drive:?} {load:?}: tangent vs flow map {err:e}, without the laws {without:e}");

@@ -249,7 +249,7 @@ mod tests {
         let m = Sdof::new(p).unwrap();
         let mut x = m.start_state();
         let mut rec = Recorder::new(2);
-        integrate(&m, 0.0, &mut x, 30.0, Rk4Options { dt: 0.01, save_every: 10 }, &mut rec).unwrap();
+        integrate(&m, 0.0, &mut x, 30.0, &Rk4Options { save_every: 10, ..Rk4Options::new(0.01) }, &mut rec).unwrap();
         assert!(rec.len() > 100);
         let wd = (1.0 - z * z).sqrt();
         let mut max_err: f64 = 0.0;
