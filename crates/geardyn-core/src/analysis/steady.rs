@@ -48,7 +48,6 @@ struct Sampler<'a, M: Model + ?Sized> {
     model: &'a M,
     dim: usize,
     t_start: f64,
-    dt_series: f64,
     n_series: usize,
     channels: &'a [usize],
     obs_buf: Vec<f64>,
@@ -75,12 +74,12 @@ impl<M: Model + ?Sized> Sampler<'_, M> {
 
 impl<M: Model + ?Sized> Observer for Sampler<'_, M> {
     fn observe(&mut self, t: f64, x: &[f64]) {
-        // t0 and the t_eval points (the series grid), then t_end (or, without
-        // a series, the natural outputs).
-        let j = ((t - self.t_start) / self.dt_series).round();
-        if self.dt_series.is_finite() && (t - (self.t_start + j * self.dt_series)).abs() <= 1e-9 * self.dt_series {
-            self.record_series(t, x);
-        }
+        // With a series the outputs are t0, the t_eval points (the series
+        // grid, in order) and t_end, whose sample is past the last one and
+        // dropped: every output is the next sample (no matching of times,
+        // which would need a tolerance above the round-off of late times).
+        // Without a series, the natural outputs, of which only t0 is kept.
+        self.record_series(t, x);
         if t == self.t_start {
             self.push_poincare(x);
         }
@@ -172,7 +171,6 @@ pub fn sample_observed<M: Model + ?Sized, A: Observer, B: Observer>(
             model,
             dim: n,
             t_start: t_s,
-            dt_series: if m > 0 { opts.period / m as f64 } else { f64::INFINITY },
             n_series,
             channels: &opts.channels,
             obs_buf: vec![0.0; nobs],
@@ -215,6 +213,29 @@ mod tests {
                 assert!((r.series[2 * j] - ex[0]).abs() < 1e-8, "{method:?} j={j}");
                 assert!((r.series[2 * j + 1] - ex[1]).abs() < 1e-8);
             }
+        }
+    }
+
+    #[test]
+    fn late_fine_series_keep_every_sample() {
+        // At t ~ 1e6 an ulp of t (1.2e-10) exceeds 1e-9 of the series spacing
+        // (5e-12): the series is taken sample by sample, never by matching times.
+        let m = ForcedOscillator { wn: 2.0, zeta: 0.2, f: 1.0, w: 1.5 };
+        let period = 2.0 * std::f64::consts::PI / m.w;
+        let opts = SteadyOptions { transient: 0.0, period, samples: 3, series_per_period: 800, channels: vec![0] };
+        let x0 = m.steady(1e6);
+        for solver in [Solver::dop853(&m, 1e-11), Solver::rk4(period / 800.0)] {
+            let r = sample(&m, 1e6, &x0, &opts, &solver).unwrap();
+            assert_eq!(r.series.len(), 3 * 800, "{solver:?}");
+            // the series at each section time is the Poincare point there
+            for k in 0..3 {
+                let (a, b) = (r.series[800 * k], r.poincare[2 * k]);
+                assert!((a - b).abs() <= 1e-12 * b.abs().max(1e-3), "{solver:?} k={k}: {a} vs {b}");
+            }
+            // against the exact steady state: measured 2.4e-10 (DOP853) and 1.2e-10 (RK4),
+            // the rounding of t ~ 1e6 itself (an ulp, 1.2e-10, times a rate of about 1)
+            let worst = (0..2400).map(|j| (r.series[j] - m.steady(1e6 + j as f64 * period / 800.0)[0]).abs()).fold(0.0, f64::max);
+            assert!(worst < 1e-9, "{solver:?}: {worst:e}");
         }
     }
 

@@ -14,9 +14,11 @@
 //! `save_every`-th step end, otherwise the state at each `t_eval` point in
 //! `(t0, t_end]`; [`Observer::on_stop`]`(k, t, x)` at each `stops[k]` in
 //! `(t0, t_end]`; `t_end` last, exactly once. Every `t_eval` and stop point in
-//! `(t0, t_end]` must lie on the grid (within `1e-9 dt`): another one is an
-//! [`GearError::InvalidArgument`] naming it. The time passed with a state is
-//! that of its grid point. Neither outputs nor stops change the steps.
+//! `(t0, t_end]` must lie on the grid (within `1e-9 dt`, plus 16 ulps of the
+//! time for the rounding of the grid and of the caller's times): another one is
+//! an [`GearError::InvalidArgument`] naming it. A requested output or stop is
+//! reported with its requested time (as `dop853` does) and the state of its
+//! grid step. Neither outputs nor stops change the steps.
 
 use super::{check_finite, check_stop, Interrupt, Observer, Stats, INTERRUPT_STRIDE};
 use crate::error::{GearError, Result};
@@ -76,9 +78,9 @@ impl Grid {
         }
     }
 
-    /// The step whose end is `t` (within 1e-9 dt), for `t` in `(t0, t_end]`.
+    /// The step whose end is `t` (within 1e-9 dt and 16 ulps of `t`), for `t` in `(t0, t_end]`.
     fn index_of(&self, t: f64) -> Option<u64> {
-        let tol = 1e-9 * self.dt;
+        let tol = 1e-9 * self.dt + 16.0 * f64::EPSILON * t.abs().max(self.t0.abs());
         if (t - self.t_end).abs() <= tol {
             return Some(self.n);
         }
@@ -191,7 +193,7 @@ pub fn integrate<M: Model + ?Sized, O: Observer>(
         } else {
             let mut observed = false;
             while next_out == i {
-                obs.observe(t, x);
+                obs.observe(opts.t_eval[ie], x);
                 observed = true;
                 ie += 1;
                 next_out = step_of(&opts.t_eval, ie);
@@ -201,7 +203,7 @@ pub fn integrate<M: Model + ?Sized, O: Observer>(
             }
         }
         while next_stop == i {
-            obs.on_stop(is, t, x);
+            obs.on_stop(is, opts.stops[is], x);
             is += 1;
             next_stop = step_of(&opts.stops, is);
         }
@@ -302,11 +304,16 @@ mod tests {
         let st = integrate(&Oscillator, 0.0, &mut xb, 1.05, &opts, &mut log).unwrap();
         assert_eq!(xa, xb, "outputs and stops change no step");
         assert_eq!(st.steps, 11);
-        // t0, the points in (t0, t_end] (each, repeated ones too), t_end last once; grid times
-        assert_eq!(log.t, vec![0.0, every.t[3], every.t[7], every.t[7], 1.05]);
+        // t0, the points in (t0, t_end] (each, repeated ones too) at their requested times, t_end last once
+        assert_eq!(log.t, vec![0.0, 3.0 * 0.1, 0.7 + 1e-15, 0.7 + 1e-15, 1.05]);
         assert_eq!(log.x, vec![every.x[0].clone(), every.x[3].clone(), every.x[7].clone(), every.x[7].clone(), every.x[11].clone()]);
-        let expect: Vec<(usize, f64, Vec<f64>)> = [(0, 2), (1, 5), (2, 11)].iter().map(|&(k, i)| (k, every.t[i], every.x[i].clone())).collect();
+        let expect: Vec<(usize, f64, Vec<f64>)> = [(0, 2), (1, 5), (2, 11)].iter().map(|&(k, i)| (k, opts.stops[k], every.x[i].clone())).collect();
         assert_eq!(log.stops, expect);
+        // far from t0 the grid and the caller's times differ by a few ulps of t, more than 1e-9 dt:
+        // 126.55125000000001 (a series time of a long steady-state run) is grid step 6749400
+        let g = Grid::new(0.0, 200.0, 1.875e-5);
+        assert_eq!(g.index_of(126.55125000000001), Some(6_749_400));
+        assert_eq!(g.index_of(126.55125000000001 + 0.5e-5), None);
         // a point off the grid is refused, named
         for (t_eval, stops, name) in [(vec![0.25], vec![], "t_eval[0] = 0.25"), (vec![], vec![0.3, 0.35], "stops[1] = 0.35")] {
             let o = Rk4Options { t_eval, stops, ..Rk4Options::new(dt) };
