@@ -331,7 +331,8 @@ def default_for(model: str) -> ParamSet:
 
 def load_params(path: str | Path, base: ParamSet | None = None) -> ParamSet:
     """Reads a TOML parameter file. Keys not given take the values of `base`
-    (default: the preset of the file's `model`, `zhou2015` for gear models).
+    (default: `default_for` of the file's `model`, i.e. the preset zhou2015 for gear8,
+    shen2dof for torsional2, kahraman_singh1991 for sdof).
 
     Errors name the file and, for a bad key or value, its line. A file larger
     than `MAX_TOML_BYTES` (1 MiB) or without any parameter is refused."""
