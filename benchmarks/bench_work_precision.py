@@ -23,7 +23,7 @@ import time
 import numpy as np
 
 import geardyn
-from geardyn.model import model_info
+from geardyn.model import compiled, model_info
 from geardyn.simulate import static_equilibrium
 
 import scipy_script
@@ -231,11 +231,10 @@ def report() -> str:
     # per-step cost on a longer run (amortizes the per-call cost); with and
     # without the event checks (identical step sequences here: no events)
     tl_end = 200 * c.tm
-    d = c.p.core_dict()
+    m = compiled(c.p)
     fns = [lambda: c.dop(1e-9, t_end=tl_end),
-           lambda: geardyn._core.integrate_dop853(c.p.model, d, c.x0, 0.0, tl_end, rtol=1e-9,
-                                                  t_eval=np.array([tl_end]), events=False),
-           lambda: geardyn._core.integrate_rk4(c.p.model, d, c.x0, 0.0, tl_end, c.tm / 100, 1 << 40)]
+           lambda: m.integrate_dop853(c.x0, 0.0, tl_end, rtol=1e-9, t_eval=np.array([tl_end]), events=False),
+           lambda: m.integrate_rk4(c.x0, 0.0, tl_end, c.tm / 100, 1 << 40)]
     best, res = [math.inf] * 3, [None] * 3
     for _ in range(ROUNDS):  # interleaved, best of ROUNDS
         for j, fn in enumerate(fns):

@@ -32,7 +32,7 @@ def test_rhs_agrees_with_numpy_implementation(preset, changes):
         t = rng.uniform(0, 0.1)
         x = x0 + scale * rng.normal(0, 1.5, 16)
         # stay off the switching surfaces and the stiffness breaks by a margin
-        ours = geardyn._core.rhs(p.model, p.core_dict(), t, x)
+        ours = geardyn._core.Model(p.model, p.core_dict()).rhs(t, x)
         theirs = f(t, x)
         acc_scale = np.abs(theirs).max()
         assert np.allclose(ours, theirs, rtol=1e-9, atol=1e-9 * acc_scale)

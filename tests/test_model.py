@@ -13,7 +13,7 @@ def mean_load(p):
 def test_static_equilibrium_has_zero_acceleration(preset):
     p = mean_load(preset)
     x = geardyn.static_equilibrium(p)
-    dx = geardyn._core.rhs(p.model, p.core_dict(), 0.3, x)
+    dx = geardyn._core.Model(p.model, p.core_dict()).rhs(0.3, x)
     # accelerations relative to the gravity acceleration scale
     assert np.max(np.abs(dx[8:])) < 1e-9 * 9.81
     assert np.all(dx[:8] == 0.0)
@@ -104,9 +104,9 @@ def test_wrong_start_state_length_is_a_clear_error(preset):
     from geardyn import _core
 
     with pytest.raises(ValueError, match="state has 3 components, the model has 16"):
-        _core.lyapunov_exponents("gear8", preset.core_dict(), np.zeros(3), 0.0, 0.075, 10)
+        _core.Model("gear8", preset.core_dict()).lyapunov_exponents(np.zeros(3), 0.0, 0.075, 10)
     with pytest.raises(ValueError, match="state has 3 components"):
-        _core.steady_state("gear8", preset.core_dict(), np.zeros(3), 0.0, 0.0, 0.075, 2, 0, [])
+        _core.Model("gear8", preset.core_dict()).steady_state(np.zeros(3), 0.0, 0.0, 0.075, 2, 0, [])
 
 
 @pytest.mark.parametrize("name", ["zhou2015", "shen2dof"])

@@ -111,3 +111,26 @@ def test_every_public_method_has_a_docstring():
             "observe", "rhs", "static_equilibrium"} <= set(public)
     for n in public:
         assert (getattr(_core.Model, n).__doc__ or "").strip(), n
+
+
+def test_no_module_branches_on_a_model_name():
+    """Per-model behaviour comes from the model's facts: outside the parameter
+    records and the presets no module compares with, or looks up by, a model name."""
+    import ast
+    from pathlib import Path
+
+    names = set(PRESETS)
+    root = Path(geardyn.__file__).parent
+    found = []
+    for path in root.rglob("*.py"):
+        if path.relative_to(root).as_posix() in ("params.py", "presets.py"):
+            continue
+        for node in ast.walk(ast.parse(path.read_text())):
+            consts = []
+            if isinstance(node, ast.Compare):
+                consts = [node.left, *node.comparators]
+            elif isinstance(node, ast.Dict):
+                consts = [k for k in node.keys if k is not None]
+            hits = [c.value for c in consts if isinstance(c, ast.Constant) and c.value in names]
+            found += [f"{path.relative_to(root)}:{node.lineno} {h}" for h in hits]
+    assert not found, found

@@ -174,9 +174,9 @@ def test_steady_state_and_lyapunov_arguments_are_checked(preset):
 
 def test_core_integrators_reject_an_infinite_end_time(preset):
     x = geardyn.static_equilibrium(preset)
-    d = preset.core_dict()
-    for call in (lambda: _core.integrate_dop853("gear8", d, x, 0.0, float("inf")),
-                 lambda: _core.integrate_rk4("gear8", d, x, 0.0, float("inf"), 1e-5)):
+    m = _core.Model("gear8", preset.core_dict())
+    for call in (lambda: m.integrate_dop853(x, 0.0, float("inf")),
+                 lambda: m.integrate_rk4(x, 0.0, float("inf"), 1e-5)):
         with pytest.raises(ParameterError, match="finite t_end"):
             call()
 
@@ -290,9 +290,9 @@ def test_natural_output_is_bounded_in_the_core(preset):
         geardyn.simulate(preset, revolutions=1, samples_per_mesh=None, max_output_bytes=20_000)
     x = geardyn.static_equilibrium(preset)
     with pytest.raises(OutputTooLarge, match="limit of 10 outputs"):
-        _core.integrate_dop853("gear8", preset.core_dict(), x, 0.0, 0.01, max_outputs=10)
+        _core.Model("gear8", preset.core_dict()).integrate_dop853(x, 0.0, 0.01, max_outputs=10)
     with pytest.raises(OutputTooLarge):
-        _core.integrate_rk4("gear8", preset.core_dict(), x, 0.0, 0.01, 1e-5, max_outputs=10)
+        _core.Model("gear8", preset.core_dict()).integrate_rk4(x, 0.0, 0.01, 1e-5, max_outputs=10)
 
 
 def test_cli_refuses_huge_outputs_in_one_line(tmp_path, monkeypatch, capsys):
@@ -322,7 +322,7 @@ calls = [
                                                       series_per_mesh=20)),
     ("steady_state_rk4_sampling", lambda: geardyn.steady_state(p, transient_revolutions=0, samples=100000,
                                                                method="rk4", series_per_mesh=1, coords=["x1"])),
-    ("lyapunov_rk4", lambda: _core.lyapunov_exponents(p.model, p.core_dict(), x0, 0.0, tm, 10**7, method="rk4")),
+    ("lyapunov_rk4", lambda: _core.Model(p.model, p.core_dict()).lyapunov_exponents(x0, 0.0, tm, 10**7, method="rk4")),
     ("analyze", lambda: main(["analyze", "--transient", "20000", "--out", "an"])),
 ]
 for name, call in calls:

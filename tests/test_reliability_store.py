@@ -459,9 +459,9 @@ def fail_points(monkeypatch, which):
 
     real = sw._core.sweep_points
 
-    def flaky(model, dicts, *a, **k):
-        raw = real(model, dicts, *a, **k)
-        for r, d in zip(raw, dicts):
+    def flaky(models, *a, **k):
+        raw = real(models, *a, **k)
+        for r, d in zip(raw, (m.params for m in models)):
             if any(abs(d["omega"] - w) < 1e-12 for w in which):
                 r["error"] = f"step size collapsed to 1.000e-13 s at t = {d['omega'] * 7:.9e} s (injected)"
         return raw

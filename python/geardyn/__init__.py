@@ -12,7 +12,8 @@ from __future__ import annotations
 
 from . import presets
 from ._core import __version__
-from .errors import GeardynError, IntegrationError, Interrupted, OutputTooLarge, ParameterError
+from .errors import (BlowUpError, ChatteringError, GeardynError, IntegrationError, Interrupted, OutputTooLarge,
+                     ParameterError, StepSizeError, TooManyStepsError)
 from .params import GearParams, SdofParams, load_params
 from .model import model_info
 from .simulate import simulate, static_equilibrium
@@ -65,6 +66,10 @@ __all__ = [
     "GeardynError",
     "ParameterError",
     "IntegrationError",
+    "BlowUpError",
+    "StepSizeError",
+    "TooManyStepsError",
+    "ChatteringError",
     "Interrupted",
     "OutputTooLarge",
     "GeardynWarning",

@@ -9,12 +9,12 @@ from typing import Any, Sequence
 
 import numpy as np
 
-from . import _core, drift
+from . import drift
 from . import _rules as R
 from .chaos01 import zero_one_test
 from .classify import Classification, classify
 from .errors import ParameterError
-from .model import check_params, model_info
+from .model import check_params, compiled, facts, model_info
 from .params import GearParams, SdofParams
 from .simulate import (
     DEFAULT_MAX_OUTPUT_BYTES,
@@ -28,7 +28,7 @@ from .simulate import (
     check_method,
     check_output_size,
 )
-from .spectrum import Spectrum, amplitude_spectrum, driven_frequency
+from .spectrum import Spectrum, amplitude_spectrum
 
 SECTIONS = ("excitation", "mesh")
 
@@ -69,8 +69,9 @@ def _channels(p, coords: Sequence[str]) -> tuple[list[int], list[str]]:
 
 
 def default_coord(p) -> str:
-    """The response the paper plots: y1 for the 8-DOF model, delta for the 2-DOF, x for the SDOF."""
-    return {"gear8": "y1", "torsional2": "delta", "sdof": "x"}[p.model]
+    """The response the paper plots (the model's default coordinate): y1 for the
+    8-DOF model, delta for the 2-DOF, x for the SDOF."""
+    return facts(p).default_coordinate
 
 
 def velocity_of(p, coord: str) -> str:
@@ -116,12 +117,10 @@ class SteadyState:
 
     def spectrum(self, coord: str, window: str | None = None) -> Spectrum:
         dt = self.t_series[1] - self.t_series[0]
-        f_r = getattr(self.params, "f_r", None) if self.params.model != "sdof" else None
-        f_m = self.params.f_m if self.params.model != "sdof" else self.params.omega / (2 * np.pi)
-        units = "1/time unit" if self.params.model == "sdof" else "Hz"
-        f_r2 = driven_frequency(self.params) if self.params.model != "sdof" else None
-        return drift.tagged_spectrum(amplitude_spectrum(self[coord], dt, window=window, f_r=f_r, f_m=f_m, units=units,
-                                                        f_r2=f_r2), self)
+        f = facts(self.params)
+        return drift.tagged_spectrum(amplitude_spectrum(self[coord], dt, window=window, f_r=f.rotation_frequency,
+                                                        f_m=f.mesh_frequency, units=f.frequency_unit,
+                                                        f_r2=f.driven_frequency), self)
 
 
 def steady_state(
@@ -175,8 +174,8 @@ def steady_state(
     t_tr = transient_revolutions * info["revolution_period"]
     _min_steps_check(p, t_tr + samples * period, info["mesh_period"], CORE_MAX_STEPS)
     x = _start_state(p, x0, info["dim"])
-    d = _core.steady_state(
-        p.model, p.core_dict(), x, float(t0), t_tr, period, samples,
+    d = compiled(p).steady_state(
+        x, float(t0), t_tr, period, samples,
         per_period, idx, method=method, steps_per_mesh=steps_per_mesh, rtol=rtol,
     )
     t_s = d["t_start"]
@@ -269,11 +268,10 @@ def lyapunov(
     _min_steps_check(p, t_tr - t0 + periods * period, info["mesh_period"], CORE_MAX_STEPS)
     x = _start_state(p, x0, info["dim"])
     if t_tr > t0:
-        _, xt, _ = _core.integrate_dop853(p.model, p.core_dict(), x, float(t0), t_tr, rtol=rtol, t_eval=np.array([t_tr]),
-                                          max_outputs=4)
+        _, xt, _ = compiled(p).integrate_dop853(x, float(t0), t_tr, rtol=rtol, t_eval=np.array([t_tr]), max_outputs=4)
         x = np.ascontiguousarray(xt[-1])
-    d = _core.lyapunov_exponents(
-        p.model, p.core_dict(), x, t_tr, period, periods, kind=kind, n_exponents=n_exponents, saltation=saltation,
+    d = compiled(p).lyapunov_exponents(
+        x, t_tr, period, periods, kind=kind, n_exponents=n_exponents, saltation=saltation,
         d0=d0, rtol=rtol,
     )
     return LyapunovEstimate(kind, d["exponents"], float(d["stderr"]), period, d["running"], saltation)

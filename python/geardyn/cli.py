@@ -21,6 +21,7 @@ from .atomic import check_files_in, check_output, write_netcdf
 from .drift import one_line_warnings
 from .errors import GeardynError, IntegrationError, Interrupted, ParameterError
 from .export import ANALYSIS_FILES, check_csv, save_analysis, sweep_summary_csv, trajectory_csv
+from .model import facts
 from .params import load_params, parse_assignment
 from .plot.sweep import plot_sweep
 from .plot.trajectory import save_trajectory_figures
@@ -146,7 +147,8 @@ def cmd_simulate(args: argparse.Namespace) -> int:
         max_output_bytes=budget,
         **kw,
     )
-    t_unit = " s" if p.model != "sdof" else " (dimensionless time)"
+    f = facts(p)
+    t_unit = " (dimensionless time)" if f.dimensionless else f" {f.time_unit}"
     print(f"simulated {len(traj)} outputs of model '{p.model}' to t = {traj.t[-1]:.6g}{t_unit}; {traj.stats['steps']} steps")
     if args.out:
         out = write_netcdf(traj.to_xarray(), args.out)

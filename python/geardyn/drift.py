@@ -27,13 +27,15 @@ from typing import Any
 import numpy as np
 
 from .errors import ParameterError
-from .model import model_info
+from .model import facts, model_info
 
 #: Relative deviation of the mean speed from the nominal speed that warns.
 TOLERANCE = 1e-3
 
-#: The angle of the driving gear (relative to its nominal rotation) per model.
-_ANGLE = {"gear8": "th1", "torsional2": "th_a"}
+
+def _angle(p: Any) -> str | None:
+    """The angle of the driving gear (relative to its nominal rotation); None for a model without one."""
+    return facts(p).drive_angle
 
 
 class GeardynWarning(UserWarning):
@@ -64,7 +66,7 @@ def mean_speed_ratio(p: Any, t: np.ndarray, states: np.ndarray, names: tuple[str
     the periodic rigid-body motion is a sum of those harmonics, so `b` is its
     drift alone. NaN for the SDOF model and for a record too short to check
     (under one revolution of the slower gear, or fewer than 16 samples)."""
-    name = _ANGLE.get(p.model)
+    name = _angle(p)
     if name is None or name not in names or len(t) < 2:
         return math.nan
     th = states[:, list(names).index(name)]
@@ -109,7 +111,7 @@ def off_operating_point(p: Any) -> str | None:
     while the excitations that follow the rotation keep `speed_rpm`. Checked
     before any integration; the advice (`balancing_load_torque`) converges in one
     step because the laws' torques are defined at `speed_rpm`."""
-    if _ANGLE.get(p.model) is None or getattr(p, "drive", "torque") == "speed":
+    if _angle(p) is None or getattr(p, "drive", "torque") == "speed":
         return None
     if getattr(p, "drive", "torque") == "torque" and getattr(p, "load", "torque") == "torque":
         return None  # no speed of its own: balanced torques are required by the model
@@ -198,7 +200,7 @@ def point_mean_speed_rpm(p: Any, final_state: np.ndarray, final_time: float, sta
     """Mean speed (r/min) of the driving gear of one sweep point `p` from its
     start (th = 0 at t = 0, the default start) to its final state at
     `final_time`. NaN for the SDOF model and for a point without a final state."""
-    name = _ANGLE.get(p.model)
+    name = _angle(p)
     if name is None or name not in list(state_names) or not (math.isfinite(final_time) and final_time > 0):
         return math.nan
     nominal = p.speed_rpm
@@ -211,7 +213,7 @@ def checked_sweep(p: Any, spec: Any, ds: Any) -> Any:
     """Hook of `sweep`: one warning for the whole sweep, with the worst point, when
     the mean speeds of its points (`ds.mean_speed_rpm`, from `point_mean_speed_rpm`)
     drift."""
-    if _ANGLE.get(p.model) is None or "mean_speed_rpm" not in ds:
+    if _angle(p) is None or "mean_speed_rpm" not in ds:
         return ds
     nominal = p.speed_rpm
     if "speed_rpm" in spec.params and "speed_rpm" in ds.coords:

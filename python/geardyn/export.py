@@ -19,6 +19,7 @@ from ._core import __version__
 from .analysis import Analysis, _jsonable
 from .atomic import check_files_in, make_folder, write_netcdf, write_text
 from .errors import GeardynError
+from .model import facts, facts_for
 from .plot.analysis import four_panel
 from .plot.style import MOTION_NAMES, base_unit, params_model
 
@@ -27,6 +28,12 @@ MARK = "# geardyn "
 
 def _unit(model: str, name: str) -> str:
     return base_unit(model, name) or "dimensionless"
+
+
+def _per_time(model: str) -> str:
+    """The unit of a rate (a Lyapunov exponent): 1/s, or per unit of a dimensionless time."""
+    f = facts_for(model)
+    return "1/time unit" if f.dimensionless else f"1/{f.time_unit}"
 
 
 def check_csv(path, overwrite: bool, option: str = "--csv") -> Path:
@@ -57,7 +64,8 @@ def trajectory_csv(traj, path, *, overwrite: bool = False) -> Path:
     path = check_csv(path, overwrite)
     model = traj.params.model
     names = list(traj.names)
-    t_unit = "s" if model != "sdof" else "dimensionless"
+    f = facts(traj.params)
+    t_unit = "dimensionless" if f.dimensionless else f.time_unit
     header = [f"t ({t_unit})"] + [f"{n} ({_unit(model, n)})" for n in names]
     cols = np.column_stack([traj.t] + [np.asarray(traj[n]) for n in names])
     rows = ([repr(float(v)) for v in r] for r in cols)
@@ -76,7 +84,7 @@ def sweep_summary_csv(ds, path, *, overwrite: bool = False) -> Path:
     dims = list(ds["motion"].dims)
     header = [f"{p} ({_unit(model, p)})" for p in params] + (["branch"] if "branch" in dims else [])
     header += ["done", "motion", "motion code", "period n", "K (dimensionless)",
-               f"lambda_max ({'1/s' if model != 'sdof' else '1/time unit'})", "contact losses", "back impacts"]
+               f"lambda_max ({_per_time(model)})", "contact losses", "back impacts"]
     for c in coords:
         u = _unit(model, c)
         header += [f"{c} min ({u})", f"{c} max ({u})", f"{c} rms ({u})"]

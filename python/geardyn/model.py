@@ -1,15 +1,67 @@
-"""Per-model facts from the Rust core: dimension, state and observable names, units,
-periods (`model_info`), memoized on the parameter set."""
+"""The compiled model of a parameter set and its facts, from the Rust core.
+
+`compiled(p)` is the core's model object (`geardyn._core.Model`), built once per
+(immutable) parameter set on first use and reused by every run on it.
+`facts(p)` says what the rest of geardyn needs to know about the model to label,
+sample and check its results: names and units of its states and observables,
+its time unit, reference frequencies and periods, the defaults of its figures.
+Each model provides them in its own Rust file, so no Python module branches on
+a model's name; `facts_for(name)` gives the parameter-independent facts (names,
+units, wording) where only a model's name is known (a stored sweep).
+"""
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Mapping
+from dataclasses import dataclass
 from typing import Any
 
 from . import _core
 from . import _rules as R
 from .errors import ParameterError
-from .params import GearParams, SdofParams
+from .params import GearParams, SdofParams, default_for
+
+#: The unit of a dimensionless quantity, and of a dimensionless time.
+DIMENSIONLESS = "1"
+
+
+@dataclass(frozen=True)
+class ModelFacts:
+    """Facts of one model (see the module documentation); frequencies in cycles
+    per time unit, periods in time units."""
+
+    name: str
+    display_name: str
+    states: tuple[tuple[str, str], ...]
+    observables: tuple[tuple[str, str], ...]
+    time_unit: str
+    rotation_frequency: float | None
+    driven_frequency: float | None
+    mesh_frequency: float
+    reference_frequency: float
+    mesh_period: float
+    default_coordinate: str
+    drive_angle: str | None
+    poincare_period: float
+    excitation_periods: tuple[float, ...]
+    revolution_period: float
+    revolution_word: str
+    max_spectrum_order: float
+
+    @property
+    def dimensionless(self) -> bool:
+        """True if the model's time (and every quantity) is dimensionless."""
+        return self.time_unit == DIMENSIONLESS
+
+    @property
+    def frequency_unit(self) -> str:
+        """"Hz", or "1/time unit" for a dimensionless time."""
+        return "1/time unit" if self.dimensionless else "Hz"
+
+    def unit(self, name: str) -> str | None:
+        """The SI unit of a state or observable ("1": dimensionless), None if the model has no such channel."""
+        return dict(self.states + self.observables).get(name)
 
 
 def check_params(p: Any) -> None:
@@ -23,7 +75,37 @@ def check_params(p: Any) -> None:
     )
 
 
+def compiled(p: GearParams | SdofParams) -> _core.Model:
+    """The core model of `p`, built on first use and kept with the parameter set."""
+    check_params(p)
+    return p._memo("model", lambda: _core.Model(p.model, p.core_dict()))
+
+
 def model_info(p: GearParams | SdofParams) -> dict:
     """Dimension, state/observable names and periods of the model of `p`."""
-    check_params(p)
-    return p._memo("model_info", lambda: _core.model_info(p.model, p.core_dict()))
+    return p._memo("model_info", lambda: compiled(p).info())
+
+
+def facts(p: GearParams | SdofParams) -> ModelFacts:
+    """The facts of the model of `p` (names, units, frequencies, periods, figure defaults)."""
+    return p._memo("facts", lambda: _facts(p.model, compiled(p).facts()))
+
+
+@functools.lru_cache(maxsize=None)
+def facts_for(model: str) -> ModelFacts:
+    """The facts of the model named `model` at its default parameters: its names,
+    units, time unit and wording (frequencies and periods are those of the default set)."""
+    return facts(default_for(model))
+
+
+def _facts(name: str, d: dict) -> ModelFacts:
+    return ModelFacts(
+        name=name,
+        states=tuple(tuple(q) for q in d.pop("states")),
+        observables=tuple(tuple(q) for q in d.pop("observables")),
+        excitation_periods=tuple(d.pop("excitation_periods")),
+        **d,
+    )
+
+
+__all__ = ["ModelFacts", "DIMENSIONLESS", "check_params", "compiled", "model_info", "facts", "facts_for"]

@@ -267,6 +267,11 @@ class GearParams(_ParamSet):
         """Common period of all excitations T = T1 z2 / gcd(z1, z2) (s)."""
         return self.revolution_period * self.z2 / math.gcd(self.z1, self.z2)
 
+    def operating_point_text(self) -> str:
+        """The operating point in words: speed and the excitation values."""
+        torque = f"T_r = {self.Tdr:g} N m" if self.Tdr == self.Tlr else f"T_dr = {self.Tdr:g} N m, T_lr = {self.Tlr:g} N m"
+        return f"{self.speed_rpm:g} r/min, e_r = {self.er * 1e6:.3g} um, {torque}"
+
 
 @dataclass(frozen=True)
 class SdofParams(_ParamSet):
@@ -304,6 +309,10 @@ class SdofParams(_ParamSet):
     @property
     def revolution_period(self) -> float:
         return self.excitation_period
+
+    def operating_point_text(self) -> str:
+        """The operating point in words: the excitation frequency."""
+        return f"omega = {self.omega:g}"
 
 
 ParamSet = GearParams | SdofParams

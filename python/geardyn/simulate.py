@@ -13,10 +13,10 @@ from typing import Any, Sequence
 
 import numpy as np
 
-from . import _core, drift
+from . import drift
 from . import _rules as R
 from .errors import OutputTooLarge, ParameterError
-from .model import check_params, model_info
+from .model import check_params, compiled, model_info
 from .params import GearParams, SdofParams
 from .trajectory import Trajectory
 
@@ -49,7 +49,7 @@ def static_equilibrium(p: GearParams | SdofParams) -> np.ndarray:
     motion (zero velocities for the seed's z1 = z2). See docs/model.md, section 4."""
     check_params(p)
     try:
-        return p._memo("x_eq", lambda: _core.static_equilibrium(p.model, p.core_dict())).copy()
+        return p._memo("x_eq", lambda: compiled(p).static_equilibrium()).copy()
     except ValueError as e:
         raise ParameterError(str(e)) from None
 
@@ -143,7 +143,7 @@ def simulate(
         )
     x = _start_state(p, x0, dim)
     per_output = 1 + dim + nobs + 1  # t, the state, the observables, the output time asked for
-    d = p.core_dict()
+    m = compiled(p)
     mesh_period = info["mesh_period"]
     if method == "rk4":
         dt = mesh_period / steps_per_mesh
@@ -157,9 +157,9 @@ def simulate(
         check_output_size(n_rec, per_output, budget, "raise save_every, fewer revolutions or a shorter window")
         max_out = int(n_rec) + 2
         if t_rec > t0:
-            _, xt, _ = _core.integrate_rk4(p.model, d, x, t0, t_rec, dt, 1 << 62, max_outputs=4)
+            _, xt, _ = m.integrate_rk4(x, t0, t_rec, dt, 1 << 62, max_outputs=4)
             x = np.ascontiguousarray(xt[-1])
-        t, xs, stats = _core.integrate_rk4(p.model, d, x, t_rec, float(t_end), dt, save_every, max_outputs=max_out)
+        t, xs, stats = m.integrate_rk4(x, t_rec, float(t_end), dt, save_every, max_outputs=max_out)
     else:
         rtol = RTOL.check("rtol", rtol)
         at = None
@@ -194,11 +194,11 @@ def simulate(
         if te is not None and te.size == 0:
             te = np.array([float(t_end)])  # an empty list would mean "every step end" to the core
         if t_rec > t0:
-            _, xt, _ = _core.integrate_dop853(p.model, d, x, t0, t_rec, rtol=rtol, atol=at,
+            _, xt, _ = m.integrate_dop853(x, t0, t_rec, rtol=rtol, atol=at,
                                               t_eval=np.array([t_rec]), max_steps=max_steps, max_outputs=4)
             x = np.ascontiguousarray(xt[-1])
         try:
-            t, xs, stats = _core.integrate_dop853(p.model, d, x, t_rec, float(t_end), rtol=rtol, atol=at, t_eval=te,
+            t, xs, stats = m.integrate_dop853(x, t_rec, float(t_end), rtol=rtol, atol=at, t_eval=te,
                                                   max_steps=max_steps, max_outputs=max_out)
         except OutputTooLarge:
             raise OutputTooLarge(

@@ -37,6 +37,7 @@ from typing import Any
 import numpy as np
 
 from .errors import ParameterError
+from .model import facts
 
 WINDOWS = ("rect", "hann")
 DETRENDS = ("mean", "linear", "none")
@@ -284,10 +285,11 @@ def spectrum(
     """Amplitude spectrum of the quantity `coord` of a `Trajectory` (`traj[coord]` over `traj.t`).
 
     The output times must be uniform. If the record spans an integer number of
-    excitation periods `traj.params.excitation_period` (to 1e-9 relative), its
+    excitation periods (the model's Poincare period, to 1e-9 relative), its
     last sample is the end point of that span and is dropped. f_r and f_m
-    default to `params.f_r` and `params.f_m` (gear models) or to
-    f_m = omega / (2 pi) (SDOF model, cycles per unit dimensionless time).
+    default to the model's reference frequencies (`geardyn.model.facts`): the
+    driving gear's rotation and the mesh (gear models, Hz), f_m = omega / (2 pi)
+    and no rotation for the SDOF model (cycles per unit dimensionless time).
     """
     t = np.asarray(traj.t, dtype=float)
     x = np.asarray(traj[coord], dtype=float)
@@ -300,30 +302,24 @@ def spectrum(
             "invalid argument 'traj': output times are not uniformly spaced "
             f"(steps from {steps.min()!r} to {steps.max()!r}); allowed a uniform time grid"
         )
-    params = traj.params
-    period = getattr(params, "excitation_period", None)
-    if period:
-        cycles = (t[-1] - t[0]) / period
-        if round(cycles) >= 1 and abs(cycles - round(cycles)) <= 1e-9 * cycles:
-            t, x = t[:-1], x[:-1]
+    mf = facts(traj.params)
+    period = mf.poincare_period
+    cycles = (t[-1] - t[0]) / period
+    if round(cycles) >= 1 and abs(cycles - round(cycles)) <= 1e-9 * cycles:
+        t, x = t[:-1], x[:-1]
     if f_r is None:
-        f_r = getattr(params, "f_r", None)
+        f_r = mf.rotation_frequency
     if f_m is None:
-        f_m = getattr(params, "f_m", None)
-        if f_m is None and getattr(params, "omega", None) is not None:
-            f_m = params.omega / (2.0 * math.pi)
-    units = "1/time unit" if getattr(params, "model", "") == "sdof" else "Hz"
-    return amplitude_spectrum(x, dt, window=window, detrend=detrend, f_r=f_r, f_m=f_m, units=units,
-                              f_r2=driven_frequency(params))
+        f_m = mf.mesh_frequency
+    return amplitude_spectrum(x, dt, window=window, detrend=detrend, f_r=f_r, f_m=f_m, units=mf.frequency_unit,
+                              f_r2=mf.driven_frequency)
 
 
 def driven_frequency(params: Any) -> float | None:
     """Rotational frequency f_r2 = f_r z1 / z2 of the driven gear (Hz) when it differs
-    from the driver's (z1 != z2), else None (one f_r names both gears)."""
-    z1, z2, f_r = (getattr(params, k, None) for k in ("z1", "z2", "f_r"))
-    if z1 is None or z2 is None or f_r is None or z1 == z2:
-        return None
-    return float(f_r) * z1 / z2
+    from the driver's (z1 != z2), else None (one f_r names both gears; a model
+    without rotation). From the model's facts."""
+    return facts(params).driven_frequency
 
 
 def _is_real(v: Any) -> bool:

@@ -8,10 +8,10 @@ from typing import Any
 
 import numpy as np
 
-from . import _core
 from ._core import __version__
 from ._rules import closest
 from .errors import ParameterError
+from .model import DIMENSIONLESS, compiled, facts
 
 
 @dataclass(frozen=True, eq=False)
@@ -40,7 +40,7 @@ class Trajectory:
 
     @cached_property
     def _observables(self) -> np.ndarray:
-        return _core.observe(self.params.model, self.params.core_dict(), np.ascontiguousarray(self.t), np.ascontiguousarray(self.x))
+        return compiled(self.params).observe(np.ascontiguousarray(self.t), np.ascontiguousarray(self.x))
 
     def __getitem__(self, name: str) -> np.ndarray:
         """A state component (`"y1"`, `"dth1"`) or an observable (`"delta"`, `"mesh_force"`)."""
@@ -85,10 +85,10 @@ class Trajectory:
         obs = self._observables
         data.update({n: ("time", obs[:, i]) for i, n in enumerate(self.observable_names)})
         ds = xr.Dataset(data, coords={"time": self.t})
-        ds["time"].attrs["units"] = "s" if self.params.model != "sdof" else "1"
-        units = _units(self.params.model)
-        for n, u in units.items():
-            if n in ds:
+        f = facts(self.params)
+        ds["time"].attrs["units"] = f.time_unit
+        for n, u in f.states + f.observables:
+            if n in ds and u != DIMENSIONLESS:
                 ds[n].attrs["units"] = u
         ds.attrs.update(
             {
@@ -101,16 +101,3 @@ class Trajectory:
         )
         return ds
 
-
-def _units(model: str) -> dict[str, str]:
-    if model == "sdof":
-        return {}
-    u = {"delta": "m", "delta_dot": "m/s", "mesh_force": "N", "stiffness": "N/m", "ste": "m",
-         "T_drive": "N m", "T_load": "N m"}
-    for n in ("x1", "y1", "x2", "y2"):
-        u[n] = "m"
-        u["d" + n] = "m/s"
-    for n in ("th_d", "th1", "th2", "th_l", "th_a", "th_b"):
-        u[n] = "rad"
-        u["d" + n] = "rad/s"
-    return u

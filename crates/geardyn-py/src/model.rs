@@ -121,6 +121,12 @@ impl PyModel {
         &self.name
     }
 
+    /// A copy of the parameter dict the model was built from.
+    #[getter]
+    fn params<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        self.params.bind(py).copy()
+    }
+
     /// Number of state components.
     #[getter]
     fn dim(&self) -> usize {

@@ -11,25 +11,14 @@ import matplotlib.pyplot as plt  # noqa: E402
 
 from ..analysis import Analysis, velocity_of  # noqa: E402
 from ..atomic import save_figure  # noqa: E402
+from ..model import facts  # noqa: E402
 from . import style as S  # noqa: E402
 from .trajectory import draw_phase  # noqa: E402
 
-MODEL_NAMES = {"gear8": "8-DOF model", "torsional2": "2-DOF torsional model", "sdof": "SDOF gear pair (dimensionless)"}
-
-
 def operating_point_text(p) -> str:
-    """The operating point in words: model, speed and the excitation values."""
-    parts = [MODEL_NAMES.get(p.model, p.model)]
-    if p.model == "sdof":
-        parts.append(f"omega = {p.omega:g}")
-        return ", ".join(parts)
-    parts.append(f"{p.speed_rpm:g} r/min")
-    parts.append(f"e_r = {p.er * 1e6:.3g} um")
-    if p.Tdr == p.Tlr:
-        parts.append(f"T_r = {p.Tdr:g} N m")
-    else:
-        parts.append(f"T_dr = {p.Tdr:g} N m, T_lr = {p.Tlr:g} N m")
-    return ", ".join(parts)
+    """The operating point in words: the model's name, then (from the parameter
+    set) the speed and the excitation values."""
+    return f"{facts(p).display_name}, {p.operating_point_text()}"
 
 
 def four_panel(an: Analysis, path: str | Path | None = None, *, revolutions_shown: float = 5.0, title: str | None = None,
@@ -47,12 +36,13 @@ def four_panel(an: Analysis, path: str | Path | None = None, *, revolutions_show
     kv, _ = S.scale(model, v)
     fig, axs = plt.subplots(2, 2, figsize=(11, 8))
     t = st.t_series
-    revolution_period = p.revolution_period if model != "sdof" else st.period
+    revolution_period = p.revolution_period  # of the driving gear; the excitation period without rotation
+    rev = facts(p).revolution_word
     show = t <= t[0] + revolutions_shown * revolution_period
     axs[0, 0].plot(t[show], kc * st[c][show], lw=0.7)
     axs[0, 0].set_xlabel(S.time_label(model))
     axs[0, 0].set_ylabel(S.label(model, c))
-    axs[0, 0].set_title(f"(a) time waveform ({revolutions_shown:g} {'revolutions' if model != 'sdof' else 'periods'})")
+    axs[0, 0].set_title(f"(a) time waveform ({revolutions_shown:g} {rev})")
     sp = an.spectrum
     fmax = min(sp.frequency[-1], 3.2 * (sp.f_m or sp.frequency[-1]))
     sel = (sp.frequency <= fmax) & (sp.frequency > 0)
@@ -78,7 +68,7 @@ def four_panel(an: Analysis, path: str | Path | None = None, *, revolutions_show
         axs[1, 0].set_ylabel(S.label(model, v))
     axs[1, 0].set_xlabel(S.label(model, c))
     shown_rev = min(phase_revolutions, (t[-1] - t[0]) / revolution_period)
-    axs[1, 0].set_title(f"(c) phase portrait ({shown_rev:.3g} {'revolutions' if model != 'sdof' else 'periods'}, "
+    axs[1, 0].set_title(f"(c) phase portrait ({shown_rev:.3g} {rev}, "
                         "colour: time)")
     n_pts = 0
     if c in st.state_names and v in st.state_names:

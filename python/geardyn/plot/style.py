@@ -13,8 +13,9 @@ import matplotlib
 matplotlib.use("Agg")
 from matplotlib.ticker import ScalarFormatter  # noqa: E402
 
-from ..params import GearParams  # noqa: E402
-from ..trajectory import _units  # noqa: E402
+from ..model import DIMENSIONLESS as NO_UNIT  # noqa: E402
+from ..model import facts_for  # noqa: E402
+from ..params import params_class  # noqa: E402
 
 #: Motion codes of sweep stores (see docs/analysis.md) and their names.
 MOTION_NAMES = {0: "periodic", 1: "quasi-periodic", 2: "chaotic", -1: "failed"}
@@ -35,15 +36,17 @@ _SYMBOL = {"er": "e_r", "T_r": "T_r", "speed_rpm": "speed", "th_d": "theta_d", "
 
 def base_unit(model: str, name: str) -> str:
     """The SI unit of a channel or parameter `name` of `model` ("" if dimensionless)."""
-    if model == "sdof":
+    f = facts_for(model)
+    if f.dimensionless:
         return ""
     if name == "T_r":
         return "N m"
-    u = _units(model)
-    if name in u:
-        return u[name]
-    if name in GearParams.field_names():
-        return GearParams.field_info(name)["unit"]
+    u = f.unit(name)
+    if u is not None:
+        return "" if u == NO_UNIT else u
+    cls = params_class(model)
+    if name in cls.field_names():
+        return cls.field_info(name)["unit"]
     return ""
 
 
@@ -64,11 +67,15 @@ def label(model: str, name: str, what: str = "") -> str:
 
 
 def time_label(model: str) -> str:
-    return "t (s)" if model != "sdof" else f"tau ({DIMENSIONLESS})"
+    """The time axis label: t in its unit, or the dimensionless time tau."""
+    f = facts_for(model)
+    return f"t ({f.time_unit})" if not f.dimensionless else f"tau ({DIMENSIONLESS})"
 
 
 def frequency_label(model: str) -> str:
-    return "frequency (Hz)" if model != "sdof" else f"frequency (cycles per unit tau, {DIMENSIONLESS})"
+    """The frequency axis label: in Hz, or in cycles per unit of a dimensionless time tau."""
+    f = facts_for(model)
+    return f"frequency ({f.frequency_unit})" if not f.dimensionless else f"frequency (cycles per unit tau, {DIMENSIONLESS})"
 
 
 def plain_ticks(ax, *axes: str) -> None:

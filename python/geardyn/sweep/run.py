@@ -20,7 +20,7 @@ from .. import _core, drift
 from ..chaos01 import zero_one_test
 from ..classify import classify
 from ..errors import Interrupted, ParameterError
-from ..model import model_info
+from ..model import compiled, facts, model_info
 from ..params import GearParams, SdofParams
 from ..progress import Progress
 from ..spectrum import amplitude_spectrum
@@ -42,7 +42,7 @@ def run_chunk(p, spec: SweepSpec, points: Sequence[tuple[float, ...]], threads: 
     meshes = max(int(round(period0 / info["mesh_period"])), 1)
     per_period = spec.series_per_mesh * meshes
     raw = _core.sweep_points(
-        models[0].model, [m.core_dict() for m in models], spec.transient_revolutions, spec.samples, per_period, chan,
+        [compiled(m) for m in models], spec.transient_revolutions, spec.samples, per_period, chan,
         method=spec.method, steps_per_mesh=spec.steps_per_mesh, rtol=spec.rtol, mesh_section=spec.section == "mesh",
         lyapunov_periods=spec.lyapunov_periods if spec.lyapunov else 0, threads=threads, follow=spec.follow,
         x0=x0, t0=t0, transient_rtol=spec.transient_rtol,
@@ -72,7 +72,7 @@ def _reduce(p, spec: SweepSpec, r: dict, chan: list[int], dim: int, per_period: 
             cols.append(states[:, c])
         else:
             if obs is None:
-                obs = _core.observe(p.model, p.core_dict(), np.ascontiguousarray(t_sec), np.ascontiguousarray(states))
+                obs = compiled(p).observe(np.ascontiguousarray(t_sec), np.ascontiguousarray(states))
             cols.append(obs[:, c - dim])
     pts = np.column_stack(cols)
     series = r["series"]
@@ -85,7 +85,8 @@ def _reduce(p, spec: SweepSpec, r: dict, chan: list[int], dim: int, per_period: 
     st = r["stats"]
     lam = float(r["lyapunov"])
     lam_se = float(r["lyapunov_stderr"])
-    stride = max(per_period // max(int(round(r["period"] * p.f_m)) if p.model != "sdof" else 1, 1), 1)
+    # one sample per mesh period for the 0-1 test
+    stride = max(per_period // max(int(round(r["period"] * facts(p).mesh_frequency)), 1), 1)
     sig = series[::stride, 0]
     K = zero_one_test(sig, n_c=25).K if len(sig) >= 100 and np.ptp(sig) > 0 else np.nan
     cl = classify(pts, period=r["period"], scale=np.ptp(series, axis=0) if len(series) else None,

@@ -18,7 +18,7 @@ import numpy as np
 from .._rules import closest
 from ..analysis import PERIODS, SAMPLES, SERIES_PER_MESH, _channels
 from ..errors import ParameterError
-from ..model import model_info
+from ..model import facts, model_info
 from ..simulate import RTOL, STEPS_PER_MESH, TRANSIENT, check_method
 
 #: Parameter aliases: "T_r" is the paper's load fluctuation, Tdr = Tlr = T_r.
@@ -95,8 +95,9 @@ def apply_point(p, params: Sequence[str], pt: Sequence[float]):
 
 
 def reference_frequency(p) -> float:
-    """The frequency the spectrum orders count in: f_r (Hz), or Omega/2pi for the SDOF model."""
-    return p.f_r if p.model != "sdof" else p.omega / (2 * math.pi)
+    """The frequency the spectrum orders count in (the model's reference frequency):
+    f_r (Hz), or Omega/2pi for the SDOF model."""
+    return facts(p).reference_frequency
 
 
 def n_orders(spec: SweepSpec, p) -> int:
@@ -154,7 +155,7 @@ def make_spec(p, param, values, *, transient_revolutions: float = 200.0, samples
     _check(p, params, vals)
     _channels(p, coords)
     if max_order is None:
-        max_order = 3.0 * p.z1 if p.model != "sdof" else 4.0
+        max_order = facts(p).max_spectrum_order  # 3 z1 orders of f_r for the gear models
     return SweepSpec(params, vals, float(transient_revolutions), samples, tuple(coords), bool(spectrum), bool(lyapunov),
                      int(lyapunov_periods), bool(follow), method, float(rtol), int(steps_per_mesh), int(series_per_mesh),
                      section, float(max_order), None if transient_rtol is None else float(transient_rtol))

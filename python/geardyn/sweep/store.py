@@ -30,7 +30,7 @@ from .._core import __version__
 from .._rules import show
 from ..atomic import check_output, is_sweep_store, refuse_cwd, remove, store_progress, temporary_name
 from ..errors import ParameterError
-from ..model import model_info
+from ..model import facts_for, model_info
 from ..params import default_for, params_class
 from ..store_lock import StoreLock, _alive
 from ..verify import DATA_VARS, StoreDamaged, read_store
@@ -376,7 +376,7 @@ def tidy(ds):
     if "order" in ds.dims and np.allclose(ds["f_ref"].values, ds["f_ref"].values.flat[0]):
         f = float(ds["f_ref"].values.flat[0])
         ds = ds.assign_coords(frequency=("order", ds["order"].values * f)).swap_dims(order="frequency")
-        ds["frequency"].attrs["units"] = "Hz" if ds.attrs.get("model") != "sdof" else "1/time unit"
+        ds["frequency"].attrs["units"] = facts_for(ds.attrs.get("model", "gear8")).frequency_unit
     return ds
 
 

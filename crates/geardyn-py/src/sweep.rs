@@ -1,0 +1,75 @@
+//! Binding of sweeps: many compiled models run to steady state in the core.
+
+use crate::convert;
+use crate::model::{check_dim, point_dict, PyModel};
+use crate::to_py_err;
+use geardyn_core::analysis::sweep::{self, SweepSpec};
+use geardyn_core::Model;
+use numpy::PyReadonlyArray1;
+use pyo3::prelude::*;
+use pyo3::types::PyList;
+
+/// A sweep over compiled models (`Model`, one per point, all of one kind): each
+/// point run to steady state (in parallel on `threads`, or in sequence from the
+/// previous point's final state with `follow`). Returns a list of point dicts.
+#[pyfunction]
+#[pyo3(signature = (models, transient_revolutions, samples, series_per_period, channels, method="dop853", steps_per_mesh=200, rtol=1e-9, mesh_section=false, lyapunov_periods=0, threads=0, follow=false, x0=None, t0=0.0, transient_rtol=None))]
+#[allow(clippy::too_many_arguments)]
+pub fn sweep_points<'py>(
+    py: Python<'py>,
+    models: &Bound<'py, PyList>,
+    transient_revolutions: f64,
+    samples: usize,
+    series_per_period: usize,
+    channels: Vec<usize>,
+    method: &str,
+    steps_per_mesh: u32,
+    rtol: f64,
+    mesh_section: bool,
+    lyapunov_periods: usize,
+    threads: usize,
+    follow: bool,
+    x0: Option<PyReadonlyArray1<'py, f64>>,
+    t0: f64,
+    transient_rtol: Option<f64>,
+) -> PyResult<Bound<'py, PyList>> {
+    let mut list = Vec::with_capacity(models.len());
+    for item in models.iter() {
+        let m = item.cast_into::<PyModel>().map_err(|_| crate::parameter_error("models must hold geardyn._core.Model objects".to_string()))?;
+        list.push(m.get().model.clone());
+    }
+    let models = list;
+    let spec = SweepSpec {
+        transient_revolutions,
+        samples,
+        mesh_section,
+        series_per_period,
+        channels,
+        method: convert::method(method, steps_per_mesh, None, rtol, None)?,
+        lyapunov_periods,
+        transient_rtol,
+    };
+    let x0v = match x0 {
+        Some(a) => Some(a.as_slice()?.to_vec()),
+        None => None,
+    };
+    if let (Some(x), Some(m)) = (&x0v, models.first()) {
+        check_dim(m, x.len())?;
+    }
+    let results = py
+        .detach(|| {
+            if follow {
+                Ok(sweep::run_follow(&models, t0, x0v.as_deref(), &spec))
+            } else {
+                sweep::run_parallel(&models, x0v.as_deref(), &spec, threads)
+            }
+        })
+        .map_err(to_py_err)?;
+    let dim = models.first().map(|m| m.dim()).unwrap_or(0);
+    let nch = spec.channels.len();
+    let out = PyList::empty(py);
+    for r in results {
+        out.append(point_dict(py, r, dim, nch)?)?;
+    }
+    Ok(out)
+}
