@@ -107,8 +107,8 @@ def test_bad_input_to_the_model_object_names_the_problem():
 
 def test_every_public_method_has_a_docstring():
     public = [n for n in dir(_core.Model) if not n.startswith("_")]
-    assert {"facts", "info", "integrate_dop853", "integrate_rk4", "steady_state", "lyapunov_exponents",
-            "observe", "rhs", "static_equilibrium"} <= set(public)
+    assert {"facts", "info", "integrate_dop853", "integrate_rk4", "record_after_transient", "steady_state",
+            "lyapunov_exponents", "observe", "rhs", "static_equilibrium"} <= set(public)
     for n in public:
         assert (getattr(_core.Model, n).__doc__ or "").strip(), n
 
@@ -134,3 +134,29 @@ def test_no_module_branches_on_a_model_name():
             hits = [c.value for c in consts if isinstance(c, ast.Constant) and c.value in names]
             found += [f"{path.relative_to(root)}:{node.lineno} {h}" for h in hits]
     assert not found, found
+
+
+@pytest.mark.parametrize("name", sorted(PRESETS))
+def test_one_call_transient_and_recording_equals_the_two_calls(name):
+    """record_after_transient (what simulate() calls) gives the bits of a transient
+    run followed by a fresh recorded run from its final state."""
+    p = PRESETS[name]()
+    p = p.replace(er=4.8e-5) if name == "gear8" else p
+    m = _model(p)
+    x0 = m.static_equilibrium()
+    tm = m.info()["mesh_period"]
+    t_rec, t_end = 37.3 * tm, 60 * tm
+    te = t_rec + (tm / 50) * np.arange(1, 1100)
+    te = te[te < t_end - 1e-9 * tm / 50]
+    _, xt, _ = m.integrate_dop853(x0, 0.0, t_rec, t_eval=np.array([t_rec]), max_outputs=4)
+    two = m.integrate_dop853(np.ascontiguousarray(xt[-1]), t_rec, t_end, t_eval=te)
+    one = m.record_after_transient(x0, 0.0, t_rec, t_end, t_eval=te)
+    assert np.array_equal(two[0], one[0]) and np.array_equal(two[1], one[1]) and two[2] == one[2]
+    assert one[2]["events"] > 0  # contact events inside the recording (measured: 46 to 92)
+    dt = tm / 200
+    _, xt, _ = m.integrate_rk4(x0, 0.0, t_rec, dt, 1 << 62, max_outputs=4)
+    two = m.integrate_rk4(np.ascontiguousarray(xt[-1]), t_rec, t_end, dt, 7)
+    one = m.record_after_transient(x0, 0.0, t_rec, t_end, method="rk4", dt=dt, save_every=7)
+    assert np.array_equal(two[0], one[0]) and np.array_equal(two[1], one[1]) and two[2] == one[2]
+    with pytest.raises(geardyn.ParameterError, match="'dt'"):
+        m.record_after_transient(x0, 0.0, t_rec, t_end, method="rk4")

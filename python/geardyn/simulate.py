@@ -156,10 +156,9 @@ def simulate(
         n_rec = np.floor((t_end - t_rec) / dt) / save_every + 2
         check_output_size(n_rec, per_output, budget, "raise save_every, fewer revolutions or a shorter window")
         max_out = int(n_rec) + 2
-        if t_rec > t0:
-            _, xt, _ = m.integrate_rk4(x, t0, t_rec, dt, 1 << 62, max_outputs=4)
-            x = np.ascontiguousarray(xt[-1])
-        t, xs, stats = m.integrate_rk4(x, t_rec, float(t_end), dt, save_every, max_outputs=max_out)
+        # the transient (not recorded) and the recorded run in one core call
+        t, xs, stats = m.record_after_transient(x, t0, t_rec, float(t_end), method="rk4", dt=dt, save_every=save_every,
+                                                max_outputs=max_out)
     else:
         rtol = RTOL.check("rtol", rtol)
         at = None
@@ -193,13 +192,9 @@ def simulate(
             max_out = max(int(budget // (per_output * 8)), 2)
         if te is not None and te.size == 0:
             te = np.array([float(t_end)])  # an empty list would mean "every step end" to the core
-        if t_rec > t0:
-            _, xt, _ = m.integrate_dop853(x, t0, t_rec, rtol=rtol, atol=at,
-                                              t_eval=np.array([t_rec]), max_steps=max_steps, max_outputs=4)
-            x = np.ascontiguousarray(xt[-1])
-        try:
-            t, xs, stats = m.integrate_dop853(x, t_rec, float(t_end), rtol=rtol, atol=at, t_eval=te,
-                                                  max_steps=max_steps, max_outputs=max_out)
+        try:  # the transient (not recorded) and the recorded run in one core call
+            t, xs, stats = m.record_after_transient(x, t0, t_rec, float(t_end), rtol=rtol, atol=at, t_eval=te,
+                                                    max_steps=max_steps, max_outputs=max_out)
         except OutputTooLarge:
             raise OutputTooLarge(
                 f"the trajectory reached {max_out} outputs of {per_output} values, the output budget "

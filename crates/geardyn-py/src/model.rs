@@ -11,7 +11,7 @@ use geardyn_core::integrate::dop853::Dop853Options;
 use geardyn_core::integrate::rk4::Rk4Options;
 use geardyn_core::integrate::{Observer, Recorder, Stats, Tee};
 use geardyn_core::models::mesh::ContactCounter;
-use geardyn_core::solve::{propagate, Solver};
+use geardyn_core::solve::{record_after_transient, Solver};
 use geardyn_core::{GearError, Model, ModelFacts, Quantity};
 use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::prelude::*;
@@ -103,6 +103,98 @@ pub(crate) fn check_dim(m: &AnyModel, d: usize) -> PyResult<()> {
         return Err(parameter_error(format!("state has {d} components, the model has {}", m.dim())));
     }
     Ok(())
+}
+
+/// The settings of one recorded run (converted from the Python arguments).
+pub(crate) struct RunSpec {
+    /// The method with its settings (outputs, stops and limits of the recorded part).
+    method: Method,
+    /// Capacity reserved for the outputs, and their limit.
+    capacity: usize,
+    max_outputs: u64,
+}
+
+impl RunSpec {
+    fn rk4(dt: f64, save_every: u64, max_outputs: Option<u64>, t_rec: f64, t_end: f64) -> Self {
+        let nsteps = ((t_end - t_rec) / dt).ceil().max(0.0);
+        let capacity = (nsteps / save_every.max(1) as f64 + 2.0).min(1e7) as usize;
+        Self { method: Method::Rk4 { dt, save_every }, capacity, max_outputs: max_outputs.unwrap_or(u64::MAX) }
+    }
+
+    fn dop853(
+        rtol: f64,
+        atol: Option<PyReadonlyArray1<'_, f64>>,
+        t_eval: Option<PyReadonlyArray1<'_, f64>>,
+        max_steps: u64,
+        events: bool,
+        max_outputs: Option<u64>,
+    ) -> PyResult<Self> {
+        let t_eval = match t_eval {
+            Some(a) => {
+                let a = a.as_slice()?;
+                let mut v = Vec::new();
+                v.try_reserve_exact(a.len()).map_err(|_| to_py_err(GearError::OutOfMemory { bytes: 8 * a.len() as u64 }))?;
+                v.extend_from_slice(a);
+                v
+            }
+            None => Vec::new(),
+        };
+        let atol = match atol {
+            Some(a) => Some(a.as_slice()?.to_vec()),
+            None => None,
+        };
+        let capacity = if t_eval.is_empty() { 1024 } else { t_eval.len() + 2 };
+        Ok(Self { method: Method::Dop853 { rtol, atol, t_eval, max_steps, events }, capacity, max_outputs: max_outputs.unwrap_or(u64::MAX) })
+    }
+}
+
+/// The method of a recorded run, before it is resolved against the model.
+enum Method {
+    Rk4 { dt: f64, save_every: u64 },
+    Dop853 { rtol: f64, atol: Option<Vec<f64>>, t_eval: Vec<f64>, max_steps: u64, events: bool },
+}
+
+impl PyModel {
+    /// The solver of a recorded run on this model (the method converted in `convert::method`).
+    fn solver(&self, method: Method) -> PyResult<Solver> {
+        let m = &self.model;
+        Ok(match method {
+            Method::Rk4 { dt, save_every } => match convert::method("rk4", 0, Some(dt), 0.0, None)?.resolve(m).map_err(to_py_err)? {
+                Solver::Rk4(o) => Solver::Rk4(Rk4Options { save_every, ..o }),
+                other => other,
+            },
+            Method::Dop853 { rtol, atol, t_eval, max_steps, events } => {
+                match convert::method("dop853", 0, None, rtol, atol)?.resolve(m).map_err(to_py_err)? {
+                    Solver::Dop853(o) => Solver::Dop853(Dop853Options { t_eval, max_steps, events, ..o }),
+                    other => other,
+                }
+            }
+        })
+    }
+
+    /// A transient from (t0, x0) to t_rec, then the recorded run to t_end, with
+    /// the GIL released; Ctrl-C stops it. (t, x, stats) of the recorded part.
+    fn record<'py>(&self, py: Python<'py>, x0: PyReadonlyArray1<'py, f64>, t0: f64, t_rec: f64, t_end: f64, run: RunSpec) -> PyResult<Out<'py>> {
+        let m = &self.model;
+        let mut x = x0.as_slice()?.to_vec();
+        self.check_dim(x.len())?;
+        let dim = m.dim();
+        let watch = SignalWatch::new();
+        let solver = self.solver(run.method)?.with_interrupt(watch.interrupt.clone());
+        let (rec, stats, contacts) = py
+            .detach(|| {
+                let mut rec = Recorder::try_with_capacity(dim, run.capacity, run.max_outputs)?;
+                // RK4 locates no events: its counter stays at zero
+                let mut contacts = m.contact_counter();
+                let (_, s) = record_after_transient(m, t0, &mut x, t_rec, t_end, &solver, &mut Tee(&mut rec, &mut contacts))?;
+                match rec.is_full() {
+                    Some(limit) => Err(GearError::OutputLimit { limit }),
+                    None => Ok((rec, s, contacts)),
+                }
+            })
+            .map_err(|e| watch.error(e))?;
+        finish(py, rec, &stats, &contacts)
+    }
 }
 
 #[pymethods]
@@ -224,31 +316,8 @@ impl PyModel {
         save_every: u64,
         max_outputs: Option<u64>,
     ) -> PyResult<Out<'py>> {
-        let m = &self.model;
-        let mut x = x0.as_slice()?.to_vec();
-        self.check_dim(x.len())?;
-        let dim = m.dim();
-        let max_len = max_outputs.unwrap_or(u64::MAX);
-        let nsteps = ((t_end - t0) / dt).ceil().max(0.0);
-        let cap = (nsteps / save_every.max(1) as f64 + 2.0).min(1e7) as usize;
-        let watch = SignalWatch::new();
-        let solver = match convert::method("rk4", 0, Some(dt), 0.0, None)?.resolve(m).map_err(to_py_err)? {
-            Solver::Rk4(o) => Solver::Rk4(Rk4Options { save_every, ..o }),
-            other => other,
-        }
-        .with_interrupt(watch.interrupt.clone());
-        let (rec, stats) = py
-            .detach(|| {
-                let mut rec = Recorder::try_with_capacity(dim, cap, max_len)?;
-                let s = propagate(m, t0, &mut x, t_end, &solver, &mut rec)?;
-                match rec.is_full() {
-                    Some(limit) => Err(GearError::OutputLimit { limit }),
-                    None => Ok((rec, s)),
-                }
-            })
-            .map_err(|e| watch.error(e))?;
-        // RK4 locates no events: no contact event is counted
-        finish(py, rec, &stats, &m.contact_counter())
+        let run = RunSpec::rk4(dt, save_every, max_outputs, t0, t_end);
+        self.record(py, x0, t0, t0, t_end, run)
     }
 
     /// DOP853 with events from (t0, x0) to t_end; outputs at `t_eval` (dense
@@ -268,44 +337,45 @@ impl PyModel {
         events: bool,
         max_outputs: Option<u64>,
     ) -> PyResult<Out<'py>> {
-        let m = &self.model;
-        let mut x = x0.as_slice()?.to_vec();
-        self.check_dim(x.len())?;
-        let watch = SignalWatch::new();
-        let t_eval = match t_eval {
-            Some(a) => {
-                let a = a.as_slice()?;
-                let mut v = Vec::new();
-                v.try_reserve_exact(a.len()).map_err(|_| to_py_err(GearError::OutOfMemory { bytes: 8 * a.len() as u64 }))?;
-                v.extend_from_slice(a);
-                v
-            }
-            None => Vec::new(),
+        let run = RunSpec::dop853(rtol, atol, t_eval, max_steps, events, max_outputs)?;
+        self.record(py, x0, t0, t0, t_end, run)
+    }
+
+    /// A transient from (t0, x0) to t_rec (integrated, not recorded), then a
+    /// recorded run from a fresh start at t_rec to t_end, in one call: method
+    /// "dop853" (rtol, atol, outputs at `t_eval` or every step, `max_steps`,
+    /// `events`) or "rk4" (step `dt`, an output every `save_every` steps); at
+    /// most `max_outputs` outputs. The same results as the two calls
+    /// integrate_*(t0 -> t_rec) and integrate_*(t_rec -> t_end). Returns
+    /// (t, x, stats) of the recorded part.
+    #[pyo3(signature = (x0, t0, t_rec, t_end, method="dop853", dt=None, save_every=1, rtol=1e-9, atol=None, t_eval=None, max_steps=50_000_000, events=true, max_outputs=None))]
+    #[allow(clippy::too_many_arguments)]
+    pub(crate) fn record_after_transient<'py>(
+        &self,
+        py: Python<'py>,
+        x0: PyReadonlyArray1<'py, f64>,
+        t0: f64,
+        t_rec: f64,
+        t_end: f64,
+        method: &str,
+        dt: Option<f64>,
+        save_every: u64,
+        rtol: f64,
+        atol: Option<PyReadonlyArray1<'py, f64>>,
+        t_eval: Option<PyReadonlyArray1<'py, f64>>,
+        max_steps: u64,
+        events: bool,
+        max_outputs: Option<u64>,
+    ) -> PyResult<Out<'py>> {
+        let run = match method {
+            "rk4" => match dt {
+                Some(dt) => RunSpec::rk4(dt, save_every, max_outputs, t_rec, t_end),
+                None => return Err(parameter_error("invalid argument 'dt': RK4 needs a step dt".to_string())),
+            },
+            "dop853" => RunSpec::dop853(rtol, atol, t_eval, max_steps, events, max_outputs)?,
+            other => return Err(parameter_error(format!("invalid argument 'method' = '{other}': allowed 'dop853', 'rk4'"))),
         };
-        let atol = match atol {
-            Some(a) => Some(a.as_slice()?.to_vec()),
-            None => None,
-        };
-        let cap = if t_eval.is_empty() { 1024 } else { t_eval.len() + 2 };
-        let solver = match convert::method("dop853", 0, None, rtol, atol)?.resolve(m).map_err(to_py_err)? {
-            Solver::Dop853(o) => Solver::Dop853(Dop853Options { t_eval, max_steps, events, ..o }),
-            other => other,
-        }
-        .with_interrupt(watch.interrupt.clone());
-        let dim = m.dim();
-        let max_len = max_outputs.unwrap_or(u64::MAX);
-        let (rec, stats, contacts) = py
-            .detach(|| {
-                let mut rec = Recorder::try_with_capacity(dim, cap, max_len)?;
-                let mut contacts = m.contact_counter();
-                let s = propagate(m, t0, &mut x, t_end, &solver, &mut Tee(&mut rec, &mut contacts))?;
-                match rec.is_full() {
-                    Some(limit) => Err(GearError::OutputLimit { limit }),
-                    None => Ok((rec, s, contacts)),
-                }
-            })
-            .map_err(|e| watch.error(e))?;
-        finish(py, rec, &stats, &contacts)
+        self.record(py, x0, t0, t_rec, t_end, run)
     }
 
     /// Transient from (t0, x0), then `samples` Poincare points at the given
