@@ -35,10 +35,13 @@ def _unseen(p):
 
 def measure(repeats: int = 2000) -> list[tuple[str, float]]:
     p = geardyn.presets.zhou2015()
-    tm = geardyn.model_info(p)["mesh_period"]
+    info = geardyn.model_info(p)
+    tm, t_rev = info["mesh_period"], info["revolution_period"]
     # a span of 1/100 mesh period: one or two steps, so the call's fixed cost dominates
     rows = [
         ("simulate(), DOP853, T_m / 100, 8-DOF preset", _best_us(lambda: geardyn.simulate(p, t_end=tm / 100), repeats)),
+        ("simulate() after a transient, DOP853, T_m / 100 + T_m / 100, 8-DOF preset",
+         _best_us(lambda: geardyn.simulate(p, transient_revolutions=tm / 100 / t_rev, t_end=2 * tm / 100), repeats)),
         ("simulate(), RK4, 2 steps, 8-DOF preset",
          _best_us(lambda: geardyn.simulate(p, t_end=2 * tm / 200, method="rk4"), repeats)),
         ("model_info() of an unseen parameter set, 8-DOF preset", _best_us(lambda: geardyn.model_info(_unseen(p)), repeats)),
@@ -55,7 +58,7 @@ SUMMARY: list[str] = []
 def report() -> str:
     rows = measure()
     SUMMARY[:] = [f"Fixed cost of a very short simulate() (DOP853): {rows[0][1]:.1f} us; model_info() of a new "
-                  f"parameter set: {rows[2][1]:.1f} us."]
+                  f"parameter set: {rows[3][1]:.1f} us."]
     lines = ["| call | best of 2000 (us) |", "|---|---|"]
     lines += [f"| {name} | {us:.1f} |" for name, us in rows]
     return "\n".join(lines) + "\n"
