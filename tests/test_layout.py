@@ -17,7 +17,9 @@ ROOT = Path(geardyn.__file__).parent
 LAYERS = [
     ("foundations", {"geardyn._core", "geardyn.errors", "geardyn._rules", "geardyn.progress", "geardyn.atomic",
                      "geardyn.store_lock"}),
-    ("parameters", {"geardyn.params", "geardyn.presets", "geardyn.model"}),
+    ("parameters", {"geardyn.params", "geardyn.presets", "geardyn.model", "geardyn.system", "geardyn.system.fields",
+                    "geardyn.system.validate", "geardyn.system.paths", "geardyn.system.record", "geardyn.system.system",
+                    "geardyn.system.load", "geardyn.system.describe"}),
     ("simulation and analysis", {"geardyn.trajectory", "geardyn.spectrum", "geardyn.chaos01", "geardyn.classify",
                                  "geardyn.drift", "geardyn.simulate", "geardyn.analysis"}),
     ("sweep", {"geardyn.sweep", "geardyn.sweep.spec", "geardyn.sweep.store", "geardyn.sweep.dask", "geardyn.sweep.run",

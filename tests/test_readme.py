@@ -9,6 +9,7 @@ size by tests/test_reproduce.py); `make` and `git` lines are what CI runs."""
 
 import re
 import shlex
+import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -89,6 +90,7 @@ def test_cli_lines_run(tmp_path, capsys, monkeypatch):
     for k, lines in enumerate(blocks):  # each block is its own example, run in a fresh folder
         here = tmp_path / f"block{k}"
         here.mkdir()
+        shutil.copytree(README.parent / "examples", here / "examples")  # the README's paths are from the repository root
         monkeypatch.chdir(here)
         for line in lines:
             cmd, u = _shrink(line, SHRINK_SH)

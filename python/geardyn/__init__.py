@@ -16,6 +16,7 @@ from .errors import (BlowUpError, ChatteringError, GeardynError, IntegrationErro
                      ParameterError, StepSizeError, TooManyStepsError)
 from .params import GearParams, SdofParams, load_params
 from .model import model_info
+from .system import System, load_system
 from .simulate import simulate, static_equilibrium
 from .trajectory import Trajectory
 from .analysis import analyze, lyapunov, poincare, steady_state
@@ -41,6 +42,8 @@ __all__ = [
     "GearParams",
     "SdofParams",
     "load_params",
+    "System",
+    "load_system",
     "simulate",
     "static_equilibrium",
     "model_info",

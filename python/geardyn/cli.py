@@ -26,6 +26,7 @@ from .params import load_params, parse_assignment
 from .plot.sweep import plot_sweep
 from .plot.trajectory import save_trajectory_figures
 from .reproduce import reproduce
+from .system import describe_keys, load_system
 from .simulate import DEFAULT_MAX_OUTPUT_BYTES, SAMPLES_PER_MESH, SAVE_EVERY, STEPS_PER_MESH, simulate
 from .sweep.run import failure_reasons, sweep
 from .sweep.spec import ALIASES
@@ -38,12 +39,17 @@ def _param_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--params", metavar="FILE.toml", help="TOML parameter file (keys override the preset)")
     p.add_argument("--set", metavar="NAME=VALUE", action="append", default=[], help="set one parameter field (repeatable), e.g. --set er=4.8e-5")
     p.add_argument("--speed", metavar="RPM", type=float, help="input speed in r/min (short for --set speed_rpm=RPM)")
+    p.add_argument("--system", metavar="FILE.toml", help="a gear train described in TOML (docs/systems.md) instead of "
+                                                         "a preset; --set takes key paths such as mesh.0.er=1e-5")
 
 
 def build_params(args: argparse.Namespace):
     """The parameter set described by --preset, --params, --set and --speed.
 
-    A field set twice (two --set, or --set speed_rpm=... with --speed) is an error."""
+    A field set twice (two --set, or --set speed_rpm=... with --speed) is an error.
+    With --system FILE the gear train of FILE, changed by --set KEY.PATH=VALUE."""
+    if getattr(args, "system", None):
+        return _build_system(args)
     p = presets.get(args.preset)
     if args.params:
         p = load_params(args.params, base=p)
@@ -60,6 +66,40 @@ def build_params(args: argparse.Namespace):
             raise ParameterError("--speed and --set speed_rpm=... both set the speed: give one")
         changes["speed_rpm"] = args.speed
     return p.replace(**changes) if changes else p
+
+
+def _build_system(args: argparse.Namespace):
+    """The gear train of --system, with --set key paths and --speed applied."""
+    if args.params or args.preset != "zhou2015":
+        raise ParameterError("--system describes the whole train: give it without --preset and --params")
+    s = load_system(args.system)
+    changes: dict = {}
+    for text in args.set:
+        path, value = s.parse_assignment(text)
+        if path in changes:
+            raise ParameterError(f"--set {path} is given twice ({changes[path]!r} and {value!r}): give each key once")
+        changes[path] = value
+    if args.speed is not None:
+        if "speed.rpm" in changes:
+            raise ParameterError("--speed and --set speed.rpm=... both set the speed: give one")
+        changes["speed.rpm"] = args.speed
+    return s.replace(changes) if changes else s
+
+
+def cmd_system(args: argparse.Namespace) -> int:
+    if args.describe:
+        if args.check:
+            raise ParameterError("--describe and --check: give one")
+        print(describe_keys(), end="")
+        return 0
+    if not args.check:
+        raise ParameterError("geardyn system needs --describe (every key of the format) or --check FILE.toml")
+    s = load_system(args.check)
+    d = s.to_dict()
+    words = {"body": "bodies", "bearing": "bearings", "shaft": "shafts", "mesh": "meshes", "torque": "torques"}
+    counts = ", ".join(f"{len(d[k])} {k if len(d[k]) == 1 else w}" for k, w in words.items())
+    print(f"{args.check}: valid gear train ({counts}; speed of {d['speed']['body']} {d['speed']['rpm']:g} r/min)")
+    return 0
 
 
 def parse_bytes(text: str) -> float:
@@ -415,6 +455,13 @@ def make_parser() -> argparse.ArgumentParser:
     r.add_argument("--overwrite", action="store_true",
                    help="recompute data in OUT that was made with other settings (default: refuse)")
     r.set_defaults(func=cmd_reproduce)
+
+    sy = sub.add_parser("system", help="the gear-train description format: every key, or check a file",
+                        description="Print every key of the gear-train TOML format with its unit and meaning "
+                                    "(--describe), or check a description (--check FILE.toml).")
+    sy.add_argument("--describe", action="store_true", help="print every key with unit, default and meaning")
+    sy.add_argument("--check", metavar="FILE.toml", help="validate a gear-train file (exit 0 valid, 2 with the first error)")
+    sy.set_defaults(func=cmd_system)
 
     pp = sub.add_parser("params", help="print or write a parameter set as TOML",
                         description="Print a parameter set (preset plus changes) as TOML, or write it to a file.")

@@ -21,6 +21,7 @@ from . import _core
 from . import _rules as R
 from .errors import ParameterError
 from .params import GearParams, SdofParams, default_for
+from .system.system import System
 
 #: The unit of a dimensionless quantity, and of a dimensionless time.
 DIMENSIONLESS = "1"
@@ -65,13 +66,13 @@ class ModelFacts:
 
 
 def check_params(p: Any) -> None:
-    """A ParameterError unless `p` is a parameter set (GearParams / SdofParams)."""
-    if isinstance(p, (GearParams, SdofParams)):
+    """A ParameterError unless `p` is a parameter set (GearParams / SdofParams) or a gear train (System)."""
+    if isinstance(p, (GearParams, SdofParams, System)):
         return
     hint = " (a dict: GearParams.from_dict(d, base=geardyn.presets.zhou2015()))" if isinstance(p, Mapping) else ""
     raise ParameterError(
         f"invalid argument 'p' = {R.show(p)}: allowed a parameter set, e.g. geardyn.presets.zhou2015() "
-        f"or GearParams(...){hint}"
+        f"or GearParams(...), or a gear train geardyn.load_system(path){hint}"
     )
 
 

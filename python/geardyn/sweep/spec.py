@@ -55,7 +55,7 @@ def expand(p, name: str, value: float):
     fields = ALIASES.get(name, (name,))
     changes = {}
     for f in fields:
-        info = type(p).field_info(f)
+        info = p.field_info(f)
         changes[f] = int(round(value)) if info["rule"].kind == "int" else float(value)
     return p.replace(**changes)
 

@@ -1,0 +1,161 @@
+"""The keys of a gear-train description: one record per key (unit, rule, meaning,
+default), the one source of the validation messages, `geardyn system --describe`
+and the key tables of docs/systems.md.
+
+A description has the element lists `body`, `bearing`, `shaft`, `mesh`, `torque`
+(`[[body]]` ... in TOML), the operating point `speed` (a table) and the flag
+`gravity`. Units are SI; angles named `*_deg` are in degrees, phases in rad.
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass
+from typing import Any
+
+from .. import _rules as R
+from ..params import COEFFS, DAMPING, INERTIA, LENGTH, MASS, PHASE, STIFFNESS, TORQUE_AMP
+
+#: Marks a key without a default (it must be given).
+REQUIRED = object()
+
+#: Name of the fixed frame in a shaft's `body_b`.
+GROUND = "ground"
+
+_NAME_RE = re.compile(r"[A-Za-z_][A-Za-z0-9_]*\Z")
+
+
+@dataclass(frozen=True)
+class NameRule:
+    """A body name: letters, digits and `_`, not starting with a digit (so that a key path
+    such as `body.gear1.J` names it), at most 64 characters."""
+
+    kind: str = "name"
+    ground: bool = False
+
+    @property
+    def allowed(self) -> str:
+        s = "a body name (letters, digits, _; not starting with a digit)"
+        return s + f" or '{GROUND}'" if self.ground else s
+
+    def check(self, name: str, v: Any, unit: str | None = None, what: str = "key") -> str:
+        if isinstance(v, str) and len(v) <= 64 and _NAME_RE.match(v):
+            return v
+        raise R.ParameterError(f"invalid {what} '{name}' = {R.show(v)}: allowed {self.allowed}")
+
+
+@dataclass(frozen=True)
+class Key:
+    """One key of an element: unit ('' for dimensionless or text), rule, meaning, default."""
+
+    name: str
+    unit: str
+    rule: Any
+    doc: str
+    default: Any = REQUIRED
+
+    @property
+    def required(self) -> bool:
+        return self.default is REQUIRED
+
+    @property
+    def numeric(self) -> bool:
+        return self.rule.kind in ("real", "int", "seq")
+
+
+def _k(name: str, unit: str, rule: Any, doc: str, default: Any = REQUIRED) -> Key:
+    return Key(name, unit, rule, doc, default)
+
+
+BODY_NAME = NameRule()
+BODY_OR_GROUND = NameRule(ground=True)
+SIGNED_TORQUE = R.within(1e7)
+SPEED = R.interval(0.1, 1e5, False, False)
+BASE_RADIUS = R.interval(1e-4, 10.0, False, False)
+
+BODY = (
+    _k("name", "", BODY_NAME, "name of the body, used by the other elements and in key paths (body.NAME.J)"),
+    _k("kind", "", R.choice("gear", "rotor"), "gear (meshes with other gears) or rotor (a plain inertia: motor, load, disc)"),
+    _k("J", "kg m^2", INERTIA, "polar moment of inertia"),
+    _k("mass", "kg", R.Rule("real", lo=0.0, hi=1e6, lo_open=False, hi_open=False), "mass (> 0 with lateral = true)", 0.0),
+    _k("base_radius", "m", R.Rule("real", lo=0.0, hi=10.0, lo_open=False, hi_open=True), "base-circle radius (gears)", 0.0),
+    _k("teeth", "", R.integer(0, 1000), "number of teeth (gears: >= 1; 0 for rotors)", 0),
+    _k("lateral", "", R.Rule("bool"), "x, y displacements as DOFs besides the rotation (needs a bearing)", False),
+    _k("rho", "m", LENGTH, "mass eccentricity", 0.0),
+    _k("rho_phase", "rad", PHASE, "angle of the eccentricity at t = 0 (x-y plane)", 0.0),
+)
+
+BEARING = (
+    _k("body", "", BODY_NAME, "the supported body (lateral = true)"),
+    _k("kx", "N/m", STIFFNESS, "stiffness in x"),
+    _k("ky", "N/m", STIFFNESS, "stiffness in y"),
+    _k("cx", "N s/m", DAMPING, "damping in x", 0.0),
+    _k("cy", "N s/m", DAMPING, "damping in y", 0.0),
+)
+
+SHAFT = (
+    _k("body_a", "", BODY_NAME, "first body"),
+    _k("body_b", "", BODY_OR_GROUND, f"second body, or '{GROUND}' (the fixed frame)", GROUND),
+    _k("kt", "N m/rad", STIFFNESS, "torsional stiffness"),
+    _k("ct", "N m s/rad", DAMPING, "torsional damping", 0.0),
+)
+
+MESH = (
+    _k("gear_a", "", BODY_NAME, "driving-side gear (delta > 0 when it leads)"),
+    _k("gear_b", "", BODY_NAME, "driven-side gear"),
+    _k("km", "N/m", STIFFNESS, "mean mesh stiffness"),
+    _k("cm", "N s/m", DAMPING, "mesh damping", 0.0),
+    _k("b", "m", LENGTH, "half of the backlash: contact is lost while |delta| < b", 0.0),
+    _k("pressure_angle_deg", "deg", R.interval(0.0, 90.0), "pressure angle", 20.0),
+    _k("orientation_deg", "deg", R.within(360.0), "orientation of the mesh in the x-y plane (which side of "
+       "gear_a the line of action lies on)", 0.0),
+    _k("stiffness", "", R.choice("rectangular", "harmonic", "fourier", "constant"), "shape of the mesh stiffness k(t)",
+       "constant"),
+    _k("eps", "", R.interval(1.0, 2.0), "contact ratio (rectangular stiffness)", 1.557),
+    _k("kd_ks", "", R.interval(1.0, 10.0, False, False), "double- to single-tooth stiffness ratio (rectangular)", 1.5),
+    _k("k_amp", "", R.interval(-1.0, 1.0), "relative amplitude a of the harmonic stiffness km (1 + a cos(w_m t + phi_k))",
+       0.2),
+    _k("k_cos", "", COEFFS, "relative cosine coefficients of the Fourier stiffness", ()),
+    _k("k_sin", "", COEFFS, "relative sine coefficients of the Fourier stiffness", ()),
+    _k("phi_k", "rad", PHASE, "phase of the mesh stiffness (time shift phi_k / w_m)", 0.0),
+    _k("em", "m", R.within(1e-2), "mean static transmission error", 0.0),
+    _k("er", "m", LENGTH, "amplitude of the static transmission error fluctuation er sin(w_m t + phi_m)", 0.0),
+    _k("phi_m", "rad", PHASE, "phase of the static transmission error fluctuation", 0.0),
+    _k("damping", "", R.choice("contact", "always"), "mesh damping only in contact, or always on", "contact"),
+)
+
+TORQUE = (
+    _k("body", "", BODY_NAME, "the body the torque acts on"),
+    _k("mean", "N m", SIGNED_TORQUE, "mean torque, positive in the body's direction of rotation (a load is negative)",
+       0.0),
+    _k("amplitude", "N m", SIGNED_TORQUE, "amplitude A of the fluctuation A sin(order w_of t + phase)", 0.0),
+    _k("order", "", R.interval(0.0, 1e4, False, False), "frequency of the fluctuation as an order of the rotation of 'of'",
+       1.0),
+    _k("of", "", BODY_NAME, "the body whose rotation the order counts (default: the body itself)", None),
+    _k("phase", "rad", PHASE, "phase of the fluctuation", 0.0),
+)
+
+SPEED_KEYS = (
+    _k("body", "", BODY_NAME, "the body whose speed is given (every other speed follows from the tooth counts)"),
+    _k("rpm", "r/min", SPEED, "its mean speed"),
+)
+
+GRAVITY = _k("gravity", "", R.Rule("bool"), "gravity 9.81 m/s^2 along -y on the lateral bodies", True)
+
+#: Standard gravity used with `gravity = true` (m/s^2).
+G = 9.81
+
+#: The element lists, in the order of a description.
+LISTS: dict[str, tuple[Key, ...]] = {"body": BODY, "bearing": BEARING, "shaft": SHAFT, "mesh": MESH, "torque": TORQUE}
+
+#: Every section: the element lists, the `speed` table and the top-level `gravity`.
+SECTIONS = (*LISTS, "speed", "gravity")
+
+
+def keys_of(section: str) -> tuple[Key, ...]:
+    """The key records of a section (`body`, ..., `speed`)."""
+    return SPEED_KEYS if section == "speed" else LISTS[section]
+
+
+def key_named(section: str, name: str) -> Key | None:
+    return next((k for k in keys_of(section) if k.name == name), None)

@@ -1,0 +1,69 @@
+"""`load_system`: a gear train from a TOML file; errors name the file and, where
+the key is found, its line."""
+
+from __future__ import annotations
+
+import re
+import tomllib
+from pathlib import Path
+
+from .. import _rules as R
+from ..errors import ParameterError
+from ..params import MAX_TOML_BYTES
+from .system import System
+
+
+def _line_of(text: str, message: str) -> int | None:
+    """The line of the element and key a message names (`mesh[1].km`), if found."""
+    m = re.search(r"\b(\w+)\[(\d+)\]\.(\w+)", message)
+    if not m:
+        m2 = re.search(r"\b(speed)\.(\w+)", message)
+        if not m2:
+            return None
+        section, index, key = m2.group(1), None, m2.group(2)
+    else:
+        section, index, key = m.group(1), int(m.group(2)), m.group(3)
+    seen, inside = -1, False
+    for i, line in enumerate(text.splitlines(), 1):
+        s = line.strip()
+        if s.startswith("["):
+            name = s.strip("[] \t").split("#")[0].strip().strip("[]")
+            inside = name == section
+            if inside and s.startswith("[["):
+                seen += 1
+            if index is not None and seen != index:
+                inside = False
+        elif inside and re.match(rf"{re.escape(key)}\s*=", s):
+            return i
+    return None
+
+
+def read_toml(path: str | Path, what: str = "system file") -> tuple[dict, str]:
+    p = Path(path)
+    try:
+        size = p.stat().st_size
+        if size > MAX_TOML_BYTES:
+            raise ParameterError(f"{what} '{p}' is {size} bytes: allowed at most {MAX_TOML_BYTES} bytes (1 MiB)")
+        text = p.read_bytes().decode("utf-8")
+    except FileNotFoundError:
+        raise ParameterError(f"{what} '{p}' does not exist") from None
+    except UnicodeDecodeError as e:
+        raise ParameterError(f"{what} '{p}' is not UTF-8 text ({e.reason} at byte {e.start})") from None
+    except IsADirectoryError:
+        raise ParameterError(f"{what} '{p}' is a folder, not a file") from None
+    except OSError as e:
+        raise ParameterError(f"{what} '{p}' cannot be read: {e.strerror or e}") from None
+    try:
+        return tomllib.loads(text), text
+    except tomllib.TOMLDecodeError as e:
+        raise ParameterError(f"{what} '{p}' is not valid TOML: {R.clip(str(e), 200)}") from None
+
+
+def load_system(path: str | Path) -> System:
+    """The gear train described by the TOML file at `path` (docs/systems.md)."""
+    data, text = read_toml(path)
+    try:
+        return System.from_dict(data)
+    except ParameterError as e:
+        line = _line_of(text, str(e))
+        raise ParameterError(f"system file '{path}'" + (f", line {line}" if line else "") + f": {e}") from None

@@ -1,0 +1,38 @@
+"""The record handed to the Rust assembly (docs/systems.md, "The assembled record"):
+the canonical description with body names resolved to indices, all SI."""
+
+from __future__ import annotations
+
+from typing import Any
+
+from .fields import G, GROUND
+
+
+def body_index(d: dict[str, Any]) -> dict[str, int]:
+    """Body name -> index in the description's body list."""
+    return {b["name"]: i for i, b in enumerate(d["body"])}
+
+
+def assembled_record(d: dict[str, Any]) -> dict[str, Any]:
+    """The record of a canonical description `d` (see `validate.check_description`)."""
+    ix = body_index(d)
+    return {
+        "bodies": [
+            {"name": b["name"], "kind": b["kind"], "J": b["J"], "lateral": b["lateral"], "mass": b["mass"],
+             "base_radius": b["base_radius"], "teeth": b["teeth"], "rho": b["rho"], "rho_phase": b["rho_phase"]}
+            for b in d["body"]
+        ],
+        "bearings": [{"body": ix[e["body"]], "kx": e["kx"], "ky": e["ky"], "cx": e["cx"], "cy": e["cy"]}
+                     for e in d["bearing"]],
+        "shafts": [{"body_a": ix[e["body_a"]], "body_b": -1 if e["body_b"] == GROUND else ix[e["body_b"]],
+                    "kt": e["kt"], "ct": e["ct"]} for e in d["shaft"]],
+        "meshes": [
+            {"gear_a": ix[e["gear_a"]], "gear_b": ix[e["gear_b"]],
+             **{k: (list(v) if isinstance(v, tuple) else v) for k, v in e.items() if k not in ("gear_a", "gear_b")}}
+            for e in d["mesh"]
+        ],
+        "torques": [{"body": ix[e["body"]], "mean": e["mean"], "amplitude": e["amplitude"], "order": e["order"],
+                     "of": ix[e["of"]], "phase": e["phase"]} for e in d["torque"]],
+        "reference": {"body": ix[d["speed"]["body"]], "speed_rpm": d["speed"]["rpm"]},
+        "g": G if d["gravity"] else 0.0,
+    }

@@ -1,0 +1,185 @@
+"""`System`: a validated gear-train description that every API call takes wherever
+it takes a parameter set (`simulate`, `analyze`, `sweep`, `static_equilibrium`).
+
+Immutable; built from a mapping (`System.from_dict`, `System(body=[...], ...)`) or a
+TOML file (`load_system`); `replace({"mesh.0.er": 1e-5})` gives a changed copy. The
+core model is "train", built from `core_dict()` (the assembled record, made once).
+"""
+
+from __future__ import annotations
+
+import copy
+from pathlib import Path
+from typing import Any, Mapping
+
+import tomli_w
+
+from .. import _core
+from .. import _rules as R
+from ..atomic import check_output, write_text
+from ..errors import ParameterError
+from . import paths
+from .describe import describe_system
+from .fields import LISTS, Key
+from .record import assembled_record
+from .validate import check_description
+
+#: First line of a gear-train file written by geardyn.
+HEADER = "# geardyn gear train; SI units (docs/systems.md)\n"
+
+
+def _plain(v: Any) -> Any:
+    if isinstance(v, tuple):
+        return list(v)
+    if isinstance(v, dict):
+        return {k: _plain(x) for k, x in v.items()}
+    if isinstance(v, list):
+        return [_plain(x) for x in v]
+    return v
+
+
+class System:
+    """A gear train: bodies, bearings, shafts, meshes, torques, the reference speed, gravity.
+
+    Parameters are the sections of docs/systems.md: `body`, `bearing`, `shaft`, `mesh`,
+    `torque` (lists of mappings), `speed` (a mapping with `body` and `rpm`) and `gravity`
+    (bool). Every key is checked; a bad one raises one `ParameterError` naming its path."""
+
+    #: The core model that assembles a system.
+    model = "train"
+
+    def __init__(self, *, body: Any = (), bearing: Any = (), shaft: Any = (), mesh: Any = (), torque: Any = (),
+                 speed: Any = None, gravity: Any = True) -> None:
+        desc = dict(body=body, bearing=bearing, shaft=shaft, mesh=mesh, torque=torque, speed=speed, gravity=gravity)
+        self.__dict__["_d"] = check_description(desc)
+
+    def __setattr__(self, name: str, value: Any) -> None:
+        raise AttributeError("a System is immutable: use replace({...})")
+
+    # -- construction -----------------------------------------------------------
+    @classmethod
+    def from_dict(cls, data: Mapping[str, Any]) -> "System":
+        """A system from a mapping of sections (the structure of the TOML file)."""
+        if not isinstance(data, Mapping):
+            check_description(data)  # raises the message for a non-mapping
+        unknown = [k for k in data if k not in (*LISTS, "speed", "gravity")]
+        if unknown:
+            check_description(data)  # names the unknown section with a hint
+        return cls(**data)
+
+    def to_dict(self) -> dict[str, Any]:
+        """The canonical description (every key, defaults filled; a new dict each call)."""
+        return _plain(copy.deepcopy(self._d))
+
+    def replace(self, changes: Mapping[str, Any] | None = None, /, **kw: Any) -> "System":
+        """A new system with the values at key paths changed, e.g.
+        `replace({"mesh.0.er": 1e-5, "body.gear1.J": 2.0})` or `replace(gravity=False)`."""
+        d = self.to_dict()
+        for path, value in {**(changes or {}), **kw}.items():
+            paths.set_value(d, path, value)
+        return System.from_dict(d)
+
+    # -- key records ------------------------------------------------------------
+    def field_info(self, path: str) -> Mapping[str, Any]:
+        """Unit, rule and meaning of the key at `path` (`mesh.0.er`)."""
+        key: Key = paths.resolve(self._d, path)[2]
+        return {"unit": key.unit, "rule": key.rule, "doc": key.doc}
+
+    def value(self, path: str) -> Any:
+        """The value at a key path."""
+        return paths.get_value(self._d, path)
+
+    def parse_assignment(self, text: str) -> tuple[str, Any]:
+        """A `PATH=VALUE` text (CLI `--set mesh.0.er=1e-5`) as a checked (path, value) pair."""
+        if not isinstance(text, str) or "=" not in text:
+            raise ParameterError(f"--set expects KEY.PATH=VALUE (e.g. mesh.0.er=1e-5), got {R.show(text)}")
+        path, raw = (s.strip() for s in text.split("=", 1))
+        key = paths.resolve(self._d, path)[2]
+        return path, paths.parse_value(key, path, raw)
+
+    # -- the core model ---------------------------------------------------------
+    def core_dict(self) -> dict[str, Any]:
+        """The assembled record handed to the Rust core (built once; read-only)."""
+        return self._memo("core_dict", lambda: assembled_record(self._d))
+
+    def _memo(self, name: str, make):
+        key = "_memo_" + name
+        v = self.__dict__.get(key)
+        if v is None:
+            v = make()
+            self.__dict__[key] = v
+        return v
+
+    @property
+    def speed_rpm(self) -> float:
+        """The reference speed (r/min) of the body named in `speed`."""
+        return self._d["speed"]["rpm"]
+
+    @property
+    def f_r(self) -> float:
+        """Rotational frequency of the reference body (Hz)."""
+        return self._d["speed"]["rpm"] / 60.0
+
+    @property
+    def f_m(self) -> float:
+        """Mesh frequency of the first mesh (Hz), from the assembled model."""
+        return 1.0 / self.mesh_period
+
+    @property
+    def mesh_period(self) -> float:
+        """Mesh period of the first mesh (s), from the assembled model."""
+        return self._info()["mesh_period"]
+
+    @property
+    def revolution_period(self) -> float:
+        """Period of one revolution of the reference body (s), from the assembled model."""
+        return self._info()["revolution_period"]
+
+    @property
+    def excitation_period(self) -> float:
+        """Common period of all excitations (s), from the assembled model."""
+        return self._info()["excitation_period"]
+
+    def _info(self) -> dict:
+        # the memo names of geardyn.model.compiled / model_info: one core model per system
+        model = self._memo("model", lambda: _core.Model(self.model, self.core_dict()))
+        return self._memo("model_info", model.info)
+
+    @property
+    def body_names(self) -> tuple[str, ...]:
+        return tuple(b["name"] for b in self._d["body"])
+
+    @property
+    def n_meshes(self) -> int:
+        return len(self._d["mesh"])
+
+    # -- text -------------------------------------------------------------------
+    def to_toml(self, path: str | Path | None = None, *, overwrite: bool = False) -> str:
+        """The system as TOML (every key); written to `path` if given (atomically; an existing
+        file is replaced only with `overwrite=True`, and only a geardyn file)."""
+        d = self.to_dict()
+        ordered = {"gravity": d["gravity"], "speed": d["speed"], **{s: d[s] for s in LISTS if d[s]}}
+        text = HEADER + tomli_w.dumps(ordered)
+        if path is not None:
+            write_text(check_output(path, "parameter set", overwrite), text)
+        return text
+
+    def describe(self) -> str:
+        """Every element with its keys, values and units."""
+        return describe_system(self)
+
+    def __eq__(self, other: object) -> bool:
+        return isinstance(other, System) and other._d == self._d
+
+    def __hash__(self) -> int:
+        return hash(self.to_toml())
+
+    def __repr__(self) -> str:
+        d = self._d
+        n = len(d["mesh"])
+        return (f"System({len(d['body'])} bod{'y' if len(d['body']) == 1 else 'ies'}, {n} mesh{'' if n == 1 else 'es'}, "
+                f"speed {d['speed']['body']} "
+                f"{d['speed']['rpm']:g} r/min)")
+
+    def __reduce__(self):
+        return (System.from_dict, (self.to_dict(),))

@@ -1,0 +1,152 @@
+"""Validation of a gear-train description (a mapping from TOML or Python) into its
+canonical form: every key checked against its record in `fields`, defaults filled,
+names and references checked. Each bad description raises one `ParameterError`
+naming the key path (`mesh[1].km`), the value and what is allowed."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+from .. import _rules as R
+from ..errors import ParameterError
+from .fields import GRAVITY, GROUND, LISTS, SECTIONS, SPEED_KEYS, Key
+
+#: Most elements of one kind in a description.
+MAX_ELEMENTS = 1000
+
+
+def _did_you_mean(name: Any, known: Sequence[str]) -> str:
+    hint = R.closest(name, list(known))
+    return f" (did you mean '{hint}'?)" if hint else f"; allowed: {', '.join(known) or 'none'}"
+
+
+def _element(section: str, where: str, data: Any, keys: tuple[Key, ...]) -> dict[str, Any]:
+    """One element checked key by key, defaults filled."""
+    if not isinstance(data, Mapping):
+        raise ParameterError(f"invalid {where} = {R.show(data)}: allowed a table of keys ({', '.join(k.name for k in keys)})")
+    names = [k.name for k in keys]
+    for name in data:
+        if name not in names:
+            shown = name if isinstance(name, str) and len(name) <= R.SHOW_LIMIT else R.show(name)
+            raise ParameterError(f"unknown key '{where}.{shown}'{_did_you_mean(name, names)}")
+    out: dict[str, Any] = {}
+    for k in keys:
+        if k.name not in data:
+            if k.required:
+                unit = f", {k.unit}" if k.unit else ""
+                raise ParameterError(f"missing key '{where}.{k.name}' ({k.doc}{unit}): allowed {k.rule.allowed}")
+            out[k.name] = k.default
+            continue
+        v = data[k.name]
+        if k.default is None and v is None:
+            out[k.name] = None
+            continue
+        out[k.name] = k.rule.check(f"{where}.{k.name}", v, unit=k.unit if k.numeric else None, what="key")
+    return out
+
+
+def _elements(section: str, data: Any) -> list[dict[str, Any]]:
+    if data is None:
+        return []
+    if isinstance(data, Mapping):  # `[body]` instead of `[[body]]`: one element
+        data = [data]
+    if not isinstance(data, Sequence) or isinstance(data, (str, bytes)):
+        raise ParameterError(f"invalid '{section}' = {R.show(data)}: allowed a list of tables ([[{section}]] in TOML)")
+    if len(data) > MAX_ELEMENTS:
+        raise ParameterError(f"invalid '{section}': {len(data)} elements given, allowed at most {MAX_ELEMENTS}")
+    return [_element(section, f"{section}[{i}]", e, LISTS[section]) for i, e in enumerate(data)]
+
+
+def _check_bodies(bodies: list[dict]) -> dict[str, int]:
+    if not bodies:
+        raise ParameterError("the description has no body: allowed at least one [[body]] (name, kind, J)")
+    index: dict[str, int] = {}
+    for i, b in enumerate(bodies):
+        w = f"body[{i}]"
+        if b["name"] == GROUND:
+            raise ParameterError(f"invalid key '{w}.name' = '{GROUND}': allowed any other name ('{GROUND}' is the fixed frame)")
+        if b["name"] in index:
+            raise ParameterError(f"invalid key '{w}.name' = {b['name']!r}: allowed a name not used before "
+                                 f"(body[{index[b['name']]}] has it)")
+        index[b["name"]] = i
+        if b["kind"] == "gear":
+            if b["teeth"] < 1:
+                raise ParameterError(f"invalid key '{w}.teeth' = {b['teeth']!r}: allowed an integer >= 1 for a gear")
+            if not b["base_radius"] > 0:
+                raise ParameterError(f"invalid key '{w}.base_radius' = {b['base_radius']!r} (m): allowed a finite number "
+                                     f"> 0 for a gear")
+        if b["lateral"] and not b["mass"] > 0:
+            raise ParameterError(f"invalid key '{w}.mass' = {b['mass']!r} (kg): allowed a finite number > 0 with "
+                                 f"lateral = true")
+    return index
+
+
+def _ref(index: Mapping[str, int], where: str, name: str, ground: bool = False) -> None:
+    if name in index or (ground and name == GROUND):
+        return
+    known = list(index) + ([GROUND] if ground else [])
+    raise ParameterError(f"unknown body '{name}' in {where}{_did_you_mean(name, known)}")
+
+
+def _check_references(d: dict, index: Mapping[str, int]) -> None:
+    bodies = d["body"]
+    for i, e in enumerate(d["bearing"]):
+        _ref(index, f"bearing[{i}].body", e["body"])
+        if not bodies[index[e["body"]]]["lateral"]:
+            raise ParameterError(f"invalid key 'bearing[{i}].body' = {e['body']!r}: allowed a body with lateral = true "
+                                 "(a bearing supports x and y)")
+    for i, e in enumerate(d["shaft"]):
+        _ref(index, f"shaft[{i}].body_a", e["body_a"])
+        _ref(index, f"shaft[{i}].body_b", e["body_b"], ground=True)
+        if e["body_a"] == e["body_b"]:
+            raise ParameterError(f"invalid key 'shaft[{i}].body_b' = {e['body_b']!r}: allowed a body other than body_a")
+    for i, e in enumerate(d["mesh"]):
+        w = f"mesh[{i}]"
+        for side in ("gear_a", "gear_b"):
+            _ref(index, f"{w}.{side}", e[side])
+        if e["gear_a"] == e["gear_b"]:
+            raise ParameterError(f"invalid key '{w}.gear_b' = {e['gear_b']!r}: allowed a gear other than gear_a")
+        for side in ("gear_a", "gear_b"):
+            b = bodies[index[e[side]]]
+            if b["kind"] != "gear":
+                raise ParameterError(f"invalid key '{w}.{side}' = {e[side]!r}: allowed a body of kind 'gear' "
+                                     f"('{e[side]}' is a {b['kind']}; a mesh couples two gears)")
+        ga, gb = bodies[index[e["gear_a"]]], bodies[index[e["gear_b"]]]
+        want = ga["base_radius"] * gb["teeth"] / ga["teeth"]
+        if abs(gb["base_radius"] - want) > 1e-9 * want:
+            raise ParameterError(f"invalid key 'body[{index[e['gear_b']]}].base_radius' = {gb['base_radius']!r} (m): "
+                                 f"allowed {want!r} = base_radius of '{e['gear_a']}' * {gb['teeth']} / {ga['teeth']} "
+                                 f"(the base radii of the gears of {w} are proportional to their teeth)")
+        if e["stiffness"] == "fourier":
+            total = sum(abs(a) for a in e["k_cos"]) + sum(abs(a) for a in e["k_sin"])
+            if total >= 1.0:
+                raise ParameterError(f"invalid keys '{w}.k_cos'/'{w}.k_sin' (sum of |coefficients| = {total:g}): "
+                                     "allowed a sum < 1 (the stiffness must stay positive)")
+    for i, e in enumerate(d["torque"]):
+        _ref(index, f"torque[{i}].body", e["body"])
+        if e["of"] is None:
+            e["of"] = e["body"]
+        _ref(index, f"torque[{i}].of", e["of"])
+    _ref(index, "speed.body", d["speed"]["body"])
+
+
+def check_description(data: Any) -> dict[str, Any]:
+    """The canonical description of `data` (a new dict: element lists with every key,
+    `speed`, `gravity`), or a ParameterError naming the key path, the value and what is allowed."""
+    if not isinstance(data, Mapping):
+        raise ParameterError(f"invalid description {R.show(data)}: allowed a mapping of sections ({', '.join(SECTIONS)})")
+    for name in data:
+        if name not in SECTIONS:
+            shown = name if isinstance(name, str) and len(name) <= R.SHOW_LIMIT else R.show(name)
+            raise ParameterError(f"unknown section '{shown}'{_did_you_mean(name, SECTIONS)}")
+    d: dict[str, Any] = {s: _elements(s, data.get(s)) for s in LISTS}
+    index = _check_bodies(d["body"])
+    if data.get("speed") is None:
+        raise ParameterError("the train has no reference speed: allowed a [speed] table with body = \"NAME\" and "
+                             "rpm = ... (the speed of one body; every other speed follows from the tooth counts)")
+    d["speed"] = _element("speed", "speed", data["speed"], SPEED_KEYS)
+    d["gravity"] = GRAVITY.rule.check("gravity", data.get("gravity", GRAVITY.default), what="key")
+    _check_references(d, index)
+    return d
+
