@@ -1233,6 +1233,77 @@ mod tests {
         assert!(integrate(&m, 1.0, &mut [1.0, 1.0, 1.0], 0.0, &Dop853Options::default(), &mut NoObserver).is_err());
     }
 
+    /// x' = 1 with g0 = sin(2 pi (x - 0.1)), g1 = sin(2 pi (x - 0.35)): on
+    /// [0, 1] four events, two per function, at 0.1, 0.35, 0.6, 0.85.
+    struct TwoWaves {
+        one_surface: bool,
+    }
+    impl Model for TwoWaves {
+        fn dim(&self) -> usize {
+            1
+        }
+        fn n_switch(&self) -> usize {
+            2
+        }
+        fn rhs(&self, _t: f64, _x: &[f64], _mode: Mode, dx: &mut [f64]) {
+            dx[0] = 1.0;
+        }
+        fn switching(&self, _t: f64, x: &[f64], g: &mut [f64]) {
+            let tau = 2.0 * std::f64::consts::PI;
+            g[0] = (tau * (x[0] - 0.1)).sin();
+            g[1] = (tau * (x[0] - 0.35)).sin();
+        }
+        fn contact_surface(&self, i: usize) -> usize {
+            if self.one_surface {
+                0
+            } else {
+                i
+            }
+        }
+    }
+
+    #[test]
+    fn chattering_is_counted_per_contact_surface() {
+        // more than 3 events within 1.0 on one surface is chattering
+        let opts = Dop853Options { chatter_events: 3, chatter_window: 1.0, ..Dop853Options::new(&TwoWaves { one_surface: true }, 1e-9) };
+        let mut log = Log::default();
+        let st = integrate(&TwoWaves { one_surface: false }, 0.0, &mut [0.0], 1.0, &opts, &mut log).unwrap();
+        assert_eq!(st.events, 4);
+        let order: Vec<usize> = log.events.iter().map(|e| e.2).collect();
+        assert_eq!(order, vec![0, 1, 0, 1]);
+        let r = integrate(&TwoWaves { one_surface: true }, 0.0, &mut [0.0], 1.0, &opts, &mut NoObserver);
+        match r {
+            Err(GearError::Chattering { t, events: 4, .. }) => assert!((t - 0.85).abs() < 1e-12, "t = {t}"),
+            other => panic!("expected chattering at the fourth event, got {other:?}"),
+        }
+    }
+
+    /// 65 switching functions: one more than a mode can hold.
+    struct TooManySwitches;
+    impl Model for TooManySwitches {
+        fn dim(&self) -> usize {
+            1
+        }
+        fn n_switch(&self) -> usize {
+            MAX_SWITCH + 1
+        }
+        fn rhs(&self, _t: f64, _x: &[f64], _mode: Mode, dx: &mut [f64]) {
+            dx[0] = 1.0;
+        }
+        fn switching(&self, _t: f64, x: &[f64], g: &mut [f64]) {
+            g.iter_mut().for_each(|g| *g = x[0]);
+        }
+    }
+
+    #[test]
+    fn more_switching_functions_than_a_mode_holds_are_refused() {
+        let r = integrate(&TooManySwitches, 0.0, &mut [1.0], 1.0, &Dop853Options::new(&TooManySwitches, 1e-8), &mut NoObserver);
+        match r {
+            Err(GearError::InvalidArgument(s)) => assert!(s.contains("65 switching functions") && s.contains("64"), "{s}"),
+            other => panic!("expected InvalidArgument, got {other:?}"),
+        }
+    }
+
     #[test]
     fn default_atol_follows_the_state_scale() {
         let m = gear(3e-5);
