@@ -77,10 +77,10 @@ fn gear8_params(d: &Bound<'_, PyDict>) -> PyResult<Gear8Params> {
         rb2: get_f64(d, "rb2")?,
         m1: get_f64(d, "m1")?,
         m2: get_f64(d, "m2")?,
-        j1: get_f64(d, "J1")?,
-        j2: get_f64(d, "J2")?,
-        jd: get_f64(d, "Jd")?,
-        jl: get_f64(d, "Jl")?,
+        J1: get_f64(d, "J1")?,
+        J2: get_f64(d, "J2")?,
+        Jd: get_f64(d, "Jd")?,
+        Jl: get_f64(d, "Jl")?,
         alpha_deg: get_f64(d, "alpha_deg")?,
         km: get_f64(d, "km")?,
         cm: get_f64(d, "cm")?,
@@ -100,10 +100,10 @@ fn gear8_params(d: &Bound<'_, PyDict>) -> PyResult<Gear8Params> {
         cy2: get_f64(d, "cy2")?,
         em: get_f64(d, "em")?,
         er: get_f64(d, "er")?,
-        tdm: get_f64(d, "Tdm")?,
-        tlm: get_f64(d, "Tlm")?,
-        tdr: get_f64(d, "Tdr")?,
-        tlr: get_f64(d, "Tlr")?,
+        Tdm: get_f64(d, "Tdm")?,
+        Tlm: get_f64(d, "Tlm")?,
+        Tdr: get_f64(d, "Tdr")?,
+        Tlr: get_f64(d, "Tlr")?,
         b: get_f64(d, "b")?,
         g: get_f64(d, "g")?,
         phi_m: get_f64(d, "phi_m")?,
@@ -112,7 +112,7 @@ fn gear8_params(d: &Bound<'_, PyDict>) -> PyResult<Gear8Params> {
         speed_rpm: get_f64(d, "speed_rpm")?,
         stiffness,
         phi_k: get_f64(d, "phi_k").unwrap_or(0.0),
-        damping,
+        mesh_damping: damping,
     })
 }
 
@@ -122,7 +122,7 @@ pub fn build_model(name: &str, d: &Bound<'_, PyDict>) -> PyResult<AnyModel> {
         "gear8" => Ok(AnyModel::Gear8(Gear8::new(gear8_params(d)?).map_err(crate::to_py_err)?)),
         "torsional2" => {
             let p = gear8_params(d)?;
-            let m = Torsional2::from_gear8(&p).map_err(crate::to_py_err)?.with_damping(p.damping);
+            let m = Torsional2::from_gear8(&p).map_err(crate::to_py_err)?.with_damping(p.mesh_damping);
             Ok(AnyModel::Torsional2(m))
         }
         "sdof" => {

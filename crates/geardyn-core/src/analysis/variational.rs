@@ -264,7 +264,7 @@ mod tests {
     /// balanced mean torques, Tlr = 600 N m): a rigid oscillation of 0.09 rad.
     fn unequal() -> Gear8Params {
         let mut p = Gear8Params::zhou2015();
-        (p.z2, p.rb2, p.m2, p.j2, p.tlm, p.tlr) = (40, 0.2, 200.0, 4.0, 800.0, 600.0);
+        (p.z2, p.rb2, p.m2, p.J2, p.Tlm, p.Tlr) = (40, 0.2, 200.0, 4.0, 800.0, 600.0);
         p
     }
 

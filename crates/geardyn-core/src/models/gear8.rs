@@ -9,7 +9,10 @@ use crate::error::{GearError, Result};
 use crate::model::{Mode, Model};
 use std::f64::consts::PI;
 
-/// Physical parameters of the 8-DOF model (SI units; phases in rad).
+/// Physical parameters of the 8-DOF model (SI units; phases in rad). The
+/// field names are the parameter names of Python's `Gear8Params` (the paper's
+/// symbols: `J1`, `Tdm`, ...), one spelling per quantity in both languages.
+#[allow(non_snake_case)]
 #[derive(Clone, Debug, PartialEq)]
 pub struct Gear8Params {
     pub z1: u32,
@@ -18,10 +21,10 @@ pub struct Gear8Params {
     pub rb2: f64,
     pub m1: f64,
     pub m2: f64,
-    pub j1: f64,
-    pub j2: f64,
-    pub jd: f64,
-    pub jl: f64,
+    pub J1: f64,
+    pub J2: f64,
+    pub Jd: f64,
+    pub Jl: f64,
     pub alpha_deg: f64,
     pub km: f64,
     pub cm: f64,
@@ -41,10 +44,10 @@ pub struct Gear8Params {
     pub cy2: f64,
     pub em: f64,
     pub er: f64,
-    pub tdm: f64,
-    pub tlm: f64,
-    pub tdr: f64,
-    pub tlr: f64,
+    pub Tdm: f64,
+    pub Tlm: f64,
+    pub Tdr: f64,
+    pub Tlr: f64,
     pub b: f64,
     pub g: f64,
     pub phi_m: f64,
@@ -53,7 +56,7 @@ pub struct Gear8Params {
     pub speed_rpm: f64,
     pub stiffness: StiffnessShape,
     pub phi_k: f64,
-    pub damping: MeshDamping,
+    pub mesh_damping: MeshDamping,
     /// Drive and load models (docs/model.md, "Drives and loads").
     pub drive: DriveLaw,
     pub load: LoadLaw,
@@ -69,10 +72,10 @@ impl Gear8Params {
             rb2: 0.1,
             m1: 100.0,
             m2: 100.0,
-            j1: 1.0,
-            j2: 1.0,
-            jd: 0.3,
-            jl: 0.3,
+            J1: 1.0,
+            J2: 1.0,
+            Jd: 0.3,
+            Jl: 0.3,
             alpha_deg: 20.0,
             km: 5e8,
             cm: 1.2e3,
@@ -92,10 +95,10 @@ impl Gear8Params {
             cy2: 5e2,
             em: 2e-5,
             er: 3e-5,
-            tdm: 400.0,
-            tlm: 400.0,
-            tdr: 300.0,
-            tlr: 300.0,
+            Tdm: 400.0,
+            Tlm: 400.0,
+            Tdr: 300.0,
+            Tlr: 300.0,
             b: 4e-5,
             g: 9.81,
             phi_m: 0.0,
@@ -104,7 +107,7 @@ impl Gear8Params {
             speed_rpm: 800.0,
             stiffness: StiffnessShape::Rectangular { eps: 1.557, kd_ks: 1.5 },
             phi_k: 0.0,
-            damping: MeshDamping::ContactOnly,
+            mesh_damping: MeshDamping::ContactOnly,
             drive: DriveLaw::Torque,
             load: LoadLaw::Torque,
         }
@@ -164,21 +167,21 @@ impl Gear8 {
         let wm = p.z1 as f64 * w1;
         let mesh = MeshStiffness::new(p.stiffness.clone(), p.km, wm, p.phi_k)?;
         let alpha = p.alpha_deg.to_radians();
-        drive::validate(&p.drive, &p.load, p.tlm)?;
+        drive::validate(&p.drive, &p.load, p.Tlm)?;
         // a prescribed speed carries the mean load: the shaft twist of Tlm rb1 / rb2
-        let thd0 = if p.drive.is_kinematic() { p.tlm * p.rb1 / p.rb2 / p.kt1 } else { 0.0 };
+        let thd0 = if p.drive.is_kinematic() { p.Tlm * p.rb1 / p.rb2 / p.kt1 } else { 0.0 };
         Ok(Self {
             thd0,
             w1,
             w2,
             mesh,
             ste: Harmonic { mean: p.em, amp: p.er, w: wm, phase: p.phi_m },
-            td: Harmonic { mean: p.tdm, amp: p.tdr, w: w1, phase: p.phi_d },
-            tl: Harmonic { mean: p.tlm, amp: p.tlr, w: w2, phase: p.phi_l },
+            td: Harmonic { mean: p.Tdm, amp: p.Tdr, w: w1, phase: p.phi_d },
+            tl: Harmonic { mean: p.Tlm, amp: p.Tlr, w: w2, phase: p.phi_l },
             sa: alpha.sin(),
             ca: alpha.cos(),
             equal_speeds: p.z1 == p.z2,
-            inv: [1.0 / p.j1, 1.0 / p.j2, 1.0 / p.jd, 1.0 / p.jl, 1.0 / p.m1, 1.0 / p.m2],
+            inv: [1.0 / p.J1, 1.0 / p.J2, 1.0 / p.Jd, 1.0 / p.Jl, 1.0 / p.m1, 1.0 / p.m2],
             sin_phi_d: p.phi_d.sin(),
             cos_phi_d: p.phi_d.cos(),
             sin_phi_l: p.phi_l.sin(),
@@ -229,21 +232,21 @@ impl Gear8 {
     pub fn mesh_force(&self, t: f64, x: &[f64], mode: Mode) -> f64 {
         let (d, dd) = self.delta(t, x);
         let k = self.mesh.value(t, mode.phase);
-        mesh::mesh_force(mesh::contact(mode.signs, 0), d, dd, k, self.p.cm, self.p.b, self.p.damping)
+        mesh::mesh_force(mesh::contact(mode.signs, 0), d, dd, k, self.p.cm, self.p.b, self.p.mesh_damping)
     }
 
     /// The operating point: the mean speed at which the drive and load laws
     /// balance (the nominal speed for balanced constant torques or a prescribed speed).
     pub fn operating_point(&self) -> Result<OperatingPoint> {
         let p = &self.p;
-        drive::operating_point(&p.drive, &p.load, p.tdm, p.tlm, p.rb1, p.rb2, self.w1, self.w2)
+        drive::operating_point(&p.drive, &p.load, p.Tdm, p.Tlm, p.rb1, p.rb2, self.w1, self.w2)
     }
 
     /// Mass of the rigid-body mode referred to the line of action,
     /// `(Jd + J1 + m1 rho1^2) / rb1^2 + (J2 + m2 rho2^2 + Jl) / rb2^2` (kg).
     pub fn rigid_mass(&self) -> f64 {
         let p = &self.p;
-        (p.jd + p.j1 + p.m1 * p.rho1 * p.rho1) / (p.rb1 * p.rb1) + (p.j2 + p.m2 * p.rho2 * p.rho2 + p.jl) / (p.rb2 * p.rb2)
+        (p.Jd + p.J1 + p.m1 * p.rho1 * p.rho1) / (p.rb1 * p.rb1) + (p.J2 + p.m2 * p.rho2 * p.rho2 + p.Jl) / (p.rb2 * p.rb2)
     }
 
     /// Line-of-action speed `v = rb1 dth1 = rb2 dth2` of the rigid-body mode
@@ -255,8 +258,8 @@ impl Gear8 {
         if let DriveLaw::Speed { ripple } = p.drive {
             return p.rb1 * ripple * p.phi_d.sin();
         }
-        let c = p.drive.damping() / (p.rb1 * p.rb1) + p.load.damping(p.tlm, op.u, self.w2) / (p.rb2 * p.rb2);
-        let harm = [(p.tdr / p.rb1, self.w1, p.phi_d), (-p.tlr / p.rb2, self.w2, p.phi_l)];
+        let c = p.drive.damping() / (p.rb1 * p.rb1) + p.load.damping(p.Tlm, op.u, self.w2) / (p.rb2 * p.rb2);
+        let harm = [(p.Tdr / p.rb1, self.w1, p.phi_d), (-p.Tlr / p.rb2, self.w2, p.phi_l)];
         let v = drive::periodic_rigid_velocity(self.rigid_mass(), c, &harm);
         if op.u == 0.0 {
             v
@@ -300,7 +303,7 @@ impl Gear8 {
         let tl = p.load.torque(self.tl.value(t), self.tl.mean, x[15], self.w2);
         let shaft = p.ct1 * (x[8] - x[11]) + p.kt1 * (x[0] - x[3]);
         let td = match p.drive {
-            DriveLaw::Speed { .. } => p.jd * p.drive.prescribed(self.thd0, &self.td, t).2 + shaft,
+            DriveLaw::Speed { .. } => p.Jd * p.drive.prescribed(self.thd0, &self.td, t).2 + shaft,
             _ => p.drive.torque(self.td.value(t), x[8]),
         };
         (td, tl)
@@ -342,7 +345,7 @@ impl Gear8 {
             ),
         };
         let k = self.mesh.value(t, phase);
-        let f = mesh::mesh_force(contact, delta, ddelta, k, p.cm, p.b, p.damping);
+        let f = mesh::mesh_force(contact, delta, ddelta, k, p.cm, p.b, p.mesh_damping);
 
         // Gear 1: the 3x3 block [m 0 -m rho s; 0 m m rho c; -m rho s, m rho c, J + m rho^2]
         // has the exact solution J th'' = F_th + rho (s F_x - c F_y).
@@ -376,7 +379,7 @@ impl Gear8 {
     }
 
     fn length_scale(&self) -> f64 {
-        mesh::length_scale(self.p.b, self.p.tdm / self.p.rb1, self.p.km)
+        mesh::length_scale(self.p.b, self.p.Tdm / self.p.rb1, self.p.km)
     }
 }
 
@@ -525,7 +528,7 @@ impl Model for Gear8 {
         let k = self.mesh.value(t, mode.phase);
         out[0] = d;
         out[1] = dd;
-        out[2] = mesh::mesh_force(mesh::contact(mode.signs, 0), d, dd, k, self.p.cm, self.p.b, self.p.damping);
+        out[2] = mesh::mesh_force(mesh::contact(mode.signs, 0), d, dd, k, self.p.cm, self.p.b, self.p.mesh_damping);
         out[3] = k;
         out[4] = self.ste.value(t);
         (out[5], out[6]) = self.torques(t, x);
@@ -541,8 +544,8 @@ mod tests {
         p.rho1 = 0.0;
         p.rho2 = 0.0;
         p.er = 0.0;
-        p.tdr = 0.0;
-        p.tlr = 0.0;
+        p.Tdr = 0.0;
+        p.Tlr = 0.0;
         p.stiffness = StiffnessShape::Constant;
         Gear8::new(p).unwrap()
     }
@@ -566,7 +569,7 @@ mod tests {
     #[test]
     fn unbalanced_torque_has_no_equilibrium() {
         let mut p = Gear8Params::zhou2015();
-        p.tlm = 300.0;
+        p.Tlm = 300.0;
         let m = Gear8::new(p).unwrap();
         assert!(m.static_equilibrium().is_err());
     }
@@ -593,7 +596,7 @@ mod tests {
         let (s, c) = phi1.sin_cos();
         let (mm, r) = (p.m1, p.rho1);
         // M a = rhs, in the paper's row form
-        let mat = [[mm, 0.0, -mm * r * s], [0.0, mm, mm * r * c], [-mm * r * s, mm * r * c, p.j1 + mm * r * r]];
+        let mat = [[mm, 0.0, -mm * r * s], [0.0, mm, mm * r * c], [-mm * r * s, mm * r * c, p.J1 + mm * r * r]];
         let rhs = [
             mm * r * dphi1 * dphi1 * c - f * m.sa - p.cx1 * x[9] - p.kx1 * x[1],
             mm * r * dphi1 * dphi1 * s - f * m.ca - mm * p.g - p.cy1 * x[10] - p.ky1 * x[2],
@@ -717,7 +720,7 @@ mod drive_tests {
     /// balanced mean torques, Tlr = 600 N m).
     fn unequal() -> Gear8Params {
         let mut p = Gear8Params::zhou2015();
-        (p.z2, p.rb2, p.m2, p.j2, p.tlm, p.tlr) = (40, 0.2, 200.0, 4.0, 800.0, 600.0);
+        (p.z2, p.rb2, p.m2, p.J2, p.Tlm, p.Tlr) = (40, 0.2, 200.0, 4.0, 800.0, 600.0);
         p
     }
 
@@ -751,7 +754,7 @@ mod drive_tests {
         ];
         for (drive, load) in laws {
             let mut p = unequal();
-            (p.tdm, p.tdr, p.tlr, p.rho1, p.rho2, p.er) = (404.0, 0.0, 0.0, 0.0, 0.0, 0.0);
+            (p.Tdm, p.Tdr, p.Tlr, p.rho1, p.rho2, p.er) = (404.0, 0.0, 0.0, 0.0, 0.0, 0.0);
             p.stiffness = StiffnessShape::Constant;
             (p.drive, p.load) = (drive, load);
             let m = Gear8::new(p).unwrap();

@@ -48,8 +48,8 @@ impl Gear8 {
             + (wx1 - p.rho1 * (w1 * s1 + dphi1 * ds1) - wx2 + p.rho2 * (w2 * s2 + dphi2 * ds2)) * self.sa
             + (wy1 + p.rho1 * (w1 * c1 + dphi1 * dc1) - wy2 - p.rho2 * (w2 * c2 + dphi2 * dc2)) * self.ca;
         let k = self.mesh.value(t, mode.phase);
-        let f = mesh::mesh_force(mesh::contact(mode.signs, 0), delta, ddelta, k, p.cm, p.b, p.damping);
-        let (kf, cf) = mesh::mesh_force_slopes(mesh::contact(mode.signs, 0), k, p.cm, p.damping);
+        let f = mesh::mesh_force(mesh::contact(mode.signs, 0), delta, ddelta, k, p.cm, p.b, p.mesh_damping);
+        let (kf, cf) = mesh::mesh_force_slopes(mesh::contact(mode.signs, 0), k, p.cm, p.mesh_damping);
         let df = kf * t_delta + cf * t_ddelta;
 
         // Gear 1: forces of the 3x3 block and their derivatives.
@@ -152,9 +152,9 @@ mod tests {
         for (drive, load) in laws() {
             for damping in [MeshDamping::ContactOnly, MeshDamping::Always] {
                 let mut p = Gear8Params::zhou2015();
-                (p.z2, p.rb2, p.m2, p.j2, p.tlm, p.tlr) = (40, 0.2, 200.0, 4.0, 800.0, 600.0);
+                (p.z2, p.rb2, p.m2, p.J2, p.Tlm, p.Tlr) = (40, 0.2, 200.0, 4.0, 800.0, 600.0);
                 (p.rho1, p.rho2) = (2e-3, 3e-3); // exaggerated: the eccentric terms matter
-                (p.drive, p.load, p.damping) = (drive, load, damping);
+                (p.drive, p.load, p.mesh_damping) = (drive, load, damping);
                 p.stiffness = StiffnessShape::Harmonic { amplitude: 0.2 };
                 let m = Gear8::new(p).unwrap();
                 let mut scale = [0.0; 16];
@@ -181,7 +181,7 @@ mod tests {
         let mut worst: f64 = 0.0;
         for (drive, load) in laws() {
             let mut p = Gear8Params::zhou2015();
-            (p.z2, p.rb2, p.j2, p.tlm, p.tlr) = (40, 0.2, 4.0, 800.0, 600.0);
+            (p.z2, p.rb2, p.J2, p.Tlm, p.Tlr) = (40, 0.2, 4.0, 800.0, 600.0);
             (p.drive, p.load) = (drive, load);
             for damping in [MeshDamping::ContactOnly, MeshDamping::Always] {
                 let m = Torsional2::from_gear8(&p).unwrap().with_damping(damping);

@@ -64,7 +64,7 @@ pub struct Torsional2 {
 impl Torsional2 {
     /// Builds the model from the parameters of the 8-DOF model (J1, J2, rb1,
     /// rb2, km, cm, b, stiffness shape and phase, e_m, e_r, torques, phases,
-    /// speed). The mesh damping is [`MeshDamping::Always`] whatever `p.damping`
+    /// speed). The mesh damping is [`MeshDamping::Always`] whatever `p.mesh_damping`
     /// says (Eq. 8); override with [`Torsional2::with_damping`].
     pub fn from_gear8(p: &Gear8Params) -> Result<Self> {
         if !(p.speed_rpm > 0.0 && p.speed_rpm.is_finite()) {
@@ -81,7 +81,7 @@ impl Torsional2 {
                 allowed: "tooth counts >= 1".into(),
             });
         }
-        for (field, v) in [("j1", p.j1), ("j2", p.j2), ("rb1", p.rb1), ("rb2", p.rb2)] {
+        for (field, v) in [("J1", p.J1), ("J2", p.J2), ("rb1", p.rb1), ("rb2", p.rb2)] {
             if !(v > 0.0 && v.is_finite()) {
                 return Err(GearError::InvalidParameter {
                     field: field.into(),
@@ -101,12 +101,12 @@ impl Torsional2 {
         let w2 = w1 * p.z1 as f64 / p.z2 as f64;
         let wm = p.z1 as f64 * w1;
         let mesh = MeshStiffness::new(p.stiffness.clone(), p.km, wm, p.phi_k)?;
-        drive::validate(&p.drive, &p.load, p.tlm)?;
+        drive::validate(&p.drive, &p.load, p.Tlm)?;
         Ok(Self {
             drive: p.drive,
             load: p.load,
-            ja: p.j1,
-            jb: p.j2,
+            ja: p.J1,
+            jb: p.J2,
             ra: p.rb1,
             rb: p.rb2,
             cm: p.cm,
@@ -116,8 +116,8 @@ impl Torsional2 {
             w2,
             mesh,
             ste: Harmonic { mean: p.em, amp: p.er, w: wm, phase: p.phi_m },
-            td: Harmonic { mean: p.tdm, amp: p.tdr, w: w1, phase: p.phi_d },
-            tl: Harmonic { mean: p.tlm, amp: p.tlr, w: w2, phase: p.phi_l },
+            td: Harmonic { mean: p.Tdm, amp: p.Tdr, w: w1, phase: p.phi_d },
+            tl: Harmonic { mean: p.Tlm, amp: p.Tlr, w: w2, phase: p.phi_l },
             z1: p.z1,
             z2: p.z2,
             speed_rpm: p.speed_rpm,
@@ -347,8 +347,8 @@ mod tests {
     fn mean_load_params() -> Gear8Params {
         let mut p = Gear8Params::zhou2015();
         p.er = 0.0;
-        p.tdr = 0.0;
-        p.tlr = 0.0;
+        p.Tdr = 0.0;
+        p.Tlr = 0.0;
         p.stiffness = StiffnessShape::Constant;
         p
     }
@@ -356,12 +356,12 @@ mod tests {
     /// Unequal gears, so that a swapped R or J shows up.
     fn unequal_params() -> Gear8Params {
         let mut p = mean_load_params();
-        p.j1 = 0.8;
-        p.j2 = 1.7;
+        p.J1 = 0.8;
+        p.J2 = 1.7;
         p.rb1 = 0.08;
         p.rb2 = 0.13;
         p.z2 = 33;
-        p.tlm = p.tdm * p.rb2 / p.rb1;
+        p.Tlm = p.Tdm * p.rb2 / p.rb1;
         p
     }
 
@@ -380,7 +380,7 @@ mod tests {
                 assert!(v.abs() < 1e-6, "derivative {i} = {v}");
             }
             let f = m.mesh_force(t, &x, mode);
-            let f0 = p.tdm / p.rb1;
+            let f0 = p.Tdm / p.rb1;
             assert!((f - f0).abs() < 1e-9 * f0, "mesh force {f} vs {f0}");
             let (d, _) = m.delta(t, &x);
             assert!((d - (p.b + f0 / p.km)).abs() < 1e-12, "delta {d}");
@@ -390,7 +390,7 @@ mod tests {
     #[test]
     fn unbalanced_torque_has_no_equilibrium() {
         let mut p = Gear8Params::zhou2015();
-        p.tlm = 300.0;
+        p.Tlm = 300.0;
         let m = Torsional2::from_gear8(&p).unwrap();
         assert!(m.static_equilibrium().is_err());
     }
@@ -427,9 +427,9 @@ mod tests {
         // with m_e = 1 / (R_a^2 / J_a + R_b^2 / J_b).
         let mut p = unequal_params();
         p.b = 0.0;
-        p.tlm = 650.0; // unbalanced on purpose: the forcing term must be right
+        p.Tlm = 650.0; // unbalanced on purpose: the forcing term must be right
         let m = Torsional2::from_gear8(&p).unwrap();
-        let (ja, jb, ra, rb) = (p.j1, p.j2, p.rb1, p.rb2);
+        let (ja, jb, ra, rb) = (p.J1, p.J2, p.rb1, p.rb2);
         let me = 1.0 / (ra * ra / ja + rb * rb / jb);
         // deterministic pseudo-random states
         let mut seed: u64 = 0x9E37_79B9_7F4A_7C15;
@@ -445,7 +445,7 @@ mod tests {
             m.rhs(t, &x, mode, &mut dx);
             let (d, dd) = m.delta(t, &x);
             let ddd_model = ra * dx[2] - rb * dx[3]; // e'' = 0
-            let ddd_formula = (me * (ra * p.tdm / ja + rb * p.tlm / jb) - p.cm * dd - p.km * d) / me;
+            let ddd_formula = (me * (ra * p.Tdm / ja + rb * p.Tlm / jb) - p.cm * dd - p.km * d) / me;
             let scale = ddd_formula.abs().max(p.km * d.abs() / me);
             assert!(
                 (ddd_model - ddd_formula).abs() < 1e-9 * scale,
@@ -479,8 +479,8 @@ mod tests {
         for (drive, load) in laws {
             let mut p = unequal_params();
             p.rb2 = p.rb1 * 33.0 / 20.0; // in the ratio of the teeth (w2 = w1 z1 / z2)
-            p.tlm = p.tdm * p.rb2 / p.rb1;
-            p.tdm *= 1.01;
+            p.Tlm = p.Tdm * p.rb2 / p.rb1;
+            p.Tdm *= 1.01;
             (p.drive, p.load) = (drive, load);
             let m = Torsional2::from_gear8(&p).unwrap();
             let op = m.operating_point().unwrap();
