@@ -208,23 +208,55 @@ impl Gear8 {
     /// Dynamic transmission error delta (Eq. 4) and its rate.
     #[inline]
     pub fn delta(&self, t: f64, x: &[f64]) -> (f64, f64) {
+        let g = self.geometry(t, x);
+        (g.delta, g.ddelta)
+    }
+
+    /// The angles and the mesh deflection of a state (Eq. 4), shared by the
+    /// right-hand side, its Jacobian product and the switching functions.
+    #[inline(always)]
+    pub(super) fn geometry(&self, t: f64, x: &[f64]) -> Geometry {
         let p = &self.p;
+        let (x1, y1, th1, x2, y2, th2) = (x[1], x[2], x[3], x[4], x[5], x[6]);
+        let (vx1, vy1, v1, vx2, vy2, v2) = (x[9], x[10], x[11], x[12], x[13], x[14]);
         let (sw1, cw1) = (self.w1 * t).sin_cos();
         let (sw2, cw2) = if self.equal_speeds { (sw1, cw1) } else { (self.w2 * t).sin_cos() };
-        let (s1, c1) = rotate(sw1, cw1, x[3]);
-        let (s2, c2) = rotate(sw2, cw2, x[6]);
-        let dphi1 = self.w1 + x[11];
-        let dphi2 = self.w2 + x[14];
+        let (s1, c1) = rotate(sw1, cw1, th1);
+        let (s2, c2) = rotate(sw2, cw2, th2);
+        let dphi1 = self.w1 + v1;
+        let dphi2 = self.w2 + v2;
         let (ste, dste) = self.ste.value_rate(t);
-        let delta = p.rb1 * x[3] - p.rb2 * x[6]
-            + (x[1] + p.rho1 * c1 - x[4] - p.rho2 * c2) * self.sa
-            + (x[2] + p.rho1 * s1 - x[5] - p.rho2 * s2) * self.ca
+        let delta = p.rb1 * th1 - p.rb2 * th2
+            + (x1 + p.rho1 * c1 - x2 - p.rho2 * c2) * self.sa
+            + (y1 + p.rho1 * s1 - y2 - p.rho2 * s2) * self.ca
             - ste;
-        let ddelta = p.rb1 * x[11] - p.rb2 * x[14]
-            + (x[9] - p.rho1 * dphi1 * s1 - x[12] + p.rho2 * dphi2 * s2) * self.sa
-            + (x[10] + p.rho1 * dphi1 * c1 - x[13] - p.rho2 * dphi2 * c2) * self.ca
+        let ddelta = p.rb1 * v1 - p.rb2 * v2
+            + (vx1 - p.rho1 * dphi1 * s1 - vx2 + p.rho2 * dphi2 * s2) * self.sa
+            + (vy1 + p.rho1 * dphi1 * c1 - vy2 - p.rho2 * dphi2 * c2) * self.ca
             - dste;
-        (delta, ddelta)
+        Geometry { sw1, cw1, sw2, cw2, s1, c1, s2, c2, dphi1, dphi2, delta, ddelta }
+    }
+
+    /// The forces on both gears under the mesh force `f` and their angular
+    /// accelerations (Eq. 6), shared by the right-hand side and its Jacobian product.
+    #[inline(always)]
+    pub(super) fn gear_forces(&self, x: &[f64], g: &Geometry, f: f64) -> GearForces {
+        let p = &self.p;
+        let (thd, x1, y1, th1, x2, y2, th2, thl) = (x[0], x[1], x[2], x[3], x[4], x[5], x[6], x[7]);
+        let (vd, vx1, vy1, v1, vx2, vy2, v2, vl) = (x[8], x[9], x[10], x[11], x[12], x[13], x[14], x[15]);
+        let (s1, c1, s2, c2, dphi1, dphi2) = (g.s1, g.c1, g.s2, g.c2, g.dphi1, g.dphi2);
+        // Gear 1: the 3x3 block [m 0 -m rho s; 0 m m rho c; -m rho s, m rho c, J + m rho^2]
+        // has the exact solution J th'' = F_th + rho (s F_x - c F_y).
+        let fx1 = p.m1 * p.rho1 * dphi1 * dphi1 * c1 - f * self.sa - p.cx1 * vx1 - p.kx1 * x1;
+        let fy1 = p.m1 * p.rho1 * dphi1 * dphi1 * s1 - f * self.ca - p.m1 * p.g - p.cy1 * vy1 - p.ky1 * y1;
+        let ft1 = -p.ct1 * (v1 - vd) - p.kt1 * (th1 - thd) - f * p.rb1;
+        let a1 = (ft1 + p.rho1 * (s1 * fx1 - c1 * fy1)) * self.inv[0];
+        // Gear 2, mesh force with the opposite sign, shaft 2 to the load.
+        let fx2 = p.m2 * p.rho2 * dphi2 * dphi2 * c2 + f * self.sa - p.cx2 * vx2 - p.kx2 * x2;
+        let fy2 = p.m2 * p.rho2 * dphi2 * dphi2 * s2 + f * self.ca - p.m2 * p.g - p.cy2 * vy2 - p.ky2 * y2;
+        let ft2 = -p.ct2 * (v2 - vl) - p.kt2 * (th2 - thl) + f * p.rb2;
+        let a2 = (ft2 + p.rho2 * (s2 * fx2 - c2 * fy2)) * self.inv[1];
+        GearForces { fx1, fy1, a1, fx2, fy2, a2 }
     }
 
     /// Mesh force for a frozen mode.
@@ -313,23 +345,11 @@ impl Gear8 {
     #[inline(always)]
     fn eval(&self, t: f64, x: &[f64], mode: Option<Mode>, dx: &mut [f64]) {
         let p = &self.p;
-        let (thd, x1, y1, th1, x2, y2, th2, thl) = (x[0], x[1], x[2], x[3], x[4], x[5], x[6], x[7]);
-        let (vd, vx1, vy1, v1, vx2, vy2, v2, vl) = (x[8], x[9], x[10], x[11], x[12], x[13], x[14], x[15]);
-        let (sw1, cw1) = (self.w1 * t).sin_cos();
-        let (sw2, cw2) = if self.equal_speeds { (sw1, cw1) } else { (self.w2 * t).sin_cos() };
-        let (s1, c1) = rotate(sw1, cw1, th1);
-        let (s2, c2) = rotate(sw2, cw2, th2);
-        let dphi1 = self.w1 + v1;
-        let dphi2 = self.w2 + v2;
-        let (ste, dste) = self.ste.value_rate(t);
-        let delta = p.rb1 * th1 - p.rb2 * th2
-            + (x1 + p.rho1 * c1 - x2 - p.rho2 * c2) * self.sa
-            + (y1 + p.rho1 * s1 - y2 - p.rho2 * s2) * self.ca
-            - ste;
-        let ddelta = p.rb1 * v1 - p.rb2 * v2
-            + (vx1 - p.rho1 * dphi1 * s1 - vx2 + p.rho2 * dphi2 * s2) * self.sa
-            + (vy1 + p.rho1 * dphi1 * c1 - vy2 - p.rho2 * dphi2 * c2) * self.ca
-            - dste;
+        let (thd, th1, th2, thl) = (x[0], x[3], x[6], x[7]);
+        let (vd, v1, v2, vl) = (x[8], x[11], x[14], x[15]);
+        let g = self.geometry(t, x);
+        let (sw1, cw1, sw2, cw2, s1, c1, s2, c2) = (g.sw1, g.cw1, g.sw2, g.cw2, g.s1, g.c1, g.s2, g.c2);
+        let delta = g.delta;
         // Frozen mode (accurate integrators) or the mode read from this state.
         let (contact, phase) = match mode {
             Some(m) => (mesh::contact(m.signs, 0), m.phase),
@@ -345,19 +365,8 @@ impl Gear8 {
             ),
         };
         let k = self.mesh.value(t, phase);
-        let f = mesh::mesh_force(contact, delta, ddelta, k, p.cm, p.b, p.mesh_damping);
-
-        // Gear 1: the 3x3 block [m 0 -m rho s; 0 m m rho c; -m rho s, m rho c, J + m rho^2]
-        // has the exact solution J th'' = F_th + rho (s F_x - c F_y).
-        let fx1 = p.m1 * p.rho1 * dphi1 * dphi1 * c1 - f * self.sa - p.cx1 * vx1 - p.kx1 * x1;
-        let fy1 = p.m1 * p.rho1 * dphi1 * dphi1 * s1 - f * self.ca - p.m1 * p.g - p.cy1 * vy1 - p.ky1 * y1;
-        let ft1 = -p.ct1 * (v1 - vd) - p.kt1 * (th1 - thd) - f * p.rb1;
-        let a1 = (ft1 + p.rho1 * (s1 * fx1 - c1 * fy1)) * self.inv[0];
-        // Gear 2, mesh force with the opposite sign, shaft 2 to the load.
-        let fx2 = p.m2 * p.rho2 * dphi2 * dphi2 * c2 + f * self.sa - p.cx2 * vx2 - p.kx2 * x2;
-        let fy2 = p.m2 * p.rho2 * dphi2 * dphi2 * s2 + f * self.ca - p.m2 * p.g - p.cy2 * vy2 - p.ky2 * y2;
-        let ft2 = -p.ct2 * (v2 - vl) - p.kt2 * (th2 - thl) + f * p.rb2;
-        let a2 = (ft2 + p.rho2 * (s2 * fx2 - c2 * fy2)) * self.inv[1];
+        let f = mesh::mesh_force(contact, delta, g.ddelta, k, p.cm, p.b, p.mesh_damping);
+        let GearForces { fx1, fy1, a1, fx2, fy2, a2 } = self.gear_forces(x, &g, f);
 
         // Torques from the same sin_cos of w1 t (and w2 t).
         let td = self.td.mean + self.td.amp * (sw1 * self.cos_phi_d + cw1 * self.sin_phi_d);
@@ -381,6 +390,38 @@ impl Gear8 {
     fn length_scale(&self) -> f64 {
         mesh::length_scale(self.p.b, self.p.Tdm / self.p.rb1, self.p.km)
     }
+}
+
+/// The angles and the mesh deflection of a state ([`Gear8::geometry`]).
+#[derive(Clone, Copy, Debug)]
+pub(super) struct Geometry {
+    /// sin and cos of `w1 t` and `w2 t`.
+    pub sw1: f64,
+    pub cw1: f64,
+    pub sw2: f64,
+    pub cw2: f64,
+    /// sin and cos of the gear angles `w1 t + th1`, `w2 t + th2`.
+    pub s1: f64,
+    pub c1: f64,
+    pub s2: f64,
+    pub c2: f64,
+    /// Absolute angular speeds `w1 + th1'`, `w2 + th2'`.
+    pub dphi1: f64,
+    pub dphi2: f64,
+    /// Mesh deflection `delta` and its rate.
+    pub delta: f64,
+    pub ddelta: f64,
+}
+
+/// Lateral forces on the gears and their angular accelerations ([`Gear8::gear_forces`]).
+#[derive(Clone, Copy, Debug)]
+pub(super) struct GearForces {
+    pub fx1: f64,
+    pub fy1: f64,
+    pub a1: f64,
+    pub fx2: f64,
+    pub fy2: f64,
+    pub a2: f64,
 }
 
 /// sin and cos of a small angle: Taylor polynomials for |x| < 1/32 (errors

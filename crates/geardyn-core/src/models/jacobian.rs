@@ -10,7 +10,7 @@
 //! (whose perturbation of an angle of 0.1 rad keeps only ~7 of its digits).
 
 use super::drive::DriveLaw;
-use super::gear8::{rotate, Gear8};
+use super::gear8::{Gear8, GearForces};
 use super::mesh;
 use super::torsional2::Torsional2;
 use crate::model::Mode;
@@ -21,26 +21,13 @@ impl Gear8 {
     #[inline]
     pub(super) fn tangent(&self, t: f64, x: &[f64], mode: Mode, u: &[f64], out: &mut [f64]) {
         let p = &self.p;
-        let (x1, y1, th1, x2, y2, th2) = (x[1], x[2], x[3], x[4], x[5], x[6]);
-        let (vd, vx1, vy1, v1, vx2, vy2, v2, vl) = (x[8], x[9], x[10], x[11], x[12], x[13], x[14], x[15]);
+        let vl = x[15];
         let (ud, ux1, uy1, u1, ux2, uy2, u2, ul) = (u[0], u[1], u[2], u[3], u[4], u[5], u[6], u[7]);
         let (wd, wx1, wy1, w1, wx2, wy2, w2, wl) = (u[8], u[9], u[10], u[11], u[12], u[13], u[14], u[15]);
-        let (sw1, cw1) = (self.w1 * t).sin_cos();
-        let (sw2, cw2) = if self.equal_speeds { (sw1, cw1) } else { (self.w2 * t).sin_cos() };
-        let (s1, c1) = rotate(sw1, cw1, th1);
-        let (s2, c2) = rotate(sw2, cw2, th2);
+        // the values of the right-hand side itself, from the same code
+        let g = self.geometry(t, x);
+        let (s1, c1, s2, c2, dphi1, dphi2) = (g.s1, g.c1, g.s2, g.c2, g.dphi1, g.dphi2);
         let (ds1, dc1, ds2, dc2) = (c1 * u1, -s1 * u1, c2 * u2, -s2 * u2);
-        let dphi1 = self.w1 + v1;
-        let dphi2 = self.w2 + v2;
-        let (ste, dste) = self.ste.value_rate(t);
-        let delta = p.rb1 * th1 - p.rb2 * th2
-            + (x1 + p.rho1 * c1 - x2 - p.rho2 * c2) * self.sa
-            + (y1 + p.rho1 * s1 - y2 - p.rho2 * s2) * self.ca
-            - ste;
-        let ddelta = p.rb1 * v1 - p.rb2 * v2
-            + (vx1 - p.rho1 * dphi1 * s1 - vx2 + p.rho2 * dphi2 * s2) * self.sa
-            + (vy1 + p.rho1 * dphi1 * c1 - vy2 - p.rho2 * dphi2 * c2) * self.ca
-            - dste;
         let t_delta = p.rb1 * u1 - p.rb2 * u2
             + (ux1 + p.rho1 * dc1 - ux2 - p.rho2 * dc2) * self.sa
             + (uy1 + p.rho1 * ds1 - uy2 - p.rho2 * ds2) * self.ca;
@@ -48,24 +35,18 @@ impl Gear8 {
             + (wx1 - p.rho1 * (w1 * s1 + dphi1 * ds1) - wx2 + p.rho2 * (w2 * s2 + dphi2 * ds2)) * self.sa
             + (wy1 + p.rho1 * (w1 * c1 + dphi1 * dc1) - wy2 - p.rho2 * (w2 * c2 + dphi2 * dc2)) * self.ca;
         let k = self.mesh.value(t, mode.phase);
-        let f = mesh::mesh_force(mesh::contact(mode.signs, 0), delta, ddelta, k, p.cm, p.b, p.mesh_damping);
+        let f = mesh::mesh_force(mesh::contact(mode.signs, 0), g.delta, g.ddelta, k, p.cm, p.b, p.mesh_damping);
         let (kf, cf) = mesh::mesh_force_slopes(mesh::contact(mode.signs, 0), k, p.cm, p.mesh_damping);
         let df = kf * t_delta + cf * t_ddelta;
 
-        // Gear 1: forces of the 3x3 block and their derivatives.
-        let fx1 = p.m1 * p.rho1 * dphi1 * dphi1 * c1 - f * self.sa - p.cx1 * vx1 - p.kx1 * x1;
-        let fy1 = p.m1 * p.rho1 * dphi1 * dphi1 * s1 - f * self.ca - p.m1 * p.g - p.cy1 * vy1 - p.ky1 * y1;
-        let ft1 = -p.ct1 * (v1 - vd) - p.kt1 * (th1 - x[0]) - f * p.rb1;
-        let a1 = (ft1 + p.rho1 * (s1 * fx1 - c1 * fy1)) * self.inv[0];
+        let GearForces { fx1, fy1, a1, fx2, fy2, a2 } = self.gear_forces(x, &g, f);
+
+        // Gear 1: derivatives of the forces of the 3x3 block.
         let dfx1 = p.m1 * p.rho1 * dphi1 * (2.0 * w1 * c1 + dphi1 * dc1) - df * self.sa - p.cx1 * wx1 - p.kx1 * ux1;
         let dfy1 = p.m1 * p.rho1 * dphi1 * (2.0 * w1 * s1 + dphi1 * ds1) - df * self.ca - p.cy1 * wy1 - p.ky1 * uy1;
         let dft1 = -p.ct1 * (w1 - wd) - p.kt1 * (u1 - ud) - df * p.rb1;
         let da1 = (dft1 + p.rho1 * (ds1 * fx1 + s1 * dfx1 - dc1 * fy1 - c1 * dfy1)) * self.inv[0];
         // Gear 2: the mesh force with the opposite sign.
-        let fx2 = p.m2 * p.rho2 * dphi2 * dphi2 * c2 + f * self.sa - p.cx2 * vx2 - p.kx2 * x2;
-        let fy2 = p.m2 * p.rho2 * dphi2 * dphi2 * s2 + f * self.ca - p.m2 * p.g - p.cy2 * vy2 - p.ky2 * y2;
-        let ft2 = -p.ct2 * (v2 - vl) - p.kt2 * (th2 - x[7]) + f * p.rb2;
-        let a2 = (ft2 + p.rho2 * (s2 * fx2 - c2 * fy2)) * self.inv[1];
         let dfx2 = p.m2 * p.rho2 * dphi2 * (2.0 * w2 * c2 + dphi2 * dc2) + df * self.sa - p.cx2 * wx2 - p.kx2 * ux2;
         let dfy2 = p.m2 * p.rho2 * dphi2 * (2.0 * w2 * s2 + dphi2 * ds2) + df * self.ca - p.cy2 * wy2 - p.ky2 * uy2;
         let dft2 = -p.ct2 * (w2 - wl) - p.kt2 * (u2 - ul) + df * p.rb2;
