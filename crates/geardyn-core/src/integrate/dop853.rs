@@ -9,7 +9,7 @@
 //! # Modes, time breaks and stops
 //! The [`Mode`] is frozen over each step: its sign pattern is the *tracked*
 //! signs of the switching functions (a `u64` bitset, never re-read from a state
-//! that lies on a switching surface; at most [`MAX_SWITCH`] functions), and the
+//! that lies on a switching surface; at most [`crate::model::MAX_SWITCH`] functions), and the
 //! time phase is
 //! `model.time_phase(t + h / 2)`, which is right because no step crosses a
 //! time break: steps are shortened to land exactly on the next of
@@ -49,7 +49,7 @@
 //! step-end state.
 //!
 //! The controller has Gustafsson's PI stabilization as in Hairer's codes
-//! ([`BETA`] = 0.04 where Hairer's DOP853 default is 0): the gear model then
+//! (`BETA` = 0.04 where Hairer's DOP853 default is 0): the gear model then
 //! needs fewer function evaluations and about half the rejected steps of
 //! beta = 0 (docs/numerics.md, section 3).
 //!
@@ -67,9 +67,9 @@
 
 use super::dop853_tableau::{A, B, BHH, C, D, E5, N_STAGES, N_STAGES_EXTENDED};
 use super::events::{locate_transition, ChatterMonitor};
-use super::{check_finite, check_stop, Interrupt, Observer, Stats, INTERRUPT_STRIDE};
+use super::{check_finite, check_stop, check_switch_limit, Interrupt, Observer, Stats, INTERRUPT_STRIDE};
 use crate::error::{GearError, Result};
-use crate::model::{Mode, Model, MAX_SWITCH};
+use crate::model::{Mode, Model};
 
 /// Safety factor of the step-size controller.
 const SAFETY: f64 = 0.9;
@@ -537,9 +537,7 @@ fn validate<M: Model + ?Sized>(model: &M, t0: f64, x: &[f64], t_end: f64, opts: 
     if !sorted(&opts.stops) {
         return bad("stops must be sorted (non-decreasing) and free of NaN".into());
     }
-    if model.n_switch() > MAX_SWITCH {
-        return bad(format!("the model has {} switching functions, at most {MAX_SWITCH} are supported", model.n_switch()));
-    }
+    check_switch_limit(model)?;
     if opts.chatter_events > 0 && !(opts.chatter_window >= 0.0) {
         return bad(format!("chatter_window = {} must be >= 0", opts.chatter_window));
     }
@@ -777,6 +775,7 @@ fn initial_step<M: Model + ?Sized>(
 mod tests {
     use super::*;
     use crate::integrate::{rk4, NoObserver};
+    use crate::model::MAX_SWITCH;
     use crate::models::mesh::ContactCounter;
     use crate::models::reference::{LinearOscillator, Lorenz};
     use crate::models::{Gear8, Gear8Params};
@@ -1298,9 +1297,12 @@ mod tests {
     #[test]
     fn more_switching_functions_than_a_mode_holds_are_refused() {
         let r = integrate(&TooManySwitches, 0.0, &mut [1.0], 1.0, &Dop853Options::new(&TooManySwitches, 1e-8), &mut NoObserver);
-        match r {
-            Err(GearError::InvalidArgument(s)) => assert!(s.contains("65 switching functions") && s.contains("64"), "{s}"),
-            other => panic!("expected InvalidArgument, got {other:?}"),
+        let r4 = rk4::integrate(&TooManySwitches, 0.0, &mut [1.0], 1.0, &rk4::Rk4Options::new(0.1), &mut NoObserver);
+        for r in [r, r4] {
+            match r {
+                Err(GearError::InvalidArgument(s)) => assert!(s.contains("65 switching functions") && s.contains("64"), "{s}"),
+                other => panic!("expected InvalidArgument, got {other:?}"),
+            }
         }
     }
 

@@ -15,6 +15,7 @@ pub mod events;
 pub mod rk4;
 
 use crate::error::{GearError, Result};
+use crate::model::{Model, MAX_SWITCH};
 use std::fmt;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
@@ -209,6 +210,17 @@ impl Observer for Recorder {
 pub struct NoObserver;
 impl Observer for NoObserver {
     fn observe(&mut self, _t: f64, _x: &[f64]) {}
+}
+
+/// Fails when the model has more switching functions than the sign pattern of
+/// a [`Mode`](crate::model::Mode) holds ([`MAX_SWITCH`]); both integrators
+/// check it before the first step.
+pub(crate) fn check_switch_limit<M: Model + ?Sized>(model: &M) -> Result<()> {
+    let ns = model.n_switch();
+    if ns > MAX_SWITCH {
+        return Err(GearError::InvalidArgument(format!("the model has {ns} switching functions, at most {MAX_SWITCH} are supported")));
+    }
+    Ok(())
 }
 
 /// Fails with the index of the first non-finite component, if any.

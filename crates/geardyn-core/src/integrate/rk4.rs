@@ -20,7 +20,7 @@
 //! reported with its requested time (as `dop853` does) and the state of its
 //! grid step. Neither outputs nor stops change the steps.
 
-use super::{check_finite, check_stop, Interrupt, Observer, Stats, INTERRUPT_STRIDE};
+use super::{check_finite, check_stop, check_switch_limit, Interrupt, Observer, Stats, INTERRUPT_STRIDE};
 use crate::error::{GearError, Result};
 use crate::model::Model;
 
@@ -122,6 +122,7 @@ pub fn integrate<M: Model + ?Sized, O: Observer>(
     if x.len() != n {
         return Err(GearError::InvalidArgument(format!("x0 has {} components, the model has {n}", x.len())));
     }
+    check_switch_limit(model)?;
     if !(opts.dt > 0.0 && opts.dt.is_finite()) {
         return Err(GearError::InvalidArgument(format!("dt = {} must be finite and > 0", opts.dt)));
     }
