@@ -1,10 +1,16 @@
-//! Adaptive, event-accurate Dormand-Prince 8(5,3) (DOP853).
+//! Adaptive, event-accurate Dormand-Prince 8(5,3) (DOP853): the driver loop.
 //!
 //! The method of Hairer, Norsett & Wanner (Solving ODEs I, Sec. II.10; code
-//! `dop853.f`): 12 stages of order 8, error estimated by the combined 5th- and
-//! 3rd-order estimators, step-size control with safety factor 0.9 and growth
-//! limits [1/3, 6], Hairer's initial step guess, and a 7th-order dense output
-//! from three extra stages (computed lazily, only for steps that need it).
+//! `dop853.f`), in parts: [`super::dop853_stepper`] attempts one step (12
+//! stages of order 8, error by the combined 5th- and 3rd-order estimators) and
+//! owns its dense output (cubic Hermite part and the 7th-order part from three
+//! extra stages, each built lazily, only for steps that need it);
+//! [`super::controller`] sets the step size (safety factor 0.9, growth limits
+//! [1/3, 6], Gustafsson's PI stabilisation with `BETA = 0.04` where Hairer's
+//! DOP853 default is 0); [`super::event_locator`] screens each accepted step
+//! for crossings of the switching functions and locates them on the dense
+//! output. This file chooses the targets of the steps, produces the outputs,
+//! and restarts the integration at events; the initial step is Hairer's guess.
 //!
 //! # Modes, time breaks and stops
 //! The [`Mode`] is frozen over each step: its sign pattern is the *tracked*
@@ -14,16 +20,18 @@
 //! `model.time_phase(t + h / 2)`, which is right because no step crosses a
 //! time break: steps are shortened to land exactly on the next of
 //! `model.next_time_break(t)`, the next entry of [`Dop853Options::stops`] and
-//! `t_end`. Output times ([`Dop853Options::t_eval`]) never cut steps: they are
-//! produced from the dense output, so the step sequence (and the final state,
-//! bit for bit) does not depend on them.
+//! `t_end` (when `t + 1.01 h` reaches it). Output times
+//! ([`Dop853Options::t_eval`]) never cut steps: they are produced from the
+//! dense output, so the step sequence (and the final state, bit for bit) does
+//! not depend on them.
 //!
 //! # State events
 //! With [`Dop853Options::events`] and `model.n_switch() > 0`, after each accepted
 //! step the switching functions are evaluated at the step end and, to catch a
-//! double crossing inside the step, at `interior_samples` interior points of the
-//! cubic Hermite interpolant (no extra stage). Only if one of them shows a sign
-//! different from the tracked one is the full 7th-order dense output built: the
+//! double crossing inside the step, screened with the Hermite model of each
+//! `g` from its rates (models with [`Model::switching_rates`]) or at
+//! `interior_samples` interior points of the cubic Hermite interpolant (no
+//! extra stage). Only a suspect step gets the full 7th-order dense output: the
 //! sign change is bracketed again on it and the first crossing located with an
 //! Illinois root finder to a bracket of 1-2 ulps in time. The state is set to
 //! the dense output at the event time t* taken on the *new* side of the surface
@@ -48,11 +56,6 @@
 //! changes are still counted and reported to [`Observer::on_event`] with the
 //! step-end state.
 //!
-//! The controller has Gustafsson's PI stabilization as in Hairer's codes
-//! (`BETA` = 0.04 where Hairer's DOP853 default is 0): the gear model then
-//! needs fewer function evaluations and about half the rejected steps of
-//! beta = 0 (docs/numerics.md, section 3).
-//!
 //! # Output
 //! The observer receives `(t0, x0)` first. Then, if `t_eval` is empty, the state
 //! at every accepted step end (including steps ending at events and stops);
@@ -65,25 +68,13 @@
 // Negated comparisons are deliberate: they reject NaN.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
-use super::dop853_tableau::{A, B, BHH, C, D, E5, N_STAGES, N_STAGES_EXTENDED};
-use super::events::{locate_transition, ChatterMonitor};
+use super::controller::StepController;
+use super::dop853_stepper::{Dop853Stepper, StepOutcome};
+use super::event_locator::{DenseOutput, EventLocator};
+use super::events::ChatterMonitor;
 use super::{check_finite, check_stop, check_switch_limit, Interrupt, Observer, Stats, INTERRUPT_STRIDE};
 use crate::error::{GearError, Result};
 use crate::model::{Mode, Model};
-
-/// Safety factor of the step-size controller.
-const SAFETY: f64 = 0.9;
-/// Smallest step-size ratio h_new / h (Hairer's fac1 = 0.333).
-const FAC_MIN: f64 = 0.333;
-/// Largest step-size ratio h_new / h (Hairer's fac2 = 6).
-const FAC_MAX: f64 = 6.0;
-/// Step-size stabilisation (Gustafsson's PI control as in Hairer's codes):
-/// h_new = h * SAFETY / (err^(1/8 - 0.2 BETA) * err_old^(-BETA)). With 0.04 the
-/// gear model needs 3-5 % fewer RHS evaluations and about half the rejected
-/// steps of BETA = 0 (measured at rtol 1e-4 ... 1e-9, e_r 1e-5 ... 4.8e-5).
-const BETA: f64 = 0.04;
-/// Consecutive non-finite trial steps (each with h / 10) before giving up.
-const MAX_NONFINITE_RETRIES: u32 = 8;
 
 /// Options of a DOP853 run.
 #[derive(Clone, Debug, PartialEq)]
@@ -164,8 +155,9 @@ pub fn default_atol<M: Model + ?Sized>(model: &M, rtol: f64) -> Vec<f64> {
 }
 
 /// Integrates `model` from `(t0, x)` to `t_end` (forward, `t_end >= t0`) with
-/// DOP853; writes the final state into `x`. See the module documentation for
-/// the mode logic, events and what the observer receives.
+/// DOP853; writes the final state into `x` (on an error: the state reached).
+/// See the module documentation for the mode logic, events and what the
+/// observer receives.
 pub fn integrate<M: Model + ?Sized, O: Observer>(
     model: &M,
     t0: f64,
@@ -174,8 +166,12 @@ pub fn integrate<M: Model + ?Sized, O: Observer>(
     opts: &Dop853Options,
     obs: &mut O,
 ) -> Result<Stats> {
-    let n = model.dim();
     validate(model, t0, x, t_end, opts)?;
+    check_finite(t0, x)?;
+    obs.observe(t0, x);
+    if t_end == t0 {
+        return Ok(Stats::default());
+    }
     let atol_owned;
     let atol: &[f64] = if opts.atol.is_empty() {
         atol_owned = default_atol(model, opts.rtol);
@@ -183,74 +179,53 @@ pub fn integrate<M: Model + ?Sized, O: Observer>(
     } else {
         &opts.atol
     };
-    let rtol = opts.rtol;
+    // ---- the parts (their workspace allocated once) ----
+    let mut stepper = Dop853Stepper::new(x);
+    let mut events = EventLocator::new(model, t0, x, opts.interior_samples as usize);
+    let mut ctl = StepController::new();
     let mut stats = Stats::default();
-    check_finite(t0, x)?;
-    obs.observe(t0, x);
-    if t_end == t0 {
-        return Ok(stats);
-    }
+    let result = drive(model, t0, t_end, opts, atol, &mut stepper, &mut events, &mut ctl, &mut stats, obs);
+    x.copy_from_slice(stepper.state());
+    stats.rhs_evals += stepper.rhs_evals;
+    result.map(|()| stats)
+}
 
-    // ---- workspace (allocated once) ----
-    let mut k = vec![0.0; N_STAGES_EXTENDED * n];
-    let mut ys = vec![0.0; n];
-    let mut ynew = vec![0.0; n];
-    let mut scratch = vec![0.0; 2 * n];
-    let mut cont = vec![0.0; 8 * n];
-    let mut xe = vec![0.0; n];
+/// The loop: targets (time breaks, stops, t_end), a step attempt, its
+/// control, events, outputs, and the restart at an event.
+#[allow(clippy::too_many_arguments)]
+fn drive<M: Model + ?Sized, O: Observer>(
+    model: &M,
+    t0: f64,
+    t_end: f64,
+    opts: &Dop853Options,
+    atol: &[f64],
+    stepper: &mut Dop853Stepper,
+    events: &mut EventLocator,
+    ctl: &mut StepController,
+    stats: &mut Stats,
+    obs: &mut O,
+) -> Result<()> {
     let ns = model.n_switch();
-    let mut g_start = vec![0.0; ns];
-    let mut gd_start = vec![0.0; ns];
-    let mut gd_end = vec![0.0; ns];
-    let mut g_end = vec![0.0; ns];
-    let mut g_prev = vec![0.0; ns];
-    let mut g_cur = vec![0.0; ns];
-    let mut g_tmp = vec![0.0; ns];
-    // Tracked signs: bit i set when g_i > 0.
-    let mut signs: u64 = 0;
-    let above = |signs: u64, i: usize| signs >> i & 1 == 1;
+    let locate = opts.events && ns > 0;
     // One chatter monitor per contact surface.
     let surface: Vec<usize> = (0..ns).map(|i| model.contact_surface(i)).collect();
     let n_surfaces = surface.iter().map(|&c| c + 1).max().unwrap_or(0);
     let mut chatter = vec![ChatterMonitor::new(opts.chatter_events, opts.chatter_window); n_surfaces];
-    let locate = opts.events && ns > 0;
-    let m_int = opts.interior_samples as usize;
-
-    // Models that give the rates of their switching functions are screened
-    // per step with a cubic Hermite model of each g (no state sampling).
-    let rates = ns > 0 && model.switching_rates(t0, x, &mut g_start, &mut gd_start);
-    if ns > 0 {
-        model.switching(t0, x, &mut g_start);
-        signs = Mode::signs_of(g_start.iter().map(|&g| g > 0.0));
-    }
-
+    let mut x_out = vec![0.0; model.dim()];
     let mut ie = opts.t_eval.partition_point(|&te| te <= t0);
     let mut is = opts.stops.partition_point(|&ts| ts <= t0);
     let mut last_obs = t0;
     let mut t = t0;
 
     // ---- initial step ----
-    let mode0 = Mode { signs, phase: model.time_phase(t0) };
-    model.rhs(t0, x, mode0, &mut k[..n]);
-    stats.rhs_evals += 1;
-    let mut k1_mode = Some(mode0);
+    let mode0 = Mode { signs: events.signs(), phase: model.time_phase(t0) };
+    stepper.first_stage(model, t0, mode0);
     let mut h = match opts.h0 {
         Some(h0) => h0,
-        None => {
-            stats.rhs_evals += 1;
-            initial_step(model, t0, x, mode0, &k[..n], opts.h_max, rtol, atol, &mut ys, &mut xe)
-        }
+        None => stepper.initial_step(model, t0, mode0, opts.h_max, opts.rtol, atol),
     };
     h = h.min(opts.h_max).min(t_end - t0);
-
     let mut attempts: u64 = 0;
-    let mut last_rejected = false;
-    let beta = BETA;
-    let expo1 = 0.125 - 0.2 * beta;
-    let mut facold: f64 = 1e-4;
-    let mut nonfinite_tries = 0u32;
-    // Switching function whose event started the current step, if any.
-    let mut restart_fn: Option<usize> = None;
 
     while t < t_end {
         if attempts % INTERRUPT_STRIDE == 0 {
@@ -273,231 +248,97 @@ pub fn integrate<M: Model + ?Sized, O: Observer>(
         }
         let (h_step, t_new, clamped) =
             if t + 1.01 * h >= target { (target - t, target, true) } else { (h, t + h, false) };
-        let mode = Mode { signs, phase: model.time_phase(t + 0.5 * h_step) };
-        if k1_mode != Some(mode) {
-            model.rhs(t, x, mode, &mut k[..n]);
-            stats.rhs_evals += 1;
-            k1_mode = Some(mode);
-        }
+        let mode = Mode { signs: events.signs(), phase: model.time_phase(t + 0.5 * h_step) };
         attempts += 1;
-        let err = dop853_step(model, t, h_step, mode, x, &mut k, &mut ys, &mut ynew, &mut scratch, atol, rtol);
-        stats.rhs_evals += (N_STAGES - 1) as u64;
-
-        if !err.is_finite() {
-            nonfinite_tries += 1;
-            if nonfinite_tries > MAX_NONFINITE_RETRIES {
-                let component = ynew.iter().position(|v| !v.is_finite()).unwrap_or(0);
-                return Err(GearError::NonFinite { t: t_new, component });
+        let err = match stepper.attempt(model, t, h_step, t_new, mode, atol, opts.rtol) {
+            StepOutcome::Accepted { err } => err,
+            StepOutcome::Rejected { err } => {
+                stats.rejected += 1;
+                h = ctl.reject(err, h_step);
+                continue;
             }
-            stats.rejected += 1;
-            last_rejected = true;
-            h = 0.1 * h_step;
-            continue;
-        }
-        nonfinite_tries = 0;
-        let fac11 = err.powf(expo1);
-        if err > 1.0 {
-            // ---- rejected ----
-            stats.rejected += 1;
-            last_rejected = true;
-            h = h_step / (1.0 / FAC_MIN).min(fac11 / SAFETY);
-            continue;
-        }
-
+            StepOutcome::NonFinite => match ctl.non_finite(h_step) {
+                Some(h_retry) => {
+                    stats.rejected += 1;
+                    h = h_retry;
+                    continue;
+                }
+                None => return Err(GearError::NonFinite { t: t_new, component: stepper.first_non_finite() }),
+            },
+        };
         // ---- accepted ----
-        let fac = (1.0 / FAC_MAX).max((1.0 / FAC_MIN).min(fac11 / facold.powf(beta) / SAFETY));
-        facold = err.max(1e-4);
-        let mut h_next = h_step / fac;
-        if last_rejected {
-            h_next = h_next.min(h_step);
-        } else if clamped {
-            // A step shortened for a landing says little about the next one.
-            h_next = h_next.max(h);
-        }
-        last_rejected = false;
-        model.rhs(t_new, &ynew, mode, &mut k[12 * n..13 * n]);
-        stats.rhs_evals += 1;
+        let h_next = ctl.accept(err, h_step, clamped.then_some(h));
         stats.steps += 1;
-        check_finite(t_new, &ynew)?;
-
-        // Hermite part of the dense output (no extra stage); the full 7th-order
-        // polynomial is completed only when needed.
-        let mut dense_full = false;
-        let need_hermite = (locate && m_int > 0 && !rates) || ie < opts.t_eval.len() && opts.t_eval[ie] <= t_new;
-        if need_hermite {
-            hermite_coefficients(n, h_step, x, &ynew, &k, &mut cont);
-        }
-
-        // ---- state events ----
-        let mut event: Option<f64> = None;
-        if rates {
-            model.switching_rates(t_new, &ynew, &mut g_end, &mut gd_end);
-        } else if ns > 0 {
-            model.switching(t_new, &ynew, &mut g_end);
-        }
-        if locate {
-            let tiny_step = h_step <= 16.0 * f64::EPSILON * t.abs();
-            let ignored = |i: usize| tiny_step && restart_fn == Some(i);
-            let mut suspect = (0..ns).any(|i| !ignored(i) && (g_end[i] > 0.0) != above(signs, i));
-            if !suspect && rates && m_int > 0 {
-                suspect = (0..ns).any(|i| {
-                    !ignored(i) && hermite_may_cross(g_start[i], gd_start[i], g_end[i], gd_end[i], h_step, above(signs, i))
-                });
-            } else if !suspect && m_int > 0 {
-                for q in 1..=m_int {
-                    let theta = q as f64 / (m_int + 1) as f64;
-                    dense_eval(&cont, n, theta, false, &mut xe);
-                    model.switching(t + theta * h_step, &xe, &mut g_cur);
-                    if (0..ns).any(|i| !ignored(i) && (g_cur[i] > 0.0) != above(signs, i)) {
-                        suspect = true;
-                        break;
-                    }
-                }
-            }
-            if suspect {
-                if !need_hermite {
-                    hermite_coefficients(n, h_step, x, &ynew, &k, &mut cont);
-                }
-                dense_coefficients(model, t, h_step, mode, x, &mut k, &mut ys, &mut cont);
-                stats.rhs_evals += 3;
-                dense_full = true;
-                // Bracket the first sign change on the accurate dense output.
-                g_prev.copy_from_slice(&g_start);
-                let mut t_prev = t;
-                let mut best: Option<f64> = None;
-                for q in 1..=m_int + 1 {
-                    let tq = if q == m_int + 1 {
-                        g_cur.copy_from_slice(&g_end);
-                        t_new
-                    } else {
-                        let tq = t + (q as f64 / (m_int + 1) as f64) * h_step;
-                        state_at(&cont, n, t, h_step, t_new, &ynew, tq, &mut xe);
-                        model.switching(tq, &xe, &mut g_cur);
-                        tq
-                    };
-                    let mut found = false;
-                    for i in 0..ns {
-                        if ignored(i) || (g_cur[i] > 0.0) == above(signs, i) {
-                            continue;
-                        }
-                        found = true;
-                        let root = if (g_prev[i] > 0.0) != above(signs, i) {
-                            // Left end already on the new side (after an ignored
-                            // round-off artifact): the crossing is at the start.
-                            t_prev
-                        } else {
-                            let mut gi = |tau: f64| {
-                                state_at(&cont, n, t, h_step, t_new, &ynew, tau, &mut xe);
-                                model.switching(tau, &xe, &mut g_tmp);
-                                g_tmp[i]
-                            };
-                            locate_transition(&mut gi, t_prev, g_prev[i], tq, g_cur[i], !above(signs, i), 200).0
-                        };
-                        if best.map_or(true, |b| root < b) {
-                            best = Some(root);
-                        }
-                    }
-                    if found {
-                        break;
-                    }
-                    std::mem::swap(&mut g_prev, &mut g_cur);
-                    t_prev = tq;
-                }
-                event = best;
-            }
-        }
+        check_finite(t_new, stepper.end_state())?;
+        events.at_step_end(model, t_new, stepper.end_state());
+        let event = if locate { events.find(model, &mut stepper.dense(model)) } else { None };
         let t_eff = event.unwrap_or(t_new);
 
         // ---- dense outputs in (t, t_eff] ----
         while ie < opts.t_eval.len() && opts.t_eval[ie] <= t_eff {
             let te = opts.t_eval[ie];
-            if te == t_new {
-                obs.observe(te, &ynew);
-            } else {
-                if !dense_full {
-                    dense_coefficients(model, t, h_step, mode, x, &mut k, &mut ys, &mut cont);
-                    stats.rhs_evals += 3;
-                    dense_full = true;
-                }
-                state_at(&cont, n, t, h_step, t_new, &ynew, te, &mut xe);
-                obs.observe(te, &xe);
-            }
+            stepper.dense(model).state_at(te, &mut x_out);
+            obs.observe(te, &x_out);
             last_obs = te;
             ie += 1;
         }
 
         if let Some(ts) = event {
-            // ---- restart at the event ----
-            state_at(&cont, n, t, h_step, t_new, &ynew, ts, &mut xe);
-            x.copy_from_slice(&xe);
-            if rates {
-                model.switching_rates(ts, x, &mut g_start, &mut gd_start);
-            } else {
-                model.switching(ts, x, &mut g_start);
-            }
+            // ---- restart at the event, with every sign that changed there flipped ----
+            stepper.restart_at(model, ts);
+            events.restart_values(model, ts, stepper.state());
             let mut first = None;
             let mut before = mode;
             for j in 0..ns {
-                let new_above = g_start[j] > 0.0;
-                if new_above != above(signs, j) {
+                if let Some(new_above) = events.flip_if_changed(j) {
                     // Jump map of wrapped models (saltation of tangent vectors).
                     let after = before.flipped(j);
-                    signs = after.signs;
-                    model.apply_event(ts, x, j, before, after);
+                    model.apply_event(ts, stepper.state_mut(), j, before, after);
                     before = after;
                     stats.events += 1;
-                    obs.on_event(ts, x, j, new_above);
+                    obs.on_event(ts, stepper.state(), j, new_above);
                     first.get_or_insert(j);
                     if let Some(count) = chatter[surface[j]].push(ts) {
                         return Err(GearError::Chattering { t: ts, events: count, window: opts.chatter_window });
                     }
                 }
             }
-            restart_fn = first;
-            k1_mode = None; // discard FSAL: the mode changed
+            events.restarted_by(first);
             h = if clamped { h_step.max(h) } else { h_step };
             t = ts;
         } else {
             // ---- normal step end ----
-            x.copy_from_slice(&ynew);
-            {
-                let (k1, rest) = k.split_at_mut(n);
-                k1.copy_from_slice(&rest[11 * n..12 * n]);
-            }
-            std::mem::swap(&mut g_start, &mut g_end);
-            std::mem::swap(&mut gd_start, &mut gd_end);
-            if ns > 0 && !locate {
+            stepper.advance();
+            events.step_done();
+            if !locate {
                 // Without location the mode follows the signs at step ends.
                 for j in 0..ns {
-                    let new_above = g_start[j] > 0.0;
-                    if new_above != above(signs, j) {
-                        signs ^= 1 << j;
+                    if let Some(new_above) = events.flip_if_changed(j) {
                         stats.events += 1;
-                        obs.on_event(t_new, x, j, new_above);
+                        obs.on_event(t_new, stepper.state(), j, new_above);
                     }
                 }
             }
-            restart_fn = None;
             h = h_next;
             t = t_new;
         }
         h = h.min(opts.h_max);
 
         if opts.t_eval.is_empty() && t > last_obs {
-            obs.observe(t, x);
+            obs.observe(t, stepper.state());
             last_obs = t;
         }
         while is < opts.stops.len() && opts.stops[is] <= t {
             if opts.stops[is] == t {
-                obs.on_stop(is, t, x);
+                obs.on_stop(is, t, stepper.state());
             }
             is += 1;
         }
     }
     if last_obs < t_end {
-        obs.observe(t_end, x);
+        obs.observe(t_end, stepper.state());
     }
-    Ok(stats)
+    Ok(())
 }
 
 fn validate<M: Model + ?Sized>(model: &M, t0: f64, x: &[f64], t_end: f64, opts: &Dop853Options) -> Result<()> {
@@ -542,233 +383,6 @@ fn validate<M: Model + ?Sized>(model: &M, t0: f64, x: &[f64], t_end: f64, opts: 
         return bad(format!("chatter_window = {} must be >= 0", opts.chatter_window));
     }
     Ok(())
-}
-
-/// Screens one step for a crossing of a switching function from its values
-/// and rates at both ends: the cubic Hermite model `p` of `g` on the step is
-/// "suspect" if it reaches the other side of zero, or comes within a margin of
-/// it (5 % of its own variation over the step, covering the model's error),
-/// anywhere in the step, including between the ends (double crossings).
-fn hermite_may_cross(g0: f64, d0: f64, g1: f64, d1: f64, h: f64, above: bool) -> bool {
-    // orient so that the tracked side is positive
-    let s = if above { 1.0 } else { -1.0 };
-    let (a0, a1, m0, m1) = (s * g0, s * g1, s * d0 * h, s * d1 * h);
-    // p(u) = a0 h00 + m0 h10 + a1 h01 + m1 h11, u in [0, 1]
-    let c3 = 2.0 * a0 + m0 - 2.0 * a1 + m1;
-    let c2 = -3.0 * a0 - 2.0 * m0 + 3.0 * a1 - m1;
-    let c1 = m0;
-    let c0 = a0;
-    let p = |u: f64| ((c3 * u + c2) * u + c1) * u + c0;
-    let variation = (a1 - a0).abs() + 0.25 * (m0.abs() + m1.abs());
-    let margin = 0.05 * variation;
-    let mut lowest = a0.min(a1);
-    // extrema: p'(u) = 3 c3 u^2 + 2 c2 u + c1 = 0
-    let (qa, qb, qc) = (3.0 * c3, 2.0 * c2, c1);
-    if qa.abs() > 1e-300 {
-        let disc = qb * qb - 4.0 * qa * qc;
-        if disc >= 0.0 {
-            let r = disc.sqrt();
-            for u in [(-qb - r) / (2.0 * qa), (-qb + r) / (2.0 * qa)] {
-                if u > 0.0 && u < 1.0 {
-                    lowest = lowest.min(p(u));
-                }
-            }
-        }
-    } else if qb.abs() > 1e-300 {
-        let u = -qc / qb;
-        if u > 0.0 && u < 1.0 {
-            lowest = lowest.min(p(u));
-        }
-    }
-    lowest <= margin
-}
-
-/// One DOP853 trial step from (t, x) with k[0] = f(t, x) already set: fills
-/// stages 1..=11, `ynew`, and returns the scaled error (<= 1: accept).
-#[allow(clippy::too_many_arguments)]
-#[inline]
-fn dop853_step<M: Model + ?Sized>(
-    model: &M,
-    t: f64,
-    h: f64,
-    mode: Mode,
-    x: &[f64],
-    k: &mut [f64],
-    ys: &mut [f64],
-    ynew: &mut [f64],
-    scratch: &mut [f64],
-    atol: &[f64],
-    rtol: f64,
-) -> f64 {
-    let n = x.len();
-    for s in 1..N_STAGES {
-        stage(model, t, h, mode, x, k, ys, s);
-    }
-    // Weighted sums of the stages, stage by stage (contiguous, vectorizable).
-    let (e5, e3) = scratch.split_at_mut(n);
-    ynew.fill(0.0);
-    e5.fill(0.0);
-    e3.fill(0.0);
-    for j in 0..N_STAGES {
-        let kj = &k[j * n..(j + 1) * n];
-        let (b, e, c) = (B[j], E5[j], B[j] - BHH[j]);
-        for i in 0..n {
-            ynew[i] += b * kj[i];
-            e5[i] += e * kj[i];
-            e3[i] += c * kj[i];
-        }
-    }
-    let mut err5 = 0.0;
-    let mut err3 = 0.0;
-    for i in 0..n {
-        let yn = x[i] + h * ynew[i];
-        ynew[i] = yn;
-        let sk = atol[i] + rtol * x[i].abs().max(yn.abs());
-        err5 += (e5[i] / sk) * (e5[i] / sk);
-        err3 += (e3[i] / sk) * (e3[i] / sk);
-    }
-    let mut deno = err5 + 0.01 * err3;
-    if deno <= 0.0 {
-        deno = 1.0;
-    }
-    h.abs() * err5 * (1.0 / (n as f64 * deno)).sqrt()
-}
-
-/// Stage `s`: k[s] = f(t + c_s h, x + h sum_{j<s} a_sj k_j).
-#[allow(clippy::too_many_arguments)]
-#[inline]
-fn stage<M: Model + ?Sized>(model: &M, t: f64, h: f64, mode: Mode, x: &[f64], k: &mut [f64], ys: &mut [f64], s: usize) {
-    let n = x.len();
-    let (done, rest) = k.split_at_mut(s * n);
-    ys.fill(0.0);
-    for (j, &a) in A[s][..s].iter().enumerate() {
-        if a != 0.0 {
-            for (y, &kv) in ys.iter_mut().zip(&done[j * n..(j + 1) * n]) {
-                *y += a * kv;
-            }
-        }
-    }
-    for (y, &xv) in ys.iter_mut().zip(x) {
-        *y = xv + h * *y;
-    }
-    model.rhs(t + C[s] * h, ys, mode, &mut rest[..n]);
-}
-
-/// Cubic Hermite part of the dense output (cont[0..4]).
-fn hermite_coefficients(n: usize, h: f64, x: &[f64], ynew: &[f64], k: &[f64], cont: &mut [f64]) {
-    for i in 0..n {
-        let ydiff = ynew[i] - x[i];
-        let bspl = h * k[i] - ydiff;
-        cont[i] = x[i];
-        cont[n + i] = ydiff;
-        cont[2 * n + i] = bspl;
-        cont[3 * n + i] = ydiff - h * k[12 * n + i] - bspl;
-    }
-}
-
-/// The three extra stages and the 7th-order terms cont[4..8] of the dense output.
-#[allow(clippy::too_many_arguments)]
-fn dense_coefficients<M: Model + ?Sized>(
-    model: &M,
-    t: f64,
-    h: f64,
-    mode: Mode,
-    x: &[f64],
-    k: &mut [f64],
-    ys: &mut [f64],
-    cont: &mut [f64],
-) {
-    let n = x.len();
-    for s in 13..N_STAGES_EXTENDED {
-        stage(model, t, h, mode, x, k, ys, s);
-    }
-    for (r, d) in D.iter().enumerate() {
-        let c = &mut cont[(4 + r) * n..(5 + r) * n];
-        c.fill(0.0);
-        for (j, &dj) in d.iter().enumerate() {
-            if dj != 0.0 {
-                for (ci, &kv) in c.iter_mut().zip(&k[j * n..(j + 1) * n]) {
-                    *ci += dj * kv;
-                }
-            }
-        }
-        for ci in c.iter_mut() {
-            *ci *= h;
-        }
-    }
-}
-
-/// Dense output at theta in [0, 1] (cubic Hermite only unless `full`).
-#[inline]
-fn dense_eval(cont: &[f64], n: usize, theta: f64, full: bool, out: &mut [f64]) {
-    let s = theta;
-    let s1 = 1.0 - theta;
-    for i in 0..n {
-        let conpar = if full {
-            cont[4 * n + i] + s * (cont[5 * n + i] + s1 * (cont[6 * n + i] + s * cont[7 * n + i]))
-        } else {
-            0.0
-        };
-        out[i] = cont[i] + s * (cont[n + i] + s1 * (cont[2 * n + i] + s * (cont[3 * n + i] + s1 * conpar)));
-    }
-}
-
-/// The (full) dense-output state at time `tau` of the step [t, t_new]; the
-/// step-end state itself at `t_new`.
-#[allow(clippy::too_many_arguments)]
-#[inline]
-fn state_at(cont: &[f64], n: usize, t: f64, h: f64, t_new: f64, ynew: &[f64], tau: f64, out: &mut [f64]) {
-    if tau == t_new {
-        out.copy_from_slice(ynew);
-    } else {
-        dense_eval(cont, n, (tau - t) / h, true, out);
-    }
-}
-
-/// Hairer's initial step guess (`hinit` of dop853.f, order 8, RMS norms).
-#[allow(clippy::too_many_arguments)]
-fn initial_step<M: Model + ?Sized>(
-    model: &M,
-    t: f64,
-    x: &[f64],
-    mode: Mode,
-    f0: &[f64],
-    h_max: f64,
-    rtol: f64,
-    atol: &[f64],
-    y1: &mut [f64],
-    f1: &mut [f64],
-) -> f64 {
-    let n = x.len();
-    let nf = n as f64;
-    let (mut dnf, mut dny) = (0.0, 0.0);
-    for i in 0..n {
-        let sk = atol[i] + rtol * x[i].abs();
-        dnf += (f0[i] / sk).powi(2);
-        dny += (x[i] / sk).powi(2);
-    }
-    dnf /= nf;
-    dny /= nf;
-    let mut h = if dnf <= 1e-10 || dny <= 1e-10 { 1e-6 } else { (dny / dnf).sqrt() * 0.01 };
-    h = h.min(h_max);
-    for i in 0..n {
-        y1[i] = x[i] + h * f0[i];
-    }
-    model.rhs(t + h, y1, mode, f1);
-    let mut der2 = 0.0;
-    for i in 0..n {
-        let sk = atol[i] + rtol * x[i].abs();
-        der2 += ((f1[i] - f0[i]) / sk).powi(2);
-    }
-    let der2 = (der2 / nf).sqrt() / h;
-    let der12 = der2.abs().max(dnf.sqrt());
-    let h1 = if der12 <= 1e-15 { (h * 1e-3).max(1e-6) } else { (0.01 / der12).powf(1.0 / 8.0) };
-    let h = (100.0 * h).min(h1).min(h_max);
-    if h.is_finite() && h > 0.0 {
-        h
-    } else {
-        1e-6f64.min(h_max)
-    }
 }
 
 #[cfg(test)]
@@ -1382,22 +996,12 @@ mod rate_screen_tests {
         }
     }
 
-    #[test]
-    fn hermite_screen_sees_double_crossings_and_clear_steps() {
-        // g from +1 down to about -0.2 and back to +1 within the step (double crossing)
-        assert!(hermite_may_cross(1.0, -4.8, 1.0, 4.8, 1.0, true));
-        // far from zero, monotone: clear
-        assert!(!hermite_may_cross(1.0, -0.1, 0.9, -0.1, 1.0, true));
-        // sign change at the end
-        assert!(hermite_may_cross(0.1, -1.0, -0.1, -1.0, 0.2, true));
-        // the tracked side is negative
-        assert!(!hermite_may_cross(-1.0, 0.1, -0.9, 0.1, 1.0, false));
-    }
 }
 
 #[cfg(test)]
 mod nonfinite_tests {
     use super::*;
+    use crate::integrate::controller::MAX_NONFINITE_RETRIES;
     use crate::integrate::NoObserver;
 
     /// x' = -x, with a field that is NaN outside |x| <= 1.5: a too-large trial step

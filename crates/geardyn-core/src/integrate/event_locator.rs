@@ -18,7 +18,7 @@
 //! is a round-off artifact and is ignored.
 
 use super::events::locate_transition;
-use crate::model::Model;
+use crate::model::{Mode, Model};
 
 /// The dense output of the step just accepted, `[t, t_new]` with size `h`.
 pub trait DenseOutput {
@@ -48,8 +48,8 @@ pub struct EventLocator {
     g_cur: Vec<f64>,
     g_tmp: Vec<f64>,
     x_tmp: Vec<f64>,
-    /// Tracked signs: `above[i]` is `g_i > 0` on the current side.
-    above: Vec<bool>,
+    /// Tracked signs: bit i set when `g_i > 0` on the current side.
+    signs: u64,
     /// Switching function whose event started the current step, if any.
     restart_fn: Option<usize>,
 }
@@ -72,22 +72,20 @@ impl EventLocator {
             g_cur: vec![0.0; ns],
             g_tmp: vec![0.0; ns],
             x_tmp: vec![0.0; x0.len()],
-            above: vec![false; ns],
+            signs: 0,
             restart_fn: None,
         };
         s.rates = ns > 0 && model.switching_rates(t0, x0, &mut s.g_start, &mut s.gd_start);
         if ns > 0 {
             model.switching(t0, x0, &mut s.g_start);
-            for i in 0..ns {
-                s.above[i] = s.g_start[i] > 0.0;
-            }
+            s.signs = Mode::signs_of(s.g_start.iter().map(|&g| g > 0.0));
         }
         s
     }
 
-    /// The tracked signs (`g_i > 0`).
-    pub fn above(&self) -> &[bool] {
-        &self.above
+    /// The tracked signs: bit i set when `g_i > 0`.
+    pub fn signs(&self) -> u64 {
+        self.signs
     }
 
     /// Whether the model gives the rates of its switching functions (screened by the Hermite model of `g`).
@@ -109,20 +107,21 @@ impl EventLocator {
     /// `dense` (after [`Self::at_step_end`]), if any: a time on the new side.
     pub fn find<M: Model + ?Sized, D: DenseOutput>(&mut self, model: &M, dense: &mut D) -> Option<f64> {
         let (t, h, t_new) = dense.step();
-        let (ns, m_int, above) = (self.ns, self.interior, &self.above);
+        let (ns, m_int, signs) = (self.ns, self.interior, self.signs);
+        let above = |i: usize| signs >> i & 1 == 1;
         let restart_fn = self.restart_fn;
         let tiny_step = h <= 16.0 * f64::EPSILON * t.abs();
         let ignored = |i: usize| tiny_step && restart_fn == Some(i);
         let (g_start, gd_start, g_end, gd_end) = (&self.g_start, &self.gd_start, &self.g_end, &self.gd_end);
-        let mut suspect = (0..ns).any(|i| !ignored(i) && (g_end[i] > 0.0) != above[i]);
+        let mut suspect = (0..ns).any(|i| !ignored(i) && (g_end[i] > 0.0) != above(i));
         if !suspect && self.rates && m_int > 0 {
-            suspect = (0..ns).any(|i| !ignored(i) && hermite_may_cross(g_start[i], gd_start[i], g_end[i], gd_end[i], h, above[i]));
+            suspect = (0..ns).any(|i| !ignored(i) && hermite_may_cross(g_start[i], gd_start[i], g_end[i], gd_end[i], h, above(i)));
         } else if !suspect && m_int > 0 {
             for q in 1..=m_int {
                 let theta = q as f64 / (m_int + 1) as f64;
                 dense.estimate(theta, &mut self.x_tmp);
                 model.switching(t + theta * h, &self.x_tmp, &mut self.g_cur);
-                if (0..ns).any(|i| !ignored(i) && (self.g_cur[i] > 0.0) != above[i]) {
+                if (0..ns).any(|i| !ignored(i) && (self.g_cur[i] > 0.0) != above(i)) {
                     suspect = true;
                     break;
                 }
@@ -149,11 +148,11 @@ impl EventLocator {
             };
             let mut found = false;
             for i in 0..ns {
-                if ignored(i) || (g_cur[i] > 0.0) == above[i] {
+                if ignored(i) || (g_cur[i] > 0.0) == above(i) {
                     continue;
                 }
                 found = true;
-                let root = if (g_prev[i] > 0.0) != above[i] {
+                let root = if (g_prev[i] > 0.0) != above(i) {
                     // Left end already on the new side (after an ignored
                     // round-off artifact): the crossing is at the start.
                     t_prev
@@ -163,7 +162,7 @@ impl EventLocator {
                         model.switching(tau, x_tmp, g_tmp);
                         g_tmp[i]
                     };
-                    locate_transition(&mut gi, t_prev, g_prev[i], tq, g_cur[i], !above[i], 200).0
+                    locate_transition(&mut gi, t_prev, g_prev[i], tq, g_cur[i], !above(i), 200).0
                 };
                 if best.map_or(true, |b| root < b) {
                     best = Some(root);
@@ -204,8 +203,8 @@ impl EventLocator {
     #[inline]
     pub fn flip_if_changed(&mut self, j: usize) -> Option<bool> {
         let new_above = self.g_start[j] > 0.0;
-        if new_above != self.above[j] {
-            self.above[j] = new_above;
+        if new_above != (self.signs >> j & 1 == 1) {
+            self.signs ^= 1 << j;
             Some(new_above)
         } else {
             None
@@ -260,7 +259,6 @@ pub(crate) fn hermite_may_cross(g0: f64, d0: f64, g1: f64, d1: f64, h: f64, abov
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::model::Mode;
 
     /// The exact flow of x' = 1 from x(t) = t as a dense output, with a cheap
     /// estimate that is off by `estimate_error`, counting its evaluations.
@@ -372,10 +370,10 @@ mod tests {
     fn signs_flip_at_restarts_and_a_tiny_step_after_an_event_is_not_one() {
         let m = Window { c: 0.5, rates: false };
         let mut loc = EventLocator::new(&m, 0.0, &[0.0], 3);
-        assert_eq!(loc.above(), &[false]);
+        assert_eq!(loc.signs(), 0);
         loc.restart_values(&m, 0.45, &[0.45]);
         assert_eq!(loc.flip_if_changed(0), Some(true));
-        assert_eq!(loc.flip_if_changed(0), None);
+        assert_eq!((loc.signs(), loc.flip_if_changed(0)), (1, None));
         loc.restarted_by(Some(0));
         // a step of a few ulps from the event whose end reads the old side: ignored
         let t = 0.45;
