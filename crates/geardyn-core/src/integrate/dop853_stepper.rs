@@ -205,39 +205,19 @@ impl Dop853Stepper {
     #[inline]
     fn trial<M: Model + ?Sized>(&mut self, model: &M, atol: &[f64], rtol: f64) -> f64 {
         let n = self.n;
-        let (t, h, mode) = (self.t, self.h, self.mode);
-        for s in 1..N_STAGES {
-            stage(model, t, h, mode, &self.y, &mut self.k, &mut self.ys, s);
-        }
-        // Weighted sums of the stages, stage by stage (contiguous, vectorizable).
-        let (x, k, ynew) = (&self.y, &self.k, &mut self.y_new);
-        let (e5, e3) = self.scratch.split_at_mut(n);
-        ynew.fill(0.0);
-        e5.fill(0.0);
-        e3.fill(0.0);
-        for j in 0..N_STAGES {
-            let kj = &k[j * n..(j + 1) * n];
-            let (b, e, c) = (B[j], E5[j], B[j] - BHH[j]);
-            for i in 0..n {
-                ynew[i] += b * kj[i];
-                e5[i] += e * kj[i];
-                e3[i] += c * kj[i];
-            }
-        }
-        let mut err5 = 0.0;
-        let mut err3 = 0.0;
-        for i in 0..n {
-            let yn = x[i] + h * ynew[i];
-            ynew[i] = yn;
-            let sk = atol[i] + rtol * x[i].abs().max(yn.abs());
-            err5 += (e5[i] / sk) * (e5[i] / sk);
-            err3 += (e3[i] / sk) * (e3[i] / sk);
-        }
-        let mut deno = err5 + 0.01 * err3;
-        if deno <= 0.0 {
-            deno = 1.0;
-        }
-        h.abs() * err5 * (1.0 / (n as f64 * deno)).sqrt()
+        dop853_step(
+            model,
+            self.t,
+            self.h,
+            self.mode,
+            &self.y[..n],
+            &mut self.k[..N_STAGES_EXTENDED * n],
+            &mut self.ys[..n],
+            &mut self.y_new[..n],
+            &mut self.scratch[..2 * n],
+            atol,
+            rtol,
+        )
     }
 
     /// Cubic Hermite part of the dense output (cont[0..4]), once per step.
@@ -246,7 +226,7 @@ impl Dop853Stepper {
             return;
         }
         let (n, h) = (self.n, self.h);
-        let (x, ynew, k, cont) = (&self.y, &self.y_new, &self.k, &mut self.cont);
+        let (x, ynew, k, cont) = (&self.y[..n], &self.y_new[..n], &self.k[..N_STAGES_EXTENDED * n], &mut self.cont[..8 * n]);
         for i in 0..n {
             let ydiff = ynew[i] - x[i];
             let bspl = h * k[i] - ydiff;
@@ -265,16 +245,19 @@ impl Dop853Stepper {
         }
         self.hermite();
         let (n, t, h, mode) = (self.n, self.t, self.h, self.mode);
-        for s in 13..N_STAGES_EXTENDED {
-            stage(model, t, h, mode, &self.y, &mut self.k, &mut self.ys, s);
-        }
+        let (x, k, ys) = (&self.y[..n], &mut self.k[..N_STAGES_EXTENDED * n], &mut self.ys[..n]);
+        stage::<13, M>(model, t, h, mode, x, k, ys);
+        stage::<14, M>(model, t, h, mode, x, k, ys);
+        stage::<15, M>(model, t, h, mode, x, k, ys);
+        const _: () = assert!(N_STAGES_EXTENDED == 16);
         self.rhs_evals += 3;
+        let (k, cont) = (&*k, &mut self.cont[..8 * n]);
         for (r, d) in D.iter().enumerate() {
-            let c = &mut self.cont[(4 + r) * n..(5 + r) * n];
+            let c = &mut cont[(4 + r) * n..(5 + r) * n];
             c.fill(0.0);
             for (j, &dj) in d.iter().enumerate() {
                 if dj != 0.0 {
-                    for (ci, &kv) in c.iter_mut().zip(&self.k[j * n..(j + 1) * n]) {
+                    for (ci, &kv) in c.iter_mut().zip(&k[j * n..(j + 1) * n]) {
                         *ci += dj * kv;
                     }
                 }
@@ -287,10 +270,73 @@ impl Dop853Stepper {
     }
 }
 
-/// Stage `s`: k[s] = f(t + c_s h, x + h sum_{j<s} a_sj k_j).
+/// One trial step from (t, x) with k[0] = f(t, x) already set: fills
+/// stages 1..=11, `ynew`, and returns the scaled error (<= 1: accept).
 #[allow(clippy::too_many_arguments)]
 #[inline]
-fn stage<M: Model + ?Sized>(model: &M, t: f64, h: f64, mode: Mode, x: &[f64], k: &mut [f64], ys: &mut [f64], s: usize) {
+fn dop853_step<M: Model + ?Sized>(
+    model: &M,
+    t: f64,
+    h: f64,
+    mode: Mode,
+    x: &[f64],
+    k: &mut [f64],
+    ys: &mut [f64],
+    ynew: &mut [f64],
+    scratch: &mut [f64],
+    atol: &[f64],
+    rtol: f64,
+) -> f64 {
+    let n = x.len();
+    // One call per stage with its index a constant: the loops over the
+    // tableau row unroll and skip its zero entries at compile time.
+    stage::<1, M>(model, t, h, mode, x, k, ys);
+    stage::<2, M>(model, t, h, mode, x, k, ys);
+    stage::<3, M>(model, t, h, mode, x, k, ys);
+    stage::<4, M>(model, t, h, mode, x, k, ys);
+    stage::<5, M>(model, t, h, mode, x, k, ys);
+    stage::<6, M>(model, t, h, mode, x, k, ys);
+    stage::<7, M>(model, t, h, mode, x, k, ys);
+    stage::<8, M>(model, t, h, mode, x, k, ys);
+    stage::<9, M>(model, t, h, mode, x, k, ys);
+    stage::<10, M>(model, t, h, mode, x, k, ys);
+    stage::<11, M>(model, t, h, mode, x, k, ys);
+    const _: () = assert!(N_STAGES == 12);
+    // Weighted sums of the stages, stage by stage (contiguous, vectorizable).
+    let (e5, e3) = scratch.split_at_mut(n);
+    ynew.fill(0.0);
+    e5.fill(0.0);
+    e3.fill(0.0);
+    for j in 0..N_STAGES {
+        let kj = &k[j * n..(j + 1) * n];
+        let (b, e, c) = (B[j], E5[j], B[j] - BHH[j]);
+        for i in 0..n {
+            ynew[i] += b * kj[i];
+            e5[i] += e * kj[i];
+            e3[i] += c * kj[i];
+        }
+    }
+    let mut err5 = 0.0;
+    let mut err3 = 0.0;
+    for i in 0..n {
+        let yn = x[i] + h * ynew[i];
+        ynew[i] = yn;
+        let sk = atol[i] + rtol * x[i].abs().max(yn.abs());
+        err5 += (e5[i] / sk) * (e5[i] / sk);
+        err3 += (e3[i] / sk) * (e3[i] / sk);
+    }
+    let mut deno = err5 + 0.01 * err3;
+    if deno <= 0.0 {
+        deno = 1.0;
+    }
+    h.abs() * err5 * (1.0 / (n as f64 * deno)).sqrt()
+}
+
+/// Stage `S`: k[S] = f(t + c_S h, x + h sum_{j<S} a_Sj k_j) (the terms in
+/// increasing j, zero coefficients skipped).
+#[inline(always)]
+fn stage<const S: usize, M: Model + ?Sized>(model: &M, t: f64, h: f64, mode: Mode, x: &[f64], k: &mut [f64], ys: &mut [f64]) {
+    let s = S;
     let n = x.len();
     let (done, rest) = k.split_at_mut(s * n);
     ys.fill(0.0);
@@ -310,6 +356,7 @@ fn stage<M: Model + ?Sized>(model: &M, t: f64, h: f64, mode: Mode, x: &[f64], k:
 /// Dense output at theta in [0, 1] (cubic Hermite only unless `full`).
 #[inline]
 fn dense_eval(cont: &[f64], n: usize, theta: f64, full: bool, out: &mut [f64]) {
+    let (cont, out) = (&cont[..8 * n], &mut out[..n]);
     let s = theta;
     let s1 = 1.0 - theta;
     for i in 0..n {

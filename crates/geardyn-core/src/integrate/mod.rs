@@ -123,9 +123,10 @@ pub trait Observer {
     /// Called with `t` and the state at each output instant, in increasing time order.
     fn observe(&mut self, t: f64, x: &[f64]);
 
-    /// Called when an integrator that supports stops (`dop853`) lands exactly
-    /// on `stops[index]` = `t`; `x` is the state there (the end of a step, not
-    /// an interpolant). Use it for stroboscopic (Poincare) sampling.
+    /// Called at each requested stop `stops[index]` = `t`: DOP853 lands on it
+    /// exactly, RK4 requires it on its step grid; `x` is the state there (the
+    /// end of a step, not an interpolant). Use it for stroboscopic (Poincare)
+    /// sampling.
     fn on_stop(&mut self, _index: usize, _t: f64, _x: &[f64]) {}
 
     /// Called at each state event: switching function `i` changed sign at `t`
