@@ -4,7 +4,8 @@
 //! periods, and the defaults of its figures.
 //!
 //! Each model builds its [`ModelFacts`] in its own file (`facts()` at the end of
-//! `models/gear8.rs`, `models/torsional2.rs`, `models/sdof.rs`), so that the
+//! `models/gear8.rs`, `models/torsional2.rs`, `models/sdof.rs`, `models/rattle.rs`;
+//! the trait [`crate::models::any::GearModel`]), so that the
 //! analyses, sweeps, figures and the Python side never branch on a model's
 //! name. Frequencies are in cycles per time unit (Hz for models in seconds).
 
@@ -81,7 +82,7 @@ pub fn distinct_periods(periods: &[f64]) -> Vec<f64> {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
     use crate::models::{AnyModel, Gear8, Gear8Params, Sdof, SdofParams, Torsional2};
     use crate::Model;
@@ -99,6 +100,14 @@ mod tests {
             AnyModel::Sdof(Sdof::new(SdofParams::kahraman_singh1991()).unwrap()),
         ];
         for m in &models {
+            check_facts(m);
+        }
+    }
+
+    /// The facts of `m` agree with the model: names, units, periods (each
+    /// model's own tests call it on itself).
+    pub(crate) fn check_facts(m: &AnyModel) {
+        {
             let f = m.facts();
             let names: Vec<String> = f.states.iter().map(|q| q.name.to_string()).collect();
             assert_eq!(names, m.state_names());

@@ -6,8 +6,9 @@
 use geardyn_core::integrate::Stats;
 use geardyn_core::models::mesh::ContactCounter;
 pub use geardyn_core::models::AnyModel;
+use geardyn_core::models::{DriveLaw, FromParams, Gear8, Gear8Params, LoadLaw, MeshDamping, ParamSource, Rattle, Sdof, SdofParams, StiffnessShape, Torsional2};
 use geardyn_core::solve::{Method, Rk4Step};
-use geardyn_core::models::{DriveLaw, Gear8, Gear8Params, LoadLaw, MeshDamping, Sdof, SdofParams, StiffnessShape, Torsional2};
+use geardyn_core::GearError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
@@ -116,27 +117,72 @@ fn gear8_params(d: &Bound<'_, PyDict>) -> PyResult<Gear8Params> {
     })
 }
 
+fn gear8(d: &Bound<'_, PyDict>) -> PyResult<AnyModel> {
+    Ok(AnyModel::Gear8(Gear8::new(gear8_params(d)?).map_err(crate::to_py_err)?))
+}
+
+fn torsional2(d: &Bound<'_, PyDict>) -> PyResult<AnyModel> {
+    let p = gear8_params(d)?;
+    let m = Torsional2::from_gear8(&p).map_err(crate::to_py_err)?.with_damping(p.mesh_damping);
+    Ok(AnyModel::Torsional2(m))
+}
+
+fn sdof(d: &Bound<'_, PyDict>) -> PyResult<AnyModel> {
+    let p = SdofParams {
+        zeta: get_f64(d, "zeta")?,
+        fm: get_f64(d, "fm")?,
+        omega: get_f64(d, "omega")?,
+        b: get_f64(d, "b")?,
+        k_cos: get_vec(d, "k_cos")?,
+        ft: get_vec(d, "ft")?,
+    };
+    Ok(AnyModel::Sdof(Sdof::new(p).map_err(crate::to_py_err)?))
+}
+
+/// A parameter dict as the core's [`ParamSource`]: a model that reads its own
+/// parameters ([`FromParams`]) is built by [`from_params`].
+struct DictSource<'a, 'py>(&'a Bound<'py, PyDict>);
+
+impl ParamSource for DictSource<'_, '_> {
+    fn real(&self, key: &str) -> geardyn_core::Result<f64> {
+        match self.0.get_item(key) {
+            Ok(Some(v)) => v.extract::<f64>().map_err(|_| not_a(key, "a number")),
+            _ => Err(not_a(key, "given")),
+        }
+    }
+    fn count(&self, key: &str) -> geardyn_core::Result<u32> {
+        match self.0.get_item(key) {
+            Ok(Some(v)) => v.extract::<u32>().map_err(|_| not_a(key, "a whole number >= 0")),
+            _ => Err(not_a(key, "given")),
+        }
+    }
+}
+
+/// "parameter 'key' is missing" / "must be ...", as the other models' readers say.
+fn not_a(key: &str, what: &str) -> GearError {
+    GearError::InvalidArgument(if what == "given" { format!("parameter '{key}' is missing") } else { format!("parameter '{key}' must be {what}") })
+}
+
+fn from_params<M: FromParams + Into<AnyModel>>(d: &Bound<'_, PyDict>) -> PyResult<AnyModel> {
+    M::from_params(&DictSource(d)).map(Into::into).map_err(crate::to_py_err)
+}
+
+/// The models by name, each built from its parameter dict: one line per model.
+const MODELS: &[(&str, fn(&Bound<'_, PyDict>) -> PyResult<AnyModel>)] = &[
+    ("gear8", gear8),
+    ("torsional2", torsional2),
+    ("sdof", sdof),
+    ("rattle", from_params::<Rattle>),
+];
+
 /// Builds the named model from a parameter dict.
 pub fn build_model(name: &str, d: &Bound<'_, PyDict>) -> PyResult<AnyModel> {
-    match name {
-        "gear8" => Ok(AnyModel::Gear8(Gear8::new(gear8_params(d)?).map_err(crate::to_py_err)?)),
-        "torsional2" => {
-            let p = gear8_params(d)?;
-            let m = Torsional2::from_gear8(&p).map_err(crate::to_py_err)?.with_damping(p.mesh_damping);
-            Ok(AnyModel::Torsional2(m))
+    match MODELS.iter().find(|(n, _)| *n == name) {
+        Some((_, build)) => build(d),
+        None => {
+            let allowed: Vec<String> = MODELS.iter().map(|(n, _)| format!("'{n}'")).collect();
+            Err(crate::parameter_error(format!("unknown model '{name}': allowed {}", allowed.join(", "))))
         }
-        "sdof" => {
-            let p = SdofParams {
-                zeta: get_f64(d, "zeta")?,
-                fm: get_f64(d, "fm")?,
-                omega: get_f64(d, "omega")?,
-                b: get_f64(d, "b")?,
-                k_cos: get_vec(d, "k_cos")?,
-                ft: get_vec(d, "ft")?,
-            };
-            Ok(AnyModel::Sdof(Sdof::new(p).map_err(crate::to_py_err)?))
-        }
-        other => Err(crate::parameter_error(format!("unknown model '{other}': allowed 'gear8', 'torsional2', 'sdof'"))),
     }
 }
 

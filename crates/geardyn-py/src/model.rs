@@ -18,7 +18,7 @@ use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
 
 /// A compiled model: built once from a model name ("gear8", "torsional2",
-/// "sdof") and a validated parameter dict, then reused by every run on it.
+/// "sdof", "rattle"; the table in `convert.rs`) and a validated parameter dict, then reused by every run on it.
 /// Immutable; safe to share between threads.
 #[pyclass(name = "Model", module = "geardyn._core", frozen)]
 pub struct PyModel {
@@ -200,14 +200,14 @@ impl PyModel {
 #[pymethods]
 impl PyModel {
     /// Model(model, params): builds the model `model` ("gear8", "torsional2",
-    /// "sdof") from a dict of its parameters (`ParamSet.core_dict()`), once.
+    /// "sdof", "rattle") from a dict of its parameters (`ParamSet.core_dict()`), once.
     /// A bad name or value raises geardyn.ParameterError.
     #[new]
     fn py_new(model: &str, params: &Bound<'_, PyDict>) -> PyResult<Self> {
         Self::build(model, params)
     }
 
-    /// The model's name ("gear8", "torsional2", "sdof").
+    /// The model's name ("gear8", "torsional2", "sdof", "rattle").
     #[getter]
     fn name(&self) -> &str {
         &self.name

@@ -1,36 +1,87 @@
-//! A model chosen at run time, dispatched statically (one `match` per call,
-//! inlined; no virtual calls in the hot loops).
+//! The catalogue of geardyn's models: [`AnyModel`], a model chosen at run
+//! time, dispatched statically (one `match` per call, inlined; no virtual calls
+//! in the hot loops), and [`GearModel`], what every model of the catalogue
+//! gives beyond [`Model`].
+//!
+//! Adding a model: implement [`Model`] and [`GearModel`] in its own file and
+//! list it once in `catalogue!` below (docs/architecture.md, "Adding a model").
 
 use super::mesh::ContactCounter;
-use super::{Gear8, OperatingPoint, Sdof, Torsional2};
+use super::{Gear8, OperatingPoint, Rattle, Sdof, Torsional2};
 use crate::error::Result;
+use crate::facts::ModelFacts;
 use crate::model::{Mode, Model};
 
-/// One of the gear models of geardyn.
-#[derive(Clone, Debug)]
-pub enum AnyModel {
-    Gear8(Gear8),
-    Torsional2(Torsional2),
-    Sdof(Sdof),
+/// What every model of the catalogue gives beyond [`Model`]: its facts (names,
+/// units, frequencies, periods; see [`crate::facts`]) and its documented start
+/// state. The periods default to those of the facts.
+pub trait GearModel: Model {
+    /// The facts of the model.
+    fn facts(&self) -> ModelFacts;
+    /// The documented start state (e.g. a static equilibrium).
+    fn initial_state(&self) -> Result<Vec<f64>>;
+    /// Mesh period (the period the step and sampling options count in).
+    fn mesh_period(&self) -> f64 {
+        self.facts().mesh_period
+    }
+    /// Common period of all excitations (the stroboscopic Poincare period).
+    fn excitation_period(&self) -> f64 {
+        self.facts().poincare_period
+    }
+    /// The period one revolution stands for.
+    fn revolution_period(&self) -> f64 {
+        self.facts().revolution_period
+    }
+    /// The operating point of the drive and load laws (None: the model has none).
+    fn operating_point(&self) -> Option<Result<OperatingPoint>> {
+        None
+    }
+    /// Number of backlash meshes: by the convention of [`super::mesh`] two
+    /// switching functions per mesh.
+    fn meshes(&self) -> usize {
+        self.n_switch() / 2
+    }
 }
 
-macro_rules! delegate {
-    ($self:ident, $m:ident => $e:expr) => {
-        match $self {
-            AnyModel::Gear8($m) => $e,
-            AnyModel::Torsional2($m) => $e,
-            AnyModel::Sdof($m) => $e,
+/// Lists the models once: the enum [`AnyModel`], its `From` conversions and
+/// the `delegate!` dispatch macro are generated from the list. (`$d` is a
+/// literal `$` for the inner macro.)
+macro_rules! catalogue {
+    ($d:tt $($variant:ident($ty:ident)),+ $(,)?) => {
+        /// One of the models of geardyn.
+        #[derive(Clone, Debug)]
+        pub enum AnyModel {
+            $($variant($ty)),+
+        }
+
+        $(impl From<$ty> for AnyModel {
+            fn from(m: $ty) -> Self {
+                AnyModel::$variant(m)
+            }
+        })+
+
+        macro_rules! delegate {
+            ($d self_:ident, $d m:ident => $d e:expr) => {
+                match $d self_ {
+                    $(AnyModel::$variant($d m) => $d e),+
+                }
+            };
         }
     };
 }
 
+catalogue! { $
+    Gear8(Gear8),
+    Torsional2(Torsional2),
+    Sdof(Sdof),
+    Rattle(Rattle),
+}
+
 impl AnyModel {
     /// Number of backlash meshes (switching functions `2j`, `2j + 1` for mesh `j`,
-    /// see [`super::mesh`]): one for each of today's models.
+    /// see [`super::mesh`]).
     pub fn meshes(&self) -> usize {
-        match self {
-            AnyModel::Gear8(_) | AnyModel::Torsional2(_) | AnyModel::Sdof(_) => 1,
-        }
+        delegate!(self, m => m.meshes())
     }
     /// A counter of contact losses and impacts per mesh, to observe a run with.
     pub fn contact_counter(&self) -> ContactCounter {
@@ -38,36 +89,28 @@ impl AnyModel {
     }
     /// Mesh period (s; dimensionless for the SDOF model).
     pub fn mesh_period(&self) -> f64 {
-        delegate!(self, m => m.mesh_period())
+        delegate!(self, m => GearModel::mesh_period(m))
     }
     /// Common period of all excitations (the stroboscopic Poincare period).
     pub fn excitation_period(&self) -> f64 {
-        delegate!(self, m => m.excitation_period())
+        delegate!(self, m => GearModel::excitation_period(m))
     }
     /// Revolution period of the driving gear (the excitation period for the SDOF model).
     pub fn revolution_period(&self) -> f64 {
-        match self {
-            AnyModel::Gear8(m) => m.revolution_period(),
-            AnyModel::Torsional2(m) => m.revolution_period(),
-            AnyModel::Sdof(m) => m.excitation_period(),
-        }
+        delegate!(self, m => GearModel::revolution_period(m))
     }
-    /// The operating point of the drive and load laws (the SDOF model: none,
-    /// its dimensionless time has no speed).
+    /// The operating point of the drive and load laws (None for a model without
+    /// them, e.g. the SDOF model, whose dimensionless time has no speed).
     pub fn operating_point(&self) -> Option<Result<OperatingPoint>> {
-        match self {
-            AnyModel::Gear8(m) => Some(m.operating_point()),
-            AnyModel::Torsional2(m) => Some(m.operating_point()),
-            AnyModel::Sdof(_) => None,
-        }
+        delegate!(self, m => GearModel::operating_point(m))
     }
     /// The documented start state: static equilibrium (gear models) or rest at 0 (SDOF).
     pub fn static_equilibrium(&self) -> Result<Vec<f64>> {
-        match self {
-            AnyModel::Gear8(m) => m.static_equilibrium().map(|x| x.to_vec()),
-            AnyModel::Torsional2(m) => m.static_equilibrium().map(|x| x.to_vec()),
-            AnyModel::Sdof(m) => Ok(m.start_state().to_vec()),
-        }
+        delegate!(self, m => m.initial_state())
+    }
+    /// The facts of the wrapped model (see [`crate::facts`]).
+    pub fn facts(&self) -> ModelFacts {
+        delegate!(self, m => GearModel::facts(m))
     }
 }
 
@@ -139,7 +182,7 @@ impl Model for AnyModel {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
     use crate::models::{Gear8Params, SdofParams};
 
@@ -159,6 +202,14 @@ mod tests {
     fn every_call_reaches_the_wrapped_model() {
         let (any, inner) = models();
         for (a, m) in any.iter().zip(&inner) {
+            check_dispatch(a, m.as_ref());
+        }
+    }
+
+    /// Every call on `a` gives what the wrapped model `m` gives (each model's
+    /// own tests call it on itself).
+    pub(crate) fn check_dispatch(a: &AnyModel, m: &dyn Model) {
+        {
             let n = m.dim();
             assert_eq!((a.dim(), a.n_switch()), (n, m.n_switch()));
             assert_eq!(a.state_names(), m.state_names());
@@ -218,12 +269,5 @@ mod tests {
         assert_eq!(s.revolution_period(), s.excitation_period());
         assert!((s.excitation_period() - 2.0 * std::f64::consts::PI / 0.5).abs() < 1e-14);
         assert_eq!(s.static_equilibrium().unwrap(), vec![0.0, 0.0]);
-    }
-}
-
-impl AnyModel {
-    /// The facts of the wrapped model (see [`crate::facts`]).
-    pub fn facts(&self) -> crate::facts::ModelFacts {
-        delegate!(self, m => m.facts())
     }
 }

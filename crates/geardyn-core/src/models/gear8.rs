@@ -927,3 +927,24 @@ impl Gear8 {
         }
     }
 }
+
+impl super::any::GearModel for Gear8 {
+    fn facts(&self) -> crate::facts::ModelFacts {
+        Gear8::facts(self)
+    }
+    fn initial_state(&self) -> Result<Vec<f64>> {
+        self.static_equilibrium().map(|x| x.to_vec())
+    }
+    fn mesh_period(&self) -> f64 {
+        Gear8::mesh_period(self)
+    }
+    fn excitation_period(&self) -> f64 {
+        Gear8::excitation_period(self)
+    }
+    fn revolution_period(&self) -> f64 {
+        Gear8::revolution_period(self)
+    }
+    fn operating_point(&self) -> Option<Result<super::OperatingPoint>> {
+        Some(Gear8::operating_point(self))
+    }
+}

@@ -5,13 +5,17 @@ pub mod gear8;
 mod jacobian;
 pub mod mesh;
 pub mod reference;
+pub mod rattle;
 pub mod sdof;
+pub mod source;
 pub mod torsional2;
 
 pub use drive::{DriveLaw, LoadLaw, OperatingPoint};
 pub use gear8::{Gear8, Gear8Params};
 pub use mesh::{MeshDamping, MeshStiffness, StiffnessShape};
+pub use rattle::{Rattle, RattleParams};
 pub use sdof::{Sdof, SdofParams};
+pub use source::{FromParams, ParamSource};
 pub use torsional2::Torsional2;
 pub mod any;
-pub use any::AnyModel;
+pub use any::{AnyModel, GearModel};

@@ -340,3 +340,21 @@ impl Sdof {
         }
     }
 }
+
+impl super::any::GearModel for Sdof {
+    fn facts(&self) -> crate::facts::ModelFacts {
+        Sdof::facts(self)
+    }
+    fn initial_state(&self) -> Result<Vec<f64>> {
+        Ok(self.start_state().to_vec())
+    }
+    fn mesh_period(&self) -> f64 {
+        Sdof::mesh_period(self)
+    }
+    fn excitation_period(&self) -> f64 {
+        Sdof::excitation_period(self)
+    }
+    fn revolution_period(&self) -> f64 {
+        Sdof::excitation_period(self)
+    }
+}

@@ -543,3 +543,24 @@ impl Torsional2 {
         }
     }
 }
+
+impl super::any::GearModel for Torsional2 {
+    fn facts(&self) -> crate::facts::ModelFacts {
+        Torsional2::facts(self)
+    }
+    fn initial_state(&self) -> Result<Vec<f64>> {
+        self.static_equilibrium().map(|x| x.to_vec())
+    }
+    fn mesh_period(&self) -> f64 {
+        Torsional2::mesh_period(self)
+    }
+    fn excitation_period(&self) -> f64 {
+        Torsional2::excitation_period(self)
+    }
+    fn revolution_period(&self) -> f64 {
+        Torsional2::revolution_period(self)
+    }
+    fn operating_point(&self) -> Option<Result<super::OperatingPoint>> {
+        Some(Torsional2::operating_point(self))
+    }
+}
