@@ -19,6 +19,9 @@
 //! contact and rattle once the driver's angular acceleration `phi_a (n Omega)^2`
 //! exceeds roughly the drag deceleration `c_d Omega / J`.
 //!
+//! Omega = 2 pi speed_rpm / 60 is the driving gear's nominal speed (the
+//! parameter `speed_rpm`, r/min, as for the other gear models).
+//!
 //! State: `[th, dth]` with `th = theta - Omega t` the loose gear's angle
 //! relative to the nominal rotation (rad) and `dth = theta' - Omega` (rad/s),
 //! as the other gear models count their angles; the absolute angle is never
@@ -58,8 +61,8 @@ pub struct RattleParams {
     pub b: f64,
     /// Viscous drag coefficient c_d of the loose gear (N m s/rad, >= 0).
     pub c_d: f64,
-    /// Nominal speed Omega of the driving gear (rad/s, > 0).
-    pub omega: f64,
+    /// Nominal speed of the driving gear (r/min, > 0): Omega = 2 pi speed_rpm / 60.
+    pub speed_rpm: f64,
     /// Amplitude phi_a of the driver's angle ripple (rad, >= 0).
     pub phi_a: f64,
     /// Order n of the ripple (>= 1).
@@ -74,12 +77,12 @@ impl RattleParams {
     /// driver decelerates faster than the drag alone slows the loose gear,
     /// above phi_a = c_d Omega / (J (n Omega)^2) = 15 mrad.
     pub fn idle_rattle() -> Self {
-        Self { j: 2e-4, rb: 0.03, km: 1e8, cm: 500.0, b: 5e-5, c_d: 1e-3, omega: 800.0 * PI / 30.0, phi_a: 3e-2, n: 2 }
+        Self { j: 2e-4, rb: 0.03, km: 1e8, cm: 500.0, b: 5e-5, c_d: 1e-3, speed_rpm: 800.0, phi_a: 3e-2, n: 2 }
     }
 }
 
 impl FromParams for Rattle {
-    /// Reads `J`, `rb`, `km`, `cm`, `b`, `c_d`, `Omega`, `phi_a`, `n` (the field
+    /// Reads `J`, `rb`, `km`, `cm`, `b`, `c_d`, `speed_rpm`, `phi_a`, `n` (the field
     /// names of the Python record `RattleParams`) and validates them.
     fn from_params(src: &dyn ParamSource) -> Result<Self> {
         Rattle::new(RattleParams {
@@ -89,7 +92,7 @@ impl FromParams for Rattle {
             cm: src.real("cm")?,
             b: src.real("b")?,
             c_d: src.real("c_d")?,
-            omega: src.real("Omega")?,
+            speed_rpm: src.real("speed_rpm")?,
             phi_a: src.real("phi_a")?,
             n: src.count("n")?,
         })
@@ -100,6 +103,8 @@ impl FromParams for Rattle {
 #[derive(Clone, Debug)]
 pub struct Rattle {
     pub p: RattleParams,
+    /// Nominal speed of the driving gear Omega (rad/s).
+    pub omega: f64,
     /// Circular frequency of the ripple n Omega (rad/s).
     w: f64,
     /// 1 / J.
@@ -132,8 +137,8 @@ impl Rattle {
         if !non_negative(p.c_d) {
             return bad("c_d", p.c_d, "a finite drag coefficient >= 0 N m s/rad");
         }
-        if !positive(p.omega) {
-            return bad("Omega", p.omega, "a finite driver speed > 0 rad/s");
+        if !positive(p.speed_rpm) {
+            return bad("speed_rpm", p.speed_rpm, "a finite driver speed > 0 r/min");
         }
         if !non_negative(p.phi_a) {
             return bad("phi_a", p.phi_a, "a finite ripple amplitude >= 0 rad");
@@ -141,8 +146,8 @@ impl Rattle {
         if p.n == 0 {
             return bad("n", 0.0, "a ripple order >= 1");
         }
-        let w = p.n as f64 * p.omega;
-        Ok(Self { inv_j: 1.0 / p.j, w, p })
+        let omega = p.speed_rpm * PI / 30.0;
+        Ok(Self { inv_j: 1.0 / p.j, omega, w: p.n as f64 * omega, p })
     }
 
     /// Angle of the driving gear relative to its nominal rotation and its rate:
@@ -169,7 +174,7 @@ impl Rattle {
 
     /// The static deflection under the mean drag, `b + c_d Omega / (rb k_m)`.
     pub fn static_delta(&self) -> f64 {
-        mesh::static_delta(self.p.c_d * self.p.omega / self.p.rb, self.p.b, self.p.km)
+        mesh::static_delta(self.p.c_d * self.omega / self.p.rb, self.p.b, self.p.km)
     }
 
     /// The documented start state (module documentation).
@@ -186,7 +191,7 @@ impl Rattle {
 
     /// Period of one revolution of the driving gear 2 pi / Omega (s).
     pub fn revolution_period(&self) -> f64 {
-        2.0 * PI / self.p.omega
+        2.0 * PI / self.omega
     }
 }
 
@@ -203,7 +208,7 @@ impl Model for Rattle {
     fn rhs(&self, t: f64, x: &[f64], mode: Mode, dx: &mut [f64]) {
         let f = self.mesh_force(t, x, mode);
         dx[0] = x[1];
-        dx[1] = (self.p.rb * f - self.p.c_d * (self.p.omega + x[1])) * self.inv_j;
+        dx[1] = (self.p.rb * f - self.p.c_d * (self.omega + x[1])) * self.inv_j;
     }
 
     #[inline]
@@ -245,7 +250,7 @@ impl Model for Rattle {
     }
 
     fn state_scale(&self, scale: &mut [f64]) {
-        let l = mesh::length_scale(self.p.b, self.p.c_d * self.p.omega / self.p.rb, self.p.km);
+        let l = mesh::length_scale(self.p.b, self.p.c_d * self.omega / self.p.rb, self.p.km);
         scale[0] = l / self.p.rb;
         scale[1] = scale[0] * self.w;
     }
@@ -285,7 +290,7 @@ impl GearModel for Rattle {
             states: facts::quantities(&STATE_NAMES, unit),
             observables: facts::quantities(&OBSERVABLES, unit),
             time_unit: "s",
-            rotation_frequency: Some(self.p.omega / (2.0 * PI)),
+            rotation_frequency: Some(self.p.speed_rpm / 60.0),
             driven_frequency: None,
             mesh_frequency: 1.0 / t,
             mesh_period: t,
@@ -335,16 +340,17 @@ mod tests {
         //   D = phi_a (c_d w / rb + i J w^2 / rb) / (k_m - m_e w^2 + i w c_e).
         // a soft mesh excited at 0.6 of its contact frequency (w_n = 2122 rad/s), so
         // that inertia and damping shape the response, not only the static deflection
-        let p = RattleParams { km: 1e6, cm: 100.0, c_d: 2e-2, omega: 50.0 * PI, n: 8, phi_a: 1e-3, ..RattleParams::idle_rattle() };
+        let p = RattleParams { km: 1e6, cm: 100.0, c_d: 2e-2, speed_rpm: 1500.0, n: 8, phi_a: 1e-3, ..RattleParams::idle_rattle() };
         let m = Rattle::new(p.clone()).unwrap();
-        let w = p.n as f64 * p.omega;
+        let omega = p.speed_rpm * PI / 30.0;
+        let w = p.n as f64 * omega;
         let me = p.j / (p.rb * p.rb);
         let ce = p.cm + p.c_d / (p.rb * p.rb);
         let (nr, ni) = (p.phi_a * p.c_d * w / p.rb, p.phi_a * p.j * w * w / p.rb);
         let (dr, di) = (p.km - me * w * w, w * ce);
         let den = dr * dr + di * di;
         let (ar, ai) = ((nr * dr + ni * di) / den, (ni * dr - nr * di) / den);
-        let mean = p.b + p.c_d * p.omega / (p.rb * p.km);
+        let mean = p.b + p.c_d * omega / (p.rb * p.km);
         // the start transient decays as exp(-c_e t / (2 m_e)): by e^-40 in 32 periods
         let period = m.excitation_period();
         assert!(ce / (2.0 * me) * 32.0 * period > 40.0);
@@ -458,7 +464,7 @@ mod tests {
             (RattleParams { cm: -1.0, ..base.clone() }, "'cm'"),
             (RattleParams { b: -1e-5, ..base.clone() }, "'b'"),
             (RattleParams { c_d: f64::INFINITY, ..base.clone() }, "'c_d' = inf"),
-            (RattleParams { omega: 0.0, ..base.clone() }, "'Omega' = 0"),
+            (RattleParams { speed_rpm: 0.0, ..base.clone() }, "'speed_rpm' = 0"),
             (RattleParams { phi_a: -0.1, ..base.clone() }, "'phi_a'"),
             (RattleParams { n: 0, ..base.clone() }, "'n' = 0: a ripple order >= 1"),
         ];
