@@ -14,7 +14,7 @@ from . import presets
 from ._core import __version__
 from .errors import (BlowUpError, ChatteringError, GeardynError, IntegrationError, Interrupted, OutputTooLarge,
                      ParameterError, StepSizeError, TooManyStepsError)
-from .params import GearParams, SdofParams, load_params
+from .params import GearParams, RattleParams, SdofParams, load_params
 from .model import model_info
 from .system import System, load_system
 from .simulate import simulate, static_equilibrium
@@ -41,6 +41,7 @@ __all__ = [
     "presets",
     "GearParams",
     "SdofParams",
+    "RattleParams",
     "load_params",
     "System",
     "load_system",

@@ -35,7 +35,7 @@ from .verify import verify
 
 
 def _param_args(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--preset", default="zhou2015", help="built-in parameter set: zhou2015 (default), shen2dof, kahraman_singh1991")
+    p.add_argument("--preset", default="zhou2015", help=f"built-in parameter set: {', '.join(presets.PRESETS)} (default zhou2015)")
     p.add_argument("--params", metavar="FILE.toml", help="TOML parameter file (keys override the preset)")
     p.add_argument("--set", metavar="NAME=VALUE", action="append", default=[], help="set one parameter field (repeatable), e.g. --set er=4.8e-5")
     p.add_argument("--speed", metavar="RPM", type=float, help="input speed in r/min (short for --set speed_rpm=RPM)")
@@ -294,7 +294,7 @@ def cmd_sweep(args: argparse.Namespace) -> int:
     if len(ranges) != len(params):
         raise GeardynError(f"--param names {len(params)} parameter(s) but --range was given {len(ranges)} time(s)")
     ds = sweep(p, params[0] if len(params) == 1 else params, ranges[0] if len(params) == 1 else ranges,
-               transient_revolutions=args.transient, samples=args.samples, coords=args.coords.split(","),
+               transient_revolutions=args.transient, samples=args.samples, coords=args.coords.split(",") if args.coords else None,
                lyapunov=args.lyapunov, lyapunov_periods=args.lyapunov_periods, workers=args.workers, store=args.out,
                resume=args.resume, overwrite=args.overwrite, follow=args.follow,
                dask=args.dask, method=args.method, rtol=args.rtol, steps_per_mesh=args.steps_per_mesh,
@@ -417,7 +417,7 @@ def make_parser() -> argparse.ArgumentParser:
                    help="give up when the Dask cluster has had no worker for this long (default 300)")
     w.add_argument("--transient", type=float, default=200.0, help="transient revolutions (default 200)")
     w.add_argument("--samples", type=int, default=100, help="sampled periods = Poincare points per value (default 100)")
-    w.add_argument("--coords", default="y1", help="channels, comma-separated (default y1)")
+    w.add_argument("--coords", help="channels, comma-separated (default: the model's default coordinate, y1 for the 8-DOF model)")
     w.add_argument("--method", default="dop853", choices=["dop853", "rk4"], help="integrator (default dop853)")
     w.add_argument("--steps-per-mesh", type=int, default=200, help="RK4 steps per mesh period (default 200)")
     w.add_argument("--series-per-mesh", type=int, default=None,

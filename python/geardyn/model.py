@@ -20,7 +20,7 @@ from typing import Any
 from . import _core
 from . import _rules as R
 from .errors import ParameterError
-from .params import GearParams, SdofParams, default_for
+from .params import GearParams, ParamSet, SdofParams, default_for
 from .system.system import System
 
 #: The unit of a dimensionless quantity, and of a dimensionless time.
@@ -66,8 +66,8 @@ class ModelFacts:
 
 
 def check_params(p: Any) -> None:
-    """A ParameterError unless `p` is a parameter set (GearParams / SdofParams) or a gear train (System)."""
-    if isinstance(p, (GearParams, SdofParams, System)):
+    """A ParameterError unless `p` is a parameter set (one of `params.ParamSet`) or a gear train (System)."""
+    if isinstance(p, (ParamSet, System)):
         return
     hint = " (a dict: GearParams.from_dict(d, base=geardyn.presets.zhou2015()))" if isinstance(p, Mapping) else ""
     raise ParameterError(

@@ -315,9 +315,41 @@ class SdofParams(_ParamSet):
         return f"omega = {self.omega:g}"
 
 
-ParamSet = GearParams | SdofParams
+@dataclass(frozen=True)
+class RattleParams(_ParamSet):
+    """Gear rattle: a loose gear (J, rb) in a backlash mesh (km, cm, b) with a driving
+    gear whose angle is prescribed with a speed ripple of order n, and a viscous drag
+    c_d on the loose gear (docs/model.md, "Gear rattle"):
 
-_CLASSES: dict[str, type] = {"gear8": GearParams, "torsional2": GearParams, "sdof": SdofParams}
+    theta_d(t) = Omega t + phi_a sin(n Omega t),  J theta'' = rb F(delta, delta') - c_d theta',
+    delta = rb (theta_d(t) - theta),  Omega = 2 pi speed_rpm / 60.
+
+    Defaults (the preset `idle_rattle`): a loose gear of a manual gearbox at engine idle,
+    rattling (the contact is lost above phi_a = c_d Omega / (J (n Omega)^2) = 15 mrad).
+    """
+
+    MODELS: ClassVar[tuple[str, ...]] = ("rattle",)
+
+    model: str = _f("rattle", "", R.choice("rattle"), "model: loose gear driven with a speed ripple (gear rattle)")
+    J: float = _f(2e-4, "kg m^2", INERTIA, "moment of inertia of the loose gear")
+    rb: float = _f(0.03, "m", R.interval(1e-4, 10.0, False, False), "base radius of the loose gear")
+    km: float = _f(1e8, "N/m", STIFFNESS, "mesh stiffness (constant)")
+    cm: float = _f(500.0, "N s/m", DAMPING, "mesh damping (in contact only)")
+    b: float = _f(5e-5, "m", LENGTH, "half of the gear backlash")
+    c_d: float = _f(1e-3, "N m s/rad", R.upto(1e3, lo_open=False), "viscous drag coefficient of the loose gear (drag torque c_d theta')")
+    speed_rpm: float = _f(800.0, "r/min", R.interval(0.1, 1e5, False, False), "nominal speed of the driving gear")
+    phi_a: float = _f(0.03, "rad", R.upto(10.0, lo_open=False), "amplitude of the driving gear's angle ripple phi_a sin(n Omega t)")
+    n: int = _f(2, "", R.integer(1, 1000), "order of the ripple (e.g. the firing order of an engine)")
+
+    def operating_point_text(self) -> str:
+        """The operating point in words: speed and ripple."""
+        return f"{self.speed_rpm:g} r/min, phi_a = {self.phi_a * 1e3:.3g} mrad (order {self.n})"
+
+
+#: The parameter records, one per model family: the one place they are listed.
+ParamSet = GearParams | SdofParams | RattleParams
+
+_CLASSES: dict[str, type] = {m: cls for cls in ParamSet.__args__ for m in cls.MODELS}
 
 
 def params_class(model: Any) -> type:

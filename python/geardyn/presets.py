@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from ._rules import closest
 from .errors import ParameterError
-from .params import GearParams, SdofParams, default_for
+from .params import GearParams, RattleParams, SdofParams, default_for
 
 
 def zhou2015() -> GearParams:
@@ -23,7 +23,13 @@ def kahraman_singh1991() -> SdofParams:
     return SdofParams()
 
 
-PRESETS = {"zhou2015": zhou2015, "shen2dof": shen2dof, "kahraman_singh1991": kahraman_singh1991}
+def idle_rattle() -> RattleParams:
+    """Gear rattle of a loose gear at engine idle: 800 r/min with a second-order
+    speed ripple of +-48 r/min (phi_a = 30 mrad), above the onset of rattle (15 mrad)."""
+    return RattleParams()
+
+
+PRESETS = {"zhou2015": zhou2015, "shen2dof": shen2dof, "kahraman_singh1991": kahraman_singh1991, "idle_rattle": idle_rattle}
 
 
 def get(name: str):

@@ -36,7 +36,7 @@ def four_panel(an: Analysis, path: str | Path | None = None, *, revolutions_show
     kv, _ = S.scale(model, v)
     fig, axs = plt.subplots(2, 2, figsize=(11, 8))
     t = st.t_series
-    revolution_period = p.revolution_period  # of the driving gear; the excitation period without rotation
+    revolution_period = facts(p).revolution_period  # of the driving gear; the excitation period without rotation
     rev = facts(p).revolution_word
     show = t <= t[0] + revolutions_shown * revolution_period
     axs[0, 0].plot(t[show], kc * st[c][show], lw=0.7)

@@ -146,7 +146,7 @@ def sweep(
     *,
     transient_revolutions: float = 200.0,
     samples: int = 100,
-    coords: Sequence[str] = ("y1",),
+    coords: Sequence[str] | None = None,
     spectrum: bool = True,
     lyapunov: bool = False,
     lyapunov_periods: int = 50,
@@ -177,7 +177,8 @@ def sweep(
     values : the values (a pair of sequences for a grid).
     transient_revolutions, samples : revolutions discarded, then section periods sampled
         (= Poincare points per value).
-    coords : channels sampled: states ("y1", "dx2", ...) or observables ("delta", "mesh_force").
+    coords : channels sampled: states ("y1", "dx2", ...) or observables ("delta", "mesh_force");
+        default: the model's default coordinate (y1 for the 8-DOF model, `geardyn.model.facts`).
     spectrum : amplitude spectra of `coords` (orders of f_r up to `max_order`, default 3 f_m).
     lyapunov : largest Lyapunov exponent (tangent method, saltation) over `lyapunov_periods`.
     workers : threads (default: all cores). Results do not depend on it.

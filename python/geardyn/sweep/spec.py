@@ -119,12 +119,14 @@ def _option(rule, name: str, value, option: str | None = None):
 
 
 def make_spec(p, param, values, *, transient_revolutions: float = 200.0, samples: int = 100,
-              coords: Sequence[str] = ("y1",), spectrum: bool = True, lyapunov: bool = False, lyapunov_periods: int = 50,
+              coords: Sequence[str] | None = None, spectrum: bool = True, lyapunov: bool = False, lyapunov_periods: int = 50,
               follow: bool = False, method: str = "dop853", rtol: float = 1e-9, steps_per_mesh: int = 200,
               series_per_mesh: int = 16, section: str = "excitation", max_order: float | None = None,
               transient_rtol: float | str | None = "auto") -> SweepSpec:
     """The checked `SweepSpec` of a sweep (arguments as `sweep`)."""
     check_method(method)
+    if coords is None:
+        coords = (facts(p).default_coordinate,)
     params = (param,) if isinstance(param, str) else tuple(param)
     if len(params) not in (1, 2):
         raise ParameterError(f"invalid argument 'param': one name or a pair of names, got {param!r}")

@@ -301,7 +301,8 @@ impl GearModel for Rattle {
             excitation_periods: vec![t],
             revolution_period: self.revolution_period(),
             revolution_word: "revolutions",
-            max_spectrum_order: 10.0 * self.p.n as f64,
+            // three ripple orders, as the gear models keep three mesh orders
+            max_spectrum_order: 3.0 * self.p.n as f64,
         }
     }
 
