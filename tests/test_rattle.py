@@ -99,3 +99,12 @@ def test_cli_runs_the_preset(tmp_path):
     assert ds["impacts"].values[0] == 0 and ds["impacts"].values[1] > 0
     assert main(["plot", str(store), "--out", str(tmp_path / "bif.png")]) == 0
     assert (tmp_path / "bif.png").stat().st_size > 1000
+
+
+def test_no_module_branches_on_the_rattle_name(monkeypatch):
+    """Nothing in Python but its parameter record and its preset knows the model:
+    the check of tests/test_model_object.py, with "rattle" among the model names."""
+    import test_model_object
+
+    monkeypatch.setitem(test_model_object.PRESETS, "rattle", presets.idle_rattle)
+    test_model_object.test_no_module_branches_on_a_model_name()
