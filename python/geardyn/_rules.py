@@ -18,6 +18,9 @@ import numpy as np
 
 from .errors import ParameterError
 
+#: Integers up to this magnitude convert to float exactly.
+_EXACT = 1 << 53
+
 #: Longest text of a value echoed in an error message (longer ones end in "...").
 SHOW_LIMIT = 80
 
@@ -153,6 +156,23 @@ class Rule:
 
     def check(self, name: str, v: Any, unit: str | None = None, what: str = "argument") -> Any:
         """`v` normalized, or a ParameterError naming `name`, the value and what is allowed."""
+        # fast paths for plain Python values that pass (the same result as `normalize`);
+        # anything else, and every failure, takes the full path below
+        t = type(v)
+        kind = self.kind
+        if kind == "real" and (t is float or t is int and -_EXACT <= v <= _EXACT):
+            x = float(v) if t is int else v  # exact for such an int
+            lo, hi = self.lo, self.hi
+            if (x - x == 0.0  # finite
+                    and (lo is None or (x > lo if self.lo_open else x >= lo))
+                    and (hi is None or (x < hi if self.hi_open else x <= hi))):
+                return x
+        elif kind == "int" and t is int:
+            hi = self.hi
+            if v >= self.lo and (hi is None or v <= hi):
+                return v
+        elif kind == "choice" and t is str and v in self.choices:
+            return v
         try:
             return self.normalize(v)
         except ValueError:

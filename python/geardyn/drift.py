@@ -69,9 +69,11 @@ def mean_speed_ratio(p: Any, t: np.ndarray, states: np.ndarray, names: tuple[str
     name = _angle(p)
     if name is None or name not in names or len(t) < 2:
         return math.nan
-    th = states[:, list(names).index(name)]
     T = p.excitation_period
     n = math.floor((t[-1] - t[0]) / T * (1 + 1e-12))
+    if n < 1 and len(t) < 16:
+        return math.nan  # too few samples for the fit (`_fitted_speed`'s own minimum)
+    th = states[:, list(names).index(name)]
     if n < 1:
         return _fitted_speed(p, np.asarray(t, dtype=float), np.asarray(th, dtype=float))
     t_b = t[0] + n * T

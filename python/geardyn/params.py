@@ -265,7 +265,7 @@ class GearParams(_ParamSet):
     @property
     def excitation_period(self) -> float:
         """Common period of all excitations T = T1 z2 / gcd(z1, z2) (s)."""
-        return self.revolution_period * self.z2 / math.gcd(self.z1, self.z2)
+        return self._memo("excitation_period", lambda: self.revolution_period * self.z2 / math.gcd(self.z1, self.z2))
 
     def operating_point_text(self) -> str:
         """The operating point in words: speed and the excitation values."""

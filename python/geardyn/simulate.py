@@ -9,6 +9,7 @@ estimate and the argument that reduces it.
 
 from __future__ import annotations
 
+import math
 from typing import Any, Sequence
 
 import numpy as np
@@ -39,8 +40,15 @@ MAX_STEPS = R.integer(1, 10**12)
 OUTPUT_BYTES = R.Rule("real", lo=0.0)
 
 
+#: An empty list of output times (replaced by [t_end] before the core call).
+_NO_TIMES = np.empty(0)
+
+
+METHOD = R.choice(*METHODS)
+
+
 def check_method(method: Any) -> str:
-    return R.choice(*METHODS).check("method", method)
+    return METHOD.check("method", method)
 
 
 def static_equilibrium(p: GearParams | SdofParams) -> np.ndarray:
@@ -48,6 +56,11 @@ def static_equilibrium(p: GearParams | SdofParams) -> np.ndarray:
     and full contact; the rigid-body mode pinned by th1 = 0 and moving on its periodic
     motion (zero velocities for the seed's z1 = z2). See docs/model.md, section 4."""
     check_params(p)
+    return _equilibrium(p)
+
+
+def _equilibrium(p: GearParams | SdofParams) -> np.ndarray:
+    """`static_equilibrium` of a checked parameter set (a copy of the one kept with it)."""
     try:
         return p._memo("x_eq", lambda: compiled(p).static_equilibrium()).copy()
     except ValueError as e:
@@ -128,23 +141,20 @@ def simulate(
     budget = OUTPUT_BYTES.check("max_output_bytes", max_output_bytes)
     if (t_end is None) == (revolutions is None):
         raise ParameterError("give exactly one of 't_end' (absolute end time, s) and 'revolutions'")
-    info = model_info(p)
-    dim, nobs = info["dim"], len(info["observable_names"])
-    revolution_period = info["revolution_period"]
+    m, dim, state_names, observable_names, revolution_period, mesh_period = _run_facts(p)
+    nobs = len(observable_names)
     t_rec = t0 + transient_revolutions * revolution_period
     if revolutions is not None:
         revolutions = REVOLUTIONS.check("revolutions", revolutions)
         t_end = t_rec + revolutions * revolution_period
     else:
         t_end = TIME.check("t_end", t_end)
-    if not (np.isfinite(t_end) and t_end > t_rec):
+    if not (math.isfinite(t_end) and t_end > t_rec):
         raise ParameterError(
             f"invalid argument 't_end' = {R.show(t_end)}: allowed an absolute time > t0 + transient = {t_rec!r} s"
         )
     x = _start_state(p, x0, dim)
     per_output = 1 + dim + nobs + 1  # t, the state, the observables, the output time asked for
-    m = compiled(p)
-    mesh_period = info["mesh_period"]
     if method == "rk4":
         dt = mesh_period / steps_per_mesh
         nsteps = (t_end - t0) / dt
@@ -182,12 +192,16 @@ def simulate(
         elif samples_per_mesh is not None:
             samples_per_mesh = SAMPLES_PER_MESH.check("samples_per_mesh", samples_per_mesh)
             h = mesh_period / samples_per_mesh
-            n = int(min(np.floor((t_end - t_rec) / h * (1 + 1e-12)), 1e18))
+            n_h = (t_end - t_rec) / h * (1 + 1e-12)
+            n = math.floor(n_h) if n_h < 1e18 else 10**18  # = int(min(np.floor(n_h), 1e18)), on floats
             check_output_size(n + 2, per_output, budget,
                               "lower samples_per_mesh (CLI --samples-per-mesh), fewer revolutions or a shorter window")
-            te = t_rec + h * np.arange(1, n + 1)
-            te = te[te < t_end - 1e-9 * h]  # t_end itself is always output, once
-            max_out = te.size + 2
+            if n > 0:
+                te = t_rec + h * np.arange(1, n + 1)
+                te = te[te < t_end - 1e-9 * h]  # t_end itself is always output, once
+                max_out = te.size + 2
+            else:  # no sample inside the window: t_end alone (below)
+                te, max_out = _NO_TIMES, 2
         else:  # natural step ends: the count is known only as the run goes
             max_out = max(int(budget // (per_output * 8)), 2)
         if te is not None and te.size == 0:
@@ -207,9 +221,21 @@ def simulate(
         params=p,
         method=method,
         stats=stats,
-        state_names=tuple(info["state_names"]),
-        observable_names=tuple(info["observable_names"]),
+        state_names=state_names,
+        observable_names=observable_names,
     ))
+
+
+def _run_facts(p: GearParams | SdofParams) -> tuple:
+    """What `simulate` needs of the model of `p`, kept with the parameter set: the compiled
+    model, the state dimension, the state and observable names, the revolution and mesh periods."""
+
+    def make() -> tuple:
+        info = model_info(p)
+        return (compiled(p), info["dim"], tuple(info["state_names"]), tuple(info["observable_names"]),
+                info["revolution_period"], info["mesh_period"])
+
+    return p._memo("run_facts", make)
 
 
 def _min_steps_check(p: Any, span: float, mesh_period: float, max_steps: int) -> None:
@@ -241,5 +267,5 @@ def _array(name: str, v: Any, shape: tuple | None, allowed: str) -> np.ndarray:
 
 def _start_state(p: Any, x0: Any, dim: int) -> np.ndarray:
     if x0 is None:
-        return static_equilibrium(p)
+        return _equilibrium(p)  # p checked by the caller
     return _array("x0", x0, (dim,), f"{dim} finite values (the states of the model '{p.model}')")
