@@ -197,3 +197,44 @@ def test_describe_lists_every_key_with_unit():
         for k in keys:
             assert any(line.split()[:2] == [k.name, k.unit.split()[0] if k.unit else ("dimensionless" if k.numeric else "-")]
                        for line in text.splitlines() if line.strip()), k.name
+
+
+def test_top_level_poincare_period_and_limits():
+    d = seed()
+    d["poincare_period"] = 0.075
+    s = System.from_dict(d)
+    assert s.core_dict()["poincare_period"] == 0.075 and "poincare_period" not in System.from_dict(seed()).core_dict()
+    assert load_system_text(s.to_toml()) == s
+    assert s.replace({"poincare_period": 0.15}).value("poincare_period") == 0.15
+    bad(_with(lambda d: d.update(poincare_period=-1.0)), r"^invalid key 'poincare_period' = -1\.0 \(s\): allowed a finite number > 0")
+    bad(_with(lambda d: d["body"][0].update(rho=1e-5)), r"^invalid key 'body\[0\]\.rho' = 1e-05 \(m\): allowed 0 without lateral = true")
+    many = _with(lambda d: d.update(mesh=[dict(d["mesh"][0]) for _ in range(33)]))
+    bad(many, r"^invalid 'mesh': 33 meshes given, allowed at most 32$")
+    d = seed()
+    d["torque"][0]["order"] = 0.0  # a constant torque
+    assert System.from_dict(d).core_dict()["torques"][0]["order"] == 0.0
+
+
+def load_system_text(text: str) -> System:
+    return System.from_dict(tomllib.loads(text))
+
+
+def test_sweep_takes_key_paths():
+    from geardyn.sweep.spec import _check, expand
+
+    s = System.from_dict(seed())
+    assert expand(s, "mesh.0.er", 1e-5).value("mesh.0.er") == 1e-5
+    assert expand(s, "body.gear1.J", 2.0).core_dict()["bodies"][1]["J"] == 2.0
+    with pytest.raises(ParameterError, match=r"invalid sweep parameter 'mesh.0.err': unknown key .*did you mean 'er'"):
+        _check(s, ("mesh.0.err",), ((1e-5,),))
+    with pytest.raises(ParameterError, match="only numeric keys can be swept"):
+        _check(s, ("mesh.0.damping",), ((1.0,),))
+    with pytest.raises(ParameterError, match=r"invalid key 'mesh\[0\]\.er' = -1\.0 \(m\)"):
+        _check(s, ("mesh.0.er",), ((1e-5, -1.0),))
+
+
+def test_stored_train_parameters_read_back():
+    from geardyn.sweep.store import params_from_toml
+
+    s = System.from_dict(seed())
+    assert params_from_toml(s.to_toml()) == s

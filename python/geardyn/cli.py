@@ -26,7 +26,7 @@ from .params import load_params, parse_assignment
 from .plot.sweep import plot_sweep
 from .plot.trajectory import save_trajectory_figures
 from .reproduce import reproduce
-from .system import describe_keys, load_system
+from .system import System, describe_keys, load_system
 from .simulate import DEFAULT_MAX_OUTPUT_BYTES, SAMPLES_PER_MESH, SAVE_EVERY, STEPS_PER_MESH, simulate
 from .sweep.run import failure_reasons, sweep
 from .sweep.spec import ALIASES
@@ -258,6 +258,8 @@ MAX_RANGE_VALUES = 1_000_000
 def check_sweep_names(p, names: Sequence[str]) -> None:
     """Each --param must be a numeric field of the model (or an alias such as T_r):
     otherwise the error lists the sweepable names and suggests the nearest."""
+    if isinstance(p, System):
+        return  # key paths (mesh.0.er, body.gear1.J), checked with did-you-mean by the sweep itself
     cls = type(p)
     sweepable = [f for f in cls.field_names() if cls.field_info(f)["rule"].kind in ("real", "int")]
     sweepable += [a for a, fields in ALIASES.items() if all(f in sweepable for f in fields)]

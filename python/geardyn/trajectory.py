@@ -58,20 +58,30 @@ class Trajectory:
     def names(self) -> tuple[str, ...]:
         return self.state_names + self.observable_names
 
+    def per_mesh(self, name: str) -> np.ndarray:
+        """An observable of every mesh: (n,) for a model with one mesh (`"delta"`), (n, meshes)
+        for a gear train (its columns `"delta[0]"`, `"delta[1]"`, ... in mesh order)."""
+        if name in self.observable_names:
+            return self[name]
+        cols = [n for n in self.observable_names if n.startswith(name + "[") and n.endswith("]")]
+        if not cols:
+            return self[name]  # the error naming the known quantities
+        return np.column_stack([self[c] for c in cols])
+
     @property
     def delta(self) -> np.ndarray:
-        """Dynamic transmission error along the line of action (m)."""
-        return self["delta"]
+        """Dynamic transmission error along the line of action (m): (n,), or (n, meshes) for a gear train."""
+        return self.per_mesh("delta")
 
     @property
     def mesh_force(self) -> np.ndarray:
-        """Dynamic mesh force F_m (N)."""
-        return self["mesh_force"]
+        """Dynamic mesh force F_m (N): (n,), or (n, meshes) for a gear train."""
+        return self.per_mesh("mesh_force")
 
     @property
     def stiffness(self) -> np.ndarray:
-        """Mesh stiffness k(t) at the output times (N/m)."""
-        return self["stiffness"]
+        """Mesh stiffness k(t) at the output times (N/m): (n,), or (n, meshes) for a gear train."""
+        return self.per_mesh("stiffness")
 
     @property
     def final_state(self) -> np.ndarray:

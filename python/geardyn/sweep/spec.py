@@ -19,6 +19,7 @@ from .._rules import closest
 from ..analysis import PERIODS, SAMPLES, SERIES_PER_MESH, _channels
 from ..errors import ParameterError
 from ..model import facts, model_info
+from ..system.system import System
 from ..simulate import RTOL, STEPS_PER_MESH, TRANSIENT, check_method
 
 #: Parameter aliases: "T_r" is the paper's load fluctuation, Tdr = Tlr = T_r.
@@ -73,8 +74,16 @@ def grid_points(spec: SweepSpec) -> list[tuple[float, ...]]:
 
 def _check(p, params: Sequence[str], values: Sequence[Sequence[float]]) -> None:
     for name, vals in zip(params, values):
-        fields = ALIASES.get(name, (name,))
+        fields = ALIASES.get(name, (name,)) if not isinstance(p, System) else (name,)
         for f in fields:
+            if isinstance(p, System):  # a key path (mesh.0.er); a bad one names the nearest key
+                try:
+                    rule = p.field_info(f)["rule"]
+                except ParameterError as e:
+                    raise ParameterError(f"invalid sweep parameter '{name}': {e}") from None
+                if rule.kind not in ("real", "int"):
+                    raise ParameterError(f"invalid sweep parameter '{name}': only numeric keys can be swept")
+                continue
             if f not in type(p).field_names():
                 hint = closest(name, list(type(p).field_names()) + list(ALIASES))
                 raise ParameterError(f"invalid sweep parameter '{name}'" + (f" (did you mean '{hint}'?)" if hint else ""))

@@ -25,6 +25,7 @@ from typing import Any
 
 import numpy as np
 
+from ..system.system import System
 from .. import drift
 from .._core import __version__
 from .._rules import show
@@ -383,6 +384,8 @@ def tidy(ds):
 def params_from_toml(text: str):
     """The parameter set stored in a sweep store's attributes."""
     data = tomllib.loads(text)
+    if "model" not in data and "body" in data:  # a gear train (System.to_toml)
+        return System.from_dict(data)
     model = data.get("model", "gear8")
     return params_class(model).from_dict(data, base=default_for(model))
 

@@ -6,17 +6,17 @@ from __future__ import annotations
 from typing import Any
 
 from .. import _rules as R
-from .fields import GRAVITY, LISTS, SPEED_KEYS, Key
+from .fields import LISTS, SPEED_KEYS, TOP, Key
 
 BEGIN = "<!-- BEGIN generated key tables: python -m geardyn.system.describe -->"
 END = "<!-- END generated key tables -->"
 
 _TITLES = {"body": "[[body]]", "bearing": "[[bearing]]", "shaft": "[[shaft]]", "mesh": "[[mesh]]",
-           "torque": "[[torque]]", "speed": "[speed]", "gravity": "top level"}
+           "torque": "[[torque]]", "speed": "[speed]", "top": "top level"}
 
 
 def _sections() -> list[tuple[str, tuple[Key, ...]]]:
-    return [*LISTS.items(), ("speed", SPEED_KEYS), ("gravity", (GRAVITY,))]
+    return [*LISTS.items(), ("speed", SPEED_KEYS), ("top", TOP)]
 
 
 def _unit(k: Key) -> str:
@@ -27,7 +27,7 @@ def _default(k: Key) -> str:
     if k.required:
         return "required"
     if k.default is None:
-        return "see meaning"
+        return "see meaning" if k.rule.kind == "name" else "none"
     if isinstance(k.default, bool):
         return "true" if k.default else "false"
     if isinstance(k.default, str):
@@ -52,7 +52,7 @@ def key_tables_markdown() -> str:
     """The markdown tables of every key, with the markers around them."""
     out = [BEGIN, ""]
     for section, keys in _sections():
-        out += [f"#### `{_TITLES[section]}`" if section != "gravity" else "#### Top level", "",
+        out += [f"#### `{_TITLES[section]}`" if section != "top" else "#### Top level", "",
                 "| key | unit | default | meaning | allowed |", "|---|---|---|---|---|"]
         for k in keys:
             cells = (f"`{k.name}`", _unit(k), _default(k), k.doc, k.rule.allowed)
@@ -66,6 +66,7 @@ def describe_system(s: Any) -> str:
     """Every element of `s` with its keys, values and units."""
     d = s.to_dict()
     lines = [f"gravity = {'true' if d['gravity'] else 'false'}",
+             *([f"poincare_period = {d['poincare_period']!r} s"] if d["poincare_period"] else []),
              f"speed: body {d['speed']['body']}, {d['speed']['rpm']:g} r/min"]
     for section, keys in LISTS.items():
         for i, e in enumerate(d[section]):

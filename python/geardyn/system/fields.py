@@ -129,8 +129,8 @@ TORQUE = (
     _k("mean", "N m", SIGNED_TORQUE, "mean torque, positive in the body's direction of rotation (a load is negative)",
        0.0),
     _k("amplitude", "N m", SIGNED_TORQUE, "amplitude A of the fluctuation A sin(order w_of t + phase)", 0.0),
-    _k("order", "", R.interval(0.0, 1e4, False, False), "frequency of the fluctuation as an order of the rotation of 'of'",
-       1.0),
+    _k("order", "", R.upto(1e4, lo_open=False), "frequency of the fluctuation as an order of the rotation of 'of' "
+       "(0: constant)", 1.0),
     _k("of", "", BODY_NAME, "the body whose rotation the order counts (default: the body itself)", None),
     _k("phase", "rad", PHASE, "phase of the fluctuation", 0.0),
 )
@@ -141,6 +141,15 @@ SPEED_KEYS = (
 )
 
 GRAVITY = _k("gravity", "", R.Rule("bool"), "gravity 9.81 m/s^2 along -y on the lateral bodies", True)
+POINCARE_PERIOD = _k("poincare_period", "s", R.interval(0.0, 1e9, True, False),
+                     "period of the Poincare section (default: the common period of all excitations; needed when "
+                     "they are not commensurate)", None)
+
+#: The top-level keys (not in a table).
+TOP = (GRAVITY, POINCARE_PERIOD)
+
+#: Most meshes of one train (the contact state of a mode has one bit per switching function).
+MAX_MESHES = 32
 
 #: Standard gravity used with `gravity = true` (m/s^2).
 G = 9.81
@@ -148,8 +157,8 @@ G = 9.81
 #: The element lists, in the order of a description.
 LISTS: dict[str, tuple[Key, ...]] = {"body": BODY, "bearing": BEARING, "shaft": SHAFT, "mesh": MESH, "torque": TORQUE}
 
-#: Every section: the element lists, the `speed` table and the top-level `gravity`.
-SECTIONS = (*LISTS, "speed", "gravity")
+#: Every section: the element lists, the `speed` table and the top-level keys.
+SECTIONS = (*LISTS, "speed", *(k.name for k in TOP))
 
 
 def keys_of(section: str) -> tuple[Key, ...]:

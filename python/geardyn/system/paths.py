@@ -8,7 +8,7 @@ from typing import Any
 
 from .. import _rules as R
 from ..errors import ParameterError
-from .fields import GRAVITY, LISTS, SECTIONS, Key, keys_of
+from .fields import LISTS, SECTIONS, TOP, Key, keys_of
 
 _BRACKET = re.compile(r"\[(\d+)\]")
 
@@ -27,10 +27,11 @@ def resolve(d: dict[str, Any], path: Any) -> tuple[str, int | None, Key]:
     section = parts[0]
     if section not in SECTIONS:
         raise ParameterError(f"unknown section '{R.clip(section)}' in key path '{R.clip(path)}'{_hint(section, list(SECTIONS))}")
-    if section == "gravity":
+    top = {k.name: k for k in TOP}
+    if section in top:
         if len(parts) != 1:
-            raise ParameterError(f"invalid key path '{R.clip(path)}': allowed 'gravity' (a flag of the whole train)")
-        return section, None, GRAVITY
+            raise ParameterError(f"invalid key path '{R.clip(path)}': allowed '{section}' (a key of the whole train)")
+        return section, None, top[section]
     if section == "speed":
         if len(parts) != 2:
             raise ParameterError(f"invalid key path '{R.clip(path)}': allowed speed.body or speed.rpm")
@@ -69,8 +70,8 @@ def resolve(d: dict[str, Any], path: Any) -> tuple[str, int | None, Key]:
 def set_value(d: dict[str, Any], path: str, value: Any) -> None:
     """Sets `path` to `value` in `d` in place (validated later, by the whole description)."""
     section, index, key = resolve(d, path)
-    if section == "gravity":
-        d["gravity"] = value
+    if index is None and section != "speed":
+        d[section] = value
     elif section == "speed":
         d["speed"][key.name] = value
     else:
@@ -79,8 +80,8 @@ def set_value(d: dict[str, Any], path: str, value: Any) -> None:
 
 def get_value(d: dict[str, Any], path: str) -> Any:
     section, index, key = resolve(d, path)
-    if section == "gravity":
-        return d["gravity"]
+    if index is None and section != "speed":
+        return d[section]
     if section == "speed":
         return d["speed"][key.name]
     return d[section][index][key.name]

@@ -35,4 +35,5 @@ def assembled_record(d: dict[str, Any]) -> dict[str, Any]:
                      "of": ix[e["of"]], "phase": e["phase"]} for e in d["torque"]],
         "reference": {"body": ix[d["speed"]["body"]], "speed_rpm": d["speed"]["rpm"]},
         "g": G if d["gravity"] else 0.0,
+        **({"poincare_period": d["poincare_period"]} if d["poincare_period"] is not None else {}),
     }

@@ -20,7 +20,7 @@ from ..atomic import check_output, write_text
 from ..errors import ParameterError
 from . import paths
 from .describe import describe_system
-from .fields import LISTS, Key
+from .fields import LISTS, SECTIONS, Key
 from .record import assembled_record
 from .validate import check_description
 
@@ -43,14 +43,15 @@ class System:
 
     Parameters are the sections of docs/systems.md: `body`, `bearing`, `shaft`, `mesh`,
     `torque` (lists of mappings), `speed` (a mapping with `body` and `rpm`) and `gravity`
-    (bool). Every key is checked; a bad one raises one `ParameterError` naming its path."""
+    (bool), optionally `poincare_period` (s). Every key is checked; a bad one raises one `ParameterError` naming its path."""
 
     #: The core model that assembles a system.
     model = "train"
 
     def __init__(self, *, body: Any = (), bearing: Any = (), shaft: Any = (), mesh: Any = (), torque: Any = (),
-                 speed: Any = None, gravity: Any = True) -> None:
-        desc = dict(body=body, bearing=bearing, shaft=shaft, mesh=mesh, torque=torque, speed=speed, gravity=gravity)
+                 speed: Any = None, gravity: Any = True, poincare_period: Any = None) -> None:
+        desc = dict(body=body, bearing=bearing, shaft=shaft, mesh=mesh, torque=torque, speed=speed, gravity=gravity,
+                    poincare_period=poincare_period)
         self.__dict__["_d"] = check_description(desc)
 
     def __setattr__(self, name: str, value: Any) -> None:
@@ -62,7 +63,7 @@ class System:
         """A system from a mapping of sections (the structure of the TOML file)."""
         if not isinstance(data, Mapping):
             check_description(data)  # raises the message for a non-mapping
-        unknown = [k for k in data if k not in (*LISTS, "speed", "gravity")]
+        unknown = [k for k in data if k not in SECTIONS]
         if unknown:
             check_description(data)  # names the unknown section with a hint
         return cls(**data)
@@ -158,7 +159,8 @@ class System:
         """The system as TOML (every key); written to `path` if given (atomically; an existing
         file is replaced only with `overwrite=True`, and only a geardyn file)."""
         d = self.to_dict()
-        ordered = {"gravity": d["gravity"], "speed": d["speed"], **{s: d[s] for s in LISTS if d[s]}}
+        top = {"gravity": d["gravity"], **({"poincare_period": d["poincare_period"]} if d["poincare_period"] else {})}
+        ordered = {**top, "speed": d["speed"], **{s: d[s] for s in LISTS if d[s]}}
         text = HEADER + tomli_w.dumps(ordered)
         if path is not None:
             write_text(check_output(path, "parameter set", overwrite), text)

@@ -10,7 +10,7 @@ from typing import Any
 
 from .. import _rules as R
 from ..errors import ParameterError
-from .fields import GRAVITY, GROUND, LISTS, SECTIONS, SPEED_KEYS, Key
+from .fields import GROUND, LISTS, MAX_MESHES, SECTIONS, SPEED_KEYS, TOP, Key
 
 #: Most elements of one kind in a description.
 MAX_ELEMENTS = 1000
@@ -76,6 +76,9 @@ def _check_bodies(bodies: list[dict]) -> dict[str, int]:
             if not b["base_radius"] > 0:
                 raise ParameterError(f"invalid key '{w}.base_radius' = {b['base_radius']!r} (m): allowed a finite number "
                                      f"> 0 for a gear")
+        if b["rho"] and not b["lateral"]:
+            raise ParameterError(f"invalid key '{w}.rho' = {b['rho']!r} (m): allowed 0 without lateral = true "
+                                 "(an eccentricity moves the centre in x and y)")
         if b["lateral"] and not b["mass"] > 0:
             raise ParameterError(f"invalid key '{w}.mass' = {b['mass']!r} (kg): allowed a finite number > 0 with "
                                  f"lateral = true")
@@ -146,7 +149,11 @@ def check_description(data: Any) -> dict[str, Any]:
         raise ParameterError("the train has no reference speed: allowed a [speed] table with body = \"NAME\" and "
                              "rpm = ... (the speed of one body; every other speed follows from the tooth counts)")
     d["speed"] = _element("speed", "speed", data["speed"], SPEED_KEYS)
-    d["gravity"] = GRAVITY.rule.check("gravity", data.get("gravity", GRAVITY.default), what="key")
+    for k in TOP:
+        v = data.get(k.name, k.default)
+        d[k.name] = None if v is None and k.default is None else k.rule.check(k.name, v, unit=k.unit or None, what="key")
+    if len(d["mesh"]) > MAX_MESHES:
+        raise ParameterError(f"invalid 'mesh': {len(d['mesh'])} meshes given, allowed at most {MAX_MESHES}")
     _check_references(d, index)
     return d
 
