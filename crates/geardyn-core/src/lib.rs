@@ -11,6 +11,7 @@ pub mod integrate;
 pub mod model;
 pub mod models;
 pub mod solve;
+pub mod train;
 
 pub use error::{GearError, Result};
 pub use facts::{ModelFacts, Quantity};

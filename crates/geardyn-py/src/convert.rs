@@ -139,6 +139,11 @@ fn sdof(d: &Bound<'_, PyDict>) -> PyResult<AnyModel> {
     Ok(AnyModel::Sdof(Sdof::new(p).map_err(crate::to_py_err)?))
 }
 
+fn train(d: &Bound<'_, PyDict>) -> PyResult<AnyModel> {
+    let r = crate::train_record::train_record(d)?;
+    Ok(AnyModel::Train(geardyn_core::train::Train::new(r).map_err(crate::to_py_err)?))
+}
+
 /// A parameter dict as the core's [`ParamSource`]: a model that reads its own
 /// parameters ([`FromParams`]) is built by [`from_params`].
 struct DictSource<'a, 'py>(&'a Bound<'py, PyDict>);
@@ -173,6 +178,7 @@ const MODELS: &[(&str, fn(&Bound<'_, PyDict>) -> PyResult<AnyModel>)] = &[
     ("torsional2", torsional2),
     ("sdof", sdof),
     ("rattle", from_params::<Rattle>),
+    ("train", train),
 ];
 
 /// Builds the named model from a parameter dict.

@@ -6,6 +6,7 @@ mod convert;
 mod errors;
 mod model;
 mod sweep;
+mod train_record;
 
 use model::PyModel;
 use pyo3::prelude::*;

@@ -18,7 +18,8 @@ use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
 
 /// A compiled model: built once from a model name ("gear8", "torsional2",
-/// "sdof", "rattle"; the table in `convert.rs`) and a validated parameter dict, then reused by every run on it.
+/// "sdof", "rattle", "train": a gear train from its record, docs/systems.md; the table in
+/// `convert.rs`) and a validated parameter dict, then reused by every run on it.
 /// Immutable; safe to share between threads.
 #[pyclass(name = "Model", module = "geardyn._core", frozen)]
 pub struct PyModel {
@@ -262,6 +263,31 @@ impl PyModel {
     /// and word, default highest spectrum order.
     pub(crate) fn facts<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         facts_dict(py, &self.model.facts())
+    }
+
+    /// The linearization of a gear train (model "train") at the mean mesh
+    /// stiffness with every mesh in contact: a dict with `M`, `K`, `C` (n x n
+    /// arrays over the position DOFs), `labels` (the DOF names, `NAME.x`,
+    /// `NAME.y`, `NAME.th`) and `elements` (element name `meshes[0]`,
+    /// `shafts[1]`, `bearings[0]` -> its n x n stiffness contribution; they sum
+    /// to `K`). Other models raise geardyn.ParameterError.
+    pub(crate) fn linearization<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let AnyModel::Train(t) = &self.model else {
+            return Err(parameter_error(format!("linearization: the model '{}' is not a gear train (model 'train')", self.name)));
+        };
+        let lin = t.linearization();
+        let n = lin.n;
+        let d = PyDict::new(py);
+        d.set_item("M", arr2(py, lin.mass, n)?)?;
+        d.set_item("K", arr2(py, lin.stiffness, n)?)?;
+        d.set_item("C", arr2(py, lin.damping, n)?)?;
+        d.set_item("labels", lin.labels)?;
+        let el = PyDict::new(py);
+        for (name, k) in lin.elements {
+            el.set_item(name, arr2(py, k, n)?)?;
+        }
+        d.set_item("elements", el)?;
+        Ok(d)
     }
 
     /// The documented start state: static equilibrium (gear models) or rest (SDOF).

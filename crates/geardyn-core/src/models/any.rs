@@ -11,6 +11,7 @@ use super::{Gear8, OperatingPoint, Rattle, Sdof, Torsional2};
 use crate::error::Result;
 use crate::facts::ModelFacts;
 use crate::model::{Mode, Model};
+use crate::train::Train;
 
 /// What every model of the catalogue gives beyond [`Model`]: its facts (names,
 /// units, frequencies, periods; see [`crate::facts`]) and its documented start
@@ -75,6 +76,7 @@ catalogue! { $
     Torsional2(Torsional2),
     Sdof(Sdof),
     Rattle(Rattle),
+    Train(Train),
 }
 
 impl AnyModel {

@@ -1,0 +1,148 @@
+//! The facts of an assembled train (names with units, frequencies, periods):
+//! the Poincare period is the common period of all excitations when they are
+//! commensurate (exact ratios of the reference speed), else the record's own.
+
+use super::assembly::Train;
+use super::kinematics::{as_small_ratio, common_period_factor, Ratio};
+use super::record::invalid;
+use crate::error::Result;
+use crate::facts::{distinct_periods, ModelFacts, Quantity};
+use std::collections::HashSet;
+use std::sync::Mutex;
+
+/// A `'static` copy of a name, made once per distinct name (the facts and
+/// observables of the trait are `&'static str`).
+pub fn intern(s: &str) -> &'static str {
+    static NAMES: Mutex<Option<HashSet<&'static str>>> = Mutex::new(None);
+    let mut guard = NAMES.lock().unwrap_or_else(|e| e.into_inner());
+    let set = guard.get_or_insert_with(HashSet::new);
+    if let Some(&s) = set.get(s) {
+        return s;
+    }
+    let leaked: &'static str = Box::leak(s.to_string().into_boxed_str());
+    set.insert(leaked);
+    leaked
+}
+
+/// The per-mesh observables, quantity by quantity (all `delta[j]` first).
+pub const MESH_OBSERVABLES: [(&str, &str); 5] =
+    [("delta", "m"), ("delta_dot", "m/s"), ("mesh_force", "N"), ("stiffness", "N/m"), ("ste", "m")];
+
+/// Names of the observables of a train with `k` meshes.
+pub fn observable_names(k: usize) -> Vec<&'static str> {
+    MESH_OBSERVABLES.iter().flat_map(|(q, _)| (0..k).map(move |j| intern(&format!("{q}[{j}]")))).collect()
+}
+
+fn state_unit(name: &str) -> &'static str {
+    match name.rsplit_once('.').map(|(_, q)| q) {
+        Some("x" | "y") => "m",
+        Some("th") => "rad",
+        Some("dx" | "dy") => "m/s",
+        _ => "rad/s",
+    }
+}
+
+impl Train {
+    /// The excitation frequencies as exact ratios of the reference speed:
+    /// every mesh, every eccentric body, every fluctuating torque (None for a
+    /// torque whose order is not a ratio of small integers).
+    fn excitation_ratios(&self) -> Vec<Option<Ratio>> {
+        let mut out: Vec<Option<Ratio>> = self.meshes.iter().map(|m| Some(m.freq_ratio)).collect();
+        out.extend(self.bodies.iter().filter(|b| b.rho != 0.0).map(|b| Some(b.ratio)));
+        for (t, spec) in self.torques.iter().zip(&self.record.torques) {
+            if t.h.amp != 0.0 && t.h.w != 0.0 {
+                let of = self.bodies[spec.of].ratio;
+                out.push(as_small_ratio(spec.order).and_then(|o| of.scaled(o.num, o.den)));
+            }
+        }
+        out.retain(|r| r.map_or(true, |r| r.num > 0));
+        out
+    }
+
+    /// Common period of all excitations (s), or the record's `poincare_period`;
+    /// an error if there is none.
+    pub(super) fn common_excitation_period(&self) -> Result<f64> {
+        if let Some(p) = self.record.poincare_period {
+            return Ok(p);
+        }
+        let ratios = self.excitation_ratios();
+        if ratios.is_empty() {
+            return Ok(self.revolution_period());
+        }
+        let exact: Option<Vec<Ratio>> = ratios.into_iter().collect();
+        match exact.as_deref().and_then(common_period_factor) {
+            Some(l) => Ok(self.revolution_period() * l.num as f64 / l.den as f64),
+            None => Err(invalid(
+                "",
+                "poincare_period",
+                "missing",
+                "allowed a period (s) given in the record: the excitations of this train are not commensurate (a torque order that is not a ratio of integers up to 1000)",
+            )),
+        }
+    }
+
+    /// The facts of this train.
+    pub fn facts(&self) -> ModelFacts {
+        use crate::model::Model;
+        let names = self.state_names();
+        let states = names.iter().map(|n| Quantity { name: intern(n), unit: state_unit(n) }).collect();
+        let k = self.meshes.len();
+        let observables = MESH_OBSERVABLES
+            .iter()
+            .flat_map(|&(q, unit)| (0..k).map(move |j| Quantity { name: intern(&format!("{q}[{j}]")), unit }))
+            .collect();
+        let f_r = self.w_ref / (2.0 * std::f64::consts::PI);
+        let tm = self.mesh_period();
+        let mut periods: Vec<f64> = self.meshes.iter().map(|m| m.stiffness.tm).collect();
+        periods.extend(self.bodies.iter().filter(|b| b.rho != 0.0).map(|b| 2.0 * std::f64::consts::PI / b.w));
+        periods.extend(self.torques.iter().filter(|t| t.h.amp != 0.0 && t.h.w != 0.0).map(|t| 2.0 * std::f64::consts::PI / t.h.w));
+        let max_fm = self.meshes.iter().map(|m| m.stiffness.wm).fold(0.0, f64::max) / self.w_ref;
+        let reference = &self.bodies[self.record.reference_body];
+        let first_lateral = self.dof_names.iter().find(|n| n.ends_with(".y"));
+        ModelFacts {
+            display_name: "gear train",
+            states,
+            observables,
+            time_unit: "s",
+            rotation_frequency: Some(f_r),
+            driven_frequency: None,
+            mesh_frequency: 1.0 / tm,
+            mesh_period: tm,
+            default_coordinate: match (first_lateral, k) {
+                (Some(n), _) => intern(n),
+                (None, 0) => intern(&self.dof_names[reference.th]),
+                (None, _) => intern("delta[0]"),
+            },
+            drive_angle: Some(intern(&self.dof_names[reference.th])),
+            poincare_period: self.excitation_period(),
+            excitation_periods: distinct_periods(&periods),
+            revolution_period: self.revolution_period(),
+            revolution_word: "revolutions",
+            max_spectrum_order: (3.0 * max_fm).max(3.0),
+        }
+    }
+}
+
+impl crate::models::any::GearModel for Train {
+    fn facts(&self) -> ModelFacts {
+        Train::facts(self)
+    }
+    fn initial_state(&self) -> Result<Vec<f64>> {
+        self.static_equilibrium()
+    }
+    fn mesh_period(&self) -> f64 {
+        Train::mesh_period(self)
+    }
+    fn excitation_period(&self) -> f64 {
+        Train::excitation_period(self)
+    }
+    fn revolution_period(&self) -> f64 {
+        Train::revolution_period(self)
+    }
+    fn operating_point(&self) -> Option<Result<crate::models::OperatingPoint>> {
+        Some(Train::operating_point(self))
+    }
+    fn meshes(&self) -> usize {
+        self.meshes.len()
+    }
+}

@@ -1,0 +1,184 @@
+//! Nominal speeds of a train: every body's speed as an exact ratio of the
+//! reference speed, from the tooth counts along the meshes (`w_b = w_a z_a /
+//! z_b`) and the shafts (equal speeds; ground turns at 0).
+
+use super::record::{invalid, TrainRecord};
+use crate::error::Result;
+
+/// A non-negative rational `num / den` (reduced; 0 is `0 / 1`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Ratio {
+    pub num: u128,
+    pub den: u128,
+}
+
+pub fn gcd128(a: u128, b: u128) -> u128 {
+    if b == 0 {
+        a
+    } else {
+        gcd128(b, a % b)
+    }
+}
+
+impl Ratio {
+    pub const ZERO: Ratio = Ratio { num: 0, den: 1 };
+    pub const ONE: Ratio = Ratio { num: 1, den: 1 };
+
+    pub fn new(num: u128, den: u128) -> Option<Self> {
+        if den == 0 {
+            return None;
+        }
+        let g = gcd128(num, den).max(1);
+        Some(Self { num: num / g, den: den / g })
+    }
+
+    /// `self * a / b`, None on overflow.
+    pub fn scaled(self, a: u128, b: u128) -> Option<Self> {
+        let r = Ratio::new(a, b)?;
+        let g1 = gcd128(self.num, r.den).max(1);
+        let g2 = gcd128(r.num, self.den).max(1);
+        Ratio::new((self.num / g1).checked_mul(r.num / g2)?, (self.den / g2).checked_mul(r.den / g1)?)
+    }
+
+    pub fn value(self) -> f64 {
+        self.num as f64 / self.den as f64
+    }
+}
+
+/// The speed ratio `w_i / w_ref` of every body.
+pub fn speed_ratios(r: &TrainRecord) -> Result<Vec<Ratio>> {
+    let n = r.bodies.len();
+    let mut ratio: Vec<Option<Ratio>> = vec![None; n];
+    // How each body got its speed, for the message of an inconsistent loop.
+    let mut via: Vec<String> = vec![String::new(); n];
+    ratio[r.reference_body] = Some(Ratio::ONE);
+    via[r.reference_body] = "reference".into();
+    let overflow = || invalid("", "meshes", "tooth counts", "allowed speed ratios that fit 128-bit integers");
+    // Propagate over the elements until nothing changes (at most n sweeps),
+    // first from the reference, then from the ground for bodies only it reaches.
+    for from_ground in [false, true] {
+        loop {
+            let mut changed = false;
+            for (i, s) in r.shafts.iter().enumerate() {
+                let a = s.body_a;
+                let rb = match s.body_b {
+                    Some(b) => ratio[b],
+                    None if from_ground => Some(Ratio::ZERO),
+                    None => None,
+                };
+                match (ratio[a], rb, s.body_b) {
+                    (None, Some(v), _) => {
+                        ratio[a] = Some(v);
+                        via[a] = format!("shafts[{i}]");
+                        changed = true;
+                    }
+                    (Some(v), None, Some(b)) => {
+                        ratio[b] = Some(v);
+                        via[b] = format!("shafts[{i}]");
+                        changed = true;
+                    }
+                    _ => {}
+                }
+            }
+            for (i, m) in r.meshes.iter().enumerate() {
+                let (a, b) = (m.gear_a, m.gear_b);
+                let (za, zb) = (r.bodies[a].teeth as u128, r.bodies[b].teeth as u128);
+                match (ratio[a], ratio[b]) {
+                    (Some(v), None) => {
+                        ratio[b] = Some(v.scaled(za, zb).ok_or_else(overflow)?);
+                        via[b] = format!("meshes[{i}]");
+                        changed = true;
+                    }
+                    (None, Some(v)) => {
+                        ratio[a] = Some(v.scaled(zb, za).ok_or_else(overflow)?);
+                        via[a] = format!("meshes[{i}]");
+                        changed = true;
+                    }
+                    _ => {}
+                }
+            }
+            if !changed {
+                break;
+            }
+        }
+    }
+    if let Some(i) = ratio.iter().position(|v| v.is_none()) {
+        return Err(invalid(
+            &format!("bodies[{i}]"),
+            "name",
+            format!("'{}'", r.bodies[i].name),
+            &format!("allowed a body that a path of meshes and shafts joins to the reference body '{}' (no path reaches it)", r.bodies[r.reference_body].name),
+        ));
+    }
+    let ratio: Vec<Ratio> = ratio.into_iter().map(|v| v.unwrap()).collect();
+    let name = |i: usize| &r.bodies[i].name;
+    let rpm = |v: Ratio| v.value() * r.speed_rpm;
+    for (i, s) in r.shafts.iter().enumerate() {
+        let a = ratio[s.body_a];
+        let b = s.body_b.map_or(Ratio::ZERO, |b| ratio[b]);
+        if a != b {
+            let other = s.body_b.map_or("ground".to_string(), |b| format!("'{}' ({} r/min, by {})", name(b), rpm(ratio[b]), via[b]));
+            return Err(invalid(
+                &format!("shafts[{i}]"),
+                "body_b",
+                format!("{}", s.body_b.map_or(-1, |b| b as i64)),
+                &format!(
+                    "allowed a consistent loop: the shaft ties '{}' ({} r/min, by {}) to {}, which turn at different speeds",
+                    name(s.body_a),
+                    rpm(a),
+                    via[s.body_a],
+                    other
+                ),
+            ));
+        }
+    }
+    for (i, m) in r.meshes.iter().enumerate() {
+        let (a, b) = (m.gear_a, m.gear_b);
+        let (za, zb) = (r.bodies[a].teeth as u128, r.bodies[b].teeth as u128);
+        if ratio[a].scaled(za, zb).ok_or_else(overflow)? != ratio[b] {
+            return Err(invalid(
+                &format!("meshes[{i}]"),
+                "gear_b",
+                b,
+                &format!(
+                    "allowed a consistent loop: '{}' turns at {} r/min (by {}), so '{}' must turn at {} r/min, but turns at {} r/min (by {})",
+                    name(a),
+                    rpm(ratio[a]),
+                    via[a],
+                    name(b),
+                    rpm(ratio[a]) * za as f64 / zb as f64,
+                    rpm(ratio[b]),
+                    via[b]
+                ),
+            ));
+        }
+    }
+    Ok(ratio)
+}
+
+/// The common period factor `L` of frequencies `f_k = c_k f_ref` (exact
+/// ratios `c_k > 0`): the smallest `L > 0` with every `L c_k` a whole number,
+/// `lcm(den_k) / gcd(num_k)`. None on overflow or when `c` is empty.
+pub fn common_period_factor(c: &[Ratio]) -> Option<Ratio> {
+    let mut l: u128 = 1;
+    let mut g: u128 = 0;
+    for r in c.iter().filter(|r| r.num > 0) {
+        l = (l / gcd128(l, r.den)).checked_mul(r.den)?;
+        g = gcd128(g, r.num);
+    }
+    if g == 0 {
+        return None;
+    }
+    Ratio::new(l, g)
+}
+
+/// `x` as a ratio of integers with a denominator up to 1000, if it is one (to 1e-12 relative).
+pub fn as_small_ratio(x: f64) -> Option<Ratio> {
+    if !(x >= 0.0 && x < 1e12) {
+        return None;
+    }
+    (1..=1000u128).find_map(|d| {
+        let n = (x * d as f64).round();
+        ((n - x * d as f64).abs() <= 1e-12 * (x * d as f64).max(1.0)).then(|| Ratio::new(n as u128, d)).flatten()
+    })
+}

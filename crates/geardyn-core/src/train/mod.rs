@@ -1,0 +1,25 @@
+//! Gear trains assembled from a record (docs/systems.md): bodies with a
+//! rotation and optional lateral DOFs, bearings, shafts, backlash meshes,
+//! torques and a reference speed, assembled once into a [`Train`], a model of
+//! the core trait with one mesh element (two switching functions, its own
+//! stiffness breaks and transmission error) per mesh.
+//!
+//! - [`record`]: the record and its validation;
+//! - [`kinematics`]: the nominal speeds from the tooth counts;
+//! - [`assembly`]: the DOF map and the element lists;
+//! - `rhs`: the allocation-free right-hand side and the model trait;
+//! - [`statics`]: linearization, static equilibrium, operating point;
+//! - [`facts`]: names, units, periods.
+
+pub mod assembly;
+pub mod facts;
+pub mod kinematics;
+pub mod record;
+mod rhs;
+pub mod statics;
+
+pub use assembly::Train;
+pub use record::{Bearing, Body, BodyKind, MeshSpec, Shaft, TorqueSpec, TrainRecord};
+pub use statics::Linearization;
+#[cfg(test)]
+mod tests;

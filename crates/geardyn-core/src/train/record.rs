@@ -1,0 +1,282 @@
+//! The record a gear train is assembled from (docs/systems.md, "The assembled
+//! record"): bodies, bearings, shafts, meshes, torques and the reference
+//! speed, all SI, elements referring to bodies by index; and its validation.
+
+use crate::error::{GearError, Result};
+use crate::models::{MeshDamping, StiffnessShape};
+
+/// What a body is.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum BodyKind {
+    /// A toothed wheel: meshes with other gears.
+    Gear,
+    /// A plain inertia (motor, load).
+    Rotor,
+}
+
+/// A rigid body: its rotation, and its centre's displacement when lateral.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Body {
+    pub name: String,
+    pub kind: BodyKind,
+    /// Polar moment of inertia about the mass centre (kg m^2).
+    pub j: f64,
+    pub lateral: bool,
+    /// Mass (kg), used when lateral.
+    pub mass: f64,
+    /// Base circle radius (m), gears only.
+    pub base_radius: f64,
+    /// Tooth count (0 for a rotor).
+    pub teeth: u32,
+    /// Mass eccentricity (m) and the angle of the mass centre at phi = 0 (rad).
+    pub rho: f64,
+    pub rho_phase: f64,
+}
+
+/// A lateral support of a lateral body.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Bearing {
+    pub body: usize,
+    pub kx: f64,
+    pub ky: f64,
+    pub cx: f64,
+    pub cy: f64,
+}
+
+/// A torsional spring-damper between two bodies (`body_b = None`: ground).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Shaft {
+    pub body_a: usize,
+    pub body_b: Option<usize>,
+    pub kt: f64,
+    pub ct: f64,
+}
+
+/// A backlash mesh between two gears.
+#[derive(Clone, Debug, PartialEq)]
+pub struct MeshSpec {
+    pub gear_a: usize,
+    pub gear_b: usize,
+    pub km: f64,
+    pub cm: f64,
+    /// Half backlash (m).
+    pub b: f64,
+    pub pressure_angle_deg: f64,
+    pub orientation_deg: f64,
+    pub stiffness: StiffnessShape,
+    pub phi_k: f64,
+    /// Static transmission error e(t) = em + er sin(w_m t + phi_m).
+    pub em: f64,
+    pub er: f64,
+    pub phi_m: f64,
+    pub damping: MeshDamping,
+}
+
+/// A torque `mean + amplitude sin(order w_of t + phase)` on a body.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TorqueSpec {
+    pub body: usize,
+    pub mean: f64,
+    pub amplitude: f64,
+    pub order: f64,
+    pub of: usize,
+    pub phase: f64,
+}
+
+/// The whole record.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TrainRecord {
+    pub bodies: Vec<Body>,
+    pub bearings: Vec<Bearing>,
+    pub shafts: Vec<Shaft>,
+    pub meshes: Vec<MeshSpec>,
+    pub torques: Vec<TorqueSpec>,
+    /// Reference body and its nominal speed (r/min).
+    pub reference_body: usize,
+    pub speed_rpm: f64,
+    /// Gravity along -y (m/s^2).
+    pub g: f64,
+    /// Period of the Poincare section (s), if the user gives one.
+    pub poincare_period: Option<f64>,
+}
+
+/// Most meshes of a train: two switching functions each in a 64-bit sign
+/// pattern, one time-phase bit each.
+pub const MAX_MESHES: usize = 32;
+
+/// Most bodies of a train (the right-hand side keeps per-body values on the stack).
+pub const MAX_BODIES: usize = 64;
+
+/// The error `elem.field = value: allowed`.
+pub fn invalid(elem: &str, field: &str, value: impl std::fmt::Display, allowed: &str) -> GearError {
+    GearError::InvalidParameter {
+        field: if elem.is_empty() { field.to_string() } else { format!("{elem}.{field}") },
+        value: value.to_string(),
+        allowed: allowed.to_string(),
+    }
+}
+
+fn finite(elem: &str, field: &str, v: f64) -> Result<()> {
+    if v.is_finite() {
+        Ok(())
+    } else {
+        Err(invalid(elem, field, v, "allowed a finite number"))
+    }
+}
+
+fn positive(elem: &str, field: &str, v: f64) -> Result<()> {
+    if v > 0.0 && v.is_finite() {
+        Ok(())
+    } else {
+        Err(invalid(elem, field, v, "allowed > 0"))
+    }
+}
+
+fn non_negative(elem: &str, field: &str, v: f64) -> Result<()> {
+    if v >= 0.0 && v.is_finite() {
+        Ok(())
+    } else {
+        Err(invalid(elem, field, v, "allowed >= 0"))
+    }
+}
+
+impl TrainRecord {
+    fn body_index(&self, elem: &str, field: &str, i: usize) -> Result<&Body> {
+        self.bodies.get(i).ok_or_else(|| {
+            invalid(elem, field, i, &format!("allowed a body index 0..{} (there are {} bodies)", self.bodies.len().max(1) - 1, self.bodies.len()))
+        })
+    }
+
+    /// Checks every element and field; the error names the element and field,
+    /// the value and what is allowed.
+    pub fn validate(&self) -> Result<()> {
+        if self.bodies.is_empty() {
+            return Err(invalid("", "bodies", "[]", "allowed at least one body"));
+        }
+        if self.bodies.len() > MAX_BODIES {
+            return Err(invalid("", "bodies", self.bodies.len(), &format!("allowed at most {MAX_BODIES} bodies")));
+        }
+        for (i, b) in self.bodies.iter().enumerate() {
+            let e = format!("bodies[{i}]");
+            if b.name.is_empty() {
+                return Err(invalid(&e, "name", "''", "allowed a non-empty name"));
+            }
+            if let Some(k) = self.bodies[..i].iter().position(|o| o.name == b.name) {
+                return Err(invalid(&e, "name", format!("'{}'", b.name), &format!("allowed a unique name (bodies[{k}] has it too)")));
+            }
+            positive(&e, "J", b.j)?;
+            if b.lateral {
+                positive(&e, "mass", b.mass)?;
+            }
+            non_negative(&e, "rho", b.rho)?;
+            if b.rho != 0.0 && !b.lateral {
+                return Err(invalid(&e, "rho", b.rho, "allowed 0 for a body without lateral DOFs (lateral = false)"));
+            }
+            finite(&e, "rho_phase", b.rho_phase)?;
+            match b.kind {
+                BodyKind::Gear => {
+                    positive(&e, "base_radius", b.base_radius)?;
+                    if b.teeth == 0 {
+                        return Err(invalid(&e, "teeth", 0, "allowed >= 1 for a gear"));
+                    }
+                }
+                BodyKind::Rotor => {
+                    if b.teeth != 0 {
+                        return Err(invalid(&e, "teeth", b.teeth, "allowed 0 for a rotor"));
+                    }
+                }
+            }
+        }
+        for (i, s) in self.bearings.iter().enumerate() {
+            let e = format!("bearings[{i}]");
+            let b = self.body_index(&e, "body", s.body)?;
+            if !b.lateral {
+                return Err(invalid(&e, "body", s.body, &format!("allowed a lateral body ('{}' has lateral = false)", b.name)));
+            }
+            for (f, v) in [("kx", s.kx), ("ky", s.ky), ("cx", s.cx), ("cy", s.cy)] {
+                non_negative(&e, f, v)?;
+            }
+        }
+        for (i, s) in self.shafts.iter().enumerate() {
+            let e = format!("shafts[{i}]");
+            self.body_index(&e, "body_a", s.body_a)?;
+            if let Some(b) = s.body_b {
+                self.body_index(&e, "body_b", b)?;
+                if b == s.body_a {
+                    return Err(invalid(&e, "body_b", b, "allowed a body other than body_a, or -1 (ground)"));
+                }
+            }
+            non_negative(&e, "kt", s.kt)?;
+            non_negative(&e, "ct", s.ct)?;
+        }
+        if self.meshes.len() > MAX_MESHES {
+            return Err(invalid("", "meshes", self.meshes.len(), &format!("allowed at most {MAX_MESHES} meshes")));
+        }
+        for (i, m) in self.meshes.iter().enumerate() {
+            let e = format!("meshes[{i}]");
+            for (f, g) in [("gear_a", m.gear_a), ("gear_b", m.gear_b)] {
+                let b = self.body_index(&e, f, g)?;
+                if b.kind != BodyKind::Gear {
+                    return Err(invalid(&e, f, g, &format!("allowed a body of kind 'gear' ('{}' is a rotor)", b.name)));
+                }
+            }
+            if m.gear_a == m.gear_b {
+                return Err(invalid(&e, "gear_b", m.gear_b, "allowed a gear other than gear_a"));
+            }
+            positive(&e, "km", m.km)?;
+            non_negative(&e, "cm", m.cm)?;
+            non_negative(&e, "b", m.b)?;
+            for (f, v) in [
+                ("pressure_angle_deg", m.pressure_angle_deg),
+                ("orientation_deg", m.orientation_deg),
+                ("phi_k", m.phi_k),
+                ("em", m.em),
+                ("er", m.er),
+                ("phi_m", m.phi_m),
+            ] {
+                finite(&e, f, v)?;
+            }
+            if !(m.pressure_angle_deg > 0.0 && m.pressure_angle_deg < 90.0) {
+                return Err(invalid(&e, "pressure_angle_deg", m.pressure_angle_deg, "allowed between 0 and 90"));
+            }
+            match &m.stiffness {
+                StiffnessShape::Rectangular { eps, kd_ks } => {
+                    if !(*eps > 1.0 && *eps < 2.0) {
+                        return Err(invalid(&e, "eps", eps, "allowed a contact ratio strictly between 1 and 2"));
+                    }
+                    if !(*kd_ks >= 1.0 && kd_ks.is_finite()) {
+                        return Err(invalid(&e, "kd_ks", kd_ks, "allowed a ratio k_d / k_s >= 1"));
+                    }
+                }
+                StiffnessShape::Harmonic { amplitude } => {
+                    if !(amplitude.abs() < 1.0) {
+                        return Err(invalid(&e, "k_amp", amplitude, "allowed |k_amp| < 1 (a positive stiffness)"));
+                    }
+                }
+                StiffnessShape::Fourier { cos, sin } => {
+                    let s: f64 = cos.iter().chain(sin).map(|a| a.abs()).sum();
+                    if !(s < 1.0) {
+                        return Err(invalid(&e, "k_cos/k_sin", s, "allowed a sum of |coefficients| < 1 (a positive stiffness)"));
+                    }
+                }
+                StiffnessShape::Constant => {}
+            }
+        }
+        for (i, t) in self.torques.iter().enumerate() {
+            let e = format!("torques[{i}]");
+            self.body_index(&e, "body", t.body)?;
+            self.body_index(&e, "of", t.of)?;
+            for (f, v) in [("mean", t.mean), ("amplitude", t.amplitude), ("phase", t.phase)] {
+                finite(&e, f, v)?;
+            }
+            non_negative(&e, "order", t.order)?;
+        }
+        self.body_index("reference", "body", self.reference_body)?;
+        positive("reference", "speed_rpm", self.speed_rpm)?;
+        non_negative("", "g", self.g)?;
+        if let Some(p) = self.poincare_period {
+            positive("", "poincare_period", p)?;
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,365 @@
+//! The assembly against the hand-written references (the seed's 8-DOF model
+//! and the 2-DOF torsional model), the kinematics and the validation errors.
+
+use super::record::*;
+use super::Train;
+use crate::integrate::{NoObserver, Tee};
+use crate::model::{Mode, Model};
+use crate::models::mesh::{signs_of_contact, ContactCounter};
+use crate::models::{Gear8, Gear8Params, MeshDamping, StiffnessShape, Torsional2};
+use crate::solve::{propagate, Solver};
+
+fn gear(name: &str, j: f64, lateral: bool, mass: f64, rb: f64, z: u32, rho: f64) -> Body {
+    Body { name: name.into(), kind: BodyKind::Gear, j, lateral, mass, base_radius: rb, teeth: z, rho, rho_phase: 0.0 }
+}
+
+fn rotor(name: &str, j: f64) -> Body {
+    Body { name: name.into(), kind: BodyKind::Rotor, j, lateral: false, mass: 0.0, base_radius: 0.0, teeth: 0, rho: 0.0, rho_phase: 0.0 }
+}
+
+fn mesh_of(p: &Gear8Params, a: usize, b: usize, damping: MeshDamping) -> MeshSpec {
+    MeshSpec {
+        gear_a: a,
+        gear_b: b,
+        km: p.km,
+        cm: p.cm,
+        b: p.b,
+        pressure_angle_deg: p.alpha_deg,
+        orientation_deg: 0.0,
+        stiffness: p.stiffness.clone(),
+        phi_k: p.phi_k,
+        em: p.em,
+        er: p.er,
+        phi_m: p.phi_m,
+        damping,
+    }
+}
+
+/// The seed system as a train: driver - shaft - gear 1 - mesh - gear 2 - shaft - load.
+pub(crate) fn seed_record(p: &Gear8Params) -> TrainRecord {
+    TrainRecord {
+        bodies: vec![
+            rotor("driver", p.jd),
+            gear("gear1", p.j1, true, p.m1, p.rb1, p.z1, p.rho1),
+            gear("gear2", p.j2, true, p.m2, p.rb2, p.z2, p.rho2),
+            rotor("load", p.jl),
+        ],
+        bearings: vec![
+            Bearing { body: 1, kx: p.kx1, ky: p.ky1, cx: p.cx1, cy: p.cy1 },
+            Bearing { body: 2, kx: p.kx2, ky: p.ky2, cx: p.cx2, cy: p.cy2 },
+        ],
+        shafts: vec![
+            Shaft { body_a: 0, body_b: Some(1), kt: p.kt1, ct: p.ct1 },
+            Shaft { body_a: 2, body_b: Some(3), kt: p.kt2, ct: p.ct2 },
+        ],
+        meshes: vec![mesh_of(p, 1, 2, p.damping)],
+        torques: vec![
+            TorqueSpec { body: 0, mean: p.tdm, amplitude: p.tdr, order: 1.0, of: 0, phase: p.phi_d },
+            TorqueSpec { body: 3, mean: -p.tlm, amplitude: -p.tlr, order: 1.0, of: 3, phase: p.phi_l },
+        ],
+        reference_body: 1,
+        speed_rpm: p.speed_rpm,
+        g: p.g,
+        poincare_period: None,
+    }
+}
+
+/// The 2-DOF torsional model as a train: two gears without lateral DOFs.
+fn torsional_record(p: &Gear8Params) -> TrainRecord {
+    TrainRecord {
+        bodies: vec![gear("a", p.j1, false, 0.0, p.rb1, p.z1, 0.0), gear("b", p.j2, false, 0.0, p.rb2, p.z2, 0.0)],
+        bearings: vec![],
+        shafts: vec![],
+        meshes: vec![mesh_of(p, 0, 1, MeshDamping::Always)],
+        torques: vec![
+            TorqueSpec { body: 0, mean: p.tdm, amplitude: p.tdr, order: 1.0, of: 0, phase: p.phi_d },
+            TorqueSpec { body: 1, mean: -p.tlm, amplitude: -p.tlr, order: 1.0, of: 1, phase: p.phi_l },
+        ],
+        reference_body: 0,
+        speed_rpm: p.speed_rpm,
+        g: 0.0,
+        poincare_period: None,
+    }
+}
+
+/// Seed variants: the seed itself, an unequal pair with phases and exaggerated eccentricity.
+fn variants() -> Vec<Gear8Params> {
+    let seed = Gear8Params::zhou2015();
+    let mut unequal = seed.clone();
+    (unequal.z2, unequal.rb2, unequal.m2, unequal.j2, unequal.tlm, unequal.tlr) = (40, 0.2, 200.0, 4.0, 800.0, 600.0);
+    (unequal.phi_d, unequal.phi_l, unequal.phi_m, unequal.phi_k) = (0.3, -0.7, 1.1, 0.2);
+    (unequal.rho1, unequal.rho2) = (2e-3, 3e-3);
+    let mut harmonic = seed.clone();
+    harmonic.stiffness = StiffnessShape::Harmonic { amplitude: 0.2 };
+    harmonic.damping = MeshDamping::Always;
+    vec![seed, unequal, harmonic]
+}
+
+/// Largest component difference relative to the largest reference component,
+/// in each half of the vector (positions/velocities, velocities/accelerations
+/// mix units, so each component is compared to its own block's size).
+fn rel_diff(a: &[f64], b: &[f64]) -> f64 {
+    let n = a.len() / 2;
+    let mut worst: f64 = 0.0;
+    for blk in [0..n, n..2 * n] {
+        let size = b[blk.clone()].iter().fold(0.0f64, |s, v| s.max(v.abs()));
+        for i in blk {
+            worst = worst.max((a[i] - b[i]).abs() / size);
+        }
+    }
+    worst
+}
+
+/// A deterministic pseudo-random number in [-1, 1).
+fn noise(k: usize) -> f64 {
+    let x = (k as f64 * 12.9898 + 78.233).sin() * 43758.5453;
+    2.0 * (x - x.floor()) - 1.0
+}
+
+#[test]
+fn the_seed_as_a_train_has_the_right_hand_side_of_gear8() {
+    let mut worst: f64 = 0.0;
+    for p in variants() {
+        let g8 = Gear8::new(p.clone()).unwrap();
+        let tr = Train::new(seed_record(&p)).unwrap();
+        assert_eq!((tr.dim(), tr.n_switch()), (16, 2));
+        let x0 = g8.static_equilibrium().unwrap();
+        let mut scale = [0.0; 16];
+        g8.state_scale(&mut scale);
+        let mut st = [0.0; 16];
+        tr.state_scale(&mut st);
+        assert_eq!(scale, st);
+        for trial in 0..40 {
+            let x: Vec<f64> = (0..16).map(|i| x0[i] + 3.0 * scale[i] * noise(trial * 16 + i)).collect();
+            let t = (trial as f64 * 0.37 + 0.05) * g8.mesh_period();
+            for c in [-1i8, 0, 1] {
+                for phase in [0u32, 1] {
+                    let mode = Mode { signs: signs_of_contact(0, c), phase };
+                    let (mut a, mut b) = ([0.0; 16], [0.0; 16]);
+                    tr.rhs(t, &x, mode, &mut a);
+                    g8.rhs(t, &x, mode, &mut b);
+                    worst = worst.max(rel_diff(&a, &b));
+                }
+            }
+            assert_eq!(tr.mode_at(t, &x), g8.mode_at(t, &x));
+            let (mut ga, mut gb) = ([0.0; 2], [0.0; 2]);
+            tr.switching(t, &x, &mut ga);
+            g8.switching(t, &x, &mut gb);
+            assert!((ga[0] - gb[0]).abs() <= 1e-12 * p.b && (ga[1] - gb[1]).abs() <= 1e-12 * p.b, "{ga:?} {gb:?}");
+            let (mut na, mut nb) = ([0.0; 16], [0.0; 16]);
+            let (ta, tb) = (tr.switching_gradient(t, &x, 0, &mut na), g8.switching_gradient(t, &x, 0, &mut nb));
+            assert!(rel_diff(&na, &nb) < 1e-13 && (ta - tb).abs() <= 1e-12 * tb.abs().max(1e-300), "{ta} {tb}");
+            let (mut oa, mut ob) = ([0.0; 5], [0.0; 7]);
+            tr.observe(t, &x, &mut oa);
+            g8.observe(t, &x, &mut ob);
+            for q in 0..5 {
+                assert!((oa[q] - ob[q]).abs() <= 1e-12 * ob[q].abs().max(p.b), "observable {q}: {} {}", oa[q], ob[q]);
+            }
+        }
+        let mut t = 0.0;
+        for _ in 0..20 {
+            assert_eq!(tr.next_time_break(t), g8.next_time_break(t));
+            t = tr.next_time_break(t);
+            assert_eq!(tr.time_phase(t), g8.time_phase(t));
+        }
+        // the static equilibrium (a linear solve) against gear8's closed form
+        let xs = tr.static_equilibrium().unwrap();
+        assert!(rel_diff(&xs, &x0) < 1e-12 || xs[8..].iter().all(|v| *v == 0.0) && rel_diff(&xs[..8], &x0[..8]) < 1e-12, "{xs:?}\n{x0:?}");
+        assert_eq!(tr.excitation_period(), g8.excitation_period());
+        assert_eq!(tr.mesh_period(), g8.mesh_period());
+    }
+    eprintln!("train vs gear8 right-hand side: worst relative difference {worst:e}");
+    // measured: 4.5e-16
+    assert!(worst < 3e-15, "{worst:e}");
+}
+
+/// Runs both models by DOP853 from the same state over `periods` mesh
+/// periods, comparing the states at every mesh period; returns the worst
+/// difference relative to the state scale and the contact losses of each.
+fn run_pair(a: &dyn Model, b: &dyn Model, x0: &[f64], tm: f64, periods: usize) -> (f64, u64, u64) {
+    let n = x0.len();
+    let mut scale = vec![0.0; n];
+    b.state_scale(&mut scale);
+    let (mut xa, mut xb) = (x0.to_vec(), x0.to_vec());
+    let (mut ca, mut cb) = (ContactCounter::new(1), ContactCounter::new(1));
+    let sa = Solver::dop853(a, 1e-10);
+    let sb = Solver::dop853(b, 1e-10);
+    let mut worst: f64 = 0.0;
+    for k in 0..periods {
+        let (t0, t1) = (k as f64 * tm, (k + 1) as f64 * tm);
+        propagate(a, t0, &mut xa, t1, &sa, &mut Tee(&mut ca, NoObserver)).unwrap();
+        propagate(b, t0, &mut xb, t1, &sb, &mut Tee(&mut cb, NoObserver)).unwrap();
+        for i in 0..n {
+            worst = worst.max((xa[i] - xb[i]).abs() / scale[i]);
+        }
+    }
+    (worst, ca.total().contact_losses, cb.total().contact_losses)
+}
+
+#[test]
+fn the_seed_as_a_train_runs_as_gear8_with_and_without_contact_loss() {
+    let mut worst: f64 = 0.0;
+    // the seed in harmonic mesh stiffness at e_r = 0 stays in contact; at
+    // the seed's e_r = 3e-5 (rectangular stiffness) the start loses contact
+    for (er, loses) in [(0.0, false), (3e-5, true), (1.2e-4, true)] {
+        let mut p = Gear8Params::zhou2015();
+        p.er = er;
+        if er == 0.0 {
+            p.stiffness = StiffnessShape::Harmonic { amplitude: 0.1 };
+        }
+        let g8 = Gear8::new(p.clone()).unwrap();
+        let tr = Train::new(seed_record(&p)).unwrap();
+        let x0 = g8.static_equilibrium().unwrap();
+        let (w, la, lb) = run_pair(&tr, &g8, &x0, g8.mesh_period(), 5);
+        eprintln!("er = {er}: worst {w:e} of the state scale, contact losses {la} / {lb}");
+        assert_eq!(la, lb);
+        assert_eq!(la > 0, loses, "contact losses {la}");
+        worst = worst.max(w);
+    }
+    // measured: 5.7e-14 of the state scale (er = 1.2e-4)
+    assert!(worst < 3e-13, "{worst:e}");
+}
+
+#[test]
+fn the_torsional_model_as_a_train_runs_as_torsional2() {
+    let mut worst: f64 = 0.0;
+    for er in [3e-5, 1.2e-4] {
+        let mut p = Gear8Params::zhou2015();
+        p.er = er;
+        let t2 = Torsional2::from_gear8(&p).unwrap();
+        let tr = Train::new(torsional_record(&p)).unwrap();
+        let x0 = t2.static_equilibrium().unwrap();
+        let xs = tr.static_equilibrium().unwrap();
+        assert!(rel_diff(&xs[..2], &x0[..2]) < 1e-12 && xs[2..] == x0[2..], "{xs:?} {x0:?}");
+        for trial in 0..20 {
+            let x: Vec<f64> = (0..4).map(|i| x0[i] + 1e-3 * noise(trial * 4 + i)).collect();
+            let t = trial as f64 * 0.29 * t2.mesh_period();
+            let mode = t2.mode_at(t, &x);
+            assert_eq!(tr.mode_at(t, &x), mode);
+            let (mut a, mut b) = ([0.0; 4], [0.0; 4]);
+            tr.rhs(t, &x, mode, &mut a);
+            t2.rhs(t, &x, mode, &mut b);
+            assert!(rel_diff(&a, &b) < 1e-14, "{a:?} {b:?}");
+        }
+        let (w, la, lb) = run_pair(&tr, &t2, &x0, t2.mesh_period(), 5);
+        eprintln!("torsional er = {er}: worst {w:e}, contact losses {la} / {lb}");
+        assert_eq!(la, lb);
+        worst = worst.max(w);
+    }
+    // measured: 0 (the same operations in the same order)
+    assert!(worst < 1e-15, "{worst:e}");
+}
+
+fn message(r: TrainRecord) -> String {
+    Train::new(r).unwrap_err().to_string()
+}
+
+#[test]
+fn bad_records_are_refused_naming_the_element_and_the_field() {
+    let p = Gear8Params::zhou2015();
+    let seed = || seed_record(&p);
+    let cases: Vec<(Box<dyn Fn(&mut TrainRecord)>, &str)> = vec![
+        (Box::new(|r| r.meshes[0].km = -1.0), "invalid parameter 'meshes[0].km' = -1: allowed > 0"),
+        (Box::new(|r| r.meshes[0].gear_b = 3), "invalid parameter 'meshes[0].gear_b' = 3: allowed a body of kind 'gear' ('load' is a rotor)"),
+        (Box::new(|r| r.meshes[0].gear_b = 7), "invalid parameter 'meshes[0].gear_b' = 7: allowed a body index 0..3 (there are 4 bodies)"),
+        (Box::new(|r| r.meshes[0].gear_b = 1), "invalid parameter 'meshes[0].gear_b' = 1: allowed a gear other than gear_a"),
+        (Box::new(|r| r.meshes[0].b = -1e-5), "invalid parameter 'meshes[0].b' = -0.00001: allowed >= 0"),
+        (
+            Box::new(|r| r.meshes[0].stiffness = StiffnessShape::Rectangular { eps: 2.5, kd_ks: 1.5 }),
+            "invalid parameter 'meshes[0].eps' = 2.5: allowed a contact ratio strictly between 1 and 2",
+        ),
+        (Box::new(|r| r.bodies[2].j = 0.0), "invalid parameter 'bodies[2].J' = 0: allowed > 0"),
+        (Box::new(|r| r.bodies[1].mass = 0.0), "invalid parameter 'bodies[1].mass' = 0: allowed > 0"),
+        (Box::new(|r| r.bodies[3].name = "gear1".into()), "invalid parameter 'bodies[3].name' = 'gear1': allowed a unique name (bodies[1] has it too)"),
+        (Box::new(|r| r.bodies[1].teeth = 0), "invalid parameter 'bodies[1].teeth' = 0: allowed >= 1 for a gear"),
+        (Box::new(|r| r.bodies[0].teeth = 5), "invalid parameter 'bodies[0].teeth' = 5: allowed 0 for a rotor"),
+        (
+            Box::new(|r| r.bodies[0].rho = 1e-3),
+            "invalid parameter 'bodies[0].rho' = 0.001: allowed 0 for a body without lateral DOFs (lateral = false)",
+        ),
+        (Box::new(|r| r.bearings[1].body = 3), "invalid parameter 'bearings[1].body' = 3: allowed a lateral body ('load' has lateral = false)"),
+        (Box::new(|r| r.shafts[0].kt = f64::NAN), "invalid parameter 'shafts[0].kt' = NaN: allowed >= 0"),
+        (Box::new(|r| r.shafts[1].body_b = Some(2)), "invalid parameter 'shafts[1].body_b' = 2: allowed a body other than body_a, or -1 (ground)"),
+        (Box::new(|r| r.torques[1].of = 9), "invalid parameter 'torques[1].of' = 9: allowed a body index 0..3 (there are 4 bodies)"),
+        (Box::new(|r| r.speed_rpm = 0.0), "invalid parameter 'reference.speed_rpm' = 0: allowed > 0"),
+        (Box::new(|r| r.reference_body = 4), "invalid parameter 'reference.body' = 4: allowed a body index 0..3 (there are 4 bodies)"),
+    ];
+    for (k, (edit, want)) in cases.iter().enumerate() {
+        let mut r = seed();
+        edit(&mut r);
+        assert_eq!(message(r), *want, "case {k}");
+    }
+}
+
+#[test]
+fn speeds_follow_the_tooth_counts_and_loops_must_agree() {
+    // a two-stage train: motor - pinion 1 (20) - wheel 1 (60) = pinion 2 (25) - wheel 2 (50) - load
+    let mut p = Gear8Params::zhou2015();
+    p.z2 = 60;
+    let mut r = seed_record(&p);
+    r.bodies.push(gear("pinion2", 0.5, false, 0.0, 0.05, 25, 0.0));
+    r.bodies.push(gear("wheel2", 2.0, false, 0.0, 0.1, 50, 0.0));
+    r.shafts[1] = Shaft { body_a: 2, body_b: Some(4), kt: 1e7, ct: 1e2 };
+    r.shafts.push(Shaft { body_a: 5, body_b: Some(3), kt: 1e7, ct: 1e2 });
+    let mut m2 = r.meshes[0].clone();
+    (m2.gear_a, m2.gear_b) = (4, 5);
+    r.meshes.push(m2);
+    let t = Train::new(r.clone()).unwrap();
+    let w1 = 2.0 * std::f64::consts::PI * 800.0 / 60.0;
+    let want = [w1, w1, w1 / 3.0, w1 / 6.0, w1 / 3.0, w1 / 6.0];
+    for (b, w) in t.bodies.iter().zip(want) {
+        assert!((b.w - w).abs() <= 1e-15 * w, "{} {w}", b.w);
+    }
+    // mesh frequencies 20 w1 and 25 w1 / 3: the common period is 3 revolutions of gear 1
+    // (and the load turns once in 6: its torque fluctuation makes it 6)
+    assert!((t.excitation_period() - 6.0 * 2.0 * std::f64::consts::PI / w1).abs() < 1e-14);
+    // a closing shaft between pinion 1 and wheel 2 is an inconsistent loop
+    let mut bad = r.clone();
+    bad.shafts.push(Shaft { body_a: 1, body_b: Some(5), kt: 1.0, ct: 0.0 });
+    let m = message(bad);
+    // (the speeds spread from the reference along every element; the first element found in conflict is named)
+    assert_eq!(m, "invalid parameter 'shafts[1].body_b' = 4: allowed a consistent loop: the shaft ties 'gear2' (266.66666666666663 r/min, by meshes[0]) to 'pinion2' (1600 r/min, by meshes[1]), which turn at different speeds");
+    // a mesh that closes a loop with the wrong tooth ratio
+    let mut bad = r.clone();
+    let mut m3 = r.meshes[0].clone();
+    (m3.gear_a, m3.gear_b) = (1, 4);
+    bad.meshes.push(m3);
+    let m = message(bad);
+    assert_eq!(m, "invalid parameter 'shafts[1].body_b' = 4: allowed a consistent loop: the shaft ties 'gear2' (266.66666666666663 r/min, by meshes[0]) to 'pinion2' (640 r/min, by meshes[2]), which turn at different speeds");
+    // the mesh's own message when only a mesh is in conflict
+    let mut bad = r.clone();
+    bad.bodies[5].teeth = 40;
+    bad.shafts.push(Shaft { body_a: 4, body_b: Some(5), kt: 1.0, ct: 0.0 });
+    let m = message(bad);
+    assert_eq!(m, "invalid parameter 'meshes[1].gear_b' = 5: allowed a consistent loop: 'pinion2' turns at 266.66666666666663 r/min (by shafts[1]), so 'wheel2' must turn at 166.66666666666666 r/min, but turns at 266.66666666666663 r/min (by shafts[3])");
+    // a body no element reaches
+    let mut bad = r.clone();
+    bad.bodies.push(rotor("spare", 1.0));
+    assert_eq!(
+        message(bad),
+        "invalid parameter 'bodies[6].name' = 'spare': allowed a body that a path of meshes and shafts joins to the reference body 'gear1' (no path reaches it)"
+    );
+    // a shaft to ground on a turning body
+    let mut bad = r.clone();
+    bad.shafts.push(Shaft { body_a: 3, body_b: None, kt: 1.0, ct: 0.0 });
+    let m = message(bad);
+    assert!(m.starts_with("invalid parameter 'shafts[3].body_b' = -1: allowed a consistent loop: the shaft ties 'load' (133.33333333333331 r/min, by shafts[2]) to ground"), "{m}");
+    // an order that is no ratio of small integers needs a given Poincare period
+    let mut bad = r.clone();
+    bad.torques[0].order = std::f64::consts::SQRT_2;
+    assert!(message(bad.clone()).starts_with("invalid parameter 'poincare_period' = missing"));
+    bad.poincare_period = Some(0.5);
+    assert_eq!(Train::new(bad).unwrap().excitation_period(), 0.5);
+}
+
+#[test]
+fn unbalanced_mean_torques_have_no_static_equilibrium() {
+    let mut p = Gear8Params::zhou2015();
+    p.tlm = 300.0;
+    let t = Train::new(seed_record(&p)).unwrap();
+    let m = t.static_equilibrium().unwrap_err().to_string();
+    assert_eq!(
+        m,
+        "invalid parameter 'torques' = 100 N m unbalanced: allowed mean torques that balance through the meshes: their sum referred to the reference body 'gear1' (each times its speed ratio) is 100 N m, so the train would accelerate; e.g. torques[1].mean = -400 N m balances them; or start from a given state"
+    );
+}

@@ -1,0 +1,173 @@
+//! The record of a gear train (docs/systems.md, "The assembled record") read
+//! from a Python dict into the core's [`TrainRecord`]; the values are checked
+//! by the core (`Train::new`), only their types here.
+
+use geardyn_core::models::{MeshDamping, StiffnessShape};
+use geardyn_core::train::{Bearing, Body, BodyKind, MeshSpec, Shaft, TorqueSpec, TrainRecord};
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyList};
+
+/// One element of a list: its dict and its name (`meshes[0]`).
+struct Elem<'py> {
+    d: Bound<'py, PyDict>,
+    name: String,
+}
+
+fn bad(name: &str, key: &str, what: &str) -> PyErr {
+    crate::parameter_error(format!("record field '{name}{}{key}' {what}", if name.is_empty() { "" } else { "." }))
+}
+
+impl<'py> Elem<'py> {
+    fn item(&self, key: &str) -> PyResult<Bound<'py, PyAny>> {
+        self.d.get_item(key)?.ok_or_else(|| bad(&self.name, key, "is missing"))
+    }
+    fn f64(&self, key: &str) -> PyResult<f64> {
+        self.item(key)?.extract::<f64>().map_err(|_| bad(&self.name, key, "must be a number"))
+    }
+    fn f64_or(&self, key: &str, default: f64) -> PyResult<f64> {
+        match self.d.get_item(key)? {
+            Some(v) if !v.is_none() => v.extract::<f64>().map_err(|_| bad(&self.name, key, "must be a number")),
+            _ => Ok(default),
+        }
+    }
+    fn int(&self, key: &str) -> PyResult<i64> {
+        self.item(key)?.extract::<i64>().map_err(|_| bad(&self.name, key, "must be an integer"))
+    }
+    fn index(&self, key: &str) -> PyResult<usize> {
+        let v = self.int(key)?;
+        usize::try_from(v).map_err(|_| bad(&self.name, key, &format!("= {v}: allowed a body index >= 0")))
+    }
+    fn bool(&self, key: &str) -> PyResult<bool> {
+        self.item(key)?.extract::<bool>().map_err(|_| bad(&self.name, key, "must be true or false"))
+    }
+    fn str(&self, key: &str) -> PyResult<String> {
+        self.item(key)?.extract::<String>().map_err(|_| bad(&self.name, key, "must be a string"))
+    }
+    fn vec(&self, key: &str) -> PyResult<Vec<f64>> {
+        match self.d.get_item(key)? {
+            Some(v) if !v.is_none() => v.extract::<Vec<f64>>().map_err(|_| bad(&self.name, key, "must be a list of numbers")),
+            _ => Ok(Vec::new()),
+        }
+    }
+}
+
+fn list<'py>(d: &Bound<'py, PyDict>, key: &str) -> PyResult<Vec<Elem<'py>>> {
+    let Some(v) = d.get_item(key)? else {
+        return Ok(Vec::new());
+    };
+    let l = v.cast::<PyList>().map_err(|_| bad("", key, "must be a list of dicts"))?;
+    l.iter()
+        .enumerate()
+        .map(|(i, e)| {
+            let name = format!("{key}[{i}]");
+            let d = e.cast::<PyDict>().map_err(|_| bad("", &name, "must be a dict"))?.clone();
+            Ok(Elem { d, name })
+        })
+        .collect()
+}
+
+fn body(e: &Elem) -> PyResult<Body> {
+    let kind = match e.str("kind")?.as_str() {
+        "gear" => BodyKind::Gear,
+        "rotor" => BodyKind::Rotor,
+        other => return Err(bad(&e.name, "kind", &format!("= '{other}': allowed 'gear', 'rotor'"))),
+    };
+    let teeth = e.int("teeth")?;
+    Ok(Body {
+        name: e.str("name")?,
+        kind,
+        j: e.f64("J")?,
+        lateral: e.bool("lateral")?,
+        mass: e.f64_or("mass", 0.0)?,
+        base_radius: e.f64_or("base_radius", 0.0)?,
+        teeth: u32::try_from(teeth).map_err(|_| bad(&e.name, "teeth", &format!("= {teeth}: allowed an integer >= 0")))?,
+        rho: e.f64_or("rho", 0.0)?,
+        rho_phase: e.f64_or("rho_phase", 0.0)?,
+    })
+}
+
+fn mesh(e: &Elem) -> PyResult<MeshSpec> {
+    let stiffness = match e.str("stiffness")?.as_str() {
+        "rectangular" => StiffnessShape::Rectangular { eps: e.f64("eps")?, kd_ks: e.f64("kd_ks")? },
+        "harmonic" => StiffnessShape::Harmonic { amplitude: e.f64("k_amp")? },
+        "fourier" => StiffnessShape::Fourier { cos: e.vec("k_cos")?, sin: e.vec("k_sin")? },
+        "constant" => StiffnessShape::Constant,
+        other => return Err(bad(&e.name, "stiffness", &format!("= '{other}': allowed 'rectangular', 'harmonic', 'fourier', 'constant'"))),
+    };
+    let damping = match e.str("damping")?.as_str() {
+        "contact" => MeshDamping::ContactOnly,
+        "always" => MeshDamping::Always,
+        other => return Err(bad(&e.name, "damping", &format!("= '{other}': allowed 'contact', 'always'"))),
+    };
+    Ok(MeshSpec {
+        gear_a: e.index("gear_a")?,
+        gear_b: e.index("gear_b")?,
+        km: e.f64("km")?,
+        cm: e.f64("cm")?,
+        b: e.f64("b")?,
+        pressure_angle_deg: e.f64("pressure_angle_deg")?,
+        orientation_deg: e.f64_or("orientation_deg", 0.0)?,
+        stiffness,
+        phi_k: e.f64_or("phi_k", 0.0)?,
+        em: e.f64_or("em", 0.0)?,
+        er: e.f64_or("er", 0.0)?,
+        phi_m: e.f64_or("phi_m", 0.0)?,
+        damping,
+    })
+}
+
+/// Reads the record (see the module documentation).
+pub fn train_record(d: &Bound<'_, PyDict>) -> PyResult<TrainRecord> {
+    let bodies = list(d, "bodies")?.iter().map(body).collect::<PyResult<Vec<_>>>()?;
+    let bearings = list(d, "bearings")?
+        .iter()
+        .map(|e| Ok(Bearing { body: e.index("body")?, kx: e.f64("kx")?, ky: e.f64("ky")?, cx: e.f64("cx")?, cy: e.f64("cy")? }))
+        .collect::<PyResult<Vec<_>>>()?;
+    let shafts = list(d, "shafts")?
+        .iter()
+        .map(|e| {
+            let b = e.int("body_b")?;
+            let body_b = match b {
+                -1 => None,
+                b if b >= 0 => Some(b as usize),
+                b => return Err(bad(&e.name, "body_b", &format!("= {b}: allowed a body index >= 0 or -1 (ground)"))),
+            };
+            Ok(Shaft { body_a: e.index("body_a")?, body_b, kt: e.f64("kt")?, ct: e.f64("ct")? })
+        })
+        .collect::<PyResult<Vec<_>>>()?;
+    let meshes = list(d, "meshes")?.iter().map(mesh).collect::<PyResult<Vec<_>>>()?;
+    let torques = list(d, "torques")?
+        .iter()
+        .map(|e| {
+            Ok(TorqueSpec {
+                body: e.index("body")?,
+                mean: e.f64("mean")?,
+                amplitude: e.f64_or("amplitude", 0.0)?,
+                order: e.f64_or("order", 0.0)?,
+                of: match e.d.get_item("of")? {
+                    Some(v) if !v.is_none() => e.index("of")?,
+                    _ => e.index("body")?,
+                },
+                phase: e.f64_or("phase", 0.0)?,
+            })
+        })
+        .collect::<PyResult<Vec<_>>>()?;
+    let top = Elem { d: d.clone(), name: String::new() };
+    let reference = top.item("reference")?;
+    let reference = reference.cast::<PyDict>().map_err(|_| bad("", "reference", "must be a dict {body, speed_rpm}"))?;
+    let reference = Elem { d: reference.clone(), name: "reference".into() };
+    Ok(TrainRecord {
+        bodies,
+        bearings,
+        shafts,
+        meshes,
+        torques,
+        reference_body: reference.index("body")?,
+        speed_rpm: reference.f64("speed_rpm")?,
+        g: top.f64_or("g", 0.0)?,
+        poincare_period: match d.get_item("poincare_period")? {
+            Some(v) if !v.is_none() => Some(top.f64("poincare_period")?),
+            _ => None,
+        },
+    })
+}
