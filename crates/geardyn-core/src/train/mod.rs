@@ -23,3 +23,5 @@ pub use record::{Bearing, Body, BodyKind, MeshSpec, Shaft, TorqueSpec, TrainReco
 pub use statics::Linearization;
 #[cfg(test)]
 mod tests;
+#[cfg(test)]
+mod energy_tests;

@@ -1,0 +1,253 @@
+//! A two-stage parallel train against its energy balance and its static
+//! torque balance: over a run, the work of the torques equals the energy
+//! dissipated plus the change of the stored energy minus the parametric work
+//! of the time-varying mesh stiffness (`1/2 k'(t) (delta -+ b)^2` in contact),
+//! with the works integrated along the run as extra states.
+
+use super::record::*;
+use super::rhs::Spin;
+use super::Train;
+use crate::integrate::NoObserver;
+use crate::model::{Mode, Model};
+use crate::models::mesh::{self, MeshDamping, StiffnessShape};
+use crate::solve::{propagate, Solver};
+
+fn gear(name: &str, j: f64, m: f64, rb: f64, z: u32) -> Body {
+    Body { name: name.into(), kind: BodyKind::Gear, j, lateral: true, mass: m, base_radius: rb, teeth: z, rho: 0.0, rho_phase: 0.0 }
+}
+
+fn rotor(name: &str, j: f64) -> Body {
+    Body { name: name.into(), kind: BodyKind::Rotor, j, lateral: false, mass: 0.0, base_radius: 0.0, teeth: 0, rho: 0.0, rho_phase: 0.0 }
+}
+
+fn mesh_spec(a: usize, b: usize, psi: f64, backlash: f64) -> MeshSpec {
+    MeshSpec {
+        gear_a: a,
+        gear_b: b,
+        km: 4e8,
+        cm: 1e3,
+        b: backlash,
+        pressure_angle_deg: 20.0,
+        orientation_deg: psi,
+        stiffness: StiffnessShape::Harmonic { amplitude: 0.25 },
+        phi_k: 0.4,
+        em: 1e-5,
+        er: 0.0,
+        phi_m: 0.0,
+        damping: MeshDamping::ContactOnly,
+    }
+}
+
+/// motor - pinion 1 (20) / wheel 1 (50) = pinion 2 (25) / wheel 2 (60) - load,
+/// the second mesh turned by 70 degrees; load torque balancing the motor's mean.
+pub(crate) fn two_stage(td_amp: f64, backlash: f64) -> TrainRecord {
+    let ratio = 50.0 / 20.0 * 60.0 / 25.0; // 6
+    TrainRecord {
+        bodies: vec![
+            rotor("motor", 0.2),
+            gear("pinion1", 0.05, 20.0, 0.05, 20),
+            gear("wheel1", 0.8, 60.0, 0.125, 50),
+            gear("pinion2", 0.1, 30.0, 0.0625, 25),
+            gear("wheel2", 1.5, 90.0, 0.15, 60),
+            rotor("load", 3.0),
+        ],
+        bearings: (1..5).map(|i| Bearing { body: i, kx: 2e8, ky: 3e8, cx: 400.0, cy: 600.0 }).collect(),
+        shafts: vec![
+            Shaft { body_a: 0, body_b: Some(1), kt: 5e5, ct: 20.0 },
+            Shaft { body_a: 2, body_b: Some(3), kt: 2e6, ct: 50.0 },
+            Shaft { body_a: 4, body_b: Some(5), kt: 8e6, ct: 200.0 },
+        ],
+        meshes: vec![mesh_spec(1, 2, 0.0, backlash), mesh_spec(3, 4, 70.0, backlash)],
+        torques: vec![
+            TorqueSpec { body: 0, mean: 200.0, amplitude: td_amp, order: 2.0, of: 0, phase: 0.3 },
+            TorqueSpec { body: 5, mean: -200.0 * ratio, amplitude: 0.0, order: 0.0, of: 5, phase: 0.0 },
+        ],
+        reference_body: 0,
+        speed_rpm: 1500.0,
+        g: 9.81,
+        poincare_period: None,
+    }
+}
+
+/// The train with three more states: the work of the torques, the energy
+/// dissipated and the parametric work of k'(t), integrated along the run.
+struct WithWork<'a>(&'a Train);
+
+impl WithWork<'_> {
+    /// Rates (input power, dissipated power, parametric power) at a state in a mode.
+    fn powers(&self, t: f64, x: &[f64], mode: Mode) -> (f64, f64, f64) {
+        let tr = self.0;
+        let n = tr.n;
+        let v = &x[n..2 * n];
+        let mut p_in = 0.0;
+        for (tq, spec) in tr.torques.iter().zip(&tr.record.torques) {
+            let b = &tr.bodies[spec.body];
+            p_in += tq.h.value(t) * (b.w + v[b.th]);
+        }
+        let mut p_d = 0.0;
+        for b in &tr.bearings {
+            p_d += b.cx * v[b.ix] * v[b.ix] + b.cy * v[b.iy] * v[b.iy];
+        }
+        for s in &tr.shafts {
+            let dv = v[s.ia] - s.ib.map_or(0.0, |i| v[i]);
+            p_d += s.ct * dv * dv;
+        }
+        let mut p_k = 0.0;
+        let (mut sg, mut spin) = ([(0.0, 1.0); MAX_BODIES], [Spin::default(); MAX_BODIES]);
+        tr.spins(t, x, &mut sg, &mut spin);
+        for (j, m) in tr.meshes.iter().enumerate() {
+            let (d, dd) = tr.mesh_delta(m, t, x, &spin);
+            let c = mesh::contact(mode.signs, j);
+            if c != 0 || m.damping == MeshDamping::Always {
+                p_d += m.cm * dd * dd;
+            }
+            if c != 0 {
+                let StiffnessShape::Harmonic { amplitude } = m.stiffness.shape else { panic!("harmonic stiffness only") };
+                let st = &m.stiffness;
+                let dk = -st.km * amplitude * st.wm * (st.wm * t + st.phi_k).sin();
+                let e = d - c as f64 * m.backlash;
+                p_k += 0.5 * dk * e * e;
+            }
+        }
+        (p_in, p_d, p_k)
+    }
+
+    /// Kinetic plus potential energy (J), with the gravity potential.
+    fn energy(&self, t: f64, x: &[f64]) -> f64 {
+        let tr = self.0;
+        let n = tr.n;
+        let (q, v) = (&x[..n], &x[n..2 * n]);
+        let mut e = 0.0;
+        for b in &tr.bodies {
+            let w = b.w + v[b.th];
+            e += 0.5 / b.inv_j * w * w;
+            if let Some((ix, iy)) = b.xy {
+                e += 0.5 * b.mass * (v[ix] * v[ix] + v[iy] * v[iy]) + b.weight * q[iy];
+            }
+        }
+        for b in &tr.bearings {
+            e += 0.5 * (b.kx * q[b.ix] * q[b.ix] + b.ky * q[b.iy] * q[b.iy]);
+        }
+        for s in &tr.shafts {
+            let dq = q[s.ia] - s.ib.map_or(0.0, |i| q[i]);
+            e += 0.5 * s.kt * dq * dq;
+        }
+        let mode = tr.mode_at(t, x);
+        let (mut sg, mut spin) = ([(0.0, 1.0); MAX_BODIES], [Spin::default(); MAX_BODIES]);
+        tr.spins(t, x, &mut sg, &mut spin);
+        for (j, m) in tr.meshes.iter().enumerate() {
+            let c = mesh::contact(mode.signs, j);
+            if c != 0 {
+                let (d, _) = tr.mesh_delta(m, t, x, &spin);
+                let ee = d - c as f64 * m.backlash;
+                e += 0.5 * m.stiffness.value(t, 0) * ee * ee;
+            }
+        }
+        e
+    }
+}
+
+impl Model for WithWork<'_> {
+    fn dim(&self) -> usize {
+        self.0.dim() + 3
+    }
+    fn n_switch(&self) -> usize {
+        self.0.n_switch()
+    }
+    fn rhs(&self, t: f64, x: &[f64], mode: Mode, dx: &mut [f64]) {
+        let k = self.0.dim();
+        self.0.rhs(t, &x[..k], mode, &mut dx[..k]);
+        let (a, b, c) = self.powers(t, &x[..k], mode);
+        (dx[k], dx[k + 1], dx[k + 2]) = (a, b, c);
+    }
+    fn switching(&self, t: f64, x: &[f64], g: &mut [f64]) {
+        self.0.switching(t, &x[..self.0.dim()], g)
+    }
+    fn switching_rates(&self, t: f64, x: &[f64], g: &mut [f64], gdot: &mut [f64]) -> bool {
+        self.0.switching_rates(t, &x[..self.0.dim()], g, gdot)
+    }
+    fn contact_surface(&self, i: usize) -> usize {
+        self.0.contact_surface(i)
+    }
+    fn time_phase(&self, t: f64) -> u32 {
+        self.0.time_phase(t)
+    }
+    fn next_time_break(&self, t: f64) -> f64 {
+        self.0.next_time_break(t)
+    }
+    fn state_scale(&self, s: &mut [f64]) {
+        let k = self.0.dim();
+        self.0.state_scale(&mut s[..k]);
+        s[k..].iter_mut().for_each(|v| *v = 1e-3);
+    }
+}
+
+#[test]
+fn a_two_stage_train_keeps_its_energy_balance() {
+    for (amp, backlash, loses) in [(20.0, 1e-5, false), (400.0, 3e-5, true)] {
+        let tr = Train::new(two_stage(amp, backlash)).unwrap();
+        let w = WithWork(&tr);
+        let mut x = tr.static_equilibrium().unwrap();
+        let e0 = w.energy(0.0, &x);
+        x.extend([0.0; 3]);
+        let t1 = 20.0 * tr.mesh_period();
+        let mut counter = mesh::ContactCounter::new(2);
+        propagate(&w, 0.0, &mut x, t1, &Solver::dop853(&w, 1e-11), &mut crate::integrate::Tee(&mut counter, NoObserver)).unwrap();
+        let k = tr.dim();
+        let e1 = w.energy(t1, &x[..k]);
+        let (w_in, w_d, w_k) = (x[k], x[k + 1], x[k + 2]);
+        let residual = (e1 - e0) - (w_in - w_d + w_k);
+        let size = w_d.abs() + w_k.abs() + (e1 - e0).abs();
+        eprintln!(
+            "two-stage, Td amplitude {amp} N m, b = {backlash}: dE = {:e} J, W_in = {w_in:e}, W_diss = {w_d:e}, W_k = {w_k:e}, residual {residual:e} ({:e} of the terms), contact losses {}",
+            e1 - e0,
+            residual.abs() / size,
+            counter.total().contact_losses
+        );
+        assert_eq!(counter.total().contact_losses > 0, loses);
+        // the parametric work matters: without it the balance fails by far
+        assert!(w_k.abs() > 1e3 * residual.abs());
+        // measured: 9.4e-12 and 1.6e-11 of the terms (rtol 1e-11)
+        assert!(residual.abs() < 1e-10 * size, "residual {residual:e} of {size:e}");
+    }
+}
+
+#[test]
+fn mean_mesh_forces_equal_the_static_torque_balance() {
+    let tr = Train::new(two_stage(0.0, 1e-5)).unwrap();
+    let f = tr.static_mesh_forces().unwrap();
+    // stage 1: T_d / rb_p1; stage 2: the wheel-1 torque T_d z_w1 / z_p1 over rb_p2
+    let (f1, f2) = (200.0 / 0.05, 200.0 * 50.0 / 20.0 / 0.0625);
+    eprintln!("static mesh forces {f:?} vs {f1}, {f2}");
+    assert!((f[0] - f1).abs() < 1e-9 * f1 && (f[1] - f2).abs() < 1e-9 * f2, "{f:?}");
+    // the dynamic run's mean mesh forces over whole mesh periods of both meshes
+    // (constant torques: only k(t) excites), by the trapezoid rule on a fine grid
+    let x0 = tr.static_equilibrium().unwrap();
+    let period = tr.excitation_period();
+    let (nsteps, mut x) = (4000usize, x0.clone());
+    let solver = Solver::dop853(&tr, 1e-11);
+    let (mut sum, mut obs) = ([0.0; 2], vec![0.0; 10]);
+    let h = period / nsteps as f64;
+    for i in 0..=nsteps {
+        let t = i as f64 * h;
+        if i > 0 {
+            propagate(&tr, t - h, &mut x, t, &solver, &mut NoObserver).unwrap();
+        }
+        tr.observe(t, &x, &mut obs);
+        let wgt = if i == 0 || i == nsteps { 0.5 } else { 1.0 };
+        sum[0] += wgt * obs[4] / nsteps as f64;
+        sum[1] += wgt * obs[5] / nsteps as f64;
+    }
+    // the angular momentum of motor + pinion 1 changes by the torque impulse
+    // minus rb_p1 times the mesh force impulse (the shaft is internal): the
+    // mean mesh force of the run from the momentum balance, independently
+    let n = tr.n;
+    let momentum = |x: &[f64]| 0.2 * x[n + tr.bodies[0].th] + 0.05 * x[n + tr.bodies[1].th];
+    let from_momentum = (200.0 * period - (momentum(&x) - momentum(&x0))) / (0.05 * period);
+    eprintln!("mean dynamic mesh forces {sum:?}, stage 1 from the momentum balance {from_momentum}");
+    // measured: 1.8e-8 relative (the trapezoid rule on 4000 points)
+    assert!((sum[0] - from_momentum).abs() < 1e-7 * f1, "{} vs {from_momentum}", sum[0]);
+    // the start's transient is not periodic: the means approach the static
+    // forces only as it decays (measured: 3.1e-3 and 4.1e-3 relative here)
+    assert!((sum[0] - f1).abs() < 1e-2 * f1 && (sum[1] - f2).abs() < 1e-2 * f2, "{sum:?}");
+}
