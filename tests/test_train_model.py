@@ -166,3 +166,31 @@ def test_bad_records_raise_parameter_errors_naming_the_field():
         _core.Model("train", r).static_equilibrium()
     with pytest.raises(geardyn.ParameterError, match="is not a gear train"):
         _core.Model("gear8", d).linearization()
+
+
+def test_the_seed_example_file_runs_as_gear8():
+    """examples/zhou2015.toml through the description format and the assembly."""
+    from pathlib import Path
+    system = geardyn.load_system(Path(__file__).resolve().parents[1] / "examples" / "zhou2015.toml")
+    tr, g8 = _core.Model("train", system.core_dict()), _core.Model("gear8", seed_dict())
+    worst, sa, sb = worst_run_difference(tr, g8)
+    assert worst < 3e-13, worst  # measured: as the record built here (up to 5.7e-14)
+    assert sa["contact_losses"] == sb["contact_losses"] > 0
+
+
+@pytest.mark.parametrize("name", ["pair", "two_stage"])
+def test_the_example_trains_start_at_rest_in_their_static_equilibrium(name):
+    from pathlib import Path
+    system = geardyn.load_system(Path(__file__).resolve().parents[1] / "examples" / f"{name}.toml")
+    record = system.core_dict()
+    for mesh in record["meshes"]:  # the mean loads only: mean stiffness, no fluctuation of e(t)
+        mesh.update(stiffness="constant", er=0.0)
+    m = _core.Model("train", record)
+    x, n = m.static_equilibrium(), m.dim // 2
+    a = m.rhs(0.0, x)[n:]
+    # against the accelerations of a displacement by the state scale (signs
+    # alternating: not along the rigid rotation)
+    pert = x.copy()
+    pert[:n] += np.asarray(m.info()["state_scale"])[:n] * (-1.0) ** np.arange(n)
+    ref = np.max(np.abs(m.rhs(0.0, pert)[n:]))
+    assert np.max(np.abs(a)) < 1e-12 * ref, (np.max(np.abs(a)) / ref, a)  # measured: below 1e-14

@@ -94,13 +94,27 @@ impl Train {
         phase >> j & 1
     }
 
-    /// Force of mesh `j` in a frozen mode, with its deflection.
+    /// Force of mesh `j` in a frozen mode (None: the mode read from the state
+    /// itself, as [`Model::mode_at`] reads it), with its deflection.
     #[inline(always)]
-    fn force(&self, j: usize, t: f64, x: &[f64], mode: Mode, spin: &[Spin; MAX_BODIES]) -> (f64, f64, f64, f64) {
+    fn force(&self, j: usize, t: f64, x: &[f64], mode: Option<Mode>, spin: &[Spin; MAX_BODIES]) -> (f64, f64, f64, f64) {
         let m = &self.meshes[j];
         let (d, dd) = self.mesh_delta(m, t, x, spin);
-        let k = m.stiffness.value(t, Self::piece(mode.phase, j));
-        (mesh::mesh_force(mesh::contact(mode.signs, j), d, dd, k, m.cm, m.backlash, m.damping), d, dd, k)
+        let (contact, piece) = match mode {
+            Some(mode) => (mesh::contact(mode.signs, j), Self::piece(mode.phase, j)),
+            None => {
+                let c = if d - m.backlash > 0.0 {
+                    1
+                } else if d + m.backlash > 0.0 {
+                    0
+                } else {
+                    -1
+                };
+                (c, m.stiffness.phase(t))
+            }
+        };
+        let k = m.stiffness.value(t, piece);
+        (mesh::mesh_force(contact, d, dd, k, m.cm, m.backlash, m.damping), d, dd, k)
     }
 
     /// Length scale of the displacements: the smallest half-backlash, or a
@@ -148,16 +162,10 @@ impl Train {
     }
 }
 
-impl Model for Train {
-    fn dim(&self) -> usize {
-        2 * self.n
-    }
-
-    fn n_switch(&self) -> usize {
-        2 * self.meshes.len()
-    }
-
-    fn rhs(&self, t: f64, x: &[f64], mode: Mode, dx: &mut [f64]) {
+impl Train {
+    /// Right-hand side in a frozen mode, or (None) in the mode of the state itself.
+    #[inline(always)]
+    fn eval(&self, t: f64, x: &[f64], mode: Option<Mode>, dx: &mut [f64]) {
         let n = self.n;
         let mut sg = [(0.0f64, 1.0f64); MAX_BODIES];
         let mut spin = [Spin::default(); MAX_BODIES];
@@ -228,6 +236,25 @@ impl Model for Train {
                 None => f[b.th] *= b.inv_j,
             }
         }
+    }
+}
+
+impl Model for Train {
+    fn dim(&self) -> usize {
+        2 * self.n
+    }
+
+    fn n_switch(&self) -> usize {
+        2 * self.meshes.len()
+    }
+
+    fn rhs(&self, t: f64, x: &[f64], mode: Mode, dx: &mut [f64]) {
+        self.eval(t, x, Some(mode), dx);
+    }
+
+    /// The mode read from the state within the same evaluation (one pass over the meshes).
+    fn rhs_plain(&self, t: f64, x: &[f64], dx: &mut [f64]) {
+        self.eval(t, x, None, dx);
     }
 
     fn switching(&self, t: f64, x: &[f64], g: &mut [f64]) {
@@ -333,7 +360,7 @@ impl Model for Train {
     }
 
     fn observe(&self, t: f64, x: &[f64], out: &mut [f64]) {
-        let mode = self.mode_at(t, x);
+        let mode = Some(self.mode_at(t, x));
         let mut sg = [(0.0f64, 1.0f64); MAX_BODIES];
         let mut spin = [Spin::default(); MAX_BODIES];
         self.spins(t, x, &mut sg, &mut spin);

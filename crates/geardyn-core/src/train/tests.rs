@@ -39,10 +39,10 @@ fn mesh_of(p: &Gear8Params, a: usize, b: usize, damping: MeshDamping) -> MeshSpe
 pub(crate) fn seed_record(p: &Gear8Params) -> TrainRecord {
     TrainRecord {
         bodies: vec![
-            rotor("driver", p.jd),
-            gear("gear1", p.j1, true, p.m1, p.rb1, p.z1, p.rho1),
-            gear("gear2", p.j2, true, p.m2, p.rb2, p.z2, p.rho2),
-            rotor("load", p.jl),
+            rotor("driver", p.Jd),
+            gear("gear1", p.J1, true, p.m1, p.rb1, p.z1, p.rho1),
+            gear("gear2", p.J2, true, p.m2, p.rb2, p.z2, p.rho2),
+            rotor("load", p.Jl),
         ],
         bearings: vec![
             Bearing { body: 1, kx: p.kx1, ky: p.ky1, cx: p.cx1, cy: p.cy1 },
@@ -52,10 +52,10 @@ pub(crate) fn seed_record(p: &Gear8Params) -> TrainRecord {
             Shaft { body_a: 0, body_b: Some(1), kt: p.kt1, ct: p.ct1 },
             Shaft { body_a: 2, body_b: Some(3), kt: p.kt2, ct: p.ct2 },
         ],
-        meshes: vec![mesh_of(p, 1, 2, p.damping)],
+        meshes: vec![mesh_of(p, 1, 2, p.mesh_damping)],
         torques: vec![
-            TorqueSpec { body: 0, mean: p.tdm, amplitude: p.tdr, order: 1.0, of: 0, phase: p.phi_d },
-            TorqueSpec { body: 3, mean: -p.tlm, amplitude: -p.tlr, order: 1.0, of: 3, phase: p.phi_l },
+            TorqueSpec { body: 0, mean: p.Tdm, amplitude: p.Tdr, order: 1.0, of: 0, phase: p.phi_d },
+            TorqueSpec { body: 3, mean: -p.Tlm, amplitude: -p.Tlr, order: 1.0, of: 3, phase: p.phi_l },
         ],
         reference_body: 1,
         speed_rpm: p.speed_rpm,
@@ -67,13 +67,13 @@ pub(crate) fn seed_record(p: &Gear8Params) -> TrainRecord {
 /// The 2-DOF torsional model as a train: two gears without lateral DOFs.
 fn torsional_record(p: &Gear8Params) -> TrainRecord {
     TrainRecord {
-        bodies: vec![gear("a", p.j1, false, 0.0, p.rb1, p.z1, 0.0), gear("b", p.j2, false, 0.0, p.rb2, p.z2, 0.0)],
+        bodies: vec![gear("a", p.J1, false, 0.0, p.rb1, p.z1, 0.0), gear("b", p.J2, false, 0.0, p.rb2, p.z2, 0.0)],
         bearings: vec![],
         shafts: vec![],
         meshes: vec![mesh_of(p, 0, 1, MeshDamping::Always)],
         torques: vec![
-            TorqueSpec { body: 0, mean: p.tdm, amplitude: p.tdr, order: 1.0, of: 0, phase: p.phi_d },
-            TorqueSpec { body: 1, mean: -p.tlm, amplitude: -p.tlr, order: 1.0, of: 1, phase: p.phi_l },
+            TorqueSpec { body: 0, mean: p.Tdm, amplitude: p.Tdr, order: 1.0, of: 0, phase: p.phi_d },
+            TorqueSpec { body: 1, mean: -p.Tlm, amplitude: -p.Tlr, order: 1.0, of: 1, phase: p.phi_l },
         ],
         reference_body: 0,
         speed_rpm: p.speed_rpm,
@@ -86,12 +86,12 @@ fn torsional_record(p: &Gear8Params) -> TrainRecord {
 fn variants() -> Vec<Gear8Params> {
     let seed = Gear8Params::zhou2015();
     let mut unequal = seed.clone();
-    (unequal.z2, unequal.rb2, unequal.m2, unequal.j2, unequal.tlm, unequal.tlr) = (40, 0.2, 200.0, 4.0, 800.0, 600.0);
+    (unequal.z2, unequal.rb2, unequal.m2, unequal.J2, unequal.Tlm, unequal.Tlr) = (40, 0.2, 200.0, 4.0, 800.0, 600.0);
     (unequal.phi_d, unequal.phi_l, unequal.phi_m, unequal.phi_k) = (0.3, -0.7, 1.1, 0.2);
     (unequal.rho1, unequal.rho2) = (2e-3, 3e-3);
     let mut harmonic = seed.clone();
     harmonic.stiffness = StiffnessShape::Harmonic { amplitude: 0.2 };
-    harmonic.damping = MeshDamping::Always;
+    harmonic.mesh_damping = MeshDamping::Always;
     vec![seed, unequal, harmonic]
 }
 
@@ -142,6 +142,11 @@ fn the_seed_as_a_train_has_the_right_hand_side_of_gear8() {
                 }
             }
             assert_eq!(tr.mode_at(t, &x), g8.mode_at(t, &x));
+            // the plain form (mode read within the evaluation) is the frozen form in the state's mode
+            let (mut a, mut b) = ([0.0; 16], [0.0; 16]);
+            tr.rhs_plain(t, &x, &mut a);
+            tr.rhs(t, &x, tr.mode_at(t, &x), &mut b);
+            assert_eq!(a, b);
             let (mut ga, mut gb) = ([0.0; 2], [0.0; 2]);
             tr.switching(t, &x, &mut ga);
             g8.switching(t, &x, &mut gb);
@@ -355,7 +360,7 @@ fn speeds_follow_the_tooth_counts_and_loops_must_agree() {
 #[test]
 fn unbalanced_mean_torques_have_no_static_equilibrium() {
     let mut p = Gear8Params::zhou2015();
-    p.tlm = 300.0;
+    p.Tlm = 300.0;
     let t = Train::new(seed_record(&p)).unwrap();
     let m = t.static_equilibrium().unwrap_err().to_string();
     assert_eq!(
