@@ -104,10 +104,17 @@ class SteadyState:
     state_names: tuple[str, ...]
 
     def section(self, coord: str) -> np.ndarray:
-        """Poincare points of one state coordinate."""
-        if coord not in self.state_names:
-            raise ParameterError(f"invalid coordinate '{coord}' for a Poincare map: allowed a state, one of {', '.join(self.state_names)}")
-        return self.poincare[:, self.state_names.index(coord)]
+        """Poincare points of one coordinate: a state, or an observable of the model
+        (e.g. `delta`) evaluated at the section states."""
+        if coord in self.state_names:
+            return self.poincare[:, self.state_names.index(coord)]
+        observables = list(model_info(self.params)["observable_names"])
+        if coord in observables:
+            obs = compiled(self.params).observe(np.ascontiguousarray(self.t_section, dtype=float),
+                                                np.ascontiguousarray(self.poincare, dtype=float))
+            return obs[:, observables.index(coord)]
+        raise ParameterError(f"invalid coordinate '{coord}' for a Poincare map: allowed a state or an observable, one of "
+                             f"{', '.join(list(self.state_names) + observables)}")
 
     def __getitem__(self, coord: str) -> np.ndarray:
         """The sampled series of a channel."""

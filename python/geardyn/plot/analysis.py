@@ -11,7 +11,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 
 from ..analysis import Analysis, velocity_of  # noqa: E402
 from ..atomic import save_figure  # noqa: E402
-from ..model import facts  # noqa: E402
+from ..model import facts, model_info  # noqa: E402
 from . import style as S  # noqa: E402
 from .trajectory import draw_phase  # noqa: E402
 
@@ -71,7 +71,8 @@ def four_panel(an: Analysis, path: str | Path | None = None, *, revolutions_show
     axs[1, 0].set_title(f"(c) phase portrait ({shown_rev:.3g} {rev}, "
                         "colour: time)")
     n_pts = 0
-    if c in st.state_names and v in st.state_names:
+    section_names = set(st.state_names) | set(model_info(st.params)["observable_names"])
+    if c in section_names and v in section_names:
         px, pv = kc * st.section(c), kv * st.section(v)
         n_pts = len(px)
         axs[1, 1].plot(px, pv, "o", ms=2.2 if n_pts > 150 else 3.5, mew=0, color="0.15", alpha=0.8)
