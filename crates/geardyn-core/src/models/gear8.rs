@@ -442,7 +442,7 @@ fn sin_cos_small(x: f64) -> (f64, f64) {
 /// deviation `th`: cheaper than a full `sin_cos`, and `th` is not rounded into
 /// the large nominal angle.
 #[inline(always)]
-pub(super) fn rotate(swt: f64, cwt: f64, th: f64) -> (f64, f64) {
+pub(crate) fn rotate(swt: f64, cwt: f64, th: f64) -> (f64, f64) {
     let (st, ct) = sin_cos_small(th);
     (swt * ct + cwt * st, cwt * ct - swt * st)
 }

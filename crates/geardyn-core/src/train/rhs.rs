@@ -7,6 +7,7 @@ use super::assembly::{MeshEl, Train};
 use super::record::MAX_BODIES;
 use crate::model::{Mode, Model};
 use crate::models::mesh;
+use crate::models::gear8::rotate;
 
 /// Per-body rotating geometry at one instant: sin and cos of the
 /// mass-centre angle `phi + rho_phase` and `phi' = w + th'`.
@@ -15,26 +16,6 @@ pub(super) struct Spin {
     pub s: f64,
     pub c: f64,
     pub dphi: f64,
-}
-
-/// sin and cos of a small angle: Taylor polynomials for |x| < 1/32, `sin_cos` otherwise.
-#[inline(always)]
-fn sin_cos_small(x: f64) -> (f64, f64) {
-    if x.abs() < 0.03125 {
-        let x2 = x * x;
-        let s = x * (1.0 - x2 / 6.0 * (1.0 - x2 / 20.0 * (1.0 - x2 / 42.0 * (1.0 - x2 / 72.0))));
-        let c = 1.0 - x2 / 2.0 * (1.0 - x2 / 12.0 * (1.0 - x2 / 30.0 * (1.0 - x2 / 56.0 * (1.0 - x2 / 90.0))));
-        (s, c)
-    } else {
-        x.sin_cos()
-    }
-}
-
-/// sin and cos of `w t + th` from those of `w t` and of the deviation `th`.
-#[inline(always)]
-fn rotate(swt: f64, cwt: f64, th: f64) -> (f64, f64) {
-    let (st, ct) = sin_cos_small(th);
-    (swt * ct + cwt * st, cwt * ct - swt * st)
 }
 
 impl Train {
