@@ -10,6 +10,7 @@ pub mod facts;
 pub mod integrate;
 pub mod model;
 pub mod models;
+pub mod rotor;
 pub mod solve;
 pub mod train;
 
