@@ -9,6 +9,7 @@ mod errors;
 mod model;
 mod periodic;
 mod progress;
+mod rotor;
 mod sweep;
 mod train_record;
 
@@ -38,6 +39,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(batch::jacobian_batch, m)?)?;
     m.add_function(wrap_pyfunction!(periodic::flow_maps, m)?)?;
     m.add_function(wrap_pyfunction!(errors::mapped_error, m)?)?;
+    m.add_function(wrap_pyfunction!(rotor::rotor_matrices, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }
