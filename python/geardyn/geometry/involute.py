@@ -16,6 +16,16 @@ from dataclasses import dataclass
 
 from ..errors import ParameterError
 
+#: The hands of a helix (gear 1's).
+HANDS = ("right", "left")
+
+#: ISO 53 basic rack profiles: addendum h_fP*, dedendum h_fP*, root radius rho_fP*.
+ISO53_PROFILES = {"A": (1.0, 1.25, 0.38), "B": (1.0, 1.25, 0.30), "C": (1.0, 1.25, 0.25), "D": (1.0, 1.4, 0.39)}
+
+#: A given rack tip round may pass the largest one that fits (`largest_rack_tip_round`) by this
+#: fraction: ISO 53 profile A's 0.38 is the rounded 0.37995 of h_a* = 1, h_f* = 1.25, 20 deg.
+ROUND_TOLERANCE = 0.01
+
 #: Steel: Young's modulus (Pa) and Poisson's ratio.
 STEEL_E = 2.06e11
 STEEL_NU = 0.3
@@ -41,6 +51,17 @@ def inv_inverse(value: float) -> float:
         if abs(step) <= 1e-16 * a:
             break
     return a
+
+
+def largest_rack_tip_round(module: float, addendum: float, dedendum: float, alpha: float) -> float:
+    """The largest tip round rho (m) of the basic rack that cuts the gear: tangent to its tip line
+    and flanks within the clearance, rho <= (h_f* - h_a*) m / (1 - sin(alpha)) (the straight flank
+    ends at h_a* m), and within half the tip width, rho <= (pi / 2 - 2 h_f* tan(alpha)) m cos(alpha)
+    / (2 (1 - sin(alpha))): 0.38 m for the standard rack (ISO 53 profile A), 0.39 m for
+    h_f* = 1.4 (profile D). `module` and `alpha` of the normal (basic) rack."""
+    s = 1.0 - math.sin(alpha)
+    return module * max(min((dedendum - addendum) / s,
+                            (math.pi / 2 - 2 * dedendum * math.tan(alpha)) * math.cos(alpha) / (2 * s)), 0.0)
 
 
 def _positive(name: str, v: float, unit: str, hi: float = math.inf) -> float:
@@ -101,15 +122,28 @@ class SpurPair:
         _positive("youngs_modulus", self.youngs_modulus, "Pa", 1e13)
         _real("poisson", self.poisson, 0.0, 0.49)
 
+    #: A spur pair: no helix (a `GearPair` may have one).
+    helix_angle_deg = 0.0
+
     @property
     def alpha(self) -> float:
-        """Pressure angle of the basic rack (rad)."""
+        """Pressure angle (rad) of the transverse section: the basic rack's for a spur pair."""
         return math.radians(self.pressure_angle_deg)
 
     @property
+    def normal_alpha(self) -> float:
+        """Pressure angle of the (normal) basic rack alpha_n (rad)."""
+        return math.radians(self.pressure_angle_deg)
+
+    @property
+    def transverse_module(self) -> float:
+        """m_t (m): the module for a spur pair."""
+        return self.module
+
+    @property
     def pitch_radius(self) -> tuple[float, float]:
-        """Reference radii r = m z / 2 (m)."""
-        return tuple(self.module * z / 2.0 for z in self.teeth)
+        """Reference radii r = m_t z / 2 (m)."""
+        return tuple(self.transverse_module * z / 2.0 for z in self.teeth)
 
     @property
     def base_radius(self) -> tuple[float, float]:
@@ -118,8 +152,9 @@ class SpurPair:
 
     @property
     def base_pitch(self) -> float:
-        """Base pitch p_b = pi m cos(alpha) (m): the distance between teeth along the line of action."""
-        return math.pi * self.module * math.cos(self.alpha)
+        """Transverse base pitch p_b = pi m_t cos(alpha_t) (m): the distance between teeth along the
+        (transverse) line of action."""
+        return math.pi * self.transverse_module * math.cos(self.alpha)
 
     @property
     def working_pitch_radius(self) -> tuple[float, float]:
@@ -180,6 +215,14 @@ class GearPair(SpurPair):
     `thickness_allowance` (A_s1, A_s2) (m, <= 0: tooth thickness reductions at the
     reference circle), `youngs_modulus` E (Pa), `poisson` nu, `bore_radius` (r_int1,
     r_int2) (m; None: half the root radius) for the fillet-foundation term.
+
+    A helical pair: `helix_angle_deg` beta (0 to 45; 0 is the spur pair) at the reference
+    cylinder and `hand` ("right" or "left", gear 1's; gear 2 has the other). Then `module` is
+    the normal module m_n, `pressure_angle_deg` the normal pressure angle alpha_n of the
+    (normal) basic rack, the shifts x m_n and the thickness allowances normal; the transverse
+    section is the spur geometry of m_t = m_n / cos(beta), tan(alpha_t) = tan(alpha_n) /
+    cos(beta) (ISO 21771). `root_radius_coefficient` rho_fP* of the basic rack's tip round
+    (None: the largest round within the clearance and half the rack's tip width).
     """
 
     module: float
@@ -195,14 +238,25 @@ class GearPair(SpurPair):
     youngs_modulus: float = STEEL_E
     poisson: float = STEEL_NU
     bore_radius: tuple[float, float] | None = None
+    helix_angle_deg: float = 0.0
+    hand: str = "right"
+    root_radius_coefficient: float | None = None
 
     def __post_init__(self) -> None:
         self._check_teeth_and_rack()
+        _real("helix_angle_deg", self.helix_angle_deg, 0.0, 45.0, "deg")
+        object.__setattr__(self, "helix_angle_deg", float(self.helix_angle_deg))
+        if self.hand not in HANDS:
+            raise ParameterError(f"invalid key 'hand' = {self.hand!r}: allowed {' or '.join(map(repr, HANDS))} (the "
+                                 "hand of gear 1's helix; gear 2 has the other)")
         _real("addendum", self.addendum, 0.5, 1.5)
         _real("dedendum", self.dedendum, 0.6, 2.0)
         if self.dedendum <= self.addendum:
             raise ParameterError(f"invalid key 'dedendum' = {self.dedendum!r}: allowed a coefficient > addendum "
                                  f"= {self.addendum!r} (a bottom clearance)")
+        if self.root_radius_coefficient is not None:
+            hi = largest_rack_tip_round(1.0, self.addendum, self.dedendum, self.normal_alpha)
+            _real("root_radius", self.root_radius_coefficient, 0.0, hi * (1.0 + ROUND_TOLERANCE))
         self._check_material()
         if self.centre_distance is not None:
             _positive("centre_distance", self.centre_distance, "m", 100.0)
@@ -218,26 +272,80 @@ class GearPair(SpurPair):
             object.__setattr__(self, "bore_radius", (float(self.bore_radius[0]), float(self.bore_radius[1])))
         self._check_tooth_form()
 
+    # ---- helix ----
+    @property
+    def beta(self) -> float:
+        """Helix angle beta at the reference cylinder (rad)."""
+        return math.radians(self.helix_angle_deg)
+
+    @property
+    def alpha(self) -> float:
+        """Transverse pressure angle alpha_t (rad): tan(alpha_t) = tan(alpha_n) / cos(beta) (alpha_n for
+        a spur pair)."""
+        if self.helix_angle_deg == 0.0:
+            return math.radians(self.pressure_angle_deg)
+        return math.atan(math.tan(self.normal_alpha) / math.cos(self.beta))
+
+    @property
+    def transverse_module(self) -> float:
+        """m_t = m_n / cos(beta) (m)."""
+        return self.module / math.cos(self.beta)
+
+    @property
+    def base_helix_angle(self) -> float:
+        """Base helix angle beta_b (rad): sin(beta_b) = sin(beta) cos(alpha_n)."""
+        return math.asin(math.sin(self.beta) * math.cos(self.normal_alpha))
+
+    @property
+    def overlap_ratio(self) -> float:
+        """Overlap ratio eps_beta = b sin(beta) / (pi m_n)."""
+        return self.face_width * math.sin(self.beta) / (math.pi * self.module)
+
+    @property
+    def total_contact_ratio(self) -> float:
+        """eps_gamma = eps_alpha + eps_beta."""
+        return self.contact_ratio + self.overlap_ratio
+
+    @property
+    def rack_tip_round(self) -> float:
+        """The basic rack's tip round rho_fP (m): rho_fP* m_n given, or the largest round within the
+        clearance and half the rack's tip width (`largest_rack_tip_round`)."""
+        if self.root_radius_coefficient is not None:
+            return self.root_radius_coefficient * self.module
+        return largest_rack_tip_round(self.module, self.addendum, self.dedendum, self.normal_alpha)
+
+    def summary(self) -> dict[str, float | list[float]]:
+        """The derived geometry as plain numbers (SI; angles in degrees), with the helix: beta, hand,
+        m_t, alpha_t, beta_b, eps_alpha, eps_beta, eps_gamma."""
+        out = super().summary()
+        out.update({"helix_angle_deg": self.helix_angle_deg, "hand": self.hand if self.helix_angle_deg else None,
+                    "transverse_module": self.transverse_module,
+                    "transverse_pressure_angle_deg": math.degrees(self.alpha),
+                    "base_helix_angle_deg": math.degrees(self.base_helix_angle),
+                    "eps_alpha": self.contact_ratio, "eps_beta": self.overlap_ratio,
+                    "eps_gamma": self.total_contact_ratio, "rack_tip_round": self.rack_tip_round})
+        return out
+
     # ---- radii ----
     @property
     def working_pressure_angle(self) -> float:
-        """alpha_w (rad): from inv(alpha_w) = inv(alpha) + 2 tan(alpha) (x1 + x2) / (z1 + z2) for the
-        zero-backlash distance, or cos(alpha_w) = (r_b1 + r_b2) / a_w for a given centre distance."""
+        """Transverse alpha_w (rad): from inv(alpha_w) = inv(alpha_t) + 2 tan(alpha_n) (x1 + x2) / (z1 + z2)
+        for the zero-backlash distance, or cos(alpha_w) = (r_b1 + r_b2) / a_w for a given centre distance."""
         if self.centre_distance is not None:
             return math.acos(sum(self.base_radius) / self.centre_distance)
         z1, z2 = self.teeth
-        return inv_inverse(inv(self.alpha) + 2.0 * math.tan(self.alpha) * sum(self.profile_shift) / (z1 + z2))
+        return inv_inverse(inv(self.alpha) + 2.0 * math.tan(self.normal_alpha) * sum(self.profile_shift) / (z1 + z2))
 
     @property
     def working_centre_distance(self) -> float:
-        """a_w = (r_1 + r_2) cos(alpha) / cos(alpha_w) (m)."""
+        """a_w = (r_1 + r_2) cos(alpha_t) / cos(alpha_w) (m)."""
         if self.centre_distance is not None:
             return self.centre_distance
         return sum(self.pitch_radius) * math.cos(self.alpha) / math.cos(self.working_pressure_angle)
 
     @property
     def centre_distance_modification(self) -> float:
-        """y = (a_w - a) / m, a = m (z1 + z2) / 2."""
+        """y = (a_w - a) / m_n, a = m_t (z1 + z2) / 2."""
         return (self.working_centre_distance - sum(self.pitch_radius)) / self.module
 
     @property
@@ -250,20 +358,20 @@ class GearPair(SpurPair):
 
     @property
     def tip_radius(self) -> tuple[float, float]:
-        """r_a = r + m (h_a* + x - k) (m)."""
+        """r_a = r + m_n (h_a* + x - k) (m)."""
         k = self.tip_shortening_coefficient
         return tuple(r + self.module * (self.addendum + x - k) for r, x in zip(self.pitch_radius, self.profile_shift))
 
     @property
     def root_radius(self) -> tuple[float, float]:
-        """r_f = r - m (h_f* - x) (m)."""
+        """r_f = r - m_n (h_f* - x) (m)."""
         return tuple(r - self.module * (self.dedendum - x) for r, x in zip(self.pitch_radius, self.profile_shift))
 
     @property
     def form_radius(self) -> tuple[float, float]:
         """Radius where the generated involute starts (m): the point of the flank generated by the end
-        of the straight flank of the rack (at h_a* m below its reference line),
-        r_form = sqrt(r_b^2 + (r sin(alpha) - (h_a* - x) m / sin(alpha))^2), at least r_b."""
+        of the straight flank of the rack (at h_a* m_n below its reference line), in the transverse
+        section r_form = sqrt(r_b^2 + (r sin(alpha_t) - (h_a* - x) m_n / sin(alpha_t))^2), at least r_b."""
         out = []
         for r, rb, x in zip(self.pitch_radius, self.base_radius, self.profile_shift):
             g = r * math.sin(self.alpha) - (self.addendum - x) * self.module / math.sin(self.alpha)
@@ -279,16 +387,18 @@ class GearPair(SpurPair):
 
     # ---- tooth thickness and backlash ----
     def half_angle_base(self, i: int) -> float:
-        """Half the angular tooth thickness at the base circle (rad, seen from the centre), without
-        allowance: psi_b = pi / (2 z) + 2 x tan(alpha) / z + inv(alpha)."""
+        """Half the angular tooth thickness at the base circle (rad, seen from the centre, transverse),
+        without allowance: psi_b = pi / (2 z) + 2 x tan(alpha_n) / z + inv(alpha_t)."""
         z, x = self.teeth[i], self.profile_shift[i]
-        return math.pi / (2 * z) + 2.0 * x * math.tan(self.alpha) / z + inv(self.alpha)
+        return math.pi / (2 * z) + 2.0 * x * math.tan(self.normal_alpha) / z + inv(self.alpha)
 
     def thickness_at(self, i: int, radius: float) -> float:
-        """Arc tooth thickness of gear i at a radius (m), allowance included:
-        s_y = 2 r_y (s / (2 r) + inv(alpha) - inv(alpha_y)), s = m (pi/2 + 2 x tan(alpha)) + A_s."""
+        """Transverse arc tooth thickness of gear i at a radius (m), allowance included:
+        s_y = 2 r_y (s / (2 r) + inv(alpha_t) - inv(alpha_y)), s = m_t (pi/2 + 2 x tan(alpha_n)) + A_s / cos(beta)
+        (A_s the normal allowance)."""
         r, rb = self.pitch_radius[i], self.base_radius[i]
-        s = self.module * (math.pi / 2 + 2.0 * self.profile_shift[i] * math.tan(self.alpha)) + self.thickness_allowance[i]
+        s = (self.transverse_module * (math.pi / 2 + 2.0 * self.profile_shift[i] * math.tan(self.normal_alpha))
+             + self.thickness_allowance[i] / math.cos(self.beta))
         return 2.0 * radius * (s / (2.0 * r) + inv(self.alpha) - inv(math.acos(rb / radius)))
 
     @property
@@ -299,11 +409,11 @@ class GearPair(SpurPair):
     # ---- checks ----
     def _check_tooth_form(self) -> None:
         for i, (z, x) in enumerate(zip(self.teeth, self.profile_shift)):
-            xmin = self.addendum - z * math.sin(self.alpha) ** 2 / 2.0
+            xmin = self.addendum - z * math.sin(self.alpha) ** 2 / (2.0 * math.cos(self.beta))
             if x < xmin - 1e-12:
                 raise ParameterError(
                     f"invalid key 'profile_shift[{i}]' = {x!r}: gear {i + 1} (z = {z}) is undercut; allowed "
-                    f"x >= h_a* - z sin^2(alpha) / 2 = {xmin:.4f}")
+                    f"x >= h_a* - z sin^2(alpha_t) / (2 cos(beta)) = {xmin:.4f}")
             if self.thickness_at(i, self.tip_radius[i]) <= 0.0:
                 raise ParameterError(
                     f"invalid key 'profile_shift[{i}]' = {x!r}: gear {i + 1} has pointed teeth (zero thickness below "
@@ -324,7 +434,11 @@ class GearPair(SpurPair):
                     f"(radius {self.tip_radius[other]:.6g} m) meets gear {i + 1} below its involute form radius "
                     f"{self.form_radius[i]:.6g} m; allowed profile shifts, addendum and teeth that keep the contact on "
                     f"the involutes (contact from radius {r_contact:.6g} m on gear {i + 1})")
-        if not self.contact_ratio > 1.0:
+        if self.helix_angle_deg == 0.0 and not self.contact_ratio > 1.0:
             raise ParameterError(f"contact ratio eps_alpha = {self.contact_ratio:.4f} of teeth {list(self.teeth)}: "
                                  f"allowed > 1 (continuous contact)")
+        if self.helix_angle_deg != 0.0 and not self.total_contact_ratio > 1.0:
+            raise ParameterError(f"total contact ratio eps_gamma = eps_alpha + eps_beta = {self.contact_ratio:.4f} + "
+                                 f"{self.overlap_ratio:.4f} of teeth {list(self.teeth)}: allowed > 1 (continuous "
+                                 "contact; a larger face width or helix angle raises eps_beta)")
 

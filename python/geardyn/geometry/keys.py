@@ -15,20 +15,28 @@ from .. import _rules as R
 from ..errors import ParameterError
 from .faults import Crack, Spall, TipRelief
 from .internal import InternalGearPair
-from .involute import STEEL_E, STEEL_NU, GearPair
+from .involute import ISO53_PROFILES, STEEL_E, STEEL_NU, GearPair
 from .potential_energy import StiffnessCurve, mesh_stiffness
 from .transmission_error import MAX_HARMONICS, loaded_transmission_error
 
 #: key -> (unit, meaning, default); None: not given (derived or off).
 KEYS: dict[str, tuple[str, str, Any]] = {
-    "module": ("m", "module m", "required"),
+    "module": ("m", "module m (a helical pair: the normal module m_n)", "required"),
     "teeth": ("", "tooth counts [z1, z2] (in a system file: the gears' teeth, may be left out)", "required"),
-    "pressure_angle_deg": ("deg", "pressure angle of the basic rack", 20.0),
+    "pressure_angle_deg": ("deg", "pressure angle of the basic rack (a helical pair: the normal pressure angle "
+                           "alpha_n)", 20.0),
+    "helix_angle_deg": ("deg", "helix angle beta at the reference cylinder, 0 to 45 (0: a spur pair); an external "
+                        "pair only", 0.0),
+    "hand": ("", "hand of gear 1's helix, 'right' or 'left' (gear 2 has the other)", "right"),
     "face_width": ("m", "face width b", "required"),
     "profile_shift": ("", "profile shift coefficients [x1, x2]", [0.0, 0.0]),
     "addendum": ("", "addendum coefficient h_a* of the basic rack (an internal pair: also [h_a1, h_a2], the ring's "
                  "often shorter)", 1.0),
     "dedendum": ("", "dedendum coefficient h_f* of the basic rack", 1.25),
+    "root_radius": ("", "root radius coefficient rho_fP* of the basic rack (its tip round, in modules; default: "
+                    "the largest round within the clearance, 0.38 for h_a* = 1, h_f* = 1.25, 20 deg)", None),
+    "profile": ("", "an ISO 53 basic rack profile 'A', 'B', 'C' or 'D' (sets addendum, dedendum and root_radius: "
+                "A 1/1.25/0.38, B 1/1.25/0.3, C 1/1.25/0.25, D 1/1.4/0.39)", None),
     "centre_distance": ("m", "working centre distance (default: the zero-backlash distance of the shifts)", None),
     "tip_shortening": ("", "shorten the tips to keep the bottom clearance (h_f* - h_a*) m", True),
     "thickness_allowance": ("m", "tooth thickness allowances [A_s1, A_s2] (<= 0) at the reference circles", [0.0, 0.0]),
@@ -40,7 +48,9 @@ KEYS: dict[str, tuple[str, str, Any]] = {
     "internal": ("", "an internal pair: gear 2 is a ring gear (internal teeth) around gear 1; profile_shift[1] > 0 "
                  "thickens the ring's teeth (docs/geometry.md, 'Internal pairs'); no tip shortening", False),
     "torque": ("N m", "torque on gear 1 for the loaded transmission error and ISO 6336's load factor", None),
-    "samples_per_zone": ("", "samples of the stiffness in each contact zone of a mesh period (the table of a mesh)", 16),
+    "samples_per_zone": ("", "samples of the stiffness in each contact zone of a mesh period (the table of a mesh; a "
+                         "helical pair: 8 x samples_per_zone uniform samples per mesh period)", 16),
+    "slices": ("", "slices of the face width of a helical pair (its stiffness and loaded TE; docs/geometry.md)", 40),
     "crack": ("", "root crack on tooth 0 of gear 1: a table {depth (m), angle_deg}", None),
     "spall": ("", "spall on tooth 0 of gear 1: a table {start, length, width} (m)", None),
     "tip_relief": ("", "tip relief of both gears: a table {amount (m), length (m), kind = 'linear' | 'parabolic'}", None),
@@ -70,6 +80,7 @@ class Geometry:
     samples_per_zone: int
     te: str | None = None
     te_harmonics: int = 16
+    slices: int = 40
 
     @property
     def faulty(self) -> bool:
@@ -78,8 +89,15 @@ class Geometry:
     def stiffness(self, healthy: bool = False) -> StiffnessCurve:
         """The potential-energy mesh stiffness (with the faults unless `healthy`)."""
         if healthy:
-            return mesh_stiffness(self.pair, n_zone=self.samples_per_zone)
-        return mesh_stiffness(self.pair, n_zone=self.samples_per_zone, crack=self.crack, spall=self.spall)
+            return mesh_stiffness(self.pair, n_zone=self.samples_per_zone, n_slices=self.slices)
+        return mesh_stiffness(self.pair, n_zone=self.samples_per_zone, crack=self.crack, spall=self.spall,
+                              n_slices=self.slices)
+
+    def transmission_error(self, torque: float, relief: TipRelief | None = None, faults: bool = False):
+        """The loaded TE under `torque` (N m on gear 1), with `relief`, with the faults if `faults`."""
+        return loaded_transmission_error(self.pair, torque, relief=relief, crack=self.crack if faults else None,
+                                         spall=self.spall if faults else None, n_zone=self.samples_per_zone,
+                                         n_slices=self.slices)
 
 
 def _unknown(where: str, name: Any, known) -> ParameterError:
@@ -129,14 +147,20 @@ def parse(data: Any, where: str = "", teeth: tuple[int, int] | None = None) -> G
     n = d.get("samples_per_zone", KEYS["samples_per_zone"][2])
     if isinstance(n, bool) or not isinstance(n, int) or not 2 <= n <= 4096:
         raise ParameterError(f"invalid key '{where}samples_per_zone' = {R.show(n)}: allowed an integer in [2, 4096]")
+    slices = d.get("slices", KEYS["slices"][2])
+    if isinstance(slices, bool) or not isinstance(slices, int) or not 1 <= slices <= 4096:
+        raise ParameterError(f"invalid key '{where}slices' = {R.show(slices)}: allowed an integer in [1, 4096]")
     torque = d.get("torque")
     if torque is not None and (isinstance(torque, bool) or not isinstance(torque, (int, float))
                                or not (math.isfinite(torque) and torque > 0)):
         raise ParameterError(f"invalid key '{where}torque' = {R.show(torque)} (N m): allowed a finite number > 0")
     if "youngs_modulus" in d:
         _check_modulus(where, d["youngs_modulus"])
+    _rack_profile(where, d)
     args = {k: d[k] for k in ("module", "pressure_angle_deg", "face_width", "addendum", "dedendum", "centre_distance",
-                              "tip_shortening", "youngs_modulus", "poisson") if k in d}
+                              "tip_shortening", "youngs_modulus", "poisson", "helix_angle_deg", "hand") if k in d}
+    if d.get("root_radius") is not None:
+        args["root_radius_coefficient"] = d["root_radius"]
     for k in ("teeth", "profile_shift", "thickness_allowance", "bore_radius"):
         if d.get(k) is not None:
             v = d[k]
@@ -150,6 +174,12 @@ def parse(data: Any, where: str = "", teeth: tuple[int, int] | None = None) -> G
                                  "external pair (leave it out)")
         if isinstance(args.get("addendum"), (list, tuple)):
             args["addendum"] = tuple(args["addendum"])
+        for k in ("helix_angle_deg", "hand", "root_radius_coefficient"):
+            if k in args and not (k == "helix_angle_deg" and args[k] == 0):
+                name = "root_radius" if k == "root_radius_coefficient" else k
+                raise ParameterError(f"invalid key '{where}{name}' = {R.show(args[k])} with internal = true: allowed "
+                                     "only for an external pair (internal pairs are spur pairs; leave it out)")
+        args.pop("helix_angle_deg", None)
     try:
         pair = (InternalGearPair if internal else GearPair)(**args)
     except ParameterError as e:
@@ -157,6 +187,10 @@ def parse(data: Any, where: str = "", teeth: tuple[int, int] | None = None) -> G
         raise ParameterError(msg.replace("key '", f"key '{where}", 1) if where else msg) from None
     if torque is not None:
         _check_torque(where, float(torque), pair)
+    if pair.helix_angle_deg != 0.0 and (faults["crack"] is not None or faults["spall"] is not None):
+        name = "crack" if faults["crack"] is not None else "spall"
+        raise ParameterError(f"invalid key '{where}{name}' with helix_angle_deg = {pair.helix_angle_deg:g}: allowed on "
+                             "spur pairs only (tooth faults are modelled for helix_angle_deg = 0; tip relief is allowed)")
     if faults["spall"] is not None:
         _check_spall(where, faults["spall"], pair)
     te = d.get("te")
@@ -168,7 +202,24 @@ def parse(data: Any, where: str = "", teeth: tuple[int, int] | None = None) -> G
         raise ParameterError(f"invalid key '{where}te_harmonics' = {R.show(nh)}: allowed an integer in "
                              f"[1, {MAX_HARMONICS}]")
     return Geometry(pair, faults["crack"], faults["spall"], faults["tip_relief"],
-                    None if torque is None else float(torque), n, te, nh)
+                    None if torque is None else float(torque), n, te, nh, slices)
+
+
+def _rack_profile(where: str, d: dict) -> None:
+    """An ISO 53 `profile` turned into addendum, dedendum and root_radius in `d` (in place); an
+    explicit one of those that differs from the profile's is an error."""
+    prof = d.pop("profile", None)
+    if prof is None:
+        return
+    if prof not in ISO53_PROFILES:
+        raise ParameterError(f"invalid key '{where}profile' = {R.show(prof)}: allowed an ISO 53 profile "
+                             f"{', '.join(repr(k) for k in ISO53_PROFILES)}")
+    for name, value in zip(("addendum", "dedendum", "root_radius"), ISO53_PROFILES[prof]):
+        given = d.get(name)
+        if given is not None and given != value:
+            raise ParameterError(f"invalid key '{where}{name}' = {R.show(given)} with profile = {prof!r}: allowed "
+                                 f"{value:g} (profile {prof} of ISO 53) or leave it out (or leave out profile)")
+        d[name] = value
 
 
 #: Plausible Young's moduli of gear materials (Pa): from polymers (POM, nylon: 2-3.5 GPa) to
@@ -240,7 +291,7 @@ def mean_stiffness(geometry: Mapping[str, Any], teeth: tuple[int, int]) -> float
 @functools.lru_cache(maxsize=64)
 def _te_series(text: str, teeth: tuple[int, int]) -> tuple[tuple[float, ...], tuple[float, ...]]:
     g = parse(json.loads(text), teeth=teeth)
-    te = loaded_transmission_error(g.pair, g.torque, relief=g.tip_relief, n_zone=g.samples_per_zone)
+    te = g.transmission_error(g.torque, relief=g.tip_relief)
     c, s = te.fourier_series(g.te_harmonics)
     return tuple(map(float, c)), tuple(map(float, s))
 

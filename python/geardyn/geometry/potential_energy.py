@@ -21,7 +21,7 @@ from ..errors import ParameterError
 from .faults import Crack, Spall
 from .foundation import N_GAUSS, ToothCompliance, _sainsot
 from .internal import InternalGearPair
-from .involute import GearPair, inv
+from .involute import GearPair, inv, largest_rack_tip_round
 from .ring_tooth import ring_tooth_compliance
 
 #: Default resolution: samples per contact zone.
@@ -29,28 +29,28 @@ N_ZONE = 48
 
 
 def rack_tip_radius(module: float, addendum: float, dedendum: float, alpha: float) -> float:
-    """The largest tip round rho (m) of the basic rack that cuts the gear: tangent to its tip line
-    and flanks within the clearance, rho <= (h_f* - h_a*) m / (1 - sin(alpha)) (the straight flank
-    ends at h_a* m), and within half the tip width, rho <= (pi / 2 - 2 h_f* tan(alpha)) m cos(alpha)
-    / (2 (1 - sin(alpha))): 0.38 m for the standard rack (ISO 53 profile A), 0.39 m for
-    h_f* = 1.4 (profile D)."""
-    s = 1.0 - math.sin(alpha)
-    return module * max(min((dedendum - addendum) / s,
-                            (math.pi / 2 - 2 * dedendum * math.tan(alpha)) * math.cos(alpha) / (2 * s)), 0.0)
+    """The largest tip round of the basic rack (m): `involute.largest_rack_tip_round`."""
+    return largest_rack_tip_round(module, addendum, dedendum, alpha)
 
 
 def fillet_root_half_angle(pair: GearPair | InternalGearPair, i: int) -> float:
     """Half angle theta_f (rad) of an external tooth at its root circle, where the trochoidal root
-    fillet meets it: the bottom point of the rack cutter's tip round (`rack_tip_radius`) as it
-    rolls on the reference circle, theta_f = (s / 2 + (d - rho) tan(alpha) + rho / cos(alpha)) / r
-    with s the tooth thickness at the reference circle (allowance included), d = r - r_f the
-    cutter's depth below the reference line; at most pi / z (fillets meeting at the root). The
-    root thickness S_f = 2 r_f theta_f of Sainsot et al.'s foundation formula (docs/geometry.md)."""
+    fillet meets it: the bottom point of the rack cutter's tip round rho (the pair's
+    `rack_tip_round`, else `rack_tip_radius`) as it rolls on the reference circle,
+    theta_f = (s / 2 + (d - rho) tan(alpha_t) + rho / (cos(alpha_n) cos(beta))) / r
+    with s the transverse tooth thickness at the reference circle (allowance included), d = r - r_f
+    the cutter's depth below the reference line (a helical pair: the normal rack's round seen in
+    the transverse section, its horizontal offsets divided by cos(beta); spur: alpha_t = alpha_n,
+    beta = 0); at most pi / z (fillets meeting at the root). The root thickness
+    S_f = 2 r_f theta_f of Sainsot et al.'s foundation formula (docs/geometry.md)."""
     r, rf, al = pair.pitch_radius[i], pair.root_radius[i], pair.alpha
     ha = pair.addendum[i] if isinstance(pair.addendum, tuple) else pair.addendum
-    rho = rack_tip_radius(pair.module, ha, pair.dedendum, al)
+    rho = getattr(pair, "rack_tip_round", None)
+    if rho is None:
+        rho = rack_tip_radius(pair.module, ha, pair.dedendum, pair.normal_alpha)
     s = pair.thickness_at(i, r)
-    theta = (s / 2.0 + (r - rf - rho) * math.tan(al) + rho / math.cos(al)) / r
+    cb = math.cos(math.radians(pair.helix_angle_deg))
+    theta = (s / 2.0 + (r - rf - rho) * math.tan(al) + rho / math.cos(pair.normal_alpha) / cb) / r
     return min(theta, math.pi / pair.teeth[i])
 
 
@@ -195,12 +195,20 @@ class StiffnessCurve:
 
 
 def mesh_stiffness(pair: GearPair, n_zone: int = N_ZONE, n_gauss: int = N_GAUSS, crack: Crack | None = None,
-                   spall: Spall | None = None) -> StiffnessCurve:
+                   spall: Spall | None = None, n_slices: int | None = None) -> StiffnessCurve:
     """Mesh stiffness of `pair` as a function of the rotation of gear 1 (one mesh period
     2 pi / z1 is one unit of position). A pair enters at A at position 0: the double-tooth zone
     [0, eps - 1] comes first, then the single-tooth zone [eps - 1, 1] (as the rectangular wave of
     docs/model.md). With a `crack` or `spall` on tooth 0 of gear 1 the curve spans one revolution
-    of gear 1 (z1 mesh periods); tooth j enters at position j. Needs 1 < eps_alpha < 2."""
+    of gear 1 (z1 mesh periods); tooth j enters at position j. Needs 1 < eps_alpha < 2. A helical
+    pair (helix angle > 0): `helical.sliced_stiffness` with `n_slices` slices (None: its default)
+    and 8 n_zone uniform samples per mesh period (no faults)."""
+    if pair.helix_angle_deg != 0.0:
+        from .helical import sliced_stiffness
+        if crack is not None or spall is not None:
+            raise ParameterError("a crack or spall on a helical pair: allowed on spur pairs only (helix_angle_deg = 0)")
+        from .helical import N_SLICES
+        return sliced_stiffness(pair, N_SLICES if n_slices is None else n_slices, 8 * n_zone, n_gauss)
     eps = pair.contact_ratio
     if not 1.0 < eps < 2.0:
         raise ParameterError(f"contact ratio eps_alpha = {eps:.4f}: the potential-energy stiffness is computed for "

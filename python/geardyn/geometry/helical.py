@@ -1,0 +1,188 @@
+"""Mesh stiffness and loaded transmission error of a helical pair by slicing.
+
+The face width b is cut into N thin spur slices of width b/N. The contact line lies in the
+plane of action, inclined by the base helix angle beta_b to the gear axis: across the face it
+spans b tan(beta_b) = eps_beta p_bt along the transverse line of action (p_bt the transverse
+base pitch). Slice k (centre at the axial position (k + 1/2) b / N from the face where a tooth
+enters first) therefore sees its tooth pairs at the roll positions of the transverse (spur)
+geometry shifted back by sigma_k = (k + 1/2) eps_beta / N base pitches: at the mesh position p
+(fractions of the mesh period 2 pi / z1) its pairs are in contact at s = A + (u + n) p_bt,
+u = (p - sigma_k) mod 1, n = 0, 1, ... while s <= E. Each slice's stiffness is the
+potential-energy stiffness of the transverse spur section of width b/N at those positions; the
+slices act in parallel and are summed.
+
+The stiffness is the transverse one: the force in the transverse plane along the transverse line
+of action per displacement along it (r_b1 theta_1 - r_b2 theta_2, the planar train's mesh
+coordinate). A slice carries the normal force F_n along the contact normal (in the plane of
+action, inclined by beta_b to the transverse plane): its transverse part F_t = F_n cos(beta_b)
+bends, shears and compresses the transverse tooth section as in a spur pair (the axial part
+F_n sin(beta_b) is carried by the tooth along the face and taken as deflecting nothing), and the
+normal approach of the flanks is delta_n = delta_t cos(beta_b). The Hertzian term acts along the
+contact line of the slice, of length (b/N) / cos(beta_b): per transverse force its compliance is
+the spur one of width b/N over cos(beta_b). The normal stiffness (F_n per delta_n) is
+k_n = k_t / cos^2(beta_b), since U = F_t^2 / (2 k_t) = F_n^2 / (2 k_n). Formulas and the
+projection: docs/geometry.md, "Helical pairs".
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..errors import ParameterError
+from .faults import TipRelief
+from .foundation import N_GAUSS
+from .involute import GearPair
+
+#: Default number of slices of the face width.
+N_SLICES = 40
+#: Default number of uniform samples per mesh period.
+N_SAMPLES = 128
+#: Most slices / samples.
+MAX_SLICES = 4096
+
+
+def _check_count(name: str, n: object, lo: int) -> int:
+    if isinstance(n, bool) or not isinstance(n, int) or not lo <= n <= MAX_SLICES:
+        raise ParameterError(f"invalid key '{name}' = {n!r}: allowed an integer in [{lo}, {MAX_SLICES}]")
+    return n
+
+
+def transverse_pair_stiffness(pair: GearPair, s: np.ndarray, n_gauss: int = N_GAUSS) -> np.ndarray:
+    """Transverse stiffness (N/m) of one tooth pair over the whole face width b in contact at `s` (m
+    from T1 along the transverse line of action): 1 / (c_H / cos(beta_b) + c_1 + c_2), c_i the
+    tooth compliances of the transverse section (`tooth_compliance`, width b), c_H the spur
+    Hertzian compliance of width b. A slice of width b/N has 1/N of it (every term scales with
+    the width). For beta = 0 it is `pair_stiffness`'s value."""
+    from .potential_energy import hertz_compliance, tooth_compliance
+    s = np.asarray(s, dtype=float)
+    c1 = tooth_compliance(pair, 0, s, n_gauss).total
+    c2 = tooth_compliance(pair, 1, pair.line_of_action_length - s, n_gauss).total
+    return 1.0 / (hertz_compliance(pair) / math.cos(pair.base_helix_angle) + c1 + c2)
+
+
+def slice_shifts(pair: GearPair, n_slices: int) -> np.ndarray:
+    """sigma_k = (k + 1/2) eps_beta / N (in transverse base pitches), k = 0 .. N - 1."""
+    return (np.arange(n_slices) + 0.5) * pair.overlap_ratio / n_slices
+
+
+def _contacts(pair: GearPair, position: np.ndarray, n_slices: int) -> tuple[np.ndarray, np.ndarray]:
+    """Roll positions s (m from T1) of every slice's pairs at each position, shape (positions,
+    slices, pairs), and a mask of those in contact (A <= s <= E)."""
+    a, e = pair.path_of_contact
+    pb, eps = pair.base_pitch, pair.contact_ratio
+    u = np.mod(position[:, None] - slice_shifts(pair, n_slices)[None, :], 1.0)
+    n = np.arange(int(math.ceil(eps)) + 1)
+    t = u[:, :, None] + n[None, None, :]
+    on = t <= eps
+    s = np.where(on, a + t * pb, a)
+    return np.minimum(s, e), on
+
+
+@dataclass(frozen=True)
+class SlicedStiffness:
+    """Transverse mesh stiffness of a helical pair over one mesh period: `position` (fractions of
+    the mesh period, uniform, 0 to 1 included), `stiffness` k_t (N/m, the sum of the slices),
+    `slices` N, `mean` (N/m: the exact mean, the integral of one pair's stiffness over its path
+    of contact per base pitch, the same for every N), the ratios and beta_b."""
+
+    position: np.ndarray
+    stiffness: np.ndarray
+    slices: int
+    mean: float
+    contact_ratio: float
+    overlap_ratio: float
+    base_helix_angle: float
+    periods: int = 1
+
+    @property
+    def normal_stiffness(self) -> np.ndarray:
+        """k_n = k_t / cos^2(beta_b) (N/m): along the normal line of action."""
+        return self.stiffness / math.cos(self.base_helix_angle) ** 2
+
+    @property
+    def fluctuation(self) -> float:
+        """(max - min) / mean of the sampled stiffness."""
+        return float((self.stiffness.max() - self.stiffness.min()) / self.mean)
+
+    def at(self, pos: np.ndarray) -> np.ndarray:
+        """Piecewise-linear value at positions (fractions of a mesh period, wrapped)."""
+        return np.interp(np.mod(np.asarray(pos, dtype=float), 1.0), self.position, self.stiffness)
+
+    def relative_table(self) -> dict[str, object]:
+        """The record of the stiffness shape "table" (as `StiffnessCurve.relative_table`): the
+        uniform samples relative to the mean, no jump (each slice's entry and exit steps, of one
+        N-th of a pair's stiffness, are left to the spline between the samples)."""
+        return {"k_table_pos": self.position.tolist(), "k_table": (self.stiffness / self.mean).tolist(),
+                "k_table_periods": 1, "k_table_interp": "cubic"}
+
+
+def exact_mean(pair: GearPair, n_gauss: int = N_GAUSS) -> float:
+    """Mean transverse mesh stiffness (N/m): (1 / p_bt) int_A^E k_pair(s) ds (Gauss-Legendre with 4
+    n_gauss nodes; k_pair is smooth on the path), independent of the slicing and of eps_beta."""
+    a, e = pair.path_of_contact
+    g, w = np.polynomial.legendre.leggauss(4 * n_gauss)
+    s = a + (e - a) * (g + 1.0) / 2.0
+    return float(np.dot(w, transverse_pair_stiffness(pair, s, n_gauss)) * (e - a) / 2.0 / pair.base_pitch)
+
+
+def sliced_stiffness(pair: GearPair, n_slices: int = N_SLICES, n_samples: int = N_SAMPLES,
+                     n_gauss: int = N_GAUSS) -> SlicedStiffness:
+    """The sliced transverse mesh stiffness of `pair` (module docstring) at `n_samples` + 1 uniform
+    positions of one mesh period (a tooth entering at A at the first face at position 0)."""
+    _check_count("slices", n_slices, 1)
+    _check_count("samples", n_samples, 4)
+    pos = np.linspace(0.0, 1.0, n_samples + 1)
+    s, on = _contacts(pair, pos, n_slices)
+    k = transverse_pair_stiffness(pair, s.ravel(), n_gauss).reshape(s.shape)
+    total = np.sum(np.where(on, k, 0.0), axis=(1, 2)) / n_slices
+    if not np.all(np.isfinite(total)) or not np.all(total > 0.0):
+        raise ParameterError(f"the sliced stiffness of teeth {list(pair.teeth)} is not finite and positive at every "
+                             "position (a position without contact: eps_gamma too small?)")
+    return SlicedStiffness(pos, total, n_slices, exact_mean(pair, n_gauss), pair.contact_ratio, pair.overlap_ratio,
+                           pair.base_helix_angle)
+
+
+def _relief_gap(pair: GearPair, s: np.ndarray, relief: TipRelief | None) -> np.ndarray:
+    from .transmission_error import _relief_gap as gap
+    return gap(pair, s, relief)
+
+
+def helical_transmission_error(pair: GearPair, torque: float, relief: TipRelief | None = None,
+                               n_slices: int = N_SLICES, n_samples: int = N_SAMPLES, n_gauss: int = N_GAUSS):
+    """Loaded quasi-static TE (m along the transverse line of action) of a helical pair under
+    `torque` (N m on gear 1): F_t = T / r_b1 shared by every slice's pairs in contact, each of
+    stiffness k_pair(s) / N with the unloaded gap g(s) of the tip relief at its contact point;
+    delta solves sum_i k_i max(delta - g_i, 0) = F_t (exactly: the sum is piecewise linear and
+    increasing in delta; its breaks are the sorted gaps). A `TransmissionError` over one mesh
+    period at the positions of `sliced_stiffness`."""
+    from .transmission_error import TransmissionError
+    if not (isinstance(torque, (int, float)) and not isinstance(torque, bool) and math.isfinite(torque) and torque > 0):
+        raise ParameterError(f"invalid key 'torque' = {torque!r} (N m): allowed a finite number > 0")
+    _check_count("slices", n_slices, 1)
+    _check_count("samples", n_samples, 4)
+    force = torque / pair.base_radius[0]
+    pos = np.linspace(0.0, 1.0, n_samples + 1)
+    s, on = _contacts(pair, pos, n_slices)
+    k = np.where(on, transverse_pair_stiffness(pair, s.ravel(), n_gauss).reshape(s.shape) / n_slices, 0.0)
+    k = k.reshape(len(pos), -1)
+    gap = np.where(on, _relief_gap(pair, s, relief), np.inf).reshape(len(pos), -1)
+    order = np.argsort(gap, axis=1, kind="stable")
+    g = np.take_along_axis(gap, order, axis=1)
+    kk = np.take_along_axis(k, order, axis=1)
+    ksum = np.cumsum(kk, axis=1)
+    kg = np.cumsum(kk * np.where(np.isfinite(g), g, 0.0), axis=1)
+    # with the first j pairs loaded: delta_j = (F + sum k g) / sum k, valid where delta_j <= g_{j+1}
+    delta_j = np.where(ksum > 0, (force + kg) / np.where(ksum > 0, ksum, 1.0), np.inf)
+    nxt = np.concatenate([g[:, 1:], np.full((len(pos), 1), np.inf)], axis=1)
+    valid = (ksum > 0) & (delta_j <= nxt) & (delta_j > g)
+    if not np.all(valid.any(axis=1)):
+        raise ParameterError(f"the loaded TE of teeth {list(pair.teeth)} found no load sharing at some position "
+                             "(no pair in contact)")
+    j = np.argmax(valid, axis=1)
+    rows = np.arange(len(pos))
+    delta = delta_j[rows, j]
+    loaded = np.sum(np.where(g < delta[:, None], kk, 0.0), axis=1)
+    return TransmissionError(pos, delta, loaded, force, 1)
