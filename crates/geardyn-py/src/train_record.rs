@@ -3,7 +3,7 @@
 //! by the core (`Train::new`), only their types here.
 
 use geardyn_core::models::{Interpolation, MeshDamping, SeriesSpec, StiffnessShape};
-use geardyn_core::train::record::{Rolling, RollingKind};
+use geardyn_core::train::record::{DefectRace, Rolling, RollingDefect, RollingKind};
 use geardyn_core::train::{Bearing, Body, BodyKind, Central, MeshSpec, PlanetSpec, PlanetarySpec, Shaft, StageMesh, TorqueSpec, TrainRecord};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
@@ -267,7 +267,27 @@ fn rolling(e: &Elem) -> PyResult<Option<Rolling>> {
         clearance: e.f64_or("clearance", 0.0)?,
         contact_stiffness: e.f64("contact_stiffness")?,
         linearized_at: None,
+        defect: defect(e)?,
     }))
+}
+
+/// A rolling bearing's localised defect: `defect = {race, angle_deg, width, depth, element}` (None without).
+fn defect(e: &Elem) -> PyResult<Option<RollingDefect>> {
+    let v = match e.d.get_item("defect")? {
+        Some(v) if !v.is_none() => v,
+        _ => return Ok(None),
+    };
+    let d = v.cast::<PyDict>().map_err(|_| bad(&e.name, "defect", "must be a dict {race, angle_deg, width, depth, element}"))?.clone();
+    let s = Elem { d, name: format!("{}.defect", e.name) };
+    let race = match s.str("race")?.as_str() {
+        "outer" => DefectRace::Outer,
+        "inner" => DefectRace::Inner,
+        "ball" => DefectRace::Ball,
+        other => return Err(bad(&s.name, "race", &format!("= '{other}': allowed 'outer', 'inner', 'ball'"))),
+    };
+    let element = s.int("element")?;
+    let element = u32::try_from(element).map_err(|_| bad(&s.name, "element", &format!("= {element}: allowed the index of a rolling element >= 0")))?;
+    Ok(Some(RollingDefect { race, angle_deg: s.f64("angle_deg")?, width: s.f64("width")?, depth: s.f64("depth")?, element }))
 }
 
 /// Reads the record (see the module documentation).

@@ -97,9 +97,40 @@ BEARING_KINDS = ("linear", "ball", "roller")
 #: The keys of a rolling-element bearing (kind = "ball" or "roller"): those without a default must be
 #: given with such a kind, and none of them with kind = "linear".
 ROLLING_KEYS = ("elements", "pitch_diameter", "element_diameter", "contact_angle_deg", "clearance",
-                "contact_stiffness")
+                "contact_stiffness", "defect")
 #: Most rolling elements of one bearing (as the core).
 MAX_ROLLING_ELEMENTS = 60
+
+#: Where a bearing defect may be (docs/model.md, "Bearing defects").
+DEFECT_RACES = ("outer", "inner", "ball")
+
+#: The keys of a rolling bearing's `[bearing.defect]` table.
+DEFECT = (
+    _k("race", "", R.choice(*DEFECT_RACES), "where the defect is: 'outer' (the fixed outer race), 'inner' (the "
+       "inner race, turning with the body) or 'ball' (one rolling element, spinning with it)"),
+    _k("angle_deg", "deg", R.within(1e4), "the defect's centre: on the outer race, its angle from the x axis "
+       "towards y; on the inner race, its angle at time 0 (it turns with the body); on a ball, its angle at time 0 "
+       "from the ball's point facing the outer race", 0.0),
+    _k("width", "m", R.interval(0.0, 1.0, True, False), "the defect's length in the rolling direction (at most a "
+       "quarter of its race's or element's circumference)"),
+    _k("depth", "m", R.interval(0.0, 0.5, True, False), "the defect's depth (an element drops by at most what its "
+       "curvature lets it into a defect shorter than its diameter)"),
+    _k("element", "", R.integer(0, MAX_ROLLING_ELEMENTS - 1), "the defective rolling element's index, 0 to Z - 1 "
+       "(race = 'ball'; element 0 starts at angle 0, along x)", 0),
+)
+
+
+class DefectRule:
+    """The rule of a rolling bearing's `defect` key: a table of the `DEFECT` keys."""
+
+    kind = "defect"
+    allowed = "a table {race, angle_deg, width, depth, element} (docs/systems.md, 'Bearing defects')"
+
+    def check(self, name: str, v: Any, unit: str | None = None, what: str = "key") -> dict[str, Any]:
+        from .validate import check_element  # the element checker (it imports these keys)
+
+        return check_element(name, v, DEFECT)
+
 
 BEARING = (
     _k("body", "", BODY_NAME, "the supported body (lateral = true)"),
@@ -124,6 +155,8 @@ BEARING = (
     _k("contact_stiffness", "N/m^1.5 (ball), N/m^(10/9) (roller)", R.upto(1e14), "Hertzian stiffness K of one "
        "rolling element's contacts with both races: force K delta^(3/2) (ball) or K delta^(10/9) (roller) at "
        "deflection delta (ball, roller: required)", None),
+    _k("defect", "", DefectRule(), "a localised defect on a race or a rolling element ([bearing.defect]: race, "
+       "angle_deg, width, depth, element; ball, roller)", None),
 )
 
 SHAFT = (

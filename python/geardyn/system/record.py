@@ -3,6 +3,7 @@ the canonical description with body names resolved to indices, all SI."""
 
 from __future__ import annotations
 
+import math
 import re
 from typing import Any
 
@@ -76,6 +77,27 @@ def check_bearings(d: dict[str, Any]) -> None:
         if e["element_diameter"] >= e["pitch_diameter"]:
             raise ParameterError(f"invalid key '{w}.element_diameter' = {e['element_diameter']!r} (m): allowed less "
                                  f"than the pitch_diameter ({e['pitch_diameter']!r} m)")
+        if e["defect"] is not None:
+            check_defect(f"{w}.defect", e["defect"], e)
+
+
+def check_defect(w: str, f: dict[str, Any], e: dict[str, Any]) -> None:
+    """The rules between a bearing defect `f` (named `w`, `bearing[0].defect`) and its bearing `e`:
+    the element exists, the width is at most a quarter of the race's (or element's) circumference,
+    the depth at most half the element diameter."""
+    d, pitch = e["element_diameter"], e["pitch_diameter"]
+    rim = {"outer": 0.5 * (pitch + d), "inner": 0.5 * (pitch - d), "ball": 0.5 * d}[f["race"]]
+    most = 0.5 * math.pi * rim
+    if f["width"] > most:
+        what = "element's" if f["race"] == "ball" else f"{f['race']} race's"
+        raise ParameterError(f"invalid key '{w}.width' = {f['width']!r} (m): allowed at most a quarter of the {what} "
+                             f"circumference, {most:.6g} m (a localised defect)")
+    if f["depth"] > 0.5 * d:
+        raise ParameterError(f"invalid key '{w}.depth' = {f['depth']!r} (m): allowed at most half the "
+                             f"element_diameter, {0.5 * d:.6g} m")
+    if f["element"] >= e["elements"]:
+        raise ParameterError(f"invalid key '{w}.element' = {f['element']!r}: allowed the index of a rolling element, "
+                             f"0 to {e['elements'] - 1}")
 
 
 def _bearing(e: dict[str, Any], ix: dict[str, int]) -> dict[str, Any]:
@@ -85,6 +107,8 @@ def _bearing(e: dict[str, Any], ix: dict[str, int]) -> dict[str, Any]:
         out.update(kind=e["kind"], elements=e["elements"], pitch_diameter=e["pitch_diameter"],
                    element_diameter=e["element_diameter"], contact_angle_deg=e["contact_angle_deg"] or 0.0,
                    clearance=e["clearance"] or 0.0, contact_stiffness=e["contact_stiffness"])
+        if e["defect"] is not None:
+            out["defect"] = dict(e["defect"])
     return out
 
 

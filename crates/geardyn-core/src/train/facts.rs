@@ -63,6 +63,7 @@ impl Train {
         out.extend(self.mesh_laws().filter(|m| m.stiffness.pattern_periods() > 1).map(|m| m.freq_ratio.scaled(1, m.stiffness.pattern_periods() as u128)));
         out.extend(e.bodies.iter().filter(|b| b.rho != 0.0).map(|b| Some(b.ratio)));
         out.extend(e.rolling_bearings.iter().map(|b| b.pass_ratio));
+        out.extend(e.rolling_bearings.iter().flat_map(|b| b.defect_ratios.iter().copied()));
         for (t, spec) in e.torques.iter().zip(&self.record.torques) {
             if t.h.amp != 0.0 && t.h.w != 0.0 {
                 let of = e.bodies[spec.of].ratio;

@@ -5,6 +5,7 @@
 use super::checks::{check_stiffness_shape, finite, invalid, non_negative, positive};
 use super::planetary::PlanetarySpec;
 use crate::error::Result;
+use std::f64::consts::PI;
 use crate::models::{MeshDamping, SeriesSpec, StiffnessShape};
 
 /// What a body is.
@@ -97,6 +98,45 @@ pub struct Rolling {
     /// the static iteration's floor). None (a record as given): at the static
     /// equilibrium, which the assembly finds (`rolling::static_points`).
     pub linearized_at: Option<(f64, f64, f64)>,
+    /// A localised defect on a race or a rolling element (none: a healthy bearing).
+    pub defect: Option<RollingDefect>,
+}
+
+/// Where a bearing's localised defect is.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum DefectRace {
+    /// On the fixed outer race.
+    Outer,
+    /// On the inner race, turning with the body.
+    Inner,
+    /// On one rolling element, spinning with it.
+    Ball,
+}
+
+impl DefectRace {
+    /// The race's name in a description (`race = "outer"`).
+    pub fn name(self) -> &'static str {
+        match self {
+            DefectRace::Outer => "outer",
+            DefectRace::Inner => "inner",
+            DefectRace::Ball => "ball",
+        }
+    }
+}
+
+/// A localised defect (a spall) of a rolling-element bearing
+/// (`crate::train::elements::rolling_defect`, docs/model.md, "Bearing
+/// defects"): on the race `race`, its centre at the angle `angle_deg` (outer:
+/// from the x axis towards y; inner: on the inner ring at time 0; ball: on the
+/// element `element` at time 0, from the direction facing the outer race), its
+/// length `width` (m) in the rolling direction and its depth `depth` (m).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RollingDefect {
+    pub race: DefectRace,
+    pub angle_deg: f64,
+    pub width: f64,
+    pub depth: f64,
+    pub element: u32,
 }
 
 /// The most rolling elements of one bearing.
@@ -379,6 +419,32 @@ impl TrainRecord {
     }
 }
 
+impl RollingDefect {
+    /// Checks the defect named `e` (`bearings[0].defect`) of the bearing `r`.
+    fn validate(&self, e: &str, r: &Rolling) -> Result<()> {
+        finite(e, "angle_deg", self.angle_deg)?;
+        let (d, dm) = (r.element_diameter, r.pitch_diameter);
+        let rim = match self.race {
+            DefectRace::Outer => 0.5 * (dm + d),
+            DefectRace::Inner => 0.5 * (dm - d),
+            DefectRace::Ball => 0.5 * d,
+        };
+        // a defect longer than a quarter of its race's circumference (or of the element's) is no
+        // localised defect (and two elements could be in it at once on a race of 4 elements)
+        let most = 0.5 * PI * rim;
+        if !(self.width > 0.0 && self.width <= most) {
+            return Err(invalid(e, "width", self.width, &format!("allowed > 0 and at most a quarter of the {} circumference, {most:.6e} m (m, the length in the rolling direction)", if self.race == DefectRace::Ball { "element's" } else { "race's" })));
+        }
+        if !(self.depth > 0.0 && self.depth <= 0.5 * d) {
+            return Err(invalid(e, "depth", self.depth, &format!("allowed > 0 and at most half the element diameter, {:.6e} m", 0.5 * d)));
+        }
+        if self.race == DefectRace::Ball && self.element >= r.elements {
+            return Err(invalid(e, "element", self.element, &format!("allowed the index of a rolling element, 0 to {}", r.elements - 1)));
+        }
+        Ok(())
+    }
+}
+
 impl Rolling {
     /// Checks the bearing `s` named `e` (`bearings[0]`) with this rolling law.
     fn validate(&self, e: &str, s: &Bearing) -> Result<()> {
@@ -408,6 +474,9 @@ impl Rolling {
         let unit = if self.kind == RollingKind::Ball { "N/m^1.5" } else { "N/m^(10/9)" };
         if !(self.contact_stiffness > 0.0 && self.contact_stiffness.is_finite()) {
             return Err(invalid(e, "contact_stiffness", self.contact_stiffness, &format!("allowed > 0 ({unit})")));
+        }
+        if let Some(d) = &self.defect {
+            d.validate(&format!("{e}.defect"), self)?;
         }
         if let Some((x, y, k)) = self.linearized_at {
             for (f, v) in [("linearized_at.x", x), ("linearized_at.y", y), ("linearized_at.k", k)] {

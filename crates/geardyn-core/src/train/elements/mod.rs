@@ -37,6 +37,7 @@ pub mod body;
 pub mod dofs;
 pub mod mesh;
 pub mod rolling;
+pub mod rolling_defect;
 pub mod rotation;
 pub mod shaft;
 pub mod spring;

@@ -36,14 +36,17 @@ use crate::error::{GearError, Result};
 use crate::model::Mode;
 use crate::train::checks::invalid;
 use crate::train::ratio::{as_small_ratio, Ratio};
-use crate::train::record::{Rolling, RollingKind, TrainRecord};
+use super::rolling_defect::DefectEl;
+use crate::train::record::{DefectRace, Rolling, RollingKind, TrainRecord};
 use std::f64::consts::PI;
 
 /// The observables of a rolling-element bearing, in order (name, unit): the
 /// magnitude and the x and y components of the rolling elements' contact force
 /// on the outer ring (the load the bearing carries; the force on the body is
-/// its negative), and the number of loaded elements.
-pub const QUANTITIES: [(&str, &str); 4] = [("bearing_force", "N"), ("bearing_force_x", "N"), ("bearing_force_y", "N"), ("loaded_elements", "")];
+/// its negative), the number of loaded elements and the largest contact force
+/// of one element.
+pub const QUANTITIES: [(&str, &str); 5] =
+    [("bearing_force", "N"), ("bearing_force_x", "N"), ("bearing_force_y", "N"), ("loaded_elements", ""), ("element_force_max", "N")];
 
 /// The characteristic frequencies of a bearing with a fixed outer ring (Hz),
 /// at the inner ring's nominal speed `f_i`: the cage (fundamental train,
@@ -103,6 +106,10 @@ pub struct RollingEl {
     /// reference speed, where `Z (1 - d/D cos(alpha)) / 2` is a ratio of small integers
     /// (`as_small_ratio`); the facts take it into the common excitation period.
     pub pass_ratio: Option<Ratio>,
+    /// Its localised defect ([`rolling_defect`](super::rolling_defect)), and the
+    /// defect's excitation frequencies as ratios of the reference speed (as `pass_ratio`).
+    pub defect: Option<DefectEl>,
+    pub defect_ratios: Vec<Option<Ratio>>,
 }
 
 impl RollingEl {
@@ -139,15 +146,27 @@ impl RollingEl {
         }
     }
 
-    /// The contact forces summed over the elements at the centre `(x, y)` and
-    /// cage `(sin, cos)`: `(sum F_j cos, sum F_j sin)`, the tangent stiffness
-    /// `(kxx, kxy, kyy)` and the number of loaded elements (`mode`: as in [`RollingEl::contact`]).
+    /// The defect's relief of element `j` at the excitation time `t` and its
+    /// rate (m, m/s; zero for a healthy bearing, or `t` None: the statics).
     #[inline(always)]
-    fn sums(&self, mode: Option<Mode>, cage: (f64, f64), x: f64, y: f64) -> ((f64, f64), (f64, f64, f64), usize) {
-        let (mut fx, mut fy, mut kxx, mut kxy, mut kyy, mut loaded) = (0.0, 0.0, 0.0, 0.0, 0.0, 0);
+    fn relief(&self, j: usize, t: Option<f64>) -> (f64, f64) {
+        match (&self.defect, t) {
+            (Some(d), Some(t)) => d.relief(j, t),
+            _ => (0.0, 0.0),
+        }
+    }
+
+    /// The contact forces summed over the elements at the centre `(x, y)` and
+    /// cage `(sin, cos)` at the excitation time `t` (None: without the defect):
+    /// `(sum F_j cos, sum F_j sin)`, the tangent stiffness `(kxx, kxy, kyy)`, the
+    /// number of loaded elements and the largest element force (`mode`: as in
+    /// [`RollingEl::contact`]).
+    #[inline(always)]
+    fn sums(&self, mode: Option<Mode>, cage: (f64, f64), x: f64, y: f64, t: Option<f64>) -> ((f64, f64), (f64, f64, f64), usize, f64) {
+        let (mut fx, mut fy, mut kxx, mut kxy, mut kyy, mut loaded, mut most) = (0.0, 0.0, 0.0, 0.0, 0.0, 0, 0.0f64);
         for (j, &a) in self.angles.iter().enumerate() {
             let (s, c) = Self::angle(cage, a);
-            let d = x * c + y * s - self.gap;
+            let d = x * c + y * s - self.gap - self.relief(j, t).0;
             if self.contact(mode, j, d) {
                 let (f, k) = self.law(d);
                 fx += f * c;
@@ -156,14 +175,18 @@ impl RollingEl {
                 kxy += k * c * s;
                 kyy += k * s * s;
                 loaded += usize::from(d > 0.0);
+                most = most.max(f);
             }
         }
-        ((fx, fy), (kxx, kxy, kyy), loaded)
+        ((fx, fy), (kxx, kxy, kyy), loaded, most)
     }
 
-    /// The contact forces `(sum F_j cos, sum F_j sin)` at `(x, y)`, cage angle 0, every element by its deflection.
+    /// The contact forces `(sum F_j cos, sum F_j sin)` at `(x, y)`, cage angle 0,
+    /// every element by its deflection, the defect left out (the statics and modes
+    /// take the healthy bearing).
     pub fn static_force(&self, x: f64, y: f64) -> ((f64, f64), (f64, f64, f64), usize) {
-        self.sums(None, (0.0, 1.0), x, y)
+        let (f, k, n, _) = self.sums(None, (0.0, 1.0), x, y, None);
+        (f, k, n)
     }
 
     /// The elements' contact with their tangent `(c, s)` and slope (for the tangent and the Jacobian).
@@ -186,6 +209,17 @@ impl FromRecord for RollingEl {
             let g = r.element_diameter / r.pitch_diameter * r.contact_angle_deg.to_radians().cos();
             let w_cage = 0.5 * w_i * (1.0 - g);
             let z = r.elements as usize;
+            let defect = r.defect.as_ref().map(|d| DefectEl::new(d, r, w_i, w_cage));
+            // the defect's frequencies over the body's speed: an inner race's pass Z (1 + g) / 2 and the
+            // body's own turn (the defect carries the load zone round); a ball's spin D / (2 d) (1 - g^2)
+            // and the cage's turn (1 - g) / 2 (the ball carries its defect round); an outer race's is the pass
+            let body_ratio = a.ratios[s.body];
+            let of_body = |x: f64| as_small_ratio(x).and_then(|p| body_ratio.scaled(p.num, p.den));
+            let defect_ratios = match r.defect.map(|d| d.race) {
+                Some(DefectRace::Inner) => vec![of_body(0.5 * z as f64 * (1.0 + g)), Some(body_ratio)],
+                Some(DefectRace::Ball) => vec![of_body(r.pitch_diameter / (2.0 * r.element_diameter) * (1.0 - g * g)), of_body(0.5 * (1.0 - g))],
+                _ => Vec::new(),
+            };
             out.push(RollingEl {
                 ix,
                 iy,
@@ -203,12 +237,14 @@ impl FromRecord for RollingEl {
                 at: r.linearized_at.unwrap_or((0.0, 0.0, 0.0)),
                 frequencies: FaultFrequencies::of(r, w_i),
                 pass_ratio: as_small_ratio(0.5 * z as f64 * (1.0 - g)).and_then(|p| a.ratios[s.body].scaled(p.num, p.den)),
+                defect,
+                defect_ratios,
             });
         }
         if out.is_empty() || record.bearings.iter().filter_map(|s| s.rolling.as_ref()).all(|r| r.linearized_at.is_some()) {
             return Ok(out);
         }
-        if record.poincare_period.is_none() && out.iter().any(|e| e.pass_ratio.is_none()) {
+        if record.poincare_period.is_none() && out.iter().any(|e| e.pass_ratio.is_none() || e.defect_ratios.iter().any(Option::is_none)) {
             return Err(missing_period(record, &out, a));
         }
         if let Some(points) = static_points(record, &out)? {
@@ -341,14 +377,14 @@ impl Element for RollingEl {
 
     #[inline(always)]
     fn add_forces(&self, cx: &Eval, f: &mut ValsMut) {
-        let ((fx, fy), _, _) = self.sums(cx.mode, self.cage(cx), cx.q.at(self.ix), cx.q.at(self.iy));
+        let ((fx, fy), _, _, _) = self.sums(cx.mode, self.cage(cx), cx.q.at(self.ix), cx.q.at(self.iy), Some(cx.t));
         f.sub(self.ix, fx);
         f.sub(self.iy, fy);
     }
 
     #[inline(always)]
     fn add_tangent(&self, cx: &Eval, tg: &Tangent, f: &mut ValsMut, df: &mut ValsMut) {
-        let ((fx, fy), (kxx, kxy, kyy), _) = self.sums(cx.mode, self.cage(cx), cx.q.at(self.ix), cx.q.at(self.iy));
+        let ((fx, fy), (kxx, kxy, kyy), _, _) = self.sums(cx.mode, self.cage(cx), cx.q.at(self.ix), cx.q.at(self.iy), Some(cx.t));
         let (ux, uy) = (tg.u.at(self.ix), tg.u.at(self.iy));
         f.sub(self.ix, fx);
         f.sub(self.iy, fy);
@@ -358,7 +394,7 @@ impl Element for RollingEl {
 
     fn add_force_jacobian(&self, cx: &Eval, dq: &mut [f64], _dv: &mut [f64]) {
         let n = cx.q.slice().len();
-        let (_, (kxx, kxy, kyy), _) = self.sums(cx.mode, self.cage(cx), cx.q.at(self.ix), cx.q.at(self.iy));
+        let (_, (kxx, kxy, kyy), _, _) = self.sums(cx.mode, self.cage(cx), cx.q.at(self.ix), cx.q.at(self.iy), Some(cx.t));
         dq[self.ix * n + self.ix] -= kxx;
         dq[self.ix * n + self.iy] -= kxy;
         dq[self.iy * n + self.ix] -= kxy;
@@ -408,7 +444,7 @@ impl Element for RollingEl {
         let (x, y) = (cx.q.at(self.ix), cx.q.at(self.iy));
         for (j, &a) in self.angles.iter().enumerate() {
             let (s, c) = Self::angle(cage, a);
-            g.set(self.switch0 + j, x * c + y * s - self.gap);
+            g.set(self.switch0 + j, x * c + y * s - self.gap - self.relief(j, Some(cx.t)).0);
         }
     }
 
@@ -420,17 +456,26 @@ impl Element for RollingEl {
         let wr = self.w_cage * cx.rate;
         for (j, &a) in self.angles.iter().enumerate() {
             let (s, c) = Self::angle(cage, a);
-            g.set(self.switch0 + j, x * c + y * s - self.gap);
-            gdot.set(self.switch0 + j, vx * c + vy * s + (y * c - x * s) * wr);
+            let (h, hdot) = self.relief(j, Some(cx.t));
+            g.set(self.switch0 + j, x * c + y * s - self.gap - h);
+            gdot.set(self.switch0 + j, vx * c + vy * s + (y * c - x * s) * wr - hdot * cx.rate);
         }
     }
 
-    /// `delta_i` over `x`, `y`; its explicit time derivative the cage's turn.
+    /// `delta_i` over `x`, `y`; its explicit time derivative the cage's turn and the defect's relief.
     fn switching_gradient(&self, cx: &Eval, i: usize, grad: &mut [f64]) -> f64 {
         let (s, c) = Self::angle(self.cage(cx), self.angles[i]);
         grad[self.ix] += c;
         grad[self.iy] += s;
-        (cx.q.at(self.iy) * c - cx.q.at(self.ix) * s) * self.w_cage * cx.rate
+        ((cx.q.at(self.iy) * c - cx.q.at(self.ix) * s) * self.w_cage - self.relief(i, Some(cx.t)).1) * cx.rate
+    }
+
+    const EXCITATION_BREAKS: bool = true;
+
+    /// An element entering or leaving the defect (none for a healthy bearing).
+    #[inline(always)]
+    fn next_excitation_break(&self, t: f64) -> f64 {
+        self.defect.as_ref().map_or(f64::INFINITY, |d| d.next_break(t))
     }
 
     fn quantities(&self) -> &'static [(&'static str, &'static str)] {
@@ -442,13 +487,13 @@ impl Element for RollingEl {
     }
 
     fn observe(&self, cx: &Eval, out: &mut [f64]) {
-        let ((fx, fy), _, loaded) = self.sums(cx.mode, self.cage(cx), cx.q.at(self.ix), cx.q.at(self.iy));
-        out[..4].copy_from_slice(&[fx.hypot(fy), fx, fy, loaded as f64]);
+        let ((fx, fy), _, loaded, most) = self.sums(cx.mode, self.cage(cx), cx.q.at(self.ix), cx.q.at(self.iy), Some(cx.t));
+        out[..5].copy_from_slice(&[fx.hypot(fy), fx, fy, loaded as f64, most]);
     }
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
     use crate::integrate::NoObserver;
     use crate::model::Model;
@@ -458,7 +503,7 @@ mod tests {
     use crate::train::record::*;
     use crate::train::Train;
 
-    fn ball(z: u32, clearance: f64, k: f64) -> Rolling {
+    pub(crate) fn ball(z: u32, clearance: f64, k: f64) -> Rolling {
         Rolling {
             kind: RollingKind::Ball,
             elements: z,
@@ -468,6 +513,7 @@ mod tests {
             clearance,
             contact_stiffness: k,
             linearized_at: None,
+            defect: None,
         }
     }
 
@@ -476,7 +522,7 @@ mod tests {
     }
 
     /// One lateral rotor of mass `m` on one rolling bearing, under gravity.
-    fn rotor_on(r: Rolling, m: f64, damping: f64, rpm: f64) -> TrainRecord {
+    pub(crate) fn rotor_on(r: Rolling, m: f64, damping: f64, rpm: f64) -> TrainRecord {
         TrainRecord {
             bodies: vec![Body { name: "rotor".into(), kind: BodyKind::Rotor, j: 0.02, lateral: true, mass: m, base_radius: 0.0, teeth: 0, rho: 0.0, rho_phase: 0.0 }],
             bearings: vec![bearing(0, damping, Some(r))],
@@ -492,7 +538,7 @@ mod tests {
     }
 
     /// A gear pair, each gear on a ball bearing with clearance, torques balancing.
-    fn pair_on_balls(clearance: f64, rpm: f64) -> TrainRecord {
+    pub(crate) fn pair_on_balls(clearance: f64, rpm: f64) -> TrainRecord {
         let gear = |name: &str, j: f64, m: f64, rb: f64, z: u32| Body { name: name.into(), kind: BodyKind::Gear, j, lateral: true, mass: m, base_radius: rb, teeth: z, rho: 0.0, rho_phase: 0.0 };
         TrainRecord {
             bodies: vec![gear("pinion", 2e-3, 1.5, 0.03, 20), gear("wheel", 1.6e-2, 4.0, 0.06, 40)],
