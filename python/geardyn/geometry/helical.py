@@ -11,17 +11,19 @@ u = (p - sigma_k) mod 1, n = 0, 1, ... while s <= E. Each slice's stiffness is t
 potential-energy stiffness of the transverse spur section of width b/N at those positions; the
 slices act in parallel and are summed.
 
-The stiffness is the transverse one: the force in the transverse plane along the transverse line
-of action per displacement along it (r_b1 theta_1 - r_b2 theta_2, the planar train's mesh
-coordinate). A slice carries the normal force F_n along the contact normal (in the plane of
-action, inclined by beta_b to the transverse plane): its transverse part F_t = F_n cos(beta_b)
-bends, shears and compresses the transverse tooth section as in a spur pair (the axial part
-F_n sin(beta_b) is carried by the tooth along the face and taken as deflecting nothing), and the
-normal approach of the flanks is delta_n = delta_t cos(beta_b). The Hertzian term acts along the
-contact line of the slice, of length (b/N) / cos(beta_b): per transverse force its compliance is
-the spur one of width b/N over cos(beta_b). The normal stiffness (F_n per delta_n) is
-k_n = k_t / cos^2(beta_b), since U = F_t^2 / (2 k_t) = F_n^2 / (2 k_n). Formulas and the
-projection: docs/geometry.md, "Helical pairs".
+Each slice is taken as a spur tooth pair of the transverse profile carrying the normal force F_n
+(the slicing method as used for helical gears in the literature): its potential-energy stiffness
+(bending, shear, compression and fillet foundation of the transverse section of width b/N, and the
+Hertzian term over the slice's contact line, of length (b/N) / cos(beta_b)) is the stiffness along
+the normal line of action, k_n (in the plane of action, inclined by beta_b to the transverse
+plane). The planar train's mesh coordinate is the displacement along the transverse line of action,
+delta_t = r_b1 theta_1 - r_b2 theta_2; without axial motion the flanks approach by
+delta_n = delta_t cos(beta_b), so F_n = k_n cos(beta_b) delta_t, whose transverse part
+F_t = F_n cos(beta_b) = k_n cos^2(beta_b) delta_t: the transverse stiffness a planar mesh gets is
+k_t = k_n cos^2(beta_b) (the energy k_n delta_n^2 / 2 = k_t delta_t^2 / 2). With this reading the
+sliced mean over ISO 6336's helical c_gamma_alpha is flat in beta (1.084 at 0 deg, 1.085 at 30 deg for
+z = 20/40; docs/geometry.md); taking the slices' sum as k_t itself drifts to 1.36 at 30 deg.
+Formulas: docs/geometry.md, "Helical pairs".
 """
 
 from __future__ import annotations
@@ -50,17 +52,23 @@ def _check_count(name: str, n: object, lo: int) -> int:
     return n
 
 
-def transverse_pair_stiffness(pair: GearPair, s: np.ndarray, n_gauss: int = N_GAUSS) -> np.ndarray:
-    """Transverse stiffness (N/m) of one tooth pair over the whole face width b in contact at `s` (m
-    from T1 along the transverse line of action): 1 / (c_H / cos(beta_b) + c_1 + c_2), c_i the
-    tooth compliances of the transverse section (`tooth_compliance`, width b), c_H the spur
-    Hertzian compliance of width b. A slice of width b/N has 1/N of it (every term scales with
-    the width). For beta = 0 it is `pair_stiffness`'s value."""
+def normal_pair_stiffness(pair: GearPair, s: np.ndarray, n_gauss: int = N_GAUSS) -> np.ndarray:
+    """Normal stiffness k_n (N/m) of one tooth pair over the whole face width b in contact at `s` (m from
+    T1 along the transverse line of action): 1 / (c_H cos(beta_b) + c_1 + c_2), c_i the tooth
+    compliances of the transverse section (`tooth_compliance`, width b), c_H cos(beta_b) the
+    Hertzian compliance of the contact line b / cos(beta_b). A slice of width b/N has 1/N of it
+    (every term scales with the width). For beta = 0 it is `pair_stiffness`'s value."""
     from .potential_energy import hertz_compliance, tooth_compliance
     s = np.asarray(s, dtype=float)
     c1 = tooth_compliance(pair, 0, s, n_gauss).total
     c2 = tooth_compliance(pair, 1, pair.line_of_action_length - s, n_gauss).total
-    return 1.0 / (hertz_compliance(pair) / math.cos(pair.base_helix_angle) + c1 + c2)
+    return 1.0 / (hertz_compliance(pair) * math.cos(pair.base_helix_angle) + c1 + c2)
+
+
+def transverse_pair_stiffness(pair: GearPair, s: np.ndarray, n_gauss: int = N_GAUSS) -> np.ndarray:
+    """Transverse stiffness k_t = k_n cos^2(beta_b) (N/m) of one tooth pair over the face width (at `s`,
+    as `normal_pair_stiffness`): along the transverse line of action, a planar mesh's."""
+    return normal_pair_stiffness(pair, s, n_gauss) * math.cos(pair.base_helix_angle) ** 2
 
 
 def slice_shifts(pair: GearPair, n_slices: int) -> np.ndarray:
@@ -85,8 +93,9 @@ def _contacts(pair: GearPair, position: np.ndarray, n_slices: int) -> tuple[np.n
 class SlicedStiffness:
     """Transverse mesh stiffness of a helical pair over one mesh period: `position` (fractions of
     the mesh period, uniform, 0 to 1 included), `stiffness` k_t (N/m, the sum of the slices),
-    `slices` N, `mean` (N/m: the exact mean, the integral of one pair's stiffness over its path
-    of contact per base pitch, the same for every N), the ratios and beta_b."""
+    `slices` N, `mean` (N/m: the exact mean of k_t, the integral of one pair's stiffness over its
+    path of contact per base pitch, the same for every N), the ratios and beta_b; the normal
+    stiffness k_n = k_t / cos^2(beta_b) as `normal_stiffness`."""
 
     position: np.ndarray
     stiffness: np.ndarray
@@ -120,7 +129,7 @@ class SlicedStiffness:
 
 
 def exact_mean(pair: GearPair, n_gauss: int = N_GAUSS) -> float:
-    """Mean transverse mesh stiffness (N/m): (1 / p_bt) int_A^E k_pair(s) ds (Gauss-Legendre with 4
+    """Mean transverse mesh stiffness (N/m): (1 / p_bt) int_A^E k_t(s) ds (Gauss-Legendre with 4
     n_gauss nodes; k_pair is smooth on the path), independent of the slicing and of eps_beta."""
     a, e = pair.path_of_contact
     g, w = np.polynomial.legendre.leggauss(4 * n_gauss)
@@ -153,8 +162,8 @@ def _relief_gap(pair: GearPair, s: np.ndarray, relief: TipRelief | None) -> np.n
 def helical_transmission_error(pair: GearPair, torque: float, relief: TipRelief | None = None,
                                n_slices: int = N_SLICES, n_samples: int = N_SAMPLES, n_gauss: int = N_GAUSS):
     """Loaded quasi-static TE (m along the transverse line of action) of a helical pair under
-    `torque` (N m on gear 1): F_t = T / r_b1 shared by every slice's pairs in contact, each of
-    stiffness k_pair(s) / N with the unloaded gap g(s) of the tip relief at its contact point;
+    `torque` (N m on gear 1): F_t = T / r_b1 (in the transverse plane, tangent to the base circle)
+    shared by every slice's pairs in contact, each of transverse stiffness k_t(s) / N with the unloaded gap g(s) of the tip relief at its contact point;
     delta solves sum_i k_i max(delta - g_i, 0) = F_t (exactly: the sum is piecewise linear and
     increasing in delta; its breaks are the sorted gaps). A `TransmissionError` over one mesh
     period at the positions of `sliced_stiffness`."""

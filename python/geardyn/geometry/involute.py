@@ -256,7 +256,14 @@ class GearPair(SpurPair):
                                  f"= {self.addendum!r} (a bottom clearance)")
         if self.root_radius_coefficient is not None:
             hi = largest_rack_tip_round(1.0, self.addendum, self.dedendum, self.normal_alpha)
-            _real("root_radius", self.root_radius_coefficient, 0.0, hi * (1.0 + ROUND_TOLERANCE))
+            v = self.root_radius_coefficient
+            if isinstance(v, bool) or not isinstance(v, (int, float)) or not 0.0 <= v <= hi * (1.0 + ROUND_TOLERANCE):
+                raise ParameterError(
+                    f"invalid key 'root_radius' = {v!r}: allowed a root radius coefficient rho_fP* in [0, "
+                    f"{hi * (1.0 + ROUND_TOLERANCE):.4f}] (the largest tip round of the basic rack that fits its "
+                    f"clearance and half its tip width, {hi:.5f} for h_a* = {self.addendum:g}, h_f* = {self.dedendum:g}, "
+                    f"alpha_n = {self.pressure_angle_deg:g} deg, +{ROUND_TOLERANCE:.0%})")
+            object.__setattr__(self, "root_radius_coefficient", float(v))
         self._check_material()
         if self.centre_distance is not None:
             _positive("centre_distance", self.centre_distance, "m", 100.0)

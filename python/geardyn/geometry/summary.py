@@ -136,8 +136,8 @@ def format_report(r: MeshReport) -> str:
         f"max {v['max_stiffness']:.4g} N/m",
         (f"rectangular-wave equivalent: km = {eq['km']:.4g} N/m, eps = {eq['eps']:.4f}, kd_ks = {eq['kd_ks']:.4f}"
          if eq is not None else
-         f"helical: {v['helical']['slices']} slices; the stiffness above is the transverse one (along the transverse "
-         f"line of action, a planar mesh's); along the normal line of action k_n = k_t / cos^2(beta_b), mean "
+         f"helical: {v['helical']['slices']} slices; the stiffness above is the transverse one k_t = k_n cos^2(beta_b) "
+         f"(along the transverse line of action, a planar mesh's); along the normal line of action k_n, mean "
          f"{v['helical']['mean_normal_stiffness']:.4g} N/m; fluctuation (max - min) / mean "
          f"{v['helical']['fluctuation']:.4f}"),
         f"loaded TE under {v['torque']:.4g} N m on gear 1: mean {v['te_mean'] * 1e6:.3f} um, peak to peak "
