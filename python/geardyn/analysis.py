@@ -430,6 +430,19 @@ class Analysis:
             parts.append(f"K = {self.K:.2f}")
         return ", ".join(parts) + ("; CONTRADICTION (see notes)" if cl.contradiction else "")
 
+    def bearing_contacts(self) -> dict[str, dict[str, float]]:
+        """The rolling elements' contact events of each rolling-element bearing (`bearing[i]`, kind
+        ball or roller) in the sampled steady state: `contact_losses` and `impacts` (contacts
+        regained), each per sampled period. Empty without rolling bearings."""
+        p = self.steady.params
+        losses = self.steady.stats.get("bearing_contact_losses") or []
+        if not losses or not hasattr(p, "bearing_frequencies"):
+            return {}
+        n = max(len(self.steady.t_section), 1)
+        impacts = self.steady.stats.get("bearing_impacts") or [0] * len(losses)
+        return {name: {"contact_losses": lo / n, "impacts": im / n}
+                for name, lo, im in zip(p.bearing_frequencies(), losses, impacts)}
+
     def _repr_html_(self) -> str:
         """The analysis in a notebook: the class, the Lyapunov exponents with their 95 %
         intervals, the 0-1 test, the section and transient, the leading spectral peaks."""
@@ -449,6 +462,8 @@ class Analysis:
         if self.transient is not None:
             rows.append(("transient", f"{number(self.transient.time, 4)} ({number(self.transient.revolutions, 4)} revolutions)",
                          tu))
+        for name, c in self.bearing_contacts().items():
+            rows.append((f"{name}: element contact losses", number(c["contact_losses"], 4), "per period"))
         unit = f.unit(self.coord) or ""
         peaks = [(pk.label or "-", number(pk.frequency, 5), number(pk.amplitude, 3)) for pk in self.peaks[:8]]
         parts = [table(("", "value", "unit"), rows)]
@@ -467,6 +482,7 @@ class Analysis:
             "K": self.K,
             "peaks": [{"frequency_hz": pk.frequency, "amplitude": pk.amplitude, "label": pk.label} for pk in self.peaks],
             "events": dict(self.steady.stats),
+            "bearing_contacts_per_period": self.bearing_contacts(),
             "mean_speed_rpm": getattr(self.steady, "mean_speed_rpm", None),
             "headline": self.headline(),
             "section": None if self.section is None else {

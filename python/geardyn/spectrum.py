@@ -296,8 +296,9 @@ def train_bases(p: Any) -> tuple[tuple[str, str, float], ...] | None:
     parallel mesh), "meshes 0,2", a planetary stage's name for its sun-planet and
     ring-planet meshes; bodies of one speed (a shaft) are named by the first. Each
     rolling-element bearing adds ("f_b", "BPFO(bearing I)", Hz), its balls' passes over the
-    loaded outer race (`System.bearing_frequencies`), labelled like a body speed (its
-    harmonics, and sidebands of a mesh harmonic)."""
+    loaded outer race (`System.bearing_frequencies`); a bearing with an inner-race defect adds
+    "BPFI(bearing I)", one with a ball defect "BSF(bearing I)" and "FTF(bearing I)"; each is
+    labelled like a body speed (its harmonics, and sidebands of a mesh harmonic)."""
     if not isinstance(p, System):
         return None
     return p._memo("spectrum_bases", lambda: _train_bases(p))
@@ -332,10 +333,18 @@ def _train_bases(p: System) -> tuple[tuple[str, str, float], ...]:
             speeds.append((body, f))
     out += [("f_r", name, f) for name, f in speeds]
     # a rolling bearing's varying compliance: its balls pass the load zone at BPFO
-    # (docs/model.md, "Rolling-element bearings"); BPFI, BSF and FTF lines need defects,
-    # which the model has not, so they name no line
+    # (docs/model.md, "Rolling-element bearings"); a defect adds its own lines: an outer-race
+    # defect is struck at BPFO, an inner-race one at BPFI, a ball's at 2 BSF (its harmonic) and
+    # carried round at the cage's FTF; a healthy bearing has no BPFI, BSF or FTF line to name
+    bearings = p.to_dict().get("bearing", [])
     for name, fr in p.bearing_frequencies().items():
-        out.append(("f_b", f"BPFO({name.replace('[', ' ').rstrip(']')})", fr["BPFO"]))
+        label = name.replace('[', ' ').rstrip(']')
+        out.append(("f_b", f"BPFO({label})", fr["BPFO"]))
+        defect = bearings[int(name[len("bearing["):-1])].get("defect") or {}
+        if defect.get("race") == "inner":
+            out.append(("f_b", f"BPFI({label})", fr["BPFI"]))
+        elif defect.get("race") == "ball":
+            out += [("f_b", f"BSF({label})", fr["BSF"]), ("f_b", f"FTF({label})", fr["FTF"])]
     return tuple(out)
 
 

@@ -271,5 +271,8 @@ pub fn stats_dict<'py>(py: Python<'py>, s: &Stats, contacts: &ContactCounter) ->
     d.set_item("contact_losses", c.contact_losses)?;
     d.set_item("impacts", c.impacts)?;
     d.set_item("back_impacts", c.back_impacts)?;
+    // each rolling bearing's elements: contacts lost and regained (lists, one per bearing)
+    d.set_item("bearing_contact_losses", contacts.bearings.iter().map(|b| b.contact_losses).collect::<Vec<_>>())?;
+    d.set_item("bearing_impacts", contacts.bearings.iter().map(|b| b.impacts).collect::<Vec<_>>())?;
     Ok(d)
 }

@@ -51,6 +51,8 @@ def run(args: argparse.Namespace) -> int:
                   f"{sig})")
     if an.K is not None:
         print(f"0-1 test K = {an.K:.3f}")
+    for name, c in an.bearing_contacts().items():
+        print(f"{name}: {c['contact_losses']:.4g} rolling-element contact losses per period")
     for note in cl.notes:
         print(f"note: {note}")
     print("leading peaks: " + ", ".join(f"{pk.label or '?'} {pk.frequency:.1f} Hz ({pk.amplitude:.3g})" for pk in an.peaks[:5]))

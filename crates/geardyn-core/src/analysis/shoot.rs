@@ -44,7 +44,7 @@ use super::steady::{self, SteadyOptions, SteadyResult};
 use crate::error::{GearError, Result};
 use crate::integrate::{NoObserver, Observer, Stats};
 use crate::model::Model;
-use crate::models::mesh::{ContactCounter, MeshContacts};
+use crate::models::mesh::{ContactCounter, ElementContacts, MeshContacts};
 use crate::models::AnyModel;
 use crate::solve::{propagate, Solver};
 
@@ -176,7 +176,13 @@ fn minus(a: &ContactCounter, b: &ContactCounter) -> ContactCounter {
             back_impacts: x.back_impacts - y.back_impacts,
         })
         .collect();
-    ContactCounter { meshes }
+    let bearings = a
+        .bearings
+        .iter()
+        .zip(&b.bearings)
+        .map(|(x, y)| ElementContacts { contact_losses: x.contact_losses - y.contact_losses, impacts: x.impacts - y.impacts, ..*x })
+        .collect();
+    ContactCounter { meshes, bearings }
 }
 
 /// One residual evaluation: the orbit record over `n` periods from `(t_c, x)`

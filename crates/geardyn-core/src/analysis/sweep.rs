@@ -294,17 +294,9 @@ fn record_stationary(
             return Ok(st);
         }
         add_stats(&mut discarded, &st.stats);
-        add_contacts(transient_contacts, &here);
+        transient_contacts.add(&here);
         t = st.t_start + span;
         x = st.final_state;
-    }
-}
-
-fn add_contacts(a: &mut ContactCounter, b: &ContactCounter) {
-    for (x, y) in a.meshes.iter_mut().zip(&b.meshes) {
-        x.contact_losses += y.contact_losses;
-        x.impacts += y.impacts;
-        x.back_impacts += y.back_impacts;
     }
 }
 

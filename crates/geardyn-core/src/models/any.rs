@@ -86,9 +86,12 @@ impl AnyModel {
     pub fn meshes(&self) -> usize {
         delegate!(self, m => m.meshes())
     }
-    /// A counter of contact losses and impacts per mesh, to observe a run with.
+    /// A counter of contact losses and impacts per mesh (and per rolling bearing), to observe a run with.
     pub fn contact_counter(&self) -> ContactCounter {
-        ContactCounter::new(self.meshes())
+        match self {
+            AnyModel::Train(t) => ContactCounter::with_bearings(self.meshes(), &t.rolling_switches()),
+            _ => ContactCounter::new(self.meshes()),
+        }
     }
     /// Mesh period (s; dimensionless for the SDOF model).
     pub fn mesh_period(&self) -> f64 {

@@ -467,19 +467,41 @@ impl MeshContacts {
     }
 }
 
-/// Counts contact losses and impacts per backlash mesh from the state events of
-/// a run (an [`Observer`]: compose it with others by [`crate::integrate::Tee`]).
-/// Events of switching functions beyond its meshes are ignored.
+/// Contact events of the rolling elements of one rolling-element bearing
+/// (its switching functions `first .. first + count`, one per element).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct ElementContacts {
+    pub first: usize,
+    pub count: usize,
+    /// An element's contact lost (its deflection falling through zero).
+    pub contact_losses: u64,
+    /// An element's contact regained (its deflection rising through zero).
+    pub impacts: u64,
+}
+
+/// Counts contact losses and impacts per backlash mesh (and per rolling
+/// bearing, its elements together) from the state events of a run (an
+/// [`Observer`]: compose it with others by [`crate::integrate::Tee`]). Events
+/// of other switching functions are ignored.
 #[derive(Clone, Debug, Default, PartialEq, Eq)]
 pub struct ContactCounter {
     /// One entry per mesh.
     pub meshes: Vec<MeshContacts>,
+    /// One entry per rolling bearing (after the meshes' switching functions).
+    pub bearings: Vec<ElementContacts>,
 }
 
 impl ContactCounter {
     /// A counter for `n_meshes` meshes (allocated once).
     pub fn new(n_meshes: usize) -> Self {
-        Self { meshes: vec![MeshContacts::default(); n_meshes] }
+        Self { meshes: vec![MeshContacts::default(); n_meshes], bearings: Vec::new() }
+    }
+
+    /// A counter for `n_meshes` meshes and rolling bearings whose elements have the
+    /// switching functions `first .. first + count` of each `(first, count)`.
+    pub fn with_bearings(n_meshes: usize, bearings: &[(usize, usize)]) -> Self {
+        let bearings = bearings.iter().map(|&(first, count)| ElementContacts { first, count, ..Default::default() }).collect();
+        Self { meshes: vec![MeshContacts::default(); n_meshes], bearings }
     }
 
     /// Sums over the meshes.
@@ -489,10 +511,14 @@ impl ContactCounter {
         t
     }
 
-    /// Adds the counts of `other` mesh by mesh (same number of meshes).
+    /// Adds the counts of `other` mesh by mesh and bearing by bearing (the same layout).
     pub fn add(&mut self, other: &ContactCounter) {
         debug_assert_eq!(self.meshes.len(), other.meshes.len());
         self.meshes.iter_mut().zip(&other.meshes).for_each(|(a, b)| a.add(b));
+        for (a, b) in self.bearings.iter_mut().zip(&other.bearings) {
+            a.contact_losses += b.contact_losses;
+            a.impacts += b.impacts;
+        }
     }
 }
 
@@ -504,6 +530,12 @@ impl Observer for ContactCounter {
     fn on_event(&mut self, _t: f64, _x: &[f64], i: usize, rising: bool) {
         if let Some(m) = self.meshes.get_mut(mesh_of_switch(i)) {
             m.count(i - switch_of_mesh(mesh_of_switch(i)), rising);
+        } else if let Some(b) = self.bearings.iter_mut().find(|b| (b.first..b.first + b.count).contains(&i)) {
+            if rising {
+                b.impacts += 1;
+            } else {
+                b.contact_losses += 1;
+            }
         }
     }
 }

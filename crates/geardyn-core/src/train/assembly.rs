@@ -247,6 +247,11 @@ impl Train {
         self.elements.meshes.iter().map(|m| &m.law).chain(self.elements.stage_meshes.iter().map(|m| &m.law))
     }
 
+    /// The switching functions of each rolling bearing's elements: `(first, count)`.
+    pub fn rolling_switches(&self) -> Vec<(usize, usize)> {
+        self.elements.rolling_bearings.iter().map(|b| b.switches()).collect()
+    }
+
     /// Period of mesh 0 (s; the reference revolution period without meshes).
     pub fn mesh_period(&self) -> f64 {
         self.mesh_laws().next().map_or(self.revolution_period(), |m| m.stiffness.tm)

@@ -432,6 +432,48 @@ mod train_tests {
     }
 
     #[test]
+    fn the_contact_counter_counts_each_elements_sign_changes() {
+        // the pair on balls with an inner-race defect: the counter's losses and regained contacts per
+        // bearing against the sign changes of every element's switching function on a fine grid
+        let mut rec = pair_on_balls(1e-5, 3000.0);
+        rec.bearings[0].rolling.as_mut().unwrap().defect = defect(DefectRace::Inner, 0.0);
+        let tr = Train::new(rec).unwrap();
+        let mut x = tr.static_equilibrium().unwrap();
+        let ns = tr.n_switch();
+        let spans: Vec<(usize, usize)> = tr.rolling_switches();
+        let mut counter = crate::models::mesh::ContactCounter::with_bearings(1, &spans);
+        let solver = Solver::dop853(&tr, 1e-10);
+        let (steps, t1) = (20_000, 0.02);
+        let mut g0 = vec![0.0; ns];
+        tr.switching(0.0, &x, &mut g0);
+        let mut want = vec![(0u64, 0u64); spans.len()];
+        for s in 1..=steps {
+            let (ta, tb) = ((s - 1) as f64 * t1 / steps as f64, s as f64 * t1 / steps as f64);
+            propagate(&tr, ta, &mut x, tb, &solver, &mut counter).unwrap();
+            let mut g = vec![0.0; ns];
+            tr.switching(tb, &x, &mut g);
+            for (b, &(first, count)) in spans.iter().enumerate() {
+                for i in first..first + count {
+                    if g0[i] > 0.0 && g[i] <= 0.0 {
+                        want[b].0 += 1;
+                    } else if g0[i] <= 0.0 && g[i] > 0.0 {
+                        want[b].1 += 1;
+                    }
+                }
+            }
+            g0 = g;
+        }
+        let got: Vec<(u64, u64)> = counter.bearings.iter().map(|b| (b.contact_losses, b.impacts)).collect();
+        eprintln!("bearing contacts (lost, regained): counter {got:?}, sign changes on the grid {want:?}");
+        assert!(want[0].0 > 10 && want[1].0 > 0, "{want:?}");
+        // measured: equal; a grid of 1 us could miss a contact lost and regained within one interval
+        for (g, w) in got.iter().zip(&want) {
+            assert!(g.0 >= w.0 && g.0 - w.0 <= 2 + w.0 / 100, "{got:?} vs {want:?}");
+            assert!(g.1 >= w.1 && g.1 - w.1 <= 2 + w.1 / 100, "{got:?} vs {want:?}");
+        }
+    }
+
+    #[test]
     fn a_defect_enters_the_common_period() {
         // the example's kinematics (d/D = 0.25, Z = 8): the cage at 3/8 of the pinion's speed, the
         // ball passes at 3 per pinion revolution (outer), 5 (inner), the ball spins at 15/8
