@@ -90,12 +90,12 @@ def test_sliced_stiffness_converges_with_the_number_of_slices():
     # the slices' entry and exit steps are N-th parts of a pair's stiffness: the curve converges as 1/N
     curves = {n: sliced_stiffness(HELICAL, n_slices=n) for n in (10, 20, 40, 80, 160)}
     diffs = [np.max(np.abs(curves[2 * n].stiffness - curves[n].stiffness)) / curves[n].mean for n in (10, 20, 40, 80)]
-    # measured 0.0484, 0.0241, 0.0120, 0.0060: ratios 2.01, 2.00, 2.00
+    # measured 0.0502, 0.0249, 0.0125, 0.0062: ratios 2.02, 2.00, 2.00
     rates = [d0 / d1 for d0, d1 in zip(diffs, diffs[1:])]
     assert all(1.9 < r < 2.1 for r in rates), (diffs, rates)
     assert diffs[-1] < 0.007
     # the mean does not depend on the slicing (each slice has the same mean): the sampled curves'
-    # trapezoidal means approach the exact one (measured 1.0e-4 relative with 128 samples)
+    # trapezoidal means approach the exact one (measured 2e-6 to 2.0e-4 relative with 128 samples)
     for c in curves.values():
         assert c.mean == curves[10].mean
         assert np.trapezoid(c.stiffness, c.position) == pytest.approx(c.mean, rel=3e-4)
@@ -105,8 +105,8 @@ def test_sliced_mean_against_iso_and_the_spur_band():
     # docs/geometry.md: the potential-energy mean is within 25 % of ISO's c_gamma_alpha for spur pairs.
     # The helical pairs' sliced transverse mean k_t = k_n cos^2(beta_b) against ISO's helical
     # c_gamma_alpha (z_n, cos(beta)): in the band, and as flat in beta as ISO's own helix terms (an
-    # independent, measurement-based scaling): measured 1.0840 at 0 deg, 1.0854 at 10, 1.0861 at 20,
-    # 1.0849 at 30 deg for z = 20/40; 1.0458 to 1.0492 for 25/60; 1.0653 to 1.0692 for 40/40
+    # independent, measurement-based scaling): measured 1.0844 at 0 deg, 1.0850 at 10, 1.0859 at 20,
+    # 1.0847 at 30 deg for z = 20/40; 1.0459 to 1.0485 for 25/60; 1.0648 to 1.0689 for 40/40
     for z in ((20, 40), (25, 60), (40, 40)):
         ratios = []
         for beta in (0.0, 10.0, 20.0, 30.0):
@@ -126,7 +126,7 @@ def test_an_integer_overlap_ratio_gives_a_nearly_constant_stiffness():
     # measured 0.0503, 0.0249, 0.0125, 0.0062: N x fluctuation = 0.50
     for n, f in fl.items():
         assert 0.45 < n * f < 0.55, fl
-    # against eps_beta = 0.55 and 0.82 (same pair, narrower faces): 0.37 and 0.13
+    # against eps_beta = 0.55 and 0.82 (same pair, narrower faces): 0.42 and 0.13
     for b in (0.02, 0.03):
         q = GearPair(module=m, teeth=(20, 40), face_width=b, helix_angle_deg=beta)
         assert sliced_stiffness(q, n_slices=40).fluctuation > 8 * fl[40]
@@ -160,7 +160,7 @@ def test_loaded_te_of_a_helical_pair():
     assert np.allclose(te.stiffness, k.stiffness, rtol=1e-13)
     # the helical pair's TE fluctuates less than the spur pair's of the same transverse section
     spur = GearPair(module=3e-3, teeth=(20, 40), face_width=0.03)
-    assert te.peak_to_peak < 0.5 * loaded_transmission_error(spur, torque).peak_to_peak
+    assert te.peak_to_peak < 0.5 * loaded_transmission_error(spur, torque).peak_to_peak  # measured 0.78 vs 3.79 um
     # tip relief: never less TE, loads shared by the pairs with delta > gap (checked by the force balance)
     relief = TipRelief(amount=10e-6, length=1.5e-3, kind="linear")
     tr = helical_transmission_error(HELICAL, torque, relief=relief)

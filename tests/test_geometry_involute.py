@@ -96,8 +96,12 @@ def test_backlash_from_centre_distance_and_allowances():
 
 def test_undercut_and_interference_are_refused_by_key():
     GearPair(module=3e-3, teeth=(18, 40))  # z = 18: no undercut (z_min = 2 / sin^2(20 deg) = 17.1)
-    with pytest.raises(ParameterError, match=r"'profile_shift\[0\]' = 0.0: gear 1 \(z = 17\) is undercut.*0.0057"):
+    # slight undercut is allowed with a warning (tests/test_geometry_undercut.py); a pinion so small that
+    # the mating tip passes the interference point stays an error
+    with pytest.warns(UserWarning, match=r"gear 1 \(z = 17, x = 0\) is undercut \(x < x_min = 0.0057\)"):
         GearPair(module=3e-3, teeth=(17, 40))
+    with pytest.raises(ParameterError, match="tip interference"):
+        GearPair(module=3e-3, teeth=(14, 40))
     GearPair(module=3e-3, teeth=(12, 40), profile_shift=(0.3, 0.0))  # x_min = 1 - 12 sin^2(20 deg) / 2 = 0.2982
     with pytest.raises(ParameterError, match="tip interference"):
         GearPair(module=3e-3, teeth=(25, 60), profile_shift=(0.0, 1.5), tip_shortening=False)

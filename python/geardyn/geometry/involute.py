@@ -12,6 +12,7 @@ docs/geometry.md. All lengths in m, angles in rad unless named `*_deg`.
 from __future__ import annotations
 
 import math
+import warnings
 from dataclasses import dataclass
 
 from ..errors import ParameterError
@@ -25,6 +26,10 @@ ISO53_PROFILES = {"A": (1.0, 1.25, 0.38), "B": (1.0, 1.25, 0.30), "C": (1.0, 1.2
 #: A given rack tip round may pass the largest one that fits (`largest_rack_tip_round`) by this
 #: fraction: ISO 53 profile A's 0.38 is the rounded 0.37995 of h_a* = 1, h_f* = 1.25, 20 deg.
 ROUND_TOLERANCE = 0.01
+
+class UndercutWarning(UserWarning):
+    """A gear of the pair is undercut (allowed, with the approximation of docs/geometry.md)."""
+
 
 #: Steel: Young's modulus (Pa) and Poisson's ratio.
 STEEL_E = 2.06e11
@@ -277,7 +282,11 @@ class GearPair(SpurPair):
             for i, v in enumerate(self.bore_radius):
                 _real(f"bore_radius[{i}]", v, 1e-6, 0.95 * self.root_radius[i], "m")
             object.__setattr__(self, "bore_radius", (float(self.bore_radius[0]), float(self.bore_radius[1])))
+        object.__setattr__(self, "_undercut", (None, None))
+        object.__setattr__(self, "_undercut", (self._undercut_section(0), self._undercut_section(1)))
         self._check_tooth_form()
+        for message in self.undercut_warnings():
+            warnings.warn(message, UndercutWarning, stacklevel=3)
 
     # ---- helix ----
     @property
@@ -380,17 +389,112 @@ class GearPair(SpurPair):
         of the straight flank of the rack (at h_a* m_n below its reference line), in the transverse
         section r_form = sqrt(r_b^2 + (r sin(alpha_t) - (h_a* - x) m_n / sin(alpha_t))^2), at least r_b."""
         out = []
-        for r, rb, x in zip(self.pitch_radius, self.base_radius, self.profile_shift):
+        for i, (r, rb, x) in enumerate(zip(self.pitch_radius, self.base_radius, self.profile_shift)):
+            if self._undercut[i] is not None:  # undercut: the involute starts where the trochoid leaves it
+                out.append(self._undercut[i][0])
+                continue
             g = r * math.sin(self.alpha) - (self.addendum - x) * self.module / math.sin(self.alpha)
             out.append(math.sqrt(rb * rb + g * g) if g > 0 else rb)
         return tuple(out)
+
+    # ---- undercut ----
+    def undercut_limit(self, i: int) -> float:
+        """The least profile shift without undercut, x_min = h_a* - z sin^2(alpha_t) / (2 cos(beta))."""
+        return self.addendum - self.teeth[i] * math.sin(self.alpha) ** 2 / (2.0 * math.cos(self.beta))
+
+    def trochoid_half_angle(self, i: int, radius: float) -> float:
+        """Half angle (rad, transverse) bounding gear i's tooth at `radius` >= r - h, h = (h_a* - x) m_n,
+        from the trochoid that the end of the rack's straight flank (depth h below the rolling line,
+        u0 = s / 2 + h tan(alpha_t) from the tooth's centre line) traces as the rack rolls on the
+        reference circle: theta = u0 / r - atan(w / (r - h)) + w / r, w = sqrt(radius^2 - (r - h)^2).
+        It touches the involute at the form radius of a gear without undercut and cuts it below the
+        undercut radius of an undercut gear."""
+        r = self.pitch_radius[i]
+        h = (self.addendum - self.profile_shift[i]) * self.module
+        u0 = self.thickness_at(i, r) / 2.0 + h * math.tan(self.alpha)
+        w = math.sqrt(max(radius * radius - (r - h) ** 2, 0.0))
+        return u0 / r - math.atan(w / (r - h)) + w / r
+
+    def _undercut_section(self, i: int) -> tuple[float, float] | None:
+        """(r_u, X_u) of an undercut gear i, None without undercut: r_u the radius where the trochoid of
+        the rack's flank end leaves the involute (above it the involute is whole; bisection to
+        rounding), X_u the least half thickness of the tooth between r - h and r_u (the undercut
+        neck: the smaller of the involute's and the trochoid's half angles, on 400 radii)."""
+        if not self.profile_shift[i] < self.undercut_limit(i) - 1e-12:
+            return None
+        rb, ra = self.base_radius[i], self.tip_radius[i]
+        r, h = self.pitch_radius[i], (self.addendum - self.profile_shift[i]) * self.module
+
+        def inside(rho: float) -> float:  # > 0 where the trochoid cuts into the involute flank
+            return self.thickness_at(i, rho) / (2.0 * rho) - self.trochoid_half_angle(i, rho)
+
+        grid = [rb * (1.0 + 1e-12) + (ra - rb) * k / 400 for k in range(401)]
+        cut = [k for k, rho in enumerate(grid) if inside(rho) > 0.0]
+        if not cut or cut[-1] == len(grid) - 1:
+            raise ParameterError(f"invalid key 'profile_shift[{i}]' = {self.profile_shift[i]!r}: gear {i + 1} "
+                                 f"(z = {self.teeth[i]}) is undercut up to its tip; allowed x >= "
+                                 f"{self.undercut_limit(i):.4f} or a slight undercut")
+        lo, hi = grid[cut[-1]], grid[cut[-1] + 1]
+        for _ in range(200):
+            mid = 0.5 * (lo + hi)
+            if mid in (lo, hi):
+                break
+            lo, hi = (mid, hi) if inside(mid) > 0.0 else (lo, mid)
+        r_u = hi
+        neck = math.inf
+        bottom = max(r - h, self.root_radius[i])
+        for k in range(401):
+            rho = bottom + (r_u - bottom) * k / 400
+            half = self.trochoid_half_angle(i, rho)
+            if rho > rb:
+                half = min(half, self.thickness_at(i, rho) / (2.0 * rho))
+            neck = min(neck, rho * math.sin(half))
+        if not neck > 0.0:
+            raise ParameterError(f"invalid key 'profile_shift[{i}]' = {self.profile_shift[i]!r}: gear {i + 1} "
+                                 f"(z = {self.teeth[i]}) is undercut through its tooth; allowed x >= "
+                                 f"{self.undercut_limit(i):.4f} or a slight undercut")
+        return r_u, neck
+
+    def undercut_section(self, i: int) -> tuple[float, float] | None:
+        """(undercut radius r_u (m), least half thickness X_u (m) of the undercut neck) of gear i, or
+        None without undercut: the tooth compliance takes the tooth below r_u at the constant half
+        thickness X_u down to the root circle (docs/geometry.md, "Undercut")."""
+        return self._undercut[i]
+
+    @property
+    def _unclipped_path(self) -> tuple[float, float]:
+        return self.line_of_action_length - self.roll_tip[1], self.roll_tip[0]
+
+    def undercut_warnings(self) -> list[str]:
+        """One message per undercut gear: its undercut radius, the neck and the contact ratio lost."""
+        out = []
+        a0, e0 = self._unclipped_path
+        eps0 = (e0 - a0) / self.base_pitch
+        for i in (0, 1):
+            if self._undercut[i] is None:
+                continue
+            r_u, neck = self._undercut[i]
+            out.append(f"gear {i + 1} (z = {self.teeth[i]}, x = {self.profile_shift[i]:g}) is undercut (x < x_min = "
+                       f"{self.undercut_limit(i):.4f}): its involute starts at the undercut radius {r_u:.6g} m (base "
+                       f"radius {self.base_radius[i]:.6g} m), the contact starts there (eps_alpha {eps0:.4f} -> "
+                       f"{self.contact_ratio:.4f}); the tooth below is taken at its undercut neck, {2 * neck:.4g} m "
+                       "thick, down to the root circle (a softer tooth, docs/geometry.md, 'Undercut')")
+        return out
 
     # ---- path of contact ----
     @property
     def path_of_contact(self) -> tuple[float, float]:
         """Start A and end E of contact, as distances from T1 along the line of action (m):
-        A = T1T2 - sqrt(r_a2^2 - r_b2^2) (gear 2's tip), E = sqrt(r_a1^2 - r_b1^2) (gear 1's tip)."""
-        return self.line_of_action_length - self.roll_tip[1], self.roll_tip[0]
+        A = T1T2 - sqrt(r_a2^2 - r_b2^2) (gear 2's tip), E = sqrt(r_a1^2 - r_b1^2) (gear 1's tip); on an
+        undercut gear the contact starts at its undercut radius r_u at the latest:
+        A = max(A, sqrt(r_u1^2 - r_b1^2)), E = min(E, T1T2 - sqrt(r_u2^2 - r_b2^2))."""
+        a, e = self.line_of_action_length - self.roll_tip[1], self.roll_tip[0]
+        u1, u2 = self._undercut
+        if u1 is not None:
+            a = max(a, math.sqrt(u1[0] ** 2 - self.base_radius[0] ** 2))
+        if u2 is not None:
+            e = min(e, self.line_of_action_length - math.sqrt(u2[0] ** 2 - self.base_radius[1] ** 2))
+        return a, e
 
     # ---- tooth thickness and backlash ----
     def half_angle_base(self, i: int) -> float:
@@ -416,11 +520,6 @@ class GearPair(SpurPair):
     # ---- checks ----
     def _check_tooth_form(self) -> None:
         for i, (z, x) in enumerate(zip(self.teeth, self.profile_shift)):
-            xmin = self.addendum - z * math.sin(self.alpha) ** 2 / (2.0 * math.cos(self.beta))
-            if x < xmin - 1e-12:
-                raise ParameterError(
-                    f"invalid key 'profile_shift[{i}]' = {x!r}: gear {i + 1} (z = {z}) is undercut; allowed "
-                    f"x >= h_a* - z sin^2(alpha_t) / (2 cos(beta)) = {xmin:.4f}")
             if self.thickness_at(i, self.tip_radius[i]) <= 0.0:
                 raise ParameterError(
                     f"invalid key 'profile_shift[{i}]' = {x!r}: gear {i + 1} has pointed teeth (zero thickness below "
@@ -429,12 +528,15 @@ class GearPair(SpurPair):
             raise ParameterError(
                 f"invalid key 'centre_distance' = {self.working_centre_distance!r} (m): the teeth overlap (backlash "
                 f"{self.backlash:.3g} m < 0); allowed at least the zero-backlash distance of the shifts")
-        a, e = self.path_of_contact
+        a, e = self._unclipped_path
         t1t2 = self.line_of_action_length
-        # contact must stay on the involutes: on gear 1 from A (radius sqrt(rb1^2 + A^2)) up, on gear 2 from E
+        # contact must stay on the involutes: on gear 1 from A (radius sqrt(rb1^2 + A^2)) up, on gear 2 from E;
+        # on an undercut gear the contact starts at its undercut radius (path_of_contact) unless the mating
+        # tip reaches beyond the interference point T (roll < 0)
         for i, roll in ((0, a), (1, t1t2 - e)):
             r_contact = math.sqrt(self.base_radius[i] ** 2 + max(roll, 0.0) ** 2)
-            if roll < 0 or r_contact < self.form_radius[i] * (1 - 1e-12):
+            clipped = self._undercut[i] is not None and roll >= 0
+            if roll < 0 or (not clipped and r_contact < self.form_radius[i] * (1 - 1e-12)):
                 other = 1 - i
                 raise ParameterError(
                     f"invalid key 'teeth' = {list(self.teeth)!r}: tip interference, the tip of gear {other + 1} "

@@ -69,12 +69,17 @@ def tooth_compliance(pair: GearPair, i: int, roll: np.ndarray, n_gauss: int = N_
         psi = psi_b - (np.tan(alpha) - alpha)
         return r * np.sin(psi), r * np.cos(psi), r, psi
 
+    undercut = pair.undercut_section(i) if hasattr(pair, "undercut_section") else None
     a0 = math.acos(rb / rf) if rf > rb else 0.0
     x_root, y_base = (flank(a0)[0], flank(a0)[1]) if rf > rb else (rb * math.sin(psi_b), rb * math.cos(psi_b))
+    if undercut is not None:  # the involute from the undercut radius; below it the neck's half thickness
+        r_u, x_root = undercut
+        a0 = math.acos(rb / r_u)
+        y_base = float(flank(a0)[1])
     if not rf > x_root:
         raise ParameterError(f"gear {i + 1}: the root circle (radius {rf:.6g} m) is narrower than the tooth; allowed "
                              "a larger dedendum-to-module geometry")
-    y_root = math.sqrt(rf * rf - x_root * x_root) if rf <= rb else y_base
+    y_root = math.sqrt(rf * rf - x_root * x_root) if (rf <= rb or undercut is not None) else y_base
     alpha_c = np.arctan(roll / rb)
     xc, yc, _, psi_c = flank(alpha_c)
     phi = alpha_c - psi_c  # angle of the force to the normal of the tooth centre line
@@ -105,7 +110,8 @@ def tooth_compliance(pair: GearPair, i: int, roll: np.ndarray, n_gauss: int = N_
     shear = np.sum(wq * 1.2 * cphi[:, None] ** 2 / (G * A), axis=1)
     axial = np.sum(wq * sphi[:, None] ** 2 / (E * A), axis=1)
 
-    if rf < rb:  # constant-thickness part from the root circle to the base circle (closed form)
+    if rf < rb or undercut is not None:  # constant-thickness part from the root circle to the base circle (to the
+        # undercut radius, at the undercut neck's half thickness, on an undercut gear) (closed form)
         A0, I0 = section(np.array(x_root))
         u_top = cphi * (yc - y_base) - sphi * xc
         u_bot = cphi * (yc - y_root) - sphi * xc

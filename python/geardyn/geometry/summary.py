@@ -82,6 +82,11 @@ def mesh_report(g: Geometry) -> MeshReport:
                       "te_cos": c.tolist(), "te_sin": s.tolist(), "amplitude": np.hypot(c, s).tolist(),
                       "max_error": series_err, "peak_to_peak": te_src.peak_to_peak},
     }
+    if not internal:
+        v["undercut"] = [None if pair.undercut_section(i) is None else
+                         {"radius": pair.undercut_section(i)[0], "neck_thickness": 2 * pair.undercut_section(i)[1],
+                          "x_min": pair.undercut_limit(i)} for i in (0, 1)]
+        v["warnings"] = pair.undercut_warnings()
     if helical:
         cb2 = math.cos(pair.base_helix_angle) ** 2
         v["helical"] = {"slices": healthy.slices, "stiffness_line": "transverse", "fluctuation": healthy.fluctuation,
@@ -149,6 +154,8 @@ def format_report(r: MeshReport) -> str:
     lines.append(f"TE series (a mesh's e(t) with te = 'loaded'{', tip relief included' if ts['tip_relief'] else ''}): "
                  f"{ts['harmonics']} mesh harmonics, amplitudes (um) {amps}; max error {ts['max_error'] * 1e9:.1f} nm "
                  f"of a peak to peak {ts['peak_to_peak'] * 1e6:.3f} um")
+    for w in v.get("warnings", []):
+        lines.append(f"warning: {w}")
     if "faulty" in v:
         f = v["faulty"]
         lines.append(f"with the fault on tooth 0 of gear 1: mean {f['mean_stiffness']:.4g} N/m, min "
