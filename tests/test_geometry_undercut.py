@@ -113,7 +113,9 @@ def test_helical_undercut_limit():
 
 
 def test_profiles_that_cannot_mesh_stay_errors():
-    with pytest.raises(ParameterError, match="tip interference"):  # the mating tip passes the interference point
+    # the mating tip passes the interference point of the undercut pinion
+    with pytest.raises(ParameterError, match=r"'profile_shift\[0\]' = 0.0: gear 1 \(z = 14\) is undercut and the tip "
+                                             r"of gear 2 .* passes its interference point.*x >= .* = 0.1812"):
         GearPair(module=3e-3, teeth=(14, 40))
     with pytest.raises(ParameterError, match="pointed teeth"):
         GearPair(module=3e-3, teeth=(12, 40), profile_shift=(1.2, 0.0), tip_shortening=False)

@@ -538,6 +538,13 @@ class GearPair(SpurPair):
             clipped = self._undercut[i] is not None and roll >= 0
             if roll < 0 or (not clipped and r_contact < self.form_radius[i] * (1 - 1e-12)):
                 other = 1 - i
+                if self._undercut[i] is not None:
+                    raise ParameterError(
+                        f"invalid key 'profile_shift[{i}]' = {self.profile_shift[i]!r}: gear {i + 1} (z = "
+                        f"{self.teeth[i]}) is undercut and the tip of gear {other + 1} (radius "
+                        f"{self.tip_radius[other]:.6g} m) passes its interference point (tip interference); allowed "
+                        f"x >= h_a* - z sin^2(alpha_t) / (2 cos(beta)) = {self.undercut_limit(i):.4f}, or a slight "
+                        "undercut whose contact starts on the involute")
                 raise ParameterError(
                     f"invalid key 'teeth' = {list(self.teeth)!r}: tip interference, the tip of gear {other + 1} "
                     f"(radius {self.tip_radius[other]:.6g} m) meets gear {i + 1} below its involute form radius "
