@@ -12,10 +12,15 @@ speed `Omega` (rad/s) about `+z`,
     M q'' + (C + Omega G) q' + K q = f
 
 (`G` skew-symmetric, per unit spin speed). `BeamShaft.whirl_modes` solves the
-state-space eigenproblem of these equations (`scipy.linalg.eig`) on the DOFs not
-held by `fixed`:
+state-space eigenproblem of these equations on the DOFs not held by `fixed`,
+as a standard eigenproblem (`scipy.linalg.eig`, LAPACK's balanced `geev`; the
+mass matrix factored by Cholesky):
 
-    [[0, I], [-K, -(C + Omega G)]] z = lambda [[I, 0], [0, M]] z
+    [[0, I], [-M^-1 K, -M^-1 (C + Omega G)]] z = lambda z,   z = (q, q')
+
+(the generalized form with `[[I, 0], [0, M]]` on the right, solved by QZ
+without balancing, lost digits: 3e-10 relative against the symmetric solver on
+a 32-element shaft, against 1e-12 here).
 
 and reports each oscillating mode (Im lambda > 0) by its damped frequency
 `Im lambda / (2 pi)` (Hz), undamped-equivalent natural frequency `|lambda| / (2 pi)`,
@@ -366,18 +371,20 @@ class BeamShaft:
 
 
 def _whirl(mats: ShaftMatrices, free: np.ndarray, speed_rpm: float) -> WhirlModes:
-    from scipy.linalg import eig  # heavy
+    from scipy.linalg import LinAlgError, cho_factor, cho_solve, eig  # heavy
 
     ix = np.ix_(free, free)
     M, K, D = mats.M[ix], mats.K[ix], mats.C[ix] + speed_rpm * RPM * mats.G[ix]
     n = len(free)
-    eye, zero = np.eye(n), np.zeros((n, n))
-    A = np.block([[zero, eye], [-K, -D]])
-    B = np.block([[eye, zero], [zero, M]])
-    lam, vec = eig(A, B)
-    if not np.all(np.isfinite(lam)):
-        raise ParameterError("the rotor's eigenproblem has infinite eigenvalues: the mass matrix on the free DOFs is "
-                             "singular (a DOF without inertia: raise rho or add a disc)")
+    try:
+        chol = cho_factor(M)
+    except LinAlgError:
+        raise ParameterError("the rotor's mass matrix on the free DOFs is not positive definite (a DOF without "
+                             "inertia: raise rho or add a disc)") from None
+    A = np.block([[np.zeros((n, n)), np.eye(n)], [-cho_solve(chol, K), -cho_solve(chol, D)]])
+    if not np.all(np.isfinite(A)):
+        raise ParameterError("the rotor's state matrix has non-finite entries (overflow in M^-1 K or M^-1 C)")
+    lam, vec = eig(A)
     scale = np.max(np.abs(lam))
     rigid = np.abs(lam) <= RIGID_TOL * scale
     osc = (~rigid) & (lam.imag > RIGID_TOL * scale)
