@@ -87,6 +87,7 @@ nav:
       - The gear-train file: systems.md
       - The models as implemented: model.md
       - The NREL 5 MW gearbox: gearboxes.md
+      - Finite-element rotors: rotors.md
       - Gear geometry and mesh stiffness: geometry.md
   - Analysis methods: analysis.md
   - Numerics: numerics.md
