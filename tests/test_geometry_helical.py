@@ -87,17 +87,34 @@ def test_a_published_helical_pair_geometry():
 
 
 def test_sliced_stiffness_converges_with_the_number_of_slices():
-    # the slices' entry and exit steps are N-th parts of a pair's stiffness: the curve converges as 1/N
-    curves = {n: sliced_stiffness(HELICAL, n_slices=n) for n in (10, 20, 40, 80, 160)}
-    diffs = [np.max(np.abs(curves[2 * n].stiffness - curves[n].stiffness)) / curves[n].mean for n in (10, 20, 40, 80)]
-    # measured 0.0502, 0.0249, 0.0125, 0.0062: ratios 2.02, 2.00, 2.00
+    # the slices' entry and exit steps are N-th parts of a pair's stiffness: N equal slices converge as
+    # 1/N, to the limit that Gauss-Legendre across the face computes between the contact-line breaks
+    exact = sliced_stiffness(HELICAL)
+    assert exact.slices is None
+    curves = {n: sliced_stiffness(HELICAL, n_slices=n) for n in (10, 20, 40, 80, 160, 320)}
+    diffs = [np.max(np.abs(curves[2 * n].stiffness - curves[n].stiffness)) / exact.mean for n in (10, 20, 40, 80)]
+    # successive differences, measured 0.0502, 0.0249, 0.0125, 0.0062: ratios 2.02, 2.00, 2.00
     rates = [d0 / d1 for d0, d1 in zip(diffs, diffs[1:])]
     assert all(1.9 < r < 2.1 for r in rates), (diffs, rates)
-    assert diffs[-1] < 0.007
+    n = np.array(list(curves))
+    sup = np.array([np.max(np.abs(c.stiffness - exact.stiffness)) for c in curves.values()]) / exact.mean
+    l1 = np.array([np.mean(np.abs(c.stiffness - exact.stiffness)) for c in curves.values()]) / exact.mean
+    # against the limit: N x max error 0.32 to 0.47 (measured), fitted orders -0.95 (max) and -1.05 (mean)
+    assert np.all(n * sup < 0.55), n * sup
+    assert -1.15 < np.polyfit(np.log(n), np.log(sup), 1)[0] < -0.85
+    assert -1.15 < np.polyfit(np.log(n), np.log(l1), 1)[0] < -0.85
+    # the limit's own quadrature: 12 Gauss nodes per piece against 24 (measured 4e-16 of the mean)
+    from geardyn.geometry.helical import _contacts, face_nodes
+    sig, wt = face_nodes(HELICAL, exact.position, None, 24)
+    s, on = _contacts(HELICAL, exact.position, sig)
+    k24 = np.sum(np.where(on, transverse_pair_stiffness(HELICAL, s.ravel()).reshape(s.shape), 0) * wt[:, :, None],
+                 axis=(1, 2))
+    assert np.max(np.abs(k24 - exact.stiffness)) < 1e-13 * exact.mean
     # the mean does not depend on the slicing (each slice has the same mean): the sampled curves'
-    # trapezoidal means approach the exact one (measured 2e-6 to 2.0e-4 relative with 128 samples)
+    # trapezoidal means approach the exact one (measured 4e-6 for the limit, up to 2.0e-4 with N slices)
+    assert np.trapezoid(exact.stiffness, exact.position) == pytest.approx(exact.mean, rel=2e-5)
     for c in curves.values():
-        assert c.mean == curves[10].mean
+        assert c.mean == exact.mean
         assert np.trapezoid(c.stiffness, c.position) == pytest.approx(c.mean, rel=3e-4)
 
 
@@ -111,7 +128,7 @@ def test_sliced_mean_against_iso_and_the_spur_band():
         ratios = []
         for beta in (0.0, 10.0, 20.0, 30.0):
             p = GearPair(module=3e-3, teeth=z, face_width=0.03, helix_angle_deg=beta)
-            ratios.append(sliced_stiffness(p).mean / iso6336(p).c_gamma_alpha_n_per_m)
+            ratios.append(mesh_stiffness(p, n_zone=4).mean / iso6336(p).c_gamma_alpha_n_per_m)
         assert all(0.75 < r < 1.25 for r in ratios), (z, ratios)
         assert max(ratios) / min(ratios) < 1.01, (z, ratios)
 
@@ -122,11 +139,12 @@ def test_an_integer_overlap_ratio_gives_a_nearly_constant_stiffness():
     m, beta = 3e-3, 15.0
     p = GearPair(module=m, teeth=(20, 40), face_width=math.pi * m / math.sin(beta * RAD), helix_angle_deg=beta)
     assert p.overlap_ratio == pytest.approx(1.0, rel=1e-14)
+    assert sliced_stiffness(p).fluctuation < 1e-13  # the limit: measured 6.8e-16
     fl = {n: sliced_stiffness(p, n_slices=n).fluctuation for n in (10, 20, 40, 80)}
-    # measured 0.0503, 0.0249, 0.0125, 0.0062: N x fluctuation = 0.50
+    # N equal slices: measured 0.0503, 0.0249, 0.0125, 0.0062, N x fluctuation = 0.50
     for n, f in fl.items():
         assert 0.45 < n * f < 0.55, fl
-    # against eps_beta = 0.55 and 0.82 (same pair, narrower faces): 0.42 and 0.13
+    # against eps_beta = 0.55 and 0.82 (same pair, narrower faces), 40 slices: 0.42 and 0.13
     for b in (0.02, 0.03):
         q = GearPair(module=m, teeth=(20, 40), face_width=b, helix_angle_deg=beta)
         assert sliced_stiffness(q, n_slices=40).fluctuation > 8 * fl[40]
@@ -165,10 +183,11 @@ def test_loaded_te_of_a_helical_pair():
     relief = TipRelief(amount=10e-6, length=1.5e-3, kind="linear")
     tr = helical_transmission_error(HELICAL, torque, relief=relief)
     assert np.all(tr.te >= te.te - 1e-18)
-    from geardyn.geometry.helical import _contacts
+    from geardyn.geometry.helical import _contacts, face_nodes
     from geardyn.geometry.transmission_error import _relief_gap
-    s, on = _contacts(HELICAL, tr.position, 40)
-    kk = np.where(on, transverse_pair_stiffness(HELICAL, s.ravel()).reshape(s.shape) / 40, 0.0)
+    sig, wt = face_nodes(HELICAL, tr.position, None)
+    s, on = _contacts(HELICAL, tr.position, sig)
+    kk = np.where(on, transverse_pair_stiffness(HELICAL, s.ravel()).reshape(s.shape) * wt[:, :, None], 0.0)
     gap = _relief_gap(HELICAL, s, relief)
     carried = np.sum(kk * np.maximum(tr.te[:, None, None] - gap, 0.0), axis=(1, 2))
     assert np.allclose(carried, force, rtol=1e-12)
@@ -221,6 +240,8 @@ def test_total_contact_ratio_decides_for_a_helical_pair():
     assert np.all(c.stiffness > 0) and c.mean == pytest.approx(np.trapezoid(c.stiffness, c.position), rel=1e-3)
     with pytest.raises(ParameterError, match="eps_gamma"):
         GearPair(**args, face_width=0.003, helix_angle_deg=5.0)
+    with pytest.raises(ParameterError, match="infinitely many slices is for a helical pair"):
+        sliced_stiffness(GearPair(module=3e-3, teeth=(20, 40)))
 
 
 def test_cli_mesh_on_the_helical_example(tmp_path, capsys):

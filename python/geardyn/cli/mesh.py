@@ -1,4 +1,4 @@
-"""`geardyn mesh`: mesh stiffness and transmission error of a spur pair from its geometry file."""
+"""`geardyn mesh`: mesh stiffness and transmission error of a spur or helical pair from its geometry file."""
 
 from __future__ import annotations
 
@@ -17,11 +17,13 @@ def add_parser(sub) -> None:
     """Register the command's parser on the subparsers `sub`."""
     p = sub.add_parser("mesh", help="mesh stiffness (ISO 6336, potential energy) and transmission error from gear geometry",
                        description="Print the geometry, contact ratio, ISO 6336-1 and potential-energy stiffness and "
-                                   "the loaded transmission error of a spur pair given by a geometry file "
-                                   "(docs/geometry.md); optionally write them as JSON and plot them.")
+                                   "the loaded transmission error of a spur or helical pair given by a geometry file "
+                                   "(docs/geometry.md; a helical pair: eps_alpha, eps_beta, eps_gamma and the sliced "
+                                   "stiffness); optionally write them as JSON and plot them.")
     p.add_argument("--geometry", metavar="FILE.toml", required=True,
-                   help="geometry file: module (m), teeth = [z1, z2], pressure_angle_deg, face_width (m), "
-                        "profile_shift = [x1, x2], ... ([crack], [spall], [tip_relief] tables optional)")
+                   help="geometry file: module (m; helical: normal), teeth = [z1, z2], pressure_angle_deg, face_width (m), "
+                        "profile_shift = [x1, x2], helix_angle_deg, hand, profile or root_radius, ... ([crack], "
+                        "[spall], [tip_relief] tables optional)")
     p.add_argument("--json", metavar="OUT.json", help="write the numbers as JSON")
     p.add_argument("--plot", metavar="FILE.png", help="plot stiffness and TE over two mesh periods")
     p.add_argument("--overwrite", action="store_true", help="replace an existing geardyn result at --json / --plot")

@@ -38,8 +38,10 @@ from .faults import TipRelief
 from .foundation import N_GAUSS
 from .involute import GearPair
 
-#: Default number of slices of the face width.
-N_SLICES = 40
+#: Default number of slices of the face width: None, the limit of infinitely many (`face_nodes`).
+N_SLICES = None
+#: Gauss-Legendre nodes per piece of the face in that limit.
+N_FACE_GAUSS = 12
 #: Default number of uniform samples per mesh period.
 N_SAMPLES = 128
 #: Most slices / samples.
@@ -76,12 +78,43 @@ def slice_shifts(pair: GearPair, n_slices: int) -> np.ndarray:
     return (np.arange(n_slices) + 0.5) * pair.overlap_ratio / n_slices
 
 
-def _contacts(pair: GearPair, position: np.ndarray, n_slices: int) -> tuple[np.ndarray, np.ndarray]:
+def face_nodes(pair: GearPair, position: np.ndarray, n_slices: int | None,
+               n_face: int = N_FACE_GAUSS) -> tuple[np.ndarray, np.ndarray]:
+    """Shifts sigma (base pitches) and weights (summing to 1) of the slices at each position, shape
+    (positions, slices). N equal slices: sigma_k, weights 1/N (the midpoint rule across the face).
+    `n_slices` None: the limit N -> infinity, (1 / eps_beta) int_0^eps_beta K(p - sigma) d sigma with
+    K the stiffness of the transverse section: the face is cut where a contact line meets an end of
+    the path (p - sigma an integer or an integer + eps_alpha; K jumps there), each piece by
+    Gauss-Legendre with `n_face` nodes (K is smooth between)."""
+    eb = pair.overlap_ratio
+    if n_slices is not None:
+        sig = np.broadcast_to(slice_shifts(pair, n_slices), (len(position), n_slices))
+        return sig, np.full(sig.shape, 1.0 / n_slices)
+    g, w = np.polynomial.legendre.leggauss(n_face)
+    frac = pair.contact_ratio % 1.0
+    n_pieces = 2 * int(math.ceil(eb)) + 3
+    sig = np.zeros((len(position), n_pieces * n_face))
+    wt = np.zeros_like(sig)
+    for j, p in enumerate(position):
+        cuts = [0.0, eb]
+        for m in range(int(math.floor(p - eb)) - 1, int(math.ceil(p)) + 2):
+            for c in (p - m, p - m - frac):
+                if 0.0 < c < eb:
+                    cuts.append(c)
+        cuts = sorted(cuts)
+        for q, (lo, hi) in enumerate(zip(cuts[:-1], cuts[1:])):
+            sig[j, q * n_face:(q + 1) * n_face] = lo + (hi - lo) * (g + 1.0) / 2.0
+            wt[j, q * n_face:(q + 1) * n_face] = w * (hi - lo) / 2.0 / eb
+    return sig, wt
+
+
+def _contacts(pair: GearPair, position: np.ndarray, sigma: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Roll positions s (m from T1) of every slice's pairs at each position, shape (positions,
-    slices, pairs), and a mask of those in contact (A <= s <= E)."""
+    slices, pairs), and a mask of those in contact (A <= s <= E); `sigma` the slices' shifts
+    (positions, slices)."""
     a, e = pair.path_of_contact
     pb, eps = pair.base_pitch, pair.contact_ratio
-    u = np.mod(position[:, None] - slice_shifts(pair, n_slices)[None, :], 1.0)
+    u = np.mod(position[:, None] - sigma, 1.0)
     n = np.arange(int(math.ceil(eps)) + 1)
     t = u[:, :, None] + n[None, None, :]
     on = t <= eps
@@ -93,13 +126,13 @@ def _contacts(pair: GearPair, position: np.ndarray, n_slices: int) -> tuple[np.n
 class SlicedStiffness:
     """Transverse mesh stiffness of a helical pair over one mesh period: `position` (fractions of
     the mesh period, uniform, 0 to 1 included), `stiffness` k_t (N/m, the sum of the slices),
-    `slices` N, `mean` (N/m: the exact mean of k_t, the integral of one pair's stiffness over its
+    `slices` N (None: the limit of infinitely many slices), `mean` (N/m: the exact mean of k_t, the integral of one pair's stiffness over its
     path of contact per base pitch, the same for every N), the ratios and beta_b; the normal
     stiffness k_n = k_t / cos^2(beta_b) as `normal_stiffness`."""
 
     position: np.ndarray
     stiffness: np.ndarray
-    slices: int
+    slices: int | None
     mean: float
     contact_ratio: float
     overlap_ratio: float
@@ -122,8 +155,9 @@ class SlicedStiffness:
 
     def relative_table(self) -> dict[str, object]:
         """The record of the stiffness shape "table" (as `StiffnessCurve.relative_table`): the
-        uniform samples relative to the mean, no jump (each slice's entry and exit steps, of one
-        N-th of a pair's stiffness, are left to the spline between the samples)."""
+        uniform samples relative to the mean, no jump (the limit of infinitely many slices is
+        continuous; with N slices their entry and exit steps, of one N-th of a pair's stiffness, are
+        left to the spline between the samples)."""
         return {"k_table_pos": self.position.tolist(), "k_table": (self.stiffness / self.mean).tolist(),
                 "k_table_periods": 1, "k_table_interp": "cubic"}
 
@@ -137,16 +171,22 @@ def exact_mean(pair: GearPair, n_gauss: int = N_GAUSS) -> float:
     return float(np.dot(w, transverse_pair_stiffness(pair, s, n_gauss)) * (e - a) / 2.0 / pair.base_pitch)
 
 
-def sliced_stiffness(pair: GearPair, n_slices: int = N_SLICES, n_samples: int = N_SAMPLES,
+def sliced_stiffness(pair: GearPair, n_slices: int | None = N_SLICES, n_samples: int = N_SAMPLES,
                      n_gauss: int = N_GAUSS) -> SlicedStiffness:
     """The sliced transverse mesh stiffness of `pair` (module docstring) at `n_samples` + 1 uniform
-    positions of one mesh period (a tooth entering at A at the first face at position 0)."""
-    _check_count("slices", n_slices, 1)
+    positions of one mesh period (a tooth entering at A at the first face at position 0): N equal
+    slices, or (None) their limit (`face_nodes`)."""
+    if n_slices is not None:
+        _check_count("slices", n_slices, 1)
     _check_count("samples", n_samples, 4)
+    if n_slices is None and not pair.overlap_ratio > 0.0:
+        raise ParameterError("the limit of infinitely many slices is for a helical pair (helix_angle_deg > 0); a "
+                             "spur pair: mesh_stiffness (or n_slices slices, all alike)")
     pos = np.linspace(0.0, 1.0, n_samples + 1)
-    s, on = _contacts(pair, pos, n_slices)
+    sig, wt = face_nodes(pair, pos, n_slices)
+    s, on = _contacts(pair, pos, sig)
     k = transverse_pair_stiffness(pair, s.ravel(), n_gauss).reshape(s.shape)
-    total = np.sum(np.where(on, k, 0.0), axis=(1, 2)) / n_slices
+    total = np.sum(np.where(on, k, 0.0) * wt[:, :, None], axis=(1, 2))
     if not np.all(np.isfinite(total)) or not np.all(total > 0.0):
         raise ParameterError(f"the sliced stiffness of teeth {list(pair.teeth)} is not finite and positive at every "
                              "position (a position without contact: eps_gamma too small?)")
@@ -160,7 +200,7 @@ def _relief_gap(pair: GearPair, s: np.ndarray, relief: TipRelief | None) -> np.n
 
 
 def helical_transmission_error(pair: GearPair, torque: float, relief: TipRelief | None = None,
-                               n_slices: int = N_SLICES, n_samples: int = N_SAMPLES, n_gauss: int = N_GAUSS):
+                               n_slices: int | None = N_SLICES, n_samples: int = N_SAMPLES, n_gauss: int = N_GAUSS):
     """Loaded quasi-static TE (m along the transverse line of action) of a helical pair under
     `torque` (N m on gear 1): F_t = T / r_b1 (in the transverse plane, tangent to the base circle)
     shared by every slice's pairs in contact, each of transverse stiffness k_t(s) / N with the unloaded gap g(s) of the tip relief at its contact point;
@@ -170,12 +210,14 @@ def helical_transmission_error(pair: GearPair, torque: float, relief: TipRelief 
     from .transmission_error import TransmissionError
     if not (isinstance(torque, (int, float)) and not isinstance(torque, bool) and math.isfinite(torque) and torque > 0):
         raise ParameterError(f"invalid key 'torque' = {torque!r} (N m): allowed a finite number > 0")
-    _check_count("slices", n_slices, 1)
+    if n_slices is not None:
+        _check_count("slices", n_slices, 1)
     _check_count("samples", n_samples, 4)
     force = torque / pair.base_radius[0]
     pos = np.linspace(0.0, 1.0, n_samples + 1)
-    s, on = _contacts(pair, pos, n_slices)
-    k = np.where(on, transverse_pair_stiffness(pair, s.ravel(), n_gauss).reshape(s.shape) / n_slices, 0.0)
+    sig, wt = face_nodes(pair, pos, n_slices)
+    s, on = _contacts(pair, pos, sig)
+    k = np.where(on, transverse_pair_stiffness(pair, s.ravel(), n_gauss).reshape(s.shape) * wt[:, :, None], 0.0)
     k = k.reshape(len(pos), -1)
     gap = np.where(on, _relief_gap(pair, s, relief), np.inf).reshape(len(pos), -1)
     order = np.argsort(gap, axis=1, kind="stable")

@@ -50,7 +50,8 @@ KEYS: dict[str, tuple[str, str, Any]] = {
     "torque": ("N m", "torque on gear 1 for the loaded transmission error and ISO 6336's load factor", None),
     "samples_per_zone": ("", "samples of the stiffness in each contact zone of a mesh period (the table of a mesh; a "
                          "helical pair: 8 x samples_per_zone uniform samples per mesh period)", 16),
-    "slices": ("", "slices of the face width of a helical pair (its stiffness and loaded TE; docs/geometry.md)", 40),
+    "slices": ("", "equal slices N of the face width of a helical pair for its stiffness and loaded TE (default: the "
+               "limit of infinitely many, by Gauss-Legendre across the face; docs/geometry.md)", None),
     "crack": ("", "root crack on tooth 0 of gear 1: a table {depth (m), angle_deg}", None),
     "spall": ("", "spall on tooth 0 of gear 1: a table {start, length, width} (m)", None),
     "tip_relief": ("", "tip relief of both gears: a table {amount (m), length (m), kind = 'linear' | 'parabolic'}", None),
@@ -80,7 +81,7 @@ class Geometry:
     samples_per_zone: int
     te: str | None = None
     te_harmonics: int = 16
-    slices: int = 40
+    slices: int | None = None
 
     @property
     def faulty(self) -> bool:
@@ -147,8 +148,8 @@ def parse(data: Any, where: str = "", teeth: tuple[int, int] | None = None) -> G
     n = d.get("samples_per_zone", KEYS["samples_per_zone"][2])
     if isinstance(n, bool) or not isinstance(n, int) or not 2 <= n <= 4096:
         raise ParameterError(f"invalid key '{where}samples_per_zone' = {R.show(n)}: allowed an integer in [2, 4096]")
-    slices = d.get("slices", KEYS["slices"][2])
-    if isinstance(slices, bool) or not isinstance(slices, int) or not 1 <= slices <= 4096:
+    slices = d.get("slices")
+    if slices is not None and (isinstance(slices, bool) or not isinstance(slices, int) or not 1 <= slices <= 4096):
         raise ParameterError(f"invalid key '{where}slices' = {R.show(slices)}: allowed an integer in [1, 4096]")
     torque = d.get("torque")
     if torque is not None and (isinstance(torque, bool) or not isinstance(torque, (int, float))

@@ -207,14 +207,13 @@ def mesh_stiffness(pair: GearPair, n_zone: int = N_ZONE, n_gauss: int = N_GAUSS,
     [0, eps - 1] comes first, then the single-tooth zone [eps - 1, 1] (as the rectangular wave of
     docs/model.md). With a `crack` or `spall` on tooth 0 of gear 1 the curve spans one revolution
     of gear 1 (z1 mesh periods); tooth j enters at position j. Needs 1 < eps_alpha < 2. A helical
-    pair (helix angle > 0): `helical.sliced_stiffness` with `n_slices` slices (None: its default)
+    pair (helix angle > 0): `helical.sliced_stiffness` with `n_slices` slices (None: their limit)
     and 8 n_zone uniform samples per mesh period (no faults)."""
     if pair.helix_angle_deg != 0.0:
         from .helical import sliced_stiffness
         if crack is not None or spall is not None:
             raise ParameterError("a crack or spall on a helical pair: allowed on spur pairs only (helix_angle_deg = 0)")
-        from .helical import N_SLICES
-        return sliced_stiffness(pair, N_SLICES if n_slices is None else n_slices, 8 * n_zone, n_gauss)
+        return sliced_stiffness(pair, n_slices, 8 * n_zone, n_gauss)
     eps = pair.contact_ratio
     if not 1.0 < eps < 2.0:
         raise ParameterError(f"contact ratio eps_alpha = {eps:.4f}: the potential-energy stiffness is computed for "

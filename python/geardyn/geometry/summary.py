@@ -141,7 +141,7 @@ def format_report(r: MeshReport) -> str:
         f"max {v['max_stiffness']:.4g} N/m",
         (f"rectangular-wave equivalent: km = {eq['km']:.4g} N/m, eps = {eq['eps']:.4f}, kd_ks = {eq['kd_ks']:.4f}"
          if eq is not None else
-         f"helical: {v['helical']['slices']} slices; the stiffness above is the transverse one k_t = k_n cos^2(beta_b) "
+         f"helical: {v['helical']['slices'] or 'infinitely many'} slices; the stiffness above is the transverse one k_t = k_n cos^2(beta_b) "
          f"(along the transverse line of action, a planar mesh's); along the normal line of action k_n, mean "
          f"{v['helical']['mean_normal_stiffness']:.4g} N/m; fluctuation (max - min) / mean "
          f"{v['helical']['fluctuation']:.4f}"),

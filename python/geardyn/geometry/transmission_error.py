@@ -110,16 +110,14 @@ def loaded_transmission_error(pair: GearPair, torque: float, relief: TipRelief |
     """Quasi-static TE of `pair` under `torque` (N m on gear 1) over one mesh period (a revolution
     of gear 1 with a fault on tooth 0). Positions as in `mesh_stiffness`: a pair enters at A at 0.
     A helical pair (helix angle > 0): `helical.helical_transmission_error` with `n_slices` slices
-    (None: its default) at 8 n_zone uniform positions (tip relief, no faults)."""
+    (None: their limit) at 8 n_zone uniform positions (tip relief, no faults)."""
     if not (isinstance(torque, (int, float)) and math.isfinite(torque) and torque > 0):
         raise ParameterError(f"invalid key 'torque' = {torque!r} (N m): allowed a finite number > 0")
     if pair.helix_angle_deg != 0.0:
         from .helical import helical_transmission_error
         if crack is not None or spall is not None:
             raise ParameterError("a crack or spall on a helical pair: allowed on spur pairs only (helix_angle_deg = 0)")
-        from .helical import N_SLICES
-        return helical_transmission_error(pair, torque, relief, N_SLICES if n_slices is None else n_slices, 8 * n_zone,
-                                          n_gauss)
+        return helical_transmission_error(pair, torque, relief, n_slices, 8 * n_zone, n_gauss)
     force = torque / pair.base_radius[0]
     eps = pair.contact_ratio
     if not 1.0 < eps < 2.0:
