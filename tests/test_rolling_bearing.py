@@ -378,3 +378,104 @@ def test_the_spectrum_names_the_ball_pass_lines():
     labels = [pk.label for pk in sp.peaks(n=12)]
     print(labels)
     assert "BPFO(bearing 0)" in labels
+
+
+DEFECT_EXAMPLE = ROOT / "examples" / "pair_ball_bearing_defect.toml"
+
+
+def _with_defect(race: str | None, angle: float = 0.0) -> System:
+    """The example pair with the pinion's bearing healthy (race None) or with a 1.5 mm, 20 um defect."""
+    d = geardyn.load_system(EXAMPLE).to_dict()
+    if race is not None:
+        d["bearing"][0]["defect"] = {"race": race, "angle_deg": angle, "width": 1.5e-3, "depth": 2e-5}
+    return System.from_dict(d)
+
+
+def _line(sp, f: float) -> float:
+    """The largest amplitude within two bins of `f`."""
+    i = int(np.argmin(np.abs(sp.frequency - f)))
+    return float(sp.amplitude[max(i - 2, 0): i + 3].max())
+
+
+@pytest.mark.parametrize("race,line,label", [("inner", "BPFI", "BPFI(bearing 0)"), ("ball", "2BSF", "2BSF(bearing 0)")])
+def test_a_defect_strikes_at_its_fault_frequency_and_the_spectrum_names_it(race, line, label):
+    # the bearing's load (its contact force along y) of the healthy pair has no line at the
+    # defect's frequency (BPFI 250 Hz; 2 BSF 187.5 Hz at 3000 r/min); with the defect it has one
+    fr = _with_defect(None).bearing_frequencies()["bearing[0]"]
+    f = fr["BPFI"] if line == "BPFI" else 2 * fr["BSF"]
+    coord = "bearing_force_y[0]"
+    sick = _with_defect(race)
+    # a ball's defect repeats with the cage and the spin after 8 pinion revolutions (0.16 s, 160 mesh
+    # periods): more than the default section takes (timescales.section), so the test gives it
+    samples = 20 if race == "inner" else 6
+    sick = sick if race == "inner" else sick.replace(poincare_period=0.16)
+    healthy = geardyn.steady_state(_with_defect(None), samples=20, coords=[coord]).spectrum(coord)
+    sp = geardyn.steady_state(sick, samples=samples, coords=[coord]).spectrum(coord)
+    a_h, a_d = _line(healthy, f), _line(sp, f)
+    print(f"{race}: line at {f} Hz: healthy {a_h:.3g} N, defect {a_d:.3g} N")
+    # measured: inner 0.0024 -> 2.06 N, ball MEASURE
+    assert a_d > 100 * a_h and a_d > 0.5
+    assert sp.label(f) == label
+    # the leading peaks name the defect's line or its sidebands of the mesh harmonics (f_m + BPFI)
+    labels = [pk.label for pk in sp.peaks(n=12)]
+    print(labels)
+    assert any(label.lstrip("2") in lab for lab in labels), labels
+
+
+def test_an_outer_race_defect_in_the_load_zone_strengthens_the_ball_pass_line():
+    # the load (gravity, the mesh force) presses the pinion's balls down and along the line of
+    # action; a spall there (270 deg, the bottom) is struck at BPFO, the varying compliance's own line
+    fr = _with_defect(None).bearing_frequencies()["bearing[0]"]
+    coord = "bearing_force_y[0]"
+    amp = {race: _line(geardyn.steady_state(_with_defect(race, 270.0), samples=20, coords=[coord]).spectrum(coord),
+                       fr["BPFO"]) for race in (None, "outer")}
+    print(amp)
+    # measured: 1.9 N healthy, 29 N with the spall
+    assert amp["outer"] > 5 * amp[None]
+
+
+def test_the_example_with_a_defect_runs_under_analyze_and_counts_the_bearings_contacts(tmp_path):
+    out = tmp_path / "an"
+    r = subprocess.run([sys.executable, "-m", "geardyn.cli", "analyze", "--system", str(DEFECT_EXAMPLE), "--samples", "20",
+                        "--lyapunov-periods", "0", "--quiet", "--out", str(out)], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    print(r.stdout)
+    assert "BPFI(bearing 0)" in r.stdout
+    assert "bearing[0]:" in r.stdout and "rolling-element contact losses per period" in r.stdout
+    import json
+
+    an = json.loads((out / "analysis.json").read_text())
+    per = an["bearing_contacts_per_period"]
+    ev = an["events"]
+    # the per-period counts are the run's counts over its 20 sampled periods, per bearing
+    assert per["bearing[0]"]["contact_losses"] == pytest.approx(ev["bearing_contact_losses_0"] / 20)
+    assert ev["bearing_contact_losses"] == ev["bearing_contact_losses_0"] + ev["bearing_contact_losses_1"]
+    assert per["bearing[0]"]["contact_losses"] > 0
+
+
+@pytest.mark.parametrize("defect,words", [
+    ({"race": "middle"}, ["bearing[0].defect.race", "middle", "'outer', 'inner', 'ball'"]),
+    ({"widht": 1e-3}, ["bearing[0].defect.widht", "did you mean 'width'"]),
+    ({"width": 0.05}, ["bearing[0].defect.width", "0.05", "quarter of the inner race's circumference"]),
+    ({"depth": 0.006}, ["bearing[0].defect.depth", "0.006", "half the element_diameter"]),
+    ({"race": "ball", "element": 8}, ["bearing[0].defect.element", "8", "0 to 7"]),
+    ({"width": None}, ["bearing[0].defect.width", "missing"]),
+])
+def test_bad_defect_keys_name_the_field_the_value_and_what_is_allowed(defect, words):
+    d = geardyn.load_system(EXAMPLE).to_dict()
+    f = {"race": "inner", "width": 1e-3, "depth": 1e-5}
+    f.update(defect)
+    d["bearing"][0]["defect"] = {k: v for k, v in f.items() if v is not None}
+    with pytest.raises(ParameterError) as e:
+        System.from_dict(d).core_model()
+    msg = str(e.value)
+    print(msg)
+    for w in words:
+        assert w in msg, (w, msg)
+
+
+def test_a_defect_on_a_linear_bearing_is_refused():
+    d = load_system(ROOT / "examples" / "gearbox_two_stage.toml").to_dict()
+    d["bearing"][0]["defect"] = {"race": "outer", "width": 1e-3, "depth": 1e-5}
+    with pytest.raises(ParameterError, match=r"bearing\[0\]\.defect.*kind = 'ball' or 'roller'"):
+        System.from_dict(d)

@@ -124,3 +124,25 @@ def test_parameter_sets_keep_their_labels():
     assert train_bases(p) is None
     s = amplitude_spectrum(np.sin(np.linspace(0, 20 * np.pi, 400, endpoint=False)), 1e-3, f_r=p.f_r, f_m=p.f_m)
     assert with_train_bases(s, p) is s
+
+
+def test_a_bearing_defects_lines_are_named_with_their_modulation():
+    # the pair on balls with an inner-race spall (examples/pair_ball_bearing_defect.toml): BPFI 250 Hz,
+    # the pinion at 50 Hz, the mesh at 1000 Hz; a synthetic record of the lines a defect gives
+    s = geardyn.load_system(EXAMPLES / "pair_ball_bearing_defect.toml")
+    bases = train_bases(s)
+    assert ("f_b", "BPFI(bearing 0)", pytest.approx(250.0, rel=1e-12)) in bases
+    assert ("f_s", "BPFI(bearing 0)|f_r(pinion)", pytest.approx(50.0, rel=1e-12)) in bases
+    fs, n = 8000.0, 8000
+    t = np.arange(n) / fs
+    # (BPFI + f_r = 300 Hz is also 2 BPFO, the simpler name; the lines below have none simpler)
+    lines = {250.0: "BPFI(bearing 0)", 200.0: "BPFI(bearing 0) - f_r(pinion)", 350.0: "BPFI(bearing 0) + 2f_r(pinion)",
+             1250.0: "f_m(mesh 0) + BPFI(bearing 0)",
+             1200.0: "f_m(mesh 0) + BPFI(bearing 0) - f_r(pinion)", 750.0: "f_m(mesh 0) - BPFI(bearing 0)"}
+    sig = sum(np.cos(2 * np.pi * f * t) for f in lines)
+    sp = with_train_bases(amplitude_spectrum(sig, 1 / fs), s)
+    for f, want in lines.items():
+        assert sp.label(f) == want, (f, sp.label(f))
+    # a healthy bearing's spectrum names no BPFI line
+    healthy = train_bases(geardyn.load_system(EXAMPLES / "pair_ball_bearings.toml"))
+    assert not any("BPFI" in name for _, name, _ in healthy)

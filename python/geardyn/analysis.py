@@ -434,14 +434,12 @@ class Analysis:
         """The rolling elements' contact events of each rolling-element bearing (`bearing[i]`, kind
         ball or roller) in the sampled steady state: `contact_losses` and `impacts` (contacts
         regained), each per sampled period. Empty without rolling bearings."""
-        p = self.steady.params
-        losses = self.steady.stats.get("bearing_contact_losses") or []
-        if not losses or not hasattr(p, "bearing_frequencies"):
+        p, st = self.steady.params, self.steady.stats
+        if "bearing_contact_losses" not in st or not hasattr(p, "bearing_frequencies"):
             return {}
         n = max(len(self.steady.t_section), 1)
-        impacts = self.steady.stats.get("bearing_impacts") or [0] * len(losses)
-        return {name: {"contact_losses": lo / n, "impacts": im / n}
-                for name, lo, im in zip(p.bearing_frequencies(), losses, impacts)}
+        return {name: {"contact_losses": st[f"bearing_contact_losses_{k}"] / n, "impacts": st[f"bearing_impacts_{k}"] / n}
+                for k, name in enumerate(p.bearing_frequencies())}
 
     def _repr_html_(self) -> str:
         """The analysis in a notebook: the class, the Lyapunov exponents with their 95 %

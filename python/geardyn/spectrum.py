@@ -59,6 +59,8 @@ MAX_MESH = 12  # largest |a_i| of a mesh frequency in a train's combination labe
 MAX_HARMONIC = 200  # largest k of a pure harmonic k f_m of one mesh (a fast mode rung by the mesh's harmonics)
 MESH_TERMS = 2  # most mesh frequencies in one train label
 MAX_SIDEBAND = 10  # largest |c| of the body term next to a mesh term (a train's sidebands)
+MAX_FAULT = 4  # largest |c| of a bearing defect's line c F in a label c F + k M (docs/model.md, "Bearing defects")
+MAX_MODULATION = 3  # largest |k| of its modulation sidebands k M
 RESOLVED = 10  # a train's body speed names lines only if it spans this many label tolerances
 LINE_BINS = 2  # bins either side of a peak that hold a line's power
 BROAD_BAND = "broad band"  # the label of a peak of a continuous band (no combination tone)
@@ -232,6 +234,9 @@ class Spectrum:
             cand = (int(cost[o]), int(terms[o]), abs(int(c[j[o]])), float(dist[i[o], j[o]]), int(i[o]), k - 1, int(c[j[o]]))
             if best is None or cand[:4] < best[:4]:
                 best = cand
+        fault = self._fault_label(f, tol, meshes, best)
+        if fault is not None:
+            return fault
         if best is None:
             return ""
         *_, i, body, c = best
@@ -239,6 +244,37 @@ class Spectrum:
         if body >= 0:
             pairs.append((c, rot[body][0]))
         return _terms_label(pairs)
+
+    def _fault_label(self, f: float, tol: float, meshes, best) -> str | None:
+        """The label of `f` as a bearing defect's line with its modulation sidebands, c F + k M
+        (|c| <= MAX_FAULT, 1 <= |k| <= MAX_MODULATION; F the fault frequency, M its modulation: an
+        inner-race defect's BPFI and the body's turn, a ball defect's BSF and the cage's FTF), on
+        its own or beside one mesh harmonic, where that is simpler than `best` (the plain search's
+        (cost, terms, ...)); None if it is not."""
+        value = {name: v for kind, name, v in self.bases if kind == "f_b"}
+        mesh_val, mesh_cost, mesh_terms, mesh_coef = meshes
+        one = mesh_terms <= 1
+        found = None
+        for kind, name, fm in self.bases:
+            if kind != "f_s":
+                continue
+            fault, mod = name.split("|")
+            ff = value[fault]
+            for c in (*range(-MAX_FAULT, 0), *range(1, MAX_FAULT + 1)):
+                for k in (*range(-MAX_MODULATION, 0), *range(1, MAX_MODULATION + 1)):
+                    dist = np.abs(mesh_val[one] + c * ff + k * fm - f)
+                    j = int(np.argmin(dist))
+                    if dist[j] > tol:
+                        continue
+                    row = np.flatnonzero(one)[j]
+                    cand = (int(mesh_cost[row]) + abs(c) + abs(k), int(mesh_terms[row]) + 2, abs(k), float(dist[j]))
+                    if found is None or cand < found[0]:
+                        found = (cand, row, c, fault, k, mod)
+        if found is None or (best is not None and tuple(best[:4]) <= found[0]):
+            return None
+        _, row, c, fault, k, mod = found
+        pairs = [(int(a), f"f_m({n})") for a, n in zip(mesh_coef[row], _mesh_names(self.bases))]
+        return _terms_label(pairs + [(c, fault), (k, mod)])
 
     def to_xarray(self):
         """An `xarray.DataArray` of the amplitude over `frequency` (f_r, f_m, window in attrs)."""
@@ -251,7 +287,8 @@ class Spectrum:
             if getattr(self, k) is not None:
                 da.attrs[k] = float(getattr(self, k))
         for kind, name, value in self.bases or ():
-            da.attrs[name if kind == "f_b" else f"{kind}({name})"] = float(value)
+            if kind != "f_s":  # a modulation rule, not a frequency of its own
+                da.attrs[name if kind == "f_b" else f"{kind}({name})"] = float(value)
         return da
 
 
@@ -340,11 +377,16 @@ def _train_bases(p: System) -> tuple[tuple[str, str, float], ...]:
     for name, fr in p.bearing_frequencies().items():
         label = name.replace('[', ' ').rstrip(']')
         out.append(("f_b", f"BPFO({label})", fr["BPFO"]))
-        defect = bearings[int(name[len("bearing["):-1])].get("defect") or {}
+        i = int(name[len("bearing["):-1])
+        defect = bearings[i].get("defect") or {}
+        # with its modulation ("f_s", "FAULT|MODULATION", its frequency): an inner-race defect meets the
+        # load zone once a turn of its body, a ball's defect goes round with the cage
         if defect.get("race") == "inner":
-            out.append(("f_b", f"BPFI({label})", fr["BPFI"]))
+            body = next((b for b, f in speeds if abs(f - fr["f_i"]) <= 1e-9 * fr["f_i"]), bearings[i]["body"])
+            out += [("f_b", f"BPFI({label})", fr["BPFI"]), ("f_s", f"BPFI({label})|f_r({body})", fr["f_i"])]
         elif defect.get("race") == "ball":
-            out += [("f_b", f"BSF({label})", fr["BSF"]), ("f_b", f"FTF({label})", fr["FTF"])]
+            out += [("f_b", f"BSF({label})", fr["BSF"]), ("f_b", f"FTF({label})", fr["FTF"]),
+                    ("f_s", f"BSF({label})|FTF({label})", fr["FTF"])]
     return tuple(out)
 
 

@@ -271,8 +271,15 @@ pub fn stats_dict<'py>(py: Python<'py>, s: &Stats, contacts: &ContactCounter) ->
     d.set_item("contact_losses", c.contact_losses)?;
     d.set_item("impacts", c.impacts)?;
     d.set_item("back_impacts", c.back_impacts)?;
-    // each rolling bearing's elements: contacts lost and regained (lists, one per bearing)
-    d.set_item("bearing_contact_losses", contacts.bearings.iter().map(|b| b.contact_losses).collect::<Vec<_>>())?;
-    d.set_item("bearing_impacts", contacts.bearings.iter().map(|b| b.impacts).collect::<Vec<_>>())?;
+    // the rolling bearings' elements: contacts lost and regained, summed and per bearing (`_K`: the
+    // K-th rolling bearing), all integers as the other counts
+    if !contacts.bearings.is_empty() {
+        d.set_item("bearing_contact_losses", contacts.bearings.iter().map(|b| b.contact_losses).sum::<u64>())?;
+        d.set_item("bearing_impacts", contacts.bearings.iter().map(|b| b.impacts).sum::<u64>())?;
+        for (k, b) in contacts.bearings.iter().enumerate() {
+            d.set_item(format!("bearing_contact_losses_{k}"), b.contact_losses)?;
+            d.set_item(format!("bearing_impacts_{k}"), b.impacts)?;
+        }
+    }
     Ok(d)
 }
