@@ -40,6 +40,7 @@ import pytest
 from scipy.linalg import eigh
 from scipy.optimize import brentq
 
+from geardyn import _core
 from geardyn.errors import ParameterError
 from geardyn.rotor import Bearing, BeamOptions, BeamShaft, Disc, Element, Material
 
@@ -248,6 +249,35 @@ def test_campbell_finds_the_overhung_rotors_critical_speed():
     assert np.all(np.diff(fw, axis=0) > 0) and np.all(np.diff(bw, axis=0) < 0)
 
 
+def test_short_thick_rotor_on_soft_bearings_whirls_as_a_rigid_gyroscopic_body():
+    """The shaft's own gyroscopic and rotary-inertia matrices, no disc: a short thick cylinder
+    (L = 0.1 m, od = 0.3 m, J_p = 2 rho I L > I_d = rho (A L^3 / 12 + I L)) on two isotropic
+    bearings kb at its ends. As a rigid body: the cylindrical mode sqrt(2 kb / m) at every speed
+    and the conical modes of I_d w^2 -+ J_p Omega w - kb L^2 / 2 = 0 (backward falling, forward
+    rising); the shaft's elasticity extrapolated away from E and 2 E (error O(1/E^2))."""
+    L, od, kb, n = 0.1, 0.3, 1e6, 2
+    A, I = section(od)
+    m, Id, Jp = RHO * A * L, RHO * (A * L ** 3 / 12 + I * L), 2 * RHO * I * L
+    kt = 2 * kb * (L / 2) ** 2
+
+    def build(e):
+        return BeamShaft(Material(e, RHO, nu=NU), [Element(L / n, od)] * n, bearings=[Bearing(0, kxx=kb), Bearing(n, kxx=kb)],
+                         fixed=tuple(f"node{i}.{d}" for i in range(n + 1) for d in ("z", "rz")))
+
+    for rpm in (0.0, 1000.0, 5000.0):
+        om = rpm * math.pi / 30
+        root = math.sqrt(Jp ** 2 * om ** 2 + 4 * Id * kt)
+        fw, bw, cyl = (Jp * om + root) / (2 * Id), (-Jp * om + root) / (2 * Id), math.sqrt(2 * kb / m)
+        want = np.sort([cyl, cyl, fw, bw])
+        a, b = build(E).whirl_modes(rpm), build(2 * E).whirl_modes(rpm)
+        got = (2 * b.frequency_hz[:4] - a.frequency_hz[:4]) * 2 * math.pi
+        # measured: 2e-10 ... 9e-10 relative
+        assert np.all(np.abs(got / want - 1) < 5e-9), (rpm, got, want)
+        if rpm > 0:
+            w = 2 * math.pi * b.frequency_hz[:4]
+            assert b.whirl[np.argmin(np.abs(w - bw))] == "backward" and b.whirl[np.argmin(np.abs(w - fw))] == "forward"
+
+
 # ---------------------------------------------------------------- an independent FE code
 
 
@@ -298,6 +328,14 @@ def test_stepped_rotor_agrees_with_ross_per_mode():
     (lambda: BeamShaft(Material(E, RHO, nu=NU), [Element(0.1, 0.05)], bearings=[Bearing(0, kxx=-1.0)]).matrices(), "bearings[0].kxx"),
     (lambda: BeamShaft(Material(E, RHO, nu=NU), [Element(0.1, 0.05)], fixed=("node2.x",)), "node2.x"),
     (lambda: BeamShaft(Material(E, RHO, nu=NU), [Element(0.1, 0.05)]).campbell([100.0, 0.0]), "speeds_rpm"),
+    (lambda: BeamShaft(Material(E, RHO, nu=NU), [Element("long", 0.05)]).matrices(), "elements[0].L"),
+    (lambda: BeamShaft(Material(E, RHO, nu=NU), [Element(0.1, 0.05)], discs=[Disc(-1, 1.0)]).matrices(), "discs[0].node"),
+    (lambda: BeamShaft(Material(E, RHO), [Element(0.1, 0.05)]).matrices(), "material.G"),
+    (lambda: BeamShaft(Material(E, RHO, nu=NU), [Element(0.1, 0.05)]).whirl_modes(float("nan")), "speed_rpm"),
+    (lambda: _core.rotor_matrices({"elements": [{"L": 0.1, "od": 0.05}]}), "material"),
+    (lambda: _core.rotor_matrices({"material": {"E": E, "rho": RHO, "nu": NU}, "elements": {"L": 0.1}}), "elements"),
+    (lambda: _core.rotor_matrices({"material": {"E": E, "rho": RHO, "nu": NU}, "elements": [{"L": 0.1, "od": 0.05}],
+                                   "options": {"shear": "yes"}}), "options.shear"),
 ])
 def test_bad_input_names_the_field(make, field):
     with pytest.raises(ParameterError, match=field.replace("[", r"\[").replace("]", r"\]")):
