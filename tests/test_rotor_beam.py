@@ -332,6 +332,7 @@ def test_stepped_rotor_agrees_with_ross_per_mode():
     (lambda: BeamShaft(Material(E, RHO, nu=NU), [Element(0.1, 0.05)], discs=[Disc(-1, 1.0)]).matrices(), "discs[0].node"),
     (lambda: BeamShaft(Material(E, RHO), [Element(0.1, 0.05)]).matrices(), "material.G"),
     (lambda: BeamShaft(Material(E, RHO, nu=NU), [Element(0.1, 0.05)]).whirl_modes(float("nan")), "speed_rpm"),
+    (lambda: BeamShaft(Material(E, RHO, nu=NU), [Element(0.1, 0.05)], bearings=[{"node": 0, "kxx": 1e6}]), "bearings[0]"),
     (lambda: _core.rotor_matrices({"elements": [{"L": 0.1, "od": 0.05}]}), "material"),
     (lambda: _core.rotor_matrices({"material": {"E": E, "rho": RHO, "nu": NU}, "elements": {"L": 0.1}}), "elements"),
     (lambda: _core.rotor_matrices({"material": {"E": E, "rho": RHO, "nu": NU}, "elements": [{"L": 0.1, "od": 0.05}],

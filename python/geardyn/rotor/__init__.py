@@ -264,9 +264,15 @@ class BeamShaft:
     def __post_init__(self):
         for name in ("elements", "discs", "bearings", "fixed"):
             object.__setattr__(self, name, tuple(getattr(self, name)))
-        for i, e in enumerate(self.elements):
-            if not isinstance(e, Element):
-                raise ParameterError(f"rotor field 'elements[{i}]' = {e!r}: allowed an Element(L, od, id)")
+        if not isinstance(self.material, Material):
+            raise ParameterError(f"rotor field 'material' = {self.material!r}: allowed a Material(E, rho, G or nu)")
+        if not isinstance(self.options, BeamOptions):
+            raise ParameterError(f"rotor field 'options' = {self.options!r}: allowed a BeamOptions(shear, rotary_inertia, gyroscopic)")
+        for name, cls, form in (("elements", Element, "Element(L, od, id)"), ("discs", Disc, "Disc(node, mass, Jp, Id)"),
+                                ("bearings", Bearing, "Bearing(node, kxx, ...)")):
+            for i, e in enumerate(getattr(self, name)):
+                if not isinstance(e, cls):
+                    raise ParameterError(f"rotor field '{name}[{i}]' = {e!r}: allowed a {form}")
         self._free()  # checks the labels of `fixed`
 
     @property
