@@ -413,7 +413,7 @@ def test_a_defect_strikes_at_its_fault_frequency_and_the_spectrum_names_it(race,
     sp = geardyn.steady_state(sick, samples=samples, coords=[coord]).spectrum(coord)
     a_h, a_d = _line(healthy, f), _line(sp, f)
     print(f"{race}: line at {f} Hz: healthy {a_h:.3g} N, defect {a_d:.3g} N")
-    # measured: inner 0.0024 -> 2.06 N, ball MEASURE
+    # measured: inner 0.0024 -> 2.06 N (20 periods), ball 8.1e-12 -> 0.60 N (6 periods of 0.16 s)
     assert a_d > 100 * a_h and a_d > 0.5
     assert sp.label(f) == label
     # the leading peaks name the defect's line or its sidebands of the mesh harmonics (f_m + BPFI)
@@ -479,3 +479,26 @@ def test_a_defect_on_a_linear_bearing_is_refused():
     d["bearing"][0]["defect"] = {"race": "outer", "width": 1e-3, "depth": 1e-5}
     with pytest.raises(ParameterError, match=r"bearing\[0\]\.defect.*kind = 'ball' or 'roller'"):
         System.from_dict(d)
+
+
+def test_the_static_load_zone_is_where_the_elements_carry_the_load():
+    # a rotor of 50 kg on 9 balls with 20 um clearance (the load along -y): the bearing carries
+    # m g downwards; its load zone's half angle is arccos((c/2) / deflection) (Harris & Kotzalas),
+    # and the loaded elements are those within it (element j at 2 pi j / 9, cage angle 0)
+    s = rotor_on_bearing(50.0, z=9, clearance=2e-5)
+    v = s.bearing_loads()["bearing[0]"]
+    x, y = static_centre(s)
+    deflection = math.hypot(x, y)
+    zone = math.degrees(math.acos(1e-5 / deflection))
+    print(v)
+    assert v["force"] == pytest.approx(50.0 * G, rel=1e-9)
+    assert v["direction_deg"] == pytest.approx(-90.0, abs=1e-6)
+    assert v["deflection"] == pytest.approx(deflection, rel=1e-12)
+    assert v["load_zone_deg"] == pytest.approx(zone, rel=1e-12)
+    angles = np.degrees(2 * np.pi * np.arange(9) / 9)
+    off = np.abs((angles - v["direction_deg"] + 180.0) % 360.0 - 180.0)
+    assert v["loaded_elements"] == int(np.sum(off < zone)) == element_sum(x, y, 9, 2e-5, 5e9, 1.5)[2]
+    # the largest element load: the element nearest the load direction, K delta^1.5
+    th = np.radians(angles[np.argmin(off)])
+    assert v["element_force_max"] == pytest.approx(5e9 * (x * np.cos(th) + y * np.sin(th) - 1e-5) ** 1.5, rel=1e-9)
+    assert "static load" in s.describe() and "load zone" in s.describe()

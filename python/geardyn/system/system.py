@@ -13,6 +13,7 @@ import math
 from pathlib import Path
 from typing import Any, Mapping
 
+import numpy as np
 import tomli_w
 
 from .. import _core
@@ -232,11 +233,48 @@ class System:
             write_text(check_output(path, "parameter set", overwrite), text)
         return text
 
+    def bearing_loads(self) -> dict[str, dict[str, float]]:
+        """Each rolling-element bearing's load at the static equilibrium (cage angle 0, the healthy
+        bearing; docs/model.md, "Rolling-element bearings"): `force` (N) and its `direction_deg`
+        (from x towards y) of the elements' force on the outer ring, `loaded_elements`, the
+        largest element load `element_force_max` (N), the `deflection` (m: the body centre's
+        distance from the bearing's centre) and the load zone's half angle `load_zone_deg` (an
+        element within it of the load direction is in contact: `cos(psi) > (c/2) / deflection`,
+        Harris & Kotzalas; 180 without clearance). Empty without rolling bearings; a
+        ParameterError naming the cause where the train has no static equilibrium."""
+        rolling = [(i, e) for i, e in enumerate(self._d["bearing"]) if e["kind"] != "linear"]
+        if not rolling:
+            return {}
+        m = self.core_model()
+        x = np.asarray(m.static_equilibrium(), dtype=float)
+        info = m.info()
+        names = list(info["state_names"])
+        obs = dict(zip(info["observable_names"], m.observe(np.zeros(1), x[None, :])[0]))
+        out: dict[str, dict[str, float]] = {}
+        for k, (i, e) in enumerate(rolling):
+            cx, cy = x[names.index(f"{e['body']}.x")], x[names.index(f"{e['body']}.y")]
+            r, gap = math.hypot(cx, cy), 0.5 * (e["clearance"] or 0.0)
+            zone = 0.0 if r <= gap else (180.0 if gap == 0.0 else math.degrees(math.acos(gap / r)))
+            fx, fy = float(obs[f"bearing_force_x[{k}]"]), float(obs[f"bearing_force_y[{k}]"])
+            out[f"bearing[{i}]"] = {"force": math.hypot(fx, fy), "direction_deg": math.degrees(math.atan2(fy, fx)),
+                                    "loaded_elements": int(obs[f"loaded_elements[{k}]"]),
+                                    "element_force_max": float(obs[f"element_force_max[{k}]"]), "deflection": r,
+                                    "load_zone_deg": zone}
+        return out
+
     def describe(self) -> str:
         """Every element with its keys, values and units; each rolling-element bearing's
-        characteristic frequencies (`bearing_frequencies`)."""
+        characteristic frequencies (`bearing_frequencies`) and static load (`bearing_loads`)."""
         lines = [f"{name} frequencies (Hz): " + ", ".join(f"{k} {v:.6g}" for k, v in f.items())
                  for name, f in self.bearing_frequencies().items()]
+        try:
+            loads = self.bearing_loads()
+        except ParameterError as err:  # no static equilibrium: the frequencies still stand
+            loads, lines = {}, lines + [f"bearing static loads: none ({err})"]
+        lines += [f"{name} static load: {v['force']:.6g} N towards {v['direction_deg']:.4g} deg, "
+                  f"{v['loaded_elements']} elements loaded (load zone +-{v['load_zone_deg']:.4g} deg), "
+                  f"largest element load {v['element_force_max']:.6g} N, deflection {v['deflection']:.4g} m"
+                  for name, v in loads.items()]
         return describe_system(self) + "".join(line + "\n" for line in lines)
 
     #: The columns of each element table in a notebook (`_repr_html_`).
