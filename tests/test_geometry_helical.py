@@ -282,3 +282,13 @@ def test_a_system_file_with_a_helical_mesh_geometry(tmp_path):
     assert main(["analyze", "--system", str(path), "--out", str(tmp_path / "out"), "--samples", "10",
                  "--lyapunov-periods", "0", "--transient", "20", "--quiet"]) == 0
     assert (tmp_path / "out" / "analysis.json").exists()
+
+
+def test_a_planetary_stage_refuses_a_helix():
+    from geardyn.geometry.stage import stage_pair
+    stage = {"sun_planet": {"geometry": {"module": 3e-3, "face_width": 0.02, "helix_angle_deg": 10.0}},
+             "sun": {"teeth": 20}, "planet": {"teeth": 30}, "ring": {"teeth": 80}, "planets": 3}
+    with pytest.raises(ParameterError, match=r"'planetary\[0\].sun_planet.geometry.helix_angle_deg' = 10.0: allowed 0"):
+        stage_pair(stage, "sun_planet", where="planetary[0].sun_planet.geometry.")
+    stage["sun_planet"]["geometry"]["helix_angle_deg"] = 0.0
+    assert stage_pair(stage, "sun_planet")[1] == (20, 30)

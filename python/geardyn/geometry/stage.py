@@ -38,6 +38,10 @@ def stage_pair(stage: Mapping[str, Any], kind: str, where: str = "") -> tuple[di
                              f"{kind.replace('_', '-')} mesh is {'an internal' if internal else 'an external'} pair; "
                              "or leave it out)")
     geo["internal"] = internal
+    helix = geo.get("helix_angle_deg", 0.0)
+    if helix not in (0, 0.0):
+        raise ParameterError(f"invalid key '{where}helix_angle_deg' = {R.show(helix)}: allowed 0 on a planetary stage "
+                             "(its meshes are spur pairs; a helical pair is a [[mesh]] with [mesh.geometry])")
     torque = geo.get("torque")
     if torque is not None:
         if isinstance(torque, bool) or not isinstance(torque, (int, float)) or not (math.isfinite(torque) and torque > 0):
