@@ -15,7 +15,9 @@ the pin.) The rotor: a stepped steel shaft of 7 Timoshenko elements (one
 stretch hollow), three rigid discs (one overhung beyond the second bearing)
 and two anisotropic, damped bearings, one with cross-coupled stiffness. Its
 modes at 0, 3000, 6000 and 12000 r/min: natural and damped frequencies (Hz),
-damping ratios and ROSS's whirl direction per mode, the lowest NUM_MODES / 2.
+damping ratios and ROSS's whirl direction per mode, the lowest NUM_MODES / 2;
+and its critical speeds (run_critical_speed: where a damped frequency equals
+the spin frequency, forward and backward, with ROSS's whirl direction).
 """
 
 from __future__ import annotations
@@ -40,6 +42,7 @@ ROTOR = {
 }
 SPEEDS_RPM = [0.0, 3000.0, 6000.0, 12000.0]
 NUM_MODES = 24
+CRITICAL_MODES = 12
 OUT = Path(__file__).resolve().parents[1] / "tests" / "data" / "ross_reference.json"
 
 
@@ -66,6 +69,10 @@ def main() -> None:
             "damping_ratio": [float(v) for v in np.asarray(m.damping_ratio)],
             "whirl": [str(v) for v in m.whirl_direction()],
         })
+    crit = rotor.run_critical_speed(num_modes=CRITICAL_MODES, rtol=1e-10)
+    critical = {"damped_rpm": [float(v) for v in np.asarray(crit.wd("rpm"))],
+                "natural_rpm": [float(v) for v in np.asarray(crit.wn("rpm"))],
+                "whirl": [str(v) for v in crit.whirl_direction]}
     doc = {
         "source": "ROSS (ross-rotordynamics) run_modal(speed, num_modes=%d, sparse=False) per speed" % NUM_MODES,
         "ross_version": rs.__version__,
@@ -77,6 +84,9 @@ def main() -> None:
                   "c": "N s/m", "speed_rpm": "r/min", "natural_hz, damped_hz": "Hz"},
         "rotor": ROTOR,
         "modes": runs,
+        "critical_speeds_source": "ROSS run_critical_speed(num_modes=%d, rtol=1e-10): the crossings of the damped "
+                                  "frequencies with 1x (forward and backward)" % CRITICAL_MODES,
+        "critical_speeds": critical,
     }
     OUT.write_text(json.dumps(doc, indent=1) + "\n")
     print(f"wrote {OUT} (ROSS {rs.__version__}, Python {platform.python_version()} on {sys.platform})")

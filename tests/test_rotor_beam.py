@@ -316,6 +316,32 @@ def test_stepped_rotor_agrees_with_ross_per_mode():
     assert worst_z < 4e-13, worst_z
 
 
+def test_stepped_rotor_critical_speeds_agree_with_ross():
+    """ROSS's six crossings of the damped frequencies with 1x (forward and backward, its whirl
+    label each; 'Mixed' where the sense changes along the shaft): geardyn's forward critical
+    speeds (`campbell`, 0 to 20000 r/min) are three of them, including both that ROSS calls
+    forward, none that it calls backward; and at each of ROSS's crossings geardyn has a mode at
+    1x with the whirl direction ROSS names."""
+    ref = json.loads(DATA.read_text())
+    shaft = ross_shaft(ref["rotor"])
+    crit = ref["critical_speeds"]
+    ours = [c.speed_rpm for c in shaft.campbell(np.linspace(0.0, 20000.0, 41), n_modes=12).critical_speeds]
+    theirs = np.array(crit["damped_rpm"])
+    match = [int(np.argmin(np.abs(theirs - v))) for v in ours]
+    assert len(ours) == 3 and len(theirs) == 6
+    # measured: 2.7e-13 relative
+    assert np.all(np.abs(np.array(ours) / theirs[match] - 1) < 3e-12), (ours, theirs)
+    labels = [crit["whirl"][j] for j in match]
+    assert "Backward" not in labels and labels.count("Forward") == crit["whirl"].count("Forward") == 2, labels
+    for v, w in zip(crit["damped_rpm"], crit["whirl"]):
+        m = shaft.whirl_modes(v)
+        i = np.argmin(np.abs(m.frequency_hz - v / 60))
+        # measured: within 7.4e-13 of 1x
+        assert abs(m.frequency_hz[i] * 60 / v - 1) < 5e-12, (v, m.frequency_hz[i] * 60)
+        if w in ("Forward", "Backward"):
+            assert m.whirl[i] == w.lower(), (v, w, m.whirl[i])
+
+
 # ---------------------------------------------------------------- inputs
 
 
