@@ -44,6 +44,7 @@ SHRINK_SH = [
     ("--out uz/", "--transient 2 --samples 10 --lyapunov-periods 10 --out uz/"),
     ("--transient 100 --samples 40 --out box_an/", "--transient 2 --samples 10 --lyapunov-periods 10 --out box_an/"),
     ("--out rb_an/", "--transient 2 --samples 10 --lyapunov-periods 10 --out rb_an/"),
+    ("--out rb_defect/", "--transient 2 --samples 10 --lyapunov-periods 0 --out rb_defect/"),
     ("--range 0:2e-5:5 --transient 100 --samples 40", "--range 0:2e-5:2 --transient 2 --samples 4 --workers 1"),
     ("--range 1000:6000:21 --samples 20", "--range 2000:4000:2 --samples 4 --transient 20 --workers 1"),
     ("--set er=4.8e-5 --out seed/", "--set er=4.8e-5 --transient 2 --samples 10 --lyapunov-periods 10 --out seed/"),

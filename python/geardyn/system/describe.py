@@ -6,13 +6,14 @@ from __future__ import annotations
 from typing import Any
 
 from .. import _rules as R
-from .fields import LISTS, SPEED_KEYS, TOP, Key
+from .fields import DEFECT, LISTS, SPEED_KEYS, TOP, Key
 from .planetary import PLANETARY, TABLES
 
 BEGIN = "<!-- BEGIN generated key tables: python -m geardyn.system.describe -->"
 END = "<!-- END generated key tables -->"
 
-_TITLES = {"body": "[[body]]", "bearing": "[[bearing]]", "shaft": "[[shaft]]", "mesh": "[[mesh]]",
+_TITLES = {"body": "[[body]]", "bearing": "[[bearing]]", "bearing.defect": "[bearing.defect]", "shaft": "[[shaft]]",
+           "mesh": "[[mesh]]",
            "torque": "[[torque]]", "speed": "[speed]", "top": "top level", "planetary": "[[planetary]]",
            **{f"planetary.{t}": f"[planetary.{t}]" for t in TABLES},
            "planetary.sun_planet": "[planetary.sun_planet] and [planetary.ring_planet]"}
@@ -20,7 +21,9 @@ _TITLES = {"body": "[[body]]", "bearing": "[[bearing]]", "shaft": "[[shaft]]", "
 
 def _sections() -> list[tuple[str, tuple[Key, ...]]]:
     stage = [("planetary", PLANETARY), *((f"planetary.{t}", keys) for t, keys in TABLES.items() if t != "ring_planet")]
-    return [*LISTS.items(), *stage, ("speed", SPEED_KEYS), ("top", TOP)]
+    lists = [kv for name, keys in LISTS.items() for kv in ((name, keys), *((("bearing.defect", DEFECT),)
+                                                                             if name == "bearing" else ()))]
+    return [*lists, *stage, ("speed", SPEED_KEYS), ("top", TOP)]
 
 
 def _unit(k: Key) -> str:
