@@ -181,7 +181,7 @@ pub struct ElementMatrices {
     pub m: ElementMatrix,
     /// Stiffness (N/m, N, N m).
     pub k: ElementMatrix,
-    /// Gyroscopic matrix per unit spin speed (kg m^2 per rad/s times rad/s: kg m^2).
+    /// Gyroscopic matrix per unit spin speed (kg, kg m, kg m^2 like the mass: `Omega G q'` is a force).
     pub g: ElementMatrix,
 }
 

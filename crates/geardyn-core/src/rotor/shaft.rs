@@ -11,7 +11,7 @@
 //! `M q'' + (C + Omega G) q' + K q = f`.
 
 use super::beam::{element_matrices, invalid, BeamOptions, Material, Section, ELEMENT_DOFS, NODE_DOFS};
-use crate::error::Result;
+use crate::error::{GearError, Result};
 
 /// A rigid disc at a node.
 #[derive(Clone, Debug, PartialEq)]
@@ -178,6 +178,13 @@ impl BeamShaft {
                 mat[at(j, 5, 5)] += vals[6];
             }
         }
+        for (name, a) in [("M", &m), ("K", &k), ("C", &c), ("G", &g)] {
+            if let Some(i) = a.iter().position(|v| !v.is_finite()) {
+                return Err(GearError::InvalidArgument(format!(
+                    "the shaft's {name} matrix overflows at entry ({}, {}): the material, section, disc or bearing values are too large for double precision",
+                    i / n, i % n)));
+            }
+        }
         Ok(ShaftMatrices { n, m, k, c, g })
     }
 }
@@ -185,7 +192,6 @@ impl BeamShaft {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::error::GearError;
 
     fn steel() -> Material {
         Material::new(2.1e11, None, Some(0.3), 7810.0, None).unwrap()
@@ -423,6 +429,16 @@ mod tests {
         assert!((d(&full.g, &bare.g, d0 + 4, d0 + 3) + 0.09).abs() < 1e-15);
         let changed_c = (0..n * n).filter(|&i| full.c[i] != bare.c[i]).count();
         assert_eq!(changed_c, 8, "the bearing's damping entries only");
+    }
+
+    #[test]
+    fn overflowing_matrices_are_an_error_not_infinities() {
+        let mut s = stepped();
+        s.material.e = 1e307; // E A / L and the shear parameter overflow
+        match s.matrices() {
+            Err(GearError::InvalidArgument(msg)) => assert!(msg.contains("matrix overflows at entry"), "{msg}"),
+            other => panic!("expected an error, got {:?}", other.map(|m| m.n)),
+        }
     }
 
     #[test]
