@@ -14,11 +14,12 @@ import geardyn
 from geardyn import ParameterError, System
 from geardyn.cli import main
 from geardyn.geometry import GearPair, TipRelief, iso6336, mesh_stiffness, pair_stiffness
-from geardyn.geometry.helical import (exact_mean, helical_transmission_error, normal_pair_stiffness,
-                                      sliced_stiffness, transverse_pair_stiffness)
+from geardyn.geometry.helical import (_contacts, exact_mean, face_nodes, helical_transmission_error,
+                                      normal_pair_stiffness, sliced_stiffness, transverse_pair_stiffness)
 from geardyn.geometry.keys import parse, stiffness_table
-from geardyn.geometry.potential_energy import fillet_root_half_angle
-from geardyn.geometry.transmission_error import loaded_transmission_error
+from geardyn.geometry.potential_energy import fillet_root_half_angle, hertz_compliance
+from geardyn.geometry.stage import stage_pair
+from geardyn.geometry.transmission_error import loaded_transmission_error, relief_gap
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 RAD = math.pi / 180
@@ -104,7 +105,6 @@ def test_sliced_stiffness_converges_with_the_number_of_slices():
     assert -1.15 < np.polyfit(np.log(n), np.log(sup), 1)[0] < -0.85
     assert -1.15 < np.polyfit(np.log(n), np.log(l1), 1)[0] < -0.85
     # the limit's own quadrature: 12 Gauss nodes per piece against 24 (measured 4e-16 of the mean)
-    from geardyn.geometry.helical import _contacts, face_nodes
     sig, wt = face_nodes(HELICAL, exact.position, None, 24)
     s, on = _contacts(HELICAL, exact.position, sig)
     k24 = np.sum(np.where(on, transverse_pair_stiffness(HELICAL, s.ravel()).reshape(s.shape), 0) * wt[:, :, None],
@@ -128,7 +128,8 @@ def test_sliced_mean_against_iso_and_the_spur_band():
         ratios = []
         for beta in (0.0, 10.0, 20.0, 30.0):
             p = GearPair(module=3e-3, teeth=z, face_width=0.03, helix_angle_deg=beta)
-            ratios.append(mesh_stiffness(p, n_zone=4).mean / iso6336(p).c_gamma_alpha_n_per_m)
+            mean = sliced_stiffness(p).mean if beta else mesh_stiffness(p).mean
+            ratios.append(mean / iso6336(p).c_gamma_alpha_n_per_m)
         assert all(0.75 < r < 1.25 for r in ratios), (z, ratios)
         assert max(ratios) / min(ratios) < 1.01, (z, ratios)
 
@@ -163,7 +164,6 @@ def test_normal_and_transverse_stiffness():
     s = np.linspace(*HELICAL.path_of_contact, 5)
     k_n = normal_pair_stiffness(HELICAL, s)
     assert np.allclose(transverse_pair_stiffness(HELICAL, s), k_n * cb ** 2, rtol=1e-15, atol=0)
-    from geardyn.geometry.potential_energy import hertz_compliance
     c_h = hertz_compliance(HELICAL)
     assert np.allclose(1 / k_n - 1 / pair_stiffness(HELICAL, s), c_h * (cb - 1), rtol=1e-9, atol=0)
 
@@ -178,21 +178,25 @@ def test_loaded_te_of_a_helical_pair():
     assert np.allclose(te.stiffness, k.stiffness, rtol=1e-13)
     # the helical pair's TE fluctuates less than the spur pair's of the same transverse section
     spur = GearPair(module=3e-3, teeth=(20, 40), face_width=0.03)
-    assert te.peak_to_peak < 0.5 * loaded_transmission_error(spur, torque).peak_to_peak  # measured 0.78 vs 3.79 um
+    assert te.peak_to_peak < 0.5 * loaded_transmission_error(spur, torque).peak_to_peak  # measured 0.67 vs 3.79 um
     # tip relief: never less TE, loads shared by the pairs with delta > gap (checked by the force balance)
     relief = TipRelief(amount=10e-6, length=1.5e-3, kind="linear")
     tr = helical_transmission_error(HELICAL, torque, relief=relief)
     assert np.all(tr.te >= te.te - 1e-18)
-    from geardyn.geometry.helical import _contacts, face_nodes
-    from geardyn.geometry.transmission_error import _relief_gap
     sig, wt = face_nodes(HELICAL, tr.position, None)
     s, on = _contacts(HELICAL, tr.position, sig)
     kk = np.where(on, transverse_pair_stiffness(HELICAL, s.ravel()).reshape(s.shape) * wt[:, :, None], 0.0)
-    gap = _relief_gap(HELICAL, s, relief)
+    gap = relief_gap(HELICAL, s, relief)
     carried = np.sum(kk * np.maximum(tr.te[:, None, None] - gap, 0.0), axis=(1, 2))
     assert np.allclose(carried, force, rtol=1e-12)
-    # the dispatcher of loaded_transmission_error
-    assert np.array_equal(loaded_transmission_error(HELICAL, torque, n_zone=16).te, te.te)
+    # the spur functions refuse a helical pair by name; the geometry keys route it
+    with pytest.raises(ParameterError, match="helical_transmission_error"):
+        loaded_transmission_error(HELICAL, torque)
+    with pytest.raises(ParameterError, match="sliced_stiffness"):
+        mesh_stiffness(HELICAL)
+    g = parse({"module": 3e-3, "teeth": [20, 40], "face_width": 0.03, "helix_angle_deg": 15.0})
+    assert np.array_equal(g.transmission_error(torque).te, te.te)
+    assert np.array_equal(g.stiffness().stiffness, k.stiffness)
 
 
 def test_root_radius_and_iso53_profiles():
@@ -285,7 +289,6 @@ def test_a_system_file_with_a_helical_mesh_geometry(tmp_path):
 
 
 def test_a_planetary_stage_refuses_a_helix():
-    from geardyn.geometry.stage import stage_pair
     stage = {"sun_planet": {"geometry": {"module": 3e-3, "face_width": 0.02, "helix_angle_deg": 10.0}},
              "sun": {"teeth": 20}, "planet": {"teeth": 30}, "ring": {"teeth": 80}, "planets": 3}
     with pytest.raises(ParameterError, match=r"'planetary\[0\].sun_planet.geometry.helix_angle_deg' = 10.0: allowed 0"):

@@ -37,6 +37,8 @@ from ..errors import ParameterError
 from .faults import TipRelief
 from .foundation import N_GAUSS
 from .involute import GearPair
+from .potential_energy import hertz_compliance, tooth_compliance
+from .transmission_error import TransmissionError, relief_gap
 
 #: Default number of slices of the face width: None, the limit of infinitely many (`face_nodes`).
 N_SLICES = None
@@ -60,7 +62,6 @@ def normal_pair_stiffness(pair: GearPair, s: np.ndarray, n_gauss: int = N_GAUSS)
     compliances of the transverse section (`tooth_compliance`, width b), c_H cos(beta_b) the
     Hertzian compliance of the contact line b / cos(beta_b). A slice of width b/N has 1/N of it
     (every term scales with the width). For beta = 0 it is `pair_stiffness`'s value."""
-    from .potential_energy import hertz_compliance, tooth_compliance
     s = np.asarray(s, dtype=float)
     c1 = tooth_compliance(pair, 0, s, n_gauss).total
     c2 = tooth_compliance(pair, 1, pair.line_of_action_length - s, n_gauss).total
@@ -194,11 +195,6 @@ def sliced_stiffness(pair: GearPair, n_slices: int | None = N_SLICES, n_samples:
                            pair.base_helix_angle)
 
 
-def _relief_gap(pair: GearPair, s: np.ndarray, relief: TipRelief | None) -> np.ndarray:
-    from .transmission_error import _relief_gap as gap
-    return gap(pair, s, relief)
-
-
 def helical_transmission_error(pair: GearPair, torque: float, relief: TipRelief | None = None,
                                n_slices: int | None = N_SLICES, n_samples: int = N_SAMPLES, n_gauss: int = N_GAUSS):
     """Loaded quasi-static TE (m along the transverse line of action) of a helical pair under
@@ -207,7 +203,6 @@ def helical_transmission_error(pair: GearPair, torque: float, relief: TipRelief 
     delta solves sum_i k_i max(delta - g_i, 0) = F_t (exactly: the sum is piecewise linear and
     increasing in delta; its breaks are the sorted gaps). A `TransmissionError` over one mesh
     period at the positions of `sliced_stiffness`."""
-    from .transmission_error import TransmissionError
     if not (isinstance(torque, (int, float)) and not isinstance(torque, bool) and math.isfinite(torque) and torque > 0):
         raise ParameterError(f"invalid key 'torque' = {torque!r} (N m): allowed a finite number > 0")
     if n_slices is not None:
@@ -219,7 +214,7 @@ def helical_transmission_error(pair: GearPair, torque: float, relief: TipRelief 
     s, on = _contacts(pair, pos, sig)
     k = np.where(on, transverse_pair_stiffness(pair, s.ravel(), n_gauss).reshape(s.shape) * wt[:, :, None], 0.0)
     k = k.reshape(len(pos), -1)
-    gap = np.where(on, _relief_gap(pair, s, relief), np.inf).reshape(len(pos), -1)
+    gap = np.where(on, relief_gap(pair, s, relief), np.inf).reshape(len(pos), -1)
     order = np.argsort(gap, axis=1, kind="stable")
     g = np.take_along_axis(gap, order, axis=1)
     kk = np.take_along_axis(k, order, axis=1)

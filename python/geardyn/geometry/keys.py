@@ -14,6 +14,7 @@ from typing import Any
 from .. import _rules as R
 from ..errors import ParameterError
 from .faults import Crack, Spall, TipRelief
+from .helical import SlicedStiffness, helical_transmission_error, sliced_stiffness
 from .internal import InternalGearPair
 from .involute import ISO53_PROFILES, STEEL_E, STEEL_NU, GearPair
 from .potential_energy import StiffnessCurve, mesh_stiffness
@@ -87,18 +88,26 @@ class Geometry:
     def faulty(self) -> bool:
         return self.crack is not None or self.spall is not None
 
-    def stiffness(self, healthy: bool = False) -> StiffnessCurve:
-        """The potential-energy mesh stiffness (with the faults unless `healthy`)."""
+    @property
+    def helical(self) -> bool:
+        return self.pair.helix_angle_deg != 0.0
+
+    def stiffness(self, healthy: bool = False) -> StiffnessCurve | SlicedStiffness:
+        """The potential-energy mesh stiffness (with the faults unless `healthy`); a helical pair's by
+        slicing (`slices`, 8 x samples_per_zone uniform samples per mesh period; no faults)."""
+        if self.helical:
+            return sliced_stiffness(self.pair, self.slices, 8 * self.samples_per_zone)
         if healthy:
-            return mesh_stiffness(self.pair, n_zone=self.samples_per_zone, n_slices=self.slices)
-        return mesh_stiffness(self.pair, n_zone=self.samples_per_zone, crack=self.crack, spall=self.spall,
-                              n_slices=self.slices)
+            return mesh_stiffness(self.pair, n_zone=self.samples_per_zone)
+        return mesh_stiffness(self.pair, n_zone=self.samples_per_zone, crack=self.crack, spall=self.spall)
 
     def transmission_error(self, torque: float, relief: TipRelief | None = None, faults: bool = False):
-        """The loaded TE under `torque` (N m on gear 1), with `relief`, with the faults if `faults`."""
+        """The loaded TE under `torque` (N m on gear 1), with `relief`, with the faults if `faults` (a
+        helical pair: by slicing, as `stiffness`)."""
+        if self.helical:
+            return helical_transmission_error(self.pair, torque, relief, self.slices, 8 * self.samples_per_zone)
         return loaded_transmission_error(self.pair, torque, relief=relief, crack=self.crack if faults else None,
-                                         spall=self.spall if faults else None, n_zone=self.samples_per_zone,
-                                         n_slices=self.slices)
+                                         spall=self.spall if faults else None, n_zone=self.samples_per_zone)
 
 
 def _unknown(where: str, name: Any, known) -> ParameterError:

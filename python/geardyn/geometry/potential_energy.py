@@ -201,19 +201,16 @@ class StiffnessCurve:
 
 
 def mesh_stiffness(pair: GearPair, n_zone: int = N_ZONE, n_gauss: int = N_GAUSS, crack: Crack | None = None,
-                   spall: Spall | None = None, n_slices: int | None = None) -> StiffnessCurve:
+                   spall: Spall | None = None) -> StiffnessCurve:
     """Mesh stiffness of `pair` as a function of the rotation of gear 1 (one mesh period
     2 pi / z1 is one unit of position). A pair enters at A at position 0: the double-tooth zone
     [0, eps - 1] comes first, then the single-tooth zone [eps - 1, 1] (as the rectangular wave of
     docs/model.md). With a `crack` or `spall` on tooth 0 of gear 1 the curve spans one revolution
     of gear 1 (z1 mesh periods); tooth j enters at position j. Needs 1 < eps_alpha < 2. A helical
-    pair (helix angle > 0): `helical.sliced_stiffness` with `n_slices` slices (None: their limit)
-    and 8 n_zone uniform samples per mesh period (no faults)."""
+    pair (helix angle > 0) is refused: its stiffness is `helical.sliced_stiffness`."""
     if pair.helix_angle_deg != 0.0:
-        from .helical import sliced_stiffness
-        if crack is not None or spall is not None:
-            raise ParameterError("a crack or spall on a helical pair: allowed on spur pairs only (helix_angle_deg = 0)")
-        return sliced_stiffness(pair, n_slices, 8 * n_zone, n_gauss)
+        raise ParameterError(f"a helical pair (helix_angle_deg = {pair.helix_angle_deg:g}): its mesh stiffness is "
+                             "geardyn.geometry.sliced_stiffness (mesh_stiffness is the spur pair's)")
     eps = pair.contact_ratio
     if not 1.0 < eps < 2.0:
         raise ParameterError(f"contact ratio eps_alpha = {eps:.4f}: the potential-energy stiffness is computed for "

@@ -91,7 +91,9 @@ def series_value(cos: np.ndarray, sin: np.ndarray, theta: np.ndarray) -> np.ndar
     return np.asarray(cos) @ np.cos(k * th) + np.asarray(sin) @ np.sin(k * th)
 
 
-def _relief_gap(pair: GearPair, s: np.ndarray, relief: TipRelief | None) -> np.ndarray:
+def relief_gap(pair: GearPair, s: np.ndarray, relief: TipRelief | None) -> np.ndarray:
+    """Unloaded gap (m) of the tip relief of both gears at contact positions `s` (m from T1): zero
+    without relief."""
     if relief is None:
         return np.zeros_like(s)
     a, e = pair.path_of_contact
@@ -106,18 +108,16 @@ def _relief_gap(pair: GearPair, s: np.ndarray, relief: TipRelief | None) -> np.n
 
 def loaded_transmission_error(pair: GearPair, torque: float, relief: TipRelief | None = None,
                               crack: Crack | None = None, spall: Spall | None = None, n_zone: int = N_ZONE,
-                              n_gauss: int = N_GAUSS, n_slices: int | None = None) -> TransmissionError:
+                              n_gauss: int = N_GAUSS) -> TransmissionError:
     """Quasi-static TE of `pair` under `torque` (N m on gear 1) over one mesh period (a revolution
     of gear 1 with a fault on tooth 0). Positions as in `mesh_stiffness`: a pair enters at A at 0.
-    A helical pair (helix angle > 0): `helical.helical_transmission_error` with `n_slices` slices
-    (None: their limit) at 8 n_zone uniform positions (tip relief, no faults)."""
+    A helical pair (helix angle > 0) is refused: its TE is `helical.helical_transmission_error`."""
     if not (isinstance(torque, (int, float)) and math.isfinite(torque) and torque > 0):
         raise ParameterError(f"invalid key 'torque' = {torque!r} (N m): allowed a finite number > 0")
     if pair.helix_angle_deg != 0.0:
-        from .helical import helical_transmission_error
-        if crack is not None or spall is not None:
-            raise ParameterError("a crack or spall on a helical pair: allowed on spur pairs only (helix_angle_deg = 0)")
-        return helical_transmission_error(pair, torque, relief, n_slices, 8 * n_zone, n_gauss)
+        raise ParameterError(f"a helical pair (helix_angle_deg = {pair.helix_angle_deg:g}): its loaded TE is "
+                             "geardyn.geometry.helical_transmission_error (loaded_transmission_error is the spur "
+                             "pair's)")
     force = torque / pair.base_radius[0]
     eps = pair.contact_ratio
     if not 1.0 < eps < 2.0:
@@ -141,7 +141,7 @@ def loaded_transmission_error(pair: GearPair, torque: float, relief: TipRelief |
             faulty = (p == 0 and k == 0) or ((p - 1) % pair.teeth[0] == 0 and k == 1 and periods > 1)
             kp = pair_stiffness(pair, np.minimum(s, e_end), n_gauss, crack if faulty else None, spall if faulty else None)
             ks.append(np.where(on, kp, 0.0))
-            gs.append(_relief_gap(pair, np.minimum(s, e_end), relief))
+            gs.append(relief_gap(pair, np.minimum(s, e_end), relief))
         K, Gp = np.array(ks), np.array(gs)
         active = K > 0
         for _ in range(4):  # active set: at most two pairs
