@@ -20,11 +20,10 @@ mass matrix factored by Cholesky):
 
 (the generalized form with `[[I, 0], [0, M]]` on the right, solved by QZ
 without balancing, lost digits: 3e-10 relative against the symmetric solver on
-a 32-element shaft, against 1e-12 here).
-
-and reports each oscillating mode (Im lambda > 0) by its damped frequency
+a 32-element shaft, against 1e-12 here). It reports each oscillating mode (Im lambda > 0) by its damped frequency
 `Im lambda / (2 pi)` (Hz), undamped-equivalent natural frequency `|lambda| / (2 pi)`,
-damping ratio `-Re lambda / |lambda|`, kind (lateral, torsional or axial: the
+damping ratio `-Re lambda / |lambda|` (eigenvalues with |lambda| below RIGID_TOL
+of the largest are rigid-body motions, left out), kind (lateral, torsional or axial: the
 group holding most of the mode's kinetic energy `Re(conj(q) . (M q))`) and, for
 a lateral mode, its whirl direction from the orbit at the node of largest
 lateral amplitude `|X|^2 + |Y|^2` (X, Y the complex amplitudes of x and y,
