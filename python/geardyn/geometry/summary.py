@@ -133,7 +133,7 @@ def format_report(r: MeshReport) -> str:
         f"{mm(s['root_radius'][0])}/{mm(s['root_radius'][1])}",
         f"  base radii (m, for the [[body]] base_radius): {s['base_radius'][0]!r} / {s['base_radius'][1]!r}",
         f"  path of contact {mm(s['contact_length'])} mm, base pitch {mm(s['base_pitch'])} mm, backlash "
-        f"{s['backlash'] * 1e6:.3f} um (normal)",
+        f"{s['backlash'] * 1e6:.3f} um ({'along the transverse line of action' if v['helix_angle_deg'] else 'normal'})",
         f"contact ratio eps_alpha = {v['eps_alpha']:.4f}, eps_beta = {v['eps_beta']:.4f}, eps_gamma = "
         f"{v['eps_gamma']:.4f}",
         iso,
