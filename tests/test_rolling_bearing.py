@@ -502,3 +502,26 @@ def test_the_static_load_zone_is_where_the_elements_carry_the_load():
     th = np.radians(angles[np.argmin(off)])
     assert v["element_force_max"] == pytest.approx(5e9 * (x * np.cos(th) + y * np.sin(th) - 1e-5) ** 1.5, rel=1e-9)
     assert "static load" in s.describe() and "load zone" in s.describe()
+
+
+def test_with_the_outer_ring_turning_the_balls_pass_the_load_at_the_cage_speed_times_z():
+    # a wheel on a ball bearing on a fixed axle (rotating = "outer"), 600 r/min, d/D = 0.25: the cage
+    # turns at f_o (1 + g) / 2 = 6.25 Hz (epicyclic kinematics), the 8 balls pass the fixed load zone
+    # on the inner race at Z f_c = 50 Hz = BPFI (the ball pass over the fixed race)
+    s = rotor_on_bearing(30.0, rpm=600.0, damping=2000.0, rotating="outer")
+    bf = s.bearing_frequencies()["bearing[0]"]
+    assert (bf["f_i"], bf["f_o"]) == (0.0, pytest.approx(10.0, rel=1e-12))
+    assert bf["FTF"] == pytest.approx(6.25, rel=1e-12) and bf["BPFI"] == pytest.approx(50.0, rel=1e-12)
+    assert bf["BPFO"] == pytest.approx(30.0, rel=1e-12) and bf["BSF"] == pytest.approx(18.75, rel=1e-12)
+    assert s.excitation_period == pytest.approx(1 / 50.0, rel=1e-12)
+    period = 1 / 50.0
+    t_eval = np.arange(20 * 64, 60 * 64) * period / 64
+    tr = geardyn.simulate(s, 60 * period, t_eval=t_eval)
+    y = tr["rotor.y"][np.isin(tr.t, t_eval)]
+    f = np.fft.rfftfreq(len(y), d=period / 64)
+    a = np.abs(np.fft.rfft(y - np.mean(y)))
+    assert f[1 + np.argmax(a[1:])] == pytest.approx(50.0, abs=1e-9)
+    from geardyn.spectrum import train_bases
+    assert ("f_b", "BPFI(bearing 0)", pytest.approx(50.0, rel=1e-12)) in train_bases(s)
+    with pytest.raises(ParameterError, match=r"bearing\[0\]\.rotating.*'inner', 'outer'"):
+        rotor_on_bearing(30.0, rotating="both")

@@ -376,14 +376,19 @@ def _train_bases(p: System) -> tuple[tuple[str, str, float], ...]:
     bearings = p.to_dict().get("bearing", [])
     for name, fr in p.bearing_frequencies().items():
         label = name.replace('[', ' ').rstrip(']')
-        out.append(("f_b", f"BPFO({label})", fr["BPFO"]))
         i = int(name[len("bearing["):-1])
+        # the varying compliance: the balls pass the load zone, fixed with the fixed ring
+        turning = bearings[i].get("rotating") or "inner"
+        fixed_pass, turning_pass = ("BPFI", "BPFO") if turning == "outer" else ("BPFO", "BPFI")
+        out.append(("f_b", f"{fixed_pass}({label})", fr[fixed_pass]))
         defect = bearings[i].get("defect") or {}
-        # with its modulation ("f_s", "FAULT|MODULATION", its frequency): an inner-race defect meets the
-        # load zone once a turn of its body, a ball's defect goes round with the cage
-        if defect.get("race") == "inner":
-            body = next((b for b, f in speeds if abs(f - fr["f_i"]) <= 1e-9 * fr["f_i"]), bearings[i]["body"])
-            out += [("f_b", f"BPFI({label})", fr["BPFI"]), ("f_s", f"BPFI({label})|f_r({body})", fr["f_i"])]
+        # with its modulation ("f_s", "FAULT|MODULATION", its frequency): a defect on the turning ring
+        # meets the load zone once a turn of its body, a ball's defect goes round with the cage
+        if defect.get("race") == turning:
+            f_body = fr["f_o" if turning == "outer" else "f_i"]
+            body = next((b for b, f in speeds if abs(f - f_body) <= 1e-9 * f_body), bearings[i]["body"])
+            out += [("f_b", f"{turning_pass}({label})", fr[turning_pass]),
+                    ("f_s", f"{turning_pass}({label})|f_r({body})", f_body)]
         elif defect.get("race") == "ball":
             out += [("f_b", f"BSF({label})", fr["BSF"]), ("f_b", f"FTF({label})", fr["FTF"]),
                     ("f_s", f"BSF({label})|FTF({label})", fr["FTF"])]

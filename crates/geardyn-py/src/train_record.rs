@@ -3,7 +3,7 @@
 //! by the core (`Train::new`), only their types here.
 
 use geardyn_core::models::{Interpolation, MeshDamping, SeriesSpec, StiffnessShape};
-use geardyn_core::train::record::{DefectRace, Rolling, RollingDefect, RollingKind};
+use geardyn_core::train::record::{DefectRace, Rolling, RollingDefect, RollingKind, RotatingRing};
 use geardyn_core::train::{Bearing, Body, BodyKind, Central, MeshSpec, PlanetSpec, PlanetarySpec, Shaft, StageMesh, TorqueSpec, TrainRecord};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
@@ -268,6 +268,14 @@ fn rolling(e: &Elem) -> PyResult<Option<Rolling>> {
         contact_stiffness: e.f64("contact_stiffness")?,
         linearized_at: None,
         defect: defect(e)?,
+        rotating: match e.d.get_item("rotating")? {
+            Some(v) if !v.is_none() => match e.str("rotating")?.as_str() {
+                "inner" => RotatingRing::Inner,
+                "outer" => RotatingRing::Outer,
+                other => return Err(bad(&e.name, "rotating", &format!("= '{other}': allowed 'inner', 'outer'"))),
+            },
+            _ => RotatingRing::Inner,
+        },
     }))
 }
 

@@ -16,6 +16,7 @@ from typing import Any
 from .. import _rules as R
 from ..geometry.keys import GeometryRule
 from ..params import COEFFS, DAMPING, LENGTH, MASS, PHASE, STIFFNESS, TORQUE_AMP
+from .element import check_element
 from .series import INTERPOLATIONS, SeriesRule, TextRule
 
 #: Marks a key without a default (it must be given).
@@ -97,7 +98,9 @@ BEARING_KINDS = ("linear", "ball", "roller")
 #: The keys of a rolling-element bearing (kind = "ball" or "roller"): those without a default must be
 #: given with such a kind, and none of them with kind = "linear".
 ROLLING_KEYS = ("elements", "pitch_diameter", "element_diameter", "contact_angle_deg", "clearance",
-                "contact_stiffness", "defect")
+                "contact_stiffness", "rotating", "defect")
+#: Which ring of a rolling bearing turns with its body.
+ROTATING_RINGS = ("inner", "outer")
 #: Most rolling elements of one bearing (as the core).
 MAX_ROLLING_ELEMENTS = 60
 
@@ -127,8 +130,6 @@ class DefectRule:
     allowed = "a table {race, angle_deg, width, depth, element} (docs/systems.md, 'Bearing defects')"
 
     def check(self, name: str, v: Any, unit: str | None = None, what: str = "key") -> dict[str, Any]:
-        from .validate import check_element  # the element checker (it imports these keys)
-
         return check_element(name, v, DEFECT)
 
 
@@ -155,6 +156,9 @@ BEARING = (
     _k("contact_stiffness", "N/m^1.5 (ball), N/m^(10/9) (roller)", R.upto(1e14), "Hertzian stiffness K of one "
        "rolling element's contacts with both races: force K delta^(3/2) (ball) or K delta^(10/9) (roller) at "
        "deflection delta (ball, roller: required)", None),
+    _k("rotating", "", R.choice(*ROTATING_RINGS), "the ring that turns with the body, the other fixed: 'inner' (a "
+       "shaft in the bearing; default) or 'outer' (a gear or wheel on a bearing on a fixed axle); the cage turns at "
+       "w_i (1 - g) / 2 + w_o (1 + g) / 2, g = d/D cos(alpha) (ball, roller)", None),
     _k("defect", "", DefectRule(), "a localised defect on a race or a rolling element ([bearing.defect]: race, "
        "angle_deg, width, depth, element; ball, roller)", None),
 )

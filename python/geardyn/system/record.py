@@ -107,6 +107,8 @@ def _bearing(e: dict[str, Any], ix: dict[str, int]) -> dict[str, Any]:
         out.update(kind=e["kind"], elements=e["elements"], pitch_diameter=e["pitch_diameter"],
                    element_diameter=e["element_diameter"], contact_angle_deg=e["contact_angle_deg"] or 0.0,
                    clearance=e["clearance"] or 0.0, contact_stiffness=e["contact_stiffness"])
+        if e["rotating"] is not None:
+            out["rotating"] = e["rotating"]
         if e["defect"] is not None:
             out["defect"] = dict(e["defect"])
     return out

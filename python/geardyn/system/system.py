@@ -187,23 +187,27 @@ class System:
 
     def bearing_frequencies(self) -> dict[str, dict[str, float]]:
         """The characteristic frequencies (Hz) of each rolling-element bearing (`bearing[i]`, kind ball
-        or roller) at the nominal speed of its body, the outer ring fixed (docs/model.md,
-        "Rolling-element bearings"): `f_i` the inner ring's rotation, `FTF` the cage
-        (`f_i / 2 (1 - d/D cos(alpha))`), `BPFO = Z FTF` (the ball passes over the outer race, the
-        varying-compliance frequency), `BPFI = Z f_i / 2 (1 + d/D cos(alpha))`, `BSF = D / (2 d) f_i
-        (1 - (d/D cos(alpha))^2)`. Empty without rolling bearings."""
+        or roller) at the nominal speed of its body (docs/model.md, "Rolling-element bearings"):
+        `f_i`, `f_o` the inner and the outer ring's rotation (the ring `rotating` turns with the
+        body, the other is fixed), `FTF` the cage (`f_i (1 - g) / 2 + f_o (1 + g) / 2`, `g = d/D
+        cos(alpha)`), `BPFO = Z |f_o - FTF|` and `BPFI = Z |f_i - FTF|` (the ball passes over the
+        outer and the inner race; the one over the fixed race is the varying-compliance frequency)
+        and `BSF = D / (2 d) |f_i - f_o| (1 - g^2)`. With the outer ring fixed: FTF `f_i (1 - g) / 2`,
+        BPFO `Z FTF`, BPFI `Z f_i (1 + g) / 2`. Empty without rolling bearings."""
         out: dict[str, dict[str, float]] = {}
         rolling = [(i, e) for i, e in enumerate(self._d["bearing"]) if e["kind"] != "linear"]
         if not rolling:
             return out
         ratios = dict(self.core_model().linearization()["speed_ratios"])
         for i, e in rolling:
-            f_i = ratios[e["body"]] * self.f_r
+            f = ratios[e["body"]] * self.f_r
+            f_i, f_o = (0.0, f) if e["rotating"] == "outer" else (f, 0.0)
             g = e["element_diameter"] / e["pitch_diameter"] * math.cos(math.radians(e["contact_angle_deg"] or 0.0))
             z = e["elements"]
-            out[f"bearing[{i}]"] = {"f_i": f_i, "FTF": 0.5 * f_i * (1 - g), "BPFO": 0.5 * z * f_i * (1 - g),
-                                    "BPFI": 0.5 * z * f_i * (1 + g),
-                                    "BSF": e["pitch_diameter"] / (2 * e["element_diameter"]) * f_i * (1 - g * g)}
+            f_c = 0.5 * (f_i * (1 - g) + f_o * (1 + g))
+            out[f"bearing[{i}]"] = {"f_i": f_i, "f_o": f_o, "FTF": abs(f_c), "BPFO": z * abs(f_o - f_c),
+                                    "BPFI": z * abs(f_i - f_c),
+                                    "BSF": e["pitch_diameter"] / (2 * e["element_diameter"]) * abs(f_i - f_o) * (1 - g * g)}
         return out
 
     @property

@@ -13,6 +13,7 @@ from .. import _rules as R
 from ..errors import ParameterError
 from ..geometry.keys import loaded_te_series, parse, stiffness_table
 from ..geometry.stage import PAIRS, stage_pair
+from .element import _did_you_mean, _element, check_element
 from .fields import GROUND, LISTS, MAX_MESHES, SECTIONS, SPEED_KEYS, TOP, Key
 from .planetary import (CENTRE_RTOL, all_names, check_layout, check_stages, estimated_planet_tip, held_member,
                         member_names)
@@ -20,42 +21,6 @@ from .series import check_torque
 
 #: Most elements of one kind in a description.
 MAX_ELEMENTS = 1000
-
-
-def _did_you_mean(name: Any, known: Sequence[str]) -> str:
-    hint = R.closest(name, list(known))
-    return f" (did you mean '{hint}'?)" if hint else f"; allowed: {', '.join(known) or 'none'}"
-
-
-def _element(section: str, where: str, data: Any, keys: tuple[Key, ...], known: Sequence[str] | None = None
-             ) -> dict[str, Any]:
-    """One element checked key by key, defaults filled (`known`: the names a did-you-mean offers)."""
-    if not isinstance(data, Mapping):
-        raise ParameterError(f"invalid {where} = {R.show(data)}: allowed a table of keys ({', '.join(k.name for k in keys)})")
-    names = list(known) if known is not None else [k.name for k in keys]
-    for name in data:
-        if name not in names:
-            shown = name if isinstance(name, str) and len(name) <= R.SHOW_LIMIT else R.show(name)
-            raise ParameterError(f"unknown key '{where}.{shown}'{_did_you_mean(name, names)}")
-    out: dict[str, Any] = {}
-    for k in keys:
-        if k.name not in data:
-            if k.required:
-                unit = f", {k.unit}" if k.unit else ""
-                raise ParameterError(f"missing key '{where}.{k.name}' ({k.doc}{unit}): allowed {k.rule.allowed}")
-            out[k.name] = k.default
-            continue
-        v = data[k.name]
-        if k.default is None and v is None:
-            out[k.name] = None
-            continue
-        out[k.name] = k.rule.check(f"{where}.{k.name}", v, unit=k.unit if k.numeric else None, what="key")
-    return out
-
-
-def check_element(where: str, data: Any, keys: tuple[Key, ...], known: Sequence[str] | None = None) -> dict[str, Any]:
-    """One table `where` checked against `keys` (as every element of a description)."""
-    return _element("", where, data, keys, known)
 
 
 def _elements(section: str, data: Any) -> list[dict[str, Any]]:

@@ -100,6 +100,41 @@ pub struct Rolling {
     pub linearized_at: Option<(f64, f64, f64)>,
     /// A localised defect on a race or a rolling element (none: a healthy bearing).
     pub defect: Option<RollingDefect>,
+    /// Which ring turns with the body (the other is fixed).
+    pub rotating: RotatingRing,
+}
+
+/// The ring of a rolling bearing that turns with its body: the inner ring (a
+/// shaft in the bearing, the housing fixed) or the outer ring (a gear or a
+/// wheel on a bearing on a fixed axle or pin).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum RotatingRing {
+    #[default]
+    Inner,
+    Outer,
+}
+
+impl Rolling {
+    /// `g = d/D cos(alpha)`.
+    pub fn g(&self) -> f64 {
+        self.element_diameter / self.pitch_diameter * self.contact_angle_deg.to_radians().cos()
+    }
+
+    /// The inner and the outer ring's speeds when the body turns at `w` (rad/s).
+    pub fn ring_speeds(&self, w: f64) -> (f64, f64) {
+        match self.rotating {
+            RotatingRing::Inner => (w, 0.0),
+            RotatingRing::Outer => (0.0, w),
+        }
+    }
+
+    /// The cage's speed over the body's, from the rings' speeds (epicyclic kinematics, the
+    /// elements rolling without slip): `w_c = w_i (1 - g) / 2 + w_o (1 + g) / 2`.
+    pub fn cage_factor(&self) -> f64 {
+        let g = self.g();
+        let (wi, wo) = self.ring_speeds(1.0);
+        0.5 * (wi * (1.0 - g) + wo * (1.0 + g))
+    }
 }
 
 /// Where a bearing's localised defect is.

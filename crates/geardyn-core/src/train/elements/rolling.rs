@@ -37,7 +37,7 @@ use crate::model::Mode;
 use crate::train::checks::invalid;
 use crate::train::ratio::{as_small_ratio, Ratio};
 use super::rolling_defect::DefectEl;
-use crate::train::record::{DefectRace, Rolling, RollingKind, TrainRecord};
+use crate::train::record::{DefectRace, Rolling, RollingKind, RotatingRing, TrainRecord};
 use std::f64::consts::PI;
 
 /// The observables of a rolling-element bearing, in order (name, unit): the
@@ -63,16 +63,20 @@ pub struct FaultFrequencies {
 }
 
 impl FaultFrequencies {
-    /// The frequencies of `r` at the inner ring's speed `w_i` (rad/s).
-    pub fn of(r: &Rolling, w_i: f64) -> Self {
-        let f_i = w_i / (2.0 * PI);
-        let g = r.element_diameter / r.pitch_diameter * r.contact_angle_deg.to_radians().cos();
+    /// The frequencies of `r` with its body at `w` (rad/s), the ring `r.rotating` turning
+    /// with it: the cage `f_c`, the passes over the outer and the inner race relative to
+    /// them, `Z |f_o - f_c|` and `Z |f_i - f_c|`, and the spin `D / (2 d) (1 - g^2) |f_i - f_o|`
+    /// (with the outer ring fixed, the formulas above).
+    pub fn of(r: &Rolling, w: f64) -> Self {
+        let (f_i, f_o) = r.ring_speeds(w / (2.0 * PI));
+        let g = r.g();
         let z = r.elements as f64;
+        let f_c = r.cage_factor() * w / (2.0 * PI);
         FaultFrequencies {
-            ftf: 0.5 * f_i * (1.0 - g),
-            bpfo: 0.5 * z * f_i * (1.0 - g),
-            bpfi: 0.5 * z * f_i * (1.0 + g),
-            bsf: r.pitch_diameter / (2.0 * r.element_diameter) * f_i * (1.0 - g * g),
+            ftf: f_c.abs(),
+            bpfo: z * (f_o - f_c).abs(),
+            bpfi: z * (f_i - f_c).abs(),
+            bsf: r.pitch_diameter / (2.0 * r.element_diameter) * (1.0 - g * g) * (f_i - f_o).abs(),
         }
     }
 }
@@ -205,19 +209,25 @@ impl FromRecord for RollingEl {
         for (index, s) in record.bearings.iter().enumerate() {
             let Some(r) = &s.rolling else { continue };
             let (ix, iy) = a.bodies[s.body].xy.expect("validated: bearings support lateral bodies");
-            let w_i = a.bodies[s.body].w;
-            let g = r.element_diameter / r.pitch_diameter * r.contact_angle_deg.to_radians().cos();
-            let w_cage = 0.5 * w_i * (1.0 - g);
+            let w = a.bodies[s.body].w;
+            let g = r.g();
+            let kc = r.cage_factor();
+            let w_cage = kc * w;
             let z = r.elements as usize;
-            let defect = r.defect.as_ref().map(|d| DefectEl::new(d, r, w_i, w_cage));
-            // the defect's frequencies over the body's speed: an inner race's pass Z (1 + g) / 2 and the
-            // body's own turn (the defect carries the load zone round); a ball's spin D / (2 d) (1 - g^2)
-            // and the cage's turn (1 - g) / 2 (the ball carries its defect round); an outer race's is the pass
+            let defect = r.defect.as_ref().map(|d| DefectEl::new(d, r, w, w_cage));
+            // the defect's frequencies over the body's speed: a turning race's pass Z |1 - kc| and the
+            // body's own turn (the defect carries its strikes through the load zone); a fixed race's is
+            // the ball pass Z kc; a ball's spin D / (2 d) (1 - g^2) and the cage's turn kc (the ball
+            // carries its defect round)
             let body_ratio = a.ratios[s.body];
             let of_body = |x: f64| as_small_ratio(x).and_then(|p| body_ratio.scaled(p.num, p.den));
+            let turning = matches!(
+                (r.defect.map(|d| d.race), r.rotating),
+                (Some(DefectRace::Inner), RotatingRing::Inner) | (Some(DefectRace::Outer), RotatingRing::Outer)
+            );
             let defect_ratios = match r.defect.map(|d| d.race) {
-                Some(DefectRace::Inner) => vec![of_body(0.5 * z as f64 * (1.0 + g)), Some(body_ratio)],
-                Some(DefectRace::Ball) => vec![of_body(r.pitch_diameter / (2.0 * r.element_diameter) * (1.0 - g * g)), of_body(0.5 * (1.0 - g))],
+                Some(DefectRace::Ball) => vec![of_body(r.pitch_diameter / (2.0 * r.element_diameter) * (1.0 - g * g)), of_body(kc)],
+                Some(_) if turning => vec![of_body(z as f64 * (1.0 - kc).abs()), Some(body_ratio)],
                 _ => Vec::new(),
             };
             out.push(RollingEl {
@@ -235,8 +245,8 @@ impl FromRecord for RollingEl {
                 angles: (0..z).map(|j| (2.0 * PI * j as f64 / z as f64).sin_cos()).collect(),
                 switch0: 0,
                 at: r.linearized_at.unwrap_or((0.0, 0.0, 0.0)),
-                frequencies: FaultFrequencies::of(r, w_i),
-                pass_ratio: as_small_ratio(0.5 * z as f64 * (1.0 - g)).and_then(|p| a.ratios[s.body].scaled(p.num, p.den)),
+                frequencies: FaultFrequencies::of(r, w),
+                pass_ratio: of_body(z as f64 * kc),
                 defect,
                 defect_ratios,
             });
@@ -514,6 +524,7 @@ pub(crate) mod tests {
             contact_stiffness: k,
             linearized_at: None,
             defect: None,
+            rotating: RotatingRing::Inner,
         }
     }
 
@@ -971,6 +982,33 @@ pub(crate) mod tests {
         assert!(map.events.len() >= 4, "{:?}", map.events);
         // measured: 2.5e-8 over 7 events (the differences' noise: 1e-13 / 1e-6)
         assert!(err < 2e-7, "{err:e}");
+    }
+
+    #[test]
+    fn with_the_outer_ring_turning_the_cage_and_the_passes_follow_the_epicyclic_kinematics() {
+        // d/D = 0.2, alpha = 0, the outer ring at 50 Hz, the inner fixed: f_c = 0.6 f_o, the balls pass
+        // the outer race at Z (f_o - f_c) = 0.4 Z f_o and the inner at Z f_c = 0.6 Z f_o; the spin is as
+        // with the inner ring turning (the rings' relative speed)
+        let mut r = ball(9, 0.0, 1e9);
+        r.rotating = RotatingRing::Outer;
+        let f = FaultFrequencies::of(&r, 2.0 * PI * 50.0);
+        let want = [30.0, 180.0, 270.0, 120.0];
+        for (g, w) in [f.ftf, f.bpfo, f.bpfi, f.bsf].iter().zip(want) {
+            assert!((g - w).abs() < 1e-12 * w, "{f:?}");
+        }
+        // the elements turn with the cage: the switching function of element 0 at t
+        let tr = Train::new(rotor_on(r, 3.0, 10.0, 3000.0)).unwrap();
+        let e = &tr.elements.rolling_bearings[0];
+        assert!((e.w_cage - 0.6 * 2.0 * PI * 50.0).abs() < 1e-12 * e.w_cage, "{}", e.w_cage);
+        let (t, n) = (1.7e-3, tr.dim());
+        let mut x = vec![0.0; n];
+        (x[e.ix], x[e.iy]) = (3e-6, -4e-6);
+        let mut g = vec![0.0; tr.n_switch()];
+        tr.switching(t, &x, &mut g);
+        let th = 0.6 * 2.0 * PI * 50.0 * t;
+        assert!((g[e.switch0] - (3e-6 * th.cos() - 4e-6 * th.sin())).abs() < 1e-18, "{}", g[e.switch0]);
+        // Z f_c = 5.4 per revolution of the body: 27/5, a small ratio, the period 5 revolutions
+        assert_eq!(e.pass_ratio, Ratio::new(27, 5));
     }
 
     #[test]

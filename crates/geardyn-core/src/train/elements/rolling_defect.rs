@@ -57,8 +57,9 @@ fn wrap(x: f64) -> f64 {
 }
 
 impl DefectEl {
-    /// The defect `d` of bearing `r` whose body turns at the nominal `w_i` (rad/s), the cage at `w_cage`.
-    pub fn new(d: &RollingDefect, r: &Rolling, w_i: f64, w_cage: f64) -> Self {
+    /// The defect `d` of bearing `r` whose body turns at the nominal `w` (rad/s), the cage at `w_cage`.
+    pub fn new(d: &RollingDefect, r: &Rolling, w: f64, w_cage: f64) -> Self {
+        let (w_i, w_o) = r.ring_speeds(w);
         let (dia, pitch) = (r.element_diameter, r.pitch_diameter);
         let ca = r.contact_angle_deg.to_radians().cos();
         let g = dia / pitch * ca;
@@ -73,9 +74,9 @@ impl DefectEl {
         let phi = d.angle_deg.to_radians();
         let z = r.elements as f64;
         let (phase0, rate, step, element) = match d.race {
-            DefectRace::Outer => (-phi, w_cage, 2.0 * PI / z, usize::MAX),
+            DefectRace::Outer => (-phi, w_cage - w_o, 2.0 * PI / z, usize::MAX),
             DefectRace::Inner => (-phi, w_cage - w_i, 2.0 * PI / z, usize::MAX),
-            DefectRace::Ball => (phi, pitch / (2.0 * dia) * w_i * (1.0 - g * g), 0.0, d.element as usize),
+            DefectRace::Ball => (phi, pitch / (2.0 * dia) * (w_i - w_o) * (1.0 - g * g), 0.0, d.element as usize),
         };
         DefectEl { race: d.race, h0: d.depth.min(drop), half: hw / radius, phase0, rate, step, element }
     }
@@ -155,6 +156,7 @@ mod tests {
             contact_stiffness: 8e9,
             linearized_at: None,
             defect: Some(d),
+            rotating: crate::train::record::RotatingRing::Inner,
         };
         (r, d)
     }
