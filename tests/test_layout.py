@@ -25,7 +25,7 @@ LAYERS = [
     ("parameters", {"geardyn.params", "geardyn.presets", "geardyn.model", "geardyn.system", "geardyn.system.fields",
                     "geardyn.system.validate", "geardyn.system.paths", "geardyn.system.record", "geardyn.system.system",
                     "geardyn.system.load", "geardyn.system.describe",
-                    "geardyn.system.planetary", "geardyn.system.series", "geardyn.system.element",
+                    "geardyn.system.planetary", "geardyn.system.series", "geardyn.system.element", "geardyn.system.bearing_contact",
                     "geardyn.series_reader"}),
     ("simulation and analysis", {"geardyn.trajectory", "geardyn.spectrum", "geardyn.chaos01", "geardyn.classify",
                                  "geardyn.drift", "geardyn.simulate", "geardyn.timescales", "geardyn.analysis", "geardyn.portrait",

@@ -198,7 +198,7 @@ def test_fault_frequencies_follow_the_kinematics_with_a_contact_angle():
         assert f[key] == pytest.approx(v, rel=1e-12), key
     assert rotor_on_bearing(10.0).bearing_frequencies()["bearing[0]"]["BPFO"] == pytest.approx(8 * 10 * 0.375)
     text = s.describe()
-    assert "bearing[0] frequencies (Hz): f_i 25, FTF 11.25, BPFO 101.25, BPFI 123.75, BSF 61.875" in text, text
+    assert "bearing[0] frequencies (Hz): f_i 25, f_o 0, FTF 11.25, BPFO 101.25, BPFI 123.75, BSF 61.875" in text, text
     assert "frequencies" not in load_system(ROOT / "examples" / "two_stage.toml").describe()
 
 
@@ -230,7 +230,7 @@ def _message(**changes) -> str:
     ({"clearance": -1e-6}, ["bearing[0].clearance", "-1e-06", ">= 0"]),
     ({"clearance": 0.1}, ["bearing[0].clearance", "0.1", "0.01"]),
     ({"contact_stiffness": 0.0}, ["bearing[0].contact_stiffness", "0", "> 0"]),
-    ({"contact_stiffness": None}, ["bearing[0].contact_stiffness", "missing"]),
+    ({"kind": "roller", "contact_stiffness": None}, ["bearing[0].contact_stiffness", "missing", "roller_length"]),
     ({"kx": 1e8}, ["bearing[0].kx", "1", "kind = 'linear'"]),
     ({"kind": "linear", "kx": 1e8, "ky": 1e8}, ["bearing[0].elements", "8", "kind = 'ball' or 'roller'"]),
     ({"kind": "linear", "elements": None, "pitch_diameter": None, "element_diameter": None, "clearance": None,

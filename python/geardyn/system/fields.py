@@ -98,7 +98,12 @@ BEARING_KINDS = ("linear", "ball", "roller")
 #: The keys of a rolling-element bearing (kind = "ball" or "roller"): those without a default must be
 #: given with such a kind, and none of them with kind = "linear".
 ROLLING_KEYS = ("elements", "pitch_diameter", "element_diameter", "contact_angle_deg", "clearance",
-                "contact_stiffness", "rotating", "defect")
+                "contact_stiffness", "inner_conformity", "outer_conformity", "roller_length", "youngs_modulus",
+                "poisson", "rotating", "defect")
+#: The keys that give the contact stiffness from the geometry (without contact_stiffness).
+CONTACT_GEOMETRY_KEYS = ("inner_conformity", "outer_conformity", "roller_length", "youngs_modulus", "poisson")
+#: The race conformity (groove radius over ball diameter) where a ball bearing gives none.
+DEFAULT_CONFORMITY = 0.52
 #: Which ring of a rolling bearing turns with its body.
 ROTATING_RINGS = ("inner", "outer")
 #: Most rolling elements of one bearing (as the core).
@@ -155,7 +160,18 @@ BEARING = (
        "clearance / 2 to each rolling element with the rings concentric (ball, roller; default 0)", None),
     _k("contact_stiffness", "N/m^1.5 (ball), N/m^(10/9) (roller)", R.upto(1e14), "Hertzian stiffness K of one "
        "rolling element's contacts with both races: force K delta^(3/2) (ball) or K delta^(10/9) (roller) at "
-       "deflection delta (ball, roller: required)", None),
+       "deflection delta (ball, roller; default: from the geometry and material, Hertz's point contacts for balls, "
+       "Palmgren's line contacts for steel rollers, docs/model.md)", None),
+    _k("inner_conformity", "", R.interval(0.5, 1.0, True, True), "inner race groove radius over the ball "
+       "diameter, f_i (ball, for the contact stiffness from the geometry; default 0.52)", None),
+    _k("outer_conformity", "", R.interval(0.5, 1.0, True, True), "outer race groove radius over the ball "
+       "diameter, f_o (ball, for the contact stiffness from the geometry; default 0.52)", None),
+    _k("roller_length", "m", R.interval(0.0, 1.0, True, False), "effective length l of a roller's contact (roller: "
+       "required for the contact stiffness from the geometry)", None),
+    _k("youngs_modulus", "Pa", R.interval(1e9, 1.2e12, False, False), "Young's modulus E of the rings and elements "
+       "(ball, for the contact stiffness from the geometry; default 2.06e11, steel)", None),
+    _k("poisson", "", R.interval(0.0, 0.5, False, True), "Poisson's ratio nu of the rings and elements (ball, for "
+       "the contact stiffness from the geometry; default 0.3)", None),
     _k("rotating", "", R.choice(*ROTATING_RINGS), "the ring that turns with the body, the other fixed: 'inner' (a "
        "shaft in the bearing; default) or 'outer' (a gear or wheel on a bearing on a fixed axle); the cage turns at "
        "w_i (1 - g) / 2 + w_o (1 + g) / 2, g = d/D cos(alpha) (ball, roller)", None),

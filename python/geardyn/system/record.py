@@ -10,7 +10,9 @@ from typing import Any
 from ..geometry.keys import loaded_te_series, mean_stiffness, stiffness_table
 from ..geometry.stage import PAIRS, stage_pair
 from .._rules import ParameterError
-from .fields import BEARING, G, GROUND, ROLLING_KEYS
+from ..geometry.involute import STEEL_E, STEEL_NU
+from .bearing_contact import ball_contact_stiffness, roller_contact_stiffness
+from .fields import BEARING, CONTACT_GEOMETRY_KEYS, DEFAULT_CONFORMITY, G, GROUND, ROLLING_KEYS
 from .planetary import member_names, stage_records
 from .series import record_series
 
@@ -48,8 +50,9 @@ def _stage_meshes(record: dict[str, Any], stage: dict[str, Any]) -> dict[str, An
 def check_bearings(d: dict[str, Any]) -> None:
     """The rules between a bearing's kind and its keys (each bearing of the canonical description `d`):
     a linear bearing needs kx and ky and takes no rolling-element key; a ball or roller bearing needs
-    elements, pitch_diameter, element_diameter (< pitch_diameter) and contact_stiffness and takes no
-    kx, ky. A ParameterError names the key path, the value and what is allowed."""
+    elements, pitch_diameter, element_diameter (< pitch_diameter) and takes no kx, ky; its
+    contact_stiffness is given, or comes from the geometry keys of its kind (a roller's needs
+    roller_length), never both. A ParameterError names the key path, the value and what is allowed."""
     for i, e in enumerate(d["bearing"]):
         w = f"bearing[{i}]"
         keys = {k.name: k for k in BEARING}
@@ -68,7 +71,24 @@ def check_bearings(d: dict[str, Any]) -> None:
                 raise ParameterError(f"invalid key '{w}.{name}' = {e[name]!r} (N/m): allowed only with kind = "
                                      f"'linear' (a {e['kind']} bearing's stiffness is its rolling elements' contacts: "
                                      "contact_stiffness, clearance)")
-        for name in ("elements", "pitch_diameter", "element_diameter", "contact_stiffness"):
+        given = [name for name in CONTACT_GEOMETRY_KEYS if e[name] is not None]
+        if e["contact_stiffness"] is not None and given:
+            raise ParameterError(f"invalid key '{w}.{given[0]}' = {e[given[0]]!r}: allowed only without "
+                                 f"contact_stiffness (it gives the contact stiffness from the geometry; "
+                                 f"{w}.contact_stiffness = {e['contact_stiffness']!r} is given)")
+        wrong = [n for n in given if n in (("roller_length",) if e["kind"] == "ball" else
+                                           ("inner_conformity", "outer_conformity", "youngs_modulus", "poisson"))]
+        if wrong:
+            use = ("inner_conformity, outer_conformity, youngs_modulus, poisson" if e["kind"] == "ball"
+                   else "roller_length (Palmgren's law for steel)")
+            raise ParameterError(f"invalid key '{w}.{wrong[0]}' = {e[wrong[0]]!r}: allowed only with kind = "
+                                 f"'{'roller' if e['kind'] == 'ball' else 'ball'}' (a {e['kind']} bearing's contact "
+                                 f"stiffness from the geometry takes {use})")
+        if e["kind"] == "roller" and e["contact_stiffness"] is None and e["roller_length"] is None:
+            raise ParameterError(f"missing key '{w}.contact_stiffness' (Hertzian stiffness of one roller's contacts, "
+                                 f"N/m^(10/9)): allowed a finite number > 0, or '{w}.roller_length' (m) for Palmgren's "
+                                 "line contact law")
+        for name in ("elements", "pitch_diameter", "element_diameter"):
             if e[name] is None:
                 k = keys[name]
                 unit = f", {k.unit}" if k.unit else ""
@@ -100,13 +120,26 @@ def check_defect(w: str, f: dict[str, Any], e: dict[str, Any]) -> None:
                              f"0 to {e['elements'] - 1}")
 
 
+def contact_stiffness(e: dict[str, Any]) -> float:
+    """A rolling bearing's contact stiffness: its `contact_stiffness`, or from its geometry and
+    material (`bearing_contact`: Hertz's point contacts for balls, Palmgren's line contacts for rollers)."""
+    if e["contact_stiffness"] is not None:
+        return e["contact_stiffness"]
+    if e["kind"] == "roller":
+        return roller_contact_stiffness(e["roller_length"])
+    return ball_contact_stiffness(
+        e["element_diameter"], e["pitch_diameter"], e["contact_angle_deg"] or 0.0,
+        e["inner_conformity"] or DEFAULT_CONFORMITY, e["outer_conformity"] or DEFAULT_CONFORMITY,
+        e["youngs_modulus"] or STEEL_E, e["poisson"] or STEEL_NU).stiffness
+
+
 def _bearing(e: dict[str, Any], ix: dict[str, int]) -> dict[str, Any]:
     """A bearing's record: the linear one's springs and dampers, a rolling one's dampers and law."""
     out = {"body": ix[e["body"]], "kx": e["kx"] or 0.0, "ky": e["ky"] or 0.0, "cx": e["cx"], "cy": e["cy"]}
     if e["kind"] != "linear":
         out.update(kind=e["kind"], elements=e["elements"], pitch_diameter=e["pitch_diameter"],
                    element_diameter=e["element_diameter"], contact_angle_deg=e["contact_angle_deg"] or 0.0,
-                   clearance=e["clearance"] or 0.0, contact_stiffness=e["contact_stiffness"])
+                   clearance=e["clearance"] or 0.0, contact_stiffness=contact_stiffness(e))
         if e["rotating"] is not None:
             out["rotating"] = e["rotating"]
         if e["defect"] is not None:

@@ -271,6 +271,12 @@ class System:
         characteristic frequencies (`bearing_frequencies`) and static load (`bearing_loads`)."""
         lines = [f"{name} frequencies (Hz): " + ", ".join(f"{k} {v:.6g}" for k, v in f.items())
                  for name, f in self.bearing_frequencies().items()]
+        for i, e in enumerate(self._d["bearing"]):
+            if e["kind"] != "linear" and e["contact_stiffness"] is None:
+                unit = "N/m^1.5" if e["kind"] == "ball" else "N/m^(10/9)"
+                how = "Hertz's point contacts" if e["kind"] == "ball" else "Palmgren's line contacts"
+                lines.append(f"bearing[{i}] contact stiffness {self.core_dict()['bearings'][i]['contact_stiffness']:.6g} "
+                             f"{unit} (from the geometry: {how})")
         try:
             loads = self.bearing_loads()
         except ParameterError as err:  # no static equilibrium: the frequencies still stand
