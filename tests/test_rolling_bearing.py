@@ -525,3 +525,18 @@ def test_with_the_outer_ring_turning_the_balls_pass_the_load_at_the_cage_speed_t
     assert ("f_b", "BPFI(bearing 0)", pytest.approx(50.0, rel=1e-12)) in train_bases(s)
     with pytest.raises(ParameterError, match=r"bearing\[0\]\.rotating.*'inner', 'outer'"):
         rotor_on_bearing(30.0, rotating="both")
+
+
+def test_on_a_defective_bearing_the_lyapunov_exponent_is_the_floquet_multipliers_rate():
+    # the pair with the inner-race spall runs a stable period-1 orbit: its largest Floquet multiplier
+    # (shooting with the fundamental matrix across every element's contact changes and the defect's
+    # breaks) and the largest Lyapunov exponent (the tangent method) are two routes to one number,
+    # lambda = ln |mu| / T
+    s = geardyn.load_system(DEFECT_EXAMPLE)
+    po = geardyn.periodic_orbit(s)
+    rate = math.log(abs(po.multipliers[0])) / po.period
+    est = geardyn.lyapunov(s, periods=60, x0=po.x0, t0=0.0, transient_revolutions=0.0)
+    ci = 1.96 * est.stderr
+    print(f"ln|mu|/T = {rate:.4f} 1/s, lambda = {est.largest:.4f} +- {ci:.3f} 1/s, |mu| = {abs(po.multipliers[0]):.5f}")
+    # measured: -10.93 against -11.16 +- 0.41 (95 %, 60 periods)
+    assert rate < 0 and abs(est.largest - rate) < max(2 * ci, 0.02 * abs(rate))
