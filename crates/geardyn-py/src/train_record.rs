@@ -3,7 +3,8 @@
 //! by the core (`Train::new`), only their types here.
 
 use geardyn_core::models::{Interpolation, MeshDamping, SeriesSpec, StiffnessShape};
-use geardyn_core::train::record::{DefectRace, Rolling, RollingDefect, RollingKind, RotatingRing};
+use geardyn_core::rotor::{BeamOptions, Material, Section};
+use geardyn_core::train::record::{BeamSpec, DefectRace, Rolling, RollingDefect, RollingKind, RotatingRing};
 use geardyn_core::train::{Bearing, Body, BodyKind, Central, MeshSpec, PlanetSpec, PlanetarySpec, Shaft, StageMesh, TorqueSpec, TrainRecord};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
@@ -298,6 +299,38 @@ fn defect(e: &Elem) -> PyResult<Option<RollingDefect>> {
     Ok(Some(RollingDefect { race, angle_deg: s.f64("angle_deg")?, width: s.f64("width")?, depth: s.f64("depth")?, element }))
 }
 
+/// A beam shaft's part of its shaft record (`beam: {name, material: {E, G | nu, rho,
+/// shear_coefficient?}, elements: [{L, od, id}], options: {shear, rotary_inertia,
+/// gyroscopic}, Id: [per node]}`), None without.
+fn beam(e: &Elem) -> PyResult<Option<Box<BeamSpec>>> {
+    let Some(v) = e.d.get_item("beam")? else { return Ok(None) };
+    if v.is_none() {
+        return Ok(None);
+    }
+    let name = format!("{}.beam", e.name);
+    let d = v.cast::<PyDict>().map_err(|_| bad(&e.name, "beam", "must be a dict"))?.clone();
+    let b = Elem { d, name: name.clone() };
+    let m = Elem { d: b.item("material")?.cast::<PyDict>().map_err(|_| bad(&name, "material", "must be a dict"))?.clone(), name: format!("{name}.material") };
+    let opt = |el: &Elem, k: &str| -> PyResult<Option<f64>> {
+        match el.d.get_item(k)? {
+            Some(v) if !v.is_none() => v.extract::<f64>().map(Some).map_err(|_| bad(&el.name, k, "must be a number")),
+            _ => Ok(None),
+        }
+    };
+    let material = Material::new(m.f64("E")?, opt(&m, "G")?, opt(&m, "nu")?, m.f64("rho")?, opt(&m, "shear_coefficient")?)
+        .map_err(|err| bad(&e.name, "material", &format!("is not allowed: {err}")))?;
+    let elements = list(&b.d, "elements")?
+        .iter()
+        .map(|s| Ok(Section { length: s.f64("L")?, od: s.f64("od")?, id: s.f64_or("id", 0.0)? }))
+        .collect::<PyResult<Vec<_>>>()?;
+    let mut options = BeamOptions::default();
+    if let Some(o) = b.d.get_item("options")? {
+        let o = Elem { d: o.cast::<PyDict>().map_err(|_| bad(&name, "options", "must be a dict"))?.clone(), name: format!("{name}.options") };
+        options = BeamOptions { shear: o.bool_or("shear", true)?, rotary_inertia: o.bool_or("rotary_inertia", true)?, gyroscopic: o.bool_or("gyroscopic", true)? };
+    }
+    Ok(Some(Box::new(BeamSpec { name: b.str("name")?, material, elements, options, id: b.vec("Id")? })))
+}
+
 /// Reads the record (see the module documentation).
 pub fn train_record(d: &Bound<'_, PyDict>) -> PyResult<TrainRecord> {
     let bodies = list(d, "bodies")?.iter().map(body).collect::<PyResult<Vec<_>>>()?;
@@ -314,7 +347,7 @@ pub fn train_record(d: &Bound<'_, PyDict>) -> PyResult<TrainRecord> {
                 b if b >= 0 => Some(b as usize),
                 b => return Err(bad(&e.name, "body_b", &format!("= {b}: allowed a body index >= 0 or -1 (ground)"))),
             };
-            Ok(Shaft { body_a: e.index("body_a")?, body_b, kt: e.f64("kt")?, ct: e.f64("ct")? })
+            Ok(Shaft { body_a: e.index("body_a")?, body_b, kt: e.f64("kt")?, ct: e.f64("ct")?, beam: beam(e)? })
         })
         .collect::<PyResult<Vec<_>>>()?;
     let meshes = list(d, "meshes")?.iter().map(mesh).collect::<PyResult<Vec<_>>>()?;

@@ -93,6 +93,7 @@ impl Train {
         let (mut n, mut eccentric) = (0, 0);
         for (index, (b, &ratio)) in record.bodies.iter().zip(&ratios).enumerate() {
             let w = if ratio == Ratio::ONE { w_ref } else { w_ref * ratio.num as f64 / ratio.den as f64 };
+            let on_beam = record.beam_of(index).is_some();
             let xy = if b.lateral {
                 dof_names.push(format!("{}.x", b.name));
                 dof_names.push(format!("{}.y", b.name));
@@ -101,6 +102,12 @@ impl Train {
             } else {
                 None
             };
+            if on_beam {
+                // a beam node's tilts between its lateral DOFs and its rotation (`beam.rs`)
+                dof_names.push(format!("{}.rx", b.name));
+                dof_names.push(format!("{}.ry", b.name));
+                n += 2;
+            }
             dof_names.push(format!("{}.th", b.name));
             n += 1;
             let (group, slot) = if b.rho != 0.0 {
@@ -118,14 +125,15 @@ impl Train {
                 group,
                 slot,
                 inv_j: 1.0 / b.j,
-                inv_m: if b.lateral { 1.0 / b.mass } else { 0.0 },
+                inv_m: if b.lateral && !on_beam { 1.0 / b.mass } else { 0.0 },
                 mass: if b.lateral { b.mass } else { 0.0 },
                 rho: b.rho,
                 m_rho: if b.lateral { b.mass * b.rho } else { 0.0 },
                 rho_phase: b.rho_phase.sin_cos(),
                 has_rho_phase: b.rho_phase != 0.0,
-                weight: if b.lateral { b.mass * record.g } else { 0.0 },
+                weight: if b.lateral && !on_beam { b.mass * record.g } else { 0.0 },
                 radius: radius(&record, index),
+                beam: on_beam,
             });
         }
         let mut stages = Vec::with_capacity(record.planetaries.len());
@@ -335,12 +343,12 @@ fn radius(r: &TrainRecord, i: usize) -> f64 {
         if r.bodies[k].base_radius > 0.0 && r.bodies[k].kind == BodyKind::Gear {
             return r.bodies[k].base_radius;
         }
-        for s in &r.shafts {
-            if let Some(b) = s.body_b {
-                if s.body_a == k {
+        for (a, b, _) in r.speed_links() {
+            if let Some(b) = b {
+                if a == k {
                     stack.push(b);
                 } else if b == k {
-                    stack.push(s.body_a);
+                    stack.push(a);
                 }
             }
         }

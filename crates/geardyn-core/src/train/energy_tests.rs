@@ -54,9 +54,9 @@ pub(crate) fn two_stage(td_amp: f64, backlash: f64) -> TrainRecord {
         ],
         bearings: (1..5).map(|i| Bearing { body: i, kx: 2e8, ky: 3e8, cx: 400.0, cy: 600.0, rolling: None }).collect(),
         shafts: vec![
-            Shaft { body_a: 0, body_b: Some(1), kt: 5e5, ct: 20.0 },
-            Shaft { body_a: 2, body_b: Some(3), kt: 2e6, ct: 50.0 },
-            Shaft { body_a: 4, body_b: Some(5), kt: 8e6, ct: 200.0 },
+            Shaft { body_a: 0, body_b: Some(1), kt: 5e5, ct: 20.0, beam: None },
+            Shaft { body_a: 2, body_b: Some(3), kt: 2e6, ct: 50.0, beam: None },
+            Shaft { body_a: 4, body_b: Some(5), kt: 8e6, ct: 200.0, beam: None },
         ],
         meshes: vec![mesh_spec(1, 2, 0.0, backlash), mesh_spec(3, 4, 70.0, backlash)],
         torques: vec![

@@ -200,9 +200,9 @@ pub(super) mod tests {
             ],
             bearings: (1..4).map(|i| Bearing { body: i, kx: 6e8, ky: 6e8, cx: 1e3, cy: 1e3, rolling: None }).collect(),
             shafts: vec![
-                Shaft { body_a: 0, body_b: Some(1), kt: 1e5, ct: 20.0 },
-                Shaft { body_a: 2, body_b: Some(4), kt: 2e5, ct: 30.0 },
-                Shaft { body_a: 3, body_b: Some(5), kt: 1.5e5, ct: 25.0 },
+                Shaft { body_a: 0, body_b: Some(1), kt: 1e5, ct: 20.0, beam: None },
+                Shaft { body_a: 2, body_b: Some(4), kt: 2e5, ct: 30.0, beam: None },
+                Shaft { body_a: 3, body_b: Some(5), kt: 1.5e5, ct: 25.0, beam: None },
             ],
             meshes: vec![mesh(1, 2, 0.0), mesh(1, 3, 120.0)],
             torques: vec![

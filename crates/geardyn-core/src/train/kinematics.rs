@@ -20,17 +20,17 @@ pub fn speed_ratios(r: &TrainRecord) -> Result<Vec<Ratio>> {
     let overflow = || invalid("", "meshes", "tooth counts", "allowed speed ratios that fit 128-bit integers");
     // Propagate over the elements until nothing changes (at most n sweeps),
     // first from the reference, then from the ground for bodies only it reaches.
+    let links = r.speed_links();
     for from_ground in [false, true] {
         loop {
             let mut changed = false;
-            for (i, s) in r.shafts.iter().enumerate() {
-                let a = s.body_a;
-                let rb = match s.body_b {
+            for &(a, body_b, i) in &links {
+                let rb = match body_b {
                     Some(b) => ratio[b],
                     None if from_ground => Some(Ratio::ZERO),
                     None => None,
                 };
-                match (ratio[a], rb, s.body_b) {
+                match (ratio[a], rb, body_b) {
                     (None, Some(v), _) => {
                         ratio[a] = Some(v);
                         via[a] = format!("shafts[{i}]");
@@ -100,20 +100,20 @@ pub fn speed_ratios(r: &TrainRecord) -> Result<Vec<Ratio>> {
     let ratio: Vec<Ratio> = ratio.into_iter().map(|v| v.unwrap()).collect();
     let name = |i: usize| r.rotor_name(i);
     let rpm = |v: Ratio| v.value() * r.speed_rpm;
-    for (i, s) in r.shafts.iter().enumerate() {
-        let a = ratio[s.body_a];
-        let b = s.body_b.map_or(Ratio::ZERO, |b| ratio[b]);
+    for &(body_a, body_b, i) in &links {
+        let a = ratio[body_a];
+        let b = body_b.map_or(Ratio::ZERO, |b| ratio[b]);
         if a != b {
-            let other = s.body_b.map_or("ground".to_string(), |b| format!("'{}' ({} r/min, by {})", name(b), rpm(ratio[b]), via[b]));
+            let other = body_b.map_or("ground".to_string(), |b| format!("'{}' ({} r/min, by {})", name(b), rpm(ratio[b]), via[b]));
             return Err(invalid(
                 &format!("shafts[{i}]"),
                 "body_b",
-                format!("{}", s.body_b.map_or(-1, |b| b as i64)),
+                format!("{}", body_b.map_or(-1, |b| b as i64)),
                 &format!(
                     "allowed a consistent loop: the shaft ties '{}' ({} r/min, by {}) to {}, which turn at different speeds",
-                    name(s.body_a),
+                    name(body_a),
                     rpm(a),
-                    via[s.body_a],
+                    via[body_a],
                     other
                 ),
             ));

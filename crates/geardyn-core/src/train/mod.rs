@@ -39,6 +39,8 @@ pub use statics::Linearization;
 #[cfg(test)]
 mod tests;
 #[cfg(test)]
+mod beam_tests;
+#[cfg(test)]
 mod energy_tests;
 #[cfg(test)]
 mod planetary_tests;

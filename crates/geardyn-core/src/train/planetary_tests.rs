@@ -68,8 +68,8 @@ pub(crate) fn stage_train(p: PlanetarySpec, tq: f64, shaft_c: f64) -> TrainRecor
         bearings: vec![],
         shafts: vec![
             // body indices: 0 input, 1 output, then sun 2, ring 3, carrier 4
-            Shaft { body_a: 0, body_b: Some(4), kt: 2e5, ct: shaft_c },
-            Shaft { body_a: 2, body_b: Some(1), kt: 3e4, ct: shaft_c },
+            Shaft { body_a: 0, body_b: Some(4), kt: 2e5, ct: shaft_c, beam: None },
+            Shaft { body_a: 2, body_b: Some(1), kt: 3e4, ct: shaft_c, beam: None },
         ],
         meshes: vec![],
         torques: vec![
@@ -389,7 +389,7 @@ fn held_train(mut p: PlanetarySpec, held: usize) -> TrainRecord {
         _ => (2, 3),
     };
     let mut r = stage_train(p, 0.0, 5.0);
-    r.shafts = vec![Shaft { body_a: 0, body_b: Some(drive), kt: 2e5, ct: 5.0 }, Shaft { body_a: driven, body_b: Some(1), kt: 3e4, ct: 5.0 }];
+    r.shafts = vec![Shaft { body_a: 0, body_b: Some(drive), kt: 2e5, ct: 5.0, beam: None }, Shaft { body_a: driven, body_b: Some(1), kt: 3e4, ct: 5.0, beam: None }];
     r.reference_body = drive;
     r
 }

@@ -177,14 +177,43 @@ pub struct RollingDefect {
 /// The most rolling elements of one bearing.
 pub const MAX_ROLLING_ELEMENTS: u32 = 60;
 
-/// A torsional spring-damper between two bodies (`body_b = None`: ground).
+/// A torsional spring-damper between two bodies (`body_b = None`: ground),
+/// or (`beam`) a finite-element beam shaft whose nodes are the bodies
+/// `body_a ..= body_a + N` (then `body_b = None`, `kt = ct = 0`).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Shaft {
     pub body_a: usize,
     pub body_b: Option<usize>,
     pub kt: f64,
     pub ct: f64,
+    /// A beam shaft (`kind = "beam"`, `crate::train::elements::beam`); None: the torsional spring.
+    pub beam: Option<Box<BeamSpec>>,
 }
+
+/// A finite-element beam shaft (`[[shaft]] kind = "beam"`, docs/model.md,
+/// "Beam shafts"): Timoshenko elements of [`crate::rotor`] (`elements`, in
+/// order from node 0), one material and the options; its `N + 1` nodes are
+/// consecutive lateral bodies of the record (`NAME.node0 ...`), each carrying
+/// the mass, polar inertia and eccentricity of the body at it (zero for a bare
+/// node) and, here, its diametral inertia `id[node]` (kg m^2).
+#[derive(Clone, Debug, PartialEq)]
+pub struct BeamSpec {
+    pub name: String,
+    pub material: crate::rotor::Material,
+    pub elements: Vec<crate::rotor::Section>,
+    pub options: crate::rotor::BeamOptions,
+    pub id: Vec<f64>,
+}
+
+impl BeamSpec {
+    /// Number of nodes, `N + 1`.
+    pub fn nodes(&self) -> usize {
+        self.elements.len() + 1
+    }
+}
+
+/// DOFs of a node of a beam shaft in a train: `x, y, rx, ry, th` (the axial one left out).
+pub const BEAM_NODE_DOFS: usize = 5;
 
 /// A backlash mesh between two gears.
 #[derive(Clone, Debug, PartialEq)]
@@ -262,7 +291,31 @@ impl TrainRecord {
 
     /// Number of position DOFs.
     pub fn dof_count(&self) -> usize {
-        self.bodies.iter().map(|b| if b.lateral { 3 } else { 1 }).sum::<usize>() + self.planetaries.iter().map(|p| p.dofs()).sum::<usize>()
+        (0..self.bodies.len())
+            .map(|i| if self.beam_of(i).is_some() { BEAM_NODE_DOFS } else if self.bodies[i].lateral { 3 } else { 1 })
+            .sum::<usize>()
+            + self.planetaries.iter().map(|p| p.dofs()).sum::<usize>()
+    }
+
+    /// The beam shaft body `i` is a node of, and the node's index on it (None: a lumped body).
+    pub fn beam_of(&self, i: usize) -> Option<(usize, usize)> {
+        self.shafts.iter().enumerate().find_map(|(k, s)| {
+            let b = s.beam.as_ref()?;
+            (i >= s.body_a && i < s.body_a + b.nodes()).then(|| (k, i - s.body_a))
+        })
+    }
+
+    /// The pairs of rotating members that turn at one speed, with the element that ties them:
+    /// each torsional shaft's two bodies (`None`: ground) and each beam shaft's neighbouring nodes.
+    pub fn speed_links(&self) -> Vec<(usize, Option<usize>, usize)> {
+        let mut out = Vec::new();
+        for (i, s) in self.shafts.iter().enumerate() {
+            match &s.beam {
+                None => out.push((s.body_a, s.body_b, i)),
+                Some(b) => out.extend((0..b.elements.len()).map(|e| (s.body_a + e, Some(s.body_a + e + 1), i))),
+            }
+        }
+        out
     }
 
     /// Number of rotating members a shaft or the reference may name: the
@@ -315,9 +368,18 @@ impl TrainRecord {
             if let Some(k) = self.bodies[..i].iter().position(|o| o.name == b.name) {
                 return Err(invalid(&e, "name", format!("'{}'", b.name), &format!("allowed a unique name (bodies[{k}] has it too)")));
             }
-            positive(&e, "J", b.j)?;
-            if b.lateral {
-                positive(&e, "mass", b.mass)?;
+            if let (Some((k, _)), false) = (self.beam_of(i), b.lateral) {
+                return Err(invalid(&e, "lateral", "false", &format!("allowed true for a node of the beam shaft shafts[{k}]")));
+            }
+            if self.beam_of(i).is_some() {
+                // a node of a beam shaft: the beam's own mass carries it (a bare node has none)
+                non_negative(&e, "J", b.j)?;
+                non_negative(&e, "mass", b.mass)?;
+            } else {
+                positive(&e, "J", b.j)?;
+                if b.lateral {
+                    positive(&e, "mass", b.mass)?;
+                }
             }
             non_negative(&e, "rho", b.rho)?;
             if b.rho != 0.0 && !b.lateral {
@@ -367,6 +429,10 @@ impl TrainRecord {
         }
         for (i, s) in self.shafts.iter().enumerate() {
             let e = format!("shafts[{i}]");
+            if let Some(b) = &s.beam {
+                self.validate_beam(&e, i, s, b)?;
+                continue;
+            }
             self.rotor_index(&e, "body_a", s.body_a)?;
             if let Some(b) = s.body_b {
                 self.rotor_index(&e, "body_b", b)?;
@@ -451,6 +517,60 @@ impl TrainRecord {
             positive("", "poincare_period", p)?;
         }
         Ok(())
+    }
+}
+
+impl TrainRecord {
+    /// Checks the beam shaft `shafts[i]` (named `e`).
+    fn validate_beam(&self, e: &str, i: usize, s: &Shaft, b: &BeamSpec) -> Result<()> {
+        if b.name.is_empty() {
+            return Err(invalid(e, "name", "''", "allowed a non-empty name"));
+        }
+        if b.elements.is_empty() {
+            return Err(invalid(e, "elements", "[]", "allowed at least one element {L, od, id}"));
+        }
+        for (k, sec) in b.elements.iter().enumerate() {
+            sec.validate(k).map_err(|err| prefixed(e, err))?;
+        }
+        positive(e, "E", b.material.e)?;
+        positive(e, "G", b.material.g)?;
+        positive(e, "rho", b.material.rho)?;
+        if let Some(k) = b.material.shear_coefficient {
+            positive(e, "shear_coefficient", k)?;
+        }
+        let last = s.body_a + b.nodes();
+        if last > self.bodies.len() {
+            return Err(invalid(e, "body_a", s.body_a, &format!("allowed the index of node 0 with its {} nodes among the {} bodies", b.nodes(), self.bodies.len())));
+        }
+        if s.body_b.is_some() || s.kt != 0.0 || s.ct != 0.0 {
+            return Err(invalid(e, "kt", s.kt, "allowed 0 with body_b = None and ct = 0 for a beam shaft (its elements give the stiffness)"));
+        }
+        if b.id.len() != b.nodes() {
+            return Err(invalid(e, "id", format!("{} values", b.id.len()), &format!("allowed one diametral inertia per node ({})", b.nodes())));
+        }
+        for (k, &v) in b.id.iter().enumerate() {
+            non_negative(e, &format!("id[{k}]"), v)?;
+        }
+        for n in s.body_a..last {
+            let body = &self.bodies[n];
+            if !body.lateral {
+                return Err(invalid(&format!("bodies[{n}]"), "lateral", "false", &format!("allowed true for a node of the beam shaft '{}'", b.name)));
+            }
+            if let Some((k, _)) = self.beam_of(n).filter(|&(k, _)| k != i) {
+                return Err(invalid(e, "body_a", s.body_a, &format!("allowed nodes of no other shaft ('{}' is a node of shafts[{k}])", body.name)));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// An error of a beam's section (`elements[2].od`) named under its shaft (`shafts[0].elements[2].od`).
+fn prefixed(e: &str, err: crate::error::GearError) -> crate::error::GearError {
+    match err {
+        crate::error::GearError::InvalidParameter { field, value, allowed } => {
+            crate::error::GearError::InvalidParameter { field: format!("{e}.{field}"), value, allowed }
+        }
+        other => other,
     }
 }
 

@@ -304,6 +304,14 @@ impl Model for Train {
             }
             scale[b.th] = l / b.radius;
         }
+        for s in &self.elements.beams {
+            // a beam node's tilts: a length over the shaft's length
+            let len: f64 = self.record.shafts[s.index].beam.as_ref().map_or(1.0, |b| b.elements.iter().map(|e| e.length).sum());
+            for node in 0..s.nb / super::record::BEAM_NODE_DOFS {
+                scale[s.offset + super::record::BEAM_NODE_DOFS * node + 2] = l / len;
+                scale[s.offset + super::record::BEAM_NODE_DOFS * node + 3] = l / len;
+            }
+        }
         for (p, st) in self.record.planetaries.iter().zip(&self.elements.stages) {
             for (k, slot) in scale[st.offset..st.offset + p.dofs()].chunks_mut(3).enumerate() {
                 let r = if k < 3 { p.central(k).radius } else { p.planet.base_radius };

@@ -237,7 +237,9 @@ impl Train {
     /// under the fluctuating torques.
     fn with_rigid_speed(&self, q: Vec<f64>) -> Vec<f64> {
         let bodies = &self.elements.bodies;
-        let mut mass: f64 = bodies.iter().map(|b| (1.0 / b.inv_j + b.mass * b.rho * b.rho) * b.ratio.value().powi(2)).sum();
+        // a beam node's inertia is its shaft's block (the bodies at the nodes in it)
+        let mut mass: f64 = bodies.iter().filter(|b| !b.beam).map(|b| (1.0 / b.inv_j + b.mass * b.rho * b.rho) * b.ratio.value().powi(2)).sum();
+        mass += self.elements.beams.iter().map(|s| s.polar_inertia() * (s.w / self.w_ref).powi(2)).sum::<f64>();
         let nb = bodies.len();
         for &(i, r) in &self.neutral[nb..] {
             // a stage's DOF: its mass from the diagonal

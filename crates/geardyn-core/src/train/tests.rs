@@ -51,8 +51,8 @@ pub(crate) fn seed_record(p: &Gear8Params) -> TrainRecord {
             Bearing { body: 2, kx: p.kx2, ky: p.ky2, cx: p.cx2, cy: p.cy2, rolling: None },
         ],
         shafts: vec![
-            Shaft { body_a: 0, body_b: Some(1), kt: p.kt1, ct: p.ct1 },
-            Shaft { body_a: 2, body_b: Some(3), kt: p.kt2, ct: p.ct2 },
+            Shaft { body_a: 0, body_b: Some(1), kt: p.kt1, ct: p.ct1, beam: None },
+            Shaft { body_a: 2, body_b: Some(3), kt: p.kt2, ct: p.ct2, beam: None },
         ],
         meshes: vec![mesh_of(p, 1, 2, p.mesh_damping)],
         torques: vec![
@@ -308,8 +308,8 @@ fn two_stage_record() -> TrainRecord {
     let mut r = seed_record(&p);
     r.bodies.push(gear("pinion2", 0.5, false, 0.0, 0.05, 25, 0.0));
     r.bodies.push(gear("wheel2", 2.0, false, 0.0, 0.1, 50, 0.0));
-    r.shafts[1] = Shaft { body_a: 2, body_b: Some(4), kt: 1e7, ct: 1e2 };
-    r.shafts.push(Shaft { body_a: 5, body_b: Some(3), kt: 1e7, ct: 1e2 });
+    r.shafts[1] = Shaft { body_a: 2, body_b: Some(4), kt: 1e7, ct: 1e2, beam: None };
+    r.shafts.push(Shaft { body_a: 5, body_b: Some(3), kt: 1e7, ct: 1e2, beam: None });
     let mut m2 = r.meshes[0].clone();
     (m2.gear_a, m2.gear_b) = (4, 5);
     r.meshes.push(m2);
@@ -331,7 +331,7 @@ fn speeds_follow_the_tooth_counts_and_loops_must_agree() {
     assert!((t.excitation_period() - 6.0 * 2.0 * std::f64::consts::PI / w1).abs() < 1e-14);
     // a closing shaft between pinion 1 and wheel 2 is an inconsistent loop
     let mut bad = r.clone();
-    bad.shafts.push(Shaft { body_a: 1, body_b: Some(5), kt: 1.0, ct: 0.0 });
+    bad.shafts.push(Shaft { body_a: 1, body_b: Some(5), kt: 1.0, ct: 0.0, beam: None });
     let m = message(bad);
     // (the speeds spread from the reference along every element; the first element found in conflict is named)
     assert_eq!(m, "invalid parameter 'shafts[1].body_b' = 4: allowed a consistent loop: the shaft ties 'gear2' (266.66666666666663 r/min, by meshes[0]) to 'pinion2' (1600 r/min, by meshes[1]), which turn at different speeds");
@@ -345,7 +345,7 @@ fn speeds_follow_the_tooth_counts_and_loops_must_agree() {
     // the mesh's own message when only a mesh is in conflict
     let mut bad = r.clone();
     bad.bodies[5].teeth = 40;
-    bad.shafts.push(Shaft { body_a: 4, body_b: Some(5), kt: 1.0, ct: 0.0 });
+    bad.shafts.push(Shaft { body_a: 4, body_b: Some(5), kt: 1.0, ct: 0.0, beam: None });
     let m = message(bad);
     assert_eq!(m, "invalid parameter 'meshes[1].gear_b' = 5: allowed a consistent loop: 'pinion2' turns at 266.66666666666663 r/min (by shafts[1]), so 'wheel2' must turn at 166.66666666666666 r/min, but turns at 266.66666666666663 r/min (by shafts[3])");
     // a body no element reaches
@@ -357,7 +357,7 @@ fn speeds_follow_the_tooth_counts_and_loops_must_agree() {
     );
     // a shaft to ground on a turning body
     let mut bad = r.clone();
-    bad.shafts.push(Shaft { body_a: 3, body_b: None, kt: 1.0, ct: 0.0 });
+    bad.shafts.push(Shaft { body_a: 3, body_b: None, kt: 1.0, ct: 0.0, beam: None });
     let m = message(bad);
     assert!(m.starts_with("invalid parameter 'shafts[3].body_b' = -1: allowed a consistent loop: the shaft ties 'load' (133.33333333333331 r/min, by shafts[2]) to ground"), "{m}");
     // an order that is no ratio of small integers needs a given Poincare period

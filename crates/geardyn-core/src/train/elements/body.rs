@@ -47,6 +47,9 @@ pub struct BodyEl {
     /// The radius that turns its rotation into a length (state scales): its base
     /// radius, or that of the gear its shafts lead to.
     pub radius: f64,
+    /// Whether the body is a node of a beam shaft (`beam.rs`): then the beam
+    /// element owns its inertia, weight and unbalance, and this one does nothing.
+    pub beam: bool,
 }
 
 impl BodyEl {
@@ -88,6 +91,9 @@ impl Element for BodyEl {
 
     #[inline(always)]
     fn accelerate(&self, cx: &Eval, f: &mut ValsMut) {
+        if self.beam {
+            return;
+        }
         match self.xy {
             Some((ix, iy)) => {
                 let mut fx = f.at(ix);
@@ -117,6 +123,9 @@ impl Element for BodyEl {
 
     #[inline(always)]
     fn accelerate_tangent(&self, cx: &Eval, tg: &Tangent, f: Vals, df: &mut ValsMut) {
+        if self.beam {
+            return;
+        }
         match self.xy {
             Some((ix, iy)) => {
                 if self.rho == 0.0 {
@@ -147,6 +156,9 @@ impl Element for BodyEl {
     /// `J + m rho^2` on the rotation (the eccentric coupling left out: its mean
     /// over a revolution is zero), `m` on `x` and `y`.
     fn add_linear(&self, lin: &mut LinearParts) {
+        if self.beam {
+            return;
+        }
         let n = lin.n;
         lin.mass[self.th * n + self.th] = 1.0 / self.inv_j + self.mass * self.rho * self.rho;
         if let Some((ix, iy)) = self.xy {
@@ -156,6 +168,9 @@ impl Element for BodyEl {
     }
 
     fn add_mean_load(&self, f0: &mut [f64]) {
+        if self.beam {
+            return;
+        }
         if let Some((_, iy)) = self.xy {
             f0[iy] -= self.weight;
         }

@@ -16,6 +16,7 @@
 //! | `meshes` | [`mesh`] | a backlash mesh between two bodies ([`mesh::MeshLaw`]: the law both mesh kinds share) |
 //! | `stage_meshes` | [`stage_mesh`] | a sun-planet or ring-planet mesh of a stage (a gradient row) |
 //! | `shafts` | [`shaft`] | a torsional spring-damper between two rotations, or to ground |
+//! | `beams` | [`beam`] | a finite-element beam shaft over its nodes' DOFs (inertia: its mass block, factored once) |
 //! | `bearings` | [`bearing`] | a lateral support of a body |
 //! | `rolling_bearings` | [`rolling`] | the rolling elements' Hertzian contacts of a ball or roller bearing (one switching function each) |
 //! | `springs` | [`spring`] | a spring-damper along a gradient row (a stage's supports and planet bearings) |
@@ -32,6 +33,7 @@
 //!
 //! Adding an element kind: docs/architecture.md, "Adding an element kind".
 
+pub mod beam;
 pub mod bearing;
 pub mod body;
 pub mod dofs;
@@ -45,6 +47,7 @@ pub mod stage;
 pub mod stage_mesh;
 pub mod torque;
 
+pub use beam::BeamEl;
 pub use bearing::BearingEl;
 pub use body::BodyEl;
 pub use dofs::{Vals, ValsMut};
@@ -422,6 +425,7 @@ kinds! {
     meshes: MeshEl,
     stage_meshes: StageMeshEl,
     shafts: ShaftEl,
+    beams: BeamEl,
     bearings: BearingEl,
     rolling_bearings: RollingEl,
     springs: SpringEl,

@@ -22,6 +22,7 @@ impl FromRecord for ShaftEl {
             .shafts
             .iter()
             .enumerate()
+            .filter(|(_, s)| s.beam.is_none())
             .map(|(index, s)| ShaftEl { ia: a.rotor_th(s.body_a), ib: s.body_b.map(|b| a.rotor_th(b)), kt: s.kt, ct: s.ct, index })
             .collect())
     }

@@ -1,0 +1,336 @@
+//! Beam shafts in a train (`elements/beam.rs`): the weight against the total
+//! mass, the mass solve against the mass matrix, the linear parts against the
+//! rotor's own assembly, the Jacobian against differences, and the energy
+//! balance of an undamped geared beam rotor with backlash and contact loss.
+
+use super::jacobian::tests::{difference, scaled_rel};
+use super::record::*;
+use super::Train;
+use crate::integrate::NoObserver;
+use crate::model::{Mode, Model};
+use crate::models::mesh::{self, signs_of_contact, MeshDamping, StiffnessShape};
+use crate::rotor::{BeamOptions, BeamShaft, Disc, Material, Section};
+use crate::solve::{propagate, Solver};
+
+fn steel() -> Material {
+    Material::new(2.1e11, None, Some(0.3), 7810.0, None).unwrap()
+}
+
+fn node(name: &str, m: f64, j: f64, gear: Option<(f64, u32)>, rho: f64) -> Body {
+    let (kind, rb, z) = match gear {
+        Some((rb, z)) => (BodyKind::Gear, rb, z),
+        None => (BodyKind::Rotor, 0.0, 0),
+    };
+    Body { name: name.into(), kind, j, lateral: true, mass: m, base_radius: rb, teeth: z, rho, rho_phase: 0.3 }
+}
+
+/// A shaft of three elements (stepped: 40, 50, 40 mm, the middle hollow) from body `first`.
+fn beam(name: &str, first: usize, id: [f64; 4]) -> Shaft {
+    let elements = vec![
+        Section { length: 0.12, od: 0.04, id: 0.0 },
+        Section { length: 0.10, od: 0.05, id: 0.02 },
+        Section { length: 0.12, od: 0.04, id: 0.0 },
+    ];
+    let spec = BeamSpec { name: name.into(), material: steel(), elements, options: BeamOptions::default(), id: id.to_vec() };
+    Shaft { body_a: first, body_b: None, kt: 0.0, ct: 0.0, beam: Some(Box::new(spec)) }
+}
+
+fn bearing(body: usize, k: f64, c: f64) -> Bearing {
+    Bearing { body, kx: k, ky: 1.3 * k, cx: c, cy: c, rolling: None }
+}
+
+/// Two beam shafts (4 nodes each), a pinion (20 teeth) at node 1 of the first
+/// and a wheel (35 teeth) at node 2 of the second, bearings at both ends, a
+/// motor torque at the first shaft's node 0 and the load at the second's node 3.
+fn geared(backlash: f64, td_amp: f64, c_bearing: f64, cm: f64, rho: f64) -> TrainRecord {
+    let mut bodies = vec![];
+    for s in ["s1", "s2"] {
+        for k in 0..4 {
+            bodies.push(node(&format!("{s}.node{k}"), 0.0, 0.0, None, 0.0));
+        }
+    }
+    bodies[1] = node("s1.node1", 1.2, 1.1e-3, Some((0.0376, 20)), rho);
+    bodies[6] = node("s2.node2", 3.0, 6.0e-3, Some((0.0658, 35)), 0.0);
+    let mesh = MeshSpec {
+        gear_a: 1,
+        gear_b: 6,
+        km: 3e8,
+        cm,
+        b: backlash,
+        pressure_angle_deg: 20.0,
+        orientation_deg: 25.0,
+        stiffness: StiffnessShape::Harmonic { amplitude: 0.25 },
+        phi_k: 0.4,
+        em: 1e-5,
+        er: 0.0,
+        phi_m: 0.0,
+        te_cos: Vec::new(),
+        te_sin: Vec::new(),
+        damping: MeshDamping::ContactOnly,
+    };
+    TrainRecord {
+        bodies,
+        bearings: vec![bearing(0, 2e8, c_bearing), bearing(3, 2e8, c_bearing), bearing(4, 3e8, c_bearing), bearing(7, 3e8, c_bearing)],
+        shafts: vec![beam("s1", 0, [0.0, 6e-4, 0.0, 0.0]), beam("s2", 4, [0.0, 0.0, 3.2e-3, 0.0])],
+        meshes: vec![mesh],
+        torques: vec![
+            TorqueSpec { body: 0, mean: 100.0, amplitude: td_amp, order: 20.0, of: 0, phase: 0.0, series: None },
+            TorqueSpec { body: 7, mean: -175.0, amplitude: 0.0, order: 0.0, of: 0, phase: 0.0, series: None },
+        ],
+        reference_body: 0,
+        speed_rpm: 1500.0,
+        g: 9.81,
+        poincare_period: None,
+        planetaries: Vec::new(),
+    }
+}
+
+#[test]
+fn a_beam_node_has_five_contiguous_dofs_and_the_nodes_share_the_speed() {
+    let tr = Train::new(geared(1e-5, 0.0, 300.0, 200.0, 0.0)).unwrap();
+    assert_eq!(tr.n, 40);
+    assert_eq!(&tr.dof_names[..6], &["s1.node0.x", "s1.node0.y", "s1.node0.rx", "s1.node0.ry", "s1.node0.th", "s1.node1.x"]);
+    let b = &tr.elements.bodies;
+    assert!(b[..4].iter().all(|n| n.ratio == b[0].ratio));
+    // 20 / 35 teeth
+    assert_eq!((b[5].ratio.num, b[5].ratio.den), (4, 7));
+    assert_eq!(tr.elements.beams.len(), 2);
+    assert_eq!(tr.elements.beams[1].offset, 20);
+}
+
+#[test]
+fn the_weight_is_the_total_mass_and_the_mass_solve_inverts_the_mass() {
+    let tr = Train::new(geared(1e-5, 0.0, 300.0, 200.0, 0.0)).unwrap();
+    for (s, extra) in tr.elements.beams.iter().zip([1.2, 3.0]) {
+        // the shaft's mass from its sections (independent of the matrices)
+        let spec = tr.record.shafts[s.index].beam.as_ref().unwrap();
+        let shaft_mass: f64 = spec.elements.iter().map(|e| 7810.0 * e.area() * e.length).sum();
+        let fy: f64 = (0..4).map(|k| s.weight[5 * k + 1]).sum();
+        let fx: f64 = (0..4).map(|k| s.weight[5 * k]).sum();
+        let rel = (fy + 9.81 * (shaft_mass + extra)).abs() / (9.81 * (shaft_mass + extra));
+        eprintln!("weight {fy} N vs {} N: {rel:e}", -9.81 * (shaft_mass + extra));
+        // measured 1.3e-16
+        assert!(rel < 1e-14 && fx == 0.0);
+        // M (M^-1 f) = f on a spread of forces
+        let f: Vec<f64> = (0..s.nb).map(|i| ((i * 7 + 1) as f64 * 0.43).sin()).collect();
+        let mut a = f.clone();
+        s.solve(&mut a);
+        let back: Vec<f64> = (0..s.nb).map(|i| (0..s.nb).map(|j| s.m[i * s.nb + j] * a[j]).sum()).collect();
+        let err = back.iter().zip(&f).map(|(b, f)| (b - f).abs()).fold(0.0, f64::max);
+        eprintln!("mass solve residual {err:e} (band {})", s.band);
+        // measured 2.2e-14 (forces of order 1 N, masses of order 1 kg)
+        assert!(err < 1e-13);
+        // two nodes of five DOFs: x of one node and ry of the next are 8 apart
+        assert_eq!(s.band, 8);
+    }
+}
+
+#[test]
+fn the_linear_parts_are_the_rotors_matrices_without_the_axial_dofs() {
+    // the rotor's assembly (rotor/shaft.rs) with the same discs and bearings, its axial
+    // rows and columns dropped, against the train's linearization of the first shaft
+    let mut r = geared(1e-5, 0.0, 300.0, 200.0, 0.0);
+    r.meshes.clear();
+    r.torques.clear();
+    r.shafts.truncate(1);
+    r.bodies.truncate(4);
+    r.bearings.truncate(2);
+    let tr = Train::new(r.clone()).unwrap();
+    let lin = tr.linearization();
+    let spec = r.shafts[0].beam.as_ref().unwrap();
+    let discs = vec![Disc { node: 1, mass: 1.2, jp: 1.1e-3, id: 6e-4 }];
+    let brg = |node: usize| crate::rotor::Bearing { node, kxx: 2e8, kyy: 2.6e8, cxx: 300.0, cyy: 300.0, ..Default::default() };
+    let rotor = BeamShaft { material: steel(), elements: spec.elements.clone(), discs, bearings: vec![brg(0), brg(3)], options: spec.options };
+    let full = rotor.matrices().unwrap();
+    let keep = |r: usize| 6 * (r / 5) + [0, 1, 3, 4, 5][r % 5];
+    let n = tr.n;
+    let w = tr.elements.bodies[0].w;
+
+    let mut worst: f64 = 0.0;
+    for (name, ours, theirs, scale) in [
+        ("M", &lin.mass, &full.m, 1.0),
+        ("K", &lin.stiffness, &full.k, 1.0),
+        ("C", &lin.damping, &full.c, 1.0),
+        ("G", &lin.gyroscopic, &full.g, w),
+    ] {
+        let big = theirs.iter().fold(0.0f64, |s, v| s.max(v.abs())) * scale;
+        for i in 0..n {
+            for j in 0..n {
+                let e = (ours[i * n + j] - scale * theirs[keep(i) * full.n + keep(j)]).abs() / big.max(1e-300);
+                worst = worst.max(e);
+                assert!(e < 1e-15, "{name}[{i}, {j}]: {} vs {}", ours[i * n + j], scale * theirs[keep(i) * full.n + keep(j)]);
+            }
+        }
+    }
+    eprintln!("linear parts vs the rotor's: worst {worst:e}");
+}
+
+#[test]
+fn the_product_and_the_full_jacobian_match_differences_with_unbalance() {
+    let m = Train::new(geared(2e-5, 30.0, 300.0, 200.0, 1e-3)).unwrap();
+    let n = m.dim();
+    let mut scale = vec![0.0; n];
+    m.state_scale(&mut scale);
+    let (mut worst_fd, mut worst_col): (f64, f64) = (0.0, 0.0);
+    for k in 0..3 {
+        let x: Vec<f64> = (0..n).map(|i| 3.0 * scale[i] * ((i * 7 + k * 3) as f64 * 0.61).sin()).collect();
+        let v: Vec<f64> = (0..n).map(|i| scale[i] * ((i * 5 + k) as f64 * 0.37).cos()).collect();
+        let t = 0.0123 + k as f64 * 1.7e-3;
+        for c in [-1i8, 0, 1] {
+            let mode = Mode { signs: signs_of_contact(0, c), phase: k as u32 % 2 };
+            let mut j = vec![0.0; n];
+            assert!(m.jvp(t, &x, mode, &v, &mut j));
+            worst_fd = worst_fd.max(scaled_rel(&j, &difference(&m, t, &x, mode, &v, 1e-4), &scale));
+            let jac = m.jacobian(t, &x, mode);
+            let jv: Vec<f64> = (0..n).map(|r| (0..n).map(|q| jac[r * n + q] * v[q]).sum()).collect();
+            let size = j.iter().fold(0.0f64, |s, a| s.max(a.abs()));
+            worst_col = worst_col.max(jv.iter().zip(&j).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max) / size);
+        }
+    }
+    eprintln!("beam train: jvp vs differences {worst_fd:e}, full Jacobian x v vs jvp {worst_col:e}");
+    // measured 7.7e-12 (the differences' own error) and 6.2e-16 (the same derivatives summed in another order)
+    assert!(worst_fd < 1e-10 && worst_col < 1e-14, "{worst_fd:e} {worst_col:e}");
+}
+
+/// Kinetic plus potential energy of the train (J), with gravity: the beams' blocks
+/// `1/2 (v + w r)^T M (v + w r) + 1/2 q^T K q - f_w . q` (`r`: 1 on the rotations),
+/// the bearings' springs and the meshes in contact.
+fn energy(tr: &Train, t: f64, x: &[f64]) -> f64 {
+    let n = tr.n;
+    let (q, v) = (&x[..n], &x[n..2 * n]);
+    let mut e = 0.0;
+    for s in &tr.elements.beams {
+        let o = s.offset;
+        let vel: Vec<f64> = (0..s.nb).map(|i| v[o + i] + if i % 5 == 4 { s.w } else { 0.0 }).collect();
+        for i in 0..s.nb {
+            for j in 0..s.nb {
+                e += 0.5 * vel[i] * s.m[i * s.nb + j] * vel[j] + 0.5 * q[o + i] * s.k[i * s.nb + j] * q[o + j];
+            }
+            e -= s.weight[i] * q[o + i];
+        }
+    }
+    for b in &tr.elements.bearings {
+        e += 0.5 * (b.kx * q[b.ix] * q[b.ix] + b.ky * q[b.iy] * q[b.iy]);
+    }
+    let mode = tr.mode_at(t, x);
+    for (j, m) in tr.mesh_laws().enumerate() {
+        let c = mesh::contact(mode.signs, j);
+        if c != 0 {
+            let (d, _) = tr.mesh_delta(j, t, x);
+            let ee = d - c as f64 * m.backlash;
+            e += 0.5 * m.stiffness.value(t, 0) * ee * ee;
+        }
+    }
+    e
+}
+
+/// The train with the torques' work and the mesh stiffness's parametric work as extra states.
+struct WithWork<'a>(&'a Train);
+
+impl Model for WithWork<'_> {
+    fn dim(&self) -> usize {
+        self.0.dim() + 2
+    }
+    fn n_switch(&self) -> usize {
+        self.0.n_switch()
+    }
+    fn rhs(&self, t: f64, x: &[f64], mode: Mode, dx: &mut [f64]) {
+        let tr = self.0;
+        let k = tr.dim();
+        tr.rhs(t, &x[..k], mode, &mut dx[..k]);
+        let v = &x[tr.n..2 * tr.n];
+        let mut p_in = 0.0;
+        for (tq, spec) in tr.elements.torques.iter().zip(&tr.record.torques) {
+            let b = &tr.elements.bodies[spec.body];
+            p_in += tq.h.value(t) * (b.w + v[b.th]);
+        }
+        let mut p_k = 0.0;
+        for (j, m) in tr.mesh_laws().enumerate() {
+            let c = mesh::contact(mode.signs, j);
+            if c != 0 {
+                let (d, _) = tr.mesh_delta(j, t, &x[..k]);
+                let StiffnessShape::Harmonic { amplitude } = m.stiffness.shape else { panic!("harmonic stiffness only") };
+                let st = &m.stiffness;
+                let dk = -st.km * amplitude * st.wm * (st.wm * t + st.phi_k).sin();
+                let e = d - c as f64 * m.backlash;
+                p_k += 0.5 * dk * e * e;
+            }
+        }
+        (dx[k], dx[k + 1]) = (p_in, p_k);
+    }
+    fn switching(&self, t: f64, x: &[f64], g: &mut [f64]) {
+        self.0.switching(t, &x[..self.0.dim()], g)
+    }
+    fn switching_rates(&self, t: f64, x: &[f64], g: &mut [f64], gdot: &mut [f64]) -> bool {
+        self.0.switching_rates(t, &x[..self.0.dim()], g, gdot)
+    }
+    fn contact_surface(&self, i: usize) -> usize {
+        self.0.contact_surface(i)
+    }
+    fn time_phase(&self, t: f64) -> u32 {
+        self.0.time_phase(t)
+    }
+    fn state_scale(&self, s: &mut [f64]) {
+        let k = self.0.dim();
+        self.0.state_scale(&mut s[..k]);
+        s[k..].iter_mut().for_each(|v| *v = 1e-3);
+    }
+}
+
+#[test]
+fn an_undamped_geared_beam_rotor_keeps_its_energy_balance_through_contact_loss() {
+    // no bearing or mesh damping: the energy changes by the torques' work plus the
+    // mesh stiffness's parametric work only (the gyroscopic forces do none)
+    let tr = Train::new(geared(3e-5, 150.0, 0.0, 0.0, 0.0)).unwrap();
+    let w = WithWork(&tr);
+    let mut x = tr.static_equilibrium().unwrap();
+    let e0 = energy(&tr, 0.0, &x);
+    x.extend([0.0; 2]);
+    let t1 = 15.0 * tr.mesh_period();
+    let mut counter = mesh::ContactCounter::new(1);
+    propagate(&w, 0.0, &mut x, t1, &Solver::dop853(&w, 1e-11), &mut crate::integrate::Tee(&mut counter, NoObserver)).unwrap();
+    let k = tr.dim();
+    let e1 = energy(&tr, t1, &x[..k]);
+    let (w_in, w_k) = (x[k], x[k + 1]);
+    let residual = (e1 - e0) - (w_in + w_k);
+    let size = w_in.abs() + w_k.abs() + (e1 - e0).abs();
+    eprintln!(
+        "geared beam rotor: dE = {:e} J, W_in = {w_in:e}, W_k = {w_k:e}, residual {residual:e} ({:e} of the terms), contact losses {}",
+        e1 - e0,
+        residual.abs() / size,
+        counter.total().contact_losses
+    );
+    assert!(counter.total().contact_losses > 0);
+    assert!(w_k.abs() > 1e3 * residual.abs());
+    // measured 5.9e-14 of the terms (rtol 1e-11), 4 contact losses
+    assert!(residual.abs() < 5e-13 * size, "residual {residual:e} of {size:e}");
+}
+
+#[test]
+fn bad_beam_records_are_refused_by_name() {
+    let field = |r: TrainRecord| match Train::new(r) {
+        Err(crate::GearError::InvalidParameter { field, .. }) => field,
+        other => panic!("expected a parameter error, got {other:?}"),
+    };
+    let mut r = geared(1e-5, 0.0, 300.0, 200.0, 0.0);
+    r.shafts[0].beam.as_mut().unwrap().elements[1].id = 0.06;
+    assert_eq!(field(r), "shafts[0].elements[1].id");
+    // a fifth node on the first shaft would be the second shaft's node 0: the second is refused
+    let mut r = geared(1e-5, 0.0, 300.0, 200.0, 0.0);
+    let b = r.shafts[0].beam.as_mut().unwrap();
+    b.elements.push(Section { length: 0.1, od: 0.04, id: 0.0 });
+    b.id.push(0.0);
+    assert_eq!(field(r), "shafts[1].body_a");
+    let mut r = geared(1e-5, 0.0, 300.0, 200.0, 0.0);
+    r.shafts[0].beam.as_mut().unwrap().id.pop();
+    assert_eq!(field(r), "shafts[0].id");
+    let mut r = geared(1e-5, 0.0, 300.0, 200.0, 0.0);
+    r.bodies[2].lateral = false;
+    assert_eq!(field(r), "bodies[2].lateral");
+    let mut r = geared(1e-5, 0.0, 300.0, 200.0, 0.0);
+    r.shafts[0].kt = 1e4;
+    assert_eq!(field(r), "shafts[0].kt");
+    let mut r = geared(1e-5, 0.0, 300.0, 200.0, 0.0);
+    r.bodies[1].mass = -1.0;
+    assert_eq!(field(r), "bodies[1].mass");
+}

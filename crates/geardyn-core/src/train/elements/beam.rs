@@ -1,0 +1,291 @@
+//! A beam shaft (record key `[[shaft]] kind = "beam"`, docs/model.md, "Beam
+//! shafts"): Timoshenko elements of [`crate::rotor`] between consecutive nodes,
+//! each node a lateral body of the train with the DOFs `x, y, rx, ry, th` (the
+//! axial one left out), contiguous over the shaft. An inertia element: the
+//! shaft's consistent mass matrix with the bodies at its nodes (mass on `x, y`,
+//! polar inertia `J` on `th`, diametral inertia `Id` on `rx, ry`) is one
+//! constant symmetric positive definite block `M`, factored once at assembly
+//! (`M = L L^T`, banded); [`Element::accelerate`] turns the forces on the
+//! block into accelerations by the two triangular solves, in place.
+//!
+//! Its forces on the block: `-K q - w G q'` (bending with shear, torsion; the
+//! gyroscopic term of the sections and discs at the shaft's nominal speed `w`,
+//! times the excitation clock's rate in a run-up), the weight `-g M e_y` (the
+//! consistent weight of the shaft and the discs' weights; `e_y` is 1 on every
+//! `y`) and, for a body with an eccentricity `rho` at a node, the unbalance
+//! force `m rho phi'^2 (cos phi, sin phi)` on the node's `x, y` (the
+//! rotordynamic convention: not the exact coupling of a lumped body's 3x3
+//! block, `body.rs`).
+
+use super::{Assembly, Element, Eval, FromRecord, LinearParts, StiffnessKey, Tangent, Vals, ValsMut};
+use crate::error::{GearError, Result};
+use crate::rotor::{BeamShaft, Disc, NODE_DOFS};
+use crate::train::record::BEAM_NODE_DOFS;
+
+/// The rows of a node's 6 rotor DOFs (`x, y, z, rx, ry, rz`) the train keeps, in its order.
+const KEPT: [usize; BEAM_NODE_DOFS] = [0, 1, 3, 4, 5];
+
+/// An eccentric body at a node: its eccentric slot, the node's `x, y, th` and `m rho`.
+#[derive(Clone, Copy, Debug)]
+pub struct Unbalance {
+    pub slot: usize,
+    pub ix: usize,
+    pub iy: usize,
+    pub th: usize,
+    pub m_rho: f64,
+}
+
+/// A beam shaft's block: its DOFs `offset .. offset + nb`, its matrices and the factor of its mass.
+#[derive(Clone, Debug)]
+pub struct BeamEl {
+    /// Its index among the record's shafts (its name `shafts[i]`).
+    pub index: usize,
+    pub name: String,
+    pub offset: usize,
+    pub nb: usize,
+    /// The nominal speed of its nodes (rad/s).
+    pub w: f64,
+    /// `nb x nb`, row-major: mass, stiffness, gyroscopic per unit speed.
+    pub m: Vec<f64>,
+    pub k: Vec<f64>,
+    pub g: Vec<f64>,
+    /// The lower Cholesky factor of `m` (row-major) and the half bandwidth of all three.
+    pub chol: Vec<f64>,
+    pub band: usize,
+    /// The weight on the block (`-g M e_y`, N and N m).
+    pub weight: Vec<f64>,
+    pub unbalance: Vec<Unbalance>,
+    /// The rotations' indices within the block (for the rigid rotation's inertia).
+    pub th: Vec<usize>,
+}
+
+impl BeamEl {
+    /// The shaft's matrices over the train's DOFs of its nodes (the axial ones dropped):
+    /// mass, stiffness, gyroscopic per unit speed (`nb x nb`).
+    pub fn reduced(s: &BeamShaft) -> Result<(usize, Vec<f64>, Vec<f64>, Vec<f64>)> {
+        let full = s.matrices()?;
+        let nodes = s.nodes();
+        let nb = BEAM_NODE_DOFS * nodes;
+        let map: Vec<usize> = (0..nb).map(|r| NODE_DOFS * (r / BEAM_NODE_DOFS) + KEPT[r % BEAM_NODE_DOFS]).collect();
+        let take = |a: &[f64]| -> Vec<f64> {
+            let mut out = vec![0.0; nb * nb];
+            for (r, &fr) in map.iter().enumerate() {
+                for (c, &fc) in map.iter().enumerate() {
+                    out[r * nb + c] = a[fr * full.n + fc];
+                }
+            }
+            out
+        };
+        Ok((nb, take(&full.m), take(&full.k), take(&full.g)))
+    }
+
+    /// `M^{-1} f` in place over the block `f` (`nb` values): forward and back substitution.
+    #[inline(always)]
+    pub(crate) fn solve(&self, f: &mut [f64]) {
+        let (nb, l, band) = (self.nb, &self.chol, self.band);
+        for i in 0..nb {
+            let mut s = f[i];
+            for j in i.saturating_sub(band)..i {
+                s -= l[i * nb + j] * f[j];
+            }
+            f[i] = s / l[i * nb + i];
+        }
+        for i in (0..nb).rev() {
+            let mut s = f[i];
+            for j in i + 1..(i + band + 1).min(nb) {
+                s -= l[j * nb + i] * f[j];
+            }
+            f[i] = s / l[i * nb + i];
+        }
+    }
+
+    /// Subtracts `K q + W G v` (`W`: the spin speed) from `f`, over the block.
+    #[inline(always)]
+    fn linear(&self, q: Vals, v: Vals, spin: f64, f: &mut ValsMut) {
+        let (nb, o, band) = (self.nb, self.offset, self.band);
+        for i in 0..nb {
+            let (lo, hi) = (i.saturating_sub(band), (i + band + 1).min(nb));
+            let mut s = 0.0;
+            for j in lo..hi {
+                s += self.k[i * nb + j] * q.at(o + j) + spin * self.g[i * nb + j] * v.at(o + j);
+            }
+            f.sub(o + i, s);
+        }
+    }
+
+    /// The rigid rotation's polar inertia of the block (its nodes' rotations all 1; kg m^2).
+    pub fn polar_inertia(&self) -> f64 {
+        self.th.iter().map(|&a| self.th.iter().map(|&b| self.m[a * self.nb + b]).sum::<f64>()).sum()
+    }
+}
+
+/// The lower Cholesky factor of the SPD `a` (`n x n`), or the pivot that is not positive.
+fn cholesky(a: &[f64], n: usize) -> std::result::Result<Vec<f64>, usize> {
+    let mut l = vec![0.0; n * n];
+    for i in 0..n {
+        for j in 0..=i {
+            let s = a[i * n + j] - (0..j).map(|k| l[i * n + k] * l[j * n + k]).sum::<f64>();
+            if i == j {
+                if !(s > 0.0) {
+                    return Err(i);
+                }
+                l[i * n + i] = s.sqrt();
+            } else {
+                l[i * n + j] = s / l[j * n + j];
+            }
+        }
+    }
+    Ok(l)
+}
+
+impl FromRecord for BeamEl {
+    fn from_record(a: &mut Assembly) -> Result<Vec<Self>> {
+        let mut out = Vec::new();
+        for (index, s) in a.record.shafts.iter().enumerate() {
+            let Some(spec) = &s.beam else { continue };
+            let e = format!("shafts[{index}]");
+            let nodes: Vec<usize> = (s.body_a..s.body_a + spec.nodes()).collect();
+            let discs = nodes
+                .iter()
+                .enumerate()
+                .map(|(k, &b)| {
+                    let body = &a.record.bodies[b];
+                    Disc { node: k, mass: body.mass, jp: body.j, id: spec.id[k] }
+                })
+                .collect();
+            let shaft = BeamShaft { material: spec.material.clone(), elements: spec.elements.clone(), discs, bearings: vec![], options: spec.options };
+            let (nb, m, k, g) = Self::reduced(&shaft).map_err(|err| match err {
+                GearError::InvalidParameter { field, value, allowed } => GearError::InvalidParameter { field: format!("{e}.{field}"), value, allowed },
+                other => other,
+            })?;
+            let offset = a.bodies[s.body_a].xy.expect("validated: beam nodes are lateral").0;
+            // the nodes' DOFs are contiguous: x, y, rx, ry, th per node (assembly.rs)
+            for (k_, &b) in nodes.iter().enumerate() {
+                let el = &a.bodies[b];
+                debug_assert_eq!(el.xy.map(|p| p.0), Some(offset + BEAM_NODE_DOFS * k_));
+                debug_assert_eq!(el.th, offset + BEAM_NODE_DOFS * k_ + 4);
+            }
+            let chol = cholesky(&m, nb).map_err(|i| GearError::InvalidParameter {
+                field: format!("{e}.elements"),
+                value: format!("a mass matrix singular at the DOF {i} of the block"),
+                allowed: "a shaft whose consistent mass with the bodies at its nodes is positive definite".into(),
+            })?;
+            let band = (0..nb * nb)
+                .filter(|&p| m[p] != 0.0 || k[p] != 0.0 || g[p] != 0.0 || chol[p] != 0.0)
+                .map(|p| (p / nb).abs_diff(p % nb))
+                .max()
+                .unwrap_or(0);
+            let grav = a.record.g;
+            let weight = (0..nb).map(|r| -grav * (0..nodes.len()).map(|n| m[r * nb + BEAM_NODE_DOFS * n + 1]).sum::<f64>()).collect();
+            let unbalance = nodes
+                .iter()
+                .filter(|&&b| a.bodies[b].eccentric())
+                .map(|&b| {
+                    let el = &a.bodies[b];
+                    let (ix, iy) = el.xy.expect("lateral");
+                    Unbalance { slot: el.slot, ix, iy, th: el.th, m_rho: el.mass * el.rho }
+                })
+                .collect();
+            let th = (0..nodes.len()).map(|n| BEAM_NODE_DOFS * n + 4).collect();
+            out.push(BeamEl { index, name: spec.name.clone(), offset, nb, w: a.bodies[s.body_a].w, m, k, g, chol, band, weight, unbalance, th });
+        }
+        Ok(out)
+    }
+}
+
+impl Element for BeamEl {
+    fn indices_within(&self, n: usize, slots: usize, _groups: usize) -> bool {
+        self.offset + self.nb <= n
+            && self.m.len() == self.nb * self.nb
+            && self.k.len() == self.nb * self.nb
+            && self.g.len() == self.nb * self.nb
+            && self.chol.len() == self.nb * self.nb
+            && self.weight.len() == self.nb
+            && self.unbalance.iter().all(|u| u.slot < slots && u.ix < n && u.iy < n && u.th < n)
+    }
+
+    #[inline(always)]
+    fn add_forces(&self, cx: &Eval, f: &mut ValsMut) {
+        self.linear(cx.q, cx.v, self.w * cx.rate, f);
+        for (r, &w) in self.weight.iter().enumerate() {
+            f.add(self.offset + r, w);
+        }
+        for u in &self.unbalance {
+            let sp = cx.spin(u.slot);
+            let a = u.m_rho * sp.dphi * sp.dphi;
+            f.add(u.ix, a * sp.c);
+            f.add(u.iy, a * sp.s);
+        }
+    }
+
+    #[inline(always)]
+    fn add_tangent(&self, cx: &Eval, tg: &Tangent, f: &mut ValsMut, df: &mut ValsMut) {
+        self.add_forces(cx, f);
+        self.linear(tg.u, tg.w, self.w * cx.rate, df);
+        for u in &self.unbalance {
+            let (sp, dsp) = (cx.spin(u.slot), tg.dspin(u.slot));
+            let a = u.m_rho * sp.dphi * sp.dphi;
+            let da = 2.0 * u.m_rho * sp.dphi * dsp.ddphi;
+            df.add(u.ix, da * sp.c + a * dsp.dc);
+            df.add(u.iy, da * sp.s + a * dsp.ds);
+        }
+    }
+
+    fn add_force_jacobian(&self, cx: &Eval, dq: &mut [f64], dv: &mut [f64]) {
+        let n = cx.q.slice().len();
+        let (nb, o, spin) = (self.nb, self.offset, self.w * cx.rate);
+        for i in 0..nb {
+            for j in 0..nb {
+                dq[(o + i) * n + o + j] -= self.k[i * nb + j];
+                dv[(o + i) * n + o + j] -= spin * self.g[i * nb + j];
+            }
+        }
+        for u in &self.unbalance {
+            let sp = cx.spin(u.slot);
+            let a = u.m_rho * sp.dphi * sp.dphi;
+            let da = 2.0 * u.m_rho * sp.dphi;
+            // phi = w t + th + phase: d(cos)/d(th) = -sin, d(sin)/d(th) = cos; phi' = w + th'
+            dq[u.ix * n + u.th] -= a * sp.s;
+            dq[u.iy * n + u.th] += a * sp.c;
+            dv[u.ix * n + u.th] += da * sp.c;
+            dv[u.iy * n + u.th] += da * sp.s;
+        }
+    }
+
+    #[inline(always)]
+    fn accelerate(&self, _cx: &Eval, f: &mut ValsMut) {
+        self.solve(&mut f.slice()[self.offset..self.offset + self.nb]);
+    }
+
+    #[inline(always)]
+    fn accelerate_tangent(&self, _cx: &Eval, _tg: &Tangent, _f: Vals, df: &mut ValsMut) {
+        self.solve(&mut df.slice()[self.offset..self.offset + self.nb]);
+    }
+
+    fn stiffness_names(&self, out: &mut Vec<(StiffnessKey, String)>) {
+        out.push(((1, self.index, 0), format!("shafts[{}]", self.index)));
+    }
+
+    /// Its mass (with the bodies at its nodes), stiffness and gyroscopic term `w G` at the nominal speed.
+    fn add_linear(&self, lin: &mut LinearParts) {
+        let (n, nb, o) = (lin.n, self.nb, self.offset);
+        for i in 0..nb {
+            for j in 0..nb {
+                lin.mass[(o + i) * n + o + j] += self.m[i * nb + j];
+                lin.gyroscopic[(o + i) * n + o + j] += self.w * self.g[i * nb + j];
+            }
+        }
+        let k = lin.stiffness_of(&format!("shafts[{}]", self.index));
+        for i in 0..nb {
+            for j in 0..nb {
+                k[(o + i) * n + o + j] += self.k[i * nb + j];
+            }
+        }
+    }
+
+    fn add_mean_load(&self, f0: &mut [f64]) {
+        for (r, &w) in self.weight.iter().enumerate() {
+            f0[self.offset + r] += w;
+        }
+    }
+}
