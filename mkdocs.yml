@@ -103,4 +103,5 @@ nav:
       - api/periodic.md
       - api/trains.md
       - api/geometry.md
+      - api/rotors.md
       - api/errors.md

@@ -159,7 +159,8 @@ def test_api_reference_covers_every_public_name():
         if path is None or _resolve(path) is not getattr(geardyn, name):
             missing.append(name)
     assert not missing, f"public names without their API entry: {missing}"
-    assert len(entries) == len(geardyn.__all__) - 1 + 1  # every public name and the geardyn.geometry package
+    # every public name and the packages geardyn.geometry and geardyn.rotor
+    assert len(entries) == len(geardyn.__all__) - 1 + 2
 
 
 def test_api_pages_render_signatures_units_and_descriptions(site):
