@@ -176,11 +176,11 @@ class System:
 
     def operating_point_text(self) -> str:
         """The operating point in words (figure titles): the reference speed, the meshes'
-        transmission-error amplitudes and the fluctuating torques."""
+        transmission-error amplitudes (where any is not zero) and the fluctuating torques."""
         d = self._d
         er = ", ".join(f"{m['er'] * 1e6:.3g}" for m in d["mesh"])
         parts = [f"{d['speed']['body']} at {d['speed']['rpm']:g} r/min"]
-        if d["mesh"]:
+        if any(m["er"] for m in d["mesh"]):
             parts.append(f"e_r = {er} um" + (f" (meshes 0-{len(d['mesh']) - 1})" if len(d["mesh"]) > 1 else ""))
         parts += [f"{t['body']} T_r = {t['amplitude']:g} N m" for t in d["torque"] if t["amplitude"] and t["order"]]
         return ", ".join(parts)
