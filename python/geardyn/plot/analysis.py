@@ -79,9 +79,9 @@ def _line_amplitude(sp, f: float) -> float:
 def dominant_period(an: Analysis) -> float:
     """The period of the dominant excitation: of the model's excitation periods, the one
     whose first `HARMONICS` harmonics hold the largest line of the spectrum (the longer
-    period on a tie)."""
+    period on a tie); the section period where the model lists none."""
     sp = an.spectrum
-    periods = sorted(facts(an.steady.params).excitation_periods, reverse=True)
+    periods = sorted(facts(an.steady.params).excitation_periods, reverse=True) or [an.steady.period]
     score = [max(_line_amplitude(sp, k / T) for k in range(1, HARMONICS + 1)) for T in periods]
     return periods[int(np.argmax(score))]
 

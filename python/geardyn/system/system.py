@@ -242,10 +242,12 @@ class System:
         bearing; docs/model.md, "Rolling-element bearings"): `force` (N) and its `direction_deg`
         (from x towards y) of the elements' force on the outer ring, `loaded_elements`, the
         largest element load `element_force_max` (N), the `deflection` (m: the body centre's
-        distance from the bearing's centre) and the load zone's half angle `load_zone_deg` (an
-        element within it of the load direction is in contact: `cos(psi) > (c/2) / deflection`,
-        Harris & Kotzalas; 180 without clearance). Empty without rolling bearings; a
-        ParameterError naming the cause where the train has no static equilibrium."""
+        distance from the bearing's centre), the load zone's centre `load_zone_centre_deg` (the
+        direction of the loaded elements: the load's with the inner ring turning, opposite with
+        the outer) and its half angle `load_zone_deg` (an element within it of the centre is in
+        contact: `cos(psi) > (c/2) / deflection`, Harris & Kotzalas; 90 without clearance).
+        Empty without rolling bearings; a ParameterError naming the cause where the train has
+        no static equilibrium."""
         rolling = [(i, e) for i, e in enumerate(self._d["bearing"]) if e["kind"] != "linear"]
         if not rolling:
             return {}
@@ -255,15 +257,18 @@ class System:
         names = list(info["state_names"])
         obs = dict(zip(info["observable_names"], m.observe(np.zeros(1), x[None, :])[0]))
         out: dict[str, dict[str, float]] = {}
-        for k, (i, e) in enumerate(rolling):
+        for i, e in rolling:
             cx, cy = x[names.index(f"{e['body']}.x")], x[names.index(f"{e['body']}.y")]
             r, gap = math.hypot(cx, cy), 0.5 * (e["clearance"] or 0.0)
-            zone = 0.0 if r <= gap else (180.0 if gap == 0.0 else math.degrees(math.acos(gap / r)))
-            fx, fy = float(obs[f"bearing_force_x[{k}]"]), float(obs[f"bearing_force_y[{k}]"])
-            out[f"bearing[{i}]"] = {"force": math.hypot(fx, fy), "direction_deg": math.degrees(math.atan2(fy, fx)),
-                                    "loaded_elements": int(obs[f"loaded_elements[{k}]"]),
-                                    "element_force_max": float(obs[f"element_force_max[{k}]"]), "deflection": r,
-                                    "load_zone_deg": zone}
+            zone = 0.0 if r <= gap else math.degrees(math.acos(gap / r))
+            # the observables are named by the bearing's index among all the [[bearing]] tables
+            fx, fy = float(obs[f"bearing_force_x[{i}]"]), float(obs[f"bearing_force_y[{i}]"])
+            direction = math.degrees(math.atan2(fy, fx))
+            centre = direction if e["rotating"] != "outer" else (direction + 360.0) % 360.0 - 180.0
+            out[f"bearing[{i}]"] = {"force": math.hypot(fx, fy), "direction_deg": direction,
+                                    "loaded_elements": int(obs[f"loaded_elements[{i}]"]),
+                                    "element_force_max": float(obs[f"element_force_max[{i}]"]), "deflection": r,
+                                    "load_zone_centre_deg": centre, "load_zone_deg": zone}
         return out
 
     def describe(self) -> str:
@@ -282,7 +287,8 @@ class System:
         except ParameterError as err:  # no static equilibrium: the frequencies still stand
             loads, lines = {}, lines + [f"bearing static loads: none ({err})"]
         lines += [f"{name} static load: {v['force']:.6g} N towards {v['direction_deg']:.4g} deg, "
-                  f"{v['loaded_elements']} elements loaded (load zone +-{v['load_zone_deg']:.4g} deg), "
+                  f"{v['loaded_elements']} elements loaded (load zone +-{v['load_zone_deg']:.4g} deg about "
+                  f"{v['load_zone_centre_deg']:.4g} deg), "
                   f"largest element load {v['element_force_max']:.6g} N, deflection {v['deflection']:.4g} m"
                   for name, v in loads.items()]
         return describe_system(self) + "".join(line + "\n" for line in lines)

@@ -41,14 +41,15 @@ fn short(x: f64) -> String {
 }
 
 /// The unit of a state named `BODY.q` (`BODY.dq` its rate): the translations
-/// `x`, `y` and a planet's `radial`, `tangential` in m, the rotation `th` in rad.
+/// `x`, `y` and a planet's `radial`, `tangential` in m, the rotation `th` and a
+/// beam node's tilts `rx`, `ry` in rad.
 fn state_unit(name: &str) -> &'static str {
     match name.rsplit_once('.').map(|(_, q)| q) {
         Some("x" | "y" | "radial" | "tangential") => "m",
-        Some("th") => "rad",
+        Some("th" | "rx" | "ry") => "rad",
         Some("dx" | "dy" | "dradial" | "dtangential") => "m/s",
-        Some("dth") => "rad/s",
-        _ => panic!("a train state is named BODY.q with q one of x, y, radial, tangential, th (or its rate): {name}"),
+        Some("dth" | "drx" | "dry") => "rad/s",
+        _ => panic!("a train state is named BODY.q with q one of x, y, radial, tangential, th, rx, ry (or its rate): {name}"),
     }
 }
 
@@ -128,6 +129,7 @@ impl Train {
         periods.extend(self.mesh_laws().filter(|m| m.stiffness.pattern_periods() > 1).map(|m| m.stiffness.pattern_period()));
         periods.extend(e.bodies.iter().filter(|b| b.rho != 0.0).map(|b| 2.0 * std::f64::consts::PI / b.w));
         periods.extend(e.torques.iter().filter(|t| t.h.amp != 0.0 && t.h.w != 0.0).map(|t| 2.0 * std::f64::consts::PI / t.h.w));
+        periods.extend(e.rolling_bearings.iter().flat_map(|b| b.periods.iter().copied()));
         let max_fm = self.mesh_laws().map(|m| m.stiffness.wm).fold(0.0, f64::max) / self.w_ref;
 
         let first_lateral = self.dof_names.iter().find(|n| n.ends_with(".y"));
@@ -194,6 +196,8 @@ mod tests {
             ("stage_planet0.dtangential", "m/s"),
             ("stage_sun.th", "rad"),
             ("stage_carrier.dth", "rad/s"),
+            ("s1.node2.rx", "rad"),
+            ("s1.node2.dry", "rad/s"),
         ] {
             assert_eq!(state_unit(name), unit, "{name}");
         }

@@ -1,23 +1,27 @@
 //! A rolling-element bearing (record key `[[bearing]]` with `kind = "ball"`
 //! or `"roller"`, docs/model.md, "Rolling-element bearings"): the contacts of
-//! `Z` rolling elements between the fixed outer ring and the inner ring, which
-//! turns with the supported body and is displaced with its centre `(x, y)`.
+//! `Z` rolling elements between a fixed ring and the ring that turns with the
+//! supported body (`rotating`: the inner ring, a shaft in the bearing, or the
+//! outer ring, a wheel on a fixed axle), displaced with the body's centre `(x, y)`.
 //!
 //! Rolling element `j` sits at the angle `theta_j = 2 pi j / Z + w_c tau`, the
-//! cage turning at `w_c = w_i / 2 (1 - d / D cos(alpha))` (`w_i` the body's
-//! nominal speed, `d` the element and `D` the pitch diameter, `alpha` the
-//! contact angle; `tau` the excitation time, the run's time without a run-up,
-//! so that `w_c tau` follows the nominal rotation in a run-up too). Its
-//! deflection and contact force:
+//! cage turning at `w_c = w_i (1 - g) / 2 + w_o (1 + g) / 2` (`g = d/D
+//! cos(alpha)`, `d` the element and `D` the pitch diameter, `alpha` the contact
+//! angle; `w_i`, `w_o` the rings' nominal speeds, the body's and 0; `tau` the
+//! excitation time, the run's time without a run-up, so that `w_c tau` follows
+//! the nominal rotation in a run-up too). Its deflection and contact force:
 //!
 //! ```text
-//! delta_j = x cos(theta_j) + y sin(theta_j) - c / 2,   F_j = K delta_j^n  (delta_j > 0, else 0),
+//! delta_j = s (x cos(theta_j) + y sin(theta_j)) - c / 2,   F_j = K delta_j^n  (delta_j > 0, else 0),
 //! ```
 //!
-//! `c` the diametral clearance, `n` 3/2 (balls) or 10/9 (rollers); the force on
-//! the body is `-sum_j F_j (cos(theta_j), sin(theta_j))`. The bearing's
-//! viscous dampers `cx`, `cy` are its linear part ([`super::bearing`], with
-//! `kx = ky = 0`), so this element adds the contacts only.
+//! `s = +1` with the inner ring turning (the body's centre moving towards
+//! `theta` closes the gap there) and `-1` with the outer ring (the gap closes
+//! opposite), `c` the diametral clearance, `n` 3/2 (balls) or 10/9 (rollers);
+//! the force on the body is `-s sum_j F_j (cos(theta_j), sin(theta_j))`, the
+//! load on the fixed ring its negative. The bearing's viscous dampers `cx`,
+//! `cy` are its linear part ([`super::bearing`], with `kx = ky = 0`), so this
+//! element adds the contacts only.
 //!
 //! Each element's contact is its own switching function `delta_j` (its own
 //! contact surface): in a frozen mode the element is in contact or not as the
@@ -42,7 +46,7 @@ use std::f64::consts::PI;
 
 /// The observables of a rolling-element bearing, in order (name, unit): the
 /// magnitude and the x and y components of the rolling elements' contact force
-/// on the outer ring (the load the bearing carries; the force on the body is
+/// on the fixed ring (the load the bearing carries; the force on the body is
 /// its negative), the number of loaded elements and the largest contact force
 /// of one element.
 pub const QUANTITIES: [(&str, &str); 5] =
@@ -92,6 +96,10 @@ pub struct RollingEl {
     pub label: String,
     pub name: String,
     pub kind: RollingKind,
+    /// The sign of the body's displacement in the deflections: +1 where the body is
+    /// the inner ring (its centre moving by `(x, y)` closes the gap at `theta = atan2(y, x)`),
+    /// -1 where it is the outer ring (the gap closes on the opposite side).
+    pub side: f64,
     /// Contact stiffness `K`, exponent `n`, half the diametral clearance (m).
     pub k: f64,
     pub n: f64,
@@ -114,6 +122,11 @@ pub struct RollingEl {
     /// defect's excitation frequencies as ratios of the reference speed (as `pass_ratio`).
     pub defect: Option<DefectEl>,
     pub defect_ratios: Vec<Option<Ratio>>,
+    /// The periods (s) of its excitations (the facts' excitation periods): the ball
+    /// passes over the fixed ring's load zone `2 pi / (Z w_c)` and, with a defect, its
+    /// strikes and the turn that carries them round (a turning race's pass and the body's
+    /// turn; a ball's spin and the cage's turn).
+    pub periods: Vec<f64>,
 }
 
 impl RollingEl {
@@ -162,7 +175,8 @@ impl RollingEl {
 
     /// The contact forces summed over the elements at the centre `(x, y)` and
     /// cage `(sin, cos)` at the excitation time `t` (None: without the defect):
-    /// `(sum F_j cos, sum F_j sin)`, the tangent stiffness `(kxx, kxy, kyy)`, the
+    /// the elements' force on the fixed ring `side (sum F_j cos, sum F_j sin)` (the
+    /// force on the body is its negative), its tangent stiffness `(kxx, kxy, kyy)`, the
     /// number of loaded elements and the largest element force (`mode`: as in
     /// [`RollingEl::contact`]).
     #[inline(always)]
@@ -170,11 +184,11 @@ impl RollingEl {
         let (mut fx, mut fy, mut kxx, mut kxy, mut kyy, mut loaded, mut most) = (0.0, 0.0, 0.0, 0.0, 0.0, 0, 0.0f64);
         for (j, &a) in self.angles.iter().enumerate() {
             let (s, c) = Self::angle(cage, a);
-            let d = x * c + y * s - self.gap - self.relief(j, t).0;
+            let d = self.side * (x * c + y * s) - self.gap - self.relief(j, t).0;
             if self.contact(mode, j, d) {
                 let (f, k) = self.law(d);
-                fx += f * c;
-                fy += f * s;
+                fx += self.side * f * c;
+                fy += self.side * f * s;
                 kxx += k * c * c;
                 kxy += k * c * s;
                 kyy += k * s * s;
@@ -230,6 +244,13 @@ impl FromRecord for RollingEl {
                 Some(_) if turning => vec![of_body(z as f64 * (1.0 - kc).abs()), Some(body_ratio)],
                 _ => Vec::new(),
             };
+            let tau = 2.0 * PI;
+            let mut periods = vec![tau / (z as f64 * w_cage.abs())];
+            match (&defect, r.defect.map(|d| d.race)) {
+                (Some(d), Some(DefectRace::Ball)) => periods.extend([tau / d.rate.abs(), tau / w_cage.abs()]),
+                (Some(d), Some(_)) if turning => periods.extend([d.step / d.rate.abs(), tau / w.abs()]),
+                _ => {}
+            }
             out.push(RollingEl {
                 ix,
                 iy,
@@ -237,6 +258,7 @@ impl FromRecord for RollingEl {
                 label: index.to_string(),
                 name: format!("bearings[{index}]"),
                 kind: r.kind,
+                side: if r.rotating == RotatingRing::Outer { -1.0 } else { 1.0 },
                 k: r.contact_stiffness,
                 n: r.kind.exponent(),
                 gap: 0.5 * r.clearance,
@@ -249,6 +271,7 @@ impl FromRecord for RollingEl {
                 pass_ratio: of_body(z as f64 * kc),
                 defect,
                 defect_ratios,
+                periods,
             });
         }
         if out.is_empty() || record.bearings.iter().filter_map(|s| s.rolling.as_ref()).all(|r| r.linearized_at.is_some()) {
@@ -454,7 +477,7 @@ impl Element for RollingEl {
         let (x, y) = (cx.q.at(self.ix), cx.q.at(self.iy));
         for (j, &a) in self.angles.iter().enumerate() {
             let (s, c) = Self::angle(cage, a);
-            g.set(self.switch0 + j, x * c + y * s - self.gap - self.relief(j, Some(cx.t)).0);
+            g.set(self.switch0 + j, self.side * (x * c + y * s) - self.gap - self.relief(j, Some(cx.t)).0);
         }
     }
 
@@ -467,17 +490,17 @@ impl Element for RollingEl {
         for (j, &a) in self.angles.iter().enumerate() {
             let (s, c) = Self::angle(cage, a);
             let (h, hdot) = self.relief(j, Some(cx.t));
-            g.set(self.switch0 + j, x * c + y * s - self.gap - h);
-            gdot.set(self.switch0 + j, vx * c + vy * s + (y * c - x * s) * wr - hdot * cx.rate);
+            g.set(self.switch0 + j, self.side * (x * c + y * s) - self.gap - h);
+            gdot.set(self.switch0 + j, self.side * (vx * c + vy * s + (y * c - x * s) * wr) - hdot * cx.rate);
         }
     }
 
     /// `delta_i` over `x`, `y`; its explicit time derivative the cage's turn and the defect's relief.
     fn switching_gradient(&self, cx: &Eval, i: usize, grad: &mut [f64]) -> f64 {
         let (s, c) = Self::angle(self.cage(cx), self.angles[i]);
-        grad[self.ix] += c;
-        grad[self.iy] += s;
-        ((cx.q.at(self.iy) * c - cx.q.at(self.ix) * s) * self.w_cage - self.relief(i, Some(cx.t)).1) * cx.rate
+        grad[self.ix] += self.side * c;
+        grad[self.iy] += self.side * s;
+        (self.side * (cx.q.at(self.iy) * c - cx.q.at(self.ix) * s) * self.w_cage - self.relief(i, Some(cx.t)).1) * cx.rate
     }
 
     const EXCITATION_BREAKS: bool = true;
@@ -786,9 +809,9 @@ pub(crate) mod tests {
             let mut p = 0.0;
             for j in 0..e.angles.len() {
                 let a = th + 2.0 * PI * j as f64 / e.angles.len() as f64;
-                let d = px * a.cos() + py * a.sin() - e.gap;
+                let d = e.side * (px * a.cos() + py * a.sin()) - e.gap;
                 if mode.signs >> (e.switch0 + j) & 1 == 1 && d > 0.0 {
-                    p += e.k * d.powf(e.n) * (py * a.cos() - px * a.sin()) * e.w_cage;
+                    p += e.k * d.powf(e.n) * e.side * (py * a.cos() - px * a.sin()) * e.w_cage;
                 }
             }
             p
@@ -805,7 +828,7 @@ pub(crate) mod tests {
             let th = e.w_cage * t;
             for j in 0..e.angles.len() {
                 let a = th + 2.0 * PI * j as f64 / e.angles.len() as f64;
-                let d = x[ix] * a.cos() + x[iy] * a.sin() - e.gap;
+                let d = e.side * (x[ix] * a.cos() + x[iy] * a.sin()) - e.gap;
                 if d > 0.0 {
                     en += e.k * d.powf(e.n + 1.0) / (e.n + 1.0);
                 }
@@ -844,8 +867,9 @@ pub(crate) mod tests {
 
     #[test]
     fn an_undamped_rotor_bouncing_in_its_clearance_keeps_its_energy_balance() {
-        for kind in [RollingKind::Ball, RollingKind::Roller] {
+        for (kind, ring) in [(RollingKind::Ball, RotatingRing::Inner), (RollingKind::Roller, RotatingRing::Inner), (RollingKind::Ball, RotatingRing::Outer)] {
             let mut r = ball(9, 4e-5, 5e9);
+            r.rotating = ring;
             if kind == RollingKind::Roller {
                 (r.kind, r.contact_stiffness) = (kind, 2e8);
             }
@@ -876,7 +900,7 @@ pub(crate) mod tests {
             let e1 = w.energy(t1, &x[..2 * n]);
             let residual = (e1 - e0) - x[2 * n];
             let kinetic = 0.5 * 3.0 * (0.02f64.powi(2) + 0.01f64.powi(2));
-            eprintln!("{kind:?}: dE {:e} J, cage work {:e} J, residual {residual:e} ({:.1e} of the lateral kinetic energy), samples free {free}, loaded {loaded}", e1 - e0, x[2 * n], residual.abs() / kinetic);
+            eprintln!("{kind:?} ({ring:?} ring turning): dE {:e} J, cage work {:e} J, residual {residual:e} ({:.1e} of the lateral kinetic energy), samples free {free}, loaded {loaded}", e1 - e0, x[2 * n], residual.abs() / kinetic);
             assert!(free > 10 && loaded > 10, "free {free}, loaded {loaded}");
             // measured at rtol 1e-11: 1.3e-9 (ball) and 1.6e-9 (roller) of the lateral kinetic energy; the
             // residual falls with the tolerance (ball: 1.2e-7, 6.5e-9, 1.3e-9, 1.2e-10 at rtol
@@ -1006,7 +1030,24 @@ pub(crate) mod tests {
         let mut g = vec![0.0; tr.n_switch()];
         tr.switching(t, &x, &mut g);
         let th = 0.6 * 2.0 * PI * 50.0 * t;
-        assert!((g[e.switch0] - (3e-6 * th.cos() - 4e-6 * th.sin())).abs() < 1e-18, "{}", g[e.switch0]);
+        // the body is the outer ring: its centre moving by (x, y) opens the gap at theta and closes it opposite
+        assert!((g[e.switch0] + (3e-6 * th.cos() - 4e-6 * th.sin())).abs() < 1e-18, "{}", g[e.switch0]);
+        // a hub on a fixed axle sinks under its weight onto the balls at the top (theta = 90 deg)
+        let hub = Train::new(rotor_on({
+            let mut r = ball(8, 1e-5, 5e9);
+            r.rotating = RotatingRing::Outer;
+            r
+        }, 30.0, 10.0, 600.0))
+        .unwrap();
+        let xs = hub.static_equilibrium().unwrap();
+        let eh = &hub.elements.rolling_bearings[0];
+        let mut gs = vec![0.0; hub.n_switch()];
+        hub.switching(0.0, &xs, &mut gs);
+        let loaded: Vec<usize> = (0..8).filter(|&j| gs[eh.switch0 + j] > 0.0).collect();
+        assert!(xs[eh.iy] < 0.0 && loaded.contains(&2), "y {}, loaded elements {loaded:?} (element 2 at 90 deg)", xs[eh.iy]);
+        let ((_, fy), _, _) = eh.static_force(xs[eh.ix], xs[eh.iy]);
+        // the load on the fixed ring (the axle) is the weight, downwards
+        assert!((fy + 30.0 * 9.81).abs() < 1e-9 * 30.0 * 9.81, "{fy}");
         // Z f_c = 5.4 per revolution of the body: 27/5, a small ratio, the period 5 revolutions
         assert_eq!(e.pass_ratio, Ratio::new(27, 5));
     }
