@@ -10,6 +10,7 @@ from ..analysis import analyze
 from ..atomic import check_files_in, check_writable
 from ..classify import lyapunov_interval, lyapunov_significance
 from ..export import ANALYSIS_FILES, save_analysis
+from ..model import DIMENSIONLESS, facts
 from .common import add_param_args, build_params, check_coord
 
 
@@ -55,7 +56,10 @@ def run(args: argparse.Namespace) -> int:
         print(f"{name}: {c['contact_losses']:.4g} rolling-element contact losses per period")
     for note in cl.notes:
         print(f"note: {note}")
-    print("leading peaks: " + ", ".join(f"{pk.label or '?'} {pk.frequency:.1f} Hz ({pk.amplitude:.3g})" for pk in an.peaks[:5]))
+    unit = facts(p).unit(coord) or ""
+    amp = f" {unit}" if unit and unit != DIMENSIONLESS else ""
+    print(f"leading peaks of {coord}: " + ", ".join(f"{pk.label or '?'} {pk.frequency:.1f} Hz ({pk.amplitude:.3g}{amp})"
+                                                  for pk in an.peaks[:5]))
     for kind, path in save_analysis(an, args.out, overwrite=args.overwrite).items():
         print(f"wrote {path}")
     return 0

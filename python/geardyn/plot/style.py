@@ -47,7 +47,10 @@ _DISPLAY = {"m": (1e6, "um"), "m/s": (1.0, "m/s"), "N": (1.0, "N"), "N/m": (1.0,
             "rad/s": (1.0, "rad/s"), "s": (1.0, "s"), "N m": (1.0, "N m"), "r/min": (1.0, "r/min")}
 # Readable names of the symbols (the parameter field or channel name stays in the label).
 _SYMBOL = {"er": "e_r", "T_r": "T_r", "speed_rpm": "speed", "speed.rpm": "reference speed", "th_d": "theta_d",
-           "th1": "theta_1", "th2": "theta_2", "th_l": "theta_l"}
+           "th1": "theta_1", "th2": "theta_2", "th_l": "theta_l",
+           # a rolling bearing's channels (the label reads "bearing 0 contact force")
+           "bearing_force": "contact force", "bearing_force_x": "contact force x", "bearing_force_y": "contact force y",
+           "loaded_elements": "loaded elements", "element_force_max": "largest element force"}
 
 
 def _field_unit(p, name: str) -> str | None:
@@ -97,7 +100,9 @@ def symbol(name: str) -> str:
     states keep their names (`gear1.th`: body and DOF)."""
     m = _MESH_CHANNEL.match(name)
     if m:
-        return f"mesh {m.group(2)} {_SYMBOL.get(m.group(1), m.group(1))}"
+        # a rolling bearing's channels (bearing_force[0], loaded_elements[0], ...) are per bearing
+        whose = "bearing" if m.group(1).startswith(("bearing_", "loaded_", "element_")) else "mesh"
+        return f"{whose} {m.group(2)} {_SYMBOL.get(m.group(1), m.group(1))}"
     m = _KEY_PATH.match(name)
     if m:
         section, which, key = m.groups()

@@ -293,7 +293,13 @@ impl FromRecord for RollingEl {
 /// ball pass is no ratio of small integers of the reference speed (`Z (1 -
 /// d/D cos(alpha)) / 2` not one): the train has no common period of its own.
 fn missing_period(record: &TrainRecord, els: &[RollingEl], a: &Assembly) -> GearError {
-    let passes: Vec<String> = els.iter().map(|e| format!("bearings[{}] {:.6} Hz (period {:.6e} s)", e.index, e.frequencies.bpfo, 1.0 / e.frequencies.bpfo)).collect();
+    let passes: Vec<String> = els
+        .iter()
+        .map(|e| {
+            let f = e.angles.len() as f64 * e.w_cage.abs() / (2.0 * PI);
+            format!("bearings[{}] {f:.6} Hz (period {:.6e} s)", e.index, 1.0 / f)
+        })
+        .collect();
     let meshes: Vec<String> = record
         .meshes
         .iter()
@@ -308,7 +314,7 @@ fn missing_period(record: &TrainRecord, els: &[RollingEl], a: &Assembly) -> Gear
         "poincare_period",
         "missing",
         &format!(
-            "allowed a period (s) given with the top-level key poincare_period: the ball passes of the rolling-element bearings (Z times the cage frequency: {}) are not commensurate with the other excitations ({}) as Z (1 - d/D cos(alpha)) / 2 is no ratio of integers up to 1000; give the period of the section to sample",
+            "allowed a period (s) given with the top-level key poincare_period: the ball passes of the rolling-element bearings (Z times the cage frequency: {}) or their defects' strikes are not commensurate with the other excitations ({}): Z times the cage speed over the body's (Z (1 - d/D cos(alpha)) / 2 with the inner ring turning) is no ratio of integers up to 1000; give the period of the section to sample",
             passes.join(", "),
             if meshes.is_empty() { "none".to_string() } else { meshes.join(", ") }
         ),
