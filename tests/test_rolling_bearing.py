@@ -540,3 +540,19 @@ def test_on_a_defective_bearing_the_lyapunov_exponent_is_the_floquet_multipliers
     print(f"ln|mu|/T = {rate:.4f} 1/s, lambda = {est.largest:.4f} +- {ci:.3f} 1/s, |mu| = {abs(po.multipliers[0]):.5f}")
     # measured: -10.93 against -11.16 +- 0.41 (95 %, 60 periods)
     assert rate < 0 and abs(est.largest - rate) < max(2 * ci, 0.02 * abs(rate))
+
+
+def test_the_campbell_diagram_draws_each_bearings_ball_pass():
+    # the example: 3 ball passes per pinion revolution under the pinion, 1.5 under the wheel (their
+    # fixed outer rings); a hub on an axle (outer ring turning): its balls pass the fixed inner ring
+    # Z f_c = 5 times a revolution, and the resonance speed is 60 f_n / 5
+    c = geardyn.campbell(geardyn.load_system(EXAMPLE), [0.0, 4000.0])
+    passes = {e.name: e.order for e in c.excitations if e.kind == "ball pass"}
+    assert passes == {"ball pass bearing[0] (pinion)": pytest.approx(3.0, rel=1e-12),
+                      "ball pass bearing[1] (wheel)": pytest.approx(1.5, rel=1e-12)}
+    hub = rotor_on_bearing(30.0, rpm=600.0, damping=300.0, clearance=1e-5, rotating="outer")
+    ch = geardyn.campbell(hub, [0.0, 6000.0])
+    m = geardyn.modes(hub)
+    want = sorted(60.0 * f / 5.0 for f, r in zip(m.frequencies_hz, m.rigid) if not r and 60.0 * f / 5.0 <= 6000.0)
+    got = sorted(r.speed_rpm for r in ch.resonances if r.excitation.startswith("ball pass"))
+    assert got == pytest.approx(want, rel=1e-9) and got

@@ -164,6 +164,9 @@ class Modes:
     reference_rpm: float = float("nan")
     speed_ratios: Mapping[str, float] | None = None
     mesh_orders: tuple[float, ...] = ()
+    #: each rolling bearing's ball pass over its fixed ring (the varying compliance) as an order
+    #: of the reference speed: ((`bearing[i]` (body), order), ...)
+    bearing_orders: tuple[tuple[str, float], ...] = ()
     lambdas: np.ndarray | None = None
     #: the matrices at the reference speed, for `at_speed` (M, K, element parts, G, Kc)
     matrices: Mapping[str, Any] | None = field(default=None, repr=False, compare=False)
@@ -468,7 +471,7 @@ class Excitation:
 
     name: str
     order: float
-    kind: str  # "mesh" or "shaft order"
+    kind: str  # "mesh", "ball pass" (a rolling bearing's) or "shaft order"
 
 
 @dataclass(frozen=True)
@@ -689,8 +692,9 @@ def _campbell_speed_dependent(m: Modes, s: np.ndarray, ex: list[Excitation], fma
 
 
 def excitations(m: Modes, orders: Sequence[int] = SHAFT_ORDERS) -> list[Excitation]:
-    """The excitation lines: each mesh's frequency, then `orders` of each distinct
-    body speed (bodies turning at one speed share a line, named by all of them)."""
+    """The excitation lines: each mesh's frequency, each rolling bearing's ball pass over its
+    fixed ring (the varying compliance), then `orders` of each distinct body speed (bodies
+    turning at one speed share a line, named by all of them)."""
     out: list[Excitation] = []
     stages: set[str] = set()
     for e, b, c in zip([x for x in m.elements if _is_mesh(x)],
@@ -702,6 +706,7 @@ def excitations(m: Modes, orders: Sequence[int] = SHAFT_ORDERS) -> list[Excitati
                 out.append(Excitation(f"{stage} meshes ({b.split('-')[0].rsplit('_', 1)[0]})", float(c), "mesh"))
             continue
         out.append(Excitation(f"{e} ({b})", float(c), "mesh"))
+    out += [Excitation(f"ball pass {name}", float(order), "ball pass") for name, order in m.bearing_orders]
     speeds: dict[float, list[str]] = {}
     for name, r in (m.speed_ratios or {}).items():
         if r > 0:
@@ -734,10 +739,14 @@ def _modes_of(system: System) -> Modes:
     # carrier rotation: G and Kc at the nominal speed (zero without it: the symmetric problem);
     # the circulatory term of the supports' damping is damping, not used for undamped modes
     rotation = {k: lin[v] for k, v in (("gyroscopic", "gyroscopic"), ("centripetal", "centripetal")) if v in lin}
+    # a rolling bearing's varying compliance excites at the balls' pass over its fixed ring
+    passes = tuple((f"{name} ({d['bearing'][int(name[len('bearing['):-1])]['body']})",
+                    fr["BPFI" if d["bearing"][int(name[len("bearing["):-1])]["rotating"] == "outer" else "BPFO"]
+                    / system.f_r) for name, fr in system.bearing_frequencies().items())
     return Modes.from_matrices(lin["M"], lin["K"], lin["labels"], lin["elements"], element_bodies=tuple(bodies),
                                reference=lin["reference"], reference_rpm=system.speed_rpm,
                                speed_ratios=dict(lin["speed_ratios"]), mesh_orders=tuple(lin["mesh_orders"]),
-                               **rotation)
+                               bearing_orders=passes, **rotation)
 
 
 def _stage_element_bodies(d: dict, name: str) -> str:
