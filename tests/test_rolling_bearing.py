@@ -556,3 +556,22 @@ def test_the_campbell_diagram_draws_each_bearings_ball_pass():
     want = sorted(60.0 * f / 5.0 for f, r in zip(m.frequencies_hz, m.rigid) if not r and 60.0 * f / 5.0 <= 6000.0)
     got = sorted(r.speed_rpm for r in ch.resonances if r.excitation.startswith("ball pass"))
     assert got == pytest.approx(want, rel=1e-9) and got
+
+
+def test_each_elements_force_is_its_hertz_law_and_they_sum_to_the_bearing_force():
+    # at the static point (t = 0: element j at 2 pi j / Z) each element's force is K delta_j^1.5,
+    # the deflections written out; along a run the forces sum to the bearing's force observables
+    s = rotor_on_bearing(50.0, z=9, clearance=2e-5)
+    tr = geardyn.simulate(s, 0.02)
+    angles, forces = tr.element_forces(0)
+    assert angles.shape == forces.shape == (len(tr.t), 9)
+    x, y = tr["rotor.x"][0], tr["rotor.y"][0]
+    th = 2 * np.pi * np.arange(9) / 9
+    d = x * np.cos(th) + y * np.sin(th) - 1e-5
+    want = np.where(d > 0, 5e9 * np.clip(d, 0, None) ** 1.5, 0.0)
+    np.testing.assert_allclose(np.mod(angles[0], 2 * np.pi), np.mod(th, 2 * np.pi), atol=1e-12)
+    np.testing.assert_allclose(forces[0], want, rtol=1e-12, atol=1e-9)
+    np.testing.assert_allclose((forces * np.cos(angles)).sum(axis=1), tr["bearing_force_x[0]"], atol=1e-9)
+    np.testing.assert_allclose((forces * np.sin(angles)).sum(axis=1), tr["bearing_force_y[0]"], atol=1e-9)
+    with pytest.raises(ParameterError, match="'bearing' = 1"):
+        tr.element_forces(1)

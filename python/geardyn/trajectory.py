@@ -69,6 +69,19 @@ class Trajectory:
             return self[name]  # the error naming the known quantities
         return np.column_stack([self[c] for c in cols])
 
+    def element_forces(self, bearing: int = 0) -> tuple[np.ndarray, np.ndarray]:
+        """The rolling elements of the train's rolling bearing `bearing[i]` (`bearing`: its index
+        among the `[[bearing]]` tables) at every output: their angles `theta_j` (rad, from x in
+        the sense of the body's rotation; the cage turns them) and their contact forces `F_j`
+        (N), two arrays (n, Z): the load zone over time (docs/model.md, "Rolling-element
+        bearings"). A ParameterError for a model without rolling bearings or an index that is no
+        rolling bearing."""
+        if not isinstance(bearing, (int, np.integer)) or isinstance(bearing, bool) or bearing < 0:
+            raise ParameterError(f"invalid argument 'bearing' = {bearing!r}: allowed the index (>= 0) of a rolling "
+                                 "bearing among the train's [[bearing]] tables")
+        return compiled(self.params).rolling_element_forces(int(bearing), np.ascontiguousarray(self.t),
+                                                            np.ascontiguousarray(self.x))
+
     @property
     def delta(self) -> np.ndarray:
         """Dynamic transmission error along the line of action (m): (n,), or (n, meshes) for a gear train."""

@@ -362,6 +362,36 @@ impl PyModel {
         Ok(PyArray1::from_vec(py, out).reshape([n, nobs])?)
     }
 
+    /// The rolling elements' angles (rad) and contact forces (N) of the rolling bearing
+    /// `bearing` (its index among the record's bearings) at each row of `x` (times `t`):
+    /// two arrays (rows, Z). An error for a model that is no train or a bearing that is no
+    /// rolling bearing.
+    pub(crate) fn rolling_element_forces<'py>(
+        &self,
+        py: Python<'py>,
+        bearing: usize,
+        t: PyReadonlyArray1<'py, f64>,
+        x: PyReadonlyArray2<'py, f64>,
+    ) -> PyResult<(Bound<'py, PyArray2<f64>>, Bound<'py, PyArray2<f64>>)> {
+        let geardyn_core::models::AnyModel::Train(tr) = &self.model else {
+            return Err(parameter_error(format!("the model '{}' has no rolling bearings (a gear train's [[bearing]] with kind = 'ball' or 'roller' has)", self.name)));
+        };
+        let t = t.as_slice()?;
+        let xa = x.as_array();
+        let (n, d) = (xa.nrows(), xa.ncols());
+        self.check_dim(d)?;
+        if t.len() != n {
+            return Err(parameter_error(format!("t has {} rows, x has {n}", t.len())));
+        }
+        let xs: Vec<f64> = xa.iter().copied().collect();
+        let rows = py.detach(|| (0..n).map(|i| tr.rolling_element_forces(bearing, t[i], &xs[i * d..(i + 1) * d])).collect::<Option<Vec<_>>>());
+        let rows = rows.ok_or_else(|| parameter_error(format!("invalid argument 'bearing' = {bearing}: allowed the index of a rolling bearing (kind = 'ball' or 'roller') among the train's [[bearing]] tables")))?;
+        let z = rows.first().map_or(0, Vec::len);
+        let angles: Vec<f64> = rows.iter().flat_map(|r| r.iter().map(|p| p.0)).collect();
+        let forces: Vec<f64> = rows.iter().flat_map(|r| r.iter().map(|p| p.1)).collect();
+        Ok((PyArray1::from_vec(py, angles).reshape([n, z])?, PyArray1::from_vec(py, forces).reshape([n, z])?))
+    }
+
     /// Fixed-step RK4 from (t0, x0) to t_end with step dt, an output every
     /// `save_every` steps, at most `max_outputs` outputs; `progress`: a
     /// `Progress` counting the time integrated. Returns (t, x, stats).

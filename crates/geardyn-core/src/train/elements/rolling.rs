@@ -214,6 +214,43 @@ impl RollingEl {
     }
 }
 
+impl RollingEl {
+    /// Each rolling element's angle `theta_j` (rad, in the sense of the body's rotation from x)
+    /// and contact force `F_j` (N) at `cx`, as the frozen mode of `cx` has them, into `out`
+    /// (cleared first).
+    fn element_forces(&self, cx: &Eval, out: &mut Vec<(f64, f64)>) {
+        out.clear();
+        let cage = self.cage(cx);
+        let (x, y) = (cx.q.at(self.ix), cx.q.at(self.iy));
+        for (j, &a) in self.angles.iter().enumerate() {
+            let (s, c) = Self::angle(cage, a);
+            let d = self.side * (x * c + y * s) - self.gap - self.relief(j, Some(cx.t)).0;
+            let f = if self.contact(cx.mode, j, d) { self.law(d).0 } else { 0.0 };
+            out.push((s.atan2(c), f));
+        }
+    }
+}
+
+impl crate::train::Train {
+    /// The angle (rad) and the contact force (N) of each rolling element of the rolling
+    /// bearing `bearing` (its index among the record's bearings) at the run's time `t_run`
+    /// and state `x` (the load zone over time); None where that bearing is no rolling bearing.
+    pub fn rolling_element_forces(&self, bearing: usize, t_run: f64, x: &[f64]) -> Option<Vec<(f64, f64)>> {
+        use crate::model::Model;
+        struct Op<'a>(&'a RollingEl);
+        impl crate::train::rhs::Operation for Op<'_> {
+            type Out = Vec<(f64, f64)>;
+            fn run(self, _tr: &crate::train::Train, cx: &Eval) -> Self::Out {
+                let mut out = Vec::with_capacity(self.0.angles.len());
+                self.0.element_forces(cx, &mut out);
+                out
+            }
+        }
+        let el = self.elements.rolling_bearings.iter().find(|e| e.index == bearing)?;
+        Some(self.evaluate(t_run, x, Some(self.mode_at(t_run, x)), Op(el)))
+    }
+}
+
 /// The record's rolling-element bearings, with the static point of each
 /// (where its linear parts are taken) from [`static_points`] unless the record gives it.
 impl FromRecord for RollingEl {
