@@ -301,7 +301,7 @@ fn defect(e: &Elem) -> PyResult<Option<RollingDefect>> {
 
 /// A beam shaft's part of its shaft record (`beam: {name, material: {E, G | nu, rho,
 /// shear_coefficient?}, elements: [{L, od, id}], options: {shear, rotary_inertia,
-/// gyroscopic}, Id: [per node]}`), None without.
+/// gyroscopic}, Id: [per node], beta}`), None without.
 fn beam(e: &Elem) -> PyResult<Option<Box<BeamSpec>>> {
     let Some(v) = e.d.get_item("beam")? else { return Ok(None) };
     if v.is_none() {
@@ -328,7 +328,7 @@ fn beam(e: &Elem) -> PyResult<Option<Box<BeamSpec>>> {
         let o = Elem { d: o.cast::<PyDict>().map_err(|_| bad(&name, "options", "must be a dict"))?.clone(), name: format!("{name}.options") };
         options = BeamOptions { shear: o.bool_or("shear", true)?, rotary_inertia: o.bool_or("rotary_inertia", true)?, gyroscopic: o.bool_or("gyroscopic", true)? };
     }
-    Ok(Some(Box::new(BeamSpec { name: b.str("name")?, material, elements, options, id: b.vec("Id")? })))
+    Ok(Some(Box::new(BeamSpec { name: b.str("name")?, material, elements, options, id: b.vec("Id")?, beta: b.f64_or("beta", 0.0)? })))
 }
 
 /// Reads the record (see the module documentation).

@@ -70,6 +70,20 @@ def _k(name: str, unit: str, rule: Any, doc: str, default: Any = REQUIRED) -> Ke
     return Key(name, unit, rule, doc, default)
 
 
+class NodeRule:
+    """A node of a beam shaft: `SHAFT.nodeK` (the shaft's name, `.node`, the node index)."""
+
+    kind = "node"
+    allowed = "a beam shaft's node SHAFT.nodeK (K from 0 to the number of its elements)"
+    pattern = re.compile(r"([A-Za-z_][A-Za-z0-9_]*)\.node([0-9]+)\Z")
+
+    def check(self, name: str, v: Any, unit: str | None = None, what: str = "key") -> str:
+        if isinstance(v, str) and len(v) <= 80 and self.pattern.match(v):
+            return v
+        raise R.ParameterError(f"invalid {what} '{name}' = {R.show(v)}: allowed {self.allowed}")
+
+
+
 BODY_NAME = NameRule()
 BODY_OR_GROUND = NameRule(ground=True)
 SIGNED_TORQUE = R.within(1e7)
@@ -90,6 +104,10 @@ BODY = (
     _k("lateral", "", R.Rule("bool"), "x, y displacements as DOFs besides the rotation (needs a bearing)", False),
     _k("rho", "m", LENGTH, "mass eccentricity", 0.0),
     _k("rho_phase", "rad", PHASE, "angle of the eccentricity at t = 0 (x-y plane)", 0.0),
+    _k("at", "", NodeRule(), "the node of a beam shaft the body sits on (SHAFT.nodeK): its DOFs are the node's "
+       "(x, y, rx, ry, th), its rho an unbalance force there; none: a lumped body", None),
+    _k("Id", "kg m^2", R.Rule("real", lo=0.0, hi=1e9, lo_open=False, hi_open=False), "diametral moment of inertia "
+       "on the node's tilts (with at; default J / 2, a thin disc)", None),
 )
 
 #: The kinds of bearing: the linear spring-damper and the rolling-element bearings (docs/model.md,
@@ -114,17 +132,18 @@ DEFECT_RACES = ("outer", "inner", "ball")
 
 #: The keys of a rolling bearing's `[bearing.defect]` table.
 DEFECT = (
-    _k("race", "", R.choice(*DEFECT_RACES), "where the defect is: 'outer' (the fixed outer race), 'inner' (the "
-       "inner race, turning with the body) or 'ball' (one rolling element, spinning with it)"),
-    _k("angle_deg", "deg", R.within(1e4), "the defect's centre: on the outer race, its angle from the x axis "
-       "towards y; on the inner race, its angle at time 0 (it turns with the body); on a ball, its angle at time 0 "
-       "from the ball's point facing the outer race", 0.0),
+    _k("race", "", R.choice(*DEFECT_RACES), "where the defect is: 'outer' or 'inner' (the race of that ring: "
+       "fixed, or turning with the body where it is the bearing's rotating ring) or 'ball' (one rolling element, "
+       "spinning with it)"),
+    _k("angle_deg", "deg", R.within(1e4), "the defect's centre at time 0: on a race, its angle from the x axis "
+       "towards y (a race turning with the body carries it round); on a ball, its angle from the ball's point "
+       "facing the outer race", 0.0),
     _k("width", "m", R.interval(0.0, 1.0, True, False), "the defect's length in the rolling direction (at most a "
        "quarter of its race's or element's circumference)"),
     _k("depth", "m", R.interval(0.0, 0.5, True, False), "the defect's depth (an element drops by at most what its "
        "curvature lets it into a defect shorter than its diameter)"),
     _k("element", "", R.integer(0, MAX_ROLLING_ELEMENTS - 1), "the defective rolling element's index, 0 to Z - 1 "
-       "(race = 'ball'; element 0 starts at angle 0, along x)", 0),
+       "(race = 'ball' only; default 0, the element that starts at angle 0, along x)", None),
 )
 
 
@@ -132,7 +151,7 @@ class DefectRule:
     """The rule of a rolling bearing's `defect` key: a table of the `DEFECT` keys."""
 
     kind = "defect"
-    allowed = "a table {race, angle_deg, width, depth, element} (docs/systems.md, 'Bearing defects')"
+    allowed = "a table {race, angle_deg, width, depth, element} (docs/model.md, 'Bearing defects')"
 
     def check(self, name: str, v: Any, unit: str | None = None, what: str = "key") -> dict[str, Any]:
         return check_element(name, v, DEFECT)
@@ -154,8 +173,8 @@ BEARING = (
     _k("element_diameter", "m", R.interval(0.0, 1.0, True, False), "diameter d of a rolling element, < "
        "pitch_diameter (ball, roller: required)", None),
     _k("contact_angle_deg", "deg", R.Rule("real", lo=0.0, hi=90.0, lo_open=False, hi_open=True), "contact angle "
-       "alpha (ball, roller; default 0): the cage speed w_i / 2 (1 - d/D cos(alpha)) and the fault frequencies",
-       None),
+       "alpha (ball, roller; default 0): the cage speed (g = d/D cos(alpha), see rotating), the fault frequencies "
+       "and, from the geometry, the radial contact stiffness", None),
     _k("clearance", "m", LENGTH, "diametral (radial internal) clearance: the inner ring's whole radial free play, "
        "clearance / 2 to each rolling element with the rings concentric (ball, roller; default 0)", None),
     _k("contact_stiffness", "N/m^1.5 (ball), N/m^(10/9) (roller)", R.upto(1e14), "Hertzian stiffness K of one "
@@ -179,11 +198,61 @@ BEARING = (
        "angle_deg, width, depth, element; ball, roller)", None),
 )
 
+#: The kinds of shaft: a torsional spring-damper between two bodies, or a finite-element beam shaft
+#: (docs/model.md, "Beam shafts").
+SHAFT_KINDS = ("torsional", "beam")
+#: The keys only a beam shaft takes (and those it needs: name, E, rho, elements, G or nu).
+BEAM_KEYS = ("name", "E", "G", "nu", "rho", "shear_coefficient", "elements", "shear", "rotary_inertia", "gyroscopic",
+             "beta")
+#: The keys of one element of a beam shaft (`elements = [{L, od, id}, ...]`).
+BEAM_SECTION = (
+    _k("L", "m", R.interval(0.0, 100.0, True, False), "length of the element"),
+    _k("od", "m", R.interval(0.0, 10.0, True, False), "outer diameter"),
+    _k("id", "m", R.Rule("real", lo=0.0, hi=10.0, lo_open=False, hi_open=True), "inner diameter (< od; 0: solid)", 0.0),
+)
+#: Most elements of one beam shaft (its nodes count in the train's 256 DOFs, 5 each).
+MAX_BEAM_ELEMENTS = 50
+_OPTIONAL_BOOL = R.Rule("bool")
+
+
+class SectionsRule:
+    """The elements of a beam shaft: a list of tables {L, od, id}, from node 0 on."""
+
+    kind = "sections"
+    allowed = f"a list of 1 to {MAX_BEAM_ELEMENTS} tables {{L, od, id}} (m)"
+
+    def check(self, name: str, v: Any, unit: str | None = None, what: str = "key") -> tuple[dict[str, Any], ...]:
+        if isinstance(v, (str, bytes, dict)) or not hasattr(v, "__len__") or not 1 <= len(v) <= MAX_BEAM_ELEMENTS:
+            raise R.ParameterError(f"invalid {what} '{name}' = {R.show(v)}: allowed {self.allowed}")
+        out = tuple(check_element(f"{name}[{i}]", e, BEAM_SECTION) for i, e in enumerate(v))
+        for i, e in enumerate(out):
+            if not e["id"] < e["od"]:
+                raise R.ParameterError(f"invalid {what} '{name}[{i}].id' = {e['id']!r} (m): allowed less than "
+                                       f"od = {e['od']!r} m")
+        return out
+
+
 SHAFT = (
-    _k("body_a", "", BODY_NAME, "first body"),
-    _k("body_b", "", BODY_OR_GROUND, f"second body, or '{GROUND}' (the fixed frame)", GROUND),
-    _k("kt", "N m/rad", STIFFNESS, "torsional stiffness"),
-    _k("ct", "N m s/rad", DAMPING, "torsional damping", 0.0),
+    _k("kind", "", R.choice(*SHAFT_KINDS), "torsional (a spring-damper kt, ct between body_a and body_b) or beam (a "
+       "finite-element Timoshenko shaft: nodes NAME.node0 ... NAME.nodeN with x, y, rx, ry, th)", "torsional"),
+    _k("body_a", "", BODY_NAME, "first body (torsional: required)", None),
+    _k("body_b", "", BODY_OR_GROUND, f"second body, or '{GROUND}' (the fixed frame; torsional)", GROUND),
+    _k("kt", "N m/rad", STIFFNESS, "torsional stiffness (torsional: required)", None),
+    _k("ct", "N m s/rad", DAMPING, "torsional damping (torsional)", 0.0),
+    _k("name", "", BODY_NAME, "name of a beam shaft: its nodes are NAME.node0 ... NAME.nodeN (beam: required)", None),
+    _k("E", "Pa", R.interval(0.0, 1e15, True, False), "Young's modulus (beam: required)", None),
+    _k("G", "Pa", R.interval(0.0, 1e15, True, False), "shear modulus (beam: G or nu)", None),
+    _k("nu", "", R.interval(-1.0, 0.5, True, True), "Poisson's ratio, G = E / (2 (1 + nu)) (beam: G or nu)", None),
+    _k("rho", "kg/m^3", R.interval(0.0, 1e5, True, False), "density (beam: required)", None),
+    _k("shear_coefficient", "", R.interval(0.0, 10.0, True, False), "Timoshenko shear coefficient k of every element "
+       "(beam; default Cowper's for each hollow circular section, as geardyn.rotor)", None),
+    _k("elements", "", SectionsRule(), "the shaft's elements from node 0, [{L, od, id}, ...] in m (beam: required)",
+       None),
+    _k("shear", "", _OPTIONAL_BOOL, "shear deformation in bending (beam; false: Euler-Bernoulli stiffness)", True),
+    _k("rotary_inertia", "", _OPTIONAL_BOOL, "rotary inertia of the sections (beam)", True),
+    _k("gyroscopic", "", _OPTIONAL_BOOL, "the sections' gyroscopic term (beam; the discs' is always kept)", True),
+    _k("beta", "s", R.Rule("real", lo=0.0, hi=1.0, lo_open=False, hi_open=False), "stiffness-proportional damping "
+       "C = beta K of the elements (beam; damping ratio beta w / 2 of a shaft mode at w rad/s)", 0.0),
 )
 
 MESH = (

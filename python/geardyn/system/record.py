@@ -12,7 +12,7 @@ from ..geometry.stage import PAIRS, stage_pair
 from .._rules import ParameterError
 from ..geometry.involute import STEEL_E, STEEL_NU
 from .bearing_contact import ball_contact_stiffness, roller_contact_stiffness
-from .fields import BEARING, CONTACT_GEOMETRY_KEYS, DEFAULT_CONFORMITY, G, GROUND, ROLLING_KEYS
+from .fields import BEARING, CONTACT_GEOMETRY_KEYS, DEFAULT_CONFORMITY, G, GROUND, ROLLING_KEYS, NodeRule
 from .planetary import member_names, stage_records
 from .series import record_series
 
@@ -115,22 +115,29 @@ def check_defect(w: str, f: dict[str, Any], e: dict[str, Any]) -> None:
     if f["depth"] > 0.5 * d:
         raise ParameterError(f"invalid key '{w}.depth' = {f['depth']!r} (m): allowed at most half the "
                              f"element_diameter, {0.5 * d:.6g} m")
-    if f["element"] >= e["elements"]:
+    if f["element"] is not None and f["race"] != "ball":
+        raise ParameterError(f"invalid key '{w}.element' = {f['element']!r}: allowed only with race = 'ball' (the "
+                             f"defective element of a ball defect; this defect is on the {f['race']} race)")
+    if (f["element"] or 0) >= e["elements"]:
         raise ParameterError(f"invalid key '{w}.element' = {f['element']!r}: allowed the index of a rolling element, "
                              f"0 to {e['elements'] - 1}")
 
 
 def contact_stiffness(e: dict[str, Any]) -> float:
-    """A rolling bearing's contact stiffness: its `contact_stiffness`, or from its geometry and
-    material (`bearing_contact`: Hertz's point contacts for balls, Palmgren's line contacts for rollers)."""
+    """A rolling bearing's radial contact stiffness: its `contact_stiffness`, or from its geometry and
+    material (`bearing_contact`: Hertz's point contacts for balls, Palmgren's line contacts for
+    rollers), the stiffness along the contact normal taken to the radial direction: `K_n
+    cos(alpha)^(n + 1)` (a radial displacement `delta` deflects the contact by `delta cos(alpha)`,
+    and the normal force's radial part is `cos(alpha)` of it)."""
     if e["contact_stiffness"] is not None:
         return e["contact_stiffness"]
+    ca = math.cos(math.radians(e["contact_angle_deg"] or 0.0))
     if e["kind"] == "roller":
-        return roller_contact_stiffness(e["roller_length"])
+        return roller_contact_stiffness(e["roller_length"]) * ca ** (19.0 / 9.0)
     return ball_contact_stiffness(
         e["element_diameter"], e["pitch_diameter"], e["contact_angle_deg"] or 0.0,
         e["inner_conformity"] or DEFAULT_CONFORMITY, e["outer_conformity"] or DEFAULT_CONFORMITY,
-        e["youngs_modulus"] or STEEL_E, e["poisson"] or STEEL_NU).stiffness
+        e["youngs_modulus"] or STEEL_E, e["poisson"] or STEEL_NU).stiffness * ca ** 2.5
 
 
 def _bearing(e: dict[str, Any], ix: dict[str, int]) -> dict[str, Any]:
@@ -143,30 +150,73 @@ def _bearing(e: dict[str, Any], ix: dict[str, int]) -> dict[str, Any]:
         if e["rotating"] is not None:
             out["rotating"] = e["rotating"]
         if e["defect"] is not None:
-            out["defect"] = dict(e["defect"])
+            out["defect"] = {**e["defect"], "element": e["defect"]["element"] or 0}
     return out
+
+
+def _body_record(b: dict[str, Any]) -> dict[str, Any]:
+    return {"name": b["name"], "kind": b["kind"], "J": b["J"], "lateral": b["lateral"], "mass": b["mass"],
+            "base_radius": b["base_radius"], "teeth": b["teeth"], "rho": b["rho"], "rho_phase": b["rho_phase"]}
+
+
+def _beam_bodies(d: dict[str, Any]) -> tuple[list[dict[str, Any]], dict[str, int], list[dict[str, Any]]]:
+    """The record's bodies: the lumped bodies (no `at`) in order, then each beam shaft's nodes
+    `NAME.node0 ... NAME.nodeN` (consecutive), a node carrying the body at it (its mass, J, rho;
+    lateral) or nothing; the map of every name (lumped bodies, nodes, bodies at nodes) to its
+    record index; and the shafts' records (a beam's `beam` part with the nodes' Id)."""
+    bodies = [_body_record(b) for b in d["body"] if b["at"] is None]
+    ix = {b["name"]: i for i, b in enumerate(bodies)}
+    at = {b["at"]: b for b in d["body"] if b["at"] is not None}
+    at = {f"{m.group(1)}.node{int(m.group(2))}": b for k, b in at.items() if (m := NodeRule.pattern.match(k))}
+    shafts = []
+    for e in d["shaft"]:
+        if e["kind"] != "beam":
+            shafts.append(e)
+            continue
+        first, ids = len(bodies), []
+        for k in range(len(e["elements"]) + 1):
+            node = f"{e['name']}.node{k}"
+            b = at.get(node)
+            rec = {"name": node, "kind": "rotor", "J": 0.0, "lateral": True, "mass": 0.0, "base_radius": 0.0,
+                   "teeth": 0, "rho": 0.0, "rho_phase": 0.0} if b is None else {**_body_record(b), "name": node,
+                                                                                 "lateral": True}
+            ix[node] = len(bodies)
+            if b is not None:
+                ix[b["name"]] = len(bodies)
+            ids.append(0.0 if b is None else (0.5 * b["J"] if b["Id"] is None else b["Id"]))
+            bodies.append(rec)
+        material = {"E": e["E"], "rho": e["rho"], **({"G": e["G"]} if e["G"] is not None else {"nu": e["nu"]}),
+                    **({"shear_coefficient": e["shear_coefficient"]} if e["shear_coefficient"] is not None else {})}
+        shafts.append({"first": first, "beam": {
+            "name": e["name"], "material": material, "elements": [dict(s) for s in e["elements"]],
+            "options": {"shear": e["shear"], "rotary_inertia": e["rotary_inertia"], "gyroscopic": e["gyroscopic"]},
+            "Id": ids, "beta": e["beta"]}})
+    return bodies, ix, shafts
+
+
+def _shaft(e: dict[str, Any], ix: dict[str, int]) -> dict[str, Any]:
+    if "beam" in e:
+        return {"body_a": e["first"], "body_b": -1, "kt": 0.0, "ct": 0.0, "beam": e["beam"]}
+    return {"body_a": ix[e["body_a"]], "body_b": -1 if e["body_b"] == GROUND else ix[e["body_b"]], "kt": e["kt"],
+            "ct": e["ct"]}
 
 
 def assembled_record(d: dict[str, Any]) -> dict[str, Any]:
     """The record of a canonical description `d` (see `validate.check_description`).
     Shafts and the reference name a stage's sun, ring, carrier by the extended index
-    `len(bodies) + 3 s + k` (k: 0 sun, 1 ring, 2 carrier)."""
-    ix = body_index(d)
-    nb = len(d["body"])
+    `len(bodies) + 3 s + k` (k: 0 sun, 1 ring, 2 carrier). A beam shaft's nodes are bodies
+    of the record after the lumped ones (`_beam_bodies`); a body at a node is named by the node."""
+    bodies, ix, shafts = _beam_bodies(d)
+    nb = len(bodies)
     ix.update({n: nb + 3 * s + k for n, (s, k) in member_names(d.get("planetary", [])).items()})
     return {
-        "bodies": [
-            {"name": b["name"], "kind": b["kind"], "J": b["J"], "lateral": b["lateral"], "mass": b["mass"],
-             "base_radius": b["base_radius"], "teeth": b["teeth"], "rho": b["rho"], "rho_phase": b["rho_phase"]}
-            for b in d["body"]
-        ],
+        "bodies": bodies,
         "bearings": [_bearing(e, ix) for e in d["bearing"]],
-        "shafts": [{"body_a": ix[e["body_a"]], "body_b": -1 if e["body_b"] == GROUND else ix[e["body_b"]],
-                    "kt": e["kt"], "ct": e["ct"]} for e in d["shaft"]],
+        "shafts": [_shaft(e, ix) for e in shafts],
         "meshes": [
             {"gear_a": ix[e["gear_a"]], "gear_b": ix[e["gear_b"]],
              **{k: (list(v) if isinstance(v, tuple) else v) for k, v in e.items() if k not in ("gear_a", "gear_b", "geometry")},
-             **_table(e, d["body"][ix[e["gear_a"]]]["teeth"], d["body"][ix[e["gear_b"]]]["teeth"])}
+             **_table(e, bodies[ix[e["gear_a"]]]["teeth"], bodies[ix[e["gear_b"]]]["teeth"])}
             for e in d["mesh"]
         ],
         "torques": [{"body": ix[e["body"]], "mean": e["mean"], "amplitude": e["amplitude"], "order": e["order"],

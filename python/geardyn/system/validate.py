@@ -14,7 +14,7 @@ from ..errors import ParameterError
 from ..geometry.keys import loaded_te_series, parse, stiffness_table
 from ..geometry.stage import PAIRS, stage_pair
 from .element import _did_you_mean, _element, check_element
-from .fields import GROUND, LISTS, MAX_MESHES, SECTIONS, SPEED_KEYS, TOP, Key
+from .fields import BEAM_KEYS, GROUND, LISTS, MAX_MESHES, SECTIONS, SPEED_KEYS, TOP, Key, NodeRule
 from .planetary import (CENTRE_RTOL, all_names, check_layout, check_stages, estimated_planet_tip, held_member,
                         member_names)
 from .series import check_torque
@@ -53,6 +53,11 @@ def _check_bodies(bodies: list[dict], stages: bool = False) -> dict[str, int]:
             if not b["base_radius"] > 0:
                 raise ParameterError(f"invalid key '{w}.base_radius' = {b['base_radius']!r} (m): allowed a finite number "
                                      f"> 0 for a gear")
+        if b["at"] is None and b["Id"] is not None:
+            raise ParameterError(f"invalid key '{w}.Id' = {b['Id']!r} (kg m^2): allowed only with '{w}.at' (a body on "
+                                 "a beam shaft's node; a lumped body has no tilts)")
+        if b["at"] is not None:
+            continue  # on a beam node: the node gives it x, y (its mass may be 0, its rho an unbalance)
         if b["rho"] and not b["lateral"]:
             raise ParameterError(f"invalid key '{w}.rho' = {b['rho']!r} (m): allowed 0 without lateral = true "
                                  "(an eccentricity moves the centre in x and y)")
@@ -214,10 +219,13 @@ def _check_references(d: dict, index: Mapping[str, int]) -> None:
                 _not_stage_member(d, f"torque[{i}].{side}", e[side])
     for i, e in enumerate(d["bearing"]):
         _ref(index, f"bearing[{i}].body", e["body"])
-        if not bodies[index[e["body"]]]["lateral"]:
+        b = bodies[index[e["body"]]]
+        if not b["lateral"] and b["at"] is None:
             raise ParameterError(f"invalid key 'bearing[{i}].body' = {e['body']!r}: allowed a body with lateral = true "
                                  "(a bearing supports x and y)")
     for i, e in enumerate(d["shaft"]):
+        if e["kind"] == "beam":
+            continue
         _ref(rotors, f"shaft[{i}].body_a", e["body_a"])
         _ref(rotors, f"shaft[{i}].body_b", e["body_b"], ground=True)
         if e["body_a"] == e["body_b"]:
@@ -256,6 +264,66 @@ def _check_references(d: dict, index: Mapping[str, int]) -> None:
         if d["speed"]["body"] == f"{st['name']}_{held}":
             raise ParameterError(f"invalid key 'speed.body' = {d['speed']['body']!r}: allowed a turning body "
                                  f"(planetary[{i}].{held}.kt > 0 holds the {held} at rest)")
+
+
+def _check_shafts(d: dict, index: Mapping[str, int]) -> None:
+    """The rules between a shaft's kind and its keys, and the bodies at beam nodes: a torsional
+    shaft needs body_a and kt and takes no beam key; a beam shaft needs name, E, rho, elements and
+    exactly one of G or nu, takes no body_a, body_b, kt, ct; its name is no body's; a body's `at`
+    names a node of a beam shaft, at most one body per node."""
+    beams: dict[str, int] = {}
+    for i, e in enumerate(d["shaft"]):
+        w = f"shaft[{i}]"
+        keys = {k.name: k for k in LISTS["shaft"]}
+        if e["kind"] == "torsional":
+            for name in ("body_a", "kt"):
+                if e[name] is None:
+                    k = keys[name]
+                    unit = f", {k.unit}" if k.unit else ""
+                    raise ParameterError(f"missing key '{w}.{name}' ({k.doc}{unit}): allowed {k.rule.allowed}")
+            for name in BEAM_KEYS:
+                if e[name] is not None and e[name] != keys[name].default:
+                    raise ParameterError(f"invalid key '{w}.{name}' = {R.show(e[name])}: allowed only with kind = "
+                                         "'beam' (this shaft is torsional)")
+            continue
+        for name, default in (("body_a", None), ("body_b", GROUND), ("kt", None), ("ct", 0.0)):
+            if e[name] != default:
+                raise ParameterError(f"invalid key '{w}.{name}' = {R.show(e[name])}: allowed only with kind = "
+                                     "'torsional' (a beam shaft's bodies sit at its nodes: [[body]] at = "
+                                     "\"NAME.nodeK\"; its elements give its stiffness)")
+        for name in ("name", "E", "rho", "elements"):
+            if e[name] is None:
+                k = keys[name]
+                unit = f", {k.unit}" if k.unit else ""
+                raise ParameterError(f"missing key '{w}.{name}' ({k.doc}{unit}): allowed {k.rule.allowed} with "
+                                     "kind = 'beam'")
+        if (e["G"] is None) == (e["nu"] is None):
+            raise ParameterError(f"invalid keys '{w}.G'/'{w}.nu' = {R.show(e['G'])}/{R.show(e['nu'])}: allowed "
+                                 "exactly one of them (the shear modulus, or Poisson's ratio for G = E / (2 (1 + nu)))")
+        if e["name"] in index or e["name"] == GROUND or e["name"] in beams:
+            raise ParameterError(f"invalid key '{w}.name' = {e['name']!r}: allowed a name no body, no other shaft and "
+                                 "not 'ground' has")
+        beams[e["name"]] = i
+    taken: dict[str, int] = {}
+    for i, b in enumerate(d["body"]):
+        if b["at"] is None:
+            continue
+        w = f"body[{i}].at"
+        shaft, node = NodeRule.pattern.match(b["at"]).groups()
+        if shaft not in beams:
+            raise ParameterError(f"invalid key '{w}' = {b['at']!r}: allowed a node of a beam shaft"
+                                 f"{_did_you_mean(shaft, list(beams)) if beams else ' (there is no [[shaft]] with kind = beam)'}")
+        n = len(d["shaft"][beams[shaft]]["elements"])
+        if int(node) > n:
+            raise ParameterError(f"invalid key '{w}' = {b['at']!r}: allowed a node {shaft}.node0 to {shaft}.node{n} "
+                                 f"(shaft[{beams[shaft]}] has {n} elements)")
+        key = f"{shaft}.node{int(node)}"
+        if key in taken:
+            raise ParameterError(f"invalid key '{w}' = {b['at']!r}: allowed a node with no other body (body[{taken[key]}] "
+                                 "is at it)")
+        taken[key] = i
+        if b["Id"] is None:
+            b["Id"] = 0.5 * b["J"]
 
 
 def _check_mesh_loops(meshes: list[dict]) -> None:
@@ -326,6 +394,7 @@ def check_description(data: Any) -> dict[str, Any]:
         d[k.name] = None if v is None and k.default is None else k.rule.check(k.name, v, unit=k.unit or None, what="key")
     if len(d["mesh"]) > MAX_MESHES:
         raise ParameterError(f"invalid 'mesh': {len(d['mesh'])} meshes given, allowed at most {MAX_MESHES}")
+    _check_shafts(d, index)
     _check_references(d, index)
     _check_mesh_loops(d["mesh"])
     for i, e in enumerate(d["torque"]):  # a measured torque history: its keys, its file read and checked

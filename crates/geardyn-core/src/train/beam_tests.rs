@@ -25,13 +25,13 @@ fn node(name: &str, m: f64, j: f64, gear: Option<(f64, u32)>, rho: f64) -> Body 
 }
 
 /// A shaft of three elements (stepped: 40, 50, 40 mm, the middle hollow) from body `first`.
-fn beam(name: &str, first: usize, id: [f64; 4]) -> Shaft {
+fn beam(name: &str, first: usize, id: [f64; 4], beta: f64) -> Shaft {
     let elements = vec![
         Section { length: 0.12, od: 0.04, id: 0.0 },
         Section { length: 0.10, od: 0.05, id: 0.02 },
         Section { length: 0.12, od: 0.04, id: 0.0 },
     ];
-    let spec = BeamSpec { name: name.into(), material: steel(), elements, options: BeamOptions::default(), id: id.to_vec() };
+    let spec = BeamSpec { name: name.into(), material: steel(), elements, options: BeamOptions::default(), id: id.to_vec(), beta };
     Shaft { body_a: first, body_b: None, kt: 0.0, ct: 0.0, beam: Some(Box::new(spec)) }
 }
 
@@ -43,6 +43,11 @@ fn bearing(body: usize, k: f64, c: f64) -> Bearing {
 /// and a wheel (35 teeth) at node 2 of the second, bearings at both ends, a
 /// motor torque at the first shaft's node 0 and the load at the second's node 3.
 fn geared(backlash: f64, td_amp: f64, c_bearing: f64, cm: f64, rho: f64) -> TrainRecord {
+    geared_with(backlash, td_amp, c_bearing, cm, rho, 0.0)
+}
+
+/// [`geared`] with the shafts' stiffness-proportional damping `beta` (s).
+fn geared_with(backlash: f64, td_amp: f64, c_bearing: f64, cm: f64, rho: f64, beta: f64) -> TrainRecord {
     let mut bodies = vec![];
     for s in ["s1", "s2"] {
         for k in 0..4 {
@@ -71,7 +76,7 @@ fn geared(backlash: f64, td_amp: f64, c_bearing: f64, cm: f64, rho: f64) -> Trai
     TrainRecord {
         bodies,
         bearings: vec![bearing(0, 2e8, c_bearing), bearing(3, 2e8, c_bearing), bearing(4, 3e8, c_bearing), bearing(7, 3e8, c_bearing)],
-        shafts: vec![beam("s1", 0, [0.0, 6e-4, 0.0, 0.0]), beam("s2", 4, [0.0, 0.0, 3.2e-3, 0.0])],
+        shafts: vec![beam("s1", 0, [0.0, 6e-4, 0.0, 0.0], beta), beam("s2", 4, [0.0, 0.0, 3.2e-3, 0.0], beta)],
         meshes: vec![mesh],
         torques: vec![
             TorqueSpec { body: 0, mean: 100.0, amplitude: td_amp, order: 20.0, of: 0, phase: 0.0, series: None },
@@ -129,7 +134,8 @@ fn the_weight_is_the_total_mass_and_the_mass_solve_inverts_the_mass() {
 fn the_linear_parts_are_the_rotors_matrices_without_the_axial_dofs() {
     // the rotor's assembly (rotor/shaft.rs) with the same discs and bearings, its axial
     // rows and columns dropped, against the train's linearization of the first shaft
-    let mut r = geared(1e-5, 0.0, 300.0, 200.0, 0.0);
+    let beta = 2e-6;
+    let mut r = geared_with(1e-5, 0.0, 300.0, 200.0, 0.0, beta);
     r.meshes.clear();
     r.torques.clear();
     r.shafts.truncate(1);
@@ -143,6 +149,9 @@ fn the_linear_parts_are_the_rotors_matrices_without_the_axial_dofs() {
     let rotor = BeamShaft { material: steel(), elements: spec.elements.clone(), discs, bearings: vec![brg(0), brg(3)], options: spec.options };
     let full = rotor.matrices().unwrap();
     let keep = |r: usize| 6 * (r / 5) + [0, 1, 3, 4, 5][r % 5];
+    // the shafts' damping beta K of the elements (the bare shaft's K) beside the bearings'
+    let bare = BeamShaft { discs: vec![], bearings: vec![], ..rotor.clone() }.matrices().unwrap();
+    let c_full: Vec<f64> = full.c.iter().zip(&bare.k).map(|(c, k)| c + beta * k).collect();
     let n = tr.n;
     let w = tr.elements.bodies[0].w;
 
@@ -150,7 +159,7 @@ fn the_linear_parts_are_the_rotors_matrices_without_the_axial_dofs() {
     for (name, ours, theirs, scale) in [
         ("M", &lin.mass, &full.m, 1.0),
         ("K", &lin.stiffness, &full.k, 1.0),
-        ("C", &lin.damping, &full.c, 1.0),
+        ("C", &lin.damping, &c_full, 1.0),
         ("G", &lin.gyroscopic, &full.g, w),
     ] {
         let big = theirs.iter().fold(0.0f64, |s, v| s.max(v.abs())) * scale;
@@ -167,7 +176,7 @@ fn the_linear_parts_are_the_rotors_matrices_without_the_axial_dofs() {
 
 #[test]
 fn the_product_and_the_full_jacobian_match_differences_with_unbalance() {
-    let m = Train::new(geared(2e-5, 30.0, 300.0, 200.0, 1e-3)).unwrap();
+    let m = Train::new(geared_with(2e-5, 30.0, 300.0, 200.0, 1e-3, 3e-6)).unwrap();
     let n = m.dim();
     let mut scale = vec![0.0; n];
     m.state_scale(&mut scale);

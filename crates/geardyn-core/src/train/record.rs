@@ -195,7 +195,8 @@ pub struct Shaft {
 /// order from node 0), one material and the options; its `N + 1` nodes are
 /// consecutive lateral bodies of the record (`NAME.node0 ...`), each carrying
 /// the mass, polar inertia and eccentricity of the body at it (zero for a bare
-/// node) and, here, its diametral inertia `id[node]` (kg m^2).
+/// node) and, here, its diametral inertia `id[node]` (kg m^2); its damping is
+/// stiffness-proportional, `C = beta K`.
 #[derive(Clone, Debug, PartialEq)]
 pub struct BeamSpec {
     pub name: String,
@@ -203,6 +204,8 @@ pub struct BeamSpec {
     pub elements: Vec<crate::rotor::Section>,
     pub options: crate::rotor::BeamOptions,
     pub id: Vec<f64>,
+    /// Stiffness-proportional damping `C = beta K` of its elements (s; 0: none).
+    pub beta: f64,
 }
 
 impl BeamSpec {
@@ -545,6 +548,7 @@ impl TrainRecord {
         if s.body_b.is_some() || s.kt != 0.0 || s.ct != 0.0 {
             return Err(invalid(e, "kt", s.kt, "allowed 0 with body_b = None and ct = 0 for a beam shaft (its elements give the stiffness)"));
         }
+        non_negative(e, "beta", b.beta)?;
         if b.id.len() != b.nodes() {
             return Err(invalid(e, "id", format!("{} values", b.id.len()), &format!("allowed one diametral inertia per node ({})", b.nodes())));
         }

@@ -73,6 +73,13 @@ impl Train {
                 allowed: format!("at most {} meshes for a run-up (one bit of the time phase holds the profile's piece)", MAX_MESHES - 1),
             });
         }
+        if let Some((k, node)) = self.record.beam_of(self.record.reference_body) {
+            return Err(GearError::InvalidParameter {
+                field: "reference.body".into(),
+                value: format!("'{}'", self.record.rotor_name(self.record.reference_body)),
+                allowed: format!("a lumped body for a run-up (node {node} of the beam shaft shafts[{k}] has no prescribed rotation; drive the shaft through a torsional shaft from a lumped body)"),
+            });
+        }
         let body = (self.record.reference_body < self.elements.bodies.len()).then_some(self.record.reference_body);
         self.runup = Some(Runup { profile, inv_w: 1.0 / self.w_ref, body });
         Ok(self)

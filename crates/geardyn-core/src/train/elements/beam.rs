@@ -8,7 +8,8 @@
 //! (`M = L L^T`, banded); [`Element::accelerate`] turns the forces on the
 //! block into accelerations by the two triangular solves, in place.
 //!
-//! Its forces on the block: `-K q - w G q'` (bending with shear, torsion; the
+//! Its forces on the block: `-K q - (beta K + w G) q'` (bending with shear, torsion;
+//! the stiffness-proportional damping `beta K`; the
 //! gyroscopic term of the sections and discs at the shaft's nominal speed `w`,
 //! times the excitation clock's rate in a run-up), the weight `-g M e_y` (the
 //! consistent weight of the shaft and the discs' weights; `e_y` is 1 on every
@@ -43,8 +44,9 @@ pub struct BeamEl {
     pub name: String,
     pub offset: usize,
     pub nb: usize,
-    /// The nominal speed of its nodes (rad/s).
+    /// The nominal speed of its nodes (rad/s) and the stiffness-proportional damping `beta` (s).
     pub w: f64,
+    pub beta: f64,
     /// `nb x nb`, row-major: mass, stiffness, gyroscopic per unit speed.
     pub m: Vec<f64>,
     pub k: Vec<f64>,
@@ -99,7 +101,7 @@ impl BeamEl {
         }
     }
 
-    /// Subtracts `K q + W G v` (`W`: the spin speed) from `f`, over the block.
+    /// Subtracts `K q + (beta K + W G) v` (`W`: the spin speed) from `f`, over the block.
     #[inline(always)]
     fn linear(&self, q: Vals, v: Vals, spin: f64, f: &mut ValsMut) {
         let (nb, o, band) = (self.nb, self.offset, self.band);
@@ -107,7 +109,8 @@ impl BeamEl {
             let (lo, hi) = (i.saturating_sub(band), (i + band + 1).min(nb));
             let mut s = 0.0;
             for j in lo..hi {
-                s += self.k[i * nb + j] * q.at(o + j) + spin * self.g[i * nb + j] * v.at(o + j);
+                let k = self.k[i * nb + j];
+                s += k * (q.at(o + j) + self.beta * v.at(o + j)) + spin * self.g[i * nb + j] * v.at(o + j);
             }
             f.sub(o + i, s);
         }
@@ -187,7 +190,7 @@ impl FromRecord for BeamEl {
                 })
                 .collect();
             let th = (0..nodes.len()).map(|n| BEAM_NODE_DOFS * n + 4).collect();
-            out.push(BeamEl { index, name: spec.name.clone(), offset, nb, w: a.bodies[s.body_a].w, m, k, g, chol, band, weight, unbalance, th });
+            out.push(BeamEl { index, name: spec.name.clone(), offset, nb, w: a.bodies[s.body_a].w, beta: spec.beta, m, k, g, chol, band, weight, unbalance, th });
         }
         Ok(out)
     }
@@ -237,7 +240,7 @@ impl Element for BeamEl {
         for i in 0..nb {
             for j in 0..nb {
                 dq[(o + i) * n + o + j] -= self.k[i * nb + j];
-                dv[(o + i) * n + o + j] -= spin * self.g[i * nb + j];
+                dv[(o + i) * n + o + j] -= spin * self.g[i * nb + j] + self.beta * self.k[i * nb + j];
             }
         }
         for u in &self.unbalance {
@@ -266,13 +269,14 @@ impl Element for BeamEl {
         out.push(((1, self.index, 0), format!("shafts[{}]", self.index)));
     }
 
-    /// Its mass (with the bodies at its nodes), stiffness and gyroscopic term `w G` at the nominal speed.
+    /// Its mass (with the bodies at its nodes), stiffness, damping `beta K` and gyroscopic term `w G` at the nominal speed.
     fn add_linear(&self, lin: &mut LinearParts) {
         let (n, nb, o) = (lin.n, self.nb, self.offset);
         for i in 0..nb {
             for j in 0..nb {
                 lin.mass[(o + i) * n + o + j] += self.m[i * nb + j];
                 lin.gyroscopic[(o + i) * n + o + j] += self.w * self.g[i * nb + j];
+                lin.damping[(o + i) * n + o + j] += self.beta * self.k[i * nb + j];
             }
         }
         let k = lin.stiffness_of(&format!("shafts[{}]", self.index));
