@@ -111,3 +111,22 @@ def test_bad_contact_keys_name_the_field_the_value_and_what_is_allowed(changes, 
     print(e.value)
     for w in words:
         assert w in str(e.value), (w, str(e.value))
+
+
+def test_an_angular_contact_takes_the_radial_part_of_the_normal_stiffness():
+    # the radial model: a radial displacement delta deflects a contact at alpha by delta cos(alpha), and
+    # the radial part of its normal force is cos(alpha) of it: K_radial = K_n cos(alpha)^(n + 1)
+    s = System.from_dict(_example(contact_stiffness=None, contact_angle_deg=25.0))
+    got = s.core_dict()["bearings"][0]["contact_stiffness"]
+    k_n = ball_contact_stiffness(0.01, 0.04, 25.0, 0.52, 0.52, E, NU).stiffness
+    assert got == pytest.approx(k_n * math.cos(math.radians(25.0)) ** 2.5, rel=1e-14)
+    r = System.from_dict(_example(kind="roller", contact_stiffness=None, roller_length=0.01, contact_angle_deg=15.0))
+    assert r.core_dict()["bearings"][0]["contact_stiffness"] == pytest.approx(
+        roller_contact_stiffness(0.01) * math.cos(math.radians(15.0)) ** (19 / 9), rel=1e-14)
+
+
+def test_a_defect_element_is_only_a_balls():
+    d = _example()
+    d["bearing"][0]["defect"] = {"race": "inner", "width": 1e-3, "depth": 1e-5, "element": 3}
+    with pytest.raises(ParameterError, match=r"bearing\[0\]\.defect\.element' = 3: allowed only with race = 'ball'"):
+        System.from_dict(d)
