@@ -189,3 +189,10 @@ def test_the_example_runs_modes():
     s = geardyn.load_system("examples/geared_beam_rotor.toml")
     m = geardyn.modes(s)
     assert s.n_states == 100 and m.stable
+
+
+def test_a_beam_train_round_trips_through_toml():
+    import tomllib
+    s = geardyn.load_system("examples/geared_beam_rotor.toml")
+    again = geardyn.System.from_dict(tomllib.loads(s.to_toml()))
+    assert again == s and again.core_dict() == s.core_dict()
