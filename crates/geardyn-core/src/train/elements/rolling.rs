@@ -880,7 +880,11 @@ pub(crate) mod tests {
         }
     }
 
-    impl Model for WithWork<'_> {
+    /// A train with the work of a time-dependent potential integrated as an extra state:
+    /// `dx[n] = power(t, x, mode)` (the energy balances of the rolling-bearing tests).
+    pub(crate) struct PlusWork<'a, P>(pub &'a Train, pub P);
+
+    impl<P: Fn(f64, &[f64], Mode) -> f64 + Send + Sync> Model for PlusWork<'_, P> {
         fn dim(&self) -> usize {
             self.0.dim() + 1
         }
@@ -890,7 +894,7 @@ pub(crate) mod tests {
         fn rhs(&self, t: f64, x: &[f64], mode: Mode, dx: &mut [f64]) {
             let k = self.0.dim();
             self.0.rhs(t, &x[..k], mode, &mut dx[..k]);
-            dx[k] = self.power(t, &x[..k], mode);
+            dx[k] = (self.1)(t, &x[..k], mode);
         }
         fn switching(&self, t: f64, x: &[f64], g: &mut [f64]) {
             self.0.switching(t, &x[..self.0.dim()], g)
@@ -900,6 +904,9 @@ pub(crate) mod tests {
         }
         fn contact_surface(&self, i: usize) -> usize {
             self.0.contact_surface(i)
+        }
+        fn next_time_break(&self, t: f64) -> f64 {
+            self.0.next_time_break(t)
         }
         fn state_scale(&self, s: &mut [f64]) {
             let k = self.0.dim();
@@ -918,6 +925,7 @@ pub(crate) mod tests {
             }
             let tr = Train::new(rotor_on(r, 3.0, 0.0, 3000.0)).unwrap();
             let w = WithWork(&tr);
+            let m = PlusWork(&tr, |t: f64, x: &[f64], mode: Mode| w.power(t, x, mode));
             let n = tr.n;
             // from the centre, thrown sideways: free flight in the clearance, impacts, contact losses
             let mut x = vec![0.0; 2 * n + 1];
@@ -928,10 +936,10 @@ pub(crate) mod tests {
             let (steps, t1) = (400, 0.04);
             let (mut free, mut loaded) = (0, 0);
             let rtol: f64 = std::env::var("ROLLING_RTOL").ok().and_then(|v| v.parse().ok()).unwrap_or(1e-11);
-            let solver = Solver::dop853(&w, rtol);
+            let solver = Solver::dop853(&m, rtol);
             for s in 1..=steps {
                 let (ta, tb) = ((s - 1) as f64 * t1 / steps as f64, s as f64 * t1 / steps as f64);
-                propagate(&w, ta, &mut x, tb, &solver, &mut NoObserver).unwrap();
+                propagate(&m, ta, &mut x, tb, &solver, &mut NoObserver).unwrap();
                 let mut obs = vec![0.0; tr.observables.len()];
                 tr.observe(tb, &x[..2 * n], &mut obs);
                 if obs[3] == 0.0 {

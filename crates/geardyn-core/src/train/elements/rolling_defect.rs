@@ -261,7 +261,7 @@ mod train_tests {
     use crate::integrate::NoObserver;
     use crate::model::{Mode, Model};
     use crate::solve::{propagate, Solver};
-    use crate::train::elements::rolling::tests::{ball, pair_on_balls, rotor_on};
+    use crate::train::elements::rolling::tests::{ball, pair_on_balls, rotor_on, PlusWork};
     use crate::train::record::{DefectRace, RollingDefect};
     use crate::train::Train;
 
@@ -313,37 +313,6 @@ mod train_tests {
         }
     }
 
-    impl Model for WithWork<'_> {
-        fn dim(&self) -> usize {
-            self.0.dim() + 1
-        }
-        fn n_switch(&self) -> usize {
-            self.0.n_switch()
-        }
-        fn rhs(&self, t: f64, x: &[f64], mode: Mode, dx: &mut [f64]) {
-            let k = self.0.dim();
-            self.0.rhs(t, &x[..k], mode, &mut dx[..k]);
-            dx[k] = self.power(t, &x[..k], mode);
-        }
-        fn switching(&self, t: f64, x: &[f64], g: &mut [f64]) {
-            self.0.switching(t, &x[..self.0.dim()], g)
-        }
-        fn switching_rates(&self, t: f64, x: &[f64], g: &mut [f64], gdot: &mut [f64]) -> bool {
-            self.0.switching_rates(t, &x[..self.0.dim()], g, gdot)
-        }
-        fn contact_surface(&self, i: usize) -> usize {
-            self.0.contact_surface(i)
-        }
-        fn next_time_break(&self, t: f64) -> f64 {
-            self.0.next_time_break(t)
-        }
-        fn state_scale(&self, s: &mut [f64]) {
-            let k = self.0.dim();
-            self.0.state_scale(&mut s[..k]);
-            s[k] = 1e-6;
-        }
-    }
-
     #[test]
     fn an_undamped_rotor_on_a_defective_bearing_keeps_its_energy_balance() {
         // 3 kg under gravity on 9 balls with 20 um clearance, thrown sideways: contact losses,
@@ -353,6 +322,7 @@ mod train_tests {
             r.defect = defect(race, angle);
             let tr = Train::new(rotor_on(r, 3.0, 0.0, 3000.0)).unwrap();
             let w = WithWork(&tr);
+            let m = PlusWork(&tr, |t: f64, x: &[f64], mode: Mode| w.power(t, x, mode));
             let n = tr.n;
             let mut x = vec![0.0; 2 * n + 1];
             let e = &tr.elements.rolling_bearings[0];
@@ -362,10 +332,10 @@ mod train_tests {
             let (steps, t1) = (400, 0.04);
             let mut in_defect = 0;
             let rtol: f64 = std::env::var("ROLLING_RTOL").ok().and_then(|v| v.parse().ok()).unwrap_or(1e-12);
-            let solver = Solver::dop853(&w, rtol);
+            let solver = Solver::dop853(&m, rtol);
             for s in 1..=steps {
                 let (ta, tb) = ((s - 1) as f64 * t1 / steps as f64, s as f64 * t1 / steps as f64);
-                propagate(&w, ta, &mut x, tb, &solver, &mut NoObserver).unwrap();
+                propagate(&m, ta, &mut x, tb, &solver, &mut NoObserver).unwrap();
                 let d = e.defect.as_ref().unwrap();
                 in_defect += (0..9).filter(|&j| d.relief(j, tb).0 > 0.0).count();
             }
