@@ -122,6 +122,19 @@ impl PyModel {
     fn check_dim(&self, d: usize) -> PyResult<()> {
         check_dim(&self.model, d)
     }
+
+    /// The times and the states (row-major) of an observation request, checked: one time per
+    /// row of `x`, each row a state of the model; with the row count and the state size.
+    fn rows(&self, t: &PyReadonlyArray1<'_, f64>, x: &PyReadonlyArray2<'_, f64>) -> PyResult<(Vec<f64>, Vec<f64>, usize, usize)> {
+        let t = t.as_slice()?;
+        let xa = x.as_array();
+        let (n, d) = (xa.nrows(), xa.ncols());
+        self.check_dim(d)?;
+        if t.len() != n {
+            return Err(parameter_error(format!("t has {} rows, x has {n}", t.len())));
+        }
+        Ok((t.to_vec(), xa.iter().copied().collect(), n, d))
+    }
 }
 
 pub(crate) fn check_dim(m: &AnyModel, d: usize) -> PyResult<()> {
@@ -343,15 +356,8 @@ impl PyModel {
     /// Observables (delta, mesh force, ...) at each row of `x` (times `t`).
     pub(crate) fn observe<'py>(&self, py: Python<'py>, t: PyReadonlyArray1<'py, f64>, x: PyReadonlyArray2<'py, f64>) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let m = &self.model;
-        let t = t.as_slice()?;
-        let xa = x.as_array();
-        let (n, d) = (xa.nrows(), xa.ncols());
-        self.check_dim(d)?;
-        if t.len() != n {
-            return Err(parameter_error(format!("t has {} rows, x has {n}", t.len())));
-        }
+        let (t, xs, n, d) = self.rows(&t, &x)?;
         let nobs = m.observable_names().len();
-        let xs: Vec<f64> = xa.iter().copied().collect();
         let out = py.detach(|| {
             let mut out = vec![0.0; n * nobs];
             for i in 0..n {
@@ -376,14 +382,7 @@ impl PyModel {
         let geardyn_core::models::AnyModel::Train(tr) = &self.model else {
             return Err(parameter_error(format!("the model '{}' has no rolling bearings (a gear train's [[bearing]] with kind = 'ball' or 'roller' has)", self.name)));
         };
-        let t = t.as_slice()?;
-        let xa = x.as_array();
-        let (n, d) = (xa.nrows(), xa.ncols());
-        self.check_dim(d)?;
-        if t.len() != n {
-            return Err(parameter_error(format!("t has {} rows, x has {n}", t.len())));
-        }
-        let xs: Vec<f64> = xa.iter().copied().collect();
+        let (t, xs, n, d) = self.rows(&t, &x)?;
         let rows = py.detach(|| (0..n).map(|i| tr.rolling_element_forces(bearing, t[i], &xs[i * d..(i + 1) * d])).collect::<Option<Vec<_>>>());
         let rows = rows.ok_or_else(|| parameter_error(format!("invalid argument 'bearing' = {bearing}: allowed the index of a rolling bearing (kind = 'ball' or 'roller') among the train's [[bearing]] tables")))?;
         let z = rows.first().map_or(0, Vec::len);
