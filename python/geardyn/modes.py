@@ -734,7 +734,9 @@ def _modes_of(system: System) -> Modes:
             continue
         kind, j = name[:-1].split("[")
         el = d[{"bearings": "bearing", "shafts": "shaft", "meshes": "mesh"}[kind]][int(j)]
-        bodies.append({"bearings": lambda: el["body"], "shafts": lambda: f"{el['body_a']}-{el['body_b']}",
+        # a beam shaft is named by its name (its nodes carry the bodies), a torsional one by its two bodies
+        bodies.append({"bearings": lambda: el["body"],
+                       "shafts": lambda: el["name"] if el.get("kind") == "beam" else f"{el['body_a']}-{el['body_b']}",
                        "meshes": lambda: f"{el['gear_a']}-{el['gear_b']}"}[kind]())
     # carrier rotation: G and Kc at the nominal speed (zero without it: the symmetric problem);
     # the circulatory term of the supports' damping is damping, not used for undamped modes
