@@ -5,6 +5,7 @@
 
 use super::jacobian::tests::{difference, scaled_rel};
 use super::record::*;
+use super::work_tests::PlusWork;
 use super::Train;
 use crate::integrate::NoObserver;
 use crate::model::{Mode, Model};
@@ -233,57 +234,28 @@ fn energy(tr: &Train, t: f64, x: &[f64]) -> f64 {
     e
 }
 
-/// The train with the torques' work and the mesh stiffness's parametric work as extra states.
-struct WithWork<'a>(&'a Train);
-
-impl Model for WithWork<'_> {
-    fn dim(&self) -> usize {
-        self.0.dim() + 2
+/// The torques' power and the mesh stiffness's parametric power at a state in a mode (the
+/// rates of the energy balance's two work states).
+fn powers(tr: &Train, t: f64, x: &[f64], mode: Mode) -> [f64; 2] {
+    let v = &x[tr.n..2 * tr.n];
+    let mut p_in = 0.0;
+    for (tq, spec) in tr.elements.torques.iter().zip(&tr.record.torques) {
+        let b = &tr.elements.bodies[spec.body];
+        p_in += tq.h.value(t) * (b.w + v[b.th]);
     }
-    fn n_switch(&self) -> usize {
-        self.0.n_switch()
-    }
-    fn rhs(&self, t: f64, x: &[f64], mode: Mode, dx: &mut [f64]) {
-        let tr = self.0;
-        let k = tr.dim();
-        tr.rhs(t, &x[..k], mode, &mut dx[..k]);
-        let v = &x[tr.n..2 * tr.n];
-        let mut p_in = 0.0;
-        for (tq, spec) in tr.elements.torques.iter().zip(&tr.record.torques) {
-            let b = &tr.elements.bodies[spec.body];
-            p_in += tq.h.value(t) * (b.w + v[b.th]);
+    let mut p_k = 0.0;
+    for (j, m) in tr.mesh_laws().enumerate() {
+        let c = mesh::contact(mode.signs, j);
+        if c != 0 {
+            let (d, _) = tr.mesh_delta(j, t, x);
+            let StiffnessShape::Harmonic { amplitude } = m.stiffness.shape else { panic!("harmonic stiffness only") };
+            let st = &m.stiffness;
+            let dk = -st.km * amplitude * st.wm * (st.wm * t + st.phi_k).sin();
+            let e = d - c as f64 * m.backlash;
+            p_k += 0.5 * dk * e * e;
         }
-        let mut p_k = 0.0;
-        for (j, m) in tr.mesh_laws().enumerate() {
-            let c = mesh::contact(mode.signs, j);
-            if c != 0 {
-                let (d, _) = tr.mesh_delta(j, t, &x[..k]);
-                let StiffnessShape::Harmonic { amplitude } = m.stiffness.shape else { panic!("harmonic stiffness only") };
-                let st = &m.stiffness;
-                let dk = -st.km * amplitude * st.wm * (st.wm * t + st.phi_k).sin();
-                let e = d - c as f64 * m.backlash;
-                p_k += 0.5 * dk * e * e;
-            }
-        }
-        (dx[k], dx[k + 1]) = (p_in, p_k);
     }
-    fn switching(&self, t: f64, x: &[f64], g: &mut [f64]) {
-        self.0.switching(t, &x[..self.0.dim()], g)
-    }
-    fn switching_rates(&self, t: f64, x: &[f64], g: &mut [f64], gdot: &mut [f64]) -> bool {
-        self.0.switching_rates(t, &x[..self.0.dim()], g, gdot)
-    }
-    fn contact_surface(&self, i: usize) -> usize {
-        self.0.contact_surface(i)
-    }
-    fn time_phase(&self, t: f64) -> u32 {
-        self.0.time_phase(t)
-    }
-    fn state_scale(&self, s: &mut [f64]) {
-        let k = self.0.dim();
-        self.0.state_scale(&mut s[..k]);
-        s[k..].iter_mut().for_each(|v| *v = 1e-3);
-    }
+    [p_in, p_k]
 }
 
 #[test]
@@ -291,7 +263,7 @@ fn an_undamped_geared_beam_rotor_keeps_its_energy_balance_through_contact_loss()
     // no bearing or mesh damping: the energy changes by the torques' work plus the
     // mesh stiffness's parametric work only (the gyroscopic forces do none)
     let tr = Train::new(geared(3e-5, 150.0, 0.0, 0.0, 0.0)).unwrap();
-    let w = WithWork(&tr);
+    let w = PlusWork(&tr, |t: f64, x: &[f64], mode: Mode| powers(&tr, t, x, mode), 1e-3);
     let mut x = tr.static_equilibrium().unwrap();
     let e0 = energy(&tr, 0.0, &x);
     x.extend([0.0; 2]);

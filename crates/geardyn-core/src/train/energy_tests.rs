@@ -5,6 +5,7 @@
 //! with the works integrated along the run as extra states.
 
 use super::record::*;
+use super::work_tests::PlusWork;
 use super::Train;
 use crate::integrate::NoObserver;
 use crate::model::{Mode, Model};
@@ -145,52 +146,18 @@ impl WithWork<'_> {
     }
 }
 
-impl Model for WithWork<'_> {
-    fn dim(&self) -> usize {
-        self.0.dim() + 3
-    }
-    fn n_switch(&self) -> usize {
-        self.0.n_switch()
-    }
-    fn rhs(&self, t: f64, x: &[f64], mode: Mode, dx: &mut [f64]) {
-        let k = self.0.dim();
-        self.0.rhs(t, &x[..k], mode, &mut dx[..k]);
-        let (a, b, c) = self.powers(t, &x[..k], mode);
-        (dx[k], dx[k + 1], dx[k + 2]) = (a, b, c);
-    }
-    fn switching(&self, t: f64, x: &[f64], g: &mut [f64]) {
-        self.0.switching(t, &x[..self.0.dim()], g)
-    }
-    fn switching_rates(&self, t: f64, x: &[f64], g: &mut [f64], gdot: &mut [f64]) -> bool {
-        self.0.switching_rates(t, &x[..self.0.dim()], g, gdot)
-    }
-    fn contact_surface(&self, i: usize) -> usize {
-        self.0.contact_surface(i)
-    }
-    fn time_phase(&self, t: f64) -> u32 {
-        self.0.time_phase(t)
-    }
-    fn next_time_break(&self, t: f64) -> f64 {
-        self.0.next_time_break(t)
-    }
-    fn state_scale(&self, s: &mut [f64]) {
-        let k = self.0.dim();
-        self.0.state_scale(&mut s[..k]);
-        s[k..].iter_mut().for_each(|v| *v = 1e-3);
-    }
-}
-
 #[test]
 fn a_two_stage_train_keeps_its_energy_balance() {
     for (amp, backlash, loses) in [(20.0, 1e-5, false), (400.0, 3e-5, true)] {
         let tr = Train::new(two_stage(amp, backlash)).unwrap();
         let w = WithWork(&tr);
+        let m = PlusWork(&tr, |t: f64, x: &[f64], mode: Mode| <[f64; 3]>::from(w.powers(t, x, mode)), 1e-3);
         let mut x = tr.static_equilibrium().unwrap();
         let e0 = w.energy(0.0, &x);
         x.extend([0.0; 3]);
         let t1 = 20.0 * tr.mesh_period();
         let mut counter = mesh::ContactCounter::new(2);
-        propagate(&w, 0.0, &mut x, t1, &Solver::dop853(&w, 1e-11), &mut crate::integrate::Tee(&mut counter, NoObserver)).unwrap();
+        propagate(&m, 0.0, &mut x, t1, &Solver::dop853(&m, 1e-11), &mut crate::integrate::Tee(&mut counter, NoObserver)).unwrap();
         let k = tr.dim();
         let e1 = w.energy(t1, &x[..k]);
         let (w_in, w_d, w_k) = (x[k], x[k + 1], x[k + 2]);

@@ -43,6 +43,8 @@ mod beam_tests;
 #[cfg(test)]
 mod energy_tests;
 #[cfg(test)]
+pub(crate) mod work_tests;
+#[cfg(test)]
 mod planetary_tests;
 #[cfg(test)]
 mod rotation_tests;

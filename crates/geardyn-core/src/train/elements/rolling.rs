@@ -570,6 +570,7 @@ impl Element for RollingEl {
 
 #[cfg(test)]
 pub(crate) mod tests {
+    use crate::train::work_tests::PlusWork;
     use super::*;
     use crate::integrate::NoObserver;
     use crate::model::Model;
@@ -880,41 +881,6 @@ pub(crate) mod tests {
         }
     }
 
-    /// A train with the work of a time-dependent potential integrated as an extra state:
-    /// `dx[n] = power(t, x, mode)` (the energy balances of the rolling-bearing tests).
-    pub(crate) struct PlusWork<'a, P>(pub &'a Train, pub P);
-
-    impl<P: Fn(f64, &[f64], Mode) -> f64 + Send + Sync> Model for PlusWork<'_, P> {
-        fn dim(&self) -> usize {
-            self.0.dim() + 1
-        }
-        fn n_switch(&self) -> usize {
-            self.0.n_switch()
-        }
-        fn rhs(&self, t: f64, x: &[f64], mode: Mode, dx: &mut [f64]) {
-            let k = self.0.dim();
-            self.0.rhs(t, &x[..k], mode, &mut dx[..k]);
-            dx[k] = (self.1)(t, &x[..k], mode);
-        }
-        fn switching(&self, t: f64, x: &[f64], g: &mut [f64]) {
-            self.0.switching(t, &x[..self.0.dim()], g)
-        }
-        fn switching_rates(&self, t: f64, x: &[f64], g: &mut [f64], gdot: &mut [f64]) -> bool {
-            self.0.switching_rates(t, &x[..self.0.dim()], g, gdot)
-        }
-        fn contact_surface(&self, i: usize) -> usize {
-            self.0.contact_surface(i)
-        }
-        fn next_time_break(&self, t: f64) -> f64 {
-            self.0.next_time_break(t)
-        }
-        fn state_scale(&self, s: &mut [f64]) {
-            let k = self.0.dim();
-            self.0.state_scale(&mut s[..k]);
-            s[k] = 1e-6;
-        }
-    }
-
     #[test]
     fn an_undamped_rotor_bouncing_in_its_clearance_keeps_its_energy_balance() {
         for (kind, ring) in [(RollingKind::Ball, RotatingRing::Inner), (RollingKind::Roller, RotatingRing::Inner), (RollingKind::Ball, RotatingRing::Outer)] {
@@ -925,7 +891,7 @@ pub(crate) mod tests {
             }
             let tr = Train::new(rotor_on(r, 3.0, 0.0, 3000.0)).unwrap();
             let w = WithWork(&tr);
-            let m = PlusWork(&tr, |t: f64, x: &[f64], mode: Mode| w.power(t, x, mode));
+            let m = PlusWork(&tr, |t: f64, x: &[f64], mode: Mode| [w.power(t, x, mode)], 1e-6);
             let n = tr.n;
             // from the centre, thrown sideways: free flight in the clearance, impacts, contact losses
             let mut x = vec![0.0; 2 * n + 1];

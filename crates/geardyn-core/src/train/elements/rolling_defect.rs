@@ -261,7 +261,8 @@ mod train_tests {
     use crate::integrate::NoObserver;
     use crate::model::{Mode, Model};
     use crate::solve::{propagate, Solver};
-    use crate::train::elements::rolling::tests::{ball, pair_on_balls, rotor_on, PlusWork};
+    use crate::train::elements::rolling::tests::{ball, pair_on_balls, rotor_on};
+    use crate::train::work_tests::PlusWork;
     use crate::train::record::{DefectRace, RollingDefect};
     use crate::train::Train;
 
@@ -322,7 +323,7 @@ mod train_tests {
             r.defect = defect(race, angle);
             let tr = Train::new(rotor_on(r, 3.0, 0.0, 3000.0)).unwrap();
             let w = WithWork(&tr);
-            let m = PlusWork(&tr, |t: f64, x: &[f64], mode: Mode| w.power(t, x, mode));
+            let m = PlusWork(&tr, |t: f64, x: &[f64], mode: Mode| [w.power(t, x, mode)], 1e-6);
             let n = tr.n;
             let mut x = vec![0.0; 2 * n + 1];
             let e = &tr.elements.rolling_bearings[0];
