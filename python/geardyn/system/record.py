@@ -154,6 +154,32 @@ def _bearing(e: dict[str, Any], ix: dict[str, int]) -> dict[str, Any]:
     return out
 
 
+#: The keys of a description's elements that may name a beam node (`SHAFT.nodeK`): `at` of [[body]],
+#: [[bearing]], [[unbalance]]; `a`, `b` of [[coupling]]; and any body reference written as a node.
+_NODE_KEYS = {"body": ("at",), "bearing": ("at", "body"), "unbalance": ("at",), "coupling": ("a", "b"),
+              "torque": ("body", "of"), "mesh": ("gear_a", "gear_b")}
+
+
+def node_references(d: dict[str, Any]) -> set[str]:
+    """The beam nodes the canonical description `d` refers to, as `SHAFT.nodeK` (K without leading
+    zeros): `at` of every [[body]], [[bearing]] and [[unbalance]], `a` and `b` of every [[coupling]],
+    and a node named directly where a body is named (a bearing's or torque's `body`, a mesh's gears,
+    `speed.body`). A reduced beam shaft keeps these nodes physical (docs/model.md, "Reduction of
+    beam shafts")."""
+    out: set[str] = set()
+
+    def add(v: Any) -> None:
+        if isinstance(v, str) and (m := NodeRule.pattern.match(v)):
+            out.add(f"{m.group(1)}.node{int(m.group(2))}")
+
+    for section, keys in _NODE_KEYS.items():
+        for e in d.get(section) or ():
+            for k in keys:
+                add(e.get(k))
+    add((d.get("speed") or {}).get("body"))
+    return out
+
+
 def _body_record(b: dict[str, Any]) -> dict[str, Any]:
     return {"name": b["name"], "kind": b["kind"], "J": b["J"], "lateral": b["lateral"], "mass": b["mass"],
             "base_radius": b["base_radius"], "teeth": b["teeth"], "rho": b["rho"], "rho_phase": b["rho_phase"]}
