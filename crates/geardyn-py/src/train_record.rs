@@ -4,7 +4,7 @@
 
 use geardyn_core::models::{Interpolation, MeshDamping, SeriesSpec, StiffnessShape};
 use geardyn_core::rotor::{BeamOptions, Material, Section};
-use geardyn_core::train::record::{BeamSpec, DefectRace, Rolling, RollingDefect, RollingKind, RotatingRing};
+use geardyn_core::train::record::{BeamReduction, BeamSpec, DefectRace, Rolling, RollingDefect, RollingKind, RotatingRing};
 use geardyn_core::train::{Bearing, Body, BodyKind, Central, MeshSpec, PlanetSpec, PlanetarySpec, Shaft, StageMesh, TorqueSpec, TrainRecord};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
@@ -328,7 +328,16 @@ fn beam(e: &Elem) -> PyResult<Option<Box<BeamSpec>>> {
         let o = Elem { d: o.cast::<PyDict>().map_err(|_| bad(&name, "options", "must be a dict"))?.clone(), name: format!("{name}.options") };
         options = BeamOptions { shear: o.bool_or("shear", true)?, rotary_inertia: o.bool_or("rotary_inertia", true)?, gyroscopic: o.bool_or("gyroscopic", true)? };
     }
-    Ok(Some(Box::new(BeamSpec { name: b.str("name")?, material, elements, options, id: b.vec("Id")?, beta: b.f64_or("beta", 0.0)? })))
+    // a Craig-Bampton reduction: `reduction: {kept: [node indices], modes: N}` (None: the full shaft)
+    let reduction = match b.d.get_item("reduction")? {
+        Some(r) if !r.is_none() => {
+            let r = Elem { d: r.cast::<PyDict>().map_err(|_| bad(&name, "reduction", "must be a dict {kept, modes}"))?.clone(), name: format!("{name}.reduction") };
+            let kept = r.item("kept")?.extract::<Vec<usize>>().map_err(|_| bad(&r.name, "kept", "must be a list of node indices >= 0"))?;
+            Some(BeamReduction { kept, modes: r.index("modes")? })
+        }
+        _ => None,
+    };
+    Ok(Some(Box::new(BeamSpec { name: b.str("name")?, material, elements, options, id: b.vec("Id")?, beta: b.f64_or("beta", 0.0)?, reduction })))
 }
 
 /// Reads the record (see the module documentation).

@@ -203,7 +203,7 @@ BEARING = (
 SHAFT_KINDS = ("torsional", "beam")
 #: The keys only a beam shaft takes (and those it needs: name, E, rho, elements, G or nu).
 BEAM_KEYS = ("name", "E", "G", "nu", "rho", "shear_coefficient", "elements", "shear", "rotary_inertia", "gyroscopic",
-             "beta")
+             "beta", "modes")
 #: The keys of one element of a beam shaft (`elements = [{L, od, id}, ...]`).
 BEAM_SECTION = (
     _k("L", "m", R.interval(0.0, 100.0, True, False), "length of the element"),
@@ -253,6 +253,10 @@ SHAFT = (
     _k("gyroscopic", "", _OPTIONAL_BOOL, "the sections' gyroscopic term (beam; the discs' is always kept)", True),
     _k("beta", "s", R.Rule("real", lo=0.0, hi=1.0, lo_open=False, hi_open=False), "stiffness-proportional damping "
        "C = beta K of the elements (beam; damping ratio beta w / 2 of a shaft mode at w rad/s)", 0.0),
+    _k("modes", "", R.integer(0, 5 * MAX_BEAM_ELEMENTS), "Craig-Bampton reduction (beam): the nodes something is "
+       "at (bodies, bearings, unbalances, couplings) stay physical, the others are condensed into their static "
+       "response and this many lowest fixed-interface modes (DOFs NAME.mode1 ...; 0: static condensation); "
+       "none: the full shaft", None),
 )
 
 MESH = (

@@ -189,7 +189,10 @@ def _beam_bodies(d: dict[str, Any]) -> tuple[list[dict[str, Any]], dict[str, int
     """The record's bodies: the lumped bodies (no `at`) in order, then each beam shaft's nodes
     `NAME.node0 ... NAME.nodeN` (consecutive), a node carrying the body at it (its mass, J, rho;
     lateral) or nothing; the map of every name (lumped bodies, nodes, bodies at nodes) to its
-    record index; and the shafts' records (a beam's `beam` part with the nodes' Id)."""
+    record index; and the shafts' records (a beam's `beam` part with the nodes' Id). A shaft with
+    `modes` (a Craig-Bampton reduction) lists only its kept nodes, those `node_references` names,
+    as bodies; its record carries `reduction = {kept, modes}` (the kept nodes' indices on the shaft)."""
+    refs = node_references(d)
     bodies = [_body_record(b) for b in d["body"] if b["at"] is None]
     ix = {b["name"]: i for i, b in enumerate(bodies)}
     at = {b["at"]: b for b in d["body"] if b["at"] is not None}
@@ -200,9 +203,14 @@ def _beam_bodies(d: dict[str, Any]) -> tuple[list[dict[str, Any]], dict[str, int
             shafts.append(e)
             continue
         first, ids = len(bodies), []
+        reduced = e.get("modes") is not None
+        kept = [k for k in range(len(e["elements"]) + 1) if f"{e['name']}.node{k}" in refs]
         for k in range(len(e["elements"]) + 1):
             node = f"{e['name']}.node{k}"
             b = at.get(node)
+            if reduced and k not in kept:
+                ids.append(0.0)
+                continue
             rec = {"name": node, "kind": "rotor", "J": 0.0, "lateral": True, "mass": 0.0, "base_radius": 0.0,
                    "teeth": 0, "rho": 0.0, "rho_phase": 0.0} if b is None else {**_body_record(b), "name": node,
                                                                                  "lateral": True}
@@ -216,7 +224,8 @@ def _beam_bodies(d: dict[str, Any]) -> tuple[list[dict[str, Any]], dict[str, int
         shafts.append({"first": first, "beam": {
             "name": e["name"], "material": material, "elements": [dict(s) for s in e["elements"]],
             "options": {"shear": e["shear"], "rotary_inertia": e["rotary_inertia"], "gyroscopic": e["gyroscopic"]},
-            "Id": ids, "beta": e["beta"]}})
+            "Id": ids, "beta": e["beta"],
+            **({"reduction": {"kept": kept, "modes": e["modes"]}} if reduced else {})}})
     return bodies, ix, shafts
 
 

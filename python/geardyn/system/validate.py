@@ -324,6 +324,29 @@ def _check_shafts(d: dict, index: Mapping[str, int]) -> None:
         taken[key] = i
         if b["Id"] is None:
             b["Id"] = 0.5 * b["J"]
+    _check_reductions(d)
+
+
+def _check_reductions(d: dict) -> None:
+    """A reduced beam shaft (`modes`, docs/model.md "Reduction of beam shafts") keeps at least one
+    node physical (something at it holds the condensed nodes' fixed-interface modes) and asks for at
+    most the condensed nodes' DOFs (5 each)."""
+    from .record import node_references
+
+    refs = node_references(d)
+    for i, e in enumerate(d["shaft"]):
+        if e["kind"] != "beam" or e.get("modes") is None:
+            continue
+        nodes = len(e["elements"]) + 1
+        kept = [k for k in range(nodes) if f"{e['name']}.node{k}" in refs]
+        if not kept:
+            raise ParameterError(f"invalid key 'shaft[{i}].modes' = {e['modes']!r}: allowed only on a beam shaft with "
+                                 f"something at one of its nodes (a body, bearing, unbalance or coupling at "
+                                 f"{e['name']}.nodeK: the kept nodes; none is at a node of '{e['name']}')")
+        most = 5 * (nodes - len(kept))
+        if e["modes"] > most:
+            raise ParameterError(f"invalid key 'shaft[{i}].modes' = {e['modes']!r}: allowed 0 to {most} (5 DOFs of "
+                                 f"each of the {nodes - len(kept)} condensed nodes of '{e['name']}')")
 
 
 def _check_mesh_loops(meshes: list[dict]) -> None:

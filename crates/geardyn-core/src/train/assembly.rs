@@ -135,6 +135,14 @@ impl Train {
                 radius: radius(&record, index),
                 beam: on_beam,
             });
+            // a reduced beam shaft's modal coordinates follow its last kept node (`beam.rs`)
+            if let Some((k, node)) = record.beam_of(index) {
+                let spec = record.shafts[k].beam.as_ref().expect("a beam");
+                if node + 1 == spec.node_bodies() {
+                    dof_names.extend((1..=spec.modal_dofs()).map(|j| format!("{}.mode{j}", spec.name)));
+                    n += spec.modal_dofs();
+                }
+            }
         }
         let mut stages = Vec::with_capacity(record.planetaries.len());
         let nb = record.bodies.len();

@@ -206,12 +206,40 @@ pub struct BeamSpec {
     pub id: Vec<f64>,
     /// Stiffness-proportional damping `C = beta K` of its elements (s; 0: none).
     pub beta: f64,
+    /// A Craig-Bampton reduction of the shaft (`[[shaft]] modes = N`); None: the full shaft.
+    pub reduction: Option<BeamReduction>,
+}
+
+/// The Craig-Bampton reduction of a beam shaft (docs/model.md, "Reduction of beam
+/// shafts"): the nodes `kept` (indices on the shaft, increasing) stay physical and
+/// are the shaft's bodies of the record, in order; the other nodes are condensed
+/// into the constraint modes and the `modes` lowest fixed-interface modes, whose
+/// coordinates follow the kept nodes' DOFs.
+#[derive(Clone, Debug, PartialEq)]
+pub struct BeamReduction {
+    pub kept: Vec<usize>,
+    pub modes: usize,
 }
 
 impl BeamSpec {
     /// Number of nodes, `N + 1`.
     pub fn nodes(&self) -> usize {
         self.elements.len() + 1
+    }
+
+    /// Number of its nodes that are bodies of the record (all, or the kept ones of a reduction).
+    pub fn node_bodies(&self) -> usize {
+        self.reduction.as_ref().map_or(self.nodes(), |r| r.kept.len())
+    }
+
+    /// Number of its modal coordinates (0 without a reduction).
+    pub fn modal_dofs(&self) -> usize {
+        self.reduction.as_ref().map_or(0, |r| r.modes)
+    }
+
+    /// The shaft's node index of its `k`-th node body.
+    pub fn node_of(&self, k: usize) -> usize {
+        self.reduction.as_ref().map_or(k, |r| r.kept[k])
     }
 }
 
@@ -298,13 +326,14 @@ impl TrainRecord {
             .map(|i| if self.beam_of(i).is_some() { BEAM_NODE_DOFS } else if self.bodies[i].lateral { 3 } else { 1 })
             .sum::<usize>()
             + self.planetaries.iter().map(|p| p.dofs()).sum::<usize>()
+            + self.shafts.iter().filter_map(|s| s.beam.as_ref()).map(|b| b.modal_dofs()).sum::<usize>()
     }
 
     /// The beam shaft body `i` is a node of, and the node's index on it (None: a lumped body).
     pub fn beam_of(&self, i: usize) -> Option<(usize, usize)> {
         self.shafts.iter().enumerate().find_map(|(k, s)| {
             let b = s.beam.as_ref()?;
-            (i >= s.body_a && i < s.body_a + b.nodes()).then(|| (k, i - s.body_a))
+            (i >= s.body_a && i < s.body_a + b.node_bodies()).then(|| (k, i - s.body_a))
         })
     }
 
@@ -315,7 +344,7 @@ impl TrainRecord {
         for (i, s) in self.shafts.iter().enumerate() {
             match &s.beam {
                 None => out.push((s.body_a, s.body_b, i)),
-                Some(b) => out.extend((0..b.elements.len()).map(|e| (s.body_a + e, Some(s.body_a + e + 1), i))),
+                Some(b) => out.extend((0..b.node_bodies().saturating_sub(1)).map(|e| (s.body_a + e, Some(s.body_a + e + 1), i))),
             }
         }
         out
@@ -541,9 +570,21 @@ impl TrainRecord {
         if let Some(k) = b.material.shear_coefficient {
             positive(e, "shear_coefficient", k)?;
         }
-        let last = s.body_a + b.nodes();
+        if let Some(r) = &b.reduction {
+            if r.kept.is_empty() {
+                return Err(invalid(e, "kept", "[]", "allowed at least one kept node (the fixed-interface modes need the shaft held)"));
+            }
+            if let Some(k) = (0..r.kept.len()).find(|&k| r.kept[k] >= b.nodes() || (k > 0 && r.kept[k] <= r.kept[k - 1])) {
+                return Err(invalid(e, &format!("kept[{k}]"), r.kept[k], &format!("allowed increasing node indices 0..{} of the shaft", b.nodes() - 1)));
+            }
+            let interior = BEAM_NODE_DOFS * (b.nodes() - r.kept.len());
+            if r.modes > interior {
+                return Err(invalid(e, "modes", r.modes, &format!("allowed at most the {interior} DOFs of the shaft's {} condensed nodes", b.nodes() - r.kept.len())));
+            }
+        }
+        let last = s.body_a + b.node_bodies();
         if last > self.bodies.len() {
-            return Err(invalid(e, "body_a", s.body_a, &format!("allowed the index of node 0 with its {} nodes among the {} bodies", b.nodes(), self.bodies.len())));
+            return Err(invalid(e, "body_a", s.body_a, &format!("allowed the index of node 0 with its {} nodes among the {} bodies", b.node_bodies(), self.bodies.len())));
         }
         if s.body_b.is_some() || s.kt != 0.0 || s.ct != 0.0 {
             return Err(invalid(e, "kt", s.kt, "allowed 0 with body_b = None and ct = 0 for a beam shaft (its elements give the stiffness)"));

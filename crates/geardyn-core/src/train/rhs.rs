@@ -307,9 +307,13 @@ impl Model for Train {
         for s in &self.elements.beams {
             // a beam node's tilts: a length over the shaft's length
             let len: f64 = self.record.shafts[s.index].beam.as_ref().map_or(1.0, |b| b.elements.iter().map(|e| e.length).sum());
-            for node in 0..s.nb / super::record::BEAM_NODE_DOFS {
+            for node in 0..s.nodes {
                 scale[s.offset + super::record::BEAM_NODE_DOFS * node + 2] = l / len;
                 scale[s.offset + super::record::BEAM_NODE_DOFS * node + 3] = l / len;
+            }
+            // a reduced shaft's modal coordinates: lengths (modes normalized to the shaft's mass, `beam/reduction.rs`)
+            for j in 0..s.modes {
+                scale[s.offset + super::record::BEAM_NODE_DOFS * s.nodes + j] = l;
             }
         }
         for (p, st) in self.record.planetaries.iter().zip(&self.elements.stages) {

@@ -22,6 +22,9 @@ use super::{Assembly, Element, Eval, FromRecord, LinearParts, StiffnessKey, Tang
 use crate::error::{GearError, Result};
 use crate::rotor::{BeamShaft, Disc, NODE_DOFS};
 use crate::train::record::BEAM_NODE_DOFS;
+use reduction::{cholesky, craig_bampton, Failure};
+
+pub mod reduction;
 
 /// The rows of a node's 6 rotor DOFs (`x, y, z, rx, ry, rz`) the train keeps, in its order.
 const KEPT: [usize; BEAM_NODE_DOFS] = [0, 1, 3, 4, 5];
@@ -59,6 +62,12 @@ pub struct BeamEl {
     pub unbalance: Vec<Unbalance>,
     /// The rotations' indices within the block (for the rigid rotation's inertia).
     pub th: Vec<usize>,
+    /// Its nodes in the block (all the shaft's, or the kept ones of a reduction) and
+    /// its modal coordinates (after the nodes' DOFs; 0 without a reduction).
+    pub nodes: usize,
+    pub modes: usize,
+    /// The fixed-interface modes' circular frequencies (rad/s) of a reduction.
+    pub fixed_interface: Vec<f64>,
 }
 
 impl BeamEl {
@@ -122,24 +131,6 @@ impl BeamEl {
     }
 }
 
-/// The lower Cholesky factor of the SPD `a` (`n x n`), or the pivot that is not positive.
-fn cholesky(a: &[f64], n: usize) -> std::result::Result<Vec<f64>, usize> {
-    let mut l = vec![0.0; n * n];
-    for i in 0..n {
-        for j in 0..=i {
-            let s = a[i * n + j] - (0..j).map(|k| l[i * n + k] * l[j * n + k]).sum::<f64>();
-            if i == j {
-                if !(s > 0.0) {
-                    return Err(i);
-                }
-                l[i * n + i] = s.sqrt();
-            } else {
-                l[i * n + j] = s / l[j * n + j];
-            }
-        }
-    }
-    Ok(l)
-}
 
 impl FromRecord for BeamEl {
     fn from_record(a: &mut Assembly) -> Result<Vec<Self>> {
@@ -147,22 +138,48 @@ impl FromRecord for BeamEl {
         for (index, s) in a.record.shafts.iter().enumerate() {
             let Some(spec) = &s.beam else { continue };
             let e = format!("shafts[{index}]");
-            let nodes: Vec<usize> = (s.body_a..s.body_a + spec.nodes()).collect();
-            let discs = nodes
+            let nodes: Vec<usize> = (s.body_a..s.body_a + spec.node_bodies()).collect();
+            // the discs: the bodies at the node bodies; a condensed node carries its Id alone
+            let mut discs: Vec<Disc> = nodes
                 .iter()
                 .enumerate()
                 .map(|(k, &b)| {
                     let body = &a.record.bodies[b];
-                    Disc { node: k, mass: body.mass, jp: body.j, id: spec.id[k] }
+                    Disc { node: spec.node_of(k), mass: body.mass, jp: body.j, id: spec.id[spec.node_of(k)] }
                 })
                 .collect();
+            let kept: Vec<usize> = (0..nodes.len()).map(|k| spec.node_of(k)).collect();
+            discs.extend((0..spec.nodes()).filter(|n| !kept.contains(n) && spec.id[*n] != 0.0).map(|n| Disc { node: n, mass: 0.0, jp: 0.0, id: spec.id[n] }));
             let shaft = BeamShaft { material: spec.material.clone(), elements: spec.elements.clone(), discs, bearings: vec![], options: spec.options };
-            let (nb, m, k, g) = Self::reduced(&shaft).map_err(|err| match err {
+            let (nf, m, k, g) = Self::reduced(&shaft).map_err(|err| match err {
                 GearError::InvalidParameter { field, value, allowed } => GearError::InvalidParameter { field: format!("{e}.{field}"), value, allowed },
                 other => other,
             })?;
+            let grav = a.record.g;
+            // the consistent weight -g M e_y of the whole shaft
+            let weight: Vec<f64> = (0..nf).map(|r| -grav * (0..spec.nodes()).map(|n| m[r * nf + BEAM_NODE_DOFS * n + 1]).sum::<f64>()).collect();
+            let (nb, m, k, g, weight, fixed_interface) = match &spec.reduction {
+                None => (nf, m, k, g, weight, vec![]),
+                Some(red) => {
+                    let boundary: Vec<usize> = red.kept.iter().flat_map(|&n| (0..BEAM_NODE_DOFS).map(move |d| BEAM_NODE_DOFS * n + d)).collect();
+                    let mass: f64 = (0..spec.nodes()).map(|n| m[(BEAM_NODE_DOFS * n) * nf..(BEAM_NODE_DOFS * n + 1) * nf].iter().step_by(BEAM_NODE_DOFS).sum::<f64>()).sum();
+                    let r = craig_bampton(nf, &m, &k, &g, &weight, &boundary, red.modes, mass).map_err(|f| match f {
+                        Failure::Stiffness(i) => GearError::InvalidParameter {
+                            field: format!("{e}.reduction.kept"),
+                            value: format!("{:?} (the condensed nodes' stiffness singular at their DOF {i})", red.kept),
+                            allowed: "kept nodes that hold the shaft (at least one)".into(),
+                        },
+                        Failure::Mass(i) => GearError::InvalidParameter {
+                            field: format!("{e}.elements"),
+                            value: format!("a mass matrix of the condensed nodes singular at their DOF {i}"),
+                            allowed: "a shaft whose consistent mass is positive definite".into(),
+                        },
+                    })?;
+                    (r.n, r.m, r.k, r.g, r.weight, r.frequencies)
+                }
+            };
             let offset = a.bodies[s.body_a].xy.expect("validated: beam nodes are lateral").0;
-            // the nodes' DOFs are contiguous: x, y, rx, ry, th per node (assembly.rs)
+            // the nodes' DOFs are contiguous: x, y, rx, ry, th per node, then the modal coordinates (assembly.rs)
             for (k_, &b) in nodes.iter().enumerate() {
                 let el = &a.bodies[b];
                 debug_assert_eq!(el.xy.map(|p| p.0), Some(offset + BEAM_NODE_DOFS * k_));
@@ -178,8 +195,6 @@ impl FromRecord for BeamEl {
                 .map(|p| (p / nb).abs_diff(p % nb))
                 .max()
                 .unwrap_or(0);
-            let grav = a.record.g;
-            let weight = (0..nb).map(|r| -grav * (0..nodes.len()).map(|n| m[r * nb + BEAM_NODE_DOFS * n + 1]).sum::<f64>()).collect();
             let unbalance = nodes
                 .iter()
                 .filter(|&&b| a.bodies[b].eccentric())
@@ -190,7 +205,8 @@ impl FromRecord for BeamEl {
                 })
                 .collect();
             let th = (0..nodes.len()).map(|n| BEAM_NODE_DOFS * n + 4).collect();
-            out.push(BeamEl { index, name: spec.name.clone(), offset, nb, w: a.bodies[s.body_a].w, beta: spec.beta, m, k, g, chol, band, weight, unbalance, th });
+            let modes = nb - BEAM_NODE_DOFS * nodes.len();
+            out.push(BeamEl { index, name: spec.name.clone(), offset, nb, w: a.bodies[s.body_a].w, beta: spec.beta, m, k, g, chol, band, weight, unbalance, th, nodes: nodes.len(), modes, fixed_interface });
         }
         Ok(out)
     }

@@ -1,0 +1,240 @@
+//! The Craig-Bampton reduction of a beam shaft's block (docs/model.md,
+//! "Reduction of beam shafts"). The block's DOFs split into the boundary `b`
+//! (the kept nodes' `x, y, rx, ry, th`) and the interior `i` (the condensed
+//! nodes'). The interior follows the boundary statically through the
+//! constraint modes `Psi = -K_ii^-1 K_ib` and adds the `N` lowest
+//! fixed-interface modes `Phi` of `K_ii phi = w^2 M_ii phi` (the boundary
+//! held): `q = T [q_b; eta]` with `T = [[I, 0], [Psi, Phi]]`, and the block's
+//! matrices become `T^T M T`, `T^T K T`, `T^T G T`, its weight `T^T f`.
+//! `Psi` carries every rigid motion of the boundary into the interior exactly
+//! (`K r = 0` for a rigid `r`), so the rigid rotation and the rigid lateral
+//! motions are those of the full shaft.
+//!
+//! Each fixed-interface mode is normalized to the shaft's mass (`phi^T M_ii
+//! phi = m`, kg), so that its coordinate `eta` is a length (m) of the order of
+//! the interior's displacement; its sign makes its largest entry positive.
+
+/// The reduced block: its size, `M`, `K`, `G` (per unit speed) and the weight,
+/// row-major over the kept DOFs then the modal coordinates; the transformation
+/// `T` (`nf x n`, row-major) and the fixed-interface modes' circular frequencies (rad/s).
+#[derive(Clone, Debug)]
+pub struct Reduced {
+    pub n: usize,
+    pub m: Vec<f64>,
+    pub k: Vec<f64>,
+    pub g: Vec<f64>,
+    pub weight: Vec<f64>,
+    pub t: Vec<f64>,
+    pub frequencies: Vec<f64>,
+}
+
+/// The lower Cholesky factor of the SPD `a` (`n x n`), or the pivot that is not positive.
+pub fn cholesky(a: &[f64], n: usize) -> Result<Vec<f64>, usize> {
+    let mut l = vec![0.0; n * n];
+    for i in 0..n {
+        for j in 0..=i {
+            let s = a[i * n + j] - (0..j).map(|k| l[i * n + k] * l[j * n + k]).sum::<f64>();
+            if i == j {
+                if !(s > 0.0) {
+                    return Err(i);
+                }
+                l[i * n + i] = s.sqrt();
+            } else {
+                l[i * n + j] = s / l[j * n + j];
+            }
+        }
+    }
+    Ok(l)
+}
+
+/// Solves `L y = x` in place (`L` lower, `n x n`).
+fn forward(l: &[f64], n: usize, x: &mut [f64]) {
+    for i in 0..n {
+        let s = x[i] - (0..i).map(|j| l[i * n + j] * x[j]).sum::<f64>();
+        x[i] = s / l[i * n + i];
+    }
+}
+
+/// Solves `L^T y = x` in place.
+fn backward(l: &[f64], n: usize, x: &mut [f64]) {
+    for i in (0..n).rev() {
+        let s = x[i] - (i + 1..n).map(|j| l[j * n + i] * x[j]).sum::<f64>();
+        x[i] = s / l[i * n + i];
+    }
+}
+
+/// The eigenvalues (increasing) and eigenvectors (the columns of the second,
+/// `n x n` row-major) of the symmetric `a` by cyclic Jacobi rotations, to round-off.
+pub fn symmetric_eigen(mut a: Vec<f64>, n: usize) -> (Vec<f64>, Vec<f64>) {
+    let mut v = vec![0.0; n * n];
+    for i in 0..n {
+        v[i * n + i] = 1.0;
+    }
+    let norm: f64 = a.iter().map(|x| x * x).sum::<f64>();
+    for _sweep in 0..100 {
+        let off: f64 = (0..n).flat_map(|p| (0..n).filter(move |&q| q != p).map(move |q| (p, q))).map(|(p, q)| a[p * n + q] * a[p * n + q]).sum();
+        if !(off > 1e-30 * norm) {
+            break;
+        }
+        for p in 0..n {
+            for q in p + 1..n {
+                let apq = a[p * n + q];
+                if apq == 0.0 {
+                    continue;
+                }
+                let theta = (a[q * n + q] - a[p * n + p]) / (2.0 * apq);
+                let t = theta.signum() / (theta.abs() + (theta * theta + 1.0).sqrt());
+                let t = if theta == 0.0 { 1.0 } else { t };
+                let c = 1.0 / (t * t + 1.0).sqrt();
+                let s = t * c;
+                for k in 0..n {
+                    let (akp, akq) = (a[k * n + p], a[k * n + q]);
+                    a[k * n + p] = c * akp - s * akq;
+                    a[k * n + q] = s * akp + c * akq;
+                }
+                for k in 0..n {
+                    let (apk, aqk) = (a[p * n + k], a[q * n + k]);
+                    a[p * n + k] = c * apk - s * aqk;
+                    a[q * n + k] = s * apk + c * aqk;
+                }
+                for k in 0..n {
+                    let (vkp, vkq) = (v[k * n + p], v[k * n + q]);
+                    v[k * n + p] = c * vkp - s * vkq;
+                    v[k * n + q] = s * vkp + c * vkq;
+                }
+            }
+        }
+    }
+    let mut order: Vec<usize> = (0..n).collect();
+    order.sort_by(|&x, &y| a[x * n + x].total_cmp(&a[y * n + y]));
+    let values = order.iter().map(|&i| a[i * n + i]).collect();
+    let mut vectors = vec![0.0; n * n];
+    for (c, &i) in order.iter().enumerate() {
+        for r in 0..n {
+            vectors[r * n + c] = v[r * n + i];
+        }
+    }
+    (values, vectors)
+}
+
+/// The eigenvalues `w^2` (increasing) and the `M`-orthonormal eigenvectors
+/// (columns, `n x n`) of `K phi = w^2 M phi` (`K` symmetric, `M` SPD; `Err`: the
+/// pivot of `M` that is not positive).
+pub fn generalized_eigen(k: &[f64], m: &[f64], n: usize) -> Result<(Vec<f64>, Vec<f64>), usize> {
+    let l = cholesky(m, n)?;
+    // A = L^-1 K L^-T, column by column of K then row by row
+    let mut a = k.to_vec();
+    let mut col = vec![0.0; n];
+    for c in 0..n {
+        (0..n).for_each(|r| col[r] = a[r * n + c]);
+        forward(&l, n, &mut col);
+        (0..n).for_each(|r| a[r * n + c] = col[r]);
+    }
+    for r in 0..n {
+        forward(&l, n, &mut a[r * n..(r + 1) * n]);
+    }
+    // symmetric up to round-off: take its symmetric part
+    for r in 0..n {
+        for c in r + 1..n {
+            let s = 0.5 * (a[r * n + c] + a[c * n + r]);
+            a[r * n + c] = s;
+            a[c * n + r] = s;
+        }
+    }
+    let (values, y) = symmetric_eigen(a, n);
+    let mut phi = vec![0.0; n * n];
+    for c in 0..n {
+        (0..n).for_each(|r| col[r] = y[r * n + c]);
+        backward(&l, n, &mut col);
+        (0..n).for_each(|r| phi[r * n + c] = col[r]);
+    }
+    Ok((values, phi))
+}
+
+/// `T^T A T` (`A`: `nf x nf`, `T`: `nf x n`).
+fn project(a: &[f64], t: &[f64], nf: usize, n: usize) -> Vec<f64> {
+    let mut at = vec![0.0; nf * n];
+    for r in 0..nf {
+        for k in 0..nf {
+            let x = a[r * nf + k];
+            if x != 0.0 {
+                for c in 0..n {
+                    at[r * n + c] += x * t[k * n + c];
+                }
+            }
+        }
+    }
+    let mut out = vec![0.0; n * n];
+    for k in 0..nf {
+        for r in 0..n {
+            let x = t[k * n + r];
+            if x != 0.0 {
+                for c in 0..n {
+                    out[r * n + c] += x * at[k * n + c];
+                }
+            }
+        }
+    }
+    out
+}
+
+/// Why a reduction cannot be made.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Failure {
+    /// `K_ii` is not positive definite at this pivot (the kept nodes do not hold the shaft).
+    Stiffness(usize),
+    /// `M_ii` is not positive definite at this pivot.
+    Mass(usize),
+}
+
+/// The Craig-Bampton reduction of the block `m`, `k`, `g`, `weight` (`nf` DOFs)
+/// with the boundary DOFs `boundary` (increasing; they come first in the reduced
+/// block, in that order), the `modes` lowest fixed-interface modes, each
+/// normalized to `mass` (kg).
+pub fn craig_bampton(nf: usize, m: &[f64], k: &[f64], g: &[f64], weight: &[f64], boundary: &[usize], modes: usize, mass: f64) -> Result<Reduced, Failure> {
+    let interior: Vec<usize> = (0..nf).filter(|r| !boundary.contains(r)).collect();
+    let (nb, ni) = (boundary.len(), interior.len());
+    let modes = modes.min(ni);
+    let n = nb + modes;
+    let sub = |a: &[f64], rows: &[usize], cols: &[usize]| -> Vec<f64> { rows.iter().flat_map(|&r| cols.iter().map(move |&c| a[r * nf + c])).collect() };
+    let (kii, kib, mii) = (sub(k, &interior, &interior), sub(k, &interior, boundary), sub(m, &interior, &interior));
+    // the constraint modes, column by column: K_ii psi = -K_ib e_c
+    let lk = cholesky(&kii, ni).map_err(Failure::Stiffness)?;
+    let mut psi = vec![0.0; ni * nb];
+    let mut col = vec![0.0; ni];
+    for c in 0..nb {
+        (0..ni).for_each(|r| col[r] = -kib[r * nb + c]);
+        forward(&lk, ni, &mut col);
+        backward(&lk, ni, &mut col);
+        (0..ni).for_each(|r| psi[r * nb + c] = col[r]);
+    }
+    let (values, phi) = if modes > 0 { generalized_eigen(&kii, &mii, ni).map_err(Failure::Mass)? } else { (vec![], vec![]) };
+    let mut t = vec![0.0; nf * n];
+    for (c, &r) in boundary.iter().enumerate() {
+        t[r * n + c] = 1.0;
+    }
+    let scale = mass.max(f64::MIN_POSITIVE).sqrt();
+    for (p, &r) in interior.iter().enumerate() {
+        for c in 0..nb {
+            t[r * n + c] = psi[p * nb + c];
+        }
+    }
+    for j in 0..modes {
+        // the sign: the largest entry positive (deterministic)
+        let big = (0..ni).max_by(|&a, &b| phi[a * ni + j].abs().total_cmp(&phi[b * ni + j].abs())).unwrap_or(0);
+        let s = if phi[big * ni + j] < 0.0 { -scale } else { scale };
+        for (p, &r) in interior.iter().enumerate() {
+            t[r * n + nb + j] = s * phi[p * ni + j];
+        }
+    }
+    let weight = (0..n).map(|c| (0..nf).map(|r| t[r * n + c] * weight[r]).sum()).collect();
+    Ok(Reduced {
+        n,
+        m: project(m, &t, nf, n),
+        k: project(k, &t, nf, n),
+        g: project(g, &t, nf, n),
+        weight,
+        t,
+        frequencies: values[..modes].iter().map(|&l: &f64| l.max(0.0).sqrt()).collect(),
+    })
+}
