@@ -297,14 +297,24 @@ def test_campbell_figure_draws_curves_and_shades_instability(tmp_path):
     c = campbell(rotating_stage(s, 3000.0), np.linspace(0.0, 6000.0, 13))
     ax = campbell_axes(c)
     assert ax.get_xlabel() == "reference speed: st_carrier (r/min)" and ax.get_ylabel() == "frequency (Hz)"
-    curves = [ln for ln in ax.get_lines() if len(ln.get_xdata()) == 13 and ln.get_linestyle() == "-"
-              and ln.get_color() == "0.45"]
-    # every elastic curve in the range is drawn (one rigid curve; those above fmax at every speed are not)
-    assert c.modes_above > 0 and len(curves) == len(c.modes) - 1 - c.modes_above
-    assert all(np.min(ln.get_ydata()) <= c.fmax_hz for ln in curves)
-    assert any(not np.allclose(ln.get_ydata(), ln.get_ydata()[0]) for ln in curves)  # curved, not flat
+    curves = [ln for ln in ax.get_lines() if len(ln.get_xdata()) == 13 and ln.get_color() == "0.45"]
+    # each curve is drawn in pieces, one line style per whirl direction (forward solid, backward
+    # dashed, ...): every speed of every elastic curve in the range is on exactly one piece in the
+    # style of its whirl (one rigid curve; those above fmax at every speed are not drawn)
+    style = {"-": "forward", "--": "backward", "-.": "planar", ":": ""}
+    drawn = np.zeros(c.curves_hz.shape, dtype=int)
+    for ln in curves:
+        y = np.asarray(ln.get_ydata(), dtype=float)
+        on = ~np.isnan(y)
+        k = [j for j in range(c.curves_hz.shape[1]) if np.array_equal(y[on], c.curves_hz[on, j])]
+        assert len(k) >= 1 and np.all(c.whirl[on, k[0]] == style[ln.get_linestyle()])
+        drawn[on, k[0]] += 1
+    shown = [k for k in range(1, c.curves_hz.shape[1]) if not np.all(c.curves_hz[:, k] > c.fmax_hz)]
+    assert c.modes_above > 0 and len(shown) == len(c.modes) - 1 - c.modes_above
+    assert np.all(drawn[:, shown] == 1) and not np.any(drawn[:, 0])
+    assert any(not np.allclose(c.curves_hz[:, k], c.curves_hz[0, k]) for k in shown)  # curved, not flat
     labels = ax.get_legend_handles_labels()[1]
-    assert "natural frequency (with carrier rotation)" in labels
+    assert {f"natural frequency, {w} whirl" for w in ("forward", "backward")} <= set(labels)
     assert ("unstable (a growth rate > 0)" in labels) == bool(np.any(c.unstable))
     out = plot_campbell(c, tmp_path / "c.png")
     assert out.read_bytes().startswith(b"\x89PNG")

@@ -28,6 +28,17 @@ complex shapes, and a real part beyond round-off reported as an instability
 (`Modes.unstable`). Without those terms (G = Kc = 0) the symmetric problem
 above is solved exactly as before.
 
+A lateral mode's whirl (`Modes.whirl`) is read off its orbit at the body or node of
+largest lateral amplitude `|X|^2 + |Y|^2` (X, Y the complex amplitudes of its `x`, `y`,
+`x(t) = Re(X e^(i omega t))`), as `geardyn.rotor` does: the whirl ratio
+`r = -2 Im(conj(X) Y) / (|X|^2 + |Y|^2)` is +1 for a circle turning from x towards y (with
+the spin: every body of a train turns the positive way of its own rotation `th`, and its
+lateral frame is the train's x-y plane, so "forward" is counter-clockwise seen from +z for
+every shaft, the convention of the eccentricities' `phi = w t + th`), -1 against it,
+0 for a straight line; a mode is lateral when its `x, y, rx, ry` hold at least half its
+kinetic energy. Undamped modes without gyroscopic terms are planar (real shapes). For a stage
+with carrier rotation the members' DOFs turn with the carrier, and so does their whirl.
+
 The Campbell diagram sets the natural frequencies against the reference speed
 beside the excitation lines through the origin (each mesh frequency, orders 1x
 and 2x of each body's rotation); a resonance speed is where a line meets a
@@ -44,9 +55,11 @@ bracketed root of `f_n(speed) - c speed / 60` (`Campbell.curves_hz`).
 
 from __future__ import annotations
 
+import dataclasses
+import functools
 import math
 import numbers
-import dataclasses
+import re
 from dataclasses import dataclass, field
 from typing import Any, Mapping, Sequence
 
@@ -91,7 +104,16 @@ SHAFT_ORDERS = (1, 2)
 #: (near-resonances at the top speed) are shown too.
 FMAX_MARGIN = 1.5
 
-_SHAPE_UNITS = {"x": "m/kg^0.5", "y": "m/kg^0.5", "th": "rad/(kg m^2)^0.5"}
+#: A beam shaft's node, `SHAFT.nodeK`.
+_BEAM_NODE = re.compile(r"(.+)\.node\d+")
+#: |whirl ratio| at or below which a lateral mode's orbit is 'planar' (geardyn.rotor's rule).
+WHIRL_TOL = 1e-6
+#: The lateral DOFs of a body or node (its tilts included): a mode is lateral when they hold
+#: at least half its kinetic energy.
+_LATERAL = ("x", "y", "rx", "ry", "radial", "tangential")
+
+_SHAPE_UNITS = {"x": "m/kg^0.5", "y": "m/kg^0.5", "th": "rad/(kg m^2)^0.5", "rx": "rad/(kg m^2)^0.5",
+                "ry": "rad/(kg m^2)^0.5"}
 
 
 @dataclass(frozen=True)
@@ -310,6 +332,24 @@ class Modes:
         """True when no mode is unstable."""
         return not bool(np.any(self.unstable))
 
+    @functools.cached_property
+    def whirl_ratios(self) -> np.ndarray:
+        """Each mode's whirl ratio `-2 Im(conj(X) Y) / (|X|^2 + |Y|^2)` at the body or node of
+        largest lateral amplitude (+1: a forward circle, -1: a backward one, 0: a line; 0 for a
+        mode that is not lateral and for a rigid one). See the module notes."""
+        return _whirl_ratios(self)
+
+    @functools.cached_property
+    def whirl(self) -> np.ndarray:
+        """Each mode's whirl direction: 'forward', 'backward' or 'planar' for a lateral mode
+        (`x, y, rx, ry` holding at least half its kinetic energy), '' for the others and the
+        rigid ones (`WHIRL_TOL` decides 'planar')."""
+        r = self.whirl_ratios
+        out = np.where(r > WHIRL_TOL, "forward", np.where(r < -WHIRL_TOL, "backward", "planar"))
+        out = np.where(_lateral(self) & ~self.rigid, out, "")
+        out.setflags(write=False)
+        return out
+
     @property
     def speed_dependent(self) -> bool:
         """Whether the modes change with speed (a nonzero gyroscopic or centripetal matrix)."""
@@ -370,8 +410,9 @@ class Modes:
 
     def table(self) -> str:
         """A text table: frequency, dominant element (share), dominant DOF (kinetic share)."""
+        whirl = self.gyroscopic and bool(np.any(self.whirl != ""))
         rows = [f"{'mode':>4}  {'frequency (Hz)':>14}  {'dominant element (strain-energy share)':<56}  "
-                "dominant DOF (kinetic share)"]
+                f"{'dominant DOF (kinetic share)':<32}{'  whirl (ratio)' if whirl else ''}".rstrip()]
         for i in range(len(self)):
             if self.rigid[i]:
                 el = "rigid-body mode"
@@ -383,8 +424,9 @@ class Modes:
                       f"{self.energy_shares[i, es[0]]:.2f}{each}")
             ks = _ties(self.kinetic_shares[i])
             each = " each" if len(ks) > 1 else ""
-            rows.append(f"{i:>4}  {self.frequencies_hz[i]:>14.3f}  {el:<56}  "
-                        f"{'+'.join(self.dofs[k] for k in ks)} {self.kinetic_shares[i, ks[0]]:.2f}{each}")
+            dof = f"{'+'.join(self.dofs[k] for k in ks)} {self.kinetic_shares[i, ks[0]]:.2f}{each}"
+            turn = f"  {self.whirl[i]} ({self.whirl_ratios[i]:+.2g})" if whirl and self.whirl[i] else ""
+            rows.append(f"{i:>4}  {self.frequencies_hz[i]:>14.3f}  {el:<56}  {dof:<32}{turn}".rstrip())
         if self.gyroscopic:
             rows.append(self.stability_line())
         return "\n".join(rows)
@@ -412,11 +454,11 @@ class Modes:
             row = [i, number(float(self.frequencies_hz[i]), 6), el, share, self.dominant_dof(i),
                    number(float(np.max(self.kinetic_shares[i])), 2)]
             if self.gyroscopic:
-                row.append(number(float(self.growth_rates[i]), 3))
+                row += [number(float(self.growth_rates[i]), 3), str(self.whirl[i])]
             rows.append(row)
         header = ["mode", "frequency (Hz)", "dominant element", "strain-energy share", "dominant DOF", "kinetic share"]
         if self.gyroscopic:
-            header.append("growth rate (1/s)")
+            header += ["growth rate (1/s)", "whirl"]
         parts = [scrolled(table(header, rows))]
         if len(self) > HTML_ROWS:
             parts.append(paragraph(f"... and {len(self) - HTML_ROWS} more modes (all of them: str(modes))"))
@@ -439,6 +481,8 @@ class Modes:
             out.update({
                 "shapes_imag": {d: [float(v) for v in self.shapes[k].imag] for k, d in enumerate(self.dofs)},
                 "growth_rates_per_s": [float(g) for g in self.growth_rates],
+                "whirl": [str(w) for w in self.whirl],
+                "whirl_ratios": [float(r) for r in self.whirl_ratios],
                 "unstable": [bool(u) for u in self.unstable],
                 "stable": self.stable,
             })
@@ -485,10 +529,13 @@ class Resonance:
     modes: tuple[int, ...]
     excitation: str
     order: float
+    #: the whirl of the modes at the crossing ('forward', 'backward', 'planar'; '' for modes that
+    #: are not lateral; several joined by '+')
+    whirl: str = ""
 
     def to_dict(self) -> dict[str, Any]:
         return {"speed_rpm": self.speed_rpm, "frequency_hz": self.frequency_hz, "modes": list(self.modes),
-                "excitation": self.excitation, "order": self.order}
+                "excitation": self.excitation, "order": self.order, "whirl": self.whirl}
 
 
 @dataclass(frozen=True)
@@ -503,7 +550,12 @@ class Campbell:
     `curves_hz` (n_speeds, n_modes) holds the frequencies at each speed
     (ascending at each speed, so curve `k` is the k-th frequency),
     `growth_rates` (n_speeds, n_modes) their `Re lambda` (1/s) and `unstable`
-    (n_speeds,) marks the speeds where some mode is unstable."""
+    (n_speeds,) marks the speeds where some mode is unstable, `whirl` (n_speeds, n_modes)
+    each curve's whirl direction at each speed (`Modes.whirl`).
+
+    `critical_speeds` are the resonances an unbalance or a mesh drives: the crossings of the
+    1x lines (each body's rotation) with the modes that do not whirl backward, and every mesh
+    line's crossing."""
 
     modes: Modes
     speeds_rpm: np.ndarray
@@ -513,11 +565,23 @@ class Campbell:
     growth_rates: np.ndarray | None = None
     unstable: np.ndarray | None = None
     fmax_hz: float | None = None
+    whirl: np.ndarray | None = None
 
     def __post_init__(self):
         if self.fmax_hz is None:  # a Campbell made by hand gets the default range
             object.__setattr__(self, "fmax_hz", default_fmax(self.modes, self.speeds_rpm, self.excitations,
                                                              self.curves_hz))
+
+    @property
+    def critical_speeds(self) -> tuple[Resonance, ...]:
+        """The resonances with a 1x line (a mode not whirling backward: what an unbalance
+        drives) and with a mesh line, by speed."""
+        def driven(r: Resonance) -> bool:
+            kind = next((e.kind for e in self.excitations if e.name == r.excitation), "")
+            if kind == "mesh":
+                return True
+            return kind == "shaft order" and r.order > 0 and r.excitation.startswith("1x ") and "backward" not in r.whirl
+        return tuple(r for r in self.resonances if driven(r))
 
     @property
     def modes_above(self) -> int:
@@ -535,7 +599,7 @@ class Campbell:
         head = (f"resonances of {self.modes.reference} from {lo:g} to {hi:g} r/min: {len(self.resonances)} "
                 f"(frequencies up to {self.fmax_hz:.6g} Hz; {self.modes_above} modes above)")
         rows = [head] + [f"  {r.speed_rpm:10.1f} r/min  {r.frequency_hz:10.3f} Hz  mode {','.join(map(str, r.modes))}"
-                         f"  {r.excitation}" for r in self.resonances]
+                         f"  {r.excitation}{f'  ({r.whirl} whirl)' if r.whirl else ''}" for r in self.resonances]
         if self.unstable is not None:
             bad = self.speeds_rpm[self.unstable]
             rows.append("gyroscopic modes: stable at every speed" if bad.size == 0 else
@@ -549,12 +613,15 @@ class Campbell:
                "speeds_rpm": [float(self.speeds_rpm[0]), float(self.speeds_rpm[-1]), int(self.speeds_rpm.size)],
                "excitations": [{"name": e.name, "order": e.order, "kind": e.kind} for e in self.excitations],
                "resonances": [r.to_dict() for r in self.resonances],
+               "critical_speeds": [r.to_dict() for r in self.critical_speeds],
                "fmax_hz": float(self.fmax_hz), "modes_above_fmax": self.modes_above}
         if self.curves_hz is not None:
             out.update({"speed_dependent": True, "speeds": [float(v) for v in self.speeds_rpm],
                         "curves_hz": [[float(f) for f in row] for row in self.curves_hz],
                         "growth_rates_per_s": [[float(g) for g in row] for row in self.growth_rates],
                         "unstable": [bool(u) for u in self.unstable]})
+            if self.whirl is not None:
+                out["whirl"] = [[str(w) for w in row] for row in self.whirl]
         return out
 
 
@@ -628,7 +695,7 @@ def campbell(system: System | Modes, speeds_rpm: Any, orders: Sequence[int] = SH
         for e in ex:
             v = 60.0 * f / e.order
             if lo <= v <= hi:
-                res.append(Resonance(v, f, tuple(group), e.name, e.order))
+                res.append(Resonance(v, f, tuple(group), e.name, e.order, _joined(m.whirl[group])))
     res.sort(key=lambda r: (r.speed_rpm, r.frequency_hz, r.excitation))
     return Campbell(m, s, tuple(ex), tuple(res), fmax_hz=fmax)
 
@@ -654,6 +721,7 @@ def _campbell_speed_dependent(m: Modes, s: np.ndarray, ex: list[Excitation], fma
 
     at = [m.at_speed(v) for v in s]
     curves = np.array([a.frequencies_hz for a in at])
+    whirl = np.array([a.whirl for a in at])
     growth = np.array([a.growth_rates for a in at])
     rigid = np.array([a.rigid for a in at])
     unstable = np.array([not a.stable for a in at])
@@ -686,9 +754,10 @@ def _campbell_speed_dependent(m: Modes, s: np.ndarray, ex: list[Excitation], fma
         else:
             merged.append(r)
     merged.sort(key=lambda r: (r.speed_rpm, r.frequency_hz, r.excitation))
-    for a in (curves, growth, unstable):
+    merged = [dataclasses.replace(r, whirl=_joined(m.at_speed(r.speed_rpm).whirl[list(r.modes)])) for r in merged]
+    for a in (curves, growth, unstable, whirl):
         a.setflags(write=False)
-    return Campbell(m, s, tuple(ex), tuple(merged), curves, growth, unstable, fmax)
+    return Campbell(m, s, tuple(ex), tuple(merged), curves, growth, unstable, fmax, whirl)
 
 
 def excitations(m: Modes, orders: Sequence[int] = SHAFT_ORDERS) -> list[Excitation]:
@@ -709,8 +778,11 @@ def excitations(m: Modes, orders: Sequence[int] = SHAFT_ORDERS) -> list[Excitati
     out += [Excitation(f"ball pass {name}", float(order), "ball pass") for name, order in m.bearing_orders]
     speeds: dict[float, list[str]] = {}
     for name, r in (m.speed_ratios or {}).items():
-        if r > 0:
-            speeds.setdefault(r, []).append(name)
+        if r > 0:  # a beam shaft's nodes turn together: the shaft's name once
+            node = _BEAM_NODE.fullmatch(name)
+            name = node.group(1) if node else name
+            if name not in speeds.setdefault(r, []):
+                speeds[r].append(name)
     for k in orders:
         if not (isinstance(k, (int, np.integer)) and k >= 1):
             raise ParameterError(f"invalid orders entry {k!r}: allowed whole numbers >= 1")
@@ -745,10 +817,44 @@ def _modes_of(system: System) -> Modes:
     passes = tuple((f"{name} ({d['bearing'][int(name[len('bearing['):-1])]['body']})",
                     fr["BPFI" if d["bearing"][int(name[len("bearing["):-1])]["rotating"] == "outer" else "BPFO"]
                     / system.f_r) for name, fr in system.bearing_frequencies().items())
+    # a reference body at a beam node is named by the body (the node is its DOF group)
+    reference = next((b["name"] for b in d["body"] if b.get("at") == lin["reference"]), lin["reference"])
     return Modes.from_matrices(lin["M"], lin["K"], lin["labels"], lin["elements"], element_bodies=tuple(bodies),
-                               reference=lin["reference"], reference_rpm=system.speed_rpm,
+                               reference=reference, reference_rpm=system.speed_rpm,
                                speed_ratios=dict(lin["speed_ratios"]), mesh_orders=tuple(lin["mesh_orders"]),
                                bearing_orders=passes, **rotation)
+
+
+def _joined(whirls: Any) -> str:
+    """The distinct whirl directions of some modes, in order, joined by '+' ('' for none)."""
+    return "+".join(dict.fromkeys(str(w) for w in whirls if w))
+
+
+def _lateral(m: "Modes") -> np.ndarray:
+    """Which modes are lateral: their `x, y, rx, ry` (a stage member's radial, tangential) hold at
+    least half the kinetic energy."""
+    cols = [k for k, d in enumerate(m.dofs) if d.rsplit(".", 1)[-1] in _LATERAL]
+    if not cols:
+        return np.zeros(len(m), dtype=bool)
+    return np.sum(m.kinetic_shares[:, cols], axis=1) >= 0.5
+
+
+def _whirl_ratios(m: "Modes") -> np.ndarray:
+    """The whirl ratio of every mode at its body or node of largest |X|^2 + |Y|^2 (see `Modes.whirl_ratios`)."""
+    where = {d: k for k, d in enumerate(m.dofs)}
+    pairs = [(k, where[d[:-2] + ".y"]) for k, d in enumerate(m.dofs) if d.endswith(".x") and d[:-2] + ".y" in where]
+    out = np.zeros(len(m))
+    if pairs and len(m):
+        ix, iy = (np.array(v) for v in zip(*pairs))
+        X, Y = m.shapes[ix], m.shapes[iy]
+        amp = np.abs(X) ** 2 + np.abs(Y) ** 2
+        at = np.argmax(amp, axis=0)
+        cols = np.arange(len(m))
+        a = amp[at, cols]
+        out = np.where(a > 0, -2.0 * np.imag(np.conj(X[at, cols]) * Y[at, cols]) / np.where(a > 0, a, 1.0), 0.0)
+    out = np.where(_lateral(m) & ~m.rigid, out, 0.0)
+    out.setflags(write=False)
+    return out
 
 
 def _stage_element_bodies(d: dict, name: str) -> str:

@@ -16,6 +16,7 @@ from ..atomic import check_output, check_writable, write_text
 from ..errors import ParameterError
 from ..modes import MAX_GYROSCOPIC_SPEEDS, campbell, modes
 from ..plot.campbell import plot_campbell
+from ..plot.mode_shapes import DEFAULT_SHAPES, MAX_SHAPES, _checked, beam_positions, plot_mode_shapes
 from ..system import load_system
 from .common import add_train_args, assignments, parse_speeds
 
@@ -41,7 +42,14 @@ def add_parser(sub) -> None:
                                                 "line (mesh frequency) at the top speed and the highest natural "
                                                 "frequency (every crossing inside)")
     p.add_argument("--log", action="store_true", help="logarithmic frequency axis in the Campbell diagram")
-    p.add_argument("--overwrite", action="store_true", help="replace an existing geardyn result at --json / --campbell")
+    p.add_argument("--shapes", metavar="FIG.png", help="draw mode shapes along the beam shafts (both lateral planes "
+                                                      "and the torsion against the axial position; a train with "
+                                                      "[[shaft]] kind = \"beam\")")
+    p.add_argument("--shape-modes", metavar="I,J,...", help="the modes --shapes draws (indices of the mode table, "
+                                                          f"at most {MAX_SHAPES}); default the lowest "
+                                                          f"{DEFAULT_SHAPES} elastic modes")
+    p.add_argument("--overwrite", action="store_true", help="replace an existing geardyn result at --json / "
+                                                           "--campbell / --shapes")
     p.set_defaults(func=run)
 
 
@@ -64,18 +72,32 @@ def run(args: argparse.Namespace) -> int:
                                  "diagram over those speeds)")
     if args.log and not args.campbell:
         raise ParameterError("--log needs --campbell FIG.png (it draws the diagram's frequency axis logarithmic)")
-    if args.json and args.campbell and Path(args.json).resolve() == Path(args.campbell).resolve():
-        raise ParameterError(f"--json and --campbell name the same file '{args.json}': give two paths")
+    if args.shape_modes is not None and not args.shapes:
+        raise ParameterError("--shape-modes needs --shapes FIG.png (it picks the modes that figure draws)")
+    shape_modes = _indices(args.shape_modes) if args.shape_modes is not None else None
+    outs = [(o, getattr(args, o.lstrip("-"))) for o in ("--json", "--campbell", "--shapes") if getattr(args, o.lstrip("-"))]
+    for a, (oa, pa) in enumerate(outs):
+        for ob, pb in outs[a + 1:]:
+            if Path(pa).resolve() == Path(pb).resolve():
+                raise ParameterError(f"{oa} and {ob} name the same file '{pa}': give two paths")
     if args.json:
         check_output(args.json, "modes json", args.overwrite, option="--json")
         check_writable(args.json, "--json")
     if args.campbell:
         check_output(args.campbell, "figure", args.overwrite, option="--campbell")
         check_writable(args.campbell, "--campbell")
+    if args.shapes:
+        check_output(args.shapes, "figure", args.overwrite, option="--shapes")
+        check_writable(args.shapes, "--shapes")
     s = load_system(args.system)
     changes = assignments(s, args.set)
     s = s.replace(changes) if changes else s
     m = modes(s)
+    if args.shapes:  # checked before the Campbell work: a train without beam shafts, a bad index
+        if not beam_positions(s):
+            raise ParameterError("--shapes draws mode shapes along beam shafts; this train has none ([[shaft]] "
+                                 "kind = \"beam\"): the mode table lists the shapes by DOF (--json for all values)")
+        shape_modes = _checked(m, shape_modes)
     if speeds is not None and m.speed_dependent and speeds.size > MAX_GYROSCOPIC_SPEEDS:
         raise ParameterError(f"invalid --speed {show(args.speed)}: {speeds.size} speeds; allowed at most "
                              f"{MAX_GYROSCOPIC_SPEEDS} with carrier rotation (the modes are recomputed at every speed)")
@@ -100,4 +122,19 @@ def run(args: argparse.Namespace) -> int:
     if args.campbell:
         plot_campbell(c, args.campbell, log=args.log, overwrite=args.overwrite)
         print(f"wrote {args.campbell}")
+    if args.shapes:
+        plot_mode_shapes(m, s, args.shapes, shape_modes, overwrite=args.overwrite)
+        print(f"wrote {args.shapes}")
     return 0
+
+
+def _indices(text: str) -> list[int]:
+    """`--shape-modes 1,2,5` as indices (a ParameterError names a bad entry)."""
+    out = []
+    for part in text.split(","):
+        try:
+            out.append(int(part.strip()))
+        except ValueError:
+            raise ParameterError(f"invalid --shape-modes {show(text)}: entry {show(part)} is not a whole number; "
+                                 "allowed mode indices of the mode table separated by commas, e.g. 1,2,5") from None
+    return out

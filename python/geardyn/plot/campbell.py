@@ -28,6 +28,9 @@ from . import style as S  # noqa: E402
 _COLORS = ["#0072B2", "#D55E00", "#009E73", "#CC79A7", "#E69F00", "#56B4E9", "#000000", "#8C8C00"]
 
 
+#: Line styles of the natural-frequency curves by whirl direction (`geardyn.modes.Modes.whirl`).
+_WHIRL_STYLE = {"forward": "-", "backward": "--", "planar": "-.", "": ":"}
+
 #: Font size of the natural-frequency labels right of the axes (pt) and their least spacing (in font sizes).
 _LABEL_PT, _LABEL_GAP = 7.5, 1.2
 
@@ -119,11 +122,20 @@ def campbell_axes(c: Campbell, ax=None, *, log: bool = False):
         where = _compact(dict.fromkeys(e for i in g for e in m.dominant_element(i).split("+")))
         bad = ", unstable" if curved and np.any(m.unstable[g]) else ""
         labels.append((f, f"{f:.1f} Hz{times} ({where}{bad})"))
+    whirls = set()
     if curved:
         for k in range(c.curves_hz.shape[1]):
             f = c.curves_hz[:, k]
-            if np.any(f > 0) and np.any(f <= fmax):
-                ax.plot(s, np.where(f > 0, f, np.nan) if log else f, color="0.45", lw=0.9, ls="-", zorder=1)
+            if not (np.any(f > 0) and np.any(f <= fmax)):
+                continue
+            f = np.where(f > 0, f, np.nan) if log else f
+            w = c.whirl[:, k] if c.whirl is not None else np.full(s.size, "")
+            for kind, ls in _WHIRL_STYLE.items():
+                on = w == kind
+                if np.any(on):  # the curve where it whirls this way (a lone speed as a dot)
+                    ax.plot(s, np.where(on, f, np.nan), color="0.45", lw=0.9, ls=ls, zorder=1,
+                            marker="." if on.sum() == 1 else None, ms=2)
+                    whirls.add(kind)
         if np.any(c.unstable):
             edges = np.flatnonzero(np.diff(np.r_[0, c.unstable.astype(int), 0]))
             for a, b in zip(edges[::2], edges[1::2]):
@@ -140,7 +152,11 @@ def campbell_axes(c: Campbell, ax=None, *, log: bool = False):
     if shown:
         ax.plot([], [], "o", ms=5.5, mfc="none", mec="black", mew=1.1, label="resonance")
     if curved:
-        ax.plot([], [], color="0.45", lw=0.9, ls="-", label="natural frequency (with carrier rotation)")
+        named = {"forward": "forward whirl", "backward": "backward whirl", "planar": "planar orbit",
+                 "": "not lateral"}
+        for kind, ls in _WHIRL_STYLE.items():
+            if kind in whirls:
+                ax.plot([], [], color="0.45", lw=0.9, ls=ls, label=f"natural frequency, {named[kind]}")
     else:
         ax.plot([], [], color="0.55", lw=0.9, ls=":", label="natural frequency")
     ax.set_xlabel(f"reference speed: {m.reference} (r/min)")
