@@ -44,8 +44,8 @@ fn seed_record(p: &Gear8Params) -> TrainRecord {
             rotor("load", p.Jl),
         ],
         bearings: vec![
-            Bearing { body: 1, kx: p.kx1, ky: p.ky1, cx: p.cx1, cy: p.cy1, rolling: None },
-            Bearing { body: 2, kx: p.kx2, ky: p.ky2, cx: p.cx2, cy: p.cy2, rolling: None },
+            Bearing { body: 1, kx: p.kx1, ky: p.ky1, cx: p.cx1, cy: p.cy1, rolling: None, coefficients: None },
+            Bearing { body: 2, kx: p.kx2, ky: p.ky2, cx: p.cx2, cy: p.cy2, rolling: None, coefficients: None },
         ],
         shafts: vec![Shaft { body_a: 0, body_b: Some(1), kt: p.kt1, ct: p.ct1, beam: None }, Shaft { body_a: 2, body_b: Some(3), kt: p.kt2, ct: p.ct2, beam: None }],
         meshes: vec![MeshSpec {
@@ -74,6 +74,7 @@ fn seed_record(p: &Gear8Params) -> TrainRecord {
         g: p.g,
         poincare_period: None,
         planetaries: Vec::new(),
+        couplings: Vec::new(),
     }
 }
 

@@ -6,6 +6,7 @@ use geardyn_core::models::{Interpolation, MeshDamping, SeriesSpec, StiffnessShap
 use geardyn_core::rotor::{BeamOptions, Material, Section};
 use geardyn_core::train::record::{BeamReduction, BeamSpec, DefectRace, Rolling, RollingDefect, RollingKind, RotatingRing};
 use geardyn_core::train::{Bearing, Body, BodyKind, Central, MeshSpec, PlanetSpec, PlanetarySpec, Shaft, StageMesh, TorqueSpec, TrainRecord};
+use geardyn_core::train::support_record::{CouplingSpec, LinearCoefficients, SpeedTable, TABLE_KEYS};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 
@@ -345,7 +346,7 @@ pub fn train_record(d: &Bound<'_, PyDict>) -> PyResult<TrainRecord> {
     let bodies = list(d, "bodies")?.iter().map(body).collect::<PyResult<Vec<_>>>()?;
     let bearings = list(d, "bearings")?
         .iter()
-        .map(|e| Ok(Bearing { body: e.index("body")?, kx: e.f64("kx")?, ky: e.f64("ky")?, cx: e.f64("cx")?, cy: e.f64("cy")?, rolling: rolling(e)? }))
+        .map(|e| Ok(Bearing { body: e.index("body")?, kx: e.f64("kx")?, ky: e.f64("ky")?, cx: e.f64("cx")?, cy: e.f64("cy")?, rolling: rolling(e)?, coefficients: coefficients(e)? }))
         .collect::<PyResult<Vec<_>>>()?;
     let shafts = list(d, "shafts")?
         .iter()
@@ -395,5 +396,61 @@ pub fn train_record(d: &Bound<'_, PyDict>) -> PyResult<TrainRecord> {
             _ => None,
         },
         planetaries: list(d, "planetaries")?.iter().map(planetary).collect::<PyResult<Vec<_>>>()?,
+        couplings: list(d, "couplings")?.iter().map(coupling).collect::<PyResult<Vec<_>>>()?,
+    })
+}
+
+/// A linear bearing's further coefficients (`kxy, kyx, cxy, cyx, krx, kry, crx, cry`, each
+/// default 0, and `speed_table: {rpm: [...], kx: [...], ...}`), None where the record has none.
+fn coefficients(e: &Elem) -> PyResult<Option<Box<LinearCoefficients>>> {
+    const KEYS: [&str; 9] = ["kxy", "kyx", "cxy", "cyx", "krx", "kry", "crx", "cry", "speed_table"];
+    let mut any = false;
+    for k in KEYS {
+        any |= matches!(e.d.get_item(k)?, Some(v) if !v.is_none());
+    }
+    if !any {
+        return Ok(None);
+    }
+    let table = match e.d.get_item("speed_table")? {
+        Some(v) if !v.is_none() => {
+            let t = Elem { d: v.cast::<PyDict>().map_err(|_| bad(&e.name, "speed_table", "must be a dict {rpm, kx, ...}"))?.clone(), name: format!("{}.speed_table", e.name) };
+            let mut columns = Vec::new();
+            for (k, name) in TABLE_KEYS.iter().enumerate() {
+                if matches!(t.d.get_item(name)?, Some(v) if !v.is_none()) {
+                    columns.push((k, t.vec(name)?));
+                }
+            }
+            Some(SpeedTable { rpm: t.vec("rpm")?, columns })
+        }
+        _ => None,
+    };
+    Ok(Some(Box::new(LinearCoefficients {
+        kxy: e.f64_or("kxy", 0.0)?,
+        kyx: e.f64_or("kyx", 0.0)?,
+        cxy: e.f64_or("cxy", 0.0)?,
+        cyx: e.f64_or("cyx", 0.0)?,
+        krx: e.f64_or("krx", 0.0)?,
+        kry: e.f64_or("kry", 0.0)?,
+        crx: e.f64_or("crx", 0.0)?,
+        cry: e.f64_or("cry", 0.0)?,
+        table,
+    })))
+}
+
+/// A flexible coupling: `a`, `b` (body indices) and `kx, ky, krx, kry, kt, cx, cy, crx, cry, ct` (default 0).
+fn coupling(e: &Elem) -> PyResult<CouplingSpec> {
+    Ok(CouplingSpec {
+        a: e.index("a")?,
+        b: e.index("b")?,
+        kx: e.f64_or("kx", 0.0)?,
+        ky: e.f64_or("ky", 0.0)?,
+        krx: e.f64_or("krx", 0.0)?,
+        kry: e.f64_or("kry", 0.0)?,
+        kt: e.f64_or("kt", 0.0)?,
+        cx: e.f64_or("cx", 0.0)?,
+        cy: e.f64_or("cy", 0.0)?,
+        crx: e.f64_or("crx", 0.0)?,
+        cry: e.f64_or("cry", 0.0)?,
+        ct: e.f64_or("ct", 0.0)?,
     })
 }

@@ -37,7 +37,7 @@ fn beam(name: &str, first: usize, id: [f64; 4], beta: f64) -> Shaft {
 }
 
 fn bearing(body: usize, k: f64, c: f64) -> Bearing {
-    Bearing { body, kx: k, ky: 1.3 * k, cx: c, cy: c, rolling: None }
+    Bearing { body, kx: k, ky: 1.3 * k, cx: c, cy: c, rolling: None, coefficients: None }
 }
 
 /// Two beam shafts (4 nodes each), a pinion (20 teeth) at node 1 of the first
@@ -88,6 +88,7 @@ fn geared_with(backlash: f64, td_amp: f64, c_bearing: f64, cm: f64, rho: f64, be
         g: 9.81,
         poincare_period: None,
         planetaries: Vec::new(),
+        couplings: Vec::new(),
     }
 }
 

@@ -53,7 +53,7 @@ pub(crate) fn two_stage(td_amp: f64, backlash: f64) -> TrainRecord {
             gear("wheel2", 1.5, 90.0, 0.15, 60),
             rotor("load", 3.0),
         ],
-        bearings: (1..5).map(|i| Bearing { body: i, kx: 2e8, ky: 3e8, cx: 400.0, cy: 600.0, rolling: None }).collect(),
+        bearings: (1..5).map(|i| Bearing { body: i, kx: 2e8, ky: 3e8, cx: 400.0, cy: 600.0, rolling: None, coefficients: None }).collect(),
         shafts: vec![
             Shaft { body_a: 0, body_b: Some(1), kt: 5e5, ct: 20.0, beam: None },
             Shaft { body_a: 2, body_b: Some(3), kt: 2e6, ct: 50.0, beam: None },
@@ -69,6 +69,7 @@ pub(crate) fn two_stage(td_amp: f64, backlash: f64) -> TrainRecord {
         g: 9.81,
         poincare_period: None,
         planetaries: Vec::new(),
+        couplings: Vec::new(),
     }
 }
 

@@ -198,7 +198,7 @@ pub(super) mod tests {
                 body("load2", BodyKind::Rotor, 1.0, false, 0.0, 0, 0.0, 0.0),
                 body("load3", BodyKind::Rotor, 0.8, false, 0.0, 0, 0.0, 0.0),
             ],
-            bearings: (1..4).map(|i| Bearing { body: i, kx: 6e8, ky: 6e8, cx: 1e3, cy: 1e3, rolling: None }).collect(),
+            bearings: (1..4).map(|i| Bearing { body: i, kx: 6e8, ky: 6e8, cx: 1e3, cy: 1e3, rolling: None, coefficients: None }).collect(),
             shafts: vec![
                 Shaft { body_a: 0, body_b: Some(1), kt: 1e5, ct: 20.0, beam: None },
                 Shaft { body_a: 2, body_b: Some(4), kt: 2e5, ct: 30.0, beam: None },
@@ -215,6 +215,7 @@ pub(super) mod tests {
             g: 9.81,
             poincare_period: None,
             planetaries: Vec::new(),
+            couplings: Vec::new(),
         }
     }
 

@@ -33,12 +33,12 @@ pub fn speed_ratios(r: &TrainRecord) -> Result<Vec<Ratio>> {
                 match (ratio[a], rb, body_b) {
                     (None, Some(v), _) => {
                         ratio[a] = Some(v);
-                        via[a] = format!("shafts[{i}]");
+                        via[a] = r.link_name(i).0;
                         changed = true;
                     }
                     (Some(v), None, Some(b)) => {
                         ratio[b] = Some(v);
-                        via[b] = format!("shafts[{i}]");
+                        via[b] = r.link_name(i).0;
                         changed = true;
                     }
                     _ => {}
@@ -100,17 +100,20 @@ pub fn speed_ratios(r: &TrainRecord) -> Result<Vec<Ratio>> {
     let ratio: Vec<Ratio> = ratio.into_iter().map(|v| v.unwrap()).collect();
     let name = |i: usize| r.rotor_name(i);
     let rpm = |v: Ratio| v.value() * r.speed_rpm;
-    for &(body_a, body_b, i) in &links {
+    // the couplings first (a coupling joins shafts that turn on their own: name it where the speeds differ)
+    let coupling = |i: usize| i >= r.shafts.len();
+    for &(body_a, body_b, i) in links.iter().filter(|l| coupling(l.2)).chain(links.iter().filter(|l| !coupling(l.2))) {
         let a = ratio[body_a];
         let b = body_b.map_or(Ratio::ZERO, |b| ratio[b]);
         if a != b {
             let other = body_b.map_or("ground".to_string(), |b| format!("'{}' ({} r/min, by {})", name(b), rpm(ratio[b]), via[b]));
+            let (link, field, what) = r.link_name(i);
             return Err(invalid(
-                &format!("shafts[{i}]"),
-                "body_b",
+                &link,
+                field,
                 format!("{}", body_b.map_or(-1, |b| b as i64)),
                 &format!(
-                    "allowed a consistent loop: the shaft ties '{}' ({} r/min, by {}) to {}, which turn at different speeds",
+                    "allowed a consistent loop: the {what} ties '{}' ({} r/min, by {}) to {}, which turn at different speeds",
                     name(body_a),
                     rpm(a),
                     via[body_a],

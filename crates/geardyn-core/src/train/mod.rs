@@ -31,6 +31,7 @@ pub mod record;
 mod rhs;
 pub mod runup;
 pub mod statics;
+pub mod support_record;
 
 pub use assembly::Train;
 pub use record::{Bearing, Body, BodyKind, MeshSpec, Shaft, TorqueSpec, TrainRecord};
@@ -40,6 +41,8 @@ pub use statics::Linearization;
 mod tests;
 #[cfg(test)]
 mod beam_tests;
+#[cfg(test)]
+mod support_tests;
 #[cfg(test)]
 mod energy_tests;
 #[cfg(test)]

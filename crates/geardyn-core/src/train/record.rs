@@ -4,6 +4,7 @@
 
 use super::checks::{check_stiffness_shape, finite, invalid, non_negative, positive};
 use super::planetary::PlanetarySpec;
+pub use super::support_record::{CouplingSpec, LinearCoefficients, SpeedTable, TABLE_KEYS};
 use crate::error::Result;
 use std::f64::consts::PI;
 use crate::models::{MeshDamping, SeriesSpec, StiffnessShape};
@@ -48,6 +49,9 @@ pub struct Bearing {
     pub cy: f64,
     /// A rolling-element bearing (`kind = "ball"` or `"roller"`); None: the linear bearing.
     pub rolling: Option<Rolling>,
+    /// A linear bearing's cross-coupled, tilting and speed-dependent coefficients
+    /// (`support_record.rs`); None: all zero, `kx, ky, cx, cy` constant.
+    pub coefficients: Option<Box<LinearCoefficients>>,
 }
 
 /// The rolling elements' contact law: Hertzian point contact (balls, exponent
@@ -302,6 +306,8 @@ pub struct TrainRecord {
     /// the reference may name a stage's sun, ring and carrier by the extended body
     /// index `bodies.len() + 3 s + k` (`k`: 0 sun, 1 ring, 2 carrier).
     pub planetaries: Vec<PlanetarySpec>,
+    /// Flexible couplings between two nodes or lateral bodies (`support_record.rs`).
+    pub couplings: Vec<CouplingSpec>,
 }
 
 /// Most meshes of a train: two switching functions each in a 64-bit sign
@@ -347,6 +353,8 @@ impl TrainRecord {
                 Some(b) => out.extend((0..b.node_bodies().saturating_sub(1)).map(|e| (s.body_a + e, Some(s.body_a + e + 1), i))),
             }
         }
+        // a coupling ties its two ends' speeds too (its link index after the shafts', `link_name`)
+        out.extend(self.couplings.iter().enumerate().map(|(k, c)| (c.a, Some(c.b), self.shafts.len() + k)));
         out
     }
 
@@ -444,6 +452,12 @@ impl TrainRecord {
             if let Some(r) = &s.rolling {
                 r.validate(&e, s)?;
             }
+            if let Some(c) = &s.coefficients {
+                self.validate_coefficients(&e, s, c)?;
+            }
+        }
+        for (i, c) in self.couplings.iter().enumerate() {
+            self.validate_coupling(i, c)?;
         }
         let rolling: usize = self.bearings.iter().filter_map(|s| s.rolling.as_ref()).map(|r| r.elements as usize).sum();
         if rolling > 0 && 2 * self.mesh_count() + rolling > crate::model::MAX_SWITCH {

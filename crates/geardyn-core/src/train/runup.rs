@@ -80,6 +80,10 @@ impl Train {
                 allowed: format!("a lumped body for a run-up (node {node} of the beam shaft shafts[{k}] has no prescribed rotation; drive the shaft through a torsional shaft from a lumped body)"),
             });
         }
+        // a bearing's speed table must hold the supported body's speeds over the whole run-up
+        for b in &self.elements.bearings {
+            b.check_runup(profile.w0, profile.w1, self.w_ref)?;
+        }
         let body = (self.record.reference_body < self.elements.bodies.len()).then_some(self.record.reference_body);
         self.runup = Some(Runup { profile, inv_w: 1.0 / self.w_ref, body });
         Ok(self)

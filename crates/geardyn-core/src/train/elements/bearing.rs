@@ -1,8 +1,34 @@
 //! A bearing (record key `[[bearing]]`): the lateral support of a lateral
-//! body, springs and dampers `kx, cx` on `x` and `ky, cy` on `y` to ground.
+//! body or of a beam shaft's node, springs and dampers to ground (docs/model.md,
+//! "Bearings at nodes and couplings"):
+//!
+//! ```text
+//! (f_x, f_y) = -[[kx, kxy], [kyx, ky]] (x, y) - [[cx, cxy], [cyx, cy]] (x', y')
+//! (m_rx, m_ry) = -(krx rx + crx rx', kry ry + cry ry')     (a beam node's tilts)
+//! ```
+//!
+//! (`kxy` is the x force per unit y displacement, the convention of
+//! `crate::rotor::Bearing`). A cross-coupled stiffness with `kxy != kyx` is
+//! not conservative (a circulatory force). With a speed table the lateral
+//! coefficients are interpolated at the supported body's nominal speed (the
+//! assembly, once), and in a run-up at its instantaneous nominal speed, the
+//! nominal one times the excitation clock's rate (`Eval::rate`).
 
 use super::{add_spring, Assembly, Element, Eval, FromRecord, LinearParts, StiffnessKey, Tangent, Vals, ValsMut};
 use crate::error::Result;
+use crate::train::checks::invalid;
+use crate::train::support_record::{SpeedTable, TABLE_KEYS};
+
+/// The tilting springs and dampers of a bearing at a beam node: the indices of `rx, ry` and the coefficients.
+#[derive(Clone, Copy, Debug)]
+pub struct Tilt {
+    pub irx: usize,
+    pub iry: usize,
+    pub krx: f64,
+    pub kry: f64,
+    pub crx: f64,
+    pub cry: f64,
+}
 
 /// A bearing: indices of x, y and its coefficients.
 #[derive(Clone, Debug)]
@@ -13,66 +39,194 @@ pub struct BearingEl {
     pub ky: f64,
     pub cx: f64,
     pub cy: f64,
+    /// The cross-coupled coefficients (N/m, N s/m; all 0 without).
+    pub kxy: f64,
+    pub kyx: f64,
+    pub cxy: f64,
+    pub cyx: f64,
+    /// Whether any cross-coupled coefficient is nonzero or a table gives them (else the plain diagonal law).
+    pub coupled: bool,
+    pub tilt: Option<Tilt>,
+    /// The table over the body's speed (r/min) and the body's nominal speed |w| (r/min), for a run-up.
+    pub table: Option<Box<SpeedTable>>,
+    pub rpm: f64,
     /// Its index among the record's bearings (its name `bearings[i]`).
     pub index: usize,
 }
 
 impl FromRecord for BearingEl {
     fn from_record(a: &mut Assembly) -> Result<Vec<Self>> {
-        Ok(a.record
-            .bearings
-            .iter()
-            .enumerate()
-            .map(|(index, s)| {
-                let (ix, iy) = a.bodies[s.body].xy.expect("validated: bearings support lateral bodies");
-                BearingEl { ix, iy, kx: s.kx, ky: s.ky, cx: s.cx, cy: s.cy, index }
-            })
-            .collect())
+        let mut out = Vec::with_capacity(a.record.bearings.len());
+        for (index, s) in a.record.bearings.iter().enumerate() {
+            let (ix, iy) = a.bodies[s.body].xy.expect("validated: bearings support lateral bodies");
+            // the body's own speed (r/min) from its exact ratio (a speed at a table entry stays exact)
+            let rpm = (a.ratios[s.body].value() * a.record.speed_rpm).abs();
+            let mut el = BearingEl {
+                ix,
+                iy,
+                kx: s.kx,
+                ky: s.ky,
+                cx: s.cx,
+                cy: s.cy,
+                kxy: 0.0,
+                kyx: 0.0,
+                cxy: 0.0,
+                cyx: 0.0,
+                coupled: false,
+                tilt: None,
+                table: None,
+                rpm,
+                index,
+            };
+            if let Some(c) = &s.coefficients {
+                let mut lat = c.lateral(s);
+                if let Some(t) = &c.table {
+                    let at = t.locate(rpm).ok_or_else(|| {
+                        invalid(
+                            &format!("bearings[{index}]"),
+                            "speed_table.rpm",
+                            format!("{} r/min (the speed of '{}')", rpm, a.record.bodies[s.body].name),
+                            &format!("allowed a table over the body's speed that holds it: {} (no extrapolation)", t.range()),
+                        )
+                    })?;
+                    t.fill(at, &mut lat);
+                    el.table = Some(Box::new(t.clone()));
+                }
+                el.set_lateral(&lat);
+                el.coupled = el.table.is_some() || [el.kxy, el.kyx, el.cxy, el.cyx].iter().any(|&v| v != 0.0);
+                if c.tilts() {
+                    // a beam node's DOFs are x, y, rx, ry, th, contiguous (validated: tilts only at nodes)
+                    el.tilt = Some(Tilt { irx: ix + 2, iry: ix + 3, krx: c.krx, kry: c.kry, crx: c.crx, cry: c.cry });
+                }
+            }
+            out.push(el);
+        }
+        Ok(out)
     }
 }
 
 impl BearingEl {
+    fn set_lateral(&mut self, l: &[f64; 8]) {
+        [self.kx, self.ky, self.kxy, self.kyx, self.cx, self.cy, self.cxy, self.cyx] = *l;
+    }
+
+    /// Its lateral coefficients `kx, ky, kxy, kyx, cx, cy, cxy, cyx` at `cx` (by [`TABLE_KEYS`]):
+    /// the assembled ones, or in a run-up with a table those at the instantaneous speed.
     #[inline(always)]
-    fn apply(&self, q: Vals, v: Vals, f: &mut ValsMut) {
-        f.sub(self.ix, self.cx * v.at(self.ix) + self.kx * q.at(self.ix));
-        f.sub(self.iy, self.cy * v.at(self.iy) + self.ky * q.at(self.iy));
+    pub fn lateral(&self, cx: &Eval) -> [f64; 8] {
+        let mut l = [self.kx, self.ky, self.kxy, self.kyx, self.cx, self.cy, self.cxy, self.cyx];
+        if cx.runup {
+            if let Some(t) = &self.table {
+                // the run-up's speeds are checked against the table (`Train::with_runup`); at its ends, round-off
+                let s = &t.rpm;
+                let w = (self.rpm * cx.rate).clamp(s[0], s[s.len() - 1]);
+                if let Some(at) = t.locate(w) {
+                    t.fill(at, &mut l);
+                }
+            }
+        }
+        l
+    }
+
+    /// Checks that its table holds the supported body's speeds (r/min) over a run-up of the
+    /// reference speed from `w_lo` to `w_hi` (rad/s; `w_ref` the nominal reference speed).
+    pub fn check_runup(&self, w_lo: f64, w_hi: f64, w_ref: f64) -> Result<()> {
+        let Some(t) = &self.table else { return Ok(()) };
+        let (a, b) = (self.rpm * w_lo / w_ref, self.rpm * w_hi / w_ref);
+        let (lo, hi) = (a.min(b), a.max(b));
+        let s = &t.rpm;
+        if lo < s[0] * (1.0 - 1e-12) || hi > s[s.len() - 1] * (1.0 + 1e-12) {
+            return Err(invalid(
+                &format!("bearings[{}]", self.index),
+                "speed_table.rpm",
+                format!("a run-up over {lo} to {hi} r/min of the supported body"),
+                &format!("allowed a run-up whose speeds the table holds: {} (no extrapolation)", t.range()),
+            ));
+        }
+        Ok(())
+    }
+
+    #[inline(always)]
+    fn apply(&self, l: &[f64; 8], q: Vals, v: Vals, f: &mut ValsMut) {
+        if self.coupled {
+            let (x, y, vx, vy) = (q.at(self.ix), q.at(self.iy), v.at(self.ix), v.at(self.iy));
+            f.sub(self.ix, l[4] * vx + l[0] * x + (l[6] * vy + l[2] * y));
+            f.sub(self.iy, l[5] * vy + l[1] * y + (l[7] * vx + l[3] * x));
+        } else {
+            f.sub(self.ix, self.cx * v.at(self.ix) + self.kx * q.at(self.ix));
+            f.sub(self.iy, self.cy * v.at(self.iy) + self.ky * q.at(self.iy));
+        }
+        if let Some(t) = &self.tilt {
+            f.sub(t.irx, t.crx * v.at(t.irx) + t.krx * q.at(t.irx));
+            f.sub(t.iry, t.cry * v.at(t.iry) + t.kry * q.at(t.iry));
+        }
     }
 }
 
 impl Element for BearingEl {
     fn indices_within(&self, n: usize, _slots: usize, _groups: usize) -> bool {
-        self.ix < n && self.iy < n
+        self.ix < n && self.iy < n && self.tilt.map_or(true, |t| t.irx < n && t.iry < n) && self.table.as_ref().map_or(true, |t| t.rpm.len() >= 2 && t.columns.iter().all(|(k, v)| *k < TABLE_KEYS.len() && v.len() == t.rpm.len()))
     }
 
     #[inline(always)]
     fn add_forces(&self, cx: &Eval, f: &mut ValsMut) {
-        self.apply(cx.q, cx.v, f);
+        let l = self.lateral(cx);
+        self.apply(&l, cx.q, cx.v, f);
     }
 
     #[inline(always)]
     fn add_tangent(&self, cx: &Eval, tg: &Tangent, f: &mut ValsMut, df: &mut ValsMut) {
-        self.apply(cx.q, cx.v, f);
-        self.apply(tg.u, tg.w, df);
+        let l = self.lateral(cx);
+        self.apply(&l, cx.q, cx.v, f);
+        self.apply(&l, tg.u, tg.w, df);
     }
 
     fn add_force_jacobian(&self, cx: &Eval, dq: &mut [f64], dv: &mut [f64]) {
         let n = cx.q.slice().len();
-        dq[self.ix * n + self.ix] -= self.kx;
-        dq[self.iy * n + self.iy] -= self.ky;
-        dv[self.ix * n + self.ix] -= self.cx;
-        dv[self.iy * n + self.iy] -= self.cy;
+        let l = self.lateral(cx);
+        let (ix, iy) = (self.ix, self.iy);
+        dq[ix * n + ix] -= l[0];
+        dq[iy * n + iy] -= l[1];
+        dv[ix * n + ix] -= l[4];
+        dv[iy * n + iy] -= l[5];
+        if self.coupled {
+            dq[ix * n + iy] -= l[2];
+            dq[iy * n + ix] -= l[3];
+            dv[ix * n + iy] -= l[6];
+            dv[iy * n + ix] -= l[7];
+        }
+        if let Some(t) = &self.tilt {
+            dq[t.irx * n + t.irx] -= t.krx;
+            dq[t.iry * n + t.iry] -= t.kry;
+            dv[t.irx * n + t.irx] -= t.crx;
+            dv[t.iry * n + t.iry] -= t.cry;
+        }
     }
 
     fn stiffness_names(&self, out: &mut Vec<(StiffnessKey, String)>) {
         out.push(((0, self.index, 0), format!("bearings[{}]", self.index)));
     }
 
+    /// Its stiffness (not symmetric where `kxy != kyx`) and damping at the nominal speed.
     fn add_linear(&self, lin: &mut LinearParts) {
         let n = lin.n;
         let k = lin.stiffness_of(&format!("bearings[{}]", self.index));
         add_spring(k, n, self.ix, None, self.kx);
         add_spring(k, n, self.iy, None, self.ky);
-        add_spring(&mut lin.damping, n, self.ix, None, self.cx);
-        add_spring(&mut lin.damping, n, self.iy, None, self.cy);
+        k[self.ix * n + self.iy] += self.kxy;
+        k[self.iy * n + self.ix] += self.kyx;
+        if let Some(t) = &self.tilt {
+            add_spring(k, n, t.irx, None, t.krx);
+            add_spring(k, n, t.iry, None, t.kry);
+        }
+        let c = &mut lin.damping;
+        add_spring(c, n, self.ix, None, self.cx);
+        add_spring(c, n, self.iy, None, self.cy);
+        c[self.ix * n + self.iy] += self.cxy;
+        c[self.iy * n + self.ix] += self.cyx;
+        if let Some(t) = &self.tilt {
+            add_spring(c, n, t.irx, None, t.crx);
+            add_spring(c, n, t.iry, None, t.cry);
+        }
     }
 }

@@ -17,9 +17,10 @@
 //! | `stage_meshes` | [`stage_mesh`] | a sun-planet or ring-planet mesh of a stage (a gradient row) |
 //! | `shafts` | [`shaft`] | a torsional spring-damper between two rotations, or to ground |
 //! | `beams` | [`beam`] | a finite-element beam shaft over its nodes' DOFs (inertia: its mass block, factored once) |
-//! | `bearings` | [`bearing`] | a lateral support of a body |
+//! | `bearings` | [`bearing`] | a lateral support of a body or a beam node (cross-coupled, tilting, speed-dependent coefficients) |
 //! | `rolling_bearings` | [`rolling`] | the rolling elements' Hertzian contacts of a ball or roller bearing (one switching function each) |
 //! | `springs` | [`spring`] | a spring-damper along a gradient row (a stage's supports and planet bearings) |
+//! | `couplings` | [`coupling`] | a flexible coupling between two beam nodes or a node and a lateral body |
 //! | `rotation` | [`rotation`] | the carrier-rotation terms of a stage |
 //! | `torques` | [`torque`] | a torque on a body's rotation (harmonic law or measured history) |
 //!
@@ -36,6 +37,7 @@
 pub mod beam;
 pub mod bearing;
 pub mod body;
+pub mod coupling;
 pub mod dofs;
 pub mod mesh;
 pub mod rolling;
@@ -50,6 +52,7 @@ pub mod torque;
 pub use beam::BeamEl;
 pub use bearing::BearingEl;
 pub use body::BodyEl;
+pub use coupling::CouplingEl;
 pub use dofs::{Vals, ValsMut};
 pub use mesh::{MeshEl, MeshLaw};
 pub use rolling::RollingEl;
@@ -429,6 +432,7 @@ kinds! {
     bearings: BearingEl,
     rolling_bearings: RollingEl,
     springs: SpringEl,
+    couplings: CouplingEl,
     rotation: RotationEl,
     torques: TorqueEl,
 }

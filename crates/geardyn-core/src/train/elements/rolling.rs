@@ -596,7 +596,7 @@ pub(crate) mod tests {
     }
 
     fn bearing(body: usize, c: f64, r: Option<Rolling>) -> Bearing {
-        Bearing { body, kx: 0.0, ky: 0.0, cx: c, cy: c, rolling: r }
+        Bearing { body, kx: 0.0, ky: 0.0, cx: c, cy: c, rolling: r, coefficients: None }
     }
 
     /// One lateral rotor of mass `m` on one rolling bearing, under gravity.
@@ -612,6 +612,7 @@ pub(crate) mod tests {
             g: 9.81,
             poincare_period: Some(0.01),
             planetaries: Vec::new(),
+            couplings: Vec::new(),
         }
     }
 
@@ -648,6 +649,7 @@ pub(crate) mod tests {
             g: 9.81,
             poincare_period: Some(1e-3),
             planetaries: Vec::new(),
+            couplings: Vec::new(),
         }
     }
 
