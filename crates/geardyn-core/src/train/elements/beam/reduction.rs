@@ -238,3 +238,175 @@ pub fn craig_bampton(nf: usize, m: &[f64], k: &[f64], g: &[f64], weight: &[f64],
         frequencies: values[..modes].iter().map(|&l: &f64| l.max(0.0).sqrt()).collect(),
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::rotor::{BeamOptions, BeamShaft, Disc, Material, Section};
+    use crate::train::elements::BeamEl;
+
+    const D: usize = 5;
+
+    /// A stepped shaft of `ne` elements with a disc at node 2, its 5-DOF matrices and weight.
+    fn shaft(ne: usize) -> (usize, Vec<f64>, Vec<f64>, Vec<f64>, Vec<f64>, f64) {
+        let material = Material::new(2.1e11, None, Some(0.3), 7810.0, None).unwrap();
+        let elements = (0..ne).map(|e| Section { length: 0.3 / ne as f64, od: if e % 3 == 1 { 0.05 } else { 0.04 }, id: 0.0 }).collect();
+        let s = BeamShaft { material, elements, discs: vec![Disc { node: 2, mass: 3.0, jp: 0.01, id: 0.006 }], bearings: vec![], options: BeamOptions::default() };
+        let (n, m, k, g) = BeamEl::reduced(&s).unwrap();
+        let weight: Vec<f64> = (0..n).map(|r| -9.81 * (0..n / D).map(|j| m[r * n + D * j + 1]).sum::<f64>()).collect();
+        let mass = (0..n / D).map(|a| (0..n / D).map(|b| m[D * a * n + D * b]).sum::<f64>()).sum();
+        (n, m, k, g, weight, mass)
+    }
+
+    fn boundary(kept: &[usize]) -> Vec<usize> {
+        kept.iter().flat_map(|&j| (0..D).map(move |d| D * j + d)).collect()
+    }
+
+    /// Bearings (x, y) at the nodes `at` and a torsional spring at the first, on `k` whose
+    /// first DOFs are the kept nodes' in the order of `at`'s positions `pos` among them.
+    fn supported(k: &[f64], n: usize, rows: &[usize]) -> Vec<f64> {
+        let mut k = k.to_vec();
+        for (i, &r) in rows.iter().enumerate() {
+            let kb = if i % D == 4 { if i == 4 { 1e4 } else { 0.0 } } else if i % D < 2 { 1e8 } else { 0.0 };
+            k[r * n + r] += kb;
+        }
+        k
+    }
+
+    fn freqs(k: &[f64], m: &[f64], n: usize) -> Vec<f64> {
+        generalized_eigen(k, m, n).unwrap().0.iter().map(|l| l.sqrt()).collect()
+    }
+
+    #[test]
+    fn all_interior_modes_reproduce_the_full_shafts_frequencies() {
+        let (nf, m, k, g, w, mass) = shaft(6);
+        let kept = [0, 3, 6];
+        let b = boundary(&kept);
+        let r = craig_bampton(nf, &m, &k, &g, &w, &b, nf - b.len(), mass).unwrap();
+        assert_eq!(r.n, nf);
+        // the same supports on the boundary's DOFs of both (the first end's and the last's bearings)
+        let ends: Vec<usize> = (0..D).chain(2 * D..3 * D).collect();
+        let full_rows: Vec<usize> = ends.iter().map(|&i| b[i]).collect();
+        let ours = freqs(&supported(&r.k, r.n, &ends), &r.m, r.n);
+        let theirs = freqs(&supported(&k, nf, &full_rows), &m, nf);
+        let rel = ours.iter().zip(&theirs).map(|(a, b)| ((a - b) / b).abs()).fold(0.0, f64::max);
+        // measured 9.0e-14 (two bases of the same space, round-off)
+        assert!(rel < 1e-12, "{rel:e}");
+        // and fewer modes give upper bounds (Rayleigh-Ritz) whose error falls with their number:
+        // the largest over the lowest six measured 0.109, 0.0267, 0.00143 for 2, 4, 8 modes
+        let mut last = f64::INFINITY;
+        for modes in [2, 4, 8] {
+            let r = craig_bampton(nf, &m, &k, &g, &w, &b, modes, mass).unwrap();
+            let f = freqs(&supported(&r.k, r.n, &ends), &r.m, r.n);
+            let err = (0..6).map(|i| (f[i] - theirs[i]) / theirs[i]).fold(0.0, f64::max);
+            assert!((0..6).all(|i| f[i] >= theirs[i] * (1.0 - 1e-12)), "{modes}: {f:?}");
+            assert!(err < last, "{modes}: {err:e} after {last:e}");
+            last = err;
+        }
+    }
+
+    #[test]
+    fn the_constraint_modes_carry_the_rigid_motions_and_the_static_boundary_response_exactly() {
+        let (nf, m, k, g, w, mass) = shaft(8);
+        let kept = [1, 5];
+        let b = boundary(&kept);
+        let r = craig_bampton(nf, &m, &k, &g, &w, &b, 3, mass).unwrap();
+        let z = |j: usize| 0.3 / 8.0 * j as f64;
+        // the rigid motions of the free shaft, x = a + ry z, y = b - rx z (the rotor's sign convention:
+        // the tilts are rotations about x and y), th: each at the kept nodes with eta = 0
+        let rx_sign = {
+            // the sign of a tilt in a rigid motion: the one that K leaves unstrained
+            let mut q = vec![0.0; nf];
+            for j in 0..nf / D {
+                q[D * j + 1] = z(j);
+                q[D * j + 2] = 1.0;
+            }
+            let s: f64 = (0..nf).map(|i| (0..nf).map(|c| k[i * nf + c] * q[c]).sum::<f64>().abs()).sum();
+            if s < 1e-6 { 1.0 } else { -1.0 }
+        };
+        let rigid = |kind: usize, j: usize| -> [f64; D] {
+            match kind {
+                0 => [1.0, 0.0, 0.0, 0.0, 0.0],
+                1 => [0.0, 1.0, 0.0, 0.0, 0.0],
+                2 => [0.0, rx_sign * z(j), 1.0, 0.0, 0.0],
+                3 => [-rx_sign * z(j), 0.0, 0.0, 1.0, 0.0],
+                _ => [0.0, 0.0, 0.0, 0.0, 1.0],
+            }
+        };
+        for kind in 0..D {
+            let full: Vec<f64> = (0..nf).map(|i| rigid(kind, i / D)[i % D]).collect();
+            let kq: f64 = (0..nf).map(|i| (0..nf).map(|c| k[i * nf + c] * full[c]).sum::<f64>().abs()).sum();
+            assert!(kq < 1e-6 * k.iter().map(|x| x.abs()).fold(0.0, f64::max), "rigid motion {kind} strains the shaft");
+            let reduced: Vec<f64> = (0..r.n).map(|c| if c < b.len() { full[b[c]] } else { 0.0 }).collect();
+            let back: Vec<f64> = (0..nf).map(|i| (0..r.n).map(|c| r.t[i * r.n + c] * reduced[c]).sum()).collect();
+            let err = back.iter().zip(&full).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+            // measured 2.2e-16 to 7.7e-14
+            assert!(err < 1e-12, "rigid motion {kind}: {err:e}");
+        }
+        // the reduced stiffness is block diagonal (constraint modes K-orthogonal to the fixed-interface
+        // modes), the modal block m w^2 on the diagonal, the modal mass m I
+        let nb = b.len();
+        let kmax = r.k.iter().map(|x| x.abs()).fold(0.0, f64::max);
+        for a in 0..r.n {
+            for c in nb..r.n {
+                if a != c {
+                    assert!(r.k[a * r.n + c].abs() < 1e-11 * kmax, "K[{a},{c}] = {:e}", r.k[a * r.n + c]);
+                }
+            }
+        }
+        for j in 0..3 {
+            let (kk, mm) = (r.k[(nb + j) * r.n + nb + j], r.m[(nb + j) * r.n + nb + j]);
+            assert!((mm - mass).abs() < 1e-12 * mass && (kk / mass - r.frequencies[j].powi(2)).abs() < 1e-10 * kk / mass);
+            for i in 0..3 {
+                if i != j {
+                    assert!(r.m[(nb + i) * r.n + nb + j].abs() < 1e-12 * mass);
+                }
+            }
+        }
+        // a static load on the boundary (the bearings' and the mesh's forces): its boundary deflection
+        // exact with the constraint modes; the supported shaft (bearings at both kept nodes)
+        let ends: Vec<usize> = (0..nb).collect();
+        let kf = supported(&k, nf, &b);
+        let kr = supported(&r.k, r.n, &ends);
+        let mut f = vec![0.0; nf];
+        f[b[1]] = 1e3; // y of node 1
+        f[b[D]] = -4e2; // x of node 5
+        f[b[D + 4]] = 30.0; // th of node 5
+        let solve = |a: &[f64], n: usize, rhs: &[f64]| {
+            let l = cholesky(a, n).unwrap();
+            let mut x = rhs.to_vec();
+            forward(&l, n, &mut x);
+            backward(&l, n, &mut x);
+            x
+        };
+        let qf = solve(&kf, nf, &f);
+        let fr: Vec<f64> = (0..r.n).map(|c| if c < nb { f[b[c]] } else { 0.0 }).collect();
+        let qr = solve(&kr, r.n, &fr);
+        let err = (0..nb).map(|c| (qr[c] - qf[b[c]]).abs()).fold(0.0, f64::max) / qf.iter().map(|x| x.abs()).fold(0.0, f64::max);
+        // measured 1.9e-14
+        assert!(err < 1e-12, "{err:e}");
+        // the weight: T^T of the full one, its boundary sum the total weight
+        let total: f64 = (0..r.n).filter(|c| *c < nb && c % D == 1).map(|c| r.weight[c]).sum();
+        let fall: f64 = (0..nf).map(|i| w[i] * if i % D == 1 { 1.0 } else { 0.0 }).sum();
+        assert!((total - fall).abs() < 1e-12 * fall.abs(), "{total} {fall}");
+    }
+
+    #[test]
+    fn the_jacobi_eigensolver_diagonalizes_a_symmetric_matrix() {
+        let n = 7;
+        let a: Vec<f64> = (0..n * n).map(|p| { let (i, j) = (p / n, p % n); 1.0 / (1.0 + i as f64 + j as f64) + if i == j { i as f64 } else { 0.0 } }).collect();
+        let (vals, v) = symmetric_eigen(a.clone(), n);
+        for c in 0..n {
+            for r in 0..n {
+                let av: f64 = (0..n).map(|k| a[r * n + k] * v[k * n + c]).sum();
+                assert!((av - vals[c] * v[r * n + c]).abs() < 1e-13, "{c} {r}");
+            }
+            if c > 0 {
+                assert!(vals[c] >= vals[c - 1]);
+            }
+        }
+        // the trace
+        let tr: f64 = (0..n).map(|i| a[i * n + i]).sum();
+        assert!((vals.iter().sum::<f64>() - tr).abs() < 1e-13 * tr);
+    }
+}
