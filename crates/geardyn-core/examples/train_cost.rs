@@ -74,6 +74,7 @@ fn seed_record(p: &Gear8Params) -> TrainRecord {
         g: p.g,
         poincare_period: None,
         planetaries: Vec::new(),
+        unbalances: Vec::new(),
         couplings: Vec::new(),
     }
 }

@@ -341,6 +341,11 @@ fn beam(e: &Elem) -> PyResult<Option<Box<BeamSpec>>> {
     Ok(Some(Box::new(BeamSpec { name: b.str("name")?, material, elements, options, id: b.vec("Id")?, beta: b.f64_or("beta", 0.0)?, reduction })))
 }
 
+/// An unbalance's record (`{body, me, phase}`: kg m, rad).
+fn unbalance(e: &Elem) -> PyResult<geardyn_core::train::record::UnbalanceSpec> {
+    Ok(geardyn_core::train::record::UnbalanceSpec { body: e.index("body")?, me: e.f64("me")?, phase: e.f64_or("phase", 0.0)? })
+}
+
 /// Reads the record (see the module documentation).
 pub fn train_record(d: &Bound<'_, PyDict>) -> PyResult<TrainRecord> {
     let bodies = list(d, "bodies")?.iter().map(body).collect::<PyResult<Vec<_>>>()?;
@@ -396,6 +401,7 @@ pub fn train_record(d: &Bound<'_, PyDict>) -> PyResult<TrainRecord> {
             _ => None,
         },
         planetaries: list(d, "planetaries")?.iter().map(planetary).collect::<PyResult<Vec<_>>>()?,
+        unbalances: list(d, "unbalances")?.iter().map(unbalance).collect::<PyResult<Vec<_>>>()?,
         couplings: list(d, "couplings")?.iter().map(coupling).collect::<PyResult<Vec<_>>>()?,
     })
 }

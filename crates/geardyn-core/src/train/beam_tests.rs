@@ -88,6 +88,7 @@ fn geared_with(backlash: f64, td_amp: f64, c_bearing: f64, cm: f64, rho: f64, be
         g: 9.81,
         poincare_period: None,
         planetaries: Vec::new(),
+        unbalances: Vec::new(),
         couplings: Vec::new(),
     }
 }

@@ -69,6 +69,7 @@ pub(crate) fn two_stage(td_amp: f64, backlash: f64) -> TrainRecord {
         g: 9.81,
         poincare_period: None,
         planetaries: Vec::new(),
+        unbalances: Vec::new(),
         couplings: Vec::new(),
     }
 }

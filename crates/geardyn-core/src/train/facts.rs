@@ -55,7 +55,7 @@ fn state_unit(name: &str) -> &'static str {
 
 impl Train {
     /// The excitation frequencies as exact ratios of the reference speed:
-    /// every mesh, every eccentric body, every fluctuating torque (None for a
+    /// every mesh, every eccentric body and unbalance, every fluctuating torque (None for a
     /// torque whose order is not a ratio of small integers).
     fn excitation_ratios(&self) -> Vec<Option<Ratio>> {
         let e = &self.elements;
@@ -63,6 +63,7 @@ impl Train {
         // a table spanning several mesh periods (a revolution) repeats at w_m / periods
         out.extend(self.mesh_laws().filter(|m| m.stiffness.pattern_periods() > 1).map(|m| m.freq_ratio.scaled(1, m.stiffness.pattern_periods() as u128)));
         out.extend(e.bodies.iter().filter(|b| b.rho != 0.0).map(|b| Some(b.ratio)));
+        out.extend(e.unbalances.iter().map(|u| Some(u.ratio)));
         out.extend(e.rolling_bearings.iter().map(|b| b.pass_ratio));
         out.extend(e.rolling_bearings.iter().flat_map(|b| b.defect_ratios.iter().copied()));
         for (t, spec) in e.torques.iter().zip(&self.record.torques) {
@@ -128,6 +129,7 @@ impl Train {
         let mut periods: Vec<f64> = self.mesh_laws().map(|m| m.stiffness.tm).collect();
         periods.extend(self.mesh_laws().filter(|m| m.stiffness.pattern_periods() > 1).map(|m| m.stiffness.pattern_period()));
         periods.extend(e.bodies.iter().filter(|b| b.rho != 0.0).map(|b| 2.0 * std::f64::consts::PI / b.w));
+        periods.extend(e.unbalances.iter().map(|u| 2.0 * std::f64::consts::PI / u.w));
         periods.extend(e.torques.iter().filter(|t| t.h.amp != 0.0 && t.h.w != 0.0).map(|t| 2.0 * std::f64::consts::PI / t.h.w));
         periods.extend(e.rolling_bearings.iter().flat_map(|b| b.periods.iter().copied()));
         let max_fm = self.mesh_laws().map(|m| m.stiffness.wm).fold(0.0, f64::max) / self.w_ref;

@@ -215,6 +215,7 @@ pub(super) mod tests {
             g: 9.81,
             poincare_period: None,
             planetaries: Vec::new(),
+            unbalances: Vec::new(),
             couplings: Vec::new(),
         }
     }

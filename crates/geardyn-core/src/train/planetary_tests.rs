@@ -81,6 +81,7 @@ pub(crate) fn stage_train(p: PlanetarySpec, tq: f64, shaft_c: f64) -> TrainRecor
         g: 0.0,
         poincare_period: None,
         planetaries: vec![p],
+        unbalances: Vec::new(),
         couplings: Vec::new(),
     }
 }

@@ -287,6 +287,16 @@ pub struct TorqueSpec {
     pub series: Option<SeriesSpec>,
 }
 
+/// An unbalance on a lateral body (`[[unbalance]]`, `elements/unbalance.rs`): `me = m e`
+/// (kg m, a point mass `m` at the radius `e`) at the angle `phase` (rad) from `x` towards `y`
+/// at `phi = 0`; several on one body add up.
+#[derive(Clone, Debug, PartialEq)]
+pub struct UnbalanceSpec {
+    pub body: usize,
+    pub me: f64,
+    pub phase: f64,
+}
+
 /// The whole record.
 #[derive(Clone, Debug, PartialEq)]
 pub struct TrainRecord {
@@ -306,6 +316,8 @@ pub struct TrainRecord {
     /// the reference may name a stage's sun, ring and carrier by the extended body
     /// index `bodies.len() + 3 s + k` (`k`: 0 sun, 1 ring, 2 carrier).
     pub planetaries: Vec<PlanetarySpec>,
+    /// Unbalances on lateral bodies and beam nodes ([`UnbalanceSpec`]).
+    pub unbalances: Vec<UnbalanceSpec>,
     /// Flexible couplings between two nodes or lateral bodies (`support_record.rs`).
     pub couplings: Vec<CouplingSpec>,
 }
@@ -552,6 +564,15 @@ impl TrainRecord {
                     }
                 }
             }
+        }
+        for (i, u) in self.unbalances.iter().enumerate() {
+            let e = format!("unbalances[{i}]");
+            let b = self.body_index(&e, "body", u.body)?;
+            if !b.lateral {
+                return Err(invalid(&e, "body", u.body, &format!("allowed a lateral body or a beam node ('{}' has lateral = false)", b.name)));
+            }
+            positive(&e, "me", u.me)?;
+            finite(&e, "phase", u.phase)?;
         }
         self.rotor_index("reference", "body", self.reference_body)?;
         for (i, p) in self.planetaries.iter().enumerate() {

@@ -64,6 +64,7 @@ pub(crate) fn seed_record(p: &Gear8Params) -> TrainRecord {
         g: p.g,
         poincare_period: None,
         planetaries: Vec::new(),
+        unbalances: Vec::new(),
         couplings: Vec::new(),
     }
 }
@@ -84,6 +85,7 @@ fn torsional_record(p: &Gear8Params) -> TrainRecord {
         g: 0.0,
         poincare_period: None,
         planetaries: Vec::new(),
+        unbalances: Vec::new(),
         couplings: Vec::new(),
     }
 }

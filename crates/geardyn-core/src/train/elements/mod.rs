@@ -23,6 +23,7 @@
 //! | `couplings` | [`coupling`] | a flexible coupling between two beam nodes or a node and a lateral body |
 //! | `rotation` | [`rotation`] | the carrier-rotation terms of a stage |
 //! | `torques` | [`torque`] | a torque on a body's rotation (harmonic law or measured history) |
+//! | `unbalances` | [`unbalance`] | an unbalance `me` turning with a lateral body: its centrifugal force on the body's `x, y` |
 //!
 //! The right-hand side, the tangent, the force Jacobian, the linearization,
 //! the mean loads, the switching functions and the observables are each one
@@ -48,6 +49,7 @@ pub mod spring;
 pub mod stage;
 pub mod stage_mesh;
 pub mod torque;
+pub mod unbalance;
 
 pub use beam::BeamEl;
 pub use bearing::BearingEl;
@@ -62,6 +64,7 @@ pub use spring::{SparseRow, SpringEl};
 pub use stage::StageEl;
 pub use stage_mesh::StageMeshEl;
 pub use torque::TorqueEl;
+pub use unbalance::UnbalanceEl;
 
 use crate::error::Result;
 use crate::model::Mode;
@@ -435,6 +438,7 @@ kinds! {
     couplings: CouplingEl,
     rotation: RotationEl,
     torques: TorqueEl,
+    unbalances: UnbalanceEl,
 }
 
 /// A visitor from a closure-like operation on one element (the common case:

@@ -612,6 +612,7 @@ pub(crate) mod tests {
             g: 9.81,
             poincare_period: Some(0.01),
             planetaries: Vec::new(),
+            unbalances: Vec::new(),
             couplings: Vec::new(),
         }
     }
@@ -649,6 +650,7 @@ pub(crate) mod tests {
             g: 9.81,
             poincare_period: Some(1e-3),
             planetaries: Vec::new(),
+            unbalances: Vec::new(),
             couplings: Vec::new(),
         }
     }
