@@ -110,6 +110,16 @@ pub trait Model: Send + Sync {
         false
     }
 
+    /// Whether the variational equations should take [`Model::jvp`] at every
+    /// state (true) rather than only where the state is large (false, the
+    /// default: the directional difference below
+    /// [`crate::analysis::variational::EXACT_ABOVE_SCALES`] state scales). A
+    /// model whose forces cancel among stiff elements (a flexible shaft turning
+    /// nearly rigidly) loses digits in the difference at any state size.
+    fn jvp_everywhere(&self) -> bool {
+        false
+    }
+
     /// Names of the state components.
     fn state_names(&self) -> Vec<String> {
         (0..self.dim()).map(|i| format!("x{i}")).collect()

@@ -59,7 +59,8 @@ impl<'a, M: Model + ?Sized> Variational<'a, M> {
         assert!(n <= MAX_DIM, "variational equations support models up to {MAX_DIM} states");
         let mut scale = [1.0; MAX_DIM];
         base.state_scale(&mut scale[..n]);
-        Self { base, k, saltation, exact_above: EXACT_ABOVE_SCALES, n, scale }
+        let exact_above = if base.jvp_everywhere() { 0.0 } else { EXACT_ABOVE_SCALES };
+        Self { base, k, saltation, exact_above, n, scale }
     }
 
     /// Whether the state is larger than `exact_above` state scales in some component.

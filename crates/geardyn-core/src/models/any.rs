@@ -138,6 +138,10 @@ impl Model for AnyModel {
         delegate!(self, m => m.jvp(t, x, mode, v, out))
     }
     #[inline]
+    fn jvp_everywhere(&self) -> bool {
+        delegate!(self, m => m.jvp_everywhere())
+    }
+    #[inline]
     fn switching(&self, t: f64, x: &[f64], g: &mut [f64]) {
         delegate!(self, m => m.switching(t, x, g))
     }

@@ -200,6 +200,17 @@ impl Model for Train {
         true
     }
 
+    /// A train with beam shafts: their stiff elements cancel (a shaft turning nearly
+    /// rigidly), and the directional difference of the forces loses digits at any
+    /// state size (the tangent Lyapunov exponent's step size then collapses:
+    /// 251371 steps over two periods of examples/geared_beam_rotor.toml at rtol
+    /// 1e-10, 8159 with the closed form, the exponent equal to 8 digits); the closed
+    /// form is exact. Lumped trains keep the difference below the state-size
+    /// threshold (their results unchanged).
+    fn jvp_everywhere(&self) -> bool {
+        !self.elements.beams.is_empty()
+    }
+
     fn switching(&self, t: f64, x: &[f64], g: &mut [f64]) {
         struct Each<'a, 'b, 'c>(&'a Eval<'b>, &'a mut ValsMut<'c>);
         impl OnElement for Each<'_, '_, '_> {
