@@ -156,3 +156,25 @@ def test_the_modes_command_draws_shapes_and_refuses_bad_options(tmp_path, monkey
     assert main(["modes", "--system", example, "--shapes", "t.png", "--shape-modes", "1,a"]) == 2
     assert main(["modes", "--system", example, "--shapes", "t.png", "--json", "t.png"]) == 2
     assert "same file" in capsys.readouterr().err and not (tmp_path / "t.png").exists()
+
+
+def test_a_counter_rotating_shaft_is_its_mirror_image_for_isotropic_supports():
+    """docs/model.md, "Sense of rotation": the model turns every shaft the positive way; the
+    output shaft of an external pair really turns the other way. With supports symmetric about
+    the line of action the two are mirror images: flipping that shaft's gyroscopic sign changes
+    no frequency (measured 4.6e-14 at 3000 r/min, 3.6e-14 at 30000 r/min)."""
+    from geardyn.model import compiled
+    from geardyn.modes import Modes
+
+    s = geardyn.load_system("examples/geared_beam_rotor.toml")
+    lin = compiled(s).linearization()
+    labels = list(lin["labels"])
+    n = len(labels)
+    M, K, G = (np.asarray(lin[k]).reshape(n, n) for k in ("M", "K", "gyroscopic"))
+    flip = np.array([-1.0 if d.startswith("s2.") else 1.0 for d in labels])
+    assert np.any(G[flip < 0]) and not np.any(G[np.ix_(flip < 0, flip > 0)])  # its own block only
+    for x in (1.0, 10.0):
+        a = Modes.from_matrices(M, K, labels, gyroscopic=x * G, reference_rpm=3000.0 * x).frequencies_hz
+        b = Modes.from_matrices(M, K, labels, gyroscopic=x * G * flip[:, None],
+                                reference_rpm=3000.0 * x).frequencies_hz
+        assert np.max(np.abs(a - b) / np.where(a > 0, a, 1.0)) < 3e-13
