@@ -1,7 +1,7 @@
 """Runs the benchmarks and writes docs/benchmarks.md.
 
 Run: make bench   (or .venv/bin/python benchmarks/run.py [rk4] [work_precision] [sweep] [fast_sweep] [overhead] [train]
-[geometry] [planetary] [nrel] [continuation])
+[geometry] [planetary] [nrel] [continuation] [beam_reduction])
 
 With names, only those benchmarks run and only their sections of
 docs/benchmarks.md (between `<!-- bench: NAME -->` markers) are replaced; the
@@ -30,7 +30,7 @@ from geardyn.reproduce.runinfo import machine  # noqa: E402  (one description of
 BENCHMARKS = {"rk4": "bench_rk4", "work_precision": "bench_work_precision", "sweep": "bench_sweep",
               "fast_sweep": "bench_fast_sweep", "overhead": "bench_overhead", "train": "bench_train",
               "geometry": "bench_geometry", "planetary": "bench_planetary", "nrel": "bench_nrel",
-              "continuation": "bench_continuation"}
+              "continuation": "bench_continuation", "beam_reduction": "beam_reduction"}
 TITLES = {"rk4": "RK4 cost per step"}
 
 
