@@ -354,14 +354,14 @@ class Modes:
     def speed_dependent(self) -> bool:
         """Whether the modes change with speed (a nonzero gyroscopic or centripetal matrix)."""
         mat = self.matrices
-        return mat is not None and bool(np.any(mat["G"]) or np.any(mat["Kc"]))
+        return mat is not None and (bool(np.any(mat["G"]) or np.any(mat["Kc"])) or mat.get("at_speed") is not None)
 
     def frequencies_at(self, rpm: float) -> np.ndarray:
         """The natural frequencies (Hz, ascending) at the reference speed `rpm`, as `at_speed(rpm)`
         gives them, from the eigenvalues alone (no shapes: what a root search needs)."""
         mat = self.matrices
         rpm = float(rpm)
-        if (not self.speed_dependent or not (math.isfinite(rpm) and rpm > 0)
+        if (not self.speed_dependent or not (math.isfinite(rpm) and rpm > 0) or mat.get("at_speed") is not None
                 or not (math.isfinite(mat["rpm"]) and mat["rpm"] > 0)):
             return self.at_speed(rpm).frequencies_hz  # speed 0, or at_speed's error naming the value
         x = rpm / mat["rpm"]
@@ -379,6 +379,8 @@ class Modes:
         if not self.speed_dependent:
             return self
         mat = self.matrices
+        if mat.get("at_speed") is not None:  # speed-dependent bearings: the train linearized at that speed
+            return mat["at_speed"](rpm)
         if not (math.isfinite(mat["rpm"]) and mat["rpm"] > 0):
             raise ParameterError(f"invalid reference_rpm = {mat['rpm']!r}: scaling the gyroscopic and centripetal "
                                  "matrices to another speed needs the positive speed (r/min) they belong to")
@@ -796,18 +798,51 @@ def _names(names: list[str]) -> str:
     return ", ".join(names) if len(names) <= 3 else f"{', '.join(names[:3])} +{len(names) - 3}"
 
 
+def _refuse_circulatory(d: dict, lin: Mapping[str, Any]) -> None:
+    """A ParameterError naming the first bearing whose stiffness is not symmetric (kxy != kyx: a
+    circulatory force, which the undamped modes of a conservative system cannot hold)."""
+    for name, k in lin["elements"].items():
+        if not name.startswith("bearings["):
+            continue
+        k = np.asarray(k)
+        off = np.max(np.abs(k - k.T), initial=0.0)
+        if off > 1e-12 * np.max(np.abs(k), initial=0.0):
+            i = int(name[len("bearings["):-1])
+            e = d["bearing"][i]
+            r, c = np.unravel_index(int(np.argmax(np.abs(k - k.T))), k.shape)
+            raise ParameterError(f"invalid key 'bearing[{i}].kxy' = {e['kxy']!r}: the undamped modes (geardyn.modes) "
+                                 f"need a conservative stiffness, and bearing[{i}] has kxy = {k[r, c]:.6g} != kyx = "
+                                 f"{k[c, r]:.6g} N/m at the operating point (a circulatory force); allowed kxy = kyx "
+                                 "here, or geardyn.damped.damped_modes(system) for the whirl frequencies and growth "
+                                 "rates of the non-conservative, damped system")
+
+
+def _speed_tables(system: System, d: dict, out: Modes) -> Modes:
+    """With a bearing's coefficients over speed (`speed_table`): the modes recomputed at each
+    speed from the train linearized there (`Modes.at_speed`, a speed-dependent Campbell diagram)."""
+    if not any(e.get("speed_table") is not None for e in d["bearing"]):
+        return out
+    ref = system.speed_rpm
+
+    def at(rpm: float) -> Modes:
+        return out if rpm == ref else modes(system.replace({"speed.rpm": rpm}))
+
+    return _replace(out, matrices={**(out.matrices or {"G": 0.0, "Kc": 0.0, "rpm": ref}), "at_speed": at})
+
+
 def _modes_of(system: System) -> Modes:
     lin = compiled(system).linearization()
     d = system.to_dict()
+    _refuse_circulatory(d, lin)
     bodies = []
     for name in lin["elements"]:
         if name.startswith("planetary["):
             bodies.append(_stage_element_bodies(d, name))
             continue
         kind, j = name[:-1].split("[")
-        el = d[{"bearings": "bearing", "shafts": "shaft", "meshes": "mesh"}[kind]][int(j)]
+        el = d[{"bearings": "bearing", "shafts": "shaft", "meshes": "mesh", "couplings": "coupling"}[kind]][int(j)]
         # a beam shaft is named by its name (its nodes carry the bodies), a torsional one by its two bodies
-        bodies.append({"bearings": lambda: el["body"],
+        bodies.append({"bearings": lambda: el["body"] or el["at"], "couplings": lambda: f"{el['a']}-{el['b']}",
                        "shafts": lambda: el["name"] if el.get("kind") == "beam" else f"{el['body_a']}-{el['body_b']}",
                        "meshes": lambda: f"{el['gear_a']}-{el['gear_b']}"}[kind]())
     # carrier rotation: G and Kc at the nominal speed (zero without it: the symmetric problem);
@@ -819,10 +854,10 @@ def _modes_of(system: System) -> Modes:
                     / system.f_r) for name, fr in system.bearing_frequencies().items())
     # a reference body at a beam node is named by the body (the node is its DOF group)
     reference = next((b["name"] for b in d["body"] if b.get("at") == lin["reference"]), lin["reference"])
-    return Modes.from_matrices(lin["M"], lin["K"], lin["labels"], lin["elements"], element_bodies=tuple(bodies),
-                               reference=reference, reference_rpm=system.speed_rpm,
-                               speed_ratios=dict(lin["speed_ratios"]), mesh_orders=tuple(lin["mesh_orders"]),
-                               bearing_orders=passes, **rotation)
+    return _speed_tables(system, d, Modes.from_matrices(
+        lin["M"], lin["K"], lin["labels"], lin["elements"], element_bodies=tuple(bodies), reference=reference,
+        reference_rpm=system.speed_rpm, speed_ratios=dict(lin["speed_ratios"]), mesh_orders=tuple(lin["mesh_orders"]),
+        bearing_orders=passes, **rotation))
 
 
 def _joined(whirls: Any) -> str:

@@ -157,8 +157,45 @@ class DefectRule:
         return check_element(name, v, DEFECT)
 
 
+class SpeedTableRule:
+    """The rule of a linear bearing's `speed_table` key: a table of `rpm` and the coefficients
+    over it (`supports.check_speed_table`)."""
+
+    kind = "speed_table"
+    allowed = ("a table {rpm = [...], kx = [...], ...}: at least 2 strictly ascending speeds >= 0 (r/min) and one "
+               "value per speed for each of kx, ky, kxy, kyx, cx, cy, cxy, cyx it gives")
+
+    def check(self, name: str, v: Any, unit: str | None = None, what: str = "key") -> dict[str, tuple[float, ...]]:
+        from .supports import check_speed_table
+
+        return check_speed_table(name, v, self.allowed)
+
+
+class NodeOrBodyRule:
+    """A coupling's end: a beam shaft's node `SHAFT.nodeK` or a lateral body's name."""
+
+    kind = "node_or_body"
+    allowed = "a beam shaft's node SHAFT.nodeK or a lateral body's name"
+
+    def check(self, name: str, v: Any, unit: str | None = None, what: str = "key") -> str:
+        if isinstance(v, str) and len(v) <= 80 and (NodeRule.pattern.match(v) or _NAME_RE.match(v)):
+            return v
+        raise R.ParameterError(f"invalid {what} '{name}' = {R.show(v)}: allowed {self.allowed}")
+
+
+#: The keys of a linear bearing beside kx, ky, cx, cy (docs/model.md, "Bearings at nodes and couplings"):
+#: cross-coupled, tilting, over speed; none of them on a ball or roller bearing.
+LINEAR_BEARING_KEYS = ("kxy", "kyx", "cxy", "cyx", "krx", "kry", "crx", "cry", "speed_table")
+#: The coefficients a bearing's speed table may give (as the core's TABLE_KEYS).
+SPEED_TABLE_KEYS = ("kx", "ky", "kxy", "kyx", "cx", "cy", "cxy", "cyx")
+_TILT_STIFFNESS = R.Rule("real", lo=0.0, hi=1e11, lo_open=False, hi_open=False)
+_TILT_DAMPING = R.Rule("real", lo=0.0, hi=1e7, lo_open=False, hi_open=False)
+
 BEARING = (
-    _k("body", "", BODY_NAME, "the supported body (lateral = true)"),
+    _k("body", "", BODY_NAME, "the supported body (lateral = true, or a body at a beam node); exactly one of body, at",
+       None),
+    _k("at", "", NodeRule(), "the beam shaft's node the bearing supports directly (SHAFT.nodeK; no body needed there); "
+       "exactly one of body, at", None),
     _k("kind", "", R.choice(*BEARING_KINDS), "linear (springs kx, ky and dampers cx, cy) or a rolling-element "
        "bearing: ball or roller (Hertzian contacts of its rolling elements with clearance, the dampers cx, cy)",
        "linear"),
@@ -166,6 +203,19 @@ BEARING = (
     _k("ky", "N/m", STIFFNESS, "stiffness in y (required with kind = 'linear'; not with ball, roller)", None),
     _k("cx", "N s/m", DAMPING, "damping in x", 0.0),
     _k("cy", "N s/m", DAMPING, "damping in y", 0.0),
+    _k("kxy", "N/m", R.within(1e11), "cross-coupled stiffness: the x force per unit y displacement, f = -[[kx, kxy], "
+       "[kyx, ky]] (x, y) (linear; default 0)", None),
+    _k("kyx", "N/m", R.within(1e11), "cross-coupled stiffness: the y force per unit x displacement (linear; default 0; "
+       "kxy != kyx is a circulatory, non-conservative force)", None),
+    _k("cxy", "N s/m", R.within(1e7), "cross-coupled damping: the x force per unit y velocity (linear; default 0)", None),
+    _k("cyx", "N s/m", R.within(1e7), "cross-coupled damping: the y force per unit x velocity (linear; default 0)", None),
+    _k("krx", "N m/rad", _TILT_STIFFNESS, "tilting stiffness on the node's rx (linear, at a beam node; default 0)", None),
+    _k("kry", "N m/rad", _TILT_STIFFNESS, "tilting stiffness on the node's ry (linear, at a beam node; default 0)", None),
+    _k("crx", "N m s/rad", _TILT_DAMPING, "tilting damping on the node's rx (linear, at a beam node; default 0)", None),
+    _k("cry", "N m s/rad", _TILT_DAMPING, "tilting damping on the node's ry (linear, at a beam node; default 0)", None),
+    _k("speed_table", "", SpeedTableRule(), "coefficients over the supported body's own speed ([bearing.speed_table]: "
+       "rpm = [...] ascending, and arrays of kx, ky, kxy, kyx, cx, cy, cxy, cyx, one value per speed; linear "
+       "interpolation, a speed outside the table an error; a key in the table is not given as a scalar; linear)", None),
     _k("elements", "", R.integer(3, MAX_ROLLING_ELEMENTS), "number Z of rolling elements (ball, roller: required)",
        None),
     _k("pitch_diameter", "m", R.interval(0.0, 10.0, True, False), "pitch diameter D of the rolling elements' "
@@ -259,6 +309,26 @@ SHAFT = (
        "none: the full shaft", None),
 )
 
+#: A coupling's stiffness: up to 1e14 (N/m, N m/rad), stiff enough to join two shafts as one.
+_COUPLING_STIFFNESS = R.upto(1e14, lo_open=False)
+
+COUPLING = (
+    _k("a", "", NodeOrBodyRule(), "one end: a beam node SHAFT.nodeK or a lateral body"),
+    _k("b", "", NodeOrBodyRule(), "the other end, on another shaft, turning at the same nominal speed"),
+    _k("kx", "N/m", _COUPLING_STIFFNESS, "lateral stiffness on the difference of the ends' x", 0.0),
+    _k("ky", "N/m", _COUPLING_STIFFNESS, "lateral stiffness on the difference of the ends' y", 0.0),
+    _k("krx", "N m/rad", _COUPLING_STIFFNESS, "tilting stiffness on the difference of rx (two nodes only)",
+       0.0),
+    _k("kry", "N m/rad", _COUPLING_STIFFNESS, "tilting stiffness on the difference of ry (two nodes only)",
+       0.0),
+    _k("kt", "N m/rad", _COUPLING_STIFFNESS, "torsional stiffness on the difference of the rotations", 0.0),
+    _k("cx", "N s/m", DAMPING, "lateral damping on x", 0.0),
+    _k("cy", "N s/m", DAMPING, "lateral damping on y", 0.0),
+    _k("crx", "N m s/rad", DAMPING, "tilting damping on rx (two nodes only)", 0.0),
+    _k("cry", "N m s/rad", DAMPING, "tilting damping on ry (two nodes only)", 0.0),
+    _k("ct", "N m s/rad", DAMPING, "torsional damping", 0.0),
+)
+
 MESH = (
     _k("gear_a", "", BODY_NAME, "driving-side gear (delta > 0 when it leads)"),
     _k("gear_b", "", BODY_NAME, "driven-side gear"),
@@ -330,7 +400,8 @@ MAX_MESHES = 32
 G = 9.81
 
 #: The element lists, in the order of a description.
-LISTS: dict[str, tuple[Key, ...]] = {"body": BODY, "bearing": BEARING, "shaft": SHAFT, "mesh": MESH, "torque": TORQUE}
+LISTS: dict[str, tuple[Key, ...]] = {"body": BODY, "bearing": BEARING, "shaft": SHAFT, "mesh": MESH, "torque": TORQUE,
+                                     "coupling": COUPLING}
 
 #: Every section: the element lists, the planetary stages (`system/planetary.py`), the `speed`
 #: table and the top-level keys.

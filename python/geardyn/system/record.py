@@ -15,6 +15,7 @@ from .bearing_contact import ball_contact_stiffness, roller_contact_stiffness
 from .fields import BEARING, CONTACT_GEOMETRY_KEYS, DEFAULT_CONFORMITY, G, GROUND, ROLLING_KEYS, NodeRule
 from .planetary import member_names, stage_records
 from .series import record_series
+from .supports import bearing_record, coupling_record
 
 
 def body_index(d: dict[str, Any]) -> dict[str, int]:
@@ -58,7 +59,7 @@ def check_bearings(d: dict[str, Any]) -> None:
         keys = {k.name: k for k in BEARING}
         if e["kind"] == "linear":
             for name in ("kx", "ky"):
-                if e[name] is None:
+                if e[name] is None and name not in (e["speed_table"] or {}):
                     k = keys[name]
                     raise ParameterError(f"missing key '{w}.{name}' ({k.doc}, {k.unit}): allowed {k.rule.allowed}")
             for name in ROLLING_KEYS:
@@ -141,8 +142,12 @@ def contact_stiffness(e: dict[str, Any]) -> float:
 
 
 def _bearing(e: dict[str, Any], ix: dict[str, int]) -> dict[str, Any]:
-    """A bearing's record: the linear one's springs and dampers, a rolling one's dampers and law."""
-    out = {"body": ix[e["body"]], "kx": e["kx"] or 0.0, "ky": e["ky"] or 0.0, "cx": e["cx"], "cy": e["cy"]}
+    """A bearing's record: the linear one's springs and dampers (with its further coefficients,
+    `supports.bearing_record`; at a node, the node's index), a rolling one's dampers and law."""
+    body = ix[e["body"]] if e["at"] is None else ix[_node(e["at"])]
+    out = {"body": body, "kx": e["kx"] or 0.0, "ky": e["ky"] or 0.0, "cx": e["cx"], "cy": e["cy"]}
+    if e["kind"] == "linear":
+        out.update(bearing_record(e))
     if e["kind"] != "linear":
         out.update(kind=e["kind"], elements=e["elements"], pitch_diameter=e["pitch_diameter"],
                    element_diameter=e["element_diameter"], contact_angle_deg=e["contact_angle_deg"] or 0.0,
@@ -178,6 +183,12 @@ def node_references(d: dict[str, Any]) -> set[str]:
                 add(e.get(k))
     add((d.get("speed") or {}).get("body"))
     return out
+
+
+def _node(v: str) -> str:
+    """A node's name as the record's name map has it (`SHAFT.nodeK`, K without leading zeros)."""
+    m = NodeRule.pattern.match(v)
+    return f"{m.group(1)}.node{int(m.group(2))}"
 
 
 def _body_record(b: dict[str, Any]) -> dict[str, Any]:
@@ -248,6 +259,7 @@ def assembled_record(d: dict[str, Any]) -> dict[str, Any]:
         "bodies": bodies,
         "bearings": [_bearing(e, ix) for e in d["bearing"]],
         "shafts": [_shaft(e, ix) for e in shafts],
+        "couplings": [coupling_record(c, ix) for c in d.get("coupling") or ()],
         "meshes": [
             {"gear_a": ix[e["gear_a"]], "gear_b": ix[e["gear_b"]],
              **{k: (list(v) if isinstance(v, tuple) else v) for k, v in e.items() if k not in ("gear_a", "gear_b", "geometry")},
@@ -268,7 +280,7 @@ def assembled_record(d: dict[str, Any]) -> dict[str, Any]:
 
 #: The record's element lists and the description's sections they come from (docs/systems.md).
 _SECTION_OF = {"bodies": "body", "bearings": "bearing", "shafts": "shaft", "meshes": "mesh", "torques": "torque",
-               "reference": "speed"}
+               "reference": "speed", "couplings": "coupling"}
 _RECORD_NAME = re.compile(r"\b(" + "|".join(_SECTION_OF) + r")\b(?=[\[.']| =)")
 
 

@@ -57,9 +57,10 @@ class System:
     model = "train"
 
     def __init__(self, *, body: Any = (), bearing: Any = (), shaft: Any = (), mesh: Any = (), torque: Any = (),
-                 speed: Any = None, gravity: Any = True, poincare_period: Any = None, planetary: Any = ()) -> None:
+                 speed: Any = None, gravity: Any = True, poincare_period: Any = None, planetary: Any = (),
+                 coupling: Any = ()) -> None:
         desc = dict(body=body, bearing=bearing, shaft=shaft, mesh=mesh, torque=torque, speed=speed, gravity=gravity,
-                    poincare_period=poincare_period, planetary=planetary)
+                    poincare_period=poincare_period, planetary=planetary, coupling=coupling)
         self.__dict__["_d"] = check_description(desc)
         check_bearings(self._d)
 

@@ -18,6 +18,7 @@ from .fields import BEAM_KEYS, GROUND, LISTS, MAX_MESHES, SECTIONS, SPEED_KEYS, 
 from .planetary import (CENTRE_RTOL, all_names, check_layout, check_stages, estimated_planet_tip, held_member,
                         member_names)
 from .series import check_torque
+from .supports import check_supports
 
 #: Most elements of one kind in a description.
 MAX_ELEMENTS = 1000
@@ -209,6 +210,8 @@ def _check_references(d: dict, index: Mapping[str, int]) -> None:
     bodies = d["body"]
     rotors = _check_stage_names(d, index)
     for i, e in enumerate(d["bearing"]):
+        if e["body"] is None:
+            continue  # at a beam node (supports.check_supports)
         _not_stage_member(d, f"bearing[{i}].body", e["body"])
     for i, e in enumerate(d["mesh"]):
         for side in ("gear_a", "gear_b"):
@@ -218,6 +221,8 @@ def _check_references(d: dict, index: Mapping[str, int]) -> None:
             if e[side] is not None:
                 _not_stage_member(d, f"torque[{i}].{side}", e[side])
     for i, e in enumerate(d["bearing"]):
+        if e["body"] is None:
+            continue
         _ref(index, f"bearing[{i}].body", e["body"])
         b = bodies[index[e["body"]]]
         if not b["lateral"] and b["at"] is None:
@@ -418,6 +423,7 @@ def check_description(data: Any) -> dict[str, Any]:
     if len(d["mesh"]) > MAX_MESHES:
         raise ParameterError(f"invalid 'mesh': {len(d['mesh'])} meshes given, allowed at most {MAX_MESHES}")
     _check_shafts(d, index)
+    check_supports(d)
     _check_references(d, index)
     _check_mesh_loops(d["mesh"])
     for i, e in enumerate(d["torque"]):  # a measured torque history: its keys, its file read and checked

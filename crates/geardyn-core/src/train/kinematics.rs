@@ -19,12 +19,18 @@ pub fn speed_ratios(r: &TrainRecord) -> Result<Vec<Ratio>> {
     via[r.reference_body] = "reference".into();
     let overflow = || invalid("", "meshes", "tooth counts", "allowed speed ratios that fit 128-bit integers");
     // Propagate over the elements until nothing changes (at most n sweeps),
-    // first from the reference, then from the ground for bodies only it reaches.
+    // first from the reference, then through the couplings too (so that a coupling
+    // joining two speeds the meshes already fix is checked as the coupling), then
+    // from the ground for bodies only it reaches.
     let links = r.speed_links();
-    for from_ground in [false, true] {
+    let n_shafts = r.shafts.len();
+    for (from_ground, couplings) in [(false, false), (false, true), (true, true)] {
         loop {
             let mut changed = false;
             for &(a, body_b, i) in &links {
+                if i >= n_shafts && !couplings {
+                    continue;
+                }
                 let rb = match body_b {
                     Some(b) => ratio[b],
                     None if from_ground => Some(Ratio::ZERO),
