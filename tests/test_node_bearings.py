@@ -313,3 +313,12 @@ def test_a_campbell_diagram_recomputes_the_modes_of_a_speed_table_at_each_speed(
         assert np.array_equal(np.sort(row), np.sort(m.frequencies_hz)), rpm
     # the stiffer bearing at 4000 r/min raises the third mode by 1.8 % (380 -> 387 Hz)
     assert c.curves_hz[-1][2] > c.curves_hz[0][2] * 1.01
+
+
+@pytest.mark.parametrize("make", [lambda: _tabled(2000.0), lambda: _two_shafts(1e9, 1e5), lambda: _train(3000.0)])
+def test_node_bearings_tables_and_couplings_round_trip_through_toml(make, tmp_path):
+    s = make()
+    s.to_toml(tmp_path / "s.toml")
+    back = geardyn.load_system(tmp_path / "s.toml")
+    assert back.to_dict() == s.to_dict()
+    assert compiled(back).linearization()["K"].tolist() == compiled(s).linearization()["K"].tolist()
