@@ -34,6 +34,7 @@ import numpy as np
 
 from .model import compiled, facts, model_info
 from .simulate import static_equilibrium
+from .system import System
 
 #: Least series samples per period of the fastest mesh for the measures of a sweep.
 MEASURE_PER_MESH = 64
@@ -219,14 +220,19 @@ def static_mesh_forces(p, lay: Layout | None = None) -> np.ndarray:
     """The static mesh force of each mesh (N; the sdof model's dimensionless F_m): the force
     k_m (d - b) of its mean stiffness k_m at the static equilibrium under the mean loads
     (`geardyn.static_equilibrium`), d = delta + e(t) - e_m the deflection the mean
-    transmission error e_m leaves (d + b where d < -b, 0 inside the backlash; for the
-    8-DOF and 2-DOF models read without the mass eccentricities, whose whirl the static
-    state does not hold). The idle rattle model: the contact force its drag torque holds."""
+    transmission error e_m leaves (d + b where d < -b, 0 inside the backlash; read without
+    the mass eccentricities, whose whirl the static state does not hold: for the 8-DOF and
+    2-DOF models and for a train's eccentric bodies, whose offsets would enter delta at t = 0).
+    The idle rattle model: the contact force its drag torque holds."""
     lay = layout(p) if lay is None else lay
     if facts(p).dimensionless:  # the single-DOF pair: its static force is the mean load F_m itself
         return np.array([float(p.fm)])
     if p.model in ("gear8", "torsional2") and (p.rho1 or p.rho2):
         p = p.replace(rho1=0.0, rho2=0.0)  # delta read at the equilibrium holds no eccentric whirl
+    elif isinstance(p, System) and any(b["rho"] for b in p.to_dict()["body"]):
+        # a train's eccentric gears put their offset into delta (at t = 0, along the line of action):
+        # the static state holds none of it, so delta is read without the eccentricities
+        p = p.replace({f"body.{b['name']}.rho": 0.0 for b in p.to_dict()["body"] if b["rho"]})
     x = static_equilibrium(p)
     names = list(model_info(p)["observable_names"])
     o = np.asarray(compiled(p).observe(np.zeros(1), np.ascontiguousarray(x[None, :])))[0]
