@@ -213,7 +213,8 @@ fn energy(tr: &Train, t: f64, x: &[f64]) -> f64 {
     let mut e = 0.0;
     for s in &tr.elements.beams {
         let o = s.offset;
-        let vel: Vec<f64> = (0..s.nb).map(|i| v[o + i] + if i % 5 == 4 { s.w } else { 0.0 }).collect();
+        // the rigid rotation's rate on the nodes' rotations (a reduced shaft's modal coordinates have none)
+        let vel: Vec<f64> = (0..s.nb).map(|i| v[o + i] + if i < 5 * s.nodes && i % 5 == 4 { s.w } else { 0.0 }).collect();
         for i in 0..s.nb {
             for j in 0..s.nb {
                 e += 0.5 * vel[i] * s.m[i * s.nb + j] * vel[j] + 0.5 * q[o + i] * s.k[i * s.nb + j] * q[o + j];
@@ -316,4 +317,106 @@ fn bad_beam_records_are_refused_by_name() {
     let mut r = geared(1e-5, 0.0, 300.0, 200.0, 0.0);
     r.bodies[1].mass = -1.0;
     assert_eq!(field(r), "bodies[1].mass");
+}
+
+/// [`geared_with`] with both shafts reduced (Craig-Bampton, `modes` fixed-interface modes each):
+/// the bare nodes nothing is at (s1.node2, s2.node1) condensed, the other bodies re-indexed.
+fn reduced(mut r: TrainRecord, modes: usize) -> TrainRecord {
+    let new = |i: usize| [Some(0), Some(1), None, Some(2), Some(3), None, Some(4), Some(5)][i].expect("a kept node");
+    r.bodies = r.bodies.iter().enumerate().filter(|(i, _)| *i != 2 && *i != 5).map(|(_, b)| b.clone()).collect();
+    for b in &mut r.bearings {
+        b.body = new(b.body);
+    }
+    for t in &mut r.torques {
+        (t.body, t.of) = (new(t.body), new(t.of));
+    }
+    for m in &mut r.meshes {
+        (m.gear_a, m.gear_b) = (new(m.gear_a), new(m.gear_b));
+    }
+    r.reference_body = new(r.reference_body);
+    for (s, (first, kept)) in r.shafts.iter_mut().zip([(0, vec![0, 1, 3]), (3, vec![0, 2, 3])]) {
+        s.body_a = first;
+        s.beam.as_mut().unwrap().reduction = Some(BeamReduction { kept, modes });
+    }
+    r
+}
+
+/// The undamped natural frequencies (rad/s, increasing; the rigid rotation's 0 first) of a train's linearization.
+fn natural_frequencies(tr: &Train) -> Vec<f64> {
+    let lin = tr.linearization();
+    let (vals, _) = super::elements::beam::reduction::generalized_eigen(&lin.stiffness, &lin.mass, lin.n).unwrap();
+    vals.iter().map(|l| l.max(0.0).sqrt()).collect()
+}
+
+#[test]
+fn a_reduced_train_with_all_interior_modes_is_the_full_train() {
+    let full = Train::new(geared(1e-5, 0.0, 300.0, 200.0, 0.0)).unwrap();
+    let ours = Train::new(reduced(geared(1e-5, 0.0, 300.0, 200.0, 0.0), 5)).unwrap();
+    assert_eq!((full.n, ours.n), (40, 40));
+    assert_eq!(&ours.dof_names[10..20], &["s1.node3.x", "s1.node3.y", "s1.node3.rx", "s1.node3.ry", "s1.node3.th", "s1.mode1", "s1.mode2", "s1.mode3", "s1.mode4", "s1.mode5"]);
+    assert_eq!((ours.elements.beams[1].offset, ours.elements.beams[1].nodes, ours.elements.beams[1].modes), (20, 3, 5));
+    let (a, b) = (natural_frequencies(&full), natural_frequencies(&ours));
+    // the rigid rotation: 0 in both (round-off of a singular K)
+    assert!(a[0] < 1e-6 * a[1] && b[0] < 1e-6 * b[1], "{} {}", a[0], b[0]);
+    let rel = a[1..].iter().zip(&b[1..]).map(|(x, y)| ((x - y) / x).abs()).fold(0.0, f64::max);
+    eprintln!("reduced (all interior modes) vs full train: frequencies {rel:e}, lowest {:.1} rad/s", a[1]);
+    // measured 1.8e-14 (the same space in two bases); a wrong T or DOF map moves them by far more
+    assert!(rel < 1e-12, "{rel:e}");
+    // fewer modes: upper bounds, the error falling with their number
+    let mut last = f64::INFINITY;
+    for modes in [1, 2, 4] {
+        let c = natural_frequencies(&Train::new(reduced(geared(1e-5, 0.0, 300.0, 200.0, 0.0), modes)).unwrap());
+        let err = (1..8).map(|i| (c[i] - a[i]) / a[i]).fold(0.0, f64::max);
+        assert!((1..8).all(|i| c[i] >= a[i] * (1.0 - 1e-12)) && err < last, "{modes}: {err:e}");
+        last = err;
+    }
+}
+
+#[test]
+fn the_product_and_the_full_jacobian_of_a_reduced_train_match_differences() {
+    let m = Train::new(reduced(geared_with(2e-5, 30.0, 300.0, 200.0, 1e-3, 3e-6), 2)).unwrap();
+    let n = m.dim();
+    let mut scale = vec![0.0; n];
+    m.state_scale(&mut scale);
+    assert!(scale.iter().all(|&s| s > 0.0));
+    let (mut worst_fd, mut worst_col): (f64, f64) = (0.0, 0.0);
+    for k in 0..3 {
+        let x: Vec<f64> = (0..n).map(|i| 3.0 * scale[i] * ((i * 7 + k * 3) as f64 * 0.61).sin()).collect();
+        let v: Vec<f64> = (0..n).map(|i| scale[i] * ((i * 5 + k) as f64 * 0.37).cos()).collect();
+        let t = 0.0123 + k as f64 * 1.7e-3;
+        for c in [-1i8, 0, 1] {
+            let mode = Mode { signs: signs_of_contact(0, c), phase: k as u32 % 2 };
+            let mut j = vec![0.0; n];
+            assert!(m.jvp(t, &x, mode, &v, &mut j));
+            worst_fd = worst_fd.max(scaled_rel(&j, &difference(&m, t, &x, mode, &v, 1e-4), &scale));
+            let jac = m.jacobian(t, &x, mode);
+            let jv: Vec<f64> = (0..n).map(|r| (0..n).map(|q| jac[r * n + q] * v[q]).sum()).collect();
+            let size = j.iter().fold(0.0f64, |s, a| s.max(a.abs()));
+            worst_col = worst_col.max(jv.iter().zip(&j).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max) / size);
+        }
+    }
+    eprintln!("reduced beam train: jvp vs differences {worst_fd:e}, full Jacobian x v vs jvp {worst_col:e}");
+    // measured 6.2e-12 (the differences' own error) and 3.9e-16
+    assert!(worst_fd < 1e-10 && worst_col < 1e-14, "{worst_fd:e} {worst_col:e}");
+}
+
+#[test]
+fn an_undamped_reduced_geared_beam_rotor_keeps_its_energy_balance_through_contact_loss() {
+    let tr = Train::new(reduced(geared(3e-5, 150.0, 0.0, 0.0, 0.0), 2)).unwrap();
+    let w = PlusWork(&tr, |t: f64, x: &[f64], mode: Mode| powers(&tr, t, x, mode), 1e-3);
+    let mut x = tr.static_equilibrium().unwrap();
+    let e0 = energy(&tr, 0.0, &x);
+    x.extend([0.0; 2]);
+    let t1 = 15.0 * tr.mesh_period();
+    let mut counter = mesh::ContactCounter::new(1);
+    propagate(&w, 0.0, &mut x, t1, &Solver::dop853(&w, 1e-11), &mut crate::integrate::Tee(&mut counter, NoObserver)).unwrap();
+    let k = tr.dim();
+    let e1 = energy(&tr, t1, &x[..k]);
+    let (w_in, w_k) = (x[k], x[k + 1]);
+    let residual = (e1 - e0) - (w_in + w_k);
+    let size = w_in.abs() + w_k.abs() + (e1 - e0).abs();
+    eprintln!("reduced geared beam rotor: residual {:e} of the terms, contact losses {}", residual.abs() / size, counter.total().contact_losses);
+    assert!(counter.total().contact_losses > 0);
+    // measured 4.6e-14 of the terms (rtol 1e-11), 5 contact losses
+    assert!(residual.abs() < 5e-13 * size, "residual {residual:e} of {size:e}");
 }
