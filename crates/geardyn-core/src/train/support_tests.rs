@@ -328,3 +328,108 @@ fn bad_records_are_refused_by_name() {
     let err = Train::new(r).unwrap_err().to_string();
     assert!(err.contains("bearings[0].kxy") && err.contains("kind = 'ball'"), "{err}");
 }
+
+/// Kinetic plus potential energy of the train (J), with gravity: the beams' blocks, the
+/// bearings' springs (their symmetric cross-coupling and tilts), the couplings' springs and
+/// the meshes in contact.
+fn energy(tr: &Train, t: f64, x: &[f64]) -> f64 {
+    use crate::models::mesh;
+    let n = tr.n;
+    let (q, v) = (&x[..n], &x[n..2 * n]);
+    let mut e = 0.0;
+    for s in &tr.elements.beams {
+        let o = s.offset;
+        let vel: Vec<f64> = (0..s.nb).map(|i| v[o + i] + if i % 5 == 4 { s.w } else { 0.0 }).collect();
+        for i in 0..s.nb {
+            for j in 0..s.nb {
+                e += 0.5 * vel[i] * s.m[i * s.nb + j] * vel[j] + 0.5 * q[o + i] * s.k[i * s.nb + j] * q[o + j];
+            }
+            e -= s.weight[i] * q[o + i];
+        }
+    }
+    for b in &tr.elements.bearings {
+        let (x_, y_) = (q[b.ix], q[b.iy]);
+        e += 0.5 * (b.kx * x_ * x_ + (b.kxy + b.kyx) * x_ * y_ + b.ky * y_ * y_);
+        if let Some(t) = &b.tilt {
+            e += 0.5 * (t.krx * q[t.irx] * q[t.irx] + t.kry * q[t.iry] * q[t.iry]);
+        }
+    }
+    for c in &tr.elements.couplings {
+        for &(a, b, k, _) in &c.pairs[..c.len] {
+            e += 0.5 * k * (q[a] - q[b]).powi(2);
+        }
+    }
+    let mode = tr.mode_at(t, x);
+    for (j, m) in tr.mesh_laws().enumerate() {
+        let c = mesh::contact(mode.signs, j);
+        if c != 0 {
+            let (d, _) = tr.mesh_delta(j, t, x);
+            let ee = d - c as f64 * m.backlash;
+            e += 0.5 * m.stiffness.value(t, 0) * ee * ee;
+        }
+    }
+    e
+}
+
+/// The torques' power and the mesh stiffness's parametric power.
+fn powers(tr: &Train, t: f64, x: &[f64], mode: Mode) -> [f64; 2] {
+    use crate::models::mesh;
+    let v = &x[tr.n..2 * tr.n];
+    let mut p_in = 0.0;
+    for (tq, spec) in tr.elements.torques.iter().zip(&tr.record.torques) {
+        let b = &tr.elements.bodies[spec.body];
+        p_in += tq.h.value(t) * (b.w + v[b.th]);
+    }
+    let mut p_k = 0.0;
+    for (j, m) in tr.mesh_laws().enumerate() {
+        let c = mesh::contact(mode.signs, j);
+        if c != 0 {
+            let (d, _) = tr.mesh_delta(j, t, x);
+            let StiffnessShape::Harmonic { amplitude } = m.stiffness.shape else { panic!("harmonic stiffness only") };
+            let st = &m.stiffness;
+            let dk = -st.km * amplitude * st.wm * (st.wm * t + st.phi_k).sin();
+            let e = d - c as f64 * m.backlash;
+            p_k += 0.5 * dk * e * e;
+        }
+    }
+    [p_in, p_k]
+}
+
+#[test]
+fn an_undamped_train_with_a_coupling_and_symmetric_cross_coupled_bearings_keeps_its_energy_balance() {
+    use super::work_tests::PlusWork;
+    use crate::integrate::NoObserver;
+    use crate::models::mesh;
+    use crate::solve::{propagate, Solver};
+    // no damping anywhere; the bearings' cross-coupling symmetric (kxy = kyx: conservative)
+    let mut r = geared(CouplingSpec { cx: 0.0, cy: 0.0, crx: 0.0, cry: 0.0, ct: 0.0, ..flexible(11, 4) });
+    r.meshes[0].cm = 0.0;
+    for b in &mut r.bearings {
+        (b.cx, b.cy) = (0.0, 0.0);
+        let c = b.coefficients.as_mut().unwrap();
+        (c.kyx, c.cxy, c.cyx, c.crx, c.cry) = (c.kxy, 0.0, 0.0, 0.0, 0.0);
+    }
+    r.torques[0].amplitude = 150.0;
+    let tr = Train::new(r).unwrap();
+    let w = PlusWork(&tr, |t: f64, x: &[f64], mode: Mode| powers(&tr, t, x, mode), 1e-3);
+    let mut x = tr.static_equilibrium().unwrap();
+    let e0 = energy(&tr, 0.0, &x);
+    x.extend([0.0; 2]);
+    let t1 = 15.0 * tr.mesh_period();
+    let mut counter = mesh::ContactCounter::new(1);
+    propagate(&w, 0.0, &mut x, t1, &Solver::dop853(&w, 1e-11), &mut crate::integrate::Tee(&mut counter, NoObserver)).unwrap();
+    let k = tr.dim();
+    let e1 = energy(&tr, t1, &x[..k]);
+    let (w_in, w_k) = (x[k], x[k + 1]);
+    let residual = (e1 - e0) - (w_in + w_k);
+    let size = w_in.abs() + w_k.abs() + (e1 - e0).abs();
+    eprintln!(
+        "coupled train: dE = {:e} J, W_in = {w_in:e}, W_k = {w_k:e}, residual {residual:e} ({:e} of the terms), contact losses {}",
+        e1 - e0,
+        residual.abs() / size,
+        counter.total().contact_losses
+    );
+    assert!(counter.total().contact_losses > 0 && w_k.abs() > 1e3 * residual.abs());
+    // measured 4.2e-14 of the terms (rtol 1e-11), 46 contact losses
+    assert!(residual.abs() < 5e-13 * size, "residual {residual:e} of {size:e}");
+}
