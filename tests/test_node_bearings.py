@@ -322,3 +322,19 @@ def test_node_bearings_tables_and_couplings_round_trip_through_toml(make, tmp_pa
     back = geardyn.load_system(tmp_path / "s.toml")
     assert back.to_dict() == s.to_dict()
     assert compiled(back).linearization()["K"].tolist() == compiled(s).linearization()["K"].tolist()
+
+
+def test_the_bearing_force_measures_take_the_cross_coupled_and_tabled_coefficients():
+    from geardyn.response import layout
+
+    for rpm in (1500.0, 2000.0, 3500.0):
+        s = _tabled(rpm, kyx=-4e6, cxy=20.0)
+        lay = layout(s)
+        lin = compiled(s).linearization()
+        labels = list(lin["labels"])
+        rows = [labels.index("s.node0.x"), labels.index("s.node0.y")]
+        K, C = np.asarray(lin["elements"]["bearings[0]"]), np.asarray(lin["C"])
+        for d, r in zip(lay.bearings[0].directions, rows):
+            # the force rows over q and q': the core's interpolated stiffness and damping rows (measured exact)
+            assert d[0] == d[1] == 1.0
+            assert np.array_equal(d[2], K[r]) and np.array_equal(d[3], C[r]), rpm

@@ -29,12 +29,14 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
 from .model import compiled, facts, model_info
 from .simulate import static_equilibrium
 from .system import System
+from .system.supports import lateral_coefficients
 
 #: Least series samples per period of the fastest mesh for the measures of a sweep.
 MEASURE_PER_MESH = 64
@@ -70,7 +72,8 @@ class Bearing:
 
     name: str
     key: str
-    directions: tuple[tuple[float, float, np.ndarray], ...]
+    #: per direction (k, c, g) with the force k g . q + c g . q', or (k, c, g, g_v) with c g_v . q' (cross-coupled)
+    directions: tuple[tuple[Any, ...], ...]
     contact: tuple[str, ...] = ()
 
 
@@ -144,9 +147,15 @@ def layout(p) -> Layout:
     for i, br in enumerate(d["bearings"]):
         body = bodies[br["body"]]
         rolling = (f"bearing_force_x[{i}]", f"bearing_force_y[{i}]") if br.get("kind", "linear") != "linear" else ()
-        bearings.append(Bearing(body, f"bearing[{i}]", (
-            (br["kx"], br["cx"], _unit_row(n, ix[f"{body}.x"])), (br["ky"], br["cy"], _unit_row(n, ix[f"{body}.y"]))),
-            rolling))
+        gx, gy = _unit_row(n, ix[f"{body}.x"]), _unit_row(n, ix[f"{body}.y"])
+        if rolling or not any(k in br for k in ("kxy", "kyx", "cxy", "cyx", "speed_table")):
+            directions = ((br["kx"], br["cx"], gx), (br["ky"], br["cy"], gy))
+        else:  # cross-coupled or over speed: each force's rows over q and q' (supports.lateral_coefficients)
+            ratio = dict(compiled(p).linearization()["speed_ratios"])[body]
+            c = lateral_coefficients(br, abs(ratio) * d["reference"]["speed_rpm"])
+            directions = ((1.0, 1.0, c["kx"] * gx + c["kxy"] * gy, c["cx"] * gx + c["cxy"] * gy),
+                          (1.0, 1.0, c["kyx"] * gx + c["ky"] * gy, c["cyx"] * gx + c["cy"] * gy))
+        bearings.append(Bearing(body, f"bearing[{i}]", directions, rolling))
     stages, stage_meshes = [], []
     for s, st in enumerate(d["planetaries"]):
         name = st["name"]
@@ -209,7 +218,7 @@ def _seed_layout(p, states: list[str], obs: list[str], n: int) -> Layout:
 
 def _with_channels(lay: Layout, states: list[str]) -> Layout:
     n = lay.dim
-    used = sorted({i for br in lay.bearings for _, _, g in br.directions for i in np.flatnonzero(g)})
+    used = sorted({i for br in lay.bearings for d in br.directions for g in d[2:] for i in np.flatnonzero(g)})
     contact = tuple(c for br in lay.bearings for c in br.contact)
     chans = (tuple(lay.delta) + tuple(lay.force) + tuple(states[i] for i in used) + tuple(states[n + i] for i in used)
              + contact)
@@ -362,14 +371,15 @@ def measures(lay: Layout, series: np.ndarray, static: np.ndarray, *, t0: float, 
         out["dte_rms"][j] = float(np.sqrt(np.mean((d - d.mean()) ** 2)))
         out["dte_pp"][j] = _refined_max(d, smooth, periodic) + _refined_max(-d, smooth, periodic)
         out["contact_loss_fraction"][j] = float(np.mean(np.abs(d) < lay.backlash[j]))
-    used = sorted({i for br in lay.bearings for _, _, g in br.directions for i in np.flatnonzero(g)})
+    used = sorted({i for br in lay.bearings for d in br.directions for g in d[2:] for i in np.flatnonzero(g)})
     q = np.zeros((n, lay.dim))
     v = np.zeros((n, lay.dim))
     q[:, used] = s[:, 2 * nm:2 * nm + len(used)]
     v[:, used] = s[:, 2 * nm + len(used):2 * nm + 2 * len(used)]
     col = 2 * nm + 2 * len(used)  # the rolling bearings' contact forces follow, two columns each
     for i, br in enumerate(lay.bearings):
-        comps = [k * (q @ g) + c * (v @ g) for k, c, g in br.directions]
+        # (k, c, g) or (k, c, g, g_v): the force k g . q + c g_v . q' (g_v = g but for a cross-coupled bearing)
+        comps = [d[0] * (q @ d[2]) + d[1] * (v @ d[-1]) for d in br.directions]
         if br.contact:
             comps = [comps[0] + s[:, col], comps[1] + s[:, col + 1]]
             col += 2

@@ -195,3 +195,25 @@ def coupling_record(c: dict[str, Any], ix: Mapping[str, int]) -> dict[str, Any]:
 
     return {"a": index(c["a"]), "b": index(c["b"]),
             **{k: c[k] for k in ("kx", "ky", "krx", "kry", "kt", "cx", "cy", "crx", "cry", "ct")}}
+
+
+def lateral_coefficients(e: Mapping[str, Any], rpm: float) -> dict[str, float]:
+    """A linear bearing's record `e` (`assembled_record`'s `bearings[i]`): its lateral coefficients
+    kx, ky, kxy, kyx, cx, cy, cxy, cyx at the supported body's speed `rpm` (r/min), a speed table
+    interpolated as the core does it (exact at the table's speeds)."""
+    out = {k: float(e.get(k) or 0.0) for k in TABLE_KEYS}
+    t = e.get("speed_table")
+    if t is not None:
+        s = t["rpm"]
+        if not s[0] <= rpm <= s[-1]:
+            raise ParameterError(f"invalid key 'speed_table.rpm': the speed {rpm!r} r/min is outside the table, "
+                                 f"allowed {s[0]} to {s[-1]} r/min")
+        i = 0
+        while i + 2 < len(s) and s[i + 1] <= rpm:
+            i += 1
+        w = (rpm - s[i]) / (s[i + 1] - s[i])
+        for k in TABLE_KEYS:
+            if k in t:
+                v = t[k]
+                out[k] = float(v[i] if w == 0.0 else v[i + 1] if w == 1.0 else v[i] + w * (v[i + 1] - v[i]))
+    return out
