@@ -338,3 +338,26 @@ def test_the_bearing_force_measures_take_the_cross_coupled_and_tabled_coefficien
             # the force rows over q and q': the core's interpolated stiffness and damping rows (measured exact)
             assert d[0] == d[1] == 1.0
             assert np.array_equal(d[2], K[r]) and np.array_equal(d[3], C[r]), rpm
+
+
+def test_cross_coupled_tilting_bearings_at_the_nodes_of_a_reduced_shaft():
+    # a Craig-Bampton shaft keeps the bearings' nodes physical: with every interior mode it is the
+    # full shaft, with fewer its whirl eigenvalues converge
+    elements = [{"L": 0.05, "od": 0.04}] * 8
+    b = {**BRG, "krx": TILT[0], "kry": TILT[0], "crx": TILT[1], "cry": TILT[1]}
+
+    def system(modes=None):
+        return geardyn.System(
+            shaft=[{"kind": "beam", "name": "s", **STEEL, "elements": elements,
+                    **({} if modes is None else {"modes": modes})}],
+            body=[{"name": "disc", "kind": "rotor", "at": "s.node4", "J": 0.02, "mass": 6.0, "Id": 0.012}],
+            bearing=[{"at": "s.node0", **b}, {"at": "s.node8", **b}], speed={"body": "disc", "rpm": 6000.0})
+
+    full = damped_modes(system()).eigenvalues
+    every = damped_modes(system(30)).eigenvalues
+    # measured 1.3e-13 (all 30 interior modes of the 6 condensed nodes)
+    assert len(every) == len(full) == 44 and np.max(np.abs(every - full) / np.abs(full)) < 1e-11
+    errs = [float(np.max(np.abs(damped_modes(system(m)).eigenvalues[:4] - full[:4]) / np.abs(full[:4])))
+            for m in (2, 6, 15)]
+    # measured 6.1e-3, 1.1e-4, 3.2e-6 on the lowest four (two whirl pairs)
+    assert errs[0] < 1e-2 and errs[1] < 2e-4 and errs[2] < 1e-5, errs
