@@ -13,7 +13,7 @@ BEGIN = "<!-- BEGIN generated key tables: python -m geardyn.system.describe -->"
 END = "<!-- END generated key tables -->"
 
 _TITLES = {"body": "[[body]]", "bearing": "[[bearing]]", "bearing.defect": "[bearing.defect]", "shaft": "[[shaft]]",
-           "mesh": "[[mesh]]", "coupling": "[[coupling]]",
+           "mesh": "[[mesh]]", "coupling": "[[coupling]]", "unbalance": "[[unbalance]]",
            "torque": "[[torque]]", "speed": "[speed]", "top": "top level", "planetary": "[[planetary]]",
            **{f"planetary.{t}": f"[planetary.{t}]" for t in TABLES},
            "planetary.sun_planet": "[planetary.sun_planet] and [planetary.ring_planet]"}

@@ -380,6 +380,20 @@ TORQUE = (
     _k("scale", "", R.within(1e6), "factor on the values of a series (e.g. -1 for a load history given positive)", 1.0),
 )
 
+#: An unbalance's `me`: up to 1e4 kg m (a multi-megawatt wind rotor of 1e5 kg at balance grade G 6.3 and
+#: 15 r/min has about 400 kg m).
+UNBALANCE_ME = R.interval(0.0, 1e4, True, False)
+
+UNBALANCE = (
+    _k("at", "", NodeOrBodyRule(), "where the unbalance sits: a beam shaft's node SHAFT.nodeK, or a lateral body "
+       "(lateral = true, or a body at a node); it turns with that body"),
+    _k("me", "kg m", UNBALANCE_ME, "the unbalance: its mass times its radius from the axis, m e (its force is "
+       "me phi'^2 at the body's rotation rate phi')"),
+    _k("phase_deg", "deg", R.within(1e4), "the unbalance's angle at t = 0, from x towards y in the sense of the "
+       "body's rotation", 0.0),
+    _k("name", "", BODY_NAME, "a name for the unbalance in tables and figures (default: unbalance[i])", None),
+)
+
 SPEED_KEYS = (
     _k("body", "", BODY_NAME, "the body whose speed is given (every other speed follows from the tooth counts)"),
     _k("rpm", "r/min", SPEED, "its mean speed"),
@@ -401,7 +415,7 @@ G = 9.81
 
 #: The element lists, in the order of a description.
 LISTS: dict[str, tuple[Key, ...]] = {"body": BODY, "bearing": BEARING, "shaft": SHAFT, "mesh": MESH, "torque": TORQUE,
-                                     "coupling": COUPLING}
+                                     "coupling": COUPLING, "unbalance": UNBALANCE}
 
 #: Every section: the element lists, the planetary stages (`system/planetary.py`), the `speed`
 #: table and the top-level keys.

@@ -15,6 +15,7 @@ from .bearing_contact import ball_contact_stiffness, roller_contact_stiffness
 from .fields import BEARING, CONTACT_GEOMETRY_KEYS, DEFAULT_CONFORMITY, G, GROUND, ROLLING_KEYS, NodeRule
 from .planetary import member_names, stage_records
 from .series import record_series
+from .unbalance_record import unbalance_records
 from .supports import bearing_record, coupling_record
 
 
@@ -273,6 +274,7 @@ def assembled_record(d: dict[str, Any]) -> dict[str, Any]:
         "reference": {"body": ix[d["speed"]["body"]], "speed_rpm": d["speed"]["rpm"]},
         "g": G if d["gravity"] else 0.0,
         **({"poincare_period": d["poincare_period"]} if d["poincare_period"] is not None else {}),
+        **({"unbalances": unbalance_records(d, ix)} if d.get("unbalance") else {}),
         "planetaries": [_stage_meshes(r, s) for r, s in zip(stage_records(d.get("planetary", [])),
                                                              d.get("planetary", []))],
     }
@@ -280,7 +282,7 @@ def assembled_record(d: dict[str, Any]) -> dict[str, Any]:
 
 #: The record's element lists and the description's sections they come from (docs/systems.md).
 _SECTION_OF = {"bodies": "body", "bearings": "bearing", "shafts": "shaft", "meshes": "mesh", "torques": "torque",
-               "reference": "speed", "couplings": "coupling"}
+               "reference": "speed", "couplings": "coupling", "unbalances": "unbalance"}
 _RECORD_NAME = re.compile(r"\b(" + "|".join(_SECTION_OF) + r")\b(?=[\[.']| =)")
 
 

@@ -58,9 +58,10 @@ class System:
 
     def __init__(self, *, body: Any = (), bearing: Any = (), shaft: Any = (), mesh: Any = (), torque: Any = (),
                  speed: Any = None, gravity: Any = True, poincare_period: Any = None, planetary: Any = (),
-                 coupling: Any = ()) -> None:
+                 coupling: Any = (), unbalance: Any = ()) -> None:
         desc = dict(body=body, bearing=bearing, shaft=shaft, mesh=mesh, torque=torque, speed=speed, gravity=gravity,
-                    poincare_period=poincare_period, planetary=planetary, coupling=coupling)
+                    poincare_period=poincare_period, planetary=planetary, coupling=coupling,
+                    unbalance=unbalance)
         self.__dict__["_d"] = check_description(desc)
         check_bearings(self._d)
 
@@ -300,6 +301,7 @@ class System:
                      "shaft": ("body_a", "body_b", "kt", "ct"),
                      "mesh": ("gear_a", "gear_b", "stiffness", "km", "cm", "b", "er"),
                      "torque": ("body", "mean", "amplitude", "order", "series"),
+                     "unbalance": ("at", "me", "phase_deg", "name"),
                      "planetary": ("name", "planets", "carrier_rotation", "held")}
 
     def _repr_html_(self) -> str:

@@ -18,6 +18,7 @@ from .fields import BEAM_KEYS, GROUND, LISTS, MAX_MESHES, SECTIONS, SPEED_KEYS, 
 from .planetary import (CENTRE_RTOL, all_names, check_layout, check_stages, estimated_planet_tip, held_member,
                         member_names)
 from .series import check_torque
+from .unbalance_record import check_unbalances
 from .supports import check_supports
 
 #: Most elements of one kind in a description.
@@ -425,6 +426,7 @@ def check_description(data: Any) -> dict[str, Any]:
     _check_shafts(d, index)
     check_supports(d)
     _check_references(d, index)
+    check_unbalances(d)
     _check_mesh_loops(d["mesh"])
     for i, e in enumerate(d["torque"]):  # a measured torque history: its keys, its file read and checked
         check_torque(f"torque[{i}]", e)
