@@ -18,11 +18,12 @@ from ..drift import one_line_warnings
 from ..errors import GeardynError, IntegrationError, Interrupted
 from ..plot import use_headless
 from . import (analyze, continuation, mesh, modes, params, plot, reproduce, runup, simulate, sweep, system,
-               verify)
+               unbalance, verify)
 
 #: The command modules, in the order `geardyn --help` lists them. Each gives
 #: `add_parser(sub)` (its subparser, with `func` set to its `run(args)`).
-COMMANDS = (simulate, analyze, sweep, plot, runup, continuation, verify, reproduce, system, modes, mesh, params)
+COMMANDS = (simulate, analyze, sweep, plot, runup, continuation, verify, reproduce, system, modes, unbalance, mesh,
+            params)
 
 
 class OneLineParser(argparse.ArgumentParser):
