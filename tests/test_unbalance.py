@@ -40,7 +40,8 @@ def test_the_lumped_jeffcott_rotor_is_its_closed_form_over_speed():
     w = 2 * np.pi * speeds / 60
     x, y = closed_form(w)
     err = max(np.max(np.abs(r.amplitudes[:, 0, 0] - x)), np.max(np.abs(r.amplitudes[:, 0, 1] - y))) / np.max(np.abs(x))
-    # measured 3.9e-16: the same 3 x 3 solve
+    print(f"lumped Jeffcott vs closed form: {err:.2g}")
+    # measured 2.5e-16: the same 3 x 3 solve
     assert err < 1e-14, err
     # the orbit: forward and backward radii from the closed form
     fwd, bwd = 0.5 * np.abs(x + 1j * y), 0.5 * np.abs(x - 1j * y)
@@ -236,3 +237,34 @@ def test_bad_unbalances_are_refused_by_name():
     # the undamped disc on a grid speed at its natural frequency: a clear numerical error
     with pytest.raises(geardyn.errors.GeardynError, match="singular"):
         unbalance_response(jeffcott(ky=KX, c=0.0), [0.0, 60 / (2 * np.pi) * math.sqrt(KX / M)])
+
+
+def test_the_gyroscopic_scaling_is_the_train_linearised_at_each_speed():
+    # the example's geared beam rotor with an unbalance on the wheel (0.571x) and one at the pinion
+    # (1x): G, Kc, N scaled with the speed against the train assembled at that speed
+    d = geardyn.load_system("examples/geared_beam_rotor.toml").to_dict()
+    d["unbalance"] = [{"at": "wheel", "me": 5e-5, "phase_deg": 40.0}, {"at": "s1.node1", "me": 2e-5}]
+    s = geardyn.System.from_dict(d)
+    r = unbalance_response(s, [0.0, 2000.0, 9000.0])
+    assert r.orders.tolist() == [20 / 35, 1.0] and r.excitations == (("unbalance[0]",), ("unbalance[1]",))
+    worst = 0.0
+    for k, rpm in enumerate((2000.0, 9000.0), start=1):
+        at = unbalance_response(s.replace({"speed.rpm": rpm}), [0.0, rpm])
+        worst = max(worst, float(np.max(np.abs(at.amplitudes[1] - r.amplitudes[k])) / np.max(np.abs(r.amplitudes[k]))))
+    print(f"scaled gyroscopic terms vs the train at the speed: {worst:.2g}")
+    # measured 1.7e-15
+    assert worst < 1e-13, worst
+
+
+def test_a_speed_table_bearing_is_linearised_at_each_speed():
+    table = {"rpm": [0.0, 10000.0], "kx": [2e6, 8e6], "ky": [2e6, 8e6]}
+    s = jeffcott(bearing=[{"body": "disc", "cx": C, "cy": C, "speed_table": table}])
+    speeds = np.linspace(0.0, 9000.0, 91)
+    r = unbalance_response(s, speeds)
+    k = np.interp(speeds, table["rpm"], table["kx"])
+    w = 2 * np.pi * speeds / 60
+    want = ME * w ** 2 / np.sqrt((k - M * w ** 2) ** 2 + (C * w) ** 2)
+    err = np.max(np.abs(r.major("disc") - want)) / want.max()
+    print(f"speed-table Jeffcott vs closed form: {err:.2g}")
+    # measured 2.7e-16
+    assert err < 1e-13, err
