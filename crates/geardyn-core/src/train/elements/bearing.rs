@@ -146,12 +146,21 @@ impl BearingEl {
         Ok(())
     }
 
+    /// The forces of the lateral coefficients `l` (a cross-coupled or tabled bearing).
     #[inline(always)]
-    fn apply(&self, l: &[f64; 8], q: Vals, v: Vals, f: &mut ValsMut) {
+    fn apply_coupled(&self, l: &[f64; 8], q: Vals, v: Vals, f: &mut ValsMut) {
+        let (x, y, vx, vy) = (q.at(self.ix), q.at(self.iy), v.at(self.ix), v.at(self.iy));
+        f.sub(self.ix, l[4] * vx + l[0] * x + (l[6] * vy + l[2] * y));
+        f.sub(self.iy, l[5] * vy + l[1] * y + (l[7] * vx + l[3] * x));
+    }
+
+    /// Its forces at `(q, v)`: the plain diagonal law (the operations of a bearing without the
+    /// further coefficients, unchanged), or the cross-coupled one; the tilts.
+    #[inline(always)]
+    fn apply(&self, cx: &Eval, q: Vals, v: Vals, f: &mut ValsMut) {
         if self.coupled {
-            let (x, y, vx, vy) = (q.at(self.ix), q.at(self.iy), v.at(self.ix), v.at(self.iy));
-            f.sub(self.ix, l[4] * vx + l[0] * x + (l[6] * vy + l[2] * y));
-            f.sub(self.iy, l[5] * vy + l[1] * y + (l[7] * vx + l[3] * x));
+            let l = self.lateral(cx);
+            self.apply_coupled(&l, q, v, f);
         } else {
             f.sub(self.ix, self.cx * v.at(self.ix) + self.kx * q.at(self.ix));
             f.sub(self.iy, self.cy * v.at(self.iy) + self.ky * q.at(self.iy));
@@ -170,15 +179,13 @@ impl Element for BearingEl {
 
     #[inline(always)]
     fn add_forces(&self, cx: &Eval, f: &mut ValsMut) {
-        let l = self.lateral(cx);
-        self.apply(&l, cx.q, cx.v, f);
+        self.apply(cx, cx.q, cx.v, f);
     }
 
     #[inline(always)]
     fn add_tangent(&self, cx: &Eval, tg: &Tangent, f: &mut ValsMut, df: &mut ValsMut) {
-        let l = self.lateral(cx);
-        self.apply(&l, cx.q, cx.v, f);
-        self.apply(&l, tg.u, tg.w, df);
+        self.apply(cx, cx.q, cx.v, f);
+        self.apply(cx, tg.u, tg.w, df);
     }
 
     fn add_force_jacobian(&self, cx: &Eval, dq: &mut [f64], dv: &mut [f64]) {
