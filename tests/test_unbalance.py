@@ -246,7 +246,13 @@ def test_the_gyroscopic_scaling_is_the_train_linearised_at_each_speed():
     d["unbalance"] = [{"at": "wheel", "me": 5e-5, "phase_deg": 40.0}, {"at": "s1.node1", "me": 2e-5}]
     s = geardyn.System.from_dict(d)
     r = unbalance_response(s, [0.0, 2000.0, 9000.0])
-    assert r.orders.tolist() == [20 / 35, 1.0] and r.excitations == (("unbalance[0]",), ("unbalance[1]",))
+    # the pinion's rho (2e-5 m at s1.node2) excites as an unbalance m rho beside unbalance[1]
+    assert r.orders.tolist() == [20 / 35, 1.0] and r.excitations == (("unbalance[0]",), ("unbalance[1]", "pinion.rho"))
+    pinion = next(b for b in d["body"] if b["name"] == "pinion")
+    d["unbalance"].append({"at": "pinion", "me": pinion["mass"] * pinion["rho"]})
+    pinion["rho"] = 0.0
+    same = unbalance_response(geardyn.System.from_dict(d), [0.0, 2000.0, 9000.0])
+    assert np.max(np.abs(same.amplitudes - r.amplitudes)) < 1e-14 * np.max(np.abs(r.amplitudes))
     worst = 0.0
     for k, rpm in enumerate((2000.0, 9000.0), start=1):
         at = unbalance_response(s.replace({"speed.rpm": rpm}), [0.0, rpm])

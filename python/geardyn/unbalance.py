@@ -13,6 +13,12 @@ exactly (a beam shaft's and a disc's gyroscopic term is `J w`, the carrier terms
 `m Omega^2`, `c Omega`); a bearing with a speed table has coefficients that are not
 polynomial in the speed, so a train with one is linearised again at every speed.
 
+A body's eccentricity `rho` excites as an unbalance `me = m rho` at `rho_phase` (named
+`BODY.rho`): on a beam node that is its force exactly; on a lumped lateral body it is the
+leading term of its exact eccentric inertia (the mean `m rho^2` on the rotation is in the
+linearised mass), and a gear's `rho` also moves its mesh point, an excitation of the mesh that
+this response leaves out.
+
 An unbalance `me` (kg m) at phase `p` on a body of nominal speed `r W` (`r` its speed ratio)
 is the force `me (rW)^2 (cos(rW t + p), sin(rW t + p))` on the body's `x, y`
 (docs/model.md, "Unbalance"): a harmonic of frequency `Omega = r W`, complex amplitude
@@ -192,23 +198,30 @@ class _Train:
             raise ParameterError(f"invalid system {type(system).__name__}: allowed a gear train "
                                  "(geardyn.load_system(path)) with [[unbalance]] elements")
         d = system.to_dict()
-        if not d.get("unbalance"):
+        eccentric = [b for b in d["body"] if b["rho"] and (b["lateral"] or b["at"] is not None)]
+        if not d.get("unbalance") and not eccentric:
             raise ParameterError("the train has no unbalance: allowed a train with at least one [[unbalance]] "
-                                 "(at = a beam node SHAFT.nodeK or a lateral body, me = mass x radius in kg m)")
+                                 "(at = a beam node SHAFT.nodeK or a lateral body, me = mass x radius in kg m) or a "
+                                 "lateral body with an eccentricity rho")
         self.system = system
         self.nominal = system.speed_rpm
         self.retabled = any(e.get("speed_table") for e in d["bearing"])
         lin = compiled(system).linearization()
         self.dofs = tuple(lin["labels"])
-        self.reference = lin["reference"]
+        at = {_node_name(b["at"]): b["name"] for b in d["body"] if b["at"] is not None}
+        self.reference = at.get(lin["reference"], lin["reference"])
         self._set(lin)
         ratios = dict(lin["speed_ratios"])
         names = unbalance_names(d)
+        # each unbalance and each eccentric body (its m rho at rho_phase): (name, body, me e^{ip})
+        sources = [(names[i], unbalance_target(d, f"unbalance[{i}].at", e["at"]),
+                    e["me"] * np.exp(1j * math.radians(e["phase_deg"]))) for i, e in enumerate(d.get("unbalance") or ())]
+        sources += [(f"{b['name']}.rho", _node_name(b["at"]) if b["at"] is not None else b["name"],
+                     b["mass"] * b["rho"] * np.exp(1j * b["rho_phase"])) for b in eccentric]
         groups: dict[float, list[tuple[str, int, int, complex]]] = {}
-        for i, e in enumerate(d["unbalance"]):
-            body = unbalance_target(d, f"unbalance[{i}].at", e["at"])
+        for name, body, me in sources:
             ix, iy = self.dofs.index(f"{body}.x"), self.dofs.index(f"{body}.y")
-            groups.setdefault(float(ratios[body]), []).append((names[i], ix, iy, e["me"] * np.exp(1j * math.radians(e["phase_deg"]))))
+            groups.setdefault(float(ratios[body]), []).append((name, ix, iy, me))
         self.orders = np.array(sorted(groups))
         self.excitations = tuple(tuple(u[0] for u in groups[r]) for r in self.orders)
         n = len(self.dofs)
@@ -270,6 +283,13 @@ class _Train:
                                    "the train damping, or other speeds)")
             out[k] = x
         return out
+
+
+def _node_name(v: str) -> str:
+    from .system.fields import NodeRule
+
+    m = NodeRule.pattern.match(v)
+    return f"{m.group(1)}.node{int(m.group(2))}"
 
 
 def _envelope(t: _Train, amps: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

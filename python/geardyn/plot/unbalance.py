@@ -59,10 +59,14 @@ def unbalance_axes(resp: UnbalanceResponse, nodes: Sequence[str] | None = None, 
             x = resp.amplitudes[:, 0, ix]
             ok = np.abs(x) > 0
             axp.plot(s[ok], np.degrees(np.angle(x[ok])), color=_COLORS[k % len(_COLORS)], lw=1.2)
+    top = max(float(np.max(resp.major(p))) for p in nodes)
+    if top > 0:  # six decades below the largest amplitude (the response at low speed falls as W^2)
+        ax.set_ylim(bottom=max(ax.get_ylim()[0], 1e-6 * top))
     for rpm in resp.peaks_rpm:
         ax.axvline(rpm, color="0.55", lw=0.8, ls=":")
-        ax.annotate(f"{rpm:.4g} r/min", (rpm, 1.0), xycoords=("data", "axes fraction"), rotation=90, ha="right",
-                    va="top", fontsize=7.5, color="0.35")
+        ax.annotate(f"{rpm:.0f} r/min" if rpm >= 1000 else f"{rpm:.4g} r/min", (rpm, 0.02),
+                    xycoords=("data", "axes fraction"), rotation=90, ha="right", va="bottom", fontsize=7.5,
+                    color="0.35")
     ax.set_ylabel("orbit major semi-axis (m)")
     ex = "; ".join(f"{r:g}x: {', '.join(n)}" for r, n in zip(resp.orders, resp.excitations))
     ax.set_title(f"unbalance response ({ex})", fontsize=10)
