@@ -361,3 +361,22 @@ def test_cross_coupled_tilting_bearings_at_the_nodes_of_a_reduced_shaft():
             for m in (2, 6, 15)]
     # measured 6.1e-3, 1.1e-4, 3.2e-6 on the lowest four (two whirl pairs)
     assert errs[0] < 1e-2 and errs[1] < 2e-4 and errs[2] < 1e-5, errs
+
+
+def test_the_static_equilibrium_on_a_cross_coupled_bearing():
+    # the Jeffcott disc's weight on k, kxy = -kyx = q: k x + q y = 0, -q x + k y = -m g
+    m, k, q, g = 10.0, 1e6, 5e4, 9.81
+    model = compiled(_jeffcott(q).replace(gravity=True))
+    x = np.asarray(model.static_equilibrium())
+    labels = list(model.linearization()["labels"])
+    got = x[labels.index("disc.x")], x[labels.index("disc.y")]
+    want = m * g * q / (k * k + q * q), -m * g * k / (k * k + q * q)
+    # measured 0 and 1.1e-16 relative
+    assert abs(got[0] - want[0]) <= 1e-14 * abs(want[0]) and abs(got[1] - want[1]) <= 1e-14 * abs(want[1]), (got, want)
+    # at a node of a beam train with tilts and a speed table: the accelerations vanish there (9.1e-10 and
+    # 2.4e-10 m/s^2 against g, the round-off of stiffnesses of 1e8 over masses of 1e-2)
+    for s in (_train(3000.0), _tabled(2500.0)):
+        cm = compiled(s)
+        x = np.asarray(cm.static_equilibrium())
+        a = np.asarray(cm.rhs(0.0, x))[len(x) // 2:]
+        assert np.max(np.abs(a)) < 1e-8, np.max(np.abs(a))
