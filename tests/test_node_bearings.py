@@ -371,7 +371,7 @@ def test_the_static_equilibrium_on_a_cross_coupled_bearing():
     labels = list(model.linearization()["labels"])
     got = x[labels.index("disc.x")], x[labels.index("disc.y")]
     want = m * g * q / (k * k + q * q), -m * g * k / (k * k + q * q)
-    # measured 0 and 1.1e-16 relative
+    # measured 1.7e-16 and 0 relative
     assert abs(got[0] - want[0]) <= 1e-14 * abs(want[0]) and abs(got[1] - want[1]) <= 1e-14 * abs(want[1]), (got, want)
     # at a node of a beam train with tilts and a speed table: the accelerations vanish there (9.1e-10 and
     # 2.4e-10 m/s^2 against g, the round-off of stiffnesses of 1e8 over masses of 1e-2)
