@@ -297,10 +297,12 @@ class System:
 
     #: The columns of each element table in a notebook (`_repr_html_`).
     _HTML_COLUMNS = {"body": ("name", "kind", "J", "mass", "base_radius", "teeth"),
-                     "bearing": ("body", "kind", "kx", "ky", "cx", "cy", "elements", "clearance", "contact_stiffness"),
+                     "bearing": ("body", "at", "kind", "kx", "ky", "cx", "cy", "kxy", "kyx", "elements", "clearance",
+                                 "contact_stiffness"),
                      "shaft": ("body_a", "body_b", "kt", "ct"),
                      "mesh": ("gear_a", "gear_b", "stiffness", "km", "cm", "b", "er"),
                      "torque": ("body", "mean", "amplitude", "order", "series"),
+                     "coupling": ("a", "b", "kx", "ky", "krx", "kry", "kt"),
                      "unbalance": ("at", "me", "phase_deg", "name"),
                      "planetary": ("name", "planets", "carrier_rotation", "held")}
 
