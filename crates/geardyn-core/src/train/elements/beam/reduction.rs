@@ -392,6 +392,32 @@ mod tests {
     }
 
     #[test]
+    fn one_kept_node_holds_the_shaft_an_overhung_shaft_reduces() {
+        // a cantilever: node 0 kept (its five DOFs fix the five rigid motions, K_ii positive
+        // definite), held there by stiff springs on all five; the rest condensed
+        let (nf, m, k, g, w, mass) = shaft(6);
+        let b = boundary(&[0]);
+        let hold = |k: &[f64], n: usize| {
+            let mut k = k.to_vec();
+            for d in 0..D {
+                k[d * n + d] += [1e9, 1e9, 1e6, 1e6, 1e5][d];
+            }
+            k
+        };
+        let theirs = freqs(&hold(&k, nf), &m, nf);
+        let all = craig_bampton(nf, &m, &k, &g, &w, &b, nf - D, mass).unwrap();
+        let ours = freqs(&hold(&all.k, all.n), &all.m, all.n);
+        let rel = ours.iter().zip(&theirs).map(|(a, b)| ((a - b) / b).abs()).fold(0.0, f64::max);
+        // measured 7.9e-13 (the stiff holding springs: K of condition ~1e12)
+        assert!(rel < 1e-11, "{rel:e}");
+        // and the fixed-interface modes are the clamped shaft's: the lowest, a cantilever's first bending pair
+        let r = craig_bampton(nf, &m, &k, &g, &w, &b, 2, mass).unwrap();
+        assert!((r.frequencies[0] - r.frequencies[1]).abs() < 1e-9 * r.frequencies[0], "{:?}", r.frequencies);
+        // no kept node: the interior stiffness is singular (the rigid motions), refused
+        assert!(matches!(craig_bampton(nf, &m, &k, &g, &w, &[], 2, mass), Err(Failure::Stiffness(_))));
+    }
+
+    #[test]
     fn the_jacobi_eigensolver_diagonalizes_a_symmetric_matrix() {
         let n = 7;
         let a: Vec<f64> = (0..n * n).map(|p| { let (i, j) = (p / n, p % n); 1.0 / (1.0 + i as f64 + j as f64) + if i == j { i as f64 } else { 0.0 } }).collect();
