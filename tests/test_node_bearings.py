@@ -380,3 +380,20 @@ def test_the_static_equilibrium_on_a_cross_coupled_bearing():
         x = np.asarray(cm.static_equilibrium())
         a = np.asarray(cm.rhs(0.0, x))[len(x) // 2:]
         assert np.max(np.abs(a)) < 1e-8, np.max(np.abs(a))
+
+
+def test_a_run_up_beyond_a_speed_table_is_refused_by_name():
+    s = geardyn.System(
+        shaft=[{"kind": "beam", "name": "s", **STEEL, "elements": ELEMENTS},
+               {"body_a": "motor", "body_b": "s_start", "kt": 1e4}],
+        body=[{"name": "motor", "kind": "rotor", "J": 0.01},
+              {"name": "s_start", "kind": "rotor", "at": "s.node0", "J": 1e-5, "mass": 0.1},
+              {"name": "disc", "kind": "rotor", "at": "s.node2", "J": 0.02, "mass": 6.0}],
+        bearing=[{"at": "s.node0", "ky": 2e8, "cx": 50.0, "speed_table": TABLE},
+                 {"at": "s.node4", "kx": 2e8, "ky": 2e8, "cx": 50.0, "cy": 50.0}],
+        speed={"body": "motor", "rpm": 2000.0})
+    with pytest.raises(ParameterError, match=r"bearing\[0\]\.speed_table\.rpm.*5000 r/min.*1000 to 4000 r/min"):
+        geardyn.runup(s, [1000.0, 5000.0], 0.05)
+    # a circulatory table (kxy != kyx) has no undamped natural frequencies to mark: refused by name
+    with pytest.raises(ParameterError, match=r"bearing\[0\]\.speed_table\.kxy.*run-up.*geardyn\.damped"):
+        geardyn.runup(s, [1000.0, 4000.0], 0.05)

@@ -810,7 +810,12 @@ def _refuse_circulatory(d: dict, lin: Mapping[str, Any]) -> None:
             i = int(name[len("bearings["):-1])
             e = d["bearing"][i]
             r, c = np.unravel_index(int(np.argmax(np.abs(k - k.T))), k.shape)
-            raise ParameterError(f"invalid key 'bearing[{i}].kxy' = {e['kxy']!r}: the undamped modes (geardyn.modes) "
+            table = e.get("speed_table") or {}
+            key, value = next(((f"speed_table.{n}", list(table[n])) for n in ("kxy", "kyx") if n in table),
+                              ("kxy" if e.get("kxy") is not None else "kyx", e.get("kxy") if e.get("kxy") is not None
+                               else e.get("kyx")))
+            raise ParameterError(f"invalid key 'bearing[{i}].{key}' = {value!r}: the undamped modes (geardyn.modes, "
+                                 "and the natural frequencies of a run-up) "
                                  f"need a conservative stiffness, and bearing[{i}] has kxy = {k[r, c]:.6g} != kyx = "
                                  f"{k[c, r]:.6g} N/m at the operating point (a circulatory force); allowed kxy = kyx "
                                  "here, or geardyn.damped.damped_modes(system) for the whirl frequencies and growth "
