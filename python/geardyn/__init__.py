@@ -30,6 +30,7 @@ from .chaos01 import ZeroOneResult, zero_one_test
 from .drift import DriftWarning, GeardynWarning, operating_point
 from .periodic import PeriodicOrbit, continuation, open_continuation, periodic_orbit
 from .modes import Campbell, Modes, campbell
+from .unbalance import UnbalanceResponse, unbalance_response
 from .periodic.harmonic_balance import HarmonicBalanceOrbit, harmonic_balance
 
 # Bound last: the name `geardyn.sweep` is the function, while the package of the
@@ -98,5 +99,7 @@ __all__ = [
     "Modes",
     "campbell",
     "Campbell",
+    "unbalance_response",
+    "UnbalanceResponse",
     "runup",
 ]

@@ -173,7 +173,7 @@ class UnbalanceResponse:
                        {"units": "m", "long_name": what})
         ds.attrs.update(title="steady unbalance response", reference=self.reference,
                         excitations="; ".join(", ".join(n) for n in self.excitations),
-                        peaks_rpm=list(map(float, self.peaks_rpm)), peak_points=list(self.peak_points))
+                        peaks_rpm=np.asarray(self.peaks_rpm, dtype=float), peak_points=", ".join(self.peak_points))
         return ds
 
 
