@@ -21,7 +21,7 @@
 use super::{Assembly, Element, Eval, FromRecord, LinearParts, StiffnessKey, Tangent, Vals, ValsMut};
 use crate::error::{GearError, Result};
 use crate::rotor::{BeamShaft, Disc, NODE_DOFS};
-use crate::train::record::BEAM_NODE_DOFS;
+use crate::train::record::{BEAM_NODE_DOFS, MAX_DOFS};
 use reduction::{cholesky, craig_bampton, Failure};
 
 pub mod reduction;
@@ -110,18 +110,23 @@ impl BeamEl {
         }
     }
 
-    /// Subtracts `K q + (beta K + W G) v` (`W`: the spin speed) from `f`, over the block.
+    /// Subtracts `K q + (beta K + W G) v` (`W`: the spin speed) from `f`, over the block:
+    /// `K (q + beta v)` and `W G v` row by row over the band (`u = q + beta v` formed once,
+    /// on the stack: a reduced shaft's block is dense).
     #[inline(always)]
     fn linear(&self, q: Vals, v: Vals, spin: f64, f: &mut ValsMut) {
         let (nb, o, band) = (self.nb, self.offset, self.band);
+        let (q, v) = (&q.slice()[o..o + nb], &v.slice()[o..o + nb]);
+        let mut u = [0.0; MAX_DOFS];
+        for ((u, &q), &v) in u.iter_mut().zip(q).zip(v) {
+            *u = q + self.beta * v;
+        }
         for i in 0..nb {
             let (lo, hi) = (i.saturating_sub(band), (i + band + 1).min(nb));
-            let mut s = 0.0;
-            for j in lo..hi {
-                let k = self.k[i * nb + j];
-                s += k * (q.at(o + j) + self.beta * v.at(o + j)) + spin * self.g[i * nb + j] * v.at(o + j);
-            }
-            f.sub(o + i, s);
+            let (k, g) = (&self.k[i * nb + lo..i * nb + hi], &self.g[i * nb + lo..i * nb + hi]);
+            let ku: f64 = k.iter().zip(&u[lo..hi]).map(|(k, u)| k * u).sum();
+            let gv: f64 = g.iter().zip(&v[lo..hi]).map(|(g, v)| g * v).sum();
+            f.sub(o + i, ku + spin * gv);
         }
     }
 
