@@ -178,3 +178,20 @@ def test_a_counter_rotating_shaft_is_its_mirror_image_for_isotropic_supports():
         b = Modes.from_matrices(M, K, labels, gyroscopic=x * G * flip[:, None],
                                 reference_rpm=3000.0 * x).frequencies_hz
         assert np.max(np.abs(a - b) / np.where(a > 0, a, 1.0)) < 3e-13
+
+
+def test_the_critical_speeds_are_the_peaks_of_the_unbalance_response():
+    """Two methods: the Campbell diagram's 1x crossings (undamped gyroscopic modes) and the peaks
+    of the steady unbalance response (the damped linear train driven by the pinion's
+    eccentricity) on the geared beam example. The mesh makes the orbits elliptic, so modes
+    labelled backward (ratios -0.04, -0.17) are driven and count as critical speeds. Measured
+    agreement 9.2e-5, 2.0e-4, 5.7e-5, 3.8e-5 (the damping moves the peaks up)."""
+    from geardyn.unbalance import unbalance_response
+
+    s = geardyn.load_system("examples/geared_beam_rotor.toml")
+    c = geardyn.campbell(geardyn.modes(s), np.linspace(30000.0, 60000.0, 7), orders=(1,), fmax=1000.0)
+    crit = [r for r in c.critical_speeds if r.excitation.startswith("1x s1")]
+    assert len(crit) == 4 and any(r.whirl == "backward" for r in crit)
+    peaks = np.asarray(unbalance_response(s, np.linspace(30000.0, 60000.0, 151)).peaks_rpm, dtype=float)
+    for r in crit:
+        assert np.min(np.abs(peaks / r.speed_rpm - 1.0)) < 4e-4

@@ -108,6 +108,9 @@ FMAX_MARGIN = 1.5
 _BEAM_NODE = re.compile(r"(.+)\.node\d+")
 #: |whirl ratio| at or below which a lateral mode's orbit is 'planar' (geardyn.rotor's rule).
 WHIRL_TOL = 1e-6
+#: The whirl ratio at or below which a mode is circular backward: an unbalance (a force turning
+#: forward) does not drive it, so its 1x crossing is no critical speed (`Campbell.critical_speeds`).
+UNDRIVEN_WHIRL = -(1.0 - 1e-3)
 #: The lateral DOFs of a body or node (its tilts included): a mode is lateral when they hold
 #: at least half its kinetic energy.
 _LATERAL = ("x", "y", "rx", "ry", "radial", "tangential")
@@ -534,10 +537,13 @@ class Resonance:
     #: the whirl of the modes at the crossing ('forward', 'backward', 'planar'; '' for modes that
     #: are not lateral; several joined by '+')
     whirl: str = ""
+    #: the largest whirl ratio of those modes (`Modes.whirl_ratios`; 0 for modes that are not lateral)
+    whirl_ratio: float = 0.0
 
     def to_dict(self) -> dict[str, Any]:
         return {"speed_rpm": self.speed_rpm, "frequency_hz": self.frequency_hz, "modes": list(self.modes),
-                "excitation": self.excitation, "order": self.order, "whirl": self.whirl}
+                "excitation": self.excitation, "order": self.order, "whirl": self.whirl,
+                "whirl_ratio": self.whirl_ratio}
 
 
 @dataclass(frozen=True)
@@ -556,8 +562,8 @@ class Campbell:
     each curve's whirl direction at each speed (`Modes.whirl`).
 
     `critical_speeds` are the resonances an unbalance or a mesh drives: the crossings of the
-    1x lines (each body's rotation) with the modes that do not whirl backward, and every mesh
-    line's crossing."""
+    1x lines (each body's rotation) with every mode but a circular backward one, and every
+    mesh line's crossing."""
 
     modes: Modes
     speeds_rpm: np.ndarray
@@ -576,13 +582,16 @@ class Campbell:
 
     @property
     def critical_speeds(self) -> tuple[Resonance, ...]:
-        """The resonances with a 1x line (a mode not whirling backward: what an unbalance
-        drives) and with a mesh line, by speed."""
+        """The resonances an unbalance or a mesh drives, by speed: the crossings of the 1x lines
+        with every mode but a circular backward one (whirl ratio at most `UNDRIVEN_WHIRL`: a
+        force turning forward has no part in it; an elliptic orbit, backward or not, has a
+        forward part of `(1 + r) / 2` of its energy and is driven) and every mesh line's crossing."""
         def driven(r: Resonance) -> bool:
             kind = next((e.kind for e in self.excitations if e.name == r.excitation), "")
             if kind == "mesh":
                 return True
-            return kind == "shaft order" and r.order > 0 and r.excitation.startswith("1x ") and "backward" not in r.whirl
+            return (kind == "shaft order" and r.order > 0 and r.excitation.startswith("1x ")
+                    and r.whirl_ratio > UNDRIVEN_WHIRL)
         return tuple(r for r in self.resonances if driven(r))
 
     @property
@@ -697,7 +706,8 @@ def campbell(system: System | Modes, speeds_rpm: Any, orders: Sequence[int] = SH
         for e in ex:
             v = 60.0 * f / e.order
             if lo <= v <= hi:
-                res.append(Resonance(v, f, tuple(group), e.name, e.order, _joined(m.whirl[group])))
+                res.append(Resonance(v, f, tuple(group), e.name, e.order, _joined(m.whirl[group]),
+                                     float(np.max(m.whirl_ratios[group]))))
     res.sort(key=lambda r: (r.speed_rpm, r.frequency_hz, r.excitation))
     return Campbell(m, s, tuple(ex), tuple(res), fmax_hz=fmax)
 
@@ -756,7 +766,7 @@ def _campbell_speed_dependent(m: Modes, s: np.ndarray, ex: list[Excitation], fma
         else:
             merged.append(r)
     merged.sort(key=lambda r: (r.speed_rpm, r.frequency_hz, r.excitation))
-    merged = [dataclasses.replace(r, whirl=_joined(m.at_speed(r.speed_rpm).whirl[list(r.modes)])) for r in merged]
+    merged = [_with_whirl(r, m.at_speed(r.speed_rpm)) for r in merged]
     for a in (curves, growth, unstable, whirl):
         a.setflags(write=False)
     return Campbell(m, s, tuple(ex), tuple(merged), curves, growth, unstable, fmax, whirl)
@@ -863,6 +873,12 @@ def _modes_of(system: System) -> Modes:
         lin["M"], lin["K"], lin["labels"], lin["elements"], element_bodies=tuple(bodies), reference=reference,
         reference_rpm=system.speed_rpm, speed_ratios=dict(lin["speed_ratios"]), mesh_orders=tuple(lin["mesh_orders"]),
         bearing_orders=passes, **rotation))
+
+
+def _with_whirl(r: Resonance, at: Modes) -> Resonance:
+    """The resonance with the whirl of its modes in `at` (the modes at its speed)."""
+    k = list(r.modes)
+    return dataclasses.replace(r, whirl=_joined(at.whirl[k]), whirl_ratio=float(np.max(at.whirl_ratios[k])))
 
 
 def _joined(whirls: Any) -> str:
