@@ -144,3 +144,22 @@ def test_the_fine_example_is_the_reduced_twenty_element_rotor():
     assert [e["modes"] for e in s._d["shaft"]] == [4, 4] and [len(e["elements"]) for e in s._d["shaft"]] == [20, 20]
     assert s.n_states == 2 * 38
     assert reduced(None, s).n_states == 2 * 210
+
+
+def test_on_twenty_element_shafts_the_frequency_error_falls_with_the_modes_kept():
+    """The fine example (2 x 20 elements, 210 DOFs full): the undamped frequencies of its
+    linearization by a second eigensolver (scipy's eigh on K, M), N = 2, 4, 8 against the full."""
+    import scipy.linalg as sl
+
+    fine = load_system(EXAMPLES / "geared_beam_rotor_fine.toml")
+
+    def freqs(modes):
+        lin = compiled(reduced(modes, fine)).linearization()
+        w2 = sl.eigh(np.asarray(lin["K"]), np.asarray(lin["M"]), eigvals_only=True)
+        return np.sqrt(np.abs(w2[1:9])) / (2 * np.pi)  # past the rigid rotation
+
+    full = freqs(None)
+    errors = [float(np.max((freqs(n) - full) / full)) for n in (2, 4, 8)]
+    # measured 9.0e-3, 4.9e-4, 4.5e-4 over the lowest 8 (679 to 2480 Hz), all upper bounds
+    assert errors == sorted(errors, reverse=True) and errors[0] < 2e-2 and errors[2] < 1e-3, errors
+    assert all(np.all(freqs(n) >= full * (1 - 1e-12)) for n in (2, 8))
