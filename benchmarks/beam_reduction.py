@@ -161,7 +161,8 @@ def report() -> str:
         f"the bodies at nodes 0, 10, 20); DOP853 at rtol {RTOL:g} from the static equilibrium over {PERIODS} mesh "
         f"periods, the mesh force compared over the last {TAIL}; the lumped equivalent: the same four bodies on "
         "torsional shafts, the gears lateral on the full shafts' static stiffness at their nodes. Load average "
-        f"{r['load']:.2f}.",
+        f"{r['load']:.2f}. Command: `.venv/bin/python benchmarks/run.py beam_reduction` (the script alone: "
+        "`.venv/bin/python benchmarks/beam_reduction.py`).",
         "",
         f"Natural frequencies: the full model's lowest {LOWEST} (up to {r['ff'][LOWEST - 1]:.0f} Hz; the lowest six "
         + ", ".join(f"{x:.1f}" for x in r["ff"][:6]) + " Hz) against the reduced models':",
