@@ -307,7 +307,9 @@ fn bad_records_are_refused_by_name() {
     let mut g = geared(flexible(11, 4));
     g.couplings.push(CouplingSpec { a: 9, b: 0, kx: 1e6, ..Default::default() });
     let err = Train::new(g).unwrap_err().to_string();
-    // (the speeds propagate through both couplings; the loop they close fails at a shaft, the message names the coupling)
+    // s3 turns only through couplings, here two from shafts of different speeds: the loop they close
+    // fails at s3's own elements, the message names the coupling the speed came by (a coupling
+    // between two shafts whose speeds the meshes fix is named itself: tests/test_node_bearings.py)
     assert!(err.contains("by couplings[") && err.contains("which turn at different speeds"), "{err}");
     // cross-coupled keys on a rolling bearing
     let mut r = one_shaft(3000.0);
