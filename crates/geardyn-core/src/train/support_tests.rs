@@ -311,6 +311,11 @@ fn bad_records_are_refused_by_name() {
     // fails at s3's own elements, the message names the coupling the speed came by (a coupling
     // between two shafts whose speeds the meshes fix is named itself: tests/test_node_bearings.py)
     assert!(err.contains("by couplings[") && err.contains("which turn at different speeds"), "{err}");
+    // a coupling between two shafts whose speeds the mesh fixes (1500 and 857 r/min): named itself
+    let mut g = geared(flexible(11, 4));
+    g.couplings.push(CouplingSpec { a: 0, b: 5, kx: 1e6, ..Default::default() });
+    let err = Train::new(g).unwrap_err().to_string();
+    assert!(err.contains("couplings[1].b") && err.contains("the coupling ties 's1.node0' (1500 r/min"), "{err}");
     // cross-coupled keys on a rolling bearing
     let mut r = one_shaft(3000.0);
     r.bearings[0].kx = 0.0;
