@@ -397,3 +397,26 @@ def test_a_run_up_beyond_a_speed_table_is_refused_by_name():
     # a circulatory table (kxy != kyx) has no undamped natural frequencies to mark: refused by name
     with pytest.raises(ParameterError, match=r"bearing\[0\]\.speed_table\.kxy.*run-up.*geardyn\.damped"):
         geardyn.runup(s, [1000.0, 4000.0], 0.05)
+
+
+def test_a_lumped_body_on_a_stiff_coupling_to_a_node_is_the_body_at_the_node():
+    # a lateral lumped disc (x, y, th; no tilts) coupled to s.node2 by stiff kx, ky, kt against the same
+    # disc at the node with Id = 0, at 1 r/min (the node's disc has a gyroscopic J w on the tilts)
+    def system(coupled: float | None) -> geardyn.System:
+        disc = {"name": "disc", "kind": "rotor", "J": 0.02, "mass": 6.0}
+        return geardyn.System(
+            shaft=[{"kind": "beam", "name": "s", **STEEL, "elements": ELEMENTS}],
+            body=[{**disc, "at": "s.node2", "Id": 0.0} if coupled is None else {**disc, "lateral": True}],
+            bearing=[{"at": "s.node0", "kx": 5e7, "ky": 8e7}, {"at": "s.node4", "kx": 5e7, "ky": 8e7}],
+            coupling=[] if coupled is None else [{"a": "s.node2", "b": "disc", "kx": coupled, "ky": coupled,
+                                                  "kt": coupled}],
+            speed={"body": "disc", "rpm": 1.0})
+
+    at = geardyn.modes(system(None))
+    f0 = np.sort(at.frequencies_hz[~at.rigid])[:8]
+    errs = []
+    for k in (1e10, 1e12):
+        m = geardyn.modes(system(k))
+        errs.append(float(np.max(np.abs(np.sort(m.frequencies_hz[~m.rigid])[:8] - f0) / f0)))
+    # measured 6.7e-3 at k = 1e10 and 6.6e-5 at 1e12 (as 1/k)
+    assert errs[0] < 1e-2 and errs[1] < 1e-4 and errs[1] < 0.02 * errs[0], errs
