@@ -123,8 +123,14 @@ def test_fmax_limits_the_crossings_of_gyroscopic_curves():
     ax = campbell_axes(c, log=True)
     assert ax.get_yscale() == "log" and ax.get_ylim()[1] == 3000.0
     curves = [ln for ln in ax.get_lines() if ln.get_color() == "0.45" and len(ln.get_xdata()) == speeds.size]
-    assert len(curves) == sum(1 for k in range(c.curves_hz.shape[1])
-                              if np.any(c.curves_hz[:, k] > 0) and np.any(c.curves_hz[:, k] <= 3000.0))
+    # each curve drawn in pieces by whirl direction (geardyn.plot.campbell): the curves they cover
+    drawn = set()
+    for ln in curves:
+        y = np.asarray(ln.get_ydata(), dtype=float)
+        on = ~np.isnan(y)
+        drawn |= {k for k in range(c.curves_hz.shape[1]) if np.array_equal(y[on], c.curves_hz[on, k])}
+    assert drawn == {k for k in range(c.curves_hz.shape[1])
+                     if np.any(c.curves_hz[:, k] > 0) and np.any(c.curves_hz[:, k] <= 3000.0)}
     plt.close(ax.figure)
 
 

@@ -209,7 +209,7 @@ def test_campbell_figure_names_its_axes_and_marks_every_crossing(tmp_path):
     marks = [ln for ln in ax.get_lines() if ln.get_marker() == "o" and len(ln.get_xdata()) == 1]
     assert sorted(float(ln.get_xdata()[0]) for ln in marks) == [r.speed_rpm for r in c.resonances]
     labels = ax.get_legend_handles_labels()[1]
-    assert "meshes[0] (gear1-gear2): 20" in labels and "resonance" in labels
+    assert "meshes[0] (gear1-gear2): 20" in labels and {"resonance", "critical speed (1x or mesh line)"} & set(labels)
     out = plot_campbell(c, tmp_path / "c.png")
     assert out.read_bytes().startswith(b"\x89PNG")
     with pytest.raises(geardyn.OutputExists):

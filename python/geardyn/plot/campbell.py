@@ -147,10 +147,15 @@ def campbell_axes(c: Campbell, ax=None, *, log: bool = False):
                 lw=1.4 if e.kind == "mesh" else 1.0, ls="-" if e.kind == "mesh" else "--",
                 label=f"{e.name}: {e.order:g}", zorder=2)
     shown = [r for r in c.resonances if r.frequency_hz <= fmax]
-    for r in shown:
-        ax.plot(r.speed_rpm, r.frequency_hz, "o", ms=5.5, mfc="none", mec="black", mew=1.1, zorder=3)
-    if shown:
+    critical = {(r.speed_rpm, r.excitation) for r in c.critical_speeds}
+    for r in shown:  # a critical speed (an unbalance's or the mesh's) filled, the others open
+        fill = "black" if (r.speed_rpm, r.excitation) in critical else "none"
+        ax.plot(r.speed_rpm, r.frequency_hz, "o", ms=5.5, mfc=fill, mec="black", mew=1.1, zorder=3)
+    if any((r.speed_rpm, r.excitation) not in critical for r in shown):
         ax.plot([], [], "o", ms=5.5, mfc="none", mec="black", mew=1.1, label="resonance")
+    if any((r.speed_rpm, r.excitation) in critical for r in shown):
+        ax.plot([], [], "o", ms=5.5, mfc="black", mec="black", mew=1.1,
+                label="critical speed (1x or mesh line)")
     if curved:
         named = {"forward": "forward whirl", "backward": "backward whirl", "planar": "planar orbit",
                  "": "not lateral"}
