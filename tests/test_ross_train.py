@@ -43,3 +43,18 @@ def test_the_ross_rotor_as_a_train_has_ross_damped_modes():
         worst_z = max(worst_z, float(np.max(np.abs(d.damping_ratio[:k] - np.array(run["damping_ratio"])))))
     # measured: frequencies within 2.9e-13 relative, damping ratios within 5.0e-14
     assert worst_f < 1e-12 and worst_z < 2e-13, (worst_f, worst_z)
+
+
+def test_the_ross_rotors_critical_speeds_through_the_damped_campbell_diagram():
+    """ROSS's six crossings of the damped frequencies with 1x (run_critical_speed) against
+    geardyn.damped.damped_campbell of the same rotor as a train (the gyroscopic term scaled
+    with the speed from one linearization, crossings by Brent's method)."""
+    from geardyn.damped import damped_campbell
+
+    c = damped_campbell(ross_train(3000.0), np.linspace(1000.0, 20000.0, 20))
+    got = np.array([x.speed_rpm for x in c.crossings])
+    want = np.array(REFERENCE["critical_speeds"]["damped_rpm"])
+    assert got.size == want.size == 6
+    # measured: 2.5e-11 relative at most (the 10292 r/min crossing), 1.4e-13 ... 1.7e-12 the others
+    assert np.max(np.abs(got / want - 1)) < 1e-10
+    assert all(x.growth_rate < 0 for x in c.crossings) and c.frequency_hz.shape == (20, 12)

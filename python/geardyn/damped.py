@@ -86,4 +86,94 @@ def damped_modes(system: Any) -> DampedModes:
                        damping_ratio=-osc.real / np.abs(osc), non_oscillating=real)
 
 
-__all__ = ["DampedModes", "damped_modes", "damped_eigenvalues", "RIGID_RTOL"]
+@dataclass(frozen=True)
+class DampedCrossing:
+    """Where the `order` x line of the reference speed meets a damped whirl frequency: the
+    reference speed `speed_rpm` (r/min), the frequency `frequency_hz` (= order speed / 60),
+    the curve `curve` (0: the lowest damped frequency) and its growth rate there (1/s)."""
+
+    speed_rpm: float
+    frequency_hz: float
+    curve: int
+    growth_rate: float
+
+
+@dataclass(frozen=True)
+class DampedCampbell:
+    """The damped whirl frequencies against the reference speed (`damped_campbell`):
+    `speeds_rpm` (r/min), `frequency_hz` and `growth_rate` (speeds x curves: the lowest
+    `frequency_hz.shape[1]` damped frequencies at each speed, ascending, and their Re lambda
+    in 1/s), `order` and the `crossings` of the line `order speed / 60` with the curves."""
+
+    speeds_rpm: np.ndarray
+    frequency_hz: np.ndarray
+    growth_rate: np.ndarray
+    order: float
+    crossings: tuple[DampedCrossing, ...]
+
+    def table(self) -> str:
+        rows = [f"crossings of {self.order:g}x with the damped whirl frequencies from {self.speeds_rpm[0]:g} to "
+                f"{self.speeds_rpm[-1]:g} r/min: {len(self.crossings)}"]
+        rows += [f"  {c.speed_rpm:10.1f} r/min  {c.frequency_hz:10.3f} Hz  curve {c.curve}  growth rate "
+                 f"{c.growth_rate:.4g} 1/s" for c in self.crossings]
+        return "\n".join(rows)
+
+
+def damped_campbell(system: Any, speeds_rpm: Any, n_curves: int = 12, order: float = 1.0) -> DampedCampbell:
+    """The damped Campbell diagram of `system` over the reference speeds `speeds_rpm` (r/min,
+    ascending, > 0): at each speed the lowest `n_curves` damped whirl frequencies and growth
+    rates of `damped_modes`, and the crossings of the `order` x line of the reference speed
+    with them, each a root of `f_k(speed) - order speed / 60` bracketed on the grid and solved
+    to 1e-10 r/min relative (Brent). The gyroscopic, centripetal and circulatory terms scale
+    with the speed (`s`, `s^2`, `s` of the nominal), exactly; a bearing with a speed table is
+    linearized again at each speed. The damped counterpart of `geardyn.campbell`, for trains
+    the undamped modes refuse (a cross-coupled bearing) or where the damping matters."""
+    from .errors import ParameterError
+    from .model import compiled
+
+    s = np.asarray(speeds_rpm, dtype=float)
+    if s.ndim != 1 or s.size < 2 or not np.all(np.isfinite(s)) or s[0] <= 0 or np.any(np.diff(s) <= 0):
+        raise ParameterError(f"invalid speeds_rpm (r/min): allowed at least 2 finite ascending speeds > 0, got "
+                             f"{np.array2string(s.ravel()[:5])}")
+    if not (isinstance(n_curves, (int, np.integer)) and not isinstance(n_curves, bool) and n_curves >= 1):
+        raise ParameterError(f"invalid n_curves = {n_curves!r}: allowed a whole number >= 1")
+    if not (isinstance(order, (int, float, np.floating, np.integer)) and math.isfinite(order) and order > 0):
+        raise ParameterError(f"invalid order = {order!r}: allowed a finite number > 0 (cycles per revolution)")
+    tables = any(e.get("speed_table") is not None for e in system.to_dict()["bearing"])
+    nominal = float(system.speed_rpm)
+    lin0 = None if tables else compiled(system).linearization()
+
+    def eig(rpm: float) -> np.ndarray:
+        if tables:
+            lin, x = compiled(system.replace({"speed.rpm": rpm})).linearization(), 1.0
+        else:
+            lin, x = lin0, rpm / nominal
+        K = np.asarray(lin["K"]) - x * x * np.asarray(lin["centripetal"]) + x * np.asarray(lin["circulatory"])
+        lam = damped_eigenvalues(lin["M"], K, np.asarray(lin["C"]) + x * np.asarray(lin["gyroscopic"]))
+        top = float(np.max(np.abs(lam))) if lam.size else 0.0
+        osc = lam[(np.abs(lam) > RIGID_RTOL * top) & (lam.imag > 0)]
+        return osc[np.argsort(osc.imag, kind="stable")]
+
+    rows = [eig(float(v)) for v in s]
+    k = min([n_curves] + [r.size for r in rows])
+    lam = np.array([r[:k] for r in rows])
+    f, g = lam.imag / (2.0 * math.pi), lam.real
+    import scipy.optimize  # heavy: imported on first use
+
+    out = []
+    for c in range(k):
+        d = f[:, c] - order * s / 60.0
+        for j in range(s.size - 1):
+            if d[j] == 0.0 or (d[j] > 0) != (d[j + 1] > 0) and d[j + 1] != 0.0:
+                v = float(s[j]) if d[j] == 0.0 else scipy.optimize.brentq(
+                    lambda x: eig(x)[c].imag / (2.0 * math.pi) - order * x / 60.0, float(s[j]), float(s[j + 1]),
+                    xtol=1e-10 * float(s[j + 1]), rtol=1e-14)
+                out.append(DampedCrossing(v, order * v / 60.0, c, float(eig(v)[c].real)))
+    out.sort(key=lambda c: (c.speed_rpm, c.curve))
+    for a in (f, g):
+        a.setflags(write=False)
+    return DampedCampbell(s, f, g, float(order), tuple(out))
+
+
+__all__ = ["DampedModes", "DampedCampbell", "DampedCrossing", "damped_modes", "damped_campbell",
+           "damped_eigenvalues", "RIGID_RTOL"]

@@ -829,7 +829,8 @@ def _refuse_circulatory(d: dict, lin: Mapping[str, Any]) -> None:
                                  f"need a conservative stiffness, and bearing[{i}] has kxy = {k[r, c]:.6g} != kyx = "
                                  f"{k[c, r]:.6g} N/m at the operating point (a circulatory force); allowed kxy = kyx "
                                  "here, or geardyn.damped.damped_modes(system) for the whirl frequencies and growth "
-                                 "rates of the non-conservative, damped system")
+                                 "rates of the non-conservative, damped system (geardyn.damped.damped_campbell"
+                                 "(system, speeds_rpm) for its Campbell diagram and critical speeds)")
 
 
 def _speed_tables(system: System, d: dict, out: Modes) -> Modes:
