@@ -295,3 +295,18 @@ def test_a_planetary_stage_refuses_a_helix():
         stage_pair(stage, "sun_planet", where="planetary[0].sun_planet.geometry.")
     stage["sun_planet"]["geometry"]["helix_angle_deg"] = 0.0
     assert stage_pair(stage, "sun_planet")[1] == (20, 30)
+
+
+def test_a_helical_mesh_names_the_transverse_base_radius_it_needs(tmp_path):
+    """A [[mesh.geometry]] with a helix: the gears' base radius must be the transverse one,
+    m_n z cos(alpha_t) / (2 cos(beta)); the message gives that formula (not the spur one) and
+    its value (3 mm, 20 teeth, alpha_n 20 deg, beta 15 deg: 0.0290634502679... m)."""
+    text = (Path(__file__).parent.parent / "examples" / "pair_geometry.toml").read_text()
+    f = tmp_path / "helical_pair.toml"
+    f.write_text(text.replace("\n[mesh.geometry]\n", "\n[mesh.geometry]\nhelix_angle_deg = 15.0\n", 1))
+    at = math.atan(math.tan(math.radians(20.0)) / math.cos(math.radians(15.0)))
+    rb = 0.003 * 20 * math.cos(at) / (2 * math.cos(math.radians(15.0)))
+    with pytest.raises(ParameterError, match=r"cos\(alpha_t\) / \(2 cos\(beta\)\)") as err:
+        geardyn.load_system(f)
+    got = float(str(err.value).split("allowed ")[1].split(" ")[0])
+    assert math.isclose(got, rb, rel_tol=1e-12)

@@ -122,6 +122,14 @@ def _geometry_values(w: str, e: dict, geo: Mapping, teeth: tuple[int, int]) -> N
         raise ParameterError(f"{w}.geometry: {err}") from None
 
 
+def _base_radius_formula(pair: Any) -> str:
+    """How a gear geometry's base radius follows from its module, teeth and angles (spur or helical)."""
+    if getattr(pair, "helix_angle_deg", 0.0):
+        return (f"m z cos(alpha_t) / (2 cos(beta)), the transverse base radius of the helix angle beta = "
+                f"{pair.helix_angle_deg!r} deg, alpha_t = atan(tan(alpha) / cos(beta))")
+    return "m z cos(alpha) / 2"
+
+
 def _check_geometry(w: str, e: dict, ga: dict, gb: dict, index: Mapping[str, int]) -> None:
     """A [[mesh]]'s km / stiffness / geometry (`_geometry_keys`); the geometry's base radii must be
     the gears' base radii."""
@@ -132,7 +140,7 @@ def _check_geometry(w: str, e: dict, ga: dict, gb: dict, index: Mapping[str, int
     for gear, rb in ((ga, g.pair.base_radius[0]), (gb, g.pair.base_radius[1])):
         if abs(gear["base_radius"] - rb) > 1e-6 * rb:
             raise ParameterError(f"invalid key 'body[{index[gear['name']]}].base_radius' = {gear['base_radius']!r} (m): "
-                                 f"allowed {rb!r} = the base radius of {w}.geometry (m z cos(alpha) / 2)")
+                                 f"allowed {rb!r} = the base radius of {w}.geometry ({_base_radius_formula(g.pair)})")
     _geometry_values(w, e, geo, (ga["teeth"], gb["teeth"]))
 
 
@@ -156,9 +164,9 @@ def _check_stage_meshes(stages: list[dict]) -> None:
                 have = st[gear]["base_radius"]
                 if abs(have - rb) > 1e-6 * rb:
                     raise ParameterError(f"invalid key 'planetary[{i}].{gear}.base_radius' = {have!r} (m): allowed "
-                                         f"{rb!r} = the base radius of {w}.geometry (m z cos(alpha) / 2 with its "
-                                         f"module {g.pair.module!r} m, teeth {st[gear]['teeth']} and pressure angle "
-                                         f"{g.pair.pressure_angle_deg!r} deg)")
+                                         f"{rb!r} = the base radius of {w}.geometry ({_base_radius_formula(g.pair)} "
+                                         f"with its module {g.pair.module!r} m, teeth {st[gear]['teeth']} and pressure "
+                                         f"angle {g.pair.pressure_angle_deg!r} deg)")
             aw = math.degrees(g.pair.working_pressure_angle)
             cos_ratio = math.cos(math.radians(e["pressure_angle_deg"])) / math.cos(math.radians(aw))
             if abs(cos_ratio - 1.0) > CENTRE_RTOL:
