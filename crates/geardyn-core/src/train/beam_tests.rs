@@ -3,38 +3,11 @@
 //! rotor's own assembly, the Jacobian against differences, and the energy
 //! balance of an undamped geared beam rotor with backlash and contact loss.
 
-use super::jacobian::tests::{difference, scaled_rel};
 use super::record::*;
-use super::work_tests::PlusWork;
+use super::test_records::{beam, Balance, energy_balance, harmonic_mesh, jacobian_errors, node, record, refused_field, steel};
 use super::Train;
-use crate::integrate::NoObserver;
-use crate::model::{Mode, Model};
-use crate::models::mesh::{self, signs_of_contact, MeshDamping, StiffnessShape};
-use crate::rotor::{BeamOptions, BeamShaft, Disc, Material, Section};
-use crate::solve::{propagate, Solver};
-
-fn steel() -> Material {
-    Material::new(2.1e11, None, Some(0.3), 7810.0, None).unwrap()
-}
-
-fn node(name: &str, m: f64, j: f64, gear: Option<(f64, u32)>, rho: f64) -> Body {
-    let (kind, rb, z) = match gear {
-        Some((rb, z)) => (BodyKind::Gear, rb, z),
-        None => (BodyKind::Rotor, 0.0, 0),
-    };
-    Body { name: name.into(), kind, j, lateral: true, mass: m, base_radius: rb, teeth: z, rho, rho_phase: 0.3 }
-}
-
-/// A shaft of three elements (stepped: 40, 50, 40 mm, the middle hollow) from body `first`.
-fn beam(name: &str, first: usize, id: [f64; 4], beta: f64) -> Shaft {
-    let elements = vec![
-        Section { length: 0.12, od: 0.04, id: 0.0 },
-        Section { length: 0.10, od: 0.05, id: 0.02 },
-        Section { length: 0.12, od: 0.04, id: 0.0 },
-    ];
-    let spec = BeamSpec { name: name.into(), material: steel(), elements, options: BeamOptions::default(), id: id.to_vec(), beta, reduction: None };
-    Shaft { body_a: first, body_b: None, kt: 0.0, ct: 0.0, beam: Some(Box::new(spec)) }
-}
+use crate::model::Model;
+use crate::rotor::{BeamShaft, Disc, Section};
 
 fn bearing(body: usize, k: f64, c: f64) -> Bearing {
     Bearing { body, kx: k, ky: 1.3 * k, cx: c, cy: c, rolling: None, coefficients: None }
@@ -52,45 +25,21 @@ fn geared_with(backlash: f64, td_amp: f64, c_bearing: f64, cm: f64, rho: f64, be
     let mut bodies = vec![];
     for s in ["s1", "s2"] {
         for k in 0..4 {
-            bodies.push(node(&format!("{s}.node{k}"), 0.0, 0.0, None, 0.0));
+            bodies.push(node(&format!("{s}.node{k}"), 0.0, 0.0, None, 0.0, 0.3));
         }
     }
-    bodies[1] = node("s1.node1", 1.2, 1.1e-3, Some((0.0376, 20)), rho);
-    bodies[6] = node("s2.node2", 3.0, 6.0e-3, Some((0.0658, 35)), 0.0);
-    let mesh = MeshSpec {
-        gear_a: 1,
-        gear_b: 6,
-        km: 3e8,
-        cm,
-        b: backlash,
-        pressure_angle_deg: 20.0,
-        orientation_deg: 25.0,
-        stiffness: StiffnessShape::Harmonic { amplitude: 0.25 },
-        phi_k: 0.4,
-        em: 1e-5,
-        er: 0.0,
-        phi_m: 0.0,
-        te_cos: Vec::new(),
-        te_sin: Vec::new(),
-        damping: MeshDamping::ContactOnly,
-    };
-    TrainRecord {
+    bodies[1] = node("s1.node1", 1.2, 1.1e-3, Some((0.0376, 20)), rho, 0.3);
+    bodies[6] = node("s2.node2", 3.0, 6.0e-3, Some((0.0658, 35)), 0.0, 0.3);
+    record(
         bodies,
-        bearings: vec![bearing(0, 2e8, c_bearing), bearing(3, 2e8, c_bearing), bearing(4, 3e8, c_bearing), bearing(7, 3e8, c_bearing)],
-        shafts: vec![beam("s1", 0, [0.0, 6e-4, 0.0, 0.0], beta), beam("s2", 4, [0.0, 0.0, 3.2e-3, 0.0], beta)],
-        meshes: vec![mesh],
-        torques: vec![
+        vec![bearing(0, 2e8, c_bearing), bearing(3, 2e8, c_bearing), bearing(4, 3e8, c_bearing), bearing(7, 3e8, c_bearing)],
+        vec![beam("s1", 0, [0.0, 6e-4, 0.0, 0.0], beta), beam("s2", 4, [0.0, 0.0, 3.2e-3, 0.0], beta)],
+        vec![harmonic_mesh(1, 6, 3e8, cm, backlash, 25.0)],
+        vec![
             TorqueSpec { body: 0, mean: 100.0, amplitude: td_amp, order: 20.0, of: 0, phase: 0.0, series: None },
             TorqueSpec { body: 7, mean: -175.0, amplitude: 0.0, order: 0.0, of: 0, phase: 0.0, series: None },
         ],
-        reference_body: 0,
-        speed_rpm: 1500.0,
-        g: 9.81,
-        poincare_period: None,
-        planetaries: Vec::new(),
-        unbalances: Vec::new(),
-        couplings: Vec::new(),
-    }
+    )
 }
 
 #[test]
@@ -180,85 +129,10 @@ fn the_linear_parts_are_the_rotors_matrices_without_the_axial_dofs() {
 #[test]
 fn the_product_and_the_full_jacobian_match_differences_with_unbalance() {
     let m = Train::new(geared_with(2e-5, 30.0, 300.0, 200.0, 1e-3, 3e-6)).unwrap();
-    let n = m.dim();
-    let mut scale = vec![0.0; n];
-    m.state_scale(&mut scale);
-    let (mut worst_fd, mut worst_col): (f64, f64) = (0.0, 0.0);
-    for k in 0..3 {
-        let x: Vec<f64> = (0..n).map(|i| 3.0 * scale[i] * ((i * 7 + k * 3) as f64 * 0.61).sin()).collect();
-        let v: Vec<f64> = (0..n).map(|i| scale[i] * ((i * 5 + k) as f64 * 0.37).cos()).collect();
-        let t = 0.0123 + k as f64 * 1.7e-3;
-        for c in [-1i8, 0, 1] {
-            let mode = Mode { signs: signs_of_contact(0, c), phase: k as u32 % 2 };
-            let mut j = vec![0.0; n];
-            assert!(m.jvp(t, &x, mode, &v, &mut j));
-            worst_fd = worst_fd.max(scaled_rel(&j, &difference(&m, t, &x, mode, &v, 1e-4), &scale));
-            let jac = m.jacobian(t, &x, mode);
-            let jv: Vec<f64> = (0..n).map(|r| (0..n).map(|q| jac[r * n + q] * v[q]).sum()).collect();
-            let size = j.iter().fold(0.0f64, |s, a| s.max(a.abs()));
-            worst_col = worst_col.max(jv.iter().zip(&j).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max) / size);
-        }
-    }
+    let (worst_fd, worst_col) = jacobian_errors(&m);
     eprintln!("beam train: jvp vs differences {worst_fd:e}, full Jacobian x v vs jvp {worst_col:e}");
     // measured 7.7e-12 (the differences' own error) and 6.2e-16 (the same derivatives summed in another order)
     assert!(worst_fd < 1e-10 && worst_col < 1e-14, "{worst_fd:e} {worst_col:e}");
-}
-
-/// Kinetic plus potential energy of the train (J), with gravity: the beams' blocks
-/// `1/2 (v + w r)^T M (v + w r) + 1/2 q^T K q - f_w . q` (`r`: 1 on the rotations),
-/// the bearings' springs and the meshes in contact.
-fn energy(tr: &Train, t: f64, x: &[f64]) -> f64 {
-    let n = tr.n;
-    let (q, v) = (&x[..n], &x[n..2 * n]);
-    let mut e = 0.0;
-    for s in &tr.elements.beams {
-        let o = s.offset;
-        // the rigid rotation's rate on the nodes' rotations (a reduced shaft's modal coordinates have none)
-        let vel: Vec<f64> = (0..s.nb).map(|i| v[o + i] + if i < 5 * s.nodes && i % 5 == 4 { s.w } else { 0.0 }).collect();
-        for i in 0..s.nb {
-            for j in 0..s.nb {
-                e += 0.5 * vel[i] * s.m[i * s.nb + j] * vel[j] + 0.5 * q[o + i] * s.k[i * s.nb + j] * q[o + j];
-            }
-            e -= s.weight[i] * q[o + i];
-        }
-    }
-    for b in &tr.elements.bearings {
-        e += 0.5 * (b.kx * q[b.ix] * q[b.ix] + b.ky * q[b.iy] * q[b.iy]);
-    }
-    let mode = tr.mode_at(t, x);
-    for (j, m) in tr.mesh_laws().enumerate() {
-        let c = mesh::contact(mode.signs, j);
-        if c != 0 {
-            let (d, _) = tr.mesh_delta(j, t, x);
-            let ee = d - c as f64 * m.backlash;
-            e += 0.5 * m.stiffness.value(t, 0) * ee * ee;
-        }
-    }
-    e
-}
-
-/// The torques' power and the mesh stiffness's parametric power at a state in a mode (the
-/// rates of the energy balance's two work states).
-fn powers(tr: &Train, t: f64, x: &[f64], mode: Mode) -> [f64; 2] {
-    let v = &x[tr.n..2 * tr.n];
-    let mut p_in = 0.0;
-    for (tq, spec) in tr.elements.torques.iter().zip(&tr.record.torques) {
-        let b = &tr.elements.bodies[spec.body];
-        p_in += tq.h.value(t) * (b.w + v[b.th]);
-    }
-    let mut p_k = 0.0;
-    for (j, m) in tr.mesh_laws().enumerate() {
-        let c = mesh::contact(mode.signs, j);
-        if c != 0 {
-            let (d, _) = tr.mesh_delta(j, t, x);
-            let StiffnessShape::Harmonic { amplitude } = m.stiffness.shape else { panic!("harmonic stiffness only") };
-            let st = &m.stiffness;
-            let dk = -st.km * amplitude * st.wm * (st.wm * t + st.phi_k).sin();
-            let e = d - c as f64 * m.backlash;
-            p_k += 0.5 * dk * e * e;
-        }
-    }
-    [p_in, p_k]
 }
 
 #[test]
@@ -266,25 +140,12 @@ fn an_undamped_geared_beam_rotor_keeps_its_energy_balance_through_contact_loss()
     // no bearing or mesh damping: the energy changes by the torques' work plus the
     // mesh stiffness's parametric work only (the gyroscopic forces do none)
     let tr = Train::new(geared(3e-5, 150.0, 0.0, 0.0, 0.0)).unwrap();
-    let w = PlusWork(&tr, |t: f64, x: &[f64], mode: Mode| powers(&tr, t, x, mode), 1e-3);
-    let mut x = tr.static_equilibrium().unwrap();
-    let e0 = energy(&tr, 0.0, &x);
-    x.extend([0.0; 2]);
-    let t1 = 15.0 * tr.mesh_period();
-    let mut counter = mesh::ContactCounter::new(1);
-    propagate(&w, 0.0, &mut x, t1, &Solver::dop853(&w, 1e-11), &mut crate::integrate::Tee(&mut counter, NoObserver)).unwrap();
-    let k = tr.dim();
-    let e1 = energy(&tr, t1, &x[..k]);
-    let (w_in, w_k) = (x[k], x[k + 1]);
-    let residual = (e1 - e0) - (w_in + w_k);
-    let size = w_in.abs() + w_k.abs() + (e1 - e0).abs();
+    let Balance { de, w_in, w_k, residual, size, contact_losses } = energy_balance(&tr);
     eprintln!(
-        "geared beam rotor: dE = {:e} J, W_in = {w_in:e}, W_k = {w_k:e}, residual {residual:e} ({:e} of the terms), contact losses {}",
-        e1 - e0,
-        residual.abs() / size,
-        counter.total().contact_losses
+        "geared beam rotor: dE = {de:e} J, W_in = {w_in:e}, W_k = {w_k:e}, residual {residual:e} ({:e} of the terms), contact losses {contact_losses}",
+        residual.abs() / size
     );
-    assert!(counter.total().contact_losses > 0);
+    assert!(contact_losses > 0);
     assert!(w_k.abs() > 1e3 * residual.abs());
     // measured 5.9e-14 of the terms (rtol 1e-11), 4 contact losses
     assert!(residual.abs() < 5e-13 * size, "residual {residual:e} of {size:e}");
@@ -292,10 +153,7 @@ fn an_undamped_geared_beam_rotor_keeps_its_energy_balance_through_contact_loss()
 
 #[test]
 fn bad_beam_records_are_refused_by_name() {
-    let field = |r: TrainRecord| match Train::new(r) {
-        Err(crate::GearError::InvalidParameter { field, .. }) => field,
-        other => panic!("expected a parameter error, got {other:?}"),
-    };
+    let field = refused_field;
     let mut r = geared(1e-5, 0.0, 300.0, 200.0, 0.0);
     r.shafts[0].beam.as_mut().unwrap().elements[1].id = 0.06;
     assert_eq!(field(r), "shafts[0].elements[1].id");
@@ -375,26 +233,10 @@ fn a_reduced_train_with_all_interior_modes_is_the_full_train() {
 #[test]
 fn the_product_and_the_full_jacobian_of_a_reduced_train_match_differences() {
     let m = Train::new(reduced(geared_with(2e-5, 30.0, 300.0, 200.0, 1e-3, 3e-6), 2)).unwrap();
-    let n = m.dim();
-    let mut scale = vec![0.0; n];
+    let mut scale = vec![0.0; m.dim()];
     m.state_scale(&mut scale);
     assert!(scale.iter().all(|&s| s > 0.0));
-    let (mut worst_fd, mut worst_col): (f64, f64) = (0.0, 0.0);
-    for k in 0..3 {
-        let x: Vec<f64> = (0..n).map(|i| 3.0 * scale[i] * ((i * 7 + k * 3) as f64 * 0.61).sin()).collect();
-        let v: Vec<f64> = (0..n).map(|i| scale[i] * ((i * 5 + k) as f64 * 0.37).cos()).collect();
-        let t = 0.0123 + k as f64 * 1.7e-3;
-        for c in [-1i8, 0, 1] {
-            let mode = Mode { signs: signs_of_contact(0, c), phase: k as u32 % 2 };
-            let mut j = vec![0.0; n];
-            assert!(m.jvp(t, &x, mode, &v, &mut j));
-            worst_fd = worst_fd.max(scaled_rel(&j, &difference(&m, t, &x, mode, &v, 1e-4), &scale));
-            let jac = m.jacobian(t, &x, mode);
-            let jv: Vec<f64> = (0..n).map(|r| (0..n).map(|q| jac[r * n + q] * v[q]).sum()).collect();
-            let size = j.iter().fold(0.0f64, |s, a| s.max(a.abs()));
-            worst_col = worst_col.max(jv.iter().zip(&j).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max) / size);
-        }
-    }
+    let (worst_fd, worst_col) = jacobian_errors(&m);
     eprintln!("reduced beam train: jvp vs differences {worst_fd:e}, full Jacobian x v vs jvp {worst_col:e}");
     // measured 6.2e-12 (the differences' own error) and 3.9e-16
     assert!(worst_fd < 1e-10 && worst_col < 1e-14, "{worst_fd:e} {worst_col:e}");
@@ -403,20 +245,9 @@ fn the_product_and_the_full_jacobian_of_a_reduced_train_match_differences() {
 #[test]
 fn an_undamped_reduced_geared_beam_rotor_keeps_its_energy_balance_through_contact_loss() {
     let tr = Train::new(reduced(geared(3e-5, 150.0, 0.0, 0.0, 0.0), 2)).unwrap();
-    let w = PlusWork(&tr, |t: f64, x: &[f64], mode: Mode| powers(&tr, t, x, mode), 1e-3);
-    let mut x = tr.static_equilibrium().unwrap();
-    let e0 = energy(&tr, 0.0, &x);
-    x.extend([0.0; 2]);
-    let t1 = 15.0 * tr.mesh_period();
-    let mut counter = mesh::ContactCounter::new(1);
-    propagate(&w, 0.0, &mut x, t1, &Solver::dop853(&w, 1e-11), &mut crate::integrate::Tee(&mut counter, NoObserver)).unwrap();
-    let k = tr.dim();
-    let e1 = energy(&tr, t1, &x[..k]);
-    let (w_in, w_k) = (x[k], x[k + 1]);
-    let residual = (e1 - e0) - (w_in + w_k);
-    let size = w_in.abs() + w_k.abs() + (e1 - e0).abs();
-    eprintln!("reduced geared beam rotor: residual {:e} of the terms, contact losses {}", residual.abs() / size, counter.total().contact_losses);
-    assert!(counter.total().contact_losses > 0);
+    let Balance { residual, size, contact_losses, .. } = energy_balance(&tr);
+    eprintln!("reduced geared beam rotor: residual {:e} of the terms, contact losses {contact_losses}", residual.abs() / size);
+    assert!(contact_losses > 0);
     // measured 4.6e-14 of the terms (rtol 1e-11), 5 contact losses
     assert!(residual.abs() < 5e-13 * size, "residual {residual:e} of {size:e}");
 }

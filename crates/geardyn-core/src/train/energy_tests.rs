@@ -5,6 +5,7 @@
 //! with the works integrated along the run as extra states.
 
 use super::record::*;
+use super::test_records::{harmonic_mesh, record};
 use super::work_tests::PlusWork;
 use super::Train;
 use crate::integrate::NoObserver;
@@ -20,32 +21,12 @@ fn rotor(name: &str, j: f64) -> Body {
     Body { name: name.into(), kind: BodyKind::Rotor, j, lateral: false, mass: 0.0, base_radius: 0.0, teeth: 0, rho: 0.0, rho_phase: 0.0 }
 }
 
-fn mesh_spec(a: usize, b: usize, psi: f64, backlash: f64) -> MeshSpec {
-    MeshSpec {
-        gear_a: a,
-        gear_b: b,
-        km: 4e8,
-        cm: 1e3,
-        b: backlash,
-        pressure_angle_deg: 20.0,
-        orientation_deg: psi,
-        stiffness: StiffnessShape::Harmonic { amplitude: 0.25 },
-        phi_k: 0.4,
-        em: 1e-5,
-        er: 0.0,
-        phi_m: 0.0,
-        te_cos: Vec::new(),
-        te_sin: Vec::new(),
-        damping: MeshDamping::ContactOnly,
-    }
-}
-
 /// motor - pinion 1 (20) / wheel 1 (50) = pinion 2 (25) / wheel 2 (60) - load,
 /// the second mesh turned by 70 degrees; load torque balancing the motor's mean.
 pub(crate) fn two_stage(td_amp: f64, backlash: f64) -> TrainRecord {
     let ratio = 50.0 / 20.0 * 60.0 / 25.0; // 6
-    TrainRecord {
-        bodies: vec![
+    record(
+        vec![
             rotor("motor", 0.2),
             gear("pinion1", 0.05, 20.0, 0.05, 20),
             gear("wheel1", 0.8, 60.0, 0.125, 50),
@@ -53,25 +34,18 @@ pub(crate) fn two_stage(td_amp: f64, backlash: f64) -> TrainRecord {
             gear("wheel2", 1.5, 90.0, 0.15, 60),
             rotor("load", 3.0),
         ],
-        bearings: (1..5).map(|i| Bearing { body: i, kx: 2e8, ky: 3e8, cx: 400.0, cy: 600.0, rolling: None, coefficients: None }).collect(),
-        shafts: vec![
+        (1..5).map(|i| Bearing { body: i, kx: 2e8, ky: 3e8, cx: 400.0, cy: 600.0, rolling: None, coefficients: None }).collect(),
+        vec![
             Shaft { body_a: 0, body_b: Some(1), kt: 5e5, ct: 20.0, beam: None },
             Shaft { body_a: 2, body_b: Some(3), kt: 2e6, ct: 50.0, beam: None },
             Shaft { body_a: 4, body_b: Some(5), kt: 8e6, ct: 200.0, beam: None },
         ],
-        meshes: vec![mesh_spec(1, 2, 0.0, backlash), mesh_spec(3, 4, 70.0, backlash)],
-        torques: vec![
+        vec![harmonic_mesh(1, 2, 4e8, 1e3, backlash, 0.0), harmonic_mesh(3, 4, 4e8, 1e3, backlash, 70.0)],
+        vec![
             TorqueSpec { body: 0, mean: 200.0, amplitude: td_amp, order: 2.0, of: 0, phase: 0.3, series: None },
             TorqueSpec { body: 5, mean: -200.0 * ratio, amplitude: 0.0, order: 0.0, of: 5, phase: 0.0, series: None },
         ],
-        reference_body: 0,
-        speed_rpm: 1500.0,
-        g: 9.81,
-        poincare_period: None,
-        planetaries: Vec::new(),
-        unbalances: Vec::new(),
-        couplings: Vec::new(),
-    }
+    )
 }
 
 /// The train with three more states: the work of the torques, the energy

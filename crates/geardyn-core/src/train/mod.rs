@@ -40,6 +40,8 @@ pub use statics::Linearization;
 #[cfg(test)]
 mod tests;
 #[cfg(test)]
+mod test_records;
+#[cfg(test)]
 mod beam_tests;
 #[cfg(test)]
 mod support_tests;

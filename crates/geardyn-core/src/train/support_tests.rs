@@ -4,38 +4,12 @@
 //! rotor's own assembly, the Jacobian against differences, the speed table
 //! against the scalar bearing and in a run-up, the record's errors.
 
-use super::jacobian::tests::{difference, scaled_rel};
 use super::record::*;
+use super::test_records::{beam, energy_balance, harmonic_mesh, jacobian_errors, node, record, steel, Balance};
 use super::Train;
-use crate::model::{Mode, Model};
+use crate::model::Model;
 use crate::models::drive::{ProfileShape, SpeedProfile};
-use crate::models::mesh::{signs_of_contact, MeshDamping, StiffnessShape};
-use crate::rotor::{BeamOptions, BeamShaft, Disc, Material, Section};
-
-fn steel() -> Material {
-    Material::new(2.1e11, None, Some(0.3), 7810.0, None).unwrap()
-}
-
-fn node(name: &str, m: f64, j: f64, gear: Option<(f64, u32)>) -> Body {
-    let (kind, rb, z) = match gear {
-        Some((rb, z)) => (BodyKind::Gear, rb, z),
-        None => (BodyKind::Rotor, 0.0, 0),
-    };
-    Body { name: name.into(), kind, j, lateral: true, mass: m, base_radius: rb, teeth: z, rho: 0.0, rho_phase: 0.0 }
-}
-
-fn sections() -> Vec<Section> {
-    vec![
-        Section { length: 0.12, od: 0.04, id: 0.0 },
-        Section { length: 0.10, od: 0.05, id: 0.02 },
-        Section { length: 0.12, od: 0.04, id: 0.0 },
-    ]
-}
-
-fn beam(name: &str, first: usize, id: [f64; 4]) -> Shaft {
-    let spec = BeamSpec { name: name.into(), material: steel(), elements: sections(), options: BeamOptions::default(), id: id.to_vec(), beta: 0.0, reduction: None };
-    Shaft { body_a: first, body_b: None, kt: 0.0, ct: 0.0, beam: Some(Box::new(spec)) }
-}
+use crate::rotor::{BeamShaft, Disc};
 
 /// A cross-coupled bearing with tilts at `body`.
 fn coupled(body: usize, k: f64, c: f64) -> Bearing {
@@ -45,21 +19,11 @@ fn coupled(body: usize, k: f64, c: f64) -> Bearing {
 
 /// One beam shaft (4 nodes) with a disc at node 1 and cross-coupled bearings at nodes 0 and 3, turning at `rpm`.
 fn one_shaft(rpm: f64) -> TrainRecord {
-    let mut bodies: Vec<Body> = (0..4).map(|k| node(&format!("s1.node{k}"), 0.0, 0.0, None)).collect();
-    bodies[1] = node("s1.node1", 1.2, 1.1e-3, None);
+    let mut bodies: Vec<Body> = (0..4).map(|k| node(&format!("s1.node{k}"), 0.0, 0.0, None, 0.0, 0.0)).collect();
+    bodies[1] = node("s1.node1", 1.2, 1.1e-3, None, 0.0, 0.0);
     TrainRecord {
-        bodies,
-        bearings: vec![coupled(0, 2e8, 300.0), coupled(3, 2e8, 300.0)],
-        shafts: vec![beam("s1", 0, [0.0, 6e-4, 0.0, 0.0])],
-        meshes: vec![],
-        torques: vec![],
-        reference_body: 0,
         speed_rpm: rpm,
-        g: 9.81,
-        poincare_period: None,
-        planetaries: Vec::new(),
-        unbalances: Vec::new(),
-        couplings: Vec::new(),
+        ..record(bodies, vec![coupled(0, 2e8, 300.0), coupled(3, 2e8, 300.0)], vec![beam("s1", 0, [0.0, 6e-4, 0.0, 0.0], 0.0)], vec![], vec![])
     }
 }
 
@@ -70,44 +34,23 @@ fn geared(coupling: CouplingSpec) -> TrainRecord {
     let mut bodies = vec![];
     for s in ["s1", "s2", "s3"] {
         for k in 0..4 {
-            bodies.push(node(&format!("{s}.node{k}"), 0.0, 0.0, None));
+            bodies.push(node(&format!("{s}.node{k}"), 0.0, 0.0, None, 0.0, 0.0));
         }
     }
-    bodies[1] = node("s1.node1", 1.2, 1.1e-3, Some((0.0376, 20)));
-    bodies[6] = node("s2.node2", 3.0, 6.0e-3, Some((0.0658, 35)));
-    let mesh = MeshSpec {
-        gear_a: 1,
-        gear_b: 6,
-        km: 3e8,
-        cm: 200.0,
-        b: 2e-5,
-        pressure_angle_deg: 20.0,
-        orientation_deg: 25.0,
-        stiffness: StiffnessShape::Harmonic { amplitude: 0.25 },
-        phi_k: 0.4,
-        em: 1e-5,
-        er: 0.0,
-        phi_m: 0.0,
-        te_cos: Vec::new(),
-        te_sin: Vec::new(),
-        damping: MeshDamping::ContactOnly,
-    };
+    bodies[1] = node("s1.node1", 1.2, 1.1e-3, Some((0.0376, 20)), 0.0, 0.0);
+    bodies[6] = node("s2.node2", 3.0, 6.0e-3, Some((0.0658, 35)), 0.0, 0.0);
     TrainRecord {
-        bodies,
-        bearings: vec![coupled(0, 2e8, 300.0), coupled(3, 2e8, 300.0), coupled(7, 3e8, 300.0), coupled(8, 3e8, 300.0)],
-        shafts: vec![beam("s1", 0, [0.0, 6e-4, 0.0, 0.0]), beam("s2", 4, [0.0, 0.0, 3.2e-3, 0.0]), beam("s3", 8, [0.0; 4])],
-        meshes: vec![mesh],
-        torques: vec![
-            TorqueSpec { body: 0, mean: 100.0, amplitude: 30.0, order: 20.0, of: 0, phase: 0.0, series: None },
-            TorqueSpec { body: 8, mean: -175.0, amplitude: 0.0, order: 0.0, of: 0, phase: 0.0, series: None },
-        ],
-        reference_body: 0,
-        speed_rpm: 1500.0,
-        g: 9.81,
-        poincare_period: None,
-        planetaries: Vec::new(),
-        unbalances: Vec::new(),
         couplings: vec![coupling],
+        ..record(
+            bodies,
+            vec![coupled(0, 2e8, 300.0), coupled(3, 2e8, 300.0), coupled(7, 3e8, 300.0), coupled(8, 3e8, 300.0)],
+            vec![beam("s1", 0, [0.0, 6e-4, 0.0, 0.0], 0.0), beam("s2", 4, [0.0, 0.0, 3.2e-3, 0.0], 0.0), beam("s3", 8, [0.0; 4], 0.0)],
+            vec![harmonic_mesh(1, 6, 3e8, 200.0, 2e-5, 25.0)],
+            vec![
+                TorqueSpec { body: 0, mean: 100.0, amplitude: 30.0, order: 20.0, of: 0, phase: 0.0, series: None },
+                TorqueSpec { body: 8, mean: -175.0, amplitude: 0.0, order: 0.0, of: 0, phase: 0.0, series: None },
+            ],
+        )
     }
 }
 
@@ -163,25 +106,7 @@ fn cross_coupled_and_tilting_bearings_at_nodes_are_the_rotors_bearings() {
 fn the_product_and_the_full_jacobian_match_differences_with_couplings_and_cross_coupled_bearings() {
     let m = Train::new(geared(flexible(11, 4))).unwrap();
     assert_eq!(m.elements.couplings.len(), 1);
-    let n = m.dim();
-    let mut scale = vec![0.0; n];
-    m.state_scale(&mut scale);
-    let (mut worst_fd, mut worst_col): (f64, f64) = (0.0, 0.0);
-    for k in 0..3 {
-        let x: Vec<f64> = (0..n).map(|i| 3.0 * scale[i] * ((i * 7 + k * 3) as f64 * 0.61).sin()).collect();
-        let v: Vec<f64> = (0..n).map(|i| scale[i] * ((i * 5 + k) as f64 * 0.37).cos()).collect();
-        let t = 0.0123 + k as f64 * 1.7e-3;
-        for c in [-1i8, 0, 1] {
-            let mode = Mode { signs: signs_of_contact(0, c), phase: k as u32 % 2 };
-            let mut j = vec![0.0; n];
-            assert!(m.jvp(t, &x, mode, &v, &mut j));
-            worst_fd = worst_fd.max(scaled_rel(&j, &difference(&m, t, &x, mode, &v, 1e-4), &scale));
-            let jac = m.jacobian(t, &x, mode);
-            let jv: Vec<f64> = (0..n).map(|r| (0..n).map(|q| jac[r * n + q] * v[q]).sum()).collect();
-            let size = j.iter().fold(0.0f64, |s, a| s.max(a.abs()));
-            worst_col = worst_col.max(jv.iter().zip(&j).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max) / size);
-        }
-    }
+    let (worst_fd, worst_col) = jacobian_errors(&m);
     eprintln!("couplings, cross-coupled bearings: jvp vs differences {worst_fd:e}, full Jacobian x v vs jvp {worst_col:e}");
     // measured 1.2e-11 (the differences' own error) and 6.8e-16
     assert!(worst_fd < 1e-10 && worst_col < 1e-14, "{worst_fd:e} {worst_col:e}");
@@ -212,21 +137,22 @@ fn a_coupling_adds_its_springs_between_the_ends_and_ties_their_speeds() {
 #[test]
 fn a_speed_table_at_a_table_speed_is_the_scalar_bearing_and_between_them_the_interpolation() {
     let table = |rpm: Vec<f64>| SpeedTable { rpm, columns: vec![(0, vec![1e8, 2e8, 4e8]), (2, vec![0.0, 1e7, 3e7]), (7, vec![-5.0, 5.0, 25.0])] };
-    let with_table = |rpm: f64| {
+    // driven from a lumped motor (a run-up's reference)
+    let driven = |rpm: f64| {
         let mut r = one_shaft(rpm);
-        let c = r.bearings[0].coefficients.as_mut().unwrap();
-        c.table = Some(table(vec![1000.0, 2000.0, 4000.0]));
-        // driven from a lumped motor (a run-up's reference)
         r.bodies.push(Body { name: "motor".into(), kind: BodyKind::Rotor, j: 1e-2, lateral: false, mass: 0.0, base_radius: 0.0, teeth: 0, rho: 0.0, rho_phase: 0.0 });
         r.shafts.push(Shaft { body_a: 4, body_b: Some(0), kt: 1e4, ct: 0.0, beam: None });
         r.reference_body = 4;
         r
     };
+    let with_table = |rpm: f64| {
+        let mut r = driven(rpm);
+        let c = r.bearings[0].coefficients.as_mut().unwrap();
+        c.table = Some(table(vec![1000.0, 2000.0, 4000.0]));
+        r
+    };
     let scalar = |rpm: f64, kx: f64, kxy: f64, cyx: f64| {
-        let mut r = one_shaft(rpm);
-        r.bodies.push(Body { name: "motor".into(), kind: BodyKind::Rotor, j: 1e-2, lateral: false, mass: 0.0, base_radius: 0.0, teeth: 0, rho: 0.0, rho_phase: 0.0 });
-        r.shafts.push(Shaft { body_a: 4, body_b: Some(0), kt: 1e4, ct: 0.0, beam: None });
-        r.reference_body = 4;
+        let mut r = driven(rpm);
         r.bearings[0].kx = kx;
         let c = r.bearings[0].coefficients.as_mut().unwrap();
         (c.kxy, c.cyx) = (kxy, cyx);
@@ -336,78 +262,8 @@ fn bad_records_are_refused_by_name() {
     assert!(err.contains("bearings[0].kxy") && err.contains("kind = 'ball'"), "{err}");
 }
 
-/// Kinetic plus potential energy of the train (J), with gravity: the beams' blocks, the
-/// bearings' springs (their symmetric cross-coupling and tilts), the couplings' springs and
-/// the meshes in contact.
-fn energy(tr: &Train, t: f64, x: &[f64]) -> f64 {
-    use crate::models::mesh;
-    let n = tr.n;
-    let (q, v) = (&x[..n], &x[n..2 * n]);
-    let mut e = 0.0;
-    for s in &tr.elements.beams {
-        let o = s.offset;
-        let vel: Vec<f64> = (0..s.nb).map(|i| v[o + i] + if i % 5 == 4 { s.w } else { 0.0 }).collect();
-        for i in 0..s.nb {
-            for j in 0..s.nb {
-                e += 0.5 * vel[i] * s.m[i * s.nb + j] * vel[j] + 0.5 * q[o + i] * s.k[i * s.nb + j] * q[o + j];
-            }
-            e -= s.weight[i] * q[o + i];
-        }
-    }
-    for b in &tr.elements.bearings {
-        let (x_, y_) = (q[b.ix], q[b.iy]);
-        e += 0.5 * (b.kx * x_ * x_ + (b.kxy + b.kyx) * x_ * y_ + b.ky * y_ * y_);
-        if let Some(t) = &b.tilt {
-            e += 0.5 * (t.krx * q[t.irx] * q[t.irx] + t.kry * q[t.iry] * q[t.iry]);
-        }
-    }
-    for c in &tr.elements.couplings {
-        for &(a, b, k, _) in &c.pairs[..c.len] {
-            e += 0.5 * k * (q[a] - q[b]).powi(2);
-        }
-    }
-    let mode = tr.mode_at(t, x);
-    for (j, m) in tr.mesh_laws().enumerate() {
-        let c = mesh::contact(mode.signs, j);
-        if c != 0 {
-            let (d, _) = tr.mesh_delta(j, t, x);
-            let ee = d - c as f64 * m.backlash;
-            e += 0.5 * m.stiffness.value(t, 0) * ee * ee;
-        }
-    }
-    e
-}
-
-/// The torques' power and the mesh stiffness's parametric power.
-fn powers(tr: &Train, t: f64, x: &[f64], mode: Mode) -> [f64; 2] {
-    use crate::models::mesh;
-    let v = &x[tr.n..2 * tr.n];
-    let mut p_in = 0.0;
-    for (tq, spec) in tr.elements.torques.iter().zip(&tr.record.torques) {
-        let b = &tr.elements.bodies[spec.body];
-        p_in += tq.h.value(t) * (b.w + v[b.th]);
-    }
-    let mut p_k = 0.0;
-    for (j, m) in tr.mesh_laws().enumerate() {
-        let c = mesh::contact(mode.signs, j);
-        if c != 0 {
-            let (d, _) = tr.mesh_delta(j, t, x);
-            let StiffnessShape::Harmonic { amplitude } = m.stiffness.shape else { panic!("harmonic stiffness only") };
-            let st = &m.stiffness;
-            let dk = -st.km * amplitude * st.wm * (st.wm * t + st.phi_k).sin();
-            let e = d - c as f64 * m.backlash;
-            p_k += 0.5 * dk * e * e;
-        }
-    }
-    [p_in, p_k]
-}
-
 #[test]
 fn an_undamped_train_with_a_coupling_and_symmetric_cross_coupled_bearings_keeps_its_energy_balance() {
-    use super::work_tests::PlusWork;
-    use crate::integrate::NoObserver;
-    use crate::models::mesh;
-    use crate::solve::{propagate, Solver};
     // no damping anywhere; the bearings' cross-coupling symmetric (kxy = kyx: conservative)
     let mut r = geared(CouplingSpec { cx: 0.0, cy: 0.0, crx: 0.0, cry: 0.0, ct: 0.0, ..flexible(11, 4) });
     r.meshes[0].cm = 0.0;
@@ -418,25 +274,12 @@ fn an_undamped_train_with_a_coupling_and_symmetric_cross_coupled_bearings_keeps_
     }
     r.torques[0].amplitude = 150.0;
     let tr = Train::new(r).unwrap();
-    let w = PlusWork(&tr, |t: f64, x: &[f64], mode: Mode| powers(&tr, t, x, mode), 1e-3);
-    let mut x = tr.static_equilibrium().unwrap();
-    let e0 = energy(&tr, 0.0, &x);
-    x.extend([0.0; 2]);
-    let t1 = 15.0 * tr.mesh_period();
-    let mut counter = mesh::ContactCounter::new(1);
-    propagate(&w, 0.0, &mut x, t1, &Solver::dop853(&w, 1e-11), &mut crate::integrate::Tee(&mut counter, NoObserver)).unwrap();
-    let k = tr.dim();
-    let e1 = energy(&tr, t1, &x[..k]);
-    let (w_in, w_k) = (x[k], x[k + 1]);
-    let residual = (e1 - e0) - (w_in + w_k);
-    let size = w_in.abs() + w_k.abs() + (e1 - e0).abs();
+    let Balance { de, w_in, w_k, residual, size, contact_losses } = energy_balance(&tr);
     eprintln!(
-        "coupled train: dE = {:e} J, W_in = {w_in:e}, W_k = {w_k:e}, residual {residual:e} ({:e} of the terms), contact losses {}",
-        e1 - e0,
-        residual.abs() / size,
-        counter.total().contact_losses
+        "coupled train: dE = {de:e} J, W_in = {w_in:e}, W_k = {w_k:e}, residual {residual:e} ({:e} of the terms), contact losses {contact_losses}",
+        residual.abs() / size
     );
-    assert!(counter.total().contact_losses > 0 && w_k.abs() > 1e3 * residual.abs());
+    assert!(contact_losses > 0 && w_k.abs() > 1e3 * residual.abs());
     // measured 4.2e-14 of the terms (rtol 1e-11), 46 contact losses
     assert!(residual.abs() < 5e-13 * size, "residual {residual:e} of {size:e}");
 }

@@ -149,9 +149,10 @@ mod tests {
     use crate::integrate::NoObserver;
     use crate::model::{Mode, Model};
     use crate::models::drive::{ProfileShape, SpeedProfile};
-    use crate::models::mesh::{self, MeshDamping, StiffnessShape};
+    use crate::models::mesh::{self, StiffnessShape};
     use crate::solve::{propagate, Solver};
     use crate::train::record::*;
+    use crate::train::test_records::{harmonic_mesh, record, refused_field};
     use crate::train::work_tests::PlusWork;
     use crate::train::Train;
     use std::f64::consts::PI;
@@ -169,20 +170,8 @@ mod tests {
 
     /// A Jeffcott rotor as a train: one lateral disc on a bearing (`kx = K`, `ky = 1.5 K`), damping `c`.
     fn jeffcott(rho: f64, c: f64, unbalances: Vec<UnbalanceSpec>) -> TrainRecord {
-        TrainRecord {
-            bodies: vec![disc("disc", BodyKind::Rotor, 0.0, 0, M, 0.3, rho)],
-            bearings: vec![bearing(0, K, 1.5 * K, c)],
-            shafts: vec![],
-            meshes: vec![],
-            torques: vec![],
-            reference_body: 0,
-            speed_rpm: 3000.0,
-            g: 0.0,
-            poincare_period: None,
-            planetaries: Vec::new(),
-            unbalances,
-            couplings: Vec::new(),
-        }
+        let bodies = vec![disc("disc", BodyKind::Rotor, 0.0, 0, M, 0.3, rho)];
+        TrainRecord { speed_rpm: 3000.0, g: 0.0, unbalances, ..record(bodies, vec![bearing(0, K, 1.5 * K, c)], vec![], vec![], vec![]) }
     }
 
     fn state(n: usize, k: usize) -> Vec<f64> {
@@ -288,36 +277,18 @@ mod tests {
     /// A lumped gear pair (20 / 35 teeth) on bearings, a constant mesh stiffness without backlash
     /// and without damping, no torque: unbalances on both gears.
     fn pair() -> TrainRecord {
-        let mesh = MeshSpec {
-            gear_a: 0,
-            gear_b: 1,
-            km: 3e8,
-            cm: 0.0,
-            b: 0.0,
-            pressure_angle_deg: 20.0,
-            orientation_deg: 25.0,
-            stiffness: StiffnessShape::Constant,
-            phi_k: 0.0,
-            em: 0.0,
-            er: 0.0,
-            phi_m: 0.0,
-            te_cos: Vec::new(),
-            te_sin: Vec::new(),
-            damping: MeshDamping::ContactOnly,
-        };
+        let mesh = MeshSpec { stiffness: StiffnessShape::Constant, phi_k: 0.0, em: 0.0, ..harmonic_mesh(0, 1, 3e8, 0.0, 0.0, 25.0) };
         TrainRecord {
-            bodies: vec![disc("pinion", BodyKind::Gear, 0.04, 20, 1.2, 1e-3, 0.0), disc("wheel", BodyKind::Gear, 0.07, 35, 3.5, 9e-3, 0.0)],
-            bearings: vec![bearing(0, 2e8, 2e8, 0.0), bearing(1, 3e8, 2.5e8, 0.0)],
-            shafts: vec![],
-            meshes: vec![mesh],
-            torques: vec![],
-            reference_body: 0,
             speed_rpm: 3000.0,
             g: 0.0,
-            poincare_period: None,
-            planetaries: Vec::new(),
             unbalances: vec![UnbalanceSpec { body: 0, me: 3e-4, phase: 0.2 }, UnbalanceSpec { body: 1, me: 8e-4, phase: 1.9 }],
-            couplings: Vec::new(),
+            ..record(
+                vec![disc("pinion", BodyKind::Gear, 0.04, 20, 1.2, 1e-3, 0.0), disc("wheel", BodyKind::Gear, 0.07, 35, 3.5, 9e-3, 0.0)],
+                vec![bearing(0, 2e8, 2e8, 0.0), bearing(1, 3e8, 2.5e8, 0.0)],
+                vec![],
+                vec![mesh],
+                vec![],
+            )
         }
     }
 
@@ -373,10 +344,7 @@ mod tests {
 
     #[test]
     fn bad_unbalances_are_refused_by_name() {
-        let field = |r: TrainRecord| match Train::new(r) {
-            Err(crate::GearError::InvalidParameter { field, .. }) => field,
-            other => panic!("expected a parameter error, got {other:?}"),
-        };
+        let field = refused_field;
         let mut r = jeffcott(0.0, 0.0, vec![UnbalanceSpec { body: 3, me: 1e-3, phase: 0.0 }]);
         assert_eq!(field(r.clone()), "unbalances[0].body");
         r.unbalances[0] = UnbalanceSpec { body: 0, me: 0.0, phase: 0.0 };
