@@ -26,11 +26,13 @@ LAYERS = [
                     "geardyn.system.validate", "geardyn.system.paths", "geardyn.system.record", "geardyn.system.system",
                     "geardyn.system.load", "geardyn.system.describe",
                     "geardyn.system.planetary", "geardyn.system.series", "geardyn.system.element", "geardyn.system.bearing_contact",
+                    "geardyn.system.supports", "geardyn.system.unbalance_record", "geardyn.system.node_rule",
                     "geardyn.series_reader"}),
     ("simulation and analysis", {"geardyn.trajectory", "geardyn.spectrum", "geardyn.chaos01", "geardyn.classify",
                                  "geardyn.drift", "geardyn.simulate", "geardyn.timescales", "geardyn.analysis", "geardyn.portrait",
                                  "geardyn.response",
-                                 "geardyn.modes", "geardyn.runup", "geardyn.rotor"}),
+                                 "geardyn.modes", "geardyn.runup", "geardyn.rotor", "geardyn.damped",
+                                 "geardyn.unbalance"}),
     ("sweep", {"geardyn.sweep", "geardyn.sweep.codes", "geardyn.sweep.spec", "geardyn.sweep.store", "geardyn.sweep.dask", "geardyn.sweep.run", "geardyn.sweep.agreement",
                "geardyn.sweep.verify", "geardyn.periodic", "geardyn.periodic.reduced", "geardyn.periodic.shooting",
                "geardyn.periodic.orbit", "geardyn.periodic.continuation", "geardyn.periodic.bifurcations",
@@ -38,7 +40,8 @@ LAYERS = [
                "geardyn.periodic.harmonic_balance", "geardyn.periodic.hb_continuation", "geardyn.periodic.steps"}),
     ("plot", {"geardyn.plot", "geardyn.plot.style", "geardyn.plot.trajectory", "geardyn.plot.analysis",
               "geardyn.plot.sweep", "geardyn.plot.campbell", "geardyn.plot.continuation", "geardyn.plot.mesh",
-              "geardyn.plot.response", "geardyn.plot.order_map"}),
+              "geardyn.plot.response", "geardyn.plot.order_map", "geardyn.plot.mode_shapes",
+              "geardyn.plot.unbalance"}),
     ("reproduce and report", {"geardyn.export", "geardyn.reproduce", "geardyn.reproduce.branch", "geardyn.reproduce.claim_names",
                               "geardyn.reproduce.claims", "geardyn.reproduce.consistency", "geardyn.reproduce.figures",
                               "geardyn.reproduce.geometry_onset", "geardyn.reproduce.report", "geardyn.reproduce.run", "geardyn.reproduce.runinfo",
@@ -47,7 +50,7 @@ LAYERS = [
                                      "geardyn.cli.simulate", "geardyn.cli.analyze", "geardyn.cli.sweep", "geardyn.cli.plot",
                                      "geardyn.cli.runup", "geardyn.cli.continuation", "geardyn.cli.verify",
                                      "geardyn.cli.reproduce", "geardyn.cli.system", "geardyn.cli.modes", "geardyn.cli.mesh",
-                                     "geardyn.cli.params", "geardyn"}),
+                                     "geardyn.cli.params", "geardyn.cli.unbalance", "geardyn"}),
 ]
 LAYER = {m: i for i, (_, mods) in enumerate(LAYERS) for m in mods}
 

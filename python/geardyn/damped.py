@@ -29,7 +29,8 @@ from typing import Any
 
 import numpy as np
 
-from .errors import GeardynError
+from .errors import GeardynError, ParameterError
+from .model import compiled
 
 #: |lambda| at or below this fraction of the largest is a rigid-body eigenvalue (left out).
 RIGID_RTOL = 1e-7
@@ -71,7 +72,6 @@ def damped_eigenvalues(M: Any, K: Any, C: Any) -> np.ndarray:
 
 def damped_modes(system: Any) -> DampedModes:
     """The oscillating eigenvalues of `system`'s damped linearization (the module's notes)."""
-    from .model import compiled
 
     lin = compiled(system).linearization()
     K = np.asarray(lin["K"]) - np.asarray(lin["centripetal"]) + np.asarray(lin["circulatory"])
@@ -128,8 +128,6 @@ def damped_campbell(system: Any, speeds_rpm: Any, n_curves: int = 12, order: flo
     with the speed (`s`, `s^2`, `s` of the nominal), exactly; a bearing with a speed table is
     linearized again at each speed. The damped counterpart of `geardyn.campbell`, for trains
     the undamped modes refuse (a cross-coupled bearing) or where the damping matters."""
-    from .errors import ParameterError
-    from .model import compiled
 
     s = np.asarray(speeds_rpm, dtype=float)
     if s.ndim != 1 or s.size < 2 or not np.all(np.isfinite(s)) or s[0] <= 0 or np.any(np.diff(s) <= 0):

@@ -48,7 +48,10 @@ import numpy as np
 
 from ._html import block, paragraph, table
 from .errors import GeardynError, ParameterError
+from .model import compiled
 from .system import System
+from .system.node_rule import NodeRule
+from .system.unbalance_record import unbalance_names, unbalance_target
 
 #: Most speeds of one response (each a complex linear solve per excitation frequency).
 MAX_SPEEDS = 100_001
@@ -149,7 +152,7 @@ class UnbalanceResponse:
     def to_dataset(self):
         """The response as an xarray Dataset: the amplitude and phase of every DOF per speed and
         excitation, each point's forward and backward radii and semi-axes; units in `attrs`."""
-        import xarray as xr
+        import xarray as xr  # heavy: imported on first use
 
         units = ["rad" if d.rsplit(".", 1)[-1] in ("th", "rx", "ry") else "m" for d in self.dofs]
         coords = {
@@ -191,8 +194,6 @@ class _Train:
     """The linearised train and its unbalances' forces, solved at any reference speed."""
 
     def __init__(self, system: System):
-        from .model import compiled
-        from .system.unbalance_record import unbalance_names, unbalance_target
 
         if not isinstance(system, System):
             raise ParameterError(f"invalid system {type(system).__name__}: allowed a gear train "
@@ -243,7 +244,6 @@ class _Train:
 
     def _at(self, rpm: float) -> None:
         """A train with speed tables linearised again at `rpm` (its nominal matrices are then those at `rpm`)."""
-        from .model import compiled
 
         if self.retabled and rpm > 0:
             self._set(compiled(self.system.replace({"speed.rpm": float(rpm)})).linearization())
@@ -251,7 +251,7 @@ class _Train:
 
     def solve(self, rpm: float) -> np.ndarray:
         """The complex amplitudes (E, n) at the reference speed `rpm`."""
-        import scipy.linalg
+        import scipy.linalg  # heavy: imported on first use
 
         out = np.zeros((self.orders.size, len(self.dofs)), dtype=complex)
         if rpm == 0.0:
@@ -286,7 +286,6 @@ class _Train:
 
 
 def _node_name(v: str) -> str:
-    from .system.fields import NodeRule
 
     m = NodeRule.pattern.match(v)
     return f"{m.group(1)}.node{int(m.group(2))}"
@@ -306,7 +305,7 @@ def _envelope(t: _Train, amps: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 def _peaks(t: _Train, speeds: np.ndarray, amps: np.ndarray) -> tuple[np.ndarray, np.ndarray, tuple[str, ...]]:
     """The interior local maxima of the envelope, each refined by a bounded search between the
     grid's neighbours of the maximum."""
-    from scipy.optimize import minimize_scalar
+    from scipy.optimize import minimize_scalar  # heavy: imported on first use
 
     env, _ = _envelope(t, amps)
     out_rpm, out_amp, out_pt = [], [], []
@@ -351,7 +350,7 @@ def default_speeds(system: System, n: int = 401) -> np.ndarray:
     over the highest excitation order). A 15 r/min wind rotor with a first mode at 0.4 Hz
     (24 r/min at 1x) gets 0 to 36 r/min; a 3000 r/min gearbox whose first lateral mode is at
     800 Hz gets 0 to 72000 r/min."""
-    import scipy.linalg
+    import scipy.linalg  # heavy: imported on first use
 
     t = _Train(system)
     rpm = t.nominal

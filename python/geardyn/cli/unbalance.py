@@ -11,6 +11,7 @@ import numpy as np
 from .._rules import show
 from ..atomic import check_output, check_writable
 from ..errors import ParameterError
+from ..plot.unbalance import _checked, plot_unbalance_response
 from ..system import load_system
 from ..unbalance import MAX_SPEEDS, default_speeds, unbalance_response
 from .common import assignments
@@ -77,12 +78,10 @@ def run(args: argparse.Namespace) -> int:
         speeds = default_speeds(s, DEFAULT_SPEED_COUNT)
     resp = unbalance_response(s, speeds)
     if nodes is not None:
-        from ..plot.unbalance import _checked
 
         _checked(resp, nodes)
     print(resp.table())
     if args.out:
-        from ..plot.unbalance import plot_unbalance_response
 
         plot_unbalance_response(resp, args.out, nodes, phase=args.phase, overwrite=args.overwrite)
         print(f"figure: {args.out}")

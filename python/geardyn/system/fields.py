@@ -17,7 +17,9 @@ from .. import _rules as R
 from ..geometry.keys import GeometryRule
 from ..params import COEFFS, DAMPING, LENGTH, MASS, PHASE, STIFFNESS, TORQUE_AMP
 from .element import check_element
+from .node_rule import NodeRule
 from .series import INTERPOLATIONS, SeriesRule, TextRule
+from .supports import check_speed_table
 
 #: Marks a key without a default (it must be given).
 REQUIRED = object()
@@ -70,17 +72,6 @@ def _k(name: str, unit: str, rule: Any, doc: str, default: Any = REQUIRED) -> Ke
     return Key(name, unit, rule, doc, default)
 
 
-class NodeRule:
-    """A node of a beam shaft: `SHAFT.nodeK` (the shaft's name, `.node`, the node index)."""
-
-    kind = "node"
-    allowed = "a beam shaft's node SHAFT.nodeK (K from 0 to the number of its elements)"
-    pattern = re.compile(r"([A-Za-z_][A-Za-z0-9_]*)\.node([0-9]+)\Z")
-
-    def check(self, name: str, v: Any, unit: str | None = None, what: str = "key") -> str:
-        if isinstance(v, str) and len(v) <= 80 and self.pattern.match(v):
-            return v
-        raise R.ParameterError(f"invalid {what} '{name}' = {R.show(v)}: allowed {self.allowed}")
 
 
 
@@ -166,7 +157,6 @@ class SpeedTableRule:
                "value per speed for each of kx, ky, kxy, kyx, cx, cy, cxy, cyx it gives")
 
     def check(self, name: str, v: Any, unit: str | None = None, what: str = "key") -> dict[str, tuple[float, ...]]:
-        from .supports import check_speed_table
 
         return check_speed_table(name, v, self.allowed)
 

@@ -11,6 +11,7 @@ from typing import Any
 
 from .. import _rules as R
 from ..errors import ParameterError
+from .node_rule import NodeRule
 
 #: The coefficients a speed table may give, in the core's order (`TABLE_KEYS`).
 TABLE_KEYS = ("kx", "ky", "kxy", "kyx", "cx", "cy", "cxy", "cyx")
@@ -83,7 +84,6 @@ def _beams(d: dict[str, Any]) -> dict[str, int]:
 def node_name(w: str, v: str, beams: Mapping[str, int]) -> str:
     """The node `v` (`SHAFT.nodeK`, named at key path `w`) as the record names it (K without leading
     zeros), or a ParameterError when no beam shaft has it."""
-    from .fields import NodeRule
 
     m = NodeRule.pattern.match(v)
     if m is None:
@@ -101,7 +101,6 @@ def node_name(w: str, v: str, beams: Mapping[str, int]) -> str:
 def _end(d: dict[str, Any], w: str, v: str, beams: Mapping[str, int]) -> tuple[str, bool]:
     """A coupling's end `v` (key path `w`): its node (a node, or the node a body sits at) or its
     lumped lateral body's name, and whether it is a node."""
-    from .fields import NodeRule
 
     if NodeRule.pattern.match(v):
         return node_name(w, v, beams), True
@@ -187,7 +186,6 @@ def bearing_record(e: dict[str, Any]) -> dict[str, Any]:
 def coupling_record(c: dict[str, Any], ix: Mapping[str, int]) -> dict[str, Any]:
     """A coupling's record: its ends' record indices (a node by its normalised name, a body by
     its name) and its coefficients."""
-    from .fields import NodeRule
 
     def index(v: str) -> int:
         m = NodeRule.pattern.match(v)

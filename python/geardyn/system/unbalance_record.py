@@ -9,10 +9,10 @@ from typing import Any, Mapping
 
 from .. import _rules as R
 from ..errors import ParameterError
+from .node_rule import NodeRule
 
 
 def _node(v: str) -> tuple[str, int]:
-    from .fields import NodeRule
 
     shaft, k = NodeRule.pattern.match(v).groups()
     return shaft, int(k)
@@ -22,7 +22,6 @@ def unbalance_target(d: dict[str, Any], w: str, v: str) -> str:
     """The name an unbalance's `at` = `v` (key path `w`) resolves to in the record's name map:
     a beam node `SHAFT.nodeK` (K without leading zeros; a node of a beam shaft of `d`), the node
     a body at a node sits at, or a lumped lateral body's name. A ParameterError otherwise."""
-    from .fields import NodeRule
 
     beams = {e["name"]: i for i, e in enumerate(d["shaft"]) if e["kind"] == "beam"}
     if not NodeRule.pattern.match(v):

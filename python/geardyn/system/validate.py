@@ -17,6 +17,7 @@ from .element import _did_you_mean, _element, check_element
 from .fields import BEAM_KEYS, GROUND, LISTS, MAX_MESHES, SECTIONS, SPEED_KEYS, TOP, Key, NodeRule
 from .planetary import (CENTRE_RTOL, all_names, check_layout, check_stages, estimated_planet_tip, held_member,
                         member_names)
+from .record import node_references
 from .series import check_torque
 from .unbalance_record import check_unbalances
 from .supports import check_supports
@@ -345,7 +346,6 @@ def _check_reductions(d: dict) -> None:
     """A reduced beam shaft (`modes`, docs/model.md "Reduction of beam shafts") keeps at least one
     node physical (something at it holds the condensed nodes' fixed-interface modes) and asks for at
     most the condensed nodes' DOFs (5 each)."""
-    from .record import node_references
 
     refs = node_references(d)
     for i, e in enumerate(d["shaft"]):
