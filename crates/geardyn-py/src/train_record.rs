@@ -7,6 +7,7 @@ use geardyn_core::rotor::{BeamOptions, Material, Section};
 use geardyn_core::train::record::{BeamReduction, BeamSpec, DefectRace, Rolling, RollingDefect, RollingKind, RotatingRing};
 use geardyn_core::train::{Bearing, Body, BodyKind, Central, MeshSpec, PlanetSpec, PlanetarySpec, Shaft, StageMesh, TorqueSpec, TrainRecord};
 use geardyn_core::train::support_record::{CouplingSpec, LinearCoefficients, SpeedTable, TABLE_KEYS};
+use pyo3::conversion::FromPyObjectOwned;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 
@@ -24,39 +25,54 @@ impl<'py> Elem<'py> {
     fn item(&self, key: &str) -> PyResult<Bound<'py, PyAny>> {
         self.d.get_item(key)?.ok_or_else(|| bad(&self.name, key, "is missing"))
     }
+    /// The value at `key` where the record gives one (absent or None: no value).
+    fn given(&self, key: &str) -> PyResult<Option<Bound<'py, PyAny>>> {
+        Ok(self.d.get_item(key)?.filter(|v| !v.is_none()))
+    }
+    /// The value at `key` as a `T`; missing: "is missing", of another type: `what`.
+    fn read<T: FromPyObjectOwned<'py>>(&self, key: &str, what: &str) -> PyResult<T> {
+        self.item(key)?.extract::<T>().map_err(|_| bad(&self.name, key, what))
+    }
+    /// The value at `key` as a `T` where the record gives one; of another type: `what`.
+    fn read_opt<T: FromPyObjectOwned<'py>>(&self, key: &str, what: &str) -> PyResult<Option<T>> {
+        self.given(key)?.map(|v| v.extract::<T>().map_err(|_| bad(&self.name, key, what))).transpose()
+    }
+    /// The dict at `key` (missing: "is missing", not a dict: `what`), named `NAME.key`.
+    fn dict(&self, key: &str, what: &str) -> PyResult<Elem<'py>> {
+        self.sub(key, self.item(key)?, what)
+    }
+    /// The dict at `key` where the record gives one (not a dict: `what`), named `NAME.key`.
+    fn dict_opt(&self, key: &str, what: &str) -> PyResult<Option<Elem<'py>>> {
+        self.given(key)?.map(|v| self.sub(key, v, what)).transpose()
+    }
+    fn sub(&self, key: &str, v: Bound<'py, PyAny>, what: &str) -> PyResult<Elem<'py>> {
+        let d = v.cast::<PyDict>().map_err(|_| bad(&self.name, key, what))?.clone();
+        Ok(Elem { d, name: if self.name.is_empty() { key.to_string() } else { format!("{}.{key}", self.name) } })
+    }
     fn f64(&self, key: &str) -> PyResult<f64> {
-        self.item(key)?.extract::<f64>().map_err(|_| bad(&self.name, key, "must be a number"))
+        self.read(key, "must be a number")
     }
     fn f64_or(&self, key: &str, default: f64) -> PyResult<f64> {
-        match self.d.get_item(key)? {
-            Some(v) if !v.is_none() => v.extract::<f64>().map_err(|_| bad(&self.name, key, "must be a number")),
-            _ => Ok(default),
-        }
+        Ok(self.read_opt(key, "must be a number")?.unwrap_or(default))
     }
     fn int(&self, key: &str) -> PyResult<i64> {
-        self.item(key)?.extract::<i64>().map_err(|_| bad(&self.name, key, "must be an integer"))
+        self.read(key, "must be an integer")
     }
     fn index(&self, key: &str) -> PyResult<usize> {
         let v = self.int(key)?;
         usize::try_from(v).map_err(|_| bad(&self.name, key, &format!("= {v}: allowed a body index >= 0")))
     }
     fn bool(&self, key: &str) -> PyResult<bool> {
-        self.item(key)?.extract::<bool>().map_err(|_| bad(&self.name, key, "must be true or false"))
+        self.read(key, "must be true or false")
     }
     fn bool_or(&self, key: &str, default: bool) -> PyResult<bool> {
-        match self.d.get_item(key)? {
-            Some(v) if !v.is_none() => v.extract::<bool>().map_err(|_| bad(&self.name, key, "must be true or false")),
-            _ => Ok(default),
-        }
+        Ok(self.read_opt(key, "must be true or false")?.unwrap_or(default))
     }
     fn str(&self, key: &str) -> PyResult<String> {
-        self.item(key)?.extract::<String>().map_err(|_| bad(&self.name, key, "must be a string"))
+        self.read(key, "must be a string")
     }
     fn vec(&self, key: &str) -> PyResult<Vec<f64>> {
-        match self.d.get_item(key)? {
-            Some(v) if !v.is_none() => v.extract::<Vec<f64>>().map_err(|_| bad(&self.name, key, "must be a list of numbers")),
-            _ => Ok(Vec::new()),
-        }
+        Ok(self.read_opt(key, "must be a list of numbers")?.unwrap_or_default())
     }
 }
 
@@ -144,9 +160,7 @@ fn mesh(e: &Elem) -> PyResult<MeshSpec> {
 }
 
 fn table<'py>(e: &Elem<'py>, key: &str) -> PyResult<Elem<'py>> {
-    let v = e.item(key)?;
-    let d = v.cast::<PyDict>().map_err(|_| bad(&e.name, key, "must be a dict"))?.clone();
-    Ok(Elem { d, name: format!("{}.{key}", e.name) })
+    e.dict(key, "must be a dict")
 }
 
 fn teeth(e: &Elem) -> PyResult<u32> {
@@ -214,10 +228,7 @@ fn planetary(e: &Elem) -> PyResult<PlanetarySpec> {
         ring_planet: stage_mesh(e, "ring_planet")?,
         gamma_rs: e.f64_or("gamma_rs", 0.0)?,
         carrier_rotation: e.bool_or("carrier_rotation", false)?,
-        held: match e.d.get_item("held")? {
-            Some(v) if !v.is_none() => Some(v.extract::<usize>().map_err(|_| bad(&e.name, "held", "must be 0, 1 or 2"))?),
-            _ => None,
-        },
+        held: e.read_opt::<usize>("held", "must be 0, 1 or 2")?,
         pin_errors: pairs(e.vec("pin_error_radial")?, e.vec("pin_error_tangential")?),
         spacing_errors: pairs(e.vec("spacing_error_sun")?, e.vec("spacing_error_ring")?),
     })
@@ -230,12 +241,7 @@ fn pairs(a: Vec<f64>, b: Vec<f64>) -> Vec<[f64; 2]> {
 
 /// A torque's time series: `series = {time, value, interpolation}` (None without).
 fn series(e: &Elem) -> PyResult<Option<SeriesSpec>> {
-    let v = match e.d.get_item("series")? {
-        Some(v) if !v.is_none() => v,
-        _ => return Ok(None),
-    };
-    let d = v.cast::<PyDict>().map_err(|_| bad(&e.name, "series", "must be a dict {time, value, interpolation}"))?.clone();
-    let s = Elem { d, name: format!("{}.series", e.name) };
+    let Some(s) = e.dict_opt("series", "must be a dict {time, value, interpolation}")? else { return Ok(None) };
     let interpolation = match s.str("interpolation")?.as_str() {
         "linear" => Interpolation::Linear,
         "cubic" => Interpolation::Cubic,
@@ -248,9 +254,9 @@ fn series(e: &Elem) -> PyResult<Option<SeriesSpec>> {
 /// or "roller" with `elements`, `pitch_diameter`, `element_diameter`,
 /// `contact_angle_deg` (default 0), `clearance` (default 0), `contact_stiffness`.
 fn rolling(e: &Elem) -> PyResult<Option<Rolling>> {
-    let kind = match e.d.get_item("kind")? {
-        Some(v) if !v.is_none() => e.str("kind")?,
-        _ => return Ok(None),
+    let kind = match e.given("kind")? {
+        Some(_) => e.str("kind")?,
+        None => return Ok(None),
     };
     let kind = match kind.as_str() {
         "linear" => return Ok(None),
@@ -270,25 +276,20 @@ fn rolling(e: &Elem) -> PyResult<Option<Rolling>> {
         contact_stiffness: e.f64("contact_stiffness")?,
         linearized_at: None,
         defect: defect(e)?,
-        rotating: match e.d.get_item("rotating")? {
-            Some(v) if !v.is_none() => match e.str("rotating")?.as_str() {
+        rotating: match e.given("rotating")? {
+            Some(_) => match e.str("rotating")?.as_str() {
                 "inner" => RotatingRing::Inner,
                 "outer" => RotatingRing::Outer,
                 other => return Err(bad(&e.name, "rotating", &format!("= '{other}': allowed 'inner', 'outer'"))),
             },
-            _ => RotatingRing::Inner,
+            None => RotatingRing::Inner,
         },
     }))
 }
 
 /// A rolling bearing's localised defect: `defect = {race, angle_deg, width, depth, element}` (None without).
 fn defect(e: &Elem) -> PyResult<Option<RollingDefect>> {
-    let v = match e.d.get_item("defect")? {
-        Some(v) if !v.is_none() => v,
-        _ => return Ok(None),
-    };
-    let d = v.cast::<PyDict>().map_err(|_| bad(&e.name, "defect", "must be a dict {race, angle_deg, width, depth, element}"))?.clone();
-    let s = Elem { d, name: format!("{}.defect", e.name) };
+    let Some(s) = e.dict_opt("defect", "must be a dict {race, angle_deg, width, depth, element}")? else { return Ok(None) };
     let race = match s.str("race")?.as_str() {
         "outer" => DefectRace::Outer,
         "inner" => DefectRace::Inner,
@@ -304,20 +305,9 @@ fn defect(e: &Elem) -> PyResult<Option<RollingDefect>> {
 /// shear_coefficient?}, elements: [{L, od, id}], options: {shear, rotary_inertia,
 /// gyroscopic}, Id: [per node], beta}`), None without.
 fn beam(e: &Elem) -> PyResult<Option<Box<BeamSpec>>> {
-    let Some(v) = e.d.get_item("beam")? else { return Ok(None) };
-    if v.is_none() {
-        return Ok(None);
-    }
-    let name = format!("{}.beam", e.name);
-    let d = v.cast::<PyDict>().map_err(|_| bad(&e.name, "beam", "must be a dict"))?.clone();
-    let b = Elem { d, name: name.clone() };
-    let m = Elem { d: b.item("material")?.cast::<PyDict>().map_err(|_| bad(&name, "material", "must be a dict"))?.clone(), name: format!("{name}.material") };
-    let opt = |el: &Elem, k: &str| -> PyResult<Option<f64>> {
-        match el.d.get_item(k)? {
-            Some(v) if !v.is_none() => v.extract::<f64>().map(Some).map_err(|_| bad(&el.name, k, "must be a number")),
-            _ => Ok(None),
-        }
-    };
+    let Some(b) = e.dict_opt("beam", "must be a dict")? else { return Ok(None) };
+    let m = b.dict("material", "must be a dict")?;
+    let opt = |el: &Elem, k: &str| el.read_opt::<f64>(k, "must be a number");
     let material = Material::new(m.f64("E")?, opt(&m, "G")?, opt(&m, "nu")?, m.f64("rho")?, opt(&m, "shear_coefficient")?)
         .map_err(|err| bad(&e.name, "material", &format!("is not allowed: {err}")))?;
     let elements = list(&b.d, "elements")?
@@ -325,18 +315,15 @@ fn beam(e: &Elem) -> PyResult<Option<Box<BeamSpec>>> {
         .map(|s| Ok(Section { length: s.f64("L")?, od: s.f64("od")?, id: s.f64_or("id", 0.0)? }))
         .collect::<PyResult<Vec<_>>>()?;
     let mut options = BeamOptions::default();
-    if let Some(o) = b.d.get_item("options")? {
-        let o = Elem { d: o.cast::<PyDict>().map_err(|_| bad(&name, "options", "must be a dict"))?.clone(), name: format!("{name}.options") };
+    if b.d.get_item("options")?.is_some() {
+        // given as None: refused as not a dict
+        let o = b.dict("options", "must be a dict")?;
         options = BeamOptions { shear: o.bool_or("shear", true)?, rotary_inertia: o.bool_or("rotary_inertia", true)?, gyroscopic: o.bool_or("gyroscopic", true)? };
     }
     // a Craig-Bampton reduction: `reduction: {kept: [node indices], modes: N}` (None: the full shaft)
-    let reduction = match b.d.get_item("reduction")? {
-        Some(r) if !r.is_none() => {
-            let r = Elem { d: r.cast::<PyDict>().map_err(|_| bad(&name, "reduction", "must be a dict {kept, modes}"))?.clone(), name: format!("{name}.reduction") };
-            let kept = r.item("kept")?.extract::<Vec<usize>>().map_err(|_| bad(&r.name, "kept", "must be a list of node indices >= 0"))?;
-            Some(BeamReduction { kept, modes: r.index("modes")? })
-        }
-        _ => None,
+    let reduction = match b.dict_opt("reduction", "must be a dict {kept, modes}")? {
+        Some(r) => Some(BeamReduction { kept: r.read("kept", "must be a list of node indices >= 0")?, modes: r.index("modes")? }),
+        None => None,
     };
     Ok(Some(Box::new(BeamSpec { name: b.str("name")?, material, elements, options, id: b.vec("Id")?, beta: b.f64_or("beta", 0.0)?, reduction })))
 }
@@ -374,9 +361,9 @@ pub fn train_record(d: &Bound<'_, PyDict>) -> PyResult<TrainRecord> {
                 mean: e.f64("mean")?,
                 amplitude: e.f64_or("amplitude", 0.0)?,
                 order: e.f64_or("order", 0.0)?,
-                of: match e.d.get_item("of")? {
-                    Some(v) if !v.is_none() => e.index("of")?,
-                    _ => e.index("body")?,
+                of: match e.given("of")? {
+                    Some(_) => e.index("of")?,
+                    None => e.index("body")?,
                 },
                 phase: e.f64_or("phase", 0.0)?,
                 series: series(e)?,
@@ -384,9 +371,7 @@ pub fn train_record(d: &Bound<'_, PyDict>) -> PyResult<TrainRecord> {
         })
         .collect::<PyResult<Vec<_>>>()?;
     let top = Elem { d: d.clone(), name: String::new() };
-    let reference = top.item("reference")?;
-    let reference = reference.cast::<PyDict>().map_err(|_| bad("", "reference", "must be a dict {body, speed_rpm}"))?;
-    let reference = Elem { d: reference.clone(), name: "reference".into() };
+    let reference = top.dict("reference", "must be a dict {body, speed_rpm}")?;
     Ok(TrainRecord {
         bodies,
         bearings,
@@ -396,10 +381,7 @@ pub fn train_record(d: &Bound<'_, PyDict>) -> PyResult<TrainRecord> {
         reference_body: reference.index("body")?,
         speed_rpm: reference.f64("speed_rpm")?,
         g: top.f64_or("g", 0.0)?,
-        poincare_period: match d.get_item("poincare_period")? {
-            Some(v) if !v.is_none() => Some(top.f64("poincare_period")?),
-            _ => None,
-        },
+        poincare_period: top.read_opt("poincare_period", "must be a number")?,
         planetaries: list(d, "planetaries")?.iter().map(planetary).collect::<PyResult<Vec<_>>>()?,
         unbalances: list(d, "unbalances")?.iter().map(unbalance).collect::<PyResult<Vec<_>>>()?,
         couplings: list(d, "couplings")?.iter().map(coupling).collect::<PyResult<Vec<_>>>()?,
@@ -412,23 +394,22 @@ fn coefficients(e: &Elem) -> PyResult<Option<Box<LinearCoefficients>>> {
     const KEYS: [&str; 9] = ["kxy", "kyx", "cxy", "cyx", "krx", "kry", "crx", "cry", "speed_table"];
     let mut any = false;
     for k in KEYS {
-        any |= matches!(e.d.get_item(k)?, Some(v) if !v.is_none());
+        any |= e.given(k)?.is_some();
     }
     if !any {
         return Ok(None);
     }
-    let table = match e.d.get_item("speed_table")? {
-        Some(v) if !v.is_none() => {
-            let t = Elem { d: v.cast::<PyDict>().map_err(|_| bad(&e.name, "speed_table", "must be a dict {rpm, kx, ...}"))?.clone(), name: format!("{}.speed_table", e.name) };
+    let table = match e.dict_opt("speed_table", "must be a dict {rpm, kx, ...}")? {
+        Some(t) => {
             let mut columns = Vec::new();
             for (k, name) in TABLE_KEYS.iter().enumerate() {
-                if matches!(t.d.get_item(name)?, Some(v) if !v.is_none()) {
+                if t.given(name)?.is_some() {
                     columns.push((k, t.vec(name)?));
                 }
             }
             Some(SpeedTable { rpm: t.vec("rpm")?, columns })
         }
-        _ => None,
+        None => None,
     };
     Ok(Some(Box::new(LinearCoefficients {
         kxy: e.f64_or("kxy", 0.0)?,
