@@ -5,12 +5,12 @@
 //! with the works integrated along the run as extra states.
 
 use super::record::*;
-use super::test_records::{harmonic_mesh, record};
+use super::test_records::{add_mesh_energy, harmonic_mesh, input_power, parametric_power, record};
 use super::work_tests::PlusWork;
 use super::Train;
 use crate::integrate::NoObserver;
 use crate::model::{Mode, Model};
-use crate::models::mesh::{self, MeshDamping, StiffnessShape};
+use crate::models::mesh::{self, MeshDamping};
 use crate::solve::{propagate, Solver};
 
 fn gear(name: &str, j: f64, m: f64, rb: f64, z: u32) -> Body {
@@ -58,11 +58,6 @@ impl WithWork<'_> {
         let tr = self.0;
         let n = tr.n;
         let v = &x[n..2 * n];
-        let mut p_in = 0.0;
-        for (tq, spec) in tr.elements.torques.iter().zip(&tr.record.torques) {
-            let b = &tr.elements.bodies[spec.body];
-            p_in += tq.h.value(t) * (b.w + v[b.th]);
-        }
         let mut p_d = 0.0;
         for b in &tr.elements.bearings {
             p_d += b.cx * v[b.ix] * v[b.ix] + b.cy * v[b.iy] * v[b.iy];
@@ -71,22 +66,13 @@ impl WithWork<'_> {
             let dv = v[s.ia] - s.ib.map_or(0.0, |i| v[i]);
             p_d += s.ct * dv * dv;
         }
-        let mut p_k = 0.0;
         for (j, m) in tr.mesh_laws().enumerate() {
-            let (d, dd) = tr.mesh_delta(j, t, x);
-            let c = mesh::contact(mode.signs, j);
-            if c != 0 || m.damping == MeshDamping::Always {
+            let (_, dd) = tr.mesh_delta(j, t, x);
+            if mesh::contact(mode.signs, j) != 0 || m.damping == MeshDamping::Always {
                 p_d += m.cm * dd * dd;
             }
-            if c != 0 {
-                let StiffnessShape::Harmonic { amplitude } = m.stiffness.shape else { panic!("harmonic stiffness only") };
-                let st = &m.stiffness;
-                let dk = -st.km * amplitude * st.wm * (st.wm * t + st.phi_k).sin();
-                let e = d - c as f64 * m.backlash;
-                p_k += 0.5 * dk * e * e;
-            }
         }
-        (p_in, p_d, p_k)
+        (input_power(tr, t, x), p_d, parametric_power(tr, t, x, mode))
     }
 
     /// Kinetic plus potential energy (J), with the gravity potential.
@@ -109,15 +95,7 @@ impl WithWork<'_> {
             let dq = q[s.ia] - s.ib.map_or(0.0, |i| q[i]);
             e += 0.5 * s.kt * dq * dq;
         }
-        let mode = tr.mode_at(t, x);
-        for (j, m) in tr.mesh_laws().enumerate() {
-            let c = mesh::contact(mode.signs, j);
-            if c != 0 {
-                let (d, _) = tr.mesh_delta(j, t, x);
-                let ee = d - c as f64 * m.backlash;
-                e += 0.5 * m.stiffness.value(t, 0) * ee * ee;
-            }
-        }
+        add_mesh_energy(tr, t, x, &mut e);
         e
     }
 }

@@ -145,27 +145,43 @@ pub(crate) fn energy(tr: &Train, t: f64, x: &[f64]) -> f64 {
             e += 0.5 * k * (q[a] - q[b]).powi(2);
         }
     }
+    add_mesh_energy(tr, t, x, &mut e);
+    e
+}
+
+/// Adds the strain energy of the meshes in contact (J) to `e`, mesh by mesh.
+pub(crate) fn add_mesh_energy(tr: &Train, t: f64, x: &[f64], e: &mut f64) {
     let mode = tr.mode_at(t, x);
     for (j, m) in tr.mesh_laws().enumerate() {
         let c = mesh::contact(mode.signs, j);
         if c != 0 {
             let (d, _) = tr.mesh_delta(j, t, x);
             let ee = d - c as f64 * m.backlash;
-            e += 0.5 * m.stiffness.value(t, 0) * ee * ee;
+            *e += 0.5 * m.stiffness.value(t, 0) * ee * ee;
         }
     }
-    e
 }
 
 /// The torques' power and the mesh stiffness's parametric power at a state in a mode (the
 /// rates of the energy balance's two work states).
 pub(crate) fn powers(tr: &Train, t: f64, x: &[f64], mode: Mode) -> [f64; 2] {
+    [input_power(tr, t, x), parametric_power(tr, t, x, mode)]
+}
+
+/// The torques' power (W).
+pub(crate) fn input_power(tr: &Train, t: f64, x: &[f64]) -> f64 {
     let v = &x[tr.n..2 * tr.n];
     let mut p_in = 0.0;
     for (tq, spec) in tr.elements.torques.iter().zip(&tr.record.torques) {
         let b = &tr.elements.bodies[spec.body];
         p_in += tq.h.value(t) * (b.w + v[b.th]);
     }
+    p_in
+}
+
+/// The parametric power `1/2 k'(t) (delta -+ b)^2` of the meshes in contact in `mode` (W);
+/// harmonic mesh stiffness only.
+pub(crate) fn parametric_power(tr: &Train, t: f64, x: &[f64], mode: Mode) -> f64 {
     let mut p_k = 0.0;
     for (j, m) in tr.mesh_laws().enumerate() {
         let c = mesh::contact(mode.signs, j);
@@ -178,7 +194,7 @@ pub(crate) fn powers(tr: &Train, t: f64, x: &[f64], mode: Mode) -> [f64; 2] {
             p_k += 0.5 * dk * e * e;
         }
     }
-    [p_in, p_k]
+    p_k
 }
 
 /// What [`energy_balance`] measured over a run.

@@ -153,24 +153,20 @@ pub fn generalized_eigen(k: &[f64], m: &[f64], n: usize) -> Result<(Vec<f64>, Ve
 
 /// `T^T A T` (`A`: `nf x nf`, `T`: `nf x n`).
 fn project(a: &[f64], t: &[f64], nf: usize, n: usize) -> Vec<f64> {
-    let mut at = vec![0.0; nf * n];
-    for r in 0..nf {
-        for k in 0..nf {
-            let x = a[r * nf + k];
+    let at = product(nf, nf, n, |r, k| a[r * nf + k], t);
+    product(n, nf, n, |r, k| t[k * n + r], &at)
+}
+
+/// `L B` (`rows x n`) for `L` (`rows x inner`, its entries `l(r, k)`) and `B` (`inner x n`),
+/// the zeros of `L` skipped; each entry summed over `k` increasing.
+fn product(rows: usize, inner: usize, n: usize, l: impl Fn(usize, usize) -> f64, b: &[f64]) -> Vec<f64> {
+    let mut out = vec![0.0; rows * n];
+    for r in 0..rows {
+        for k in 0..inner {
+            let x = l(r, k);
             if x != 0.0 {
                 for c in 0..n {
-                    at[r * n + c] += x * t[k * n + c];
-                }
-            }
-        }
-    }
-    let mut out = vec![0.0; n * n];
-    for k in 0..nf {
-        for r in 0..n {
-            let x = t[k * n + r];
-            if x != 0.0 {
-                for c in 0..n {
-                    out[r * n + c] += x * at[k * n + c];
+                    out[r * n + c] += x * b[k * n + c];
                 }
             }
         }
