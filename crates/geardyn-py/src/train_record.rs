@@ -76,6 +76,21 @@ impl<'py> Elem<'py> {
     }
 }
 
+/// `TYPE { .. }` with its fields in the order written (so the first bad one is the one named):
+/// `field = value` as given, a bare `field` read by `elem.READER("field", ARGS..)?` from the
+/// record's key of the field's name.
+macro_rules! keyed {
+    ($ty:ident, $e:ident.$read:ident $args:tt, { $($f:ident $(= $v:expr)?),* $(,)? }) => {
+        $ty { $($f: keyed!(@value $e.$read $args, $f $(= $v)?)),* }
+    };
+    (@value $e:ident.$read:ident $args:tt, $f:ident = $v:expr) => {
+        $v
+    };
+    (@value $e:ident.$read:ident ($($a:expr),*), $f:ident) => {
+        $e.$read(stringify!($f) $(, $a)*)?
+    };
+}
+
 fn list<'py>(d: &Bound<'py, PyDict>, key: &str) -> PyResult<Vec<Elem<'py>>> {
     let Some(v) = d.get_item(key)? else {
         return Ok(Vec::new());
@@ -411,33 +426,10 @@ fn coefficients(e: &Elem) -> PyResult<Option<Box<LinearCoefficients>>> {
         }
         None => None,
     };
-    Ok(Some(Box::new(LinearCoefficients {
-        kxy: e.f64_or("kxy", 0.0)?,
-        kyx: e.f64_or("kyx", 0.0)?,
-        cxy: e.f64_or("cxy", 0.0)?,
-        cyx: e.f64_or("cyx", 0.0)?,
-        krx: e.f64_or("krx", 0.0)?,
-        kry: e.f64_or("kry", 0.0)?,
-        crx: e.f64_or("crx", 0.0)?,
-        cry: e.f64_or("cry", 0.0)?,
-        table,
-    })))
+    Ok(Some(Box::new(keyed!(LinearCoefficients, e.f64_or(0.0), { kxy, kyx, cxy, cyx, krx, kry, crx, cry, table = table }))))
 }
 
 /// A flexible coupling: `a`, `b` (body indices) and `kx, ky, krx, kry, kt, cx, cy, crx, cry, ct` (default 0).
 fn coupling(e: &Elem) -> PyResult<CouplingSpec> {
-    Ok(CouplingSpec {
-        a: e.index("a")?,
-        b: e.index("b")?,
-        kx: e.f64_or("kx", 0.0)?,
-        ky: e.f64_or("ky", 0.0)?,
-        krx: e.f64_or("krx", 0.0)?,
-        kry: e.f64_or("kry", 0.0)?,
-        kt: e.f64_or("kt", 0.0)?,
-        cx: e.f64_or("cx", 0.0)?,
-        cy: e.f64_or("cy", 0.0)?,
-        crx: e.f64_or("crx", 0.0)?,
-        cry: e.f64_or("cry", 0.0)?,
-        ct: e.f64_or("ct", 0.0)?,
-    })
+    Ok(keyed!(CouplingSpec, e.f64_or(0.0), { a = e.index("a")?, b = e.index("b")?, kx, ky, krx, kry, kt, cx, cy, crx, cry, ct }))
 }
