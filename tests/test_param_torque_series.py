@@ -26,6 +26,7 @@ import pytest
 import geardyn
 from geardyn import GearParams
 from geardyn.cli import main
+from geardyn._rules import show
 from geardyn.errors import ParameterError
 from geardyn.model import compiled
 from geardyn.series_reader import interpolant, series_mean
@@ -271,7 +272,9 @@ def test_bad_combinations_and_paths_name_the_field_the_value_and_what_is_allowed
     changes = {k: v.format(csv=csv, missing=missing) if isinstance(v, str) else v for k, v in changes.items()}
     with pytest.raises(ParameterError) as e:
         _series_set(tmp_path, **changes)
-    assert msg.format(csv=csv, missing=missing) in str(e.value), str(e.value)
+    # a message shows a value as `_rules.show` does (a long temporary path cut to 80 characters)
+    want = msg.replace("'{csv}'", "{csv_shown}").format(csv=csv, missing=missing, csv_shown=show(csv))
+    assert want in str(e.value), str(e.value)
 
 
 def test_a_run_longer_than_the_series_is_refused(tmp_path):
