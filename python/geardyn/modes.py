@@ -706,8 +706,9 @@ def campbell(system: System | Modes, speeds_rpm: Any, orders: Sequence[int] = SH
         for e in ex:
             v = 60.0 * f / e.order
             if lo <= v <= hi:
-                res.append(Resonance(v, f, tuple(group), e.name, e.order, _joined(m.whirl[group]),
-                                     float(np.max(m.whirl_ratios[group]))))
+                # real (non-gyroscopic) modes are all planar: no whirl to name
+                whirl = _joined(m.whirl[group]) if m.gyroscopic else ""
+                res.append(Resonance(v, f, tuple(group), e.name, e.order, whirl, float(np.max(m.whirl_ratios[group]))))
     res.sort(key=lambda r: (r.speed_rpm, r.frequency_hz, r.excitation))
     return Campbell(m, s, tuple(ex), tuple(res), fmax_hz=fmax)
 

@@ -130,6 +130,8 @@ def campbell_axes(c: Campbell, ax=None, *, log: bool = False):
                 continue
             f = np.where(f > 0, f, np.nan) if log else f
             w = c.whirl[:, k] if c.whirl is not None else np.full(s.size, "")
+            # the whole curve thin and light beneath its whirl pieces (no gap where the whirl changes)
+            ax.plot(s, f, color="0.8", lw=0.6, ls="-", zorder=0.9)
             for kind, ls in _WHIRL_STYLE.items():
                 on = w == kind
                 if np.any(on):  # the curve where it whirls this way (a lone speed as a dot)
