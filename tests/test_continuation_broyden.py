@@ -15,7 +15,7 @@ import pytest
 import geardyn
 from geardyn.periodic import continuation, periodic_orbit
 from geardyn.periodic.continuation import Continuation, cost_estimate
-from geardyn.sweep.spec import expand
+from geardyn.varied import expand
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 

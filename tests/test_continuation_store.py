@@ -23,7 +23,7 @@ import geardyn
 from geardyn.atomic import OutputExists
 from geardyn.cli import main
 from geardyn.periodic import open_continuation, save_continuation
-from geardyn.sweep.verify import StoreDamaged
+from geardyn.store_verify import StoreDamaged
 
 PAIR = ["--preset", "kahraman_singh1991", "--set", "k_cos=[]", "--set", "ft=[0.1]"]
 CONTINUE = ["continue", *PAIR, "--param", "omega", "--range", "0.5:0.8", "--quiet"]

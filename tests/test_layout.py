@@ -16,7 +16,7 @@ ROOT = Path(geardyn.__file__).parent
 #: never from above (not even inside a function). A new module is added here.
 LAYERS = [
     ("foundations", {"geardyn._core", "geardyn.errors", "geardyn._rules", "geardyn.progress", "geardyn._html", "geardyn.atomic",
-                     "geardyn.store_lock"}),
+                     "geardyn.store_lock", "geardyn.store_verify"}),
     ("gear geometry", {"geardyn.geometry", "geardyn.geometry.involute", "geardyn.geometry.iso6336",
                        "geardyn.geometry.potential_energy", "geardyn.geometry.faults",
                        "geardyn.geometry.transmission_error", "geardyn.geometry.keys", "geardyn.geometry.summary",
@@ -27,7 +27,7 @@ LAYERS = [
                     "geardyn.system.load", "geardyn.system.describe",
                     "geardyn.system.planetary", "geardyn.system.series", "geardyn.system.element", "geardyn.system.bearing_contact",
                     "geardyn.system.supports", "geardyn.system.unbalance_record", "geardyn.system.node_rule",
-                    "geardyn.series_reader"}),
+                    "geardyn.series_reader", "geardyn.varied"}),
     ("simulation and analysis", {"geardyn.trajectory", "geardyn.spectrum", "geardyn.chaos01", "geardyn.classify",
                                  "geardyn.drift", "geardyn.simulate", "geardyn.timescales", "geardyn.analysis", "geardyn.portrait",
                                  "geardyn.response",

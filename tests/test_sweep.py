@@ -113,7 +113,7 @@ def test_follow_shows_hysteresis_near_primary_resonance():
 def test_load_fluctuation_alias_sets_both_torques(preset):
     ds = sweep(preset.replace(speed_rpm=500), "T_r", [0.0, 600.0], **FAST)
     assert list(ds["T_r"].values) == [0.0, 600.0]
-    from geardyn.sweep.spec import expand
+    from geardyn.varied import expand
 
     q = expand(preset, "T_r", 600.0)
     assert q.Tdr == 600.0 and q.Tlr == 600.0

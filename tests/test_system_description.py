@@ -220,7 +220,8 @@ def load_system_text(text: str) -> System:
 
 
 def test_sweep_takes_key_paths():
-    from geardyn.sweep.spec import _check, expand
+    from geardyn.sweep.spec import _check
+    from geardyn.varied import expand
 
     s = System.from_dict(seed())
     assert expand(s, "mesh.0.er", 1e-5).value("mesh.0.er") == 1e-5

@@ -21,7 +21,8 @@ from .simulate import simulate, static_equilibrium
 from .trajectory import Trajectory
 from .analysis import analyze, lyapunov, poincare, steady_state
 from .sweep.store import open_sweep
-from .sweep.verify import StoreDamaged, VerifyReport, verify
+from .sweep.verify import verify
+from .store_verify import StoreDamaged, VerifyReport
 from .store_lock import StoreLocked
 from .atomic import OutputExists
 from .reproduce import reproduce

@@ -13,7 +13,7 @@ from ..errors import GeardynError, ParameterError
 from ..export import check_csv, sweep_summary_csv
 from ..system import System
 from ..sweep.run import failure_reasons, sweep
-from ..sweep.spec import ALIASES
+from ..varied import ALIASES
 from .common import add_param_args, build_params, parse_range
 
 

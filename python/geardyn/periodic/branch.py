@@ -12,7 +12,7 @@ from .. import _rules as R
 from .. import response
 from ..errors import ParameterError
 from ..model import DIMENSIONLESS, compiled, facts, joint_unit, model_info
-from ..sweep.store import parameter_unit
+from ..varied import parameter_unit
 from .orbit import STABILITY_MARGIN
 
 #: Observables whose norms are kept per point (those the model has).

@@ -52,7 +52,7 @@ from ..errors import Interrupted, IntegrationError, ParameterError
 from ..model import check_params, facts, model_info
 from ..progress import RangeProgress, check_enabled
 from ..simulate import RTOL, TRANSIENT, _start_state
-from ..sweep.spec import expand
+from ..varied import expand
 from . import bifurcations as B
 from .branch import to_dataset
 from .orbit import MAX_ITER, PERIOD, SAMPLES_PER_PERIOD, SEGMENTS, THREADS, TOL, periodic_orbit, section_period

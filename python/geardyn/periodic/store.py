@@ -40,8 +40,7 @@ from .._rules import show
 from ..atomic import check_output, is_continuation_store, refuse_cwd, remove, temporary_name
 from ..errors import ParameterError
 from ..store_lock import StoreLock, _alive
-from ..sweep.verify import (CONTINUATION_BOOKKEEPING, CONTINUATION_FORMAT, StoreDamaged, read_continuation,
-                            store_digests)
+from ..store_verify import Problem, StoreDamaged, VerifyReport, _chunk_files, chunk_digest, store_digests
 
 log = logging.getLogger("geardyn")
 
@@ -57,6 +56,97 @@ SETTING_OPTIONS = {"param": "--param", "start": "--range", "stop": "--range", "p
                    "max_points": "--max-points", "transient_periods": "--transient", "rtol": "--rtol", "tol": "--tol",
                    "max_iter": "--max-iter", "samples_per_period": "--samples-per-period", "detect": "--detect",
                    "newton": "--newton"}
+
+
+#: The root attributes of a continuation store that describe the store, not the branch.
+CONTINUATION_BOOKKEEPING = ("store_format", "complete", "points_done", "settings_json", "store_id",
+                            "chunk_points", "chunk_digests", "arrays", "next_ds", "geardyn_version")
+#: Layout version of continuation stores (2: checksums, digests bound to each chunk's index
+#: and store, the completion record `complete` and the journal that resumes the branch;
+#: 1, written whole without them, still opens but cannot be verified).
+CONTINUATION_FORMAT = 2
+
+
+def read_continuation(store: str | Path) -> tuple[VerifyReport, dict, set[str]]:
+    """Verifies a continuation store: (report, root attributes, names of the arrays with a
+    damaged or missing chunk). Every array named in the store's `arrays` record must be
+    there; every chunk in its `chunk_digests` record must be present, decode (CRC32C) and
+    match its digest (bound to its key and the store)."""
+    import zarr  # heavy: imported on first use
+
+    root = Path(store)
+    if not root.exists():
+        raise ParameterError(f"continuation store '{store}' does not exist")
+    if not is_continuation_store(root):
+        raise ParameterError(f"'{store}' is not a geardyn continuation store (or its settings record zarr.json is "
+                             "damaged)")
+    attrs = json.loads((root / "zarr.json").read_text())["attributes"]
+    complete = bool(attrs.get("complete", True))
+    n = int(attrs.get("points_done", 0))
+    rep = VerifyReport(str(store), n, int(attrs.get("chunk_points", 1) or 1), kind="continuation store",
+                       complete=complete)
+    if int(attrs.get("store_format", 1)) < CONTINUATION_FORMAT:
+        rep.problems.append(Problem("(store)", 0, 0, 0, "written before checksums (continuation store format 1): its "
+                                                         "contents cannot be verified; recompute it to protect it"))
+        return rep, attrs, set()
+    try:
+        names = list(attrs["arrays"])
+        digests = dict(attrs["chunk_digests"])
+        store_id = str(attrs["store_id"])
+        chunk = int(attrs["chunk_points"])
+    except (KeyError, TypeError, ValueError) as e:
+        raise StoreDamaged(f"continuation store '{store}': its settings record is damaged ({e})") from None
+    rep.variables = len(names)
+    bad: set[str] = set()
+    files = _chunk_files(root)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        for name in names:
+            keys = sorted((k for k in digests if k.split("/c/")[0] == name), key=_chunk_index)
+            try:
+                arr = zarr.open_array(store=str(root), path=name, mode="r")
+            except Exception as e:
+                rep.problems.append(Problem(name, 0, 0, 0, "variable missing" if not (root / name / "zarr.json").exists()
+                                            else f"metadata unreadable ({type(e).__name__})"))
+                bad.add(name)
+                continue
+            along = arr.chunks[0] if arr.ndim else 1
+            dim = "points" if _first_dim(root, name) == "point" else "entries"
+            for key in keys:
+                i = _chunk_index(key)
+                a, b = (i * along, min((i + 1) * along, arr.shape[0])) if arr.ndim else (0, 0)
+                if key not in files:
+                    rep.problems.append(Problem(name, i, a, b, "chunk missing", dim))
+                    bad.add(name)
+                    continue
+                try:
+                    arr[a:b] if arr.ndim else arr[...]
+                except Exception as e:
+                    msg = str(e).split("\n")[0][:80]
+                    rep.problems.append(Problem(name, i, a, b, "checksum mismatch" if "checksum" in msg.lower()
+                                                else f"cannot decode ({type(e).__name__}: {msg})", dim))
+                    bad.add(name)
+                    continue
+                if chunk_digest(store_id, key, files[key].read_bytes()) != digests[key]:
+                    rep.problems.append(Problem(name, i, a, b, "chunk does not belong here (moved from another index "
+                                                "or copied from another store: its digest differs)", dim))
+                    bad.add(name)
+    return rep, attrs, bad
+
+
+def _chunk_index(key: str) -> int:
+    """The index along the first dimension of the chunk `key` ("NAME/c/I/J...")."""
+    parts = key.split("/c/", 1)
+    return int(parts[1].split("/")[0]) if len(parts) == 2 and parts[1] else 0
+
+
+def _first_dim(root: Path, name: str) -> str | None:
+    try:
+        meta = json.loads((root / name / "zarr.json").read_text())
+    except (OSError, ValueError):
+        return None
+    dims = meta.get("dimension_names") or meta.get("attributes", {}).get("_ARRAY_DIMENSIONS") or [None]
+    return dims[0] if dims else None
 
 
 def _codecs():
@@ -335,5 +425,5 @@ class BranchStore:
         _write(branch.merge(j, combine_attrs="override"), self.path, self._book(True, len(points), next_ds))
 
 
-__all__ = ["save_continuation", "open_continuation", "BranchStore", "Restored", "settings_of", "CHUNK",
-           "CHECKPOINT_S", "JOURNAL"]
+__all__ = ["save_continuation", "open_continuation", "read_continuation", "BranchStore", "Restored", "settings_of", "CHUNK",
+           "CHECKPOINT_S", "JOURNAL", "CONTINUATION_FORMAT", "CONTINUATION_BOOKKEEPING"]

@@ -17,7 +17,7 @@ from ..export import save_analysis
 from ..plot.analysis import four_panel
 from ..simulate import simulate
 from ..sweep.run import sweep
-from ..sweep.spec import expand
+from ..varied import expand
 from ..sweep.store import store_matches
 from .branch import run_branch
 from . import geometry_onset as G

@@ -21,6 +21,7 @@ from ..analysis import PERIODS, SAMPLES, SERIES_PER_MESH, _channels
 from ..errors import ParameterError
 from ..model import facts, model_info
 from ..timescales import section_period
+from ..varied import ALIASES, expand
 from ..system.system import System
 from ..simulate import RTOL, STEPS_PER_MESH, TRANSIENT, check_method, memory_limit
 
@@ -34,9 +35,6 @@ FINISHES = ("brute_force", "shoot", "fast")
 #: whose Poincare clouds on the Fig. 5 sweep are as far from the brute-force clouds as a second
 #: brute-force sweep's from a perturbed start (docs/numerics.md, "Fast sweeps").
 FAST_RTOL = 1e-7
-
-#: Parameter aliases: "T_r" is the paper's load fluctuation, Tdr = Tlr = T_r.
-ALIASES = {"T_r": ("Tdr", "Tlr")}
 
 
 @dataclass(frozen=True)
@@ -72,16 +70,6 @@ class SweepSpec:
     def record_rtol(self) -> float:
         """The tolerance of a non-periodic point's record: `fast_rtol` with finish="fast", else `rtol`."""
         return self.fast_rtol if self.finish == "fast" and self.fast_rtol is not None else self.rtol
-
-
-def expand(p, name: str, value: float):
-    """`p` with the swept field (or alias) set to `value`."""
-    fields = ALIASES.get(name, (name,))
-    changes = {}
-    for f in fields:
-        info = p.field_info(f)
-        changes[f] = int(round(value)) if info["rule"].kind == "int" else float(value)
-    return p.replace(**changes)
 
 
 def swept_dims(ds) -> list[str]:

@@ -38,11 +38,12 @@ from ..atomic import check_output, is_sweep_store, refuse_cwd, remove, store_pro
 from ..errors import ParameterError
 from ..model import DIMENSIONLESS, facts, joint_unit, model_info, params_of, stored_params
 from ..timescales import section_period
+from ..varied import parameter_unit
 from ..store_lock import StoreLock, _alive
-from ..system.system import System
-from .verify import DIGEST_VAR, StoreDamaged, data_vars, digest_row, read_store
+from ..store_verify import StoreDamaged
+from .verify import DIGEST_VAR, data_vars, digest_row, read_store
 from .codes import FINISH_CODES, MOTION_CODES
-from .spec import ALIASES, apply_point, dim_name, grid_points, make_spec, n_orders, reference_frequency, spec_from_json
+from .spec import apply_point, dim_name, grid_points, make_spec, n_orders, reference_frequency, spec_from_json
 
 log = logging.getLogger("geardyn")
 #: Layout version of the store (2: checksums, completion record, chunk size in the
@@ -439,17 +440,6 @@ def _flags(codes: dict[int, str], dtype) -> dict[str, Any]:
             "flag_meanings": " ".join(codes[k].replace(" ", "_") for k in sorted(codes))}
 
 
-def parameter_unit(p, key: str) -> str:
-    """The unit of the swept parameter (or continuation parameter) `key` of `p`, from its
-    field's or system key's record ("1" if dimensionless; `T_r` that of `Tdr`)."""
-    name = key if key not in ALIASES or isinstance(p, System) else ALIASES[key][0]
-    try:
-        unit = p.field_info(name)["unit"]
-    except (ParameterError, KeyError, TypeError):
-        unit = None
-    return unit or DIMENSIONLESS
-
-
 def label(ds, p=None, spec=None):
     """Gives every data variable and coordinate of the sweep Dataset `ds` (flat or tidy)
     its `units` (SI, "1" dimensionless) and `long_name`, in place; returns `ds`. The
@@ -596,4 +586,4 @@ def _f_ref_of(p, spec, pt) -> float:
 
 
 __all__ = ["Target", "open_sweep", "tidy", "label", "store_matches", "params_from_toml", "motion_codes", "finish_codes",
-           "parameter_unit", "joint_unit"]
+           "joint_unit"]

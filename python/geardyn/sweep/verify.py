@@ -16,17 +16,17 @@ reported per variable and chunk, never read as values.
 
 from __future__ import annotations
 
-import hashlib
 import json
 import warnings
-from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
 from ..atomic import is_continuation_store, is_sweep_store
-from ..errors import GeardynError, ParameterError
+from ..errors import ParameterError
+from ..periodic.store import read_continuation
 from ..response import MEASURES
+from ..store_verify import Problem, StoreDamaged, VerifyReport, chunk_digest
 from .spec import spec_from_json
 
 #: The data variables of a sweep store, the completion record `done` last.
@@ -53,76 +53,6 @@ def data_vars(spec, store_format: int = RESPONSE_FORMAT) -> tuple[str, ...]:
     if getattr(spec, "finish", "brute_force") in ("shoot", "fast"):
         names += SHOOT_VARS
     return names + ("done",)
-
-
-def _count(n: int, noun: str) -> str:
-    """"1 chunk", "2 chunks"."""
-    return f"{n} {noun}" if n == 1 else f"{n} {noun}s"
-
-
-class StoreDamaged(GeardynError, ValueError):
-    """A sweep store has damaged or missing chunks (or metadata)."""
-
-
-@dataclass(frozen=True)
-class Problem:
-    """One damaged piece of a store: a variable's chunk (or the whole variable)."""
-
-    variable: str
-    chunk: int
-    start: int
-    stop: int
-    reason: str
-
-    dim: str = "points"  # what the chunk's indices count ("points", or "entries" of another dimension)
-
-    def __str__(self) -> str:
-        where = f" ({self.dim} {self.start}-{self.stop - 1})" if self.stop > self.start else ""
-        return f"'{self.variable}' chunk {self.chunk}{where}: {self.reason}"
-
-
-@dataclass
-class VerifyReport:
-    """What a sweep store holds: points, chunks, which are done, what is damaged."""
-
-    store: str
-    points: int
-    chunk_size: int
-    done: int = 0
-    failed: int = 0
-    problems: list[Problem] = field(default_factory=list)
-    variables: int = len(DATA_VARS)
-    kind: str = "sweep store"
-    complete: bool = True  # a continuation store: its branch finished (False: a partial store to resume)
-
-    @property
-    def ok(self) -> bool:
-        """No damaged or missing chunk (a partial store can be ok: its undone chunks are just not computed)."""
-        return not self.problems
-
-    @property
-    def chunks(self) -> int:
-        return -(-self.points // self.chunk_size) if self.chunk_size else 0
-
-    @property
-    def damaged_chunks(self) -> list[int]:
-        return sorted({p.chunk for p in self.problems})
-
-    def summary(self) -> str:
-        """One line: state of the store."""
-        if self.kind == "continuation store":
-            state = "intact" if self.ok else f"DAMAGED: {_count(len(self.problems), 'problem')}"
-            what = (f"complete, {_count(self.points, 'point')}" if self.complete else
-                    f"partial, {_count(self.points, 'point')} kept (continue it with --resume)")
-            return f"continuation store '{self.store}': {state}; {what} ({_count(self.variables, 'variable')} checked)"
-        state = "intact" if self.ok else f"DAMAGED: {len(self.damaged_chunks)} of {_count(self.chunks, 'chunk')}"
-        failed = f", {self.failed} failed" if self.failed else ""
-        return (f"sweep store '{self.store}': {state}; {self.done} of {_count(self.points, 'point')} done{failed} "
-                f"({_count(self.variables, 'variable')} x {_count(self.chunks, 'chunk')} of "
-                f"{_count(min(self.chunk_size, self.points) or self.chunk_size, 'point')} checked)")
-
-    def __str__(self) -> str:
-        return "\n".join([self.summary()] + [f"  {p}" for p in self.problems])
 
 
 def _chunk_file(root: Path, name: str, arr, i: int) -> Path:
@@ -291,122 +221,4 @@ def verify(store: str | Path) -> VerifyReport:
     return read_store(store)[0]
 
 
-# -- chunks bound to their place -------------------------------------------------------------
-def chunk_digest(store_id: str, key: str, data: bytes) -> str:
-    """The keyed digest (BLAKE2b, 8 bytes, hex) of the stored bytes `data` of the chunk
-    `key` ("VARIABLE/c/I/..." inside the store) of the store `store_id`: a chunk moved
-    to another index, or copied from another store of the same shape, decodes and passes
-    its CRC32C but not this digest."""
-    h = hashlib.blake2b(digest_size=8, key=store_id.encode()[:64])
-    h.update(key.encode())
-    h.update(b"\0")
-    h.update(data)
-    return h.hexdigest()
-
-
-def _chunk_files(root: Path) -> dict[str, Path]:
-    """Every chunk file of the store at `root` by its key (its path inside the store)."""
-    return {f.relative_to(root).as_posix(): f for f in sorted(root.rglob("*"))
-            if f.is_file() and f.name != "zarr.json"}
-
-
-def store_digests(root: str | Path, store_id: str) -> dict[str, str]:
-    """{chunk key: digest} of every chunk file of the store at `root`."""
-    return {k: chunk_digest(store_id, k, f.read_bytes()) for k, f in _chunk_files(Path(root)).items()}
-
-
-#: The root attributes of a continuation store that describe the store, not the branch.
-CONTINUATION_BOOKKEEPING = ("store_format", "complete", "points_done", "settings_json", "store_id",
-                            "chunk_points", "chunk_digests", "arrays", "next_ds", "geardyn_version")
-#: Layout version of continuation stores (2: checksums, digests bound to each chunk's index
-#: and store, the completion record `complete` and the journal that resumes the branch;
-#: 1, written whole without them, still opens but cannot be verified).
-CONTINUATION_FORMAT = 2
-
-
-def read_continuation(store: str | Path) -> tuple[VerifyReport, dict, set[str]]:
-    """Verifies a continuation store: (report, root attributes, names of the arrays with a
-    damaged or missing chunk). Every array named in the store's `arrays` record must be
-    there; every chunk in its `chunk_digests` record must be present, decode (CRC32C) and
-    match its digest (bound to its key and the store)."""
-    import zarr  # heavy: imported on first use
-
-    root = Path(store)
-    if not root.exists():
-        raise ParameterError(f"continuation store '{store}' does not exist")
-    if not is_continuation_store(root):
-        raise ParameterError(f"'{store}' is not a geardyn continuation store (or its settings record zarr.json is "
-                             "damaged)")
-    attrs = json.loads((root / "zarr.json").read_text())["attributes"]
-    complete = bool(attrs.get("complete", True))
-    n = int(attrs.get("points_done", 0))
-    rep = VerifyReport(str(store), n, int(attrs.get("chunk_points", 1) or 1), kind="continuation store",
-                       complete=complete)
-    if int(attrs.get("store_format", 1)) < CONTINUATION_FORMAT:
-        rep.problems.append(Problem("(store)", 0, 0, 0, "written before checksums (continuation store format 1): its "
-                                                         "contents cannot be verified; recompute it to protect it"))
-        return rep, attrs, set()
-    try:
-        names = list(attrs["arrays"])
-        digests = dict(attrs["chunk_digests"])
-        store_id = str(attrs["store_id"])
-        chunk = int(attrs["chunk_points"])
-    except (KeyError, TypeError, ValueError) as e:
-        raise StoreDamaged(f"continuation store '{store}': its settings record is damaged ({e})") from None
-    rep.variables = len(names)
-    bad: set[str] = set()
-    files = _chunk_files(root)
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        for name in names:
-            keys = sorted((k for k in digests if k.split("/c/")[0] == name), key=_chunk_index)
-            try:
-                arr = zarr.open_array(store=str(root), path=name, mode="r")
-            except Exception as e:
-                rep.problems.append(Problem(name, 0, 0, 0, "variable missing" if not (root / name / "zarr.json").exists()
-                                            else f"metadata unreadable ({type(e).__name__})"))
-                bad.add(name)
-                continue
-            along = arr.chunks[0] if arr.ndim else 1
-            dim = "points" if _first_dim(root, name) == "point" else "entries"
-            for key in keys:
-                i = _chunk_index(key)
-                a, b = (i * along, min((i + 1) * along, arr.shape[0])) if arr.ndim else (0, 0)
-                if key not in files:
-                    rep.problems.append(Problem(name, i, a, b, "chunk missing", dim))
-                    bad.add(name)
-                    continue
-                try:
-                    arr[a:b] if arr.ndim else arr[...]
-                except Exception as e:
-                    msg = str(e).split("\n")[0][:80]
-                    rep.problems.append(Problem(name, i, a, b, "checksum mismatch" if "checksum" in msg.lower()
-                                                else f"cannot decode ({type(e).__name__}: {msg})", dim))
-                    bad.add(name)
-                    continue
-                if chunk_digest(store_id, key, files[key].read_bytes()) != digests[key]:
-                    rep.problems.append(Problem(name, i, a, b, "chunk does not belong here (moved from another index "
-                                                "or copied from another store: its digest differs)", dim))
-                    bad.add(name)
-    return rep, attrs, bad
-
-
-def _chunk_index(key: str) -> int:
-    """The index along the first dimension of the chunk `key` ("NAME/c/I/J...")."""
-    parts = key.split("/c/", 1)
-    return int(parts[1].split("/")[0]) if len(parts) == 2 and parts[1] else 0
-
-
-def _first_dim(root: Path, name: str) -> str | None:
-    try:
-        meta = json.loads((root / name / "zarr.json").read_text())
-    except (OSError, ValueError):
-        return None
-    dims = meta.get("dimension_names") or meta.get("attributes", {}).get("_ARRAY_DIMENSIONS") or [None]
-    return dims[0] if dims else None
-
-
-__all__ = ["verify", "read_store", "read_continuation", "VerifyReport", "Problem", "StoreDamaged", "DATA_VARS",
-           "SHOOT_VARS", "SETTLE_VARS", "data_vars", "chunk_digest", "store_digests", "digest_row", "chunk_key",
-           "CONTINUATION_FORMAT",
-           "CONTINUATION_BOOKKEEPING"]
+__all__ = ["verify", "read_store", "DATA_VARS", "SHOOT_VARS", "SETTLE_VARS", "data_vars", "digest_row", "chunk_key"]
