@@ -12,7 +12,8 @@
 //! the state within a mode, as the single-DOF pair is).
 
 use crate::errors::parameter_error;
-use crate::model::{check_dim, PyModel};
+use crate::check;
+use crate::model::PyModel;
 use geardyn_core::Model;
 use numpy::{PyArray1, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::prelude::*;
@@ -25,7 +26,7 @@ const JAC_STEP: f64 = 1e-6;
 fn points(m: &PyModel, t: &PyReadonlyArray1<'_, f64>, x: &PyReadonlyArray2<'_, f64>) -> PyResult<(Vec<f64>, Vec<f64>, usize)> {
     let xa = x.as_array();
     let (rows, d) = (xa.nrows(), xa.ncols());
-    check_dim(&m.model, d)?;
+    check::dim(&m.model, d)?;
     let t: Vec<f64> = t.as_array().iter().copied().collect();
     if t.len() != rows {
         return Err(parameter_error(format!("invalid argument 't': {} times for {rows} states (allowed one time per row of x)", t.len())));

@@ -7,7 +7,7 @@
 //! ends (100 000 threads).
 
 use crate::parameter_error;
-use numpy::{PyArray1, PyArrayMethods, PyUntypedArrayMethods};
+use numpy::{PyArray1, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 
 /// DOP853 relative tolerances, as `geardyn.simulate.RTOL`.
@@ -134,4 +134,26 @@ pub(crate) fn channels(v: &[i64], m: &geardyn_core::models::AnyModel) -> PyResul
             }
         })
         .collect()
+}
+
+/// `d` state components for the model `m`: its dimension.
+pub(crate) fn dim(m: &geardyn_core::models::AnyModel, d: usize) -> PyResult<()> {
+    use geardyn_core::Model;
+    if d != m.dim() {
+        return Err(parameter_error(format!("state has {d} components, the model has {}", m.dim())));
+    }
+    Ok(())
+}
+
+/// The times and the states (row-major) of a request at many points, checked: one time per
+/// row of `x`, each row a state of `m`; with the row count and the state size.
+pub(crate) fn rows(m: &geardyn_core::models::AnyModel, t: &PyReadonlyArray1<'_, f64>, x: &PyReadonlyArray2<'_, f64>) -> PyResult<(Vec<f64>, Vec<f64>, usize, usize)> {
+    let t = t.as_slice()?;
+    let xa = x.as_array();
+    let (n, d) = (xa.nrows(), xa.ncols());
+    dim(m, d)?;
+    if t.len() != n {
+        return Err(parameter_error(format!("t has {} rows, x has {n}", t.len())));
+    }
+    Ok((t.to_vec(), xa.iter().copied().collect(), n, d))
 }

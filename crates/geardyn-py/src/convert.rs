@@ -1,8 +1,11 @@
 //! Conversions between Python and the core, in one place: a validated
 //! parameter dict into a core model, the method arguments into the core's
 //! [`Method`] (the one place they are converted), the
-//! integrator statistics into a dict.
+//! integrator statistics and a sampled steady state into dicts, flat
+//! row-major values into 2-D arrays.
 
+use geardyn_core::analysis::shoot::Fallback;
+use geardyn_core::analysis::sweep::{FinishUsed, PointResult};
 use geardyn_core::integrate::Stats;
 use geardyn_core::models::mesh::ContactCounter;
 pub use geardyn_core::models::AnyModel;
@@ -11,6 +14,7 @@ use geardyn_core::models::{
 };
 use geardyn_core::solve::{Method, Rk4Step};
 use geardyn_core::GearError;
+use numpy::{PyArray1, PyArray2, PyArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
@@ -282,4 +286,50 @@ pub fn stats_dict<'py>(py: Python<'py>, s: &Stats, contacts: &ContactCounter) ->
         }
     }
     Ok(d)
+}
+
+/// Row-major values as a 2-D array of `cols` columns (0 columns: no rows).
+pub(crate) fn arr2<'py>(py: Python<'py>, v: Vec<f64>, cols: usize) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let rows = if cols == 0 { 0 } else { v.len() / cols };
+    Ok(PyArray1::from_vec(py, v).reshape([rows, cols])?)
+}
+
+/// One sampled steady state (of `Model.steady_state` or of a sweep point) as a dict.
+pub(crate) fn point_dict<'py>(py: Python<'py>, r: PointResult, dim: usize, nch: usize) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("t_start", r.steady.t_start)?;
+    d.set_item("period", r.period)?;
+    d.set_item("poincare", arr2(py, r.steady.poincare, dim)?)?;
+    let range: Vec<f64> = r.steady.state_max.iter().zip(&r.steady.state_min).map(|(hi, lo)| hi - lo).collect();
+    d.set_item("state_range", PyArray1::from_vec(py, range))?;
+    d.set_item("series", arr2(py, r.steady.series, nch)?)?;
+    d.set_item("stats", stats_dict(py, &r.steady.stats, &r.contacts)?)?;
+    d.set_item("transient_stats", stats_dict(py, &r.steady.transient_stats, &r.transient_contacts)?)?;
+    d.set_item("lyapunov", r.lyapunov)?;
+    d.set_item("lyapunov_stderr", r.lyapunov_stderr)?;
+    d.set_item("final_state", PyArray1::from_vec(py, r.final_state))?;
+    d.set_item("final_time", r.final_time)?;
+    d.set_item("finish_used", finish_name(r.finish_used))?;
+    d.set_item("orbit_period", r.orbit_period)?;
+    d.set_item("max_multiplier", r.max_multiplier)?;
+    d.set_item("shoot_stats", stats_dict(py, &r.shoot_stats, &ContactCounter::new(0))?)?;
+    d.set_item("tangent_stats", stats_dict(py, &r.tangent_stats, &ContactCounter::new(0))?)?;
+    d.set_item("error", r.error)?;
+    Ok(d)
+}
+
+/// How a sweep point was finished, in words: "brute_force", "shoot",
+/// "stationary" (the fast finish's non-periodic path), or "fallback: REASON"
+/// after a shooting attempt.
+fn finish_name(f: FinishUsed) -> &'static str {
+    match f {
+        FinishUsed::BruteForce => "brute_force",
+        FinishUsed::Shot => "shoot",
+        FinishUsed::Stationary => "stationary",
+        FinishUsed::Fallback(Fallback::ShortTransient) => "fallback: transient too short",
+        FinishUsed::Fallback(Fallback::NoCandidate) => "fallback: no repeating section point",
+        FinishUsed::Fallback(Fallback::NoConvergence) => "fallback: Newton did not converge",
+        FinishUsed::Fallback(Fallback::Unstable) => "fallback: unstable orbit",
+        FinishUsed::Fallback(Fallback::SlowlyAttracting) => "fallback: orbit attracts too slowly",
+    }
 }

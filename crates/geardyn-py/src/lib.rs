@@ -7,7 +7,6 @@ mod check;
 mod convert;
 mod errors;
 mod model;
-mod periodic;
 mod progress;
 mod rotor;
 mod sweep;
@@ -37,7 +36,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(sweep::sweep_points, m)?)?;
     m.add_function(wrap_pyfunction!(batch::rhs_batch, m)?)?;
     m.add_function(wrap_pyfunction!(batch::jacobian_batch, m)?)?;
-    m.add_function(wrap_pyfunction!(periodic::flow_maps, m)?)?;
+    m.add_function(wrap_pyfunction!(model::periodic::flow_maps, m)?)?;
     m.add_function(wrap_pyfunction!(errors::mapped_error, m)?)?;
     m.add_function(wrap_pyfunction!(rotor::rotor_matrices, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;

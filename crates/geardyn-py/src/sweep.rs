@@ -3,7 +3,8 @@
 use crate::convert;
 use crate::errors::run_interruptible;
 use crate::check;
-use crate::model::{point_dict, PyModel};
+use crate::convert::point_dict;
+use crate::model::PyModel;
 use crate::to_py_err;
 use geardyn_core::analysis::shoot::ShootOptions;
 use geardyn_core::analysis::sweep::{self, FastOptions, Finish, SweepSpec};

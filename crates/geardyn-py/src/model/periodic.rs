@@ -1,50 +1,20 @@
-//! Binding of the flow map with its fundamental matrix (shooting for periodic
-//! orbits), and of the model functions the shooting needs: the projection
-//! that removes the neutral rigid-body directions, and the switching
-//! functions at given states.
+//! The flow map with its fundamental matrix (shooting for periodic orbits):
+//! one from a start state (`Model.flow_map`), many segments in one call
+//! (`geardyn._core.flow_maps`, multiple shooting), and the projection that
+//! removes the neutral rigid-body directions.
 
-use crate::convert::stats_dict;
+use super::PyModel;
+use crate::check;
+use crate::convert::{arr2, stats_dict};
 use crate::errors::{parameter_error, to_py_err, SignalWatch};
-use crate::model::{arr2, check_dim, PyModel};
 use crate::progress::{counted, PyProgress};
 use geardyn_core::analysis::{multiple_shooting, periodic};
 use geardyn_core::models::mesh;
 use geardyn_core::solve::Method;
 use geardyn_core::Model;
-use numpy::{PyArray1, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2};
+use numpy::{PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-
-/// The flow map of `m` from (t0, x0) over `duration` with DOP853 at `rtol`: a
-/// dict with `x` (the end state), `phi` (n x n, d x(t0 + duration) / d x0),
-/// the events (`event_t`, `event_switch`, `event_mesh`, `event_kind`), `t` and
-/// `states` (at the requested times inside the interval) and `stats`;
-/// `progress` (if given) counts the time integrated.
-#[allow(clippy::too_many_arguments)]
-pub(crate) fn flow_map<'py>(
-    m: &PyModel,
-    py: Python<'py>,
-    x0: &Bound<'py, PyAny>,
-    t0: f64,
-    duration: f64,
-    t_eval: Option<PyReadonlyArray1<'py, f64>>,
-    rtol: f64,
-    progress: Option<&Bound<'py, PyProgress>>,
-) -> PyResult<Bound<'py, PyDict>> {
-    let model = &m.model;
-    let x0 = crate::check::state(x0, "x0", model.dim())?;
-    crate::check::finite("t0", t0)?;
-    crate::check::positive("duration", duration)?;
-    let rtol = crate::check::rtol("rtol", rtol)?;
-    let t_eval = match t_eval {
-        Some(a) => a.as_slice()?.to_vec(),
-        None => Vec::new(),
-    };
-    let watch = SignalWatch::new();
-    let solver = Method::dop853(rtol).resolve(model).map_err(to_py_err)?.with_interrupt(counted(watch.interrupt.clone(), progress));
-    let r = py.detach(|| periodic::flow_map(model, t0, &x0, duration, &t_eval, &solver)).map_err(|e| watch.error(e))?;
-    map_dict(m, py, r, model.dim())
-}
 
 /// The dict of one flow map (`phi` n x k for k tangent columns).
 fn map_dict<'py>(m: &PyModel, py: Python<'py>, r: periodic::FlowMap, k: usize) -> PyResult<Bound<'py, PyDict>> {
@@ -60,6 +30,51 @@ fn map_dict<'py>(m: &PyModel, py: Python<'py>, r: periodic::FlowMap, k: usize) -
     d.set_item("states", arr2(py, r.states, model.dim())?)?;
     d.set_item("stats", stats_dict(py, &r.stats, &model.contact_counter())?)?;
     Ok(d)
+}
+
+#[pymethods]
+impl PyModel {
+    /// The flow map from (t0, x0) over `duration` with its fundamental matrix
+    /// (variational equations, saltation at every contact event), DOP853 at
+    /// `rtol`; the states at `t_eval` inside the interval. Returns a dict
+    /// (`x`, `phi` (n x n, d x(t0 + duration) / d x0), `event_t`,
+    /// `event_switch`, `event_mesh`, `event_kind`, `t`, `states`, `stats`);
+    /// `progress` (if given) counts the time integrated.
+    #[pyo3(signature = (x0, t0, duration, t_eval=None, rtol=1e-10, progress=None))]
+    #[allow(clippy::too_many_arguments)]
+    fn flow_map<'py>(
+        &self,
+        py: Python<'py>,
+        x0: &Bound<'py, PyAny>,
+        t0: f64,
+        duration: f64,
+        t_eval: Option<PyReadonlyArray1<'py, f64>>,
+        rtol: f64,
+        progress: Option<&Bound<'py, PyProgress>>,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let model = &self.model;
+        let x0 = check::state(x0, "x0", model.dim())?;
+        check::finite("t0", t0)?;
+        check::positive("duration", duration)?;
+        let rtol = check::rtol("rtol", rtol)?;
+        let t_eval = match t_eval {
+            Some(a) => a.as_slice()?.to_vec(),
+            None => Vec::new(),
+        };
+        let watch = SignalWatch::new();
+        let solver = Method::dop853(rtol).resolve(model).map_err(to_py_err)?.with_interrupt(counted(watch.interrupt.clone(), progress));
+        let r = py.detach(|| periodic::flow_map(model, t0, &x0, duration, &t_eval, &solver)).map_err(|e| watch.error(e))?;
+        map_dict(self, py, r, model.dim())
+    }
+
+    /// The n x n projection that removes the neutral (rigid-body) directions
+    /// (the free rotation of a gear train and its rate): column j is the
+    /// model's `remove_neutral` applied to the unit vector e_j.
+    fn neutral_projection<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let n = self.model.dim();
+        let p = geardyn_core::analysis::reduced::neutral_projection(&self.model);
+        arr2(py, p, n)
+    }
 }
 
 /// The flow maps of multiple shooting's segments (`geardyn.periodic.shooting.evaluate`):
@@ -90,7 +105,7 @@ pub(crate) fn flow_maps<'py>(
     let n = m.dim();
     let xa = x0.as_array();
     let (count, d) = (xa.nrows(), xa.ncols());
-    check_dim(m, d)?;
+    check::dim(m, d)?;
     let t0 = t0.as_slice()?;
     if t0.len() != count {
         return Err(parameter_error(format!("invalid argument 't0': {} start times for {count} segments (allowed one per row of x0)", t0.len())));
@@ -98,8 +113,8 @@ pub(crate) fn flow_maps<'py>(
     if count == 0 {
         return Err(parameter_error("invalid argument 'x0': no segments (allowed at least one row)".to_string()));
     }
-    crate::check::positive("duration", duration)?;
-    let rtol = crate::check::rtol("rtol", rtol)?;
+    check::positive("duration", duration)?;
+    let rtol = check::rtol("rtol", rtol)?;
     if !(0..=1024).contains(&threads) {
         return Err(parameter_error(format!("invalid argument 'threads' = {threads}: allowed 0 (one per core) .. 1024")));
     }
@@ -133,7 +148,7 @@ pub(crate) fn flow_maps<'py>(
         if let Some(i) = x.iter().position(|v| !v.is_finite()) {
             return Err(parameter_error(format!("invalid argument 'x0': segment {k} component {i} is {}, allowed finite states", x[i])));
         }
-        crate::check::finite("t0", t0[k])?;
+        check::finite("t0", t0[k])?;
         segments.push(multiple_shooting::Segment { t0: t0[k], x0: x, t_eval: times });
     }
     let watch = SignalWatch::new();
@@ -143,31 +158,4 @@ pub(crate) fn flow_maps<'py>(
         .map_err(|e| watch.error(e))?;
     let k = cols.as_ref().map_or(n, |c| c.len());
     maps.into_iter().map(|r| map_dict(model, py, r, k)).collect()
-}
-
-/// The model's projection that removes the neutral directions (the free
-/// rotation of a gear train and its rate): column j is `remove_neutral(e_j)`.
-pub(crate) fn neutral_projection<'py>(m: &PyModel, py: Python<'py>) -> PyResult<Bound<'py, numpy::PyArray2<f64>>> {
-    let n = m.model.dim();
-    let p = geardyn_core::analysis::reduced::neutral_projection(&m.model);
-    arr2(py, p, n)
-}
-
-/// The switching functions at each row of `x` (times `t`): rows x n_switch.
-pub(crate) fn switching<'py>(m: &PyModel, py: Python<'py>, t: PyReadonlyArray1<'py, f64>, x: PyReadonlyArray2<'py, f64>) -> PyResult<Bound<'py, numpy::PyArray2<f64>>> {
-    let model = &m.model;
-    let t = t.as_slice()?;
-    let xa = x.as_array();
-    let (rows, d) = (xa.nrows(), xa.ncols());
-    check_dim(model, d)?;
-    if t.len() != rows {
-        return Err(parameter_error(format!("t has {} rows, x has {rows}", t.len())));
-    }
-    let ns = model.n_switch();
-    let xs: Vec<f64> = xa.iter().copied().collect();
-    let mut g = vec![0.0; rows * ns];
-    for i in 0..rows {
-        model.switching(t[i], &xs[i * d..(i + 1) * d], &mut g[i * ns..(i + 1) * ns]);
-    }
-    Ok(PyArray1::from_vec(py, g).reshape([rows, ns])?)
 }
