@@ -5,7 +5,7 @@
 //!
 //! Each model builds its [`ModelFacts`] in its own file (`facts()` at the end of
 //! `models/gear8.rs`, `models/torsional2.rs`, `models/sdof.rs`, `models/rattle.rs`;
-//! the trait [`crate::models::any::GearModel`]), so that the
+//! the trait [`crate::models::GearModel`]), so that the
 //! analyses, sweeps, figures and the Python side never branch on a model's
 //! name. Frequencies are in cycles per time unit (Hz for models in seconds).
 

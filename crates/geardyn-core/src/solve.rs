@@ -14,7 +14,7 @@ use crate::integrate::dop853::{self, Dop853Options};
 use crate::integrate::rk4::{self, Rk4Options};
 use crate::integrate::{Interrupt, NoObserver, Observer, Stats};
 use crate::model::Model;
-use crate::models::AnyModel;
+use crate::models::GearModel;
 
 /// The step of an RK4 run.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -62,7 +62,7 @@ impl Method {
     }
 
     /// Resolved against `model` (its mesh period sets an RK4 step given per mesh period).
-    pub fn resolve(&self, model: &AnyModel) -> Result<Solver> {
+    pub fn resolve<M: GearModel + ?Sized>(&self, model: &M) -> Result<Solver> {
         self.resolve_with_period(model, model.mesh_period())
     }
 
@@ -340,7 +340,7 @@ mod tests {
 
     #[test]
     fn a_method_resolves_against_its_model() {
-        let m = AnyModel::Gear8(gear());
+        let m = gear();
         let tm = m.mesh_period();
         assert_eq!(Method::rk4_per_mesh(200).resolve(&m).unwrap(), Solver::rk4(tm / 200.0));
         assert_eq!(Method::rk4(1e-6).resolve(&m).unwrap(), Solver::rk4(1e-6));

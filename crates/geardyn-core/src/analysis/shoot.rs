@@ -43,9 +43,8 @@ use super::reduced::Reduced;
 use super::steady::{self, SteadyOptions, SteadyResult};
 use crate::error::{GearError, Result};
 use crate::integrate::{NoObserver, Observer, Stats};
-use crate::model::Model;
 use crate::models::mesh::{ContactCounter, ElementContacts, MeshContacts};
-use crate::models::AnyModel;
+use crate::models::GearModel;
 use crate::solve::{propagate, Solver};
 
 /// The longest orbit (in section periods) tried.
@@ -187,7 +186,7 @@ fn minus(a: &ContactCounter, b: &ContactCounter) -> ContactCounter {
 
 /// One residual evaluation: the orbit record over `n` periods from `(t_c, x)`
 /// and its contact counts period by period.
-fn evaluate(model: &AnyModel, t_c: f64, x: &[f64], opts: &SteadyOptions, n: usize, solver: &Solver) -> Result<(SteadyResult, Vec<ContactCounter>)> {
+fn evaluate<M: GearModel + ?Sized>(model: &M, t_c: f64, x: &[f64], opts: &SteadyOptions, n: usize, solver: &Solver) -> Result<(SteadyResult, Vec<ContactCounter>)> {
     let run = SteadyOptions { transient: 0.0, samples: n, ..opts.clone() };
     let mut pp = PerPeriod { now: model.contact_counter(), marks: Vec::with_capacity(n) };
     let st = steady::sample_observed(model, t_c, x, &run, solver, solver, &mut NoObserver, &mut pp)?;
@@ -206,8 +205,8 @@ fn evaluate(model: &AnyModel, t_c: f64, x: &[f64], opts: &SteadyOptions, n: usiz
 /// transient is returned as an error (the brute-force run would meet it too);
 /// an interrupt always is.
 #[allow(clippy::too_many_arguments)]
-pub fn attempt(
-    model: &AnyModel,
+pub fn attempt<M: GearModel + ?Sized>(
+    model: &M,
     t0: f64,
     x0: &[f64],
     opts: &SteadyOptions,
@@ -347,8 +346,8 @@ pub fn attempt(
 /// The shot point: the orbit's record over `np` periods from `t_c`, repeated
 /// over the sampled periods from `t_s = t_c + offset T`.
 #[allow(clippy::too_many_arguments)]
-fn tiled(
-    model: &AnyModel,
+fn tiled<M: GearModel + ?Sized>(
+    model: &M,
     red: &Reduced,
     opts: &SteadyOptions,
     t_s: f64,
@@ -406,12 +405,13 @@ fn tiled(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::model::Model;
     use crate::models::{Gear8, Gear8Params};
 
-    fn seed(er: f64) -> AnyModel {
+    fn seed(er: f64) -> Gear8 {
         let mut p = Gear8Params::zhou2015();
         p.er = er;
-        AnyModel::Gear8(Gear8::new(p).unwrap())
+        Gear8::new(p).unwrap()
     }
 
     #[test]

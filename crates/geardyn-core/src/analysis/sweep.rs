@@ -11,9 +11,8 @@ use super::reduced::Reduced;
 use super::steady::{self, SteadyOptions, SteadyResult};
 use crate::error::{GearError, Result};
 use crate::integrate::{Interrupt, NoObserver, Stats};
-use crate::model::Model;
 use crate::models::mesh::ContactCounter;
-use crate::models::AnyModel;
+use crate::models::GearModel;
 use crate::solve::Method;
 use rayon::prelude::*;
 
@@ -175,10 +174,10 @@ pub struct PointResult {
 }
 
 /// Runs one point from `(t0, x0)` (`None`: the model's static equilibrium).
-pub fn run_point(model: &AnyModel, t0: f64, x0: Option<&[f64]>, spec: &SweepSpec) -> Result<PointResult> {
+pub fn run_point<M: GearModel + ?Sized>(model: &M, t0: f64, x0: Option<&[f64]>, spec: &SweepSpec) -> Result<PointResult> {
     let x0 = match x0 {
         Some(x) => x.to_vec(),
-        None => model.static_equilibrium()?,
+        None => model.initial_state()?,
     };
     if !(spec.transient_revolutions >= 0.0 && spec.transient_revolutions.is_finite()) {
         return Err(GearError::InvalidArgument(format!("transient_revolutions = {} must be >= 0", spec.transient_revolutions)));
@@ -267,8 +266,8 @@ pub fn run_point(model: &AnyModel, t0: f64, x0: Option<&[f64]>, spec: &SweepSpec
 /// stay on the brute-force grid `t0 + k T`. The result's `transient_stats` are
 /// those of the discarded records.
 #[allow(clippy::too_many_arguments)]
-fn record_stationary(
-    model: &AnyModel,
+fn record_stationary<M: GearModel + ?Sized>(
+    model: &M,
     t_c: f64,
     x_c: Vec<f64>,
     t_s: f64,
@@ -312,7 +311,7 @@ fn failed(e: GearError) -> PointResult {
 }
 
 /// Runs independent points in parallel on `threads` threads (0: rayon's default).
-pub fn run_parallel(models: &[AnyModel], x0: Option<&[f64]>, spec: &SweepSpec, threads: usize) -> Result<Vec<PointResult>> {
+pub fn run_parallel<M: GearModel + Sync>(models: &[M], x0: Option<&[f64]>, spec: &SweepSpec, threads: usize) -> Result<Vec<PointResult>> {
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()
@@ -344,7 +343,7 @@ pub fn continued_time(t: f64, from: f64, to: f64) -> f64 {
 /// first model's own), or from its static equilibrium at 0), so that the
 /// excitation phase carries over. After a failed point the next one restarts
 /// from its own static equilibrium at t = 0.
-pub fn run_follow(models: &[AnyModel], t0: f64, x0: Option<&[f64]>, t0_period: Option<f64>, spec: &SweepSpec) -> Vec<PointResult> {
+pub fn run_follow<M: GearModel>(models: &[M], t0: f64, x0: Option<&[f64]>, t0_period: Option<f64>, spec: &SweepSpec) -> Vec<PointResult> {
     let mut out = Vec::with_capacity(models.len());
     let mut start: Option<Vec<f64>> = x0.map(|x| x.to_vec());
     let mut t0 = if x0.is_some() { t0 } else { 0.0 };
@@ -375,8 +374,8 @@ mod tests {
     use super::*;
     use crate::models::{Sdof, SdofParams};
 
-    fn sdof(omega: f64) -> AnyModel {
-        AnyModel::Sdof(Sdof::new(SdofParams { omega, ..SdofParams::kahraman_singh1991() }).unwrap())
+    fn sdof(omega: f64) -> Sdof {
+        Sdof::new(SdofParams { omega, ..SdofParams::kahraman_singh1991() }).unwrap()
     }
 
     fn spec() -> SweepSpec {
@@ -396,7 +395,7 @@ mod tests {
 
     #[test]
     fn threads_do_not_change_results() {
-        let models: Vec<AnyModel> = (0..6).map(|i| sdof(0.4 + 0.1 * i as f64)).collect();
+        let models: Vec<Sdof> = (0..6).map(|i| sdof(0.4 + 0.1 * i as f64)).collect();
         let a = run_parallel(&models, None, &spec(), 1).unwrap();
         let b = run_parallel(&models, None, &spec(), 2).unwrap();
         for (x, y) in a.iter().zip(&b) {
@@ -411,7 +410,7 @@ mod tests {
     fn a_requested_interrupt_fails_every_point_and_an_idle_one_changes_nothing() {
         use std::sync::atomic::AtomicBool;
         use std::sync::Arc;
-        let models: Vec<AnyModel> = (0..3).map(|i| sdof(0.5 + 0.1 * i as f64)).collect();
+        let models: Vec<Sdof> = (0..3).map(|i| sdof(0.5 + 0.1 * i as f64)).collect();
         let stop = SweepSpec { interrupt: Interrupt::from_flag(Arc::new(AtomicBool::new(true))), ..spec() };
         for r in run_parallel(&models, None, &stop, 2).unwrap().iter().chain(&run_follow(&models, 0.0, None, None, &stop)) {
             assert!(r.error.as_deref().is_some_and(|e| e.contains("interrupted")), "{:?}", r.error);
@@ -423,7 +422,7 @@ mod tests {
 
     #[test]
     fn follow_continues_from_the_previous_point() {
-        let models: Vec<AnyModel> = (0..3).map(|i| sdof(0.5 + 0.05 * i as f64)).collect();
+        let models: Vec<Sdof> = (0..3).map(|i| sdof(0.5 + 0.05 * i as f64)).collect();
         let r = run_follow(&models, 0.0, None, None, &spec());
         assert!(r.iter().all(|p| p.error.is_none()));
         for i in 1..3 {
@@ -444,10 +443,10 @@ mod tests {
         }
     }
 
-    fn chaotic_sdof() -> AnyModel {
+    fn chaotic_sdof() -> Sdof {
         let mut p = SdofParams { omega: 1.5, ..SdofParams::kahraman_singh1991() };
         p.ft.iter_mut().for_each(|f| *f *= 10.0);
-        AnyModel::Sdof(Sdof::new(p).unwrap())
+        Sdof::new(p).unwrap()
     }
 
     #[test]

@@ -1,50 +1,20 @@
 //! The catalogue of geardyn's models: [`AnyModel`], a model chosen at run
 //! time, dispatched statically (one `match` per call, inlined; no virtual calls
-//! in the hot loops), and [`GearModel`], what every model of the catalogue
-//! gives beyond [`Model`].
+//! in the hot loops). It is the top of the core: it names every model (the gear
+//! train included) and no other file of the core uses it outside tests (the
+//! bindings do; the analyses take [`Model`] or [`GearModel`], `models/gear_model.rs`).
 //!
 //! Adding a model: implement [`Model`] and [`GearModel`] in its own file and
 //! list it once in `catalogue!` below (docs/architecture.md, "Adding a model").
 
+use super::drive::OperatingPoint;
+use super::gear_model::GearModel;
 use super::mesh::ContactCounter;
-use super::{Gear8, OperatingPoint, Rattle, Sdof, Torsional2};
+use super::{Gear8, Rattle, Sdof, Torsional2};
 use crate::error::Result;
 use crate::facts::ModelFacts;
 use crate::model::{Mode, Model};
 use crate::train::Train;
-
-/// What every model of the catalogue gives beyond [`Model`]: its facts (names,
-/// units, frequencies, periods; see [`crate::facts`]) and its documented start
-/// state. The periods default to those of the facts.
-pub trait GearModel: Model {
-    /// The facts of the model.
-    fn facts(&self) -> ModelFacts;
-    /// The documented start state (e.g. a static equilibrium).
-    fn initial_state(&self) -> Result<Vec<f64>>;
-    /// Mesh period (the period the step and sampling options count in).
-    fn mesh_period(&self) -> f64 {
-        self.facts().mesh_period
-    }
-    /// Common period of all excitations (the stroboscopic Poincare period).
-    fn excitation_period(&self) -> f64 {
-        self.facts().poincare_period
-    }
-    /// The period one revolution stands for.
-    fn revolution_period(&self) -> f64 {
-        self.facts().revolution_period
-    }
-    /// The operating point of the drive and load laws (None: the model has none).
-    fn operating_point(&self) -> Option<Result<OperatingPoint>> {
-        None
-    }
-    /// Number of backlash meshes, whose contacts [`AnyModel::contact_counter`]
-    /// counts from switching functions `2j`, `2j + 1` ([`super::mesh`]); other
-    /// switching functions, if a model has them, follow those of its meshes.
-    /// Default: every switching function belongs to a mesh, two each.
-    fn meshes(&self) -> usize {
-        self.n_switch() / 2
-    }
-}
 
 /// Lists the models once: the enum [`AnyModel`], its `From` conversions and
 /// the `delegate!` dispatch macro are generated from the list. (`$d` is a
@@ -88,10 +58,7 @@ impl AnyModel {
     }
     /// A counter of contact losses and impacts per mesh (and per rolling bearing), to observe a run with.
     pub fn contact_counter(&self) -> ContactCounter {
-        match self {
-            AnyModel::Train(t) => ContactCounter::with_bearings(self.meshes(), &t.rolling_switches()),
-            _ => ContactCounter::new(self.meshes()),
-        }
+        delegate!(self, m => GearModel::contact_counter(m))
     }
     /// Mesh period (s; dimensionless for the SDOF model).
     pub fn mesh_period(&self) -> f64 {
@@ -117,6 +84,33 @@ impl AnyModel {
     /// The facts of the wrapped model (see [`crate::facts`]).
     pub fn facts(&self) -> ModelFacts {
         delegate!(self, m => GearModel::facts(m))
+    }
+}
+
+impl GearModel for AnyModel {
+    fn facts(&self) -> ModelFacts {
+        delegate!(self, m => GearModel::facts(m))
+    }
+    fn initial_state(&self) -> Result<Vec<f64>> {
+        delegate!(self, m => m.initial_state())
+    }
+    fn mesh_period(&self) -> f64 {
+        delegate!(self, m => GearModel::mesh_period(m))
+    }
+    fn excitation_period(&self) -> f64 {
+        delegate!(self, m => GearModel::excitation_period(m))
+    }
+    fn revolution_period(&self) -> f64 {
+        delegate!(self, m => GearModel::revolution_period(m))
+    }
+    fn operating_point(&self) -> Option<Result<OperatingPoint>> {
+        delegate!(self, m => GearModel::operating_point(m))
+    }
+    fn meshes(&self) -> usize {
+        delegate!(self, m => GearModel::meshes(m))
+    }
+    fn contact_counter(&self) -> ContactCounter {
+        delegate!(self, m => GearModel::contact_counter(m))
     }
 }
 

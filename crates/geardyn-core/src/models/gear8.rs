@@ -969,7 +969,7 @@ impl Gear8 {
     }
 }
 
-impl super::any::GearModel for Gear8 {
+impl super::gear_model::GearModel for Gear8 {
     fn facts(&self) -> crate::facts::ModelFacts {
         Gear8::facts(self)
     }

@@ -2,6 +2,7 @@
 
 pub mod drive;
 pub mod gear8;
+pub mod gear_model;
 mod jacobian;
 pub mod mesh;
 pub mod reference;
@@ -23,4 +24,5 @@ pub use torsional2::Torsional2;
 pub use torque_series::{Interpolation, SeriesSpec, TorqueSeries};
 pub use transmission_error::StaticTe;
 pub mod any;
-pub use any::{AnyModel, GearModel};
+pub use any::AnyModel;
+pub use gear_model::GearModel;

@@ -32,7 +32,7 @@
 //! ripple), moving with the driving gear (`delta' = 0`); centred in the
 //! backlash (`delta = 0`) without drag.
 
-use super::any::GearModel;
+use super::gear_model::GearModel;
 use super::mesh::{self, MeshDamping};
 use super::source::{FromParams, ParamSource};
 use crate::error::{GearError, Result};

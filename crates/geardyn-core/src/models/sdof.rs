@@ -341,7 +341,7 @@ impl Sdof {
     }
 }
 
-impl super::any::GearModel for Sdof {
+impl super::gear_model::GearModel for Sdof {
     fn facts(&self) -> crate::facts::ModelFacts {
         Sdof::facts(self)
     }

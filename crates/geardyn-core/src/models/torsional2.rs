@@ -568,7 +568,7 @@ impl Torsional2 {
     }
 }
 
-impl super::any::GearModel for Torsional2 {
+impl super::gear_model::GearModel for Torsional2 {
     fn facts(&self) -> crate::facts::ModelFacts {
         Torsional2::facts(self)
     }

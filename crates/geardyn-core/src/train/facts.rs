@@ -162,7 +162,7 @@ impl Train {
     }
 }
 
-impl crate::models::any::GearModel for Train {
+impl crate::models::GearModel for Train {
     fn facts(&self) -> ModelFacts {
         Train::facts(self)
     }
@@ -183,6 +183,9 @@ impl crate::models::any::GearModel for Train {
     }
     fn meshes(&self) -> usize {
         self.mesh_count()
+    }
+    fn contact_counter(&self) -> crate::models::mesh::ContactCounter {
+        crate::models::mesh::ContactCounter::with_bearings(self.mesh_count(), &self.rolling_switches())
     }
 }
 
