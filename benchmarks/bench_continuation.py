@@ -34,7 +34,7 @@ from pathlib import Path  # noqa: E402
 import numpy as np  # noqa: E402
 
 import geardyn  # noqa: E402
-from geardyn.periodic import continuation, shooting  # noqa: E402
+from geardyn.analysis.periodic import continuation, shooting  # noqa: E402
 
 TITLE = "Continuation of the two-stage gearbox: Newton's and the Broyden corrector"
 SUMMARY: list[str] = []

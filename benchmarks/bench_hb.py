@@ -24,8 +24,8 @@ from pathlib import Path  # noqa: E402
 import numpy as np  # noqa: E402
 
 import geardyn  # noqa: E402
-from geardyn.periodic import continuation, periodic_orbit  # noqa: E402
-from geardyn.periodic.reduced import reduced_coordinates  # noqa: E402
+from geardyn.analysis.periodic import continuation, periodic_orbit  # noqa: E402
+from geardyn.analysis.periodic.reduced import reduced_coordinates  # noqa: E402
 from geardyn.reproduce.runinfo import machine  # noqa: E402
 
 HERE = Path(__file__).resolve().parent

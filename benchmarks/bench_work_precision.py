@@ -24,7 +24,7 @@ import numpy as np
 
 import geardyn
 from geardyn.model import compiled, model_info
-from geardyn.simulate import static_equilibrium
+from geardyn.analysis.simulate import static_equilibrium
 
 import scipy_script
 

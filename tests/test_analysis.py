@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 import geardyn
-from geardyn.analysis import analyze, lyapunov, poincare, steady_state
+from geardyn.analysis.analyze import analyze, lyapunov, poincare, steady_state
 from geardyn.chaos01 import zero_one_test
 from geardyn.classify import classify
 from geardyn.cli import main

@@ -16,7 +16,7 @@ from geardyn.model import compiled
 
 def test_the_tangent_exponent_of_a_beam_train_costs_what_the_two_trajectory_one_does():
     s = geardyn.load_system("examples/geared_beam_rotor.toml")
-    from geardyn.simulate import _start_state
+    from geardyn.analysis.simulate import _start_state
 
     c = compiled(s)
     # from the static equilibrium (the transient's decay is what the two periods measure)

@@ -151,7 +151,7 @@ def test_the_default_output_limit_is_the_machines_not_u64_max(model):
     with pytest.raises(ParameterError) as e:
         model.integrate_dop853(x, 0.0, 0.01, max_outputs=10**19 // 10)
     limit = int(re.search(r"from 1 to (\d+)", str(e.value)).group(1))
-    mem = importlib.import_module("geardyn.simulate").memory_limit()
+    mem = importlib.import_module("geardyn.analysis.simulate").memory_limit()
     # half the memory in outputs of 17 values: MemTotal (read by the binding) is within a few % of the pages
     assert 0.9 < limit * 8 * 17 / mem < 1.1 and "18446744073709551615" not in str(e.value)
 

@@ -23,7 +23,7 @@ import pytest  # noqa: E402
 import geardyn  # noqa: E402
 from geardyn.cli import main  # noqa: E402
 from geardyn.model import facts  # noqa: E402
-from geardyn.modes import FMAX_MARGIN, campbell  # noqa: E402
+from geardyn.analysis.modes import FMAX_MARGIN, campbell  # noqa: E402
 from geardyn.plot.campbell import _spread, campbell_axes, plot_campbell  # noqa: E402
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"

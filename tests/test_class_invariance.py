@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 import geardyn
-from geardyn.analysis import analyze, section_times_off_breaks, steady_state
+from geardyn.analysis.analyze import analyze, section_times_off_breaks, steady_state
 from geardyn.classify import classify, lyapunov_significance, state_section
 from geardyn.model import compiled, model_info
 
@@ -165,7 +165,7 @@ def test_a_mesh_force_at_the_section_is_read_on_one_side_of_its_stiffness_switch
     x = np.ascontiguousarray(st.poincare[on])
     early, late = (compiled(stage).observe(np.ascontiguousarray(tt), x)[:, j] for tt in (t[on] - eps, t[on] + eps))
     assert np.max(np.abs(late - early)) > 1e-2 * size  # the stiffness jump (measured 0.19 of the range)
-    from geardyn.analysis import observe_at_section
+    from geardyn.analysis.analyze import observe_at_section
     a, b = (observe_at_section(stage, tt, x)[:, j] for tt in (t[on] - eps, t[on] + eps))
     # both on the late side: the smooth change over the window, measured 2.2e-9 of the force
     assert np.allclose(a, b, rtol=1e-8, atol=0) and np.allclose(a, late, rtol=1e-8, atol=0)

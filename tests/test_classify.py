@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 import geardyn
-from geardyn.analysis import steady_state
+from geardyn.analysis.analyze import steady_state
 from geardyn.classify import classify, contact_regime
 
 RNG = np.random.default_rng(3)

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 import geardyn
-from geardyn.analysis import steady_state
+from geardyn.analysis.analyze import steady_state
 from geardyn.classify import _tolerance, classify, noise_floor, settling
 
 # x'' + 2 zeta x' + x = F_m + F Omega^2 cos(Omega tau): linear (no backlash, constant stiffness).

@@ -10,8 +10,8 @@ import numpy as np
 import pytest
 
 import geardyn
-from geardyn.periodic import continuation, doubled_orbit, periodic_orbit
-from geardyn.periodic.shooting import plain_flow
+from geardyn.analysis.periodic import continuation, doubled_orbit, periodic_orbit
+from geardyn.analysis.periodic.shooting import plain_flow
 
 ZETA, FM, FT = 0.05, 0.1, 0.1
 

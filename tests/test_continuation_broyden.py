@@ -13,8 +13,8 @@ import numpy as np
 import pytest
 
 import geardyn
-from geardyn.periodic import continuation, periodic_orbit
-from geardyn.periodic.continuation import Continuation, cost_estimate
+from geardyn.analysis.periodic import continuation, periodic_orbit
+from geardyn.analysis.periodic.continuation import Continuation, cost_estimate
 from geardyn.varied import expand
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
@@ -39,7 +39,7 @@ def _on_orbits(p, ds, param):
     system there (a residual of size r moves the solution by up to r |(M - I)^-1|: near a fold
     ~300), in state scales; and the largest change of the largest multiplier. Asserts the
     stability of every point is the orbit's."""
-    from geardyn.periodic.reduced import reduced_coordinates
+    from geardyn.analysis.periodic.reduced import reduced_coordinates
 
     red = reduced_coordinates(p)
     dx, dmu = 0.0, 0.0

@@ -7,7 +7,7 @@ from __future__ import annotations
 import numpy as np
 
 import geardyn
-from geardyn.periodic import continuation, periodic_orbit
+from geardyn.analysis.periodic import continuation, periodic_orbit
 
 
 def _seed(er):

@@ -22,12 +22,12 @@ import xarray as xr
 import geardyn
 from geardyn.atomic import OutputExists
 from geardyn.cli import main
-from geardyn.periodic import open_continuation, save_continuation
+from geardyn.analysis.periodic import open_continuation, save_continuation
 from geardyn.store_verify import StoreDamaged
 
 PAIR = ["--preset", "kahraman_singh1991", "--set", "k_cos=[]", "--set", "ft=[0.1]"]
 CONTINUE = ["continue", *PAIR, "--param", "omega", "--range", "0.5:0.8", "--quiet"]
-store_mod = importlib.import_module("geardyn.periodic.store")
+store_mod = importlib.import_module("geardyn.analysis.periodic.store")
 
 
 def pair():
@@ -142,7 +142,7 @@ def test_an_existing_store_is_refused_without_resume_or_overwrite(finished, caps
 
 
 def test_a_resume_of_a_finished_store_computes_nothing(finished, reference, monkeypatch):
-    cont = importlib.import_module("geardyn.periodic.continuation")
+    cont = importlib.import_module("geardyn.analysis.periodic.continuation")
     monkeypatch.setattr(cont, "periodic_orbit", None)  # would fail if called
     back = geardyn.continuation(pair(), "omega", 0.5, 0.8, store=finished, resume=True)
     same_branch(back, reference)
@@ -187,9 +187,9 @@ def test_a_resume_with_other_settings_names_what_differs(tmp_path, monkeypatch, 
 
 KILLED = """
 import os, signal, sys, importlib
-store_mod = importlib.import_module("geardyn.periodic.store")
+store_mod = importlib.import_module("geardyn.analysis.periodic.store")
 store_mod.CHECKPOINT_S = 0.0  # the journal after every point
-cont = importlib.import_module("geardyn.periodic.continuation")
+cont = importlib.import_module("geardyn.analysis.periodic.continuation")
 real = store_mod.BranchStore.checkpoint
 def checkpoint(self, c, points, ds, force=False):
     real(self, c, points, ds, force)

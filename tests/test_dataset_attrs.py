@@ -24,7 +24,7 @@ from geardyn.drift import DriftWarning  # noqa: E402
 from geardyn.errors import ParameterError  # noqa: E402
 from geardyn.export import sweep_summary_csv  # noqa: E402
 from geardyn.model import facts  # noqa: E402
-from geardyn.periodic import open_continuation, orbits_at, save_continuation  # noqa: E402
+from geardyn.analysis.periodic import open_continuation, orbits_at, save_continuation  # noqa: E402
 from geardyn.plot.sweep import plot_sweep  # noqa: E402
 from geardyn.sweep.codes import MOTION_CODES  # noqa: E402
 from geardyn.sweep.spec import dim_name, make_spec, swept_dims  # noqa: E402

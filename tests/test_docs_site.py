@@ -166,7 +166,7 @@ def test_api_reference_covers_every_public_name():
 def test_api_pages_render_signatures_units_and_descriptions(site):
     site_dir, _ = site
     sim = _page(site_dir, "api/simulation.html")
-    assert 'id="geardyn.simulate.simulate"' in sim and "transient_revolutions" in sim
+    assert 'id="geardyn.analysis.simulate.simulate"' in sim and "transient_revolutions" in sim
     text = _html.unescape(re.sub(r"<[^>]+>", " ", sim))
     # the docstring's `t_end : absolute end time (s) ...` is the description; the type is the signature's
     row = re.search(r"t_end\s+float\s*\|\s*None\s+absolute end time \(s\)", text)

@@ -32,7 +32,7 @@ import numpy as np
 import pytest
 
 import geardyn
-from geardyn.modes import GROWTH_RTOL, Modes, campbell
+from geardyn.analysis.modes import GROWTH_RTOL, Modes, campbell
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 JM = np.array([[0.0, -1.0], [1.0, 0.0]])

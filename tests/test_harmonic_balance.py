@@ -13,8 +13,8 @@ import pytest
 
 import geardyn
 from geardyn import ParameterError
-from geardyn.periodic import continuation, periodic_orbit
-from geardyn.periodic.reduced import reduced_coordinates
+from geardyn.analysis.periodic import continuation, periodic_orbit
+from geardyn.analysis.periodic.reduced import reduced_coordinates
 
 
 def _reduced_difference(p, hb, orbit):
@@ -130,9 +130,9 @@ def test_bad_arguments_name_the_field():
 
 def test_both_branch_methods_step_by_one_rule():
     # one copy of the step rules (periodic/steps.py) drives the shooting and the HB branch
-    C = importlib.import_module("geardyn.periodic.continuation")  # the name in geardyn.periodic is the function
-    HC = importlib.import_module("geardyn.periodic.hb_continuation")
-    S = importlib.import_module("geardyn.periodic.steps")
+    C = importlib.import_module("geardyn.analysis.periodic.continuation")  # the name in geardyn.analysis.periodic is the function
+    HC = importlib.import_module("geardyn.analysis.periodic.hb_continuation")
+    S = importlib.import_module("geardyn.analysis.periodic.steps")
     assert C.march is HC.march is S.march and C.Point is HC.Point is S.Point
     # the rule itself: longer after a quick convergence, shorter after a slow one, within bounds
     assert S.next_step(0.02, 2, 1e-5, 0.1) == pytest.approx(0.03) and S.next_step(0.09, 1, 1e-5, 0.1) == 0.1

@@ -19,7 +19,7 @@ import pytest
 import geardyn
 from geardyn.errors import OutputTooLarge, ParameterError
 
-simulate_module = importlib.import_module("geardyn.simulate")
+simulate_module = importlib.import_module("geardyn.analysis.simulate")
 ROOT = Path(__file__).resolve().parents[1]
 EXAMPLES = ROOT / "examples"
 

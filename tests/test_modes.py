@@ -15,7 +15,7 @@ import pytest
 
 import geardyn
 from geardyn.cli import main
-from geardyn.modes import RIGID_RTOL, Modes, campbell, excitations
+from geardyn.analysis.modes import RIGID_RTOL, Modes, campbell, excitations
 from geardyn.plot.campbell import campbell_axes, plot_campbell
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"

@@ -11,9 +11,9 @@ import numpy as np
 import pytest
 
 import geardyn
-from geardyn.periodic import periodic_orbit
-from geardyn.periodic.reduced import reduced_coordinates
-from geardyn.periodic.shooting import plain_flow
+from geardyn.analysis.periodic import periodic_orbit
+from geardyn.analysis.periodic.reduced import reduced_coordinates
+from geardyn.analysis.periodic.shooting import plain_flow
 
 
 def _ks():

@@ -81,7 +81,7 @@ def test_a_stage_simulates_with_its_mesh_observables_named_after_its_elements():
             assert f"{q}[{name}]" in r.observable_names
     assert r.mesh_force.shape == (len(r.t), 6)
     # a stage mesh's channel pairs with its rate (phase portraits) and reads as a mesh in labels
-    from geardyn.analysis import velocity_of
+    from geardyn.analysis.analyze import velocity_of
     from geardyn.plot.style import symbol
     assert velocity_of(s, "delta[planetary[0].ring_planet[2]]") == "delta_dot[planetary[0].ring_planet[2]]"
     assert symbol("mesh_force[planetary[0].sun_planet[1]]").startswith("mesh planetary[0].sun_planet[1]")

@@ -149,7 +149,7 @@ def test_the_periodic_orbit_finding_is_the_stored_branch(run, rerun):
     and the sweep's onset of chaos, and a rerun reuses the branch store."""
     import numpy as np
 
-    from geardyn.periodic.store import open_continuation
+    from geardyn.analysis.periodic.store import open_continuation
 
     out, r = run
     ds = open_continuation(out / "data" / "fig5_branch.zarr")

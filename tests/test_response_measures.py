@@ -193,7 +193,7 @@ def test_a_store_holds_the_measures_and_a_store_of_format_4_reads_them_as_nan(tm
 
 
 def test_a_continued_branch_of_the_linear_pair_has_the_analytic_measures(tmp_path):
-    from geardyn.periodic.store import open_continuation, save_continuation
+    from geardyn.analysis.periodic.store import open_continuation, save_continuation
 
     # towards the resonance (4775 r/min; the arclength steps shrink as the response grows)
     # (Newton's corrector: its steps reach 4453 r/min in 40 points; Broyden's shorter steps reach 4217)
@@ -213,7 +213,7 @@ def test_a_continued_branch_of_the_linear_pair_has_the_analytic_measures(tmp_pat
 
 def test_response_curves_from_the_command_line_overlay_a_follow_sweep_and_a_branch(tmp_path, capsys):
     from geardyn.cli import main
-    from geardyn.periodic.store import save_continuation
+    from geardyn.analysis.periodic.store import save_continuation
     from geardyn.plot.response import crossings
 
     s = linear_pair()

@@ -205,7 +205,7 @@ def test_spectrum_of_simulated_trajectory():
 
 def test_dimensionless_model_spectrum_is_not_labelled_hz():
     import geardyn
-    from geardyn.analysis import steady_state
+    from geardyn.analysis.analyze import steady_state
 
     st = steady_state(geardyn.presets.kahraman_singh1991(), transient_revolutions=20, samples=8)
     sp = st.spectrum("x")

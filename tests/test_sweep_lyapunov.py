@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 import geardyn
-from geardyn.analysis import lyapunov
+from geardyn.analysis.analyze import lyapunov
 from geardyn.cli import main
 from geardyn.sweep.run import sweep
 from geardyn.sweep.store import open_sweep

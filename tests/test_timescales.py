@@ -89,7 +89,7 @@ def test_the_estimated_cost_is_within_a_factor_of_the_run(preset):
     # the seed at its chaotic point: the estimate of 100 section periods from a pilot of 2 (at most
     # 2 % of the run), against the steps of the run itself from the same start
     from geardyn.model import compiled
-    from geardyn.simulate import static_equilibrium
+    from geardyn.analysis.simulate import static_equilibrium
 
     p = preset.replace(er=4.8e-5, speed_rpm=800.0)
     T = 100 * ts.section(p).period

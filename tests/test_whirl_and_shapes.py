@@ -164,7 +164,7 @@ def test_a_counter_rotating_shaft_is_its_mirror_image_for_isotropic_supports():
     the line of action the two are mirror images: flipping that shaft's gyroscopic sign changes
     no frequency (measured 4.6e-14 at 3000 r/min, 3.6e-14 at 30000 r/min)."""
     from geardyn.model import compiled
-    from geardyn.modes import Modes
+    from geardyn.analysis.modes import Modes
 
     s = geardyn.load_system("examples/geared_beam_rotor.toml")
     lin = compiled(s).linearization()

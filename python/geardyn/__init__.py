@@ -17,9 +17,9 @@ from .errors import (BlowUpError, ChatteringError, ConvergenceError, GeardynErro
 from .params import GearParams, RattleParams, SdofParams, load_params
 from .model import model_info
 from .system import System, load_system
-from .simulate import simulate, static_equilibrium
+from .analysis.simulate import simulate, static_equilibrium
 from .trajectory import Trajectory
-from .analysis import analyze, lyapunov, poincare, steady_state
+from .analysis.analyze import analyze, lyapunov, poincare, steady_state
 from .sweep.store import open_sweep
 from .sweep.verify import verify
 from .store_verify import StoreDamaged, VerifyReport
@@ -29,10 +29,10 @@ from .reproduce import reproduce
 from .spectrum import Peak, Spectrum, amplitude_spectrum, spectrum
 from .chaos01 import ZeroOneResult, zero_one_test
 from .drift import DriftWarning, GeardynWarning, operating_point
-from .periodic import PeriodicOrbit, continuation, open_continuation, periodic_orbit
-from .modes import Campbell, Modes, campbell
+from .analysis.periodic import PeriodicOrbit, continuation, open_continuation, periodic_orbit
+from .analysis.modes import Campbell, Modes, campbell, modes
 from .unbalance import UnbalanceResponse, unbalance_response
-from .periodic.harmonic_balance import HarmonicBalanceOrbit, harmonic_balance
+from .analysis.periodic.harmonic_balance import HarmonicBalanceOrbit, harmonic_balance
 
 # Bound last: the name `geardyn.sweep` is the function, while the package of the
 # same name (geardyn/sweep/) is reached by its submodules' full names
@@ -40,9 +40,6 @@ from .periodic.harmonic_balance import HarmonicBalanceOrbit, harmonic_balance
 # in sys.modules. Everything above has loaded that package already, so no later
 # import rebinds this name.
 from .sweep.run import sweep  # noqa: E402
-# The same for `geardyn.modes`: the function; its module is `geardyn.modes` in
-# sys.modules (`from geardyn.modes import Modes` reads it).
-from .modes import modes  # noqa: E402
 # The same for `geardyn.runup`: the function; its module is `geardyn.runup` in sys.modules.
 from .runup import runup  # noqa: E402
 

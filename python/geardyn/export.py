@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 
 from ._core import __version__
-from .analysis import Analysis, _jsonable
+from .analysis.analyze import Analysis, _jsonable
 from .atomic import check_files_in, make_folder, write_netcdf, write_text
 from .errors import GeardynError
 from .sweep.spec import swept_dims

@@ -32,7 +32,7 @@ from typing import Any
 
 import numpy as np
 
-from .analysis import velocity_of
+from .analysis.analyze import velocity_of
 from .errors import ParameterError
 from .model import compiled, facts, model_info
 

@@ -34,7 +34,7 @@ from typing import Any
 import numpy as np
 
 from .model import compiled, facts, model_info
-from .simulate import static_equilibrium
+from .analysis.simulate import static_equilibrium
 from .system import System
 from .system.supports import lateral_coefficients
 

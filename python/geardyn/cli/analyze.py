@@ -6,7 +6,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from ..analysis import analyze
+from ..analysis.analyze import analyze
 from ..atomic import check_files_in, check_writable
 from ..classify import lyapunov_interval, lyapunov_significance
 from ..export import ANALYSIS_FILES, save_analysis

@@ -12,7 +12,7 @@ import numpy as np
 
 from .. import presets
 from .._rules import show
-from ..analysis import _channels, default_coord
+from ..analysis.analyze import _channels, default_coord
 from ..errors import GeardynError, ParameterError
 from ..params import load_params, parse_assignment
 from ..system import load_system

@@ -10,8 +10,8 @@ import numpy as np
 from .. import timescales
 from ..errors import GeardynError
 from ..atomic import check_output
-from ..periodic.continuation import check_param, continuation, cost_estimate
-from ..periodic.store import save_continuation
+from ..analysis.periodic.continuation import check_param, continuation, cost_estimate
+from ..analysis.periodic.store import save_continuation
 from ..progress import RangeProgress
 from .common import add_param_args, build_params
 

@@ -14,7 +14,7 @@ from .. import timescales
 from .._rules import show
 from ..atomic import check_output, check_writable, write_text
 from ..errors import ParameterError
-from ..modes import MAX_GYROSCOPIC_SPEEDS, campbell, modes
+from ..analysis.modes import MAX_GYROSCOPIC_SPEEDS, campbell, modes
 from ..plot.campbell import plot_campbell
 from ..plot.mode_shapes import DEFAULT_SHAPES, MAX_SHAPES, _checked, beam_positions, plot_mode_shapes
 from ..system import load_system

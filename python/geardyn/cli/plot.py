@@ -6,7 +6,7 @@ import argparse
 from pathlib import Path
 
 from ..atomic import check_output, is_continuation_store
-from ..periodic.store import open_continuation
+from ..analysis.periodic.store import open_continuation
 from ..plot.continuation import plot_continuation
 from ..plot.order_map import plot_order_map
 from ..plot.response import MEASURES, plot_response

@@ -9,7 +9,7 @@ from ..errors import ParameterError
 from ..export import check_csv, trajectory_csv
 from ..model import facts
 from ..plot.trajectory import save_trajectory_figures
-from ..simulate import DEFAULT_MAX_OUTPUT_BYTES, SAMPLES_PER_MESH, SAVE_EVERY, STEPS_PER_MESH, simulate
+from ..analysis.simulate import DEFAULT_MAX_OUTPUT_BYTES, SAMPLES_PER_MESH, SAVE_EVERY, STEPS_PER_MESH, simulate
 from .common import add_param_args, build_params, check_coord, only_with_method, parse_bytes
 
 

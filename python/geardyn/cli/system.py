@@ -6,7 +6,7 @@ from __future__ import annotations
 import argparse
 
 from ..errors import ParameterError
-from ..simulate import static_equilibrium
+from ..analysis.simulate import static_equilibrium
 from ..system import describe_keys, load_system
 
 

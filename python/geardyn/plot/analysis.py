@@ -19,7 +19,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from .. import portrait as PT  # noqa: E402
-from ..analysis import Analysis  # noqa: E402
+from ..analysis.analyze import Analysis  # noqa: E402
 from ..atomic import save_figure  # noqa: E402
 from ..model import facts  # noqa: E402
 from ..spectrum import BROAD_BAND, with_train_bases  # noqa: E402

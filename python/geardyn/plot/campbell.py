@@ -21,7 +21,7 @@ from matplotlib.ticker import FuncFormatter, LogLocator, NullFormatter  # noqa: 
 
 from ..atomic import check_output, save_figure  # noqa: E402
 from ..errors import ParameterError  # noqa: E402
-from ..modes import Campbell  # noqa: E402
+from ..analysis.modes import Campbell  # noqa: E402
 from . import style as S  # noqa: E402
 
 #: Line colours of the excitations (Okabe-Ito, colour-blind safe; its yellow darkened to show on white); meshes solid, shaft orders dashed.

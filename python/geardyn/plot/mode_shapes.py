@@ -22,7 +22,7 @@ import numpy as np  # noqa: E402
 
 from ..atomic import check_output, save_figure  # noqa: E402
 from ..errors import ParameterError  # noqa: E402
-from ..modes import Modes  # noqa: E402
+from ..analysis.modes import Modes  # noqa: E402
 from . import style as S  # noqa: E402
 
 #: The most modes one figure draws (one row each).

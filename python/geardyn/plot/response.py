@@ -18,7 +18,7 @@ import numpy as np
 from ..atomic import check_output, save_figure
 from ..errors import ParameterError
 from ..model import params_of
-from ..modes import modes as train_modes
+from ..analysis.modes import modes as train_modes
 from ..response import DEFINITIONS, MEASURES, units
 from ..sweep.spec import swept_dims
 from ..system.system import System

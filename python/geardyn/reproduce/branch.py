@@ -13,8 +13,8 @@ from pathlib import Path
 import numpy as np
 
 from .. import presets
-from ..periodic.continuation import continuation
-from ..periodic.store import open_continuation, save_continuation
+from ..analysis.periodic.continuation import continuation
+from ..analysis.periodic.store import open_continuation, save_continuation
 from .studies import Sizes
 
 #: The bifurcations at which a branch of orbits can lose (or regain) stability.

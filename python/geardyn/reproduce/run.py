@@ -9,13 +9,13 @@ from pathlib import Path
 import numpy as np
 
 from .. import presets
-from ..analysis import analyze, steady_state
+from ..analysis.analyze import analyze, steady_state
 from ..atomic import make_folder, write_netcdf, write_text
 from ..classify import classify
 from ..errors import Interrupted, ParameterError
 from ..export import save_analysis
 from ..plot.analysis import four_panel
-from ..simulate import simulate
+from ..analysis.simulate import simulate
 from ..sweep.run import sweep
 from ..varied import expand
 from ..sweep.store import store_matches

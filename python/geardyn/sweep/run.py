@@ -21,11 +21,11 @@ from .. import _core, drift, response, timescales
 from ..chaos01 import zero_one_test
 from ..classify import classify, noise_floor, state_section
 from ..errors import Interrupted, ParameterError
-from ..analysis import observe_at_section
+from ..analysis.analyze import observe_at_section
 from ..atomic import is_sweep_store
 from ..model import compiled, facts, model_info
 from ..params import GearParams, SdofParams
-from ..simulate import memory_limit
+from ..analysis.simulate import memory_limit
 from ..progress import Progress
 from ..spectrum import amplitude_spectrum
 from . import dask as dask_runner

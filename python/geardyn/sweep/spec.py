@@ -17,13 +17,13 @@ from typing import Sequence
 import numpy as np
 
 from .._rules import closest, dim_name
-from ..analysis import PERIODS, SAMPLES, SERIES_PER_MESH, _channels
+from ..analysis.analyze import PERIODS, SAMPLES, SERIES_PER_MESH, _channels
 from ..errors import ParameterError
 from ..model import facts, model_info
 from ..timescales import section_period
 from ..varied import ALIASES, expand
 from ..system.system import System
-from ..simulate import RTOL, STEPS_PER_MESH, TRANSIENT, check_method, memory_limit
+from ..analysis.simulate import RTOL, STEPS_PER_MESH, TRANSIENT, check_method, memory_limit
 
 #: How a sweep's points reach their sampled part: the full transient, shooting where a point
 #: settles on a stable periodic orbit (docs/analysis.md, "Sweeps finished by shooting"), or

@@ -24,7 +24,7 @@ import numpy as np
 
 from ..atomic import is_continuation_store, is_sweep_store
 from ..errors import ParameterError
-from ..periodic.store import read_continuation
+from ..analysis.periodic.store import read_continuation
 from ..response import MEASURES
 from ..store_verify import Problem, StoreDamaged, VerifyReport, chunk_digest
 from .spec import spec_from_json

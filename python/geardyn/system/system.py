@@ -24,6 +24,7 @@ from ..errors import ParameterError
 from . import paths
 from .describe import describe_system
 from .fields import LISTS, SECTIONS, Key
+from .from_params import train_description
 from .record import assembled_record, check_bearings, in_description_words
 from .validate import check_description
 
@@ -78,6 +79,17 @@ class System:
         if unknown:
             check_description(data)  # names the unknown section with a hint
         return cls(**data)
+
+    @classmethod
+    def from_params(cls, p: Any) -> "System":
+        """The gear train of a parameter set (`GearParams`, model 'gear8' or 'torsional2'):
+        the seed pair or its torsional reduction assembled by the builder, the same
+        equations as the hand-written model (`system/from_params.py`: the bodies, names and
+        signs; what a train cannot describe yet is refused naming the field)."""
+        try:
+            return cls.from_dict(train_description(p))
+        except ParameterError as e:
+            raise ParameterError(f"the gear train of these parameters (System.from_params): {e}") from None
 
     def to_dict(self) -> dict[str, Any]:
         """The canonical description (every key, defaults filled; a new dict each call)."""

@@ -35,12 +35,12 @@ from pathlib import Path
 
 import numpy as np
 
-from .._core import __version__
-from .._rules import show
-from ..atomic import check_output, is_continuation_store, refuse_cwd, remove, temporary_name
-from ..errors import ParameterError
-from ..store_lock import StoreLock, _alive
-from ..store_verify import Problem, StoreDamaged, VerifyReport, _chunk_files, chunk_digest, store_digests
+from ..._core import __version__
+from ..._rules import show
+from ...atomic import check_output, is_continuation_store, refuse_cwd, remove, temporary_name
+from ...errors import ParameterError
+from ...store_lock import StoreLock, _alive
+from ...store_verify import Problem, StoreDamaged, VerifyReport, _chunk_files, chunk_digest, store_digests
 
 log = logging.getLogger("geardyn")
 

@@ -29,10 +29,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from .. import _rules as R
-from ..errors import IntegrationError, ParameterError
-from ..model import facts
-from ..varied import expand
+from ... import _rules as R
+from ...errors import IntegrationError, ParameterError
+from ...model import facts
+from ...varied import expand
 from . import bifurcations as B
 from .branch import to_dataset
 from .harmonic_balance import (HARMONICS, OVERSAMPLING, Discretisation, floquet, harmonic_balance, linear_solve,

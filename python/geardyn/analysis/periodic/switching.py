@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..errors import ConvergenceError, ParameterError
+from ...errors import ConvergenceError, ParameterError
 from .orbit import PeriodicOrbit, periodic_orbit
 from .reduced import reduced_coordinates
 

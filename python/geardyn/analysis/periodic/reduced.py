@@ -24,8 +24,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..errors import ParameterError
-from ..model import compiled, model_info
+from ...errors import ParameterError
+from ...model import compiled, model_info
 
 
 @dataclass(frozen=True)

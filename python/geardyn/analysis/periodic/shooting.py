@@ -29,9 +29,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .. import _core
-from ..errors import ConvergenceError, IntegrationError
-from ..model import compiled
+from ... import _core
+from ...errors import ConvergenceError, IntegrationError
+from ...model import compiled
 from .reduced import Reduced
 
 #: Most halvings of one Newton step before it is taken as it is.

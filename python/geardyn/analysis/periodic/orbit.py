@@ -9,10 +9,10 @@ from typing import Any
 
 import numpy as np
 
-from .. import _rules as R
-from ..errors import ParameterError
-from ..model import check_params, compiled, facts, model_info
-from ..progress import check_enabled, timed
+from ... import _rules as R
+from ...errors import ParameterError
+from ...model import check_params, compiled, facts, model_info
+from ...progress import check_enabled, timed
 from ..simulate import RTOL, TRANSIENT, _start_state
 from .reduced import Reduced, reduced_coordinates
 from .shooting import Evaluation, evaluate, newton, plain_flow

@@ -10,17 +10,17 @@ from typing import Any, Callable, Sequence
 
 import numpy as np
 
-from . import drift
-from . import _rules as R
-from . import timescales
-from ._html import block, number, table
-from .chaos01 import zero_one_test
-from .classify import (Classification, classify, lyapunov_interval, lyapunov_significance, noise_floor,
+from .. import drift
+from .. import _rules as R
+from .. import timescales
+from .._html import block, number, table
+from ..chaos01 import zero_one_test
+from ..classify import (Classification, classify, lyapunov_interval, lyapunov_significance, noise_floor,
                        state_section)
-from .errors import ParameterError
-from .model import DIMENSIONLESS, check_params, compiled, facts, joint_unit, model_info
-from .params import GearParams, SdofParams
-from .progress import check_enabled, timed
+from ..errors import ParameterError
+from ..model import DIMENSIONLESS, check_params, compiled, facts, joint_unit, model_info
+from ..params import GearParams, SdofParams
+from ..progress import check_enabled, timed
 from .simulate import (
     DEFAULT_MAX_OUTPUT_BYTES,
     OUTPUT_BYTES,
@@ -33,7 +33,7 @@ from .simulate import (
     check_method,
     check_output_size,
 )
-from .spectrum import Spectrum, amplitude_spectrum
+from ..spectrum import Spectrum, amplitude_spectrum
 
 SECTIONS = ("excitation", "mesh")
 

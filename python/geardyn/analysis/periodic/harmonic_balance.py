@@ -43,10 +43,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .. import _core
-from .. import _rules as R
-from ..errors import ConvergenceError, IntegrationError, ParameterError
-from ..model import check_params, compiled, facts, model_info
+from ... import _core
+from ... import _rules as R
+from ...errors import ConvergenceError, IntegrationError, ParameterError
+from ...model import check_params, compiled, facts, model_info
 from ..simulate import RTOL, TRANSIENT, _start_state
 from .orbit import MAX_ITER, PERIOD, STABILITY_MARGIN, TOL, PeriodicOrbit, section_period
 from .reduced import reduced_coordinates

@@ -47,12 +47,12 @@ import numpy as np
 import logging
 import time
 
-from .. import _rules as R
-from ..errors import Interrupted, IntegrationError, ParameterError
-from ..model import check_params, facts, model_info
-from ..progress import RangeProgress, check_enabled
+from ... import _rules as R
+from ...errors import Interrupted, IntegrationError, ParameterError
+from ...model import check_params, facts, model_info
+from ...progress import RangeProgress, check_enabled
 from ..simulate import RTOL, TRANSIENT, _start_state
-from ..varied import expand
+from ...varied import expand
 from . import bifurcations as B
 from .branch import to_dataset
 from .orbit import MAX_ITER, PERIOD, SAMPLES_PER_PERIOD, SEGMENTS, THREADS, TOL, periodic_orbit, section_period
@@ -390,7 +390,7 @@ def continuation(
     decide; or a callable `progress(index, param_value, stable)` called at each
     point instead of the bar.
 
-    `store`: a Zarr store path (`geardyn.periodic.store`): the branch is kept
+    `store`: a Zarr store path (`geardyn.analysis.periodic.store`): the branch is kept
     there as it grows (its journal, at most every few seconds and on Ctrl-C) and
     written complete at the end, checksummed; an existing store is refused unless
     `resume` (go on from its verified points, with the same settings: the branch

@@ -17,16 +17,16 @@ from typing import Any, Sequence
 
 import numpy as np
 
-from . import drift
-from . import _rules as R
-from .errors import OutputTooLarge, ParameterError
-from .model import check_params, compiled, model_info
-from .params import GearParams, SdofParams
-from .progress import check_enabled, timed
-from .system.record import in_description_words
-from .system.series import check_run_span
-from .system.system import System
-from .trajectory import Trajectory
+from .. import drift
+from .. import _rules as R
+from ..errors import OutputTooLarge, ParameterError
+from ..model import check_params, compiled, model_info
+from ..params import GearParams, SdofParams
+from ..progress import check_enabled, timed
+from ..system.record import in_description_words
+from ..system.series import check_run_span
+from ..system.system import System
+from ..trajectory import Trajectory
 
 METHODS = ("dop853", "rk4")
 

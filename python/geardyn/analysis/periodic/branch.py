@@ -8,11 +8,11 @@ from __future__ import annotations
 
 import numpy as np
 
-from .. import _rules as R
-from .. import response
-from ..errors import ParameterError
-from ..model import DIMENSIONLESS, compiled, facts, joint_unit, model_info
-from ..varied import parameter_unit
+from ... import _rules as R
+from ... import response
+from ...errors import ParameterError
+from ...model import DIMENSIONLESS, compiled, facts, joint_unit, model_info
+from ...varied import parameter_unit
 from .orbit import STABILITY_MARGIN
 
 #: Observables whose norms are kept per point (those the model has).

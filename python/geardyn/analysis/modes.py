@@ -65,11 +65,11 @@ from typing import Any, Mapping, Sequence
 
 import numpy as np
 
-from ._html import block, number, paragraph, scrolled, table
-from .errors import GeardynError, ParameterError
-from .model import compiled
-from .params import ParamSet
-from .system import System
+from .._html import block, number, paragraph, scrolled, table
+from ..errors import GeardynError, ParameterError
+from ..model import compiled
+from ..params import ParamSet
+from ..system import System
 
 #: A mode is a rigid-body mode (reported at exactly 0 Hz) when its eigenvalue
 #: omega^2 is at most RIGID_RTOL times the largest one, i.e. its frequency is

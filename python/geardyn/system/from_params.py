@@ -1,0 +1,111 @@
+"""The gear train of a parameter set: the seed pair (`model = "gear8"`, docs/model.md) and
+its torsional reduction (`model = "torsional2"`) described as a `System`, so that the
+builder integrates what the hand-written models do (`System.from_params`, `train_description`).
+
+The seed pair is driver - shaft 1 - gear 1 - mesh - gear 2 - shaft 2 - load, with the
+gears on lateral bearings, as `presets_data/zhou2015.toml`; the torsional model is the two
+gears without lateral DOFs, the drive torque on gear 1 and the load on gear 2, the mesh
+damping as the parameter set's (`mesh_damping`). The names follow the train: bodies
+`driver`, `gear1`, `gear2`, `load` (`gear1`, `gear2` for the torsional model), the
+reference speed on `gear1`. A load torque `Tlm` of the pair is a train torque of
+`-Tlm` on the load (a train's torques are positive in the body's direction of rotation),
+and a load history's scale turns sign likewise.
+
+What the trains do not have yet is refused before anything is built, naming the field:
+the drive laws 'speed' and 'linear', the load laws 'linear' and 'quadratic', and a
+gravity other than 0 or 9.81 m/s^2 (a train's `gravity` switches standard gravity).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+from .. import _rules as R
+from ..errors import ParameterError
+from .fields import G
+
+#: The mesh stiffness keys each shape of the parameter set takes along.
+_SHAPE_KEYS = {"rectangular": ("eps", "kd_ks"), "harmonic": ("k_amp",), "fourier": ("k_cos", "k_sin"), "constant": ()}
+
+
+def _refuse(field: str, value: Any, allowed: str) -> None:
+    raise ParameterError(f"invalid parameter {field!r} = {R.show(value)} for a gear train (System.from_params): {allowed}")
+
+
+def _check(p: Any) -> None:
+    """What a train cannot describe yet, refused by field."""
+    if p.drive != "torque":
+        _refuse("drive", p.drive, "allowed 'torque' (a train's torques are harmonic laws or measured histories; "
+                "the prescribed speed and the linear motor characteristic are the hand-written models' alone)")
+    if p.load != "torque":
+        _refuse("load", p.load, "allowed 'torque' (the linear and quadratic load laws are the hand-written models' alone)")
+    if p.g not in (0.0, G):
+        _refuse("g", p.g, f"allowed 0 or {G} m/s^2 (a train's gravity = true is standard gravity)")
+
+
+def _series(p: Any, side: str, sign: float) -> dict[str, Any]:
+    """The series keys of a torque from the parameter set's `side` history (none: {})."""
+    path = getattr(p, f"{side}_series")
+    if not path:
+        return {}
+    keys = {"series": str(Path(path).resolve()), "interpolation": getattr(p, f"{side}_interpolation"),
+            "scale": sign * getattr(p, f"{side}_scale")}
+    if getattr(p, f"{side}_variable"):
+        keys["variable"] = getattr(p, f"{side}_variable")
+    return keys
+
+
+def _torque(p: Any, side: str, body: str) -> dict[str, Any]:
+    """The drive (on `body`, `Tdm + Tdr sin(w t + phi_d)`) or the load (`-(Tlm + Tlr sin(w t + phi_l))`)."""
+    sign, mean, amp, phase = (1.0, p.Tdm, p.Tdr, p.phi_d) if side == "drive" else (-1.0, p.Tlm, p.Tlr, p.phi_l)
+    return {"body": body, "mean": sign * mean, "amplitude": sign * amp, "order": 1.0, "of": body, "phase": phase,
+            **_series(p, side, sign)}
+
+
+def _mesh(p: Any, damping: str) -> dict[str, Any]:
+    mesh = {"gear_a": "gear1", "gear_b": "gear2", "km": p.km, "cm": p.cm, "b": p.b, "pressure_angle_deg": p.alpha_deg,
+            "stiffness": p.stiffness, "phi_k": p.phi_k, "em": p.em, "er": p.er, "phi_m": p.phi_m, "damping": damping}
+    for key in _SHAPE_KEYS[p.stiffness]:
+        v = getattr(p, key)
+        mesh[key] = list(v) if isinstance(v, tuple) else v
+    return mesh
+
+
+def train_description(p: Any) -> dict[str, Any]:
+    """The description (the sections of a system file, docs/systems.md) of the gear train of
+    the parameter set `p` (a `GearParams`, model 'gear8' or 'torsional2'): the same equations
+    assembled by the builder (module documentation; `System.from_params` builds it). Raises
+    `ParameterError` for what a train cannot describe yet, naming the field."""
+    model = getattr(p, "model", None)
+    if model not in ("gear8", "torsional2"):
+        raise ParameterError(f"invalid argument 'p': a GearParams (model 'gear8' or 'torsional2') has a gear train; got "
+                             f"{type(p).__name__}" + (f" with model = {model!r}" if model else ""))
+    _check(p)
+    gear = lambda name, J, m, rb, z, rho, lateral: {  # noqa: E731
+        "name": name, "kind": "gear", "J": J, "base_radius": rb, "teeth": z, "lateral": lateral,
+        **({"mass": m, "rho": rho} if lateral else {})}
+    if model == "gear8":
+        data = {
+            "gravity": p.g != 0.0,
+            "speed": {"body": "gear1", "rpm": p.speed_rpm},
+            "body": [{"name": "driver", "kind": "rotor", "J": p.Jd},
+                     gear("gear1", p.J1, p.m1, p.rb1, p.z1, p.rho1, True),
+                     gear("gear2", p.J2, p.m2, p.rb2, p.z2, p.rho2, True),
+                     {"name": "load", "kind": "rotor", "J": p.Jl}],
+            "bearing": [{"body": f"gear{i}", "kx": getattr(p, f"kx{i}"), "ky": getattr(p, f"ky{i}"),
+                         "cx": getattr(p, f"cx{i}"), "cy": getattr(p, f"cy{i}")} for i in (1, 2)],
+            "shaft": [{"body_a": "driver", "body_b": "gear1", "kt": p.kt1, "ct": p.ct1},
+                      {"body_a": "gear2", "body_b": "load", "kt": p.kt2, "ct": p.ct2}],
+            "mesh": [_mesh(p, p.mesh_damping)],
+            "torque": [_torque(p, "drive", "driver"), _torque(p, "load", "load")],
+        }
+    else:
+        data = {
+            "gravity": False,
+            "speed": {"body": "gear1", "rpm": p.speed_rpm},
+            "body": [gear("gear1", p.J1, 0.0, p.rb1, p.z1, 0.0, False), gear("gear2", p.J2, 0.0, p.rb2, p.z2, 0.0, False)],
+            "mesh": [_mesh(p, p.mesh_damping)],
+            "torque": [_torque(p, "drive", "gear1"), _torque(p, "load", "gear2")],
+        }
+    return data
