@@ -26,7 +26,7 @@ LAYERS = [
                     "geardyn.system.validate", "geardyn.system.paths", "geardyn.system.record", "geardyn.system.system",
                     "geardyn.system.load", "geardyn.system.describe",
                     "geardyn.system.planetary", "geardyn.system.series", "geardyn.system.element", "geardyn.system.bearing_contact",
-                    "geardyn.system.supports", "geardyn.system.unbalance_record", "geardyn.system.node_rule",
+                    "geardyn.system.supports", "geardyn.system.unbalance_record", "geardyn.system.node_rule", "geardyn.system.from_params",
                     "geardyn.series_reader", "geardyn.varied"}),
     ("simulation and analysis", {"geardyn.trajectory", "geardyn.spectrum", "geardyn.chaos01", "geardyn.classify",
                                  "geardyn.drift", "geardyn.timescales", "geardyn.portrait", "geardyn.response",
