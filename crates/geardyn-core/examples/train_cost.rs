@@ -24,6 +24,7 @@ fn seed_record(p: &Gear8Params) -> TrainRecord {
         teeth: z,
         rho,
         rho_phase: 0.0,
+        spatial: None,
     };
     let rotor = |name: &str, j: f64| Body {
         name: name.into(),
@@ -35,6 +36,7 @@ fn seed_record(p: &Gear8Params) -> TrainRecord {
         teeth: 0,
         rho: 0.0,
         rho_phase: 0.0,
+        spatial: None,
     };
     TrainRecord {
         bodies: vec![
@@ -64,6 +66,7 @@ fn seed_record(p: &Gear8Params) -> TrainRecord {
             te_cos: Vec::new(),
             te_sin: Vec::new(),
             damping: p.mesh_damping,
+            helix: None,
         }],
         torques: vec![
             TorqueSpec { body: 0, mean: p.Tdm, amplitude: p.Tdr, order: 1.0, of: 0, phase: p.phi_d, series: None },

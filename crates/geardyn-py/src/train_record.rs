@@ -4,7 +4,7 @@
 
 use geardyn_core::models::{Interpolation, MeshDamping, SeriesSpec, StiffnessShape};
 use geardyn_core::rotor::{BeamOptions, Material, Section};
-use geardyn_core::train::record::{BeamReduction, BeamSpec, DefectRace, Rolling, RollingDefect, RollingKind, RotatingRing};
+use geardyn_core::train::record::{BeamReduction, BeamSpec, DefectRace, Helix, Rolling, RollingDefect, RollingKind, RotatingRing};
 use geardyn_core::train::{Bearing, Body, BodyKind, Central, MeshSpec, PlanetSpec, PlanetarySpec, Shaft, StageMesh, TorqueSpec, TrainRecord};
 use geardyn_core::train::support_record::{CouplingSpec, LinearCoefficients, SpeedTable, TABLE_KEYS};
 use pyo3::conversion::FromPyObjectOwned;
@@ -123,6 +123,7 @@ fn body(e: &Elem) -> PyResult<Body> {
         teeth: u32::try_from(teeth).map_err(|_| bad(&e.name, "teeth", &format!("= {teeth}: allowed an integer >= 0")))?,
         rho: e.f64_or("rho", 0.0)?,
         rho_phase: e.f64_or("rho_phase", 0.0)?,
+        spatial: if e.bool_or("spatial", false)? { Some(e.f64("Id")?) } else { None },
     })
 }
 
@@ -171,7 +172,22 @@ fn mesh(e: &Elem) -> PyResult<MeshSpec> {
         te_cos: e.vec("te_cos")?,
         te_sin: e.vec("te_sin")?,
         damping,
+        helix: helix(e)?,
     })
+}
+
+/// A helical mesh's helix: `helix_angle_deg` (absent or 0: spur) and `hand` of gear a ('left', 'right').
+fn helix(e: &Elem) -> PyResult<Option<Helix>> {
+    let angle_deg = e.f64_or("helix_angle_deg", 0.0)?;
+    if angle_deg == 0.0 {
+        return Ok(None);
+    }
+    let right = match e.str("hand")?.as_str() {
+        "right" => true,
+        "left" => false,
+        other => return Err(bad(&e.name, "hand", &format!("= '{other}': allowed 'left', 'right' (the hand of gear a)"))),
+    };
+    Ok(Some(Helix { angle_deg, right }))
 }
 
 fn table<'py>(e: &Elem<'py>, key: &str) -> PyResult<Elem<'py>> {
@@ -403,10 +419,10 @@ pub fn train_record(d: &Bound<'_, PyDict>) -> PyResult<TrainRecord> {
     })
 }
 
-/// A linear bearing's further coefficients (`kxy, kyx, cxy, cyx, krx, kry, crx, cry`, each
+/// A linear bearing's further coefficients (`kxy, kyx, cxy, cyx, krx, kry, crx, cry, kz, cz`, each
 /// default 0, and `speed_table: {rpm: [...], kx: [...], ...}`), None where the record has none.
 fn coefficients(e: &Elem) -> PyResult<Option<Box<LinearCoefficients>>> {
-    const KEYS: [&str; 9] = ["kxy", "kyx", "cxy", "cyx", "krx", "kry", "crx", "cry", "speed_table"];
+    const KEYS: [&str; 11] = ["kxy", "kyx", "cxy", "cyx", "krx", "kry", "crx", "cry", "kz", "cz", "speed_table"];
     let mut any = false;
     for k in KEYS {
         any |= e.given(k)?.is_some();
@@ -426,7 +442,7 @@ fn coefficients(e: &Elem) -> PyResult<Option<Box<LinearCoefficients>>> {
         }
         None => None,
     };
-    Ok(Some(Box::new(keyed!(LinearCoefficients, e.f64_or(0.0), { kxy, kyx, cxy, cyx, krx, kry, crx, cry, table = table }))))
+    Ok(Some(Box::new(keyed!(LinearCoefficients, e.f64_or(0.0), { kxy, kyx, cxy, cyx, krx, kry, crx, cry, kz, cz, table = table }))))
 }
 
 /// A flexible coupling: `a`, `b` (body indices) and `kx, ky, krx, kry, kt, cx, cy, crx, cry, ct` (default 0).

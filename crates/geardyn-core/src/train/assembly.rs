@@ -7,6 +7,7 @@
 //! named stiffness contribution's slot, each eccentric body's slot, each
 //! observable's place.
 
+use super::elements::body::Spatial;
 use super::elements::{Assembly, BodyEl, Element, Elements, MeshLaw, OnElement, Registry, StageEl, StiffnessKey};
 use super::kinematics::speed_ratios;
 use super::planetary::{stage_elements, stage_mass};
@@ -108,6 +109,12 @@ impl Train {
                 dof_names.push(format!("{}.ry", b.name));
                 n += 2;
             }
+            // a spatial body's axial displacement and tilts between its lateral DOFs and its rotation
+            let spatial = b.spatial.map(|id| {
+                dof_names.extend(["z", "rx", "ry"].map(|q| format!("{}.{q}", b.name)));
+                n += 3;
+                Spatial { iz: n - 3, irx: n - 2, iry: n - 1, id, inv_id: 1.0 / id, spin_j: b.j * w }
+            });
             dof_names.push(format!("{}.th", b.name));
             n += 1;
             let (group, slot) = if b.rho != 0.0 {
@@ -134,6 +141,7 @@ impl Train {
                 weight: if b.lateral && !on_beam { b.mass * record.g } else { 0.0 },
                 radius: radius(&record, index),
                 beam: on_beam,
+                spatial,
             });
             // a reduced beam shaft's modal coordinates follow its last kept node (`beam.rs`)
             if let Some((k, node)) = record.beam_of(index) {

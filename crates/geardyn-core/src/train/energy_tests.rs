@@ -14,11 +14,11 @@ use crate::models::mesh::{self, MeshDamping};
 use crate::solve::{propagate, Solver};
 
 fn gear(name: &str, j: f64, m: f64, rb: f64, z: u32) -> Body {
-    Body { name: name.into(), kind: BodyKind::Gear, j, lateral: true, mass: m, base_radius: rb, teeth: z, rho: 0.0, rho_phase: 0.0 }
+    Body { name: name.into(), kind: BodyKind::Gear, j, lateral: true, mass: m, base_radius: rb, teeth: z, rho: 0.0, rho_phase: 0.0, spatial: None }
 }
 
 fn rotor(name: &str, j: f64) -> Body {
-    Body { name: name.into(), kind: BodyKind::Rotor, j, lateral: false, mass: 0.0, base_radius: 0.0, teeth: 0, rho: 0.0, rho_phase: 0.0 }
+    Body { name: name.into(), kind: BodyKind::Rotor, j, lateral: false, mass: 0.0, base_radius: 0.0, teeth: 0, rho: 0.0, rho_phase: 0.0, spatial: None }
 }
 
 /// motor - pinion 1 (20) / wheel 1 (50) = pinion 2 (25) / wheel 2 (60) - load,

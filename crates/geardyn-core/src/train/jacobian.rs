@@ -165,7 +165,7 @@ pub(super) mod tests {
 
     fn body(name: &str, kind: BodyKind, j: f64, lateral: bool, rb: f64, z: u32, rho: f64, rho_phase: f64) -> Body {
         let mass = if lateral { 3.0 } else { 0.0 };
-        Body { name: name.into(), kind, j, lateral, mass, base_radius: rb, teeth: z, rho, rho_phase }
+        Body { name: name.into(), kind, j, lateral, mass, base_radius: rb, teeth: z, rho, rho_phase, spatial: None }
     }
 
     /// A gear driving two others on different sides (an idler-like layout): three
@@ -188,6 +188,7 @@ pub(super) mod tests {
             te_cos: Vec::new(),
             te_sin: Vec::new(),
             damping,
+            helix: None,
         };
         TrainRecord {
             bodies: vec![

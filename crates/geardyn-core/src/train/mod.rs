@@ -53,3 +53,5 @@ pub(crate) mod work_tests;
 mod planetary_tests;
 #[cfg(test)]
 mod rotation_tests;
+#[cfg(test)]
+mod spatial_tests;

@@ -56,7 +56,7 @@ pub(crate) fn stage(angles: Vec<f64>, mesh: StageMesh) -> PlanetarySpec {
 }
 
 fn rotor(name: &str, j: f64) -> Body {
-    Body { name: name.into(), kind: BodyKind::Rotor, j, lateral: false, mass: 0.0, base_radius: 0.0, teeth: 0, rho: 0.0, rho_phase: 0.0 }
+    Body { name: name.into(), kind: BodyKind::Rotor, j, lateral: false, mass: 0.0, base_radius: 0.0, teeth: 0, rho: 0.0, rho_phase: 0.0, spatial: None }
 }
 
 /// input rotor -shaft- carrier, stage, sun -shaft- output rotor; torque `tq`

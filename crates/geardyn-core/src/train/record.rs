@@ -35,6 +35,10 @@ pub struct Body {
     /// Mass eccentricity (m) and the angle of the mass centre at phi = 0 (rad).
     pub rho: f64,
     pub rho_phase: f64,
+    /// A spatial lumped body (`spatial = true`, docs/model.md, "Spatial bodies"): its
+    /// diametral moment of inertia `Id` (kg m^2) on the tilts `rx, ry`, with the axial
+    /// `z` beside them; None: planar (no axial or tilting DOFs).
+    pub spatial: Option<f64>,
 }
 
 /// A lateral support of a lateral body: linear springs `kx`, `ky` and viscous
@@ -250,6 +254,9 @@ impl BeamSpec {
 /// DOFs of a node of a beam shaft in a train: `x, y, rx, ry, th` (the axial one left out).
 pub const BEAM_NODE_DOFS: usize = 5;
 
+/// DOFs of a spatial lumped body: `x, y, z, rx, ry, th`.
+pub const SPATIAL_DOFS: usize = 6;
+
 /// A backlash mesh between two gears.
 #[derive(Clone, Debug, PartialEq)]
 pub struct MeshSpec {
@@ -271,6 +278,33 @@ pub struct MeshSpec {
     pub te_cos: Vec<f64>,
     pub te_sin: Vec<f64>,
     pub damping: MeshDamping,
+    /// A helical mesh (docs/model.md, "Helical meshes"); None: spur.
+    pub helix: Option<Helix>,
+}
+
+/// The helix of a helical mesh: the helix angle `beta` at the pitch cylinder
+/// (degrees, `0 <= beta < 60`; 0 the helical equations at a spur geometry, which give the
+/// spur mesh's results bit for bit) and the hand of gear a (gear b has the other hand;
+/// `right`: the normal line of action's axial component is `-sin(beta_b)`, gear a's
+/// axial force `+F sin(beta_b)` along z at a positive mesh force, in the model's frame
+/// where gear a turns counter-clockwise seen from +z). The mesh's `pressure_angle_deg` is the
+/// transverse pressure angle `alpha_t` and its `km`, `cm`, `b`, `em`, `er`, `te_cos`, `te_sin`
+/// act along the normal line of action.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Helix {
+    pub angle_deg: f64,
+    pub right: bool,
+}
+
+impl Helix {
+    /// The base helix angle `beta_b` (rad) at the transverse pressure angle `alpha_t`
+    /// (degrees): `tan(beta_b) = tan(beta) cos(alpha_t)`.
+    pub fn base_angle(&self, alpha_t_deg: f64) -> f64 {
+        (self.angle_deg.to_radians().tan() * alpha_t_deg.to_radians().cos()).atan()
+    }
+
+    /// The most helix angle allowed (degrees).
+    pub const MAX_DEG: f64 = 60.0;
 }
 
 /// A torque `mean + amplitude sin(order w_of t + phase)` on a body, or (`series`)
@@ -341,7 +375,7 @@ impl TrainRecord {
     /// Number of position DOFs.
     pub fn dof_count(&self) -> usize {
         (0..self.bodies.len())
-            .map(|i| if self.beam_of(i).is_some() { BEAM_NODE_DOFS } else if self.bodies[i].lateral { 3 } else { 1 })
+            .map(|i| if self.beam_of(i).is_some() { BEAM_NODE_DOFS } else if self.bodies[i].spatial.is_some() { SPATIAL_DOFS } else if self.bodies[i].lateral { 3 } else { 1 })
             .sum::<usize>()
             + self.planetaries.iter().map(|p| p.dofs()).sum::<usize>()
             + self.shafts.iter().filter_map(|s| s.beam.as_ref()).map(|b| b.modal_dofs()).sum::<usize>()
@@ -433,6 +467,15 @@ impl TrainRecord {
                     positive(&e, "mass", b.mass)?;
                 }
             }
+            if let Some(id) = b.spatial {
+                if !b.lateral {
+                    return Err(invalid(&e, "spatial", "true", "allowed only with lateral = true (a spatial body has x, y, z, rx, ry, th)"));
+                }
+                if let Some((k, _)) = self.beam_of(i) {
+                    return Err(invalid(&e, "spatial", "true", &format!("allowed only for a lumped body (this one is a node of the beam shaft shafts[{k}], whose tilts are the beam's)")));
+                }
+                positive(&e, "Id", id)?;
+            }
             non_negative(&e, "rho", b.rho)?;
             if b.rho != 0.0 && !b.lateral {
                 return Err(invalid(&e, "rho", b.rho, "allowed 0 for a body without lateral DOFs (lateral = false)"));
@@ -471,6 +514,7 @@ impl TrainRecord {
         for (i, c) in self.couplings.iter().enumerate() {
             self.validate_coupling(i, c)?;
         }
+        self.validate_spatial_supports()?;
         let rolling: usize = self.bearings.iter().filter_map(|s| s.rolling.as_ref()).map(|r| r.elements as usize).sum();
         if rolling > 0 && 2 * self.mesh_count() + rolling > crate::model::MAX_SWITCH {
             return Err(invalid(
@@ -548,6 +592,11 @@ impl TrainRecord {
                 return Err(invalid(&e, "pressure_angle_deg", m.pressure_angle_deg, "allowed between 0 and 90"));
             }
             check_stiffness_shape(&e, &m.stiffness)?;
+            if let Some(h) = &m.helix {
+                if !(h.angle_deg >= 0.0 && h.angle_deg < Helix::MAX_DEG) {
+                    return Err(invalid(&e, "helix_angle_deg", h.angle_deg, &format!("allowed from 0 to below {} degrees", Helix::MAX_DEG)));
+                }
+            }
         }
         for (i, t) in self.torques.iter().enumerate() {
             let e = format!("torques[{i}]");
@@ -588,6 +637,49 @@ impl TrainRecord {
 }
 
 impl TrainRecord {
+    /// Checks that every spatial body is held in tilt (its bearings' `krx`, `kry` > 0) and
+    /// axially (a bearing's `kz > 0` on it, or on a spatial body it reaches through helical
+    /// meshes): else its `rx`, `ry` or `z` would be free.
+    fn validate_spatial_supports(&self) -> Result<()> {
+        let sum = |i: usize, f: fn(&LinearCoefficients) -> f64| -> f64 {
+            self.bearings.iter().filter(|s| s.body == i).filter_map(|s| s.coefficients.as_ref()).map(|c| f(c)).sum()
+        };
+        let n = self.bodies.len();
+        // the spatial bodies joined by helical meshes (both ends spatial), held together axially
+        let mut group: Vec<usize> = (0..n).collect();
+        let root = |g: &Vec<usize>, mut i: usize| {
+            while g[i] != i {
+                i = g[i];
+            }
+            i
+        };
+        for m in self.meshes.iter().filter(|m| m.helix.is_some()) {
+            if self.bodies[m.gear_a].spatial.is_some() && self.bodies[m.gear_b].spatial.is_some() {
+                let (a, b) = (root(&group, m.gear_a), root(&group, m.gear_b));
+                group[a.max(b)] = a.min(b);
+            }
+        }
+        let held: Vec<bool> = (0..n).map(|i| self.bodies[i].spatial.is_some() && sum(i, |c| c.kz) > 0.0).collect();
+        for (i, b) in self.bodies.iter().enumerate().filter(|(_, b)| b.spatial.is_some()) {
+            let e = format!("bodies[{i}]");
+            for (f, v) in [("krx", sum(i, |c| c.krx)), ("kry", sum(i, |c| c.kry))] {
+                if !(v > 0.0) {
+                    return Err(invalid(&e, "spatial", "true", &format!("allowed for a body a bearing holds in tilt: '{}' has no bearing with {f} > 0 (its tilt would be free)", b.name)));
+                }
+            }
+            let r = root(&group, i);
+            if !(0..n).any(|k| held[k] && root(&group, k) == r) {
+                return Err(invalid(
+                    &e,
+                    "spatial",
+                    "true",
+                    &format!("allowed for a body held axially: no bearing with kz > 0 holds '{}' or a spatial gear its helical meshes reach (its z would be free)", b.name),
+                ));
+            }
+        }
+        Ok(())
+    }
+
     /// Checks the beam shaft `shafts[i]` (named `e`).
     fn validate_beam(&self, e: &str, i: usize, s: &Shaft, b: &BeamSpec) -> Result<()> {
         if b.name.is_empty() {

@@ -314,6 +314,12 @@ impl Model for Train {
                 scale[iy] = l;
             }
             scale[b.th] = l / b.radius;
+            if let Some(s) = &b.spatial {
+                // the axial displacement a length, the tilts a length over the radius
+                scale[s.iz] = l;
+                scale[s.irx] = l / b.radius;
+                scale[s.iry] = l / b.radius;
+            }
         }
         for s in &self.elements.beams {
             // a beam node's tilts: a length over the shaft's length

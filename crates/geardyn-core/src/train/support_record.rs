@@ -17,8 +17,9 @@ pub const TABLE_KEYS: [&str; 8] = ["kx", "ky", "kxy", "kyx", "cx", "cy", "cxy", 
 /// (N s/m), the force on the supported `(x, y)` being
 /// `-[[kx, kxy], [kyx, ky]] (x, y) - [[cx, cxy], [cyx, cy]] (x', y')`; the
 /// tilting stiffness `krx, kry` (N m/rad) and damping `crx, cry` (N m s/rad) on
-/// a beam node's `rx, ry`; and a table of lateral coefficients over the
-/// supported body's speed.
+/// a beam node's or a spatial body's `rx, ry`; the axial stiffness `kz` (N/m) and
+/// damping `cz` (N s/m) on a spatial body's `z`; and a table of lateral coefficients
+/// over the supported body's speed.
 #[derive(Clone, Debug, PartialEq, Default)]
 pub struct LinearCoefficients {
     pub kxy: f64,
@@ -29,6 +30,8 @@ pub struct LinearCoefficients {
     pub kry: f64,
     pub crx: f64,
     pub cry: f64,
+    pub kz: f64,
+    pub cz: f64,
     pub table: Option<SpeedTable>,
 }
 
@@ -86,6 +89,11 @@ impl LinearCoefficients {
     pub fn tilts(&self) -> bool {
         [self.krx, self.kry, self.crx, self.cry].iter().any(|&v| v != 0.0)
     }
+
+    /// Whether it has axial coefficients (a spatial body's `z`).
+    pub fn axial(&self) -> bool {
+        self.kz != 0.0 || self.cz != 0.0
+    }
 }
 
 /// A flexible coupling between two lateral bodies `a`, `b` (beam nodes or
@@ -141,7 +149,7 @@ impl TrainRecord {
     pub(super) fn validate_coefficients(&self, e: &str, s: &Bearing, c: &LinearCoefficients) -> Result<()> {
         if let Some(r) = &s.rolling {
             let kind = r.kind.name();
-            for (f, v) in [("kxy", c.kxy), ("kyx", c.kyx), ("cxy", c.cxy), ("cyx", c.cyx), ("krx", c.krx), ("kry", c.kry), ("crx", c.crx), ("cry", c.cry)] {
+            for (f, v) in [("kxy", c.kxy), ("kyx", c.kyx), ("cxy", c.cxy), ("cyx", c.cyx), ("krx", c.krx), ("kry", c.kry), ("crx", c.crx), ("cry", c.cry), ("kz", c.kz), ("cz", c.cz)] {
                 if v != 0.0 {
                     return Err(invalid(e, f, v, &format!("allowed 0 (or left out) with kind = '{kind}': the cross-coupled and tilting coefficients are the linear bearing's")));
                 }
@@ -153,13 +161,19 @@ impl TrainRecord {
         for (f, v) in [("kxy", c.kxy), ("kyx", c.kyx), ("cxy", c.cxy), ("cyx", c.cyx)] {
             finite(e, f, v)?;
         }
-        for (f, v) in [("krx", c.krx), ("kry", c.kry), ("crx", c.crx), ("cry", c.cry)] {
+        for (f, v) in [("krx", c.krx), ("kry", c.kry), ("crx", c.crx), ("cry", c.cry), ("kz", c.kz), ("cz", c.cz)] {
             non_negative(e, f, v)?;
         }
-        if c.tilts() && self.beam_of(s.body).is_none() {
+        let spatial = self.bodies.get(s.body).is_some_and(|b| b.spatial.is_some());
+        if c.tilts() && self.beam_of(s.body).is_none() && !spatial {
             let name = self.bodies.get(s.body).map_or(String::new(), |b| b.name.clone());
             let (f, v) = [("krx", c.krx), ("kry", c.kry), ("crx", c.crx), ("cry", c.cry)].into_iter().find(|p| p.1 != 0.0).unwrap();
-            return Err(invalid(e, f, v, &format!("allowed 0 for a bearing of a lumped body ('{name}' has no tilts; a bearing at a beam shaft's node takes them)")));
+            return Err(invalid(e, f, v, &format!("allowed 0 for a bearing of a planar lumped body ('{name}' has no tilts; a bearing at a beam shaft's node or of a spatial body takes them)")));
+        }
+        if c.axial() && !spatial {
+            let name = self.bodies.get(s.body).map_or(String::new(), |b| b.name.clone());
+            let (f, v) = [("kz", c.kz), ("cz", c.cz)].into_iter().find(|p| p.1 != 0.0).unwrap();
+            return Err(invalid(e, f, v, &format!("allowed 0 for a bearing of a body without an axial DOF ('{name}' is not spatial; a bearing of a spatial body takes kz, cz)")));
         }
         if let Some(t) = &c.table {
             let f = format!("{e}.speed_table");

@@ -13,7 +13,7 @@ use crate::rotor::{BeamShaft, Disc};
 
 /// A cross-coupled bearing with tilts at `body`.
 fn coupled(body: usize, k: f64, c: f64) -> Bearing {
-    let co = LinearCoefficients { kxy: 0.3 * k, kyx: -0.4 * k, cxy: 0.1 * c, cyx: -0.2 * c, krx: 2e4, kry: 2e4, crx: 3.0, cry: 3.0, table: None };
+    let co = LinearCoefficients { kxy: 0.3 * k, kyx: -0.4 * k, cxy: 0.1 * c, cyx: -0.2 * c, krx: 2e4, kry: 2e4, crx: 3.0, cry: 3.0, kz: 0.0, cz: 0.0, table: None };
     Bearing { body, kx: k, ky: 1.3 * k, cx: c, cy: c, rolling: None, coefficients: Some(Box::new(co)) }
 }
 
@@ -140,7 +140,7 @@ fn a_speed_table_at_a_table_speed_is_the_scalar_bearing_and_between_them_the_int
     // driven from a lumped motor (a run-up's reference)
     let driven = |rpm: f64| {
         let mut r = one_shaft(rpm);
-        r.bodies.push(Body { name: "motor".into(), kind: BodyKind::Rotor, j: 1e-2, lateral: false, mass: 0.0, base_radius: 0.0, teeth: 0, rho: 0.0, rho_phase: 0.0 });
+        r.bodies.push(Body { name: "motor".into(), kind: BodyKind::Rotor, j: 1e-2, lateral: false, mass: 0.0, base_radius: 0.0, teeth: 0, rho: 0.0, rho_phase: 0.0, spatial: None });
         r.shafts.push(Shaft { body_a: 4, body_b: Some(0), kt: 1e4, ct: 0.0, beam: None });
         r.reference_body = 4;
         r
@@ -219,7 +219,7 @@ fn bad_records_are_refused_by_name() {
     }
     // tilts on a lumped body
     let mut r = one_shaft(3000.0);
-    r.bodies.push(Body { name: "hub".into(), kind: BodyKind::Rotor, j: 1e-3, lateral: true, mass: 1.0, base_radius: 0.0, teeth: 0, rho: 0.0, rho_phase: 0.0 });
+    r.bodies.push(Body { name: "hub".into(), kind: BodyKind::Rotor, j: 1e-3, lateral: true, mass: 1.0, base_radius: 0.0, teeth: 0, rho: 0.0, rho_phase: 0.0, spatial: None });
     r.shafts.push(Shaft { body_a: 4, body_b: Some(0), kt: 1e4, ct: 0.0, beam: None });
     r.bearings.push(coupled(4, 1e7, 0.0));
     let err = Train::new(r.clone()).unwrap_err().to_string();

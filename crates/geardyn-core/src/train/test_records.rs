@@ -52,6 +52,7 @@ pub(crate) fn harmonic_mesh(gear_a: usize, gear_b: usize, km: f64, cm: f64, b: f
         te_cos: Vec::new(),
         te_sin: Vec::new(),
         damping: MeshDamping::ContactOnly,
+        helix: None,
     }
 }
 
@@ -66,7 +67,7 @@ pub(crate) fn node(name: &str, m: f64, j: f64, gear: Option<(f64, u32)>, rho: f6
         Some((rb, z)) => (BodyKind::Gear, rb, z),
         None => (BodyKind::Rotor, 0.0, 0),
     };
-    Body { name: name.into(), kind, j, lateral: true, mass: m, base_radius: rb, teeth: z, rho, rho_phase }
+    Body { name: name.into(), kind, j, lateral: true, mass: m, base_radius: rb, teeth: z, rho, rho_phase, spatial: None }
 }
 
 /// A shaft of three elements (stepped: 40, 50, 40 mm, the middle hollow) from body `first`,
@@ -138,6 +139,9 @@ pub(crate) fn energy(tr: &Train, t: f64, x: &[f64]) -> f64 {
         e += 0.5 * (b.kx * x_ * x_ + (b.kxy + b.kyx) * x_ * y_ + b.ky * y_ * y_);
         if let Some(t) = &b.tilt {
             e += 0.5 * (t.krx * q[t.irx] * q[t.irx] + t.kry * q[t.iry] * q[t.iry]);
+        }
+        if let Some((iz, kz, _)) = b.axial {
+            e += 0.5 * kz * q[iz] * q[iz];
         }
     }
     for c in &tr.elements.couplings {

@@ -10,11 +10,11 @@ use crate::models::{Gear8, Gear8Params, MeshDamping, StiffnessShape, Torsional2}
 use crate::solve::{propagate, Solver};
 
 fn gear(name: &str, j: f64, lateral: bool, mass: f64, rb: f64, z: u32, rho: f64) -> Body {
-    Body { name: name.into(), kind: BodyKind::Gear, j, lateral, mass, base_radius: rb, teeth: z, rho, rho_phase: 0.0 }
+    Body { name: name.into(), kind: BodyKind::Gear, j, lateral, mass, base_radius: rb, teeth: z, rho, rho_phase: 0.0, spatial: None }
 }
 
 fn rotor(name: &str, j: f64) -> Body {
-    Body { name: name.into(), kind: BodyKind::Rotor, j, lateral: false, mass: 0.0, base_radius: 0.0, teeth: 0, rho: 0.0, rho_phase: 0.0 }
+    Body { name: name.into(), kind: BodyKind::Rotor, j, lateral: false, mass: 0.0, base_radius: 0.0, teeth: 0, rho: 0.0, rho_phase: 0.0, spatial: None }
 }
 
 fn mesh_of(p: &Gear8Params, a: usize, b: usize, damping: MeshDamping) -> MeshSpec {
@@ -34,6 +34,7 @@ fn mesh_of(p: &Gear8Params, a: usize, b: usize, damping: MeshDamping) -> MeshSpe
         te_cos: Vec::new(),
         te_sin: Vec::new(),
         damping,
+        helix: None,
     }
 }
 

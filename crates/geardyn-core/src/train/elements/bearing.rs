@@ -4,7 +4,8 @@
 //!
 //! ```text
 //! (f_x, f_y) = -[[kx, kxy], [kyx, ky]] (x, y) - [[cx, cxy], [cyx, cy]] (x', y')
-//! (m_rx, m_ry) = -(krx rx + crx rx', kry ry + cry ry')     (a beam node's tilts)
+//! (m_rx, m_ry) = -(krx rx + crx rx', kry ry + cry ry')     (a beam node's or a spatial body's tilts)
+//! f_z = -kz z - cz z'                                       (a spatial body's axial DOF)
 //! ```
 //!
 //! (`kxy` is the x force per unit y displacement, the convention of
@@ -47,6 +48,8 @@ pub struct BearingEl {
     /// Whether any cross-coupled coefficient is nonzero or a table gives them (else the plain diagonal law).
     pub coupled: bool,
     pub tilt: Option<Tilt>,
+    /// The axial spring and damper of a spatial body: the index of `z`, `kz` (N/m), `cz` (N s/m).
+    pub axial: Option<(usize, f64, f64)>,
     /// The table over the body's speed (r/min) and the body's nominal speed |w| (r/min), for a run-up.
     pub table: Option<Box<SpeedTable>>,
     pub rpm: f64,
@@ -74,6 +77,7 @@ impl FromRecord for BearingEl {
                 cyx: 0.0,
                 coupled: false,
                 tilt: None,
+                axial: None,
                 table: None,
                 rpm,
                 index,
@@ -94,9 +98,15 @@ impl FromRecord for BearingEl {
                 }
                 el.set_lateral(&lat);
                 el.coupled = el.table.is_some() || [el.kxy, el.kyx, el.cxy, el.cyx].iter().any(|&v| v != 0.0);
+                let spatial = a.bodies[s.body].spatial;
                 if c.tilts() {
-                    // a beam node's DOFs are x, y, rx, ry, th, contiguous (validated: tilts only at nodes)
-                    el.tilt = Some(Tilt { irx: ix + 2, iry: ix + 3, krx: c.krx, kry: c.kry, crx: c.crx, cry: c.cry });
+                    // a spatial body's tilts from its DOF map; a beam node's DOFs are x, y, rx, ry, th,
+                    // contiguous (validated: tilts only at nodes and spatial bodies)
+                    let (irx, iry) = spatial.map_or((ix + 2, ix + 3), |p| (p.irx, p.iry));
+                    el.tilt = Some(Tilt { irx, iry, krx: c.krx, kry: c.kry, crx: c.crx, cry: c.cry });
+                }
+                if let (true, Some(p)) = (c.axial(), spatial) {
+                    el.axial = Some((p.iz, c.kz, c.cz));
                 }
             }
             out.push(el);
@@ -169,12 +179,15 @@ impl BearingEl {
             f.sub(t.irx, t.crx * v.at(t.irx) + t.krx * q.at(t.irx));
             f.sub(t.iry, t.cry * v.at(t.iry) + t.kry * q.at(t.iry));
         }
+        if let Some((iz, kz, cz)) = self.axial {
+            f.sub(iz, cz * v.at(iz) + kz * q.at(iz));
+        }
     }
 }
 
 impl Element for BearingEl {
     fn indices_within(&self, n: usize, _slots: usize, _groups: usize) -> bool {
-        self.ix < n && self.iy < n && self.tilt.map_or(true, |t| t.irx < n && t.iry < n) && self.table.as_ref().map_or(true, |t| t.rpm.len() >= 2 && t.columns.iter().all(|(k, v)| *k < TABLE_KEYS.len() && v.len() == t.rpm.len()))
+        self.ix < n && self.iy < n && self.tilt.map_or(true, |t| t.irx < n && t.iry < n) && self.axial.map_or(true, |(iz, ..)| iz < n) && self.table.as_ref().map_or(true, |t| t.rpm.len() >= 2 && t.columns.iter().all(|(k, v)| *k < TABLE_KEYS.len() && v.len() == t.rpm.len()))
     }
 
     #[inline(always)]
@@ -208,6 +221,10 @@ impl Element for BearingEl {
             dv[t.irx * n + t.irx] -= t.crx;
             dv[t.iry * n + t.iry] -= t.cry;
         }
+        if let Some((iz, kz, cz)) = self.axial {
+            dq[iz * n + iz] -= kz;
+            dv[iz * n + iz] -= cz;
+        }
     }
 
     fn stiffness_names(&self, out: &mut Vec<(StiffnessKey, String)>) {
@@ -226,6 +243,9 @@ impl Element for BearingEl {
             add_spring(k, n, t.irx, None, t.krx);
             add_spring(k, n, t.iry, None, t.kry);
         }
+        if let Some((iz, kz, _)) = self.axial {
+            add_spring(k, n, iz, None, kz);
+        }
         let c = &mut lin.damping;
         add_spring(c, n, self.ix, None, self.cx);
         add_spring(c, n, self.iy, None, self.cy);
@@ -234,6 +254,9 @@ impl Element for BearingEl {
         if let Some(t) = &self.tilt {
             add_spring(c, n, t.irx, None, t.crx);
             add_spring(c, n, t.iry, None, t.cry);
+        }
+        if let Some((iz, _, cz)) = self.axial {
+            add_spring(c, n, iz, None, cz);
         }
     }
 }

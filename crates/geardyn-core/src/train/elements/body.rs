@@ -11,6 +11,10 @@
 //!
 //! with the weight `m g` along `-y` and the centrifugal force `m rho phi'^2 (c, s)`
 //! in `f_x, f_y` (docs/model.md, Eq. 6). Its mean load is its weight.
+//!
+//! A spatial body ([`Spatial`], `spatial = true`) has the axial `z` and the tilts
+//! `rx, ry` besides (DOF order `x, y, z, rx, ry, th`): `m z'' = f_z`, `Id rx'' = M_x - J w r ry'`,
+//! `Id ry'' = M_y + J w r rx'` (the gyroscopic moments its force methods add).
 
 use super::{Assembly, Element, Eval, FromRecord, LinearParts, Spin, SpinTangent, Tangent, Vals, ValsMut};
 use crate::error::Result;
@@ -50,6 +54,23 @@ pub struct BodyEl {
     /// Whether the body is a node of a beam shaft (`beam.rs`): then the beam
     /// element owns its inertia, weight and unbalance, and this one does nothing.
     pub beam: bool,
+    /// A spatial body's axial and tilting DOFs (None: planar).
+    pub spatial: Option<Spatial>,
+}
+
+/// The axial displacement `z` and the tilts `rx, ry` of a spatial body: their
+/// indices, the diametral inertia `Id` (and its inverse) and the spin momentum
+/// `J w` (the polar inertia times the nominal speed) of its gyroscopic coupling
+/// `Id rx'' + J w r ry' = M_x`, `Id ry'' - J w r rx' = M_y` (`r` the excitation
+/// clock's rate; the beam nodes' convention, docs/model.md, "Spatial bodies").
+#[derive(Clone, Copy, Debug)]
+pub struct Spatial {
+    pub iz: usize,
+    pub irx: usize,
+    pub iry: usize,
+    pub id: f64,
+    pub inv_id: f64,
+    pub spin_j: f64,
 }
 
 impl BodyEl {
@@ -86,13 +107,50 @@ impl FromRecord for BodyEl {
 
 impl Element for BodyEl {
     fn indices_within(&self, n: usize, slots: usize, groups: usize) -> bool {
-        self.th < n && self.xy.map_or(true, |(ix, iy)| ix < n && iy < n) && (!self.eccentric() || (self.slot < slots && self.group < groups))
+        self.th < n
+            && self.xy.map_or(true, |(ix, iy)| ix < n && iy < n)
+            && (!self.eccentric() || (self.slot < slots && self.group < groups))
+            && self.spatial.map_or(true, |s| s.iz < n && s.irx < n && s.iry < n)
+    }
+
+    /// A spatial body's gyroscopic moments `(-J w r ry', J w r rx')` on its tilts.
+    #[inline(always)]
+    fn add_forces(&self, cx: &Eval, f: &mut ValsMut) {
+        if let Some(s) = &self.spatial {
+            let h = s.spin_j * cx.rate;
+            f.sub(s.irx, h * cx.v.at(s.iry));
+            f.add(s.iry, h * cx.v.at(s.irx));
+        }
+    }
+
+    #[inline(always)]
+    fn add_tangent(&self, cx: &Eval, tg: &Tangent, f: &mut ValsMut, df: &mut ValsMut) {
+        if let Some(s) = &self.spatial {
+            let h = s.spin_j * cx.rate;
+            f.sub(s.irx, h * cx.v.at(s.iry));
+            f.add(s.iry, h * cx.v.at(s.irx));
+            df.sub(s.irx, h * tg.w.at(s.iry));
+            df.add(s.iry, h * tg.w.at(s.irx));
+        }
+    }
+
+    fn add_force_jacobian(&self, cx: &Eval, _dq: &mut [f64], dv: &mut [f64]) {
+        if let Some(s) = &self.spatial {
+            let (n, h) = (cx.q.slice().len(), s.spin_j * cx.rate);
+            dv[s.irx * n + s.iry] -= h;
+            dv[s.iry * n + s.irx] += h;
+        }
     }
 
     #[inline(always)]
     fn accelerate(&self, cx: &Eval, f: &mut ValsMut) {
         if self.beam {
             return;
+        }
+        if let Some(s) = &self.spatial {
+            f.scale(s.iz, self.inv_m);
+            f.scale(s.irx, s.inv_id);
+            f.scale(s.iry, s.inv_id);
         }
         match self.xy {
             Some((ix, iy)) => {
@@ -125,6 +183,11 @@ impl Element for BodyEl {
     fn accelerate_tangent(&self, cx: &Eval, tg: &Tangent, f: Vals, df: &mut ValsMut) {
         if self.beam {
             return;
+        }
+        if let Some(s) = &self.spatial {
+            df.scale(s.iz, self.inv_m);
+            df.scale(s.irx, s.inv_id);
+            df.scale(s.iry, s.inv_id);
         }
         match self.xy {
             Some((ix, iy)) => {
@@ -164,6 +227,13 @@ impl Element for BodyEl {
         if let Some((ix, iy)) = self.xy {
             lin.mass[ix * n + ix] = self.mass;
             lin.mass[iy * n + iy] = self.mass;
+        }
+        if let Some(s) = &self.spatial {
+            lin.mass[s.iz * n + s.iz] = self.mass;
+            lin.mass[s.irx * n + s.irx] = s.id;
+            lin.mass[s.iry * n + s.iry] = s.id;
+            lin.gyroscopic[s.irx * n + s.iry] += s.spin_j;
+            lin.gyroscopic[s.iry * n + s.irx] -= s.spin_j;
         }
     }
 

@@ -29,6 +29,45 @@ use crate::train::record::BodyKind;
 /// The observables of a mesh, in order (name, unit).
 pub const QUANTITIES: [(&str, &str); 5] = [("delta", "m"), ("delta_dot", "m/s"), ("mesh_force", "N"), ("stiffness", "N/m"), ("ste", "m")];
 
+/// The observables of a helical mesh: a spur mesh's (along the normal line of action)
+/// and the axial force on gear a along +z.
+pub const HELICAL_QUANTITIES: [(&str, &str); 6] =
+    [("delta", "m"), ("delta_dot", "m/s"), ("mesh_force", "N"), ("stiffness", "N/m"), ("ste", "m"), ("axial_force", "N")];
+
+/// The axial part of a helical mesh (docs/model.md, "Helical meshes"): the
+/// deflection along the normal line of action `N = (cos(beta_b) n, n_z)`,
+/// `n_z = -+sin(beta_b)` (right, left hand of gear a), is
+/// `delta = cos(beta_b) delta_t + n_z (u_a - u_b) - e(t)`, `delta_t` the spur
+/// deflection without its error and `u` a gear's axial displacement at the pitch
+/// point, `z + R (rx e_y - ry e_x)` (`R` the pitch radius, `e` the unit vector from
+/// the centre to the pitch point) for a spatial gear, 0 for a planar one (held):
+/// `axial` are the nonzero entries `(index, coefficient)` of the axial part's gradient.
+#[derive(Clone, Copy, Debug)]
+pub struct Helical {
+    /// `cos(beta_b)` and the normal's axial component `n_z`.
+    pub cb: f64,
+    pub nz: f64,
+    pub axial: [(usize, f64); 6],
+    pub len: usize,
+}
+
+impl Helical {
+    #[inline(always)]
+    fn entries(&self) -> &[(usize, f64)] {
+        &self.axial[..self.len.min(6)]
+    }
+
+    /// The axial part of the deflection at `q`.
+    #[inline(always)]
+    fn part(&self, q: super::Vals) -> f64 {
+        let mut s = 0.0;
+        for &(i, c) in self.entries() {
+            s += c * q.at(i);
+        }
+        s
+    }
+}
+
 /// What a backlash mesh is, whatever its geometry: its time-varying
 /// stiffness, static transmission error, damping, half backlash, mesh
 /// frequency, and where it sits in the mode (its two switching functions from
@@ -252,6 +291,8 @@ pub struct MeshEl {
     pub nx: f64,
     pub ny: f64,
     pub law: MeshLaw,
+    /// A helical mesh's axial part (None: spur).
+    pub helix: Option<Helical>,
 }
 
 impl MeshEl {
@@ -263,6 +304,11 @@ impl MeshEl {
         let (pxa, pya, vxa, vya) = a.centre(cx);
         let (pxb, pyb, vxb, vyb) = b.centre(cx);
         let (ste, dste) = self.law.ste(cx.t, cx.rate);
+        if let Some(h) = &self.helix {
+            let dt = a.radius * q.at(a.th) - b.radius * q.at(b.th) + (pxa - pxb) * self.nx + (pya - pyb) * self.ny;
+            let ddt = a.radius * v.at(a.th) - b.radius * v.at(b.th) + (vxa - vxb) * self.nx + (vya - vyb) * self.ny;
+            return (h.cb * dt + h.part(q) - ste, h.cb * ddt + h.part(v) - dste);
+        }
         let d = a.radius * q.at(a.th) - b.radius * q.at(b.th) + (pxa - pxb) * self.nx + (pya - pyb) * self.ny - ste;
         let dd = a.radius * v.at(a.th) - b.radius * v.at(b.th) + (vxa - vxb) * self.nx + (vya - vyb) * self.ny - dste;
         (d, dd)
@@ -276,12 +322,28 @@ impl MeshEl {
         let (pxb, pyb, vxb, vyb) = b.centre_tangent(cx, tg);
         let td = a.radius * tg.u.at(a.th) - b.radius * tg.u.at(b.th) + (pxa - pxb) * self.nx + (pya - pyb) * self.ny;
         let tdd = a.radius * tg.w.at(a.th) - b.radius * tg.w.at(b.th) + (vxa - vxb) * self.nx + (vya - vyb) * self.ny;
+        if let Some(h) = &self.helix {
+            return (h.cb * td + h.part(tg.u), h.cb * tdd + h.part(tg.w));
+        }
         (td, tdd)
     }
 
     /// `f -= s G` (`G`: the gradient of the deflection over the rotations and the line of action).
     #[inline(always)]
     fn scatter(&self, s: f64, f: &mut ValsMut) {
+        if let Some(h) = &self.helix {
+            self.scatter_transverse(s * h.cb, f);
+            for &(i, c) in h.entries() {
+                f.sub(i, s * c);
+            }
+            return;
+        }
+        self.scatter_transverse(s, f);
+    }
+
+    /// `f -= s G_t` (`G_t`: the gradient of the transverse deflection).
+    #[inline(always)]
+    fn scatter_transverse(&self, s: f64, f: &mut ValsMut) {
         let (a, b) = (&self.a, &self.b);
         f.sub(a.th, s * a.radius);
         f.add(b.th, s * b.radius);
@@ -303,6 +365,12 @@ impl MeshEl {
             if let Some((ix, iy)) = end.xy {
                 g[ix] += sign * self.nx;
                 g[iy] += sign * self.ny;
+            }
+        }
+        if let Some(h) = &self.helix {
+            g.iter_mut().for_each(|v| *v *= h.cb);
+            for &(i, c) in h.entries() {
+                g[i] += c;
             }
         }
         g
@@ -327,11 +395,13 @@ impl FromRecord for MeshEl {
             } else {
                 (angle.sin(), angle.cos())
             };
+            let helix = m.helix.map(|h| helical(&h, m.pressure_angle_deg, m.orientation_deg, [(&a.bodies[m.gear_a], ga.base_radius), (&a.bodies[m.gear_b], gb.base_radius)]));
             out.push(MeshEl {
                 a: End::new(&a.bodies[m.gear_a], ga.base_radius),
                 b: End::new(&a.bodies[m.gear_b], gb.base_radius),
                 nx,
                 ny,
+                helix,
                 law: MeshLaw {
                     stiffness,
                     ste: StaticTe::new(m.em, m.er, wm, m.phi_m, &m.te_cos, &m.te_sin)?,
@@ -349,6 +419,31 @@ impl FromRecord for MeshEl {
         }
         Ok(out)
     }
+}
+
+/// The axial part of a helical mesh ([`Helical`]) of the helix `h` at the transverse pressure
+/// angle `alpha_t_deg` and the orientation `psi_deg` between the gears `(body, base radius)`:
+/// the pitch point at `R_a e` from gear a's centre and `-R_b e` from gear b's,
+/// `e = (cos(psi), -sin(psi))`, `R = r_b / cos(alpha_t)`.
+fn helical(h: &crate::train::record::Helix, alpha_t_deg: f64, psi_deg: f64, ends: [(&BodyEl, f64); 2]) -> Helical {
+    let beta_b = h.base_angle(alpha_t_deg);
+    let (sb, cb) = beta_b.sin_cos();
+    let nz = if h.right { -sb } else { sb };
+    let (s, c) = psi_deg.to_radians().sin_cos();
+    let (ex, ey) = (c, -s);
+    let cos_t = alpha_t_deg.to_radians().cos();
+    let mut out = Helical { cb, nz, axial: [(0, 0.0); 6], len: 0 };
+    for ((body, rb), sign) in ends.into_iter().zip([1.0, -1.0]) {
+        if let Some(p) = &body.spatial {
+            // gear b's pitch point is at -R_b e, and its axial displacement enters with -1
+            let r = rb / cos_t;
+            for (i, g) in [(p.iz, sign * nz), (p.irx, nz * r * ey), (p.iry, -nz * r * ex)] {
+                out.axial[out.len] = (i, g);
+                out.len += 1;
+            }
+        }
+    }
+    out
 }
 
 impl Element for MeshEl {
@@ -390,6 +485,13 @@ impl Element for MeshEl {
                 gq[iy] += sign * kf * self.ny;
                 gv[ix] += sign * cf * self.nx;
                 gv[iy] += sign * cf * self.ny;
+            }
+        }
+        if let Some(h) = &self.helix {
+            gq.iter_mut().chain(gv.iter_mut()).for_each(|v| *v *= h.cb);
+            for &(i, c) in h.entries() {
+                gq[i] += kf * c;
+                gv[i] += cf * c;
             }
         }
         // the generalized force -F G: each of its rows is -G_r times the gradient of F
@@ -437,22 +539,20 @@ impl Element for MeshEl {
     /// Both functions are `delta -+ b`: the gradient of `delta` (the excitations'
     /// rates times the excitation time's rate).
     fn switching_gradient(&self, cx: &Eval, _i: usize, grad: &mut [f64]) -> f64 {
-        let mut dt = -self.law.ste.rate(cx.t) * cx.rate;
-        for (end, sign) in [(&self.a, 1.0), (&self.b, -1.0)] {
-            // d/dphi of n . rho (cos, sin)(phi + rho_phase)
-            let mut e = 0.0;
-            if let Some((ix, iy)) = end.xy {
-                grad[ix] += sign * self.nx;
-                grad[iy] += sign * self.ny;
-                if end.rho != 0.0 {
-                    let (s, c) = (end.w * cx.t + cx.q.at(end.th) + end.rho_phase).sin_cos();
-                    e = end.rho * (c * self.ny - s * self.nx);
-                }
+        if let Some(h) = &self.helix {
+            // cos(beta_b) times the transverse deflection's gradient, plus the axial part's
+            let n = grad.len();
+            let mut gt = vec![0.0; n];
+            let dt = self.transverse_switching_gradient(cx, 0.0, &mut gt);
+            for (g, t) in grad.iter_mut().zip(&gt) {
+                *g += h.cb * t;
             }
-            grad[end.th] += sign * (end.radius + e);
-            dt += sign * end.w * cx.rate * e;
+            for &(i, c) in h.entries() {
+                grad[i] += c;
+            }
+            return h.cb * dt - self.law.ste.rate(cx.t) * cx.rate;
         }
-        dt
+        self.transverse_switching_gradient(cx, -self.law.ste.rate(cx.t) * cx.rate, grad)
     }
 
     #[inline(always)]
@@ -468,7 +568,11 @@ impl Element for MeshEl {
     }
 
     fn quantities(&self) -> &'static [(&'static str, &'static str)] {
-        &QUANTITIES
+        if self.helix.is_some() {
+            &HELICAL_QUANTITIES
+        } else {
+            &QUANTITIES
+        }
     }
 
     fn label(&self) -> &str {
@@ -478,6 +582,33 @@ impl Element for MeshEl {
     fn observe(&self, cx: &Eval, out: &mut [f64]) {
         let (d, dd) = self.delta(cx);
         self.law.observe(cx, d, dd, out);
+        if let Some(h) = &self.helix {
+            // the force on gear a is -F N: along z, -F n_z
+            out[5] = -out[2] * h.nz;
+        }
+    }
+}
+
+impl MeshEl {
+    /// The gradient of the transverse deflection (without its error) into `grad`, and its
+    /// explicit time derivative plus `dt0`.
+    fn transverse_switching_gradient(&self, cx: &Eval, dt0: f64, grad: &mut [f64]) -> f64 {
+        let mut dt = dt0;
+        for (end, sign) in [(&self.a, 1.0), (&self.b, -1.0)] {
+            // d/dphi of n . rho (cos, sin)(phi + rho_phase)
+            let mut e = 0.0;
+            if let Some((ix, iy)) = end.xy {
+                grad[ix] += sign * self.nx;
+                grad[iy] += sign * self.ny;
+                if end.rho != 0.0 {
+                    let (s, c) = (end.w * cx.t + cx.q.at(end.th) + end.rho_phase).sin_cos();
+                    e = end.rho * (c * self.ny - s * self.nx);
+                }
+            }
+            grad[end.th] += sign * (end.radius + e);
+            dt += sign * end.w * cx.rate * e;
+        }
+        dt
     }
 }
 

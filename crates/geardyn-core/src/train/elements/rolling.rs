@@ -602,7 +602,7 @@ pub(crate) mod tests {
     /// One lateral rotor of mass `m` on one rolling bearing, under gravity.
     pub(crate) fn rotor_on(r: Rolling, m: f64, damping: f64, rpm: f64) -> TrainRecord {
         TrainRecord {
-            bodies: vec![Body { name: "rotor".into(), kind: BodyKind::Rotor, j: 0.02, lateral: true, mass: m, base_radius: 0.0, teeth: 0, rho: 0.0, rho_phase: 0.0 }],
+            bodies: vec![Body { name: "rotor".into(), kind: BodyKind::Rotor, j: 0.02, lateral: true, mass: m, base_radius: 0.0, teeth: 0, rho: 0.0, rho_phase: 0.0, spatial: None }],
             bearings: vec![bearing(0, damping, Some(r))],
             shafts: Vec::new(),
             meshes: Vec::new(),
@@ -619,7 +619,7 @@ pub(crate) mod tests {
 
     /// A gear pair, each gear on a ball bearing with clearance, torques balancing.
     pub(crate) fn pair_on_balls(clearance: f64, rpm: f64) -> TrainRecord {
-        let gear = |name: &str, j: f64, m: f64, rb: f64, z: u32| Body { name: name.into(), kind: BodyKind::Gear, j, lateral: true, mass: m, base_radius: rb, teeth: z, rho: 0.0, rho_phase: 0.0 };
+        let gear = |name: &str, j: f64, m: f64, rb: f64, z: u32| Body { name: name.into(), kind: BodyKind::Gear, j, lateral: true, mass: m, base_radius: rb, teeth: z, rho: 0.0, rho_phase: 0.0, spatial: None };
         TrainRecord {
             bodies: vec![gear("pinion", 2e-3, 1.5, 0.03, 20), gear("wheel", 1.6e-2, 4.0, 0.06, 40)],
             bearings: vec![bearing(0, 300.0, Some(ball(8, clearance, 8e9))), bearing(1, 300.0, Some(ball(9, clearance, 1.2e10)))],
@@ -640,6 +640,7 @@ pub(crate) mod tests {
                 te_cos: Vec::new(),
                 te_sin: Vec::new(),
                 damping: MeshDamping::ContactOnly,
+                helix: None,
             }],
             torques: vec![
                 TorqueSpec { body: 0, mean: 60.0, amplitude: 0.0, order: 1.0, of: 0, phase: 0.0, series: None },

@@ -161,7 +161,7 @@ mod tests {
     const K: f64 = 4e6;
 
     fn disc(name: &str, kind: BodyKind, rb: f64, z: u32, m: f64, j: f64, rho: f64) -> Body {
-        Body { name: name.into(), kind, j, lateral: true, mass: m, base_radius: rb, teeth: z, rho, rho_phase: 0.7 }
+        Body { name: name.into(), kind, j, lateral: true, mass: m, base_radius: rb, teeth: z, rho, rho_phase: 0.7, spatial: None }
     }
 
     fn bearing(body: usize, kx: f64, ky: f64, c: f64) -> Bearing {
