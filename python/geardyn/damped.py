@@ -53,6 +53,26 @@ class DampedModes:
         """True when no oscillating mode grows (every growth rate <= 0)."""
         return not bool(np.any(self.growth_rate > 0.0))
 
+    def __len__(self) -> int:
+        return int(self.frequency_hz.size)
+
+    def table(self) -> str:
+        """The damped modes as text: frequency, growth rate, damping ratio, one line each."""
+        verdict = "stable (no mode grows)" if self.stable else \
+            f"UNSTABLE: {int(np.count_nonzero(self.growth_rate > 0))} mode(s) grow (growth rate > 0)"
+        rows = [f"damped modes at the operating point: {len(self)} oscillating, {self.non_oscillating} "
+                f"non-oscillating left out; {verdict}",
+                f"{'mode':>4}  {'frequency (Hz)':>14}  {'growth rate (1/s)':>17}  {'damping ratio':>13}"]
+        rows += [f"{k:>4}  {f:14.4f}  {g:17.5g}  {z:13.5g}"
+                 for k, (f, g, z) in enumerate(zip(self.frequency_hz, self.growth_rate, self.damping_ratio))]
+        return "\n".join(rows)
+
+    def to_dict(self) -> dict[str, Any]:
+        """Plain values for JSON: frequencies (Hz), growth rates (1/s), damping ratios, stability."""
+        return {"frequency_hz": self.frequency_hz.tolist(), "growth_rate": self.growth_rate.tolist(),
+                "damping_ratio": self.damping_ratio.tolist(), "non_oscillating": self.non_oscillating,
+                "stable": self.stable}
+
 
 def damped_eigenvalues(M: Any, K: Any, C: Any) -> np.ndarray:
     """Every eigenvalue of `M q'' + C q' + K q = 0` (`M` symmetric positive definite; `K`, `C`
@@ -111,7 +131,16 @@ class DampedCampbell:
     order: float
     crossings: tuple[DampedCrossing, ...]
 
+    def to_dict(self) -> dict[str, Any]:
+        """Plain values for JSON: the speeds (r/min), the curves' frequencies (Hz) and growth
+        rates (1/s) at each speed, the order and the crossings."""
+        return {"speeds_rpm": self.speeds_rpm.tolist(), "frequency_hz": self.frequency_hz.tolist(),
+                "growth_rate": self.growth_rate.tolist(), "order": self.order,
+                "crossings": [dict(speed_rpm=c.speed_rpm, frequency_hz=c.frequency_hz, curve=c.curve,
+                                   growth_rate=c.growth_rate) for c in self.crossings]}
+
     def table(self) -> str:
+        """The crossings as text, one line each (speed, frequency, curve, growth rate there)."""
         rows = [f"crossings of {self.order:g}x with the damped whirl frequencies from {self.speeds_rpm[0]:g} to "
                 f"{self.speeds_rpm[-1]:g} r/min: {len(self.crossings)}"]
         rows += [f"  {c.speed_rpm:10.1f} r/min  {c.frequency_hz:10.3f} Hz  curve {c.curve}  growth rate "
