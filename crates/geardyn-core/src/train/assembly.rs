@@ -65,7 +65,7 @@ pub struct Train {
     /// and nothing is neutral.
     pub restrained: bool,
     /// A prescribed run-up of the reference speed (`runup.rs`; None: constant speed).
-    pub runup: Option<super::runup::Runup>,
+    pub runup: Option<super::clock::Runup>,
     /// Whether an element has time breaks in the run's own time (a measured torque history).
     pub(super) series: bool,
 }

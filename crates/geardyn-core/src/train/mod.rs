@@ -12,15 +12,17 @@
 //! - [`record`]: the record and its validation;
 //! - [`kinematics`]: the nominal speeds from the tooth counts;
 //! - [`elements`]: the element kinds and their interface;
+//! - [`clock`]: the run-up a train holds and the excitation clock it reads;
 //! - [`assembly`]: the DOF map, the elements and their registrations;
 //! - [`facts`]: names, units, periods;
 //! - `rhs`: the allocation-free right-hand side and the model trait;
 //! - `jacobian`: its closed-form Jacobian-vector product and full Jacobian;
 //! - [`statics`]: linearization, static equilibrium, operating point;
-//! - [`runup`]: a prescribed run-up (the one import back: the train holds its run-up).
+//! - [`runup`]: a prescribed run-up (the train's clock, breaks and inertial load).
 
 pub mod assembly;
 mod checks;
+pub mod clock;
 pub mod elements;
 pub mod facts;
 mod jacobian;

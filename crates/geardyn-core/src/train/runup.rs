@@ -26,32 +26,12 @@
 //! `tau' = 1`, no inertial load: the same floating-point operations).
 
 use super::assembly::Train;
+use super::clock::Clock;
+pub use super::clock::{Runup, RUNUP_BIT};
 use super::record::MAX_MESHES;
 use crate::error::{GearError, Result};
 use crate::model::Mode;
 use crate::models::drive::SpeedProfile;
-
-/// The bit of a mode's time phase that holds the run-up profile's piece (set on the ramp).
-pub const RUNUP_BIT: u32 = 1 << 31;
-
-/// A train's run-up: the profile of its reference speed.
-#[derive(Clone, Debug)]
-pub struct Runup {
-    pub profile: SpeedProfile,
-    /// `1 / w_ref` (s/rad): the excitation time is `theta / w_ref`.
-    inv_w: f64,
-    /// The reference body's index among the bodies (None: a stage member is the reference).
-    pub(super) body: Option<usize>,
-}
-
-/// The excitation clock at one instant: the excitation time `tau`, its rate
-/// `tau'` and the reference acceleration `alpha` (rad/s^2) of the frozen piece.
-#[derive(Clone, Copy, Debug)]
-pub(super) struct Clock {
-    pub tau: f64,
-    pub rate: f64,
-    pub alpha: f64,
-}
 
 impl Train {
     /// This train with its reference speed following `profile` (see the module

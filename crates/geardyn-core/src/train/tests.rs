@@ -526,7 +526,7 @@ fn an_oriented_train_is_the_unoriented_one_in_turned_axes() {
 /// The modules of the train each of its modules names (`super::m`, `crate::train::m`)
 /// outside its tests and comments, read from its sources.
 fn train_imports() -> Vec<(&'static str, Vec<String>)> {
-    let sources: [(&str, &[&str]); 12] = [
+    let sources: [(&str, &[&str]); 13] = [
         ("ratio", &[include_str!("ratio.rs")]),
         ("checks", &[include_str!("checks.rs")]),
         ("planetary", &[include_str!("planetary.rs")]),
@@ -548,6 +548,7 @@ fn train_imports() -> Vec<(&'static str, Vec<String>)> {
                 include_str!("elements/torque.rs"),
             ],
         ),
+        ("clock", &[include_str!("clock.rs")]),
         ("assembly", &[include_str!("assembly.rs")]),
         ("facts", &[include_str!("facts.rs")]),
         ("rhs", &[include_str!("rhs.rs")]),
@@ -584,18 +585,17 @@ fn train_imports() -> Vec<(&'static str, Vec<String>)> {
 fn the_modules_of_the_train_import_one_way() {
     // each module imports only modules listed before it (the order of train/mod.rs's
     // documentation): no import cycles (assembly <-> rotation, kinematics <-> planetary
-    // <-> record were cycles; checks.rs and ratio.rs are their leaves now). One pair is
-    // left: the assembled train holds its run-up (`assembly` names `runup::Runup`), which
-    // extends the train (`runup` names `assembly::Train`).
+    // <-> record were cycles; checks.rs and ratio.rs are their leaves now; assembly <-> runup
+    // was one: the train holds its run-up, whose type is in clock.rs, which knows no train).
     let imports = train_imports();
     let order: Vec<&str> = imports.iter().map(|(n, _)| *n).collect();
     for (k, (name, used)) in imports.iter().enumerate() {
         for u in used {
             let at = order.iter().position(|o| o == u).unwrap();
-            assert!(at < k || (*name, u.as_str()) == ("assembly", "runup"), "train::{name} imports train::{u}, which comes after it");
+            assert!(at < k, "train::{name} imports train::{u}, which comes after it");
         }
     }
-    // the test can see an import: assembly reads the elements and the kinematics
+    // the test can see an import: assembly reads the elements, the kinematics and the clock
     let assembly = &imports.iter().find(|(n, _)| *n == "assembly").unwrap().1;
-    assert!(assembly.iter().any(|u| u == "elements") && assembly.iter().any(|u| u == "kinematics"), "{assembly:?}");
+    assert!(["elements", "kinematics", "clock"].iter().all(|m| assembly.iter().any(|u| u == m)), "{assembly:?}");
 }
