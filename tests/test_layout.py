@@ -41,7 +41,7 @@ LAYERS = [
     ("sweep", {"geardyn.sweep", "geardyn.sweep.codes", "geardyn.sweep.spec", "geardyn.sweep.store", "geardyn.sweep.dask", "geardyn.sweep.run", "geardyn.sweep.agreement",
                "geardyn.sweep.verify"}),
     ("plot", {"geardyn.plot", "geardyn.plot.style", "geardyn.plot.trajectory", "geardyn.plot.analysis",
-              "geardyn.plot.sweep", "geardyn.plot.campbell", "geardyn.plot.continuation", "geardyn.plot.mesh",
+              "geardyn.plot.sweep", "geardyn.plot.campbell", "geardyn.plot.damped_campbell", "geardyn.plot.continuation", "geardyn.plot.mesh",
               "geardyn.plot.response", "geardyn.plot.order_map", "geardyn.plot.mode_shapes",
               "geardyn.plot.unbalance"}),
     ("reproduce and report", {"geardyn.export", "geardyn.reproduce", "geardyn.reproduce.branch", "geardyn.reproduce.claim_names",

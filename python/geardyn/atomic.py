@@ -127,7 +127,8 @@ KINDS: dict[str, tuple[Callable[[Path], bool], str]] = {
     "verdicts": (lambda p: p.is_file() and _is_verdicts(p), "a geardyn verdicts file"),
     "study json": (lambda p: p.is_file() and _is_json_result(p, "key"), "a geardyn study result"),
     "sensitivity json": (lambda p: p.is_file() and _is_json_result(p, "rows"), "a geardyn study result"),
-    "modes json": (lambda p: p.is_file() and _is_json_result(p, "frequencies_hz"), "a geardyn modal analysis"),
+    "modes json": (lambda p: p.is_file() and (_is_json_result(p, "frequencies_hz") or _is_json_result(p, "damped")),
+                   "a geardyn modal analysis"),
     "inputs stamp": (lambda p: p.is_file() and _is_json_result(p, "params"), "a geardyn inputs record"),
     "mesh json": (lambda p: p.is_file() and _is_json_result(p, "iso6336_c_gamma_alpha"), "a geardyn mesh stiffness result"),
 }

@@ -122,14 +122,20 @@ class DampedCrossing:
 class DampedCampbell:
     """The damped whirl frequencies against the reference speed (`damped_campbell`):
     `speeds_rpm` (r/min), `frequency_hz` and `growth_rate` (speeds x curves: the lowest
-    `frequency_hz.shape[1]` damped frequencies at each speed, ascending, and their Re lambda
-    in 1/s), `order` and the `crossings` of the line `order speed / 60` with the curves."""
+    `frequency_hz.shape[1]` damped frequencies at the first speed, each followed over the
+    speeds, and their Re lambda in 1/s), `order`, the `crossings` of the line
+    `order speed / 60` with the curves and the `stability_limits`."""
 
     speeds_rpm: np.ndarray
     frequency_hz: np.ndarray
     growth_rate: np.ndarray
     order: float
     crossings: tuple[DampedCrossing, ...]
+    #: Where a curve's growth rate changes sign between two speeds of the grid (a stability
+    #: limit: above it the mode grows where `growth_rate` turns positive): (speed in r/min,
+    #: frequency in Hz, curve, True where it turns unstable with rising speed), Re lambda = 0
+    #: solved to 1e-10 r/min relative.
+    stability_limits: tuple[tuple[float, float, int, bool], ...] = ()
 
     def to_dict(self) -> dict[str, Any]:
         """Plain values for JSON: the speeds (r/min), the curves' frequencies (Hz) and growth
@@ -137,7 +143,9 @@ class DampedCampbell:
         return {"speeds_rpm": self.speeds_rpm.tolist(), "frequency_hz": self.frequency_hz.tolist(),
                 "growth_rate": self.growth_rate.tolist(), "order": self.order,
                 "crossings": [dict(speed_rpm=c.speed_rpm, frequency_hz=c.frequency_hz, curve=c.curve,
-                                   growth_rate=c.growth_rate) for c in self.crossings]}
+                                   growth_rate=c.growth_rate) for c in self.crossings],
+                "stability_limits": [dict(speed_rpm=v, frequency_hz=f, curve=k, onset=up)
+                                     for v, f, k, up in self.stability_limits]}
 
     def table(self) -> str:
         """The crossings as text, one line each (speed, frequency, curve, growth rate there)."""
@@ -145,15 +153,25 @@ class DampedCampbell:
                 f"{self.speeds_rpm[-1]:g} r/min: {len(self.crossings)}"]
         rows += [f"  {c.speed_rpm:10.1f} r/min  {c.frequency_hz:10.3f} Hz  curve {c.curve}  growth rate "
                  f"{c.growth_rate:.4g} 1/s" for c in self.crossings]
+        unstable = np.any(self.growth_rate > 0, axis=0)
+        rows.append(f"stability limits (growth rate 0): {len(self.stability_limits)}"
+                    + ("" if self.stability_limits or not np.any(unstable) else
+                       " (curves unstable over the whole range: " + ", ".join(str(k) for k in np.flatnonzero(unstable))
+                       + ")"))
+        rows += [f"  {v:10.1f} r/min  {f:10.3f} Hz  curve {k}  {'unstable above' if up else 'stable above'}"
+                 for v, f, k, up in self.stability_limits]
         return "\n".join(rows)
 
 
 def damped_campbell(system: Any, speeds_rpm: Any, n_curves: int = 12, order: float = 1.0) -> DampedCampbell:
     """The damped Campbell diagram of `system` over the reference speeds `speeds_rpm` (r/min,
-    ascending, > 0): at each speed the lowest `n_curves` damped whirl frequencies and growth
-    rates of `damped_modes`, and the crossings of the `order` x line of the reference speed
-    with them, each a root of `f_k(speed) - order speed / 60` bracketed on the grid and solved
-    to 1e-10 r/min relative (Brent). The gyroscopic, centripetal and circulatory terms scale
+    ascending, > 0): the lowest `n_curves` damped whirl frequencies and growth rates of
+    `damped_modes` at the first speed, each curve followed from speed to speed (the next
+    speed's eigenvalues assigned to the curves' extrapolations at the least total distance,
+    so that a forward and a backward whirl of nearly one frequency keep their curves); the
+    crossings of the `order` x line of the reference speed with them, each a root of
+    `f_k(speed) - order speed / 60` bracketed on the grid and solved to 1e-10 r/min relative
+    (Brent), and the stability limits, the roots of `Re lambda_k(speed)` alike. The gyroscopic, centripetal and circulatory terms scale
     with the speed (`s`, `s^2`, `s` of the nominal), exactly; a bearing with a speed table is
     linearized again at each speed. The damped counterpart of `geardyn.campbell`, for trains
     the undamped modes refuse (a cross-coupled bearing) or where the damping matters."""
@@ -183,9 +201,24 @@ def damped_campbell(system: Any, speeds_rpm: Any, n_curves: int = 12, order: flo
 
     rows = [eig(float(v)) for v in s]
     k = min([n_curves] + [r.size for r in rows])
-    lam = np.array([r[:k] for r in rows])
-    f, g = lam.imag / (2.0 * math.pi), lam.real
     import scipy.optimize  # heavy: imported on first use
+
+    # each curve followed from speed to speed (not the k-th lowest at each speed: a forward and a
+    # backward whirl of nearly one frequency would trade places): the assignment of the next
+    # speed's eigenvalues to the curves' extrapolated values of least total distance
+    lam = np.empty((s.size, k), dtype=complex)
+    lam[0] = rows[0][:k]
+    for j in range(1, s.size):
+        guess = lam[j - 1] if j == 1 else 2.0 * lam[j - 1] - lam[j - 2]
+        _, col = scipy.optimize.linear_sum_assignment(np.abs(guess[:, None] - rows[j][None, :]))
+        lam[j] = rows[j][col]
+    f, g = lam.imag / (2.0 * math.pi), lam.real
+
+    def on_curve(x: float, c: int, j: int) -> complex:
+        """Curve `c`'s eigenvalue at the speed `x` between s[j] and s[j + 1]: the one nearest the curve's chord."""
+        ev = eig(x)
+        target = lam[j, c] + (x - s[j]) / (s[j + 1] - s[j]) * (lam[j + 1, c] - lam[j, c])
+        return complex(ev[np.argmin(np.abs(ev - target))])
 
     out = []
     for c in range(k):
@@ -193,13 +226,22 @@ def damped_campbell(system: Any, speeds_rpm: Any, n_curves: int = 12, order: flo
         for j in range(s.size - 1):
             if d[j] == 0.0 or (d[j] > 0) != (d[j + 1] > 0) and d[j + 1] != 0.0:
                 v = float(s[j]) if d[j] == 0.0 else scipy.optimize.brentq(
-                    lambda x: eig(x)[c].imag / (2.0 * math.pi) - order * x / 60.0, float(s[j]), float(s[j + 1]),
+                    lambda x: on_curve(x, c, j).imag / (2.0 * math.pi) - order * x / 60.0, float(s[j]), float(s[j + 1]),
                     xtol=1e-10 * float(s[j + 1]), rtol=1e-14)
-                out.append(DampedCrossing(v, order * v / 60.0, c, float(eig(v)[c].real)))
+                out.append(DampedCrossing(v, order * v / 60.0, c, float(on_curve(v, c, min(j, s.size - 2)).real)))
     out.sort(key=lambda c: (c.speed_rpm, c.curve))
+    limits = []
+    for c in range(k):
+        for j in range(s.size - 1):
+            a, b = g[j, c], g[j + 1, c]
+            if (a > 0) != (b > 0) and a != 0.0 and b != 0.0:
+                v = scipy.optimize.brentq(lambda x: on_curve(x, c, j).real, float(s[j]), float(s[j + 1]),
+                                          xtol=1e-10 * float(s[j + 1]), rtol=1e-14)
+                limits.append((float(v), float(on_curve(v, c, j).imag / (2.0 * math.pi)), c, bool(b > 0)))
+    limits.sort()
     for a in (f, g):
         a.setflags(write=False)
-    return DampedCampbell(s, f, g, float(order), tuple(out))
+    return DampedCampbell(s, f, g, float(order), tuple(out), tuple(limits))
 
 
 __all__ = ["DampedModes", "DampedCampbell", "DampedCrossing", "damped_modes", "damped_campbell",

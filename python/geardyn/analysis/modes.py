@@ -831,7 +831,8 @@ def _refuse_circulatory(d: dict, lin: Mapping[str, Any]) -> None:
                                  f"{k[c, r]:.6g} N/m at the operating point (a circulatory force); allowed kxy = kyx "
                                  "here, or geardyn.damped.damped_modes(system) for the whirl frequencies and growth "
                                  "rates of the non-conservative, damped system (geardyn.damped.damped_campbell"
-                                 "(system, speeds_rpm) for its Campbell diagram and critical speeds)")
+                                 "(system, speeds_rpm) for its Campbell diagram and critical speeds; at the "
+                                 "command line: geardyn modes --damped)")
 
 
 def _speed_tables(system: System, d: dict, out: Modes) -> Modes:

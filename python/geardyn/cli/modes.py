@@ -1,5 +1,6 @@
 """`geardyn modes`: natural frequencies, mode shapes and energy shares of a gear train; the
-resonance list and Campbell diagram over --speed."""
+resonance list and Campbell diagram over --speed; with --damped the damped modes (growth
+rates, cross-coupled bearings) and their Campbell diagram."""
 
 from __future__ import annotations
 
@@ -15,7 +16,9 @@ from .._rules import show
 from ..atomic import check_output, check_writable, write_text
 from ..errors import ParameterError
 from ..analysis.modes import MAX_GYROSCOPIC_SPEEDS, campbell, modes
+from ..damped import damped_campbell, damped_modes
 from ..plot.campbell import plot_campbell
+from ..plot.damped_campbell import plot_damped_campbell
 from ..plot.mode_shapes import DEFAULT_SHAPES, MAX_SHAPES, _checked, beam_positions, plot_mode_shapes
 from ..system import load_system
 from .common import add_train_args, assignments, parse_speeds
@@ -48,6 +51,11 @@ def add_parser(sub) -> None:
     p.add_argument("--shape-modes", metavar="I,J,...", help="the modes --shapes draws (indices of the mode table, "
                                                           f"at most {MAX_SHAPES}); default the lowest "
                                                           f"{DEFAULT_SHAPES} elastic modes")
+    p.add_argument("--damped", action="store_true", help="the damped modes instead: whirl frequencies, growth rates "
+                                                        "and damping ratios with the bearings' damping and "
+                                                        "cross-coupled stiffness (kxy != kyx, which the undamped "
+                                                        "modes refuse); with --speed the damped Campbell diagram and "
+                                                        "its critical speeds (speeds > 0)")
     p.add_argument("--overwrite", action="store_true", help="replace an existing geardyn result at --json / "
                                                            "--campbell / --shapes")
     p.set_defaults(func=run)
@@ -74,6 +82,12 @@ def run(args: argparse.Namespace) -> int:
         raise ParameterError("--log needs --campbell FIG.png (it draws the diagram's frequency axis logarithmic)")
     if args.shape_modes is not None and not args.shapes:
         raise ParameterError("--shape-modes needs --shapes FIG.png (it picks the modes that figure draws)")
+    if args.damped and args.shapes:
+        raise ParameterError("--shapes draws the undamped mode shapes; not with --damped (the damped modes are "
+                             "listed by frequency, growth rate and damping ratio)")
+    if args.damped and speeds is not None and not speeds[0] > 0:
+        raise ParameterError(f"invalid --speed {show(args.speed)} with --damped: allowed speeds > 0 r/min (the damped "
+                             "Campbell diagram starts above standstill), e.g. 100:6000:60")
     shape_modes = _indices(args.shape_modes) if args.shape_modes is not None else None
     outs = [(o, getattr(args, o.lstrip("-"))) for o in ("--json", "--campbell", "--shapes") if getattr(args, o.lstrip("-"))]
     for a, (oa, pa) in enumerate(outs):
@@ -92,6 +106,8 @@ def run(args: argparse.Namespace) -> int:
     s = load_system(args.system)
     changes = assignments(s, args.set)
     s = s.replace(changes) if changes else s
+    if args.damped:
+        return _damped(args, s, speeds, fmax)
     m = modes(s)
     if args.shapes:  # checked before the Campbell work: a train without beam shafts, a bad index
         if not beam_positions(s):
@@ -125,6 +141,24 @@ def run(args: argparse.Namespace) -> int:
     if args.shapes:
         plot_mode_shapes(m, s, args.shapes, shape_modes, overwrite=args.overwrite)
         print(f"wrote {args.shapes}")
+    return 0
+
+
+def _damped(args: argparse.Namespace, s, speeds, fmax: float | None) -> int:
+    """`--damped`: the damped modes, and over --speed the damped Campbell diagram (options checked)."""
+    d = damped_modes(s)
+    print(d.table())
+    record: dict = {"damped": d.to_dict()}
+    if speeds is not None:
+        c = damped_campbell(s, speeds)
+        print(c.table())
+        record["damped_campbell"] = c.to_dict()
+    if args.json:
+        write_text(args.json, json.dumps({"system": str(args.system), **record}, indent=1) + "\n")
+        print(f"wrote {args.json}")
+    if args.campbell:
+        plot_damped_campbell(c, args.campbell, fmax=fmax, log=args.log, overwrite=args.overwrite)
+        print(f"wrote {args.campbell}")
     return 0
 
 

@@ -1,0 +1,87 @@
+"""The damped Campbell diagram of a gear train (`geardyn.damped.damped_campbell`): the damped
+whirl frequencies against the reference speed, each curve drawn solid where its mode decays
+and red where it grows (an unstable operating point: a cross-coupled bearing stiffness above
+what its damping holds), the `order` x line of the reference speed through the origin and
+its crossings with the curves marked (the damped critical speeds), the stability limits
+(where a growth rate changes sign) as dotted verticals. Below it, the growth rates
+`Re lambda` (1/s) of the same curves, with the stability limit 0 drawn."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from ..atomic import check_output, save_figure  # noqa: E402
+from ..damped import DampedCampbell  # noqa: E402
+from ..errors import ParameterError  # noqa: E402
+
+#: Curve colours (Okabe-Ito blue for decaying modes, vermillion where a mode grows).
+_STABLE, _UNSTABLE, _LINE = "#0072B2", "#D55E00", "#000000"
+
+
+def damped_campbell_axes(c: DampedCampbell, *, fmax: float | None = None, log: bool = False):
+    """The two axes (frequency above, growth rate below) of the damped Campbell diagram of `c`;
+    `fmax` (Hz) the top of the frequency axis (default: 1.1 x the highest curve or crossing)."""
+    s, f, g = c.speeds_rpm, c.frequency_hz, c.growth_rate
+    if f.size == 0:
+        raise ParameterError("the damped Campbell diagram has no oscillating mode to draw")
+    top = fmax if fmax is not None else 1.1 * float(max(np.max(f), c.order * s[-1] / 60.0 if c.crossings else 0.0))
+    fig, (ax, axg) = plt.subplots(2, 1, figsize=(7.5, 6.5), sharex=True, gridspec_kw={"height_ratios": [3, 1.3]})
+    for k in range(f.shape[1]):
+        if np.min(f[:, k]) > top:
+            continue
+        grows = g[:, k] > 0.0
+        ax.plot(s, f[:, k], color=_STABLE, lw=1.3)
+        axg.plot(s, g[:, k], color=_STABLE, lw=1.0)
+        if np.any(grows):
+            ax.plot(s, np.where(grows, f[:, k], np.nan), color=_UNSTABLE, lw=2.4)
+            axg.plot(s, np.where(grows, g[:, k], np.nan), color=_UNSTABLE, lw=2.0)
+    line = c.order * s / 60.0
+    ax.plot(s, line, color=_LINE, lw=1.0, ls="--", label=f"{c.order:g}x reference speed")
+    for x in c.crossings:
+        if x.frequency_hz <= top:
+            ax.plot(x.speed_rpm, x.frequency_hz, "o", ms=6, color=_UNSTABLE if x.growth_rate > 0 else _STABLE,
+                    mec="black", mew=0.6, zorder=5)
+            ax.annotate(f"{x.speed_rpm:.0f} r/min", (x.speed_rpm, x.frequency_hz), xytext=(4, -11),
+                        textcoords="offset points", fontsize=7.5)
+    for v, fv, _, up in c.stability_limits:
+        for a in (ax, axg):
+            a.axvline(v, color=_UNSTABLE, lw=0.9, ls=":")
+        ax.annotate(f"{'unstable' if up else 'stable'} above {v:.0f} r/min ({fv:.0f} Hz)", (v, top),
+                    xytext=(3, -12), textcoords="offset points", fontsize=7.5, color=_UNSTABLE)
+    ax.plot([], [], color=_STABLE, lw=1.3, label="damped whirl frequency (decaying)")
+    ax.plot([], [], color=_UNSTABLE, lw=2.4, label="growing (unstable)")
+    ax.plot([], [], "o", color="white", mec="black", label="damped critical speed")
+    if log:
+        ax.set_yscale("log")
+        ax.set_ylim(max(float(np.min(f)) * 0.7, 1e-3), top)
+    else:
+        ax.set_ylim(0.0, top)
+    ax.set_xlim(float(s[0]), float(s[-1]))
+    ax.set_ylabel("damped frequency (Hz)")
+    ax.set_title("Damped Campbell diagram (bearing damping, cross-coupled stiffness)", fontsize=10)
+    ax.legend(fontsize=7.5, loc="upper left")
+    ax.grid(alpha=0.3)
+    axg.axhline(0.0, color="black", lw=0.8)
+    axg.set_ylabel("growth rate (1/s)")
+    axg.set_xlabel("reference speed (r/min)")
+    axg.grid(alpha=0.3)
+    return ax, axg
+
+
+def plot_damped_campbell(c: DampedCampbell, out: str | Path, *, fmax: float | None = None, log: bool = False,
+                         overwrite: bool = False) -> Path:
+    """Writes the damped Campbell diagram of `c` to `out` (PNG, atomically; an existing geardyn
+    figure is replaced only with `overwrite=True`)."""
+    out = check_output(out, "figure", overwrite)
+    ax, _ = damped_campbell_axes(c, fmax=fmax, log=log)
+    fig = ax.figure
+    fig.tight_layout()
+    save_figure(fig, out, dpi=120, bbox_inches="tight", pad_inches=0.15)
+    plt.close(fig)
+    return out
+
+
+__all__ = ["damped_campbell_axes", "plot_damped_campbell"]
