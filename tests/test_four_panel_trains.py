@@ -20,7 +20,7 @@ from geardyn import portrait as PT  # noqa: E402
 from geardyn.model import compiled, facts  # noqa: E402
 from geardyn.plot import style as S  # noqa: E402
 from geardyn.plot.analysis import dominant_period, four_panel  # noqa: E402
-from geardyn.spectrum import train_bases  # noqa: E402
+from geardyn.analysis.spectrum import train_bases  # noqa: E402
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 SPAN = re.compile(r"\(([-+.\deE]+) s, ([-+.\deE]+) revolutions of (\w[\w ]*)")

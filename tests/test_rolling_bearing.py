@@ -365,7 +365,7 @@ def test_a_run_up_with_rolling_bearings_runs():
 def test_the_spectrum_names_the_ball_pass_lines():
     # the pair on ball bearings: BPFO 150 Hz (pinion's bearing) and 75 Hz (wheel's), which are also
     # 3 f_r of each body; the ball passes are the simpler name (one term against three)
-    from geardyn.spectrum import train_bases
+    from geardyn.analysis.spectrum import train_bases
     s = geardyn.load_system(EXAMPLE)
     bases = train_bases(s)
     assert ("f_b", "BPFO(bearing 0)", pytest.approx(150.0, rel=1e-12)) in bases
@@ -521,7 +521,7 @@ def test_with_the_outer_ring_turning_the_balls_pass_the_load_at_the_cage_speed_t
     f = np.fft.rfftfreq(len(y), d=period / 64)
     a = np.abs(np.fft.rfft(y - np.mean(y)))
     assert f[1 + np.argmax(a[1:])] == pytest.approx(50.0, abs=1e-9)
-    from geardyn.spectrum import train_bases
+    from geardyn.analysis.spectrum import train_bases
     assert ("f_b", "BPFI(bearing 0)", pytest.approx(50.0, rel=1e-12)) in train_bases(s)
     with pytest.raises(ParameterError, match=r"bearing\[0\]\.rotating.*'inner', 'outer'"):
         rotor_on_bearing(30.0, rotating="both")

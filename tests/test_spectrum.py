@@ -5,7 +5,7 @@ import pytest
 
 import geardyn
 from geardyn.errors import ParameterError
-from geardyn.spectrum import Spectrum, amplitude_spectrum, combination_label, driven_frequency, spectrum
+from geardyn.analysis.spectrum import Spectrum, amplitude_spectrum, combination_label, driven_frequency, spectrum
 
 F_R = 800.0 / 60.0  # 13.333... Hz
 F_M = 20.0 * F_R

@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 import geardyn
-from geardyn.spectrum import Spectrum, amplitude_spectrum, train_bases, with_train_bases
+from geardyn.analysis.spectrum import Spectrum, amplitude_spectrum, train_bases, with_train_bases
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 

@@ -26,7 +26,7 @@ from .store_verify import StoreDamaged, VerifyReport
 from .store_lock import StoreLocked
 from .atomic import OutputExists
 from .reproduce import reproduce
-from .spectrum import Peak, Spectrum, amplitude_spectrum, spectrum
+from .analysis.spectrum import Peak, Spectrum, amplitude_spectrum, spectrum
 from .chaos01 import ZeroOneResult, zero_one_test
 from .drift import DriftWarning, GeardynWarning, operating_point
 from .analysis.periodic import PeriodicOrbit, continuation, open_continuation, periodic_orbit

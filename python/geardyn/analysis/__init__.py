@@ -3,11 +3,12 @@
 - `simulate`: time integration (`geardyn.simulate`, `geardyn.static_equilibrium`);
 - `analyze`: the steady state of one operating point, its Poincare section, spectrum,
   Lyapunov exponents and class (`geardyn.analyze`, `steady_state`, `poincare`, `lyapunov`);
+- `spectrum`: amplitude spectra of signals and trajectories (`geardyn.spectrum`);
 - `modes`: modal analysis of a gear train and the Campbell diagram's data
   (`geardyn.modes`, `geardyn.campbell`);
 - `periodic/`: periodic orbits by shooting and harmonic balance, and their continuation
   (`geardyn.periodic_orbit`, `geardyn.harmonic_balance`, `geardyn.continuation`).
 
 The public names are those of `geardyn`; this package re-exports nothing, so
-`geardyn.analysis.simulate` and `geardyn.analysis.modes` are the modules.
+`geardyn.analysis.simulate`, `geardyn.analysis.spectrum` and `geardyn.analysis.modes` are the modules.
 """

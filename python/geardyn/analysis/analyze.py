@@ -33,7 +33,7 @@ from .simulate import (
     check_method,
     check_output_size,
 )
-from ..spectrum import Spectrum, amplitude_spectrum
+from .spectrum import Spectrum, amplitude_spectrum
 
 SECTIONS = ("excitation", "mesh")
 

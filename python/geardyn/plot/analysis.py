@@ -22,7 +22,7 @@ from .. import portrait as PT  # noqa: E402
 from ..analysis.analyze import Analysis  # noqa: E402
 from ..atomic import save_figure  # noqa: E402
 from ..model import facts  # noqa: E402
-from ..spectrum import BROAD_BAND, with_train_bases  # noqa: E402
+from ..analysis.spectrum import BROAD_BAND, with_train_bases  # noqa: E402
 from ..system.system import System  # noqa: E402
 from . import style as S  # noqa: E402
 from .trajectory import draw_phase  # noqa: E402

@@ -17,7 +17,7 @@ import numpy as np
 
 from ..classify import LYAP_T95
 from ..errors import GeardynError
-from ..spectrum import combination_label
+from ..analysis.spectrum import combination_label
 from .studies import STUDIES
 
 CODES = {"periodic": (0,), "quasi-periodic": (1,), "chaotic": (2,), "non-periodic": (1, 2)}

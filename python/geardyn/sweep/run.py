@@ -27,7 +27,7 @@ from ..model import compiled, facts, model_info
 from ..params import GearParams, SdofParams
 from ..analysis.simulate import memory_limit
 from ..progress import Progress
-from ..spectrum import amplitude_spectrum
+from ..analysis.spectrum import amplitude_spectrum
 from . import dask as dask_runner
 from .codes import FINISH_CODES, MOTION_CODES
 

@@ -45,9 +45,9 @@ from typing import Any
 
 import numpy as np
 
-from .errors import ParameterError
-from .model import compiled, facts, model_info
-from .system.system import System
+from ..errors import ParameterError
+from ..model import compiled, facts, model_info
+from ..system.system import System
 
 WINDOWS = ("rect", "hann")
 DETRENDS = ("mean", "linear", "none")
