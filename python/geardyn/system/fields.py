@@ -76,6 +76,8 @@ def _k(name: str, unit: str, rule: Any, doc: str, default: Any = REQUIRED) -> Ke
 
 
 BODY_NAME = NameRule()
+#: The most helix angle of a helical mesh (deg, as the core's `Helix::MAX_DEG`).
+MAX_HELIX_DEG = 60.0
 BODY_OR_GROUND = NameRule(ground=True)
 SIGNED_TORQUE = R.within(1e7)
 SPEED = R.interval(0.1, 1e5, False, False)
@@ -98,7 +100,11 @@ BODY = (
     _k("at", "", NodeRule(), "the node of a beam shaft the body sits on (SHAFT.nodeK): its DOFs are the node's "
        "(x, y, rx, ry, th), its rho an unbalance force there; none: a lumped body", None),
     _k("Id", "kg m^2", R.Rule("real", lo=0.0, hi=1e9, lo_open=False, hi_open=False), "diametral moment of inertia "
-       "on the node's tilts (with at; default J / 2, a thin disc)", None),
+       "on the tilts: of a body at a beam node (with at) or a spatial body (spatial = true; > 0); default J / 2, a "
+       "thin disc", None),
+    _k("spatial", "", R.Rule("bool"), "a lumped lateral body with the axial z (m) and the tilts rx, ry (rad) as "
+       "DOFs besides x, y, th (DOF order x, y, z, rx, ry, th; needs lateral = true, a bearing with krx, kry > 0 and "
+       "an axial support kz > 0 on it or on a spatial gear its helical meshes reach)", False),
 )
 
 #: The kinds of bearing: the linear spring-damper and the rolling-element bearings (docs/model.md,
@@ -175,7 +181,7 @@ class NodeOrBodyRule:
 
 #: The keys of a linear bearing beside kx, ky, cx, cy (docs/model.md, "Bearings at nodes and couplings"):
 #: cross-coupled, tilting, over speed; none of them on a ball or roller bearing.
-LINEAR_BEARING_KEYS = ("kxy", "kyx", "cxy", "cyx", "krx", "kry", "crx", "cry", "speed_table")
+LINEAR_BEARING_KEYS = ("kxy", "kyx", "cxy", "cyx", "krx", "kry", "crx", "cry", "kz", "cz", "speed_table")
 #: The coefficients a bearing's speed table may give (as the core's TABLE_KEYS).
 SPEED_TABLE_KEYS = ("kx", "ky", "kxy", "kyx", "cx", "cy", "cxy", "cyx")
 _TILT_STIFFNESS = R.Rule("real", lo=0.0, hi=1e11, lo_open=False, hi_open=False)
@@ -199,10 +205,16 @@ BEARING = (
        "kxy != kyx is a circulatory, non-conservative force)", None),
     _k("cxy", "N s/m", R.within(1e7), "cross-coupled damping: the x force per unit y velocity (linear; default 0)", None),
     _k("cyx", "N s/m", R.within(1e7), "cross-coupled damping: the y force per unit x velocity (linear; default 0)", None),
-    _k("krx", "N m/rad", _TILT_STIFFNESS, "tilting stiffness on the node's rx (linear, at a beam node; default 0)", None),
-    _k("kry", "N m/rad", _TILT_STIFFNESS, "tilting stiffness on the node's ry (linear, at a beam node; default 0)", None),
-    _k("crx", "N m s/rad", _TILT_DAMPING, "tilting damping on the node's rx (linear, at a beam node; default 0)", None),
-    _k("cry", "N m s/rad", _TILT_DAMPING, "tilting damping on the node's ry (linear, at a beam node; default 0)", None),
+    _k("krx", "N m/rad", _TILT_STIFFNESS, "tilting stiffness on rx (linear, at a beam node or of a spatial body; "
+       "default 0)", None),
+    _k("kry", "N m/rad", _TILT_STIFFNESS, "tilting stiffness on ry (linear, at a beam node or of a spatial body; "
+       "default 0)", None),
+    _k("crx", "N m s/rad", _TILT_DAMPING, "tilting damping on rx (linear, at a beam node or of a spatial body; "
+       "default 0)", None),
+    _k("cry", "N m s/rad", _TILT_DAMPING, "tilting damping on ry (linear, at a beam node or of a spatial body; "
+       "default 0)", None),
+    _k("kz", "N/m", _TILT_STIFFNESS, "axial stiffness on z (linear, of a spatial body; default 0)", None),
+    _k("cz", "N s/m", DAMPING, "axial damping on z (linear, of a spatial body; default 0)", None),
     _k("speed_table", "", SpeedTableRule(), "coefficients over the supported body's own speed ([bearing.speed_table]: "
        "rpm = [...] ascending, and arrays of kx, ky, kxy, kyx, cx, cy, cxy, cyx, one value per speed; linear "
        "interpolation, a speed outside the table an error; a key in the table is not given as a scalar; linear)", None),
@@ -322,11 +334,18 @@ COUPLING = (
 MESH = (
     _k("gear_a", "", BODY_NAME, "driving-side gear (delta > 0 when it leads)"),
     _k("gear_b", "", BODY_NAME, "driven-side gear"),
-    _k("km", "N/m", STIFFNESS, "mean mesh stiffness (required; with a [mesh.geometry] the default is the "
-       "geometry's mean)", None),
+    _k("km", "N/m", STIFFNESS, "mean mesh stiffness, along the normal line of action of a helical mesh (required; "
+       "with a [mesh.geometry] the default is the geometry's mean)", None),
     _k("cm", "N s/m", DAMPING, "mesh damping", 0.0),
     _k("b", "m", LENGTH, "half of the backlash: contact is lost while |delta| < b", 0.0),
-    _k("pressure_angle_deg", "deg", R.interval(0.0, 90.0), "pressure angle", 20.0),
+    _k("pressure_angle_deg", "deg", R.interval(0.0, 90.0), "pressure angle (the transverse one, alpha_t, of a "
+       "helical mesh)", 20.0),
+    _k("helix_angle_deg", "deg", R.Rule("real", lo=0.0, hi=MAX_HELIX_DEG, lo_open=False, hi_open=True), "helix "
+       "angle beta at the pitch cylinder (0: spur): the line of action in 3-D at the base helix angle beta_b, "
+       "tan(beta_b) = tan(beta) cos(alpha_t); km, cm, b and the transmission error act along it (docs/model.md, "
+       "'Helical meshes'); between planar gears its transverse projection", 0.0),
+    _k("hand", "", R.choice("left", "right"), "hand of gear_a's helix (gear_b has the other; required with "
+       "helix_angle_deg > 0): right pushes gear_a along +z at a positive mesh force", None),
     _k("orientation_deg", "deg", R.within(360.0), "orientation of the mesh in the x-y plane (which side of "
        "gear_a the line of action lies on)", 0.0),
     _k("stiffness", "", R.choice("rectangular", "harmonic", "fourier", "constant", "table"),

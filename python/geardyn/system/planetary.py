@@ -89,11 +89,14 @@ def _stage_mesh_key(k: Key) -> Key:
         return Key(k.name, k.unit, k.rule, "gear geometry of the pair (the keys of [mesh.geometry], teeth from the "
                    "stage; sun-planet an external, ring-planet an internal pair; torque: the sun's or the ring's, "
                    "shared by the planets; docs/geometry.md), used with stiffness = 'table' and by te = 'loaded'", None)
+    if k.name == "helix_angle_deg":
+        return Key(k.name, k.unit, k.rule, "0 only: helical planetary stages are not modelled (a [[mesh]] between "
+                   "gears takes a helix angle)", 0.0)
     return k
 
 
 #: The keys of a [[mesh]] without the gears and the orientation (the stage's geometry gives them).
-STAGE_MESH = tuple(_stage_mesh_key(k) for k in MESH if k.name not in ("gear_a", "gear_b", "orientation_deg"))
+STAGE_MESH = tuple(_stage_mesh_key(k) for k in MESH if k.name not in ("gear_a", "gear_b", "orientation_deg", "hand"))
 
 #: The tables of a stage and their keys.
 TABLES: dict[str, tuple[Key, ...]] = {"sun": SUN, "ring": RING, "carrier": CARRIER, "planet": PLANET,

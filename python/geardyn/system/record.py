@@ -194,7 +194,8 @@ def _node(v: str) -> str:
 
 def _body_record(b: dict[str, Any]) -> dict[str, Any]:
     return {"name": b["name"], "kind": b["kind"], "J": b["J"], "lateral": b["lateral"], "mass": b["mass"],
-            "base_radius": b["base_radius"], "teeth": b["teeth"], "rho": b["rho"], "rho_phase": b["rho_phase"]}
+            "base_radius": b["base_radius"], "teeth": b["teeth"], "rho": b["rho"], "rho_phase": b["rho_phase"],
+            **({"spatial": True, "Id": b["Id"]} if b.get("spatial") else {})}
 
 
 def _beam_bodies(d: dict[str, Any]) -> tuple[list[dict[str, Any]], dict[str, int], list[dict[str, Any]]]:

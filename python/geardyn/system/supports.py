@@ -16,7 +16,7 @@ from .node_rule import NodeRule
 #: The coefficients a speed table may give, in the core's order (`TABLE_KEYS`).
 TABLE_KEYS = ("kx", "ky", "kxy", "kyx", "cx", "cy", "cxy", "cyx")
 #: The further keys of a linear bearing (none on a ball or roller bearing).
-LINEAR_KEYS = ("kxy", "kyx", "cxy", "cyx", "krx", "kry", "crx", "cry", "speed_table")
+LINEAR_KEYS = ("kxy", "kyx", "cxy", "cyx", "krx", "kry", "crx", "cry", "kz", "cz", "speed_table")
 _TILTS = ("krx", "kry", "crx", "cry")
 _UNITS = {"kx": "N/m", "ky": "N/m", "kxy": "N/m", "kyx": "N/m", "cx": "N s/m", "cy": "N s/m", "cxy": "N s/m",
           "cyx": "N s/m"}
@@ -145,11 +145,19 @@ def check_supports(d: dict[str, Any]) -> None:
                                          "supports a body: body = NAME)")
             continue
         at_node = e["at"] is not None or (e["body"] in bodies and bodies[e["body"]]["at"] is not None)
-        if not at_node:
+        spatial = e["at"] is None and e["body"] in bodies and bodies[e["body"]]["spatial"]
+        if not at_node and not spatial:
             for k in _TILTS:
                 if e[k] is not None and e[k] != 0:
                     raise ParameterError(f"invalid key '{w}.{k}' = {e[k]!r}: allowed only for a bearing at a beam "
-                                         f"node (at = \"SHAFT.nodeK\"; '{e['body']}' is a lumped body, without tilts)")
+                                         f"node (at = \"SHAFT.nodeK\") or of a spatial body ('{e['body']}' is a lumped body, "
+                                         "without tilts: spatial = false)")
+        if not spatial:
+            for k in ("kz", "cz"):
+                if e[k] is not None and e[k] != 0:
+                    raise ParameterError(f"invalid key '{w}.{k}' = {e[k]!r} ({'N/m' if k == 'kz' else 'N s/m'}): "
+                                         "allowed only for a bearing of a spatial body (spatial = true: the axial z; "
+                                         f"{'a beam node has no axial DOF' if at_node else repr(e['body']) + ' is planar'})")
         table = e["speed_table"]
         if table is not None:
             for k in TABLE_KEYS:
@@ -173,6 +181,41 @@ def check_supports(d: dict[str, Any]) -> None:
         if all(c[k] == 0.0 for k in ("kx", "ky", "krx", "kry", "kt")):
             raise ParameterError(f"invalid key '{w}.kx' = {c['kx']!r} (N/m): allowed a coupling with at least one "
                                  "stiffness > 0 (kx, ky, krx, kry, kt)")
+
+
+def check_spatial(d: dict[str, Any]) -> None:
+    """Every spatial body is held in tilt (its linear bearings' krx and kry > 0) and axially (a
+    bearing's kz > 0 on it, or on a spatial gear its helical meshes reach): else its rx, ry or z
+    would be free (the core checks it too)."""
+    bodies = {b["name"]: b for b in d["body"]}
+    group = {n: n for n, b in bodies.items() if b["spatial"]}
+
+    def root(n: str) -> str:
+        while group[n] != n:
+            n = group[n]
+        return n
+
+    for e in d["mesh"]:
+        if e["helix_angle_deg"] > 0 and e["gear_a"] in group and e["gear_b"] in group:
+            a, b = root(e["gear_a"]), root(e["gear_b"])
+            group[max(a, b)] = min(a, b)
+
+    def total(name: str, k: str) -> float:
+        return sum(e[k] or 0.0 for e in d["bearing"] if e["at"] is None and e["body"] == name and e["kind"] == "linear")
+
+    held = {root(n) for n in group if total(n, "kz") > 0}
+    for i, b in enumerate(d["body"]):
+        if not b["spatial"]:
+            continue
+        for k in ("krx", "kry"):
+            if not total(b["name"], k) > 0:
+                raise ParameterError(f"invalid key 'body[{i}].spatial' = true: allowed for a body a linear bearing "
+                                     f"holds in tilt (no [[bearing]] of '{b['name']}' has {k} > 0: its tilt would be "
+                                     "free)")
+        if root(b["name"]) not in held:
+            raise ParameterError(f"invalid key 'body[{i}].spatial' = true: allowed for a body held axially (no "
+                                 f"[[bearing]] with kz > 0 holds '{b['name']}' or a spatial gear its helical meshes "
+                                 "reach: its z would be free)")
 
 
 def bearing_record(e: dict[str, Any]) -> dict[str, Any]:

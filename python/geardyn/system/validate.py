@@ -20,7 +20,7 @@ from .planetary import (CENTRE_RTOL, all_names, check_layout, check_stages, esti
 from .record import node_references
 from .series import check_torque
 from .unbalance_record import check_unbalances
-from .supports import check_supports
+from .supports import check_spatial, check_supports
 
 #: Most elements of one kind in a description.
 MAX_ELEMENTS = 1000
@@ -56,9 +56,21 @@ def _check_bodies(bodies: list[dict], stages: bool = False) -> dict[str, int]:
             if not b["base_radius"] > 0:
                 raise ParameterError(f"invalid key '{w}.base_radius' = {b['base_radius']!r} (m): allowed a finite number "
                                      f"> 0 for a gear")
-        if b["at"] is None and b["Id"] is not None:
+        if b["spatial"]:
+            if b["at"] is not None:
+                raise ParameterError(f"invalid key '{w}.spatial' = true: allowed only for a lumped body (this one is "
+                                     f"at the beam node {b['at']!r}, whose tilts are the beam's; no axial DOF there)")
+            if not b["lateral"]:
+                raise ParameterError(f"invalid key '{w}.spatial' = true: allowed only with lateral = true (a spatial "
+                                     "body has x, y, z, rx, ry, th)")
+            if b["Id"] is None:
+                b["Id"] = 0.5 * b["J"]
+            if not b["Id"] > 0:
+                raise ParameterError(f"invalid key '{w}.Id' = {b['Id']!r} (kg m^2): allowed a finite number > 0 for a "
+                                     "spatial body (the inertia of its tilts)")
+        elif b["at"] is None and b["Id"] is not None:
             raise ParameterError(f"invalid key '{w}.Id' = {b['Id']!r} (kg m^2): allowed only with '{w}.at' (a body on "
-                                 "a beam shaft's node; a lumped body has no tilts)")
+                                 "a beam shaft's node) or spatial = true (a planar lumped body has no tilts)")
         if b["at"] is not None:
             continue  # on a beam node: the node gives it x, y (its mass may be 0, its rho an unbalance)
         if b["rho"] and not b["lateral"]:
@@ -145,6 +157,23 @@ def _check_geometry(w: str, e: dict, ga: dict, gb: dict, index: Mapping[str, int
     _geometry_values(w, e, geo, (ga["teeth"], gb["teeth"]))
 
 
+def _check_helix(w: str, e: dict) -> None:
+    """A [[mesh]]'s helix: `hand` with a helix angle > 0 and only then; a [mesh.geometry] with a
+    helix angle gives the same one."""
+    beta = e["helix_angle_deg"]
+    if beta > 0 and e["hand"] is None:
+        raise ParameterError(f"missing key '{w}.hand' (the hand of {e['gear_a']}'s helix) with helix_angle_deg = "
+                             f"{beta!r}: allowed 'left' or 'right'")
+    if beta == 0 and e["hand"] is not None:
+        raise ParameterError(f"invalid key '{w}.hand' = {e['hand']!r}: allowed only with helix_angle_deg > 0 (this "
+                             "mesh is spur)")
+    geo = e["geometry"]
+    g_beta = geo.get("helix_angle_deg", 0.0) if isinstance(geo, Mapping) else 0.0
+    if beta > 0 and g_beta and abs(g_beta - beta) > 1e-12 * beta:
+        raise ParameterError(f"invalid key '{w}.helix_angle_deg' = {beta!r} (deg): allowed the helix angle of "
+                             f"{w}.geometry, {g_beta!r} deg")
+
+
 def _check_stage_meshes(stages: list[dict]) -> None:
     """Each stage mesh's km / stiffness / geometry as a [[mesh]]'s; with a geometry, its base radii
     must be the stage's (sun, planet, ring) and its working pressure angle the mesh's
@@ -157,6 +186,10 @@ def _check_stage_meshes(stages: list[dict]) -> None:
         for kind, ((g1, g2), _) in PAIRS.items():
             w = f"planetary[{i}].{kind}"
             e = st[kind]
+            if e.get("helix_angle_deg"):
+                raise ParameterError(f"invalid key '{w}.helix_angle_deg' = {e['helix_angle_deg']!r} (deg): allowed 0 "
+                                     "(helical planetary stages are not modelled yet; a [[mesh]] between gears takes "
+                                     "a helix angle)")
             if _geometry_keys(w, e) is None:
                 continue
             geo, teeth = stage_pair(st, kind, where=f"{w}.geometry.")
@@ -263,6 +296,7 @@ def _check_references(d: dict, index: Mapping[str, int]) -> None:
                                  f"allowed {want!r} = base_radius of '{e['gear_a']}' * {gb['teeth']} / {ga['teeth']} "
                                  f"(the base radii of the gears of {w} are proportional to their teeth)")
         _check_geometry(w, e, ga, gb, index)
+        _check_helix(w, e)
         if e["stiffness"] == "fourier":
             total = sum(abs(a) for a in e["k_cos"]) + sum(abs(a) for a in e["k_sin"])
             if total >= 1.0:
@@ -434,6 +468,7 @@ def check_description(data: Any) -> dict[str, Any]:
     _check_shafts(d, index)
     check_supports(d)
     _check_references(d, index)
+    check_spatial(d)
     check_unbalances(d)
     _check_mesh_loops(d["mesh"])
     for i, e in enumerate(d["torque"]):  # a measured torque history: its keys, its file read and checked

@@ -1,0 +1,112 @@
+"""Spatial bodies and helical meshes through a TOML system (docs/model.md, "Spatial bodies",
+"Helical meshes"; the physics is tested in crates/geardyn-core/src/train/spatial_tests.rs):
+the example run by `geardyn simulate`, its static axial force against the closed form
+F_a = T / (r_a cos(beta_b)) sin(beta_b), the axial force observable against the normal mesh
+force, and the keys' checks."""
+
+from __future__ import annotations
+
+import copy
+import math
+import tomllib
+from pathlib import Path
+
+import pytest
+import xarray as xr
+
+import geardyn
+from geardyn import ParameterError
+from geardyn.cli import main
+
+EXAMPLE = Path(__file__).resolve().parents[1] / "examples" / "helical_pair_spatial.toml"
+
+
+def _beta_b(beta_deg: float, alpha_t_deg: float) -> float:
+    return math.atan(math.tan(math.radians(beta_deg)) * math.cos(math.radians(alpha_t_deg)))
+
+
+def test_the_example_runs_from_the_command_line_with_its_axial_force(tmp_path):
+    out = tmp_path / "helical.nc"
+    assert main(["simulate", "--system", str(EXAMPLE), "--revolutions", "2", "--out", str(out), "--quiet"]) == 0
+    ds = xr.open_dataset(out)
+    assert ds["axial_force[0]"].attrs["units"] == "N"
+    assert ds["pinion.z"].attrs["units"] == "m" and ds["pinion.rx"].attrs["units"] == "rad"
+    d = tomllib.loads(EXAMPLE.read_text())
+    mesh, bearings = d["mesh"][0], {b["body"]: b for b in d["bearing"]}
+    bb = _beta_b(mesh["helix_angle_deg"], mesh["pressure_angle_deg"])
+    # the run starts at the static equilibrium: the pinion's axial bearing carries the mesh's axial force
+    want = d["torque"][0]["mean"] / (d["body"][0]["base_radius"] * math.cos(bb)) * math.sin(bb)
+    got = bearings["pinion"]["kz"] * float(ds["pinion.z"][0])
+    wheel = bearings["wheel"]["kz"] * float(ds["wheel.z"][0])
+    # measured: 1.3e-15 and 1.1e-15 relative
+    assert abs(got - want) < 1e-13 * want and abs(wheel + want) < 1e-13 * want, (got, wheel, want)
+    # the axial force on the pinion (right hand: along +z) is the normal force times sin(beta_b) at every sample
+    fa, fn = ds["axial_force[0]"].values, ds["mesh_force[0]"].values
+    # measured: 0 (the same product)
+    assert fn.min() > 0 and abs(fa - fn * math.sin(bb)).max() < 1e-14 * fn.max()
+
+
+def _example() -> dict:
+    return tomllib.loads(EXAMPLE.read_text())
+
+
+def _bad(change, msg: str) -> None:
+    d = copy.deepcopy(_example())
+    change(d)
+    with pytest.raises(ParameterError, match=msg):
+        geardyn.System.from_dict(d)
+
+
+def test_the_example_loads_with_the_spatial_dofs():
+    s = geardyn.System.from_dict(_example())
+    names = list(geardyn.simulate(s, revolutions=0.05).state_names)
+    assert names[:12] == [f"{b}.{q}" for b in ("pinion", "wheel") for q in ("x", "y", "z", "rx", "ry", "th")], names
+
+
+@pytest.mark.parametrize("change, msg", [
+    (lambda d: d["mesh"][0].pop("hand"), r"^missing key 'mesh\[0\]\.hand' .*allowed 'left' or 'right'$"),
+    (lambda d: d["mesh"][0].update(helix_angle_deg=0.0), r"^invalid key 'mesh\[0\]\.hand' = 'right': allowed only with "
+                                                         r"helix_angle_deg > 0"),
+    (lambda d: d["mesh"][0].update(hand="up"), r"^invalid key 'mesh\[0\]\.hand' = 'up': allowed one of 'left', 'right'$"),
+    (lambda d: d["mesh"][0].update(helix_angle_deg=70.0), r"^invalid key 'mesh\[0\]\.helix_angle_deg' = 70\.0 \(deg\)"),
+    (lambda d: [b.pop("kz") for b in d["bearing"]], r"^invalid key 'body\[0\]\.spatial' = true: allowed for a body "
+                                                    r"held axially"),
+    (lambda d: d["bearing"][1].pop("kry"), r"^invalid key 'body\[1\]\.spatial' = true: .*has kry > 0"),
+    (lambda d: d["body"][0].update(lateral=False), r"^invalid key 'body\[0\]\.spatial' = true: allowed only with "
+                                                   r"lateral = true"),
+    (lambda d: d["body"][0].update(spatial=False), r"^invalid key 'body\[0\]\.Id' = 0\.0012 \(kg m\^2\): allowed only "
+                                                   r"with 'body\[0\]\.at'"),
+    (lambda d: [d["body"][0].update(spatial=False), d["body"][0].pop("Id")],
+     r"^invalid key 'bearing\[0\]\.krx' = 1000000\.0: allowed only for a bearing at a beam node .* or of a spatial body \('pinion' is a lumped body"),
+    (lambda d: [b.update(spatial=False) or b.pop("Id") for b in d["body"]] and [
+        [bb.pop(k) for k in ("krx", "kry", "crx", "cry")] for bb in d["bearing"]],
+     r"^invalid key 'bearing\[0\]\.kz' = 200000000\.0 \(N/m\): allowed only for a bearing of a spatial body"),
+])
+def test_bad_spatial_and_helical_keys_are_refused_by_name(change, msg):
+    _bad(change, msg)
+
+
+def test_a_planar_helical_pair_has_no_axial_dofs_and_reports_its_axial_force():
+    d = _example()
+    for b in d["body"]:
+        b.pop("Id")
+        b["spatial"] = False
+    for b in d["bearing"]:
+        for k in ("kz", "cz", "krx", "kry", "crx", "cry"):
+            b.pop(k)
+    tr = geardyn.simulate(geardyn.System.from_dict(d), revolutions=0.05)
+    ds = tr.to_xarray()
+    mesh = d["mesh"][0]
+    bb = _beta_b(mesh["helix_angle_deg"], mesh["pressure_angle_deg"])
+    # the axial force observable still reports F_n sin(beta_b) (carried by the held axial supports)
+    fa, fn = ds["axial_force[0]"].values, ds["mesh_force[0]"].values
+    assert abs(fa - fn * math.sin(bb)).max() < 1e-14 * fn.max()
+    assert "pinion.z" not in ds
+
+
+def test_a_helical_planetary_stage_is_refused():
+    d = tomllib.loads((EXAMPLE.parent / "planetary_stage.toml").read_text())
+    d["planetary"][0].setdefault("sun_planet", {})["helix_angle_deg"] = 15.0
+    with pytest.raises(ParameterError, match=r"^invalid key 'planetary\[0\]\.sun_planet\.helix_angle_deg' = 15\.0 \(deg\): "
+                                             r"allowed 0 \(helical planetary stages are not modelled yet"):
+        geardyn.System.from_dict(d)
