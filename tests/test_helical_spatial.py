@@ -110,3 +110,57 @@ def test_a_helical_planetary_stage_is_refused():
     with pytest.raises(ParameterError, match=r"^invalid key 'planetary\[0\]\.sun_planet\.helix_angle_deg' = 15\.0 \(deg\): "
                                              r"allowed 0 \(helical planetary stages are not modelled yet"):
         geardyn.System.from_dict(d)
+
+
+def _hand_built(d: dict) -> tuple:
+    """The example's 12-DOF linearization written out with vectors: M, K, G over
+    (x, y, z, rx, ry, th) of the pinion then the wheel; the mesh's row is N . (u_P,a - u_P,b) with
+    u_P = u + theta x r_P, N = (cos(beta_b) n_t, -sin(beta_b)) for a right-hand pinion, the wheel's
+    rotation counted clockwise; the gyroscopic J w couples each body's tilts."""
+    import numpy as np
+
+    mesh = d["mesh"][0]
+    at, psi = math.radians(mesh["pressure_angle_deg"]), math.radians(mesh.get("orientation_deg", 0.0))
+    bb = _beta_b(mesh["helix_angle_deg"], mesh["pressure_angle_deg"])
+    nt = np.array([math.sin(at + psi), math.cos(at + psi)])
+    nn = np.array([math.cos(bb) * nt[0], math.cos(bb) * nt[1], -math.sin(bb) if mesh["hand"] == "right" else math.sin(bb)])
+    e = np.array([math.cos(psi), -math.sin(psi), 0.0])
+    w0 = d["speed"]["rpm"] * math.pi / 30
+    n = 12
+    M, K, G, row = np.zeros((n, n)), np.zeros((n, n)), np.zeros((n, n)), np.zeros(n)
+    bearings = {b["body"]: b for b in d["bearing"]}
+    for i, (b, sign) in enumerate(zip(d["body"], (1.0, -1.0))):
+        o = 6 * i
+        r = sign * b["base_radius"] / math.cos(at) * e
+        mom = np.cross(r, nn)
+        row[o:o + 3] = sign * nn
+        row[o + 3:o + 5] = sign * mom[:2]
+        row[o + 5] = mom[2]
+        M[o:o + 6, o:o + 6] = np.diag([b["mass"]] * 3 + [b["Id"]] * 2 + [b["J"]])
+        s = bearings[b["name"]]
+        K[o:o + 5, o:o + 5] += np.diag([s["kx"], s["ky"], s["kz"], s["krx"], s["kry"]])
+        spin = b["J"] * w0 * d["body"][0]["teeth"] / b["teeth"]
+        G[o + 3, o + 4], G[o + 4, o + 3] = spin, -spin
+    K += mesh["km"] * np.outer(row, row)
+    return M, K, G
+
+
+def test_the_gyroscopic_modes_of_the_example_are_the_hand_built_models():
+    import numpy as np
+
+    d = _example()
+    M, K, G = _hand_built(d)
+    n = len(M)
+
+    def positive(G):
+        A = np.block([[np.zeros((n, n)), np.eye(n)], [-np.linalg.solve(M, K), -np.linalg.solve(M, G)]])
+        lam = np.linalg.eigvals(A)
+        return np.sort(lam.imag[lam.imag > 1e-6 * np.abs(lam).max()]) / (2 * math.pi)
+
+    want, still = positive(G), positive(0 * G)
+    got = geardyn.modes(geardyn.System.from_dict(d)).frequencies_hz
+    err = np.abs(got[1:] - want).max() / want.max()
+    # measured: 3.0e-15 of the highest (the rigid rotation's 0 left out); without the gyroscopic
+    # coupling a frequency moves by 1.5e-3 of itself (2355.0 Hz to 2358.5 Hz): the test sees it
+    assert got[0] == 0.0 and len(want) == n - 1 and err < 1e-13, (got, want, err)
+    assert (np.abs(still - want) / want).max() > 1e-3
