@@ -4,7 +4,7 @@ a gear geometry with the seed's tooth counts and base radius (z = 20/20, alpha =
 0.2 m / (20 cos 20 deg) = 10.64 mm, standard basic rack, steel), both with the seed's mean
 km = 5e8 N/m: only the shape of k(t) differs. For each e_r the largest Lyapunov exponent
 (tangent method, saltation at impacts) after a transient; chaotic when lambda T exceeds
-max(0.01, 3 stderr T) per excitation period T (the rule of geardyn.classify). Runs on the
+max(0.01, 3 stderr T) per excitation period T (the rule of geardyn.analysis.classify). Runs on the
 core's train model directly (docs/geometry.md).
 
 Run: .venv/bin/python examples/chaos_onset_geometry.py [N_VALUES [TRANSIENT [PERIODS]]]

@@ -9,7 +9,7 @@ import pytest
 import geardyn
 from geardyn.analysis.analyze import analyze, lyapunov, poincare, steady_state
 from geardyn.chaos01 import zero_one_test
-from geardyn.classify import classify
+from geardyn.analysis.classify import classify
 from geardyn.cli import main
 
 

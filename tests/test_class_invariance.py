@@ -10,7 +10,7 @@ import pytest
 
 import geardyn
 from geardyn.analysis.analyze import analyze, section_times_off_breaks, steady_state
-from geardyn.classify import classify, lyapunov_significance, state_section
+from geardyn.analysis.classify import classify, lyapunov_significance, state_section
 from geardyn.model import compiled, model_info
 
 EXAMPLES = Path(__file__).resolve().parent.parent / "examples"

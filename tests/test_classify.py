@@ -6,7 +6,7 @@ import pytest
 
 import geardyn
 from geardyn.analysis.analyze import steady_state
-from geardyn.classify import classify, contact_regime
+from geardyn.analysis.classify import classify, contact_regime
 
 RNG = np.random.default_rng(3)
 CLOUD = RNG.normal(size=(40, 2))  # never repeating section points

@@ -8,7 +8,7 @@ import pytest
 
 import geardyn
 from geardyn.analysis.analyze import steady_state
-from geardyn.classify import _tolerance, classify, noise_floor, settling
+from geardyn.analysis.classify import _tolerance, classify, noise_floor, settling
 
 # x'' + 2 zeta x' + x = F_m + F Omega^2 cos(Omega tau): linear (no backlash, constant stiffness).
 # Its transient decays as exp(-zeta tau), by exp(-2 pi zeta / Omega) per forcing period. 1/Omega =
@@ -153,7 +153,7 @@ def test_a_transient_that_levels_off_is_never_settling(monkeypatch):
     # (e^-2.4 = 0.09 over the run, SETTLE_MAX_FALL 0.1) and steadily enough (RMS scatter 0.219 of
     # SETTLE_MAX_SCATTER 0.25) to pass, but its second half falls at 0.355 of the whole fit's
     # slope (measured), below SETTLE_MIN_TAIL_SLOPE = 0.5: it does not decay to the end, so it is not settling
-    import geardyn.classify as gc
+    import geardyn.analysis.classify as gc
 
     pts = _levelling(0.65)
     assert settling(pts, 1e-9) is None

@@ -6,6 +6,7 @@
 - `spectrum`: amplitude spectra of signals and trajectories (`geardyn.spectrum`);
 - `modes`: modal analysis of a gear train and the Campbell diagram's data
   (`geardyn.modes`, `geardyn.campbell`);
+- `classify`: the motion class of a steady state;
 - `periodic/`: periodic orbits by shooting and harmonic balance, and their continuation
   (`geardyn.periodic_orbit`, `geardyn.harmonic_balance`, `geardyn.continuation`).
 

@@ -15,7 +15,7 @@ from .. import _rules as R
 from .. import timescales
 from .._html import block, number, table
 from ..chaos01 import zero_one_test
-from ..classify import (Classification, classify, lyapunov_interval, lyapunov_significance, noise_floor,
+from .classify import (Classification, classify, lyapunov_interval, lyapunov_significance, noise_floor,
                        state_section)
 from ..errors import ParameterError
 from ..model import DIMENSIONLESS, check_params, compiled, facts, joint_unit, model_info

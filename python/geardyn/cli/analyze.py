@@ -8,7 +8,7 @@ import sys
 
 from ..analysis.analyze import analyze
 from ..atomic import check_files_in, check_writable
-from ..classify import lyapunov_interval, lyapunov_significance
+from ..analysis.classify import lyapunov_interval, lyapunov_significance
 from ..export import ANALYSIS_FILES, save_analysis
 from ..model import DIMENSIONLESS, facts
 from .common import add_param_args, build_params, check_coord

@@ -22,7 +22,7 @@ STABILITY_KINDS = ("fold", "period_doubling", "neimark_sacker", "branch_point")
 #: How each kind is named in the report.
 KIND_NAMES = {"fold": "fold (saddle-node)", "period_doubling": "period-doubling", "neimark_sacker": "Neimark-Sacker (torus)",
               "branch_point": "branch-point"}
-#: Motion code of a chaotic sweep point (geardyn.classify).
+#: Motion code of a chaotic sweep point (geardyn.analysis.classify).
 CHAOTIC = 2
 
 

@@ -15,7 +15,7 @@ from typing import Callable
 
 import numpy as np
 
-from ..classify import LYAP_T95
+from ..analysis.classify import LYAP_T95
 from ..errors import GeardynError
 from ..analysis.spectrum import combination_label
 from .studies import STUDIES

@@ -20,7 +20,7 @@ from .._rules import dim_name
 from .. import presets
 from ..geometry import GearPair, mesh_stiffness
 
-#: Motion code of a chaotic sweep point (geardyn.classify).
+#: Motion code of a chaotic sweep point (geardyn.analysis.classify).
 CHAOTIC = 2
 #: The swept key of the train description and the recorded coordinate.
 PARAM, COORD = "mesh.0.er", "gear1.y"

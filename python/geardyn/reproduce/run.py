@@ -11,7 +11,7 @@ import numpy as np
 from .. import presets
 from ..analysis.analyze import analyze, steady_state
 from ..atomic import make_folder, write_netcdf, write_text
-from ..classify import classify
+from ..analysis.classify import classify
 from ..errors import Interrupted, ParameterError
 from ..export import save_analysis
 from ..plot.analysis import four_panel

@@ -19,7 +19,7 @@ import numpy as np
 
 from .. import _core, drift, response, timescales
 from ..chaos01 import zero_one_test
-from ..classify import classify, noise_floor, state_section
+from ..analysis.classify import classify, noise_floor, state_section
 from ..errors import Interrupted, ParameterError
 from ..analysis.analyze import observe_at_section
 from ..atomic import is_sweep_store
@@ -247,7 +247,7 @@ def sweep(
         (= Poincare points per value). Default transient (None): from the base system's time
         scales (`geardyn.timescales.transient`: 14 decay times of a train's slowest damped
         mode; 200 revolutions for the seed's models), the same for every point and stored.
-        Every point is classified from its whole state (`geardyn.classify.state_section`);
+        Every point is classified from its whole state (`geardyn.analysis.classify.state_section`);
         a point still settling at the end of its run is "not settled" (motion code 3).
     coords : channels sampled: states ("y1", "dx2", ...) or observables ("delta", "mesh_force");
         default: the model's default coordinate (y1 for the 8-DOF model, `geardyn.model.facts`).

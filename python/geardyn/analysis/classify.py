@@ -47,7 +47,7 @@ from typing import Any, Sequence
 
 import numpy as np
 
-from .errors import ParameterError
+from ..errors import ParameterError
 
 MAX_PERIOD = 64
 #: The settling test (docs/analysis.md, "Classification"): the periods n tried, the fewest
