@@ -309,7 +309,7 @@ impl Helix {
 
 /// A torque `mean + amplitude sin(order w_of t + phase)` on a body, or (`series`)
 /// a time series of the whole torque ([`crate::models::torque_series`]; then
-/// `mean` and `amplitude` are 0).
+/// `mean` and `amplitude` are 0), and how it follows the body's speed (`law`).
 #[derive(Clone, Debug, PartialEq)]
 pub struct TorqueSpec {
     pub body: usize,
@@ -319,6 +319,20 @@ pub struct TorqueSpec {
     pub of: usize,
     pub phase: f64,
     pub series: Option<SeriesSpec>,
+    pub law: TorqueLaw,
+}
+
+/// How a torque follows the speed `w` of its body (nominal `w_b`; `elements/torque.rs`):
+/// the harmonic law or series `h(t)` alone (`Harmonic`, the default), a linear
+/// characteristic `h(t) - slope (w - w_b)` (a motor or a generator: `slope` > 0 N m s/rad),
+/// or a quadratic one `h(t) + mean ((w / w_b) |w / w_b| - 1)` (a fan, pump or propeller:
+/// `mean` the torque at the nominal speed, a load's negative).
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub enum TorqueLaw {
+    #[default]
+    Harmonic,
+    Linear { slope: f64 },
+    Quadratic,
 }
 
 /// An unbalance on a lateral body (`[[unbalance]]`, `elements/unbalance.rs`): `me = m e`
@@ -606,6 +620,15 @@ impl TrainRecord {
                 finite(&e, f, v)?;
             }
             non_negative(&e, "order", t.order)?;
+            match t.law {
+                TorqueLaw::Linear { slope } if !(slope > 0.0 && slope.is_finite()) => {
+                    return Err(invalid(&e, "slope", slope, "allowed a finite slope > 0 N m s/rad with law = 'linear' (the torque falls by slope per rad/s above the nominal speed)"));
+                }
+                TorqueLaw::Quadratic if t.series.is_none() && t.mean == 0.0 => {
+                    return Err(invalid(&e, "mean", t.mean, "allowed a nonzero mean with law = 'quadratic' (the torque at the nominal speed, negative for a load)"));
+                }
+                _ => {}
+            }
             if t.series.is_some() {
                 for (f, v) in [("mean", t.mean), ("amplitude", t.amplitude)] {
                     if v != 0.0 {
@@ -808,6 +831,119 @@ impl Rolling {
         if let Some((x, y, k)) = self.linearized_at {
             for (f, v) in [("linearized_at.x", x), ("linearized_at.y", y), ("linearized_at.k", k)] {
                 finite(e, f, v)?;
+            }
+        }
+        Ok(())
+    }
+}
+
+impl LinearCoefficients {
+    /// The lateral coefficients `kx, ky, kxy, kyx, cx, cy, cxy, cyx` of bearing `s` without its table.
+    pub fn lateral(&self, s: &Bearing) -> [f64; 8] {
+        [s.kx, s.ky, self.kxy, self.kyx, s.cx, s.cy, self.cxy, self.cyx]
+    }
+}
+
+/// The checks of the bearings' further coefficients and of the couplings (`support_record.rs`).
+impl TrainRecord {
+    /// The element, field and kind of the speed link `i` of [`TrainRecord::speed_links`]:
+    /// a shaft (`shafts[i]`, `body_b`) or, after them, a coupling (`couplings[k]`, `b`).
+    pub fn link_name(&self, i: usize) -> (String, &'static str, &'static str) {
+        match i.checked_sub(self.shafts.len()) {
+            None => (format!("shafts[{i}]"), "body_b", "shaft"),
+            Some(k) => (format!("couplings[{k}]"), "b", "coupling"),
+        }
+    }
+
+    /// Checks the further coefficients `c` of the bearing `s` named `e` (`bearings[0]`).
+    pub(super) fn validate_coefficients(&self, e: &str, s: &Bearing, c: &LinearCoefficients) -> Result<()> {
+        if let Some(r) = &s.rolling {
+            let kind = r.kind.name();
+            for (f, v) in [("kxy", c.kxy), ("kyx", c.kyx), ("cxy", c.cxy), ("cyx", c.cyx), ("krx", c.krx), ("kry", c.kry), ("crx", c.crx), ("cry", c.cry), ("kz", c.kz), ("cz", c.cz)] {
+                if v != 0.0 {
+                    return Err(invalid(e, f, v, &format!("allowed 0 (or left out) with kind = '{kind}': the cross-coupled and tilting coefficients are the linear bearing's")));
+                }
+            }
+            if c.table.is_some() {
+                return Err(invalid(e, "speed_table", "a table", &format!("allowed only for a linear bearing (this one is a {kind} bearing)")));
+            }
+        }
+        for (f, v) in [("kxy", c.kxy), ("kyx", c.kyx), ("cxy", c.cxy), ("cyx", c.cyx)] {
+            finite(e, f, v)?;
+        }
+        for (f, v) in [("krx", c.krx), ("kry", c.kry), ("crx", c.crx), ("cry", c.cry), ("kz", c.kz), ("cz", c.cz)] {
+            non_negative(e, f, v)?;
+        }
+        let spatial = self.bodies.get(s.body).is_some_and(|b| b.spatial.is_some());
+        if c.tilts() && self.beam_of(s.body).is_none() && !spatial {
+            let name = self.bodies.get(s.body).map_or(String::new(), |b| b.name.clone());
+            let (f, v) = [("krx", c.krx), ("kry", c.kry), ("crx", c.crx), ("cry", c.cry)].into_iter().find(|p| p.1 != 0.0).unwrap();
+            return Err(invalid(e, f, v, &format!("allowed 0 for a bearing of a planar lumped body ('{name}' has no tilts; a bearing at a beam shaft's node or of a spatial body takes them)")));
+        }
+        if c.axial() && !spatial {
+            let name = self.bodies.get(s.body).map_or(String::new(), |b| b.name.clone());
+            let (f, v) = [("kz", c.kz), ("cz", c.cz)].into_iter().find(|p| p.1 != 0.0).unwrap();
+            return Err(invalid(e, f, v, &format!("allowed 0 for a bearing of a body without an axial DOF ('{name}' is not spatial; a bearing of a spatial body takes kz, cz)")));
+        }
+        if let Some(t) = &c.table {
+            let f = format!("{e}.speed_table");
+            if t.rpm.len() < 2 {
+                return Err(invalid(&f, "rpm", format!("{} speeds", t.rpm.len()), "allowed at least 2 speeds (r/min), ascending"));
+            }
+            for (k, w) in t.rpm.iter().enumerate() {
+                if !(w.is_finite() && *w >= 0.0) || (k > 0 && !(*w > t.rpm[k - 1])) {
+                    return Err(invalid(&f, &format!("rpm[{k}]"), w, "allowed finite speeds >= 0 (r/min) in strictly ascending order"));
+                }
+            }
+            if t.columns.is_empty() {
+                return Err(invalid(e, "speed_table", "no coefficient", &format!("allowed one or more of {}", TABLE_KEYS.join(", "))));
+            }
+            for (k, v) in &t.columns {
+                let name = TABLE_KEYS.get(*k).copied().unwrap_or("?");
+                if v.len() != t.rpm.len() {
+                    return Err(invalid(&f, name, format!("{} values", v.len()), &format!("allowed one value per speed ({})", t.rpm.len())));
+                }
+                for (j, x) in v.iter().enumerate() {
+                    let ok = if *k % 4 < 2 { x.is_finite() && *x >= 0.0 } else { x.is_finite() };
+                    if !ok {
+                        return Err(invalid(&f, &format!("{name}[{j}]"), x, if *k % 4 < 2 { "allowed a finite number >= 0" } else { "allowed a finite number" }));
+                    }
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// Checks the coupling `couplings[i]`.
+    pub(super) fn validate_coupling(&self, i: usize, c: &CouplingSpec) -> Result<()> {
+        let e = format!("couplings[{i}]");
+        for (f, k) in [("a", c.a), ("b", c.b)] {
+            let Some(body) = self.bodies.get(k) else {
+                return Err(invalid(&e, f, k, &format!("allowed a body index 0..{} (there are {} bodies)", self.bodies.len().max(1) - 1, self.bodies.len())));
+            };
+            if !body.lateral {
+                return Err(invalid(&e, f, k, &format!("allowed a beam node or a lateral body ('{}' has lateral = false)", body.name)));
+            }
+        }
+        if c.a == c.b {
+            return Err(invalid(&e, "b", c.b, "allowed a node or body other than a"));
+        }
+        for (f, v) in c.values() {
+            non_negative(&e, f, v)?;
+        }
+        if c.values()[..5].iter().all(|p| p.1 == 0.0) {
+            return Err(invalid(&e, "kx", c.kx, "allowed a coupling with at least one stiffness > 0 (kx, ky, krx, kry, kt)"));
+        }
+        if self.beam_of(c.a).is_none() || self.beam_of(c.b).is_none() {
+            for (f, v) in [("krx", c.krx), ("kry", c.kry), ("crx", c.crx), ("cry", c.cry)] {
+                if v != 0.0 {
+                    return Err(invalid(&e, f, v, "allowed 0 unless both ends are beam nodes (a lumped body has no tilts)"));
+                }
+            }
+        }
+        if let (Some((sa, _)), Some((sb, _))) = (self.beam_of(c.a), self.beam_of(c.b)) {
+            if sa == sb {
+                return Err(invalid(&e, "b", c.b, &format!("allowed a node of another shaft (both ends are nodes of shafts[{sa}])")));
             }
         }
         Ok(())

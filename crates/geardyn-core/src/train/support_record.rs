@@ -2,11 +2,8 @@
 //! lateral stiffness and damping, tilting stiffness and damping at a beam node,
 //! coefficients from a table over speed) and of a flexible coupling between two
 //! nodes or bodies (docs/systems.md, `[[bearing]]`, `[[coupling]]`; docs/model.md,
-//! "Bearings at nodes and couplings"), with their checks.
-
-use super::checks::{finite, invalid, non_negative};
-use super::record::{Bearing, TrainRecord};
-use crate::error::Result;
+//! "Bearings at nodes and couplings"). Their checks are the record's
+//! (`record.rs`, `TrainRecord::validate`), which holds them: this file names no other.
 
 /// The lateral coefficients a speed table may give, in the order of
 /// [`LinearCoefficients::lateral`]: `kx, ky, kxy, kyx` (N/m), `cx, cy, cxy, cyx` (N s/m).
@@ -80,11 +77,6 @@ impl SpeedTable {
 }
 
 impl LinearCoefficients {
-    /// The lateral coefficients `kx, ky, kxy, kyx, cx, cy, cxy, cyx` of bearing `s` without its table.
-    pub fn lateral(&self, s: &Bearing) -> [f64; 8] {
-        [s.kx, s.ky, self.kxy, self.kyx, s.cx, s.cy, self.cxy, self.cyx]
-    }
-
     /// Whether it has tilting coefficients.
     pub fn tilts(&self) -> bool {
         [self.krx, self.kry, self.crx, self.cry].iter().any(|&v| v != 0.0)
@@ -132,110 +124,5 @@ impl CouplingSpec {
             ("cry", self.cry),
             ("ct", self.ct),
         ]
-    }
-}
-
-impl TrainRecord {
-    /// The element, field and kind of the speed link `i` of [`TrainRecord::speed_links`]:
-    /// a shaft (`shafts[i]`, `body_b`) or, after them, a coupling (`couplings[k]`, `b`).
-    pub fn link_name(&self, i: usize) -> (String, &'static str, &'static str) {
-        match i.checked_sub(self.shafts.len()) {
-            None => (format!("shafts[{i}]"), "body_b", "shaft"),
-            Some(k) => (format!("couplings[{k}]"), "b", "coupling"),
-        }
-    }
-
-    /// Checks the further coefficients `c` of the bearing `s` named `e` (`bearings[0]`).
-    pub(super) fn validate_coefficients(&self, e: &str, s: &Bearing, c: &LinearCoefficients) -> Result<()> {
-        if let Some(r) = &s.rolling {
-            let kind = r.kind.name();
-            for (f, v) in [("kxy", c.kxy), ("kyx", c.kyx), ("cxy", c.cxy), ("cyx", c.cyx), ("krx", c.krx), ("kry", c.kry), ("crx", c.crx), ("cry", c.cry), ("kz", c.kz), ("cz", c.cz)] {
-                if v != 0.0 {
-                    return Err(invalid(e, f, v, &format!("allowed 0 (or left out) with kind = '{kind}': the cross-coupled and tilting coefficients are the linear bearing's")));
-                }
-            }
-            if c.table.is_some() {
-                return Err(invalid(e, "speed_table", "a table", &format!("allowed only for a linear bearing (this one is a {kind} bearing)")));
-            }
-        }
-        for (f, v) in [("kxy", c.kxy), ("kyx", c.kyx), ("cxy", c.cxy), ("cyx", c.cyx)] {
-            finite(e, f, v)?;
-        }
-        for (f, v) in [("krx", c.krx), ("kry", c.kry), ("crx", c.crx), ("cry", c.cry), ("kz", c.kz), ("cz", c.cz)] {
-            non_negative(e, f, v)?;
-        }
-        let spatial = self.bodies.get(s.body).is_some_and(|b| b.spatial.is_some());
-        if c.tilts() && self.beam_of(s.body).is_none() && !spatial {
-            let name = self.bodies.get(s.body).map_or(String::new(), |b| b.name.clone());
-            let (f, v) = [("krx", c.krx), ("kry", c.kry), ("crx", c.crx), ("cry", c.cry)].into_iter().find(|p| p.1 != 0.0).unwrap();
-            return Err(invalid(e, f, v, &format!("allowed 0 for a bearing of a planar lumped body ('{name}' has no tilts; a bearing at a beam shaft's node or of a spatial body takes them)")));
-        }
-        if c.axial() && !spatial {
-            let name = self.bodies.get(s.body).map_or(String::new(), |b| b.name.clone());
-            let (f, v) = [("kz", c.kz), ("cz", c.cz)].into_iter().find(|p| p.1 != 0.0).unwrap();
-            return Err(invalid(e, f, v, &format!("allowed 0 for a bearing of a body without an axial DOF ('{name}' is not spatial; a bearing of a spatial body takes kz, cz)")));
-        }
-        if let Some(t) = &c.table {
-            let f = format!("{e}.speed_table");
-            if t.rpm.len() < 2 {
-                return Err(invalid(&f, "rpm", format!("{} speeds", t.rpm.len()), "allowed at least 2 speeds (r/min), ascending"));
-            }
-            for (k, w) in t.rpm.iter().enumerate() {
-                if !(w.is_finite() && *w >= 0.0) || (k > 0 && !(*w > t.rpm[k - 1])) {
-                    return Err(invalid(&f, &format!("rpm[{k}]"), w, "allowed finite speeds >= 0 (r/min) in strictly ascending order"));
-                }
-            }
-            if t.columns.is_empty() {
-                return Err(invalid(e, "speed_table", "no coefficient", &format!("allowed one or more of {}", TABLE_KEYS.join(", "))));
-            }
-            for (k, v) in &t.columns {
-                let name = TABLE_KEYS.get(*k).copied().unwrap_or("?");
-                if v.len() != t.rpm.len() {
-                    return Err(invalid(&f, name, format!("{} values", v.len()), &format!("allowed one value per speed ({})", t.rpm.len())));
-                }
-                for (j, x) in v.iter().enumerate() {
-                    let ok = if *k % 4 < 2 { x.is_finite() && *x >= 0.0 } else { x.is_finite() };
-                    if !ok {
-                        return Err(invalid(&f, &format!("{name}[{j}]"), x, if *k % 4 < 2 { "allowed a finite number >= 0" } else { "allowed a finite number" }));
-                    }
-                }
-            }
-        }
-        Ok(())
-    }
-
-    /// Checks the coupling `couplings[i]`.
-    pub(super) fn validate_coupling(&self, i: usize, c: &CouplingSpec) -> Result<()> {
-        let e = format!("couplings[{i}]");
-        for (f, k) in [("a", c.a), ("b", c.b)] {
-            let Some(body) = self.bodies.get(k) else {
-                return Err(invalid(&e, f, k, &format!("allowed a body index 0..{} (there are {} bodies)", self.bodies.len().max(1) - 1, self.bodies.len())));
-            };
-            if !body.lateral {
-                return Err(invalid(&e, f, k, &format!("allowed a beam node or a lateral body ('{}' has lateral = false)", body.name)));
-            }
-        }
-        if c.a == c.b {
-            return Err(invalid(&e, "b", c.b, "allowed a node or body other than a"));
-        }
-        for (f, v) in c.values() {
-            non_negative(&e, f, v)?;
-        }
-        if c.values()[..5].iter().all(|p| p.1 == 0.0) {
-            return Err(invalid(&e, "kx", c.kx, "allowed a coupling with at least one stiffness > 0 (kx, ky, krx, kry, kt)"));
-        }
-        if self.beam_of(c.a).is_none() || self.beam_of(c.b).is_none() {
-            for (f, v) in [("krx", c.krx), ("kry", c.kry), ("crx", c.crx), ("cry", c.cry)] {
-                if v != 0.0 {
-                    return Err(invalid(&e, f, v, "allowed 0 unless both ends are beam nodes (a lumped body has no tilts)"));
-                }
-            }
-        }
-        if let (Some((sa, _)), Some((sb, _))) = (self.beam_of(c.a), self.beam_of(c.b)) {
-            if sa == sb {
-                return Err(invalid(&e, "b", c.b, &format!("allowed a node of another shaft (both ends are nodes of shafts[{sa}])")));
-            }
-        }
-        Ok(())
     }
 }
