@@ -56,7 +56,7 @@ pub(crate) fn rhs_batch<'py>(py: Python<'py>, model: &PyModel, t: PyReadonlyArra
         }
         out
     });
-    Ok(PyArray1::from_vec(py, out).reshape([rows, n])?)
+    PyArray1::from_vec(py, out).reshape([rows, n])
 }
 
 /// The Jacobian d f / d x of the frozen mode at each row of `x` (times `t`):
@@ -96,5 +96,5 @@ pub(crate) fn jacobian_batch<'py>(py: Python<'py>, model: &PyModel, t: PyReadonl
         }
         out
     });
-    Ok(PyArray1::from_vec(py, out).reshape([rows, n, n])?)
+    PyArray1::from_vec(py, out).reshape([rows, n, n])
 }

@@ -157,3 +157,12 @@ pub(crate) fn rows(m: &geardyn_core::models::AnyModel, t: &PyReadonlyArray1<'_, 
     }
     Ok((t.to_vec(), xa.iter().copied().collect(), n, d))
 }
+
+/// The sampling of a steady state: `samples` section points (1 to 10^8), a
+/// series of `series_per_period` values per period (0 to 10^6) of the
+/// `channels` of `m` (see [`channels`]).
+pub(crate) fn sampling(samples: i64, series_per_period: i64, channels_: &[i64], m: &geardyn_core::models::AnyModel) -> PyResult<(usize, usize, Vec<usize>)> {
+    let samples = count("samples", samples, 1, 100_000_000)? as usize;
+    let series_per_period = count("series_per_period", series_per_period, 0, 1_000_000)? as usize;
+    Ok((samples, series_per_period, channels(channels_, m)?))
+}

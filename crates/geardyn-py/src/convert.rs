@@ -1,9 +1,12 @@
 //! Conversions between Python and the core, in one place: a validated
-//! parameter dict into a core model, the method arguments into the core's
-//! [`Method`] (the one place they are converted), the
+//! parameter dict into a core model (the [`MODELS`] table; every value read by
+//! one reader, [`read_opt`], also behind the core's [`ParamSource`] for the
+//! models that read their own parameters), the method arguments into the
+//! core's [`Method`] ([`method`], the one place a method name is parsed), the
 //! integrator statistics and a sampled steady state into dicts, flat
 //! row-major values into 2-D arrays.
 
+use crate::check;
 use geardyn_core::analysis::shoot::Fallback;
 use geardyn_core::analysis::sweep::{FinishUsed, PointResult};
 use geardyn_core::integrate::Stats;
@@ -14,15 +17,35 @@ use geardyn_core::models::{
 };
 use geardyn_core::solve::{Method, Rk4Step};
 use geardyn_core::GearError;
-use numpy::{PyArray1, PyArray2, PyArrayMethods};
+use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1};
+use pyo3::conversion::FromPyObjectOwned;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-fn get_f64(d: &Bound<'_, PyDict>, key: &str) -> PyResult<f64> {
-    match d.get_item(key)? {
-        Some(v) => v.extract::<f64>().map_err(|_| crate::parameter_error(format!("parameter '{key}' must be a number"))),
-        None => Err(crate::parameter_error(format!("parameter '{key}' is missing"))),
+/// The one reader of a parameter dict's values, behind the models' own readers
+/// (`get_*` here) and the core's [`ParamSource`] ([`DictSource`]): the value of
+/// `key` as a `T` (None: the key is absent), or the message "parameter 'NAME'
+/// must be WHAT" (`name`: the key as the message shows it).
+fn read_opt<'py, T: FromPyObjectOwned<'py>>(d: &Bound<'py, PyDict>, key: &str, name: &str, what: &str) -> Result<Option<T>, String> {
+    match d.get_item(key) {
+        Ok(Some(v)) => v.extract::<T>().map(Some).map_err(|_| format!("parameter '{name}' must be {what}")),
+        Ok(None) => Ok(None),
+        Err(e) => Err(format!("parameter '{name}' could not be read: {e}")),
     }
+}
+
+/// [`read_opt`] of a required value: absent, the message "parameter 'NAME' is missing".
+fn read<'py, T: FromPyObjectOwned<'py>>(d: &Bound<'py, PyDict>, key: &str, name: &str, what: &str) -> Result<T, String> {
+    read_opt(d, key, name, what)?.ok_or_else(|| format!("parameter '{name}' is missing"))
+}
+
+fn get_f64(d: &Bound<'_, PyDict>, key: &str) -> PyResult<f64> {
+    read(d, key, key, "a number").map_err(crate::parameter_error)
+}
+
+/// An optional number: `default` where the key is absent.
+fn get_f64_or(d: &Bound<'_, PyDict>, key: &str, default: f64) -> PyResult<f64> {
+    Ok(read_opt(d, key, key, "a number").map_err(crate::parameter_error)?.unwrap_or(default))
 }
 
 /// A parameter that must be a finite number > 0 (a mass, an inertia, a radius).
@@ -35,24 +58,17 @@ fn get_pos(d: &Bound<'_, PyDict>, key: &str) -> PyResult<f64> {
 }
 
 fn get_u32(d: &Bound<'_, PyDict>, key: &str) -> PyResult<u32> {
-    match d.get_item(key)? {
-        Some(v) => v.extract::<u32>().map_err(|_| crate::parameter_error(format!("parameter '{key}' must be a positive integer"))),
-        None => Err(crate::parameter_error(format!("parameter '{key}' is missing"))),
-    }
+    read(d, key, key, "a positive integer").map_err(crate::parameter_error)
 }
 
+/// An optional name: `default` where the key is absent.
 fn get_str(d: &Bound<'_, PyDict>, key: &str, default: &str) -> PyResult<String> {
-    match d.get_item(key)? {
-        Some(v) => v.extract::<String>(),
-        None => Ok(default.to_string()),
-    }
+    Ok(read_opt(d, key, key, "a string").map_err(crate::parameter_error)?.unwrap_or_else(|| default.to_string()))
 }
 
+/// An optional list of numbers: empty where the key is absent.
 fn get_vec(d: &Bound<'_, PyDict>, key: &str) -> PyResult<Vec<f64>> {
-    match d.get_item(key)? {
-        Some(v) => v.extract::<Vec<f64>>(),
-        None => Ok(Vec::new()),
-    }
+    Ok(read_opt(d, key, key, "a list of numbers").map_err(crate::parameter_error)?.unwrap_or_default())
 }
 
 /// A measured torque history of a parameter set, `key` = `{time, value, interpolation}`
@@ -68,12 +84,7 @@ fn get_series(d: &Bound<'_, PyDict>, key: &str) -> PyResult<Option<SeriesSpec>> 
         "cubic" => Interpolation::Cubic,
         other => return Err(crate::parameter_error(format!("parameter '{key}.interpolation' = '{other}': allowed 'linear', 'cubic'"))),
     };
-    let vec = |k: &str| -> PyResult<Vec<f64>> {
-        match s.get_item(k)? {
-            Some(v) => v.extract::<Vec<f64>>().map_err(|_| crate::parameter_error(format!("parameter '{key}.{k}' must be a list of numbers"))),
-            None => Err(crate::parameter_error(format!("parameter '{key}.{k}' is missing"))),
-        }
-    };
+    let vec = |k: &str| -> PyResult<Vec<f64>> { read(s, k, &format!("{key}.{k}"), "a list of numbers").map_err(crate::parameter_error) };
     Ok(Some(SeriesSpec { time: vec("time")?, value: vec("value")?, interpolation }))
 }
 
@@ -96,13 +107,13 @@ fn gear8_params(d: &Bound<'_, PyDict>) -> PyResult<Gear8Params> {
     };
     let drive = match get_str(d, "drive", "torque")?.as_str() {
         "torque" => DriveLaw::Torque,
-        "speed" => DriveLaw::Speed { ripple: get_f64(d, "speed_ripple").unwrap_or(0.0) },
-        "linear" => DriveLaw::Linear { slope: get_f64(d, "drive_slope").unwrap_or(0.0) },
+        "speed" => DriveLaw::Speed { ripple: get_f64_or(d, "speed_ripple", 0.0)? },
+        "linear" => DriveLaw::Linear { slope: get_f64_or(d, "drive_slope", 0.0)? },
         other => return Err(crate::parameter_error(format!("parameter 'drive' = '{other}': allowed 'torque', 'speed', 'linear'"))),
     };
     let load = match get_str(d, "load", "torque")?.as_str() {
         "torque" => LoadLaw::Torque,
-        "linear" => LoadLaw::Linear { slope: get_f64(d, "load_slope").unwrap_or(0.0) },
+        "linear" => LoadLaw::Linear { slope: get_f64_or(d, "load_slope", 0.0)? },
         "quadratic" => LoadLaw::Quadratic,
         other => return Err(crate::parameter_error(format!("parameter 'load' = '{other}': allowed 'torque', 'linear', 'quadratic'"))),
     };
@@ -149,7 +160,7 @@ fn gear8_params(d: &Bound<'_, PyDict>) -> PyResult<Gear8Params> {
         phi_l: get_f64(d, "phi_l")?,
         speed_rpm: get_f64(d, "speed_rpm")?,
         stiffness,
-        phi_k: get_f64(d, "phi_k").unwrap_or(0.0),
+        phi_k: get_f64_or(d, "phi_k", 0.0)?,
         mesh_damping: damping,
         drive_series: get_series(d, "drive_series")?,
         load_series: get_series(d, "load_series")?,
@@ -210,30 +221,22 @@ struct DictSource<'a, 'py>(&'a Bound<'py, PyDict>);
 
 impl ParamSource for DictSource<'_, '_> {
     fn real(&self, key: &str) -> geardyn_core::Result<f64> {
-        match self.0.get_item(key) {
-            Ok(Some(v)) => v.extract::<f64>().map_err(|_| not_a(key, "a number")),
-            _ => Err(not_a(key, "given")),
-        }
+        read(self.0, key, key, "a number").map_err(GearError::InvalidArgument)
     }
     fn count(&self, key: &str) -> geardyn_core::Result<u32> {
-        match self.0.get_item(key) {
-            Ok(Some(v)) => v.extract::<u32>().map_err(|_| not_a(key, "a whole number >= 0")),
-            _ => Err(not_a(key, "given")),
-        }
+        read(self.0, key, key, "a whole number >= 0").map_err(GearError::InvalidArgument)
     }
-}
-
-/// "parameter 'key' is missing" / "must be ...", as the other models' readers say.
-fn not_a(key: &str, what: &str) -> GearError {
-    GearError::InvalidArgument(if what == "given" { format!("parameter '{key}' is missing") } else { format!("parameter '{key}' must be {what}") })
 }
 
 fn from_params<M: FromParams + Into<AnyModel>>(d: &Bound<'_, PyDict>) -> PyResult<AnyModel> {
     M::from_params(&DictSource(d)).map(Into::into).map_err(crate::to_py_err)
 }
 
+/// How a model is built from its parameter dict.
+type Build = fn(&Bound<'_, PyDict>) -> PyResult<AnyModel>;
+
 /// The models by name, each built from its parameter dict: one line per model.
-const MODELS: &[(&str, fn(&Bound<'_, PyDict>) -> PyResult<AnyModel>)] = &[
+const MODELS: &[(&str, Build)] = &[
     ("gear8", gear8),
     ("torsional2", torsional2),
     ("sdof", sdof),
@@ -252,15 +255,62 @@ pub fn build_model(name: &str, d: &Bound<'_, PyDict>) -> PyResult<AnyModel> {
     }
 }
 
-/// The integration method from the Python arguments: `"rk4"` with a step
-/// `dt` or else `steps_per_mesh` steps per mesh period; `"dop853"` with `rtol`
-/// and optional `atol` (one per state, checked when it is resolved).
-pub fn method(name: &str, steps_per_mesh: u32, dt: Option<f64>, rtol: f64, atol: Option<Vec<f64>>) -> PyResult<Method> {
+/// How an entry point takes RK4's step.
+pub(crate) enum Rk4Arg {
+    /// `steps_per_mesh` steps per mesh period (checked whatever the method).
+    PerMesh(i64),
+    /// A step `dt`, which RK4 needs.
+    Dt(Option<f64>),
+}
+
+/// The integration method of an entry point's arguments, parsed here and
+/// nowhere else: `name` "rk4" with its step (`rk4`) or "dop853" with `rtol`
+/// and optional `atol` (one per state, checked when it is resolved). Each
+/// setting is checked as the method reads it ([`rk4_dt`], [`dop853`]).
+pub(crate) fn method(name: &str, rk4: Rk4Arg, rtol: f64, atol: Option<Vec<f64>>) -> PyResult<Method> {
+    let step = match rk4 {
+        Rk4Arg::PerMesh(n) => Some(Rk4Step::PerMeshPeriod(check::count("steps_per_mesh", n, 1, 1_000_000)? as u32)),
+        Rk4Arg::Dt(dt) => dt.map(Rk4Step::Dt),
+    };
     match name {
-        "rk4" => Ok(Method::Rk4 { step: dt.map_or(Rk4Step::PerMeshPeriod(steps_per_mesh), Rk4Step::Dt) }),
-        "dop853" => Ok(Method::Dop853 { rtol, atol }),
+        "rk4" => match step {
+            Some(Rk4Step::Dt(dt)) => rk4_dt(dt),
+            Some(step) => Ok(Method::Rk4 { step }),
+            None => Err(crate::parameter_error("invalid argument 'dt': RK4 needs a step dt".to_string())),
+        },
+        "dop853" => dop853(rtol, atol),
         other => Err(crate::parameter_error(format!("invalid argument 'method' = '{other}': allowed 'dop853', 'rk4'"))),
     }
+}
+
+/// RK4 with the step `dt` (a finite number > 0).
+pub(crate) fn rk4_dt(dt: f64) -> PyResult<Method> {
+    Ok(Method::rk4(check::positive("dt", dt)?))
+}
+
+/// DOP853 at `rtol` (within [`check::RTOL`]), `atol` one per state or None.
+pub(crate) fn dop853(rtol: f64, atol: Option<Vec<f64>>) -> PyResult<Method> {
+    Ok(Method::Dop853 { rtol: check::rtol("rtol", rtol)?, atol })
+}
+
+/// The values of a 1-D float64 array (contiguous), their memory reserved
+/// fallibly: too large to copy is geardyn's `OutputTooLarge`, not an abort.
+pub(crate) fn values(a: &PyReadonlyArray1<'_, f64>) -> PyResult<Vec<f64>> {
+    let a = a.as_slice()?;
+    let mut v = Vec::new();
+    v.try_reserve_exact(a.len()).map_err(|_| crate::to_py_err(GearError::OutOfMemory { bytes: 8 * a.len() as u64 }))?;
+    v.extend_from_slice(a);
+    Ok(v)
+}
+
+/// The [`values`] of an optional array (DOP853's `atol`, one per state).
+pub(crate) fn opt_values(a: Option<&PyReadonlyArray1<'_, f64>>) -> PyResult<Option<Vec<f64>>> {
+    a.map(values).transpose()
+}
+
+/// The output times of a call's `t_eval` (None: none, every step is an output).
+pub(crate) fn times(t_eval: Option<&PyReadonlyArray1<'_, f64>>) -> PyResult<Vec<f64>> {
+    Ok(opt_values(t_eval)?.unwrap_or_default())
 }
 
 /// The integrator statistics of a run and its contact events (sums over the
@@ -290,8 +340,8 @@ pub fn stats_dict<'py>(py: Python<'py>, s: &Stats, contacts: &ContactCounter) ->
 
 /// Row-major values as a 2-D array of `cols` columns (0 columns: no rows).
 pub(crate) fn arr2<'py>(py: Python<'py>, v: Vec<f64>, cols: usize) -> PyResult<Bound<'py, PyArray2<f64>>> {
-    let rows = if cols == 0 { 0 } else { v.len() / cols };
-    Ok(PyArray1::from_vec(py, v).reshape([rows, cols])?)
+    let rows = v.len().checked_div(cols).unwrap_or(0);
+    PyArray1::from_vec(py, v).reshape([rows, cols])
 }
 
 /// One sampled steady state (of `Model.steady_state` or of a sweep point) as a dict.

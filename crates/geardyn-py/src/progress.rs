@@ -3,7 +3,9 @@
 //! Python thread that draws a progress bar while the call runs with the GIL
 //! released (`geardyn.progress`).
 
+use crate::errors::SignalWatch;
 use geardyn_core::integrate::{Interrupt, Progress};
+use geardyn_core::solve::Solver;
 use pyo3::prelude::*;
 use std::sync::Arc;
 
@@ -35,9 +37,18 @@ impl PyProgress {
 }
 
 /// `interrupt`, advancing `progress` too where one is given.
-pub(crate) fn counted(interrupt: Interrupt, progress: Option<&Bound<'_, PyProgress>>) -> Interrupt {
+fn counted(interrupt: Interrupt, progress: Option<&Bound<'_, PyProgress>>) -> Interrupt {
     match progress {
         Some(p) => interrupt.with_progress(p.get().inner.clone()),
         None => interrupt,
     }
+}
+
+/// `solver` ready for one core call made with the GIL released: a Ctrl-C
+/// watch ([`SignalWatch`], whose `error` gives the call's Python error) as its
+/// interrupt, advancing `progress` too where one is given.
+pub(crate) fn watched(solver: Solver, progress: Option<&Bound<'_, PyProgress>>) -> (Solver, SignalWatch) {
+    let watch = SignalWatch::new();
+    let solver = solver.with_interrupt(counted(watch.interrupt.clone(), progress));
+    (solver, watch)
 }

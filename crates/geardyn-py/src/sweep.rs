@@ -1,6 +1,6 @@
 //! Binding of sweeps: many compiled models run to steady state in the core.
 
-use crate::convert;
+use crate::convert::{self, Rk4Arg};
 use crate::errors::run_interruptible;
 use crate::check;
 use crate::convert::point_dict;
@@ -57,11 +57,8 @@ pub fn sweep_points<'py>(
     if !(transient_revolutions.is_finite() && transient_revolutions >= 0.0) {
         return Err(crate::parameter_error(format!("invalid argument 'transient_revolutions' = {transient_revolutions}: allowed a finite number >= 0")));
     }
-    let samples = check::count("samples", samples, 1, 100_000_000)? as usize;
-    let series_per_period = check::count("series_per_period", series_per_period, 0, 1_000_000)? as usize;
-    let channels = check::channels(&channels, first)?;
-    let steps_per_mesh = check::count("steps_per_mesh", steps_per_mesh, 1, 1_000_000)? as u32;
-    let rtol = if method == "dop853" { check::rtol("rtol", rtol)? } else { rtol };
+    let (samples, series_per_period, channels) = check::sampling(samples, series_per_period, &channels, first)?;
+    let method = convert::method(method, Rk4Arg::PerMesh(steps_per_mesh), rtol, None)?;
     let lyapunov_periods = check::count("lyapunov_periods", lyapunov_periods, 0, 100_000_000)? as usize;
     let threads = check::threads(threads)?;
     check::finite("t0", t0)?;
@@ -74,7 +71,7 @@ pub fn sweep_points<'py>(
         mesh_section,
         series_per_period,
         channels,
-        method: convert::method(method, steps_per_mesh, None, rtol, None)?,
+        method,
         lyapunov_periods,
         transient_rtol,
         finish: match finish {

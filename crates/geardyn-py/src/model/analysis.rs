@@ -3,9 +3,9 @@
 
 use super::PyModel;
 use crate::check;
-use crate::convert::{self, point_dict, stats_dict};
-use crate::errors::{to_py_err, SignalWatch};
-use crate::progress::{counted, PyProgress};
+use crate::convert::{self, point_dict, stats_dict, Rk4Arg};
+use crate::errors::to_py_err;
+use crate::progress::{watched, PyProgress};
 use geardyn_core::analysis::lyapunov::{self, LyapunovOptions};
 use geardyn_core::analysis::steady::{self, SteadyOptions};
 use geardyn_core::analysis::sweep::PointResult;
@@ -39,15 +39,10 @@ impl PyModel {
     ) -> PyResult<Bound<'py, PyDict>> {
         let m = &self.model;
         let x0 = check::state(x0, "x0", m.dim())?;
-        let samples = check::count("samples", samples, 1, 100_000_000)? as usize;
-        let series_per_period = check::count("series_per_period", series_per_period, 0, 1_000_000)? as usize;
-        let channels = check::channels(&channels, m)?;
-        let steps_per_mesh = check::count("steps_per_mesh", steps_per_mesh, 1, 1_000_000)? as u32;
-        let rtol = if method == "dop853" { check::rtol("rtol", rtol)? } else { rtol };
+        let (samples, series_per_period, channels) = check::sampling(samples, series_per_period, &channels, m)?;
+        let method = convert::method(method, Rk4Arg::PerMesh(steps_per_mesh), rtol, None)?;
         check::finite("t0", t0)?;
-        let watch = SignalWatch::new();
-        let interrupt = counted(watch.interrupt.clone(), progress);
-        let solver = convert::method(method, steps_per_mesh, None, rtol, None)?.resolve(m).map_err(to_py_err)?.with_interrupt(interrupt);
+        let (solver, watch) = watched(method.resolve(m).map_err(to_py_err)?, progress);
         let opts = SteadyOptions { transient, period, samples, series_per_period, channels };
         let nch = opts.channels.len();
         let (mut transient_contacts, mut contacts) = (m.contact_counter(), m.contact_counter());
@@ -102,11 +97,8 @@ impl PyModel {
         let n_intervals = check::count("n_intervals", n_intervals, 2, 100_000_000)? as usize;
         let n_exponents = check::count("n_exponents", n_exponents, 1, m.dim() as i64)? as usize;
         let windows = check::count("windows", windows, 1, 1_000_000)? as usize;
-        let steps_per_mesh = check::count("steps_per_mesh", steps_per_mesh, 1, 1_000_000)? as u32;
-        let rtol = if method == "dop853" { check::rtol("rtol", rtol)? } else { rtol };
-        let watch = SignalWatch::new();
-        let interrupt = counted(watch.interrupt.clone(), progress);
-        let solver = convert::method(method, steps_per_mesh, None, rtol, None)?.resolve(m).map_err(to_py_err)?.with_interrupt(interrupt);
+        let method = convert::method(method, Rk4Arg::PerMesh(steps_per_mesh), rtol, None)?;
+        let (solver, watch) = watched(method.resolve(m).map_err(to_py_err)?, progress);
         let opts = LyapunovOptions { interval, n_intervals, n_exponents, saltation, windows, d0 };
         let mut contacts = m.contact_counter();
         let r = py

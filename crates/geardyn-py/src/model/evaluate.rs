@@ -9,6 +9,9 @@ use geardyn_core::Model;
 use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::prelude::*;
 
+/// Two arrays of one shape (the rolling elements' angles and forces).
+type ArrayPair<'py> = (Bound<'py, PyArray2<f64>>, Bound<'py, PyArray2<f64>>);
+
 #[pymethods]
 impl PyModel {
     /// Right-hand side dx/dt at (t, x), the mode read from the state itself.
@@ -33,7 +36,7 @@ impl PyModel {
             }
             out
         });
-        Ok(PyArray1::from_vec(py, out).reshape([n, nobs])?)
+        PyArray1::from_vec(py, out).reshape([n, nobs])
     }
 
     /// The switching functions (e.g. delta - b, delta + b per mesh) at each row
@@ -46,7 +49,7 @@ impl PyModel {
         for i in 0..rows {
             m.switching(t[i], &xs[i * d..(i + 1) * d], &mut g[i * ns..(i + 1) * ns]);
         }
-        Ok(PyArray1::from_vec(py, g).reshape([rows, ns])?)
+        PyArray1::from_vec(py, g).reshape([rows, ns])
     }
 
     /// The model's known time discontinuities (e.g. the switches of a rectangular mesh
@@ -81,7 +84,7 @@ impl PyModel {
         bearing: usize,
         t: PyReadonlyArray1<'py, f64>,
         x: PyReadonlyArray2<'py, f64>,
-    ) -> PyResult<(Bound<'py, PyArray2<f64>>, Bound<'py, PyArray2<f64>>)> {
+    ) -> PyResult<ArrayPair<'py>> {
         let geardyn_core::models::AnyModel::Train(tr) = &self.model else {
             return Err(parameter_error(format!("the model '{}' has no rolling bearings (a gear train's [[bearing]] with kind = 'ball' or 'roller' has)", self.name)));
         };

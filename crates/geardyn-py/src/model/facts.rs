@@ -6,28 +6,33 @@ use geardyn_core::{Model, ModelFacts, Quantity};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
 
+/// A name or unit of the facts as text (a static string or an owned one).
+fn text<S: AsRef<str> + ?Sized>(s: &S) -> &str {
+    s.as_ref()
+}
+
 fn quantities<'py>(py: Python<'py>, qs: &[Quantity]) -> PyResult<Bound<'py, PyTuple>> {
-    let items: Vec<(&str, &str)> = qs.iter().map(|q| (&*q.name, &*q.unit)).collect();
+    let items: Vec<(&str, &str)> = qs.iter().map(|q| (text(&q.name), text(&q.unit))).collect();
     PyTuple::new(py, items)
 }
 
 fn facts_dict<'py>(py: Python<'py>, f: &ModelFacts) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
-    d.set_item("display_name", &f.display_name)?;
+    d.set_item("display_name", text(&f.display_name))?;
     d.set_item("states", quantities(py, &f.states)?)?;
     d.set_item("observables", quantities(py, &f.observables)?)?;
-    d.set_item("time_unit", &f.time_unit)?;
+    d.set_item("time_unit", text(&f.time_unit))?;
     d.set_item("rotation_frequency", f.rotation_frequency)?;
     d.set_item("driven_frequency", f.driven_frequency)?;
     d.set_item("mesh_frequency", f.mesh_frequency)?;
     d.set_item("reference_frequency", f.reference_frequency())?;
     d.set_item("mesh_period", f.mesh_period)?;
-    d.set_item("default_coordinate", &f.default_coordinate)?;
-    d.set_item("drive_angle", &f.drive_angle)?;
+    d.set_item("default_coordinate", text(&f.default_coordinate))?;
+    d.set_item("drive_angle", f.drive_angle.as_ref().map(text))?;
     d.set_item("poincare_period", f.poincare_period)?;
-    d.set_item("excitation_periods", &f.excitation_periods)?;
+    d.set_item("excitation_periods", f.excitation_periods.as_slice())?;
     d.set_item("revolution_period", f.revolution_period)?;
-    d.set_item("revolution_word", &f.revolution_word)?;
+    d.set_item("revolution_word", text(&f.revolution_word))?;
     d.set_item("max_spectrum_order", f.max_spectrum_order)?;
     Ok(d)
 }

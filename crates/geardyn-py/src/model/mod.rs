@@ -44,6 +44,9 @@ impl PyModel {
     }
 }
 
+/// What a model pickles as: its class and the arguments that rebuild it.
+type Reduced<'py> = (Bound<'py, PyAny>, (String, Py<PyDict>));
+
 #[pymethods]
 impl PyModel {
     /// Model(model, params): builds the model `model` ("gear8", "torsional2",
@@ -77,7 +80,7 @@ impl PyModel {
     }
 
     /// Pickles as (name, parameter dict): the model is rebuilt on loading.
-    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, (String, Py<PyDict>))> {
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Reduced<'py>> {
         let m = slf.get();
         Ok((slf.get_type().into_any(), (m.name.clone(), m.params.clone_ref(slf.py()))))
     }

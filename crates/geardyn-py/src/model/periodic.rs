@@ -5,12 +5,11 @@
 
 use super::PyModel;
 use crate::check;
-use crate::convert::{arr2, stats_dict};
-use crate::errors::{parameter_error, to_py_err, SignalWatch};
-use crate::progress::{counted, PyProgress};
+use crate::convert::{self, arr2, stats_dict};
+use crate::errors::{parameter_error, to_py_err};
+use crate::progress::{watched, PyProgress};
 use geardyn_core::analysis::{multiple_shooting, periodic};
 use geardyn_core::models::mesh;
-use geardyn_core::solve::Method;
 use geardyn_core::Model;
 use numpy::{PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::prelude::*;
@@ -56,13 +55,9 @@ impl PyModel {
         let x0 = check::state(x0, "x0", model.dim())?;
         check::finite("t0", t0)?;
         check::positive("duration", duration)?;
-        let rtol = check::rtol("rtol", rtol)?;
-        let t_eval = match t_eval {
-            Some(a) => a.as_slice()?.to_vec(),
-            None => Vec::new(),
-        };
-        let watch = SignalWatch::new();
-        let solver = Method::dop853(rtol).resolve(model).map_err(to_py_err)?.with_interrupt(counted(watch.interrupt.clone(), progress));
+        let method = convert::dop853(rtol, None)?;
+        let t_eval = convert::times(t_eval.as_ref())?;
+        let (solver, watch) = watched(method.resolve(model).map_err(to_py_err)?, progress);
         let r = py.detach(|| periodic::flow_map(model, t0, &x0, duration, &t_eval, &solver)).map_err(|e| watch.error(e))?;
         map_dict(self, py, r, model.dim())
     }
@@ -114,7 +109,7 @@ pub(crate) fn flow_maps<'py>(
         return Err(parameter_error("invalid argument 'x0': no segments (allowed at least one row)".to_string()));
     }
     check::positive("duration", duration)?;
-    let rtol = check::rtol("rtol", rtol)?;
+    let method = convert::dop853(rtol, None)?;
     if !(0..=1024).contains(&threads) {
         return Err(parameter_error(format!("invalid argument 'threads' = {threads}: allowed 0 (one per core) .. 1024")));
     }
@@ -151,8 +146,7 @@ pub(crate) fn flow_maps<'py>(
         check::finite("t0", t0[k])?;
         segments.push(multiple_shooting::Segment { t0: t0[k], x0: x, t_eval: times });
     }
-    let watch = SignalWatch::new();
-    let solver = Method::dop853(rtol).resolve(m).map_err(to_py_err)?.with_interrupt(counted(watch.interrupt.clone(), progress));
+    let (solver, watch) = watched(method.resolve(m).map_err(to_py_err)?, progress);
     let maps = py
         .detach(|| multiple_shooting::flow_maps(m, &segments, duration, &solver, cols.as_deref(), exact_above, threads as usize))
         .map_err(|e| watch.error(e))?;

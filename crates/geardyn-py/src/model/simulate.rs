@@ -3,12 +3,12 @@
 
 use super::PyModel;
 use crate::check;
-use crate::convert::{stats_dict, AnyModel};
-use crate::errors::{parameter_error, to_py_err, SignalWatch};
-use crate::progress::{counted, PyProgress};
+use crate::convert::{self, stats_dict, AnyModel, Rk4Arg};
+use crate::errors::to_py_err;
+use crate::progress::{watched, PyProgress};
 use geardyn_core::integrate::{Observer, Recorder, Stats, Tee};
 use geardyn_core::models::mesh::ContactCounter;
-use geardyn_core::solve::{record_after_transient, Method, Solver};
+use geardyn_core::solve::{record_after_transient, Method, Rk4Step, Solver};
 use geardyn_core::{GearError, Model};
 use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1};
 use pyo3::prelude::*;
@@ -25,6 +25,17 @@ fn finish<'py>(py: Python<'py>, rec: Recorder, stats: &Stats, contacts: &Contact
     Ok((t, x, stats_dict(py, stats, contacts)?))
 }
 
+/// The outputs and limits of a recorded run as a call's arguments give them:
+/// RK4 reads `save_every`, DOP853 `t_eval`, `max_steps` and `events`; both
+/// `max_outputs`.
+struct Outputs<'a, 'py> {
+    save_every: i64,
+    t_eval: Option<&'a PyReadonlyArray1<'py, f64>>,
+    max_steps: i64,
+    events: bool,
+    max_outputs: Option<i64>,
+}
+
 /// The settings of one recorded run (converted from the Python arguments).
 struct RunSpec {
     /// The method, resolved against the model with the outputs and limits of the recorded part.
@@ -35,46 +46,31 @@ struct RunSpec {
 }
 
 impl RunSpec {
-    fn rk4(m: &AnyModel, dt: f64, save_every: i64, max_outputs: Option<i64>, t_rec: f64, t_end: f64) -> PyResult<Self> {
-        check::positive("dt", dt)?;
-        let save_every = check::count("save_every", save_every, 1, i64::MAX)?;
-        let max_outputs = Some(check::max_outputs(max_outputs, m.dim())?);
-        let solver = Method::rk4(dt).resolve(m).map_err(to_py_err)?.with_save_every(save_every);
-        let nsteps = ((t_end - t_rec) / dt).ceil().max(0.0);
-        let capacity = (nsteps / save_every.max(1) as f64 + 2.0).min(1e7) as usize;
-        Ok(Self { solver, capacity, max_outputs: max_outputs.unwrap_or(u64::MAX) })
-    }
-
-    fn dop853(
-        m: &AnyModel,
-        rtol: f64,
-        atol: Option<PyReadonlyArray1<'_, f64>>,
-        t_eval: Option<PyReadonlyArray1<'_, f64>>,
-        max_steps: i64,
-        events: bool,
-        max_outputs: Option<i64>,
-    ) -> PyResult<Self> {
-        let rtol = check::rtol("rtol", rtol)?;
-        let max_steps = check::count("max_steps", max_steps, 1, check::MAX_STEPS)?;
-        let max_outputs = Some(check::max_outputs(max_outputs, m.dim())?);
-        let t_eval = match t_eval {
-            Some(a) => {
-                let a = a.as_slice()?;
-                let mut v = Vec::new();
-                v.try_reserve_exact(a.len()).map_err(|_| to_py_err(GearError::OutOfMemory { bytes: 8 * a.len() as u64 }))?;
-                v.extend_from_slice(a);
-                v
+    /// `method` (parsed by `convert`) with the outputs `out` of a record from `t_rec` to `t_end`.
+    fn new(m: &AnyModel, method: Method, out: Outputs<'_, '_>, t_rec: f64, t_end: f64) -> PyResult<Self> {
+        match &method {
+            Method::Rk4 { step } => {
+                let save_every = check::count("save_every", out.save_every, 1, i64::MAX)?;
+                let max_outputs = check::max_outputs(out.max_outputs, m.dim())?;
+                let dt = match *step {
+                    Rk4Step::Dt(dt) => dt,
+                    Rk4Step::PerMeshPeriod(n) => m.mesh_period() / n as f64,
+                };
+                let solver = method.resolve(m).map_err(to_py_err)?.with_save_every(save_every);
+                let nsteps = ((t_end - t_rec) / dt).ceil().max(0.0);
+                let capacity = (nsteps / save_every.max(1) as f64 + 2.0).min(1e7) as usize;
+                Ok(Self { solver, capacity, max_outputs })
             }
-            None => Vec::new(),
-        };
-        let atol = match atol {
-            Some(a) => Some(a.as_slice()?.to_vec()),
-            None => None,
-        };
-        let capacity = if t_eval.is_empty() { 1024 } else { t_eval.len() + 2 };
-        let solver = Method::Dop853 { rtol, atol }.resolve(m).map_err(to_py_err)?;
-        let solver = solver.with_t_eval(t_eval).with_max_steps(max_steps).with_events(events);
-        Ok(Self { solver, capacity, max_outputs: max_outputs.unwrap_or(u64::MAX) })
+            Method::Dop853 { .. } => {
+                let max_steps = check::count("max_steps", out.max_steps, 1, check::MAX_STEPS)?;
+                let max_outputs = check::max_outputs(out.max_outputs, m.dim())?;
+                let t_eval = convert::times(out.t_eval)?;
+                let capacity = if t_eval.is_empty() { 1024 } else { t_eval.len() + 2 };
+                let solver = method.resolve(m).map_err(to_py_err)?;
+                let solver = solver.with_t_eval(t_eval).with_max_steps(max_steps).with_events(out.events);
+                Ok(Self { solver, capacity, max_outputs })
+            }
+        }
     }
 }
 
@@ -96,8 +92,7 @@ impl PyModel {
         let m = &self.model;
         let mut x = check::state(x0, "x0", m.dim())?; // the times are checked by the core ("finite t_end")
         let dim = m.dim();
-        let watch = SignalWatch::new();
-        let solver = run.solver.with_interrupt(counted(watch.interrupt.clone(), progress));
+        let (solver, watch) = watched(run.solver, progress);
         let (rec, stats, contacts) = py
             .detach(|| {
                 let mut rec = Recorder::try_with_capacity(dim, run.capacity, run.max_outputs)?;
@@ -132,7 +127,8 @@ impl PyModel {
         max_outputs: Option<i64>,
         progress: Option<&Bound<'py, PyProgress>>,
     ) -> PyResult<Out<'py>> {
-        let run = RunSpec::rk4(&self.model, dt, save_every, max_outputs, t0, t_end)?;
+        let out = Outputs { save_every, t_eval: None, max_steps: check::MAX_STEPS, events: false, max_outputs };
+        let run = RunSpec::new(&self.model, convert::rk4_dt(dt)?, out, t0, t_end)?;
         self.record(py, x0, t0, t0, t_end, run, progress)
     }
 
@@ -155,7 +151,9 @@ impl PyModel {
         max_outputs: Option<i64>,
         progress: Option<&Bound<'py, PyProgress>>,
     ) -> PyResult<Out<'py>> {
-        let run = RunSpec::dop853(&self.model, rtol, atol, t_eval, max_steps, events, max_outputs)?;
+        let method = convert::dop853(rtol, convert::opt_values(atol.as_ref())?)?;
+        let out = Outputs { save_every: 1, t_eval: t_eval.as_ref(), max_steps, events, max_outputs };
+        let run = RunSpec::new(&self.model, method, out, t0, t_end)?;
         self.record(py, x0, t0, t0, t_end, run, progress)
     }
 
@@ -187,14 +185,9 @@ impl PyModel {
         max_outputs: Option<i64>,
         progress: Option<&Bound<'py, PyProgress>>,
     ) -> PyResult<Out<'py>> {
-        let run = match method {
-            "rk4" => match dt {
-                Some(dt) => RunSpec::rk4(&self.model, dt, save_every, max_outputs, t_rec, t_end)?,
-                None => return Err(parameter_error("invalid argument 'dt': RK4 needs a step dt".to_string())),
-            },
-            "dop853" => RunSpec::dop853(&self.model, rtol, atol, t_eval, max_steps, events, max_outputs)?,
-            other => return Err(parameter_error(format!("invalid argument 'method' = '{other}': allowed 'dop853', 'rk4'"))),
-        };
+        let method = convert::method(method, Rk4Arg::Dt(dt), rtol, convert::opt_values(atol.as_ref())?)?;
+        let out = Outputs { save_every, t_eval: t_eval.as_ref(), max_steps, events, max_outputs };
+        let run = RunSpec::new(&self.model, method, out, t_rec, t_end)?;
         self.record(py, x0, t0, t_rec, t_end, run, progress)
     }
 }
