@@ -8,7 +8,7 @@ import pytest
 
 import geardyn
 from geardyn.analysis.analyze import analyze, lyapunov, poincare, steady_state
-from geardyn.chaos01 import zero_one_test
+from geardyn.analysis.chaos01 import zero_one_test
 from geardyn.analysis.classify import classify
 from geardyn.cli import main
 

@@ -3,7 +3,7 @@ import math
 import numpy as np
 import pytest
 
-from geardyn.chaos01 import mean_square_displacement, oscillatory_term, zero_one_test
+from geardyn.analysis.chaos01 import mean_square_displacement, oscillatory_term, zero_one_test
 from geardyn.errors import ParameterError
 
 N = 3000

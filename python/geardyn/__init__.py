@@ -27,7 +27,7 @@ from .store_lock import StoreLocked
 from .atomic import OutputExists
 from .reproduce import reproduce
 from .analysis.spectrum import Peak, Spectrum, amplitude_spectrum, spectrum
-from .chaos01 import ZeroOneResult, zero_one_test
+from .analysis.chaos01 import ZeroOneResult, zero_one_test
 from .drift import DriftWarning, GeardynWarning, operating_point
 from .analysis.periodic import PeriodicOrbit, continuation, open_continuation, periodic_orbit
 from .analysis.modes import Campbell, Modes, campbell, modes

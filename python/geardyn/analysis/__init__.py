@@ -7,6 +7,7 @@
 - `modes`: modal analysis of a gear train and the Campbell diagram's data
   (`geardyn.modes`, `geardyn.campbell`);
 - `classify`: the motion class of a steady state;
+- `chaos01`: the 0-1 test for chaos (`geardyn.zero_one_test`);
 - `periodic/`: periodic orbits by shooting and harmonic balance, and their continuation
   (`geardyn.periodic_orbit`, `geardyn.harmonic_balance`, `geardyn.continuation`).
 

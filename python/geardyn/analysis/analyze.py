@@ -14,7 +14,7 @@ from .. import drift
 from .. import _rules as R
 from .. import timescales
 from .._html import block, number, table
-from ..chaos01 import zero_one_test
+from .chaos01 import zero_one_test
 from .classify import (Classification, classify, lyapunov_interval, lyapunov_significance, noise_floor,
                        state_section)
 from ..errors import ParameterError

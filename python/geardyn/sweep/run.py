@@ -18,7 +18,7 @@ from typing import Any, Sequence
 import numpy as np
 
 from .. import _core, drift, response, timescales
-from ..chaos01 import zero_one_test
+from ..analysis.chaos01 import zero_one_test
 from ..analysis.classify import classify, noise_floor, state_section
 from ..errors import Interrupted, ParameterError
 from ..analysis.analyze import observe_at_section

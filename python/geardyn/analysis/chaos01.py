@@ -40,7 +40,7 @@ from typing import Any
 
 import numpy as np
 
-from .errors import ParameterError
+from ..errors import ParameterError
 
 MIN_SAMPLES = 100
 
