@@ -164,3 +164,36 @@ def test_the_gyroscopic_modes_of_the_example_are_the_hand_built_models():
     # coupling a frequency moves by 1.5e-3 of itself (2355.0 Hz to 2358.5 Hz): the test sees it
     assert got[0] == 0.0 and len(want) == n - 1 and err < 1e-13, (got, want, err)
     assert (np.abs(still - want) / want).max() > 1e-3
+
+
+def test_a_planar_helical_mesh_from_a_geometry_is_the_spur_mesh_of_its_transverse_stiffness():
+    # the geometry gives its stiffness and loaded TE along the transverse line; a helical [[mesh]]
+    # takes them along the normal line (km / cos^2(beta_b), TE cos(beta_b)): between planar gears,
+    # with b and cm along the normal line (b cos(beta_b), cm / cos^2(beta_b)), it is the same mesh
+    import numpy as np
+
+    beta, alpha = 15.0, 20.0
+    alpha_t = math.degrees(math.atan(math.tan(math.radians(alpha)) / math.cos(math.radians(beta))))
+    cb = math.cos(_beta_b(beta, alpha_t))
+    for stiffness, te in (("table", {}), ("constant", {"te": "loaded", "torque": 50.0})):
+        d = tomllib.loads((EXAMPLE.parent / "pair_geometry.toml").read_text())
+        m = d["mesh"][0]
+        m["geometry"].update(helix_angle_deg=beta, hand="right", **te)
+        m["stiffness"] = stiffness
+        for b in d["body"]:
+            b["base_radius"] = 0.003 * b["teeth"] * math.cos(math.radians(alpha_t)) / (2 * math.cos(math.radians(beta)))
+        m["pressure_angle_deg"] = alpha_t
+        spur = copy.deepcopy(d)
+        m.update(helix_angle_deg=beta, hand="right", b=m["b"] * cb, cm=m["cm"] / cb ** 2)
+        s_spur, s_hel = geardyn.System.from_dict(spur), geardyn.System.from_dict(d)
+        f1, f2 = geardyn.modes(s_spur).frequencies_hz, geardyn.modes(s_hel).frequencies_hz
+        x1 = np.asarray(geardyn.simulate(s_spur, revolutions=0.2, rtol=1e-12).final_state)
+        x2 = np.asarray(geardyn.simulate(s_hel, revolutions=0.2, rtol=1e-12).final_state)
+        ef = np.abs(f1 - f2).max() / f1.max()
+        ex = np.abs(x1 - x2).max() / np.abs(x1).max()
+        # measured: frequencies 0 (both), end states 1.2e-9 (table: its breaks) and 9.2e-13 at rtol 1e-12
+        assert ef < 1e-13 and ex < 1e-8, (stiffness, ef, ex)
+    # a different hand from the geometry's is refused
+    m["hand"] = "left"
+    with pytest.raises(ParameterError, match=r"^invalid key 'mesh\[0\]\.hand' = 'left': allowed the hand of mesh\[0\]"):
+        geardyn.System.from_dict(d)

@@ -7,7 +7,7 @@ import math
 import re
 from typing import Any
 
-from ..geometry.keys import loaded_te_series, mean_stiffness, stiffness_table
+from ..geometry.keys import loaded_te_series, mean_stiffness, parse, stiffness_table
 from ..geometry.stage import PAIRS, stage_pair
 from .._rules import ParameterError
 from ..geometry.involute import STEEL_E, STEEL_NU
@@ -26,16 +26,21 @@ def body_index(d: dict[str, Any]) -> dict[str, int]:
 
 def _table(e: dict[str, Any], za: int, zb: int) -> dict[str, Any]:
     """What a mesh's geometry gives the record: with stiffness = 'table' the stiffness table, with
-    te = 'loaded' the TE series (te_cos, te_sin); km the geometry's mean unless given."""
+    te = 'loaded' the TE series (te_cos, te_sin); km the geometry's mean unless given. The geometry
+    gives them along the transverse line of action (a planar mesh's k_t = k_n cos^2(beta_b), the TE
+    as a transverse displacement); a helical [[mesh]] (helix_angle_deg > 0) takes them along the
+    normal line: km / cos^2(beta_b), the TE times cos(beta_b) (beta_b the geometry's)."""
     geo = e["geometry"]
     out: dict[str, Any] = {}
     if e["stiffness"] == "table":
         table, mean = stiffness_table(geo, (za, zb))
         out.update(table)
+    cb = math.cos(parse(geo, teeth=(za, zb)).pair.base_helix_angle) if geo is not None and e.get("helix_angle_deg") else 1.0
     if geo is not None and geo.get("te") == "loaded":
-        out["te_cos"], out["te_sin"] = loaded_te_series(geo, (za, zb))
+        c, s = loaded_te_series(geo, (za, zb))
+        out["te_cos"], out["te_sin"] = ([v * cb for v in c], [v * cb for v in s]) if cb != 1.0 else (c, s)
     if geo is not None:
-        out["km"] = mean_stiffness(geo, (za, zb)) if e["km"] is None else e["km"]
+        out["km"] = mean_stiffness(geo, (za, zb)) / cb ** 2 if e["km"] is None else e["km"]
     return out
 
 

@@ -172,6 +172,10 @@ def _check_helix(w: str, e: dict) -> None:
     if beta > 0 and g_beta and abs(g_beta - beta) > 1e-12 * beta:
         raise ParameterError(f"invalid key '{w}.helix_angle_deg' = {beta!r} (deg): allowed the helix angle of "
                              f"{w}.geometry, {g_beta!r} deg")
+    g_hand = geo.get("hand") if isinstance(geo, Mapping) else None
+    if beta > 0 and g_hand is not None and g_hand != e["hand"]:
+        raise ParameterError(f"invalid key '{w}.hand' = {e['hand']!r}: allowed the hand of {w}.geometry, {g_hand!r} "
+                             "(both are gear_a's)")
 
 
 def _check_stage_meshes(stages: list[dict]) -> None:
