@@ -16,7 +16,7 @@ import pytest  # noqa: E402
 from matplotlib.collections import LineCollection  # noqa: E402
 
 import geardyn  # noqa: E402
-from geardyn import portrait as PT  # noqa: E402
+from geardyn.analysis import portrait as PT  # noqa: E402
 from geardyn.model import compiled, facts  # noqa: E402
 from geardyn.plot import style as S  # noqa: E402
 from geardyn.plot.analysis import dominant_period, four_panel  # noqa: E402

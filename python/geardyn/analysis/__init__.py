@@ -8,6 +8,7 @@
   (`geardyn.modes`, `geardyn.campbell`);
 - `classify`: the motion class of a steady state;
 - `chaos01`: the 0-1 test for chaos (`geardyn.zero_one_test`);
+- `portrait`: dense stretches of a steady state for figures, a channel's phase-plane partner;
 - `periodic/`: periodic orbits by shooting and harmonic balance, and their continuation
   (`geardyn.periodic_orbit`, `geardyn.harmonic_balance`, `geardyn.continuation`).
 

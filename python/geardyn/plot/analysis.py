@@ -5,9 +5,9 @@ seconds and in revolutions of the reference body; (b) the amplitude spectrum ove
 a range that holds every listed peak, the five leading ones labelled (the lines
 `geardyn analyze` prints), "?" for a line no combination explains; (c) the phase
 portrait and (a) the waveform drawn from a dense re-integration of the steady
-state (`geardyn.portrait`), so that they are smooth; (d) the Poincare map. A
+state (`geardyn.analysis.portrait`), so that they are smooth; (d) the Poincare map. A
 channel without a velocity of its own (a train's mesh force) is drawn against
-its time derivative (`geardyn.portrait.partner`). Labels never run into titles:
+its time derivative (`geardyn.analysis.portrait.partner`). Labels never run into titles:
 an axis label longer than its axes is wrapped, and peak labels stay inside the
 spectrum's axes, clear of each other."""
 
@@ -18,7 +18,7 @@ from pathlib import Path
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from .. import portrait as PT  # noqa: E402
+from ..analysis import portrait as PT  # noqa: E402
 from ..analysis.analyze import Analysis  # noqa: E402
 from ..atomic import save_figure  # noqa: E402
 from ..model import facts  # noqa: E402

@@ -13,7 +13,7 @@ import numpy as np  # noqa: E402
 from matplotlib.collections import LineCollection  # noqa: E402
 
 from ..atomic import check_files_in, make_folder, save_figure  # noqa: E402
-from .. import portrait as PT  # noqa: E402
+from ..analysis import portrait as PT  # noqa: E402
 from ..analysis.analyze import default_coord, velocity_of  # noqa: E402
 from ..trajectory import Trajectory  # noqa: E402
 from . import style as S  # noqa: E402
@@ -48,7 +48,7 @@ def phase_portrait(traj: Trajectory, coord: str | None = None, ax=None):
     """Phase portrait (coordinate vs. its velocity), coloured by time so the
     structure of a long record stays visible (default: the model's default coordinate).
     A channel without a velocity of its own (a train's mesh force) is drawn against its
-    time derivative along the flow (`geardyn.portrait.rate`)."""
+    time derivative along the flow (`geardyn.analysis.portrait.rate`)."""
     coord = _coord(traj, coord)
     ax = ax or plt.figure(figsize=(5.2, 4)).gca()
     p = traj.params

@@ -32,9 +32,9 @@ from typing import Any
 
 import numpy as np
 
-from .analysis.analyze import velocity_of
-from .errors import ParameterError
-from .model import compiled, facts, model_info
+from .analyze import velocity_of
+from ..errors import ParameterError
+from ..model import compiled, facts, model_info
 
 #: Samples per period of the fastest line drawn.
 POINTS_PER_PERIOD = 64
