@@ -224,7 +224,7 @@ def test_the_nrel_gearbox_analyzes_with_defaults(capsys):
 
 
 def test_a_trains_series_resolves_its_fastest_mode_and_its_lines_are_named(stage):
-    from geardyn import timescales
+    from geardyn.analysis import timescales
 
     # the stage's highest natural frequency (2498 Hz) against the series' Nyquist frequency
     top = timescales.highest_frequency(stage)

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 import geardyn
-from geardyn import timescales as ts
+from geardyn.analysis import timescales as ts
 from geardyn.model import facts, model_info
 
 # two rotors on a damped shaft, the speed given on the first: the only non-rigid mode is

@@ -12,7 +12,7 @@ import numpy as np
 
 from .. import drift
 from .. import _rules as R
-from .. import timescales
+from . import timescales
 from .._html import block, number, table
 from .chaos01 import zero_one_test
 from .classify import (Classification, classify, lyapunov_interval, lyapunov_significance, noise_floor,
@@ -231,7 +231,7 @@ def steady_state(
     progress: bool | None = None,
 ) -> SteadyState:
     """Integrates a transient of `transient_revolutions` revolutions of the reference body
-    (default None: from the system's time scales, `geardyn.timescales.transient`; 200
+    (default None: from the system's time scales, `geardyn.analysis.timescales.transient`; 200
     revolutions of gear 1 for the seed's models), then samples `samples` section periods
     (the excitation period, a train's default section `timescales.section`, or with
     section="mesh" the mesh period): the Poincare points (full states, landed on

@@ -7,7 +7,7 @@ import time
 
 import numpy as np
 
-from .. import timescales
+from ..analysis import timescales
 from ..errors import GeardynError
 from ..atomic import check_output
 from ..analysis.periodic.continuation import check_param, continuation, cost_estimate

@@ -11,7 +11,7 @@ import sys
 import time
 from pathlib import Path
 
-from .. import timescales
+from ..analysis import timescales
 from .._rules import show
 from ..atomic import check_output, check_writable, write_text
 from ..errors import ParameterError

@@ -17,7 +17,10 @@ from typing import Any, Sequence
 
 import numpy as np
 
-from .. import _core, drift, response, timescales
+from .. import _core
+from .. import drift
+from .. import response
+from ..analysis import timescales
 from ..analysis.chaos01 import zero_one_test
 from ..analysis.classify import classify, noise_floor, state_section
 from ..errors import Interrupted, ParameterError
@@ -245,7 +248,7 @@ def sweep(
     values : the values (a pair of sequences for a grid).
     transient_revolutions, samples : revolutions discarded, then section periods sampled
         (= Poincare points per value). Default transient (None): from the base system's time
-        scales (`geardyn.timescales.transient`: 14 decay times of a train's slowest damped
+        scales (`geardyn.analysis.timescales.transient`: 14 decay times of a train's slowest damped
         mode; 200 revolutions for the seed's models), the same for every point and stored.
         Every point is classified from its whole state (`geardyn.analysis.classify.state_section`);
         a point still settling at the end of its run is "not settled" (motion code 3).

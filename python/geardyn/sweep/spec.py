@@ -20,7 +20,7 @@ from .._rules import closest, dim_name
 from ..analysis.analyze import PERIODS, SAMPLES, SERIES_PER_MESH, _channels
 from ..errors import ParameterError
 from ..model import facts, model_info
-from ..timescales import section_period
+from ..analysis.timescales import section_period
 from ..varied import ALIASES, expand
 from ..system.system import System
 from ..analysis.simulate import RTOL, STEPS_PER_MESH, TRANSIENT, check_method, memory_limit

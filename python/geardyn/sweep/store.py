@@ -31,13 +31,14 @@ from typing import Any
 
 import numpy as np
 
-from .. import drift, response
+from .. import drift
+from .. import response
 from .._core import __version__
 from .._rules import show
 from ..atomic import check_output, is_sweep_store, refuse_cwd, remove, store_progress, temporary_name
 from ..errors import ParameterError
 from ..model import DIMENSIONLESS, facts, joint_unit, model_info, params_of, stored_params
-from ..timescales import section_period
+from ..analysis.timescales import section_period
 from ..varied import parameter_unit
 from ..store_lock import StoreLock, _alive
 from ..store_verify import StoreDamaged

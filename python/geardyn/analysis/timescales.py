@@ -33,9 +33,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .model import compiled, facts, model_info
-from .analysis.simulate import _start_state, format_bytes
-from .system.system import System
+from ..model import compiled, facts, model_info
+from .simulate import _start_state, format_bytes
+from ..system.system import System
 
 #: Decay times of the slowest damped mode in the default transient (exp(-14) = 8e-7).
 DECAY_TIMES = 14.0
