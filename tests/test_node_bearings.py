@@ -325,7 +325,7 @@ def test_node_bearings_tables_and_couplings_round_trip_through_toml(make, tmp_pa
 
 
 def test_the_bearing_force_measures_take_the_cross_coupled_and_tabled_coefficients():
-    from geardyn.response import layout
+    from geardyn.analysis.response import layout
 
     for rpm in (1500.0, 2000.0, 3500.0):
         s = _tabled(rpm, kyx=-4e6, cxy=20.0)

@@ -1,4 +1,4 @@
-"""Response measures (geardyn.response) against independent solutions.
+"""Response measures (geardyn.analysis.response) against independent solutions.
 
 A linear pair (no backlash, constant stiffness, a harmonic static transmission error)
 swept in speed: the dynamic factor and the RMS and peak-to-peak dynamic transmission
@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 
 import geardyn
-from geardyn import response
+from geardyn.analysis import response
 from geardyn.model import compiled
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"

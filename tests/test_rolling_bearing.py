@@ -265,7 +265,7 @@ def test_the_response_measures_count_a_rolling_bearings_contact_force():
     # a heavily damped rotor under its weight: the bearing force is the weight with the small
     # ball-pass ripple; the measures add the contact observables to the dampers' force (without
     # them the RMS would be the dampers' alone, near 0)
-    from geardyn import response
+    from geardyn.analysis import response
     m = 30.0
     s = rotor_on_bearing(m, rpm=600.0, damping=2000.0)
     lay = response.layout(s)

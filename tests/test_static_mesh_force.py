@@ -10,7 +10,7 @@ import math
 import pytest
 
 import geardyn
-from geardyn.response import static_mesh_forces
+from geardyn.analysis.response import static_mesh_forces
 
 
 def test_the_beam_examples_static_mesh_force_is_the_drive_torque_over_the_base_radius():

@@ -10,6 +10,7 @@
 - `chaos01`: the 0-1 test for chaos (`geardyn.zero_one_test`);
 - `portrait`: dense stretches of a steady state for figures, a channel's phase-plane partner;
 - `timescales`: defaults from a system's own time scales, the cost of a run;
+- `response`: the response measures of a steady state (dynamic factor, bearing loads);
 - `periodic/`: periodic orbits by shooting and harmonic balance, and their continuation
   (`geardyn.periodic_orbit`, `geardyn.harmonic_balance`, `geardyn.continuation`).
 

@@ -1,4 +1,4 @@
-"""Response curves: a response measure (`geardyn.response`: the dynamic factor, the
+"""Response curves: a response measure (`geardyn.analysis.response`: the dynamic factor, the
 dynamic transmission error, bearing forces, load sharing) against the swept or continued
 parameter, one line per mesh, bearing or stage mesh kind.
 
@@ -19,7 +19,7 @@ from ..atomic import check_output, save_figure
 from ..errors import ParameterError
 from ..model import params_of
 from ..analysis.modes import modes as train_modes
-from ..response import DEFINITIONS, MEASURES, units
+from ..analysis.response import DEFINITIONS, MEASURES, units
 from ..sweep.spec import swept_dims
 from ..system.system import System
 from .style import label, plain_ticks, stability_runs

@@ -19,7 +19,7 @@ import numpy as np
 
 from .. import _core
 from .. import drift
-from .. import response
+from ..analysis import response
 from ..analysis import timescales
 from ..analysis.chaos01 import zero_one_test
 from ..analysis.classify import classify, noise_floor, state_section

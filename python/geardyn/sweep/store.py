@@ -32,7 +32,7 @@ from typing import Any
 import numpy as np
 
 from .. import drift
-from .. import response
+from ..analysis import response
 from .._core import __version__
 from .._rules import show
 from ..atomic import check_output, is_sweep_store, refuse_cwd, remove, store_progress, temporary_name
@@ -50,7 +50,7 @@ log = logging.getLogger("geardyn")
 #: Layout version of the store (2: checksums, completion record, chunk size in the
 #: attributes; 3: the per-point mean speed `mean_speed_rpm`; 4: the settling test's
 #: `settling_decay` and `settling_periods`, which stores of format 3 lack and read as NaN;
-#: 5: the response measures per mesh, bearing and stage, `geardyn.response`, NaN in older stores).
+#: 5: the response measures per mesh, bearing and stage, `geardyn.analysis.response`, NaN in older stores).
 STORE_FORMAT = 5
 
 

@@ -25,7 +25,7 @@ import numpy as np
 from ..atomic import is_continuation_store, is_sweep_store
 from ..errors import ParameterError
 from ..analysis.periodic.store import read_continuation
-from ..response import MEASURES
+from ..analysis.response import MEASURES
 from ..store_verify import Problem, StoreDamaged, VerifyReport, chunk_digest
 from .spec import spec_from_json
 
@@ -40,7 +40,7 @@ SHOOT_VARS = ("finish_used", "multiplier", "tangent_evals")
 #: the fitted decay per section period and the further transient periods it needs.
 SETTLE_VARS = ("settling_decay", "settling_periods")
 SETTLE_FORMAT = 4
-#: The response measures per mesh, bearing and stage (geardyn.response), stored from store format 5 on.
+#: The response measures per mesh, bearing and stage (geardyn.analysis.response), stored from store format 5 on.
 RESPONSE_FORMAT = 5
 
 

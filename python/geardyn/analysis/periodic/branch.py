@@ -9,7 +9,7 @@ from __future__ import annotations
 import numpy as np
 
 from ... import _rules as R
-from ... import response
+from .. import response
 from ...errors import ParameterError
 from ...model import DIMENSIONLESS, compiled, facts, joint_unit, model_info
 from ...varied import parameter_unit
@@ -80,7 +80,7 @@ def summary(cont, pt) -> dict:
 
 
 def orbit_measures(q, t: np.ndarray, x: np.ndarray, obs: np.ndarray) -> dict[str, np.ndarray]:
-    """The response measures (`geardyn.response`) of one period of an orbit sampled at `t`
+    """The response measures (`geardyn.analysis.response`) of one period of an orbit sampled at `t`
     (uniform, the end left out) with states `x` and observables `obs`: extremes refined
     across the period's ends as well."""
     lay = response.layout(q)

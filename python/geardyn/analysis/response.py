@@ -33,10 +33,10 @@ from typing import Any
 
 import numpy as np
 
-from .model import compiled, facts, model_info
-from .analysis.simulate import static_equilibrium
-from .system import System
-from .system.supports import lateral_coefficients
+from ..model import compiled, facts, model_info
+from .simulate import static_equilibrium
+from ..system import System
+from ..system.supports import lateral_coefficients
 
 #: Least series samples per period of the fastest mesh for the measures of a sweep.
 MEASURE_PER_MESH = 64
