@@ -28,7 +28,7 @@ LAYERS = [
                     "geardyn.system.planetary", "geardyn.system.series", "geardyn.system.element", "geardyn.system.bearing_contact",
                     "geardyn.system.supports", "geardyn.system.unbalance_record", "geardyn.system.node_rule", "geardyn.system.from_params",
                     "geardyn.series_reader", "geardyn.varied"}),
-    ("simulation and analysis", {"geardyn.trajectory", "geardyn.analysis.spectrum", "geardyn.analysis.chaos01", "geardyn.analysis.classify",
+    ("simulation and analysis", {"geardyn.analysis.trajectory", "geardyn.analysis.spectrum", "geardyn.analysis.chaos01", "geardyn.analysis.classify",
                                  "geardyn.drift", "geardyn.analysis.timescales", "geardyn.analysis.portrait", "geardyn.analysis.response",
                                  "geardyn.runup", "geardyn.rotor", "geardyn.damped", "geardyn.unbalance",
                                  "geardyn.analysis", "geardyn.analysis.simulate", "geardyn.analysis.analyze",

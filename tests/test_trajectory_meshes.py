@@ -5,7 +5,7 @@ import pytest
 
 import geardyn
 from geardyn.errors import ParameterError
-from geardyn.trajectory import Trajectory
+from geardyn.analysis.trajectory import Trajectory
 
 
 def test_single_mesh_delta_is_one_dimensional():

@@ -18,7 +18,7 @@ from .params import GearParams, RattleParams, SdofParams, load_params
 from .model import model_info
 from .system import System, load_system
 from .analysis.simulate import simulate, static_equilibrium
-from .trajectory import Trajectory
+from .analysis.trajectory import Trajectory
 from .analysis.analyze import analyze, lyapunov, poincare, steady_state
 from .sweep.store import open_sweep
 from .sweep.verify import verify

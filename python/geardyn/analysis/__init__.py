@@ -11,6 +11,7 @@
 - `portrait`: dense stretches of a steady state for figures, a channel's phase-plane partner;
 - `timescales`: defaults from a system's own time scales, the cost of a run;
 - `response`: the response measures of a steady state (dynamic factor, bearing loads);
+- `trajectory`: a run's record (`geardyn.Trajectory`);
 - `periodic/`: periodic orbits by shooting and harmonic balance, and their continuation
   (`geardyn.periodic_orbit`, `geardyn.harmonic_balance`, `geardyn.continuation`).
 

@@ -26,7 +26,7 @@ from ..progress import check_enabled, timed
 from ..system.record import in_description_words
 from ..system.series import check_run_span
 from ..system.system import System
-from ..trajectory import Trajectory
+from .trajectory import Trajectory
 
 METHODS = ("dop853", "rk4")
 

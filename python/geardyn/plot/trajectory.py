@@ -15,7 +15,7 @@ from matplotlib.collections import LineCollection  # noqa: E402
 from ..atomic import check_files_in, make_folder, save_figure  # noqa: E402
 from ..analysis import portrait as PT  # noqa: E402
 from ..analysis.analyze import default_coord, velocity_of  # noqa: E402
-from ..trajectory import Trajectory  # noqa: E402
+from ..analysis.trajectory import Trajectory  # noqa: E402
 from . import style as S  # noqa: E402
 
 

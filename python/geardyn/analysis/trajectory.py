@@ -8,11 +8,11 @@ from typing import Any
 
 import numpy as np
 
-from ._core import __version__
-from ._html import block, number, table
-from ._rules import closest
-from .errors import ParameterError
-from .model import DIMENSIONLESS, compiled, facts
+from .._core import __version__
+from .._html import block, number, table
+from .._rules import closest
+from ..errors import ParameterError
+from ..model import DIMENSIONLESS, compiled, facts
 
 
 @dataclass(frozen=True, eq=False)
