@@ -42,7 +42,7 @@ import numpy as np  # noqa: E402
 import rainflow  # noqa: E402
 
 import geardyn  # noqa: E402
-from geardyn.drift import DriftWarning  # noqa: E402
+from geardyn.analysis.drift import DriftWarning  # noqa: E402
 from geardyn.model import compiled  # noqa: E402
 from geardyn.system.series import mean_torque, samples  # noqa: E402
 

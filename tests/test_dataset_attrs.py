@@ -20,7 +20,7 @@ import pytest  # noqa: E402
 import xarray as xr  # noqa: E402
 
 import geardyn  # noqa: E402
-from geardyn.drift import DriftWarning  # noqa: E402
+from geardyn.analysis.drift import DriftWarning  # noqa: E402
 from geardyn.errors import ParameterError  # noqa: E402
 from geardyn.export import sweep_summary_csv  # noqa: E402
 from geardyn.model import facts  # noqa: E402

@@ -218,7 +218,7 @@ def test_torque_speed_law_runs_at_the_analytic_balance_point(laws):
         st = geardyn.steady_state(p, transient_revolutions=4, samples=10)
     # the train runs off the nominal speed: warned where that exceeds 0.1 %
     drift = [r for r in rec if issubclass(r.category, DriftWarning)]
-    assert len(drift) == (1 if u > geardyn.drift.TOLERANCE else 0)
+    assert len(drift) == (1 if u > geardyn.analysis.drift.TOLERANCE else 0)
     assert all("balance at" in str(r.message) for r in drift)
     # measured: at most 2.2e-16 relative over 10 excitation periods
     assert abs(st.mean_speed_rpm / (p.speed_rpm * (1 + u)) - 1) < 1e-12
@@ -381,7 +381,7 @@ def test_sweep_warns_once_for_drifting_points():
     spec = make_spec(p, "er", [1e-5, 2e-5, 3e-5], transient_revolutions=4, samples=4)
     ds = xr.Dataset({"mean_speed_rpm": ("er", [800.0, 803.0, 801.0])}, coords={"er": [1e-5, 2e-5, 3e-5]})
     with pytest.warns(DriftWarning, match=r"sweep \(2 of 3 points.*\+0\.375 %") as rec:
-        geardyn.drift.checked_sweep(p, spec, ds)
+        geardyn.analysis.drift.checked_sweep(p, spec, ds)
     assert len([r for r in rec if issubclass(r.category, DriftWarning)]) == 1
     # balanced at speed_rpm (Tlm = Tdm rb2 / rb1): no warning, the speed measured
     with warnings.catch_warnings():
@@ -469,9 +469,9 @@ def test_analyze_and_sweep_refuse_laws_that_balance_off_speed_rpm(capsys, tmp_pa
     with pytest.raises(geardyn.ParameterError, match=r"sweep \(point Tlm=700\) refused \(rigid-body drift\): .* set Tlm=496 "):
         geardyn.sweep(p, "Tlm", [496.0, 700.0], transient_revolutions=1e6, workers=1)
     # the advice converges in one step: the laws balance exactly at speed_rpm there
-    q = p.replace(Tlm=geardyn.drift.balancing_load_torque(p))
+    q = p.replace(Tlm=geardyn.analysis.drift.balancing_load_torque(p))
     assert geardyn.operating_point(q) == pytest.approx(1500.0, rel=1e-12)
-    assert geardyn.drift.off_operating_point(q) is None
+    assert geardyn.analysis.drift.off_operating_point(q) is None
     with warnings.catch_warnings():
         warnings.simplefilter("error", DriftWarning)
         an = geardyn.analyze(q, transient_revolutions=20, samples=8, lyapunov_periods=0)

@@ -29,7 +29,7 @@ LAYERS = [
                     "geardyn.system.supports", "geardyn.system.unbalance_record", "geardyn.system.node_rule", "geardyn.system.from_params",
                     "geardyn.series_reader", "geardyn.varied"}),
     ("simulation and analysis", {"geardyn.analysis.trajectory", "geardyn.analysis.spectrum", "geardyn.analysis.chaos01", "geardyn.analysis.classify",
-                                 "geardyn.drift", "geardyn.analysis.timescales", "geardyn.analysis.portrait", "geardyn.analysis.response",
+                                 "geardyn.analysis.drift", "geardyn.analysis.timescales", "geardyn.analysis.portrait", "geardyn.analysis.response",
                                  "geardyn.runup", "geardyn.rotor", "geardyn.damped", "geardyn.unbalance",
                                  "geardyn.analysis", "geardyn.analysis.simulate", "geardyn.analysis.analyze",
                                  "geardyn.analysis.modes", "geardyn.analysis.periodic", "geardyn.analysis.periodic.reduced",

@@ -31,7 +31,7 @@ from geardyn.errors import ParameterError
 from geardyn.model import compiled
 from geardyn.series_reader import interpolant, series_mean
 
-pytestmark = pytest.mark.filterwarnings("ignore::geardyn.drift.DriftWarning")  # a history is no periodic excitation
+pytestmark = pytest.mark.filterwarnings("ignore::geardyn.analysis.drift.DriftWarning")  # a history is no periodic excitation
 
 
 def write_csv(path: Path, t, v, header: str = "time,torque") -> Path:
@@ -367,17 +367,17 @@ def test_off_balance_advice_with_a_series_names_what_may_change_and_balances_it(
     t = np.linspace(0.0, 30.0, 31)
     drive = GearParams(Tdm=0.0, Tdr=0.0, Tlr=0.0, Tlm=300.0, load="linear", load_slope=50.0,
                        drive_series=str(write_csv(tmp_path / "d.csv", t, np.full(t.size, 400.0))))
-    msg = geardyn.drift.off_operating_point(drive)
+    msg = geardyn.analysis.drift.off_operating_point(drive)
     assert msg is not None and "Tdm=" not in msg, msg
     want, scale = 400.0 * drive.rb2 / drive.rb1, 300.0 * drive.rb1 / drive.rb2 / 400.0
     assert f"Tlm={want:.10g}" in msg and f"drive_scale={scale:.10g}" in msg, msg
-    assert geardyn.drift.off_operating_point(drive.replace(Tlm=want)) is None
-    assert geardyn.drift.off_operating_point(drive.replace(drive_scale=scale)) is None
+    assert geardyn.analysis.drift.off_operating_point(drive.replace(Tlm=want)) is None
+    assert geardyn.analysis.drift.off_operating_point(drive.replace(drive_scale=scale)) is None
     load = GearParams(Tdm=400.0, Tdr=0.0, Tlm=0.0, Tlr=0.0, drive="linear", drive_slope=50.0,
                       load_series=str(write_csv(tmp_path / "l.csv", t, np.full(t.size, 300.0))))
-    msg = geardyn.drift.off_operating_point(load)
+    msg = geardyn.analysis.drift.off_operating_point(load)
     assert msg is not None and "Tlm=" not in msg, msg
     scale = 400.0 * load.rb2 / load.rb1 / 300.0
     assert f"load_scale={scale:.10g}" in msg and f"Tdm={300.0 * load.rb1 / load.rb2:.10g}" in msg, msg
-    assert geardyn.drift.off_operating_point(load.replace(load_scale=scale)) is None
-    assert geardyn.drift.off_operating_point(load.replace(Tdm=300.0 * load.rb1 / load.rb2)) is None
+    assert geardyn.analysis.drift.off_operating_point(load.replace(load_scale=scale)) is None
+    assert geardyn.analysis.drift.off_operating_point(load.replace(Tdm=300.0 * load.rb1 / load.rb2)) is None

@@ -16,7 +16,7 @@ import xarray as xr
 
 import geardyn
 from geardyn.cli import main
-from geardyn.drift import DriftWarning
+from geardyn.analysis.drift import DriftWarning
 from geardyn.model import facts_of, params_of
 from geardyn.plot import style as S
 

@@ -28,7 +28,7 @@ from .atomic import OutputExists
 from .reproduce import reproduce
 from .analysis.spectrum import Peak, Spectrum, amplitude_spectrum, spectrum
 from .analysis.chaos01 import ZeroOneResult, zero_one_test
-from .drift import DriftWarning, GeardynWarning, operating_point
+from .analysis.drift import DriftWarning, GeardynWarning, operating_point
 from .analysis.periodic import PeriodicOrbit, continuation, open_continuation, periodic_orbit
 from .analysis.modes import Campbell, Modes, campbell, modes
 from .unbalance import UnbalanceResponse, unbalance_response

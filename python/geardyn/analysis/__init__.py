@@ -12,6 +12,7 @@
 - `timescales`: defaults from a system's own time scales, the cost of a run;
 - `response`: the response measures of a steady state (dynamic factor, bearing loads);
 - `trajectory`: a run's record (`geardyn.Trajectory`);
+- `drift`: rigid-body drift and the operating point (`geardyn.operating_point`, `geardyn.DriftWarning`);
 - `periodic/`: periodic orbits by shooting and harmonic balance, and their continuation
   (`geardyn.periodic_orbit`, `geardyn.harmonic_balance`, `geardyn.continuation`).
 

@@ -10,7 +10,7 @@ from typing import Any, Callable, Sequence
 
 import numpy as np
 
-from .. import drift
+from . import drift
 from .. import _rules as R
 from . import timescales
 from .._html import block, number, table

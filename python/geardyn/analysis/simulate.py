@@ -17,7 +17,7 @@ from typing import Any, Sequence
 
 import numpy as np
 
-from .. import drift
+from . import drift
 from .. import _rules as R
 from ..errors import OutputTooLarge, ParameterError
 from ..model import check_params, compiled, model_info

@@ -14,7 +14,7 @@ from typing import Sequence
 
 from .._core import __version__
 from .._rules import clip
-from ..drift import one_line_warnings
+from ..analysis.drift import one_line_warnings
 from ..errors import GeardynError, IntegrationError, Interrupted
 from ..plot import use_headless
 from . import (analyze, continuation, mesh, modes, params, plot, reproduce, runup, simulate, sweep, system,

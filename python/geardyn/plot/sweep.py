@@ -17,7 +17,7 @@ from matplotlib.patches import Patch  # noqa: E402
 from matplotlib.ticker import MaxNLocator  # noqa: E402
 
 from ..atomic import check_output, save_figure  # noqa: E402
-from ..drift import SPEED_KEYS  # noqa: E402
+from ..analysis.drift import SPEED_KEYS  # noqa: E402
 from ..errors import ParameterError  # noqa: E402
 from ..model import params_of  # noqa: E402
 from ..sweep.spec import swept_dims  # noqa: E402

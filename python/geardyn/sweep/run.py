@@ -18,7 +18,7 @@ from typing import Any, Sequence
 import numpy as np
 
 from .. import _core
-from .. import drift
+from ..analysis import drift
 from ..analysis import response
 from ..analysis import timescales
 from ..analysis.chaos01 import zero_one_test

@@ -31,7 +31,7 @@ from typing import Any
 
 import numpy as np
 
-from .. import drift
+from ..analysis import drift
 from ..analysis import response
 from .._core import __version__
 from .._rules import show

@@ -27,11 +27,11 @@ from typing import Any
 
 import numpy as np
 
-from ._rules import dim_name
-from .errors import ParameterError
-from .model import facts, model_info
-from .analysis.spectrum import with_train_bases
-from .system.system import System
+from .._rules import dim_name
+from ..errors import ParameterError
+from ..model import facts, model_info
+from .spectrum import with_train_bases
+from ..system.system import System
 
 #: Relative deviation of the mean speed from the nominal speed that warns.
 TOLERANCE = 1e-3
