@@ -25,7 +25,7 @@ import pytest
 import geardyn
 from geardyn.cli import main
 from geardyn.errors import OutputTooLarge, ParameterError
-from geardyn.runup import held_modes, runup
+from geardyn.analysis.runup import held_modes, runup
 
 KM, CM, J1, J2, RB1, RB2, Z1, Z2, ER = 2e8, 3578.0, 0.01, 0.4, 0.05, 0.1, 20, 40, 2e-6
 M2 = J2 / RB2**2

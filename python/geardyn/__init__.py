@@ -31,6 +31,7 @@ from .analysis.chaos01 import ZeroOneResult, zero_one_test
 from .analysis.drift import DriftWarning, GeardynWarning, operating_point
 from .analysis.periodic import PeriodicOrbit, continuation, open_continuation, periodic_orbit
 from .analysis.modes import Campbell, Modes, campbell, modes
+from .analysis.runup import runup
 from .unbalance import UnbalanceResponse, unbalance_response
 from .analysis.periodic.harmonic_balance import HarmonicBalanceOrbit, harmonic_balance
 
@@ -40,8 +41,6 @@ from .analysis.periodic.harmonic_balance import HarmonicBalanceOrbit, harmonic_b
 # in sys.modules. Everything above has loaded that package already, so no later
 # import rebinds this name.
 from .sweep.run import sweep  # noqa: E402
-# The same for `geardyn.runup`: the function; its module is `geardyn.runup` in sys.modules.
-from .runup import runup  # noqa: E402
 
 __all__ = [
     "__version__",

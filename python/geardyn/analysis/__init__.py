@@ -13,9 +13,11 @@
 - `response`: the response measures of a steady state (dynamic factor, bearing loads);
 - `trajectory`: a run's record (`geardyn.Trajectory`);
 - `drift`: rigid-body drift and the operating point (`geardyn.operating_point`, `geardyn.DriftWarning`);
+- `runup`: run-up and run-down with order maps (`geardyn.runup`);
 - `periodic/`: periodic orbits by shooting and harmonic balance, and their continuation
   (`geardyn.periodic_orbit`, `geardyn.harmonic_balance`, `geardyn.continuation`).
 
 The public names are those of `geardyn`; this package re-exports nothing, so
-`geardyn.analysis.simulate`, `geardyn.analysis.spectrum` and `geardyn.analysis.modes` are the modules.
+`geardyn.analysis.simulate`, `geardyn.analysis.spectrum`, `geardyn.analysis.modes` and
+`geardyn.analysis.runup` are the modules (`geardyn.simulate`, ... are the functions).
 """

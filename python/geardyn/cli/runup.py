@@ -11,7 +11,7 @@ import numpy as np
 from ..atomic import check_output, check_writable, write_netcdf
 from ..errors import ParameterError
 from ..plot.order_map import plot_order_map
-from ..runup import runup
+from ..analysis.runup import runup
 from .common import add_train_args, build_system, parse_bytes
 
 

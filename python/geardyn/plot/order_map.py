@@ -16,7 +16,7 @@ from matplotlib.colors import LogNorm  # noqa: E402
 
 from ..atomic import check_output, save_figure  # noqa: E402
 from ..errors import ParameterError  # noqa: E402
-from ..runup import spec_of  # noqa: E402
+from ..analysis.runup import spec_of  # noqa: E402
 from . import style as S  # noqa: E402
 from .campbell import _spread  # noqa: E402
 

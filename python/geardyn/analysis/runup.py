@@ -44,17 +44,17 @@ from typing import Any
 
 import numpy as np
 
-from . import _core
-from . import _rules as R
-from ._core import __version__
-from .errors import ParameterError
-from .model import compiled, facts
-from .analysis.modes import SHAFT_ORDERS, Modes, excitations, modes
-from .params import ParamSet
-from .progress import check_enabled, timed
-from .analysis.simulate import DEFAULT_MAX_OUTPUT_BYTES, OUTPUT_BYTES, RTOL, check_output_size, static_equilibrium
-from .system.record import in_description_words
-from .system.system import System
+from .. import _core
+from .. import _rules as R
+from .._core import __version__
+from ..errors import ParameterError
+from ..model import compiled, facts
+from .modes import SHAFT_ORDERS, Modes, excitations, modes
+from ..params import ParamSet
+from ..progress import check_enabled, timed
+from .simulate import DEFAULT_MAX_OUTPUT_BYTES, OUTPUT_BYTES, RTOL, check_output_size, static_equilibrium
+from ..system.record import in_description_words
+from ..system.system import System
 
 #: The speed profiles: "linear" (constant acceleration).
 PROFILES = ("linear",)
