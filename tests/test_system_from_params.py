@@ -60,10 +60,17 @@ def test_the_torsional_model_and_a_measured_load_history(tmp_path):
     assert _worst(p, 0.5) < 2e-12
 
 
+@pytest.mark.parametrize("laws", [dict(drive="linear", drive_slope=12.0), dict(load="linear", load_slope=45.0),
+                                  dict(load="quadratic"), dict(drive="linear", drive_slope=12.0, load="quadratic")])
+def test_the_drive_and_load_laws_are_the_torques_speed_laws(laws):
+    # the start on the periodic rigid motion damped by the laws, then the runs in contact:
+    # measured 2.3e-12 over 3 revolutions (in contact, harmonic stiffness)
+    p = zhou2015().replace(er=0.0, stiffness="harmonic", **laws)
+    assert _worst(p, 3) < 2e-11
+
+
 @pytest.mark.parametrize("change, field", [
     ({"drive": "speed"}, "'drive' = 'speed'"),
-    ({"drive": "linear", "drive_slope": 10.0}, "'drive' = 'linear'"),
-    ({"load": "quadratic"}, "'load' = 'quadratic'"),
     ({"g": 3.7}, "'g' = 3.7"),
 ])
 def test_what_a_train_cannot_describe_yet_is_refused_by_field(change, field):

@@ -69,8 +69,8 @@ fn seed_record(p: &Gear8Params) -> TrainRecord {
             helix: None,
         }],
         torques: vec![
-            TorqueSpec { body: 0, mean: p.Tdm, amplitude: p.Tdr, order: 1.0, of: 0, phase: p.phi_d, series: None },
-            TorqueSpec { body: 3, mean: -p.Tlm, amplitude: -p.Tlr, order: 1.0, of: 3, phase: p.phi_l, series: None },
+            TorqueSpec { body: 0, mean: p.Tdm, amplitude: p.Tdr, order: 1.0, of: 0, phase: p.phi_d, series: None, law: Default::default() },
+            TorqueSpec { body: 3, mean: -p.Tlm, amplitude: -p.Tlr, order: 1.0, of: 3, phase: p.phi_l, series: None, law: Default::default() },
         ],
         reference_body: 1,
         speed_rpm: p.speed_rpm,

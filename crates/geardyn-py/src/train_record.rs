@@ -5,7 +5,7 @@
 use geardyn_core::models::{Interpolation, MeshDamping, SeriesSpec, StiffnessShape};
 use geardyn_core::rotor::{BeamOptions, Material, Section};
 use geardyn_core::train::record::{BeamReduction, BeamSpec, DefectRace, Helix, Rolling, RollingDefect, RollingKind, RotatingRing};
-use geardyn_core::train::{Bearing, Body, BodyKind, Central, MeshSpec, PlanetSpec, PlanetarySpec, Shaft, StageMesh, TorqueSpec, TrainRecord};
+use geardyn_core::train::{Bearing, Body, BodyKind, Central, MeshSpec, PlanetSpec, PlanetarySpec, Shaft, StageMesh, TorqueLaw, TorqueSpec, TrainRecord};
 use geardyn_core::train::support_record::{CouplingSpec, LinearCoefficients, SpeedTable, TABLE_KEYS};
 use pyo3::conversion::FromPyObjectOwned;
 use pyo3::prelude::*;
@@ -73,6 +73,19 @@ impl<'py> Elem<'py> {
     }
     fn vec(&self, key: &str) -> PyResult<Vec<f64>> {
         Ok(self.read_opt(key, "must be a list of numbers")?.unwrap_or_default())
+    }
+}
+
+/// A torque's speed law: `law` ("harmonic" when absent, "linear" with `slope`, "quadratic").
+fn torque_law(e: &Elem) -> PyResult<TorqueLaw> {
+    match e.given("law")? {
+        None => Ok(TorqueLaw::Harmonic),
+        Some(_) => match e.str("law")?.as_str() {
+            "harmonic" => Ok(TorqueLaw::Harmonic),
+            "linear" => Ok(TorqueLaw::Linear { slope: e.f64("slope")? }),
+            "quadratic" => Ok(TorqueLaw::Quadratic),
+            other => Err(bad(&e.name, "law", &format!("= '{other}': allowed 'harmonic', 'linear', 'quadratic'"))),
+        },
     }
 }
 
@@ -398,6 +411,7 @@ pub fn train_record(d: &Bound<'_, PyDict>) -> PyResult<TrainRecord> {
                 },
                 phase: e.f64_or("phase", 0.0)?,
                 series: series(e)?,
+                law: torque_law(e)?,
             })
         })
         .collect::<PyResult<Vec<_>>>()?;

@@ -11,9 +11,11 @@ reference speed on `gear1`. A load torque `Tlm` of the pair is a train torque of
 `-Tlm` on the load (a train's torques are positive in the body's direction of rotation),
 and a load history's scale turns sign likewise.
 
-What the trains do not have yet is refused before anything is built, naming the field:
-the drive laws 'speed' and 'linear', the load laws 'linear' and 'quadratic', and a
-gravity other than 0 or 9.81 m/s^2 (a train's `gravity` switches standard gravity).
+The drive and load laws become the torques' speed laws (`[[torque]] law`): the linear
+motor characteristic (`drive = 'linear'`, `drive_slope`) and the linear and quadratic
+loads (`load_slope`). What the trains do not have yet is refused before anything is
+built, naming the field: the prescribed speed (`drive = 'speed'`) and a gravity other
+than 0 or 9.81 m/s^2 (a train's `gravity` switches standard gravity).
 """
 
 from __future__ import annotations
@@ -35,11 +37,9 @@ def _refuse(field: str, value: Any, allowed: str) -> None:
 
 def _check(p: Any) -> None:
     """What a train cannot describe yet, refused by field."""
-    if p.drive != "torque":
-        _refuse("drive", p.drive, "allowed 'torque' (a train's torques are harmonic laws or measured histories; "
-                "the prescribed speed and the linear motor characteristic are the hand-written models' alone)")
-    if p.load != "torque":
-        _refuse("load", p.load, "allowed 'torque' (the linear and quadratic load laws are the hand-written models' alone)")
+    if p.drive == "speed":
+        _refuse("drive", p.drive, "allowed 'torque' or 'linear' (a train's bodies are driven by torques; the "
+                "prescribed speed is the hand-written models' alone)")
     if p.g not in (0.0, G):
         _refuse("g", p.g, f"allowed 0 or {G} m/s^2 (a train's gravity = true is standard gravity)")
 
@@ -59,8 +59,10 @@ def _series(p: Any, side: str, sign: float) -> dict[str, Any]:
 def _torque(p: Any, side: str, body: str) -> dict[str, Any]:
     """The drive (on `body`, `Tdm + Tdr sin(w t + phi_d)`) or the load (`-(Tlm + Tlr sin(w t + phi_l))`)."""
     sign, mean, amp, phase = (1.0, p.Tdm, p.Tdr, p.phi_d) if side == "drive" else (-1.0, p.Tlm, p.Tlr, p.phi_l)
+    law = p.drive if side == "drive" else p.load
+    slope = {"linear": {"law": "linear", "slope": getattr(p, f"{side}_slope")}, "quadratic": {"law": "quadratic"}}
     return {"body": body, "mean": sign * mean, "amplitude": sign * amp, "order": 1.0, "of": body, "phase": phase,
-            **_series(p, side, sign)}
+            **_series(p, side, sign), **slope.get(law, {})}
 
 
 def _mesh(p: Any, damping: str) -> dict[str, Any]:

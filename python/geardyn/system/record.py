@@ -275,7 +275,9 @@ def assembled_record(d: dict[str, Any]) -> dict[str, Any]:
         ],
         "torques": [{"body": ix[e["body"]], "mean": e["mean"], "amplitude": e["amplitude"], "order": e["order"],
                      "of": ix[e["of"]], "phase": e["phase"],
-                     **({"series": record_series(f"torque[{i}]", e)} if e.get("series") is not None else {})}
+                     **({"series": record_series(f"torque[{i}]", e)} if e.get("series") is not None else {}),
+                     **({"law": e["law"]} if e["law"] != "harmonic" else {}),
+                     **({"slope": e["slope"]} if e["slope"] is not None else {})}
                     for i, e in enumerate(d["torque"])],
         "reference": {"body": ix[d["speed"]["body"]], "speed_rpm": d["speed"]["rpm"]},
         "g": G if d["gravity"] else 0.0,

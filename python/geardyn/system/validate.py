@@ -477,5 +477,21 @@ def check_description(data: Any) -> dict[str, Any]:
     _check_mesh_loops(d["mesh"])
     for i, e in enumerate(d["torque"]):  # a measured torque history: its keys, its file read and checked
         check_torque(f"torque[{i}]", e)
+        _check_torque_law(f"torque[{i}]", e)
     return d
+
+
+def _check_torque_law(where: str, e: Mapping[str, Any]) -> None:
+    """A torque's speed law and its slope go together; the quadratic law needs the torque at
+    the nominal speed (its mean, or its series' time average: checked by the core)."""
+    if e["law"] == "linear" and e["slope"] is None:
+        raise ParameterError(f"missing key '{where}.slope' with {where}.law = 'linear': allowed a slope > 0 N m s/rad "
+                             "(the torque falls by slope per rad/s above the body's nominal speed)")
+    if e["law"] != "linear" and e["slope"] is not None:
+        raise ParameterError(f"invalid key '{where}.slope' = {R.show(e['slope'])} (N m s/rad): allowed only with "
+                             f"{where}.law = 'linear' (here {R.show(e['law'])})")
+    if e["law"] == "quadratic" and e["series"] is None and e["mean"] == 0.0:
+        raise ParameterError(f"invalid key '{where}.mean' = 0.0 (N m) with {where}.law = 'quadratic': allowed the "
+                             "nonzero torque at the body's nominal speed (negative for a load; the law is mean (w / "
+                             "w_b)^2)")
 

@@ -36,8 +36,8 @@ fn geared_with(backlash: f64, td_amp: f64, c_bearing: f64, cm: f64, rho: f64, be
         vec![beam("s1", 0, [0.0, 6e-4, 0.0, 0.0], beta), beam("s2", 4, [0.0, 0.0, 3.2e-3, 0.0], beta)],
         vec![harmonic_mesh(1, 6, 3e8, cm, backlash, 25.0)],
         vec![
-            TorqueSpec { body: 0, mean: 100.0, amplitude: td_amp, order: 20.0, of: 0, phase: 0.0, series: None },
-            TorqueSpec { body: 7, mean: -175.0, amplitude: 0.0, order: 0.0, of: 0, phase: 0.0, series: None },
+            TorqueSpec { body: 0, mean: 100.0, amplitude: td_amp, order: 20.0, of: 0, phase: 0.0, series: None, law: Default::default() },
+            TorqueSpec { body: 7, mean: -175.0, amplitude: 0.0, order: 0.0, of: 0, phase: 0.0, series: None, law: Default::default() },
         ],
     )
 }

@@ -42,8 +42,8 @@ pub(crate) fn two_stage(td_amp: f64, backlash: f64) -> TrainRecord {
         ],
         vec![harmonic_mesh(1, 2, 4e8, 1e3, backlash, 0.0), harmonic_mesh(3, 4, 4e8, 1e3, backlash, 70.0)],
         vec![
-            TorqueSpec { body: 0, mean: 200.0, amplitude: td_amp, order: 2.0, of: 0, phase: 0.3, series: None },
-            TorqueSpec { body: 5, mean: -200.0 * ratio, amplitude: 0.0, order: 0.0, of: 5, phase: 0.0, series: None },
+            TorqueSpec { body: 0, mean: 200.0, amplitude: td_amp, order: 2.0, of: 0, phase: 0.3, series: None, law: Default::default() },
+            TorqueSpec { body: 5, mean: -200.0 * ratio, amplitude: 0.0, order: 0.0, of: 5, phase: 0.0, series: None, law: Default::default() },
         ],
     )
 }

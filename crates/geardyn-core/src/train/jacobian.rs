@@ -207,9 +207,9 @@ pub(super) mod tests {
             ],
             meshes: vec![mesh(1, 2, 0.0), mesh(1, 3, 120.0)],
             torques: vec![
-                TorqueSpec { body: 0, mean: 300.0, amplitude: 100.0, order: 1.0, of: 0, phase: 0.2, series: None },
-                TorqueSpec { body: 4, mean: -300.0, amplitude: 0.0, order: 1.0, of: 4, phase: 0.0, series: None },
-                TorqueSpec { body: 5, mean: -225.0, amplitude: 50.0, order: 2.0, of: 5, phase: 0.0, series: None },
+                TorqueSpec { body: 0, mean: 300.0, amplitude: 100.0, order: 1.0, of: 0, phase: 0.2, series: None, law: Default::default() },
+                TorqueSpec { body: 4, mean: -300.0, amplitude: 0.0, order: 1.0, of: 4, phase: 0.0, series: None, law: Default::default() },
+                TorqueSpec { body: 5, mean: -225.0, amplitude: 50.0, order: 2.0, of: 5, phase: 0.0, series: None, law: Default::default() },
             ],
             reference_body: 1,
             speed_rpm: 1000.0,

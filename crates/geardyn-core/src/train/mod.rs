@@ -36,7 +36,7 @@ pub mod statics;
 pub mod support_record;
 
 pub use assembly::Train;
-pub use record::{Bearing, Body, BodyKind, MeshSpec, Shaft, TorqueSpec, TrainRecord};
+pub use record::{Bearing, Body, BodyKind, MeshSpec, Shaft, TorqueLaw, TorqueSpec, TrainRecord};
 pub use planetary::{Central, PlanetSpec, PlanetarySpec, StageMesh};
 pub use statics::Linearization;
 #[cfg(test)]
@@ -57,3 +57,5 @@ mod planetary_tests;
 mod rotation_tests;
 #[cfg(test)]
 mod spatial_tests;
+#[cfg(test)]
+mod law_tests;

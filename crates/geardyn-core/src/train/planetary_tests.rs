@@ -73,8 +73,8 @@ pub(crate) fn stage_train(p: PlanetarySpec, tq: f64, shaft_c: f64) -> TrainRecor
         ],
         meshes: vec![],
         torques: vec![
-            TorqueSpec { body: 0, mean: tq, amplitude: 0.0, order: 0.0, of: 0, phase: 0.0, series: None },
-            TorqueSpec { body: 1, mean: -tq / ratio, amplitude: 0.0, order: 0.0, of: 1, phase: 0.0, series: None },
+            TorqueSpec { body: 0, mean: tq, amplitude: 0.0, order: 0.0, of: 0, phase: 0.0, series: None, law: Default::default() },
+            TorqueSpec { body: 1, mean: -tq / ratio, amplitude: 0.0, order: 0.0, of: 1, phase: 0.0, series: None, law: Default::default() },
         ],
         reference_body: 4,
         speed_rpm: 300.0,

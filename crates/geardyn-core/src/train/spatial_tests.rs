@@ -45,8 +45,8 @@ fn pair(spatial: bool, ks: f64, c: f64, amp: f64, b: f64, helix: Option<Helix>) 
     };
     let mesh = MeshSpec { pressure_angle_deg: ALPHA_T, helix, em: 0.0, ..harmonic_mesh(0, 1, 3e8, c, b, PSI) };
     let torques = vec![
-        TorqueSpec { body: 0, mean: 300.0, amplitude: amp, order: 3.0, of: 0, phase: 0.2, series: None },
-        TorqueSpec { body: 1, mean: -300.0 * 50.0 / 20.0, amplitude: 0.0, order: 0.0, of: 1, phase: 0.0, series: None },
+        TorqueSpec { body: 0, mean: 300.0, amplitude: amp, order: 3.0, of: 0, phase: 0.2, series: None, law: Default::default() },
+        TorqueSpec { body: 1, mean: -300.0 * 50.0 / 20.0, amplitude: 0.0, order: 0.0, of: 1, phase: 0.0, series: None, law: Default::default() },
     ];
     TrainRecord { speed_rpm: 3000.0, g: 0.0, ..record(bodies, bearings, vec![], vec![mesh], torques) }
 }

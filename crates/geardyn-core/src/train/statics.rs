@@ -5,7 +5,8 @@
 
 use super::assembly::Train;
 use super::checks::invalid;
-use super::elements::{ContactLaw, Element, LinearParts, OnElement};
+use super::elements::torque::Speed;
+use super::elements::{ContactLaw, Element, LinearParts, OnElement, TorqueEl};
 use crate::error::{GearError, Result};
 use crate::models::drive::{periodic_rigid_velocity, OperatingPoint};
 use crate::models::mesh;
@@ -119,20 +120,72 @@ impl Train {
         (sum, size)
     }
 
-    /// The operating point: the trains turn at the nominal speeds (u = 0);
-    /// `td`, `tl` are the mean driving and loading torques referred to the
-    /// reference body (the sums of the positive and of the negative means).
+    /// The operating point: the relative speed deviation `u` at which the mean torques
+    /// balance with every body at `(1 + u)` times its nominal speed (`u = 0` for balanced
+    /// means; with torque-speed laws the root of `sum_i r_i T_i(u) = 0`, `r_i` the speed
+    /// ratios, by Newton's method: the linear laws' part is linear in `u`, the quadratic
+    /// ones' `mean ((1 + u) |1 + u| - 1)`; NaN where the laws have no stable balance);
+    /// `td`, `tl` are the mean driving and loading torques there referred to the reference
+    /// body (the sums of the positive and of the negative means).
     pub fn operating_point(&self) -> Result<OperatingPoint> {
+        let u = self.law_balance();
         let (mut td, mut tl) = (0.0, 0.0);
         for t in &self.elements.torques {
-            let v = t.h.mean * self.elements.bodies[t.body].ratio.value();
+            let v = self.mean_torque_at(t, u) * self.elements.bodies[t.body].ratio.value();
             if v > 0.0 {
                 td += v;
             } else {
                 tl -= v;
             }
         }
-        Ok(OperatingPoint { u: 0.0, td, tl })
+        Ok(OperatingPoint { u, td, tl })
+    }
+
+    /// Torque `t`'s mean with every body at `(1 + u)` times its nominal speed.
+    fn mean_torque_at(&self, t: &TorqueEl, u: f64) -> f64 {
+        match t.speed {
+            Speed::Fixed => t.h.mean,
+            Speed::Linear { slope } => t.h.mean - slope * u * t.w_body,
+            Speed::Quadratic { mean, .. } => t.h.mean + mean * ((1.0 + u) * (1.0 + u).abs() - 1.0),
+        }
+    }
+
+    /// The relative speed deviation where the torque-speed laws balance the mean torques
+    /// (0 without a law or with balanced means; NaN where Newton's method finds no root of
+    /// a decreasing balance, i.e. no stable operating point).
+    fn law_balance(&self) -> f64 {
+        let torques = &self.elements.torques;
+        if torques.iter().all(|t| t.speed == Speed::Fixed) {
+            return 0.0;
+        }
+        let ratio = |t: &TorqueEl| self.elements.bodies[t.body].ratio.value();
+        let f = |u: f64| torques.iter().map(|t| ratio(t) * self.mean_torque_at(t, u)).sum::<f64>();
+        let df = |u: f64| {
+            torques
+                .iter()
+                .map(|t| {
+                    ratio(t)
+                        * match t.speed {
+                            Speed::Fixed => 0.0,
+                            Speed::Linear { slope } => -slope * t.w_body,
+                            Speed::Quadratic { mean, .. } => 2.0 * mean * (1.0 + u).abs(),
+                        }
+                })
+                .sum::<f64>()
+        };
+        let size: f64 = torques.iter().map(|t| (ratio(t) * t.h.mean).abs()).sum::<f64>().max(1e-300);
+        let mut u = 0.0;
+        for _ in 0..100 {
+            let (r, d) = (f(u), df(u));
+            if r.abs() <= 1e-14 * size {
+                return u;
+            }
+            if !(d < 0.0) {
+                return f64::NAN;
+            }
+            u -= r / d;
+        }
+        f64::NAN
     }
 
     /// Static equilibrium under the mean loads (mean torques, gravity, the
@@ -154,6 +207,20 @@ impl Train {
                 let ratio = self.elements.bodies[t.body].ratio.value();
                 format!("; e.g. torques[{k}].mean = {} N m balances them", t.mean - imbalance / ratio)
             });
+            // where torque-speed laws would balance them instead (the excitations keep the nominal speeds)
+            let u = self.law_balance();
+            let fix = if u != 0.0 && u.is_finite() {
+                format!("{fix} (the torque-speed laws balance them at {} r/min of '{refname}', {:+.3} % off the nominal speed, while the excitations keep the nominal speeds: the mean torques are given at the nominal speed)", r.speed_rpm * (1.0 + u), 100.0 * u)
+            } else {
+                fix
+            };
+            // where torque-speed laws would balance them instead (the excitations keep the nominal speeds)
+            let u = self.law_balance();
+            let fix = if u != 0.0 && u.is_finite() {
+                format!("{fix} (the torque-speed laws balance them at {} r/min of '{refname}', {:+.3} % off the nominal speed, while the excitations keep the nominal speeds: the mean torques are given at the nominal speed)", r.speed_rpm * (1.0 + u), 100.0 * u)
+            } else {
+                fix
+            };
             return Err(invalid(
                 "",
                 "torques",
@@ -253,7 +320,21 @@ impl Train {
             .filter(|t| t.h.amp != 0.0 && t.h.w != 0.0)
             .map(|t| (t.h.amp * bodies[t.body].ratio.value(), t.h.w, t.h.phase))
             .collect();
-        let v = periodic_rigid_velocity(mass, 0.0, &harm);
+        // the torque-speed laws damp the rigid rotation: sum_i r_i^2 (-dT_i/dth'_i) at the nominal speed
+        let damping: f64 = self
+            .elements
+            .torques
+            .iter()
+            .map(|t| {
+                let r = bodies[t.body].ratio.value();
+                r * r * match t.speed {
+                    Speed::Fixed => 0.0,
+                    Speed::Linear { slope } => slope,
+                    Speed::Quadratic { mean, inv_w } => -2.0 * mean * inv_w,
+                }
+            })
+            .sum();
+        let v = periodic_rigid_velocity(mass, damping, &harm);
         let mut x = q;
         x.resize(2 * self.n, 0.0);
         if v != 0.0 {

@@ -47,8 +47,8 @@ fn geared(coupling: CouplingSpec) -> TrainRecord {
             vec![beam("s1", 0, [0.0, 6e-4, 0.0, 0.0], 0.0), beam("s2", 4, [0.0, 0.0, 3.2e-3, 0.0], 0.0), beam("s3", 8, [0.0; 4], 0.0)],
             vec![harmonic_mesh(1, 6, 3e8, 200.0, 2e-5, 25.0)],
             vec![
-                TorqueSpec { body: 0, mean: 100.0, amplitude: 30.0, order: 20.0, of: 0, phase: 0.0, series: None },
-                TorqueSpec { body: 8, mean: -175.0, amplitude: 0.0, order: 0.0, of: 0, phase: 0.0, series: None },
+                TorqueSpec { body: 0, mean: 100.0, amplitude: 30.0, order: 20.0, of: 0, phase: 0.0, series: None, law: Default::default() },
+                TorqueSpec { body: 8, mean: -175.0, amplitude: 0.0, order: 0.0, of: 0, phase: 0.0, series: None, law: Default::default() },
             ],
         )
     }

@@ -57,8 +57,8 @@ pub(crate) fn seed_record(p: &Gear8Params) -> TrainRecord {
         ],
         meshes: vec![mesh_of(p, 1, 2, p.mesh_damping)],
         torques: vec![
-            TorqueSpec { body: 0, mean: p.Tdm, amplitude: p.Tdr, order: 1.0, of: 0, phase: p.phi_d, series: None },
-            TorqueSpec { body: 3, mean: -p.Tlm, amplitude: -p.Tlr, order: 1.0, of: 3, phase: p.phi_l, series: None },
+            TorqueSpec { body: 0, mean: p.Tdm, amplitude: p.Tdr, order: 1.0, of: 0, phase: p.phi_d, series: None, law: Default::default() },
+            TorqueSpec { body: 3, mean: -p.Tlm, amplitude: -p.Tlr, order: 1.0, of: 3, phase: p.phi_l, series: None, law: Default::default() },
         ],
         reference_body: 1,
         speed_rpm: p.speed_rpm,
@@ -78,8 +78,8 @@ fn torsional_record(p: &Gear8Params) -> TrainRecord {
         shafts: vec![],
         meshes: vec![mesh_of(p, 0, 1, MeshDamping::Always)],
         torques: vec![
-            TorqueSpec { body: 0, mean: p.Tdm, amplitude: p.Tdr, order: 1.0, of: 0, phase: p.phi_d, series: None },
-            TorqueSpec { body: 1, mean: -p.Tlm, amplitude: -p.Tlr, order: 1.0, of: 1, phase: p.phi_l, series: None },
+            TorqueSpec { body: 0, mean: p.Tdm, amplitude: p.Tdr, order: 1.0, of: 0, phase: p.phi_d, series: None, law: Default::default() },
+            TorqueSpec { body: 1, mean: -p.Tlm, amplitude: -p.Tlr, order: 1.0, of: 1, phase: p.phi_l, series: None, law: Default::default() },
         ],
         reference_body: 0,
         speed_rpm: p.speed_rpm,
@@ -107,7 +107,7 @@ fn variants() -> Vec<Gear8Params> {
 /// Largest component difference relative to the largest reference component,
 /// in each half of the vector (positions/velocities, velocities/accelerations
 /// mix units, so each component is compared to its own block's size).
-fn rel_diff(a: &[f64], b: &[f64]) -> f64 {
+pub(super) fn rel_diff(a: &[f64], b: &[f64]) -> f64 {
     let n = a.len() / 2;
     let mut worst: f64 = 0.0;
     for blk in [0..n, n..2 * n] {
@@ -120,7 +120,7 @@ fn rel_diff(a: &[f64], b: &[f64]) -> f64 {
 }
 
 /// A deterministic pseudo-random number in [-1, 1).
-fn noise(k: usize) -> f64 {
+pub(super) fn noise(k: usize) -> f64 {
     let x = (k as f64 * 12.9898 + 78.233).sin() * 43758.5453;
     2.0 * (x - x.floor()) - 1.0
 }
@@ -190,7 +190,7 @@ fn the_seed_as_a_train_has_the_right_hand_side_of_gear8() {
 /// Runs both models by DOP853 from the same state over `periods` mesh
 /// periods, comparing the states at every mesh period; returns the worst
 /// difference relative to the state scale and the contact losses of each.
-fn run_pair(a: &dyn Model, b: &dyn Model, x0: &[f64], tm: f64, periods: usize) -> (f64, u64, u64) {
+pub(super) fn run_pair(a: &dyn Model, b: &dyn Model, x0: &[f64], tm: f64, periods: usize) -> (f64, u64, u64) {
     let n = x0.len();
     let mut scale = vec![0.0; n];
     b.state_scale(&mut scale);

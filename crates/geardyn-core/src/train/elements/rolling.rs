@@ -643,8 +643,8 @@ pub(crate) mod tests {
                 helix: None,
             }],
             torques: vec![
-                TorqueSpec { body: 0, mean: 60.0, amplitude: 0.0, order: 1.0, of: 0, phase: 0.0, series: None },
-                TorqueSpec { body: 1, mean: -120.0, amplitude: 0.0, order: 1.0, of: 1, phase: 0.0, series: None },
+                TorqueSpec { body: 0, mean: 60.0, amplitude: 0.0, order: 1.0, of: 0, phase: 0.0, series: None, law: Default::default() },
+                TorqueSpec { body: 1, mean: -120.0, amplitude: 0.0, order: 1.0, of: 1, phase: 0.0, series: None, law: Default::default() },
             ],
             reference_body: 0,
             speed_rpm: rpm,

@@ -1,11 +1,17 @@
 //! A torque on a body's rotation (record key `[[torque]]`): the harmonic law
-//! `mean + amplitude sin(order w_of t + phase)` at the excitation time, or a
+//! `h(t) = mean + amplitude sin(order w_of t + phase)` at the excitation time, or a
 //! measured history of the whole torque at the run's own time
-//! ([`TorqueSeries`]; its samples are time breaks). It depends on time only
-//! (no tangent); its mean is its mean load.
+//! ([`TorqueSeries`]; its samples are time breaks), and its speed law
+//! ([`TorqueLaw`]): `h(t)` alone, or with a linear characteristic `- slope (w - w_b)` or
+//! a quadratic one `+ mean ((w / w_b) |w / w_b| - 1)` of the body's speed
+//! `w = r w_b + th'` (`w_b` its nominal speed, `r` the excitation clock's rate: 1
+//! without a run-up). Its mean is its mean load (the nominal speed's); a speed law
+//! adds its slope `dT/dth'` to the tangent, the Jacobian and (at the nominal speed, as
+//! `-dT/dth'`) to the damping of the linear parts.
 
-use super::{Assembly, Element, Eval, FromRecord, Tangent, ValsMut};
-use crate::error::Result;
+use super::{Assembly, Element, Eval, FromRecord, LinearParts, Tangent, ValsMut};
+use crate::error::{GearError, Result};
+use crate::train::record::TorqueLaw;
 use crate::models::mesh::Harmonic;
 use crate::models::TorqueSeries;
 
@@ -23,9 +29,24 @@ pub enum Law {
     Series,
 }
 
+/// How a torque follows its body's speed (chosen once at assembly from [`TorqueLaw`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Speed {
+    /// The time law alone.
+    Fixed,
+    /// `- slope (w - w_b)`.
+    Linear { slope: f64 },
+    /// `+ mean ((w / w_b) |w / w_b| - 1)`, with `1 / w_b` (1/(rad/s)).
+    Quadratic { mean: f64, inv_w: f64 },
+}
+
 /// A torque on a body's rotation.
 #[derive(Clone, Debug)]
 pub struct TorqueEl {
+    /// How it follows the body's speed.
+    pub speed: Speed,
+    /// The body's nominal speed `w_b` (rad/s).
+    pub w_body: f64,
     /// How it is evaluated (from `h`, `group` and `series`).
     pub law: Law,
     pub th: usize,
@@ -46,6 +67,30 @@ impl TorqueEl {
     /// (sin, cos) where its frequency is a body speed.
     #[inline(always)]
     pub fn value(&self, cx: &Eval) -> f64 {
+        let t = self.time_value(cx);
+        match self.speed {
+            Speed::Fixed => t,
+            Speed::Linear { slope } => t - slope * ((cx.rate - 1.0) * self.w_body + cx.v.at(self.th)),
+            Speed::Quadratic { mean, inv_w } => {
+                let s = cx.rate + cx.v.at(self.th) * inv_w;
+                t + mean * (s * s.abs() - 1.0)
+            }
+        }
+    }
+
+    /// `dT / d th'` at `cx` (N m s/rad; 0 for the time law alone).
+    #[inline(always)]
+    pub fn slope(&self, cx: &Eval) -> f64 {
+        match self.speed {
+            Speed::Fixed => 0.0,
+            Speed::Linear { slope } => -slope,
+            Speed::Quadratic { mean, inv_w } => 2.0 * mean * (cx.rate + cx.v.at(self.th) * inv_w).abs() * inv_w,
+        }
+    }
+
+    /// The time law `h(t)` (or the series) at `cx`.
+    #[inline(always)]
+    fn time_value(&self, cx: &Eval) -> f64 {
         let h = &self.h;
         match &self.law {
             Law::Group { g } => {
@@ -80,7 +125,8 @@ impl FromRecord for TorqueEl {
                 // the series' time average is the mean the statics use (no harmonic part)
                 let series = TorqueSeries::new(&format!("torques[{i}]"), spec)?;
                 let h = Harmonic { mean: series.mean(), amp: 0.0, w: 0.0, phase: 0.0 };
-                out.push(TorqueEl { law: Law::Series, th, body: t.body, h, cos_phase: 1.0, sin_phase: 0.0, group: None, series: Some(series) });
+                let (speed, w_body) = speed_of(a, i, t.body, t.law, h.mean)?;
+                out.push(TorqueEl { speed, w_body, law: Law::Series, th, body: t.body, h, cos_phase: 1.0, sin_phase: 0.0, group: None, series: Some(series) });
                 continue;
             }
             let of_w = a.bodies[t.of].w;
@@ -88,10 +134,33 @@ impl FromRecord for TorqueEl {
             let group = (t.order == 1.0 && t.amplitude != 0.0).then(|| a.group_of(of_w));
             let (sin_phase, cos_phase) = t.phase.sin_cos();
             let h = Harmonic { mean: t.mean, amp: t.amplitude, w, phase: t.phase };
-            out.push(TorqueEl { law: TorqueEl::law_of(&h, group, false), th, body: t.body, h, cos_phase, sin_phase, group, series: None });
+            let (speed, w_body) = speed_of(a, i, t.body, t.law, h.mean)?;
+            out.push(TorqueEl { speed, w_body, law: TorqueEl::law_of(&h, group, false), th, body: t.body, h, cos_phase, sin_phase, group, series: None });
         }
         Ok(out)
     }
+}
+
+/// The speed law of torque `i` on `body` (its time law's mean `mean`) and the body's nominal speed.
+fn speed_of(a: &Assembly, i: usize, body: usize, law: TorqueLaw, mean: f64) -> Result<(Speed, f64)> {
+    let w = a.bodies[body].w;
+    let speed = match law {
+        TorqueLaw::Harmonic => Speed::Fixed,
+        TorqueLaw::Linear { slope } => Speed::Linear { slope },
+        TorqueLaw::Quadratic => {
+            if w == 0.0 || mean == 0.0 {
+                return Err(GearError::InvalidParameter {
+                    field: format!("torques[{i}].law"),
+                    value: "'quadratic'".into(),
+                    allowed: format!(
+                        "allowed on a body that turns, with a nonzero mean torque (here the nominal speed is {w} rad/s and the mean {mean} N m: the quadratic law is mean (w / w_b)^2)"
+                    ),
+                });
+            }
+            Speed::Quadratic { mean, inv_w: 1.0 / w }
+        }
+    };
+    Ok((speed, w))
 }
 
 impl Element for TorqueEl {
@@ -104,10 +173,31 @@ impl Element for TorqueEl {
         f.add(self.th, self.value(cx));
     }
 
-    /// No tangent; its value enters the eccentric blocks.
+    /// Its value enters the eccentric blocks; a speed law adds `dT/dth' w_th` to the tangent.
     #[inline(always)]
-    fn add_tangent(&self, cx: &Eval, _tg: &Tangent, f: &mut ValsMut, _df: &mut ValsMut) {
+    fn add_tangent(&self, cx: &Eval, tg: &Tangent, f: &mut ValsMut, df: &mut ValsMut) {
         f.add(self.th, self.value(cx));
+        if self.speed != Speed::Fixed {
+            df.add(self.th, self.slope(cx) * tg.w.at(self.th));
+        }
+    }
+
+    fn add_force_jacobian(&self, cx: &Eval, _dq: &mut [f64], dv: &mut [f64]) {
+        if self.speed != Speed::Fixed {
+            let n = cx.q.slice().len();
+            dv[self.th * n + self.th] += self.slope(cx);
+        }
+    }
+
+    /// A speed law's `-dT/dth'` at the nominal speed, as damping on the body's rotation.
+    fn add_linear(&self, lin: &mut LinearParts) {
+        let c = match self.speed {
+            Speed::Fixed => return,
+            Speed::Linear { slope } => slope,
+            Speed::Quadratic { mean, inv_w } => -2.0 * mean * inv_w,
+        };
+        let n = lin.n;
+        lin.damping[self.th * n + self.th] += c;
     }
 
     fn add_mean_load(&self, f0: &mut [f64]) {
