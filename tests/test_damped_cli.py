@@ -17,7 +17,7 @@ import pytest
 
 import geardyn
 from geardyn.cli import main
-from geardyn.damped import damped_campbell
+from geardyn.analysis.damped import damped_campbell
 
 EXAMPLE = Path(__file__).parents[1] / "examples" / "journal_bearing_pair.toml"
 

@@ -15,7 +15,7 @@ import pytest
 
 import geardyn
 from geardyn import rotor
-from geardyn.damped import damped_modes
+from geardyn.analysis.damped import damped_modes
 from geardyn.errors import ParameterError
 from geardyn.model import compiled
 
@@ -84,7 +84,7 @@ def test_a_destabilising_cross_coupled_stiffness_grows_the_forward_whirl_above_c
 
 
 def test_the_undamped_modes_refuse_a_circulatory_bearing_and_take_a_symmetric_one():
-    with pytest.raises(ParameterError, match=r"bearing\[0\]\.kxy.*kyx.*circulatory.*geardyn\.damped"):
+    with pytest.raises(ParameterError, match=r"bearing\[0\]\.kxy.*kyx.*circulatory.*geardyn\.analysis\.damped"):
         geardyn.modes(_jeffcott(1e4))
     # a symmetric cross-coupling is conservative: the undamped modes equal the damped ones without damping
     s = _train(6000.0, kxy=1.5e7, kyx=1.5e7, cx=0.0, cy=0.0, cxy=0.0, cyx=0.0, crx=0.0, cry=0.0)
@@ -395,7 +395,7 @@ def test_a_run_up_beyond_a_speed_table_is_refused_by_name():
     with pytest.raises(ParameterError, match=r"bearing\[0\]\.speed_table\.rpm.*5000 r/min.*1000 to 4000 r/min"):
         geardyn.runup(s, [1000.0, 5000.0], 0.05)
     # a circulatory table (kxy != kyx) has no undamped natural frequencies to mark: refused by name
-    with pytest.raises(ParameterError, match=r"bearing\[0\]\.speed_table\.kxy.*run-up.*geardyn\.damped"):
+    with pytest.raises(ParameterError, match=r"bearing\[0\]\.speed_table\.kxy.*run-up.*geardyn\.analysis\.damped"):
         geardyn.runup(s, [1000.0, 4000.0], 0.05)
 
 

@@ -13,7 +13,7 @@ from pathlib import Path
 import numpy as np
 
 import geardyn
-from geardyn.damped import damped_modes
+from geardyn.analysis.damped import damped_modes
 
 REFERENCE = json.loads((Path(__file__).resolve().parent / "data" / "ross_reference.json").read_text())
 
@@ -47,9 +47,9 @@ def test_the_ross_rotor_as_a_train_has_ross_damped_modes():
 
 def test_the_ross_rotors_critical_speeds_through_the_damped_campbell_diagram():
     """ROSS's six crossings of the damped frequencies with 1x (run_critical_speed) against
-    geardyn.damped.damped_campbell of the same rotor as a train (the gyroscopic term scaled
+    geardyn.analysis.damped.damped_campbell of the same rotor as a train (the gyroscopic term scaled
     with the speed from one linearization, crossings by Brent's method)."""
-    from geardyn.damped import damped_campbell
+    from geardyn.analysis.damped import damped_campbell
 
     c = damped_campbell(ross_train(3000.0), np.linspace(1000.0, 20000.0, 20))
     got = np.array([x.speed_rpm for x in c.crossings])

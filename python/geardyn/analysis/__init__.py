@@ -14,6 +14,7 @@
 - `trajectory`: a run's record (`geardyn.Trajectory`);
 - `drift`: rigid-body drift and the operating point (`geardyn.operating_point`, `geardyn.DriftWarning`);
 - `runup`: run-up and run-down with order maps (`geardyn.runup`);
+- `damped`: the damped eigenvalues of a gear train's linearization;
 - `periodic/`: periodic orbits by shooting and harmonic balance, and their continuation
   (`geardyn.periodic_orbit`, `geardyn.harmonic_balance`, `geardyn.continuation`).
 

@@ -829,8 +829,8 @@ def _refuse_circulatory(d: dict, lin: Mapping[str, Any]) -> None:
                                  "and the natural frequencies of a run-up) "
                                  f"need a conservative stiffness, and bearing[{i}] has kxy = {k[r, c]:.6g} != kyx = "
                                  f"{k[c, r]:.6g} N/m at the operating point (a circulatory force); allowed kxy = kyx "
-                                 "here, or geardyn.damped.damped_modes(system) for the whirl frequencies and growth "
-                                 "rates of the non-conservative, damped system (geardyn.damped.damped_campbell"
+                                 "here, or geardyn.analysis.damped.damped_modes(system) for the whirl frequencies and growth "
+                                 "rates of the non-conservative, damped system (geardyn.analysis.damped.damped_campbell"
                                  "(system, speeds_rpm) for its Campbell diagram and critical speeds; at the "
                                  "command line: geardyn modes --damped)")
 

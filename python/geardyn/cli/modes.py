@@ -16,7 +16,7 @@ from .._rules import show
 from ..atomic import check_output, check_writable, write_text
 from ..errors import ParameterError
 from ..analysis.modes import MAX_GYROSCOPIC_SPEEDS, campbell, modes
-from ..damped import damped_campbell, damped_modes
+from ..analysis.damped import damped_campbell, damped_modes
 from ..plot.campbell import plot_campbell
 from ..plot.damped_campbell import plot_damped_campbell
 from ..plot.mode_shapes import DEFAULT_SHAPES, MAX_SHAPES, _checked, beam_positions, plot_mode_shapes

@@ -1,4 +1,4 @@
-"""The damped Campbell diagram of a gear train (`geardyn.damped.damped_campbell`): the damped
+"""The damped Campbell diagram of a gear train (`geardyn.analysis.damped.damped_campbell`): the damped
 whirl frequencies against the reference speed, each curve drawn solid where its mode decays
 and red where it grows (an unstable operating point: a cross-coupled bearing stiffness above
 what its damping holds), the `order` x line of the reference speed through the origin and
@@ -14,7 +14,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from ..atomic import check_output, save_figure  # noqa: E402
-from ..damped import DampedCampbell  # noqa: E402
+from ..analysis.damped import DampedCampbell  # noqa: E402
 from ..errors import ParameterError  # noqa: E402
 
 #: Curve colours (Okabe-Ito blue for decaying modes, vermillion where a mode grows).

@@ -29,8 +29,8 @@ from typing import Any
 
 import numpy as np
 
-from .errors import GeardynError, ParameterError
-from .model import compiled
+from ..errors import GeardynError, ParameterError
+from ..model import compiled
 
 #: |lambda| at or below this fraction of the largest is a rigid-body eigenvalue (left out).
 RIGID_RTOL = 1e-7
