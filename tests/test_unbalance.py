@@ -1,4 +1,4 @@
-"""[[unbalance]] and the steady unbalance response (geardyn.unbalance): a lumped Jeffcott
+"""[[unbalance]] and the steady unbalance response (geardyn.analysis.unbalance): a lumped Jeffcott
 rotor against its closed form (round-off), a disc on a light beam shaft against the massless
 shaft's 48 EI / L^3 closed form, a time simulation's steady orbit against the response, the
 body-rho unbalance of a beam node against [[unbalance]] at the node, the figure and the
@@ -13,7 +13,7 @@ import pytest
 import geardyn
 from geardyn.errors import ParameterError
 from geardyn.model import compiled
-from geardyn.unbalance import default_speeds, unbalance_response
+from geardyn.analysis.unbalance import default_speeds, unbalance_response
 
 M, KX, KY, C, ME = 12.0, 4e6, 6e6, 300.0, 1e-3
 

@@ -186,7 +186,7 @@ def test_the_critical_speeds_are_the_peaks_of_the_unbalance_response():
     eccentricity) on the geared beam example. The mesh makes the orbits elliptic, so modes
     labelled backward (ratios -0.04, -0.17) are driven and count as critical speeds. Measured
     agreement 9.2e-5, 2.0e-4, 5.7e-5, 3.8e-5 (the damping moves the peaks up)."""
-    from geardyn.unbalance import unbalance_response
+    from geardyn.analysis.unbalance import unbalance_response
 
     s = geardyn.load_system("examples/geared_beam_rotor.toml")
     c = geardyn.campbell(geardyn.modes(s), np.linspace(30000.0, 60000.0, 7), orders=(1,), fmax=1000.0)

@@ -32,7 +32,7 @@ from .analysis.drift import DriftWarning, GeardynWarning, operating_point
 from .analysis.periodic import PeriodicOrbit, continuation, open_continuation, periodic_orbit
 from .analysis.modes import Campbell, Modes, campbell, modes
 from .analysis.runup import runup
-from .unbalance import UnbalanceResponse, unbalance_response
+from .analysis.unbalance import UnbalanceResponse, unbalance_response
 from .analysis.periodic.harmonic_balance import HarmonicBalanceOrbit, harmonic_balance
 
 # Bound last: the name `geardyn.sweep` is the function, while the package of the

@@ -15,6 +15,7 @@
 - `drift`: rigid-body drift and the operating point (`geardyn.operating_point`, `geardyn.DriftWarning`);
 - `runup`: run-up and run-down with order maps (`geardyn.runup`);
 - `damped`: the damped eigenvalues of a gear train's linearization;
+- `unbalance`: the steady unbalance response against speed (`geardyn.unbalance_response`);
 - `periodic/`: periodic orbits by shooting and harmonic balance, and their continuation
   (`geardyn.periodic_orbit`, `geardyn.harmonic_balance`, `geardyn.continuation`).
 

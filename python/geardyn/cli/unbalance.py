@@ -13,7 +13,7 @@ from ..atomic import check_output, check_writable
 from ..errors import ParameterError
 from ..plot.unbalance import _checked, plot_unbalance_response
 from ..system import load_system
-from ..unbalance import MAX_SPEEDS, default_speeds, unbalance_response
+from ..analysis.unbalance import MAX_SPEEDS, default_speeds, unbalance_response
 from .common import assignments
 
 #: Speeds of the default range.

@@ -13,7 +13,7 @@ import numpy as np  # noqa: E402
 
 from ..atomic import check_output, save_figure  # noqa: E402
 from ..errors import ParameterError  # noqa: E402
-from ..unbalance import UnbalanceResponse  # noqa: E402
+from ..analysis.unbalance import UnbalanceResponse  # noqa: E402
 
 #: Line colours (Okabe-Ito, colour-blind safe).
 _COLORS = ["#0072B2", "#D55E00", "#009E73", "#CC79A7", "#E69F00", "#56B4E9", "#000000", "#8C8C00"]

@@ -46,12 +46,12 @@ from typing import Any, Sequence
 
 import numpy as np
 
-from ._html import block, paragraph, table
-from .errors import GeardynError, ParameterError
-from .model import compiled
-from .system import System
-from .system.node_rule import NodeRule
-from .system.unbalance_record import unbalance_names, unbalance_target
+from .._html import block, paragraph, table
+from ..errors import GeardynError, ParameterError
+from ..model import compiled
+from ..system import System
+from ..system.node_rule import NodeRule
+from ..system.unbalance_record import unbalance_names, unbalance_target
 
 #: Most speeds of one response (each a complex linear solve per excitation frequency).
 MAX_SPEEDS = 100_001
