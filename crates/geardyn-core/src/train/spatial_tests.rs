@@ -361,3 +361,41 @@ fn bad_spatial_records_are_refused_by_name() {
     r.bodies[0].lateral = false;
     assert_eq!(refused_field(r), "bodies[0].spatial");
 }
+
+/// The helical mesh's switching functions' gradient (state and explicit time) against central
+/// differences of the functions, with an eccentric pinion and a transmission error.
+#[test]
+fn the_helical_switching_gradient_is_the_difference_of_the_switching_functions() {
+    for spatial in [true, false] {
+        let mut r = pair(spatial, 2e9, 50.0, 0.0, 1e-5, right(BETA));
+        r.bodies[0].rho = 2e-4;
+        r.meshes[0].er = 3e-6;
+        let tr = Train::new(r).unwrap();
+        let (n, ns) = (tr.dim(), tr.n_switch());
+        let mut x = tr.static_equilibrium().unwrap();
+        x.iter_mut().enumerate().for_each(|(i, v)| *v += 1e-6 * (i as f64 * 0.7).sin());
+        let t = 3.1e-4;
+        let (mut gp, mut gm) = (vec![0.0; ns], vec![0.0; ns]);
+        let (mut worst, mut worst_t): (f64, f64) = (0.0, 0.0);
+        for i in 0..ns {
+            let mut grad = vec![0.0; n];
+            let dt = tr.switching_gradient(t, &x, i, &mut grad);
+            let h = 1e-7;
+            for c in 0..n {
+                let (mut xp, mut xm) = (x.clone(), x.clone());
+                xp[c] += h;
+                xm[c] -= h;
+                tr.switching(t, &xp, &mut gp);
+                tr.switching(t, &xm, &mut gm);
+                worst = worst.max(((gp[i] - gm[i]) / (2.0 * h) - grad[c]).abs());
+            }
+            let ht = 1e-9;
+            tr.switching(t + ht, &x, &mut gp);
+            tr.switching(t - ht, &x, &mut gm);
+            worst_t = worst_t.max(((gp[i] - gm[i]) / (2.0 * ht) - dt).abs() / dt.abs());
+        }
+        eprintln!("helical switching gradient (spatial {spatial}): state {worst:.2e} (entries of order 1), time {worst_t:.2e} relative");
+        // measured: state 1.3e-13, 8.3e-14; time 9.4e-11, 1.7e-10 (spatial, planar)
+        assert!(worst < 1e-11 && worst_t < 1e-8, "{worst:e} {worst_t:e}");
+    }
+}

@@ -541,18 +541,13 @@ impl Element for MeshEl {
     fn switching_gradient(&self, cx: &Eval, _i: usize, grad: &mut [f64]) -> f64 {
         if let Some(h) = &self.helix {
             // cos(beta_b) times the transverse deflection's gradient, plus the axial part's
-            let n = grad.len();
-            let mut gt = vec![0.0; n];
-            let dt = self.transverse_switching_gradient(cx, 0.0, &mut gt);
-            for (g, t) in grad.iter_mut().zip(&gt) {
-                *g += h.cb * t;
-            }
+            let dt = self.transverse_switching_gradient(cx, 0.0, h.cb, grad);
             for &(i, c) in h.entries() {
                 grad[i] += c;
             }
             return h.cb * dt - self.law.ste.rate(cx.t) * cx.rate;
         }
-        self.transverse_switching_gradient(cx, -self.law.ste.rate(cx.t) * cx.rate, grad)
+        self.transverse_switching_gradient(cx, -self.law.ste.rate(cx.t) * cx.rate, 1.0, grad)
     }
 
     #[inline(always)]
@@ -590,11 +585,12 @@ impl Element for MeshEl {
 }
 
 impl MeshEl {
-    /// The gradient of the transverse deflection (without its error) into `grad`, and its
-    /// explicit time derivative plus `dt0`.
-    fn transverse_switching_gradient(&self, cx: &Eval, dt0: f64, grad: &mut [f64]) -> f64 {
+    /// Adds `scale` times the gradient of the transverse deflection (without its error) to
+    /// `grad` (`scale` 1: exactly the gradient), and returns its explicit time derivative plus `dt0`.
+    fn transverse_switching_gradient(&self, cx: &Eval, dt0: f64, scale: f64, grad: &mut [f64]) -> f64 {
         let mut dt = dt0;
-        for (end, sign) in [(&self.a, 1.0), (&self.b, -1.0)] {
+        for (end, s0) in [(&self.a, 1.0), (&self.b, -1.0)] {
+            let sign = s0 * scale;
             // d/dphi of n . rho (cos, sin)(phi + rho_phase)
             let mut e = 0.0;
             if let Some((ix, iy)) = end.xy {
@@ -606,7 +602,7 @@ impl MeshEl {
                 }
             }
             grad[end.th] += sign * (end.radius + e);
-            dt += sign * end.w * cx.rate * e;
+            dt += s0 * end.w * cx.rate * e;
         }
         dt
     }
