@@ -267,11 +267,14 @@ fn a_zero_helix_angle_is_the_spur_mesh_bit_for_bit() {
 
 #[test]
 fn the_helical_jacobian_is_the_differences_and_the_product() {
-    for spatial in [true, false] {
-        let tr = Train::new(pair(spatial, 2e9, 50.0, 0.0, 1e-5, right(BETA))).unwrap();
+    for (spatial, rho) in [(true, 0.0), (false, 0.0), (true, 2e-4)] {
+        let mut r = pair(spatial, 2e9, 50.0, 0.0, 1e-5, right(BETA));
+        r.bodies[0].rho = rho;
+        r.meshes[0].er = 3e-6;
+        let tr = Train::new(r).unwrap();
         let (fd, col) = jacobian_errors(&tr);
-        eprintln!("helical pair (spatial {spatial}): JVP vs differences {fd:.2e}, full Jacobian vs JVP {col:.2e}");
-        // measured: spatial 8.6e-12, 3.8e-16; planar 4.2e-12, 2.0e-15
+        eprintln!("helical pair (spatial {spatial}, rho {rho}): JVP vs differences {fd:.2e}, full Jacobian vs JVP {col:.2e}");
+        // measured: spatial 7.3e-12, 3.8e-16; planar 5.5e-12, 2.0e-15; eccentric pinion 4.2e-12, 5.7e-16
         assert!(fd < 1e-10 && col < 1e-14, "{fd:e} {col:e}");
     }
 }
