@@ -16,6 +16,11 @@
 //! (the contact state read from their signs, [`crate::models::mesh`]), one
 //! bit of the time phase (the piece of its stiffness), its stiffness breaks as
 //! time breaks; observables `delta`, `delta_dot`, `mesh_force`, `stiffness`, `ste`.
+//!
+//! A helical mesh ([`Helical`], docs/model.md, "Helical meshes") is the same law along the
+//! normal line of action in 3-D: `delta = cos(beta_b) delta_t + n_z (u_a - u_b) - e(t)` with
+//! the axial displacements `u` of the pitch point on spatial gears; its reactions come from
+//! the same gradient row; one more observable, `axial_force` (on gear a along +z).
 
 use super::body::BodyEl;
 use super::{Assembly, ContactLaw, Element, Eval, FromRecord, LinearParts, Registry, StiffnessKey, Tangent, ValsMut};

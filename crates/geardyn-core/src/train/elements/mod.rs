@@ -11,9 +11,9 @@
 //!
 //! | kind | file | what |
 //! |---|---|---|
-//! | `bodies` | [`body`] | a rigid body: rotation, lateral DOFs, eccentric mass (inertia) |
+//! | `bodies` | [`body`] | a rigid body: rotation, lateral DOFs, eccentric mass, a spatial body's axial and tilting DOFs with their gyroscopic coupling (inertia) |
 //! | `stages` | [`stage`] | the members of a planetary stage (their diagonal inertia) |
-//! | `meshes` | [`mesh`] | a backlash mesh between two bodies ([`mesh::MeshLaw`]: the law both mesh kinds share) |
+//! | `meshes` | [`mesh`] | a backlash mesh between two bodies, spur or helical ([`mesh::Helical`]; [`mesh::MeshLaw`]: the law both mesh kinds share) |
 //! | `stage_meshes` | [`stage_mesh`] | a sun-planet or ring-planet mesh of a stage (a gradient row) |
 //! | `shafts` | [`shaft`] | a torsional spring-damper between two rotations, or to ground |
 //! | `beams` | [`beam`] | a finite-element beam shaft over its nodes' DOFs (inertia: its mass block, factored once) |
