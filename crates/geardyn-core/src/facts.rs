@@ -12,10 +12,12 @@
 /// The unit of a dimensionless quantity (and of a dimensionless time).
 pub const DIMENSIONLESS: &str = "1";
 
-/// A named quantity and its SI unit ([`DIMENSIONLESS`] if it has none).
+/// A named quantity and its SI unit ([`DIMENSIONLESS`] if it has none). The
+/// name is owned (a gear train names its quantities after its record's bodies
+/// and elements): the facts live as long as whoever holds them, no longer.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct Quantity {
-    pub name: &'static str,
+    pub name: String,
     pub unit: &'static str,
 }
 
@@ -39,10 +41,10 @@ pub struct ModelFacts {
     /// Mesh period T_m (time unit).
     pub mesh_period: f64,
     /// The coordinate the figures show by default (the response the paper plots).
-    pub default_coordinate: &'static str,
+    pub default_coordinate: String,
     /// The driving gear's angle, whose mean rate is checked against the nominal
     /// speed (rigid-body drift); None for a model without one.
-    pub drive_angle: Option<&'static str>,
+    pub drive_angle: Option<String>,
     /// Period of the stroboscopic Poincare section: the common period of all excitations.
     pub poincare_period: f64,
     /// The period of each excitation (mesh stiffness and transmission error,
@@ -66,8 +68,8 @@ impl ModelFacts {
 }
 
 /// Quantities named by `names`, their units given by `unit_of`.
-pub fn quantities(names: &[&'static str], unit_of: impl Fn(&str) -> &'static str) -> Vec<Quantity> {
-    names.iter().map(|&name| Quantity { name, unit: unit_of(name) }).collect()
+pub fn quantities(names: &[&str], unit_of: impl Fn(&str) -> &'static str) -> Vec<Quantity> {
+    names.iter().map(|&name| Quantity { name: name.to_string(), unit: unit_of(name) }).collect()
 }
 
 /// The periods of `periods` with repeats (equal to 1e-12 relative) left out, in order.
@@ -111,11 +113,11 @@ pub(crate) mod tests {
             let f = m.facts();
             let names: Vec<String> = f.states.iter().map(|q| q.name.to_string()).collect();
             assert_eq!(names, m.state_names());
-            let obs: Vec<&str> = f.observables.iter().map(|q| q.name).collect();
+            let obs: Vec<String> = f.observables.iter().map(|q| q.name.clone()).collect();
             assert_eq!(obs, m.observable_names());
             assert!(f.states.iter().chain(&f.observables).all(|q| !q.unit.is_empty()));
-            assert!(names.iter().any(|n| n == f.default_coordinate) || obs.contains(&f.default_coordinate));
-            if let Some(a) = f.drive_angle {
+            assert!(names.iter().chain(&obs).any(|n| *n == f.default_coordinate));
+            if let Some(a) = &f.drive_angle {
                 assert!(names.iter().any(|n| n == a));
             }
             // the Poincare period is a whole number of every excitation period
@@ -137,7 +139,7 @@ pub(crate) mod tests {
         assert!((f.mesh_frequency - 20.0 * 800.0 / 60.0).abs() < 1e-12);
         assert!((f.mesh_frequency * f.mesh_period - 1.0).abs() < 1e-14);
         assert_eq!(f.driven_frequency, None);
-        assert_eq!((f.time_unit, f.revolution_word, f.default_coordinate, f.drive_angle), ("s", "revolutions", "y1", Some("th1")));
+        assert_eq!((f.time_unit, f.revolution_word, f.default_coordinate.as_str(), f.drive_angle.as_deref()), ("s", "revolutions", "y1", Some("th1")));
         assert_eq!(f.excitation_periods.len(), 2); // mesh, and one rotation for both gears
         assert_eq!(f.max_spectrum_order, 60.0);
         // unequal pair 20/30: the driven gear turns at 2/3 f_r; its load torque repeats every 1.5 T1
@@ -157,7 +159,7 @@ pub(crate) mod tests {
     fn the_sdof_model_is_dimensionless_without_rotation() {
         let s = Sdof::new(SdofParams::kahraman_singh1991()).unwrap();
         let f = s.facts();
-        assert_eq!((f.time_unit, f.rotation_frequency, f.driven_frequency, f.drive_angle), (DIMENSIONLESS, None, None, None));
+        assert_eq!((f.time_unit, f.rotation_frequency, f.driven_frequency, f.drive_angle.as_deref()), (DIMENSIONLESS, None, None, None));
         assert!(f.states.iter().chain(&f.observables).all(|q| q.unit == DIMENSIONLESS));
         // Omega = 0.5: f_m = Omega / 2 pi cycles per unit time, the reference of its spectra
         assert!((f.mesh_frequency - 0.5 / (2.0 * std::f64::consts::PI)).abs() < 1e-16);

@@ -126,7 +126,7 @@ pub trait Model: Send + Sync {
     }
 
     /// Names of derived observables (e.g. `delta`, `mesh_force`).
-    fn observable_names(&self) -> Vec<&'static str> {
+    fn observable_names(&self) -> Vec<String> {
         Vec::new()
     }
 

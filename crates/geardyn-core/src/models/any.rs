@@ -163,7 +163,7 @@ impl Model for AnyModel {
     fn state_names(&self) -> Vec<String> {
         delegate!(self, m => m.state_names())
     }
-    fn observable_names(&self) -> Vec<&'static str> {
+    fn observable_names(&self) -> Vec<String> {
         delegate!(self, m => m.observable_names())
     }
     fn observe(&self, t: f64, x: &[f64], out: &mut [f64]) {

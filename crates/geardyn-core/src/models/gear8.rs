@@ -600,8 +600,8 @@ impl Model for Gear8 {
         STATE_NAMES.iter().map(|s| s.to_string()).collect()
     }
 
-    fn observable_names(&self) -> Vec<&'static str> {
-        OBSERVABLES.to_vec()
+    fn observable_names(&self) -> Vec<String> {
+        OBSERVABLES.iter().map(|s| s.to_string()).collect()
     }
 
     fn observe(&self, t: f64, x: &[f64], out: &mut [f64]) {
@@ -957,8 +957,8 @@ impl Gear8 {
             driven_frequency: (p.z1 != p.z2).then(|| f_r * p.z1 as f64 / p.z2 as f64),
             mesh_frequency: p.z1 as f64 * f_r,
             mesh_period: self.mesh_period(),
-            default_coordinate: "y1",
-            drive_angle: Some("th1"),
+            default_coordinate: "y1".into(),
+            drive_angle: Some("th1".into()),
             poincare_period: self.excitation_period(),
             // mesh stiffness and transmission error, drive torque (w1), load torque (w2)
             excitation_periods: crate::facts::distinct_periods(&[self.mesh_period(), t1, 2.0 * PI / self.w2]),

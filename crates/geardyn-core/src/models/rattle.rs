@@ -255,8 +255,8 @@ impl Model for Rattle {
         STATE_NAMES.iter().map(|s| s.to_string()).collect()
     }
 
-    fn observable_names(&self) -> Vec<&'static str> {
-        OBSERVABLES.to_vec()
+    fn observable_names(&self) -> Vec<String> {
+        OBSERVABLES.iter().map(|s| s.to_string()).collect()
     }
 
     fn observe(&self, t: f64, x: &[f64], out: &mut [f64]) {
@@ -290,7 +290,7 @@ impl GearModel for Rattle {
             driven_frequency: None,
             mesh_frequency: 1.0 / t,
             mesh_period: t,
-            default_coordinate: "delta",
+            default_coordinate: "delta".into(),
             // the driver is kinematic and the loose gear is held by the mesh: no drift to check
             drive_angle: None,
             poincare_period: t,
@@ -477,7 +477,7 @@ mod tests {
         let m = Rattle::new(RattleParams::idle_rattle()).unwrap();
         let f = m.facts();
         let omega = 800.0 * PI / 30.0;
-        assert_eq!((f.time_unit, f.default_coordinate, f.drive_angle), ("s", "delta", None));
+        assert_eq!((f.time_unit, f.default_coordinate.as_str(), f.drive_angle.as_deref()), ("s", "delta", None));
         assert!((f.rotation_frequency.unwrap() - 800.0 / 60.0).abs() < 1e-12);
         assert!((f.poincare_period - 2.0 * PI / (2.0 * omega)).abs() < 1e-15);
         assert!((f.revolution_period - 60.0 / 800.0).abs() < 1e-15);

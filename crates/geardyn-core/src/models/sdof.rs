@@ -220,8 +220,8 @@ impl Model for Sdof {
         STATE_NAMES.iter().map(|s| s.to_string()).collect()
     }
 
-    fn observable_names(&self) -> Vec<&'static str> {
-        OBSERVABLES.to_vec()
+    fn observable_names(&self) -> Vec<String> {
+        OBSERVABLES.iter().map(|s| s.to_string()).collect()
     }
 
     fn observe(&self, t: f64, x: &[f64], out: &mut [f64]) {
@@ -330,7 +330,7 @@ impl Sdof {
             driven_frequency: None,
             mesh_frequency: self.p.omega / (2.0 * PI),
             mesh_period: self.mesh_period(),
-            default_coordinate: "x",
+            default_coordinate: "x".into(),
             drive_angle: None,
             poincare_period: t,
             excitation_periods: vec![t],

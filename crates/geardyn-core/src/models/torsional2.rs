@@ -346,8 +346,8 @@ impl Model for Torsional2 {
         STATE_NAMES.iter().map(|s| s.to_string()).collect()
     }
 
-    fn observable_names(&self) -> Vec<&'static str> {
-        OBSERVABLES.to_vec()
+    fn observable_names(&self) -> Vec<String> {
+        OBSERVABLES.iter().map(|s| s.to_string()).collect()
     }
 
     fn observe(&self, t: f64, x: &[f64], out: &mut [f64]) {
@@ -556,8 +556,8 @@ impl Torsional2 {
             driven_frequency: (self.z1 != self.z2).then(|| f_r * self.z1 as f64 / self.z2 as f64),
             mesh_frequency: self.z1 as f64 * f_r,
             mesh_period: self.mesh_period(),
-            default_coordinate: "delta",
-            drive_angle: Some("th_a"),
+            default_coordinate: "delta".into(),
+            drive_angle: Some("th_a".into()),
             poincare_period: self.excitation_period(),
             // mesh stiffness and transmission error, drive torque (w1), load torque (w2)
             excitation_periods: crate::facts::distinct_periods(&[self.mesh_period(), t1, 2.0 * PI / self.w2]),

@@ -7,22 +7,6 @@ use super::checks::invalid;
 use super::ratio::{as_small_ratio, common_period_factor, Ratio};
 use crate::error::Result;
 use crate::facts::{distinct_periods, ModelFacts, Quantity};
-use std::collections::HashSet;
-use std::sync::Mutex;
-
-/// A `'static` copy of a name, made once per distinct name (the facts and
-/// observables of the trait are `&'static str`).
-pub fn intern(s: &str) -> &'static str {
-    static NAMES: Mutex<Option<HashSet<&'static str>>> = Mutex::new(None);
-    let mut guard = NAMES.lock().unwrap_or_else(|e| e.into_inner());
-    let set = guard.get_or_insert_with(HashSet::new);
-    if let Some(&s) = set.get(s) {
-        return s;
-    }
-    let leaked: &'static str = Box::leak(s.to_string().into_boxed_str());
-    set.insert(leaked);
-    leaked
-}
 
 /// The longest common period of the excitations taken as the Poincare period,
 /// in revolutions of the reference body: a longer one (tooth counts without
@@ -123,9 +107,9 @@ impl Train {
     pub fn facts(&self) -> ModelFacts {
         use crate::model::Model;
         let names = self.state_names();
-        let states = names.iter().map(|n| Quantity { name: intern(n), unit: state_unit(n) }).collect();
+        let states = names.iter().map(|n| Quantity { name: n.clone(), unit: state_unit(n) }).collect();
         let k = self.mesh_count();
-        let observables = self.observables.iter().map(|(name, unit)| Quantity { name: intern(name), unit }).collect();
+        let observables = self.observables.iter().map(|(name, unit)| Quantity { name: name.clone(), unit }).collect();
         let f_r = self.w_ref / (2.0 * std::f64::consts::PI);
         let tm = self.mesh_period();
         let e = &self.elements;
@@ -148,11 +132,11 @@ impl Train {
             mesh_frequency: 1.0 / tm,
             mesh_period: tm,
             default_coordinate: match (first_lateral, k) {
-                (Some(n), _) => intern(n),
-                (None, 0) => intern(&self.dof_names[self.ref_th]),
-                (None, _) => intern("delta[0]"),
+                (Some(n), _) => n.clone(),
+                (None, 0) => self.dof_names[self.ref_th].clone(),
+                (None, _) => "delta[0]".to_string(),
             },
-            drive_angle: Some(intern(&self.dof_names[self.ref_th])),
+            drive_angle: Some(self.dof_names[self.ref_th].clone()),
             poincare_period: self.excitation_period(),
             excitation_periods: distinct_periods(&periods),
             revolution_period: self.revolution_period(),
@@ -192,6 +176,39 @@ impl crate::models::GearModel for Train {
 #[cfg(test)]
 mod tests {
     use super::state_unit;
+    use super::Train;
+    use crate::model::Model;
+    use crate::models::Gear8Params;
+    use crate::train::tests::seed_record;
+
+    #[test]
+    fn the_names_of_two_trains_are_their_own() {
+        // two trains built in turn, the second's bodies renamed: each train's facts and
+        // observables name its own bodies, and every name is owned by the facts that hold
+        // it (two builds of the same train share no storage: nothing is interned, nothing
+        // outlives the facts)
+        let p = Gear8Params::zhou2015();
+        let a = Train::new(seed_record(&p)).unwrap();
+        let fa = a.facts();
+        let mut r = seed_record(&p);
+        for b in &mut r.bodies {
+            b.name = format!("other_{}", b.name);
+        }
+        let b = Train::new(r).unwrap();
+        let fb = b.facts();
+        let again = Train::new(seed_record(&p)).unwrap().facts();
+        drop(b);
+        assert_eq!(fa.states.len(), fb.states.len());
+        for ((qa, qb), q2) in fa.states.iter().zip(&fb.states).zip(&again.states) {
+            assert_eq!(format!("other_{}", qa.name), qb.name);
+            assert_eq!(qa.name, q2.name);
+            assert_ne!(qa.name.as_ptr(), q2.name.as_ptr(), "{}: one storage for two trains' names", qa.name);
+        }
+        assert_eq!((fa.default_coordinate.as_str(), fb.default_coordinate.as_str()), ("gear1.y", "other_gear1.y"));
+        assert_eq!((fa.drive_angle.as_deref(), fb.drive_angle.as_deref()), (Some("gear1.th"), Some("other_gear1.th"))); // the reference body gear1
+        assert_eq!(a.observable_names(), fa.observables.iter().map(|q| q.name.clone()).collect::<Vec<_>>());
+        assert!(!a.observable_names().is_empty());
+    }
 
     #[test]
     fn every_state_has_the_unit_of_its_coordinate() {

@@ -368,8 +368,8 @@ impl Model for Train {
         names
     }
 
-    fn observable_names(&self) -> Vec<&'static str> {
-        self.observables.iter().map(|(name, _)| super::facts::intern(name)).collect()
+    fn observable_names(&self) -> Vec<String> {
+        self.observables.iter().map(|(name, _)| name.clone()).collect()
     }
 
     fn observe(&self, t_run: f64, x: &[f64], out: &mut [f64]) {
