@@ -197,3 +197,12 @@ def test_a_planar_helical_mesh_from_a_geometry_is_the_spur_mesh_of_its_transvers
     m["hand"] = "left"
     with pytest.raises(ParameterError, match=r"^invalid key 'mesh\[0\]\.hand' = 'left': allowed the hand of mesh\[0\]"):
         geardyn.System.from_dict(d)
+
+
+def test_the_example_round_trips_through_toml(tmp_path):
+    s = geardyn.load_system(EXAMPLE)
+    p = tmp_path / "back.toml"
+    s.to_toml(p)
+    back = geardyn.load_system(p)
+    assert back == s and back.core_dict() == s.core_dict()
+    assert back.core_dict()["meshes"][0]["helix_angle_deg"] == 20.0 and back.core_dict()["bodies"][0]["spatial"]
