@@ -206,3 +206,28 @@ def test_the_example_round_trips_through_toml(tmp_path):
     back = geardyn.load_system(p)
     assert back == s and back.core_dict() == s.core_dict()
     assert back.core_dict()["meshes"][0]["helix_angle_deg"] == 20.0 and back.core_dict()["bodies"][0]["spatial"]
+
+
+def test_a_gear_with_one_helical_mesh_has_its_frequencies_whatever_the_sense_of_its_spin():
+    # the model turns every body counter-clockwise (the wheel's gyroscopic sign mirrored); its tilts
+    # meet the train through one direction only, along which their dynamic stiffness is even in J w
+    import numpy as np
+
+    for psi in (0.0, 30.0):
+        d = _example()
+        d["mesh"][0]["orientation_deg"] = psi
+        d["bearing"][1]["kry"] = 2.5e6  # anisotropic tilts too
+        M, K, G = _hand_built(d)
+        n = len(M)
+
+        def positive(G):
+            A = np.block([[np.zeros((n, n)), np.eye(n)], [-np.linalg.solve(M, K), -np.linalg.solve(M, G)]])
+            lam = np.linalg.eigvals(A)
+            return np.sort(lam.imag[lam.imag > 1e-6 * np.abs(lam).max()])
+
+        flipped = G.copy()
+        flipped[6:, 6:] *= -1
+        a, b = positive(G), positive(flipped)
+        # measured: 3.8e-15 and below
+        assert (np.abs(a - b) / a).max() < 1e-13
+        assert (np.abs(a - positive(0 * G)) / a).max() > 1e-4  # while the gyroscopic term itself matters
