@@ -4,9 +4,14 @@
 from __future__ import annotations
 
 import ast
+import bisect
+import functools
+import re
 import subprocess
 import sys
 from pathlib import Path
+
+import pytest
 
 import geardyn
 
@@ -270,6 +275,303 @@ def test_the_architecture_page_shows_the_layer_list():
     assert _page_with_table(text) == text, ("the layer table of docs/architecture.md differs from LAYERS: "
                                             "run `python tests/test_layout.py` to write it")
     assert "`sweep/` (" in layer_table() and "| foundations |" in layer_table()
+
+
+# --- the Rust crates: no module cycle between files -------------------------------------------
+#
+# The rule (docs/architecture.md, "The Rust modules"): each file of a crate is a node; file A
+# depends on file B when A's code names an item that B defines: a `use` path or a path written in
+# the code (`crate::`, `super::`, `self::`, a child module's or an imported module's name),
+# followed through `pub use` re-exports to the file that defines the item. A parent's `mod x;`
+# and its `pub use x::...` re-exports of its own descendants present its children and are no
+# dependency; a parent that uses a child's items in its own code depends on it. Test code
+# (`#[cfg(test)]` modules and files) is left out: a unit test sits beside the code it checks
+# and may use anything of its crate. The graph must have no cycle.
+
+RUST_CRATES = {name: ROOT.parents[1] / "crates" / name / "src" for name in ("geardyn-core", "geardyn-py")}
+_IDENT = r"[A-Za-z_][A-Za-z0-9_]*"
+_RS_LEXEMES = re.compile(r"""(?=[/"'br])(?://[^\n]*|/\*[\s\S]*?\*/|(?<!\w)b?r(\#*)"[\s\S]*?"\1|(?<!\w)b?"(?:\\[\s\S]|[^"\\])*"|'(?:\\(?:x[0-9a-fA-F]{2}|u\{[0-9a-fA-F]+\}|.)|[^\\'\n])')""")
+_RS_ITEM = re.compile(r"\b(?:fn|struct|enum|trait|type|const|static|union|mod)\s+(" + _IDENT + r")|\bmacro_rules!\s*(" + _IDENT + r")")
+_RS_USE = re.compile(r"\b(pub(?:\s*\([^)]*\))?\s+)?use\s+([^;]+);")
+_RS_MOD = re.compile(r"\bmod\s+(" + _IDENT + r")\s*([;{])")
+_RS_ATTRS = re.compile(r"(?:#\[[^\]]*\]\s*)*(?:pub(?:\s*\([^)]*\))?\s+)?$")
+_RS_PATH = re.compile(r"(?<![:$])\b(" + _IDENT + r")((?:\s*::\s*" + _IDENT + r")+)")
+_RS_BRACE = re.compile(r"[{}]")
+
+
+def rust_code(src: str) -> str:
+    """Rust source with comments, string and char literals blanked (its lines kept)."""
+    return _RS_LEXEMES.sub(lambda m: " " + "\n" * m.group(0).count("\n"), src)
+
+
+def use_paths(tree: str) -> list[tuple[list[str], str | None]]:
+    """The paths of a `use` tree (`a::{b, c::{self, D as E}, f::*}`): (segments, the name it
+    binds, None for a glob)."""
+    out = []
+
+    def parse(s: str, prefix: list[str]) -> None:
+        s = s.strip().removeprefix("::").strip()
+        if not s:
+            return
+        brace = s.find("{")
+        if brace >= 0:
+            base = prefix + [p.strip() for p in s[:brace].split("::") if p.strip()]
+            inner, depth, start = s[brace + 1:s.rfind("}")] + ",", 0, 0
+            for k, ch in enumerate(inner):
+                depth += (ch == "{") - (ch == "}")
+                if ch == "," and depth == 0:
+                    parse(inner[start:k], base)
+                    start = k + 1
+            return
+        alias = None
+        if re.search(r"\sas\s", s):
+            s, alias = (x.strip() for x in re.split(r"\sas\s", s, maxsplit=1))
+        segs = prefix + [p.strip() for p in s.split("::") if p.strip()]
+        if segs and segs[-1] == "self":
+            segs = segs[:-1]
+        if segs:
+            out.append((segs, alias if alias is not None else (None if segs[-1] == "*" else segs[-1])))
+
+    parse(tree, [])
+    return out
+
+
+class RustCrate:
+    """The files of a crate's source tree as modules, and what each file's code names."""
+
+    def __init__(self, sources: dict[str, str]):
+        """`sources`: each file's path relative to the crate's `src/` and its text."""
+        self.files: dict[tuple, str] = {}
+        self.code: dict[str, str] = {}  # each file's code, comments and strings blanked
+        for rel, text in sources.items():
+            parts = list(Path(rel).with_suffix("").parts)
+            if parts[-1] in ("mod", "lib", "main"):
+                parts = parts[:-1]
+            self.files[tuple(parts)] = rel
+            self.code[rel] = rust_code(text)
+        self.module_of = {f: m for m, f in self.files.items()}
+        self.items: dict[tuple, set] = {m: set() for m in self.files}
+        self.reexports: dict[tuple, dict] = {m: {} for m in self.files}
+        self.globs: dict[tuple, list] = {m: [] for m in self.files}
+        self.refs: list = []  # (file, line, absolute path, in test code, a public re-export)
+        test_children = {m: self._scan(m, f, self.code[f]) for m, f in self.files.items()}
+        self.test_files = set()
+        for m in sorted(self.files, key=len):
+            parent = m[:-1]
+            if m and (self.files.get(parent) in self.test_files or m[-1] in test_children.get(parent, ())):
+                self.test_files.add(self.files[m])
+
+    def _absolute(self, scope: tuple, segs: list[str], local: dict) -> list[str] | None:
+        """The path from the crate root of a path written in module `scope` (None: another crate's)."""
+        first = segs[0]
+        if first == "crate":
+            return segs[1:]
+        if first in ("self", "super"):
+            p, rest = list(scope), segs[1:] if first == "self" else segs
+            while rest and rest[0] == "super":
+                p, rest = p[:-1], rest[1:]
+            return p + rest
+        if first in local:
+            return local[first] + segs[1:]
+        if scope + (first,) in self.files or first in self.items.get(scope, ()):
+            return list(scope) + segs
+        return None
+
+    def _scan(self, m: tuple, f: str, src: str) -> set[str]:
+        """Reads one file's code; returns the names of its child modules declared `#[cfg(test)]`."""
+        newlines = [k.start() for k in re.finditer("\n", src)]
+        spans, test_children = [], set()  # inline modules: (start, end, name, is test code)
+        for mt in _RS_MOD.finditer(src):
+            attrs = _RS_ATTRS.search(src[max(0, mt.start() - 300):mt.start()])
+            test = "#[cfg(test)]" in attrs.group(0)
+            if mt.group(2) == ";":
+                if test:
+                    test_children.add(mt.group(1))
+                continue
+            depth, end = 0, len(src)
+            for br in _RS_BRACE.finditer(src, mt.end() - 1):
+                depth += 1 if br.group(0) == "{" else -1
+                if depth == 0:
+                    end = br.start()
+                    break
+            spans.append((mt.end(), end, mt.group(1), test))
+
+        def at(pos: int) -> tuple[int, tuple, bool]:
+            inside = [s for s in spans if s[0] <= pos <= s[1]]
+            return bisect.bisect(newlines, pos) + 1, m + tuple(s[2] for s in inside), any(s[3] for s in inside)
+
+        self.items[m] = {mt.group(1) or mt.group(2) for mt in _RS_ITEM.finditer(src)}
+        local, uses = {}, []
+        for mt in _RS_USE.finditer(src):
+            uses.append((mt.start(), mt.end()))
+            line, scope, test = at(mt.start())
+            public = bool(mt.group(1)) and scope == m
+            for segs, bound in use_paths(mt.group(2)):
+                path = self._absolute(scope, segs, {})
+                if path is None:
+                    continue
+                self.refs.append((f, line, path, test, public))
+                if scope == m and bound:
+                    local[bound] = path
+                    if public:
+                        self.reexports[m][bound] = path
+                elif scope == m and public:
+                    self.globs[m].append(path[:-1])
+        starts = [a for a, _ in uses]
+        for mt in _RS_PATH.finditer(src):
+            k = bisect.bisect(starts, mt.start()) - 1
+            if k >= 0 and mt.start() < uses[k][1]:
+                continue
+            segs = [mt.group(1)] + [s.strip() for s in mt.group(2).split("::") if s.strip()]
+            line, scope, test = at(mt.start())
+            path = self._absolute(scope, segs, local if scope == m else {})
+            if path is not None:
+                self.refs.append((f, line, path, test, False))
+        return test_children
+
+    def defining(self, path: list[str], seen: set | None = None) -> tuple | None:
+        """The module whose file defines what `path` (from the crate root) names, through
+        `pub use` re-exports (None: nothing of this crate)."""
+        seen = set() if seen is None else seen
+        path = [s for s in path if s != "*"]
+        n = next((n for n in range(len(path), -1, -1) if tuple(path[:n]) in self.files), None)
+        if n is None:
+            return None
+        mod = tuple(path[:n])
+        if n < len(path) and path[n] not in self.items[mod] and (mod, path[n]) not in seen:
+            seen.add((mod, path[n]))
+            if path[n] in self.reexports[mod]:
+                return self.defining(self.reexports[mod][path[n]] + path[n + 1:], seen)
+            for g in self.globs[mod]:
+                t = self.defining(g + path[n:], seen)
+                if t is not None and (t != tuple(g) or path[n] in self.items[t]):
+                    return t
+        return mod
+
+    def edges(self) -> dict[tuple[str, str], list[tuple[int, str]]]:
+        """{(file, file): [(line, path)]}: where each file's code (tests left out) names another's items."""
+        out: dict = {}
+        for f, line, path, test, public in self.refs:
+            m, t = self.module_of[f], self.defining(path)
+            if test or f in self.test_files or t is None or self.files[t] == f or (public and t[:len(m)] == m):
+                continue
+            out.setdefault((f, self.files[t]), []).append((line, "::".join(path)))
+        return out
+
+
+@functools.cache
+def read_rust_crate(src: Path) -> RustCrate:
+    """The crate whose sources are under `src` (read once per session)."""
+    return RustCrate({p.relative_to(src).as_posix(): p.read_text() for p in sorted(src.rglob("*.rs"))})
+
+
+def file_cycles(edges) -> list[list[str]]:
+    """A shortest cycle (its files, the first repeated last) in each strongly connected
+    component of the file graph with more than one file."""
+    graph: dict[str, set[str]] = {}
+    for a, b in edges:
+        graph.setdefault(a, set()).add(b)
+        graph.setdefault(b, set())
+    index: dict[str, int] = {}
+    low: dict[str, int] = {}
+    stack: list[str] = []
+    comps = []
+
+    def strong(v: str) -> None:
+        index[v] = low[v] = len(index)
+        stack.append(v)
+        for w in sorted(graph[v]):
+            if w not in index:
+                strong(w)
+                low[v] = min(low[v], low[w])
+            elif w in stack:
+                low[v] = min(low[v], index[w])
+        if low[v] == index[v]:
+            comp = set()
+            while v not in comp:
+                comp.add(stack.pop())
+            if len(comp) > 1:
+                comps.append(comp)
+
+    for v in sorted(graph):
+        if v not in index:
+            strong(v)
+    found = []
+    for comp in comps:
+        best = None
+        for s in sorted(comp):  # breadth first from each file back to itself
+            prev, frontier, cycle = {s: None}, [s], None
+            while frontier and cycle is None:
+                nxt = []
+                for v in frontier:
+                    for w in sorted(graph[v] & comp):
+                        if w == s and cycle is None:
+                            cycle, u = [s], v
+                            while u is not None:
+                                cycle.append(u)
+                                u = prev[u]
+                            cycle.reverse()
+                        elif w not in prev:
+                            prev[w] = v
+                            nxt.append(w)
+                frontier = nxt
+            if cycle and (best is None or len(cycle) < len(best)):
+                best = cycle
+        found.append(best)
+    return sorted(found)
+
+
+def _describe(crate: str, cycle: list[str], edges) -> str:
+    steps = [f"{a} -> {b} ({', '.join(f'l. {ln}: {p}' for ln, p in edges[(a, b)][:3])})" for a, b in zip(cycle, cycle[1:])]
+    return f"{crate}: " + " -> ".join(cycle) + "\n    " + "\n    ".join(steps)
+
+
+@pytest.mark.parametrize("crate", sorted(RUST_CRATES))
+def test_rust_files_import_without_a_cycle(crate):
+    """No file of the crate reaches itself through the items the files' code names (tests left out)."""
+    edges = read_rust_crate(RUST_CRATES[crate]).edges()
+    assert len(edges) > 20, f"{crate}: only {len(edges)} dependencies read: the reader is broken"
+    cycles = file_cycles(edges)
+    assert not cycles, "module cycles between files:\n" + "\n".join(_describe(crate, c, edges) for c in cycles)
+
+
+def test_the_rust_check_catches_a_planted_cycle(tmp_path):
+    """The reader and the cycle search can fail: a planted cycle is found and named; re-exports
+    resolve to the defining file; a parent presenting its children, comments, strings and tests
+    are no dependencies."""
+    files = {
+        "lib.rs": "pub mod a;\npub mod b;\npub mod m;\n#[cfg(test)]\nmod tests;\n",
+        "a.rs": "use crate::b::{self, Bee as B};\n// crate::m::Gone in a comment\npub struct A(B);\nfn f() -> usize { b::n() }\n",
+        "b.rs": "pub struct Bee;\npub fn n() -> usize { let _s = \"crate::a::A\"; 0 }\n",
+        "m/mod.rs": "mod child;\npub use child::Thing;\npub const K: u8 = 1;\n",
+        "m/child.rs": "pub struct Thing(u8);\nimpl Thing { fn k() -> u8 { super::K } }\n"
+                      "#[cfg(test)]\nmod tests {\n    use crate::a::A;\n}\n",
+        "tests.rs": "use crate::a::A;\nuse crate::b::Bee;\n",
+    }
+    crate = RustCrate(files)
+    edges = crate.edges()
+    assert set(edges) == {("a.rs", "b.rs"), ("m/child.rs", "m/mod.rs")}, edges
+    assert edges[("a.rs", "b.rs")] == [(1, "b"), (1, "b::Bee"), (4, "b::n")]
+    assert crate.test_files == {"tests.rs"} and file_cycles(edges) == []
+    # b names m::Thing (re-exported: it is child.rs's) and a, and m's own code uses its child
+    planted = dict(files, **{"b.rs": "use super::m::Thing;\npub struct Bee(Thing);\npub fn n() -> usize { crate::a::f2() }\n",
+                             "m/child.rs": "use crate::a::A;\npub struct Thing(u8);\n",
+                             "m/mod.rs": "mod child;\npub use child::Thing;\nfn make() -> child::Thing { todo!() }\n"})
+    edges = RustCrate(planted).edges()
+    assert ("b.rs", "m/child.rs") in edges and ("m/mod.rs", "m/child.rs") in edges, edges
+    assert file_cycles(edges) == [["a.rs", "b.rs", "a.rs"]]
+    assert "a.rs -> b.rs (l. 1: b, l. 1: b::Bee, l. 4: b::n)" in _describe("planted", ["a.rs", "b.rs", "a.rs"], edges)
+    assert file_cycles({("x", "y"): [], ("y", "z"): [], ("z", "x"): [], ("z", "y"): []}) == [["y", "z", "y"]]
+
+
+def test_the_core_code_leaks_nothing_and_only_the_bindings_use_the_catalogue():
+    """No `Box::leak` in either crate (the facts own their names); the model catalogue
+    (`models/any.rs`, the top of the core) is used by no file of the core outside tests."""
+    for crate, src in RUST_CRATES.items():
+        leaks = [f for f, code in read_rust_crate(src).code.items() if re.search(r"\.leak\(|Box::leak\b", code)]
+        assert not leaks, f"{crate}: {leaks} leak memory (Box::leak)"
+    users = sorted(a for a, b in read_rust_crate(RUST_CRATES["geardyn-core"]).edges() if b == "models/any.rs")
+    assert users == [], f"the catalogue models/any.rs is used by {users}: take `M: Model` or `M: GearModel`"
 
 
 if __name__ == "__main__":
