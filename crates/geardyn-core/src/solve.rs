@@ -326,16 +326,6 @@ mod tests {
             Solver::Rk4(o) => assert_eq!((o.stops, o.t_eval), (vec![1.0, 2.0, 3.0], vec![1.5])),
             _ => unreachable!(),
         }
-        // for a wrapped model of another dimension the absolute tolerances are rebuilt
-        let v = crate::analysis::variational::Variational::new(&m, 2, true);
-        match d.for_model(&v) {
-            Solver::Dop853(o) => {
-                assert_eq!(o.atol.len(), 48);
-                assert_eq!(o.atol, dop853::default_atol(&v, 1e-7));
-                assert_eq!(o.rtol, 1e-7);
-            }
-            _ => unreachable!(),
-        }
     }
 
     #[test]

@@ -354,4 +354,46 @@ mod tests {
         let b = two_trajectory(&m, 100.0 * period, &x, &LyapunovOptions { n_exponents: 1, ..opts }, &Solver::dop853(&m, 1e-12)).unwrap();
         assert!((b.exponents[0] - r.exponents[0]).abs() < 3.0 * (b.stderr + r.stderr) + 0.01, "{} vs {}", b.exponents[0], r.exponents[0]);
     }
+
+    /// The largest tangent exponent, its standard error and the steps of the unequal pair
+    /// `p` turned by each of `offsets` rad (`variational::tests::turn`) after a transient.
+    fn lyapunov_at_offsets(p: crate::models::Gear8Params, offsets: &[f64]) -> Vec<(f64, f64, u64)> {
+        use crate::analysis::variational::tests::turn;
+        use crate::integrate::NoObserver;
+        use crate::solve::propagate;
+        let m = crate::models::Gear8::new(p).unwrap();
+        let mut x = m.static_equilibrium().unwrap().to_vec();
+        let t0 = 10.0 * m.revolution_period();
+        propagate(&m, 0.0, &mut x, t0, &Solver::dop853(&m, 1e-9), &mut NoObserver).unwrap();
+        let opts = LyapunovOptions { interval: m.excitation_period(), n_intervals: 10, ..Default::default() };
+        offsets
+            .iter()
+            .map(|&a| {
+                let mut y = x.clone();
+                turn(&m, &mut y, a);
+                let r = tangent(&m, t0, &y, &opts, &Solver::dop853(&m, 1e-10)).unwrap();
+                (r.exponents[0], r.stderr, r.stats.steps)
+            })
+            .collect()
+    }
+
+    #[test]
+    fn tangent_exponent_and_cost_do_not_depend_on_the_angle_offset() {
+        // without eccentricity a turn of the whole train is an exact symmetry; the
+        // unequal pair at e_r = 1e-5 (periodic, no impacts) turned by 0 .. 10 rad
+        let mut p = crate::analysis::variational::tests::unequal();
+        (p.er, p.rho1, p.rho2) = (1e-5, 0.0, 0.0);
+        let res = lyapunov_at_offsets(p, &[0.0, 0.1, 1.0, 10.0]);
+        eprintln!("offsets 0, 0.1, 1, 10 rad: (exponent 1/s, stderr, steps) {res:?}");
+        let (l0, e0, n0) = res[0];
+        for &(l, e, n) in &res[1..] {
+            // measured: exponents within 3.6e-9 1/s of each other (stderr 0.47 1/s),
+            // steps 14649 .. 14651 (the difference of rhs took 1.1e6 from the same state)
+            assert!((l - l0).abs() < 5e-8 && (l - l0).abs() < 0.01 * (e + e0), "{res:?}");
+            assert!((n as f64) < 1.05 * n0 as f64, "steps {n} vs {n0} at no offset: {res:?}");
+        }
+        // the cost of the state alone: a tangent run costs about as many steps as
+        // the plain integration at this rtol (~1.5e3 per period), not 1e5
+        assert!(n0 < 30_000, "{res:?}");
+    }
 }

@@ -182,7 +182,7 @@ impl<M: Model + ?Sized> Model for Variational<'_, M> {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
     use crate::integrate::{NoObserver, Observer};
     #[allow(unused_imports)]
@@ -267,14 +267,14 @@ mod tests {
 
     /// The seed's pair with z2 = 40 (rb2 = 0.2 m, m2 = 200 kg, J2 = 4 kg m^2,
     /// balanced mean torques, Tlr = 600 N m): a rigid oscillation of 0.09 rad.
-    fn unequal() -> Gear8Params {
+    pub(crate) fn unequal() -> Gear8Params {
         let mut p = Gear8Params::zhou2015();
         (p.z2, p.rb2, p.m2, p.J2, p.Tlm, p.Tlr) = (40, 0.2, 200.0, 4.0, 800.0, 600.0);
         p
     }
 
     /// Turns the whole train by `a` rad of gear 1 (the rigid-body direction).
-    fn turn(m: &Gear8, x: &mut [f64], a: f64) {
+    pub(crate) fn turn(m: &Gear8, x: &mut [f64], a: f64) {
         let r = m.p.rb1 / m.p.rb2;
         for (i, f) in [(0, 1.0), (3, 1.0), (6, r), (7, r)] {
             x[i] += a * f;
@@ -308,42 +308,22 @@ mod tests {
         assert!(fd_err[0] < 3e-11 && fd_err[1] > 100.0 * fd_err[0], "{fd_err:?}");
     }
 
-    fn lyapunov_at_offsets(p: Gear8Params, offsets: &[f64]) -> Vec<(f64, f64, u64)> {
-        use crate::analysis::lyapunov::{tangent, LyapunovOptions};
-        let m = Gear8::new(p).unwrap();
-        let mut x = m.static_equilibrium().unwrap().to_vec();
-        let t0 = 10.0 * m.revolution_period();
-        propagate(&m, 0.0, &mut x, t0, &Solver::dop853(&m, 1e-9), &mut NoObserver).unwrap();
-        let opts = LyapunovOptions { interval: m.excitation_period(), n_intervals: 10, ..Default::default() };
-        offsets
-            .iter()
-            .map(|&a| {
-                let mut y = x.clone();
-                turn(&m, &mut y, a);
-                let r = tangent(&m, t0, &y, &opts, &Solver::dop853(&m, 1e-10)).unwrap();
-                (r.exponents[0], r.stderr, r.stats.steps)
-            })
-            .collect()
-    }
-
     #[test]
-    fn tangent_exponent_and_cost_do_not_depend_on_the_angle_offset() {
-        // without eccentricity a turn of the whole train is an exact symmetry; the
-        // unequal pair at e_r = 1e-5 (periodic, no impacts) turned by 0 .. 10 rad
-        let mut p = unequal();
-        (p.er, p.rho1, p.rho2) = (1e-5, 0.0, 0.0);
-        let res = lyapunov_at_offsets(p, &[0.0, 0.1, 1.0, 10.0]);
-        eprintln!("offsets 0, 0.1, 1, 10 rad: (exponent 1/s, stderr, steps) {res:?}");
-        let (l0, e0, n0) = res[0];
-        for &(l, e, n) in &res[1..] {
-            // measured: exponents within 3.6e-9 1/s of each other (stderr 0.47 1/s),
-            // steps 14649 .. 14651 (the difference of rhs took 1.1e6 from the same state)
-            assert!((l - l0).abs() < 5e-8 && (l - l0).abs() < 0.01 * (e + e0), "{res:?}");
-            assert!((n as f64) < 1.05 * n0 as f64, "steps {n} vs {n0} at no offset: {res:?}");
+    fn a_solver_for_the_tangent_system_rebuilds_its_absolute_tolerances() {
+        // for a wrapped model of another dimension (the state and 2 tangent vectors)
+        let mut p = Gear8Params::zhou2015();
+        p.er = 4.8e-5;
+        let m = Gear8::new(p).unwrap();
+        let d = Solver::dop853(&m, 1e-7);
+        let v = Variational::new(&m, 2, true);
+        match d.for_model(&v) {
+            Solver::Dop853(o) => {
+                assert_eq!(o.atol.len(), 48);
+                assert_eq!(o.atol, crate::integrate::dop853::default_atol(&v, 1e-7));
+                assert_eq!(o.rtol, 1e-7);
+            }
+            _ => unreachable!(),
         }
-        // the cost of the state alone: a tangent run costs about as many steps as
-        // the plain integration at this rtol (~1.5e3 per period), not 1e5
-        assert!(n0 < 30_000, "{res:?}");
     }
 
     #[test]
