@@ -12,9 +12,9 @@
 //! with the weight `m g` along `-y` and the centrifugal force `m rho phi'^2 (c, s)`
 //! in `f_x, f_y` (docs/model.md, Eq. 6). Its mean load is its weight.
 //!
-//! A spatial body ([`Spatial`], `spatial = true`) has the axial `z` and the tilts
-//! `rx, ry` besides (DOF order `x, y, z, rx, ry, th`): `m z'' = f_z`, `Id rx'' = M_x - J w r ry'`,
-//! `Id ry'' = M_y + J w r rx'` (the gyroscopic moments its force methods add).
+//! A spatial body (`spatial = true`) has the axial `z` and the tilts `rx, ry` besides (DOF
+//! order `x, y, z, rx, ry, th`; [`Spatial`], the DOF map): their inertia and gyroscopic
+//! coupling are the element [`super::spatial`]'s, so that a planar train pays nothing for them.
 
 use super::{Assembly, Element, Eval, FromRecord, LinearParts, Spin, SpinTangent, Tangent, Vals, ValsMut};
 use crate::error::Result;
@@ -107,50 +107,13 @@ impl FromRecord for BodyEl {
 
 impl Element for BodyEl {
     fn indices_within(&self, n: usize, slots: usize, groups: usize) -> bool {
-        self.th < n
-            && self.xy.map_or(true, |(ix, iy)| ix < n && iy < n)
-            && (!self.eccentric() || (self.slot < slots && self.group < groups))
-            && self.spatial.map_or(true, |s| s.iz < n && s.irx < n && s.iry < n)
-    }
-
-    /// A spatial body's gyroscopic moments `(-J w r ry', J w r rx')` on its tilts.
-    #[inline(always)]
-    fn add_forces(&self, cx: &Eval, f: &mut ValsMut) {
-        if let Some(s) = &self.spatial {
-            let h = s.spin_j * cx.rate;
-            f.sub(s.irx, h * cx.v.at(s.iry));
-            f.add(s.iry, h * cx.v.at(s.irx));
-        }
-    }
-
-    #[inline(always)]
-    fn add_tangent(&self, cx: &Eval, tg: &Tangent, f: &mut ValsMut, df: &mut ValsMut) {
-        if let Some(s) = &self.spatial {
-            let h = s.spin_j * cx.rate;
-            f.sub(s.irx, h * cx.v.at(s.iry));
-            f.add(s.iry, h * cx.v.at(s.irx));
-            df.sub(s.irx, h * tg.w.at(s.iry));
-            df.add(s.iry, h * tg.w.at(s.irx));
-        }
-    }
-
-    fn add_force_jacobian(&self, cx: &Eval, _dq: &mut [f64], dv: &mut [f64]) {
-        if let Some(s) = &self.spatial {
-            let (n, h) = (cx.q.slice().len(), s.spin_j * cx.rate);
-            dv[s.irx * n + s.iry] -= h;
-            dv[s.iry * n + s.irx] += h;
-        }
+        self.th < n && self.xy.map_or(true, |(ix, iy)| ix < n && iy < n) && (!self.eccentric() || (self.slot < slots && self.group < groups))
     }
 
     #[inline(always)]
     fn accelerate(&self, cx: &Eval, f: &mut ValsMut) {
         if self.beam {
             return;
-        }
-        if let Some(s) = &self.spatial {
-            f.scale(s.iz, self.inv_m);
-            f.scale(s.irx, s.inv_id);
-            f.scale(s.iry, s.inv_id);
         }
         match self.xy {
             Some((ix, iy)) => {
@@ -183,11 +146,6 @@ impl Element for BodyEl {
     fn accelerate_tangent(&self, cx: &Eval, tg: &Tangent, f: Vals, df: &mut ValsMut) {
         if self.beam {
             return;
-        }
-        if let Some(s) = &self.spatial {
-            df.scale(s.iz, self.inv_m);
-            df.scale(s.irx, s.inv_id);
-            df.scale(s.iry, s.inv_id);
         }
         match self.xy {
             Some((ix, iy)) => {
@@ -227,13 +185,6 @@ impl Element for BodyEl {
         if let Some((ix, iy)) = self.xy {
             lin.mass[ix * n + ix] = self.mass;
             lin.mass[iy * n + iy] = self.mass;
-        }
-        if let Some(s) = &self.spatial {
-            lin.mass[s.iz * n + s.iz] = self.mass;
-            lin.mass[s.irx * n + s.irx] = s.id;
-            lin.mass[s.iry * n + s.iry] = s.id;
-            lin.gyroscopic[s.irx * n + s.iry] += s.spin_j;
-            lin.gyroscopic[s.iry * n + s.irx] -= s.spin_j;
         }
     }
 

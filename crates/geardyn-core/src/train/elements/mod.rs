@@ -11,7 +11,8 @@
 //!
 //! | kind | file | what |
 //! |---|---|---|
-//! | `bodies` | [`body`] | a rigid body: rotation, lateral DOFs, eccentric mass, a spatial body's axial and tilting DOFs with their gyroscopic coupling (inertia) |
+//! | `bodies` | [`body`] | a rigid body: rotation, lateral DOFs, eccentric mass (inertia) |
+//! | `spatial` | [`spatial`] | a spatial body's axial and tilting DOFs with their gyroscopic coupling (inertia) |
 //! | `stages` | [`stage`] | the members of a planetary stage (their diagonal inertia) |
 //! | `meshes` | [`mesh`] | a backlash mesh between two bodies, spur or helical ([`mesh::Helical`]; [`mesh::MeshLaw`]: the law both mesh kinds share) |
 //! | `stage_meshes` | [`stage_mesh`] | a sun-planet or ring-planet mesh of a stage (a gradient row) |
@@ -45,6 +46,7 @@ pub mod rolling;
 pub mod rolling_defect;
 pub mod rotation;
 pub mod shaft;
+pub mod spatial;
 pub mod spring;
 pub mod stage;
 pub mod stage_mesh;
@@ -60,6 +62,7 @@ pub use mesh::{MeshEl, MeshLaw};
 pub use rolling::RollingEl;
 pub use rotation::RotationEl;
 pub use shaft::ShaftEl;
+pub use spatial::SpatialEl;
 pub use spring::{SparseRow, SpringEl};
 pub use stage::StageEl;
 pub use stage_mesh::StageMeshEl;
@@ -427,6 +430,7 @@ macro_rules! kinds {
 
 kinds! {
     bodies: BodyEl,
+    spatial: SpatialEl,
     stages: StageEl,
     meshes: MeshEl,
     stage_meshes: StageMeshEl,
