@@ -448,12 +448,13 @@ class RustCrate:
                     return t
         return mod
 
-    def edges(self) -> dict[tuple[str, str], list[tuple[int, str]]]:
-        """{(file, file): [(line, path)]}: where each file's code (tests left out) names another's items."""
+    def edges(self, tests: bool = False) -> dict[tuple[str, str], list[tuple[int, str]]]:
+        """{(file, file): [(line, path)]}: where each file's code names another's items (test
+        code left out unless `tests`: the unit tests' dependencies do form cycles)."""
         out: dict = {}
         for f, line, path, test, public in self.refs:
             m, t = self.module_of[f], self.defining(path)
-            if test or f in self.test_files or t is None or self.files[t] == f or (public and t[:len(m)] == m):
+            if (not tests and (test or f in self.test_files)) or t is None or self.files[t] == f or (public and t[:len(m)] == m):
                 continue
             out.setdefault((f, self.files[t]), []).append((line, "::".join(path)))
         return out
@@ -553,6 +554,7 @@ def test_the_rust_check_catches_a_planted_cycle(tmp_path):
     assert set(edges) == {("a.rs", "b.rs"), ("m/child.rs", "m/mod.rs")}, edges
     assert edges[("a.rs", "b.rs")] == [(1, "b"), (1, "b::Bee"), (4, "b::n")]
     assert crate.test_files == {"tests.rs"} and file_cycles(edges) == []
+    assert {("tests.rs", "a.rs"), ("tests.rs", "b.rs"), ("m/child.rs", "a.rs")} <= set(crate.edges(tests=True))
     # b names m::Thing (re-exported: it is child.rs's) and a, and m's own code uses its child
     planted = dict(files, **{"b.rs": "use super::m::Thing;\npub struct Bee(Thing);\npub fn n() -> usize { crate::a::f2() }\n",
                              "m/child.rs": "use crate::a::A;\npub struct Thing(u8);\n",
