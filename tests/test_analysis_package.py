@@ -38,8 +38,11 @@ def test_the_public_names_are_the_analysis_modules_objects():
     assert geardyn.analyze is importlib.import_module("geardyn.analysis.analyze").analyze
     for name in ("periodic_orbit", "continuation", "open_continuation", "PeriodicOrbit", "harmonic_balance"):
         assert getattr(geardyn, name).__module__.startswith("geardyn.analysis.periodic."), name
-    for name in ("Trajectory", "Spectrum", "Modes", "Campbell", "DriftWarning", "UnbalanceResponse", "zero_one_test"):
+    for name in ("Trajectory", "Spectrum", "Modes", "Campbell", "UnbalanceResponse", "zero_one_test"):
         assert getattr(geardyn, name).__module__.startswith("geardyn.analysis."), name
+    # the warnings live beside the errors (one filter path, `-W ignore::geardyn.errors.DriftWarning`)
+    for name in ("DriftWarning", "GeardynWarning"):
+        assert getattr(geardyn, name).__module__ == "geardyn.errors", name
 
 
 def test_a_submodule_imported_first_leaves_the_function_names_functions():

@@ -53,7 +53,7 @@ LAYERS = [
                               "geardyn.reproduce.claims", "geardyn.reproduce.consistency", "geardyn.reproduce.figures",
                               "geardyn.reproduce.geometry_onset", "geardyn.reproduce.report", "geardyn.reproduce.run", "geardyn.reproduce.runinfo",
                               "geardyn.reproduce.studies"}),
-    ("command line and public API", {"geardyn.cli", "geardyn.cli.__main__", "geardyn.cli.app", "geardyn.cli.common",
+    ("command line and public API", {"geardyn.cli", "geardyn.cli.__main__", "geardyn.__main__", "geardyn.cli.app", "geardyn.cli.common",
                                      "geardyn.cli.simulate", "geardyn.cli.analyze", "geardyn.cli.sweep", "geardyn.cli.plot",
                                      "geardyn.cli.runup", "geardyn.cli.continuation", "geardyn.cli.verify",
                                      "geardyn.cli.reproduce", "geardyn.cli.system", "geardyn.cli.modes", "geardyn.cli.mesh",

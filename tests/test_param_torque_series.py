@@ -31,7 +31,7 @@ from geardyn.errors import ParameterError
 from geardyn.model import compiled
 from geardyn.series_reader import interpolant, series_mean
 
-pytestmark = pytest.mark.filterwarnings("ignore::geardyn.analysis.drift.DriftWarning")  # a history is no periodic excitation
+pytestmark = pytest.mark.filterwarnings("ignore::geardyn.errors.DriftWarning")  # a history is no periodic excitation
 
 
 def write_csv(path: Path, t, v, header: str = "time,torque") -> Path:

@@ -160,7 +160,7 @@ def test_unbalanced_series_names_the_torque_that_balances_it(tmp_path):
         geardyn.static_equilibrium(s)
 
 
-@pytest.mark.filterwarnings("ignore::geardyn.analysis.drift.DriftWarning")  # the speed follows the history (no speed control)
+@pytest.mark.filterwarnings("ignore::geardyn.errors.DriftWarning")  # the speed follows the history (no speed control)
 def test_the_run_mean_mesh_force_follows_the_run_mean_torque(tmp_path):
     """A turbulent-like history on the pinion (a random walk, 200 samples over 0.6 s), the load
     balancing its mean: over the run, the pinion's momentum balance J1 (w(T) - w(0)) =

@@ -12,8 +12,8 @@ from __future__ import annotations
 
 from . import presets
 from ._core import __version__
-from .errors import (BlowUpError, ChatteringError, ConvergenceError, GeardynError, IntegrationError, Interrupted, OutputTooLarge,
-                     ParameterError, StepSizeError, TooManyStepsError)
+from .errors import (BlowUpError, ChatteringError, ConvergenceError, DriftWarning, GeardynError, GeardynWarning,
+                     IntegrationError, Interrupted, OutputTooLarge, ParameterError, StepSizeError, TooManyStepsError)
 from .params import GearParams, RattleParams, SdofParams, load_params
 from .model import model_info
 from .system import System, load_system
@@ -28,7 +28,7 @@ from .atomic import OutputExists
 from .reproduce import reproduce
 from .analysis.spectrum import Peak, Spectrum, amplitude_spectrum, spectrum
 from .analysis.chaos01 import ZeroOneResult, zero_one_test
-from .analysis.drift import DriftWarning, GeardynWarning, operating_point
+from .analysis.drift import operating_point
 from .analysis.periodic import PeriodicOrbit, continuation, open_continuation, periodic_orbit
 from .analysis.modes import Campbell, Modes, campbell, modes
 from .analysis.runup import runup

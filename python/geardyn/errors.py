@@ -17,6 +17,11 @@
 - `Interrupted` (also a `KeyboardInterrupt`): Ctrl-C (SIGINT) stopped a long
   run; the core stops within a few thousand steps. Exit code 130.
 
+Warnings: every warning geardyn issues is a `GeardynWarning` (a `UserWarning`):
+`DriftWarning` (a run's mean speed off the nominal speed, `geardyn.analysis.drift`),
+`UndercutWarning` (a slightly undercut tooth, `geardyn.geometry.involute`); filter them
+by these paths, e.g. `-W ignore::geardyn.errors.DriftWarning`.
+
 The Rust bindings raise these classes (they look them up in this module; the
 table from each core error kind to its class is in
 `crates/geardyn-py/src/errors.rs`), so `except RuntimeError` / `except
@@ -66,5 +71,13 @@ class Interrupted(GeardynError, KeyboardInterrupt):
     """A long run was interrupted (Ctrl-C); finished work is kept where stated."""
 
 
-__all__ = ["GeardynError", "ParameterError", "OutputTooLarge", "IntegrationError", "BlowUpError", "StepSizeError",
+class GeardynWarning(UserWarning):
+    """Base class of geardyn's warnings."""
+
+
+class DriftWarning(GeardynWarning):
+    """The mean speed of a run deviates from the nominal speed (rigid-body drift)."""
+
+
+__all__ = ["GeardynWarning", "DriftWarning", "GeardynError", "ParameterError", "OutputTooLarge", "IntegrationError", "BlowUpError", "StepSizeError",
            "TooManyStepsError", "ChatteringError", "ConvergenceError", "Interrupted"]

@@ -28,7 +28,7 @@ from typing import Any
 import numpy as np
 
 from .._rules import dim_name
-from ..errors import ParameterError
+from ..errors import DriftWarning, GeardynWarning, ParameterError
 from ..model import facts, model_info
 from .spectrum import with_train_bases
 from ..system.system import System
@@ -63,14 +63,6 @@ def _fit_frequencies(p: Any) -> list[float]:
         if not out or w > out[-1] * (1 + 1e-9):
             out.append(w)
     return out
-
-
-class GeardynWarning(UserWarning):
-    """Base class of geardyn's warnings."""
-
-
-class DriftWarning(GeardynWarning):
-    """The mean speed of a run deviates from the nominal speed (rigid-body drift)."""
 
 
 def operating_point(p: Any) -> float:

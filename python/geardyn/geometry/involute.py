@@ -15,7 +15,7 @@ import math
 import warnings
 from dataclasses import dataclass
 
-from ..errors import ParameterError
+from ..errors import GeardynWarning, ParameterError
 
 #: The hands of a helix (gear 1's).
 HANDS = ("right", "left")
@@ -27,7 +27,7 @@ ISO53_PROFILES = {"A": (1.0, 1.25, 0.38), "B": (1.0, 1.25, 0.30), "C": (1.0, 1.2
 #: fraction: ISO 53 profile A's 0.38 is the rounded 0.37995 of h_a* = 1, h_f* = 1.25, 20 deg.
 ROUND_TOLERANCE = 0.01
 
-class UndercutWarning(UserWarning):
+class UndercutWarning(GeardynWarning):
     """A gear of the pair is undercut (allowed, with the approximation of docs/geometry.md)."""
 
 
