@@ -150,7 +150,7 @@ def test_bad_records_raise_parameter_errors_naming_the_field():
     d = seed_dict()
     r = seed_record(d)
     r["meshes"][0]["km"] = -1.0
-    with pytest.raises(geardyn.ParameterError, match=r"^invalid parameter 'meshes\[0\].km' = -1: allowed > 0$"):
+    with pytest.raises(geardyn.ParameterError, match=r"^invalid parameter 'mesh\[0\].km' = -1: allowed > 0$"):
         _core.Model("train", r)
     r = seed_record(d)
     del r["bodies"][1]["J"]
@@ -162,7 +162,7 @@ def test_bad_records_raise_parameter_errors_naming_the_field():
         _core.Model("train", r)
     r = seed_record(d)
     r["torques"][1]["mean"] = -300.0
-    with pytest.raises(geardyn.ParameterError, match=r"100 N m unbalanced.*torques\[1\].mean = -400 N m balances them"):
+    with pytest.raises(geardyn.ParameterError, match=r"100 N m unbalanced.*torque\[1\].mean = -400 N m balances them"):
         _core.Model("train", r).static_equilibrium()
     with pytest.raises(geardyn.ParameterError, match="is not a gear train"):
         _core.Model("gear8", d).linearization()

@@ -185,7 +185,7 @@ km = 2e8
 @pytest.mark.parametrize("extra, msg", [
     # b turns at 500 r/min, c at 666.7: a shaft between them closes an inconsistent loop
     ('[[shaft]]\nbody_a = "b"\nbody_b = "c"\nkt = 1e5\n',
-     "invalid parameter 'shaft[0].body_b' = 2: allowed a consistent loop: the shaft ties 'b' (500 r/min, by mesh[0]) "
+     "invalid parameter 'shaft[0].body_b' = 'c': allowed a consistent loop: the shaft ties 'b' (500 r/min, by mesh[0]) "
      "to 'c' (666.6666666666666 r/min, by mesh[1])"),
     # 50 N m in, 60 N m out at half the speed: 20 N m unbalanced on a
     ('[[torque]]\nbody = "a"\nmean = 50.0\n[[torque]]\nbody = "b"\nmean = -60.0\n',

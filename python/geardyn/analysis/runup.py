@@ -53,7 +53,6 @@ from .modes import SHAFT_ORDERS, Modes, excitations, modes
 from ..params import ParamSet
 from ..progress import check_enabled, timed
 from .simulate import DEFAULT_MAX_OUTPUT_BYTES, OUTPUT_BYTES, RTOL, check_output_size, static_equilibrium
-from ..system.record import in_description_words
 from ..system.system import System
 
 #: The speed profiles: "linear" (constant acceleration).
@@ -206,10 +205,7 @@ def runup(model: System, rpm: Any, duration: float, profile: str = "linear", *, 
                                  f"duration {duration:g} s")
     record = {**s_top.core_dict(), "runup": {"start_rpm": start, "end_rpm": end, "duration": duration,
                                              "profile": profile}}
-    try:
-        m = _core.Model("train", record)
-    except ParameterError as e:
-        raise ParameterError(in_description_words(str(e))) from None
+    m = _core.Model("train", record)  # its errors name the description's keys (docs/systems.md)
     x0 = static_equilibrium(s_top)
     x0[dim // 2:] = 0.0  # every body turning rigidly at the start speed
     dt = duration / n

@@ -23,9 +23,7 @@ from ..errors import OutputTooLarge, ParameterError
 from ..model import check_params, compiled, model_info
 from ..params import GearParams, SdofParams
 from ..progress import check_enabled, timed
-from ..system.record import in_description_words
 from ..system.series import check_run_span
-from ..system.system import System
 from .trajectory import Trajectory
 
 METHODS = ("dop853", "rk4")
@@ -70,8 +68,8 @@ def _equilibrium(p: GearParams | SdofParams) -> np.ndarray:
     """`static_equilibrium` of a checked parameter set (a copy of the one kept with it)."""
     try:
         return p._memo("x_eq", lambda: compiled(p).static_equilibrium()).copy()
-    except ValueError as e:  # a train's errors name its elements as its description does
-        raise ParameterError(in_description_words(str(e)) if isinstance(p, System) else str(e)) from None
+    except ValueError as e:  # a train's errors name its elements as its description does (the core's words)
+        raise ParameterError(str(e)) from None
 
 
 def format_bytes(n: float) -> str:

@@ -4,7 +4,6 @@ the canonical description with body names resolved to indices, all SI."""
 from __future__ import annotations
 
 import math
-import re
 from typing import Any
 
 from ..geometry.keys import loaded_te_series, mean_stiffness, parse, stiffness_table
@@ -287,15 +286,3 @@ def assembled_record(d: dict[str, Any]) -> dict[str, Any]:
                                                              d.get("planetary", []))],
     }
 
-
-#: The record's element lists and the description's sections they come from (docs/systems.md).
-_SECTION_OF = {"bodies": "body", "bearings": "bearing", "shafts": "shaft", "meshes": "mesh", "torques": "torque",
-               "reference": "speed", "couplings": "coupling", "unbalances": "unbalance"}
-_RECORD_NAME = re.compile(r"\b(" + "|".join(_SECTION_OF) + r")\b(?=[\[.']| =)")
-
-
-def in_description_words(message: str) -> str:
-    """A message of the core's assembly with the record's element names (`shafts[0]`,
-    `torques`) as the description names them (`shaft[0]`, `torque`), so that it points
-    into the user's file."""
-    return _RECORD_NAME.sub(lambda m: _SECTION_OF[m.group(1)], message)

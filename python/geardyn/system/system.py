@@ -25,7 +25,7 @@ from . import paths
 from .describe import describe_system
 from .fields import LISTS, SECTIONS, Key
 from .from_params import train_description
-from .record import assembled_record, check_bearings, in_description_words
+from .record import assembled_record, check_bearings
 from .validate import check_description
 
 #: First line of a gear-train file written by geardyn.
@@ -179,14 +179,9 @@ class System:
 
     def core_model(self) -> "_core.Model":
         """The core's assembled model (built once): errors of the assembly (kinematic loops,
-        tooth counts, the Poincare period) name the elements as the description does."""
-        return self._memo("model", self._assemble)
-
-    def _assemble(self) -> "_core.Model":
-        try:
-            return _core.Model(self.model, self.core_dict())
-        except ParameterError as e:
-            raise ParameterError(in_description_words(str(e))) from None
+        tooth counts, the Poincare period) name the elements as the description does (the core
+        names them so: docs/systems.md, "The assembled record")."""
+        return self._memo("model", lambda: _core.Model(self.model, self.core_dict()))
 
     def operating_point_text(self) -> str:
         """The operating point in words (figure titles): the reference speed, the meshes'

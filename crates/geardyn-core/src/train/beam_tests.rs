@@ -156,25 +156,25 @@ fn bad_beam_records_are_refused_by_name() {
     let field = refused_field;
     let mut r = geared(1e-5, 0.0, 300.0, 200.0, 0.0);
     r.shafts[0].beam.as_mut().unwrap().elements[1].id = 0.06;
-    assert_eq!(field(r), "shafts[0].elements[1].id");
+    assert_eq!(field(r), "shaft[0].elements[1].id");
     // a fifth node on the first shaft would be the second shaft's node 0: the second is refused
     let mut r = geared(1e-5, 0.0, 300.0, 200.0, 0.0);
     let b = r.shafts[0].beam.as_mut().unwrap();
     b.elements.push(Section { length: 0.1, od: 0.04, id: 0.0 });
     b.id.push(0.0);
-    assert_eq!(field(r), "shafts[1].body_a");
+    assert_eq!(field(r), "shaft[1].body_a");
     let mut r = geared(1e-5, 0.0, 300.0, 200.0, 0.0);
     r.shafts[0].beam.as_mut().unwrap().id.pop();
-    assert_eq!(field(r), "shafts[0].id");
+    assert_eq!(field(r), "shaft[0].id");
     let mut r = geared(1e-5, 0.0, 300.0, 200.0, 0.0);
     r.bodies[2].lateral = false;
-    assert_eq!(field(r), "bodies[2].lateral");
+    assert_eq!(field(r), "shaft[0].node2.lateral");
     let mut r = geared(1e-5, 0.0, 300.0, 200.0, 0.0);
     r.shafts[0].kt = 1e4;
-    assert_eq!(field(r), "shafts[0].kt");
+    assert_eq!(field(r), "shaft[0].kt");
     let mut r = geared(1e-5, 0.0, 300.0, 200.0, 0.0);
     r.bodies[1].mass = -1.0;
-    assert_eq!(field(r), "bodies[1].mass");
+    assert_eq!(field(r), "shaft[0].node1.mass");
 }
 
 /// [`geared_with`] with both shafts reduced (Craig-Bampton, `modes` fixed-interface modes each):

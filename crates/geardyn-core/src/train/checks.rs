@@ -1,5 +1,5 @@
 //! The checks of a record's values, each error naming the element, the field,
-//! the value and what is allowed (`meshes[0].km = -1: allowed > 0`): shared by
+//! the value and what is allowed (`mesh[0].km = -1: allowed > 0`): shared by
 //! the record ([`super::record`]) and the planetary stages ([`super::planetary`]),
 //! below both.
 

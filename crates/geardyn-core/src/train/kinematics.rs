@@ -16,8 +16,8 @@ pub fn speed_ratios(r: &TrainRecord) -> Result<Vec<Ratio>> {
     // How each body got its speed, for the message of an inconsistent loop.
     let mut via: Vec<String> = vec![String::new(); n];
     ratio[r.reference_body] = Some(Ratio::ONE);
-    via[r.reference_body] = "reference".into();
-    let overflow = || invalid("", "meshes", "tooth counts", "allowed speed ratios that fit 128-bit integers");
+    via[r.reference_body] = "speed.body".into();
+    let overflow = || invalid("", "mesh", "tooth counts", "allowed speed ratios that fit 128-bit integers");
     // Propagate over the elements until nothing changes (at most n sweeps),
     // first from the reference, then through the couplings too (so that a coupling
     // joining two speeds the meshes already fix is checked as the coupling), then
@@ -56,7 +56,7 @@ pub fn speed_ratios(r: &TrainRecord) -> Result<Vec<Ratio>> {
                 let held = p.held();
                 if ratio[o + held].is_none() {
                     ratio[o + held] = Some(Ratio::ZERO);
-                    via[o + held] = format!("planetaries[{s}].{}.kt (held)", MEMBERS[held]);
+                    via[o + held] = format!("planetary[{s}].{}.kt (held)", MEMBERS[held]);
                     changed = true;
                 }
                 let known = (0..3).find(|&k| k != held && ratio[o + k].is_some());
@@ -66,7 +66,7 @@ pub fn speed_ratios(r: &TrainRecord) -> Result<Vec<Ratio>> {
                         for j in 0..3 {
                             if ratio[o + j].is_none() {
                                 ratio[o + j] = Some(v[j]);
-                                via[o + j] = format!("planetaries[{s}]");
+                                via[o + j] = format!("planetary[{s}]");
                                 changed = true;
                             }
                         }
@@ -79,12 +79,12 @@ pub fn speed_ratios(r: &TrainRecord) -> Result<Vec<Ratio>> {
                 match (ratio[a], ratio[b]) {
                     (Some(v), None) => {
                         ratio[b] = Some(v.scaled(za, zb).ok_or_else(overflow)?);
-                        via[b] = format!("meshes[{i}]");
+                        via[b] = format!("mesh[{i}]");
                         changed = true;
                     }
                     (None, Some(v)) => {
                         ratio[a] = Some(v.scaled(zb, za).ok_or_else(overflow)?);
-                        via[a] = format!("meshes[{i}]");
+                        via[a] = format!("mesh[{i}]");
                         changed = true;
                     }
                     _ => {}
@@ -97,7 +97,7 @@ pub fn speed_ratios(r: &TrainRecord) -> Result<Vec<Ratio>> {
     }
     if let Some(i) = ratio.iter().position(|v| v.is_none()) {
         return Err(invalid(
-            &format!("bodies[{i}]"),
+            &r.body_key(i),
             "name",
             format!("'{}'", r.rotor_name(i)),
             &format!("allowed a body that a path of meshes and shafts joins to the reference body '{}' (no path reaches it)", r.rotor_name(r.reference_body)),
@@ -117,7 +117,7 @@ pub fn speed_ratios(r: &TrainRecord) -> Result<Vec<Ratio>> {
             return Err(invalid(
                 &link,
                 field,
-                format!("{}", body_b.map_or(-1, |b| b as i64)),
+                format!("'{}'", body_b.map_or("ground".to_string(), name)),
                 &format!(
                     "allowed a consistent loop: the {what} ties '{}' ({} r/min, by {}) to {}, which turn at different speeds",
                     name(body_a),
@@ -133,9 +133,9 @@ pub fn speed_ratios(r: &TrainRecord) -> Result<Vec<Ratio>> {
         let (za, zb) = (r.bodies[a].teeth as u128, r.bodies[b].teeth as u128);
         if ratio[a].scaled(za, zb).ok_or_else(overflow)? != ratio[b] {
             return Err(invalid(
-                &format!("meshes[{i}]"),
+                &format!("mesh[{i}]"),
                 "gear_b",
-                b,
+                format!("'{}'", name(b)),
                 &format!(
                     "allowed a consistent loop: '{}' turns at {} r/min (by {}), so '{}' must turn at {} r/min, but turns at {} r/min (by {})",
                     name(a),
@@ -155,7 +155,7 @@ pub fn speed_ratios(r: &TrainRecord) -> Result<Vec<Ratio>> {
         let want = p.member_ratios((k, ratio[o + k])).ok_or_else(overflow)?;
         if let Some(j) = (0..3).find(|&j| want[j] != ratio[o + j]) {
             return Err(invalid(
-                &format!("planetaries[{s}]"),
+                &format!("planetary[{s}]"),
                 MEMBERS[j],
                 format!("'{}'", r.rotor_name(o + j)),
                 &format!(

@@ -128,7 +128,7 @@ fn unbalanced_means_with_laws_balance_at_the_laws_speed() {
     assert!((op.u - 40.0 / (75.0 * w1)).abs() <= 1e-15, "{}", op.u);
     // the static start refuses them, naming the balancing torque and the laws' speed
     let e = tr.static_equilibrium().unwrap_err().to_string();
-    assert!(e.contains("torques[1].mean") && e.contains("torque-speed laws balance them at"), "{e}");
+    assert!(e.contains("torque[1].mean") && e.contains("torque-speed laws balance them at"), "{e}");
     // a quadratic load: (T_d - 400) = 400 ((1 + u)^2 - 1) in closed form
     r.torques[1].law = TorqueLaw::Quadratic;
     r.torques[0].law = TorqueLaw::Harmonic;
@@ -143,9 +143,9 @@ fn bad_laws_are_refused_naming_the_field() {
     let mut r = seed_record(&Gear8Params::zhou2015());
     r.torques[0].law = TorqueLaw::Linear { slope: -1.0 };
     let e = Train::new(r.clone()).unwrap_err().to_string();
-    assert!(e.contains("torques[0]") && e.contains("slope") && e.contains("> 0"), "{e}");
+    assert!(e.contains("torque[0]") && e.contains("slope") && e.contains("> 0"), "{e}");
     r.torques[0].law = TorqueLaw::Quadratic;
     r.torques[0].mean = 0.0;
     let e = Train::new(r).unwrap_err().to_string();
-    assert!(e.contains("torques[0]") && e.contains("mean") && e.contains("quadratic"), "{e}");
+    assert!(e.contains("torque[0]") && e.contains("mean") && e.contains("quadratic"), "{e}");
 }

@@ -164,9 +164,9 @@ impl PlanetarySpec {
         [&self.sun, &self.ring, &self.carrier][k]
     }
 
-    /// Checks every field (`planetaries[i].sun.kx = -1: allowed >= 0`).
+    /// Checks every field (`planetary[i].sun.kx = -1: allowed >= 0`).
     pub fn validate(&self, i: usize) -> Result<()> {
-        let w = format!("planetaries[{i}]");
+        let w = format!("planetary[{i}]");
         if self.name.is_empty() {
             return Err(invalid(&w, "name", "''", "allowed a non-empty name"));
         }
@@ -641,7 +641,7 @@ mod tests {
         p.held = Some(1);
         p.validate(0).unwrap();
         p.held = Some(0);
-        assert!(p.validate(0).unwrap_err().to_string().contains("planetaries[0].sun.kt"));
+        assert!(p.validate(0).unwrap_err().to_string().contains("planetary[0].sun.kt"));
         p.held = Some(1);
         p.pin_errors = vec![[0.0; 2]; 2];
         assert!(p.validate(0).unwrap_err().to_string().contains("pin_errors"));

@@ -435,6 +435,27 @@ impl TrainRecord {
         }
     }
 
+    /// The key path naming the rotating member `i` (an extended index, see `planetaries`) in
+    /// messages, as the description names it: a lumped body by its name, `body.NAME` (the
+    /// record's index of a lumped body is not its index among the description's `[[body]]`
+    /// tables when a body at a beam node comes before it); a beam shaft's node `shaft[k].nodeN`
+    /// (a body at the node is named by it); a planetary stage's member `planetary[s].sun`.
+    pub fn body_key(&self, i: usize) -> String {
+        if let Some((k, n)) = self.beam_of(i) {
+            let node = self.shafts[k].beam.as_ref().map_or(n, |b| b.node_of(n));
+            return format!("shaft[{k}].node{node}");
+        }
+        match self.bodies.get(i) {
+            // a nameless body (a record built by hand; a description refuses it): its record index
+            Some(b) if b.name.is_empty() => format!("body[{i}]"),
+            Some(b) => format!("body.{}", b.name),
+            None => {
+                let k = i - self.bodies.len();
+                format!("planetary[{}].{}", k / 3, super::planetary::MEMBERS[k % 3])
+            }
+        }
+    }
+
     fn rotor_index(&self, elem: &str, field: &str, i: usize) -> Result<()> {
         if i < self.rotor_count() {
             return Ok(());
@@ -455,21 +476,21 @@ impl TrainRecord {
     /// the value and what is allowed.
     pub fn validate(&self) -> Result<()> {
         if self.bodies.is_empty() && self.planetaries.is_empty() {
-            return Err(invalid("", "bodies", "[]", "allowed at least one body or planetary stage"));
+            return Err(invalid("", "body", "[]", "allowed at least one body or planetary stage"));
         }
         if self.bodies.len() > MAX_BODIES {
-            return Err(invalid("", "bodies", self.bodies.len(), &format!("allowed at most {MAX_BODIES} bodies")));
+            return Err(invalid("", "body", self.bodies.len(), &format!("allowed at most {MAX_BODIES} bodies")));
         }
         for (i, b) in self.bodies.iter().enumerate() {
-            let e = format!("bodies[{i}]");
+            let e = self.body_key(i);
             if b.name.is_empty() {
                 return Err(invalid(&e, "name", "''", "allowed a non-empty name"));
             }
             if let Some(k) = self.bodies[..i].iter().position(|o| o.name == b.name) {
-                return Err(invalid(&e, "name", format!("'{}'", b.name), &format!("allowed a unique name (bodies[{k}] has it too)")));
+                return Err(invalid(&e, "name", format!("'{}'", b.name), &format!("allowed a unique name (the body {k} of the record has it too)")));
             }
             if let (Some((k, _)), false) = (self.beam_of(i), b.lateral) {
-                return Err(invalid(&e, "lateral", "false", &format!("allowed true for a node of the beam shaft shafts[{k}]")));
+                return Err(invalid(&e, "lateral", "false", &format!("allowed true for a node of the beam shaft shaft[{k}]")));
             }
             if self.beam_of(i).is_some() {
                 // a node of a beam shaft: the beam's own mass carries it (a bare node has none)
@@ -486,7 +507,7 @@ impl TrainRecord {
                     return Err(invalid(&e, "spatial", "true", "allowed only with lateral = true (a spatial body has x, y, z, rx, ry, th)"));
                 }
                 if let Some((k, _)) = self.beam_of(i) {
-                    return Err(invalid(&e, "spatial", "true", &format!("allowed only for a lumped body (this one is a node of the beam shaft shafts[{k}], whose tilts are the beam's)")));
+                    return Err(invalid(&e, "spatial", "true", &format!("allowed only for a lumped body (this one is a node of the beam shaft shaft[{k}], whose tilts are the beam's)")));
                 }
                 positive(&e, "Id", id)?;
             }
@@ -510,7 +531,7 @@ impl TrainRecord {
             }
         }
         for (i, s) in self.bearings.iter().enumerate() {
-            let e = format!("bearings[{i}]");
+            let e = format!("bearing[{i}]");
             let b = self.body_index(&e, "body", s.body)?;
             if !b.lateral {
                 return Err(invalid(&e, "body", s.body, &format!("allowed a lateral body ('{}' has lateral = false)", b.name)));
@@ -533,7 +554,7 @@ impl TrainRecord {
         if rolling > 0 && 2 * self.mesh_count() + rolling > crate::model::MAX_SWITCH {
             return Err(invalid(
                 "",
-                "bearings",
+                "bearing",
                 format!("{rolling} rolling elements"),
                 &format!(
                     "allowed at most {} rolling elements in all beside the {} meshes (one switching function per rolling element, two per mesh, at most {} in a train)",
@@ -544,7 +565,7 @@ impl TrainRecord {
             ));
         }
         for (i, s) in self.shafts.iter().enumerate() {
-            let e = format!("shafts[{i}]");
+            let e = format!("shaft[{i}]");
             if let Some(b) = &s.beam {
                 self.validate_beam(&e, i, s, b)?;
                 continue;
@@ -562,16 +583,16 @@ impl TrainRecord {
         if self.mesh_count() > MAX_MESHES {
             return Err(invalid(
                 "",
-                "meshes",
+                "mesh",
                 self.mesh_count(),
                 &format!("allowed at most {MAX_MESHES} meshes (those of the planetary stages included, two per planet)"),
             ));
         }
         if self.dof_count() > MAX_DOFS {
-            return Err(invalid("", "bodies", format!("{} DOFs", self.dof_count()), &format!("allowed at most {MAX_DOFS} position DOFs")));
+            return Err(invalid("", "body", format!("{} DOFs", self.dof_count()), &format!("allowed at most {MAX_DOFS} position DOFs")));
         }
         for (i, m) in self.meshes.iter().enumerate() {
-            let e = format!("meshes[{i}]");
+            let e = format!("mesh[{i}]");
             for (f, g) in [("gear_a", m.gear_a), ("gear_b", m.gear_b)] {
                 let b = self.body_index(&e, f, g)?;
                 if b.kind != BodyKind::Gear {
@@ -613,7 +634,7 @@ impl TrainRecord {
             }
         }
         for (i, t) in self.torques.iter().enumerate() {
-            let e = format!("torques[{i}]");
+            let e = format!("torque[{i}]");
             self.body_index(&e, "body", t.body)?;
             self.body_index(&e, "of", t.of)?;
             for (f, v) in [("mean", t.mean), ("amplitude", t.amplitude), ("phase", t.phase)] {
@@ -638,7 +659,7 @@ impl TrainRecord {
             }
         }
         for (i, u) in self.unbalances.iter().enumerate() {
-            let e = format!("unbalances[{i}]");
+            let e = format!("unbalance[{i}]");
             let b = self.body_index(&e, "body", u.body)?;
             if !b.lateral {
                 return Err(invalid(&e, "body", u.body, &format!("allowed a lateral body or a beam node ('{}' has lateral = false)", b.name)));
@@ -646,11 +667,11 @@ impl TrainRecord {
             positive(&e, "me", u.me)?;
             finite(&e, "phase", u.phase)?;
         }
-        self.rotor_index("reference", "body", self.reference_body)?;
+        self.rotor_index("speed", "body", self.reference_body)?;
         for (i, p) in self.planetaries.iter().enumerate() {
             p.validate(i)?;
         }
-        positive("reference", "speed_rpm", self.speed_rpm)?;
+        positive("speed", "rpm", self.speed_rpm)?;
         non_negative("", "g", self.g)?;
         if let Some(p) = self.poincare_period {
             positive("", "poincare_period", p)?;
@@ -684,7 +705,7 @@ impl TrainRecord {
         }
         let held: Vec<bool> = (0..n).map(|i| self.bodies[i].spatial.is_some() && sum(i, |c| c.kz) > 0.0).collect();
         for (i, b) in self.bodies.iter().enumerate().filter(|(_, b)| b.spatial.is_some()) {
-            let e = format!("bodies[{i}]");
+            let e = self.body_key(i);
             for (f, v) in [("krx", sum(i, |c| c.krx)), ("kry", sum(i, |c| c.kry))] {
                 if !(v > 0.0) {
                     return Err(invalid(&e, "spatial", "true", &format!("allowed for a body a bearing holds in tilt: '{}' has no bearing with {f} > 0 (its tilt would be free)", b.name)));
@@ -703,7 +724,7 @@ impl TrainRecord {
         Ok(())
     }
 
-    /// Checks the beam shaft `shafts[i]` (named `e`).
+    /// Checks the beam shaft `shaft[i]` (named `e`).
     fn validate_beam(&self, e: &str, i: usize, s: &Shaft, b: &BeamSpec) -> Result<()> {
         if b.name.is_empty() {
             return Err(invalid(e, "name", "''", "allowed a non-empty name"));
@@ -749,17 +770,17 @@ impl TrainRecord {
         for n in s.body_a..last {
             let body = &self.bodies[n];
             if !body.lateral {
-                return Err(invalid(&format!("bodies[{n}]"), "lateral", "false", &format!("allowed true for a node of the beam shaft '{}'", b.name)));
+                return Err(invalid(&self.body_key(n), "lateral", "false", &format!("allowed true for a node of the beam shaft '{}'", b.name)));
             }
             if let Some((k, _)) = self.beam_of(n).filter(|&(k, _)| k != i) {
-                return Err(invalid(e, "body_a", s.body_a, &format!("allowed nodes of no other shaft ('{}' is a node of shafts[{k}])", body.name)));
+                return Err(invalid(e, "body_a", s.body_a, &format!("allowed nodes of no other shaft ('{}' is a node of shaft[{k}])", body.name)));
             }
         }
         Ok(())
     }
 }
 
-/// An error of a beam's section (`elements[2].od`) named under its shaft (`shafts[0].elements[2].od`).
+/// An error of a beam's section (`elements[2].od`) named under its shaft (`shaft[0].elements[2].od`).
 fn prefixed(e: &str, err: crate::error::GearError) -> crate::error::GearError {
     match err {
         crate::error::GearError::InvalidParameter { field, value, allowed } => {
@@ -770,7 +791,7 @@ fn prefixed(e: &str, err: crate::error::GearError) -> crate::error::GearError {
 }
 
 impl RollingDefect {
-    /// Checks the defect named `e` (`bearings[0].defect`) of the bearing `r`.
+    /// Checks the defect named `e` (`bearing[0].defect`) of the bearing `r`.
     fn validate(&self, e: &str, r: &Rolling) -> Result<()> {
         finite(e, "angle_deg", self.angle_deg)?;
         let (d, dm) = (r.element_diameter, r.pitch_diameter);
@@ -796,7 +817,7 @@ impl RollingDefect {
 }
 
 impl Rolling {
-    /// Checks the bearing `s` named `e` (`bearings[0]`) with this rolling law.
+    /// Checks the bearing `s` named `e` (`bearing[0]`) with this rolling law.
     fn validate(&self, e: &str, s: &Bearing) -> Result<()> {
         let kind = self.kind.name();
         for (f, v) in [("kx", s.kx), ("ky", s.ky)] {
@@ -847,15 +868,15 @@ impl LinearCoefficients {
 /// The checks of the bearings' further coefficients and of the couplings (`support_record.rs`).
 impl TrainRecord {
     /// The element, field and kind of the speed link `i` of [`TrainRecord::speed_links`]:
-    /// a shaft (`shafts[i]`, `body_b`) or, after them, a coupling (`couplings[k]`, `b`).
+    /// a shaft (`shaft[i]`, `body_b`) or, after them, a coupling (`coupling[k]`, `b`).
     pub fn link_name(&self, i: usize) -> (String, &'static str, &'static str) {
         match i.checked_sub(self.shafts.len()) {
-            None => (format!("shafts[{i}]"), "body_b", "shaft"),
-            Some(k) => (format!("couplings[{k}]"), "b", "coupling"),
+            None => (format!("shaft[{i}]"), "body_b", "shaft"),
+            Some(k) => (format!("coupling[{k}]"), "b", "coupling"),
         }
     }
 
-    /// Checks the further coefficients `c` of the bearing `s` named `e` (`bearings[0]`).
+    /// Checks the further coefficients `c` of the bearing `s` named `e` (`bearing[0]`).
     pub(super) fn validate_coefficients(&self, e: &str, s: &Bearing, c: &LinearCoefficients) -> Result<()> {
         if let Some(r) = &s.rolling {
             let kind = r.kind.name();
@@ -914,9 +935,9 @@ impl TrainRecord {
         Ok(())
     }
 
-    /// Checks the coupling `couplings[i]`.
+    /// Checks the coupling `coupling[i]`.
     pub(super) fn validate_coupling(&self, i: usize, c: &CouplingSpec) -> Result<()> {
-        let e = format!("couplings[{i}]");
+        let e = format!("coupling[{i}]");
         for (f, k) in [("a", c.a), ("b", c.b)] {
             let Some(body) = self.bodies.get(k) else {
                 return Err(invalid(&e, f, k, &format!("allowed a body index 0..{} (there are {} bodies)", self.bodies.len().max(1) - 1, self.bodies.len())));
@@ -943,7 +964,7 @@ impl TrainRecord {
         }
         if let (Some((sa, _)), Some((sb, _))) = (self.beam_of(c.a), self.beam_of(c.b)) {
             if sa == sb {
-                return Err(invalid(&e, "b", c.b, &format!("allowed a node of another shaft (both ends are nodes of shafts[{sa}])")));
+                return Err(invalid(&e, "b", c.b, &format!("allowed a node of another shaft (both ends are nodes of shaft[{sa}])")));
             }
         }
         Ok(())

@@ -276,12 +276,12 @@ fn anisotropic_supports_are_refused_with_carrier_rotation() {
     let mut r = rotating(vec![0.0, 2.0, 4.0], 4e8, OMEGA);
     r.planetaries[0].carrier.ky = 2e8;
     let e = Train::new(r.clone()).unwrap_err().to_string();
-    assert!(e.contains("planetaries[0].carrier.kx") && e.contains("ky = 200000000 differ"), "{e}");
+    assert!(e.contains("planetary[0].carrier.kx") && e.contains("ky = 200000000 differ"), "{e}");
     assert!(e.contains("isotropic"), "{e}");
     r.planetaries[0].carrier.ky = 1e8;
     r.planetaries[0].sun.cy = 1.0;
     let e = Train::new(r.clone()).unwrap_err().to_string();
-    assert!(e.contains("planetaries[0].sun.cx"), "{e}");
+    assert!(e.contains("planetary[0].sun.cx"), "{e}");
     // without the rotation they are allowed
     r.planetaries[0].carrier_rotation = false;
     Train::new(r).unwrap();

@@ -48,16 +48,16 @@ impl Train {
         }
         if self.mesh_count() >= MAX_MESHES {
             return Err(GearError::InvalidParameter {
-                field: "meshes".into(),
+                field: "mesh".into(),
                 value: format!("{} meshes", self.mesh_count()),
                 allowed: format!("at most {} meshes for a run-up (one bit of the time phase holds the profile's piece)", MAX_MESHES - 1),
             });
         }
         if let Some((k, node)) = self.record.beam_of(self.record.reference_body) {
             return Err(GearError::InvalidParameter {
-                field: "reference.body".into(),
+                field: "speed.body".into(),
                 value: format!("'{}'", self.record.rotor_name(self.record.reference_body)),
-                allowed: format!("a lumped body for a run-up (node {node} of the beam shaft shafts[{k}] has no prescribed rotation; drive the shaft through a torsional shaft from a lumped body)"),
+                allowed: format!("a lumped body for a run-up (node {node} of the beam shaft shaft[{k}] has no prescribed rotation; drive the shaft through a torsional shaft from a lumped body)"),
             });
         }
         // a bearing's speed table must hold the supported body's speeds over the whole run-up

@@ -340,29 +340,29 @@ fn bad_spatial_records_are_refused_by_name() {
     for b in &mut r.bearings {
         b.coefficients.as_mut().unwrap().kz = 0.0;
     }
-    assert_eq!(refused_field(r), "bodies[0].spatial");
+    assert_eq!(refused_field(r), "body.pinion.spatial");
     // one axial bearing holds both gears through the helical mesh; a spur mesh does not
     let mut r = pair(true, 2e9, 0.0, 0.0, 1e-5, right(BETA));
     r.bearings[1].coefficients.as_mut().unwrap().kz = 0.0;
     assert!(Train::new(r.clone()).is_ok());
     r.meshes[0].helix = None;
-    assert_eq!(refused_field(r), "bodies[1].spatial");
+    assert_eq!(refused_field(r), "body.wheel.spatial");
     // no tilting support
     let mut r = pair(true, 2e9, 0.0, 0.0, 1e-5, right(BETA));
     r.bearings[0].coefficients.as_mut().unwrap().kry = 0.0;
-    assert_eq!(refused_field(r), "bodies[0].spatial");
+    assert_eq!(refused_field(r), "body.pinion.spatial");
     // Id, kz on a planar body, the helix angle
     let mut r = pair(true, 2e9, 0.0, 0.0, 1e-5, right(BETA));
     r.bodies[0].spatial = Some(0.0);
-    assert_eq!(refused_field(r), "bodies[0].Id");
+    assert_eq!(refused_field(r), "body.pinion.Id");
     let mut r = pair(false, 2e9, 0.0, 0.0, 1e-5, right(BETA));
     r.bearings[0].coefficients = Some(Box::new(LinearCoefficients { kz: 1e8, ..LinearCoefficients::default() }));
-    assert_eq!(refused_field(r), "bearings[0].kz");
+    assert_eq!(refused_field(r), "bearing[0].kz");
     let r = pair(true, 2e9, 0.0, 0.0, 1e-5, right(75.0));
-    assert_eq!(refused_field(r), "meshes[0].helix_angle_deg");
+    assert_eq!(refused_field(r), "mesh[0].helix_angle_deg");
     let mut r = pair(true, 2e9, 0.0, 0.0, 1e-5, right(BETA));
     r.bodies[0].lateral = false;
-    assert_eq!(refused_field(r), "bodies[0].spatial");
+    assert_eq!(refused_field(r), "body.pinion.spatial");
 }
 
 /// The helical mesh's switching functions' gradient (state and explicit time) against central

@@ -205,15 +205,8 @@ impl Train {
             let fix = r.torques.iter().rposition(|t| t.series.is_none()).map_or(String::new(), |k| {
                 let t = &r.torques[k];
                 let ratio = self.elements.bodies[t.body].ratio.value();
-                format!("; e.g. torques[{k}].mean = {} N m balances them", t.mean - imbalance / ratio)
+                format!("; e.g. torque[{k}].mean = {} N m balances them", t.mean - imbalance / ratio)
             });
-            // where torque-speed laws would balance them instead (the excitations keep the nominal speeds)
-            let u = self.law_balance();
-            let fix = if u != 0.0 && u.is_finite() {
-                format!("{fix} (the torque-speed laws balance them at {} r/min of '{refname}', {:+.3} % off the nominal speed, while the excitations keep the nominal speeds: the mean torques are given at the nominal speed)", r.speed_rpm * (1.0 + u), 100.0 * u)
-            } else {
-                fix
-            };
             // where torque-speed laws would balance them instead (the excitations keep the nominal speeds)
             let u = self.law_balance();
             let fix = if u != 0.0 && u.is_finite() {
@@ -223,7 +216,7 @@ impl Train {
             };
             return Err(invalid(
                 "",
-                "torques",
+                "torque",
                 format!("{imbalance} N m unbalanced"),
                 &format!(
                     "allowed mean torques that balance through the meshes: their sum referred to the reference body '{refname}' (each times its speed ratio) is {imbalance} N m, so the train would accelerate{fix}; or start from a given state"
@@ -271,7 +264,7 @@ impl Train {
             let q = solve_pinned(&a, n, &f, pin).map_err(|dof| {
                 invalid(
                     "",
-                    "bearings",
+                    "bearing",
                     format!("the DOF '{}'", self.dof_names[dof]),
                     "allowed a train held by its bearings and shafts: the stiffness leaves this DOF free (a lateral body without bearing?), so there is no static equilibrium",
                 )

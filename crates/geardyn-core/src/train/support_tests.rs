@@ -167,7 +167,7 @@ fn a_speed_table_at_a_table_speed_is_the_scalar_bearing_and_between_them_the_int
     }
     // outside the table: an error naming the bearing, the speed and the range
     let err = Train::new(with_table(5000.0)).unwrap_err().to_string();
-    assert!(err.contains("bearings[0].speed_table.rpm") && err.contains("5000 r/min") && err.contains("1000 to 4000 r/min"), "{err}");
+    assert!(err.contains("bearing[0].speed_table.rpm") && err.contains("5000 r/min") && err.contains("1000 to 4000 r/min"), "{err}");
     // in a run-up: the coefficients at the instantaneous speed, those of the train assembled at that speed
     let tr = Train::new(with_table(2000.0)).unwrap();
     let w = |rpm: f64| rpm * std::f64::consts::PI / 30.0;
@@ -194,22 +194,22 @@ fn a_speed_table_at_a_table_speed_is_the_scalar_bearing_and_between_them_the_int
     assert!(worst < 1e-12, "{worst:e}");
     // a run-up beyond the table is refused
     let err = tr.with_runup(SpeedProfile::new(ProfileShape::Linear, w(1000.0), w(5000.0), 1.0).unwrap()).unwrap_err().to_string();
-    assert!(err.contains("bearings[0].speed_table.rpm") && err.contains("5000 r/min"), "{err}");
+    assert!(err.contains("bearing[0].speed_table.rpm") && err.contains("5000 r/min"), "{err}");
 }
 
 #[test]
 fn bad_records_are_refused_by_name() {
     let cases: Vec<(Box<dyn Fn(&mut TrainRecord)>, &str)> = vec![
-        (Box::new(|r| r.bearings[0].coefficients.as_mut().unwrap().krx = -1.0), "bearings[0].krx"),
-        (Box::new(|r| r.bearings[0].coefficients.as_mut().unwrap().kxy = f64::NAN), "bearings[0].kxy"),
-        (Box::new(|r| r.bearings[0].coefficients.as_mut().unwrap().table = Some(SpeedTable { rpm: vec![1000.0], columns: vec![(0, vec![1.0])] })), "bearings[0].speed_table.rpm"),
-        (Box::new(|r| r.bearings[0].coefficients.as_mut().unwrap().table = Some(SpeedTable { rpm: vec![1000.0, 900.0], columns: vec![(0, vec![1.0, 2.0])] })), "bearings[0].speed_table.rpm[1]"),
-        (Box::new(|r| r.bearings[0].coefficients.as_mut().unwrap().table = Some(SpeedTable { rpm: vec![1000.0, 2000.0], columns: vec![(1, vec![1.0])] })), "bearings[0].speed_table.ky"),
-        (Box::new(|r| r.bearings[0].coefficients.as_mut().unwrap().table = Some(SpeedTable { rpm: vec![1000.0, 2000.0], columns: vec![(0, vec![1.0, -2.0])] })), "bearings[0].speed_table.kx[1]"),
-        (Box::new(|r| r.couplings = vec![CouplingSpec { a: 0, b: 2, kx: 1.0, ..Default::default() }]), "couplings[0].b"),
-        (Box::new(|r| r.couplings = vec![CouplingSpec { a: 0, b: 0, kx: 1.0, ..Default::default() }]), "couplings[0].b"),
-        (Box::new(|r| r.couplings = vec![CouplingSpec { a: 0, b: 9, kx: 1.0, ..Default::default() }]), "couplings[0].b"),
-        (Box::new(|r| r.couplings = vec![CouplingSpec { a: 0, b: 1, ..Default::default() }]), "couplings[0].kx"),
+        (Box::new(|r| r.bearings[0].coefficients.as_mut().unwrap().krx = -1.0), "bearing[0].krx"),
+        (Box::new(|r| r.bearings[0].coefficients.as_mut().unwrap().kxy = f64::NAN), "bearing[0].kxy"),
+        (Box::new(|r| r.bearings[0].coefficients.as_mut().unwrap().table = Some(SpeedTable { rpm: vec![1000.0], columns: vec![(0, vec![1.0])] })), "bearing[0].speed_table.rpm"),
+        (Box::new(|r| r.bearings[0].coefficients.as_mut().unwrap().table = Some(SpeedTable { rpm: vec![1000.0, 900.0], columns: vec![(0, vec![1.0, 2.0])] })), "bearing[0].speed_table.rpm[1]"),
+        (Box::new(|r| r.bearings[0].coefficients.as_mut().unwrap().table = Some(SpeedTable { rpm: vec![1000.0, 2000.0], columns: vec![(1, vec![1.0])] })), "bearing[0].speed_table.ky"),
+        (Box::new(|r| r.bearings[0].coefficients.as_mut().unwrap().table = Some(SpeedTable { rpm: vec![1000.0, 2000.0], columns: vec![(0, vec![1.0, -2.0])] })), "bearing[0].speed_table.kx[1]"),
+        (Box::new(|r| r.couplings = vec![CouplingSpec { a: 0, b: 2, kx: 1.0, ..Default::default() }]), "coupling[0].b"),
+        (Box::new(|r| r.couplings = vec![CouplingSpec { a: 0, b: 0, kx: 1.0, ..Default::default() }]), "coupling[0].b"),
+        (Box::new(|r| r.couplings = vec![CouplingSpec { a: 0, b: 9, kx: 1.0, ..Default::default() }]), "coupling[0].b"),
+        (Box::new(|r| r.couplings = vec![CouplingSpec { a: 0, b: 1, ..Default::default() }]), "coupling[0].kx"),
     ];
     for (change, field) in cases {
         let mut r = one_shaft(3000.0);
@@ -223,12 +223,12 @@ fn bad_records_are_refused_by_name() {
     r.shafts.push(Shaft { body_a: 4, body_b: Some(0), kt: 1e4, ct: 0.0, beam: None });
     r.bearings.push(coupled(4, 1e7, 0.0));
     let err = Train::new(r.clone()).unwrap_err().to_string();
-    assert!(err.contains("bearings[2].krx") && err.contains("'hub' has no tilts"), "{err}");
+    assert!(err.contains("bearing[2].krx") && err.contains("'hub' has no tilts"), "{err}");
     // a coupling's tilt to a lumped body
     r.bearings[2].coefficients = None;
     r.couplings = vec![CouplingSpec { a: 4, b: 3, kx: 1e6, krx: 1.0, ..Default::default() }];
     let err = Train::new(r.clone()).unwrap_err().to_string();
-    assert!(err.contains("couplings[0].krx"), "{err}");
+    assert!(err.contains("coupling[0].krx"), "{err}");
     // ends at different speeds: the coupling's loop
     let mut g = geared(flexible(11, 4));
     g.couplings.push(CouplingSpec { a: 9, b: 0, kx: 1e6, ..Default::default() });
@@ -236,12 +236,12 @@ fn bad_records_are_refused_by_name() {
     // s3 turns only through couplings, here two from shafts of different speeds: the loop they close
     // fails at s3's own elements, the message names the coupling the speed came by (a coupling
     // between two shafts whose speeds the meshes fix is named itself: tests/test_node_bearings.py)
-    assert!(err.contains("by couplings[") && err.contains("which turn at different speeds"), "{err}");
+    assert!(err.contains("by coupling[") && err.contains("which turn at different speeds"), "{err}");
     // a coupling between two shafts whose speeds the mesh fixes (1500 and 857 r/min): named itself
     let mut g = geared(flexible(11, 4));
     g.couplings.push(CouplingSpec { a: 0, b: 5, kx: 1e6, ..Default::default() });
     let err = Train::new(g).unwrap_err().to_string();
-    assert!(err.contains("couplings[1].b") && err.contains("the coupling ties 's1.node0' (1500 r/min"), "{err}");
+    assert!(err.contains("coupling[1].b") && err.contains("the coupling ties 's1.node0' (1500 r/min"), "{err}");
     // cross-coupled keys on a rolling bearing
     let mut r = one_shaft(3000.0);
     r.bearings[0].kx = 0.0;
@@ -259,7 +259,7 @@ fn bad_records_are_refused_by_name() {
         rotating: RotatingRing::Inner,
     });
     let err = Train::new(r).unwrap_err().to_string();
-    assert!(err.contains("bearings[0].kxy") && err.contains("kind = 'ball'"), "{err}");
+    assert!(err.contains("bearing[0].kxy") && err.contains("kind = 'ball'"), "{err}");
 }
 
 #[test]

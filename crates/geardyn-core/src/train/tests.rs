@@ -273,30 +273,30 @@ fn bad_records_are_refused_naming_the_element_and_the_field() {
     let p = Gear8Params::zhou2015();
     let seed = || seed_record(&p);
     let cases: Vec<(Box<dyn Fn(&mut TrainRecord)>, &str)> = vec![
-        (Box::new(|r| r.meshes[0].km = -1.0), "invalid parameter 'meshes[0].km' = -1: allowed > 0"),
-        (Box::new(|r| r.meshes[0].gear_b = 3), "invalid parameter 'meshes[0].gear_b' = 3: allowed a body of kind 'gear' ('load' is a rotor)"),
-        (Box::new(|r| r.meshes[0].gear_b = 7), "invalid parameter 'meshes[0].gear_b' = 7: allowed a body index 0..3 (there are 4 bodies)"),
-        (Box::new(|r| r.meshes[0].gear_b = 1), "invalid parameter 'meshes[0].gear_b' = 1: allowed a gear other than gear_a"),
-        (Box::new(|r| r.meshes[0].b = -1e-5), "invalid parameter 'meshes[0].b' = -0.00001: allowed >= 0"),
+        (Box::new(|r| r.meshes[0].km = -1.0), "invalid parameter 'mesh[0].km' = -1: allowed > 0"),
+        (Box::new(|r| r.meshes[0].gear_b = 3), "invalid parameter 'mesh[0].gear_b' = 3: allowed a body of kind 'gear' ('load' is a rotor)"),
+        (Box::new(|r| r.meshes[0].gear_b = 7), "invalid parameter 'mesh[0].gear_b' = 7: allowed a body index 0..3 (there are 4 bodies)"),
+        (Box::new(|r| r.meshes[0].gear_b = 1), "invalid parameter 'mesh[0].gear_b' = 1: allowed a gear other than gear_a"),
+        (Box::new(|r| r.meshes[0].b = -1e-5), "invalid parameter 'mesh[0].b' = -0.00001: allowed >= 0"),
         (
             Box::new(|r| r.meshes[0].stiffness = StiffnessShape::Rectangular { eps: 2.5, kd_ks: 1.5 }),
-            "invalid parameter 'meshes[0].eps' = 2.5: allowed a contact ratio strictly between 1 and 2",
+            "invalid parameter 'mesh[0].eps' = 2.5: allowed a contact ratio strictly between 1 and 2",
         ),
-        (Box::new(|r| r.bodies[2].j = 0.0), "invalid parameter 'bodies[2].J' = 0: allowed > 0"),
-        (Box::new(|r| r.bodies[1].mass = 0.0), "invalid parameter 'bodies[1].mass' = 0: allowed > 0"),
-        (Box::new(|r| r.bodies[3].name = "gear1".into()), "invalid parameter 'bodies[3].name' = 'gear1': allowed a unique name (bodies[1] has it too)"),
-        (Box::new(|r| r.bodies[1].teeth = 0), "invalid parameter 'bodies[1].teeth' = 0: allowed >= 1 for a gear"),
-        (Box::new(|r| r.bodies[0].teeth = 5), "invalid parameter 'bodies[0].teeth' = 5: allowed 0 for a rotor"),
+        (Box::new(|r| r.bodies[2].j = 0.0), "invalid parameter 'body.gear2.J' = 0: allowed > 0"),
+        (Box::new(|r| r.bodies[1].mass = 0.0), "invalid parameter 'body.gear1.mass' = 0: allowed > 0"),
+        (Box::new(|r| r.bodies[3].name = "gear1".into()), "invalid parameter 'body.gear1.name' = 'gear1': allowed a unique name (the body 1 of the record has it too)"),
+        (Box::new(|r| r.bodies[1].teeth = 0), "invalid parameter 'body.gear1.teeth' = 0: allowed >= 1 for a gear"),
+        (Box::new(|r| r.bodies[0].teeth = 5), "invalid parameter 'body.driver.teeth' = 5: allowed 0 for a rotor"),
         (
             Box::new(|r| r.bodies[0].rho = 1e-3),
-            "invalid parameter 'bodies[0].rho' = 0.001: allowed 0 for a body without lateral DOFs (lateral = false)",
+            "invalid parameter 'body.driver.rho' = 0.001: allowed 0 for a body without lateral DOFs (lateral = false)",
         ),
-        (Box::new(|r| r.bearings[1].body = 3), "invalid parameter 'bearings[1].body' = 3: allowed a lateral body ('load' has lateral = false)"),
-        (Box::new(|r| r.shafts[0].kt = f64::NAN), "invalid parameter 'shafts[0].kt' = NaN: allowed >= 0"),
-        (Box::new(|r| r.shafts[1].body_b = Some(2)), "invalid parameter 'shafts[1].body_b' = 2: allowed a body other than body_a, or -1 (ground)"),
-        (Box::new(|r| r.torques[1].of = 9), "invalid parameter 'torques[1].of' = 9: allowed a body index 0..3 (there are 4 bodies)"),
-        (Box::new(|r| r.speed_rpm = 0.0), "invalid parameter 'reference.speed_rpm' = 0: allowed > 0"),
-        (Box::new(|r| r.reference_body = 4), "invalid parameter 'reference.body' = 4: allowed a body index 0..3 (there are 4 bodies)"),
+        (Box::new(|r| r.bearings[1].body = 3), "invalid parameter 'bearing[1].body' = 3: allowed a lateral body ('load' has lateral = false)"),
+        (Box::new(|r| r.shafts[0].kt = f64::NAN), "invalid parameter 'shaft[0].kt' = NaN: allowed >= 0"),
+        (Box::new(|r| r.shafts[1].body_b = Some(2)), "invalid parameter 'shaft[1].body_b' = 2: allowed a body other than body_a, or -1 (ground)"),
+        (Box::new(|r| r.torques[1].of = 9), "invalid parameter 'torque[1].of' = 9: allowed a body index 0..3 (there are 4 bodies)"),
+        (Box::new(|r| r.speed_rpm = 0.0), "invalid parameter 'speed.rpm' = 0: allowed > 0"),
+        (Box::new(|r| r.reference_body = 4), "invalid parameter 'speed.body' = 4: allowed a body index 0..3 (there are 4 bodies)"),
     ];
     for (k, (edit, want)) in cases.iter().enumerate() {
         let mut r = seed();
@@ -339,32 +339,32 @@ fn speeds_follow_the_tooth_counts_and_loops_must_agree() {
     bad.shafts.push(Shaft { body_a: 1, body_b: Some(5), kt: 1.0, ct: 0.0, beam: None });
     let m = message(bad);
     // (the speeds spread from the reference along every element; the first element found in conflict is named)
-    assert_eq!(m, "invalid parameter 'shafts[1].body_b' = 4: allowed a consistent loop: the shaft ties 'gear2' (266.66666666666663 r/min, by meshes[0]) to 'pinion2' (1600 r/min, by meshes[1]), which turn at different speeds");
+    assert_eq!(m, "invalid parameter 'shaft[1].body_b' = 'pinion2': allowed a consistent loop: the shaft ties 'gear2' (266.66666666666663 r/min, by mesh[0]) to 'pinion2' (1600 r/min, by mesh[1]), which turn at different speeds");
     // a mesh that closes a loop with the wrong tooth ratio
     let mut bad = r.clone();
     let mut m3 = r.meshes[0].clone();
     (m3.gear_a, m3.gear_b) = (1, 4);
     bad.meshes.push(m3);
     let m = message(bad);
-    assert_eq!(m, "invalid parameter 'shafts[1].body_b' = 4: allowed a consistent loop: the shaft ties 'gear2' (266.66666666666663 r/min, by meshes[0]) to 'pinion2' (640 r/min, by meshes[2]), which turn at different speeds");
+    assert_eq!(m, "invalid parameter 'shaft[1].body_b' = 'pinion2': allowed a consistent loop: the shaft ties 'gear2' (266.66666666666663 r/min, by mesh[0]) to 'pinion2' (640 r/min, by mesh[2]), which turn at different speeds");
     // the mesh's own message when only a mesh is in conflict
     let mut bad = r.clone();
     bad.bodies[5].teeth = 40;
     bad.shafts.push(Shaft { body_a: 4, body_b: Some(5), kt: 1.0, ct: 0.0, beam: None });
     let m = message(bad);
-    assert_eq!(m, "invalid parameter 'meshes[1].gear_b' = 5: allowed a consistent loop: 'pinion2' turns at 266.66666666666663 r/min (by shafts[1]), so 'wheel2' must turn at 166.66666666666666 r/min, but turns at 266.66666666666663 r/min (by shafts[3])");
+    assert_eq!(m, "invalid parameter 'mesh[1].gear_b' = 'wheel2': allowed a consistent loop: 'pinion2' turns at 266.66666666666663 r/min (by shaft[1]), so 'wheel2' must turn at 166.66666666666666 r/min, but turns at 266.66666666666663 r/min (by shaft[3])");
     // a body no element reaches
     let mut bad = r.clone();
     bad.bodies.push(rotor("spare", 1.0));
     assert_eq!(
         message(bad),
-        "invalid parameter 'bodies[6].name' = 'spare': allowed a body that a path of meshes and shafts joins to the reference body 'gear1' (no path reaches it)"
+        "invalid parameter 'body.spare.name' = 'spare': allowed a body that a path of meshes and shafts joins to the reference body 'gear1' (no path reaches it)"
     );
     // a shaft to ground on a turning body
     let mut bad = r.clone();
     bad.shafts.push(Shaft { body_a: 3, body_b: None, kt: 1.0, ct: 0.0, beam: None });
     let m = message(bad);
-    assert!(m.starts_with("invalid parameter 'shafts[3].body_b' = -1: allowed a consistent loop: the shaft ties 'load' (133.33333333333331 r/min, by shafts[2]) to ground"), "{m}");
+    assert!(m.starts_with("invalid parameter 'shaft[3].body_b' = 'ground': allowed a consistent loop: the shaft ties 'load' (133.33333333333331 r/min, by shaft[2]) to ground"), "{m}");
     // an order that is no ratio of small integers needs a given Poincare period
     let mut bad = r.clone();
     bad.torques[0].order = std::f64::consts::SQRT_2;
@@ -406,7 +406,7 @@ fn unbalanced_mean_torques_have_no_static_equilibrium() {
     let m = t.static_equilibrium().unwrap_err().to_string();
     assert_eq!(
         m,
-        "invalid parameter 'torques' = 100 N m unbalanced: allowed mean torques that balance through the meshes: their sum referred to the reference body 'gear1' (each times its speed ratio) is 100 N m, so the train would accelerate; e.g. torques[1].mean = -400 N m balances them; or start from a given state"
+        "invalid parameter 'torque' = 100 N m unbalanced: allowed mean torques that balance through the meshes: their sum referred to the reference body 'gear1' (each times its speed ratio) is 100 N m, so the train would accelerate; e.g. torque[1].mean = -400 N m balances them; or start from a given state"
     );
 }
 

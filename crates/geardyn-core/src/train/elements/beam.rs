@@ -142,7 +142,7 @@ impl FromRecord for BeamEl {
         let mut out = Vec::new();
         for (index, s) in a.record.shafts.iter().enumerate() {
             let Some(spec) = &s.beam else { continue };
-            let e = format!("shafts[{index}]");
+            let e = format!("shaft[{index}]");
             let nodes: Vec<usize> = (s.body_a..s.body_a + spec.node_bodies()).collect();
             // the discs: the bodies at the node bodies; a condensed node carries its Id alone
             let mut discs: Vec<Disc> = nodes

@@ -87,7 +87,7 @@ impl FromRecord for BearingEl {
                 if let Some(t) = &c.table {
                     let at = t.locate(rpm).ok_or_else(|| {
                         invalid(
-                            &format!("bearings[{index}]"),
+                            &format!("bearing[{index}]"),
                             "speed_table.rpm",
                             format!("{} r/min (the speed of '{}')", rpm, a.record.bodies[s.body].name),
                             &format!("allowed a table over the body's speed that holds it: {} (no extrapolation)", t.range()),
@@ -147,7 +147,7 @@ impl BearingEl {
         let s = &t.rpm;
         if lo < s[0] * (1.0 - 1e-12) || hi > s[s.len() - 1] * (1.0 + 1e-12) {
             return Err(invalid(
-                &format!("bearings[{}]", self.index),
+                &format!("bearing[{}]", self.index),
                 "speed_table.rpm",
                 format!("a run-up over {lo} to {hi} r/min of the supported body"),
                 &format!("allowed a run-up whose speeds the table holds: {} (no extrapolation)", t.range()),

@@ -392,7 +392,7 @@ impl FromRecord for MeshEl {
             let (ga, gb) = (&record.bodies[m.gear_a], &record.bodies[m.gear_b]);
             debug_assert!(ga.kind == BodyKind::Gear && gb.kind == BodyKind::Gear);
             let wm = ga.teeth as f64 * a.bodies[m.gear_a].w;
-            let stiffness = MeshStiffness::new(m.stiffness.clone(), m.km, wm, m.phi_k).map_err(within(&format!("meshes[{j}]")))?;
+            let stiffness = MeshStiffness::new(m.stiffness.clone(), m.km, wm, m.phi_k).map_err(within(&format!("mesh[{j}]")))?;
             let angle = (m.pressure_angle_deg + m.orientation_deg).to_radians();
             let (nx, ny) = if m.orientation_deg == 0.0 {
                 let al = m.pressure_angle_deg.to_radians();

@@ -334,7 +334,7 @@ fn missing_period(record: &TrainRecord, els: &[RollingEl], a: &Assembly) -> Gear
         .iter()
         .map(|e| {
             let f = e.angles.len() as f64 * e.w_cage.abs() / (2.0 * PI);
-            format!("bearings[{}] {f:.6} Hz (period {:.6e} s)", e.index, 1.0 / f)
+            format!("bearing[{}] {f:.6} Hz (period {:.6e} s)", e.index, 1.0 / f)
         })
         .collect();
     let meshes: Vec<String> = record
@@ -343,7 +343,7 @@ fn missing_period(record: &TrainRecord, els: &[RollingEl], a: &Assembly) -> Gear
         .enumerate()
         .map(|(j, m)| {
             let f = record.bodies[m.gear_a].teeth as f64 * a.bodies[m.gear_a].w / (2.0 * PI);
-            format!("meshes[{j}] {f:.6} Hz")
+            format!("mesh[{j}] {f:.6} Hz")
         })
         .collect();
     invalid(
@@ -440,7 +440,7 @@ pub fn static_points(record: &TrainRecord, els: &[RollingEl]) -> Result<Option<V
     }
     Err(invalid(
         "",
-        "bearings",
+        "bearing",
         "the static equilibrium",
         &format!("allowed a train whose rolling bearings' static deflections settle: Newton's method did not converge in {MAX_STATIC_STEPS} steps"),
     ))
@@ -951,7 +951,7 @@ pub(crate) mod tests {
         r.bearings[0].rolling.as_mut().unwrap().element_diameter = 0.04 * 0.2113;
         let err = Train::new(r.clone()).unwrap_err().to_string();
         eprintln!("{err}");
-        assert!(err.contains("poincare_period") && err.contains("bearings[0]") && err.contains("Hz"), "{err}");
+        assert!(err.contains("poincare_period") && err.contains("bearing[0]") && err.contains("Hz"), "{err}");
         r.poincare_period = Some(0.02);
         assert_eq!(Train::new(r).unwrap().excitation_period(), 0.02);
     }
@@ -959,15 +959,15 @@ pub(crate) mod tests {
     #[test]
     fn bad_rolling_keys_are_refused_naming_the_field_the_value_and_what_is_allowed() {
         let cases: Vec<(&str, Box<dyn Fn(&mut Bearing)>)> = vec![
-            ("bearings[0].kx", Box::new(|b| b.kx = 1e8)),
-            ("bearings[0].elements", Box::new(|b| b.rolling.as_mut().unwrap().elements = 2)),
-            ("bearings[0].elements", Box::new(|b| b.rolling.as_mut().unwrap().elements = 61)),
-            ("bearings[0].pitch_diameter", Box::new(|b| b.rolling.as_mut().unwrap().pitch_diameter = 0.0)),
-            ("bearings[0].element_diameter", Box::new(|b| b.rolling.as_mut().unwrap().element_diameter = -1.0)),
-            ("bearings[0].element_diameter", Box::new(|b| b.rolling.as_mut().unwrap().element_diameter = 0.06)),
-            ("bearings[0].contact_angle_deg", Box::new(|b| b.rolling.as_mut().unwrap().contact_angle_deg = 90.0)),
-            ("bearings[0].clearance", Box::new(|b| b.rolling.as_mut().unwrap().clearance = f64::NAN)),
-            ("bearings[0].contact_stiffness", Box::new(|b| b.rolling.as_mut().unwrap().contact_stiffness = 0.0)),
+            ("bearing[0].kx", Box::new(|b| b.kx = 1e8)),
+            ("bearing[0].elements", Box::new(|b| b.rolling.as_mut().unwrap().elements = 2)),
+            ("bearing[0].elements", Box::new(|b| b.rolling.as_mut().unwrap().elements = 61)),
+            ("bearing[0].pitch_diameter", Box::new(|b| b.rolling.as_mut().unwrap().pitch_diameter = 0.0)),
+            ("bearing[0].element_diameter", Box::new(|b| b.rolling.as_mut().unwrap().element_diameter = -1.0)),
+            ("bearing[0].element_diameter", Box::new(|b| b.rolling.as_mut().unwrap().element_diameter = 0.06)),
+            ("bearing[0].contact_angle_deg", Box::new(|b| b.rolling.as_mut().unwrap().contact_angle_deg = 90.0)),
+            ("bearing[0].clearance", Box::new(|b| b.rolling.as_mut().unwrap().clearance = f64::NAN)),
+            ("bearing[0].contact_stiffness", Box::new(|b| b.rolling.as_mut().unwrap().contact_stiffness = 0.0)),
         ];
         for (field, change) in cases {
             let mut r = pair_on_balls(1e-5, 3000.0);
@@ -987,7 +987,7 @@ pub(crate) mod tests {
             b.rolling.as_mut().unwrap().elements = 32;
         }
         let err = Train::new(r).unwrap_err().to_string();
-        assert!(err.contains("bearings") && err.contains("64 rolling elements") && err.contains("at most 62"), "{err}");
+        assert!(err.contains("bearing") && err.contains("64 rolling elements") && err.contains("at most 62"), "{err}");
     }
 
     #[test]

@@ -481,12 +481,12 @@ mod train_tests {
             r
         };
         let cases: Vec<(&str, Box<dyn Fn(&mut RollingDefect)>)> = vec![
-            ("bearings[0].defect.width", Box::new(|d| d.width = 0.0)),
-            ("bearings[0].defect.width", Box::new(|d| d.width = 0.01)),
-            ("bearings[0].defect.depth", Box::new(|d| d.depth = -1e-6)),
-            ("bearings[0].defect.depth", Box::new(|d| d.depth = 0.006)),
-            ("bearings[0].defect.element", Box::new(|d| d.element = 9)),
-            ("bearings[0].defect.angle_deg", Box::new(|d| d.angle_deg = f64::NAN)),
+            ("bearing[0].defect.width", Box::new(|d| d.width = 0.0)),
+            ("bearing[0].defect.width", Box::new(|d| d.width = 0.01)),
+            ("bearing[0].defect.depth", Box::new(|d| d.depth = -1e-6)),
+            ("bearing[0].defect.depth", Box::new(|d| d.depth = 0.006)),
+            ("bearing[0].defect.element", Box::new(|d| d.element = 9)),
+            ("bearing[0].defect.angle_deg", Box::new(|d| d.angle_deg = f64::NAN)),
         ];
         for (field, change) in cases {
             let mut r = base();

@@ -123,7 +123,7 @@ impl FromRecord for TorqueEl {
             let th = a.bodies[t.body].th;
             if let Some(spec) = &t.series {
                 // the series' time average is the mean the statics use (no harmonic part)
-                let series = TorqueSeries::new(&format!("torques[{i}]"), spec)?;
+                let series = TorqueSeries::new(&format!("torque[{i}]"), spec)?;
                 let h = Harmonic { mean: series.mean(), amp: 0.0, w: 0.0, phase: 0.0 };
                 let (speed, w_body) = speed_of(a, i, t.body, t.law, h.mean)?;
                 out.push(TorqueEl { speed, w_body, law: Law::Series, th, body: t.body, h, cos_phase: 1.0, sin_phase: 0.0, group: None, series: Some(series) });
@@ -150,7 +150,7 @@ fn speed_of(a: &Assembly, i: usize, body: usize, law: TorqueLaw, mean: f64) -> R
         TorqueLaw::Quadratic => {
             if w == 0.0 || mean == 0.0 {
                 return Err(GearError::InvalidParameter {
-                    field: format!("torques[{i}].law"),
+                    field: format!("torque[{i}].law"),
                     value: "'quadratic'".into(),
                     allowed: format!(
                         "allowed on a body that turns, with a nonzero mean torque (here the nominal speed is {w} rad/s and the mean {mean} N m: the quadratic law is mean (w / w_b)^2)"

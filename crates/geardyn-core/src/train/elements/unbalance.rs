@@ -346,14 +346,14 @@ mod tests {
     fn bad_unbalances_are_refused_by_name() {
         let field = refused_field;
         let mut r = jeffcott(0.0, 0.0, vec![UnbalanceSpec { body: 3, me: 1e-3, phase: 0.0 }]);
-        assert_eq!(field(r.clone()), "unbalances[0].body");
+        assert_eq!(field(r.clone()), "unbalance[0].body");
         r.unbalances[0] = UnbalanceSpec { body: 0, me: 0.0, phase: 0.0 };
-        assert_eq!(field(r.clone()), "unbalances[0].me");
+        assert_eq!(field(r.clone()), "unbalance[0].me");
         r.unbalances[0] = UnbalanceSpec { body: 0, me: 1e-3, phase: f64::NAN };
-        assert_eq!(field(r.clone()), "unbalances[0].phase");
+        assert_eq!(field(r.clone()), "unbalance[0].phase");
         r.unbalances[0].phase = 0.0;
         r.bodies[0].lateral = false;
         r.bearings.clear();
-        assert_eq!(field(r), "unbalances[0].body");
+        assert_eq!(field(r), "unbalance[0].body");
     }
 }
