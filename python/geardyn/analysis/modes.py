@@ -36,7 +36,9 @@ the spin: every body of a train turns the positive way of its own rotation `th`,
 lateral frame is the train's x-y plane, so "forward" is counter-clockwise seen from +z for
 every shaft, the convention of the eccentricities' `phi = w t + th`), -1 against it,
 0 for a straight line; a mode is lateral when its `x, y, rx, ry` hold at least half its
-kinetic energy. Undamped modes without gyroscopic terms are planar (real shapes). For a stage
+kinetic energy (a beam node's tilts and a spatial body's alike). A spatial body's axial `z`
+is not lateral: a mode that the axial DOFs dominate has no orbit in the x-y plane, so it is
+not lateral and has no whirl (`''`), like a torsional one. Undamped modes without gyroscopic terms are planar (real shapes). For a stage
 with carrier rotation the members' DOFs turn with the carrier, and so does their whirl.
 
 The Campbell diagram sets the natural frequencies against the reference speed
@@ -111,12 +113,15 @@ WHIRL_TOL = 1e-6
 #: The whirl ratio at or below which a mode is circular backward: an unbalance (a force turning
 #: forward) does not drive it, so its 1x crossing is no critical speed (`Campbell.critical_speeds`).
 UNDRIVEN_WHIRL = -(1.0 - 1e-3)
-#: The lateral DOFs of a body or node (its tilts included): a mode is lateral when they hold
-#: at least half its kinetic energy.
+#: The lateral DOFs of a body or node (the tilts of a beam node or a spatial body included; a
+#: spatial body's axial z is not lateral): a mode is lateral when they hold at least half its
+#: kinetic energy.
 _LATERAL = ("x", "y", "rx", "ry", "radial", "tangential")
 
-_SHAPE_UNITS = {"x": "m/kg^0.5", "y": "m/kg^0.5", "th": "rad/(kg m^2)^0.5", "rx": "rad/(kg m^2)^0.5",
-                "ry": "rad/(kg m^2)^0.5"}
+#: The units of a mass-normalised shape's entry, by the DOF's last label (a spatial body's axial
+#: z in m/kg^0.5 as x, y; its tilts rx, ry as a beam node's).
+_SHAPE_UNITS = {"x": "m/kg^0.5", "y": "m/kg^0.5", "z": "m/kg^0.5", "th": "rad/(kg m^2)^0.5",
+                "rx": "rad/(kg m^2)^0.5", "ry": "rad/(kg m^2)^0.5"}
 
 
 @dataclass(frozen=True)
@@ -129,10 +134,11 @@ class Modes:
       exactly (`rigid`), decided by `RIGID_RTOL` (omega^2 below 1e-10 of the largest).
     - `eigenvalues` (n,): omega^2 ((rad/s)^2) as the eigensolver returned them.
     - `shapes` (n_dof, n): mass-normalised mode shapes, `shapes.T @ M @ shapes = I`,
-      rows labelled by `dofs` (units m/kg^0.5 for x, y; rad/(kg m^2)^0.5 for th).
+      rows labelled by `dofs` (units m/kg^0.5 for x, y, z; rad/(kg m^2)^0.5 for th, rx, ry).
       Each shape's sign is fixed: the first DOF (in `dofs` order) whose kinetic
       share is at least half of the largest moves positively.
-    - `dofs`: the DOF labels `NAME.x`, `NAME.y`, `NAME.th`.
+    - `dofs`: the DOF labels `NAME.x`, `NAME.y`, `NAME.th` (a spatial body's `NAME.z`,
+      `NAME.rx`, `NAME.ry` besides).
     - `elements`: the element names (`bearings[0]`, `shafts[1]`, `meshes[0]`, as
       the core names them) and `element_bodies` the bodies each one joins.
     - `energy_shares` (n, n_elements): modal strain-energy share of every element;
@@ -901,19 +907,34 @@ def _lateral(m: "Modes") -> np.ndarray:
 def _whirl_ratios(m: "Modes") -> np.ndarray:
     """The whirl ratio of every mode at its body or node of largest |X|^2 + |Y|^2 (see `Modes.whirl_ratios`)."""
     where = {d: k for k, d in enumerate(m.dofs)}
-    pairs = [(k, where[d[:-2] + ".y"]) for k, d in enumerate(m.dofs) if d.endswith(".x") and d[:-2] + ".y" in where]
-    out = np.zeros(len(m))
-    if pairs and len(m):
-        ix, iy = (np.array(v) for v in zip(*pairs))
-        X, Y = m.shapes[ix], m.shapes[iy]
-        amp = np.abs(X) ** 2 + np.abs(Y) ** 2
-        at = np.argmax(amp, axis=0)
-        cols = np.arange(len(m))
-        a = amp[at, cols]
-        out = np.where(a > 0, -2.0 * np.imag(np.conj(X[at, cols]) * Y[at, cols]) / np.where(a > 0, a, 1.0), 0.0)
+    out = _pair_ratios(m, [(k, where[d[:-2] + ".y"]) for k, d in enumerate(m.dofs)
+                           if d.endswith(".x") and d[:-2] + ".y" in where])
+    # a spatial body's tilts (rx, ry): the axis' tip (ry, -rx) turns as (rx, ry) do, so the same
+    # ratio of (RX, RY); read there for the modes whose spatial tilts hold more kinetic energy
+    # than every x, y (a beam node's tilts follow its x, y, which are read)
+    tilts = [(where[d[:-2] + ".rx"], where[d[:-2] + ".ry"]) for d in m.dofs
+             if d.endswith(".z") and d[:-2] + ".rx" in where and d[:-2] + ".ry" in where]
+    if tilts and len(m):
+        xy = [k for k, d in enumerate(m.dofs) if d.rsplit(".", 1)[-1] in ("x", "y")]
+        tilt_share = np.sum(m.kinetic_shares[:, [k for pair in tilts for k in pair]], axis=1)
+        out = np.where(tilt_share > np.sum(m.kinetic_shares[:, xy], axis=1), _pair_ratios(m, tilts), out)
     out = np.where(_lateral(m) & ~m.rigid, out, 0.0)
     out.setflags(write=False)
     return out
+
+
+def _pair_ratios(m: "Modes", pairs: list) -> np.ndarray:
+    """Each mode's whirl ratio `-2 Im(conj(X) Y) / (|X|^2 + |Y|^2)` at the pair `(X, Y)` of DOF
+    indices of largest `|X|^2 + |Y|^2` (0 where every pair is still)."""
+    if not pairs or not len(m):
+        return np.zeros(len(m))
+    ix, iy = (np.array(v) for v in zip(*pairs))
+    X, Y = m.shapes[ix], m.shapes[iy]
+    amp = np.abs(X) ** 2 + np.abs(Y) ** 2
+    at = np.argmax(amp, axis=0)
+    cols = np.arange(len(m))
+    a = amp[at, cols]
+    return np.where(a > 0, -2.0 * np.imag(np.conj(X[at, cols]) * Y[at, cols]) / np.where(a > 0, a, 1.0), 0.0)
 
 
 def _stage_element_bodies(d: dict, name: str) -> str:
