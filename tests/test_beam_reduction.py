@@ -93,7 +93,7 @@ def _rigid(s: geardyn.System, shaft: str, q: str) -> tuple[float, float]:
     its inertia r^T M r and the largest force its own stiffness gives it, over |K|."""
     lin = compiled(s).linearization()
     r = np.array([1.0 if l.startswith(shaft + ".node") and l.endswith("." + q) else 0.0 for l in lin["labels"]])
-    k = np.asarray(lin["elements"][f"shafts[{('s1', 's2').index(shaft)}]"])
+    k = np.asarray(lin["elements"][f"shaft[{('s1', 's2').index(shaft)}]"])
     return float(r @ np.asarray(lin["M"]) @ r), float(np.max(np.abs(k @ r)) / np.max(np.abs(k)))
 
 

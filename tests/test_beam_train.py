@@ -124,8 +124,8 @@ def test_a_pair_on_very_stiff_beam_shafts_has_the_lumped_models_modes_and_energy
     for factor in (1e3, 1.0, 0.05):
         m = geardyn.modes(_pair(factor))
         el = list(m.elements)
-        mesh = el.index("meshes[0]")
-        shafts = [el.index("shafts[0]"), el.index("shafts[1]")]
+        mesh = el.index("mesh[0]")
+        shafts = [el.index("shaft[0]"), el.index("shaft[1]")]
         i = int(np.argmax(m.energy_shares[:, mesh]))
         shares.append(float(m.energy_shares[i, shafts].sum()))
     assert shares[0] < shares[1] < shares[2], shares

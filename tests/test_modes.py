@@ -89,16 +89,16 @@ def test_the_repeated_seed_modes_stay_repeated_and_localised():
     assert [len(c) for c in m.clusters] == [1, 1, 3, 1, 1, 1]
     lam = m.eigenvalues[2:5]
     assert (lam.max() - lam.min()) / lam.max() < 5e-14  # measured: 7.2e-15
-    b0, b1 = m.elements.index("bearings[0]"), m.elements.index("bearings[1]")
+    b0, b1 = m.elements.index("bearing[0]"), m.elements.index("bearing[1]")
     shares = m.energy_shares[2:5][:, [b0, b1]]
     # one mode in each bearing and one in both equally (the gears moving together along
     # the line of action); measured within 2.1e-15 of these
     np.testing.assert_allclose(shares, [[1, 0], [0.5, 0.5], [0, 1]], atol=1e-14)
-    assert m.dominant_element(2) == "bearings[0]" and m.dominant_element(4) == "bearings[1]"
+    assert m.dominant_element(2) == "bearing[0]" and m.dominant_element(4) == "bearing[1]"
     # the train is symmetric (gear 1 <-> gear 2, driver <-> load): mirror elements share a
     # mode's energy equally and are named together, whatever the last digits say
-    assert m.dominant_element(1) == "bearings[0]+bearings[1]"
-    assert m.labels[6] == "shafts[0]+shafts[1] driver.th+load.th" and m.labels[0] == "rigid gear1.th+gear2.th"
+    assert m.dominant_element(1) == "bearing[0]+bearing[1]"
+    assert m.labels[6] == "shaft[0]+shaft[1] driver.th+load.th" and m.labels[0] == "rigid gear1.th+gear2.th"
 
 
 def test_unequal_bearings_split_the_repeated_frequency():
@@ -144,7 +144,7 @@ def test_two_gears_have_the_closed_form_frequency_and_shapes():
     elastic = g / math.sqrt(r1 ** 2 / J1 + r2 ** 2 / J2)
     np.testing.assert_allclose(m.shapes[:, 0], rigid, rtol=1e-15)  # measured: 1.1e-16
     np.testing.assert_allclose(m.shapes[:, 1], elastic, rtol=1e-15)  # measured: 0
-    assert m.energy_shares.tolist() == [[0.0], [1.0]] and m.dominant_element(1) == "meshes[0]"
+    assert m.energy_shares.tolist() == [[0.0], [1.0]] and m.dominant_element(1) == "mesh[0]"
     # kinetic shares r_i^2 / J_i over their sum: 0.5 each here
     np.testing.assert_allclose(m.kinetic_shares[1], [0.5, 0.5], rtol=1e-15)  # measured: 1.1e-16
 
@@ -153,8 +153,8 @@ def test_a_mode_living_in_a_soft_shaft_assigns_it_most_of_its_energy():
     motor = {"name": "motor", "kind": "rotor", "J": 0.2}
     soft = {"body_a": "motor", "body_b": "pinion", "kt": 1e3}
     m = geardyn.modes(pair(extra_body=motor, extra_shaft=soft))
-    i = m.elements.index("shafts[0]")
-    assert m.dominant_element(1) == "shafts[0]"
+    i = m.elements.index("shaft[0]")
+    assert m.dominant_element(1) == "shaft[0]"
     # measured: 0.9995 (the mesh, km rb1^2 = 5e5 N m/rad at the pinion, is 500 times stiffer)
     assert m.energy_shares[1, i] > 0.9
     # the soft mode is the motor against the pair as one rigid body: kt (1/J_m + 1/J_pair), J_pair
@@ -174,7 +174,7 @@ def test_excitation_lines_follow_the_tooth_counts():
     m = geardyn.modes(two_stage())
     ex = {e.name: e.order for e in excitations(m)}
     # motor = pinion1 (20 teeth) at the reference speed, gear2 (40) = pinion3 (25), gear4 (50) = load
-    assert ex["meshes[0] (pinion1-gear2)"] == 20.0 and ex["meshes[1] (pinion3-gear4)"] == 25 * 20 / 40
+    assert ex["mesh[0] (pinion1-gear2)"] == 20.0 and ex["mesh[1] (pinion3-gear4)"] == 25 * 20 / 40
     assert ex["1x motor, pinion1"] == 1.0 and ex["1x gear2, pinion3"] == 0.5 and ex["2x gear4, load"] == 0.5
     assert len(ex) == 2 + 2 * 3
 
@@ -209,7 +209,7 @@ def test_campbell_figure_names_its_axes_and_marks_every_crossing(tmp_path):
     marks = [ln for ln in ax.get_lines() if ln.get_marker() == "o" and len(ln.get_xdata()) == 1]
     assert sorted(float(ln.get_xdata()[0]) for ln in marks) == [r.speed_rpm for r in c.resonances]
     labels = ax.get_legend_handles_labels()[1]
-    assert "meshes[0] (gear1-gear2): 20" in labels and {"resonance", "critical speed (1x or mesh line)"} & set(labels)
+    assert "mesh[0] (gear1-gear2): 20" in labels and {"resonance", "critical speed (1x or mesh line)"} & set(labels)
     out = plot_campbell(c, tmp_path / "c.png")
     assert out.read_bytes().startswith(b"\x89PNG")
     with pytest.raises(geardyn.OutputExists):
@@ -256,14 +256,14 @@ def test_the_modes_command_writes_json_and_the_campbell_figure(tmp_path, capsys)
     d = json.loads(out.read_text())
     m = geardyn.modes(two_stage())
     assert d["frequencies_hz"] == m.frequencies_hz.tolist() and d["frequencies_hz"] == sorted(d["frequencies_hz"])
-    assert d["labels"] == m.labels and d["labels"][4] == "meshes[0] pinion1.th"
+    assert d["labels"] == m.labels and d["labels"][4] == "mesh[0] pinion1.th"
     assert list(d["shapes"]) == list(m.dofs) and d["shapes"]["load.th"] == m.shapes[-1].tolist()
     assert d["shape_units"]["motor.th"] == "rad/(kg m^2)^0.5"
-    assert set(d["energy_shares"]) == {"shafts[0]", "shafts[1]", "shafts[2]", "meshes[0]", "meshes[1]"}
+    assert set(d["energy_shares"]) == {"shaft[0]", "shaft[1]", "shaft[2]", "mesh[0]", "mesh[1]"}
     assert all(math.isclose(sum(v[i] for v in d["energy_shares"].values()), 1.0, rel_tol=1e-12) for i in range(1, 6))
     res = d["resonances"]
     assert [round(r["speed_rpm"], 1) for r in res] == [588.8, 942.0, 2068.0]
-    assert res[0]["excitation"] == "meshes[0] (pinion1-gear2)" and res[0]["modes"] == [1]
+    assert res[0]["excitation"] == "mesh[0] (pinion1-gear2)" and res[0]["modes"] == [1]
     assert fig.read_bytes().startswith(b"\x89PNG")
     # existing outputs are refused without --overwrite, replaced with it
     assert main(argv) == 2 and "already holds a geardyn modal analysis" in capsys.readouterr().err
@@ -299,6 +299,6 @@ def test_campbell_labels_write_each_indexed_element_once():
     from geardyn.plot.campbell import _compact
 
     # a planet mode lives in every sun-planet and ring-planet mesh, interleaved in element order
-    names = [f"planetary[0].{m}[{n}]" for n in range(4) for m in ("sun_planet", "ring_planet")] + ["shafts[1]"]
-    assert _compact(names) == "planetary[0].sun_planet[0,1,2,3]+planetary[0].ring_planet[0,1,2,3]+shafts[1]"
-    assert _compact(["bearings[2]", "bearings[0]", "bearings[2]"]) == "bearings[0,2]"
+    names = [f"planetary[0].{m}[{n}]" for n in range(4) for m in ("sun_planet", "ring_planet")] + ["shaft[1]"]
+    assert _compact(names) == "planetary[0].sun_planet[0,1,2,3]+planetary[0].ring_planet[0,1,2,3]+shaft[1]"
+    assert _compact(["bearing[2]", "bearing[0]", "bearing[2]"]) == "bearing[0,2]"

@@ -333,7 +333,7 @@ def test_the_bearing_force_measures_take_the_cross_coupled_and_tabled_coefficien
         lin = compiled(s).linearization()
         labels = list(lin["labels"])
         rows = [labels.index("s.node0.x"), labels.index("s.node0.y")]
-        K, C = np.asarray(lin["elements"]["bearings[0]"]), np.asarray(lin["C"])
+        K, C = np.asarray(lin["elements"]["bearing[0]"]), np.asarray(lin["C"])
         for d, r in zip(lay.bearings[0].directions, rows):
             # the force rows over q and q': the core's interpolated stiffness and damping rows (measured exact)
             assert d[0] == d[1] == 1.0

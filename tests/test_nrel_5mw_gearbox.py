@@ -126,7 +126,7 @@ def test_modes_are_computed(modes):
     ratio = modes.speed_ratios["generator"]
     assert rigid["generator.th"] / rigid["rotor.th"] == pytest.approx(ratio, rel=1e-8)
     # the first elastic mode: the drivetrain's torsion, rotor against generator on the main shaft
-    assert modes.dominant_element(1).startswith("shafts[0]")
+    assert modes.dominant_element(1).startswith("shaft[0]")
 
 
 def test_cli_modes_and_campbell_over_the_operating_range(tmp_path, capsys):

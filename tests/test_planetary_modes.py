@@ -237,7 +237,7 @@ def test_stage_joins_a_parallel_pair_by_shafts():
     # one rigid mode (the whole train turning), the shafts take part in the elastic ones
     f = np.asarray(m.frequencies_hz)
     assert np.sum(f == 0.0) == 1
-    shares = m.energy_shares[:, m.elements.index("shafts[1]")]
+    shares = m.energy_shares[:, m.elements.index("shaft[1]")]
     assert shares.max() > 0.1
     # the rigid mode turns the train as the kinematics says
     rigid = dict(zip(m.dofs, m.shapes[:, 0]))

@@ -325,7 +325,7 @@ def test_the_modes_see_the_tangent_stiffness_at_the_static_point_and_an_unloaded
         want = np.array([[np.sum(kt * np.cos(th) ** 2), np.sum(kt * np.cos(th) * np.sin(th))],
                          [np.sum(kt * np.cos(th) * np.sin(th)), np.sum(kt * np.sin(th) ** 2)]])
         ix, iy = labels.index(f"{body}.x"), labels.index(f"{body}.y")
-        got = np.asarray(lin["elements"][f"bearings[{i}]"])[np.ix_([ix, iy], [ix, iy])]
+        got = np.asarray(lin["elements"][f"bearing[{i}]"])[np.ix_([ix, iy], [ix, iy])]
         print(body, "loaded", int(np.sum(d > 0)), "tangent", got.ravel(), "from the static point", want.ravel())
         # measured: 2e-15 relative
         np.testing.assert_allclose(got, want, rtol=1e-12, atol=1e-12 * np.abs(want).max())

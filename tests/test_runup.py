@@ -161,7 +161,7 @@ def test_every_variable_has_units_and_long_name(runs):
     assert ds["order_amplitude"].dims == ("speed_rpm", "order")
     assert ds["order_map"].attrs["units"] == "N" and ds["frequency"].attrs["units"] == "Hz"
     names = list(ds["order_name"].values)
-    assert names[0] == "meshes[0] (pinion-wheel)" and "2x meshes[0] (pinion-wheel)" in names and "1x wheel" in names
+    assert names[0] == "mesh[0] (pinion-wheel)" and "2x mesh[0] (pinion-wheel)" in names and "1x wheel" in names
     # the prescribed speed follows the linear profile: 400 r/min at 0, 2000 at the end
     sp = ds["reference_speed_rpm"].values
     assert abs(sp[0] - 400.0) < 1e-9 and abs(sp[-1] - 2000.0) < 1e-9
@@ -174,7 +174,7 @@ def test_command_line_run_up_and_its_order_map(tmp_path, capsys):
     assert main(["runup", "--system", str(f), "--rpm", "400:2000", "--duration", "1", "--out", str(out),
                  "--plot", str(fig)]) == 0
     text = capsys.readouterr().out
-    assert "resonance: meshes[0] (pinion-wheel) meets f1 = 355.88 Hz at 1067.6 r/min" in text
+    assert "resonance: mesh[0] (pinion-wheel) meets f1 = 355.88 Hz at 1067.6 r/min" in text
     assert main(["plot", str(out), "--kind", "order-map", "--out", str(fig2)]) == 0
     import xarray as xr
 

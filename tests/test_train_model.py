@@ -127,7 +127,7 @@ def test_linearization_of_two_gears_has_the_closed_form_frequency():
     lin = _core.Model("train", torsional_record(d)).linearization()
     assert lin["labels"] == ["gear1.th", "gear2.th"]
     M, K = lin["M"], lin["K"]
-    np.testing.assert_array_equal(K, lin["elements"]["meshes[0]"])
+    np.testing.assert_array_equal(K, lin["elements"]["mesh[0]"])
     lam = np.sort(np.linalg.eigvals(np.linalg.solve(M, K)).real)
     # a rigid rotation and k_m (rb1^2 / J1 + rb2^2 / J2)
     closed = d["km"] * (d["rb1"] ** 2 / d["J1"] + d["rb2"] ** 2 / d["J2"])
@@ -137,7 +137,7 @@ def test_linearization_of_two_gears_has_the_closed_form_frequency():
 def test_linearization_of_the_seed_sums_its_elements_and_keeps_the_rigid_mode():
     lin = _core.Model("train", seed_record(seed_dict())).linearization()
     K, M, C = lin["K"], lin["M"], lin["C"]
-    assert sorted(lin["elements"]) == ["bearings[0]", "bearings[1]", "meshes[0]", "shafts[0]", "shafts[1]"]
+    assert sorted(lin["elements"]) == ["bearing[0]", "bearing[1]", "mesh[0]", "shaft[0]", "shaft[1]"]
     np.testing.assert_allclose(sum(lin["elements"].values()), K, rtol=0, atol=1e-6)
     for A in (K, M, C):
         np.testing.assert_array_equal(A, A.T)

@@ -139,7 +139,7 @@ class Modes:
       share is at least half of the largest moves positively.
     - `dofs`: the DOF labels `NAME.x`, `NAME.y`, `NAME.th` (a spatial body's `NAME.z`,
       `NAME.rx`, `NAME.ry` besides).
-    - `elements`: the element names (`bearings[0]`, `shafts[1]`, `meshes[0]`, as
+    - `elements`: the element names (`bearing[0]`, `shaft[1]`, `mesh[0]`, as
       the core names them) and `element_bodies` the bodies each one joins.
     - `energy_shares` (n, n_elements): modal strain-energy share of every element;
       each elastic mode's row sums to 1, a rigid mode's row is 0.
@@ -411,7 +411,7 @@ class Modes:
 
     @property
     def labels(self) -> list[str]:
-        """One label per mode: dominant element and dominant DOF, e.g. "meshes[0] gear1.th"."""
+        """One label per mode: dominant element and dominant DOF, e.g. "mesh[0] gear1.th"."""
         return [f"{self.dominant_element(i)} {self.dominant_dof(i)}" for i in range(len(self))]
 
     @property
@@ -819,12 +819,12 @@ def _refuse_circulatory(d: dict, lin: Mapping[str, Any]) -> None:
     """A ParameterError naming the first bearing whose stiffness is not symmetric (kxy != kyx: a
     circulatory force, which the undamped modes of a conservative system cannot hold)."""
     for name, k in lin["elements"].items():
-        if not name.startswith("bearings["):
+        if not name.startswith("bearing["):
             continue
         k = np.asarray(k)
         off = np.max(np.abs(k - k.T), initial=0.0)
         if off > 1e-12 * np.max(np.abs(k), initial=0.0):
-            i = int(name[len("bearings["):-1])
+            i = int(name[len("bearing["):-1])
             e = d["bearing"][i]
             r, c = np.unravel_index(int(np.argmax(np.abs(k - k.T))), k.shape)
             table = e.get("speed_table") or {}
@@ -864,11 +864,11 @@ def _modes_of(system: System) -> Modes:
             bodies.append(_stage_element_bodies(d, name))
             continue
         kind, j = name[:-1].split("[")
-        el = d[{"bearings": "bearing", "shafts": "shaft", "meshes": "mesh", "couplings": "coupling"}[kind]][int(j)]
+        el = d[kind][int(j)]  # the element names are the description's key paths (bearing[0], mesh[1])
         # a beam shaft is named by its name (its nodes carry the bodies), a torsional one by its two bodies
-        bodies.append({"bearings": lambda: el["body"] or el["at"], "couplings": lambda: f"{el['a']}-{el['b']}",
-                       "shafts": lambda: el["name"] if el.get("kind") == "beam" else f"{el['body_a']}-{el['body_b']}",
-                       "meshes": lambda: f"{el['gear_a']}-{el['gear_b']}"}[kind]())
+        bodies.append({"bearing": lambda: el["body"] or el["at"], "coupling": lambda: f"{el['a']}-{el['b']}",
+                       "shaft": lambda: el["name"] if el.get("kind") == "beam" else f"{el['body_a']}-{el['body_b']}",
+                       "mesh": lambda: f"{el['gear_a']}-{el['gear_b']}"}[kind]())
     # carrier rotation: G and Kc at the nominal speed (zero without it: the symmetric problem);
     # the circulatory term of the supports' damping is damping, not used for undamped modes
     rotation = {k: lin[v] for k, v in (("gyroscopic", "gyroscopic"), ("centripetal", "centripetal")) if v in lin}
@@ -949,8 +949,8 @@ def _stage_element_bodies(d: dict, name: str) -> str:
 
 
 def _is_mesh(element: str) -> bool:
-    """A mesh element: `meshes[j]`, or a planetary stage's sun-planet or ring-planet mesh."""
-    return element.startswith("meshes[") or ".sun_planet[" in element or ".ring_planet[" in element
+    """A mesh element: `mesh[j]`, or a planetary stage's sun-planet or ring-planet mesh."""
+    return element.startswith("mesh[") or ".sun_planet[" in element or ".ring_planet[" in element
 
 
 def _ties(row: np.ndarray) -> list[int]:

@@ -26,8 +26,8 @@ pub struct Linearization {
     pub damping: Dense,
     /// Labels of the DOFs (`NAME.x`, `NAME.y`, `NAME.th`).
     pub labels: Vec<String>,
-    /// Each element's stiffness contribution (`bearings[i]`, `shafts[i]`,
-    /// `meshes[j]`); they sum to `stiffness`.
+    /// Each element's stiffness contribution (`bearing[i]`, `shaft[i]`,
+    /// `mesh[j]`); they sum to `stiffness`.
     pub elements: Vec<(String, Dense)>,
     /// The kinematics the modes are read against (Campbell diagrams): each
     /// body's name and nominal speed as a multiple of the reference speed

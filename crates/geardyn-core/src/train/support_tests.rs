@@ -117,7 +117,7 @@ fn a_coupling_adds_its_springs_between_the_ends_and_ties_their_speeds() {
     let with = Train::new(geared(flexible(11, 4))).unwrap();
     let lin = with.linearization();
     let n = with.n;
-    let kc = &lin.elements.iter().find(|(name, _)| name == "couplings[0]").unwrap().1;
+    let kc = &lin.elements.iter().find(|(name, _)| name == "coupling[0]").unwrap().1;
     // ends s3.node3 (x at 55) and s2.node0 (x at 20): x, y, rx, ry, th
     let (a, b) = (55, 20);
     for (d, k) in [(0, 5e7), (1, 6e7), (2, 1e5), (3, 1.2e5), (4, 2e4)] {

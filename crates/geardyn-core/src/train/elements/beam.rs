@@ -42,7 +42,7 @@ pub struct Unbalance {
 /// A beam shaft's block: its DOFs `offset .. offset + nb`, its matrices and the factor of its mass.
 #[derive(Clone, Debug)]
 pub struct BeamEl {
-    /// Its index among the record's shafts (its name `shafts[i]`).
+    /// Its index among the record's shafts (its name `shaft[i]`).
     pub index: usize,
     pub name: String,
     pub offset: usize,
@@ -287,7 +287,7 @@ impl Element for BeamEl {
     }
 
     fn stiffness_names(&self, out: &mut Vec<(StiffnessKey, String)>) {
-        out.push(((1, self.index, 0), format!("shafts[{}]", self.index)));
+        out.push(((1, self.index, 0), format!("shaft[{}]", self.index)));
     }
 
     /// Its mass (with the bodies at its nodes), stiffness, damping `beta K` and gyroscopic term `w G` at the nominal speed.
@@ -300,7 +300,7 @@ impl Element for BeamEl {
                 lin.damping[(o + i) * n + o + j] += self.beta * self.k[i * nb + j];
             }
         }
-        let k = lin.stiffness_of(&format!("shafts[{}]", self.index));
+        let k = lin.stiffness_of(&format!("shaft[{}]", self.index));
         for i in 0..nb {
             for j in 0..nb {
                 k[(o + i) * n + o + j] += self.k[i * nb + j];

@@ -53,7 +53,7 @@ pub struct BearingEl {
     /// The table over the body's speed (r/min) and the body's nominal speed |w| (r/min), for a run-up.
     pub table: Option<Box<SpeedTable>>,
     pub rpm: f64,
-    /// Its index among the record's bearings (its name `bearings[i]`).
+    /// Its index among the record's bearings (its name `bearing[i]`).
     pub index: usize,
 }
 
@@ -228,13 +228,13 @@ impl Element for BearingEl {
     }
 
     fn stiffness_names(&self, out: &mut Vec<(StiffnessKey, String)>) {
-        out.push(((0, self.index, 0), format!("bearings[{}]", self.index)));
+        out.push(((0, self.index, 0), format!("bearing[{}]", self.index)));
     }
 
     /// Its stiffness (not symmetric where `kxy != kyx`) and damping at the nominal speed.
     fn add_linear(&self, lin: &mut LinearParts) {
         let n = lin.n;
-        let k = lin.stiffness_of(&format!("bearings[{}]", self.index));
+        let k = lin.stiffness_of(&format!("bearing[{}]", self.index));
         add_spring(k, n, self.ix, None, self.kx);
         add_spring(k, n, self.iy, None, self.ky);
         k[self.ix * n + self.iy] += self.kxy;

@@ -19,7 +19,7 @@ use crate::error::Result;
 pub struct CouplingEl {
     pub pairs: [(usize, usize, f64, f64); 5],
     pub len: usize,
-    /// Its index among the record's couplings (its name `couplings[i]`).
+    /// Its index among the record's couplings (its name `coupling[i]`).
     pub index: usize,
 }
 
@@ -91,12 +91,12 @@ impl Element for CouplingEl {
     }
 
     fn stiffness_names(&self, out: &mut Vec<(StiffnessKey, String)>) {
-        out.push(((6, self.index, 0), format!("couplings[{}]", self.index)));
+        out.push(((6, self.index, 0), format!("coupling[{}]", self.index)));
     }
 
     fn add_linear(&self, lin: &mut LinearParts) {
         let n = lin.n;
-        let k = lin.stiffness_of(&format!("couplings[{}]", self.index));
+        let k = lin.stiffness_of(&format!("coupling[{}]", self.index));
         for &(a, b, kk, _) in &self.pairs[..self.len] {
             add_spring(k, n, a, Some(b), kk);
         }

@@ -93,12 +93,12 @@ pub struct MeshLaw {
     pub bit: u32,
     /// Its label in the observable names (`0` for mesh 0, `planetary[0].sun_planet[1]` for a stage's).
     pub label: String,
-    /// Its name in the linearization (`meshes[0]`, `planetary[0].sun_planet[1]`) and its key.
+    /// Its name in the linearization (`mesh[0]`, `planetary[0].sun_planet[1]`) and its key.
     pub name: String,
     pub key: StiffnessKey,
 }
 
-/// A field's name prefixed with its element's (`meshes[0].eps`) in an InvalidParameter.
+/// A field's name prefixed with its element's (`mesh[0].eps`) in an InvalidParameter.
 pub(super) fn within(elem: &str) -> impl Fn(GearError) -> GearError + '_ {
     move |e| match e {
         GearError::InvalidParameter { field, value, allowed } => GearError::InvalidParameter { field: format!("{elem}.{field}"), value, allowed },
@@ -417,7 +417,7 @@ impl FromRecord for MeshEl {
                     switch0: 0,
                     bit: 0,
                     label: j.to_string(),
-                    name: format!("meshes[{j}]"),
+                    name: format!("mesh[{j}]"),
                     key: (2, j, 0),
                 },
             });
@@ -629,7 +629,7 @@ mod tests {
             switch0: 0,
             bit: 0,
             label: "0".into(),
-            name: "meshes[0]".into(),
+            name: "mesh[0]".into(),
             key: (2, 0, 0),
         }
     }

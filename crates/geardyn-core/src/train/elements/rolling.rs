@@ -91,7 +91,7 @@ impl FaultFrequencies {
 pub struct RollingEl {
     pub ix: usize,
     pub iy: usize,
-    /// Its index among the record's bearings (its name `bearings[i]`, label `i`).
+    /// Its index among the record's bearings (its name `bearing[i]`, label `i`).
     pub index: usize,
     pub label: String,
     pub name: String,
@@ -293,7 +293,7 @@ impl FromRecord for RollingEl {
                 iy,
                 index,
                 label: index.to_string(),
-                name: format!("bearings[{index}]"),
+                name: format!("bearing[{index}]"),
                 kind: r.kind,
                 side: if r.rotating == RotatingRing::Outer { -1.0 } else { 1.0 },
                 k: r.contact_stiffness,

@@ -12,7 +12,7 @@ pub struct ShaftEl {
     pub ib: Option<usize>,
     pub kt: f64,
     pub ct: f64,
-    /// Its index among the record's shafts (its name `shafts[i]`).
+    /// Its index among the record's shafts (its name `shaft[i]`).
     pub index: usize,
 }
 
@@ -70,12 +70,12 @@ impl Element for ShaftEl {
     }
 
     fn stiffness_names(&self, out: &mut Vec<(StiffnessKey, String)>) {
-        out.push(((1, self.index, 0), format!("shafts[{}]", self.index)));
+        out.push(((1, self.index, 0), format!("shaft[{}]", self.index)));
     }
 
     fn add_linear(&self, lin: &mut LinearParts) {
         let n = lin.n;
-        add_spring(lin.stiffness_of(&format!("shafts[{}]", self.index)), n, self.ia, self.ib, self.kt);
+        add_spring(lin.stiffness_of(&format!("shaft[{}]", self.index)), n, self.ia, self.ib, self.kt);
         add_spring(&mut lin.damping, n, self.ia, self.ib, self.ct);
     }
 }
