@@ -105,7 +105,10 @@ impl Train {
         }
         let mut spin = [Spin::default(); C];
         for b in &self.eccentric_bodies {
-            spin[b.slot.min(C - 1)] = b.spin(sg[b.group.min(C - 1)], rate, q, v);
+            debug_assert!(b.slot < C && b.group < C);
+            // SAFETY: an eccentric body's slot and group are below their counts, checked
+            // at assembly (`indices_within`), and the capacity C is at least both
+            unsafe { *spin.get_unchecked_mut(b.slot) = b.spin(*sg.get_unchecked(b.group), rate, q, v) };
         }
         let cx = Eval { t_run, t: tau, rate, alpha, runup: RUNUP, kinematic, q, v, mode, sg: &sg, spin: &spin };
         op.run(self, &cx)
