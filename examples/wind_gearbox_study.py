@@ -4,6 +4,7 @@ bifurcation diagram and the dynamic factor (peak / static mesh force) of every m
 
     python examples/wind_gearbox_study.py --out wind_study            # 100 points (docs/benchmarks.md)
     python examples/wind_gearbox_study.py --out wind_ring --mesh ring --er-max 1e-4 --transient 2
+    python examples/wind_gearbox_study.py --out wind_helical --system examples/nrel_5mw_helical_stage.toml --transient 5
 
 `--mesh hs` (default) sweeps the high-speed parallel mesh's `mesh.0.er`, `--mesh ring` the
 stage-1 ring-planet meshes' `planetary.0.ring_planet.er` (each planet's phased by Parker & Lin's
@@ -13,7 +14,9 @@ error, so the excitation period is the swept mesh's period (60 / (12.1 x 2312.5)
 high-speed mesh, 60 / (12.1 x 56) s for stage 1), which the study sets as the Poincare period
 (the preset's common period of all mesh frequencies is 38 rotor revolutions). Writes into --out
 (a new folder, or an existing one with --overwrite): mesh_forces.png, bifurcation.png,
-dynamic_factor.png, sweep.zarr, and prints the time each part took.
+dynamic_factor.png, sweep.zarr, and prints the time each part took. `--system FILE` runs the
+study on another description of the same gearbox (the same bodies and meshes), such as
+examples/nrel_5mw_helical_stage.toml, the parallel stage helical as built.
 """
 
 from __future__ import annotations
@@ -46,10 +49,11 @@ MESHES = {
 }
 
 
-def gearbox(mesh: str, er: float = 0.0) -> geardyn.System:
-    """The preset at rated speed with `er` on `mesh`, its Poincare period that mesh's period."""
+def gearbox(mesh: str, er: float = 0.0, system: Path | None = None) -> geardyn.System:
+    """The preset (or the description in `system`) at rated speed with `er` on `mesh`, its
+    Poincare period that mesh's period."""
     param, per_rev, _, _ = MESHES[mesh]
-    s = geardyn.presets.nrel_5mw_gearbox()
+    s = geardyn.presets.nrel_5mw_gearbox() if system is None else geardyn.load_system(system)
     return s.replace({"poincare_period": 60.0 / (RATED_RPM * per_rev), param: er})
 
 
@@ -74,9 +78,9 @@ def short(name: str) -> str:
     return "stage 3 (parallel)"
 
 
-def run_at_rated(out: Path, mesh: str, er: float, revolutions: float) -> float:
+def run_at_rated(out: Path, mesh: str, er: float, revolutions: float, system: Path | None = None) -> float:
     """A dynamic run at rated torque: the force of every mesh against time (figure)."""
-    s = gearbox(mesh, er)
+    s = gearbox(mesh, er, system)
     t0 = time.perf_counter()
     r = geardyn.simulate(s, revolutions=revolutions)
     took = time.perf_counter() - t0
@@ -105,10 +109,10 @@ def run_at_rated(out: Path, mesh: str, er: float, revolutions: float) -> float:
 
 
 def sweep(out: Path, mesh: str, values: np.ndarray, transient: float, samples: int, workers: int,
-          overwrite: bool) -> float:
+          overwrite: bool, system: Path | None = None) -> float:
     """The sweep of `mesh`'s e_r: bifurcation diagram and dynamic factors (figures)."""
     param, _, watch, what = MESHES[mesh]
-    s = gearbox(mesh)
+    s = gearbox(mesh, system=system)
     static = mesh_forces_at_rest(s)
     coords = list(static)
     t0 = time.perf_counter()
@@ -197,6 +201,8 @@ def main(argv: list[str] | None = None) -> int:
     a.add_argument("--run-er", type=float, default=1e-5, help="e_r of the dynamic run, m (default 1e-5)")
     a.add_argument("--workers", type=int, default=min(2, os.cpu_count() or 1), help="sweep threads (default 2)")
     a.add_argument("--overwrite", action="store_true", help="replace the outputs in an existing --out")
+    a.add_argument("--system", type=Path, default=None,
+                   help="a description of this gearbox to study instead of the preset (TOML)")
     args = a.parse_args(argv)
     out = Path(args.out)
     if out.exists() and not args.overwrite:
@@ -204,9 +210,9 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     out.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
-    run_at_rated(out, args.mesh, args.run_er, args.run_revolutions)
+    run_at_rated(out, args.mesh, args.run_er, args.run_revolutions, args.system)
     sweep(out, args.mesh, np.linspace(0.0, args.er_max, args.points), args.transient, args.samples, args.workers,
-          args.overwrite)
+          args.overwrite, args.system)
     print(f"total {time.perf_counter() - t0:.1f} s; figures in {out}")
     return 0
 

@@ -68,3 +68,15 @@ def test_the_helical_modes_approach_the_spur_equivalent_presets_as_the_axial_and
     assert gaps[0][~moved].max() < 1e-12 and gaps[1][~moved].max() < 1e-12, gaps
     assert gaps[0].max() < 3e-2 and gaps[1].max() < 2e-3, gaps
     assert np.all(gaps[1][moved] < gaps[0][moved] / 8), gaps[0] / gaps[1]
+
+
+def test_the_wind_study_takes_the_helical_stage_for_the_preset():
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("wind_gearbox_study", EXAMPLES / "wind_gearbox_study.py")
+    study = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(study)
+    spur, helical = study.gearbox("hs", 1e-6), study.gearbox("hs", 1e-6, EXAMPLES / "nrel_5mw_helical_stage.toml")
+    assert helical.value("poincare_period") == spur.value("poincare_period")
+    assert helical.value("mesh.0.er") == 1e-6 and helical.value("mesh.0.helix_angle_deg") > 10.0
+    assert spur.value("mesh.0.helix_angle_deg") in (None, 0.0)
