@@ -17,7 +17,7 @@ import pytest
 
 import geardyn
 from geardyn.cli import main
-from geardyn.analysis.damped import damped_campbell
+from geardyn.analysis.damped import damped_campbell, excitation_lines
 
 EXAMPLE = Path(__file__).parents[1] / "examples" / "journal_bearing_pair.toml"
 
@@ -69,3 +69,13 @@ def test_the_undamped_modes_point_to_the_damped_ones(capsys):
     assert main(["modes", "--system", str(EXAMPLE)]) != 0
     err = capsys.readouterr().err
     assert "kxy" in err and "geardyn modes --damped" in err
+
+
+def test_the_excitation_lines_are_the_mesh_and_the_body_speeds():
+    # pinion 25 teeth (the reference), wheel 62: the mesh at 25x, the wheel's side at 25/62 x
+    lines = excitation_lines(geardyn.load_system(EXAMPLE))
+    assert lines == [("mesh[0]", 25.0), ("1x motor, pinion", 1.0), ("1x wheel, load", 25.0 / 62.0)]
+    c = damped_campbell(geardyn.load_system(EXAMPLE), [1000.0, 2000.0], lines=lines)
+    # the mesh line crosses the damped frequencies near 532 and 581 Hz between 1000 and 2000 r/min
+    hits = [x for x in c.crossings if x.line == "mesh[0]"]
+    assert len(hits) >= 2 and all(abs(x.frequency_hz - 25.0 * x.speed_rpm / 60.0) < 1e-9 * x.frequency_hz for x in hits)

@@ -116,6 +116,28 @@ class DampedCrossing:
     frequency_hz: float
     curve: int
     growth_rate: float
+    #: The excitation line it lies on (`DampedCampbell.lines`).
+    line: str = ""
+
+
+def excitation_lines(system: Any) -> list[tuple[str, float]]:
+    """The excitation lines of a train as (label, order of the reference speed): each mesh
+    frequency (a planetary stage's meshes share one line), then 1x each distinct body speed
+    (the bodies at one speed named together, at most three)."""
+    lin = compiled(system).linearization()
+    meshes = [e for e in lin["elements"] if e.startswith("mesh[") or ".sun_planet[" in e or ".ring_planet[" in e]
+    out: list[tuple[str, float]] = []
+    for e, order in zip(meshes, lin["mesh_orders"]):
+        label = f"{e.split('.', 1)[0]} meshes" if e.startswith("planetary[") else e
+        if all(lab != label for lab, _ in out):
+            out.append((label, float(order)))
+    speeds: dict[float, list[str]] = {}
+    for name, r in lin["speed_ratios"]:
+        if r > 0:
+            speeds.setdefault(float(r), []).append(name)
+    for r, names in sorted(speeds.items(), reverse=True):
+        out.append((f"1x {', '.join(names[:3])}{' +' + str(len(names) - 3) if len(names) > 3 else ''}", r))
+    return out
 
 
 @dataclass(frozen=True)
@@ -136,23 +158,27 @@ class DampedCampbell:
     #: frequency in Hz, curve, True where it turns unstable with rising speed), Re lambda = 0
     #: solved to 1e-10 r/min relative.
     stability_limits: tuple[tuple[float, float, int, bool], ...] = ()
+    #: The excitation lines (label, order of the reference speed) the crossings are of.
+    lines: tuple[tuple[str, float], ...] = ()
 
     def to_dict(self) -> dict[str, Any]:
         """Plain values for JSON: the speeds (r/min), the curves' frequencies (Hz) and growth
         rates (1/s) at each speed, the order and the crossings."""
         return {"speeds_rpm": self.speeds_rpm.tolist(), "frequency_hz": self.frequency_hz.tolist(),
                 "growth_rate": self.growth_rate.tolist(), "order": self.order,
+                "lines": [dict(label=lab, order=o) for lab, o in self.lines],
                 "crossings": [dict(speed_rpm=c.speed_rpm, frequency_hz=c.frequency_hz, curve=c.curve,
-                                   growth_rate=c.growth_rate) for c in self.crossings],
+                                   growth_rate=c.growth_rate, line=c.line) for c in self.crossings],
                 "stability_limits": [dict(speed_rpm=v, frequency_hz=f, curve=k, onset=up)
                                      for v, f, k, up in self.stability_limits]}
 
     def table(self) -> str:
         """The crossings as text, one line each (speed, frequency, curve, growth rate there)."""
-        rows = [f"crossings of {self.order:g}x with the damped whirl frequencies from {self.speeds_rpm[0]:g} to "
+        what = ", ".join(lab for lab, _ in self.lines) if self.lines else f"{self.order:g}x"
+        rows = [f"crossings of {what} with the damped whirl frequencies from {self.speeds_rpm[0]:g} to "
                 f"{self.speeds_rpm[-1]:g} r/min: {len(self.crossings)}"]
         rows += [f"  {c.speed_rpm:10.1f} r/min  {c.frequency_hz:10.3f} Hz  curve {c.curve}  growth rate "
-                 f"{c.growth_rate:.4g} 1/s" for c in self.crossings]
+                 f"{c.growth_rate:.4g} 1/s" + (f"  {c.line}" if c.line else "") for c in self.crossings]
         unstable = np.any(self.growth_rate > 0, axis=0)
         rows.append(f"stability limits (growth rate 0): {len(self.stability_limits)}"
                     + ("" if self.stability_limits or not np.any(unstable) else
@@ -163,7 +189,8 @@ class DampedCampbell:
         return "\n".join(rows)
 
 
-def damped_campbell(system: Any, speeds_rpm: Any, n_curves: int = 12, order: float = 1.0) -> DampedCampbell:
+def damped_campbell(system: Any, speeds_rpm: Any, n_curves: int = 12, order: float = 1.0,
+                    lines: Any = None) -> DampedCampbell:
     """The damped Campbell diagram of `system` over the reference speeds `speeds_rpm` (r/min,
     ascending, > 0): the lowest `n_curves` damped whirl frequencies and growth rates of
     `damped_modes` at the first speed, each curve followed from speed to speed (the next
@@ -171,7 +198,9 @@ def damped_campbell(system: Any, speeds_rpm: Any, n_curves: int = 12, order: flo
     so that a forward and a backward whirl of nearly one frequency keep their curves); the
     crossings of the `order` x line of the reference speed with them, each a root of
     `f_k(speed) - order speed / 60` bracketed on the grid and solved to 1e-10 r/min relative
-    (Brent), and the stability limits, the roots of `Re lambda_k(speed)` alike. The gyroscopic, centripetal and circulatory terms scale
+    (Brent), and the stability limits, the roots of `Re lambda_k(speed)` alike. `lines`
+    (a list of (label, order), e.g. `excitation_lines(system)`) takes the place of the one
+    `order` x line: the crossings of each. The gyroscopic, centripetal and circulatory terms scale
     with the speed (`s`, `s^2`, `s` of the nominal), exactly; a bearing with a speed table is
     linearized again at each speed. The damped counterpart of `geardyn.campbell`, for trains
     the undamped modes refuse (a cross-coupled bearing) or where the damping matters."""
@@ -184,6 +213,9 @@ def damped_campbell(system: Any, speeds_rpm: Any, n_curves: int = 12, order: flo
         raise ParameterError(f"invalid n_curves = {n_curves!r}: allowed a whole number >= 1")
     if not (isinstance(order, (int, float, np.floating, np.integer)) and math.isfinite(order) and order > 0):
         raise ParameterError(f"invalid order = {order!r}: allowed a finite number > 0 (cycles per revolution)")
+    lines = [(f"{order:g}x", float(order))] if lines is None else [(str(lab), float(o)) for lab, o in lines]
+    if not lines or not all(math.isfinite(o) and o > 0 for _, o in lines):
+        raise ParameterError(f"invalid lines = {lines!r}: allowed (label, order) pairs with orders > 0")
     tables = any(e.get("speed_table") is not None for e in system.to_dict()["bearing"])
     nominal = float(system.speed_rpm)
     lin0 = None if tables else compiled(system).linearization()
@@ -221,14 +253,16 @@ def damped_campbell(system: Any, speeds_rpm: Any, n_curves: int = 12, order: flo
         return complex(ev[np.argmin(np.abs(ev - target))])
 
     out = []
-    for c in range(k):
-        d = f[:, c] - order * s / 60.0
-        for j in range(s.size - 1):
-            if d[j] == 0.0 or (d[j] > 0) != (d[j + 1] > 0) and d[j + 1] != 0.0:
-                v = float(s[j]) if d[j] == 0.0 else scipy.optimize.brentq(
-                    lambda x: on_curve(x, c, j).imag / (2.0 * math.pi) - order * x / 60.0, float(s[j]), float(s[j + 1]),
-                    xtol=1e-10 * float(s[j + 1]), rtol=1e-14)
-                out.append(DampedCrossing(v, order * v / 60.0, c, float(on_curve(v, c, min(j, s.size - 2)).real)))
+    for label, line in lines:
+        for c in range(k):
+            d = f[:, c] - line * s / 60.0
+            for j in range(s.size - 1):
+                if d[j] == 0.0 or (d[j] > 0) != (d[j + 1] > 0) and d[j + 1] != 0.0:
+                    v = float(s[j]) if d[j] == 0.0 else scipy.optimize.brentq(
+                        lambda x: on_curve(x, c, j).imag / (2.0 * math.pi) - line * x / 60.0, float(s[j]),
+                        float(s[j + 1]), xtol=1e-10 * float(s[j + 1]), rtol=1e-14)
+                    out.append(DampedCrossing(v, line * v / 60.0, c, float(on_curve(v, c, min(j, s.size - 2)).real),
+                                              label if len(lines) > 1 else ""))
     out.sort(key=lambda c: (c.speed_rpm, c.curve))
     limits = []
     for c in range(k):
@@ -241,8 +275,8 @@ def damped_campbell(system: Any, speeds_rpm: Any, n_curves: int = 12, order: flo
     limits.sort()
     for a in (f, g):
         a.setflags(write=False)
-    return DampedCampbell(s, f, g, float(order), tuple(out), tuple(limits))
+    return DampedCampbell(s, f, g, float(lines[0][1]), tuple(out), tuple(limits), tuple(lines))
 
 
-__all__ = ["DampedModes", "DampedCampbell", "DampedCrossing", "damped_modes", "damped_campbell",
+__all__ = ["DampedModes", "DampedCampbell", "DampedCrossing", "damped_modes", "damped_campbell", "excitation_lines",
            "damped_eigenvalues", "RIGID_RTOL"]

@@ -16,7 +16,7 @@ from .._rules import show
 from ..atomic import check_output, check_writable, write_text
 from ..errors import ParameterError
 from ..analysis.modes import MAX_GYROSCOPIC_SPEEDS, campbell, modes
-from ..analysis.damped import damped_campbell, damped_modes
+from ..analysis.damped import damped_campbell, damped_modes, excitation_lines
 from ..plot.campbell import plot_campbell
 from ..plot.damped_campbell import plot_damped_campbell
 from ..plot.mode_shapes import DEFAULT_SHAPES, MAX_SHAPES, _checked, beam_positions, plot_mode_shapes
@@ -150,7 +150,8 @@ def _damped(args: argparse.Namespace, s, speeds, fmax: float | None) -> int:
     print(d.table())
     record: dict = {"damped": d.to_dict()}
     if speeds is not None:
-        c = damped_campbell(s, speeds)
+        # every oscillating mode, the train's excitation lines (meshes, 1x each body speed)
+        c = damped_campbell(s, speeds, n_curves=10**6, lines=excitation_lines(s))
         print(c.table())
         record["damped_campbell"] = c.to_dict()
     if args.json:

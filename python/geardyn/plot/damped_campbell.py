@@ -17,8 +17,10 @@ from ..atomic import check_output, save_figure  # noqa: E402
 from ..analysis.damped import DampedCampbell  # noqa: E402
 from ..errors import ParameterError  # noqa: E402
 
-#: Curve colours (Okabe-Ito blue for decaying modes, vermillion where a mode grows).
-_STABLE, _UNSTABLE, _LINE = "#0072B2", "#D55E00", "#000000"
+#: Curve colours (Okabe-Ito blue for decaying modes, vermillion where a mode grows) and the
+#: excitation lines' (dashed).
+_STABLE, _UNSTABLE = "#0072B2", "#D55E00"
+_LINES = ["#000000", "#009E73", "#CC79A7", "#E69F00", "#56B4E9", "#8C8C00"]
 
 
 def damped_campbell_axes(c: DampedCampbell, *, fmax: float | None = None, log: bool = False):
@@ -27,10 +29,13 @@ def damped_campbell_axes(c: DampedCampbell, *, fmax: float | None = None, log: b
     s, f, g = c.speeds_rpm, c.frequency_hz, c.growth_rate
     if f.size == 0:
         raise ParameterError("the damped Campbell diagram has no oscillating mode to draw")
-    top = fmax if fmax is not None else 1.1 * float(max(np.max(f), c.order * s[-1] / 60.0 if c.crossings else 0.0))
+    lines = c.lines or ((f"{c.order:g}x reference speed", c.order),)
+    # default: every crossing inside, up to the highest curve or 1.5 x the highest line at the top speed
+    top = fmax if fmax is not None else 1.1 * float(min(np.max(f), 1.5 * max(o for _, o in lines) * s[-1] / 60.0))
+    top = max(top, 1.1 * max((x.frequency_hz for x in c.crossings), default=0.0)) if fmax is None else top
     fig, (ax, axg) = plt.subplots(2, 1, figsize=(7.5, 6.5), sharex=True, gridspec_kw={"height_ratios": [3, 1.3]})
     for k in range(f.shape[1]):
-        if np.min(f[:, k]) > top:
+        if np.min(f[:, k]) > top * 1.02:
             continue
         grows = g[:, k] > 0.0
         ax.plot(s, f[:, k], color=_STABLE, lw=1.3)
@@ -38,19 +43,21 @@ def damped_campbell_axes(c: DampedCampbell, *, fmax: float | None = None, log: b
         if np.any(grows):
             ax.plot(s, np.where(grows, f[:, k], np.nan), color=_UNSTABLE, lw=2.4)
             axg.plot(s, np.where(grows, g[:, k], np.nan), color=_UNSTABLE, lw=2.0)
-    line = c.order * s / 60.0
-    ax.plot(s, line, color=_LINE, lw=1.0, ls="--", label=f"{c.order:g}x reference speed")
+    for (label, order), color in zip(lines, _LINES * (len(lines) // len(_LINES) + 1)):
+        ax.plot(s, order * s / 60.0, color=color, lw=1.0, ls="--", label=label)
     for x in c.crossings:
         if x.frequency_hz <= top:
             ax.plot(x.speed_rpm, x.frequency_hz, "o", ms=6, color=_UNSTABLE if x.growth_rate > 0 else _STABLE,
                     mec="black", mew=0.6, zorder=5)
-            ax.annotate(f"{x.speed_rpm:.0f} r/min", (x.speed_rpm, x.frequency_hz), xytext=(4, -11),
+            ax.annotate(f"{x.speed_rpm:.4g} r/min", (x.speed_rpm, x.frequency_hz), xytext=(4, -11),
                         textcoords="offset points", fontsize=7.5)
     for v, fv, _, up in c.stability_limits:
         for a in (ax, axg):
             a.axvline(v, color=_UNSTABLE, lw=0.9, ls=":")
-        ax.annotate(f"{'unstable' if up else 'stable'} above {v:.0f} r/min ({fv:.0f} Hz)", (v, top),
-                    xytext=(3, -12), textcoords="offset points", fontsize=7.5, color=_UNSTABLE)
+        right = v > 0.5 * (s[0] + s[-1])  # the label on the side with room
+        ax.annotate(f"{'unstable' if up else 'stable'} above {v:.4g} r/min ({fv:.4g} Hz)", (v, top),
+                    xytext=(-3 if right else 3, -12), textcoords="offset points", fontsize=7.5, color=_UNSTABLE,
+                    ha="right" if right else "left")
     ax.plot([], [], color=_STABLE, lw=1.3, label="damped whirl frequency (decaying)")
     ax.plot([], [], color=_UNSTABLE, lw=2.4, label="growing (unstable)")
     ax.plot([], [], "o", color="white", mec="black", label="damped critical speed")
@@ -62,7 +69,7 @@ def damped_campbell_axes(c: DampedCampbell, *, fmax: float | None = None, log: b
     ax.set_xlim(float(s[0]), float(s[-1]))
     ax.set_ylabel("damped frequency (Hz)")
     ax.set_title("Damped Campbell diagram (bearing damping, cross-coupled stiffness)", fontsize=10)
-    ax.legend(fontsize=7.5, loc="upper left")
+    ax.legend(fontsize=7.5, loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0)
     ax.grid(alpha=0.3)
     axg.axhline(0.0, color="black", lw=0.8)
     axg.set_ylabel("growth rate (1/s)")
