@@ -119,7 +119,8 @@ impl Element for BodyEl {
             Some((ix, iy)) => {
                 let mut fx = f.at(ix);
                 let mut fy = f.at(iy) - self.weight;
-                if self.rho == 0.0 {
+                // no eccentric slot: rho = 0 (assembly.rs gives a slot to rho != 0 alone)
+                if self.slot == usize::MAX {
                     f.set(ix, fx * self.inv_m);
                     f.set(iy, fy * self.inv_m);
                     if cx.runup && self.index == cx.kinematic {
