@@ -125,10 +125,11 @@ def test_geardyn_mesh_reports_the_undercut(tmp_path, capsys):
     geo = tmp_path / "g.toml"
     geo.write_text("module = 0.003\nteeth = [15, 40]\nface_width = 0.02\n")
     js = tmp_path / "m.json"
-    with pytest.warns(UndercutWarning):
-        assert main(["mesh", "--geometry", str(geo), "--json", str(js)]) == 0
-    out = capsys.readouterr().out
-    assert "warning: gear 1 (z = 15, x = 0) is undercut" in out
+    assert main(["mesh", "--geometry", str(geo), "--json", str(js)]) == 0
+    cap = capsys.readouterr()
+    assert "warning: gear 1 (z = 15, x = 0) is undercut" in cap.out
+    # the warning itself (a GeardynWarning) as the command line shows geardyn's warnings: one line
+    assert "geardyn: warning: gear 1 (z = 15, x = 0) is undercut" in cap.err
     v = json.loads(js.read_text())
     assert v["undercut"][1] is None and v["undercut"][0]["radius"] > v["geometry"]["base_radius"][0]
     assert v["warnings"] and v["contact_ratio"] == pytest.approx(1.5518, abs=1e-4)
