@@ -318,14 +318,7 @@ impl Train {
             .elements
             .torques
             .iter()
-            .map(|t| {
-                let r = bodies[t.body].ratio.value();
-                r * r * match t.speed {
-                    Speed::Fixed => 0.0,
-                    Speed::Linear { slope } => slope,
-                    Speed::Quadratic { mean, inv_w } => -2.0 * mean * inv_w,
-                }
-            })
+            .map(|t| bodies[t.body].ratio.value().powi(2) * t.nominal_damping())
             .sum();
         let v = periodic_rigid_velocity(mass, damping, &harm);
         let mut x = q;

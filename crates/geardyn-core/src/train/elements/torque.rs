@@ -88,6 +88,16 @@ impl TorqueEl {
         }
     }
 
+    /// `-dT / d th'` at the nominal speed (N m s/rad; 0 for the time law alone): the damping
+    /// the law adds to the linear parts and to the rigid rotation.
+    pub fn nominal_damping(&self) -> f64 {
+        match self.speed {
+            Speed::Fixed => 0.0,
+            Speed::Linear { slope } => slope,
+            Speed::Quadratic { mean, inv_w } => -2.0 * mean * inv_w,
+        }
+    }
+
     /// The time law `h(t)` (or the series) at `cx`.
     #[inline(always)]
     fn time_value(&self, cx: &Eval) -> f64 {
@@ -191,13 +201,10 @@ impl Element for TorqueEl {
 
     /// A speed law's `-dT/dth'` at the nominal speed, as damping on the body's rotation.
     fn add_linear(&self, lin: &mut LinearParts) {
-        let c = match self.speed {
-            Speed::Fixed => return,
-            Speed::Linear { slope } => slope,
-            Speed::Quadratic { mean, inv_w } => -2.0 * mean * inv_w,
-        };
-        let n = lin.n;
-        lin.damping[self.th * n + self.th] += c;
+        if self.speed != Speed::Fixed {
+            let n = lin.n;
+            lin.damping[self.th * n + self.th] += self.nominal_damping();
+        }
     }
 
     fn add_mean_load(&self, f0: &mut [f64]) {
