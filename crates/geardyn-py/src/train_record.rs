@@ -347,7 +347,7 @@ fn defect(e: &Elem) -> PyResult<Option<RollingDefect>> {
 
 /// A beam shaft's part of its shaft record (`beam: {name, material: {E, G | nu, rho,
 /// shear_coefficient?}, elements: [{L, od, id}], options: {shear, rotary_inertia,
-/// gyroscopic}, Id: [per node], beta}`), None without.
+/// gyroscopic}, Id: [per node], beta, axial?}`; axial false when absent), None without.
 fn beam(e: &Elem) -> PyResult<Option<Box<BeamSpec>>> {
     let Some(b) = e.dict_opt("beam", "must be a dict")? else { return Ok(None) };
     let m = b.dict("material", "must be a dict")?;
@@ -369,7 +369,7 @@ fn beam(e: &Elem) -> PyResult<Option<Box<BeamSpec>>> {
         Some(r) => Some(BeamReduction { kept: r.read("kept", "must be a list of node indices >= 0")?, modes: r.index("modes")? }),
         None => None,
     };
-    Ok(Some(Box::new(BeamSpec { name: b.str("name")?, material, elements, options, id: b.vec("Id")?, beta: b.f64_or("beta", 0.0)?, reduction })))
+    Ok(Some(Box::new(BeamSpec { name: b.str("name")?, material, elements, options, id: b.vec("Id")?, beta: b.f64_or("beta", 0.0)?, reduction, axial: b.bool_or("axial", false)? })))
 }
 
 /// An unbalance's record (`{body, me, phase}`: kg m, rad).

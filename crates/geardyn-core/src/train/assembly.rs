@@ -104,7 +104,12 @@ impl Train {
                 None
             };
             if on_beam {
-                // a beam node's tilts between its lateral DOFs and its rotation (`beam.rs`)
+                // a beam node's tilts between its lateral DOFs and its rotation (`beam.rs`),
+                // after its axial displacement on a shaft with axial = true
+                if record.node_has_z(index) {
+                    dof_names.push(format!("{}.z", b.name));
+                    n += 1;
+                }
                 dof_names.push(format!("{}.rx", b.name));
                 dof_names.push(format!("{}.ry", b.name));
                 n += 2;

@@ -216,6 +216,11 @@ pub struct BeamSpec {
     pub beta: f64,
     /// A Craig-Bampton reduction of the shaft (`[[shaft]] modes = N`); None: the full shaft.
     pub reduction: Option<BeamReduction>,
+    /// Whether its nodes keep the axial displacement `z` (`[[shaft]] axial`): then each node
+    /// has `x, y, z, rx, ry, th` (the rod's stiffness `E A / L` and consistent axial mass),
+    /// else `x, y, rx, ry, th` (the axial motion, exactly decoupled from bending and torsion
+    /// in a straight shaft, left out).
+    pub axial: bool,
 }
 
 /// The Craig-Bampton reduction of a beam shaft (docs/model.md, "Reduction of beam
@@ -249,10 +254,22 @@ impl BeamSpec {
     pub fn node_of(&self, k: usize) -> usize {
         self.reduction.as_ref().map_or(k, |r| r.kept[k])
     }
+
+    /// DOFs of each of its nodes: [`BEAM_AXIAL_NODE_DOFS`] with `axial`, else [`BEAM_NODE_DOFS`].
+    pub fn node_dofs(&self) -> usize {
+        if self.axial {
+            BEAM_AXIAL_NODE_DOFS
+        } else {
+            BEAM_NODE_DOFS
+        }
+    }
 }
 
 /// DOFs of a node of a beam shaft in a train: `x, y, rx, ry, th` (the axial one left out).
 pub const BEAM_NODE_DOFS: usize = 5;
+
+/// DOFs of a node of a beam shaft with `axial = true`: `x, y, z, rx, ry, th`.
+pub const BEAM_AXIAL_NODE_DOFS: usize = 6;
 
 /// DOFs of a spatial lumped body: `x, y, z, rx, ry, th`.
 pub const SPATIAL_DOFS: usize = 6;
@@ -389,7 +406,7 @@ impl TrainRecord {
     /// Number of position DOFs.
     pub fn dof_count(&self) -> usize {
         (0..self.bodies.len())
-            .map(|i| if self.beam_of(i).is_some() { BEAM_NODE_DOFS } else if self.bodies[i].spatial.is_some() { SPATIAL_DOFS } else if self.bodies[i].lateral { 3 } else { 1 })
+            .map(|i| if let Some((k, _)) = self.beam_of(i) { self.shafts[k].beam.as_ref().map_or(BEAM_NODE_DOFS, |b| b.node_dofs()) } else if self.bodies[i].spatial.is_some() { SPATIAL_DOFS } else if self.bodies[i].lateral { 3 } else { 1 })
             .sum::<usize>()
             + self.planetaries.iter().map(|p| p.dofs()).sum::<usize>()
             + self.shafts.iter().filter_map(|s| s.beam.as_ref()).map(|b| b.modal_dofs()).sum::<usize>()
@@ -406,6 +423,11 @@ impl TrainRecord {
     /// The pairs of rotating members that turn at one speed, with the element that ties them:
     /// each torsional shaft's two bodies (`None`: ground) and each beam shaft's neighbouring nodes.
     pub fn speed_links(&self) -> Vec<(usize, Option<usize>, usize)> {
+    /// Whether body `i` is a node of a beam shaft with `axial = true` (its DOFs `x, y, z, rx, ry, th`).
+    pub fn node_has_z(&self, i: usize) -> bool {
+        self.beam_of(i).is_some_and(|(k, _)| self.shafts[k].beam.as_ref().is_some_and(|b| b.axial))
+    }
+
         let mut out = Vec::new();
         for (i, s) in self.shafts.iter().enumerate() {
             match &s.beam {
@@ -683,7 +705,9 @@ impl TrainRecord {
 impl TrainRecord {
     /// Checks that every spatial body is held in tilt (its bearings' `krx`, `kry` > 0) and
     /// axially (a bearing's `kz > 0` on it, or on a spatial body it reaches through helical
-    /// meshes): else its `rx`, `ry` or `z` would be free.
+    /// meshes): else its `rx`, `ry` or `z` would be free; and that every beam shaft with
+    /// `axial = true` is held axially (a bearing's `kz > 0` at one of its nodes, or at a
+    /// member with an axial DOF its helical meshes reach).
     fn validate_spatial_supports(&self) -> Result<()> {
         let sum = |i: usize, f: fn(&LinearCoefficients) -> f64| -> f64 {
             self.bearings.iter().filter(|s| s.body == i).filter_map(|s| s.coefficients.as_ref()).map(|c| f(c)).sum()
@@ -698,12 +722,20 @@ impl TrainRecord {
             i
         };
         for m in self.meshes.iter().filter(|m| m.helix.is_some()) {
-            if self.bodies[m.gear_a].spatial.is_some() && self.bodies[m.gear_b].spatial.is_some() {
-                let (a, b) = (root(&group, m.gear_a), root(&group, m.gear_b));
-                group[a.max(b)] = a.min(b);
+            if has_z[m.gear_a] && has_z[m.gear_b] {
+                join(&mut group, m.gear_a, m.gear_b);
             }
         }
-        let held: Vec<bool> = (0..n).map(|i| self.bodies[i].spatial.is_some() && sum(i, |c| c.kz) > 0.0).collect();
+        // an axial shaft's nodes move together axially (its rod)
+        for s in &self.shafts {
+            // (a shaft's nodes out of range are refused by validate_beam, after this)
+            if let Some(b) = s.beam.as_ref().filter(|b| b.axial && s.body_a + b.node_bodies() <= n) {
+                for k in 1..b.node_bodies() {
+                    join(&mut group, s.body_a, s.body_a + k);
+                }
+            }
+        }
+        let held: Vec<bool> = (0..n).map(|i| has_z[i] && sum(i, |c| c.kz) > 0.0).collect();
         for (i, b) in self.bodies.iter().enumerate().filter(|(_, b)| b.spatial.is_some()) {
             let e = self.body_key(i);
             for (f, v) in [("krx", sum(i, |c| c.krx)), ("kry", sum(i, |c| c.kry))] {
@@ -726,6 +758,12 @@ impl TrainRecord {
 
     /// Checks the beam shaft `shaft[i]` (named `e`).
     fn validate_beam(&self, e: &str, i: usize, s: &Shaft, b: &BeamSpec) -> Result<()> {
+        // the members with an axial DOF: the spatial bodies and the nodes of beam shafts with axial = true
+        let has_z: Vec<bool> = (0..n).map(|i| self.bodies[i].spatial.is_some() || self.node_has_z(i)).collect();
+        let join = |g: &mut Vec<usize>, i: usize, j: usize| {
+            let (a, b) = (root(g, i), root(g, j));
+            g[a.max(b)] = a.min(b);
+        };
         if b.name.is_empty() {
             return Err(invalid(e, "name", "''", "allowed a non-empty name"));
         }
@@ -748,8 +786,20 @@ impl TrainRecord {
             if let Some(k) = (0..r.kept.len()).find(|&k| r.kept[k] >= b.nodes() || (k > 0 && r.kept[k] <= r.kept[k - 1])) {
                 return Err(invalid(e, &format!("kept[{k}]"), r.kept[k], &format!("allowed increasing node indices 0..{} of the shaft", b.nodes() - 1)));
             }
-            let interior = BEAM_NODE_DOFS * (b.nodes() - r.kept.len());
+            let interior = b.node_dofs() * (b.nodes() - r.kept.len());
             if r.modes > interior {
+        for (k, s) in self.shafts.iter().enumerate() {
+            let Some(b) = s.beam.as_ref().filter(|b| b.axial && s.body_a < n) else { continue };
+            let r = root(&group, s.body_a);
+            if !(0..n).any(|i| held[i] && root(&group, i) == r) {
+                return Err(invalid(
+                    &format!("shaft[{k}]"),
+                    "axial",
+                    "true",
+                    &format!("allowed for a shaft held axially: no bearing with kz > 0 at a node of '{}' or at a spatial body or axial shaft its helical meshes reach (its z would be free, a rigid axial mode); false leaves the axial DOFs out", b.name),
+                ));
+            }
+        }
                 return Err(invalid(e, "modes", r.modes, &format!("allowed at most the {interior} DOFs of the shaft's {} condensed nodes", b.nodes() - r.kept.len())));
             }
         }
@@ -901,10 +951,14 @@ impl TrainRecord {
             let (f, v) = [("krx", c.krx), ("kry", c.kry), ("crx", c.crx), ("cry", c.cry)].into_iter().find(|p| p.1 != 0.0).unwrap();
             return Err(invalid(e, f, v, &format!("allowed 0 for a bearing of a planar lumped body ('{name}' has no tilts; a bearing at a beam shaft's node or of a spatial body takes them)")));
         }
-        if c.axial() && !spatial {
+        if c.axial() && !spatial && !self.node_has_z(s.body) {
             let name = self.bodies.get(s.body).map_or(String::new(), |b| b.name.clone());
             let (f, v) = [("kz", c.kz), ("cz", c.cz)].into_iter().find(|p| p.1 != 0.0).unwrap();
-            return Err(invalid(e, f, v, &format!("allowed 0 for a bearing of a body without an axial DOF ('{name}' is not spatial; a bearing of a spatial body takes kz, cz)")));
+            let what = match self.beam_of(s.body) {
+                Some((k, _)) => format!("'{name}' is a node of shaft[{k}], whose axial = false"),
+                None => format!("'{name}' is not spatial"),
+            };
+            return Err(invalid(e, f, v, &format!("allowed 0 for a bearing of a body without an axial DOF ({what}; a bearing of a spatial body or at a node of a shaft with axial = true takes kz, cz)")));
         }
         if let Some(t) = &c.table {
             let f = format!("{e}.speed_table");

@@ -328,12 +328,17 @@ impl Model for Train {
             // a beam node's tilts: a length over the shaft's length
             let len: f64 = self.record.shafts[s.index].beam.as_ref().map_or(1.0, |b| b.elements.iter().map(|e| e.length).sum());
             for node in 0..s.nodes {
-                scale[s.offset + super::record::BEAM_NODE_DOFS * node + 2] = l / len;
-                scale[s.offset + super::record::BEAM_NODE_DOFS * node + 3] = l / len;
+                if z == 1 {
+                    scale[s.offset + s.nd * node + 2] = l;
+                }
+                scale[s.offset + s.nd * node + 2 + z] = l / len;
+                scale[s.offset + s.nd * node + 3 + z] = l / len;
+            // (after an axial node's z, a length: x, y, z, rx, ry, th)
+            let z = s.nd - super::record::BEAM_NODE_DOFS;
             }
             // a reduced shaft's modal coordinates: lengths (modes normalized to the shaft's mass, `beam/reduction.rs`)
             for j in 0..s.modes {
-                scale[s.offset + super::record::BEAM_NODE_DOFS * s.nodes + j] = l;
+                scale[s.offset + s.nd * s.nodes + j] = l;
             }
         }
         for (p, st) in self.record.planetaries.iter().zip(&self.elements.stages) {

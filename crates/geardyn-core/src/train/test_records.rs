@@ -78,7 +78,7 @@ pub(crate) fn beam(name: &str, first: usize, id: [f64; 4], beta: f64) -> Shaft {
         Section { length: 0.10, od: 0.05, id: 0.02 },
         Section { length: 0.12, od: 0.04, id: 0.0 },
     ];
-    let spec = BeamSpec { name: name.into(), material: steel(), elements, options: BeamOptions::default(), id: id.to_vec(), beta, reduction: None };
+    let spec = BeamSpec { name: name.into(), material: steel(), elements, options: BeamOptions::default(), id: id.to_vec(), beta, reduction: None, axial: false };
     Shaft { body_a: first, body_b: None, kt: 0.0, ct: 0.0, beam: Some(Box::new(spec)) }
 }
 

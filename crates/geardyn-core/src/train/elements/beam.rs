@@ -1,8 +1,11 @@
 //! A beam shaft (record key `[[shaft]] kind = "beam"`, docs/model.md, "Beam
 //! shafts"): Timoshenko elements of [`crate::rotor`] between consecutive nodes,
 //! each node a lateral body of the train with the DOFs `x, y, rx, ry, th` (the
-//! axial one left out), contiguous over the shaft. An inertia element: the
-//! shaft's consistent mass matrix with the bodies at its nodes (mass on `x, y`,
+//! axial one left out) or, on a shaft with `axial = true`, `x, y, z, rx, ry, th`
+//! (the rod's `E A / L` and consistent axial mass; the axial motion of the straight
+//! element is decoupled from bending and torsion, so leaving it out loses the axial
+//! modes alone), contiguous over the shaft. An inertia element: the
+//! shaft's consistent mass matrix with the bodies at its nodes (mass on `x, y` (and `z`),
 //! polar inertia `J` on `th`, diametral inertia `Id` on `rx, ry`) is one
 //! constant symmetric positive definite block `M`, factored once at assembly
 //! (`M = L L^T`, banded); [`Element::accelerate`] turns the forces on the
@@ -21,13 +24,15 @@
 use super::{Assembly, Element, Eval, FromRecord, LinearParts, StiffnessKey, Tangent, Vals, ValsMut};
 use crate::error::{GearError, Result};
 use crate::rotor::{BeamShaft, Disc, NODE_DOFS};
-use crate::train::record::{BEAM_NODE_DOFS, MAX_DOFS};
+use crate::train::record::{BEAM_AXIAL_NODE_DOFS, BEAM_NODE_DOFS, MAX_DOFS};
 use reduction::{cholesky, craig_bampton, Failure};
 
 pub mod reduction;
 
-/// The rows of a node's 6 rotor DOFs (`x, y, z, rx, ry, rz`) the train keeps, in its order.
+/// The rows of a node's 6 rotor DOFs (`x, y, z, rx, ry, rz`) the train keeps, in its order:
+/// without the axial `z`, or (`axial = true`) all six.
 const KEPT: [usize; BEAM_NODE_DOFS] = [0, 1, 3, 4, 5];
+const KEPT_AXIAL: [usize; BEAM_AXIAL_NODE_DOFS] = [0, 1, 2, 3, 4, 5];
 
 /// An eccentric body at a node: its eccentric slot, the node's `x, y, th` and `m rho`.
 #[derive(Clone, Copy, Debug)]
@@ -47,6 +52,8 @@ pub struct BeamEl {
     pub name: String,
     pub offset: usize,
     pub nb: usize,
+    /// DOFs per node: 5 (`x, y, rx, ry, th`) or, with the axial DOF, 6 (`x, y, z, rx, ry, th`).
+    pub nd: usize,
     /// The nominal speed of its nodes (rad/s) and the stiffness-proportional damping `beta` (s).
     pub w: f64,
     pub beta: f64,
@@ -71,13 +78,15 @@ pub struct BeamEl {
 }
 
 impl BeamEl {
-    /// The shaft's matrices over the train's DOFs of its nodes (the axial ones dropped):
-    /// mass, stiffness, gyroscopic per unit speed (`nb x nb`).
-    pub fn reduced(s: &BeamShaft) -> Result<(usize, Vec<f64>, Vec<f64>, Vec<f64>)> {
+    /// The shaft's matrices over the train's DOFs of its nodes (the axial ones dropped
+    /// unless `axial`): mass, stiffness, gyroscopic per unit speed (`nb x nb`).
+    pub fn reduced(s: &BeamShaft, axial: bool) -> Result<(usize, Vec<f64>, Vec<f64>, Vec<f64>)> {
         let full = s.matrices()?;
         let nodes = s.nodes();
-        let nb = BEAM_NODE_DOFS * nodes;
-        let map: Vec<usize> = (0..nb).map(|r| NODE_DOFS * (r / BEAM_NODE_DOFS) + KEPT[r % BEAM_NODE_DOFS]).collect();
+        let kept: &[usize] = if axial { &KEPT_AXIAL } else { &KEPT };
+        let nd = kept.len();
+        let nb = nd * nodes;
+        let map: Vec<usize> = (0..nb).map(|r| NODE_DOFS * (r / nd) + kept[r % nd]).collect();
         let take = |a: &[f64]| -> Vec<f64> {
             let mut out = vec![0.0; nb * nb];
             for (r, &fr) in map.iter().enumerate() {
@@ -156,18 +165,19 @@ impl FromRecord for BeamEl {
             let kept: Vec<usize> = (0..nodes.len()).map(|k| spec.node_of(k)).collect();
             discs.extend((0..spec.nodes()).filter(|n| !kept.contains(n) && spec.id[*n] != 0.0).map(|n| Disc { node: n, mass: 0.0, jp: 0.0, id: spec.id[n] }));
             let shaft = BeamShaft { material: spec.material.clone(), elements: spec.elements.clone(), discs, bearings: vec![], options: spec.options };
-            let (nf, m, k, g) = Self::reduced(&shaft).map_err(|err| match err {
+            let nd = spec.node_dofs();
+            let (nf, m, k, g) = Self::reduced(&shaft, spec.axial).map_err(|err| match err {
                 GearError::InvalidParameter { field, value, allowed } => GearError::InvalidParameter { field: format!("{e}.{field}"), value, allowed },
                 other => other,
             })?;
             let grav = a.record.g;
             // the consistent weight -g M e_y of the whole shaft
-            let weight: Vec<f64> = (0..nf).map(|r| -grav * (0..spec.nodes()).map(|n| m[r * nf + BEAM_NODE_DOFS * n + 1]).sum::<f64>()).collect();
+            let weight: Vec<f64> = (0..nf).map(|r| -grav * (0..spec.nodes()).map(|n| m[r * nf + nd * n + 1]).sum::<f64>()).collect();
             let (nb, m, k, g, weight, fixed_interface) = match &spec.reduction {
                 None => (nf, m, k, g, weight, vec![]),
                 Some(red) => {
-                    let boundary: Vec<usize> = red.kept.iter().flat_map(|&n| (0..BEAM_NODE_DOFS).map(move |d| BEAM_NODE_DOFS * n + d)).collect();
-                    let mass: f64 = (0..spec.nodes()).map(|n| m[(BEAM_NODE_DOFS * n) * nf..(BEAM_NODE_DOFS * n + 1) * nf].iter().step_by(BEAM_NODE_DOFS).sum::<f64>()).sum();
+                    let boundary: Vec<usize> = red.kept.iter().flat_map(|&n| (0..nd).map(move |d| nd * n + d)).collect();
+                    let mass: f64 = (0..spec.nodes()).map(|n| m[(nd * n) * nf..(nd * n + 1) * nf].iter().step_by(nd).sum::<f64>()).sum();
                     let r = craig_bampton(nf, &m, &k, &g, &weight, &boundary, red.modes, mass).map_err(|f| match f {
                         Failure::Stiffness(i) => GearError::InvalidParameter {
                             field: format!("{e}.reduction.kept"),
@@ -184,11 +194,11 @@ impl FromRecord for BeamEl {
                 }
             };
             let offset = a.bodies[s.body_a].xy.expect("validated: beam nodes are lateral").0;
-            // the nodes' DOFs are contiguous: x, y, rx, ry, th per node, then the modal coordinates (assembly.rs)
+            // the nodes' DOFs are contiguous: x, y, (z,) rx, ry, th per node, then the modal coordinates (assembly.rs)
             for (k_, &b) in nodes.iter().enumerate() {
                 let el = &a.bodies[b];
-                debug_assert_eq!(el.xy.map(|p| p.0), Some(offset + BEAM_NODE_DOFS * k_));
-                debug_assert_eq!(el.th, offset + BEAM_NODE_DOFS * k_ + 4);
+                debug_assert_eq!(el.xy.map(|p| p.0), Some(offset + nd * k_));
+                debug_assert_eq!(el.th, offset + nd * k_ + nd - 1);
             }
             let chol = cholesky(&m, nb).map_err(|i| GearError::InvalidParameter {
                 field: format!("{e}.elements"),
@@ -209,9 +219,9 @@ impl FromRecord for BeamEl {
                     Unbalance { slot: el.slot, ix, iy, th: el.th, m_rho: el.mass * el.rho }
                 })
                 .collect();
-            let th = (0..nodes.len()).map(|n| BEAM_NODE_DOFS * n + 4).collect();
-            let modes = nb - BEAM_NODE_DOFS * nodes.len();
-            out.push(BeamEl { index, name: spec.name.clone(), offset, nb, w: a.bodies[s.body_a].w, beta: spec.beta, m, k, g, chol, band, weight, unbalance, th, nodes: nodes.len(), modes, fixed_interface });
+            let th = (0..nodes.len()).map(|n| nd * n + nd - 1).collect();
+            let modes = nb - nd * nodes.len();
+            out.push(BeamEl { index, name: spec.name.clone(), offset, nb, nd, w: a.bodies[s.body_a].w, beta: spec.beta, m, k, g, chol, band, weight, unbalance, th, nodes: nodes.len(), modes, fixed_interface });
         }
         Ok(out)
     }

@@ -5,7 +5,7 @@
 //! ```text
 //! (f_x, f_y) = -[[kx, kxy], [kyx, ky]] (x, y) - [[cx, cxy], [cyx, cy]] (x', y')
 //! (m_rx, m_ry) = -(krx rx + crx rx', kry ry + cry ry')     (a beam node's or a spatial body's tilts)
-//! f_z = -kz z - cz z'                                       (a spatial body's axial DOF)
+//! f_z = -kz z - cz z'                                       (a spatial body's or an axial beam node's z)
 //! ```
 //!
 //! (`kxy` is the x force per unit y displacement, the convention of
@@ -48,7 +48,8 @@ pub struct BearingEl {
     /// Whether any cross-coupled coefficient is nonzero or a table gives them (else the plain diagonal law).
     pub coupled: bool,
     pub tilt: Option<Tilt>,
-    /// The axial spring and damper of a spatial body: the index of `z`, `kz` (N/m), `cz` (N s/m).
+    /// The axial spring and damper of a spatial body or of a node of a beam shaft with
+    /// `axial = true`: the index of `z`, `kz` (N/m), `cz` (N s/m).
     pub axial: Option<(usize, f64, f64)>,
     /// The table over the body's speed (r/min) and the body's nominal speed |w| (r/min), for a run-up.
     pub table: Option<Box<SpeedTable>>,
@@ -99,14 +100,17 @@ impl FromRecord for BearingEl {
                 el.set_lateral(&lat);
                 el.coupled = el.table.is_some() || [el.kxy, el.kyx, el.cxy, el.cyx].iter().any(|&v| v != 0.0);
                 let spatial = a.bodies[s.body].spatial;
+                // a beam node's DOFs are x, y, rx, ry, th or (axial) x, y, z, rx, ry, th, contiguous
+                let z = a.record.node_has_z(s.body) as usize;
                 if c.tilts() {
-                    // a spatial body's tilts from its DOF map; a beam node's DOFs are x, y, rx, ry, th,
-                    // contiguous (validated: tilts only at nodes and spatial bodies)
-                    let (irx, iry) = spatial.map_or((ix + 2, ix + 3), |p| (p.irx, p.iry));
+                    // a spatial body's tilts from its DOF map (validated: tilts only at nodes and spatial bodies)
+                    let (irx, iry) = spatial.map_or((ix + 2 + z, ix + 3 + z), |p| (p.irx, p.iry));
                     el.tilt = Some(Tilt { irx, iry, krx: c.krx, kry: c.kry, crx: c.crx, cry: c.cry });
                 }
-                if let (true, Some(p)) = (c.axial(), spatial) {
-                    el.axial = Some((p.iz, c.kz, c.cz));
+                if c.axial() {
+                    // validated: kz, cz only where the body has z
+                    let iz = spatial.map_or(ix + 2, |p| p.iz);
+                    el.axial = Some((iz, c.kz, c.cz));
                 }
             }
             out.push(el);

@@ -45,7 +45,9 @@ pub const HELICAL_QUANTITIES: [(&str, &str); 6] =
 /// `delta = cos(beta_b) delta_t + n_z (u_a - u_b) - e(t)`, `delta_t` the spur
 /// deflection without its error and `u` a gear's axial displacement at the pitch
 /// point, `z + R (rx e_y - ry e_x)` (`R` the pitch radius, `e` the unit vector from
-/// the centre to the pitch point) for a spatial gear, 0 for a planar one (held):
+/// the centre to the pitch point) for a spatial gear or a gear at a beam node (its `z` 0,
+/// held, on a shaft with `axial = false`; the node's tilts the same small rotation vector
+/// as a spatial body's), 0 for a planar one (held):
 /// `axial` are the nonzero entries `(index, coefficient)` of the axial part's gradient.
 #[derive(Clone, Copy, Debug)]
 pub struct Helical {
@@ -400,7 +402,10 @@ impl FromRecord for MeshEl {
             } else {
                 (angle.sin(), angle.cos())
             };
-            let helix = m.helix.map(|h| helical(&h, m.pressure_angle_deg, m.orientation_deg, [(&a.bodies[m.gear_a], ga.base_radius), (&a.bodies[m.gear_b], gb.base_radius)]));
+            let helix = m.helix.map(|h| {
+                let dofs = |g: usize| axial_dofs(a, g);
+                helical(&h, m.pressure_angle_deg, m.orientation_deg, [(dofs(m.gear_a), ga.base_radius), (dofs(m.gear_b), gb.base_radius)])
+            });
             out.push(MeshEl {
                 a: End::new(&a.bodies[m.gear_a], ga.base_radius),
                 b: End::new(&a.bodies[m.gear_b], gb.base_radius),
@@ -426,11 +431,23 @@ impl FromRecord for MeshEl {
     }
 }
 
+/// The axial and tilting DOFs of gear `g` a helical mesh acts on: `(z, rx, ry)` of a spatial
+/// body; a beam node's tilts and (on a shaft with `axial = true`) its `z`, its DOFs `x, y, rx,
+/// ry, th` or `x, y, z, rx, ry, th` contiguous; None for a planar lumped gear.
+fn axial_dofs(a: &Assembly, g: usize) -> Option<(Option<usize>, usize, usize)> {
+    let b = &a.bodies[g];
+    if let Some(p) = &b.spatial {
+        return Some((Some(p.iz), p.irx, p.iry));
+    }
+    let ix = b.xy.filter(|_| b.beam)?.0;
+    Some(if a.record.node_has_z(g) { (Some(ix + 2), ix + 3, ix + 4) } else { (None, ix + 2, ix + 3) })
+}
+
 /// The axial part of a helical mesh ([`Helical`]) of the helix `h` at the transverse pressure
-/// angle `alpha_t_deg` and the orientation `psi_deg` between the gears `(body, base radius)`:
-/// the pitch point at `R_a e` from gear a's centre and `-R_b e` from gear b's,
+/// angle `alpha_t_deg` and the orientation `psi_deg` between the gears `(axial DOFs, base radius)`
+/// ([`axial_dofs`]): the pitch point at `R_a e` from gear a's centre and `-R_b e` from gear b's,
 /// `e = (cos(psi), -sin(psi))`, `R = r_b / cos(alpha_t)`.
-fn helical(h: &crate::train::record::Helix, alpha_t_deg: f64, psi_deg: f64, ends: [(&BodyEl, f64); 2]) -> Helical {
+fn helical(h: &crate::train::record::Helix, alpha_t_deg: f64, psi_deg: f64, ends: [(Option<(Option<usize>, usize, usize)>, f64); 2]) -> Helical {
     let beta_b = h.base_angle(alpha_t_deg);
     let (sb, cb) = beta_b.sin_cos();
     let nz = if h.right { -sb } else { sb };
@@ -438,13 +455,15 @@ fn helical(h: &crate::train::record::Helix, alpha_t_deg: f64, psi_deg: f64, ends
     let (ex, ey) = (c, -s);
     let cos_t = alpha_t_deg.to_radians().cos();
     let mut out = Helical { cb, nz, axial: [(0, 0.0); 6], len: 0 };
-    for ((body, rb), sign) in ends.into_iter().zip([1.0, -1.0]) {
-        if let Some(p) = &body.spatial {
+    for ((dofs, rb), sign) in ends.into_iter().zip([1.0, -1.0]) {
+        if let Some((iz, irx, iry)) = dofs {
             // gear b's pitch point is at -R_b e, and its axial displacement enters with -1
             let r = rb / cos_t;
-            for (i, g) in [(p.iz, sign * nz), (p.irx, nz * r * ey), (p.iry, -nz * r * ex)] {
-                out.axial[out.len] = (i, g);
-                out.len += 1;
+            for (i, g) in [(iz, sign * nz), (Some(irx), nz * r * ey), (Some(iry), -nz * r * ex)] {
+                if let Some(i) = i {
+                    out.axial[out.len] = (i, g);
+                    out.len += 1;
+                }
             }
         }
     }
@@ -453,7 +472,7 @@ fn helical(h: &crate::train::record::Helix, alpha_t_deg: f64, psi_deg: f64, ends
 
 impl Element for MeshEl {
     fn indices_within(&self, n: usize, slots: usize, _groups: usize) -> bool {
-        self.a.indices_within(n, slots) && self.b.indices_within(n, slots)
+        self.a.indices_within(n, slots) && self.b.indices_within(n, slots) && self.helix.as_ref().map_or(true, |h| h.len <= 6 && h.entries().iter().all(|&(i, _)| i < n))
     }
 
     #[inline(always)]

@@ -248,7 +248,7 @@ mod tests {
         let material = Material::new(2.1e11, None, Some(0.3), 7810.0, None).unwrap();
         let elements = (0..ne).map(|e| Section { length: 0.3 / ne as f64, od: if e % 3 == 1 { 0.05 } else { 0.04 }, id: 0.0 }).collect();
         let s = BeamShaft { material, elements, discs: vec![Disc { node: 2, mass: 3.0, jp: 0.01, id: 0.006 }], bearings: vec![], options: BeamOptions::default() };
-        let (n, m, k, g) = BeamEl::reduced(&s).unwrap();
+        let (n, m, k, g) = BeamEl::reduced(&s, false).unwrap();
         let weight: Vec<f64> = (0..n).map(|r| -9.81 * (0..n / D).map(|j| m[r * n + D * j + 1]).sum::<f64>()).collect();
         let mass = (0..n / D).map(|a| (0..n / D).map(|b| m[D * a * n + D * b]).sum::<f64>()).sum();
         (n, m, k, g, weight, mass)
