@@ -57,7 +57,7 @@ def test_the_cli_lists_the_damped_modes_draws_the_diagram_and_names_the_limit(tm
 
 
 @pytest.mark.parametrize("args, msg", [
-    (["--shapes", "x.png"], "--shapes draws the undamped mode shapes; not with --damped"),
+    (["--shapes", "x.png"], "--shapes draws mode shapes along beam shafts; this train has none"),
     (["--speed", "0:6000:7"], "allowed speeds > 0 r/min"),
 ])
 def test_bad_damped_options_are_refused_before_any_work(args, msg, capsys):

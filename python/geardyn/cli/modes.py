@@ -19,7 +19,8 @@ from ..analysis.modes import MAX_GYROSCOPIC_SPEEDS, campbell, modes
 from ..analysis.damped import damped_campbell, damped_modes, excitation_lines
 from ..plot.campbell import plot_campbell
 from ..plot.damped_campbell import plot_damped_campbell
-from ..plot.mode_shapes import DEFAULT_SHAPES, MAX_SHAPES, _checked, beam_positions, plot_mode_shapes
+from ..plot.mode_shapes import (DEFAULT_SHAPES, MAX_SHAPES, _checked, beam_positions, plot_damped_mode_shapes,
+                                plot_mode_shapes)
 from ..system import load_system
 from .common import add_train_args, assignments, parse_speeds
 
@@ -47,15 +48,17 @@ def add_parser(sub) -> None:
     p.add_argument("--log", action="store_true", help="logarithmic frequency axis in the Campbell diagram")
     p.add_argument("--shapes", metavar="FIG.png", help="draw mode shapes along the beam shafts (both lateral planes "
                                                       "and the torsion against the axial position; a train with "
-                                                      "[[shaft]] kind = \"beam\")")
+                                                      "[[shaft]] kind = \"beam\"); with --damped the damped modes' "
+                                                      "shapes, each node's whirl sense marked")
     p.add_argument("--shape-modes", metavar="I,J,...", help="the modes --shapes draws (indices of the mode table, "
                                                           f"at most {MAX_SHAPES}); default the lowest "
                                                           f"{DEFAULT_SHAPES} elastic modes")
     p.add_argument("--damped", action="store_true", help="the damped modes instead: whirl frequencies, growth rates "
                                                         "and damping ratios with the bearings' damping and "
                                                         "cross-coupled stiffness (kxy != kyx, which the undamped "
-                                                        "modes refuse); with --speed the damped Campbell diagram and "
-                                                        "its critical speeds (speeds > 0)")
+                                                        "modes refuse), each with its whirl direction; with --speed "
+                                                        "the damped Campbell diagram and its critical speeds (speeds "
+                                                        "> 0); with --shapes the damped mode shapes")
     p.add_argument("--overwrite", action="store_true", help="replace an existing geardyn result at --json / "
                                                            "--campbell / --shapes")
     p.set_defaults(func=run)
@@ -82,9 +85,6 @@ def run(args: argparse.Namespace) -> int:
         raise ParameterError("--log needs --campbell FIG.png (it draws the diagram's frequency axis logarithmic)")
     if args.shape_modes is not None and not args.shapes:
         raise ParameterError("--shape-modes needs --shapes FIG.png (it picks the modes that figure draws)")
-    if args.damped and args.shapes:
-        raise ParameterError("--shapes draws the undamped mode shapes; not with --damped (the damped modes are "
-                             "listed by frequency, growth rate and damping ratio)")
     if args.damped and speeds is not None and not speeds[0] > 0:
         raise ParameterError(f"invalid --speed {show(args.speed)} with --damped: allowed speeds > 0 r/min (the damped "
                              "Campbell diagram starts above standstill), e.g. 100:6000:60")
@@ -107,7 +107,7 @@ def run(args: argparse.Namespace) -> int:
     changes = assignments(s, args.set)
     s = s.replace(changes) if changes else s
     if args.damped:
-        return _damped(args, s, speeds, fmax)
+        return _damped(args, s, speeds, fmax, shape_modes)
     m = modes(s)
     if args.shapes:  # checked before the Campbell work: a train without beam shafts, a bad index
         if not beam_positions(s):
@@ -144,9 +144,15 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
-def _damped(args: argparse.Namespace, s, speeds, fmax: float | None) -> int:
+def _damped(args: argparse.Namespace, s, speeds, fmax: float | None, shape_modes) -> int:
     """`--damped`: the damped modes, and over --speed the damped Campbell diagram (options checked)."""
+    if args.shapes and not beam_positions(s):  # before any work
+        raise ParameterError("--shapes draws mode shapes along beam shafts; this train has none ([[shaft]] "
+                             "kind = \"beam\"): the damped mode table lists the whirl and the dominant DOF (--json "
+                             "for every shape)")
     d = damped_modes(s)
+    if args.shapes:  # checked before the Campbell work: a bad index
+        shape_modes = _checked(d, shape_modes)
     print(d.table())
     record: dict = {"damped": d.to_dict()}
     if speeds is not None:
@@ -160,6 +166,9 @@ def _damped(args: argparse.Namespace, s, speeds, fmax: float | None) -> int:
     if args.campbell:
         plot_damped_campbell(c, args.campbell, fmax=fmax, log=args.log, overwrite=args.overwrite)
         print(f"wrote {args.campbell}")
+    if args.shapes:
+        plot_damped_mode_shapes(d, s, args.shapes, shape_modes, overwrite=args.overwrite)
+        print(f"wrote {args.shapes}")
     return 0
 
 

@@ -1,10 +1,13 @@
 """The damped Campbell diagram of a gear train (`geardyn.analysis.damped.damped_campbell`): the damped
-whirl frequencies against the reference speed, each curve drawn solid where its mode decays
-and red where it grows (an unstable operating point: a cross-coupled bearing stiffness above
-what its damping holds), the `order` x line of the reference speed through the origin and
-its crossings with the curves marked (the damped critical speeds), the stability limits
-(where a growth rate changes sign) as dotted verticals. Below it, the growth rates
-`Re lambda` (1/s) of the same curves, with the stability limit 0 drawn."""
+whirl frequencies against the reference speed, each curve blue where its mode decays and red
+where it grows (an unstable operating point: a cross-coupled bearing stiffness above what its
+damping holds), its line style the mode's whirl at each speed as in `geardyn.modes`' Campbell
+diagram (solid forward, dashed backward, dash-dot a planar orbit, dotted not lateral); the
+excitation lines through the origin (thin, solid, one colour each) and their crossings with the
+curves marked (the damped critical speeds: filled; open where a circular backward whirl meets a
+1x line, which no unbalance drives), the stability limits (where a growth rate changes sign) as
+red dotted verticals. Below it, the growth rates `Re lambda` (1/s) of the same curves, in the
+same styles, with the stability limit 0 drawn."""
 
 from __future__ import annotations
 
@@ -21,6 +24,21 @@ from ..errors import ParameterError  # noqa: E402
 #: excitation lines' (dashed).
 _STABLE, _UNSTABLE = "#0072B2", "#D55E00"
 _LINES = ["#000000", "#009E73", "#CC79A7", "#E69F00", "#56B4E9", "#8C8C00"]
+#: The curves' line styles by whirl direction (`geardyn.plot.campbell`'s).
+_WHIRL_STYLE = {"forward": "-", "backward": "--", "planar": "-.", "": ":"}
+_WHIRL_NAME = {"forward": "forward whirl", "backward": "backward whirl", "planar": "planar orbit", "": "not lateral"}
+
+
+def _styled(ax, s: np.ndarray, y: np.ndarray, whirl: np.ndarray, on: np.ndarray, seen: set, **kw) -> None:
+    """`y` against `s` where `on`, each piece in the line style of its whirl (a lone speed as a dot);
+    the whirls drawn added to `seen`."""
+    for kind, ls in _WHIRL_STYLE.items():
+        part = on & (whirl == kind)
+        if np.any(part):
+            # each piece reaches to the next speed, so that a change of whirl leaves no gap
+            reach = part | np.r_[False, part[:-1]] & on
+            ax.plot(s, np.where(reach, y, np.nan), ls=ls, marker="." if reach.sum() == 1 else None, ms=3, **kw)
+            seen.add(kind)
 
 
 def damped_campbell_axes(c: DampedCampbell, *, fmax: float | None = None, log: bool = False):
@@ -34,22 +52,40 @@ def damped_campbell_axes(c: DampedCampbell, *, fmax: float | None = None, log: b
     top = fmax if fmax is not None else 1.1 * float(min(np.max(f), 1.5 * max(o for _, o in lines) * s[-1] / 60.0))
     top = max(top, 1.1 * max((x.frequency_hz for x in c.crossings), default=0.0)) if fmax is None else top
     fig, (ax, axg) = plt.subplots(2, 1, figsize=(7.5, 6.5), sharex=True, gridspec_kw={"height_ratios": [3, 1.3]})
+    whirl = c.whirl if c.whirl is not None else np.full(f.shape, "", dtype=object)
+    grows_all = c.growing
+    seen: set = set()
+    everywhere = np.ones(s.size, dtype=bool)
     for k in range(f.shape[1]):
         if np.min(f[:, k]) > top * 1.02:
             continue
-        grows = g[:, k] > 0.0
-        ax.plot(s, f[:, k], color=_STABLE, lw=1.3)
-        axg.plot(s, g[:, k], color=_STABLE, lw=1.0)
+        grows = grows_all[:, k]
+        # the whole curve thin and light beneath its whirl pieces (no gap where the whirl changes)
+        ax.plot(s, f[:, k], color=_STABLE, lw=0.5, alpha=0.35, zorder=0.9)
+        _styled(ax, s, f[:, k], whirl[:, k], everywhere, seen, color=_STABLE, lw=1.3)
+        _styled(axg, s, g[:, k], whirl[:, k], everywhere, seen, color=_STABLE, lw=1.0)
         if np.any(grows):
-            ax.plot(s, np.where(grows, f[:, k], np.nan), color=_UNSTABLE, lw=2.4)
-            axg.plot(s, np.where(grows, g[:, k], np.nan), color=_UNSTABLE, lw=2.0)
+            _styled(ax, s, f[:, k], whirl[:, k], grows, seen, color=_UNSTABLE, lw=2.4)
+            _styled(axg, s, g[:, k], whirl[:, k], grows, seen, color=_UNSTABLE, lw=2.0)
     for (label, order), color in zip(lines, _LINES * (len(lines) // len(_LINES) + 1)):
-        ax.plot(s, order * s / 60.0, color=color, lw=1.0, ls="--", label=label)
-    for x in c.crossings:
+        ax.plot(s, order * s / 60.0, color=color, lw=0.9, ls="-", label=f"{label}: {order:.4g} x")
+    # the labels' positions (points from the axes' origin), each stepped down below the ones it
+    # would overlap (a label about 80 x 9 points)
+    placed: list[tuple[float, float]] = []
+    span = float(s[-1] - s[0])
+    box = ax.get_position()
+    width, height = box.width * fig.get_figwidth() * 72.0, box.height * fig.get_figheight() * 72.0
+    for x in sorted(c.crossings, key=lambda x: (x.speed_rpm, -x.frequency_hz)):
         if x.frequency_hz <= top:
-            ax.plot(x.speed_rpm, x.frequency_hz, "o", ms=6, color=_UNSTABLE if x.growth_rate > 0 else _STABLE,
-                    mec="black", mew=0.6, zorder=5)
-            ax.annotate(f"{x.speed_rpm:.4g} r/min", (x.speed_rpm, x.frequency_hz), xytext=(4, -11),
+            px, py = width * (x.speed_rpm - s[0]) / span + 4.0, height * x.frequency_hz / top - 11.0
+            near = 0
+            while any(abs(px - qx) < 80.0 and abs(py - 9.0 * near - qy) < 9.0 for qx, qy in placed):
+                near += 1
+            placed.append((px, py - 9.0 * near))
+            fill = (_UNSTABLE if x.growth_rate > 0 else _STABLE) if x.driven else "white"
+            ax.plot(x.speed_rpm, x.frequency_hz, "o", ms=6, mfc=fill, mec="black", mew=0.6, zorder=5)
+            turn = {"forward": ", fw", "backward": ", bw", "planar": ", planar"}.get(x.whirl, "")
+            ax.annotate(f"{x.speed_rpm:.4g} r/min{turn}", (x.speed_rpm, x.frequency_hz), xytext=(4, -11 - 9 * near),
                         textcoords="offset points", fontsize=7.5)
     for v, fv, _, up in c.stability_limits:
         for a in (ax, axg):
@@ -58,9 +94,16 @@ def damped_campbell_axes(c: DampedCampbell, *, fmax: float | None = None, log: b
         ax.annotate(f"{'unstable' if up else 'stable'} above {v:.4g} r/min ({fv:.4g} Hz)", (v, top),
                     xytext=(-3 if right else 3, -12), textcoords="offset points", fontsize=7.5, color=_UNSTABLE,
                     ha="right" if right else "left")
-    ax.plot([], [], color=_STABLE, lw=1.3, label="damped whirl frequency (decaying)")
+    ax.plot([], [], color=_STABLE, lw=1.3, label="damped frequency (decaying)")
     ax.plot([], [], color=_UNSTABLE, lw=2.4, label="growing (unstable)")
-    ax.plot([], [], "o", color="white", mec="black", label="damped critical speed")
+    for kind, ls in _WHIRL_STYLE.items():
+        if kind in seen:
+            ax.plot([], [], color="0.35", lw=1.1, ls=ls, label=_WHIRL_NAME[kind])
+    ax.plot([], [], "o", color=_STABLE, mec="black", mew=0.6, label="damped critical speed (fw: forward, bw: "
+            "backward whirl)")
+    if any(not x.driven for x in c.crossings):
+        ax.plot([], [], "o", mfc="white", mec="black", mew=0.6, label="circular backward whirl on 1x (no unbalance "
+                "drives it)")
     if log:
         ax.set_yscale("log")
         ax.set_ylim(max(float(np.min(f)) * 0.7, 1e-3), top)

@@ -22,13 +22,18 @@ import numpy as np  # noqa: E402
 
 from ..atomic import check_output, save_figure  # noqa: E402
 from ..errors import ParameterError  # noqa: E402
-from ..analysis.modes import Modes  # noqa: E402
+from ..analysis.modes import WHIRL_TOL, Modes  # noqa: E402
 from . import style as S  # noqa: E402
 
 #: The most modes one figure draws (one row each).
 MAX_SHAPES = 12
 #: The modes drawn when none are named: the lowest elastic ones, this many.
 DEFAULT_SHAPES = 6
+
+#: In the damped shapes a panel (lateral or torsion) whose DOFs hold at most this fraction of the
+#: mode's kinetic energy is drawn as still: the eigensolver's round-off (1e-31 to 1e-28 of a lateral
+#: mode's energy in the torsion of a shaft without a mesh, measured), not a motion to scale up to 1.
+TORSION_FLOOR = 1e-12
 
 _NODE = re.compile(r"(.+)\.node(\d+)\.(x|y|rx|ry|th)")
 _COLORS = ["#0072B2", "#D55E00", "#009E73", "#CC79A7", "#E69F00", "#56B4E9", "#000000", "#8C8C00"]
@@ -72,39 +77,109 @@ def mode_shape_axes(m: Modes, system: Any, modes: Sequence[int] | None = None):
         raise ParameterError("a mode-shape plot along the shafts needs a beam shaft ([[shaft]] kind = \"beam\"); "
                              "this train has none (its mode table lists the shapes by DOF)")
     which = _checked(m, modes)
+
+    def title(i: int, share: float) -> str:
+        whirl = f", {m.whirl[i]} whirl" if m.gyroscopic and m.whirl[i] else ""
+        return (f"mode {i}: {m.frequencies_hz[i]:.6g} Hz{whirl} (kinetic energy {100 * share:.0f} % lateral, "
+                f"{100 * (1 - share):.0f} % other)")
+
+    at = f" at {m.reference_rpm:g} r/min of {m.reference}" if m.gyroscopic else ""
+    return _shape_figure(m.shapes, m.dofs, m.kinetic_shares, which, where, title,
+                         f"Mode shapes along the beam shafts{at} (solid x, dashed y; band: amplitude |x|, |y|)")
+
+
+def damped_mode_shape_axes(d: Any, system: Any, modes: Sequence[int] | None = None):
+    """Draws the damped modes' shapes (`geardyn.analysis.damped.damped_modes(system)`; `modes`
+    indices into it, default the lowest `DEFAULT_SHAPES`) along the beam shafts of `system` and
+    returns the figure: in each lateral panel the real parts of x (solid) and y (dashed) at the
+    instant the DOF of largest kinetic share peaks (its phase 0), the band the amplitude |x|, |y|
+    (the orbit's reach in each plane), each node's marker filled where its orbit turns forward,
+    open where backward (a cross where planar), and a dotted vertical where the sense changes
+    between two nodes (`DampedModes.whirl_changes`). The title of each row gives the damped
+    frequency, the growth rate and the whirl named at the node of largest amplitude."""
+    where = beam_positions(system)
+    if not where:
+        raise ParameterError("a mode-shape plot along the shafts needs a beam shaft ([[shaft]] kind = \"beam\"); "
+                             "this train has none (its damped mode table lists the whirl and the dominant DOF)")
+    if d.shapes is None:
+        raise ParameterError("the damped mode shapes need the modes' shapes: geardyn.analysis.damped.damped_modes(system)")
+    which = _checked(d, modes)
+    node_ratio = dict(zip(d.points, d.point_whirl_ratios.T))
+
+    def title(i: int, share: float) -> str:
+        whirl = f", {d.whirl[i]} whirl{' (mixed)' if d.mixed[i] else ''}" if d.whirl[i] else ""
+        grows = " (grows)" if d.growth_rate[i] > 0 else ""
+        return (f"mode {i}: {d.frequency_hz[i]:.6g} Hz, growth rate {d.growth_rate[i]:.3g} 1/s{grows}{whirl} "
+                f"(kinetic energy {100 * share:.0f} % lateral)")
+
+    def marks(ax, i: int, shaft: str, c: str, nodes: list[int], z: np.ndarray, v: np.ndarray, color: str) -> None:
+        r = np.array([node_ratio[f"{shaft}.node{j}"][i] if f"{shaft}.node{j}" in node_ratio else 0.0 for j in nodes])
+        for on, face, mk in ((r > WHIRL_TOL, color, "o"), (r < -WHIRL_TOL, "white", "o"),
+                             (np.abs(r) <= WHIRL_TOL, color, "x")):
+            if np.any(on):
+                ax.plot(z[on], v.real[on], ls="none", marker=mk, ms=4.5, mfc=face, mec=color, mew=1.0, zorder=3)
+        if c == "x":
+            for sh, zc in d.whirl_changes(i):
+                if sh == shaft:
+                    ax.axvline(zc, color=color, lw=0.9, ls=":", zorder=1)
+
+    from matplotlib.lines import Line2D
+
+    at = f" at {d.reference_rpm:g} r/min of {d.reference}" if d.reference else ""
+    keys = [(Line2D([], [], ls="none", marker="o", ms=4.5, mfc="0.3", mec="0.3"), "node whirls forward"),
+            (Line2D([], [], ls="none", marker="o", ms=4.5, mfc="white", mec="0.3"), "node whirls backward"),
+            (Line2D([], [], ls="none", marker="x", ms=4.5, mec="0.3"), "planar orbit"),
+            (Line2D([], [], ls=":", color="0.3", lw=0.9), "whirl sense changes")]
+    return _shape_figure(d.shapes, d.dofs, d.kinetic_shares, which, where, title,
+                         f"Damped mode shapes along the beam shafts{at}\n(solid x, dashed y: the real parts, the DOF "
+                         "of largest kinetic share at phase 0; band: amplitude |x|, |y|)",
+                         marks=marks, marker=None, keys=keys, floor=TORSION_FLOOR)
+
+
+def _shape_figure(shapes: np.ndarray, dofs: Sequence[str], kinetic_shares: np.ndarray, which: list[int],
+                  where: dict[str, np.ndarray], title, suptitle: str, *, marks=None, marker: str | None = "o",
+                  keys: Sequence = (), floor: float = 0.0):
+    """The figure of `mode_shape_axes` for the shapes (n_dof x n) of the modes `which`: `title(i,
+    lateral kinetic share)` each row's, `marks(ax, i, shaft, plane, nodes, z, values, colour)`
+    drawn on each lateral curve, `keys` (handle, label) added to the legend; a panel whose DOFs
+    hold at most `floor` of the mode's kinetic energy is drawn as still (round-off)."""
     rows: dict[str, dict[str, dict[int, int]]] = {}
-    for k, dof in enumerate(m.dofs):
+    for k, dof in enumerate(dofs):
         hit = _NODE.fullmatch(dof)
         if hit and hit.group(1) in where:
             rows.setdefault(hit.group(1), {}).setdefault(hit.group(3), {})[int(hit.group(2))] = k
     fig, axes = plt.subplots(len(which), 2, figsize=(10.0, 2.3 * len(which) + 0.8), squeeze=False,
                              gridspec_kw={"width_ratios": [3, 2]})
-    lateral = [k for k, d in enumerate(m.dofs) if d.rsplit(".", 1)[-1] in ("x", "y", "rx", "ry")]
+    lateral = [k for k, d in enumerate(dofs) if d.rsplit(".", 1)[-1] in ("x", "y", "rx", "ry")]
     for row, i in enumerate(which):
-        phi = np.asarray(m.shapes[:, i])
+        phi = np.asarray(shapes[:, i])
         lat = max((abs(phi[k]) for s in rows.values() for c in ("x", "y") for k in s.get(c, {}).values()),
                   default=0.0)
         tor = max((abs(phi[k]) for s in rows.values() for k in s.get("th", {}).values()), default=0.0)
+        if floor > 0:
+            lat_k = sum(kinetic_shares[i, k] for s in rows.values() for c in ("x", "y") for k in s.get(c, {}).values())
+            tor_k = sum(kinetic_shares[i, k] for s in rows.values() for k in s.get("th", {}).values())
+            lat, tor = (lat if lat_k > floor else 0.0), (tor if tor_k > floor else 0.0)
         ax_l, ax_t = axes[row]
-        for n, (shaft, dofs) in enumerate(rows.items()):
+        for n, (shaft, node_dofs) in enumerate(rows.items()):
             color = _COLORS[n % len(_COLORS)]
             for c, ls in (("x", "-"), ("y", "--")):
-                nodes = sorted(dofs.get(c, {}))
+                nodes = sorted(node_dofs.get(c, {}))
                 if not nodes or lat == 0:
                     continue
                 z = where[shaft][nodes]
-                v = phi[[dofs[c][j] for j in nodes]] / lat
-                ax_l.plot(z, v.real, color=color, ls=ls, marker="o", ms=3, lw=1.2, label=f"{shaft} {c}")
+                v = phi[[node_dofs[c][j] for j in nodes]] / lat
+                ax_l.plot(z, v.real, color=color, ls=ls, marker=marker, ms=3, lw=1.2, label=f"{shaft} {c}")
                 if np.iscomplexobj(v) and np.any(v.imag):
                     ax_l.fill_between(z, -np.abs(v), np.abs(v), color=color, alpha=0.07, lw=0)
-            nodes = sorted(dofs.get("th", {}))
+                if marks is not None:
+                    marks(ax_l, i, shaft, c, nodes, z, v, color)
+            nodes = sorted(node_dofs.get("th", {}))
             if nodes and tor > 0:
-                v = phi[[dofs["th"][j] for j in nodes]] / tor
+                v = phi[[node_dofs["th"][j] for j in nodes]] / tor
                 ax_t.plot(where[shaft][nodes], v.real, color=color, marker="o", ms=3, lw=1.2, label=f"{shaft} th")
-        share = float(np.sum(m.kinetic_shares[i, lateral])) if lateral else 0.0
-        whirl = f", {m.whirl[i]} whirl" if m.gyroscopic and m.whirl[i] else ""
-        ax_l.set_title(f"mode {i}: {m.frequencies_hz[i]:.6g} Hz{whirl} (kinetic energy {100 * share:.0f} % lateral, "
-                       f"{100 * (1 - share):.0f} % other)", fontsize=9, loc="left")
+        share = float(np.sum(kinetic_shares[i, lateral])) if lateral else 0.0
+        ax_l.set_title(title(i, share), fontsize=9, loc="left")
         for ax, what in ((ax_l, "lateral x, y / max |x, y| (-)"), (ax_t, "torsion th / max |th| (-)")):
             ax.axhline(0.0, color="0.7", lw=0.6, zorder=0)
             ax.set_ylim(-1.1, 1.1)
@@ -114,13 +189,15 @@ def mode_shape_axes(m: Modes, system: Any, modes: Sequence[int] | None = None):
             ax_l.text(0.5, 0.5, "no lateral motion on the shafts", transform=ax_l.transAxes, ha="center", fontsize=8)
         if tor == 0:
             ax_t.text(0.5, 0.5, "no torsion on the shafts", transform=ax_t.transAxes, ha="center", fontsize=8)
+        if floor > 0:  # an empty panel over the shafts' length as well
+            for ax in (ax_l, ax_t):
+                ax.set_xlim(*ax_l.get_xlim())
     for ax in axes[-1]:
         ax.set_xlabel("axial position along the shaft from its node 0 (m)")
     handles, labels = axes[0][0].get_legend_handles_labels()
     h2, l2 = axes[0][1].get_legend_handles_labels()
-    at = f" at {m.reference_rpm:g} r/min of {m.reference}" if m.gyroscopic else ""
-    fig.suptitle(f"Mode shapes along the beam shafts{at} (solid x, dashed y; band: amplitude |x|, |y|)",
-                 fontsize=10)
+    h2, l2 = h2 + [h for h, _ in keys], l2 + [lab for _, lab in keys]
+    fig.suptitle(suptitle, fontsize=10)
     fig.legend(handles + h2, labels + l2, loc="lower center", ncol=min(6, len(labels) + len(l2)), fontsize=7.5,
                frameon=False, bbox_to_anchor=(0.5, 0.0))
     fig.tight_layout(rect=(0, 0.05, 1, 0.97))
@@ -138,4 +215,16 @@ def plot_mode_shapes(m: Modes, system: Any, out: str | Path, modes: Sequence[int
     return out
 
 
-__all__ = ["MAX_SHAPES", "DEFAULT_SHAPES", "beam_positions", "default_shapes", "mode_shape_axes", "plot_mode_shapes"]
+def plot_damped_mode_shapes(d: Any, system: Any, out: str | Path, modes: Sequence[int] | None = None, *,
+                            overwrite: bool = False) -> Path:
+    """Writes the damped mode-shape figure (`damped_mode_shape_axes`) to `out` (PNG, atomically;
+    an existing geardyn figure is replaced only with `overwrite=True`)."""
+    out = check_output(out, "figure", overwrite)
+    fig = damped_mode_shape_axes(d, system, modes)
+    save_figure(fig, out, dpi=110)
+    plt.close(fig)
+    return out
+
+
+__all__ = ["MAX_SHAPES", "DEFAULT_SHAPES", "beam_positions", "default_shapes", "mode_shape_axes", "plot_mode_shapes",
+           "damped_mode_shape_axes", "plot_damped_mode_shapes"]
