@@ -519,7 +519,7 @@ class DampedCampbell:
                 f"{self.speeds_rpm[-1]:g} r/min: {len(self.crossings)}"]
         rows += [f"  {c.speed_rpm:10.1f} r/min  {c.frequency_hz:10.3f} Hz  curve {c.curve}  growth rate "
                  f"{c.growth_rate:.4g} 1/s" + (f"  {c.line}" if c.line else "")
-                 + (f"  ({_whirl_words(c.whirl, c.whirl_ratio, c.mixed)})" if c.whirl else "")
+                 + (f"  ({_whirl_words(c.whirl, c.whirl_ratio, c.mixed)})" if c.whirl else "  (not lateral)")
                  + ("" if c.driven else "  circular backward: no unbalance drives it") for c in self.crossings]
         unstable = np.any(self.growing, axis=0)
         rows.append(f"stability limits (growth rate 0): {len(self.stability_limits)}"
