@@ -84,7 +84,8 @@ fn torque_law(e: &Elem) -> PyResult<TorqueLaw> {
             "harmonic" => Ok(TorqueLaw::Harmonic),
             "linear" => Ok(TorqueLaw::Linear { slope: e.f64("slope")? }),
             "quadratic" => Ok(TorqueLaw::Quadratic),
-            other => Err(bad(&e.name, "law", &format!("= '{other}': allowed 'harmonic', 'linear', 'quadratic'"))),
+            "speed" => Ok(TorqueLaw::Speed { ripple: e.f64("ripple")? }),
+            other => Err(bad(&e.name, "law", &format!("= '{other}': allowed 'harmonic', 'linear', 'quadratic', 'speed'"))),
         },
     }
 }

@@ -486,6 +486,20 @@ def _check_torque_law(where: str, e: Mapping[str, Any]) -> None:
     the nominal speed (its mean, or its series' time average: checked by the core)."""
     if e["law"] == "linear" and e["slope"] is None:
         raise ParameterError(f"missing key '{where}.slope' with {where}.law = 'linear': allowed a slope > 0 N m s/rad "
+    if e["law"] == "speed" and e["ripple"] is None:
+        raise ParameterError(f"missing key '{where}.ripple' with {where}.law = 'speed': allowed the amplitude (rad/s) of "
+                             "the speed ripple ripple sin(order w_of t + phase), 0 for the nominal speed exactly")
+    if e["law"] != "speed" and e["ripple"] is not None:
+        raise ParameterError(f"invalid key '{where}.ripple' = {R.show(e['ripple'])} (rad/s): allowed only with "
+                             f"{where}.law = 'speed' (here {R.show(e['law'])})")
+    if e["law"] == "speed":
+        for key, unit in (("mean", "N m"), ("amplitude", "N m")):
+            if e[key] != 0.0:
+                raise ParameterError(f"invalid key '{where}.{key}' = {R.show(e[key])} ({unit}) with {where}.law = "
+                                     "'speed': allowed 0 (a prescribed speed's torque is the reaction that holds it)")
+        if e["series"] is not None:
+            raise ParameterError(f"invalid key '{where}.series' with {where}.law = 'speed': allowed none (the speed is "
+                                 "prescribed, not the torque)")
                              "(the torque falls by slope per rad/s above the body's nominal speed)")
     if e["law"] != "linear" and e["slope"] is not None:
         raise ParameterError(f"invalid key '{where}.slope' = {R.show(e['slope'])} (N m s/rad): allowed only with "

@@ -343,13 +343,16 @@ pub struct TorqueSpec {
 /// the harmonic law or series `h(t)` alone (`Harmonic`, the default), a linear
 /// characteristic `h(t) - slope (w - w_b)` (a motor or a generator: `slope` > 0 N m s/rad),
 /// or a quadratic one `h(t) + mean ((w / w_b) |w / w_b| - 1)` (a fan, pump or propeller:
-/// `mean` the torque at the nominal speed, a load's negative).
+/// `mean` the torque at the nominal speed, a load's negative); or (`Speed`) a prescribed
+/// speed `w = w_b + ripple sin(order w_of t + phase)` (a speed-controlled drive: the body is
+/// kinematic, the torque whatever holds it there; `mean` and `amplitude` are 0).
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
 pub enum TorqueLaw {
     #[default]
     Harmonic,
     Linear { slope: f64 },
     Quadratic,
+    Speed { ripple: f64 },
 }
 
 /// An unbalance on a lateral body (`[[unbalance]]`, `elements/unbalance.rs`): `me = m e`
@@ -420,14 +423,14 @@ impl TrainRecord {
         })
     }
 
-    /// The pairs of rotating members that turn at one speed, with the element that ties them:
-    /// each torsional shaft's two bodies (`None`: ground) and each beam shaft's neighbouring nodes.
-    pub fn speed_links(&self) -> Vec<(usize, Option<usize>, usize)> {
     /// Whether body `i` is a node of a beam shaft with `axial = true` (its DOFs `x, y, z, rx, ry, th`).
     pub fn node_has_z(&self, i: usize) -> bool {
         self.beam_of(i).is_some_and(|(k, _)| self.shafts[k].beam.as_ref().is_some_and(|b| b.axial))
     }
 
+    /// The pairs of rotating members that turn at one speed, with the element that ties them:
+    /// each torsional shaft's two bodies (`None`: ground) and each beam shaft's neighbouring nodes.
+    pub fn speed_links(&self) -> Vec<(usize, Option<usize>, usize)> {
         let mut out = Vec::new();
         for (i, s) in self.shafts.iter().enumerate() {
             match &s.beam {
@@ -486,6 +489,31 @@ impl TrainRecord {
             return self.body_index(elem, field, i).map(|_| ());
         }
         Err(invalid(elem, field, i, &format!("allowed a body index 0..{} ({} bodies, {} planetary members)", self.rotor_count().max(1) - 1, self.bodies.len(), 3 * self.planetaries.len())))
+    }
+
+    /// A prescribed speed (`law = 'speed'`, torque `i`): on a torsional lumped body (its
+    /// rotation alone is held; a lateral, spatial or beam-node body would need its coupled
+    /// equations rewritten), one per train, with no torque of its own (`mean`, `amplitude` 0,
+    /// no series), a finite ripple.
+    fn check_prescribed_speed(&self, i: usize, t: &TorqueSpec, ripple: f64) -> Result<()> {
+        let e = format!("torque[{i}]");
+        finite(&e, "ripple", ripple)?;
+        let b = &self.bodies[t.body];
+        if b.lateral || self.beam_of(t.body).is_some() {
+            return Err(invalid(&e, "body", &b.name, "allowed a torsional body (lateral = false, not a beam node) with law = 'speed' (a speed-controlled drive holds a rotation alone: put the motor on its own body, joined by a shaft)"));
+        }
+        for (f, v) in [("mean", t.mean), ("amplitude", t.amplitude)] {
+            if v != 0.0 {
+                return Err(invalid(&e, f, v, "allowed 0 with law = 'speed' (the prescribed speed's torque is the reaction that holds it; the ripple is `ripple` in rad/s)"));
+            }
+        }
+        if t.series.is_some() {
+            return Err(invalid(&e, "series", "a series", "allowed none with law = 'speed' (the speed is prescribed, not the torque)"));
+        }
+        if let Some(k) = self.torques[..i].iter().position(|o| matches!(o.law, TorqueLaw::Speed { .. })) {
+            return Err(invalid(&e, "law", "'speed'", &format!("allowed once per train (torque[{k}] already prescribes a speed: a second would overconstrain the rigid rotation)")));
+        }
+        Ok(())
     }
 
     fn body_index(&self, elem: &str, field: &str, i: usize) -> Result<&Body> {
@@ -670,6 +698,7 @@ impl TrainRecord {
                 TorqueLaw::Quadratic if t.series.is_none() && t.mean == 0.0 => {
                     return Err(invalid(&e, "mean", t.mean, "allowed a nonzero mean with law = 'quadratic' (the torque at the nominal speed, negative for a load)"));
                 }
+                TorqueLaw::Speed { ripple } => self.check_prescribed_speed(i, t, ripple)?,
                 _ => {}
             }
             if t.series.is_some() {
@@ -721,6 +750,12 @@ impl TrainRecord {
             }
             i
         };
+        // the members with an axial DOF: the spatial bodies and the nodes of beam shafts with axial = true
+        let has_z: Vec<bool> = (0..n).map(|i| self.bodies[i].spatial.is_some() || self.node_has_z(i)).collect();
+        let join = |g: &mut Vec<usize>, i: usize, j: usize| {
+            let (a, b) = (root(g, i), root(g, j));
+            g[a.max(b)] = a.min(b);
+        };
         for m in self.meshes.iter().filter(|m| m.helix.is_some()) {
             if has_z[m.gear_a] && has_z[m.gear_b] {
                 join(&mut group, m.gear_a, m.gear_b);
@@ -753,17 +788,23 @@ impl TrainRecord {
                 ));
             }
         }
+        for (k, s) in self.shafts.iter().enumerate() {
+            let Some(b) = s.beam.as_ref().filter(|b| b.axial && s.body_a < n) else { continue };
+            let r = root(&group, s.body_a);
+            if !(0..n).any(|i| held[i] && root(&group, i) == r) {
+                return Err(invalid(
+                    &format!("shaft[{k}]"),
+                    "axial",
+                    "true",
+                    &format!("allowed for a shaft held axially: no bearing with kz > 0 at a node of '{}' or at a spatial body or axial shaft its helical meshes reach (its z would be free, a rigid axial mode); false leaves the axial DOFs out", b.name),
+                ));
+            }
+        }
         Ok(())
     }
 
     /// Checks the beam shaft `shaft[i]` (named `e`).
     fn validate_beam(&self, e: &str, i: usize, s: &Shaft, b: &BeamSpec) -> Result<()> {
-        // the members with an axial DOF: the spatial bodies and the nodes of beam shafts with axial = true
-        let has_z: Vec<bool> = (0..n).map(|i| self.bodies[i].spatial.is_some() || self.node_has_z(i)).collect();
-        let join = |g: &mut Vec<usize>, i: usize, j: usize| {
-            let (a, b) = (root(g, i), root(g, j));
-            g[a.max(b)] = a.min(b);
-        };
         if b.name.is_empty() {
             return Err(invalid(e, "name", "''", "allowed a non-empty name"));
         }
@@ -788,18 +829,6 @@ impl TrainRecord {
             }
             let interior = b.node_dofs() * (b.nodes() - r.kept.len());
             if r.modes > interior {
-        for (k, s) in self.shafts.iter().enumerate() {
-            let Some(b) = s.beam.as_ref().filter(|b| b.axial && s.body_a < n) else { continue };
-            let r = root(&group, s.body_a);
-            if !(0..n).any(|i| held[i] && root(&group, i) == r) {
-                return Err(invalid(
-                    &format!("shaft[{k}]"),
-                    "axial",
-                    "true",
-                    &format!("allowed for a shaft held axially: no bearing with kz > 0 at a node of '{}' or at a spatial body or axial shaft its helical meshes reach (its z would be free, a rigid axial mode); false leaves the axial DOFs out", b.name),
-                ));
-            }
-        }
                 return Err(invalid(e, "modes", r.modes, &format!("allowed at most the {interior} DOFs of the shaft's {} condensed nodes", b.nodes() - r.kept.len())));
             }
         }

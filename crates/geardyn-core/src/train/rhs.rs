@@ -63,6 +63,9 @@ impl Operation for Rhs<'_> {
         let mut f = ValsMut::new(f, n);
         tr.elements.each(Forces { cx, f: &mut f });
         tr.elements.each(Accelerate { cx, f: &mut f });
+        if let Some(k) = &tr.kinematic {
+            f.set(k.th, k.acceleration(cx.t));
+        }
         if cx.runup {
             tr.runup_accelerations(cx.alpha, f.slice());
         }
@@ -327,14 +330,14 @@ impl Model for Train {
         for s in &self.elements.beams {
             // a beam node's tilts: a length over the shaft's length
             let len: f64 = self.record.shafts[s.index].beam.as_ref().map_or(1.0, |b| b.elements.iter().map(|e| e.length).sum());
+            // (after an axial node's z, a length: x, y, z, rx, ry, th)
+            let z = s.nd - super::record::BEAM_NODE_DOFS;
             for node in 0..s.nodes {
                 if z == 1 {
                     scale[s.offset + s.nd * node + 2] = l;
                 }
                 scale[s.offset + s.nd * node + 2 + z] = l / len;
                 scale[s.offset + s.nd * node + 3 + z] = l / len;
-            // (after an axial node's z, a length: x, y, z, rx, ry, th)
-            let z = s.nd - super::record::BEAM_NODE_DOFS;
             }
             // a reduced shaft's modal coordinates: lengths (modes normalized to the shaft's mass, `beam/reduction.rs`)
             for j in 0..s.modes {
@@ -357,6 +360,13 @@ impl Model for Train {
         // pin the reference body's rotation along that direction (none when a
         // turning stage member is held by a torsional support: no rigid rotation)
         if self.restrained {
+            return;
+        }
+        // a prescribed rotation: no rigid rotation; the kinematic body's own components
+        // influence nothing (its motion is given)
+        if let Some(k) = &self.kinematic {
+            v[k.th] = 0.0;
+            v[self.n + k.th] = 0.0;
             return;
         }
         for off in [0, self.n] {
