@@ -422,6 +422,8 @@ class DampedCrossing:
     whirl_ratio: float = 0.0
     #: The line's order (cycles per revolution of the reference body).
     order: float = float("nan")
+    #: Whether some body or node of the crossing mode whirls the other way (`DampedModes.mixed`).
+    mixed: bool = False
 
     @property
     def driven(self) -> bool:
@@ -500,7 +502,7 @@ class DampedCampbell:
                 "lines": [dict(label=lab, order=o) for lab, o in self.lines],
                 "crossings": [dict(speed_rpm=c.speed_rpm, frequency_hz=c.frequency_hz, curve=c.curve,
                                    growth_rate=c.growth_rate, line=c.line, whirl=c.whirl, whirl_ratio=c.whirl_ratio,
-                                   driven=c.driven) for c in self.crossings],
+                                   whirl_mixed=c.mixed, driven=c.driven) for c in self.crossings],
                 "stability_limits": [dict(speed_rpm=v, frequency_hz=f, curve=k, onset=up, whirl=w)
                                      for (v, f, k, up), w in zip(self.stability_limits, self._limit_whirl())],
                 **({} if self.whirl is None else {"whirl": self.whirl.tolist(),
@@ -517,7 +519,7 @@ class DampedCampbell:
                 f"{self.speeds_rpm[-1]:g} r/min: {len(self.crossings)}"]
         rows += [f"  {c.speed_rpm:10.1f} r/min  {c.frequency_hz:10.3f} Hz  curve {c.curve}  growth rate "
                  f"{c.growth_rate:.4g} 1/s" + (f"  {c.line}" if c.line else "")
-                 + (f"  ({_whirl_words(c.whirl, c.whirl_ratio)})" if c.whirl else "")
+                 + (f"  ({_whirl_words(c.whirl, c.whirl_ratio, c.mixed)})" if c.whirl else "  (not lateral)")
                  + ("" if c.driven else "  circular backward: no unbalance drives it") for c in self.crossings]
         unstable = np.any(self.growing, axis=0)
         rows.append(f"stability limits (growth rate 0): {len(self.stability_limits)}"
@@ -535,11 +537,11 @@ def _neutral(lam: np.ndarray) -> float:
     return NEUTRAL_RTOL * float(np.max(np.abs(lam), initial=0.0))
 
 
-def _whirl_words(whirl: str, ratio: float | None = None) -> str:
-    """'forward whirl, ratio +0.98', 'planar orbit' ..."""
+def _whirl_words(whirl: str, ratio: float | None = None, mixed: bool = False) -> str:
+    """'forward whirl, ratio +0.98', 'backward whirl, mixed, ratio -0.21', 'planar orbit' ..."""
     if whirl == "planar":
         return "planar orbit"
-    return f"{whirl} whirl" + ("" if ratio is None else f", ratio {ratio:+.2g}")
+    return f"{whirl} whirl" + (", mixed" if mixed else "") + ("" if ratio is None else f", ratio {ratio:+.2g}")
 
 
 def damped_campbell(system: Any, speeds_rpm: Any, n_curves: int = 12, order: float = 1.0,
@@ -591,11 +593,11 @@ def damped_campbell(system: Any, speeds_rpm: Any, n_curves: int = 12, order: flo
         M, K, C, labels = matrices(rpm)
         return _modes(M, K, C, labels)
 
-    def whirl_at(rpm: float, value: complex) -> tuple[str, float]:
-        """The whirl (direction, ratio) of the mode at `rpm` whose eigenvalue is nearest `value`."""
+    def whirl_at(rpm: float, value: complex) -> tuple[str, float, bool]:
+        """The whirl (direction, ratio, mixed) of the mode at `rpm` whose eigenvalue is nearest `value`."""
         m = modes_at(rpm)
         i = int(np.argmin(np.abs(m.eigenvalues - value)))
-        return str(m.whirl[i]), float(m.whirl_ratios[i])
+        return str(m.whirl[i]), float(m.whirl_ratios[i]), bool(m.mixed[i])
 
     at = [modes_at(float(v)) for v in s]
     rows = [m.eigenvalues for m in at]
@@ -633,8 +635,9 @@ def damped_campbell(system: Any, speeds_rpm: Any, n_curves: int = 12, order: flo
                         lambda x: on_curve(x, c, j).imag / (2.0 * math.pi) - line * x / 60.0, float(s[j]),
                         float(s[j + 1]), xtol=1e-10 * float(s[j + 1]), rtol=1e-14)
                     ev = on_curve(v, c, min(j, s.size - 2))
+                    w, r, mixed = whirl_at(v, ev)
                     out.append(DampedCrossing(v, line * v / 60.0, c, float(ev.real), label if len(lines) > 1 else "",
-                                              *whirl_at(v, ev), order=line))
+                                              w, r, order=line, mixed=mixed))
     out.sort(key=lambda c: (c.speed_rpm, c.curve))
     limits = []
     for c in range(k):
