@@ -104,11 +104,12 @@ def test_a_planar_helical_pair_has_no_axial_dofs_and_reports_its_axial_force():
     assert "pinion.z" not in ds
 
 
-def test_a_helical_planetary_stage_is_refused():
+def test_a_helical_planetary_stage_needs_the_suns_hand():
+    # helical stages are tests/test_planetary_helical.py's; the helix needs its hand
     d = tomllib.loads((EXAMPLE.parent / "planetary_stage.toml").read_text())
     d["planetary"][0].setdefault("sun_planet", {})["helix_angle_deg"] = 15.0
-    with pytest.raises(ParameterError, match=r"^invalid key 'planetary\[0\]\.sun_planet\.helix_angle_deg' = 15\.0 \(deg\): "
-                                             r"allowed 0 \(helical planetary stages are not modelled yet"):
+    with pytest.raises(ParameterError, match=r"^missing key 'planetary\[0\]\.sun\.hand' \(the hand of the sun's helix\) "
+                                             r"with planetary\[0\]\.sun_planet\.helix_angle_deg = 15\.0"):
         geardyn.System.from_dict(d)
 
 

@@ -248,6 +248,7 @@ fn stage_mesh(e: &Elem, key: &str) -> PyResult<StageMesh> {
         te_cos: m.vec("te_cos")?,
         te_sin: m.vec("te_sin")?,
         damping,
+        helix: helix(&m)?,
     })
 }
 

@@ -63,7 +63,10 @@ def _central(what: str, radius: Key, gear: bool) -> tuple[Key, ...]:
     )
 
 
-SUN = _central("sun", _k("base_radius", "m", BASE_RADIUS, "base-circle radius of the sun"), True)
+SUN = (*_central("sun", _k("base_radius", "m", BASE_RADIUS, "base-circle radius of the sun"), True),
+       _k("hand", "", R.choice("left", "right"), "hand of the sun's helix (required with a helical stage, "
+          "sun_planet.helix_angle_deg > 0; the planets have the other hand, the ring the planets'): right pushes the "
+          "sun along +z at a positive mesh force", None))
 RING = _central("ring", _k("base_radius", "m", BASE_RADIUS, "base-circle radius of the ring (internal gear)"), True)
 CARRIER = _central("carrier", _k("radius", "m", BASE_RADIUS, "radius of the circle of the planet centres (default: "
                                  "(sun + planet base radius) / cos(sun_planet pressure angle), the centre distance)",
@@ -90,8 +93,11 @@ def _stage_mesh_key(k: Key) -> Key:
                    "stage; sun-planet an external, ring-planet an internal pair; torque: the sun's or the ring's, "
                    "shared by the planets; docs/geometry.md), used with stiffness = 'table' and by te = 'loaded'", None)
     if k.name == "helix_angle_deg":
-        return Key(k.name, k.unit, k.rule, "0 only: helical planetary stages are not modelled (a [[mesh]] between "
-                   "gears takes a helix angle)", 0.0)
+        return Key(k.name, k.unit, k.rule, "helix angle beta at this mesh's pitch cylinder (0: spur; > 0 needs "
+                   "sun.hand): the mesh along its normal line of action at the base helix angle beta_b, tan(beta_b) = "
+                   "tan(beta) cos(alpha_t) with alpha_t its pressure_angle_deg, km, cm, b, em, er along that line; in "
+                   "a planar stage its transverse projection. Both meshes share the planets' base helix: the "
+                   "ring-planet default is the angle of the sun-planet's beta_b at the ring-planet pressure angle", None)
     return k
 
 
@@ -231,11 +237,69 @@ def check_stage(i: int, data: Any, check_element: Checker) -> dict[str, Any]:
         h = out["held"]
         raise ParameterError(f"invalid key '{w}.held' = {h!r}: allowed a member with kt > 0 ({w}.{h}.kt = "
                              f"{out[h]['kt']!r}; give {h}.kt, the torsional support that holds it)")
+    _check_helix(w, out)
     for key in ERROR_KEYS:
         if out[key] and len(out[key]) != n:
             raise ParameterError(f"invalid key '{w}.{key}' = {R.show(list(out[key]))} (m): allowed {n} values (one per "
                                  f"planet, planets = {n}) or none")
     return out
+
+
+#: Relative tolerance of the two meshes' base helix angles (the core's `BASE_HELIX_RTOL`).
+BASE_HELIX_RTOL = 1e-9
+
+
+def base_helix_angle(beta_deg: float, alpha_t_deg: float) -> float:
+    """The base helix angle beta_b (rad) of the helix angle beta at the transverse pressure angle
+    alpha_t (deg): tan(beta_b) = tan(beta) cos(alpha_t)."""
+    return math.atan(math.tan(math.radians(beta_deg)) * math.cos(math.radians(alpha_t_deg)))
+
+
+def _check_helix(w: str, out: dict[str, Any]) -> None:
+    """A helical stage (sun_planet.helix_angle_deg > 0): sun.hand given (and only then), the
+    ring-planet helix angle the sun-planet's base helix at its own pressure angle (filled in when
+    left out, checked when given), no stage geometry with a helix; both angles filled (0: spur)."""
+    sp, rp = out["sun_planet"], out["ring_planet"]
+    beta = sp["helix_angle_deg"] or 0.0
+    hand = out["sun"]["hand"]
+    if beta == 0.0:
+        if rp["helix_angle_deg"]:
+            raise ParameterError(f"invalid key '{w}.ring_planet.helix_angle_deg' = {rp['helix_angle_deg']!r} (deg): "
+                                 f"allowed 0 with a spur sun-planet mesh (give {w}.sun_planet.helix_angle_deg: a "
+                                 "planet's two meshes share its helix)")
+        if hand is not None:
+            raise ParameterError(f"invalid key '{w}.sun.hand' = {hand!r}: allowed only with "
+                                 f"{w}.sun_planet.helix_angle_deg > 0 (this stage is spur)")
+        sp["helix_angle_deg"] = rp["helix_angle_deg"] = 0.0
+        return
+    if hand is None:
+        raise ParameterError(f"missing key '{w}.sun.hand' (the hand of the sun's helix) with "
+                             f"{w}.sun_planet.helix_angle_deg = {beta!r}: allowed 'left' or 'right'")
+    for kind in ("sun_planet", "ring_planet"):
+        if out[kind].get("geometry") is not None:
+            raise ParameterError(f"invalid key '{w}.{kind}.geometry' with {w}.sun_planet.helix_angle_deg = {beta!r}: "
+                                 "allowed only on a spur stage (a helical stage mesh takes km, cm, b, em, er along "
+                                 "its normal line of action, not a geometry)")
+    bb = base_helix_angle(beta, sp["pressure_angle_deg"])
+    want = math.degrees(math.atan(math.tan(bb) / math.cos(math.radians(rp["pressure_angle_deg"]))))
+    given = rp["helix_angle_deg"]
+    if given is None:
+        rp["helix_angle_deg"] = want
+    elif abs(base_helix_angle(given, rp["pressure_angle_deg"]) - bb) > BASE_HELIX_RTOL * bb:
+        raise ParameterError(f"invalid key '{w}.ring_planet.helix_angle_deg' = {given!r} (deg): allowed {want!r}, the "
+                             f"helix angle at the ring-planet pitch cylinder of the sun-planet's base helix angle "
+                             f"{math.degrees(bb)!r} deg (a planet has one base helix; or leave it out)")
+
+
+def stage_helix(stage: Mapping[str, Any]) -> dict[str, dict[str, Any]]:
+    """The core's helix keys of a canonical stage's meshes: `helix_angle_deg` and `hand` of each
+    mesh's member a (the sun's for the sun-planet, the ring's, the sun's other, for the ring-planet)."""
+    hand = stage["sun"]["hand"]
+    if not stage["sun_planet"]["helix_angle_deg"]:
+        return {"sun_planet": {"helix_angle_deg": 0.0}, "ring_planet": {"helix_angle_deg": 0.0}}
+    other = {"left": "right", "right": "left"}[hand]
+    return {"sun_planet": {"helix_angle_deg": stage["sun_planet"]["helix_angle_deg"], "hand": hand},
+            "ring_planet": {"helix_angle_deg": stage["ring_planet"]["helix_angle_deg"], "hand": other}}
 
 
 #: The per-planet error keys of a stage (m).
@@ -357,7 +421,8 @@ def stage_records(stages: list[dict[str, Any]]) -> list[dict[str, Any]]:
     out = []
     for s in stages:
         p = s["planet"]
-        out.append({
+        helix = stage_helix(s)
+        rec = {
             "name": s["name"],
             "planet_angles": [math.radians(a) for a in planet_angles_deg(s)],
             "gamma_rs": s["gamma_rs"],
@@ -367,5 +432,8 @@ def stage_records(stages: list[dict[str, Any]]) -> list[dict[str, Any]]:
             **{t: {k: (list(v) if isinstance(v, tuple) else v) for k, v in s[t].items()}
                for t in ("sun", "ring", "carrier", "sun_planet", "ring_planet")},
             "planet": {k: p[k] for k in ("mass", "J", "base_radius", "teeth", "kr", "kt", "cr", "ct")},
-        })
+        }
+        for kind, keys in helix.items():
+            rec[kind].update(keys)
+        out.append(rec)
     return out

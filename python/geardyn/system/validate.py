@@ -190,10 +190,6 @@ def _check_stage_meshes(stages: list[dict]) -> None:
         for kind, ((g1, g2), _) in PAIRS.items():
             w = f"planetary[{i}].{kind}"
             e = st[kind]
-            if e.get("helix_angle_deg"):
-                raise ParameterError(f"invalid key '{w}.helix_angle_deg' = {e['helix_angle_deg']!r} (deg): allowed 0 "
-                                     "(helical planetary stages are not modelled yet; a [[mesh]] between gears takes "
-                                     "a helix angle)")
             if _geometry_keys(w, e) is None:
                 continue
             geo, teeth = stage_pair(st, kind, where=f"{w}.geometry.")
@@ -486,6 +482,10 @@ def _check_torque_law(where: str, e: Mapping[str, Any]) -> None:
     the nominal speed (its mean, or its series' time average: checked by the core)."""
     if e["law"] == "linear" and e["slope"] is None:
         raise ParameterError(f"missing key '{where}.slope' with {where}.law = 'linear': allowed a slope > 0 N m s/rad "
+                             "(the torque falls by slope per rad/s above the body's nominal speed)")
+    if e["law"] != "linear" and e["slope"] is not None:
+        raise ParameterError(f"invalid key '{where}.slope' = {R.show(e['slope'])} (N m s/rad): allowed only with "
+                             f"{where}.law = 'linear' (here {R.show(e['law'])})")
     if e["law"] == "speed" and e["ripple"] is None:
         raise ParameterError(f"missing key '{where}.ripple' with {where}.law = 'speed': allowed the amplitude (rad/s) of "
                              "the speed ripple ripple sin(order w_of t + phase), 0 for the nominal speed exactly")
@@ -500,10 +500,6 @@ def _check_torque_law(where: str, e: Mapping[str, Any]) -> None:
         if e["series"] is not None:
             raise ParameterError(f"invalid key '{where}.series' with {where}.law = 'speed': allowed none (the speed is "
                                  "prescribed, not the torque)")
-                             "(the torque falls by slope per rad/s above the body's nominal speed)")
-    if e["law"] != "linear" and e["slope"] is not None:
-        raise ParameterError(f"invalid key '{where}.slope' = {R.show(e['slope'])} (N m s/rad): allowed only with "
-                             f"{where}.law = 'linear' (here {R.show(e['law'])})")
     if e["law"] == "quadratic" and e["series"] is None and e["mean"] == 0.0:
         raise ParameterError(f"invalid key '{where}.mean' = 0.0 (N m) with {where}.law = 'quadratic': allowed the "
                              "nonzero torque at the body's nominal speed (negative for a load; the law is mean (w / "

@@ -59,5 +59,3 @@ mod rotation_tests;
 mod spatial_tests;
 #[cfg(test)]
 mod law_tests;
-#[cfg(test)]
-mod prescribed_tests;

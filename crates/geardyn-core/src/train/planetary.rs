@@ -27,6 +27,7 @@
 
 use super::checks::{check_stiffness_shape, invalid, non_negative, positive};
 use super::ratio::Ratio;
+use super::record::Helix;
 use crate::error::Result;
 use crate::models::{MeshDamping, StiffnessShape};
 use std::f64::consts::PI;
@@ -85,7 +86,15 @@ pub struct StageMesh {
     pub te_cos: Vec<f64>,
     pub te_sin: Vec<f64>,
     pub damping: MeshDamping,
+    /// A helical mesh (docs/model.md, "Planetary stages"): the helix angle at this mesh's pitch
+    /// cylinder and the hand of its member a, the sun (sun-planet) or the ring (ring-planet;
+    /// the planets have the sun's other hand, the ring the planets'). None: spur.
+    pub helix: Option<Helix>,
 }
+
+/// Relative tolerance of the base helix angles of a stage's two meshes against each other
+/// (a planet has one base helix, which both its meshes share).
+pub const BASE_HELIX_RTOL: f64 = 1e-9;
 
 impl StageMesh {
     /// A mesh of constant stiffness `km`, no backlash, no transmission error, no damping.
@@ -103,7 +112,19 @@ impl StageMesh {
             te_cos: Vec::new(),
             te_sin: Vec::new(),
             damping: MeshDamping::ContactOnly,
+            helix: None,
         }
+    }
+
+    /// A helical mesh's `(cos(beta_b), n_z)`: the base helix angle `tan(beta_b) = tan(beta)
+    /// cos(alpha_t)` at its transverse pressure angle and the axial component of its normal line
+    /// of action, `-sin(beta_b)` for a right-hand member a, `+sin(beta_b)` for a left-hand one
+    /// (the parallel mesh's convention, [`super::elements::mesh::Helical`]). None: spur.
+    pub fn helical(&self) -> Option<(f64, f64)> {
+        self.helix.map(|h| {
+            let (sb, cb) = h.base_angle(self.pressure_angle_deg).sin_cos();
+            (cb, if h.right { -sb } else { sb })
+        })
     }
 
     /// `(phi_k, phi_m)` of the mesh whose stiffness and transmission error are
@@ -220,7 +241,13 @@ impl PlanetarySpec {
                 }
             }
             check_stiffness_shape(&e, &m.stiffness)?;
+            if let Some(h) = &m.helix {
+                if !(h.angle_deg >= 0.0 && h.angle_deg < Helix::MAX_DEG) {
+                    return Err(invalid(&e, "helix_angle_deg", h.angle_deg, &format!("allowed from 0 to below {} degrees", Helix::MAX_DEG)));
+                }
+            }
         }
+        self.validate_helix(&w)?;
         if !self.gamma_rs.is_finite() {
             return Err(invalid(&w, "gamma_rs", self.gamma_rs, "allowed a finite fraction of a mesh period"));
         }
@@ -266,6 +293,41 @@ impl PlanetarySpec {
             }
         }
         Ok(())
+    }
+
+    /// A helical stage's meshes: both helical or neither, the ring the planets' hand (the
+    /// sun's other), one base helix angle (the planets', [`BASE_HELIX_RTOL`]).
+    fn validate_helix(&self, w: &str) -> Result<()> {
+        match (&self.sun_planet.helix, &self.ring_planet.helix) {
+            (None, None) => Ok(()),
+            (Some(_), None) | (None, Some(_)) => {
+                let (f, other) = if self.sun_planet.helix.is_some() { ("sun_planet", "ring_planet") } else { ("ring_planet", "sun_planet") };
+                Err(invalid(&format!("{w}.{other}"), "helix_angle_deg", 0, &format!("allowed > 0 with {w}.{f}.helix_angle_deg > 0 (a planet's two meshes share its helix)")))
+            }
+            (Some(s), Some(r)) => {
+                if s.right == r.right {
+                    let hand = if r.right { "right" } else { "left" };
+                    return Err(invalid(
+                        &format!("{w}.ring_planet"),
+                        "hand",
+                        format!("'{hand}'"),
+                        "allowed the sun's other hand (the planets have the sun's other hand, the ring the planets')",
+                    ));
+                }
+                let (bs, br) = (s.base_angle(self.sun_planet.pressure_angle_deg), r.base_angle(self.ring_planet.pressure_angle_deg));
+                if (bs - br).abs() > BASE_HELIX_RTOL * bs.abs() {
+                    // the ring-planet helix angle at its pitch cylinder with the sun-planet's base helix
+                    let want = (bs.tan() / self.ring_planet.pressure_angle_deg.to_radians().cos()).atan().to_degrees();
+                    return Err(invalid(
+                        &format!("{w}.ring_planet"),
+                        "helix_angle_deg",
+                        r.angle_deg,
+                        &format!("allowed {want} deg: the helix angle at the ring-planet pitch cylinder of the sun-planet mesh's base helix angle {} deg (a planet has one base helix)", bs.to_degrees()),
+                    ));
+                }
+                Ok(())
+            }
+        }
     }
 
     /// The member held at rest (0 sun, 1 ring, 2 carrier): `held`, or the one
@@ -347,12 +409,20 @@ impl PlanetarySpec {
     /// carries the planet with it, so measured from its pin the planet's
     /// meshes are strained by `-d . eps` (`d` each line of action):
     /// `e_sp = sin(a_s) eps_r + cos(a_s) eps_t`, `e_rp = -sin(a_r) eps_r +
-    /// cos(a_r) eps_t`; the spacing errors add as they are.
+    /// cos(a_r) eps_t`; the spacing errors add as they are. A helical mesh's error is along its
+    /// normal line of action: the pin's part times `cos(beta_b)` (its row's transverse part).
     pub fn mesh_errors(&self, n: usize) -> (f64, f64) {
         let [er, et] = self.pin_errors.get(n).copied().unwrap_or([0.0; 2]);
         let [ss, sr] = self.spacing_errors.get(n).copied().unwrap_or([0.0; 2]);
         let (a_s, a_r) = (self.sun_planet.pressure_angle_deg.to_radians(), self.ring_planet.pressure_angle_deg.to_radians());
-        (a_s.sin() * er + a_s.cos() * et + ss, -a_r.sin() * er + a_r.cos() * et + sr)
+        let (mut ps, mut pr) = (a_s.sin() * er + a_s.cos() * et, -a_r.sin() * er + a_r.cos() * et);
+        if let Some((cb, _)) = self.sun_planet.helical() {
+            ps *= cb;
+        }
+        if let Some((cb, _)) = self.ring_planet.helical() {
+            pr *= cb;
+        }
+        (ps + ss, pr + sr)
     }
 
     /// Signed speed of the planets in the fixed frame (the stage's sense) from
@@ -453,7 +523,7 @@ pub fn stage_elements(p: &PlanetarySpec, s: usize) -> Vec<StageElement> {
             rows: vec![(
                 p.sun_planet.km,
                 p.sun_planet.cm,
-                row(&[(sx, -ps.sin()), (sx + 1, ps.cos()), (sx + 2, rs), (q, -a_s.sin()), (q + 1, -a_s.cos()), (q + 2, rp)]),
+                helical_row(&p.sun_planet, row(&[(sx, -ps.sin()), (sx + 1, ps.cos()), (sx + 2, rs), (q, -a_s.sin()), (q + 1, -a_s.cos()), (q + 2, rp)])),
             )],
         });
         // ring-planet: d = (-sin pr, cos pr); d . e_r = -sin a_r, d . e_t = cos a_r
@@ -464,7 +534,7 @@ pub fn stage_elements(p: &PlanetarySpec, s: usize) -> Vec<StageElement> {
             rows: vec![(
                 p.ring_planet.km,
                 p.ring_planet.cm,
-                row(&[(rx, -pr.sin()), (rx + 1, pr.cos()), (rx + 2, p.sense(1) * rr), (q, a_r.sin()), (q + 1, -a_r.cos()), (q + 2, -rp)]),
+                helical_row(&p.ring_planet, row(&[(rx, -pr.sin()), (rx + 1, pr.cos()), (rx + 2, p.sense(1) * rr), (q, a_r.sin()), (q + 1, -a_r.cos()), (q + 2, -rp)])),
             )],
         });
         let (sn, cs) = psi.sin_cos();
@@ -478,6 +548,16 @@ pub fn stage_elements(p: &PlanetarySpec, s: usize) -> Vec<StageElement> {
         });
     }
     out
+}
+
+/// A stage mesh's gradient row from its transverse one: the transverse row times
+/// `cos(beta_b)` for a helical mesh (its deflection along the normal line of action,
+/// `delta = cos(beta_b) delta_t - e`, as a helical [[mesh]] between planar gears), as it is for a spur one.
+fn helical_row(m: &StageMesh, mut g: Vec<f64>) -> Vec<f64> {
+    if let Some((cb, _)) = m.helical() {
+        g.iter_mut().for_each(|v| *v *= cb);
+    }
+    g
 }
 
 /// The diagonal mass of the stage over its own DOFs: `m, m, J` per body.
@@ -630,6 +710,50 @@ mod tests {
             assert!((rp - (-row(ElementKind::RingPlanet(n)) + sr)).abs() < 1e-20, "{n}: {rp}");
         }
         assert_eq!(spec(vec![0.0, 2.0, 4.0]).mesh_errors(1), (0.0, 0.0));
+        // a helical stage's rows and pin errors along the normal line: both times cos(beta_b)
+        let spur = p.clone();
+        p.sun_planet.helix = Some(Helix { angle_deg: 20.0, right: true });
+        let bb = (20f64.to_radians().tan() * 24.6f64.to_radians().cos()).atan();
+        let want = (bb.tan() / 21f64.to_radians().cos()).atan().to_degrees();
+        p.ring_planet.helix = Some(Helix { angle_deg: want, right: false });
+        p.validate(0).unwrap();
+        let els = stage_elements(&p, 0);
+        for n in 0..3 {
+            let mut e = vec![0.0; p.dofs()];
+            e[9 + 3 * n] = p.pin_errors[n][0];
+            e[9 + 3 * n + 1] = p.pin_errors[n][1];
+            let (sp, rp) = p.mesh_errors(n);
+            let (sp0, rp0) = spur.mesh_errors(n);
+            let (ss, sr) = (p.spacing_errors[n][0], p.spacing_errors[n][1]);
+            let dot = |kind: ElementKind| els.iter().find(|el| el.kind == kind).unwrap().rows[0].2.iter().zip(&e).map(|(a, b)| a * b).sum::<f64>();
+            // measured: equal to 1e-21 m (round-off of the sums)
+            assert!((sp - (-dot(ElementKind::SunPlanet(n)) + ss)).abs() < 1e-20, "{n}: {sp}");
+            assert!((rp - (-dot(ElementKind::RingPlanet(n)) + sr)).abs() < 1e-20, "{n}: {rp}");
+            assert!(((sp - ss) - bb.cos() * (sp0 - ss)).abs() < 1e-20 && ((rp - sr) - bb.cos() * (rp0 - sr)).abs() < 1e-20);
+        }
+    }
+
+    #[test]
+    fn a_helical_stage_is_checked() {
+        let mut p = spec(vec![0.0, 2.0, 4.0]);
+        p.sun_planet.helix = Some(Helix { angle_deg: 15.0, right: true });
+        let e = p.validate(0).unwrap_err().to_string();
+        assert!(e.contains("planetary[0].ring_planet.helix_angle_deg") && e.contains("share its helix"), "{e}");
+        p.ring_planet.helix = Some(Helix { angle_deg: 15.0, right: true });
+        let e = p.validate(0).unwrap_err().to_string();
+        assert!(e.contains("planetary[0].ring_planet.hand") && e.contains("the sun's other hand"), "{e}");
+        p.ring_planet.helix = Some(Helix { angle_deg: 15.0, right: false });
+        p.validate(0).unwrap();
+        // the ring-planet pressure angle differs: 15 deg there is another base helix
+        p.ring_planet.pressure_angle_deg = 21.0;
+        let e = p.validate(0).unwrap_err().to_string();
+        let bb = (15f64.to_radians().tan() * 24.6f64.to_radians().cos()).atan();
+        let want = (bb.tan() / 21f64.to_radians().cos()).atan().to_degrees();
+        assert!(e.contains(&format!("allowed {want} deg")), "{e}");
+        p.ring_planet.helix = Some(Helix { angle_deg: want, right: false });
+        p.validate(0).unwrap();
+        p.sun_planet.helix = Some(Helix { angle_deg: 60.0, right: true });
+        assert!(p.validate(0).unwrap_err().to_string().contains("planetary[0].sun_planet.helix_angle_deg"));
     }
 
     #[test]

@@ -4,6 +4,7 @@
 //! constant mesh stiffness conserved along a run; the static operating point
 //! against the linear solve `K x = F` and the load sharing among the planets.
 
+use super::elements::beam::reduction::generalized_eigen;
 use super::jacobian::tests::{difference, scaled_rel};
 use super::planetary::{Central, PlanetSpec, PlanetarySpec, StageMesh};
 use super::record::*;
@@ -100,6 +101,7 @@ fn dynamic_mesh(damping: MeshDamping) -> StageMesh {
         te_cos: vec![1e-6],
         te_sin: vec![0.0, -2e-6],
         damping,
+        helix: None,
     }
 }
 
@@ -494,4 +496,123 @@ fn the_static_sun_rotation_of_a_stiffly_supported_stage_is_the_series_spring_of_
         // fall tenfold with supports ten times stiffer)
         assert!(e < 5e-6, "{got:e} vs {want:e}");
     }
+}
+
+/// The stage of `stage()` with helical meshes of helix angle `beta` (deg, at both pitch
+/// cylinders: the pressure angles are equal, so the base helix is one), the sun's hand `right`.
+fn helical_stage(angles: Vec<f64>, mesh: StageMesh, beta: f64, right: bool) -> PlanetarySpec {
+    let mut p = stage(angles, mesh);
+    p.sun_planet.helix = Some(Helix { angle_deg: beta, right });
+    p.ring_planet.helix = Some(Helix { angle_deg: beta, right: !right });
+    p
+}
+
+/// `cos(beta_b)`, `sin(beta_b)` of the helix angle `beta` (deg) at the stage's pressure angle,
+/// written out here: `tan(beta_b) = tan(beta) cos(alpha_t)`.
+fn base_helix(beta: f64) -> (f64, f64) {
+    let bb = (beta.to_radians().tan() * ALPHA.to_radians().cos()).atan();
+    (bb.cos(), bb.sin())
+}
+
+/// A planar helical stage is its transverse projection: the spur stage whose meshes have the
+/// projected stiffness and damping `km cos^2(beta_b)`, `cm cos^2(beta_b)` has the same linear
+/// parts and frequencies (to round-off), and the same static operating point.
+#[test]
+fn a_planar_helical_stage_is_the_spur_stage_of_its_projected_stiffness() {
+    let beta = 25.0;
+    let (cb, _) = base_helix(beta);
+    let angles = vec![0.2, 2.3, 4.4];
+    let mut mesh = StageMesh::linear(4e8, ALPHA);
+    mesh.cm = 700.0;
+    let helical = Train::new(stage_train(helical_stage(angles.clone(), mesh.clone(), beta, true), 200.0, 5.0)).unwrap();
+    let mut spur = stage(angles, mesh);
+    for m in [&mut spur.sun_planet, &mut spur.ring_planet] {
+        m.km *= cb * cb;
+        m.cm *= cb * cb;
+    }
+    let spur = Train::new(stage_train(spur, 200.0, 5.0)).unwrap();
+    let (lh, ls) = (helical.linearization(), spur.linearization());
+    let n = helical.n;
+    let rel = |a: &[f64], b: &[f64]| {
+        let size = b.iter().fold(0.0f64, |s, v| s.max(v.abs()));
+        a.iter().zip(b).fold(0.0f64, |s, (x, y)| s.max((x - y).abs())) / size
+    };
+    let (dk, dc) = (rel(&lh.stiffness, &ls.stiffness), rel(&lh.damping, &ls.damping));
+    let (wh, _) = generalized_eigen(&lh.stiffness, &lh.mass, n).unwrap();
+    let (ws, _) = generalized_eigen(&ls.stiffness, &ls.mass, n).unwrap();
+    // the rigid rotation (0) aside: relative to the highest, and each to its own
+    let top = ws[n - 1].sqrt();
+    let df = (1..n).map(|i| (wh[i].sqrt() - ws[i].sqrt()).abs() / ws[i].sqrt()).fold(0.0, f64::max);
+    let (xh, xs) = (helical.static_equilibrium().unwrap(), spur.static_equilibrium().unwrap());
+    let dx = rel(&xh, &xs);
+    eprintln!("planar helical stage vs spur of km cos^2: K {dk:e}, C {dc:e}, frequencies {df:e} (highest {:.6} Hz), statics {dx:e}", top / (2.0 * std::f64::consts::PI));
+    // measured: K 1.6e-16, C 1.8e-16, frequencies 2.8e-15, statics 4.1e-15
+    assert!(dk < 1e-15 && dc < 1e-15, "{dk:e} {dc:e}");
+    assert!(df < 2e-14, "{df:e}");
+    assert!(dx < 3e-14, "{dx:e}");
+    // the spur stage at the unprojected km is not it (the test can fail)
+    assert!(rel(&lh.stiffness, &Train::new(stage_train(stage(vec![0.2, 2.3, 4.4], StageMesh::linear(4e8, ALPHA)), 200.0, 5.0)).unwrap().linearization().stiffness) > 1e-2);
+}
+
+/// The static axial forces of a planar helical stage: each mesh's axial force (observable
+/// `axial_force`, on its sun or ring along +z) is `tan(beta_b)` of its transverse force, the
+/// sun's summed over the planets `(T_s / r_s) tan(beta_b)` of the sun's torque, the ring's
+/// `(T_r / r_r) tan(beta_b)` the other way, and on each planet the two cancel (a couple).
+#[test]
+fn a_planar_helical_stage_reports_its_static_axial_forces() {
+    let beta = 18.0;
+    let (cb, sb) = base_helix(beta);
+    let (tq, ratio) = (200.0, (ZS + ZR) as f64 / ZS as f64);
+    let (rs, rr) = (RP * ZS as f64 / ZP as f64, RP * ZR as f64 / ZP as f64);
+    for right in [true, false] {
+        let tr = Train::new(stage_train(helical_stage(vec![0.0, 2.1, 4.0], StageMesh::linear(4e8, ALPHA), beta, right), tq, 0.0)).unwrap();
+        let x = tr.static_equilibrium().unwrap();
+        let f = tr.static_mesh_forces().unwrap();
+        let mut obs = vec![0.0; tr.observables.len()];
+        tr.observe(0.0, &[x.clone(), vec![0.0; tr.n]].concat(), &mut obs);
+        let at = |name: &str| obs[tr.observables.iter().position(|(q, _)| q == name).unwrap_or_else(|| panic!("no {name}"))];
+        let (mut sun, mut ring, mut planet) = (0.0, 0.0, 0.0f64);
+        for k in 0..3 {
+            let (a_s, a_r) = (at(&format!("axial_force[planetary[0].sun_planet[{k}]]")), at(&format!("axial_force[planetary[0].ring_planet[{k}]]")));
+            // the observed normal force is the static one (constant stiffness)
+            assert!((at(&format!("mesh_force[planetary[0].sun_planet[{k}]]")) - f[2 * k]).abs() < 1e-12 * f[2 * k].abs());
+            // each: tan(beta_b) of the transverse force F cos(beta_b)
+            assert!((a_s.abs() - f[2 * k].abs() * cb * sb / cb).abs() < 1e-13 * a_s.abs());
+            sun += a_s;
+            ring += a_r;
+            planet = planet.max((a_s + a_r).abs() / a_s.abs());
+        }
+        // the sun carries tq / ratio, the ring tq (1 - 1 / ratio) (both held against the carrier's tq)
+        let (want_s, want_r) = (tq / ratio / rs * sb / cb, tq * (1.0 - 1.0 / ratio) / rr * sb / cb);
+        let (es, er) = ((sun.abs() - want_s).abs() / want_s, (ring.abs() - want_r).abs() / want_r);
+        eprintln!("right {right}: axial sun {sun:.12e} N vs {want_s:.12e} ({es:e}), ring {ring:.12e} vs {want_r:.12e} ({er:e}), planets' balance {planet:e}");
+        // measured: sun, ring and the planets' balance within 1.5e-15
+        assert!(es < 1e-14 && er < 1e-14, "{sun} vs {want_s}, {ring} vs {want_r}");
+        assert!(sun * ring < 0.0, "the ring's axial force opposes the sun's");
+        assert!(planet < 1e-14, "{planet:e}");
+        // the hand turns the sense: a right-hand sun, driven (its meshes loaded at delta < 0), is
+        // pushed along -z, as a right-hand gear a of a [[mesh]] at a negative mesh force
+        assert_eq!(sun < 0.0, right, "{sun}");
+    }
+}
+
+/// beta = 0 through the helical equations is the spur stage bit for bit: a whole run with
+/// contact loss and time-varying stiffness, end states `==`.
+#[test]
+fn a_stage_of_zero_helix_angle_is_the_spur_stage_bit_for_bit() {
+    let end = |helix: bool| {
+        let mut mesh = dynamic_mesh(MeshDamping::ContactOnly);
+        mesh.er = 2e-5;
+        let p = if helix { helical_stage(vec![0.1, 2.2, 4.3], mesh, 0.0, true) } else { stage(vec![0.1, 2.2, 4.3], mesh) };
+        let mut p = p;
+        p.pin_errors = vec![[1e-6, -2e-6], [0.0; 2], [3e-6, 0.0]];
+        let tr = Train::new(stage_train(p, 20.0, 5.0)).unwrap();
+        let mut x = tr.static_equilibrium().unwrap();
+        let t1 = 10.0 * tr.mesh_period();
+        propagate(&tr, 0.0, &mut x, t1, &Solver::dop853(&tr, 1e-8), &mut NoObserver).unwrap();
+        x
+    };
+    let (a, b) = (end(true), end(false));
+    assert!(a.iter().zip(&b).all(|(x, y)| x.to_bits() == y.to_bits()));
+    assert!(a.iter().any(|v| *v != 0.0));
 }

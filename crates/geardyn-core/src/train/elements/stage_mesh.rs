@@ -5,7 +5,7 @@
 //! generalized force is `-F G`. The planet's pin and spacing errors are a
 //! constant transmission error of its mesh (in `e`).
 
-use super::mesh::{within, MeshLaw, QUANTITIES};
+use super::mesh::{within, MeshLaw, HELICAL_QUANTITIES, QUANTITIES};
 use super::spring::{by_len, SparseRow};
 use super::{Assembly, ContactLaw, Element, Eval, FromRecord, LinearParts, Registry, StiffnessKey, Tangent, ValsMut};
 use crate::error::Result;
@@ -19,6 +19,9 @@ use crate::train::ratio::Ratio;
 pub struct StageMeshEl {
     pub row: SparseRow,
     pub law: MeshLaw,
+    /// A helical mesh's normal's axial component `n_z` (None: spur): its observable
+    /// `axial_force`, `-F n_z`, the force on its member a (sun or ring) along +z.
+    pub nz: Option<f64>,
 }
 
 impl StageMeshEl {
@@ -53,6 +56,7 @@ impl FromRecord for StageMeshEl {
                 let ste = StaticTe::new(spec.em + error, spec.er, wm, phi_m, &spec.te_cos, &spec.te_sin).map_err(within(&el.name))?;
                 out.push(StageMeshEl {
                     row: SparseRow::from_dense(&el.rows[0].2, st.offset),
+                    nz: spec.helical().map(|(_, nz)| nz),
                     law: MeshLaw {
                         stiffness,
                         ste,
@@ -161,7 +165,11 @@ impl Element for StageMeshEl {
     }
 
     fn quantities(&self) -> &'static [(&'static str, &'static str)] {
-        &QUANTITIES
+        if self.nz.is_some() {
+            &HELICAL_QUANTITIES
+        } else {
+            &QUANTITIES
+        }
     }
 
     fn label(&self) -> &str {
@@ -171,5 +179,9 @@ impl Element for StageMeshEl {
     fn observe(&self, cx: &Eval, out: &mut [f64]) {
         let (d, dd) = self.delta(cx);
         self.law.observe(cx, d, dd, out);
+        if let Some(nz) = self.nz {
+            // the force on member a is -F N: along z, -F n_z
+            out[5] = -out[2] * nz;
+        }
     }
 }
