@@ -387,12 +387,15 @@ TORQUE = (
     _k("interpolation", "", R.choice(*INTERPOLATIONS), "between the samples of a series: linear (each sample a time "
        "break of the integration) or cubic (a spline with continuous second derivative)", "linear"),
     _k("scale", "", R.within(1e6), "factor on the values of a series (e.g. -1 for a load history given positive)", 1.0),
-    _k("law", "", R.choice("harmonic", "linear", "quadratic"), "how the torque follows its body's speed w (nominal "
-       "w_b): 'harmonic' the time law alone; 'linear' minus slope (w - w_b) (a motor's or generator's "
+    _k("law", "", R.choice("harmonic", "linear", "quadratic", "speed"), "how the torque follows its body's speed w "
+       "(nominal w_b): 'harmonic' the time law alone; 'linear' minus slope (w - w_b) (a motor's or generator's "
        "characteristic); 'quadratic' plus mean ((w / w_b) |w / w_b| - 1) (a fan, pump or propeller: mean is the "
-       "torque at w_b)", "harmonic"),
+       "torque at w_b); 'speed' a prescribed speed w = w_b + ripple sin(order w_of t + phase) (a speed-controlled "
+       "drive on a torsional body: its torque is the reaction that holds it; mean and amplitude 0)", "harmonic"),
     _k("slope", "N m s/rad", R.upto(1e7), "slope c of law = 'linear': the torque falls by c per rad/s of speed above "
        "the body's nominal speed (required with it)", None),
+    _k("ripple", "rad/s", R.within(1e4), "amplitude of the speed ripple of law = 'speed' (required with it; 0: the "
+       "nominal speed exactly)", None),
 )
 
 #: An unbalance's `me`: up to 1e4 kg m (a multi-megawatt wind rotor of 1e5 kg at balance grade G 6.3 and

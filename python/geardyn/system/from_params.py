@@ -13,13 +13,17 @@ and a load history's scale turns sign likewise.
 
 The drive and load laws become the torques' speed laws (`[[torque]] law`): the linear
 motor characteristic (`drive = 'linear'`, `drive_slope`) and the linear and quadratic
-loads (`load_slope`). What the trains do not have yet is refused before anything is
-built, naming the field: the prescribed speed (`drive = 'speed'`) and a gravity other
-than 0 or 9.81 m/s^2 (a train's `gravity` switches standard gravity).
+loads (`load_slope`), and the prescribed driver speed (`drive = 'speed'`,
+`speed_ripple`) the torque law `'speed'` on the driver (its torque the reaction). What
+the trains do not have is refused before anything is built, naming the field: a
+gravity other than 0 or 9.81 m/s^2 (a train's `gravity` switches standard gravity),
+and a prescribed speed on the torsional model (its driver is gear 1, a lateral gear in
+the 8-DOF layout; the torsional model has no driver body).
 """
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 from typing import Any
 
@@ -37,9 +41,9 @@ def _refuse(field: str, value: Any, allowed: str) -> None:
 
 def _check(p: Any) -> None:
     """What a train cannot describe yet, refused by field."""
-    if p.drive == "speed":
-        _refuse("drive", p.drive, "allowed 'torque' or 'linear' (a train's bodies are driven by torques; the "
-                "prescribed speed is the hand-written models' alone)")
+    if p.drive == "speed" and p.model == "torsional2":
+        _refuse("drive", p.drive, "allowed 'torque' or 'linear' for model 'torsional2' (a prescribed speed holds "
+                "gear 1 itself, which would leave one free gear; use model 'gear8', whose driver is its own body)")
     if p.g not in (0.0, G):
         _refuse("g", p.g, f"allowed 0 or {G} m/s^2 (a train's gravity = true is standard gravity)")
 
@@ -60,6 +64,10 @@ def _torque(p: Any, side: str, body: str) -> dict[str, Any]:
     """The drive (on `body`, `Tdm + Tdr sin(w t + phi_d)`) or the load (`-(Tlm + Tlr sin(w t + phi_l))`)."""
     sign, mean, amp, phase = (1.0, p.Tdm, p.Tdr, p.phi_d) if side == "drive" else (-1.0, p.Tlm, p.Tlr, p.phi_l)
     law = p.drive if side == "drive" else p.load
+    if law == "speed":
+        # the prescribed speed w1 + speed_ripple sin(w1 t + phi_d): no torque of its own
+        return {"body": body, "mean": 0.0, "amplitude": 0.0, "order": 1.0, "of": body, "phase": phase, "law": "speed",
+                "ripple": p.speed_ripple}
     slope = {"linear": {"law": "linear", "slope": getattr(p, f"{side}_slope")}, "quadratic": {"law": "quadratic"}}
     return {"body": body, "mean": sign * mean, "amplitude": sign * amp, "order": 1.0, "of": body, "phase": phase,
             **_series(p, side, sign), **slope.get(law, {})}
@@ -74,15 +82,41 @@ def _mesh(p: Any, damping: str) -> dict[str, Any]:
     return mesh
 
 
+def _rattle(p: Any) -> dict[str, Any]:
+    """The rattle pair (`RattleParams`): the driving gear a body whose speed is prescribed
+    (`law = 'speed'`: `theta_d = Omega t + phi_a sin(n Omega t)` is the speed ripple
+    `phi_a n Omega sin(n Omega t + pi / 2)`), the loose gear of the same base radius and
+    tooth count (speed ratio 1) in a constant-stiffness backlash mesh damped in contact, its
+    drag `-c_d theta'` the linear law of mean `-c_d Omega` and slope `c_d` (none for
+    `c_d = 0`: then the start touches the drive flank, where the hand-written model starts
+    centred in the backlash). The Poincare period is the ripple's, `2 pi / (n Omega)`."""
+    omega = 2.0 * math.pi * p.speed_rpm / 60.0
+    gear = lambda name: {"name": name, "kind": "gear", "J": p.J, "base_radius": p.rb, "teeth": 20}  # noqa: E731
+    drag = ({"body": "loose", "mean": -p.c_d * omega, "law": "linear", "slope": p.c_d} if p.c_d > 0.0 else
+            {"body": "loose", "mean": 0.0})
+    return {
+        "gravity": False,
+        "speed": {"body": "driver", "rpm": p.speed_rpm},
+        "poincare_period": 2.0 * math.pi / (p.n * omega),
+        "body": [gear("driver"), gear("loose")],
+        "mesh": [{"gear_a": "driver", "gear_b": "loose", "km": p.km, "cm": p.cm, "b": p.b, "stiffness": "constant",
+                  "damping": "contact"}],
+        "torque": [{"body": "driver", "law": "speed", "ripple": p.phi_a * p.n * omega, "order": float(p.n),
+                    "phase": math.pi / 2.0}, drag],
+    }
+
+
 def train_description(p: Any) -> dict[str, Any]:
     """The description (the sections of a system file, docs/systems.md) of the gear train of
     the parameter set `p` (a `GearParams`, model 'gear8' or 'torsional2'): the same equations
     assembled by the builder (module documentation; `System.from_params` builds it). Raises
     `ParameterError` for what a train cannot describe yet, naming the field."""
     model = getattr(p, "model", None)
+    if model == "rattle":
+        return _rattle(p)
     if model not in ("gear8", "torsional2"):
-        raise ParameterError(f"invalid argument 'p': a GearParams (model 'gear8' or 'torsional2') has a gear train; got "
-                             f"{type(p).__name__}" + (f" with model = {model!r}" if model else ""))
+        raise ParameterError(f"invalid argument 'p': a GearParams (model 'gear8' or 'torsional2') or a RattleParams has "
+                             f"a gear train; got {type(p).__name__}" + (f" with model = {model!r}" if model else ""))
     _check(p)
     gear = lambda name, J, m, rb, z, rho, lateral: {  # noqa: E731
         "name": name, "kind": "gear", "J": J, "base_radius": rb, "teeth": z, "lateral": lateral,

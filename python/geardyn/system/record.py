@@ -276,7 +276,8 @@ def assembled_record(d: dict[str, Any]) -> dict[str, Any]:
                      "of": ix[e["of"]], "phase": e["phase"],
                      **({"series": record_series(f"torque[{i}]", e)} if e.get("series") is not None else {}),
                      **({"law": e["law"]} if e["law"] != "harmonic" else {}),
-                     **({"slope": e["slope"]} if e["slope"] is not None else {})}
+                     **({"slope": e["slope"]} if e["slope"] is not None else {}),
+                     **({"ripple": e["ripple"]} if e.get("ripple") is not None else {})}
                     for i, e in enumerate(d["torque"])],
         "reference": {"body": ix[d["speed"]["body"]], "speed_rpm": d["speed"]["rpm"]},
         "g": G if d["gravity"] else 0.0,

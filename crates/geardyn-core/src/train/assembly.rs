@@ -66,6 +66,10 @@ pub struct Train {
     pub restrained: bool,
     /// A prescribed run-up of the reference speed (`runup.rs`; None: constant speed).
     pub runup: Option<super::clock::Runup>,
+    /// The body whose rotation a torque with `law = 'speed'` prescribes (None: every body
+    /// follows its equation of motion): its acceleration is the prescribed one, its torque
+    /// the reaction, and the train has no rigid rotation.
+    pub kinematic: Option<super::elements::torque::Prescribed>,
     /// Whether an element has time breaks in the run's own time (a measured torque history).
     pub(super) series: bool,
 }
@@ -202,6 +206,18 @@ impl Train {
             }
         }
         let eccentric_bodies: Vec<BodyEl> = elements.bodies.iter().filter(|b| b.eccentric()).cloned().collect();
+        let kinematic = elements.torques.iter().find_map(|t| t.prescribed());
+        if let Some(k) = &kinematic {
+            if bodies[k.body].ratio == Ratio::ZERO || restrained {
+                let i = record.torques.iter().position(|t| t.body == k.body && matches!(t.law, super::record::TorqueLaw::Speed { .. })).unwrap_or(0);
+                let why = if restrained {
+                    "allowed in a train with a rigid rotation (a turning stage member with a torsional support kt > 0 already holds the speed)"
+                } else {
+                    "allowed on a body that turns (its nominal speed is 0: nothing the prescribed speed could drive)"
+                };
+                return Err(super::checks::invalid(&format!("torque[{i}]"), "law", "'speed'", why));
+            }
+        }
         let mesh_labels: Vec<String> =
             elements.meshes.iter().map(|m| m.law.label.clone()).chain(elements.stage_meshes.iter().map(|m| m.law.label.clone())).collect();
         let need = groups.len().max(eccentric);
@@ -239,6 +255,7 @@ impl Train {
             neutral,
             restrained,
             runup: None,
+            kinematic,
             series: false,
         };
         train.series = train.elements.torques.iter().any(|t| t.series.is_some());

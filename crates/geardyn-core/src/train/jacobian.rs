@@ -95,6 +95,9 @@ fn tangent_in<const C: usize>(tr: &Train, cx: &Eval, u: &[f64], out: &mut [f64])
     let (mut f, mut df) = (ValsMut::new(f, n), ValsMut::new(df, n));
     tr.elements.each(Tangents { cx, tg: &tg, f: &mut f, df: &mut df });
     tr.elements.each(AccelerateTangent { cx, tg: &tg, f: f.vals(), df: &mut df });
+    if let Some(k) = &tr.kinematic {
+        df.set(k.th, 0.0);
+    }
     f.slice().copy_from_slice(w.slice());
 }
 
@@ -140,6 +143,10 @@ impl Train {
                     let mut df: Vec<f64> = (0..n).map(|r| src[r * n + c]).collect();
                     let mut dfv = ValsMut::new(&mut df, n);
                     tr.elements.each(AccelerateTangent { cx, tg: &tg, f: Vals::new(&f, n), df: &mut dfv });
+                    // a prescribed rotation's acceleration depends on no state
+                    if let Some(k) = &tr.kinematic {
+                        dfv.set(k.th, 0.0);
+                    }
                     // d(q')/dx = d(v)/dx: the identity on the rates
                     if col >= n {
                         jac[(col - n) * 2 * n + col] = 1.0;

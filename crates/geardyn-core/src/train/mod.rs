@@ -59,3 +59,5 @@ mod rotation_tests;
 mod spatial_tests;
 #[cfg(test)]
 mod law_tests;
+#[cfg(test)]
+mod prescribed_tests;

@@ -46,6 +46,14 @@ impl Train {
                 allowed: "false for a run-up (the carrier-rotation terms are written at the constant nominal carrier speed)".into(),
             });
         }
+        if let Some(k) = &self.kinematic {
+            let i = self.elements.torques.iter().position(|t| t.th == k.th && t.prescribed().is_some()).unwrap_or(0);
+            return Err(GearError::InvalidParameter {
+                field: format!("torque[{i}].law"),
+                value: "'speed'".into(),
+                allowed: "a torque law other than 'speed' for a run-up (the run-up's profile prescribes the reference speed; a second prescribed speed would overconstrain the rigid rotation)".into(),
+            });
+        }
         if self.mesh_count() >= MAX_MESHES {
             return Err(GearError::InvalidParameter {
                 field: "mesh".into(),

@@ -45,6 +45,39 @@ pub struct Linearization {
     pub gyroscopic: Dense,
     pub centripetal: Dense,
     pub circulatory: Dense,
+    /// The DOFs whose motion is prescribed (a torque with `law = 'speed'`): held, not free;
+    /// the modes are those of the other DOFs (their rows and columns here are the full
+    /// train's: the modal analysis leaves these out).
+    pub held: Vec<usize>,
+}
+
+impl Linearization {
+    /// The linearization of the free DOFs: every matrix and label without the held DOFs'
+    /// rows and columns (a prescribed rotation is a constraint: the modes, the damped modes and
+    /// the forced responses are those of the others). Itself when nothing is held.
+    pub fn free(&self) -> Linearization {
+        if self.held.is_empty() {
+            return self.clone();
+        }
+        let n = self.n;
+        let keep: Vec<usize> = (0..n).filter(|i| !self.held.contains(i)).collect();
+        let sub = |a: &Dense| -> Dense { keep.iter().flat_map(|&r| keep.iter().map(move |&c| a[r * n + c])).collect() };
+        Linearization {
+            n: keep.len(),
+            mass: sub(&self.mass),
+            stiffness: sub(&self.stiffness),
+            damping: sub(&self.damping),
+            labels: keep.iter().map(|&i| self.labels[i].clone()).collect(),
+            elements: self.elements.iter().map(|(name, k)| (name.clone(), sub(k))).collect(),
+            speed_ratios: self.speed_ratios.clone(),
+            mesh_orders: self.mesh_orders.clone(),
+            reference: self.reference.clone(),
+            gyroscopic: sub(&self.gyroscopic),
+            centripetal: sub(&self.centripetal),
+            circulatory: sub(&self.circulatory),
+            held: Vec::new(),
+        }
+    }
 }
 
 impl Train {
@@ -104,6 +137,7 @@ impl Train {
             gyroscopic: parts.gyroscopic,
             centripetal: parts.centripetal,
             circulatory: parts.circulatory,
+            held: self.kinematic.iter().map(|k| k.th).collect(),
         }
     }
 
@@ -144,7 +178,7 @@ impl Train {
     /// Torque `t`'s mean with every body at `(1 + u)` times its nominal speed.
     fn mean_torque_at(&self, t: &TorqueEl, u: f64) -> f64 {
         match t.speed {
-            Speed::Fixed => t.h.mean,
+            Speed::Fixed | Speed::Prescribed { .. } => t.h.mean,
             Speed::Linear { slope } => t.h.mean - slope * u * t.w_body,
             Speed::Quadratic { mean, .. } => t.h.mean + mean * ((1.0 + u) * (1.0 + u).abs() - 1.0),
         }
@@ -155,7 +189,8 @@ impl Train {
     /// a decreasing balance, i.e. no stable operating point).
     fn law_balance(&self) -> f64 {
         let torques = &self.elements.torques;
-        if torques.iter().all(|t| t.speed == Speed::Fixed) {
+        // a prescribed speed holds the nominal speeds (its torque balances the others)
+        if self.kinematic.is_some() || torques.iter().all(|t| !t.has_slope()) {
             return 0.0;
         }
         let ratio = |t: &TorqueEl| self.elements.bodies[t.body].ratio.value();
@@ -166,7 +201,7 @@ impl Train {
                 .map(|t| {
                     ratio(t)
                         * match t.speed {
-                            Speed::Fixed => 0.0,
+                            Speed::Fixed | Speed::Prescribed { .. } => 0.0,
                             Speed::Linear { slope } => -slope * t.w_body,
                             Speed::Quadratic { mean, .. } => 2.0 * mean * (1.0 + u).abs(),
                         }
@@ -200,7 +235,7 @@ impl Train {
         let (imbalance, size) = self.torque_imbalance();
         let r = &self.record;
         let refname = &r.rotor_name(r.reference_body);
-        if !self.restrained && imbalance.abs() > 1e-9 * size.max(1e-300) && imbalance != 0.0 {
+        if !self.restrained && self.kinematic.is_none() && imbalance.abs() > 1e-9 * size.max(1e-300) && imbalance != 0.0 {
             // the last torque without a series (a series' mean is its samples')
             let fix = r.torques.iter().rposition(|t| t.series.is_none()).map_or(String::new(), |k| {
                 let t = &r.torques[k];
@@ -239,6 +274,10 @@ impl Train {
         let lin = self.linearization();
         let mut f0 = vec![0.0; n];
         self.elements.each(Loads(&mut f0));
+        // a prescribed rotation: the drive's reaction balances the mean torques through it
+        if let Some(k) = &self.kinematic {
+            f0[k.th] -= imbalance / self.elements.bodies[k.body].ratio.value();
+        }
         // with carrier rotation, K - Kc + N (not symmetric: the elimination below pivots)
         let mut a = lin.stiffness.clone();
         if !self.elements.rotation.is_empty() {
@@ -285,6 +324,19 @@ impl Train {
                 if self.restrained {
                     let mut x = q;
                     x.resize(2 * n, 0.0);
+                    return Ok(x);
+                }
+                if let Some(k) = &self.kinematic {
+                    // the train turns rigidly with the prescribed speed at t = 0
+                    let mut x = q;
+                    x.resize(2 * n, 0.0);
+                    let v = k.speed(0.0);
+                    if v != 0.0 {
+                        let nk = self.neutral.iter().find(|&&(i, _)| i == k.th).map_or(1.0, |&(_, r)| r);
+                        for &(i, r) in &self.neutral {
+                            x[n + i] = v * r / nk;
+                        }
+                    }
                     return Ok(x);
                 }
                 return Ok(self.with_rigid_speed(q));

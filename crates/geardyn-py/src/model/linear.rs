@@ -26,7 +26,10 @@ impl PyModel {
         let AnyModel::Train(t) = &self.model else {
             return Err(parameter_error(format!("linearization: the model '{}' is not a gear train (model 'train')", self.name)));
         };
-        let lin = t.linearization();
+        // a prescribed rotation is held: the free DOFs' matrices, the held DOFs named apart
+        let full = t.linearization();
+        let held: Vec<String> = full.held.iter().map(|&i| full.labels[i].clone()).collect();
+        let lin = full.free();
         let n = lin.n;
         let d = PyDict::new(py);
         d.set_item("M", arr2(py, lin.mass, n)?)?;
@@ -44,6 +47,7 @@ impl PyModel {
         d.set_item("gyroscopic", arr2(py, lin.gyroscopic, n)?)?;
         d.set_item("centripetal", arr2(py, lin.centripetal, n)?)?;
         d.set_item("circulatory", arr2(py, lin.circulatory, n)?)?;
+        d.set_item("held", held)?;
         Ok(d)
     }
 

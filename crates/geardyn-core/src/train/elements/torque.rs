@@ -38,6 +38,44 @@ pub enum Speed {
     Linear { slope: f64 },
     /// `+ mean ((w / w_b) |w / w_b| - 1)`, with `1 / w_b` (1/(rad/s)).
     Quadratic { mean: f64, inv_w: f64 },
+    /// A prescribed speed `w_b + ripple sin(w t + phase)` (`w`, `phase` the harmonic's): the
+    /// body is kinematic ([`Prescribed`]); the torque itself adds no force.
+    Prescribed { ripple: f64 },
+}
+
+/// A body whose rotation is prescribed (a torque with `law = 'speed'`): the deviation
+/// `th(t) = th(0) + ripple / w (cos(phase) - cos(w t + phase))` from its nominal rotation, at
+/// the speed `ripple sin(w t + phase)`; its equation of motion is replaced by that motion
+/// (the drive supplies whatever torque holds it). `w = 0` or `ripple = 0`: the nominal
+/// speed exactly.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Prescribed {
+    /// The rotation's index in the position vector, and the body.
+    pub th: usize,
+    pub body: usize,
+    pub ripple: f64,
+    pub w: f64,
+    pub phase: f64,
+}
+
+impl Prescribed {
+    /// The prescribed speed deviation at `t` (rad/s).
+    #[inline]
+    pub fn speed(&self, t: f64) -> f64 {
+        if self.ripple == 0.0 || self.w == 0.0 {
+            return 0.0;
+        }
+        self.ripple * (self.w * t + self.phase).sin()
+    }
+
+    /// The prescribed acceleration at `t` (rad/s^2).
+    #[inline(always)]
+    pub fn acceleration(&self, t: f64) -> f64 {
+        if self.ripple == 0.0 || self.w == 0.0 {
+            return 0.0;
+        }
+        self.ripple * self.w * (self.w * t + self.phase).cos()
+    }
 }
 
 /// A torque on a body's rotation.
@@ -69,7 +107,7 @@ impl TorqueEl {
     pub fn value(&self, cx: &Eval) -> f64 {
         let t = self.time_value(cx);
         match self.speed {
-            Speed::Fixed => t,
+            Speed::Fixed | Speed::Prescribed { .. } => t,
             Speed::Linear { slope } => t - slope * ((cx.rate - 1.0) * self.w_body + cx.v.at(self.th)),
             Speed::Quadratic { mean, inv_w } => {
                 let s = cx.rate + cx.v.at(self.th) * inv_w;
@@ -82,7 +120,7 @@ impl TorqueEl {
     #[inline(always)]
     pub fn slope(&self, cx: &Eval) -> f64 {
         match self.speed {
-            Speed::Fixed => 0.0,
+            Speed::Fixed | Speed::Prescribed { .. } => 0.0,
             Speed::Linear { slope } => -slope,
             Speed::Quadratic { mean, inv_w } => 2.0 * mean * (cx.rate + cx.v.at(self.th) * inv_w).abs() * inv_w,
         }
@@ -92,9 +130,23 @@ impl TorqueEl {
     /// the law adds to the linear parts and to the rigid rotation.
     pub fn nominal_damping(&self) -> f64 {
         match self.speed {
-            Speed::Fixed => 0.0,
+            Speed::Fixed | Speed::Prescribed { .. } => 0.0,
             Speed::Linear { slope } => slope,
             Speed::Quadratic { mean, inv_w } => -2.0 * mean * inv_w,
+        }
+    }
+
+    /// Whether it follows its body's speed with a slope (a linear or quadratic law).
+    #[inline(always)]
+    pub fn has_slope(&self) -> bool {
+        matches!(self.speed, Speed::Linear { .. } | Speed::Quadratic { .. })
+    }
+
+    /// Its prescribed motion (a torque with `law = 'speed'`), None for any other law.
+    pub fn prescribed(&self) -> Option<Prescribed> {
+        match self.speed {
+            Speed::Prescribed { ripple } => Some(Prescribed { th: self.th, body: self.body, ripple, w: self.h.w, phase: self.h.phase }),
+            _ => None,
         }
     }
 
@@ -157,6 +209,7 @@ fn speed_of(a: &Assembly, i: usize, body: usize, law: TorqueLaw, mean: f64) -> R
     let speed = match law {
         TorqueLaw::Harmonic => Speed::Fixed,
         TorqueLaw::Linear { slope } => Speed::Linear { slope },
+        TorqueLaw::Speed { ripple } => Speed::Prescribed { ripple },
         TorqueLaw::Quadratic => {
             if w == 0.0 || mean == 0.0 {
                 return Err(GearError::InvalidParameter {
@@ -187,13 +240,13 @@ impl Element for TorqueEl {
     #[inline(always)]
     fn add_tangent(&self, cx: &Eval, tg: &Tangent, f: &mut ValsMut, df: &mut ValsMut) {
         f.add(self.th, self.value(cx));
-        if self.speed != Speed::Fixed {
+        if self.has_slope() {
             df.add(self.th, self.slope(cx) * tg.w.at(self.th));
         }
     }
 
     fn add_force_jacobian(&self, cx: &Eval, _dq: &mut [f64], dv: &mut [f64]) {
-        if self.speed != Speed::Fixed {
+        if self.has_slope() {
             let n = cx.q.slice().len();
             dv[self.th * n + self.th] += self.slope(cx);
         }
@@ -201,7 +254,7 @@ impl Element for TorqueEl {
 
     /// A speed law's `-dT/dth'` at the nominal speed, as damping on the body's rotation.
     fn add_linear(&self, lin: &mut LinearParts) {
-        if self.speed != Speed::Fixed {
+        if self.has_slope() {
             let n = lin.n;
             lin.damping[self.th * n + self.th] += self.nominal_damping();
         }
