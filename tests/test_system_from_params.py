@@ -13,7 +13,7 @@ import pytest
 
 import geardyn
 from geardyn import GearParams, ParameterError, System
-from geardyn.presets import zhou2015, zhou2015_train
+from geardyn.presets import shen2dof, zhou2015, zhou2015_train
 
 
 def _worst(p: GearParams, revolutions: float) -> float:
@@ -69,13 +69,15 @@ def test_the_drive_and_load_laws_are_the_torques_speed_laws(laws):
     assert _worst(p, 3) < 2e-11
 
 
-@pytest.mark.parametrize("change, field", [
-    ({"drive": "speed"}, "'drive' = 'speed'"),
-    ({"g": 3.7}, "'g' = 3.7"),
+@pytest.mark.parametrize("p, field", [
+    (shen2dof().replace(drive="speed"), "'drive' = 'speed'"),
+    (zhou2015().replace(g=3.7), "'g' = 3.7"),
 ])
-def test_what_a_train_cannot_describe_yet_is_refused_by_field(change, field):
+def test_what_a_train_cannot_describe_is_refused_by_field(p, field):
+    # the prescribed speed on the torsional model (gear 1 would be held: no driver body of its
+    # own; gear8's kinematic driver is served, tests/test_prescribed_speed.py)
     with pytest.raises(ParameterError, match="for a gear train") as e:
-        System.from_params(zhou2015().replace(**change))
+        System.from_params(p)
     assert field in str(e.value) and "allowed" in str(e.value)
 
 
