@@ -459,7 +459,10 @@ class DampedCampbell:
     `speeds_rpm` (r/min), `frequency_hz` and `growth_rate` (speeds x curves: the lowest
     `frequency_hz.shape[1]` damped frequencies at the first speed, each followed over the
     speeds, and their Re lambda in 1/s), `order`, the `crossings` of the line
-    `order speed / 60` with the curves and the `stability_limits`."""
+    `order speed / 60` with the curves and the `stability_limits`; `whirl` and `whirl_ratio`
+    (speeds x curves) each curve's whirl at each speed (`DampedModes.whirl`), each crossing's
+    whirl recomputed at its speed, `critical_speeds` the crossings an unbalance or a mesh
+    drives (all but a circular backward whirl's on a 1x line)."""
 
     speeds_rpm: np.ndarray
     frequency_hz: np.ndarray
@@ -557,8 +560,11 @@ def damped_campbell(system: Any, speeds_rpm: Any, n_curves: int = 12, order: flo
     (a list of (label, order), e.g. `excitation_lines(system)`) takes the place of the one
     `order` x line: the crossings of each. The gyroscopic, centripetal and circulatory terms scale
     with the speed (`s`, `s^2`, `s` of the nominal), exactly; a bearing with a speed table is
-    linearized again at each speed. The damped counterpart of `geardyn.campbell`, for trains
-    the undamped modes refuse (a cross-coupled bearing) or where the damping matters."""
+    linearized again at each speed. Each curve carries its whirl at each speed (the
+    eigenvectors at the grid's speeds: the whirl of the mode assigned to the curve there), each
+    crossing and stability limit the whirl of its mode at its speed. The damped counterpart of
+    `geardyn.campbell`, for trains the undamped modes refuse (a cross-coupled bearing) or where
+    the damping matters."""
 
     s = np.asarray(speeds_rpm, dtype=float)
     if s.ndim != 1 or s.size < 2 or not np.all(np.isfinite(s)) or s[0] <= 0 or np.any(np.diff(s) <= 0):

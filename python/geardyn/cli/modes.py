@@ -1,6 +1,7 @@
 """`geardyn modes`: natural frequencies, mode shapes and energy shares of a gear train; the
 resonance list and Campbell diagram over --speed; with --damped the damped modes (growth
-rates, cross-coupled bearings) and their Campbell diagram."""
+rates, whirl directions, cross-coupled bearings), their shapes along beam shafts and their
+Campbell diagram."""
 
 from __future__ import annotations
 

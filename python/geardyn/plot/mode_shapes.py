@@ -18,6 +18,7 @@ from pathlib import Path
 from typing import Any, Sequence
 
 import matplotlib.pyplot as plt  # noqa: E402
+from matplotlib.lines import Line2D  # noqa: E402
 import numpy as np  # noqa: E402
 
 from ..atomic import check_output, save_figure  # noqa: E402
@@ -122,8 +123,6 @@ def damped_mode_shape_axes(d: Any, system: Any, modes: Sequence[int] | None = No
             for sh, zc in d.whirl_changes(i):
                 if sh == shaft:
                     ax.axvline(zc, color=color, lw=0.9, ls=":", zorder=1)
-
-    from matplotlib.lines import Line2D
 
     at = f" at {d.reference_rpm:g} r/min of {d.reference}" if d.reference else ""
     keys = [(Line2D([], [], ls="none", marker="o", ms=4.5, mfc="0.3", mec="0.3"), "node whirls forward"),
