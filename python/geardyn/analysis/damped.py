@@ -54,7 +54,7 @@ import numpy as np
 
 from ..errors import GeardynError, ParameterError
 from ..model import compiled
-from .modes import _SHAPE_UNITS, UNDRIVEN_WHIRL, WHIRL_TOL, _fix_phases, _lateral, _stage_element_bodies, _ties, \
+from .modes import _BEAM_NODE, _SHAPE_UNITS, UNDRIVEN_WHIRL, WHIRL_TOL, _fix_phases, _lateral, _stage_element_bodies, _ties, \
     _whirl_ratios
 
 #: |lambda| at or below this fraction of the largest is a rigid-body eigenvalue (left out).
@@ -436,7 +436,8 @@ class DampedCrossing:
 def excitation_lines(system: Any) -> list[tuple[str, float]]:
     """The excitation lines of a train as (label, order of the reference speed): each mesh
     frequency (a planetary stage's meshes share one line), then 1x each distinct body speed
-    (the bodies at one speed named together, at most three)."""
+    (the bodies at one speed named together, at most three; a beam shaft's nodes by the shaft's
+    name)."""
     lin = compiled(system).linearization()
     meshes = [e for e in lin["elements"] if e.startswith("mesh[") or ".sun_planet[" in e or ".ring_planet[" in e]
     out: list[tuple[str, float]] = []
@@ -446,8 +447,11 @@ def excitation_lines(system: Any) -> list[tuple[str, float]]:
             out.append((label, float(order)))
     speeds: dict[float, list[str]] = {}
     for name, r in lin["speed_ratios"]:
-        if r > 0:
-            speeds.setdefault(float(r), []).append(name)
+        if r > 0:  # a beam shaft's nodes turn together: the shaft's name once (as geardyn.modes names them)
+            node = _BEAM_NODE.fullmatch(name)
+            name = node.group(1) if node else name
+            if name not in speeds.setdefault(float(r), []):
+                speeds[float(r)].append(name)
     for r, names in sorted(speeds.items(), reverse=True):
         out.append((f"1x {', '.join(names[:3])}{' +' + str(len(names) - 3) if len(names) > 3 else ''}", r))
     return out

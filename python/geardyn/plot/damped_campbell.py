@@ -15,6 +15,7 @@ from pathlib import Path
 
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+from matplotlib.ticker import MaxNLocator  # noqa: E402
 
 from ..atomic import check_output, save_figure  # noqa: E402
 from ..analysis.damped import DampedCampbell  # noqa: E402
@@ -39,6 +40,11 @@ def _styled(ax, s: np.ndarray, y: np.ndarray, whirl: np.ndarray, on: np.ndarray,
             reach = part | np.r_[False, part[:-1]] & on
             ax.plot(s, np.where(reach, y, np.nan), ls=ls, marker="." if reach.sum() == 1 else None, ms=3, **kw)
             seen.add(kind)
+
+
+def _rpm(v: float) -> str:
+    """A speed (r/min) to 4 significant digits, written plainly (19130, not 1.913e+04)."""
+    return f"{float(f'{v:.4g}'):.0f}" if abs(v) >= 1000 else f"{v:.4g}"
 
 
 def damped_campbell_axes(c: DampedCampbell, *, fmax: float | None = None, log: bool = False):
@@ -85,17 +91,18 @@ def damped_campbell_axes(c: DampedCampbell, *, fmax: float | None = None, log: b
             fill = (_UNSTABLE if x.growth_rate > 0 else _STABLE) if x.driven else "white"
             ax.plot(x.speed_rpm, x.frequency_hz, "o", ms=6, mfc=fill, mec="black", mew=0.6, zorder=5)
             turn = {"forward": ", fw", "backward": ", bw", "planar": ", planar"}.get(x.whirl, "")
-            ax.annotate(f"{x.speed_rpm:.4g} r/min{turn}", (x.speed_rpm, x.frequency_hz), xytext=(4, -11 - 9 * near),
+            ax.annotate(f"{_rpm(x.speed_rpm)} r/min{turn}", (x.speed_rpm, x.frequency_hz), xytext=(4, -11 - 9 * near),
                         textcoords="offset points", fontsize=7.5)
     for v, fv, _, up in c.stability_limits:
         for a in (ax, axg):
             a.axvline(v, color=_UNSTABLE, lw=0.9, ls=":")
         right = v > 0.5 * (s[0] + s[-1])  # the label on the side with room
-        ax.annotate(f"{'unstable' if up else 'stable'} above {v:.4g} r/min ({fv:.4g} Hz)", (v, top),
+        ax.annotate(f"{'unstable' if up else 'stable'} above {_rpm(v)} r/min ({fv:.4g} Hz)", (v, top),
                     xytext=(-3 if right else 3, -12), textcoords="offset points", fontsize=7.5, color=_UNSTABLE,
                     ha="right" if right else "left")
     ax.plot([], [], color=_STABLE, lw=1.3, label="damped frequency (decaying)")
-    ax.plot([], [], color=_UNSTABLE, lw=2.4, label="growing (unstable)")
+    if np.any(grows_all):
+        ax.plot([], [], color=_UNSTABLE, lw=2.4, label="growing (unstable)")
     for kind, ls in _WHIRL_STYLE.items():
         if kind in seen:
             ax.plot([], [], color="0.35", lw=1.1, ls=ls, label=_WHIRL_NAME[kind])
@@ -118,6 +125,7 @@ def damped_campbell_axes(c: DampedCampbell, *, fmax: float | None = None, log: b
     axg.set_ylabel("growth rate (1/s)")
     axg.set_xlabel("reference speed (r/min)")
     axg.grid(alpha=0.3)
+    axg.xaxis.set_major_locator(MaxNLocator(nbins=6))
     return ax, axg
 
 
