@@ -118,10 +118,6 @@ class DampedModes:
         """No damped mode is a rigid-body one (those are left out): all False."""
         return np.zeros(len(self), dtype=bool)
 
-    @property
-    def has_shapes(self) -> bool:
-        return self.shapes is not None
-
     def _need_shapes(self, what: str) -> None:
         if self.shapes is None:
             raise ParameterError(f"{what} needs the damped modes' shapes: damped_modes(system) gives them")
