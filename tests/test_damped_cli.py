@@ -51,6 +51,10 @@ def test_the_cli_lists_the_damped_modes_draws_the_diagram_and_names_the_limit(tm
     (lim,) = rec["damped_campbell"]["stability_limits"]
     # the example's forward whirl of the pinion turns unstable near 9357 r/min (499 Hz)
     assert 9000 < lim["speed_rpm"] < 9800 and lim["onset"] and fig.stat().st_size > 10000
+    # kxy = -kyx > 0 destabilises the forward whirl (the Jeffcott rotor's rule); every crossing names its whirl
+    assert lim["whirl"] == "forward" and "(forward whirl)" in out
+    assert all("whirl" in c and "driven" in c for c in rec["damped_campbell"]["crossings"])
+    assert len(rec["damped"]["whirl"]) == len(rec["damped"]["frequency_hz"])
     # a second run replaces both with --overwrite only
     assert main(["modes", "--system", str(EXAMPLE), "--damped", "--json", str(js)]) != 0
     assert main(["modes", "--system", str(EXAMPLE), "--damped", "--json", str(js), "--overwrite"]) == 0
