@@ -58,6 +58,8 @@ mod rotation_tests;
 #[cfg(test)]
 mod spatial_tests;
 #[cfg(test)]
+mod axial_beam_tests;
+#[cfg(test)]
 mod law_tests;
 #[cfg(test)]
 mod prescribed_tests;
