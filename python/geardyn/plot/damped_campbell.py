@@ -15,7 +15,7 @@ from pathlib import Path
 
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
-from matplotlib.ticker import MaxNLocator  # noqa: E402
+from matplotlib.ticker import FuncFormatter, LogLocator, MaxNLocator, NullFormatter  # noqa: E402
 
 from ..atomic import check_output, save_figure  # noqa: E402
 from ..analysis.damped import DampedCampbell  # noqa: E402
@@ -75,15 +75,25 @@ def damped_campbell_axes(c: DampedCampbell, *, fmax: float | None = None, log: b
             _styled(axg, s, g[:, k], whirl[:, k], grows, seen, color=_UNSTABLE, lw=2.0)
     for (label, order), color in zip(lines, _LINES * (len(lines) // len(_LINES) + 1)):
         ax.plot(s, order * s / 60.0, color=color, lw=0.9, ls="-", label=f"{label}: {order:.4g} x")
-    # the labels' positions (points from the axes' origin), each stepped down below the ones it
-    # would overlap (a label about 80 x 9 points)
+    if log:
+        ax.set_yscale("log")
+        ax.set_ylim(max(float(np.min(f)) * 0.7, 1e-3), top)
+    else:
+        ax.set_ylim(0.0, top)
+    ax.set_xlim(float(s[0]), float(s[-1]))
+    # the labels' positions (points from the axes' origin, the scale and limits set), each stepped
+    # down below the ones it would overlap (a label about 80 x 9 points)
     placed: list[tuple[float, float]] = []
-    span = float(s[-1] - s[0])
+    ax.set_ylabel("damped frequency (Hz)")
+    ax.legend(fontsize=7.5, loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0)
+    fig.tight_layout()  # the axes' final size (the legend beside them): the labels are placed in points
     box = ax.get_position()
     width, height = box.width * fig.get_figwidth() * 72.0, box.height * fig.get_figheight() * 72.0
+    to_axes = ax.transData + ax.transAxes.inverted()
     for x in sorted(c.crossings, key=lambda x: (x.speed_rpm, -x.frequency_hz)):
         if x.frequency_hz <= top:
-            px, py = width * (x.speed_rpm - s[0]) / span + 4.0, height * x.frequency_hz / top - 11.0
+            fx, fy = to_axes.transform((x.speed_rpm, x.frequency_hz))
+            px, py = width * fx + 4.0, height * fy - 11.0  # the label's centre
             near = 0
             while any(abs(px - qx) < 80.0 and abs(py - 9.0 * near - qy) < 9.0 for qx, qy in placed):
                 near += 1
@@ -91,8 +101,10 @@ def damped_campbell_axes(c: DampedCampbell, *, fmax: float | None = None, log: b
             fill = (_UNSTABLE if x.growth_rate > 0 else _STABLE) if x.driven else "white"
             ax.plot(x.speed_rpm, x.frequency_hz, "o", ms=6, mfc=fill, mec="black", mew=0.6, zorder=5)
             turn = {"forward": ", fw", "backward": ", bw", "planar": ", planar"}.get(x.whirl, "")
+            # a label stepped away from its crossing joined to it by a thin leader
+            lead = dict(arrowstyle="-", lw=0.4, color="0.55", shrinkA=0, shrinkB=3) if near else None
             ax.annotate(f"{_rpm(x.speed_rpm)} r/min{turn}", (x.speed_rpm, x.frequency_hz), xytext=(4, -11 - 9 * near),
-                        textcoords="offset points", fontsize=7.5)
+                        textcoords="offset points", fontsize=7.5, va="center", arrowprops=lead)
     for v, fv, _, up in c.stability_limits:
         for a in (ax, axg):
             a.axvline(v, color=_UNSTABLE, lw=0.9, ls=":")
@@ -111,12 +123,6 @@ def damped_campbell_axes(c: DampedCampbell, *, fmax: float | None = None, log: b
     if any(not x.driven for x in c.crossings):
         ax.plot([], [], "o", mfc="white", mec="black", mew=0.6, label="circular backward whirl on 1x (no unbalance "
                 "drives it)")
-    if log:
-        ax.set_yscale("log")
-        ax.set_ylim(max(float(np.min(f)) * 0.7, 1e-3), top)
-    else:
-        ax.set_ylim(0.0, top)
-    ax.set_xlim(float(s[0]), float(s[-1]))
     ax.set_ylabel("damped frequency (Hz)")
     ax.set_title("Damped Campbell diagram (bearing damping, cross-coupled stiffness)", fontsize=10)
     ax.legend(fontsize=7.5, loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0)
@@ -126,6 +132,10 @@ def damped_campbell_axes(c: DampedCampbell, *, fmax: float | None = None, log: b
     axg.set_xlabel("reference speed (r/min)")
     axg.grid(alpha=0.3)
     axg.xaxis.set_major_locator(MaxNLocator(nbins=6))
+    if log:  # ticks at 1, 2, 5 of each decade, written plainly (as geardyn.plot.campbell's)
+        ax.yaxis.set_major_locator(LogLocator(base=10.0, subs=(1.0, 2.0, 5.0)))
+        ax.yaxis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:g}"))
+        ax.yaxis.set_minor_formatter(NullFormatter())
     return ax, axg
 
 
