@@ -17,16 +17,17 @@ standard one (`scipy.linalg.eig`), `M = L L^T` factored:
 and reports the oscillating eigenvalues (Im lambda > 0): the damped frequency
 `Im lambda / (2 pi)` (Hz) and the growth rate `Re lambda` (1/s; > 0: the motion grows, the
 operating point is unstable, e.g. a cross-coupled stiffness above its damping's
-`kxy > c w` on a Jeffcott rotor). Eigenvalues with |lambda| below `RIGID_RTOL` of the
+`kxy > c w` on a Jeffcott rotor; a growth rate within `NEUTRAL_RTOL` of the largest |lambda|
+is an undamped mode's round-off, neutral). Eigenvalues with |lambda| below `RIGID_RTOL` of the
 largest are the rigid rotation, left out.
 
 Each mode carries the displacement part `phi` of its eigenvector (`q(t) = Re(phi e^(lambda t))`),
 normalised `phi^H M phi = 1` and turned so that the first DOF whose kinetic share
 `Re(conj(phi_k) (M phi)_k)` is at least half the largest is real and positive (the rule of
 `geardyn.modes`' complex shapes). Its whirl is the undamped modes' rule: the orbit of a body or
-beam node with lateral amplitudes X (of `x`) and Y (of `y`) is the sum of a circle turning
-forward, `(X + i Y) / 2 e^(i w t)` in `x + i y`, and one turning backward, `(X - i Y) / 2
-e^(-i w t)`; the whirl ratio
+beam node with lateral amplitudes X (of `x`) and Y (of `y`) is, in `x + i y`, the sum of a
+circle turning forward, `(X + i Y) / 2 e^(i w t)`, and one turning backward,
+`conj(X - i Y) / 2 e^(-i w t)` (radii `|X + i Y| / 2` and `|X - i Y| / 2`); the whirl ratio
 
     r = (|X + i Y|^2 - |X - i Y|^2) / (|X + i Y|^2 + |X - i Y|^2) = -2 Im(conj(X) Y) / (|X|^2 + |Y|^2)
 
