@@ -255,7 +255,7 @@ BEARING = (
 SHAFT_KINDS = ("torsional", "beam")
 #: The keys only a beam shaft takes (and those it needs: name, E, rho, elements, G or nu).
 BEAM_KEYS = ("name", "E", "G", "nu", "rho", "shear_coefficient", "elements", "shear", "rotary_inertia", "gyroscopic",
-             "beta", "modes")
+             "beta", "modes", "axial")
 #: The keys of one element of a beam shaft (`elements = [{L, od, id}, ...]`).
 BEAM_SECTION = (
     _k("L", "m", R.interval(0.0, 100.0, True, False), "length of the element"),
@@ -286,7 +286,8 @@ class SectionsRule:
 
 SHAFT = (
     _k("kind", "", R.choice(*SHAFT_KINDS), "torsional (a spring-damper kt, ct between body_a and body_b) or beam (a "
-       "finite-element Timoshenko shaft: nodes NAME.node0 ... NAME.nodeN with x, y, rx, ry, th)", "torsional"),
+       "finite-element Timoshenko shaft: nodes NAME.node0 ... NAME.nodeN with x, y, rx, ry, th, and z with axial)",
+       "torsional"),
     _k("body_a", "", BODY_NAME, "first body (torsional: required)", None),
     _k("body_b", "", BODY_OR_GROUND, f"second body, or '{GROUND}' (the fixed frame; torsional)", GROUND),
     _k("kt", "N m/rad", STIFFNESS, "torsional stiffness (torsional: required)", None),
@@ -312,6 +313,11 @@ SHAFT = (
 )
 
 #: A coupling's stiffness: up to 1e14 (N/m, N m/rad), stiff enough to join two shafts as one.
+    _k("axial", "", _OPTIONAL_BOOL, "the nodes' axial displacement z (beam): true gives each node x, y, z, rx, ry, "
+       "th (the rod's stiffness E A / L and axial mass: the axial modes, the helical meshes' axial loads), false x, "
+       "y, rx, ry, th (z held; in a straight shaft it is decoupled from bending and torsion); default true where a "
+       "helical [[mesh]] has a gear at one of its nodes or a [[bearing]] with kz > 0 sits at one, else false; true "
+       "needs a bearing with kz > 0 at a node, or at a spatial body or axial shaft its helical meshes reach", None),
 _COUPLING_STIFFNESS = R.upto(1e14, lo_open=False)
 
 COUPLING = (

@@ -241,7 +241,7 @@ def _beam_bodies(d: dict[str, Any]) -> tuple[list[dict[str, Any]], dict[str, int
         shafts.append({"first": first, "beam": {
             "name": e["name"], "material": material, "elements": [dict(s) for s in e["elements"]],
             "options": {"shear": e["shear"], "rotary_inertia": e["rotary_inertia"], "gyroscopic": e["gyroscopic"]},
-            "Id": ids, "beta": e["beta"],
+            "Id": ids, "beta": e["beta"], "axial": bool(e.get("axial")),
             **({"reduction": {"kept": kept, "modes": e["modes"]}} if reduced else {})}})
     return bodies, ix, shafts
 

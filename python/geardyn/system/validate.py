@@ -20,6 +20,7 @@ from .planetary import (CENTRE_RTOL, all_names, check_layout, check_stages, esti
 from .record import node_references
 from .series import check_torque
 from .unbalance_record import check_unbalances
+from .axial import check_axial, resolve_axial
 from .supports import check_spatial, check_supports
 
 #: Most elements of one kind in a description.
@@ -59,7 +60,7 @@ def _check_bodies(bodies: list[dict], stages: bool = False) -> dict[str, int]:
         if b["spatial"]:
             if b["at"] is not None:
                 raise ParameterError(f"invalid key '{w}.spatial' = true: allowed only for a lumped body (this one is "
-                                     f"at the beam node {b['at']!r}, whose tilts are the beam's; no axial DOF there)")
+                                     f"at the beam node {b['at']!r}, whose tilts are the beam's, and its z with the shaft's axial = true)")
             if not b["lateral"]:
                 raise ParameterError(f"invalid key '{w}.spatial' = true: allowed only with lateral = true (a spatial "
                                      "body has x, y, z, rx, ry, th)")
@@ -373,13 +374,14 @@ def _check_shafts(d: dict, index: Mapping[str, int]) -> None:
         taken[key] = i
         if b["Id"] is None:
             b["Id"] = 0.5 * b["J"]
+    resolve_axial(d)
     _check_reductions(d)
 
 
 def _check_reductions(d: dict) -> None:
     """A reduced beam shaft (`modes`, docs/model.md "Reduction of beam shafts") keeps at least one
     node physical (something at it holds the condensed nodes' fixed-interface modes) and asks for at
-    most the condensed nodes' DOFs (5 each)."""
+    most the condensed nodes' DOFs (5 each, 6 with axial = true)."""
 
     refs = node_references(d)
     for i, e in enumerate(d["shaft"]):
@@ -391,9 +393,10 @@ def _check_reductions(d: dict) -> None:
             raise ParameterError(f"invalid key 'shaft[{i}].modes' = {e['modes']!r}: allowed only on a beam shaft with "
                                  f"something at one of its nodes (a body, bearing, unbalance or coupling at "
                                  f"{e['name']}.nodeK: the kept nodes; none is at a node of '{e['name']}')")
-        most = 5 * (nodes - len(kept))
+        per = 6 if e.get("axial") else 5
+        most = per * (nodes - len(kept))
         if e["modes"] > most:
-            raise ParameterError(f"invalid key 'shaft[{i}].modes' = {e['modes']!r}: allowed 0 to {most} (5 DOFs of "
+            raise ParameterError(f"invalid key 'shaft[{i}].modes' = {e['modes']!r}: allowed 0 to {most} ({per} DOFs of "
                                  f"each of the {nodes - len(kept)} condensed nodes of '{e['name']}')")
 
 
@@ -469,6 +472,7 @@ def check_description(data: Any) -> dict[str, Any]:
     check_supports(d)
     _check_references(d, index)
     check_spatial(d)
+    check_axial(d)
     check_unbalances(d)
     _check_mesh_loops(d["mesh"])
     for i, e in enumerate(d["torque"]):  # a measured torque history: its keys, its file read and checked

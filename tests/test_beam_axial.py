@@ -1,0 +1,127 @@
+"""Beam shafts with their axial DOFs through a TOML system (`[[shaft]] axial`, docs/model.md "Beam
+shafts"; the physics is tested in crates/geardyn-core/src/train/axial_beam_tests.rs): the default
+(true exactly where a helical mesh or an axial bearing is at a node), the DOF labels, the static
+axial force of the helical example through the rods to the thrust bearings, the axial modes of a
+rod fixed at one end against the discrete and the continuous closed forms, and the refusals."""
+
+from __future__ import annotations
+
+import copy
+import math
+import tomllib
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import geardyn
+from geardyn import ParameterError
+
+EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
+
+
+def _load(name: str) -> dict:
+    return tomllib.loads((EXAMPLES / name).read_text())
+
+
+def test_the_helical_example_keeps_z_and_its_thrust_bearings_carry_the_axial_force():
+    d = _load("helical_beam_pair.toml")
+    s = geardyn.System.from_dict(d)
+    assert [e["axial"] for e in s.to_dict()["shaft"]] == [True, True]
+    ds = geardyn.simulate(s, revolutions=0.002).to_xarray()
+    names = [n for n in ds.data_vars if n.startswith("s1.node0.")]
+    assert names[:6] == [f"s1.node0.{q}" for q in ("x", "y", "z", "rx", "ry", "th")], names
+    assert ds["s1.node1.z"].attrs["units"] == "m"
+    mesh = d["mesh"][0]
+    bb = math.atan(math.tan(math.radians(mesh["helix_angle_deg"])) * math.cos(math.radians(mesh["pressure_angle_deg"])))
+    # the run starts at the static equilibrium: F_t tan(beta_b), F_t = T / r_b, on each thrust bearing
+    want = d["torque"][0]["mean"] / d["body"][0]["base_radius"] * math.tan(bb)
+    kz = {b["at"]: b.get("kz", 0.0) for b in d["bearing"]}
+    pinion, wheel = kz["s1.node0"] * float(ds["s1.node0.z"][0]), kz["s2.node0"] * float(ds["s2.node0.z"][0])
+    # measured: 4.5e-16, 1.1e-15 relative
+    assert abs(pinion - want) < 1e-13 * want and abs(wheel + want) < 1e-13 * want, (pinion, wheel, want)
+    # the rod between the thrust bearing and the pinion is compressed by F L / (E A)
+    e = d["shaft"][0]
+    ea = e["E"] * math.pi * e["elements"][0]["od"] ** 2 / 4
+    squeeze = float(ds["s1.node1.z"][0] - ds["s1.node0.z"][0])
+    # measured 2.1e-15 relative
+    assert abs(squeeze - want * e["elements"][0]["L"] / ea) < 1e-12 * abs(squeeze), squeeze
+
+
+def test_beam_trains_without_axial_loads_keep_their_five_dofs_per_node():
+    s = geardyn.System.from_dict(_load("geared_beam_rotor.toml"))
+    assert [e["axial"] for e in s.to_dict()["shaft"]] == [False, False]
+    names = list(geardyn.simulate(s, revolutions=0.01).state_names)
+    assert not any(n.endswith(".z") for n in names) and names[:5] == [f"s1.node0.{q}" for q in ("x", "y", "rx", "ry", "th")]
+
+
+def _rod(kz: float, elements: int = 8) -> dict:
+    """A uniform rod (0.6 m, 40 mm, E = 2.1e9 Pa) held laterally at both ends and axially by `kz` at node 0."""
+    return {
+        "speed": {"body": "hub", "rpm": 100.0},
+        "gravity": False,
+        "body": [{"name": "hub", "kind": "rotor", "at": "r.node0", "J": 1e-6, "mass": 0.0}],
+        "shaft": [{"kind": "beam", "name": "r", "E": 2.1e9, "nu": 0.3, "rho": 7810.0, "axial": True,
+                   "elements": [{"L": 0.6 / elements, "od": 0.04}] * elements}],
+        "bearing": [{"at": "r.node0", "kx": 1e8, "ky": 1e8, "kz": kz, "krx": 1e4, "kry": 1e4},
+                    {"at": f"r.node{elements}", "kx": 1e8, "ky": 1e8}],
+    }
+
+
+def _axial_modes(kz: float) -> np.ndarray:
+    m = geardyn.modes(geardyn.System.from_dict(_rod(kz)))
+    z = [k for k, d in enumerate(m.dofs) if d.endswith(".z")]
+    axial = np.sum(m.kinetic_shares[:, z], axis=1) > 1 - 1e-9
+    assert all(m.whirl[k] == "" for k in np.flatnonzero(axial))
+    return m.frequencies_hz[axial]
+
+
+def test_a_fixed_free_rod_has_the_axial_modes_of_the_consistent_element():
+    c, h = math.sqrt(2.1e9 / 7810.0), 0.6 / 8
+    f = _axial_modes(1e11)[:3]
+    # the discrete closed form of the chain of consistent rod elements, fixed-free: the modes are
+    # sin(k x), k = (2n - 1) pi / (2 L), w^2 = 6 c^2 (1 - cos kh) / (h^2 (2 + cos kh))
+    k = np.array([(2 * j - 1) * math.pi / 1.2 for j in (1, 2, 3)])
+    discrete = c / h * np.sqrt(6 * (1 - np.cos(k * h)) / (2 + np.cos(k * h))) / (2 * math.pi)
+    continuous = k * c / (2 * math.pi)
+    # the axial support's compliance lowers every mode by E A / (kz L) to first order in 1 / kz (from
+    # tan(k L) = kz / (E A k)): 4.398e-5 here
+    rel = f / discrete - 1
+    shift = -2.1e9 * math.pi * 0.02 ** 2 / (1e11 * 0.6)
+    print("rod: f", f, "discrete", discrete, "rel", rel, "vs", shift, rel / shift - 1, "continuous", f / continuous - 1)
+    # measured at kz = 1e11 N/m: -4.412e-5, -4.521e-5, -4.714e-5 (3.2e-3, 2.8e-2, 7.2e-2 off the first order,
+    # the next orders of the 8-element chain growing with the mode)
+    assert np.all(rel < 0) and abs(rel[0] / shift - 1) < 1e-2 and abs(rel[1] / shift - 1) < 0.06, rel / shift
+    # against the continuous rod: the element's leading error (k h)^2 / 24 beside the support's shift
+    # (measured: 3.4e-4 apart)
+    lead = (k[0] * h) ** 2 / 24
+    assert abs((f[0] / continuous[0] - 1 - shift) / lead - 1) < 1e-3
+
+
+@pytest.mark.parametrize("change, msg", [
+    (lambda d: d["bearing"][0].pop("kz"), r"^invalid key 'shaft\[0\]\.axial' = true: allowed for a shaft held axially"),
+    (lambda d: d["shaft"][0].update(axial=False), r"^invalid key 'bearing\[0\]\.kz' = 100000000000\.0 \(N/m\): allowed "
+                                                  r"only for a bearing of a spatial body \(spatial = true\) or at a node "
+                                                  r"of a beam shaft with axial = true .*'r' has axial = false"),
+])
+def test_bad_axial_keys_are_refused_by_name(change, msg):
+    d = _rod(1e11, elements=3)
+    change(d)
+    with pytest.raises(ParameterError, match=msg):
+        geardyn.System.from_dict(d)
+
+
+def test_one_thrust_bearing_holds_both_shafts_through_the_helical_mesh():
+    d = _load("helical_beam_pair.toml")
+    d["bearing"][2].pop("kz")
+    geardyn.System.from_dict(copy.deepcopy(d))
+    d["bearing"][0].pop("kz")
+    with pytest.raises(ParameterError, match=r"^invalid key 'shaft\[0\]\.axial' = true"):
+        geardyn.System.from_dict(d)
+    # axial = false holds the shafts axially (z left out): the helical mesh acts on the nodes' tilts
+    for e in d["shaft"]:
+        e["axial"] = False
+    for b in d["bearing"]:
+        b.pop("cz", None)
+    names = list(geardyn.simulate(geardyn.System.from_dict(d), revolutions=0.01).state_names)
+    assert not any(n.endswith(".z") for n in names)
