@@ -213,8 +213,10 @@ BEARING = (
        "default 0)", None),
     _k("cry", "N m s/rad", _TILT_DAMPING, "tilting damping on ry (linear, at a beam node or of a spatial body; "
        "default 0)", None),
-    _k("kz", "N/m", _TILT_STIFFNESS, "axial stiffness on z (linear, of a spatial body; default 0)", None),
-    _k("cz", "N s/m", DAMPING, "axial damping on z (linear, of a spatial body; default 0)", None),
+    _k("kz", "N/m", _TILT_STIFFNESS, "axial stiffness on z (linear, of a spatial body or at a node of a beam "
+       "shaft with axial = true; default 0)", None),
+    _k("cz", "N s/m", DAMPING, "axial damping on z (linear, of a spatial body or at a node of a beam "
+       "shaft with axial = true; default 0)", None),
     _k("speed_table", "", SpeedTableRule(), "coefficients over the supported body's own speed ([bearing.speed_table]: "
        "rpm = [...] ascending, and arrays of kx, ky, kxy, kyx, cx, cy, cxy, cyx, one value per speed; linear "
        "interpolation, a speed outside the table an error; a key in the table is not given as a scalar; linear)", None),
@@ -310,14 +312,14 @@ SHAFT = (
        "at (bodies, bearings, unbalances, couplings) stay physical, the others are condensed into their static "
        "response and this many lowest fixed-interface modes (DOFs NAME.mode1 ...; 0: static condensation); "
        "none: the full shaft", None),
-)
-
-#: A coupling's stiffness: up to 1e14 (N/m, N m/rad), stiff enough to join two shafts as one.
     _k("axial", "", _OPTIONAL_BOOL, "the nodes' axial displacement z (beam): true gives each node x, y, z, rx, ry, "
        "th (the rod's stiffness E A / L and axial mass: the axial modes, the helical meshes' axial loads), false x, "
        "y, rx, ry, th (z held; in a straight shaft it is decoupled from bending and torsion); default true where a "
        "helical [[mesh]] has a gear at one of its nodes or a [[bearing]] with kz > 0 sits at one, else false; true "
        "needs a bearing with kz > 0 at a node, or at a spatial body or axial shaft its helical meshes reach", None),
+)
+
+#: A coupling's stiffness: up to 1e14 (N/m, N m/rad), stiff enough to join two shafts as one.
 _COUPLING_STIFFNESS = R.upto(1e14, lo_open=False)
 
 COUPLING = (
