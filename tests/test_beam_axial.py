@@ -125,3 +125,20 @@ def test_one_thrust_bearing_holds_both_shafts_through_the_helical_mesh():
         b.pop("cz", None)
     names = list(geardyn.simulate(geardyn.System.from_dict(d), revolutions=0.01).state_names)
     assert not any(n.endswith(".z") for n in names)
+
+
+def test_a_reduced_axial_shaft_keeps_z_at_its_kept_nodes():
+    d = _load("helical_beam_pair.toml")
+    full = geardyn.modes(geardyn.System.from_dict(d)).frequencies_hz
+    d["shaft"][0]["modes"] = 6
+    m = geardyn.modes(geardyn.System.from_dict(d))
+    assert [n for n in m.dofs if n.startswith("s1.node2") or n.startswith("s1.mode")] == [f"s1.mode{k}" for k in range(1, 7)]
+    assert "s1.node3.z" in m.dofs
+    # every interior mode of the condensed node 2 (its 6 DOFs with z): an exact change of coordinates
+    err = np.max(np.abs(m.frequencies_hz[1:] / full[1:] - 1))
+    # measured 5.3e-14 (the gyroscopic modes at the example's 3000 r/min)
+    assert err < 1e-12, err
+    d["shaft"][0]["modes"] = 7
+    with pytest.raises(ParameterError, match=r"^invalid key 'shaft\[0\]\.modes' = 7: allowed 0 to 6 \(6 DOFs of each of "
+                                             r"the 1 condensed nodes of 's1'\)"):
+        geardyn.System.from_dict(d)

@@ -335,3 +335,36 @@ fn axial_shafts_without_axial_support_and_kz_without_z_are_refused_by_name() {
     r.shafts[0].beam.as_mut().unwrap().axial = false;
     assert_eq!(refused_field(r), "bearing[0].kz");
 }
+
+/// The train's linear parts of an axial shaft are geardyn.rotor's full 6-DOF matrices with the
+/// same discs and bearings (axial ones included), entry by entry.
+#[test]
+fn the_linear_parts_of_an_axial_shaft_are_the_rotors_full_matrices() {
+    use crate::rotor::{BeamShaft, Disc};
+    let mut r = rod(3, 2e8);
+    r.bodies[1] = node("r.node1", 1.5, 2e-3, None, 0.0, 0.0);
+    r.shafts[0].beam.as_mut().unwrap().id[1] = 1.1e-3;
+    let tr = Train::new(r.clone()).unwrap();
+    let lin = tr.linearization();
+    let spec = r.shafts[0].beam.as_ref().unwrap();
+    let discs = vec![Disc { node: 1, mass: 1.5, jp: 2e-3, id: 1.1e-3 }];
+    let brg = |node: usize, kzz: f64, k_tilt: f64| crate::rotor::Bearing { node, kxx: 1e8, kyy: 1.2e8, kzz, k_tilt, ..Default::default() };
+    let rotor = BeamShaft { material: spec.material.clone(), elements: spec.elements.clone(), discs, bearings: vec![brg(0, 2e8, 0.0), brg(3, 0.0, 0.0)], options: spec.options };
+    let full = rotor.matrices().unwrap();
+    // the train's bearing tilts (krx 1e4, kry 1.3e4 at node 0) added to the rotor's, which has one k_tilt
+    let mut k = full.k.clone();
+    k[3 * full.n + 3] += 1e4;
+    k[4 * full.n + 4] += 1.3e4;
+    assert_eq!(tr.n, full.n);
+    let w = tr.elements.bodies[0].w;
+    let mut worst: f64 = 0.0;
+    for (ours, theirs, scale) in [(&lin.mass, &full.m, 1.0), (&lin.stiffness, &k, 1.0), (&lin.gyroscopic, &full.g, w)] {
+        let big = theirs.iter().fold(0.0f64, |s, v| s.max(v.abs())) * scale;
+        for i in 0..full.n * full.n {
+            worst = worst.max((ours[i] - scale * theirs[i]).abs() / big);
+        }
+    }
+    eprintln!("axial shaft against geardyn.rotor's 6-DOF matrices: {worst:.2e} of the largest entry");
+    // measured 0: the same element matrices, the same order x, y, z, rx, ry, th
+    assert!(worst < 1e-15, "{worst:e}");
+}
