@@ -142,3 +142,18 @@ def test_a_reduced_axial_shaft_keeps_z_at_its_kept_nodes():
     with pytest.raises(ParameterError, match=r"^invalid key 'shaft\[0\]\.modes' = 7: allowed 0 to 6 \(6 DOFs of each of "
                                              r"the 1 condensed nodes of 's1'\)"):
         geardyn.System.from_dict(d)
+
+
+def test_a_spatial_gear_meshing_with_an_axial_shaft_is_held_by_the_shafts_thrust_bearing():
+    d = _load("helical_beam_pair.toml")
+    d["shaft"] = d["shaft"][:1]
+    wheel = d["body"][1]
+    wheel.pop("at")
+    wheel.update(lateral=True, spatial=True, Id=1.8e-2)
+    d["bearing"] = d["bearing"][:2] + [{"body": "wheel", "kx": 6e8, "ky": 6e8, "krx": 4e6, "kry": 4e6}]
+    geardyn.System.from_dict(copy.deepcopy(d))
+    for k in ("kz", "cz"):
+        d["bearing"][0].pop(k)
+    with pytest.raises(ParameterError, match=r"^invalid key 'body\[1\]\.spatial' = true: allowed for a body held "
+                                             r"axially .* or a spatial gear or axial beam shaft its helical meshes"):
+        geardyn.System.from_dict(d)

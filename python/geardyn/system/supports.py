@@ -216,8 +216,8 @@ def check_spatial(d: dict[str, Any]) -> None:
                                      "free)")
         if roots[b["name"]] not in held:
             raise ParameterError(f"invalid key 'body[{i}].spatial' = true: allowed for a body held axially (no "
-                                 f"[[bearing]] with kz > 0 holds '{b['name']}' or a spatial gear its helical meshes "
-                                 "reach: its z would be free)")
+                                 f"[[bearing]] with kz > 0 holds '{b['name']}' or a spatial gear or axial beam shaft its "
+                                 "helical meshes reach: its z would be free)")
 
 
 def bearing_record(e: dict[str, Any]) -> dict[str, Any]:
