@@ -157,3 +157,23 @@ def test_a_spatial_gear_meshing_with_an_axial_shaft_is_held_by_the_shafts_thrust
     with pytest.raises(ParameterError, match=r"^invalid key 'body\[1\]\.spatial' = true: allowed for a body held "
                                              r"axially .* or a spatial gear or axial beam shaft its helical meshes"):
         geardyn.System.from_dict(d)
+
+
+def test_the_axial_dofs_leave_the_other_modes_and_their_whirl_as_they_are():
+    # z is exactly decoupled in a straight shaft: the rod's bending and torsional modes (frequencies, whirl
+    # ratios read off each node's x, y) are those of the same rod with axial = false
+    with_z = geardyn.modes(geardyn.System.from_dict(_rod(1e11)))
+    d = _rod(1e11)
+    d["shaft"][0]["axial"] = False
+    d["bearing"][0].pop("kz")
+    without = geardyn.modes(geardyn.System.from_dict(d))
+    z = [k for k, n in enumerate(with_z.dofs) if n.endswith(".z")]
+    other = np.sum(with_z.kinetic_shares[:, z], axis=1) < 1e-9
+    assert np.sum(other) == len(without) and np.sum(~other) == len(z)
+    f = with_z.frequencies_hz[other]
+    df = np.max(np.abs(f[1:] / without.frequencies_hz[1:] - 1))
+    dr = np.max(np.abs(with_z.whirl_ratios[other] - without.whirl_ratios))
+    print("other modes: frequencies within", df, "whirl ratios within", dr)
+    # measured: 4.7e-13 (two eigenproblems of different sizes), 3.3e-16
+    assert df < 5e-12 and dr < 1e-13, (df, dr)
+    assert list(np.asarray(with_z.whirl)[other]) == list(without.whirl)
