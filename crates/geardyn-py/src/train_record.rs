@@ -6,6 +6,7 @@ use geardyn_core::models::{Interpolation, MeshDamping, SeriesSpec, StiffnessShap
 use geardyn_core::rotor::{BeamOptions, Material, Section};
 use geardyn_core::train::record::{BeamReduction, BeamSpec, DefectRace, Helix, Rolling, RollingDefect, RollingKind, RotatingRing};
 use geardyn_core::train::{Bearing, Body, BodyKind, Central, MeshSpec, PlanetSpec, PlanetarySpec, Shaft, StageMesh, TorqueLaw, TorqueSpec, TrainRecord};
+use geardyn_core::train::planetary::{AxialSupport, PlanetAxial, StageSpatial};
 use geardyn_core::train::support_record::{CouplingSpec, LinearCoefficients, SpeedTable, TABLE_KEYS};
 use pyo3::conversion::FromPyObjectOwned;
 use pyo3::prelude::*;
@@ -277,7 +278,38 @@ fn planetary(e: &Elem) -> PyResult<PlanetarySpec> {
         held: e.read_opt::<usize>("held", "must be 0, 1 or 2")?,
         pin_errors: pairs(e.vec("pin_error_radial")?, e.vec("pin_error_tangential")?),
         spacing_errors: pairs(e.vec("spacing_error_sun")?, e.vec("spacing_error_ring")?),
+        spatial: stage_spatial(e)?,
     })
+}
+
+/// A spatial stage's axial and tilting supports (`spatial = true`): each central member's
+/// `kz, krx, kry, cz, crx, cry, Id` and the planet's `kz, ktilt, cz, ctilt, Id` (`Id` default
+/// `J / 2`, the others 0). None: the planar stage.
+fn stage_spatial(e: &Elem) -> PyResult<Option<StageSpatial>> {
+    if !e.bool_or("spatial", false)? {
+        return Ok(None);
+    }
+    let axial = |key: &str| -> PyResult<AxialSupport> {
+        let c = table(e, key)?;
+        let j = c.f64("J")?;
+        Ok(AxialSupport {
+            kz: c.f64_or("kz", 0.0)?,
+            krx: c.f64_or("krx", 0.0)?,
+            kry: c.f64_or("kry", 0.0)?,
+            cz: c.f64_or("cz", 0.0)?,
+            crx: c.f64_or("crx", 0.0)?,
+            cry: c.f64_or("cry", 0.0)?,
+            id: c.f64_or("Id", j / 2.0)?,
+        })
+    };
+    let p = table(e, "planet")?;
+    let j = p.f64("J")?;
+    Ok(Some(StageSpatial {
+        sun: axial("sun")?,
+        ring: axial("ring")?,
+        carrier: axial("carrier")?,
+        planet: PlanetAxial { kz: p.f64_or("kz", 0.0)?, ktilt: p.f64_or("ktilt", 0.0)?, cz: p.f64_or("cz", 0.0)?, ctilt: p.f64_or("ctilt", 0.0)?, id: p.f64_or("Id", j / 2.0)? },
+    }))
 }
 
 /// Two per-planet lists (either may be empty: zeros) as pairs.

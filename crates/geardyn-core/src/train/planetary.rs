@@ -65,6 +65,48 @@ pub struct PlanetSpec {
     pub ct: f64,
 }
 
+/// The axial and tilting support of a central member of a spatial stage (fixed frame): `kz`
+/// (N/m) on `z`, `krx`, `kry` (N m/rad) on the tilts `rx`, `ry`, their dampings, and the
+/// diametral moment of inertia `id` (kg m^2) on the tilts.
+#[derive(Clone, Debug, PartialEq)]
+pub struct AxialSupport {
+    pub kz: f64,
+    pub krx: f64,
+    pub kry: f64,
+    pub cz: f64,
+    pub crx: f64,
+    pub cry: f64,
+    pub id: f64,
+}
+
+/// The planet bearings' axial and tilting stiffness on the carrier of a spatial stage: `kz`
+/// (N/m) between the pin and the planet along z, `ktilt` (N m/rad) on the planet's tilts
+/// about `e_r` and `e_t` relative to the carrier's, their dampings; `id` the planet's
+/// diametral moment of inertia (kg m^2).
+#[derive(Clone, Debug, PartialEq)]
+pub struct PlanetAxial {
+    pub kz: f64,
+    pub ktilt: f64,
+    pub cz: f64,
+    pub ctilt: f64,
+    pub id: f64,
+}
+
+/// A spatial stage's axial and tilting supports (docs/model.md, "Helical planetary stages").
+#[derive(Clone, Debug, PartialEq)]
+pub struct StageSpatial {
+    pub sun: AxialSupport,
+    pub ring: AxialSupport,
+    pub carrier: AxialSupport,
+    pub planet: PlanetAxial,
+}
+
+impl StageSpatial {
+    pub fn central(&self, k: usize) -> &AxialSupport {
+        [&self.sun, &self.ring, &self.carrier][k]
+    }
+}
+
 /// The sun-planet or ring-planet meshes of a stage (all alike but for their
 /// mesh phases): the keys of a parallel mesh without gears and orientation.
 #[derive(Clone, Debug, PartialEq)]
@@ -175,6 +217,9 @@ pub struct PlanetarySpec {
     /// meshes (m, a constant transmission error added to `em`), one per planet
     /// or empty (none).
     pub spacing_errors: Vec<[f64; 2]>,
+    /// A spatial stage (`spatial = true`): every member has `z` and two tilts besides its
+    /// planar DOFs, on these supports; None: the planar stage.
+    pub spatial: Option<StageSpatial>,
 }
 
 /// The central members in the order of their DOFs and of the extended body index.
@@ -248,6 +293,7 @@ impl PlanetarySpec {
             }
         }
         self.validate_helix(&w)?;
+        self.validate_spatial(&w)?;
         if !self.gamma_rs.is_finite() {
             return Err(invalid(&w, "gamma_rs", self.gamma_rs, "allowed a finite fraction of a mesh period"));
         }
@@ -293,6 +339,40 @@ impl PlanetarySpec {
             }
         }
         Ok(())
+    }
+
+    /// A spatial stage's supports: every stiffness and damping finite and >= 0, the central
+    /// members held axially and in tilt (`kz`, `krx`, `kry` > 0) and the planets on the carrier
+    /// (`kz`, `ktilt` > 0), the diametral inertias > 0; no carrier rotation (its terms are
+    /// those of the planar stage).
+    fn validate_spatial(&self, w: &str) -> Result<()> {
+        let Some(sp) = &self.spatial else { return Ok(()) };
+        if self.carrier_rotation {
+            return Err(invalid(w, "carrier_rotation", "true", "allowed false with spatial = true (the carrier-rotation terms of a spatial stage are not modelled)"));
+        }
+        for (k, m) in MEMBERS.iter().enumerate() {
+            let c = sp.central(k);
+            let e = format!("{w}.{m}");
+            for (f, v) in [("cz", c.cz), ("crx", c.crx), ("cry", c.cry)] {
+                non_negative(&e, f, v)?;
+            }
+            for (f, v) in [("kz", c.kz), ("krx", c.krx), ("kry", c.kry)] {
+                if !(v > 0.0 && v.is_finite()) {
+                    return Err(invalid(&e, f, v, "allowed > 0 in a spatial stage (each central member held axially and in tilt by its support)"));
+                }
+            }
+            positive(&e, "Id", c.id)?;
+        }
+        let (p, e) = (&sp.planet, format!("{w}.planet"));
+        for (f, v) in [("kz", p.kz), ("ktilt", p.ktilt)] {
+            if !(v > 0.0 && v.is_finite()) {
+                return Err(invalid(&e, f, v, "allowed > 0 in a spatial stage (each planet held axially and in tilt on its carrier pin)"));
+            }
+        }
+        for (f, v) in [("cz", p.cz), ("ctilt", p.ctilt)] {
+            non_negative(&e, f, v)?;
+        }
+        positive(&e, "Id", p.id)
     }
 
     /// A helical stage's meshes: both helical or neither, the ring the planets' hand (the
@@ -442,21 +522,42 @@ impl PlanetarySpec {
 
     /// Number of position DOFs of the stage: 3 per body.
     pub fn dofs(&self) -> usize {
+        if self.spatial.is_some() {
+            2 * self.planar_dofs()
+        } else {
+            self.planar_dofs()
+        }
+    }
+
+    /// Number of the planar DOFs (Lin & Parker's model): 3 per body, first in the stage.
+    pub fn planar_dofs(&self) -> usize {
         3 * (3 + self.angles.len())
     }
 
+    /// The first of member `m`'s axial and tilting DOFs in a spatial stage (after the planar
+    /// ones; `m` 0 sun, 1 ring, 2 carrier, `3 + n` planet `n`): `z, rx, ry` of a central
+    /// member, `z, tilt_r, tilt_t` of a planet.
+    pub fn axial_base(&self, m: usize) -> usize {
+        self.planar_dofs() + 3 * m
+    }
+
     /// DOF labels, in order: sun, ring, carrier (`x, y, th`), planets
-    /// (`radial, tangential, th`).
+    /// (`radial, tangential, th`); a spatial stage then sun, ring, carrier (`z, rx, ry`) and
+    /// planets (`z, tilt_r, tilt_t`).
     pub fn labels(&self) -> Vec<String> {
         let mut out = Vec::with_capacity(self.dofs());
-        for m in MEMBERS {
-            for q in ["x", "y", "th"] {
-                out.push(format!("{}_{m}.{q}", self.name));
+        let qs: [[&str; 3]; 4] = [["x", "y", "th"], ["radial", "tangential", "th"], ["z", "rx", "ry"], ["z", "tilt_r", "tilt_t"]];
+        let blocks = if self.spatial.is_some() { 2 } else { 1 };
+        for b in 0..blocks {
+            for m in MEMBERS {
+                for q in qs[2 * b] {
+                    out.push(format!("{}_{m}.{q}", self.name));
+                }
             }
-        }
-        for n in 0..self.angles.len() {
-            for q in ["radial", "tangential", "th"] {
-                out.push(format!("{}_planet{n}.{q}", self.name));
+            for n in 0..self.angles.len() {
+                for q in qs[2 * b + 1] {
+                    out.push(format!("{}_planet{n}.{q}", self.name));
+                }
             }
         }
         out
@@ -500,18 +601,32 @@ pub fn stage_elements(p: &PlanetarySpec, s: usize) -> Vec<StageElement> {
         }
         g
     };
+    // the gradient of `u_a - u_b` of a spatial stage's mesh of planet `n` with the central member
+    // `k` (sun 0, ring 1) at the pitch point `R_k e_r` (`R = r_b / cos(alpha)` the pitch radii;
+    // `side` -1 for the sun, inside the planet, +1 for the ring, outside): the member's `z +
+    // R_k (rx sin psi - ry cos psi)` against the planet's `z - side R_p tilt_t` (empty: planar)
+    let axial = |k: usize, n: usize, side: f64| -> Vec<(usize, f64)> {
+        if p.spatial.is_none() {
+            return Vec::new();
+        }
+        let (m, cos_a) = if k == 0 { (&p.sun_planet, a_s.cos()) } else { (&p.ring_planet, a_r.cos()) };
+        debug_assert!(m.pressure_angle_deg.to_radians().cos() == cos_a);
+        let (rk, rpk) = (p.central(k).radius / cos_a, rp / cos_a);
+        let (sn, cs) = p.angles[n].sin_cos();
+        let (c, z) = (p.axial_base(k), p.axial_base(3 + n));
+        // the planet's pitch point at side R_p e_r: a tilt about e_t lifts it by -side R_p tilt_t
+        vec![(c, 1.0), (c + 1, rk * sn), (c + 2, -rk * cs), (z, -1.0), (z + 2, side * rpk)]
+    };
     for (k, m) in MEMBERS.iter().enumerate() {
         let c = p.central(k);
         let o = 3 * k;
-        out.push(StageElement {
-            name: format!("planetary[{s}].{m}_support"),
-            kind: ElementKind::Support,
-            rows: vec![
-                (c.kx, c.cx, row(&[(o, 1.0)])),
-                (c.ky, c.cy, row(&[(o + 1, 1.0)])),
-                (c.kt, c.ct, row(&[(o + 2, 1.0)])),
-            ],
-        });
+        let mut rows = vec![(c.kx, c.cx, row(&[(o, 1.0)])), (c.ky, c.cy, row(&[(o + 1, 1.0)])), (c.kt, c.ct, row(&[(o + 2, 1.0)]))];
+        if let Some(sp) = &p.spatial {
+            // the axial and tilting supports on z, rx, ry
+            let (a, z) = (sp.central(k), p.axial_base(k));
+            rows.extend([(a.kz, a.cz, row(&[(z, 1.0)])), (a.krx, a.crx, row(&[(z + 1, 1.0)])), (a.kry, a.cry, row(&[(z + 2, 1.0)]))]);
+        }
+        out.push(StageElement { name: format!("planetary[{s}].{m}_support"), kind: ElementKind::Support, rows });
     }
     for (n, &psi) in p.angles.iter().enumerate() {
         let q = planet(n);
@@ -523,7 +638,7 @@ pub fn stage_elements(p: &PlanetarySpec, s: usize) -> Vec<StageElement> {
             rows: vec![(
                 p.sun_planet.km,
                 p.sun_planet.cm,
-                helical_row(&p.sun_planet, row(&[(sx, -ps.sin()), (sx + 1, ps.cos()), (sx + 2, rs), (q, -a_s.sin()), (q + 1, -a_s.cos()), (q + 2, rp)])),
+                helical_row(&p.sun_planet, row(&[(sx, -ps.sin()), (sx + 1, ps.cos()), (sx + 2, rs), (q, -a_s.sin()), (q + 1, -a_s.cos()), (q + 2, rp)]), &axial(0, n, -1.0)),
             )],
         });
         // ring-planet: d = (-sin pr, cos pr); d . e_r = -sin a_r, d . e_t = cos a_r
@@ -534,18 +649,25 @@ pub fn stage_elements(p: &PlanetarySpec, s: usize) -> Vec<StageElement> {
             rows: vec![(
                 p.ring_planet.km,
                 p.ring_planet.cm,
-                helical_row(&p.ring_planet, row(&[(rx, -pr.sin()), (rx + 1, pr.cos()), (rx + 2, p.sense(1) * rr), (q, a_r.sin()), (q + 1, -a_r.cos()), (q + 2, -rp)])),
+                helical_row(&p.ring_planet, row(&[(rx, -pr.sin()), (rx + 1, pr.cos()), (rx + 2, p.sense(1) * rr), (q, a_r.sin()), (q + 1, -a_r.cos()), (q + 2, -rp)]), &axial(1, n, 1.0)),
             )],
         });
         let (sn, cs) = psi.sin_cos();
-        out.push(StageElement {
-            name: format!("planetary[{s}].planet_bearing[{n}]"),
-            kind: ElementKind::PlanetBearing(n),
-            rows: vec![
-                (p.planet.kr, p.planet.cr, row(&[(cx, cs), (cx + 1, sn), (q, -1.0)])),
-                (p.planet.kt, p.planet.ct, row(&[(cx, -sn), (cx + 1, cs), (cx + 2, rc), (q + 1, -1.0)])),
-            ],
-        });
+        let mut rows = vec![
+            (p.planet.kr, p.planet.cr, row(&[(cx, cs), (cx + 1, sn), (q, -1.0)])),
+            (p.planet.kt, p.planet.ct, row(&[(cx, -sn), (cx + 1, cs), (cx + 2, rc), (q + 1, -1.0)])),
+        ];
+        if let Some(sp) = &p.spatial {
+            // the pin's axial displacement z_c + r_c (rx_c sin psi - ry_c cos psi) against the
+            // planet's z; the carrier's tilts about e_r, e_t against the planet's
+            let (c, z, a) = (p.axial_base(2), p.axial_base(3 + n), &sp.planet);
+            rows.extend([
+                (a.kz, a.cz, row(&[(c, 1.0), (c + 1, rc * sn), (c + 2, -rc * cs), (z, -1.0)])),
+                (a.ktilt, a.ctilt, row(&[(c + 1, cs), (c + 2, sn), (z + 1, -1.0)])),
+                (a.ktilt, a.ctilt, row(&[(c + 1, -sn), (c + 2, cs), (z + 2, -1.0)])),
+            ]);
+        }
+        out.push(StageElement { name: format!("planetary[{s}].planet_bearing[{n}]"), kind: ElementKind::PlanetBearing(n), rows });
     }
     out
 }
@@ -553,9 +675,13 @@ pub fn stage_elements(p: &PlanetarySpec, s: usize) -> Vec<StageElement> {
 /// A stage mesh's gradient row from its transverse one: the transverse row times
 /// `cos(beta_b)` for a helical mesh (its deflection along the normal line of action,
 /// `delta = cos(beta_b) delta_t - e`, as a helical [[mesh]] between planar gears), as it is for a spur one.
-fn helical_row(m: &StageMesh, mut g: Vec<f64>) -> Vec<f64> {
-    if let Some((cb, _)) = m.helical() {
+fn helical_row(m: &StageMesh, mut g: Vec<f64>, axial: &[(usize, f64)]) -> Vec<f64> {
+    if let Some((cb, nz)) = m.helical() {
         g.iter_mut().for_each(|v| *v *= cb);
+        // a spatial stage's: `n_z (u_a - u_b)` along the normal's axial component
+        for &(i, c) in axial {
+            g[i] += nz * c;
+        }
     }
     g
 }
@@ -569,6 +695,15 @@ pub fn stage_mass(p: &PlanetarySpec) -> Vec<f64> {
     }
     for _ in &p.angles {
         d.extend([p.planet.mass, p.planet.mass, p.planet.j]);
+    }
+    // a spatial stage's `m, Id, Id` on `z` and the tilts (no gyroscopic coupling)
+    if let Some(sp) = &p.spatial {
+        for k in 0..3 {
+            d.extend([p.central(k).mass, sp.central(k).id, sp.central(k).id]);
+        }
+        for _ in &p.angles {
+            d.extend([p.planet.mass, sp.planet.id, sp.planet.id]);
+        }
     }
     d
 }
@@ -599,6 +734,7 @@ mod tests {
             held: None,
             pin_errors: Vec::new(),
             spacing_errors: Vec::new(),
+            spatial: None,
         }
     }
 

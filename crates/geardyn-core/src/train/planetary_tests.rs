@@ -6,7 +6,7 @@
 
 use super::elements::beam::reduction::generalized_eigen;
 use super::jacobian::tests::{difference, scaled_rel};
-use super::planetary::{Central, PlanetSpec, PlanetarySpec, StageMesh};
+use super::planetary::{AxialSupport, Central, PlanetAxial, PlanetSpec, PlanetarySpec, StageMesh, StageSpatial};
 use super::record::*;
 use super::Train;
 use crate::integrate::NoObserver;
@@ -53,6 +53,7 @@ pub(crate) fn stage(angles: Vec<f64>, mesh: StageMesh) -> PlanetarySpec {
         held: None,
         pin_errors: Vec::new(),
         spacing_errors: Vec::new(),
+        spatial: None,
     }
 }
 
@@ -615,4 +616,279 @@ fn a_stage_of_zero_helix_angle_is_the_spur_stage_bit_for_bit() {
     let (a, b) = (end(true), end(false));
     assert!(a.iter().zip(&b).all(|(x, y)| x.to_bits() == y.to_bits()));
     assert!(a.iter().any(|v| *v != 0.0));
+}
+
+/// The helical stage of `helical_stage()` made spatial: each central member on axial
+/// `kz = 2e8` N/m and tilting `krx = 3e5`, `kry = 3.6e5` N m/rad supports (damped), the planets
+/// on their pins axially `1.5e8` N/m and in tilt `2e5` N m/rad.
+fn spatial_stage(angles: Vec<f64>, mesh: StageMesh, beta: f64, right: bool) -> PlanetarySpec {
+    let mut p = helical_stage(angles, mesh, beta, right);
+    let a = |id: f64| AxialSupport { kz: 2e8, krx: 3e5, kry: 3.6e5, cz: 200.0, crx: 5.0, cry: 6.0, id };
+    p.spatial = Some(StageSpatial { sun: a(1.2e-4), ring: a(1.4e-2), carrier: a(1.5e-2), planet: PlanetAxial { kz: 1.5e8, ktilt: 2e5, cz: 150.0, ctilt: 4.0, id: 4.2e-4 } });
+    p
+}
+
+/// Each element's deflections of a spatial stage written with vectors, independently of the
+/// stage's rows: a member's displacement at the point `r` from its centre is `u + theta x r`
+/// (`u` its translation, `theta` its rotation vector: a central member's `(rx, ry, th)`, a
+/// planet's `tilt_r e_r + tilt_t e_t + th e_z`); a mesh's deflection is `N . (U_a(P) - U_b(P))`
+/// at the pitch point `P` with `N = (cos(beta_b) d, n_z)`, `n_z = -s sin(beta_b)` for member a
+/// of hand `s` (+1 right) pushing along `+d`; a planet bearing's the pin's `U_c(r_c e_r) - u_n`
+/// along `e_r`, `e_t`, `e_z` and `(theta_c - theta_n)` along `e_r`, `e_t`.
+fn vector_deflections(p: &PlanetarySpec, q: &[f64]) -> Vec<(String, Vec<f64>)> {
+    type V = [f64; 3];
+    let cross = |a: V, b: V| -> V { [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]] };
+    let dot = |a: V, b: V| a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+    let add = |a: V, b: V| -> V { [a[0] + b[0], a[1] + b[1], a[2] + b[2]] };
+    let sub = |a: V, b: V| -> V { [a[0] - b[0], a[1] - b[1], a[2] - b[2]] };
+    let scale = |a: V, s: f64| -> V { [a[0] * s, a[1] * s, a[2] * s] };
+    let nb = p.angles.len();
+    let base = 3 * (3 + nb);
+    // central member k: translation, rotation
+    let central = |k: usize| -> (V, V) { ([q[3 * k], q[3 * k + 1], q[base + 3 * k]], [q[base + 3 * k + 1], q[base + 3 * k + 2], p.sense(k) * q[3 * k + 2]]) };
+    let planet = |n: usize| -> (V, V) {
+        let (s, c) = p.angles[n].sin_cos();
+        let (er, et) = ([c, s, 0.0], [-s, c, 0.0]);
+        let (o, z) = (9 + 3 * n, base + 9 + 3 * n);
+        (add(add(scale(er, q[o]), scale(et, q[o + 1])), [0.0, 0.0, q[z]]), add(add(scale(er, q[z + 1]), scale(et, q[z + 2])), [0.0, 0.0, q[o + 2]]))
+    };
+    let at = |(u, th): (V, V), r: V| add(u, cross(th, r));
+    let mut out = Vec::new();
+    for k in 0..3 {
+        let (u, th) = central(k);
+        out.push((format!("planetary[0].{}_support", super::planetary::MEMBERS[k]), vec![u[0], u[1], th[2] * p.sense(k), u[2], th[0], th[1]]));
+    }
+    let rc = p.carrier.radius;
+    for n in 0..nb {
+        let (s, c) = p.angles[n].sin_cos();
+        let (er, et, ez) = ([c, s, 0.0], [-s, c, 0.0], [0.0, 0.0, 1.0]);
+        for (k, mesh, name) in [(0usize, &p.sun_planet, "sun_planet"), (1, &p.ring_planet, "ring_planet")] {
+            let al = mesh.pressure_angle_deg.to_radians();
+            let ph = if k == 0 { p.angles[n] - al } else { p.angles[n] + al };
+            let d = [-ph.sin(), ph.cos(), 0.0];
+            let h = mesh.helix.unwrap();
+            let bb = (h.angle_deg.to_radians().tan() * al.cos()).atan();
+            let hand = if h.right { 1.0 } else { -1.0 };
+            let nn = add(scale(d, bb.cos()), scale(ez, -hand * bb.sin()));
+            let pitch = scale(er, p.central(k).radius / al.cos());
+            let delta = dot(nn, sub(at(central(k), pitch), at(planet(n), sub(pitch, scale(er, rc)))));
+            out.push((format!("planetary[0].{name}[{n}]"), vec![delta]));
+        }
+        let (uc, thc) = central(2);
+        let pin = at((uc, thc), scale(er, rc));
+        let (un, thn) = planet(n);
+        let (du, dth) = (sub(pin, un), sub(thc, thn));
+        out.push((format!("planetary[0].planet_bearing[{n}]"), vec![dot(du, er), dot(du, et), dot(du, ez), dot(dth, er), dot(dth, et)]));
+    }
+    out
+}
+
+/// A spatial stage's rows are the vector model's: every element's deflections at a random
+/// state (its gradient rows in every direction at once), both hands and a star stage.
+#[test]
+fn a_spatial_stages_rows_are_its_vector_model() {
+    let mut worst: f64 = 0.0;
+    for (right, star) in [(true, false), (false, false), (true, true)] {
+        let mut p = spatial_stage(vec![0.3, 2.1, 4.4], StageMesh::linear(4e8, ALPHA), 22.0, right);
+        if star {
+            p.ring.kt = 0.0;
+            p.carrier.kt = 1e6;
+        }
+        p.validate(0).unwrap();
+        assert_eq!(p.dofs(), 36);
+        let q: Vec<f64> = (0..p.dofs()).map(|i| ((i * 13 + 5) as f64 * 0.71).sin() * if i % 3 == 2 { 1e-3 } else { 1e-5 }).collect();
+        let want = vector_deflections(&p, &q);
+        let size = want.iter().flat_map(|(_, v)| v.iter()).fold(0.0f64, |s, v| s.max(v.abs()));
+        for el in super::planetary::stage_elements(&p, 0) {
+            let got: Vec<f64> = el.rows.iter().map(|(_, _, g)| g.iter().zip(&q).map(|(a, b)| a * b).sum()).collect();
+            let w = &want.iter().find(|(name, _)| *name == el.name).unwrap_or_else(|| panic!("{}", el.name)).1;
+            assert_eq!(got.len(), w.len(), "{}", el.name);
+            for (a, b) in got.iter().zip(w) {
+                worst = worst.max((a - b).abs() / size);
+            }
+        }
+    }
+    eprintln!("spatial stage rows vs the vector model: worst {worst:e} of the largest deflection");
+    // measured 2.4e-16
+    assert!(worst < 1e-15, "{worst:e}");
+}
+
+/// The spatial stage's linear parts against the vector model's `M`, `K` built here (`K = sum k
+/// G G^T` over the rows read off `vector_deflections` by unit states): the same matrices and
+/// frequencies; the planar stage's frequencies at beta = 0 among the spatial stage's (its axial
+/// and tilting DOFs decoupled).
+#[test]
+fn a_spatial_stages_modes_are_the_vector_models() {
+    let p = spatial_stage(vec![0.0, 2.1, 4.2], StageMesh::linear(4e8, ALPHA), 20.0, true);
+    let tr = Train::new(stage_train(p.clone(), 200.0, 0.0)).unwrap();
+    let lin = tr.linearization();
+    let n = tr.n;
+    // the stage's DOFs follow the two rotors'; K by hand: shafts, then the vector model's rows
+    let o = 2;
+    let mut k = vec![0.0; n * n];
+    let mut add = |g: &[f64], kv: f64| {
+        for r in 0..n {
+            for c in 0..n {
+                k[r * n + c] += kv * g[r] * g[c];
+            }
+        }
+    };
+    // the shafts: input (0) - carrier th, sun th - output (1)
+    for (a, b, kt) in [(0usize, o + 8, 2e5), (o + 2, 1, 3e4)] {
+        let mut g = vec![0.0; n];
+        (g[a], g[b]) = (1.0, -1.0);
+        add(&g, kt);
+    }
+    let dim = p.dofs();
+    let stiff = |name: &str, i: usize| -> f64 {
+        let sp = p.spatial.as_ref().unwrap();
+        if name.ends_with("_support") {
+            let k = ["sun", "ring", "carrier"].iter().position(|m| name.contains(&format!(".{m}_"))).unwrap();
+            let (c, a) = (p.central(k), sp.central(k));
+            [c.kx, c.ky, c.kt, a.kz, a.krx, a.kry][i]
+        } else if name.contains("planet_bearing") {
+            [p.planet.kr, p.planet.kt, sp.planet.kz, sp.planet.ktilt, sp.planet.ktilt][i]
+        } else if name.contains("sun_planet") {
+            p.sun_planet.km
+        } else {
+            p.ring_planet.km
+        }
+    };
+    let names: Vec<(String, usize)> = vector_deflections(&p, &vec![0.0; dim]).into_iter().map(|(nm, v)| (nm, v.len())).collect();
+    for (name, len) in &names {
+        for i in 0..*len {
+            let mut g = vec![0.0; n];
+            for j in 0..dim {
+                let mut e = vec![0.0; dim];
+                e[j] = 1.0;
+                g[o + j] = vector_deflections(&p, &e).into_iter().find(|(nm, _)| nm == name).unwrap().1[i];
+            }
+            add(&g, stiff(name, i));
+        }
+    }
+    let size = k.iter().fold(0.0f64, |s, v| s.max(v.abs()));
+    let dk = k.iter().zip(&lin.stiffness).fold(0.0f64, |s, (a, b)| s.max((a - b).abs())) / size;
+    let mut mass = vec![0.0; n * n];
+    let diag: Vec<f64> = [vec![0.3, 0.02], super::planetary::stage_mass(&p)].concat();
+    for i in 0..n {
+        mass[i * n + i] = diag[i];
+    }
+    assert_eq!(mass, lin.mass);
+    let (w1, _) = generalized_eigen(&k, &mass, n).unwrap();
+    let (w2, _) = generalized_eigen(&lin.stiffness, &lin.mass, n).unwrap();
+    let df = (1..n).map(|i| (w1[i].sqrt() - w2[i].sqrt()).abs() / w2[i].sqrt()).fold(0.0, f64::max);
+    // beta = 0: the planar stage's frequencies are among the spatial one's
+    let mut flat = spatial_stage(vec![0.0, 2.1, 4.2], StageMesh::linear(4e8, ALPHA), 0.0, true);
+    let lf = Train::new(stage_train(flat.clone(), 200.0, 0.0)).unwrap().linearization();
+    flat.spatial = None;
+    let tp = Train::new(stage_train(flat, 200.0, 0.0)).unwrap();
+    let lp = tp.linearization();
+    let (wf, _) = generalized_eigen(&lf.stiffness, &lf.mass, n).unwrap();
+    let (wp, _) = generalized_eigen(&lp.stiffness, &lp.mass, tp.n).unwrap();
+    let dp = (1..tp.n).map(|i| wf.iter().map(|w| (w.max(0.0).sqrt() - wp[i].sqrt()).abs() / wp[i].sqrt()).fold(f64::MAX, f64::min)).fold(0.0, f64::max);
+    // and the helix couples them: the helical stage's frequencies are not the planar ones
+    let moved = (1..tp.n).map(|i| w2.iter().map(|w| (w.max(0.0).sqrt() - wp[i].sqrt()).abs() / wp[i].sqrt()).fold(f64::MAX, f64::min)).fold(0.0, f64::max);
+    eprintln!("spatial stage vs the vector model: K {dk:e}, frequencies {df:e}; beta = 0 planar frequencies among the spatial {dp:e}; beta = 20 deg moves them by up to {moved:e}");
+    // measured: K 7.6e-17, frequencies 2.0e-15, planar among spatial 0 (the same blocks), the
+    // helix moving them by up to 0.13
+    assert!(dk < 1e-15, "{dk:e}");
+    assert!(df < 2e-14, "{df:e}");
+    assert!(dp < 1e-14, "{dp:e}");
+    assert!(moved > 1e-2, "{moved:e}");
+}
+
+/// A spatial helical stage with backlash, time-varying stiffness and transmission error: the
+/// Jacobian-vector product against directional differences of the right-hand side in every
+/// contact mode, and the full Jacobian against the product on each unit direction.
+#[test]
+fn a_spatial_stages_product_and_jacobian_match_differences() {
+    let p = spatial_stage(vec![0.1, 2.2, 4.3], dynamic_mesh(MeshDamping::Always), 20.0, false);
+    let m = Train::new(stage_train(p, 200.0, 5.0)).unwrap();
+    let n = m.dim();
+    assert_eq!(n, 2 * (2 + 36));
+    let mut scale = vec![0.0; n];
+    m.state_scale(&mut scale);
+    let (mut worst, mut worst_jac): (f64, f64) = (0.0, 0.0);
+    for k in 0..2 {
+        let x: Vec<f64> = (0..n).map(|i| 3.0 * scale[i] * ((i * 7 + k * 3) as f64 * 0.61).sin()).collect();
+        let v: Vec<f64> = (0..n).map(|i| scale[i] * ((i * 5 + k) as f64 * 0.37).cos()).collect();
+        let t = 0.0123 + k as f64 * 1.7e-3;
+        let mut modes: Vec<u64> = [-1i8, 0, 1].iter().map(|&c| (0..6).fold(0, |s, j| s | signs_of_contact(j, c))).collect();
+        modes.extend((0..3u64).map(|p| (0..6).fold(0, |s, j| s | signs_of_contact(j, ((p + j as u64 * 5) % 3) as i8 - 1))));
+        for signs in modes {
+            let mode = Mode { signs, phase: 0 };
+            let mut j = vec![0.0; n];
+            assert!(m.jvp(t, &x, mode, &v, &mut j));
+            worst = worst.max(scaled_rel(&j, &difference(&m, t, &x, mode, &v, 1e-4), &scale));
+        }
+        let mode = Mode { signs: (0..6).fold(0, |s, j| s | signs_of_contact(j, (j as i8 % 3) - 1)), phase: 0 };
+        let jac = m.jacobian(t, &x, mode);
+        for c in 0..n {
+            let mut e = vec![0.0; n];
+            e[c] = 1.0;
+            let mut col = vec![0.0; n];
+            assert!(m.jvp(t, &x, mode, &e, &mut col));
+            let size = col.iter().fold(0.0f64, |s, v| s.max(v.abs())).max(1e-300);
+            for r in 0..n {
+                worst_jac = worst_jac.max((jac[r * n + c] - col[r]).abs() / size);
+            }
+        }
+    }
+    eprintln!("spatial stage: jvp vs differences {worst:e}, Jacobian vs jvp {worst_jac:e}");
+    // measured: 1.4e-11 (round-off and O(h^2) of the difference), 3.3e-16
+    assert!(worst < 1e-10, "{worst:e}");
+    assert!(worst_jac < 1e-14, "{worst_jac:e}");
+}
+
+/// The static point of a spatial helical stage: each central member's axial support reaction
+/// `kz z` balances its meshes' axial forces, the sun's `(T_s / r_s) tan(beta_b)`, the ring's
+/// opposite, the carrier's none (each planet's two axial forces cancel); each planet's tilting
+/// bearing carries the couple of its two axial forces, `(R_ps + R_pr) F_a` about `e_t`, and its
+/// axial bearing nothing; forces and moments written with vectors from the static mesh forces.
+#[test]
+fn a_spatial_stages_static_axial_forces_balance_its_supports() {
+    let beta = 20.0;
+    let (cb, sb) = base_helix(beta);
+    let (tq, ratio) = (200.0, (ZS + ZR) as f64 / ZS as f64);
+    let rs = RP * ZS as f64 / ZP as f64;
+    let p = spatial_stage(vec![0.0, 2.1, 4.0], StageMesh::linear(4e8, ALPHA), beta, true);
+    let tr = Train::new(stage_train(p.clone(), tq, 0.0)).unwrap();
+    let x = tr.static_equilibrium().unwrap();
+    let f = tr.static_mesh_forces().unwrap();
+    let sp = p.spatial.as_ref().unwrap();
+    let base = 2 + p.planar_dofs();
+    let z = |m: usize| x[base + 3 * m];
+    // the axial forces on the sun and the ring from the normal forces: -F n_z, n_z = -+sin(beta_b)
+    let (mut sun, mut ring) = (0.0, 0.0);
+    let (mut couple, mut pin): (f64, f64) = (0.0, 0.0);
+    let cos_a = ALPHA.to_radians().cos();
+    let (rps, rpr) = (RP / cos_a, RP / cos_a);
+    for n in 0..3 {
+        let (fs, fr) = (f[2 * n], f[2 * n + 1]);
+        sun += fs * sb;
+        ring -= fr * sb;
+        // on the planet: +F n_z from each mesh, at -R_ps e_r (sun) and +R_pr e_r (ring); its moment
+        // about e_t: (r x F_z e_z) . e_t = -r_x-component... r = s e_r: (s e_r x f e_z) . e_t = -s f
+        let (on_s, on_r) = (-fs * sb, fr * sb);
+        let moment_t = -(-rps) * on_s - rpr * on_r;
+        // the bearing's reaction: ktilt (theta_c . e_t - tilt_t) on the planet balances it
+        let psi = p.angles[n];
+        let thc_t = -x[base + 7] * psi.sin() + x[base + 8] * psi.cos();
+        let reaction = sp.planet.ktilt * (thc_t - x[base + 9 + 3 * n + 2]);
+        couple = couple.max((reaction + moment_t).abs() / moment_t.abs());
+        // the axial bearing: the planet's two axial forces cancel, so its pin carries none
+        let uc = x[base + 6] + p.carrier.radius * (x[base + 7] * psi.sin() - x[base + 8] * psi.cos());
+        pin = pin.max((sp.planet.kz * (uc - z(3 + n))).abs() / on_s.abs());
+        assert!(moment_t.abs() > 1.0, "{moment_t}");
+    }
+    let want = tq / ratio / rs * sb / cb;
+    let (es, er) = ((sp.sun.kz * z(0) - sun).abs() / want, (sp.ring.kz * z(1) - ring).abs() / want);
+    let (ec, total) = ((sp.carrier.kz * z(2)).abs() / want, (sun.abs() - want).abs() / want);
+    eprintln!("spatial statics: sun kz z {:.9e} N vs {sun:.9e} ({es:e}), ring ({er:e}), carrier {ec:e}, sun total vs (T_s / r_s) tan {total:e}, planets' couples {couple:e}, pins {pin:e}", sp.sun.kz * z(0));
+    // measured: 8.3e-17 .. 5.9e-15
+    for e in [es, er, ec, total, couple, pin] {
+        assert!(e < 2e-14, "{e:e}");
+    }
+    // a right-hand driven sun (its meshes at F < 0) is pushed along -z, its support reacting
+    assert!(sun < 0.0 && z(0) < 0.0 && z(1) > 0.0);
 }

@@ -87,7 +87,7 @@ impl Train {
         let e = &self.elements;
         match e.meshes.get(j) {
             Some(m) => m.row(self.n),
-            None => e.stage_meshes[j - e.meshes.len()].row.dense(self.n),
+            None => e.stage_meshes[j - e.meshes.len()].full_row(self.n),
         }
     }
 

@@ -22,6 +22,9 @@ pub struct StageMeshEl {
     /// A helical mesh's normal's axial component `n_z` (None: spur): its observable
     /// `axial_force`, `-F n_z`, the force on its member a (sun or ring) along +z.
     pub nz: Option<f64>,
+    /// A spatial stage's helical mesh: the row's axial part over the members' `z` and tilts
+    /// (`n_z (u_a - u_b)`; the transverse part is `row`). None: planar.
+    pub axial: Option<SparseRow>,
 }
 
 impl StageMeshEl {
@@ -29,7 +32,28 @@ impl StageMeshEl {
     #[inline(always)]
     pub fn delta(&self, cx: &Eval) -> (f64, f64) {
         let (ste, dste) = self.law.ste(cx.t, cx.rate);
+        if let Some(ax) = &self.axial {
+            return (self.row.dot(cx.q) + ax.dot(cx.q) - ste, self.row.dot(cx.v) + ax.dot(cx.v) - dste);
+        }
         (self.row.dot(cx.q) - ste, self.row.dot(cx.v) - dste)
+    }
+
+    /// The whole gradient row, dense over `n`.
+    pub fn full_row(&self, n: usize) -> Vec<f64> {
+        let mut g = self.row.dense(n);
+        if let Some(ax) = &self.axial {
+            ax.scatter_dense(1.0, &mut g);
+        }
+        g
+    }
+
+    /// `f += a G` over the whole row.
+    #[inline(always)]
+    fn scatter_all(&self, a: f64, f: &mut ValsMut) {
+        self.row.scatter(a, f);
+        if let Some(ax) = &self.axial {
+            ax.scatter(a, f);
+        }
     }
 }
 
@@ -54,8 +78,15 @@ impl FromRecord for StageMeshEl {
                 let stiffness = MeshStiffness::new(spec.stiffness.clone(), spec.km, wm, phi_k).map_err(within(&el.name))?;
                 // the planet's pin and spacing errors: a constant transmission error of its mesh
                 let ste = StaticTe::new(spec.em + error, spec.er, wm, phi_m, &spec.te_cos, &spec.te_sin).map_err(within(&el.name))?;
+                // a spatial stage's row: its transverse part over the planar DOFs, its axial part
+                let g = &el.rows[0].2;
+                let planar = p.planar_dofs();
+                let part = |axial: bool| -> Vec<f64> { g.iter().enumerate().map(|(i, v)| if (i >= planar) == axial { *v } else { 0.0 }).collect() };
+                let axial = (p.spatial.is_some() && g[planar..].iter().any(|v| *v != 0.0)).then(|| SparseRow::from_dense(&part(true), st.offset));
+                let row = if p.spatial.is_some() { SparseRow::from_dense(&part(false), st.offset) } else { SparseRow::from_dense(g, st.offset) };
                 out.push(StageMeshEl {
-                    row: SparseRow::from_dense(&el.rows[0].2, st.offset),
+                    row,
+                    axial,
                     nz: spec.helical().map(|(_, nz)| nz),
                     law: MeshLaw {
                         stiffness,
@@ -79,11 +110,16 @@ impl FromRecord for StageMeshEl {
 
 impl Element for StageMeshEl {
     fn indices_within(&self, n: usize, _slots: usize, _groups: usize) -> bool {
-        self.row.indices_within(n)
+        self.row.indices_within(n) && self.axial.as_ref().map_or(true, |a| a.indices_within(n))
     }
 
     #[inline(always)]
     fn add_forces(&self, cx: &Eval, f: &mut ValsMut) {
+        if self.axial.is_some() {
+            let (d, dd) = self.delta(cx);
+            let (fm, _) = self.law.force(cx.mode, cx.t, d, dd);
+            return self.scatter_all(-fm, f);
+        }
         let r = &self.row;
         by_len!(r.len, N => {
             let (ste, dste) = self.law.ste(cx.t, cx.rate);
@@ -99,6 +135,9 @@ impl Element for StageMeshEl {
         let (d, dd) = self.delta(cx);
         let mode = cx.mode.expect("the tangent is taken in a frozen mode");
         let (_, kf, cf) = self.law.force_slopes(mode, cx.t, d, dd);
+        if let Some(ax) = &self.axial {
+            return self.scatter_all(-(kf * (self.row.dot(tg.u) + ax.dot(tg.u)) + cf * (self.row.dot(tg.w) + ax.dot(tg.w))), df);
+        }
         self.row.scatter(-(kf * self.row.dot(tg.u) + cf * self.row.dot(tg.w)), df);
     }
 
@@ -107,6 +146,16 @@ impl Element for StageMeshEl {
         let (d, dd) = self.delta(cx);
         let mode = cx.mode.expect("the Jacobian is taken in a frozen mode");
         let (_, kf, cf) = self.law.force_slopes(mode, cx.t, d, dd);
+        if self.axial.is_some() {
+            let g = self.full_row(n);
+            for (r, &gr) in g.iter().enumerate().filter(|(_, v)| **v != 0.0) {
+                for (c, &gc) in g.iter().enumerate().filter(|(_, v)| **v != 0.0) {
+                    dq[r * n + c] -= kf * gr * gc;
+                    dv[r * n + c] -= cf * gr * gc;
+                }
+            }
+            return;
+        }
         let mut none = vec![0.0; n * n];
         self.row.add_outer(-kf, 0.0, n, dq, &mut none);
         self.row.add_outer(-cf, 0.0, n, dv, &mut none);
@@ -121,6 +170,9 @@ impl Element for StageMeshEl {
     }
 
     fn add_linear(&self, lin: &mut LinearParts) {
+        if self.axial.is_some() {
+            return self.law.add_linear(&self.full_row(lin.n), lin);
+        }
         let n = lin.n;
         let mut damping = std::mem::take(&mut lin.damping);
         self.row.add_outer(self.law.stiffness.km, self.law.cm, n, lin.stiffness_of(&self.law.name), &mut damping);
@@ -128,7 +180,7 @@ impl Element for StageMeshEl {
     }
 
     fn contact_law(&self, n: usize) -> Option<ContactLaw<'_>> {
-        Some(ContactLaw { row: self.row.dense(n), law: &self.law })
+        Some(ContactLaw { row: self.full_row(n), law: &self.law })
     }
 
     fn switches(&self) -> (usize, usize) {
@@ -149,6 +201,9 @@ impl Element for StageMeshEl {
 
     fn switching_gradient(&self, cx: &Eval, _i: usize, grad: &mut [f64]) -> f64 {
         self.row.scatter_dense(1.0, grad);
+        if let Some(ax) = &self.axial {
+            ax.scatter_dense(1.0, grad);
+        }
         -self.law.ste.rate(cx.t) * cx.rate
     }
 
