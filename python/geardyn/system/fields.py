@@ -98,7 +98,8 @@ BODY = (
     _k("rho", "m", LENGTH, "mass eccentricity", 0.0),
     _k("rho_phase", "rad", PHASE, "angle of the eccentricity at t = 0 (x-y plane)", 0.0),
     _k("at", "", NodeRule(), "the node of a beam shaft the body sits on (SHAFT.nodeK): its DOFs are the node's "
-       "(x, y, rx, ry, th), its rho an unbalance force there; none: a lumped body", None),
+       "(x, y, rx, ry, th; x, y, z, rx, ry, th on a shaft with axial = true), its rho an unbalance force there; "
+       "none: a lumped body", None),
     _k("Id", "kg m^2", R.Rule("real", lo=0.0, hi=1e9, lo_open=False, hi_open=False), "diametral moment of inertia "
        "on the tilts: of a body at a beam node (with at) or a spatial body (spatial = true; > 0); default J / 2, a "
        "thin disc", None),
