@@ -20,8 +20,16 @@ EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
 EXAMPLE = EXAMPLES / "helical_planetary_stage.toml"
 
 
-def _example() -> dict:
-    return tomllib.loads(EXAMPLE.read_text())
+def _example(spatial: bool = False) -> dict:
+    """The example, planar (its axial and tilting keys left out) unless `spatial`."""
+    d = tomllib.loads(EXAMPLE.read_text())
+    if not spatial:
+        st = d["planetary"][0]
+        st.pop("spatial")
+        for m in ("sun", "ring", "carrier", "planet"):
+            for k in ("kz", "krx", "kry", "cz", "crx", "cry", "ktilt", "ctilt", "Id"):
+                st[m].pop(k, None)
+    return d
 
 
 def _beta_b(beta_deg: float, alpha_deg: float) -> float:
@@ -103,6 +111,48 @@ def test_the_static_axial_forces_are_tan_beta_b_of_the_transverse_ones():
     assert abs(total + want) < 5e-14 * want, (total, want)
     for s, r in zip(sun, ring):
         assert abs(ds[f"axial_force[{s}]"].values[0] + ds[f"axial_force[{r}]"].values[0]) < 3e-14 * want
+
+
+def test_a_spatial_stages_keys_are_checked():
+    d = _example()
+    d["planetary"][0]["sun"]["kz"] = 1e8
+    with pytest.raises(ParameterError, match=r"^invalid key 'planetary\[0\]\.sun\.kz' = 100000000\.0: allowed only with "
+                                             r"planetary\[0\]\.spatial = true"):
+        geardyn.System.from_dict(d)
+    d = _example(spatial=True)
+    d["planetary"][0]["carrier_rotation"] = True
+    with pytest.raises(ParameterError, match=r"^invalid key 'planetary\[0\]\.carrier_rotation' = true: allowed false with"):
+        geardyn.System.from_dict(d)
+    # a central member's axial support left out: the core names it
+    d = _example(spatial=True)
+    d["planetary"][0]["carrier"].pop("krx")
+    with pytest.raises(ParameterError, match=r"'planetary\[0\]\.carrier\.krx' = 0: allowed > 0 in a spatial stage"):
+        geardyn.modes(geardyn.System.from_dict(d))
+    d = _example(spatial=True)
+    d["planetary"][0]["planet"].pop("ktilt")
+    with pytest.raises(ParameterError, match=r"'planetary\[0\]\.planet\.ktilt' = 0: allowed > 0 in a spatial stage"):
+        geardyn.modes(geardyn.System.from_dict(d))
+
+
+def test_a_spatial_stages_supports_carry_the_static_axial_forces():
+    d = _example(spatial=True)
+    for m in ("sun_planet", "ring_planet"):
+        d["planetary"][0][m].update(stiffness="constant")
+        d["planetary"][0][m].pop("k_amp")
+    ds = geardyn.simulate(geardyn.System.from_dict(d), revolutions=0.002).to_xarray()
+    bb = _beta_b(20.0, 24.6)
+    want = 40.0 / 0.024 * math.tan(bb)
+    st = d["planetary"][0]
+    # the static start: each support's kz z balances its meshes' axial forces (the sun's
+    # (T_s / r_s) tan(beta_b) along -z), the carrier carries none; the tilts are named in rad
+    sun = st["sun"]["kz"] * ds["stage_sun.z"].values[0]
+    ring = st["ring"]["kz"] * ds["stage_ring.z"].values[0]
+    carrier = st["carrier"]["kz"] * ds["stage_carrier.z"].values[0]
+    forces = sum(ds[f"axial_force[planetary[0].sun_planet[{n}]]"].values[0] for n in range(4))
+    # measured: 6.2e-15, 1.1e-14, 3.1e-15, 3.2e-15 of the sun's
+    assert abs(sun + want) < 3e-14 * want and abs(sun - forces) < 5e-14 * want, (sun, forces, want)
+    assert abs(ring - want) < 3e-14 * want and abs(carrier) < 3e-14 * want, (ring, carrier)
+    assert ds["stage_planet0.tilt_t"].attrs["units"] == "rad"
 
 
 def _cli(*args: str) -> subprocess.CompletedProcess:

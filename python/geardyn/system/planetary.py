@@ -60,6 +60,23 @@ def _central(what: str, radius: Key, gear: bool) -> tuple[Key, ...]:
         _k("cx", "N s/m", DAMPING, "bearing damping in x", 0.0),
         _k("cy", "N s/m", DAMPING, "bearing damping in y", 0.0),
         _k("ct", "N m s/rad", DAMPING, "torsional support damping", 0.0),
+        *_axial(what, ("kz", "krx", "kry"), ("cz", "crx", "cry")),
+    )
+
+
+def _axial(what: str, stiff: tuple[str, ...], damp: tuple[str, ...]) -> tuple[Key, ...]:
+    """A spatial stage's axial and tilting keys of a member (only with spatial = true)."""
+    unit = {"kz": "N/m", "cz": "N s/m"}
+    doc = {"kz": "axial", "krx": "tilting (about x)", "kry": "tilting (about y)", "ktilt": "tilting (about e_r and e_t, "
+           "relative to the carrier's tilt)", "cz": "axial", "crx": "tilting", "cry": "tilting", "ctilt": "tilting"}
+    where = "on its carrier pin" if what == "planet" else "to ground"
+    return (
+        *(_k(k, unit.get(k, "N m/rad"), SUPPORT, f"{doc[k]} support stiffness of the {what} {where} (spatial = true "
+             "only; required > 0 there)", None) for k in stiff),
+        *(_k(k, unit.get(k, "N m s/rad"), DAMPING, f"{doc[k]} support damping of the {what} (spatial = true only; "
+             "default 0)", None) for k in damp),
+        _k("Id", "kg m^2", INERTIA, f"diametral moment of inertia of the {what} on its tilts (spatial = true only; "
+           "default J / 2)", None),
     )
 
 
@@ -83,6 +100,7 @@ PLANET = (
     _k("kt", "N/m", SUPPORT, "tangential planet bearing stiffness (default k)", None),
     _k("cr", "N s/m", DAMPING, "radial planet bearing damping", 0.0),
     _k("ct", "N s/m", DAMPING, "tangential planet bearing damping", 0.0),
+    *_axial("planet", ("kz", "ktilt"), ("cz", "ctilt")),
 )
 def _stage_mesh_key(k: Key) -> Key:
     if k.name == "km":
@@ -130,6 +148,10 @@ PLANETARY = (
        "(default: equally spaced, 360 n / N)", ()),
     _k("gamma_rs", "", R.within(1.0), "sun-ring mesh phase: the delay of the ring-planet meshes' stiffness and "
        "transmission error against the sun-planet meshes' at planet angle 0, in mesh periods", 0.0),
+    _k("spatial", "", R.Rule("bool"), "a spatial stage: every member's axial displacement z and two tilts besides "
+       "its planar DOFs (central members z, rx, ry on their supports kz, krx, kry; planets z, tilt_r, tilt_t on their "
+       "pins, planet.kz, planet.ktilt), a helical mesh along its normal line of action in 3-D (no gyroscopic terms; "
+       "not with carrier_rotation)", False),
     _k("carrier_rotation", "", R.Rule("bool"), "the carrier-rotation (gyroscopic and centripetal) terms: the stage's "
        "translations in the frame turning with the carrier at its nominal speed (needs isotropic supports of sun, "
        "ring and carrier)", False),
@@ -238,6 +260,7 @@ def check_stage(i: int, data: Any, check_element: Checker) -> dict[str, Any]:
         raise ParameterError(f"invalid key '{w}.held' = {h!r}: allowed a member with kt > 0 ({w}.{h}.kt = "
                              f"{out[h]['kt']!r}; give {h}.kt, the torsional support that holds it)")
     _check_helix(w, out)
+    _check_spatial(w, out)
     for key in ERROR_KEYS:
         if out[key] and len(out[key]) != n:
             raise ParameterError(f"invalid key '{w}.{key}' = {R.show(list(out[key]))} (m): allowed {n} values (one per "
@@ -289,6 +312,30 @@ def _check_helix(w: str, out: dict[str, Any]) -> None:
         raise ParameterError(f"invalid key '{w}.ring_planet.helix_angle_deg' = {given!r} (deg): allowed {want!r}, the "
                              f"helix angle at the ring-planet pitch cylinder of the sun-planet's base helix angle "
                              f"{math.degrees(bb)!r} deg (a planet has one base helix; or leave it out)")
+
+
+#: A spatial stage's keys of the central members and of the planet.
+AXIAL_KEYS = {"central": ("kz", "krx", "kry", "cz", "crx", "cry", "Id"), "planet": ("kz", "ktilt", "cz", "ctilt", "Id")}
+
+
+def _check_spatial(w: str, out: dict[str, Any]) -> None:
+    """The axial and tilting keys only with spatial = true, filled there (stiffness and damping 0:
+    the core requires the stiffnesses > 0, naming them; `Id` J / 2); not with carrier_rotation."""
+    members = [(m, AXIAL_KEYS["central"]) for m in MEMBERS] + [("planet", AXIAL_KEYS["planet"])]
+    if not out["spatial"]:
+        for m, keys in members:
+            for k in keys:
+                if out[m][k] is not None:
+                    raise ParameterError(f"invalid key '{w}.{m}.{k}' = {out[m][k]!r}: allowed only with {w}.spatial = "
+                                         "true (a planar stage has no axial and tilting DOFs)")
+        return
+    if out["carrier_rotation"]:
+        raise ParameterError(f"invalid key '{w}.carrier_rotation' = true: allowed false with {w}.spatial = true (the "
+                             "carrier-rotation terms of a spatial stage are not modelled)")
+    for m, keys in members:
+        for k in keys:
+            if out[m][k] is None:
+                out[m][k] = out[m]["J"] / 2.0 if k == "Id" else 0.0
 
 
 def stage_helix(stage: Mapping[str, Any]) -> dict[str, dict[str, Any]]:
@@ -427,11 +474,12 @@ def stage_records(stages: list[dict[str, Any]]) -> list[dict[str, Any]]:
             "planet_angles": [math.radians(a) for a in planet_angles_deg(s)],
             "gamma_rs": s["gamma_rs"],
             "carrier_rotation": s["carrier_rotation"],
+            "spatial": s["spatial"],
             "held": MEMBERS.index(held_member(s)),
             **{k: list(s[k]) for k in ERROR_KEYS},
             **{t: {k: (list(v) if isinstance(v, tuple) else v) for k, v in s[t].items()}
                for t in ("sun", "ring", "carrier", "sun_planet", "ring_planet")},
-            "planet": {k: p[k] for k in ("mass", "J", "base_radius", "teeth", "kr", "kt", "cr", "ct")},
+            "planet": {k: p[k] for k in ("mass", "J", "base_radius", "teeth", "kr", "kt", "cr", "ct", *AXIAL_KEYS["planet"])},
         }
         for kind, keys in helix.items():
             rec[kind].update(keys)

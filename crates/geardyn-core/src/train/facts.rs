@@ -26,17 +26,18 @@ fn short(x: f64) -> String {
 
 /// The unit of a state named `BODY.q` (`BODY.dq` its rate): the translations
 /// `x`, `y`, a spatial body's axial `z` and a planet's `radial`, `tangential` in m, the
-/// rotation `th` and the tilts `rx`, `ry` (a beam node's, a spatial body's) in rad; a reduced beam shaft's modal coordinates
+/// rotation `th` and the tilts `rx`, `ry` (a beam node's, a spatial body's; a spatial stage's
+/// planet's `tilt_r`, `tilt_t`) in rad; a reduced beam shaft's modal coordinates
 /// `SHAFT.modeK` in m (`elements/beam/reduction.rs`).
 fn state_unit(name: &str) -> &'static str {
     match name.rsplit_once('.').map(|(_, q)| q) {
         Some(q) if q.strip_prefix("mode").is_some_and(|k| k.parse::<usize>().is_ok()) => "m",
         Some(q) if q.strip_prefix("dmode").is_some_and(|k| k.parse::<usize>().is_ok()) => "m/s",
         Some("x" | "y" | "z" | "radial" | "tangential") => "m",
-        Some("th" | "rx" | "ry") => "rad",
+        Some("th" | "rx" | "ry" | "tilt_r" | "tilt_t") => "rad",
         Some("dx" | "dy" | "dz" | "dradial" | "dtangential") => "m/s",
-        Some("dth" | "drx" | "dry") => "rad/s",
-        _ => panic!("a train state is named BODY.q with q one of x, y, z, radial, tangential, th, rx, ry, modeK (or its rate): {name}"),
+        Some("dth" | "drx" | "dry" | "dtilt_r" | "dtilt_t") => "rad/s",
+        _ => panic!("a train state is named BODY.q with q one of x, y, z, radial, tangential, th, rx, ry, tilt_r, tilt_t, modeK (or its rate): {name}"),
     }
 }
 

@@ -835,8 +835,8 @@ fn a_spatial_stages_product_and_jacobian_match_differences() {
         }
     }
     eprintln!("spatial stage: jvp vs differences {worst:e}, Jacobian vs jvp {worst_jac:e}");
-    // measured: 1.4e-11 (round-off and O(h^2) of the difference), 3.3e-16
-    assert!(worst < 1e-10, "{worst:e}");
+    // measured: 4.2e-12 (round-off and O(h^2) of the difference), 3.4e-16
+    assert!(worst < 3e-11, "{worst:e}");
     assert!(worst_jac < 1e-14, "{worst_jac:e}");
 }
 
@@ -891,4 +891,30 @@ fn a_spatial_stages_static_axial_forces_balance_its_supports() {
     }
     // a right-hand driven sun (its meshes at F < 0) is pushed along -z, its support reacting
     assert!(sun < 0.0 && z(0) < 0.0 && z(1) > 0.0);
+}
+
+/// A spatial stage's refusals name the field: a central member or a planet free axially or in
+/// tilt, carrier rotation.
+#[test]
+fn a_spatial_stages_supports_are_checked() {
+    let good = spatial_stage(vec![0.0, 2.1, 4.2], StageMesh::linear(4e8, ALPHA), 20.0, true);
+    good.validate(0).unwrap();
+    let refused = |edit: &dyn Fn(&mut PlanetarySpec)| {
+        let mut p = good.clone();
+        edit(&mut p);
+        p.validate(0).unwrap_err().to_string()
+    };
+    let e = refused(&|p| p.spatial.as_mut().unwrap().ring.kry = 0.0);
+    assert!(e.contains("planetary[0].ring.kry") && e.contains("allowed > 0 in a spatial stage"), "{e}");
+    let e = refused(&|p| p.spatial.as_mut().unwrap().planet.kz = 0.0);
+    assert!(e.contains("planetary[0].planet.kz"), "{e}");
+    let e = refused(&|p| p.spatial.as_mut().unwrap().sun.id = 0.0);
+    assert!(e.contains("planetary[0].sun.Id"), "{e}");
+    let e = refused(&|p| {
+        p.carrier_rotation = true;
+        for c in [&mut p.sun, &mut p.ring, &mut p.carrier] {
+            c.ky = c.kx;
+        }
+    });
+    assert!(e.contains("planetary[0].carrier_rotation"), "{e}");
 }
