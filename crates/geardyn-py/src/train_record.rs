@@ -467,10 +467,10 @@ pub fn train_record(d: &Bound<'_, PyDict>) -> PyResult<TrainRecord> {
     })
 }
 
-/// A linear bearing's further coefficients (`kxy, kyx, cxy, cyx, krx, kry, crx, cry, kz, cz`, each
+/// A linear bearing's further coefficients (`kxy, kyx, cxy, cyx, krx, kry, crx, cry, kz, cz, offset`, each
 /// default 0, and `speed_table: {rpm: [...], kx: [...], ...}`), None where the record has none.
 fn coefficients(e: &Elem) -> PyResult<Option<Box<LinearCoefficients>>> {
-    const KEYS: [&str; 11] = ["kxy", "kyx", "cxy", "cyx", "krx", "kry", "crx", "cry", "kz", "cz", "speed_table"];
+    const KEYS: [&str; 12] = ["kxy", "kyx", "cxy", "cyx", "krx", "kry", "crx", "cry", "kz", "cz", "offset", "speed_table"];
     let mut any = false;
     for k in KEYS {
         any |= e.given(k)?.is_some();
@@ -490,7 +490,7 @@ fn coefficients(e: &Elem) -> PyResult<Option<Box<LinearCoefficients>>> {
         }
         None => None,
     };
-    Ok(Some(Box::new(keyed!(LinearCoefficients, e.f64_or(0.0), { kxy, kyx, cxy, cyx, krx, kry, crx, cry, kz, cz, table = table }))))
+    Ok(Some(Box::new(keyed!(LinearCoefficients, e.f64_or(0.0), { kxy, kyx, cxy, cyx, krx, kry, crx, cry, kz, cz, offset, table = table }))))
 }
 
 /// A flexible coupling: `a`, `b` (body indices) and `kx, ky, krx, kry, kt, cx, cy, crx, cry, ct` (default 0).

@@ -63,3 +63,5 @@ mod axial_beam_tests;
 mod law_tests;
 #[cfg(test)]
 mod prescribed_tests;
+#[cfg(test)]
+mod offset_tests;

@@ -773,9 +773,9 @@ impl TrainRecord {
         let held: Vec<bool> = (0..n).map(|i| has_z[i] && sum(i, |c| c.kz) > 0.0).collect();
         for (i, b) in self.bodies.iter().enumerate().filter(|(_, b)| b.spatial.is_some()) {
             let e = self.body_key(i);
-            for (f, v) in [("krx", sum(i, |c| c.krx)), ("kry", sum(i, |c| c.kry))] {
-                if !(v > 0.0) {
-                    return Err(invalid(&e, "spatial", "true", &format!("allowed for a body a bearing holds in tilt: '{}' has no bearing with {f} > 0 (its tilt would be free)", b.name)));
+            for (f, v, plane) in [("krx", sum(i, |c| c.krx), 1), ("kry", sum(i, |c| c.kry), 0)] {
+                if !(v > 0.0) && !self.offsets_hold_tilt(i, plane) {
+                    return Err(invalid(&e, "spatial", "true", &format!("allowed for a body a bearing holds in tilt: '{}' has no bearing with {f} > 0 and no two of its bearings at different offsets (its tilt would be free)", b.name)));
                 }
             }
             let r = root(&group, i);

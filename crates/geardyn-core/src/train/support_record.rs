@@ -15,8 +15,11 @@ pub const TABLE_KEYS: [&str; 8] = ["kx", "ky", "kxy", "kyx", "cx", "cy", "cxy", 
 /// `-[[kx, kxy], [kyx, ky]] (x, y) - [[cx, cxy], [cyx, cy]] (x', y')`; the
 /// tilting stiffness `krx, kry` (N m/rad) and damping `crx, cry` (N m s/rad) on
 /// a beam node's or a spatial body's `rx, ry`; the axial stiffness `kz` (N/m) and
-/// damping `cz` (N s/m) on a spatial body's `z`; and a table of lateral coefficients
-/// over the supported body's speed.
+/// damping `cz` (N s/m) on a spatial body's `z`; the bearing's axial position `offset` (m)
+/// on a spatial body, from the body's reference point (its gear's face centre) along +z, so
+/// that its lateral springs and dampers act at the displacement `(x + offset ry, y - offset
+/// rx)` of that point (a rigid shaft carried by bearings at their places); and a table of
+/// lateral coefficients over the supported body's speed.
 #[derive(Clone, Debug, PartialEq, Default)]
 pub struct LinearCoefficients {
     pub kxy: f64,
@@ -29,6 +32,7 @@ pub struct LinearCoefficients {
     pub cry: f64,
     pub kz: f64,
     pub cz: f64,
+    pub offset: f64,
     pub table: Option<SpeedTable>,
 }
 

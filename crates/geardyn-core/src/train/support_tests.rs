@@ -13,7 +13,7 @@ use crate::rotor::{BeamShaft, Disc};
 
 /// A cross-coupled bearing with tilts at `body`.
 fn coupled(body: usize, k: f64, c: f64) -> Bearing {
-    let co = LinearCoefficients { kxy: 0.3 * k, kyx: -0.4 * k, cxy: 0.1 * c, cyx: -0.2 * c, krx: 2e4, kry: 2e4, crx: 3.0, cry: 3.0, kz: 0.0, cz: 0.0, table: None };
+    let co = LinearCoefficients { kxy: 0.3 * k, kyx: -0.4 * k, cxy: 0.1 * c, cyx: -0.2 * c, krx: 2e4, kry: 2e4, crx: 3.0, cry: 3.0, kz: 0.0, cz: 0.0, offset: 0.0, table: None };
     Bearing { body, kx: k, ky: 1.3 * k, cx: c, cy: c, rolling: None, coefficients: Some(Box::new(co)) }
 }
 

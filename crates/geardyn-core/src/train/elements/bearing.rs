@@ -8,6 +8,11 @@
 //! f_z = -kz z - cz z'                                       (a spatial body's or an axial beam node's z)
 //! ```
 //!
+//! On a spatial body a bearing may sit at an axial `offset` `a` from the body's reference
+//! point: its lateral springs and dampers then act at that point's displacement
+//! `(x + a ry, y - a rx)`, and their force `(f_x, f_y)` there gives the body the moments
+//! `(-a f_y, a f_x)` on `(rx, ry)` (a rigid shaft on bearings at their places).
+//!
 //! (`kxy` is the x force per unit y displacement, the convention of
 //! `crate::rotor::Bearing`). A cross-coupled stiffness with `kxy != kyx` is
 //! not conservative (a circulatory force). With a speed table the lateral
@@ -31,6 +36,21 @@ pub struct Tilt {
     pub cry: f64,
 }
 
+/// A bearing of a spatial body at the axial offset `a` (m) from its reference point: the body's tilts.
+#[derive(Clone, Copy, Debug)]
+pub struct Offset {
+    pub a: f64,
+    pub irx: usize,
+    pub iry: usize,
+}
+
+impl Offset {
+    /// The rows of the bearing point's lateral displacement over `(x, y, rx, ry)`.
+    fn rows(&self) -> [[f64; 4]; 2] {
+        [[1.0, 0.0, 0.0, self.a], [0.0, 1.0, -self.a, 0.0]]
+    }
+}
+
 /// A bearing: indices of x, y and its coefficients.
 #[derive(Clone, Debug)]
 pub struct BearingEl {
@@ -51,6 +71,8 @@ pub struct BearingEl {
     /// The axial spring and damper of a spatial body or of a node of a beam shaft with
     /// `axial = true`: the index of `z`, `kz` (N/m), `cz` (N s/m).
     pub axial: Option<(usize, f64, f64)>,
+    /// Its axial position on a spatial body (None: at the body's reference point).
+    pub offset: Option<Offset>,
     /// The table over the body's speed (r/min) and the body's nominal speed |w| (r/min), for a run-up.
     pub table: Option<Box<SpeedTable>>,
     pub rpm: f64,
@@ -79,6 +101,7 @@ impl FromRecord for BearingEl {
                 coupled: false,
                 tilt: None,
                 axial: None,
+                offset: None,
                 table: None,
                 rpm,
                 index,
@@ -106,6 +129,11 @@ impl FromRecord for BearingEl {
                     // a spatial body's tilts from its DOF map (validated: tilts only at nodes and spatial bodies)
                     let (irx, iry) = spatial.map_or((ix + 2 + z, ix + 3 + z), |p| (p.irx, p.iry));
                     el.tilt = Some(Tilt { irx, iry, krx: c.krx, kry: c.kry, crx: c.crx, cry: c.cry });
+                }
+                if let (Some(p), true) = (spatial, c.offset != 0.0) {
+                    // validated: an offset only on a spatial body
+                    el.offset = Some(Offset { a: c.offset, irx: p.irx, iry: p.iry });
+                    el.coupled = true;
                 }
                 if c.axial() {
                     // validated: kz, cz only where the body has z
@@ -168,11 +196,44 @@ impl BearingEl {
         f.sub(self.iy, l[5] * vy + l[1] * y + (l[7] * vx + l[3] * x));
     }
 
+    /// The forces of the lateral coefficients `l` acting at the offset point `o`, and their moments.
+    #[inline(always)]
+    fn apply_offset(&self, o: &Offset, l: &[f64; 8], q: Vals, v: Vals, f: &mut ValsMut) {
+        let a = o.a;
+        let (x, y) = (q.at(self.ix) + a * q.at(o.iry), q.at(self.iy) - a * q.at(o.irx));
+        let (vx, vy) = (v.at(self.ix) + a * v.at(o.iry), v.at(self.iy) - a * v.at(o.irx));
+        let fx = -(l[4] * vx + l[0] * x + (l[6] * vy + l[2] * y));
+        let fy = -(l[5] * vy + l[1] * y + (l[7] * vx + l[3] * x));
+        f.add(self.ix, fx);
+        f.add(self.iy, fy);
+        f.add(o.irx, -a * fy);
+        f.add(o.iry, a * fx);
+    }
+
+    /// `sign T^T L T` of the lateral law `L` (`[[l_xx, l_xy], [l_yx, l_yy]]`) at the offset `o`
+    /// into `m` (`n x n`, row-major; `T` the point's rows over `(x, y, rx, ry)`).
+    fn add_offset_block(&self, o: &Offset, [lxx, lxy, lyx, lyy]: [f64; 4], m: &mut [f64], n: usize, sign: f64) {
+        let t = o.rows();
+        let idx = [self.ix, self.iy, o.irx, o.iry];
+        let l = [[lxx, lxy], [lyx, lyy]];
+        for r in 0..4 {
+            for c in 0..4 {
+                let v: f64 = (0..2).flat_map(|i| (0..2).map(move |j| (i, j))).map(|(i, j)| t[i][r] * l[i][j] * t[j][c]).sum();
+                if v != 0.0 {
+                    m[idx[r] * n + idx[c]] += sign * v;
+                }
+            }
+        }
+    }
+
     /// Its forces at `(q, v)`: the plain diagonal law (the operations of a bearing without the
-    /// further coefficients, unchanged), or the cross-coupled one; the tilts.
+    /// further coefficients, unchanged), or the cross-coupled one (at its offset); the tilts.
     #[inline(always)]
     fn apply(&self, cx: &Eval, q: Vals, v: Vals, f: &mut ValsMut) {
-        if self.coupled {
+        if let Some(o) = &self.offset {
+            let l = self.lateral(cx);
+            self.apply_offset(o, &l, q, v, f);
+        } else if self.coupled {
             let l = self.lateral(cx);
             self.apply_coupled(&l, q, v, f);
         } else {
@@ -191,7 +252,7 @@ impl BearingEl {
 
 impl Element for BearingEl {
     fn indices_within(&self, n: usize, _slots: usize, _groups: usize) -> bool {
-        self.ix < n && self.iy < n && self.tilt.map_or(true, |t| t.irx < n && t.iry < n) && self.axial.map_or(true, |(iz, ..)| iz < n) && self.table.as_ref().map_or(true, |t| t.rpm.len() >= 2 && t.columns.iter().all(|(k, v)| *k < TABLE_KEYS.len() && v.len() == t.rpm.len()))
+        self.ix < n && self.iy < n && self.tilt.map_or(true, |t| t.irx < n && t.iry < n) && self.offset.map_or(true, |o| o.irx < n && o.iry < n) && self.axial.map_or(true, |(iz, ..)| iz < n) && self.table.as_ref().map_or(true, |t| t.rpm.len() >= 2 && t.columns.iter().all(|(k, v)| *k < TABLE_KEYS.len() && v.len() == t.rpm.len()))
     }
 
     #[inline(always)]
@@ -209,11 +270,16 @@ impl Element for BearingEl {
         let n = cx.q.slice().len();
         let l = self.lateral(cx);
         let (ix, iy) = (self.ix, self.iy);
-        dq[ix * n + ix] -= l[0];
-        dq[iy * n + iy] -= l[1];
-        dv[ix * n + ix] -= l[4];
-        dv[iy * n + iy] -= l[5];
-        if self.coupled {
+        if let Some(o) = &self.offset {
+            self.add_offset_block(o, [l[0], l[2], l[3], l[1]], dq, n, -1.0);
+            self.add_offset_block(o, [l[4], l[6], l[7], l[5]], dv, n, -1.0);
+        } else {
+            dq[ix * n + ix] -= l[0];
+            dq[iy * n + iy] -= l[1];
+            dv[ix * n + ix] -= l[4];
+            dv[iy * n + iy] -= l[5];
+        }
+        if self.coupled && self.offset.is_none() {
             dq[ix * n + iy] -= l[2];
             dq[iy * n + ix] -= l[3];
             dv[ix * n + iy] -= l[6];
@@ -239,10 +305,14 @@ impl Element for BearingEl {
     fn add_linear(&self, lin: &mut LinearParts) {
         let n = lin.n;
         let k = lin.stiffness_of(&format!("bearing[{}]", self.index));
-        add_spring(k, n, self.ix, None, self.kx);
-        add_spring(k, n, self.iy, None, self.ky);
-        k[self.ix * n + self.iy] += self.kxy;
-        k[self.iy * n + self.ix] += self.kyx;
+        if let Some(o) = &self.offset {
+            self.add_offset_block(o, [self.kx, self.kxy, self.kyx, self.ky], k, n, 1.0);
+        } else {
+            add_spring(k, n, self.ix, None, self.kx);
+            add_spring(k, n, self.iy, None, self.ky);
+            k[self.ix * n + self.iy] += self.kxy;
+            k[self.iy * n + self.ix] += self.kyx;
+        }
         if let Some(t) = &self.tilt {
             add_spring(k, n, t.irx, None, t.krx);
             add_spring(k, n, t.iry, None, t.kry);
@@ -251,10 +321,14 @@ impl Element for BearingEl {
             add_spring(k, n, iz, None, kz);
         }
         let c = &mut lin.damping;
-        add_spring(c, n, self.ix, None, self.cx);
-        add_spring(c, n, self.iy, None, self.cy);
-        c[self.ix * n + self.iy] += self.cxy;
-        c[self.iy * n + self.ix] += self.cyx;
+        if let Some(o) = &self.offset {
+            self.add_offset_block(o, [self.cx, self.cxy, self.cyx, self.cy], c, n, 1.0);
+        } else {
+            add_spring(c, n, self.ix, None, self.cx);
+            add_spring(c, n, self.iy, None, self.cy);
+            c[self.ix * n + self.iy] += self.cxy;
+            c[self.iy * n + self.ix] += self.cyx;
+        }
         if let Some(t) = &self.tilt {
             add_spring(c, n, t.irx, None, t.crx);
             add_spring(c, n, t.iry, None, t.cry);
