@@ -977,6 +977,19 @@ impl TrainRecord {
             for (f, v) in [("kxy", c.kxy), ("kyx", c.kyx), ("cxy", c.cxy), ("cyx", c.cyx), ("krx", c.krx), ("kry", c.kry), ("crx", c.crx), ("cry", c.cry), ("kz", c.kz), ("cz", c.cz)] {
                 if v != 0.0 {
                     return Err(invalid(e, f, v, &format!("allowed 0 (or left out) with kind = '{kind}': the cross-coupled and tilting coefficients are the linear bearing's")));
+                }
+            }
+            if c.table.is_some() {
+                return Err(invalid(e, "speed_table", "a table", &format!("allowed only for a linear bearing (this one is a {kind} bearing)")));
+            }
+        }
+        for (f, v) in [("kxy", c.kxy), ("kyx", c.kyx), ("cxy", c.cxy), ("cyx", c.cyx)] {
+            finite(e, f, v)?;
+        }
+        for (f, v) in [("krx", c.krx), ("kry", c.kry), ("crx", c.crx), ("cry", c.cry), ("kz", c.kz), ("cz", c.cz)] {
+            non_negative(e, f, v)?;
+        }
+        let spatial = self.bodies.get(s.body).is_some_and(|b| b.spatial.is_some());
         if !(c.offset.is_finite() && c.offset.abs() <= 100.0) {
             return Err(invalid(e, "offset", c.offset, "allowed a finite axial position from -100 to 100 m"));
         }
@@ -991,19 +1004,6 @@ impl TrainRecord {
             };
             return Err(invalid(e, "offset", c.offset, &format!("allowed 0 here: the axial position is {why}")));
         }
-                }
-            }
-            if c.table.is_some() {
-                return Err(invalid(e, "speed_table", "a table", &format!("allowed only for a linear bearing (this one is a {kind} bearing)")));
-            }
-        }
-        for (f, v) in [("kxy", c.kxy), ("kyx", c.kyx), ("cxy", c.cxy), ("cyx", c.cyx)] {
-            finite(e, f, v)?;
-        }
-        for (f, v) in [("krx", c.krx), ("kry", c.kry), ("crx", c.crx), ("cry", c.cry), ("kz", c.kz), ("cz", c.cz)] {
-            non_negative(e, f, v)?;
-        }
-        let spatial = self.bodies.get(s.body).is_some_and(|b| b.spatial.is_some());
         if c.tilts() && self.beam_of(s.body).is_none() && !spatial {
             let name = self.bodies.get(s.body).map_or(String::new(), |b| b.name.clone());
             let (f, v) = [("krx", c.krx), ("kry", c.kry), ("crx", c.crx), ("cry", c.cry)].into_iter().find(|p| p.1 != 0.0).unwrap();
