@@ -918,3 +918,72 @@ fn a_spatial_stages_supports_are_checked() {
     });
     assert!(e.contains("planetary[0].carrier_rotation"), "{e}");
 }
+
+/// The energy balance of an undamped spatial helical stage with backlash and harmonic mesh
+/// stiffness, started off its static point so that its meshes lose contact: the change of
+/// `1/2 v' M v` plus the springs' and the meshes' in contact `1/2 k (delta -+ b)^2` equals the
+/// torques' work on the rotations and the stiffness's parametric work `1/2 k'(t) (delta -+ b)^2`,
+/// both integrated along as extra states, to the integrator's tolerance.
+#[test]
+fn an_undamped_spatial_helical_stage_keeps_its_energy_balance_through_contact_loss() {
+    use super::test_records::{add_mesh_energy, parametric_power};
+    use super::work_tests::PlusWork;
+    let mut mesh = dynamic_mesh(MeshDamping::ContactOnly);
+    (mesh.cm, mesh.er, mesh.te_cos, mesh.te_sin) = (0.0, 0.0, Vec::new(), Vec::new());
+    let mut p = spatial_stage(vec![0.1, 2.2, 4.3], mesh, 20.0, true);
+    for c in [&mut p.sun, &mut p.ring, &mut p.carrier] {
+        (c.cx, c.cy, c.ct) = (0.0, 0.0, 0.0);
+    }
+    (p.planet.cr, p.planet.ct) = (0.0, 0.0);
+    let sp = p.spatial.as_mut().unwrap();
+    for a in [&mut sp.sun, &mut sp.ring, &mut sp.carrier] {
+        (a.cz, a.crx, a.cry) = (0.0, 0.0, 0.0);
+    }
+    (sp.planet.cz, sp.planet.ctilt) = (0.0, 0.0);
+    let tr = Train::new(stage_train(p, 20.0, 0.0)).unwrap();
+    let n = tr.n;
+    let lin = tr.linearization();
+    let energy = |t: f64, x: &[f64]| {
+        let (q, v) = (&x[..n], &x[n..2 * n]);
+        let mut e: f64 = (0..n).map(|i| 0.5 * lin.mass[i * n + i] * v[i] * v[i]).sum();
+        for s in &tr.elements.springs {
+            let d = s.row.dot(crate::train::elements::Vals::new(q, n));
+            e += 0.5 * s.k * d * d;
+        }
+        for s in &tr.elements.shafts {
+            let d = q[s.ia] - s.ib.map_or(0.0, |b| q[b]);
+            e += 0.5 * s.kt * d * d;
+        }
+        add_mesh_energy(&tr, t, x, &mut e);
+        e
+    };
+    let torque_power = |t: f64, x: &[f64]| -> f64 {
+        tr.elements.torques.iter().zip(&tr.record.torques).map(|(tq, spec)| tq.h.value(t) * x[n + tr.elements.bodies[spec.body].th]).sum()
+    };
+    let w = PlusWork(&tr, |t: f64, x: &[f64], mode: Mode| [torque_power(t, x), parametric_power(&tr, t, x, mode)], 1e-3);
+    let mut x0 = tr.static_equilibrium().unwrap();
+    let mut scale = vec![0.0; 2 * n];
+    tr.state_scale(&mut scale);
+    for i in 0..2 * n {
+        x0[i] += 0.3 * scale[i] * ((i * 3) as f64 * 0.77).sin();
+    }
+    let e0 = energy(0.0, &x0);
+    let t1 = 15.0 * tr.mesh_period();
+    let run = |rtol: f64| {
+        let mut x = x0.clone();
+        x.extend([0.0; 2]);
+        let mut counter = crate::models::mesh::ContactCounter::new(6);
+        propagate(&w, 0.0, &mut x, t1, &Solver::dop853(&w, rtol), &mut crate::integrate::Tee(&mut counter, NoObserver)).unwrap();
+        let de = energy(t1, &x[..2 * n]) - e0;
+        let (w_in, w_k) = (x[2 * n], x[2 * n + 1]);
+        let size = w_in.abs() + w_k.abs() + de.abs();
+        eprintln!("spatial helical stage energy (rtol {rtol:e}): dE {de:.6e} J, W_in {w_in:.6e}, W_k {w_k:.6e}, residual {:.2e} of the terms, contact losses {}", (de - w_in - w_k).abs() / size, counter.total().contact_losses);
+        ((de - w_in - w_k).abs() / size, counter.total().contact_losses)
+    };
+    let ((coarse, _), (fine, losses)) = (run(1e-9), run(1e-12));
+    // measured: 1.6e-7 at rtol 1e-9, 2.4e-10 at 1e-12 (690x), 449 contact losses: the residual is
+    // the integrator's, falling with its tolerance (forces not the gradient of the stored energy
+    // would leave a residual at any tolerance)
+    assert!(losses > 0, "no contact loss");
+    assert!(fine < 1e-9 && coarse > 100.0 * fine, "{coarse:e} {fine:e}");
+}
