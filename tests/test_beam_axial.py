@@ -16,6 +16,7 @@ import pytest
 
 import geardyn
 from geardyn import ParameterError
+from geardyn.system.axial import axial_of
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 
@@ -27,7 +28,9 @@ def _load(name: str) -> dict:
 def test_the_helical_example_keeps_z_and_its_thrust_bearings_carry_the_axial_force():
     d = _load("helical_beam_pair.toml")
     s = geardyn.System.from_dict(d)
-    assert [e["axial"] for e in s.to_dict()["shaft"]] == [True, True]
+    # left out in the description, the default taken where it is used: true with the helical mesh
+    assert [e["axial"] for e in s.to_dict()["shaft"]] == [None, None]
+    assert [axial_of(s.to_dict(), e) for e in s.to_dict()["shaft"]] == [True, True]
     ds = geardyn.simulate(s, revolutions=0.002).to_xarray()
     names = [n for n in ds.data_vars if n.startswith("s1.node0.")]
     assert names[:6] == [f"s1.node0.{q}" for q in ("x", "y", "z", "rx", "ry", "th")], names
@@ -50,7 +53,7 @@ def test_the_helical_example_keeps_z_and_its_thrust_bearings_carry_the_axial_for
 
 def test_beam_trains_without_axial_loads_keep_their_five_dofs_per_node():
     s = geardyn.System.from_dict(_load("geared_beam_rotor.toml"))
-    assert [e["axial"] for e in s.to_dict()["shaft"]] == [False, False]
+    assert [axial_of(s.to_dict(), e) for e in s.to_dict()["shaft"]] == [False, False]
     names = list(geardyn.simulate(s, revolutions=0.01).state_names)
     assert not any(n.endswith(".z") for n in names) and names[:5] == [f"s1.node0.{q}" for q in ("x", "y", "rx", "ry", "th")]
 
@@ -111,13 +114,21 @@ def test_bad_axial_keys_are_refused_by_name(change, msg):
         geardyn.System.from_dict(d)
 
 
-def test_one_thrust_bearing_holds_both_shafts_through_the_helical_mesh():
+def test_each_axial_shaft_needs_its_own_thrust_bearing():
+    # through the helical mesh alone the wheel's shaft could screw along the pinion's helix (turning as it
+    # slides), a second free motion beside the train's rigid rotation: refused, by name, as the default
     d = _load("helical_beam_pair.toml")
     d["bearing"][2].pop("kz")
-    geardyn.System.from_dict(copy.deepcopy(d))
+    d["bearing"][2].pop("cz")
+    with pytest.raises(ParameterError, match=r"^invalid key 'shaft\[1\]\.axial' = true \(the default with a helical "
+                                             r"mesh at a node\): allowed for a shaft held axially \(no \[\[bearing\]\] "
+                                             r"with kz > 0 at a node of 's2'.*screw motion"):
+        geardyn.System.from_dict(copy.deepcopy(d))
+    # with axial = false the wheel's shaft holds its gear axially: the train has its static state
+    d["shaft"][1]["axial"] = False
+    names = list(geardyn.simulate(geardyn.System.from_dict(copy.deepcopy(d)), revolutions=0.002).state_names)
+    assert "s1.node1.z" in names and "s2.node2.z" not in names
     d["bearing"][0].pop("kz")
-    with pytest.raises(ParameterError, match=r"^invalid key 'shaft\[0\]\.axial' = true"):
-        geardyn.System.from_dict(d)
     # axial = false holds the shafts axially (z left out): the helical mesh acts on the nodes' tilts
     for e in d["shaft"]:
         e["axial"] = False
@@ -144,19 +155,21 @@ def test_a_reduced_axial_shaft_keeps_z_at_its_kept_nodes():
         geardyn.System.from_dict(d)
 
 
-def test_a_spatial_gear_meshing_with_an_axial_shaft_is_held_by_the_shafts_thrust_bearing():
+def test_a_spatial_gear_meshing_with_an_axial_shaft_needs_its_own_axial_bearing():
     d = _load("helical_beam_pair.toml")
     d["shaft"] = d["shaft"][:1]
     wheel = d["body"][1]
     wheel.pop("at")
     wheel.update(lateral=True, spatial=True, Id=1.8e-2)
     d["bearing"] = d["bearing"][:2] + [{"body": "wheel", "kx": 6e8, "ky": 6e8, "krx": 4e6, "kry": 4e6}]
-    geardyn.System.from_dict(copy.deepcopy(d))
-    for k in ("kz", "cz"):
-        d["bearing"][0].pop(k)
     with pytest.raises(ParameterError, match=r"^invalid key 'body\[1\]\.spatial' = true: allowed for a body held "
-                                             r"axially .* or a spatial gear or axial beam shaft its helical meshes"):
-        geardyn.System.from_dict(d)
+                                             r"axially"):
+        geardyn.System.from_dict(copy.deepcopy(d))
+    d["bearing"][2]["kz"] = 3e8
+    s = geardyn.System.from_dict(d)
+    # (the lumped bodies first in the state, then the shafts' nodes)
+    assert [n for n in geardyn.simulate(s, revolutions=0.002).state_names if n.endswith(".z")] == [
+        "wheel.z", "s1.node0.z", "s1.node1.z", "s1.node2.z", "s1.node3.z"]
 
 
 def test_the_axial_dofs_leave_the_other_modes_and_their_whirl_as_they_are():
@@ -177,3 +190,21 @@ def test_the_axial_dofs_leave_the_other_modes_and_their_whirl_as_they_are():
     # measured: 4.7e-13 (two eigenproblems of different sizes), 3.3e-16
     assert df < 5e-12 and dr < 1e-13, (df, dr)
     assert list(np.asarray(with_z.whirl)[other]) == list(without.whirl)
+
+
+def test_the_default_follows_the_description_as_it_is_changed():
+    # a spur pair on beam shafts (no axial DOFs) made helical later: the default gives its shafts z
+    d = _load("helical_beam_pair.toml")
+    d["mesh"][0].update(helix_angle_deg=0.0)
+    d["mesh"][0].pop("hand")
+    for b in d["bearing"]:
+        b.pop("kz", None)
+        b.pop("cz", None)
+    s = geardyn.System.from_dict(d)
+    assert not any(n.endswith(".z") for n in geardyn.simulate(s, revolutions=0.002).state_names)
+    helical = s.replace({"mesh.0.helix_angle_deg": 20.0, "mesh.0.hand": "right", "bearing.0.kz": 2e8, "bearing.2.kz": 3e8})
+    assert "s2.node1.z" in list(geardyn.simulate(helical, revolutions=0.002).state_names)
+    # with the helix but no thrust bearing: the default's axial shafts are unheld
+    with pytest.raises(ParameterError, match=r"^invalid key 'shaft\[0\]\.axial' = true \(the default with a helical "
+                                             r"mesh at a node\): allowed for a shaft held axially"):
+        s.replace({"mesh.0.helix_angle_deg": 20.0, "mesh.0.hand": "right"})

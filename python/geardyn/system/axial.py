@@ -4,8 +4,11 @@ their nodes' `z`, and the rule that whatever has an axial DOF is held axially.
 A beam shaft's nodes have `x, y, rx, ry, th`, or with `axial = true` `x, y, z, rx, ry, th`. Left out,
 `axial` is true exactly when something loads or holds the shaft axially: a helical [[mesh]] with a
 gear at one of its nodes, or a linear [[bearing]] with kz > 0 at one of them; so every other beam
-train keeps its five DOFs per node. A spatial lumped body or an axial shaft needs a bearing with
-kz > 0 on it, or on another such member its helical meshes reach (the core checks it too)."""
+train keeps its five DOFs per node. The default is taken where it is used (`axial_of`), from the
+description as it is then: the canonical description keeps `axial` left out (None), so that a
+description changed later (a helix angle swept from 0, a bearing's kz set) gets the default of what
+it has become. An axial shaft needs a thrust bearing (kz > 0) at one of its nodes (the core checks
+it too)."""
 
 from __future__ import annotations
 
@@ -30,9 +33,8 @@ def _bearing_shaft(d: dict[str, Any], e: dict[str, Any]) -> str | None:
     return _shaft_of(d, e["at"] if e["at"] is not None else e["body"])
 
 
-def resolve_axial(d: dict[str, Any]) -> None:
-    """Sets each beam shaft's `axial` left out (None) in the canonical description `d`: true where a
-    helical mesh has a gear at one of its nodes or a linear bearing with kz > 0 sits at one."""
+def _loaded(d: dict[str, Any]) -> set[str]:
+    """The beam shafts a helical mesh has a gear on or a linear bearing with kz > 0 sits on."""
     loaded: set[str] = set()
     for e in d["mesh"]:
         if (e.get("helix_angle_deg") or 0.0) > 0:
@@ -42,58 +44,36 @@ def resolve_axial(d: dict[str, Any]) -> None:
             s = _bearing_shaft(d, e)
             if s is not None:
                 loaded.add(s)
-    for e in d["shaft"]:
-        if e["kind"] == "beam" and e.get("axial") is None:
-            e["axial"] = e["name"] in loaded
+    return loaded
+
+
+def axial_of(d: dict[str, Any], e: dict[str, Any]) -> bool:
+    """Whether the beam shaft `e` of the canonical description `d` keeps its nodes' z: its `axial`,
+    or left out (None) true where a helical mesh has a gear at one of its nodes or a linear bearing
+    with kz > 0 sits at one."""
+    if e.get("axial") is not None:
+        return bool(e["axial"])
+    return e["name"] in _loaded(d)
 
 
 def axial_shafts(d: dict[str, Any]) -> set[str]:
-    """The names of the beam shafts with axial = true (after `resolve_axial`)."""
-    return {e["name"] for e in d["shaft"] if e["kind"] == "beam" and e.get("axial")}
-
-
-def axial_groups(d: dict[str, Any]) -> tuple[dict[str, str], set[str]]:
-    """The members with an axial DOF, spatial lumped bodies (by name) and axial shafts
-    (`shaft:NAME`), each mapped to its group's root (helical meshes between two members join
-    them), and the roots of the groups a linear bearing with kz > 0 holds."""
-    axial = axial_shafts(d)
-    spatial = {b["name"] for b in d["body"] if b["spatial"]}
-    group = {**{n: n for n in spatial}, **{f"shaft:{s}": f"shaft:{s}" for s in axial}}
-
-    def member(name: Any) -> str | None:
-        if name in spatial:
-            return name
-        s = _shaft_of(d, name)
-        return f"shaft:{s}" if s in axial else None
-
-    def root(n: str) -> str:
-        while group[n] != n:
-            n = group[n]
-        return n
-
-    for e in d["mesh"]:
-        a, b = member(e["gear_a"]), member(e["gear_b"])
-        if (e.get("helix_angle_deg") or 0.0) > 0 and a is not None and b is not None:
-            ra, rb = root(a), root(b)
-            group[max(ra, rb)] = min(ra, rb)
-    held = set()
-    for e in d["bearing"]:
-        if e["kind"] != "linear" or not (e["kz"] or 0.0) > 0:
-            continue
-        m = member(e["at"]) if e["at"] is not None else member(e["body"])
-        if m is not None:
-            held.add(root(m))
-    return {n: root(n) for n in group}, held
+    """The names of the beam shafts whose nodes keep z (`axial_of`)."""
+    loaded = _loaded(d)
+    return {e["name"] for e in d["shaft"] if e["kind"] == "beam"
+            and (bool(e["axial"]) if e.get("axial") is not None else e["name"] in loaded)}
 
 
 def check_axial(d: dict[str, Any]) -> None:
-    """Every beam shaft with axial = true is held axially: a linear bearing with kz > 0 at one of its
-    nodes, or at a spatial body or another axial shaft its helical meshes reach (else its z would be
-    free, a rigid axial mode)."""
-    roots, held = axial_groups(d)
+    """Every beam shaft whose nodes keep z (`axial_of`) has a thrust bearing of its own: a linear
+    bearing with kz > 0 at one of its nodes. A helical mesh to a held gear does not hold it: the
+    shaft can screw along the mate's helix, turning as it slides, a second free motion beside the
+    train's rigid rotation (the core checks it too)."""
+    axial = axial_shafts(d)
+    thrust = {_bearing_shaft(d, e) for e in d["bearing"] if e["kind"] == "linear" and (e["kz"] or 0.0) > 0}
     for i, e in enumerate(d["shaft"]):
-        if e["kind"] == "beam" and e.get("axial") and roots[f"shaft:{e['name']}"] not in held:
-            raise ParameterError(f"invalid key 'shaft[{i}].axial' = true: allowed for a shaft held axially (no "
-                                 f"[[bearing]] with kz > 0 at a node of '{e['name']}' or at a spatial body or axial "
-                                 "shaft its helical meshes reach: its z would be free, a rigid axial mode); false "
-                                 "leaves the nodes' z out")
+        if e["kind"] == "beam" and e["name"] in axial and e["name"] not in thrust:
+            given = "" if e.get("axial") is not None else " (the default with a helical mesh at a node)"
+            raise ParameterError(f"invalid key 'shaft[{i}].axial' = true{given}: allowed for a shaft held axially (no "
+                                 f"[[bearing]] with kz > 0 at a node of '{e['name']}': its z would be free, a rigid "
+                                 "axial motion, or with a helical mesh a screw motion along the mate's helix); false "
+                                 "leaves the nodes' z out (the gear held axially)")

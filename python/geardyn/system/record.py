@@ -16,6 +16,7 @@ from .planetary import member_names, stage_records
 from .series import record_series
 from .unbalance_record import unbalance_records
 from .supports import bearing_record, coupling_record
+from .axial import axial_of
 
 
 def body_index(d: dict[str, Any]) -> dict[str, int]:
@@ -241,7 +242,7 @@ def _beam_bodies(d: dict[str, Any]) -> tuple[list[dict[str, Any]], dict[str, int
         shafts.append({"first": first, "beam": {
             "name": e["name"], "material": material, "elements": [dict(s) for s in e["elements"]],
             "options": {"shear": e["shear"], "rotary_inertia": e["rotary_inertia"], "gyroscopic": e["gyroscopic"]},
-            "Id": ids, "beta": e["beta"], "axial": bool(e.get("axial")),
+            "Id": ids, "beta": e["beta"], "axial": axial_of(d, e),
             **({"reduction": {"kept": kept, "modes": e["modes"]}} if reduced else {})}})
     return bodies, ix, shafts
 

@@ -20,7 +20,7 @@ from .planetary import (CENTRE_RTOL, all_names, check_layout, check_stages, esti
 from .record import node_references
 from .series import check_torque
 from .unbalance_record import check_unbalances
-from .axial import check_axial, resolve_axial
+from .axial import axial_of, check_axial
 from .supports import check_spatial, check_supports
 
 #: Most elements of one kind in a description.
@@ -374,7 +374,6 @@ def _check_shafts(d: dict, index: Mapping[str, int]) -> None:
         taken[key] = i
         if b["Id"] is None:
             b["Id"] = 0.5 * b["J"]
-    resolve_axial(d)
     _check_reductions(d)
 
 
@@ -393,7 +392,7 @@ def _check_reductions(d: dict) -> None:
             raise ParameterError(f"invalid key 'shaft[{i}].modes' = {e['modes']!r}: allowed only on a beam shaft with "
                                  f"something at one of its nodes (a body, bearing, unbalance or coupling at "
                                  f"{e['name']}.nodeK: the kept nodes; none is at a node of '{e['name']}')")
-        per = 6 if e.get("axial") else 5
+        per = 6 if axial_of(d, e) else 5
         most = per * (nodes - len(kept))
         if e["modes"] > most:
             raise ParameterError(f"invalid key 'shaft[{i}].modes' = {e['modes']!r}: allowed 0 to {most} ({per} DOFs of "

@@ -324,12 +324,14 @@ fn an_undamped_helical_pair_at_axial_nodes_keeps_its_energy_balance() {
 fn axial_shafts_without_axial_support_and_kz_without_z_are_refused_by_name() {
     // nothing holds the rod axially: its z would be free
     assert_eq!(refused_field(rod(3, 0.0)), "shaft[0].axial");
-    // the helical mesh between the shafts joins them, one kz suffices
+    // each axial shaft needs its own thrust bearing: through the helical mesh the other shaft could
+    // screw along the mate's helix (turning as it slides), a second free motion beside the rigid rotation
     let mut r = on_shafts(E, RHO);
     r.bearings[1].coefficients.as_mut().unwrap().kz = 0.0;
-    assert!(Train::new(r.clone()).is_ok());
-    r.bearings[0].coefficients.as_mut().unwrap().kz = 0.0;
-    assert_eq!(refused_field(r), "shaft[0].axial");
+    assert_eq!(refused_field(r.clone()), "shaft[1].axial");
+    r.shafts[1].beam.as_mut().unwrap().axial = false;
+    let tr = Train::new(r).unwrap();
+    assert!(tr.static_equilibrium().is_ok());
     // kz at a node of a shaft with axial = false
     let mut r = rod(3, 1e9);
     r.shafts[0].beam.as_mut().unwrap().axial = false;

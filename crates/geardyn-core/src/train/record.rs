@@ -735,8 +735,7 @@ impl TrainRecord {
     /// Checks that every spatial body is held in tilt (its bearings' `krx`, `kry` > 0) and
     /// axially (a bearing's `kz > 0` on it, or on a spatial body it reaches through helical
     /// meshes): else its `rx`, `ry` or `z` would be free; and that every beam shaft with
-    /// `axial = true` is held axially (a bearing's `kz > 0` at one of its nodes, or at a
-    /// member with an axial DOF its helical meshes reach).
+    /// `axial = true` is held axially by a bearing's `kz > 0` at one of its nodes.
     fn validate_spatial_supports(&self) -> Result<()> {
         let sum = |i: usize, f: fn(&LinearCoefficients) -> f64| -> f64 {
             self.bearings.iter().filter(|s| s.body == i).filter_map(|s| s.coefficients.as_ref()).map(|c| f(c)).sum()
@@ -750,32 +749,18 @@ impl TrainRecord {
             }
             i
         };
-        // the members with an axial DOF: the spatial bodies and the nodes of beam shafts with axial = true
-        let has_z: Vec<bool> = (0..n).map(|i| self.bodies[i].spatial.is_some() || self.node_has_z(i)).collect();
-        let join = |g: &mut Vec<usize>, i: usize, j: usize| {
-            let (a, b) = (root(g, i), root(g, j));
-            g[a.max(b)] = a.min(b);
-        };
         for m in self.meshes.iter().filter(|m| m.helix.is_some()) {
-            if has_z[m.gear_a] && has_z[m.gear_b] {
-                join(&mut group, m.gear_a, m.gear_b);
+            if self.bodies[m.gear_a].spatial.is_some() && self.bodies[m.gear_b].spatial.is_some() {
+                let (a, b) = (root(&group, m.gear_a), root(&group, m.gear_b));
+                group[a.max(b)] = a.min(b);
             }
         }
-        // an axial shaft's nodes move together axially (its rod)
-        for s in &self.shafts {
-            // (a shaft's nodes out of range are refused by validate_beam, after this)
-            if let Some(b) = s.beam.as_ref().filter(|b| b.axial && s.body_a + b.node_bodies() <= n) {
-                for k in 1..b.node_bodies() {
-                    join(&mut group, s.body_a, s.body_a + k);
-                }
-            }
-        }
-        let held: Vec<bool> = (0..n).map(|i| has_z[i] && sum(i, |c| c.kz) > 0.0).collect();
+        let held: Vec<bool> = (0..n).map(|i| self.bodies[i].spatial.is_some() && sum(i, |c| c.kz) > 0.0).collect();
         for (i, b) in self.bodies.iter().enumerate().filter(|(_, b)| b.spatial.is_some()) {
             let e = self.body_key(i);
-            for (f, v, plane) in [("krx", sum(i, |c| c.krx), 1), ("kry", sum(i, |c| c.kry), 0)] {
-                if !(v > 0.0) && !self.offsets_hold_tilt(i, plane) {
-                    return Err(invalid(&e, "spatial", "true", &format!("allowed for a body a bearing holds in tilt: '{}' has no bearing with {f} > 0 and no two of its bearings at different offsets (its tilt would be free)", b.name)));
+            for (f, v) in [("krx", sum(i, |c| c.krx)), ("kry", sum(i, |c| c.kry))] {
+                if !(v > 0.0) {
+                    return Err(invalid(&e, "spatial", "true", &format!("allowed for a body a bearing holds in tilt: '{}' has no bearing with {f} > 0 (its tilt would be free)", b.name)));
                 }
             }
             let r = root(&group, i);
@@ -788,15 +773,17 @@ impl TrainRecord {
                 ));
             }
         }
+        // an axial shaft needs a thrust bearing of its own: a helical mesh to a held gear does not
+        // hold it (the shaft can screw along the mate's helix, turning as it slides: a second free
+        // motion beside the train's rigid rotation); its nodes out of range are refused by validate_beam
         for (k, s) in self.shafts.iter().enumerate() {
-            let Some(b) = s.beam.as_ref().filter(|b| b.axial && s.body_a < n) else { continue };
-            let r = root(&group, s.body_a);
-            if !(0..n).any(|i| held[i] && root(&group, i) == r) {
+            let Some(b) = s.beam.as_ref().filter(|b| b.axial) else { continue };
+            if !(s.body_a..(s.body_a + b.node_bodies()).min(n)).any(|i| sum(i, |c| c.kz) > 0.0) {
                 return Err(invalid(
                     &format!("shaft[{k}]"),
                     "axial",
                     "true",
-                    &format!("allowed for a shaft held axially: no bearing with kz > 0 at a node of '{}' or at a spatial body or axial shaft its helical meshes reach (its z would be free, a rigid axial mode); false leaves the axial DOFs out", b.name),
+                    &format!("allowed for a shaft held axially: no bearing with kz > 0 at a node of '{}' (its z would be free: a rigid axial motion, or with a helical mesh a screw motion along the mate's helix); false leaves the axial DOFs out", b.name),
                 ));
             }
         }
@@ -924,21 +911,6 @@ impl Rolling {
         let unit = if self.kind == RollingKind::Ball { "N/m^1.5" } else { "N/m^(10/9)" };
         if !(self.contact_stiffness > 0.0 && self.contact_stiffness.is_finite()) {
             return Err(invalid(e, "contact_stiffness", self.contact_stiffness, &format!("allowed > 0 ({unit})")));
-impl TrainRecord {
-    /// Whether the lateral springs of body `i`'s linear bearings at their axial offsets hold its tilt
-    /// in one plane (`plane` 0: `x` with `ry`, the springs `kx`; 1: `y` with `rx`, `ky`): the tilt's
-    /// stiffness with the lateral motion free, `sum k a^2 - (sum k a)^2 / sum k`, is positive.
-    fn offsets_hold_tilt(&self, i: usize, plane: usize) -> bool {
-        let (mut k0, mut k1, mut k2) = (0.0, 0.0, 0.0);
-        for s in self.bearings.iter().filter(|s| s.body == i && s.rolling.is_none()) {
-            let a = s.coefficients.as_ref().map_or(0.0, |c| c.offset);
-            let k = if plane == 0 { s.kx } else { s.ky };
-            (k0, k1, k2) = (k0 + k, k1 + k * a, k2 + k * a * a);
-        }
-        k0 > 0.0 && k2 - k1 * k1 / k0 > 1e-12 * k2
-    }
-}
-
         }
         if let Some(d) = &self.defect {
             d.validate(&format!("{e}.defect"), self)?;
@@ -990,20 +962,6 @@ impl TrainRecord {
             non_negative(e, f, v)?;
         }
         let spatial = self.bodies.get(s.body).is_some_and(|b| b.spatial.is_some());
-        if !(c.offset.is_finite() && c.offset.abs() <= 100.0) {
-            return Err(invalid(e, "offset", c.offset, "allowed a finite axial position from -100 to 100 m"));
-        }
-        if c.offset != 0.0 && (!spatial || s.rolling.is_some()) {
-            let name = self.bodies.get(s.body).map_or(String::new(), |b| b.name.clone());
-            let why = if s.rolling.is_some() {
-                "a linear bearing's".to_string()
-            } else if let Some((k, _)) = self.beam_of(s.body) {
-                format!("a spatial body's ('{name}' is a node of shaft[{k}]: the node is the bearing's place)")
-            } else {
-                format!("a spatial body's ('{name}' has no tilts: spatial = false)")
-            };
-            return Err(invalid(e, "offset", c.offset, &format!("allowed 0 here: the axial position is {why}")));
-        }
         if c.tilts() && self.beam_of(s.body).is_none() && !spatial {
             let name = self.bodies.get(s.body).map_or(String::new(), |b| b.name.clone());
             let (f, v) = [("krx", c.krx), ("kry", c.kry), ("crx", c.crx), ("cry", c.cry)].into_iter().find(|p| p.1 != 0.0).unwrap();
