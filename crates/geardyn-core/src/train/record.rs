@@ -758,9 +758,9 @@ impl TrainRecord {
         let held: Vec<bool> = (0..n).map(|i| self.bodies[i].spatial.is_some() && sum(i, |c| c.kz) > 0.0).collect();
         for (i, b) in self.bodies.iter().enumerate().filter(|(_, b)| b.spatial.is_some()) {
             let e = self.body_key(i);
-            for (f, v) in [("krx", sum(i, |c| c.krx)), ("kry", sum(i, |c| c.kry))] {
-                if !(v > 0.0) {
-                    return Err(invalid(&e, "spatial", "true", &format!("allowed for a body a bearing holds in tilt: '{}' has no bearing with {f} > 0 (its tilt would be free)", b.name)));
+            for (f, v, plane) in [("krx", sum(i, |c| c.krx), 1), ("kry", sum(i, |c| c.kry), 0)] {
+                if !(v > 0.0) && !self.offsets_hold_tilt(i, plane) {
+                    return Err(invalid(&e, "spatial", "true", &format!("allowed for a body a bearing holds in tilt: '{}' has no bearing with {f} > 0 and no two of its bearings at different offsets (its tilt would be free)", b.name)));
                 }
             }
             let r = root(&group, i);
@@ -911,6 +911,21 @@ impl Rolling {
         let unit = if self.kind == RollingKind::Ball { "N/m^1.5" } else { "N/m^(10/9)" };
         if !(self.contact_stiffness > 0.0 && self.contact_stiffness.is_finite()) {
             return Err(invalid(e, "contact_stiffness", self.contact_stiffness, &format!("allowed > 0 ({unit})")));
+impl TrainRecord {
+    /// Whether the lateral springs of body `i`'s linear bearings at their axial offsets hold its tilt
+    /// in one plane (`plane` 0: `x` with `ry`, the springs `kx`; 1: `y` with `rx`, `ky`): the tilt's
+    /// stiffness with the lateral motion free, `sum k a^2 - (sum k a)^2 / sum k`, is positive.
+    fn offsets_hold_tilt(&self, i: usize, plane: usize) -> bool {
+        let (mut k0, mut k1, mut k2) = (0.0, 0.0, 0.0);
+        for s in self.bearings.iter().filter(|s| s.body == i && s.rolling.is_none()) {
+            let a = s.coefficients.as_ref().map_or(0.0, |c| c.offset);
+            let k = if plane == 0 { s.kx } else { s.ky };
+            (k0, k1, k2) = (k0 + k, k1 + k * a, k2 + k * a * a);
+        }
+        k0 > 0.0 && k2 - k1 * k1 / k0 > 1e-12 * k2
+    }
+}
+
         }
         if let Some(d) = &self.defect {
             d.validate(&format!("{e}.defect"), self)?;
@@ -962,6 +977,20 @@ impl TrainRecord {
             non_negative(e, f, v)?;
         }
         let spatial = self.bodies.get(s.body).is_some_and(|b| b.spatial.is_some());
+        if !(c.offset.is_finite() && c.offset.abs() <= 100.0) {
+            return Err(invalid(e, "offset", c.offset, "allowed a finite axial position from -100 to 100 m"));
+        }
+        if c.offset != 0.0 && (!spatial || s.rolling.is_some()) {
+            let name = self.bodies.get(s.body).map_or(String::new(), |b| b.name.clone());
+            let why = if s.rolling.is_some() {
+                "a linear bearing's".to_string()
+            } else if let Some((k, _)) = self.beam_of(s.body) {
+                format!("a spatial body's ('{name}' is a node of shaft[{k}]: the node is the bearing's place)")
+            } else {
+                format!("a spatial body's ('{name}' has no tilts: spatial = false)")
+            };
+            return Err(invalid(e, "offset", c.offset, &format!("allowed 0 here: the axial position is {why}")));
+        }
         if c.tilts() && self.beam_of(s.body).is_none() && !spatial {
             let name = self.bodies.get(s.body).map_or(String::new(), |b| b.name.clone());
             let (f, v) = [("krx", c.krx), ("kry", c.kry), ("crx", c.crx), ("cry", c.cry)].into_iter().find(|p| p.1 != 0.0).unwrap();
