@@ -317,7 +317,8 @@ SHAFT = (
        "th (the rod's stiffness E A / L and axial mass: the axial modes, the helical meshes' axial loads), false x, "
        "y, rx, ry, th (z held; in a straight shaft it is decoupled from bending and torsion); default true where a "
        "helical [[mesh]] has a gear at one of its nodes or a [[bearing]] with kz > 0 sits at one, else false; true "
-       "needs a bearing with kz > 0 at a node, or at a spatial body or axial shaft its helical meshes reach", None),
+       "needs a thrust bearing of its own, a bearing with kz > 0 at one of its nodes (a helical mesh to a held gear "
+       "does not hold it: the shaft could screw along the mate's helix)", None),
 )
 
 #: A coupling's stiffness: up to 1e14 (N/m, N m/rad), stiff enough to join two shafts as one.
