@@ -182,7 +182,7 @@ class NodeOrBodyRule:
 
 #: The keys of a linear bearing beside kx, ky, cx, cy (docs/model.md, "Bearings at nodes and couplings"):
 #: cross-coupled, tilting, over speed; none of them on a ball or roller bearing.
-LINEAR_BEARING_KEYS = ("kxy", "kyx", "cxy", "cyx", "krx", "kry", "crx", "cry", "kz", "cz", "speed_table")
+LINEAR_BEARING_KEYS = ("kxy", "kyx", "cxy", "cyx", "krx", "kry", "crx", "cry", "kz", "cz", "offset", "speed_table")
 #: The coefficients a bearing's speed table may give (as the core's TABLE_KEYS).
 SPEED_TABLE_KEYS = ("kx", "ky", "kxy", "kyx", "cx", "cy", "cxy", "cyx")
 _TILT_STIFFNESS = R.Rule("real", lo=0.0, hi=1e11, lo_open=False, hi_open=False)
@@ -218,6 +218,9 @@ BEARING = (
        "shaft with axial = true; default 0)", None),
     _k("cz", "N s/m", DAMPING, "axial damping on z (linear, of a spatial body or at a node of a beam "
        "shaft with axial = true; default 0)", None),
+    _k("offset", "m", R.within(100.0), "axial position of the bearing on a spatial body, from the body's reference point "
+       "(its gear's face centre) along +z: its kx, ky, kxy, kyx, cx, cy, cxy, cyx act at (x + offset ry, y - offset "
+       "rx), a rigid shaft on bearings at their places (linear; default 0)", None),
     _k("speed_table", "", SpeedTableRule(), "coefficients over the supported body's own speed ([bearing.speed_table]: "
        "rpm = [...] ascending, and arrays of kx, ky, kxy, kyx, cx, cy, cxy, cyx, one value per speed; linear "
        "interpolation, a speed outside the table an error; a key in the table is not given as a scalar; linear)", None),

@@ -17,7 +17,7 @@ from .node_rule import NodeRule
 #: The coefficients a speed table may give, in the core's order (`TABLE_KEYS`).
 TABLE_KEYS = ("kx", "ky", "kxy", "kyx", "cx", "cy", "cxy", "cyx")
 #: The further keys of a linear bearing (none on a ball or roller bearing).
-LINEAR_KEYS = ("kxy", "kyx", "cxy", "cyx", "krx", "kry", "crx", "cry", "kz", "cz", "speed_table")
+LINEAR_KEYS = ("kxy", "kyx", "cxy", "cyx", "krx", "kry", "crx", "cry", "kz", "cz", "offset", "speed_table")
 _TILTS = ("krx", "kry", "crx", "cry")
 _UNITS = {"kx": "N/m", "ky": "N/m", "kxy": "N/m", "kyx": "N/m", "cx": "N s/m", "cy": "N s/m", "cxy": "N s/m",
           "cyx": "N s/m"}
@@ -153,6 +153,10 @@ def check_supports(d: dict[str, Any]) -> None:
                     raise ParameterError(f"invalid key '{w}.{k}' = {e[k]!r}: allowed only for a bearing at a beam "
                                          f"node (at = \"SHAFT.nodeK\") or of a spatial body ('{e['body']}' is a lumped body, "
                                          "without tilts: spatial = false)")
+        if not spatial and e["offset"] is not None and e["offset"] != 0:
+            where = "a beam node is the bearing's place" if at_node else repr(e["body"]) + " is planar"
+            raise ParameterError(f"invalid key '{w}.offset' = {e['offset']!r} (m): allowed only for a bearing of a "
+                                 f"spatial body (spatial = true: the axial position along its shaft; {where})")
         shaft = _bearing_shaft(d, e) if at_node else None
         if not spatial and shaft not in axial_shafts(d):
             for k in ("kz", "cz"):
@@ -207,11 +211,19 @@ def check_spatial(d: dict[str, Any]) -> None:
         return sum(e[k] or 0.0 for e in d["bearing"] if e["at"] is None and e["body"] == name and e["kind"] == "linear")
 
     held = {root(n) for n in group if total(n, "kz") > 0}
+
+    def offsets_hold(name: str, k: str) -> bool:
+        """The lateral springs `k` (kx with ry, ky with rx) at their offsets hold the tilt (as the core's check)."""
+        rows = [(e[k] or 0.0, e["offset"] or 0.0) for e in d["bearing"]
+                if e["at"] is None and e["body"] == name and e["kind"] == "linear"]
+        k0, k1, k2 = (sum(kk * a ** p for kk, a in rows) for p in (0, 1, 2))
+        return k0 > 0 and k2 - k1 * k1 / k0 > 1e-12 * k2
+
     for i, b in enumerate(d["body"]):
         if not b["spatial"]:
             continue
-        for k in ("krx", "kry"):
-            if not total(b["name"], k) > 0:
+        for k, lateral in (("krx", "ky"), ("kry", "kx")):
+            if not total(b["name"], k) > 0 and not offsets_hold(b["name"], lateral):
                 raise ParameterError(f"invalid key 'body[{i}].spatial' = true: allowed for a body a linear bearing "
                                      f"holds in tilt (no [[bearing]] of '{b['name']}' has {k} > 0: its tilt would be "
                                      "free)")
