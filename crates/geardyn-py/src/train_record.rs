@@ -6,7 +6,7 @@ use geardyn_core::models::{Interpolation, MeshDamping, SeriesSpec, StiffnessShap
 use geardyn_core::rotor::{BeamOptions, Material, Section};
 use geardyn_core::train::record::{BeamReduction, BeamSpec, DefectRace, Helix, Rolling, RollingDefect, RollingKind, RotatingRing};
 use geardyn_core::train::{Bearing, Body, BodyKind, Central, MeshSpec, PlanetSpec, PlanetarySpec, Shaft, StageMesh, TorqueLaw, TorqueSpec, TrainRecord};
-use geardyn_core::train::planetary::{AxialSupport, PlanetAxial, StageSpatial};
+use geardyn_core::train::planetary::{AxialSupport, PlanetAxial, StageHelix, StageSpatial};
 use geardyn_core::train::support_record::{CouplingSpec, LinearCoefficients, SpeedTable, TABLE_KEYS};
 use pyo3::conversion::FromPyObjectOwned;
 use pyo3::prelude::*;
@@ -249,7 +249,7 @@ fn stage_mesh(e: &Elem, key: &str) -> PyResult<StageMesh> {
         te_cos: m.vec("te_cos")?,
         te_sin: m.vec("te_sin")?,
         damping,
-        helix: helix(&m)?,
+        helix: helix(&m)?.map(|h| StageHelix { angle_deg: h.angle_deg, right: h.right }),
     })
 }
 

@@ -27,7 +27,6 @@
 
 use super::checks::{check_stiffness_shape, invalid, non_negative, positive};
 use super::ratio::Ratio;
-use super::record::Helix;
 use crate::error::Result;
 use crate::models::{MeshDamping, StiffnessShape};
 use std::f64::consts::PI;
@@ -131,7 +130,28 @@ pub struct StageMesh {
     /// A helical mesh (docs/model.md, "Planetary stages"): the helix angle at this mesh's pitch
     /// cylinder and the hand of its member a, the sun (sun-planet) or the ring (ring-planet;
     /// the planets have the sun's other hand, the ring the planets'). None: spur.
-    pub helix: Option<Helix>,
+    pub helix: Option<StageHelix>,
+}
+
+/// The helix of a helical stage mesh: the helix angle at the mesh's pitch cylinder (degrees,
+/// `0 <= beta <` [`StageHelix::MAX_DEG`]) and the hand of its member a (`right`; the sun for the
+/// sun-planet mesh, the ring for the ring-planet mesh), as a `[[mesh]]`'s helix
+/// (`record::Helix`, which this module does not import: the record imports the stages).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct StageHelix {
+    pub angle_deg: f64,
+    pub right: bool,
+}
+
+impl StageHelix {
+    /// The base helix angle `beta_b` (rad) at the transverse pressure angle `alpha_t`
+    /// (degrees): `tan(beta_b) = tan(beta) cos(alpha_t)`.
+    pub fn base_angle(&self, alpha_t_deg: f64) -> f64 {
+        (self.angle_deg.to_radians().tan() * alpha_t_deg.to_radians().cos()).atan()
+    }
+
+    /// The most helix angle allowed (degrees), a `[[mesh]]`'s.
+    pub const MAX_DEG: f64 = 60.0;
 }
 
 /// Relative tolerance of the base helix angles of a stage's two meshes against each other
@@ -287,8 +307,8 @@ impl PlanetarySpec {
             }
             check_stiffness_shape(&e, &m.stiffness)?;
             if let Some(h) = &m.helix {
-                if !(h.angle_deg >= 0.0 && h.angle_deg < Helix::MAX_DEG) {
-                    return Err(invalid(&e, "helix_angle_deg", h.angle_deg, &format!("allowed from 0 to below {} degrees", Helix::MAX_DEG)));
+                if !(h.angle_deg >= 0.0 && h.angle_deg < StageHelix::MAX_DEG) {
+                    return Err(invalid(&e, "helix_angle_deg", h.angle_deg, &format!("allowed from 0 to below {} degrees", StageHelix::MAX_DEG)));
                 }
             }
         }
@@ -848,10 +868,10 @@ mod tests {
         assert_eq!(spec(vec![0.0, 2.0, 4.0]).mesh_errors(1), (0.0, 0.0));
         // a helical stage's rows and pin errors along the normal line: both times cos(beta_b)
         let spur = p.clone();
-        p.sun_planet.helix = Some(Helix { angle_deg: 20.0, right: true });
+        p.sun_planet.helix = Some(StageHelix { angle_deg: 20.0, right: true });
         let bb = (20f64.to_radians().tan() * 24.6f64.to_radians().cos()).atan();
         let want = (bb.tan() / 21f64.to_radians().cos()).atan().to_degrees();
-        p.ring_planet.helix = Some(Helix { angle_deg: want, right: false });
+        p.ring_planet.helix = Some(StageHelix { angle_deg: want, right: false });
         p.validate(0).unwrap();
         let els = stage_elements(&p, 0);
         for n in 0..3 {
@@ -869,16 +889,27 @@ mod tests {
         }
     }
 
+    /// The stage's helix is a `[[mesh]]`'s: the same base angle bit for bit and the same bound.
+    #[test]
+    fn a_stage_helix_is_a_mesh_helix() {
+        use crate::train::record::Helix;
+        assert_eq!(StageHelix::MAX_DEG, Helix::MAX_DEG);
+        for (beta, alpha) in [(0.0, 20.0), (10.0, 24.6), (33.3, 21.0), (59.9, 89.0)] {
+            let (a, b) = (StageHelix { angle_deg: beta, right: true }, Helix { angle_deg: beta, right: true });
+            assert_eq!(a.base_angle(alpha).to_bits(), b.base_angle(alpha).to_bits());
+        }
+    }
+
     #[test]
     fn a_helical_stage_is_checked() {
         let mut p = spec(vec![0.0, 2.0, 4.0]);
-        p.sun_planet.helix = Some(Helix { angle_deg: 15.0, right: true });
+        p.sun_planet.helix = Some(StageHelix { angle_deg: 15.0, right: true });
         let e = p.validate(0).unwrap_err().to_string();
         assert!(e.contains("planetary[0].ring_planet.helix_angle_deg") && e.contains("share its helix"), "{e}");
-        p.ring_planet.helix = Some(Helix { angle_deg: 15.0, right: true });
+        p.ring_planet.helix = Some(StageHelix { angle_deg: 15.0, right: true });
         let e = p.validate(0).unwrap_err().to_string();
         assert!(e.contains("planetary[0].ring_planet.hand") && e.contains("the sun's other hand"), "{e}");
-        p.ring_planet.helix = Some(Helix { angle_deg: 15.0, right: false });
+        p.ring_planet.helix = Some(StageHelix { angle_deg: 15.0, right: false });
         p.validate(0).unwrap();
         // the ring-planet pressure angle differs: 15 deg there is another base helix
         p.ring_planet.pressure_angle_deg = 21.0;
@@ -886,9 +917,9 @@ mod tests {
         let bb = (15f64.to_radians().tan() * 24.6f64.to_radians().cos()).atan();
         let want = (bb.tan() / 21f64.to_radians().cos()).atan().to_degrees();
         assert!(e.contains(&format!("allowed {want} deg")), "{e}");
-        p.ring_planet.helix = Some(Helix { angle_deg: want, right: false });
+        p.ring_planet.helix = Some(StageHelix { angle_deg: want, right: false });
         p.validate(0).unwrap();
-        p.sun_planet.helix = Some(Helix { angle_deg: 60.0, right: true });
+        p.sun_planet.helix = Some(StageHelix { angle_deg: 60.0, right: true });
         assert!(p.validate(0).unwrap_err().to_string().contains("planetary[0].sun_planet.helix_angle_deg"));
     }
 

@@ -6,7 +6,7 @@
 
 use super::elements::beam::reduction::generalized_eigen;
 use super::jacobian::tests::{difference, scaled_rel};
-use super::planetary::{AxialSupport, Central, PlanetAxial, PlanetSpec, PlanetarySpec, StageMesh, StageSpatial};
+use super::planetary::{AxialSupport, Central, PlanetAxial, PlanetSpec, PlanetarySpec, StageHelix, StageMesh, StageSpatial};
 use super::record::*;
 use super::Train;
 use crate::integrate::NoObserver;
@@ -503,8 +503,8 @@ fn the_static_sun_rotation_of_a_stiffly_supported_stage_is_the_series_spring_of_
 /// cylinders: the pressure angles are equal, so the base helix is one), the sun's hand `right`.
 fn helical_stage(angles: Vec<f64>, mesh: StageMesh, beta: f64, right: bool) -> PlanetarySpec {
     let mut p = stage(angles, mesh);
-    p.sun_planet.helix = Some(Helix { angle_deg: beta, right });
-    p.ring_planet.helix = Some(Helix { angle_deg: beta, right: !right });
+    p.sun_planet.helix = Some(StageHelix { angle_deg: beta, right });
+    p.ring_planet.helix = Some(StageHelix { angle_deg: beta, right: !right });
     p
 }
 
