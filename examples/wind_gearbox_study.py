@@ -4,7 +4,7 @@ bifurcation diagram and the dynamic factor (peak / static mesh force) of every m
 
     python examples/wind_gearbox_study.py --out wind_study            # 100 points (docs/benchmarks.md)
     python examples/wind_gearbox_study.py --out wind_ring --mesh ring --er-max 1e-4 --transient 2
-    python examples/wind_gearbox_study.py --out wind_helical --system examples/nrel_5mw_helical_stage.toml --transient 5
+    python examples/wind_gearbox_study.py --out wind_spur --system examples/nrel_5mw_spur_equivalent.toml
 
 `--mesh hs` (default) sweeps the high-speed parallel mesh's `mesh.0.er`, `--mesh ring` the
 stage-1 ring-planet meshes' `planetary.0.ring_planet.er` (each planet's phased by Parker & Lin's
@@ -16,7 +16,11 @@ high-speed mesh, 60 / (12.1 x 56) s for stage 1), which the study sets as the Po
 (a new folder, or an existing one with --overwrite): mesh_forces.png, bifurcation.png,
 dynamic_factor.png, sweep.zarr, and prints the time each part took. `--system FILE` runs the
 study on another description of the same gearbox (the same bodies and meshes), such as
-examples/nrel_5mw_helical_stage.toml, the parallel stage helical as built.
+examples/nrel_5mw_spur_equivalent.toml, the parallel stage as a spur-equivalent planar pair. The
+default transient is the gearbox's own (`geardyn.sweep`'s: 14 decay times of its slowest damped
+mode, wheel3's axial mode on its bearings' dampers, 36 s or 7.3 rotor revolutions): one
+revolution would leave the lightly damped axial and tilting modes of the helical stage ringing,
+and the points classed quasi-periodic.
 """
 
 from __future__ import annotations
@@ -108,7 +112,7 @@ def run_at_rated(out: Path, mesh: str, er: float, revolutions: float, system: Pa
     return took
 
 
-def sweep(out: Path, mesh: str, values: np.ndarray, transient: float, samples: int, workers: int,
+def sweep(out: Path, mesh: str, values: np.ndarray, transient: float | None, samples: int, workers: int,
           overwrite: bool, system: Path | None = None) -> float:
     """The sweep of `mesh`'s e_r: bifurcation diagram and dynamic factors (figures)."""
     param, _, watch, what = MESHES[mesh]
@@ -145,8 +149,9 @@ def sweep(out: Path, mesh: str, values: np.ndarray, transient: float, samples: i
     fig.savefig(out / "dynamic_factor.png", dpi=120)
     plt.close(fig)
     steps = int(np.sum(ds["steps"].values[ds["steps"].values > 0]))
-    print(f"sweep: {len(values)} points of {param} from {values[0]:g} to {values[-1]:g} m, {transient:g} rotor "
-          f"revolutions of transient and {samples} periods of that mesh each, {workers} workers: {took:.1f} s "
+    told = "the gearbox's own transient (14 decay times of its slowest mode)" if transient is None else \
+        f"{transient:g} rotor revolutions of transient"
+    print(f"sweep: {len(values)} points of {param} from {values[0]:g} to {values[-1]:g} m, {told} and {samples} periods of that mesh each, {workers} workers: {took:.1f} s "
           f"({took / len(values):.2f} s per point, {steps} steps; load average {os.getloadavg()[0]:.1f})")
     print(classes(ds, param))
     return took
@@ -195,7 +200,8 @@ def main(argv: list[str] | None = None) -> int:
     a.add_argument("--mesh", choices=list(MESHES), default="hs", help="the mesh whose e_r is swept (default hs)")
     a.add_argument("--points", type=int, default=100, help="sweep points (default 100)")
     a.add_argument("--er-max", type=float, default=4e-4, help="largest e_r of the sweep, m (default 4e-4)")
-    a.add_argument("--transient", type=float, default=1.0, help="rotor revolutions discarded per point (default 1)")
+    a.add_argument("--transient", type=float, default=None, help="rotor revolutions discarded per point (default: "
+                   "the gearbox's own, 14 decay times of its slowest damped mode)")
     a.add_argument("--samples", type=int, default=40, help="Poincare points per value (default 40)")
     a.add_argument("--run-revolutions", type=float, default=0.05, help="rotor revolutions of the dynamic run")
     a.add_argument("--run-er", type=float, default=1e-5, help="e_r of the dynamic run, m (default 1e-5)")

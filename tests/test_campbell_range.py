@@ -27,7 +27,10 @@ from geardyn.analysis.modes import FMAX_MARGIN, campbell  # noqa: E402
 from geardyn.plot.campbell import _spread, campbell_axes, plot_campbell  # noqa: E402
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
-REDUCER, NREL, STAGE = (EXAMPLES / n for n in ("gearbox_two_stage.toml", "nrel_5mw_gearbox.toml",
+# the NREL 5 MW gearbox's planar model (its spur-equivalent parallel stage): its modes do not change
+# with speed, which the independent crossings below assume (the preset's spatial gears turn
+# gyroscopically: tests/test_gyroscopic_modes.py)
+REDUCER, NREL, STAGE = (EXAMPLES / n for n in ("gearbox_two_stage.toml", "nrel_5mw_spur_equivalent.toml",
                                                "planetary_stage.toml"))
 
 

@@ -216,7 +216,12 @@ def test_the_nrel_gearbox_analyzes_with_defaults(capsys):
     # the section at the longest excitation period, with its reason; the transient from the slowest mode
     assert an.section.common is False and an.section.period == pytest.approx(max(geardyn.model.facts(s).excitation_periods))
     assert "188.4 s" in an.section.reason and "poincare_period" in an.section.reason
-    assert an.transient.decay_rate == pytest.approx(0.4324, rel=1e-3)  # the drivetrain torsion, 1.963 Hz
+    # the slowest damped mode: wheel3's axial mode on its bearings' axial dampers (0.3869 1/s), at the
+    # frequency of the undamped mode whose kinetic energy is in wheel3.z (32.43 Hz)
+    assert an.transient.decay_rate == pytest.approx(0.3869, rel=1e-3)
+    m = geardyn.modes(s)
+    axial = int(np.argmax(m.kinetic_shares[:, m.dofs.index("wheel3.z")]))
+    assert an.transient.mode_frequency == pytest.approx(m.frequencies_hz[axial], rel=1e-3)
     assert [ln.split(":")[0] for ln in lines] == ["section", "transient", "estimated cost"]
     # the preset has no excitation: its points repeat at the integration's noise
     assert an.classification.label == "period-1"

@@ -398,7 +398,9 @@ def test_the_nrel_gearbox_with_carrier_rotation_at_rated_speed():
     order a mode moves by Im(phi^H G phi) / 2 <= Omega times its kinetic share in the turning
     translations, so no frequency moves by more than the fastest carrier's rotation frequency
     (stage 2: 3.947 x 12.1 / 60 = 0.796 Hz)."""
-    s = geardyn.presets.system("nrel_5mw_gearbox")
+    # the planar model of the gearbox (its spur-equivalent parallel stage): the preset's spatial
+    # gears turn gyroscopically without carrier rotation too, this isolates the carriers' terms
+    s = geardyn.load_system(Path(__file__).resolve().parents[1] / "examples" / "nrel_5mw_spur_equivalent.toml")
     d, iso = s.to_dict(), {}
     for i in (0, 1):
         for member in ("sun", "ring", "carrier"):

@@ -119,7 +119,8 @@ def test_masses_follow_the_stated_estimate(gearbox):
 def test_modes_are_computed(modes):
     f = np.asarray(modes.frequencies_hz)
     # DOFs: rotor, generator (th), wheel3, pinion3 (x, y, th), two stages of 3 (3 + 3) each
-    assert f.size == 1 + 1 + 3 + 3 + 2 * 3 * (3 + 3)
+    # rotor, generator, wheel3 and pinion3 (x, y, th and, spatial, z, rx, ry), two stages of 3 + 3 members
+    assert f.size == 1 + 1 + 6 + 6 + 2 * 3 * (3 + 3)
     assert np.all(np.isfinite(f))
     assert int(np.sum(modes.rigid)) == 1 and f[0] == 0.0 and np.all(f[1:] > 0.0)
     rigid = dict(zip(modes.dofs, modes.shapes[:, 0]))
@@ -138,7 +139,7 @@ def test_cli_modes_and_campbell_over_the_operating_range(tmp_path, capsys):
     assert main(["modes", "--system", str(FILE), "--speed", "6.9:12.1:27", "--json", str(out),
                  "--campbell", str(fig)]) == 0
     d = json.loads(out.read_text())
-    assert len(d["frequencies_hz"]) == 44 and d["reference"] == "rotor"
+    assert len(d["frequencies_hz"]) == 50 and d["reference"] == "rotor"
     assert d["campbell"] and d["resonances"] and fig.read_bytes().startswith(b"\x89PNG")
     assert all(6.9 <= r["speed_rpm"] <= 12.1 for r in d["resonances"])
 

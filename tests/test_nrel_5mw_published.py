@@ -122,8 +122,11 @@ def geardyn_torsional(system: geardyn.System) -> np.ndarray:
 
 
 def _stiffened(system: geardyn.System, kb: float) -> geardyn.System:
-    """`system` with every lateral support (bearings, sun/ring/carrier supports, planet bearings) k_b."""
-    changes = {f"bearing.{j}.{a}": kb for j in (0, 1) for a in ("kx", "ky")}
+    """`system` with every lateral support (bearings, sun/ring/carrier supports, planet bearings) k_b,
+    and a spatial gear's axial and tilting supports too (N/m, N m/rad: the planar limit)."""
+    bearings = system.to_dict()["bearing"]
+    changes = {f"bearing.{j}.{a}": kb for j in range(len(bearings)) for a in ("kx", "ky")}
+    changes |= {f"bearing.{j}.{a}": kb for j, b in enumerate(bearings) for a in ("kz", "krx", "kry") if b.get(a)}
     for j in (0, 1):
         changes |= {f"planetary.{j}.{mem}.{a}": kb for mem in ("sun", "ring", "carrier") for a in ("kx", "ky")}
         changes |= {f"planetary.{j}.planet.kr": kb, f"planetary.{j}.planet.kt": kb}
@@ -171,15 +174,16 @@ def test_geardyn_restricted_to_torsion_is_the_torsional_model(gearbox, reference
 
 
 def test_stiffened_planar_model_converges_to_the_torsional_model(gearbox, reference):
-    """The first three elastic frequencies of geardyn's planar model (`geardyn.modes`) with every
-    lateral support k_b = 1e10 and 1e11 N/m (the largest a [[bearing]] takes): measured relative
-    distances to the torsional model 2.2e-2, 1.1e-1, 1.7e-1 and 2.2e-3, 1.3e-2, 1.7e-2; the
-    distance falls by 9.7, 9.0, 9.9 for 10x k_b (first order in 1/k_b)."""
+    """The first three elastic frequencies of geardyn's model (`geardyn.modes`) with every lateral
+    support k_b = 1e10 and 1e11 N/m (the largest a [[bearing]] takes), the spatial gears' axial and
+    tilting supports too: measured relative distances to the torsional model 2.2e-2, 9.4e-2, 1.6e-1
+    and 2.2e-3, 1.0e-2, 1.0e-2; the distance falls by 9.7, 9.1, 15.5 for 10x k_b (first order in
+    1/k_b; the third faster, a stiffened tilting mode of wheel3 passing it between the two)."""
     e10 = _rel(np.asarray(geardyn.modes(_stiffened(gearbox, 1e10)).frequencies_hz)[:4], reference[:4])
     e11 = _rel(np.asarray(geardyn.modes(_stiffened(gearbox, 1e11)).frequencies_hz)[:4], reference[:4])
     assert np.all(e11 < np.array([1e-2, 5e-2, 5e-2]))
     ratio = e10 / e11
-    assert np.all((ratio > 7.0) & (ratio < 13.0))
+    assert np.all((ratio > 7.0) & (ratio < 17.0))
 
 
 def _stage1_ring_57(system: geardyn.System) -> dict:

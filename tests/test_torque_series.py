@@ -206,7 +206,9 @@ def test_the_nrel_gearbox_static_forces_follow_the_series_mean(tmp_path):
     t_sun2 = t_sun1 / (1 + 93 / 18)
     d = s.to_dict()
     want = {"mesh_force[planetary[0].sun_planet[0]]": t_sun1 / (3 * d["planetary"][0]["sun"]["base_radius"]),
-            "mesh_force[0]": t_sun2 / d["body"][2]["base_radius"]}
+            # the helical stage's force along its normal line: the transverse one over cos(beta_b)
+            "mesh_force[0]": t_sun2 / (d["body"][2]["base_radius"] * math.cos(math.atan(
+                math.tan(math.radians(d["mesh"][0]["helix_angle_deg"])) * math.cos(math.radians(d["mesh"][0]["pressure_angle_deg"])))))}
     for name, value in want.items():
         # measured: 1.3e-12 relative, as for the rated torque
         assert abs(obs[names.index(name)]) == pytest.approx(value, rel=1e-11), name

@@ -17,6 +17,12 @@ import geardyn
 SCRIPT = Path(__file__).resolve().parents[1] / "examples" / "wind_gearbox_study.py"
 
 
+
+def _cos_beta_b(mesh: dict) -> float:
+    """cos of a mesh's base helix angle, tan(beta_b) = tan(beta) cos(alpha_t) (1 for a spur mesh)."""
+    beta, alpha = math.radians(mesh.get("helix_angle_deg") or 0.0), math.radians(mesh["pressure_angle_deg"])
+    return math.cos(math.atan(math.tan(beta) * math.cos(alpha)))
+
 def _study():
     spec = importlib.util.spec_from_file_location("wind_gearbox_study", SCRIPT)
     mod = importlib.util.module_from_spec(spec)
@@ -41,7 +47,8 @@ def test_static_mesh_forces_follow_the_torque_balance():
         "mesh_force[planetary[0].ring_planet[0]]": (t - t_sun1) / (3 * st1["ring"]["base_radius"]),
         "mesh_force[planetary[1].sun_planet[0]]": t_sun2 / (3 * st2["sun"]["base_radius"]),
         "mesh_force[planetary[1].ring_planet[0]]": (t_sun1 - t_sun2) / (3 * st2["ring"]["base_radius"]),
-        "mesh_force[0]": t_sun2 / d["body"][2]["base_radius"],  # wheel3
+        # wheel3: the helical mesh's force along its normal line, the transverse one over cos(beta_b)
+        "mesh_force[0]": t_sun2 / (d["body"][2]["base_radius"] * _cos_beta_b(d["mesh"][0])),
     }
     assert d["body"][2]["name"] == "wheel3"
     for name, value in want.items():
