@@ -911,6 +911,19 @@ impl Rolling {
         let unit = if self.kind == RollingKind::Ball { "N/m^1.5" } else { "N/m^(10/9)" };
         if !(self.contact_stiffness > 0.0 && self.contact_stiffness.is_finite()) {
             return Err(invalid(e, "contact_stiffness", self.contact_stiffness, &format!("allowed > 0 ({unit})")));
+        }
+        if let Some(d) = &self.defect {
+            d.validate(&format!("{e}.defect"), self)?;
+        }
+        if let Some((x, y, k)) = self.linearized_at {
+            for (f, v) in [("linearized_at.x", x), ("linearized_at.y", y), ("linearized_at.k", k)] {
+                finite(e, f, v)?;
+            }
+        }
+        Ok(())
+    }
+}
+
 impl TrainRecord {
     /// Whether the lateral springs of body `i`'s linear bearings at their axial offsets hold its tilt
     /// in one plane (`plane` 0: `x` with `ry`, the springs `kx`; 1: `y` with `rx`, `ky`): the tilt's
@@ -923,19 +936,6 @@ impl TrainRecord {
             (k0, k1, k2) = (k0 + k, k1 + k * a, k2 + k * a * a);
         }
         k0 > 0.0 && k2 - k1 * k1 / k0 > 1e-12 * k2
-    }
-}
-
-        }
-        if let Some(d) = &self.defect {
-            d.validate(&format!("{e}.defect"), self)?;
-        }
-        if let Some((x, y, k)) = self.linearized_at {
-            for (f, v) in [("linearized_at.x", x), ("linearized_at.y", y), ("linearized_at.k", k)] {
-                finite(e, f, v)?;
-            }
-        }
-        Ok(())
     }
 }
 
