@@ -109,3 +109,18 @@ def test_a_prescribed_speed_on_a_lateral_gear_is_refused():
     d["torque"][0] = {"body": "gear1", "law": "speed", "ripple": 0.0}
     with pytest.raises(ParameterError, match=r"torque\[0\].*torsional body"):
         compiled(System(**d))
+
+
+def test_the_ripple_is_an_excitation_and_a_train_without_any_has_a_revolution_to_sample():
+    from geardyn.analysis.portrait import fastest_frequency
+    from geardyn.model import facts
+
+    # the ripple at order 1 of 1500 r/min: the train's one excitation, 0.04 s (the section period)
+    s = _chain(ct=40.0, ripple=2.0)
+    assert facts(s).excitation_periods == (0.04,) and facts(s).poincare_period == 0.04
+    # the rotor, not the held motor, is the default channel
+    assert facts(s).default_coordinate == "rotor.th"
+    # without it the train has no excitation at all: the section and the figures' sampling take a
+    # revolution (the analysis figure asked for the shortest excitation period of none before)
+    bare = _chain()
+    assert facts(bare).excitation_periods == () and fastest_frequency(bare) == 25.0

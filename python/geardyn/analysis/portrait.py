@@ -81,16 +81,23 @@ def rate(p: Any, t: np.ndarray, x: np.ndarray, name: str) -> np.ndarray:
         return np.zeros(0)
     m = compiled(p)
     f = np.array([m.rhs(float(ti), xi) for ti, xi in zip(t, x)])
-    h = RATE_STEP * min(facts(p).excitation_periods)
+    h = RATE_STEP * _shortest_period(p)
     g = [values(p, t + k * h, x + (k * h) * f, name) for k in (1, 2, 3)]
     return (-5.0 * g[0] + 8.0 * g[1] - 3.0 * g[2]) / (2.0 * h)
+
+
+def _shortest_period(p: Any) -> float:
+    """The shortest excitation period (s), or for a system without excitations (a train of
+    rotors and shafts alone) its revolution period."""
+    fa = facts(p)
+    return min(fa.excitation_periods) if fa.excitation_periods else fa.revolution_period
 
 
 def fastest_frequency(p: Any, peaks=(), content: float | None = None) -> float:
     """The fastest line worth resolving: the shortest excitation period's frequency, the
     highest of the listed spectral `peaks` (Peak objects), or `content` (the frequency
     that `pilot` finds), whichever is highest."""
-    f = 1.0 / min(facts(p).excitation_periods)
+    f = 1.0 / _shortest_period(p)
     return max([f] + [float(pk.frequency) for pk in peaks if pk.frequency > 0] + ([content] if content else []))
 
 

@@ -55,7 +55,7 @@ impl Train {
         out.extend(e.rolling_bearings.iter().map(|b| b.pass_ratio));
         out.extend(e.rolling_bearings.iter().flat_map(|b| b.defect_ratios.iter().copied()));
         for (t, spec) in e.torques.iter().zip(&self.record.torques) {
-            if t.h.amp != 0.0 && t.h.w != 0.0 {
+            if t.fluctuates() {
                 let of = e.bodies[spec.of].ratio;
                 out.push(as_small_ratio(spec.order).and_then(|o| of.scaled(o.num, o.den)));
             }
@@ -118,7 +118,7 @@ impl Train {
         periods.extend(self.mesh_laws().filter(|m| m.stiffness.pattern_periods() > 1).map(|m| m.stiffness.pattern_period()));
         periods.extend(e.bodies.iter().filter(|b| b.rho != 0.0).map(|b| 2.0 * std::f64::consts::PI / b.w));
         periods.extend(e.unbalances.iter().map(|u| 2.0 * std::f64::consts::PI / u.w));
-        periods.extend(e.torques.iter().filter(|t| t.h.amp != 0.0 && t.h.w != 0.0).map(|t| 2.0 * std::f64::consts::PI / t.h.w));
+        periods.extend(e.torques.iter().filter(|t| t.fluctuates()).map(|t| 2.0 * std::f64::consts::PI / t.h.w));
         periods.extend(e.rolling_bearings.iter().flat_map(|b| b.periods.iter().copied()));
         let max_fm = self.mesh_laws().map(|m| m.stiffness.wm).fold(0.0, f64::max) / self.w_ref;
 
@@ -134,7 +134,11 @@ impl Train {
             mesh_period: tm,
             default_coordinate: match (first_lateral, k) {
                 (Some(n), _) => n.clone(),
-                (None, 0) => self.dof_names[self.ref_th].clone(),
+                // the reference's rotation, or where a prescribed speed holds it the first free DOF
+                (None, 0) => match &self.kinematic {
+                    Some(k) => self.dof_names.iter().enumerate().find(|&(i, _)| i != k.th).map_or(&self.dof_names[self.ref_th], |(_, n)| n).clone(),
+                    None => self.dof_names[self.ref_th].clone(),
+                },
                 (None, _) => "delta[0]".to_string(),
             },
             drive_angle: Some(self.dof_names[self.ref_th].clone()),

@@ -142,6 +142,12 @@ impl TorqueEl {
         matches!(self.speed, Speed::Linear { .. } | Speed::Quadratic { .. })
     }
 
+    /// Whether it excites at its frequency `h.w`: a fluctuating torque, or a prescribed
+    /// speed's ripple (an excitation of the train through the held body).
+    pub fn fluctuates(&self) -> bool {
+        self.h.w != 0.0 && (self.h.amp != 0.0 || matches!(self.speed, Speed::Prescribed { ripple } if ripple != 0.0))
+    }
+
     /// Its prescribed motion (a torque with `law = 'speed'`), None for any other law.
     pub fn prescribed(&self) -> Option<Prescribed> {
         match self.speed {
