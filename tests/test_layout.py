@@ -31,7 +31,7 @@ LAYERS = [
                     "geardyn.system.validate", "geardyn.system.paths", "geardyn.system.record", "geardyn.system.system",
                     "geardyn.system.load", "geardyn.system.describe",
                     "geardyn.system.planetary", "geardyn.system.series", "geardyn.system.element", "geardyn.system.bearing_contact",
-                    "geardyn.system.supports", "geardyn.system.unbalance_record", "geardyn.system.node_rule", "geardyn.system.from_params",
+                    "geardyn.system.supports", "geardyn.system.axial", "geardyn.system.unbalance_record", "geardyn.system.node_rule", "geardyn.system.from_params",
                     "geardyn.series_reader", "geardyn.varied"}),
     ("simulation and analysis", {"geardyn.analysis.trajectory", "geardyn.analysis.spectrum", "geardyn.analysis.chaos01", "geardyn.analysis.classify",
                                  "geardyn.analysis.drift", "geardyn.analysis.timescales", "geardyn.analysis.portrait", "geardyn.analysis.response",
