@@ -84,3 +84,14 @@ def test_what_a_train_cannot_describe_is_refused_by_field(p, field):
 def test_other_parameter_sets_are_refused():
     with pytest.raises(ParameterError, match="a GearParams"):
         System.from_params(geardyn.presets.kahraman_singh1991())
+
+
+
+def test_every_parameter_set_with_a_train_generates_its_system():
+    from geardyn.presets import idle_rattle, kahraman_singh1991
+
+    for p in (zhou2015(), shen2dof(), idle_rattle(), zhou2015().replace(drive="speed", speed_ripple=1.0)):
+        assert System.from_params(p) == System.from_dict(System.from_params(p).to_dict())
+    assert [b["name"] for b in System.from_params(idle_rattle()).to_dict()["body"]] == ["driver", "loose"]
+    with pytest.raises(ParameterError, match="has a gear train"):
+        System.from_params(kahraman_singh1991())
