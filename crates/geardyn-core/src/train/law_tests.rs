@@ -7,7 +7,7 @@
 
 use super::jacobian::tests::{difference, scaled_rel};
 use super::record::TorqueLaw;
-use super::tests::{noise, rel_diff, run_pair, seed_record};
+use super::tests::{noise, rel_diff, rhs_gap, run_pair, seed_record};
 use super::Train;
 use crate::model::{Mode, Model};
 use crate::models::mesh::signs_of_contact;
@@ -50,20 +50,7 @@ fn the_laws_on_a_train_are_gear8s_drive_and_load_laws() {
         // the start on the periodic rigid motion, damped by the laws
         let xs = tr.static_equilibrium().unwrap();
         assert!(rel_diff(&xs, &x0) < 1e-12, "{drive:?} {load:?}\n{xs:?}\n{x0:?}");
-        let mut scale = [0.0; 16];
-        g8.state_scale(&mut scale);
-        for trial in 0..30 {
-            // speeds well off the nominal (the quadratic law's |s| and the linear slope)
-            let x: Vec<f64> = (0..16).map(|i| x0[i] + 30.0 * scale[i] * noise(trial * 16 + i)).collect();
-            let t = (trial as f64 * 0.41 + 0.07) * g8.mesh_period();
-            for c in [-1i8, 0, 1] {
-                let mode = Mode { signs: signs_of_contact(0, c), phase: (trial % 2) as u32 };
-                let (mut a, mut b) = ([0.0; 16], [0.0; 16]);
-                tr.rhs(t, &x, mode, &mut a);
-                g8.rhs(t, &x, mode, &mut b);
-                worst = worst.max(rel_diff(&a, &b));
-            }
-        }
+        worst = worst.max(rhs_gap(&tr, &g8, &x0));
     }
     eprintln!("laws: train vs gear8 right-hand side {worst:e}");
     // measured 2.6e-16

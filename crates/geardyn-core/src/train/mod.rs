@@ -6,7 +6,8 @@
 //!
 //! The modules, each importing only those above it in this list:
 //!
-//! - [`ratio`]: exact speed ratios; `checks`: the checks of a record's values;
+//! - [`ratio`]: exact speed ratios; [`helix`]: a helical mesh's helix (the record's and the
+//!   stages'); `checks`: the checks of a record's values;
 //! - [`planetary`]: planetary stages (Lin & Parker's model: the element rows
 //!   the linearization and the right-hand side share, the mesh phases);
 //! - [`record`]: the record and its validation;
@@ -25,6 +26,7 @@ mod checks;
 pub mod clock;
 pub mod elements;
 pub mod facts;
+pub mod helix;
 mod jacobian;
 pub mod kinematics;
 pub mod planetary;

@@ -134,25 +134,9 @@ pub struct StageMesh {
 }
 
 /// The helix of a helical stage mesh: the helix angle at the mesh's pitch cylinder (degrees,
-/// `0 <= beta <` [`StageHelix::MAX_DEG`]) and the hand of its member a (`right`; the sun for the
-/// sun-planet mesh, the ring for the ring-planet mesh), as a `[[mesh]]`'s helix
-/// (`record::Helix`, which this module does not import: the record imports the stages).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct StageHelix {
-    pub angle_deg: f64,
-    pub right: bool,
-}
-
-impl StageHelix {
-    /// The base helix angle `beta_b` (rad) at the transverse pressure angle `alpha_t`
-    /// (degrees): `tan(beta_b) = tan(beta) cos(alpha_t)`.
-    pub fn base_angle(&self, alpha_t_deg: f64) -> f64 {
-        (self.angle_deg.to_radians().tan() * alpha_t_deg.to_radians().cos()).atan()
-    }
-
-    /// The most helix angle allowed (degrees), a `[[mesh]]`'s.
-    pub const MAX_DEG: f64 = 60.0;
-}
+/// `0 <= beta <` [`Helix::MAX_DEG`]) and the hand of its member a (`right`; the sun for the
+/// sun-planet mesh, the ring for the ring-planet mesh): a `[[mesh]]`'s helix.
+pub use super::helix::Helix as StageHelix;
 
 /// Relative tolerance of the base helix angles of a stage's two meshes against each other
 /// (a planet has one base helix, which both its meshes share).
@@ -886,17 +870,6 @@ mod tests {
             assert!((sp - (-dot(ElementKind::SunPlanet(n)) + ss)).abs() < 1e-20, "{n}: {sp}");
             assert!((rp - (-dot(ElementKind::RingPlanet(n)) + sr)).abs() < 1e-20, "{n}: {rp}");
             assert!(((sp - ss) - bb.cos() * (sp0 - ss)).abs() < 1e-20 && ((rp - sr) - bb.cos() * (rp0 - sr)).abs() < 1e-20);
-        }
-    }
-
-    /// The stage's helix is a `[[mesh]]`'s: the same base angle bit for bit and the same bound.
-    #[test]
-    fn a_stage_helix_is_a_mesh_helix() {
-        use crate::train::record::Helix;
-        assert_eq!(StageHelix::MAX_DEG, Helix::MAX_DEG);
-        for (beta, alpha) in [(0.0, 20.0), (10.0, 24.6), (33.3, 21.0), (59.9, 89.0)] {
-            let (a, b) = (StageHelix { angle_deg: beta, right: true }, Helix { angle_deg: beta, right: true });
-            assert_eq!(a.base_angle(alpha).to_bits(), b.base_angle(alpha).to_bits());
         }
     }
 

@@ -5,9 +5,9 @@
 //! contact loss, the tangent and the Jacobian against central differences; the held DOF
 //! against the closed form of a clamped torsional oscillator; and the refusals.
 
-use super::jacobian::tests::{difference, scaled_rel};
+use super::test_records::jacobian_errors;
 use super::record::{Body, BodyKind, Shaft, TorqueLaw, TorqueSpec, TrainRecord};
-use super::tests::{noise, rel_diff, run_pair, seed_record};
+use super::tests::{rel_diff, rhs_gap, run_pair, seed_record};
 use super::Train;
 use crate::model::{Mode, Model};
 use crate::models::mesh::signs_of_contact;
@@ -42,19 +42,7 @@ fn a_prescribed_speed_on_a_train_is_gear8s_kinematic_driver() {
         // the start: the driver's reaction carries the load; the train turns with the driver
         let xs = tr.static_equilibrium().unwrap();
         start = start.max(rel_diff(&xs, &x0));
-        let mut scale = [0.0; 16];
-        g8.state_scale(&mut scale);
-        for trial in 0..30 {
-            let x: Vec<f64> = (0..16).map(|i| x0[i] + 30.0 * scale[i] * noise(trial * 16 + i)).collect();
-            let t = (trial as f64 * 0.41 + 0.07) * g8.mesh_period();
-            for c in [-1i8, 0, 1] {
-                let mode = Mode { signs: signs_of_contact(0, c), phase: (trial % 2) as u32 };
-                let (mut a, mut b) = ([0.0; 16], [0.0; 16]);
-                tr.rhs(t, &x, mode, &mut a);
-                g8.rhs(t, &x, mode, &mut b);
-                worst = worst.max(rel_diff(&a, &b));
-            }
-        }
+        worst = worst.max(rhs_gap(&tr, &g8, &x0));
     }
     eprintln!("prescribed speed: start {start:e}, right-hand side {worst:e}");
     // measured 4.3e-16 and 2.6e-16
@@ -81,31 +69,16 @@ fn a_train_with_a_prescribed_speed_runs_as_gear8() {
 
 #[test]
 fn the_tangent_and_the_jacobian_hold_the_prescribed_rotation() {
-    let (mut worst_fd, mut worst_col): (f64, f64) = (0.0, 0.0);
     let (_, tr) = pair(3.0, 0.4, 1.5e-5);
-    let n = tr.dim();
-    let mut scale = vec![0.0; n];
-    tr.state_scale(&mut scale);
-    let x0 = tr.static_equilibrium().unwrap();
-    let th = tr.kinematic.unwrap().th;
-    for k in 0..4 {
-        let x: Vec<f64> = (0..n).map(|i| x0[i] + 20.0 * scale[i] * noise(k * 31 + i)).collect();
-        let v: Vec<f64> = (0..n).map(|i| scale[i] * noise(k * 17 + i + 500)).collect();
-        let t = 0.0031 + k as f64 * 1.3e-3;
-        let mode = Mode { signs: signs_of_contact(0, 1), phase: 0 };
-        let mut j = vec![0.0; n];
-        assert!(tr.jvp(t, &x, mode, &v, &mut j));
-        // the prescribed acceleration depends on no state
-        assert_eq!(j[n / 2 + th], 0.0);
-        worst_fd = worst_fd.max(scaled_rel(&j, &difference(&tr, t, &x, mode, &v, 1e-4), &scale));
-        let jac = tr.jacobian(t, &x, mode);
-        let jv: Vec<f64> = (0..n).map(|r| (0..n).map(|c| jac[r * n + c] * v[c]).sum()).collect();
-        let size = j.iter().fold(0.0f64, |s, a| s.max(a.abs()));
-        worst_col = worst_col.max(jv.iter().zip(&j).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max) / size);
-    }
-    eprintln!("prescribed speed: tangent vs differences {worst_fd:e}, Jacobian vs tangent {worst_col:e}");
-    // measured 4.1e-11 (the differences' own error) and 2.9e-16
-    assert!(worst_fd < 1e-9 && worst_col < 1e-14, "{worst_fd:e} {worst_col:e}");
+    let (n, th) = (tr.dim(), tr.kinematic.unwrap().th);
+    // the prescribed acceleration depends on no state: its row of the Jacobian is zero
+    let x = tr.static_equilibrium().unwrap();
+    let jac = tr.jacobian(0.003, &x, Mode { signs: signs_of_contact(0, 1), phase: 0 });
+    assert!(jac[(n / 2 + th) * n..(n / 2 + th + 1) * n].iter().all(|&v| v == 0.0));
+    let (fd, col) = jacobian_errors(&tr);
+    eprintln!("prescribed speed: tangent vs differences {fd:e}, Jacobian vs tangent {col:e}");
+    // measured 1.7e-11 (the differences' own error) and 4.5e-16
+    assert!(fd < 1e-9 && col < 1e-14, "{fd:e} {col:e}");
 }
 
 /// A motor at a prescribed speed, a torsional shaft `kt`, a rotor `J` loaded by `load`.

@@ -187,6 +187,27 @@ fn the_seed_as_a_train_has_the_right_hand_side_of_gear8() {
     assert!(worst < 3e-15, "{worst:e}");
 }
 
+/// The worst relative difference of the two models' right-hand sides at 30 states spread far
+/// off `x0` (30 state scales of gear8's, speeds well off the nominal), at times over the mesh
+/// periods, in every contact of the one mesh and both stiffness phases.
+pub(super) fn rhs_gap(tr: &Train, g8: &Gear8, x0: &[f64]) -> f64 {
+    let mut scale = [0.0; 16];
+    g8.state_scale(&mut scale);
+    let mut worst: f64 = 0.0;
+    for trial in 0..30 {
+        let x: Vec<f64> = (0..16).map(|i| x0[i] + 30.0 * scale[i] * noise(trial * 16 + i)).collect();
+        let t = (trial as f64 * 0.41 + 0.07) * g8.mesh_period();
+        for c in [-1i8, 0, 1] {
+            let mode = Mode { signs: signs_of_contact(0, c), phase: (trial % 2) as u32 };
+            let (mut a, mut b) = ([0.0; 16], [0.0; 16]);
+            tr.rhs(t, &x, mode, &mut a);
+            g8.rhs(t, &x, mode, &mut b);
+            worst = worst.max(rel_diff(&a, &b));
+        }
+    }
+    worst
+}
+
 /// Runs both models by DOP853 from the same state over `periods` mesh
 /// periods, comparing the states at every mesh period; returns the worst
 /// difference relative to the state scale and the contact losses of each.
@@ -526,8 +547,9 @@ fn an_oriented_train_is_the_unoriented_one_in_turned_axes() {
 /// The modules of the train each of its modules names (`super::m`, `crate::train::m`)
 /// outside its tests and comments, read from its sources.
 fn train_imports() -> Vec<(&'static str, Vec<String>)> {
-    let sources: [(&str, &[&str]); 13] = [
+    let sources: [(&str, &[&str]); 14] = [
         ("ratio", &[include_str!("ratio.rs")]),
+        ("helix", &[include_str!("helix.rs")]),
         ("checks", &[include_str!("checks.rs")]),
         ("planetary", &[include_str!("planetary.rs")]),
         ("record", &[include_str!("record.rs")]),
