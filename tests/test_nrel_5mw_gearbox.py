@@ -145,13 +145,14 @@ def test_cli_modes_and_campbell_over_the_operating_range(tmp_path, capsys):
 
 
 def test_campbell_labels_do_not_overlap(modes):
-    """44 natural frequencies, most below 600 Hz: the labels of those in the diagram's range
-    beside the axes are moved apart, none overlapping another (their drawn boxes)."""
+    """50 natural frequencies, most below 700 Hz: the labels of those in the diagram's range
+    beside the axes are moved apart, none overlapping another (their drawn boxes). Nine speeds:
+    the preset's gyroscopic modes are solved at each, and the labels sit at the reference speed's."""
     import matplotlib.pyplot as plt
 
     from geardyn.plot.campbell import campbell_axes
 
-    c = geardyn.campbell(modes, np.linspace(6.9, 12.1, 27))
+    c = geardyn.campbell(modes, np.linspace(6.9, 12.1, 9))
     ax = campbell_axes(c)
     fig = ax.figure
     fig.canvas.draw()
