@@ -483,18 +483,16 @@ def check_description(data: Any) -> dict[str, Any]:
 def _check_torque_law(where: str, e: Mapping[str, Any]) -> None:
     """A torque's speed law and its slope go together; the quadratic law needs the torque at
     the nominal speed (its mean, or its series' time average: checked by the core)."""
-    if e["law"] == "linear" and e["slope"] is None:
-        raise ParameterError(f"missing key '{where}.slope' with {where}.law = 'linear': allowed a slope > 0 N m s/rad "
-                             "(the torque falls by slope per rad/s above the body's nominal speed)")
-    if e["law"] != "linear" and e["slope"] is not None:
-        raise ParameterError(f"invalid key '{where}.slope' = {R.show(e['slope'])} (N m s/rad): allowed only with "
-                             f"{where}.law = 'linear' (here {R.show(e['law'])})")
-    if e["law"] == "speed" and e["ripple"] is None:
-        raise ParameterError(f"missing key '{where}.ripple' with {where}.law = 'speed': allowed the amplitude (rad/s) of "
-                             "the speed ripple ripple sin(order w_of t + phase), 0 for the nominal speed exactly")
-    if e["law"] != "speed" and e["ripple"] is not None:
-        raise ParameterError(f"invalid key '{where}.ripple' = {R.show(e['ripple'])} (rad/s): allowed only with "
-                             f"{where}.law = 'speed' (here {R.show(e['law'])})")
+    # each law's own key: required with it, refused with any other law
+    for key, law, unit, what in (("slope", "linear", "N m s/rad", "a slope > 0 N m s/rad (the torque falls by slope "
+                                  "per rad/s above the body's nominal speed)"),
+                                 ("ripple", "speed", "rad/s", "the amplitude (rad/s) of the speed ripple ripple "
+                                  "sin(order w_of t + phase), 0 for the nominal speed exactly")):
+        if e["law"] == law and e[key] is None:
+            raise ParameterError(f"missing key '{where}.{key}' with {where}.law = '{law}': allowed {what}")
+        if e["law"] != law and e[key] is not None:
+            raise ParameterError(f"invalid key '{where}.{key}' = {R.show(e[key])} ({unit}): allowed only with "
+                                 f"{where}.law = '{law}' (here {R.show(e['law'])})")
     if e["law"] == "speed":
         for key, unit in (("mean", "N m"), ("amplitude", "N m")):
             if e[key] != 0.0:

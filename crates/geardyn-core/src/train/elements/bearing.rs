@@ -20,7 +20,7 @@
 //! assembly, once), and in a run-up at its instantaneous nominal speed, the
 //! nominal one times the excitation clock's rate (`Eval::rate`).
 
-use super::{add_spring, Assembly, Element, Eval, FromRecord, LinearParts, StiffnessKey, Tangent, Vals, ValsMut};
+use super::{Assembly, Element, Eval, FromRecord, LinearParts, StiffnessKey, Tangent, Vals, ValsMut};
 use crate::error::Result;
 use crate::train::checks::invalid;
 use crate::train::support_record::{SpeedTable, TABLE_KEYS};
@@ -226,6 +226,28 @@ impl BearingEl {
         }
     }
 
+    /// `sign` times one of its laws into `m` (`n x n`, row-major): the lateral `[[xx, xy], [yx, yy]]`
+    /// (at its offset: `T^T L T`), the tilting `(rx, ry)` and the axial coefficients (the stiffness,
+    /// the damping, or at a state the force Jacobian's).
+    fn add_law(&self, m: &mut [f64], n: usize, [xx, xy, yx, yy]: [f64; 4], tilt: Option<(f64, f64)>, axial: Option<f64>, sign: f64) {
+        if let Some(o) = &self.offset {
+            self.add_offset_block(o, [xx, xy, yx, yy], m, n, sign);
+        } else {
+            let (ix, iy) = (self.ix, self.iy);
+            m[ix * n + ix] += sign * xx;
+            m[iy * n + iy] += sign * yy;
+            m[ix * n + iy] += sign * xy;
+            m[iy * n + ix] += sign * yx;
+        }
+        if let (Some(t), Some((rx, ry))) = (&self.tilt, tilt) {
+            m[t.irx * n + t.irx] += sign * rx;
+            m[t.iry * n + t.iry] += sign * ry;
+        }
+        if let (Some((iz, ..)), Some(z)) = (self.axial, axial) {
+            m[iz * n + iz] += sign * z;
+        }
+    }
+
     /// Its forces at `(q, v)`: the plain diagonal law (the operations of a bearing without the
     /// further coefficients, unchanged), or the cross-coupled one (at its offset); the tilts.
     #[inline(always)]
@@ -269,32 +291,8 @@ impl Element for BearingEl {
     fn add_force_jacobian(&self, cx: &Eval, dq: &mut [f64], dv: &mut [f64]) {
         let n = cx.q.slice().len();
         let l = self.lateral(cx);
-        let (ix, iy) = (self.ix, self.iy);
-        if let Some(o) = &self.offset {
-            self.add_offset_block(o, [l[0], l[2], l[3], l[1]], dq, n, -1.0);
-            self.add_offset_block(o, [l[4], l[6], l[7], l[5]], dv, n, -1.0);
-        } else {
-            dq[ix * n + ix] -= l[0];
-            dq[iy * n + iy] -= l[1];
-            dv[ix * n + ix] -= l[4];
-            dv[iy * n + iy] -= l[5];
-        }
-        if self.coupled && self.offset.is_none() {
-            dq[ix * n + iy] -= l[2];
-            dq[iy * n + ix] -= l[3];
-            dv[ix * n + iy] -= l[6];
-            dv[iy * n + ix] -= l[7];
-        }
-        if let Some(t) = &self.tilt {
-            dq[t.irx * n + t.irx] -= t.krx;
-            dq[t.iry * n + t.iry] -= t.kry;
-            dv[t.irx * n + t.irx] -= t.crx;
-            dv[t.iry * n + t.iry] -= t.cry;
-        }
-        if let Some((iz, kz, cz)) = self.axial {
-            dq[iz * n + iz] -= kz;
-            dv[iz * n + iz] -= cz;
-        }
+        self.add_law(dq, n, [l[0], l[2], l[3], l[1]], self.tilt.map(|t| (t.krx, t.kry)), self.axial.map(|a| a.1), -1.0);
+        self.add_law(dv, n, [l[4], l[6], l[7], l[5]], self.tilt.map(|t| (t.crx, t.cry)), self.axial.map(|a| a.2), -1.0);
     }
 
     fn stiffness_names(&self, out: &mut Vec<(StiffnessKey, String)>) {
@@ -305,36 +303,8 @@ impl Element for BearingEl {
     fn add_linear(&self, lin: &mut LinearParts) {
         let n = lin.n;
         let k = lin.stiffness_of(&format!("bearing[{}]", self.index));
-        if let Some(o) = &self.offset {
-            self.add_offset_block(o, [self.kx, self.kxy, self.kyx, self.ky], k, n, 1.0);
-        } else {
-            add_spring(k, n, self.ix, None, self.kx);
-            add_spring(k, n, self.iy, None, self.ky);
-            k[self.ix * n + self.iy] += self.kxy;
-            k[self.iy * n + self.ix] += self.kyx;
-        }
-        if let Some(t) = &self.tilt {
-            add_spring(k, n, t.irx, None, t.krx);
-            add_spring(k, n, t.iry, None, t.kry);
-        }
-        if let Some((iz, kz, _)) = self.axial {
-            add_spring(k, n, iz, None, kz);
-        }
+        self.add_law(k, n, [self.kx, self.kxy, self.kyx, self.ky], self.tilt.map(|t| (t.krx, t.kry)), self.axial.map(|a| a.1), 1.0);
         let c = &mut lin.damping;
-        if let Some(o) = &self.offset {
-            self.add_offset_block(o, [self.cx, self.cxy, self.cyx, self.cy], c, n, 1.0);
-        } else {
-            add_spring(c, n, self.ix, None, self.cx);
-            add_spring(c, n, self.iy, None, self.cy);
-            c[self.ix * n + self.iy] += self.cxy;
-            c[self.iy * n + self.ix] += self.cyx;
-        }
-        if let Some(t) = &self.tilt {
-            add_spring(c, n, t.irx, None, t.crx);
-            add_spring(c, n, t.iry, None, t.cry);
-        }
-        if let Some((iz, _, cz)) = self.axial {
-            add_spring(c, n, iz, None, cz);
-        }
+        self.add_law(c, n, [self.cx, self.cxy, self.cyx, self.cy], self.tilt.map(|t| (t.crx, t.cry)), self.axial.map(|a| a.2), 1.0);
     }
 }
