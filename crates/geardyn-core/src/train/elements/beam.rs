@@ -75,6 +75,12 @@ pub struct BeamEl {
     pub modes: usize,
     /// The fixed-interface modes' circular frequencies (rad/s) of a reduction.
     pub fixed_interface: Vec<f64>,
+    /// The shaft's node count (all its nodes, the condensed ones too), the shaft's node of each
+    /// node in the block (increasing) and a reduction's `T` (`nd * shaft_nodes x nb`, row-major:
+    /// every node's DOFs from the block's, `reduction.rs`; empty without a reduction, the identity).
+    pub shaft_nodes: usize,
+    pub kept: Vec<usize>,
+    pub t: Vec<f64>,
 }
 
 impl BeamEl {
@@ -173,8 +179,8 @@ impl FromRecord for BeamEl {
             let grav = a.record.g;
             // the consistent weight -g M e_y of the whole shaft
             let weight: Vec<f64> = (0..nf).map(|r| -grav * (0..spec.nodes()).map(|n| m[r * nf + nd * n + 1]).sum::<f64>()).collect();
-            let (nb, m, k, g, weight, fixed_interface) = match &spec.reduction {
-                None => (nf, m, k, g, weight, vec![]),
+            let (nb, m, k, g, weight, fixed_interface, t) = match &spec.reduction {
+                None => (nf, m, k, g, weight, vec![], vec![]),
                 Some(red) => {
                     let boundary: Vec<usize> = red.kept.iter().flat_map(|&n| (0..nd).map(move |d| nd * n + d)).collect();
                     let mass: f64 = (0..spec.nodes()).map(|n| m[(nd * n) * nf..(nd * n + 1) * nf].iter().step_by(nd).sum::<f64>()).sum();
@@ -190,7 +196,7 @@ impl FromRecord for BeamEl {
                             allowed: "a shaft whose consistent mass is positive definite".into(),
                         },
                     })?;
-                    (r.n, r.m, r.k, r.g, r.weight, r.frequencies)
+                    (r.n, r.m, r.k, r.g, r.weight, r.frequencies, r.t)
                 }
             };
             let offset = a.bodies[s.body_a].xy.expect("validated: beam nodes are lateral").0;
@@ -221,7 +227,7 @@ impl FromRecord for BeamEl {
                 .collect();
             let th = (0..nodes.len()).map(|n| nd * n + nd - 1).collect();
             let modes = nb - nd * nodes.len();
-            out.push(BeamEl { index, name: spec.name.clone(), offset, nb, nd, w: a.bodies[s.body_a].w, beta: spec.beta, m, k, g, chol, band, weight, unbalance, th, nodes: nodes.len(), modes, fixed_interface });
+            out.push(BeamEl { index, name: spec.name.clone(), offset, nb, nd, w: a.bodies[s.body_a].w, beta: spec.beta, m, k, g, chol, band, weight, unbalance, th, nodes: nodes.len(), modes, fixed_interface, shaft_nodes: spec.nodes(), kept, t });
         }
         Ok(out)
     }

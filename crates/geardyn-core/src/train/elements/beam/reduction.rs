@@ -13,6 +13,26 @@
 //! Each fixed-interface mode is normalized to the shaft's mass (`phi^T M_ii
 //! phi = m`, kg), so that its coordinate `eta` is a length (m) of the order of
 //! the interior's displacement; its sign makes its largest entry positive.
+//!
+//! The element keeps `T` ([`BeamEl::expansion`]): every node's displacement of the shaft
+//! from the block's, for the figures and results along the whole shaft.
+
+use crate::train::elements::BeamEl;
+use crate::train::record::BEAM_AXIAL_NODE_DOFS;
+
+impl BeamEl {
+    /// The expansion of the block to every node of the shaft: the labels of the shaft's DOFs
+    /// (`NAME.nodeK.x`, `.y`, (`.z`,) `.rx`, `.ry`, `.th` for each node `K` of the shaft, in
+    /// order) and the matrix (`nd * shaft_nodes x nb`, row-major) that gives them from the
+    /// block's DOFs (the kept nodes' then the modal coordinates): a reduction's `T`, else the
+    /// identity (every node is in the block).
+    pub fn expansion(&self) -> (Vec<String>, Vec<f64>) {
+        let q: &[&str] = if self.nd == BEAM_AXIAL_NODE_DOFS { &["x", "y", "z", "rx", "ry", "th"] } else { &["x", "y", "rx", "ry", "th"] };
+        let labels = (0..self.shaft_nodes).flat_map(|k| q.iter().map(move |q| format!("{}.node{k}.{q}", self.name))).collect();
+        let t = if self.t.is_empty() { (0..self.nb * self.nb).map(|p| if p / self.nb == p % self.nb { 1.0 } else { 0.0 }).collect() } else { self.t.clone() };
+        (labels, t)
+    }
+}
 
 /// The reduced block: its size, `M`, `K`, `G` (per unit speed) and the weight,
 /// row-major over the kept DOFs then the modal coordinates; the transformation
@@ -239,7 +259,6 @@ pub fn craig_bampton(nf: usize, m: &[f64], k: &[f64], g: &[f64], weight: &[f64],
 mod tests {
     use super::*;
     use crate::rotor::{BeamOptions, BeamShaft, Disc, Material, Section};
-    use crate::train::elements::BeamEl;
 
     const D: usize = 5;
 
