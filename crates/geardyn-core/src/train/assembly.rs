@@ -217,6 +217,10 @@ impl Train {
                 };
                 return Err(super::checks::invalid(&format!("torque[{i}]"), "law", "'speed'", why));
             }
+            // at a beam node: the shaft's block solves its other DOFs with this one held (`beam.rs`, `Held`)
+            if let Some(b) = elements.beams.iter_mut().find(|b| (b.offset..b.offset + b.nb).contains(&k.th)) {
+                b.hold(k.th - b.offset, Some(*k))?;
+            }
         }
         let mesh_labels: Vec<String> =
             elements.meshes.iter().map(|m| m.law.label.clone()).chain(elements.stage_meshes.iter().map(|m| m.law.label.clone())).collect();

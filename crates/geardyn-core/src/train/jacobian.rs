@@ -98,6 +98,10 @@ fn tangent_in<const C: usize>(tr: &Train, cx: &Eval, u: &[f64], out: &mut [f64])
     if let Some(k) = &tr.kinematic {
         df.set(k.th, 0.0);
     }
+    // a run-up's reference: its deviation's acceleration is 0 (`runup_accelerations`)
+    if cx.runup {
+        df.set(tr.ref_th, 0.0);
+    }
     f.slice().copy_from_slice(w.slice());
 }
 
@@ -146,6 +150,9 @@ impl Train {
                     // a prescribed rotation's acceleration depends on no state
                     if let Some(k) = &tr.kinematic {
                         dfv.set(k.th, 0.0);
+                    }
+                    if cx.runup {
+                        dfv.set(tr.ref_th, 0.0);
                     }
                     // d(q')/dx = d(v)/dx: the identity on the rates
                     if col >= n {

@@ -67,3 +67,5 @@ mod law_tests;
 mod prescribed_tests;
 #[cfg(test)]
 mod offset_tests;
+#[cfg(test)]
+mod held_beam_tests;

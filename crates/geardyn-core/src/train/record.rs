@@ -468,16 +468,17 @@ impl TrainRecord {
         Err(invalid(elem, field, i, &format!("allowed a body index 0..{} ({} bodies, {} planetary members)", self.rotor_count().max(1) - 1, self.bodies.len(), 3 * self.planetaries.len())))
     }
 
-    /// A prescribed speed (`law = 'speed'`, torque `i`): on a torsional lumped body (its
-    /// rotation alone is held; a lateral, spatial or beam-node body would need its coupled
-    /// equations rewritten), one per train, with no torque of its own (`mean`, `amplitude` 0,
+    /// A prescribed speed (`law = 'speed'`, torque `i`): on a torsional lumped body or a beam
+    /// shaft's node (its rotation alone is held; the shaft's block solves the others with it
+    /// held, `beam.rs`; a lateral or spatial lumped body would need its coupled equations
+    /// rewritten), one per train, with no torque of its own (`mean`, `amplitude` 0,
     /// no series), a finite ripple.
     fn check_prescribed_speed(&self, i: usize, t: &TorqueSpec, ripple: f64) -> Result<()> {
         let e = format!("torque[{i}]");
         finite(&e, "ripple", ripple)?;
         let b = &self.bodies[t.body];
-        if b.lateral || self.beam_of(t.body).is_some() {
-            return Err(invalid(&e, "body", &b.name, "allowed a torsional body (lateral = false, not a beam node) with law = 'speed' (a speed-controlled drive holds a rotation alone: put the motor on its own body, joined by a shaft)"));
+        if b.lateral && self.beam_of(t.body).is_none() {
+            return Err(invalid(&e, "body", &b.name, "allowed a torsional body (lateral = false) or a beam shaft's node with law = 'speed' (a speed-controlled drive holds a rotation alone; a lateral lumped body's rotation is coupled to its x, y through its eccentricity: put the motor on its own body, joined by a shaft)"));
         }
         for (f, v) in [("mean", t.mean), ("amplitude", t.amplitude)] {
             if v != 0.0 {

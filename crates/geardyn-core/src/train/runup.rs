@@ -61,16 +61,16 @@ impl Train {
                 allowed: format!("at most {} meshes for a run-up (one bit of the time phase holds the profile's piece)", MAX_MESHES - 1),
             });
         }
-        if let Some((k, node)) = self.record.beam_of(self.record.reference_body) {
-            return Err(GearError::InvalidParameter {
-                field: "speed.body".into(),
-                value: format!("'{}'", self.record.rotor_name(self.record.reference_body)),
-                allowed: format!("a lumped body for a run-up (node {node} of the beam shaft shaft[{k}] has no prescribed rotation; drive the shaft through a torsional shaft from a lumped body)"),
-            });
-        }
         // a bearing's speed table must hold the supported body's speeds over the whole run-up
         for b in &self.elements.bearings {
             b.check_runup(profile.w0, profile.w1, self.w_ref)?;
+        }
+        // a reference at a beam node: its shaft's block solves the other DOFs with its rotation held
+        // (the rigid acceleration's load through the held DOF's coupling, `beam.rs`, `Held`)
+        if self.record.beam_of(self.record.reference_body).is_some() {
+            let th = self.ref_th;
+            let b = self.elements.beams.iter_mut().find(|b| (b.offset..b.offset + b.nb).contains(&th)).expect("a beam node's rotation is in its shaft's block");
+            b.hold(th - b.offset, None)?;
         }
         let body = (self.record.reference_body < self.elements.bodies.len()).then_some(self.record.reference_body);
         self.runup = Some(Runup { profile, inv_w: 1.0 / self.w_ref, body });

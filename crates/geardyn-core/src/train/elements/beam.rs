@@ -21,6 +21,7 @@
 //! rotordynamic convention: not the exact coupling of a lumped body's 3x3
 //! block, `body.rs`).
 
+use super::torque::Prescribed;
 use super::{Assembly, Element, Eval, FromRecord, LinearParts, StiffnessKey, Tangent, Vals, ValsMut};
 use crate::error::{GearError, Result};
 use crate::rotor::{BeamShaft, Disc, NODE_DOFS};
@@ -75,12 +76,55 @@ pub struct BeamEl {
     pub modes: usize,
     /// The fixed-interface modes' circular frequencies (rad/s) of a reduction.
     pub fixed_interface: Vec<f64>,
+    /// A DOF of the block whose motion is prescribed (a run-up's reference or a prescribed
+    /// speed's rotation at a node; None: every DOF follows its equation, `Held`).
+    pub held: Option<Box<Held>>,
     /// The shaft's node count (all its nodes, the condensed ones too), the shaft's node of each
     /// node in the block (increasing) and a reduction's `T` (`nd * shaft_nodes x nb`, row-major:
     /// every node's DOFs from the block's, `reduction.rs`; empty without a reduction, the identity).
     pub shaft_nodes: usize,
     pub kept: Vec<usize>,
     pub t: Vec<f64>,
+}
+
+/// A DOF `r` of the block whose motion is prescribed (docs/model.md, "Beam shafts"): the
+/// accelerations of the others solve `M_ff a_f = F_f - M_fr a_r` (`f` every DOF but `r`), the
+/// reaction on `r` is whatever keeps its motion. Formed once at assembly: the factor of `M_ff`
+/// (the block's `M` with row and column `r` replaced by the identity's, factored, within the
+/// block's band) and `c = M_ff^-1 M_fr` (0 at `r`), so that `a_f = M_ff^-1 F_f - c a_r`.
+#[derive(Clone, Debug)]
+pub struct Held {
+    /// Its index within the block.
+    pub r: usize,
+    /// The lower Cholesky factor of `M` with row and column `r` the identity's (row-major).
+    pub chol: Vec<f64>,
+    /// `c = M_ff^-1 M_fr`, the free DOFs' accelerations per unit acceleration of `r` (0 at `r`).
+    pub c: Vec<f64>,
+    /// What moves it: a prescribed speed (its ripple's acceleration `a_r`, the deviation from the
+    /// nominal rotation), or (None) a run-up's reference, whose deviation from the rigid rotation
+    /// is held (`a_r = 0`) while the rigid acceleration `alpha` loads the block by `-M n alpha`:
+    /// the free rows get `M_ff^-1 (F_f - (M n)_f alpha) = M_ff^-1 F_f - n_f alpha - c n_r alpha`
+    /// (`n_r = 1`, the reference; `runup.rs` subtracts `n alpha`).
+    pub drive: Option<Prescribed>,
+}
+
+/// `A^{-1} f` in place over `nb` values, `A = L L^T` (`l` lower, row-major, half bandwidth `band`).
+#[inline(always)]
+fn solve_in(nb: usize, l: &[f64], band: usize, f: &mut [f64]) {
+    for i in 0..nb {
+        let mut s = f[i];
+        for j in i.saturating_sub(band)..i {
+            s -= l[i * nb + j] * f[j];
+        }
+        f[i] = s / l[i * nb + i];
+    }
+    for i in (0..nb).rev() {
+        let mut s = f[i];
+        for j in i + 1..(i + band + 1).min(nb) {
+            s -= l[j * nb + i] * f[j];
+        }
+        f[i] = s / l[i * nb + i];
+    }
 }
 
 impl BeamEl {
@@ -108,21 +152,29 @@ impl BeamEl {
     /// `M^{-1} f` in place over the block `f` (`nb` values): forward and back substitution.
     #[inline(always)]
     pub(crate) fn solve(&self, f: &mut [f64]) {
-        let (nb, l, band) = (self.nb, &self.chol, self.band);
-        for i in 0..nb {
-            let mut s = f[i];
-            for j in i.saturating_sub(band)..i {
-                s -= l[i * nb + j] * f[j];
-            }
-            f[i] = s / l[i * nb + i];
+        solve_in(self.nb, &self.chol, self.band, f);
+    }
+
+    /// Prescribes the motion of the block's DOF `r` (see [`Held`]; `drive` None: a run-up's
+    /// reference): factors `M_ff` and forms `c = M_ff^-1 M_fr`, once.
+    pub fn hold(&mut self, r: usize, drive: Option<Prescribed>) -> Result<()> {
+        let nb = self.nb;
+        let mut a = self.m.clone();
+        for j in 0..nb {
+            a[r * nb + j] = 0.0;
+            a[j * nb + r] = 0.0;
         }
-        for i in (0..nb).rev() {
-            let mut s = f[i];
-            for j in i + 1..(i + band + 1).min(nb) {
-                s -= l[j * nb + i] * f[j];
-            }
-            f[i] = s / l[i * nb + i];
+        a[r * nb + r] = 1.0;
+        // a principal submatrix of a positive definite M: positive definite
+        let chol = cholesky(&a, nb).map_err(|i| GearError::InvalidArgument(format!("shaft[{}]: the mass matrix without its held DOF {r} is singular at the DOF {i} of the block", self.index)))?;
+        // the factor keeps the envelope of M: within the block's band (the solves read no further)
+        if (0..nb * nb).any(|p| chol[p] != 0.0 && (p / nb).abs_diff(p % nb) > self.band) {
+            return Err(GearError::InvalidArgument(format!("shaft[{}]: the factor with the held DOF {r} leaves the band {} (an assembly error)", self.index, self.band)));
         }
+        let mut c: Vec<f64> = (0..nb).map(|i| if i == r { 0.0 } else { self.m[i * nb + r] }).collect();
+        solve_in(nb, &chol, self.band, &mut c);
+        self.held = Some(Box::new(Held { r, chol, c, drive }));
+        Ok(())
     }
 
     /// Subtracts `K q + (beta K + W G) v` (`W`: the spin speed) from `f`, over the block:
@@ -227,7 +279,7 @@ impl FromRecord for BeamEl {
                 .collect();
             let th = (0..nodes.len()).map(|n| nd * n + nd - 1).collect();
             let modes = nb - nd * nodes.len();
-            out.push(BeamEl { index, name: spec.name.clone(), offset, nb, nd, w: a.bodies[s.body_a].w, beta: spec.beta, m, k, g, chol, band, weight, unbalance, th, nodes: nodes.len(), modes, fixed_interface, shaft_nodes: spec.nodes(), kept, t });
+            out.push(BeamEl { index, name: spec.name.clone(), offset, nb, nd, w: a.bodies[s.body_a].w, beta: spec.beta, m, k, g, chol, band, weight, unbalance, th, nodes: nodes.len(), modes, fixed_interface, shaft_nodes: spec.nodes(), kept, t, held: None });
         }
         Ok(out)
     }
@@ -292,14 +344,41 @@ impl Element for BeamEl {
         }
     }
 
+    /// `M^-1 f`, or with a held DOF `r` (`Held`) `a_f = M_ff^-1 f_f - c a_r` and `a_r`.
     #[inline(always)]
-    fn accelerate(&self, _cx: &Eval, f: &mut ValsMut) {
-        self.solve(&mut f.slice()[self.offset..self.offset + self.nb]);
+    fn accelerate(&self, cx: &Eval, f: &mut ValsMut) {
+        let f = &mut f.slice()[self.offset..self.offset + self.nb];
+        let Some(h) = &self.held else {
+            self.solve(f);
+            return;
+        };
+        // the prescribed acceleration, or a run-up's rigid one (its inertial load, `Held`)
+        let a = match &h.drive {
+            Some(p) => p.acceleration(cx.t),
+            None => cx.alpha,
+        };
+        f[h.r] = 0.0;
+        solve_in(self.nb, &h.chol, self.band, f);
+        if a != 0.0 {
+            for (f, c) in f.iter_mut().zip(&h.c) {
+                *f -= c * a;
+            }
+        }
+        // the held DOF's own: the prescribed acceleration (a run-up's deviation: 0)
+        f[h.r] = if h.drive.is_some() { a } else { 0.0 };
     }
 
+    /// The same solves on the forces' tangent (the held DOF's acceleration depends on no state).
     #[inline(always)]
     fn accelerate_tangent(&self, _cx: &Eval, _tg: &Tangent, _f: Vals, df: &mut ValsMut) {
-        self.solve(&mut df.slice()[self.offset..self.offset + self.nb]);
+        let df = &mut df.slice()[self.offset..self.offset + self.nb];
+        match &self.held {
+            None => self.solve(df),
+            Some(h) => {
+                df[h.r] = 0.0;
+                solve_in(self.nb, &h.chol, self.band, df);
+            }
+        }
     }
 
     fn stiffness_names(&self, out: &mut Vec<(StiffnessKey, String)>) {
