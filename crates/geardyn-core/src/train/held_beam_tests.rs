@@ -54,6 +54,35 @@ fn driven(drive: Option<f64>, prescribed: bool) -> TrainRecord {
     r
 }
 
+/// [`driven`] with its shaft reduced (Craig-Bampton, two fixed-interface modes): the bare node 1
+/// condensed, nodes 0, 2, 3 kept (node 0's rotation, the held one, a kept node's), the other
+/// bodies re-indexed.
+fn reduced(mut r: TrainRecord) -> TrainRecord {
+    let new = |i: usize| if i == 0 { 0 } else { assert!(i != 1, "node 1 is condensed"); i - 1 };
+    r.bodies.remove(1);
+    for b in &mut r.bearings {
+        b.body = new(b.body);
+    }
+    for t in &mut r.torques {
+        (t.body, t.of) = (new(t.body), new(t.of));
+    }
+    for m in &mut r.meshes {
+        (m.gear_a, m.gear_b) = (new(m.gear_a), new(m.gear_b));
+    }
+    for s in &mut r.shafts {
+        s.body_a = new(s.body_a);
+        s.body_b = s.body_b.map(new);
+    }
+    r.shafts[0].beam.as_mut().unwrap().reduction = Some(BeamReduction { kept: vec![0, 2, 3], modes: 2 });
+    r.reference_body = new(r.reference_body);
+    r
+}
+
+/// The full shaft's record and the reduced one's.
+fn both(drive: Option<f64>, prescribed: bool) -> [TrainRecord; 2] {
+    [driven(drive, prescribed), reduced(driven(drive, prescribed))]
+}
+
 /// A spread state around `x0` (a few state scales) and a direction.
 fn spread(tr: &Train, x0: &[f64], k: usize) -> (Vec<f64>, Vec<f64>) {
     let n = tr.dim();
@@ -77,28 +106,31 @@ fn worst_rel(a: &[f64], b: &[f64]) -> f64 {
 
 #[test]
 fn a_prescribed_speed_at_a_node_solves_the_constrained_block() {
-    let tr = Train::new(driven(None, true)).unwrap();
-    let k = tr.kinematic.unwrap();
-    assert_eq!((k.th, tr.elements.beams[0].held.as_ref().unwrap().r), (4, 4));
-    // the same train with every DOF free: its accelerations are M^-1 F of the same forces
-    let mut free = tr.clone();
-    (free.kinematic, free.elements.beams[0].held) = (None, None);
-    let x0 = tr.static_equilibrium().unwrap();
     let (mut worst, mut held) = (0.0f64, 0.0f64);
-    for trial in 0..4 {
-        let (x, _) = spread(&tr, &x0, trial);
-        let t = 0.0021 + 1.3e-3 * trial as f64;
-        let (mut a, mut u) = (vec![0.0; tr.dim()], vec![0.0; tr.dim()]);
-        tr.rhs_plain(t, &x, &mut a);
-        free.rhs_plain(t, &x, &mut u);
-        // the held rotation has its prescribed acceleration, the free rows M_ff a_f + M_fr a_r = F_f
-        held = held.max((a[tr.n + k.th] - k.acceleration(t)).abs());
-        worst = worst.max(worst_rel(&mass_times(&tr, &a, 4), &mass_times(&free, &u, 4)));
-        // every DOF outside the block: as without the constraint (their forces are the same)
-        assert_eq!(&a[tr.n + 20..], &u[tr.n + 20..]);
-        assert_eq!(&a[..tr.n], &u[..tr.n]);
+    for r in both(None, true) {
+        let tr = Train::new(r).unwrap();
+        let k = tr.kinematic.unwrap();
+        assert_eq!((k.th, tr.elements.beams[0].held.as_ref().unwrap().r), (4, 4));
+        // the same train with every DOF free: its accelerations are M^-1 F of the same forces
+        let mut free = tr.clone();
+        (free.kinematic, free.elements.beams[0].held) = (None, None);
+        let x0 = tr.static_equilibrium().unwrap();
+        let nb = tr.elements.beams[0].nb;
+        for trial in 0..4 {
+            let (x, _) = spread(&tr, &x0, trial);
+            let t = 0.0021 + 1.3e-3 * trial as f64;
+            let (mut a, mut u) = (vec![0.0; tr.dim()], vec![0.0; tr.dim()]);
+            tr.rhs_plain(t, &x, &mut a);
+            free.rhs_plain(t, &x, &mut u);
+            // the held rotation has its prescribed acceleration, the free rows M_ff a_f + M_fr a_r = F_f
+            held = held.max((a[tr.n + k.th] - k.acceleration(t)).abs());
+            worst = worst.max(worst_rel(&mass_times(&tr, &a, 4), &mass_times(&free, &u, 4)));
+            // every DOF outside the block: as without the constraint (their forces are the same)
+            assert_eq!(&a[tr.n + nb..], &u[tr.n + nb..]);
+            assert_eq!(&a[..tr.n], &u[..tr.n]);
+        }
     }
-    eprintln!("prescribed speed at a node: constrained rows' residual {worst:.2e} of the forces, held acceleration {held:e}");
+    eprintln!("prescribed speed at a node (full and reduced shaft): constrained rows' residual {worst:.2e} of the forces, held acceleration {held:e}");
     // measured 2.1e-17 and 0 (without the coupling term `c a_r`: 4.7e-6)
     assert!(worst < 1e-15 && held == 0.0, "{worst:e} {held:e}");
 }
@@ -106,37 +138,42 @@ fn a_prescribed_speed_at_a_node_solves_the_constrained_block() {
 #[test]
 fn a_run_up_from_a_node_solves_the_constrained_block_with_the_rigid_acceleration() {
     let p = SpeedProfile::new(ProfileShape::Linear, 100.0, 300.0, 0.05).unwrap();
-    let plain = Train::new(driven(None, false)).unwrap();
-    let run = Train::new(driven(None, false)).unwrap().with_runup(p).unwrap();
-    // where the profile passes the nominal speed the clock's rate is 1 and the plain train's
-    // forces at the excitation time are the run's: (M (a + n alpha))_f = F_f = (M a_plain)_f
-    let t = (plain.w_ref - 100.0) / p.ramp_acceleration();
-    let tau = p.angle_speed(t).0 / plain.w_ref;
-    let alpha = p.ramp_acceleration();
-    let x0 = plain.static_equilibrium().unwrap();
     let mut worst = 0.0f64;
-    for trial in 0..4 {
-        let (x, _) = spread(&plain, &x0, trial);
-        let (mut a, mut u) = (vec![0.0; run.dim()], vec![0.0; run.dim()]);
-        run.rhs_plain(t, &x, &mut a);
-        plain.rhs_plain(tau, &x, &mut u);
-        assert_eq!(a[run.n + run.ref_th], 0.0);
-        let mut total = a.clone();
-        for &(i, r) in &run.neutral {
-            total[run.n + i] += r * alpha;
+    for r in both(None, false) {
+        let plain = Train::new(r.clone()).unwrap();
+        let run = Train::new(r).unwrap().with_runup(p).unwrap();
+        // where the profile passes the nominal speed the clock's rate is 1 and the plain train's
+        // forces at the excitation time are the run's: (M (a + n alpha))_f = F_f = (M a_plain)_f
+        let t = (plain.w_ref - 100.0) / p.ramp_acceleration();
+        let tau = p.angle_speed(t).0 / plain.w_ref;
+        let alpha = p.ramp_acceleration();
+        let x0 = plain.static_equilibrium().unwrap();
+        for trial in 0..4 {
+            let (x, _) = spread(&plain, &x0, trial);
+            let (mut a, mut u) = (vec![0.0; run.dim()], vec![0.0; run.dim()]);
+            run.rhs_plain(t, &x, &mut a);
+            plain.rhs_plain(tau, &x, &mut u);
+            assert_eq!(a[run.n + run.ref_th], 0.0);
+            let mut total = a.clone();
+            for &(i, r) in &run.neutral {
+                total[run.n + i] += r * alpha;
+            }
+            worst = worst.max(worst_rel(&mass_times(&run, &total, 4), &mass_times(&plain, &u, 4)));
         }
-        worst = worst.max(worst_rel(&mass_times(&run, &total, 4), &mass_times(&plain, &u, 4)));
     }
-    eprintln!("run-up from a node: constrained rows' residual {worst:.2e} of the forces");
+    eprintln!("run-up from a node (full and reduced shaft): constrained rows' residual {worst:.2e} of the forces");
     // measured 1.7e-17 (without the coupling term `c alpha`: 6.2e-5)
     assert!(worst < 1e-15, "{worst:e}");
 }
 
 #[test]
 fn the_tangent_and_the_jacobian_hold_the_node() {
-    let tr = Train::new(driven(None, true)).unwrap();
-    let (fd, col) = jacobian_errors(&tr);
-    eprintln!("prescribed speed at a node: tangent vs differences {fd:.2e}, Jacobian vs tangent {col:.2e}");
+    let (mut fd, mut col): (f64, f64) = (0.0, 0.0);
+    for r in both(None, true) {
+        let (a, b) = jacobian_errors(&Train::new(r).unwrap());
+        (fd, col) = (fd.max(a), col.max(b));
+    }
+    eprintln!("prescribed speed at a node (full and reduced shaft): tangent vs differences {fd:.2e}, Jacobian vs tangent {col:.2e}");
     // measured 7.3e-12 (the differences' own error) and 8.7e-16
     assert!(fd < 1e-10 && col < 1e-14, "{fd:e} {col:e}");
     // a run-up (no closed-form product in the integrators, `Model::jvp`): the tangent and the
@@ -182,18 +219,22 @@ fn gap(a: &Train, xa: &[f64], b: &Train, xb: &[f64]) -> f64 {
 #[test]
 fn a_node_at_a_prescribed_speed_is_the_limit_of_a_stiff_drive_shaft() {
     // 10 ms: 3 periods of the ripple, 50 mesh periods, through the start transient
-    let direct = Train::new(driven(None, true)).unwrap();
-    let xa = run_for(&direct, direct.static_equilibrium().unwrap(), 0.01);
-    let mut gaps = vec![];
-    for kt in [1e8, 1e9] {
-        let stiff = Train::new(driven(Some(kt), true)).unwrap();
-        assert_eq!(stiff.n, direct.n + 1);
-        let xb = run_for(&stiff, stiff.static_equilibrium().unwrap(), 0.01);
-        gaps.push(gap(&direct, &xa, &stiff, &xb));
+    // (the full shaft, then the reduced one)
+    for (which, direct) in both(None, true).into_iter().enumerate() {
+        let direct = Train::new(direct).unwrap();
+        let xa = run_for(&direct, direct.static_equilibrium().unwrap(), 0.01);
+        let mut gaps = vec![];
+        for kt in [1e8, 1e9] {
+            let stiff = Train::new(both(Some(kt), true)[which].clone()).unwrap();
+            assert_eq!(stiff.n, direct.n + 1);
+            let xb = run_for(&stiff, stiff.static_equilibrium().unwrap(), 0.01);
+            gaps.push(gap(&direct, &xa, &stiff, &xb));
+        }
+        eprintln!("prescribed speed ({}): node vs drive shaft kt 1e8, 1e9: {:.3e}, {:.3e} of the response (ratio {:.2})", ["full", "reduced"][which], gaps[0], gaps[1], gaps[0] / gaps[1]);
+        // measured 1.08e-3 and 1.07e-4 (ratio 10.04: as 1 / kt; without the coupling term: 3.9),
+        // reduced 3.18e-3 and 3.17e-4 (ratio 10.03)
+        assert!((9.0..11.0).contains(&(gaps[0] / gaps[1])) && gaps[1] < [2e-4, 5e-4][which], "{gaps:?}");
     }
-    eprintln!("prescribed speed: node vs drive shaft kt 1e8, 1e9: {:.3e}, {:.3e} of the response (ratio {:.2})", gaps[0], gaps[1], gaps[0] / gaps[1]);
-    // measured 1.08e-3 and 1.07e-4 (ratio 10.04: as 1 / kt; without the coupling term: 3.9)
-    assert!((9.0..11.0).contains(&(gaps[0] / gaps[1])) && gaps[1] < 2e-4, "{gaps:?}");
 }
 
 #[test]
