@@ -11,13 +11,15 @@
 //! element forces); `linear.rs` its static equilibrium and linearization;
 //! `simulate.rs` the recorded runs; `analysis.rs` the sampled steady state and
 //! the Lyapunov exponents; `periodic.rs` the flow maps with their fundamental
-//! matrices that the shooting for periodic orbits uses.
+//! matrices that the shooting for periodic orbits uses; `shafts.rs` the beam
+//! shafts' expansion to every node.
 
 mod analysis;
 mod evaluate;
 mod facts;
 mod linear;
 pub(crate) mod periodic;
+mod shafts;
 mod simulate;
 
 use crate::convert::{build_model, AnyModel};

@@ -14,24 +14,21 @@
 //! phi = m`, kg), so that its coordinate `eta` is a length (m) of the order of
 //! the interior's displacement; its sign makes its largest entry positive.
 //!
-//! The element keeps `T` ([`BeamEl::expansion`]): every node's displacement of the shaft
-//! from the block's, for the figures and results along the whole shaft.
+//! The element keeps `T` (`BeamEl::t`; [`expansion`]): every node's displacement of the
+//! shaft from the block's, for the figures and results along the whole shaft.
 
-use crate::train::elements::BeamEl;
 use crate::train::record::BEAM_AXIAL_NODE_DOFS;
 
-impl BeamEl {
-    /// The expansion of the block to every node of the shaft: the labels of the shaft's DOFs
-    /// (`NAME.nodeK.x`, `.y`, (`.z`,) `.rx`, `.ry`, `.th` for each node `K` of the shaft, in
-    /// order) and the matrix (`nd * shaft_nodes x nb`, row-major) that gives them from the
-    /// block's DOFs (the kept nodes' then the modal coordinates): a reduction's `T`, else the
-    /// identity (every node is in the block).
-    pub fn expansion(&self) -> (Vec<String>, Vec<f64>) {
-        let q: &[&str] = if self.nd == BEAM_AXIAL_NODE_DOFS { &["x", "y", "z", "rx", "ry", "th"] } else { &["x", "y", "rx", "ry", "th"] };
-        let labels = (0..self.shaft_nodes).flat_map(|k| q.iter().map(move |q| format!("{}.node{k}.{q}", self.name))).collect();
-        let t = if self.t.is_empty() { (0..self.nb * self.nb).map(|p| if p / self.nb == p % self.nb { 1.0 } else { 0.0 }).collect() } else { self.t.clone() };
-        (labels, t)
-    }
+/// The expansion of a beam shaft's block (`nb` DOFs, `nd` per node) to every one of its
+/// `shaft_nodes` nodes: the labels of the shaft's DOFs (`NAME.nodeK.x`, `.y`, (`.z`,) `.rx`,
+/// `.ry`, `.th` for each node `K`, in order) and the matrix (`nd * shaft_nodes x nb`,
+/// row-major) that gives them from the block's DOFs (the kept nodes' then the modal
+/// coordinates): a reduction's `t`, or (`t` empty: no reduction) the identity.
+pub fn expansion(name: &str, nd: usize, shaft_nodes: usize, nb: usize, t: &[f64]) -> (Vec<String>, Vec<f64>) {
+    let q: &[&str] = if nd == BEAM_AXIAL_NODE_DOFS { &["x", "y", "z", "rx", "ry", "th"] } else { &["x", "y", "rx", "ry", "th"] };
+    let labels = (0..shaft_nodes).flat_map(|k| q.iter().map(move |q| format!("{name}.node{k}.{q}"))).collect();
+    let t = if t.is_empty() { (0..nb * nb).map(|p| if p / nb == p % nb { 1.0 } else { 0.0 }).collect() } else { t.to_vec() };
+    (labels, t)
 }
 
 /// The reduced block: its size, `M`, `K`, `G` (per unit speed) and the weight,
@@ -259,6 +256,7 @@ pub fn craig_bampton(nf: usize, m: &[f64], k: &[f64], g: &[f64], weight: &[f64],
 mod tests {
     use super::*;
     use crate::rotor::{BeamOptions, BeamShaft, Disc, Material, Section};
+    use crate::train::elements::BeamEl;
 
     const D: usize = 5;
 
@@ -430,6 +428,26 @@ mod tests {
         assert!((r.frequencies[0] - r.frequencies[1]).abs() < 1e-9 * r.frequencies[0], "{:?}", r.frequencies);
         // no kept node: the interior stiffness is singular (the rigid motions), refused
         assert!(matches!(craig_bampton(nf, &m, &k, &g, &w, &[], 2, mass), Err(Failure::Stiffness(_))));
+    }
+
+    #[test]
+    fn the_expansion_names_every_node_and_is_t_or_the_identity() {
+        let (labels, t) = expansion("s", 5, 3, 15, &[]);
+        assert_eq!(labels.len(), 15);
+        assert_eq!((&labels[..5], labels[14].as_str()), (&["s.node0.x", "s.node0.y", "s.node0.rx", "s.node0.ry", "s.node0.th"].map(String::from)[..], "s.node2.th"));
+        assert!((0..225).all(|p| t[p] == if p / 15 == p % 15 { 1.0 } else { 0.0 }));
+        let (labels, _) = expansion("a", BEAM_AXIAL_NODE_DOFS, 2, 12, &[]);
+        assert_eq!(labels[2], "a.node0.z");
+        // a reduction's T as it is: the kept nodes' rows the identity's, 2 modes after 2 kept nodes
+        let (nf, m, k, g, w, mass) = shaft(6);
+        let b = boundary(&[0, 6]);
+        let r = craig_bampton(nf, &m, &k, &g, &w, &b, 2, mass).unwrap();
+        let (labels, t) = expansion("s", D, 7, r.n, &r.t);
+        assert_eq!((labels.len(), t.len()), (nf, nf * r.n));
+        assert_eq!(t, r.t);
+        for (c, &row) in b.iter().enumerate() {
+            assert!((0..r.n).all(|j| t[row * r.n + j] == if j == c { 1.0 } else { 0.0 }), "{}", labels[row]);
+        }
     }
 
     #[test]
