@@ -35,7 +35,7 @@ LAYERS = [
                     "geardyn.series_reader", "geardyn.varied"}),
     ("simulation and analysis", {"geardyn.analysis.trajectory", "geardyn.analysis.spectrum", "geardyn.analysis.chaos01", "geardyn.analysis.classify",
                                  "geardyn.analysis.drift", "geardyn.analysis.timescales", "geardyn.analysis.portrait", "geardyn.analysis.response",
-                                 "geardyn.analysis.runup", "geardyn.rotor", "geardyn.analysis.damped", "geardyn.analysis.unbalance",
+                                 "geardyn.analysis.runup", "geardyn.rotor", "geardyn.rotor.expansion", "geardyn.analysis.damped", "geardyn.analysis.unbalance",
                                  "geardyn.analysis", "geardyn.analysis.simulate", "geardyn.analysis.analyze",
                                  "geardyn.analysis.modes", "geardyn.analysis.periodic", "geardyn.analysis.periodic.reduced",
                                  "geardyn.analysis.periodic.shooting", "geardyn.analysis.periodic.orbit",

@@ -40,7 +40,8 @@ cross-coupling the two agree. The sense can change along a shaft: `DampedModes.m
 the modes in which some body or node of amplitude at least `MIXED_AMPLITUDE` of the largest
 whirls the other way (`point_whirl_ratios` gives every one), and along a beam shaft the sense
 changes where the ratio crosses 0 between two nodes (linear in the axial position between
-them: `whirl_changes`). Strain-energy shares are `Re(phi^H K_e phi) / Re(phi^H K phi)` (the
+them: `whirl_changes`; every node of the shaft, a reduced shaft's condensed nodes expanded from
+the kept ones and its modal coordinates, `shaft_whirl`). Strain-energy shares are `Re(phi^H K_e phi) / Re(phi^H K phi)` (the
 symmetric part of a cross-coupled bearing stores the energy; its skew part does none).
 """
 
@@ -55,6 +56,7 @@ import numpy as np
 
 from ..errors import GeardynError, ParameterError
 from ..model import compiled
+from ..rotor.expansion import shaft_expansions
 from .modes import _BEAM_NODE, _SHAPE_UNITS, UNDRIVEN_WHIRL, WHIRL_TOL, _fix_phases, _lateral, _stage_element_bodies, _ties, \
     _whirl_ratios
 
@@ -99,6 +101,9 @@ class DampedModes:
     reference_rpm: float = float("nan")
     #: each beam shaft's node positions along its axis (m, node 0 at 0), by shaft name
     beam_positions: Mapping[str, np.ndarray] | None = field(default=None, repr=False, compare=False)
+    #: each beam shaft's expansion to every node (`geardyn.rotor.expansion.ShaftExpansion`), by name:
+    #: a reduced shaft's condensed nodes in `shaft_whirl` and `whirl_changes`
+    expansions: Mapping[str, Any] | None = field(default=None, repr=False, compare=False)
 
     @property
     def growing(self) -> np.ndarray:
@@ -193,22 +198,44 @@ class DampedModes:
         """Where mode `i`'s whirl sense changes along the beam shafts: (shaft, axial position in
         m from its node 0), the root of the whirl ratio between two neighbouring nodes of amplitude
         at least `MIXED_AMPLITUDE` whose ratios have opposite signs, linear in the position between
-        them. Empty for a mode that is not lateral or without beam shafts."""
+        them (every node of the shaft: `shaft_whirl`). Empty for a mode that is not lateral or
+        without beam shafts."""
         self._need_shapes("the whirl")
         if not (isinstance(i, (int, np.integer)) and 0 <= i < len(self)):
             raise ParameterError(f"invalid mode index {i!r}: allowed a whole number from 0 to {len(self) - 1}")
         if not self.whirl[i] or not self.beam_positions:
             return []
-        names, ratio, amp = self._points
-        col = {p: k for k, p in enumerate(names)}
         out = []
-        for shaft, z in self.beam_positions.items():
-            nodes = [(z[j], col[f"{shaft}.node{j}"]) for j in range(len(z)) if f"{shaft}.node{j}" in col]
-            for (za, a), (zb, b) in zip(nodes, nodes[1:]):
-                ra, rb = ratio[i, a], ratio[i, b]
-                if min(amp[i, a], amp[i, b]) >= MIXED_AMPLITUDE and ra * rb < 0 and min(abs(ra), abs(rb)) > WHIRL_TOL:
+        for shaft in self.beam_positions:
+            z, ratio, amp = self.shaft_whirl(i, shaft)
+            for za, zb, ra, rb, aa, ab in zip(z, z[1:], ratio, ratio[1:], amp, amp[1:]):
+                if min(aa, ab) >= MIXED_AMPLITUDE and ra * rb < 0 and min(abs(ra), abs(rb)) > WHIRL_TOL:
                     out.append((shaft, float(za + (zb - za) * ra / (ra - rb))))
         return out
+
+    def shaft_whirl(self, i: int, shaft: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Mode `i`'s orbit along the beam shaft `shaft`, node by node: the axial positions (m from
+        node 0), the whirl ratios and the lateral amplitudes sqrt(|X|^2 + |Y|^2) over the mode's
+        largest (of the bodies and nodes of `points` and of the shaft's nodes). With `expansions`
+        every node of the shaft (a reduced shaft's condensed nodes from the kept ones and its modal
+        coordinates, `geardyn.rotor.shaft_displacements`), else the nodes among `points`."""
+        self._need_shapes("the whirl")
+        names, ratio, amp = self._points
+        z = (self.beam_positions or {})[shaft]
+        e = (self.expansions or {}).get(shaft)
+        if e is None or not {"x", "y"} <= set(e.dofs):
+            col = {p: k for k, p in enumerate(names)}
+            at = [j for j in range(len(z)) if f"{shaft}.node{j}" in col]
+            k = [col[f"{shaft}.node{j}"] for j in at]
+            return z[at], ratio[i, k], amp[i, k]
+        q = e.expand(self.shapes[:, i], self.dofs, absent=set(e.block) - set(self.dofs))
+        X, Y = q[:, e.dofs.index("x")], q[:, e.dofs.index("y")]
+        amp2 = np.abs(X) ** 2 + np.abs(Y) ** 2
+        r = np.where(amp2 > 0, -2.0 * np.imag(np.conj(X) * Y) / np.where(amp2 > 0, amp2, 1.0), 0.0)
+        where = {d: k for k, d in enumerate(self.dofs)}
+        top = max([float(np.max(amp2, initial=0.0))] +
+                  [abs(self.shapes[where[f"{p}.x"], i]) ** 2 + abs(self.shapes[where[f"{p}.y"], i]) ** 2 for p in names])
+        return z, r, np.sqrt(amp2 / top) if top > 0 else np.zeros_like(amp2)
 
     def dominant_element(self, i: int) -> str:
         """The element holding most of mode `i`'s strain energy (ties joined by '+'; '' without elements)."""
@@ -398,7 +425,8 @@ def damped_modes(system: Any) -> DampedModes:
     reference = next((b["name"] for b in d["body"] if b.get("at") == lin["reference"]), lin["reference"])
     return _modes(lin["M"], K, C, tuple(lin["labels"]), lin["elements"],
                   element_bodies=_element_bodies(d, lin["elements"]), reference=reference,
-                  reference_rpm=float(system.speed_rpm), beam_positions=_beam_positions(d))
+                  reference_rpm=float(system.speed_rpm), beam_positions=_beam_positions(d),
+                  expansions=shaft_expansions(system))
 
 
 @dataclass(frozen=True)

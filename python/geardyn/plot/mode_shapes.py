@@ -9,13 +9,19 @@ amplitude `|X|` (the orbit's reach in that plane at each node). Each panel is no
 by the largest amplitude it draws: the lateral panel by the largest `|x|, |y|` over the
 shafts, the torsion panel by the largest `|th|`, so the title states the mode's kinetic
 share in the lateral and torsional DOFs (which panel carries the mode). Lumped bodies are
-not on a shaft and are not drawn (the mode table lists them)."""
+not on a shaft and are not drawn (the mode table lists them).
+
+A reduced beam shaft (`modes = N`) is drawn along its whole length: every node's displacement
+from the kept nodes and the modal coordinates through the reduction's `T`
+(`geardyn.rotor.shaft_displacements`), the kept nodes (the train's DOFs) marked; on a shaft
+without a reduction every node is kept and marked. The kinetic share of a modal coordinate
+counts as lateral or torsional by the fixed-interface mode it stands for (the DOFs its column
+of `T` moves)."""
 
 from __future__ import annotations
 
-import re
 from pathlib import Path
-from typing import Any, Sequence
+from typing import Any, Mapping, Sequence
 
 import matplotlib.pyplot as plt  # noqa: E402
 from matplotlib.lines import Line2D  # noqa: E402
@@ -24,6 +30,7 @@ import numpy as np  # noqa: E402
 from ..atomic import check_output, save_figure  # noqa: E402
 from ..errors import ParameterError  # noqa: E402
 from ..analysis.modes import WHIRL_TOL, Modes  # noqa: E402
+from ..rotor.expansion import ShaftExpansion, shaft_expansions  # noqa: E402
 from . import style as S  # noqa: E402
 
 #: The most modes one figure draws (one row each).
@@ -36,7 +43,6 @@ DEFAULT_SHAPES = 6
 #: mode's energy in the torsion of a shaft without a mesh, measured), not a motion to scale up to 1.
 TORSION_FLOOR = 1e-12
 
-_NODE = re.compile(r"(.+)\.node(\d+)\.(x|y|rx|ry|th)")
 _COLORS = ["#0072B2", "#D55E00", "#009E73", "#CC79A7", "#E69F00", "#56B4E9", "#000000", "#8C8C00"]
 
 
@@ -86,7 +92,8 @@ def mode_shape_axes(m: Modes, system: Any, modes: Sequence[int] | None = None):
 
     at = f" at {m.reference_rpm:g} r/min of {m.reference}" if m.gyroscopic else ""
     return _shape_figure(m.shapes, m.dofs, m.kinetic_shares, which, where, title,
-                         f"Mode shapes along the beam shafts{at} (solid x, dashed y; band: amplitude |x|, |y|)")
+                         f"Mode shapes along the beam shafts{at} (solid x, dashed y; band: amplitude |x|, |y|)",
+                         expansions=shaft_expansions(system))
 
 
 def damped_mode_shape_axes(d: Any, system: Any, modes: Sequence[int] | None = None):
@@ -105,7 +112,6 @@ def damped_mode_shape_axes(d: Any, system: Any, modes: Sequence[int] | None = No
     if d.shapes is None:
         raise ParameterError("the damped mode shapes need the modes' shapes: geardyn.analysis.damped.damped_modes(system)")
     which = _checked(d, modes)
-    node_ratio = dict(zip(d.points, d.point_whirl_ratios.T))
 
     def title(i: int, share: float) -> str:
         whirl = f", {d.whirl[i]} whirl{' (mixed)' if d.mixed[i] else ''}" if d.whirl[i] else ""
@@ -113,8 +119,14 @@ def damped_mode_shape_axes(d: Any, system: Any, modes: Sequence[int] | None = No
         return (f"mode {i}: {d.frequency_hz[i]:.6g} Hz, growth rate {d.growth_rate[i]:.3g} 1/s{grows}{whirl} "
                 f"(kinetic energy {100 * share:.0f} % lateral)")
 
-    def marks(ax, i: int, shaft: str, c: str, nodes: list[int], z: np.ndarray, v: np.ndarray, color: str) -> None:
-        r = np.array([node_ratio[f"{shaft}.node{j}"][i] if f"{shaft}.node{j}" in node_ratio else 0.0 for j in nodes])
+    def marks(ax, i: int, shaft: str, c: str, kept: np.ndarray, z: np.ndarray, v: np.ndarray, color: str) -> None:
+        # the whirl at every node of the shaft (`DampedModes.shaft_whirl`), marked at the kept ones
+        if d.expansions and shaft in d.expansions:
+            r = d.shaft_whirl(i, shaft)[1][kept]
+        else:
+            ratio = dict(zip(d.points, d.point_whirl_ratios[i]))
+            r = np.array([ratio.get(f"{shaft}.node{j}", 0.0) for j in kept])
+        z, v = z[kept], v[kept]
         for on, face, mk in ((r > WHIRL_TOL, color, "o"), (r < -WHIRL_TOL, "white", "o"),
                              (np.abs(r) <= WHIRL_TOL, color, "x")):
             if np.any(on):
@@ -132,51 +144,78 @@ def damped_mode_shape_axes(d: Any, system: Any, modes: Sequence[int] | None = No
     return _shape_figure(d.shapes, d.dofs, d.kinetic_shares, which, where, title,
                          f"Damped mode shapes along the beam shafts{at}\n(solid x, dashed y: the real parts, the DOF "
                          "of largest kinetic share at phase 0; band: amplitude |x|, |y|)",
-                         marks=marks, marker=None, keys=keys, floor=TORSION_FLOOR)
+                         marks=marks, marker=None, keys=keys, floor=TORSION_FLOOR,
+                         expansions=d.expansions or shaft_expansions(system))
+
+
+def _modal_kinds(e: ShaftExpansion) -> dict[str, str]:
+    """Each modal coordinate of a reduced shaft (`NAME.modeK`) by the DOFs its fixed-interface mode
+    moves (its column of `T`): 'lateral' (x, y, rx, ry), 'th' (torsion) or 'z' (axial), the kind
+    holding most of the column's squares."""
+    nd = len(e.dofs)
+    out = {}
+    for c, lab in enumerate(e.block):
+        if not lab.startswith(f"{e.name}.mode"):
+            continue
+        col = e.T[:, c] ** 2
+        by = {k: float(np.sum(col[[r for r in range(col.size) if (e.dofs[r % nd] in ("x", "y", "rx", "ry")) ==
+                                   (k == "lateral") and (k == "lateral" or e.dofs[r % nd] == k)]]))
+              for k in ("lateral", "th", "z")}
+        out[lab] = max(by, key=by.get)
+    return out
 
 
 def _shape_figure(shapes: np.ndarray, dofs: Sequence[str], kinetic_shares: np.ndarray, which: list[int],
                   where: dict[str, np.ndarray], title, suptitle: str, *, marks=None, marker: str | None = "o",
-                  keys: Sequence = (), floor: float = 0.0):
+                  keys: Sequence = (), floor: float = 0.0, expansions: Mapping[str, ShaftExpansion] | None = None):
     """The figure of `mode_shape_axes` for the shapes (n_dof x n) of the modes `which`: `title(i,
-    lateral kinetic share)` each row's, `marks(ax, i, shaft, plane, nodes, z, values, colour)`
-    drawn on each lateral curve, `keys` (handle, label) added to the legend; a panel whose DOFs
-    hold at most `floor` of the mode's kinetic energy is drawn as still (round-off)."""
-    rows: dict[str, dict[str, dict[int, int]]] = {}
-    for k, dof in enumerate(dofs):
-        hit = _NODE.fullmatch(dof)
-        if hit and hit.group(1) in where:
-            rows.setdefault(hit.group(1), {}).setdefault(hit.group(3), {})[int(hit.group(2))] = k
+    lateral kinetic share)` each row's, `marks(ax, i, shaft, plane, kept, z, values, colour)`
+    drawn on each lateral curve (`kept` the indices of the kept nodes among the shaft's), `keys`
+    (handle, label) added to the legend; a panel whose DOFs hold at most `floor` of the mode's
+    kinetic energy is drawn as still (round-off). Each beam shaft of `expansions` (by name) is
+    drawn at every node, its kept nodes marked."""
+    ex = {name: e for name, e in (expansions or {}).items() if name in where}
+    # every node of each shaft for the modes drawn: (len(which), nodes, node DOFs)
+    along = {name: e.expand(np.asarray(shapes)[:, which].T, dofs, absent=set(e.block) - set(dofs))
+             for name, e in ex.items()}
+    kind = {lab: "lateral" if q in ("x", "y", "rx", "ry") else q for lab in dofs for q in [lab.rsplit(".", 1)[-1]]}
+    for e in ex.values():
+        kind.update(_modal_kinds(e))
+    lateral = [k for k, d in enumerate(dofs) if kind[d] == "lateral"]
+    shaft_dofs = {d for e in ex.values() for d in e.block}
+    lat_dofs = [k for k, d in enumerate(dofs) if d in shaft_dofs and kind[d] == "lateral" and
+                d.rsplit(".", 1)[-1] not in ("rx", "ry")]
+    tor_dofs = [k for k, d in enumerate(dofs) if d in shaft_dofs and kind[d] == "th"]
+    reduced = any(e.reduced for e in ex.values())
     fig, axes = plt.subplots(len(which), 2, figsize=(10.0, 2.3 * len(which) + 0.8), squeeze=False,
                              gridspec_kw={"width_ratios": [3, 2]})
-    lateral = [k for k, d in enumerate(dofs) if d.rsplit(".", 1)[-1] in ("x", "y", "rx", "ry")]
     for row, i in enumerate(which):
-        phi = np.asarray(shapes[:, i])
-        lat = max((abs(phi[k]) for s in rows.values() for c in ("x", "y") for k in s.get(c, {}).values()),
-                  default=0.0)
-        tor = max((abs(phi[k]) for s in rows.values() for k in s.get("th", {}).values()), default=0.0)
+        col = {name: a[row] for name, a in along.items()}
+        lat = max((float(np.max(np.abs(q[:, e.dofs.index(c)]))) for name, e in ex.items() for q in [col[name]]
+                   for c in ("x", "y") if c in e.dofs), default=0.0)
+        tor = max((float(np.max(np.abs(q[:, e.dofs.index("th")]))) for name, e in ex.items() for q in [col[name]]
+                   if "th" in e.dofs), default=0.0)
         if floor > 0:
-            lat_k = sum(kinetic_shares[i, k] for s in rows.values() for c in ("x", "y") for k in s.get(c, {}).values())
-            tor_k = sum(kinetic_shares[i, k] for s in rows.values() for k in s.get("th", {}).values())
+            lat_k = sum(kinetic_shares[i, k] for k in lat_dofs)
+            tor_k = sum(kinetic_shares[i, k] for k in tor_dofs)
             lat, tor = (lat if lat_k > floor else 0.0), (tor if tor_k > floor else 0.0)
         ax_l, ax_t = axes[row]
-        for n, (shaft, node_dofs) in enumerate(rows.items()):
+        for n, (shaft, e) in enumerate(ex.items()):
             color = _COLORS[n % len(_COLORS)]
+            z, q, kept = e.positions, col[shaft], np.asarray(e.kept)
             for c, ls in (("x", "-"), ("y", "--")):
-                nodes = sorted(node_dofs.get(c, {}))
-                if not nodes or lat == 0:
+                if c not in e.dofs or lat == 0:
                     continue
-                z = where[shaft][nodes]
-                v = phi[[node_dofs[c][j] for j in nodes]] / lat
-                ax_l.plot(z, v.real, color=color, ls=ls, marker=marker, ms=3, lw=1.2, label=f"{shaft} {c}")
+                v = q[:, e.dofs.index(c)] / lat
+                ax_l.plot(z, v.real, color=color, ls=ls, marker=marker, markevery=list(kept), ms=3, lw=1.2,
+                          label=f"{shaft} {c}")
                 if np.iscomplexobj(v) and np.any(v.imag):
                     ax_l.fill_between(z, -np.abs(v), np.abs(v), color=color, alpha=0.07, lw=0)
                 if marks is not None:
-                    marks(ax_l, i, shaft, c, nodes, z, v, color)
-            nodes = sorted(node_dofs.get("th", {}))
-            if nodes and tor > 0:
-                v = phi[[node_dofs["th"][j] for j in nodes]] / tor
-                ax_t.plot(where[shaft][nodes], v.real, color=color, marker="o", ms=3, lw=1.2, label=f"{shaft} th")
+                    marks(ax_l, i, shaft, c, kept, z, v, color)
+            if "th" in e.dofs and tor > 0:
+                v = q[:, e.dofs.index("th")] / tor
+                ax_t.plot(z, v.real, color=color, marker="o", markevery=list(kept), ms=3, lw=1.2, label=f"{shaft} th")
         share = float(np.sum(kinetic_shares[i, lateral])) if lateral else 0.0
         ax_l.set_title(title(i, share), fontsize=9, loc="left")
         for ax, what in ((ax_l, "lateral x, y / max |x, y| (-)"), (ax_t, "torsion th / max |th| (-)")):
@@ -195,6 +234,10 @@ def _shape_figure(shapes: np.ndarray, dofs: Sequence[str], kinetic_shares: np.nd
         ax.set_xlabel("axial position along the shaft from its node 0 (m)")
     handles, labels = axes[0][0].get_legend_handles_labels()
     h2, l2 = axes[0][1].get_legend_handles_labels()
+    if reduced:
+        keys = [(Line2D([], [], ls="none", marker="o", ms=4.5, mfc="0.3", mec="0.3"),
+                 "kept node (condensed nodes: the line between)")] + list(keys) if marker else list(keys)
+        suptitle += "\nreduced shafts at every node, expanded from the kept nodes (marked) and modal coordinates"
     h2, l2 = h2 + [h for h, _ in keys], l2 + [lab for _, lab in keys]
     fig.suptitle(suptitle, fontsize=10)
     fig.legend(handles + h2, labels + l2, loc="lower center", ncol=min(6, len(labels) + len(l2)), fontsize=7.5,

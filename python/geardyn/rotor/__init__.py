@@ -1,6 +1,7 @@
 """Finite-element rotors: a stepped shaft of Timoshenko beam elements with rigid
 discs and linear bearings at its nodes, its whirl modes and Campbell diagram
-(docs/rotors.md).
+(docs/rotors.md); `shaft_displacements` gives every node's displacement of a gear train's beam
+shaft, a reduced one's condensed nodes too (`geardyn.rotor.expansion`).
 
 The shaft lies along `z`; node `i` (0..N for N elements) sits at `z_i`, the sum
 of the lengths before it. Each node has six DOFs, in this order: `x`, `y`
@@ -418,4 +419,9 @@ def _whirl(mats: ShaftMatrices, free: np.ndarray, speed_rpm: float) -> WhirlMode
 
 
 __all__ = ["NODE_DOFS", "WHIRL_TOL", "RIGID_TOL", "Material", "Element", "Disc", "Bearing", "BeamOptions", "BeamShaft",
-           "ShaftMatrices", "WhirlModes", "CriticalSpeed", "RotorCampbell"]
+           "ShaftMatrices", "WhirlModes", "CriticalSpeed", "RotorCampbell", "ShaftExpansion", "shaft_expansions",
+           "shaft_displacements"]
+
+
+# a gear train's beam shafts along their whole length (imported last: it uses nothing above)
+from .expansion import ShaftExpansion, shaft_displacements, shaft_expansions  # noqa: E402

@@ -1,0 +1,185 @@
+"""Every node of a reduced beam shaft (geardyn.rotor.shaft_displacements, the reduction's T):
+against the full (unreduced) model of the same train, static and modal, and in the figures."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import geardyn
+from geardyn import rotor
+from geardyn.analysis.modes import Modes
+from geardyn.errors import ParameterError
+from geardyn.model import compiled
+
+FINE = Path(__file__).parent.parent / "examples" / "geared_beam_rotor_fine.toml"
+SHAFTS = ("s1", "s2")
+
+
+@pytest.fixture(scope="module")
+def fine():
+    """The example as written (both shafts reduced, N = 4)."""
+    return geardyn.load_system(FINE)
+
+
+def _reduced(s, modes):
+    return s.replace({"shaft.0.modes": modes, "shaft.1.modes": modes})
+
+
+def _errors(a, b):
+    """max over the nodes of |a - b| per DOF, over the largest |b| of that DOF (units apart)."""
+    return (abs(a - b).max("node") / abs(b).max("node")).values
+
+
+def test_the_static_equilibrium_expanded_is_the_full_models_at_every_node(fine):
+    """Without gravity every load is at a kept node (the mesh, the torques, the bearings): the
+    constraint modes are exact for such loads (Craig-Bampton), so the reduced shaft's static
+    equilibrium expanded to its 21 nodes is the full model's to round-off (measured 1.1e-13 over
+    both shafts and all five DOFs). With gravity the weight is spread over the condensed nodes
+    too, which the four fixed-interface modes only approximate: y off by 6.7e-6 (the check sees
+    the difference)."""
+    worst = {}
+    for gravity in (False, True):
+        red = fine.replace({"gravity": gravity})
+        full = _reduced(red, None)
+        assert compiled(full).dim == 420 and compiled(red).dim == 76
+        xr_, xf = geardyn.static_equilibrium(red), geardyn.static_equilibrium(full)
+        errs = [_errors(rotor.shaft_displacements(red, xr_, sh), rotor.shaft_displacements(full, xf, sh))
+                for sh in SHAFTS]
+        worst[gravity] = np.max(errs, axis=0)  # per DOF x, y, rx, ry, th
+    assert np.max(worst[False]) < 1e-11, worst[False]  # measured 1.1e-13
+    assert worst[True][1] > 1e-6, worst[True]  # measured 6.7e-6 (y: the weight)
+
+
+def _flat(system, m, labels):
+    """Each mode's shape at every node of both shafts, in the full model's DOF order `labels`."""
+    where = {lab: k for k, lab in enumerate(labels)}
+    out = np.zeros((len(m), len(labels)))
+    for sh in SHAFTS:
+        d = rotor.shaft_displacements(system, m, sh)
+        for j in range(d.sizes["node"]):
+            for c, q in enumerate(d.dof.values):
+                out[:, where[f"{sh}.node{j}.{q}"]] = d.values[:, j, c]
+    return out
+
+
+def test_the_expanded_mode_shapes_converge_to_the_full_models_at_the_condensed_nodes(fine):
+    """The undamped modes (M, K of the linearization, no gyroscopic term) of the reduced train
+    with N = 2, 4, 8 fixed-interface modes per shaft, expanded to every node, against the full
+    model's (210 DOFs): each of the six lowest elastic shapes fitted (M-orthogonal projection)
+    onto the full model's shapes within 2 % of its frequency (the two planes' near pairs, 2163.7
+    and 2165.0 Hz); the misfit's mass-weighted norm at the condensed nodes over the shape's, the
+    largest over the six, falls with N (measured 2.7e-2, 3.6e-3, 2.0e-3; 5.2e-4 with N = 16), and
+    1 - MAC with it (1.1e-3, 1.3e-5, 4.2e-6)."""
+    full = _reduced(fine, None)
+    lin = compiled(full).linearization()
+    mf = Modes.from_matrices(lin["M"], lin["K"], lin["labels"])
+    M, labels = np.asarray(lin["M"]), tuple(lin["labels"])
+    F = _flat(full, mf, labels)
+    kept = ("node0.", "node10.", "node20.")
+    condensed = np.array([not any(k in lab for k in kept) for lab in labels])
+    Mc = M[np.ix_(condensed, condensed)]
+    elastic = [i for i in range(len(mf)) if not mf.rigid[i]][:6]
+    misfit, mac = [], []
+    for n in (2, 4, 8):
+        red = _reduced(fine, n)
+        lr = compiled(red).linearization()
+        mr = Modes.from_matrices(lr["M"], lr["K"], lr["labels"])
+        R = _flat(red, mr, labels)
+        e, a = 0.0, 0.0
+        for i in elastic:
+            assert not mr.rigid[i]
+            f = mf.frequencies_hz[i]
+            group = [j for j in range(len(mf)) if abs(mf.frequencies_hz[j] - f) < 0.02 * f]
+            phi, basis = R[i], F[group].T
+            fit = basis @ (basis.T @ M @ phi)
+            res = phi - fit
+            rc = res[condensed]
+            e = max(e, float(np.sqrt(rc @ Mc @ rc / (phi @ M @ phi))))
+            a = max(a, 1.0 - (fit @ M @ phi) ** 2 / ((fit @ M @ fit) * (phi @ M @ phi)))
+        misfit.append(e)
+        mac.append(a)
+    assert misfit[0] > misfit[1] > misfit[2] and mac[0] > mac[1] > mac[2], (misfit, mac)
+    assert misfit[2] < 3e-3 and mac[2] < 1e-5, (misfit, mac)  # measured 2.0e-3, 4.2e-6
+    assert misfit[0] > 1e-2, misfit  # measured 2.7e-2: the check sees a coarse reduction
+
+
+def test_a_trajectory_and_the_kept_nodes(fine):
+    """The kept nodes' rows of T are the identity's: a trajectory's expansion at the kept nodes
+    is its own states exactly; dims, coordinates and units; a shaft without a reduction is its
+    own nodes' DOFs."""
+    tr = geardyn.simulate(fine, 2e-4)
+    d = rotor.shaft_displacements(fine, tr, "s2")
+    assert d.dims == ("time", "node", "dof") and d.shape == (len(tr), 21, 5)
+    assert list(np.flatnonzero(d.kept.values)) == [0, 10, 20]
+    assert list(d.dof.values) == ["x", "y", "rx", "ry", "th"] and list(d.unit.values) == ["m", "m", "rad", "rad", "rad"]
+    assert d.z.values[-1] == pytest.approx(20 * 0.014, rel=1e-15) and d.time.attrs["units"] == "s"
+    for j in (0, 10, 20):
+        for c, q in enumerate(d.dof.values):
+            assert np.array_equal(d.values[:, j, c], tr[f"s2.node{j}.{q}"])
+    # the condensed nodes move (the expansion is not a copy of the kept ones)
+    assert np.max(np.abs(d.sel(node=5, dof="y").values - d.sel(node=0, dof="y").values)) > 0
+    full = _reduced(fine, None)
+    x = geardyn.static_equilibrium(full)
+    e = rotor.shaft_expansions(full)["s1"]
+    assert not e.reduced and e.kept == tuple(range(21))
+    names = compiled(full).info()["state_names"]
+    got = rotor.shaft_displacements(full, x, "s1").values
+    assert all(got[j, c] == x[names.index(f"s1.node{j}.{q}")] for j in range(21) for c, q in enumerate(e.dofs))
+
+
+def test_bad_arguments_are_refused_by_name(fine):
+    x = geardyn.static_equilibrium(fine)
+    with pytest.raises(ParameterError, match="'shaft' = None: the train has 2 beam shafts"):
+        rotor.shaft_displacements(fine, x)
+    with pytest.raises(ParameterError, match="'shaft' = 's3'.*allowed a beam shaft of the train: 's1', 's2'"):
+        rotor.shaft_displacements(fine, x, "s3")
+    with pytest.raises(ParameterError, match=r"shape \(3,\); allowed one state \(76 values\) or the position DOFs \(38"):
+        rotor.shaft_displacements(fine, np.zeros(3), "s1")
+    with pytest.raises(ParameterError, match="not finite"):
+        rotor.shaft_displacements(fine, np.full(38, np.nan), "s1")
+    with pytest.raises(ParameterError, match="'result' = dict"):
+        rotor.shaft_displacements(fine, {}, "s1")
+    lumped = geardyn.load_system(FINE.parent / "zhou2015.toml")
+    with pytest.raises(ParameterError, match="has no beam shaft"):
+        rotor.shaft_displacements(lumped, x)
+    # a result of another train lacks the shaft's DOFs
+    with pytest.raises(ParameterError, match="lacks the DOF 's1.node0.x' of beam shaft 's1'"):
+        rotor.shaft_displacements(fine, geardyn.modes(lumped), "s1")
+
+
+def test_the_shape_figures_draw_every_node_of_a_reduced_shaft(fine, tmp_path, monkeypatch):
+    """The undamped and damped shape figures of the reduced example: each shaft's curve through
+    its 21 nodes, markers at the kept ones, the values those of shaft_displacements over the
+    largest lateral amplitude; the command writes the figure."""
+    import matplotlib.pyplot as plt
+
+    from geardyn.analysis.damped import damped_modes
+    from geardyn.cli import main
+    from geardyn.plot.mode_shapes import damped_mode_shape_axes, mode_shape_axes
+
+    m = geardyn.modes(fine)
+    fig = mode_shape_axes(m, fine, [1])
+    lines = {ln.get_label(): ln for ln in fig.axes[0].get_lines() if ln.get_label() in ("s1 x", "s2 y")}
+    d = {sh: rotor.shaft_displacements(fine, m, sh).sel(mode=1) for sh in SHAFTS}
+    top = max(float(np.max(np.abs(d[sh].sel(dof=c).values))) for sh in SHAFTS for c in ("x", "y"))
+    for label, ln in lines.items():
+        sh, c = label.split()
+        assert len(ln.get_xdata()) == 21 and list(ln.get_markevery()) == [0, 10, 20]
+        assert np.allclose(ln.get_ydata(), d[sh].sel(dof=c).values.real / top, rtol=0, atol=1e-14)
+    assert "axial position" in fig.axes[0].get_xlabel() and "(m)" in fig.axes[0].get_xlabel()
+    assert "(-)" in fig.axes[0].get_ylabel() and "(-)" in fig.axes[1].get_ylabel()
+    plt.close(fig)
+    dm = damped_modes(fine)
+    fig = damped_mode_shape_axes(dm, fine, [0])
+    assert any(len(ln.get_xdata()) == 21 for ln in fig.axes[0].get_lines())
+    plt.close(fig)
+    # the damped whirl at the kept nodes is the damped modes' own (points), at every node from T
+    z, ratio, _ = dm.shaft_whirl(0, "s1")
+    own = dict(zip(dm.points, dm.point_whirl_ratios[0]))
+    assert z.size == 21 and all(abs(ratio[j] - own[f"s1.node{j}"]) < 1e-12 for j in (0, 10, 20))
+    monkeypatch.chdir(tmp_path)
+    assert main(["modes", "--system", str(FINE), "--shapes", "u.png", "--shape-modes", "1,2"]) == 0
+    assert (tmp_path / "u.png").read_bytes().startswith(b"\x89PNG")
