@@ -11,7 +11,7 @@ import numpy as np
 from ..atomic import check_output, check_writable, write_netcdf
 from ..errors import ParameterError
 from ..plot.order_map import plot_order_map
-from ..analysis.runup import runup
+from ..analysis.runup import MIN_CYCLES, runup
 from .common import add_train_args, build_system, parse_bytes
 
 
@@ -67,12 +67,17 @@ def run(args: argparse.Namespace) -> int:
                mesh_harmonics=args.mesh_harmonics, rtol=args.rtol, progress=False if args.quiet else None, **kw)
     sp = json.loads(ds.attrs["runup_json"])
     first = ds["order_amplitude"].isel(order=0)
-    i = int(np.nanargmax(first.values))
     print(f"{'run-up' if end > start else 'run-down'} {start:g} -> {end:g} r/min in {args.duration:g} s: "
           f"{ds.sizes['time']} outputs, {ds.attrs.get('stats_steps', 0)} steps; order map of {sp['channel']} over "
           f"{ds.sizes['speed_rpm']} windows of {sp['window_s'] * 1e3:.3g} ms ({sp['frequency_resolution_hz']:.3g} Hz)")
-    print(f"largest {ds['order_name'].values[0]} amplitude {float(first[i]):.4g} {ds['order_amplitude'].attrs['units']} "
-          f"at {float(ds['speed_rpm'][i]):.5g} r/min")
+    if np.all(np.isnan(first.values)):
+        # every window too short for the order (fewer than MIN_CYCLES of it): nothing to rank
+        print(f"no {ds['order_name'].values[0]} amplitude read: the order turns fewer than {MIN_CYCLES:g} times "
+              f"within each window (a longer run, or a longer --window)")
+    else:
+        i = int(np.nanargmax(first.values))
+        print(f"largest {ds['order_name'].values[0]} amplitude {float(first[i]):.4g} "
+              f"{ds['order_amplitude'].attrs['units']} at {float(ds['speed_rpm'][i]):.5g} r/min")
     lo, hi = sorted((start, end))
     for j, r in enumerate(ds["resonance_speed_rpm"].isel(order=0).values):
         if lo <= r <= hi:
