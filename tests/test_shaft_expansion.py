@@ -183,3 +183,42 @@ def test_the_shape_figures_draw_every_node_of_a_reduced_shaft(fine, tmp_path, mo
     monkeypatch.chdir(tmp_path)
     assert main(["modes", "--system", str(FINE), "--shapes", "u.png", "--shape-modes", "1,2"]) == 0
     assert (tmp_path / "u.png").read_bytes().startswith(b"\x89PNG")
+
+
+def _stiff_span(modes):
+    """A uniform shaft of 10 elements on stiff end bearings at 30000 r/min, `modes` = N or full."""
+    shaft = {"kind": "beam", "name": "s", "E": 2.1e11, "nu": 0.3, "rho": 7810.0,
+             "elements": [{"L": 0.05, "od": 0.03}] * 10, **({"modes": modes} if modes else {})}
+    return geardyn.System(shaft=[shaft],
+                          body=[{"name": "a", "kind": "rotor", "at": "s.node0", "J": 1e-4, "mass": 0.5},
+                                {"name": "b", "kind": "rotor", "at": "s.node10", "J": 1e-4, "mass": 0.5}],
+                          bearing=[{"body": "a", "kx": 1e10, "ky": 1e10}, {"body": "b", "kx": 1e10, "ky": 1e10}],
+                          speed={"body": "a", "rpm": 30000.0})
+
+
+def test_the_whirl_of_a_reduced_shaft_is_read_along_it_as_the_full_models():
+    """A shaft on stiff bearings whose bending modes live at the condensed nodes (the kept end
+    nodes' x, y, rx, ry hold 8 % to 10 % of the kinetic energy of the second bending pair with N =
+    8): the modal coordinates of its bending fixed-interface modes count as lateral and the orbit
+    is read at every node (as the full model reads it), so the seven lowest elastic modes' whirl
+    is the full model's by name and ratio (measured within 7.3e-4, the reduced shapes' own error:
+    read at the kept nodes alone the same here); without the modal coordinates the second
+    bending pair would count as not lateral and have no whirl."""
+    full = geardyn.modes(_stiff_span(None))
+    red = geardyn.modes(_stiff_span(8))
+    el = [i for i in range(len(full)) if not full.rigid[i]][:7]
+    assert [str(w) for w in red.whirl[el]] == [str(w) for w in full.whirl[el]] == \
+        ["backward", "forward", "backward", "forward", "", "backward", "forward"]
+    gap = np.max(np.abs(red.whirl_ratios[el] - full.whirl_ratios[el]))
+    assert gap < 2e-3, gap  # measured 7.3e-4
+    import dataclasses
+
+    from geardyn.analysis.modes import _lateral
+    assert not np.any(_lateral(dataclasses.replace(red, lateral_dofs=()))[el[5:]])  # the pair without them
+    kept_xy = [k for k, d in enumerate(red.dofs) if d.rsplit(".", 1)[-1] in ("x", "y", "rx", "ry")]
+    assert np.max(red.kinetic_shares[el[5:]][:, kept_xy].sum(axis=1)) < 0.2  # measured 0.083, 0.099
+    # the clamped-clamped shaft's fixed-interface modes in order: three bending pairs (Euler-Bernoulli
+    # 554, 1527, 2994 Hz), the torsion sqrt(G / rho) / (2 L) = 3216 Hz, then bending (4948 Hz)
+    assert red.lateral_dofs == tuple(f"s.mode{k}" for k in (1, 2, 3, 4, 5, 6, 8))
+    kinds = rotor.shaft_expansions(_stiff_span(8))["s"].modal_kinds()
+    assert [kinds[f"s.mode{k}"] for k in range(1, 9)] == ["lateral"] * 6 + ["th", "lateral"]

@@ -56,7 +56,7 @@ import numpy as np
 
 from ..errors import GeardynError, ParameterError
 from ..model import compiled
-from ..rotor.expansion import shaft_expansions
+from ..rotor.expansion import lateral_modal_dofs, shaft_expansions
 from .modes import _BEAM_NODE, _SHAPE_UNITS, UNDRIVEN_WHIRL, WHIRL_TOL, _fix_phases, _lateral, _stage_element_bodies, _ties, \
     _whirl_ratios
 
@@ -104,6 +104,8 @@ class DampedModes:
     #: each beam shaft's expansion to every node (`geardyn.rotor.expansion.ShaftExpansion`), by name:
     #: a reduced shaft's condensed nodes in `shaft_whirl` and `whirl_changes`
     expansions: Mapping[str, Any] | None = field(default=None, repr=False, compare=False)
+    #: a reduced beam shaft's modal coordinates that count as lateral (`geardyn.modes`' rule)
+    lateral_dofs: tuple[str, ...] = ()
 
     @property
     def growing(self) -> np.ndarray:
@@ -426,7 +428,7 @@ def damped_modes(system: Any) -> DampedModes:
     return _modes(lin["M"], K, C, tuple(lin["labels"]), lin["elements"],
                   element_bodies=_element_bodies(d, lin["elements"]), reference=reference,
                   reference_rpm=float(system.speed_rpm), beam_positions=_beam_positions(d),
-                  expansions=shaft_expansions(system))
+                  expansions=shaft_expansions(system), lateral_dofs=lateral_modal_dofs(system))
 
 
 @dataclass(frozen=True)
@@ -609,6 +611,7 @@ def damped_campbell(system: Any, speeds_rpm: Any, n_curves: int = 12, order: flo
     tables = any(e.get("speed_table") is not None for e in system.to_dict()["bearing"])
     nominal = float(system.speed_rpm)
     lin0 = None if tables else compiled(system).linearization()
+    lateral = lateral_modal_dofs(system)
 
     def matrices(rpm: float) -> tuple[Any, np.ndarray, np.ndarray, tuple[str, ...]]:
         if tables:
@@ -626,7 +629,7 @@ def damped_campbell(system: Any, speeds_rpm: Any, n_curves: int = 12, order: flo
     def modes_at(rpm: float) -> DampedModes:
         """The damped modes at `rpm` with their shapes (for the whirl), no energy shares."""
         M, K, C, labels = matrices(rpm)
-        return _modes(M, K, C, labels)
+        return _modes(M, K, C, labels, lateral_dofs=lateral)
 
     def whirl_at(rpm: float, value: complex) -> tuple[str, float, bool]:
         """The whirl (direction, ratio, mixed) of the mode at `rpm` whose eigenvalue is nearest `value`."""

@@ -29,14 +29,17 @@ complex shapes, and a real part beyond round-off reported as an instability
 above is solved exactly as before.
 
 A lateral mode's whirl (`Modes.whirl`) is read off its orbit at the body or node of
-largest lateral amplitude `|X|^2 + |Y|^2` (X, Y the complex amplitudes of its `x`, `y`,
+largest lateral amplitude (every node of a reduced beam shaft, its condensed ones expanded
+from the kept nodes and the modal coordinates, `geardyn.rotor.shaft_displacements`)
+`|X|^2 + |Y|^2` (X, Y the complex amplitudes of its `x`, `y`,
 `x(t) = Re(X e^(i omega t))`), as `geardyn.rotor` does: the whirl ratio
 `r = -2 Im(conj(X) Y) / (|X|^2 + |Y|^2)` is +1 for a circle turning from x towards y (with
 the spin: every body of a train turns the positive way of its own rotation `th`, and its
 lateral frame is the train's x-y plane, so "forward" is counter-clockwise seen from +z for
 every shaft, the convention of the eccentricities' `phi = w t + th`), -1 against it,
 0 for a straight line; a mode is lateral when its `x, y, rx, ry` hold at least half its
-kinetic energy (a beam node's tilts and a spatial body's alike). A spatial body's axial `z`
+kinetic energy (a beam node's tilts and a spatial body's alike; a reduced beam shaft's modal
+coordinates count with them when their fixed-interface modes bend the shaft). A spatial body's axial `z`
 is not lateral: a mode that the axial DOFs dominate has no orbit in the x-y plane, so it is
 not lateral and has no whirl (`''`), like a torsional one. Undamped modes without gyroscopic terms are planar (real shapes). For a stage
 with carrier rotation the members' DOFs turn with the carrier, and so does their whirl.
@@ -71,6 +74,7 @@ from .._html import block, number, paragraph, scrolled, table
 from ..errors import GeardynError, ParameterError
 from ..model import compiled
 from ..params import ParamSet
+from ..rotor.expansion import lateral_modal_dofs, shaft_expansions
 from ..system import System
 
 #: A mode is a rigid-body mode (reported at exactly 0 Hz) when its eigenvalue
@@ -199,6 +203,12 @@ class Modes:
     #: of the reference speed: ((`bearing[i]` (body), order), ...)
     bearing_orders: tuple[tuple[str, float], ...] = ()
     lambdas: np.ndarray | None = None
+    #: DOFs beside the `x, y, rx, ry` of bodies and nodes that count as lateral: a reduced beam
+    #: shaft's modal coordinates whose fixed-interface modes bend it (`_lateral`)
+    lateral_dofs: tuple[str, ...] = ()
+    #: each beam shaft's expansion to every node (`geardyn.rotor.expansion.ShaftExpansion`), by name:
+    #: a reduced shaft's whirl is read at every node, its condensed ones too (`_whirl_ratios`)
+    expansions: Mapping[str, Any] | None = field(default=None, repr=False, compare=False)
     #: the matrices at the reference speed, for `at_speed` (M, K, element parts, G, Kc)
     matrices: Mapping[str, Any] | None = field(default=None, repr=False, compare=False)
 
@@ -394,7 +404,8 @@ class Modes:
             raise ParameterError(f"invalid reference_rpm = {mat['rpm']!r}: scaling the gyroscopic and centripetal "
                                  "matrices to another speed needs the positive speed (r/min) they belong to")
         kin = {"element_bodies": self.element_bodies, "reference": self.reference, "reference_rpm": rpm,
-               "speed_ratios": self.speed_ratios, "mesh_orders": self.mesh_orders}
+               "speed_ratios": self.speed_ratios, "mesh_orders": self.mesh_orders, "lateral_dofs": self.lateral_dofs,
+               "expansions": self.expansions}
         nominal = {"G": mat["G"], "Kc": mat["Kc"], "rpm": mat["rpm"]}
         return Modes._solve(mat["M"], mat["K"], self.dofs, mat["parts"], nominal, rpm / mat["rpm"], **kin)
 
@@ -881,7 +892,8 @@ def _modes_of(system: System) -> Modes:
     return _speed_tables(system, d, Modes.from_matrices(
         lin["M"], lin["K"], lin["labels"], lin["elements"], element_bodies=tuple(bodies), reference=reference,
         reference_rpm=system.speed_rpm, speed_ratios=dict(lin["speed_ratios"]), mesh_orders=tuple(lin["mesh_orders"]),
-        bearing_orders=passes, **rotation))
+        bearing_orders=passes, lateral_dofs=lateral_modal_dofs(system), expansions=shaft_expansions(system),
+        **rotation))
 
 
 def _with_whirl(r: Resonance, at: Modes) -> Resonance:
@@ -896,9 +908,11 @@ def _joined(whirls: Any) -> str:
 
 
 def _lateral(m: "Modes") -> np.ndarray:
-    """Which modes are lateral: their `x, y, rx, ry` (a stage member's radial, tangential) hold at
+    """Which modes are lateral: their `x, y, rx, ry` (a stage member's radial, tangential; a reduced
+    beam shaft's modal coordinates of its bending fixed-interface modes, `lateral_dofs`) hold at
     least half the kinetic energy."""
-    cols = [k for k, d in enumerate(m.dofs) if d.rsplit(".", 1)[-1] in _LATERAL]
+    extra = set(getattr(m, "lateral_dofs", ()) or ())
+    cols = [k for k, d in enumerate(m.dofs) if d.rsplit(".", 1)[-1] in _LATERAL or d in extra]
     if not cols:
         return np.zeros(len(m), dtype=bool)
     return np.sum(m.kinetic_shares[:, cols], axis=1) >= 0.5
@@ -907,8 +921,20 @@ def _lateral(m: "Modes") -> np.ndarray:
 def _whirl_ratios(m: "Modes") -> np.ndarray:
     """The whirl ratio of every mode at its body or node of largest |X|^2 + |Y|^2 (see `Modes.whirl_ratios`)."""
     where = {d: k for k, d in enumerate(m.dofs)}
-    out = _pair_ratios(m, [(k, where[d[:-2] + ".y"]) for k, d in enumerate(m.dofs)
-                           if d.endswith(".x") and d[:-2] + ".y" in where])
+    pairs = [(k, where[d[:-2] + ".y"]) for k, d in enumerate(m.dofs) if d.endswith(".x") and d[:-2] + ".y" in where]
+    reduced = [e for e in (getattr(m, "expansions", None) or {}).values() if e.reduced and {"x", "y"} <= set(e.dofs)]
+    if reduced and len(m):
+        # a reduced shaft's nodes all of them, from the kept ones and its modal coordinates
+        own = {f"{e.name}.node{j}" for e in reduced for j in e.kept}
+        pairs = [(a, b) for a, b in pairs if m.dofs[a][:-2] not in own]
+        X, Y = [m.shapes[[a for a, _ in pairs]]], [m.shapes[[b for _, b in pairs]]]
+        for e in reduced:
+            q = e.expand(m.shapes.T, m.dofs, absent=set(e.block) - set(where))
+            X.append(q[:, :, e.dofs.index("x")].T)
+            Y.append(q[:, :, e.dofs.index("y")].T)
+        out = _orbit_ratios(np.concatenate(X), np.concatenate(Y))
+    else:
+        out = _pair_ratios(m, pairs)
     # a spatial body's tilts (rx, ry): the axis' tip (ry, -rx) turns as (rx, ry) do, so the same
     # ratio of (RX, RY); read there for the modes whose spatial tilts hold more kinetic energy
     # than every x, y (a beam node's tilts follow its x, y, which are read)
@@ -929,10 +955,17 @@ def _pair_ratios(m: "Modes", pairs: list) -> np.ndarray:
     if not pairs or not len(m):
         return np.zeros(len(m))
     ix, iy = (np.array(v) for v in zip(*pairs))
-    X, Y = m.shapes[ix], m.shapes[iy]
+    return _orbit_ratios(m.shapes[ix], m.shapes[iy])
+
+
+def _orbit_ratios(X: np.ndarray, Y: np.ndarray) -> np.ndarray:
+    """Each mode's (column's) whirl ratio at the row of `X`, `Y` (the points' complex amplitudes
+    of x and y) of largest `|X|^2 + |Y|^2` (0 where every point is still)."""
+    if not X.size:
+        return np.zeros(X.shape[1] if X.ndim == 2 else 0)
     amp = np.abs(X) ** 2 + np.abs(Y) ** 2
     at = np.argmax(amp, axis=0)
-    cols = np.arange(len(m))
+    cols = np.arange(X.shape[1])
     a = amp[at, cols]
     return np.where(a > 0, -2.0 * np.imag(np.conj(X[at, cols]) * Y[at, cols]) / np.where(a > 0, a, 1.0), 0.0)
 

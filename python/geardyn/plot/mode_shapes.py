@@ -148,23 +148,6 @@ def damped_mode_shape_axes(d: Any, system: Any, modes: Sequence[int] | None = No
                          expansions=d.expansions or shaft_expansions(system))
 
 
-def _modal_kinds(e: ShaftExpansion) -> dict[str, str]:
-    """Each modal coordinate of a reduced shaft (`NAME.modeK`) by the DOFs its fixed-interface mode
-    moves (its column of `T`): 'lateral' (x, y, rx, ry), 'th' (torsion) or 'z' (axial), the kind
-    holding most of the column's squares."""
-    nd = len(e.dofs)
-    out = {}
-    for c, lab in enumerate(e.block):
-        if not lab.startswith(f"{e.name}.mode"):
-            continue
-        col = e.T[:, c] ** 2
-        by = {k: float(np.sum(col[[r for r in range(col.size) if (e.dofs[r % nd] in ("x", "y", "rx", "ry")) ==
-                                   (k == "lateral") and (k == "lateral" or e.dofs[r % nd] == k)]]))
-              for k in ("lateral", "th", "z")}
-        out[lab] = max(by, key=by.get)
-    return out
-
-
 def _shape_figure(shapes: np.ndarray, dofs: Sequence[str], kinetic_shares: np.ndarray, which: list[int],
                   where: dict[str, np.ndarray], title, suptitle: str, *, marks=None, marker: str | None = "o",
                   keys: Sequence = (), floor: float = 0.0, expansions: Mapping[str, ShaftExpansion] | None = None):
@@ -180,7 +163,7 @@ def _shape_figure(shapes: np.ndarray, dofs: Sequence[str], kinetic_shares: np.nd
              for name, e in ex.items()}
     kind = {lab: "lateral" if q in ("x", "y", "rx", "ry") else q for lab in dofs for q in [lab.rsplit(".", 1)[-1]]}
     for e in ex.values():
-        kind.update(_modal_kinds(e))
+        kind.update(e.modal_kinds())
     lateral = [k for k, d in enumerate(dofs) if kind[d] == "lateral"]
     shaft_dofs = {d for e in ex.values() for d in e.block}
     lat_dofs = [k for k, d in enumerate(dofs) if d in shaft_dofs and kind[d] == "lateral" and

@@ -67,6 +67,19 @@ class ShaftExpansion:
         """Whether the shaft is reduced (condensed nodes or modal coordinates)."""
         return len(self.kept) < self.nodes or len(self.block) > len(self.kept) * len(self.dofs)
 
+    def modal_kinds(self) -> dict[str, str]:
+        """Each modal coordinate (`NAME.modeK`) by the DOFs its fixed-interface mode moves (its
+        column of `T`): 'lateral' (x, y, rx, ry), 'th' (torsion) or 'z' (axial), the kind holding
+        most of the column's squares (in a straight shaft each fixed-interface mode is one kind:
+        bending, torsion and the axial motion are decoupled in its `M` and `K`)."""
+        kind = np.array(["lateral" if q in ("x", "y", "rx", "ry") else q for q in self.dofs] * self.nodes)
+        out = {}
+        for c, lab in enumerate(self.block):
+            if lab.startswith(f"{self.name}.mode"):
+                col = self.T[:, c] ** 2
+                out[lab] = max(("lateral", "th", "z"), key=lambda k: float(np.sum(col[kind == k])))
+        return out
+
     def expand(self, values: Any, labels: Any, *, absent: Any = ()) -> np.ndarray:
         """Every node's DOFs from `values` (..., len(labels)), its last axis labelled by the
         train's DOF labels `labels`: an array (..., nodes, len(dofs)), real or complex as the
@@ -94,6 +107,13 @@ def shaft_expansions(system: System) -> dict[str, ShaftExpansion]:
         raise ParameterError(f"invalid argument 'system' = {type(system).__name__}: allowed a gear train "
                              "(geardyn.System, e.g. geardyn.load_system(path))")
     return system._memo("shaft_expansions", lambda: _expansions(system))
+
+
+def lateral_modal_dofs(system: System) -> tuple[str, ...]:
+    """The modal coordinates of the train's reduced beam shafts whose fixed-interface modes bend
+    the shaft (`ShaftExpansion.modal_kinds`): lateral DOFs beside the nodes' x, y, rx, ry."""
+    return tuple(lab for e in shaft_expansions(system).values() for lab, k in e.modal_kinds().items()
+                 if k == "lateral")
 
 
 def held_dofs(system: System) -> frozenset[str]:
@@ -207,4 +227,4 @@ def shaft_displacements(system: System, result: Any, shaft: str | None = None):
         "long_name": f"displacement of every node of beam shaft {s.name}"})
 
 
-__all__ = ["DISPLACEMENT_UNITS", "SHAPE_UNITS", "ShaftExpansion", "held_dofs", "shaft_expansions", "shaft_displacements"]
+__all__ = ["DISPLACEMENT_UNITS", "SHAPE_UNITS", "ShaftExpansion", "held_dofs", "lateral_modal_dofs", "shaft_expansions", "shaft_displacements"]
