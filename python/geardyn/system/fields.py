@@ -404,7 +404,8 @@ TORQUE = (
        "(nominal w_b): 'harmonic' the time law alone; 'linear' minus slope (w - w_b) (a motor's or generator's "
        "characteristic); 'quadratic' plus mean ((w / w_b) |w / w_b| - 1) (a fan, pump or propeller: mean is the "
        "torque at w_b); 'speed' a prescribed speed w = w_b + ripple sin(order w_of t + phase) (a speed-controlled "
-       "drive on a torsional body: its torque is the reaction that holds it; mean and amplitude 0)", "harmonic"),
+       "drive on a torsional body or a beam node: its torque is the reaction that holds it; mean and amplitude 0)",
+       "harmonic"),
     _k("slope", "N m s/rad", R.upto(1e7), "slope c of law = 'linear': the torque falls by c per rad/s of speed above "
        "the body's nominal speed (required with it)", None),
     _k("ripple", "rad/s", R.within(1e4), "amplitude of the speed ripple of law = 'speed' (required with it; 0: the "
