@@ -29,7 +29,8 @@ spectra:
 The natural frequencies marked beside the map are those of the train with the reference body's
 rotation held (`held_modes`): under a prescribed speed the reference body does not take part in
 the vibration, so the train's modes are those of `geardyn.modes` with the reference rotation's
-row and column removed. A resonance is where an order line `k speed / 60` meets one of them.
+row and column removed (at a beam node too: the shaft's block is solved with that rotation
+held). A resonance is where an order line `k speed / 60` meets one of them.
 
 The run starts from the static equilibrium (`geardyn.static_equilibrium`) with every body turning
 rigidly at the start speed; the step of the inertial load at the start of the ramp and the
@@ -99,7 +100,9 @@ def _check_system(model: Any) -> System:
 def held_modes(system: System) -> Modes:
     """The undamped modes of `system` with the rotation of its reference body held (the
     natural frequencies of a prescribed-speed run): `geardyn.modes(system)`'s linearization
-    with the reference rotation's row and column removed."""
+    with the reference rotation's row and column removed. A reference at a beam shaft's node
+    holds that node's rotation: the modes of the shaft's consistent mass and stiffness without
+    it (`M_ff`, `K_ff`, the constraint the run integrates; docs/model.md, "Beam shafts")."""
     system = _check_system(system)
     full = modes(system)
     lin = compiled(system).linearization()
