@@ -222,3 +222,41 @@ def test_the_whirl_of_a_reduced_shaft_is_read_along_it_as_the_full_models():
     assert red.lateral_dofs == tuple(f"s.mode{k}" for k in (1, 2, 3, 4, 5, 6, 8))
     kinds = rotor.shaft_expansions(_stiff_span(8))["s"].modal_kinds()
     assert [kinds[f"s.mode{k}"] for k in range(1, 9)] == ["lateral"] * 6 + ["th", "lateral"]
+
+
+def _held_rod(modes):
+    """A uniform shaft (0.6 m, 40 mm, 10 elements) on bearings at its ends, node 0's rotation held
+    by a prescribed speed (its `th` not a DOF of the modes); `modes` = N or the full shaft."""
+    return geardyn.System.from_dict({
+        "speed": {"body": "hub", "rpm": 1000.0}, "gravity": False,
+        "body": [{"name": "hub", "kind": "rotor", "at": "r.node0", "J": 1e-4, "mass": 0.0}],
+        "shaft": [{"kind": "beam", "name": "r", "E": 2.1e11, "nu": 0.3, "rho": 7810.0,
+                   "elements": [{"L": 0.06, "od": 0.04}] * 10, **({"modes": modes} if modes else {})}],
+        "bearing": [{"at": "r.node0", "kx": 1e8, "ky": 1e8}, {"at": "r.node10", "kx": 1e8, "ky": 1e8}],
+        "torque": [{"body": "hub", "law": "speed", "ripple": 0.0}]})
+
+
+def test_a_held_rotation_expands_to_zero_and_the_torsion_to_the_rods_shape():
+    """Node 0's rotation held: the modes leave its `th` out and its expansion is 0. The lowest
+    torsional mode against the fixed-free rod's sin(pi z / 2 L): the full shaft's nodal values to
+    6.6e-15 (the uniform rod's consistent-mass nodal values are exact); with N = 6 no torsional
+    fixed-interface mode is kept (the six are bending), so the interior's torsion is the constraint
+    mode, the straight line z / L: the difference is max |sin(pi z / 2 L) - z / L| over the nodes
+    (0.209, at z = 0.6 L) to round-off; with N = 12 two clamped-clamped torsion modes join it
+    (9.5e-3)."""
+    z = np.linspace(0.0, 1.0, 11)  # z / L at the nodes
+    rod = np.sin(np.pi * z / 2)
+    gap = {}
+    for n in (None, 6, 12):
+        s = _held_rod(n)
+        kinds = list(rotor.shaft_expansions(s)["r"].modal_kinds().values())
+        assert kinds.count("th") == {None: 0, 6: 0, 12: 2}[n], kinds
+        m = geardyn.modes(s)
+        assert "r.node0.th" not in m.dofs
+        th = rotor.shaft_displacements(s, m, "r").sel(dof="th").values
+        assert np.all(th[:, 0] == 0.0)
+        first = next(i for i in range(len(m)) if not m.rigid[i] and not m.whirl[i] and np.any(th[i]))
+        gap[n] = float(np.max(np.abs(th[first] / th[first, -1] - rod)))
+    assert gap[None] < 1e-12, gap  # measured 6.6e-15
+    assert abs(gap[6] - np.max(np.abs(rod - z))) < 1e-12, gap  # measured 0.20902 (the line's gap)
+    assert gap[12] < 1.5e-2, gap  # measured 9.5e-3
