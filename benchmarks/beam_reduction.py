@@ -34,6 +34,8 @@ LOWEST = 20
 #: A looser tolerance: a step bounded by stability hardly changes with it, one bounded by accuracy grows.
 LOOSE = 1e-5
 SUMMARY: list[str] = []
+#: The former boundary (every DOF of the kept nodes, `boundary = "nodes"`) beside the default.
+NODES = "N = 4, boundary nodes"
 
 
 def _system(d: dict) -> geardyn.System:
@@ -42,13 +44,16 @@ def _system(d: dict) -> geardyn.System:
     return geardyn.System.from_dict({k: v for k, v in d.items() if k in takes or v})
 
 
-def with_modes(s: geardyn.System, modes: int | None) -> geardyn.System:
-    """The system with `modes` on every beam shaft (None: the full shafts)."""
+def with_modes(s: geardyn.System, modes: int | None, boundary: str | None = None) -> geardyn.System:
+    """The system with `modes` on every beam shaft (None: the full shafts) and its `boundary` (None: the
+    default, the DOFs something acts on; "nodes": every DOF of the kept nodes)."""
     d = s.to_dict()
     for e in d["shaft"]:
         e.pop("modes", None)
+        e.pop("boundary", None)
         if modes is not None:
             e["modes"] = modes
+            e["boundary"] = boundary
     return _system(d)
 
 
@@ -132,7 +137,8 @@ def run(s: geardyn.System, repeat: int = 3) -> dict:
 def measure() -> dict:
     base = load_system(EXAMPLE)
     full = with_modes(base, None)
-    models = {"full": full, **{f"N = {n}": with_modes(base, n) for n in (2, 4, 8)}, "lumped": lumped(full)}
+    models = {"full": full, **{f"N = {n}": with_modes(base, n) for n in (2, 4, 8)},
+              NODES: with_modes(base, 4, "nodes"), "lumped": lumped(full)}
     ff = frequencies(full)
     freq = {}
     for name, s in models.items():
@@ -143,7 +149,7 @@ def measure() -> dict:
         freq[name] = (float(np.max(e[:4])), float(np.max(e)), f[:6])
     runs = {name: run(s) for name, s in models.items()}
     rates = {name: largest_rate(s) for name, s in models.items()}
-    for name in ("full", "N = 4", "lumped"):
+    for name in ("full", "N = 4", NODES, "lumped"):
         runs[name]["loose"] = steps_at(models[name], LOOSE)
     ref = runs["full"]["force"]
     for name, r in runs.items():
@@ -185,14 +191,17 @@ def report() -> str:
         lines.append(f"| {name} | {x['dofs']} | {lam:.3g} | {x['h']:.3g} | {x['h'] * lam:.2f} | {x['steps']} | "
                      f"{x['rhs']} | {x['wall']:.3f} | {x['rhs'] / full['rhs']:.3f} | {x['wall'] / full['wall']:.3f} | "
                      f"{x['rms']:.1f} | {x['force_diff']:.2e} |")
-    n4, lp = runs["N = 4"], runs["lumped"]
+    n4, lp, nn = runs["N = 4"], runs["lumped"], runs[NODES]
     err4 = r["freq"]["N = 4"][1]
     SUMMARY[:] = [
         f"Reduction of beam shafts (2 x 20 elements, 210 DOFs): N = 4 modes per shaft ({n4['dofs']} DOFs) keeps "
         f"the lowest {LOWEST} natural frequencies within {err4:.1e} and the mesh force within {n4['force_diff']:.1e} (RMS) "
         f"of the full model, at {n4['wall'] / full['wall']:.3f}x its wall time and {n4['rhs'] / full['rhs']:.3f}x "
         f"its RHS evaluations; the lumped equivalent {lp['wall'] / full['wall']:.3f}x and "
-        f"{lp['rhs'] / full['rhs']:.3f}x. The mean DOP853 step times the largest |lambda| of the linearization: "
+        f"{lp['rhs'] / full['rhs']:.3f}x ({n4['wall'] / lp['wall']:.1f}x the lumped model's wall time with "
+        f"{n4['rhs'] / lp['rhs']:.2f}x its RHS evaluations; with every DOF of the kept nodes physical, "
+        f"boundary = \"nodes\", {nn['dofs']} DOFs: {nn['wall'] / full['wall']:.3f}x and {nn['rhs'] / full['rhs']:.3f}x). "
+        "The mean DOP853 step times the largest |lambda| of the linearization: "
         f"{full['h'] * r['rates']['full']:.2f} full ({r['rates']['full']:.3g} 1/s), "
         f"{n4['h'] * r['rates']['N = 4']:.2f} reduced ({r['rates']['N = 4']:.3g} 1/s), "
         f"{lp['h'] * r['rates']['lumped']:.2f} lumped ({r['rates']['lumped']:.3g} 1/s); steps at rtol {LOOSE:g} over "
@@ -207,7 +216,11 @@ def report() -> str:
         "explicit method's stability on the fastest retained dynamics sets the step, not the tolerance. The reduction removes the condensed nodes' modes above the N "
         f"retained ones; what is left fastest are the kept nodes' own motions on the constraint modes "
         f"({r['rates']['N = 4']:.3g} 1/s with N = 4), and the mean step grows "
-        f"{n4['h'] / full['h']:.2f}x. The reduced block is dense (19 x 19 per shaft with N = 4), so an RHS "
+        f"{n4['h'] / full['h']:.2f}x. With every DOF of the kept nodes physical (boundary = \"nodes\") the fastest "
+        f"are the tilts of the shafts' end nodes on their constraint modes ({r['rates'][NODES]:.3g} 1/s: a small "
+        "rotary inertia on the bending stiffness, nothing outside the shaft acting on them); the default condenses "
+        "a kept node's tilts unless a bearing's tilting coefficients, a coupling or a helical mesh act on them. "
+        f"The reduced block is dense ({n4['dofs'] // 2} x {n4['dofs'] // 2} per shaft with N = 4), so an RHS "
         f"evaluation costs {1e6 * n4['wall'] / n4['rhs']:.2f} us against {1e6 * full['wall'] / full['rhs']:.2f} us "
         f"full (banded, 105 DOFs per shaft) and {1e6 * lp['wall'] / lp['rhs']:.2f} us lumped (wall over "
         "evaluations, the method's own work included).",

@@ -138,20 +138,26 @@ def test_each_axial_shaft_needs_its_own_thrust_bearing():
     assert not any(n.endswith(".z") for n in names)
 
 
-def test_a_reduced_axial_shaft_keeps_z_at_its_kept_nodes():
+@pytest.mark.parametrize("boundary", ["attached", "nodes"])
+def test_a_reduced_axial_shaft_keeps_z_at_its_kept_nodes(boundary):
     d = _load("helical_beam_pair.toml")
     full = geardyn.modes(geardyn.System.from_dict(d)).frequencies_hz
-    d["shaft"][0]["modes"] = 6
+    # the interior: the condensed node 2 (6 DOFs with z) and, with boundary = "attached", the tilts of
+    # the bearing nodes 0 and 3 (nothing acts on them; the helical mesh acts on the pinion's at node 1)
+    interior = 6 if boundary == "nodes" else 10
+    d["shaft"][0].update(modes=interior, boundary=boundary)
     m = geardyn.modes(geardyn.System.from_dict(d))
-    assert [n for n in m.dofs if n.startswith("s1.node2") or n.startswith("s1.mode")] == [f"s1.mode{k}" for k in range(1, 7)]
-    assert "s1.node3.z" in m.dofs
-    # every interior mode of the condensed node 2 (its 6 DOFs with z): an exact change of coordinates
+    assert [n for n in m.dofs if n.startswith("s1.node2") or n.startswith("s1.mode")] == [f"s1.mode{k}" for k in range(1, interior + 1)]
+    assert {"s1.node0.z", "s1.node1.z", "s1.node3.z", "s1.node1.rx", "s1.node1.ry"} <= set(m.dofs)
+    assert ({"s1.node0.rx", "s1.node3.ry"} <= set(m.dofs)) == (boundary == "nodes")
+    # every interior mode: an exact change of coordinates
     err = np.max(np.abs(m.frequencies_hz[1:] / full[1:] - 1))
-    # measured 5.3e-14 (the gyroscopic modes at the example's 3000 r/min)
+    # measured 5.3e-14 (nodes), ATTACHED_ERR (attached) (the gyroscopic modes at the example's 3000 r/min)
     assert err < 1e-12, err
-    d["shaft"][0]["modes"] = 7
-    with pytest.raises(ParameterError, match=r"^invalid key 'shaft\[0\]\.modes' = 7: allowed 0 to 6 \(6 DOFs of each of "
-                                             r"the 1 condensed nodes of 's1'\)"):
+    d["shaft"][0]["modes"] = interior + 1
+    tilts = "" if boundary == "nodes" else r" and the 4 condensed tilts of its kept nodes"
+    with pytest.raises(ParameterError, match=rf"^invalid key 'shaft\[0\]\.modes' = {interior + 1}: allowed 0 to "
+                                             rf"{interior} \(6 DOFs of each of the 1 condensed nodes of 's1'{tilts}\)"):
         geardyn.System.from_dict(d)
 
 

@@ -354,13 +354,15 @@ def test_cross_coupled_tilting_bearings_at_the_nodes_of_a_reduced_shaft():
             bearing=[{"at": "s.node0", **b}, {"at": "s.node8", **b}], speed={"body": "disc", "rpm": 6000.0})
 
     full = damped_modes(system()).eigenvalues
-    every = damped_modes(system(30)).eigenvalues
-    # measured 1.3e-13 (all 30 interior modes of the 6 condensed nodes)
+    every = damped_modes(system(32)).eigenvalues
+    # measured 1.3e-13 (all 32 interior modes: the 6 condensed nodes' 30 and the disc node's tilts, on
+    # which nothing outside the shaft acts; the bearings' nodes keep theirs for the tilting coefficients)
     assert len(every) == len(full) == 44 and np.max(np.abs(every - full) / np.abs(full)) < 1e-11
     errs = [float(np.max(np.abs(damped_modes(system(m)).eigenvalues[:4] - full[:4]) / np.abs(full[:4])))
             for m in (2, 6, 15)]
-    # measured 6.1e-3, 1.1e-4, 3.2e-6 on the lowest four (two whirl pairs)
-    assert errs[0] < 1e-2 and errs[1] < 2e-4 and errs[2] < 1e-5, errs
+    # measured 3.9e-3, 2.0e-4, 2.0e-5 on the lowest four (two whirl pairs; with boundary = "nodes", the
+    # disc node's tilts physical too: 6.1e-3, 1.1e-4, 3.2e-6)
+    assert errs[0] < 1e-2 and errs[1] < 4e-4 and errs[2] < 4e-5, errs
 
 
 def test_the_static_equilibrium_on_a_cross_coupled_bearing():

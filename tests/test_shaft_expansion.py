@@ -44,7 +44,8 @@ def test_the_static_equilibrium_expanded_is_the_full_models_at_every_node(fine):
     for gravity in (False, True):
         red = fine.replace({"gravity": gravity})
         full = _reduced(red, None)
-        assert compiled(full).dim == 420 and compiled(red).dim == 76
+        # 26 DOFs: x, y, th of the 3 kept nodes per shaft (their tilts condensed) and 4 modes each
+        assert compiled(full).dim == 420 and compiled(red).dim == 52
         xr_, xf = geardyn.static_equilibrium(red), geardyn.static_equilibrium(full)
         errs = [_errors(rotor.shaft_displacements(red, xr_, sh), rotor.shaft_displacements(full, xf, sh))
                 for sh in SHAFTS]
@@ -71,8 +72,10 @@ def test_the_expanded_mode_shapes_converge_to_the_full_models_at_the_condensed_n
     model's (210 DOFs): each of the six lowest elastic shapes fitted (M-orthogonal projection)
     onto the full model's shapes within 2 % of its frequency (the two planes' near pairs, 2163.7
     and 2165.0 Hz); the misfit's mass-weighted norm at the condensed nodes over the shape's, the
-    largest over the six, falls with N (measured 2.7e-2, 3.6e-3, 2.0e-3; 5.2e-4 with N = 16), and
-    1 - MAC with it (1.1e-3, 1.3e-5, 4.2e-6)."""
+    largest over the six, falls with N (measured 6.6e-3, 6.4e-3, 2.4e-3, the kept nodes' tilts
+    condensed; with every DOF of the kept nodes physical, boundary = "nodes": 2.7e-2, 3.6e-3, 2.0e-3,
+    and 5.2e-4 with N = 16), and 1 - MAC with it (1.04e-4, 1.02e-4, 1.04e-5; "nodes": 1.1e-3,
+    1.3e-5, 4.2e-6)."""
     full = _reduced(fine, None)
     lin = compiled(full).linearization()
     mf = Modes.from_matrices(lin["M"], lin["K"], lin["labels"])
@@ -102,14 +105,15 @@ def test_the_expanded_mode_shapes_converge_to_the_full_models_at_the_condensed_n
         misfit.append(e)
         mac.append(a)
     assert misfit[0] > misfit[1] > misfit[2] and mac[0] > mac[1] > mac[2], (misfit, mac)
-    assert misfit[2] < 3e-3 and mac[2] < 1e-5, (misfit, mac)  # measured 2.0e-3, 4.2e-6
-    assert misfit[0] > 1e-2, misfit  # measured 2.7e-2: the check sees a coarse reduction
+    assert misfit[2] < 3e-3 and mac[2] < 3e-5, (misfit, mac)  # measured 2.4e-3, 1.04e-5
+    assert misfit[0] > 5e-3, misfit  # measured 6.6e-3: the check sees a coarse reduction
 
 
 def test_a_trajectory_and_the_kept_nodes(fine):
-    """The kept nodes' rows of T are the identity's: a trajectory's expansion at the kept nodes
-    is its own states exactly; dims, coordinates and units; a shaft without a reduction is its
-    own nodes' DOFs."""
+    """The kept nodes' rows of T are the identity's: a trajectory's expansion at the kept nodes'
+    own DOFs (x, y, th: their tilts are condensed, nothing acting on them) is its own states
+    exactly, the tilts there reconstructed; dims, coordinates and units; a shaft without a
+    reduction is its own nodes' DOFs."""
     tr = geardyn.simulate(fine, 2e-4)
     d = rotor.shaft_displacements(fine, tr, "s2")
     assert d.dims == ("time", "node", "dof") and d.shape == (len(tr), 21, 5)
@@ -118,7 +122,10 @@ def test_a_trajectory_and_the_kept_nodes(fine):
     assert d.z.values[-1] == pytest.approx(20 * 0.014, rel=1e-15) and d.time.attrs["units"] == "s"
     for j in (0, 10, 20):
         for c, q in enumerate(d.dof.values):
-            assert np.array_equal(d.values[:, j, c], tr[f"s2.node{j}.{q}"])
+            if q in ("rx", "ry"):
+                assert f"s2.node{j}.{q}" not in tr.state_names and np.max(np.abs(d.values[:, j, c])) > 0
+            else:
+                assert np.array_equal(d.values[:, j, c], tr[f"s2.node{j}.{q}"])
     # the condensed nodes move (the expansion is not a copy of the kept ones)
     assert np.max(np.abs(d.sel(node=5, dof="y").values - d.sel(node=0, dof="y").values)) > 0
     full = _reduced(fine, None)
@@ -136,10 +143,10 @@ def test_bad_arguments_are_refused_by_name(fine):
         rotor.shaft_displacements(fine, x)
     with pytest.raises(ParameterError, match="'shaft' = 's3'.*allowed a beam shaft of the train: 's1', 's2'"):
         rotor.shaft_displacements(fine, x, "s3")
-    with pytest.raises(ParameterError, match=r"shape \(3,\); allowed one state \(76 values\) or the position DOFs \(38"):
+    with pytest.raises(ParameterError, match=r"shape \(3,\); allowed one state \(52 values\) or the position DOFs \(26"):
         rotor.shaft_displacements(fine, np.zeros(3), "s1")
     with pytest.raises(ParameterError, match="not finite"):
-        rotor.shaft_displacements(fine, np.full(38, np.nan), "s1")
+        rotor.shaft_displacements(fine, np.full(26, np.nan), "s1")
     with pytest.raises(ParameterError, match="'result' = dict"):
         rotor.shaft_displacements(fine, {}, "s1")
     lumped = geardyn.load_system(FINE.parent / "zhou2015.toml")

@@ -400,7 +400,7 @@ fn beam(e: &Elem) -> PyResult<Option<Box<BeamSpec>>> {
     }
     // a Craig-Bampton reduction: `reduction: {kept: [node indices], modes: N}` (None: the full shaft)
     let reduction = match b.dict_opt("reduction", "must be a dict {kept, modes}")? {
-        Some(r) => Some(BeamReduction { kept: r.read("kept", "must be a list of node indices >= 0")?, modes: r.index("modes")? }),
+        Some(r) => Some(BeamReduction { kept: r.read("kept", "must be a list of node indices >= 0")?, modes: r.index("modes")?, tilts: r.read_opt("tilts", "must be a list of booleans, one per kept node")?.unwrap_or_default() }),
         None => None,
     };
     Ok(Some(Box::new(BeamSpec { name: b.str("name")?, material, elements, options, id: b.vec("Id")?, beta: b.f64_or("beta", 0.0)?, reduction, axial: b.bool_or("axial", false)? })))

@@ -259,9 +259,12 @@ BEARING = (
 #: The kinds of shaft: a torsional spring-damper between two bodies, or a finite-element beam shaft
 #: (docs/model.md, "Beam shafts").
 SHAFT_KINDS = ("torsional", "beam")
+#: What a reduced beam shaft keeps physical at its kept nodes (`[[shaft]] boundary`, docs/model.md,
+#: "Reduction of beam shafts"): the DOFs something acts on (the default), or every DOF of the node.
+BOUNDARIES = ("attached", "nodes")
 #: The keys only a beam shaft takes (and those it needs: name, E, rho, elements, G or nu).
 BEAM_KEYS = ("name", "E", "G", "nu", "rho", "shear_coefficient", "elements", "shear", "rotary_inertia", "gyroscopic",
-             "beta", "modes", "axial")
+             "beta", "modes", "axial", "boundary")
 #: The keys of one element of a beam shaft (`elements = [{L, od, id}, ...]`).
 BEAM_SECTION = (
     _k("L", "m", R.interval(0.0, 100.0, True, False), "length of the element"),
@@ -316,6 +319,11 @@ SHAFT = (
        "at (bodies, bearings, unbalances, couplings) stay physical, the others are condensed into their static "
        "response and this many lowest fixed-interface modes (DOFs NAME.mode1 ...; 0: static condensation); "
        "none: the full shaft", None),
+    _k("boundary", "", R.choice(*BOUNDARIES), "what a reduced shaft keeps physical at its kept nodes (beam, with "
+       "modes): 'attached' (default) the DOFs something outside the shaft acts on: x, y, (z,) th of every kept node "
+       "and its tilts rx, ry only where a bearing's tilting coefficients (krx, kry, crx, cry), a coupling's tilting "
+       "terms or a helical mesh act on them, the other tilts condensed with the interior (their stiff constraint "
+       "modes gone); 'nodes' every DOF of the kept nodes", None),
     _k("axial", "", _OPTIONAL_BOOL, "the nodes' axial displacement z (beam): true gives each node x, y, z, rx, ry, "
        "th (the rod's stiffness E A / L and axial mass: the axial modes, the helical meshes' axial loads), false x, "
        "y, rx, ry, th (z held; in a straight shaft it is decoupled from bending and torsion); default true where a "

@@ -191,6 +191,45 @@ def node_references(d: dict[str, Any]) -> set[str]:
     return out
 
 
+def tilt_references(d: dict[str, Any]) -> set[str]:
+    """The beam nodes whose tilts something outside their shaft acts on, as `SHAFT.nodeK`: a
+    [[bearing]] at the node with a tilting coefficient (`krx, kry, crx, cry`), a [[coupling]] end with
+    a tilting term, a gear of a helical [[mesh]] (`helix_angle_deg > 0`) at the node. A reduced shaft
+    with `boundary = "attached"` keeps these nodes' tilts physical and condenses the other kept
+    nodes' (docs/model.md, "Reduction of beam shafts")."""
+    out: set[str] = set()
+    where = {b["name"]: b["at"] for b in d.get("body") or () if b.get("at") is not None}
+
+    def add(v: Any) -> None:
+        v = where.get(v, v)
+        if isinstance(v, str) and (m := NodeRule.pattern.match(v)):
+            out.add(f"{m.group(1)}.node{int(m.group(2))}")
+
+    tilting = ("krx", "kry", "crx", "cry")
+    for e in d.get("bearing") or ():
+        if any(e.get(k) for k in tilting):
+            add(e.get("at") or e.get("body"))
+    for e in d.get("coupling") or ():
+        if any(e.get(k) for k in tilting):
+            add(e.get("a"))
+            add(e.get("b"))
+    for e in d.get("mesh") or ():
+        if e.get("helix_angle_deg"):
+            add(e.get("gear_a"))
+            add(e.get("gear_b"))
+    return out
+
+
+def kept_tilts(d: dict[str, Any], e: dict[str, Any], kept: list[int]) -> list[bool]:
+    """Whether each kept node of the reduced beam shaft `e` keeps its tilts physical: every one
+    with `boundary = "nodes"` or when a single node is kept (its tilts hold the shaft's rigid tilts;
+    two or more kept nodes hold them by their lateral DOFs), else those `tilt_references` names."""
+    if e.get("boundary") == "nodes" or len(kept) == 1:
+        return [True] * len(kept)
+    refs = tilt_references(d)
+    return [f"{e['name']}.node{k}" in refs for k in kept]
+
+
 def _node(v: str) -> str:
     """A node's name as the record's name map has it (`SHAFT.nodeK`, K without leading zeros)."""
     m = NodeRule.pattern.match(v)
@@ -209,7 +248,8 @@ def _beam_bodies(d: dict[str, Any]) -> tuple[list[dict[str, Any]], dict[str, int
     lateral) or nothing; the map of every name (lumped bodies, nodes, bodies at nodes) to its
     record index; and the shafts' records (a beam's `beam` part with the nodes' Id). A shaft with
     `modes` (a Craig-Bampton reduction) lists only its kept nodes, those `node_references` names,
-    as bodies; its record carries `reduction = {kept, modes}` (the kept nodes' indices on the shaft)."""
+    as bodies; its record carries `reduction = {kept, modes, tilts}` (the kept nodes' indices on the
+    shaft, and whether each keeps its tilts: `kept_tilts`)."""
     refs = node_references(d)
     bodies = [_body_record(b) for b in d["body"] if b["at"] is None]
     ix = {b["name"]: i for i, b in enumerate(bodies)}
@@ -243,7 +283,7 @@ def _beam_bodies(d: dict[str, Any]) -> tuple[list[dict[str, Any]], dict[str, int
             "name": e["name"], "material": material, "elements": [dict(s) for s in e["elements"]],
             "options": {"shear": e["shear"], "rotary_inertia": e["rotary_inertia"], "gyroscopic": e["gyroscopic"]},
             "Id": ids, "beta": e["beta"], "axial": axial_of(d, e),
-            **({"reduction": {"kept": kept, "modes": e["modes"]}} if reduced else {})}})
+            **({"reduction": {"kept": kept, "modes": e["modes"], "tilts": kept_tilts(d, e, kept)}} if reduced else {})}})
     return bodies, ix, shafts
 
 

@@ -17,7 +17,7 @@ from .element import _did_you_mean, _element, check_element
 from .fields import BEAM_KEYS, GROUND, LISTS, MAX_MESHES, SECTIONS, SPEED_KEYS, TOP, Key, NodeRule
 from .planetary import (CENTRE_RTOL, all_names, check_layout, check_stages, estimated_planet_tip, held_member,
                         member_names)
-from .record import node_references
+from .record import kept_tilts, node_references
 from .series import check_torque
 from .unbalance_record import check_unbalances
 from .axial import axial_of, check_axial
@@ -384,6 +384,9 @@ def _check_reductions(d: dict) -> None:
 
     refs = node_references(d)
     for i, e in enumerate(d["shaft"]):
+        if e["kind"] == "beam" and e.get("modes") is None and e.get("boundary") is not None:
+            raise ParameterError(f"invalid key 'shaft[{i}].boundary' = {e['boundary']!r}: allowed only with modes (a "
+                                 f"reduced shaft's kept nodes; '{e['name']}' is a full shaft)")
         if e["kind"] != "beam" or e.get("modes") is None:
             continue
         nodes = len(e["elements"]) + 1
@@ -393,10 +396,12 @@ def _check_reductions(d: dict) -> None:
                                  f"something at one of its nodes (a body, bearing, unbalance or coupling at "
                                  f"{e['name']}.nodeK: the kept nodes; none is at a node of '{e['name']}')")
         per = 6 if axial_of(d, e) else 5
-        most = per * (nodes - len(kept))
+        tilts = 2 * kept_tilts(d, e, kept).count(False)
+        most = per * (nodes - len(kept)) + tilts
         if e["modes"] > most:
+            also = f" and the {tilts} condensed tilts of its kept nodes" if tilts else ""
             raise ParameterError(f"invalid key 'shaft[{i}].modes' = {e['modes']!r}: allowed 0 to {most} ({per} DOFs of "
-                                 f"each of the {nodes - len(kept)} condensed nodes of '{e['name']}')")
+                                 f"each of the {nodes - len(kept)} condensed nodes of '{e['name']}'{also})")
 
 
 def _check_mesh_loops(meshes: list[dict]) -> None:

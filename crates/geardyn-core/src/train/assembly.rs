@@ -114,9 +114,12 @@ impl Train {
                     dof_names.push(format!("{}.z", b.name));
                     n += 1;
                 }
-                dof_names.push(format!("{}.rx", b.name));
-                dof_names.push(format!("{}.ry", b.name));
-                n += 2;
+                // (a reduced shaft's kept node without them: its tilts condensed with the interior)
+                if record.node_has_tilts(index) {
+                    dof_names.push(format!("{}.rx", b.name));
+                    dof_names.push(format!("{}.ry", b.name));
+                    n += 2;
+                }
             }
             // a spatial body's axial displacement and tilts between its lateral DOFs and its rotation
             let spatial = b.spatial.map(|id| {

@@ -280,7 +280,7 @@ fn a_reduced_axial_shaft_keeps_z_at_its_kept_nodes() {
         let mut r = rod(8, 1e12);
         r.bodies = vec![r.bodies[0].clone(), r.bodies[8].clone()];
         r.bearings[1].body = 1;
-        r.shafts[0].beam.as_mut().unwrap().reduction = Some(BeamReduction { kept: vec![0, 8], modes });
+        r.shafts[0].beam.as_mut().unwrap().reduction = Some(BeamReduction { kept: vec![0, 8], modes, tilts: vec![] });
         Train::new(r).unwrap()
     };
     let all = reduced(42);

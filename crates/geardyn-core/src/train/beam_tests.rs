@@ -179,7 +179,12 @@ fn bad_beam_records_are_refused_by_name() {
 
 /// [`geared_with`] with both shafts reduced (Craig-Bampton, `modes` fixed-interface modes each):
 /// the bare nodes nothing is at (s1.node2, s2.node1) condensed, the other bodies re-indexed.
-fn reduced(mut r: TrainRecord, modes: usize) -> TrainRecord {
+fn reduced(r: TrainRecord, modes: usize) -> TrainRecord {
+    reduced_tilts(r, modes, true)
+}
+
+/// [`reduced`] with the kept nodes' tilts physical (`tilts`) or condensed with the interior.
+fn reduced_tilts(mut r: TrainRecord, modes: usize, tilts: bool) -> TrainRecord {
     let new = |i: usize| [Some(0), Some(1), None, Some(2), Some(3), None, Some(4), Some(5)][i].expect("a kept node");
     r.bodies = r.bodies.iter().enumerate().filter(|(i, _)| *i != 2 && *i != 5).map(|(_, b)| b.clone()).collect();
     for b in &mut r.bearings {
@@ -194,7 +199,8 @@ fn reduced(mut r: TrainRecord, modes: usize) -> TrainRecord {
     r.reference_body = new(r.reference_body);
     for (s, (first, kept)) in r.shafts.iter_mut().zip([(0, vec![0, 1, 3]), (3, vec![0, 2, 3])]) {
         s.body_a = first;
-        s.beam.as_mut().unwrap().reduction = Some(BeamReduction { kept, modes });
+        let flags = if tilts { vec![] } else { vec![false; kept.len()] };
+        s.beam.as_mut().unwrap().reduction = Some(BeamReduction { kept, modes, tilts: flags });
     }
     r
 }
@@ -250,4 +256,53 @@ fn an_undamped_reduced_geared_beam_rotor_keeps_its_energy_balance_through_contac
     assert!(contact_losses > 0);
     // measured 4.6e-14 of the terms (rtol 1e-11), 5 contact losses
     assert!(residual.abs() < 5e-13 * size, "residual {residual:e} of {size:e}");
+}
+
+#[test]
+fn a_reduced_train_with_its_kept_nodes_tilts_condensed_is_the_full_train_with_every_interior_mode() {
+    // the interior of each shaft: its condensed node's 5 DOFs and the 3 kept nodes' tilts
+    let full = Train::new(geared(1e-5, 0.0, 300.0, 200.0, 0.0)).unwrap();
+    let ours = Train::new(reduced_tilts(geared(1e-5, 0.0, 300.0, 200.0, 0.0), 11, false)).unwrap();
+    assert_eq!((full.n, ours.n), (40, 40));
+    assert_eq!(&ours.dof_names[6..12], &["s1.node3.x", "s1.node3.y", "s1.node3.th", "s1.mode1", "s1.mode2", "s1.mode3"]);
+    let b = &ours.elements.beams[1];
+    assert_eq!((b.offset, b.nodes, b.modes, b.starts.clone(), b.th.clone()), (20, 3, 11, vec![0, 3, 6, 9], vec![2, 5, 8]));
+    let (a, c) = (natural_frequencies(&full), natural_frequencies(&ours));
+    let rel = a[1..].iter().zip(&c[1..]).map(|(x, y)| ((x - y) / x).abs()).fold(0.0, f64::max);
+    eprintln!("reduced, tilts condensed (all interior modes) vs full train: frequencies {rel:e}");
+    // measured 1.4e-14 (the same space in another basis)
+    assert!(rel < 1e-12, "{rel:e}");
+    // fewer modes: upper bounds, falling with their number
+    let mut last = f64::INFINITY;
+    for modes in [1, 2, 4, 8] {
+        let c = natural_frequencies(&Train::new(reduced_tilts(geared(1e-5, 0.0, 300.0, 200.0, 0.0), modes, false)).unwrap());
+        let err = (1..8).map(|i| (c[i] - a[i]) / a[i]).fold(0.0, f64::max);
+        assert!((1..8).all(|i| c[i] >= a[i] * (1.0 - 1e-12)) && err < last, "{modes}: {err:e}");
+        last = err;
+    }
+    // the tangent, the full Jacobian, the state scale and the energy balance on the smaller boundary
+    let m = Train::new(reduced_tilts(geared_with(2e-5, 30.0, 300.0, 200.0, 1e-3, 3e-6), 2, false)).unwrap();
+    let mut scale = vec![0.0; m.dim()];
+    m.state_scale(&mut scale);
+    assert!(scale.iter().all(|&s| s > 0.0));
+    let (worst_fd, worst_col) = jacobian_errors(&m);
+    // measured 1.4e-11 (the differences' own error) and 6.4e-16
+    assert!(worst_fd < 1e-10 && worst_col < 1e-14, "{worst_fd:e} {worst_col:e}");
+    let tr = Train::new(reduced_tilts(geared(3e-5, 150.0, 0.0, 0.0, 0.0), 2, false)).unwrap();
+    let Balance { residual, size, contact_losses, .. } = energy_balance(&tr);
+    eprintln!("reduced, tilts condensed: jvp {worst_fd:e}, Jacobian {worst_col:e}, energy residual {:e} of the terms, {contact_losses} contact losses", residual.abs() / size);
+    // measured 2.0e-13 of the terms (rtol 1e-11), 6 contact losses
+    assert!(contact_losses > 0 && residual.abs() < 1e-12 * size, "residual {residual:e} of {size:e}");
+}
+
+#[test]
+fn what_acts_on_a_kept_nodes_tilts_needs_them_physical() {
+    let mut r = reduced_tilts(geared(1e-5, 0.0, 300.0, 200.0, 0.0), 2, false);
+    r.bearings[0].coefficients = Some(Box::new(LinearCoefficients { krx: 1e6, ..Default::default() }));
+    let err = Train::new(r).unwrap_err().to_string();
+    assert!(err.contains("bearing[0].krx") && err.contains("tilts the reduction condenses") && err.contains("reduction.tilts[0] = false"), "{err}");
+    let mut r = reduced_tilts(geared(1e-5, 0.0, 300.0, 200.0, 0.0), 2, false);
+    r.shafts[0].beam.as_mut().unwrap().reduction.as_mut().unwrap().tilts = vec![false];
+    let err = Train::new(r).unwrap_err().to_string();
+    assert!(err.contains("tilts") && err.contains("one flag per kept node (3)"), "{err}");
 }

@@ -73,7 +73,7 @@ fn reduced(mut r: TrainRecord) -> TrainRecord {
         s.body_a = new(s.body_a);
         s.body_b = s.body_b.map(new);
     }
-    r.shafts[0].beam.as_mut().unwrap().reduction = Some(BeamReduction { kept: vec![0, 2, 3], modes: 2 });
+    r.shafts[0].beam.as_mut().unwrap().reduction = Some(BeamReduction { kept: vec![0, 2, 3], modes: 2, tilts: vec![] });
     r.reference_body = new(r.reference_body);
     r
 }

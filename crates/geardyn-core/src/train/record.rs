@@ -227,11 +227,22 @@ pub struct BeamSpec {
 /// shafts"): the nodes `kept` (indices on the shaft, increasing) stay physical and
 /// are the shaft's bodies of the record, in order; the other nodes are condensed
 /// into the constraint modes and the `modes` lowest fixed-interface modes, whose
-/// coordinates follow the kept nodes' DOFs.
+/// coordinates follow the kept nodes' DOFs. A kept node's tilts `rx, ry` stay physical
+/// where `tilts` says so (one flag per kept node; empty: every kept node's): where nothing
+/// acts on them from outside the shaft they are condensed with the interior, and the node
+/// keeps `x, y, (z,) th`.
 #[derive(Clone, Debug, PartialEq)]
 pub struct BeamReduction {
     pub kept: Vec<usize>,
     pub modes: usize,
+    pub tilts: Vec<bool>,
+}
+
+impl BeamReduction {
+    /// Whether the `k`-th kept node keeps its tilts physical.
+    pub fn keeps_tilts(&self, k: usize) -> bool {
+        self.tilts.get(k).copied().unwrap_or(true)
+    }
 }
 
 impl BeamSpec {
@@ -253,6 +264,24 @@ impl BeamSpec {
     /// The shaft's node index of its `k`-th node body.
     pub fn node_of(&self, k: usize) -> usize {
         self.reduction.as_ref().map_or(k, |r| r.kept[k])
+    }
+
+    /// Whether its `k`-th node body has the tilts `rx, ry` (every node of a full shaft; a
+    /// kept node of a reduction where its `tilts` flag says so).
+    pub fn body_has_tilts(&self, k: usize) -> bool {
+        self.reduction.as_ref().map_or(true, |r| r.keeps_tilts(k))
+    }
+
+    /// DOFs of its `k`-th node body: [`Self::node_dofs`], less the two tilts where they are condensed.
+    pub fn body_dofs(&self, k: usize) -> usize {
+        self.node_dofs() - if self.body_has_tilts(k) { 0 } else { 2 }
+    }
+
+    /// The positions in a node's [`Self::node_dofs`] DOFs (`x, y, (z,) rx, ry, th`) that its `k`-th
+    /// node body keeps, in order.
+    pub fn body_positions(&self, k: usize) -> Vec<usize> {
+        let nd = self.node_dofs();
+        (0..nd).filter(|&d| self.body_has_tilts(k) || !(d == nd - 3 || d == nd - 2)).collect()
     }
 
     /// DOFs of each of its nodes: [`BEAM_AXIAL_NODE_DOFS`] with `axial`, else [`BEAM_NODE_DOFS`].
@@ -386,7 +415,7 @@ impl TrainRecord {
     /// Number of position DOFs.
     pub fn dof_count(&self) -> usize {
         (0..self.bodies.len())
-            .map(|i| if let Some((k, _)) = self.beam_of(i) { self.shafts[k].beam.as_ref().map_or(BEAM_NODE_DOFS, |b| b.node_dofs()) } else if self.bodies[i].spatial.is_some() { SPATIAL_DOFS } else if self.bodies[i].lateral { 3 } else { 1 })
+            .map(|i| if let Some((k, node)) = self.beam_of(i) { self.shafts[k].beam.as_ref().map_or(BEAM_NODE_DOFS, |b| b.body_dofs(node)) } else if self.bodies[i].spatial.is_some() { SPATIAL_DOFS } else if self.bodies[i].lateral { 3 } else { 1 })
             .sum::<usize>()
             + self.planetaries.iter().map(|p| p.dofs()).sum::<usize>()
             + self.shafts.iter().filter_map(|s| s.beam.as_ref()).map(|b| b.modal_dofs()).sum::<usize>()
@@ -403,6 +432,19 @@ impl TrainRecord {
     /// Whether body `i` is a node of a beam shaft with `axial = true` (its DOFs `x, y, z, rx, ry, th`).
     pub fn node_has_z(&self, i: usize) -> bool {
         self.beam_of(i).is_some_and(|(k, _)| self.shafts[k].beam.as_ref().is_some_and(|b| b.axial))
+    }
+
+    /// Whether body `i` is a node of a beam shaft with its tilts `rx, ry` as DOFs (every node of a
+    /// full shaft; a kept node of a reduction unless they are condensed).
+    pub fn node_has_tilts(&self, i: usize) -> bool {
+        self.beam_of(i).is_some_and(|(k, node)| self.shafts[k].beam.as_ref().is_some_and(|b| b.body_has_tilts(node)))
+    }
+
+    /// The error for element `e`'s field `f = v` that needs the tilts of beam node body `i`, which
+    /// its reduced shaft condenses (`reduction.tilts` false there).
+    fn condensed_tilts(&self, e: &str, f: &str, v: f64, i: usize, why: &str) -> crate::error::GearError {
+        let (k, node) = self.beam_of(i).expect("a beam node");
+        invalid(e, f, v, &format!("allowed 0 here: {why}, and '{}' is a kept node of shaft[{k}] whose tilts the reduction condenses (shaft[{k}].beam.reduction.tilts[{node}] = false)", self.bodies[i].name))
     }
 
     /// The pairs of rotating members that turn at one speed, with the element that ties them:
@@ -659,6 +701,13 @@ impl TrainRecord {
                 if !(h.angle_deg >= 0.0 && h.angle_deg < Helix::MAX_DEG) {
                     return Err(invalid(&e, "helix_angle_deg", h.angle_deg, &format!("allowed from 0 to below {} degrees", Helix::MAX_DEG)));
                 }
+                if h.angle_deg > 0.0 {
+                    for g in [m.gear_a, m.gear_b] {
+                        if self.beam_of(g).is_some() && !self.node_has_tilts(g) {
+                            return Err(self.condensed_tilts(&e, "helix_angle_deg", h.angle_deg, g, "a helical mesh acts on its gears' tilts"));
+                        }
+                    }
+                }
             }
         }
         for (i, t) in self.torques.iter().enumerate() {
@@ -792,9 +841,13 @@ impl TrainRecord {
             if let Some(k) = (0..r.kept.len()).find(|&k| r.kept[k] >= b.nodes() || (k > 0 && r.kept[k] <= r.kept[k - 1])) {
                 return Err(invalid(e, &format!("kept[{k}]"), r.kept[k], &format!("allowed increasing node indices 0..{} of the shaft", b.nodes() - 1)));
             }
-            let interior = b.node_dofs() * (b.nodes() - r.kept.len());
+            if !r.tilts.is_empty() && r.tilts.len() != r.kept.len() {
+                return Err(invalid(e, "tilts", format!("{} flags", r.tilts.len()), &format!("allowed one flag per kept node ({}) or none", r.kept.len())));
+            }
+            let condensed_tilts = 2 * (0..r.kept.len()).filter(|&k| !r.keeps_tilts(k)).count();
+            let interior = b.node_dofs() * (b.nodes() - r.kept.len()) + condensed_tilts;
             if r.modes > interior {
-                return Err(invalid(e, "modes", r.modes, &format!("allowed at most the {interior} DOFs of the shaft's {} condensed nodes", b.nodes() - r.kept.len())));
+                return Err(invalid(e, "modes", r.modes, &format!("allowed at most the {interior} condensed DOFs of the shaft (its {} condensed nodes' and {condensed_tilts} condensed tilts of kept nodes)", b.nodes() - r.kept.len())));
             }
         }
         let last = s.body_a + b.node_bodies();
@@ -969,6 +1022,10 @@ impl TrainRecord {
             };
             return Err(invalid(e, "offset", c.offset, &format!("allowed 0 here: the axial position is {why}")));
         }
+        if c.tilts() && self.beam_of(s.body).is_some() && !self.node_has_tilts(s.body) {
+            let (f, v) = [("krx", c.krx), ("kry", c.kry), ("crx", c.crx), ("cry", c.cry)].into_iter().find(|p| p.1 != 0.0).unwrap();
+            return Err(self.condensed_tilts(e, f, v, s.body, "the bearing's tilting coefficients act on the node's tilts"));
+        }
         if c.tilts() && self.beam_of(s.body).is_none() && !spatial {
             let name = self.bodies.get(s.body).map_or(String::new(), |b| b.name.clone());
             let (f, v) = [("krx", c.krx), ("kry", c.kry), ("crx", c.crx), ("cry", c.cry)].into_iter().find(|p| p.1 != 0.0).unwrap();
@@ -1036,6 +1093,13 @@ impl TrainRecord {
             for (f, v) in [("krx", c.krx), ("kry", c.kry), ("crx", c.crx), ("cry", c.cry)] {
                 if v != 0.0 {
                     return Err(invalid(&e, f, v, "allowed 0 unless both ends are beam nodes (a lumped body has no tilts)"));
+                }
+            }
+        }
+        for k in [c.a, c.b] {
+            if self.beam_of(k).is_some() && !self.node_has_tilts(k) {
+                if let Some((f, v)) = [("krx", c.krx), ("kry", c.kry), ("crx", c.crx), ("cry", c.cry)].into_iter().find(|p| p.1 != 0.0) {
+                    return Err(self.condensed_tilts(&e, f, v, k, "the coupling's tilting terms act on the node's tilts"));
                 }
             }
         }

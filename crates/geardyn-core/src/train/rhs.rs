@@ -333,15 +333,18 @@ impl Model for Train {
             // (after an axial node's z, a length: x, y, z, rx, ry, th)
             let z = s.nd - super::record::BEAM_NODE_DOFS;
             for node in 0..s.nodes {
+                let o = s.offset + s.starts[node];
                 if z == 1 {
-                    scale[s.offset + s.nd * node + 2] = l;
+                    scale[o + 2] = l;
                 }
-                scale[s.offset + s.nd * node + 2 + z] = l / len;
-                scale[s.offset + s.nd * node + 3 + z] = l / len;
+                if s.tilts[node] {
+                    scale[o + 2 + z] = l / len;
+                    scale[o + 3 + z] = l / len;
+                }
             }
             // a reduced shaft's modal coordinates: lengths (modes normalized to the shaft's mass, `beam/reduction.rs`)
             for j in 0..s.modes {
-                scale[s.offset + s.nd * s.nodes + j] = l;
+                scale[s.offset + s.starts[s.nodes] + j] = l;
             }
         }
         for (p, st) in self.record.planetaries.iter().zip(&self.elements.stages) {

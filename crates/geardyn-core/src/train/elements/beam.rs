@@ -73,6 +73,11 @@ pub struct BeamEl {
     /// Its nodes in the block (all the shaft's, or the kept ones of a reduction) and
     /// its modal coordinates (after the nodes' DOFs; 0 without a reduction).
     pub nodes: usize,
+    /// Where each node's DOFs start in the block (`nodes + 1` entries, the last one where the
+    /// modal coordinates start) and whether the node has its tilts (a reduced shaft's kept node
+    /// may have them condensed: then its DOFs are `x, y, (z,) th`).
+    pub starts: Vec<usize>,
+    pub tilts: Vec<bool>,
     pub modes: usize,
     /// The fixed-interface modes' circular frequencies (rad/s) of a reduction.
     pub fixed_interface: Vec<f64>,
@@ -234,7 +239,8 @@ impl FromRecord for BeamEl {
             let (nb, m, k, g, weight, fixed_interface, t) = match &spec.reduction {
                 None => (nf, m, k, g, weight, vec![], vec![]),
                 Some(red) => {
-                    let boundary: Vec<usize> = red.kept.iter().flat_map(|&n| (0..nd).map(move |d| nd * n + d)).collect();
+                    // the kept nodes' DOFs (a node whose tilts are condensed keeps x, y, (z,) th)
+                    let boundary: Vec<usize> = red.kept.iter().enumerate().flat_map(|(k, &n)| spec.body_positions(k).into_iter().map(move |d| nd * n + d)).collect();
                     let mass: f64 = (0..spec.nodes()).map(|n| m[(nd * n) * nf..(nd * n + 1) * nf].iter().step_by(nd).sum::<f64>()).sum();
                     let r = craig_bampton(nf, &m, &k, &g, &weight, &boundary, red.modes, mass).map_err(|f| match f {
                         Failure::Stiffness(i) => GearError::InvalidParameter {
@@ -252,11 +258,15 @@ impl FromRecord for BeamEl {
                 }
             };
             let offset = a.bodies[s.body_a].xy.expect("validated: beam nodes are lateral").0;
-            // the nodes' DOFs are contiguous: x, y, (z,) rx, ry, th per node, then the modal coordinates (assembly.rs)
+            // the nodes' DOFs are contiguous: x, y, (z,) (rx, ry,) th per node, then the modal coordinates (assembly.rs)
+            let mut starts = vec![0];
+            for k_ in 0..nodes.len() {
+                starts.push(starts[k_] + spec.body_dofs(k_));
+            }
             for (k_, &b) in nodes.iter().enumerate() {
                 let el = &a.bodies[b];
-                debug_assert_eq!(el.xy.map(|p| p.0), Some(offset + nd * k_));
-                debug_assert_eq!(el.th, offset + nd * k_ + nd - 1);
+                debug_assert_eq!(el.xy.map(|p| p.0), Some(offset + starts[k_]));
+                debug_assert_eq!(el.th, offset + starts[k_ + 1] - 1);
             }
             let chol = cholesky(&m, nb).map_err(|i| GearError::InvalidParameter {
                 field: format!("{e}.elements"),
@@ -277,9 +287,10 @@ impl FromRecord for BeamEl {
                     Unbalance { slot: el.slot, ix, iy, th: el.th, m_rho: el.mass * el.rho }
                 })
                 .collect();
-            let th = (0..nodes.len()).map(|n| nd * n + nd - 1).collect();
-            let modes = nb - nd * nodes.len();
-            out.push(BeamEl { index, name: spec.name.clone(), offset, nb, nd, w: a.bodies[s.body_a].w, beta: spec.beta, m, k, g, chol, band, weight, unbalance, th, nodes: nodes.len(), modes, fixed_interface, shaft_nodes: spec.nodes(), kept, t, held: None });
+            let th = (0..nodes.len()).map(|k_| starts[k_ + 1] - 1).collect();
+            let modes = nb - starts[nodes.len()];
+            let tilts = (0..nodes.len()).map(|k_| spec.body_has_tilts(k_)).collect();
+            out.push(BeamEl { index, name: spec.name.clone(), offset, nb, nd, w: a.bodies[s.body_a].w, beta: spec.beta, m, k, g, chol, band, weight, unbalance, th, nodes: nodes.len(), starts, tilts, modes, fixed_interface, shaft_nodes: spec.nodes(), kept, t, held: None });
         }
         Ok(out)
     }

@@ -41,10 +41,12 @@ impl FromRecord for CouplingEl {
                 };
                 push(xa, xb, c.kx, c.cx);
                 push(ya, yb, c.ky, c.cy);
-                // tilts only between two beam nodes (validated): x, y, (z,) rx, ry, th contiguous
-                let (za, zb) = (a.record.node_has_z(c.a) as usize, a.record.node_has_z(c.b) as usize);
-                push(xa + 2 + za, xb + 2 + zb, c.krx, c.crx);
-                push(xa + 3 + za, xb + 3 + zb, c.kry, c.cry);
+                // tilts only between two beam nodes that have them (validated): x, y, (z,) rx, ry, th contiguous
+                if a.record.node_has_tilts(c.a) && a.record.node_has_tilts(c.b) {
+                    let (za, zb) = (a.record.node_has_z(c.a) as usize, a.record.node_has_z(c.b) as usize);
+                    push(xa + 2 + za, xb + 2 + zb, c.krx, c.crx);
+                    push(xa + 3 + za, xb + 3 + zb, c.kry, c.cry);
+                }
                 push(ba.th, bb.th, c.kt, c.ct);
                 el
             })

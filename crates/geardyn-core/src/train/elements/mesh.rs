@@ -439,7 +439,7 @@ fn axial_dofs(a: &Assembly, g: usize) -> Option<(Option<usize>, usize, usize)> {
     if let Some(p) = &b.spatial {
         return Some((Some(p.iz), p.irx, p.iry));
     }
-    let ix = b.xy.filter(|_| b.beam)?.0;
+    let ix = b.xy.filter(|_| b.beam && a.record.node_has_tilts(g))?.0;
     Some(if a.record.node_has_z(g) { (Some(ix + 2), ix + 3, ix + 4) } else { (None, ix + 2, ix + 3) })
 }
 
