@@ -29,6 +29,9 @@ use crate::train::record::{BEAM_AXIAL_NODE_DOFS, BEAM_NODE_DOFS, MAX_DOFS};
 use reduction::{cholesky, craig_bampton, Failure};
 
 pub mod reduction;
+pub mod sparse;
+
+use sparse::{Factor, Rows};
 
 /// The rows of a node's 6 rotor DOFs (`x, y, z, rx, ry, rz`) the train keeps, in its order:
 /// without the axial `z`, or (`axial = true`) all six.
@@ -65,6 +68,11 @@ pub struct BeamEl {
     /// The lower Cholesky factor of `m` (row-major) and the half bandwidth of all three.
     pub chol: Vec<f64>,
     pub band: usize,
+    /// The nonzeros of `k`, of `g` and of the factor, for the products and solves of every
+    /// evaluation (`sparse.rs`: the bending planes, the torsion and the axial motion uncoupled).
+    pub k_rows: Rows,
+    pub g_rows: Rows,
+    pub factor: Factor,
     /// The weight on the block (`-g M e_y`, N and N m).
     pub weight: Vec<f64>,
     pub unbalance: Vec<Unbalance>,
@@ -101,8 +109,9 @@ pub struct BeamEl {
 pub struct Held {
     /// Its index within the block.
     pub r: usize,
-    /// The lower Cholesky factor of `M` with row and column `r` the identity's (row-major).
+    /// The lower Cholesky factor of `M` with row and column `r` the identity's (row-major), and its nonzeros.
     pub chol: Vec<f64>,
+    pub factor: Factor,
     /// `c = M_ff^-1 M_fr`, the free DOFs' accelerations per unit acceleration of `r` (0 at `r`).
     pub c: Vec<f64>,
     /// What moves it: a prescribed speed (its ripple's acceleration `a_r`, the deviation from the
@@ -157,7 +166,7 @@ impl BeamEl {
     /// `M^{-1} f` in place over the block `f` (`nb` values): forward and back substitution.
     #[inline(always)]
     pub(crate) fn solve(&self, f: &mut [f64]) {
-        solve_in(self.nb, &self.chol, self.band, f);
+        self.factor.solve(f);
     }
 
     /// Prescribes the motion of the block's DOF `r` (see [`Held`]; `drive` None: a run-up's
@@ -178,26 +187,25 @@ impl BeamEl {
         }
         let mut c: Vec<f64> = (0..nb).map(|i| if i == r { 0.0 } else { self.m[i * nb + r] }).collect();
         solve_in(nb, &chol, self.band, &mut c);
-        self.held = Some(Box::new(Held { r, chol, c, drive }));
+        let factor = Factor::new(&chol, nb);
+        self.held = Some(Box::new(Held { r, chol, factor, c, drive }));
         Ok(())
     }
 
     /// Subtracts `K q + (beta K + W G) v` (`W`: the spin speed) from `f`, over the block:
-    /// `K (q + beta v)` and `W G v` row by row over the band (`u = q + beta v` formed once,
-    /// on the stack: a reduced shaft's block is dense).
+    /// `K (q + beta v)` and `W G v` row by row over their nonzeros (`u = q + beta v` formed
+    /// once, on the stack).
     #[inline(always)]
     fn linear(&self, q: Vals, v: Vals, spin: f64, f: &mut ValsMut) {
-        let (nb, o, band) = (self.nb, self.offset, self.band);
+        let (nb, o) = (self.nb, self.offset);
         let (q, v) = (&q.slice()[o..o + nb], &v.slice()[o..o + nb]);
         let mut u = [0.0; MAX_DOFS];
         for ((u, &q), &v) in u.iter_mut().zip(q).zip(v) {
             *u = q + self.beta * v;
         }
         for i in 0..nb {
-            let (lo, hi) = (i.saturating_sub(band), (i + band + 1).min(nb));
-            let (k, g) = (&self.k[i * nb + lo..i * nb + hi], &self.g[i * nb + lo..i * nb + hi]);
-            let ku: f64 = k.iter().zip(&u[lo..hi]).map(|(k, u)| k * u).sum();
-            let gv: f64 = g.iter().zip(&v[lo..hi]).map(|(g, v)| g * v).sum();
+            let ku = self.k_rows.dot(i, &u);
+            let gv = self.g_rows.dot(i, v);
             f.sub(o + i, ku + spin * gv);
         }
     }
@@ -290,7 +298,8 @@ impl FromRecord for BeamEl {
             let th = (0..nodes.len()).map(|k_| starts[k_ + 1] - 1).collect();
             let modes = nb - starts[nodes.len()];
             let tilts = (0..nodes.len()).map(|k_| spec.body_has_tilts(k_)).collect();
-            out.push(BeamEl { index, name: spec.name.clone(), offset, nb, nd, w: a.bodies[s.body_a].w, beta: spec.beta, m, k, g, chol, band, weight, unbalance, th, nodes: nodes.len(), starts, tilts, modes, fixed_interface, shaft_nodes: spec.nodes(), kept, t, held: None });
+            let (k_rows, g_rows, factor) = (Rows::dense(&k, nb), Rows::dense(&g, nb), Factor::new(&chol, nb));
+            out.push(BeamEl { index, name: spec.name.clone(), offset, nb, nd, w: a.bodies[s.body_a].w, beta: spec.beta, m, k, g, chol, band, k_rows, g_rows, factor, weight, unbalance, th, nodes: nodes.len(), starts, tilts, modes, fixed_interface, shaft_nodes: spec.nodes(), kept, t, held: None });
         }
         Ok(out)
     }
@@ -369,7 +378,7 @@ impl Element for BeamEl {
             None => cx.alpha,
         };
         f[h.r] = 0.0;
-        solve_in(self.nb, &h.chol, self.band, f);
+        h.factor.solve(f);
         if a != 0.0 {
             for (f, c) in f.iter_mut().zip(&h.c) {
                 *f -= c * a;
@@ -387,7 +396,7 @@ impl Element for BeamEl {
             None => self.solve(df),
             Some(h) => {
                 df[h.r] = 0.0;
-                solve_in(self.nb, &h.chol, self.band, df);
+                h.factor.solve(df);
             }
         }
     }

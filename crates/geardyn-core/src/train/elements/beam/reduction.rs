@@ -221,6 +221,8 @@ pub fn craig_bampton(nf: usize, m: &[f64], k: &[f64], g: &[f64], weight: &[f64],
         backward(&lk, ni, &mut col);
         (0..ni).for_each(|r| psi[r * nb + c] = col[r]);
     }
+    // (Jacobi's rotations skip the exact zeros between the bending planes, the torsion and the axial
+    // motion: each mode stays within one, and the reduced matrices keep their decoupling exactly)
     let (values, phi) = if modes > 0 { generalized_eigen(&kii, &mii, ni).map_err(Failure::Mass)? } else { (vec![], vec![]) };
     let mut t = vec![0.0; nf * n];
     for (c, &r) in boundary.iter().enumerate() {
@@ -467,5 +469,46 @@ mod tests {
         // the trace
         let tr: f64 = (0..n).map(|i| a[i * n + i]).sum();
         assert!((vals.iter().sum::<f64>() - tr).abs() < 1e-13 * tr);
+    }
+
+    #[test]
+    fn the_fixed_interface_modes_stay_within_a_plane_and_the_reduced_matrices_keep_the_decoupling() {
+        // the bending planes (x with ry, y with rx) and the torsion are uncoupled in M and K: Jacobi's
+        // rotations never mix them (their couplings are exact zeros), even where two planes' frequencies
+        // coincide, which the beam element's sparse products rely on for their speed
+        let (nf, m, k, g, w, mass) = shaft(6);
+        let b = boundary(&[0, 3, 6]);
+        let interior: Vec<usize> = (0..nf).filter(|r| !b.contains(r)).collect();
+        let ni = interior.len();
+        let sub = |a: &[f64]| -> Vec<f64> { interior.iter().flat_map(|&r| interior.iter().map(move |&c| a[r * nf + c])).collect() };
+        let (kii, mii) = (sub(&k), sub(&m));
+        let (values, phi) = generalized_eigen(&kii, &mii, ni).unwrap();
+        // the two planes' frequencies coincide (a round shaft): the case where a mix could hide
+        assert!(values.windows(2).any(|p| (p[1] - p[0]).abs() < 1e-9 * p[1]));
+        let plane = |r: usize| match interior[r] % D { 0 | 3 => 0, 1 | 2 => 1, _ => 2 };
+        for c in 0..ni {
+            let used: Vec<usize> = (0..ni).filter(|&r| phi[r * ni + c] != 0.0).map(plane).collect();
+            assert!(used.windows(2).all(|p| p[0] == p[1]), "mode {c} mixes planes");
+        }
+        // the reduced matrices: an x DOF and a y DOF of the boundary or two modes of the two planes are
+        // exactly uncoupled in M and K (G couples them)
+        let r = craig_bampton(nf, &m, &k, &g, &w, &b, 8, mass).unwrap();
+        let kind = |c: usize| if c < b.len() { Some(match b[c] % D { 0 | 3 => 0, 1 | 2 => 1, _ => 2 }) } else {
+            let col: Vec<usize> = (0..nf).filter(|&row| r.t[row * r.n + c] != 0.0 && !b.contains(&row)).map(|row| match row % D { 0 | 3 => 0, 1 | 2 => 1, _ => 2 }).collect();
+            col.first().copied()
+        };
+        let mut zeros = 0;
+        for i in 0..r.n {
+            for j in 0..r.n {
+                if let (Some(a), Some(c)) = (kind(i), kind(j)) {
+                    if a != c {
+                        assert!(r.m[i * r.n + j] == 0.0 && r.k[i * r.n + j] == 0.0, "{i} {j}");
+                        zeros += 1;
+                    }
+                }
+            }
+        }
+        assert!(zeros > r.n * r.n / 3, "{zeros}");
+        assert!((0..r.n * r.n).any(|p| r.g[p] != 0.0));
     }
 }
