@@ -220,10 +220,11 @@ def report() -> str:
         f"are the tilts of the shafts' end nodes on their constraint modes ({r['rates'][NODES]:.3g} 1/s: a small "
         "rotary inertia on the bending stiffness, nothing outside the shaft acting on them); the default condenses "
         "a kept node's tilts unless a bearing's tilting coefficients, a coupling or a helical mesh act on them. "
-        f"The reduced block is dense ({n4['dofs'] // 2} x {n4['dofs'] // 2} per shaft with N = 4), so an RHS "
-        f"evaluation costs {1e6 * n4['wall'] / n4['rhs']:.2f} us against {1e6 * full['wall'] / full['rhs']:.2f} us "
-        f"full (banded, 105 DOFs per shaft) and {1e6 * lp['wall'] / lp['rhs']:.2f} us lumped (wall over "
-        "evaluations, the method's own work included).",
+        f"The reduced block ({n4['dofs'] // 2} x {n4['dofs'] // 2} per shaft with N = 4) couples more DOFs per row "
+        "than the band (the products run over the nonzeros of both: the bending planes and the torsion stay "
+        f"uncoupled), so an RHS evaluation costs {1e6 * n4['wall'] / n4['rhs']:.2f} us against "
+        f"{1e6 * full['wall'] / full['rhs']:.2f} us full (banded, 105 DOFs per shaft) and "
+        f"{1e6 * lp['wall'] / lp['rhs']:.2f} us lumped (wall over evaluations, the method's own work included).",
     ]
     return "\n".join(lines) + "\n"
 
