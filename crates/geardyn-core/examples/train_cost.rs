@@ -79,6 +79,7 @@ fn seed_record(p: &Gear8Params) -> TrainRecord {
         planetaries: Vec::new(),
         unbalances: Vec::new(),
         couplings: Vec::new(),
+        senses: geardyn_core::train::record::Senses::Common,
     }
 }
 

@@ -4,7 +4,7 @@
 
 use geardyn_core::models::{Interpolation, MeshDamping, SeriesSpec, StiffnessShape};
 use geardyn_core::rotor::{BeamOptions, Material, Section};
-use geardyn_core::train::record::{BeamReduction, BeamSpec, DefectRace, Helix, Rolling, RollingDefect, RollingKind, RotatingRing};
+use geardyn_core::train::record::{BeamReduction, BeamSpec, DefectRace, Helix, Rolling, RollingDefect, RollingKind, RotatingRing, Senses};
 use geardyn_core::train::{Bearing, Body, BodyKind, Central, MeshSpec, PlanetSpec, PlanetarySpec, Shaft, StageMesh, TorqueLaw, TorqueSpec, TrainRecord};
 use geardyn_core::train::planetary::{AxialSupport, PlanetAxial, StageHelix, StageSpatial};
 use geardyn_core::train::support_record::{CouplingSpec, LinearCoefficients, SpeedTable, TABLE_KEYS};
@@ -464,6 +464,14 @@ pub fn train_record(d: &Bound<'_, PyDict>) -> PyResult<TrainRecord> {
         planetaries: list(d, "planetaries")?.iter().map(planetary).collect::<PyResult<Vec<_>>>()?,
         unbalances: list(d, "unbalances")?.iter().map(unbalance).collect::<PyResult<Vec<_>>>()?,
         couplings: list(d, "couplings")?.iter().map(coupling).collect::<PyResult<Vec<_>>>()?,
+        senses: match reference.given("senses")? {
+            Some(_) => match reference.str("senses")?.as_str() {
+                "common" => Senses::Common,
+                "physical" => Senses::Physical,
+                other => return Err(bad(&reference.name, "senses", &format!("= '{other}': allowed 'common', 'physical'"))),
+            },
+            None => Senses::Common,
+        },
     })
 }
 

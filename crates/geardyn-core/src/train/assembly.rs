@@ -9,7 +9,7 @@
 
 use super::elements::body::Spatial;
 use super::elements::{Assembly, BodyEl, Element, Elements, MeshLaw, OnElement, Registry, StageEl, StiffnessKey};
-use super::kinematics::speed_ratios;
+use super::kinematics::{senses, speed_ratios};
 use super::planetary::{stage_elements, stage_mass};
 use super::ratio::Ratio;
 use super::record::{BodyKind, TrainRecord};
@@ -83,6 +83,7 @@ impl Train {
     pub fn new(record: TrainRecord) -> Result<Self> {
         record.validate()?;
         let ratios = speed_ratios(&record)?;
+        let senses = senses(&record)?;
         let w_ref = 2.0 * PI * record.speed_rpm / 60.0;
         // the speed groups: the speeds whose sin_cos(w t) an evaluation computes once
         let mut groups: Vec<f64> = Vec::new();
@@ -125,7 +126,7 @@ impl Train {
             let spatial = b.spatial.map(|id| {
                 dof_names.extend(["z", "rx", "ry"].map(|q| format!("{}.{q}", b.name)));
                 n += 3;
-                Spatial { iz: n - 3, irx: n - 2, iry: n - 1, id, inv_id: 1.0 / id, spin_j: b.j * w }
+                Spatial { iz: n - 3, irx: n - 2, iry: n - 1, id, inv_id: 1.0 / id, spin_j: senses[index] * b.j * w }
             });
             dof_names.push(format!("{}.th", b.name));
             n += 1;
@@ -147,6 +148,8 @@ impl Train {
                 inv_m: if b.lateral && !on_beam { 1.0 / b.mass } else { 0.0 },
                 mass: if b.lateral { b.mass } else { 0.0 },
                 rho: b.rho,
+                sense: senses[index],
+                rho_s: senses[index] * b.rho,
                 m_rho: if b.lateral { b.mass * b.rho } else { 0.0 },
                 rho_phase: b.rho_phase.sin_cos(),
                 has_rho_phase: b.rho_phase != 0.0,

@@ -232,6 +232,7 @@ pub(super) mod tests {
             planetaries: Vec::new(),
             unbalances: Vec::new(),
             couplings: Vec::new(),
+            senses: crate::train::record::Senses::Common,
         }
     }
 

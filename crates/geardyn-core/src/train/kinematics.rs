@@ -5,7 +5,7 @@
 use super::checks::invalid;
 use super::planetary::MEMBERS;
 use super::ratio::Ratio;
-use super::record::TrainRecord;
+use super::record::{Senses, TrainRecord};
 use crate::error::Result;
 
 /// The speed ratio `w_i / w_ref` of every body.
@@ -169,4 +169,68 @@ pub fn speed_ratios(r: &TrainRecord) -> Result<Vec<Ratio>> {
         }
     }
     Ok(ratio)
+}
+
+/// Each body's sense of rotation in the common lateral frame, `+1` (counter-clockwise seen
+/// from +z) or `-1` (`[speed] senses`, docs/model.md, "Sense of rotation"): all `+1` with
+/// [`Senses::Common`]; with [`Senses::Physical`] the reference's `+1`, an external mesh flips
+/// it and a shaft or a coupling keeps it (a body that no mesh, shaft or coupling joins to a
+/// turning one: `+1`). A train with a planetary stage is refused (its members keep the common
+/// convention), and so is a loop of meshes that would make one body turn both ways.
+pub fn senses(r: &TrainRecord) -> Result<Vec<f64>> {
+    let nb = r.bodies.len();
+    let mut sense: Vec<Option<f64>> = vec![None; nb];
+    if r.senses == Senses::Common {
+        return Ok(vec![1.0; nb]);
+    }
+    if let Some(p) = r.planetaries.first() {
+        return Err(invalid(
+            "speed",
+            "senses",
+            "'physical'",
+            &format!("allowed 'common' (the default) on a train with a [[planetary]] stage ('{}': its members' senses are not modelled)", p.name),
+        ));
+    }
+    sense[r.reference_body] = Some(1.0);
+    // (a, b, flip, element and field for a message)
+    let mut links: Vec<(usize, usize, f64, String)> =
+        r.speed_links().into_iter().filter_map(|(a, b, i)| b.map(|b| (a, b, 1.0, r.link_name(i).0))).collect();
+    links.extend(r.meshes.iter().enumerate().map(|(i, m)| (m.gear_a, m.gear_b, -1.0, format!("mesh[{i}]"))));
+    // from the reference, then from any body left (a part of the train only the ground reaches)
+    loop {
+        loop {
+            let mut changed = false;
+            for (a, b, flip, _) in &links {
+                match (sense[*a], sense[*b]) {
+                    (Some(s), None) => sense[*b] = Some(s * flip),
+                    (None, Some(s)) => sense[*a] = Some(s * flip),
+                    _ => continue,
+                }
+                changed = true;
+            }
+            if !changed {
+                break;
+            }
+        }
+        match sense.iter().position(|s| s.is_none()) {
+            Some(i) => sense[i] = Some(1.0),
+            None => break,
+        }
+    }
+    let sense: Vec<f64> = sense.into_iter().map(|s| s.unwrap()).collect();
+    if let Some((a, b, flip, e)) = links.iter().find(|(a, b, flip, _)| sense[*b] != sense[*a] * flip) {
+        let how = if *flip < 0.0 { "an external mesh turns its gears in opposite senses" } else { "a shaft or a coupling turns its ends in one sense" };
+        return Err(invalid(
+            "speed",
+            "senses",
+            "'physical'",
+            &format!(
+                "allowed 'common' for this train: {how}, but the loop through {e} makes '{}' and '{}' turn {} (a loop of an odd number of external meshes)",
+                r.bodies[*a].name,
+                r.bodies[*b].name,
+                if sense[*a] == sense[*b] { "in one sense" } else { "in opposite senses" }
+            ),
+        ));
+    }
+    Ok(sense)
 }

@@ -38,7 +38,7 @@ pub mod statics;
 pub mod support_record;
 
 pub use assembly::Train;
-pub use record::{Bearing, Body, BodyKind, MeshSpec, Shaft, TorqueLaw, TorqueSpec, TrainRecord};
+pub use record::{Bearing, Body, BodyKind, MeshSpec, Senses, Shaft, TorqueLaw, TorqueSpec, TrainRecord};
 pub use planetary::{Central, PlanetSpec, PlanetarySpec, StageMesh};
 pub use statics::Linearization;
 #[cfg(test)]
@@ -69,3 +69,5 @@ mod prescribed_tests;
 mod offset_tests;
 #[cfg(test)]
 mod held_beam_tests;
+#[cfg(test)]
+mod senses_tests;

@@ -85,6 +85,7 @@ pub(crate) fn stage_train(p: PlanetarySpec, tq: f64, shaft_c: f64) -> TrainRecor
         planetaries: vec![p],
         unbalances: Vec::new(),
         couplings: Vec::new(),
+        senses: crate::train::record::Senses::Common,
     }
 }
 

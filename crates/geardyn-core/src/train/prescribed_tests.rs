@@ -98,6 +98,7 @@ fn chain(kt: f64, j: f64, ripple: f64, load: f64) -> TrainRecord {
         planetaries: Vec::new(),
         unbalances: Vec::new(),
         couplings: Vec::new(),
+        senses: crate::train::record::Senses::Common,
     }
 }
 

@@ -394,6 +394,32 @@ pub struct TrainRecord {
     pub unbalances: Vec<UnbalanceSpec>,
     /// Flexible couplings between two nodes or lateral bodies (`support_record.rs`).
     pub couplings: Vec<CouplingSpec>,
+    /// Which way the bodies turn in the common lateral frame (`[speed] senses`, [`Senses`]).
+    pub senses: Senses,
+}
+
+/// The senses of rotation of the bodies (`[speed] senses`, docs/model.md, "Sense of rotation"):
+/// `Common` (the default) turns every body counter-clockwise seen from +z (each body's mirror
+/// image across its meshes' lines of action); `Physical` turns each body its own way, the sense
+/// `s = +1` (counter-clockwise) or `-1` from the kinematics ([`super::kinematics::senses`]: the
+/// reference +1, an external mesh flips it, a shaft or a coupling keeps it), and every
+/// spin-dependent term (gyroscopic, unbalance, eccentric mass centre, rolling elements' cage)
+/// turns with `s w`.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Senses {
+    #[default]
+    Common,
+    Physical,
+}
+
+impl Senses {
+    /// The name in a description (`senses = "physical"`).
+    pub fn name(self) -> &'static str {
+        match self {
+            Senses::Common => "common",
+            Senses::Physical => "physical",
+        }
+    }
 }
 
 /// Most meshes of a train: two switching functions each in a 64-bit sign

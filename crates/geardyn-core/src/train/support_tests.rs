@@ -41,6 +41,7 @@ fn geared(coupling: CouplingSpec) -> TrainRecord {
     bodies[6] = node("s2.node2", 3.0, 6.0e-3, Some((0.0658, 35)), 0.0, 0.0);
     TrainRecord {
         couplings: vec![coupling],
+        senses: crate::train::record::Senses::Common,
         ..record(
             bodies,
             vec![coupled(0, 2e8, 300.0), coupled(3, 2e8, 300.0), coupled(7, 3e8, 300.0), coupled(8, 3e8, 300.0)],

@@ -29,6 +29,7 @@ pub(crate) fn record(bodies: Vec<Body>, bearings: Vec<Bearing>, shafts: Vec<Shaf
         planetaries: Vec::new(),
         unbalances: Vec::new(),
         couplings: Vec::new(),
+        senses: crate::train::record::Senses::Common,
     }
 }
 
@@ -126,7 +127,7 @@ pub(crate) fn energy(tr: &Train, t: f64, x: &[f64]) -> f64 {
     let mut e = 0.0;
     for s in &tr.elements.beams {
         let o = s.offset;
-        let vel: Vec<f64> = (0..s.nb).map(|i| v[o + i] + if s.th.contains(&i) { s.w } else { 0.0 }).collect();
+        let vel: Vec<f64> = (0..s.nb).map(|i| v[o + i] + if s.th.contains(&i) { s.w.abs() } else { 0.0 }).collect();
         for i in 0..s.nb {
             for j in 0..s.nb {
                 e += 0.5 * vel[i] * s.m[i * s.nb + j] * vel[j] + 0.5 * q[o + i] * s.k[i * s.nb + j] * q[o + j];

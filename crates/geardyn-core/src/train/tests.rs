@@ -67,6 +67,7 @@ pub(crate) fn seed_record(p: &Gear8Params) -> TrainRecord {
         planetaries: Vec::new(),
         unbalances: Vec::new(),
         couplings: Vec::new(),
+        senses: crate::train::record::Senses::Common,
     }
 }
 
@@ -88,6 +89,7 @@ fn torsional_record(p: &Gear8Params) -> TrainRecord {
         planetaries: Vec::new(),
         unbalances: Vec::new(),
         couplings: Vec::new(),
+        senses: crate::train::record::Senses::Common,
     }
 }
 

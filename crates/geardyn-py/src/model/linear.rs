@@ -16,8 +16,9 @@ impl PyModel {
     /// `NAME.y`, `NAME.th`) and `elements` (element name `meshes[0]`,
     /// `shafts[1]`, `bearings[0]` -> its n x n stiffness contribution; they sum
     /// to `K`), and the kinematics: `speed_ratios` ((body name, w_i / w_ref) in
-    /// body order), `mesh_orders` (each mesh's w_m / w_ref) and `reference` (the
-    /// reference body's name); the carrier-rotation terms at the nominal speeds
+    /// body order), `mesh_orders` (each mesh's w_m / w_ref), `reference` (the
+    /// reference body's name) and `senses` ((body name, +1 or -1) in body order: its sense of
+    /// rotation in the common lateral frame, `[speed] senses`); the carrier-rotation terms at the nominal speeds
     /// (zero without a stage with `carrier_rotation`): `gyroscopic` G (skew),
     /// `centripetal` Kc and `circulatory` N (skew) of
     /// `M q'' + (C + G) q' + (K - Kc + N) q = f`, `K` staying the elastic
@@ -44,6 +45,9 @@ impl PyModel {
         d.set_item("speed_ratios", lin.speed_ratios)?;
         d.set_item("mesh_orders", lin.mesh_orders)?;
         d.set_item("reference", lin.reference)?;
+        // each body's sense of rotation in the common lateral frame (+1 counter-clockwise seen from +z)
+        let senses: Vec<(String, f64)> = t.elements.bodies.iter().map(|b| (t.record.bodies[b.index].name.clone(), b.sense)).collect();
+        d.set_item("senses", senses)?;
         d.set_item("gyroscopic", arr2(py, lin.gyroscopic, n)?)?;
         d.set_item("centripetal", arr2(py, lin.centripetal, n)?)?;
         d.set_item("circulatory", arr2(py, lin.circulatory, n)?)?;

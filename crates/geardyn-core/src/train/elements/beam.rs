@@ -46,6 +46,8 @@ pub struct Unbalance {
     pub iy: usize,
     pub th: usize,
     pub m_rho: f64,
+    /// The node's sense of rotation (`+1` or `-1`, `BodyEl::sense`): `d psi / d th`.
+    pub sense: f64,
 }
 
 /// A beam shaft's block: its DOFs `offset .. offset + nb`, its matrices and the factor of its mass.
@@ -292,14 +294,14 @@ impl FromRecord for BeamEl {
                 .map(|&b| {
                     let el = &a.bodies[b];
                     let (ix, iy) = el.xy.expect("lateral");
-                    Unbalance { slot: el.slot, ix, iy, th: el.th, m_rho: el.mass * el.rho }
+                    Unbalance { slot: el.slot, ix, iy, th: el.th, m_rho: el.mass * el.rho, sense: el.sense }
                 })
                 .collect();
             let th = (0..nodes.len()).map(|k_| starts[k_ + 1] - 1).collect();
             let modes = nb - starts[nodes.len()];
             let tilts = (0..nodes.len()).map(|k_| spec.body_has_tilts(k_)).collect();
             let (k_rows, g_rows, factor) = (Rows::dense(&k, nb), Rows::dense(&g, nb), Factor::new(&chol, nb));
-            out.push(BeamEl { index, name: spec.name.clone(), offset, nb, nd, w: a.bodies[s.body_a].w, beta: spec.beta, m, k, g, chol, band, k_rows, g_rows, factor, weight, unbalance, th, nodes: nodes.len(), starts, tilts, modes, fixed_interface, shaft_nodes: spec.nodes(), kept, t, held: None });
+            out.push(BeamEl { index, name: spec.name.clone(), offset, nb, nd, w: a.bodies[s.body_a].sense * a.bodies[s.body_a].w, beta: spec.beta, m, k, g, chol, band, k_rows, g_rows, factor, weight, unbalance, th, nodes: nodes.len(), starts, tilts, modes, fixed_interface, shaft_nodes: spec.nodes(), kept, t, held: None });
         }
         Ok(out)
     }
@@ -355,8 +357,8 @@ impl Element for BeamEl {
         for u in &self.unbalance {
             let sp = cx.spin(u.slot);
             let a = u.m_rho * sp.dphi * sp.dphi;
-            let da = 2.0 * u.m_rho * sp.dphi;
-            // phi = w t + th + phase: d(cos)/d(th) = -sin, d(sin)/d(th) = cos; phi' = w + th'
+            let (a, da) = (u.sense * a, u.sense * 2.0 * u.m_rho * sp.dphi);
+            // psi = s (w t + th + phase): d(cos)/d(th) = -s sin, d(sin)/d(th) = s cos; psi' = s (w + th')
             dq[u.ix * n + u.th] -= a * sp.s;
             dq[u.iy * n + u.th] += a * sp.c;
             dv[u.ix * n + u.th] += da * sp.c;

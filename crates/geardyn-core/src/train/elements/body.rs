@@ -12,6 +12,11 @@
 //! with the weight `m g` along `-y` and the centrifugal force `m rho phi'^2 (c, s)`
 //! in `f_x, f_y` (docs/model.md, Eq. 6). Its mean load is its weight.
 //!
+//! A body turning clockwise (`sense = -1`, `[speed] senses = "physical"`) has its mass centre
+//! at `psi = -(w t + th + rho_phase)`: [`Spin`] holds `sin psi, cos psi` and `psi'`, and the
+//! coupling terms take `sense rho` (`d psi / d th = sense`); the centrifugal force is
+//! `m rho psi'^2 (cos psi, sin psi)`.
+//!
 //! A spatial body (`spatial = true`) has the axial `z` and the tilts `rx, ry` besides (DOF
 //! order `x, y, z, rx, ry, th`; [`Spatial`], the DOF map): their inertia and gyroscopic
 //! coupling are the element [`super::spatial`]'s, so that a planar train pays nothing for them.
@@ -41,6 +46,10 @@ pub struct BodyEl {
     pub inv_m: f64,
     pub mass: f64,
     pub rho: f64,
+    /// Its sense of rotation in the common frame (`+1` counter-clockwise seen from +z, `-1`
+    /// clockwise; `kinematics::senses`) and `sense rho` (the eccentric coupling's).
+    pub sense: f64,
+    pub rho_s: f64,
     /// `m rho` (its centrifugal force is `m rho phi'^2`).
     pub m_rho: f64,
     /// (sin, cos) of `rho_phase`, and whether it is nonzero.
@@ -88,13 +97,15 @@ impl BodyEl {
             let (sp, cp) = self.rho_phase;
             (s, c) = (s * cp + c * sp, c * cp - s * sp);
         }
-        Spin { s, c, dphi: self.w * rate + v.at(self.th) }
+        // (a clockwise body: psi = -phi, sin psi = -sin phi, psi' = -phi')
+        Spin { s: self.sense * s, c, dphi: self.sense * (self.w * rate + v.at(self.th)) }
     }
 
-    /// The tangent of its geometry along `(u, w)`.
+    /// The tangent of its geometry along `(u, w)` (`d psi = sense u_th`, `d psi' = sense w_th`).
     #[inline(always)]
     pub fn spin_tangent(&self, sp: &Spin, u: Vals, w: Vals) -> SpinTangent {
-        SpinTangent { ds: sp.c * u.at(self.th), dc: -sp.s * u.at(self.th), ddphi: w.at(self.th) }
+        let (du, dw) = (self.sense * u.at(self.th), self.sense * w.at(self.th));
+        SpinTangent { ds: sp.c * du, dc: -sp.s * du, ddphi: dw }
     }
 }
 
@@ -134,10 +145,10 @@ impl Element for BodyEl {
                 let u = self.m_rho * sp.dphi * sp.dphi;
                 fx += u * sp.c;
                 fy += u * sp.s;
-                let a = if cx.runup && self.index == cx.kinematic { cx.alpha } else { (f.at(self.th) + self.rho * (sp.s * fx - sp.c * fy)) * self.inv_j };
+                let a = if cx.runup && self.index == cx.kinematic { cx.alpha } else { (f.at(self.th) + self.rho_s * (sp.s * fx - sp.c * fy)) * self.inv_j };
                 f.set(self.th, a);
-                f.set(ix, fx * self.inv_m + self.rho * sp.s * a);
-                f.set(iy, fy * self.inv_m - self.rho * sp.c * a);
+                f.set(ix, fx * self.inv_m + self.rho_s * sp.s * a);
+                f.set(iy, fy * self.inv_m - self.rho_s * sp.c * a);
             }
             None => f.scale(self.th, self.inv_j),
         }
@@ -165,11 +176,11 @@ impl Element for BodyEl {
                 fy += q * sp.s;
                 dfx += dq * sp.c + q * dsp.dc;
                 dfy += dq * sp.s + q * dsp.ds;
-                let a = (f.at(self.th) + self.rho * (sp.s * fx - sp.c * fy)) * self.inv_j;
-                let da = (df.at(self.th) + self.rho * (dsp.ds * fx + sp.s * dfx - dsp.dc * fy - sp.c * dfy)) * self.inv_j;
+                let a = (f.at(self.th) + self.rho_s * (sp.s * fx - sp.c * fy)) * self.inv_j;
+                let da = (df.at(self.th) + self.rho_s * (dsp.ds * fx + sp.s * dfx - dsp.dc * fy - sp.c * dfy)) * self.inv_j;
                 df.set(self.th, da);
-                df.set(ix, dfx * self.inv_m + self.rho * (dsp.ds * a + sp.s * da));
-                df.set(iy, dfy * self.inv_m - self.rho * (dsp.dc * a + sp.c * da));
+                df.set(ix, dfx * self.inv_m + self.rho_s * (dsp.ds * a + sp.s * da));
+                df.set(iy, dfy * self.inv_m - self.rho_s * (dsp.dc * a + sp.c * da));
             }
             None => df.scale(self.th, self.inv_j),
         }

@@ -230,12 +230,15 @@ pub struct End {
     /// The gear's nominal speed and the angle of its mass centre at `phi = 0` (the gradient).
     pub w: f64,
     pub rho_phase: f64,
+    /// The gear's sense of rotation (`+1` or `-1`, `BodyEl::sense`): its mass centre is at
+    /// `psi = sense (w t + th + rho_phase)`.
+    pub sense: f64,
 }
 
 impl End {
     /// The end at gear `b` of base radius `radius`.
     pub fn new(b: &BodyEl, radius: f64) -> Self {
-        Self { th: b.th, radius, xy: b.xy, rho: b.rho, slot: b.slot, w: b.w, rho_phase: b.rho_phase.0.atan2(b.rho_phase.1) }
+        Self { th: b.th, radius, xy: b.xy, rho: b.rho, slot: b.slot, w: b.w, rho_phase: b.rho_phase.0.atan2(b.rho_phase.1), sense: b.sense }
     }
 
     fn indices_within(&self, n: usize, slots: usize) -> bool {
@@ -282,8 +285,9 @@ impl End {
         if self.rho == 0.0 || self.xy.is_none() {
             return (0.0, 0.0, 0.0);
         }
-        let (sp, r) = (cx.spin(self.slot), self.rho);
-        // p = q + rho (c, s): dp/dth = rho (-s, c); p' = v + rho phi' (-s, c): d/dth = -rho phi' (c, s), d/dth' = rho (-s, c)
+        let (sp, r) = (cx.spin(self.slot), self.sense * self.rho);
+        // p = q + rho (c, s) of psi, d psi / d th = sense: dp/dth = sense rho (-s, c); p' = v + rho psi' (-s, c):
+        // d/dth = -sense rho psi' (c, s), d/dth' = sense rho (-s, c)
         let e = r * (sp.c * ny - sp.s * nx);
         (e, -r * sp.dphi * (sp.c * nx + sp.s * ny), e)
     }
@@ -621,8 +625,9 @@ impl MeshEl {
                 grad[ix] += sign * self.nx;
                 grad[iy] += sign * self.ny;
                 if end.rho != 0.0 {
+                    // d/dth of n . rho (cos, sin)(psi), psi = sense phi
                     let (s, c) = (end.w * cx.t + cx.q.at(end.th) + end.rho_phase).sin_cos();
-                    e = end.rho * (c * self.ny - s * self.nx);
+                    e = end.sense * end.rho * (c * self.ny - end.sense * s * self.nx);
                 }
             }
             grad[end.th] += sign * (end.radius + e);

@@ -9,7 +9,9 @@
 //! cos(alpha)`, `d` the element and `D` the pitch diameter, `alpha` the contact
 //! angle; `w_i`, `w_o` the rings' nominal speeds, the body's and 0; `tau` the
 //! excitation time, the run's time without a run-up, so that `w_c tau` follows
-//! the nominal rotation in a run-up too). Its deflection and contact force:
+//! the nominal rotation in a run-up too; on a body turning clockwise, `[speed] senses =
+//! "physical"`, `w_i` and `w_o` are `-1` times the speeds, so the cage turns clockwise too).
+//! Its deflection and contact force:
 //!
 //! ```text
 //! delta_j = s (x cos(theta_j) + y sin(theta_j)) - c / 2,   F_j = K delta_j^n  (delta_j > 0, else 0),
@@ -263,9 +265,11 @@ impl FromRecord for RollingEl {
             let w = a.bodies[s.body].w;
             let g = r.g();
             let kc = r.cage_factor();
-            let w_cage = kc * w;
+            // the cage and a defect turn with the body's sense (`[speed] senses`; the frequencies are magnitudes)
+            let w_turn = a.bodies[s.body].sense * w;
+            let w_cage = kc * w_turn;
             let z = r.elements as usize;
-            let defect = r.defect.as_ref().map(|d| DefectEl::new(d, r, w, w_cage));
+            let defect = r.defect.as_ref().map(|d| DefectEl::new(d, r, w_turn, w_cage));
             // the defect's frequencies over the body's speed: a turning race's pass Z |1 - kc| and the
             // body's own turn (the defect carries its strikes through the load zone); a fixed race's is
             // the ball pass Z kc; a ball's spin D / (2 d) (1 - g^2) and the cage's turn kc (the ball
@@ -614,6 +618,7 @@ pub(crate) mod tests {
             planetaries: Vec::new(),
             unbalances: Vec::new(),
             couplings: Vec::new(),
+            senses: crate::train::record::Senses::Common,
         }
     }
 
@@ -653,6 +658,7 @@ pub(crate) mod tests {
             planetaries: Vec::new(),
             unbalances: Vec::new(),
             couplings: Vec::new(),
+            senses: crate::train::record::Senses::Common,
         }
     }
 

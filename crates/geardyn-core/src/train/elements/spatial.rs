@@ -7,7 +7,8 @@
 //! m z'' = f_z,   Id rx'' = M_x - J w r ry',   Id ry'' = M_y + J w r rx'
 //! ```
 //!
-//! (`r` the excitation clock's rate; the beam nodes' convention). A kind of its own,
+//! (`r` the excitation clock's rate; the beam nodes' convention; `w` is `s w`, the nominal speed
+//! with the body's sense `s = -1` where it turns clockwise, `[speed] senses`). A kind of its own,
 //! so that a planar train visits an empty list and pays nothing for it.
 
 use super::body::Spatial;

@@ -25,6 +25,10 @@
 //! steady speed it is its leading term. Its mean over a revolution is zero (no
 //! mean load), it has no linear part (the modes and statics do not see it)
 //! and no time breaks; several unbalances on one body add up.
+//!
+//! On a body turning clockwise (`sense = -1`, `[speed] senses = "physical"`) the mass is at
+//! `psi = -phi` in the common frame: the same force with `psi` for `phi` (`psi' = -phi'`,
+//! the tangential term `me psi''` with `psi'' = -a`), `d psi / d th = -1`.
 
 use super::{Assembly, Element, Eval, FromRecord, Tangent, ValsMut};
 use crate::error::Result;
@@ -49,6 +53,8 @@ pub struct UnbalanceEl {
     pub order: f64,
     /// `m e` (kg m) and (sin, cos) of its phase.
     pub me: f64,
+    /// The body's sense of rotation (`+1` or `-1`, `BodyEl::sense`).
+    pub sense: f64,
     pub phase: (f64, f64),
     /// The label of its observables (`unbalance_fx[0]`): its index.
     pub label: String,
@@ -68,14 +74,21 @@ impl UnbalanceEl {
         let (sw, cw) = cx.sg(self.group);
         let (s, c) = rotate(sw, cw, cx.q.at(self.th));
         let (sp, cp) = self.phase;
-        Angle { s: s * cp + c * sp, c: c * cp - s * sp, dphi: self.w * cx.rate + cx.v.at(self.th) }
+        // psi = sense phi: sin psi = sense sin phi, psi' = sense phi'
+        Angle { s: self.sense * (s * cp + c * sp), c: c * cp - s * sp, dphi: self.sense * (self.w * cx.rate + cx.v.at(self.th)) }
+    }
+
+    /// `m e psi'^2` and the tangential `m e psi''` (`psi'' = sense a`).
+    #[inline(always)]
+    fn magnitudes(&self, cx: &Eval, g: &Angle) -> (f64, f64) {
+        (self.me * g.dphi * g.dphi, self.sense * self.me * self.order * cx.alpha)
     }
 
     /// Its force `(f_x, f_y)` at `cx` (N).
     #[inline(always)]
     pub fn force(&self, cx: &Eval) -> (f64, f64) {
         let g = self.angle(cx);
-        let (a, t) = (self.me * g.dphi * g.dphi, self.me * self.order * cx.alpha);
+        let (a, t) = self.magnitudes(cx, &g);
         (a * g.c + t * g.s, a * g.s - t * g.c)
     }
 }
@@ -88,7 +101,7 @@ impl FromRecord for UnbalanceEl {
             let (ix, iy) = b.xy.expect("validated: an unbalance is on a lateral body");
             let (th, w, ratio) = (b.th, b.w, b.ratio);
             let group = a.group_of(w);
-            out.push(UnbalanceEl { index, body: u.body, ix, iy, th, group, w, ratio, order: w / a.w_ref, me: u.me, phase: u.phase.sin_cos(), label: index.to_string() });
+            out.push(UnbalanceEl { index, body: u.body, ix, iy, th, group, w, ratio, order: w / a.w_ref, me: u.me, sense: b.sense, phase: u.phase.sin_cos(), label: index.to_string() });
         }
         Ok(out)
     }
@@ -110,10 +123,10 @@ impl Element for UnbalanceEl {
     #[inline(always)]
     fn add_tangent(&self, cx: &Eval, tg: &Tangent, f: &mut ValsMut, df: &mut ValsMut) {
         let g = self.angle(cx);
-        let (a, t) = (self.me * g.dphi * g.dphi, self.me * self.order * cx.alpha);
+        let (a, t) = self.magnitudes(cx, &g);
         f.add(self.ix, a * g.c + t * g.s);
         f.add(self.iy, a * g.s - t * g.c);
-        let (du, dw) = (tg.u.at(self.th), tg.w.at(self.th));
+        let (du, dw) = (self.sense * tg.u.at(self.th), self.sense * tg.w.at(self.th));
         let (ds, dc, da) = (g.c * du, -g.s * du, 2.0 * self.me * g.dphi * dw);
         df.add(self.ix, da * g.c + a * dc + t * ds);
         df.add(self.iy, da * g.s + a * ds - t * dc);
@@ -122,9 +135,11 @@ impl Element for UnbalanceEl {
     fn add_force_jacobian(&self, cx: &Eval, dq: &mut [f64], dv: &mut [f64]) {
         let n = cx.q.slice().len();
         let g = self.angle(cx);
-        let (a, t, da) = (self.me * g.dphi * g.dphi, self.me * self.order * cx.alpha, 2.0 * self.me * g.dphi);
-        dq[self.ix * n + self.th] += -a * g.s + t * g.c;
-        dq[self.iy * n + self.th] += a * g.c + t * g.s;
+        let (a, t) = self.magnitudes(cx, &g);
+        // d psi / d th = d psi' / d th' = sense
+        let (sn, da) = (self.sense, self.sense * 2.0 * self.me * g.dphi);
+        dq[self.ix * n + self.th] += sn * (-a * g.s + t * g.c);
+        dq[self.iy * n + self.th] += sn * (a * g.c + t * g.s);
         dv[self.ix * n + self.th] += da * g.c;
         dv[self.iy * n + self.th] += da * g.s;
     }
