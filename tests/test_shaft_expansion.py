@@ -267,3 +267,22 @@ def test_a_held_rotation_expands_to_zero_and_the_torsion_to_the_rods_shape():
     assert gap[None] < 1e-12, gap  # measured 6.6e-15
     assert abs(gap[6] - np.max(np.abs(rod - z))) < 1e-12, gap  # measured 0.20902 (the line's gap)
     assert gap[12] < 1.5e-2, gap  # measured 9.5e-3
+
+
+def test_a_trajectory_gives_any_node_of_a_reduced_shaft_by_name(fine):
+    """`traj["s2.node5.y"]` (a condensed node) and `traj["s2.node10.rx"]` (a kept node's condensed
+    tilt) are the expansion's; the rate `traj["s2.node5.dy"]` the time derivative of the position
+    (central differences over 2000 samples of a mesh period: measured 1.4e-5 of its largest value);
+    a kept node's own DOF is its state; a node the shaft lacks is refused by name."""
+    tm = fine.mesh_period
+    tr = geardyn.simulate(fine, t_end=3 * tm, t_eval=np.linspace(2 * tm, 3 * tm, 2001))
+    d = rotor.shaft_displacements(fine, tr, "s2")
+    for node, q in ((5, "y"), (10, "rx"), (17, "th")):
+        want = d.sel(node=node, dof=q).values
+        # measured 3.4e-21 m against 1.4e-5 m (the sums' order)
+        assert np.max(np.abs(tr[f"s2.node{node}.{q}"] - want)) < 1e-12 * np.max(np.abs(want)), (node, q)
+    v, fd = tr["s2.node5.dy"], np.gradient(tr["s2.node5.y"], tr.t)
+    assert np.max(np.abs(v[5:-5] - fd[5:-5])) < 1e-4 * np.max(np.abs(v))
+    assert np.array_equal(tr["s2.node10.y"], tr.x[:, tr.state_names.index("s2.node10.y")])
+    with pytest.raises(ParameterError, match=r"unknown quantity 's2.node25.y'"):
+        tr["s2.node25.y"]

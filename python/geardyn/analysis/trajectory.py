@@ -44,16 +44,45 @@ class Trajectory:
         return compiled(self.params).observe(np.ascontiguousarray(self.t), np.ascontiguousarray(self.x))
 
     def __getitem__(self, name: str) -> np.ndarray:
-        """A state component (`"y1"`, `"dth1"`) or an observable (`"delta"`, `"mesh_force"`)."""
+        """A state component (`"y1"`, `"dth1"`) or an observable (`"delta"`, `"mesh_force"`); on a
+        train with a reduced beam shaft also a DOF of any of its nodes or its rate (`"s1.node5.y"`,
+        `"s1.node5.dy"`: a condensed node's, or a kept node's condensed tilt), from the shaft's
+        expansion (`geardyn.rotor.shaft_displacements`; docs/model.md, "Reduction of beam shafts")."""
         if name in self.state_names:
             return self.x[:, self.state_names.index(name)]
         if name in self.observable_names:
             return self._observables[:, self.observable_names.index(name)]
+        expanded = self._node_dof(name)
+        if expanded is not None:
+            return expanded
         names = self.state_names + self.observable_names
         hint = closest(name, names)
         raise ParameterError(
             f"unknown quantity '{name}'" + (f" (did you mean '{hint}'?)" if hint else "") + f"; allowed: {', '.join(names)}"
         )
+
+    def _node_dof(self, name: str) -> np.ndarray | None:
+        """`NAME.nodeK.q` or its rate `NAME.nodeK.dq` of a reduced beam shaft of the trajectory's
+        train that is not a state: the row of the shaft's `T` times the block's states (or rates);
+        None where `name` is no such DOF."""
+        from ..rotor.expansion import shaft_expansions
+        from ..system import System
+
+        head, _, q = name.rpartition(".")
+        shaft, _, node = head.rpartition(".")
+        if not (isinstance(self.params, System) and node.startswith("node") and node[4:].isdigit()):
+            return None
+        e = shaft_expansions(self.params).get(shaft)
+        rate = q.startswith("d") and q[1:] in (e.dofs if e else ())
+        q = q[1:] if rate else q
+        k = int(node[4:])
+        if e is None or q not in e.dofs or k >= e.nodes:
+            return None
+        block = [f"{b.rpartition('.')[0]}.d{b.rpartition('.')[2]}" for b in e.block] if rate else list(e.block)
+        if any(b not in self.state_names for b in block):
+            return None
+        cols = self.x[:, [self.state_names.index(b) for b in block]]
+        return cols @ e.T[len(e.dofs) * k + e.dofs.index(q)]
 
     @property
     def names(self) -> tuple[str, ...]:
