@@ -58,7 +58,7 @@ from ..errors import GeardynError, ParameterError
 from ..model import compiled
 from ..rotor.expansion import lateral_modal_dofs, shaft_expansions
 from .modes import _BEAM_NODE, _SHAPE_UNITS, UNDRIVEN_WHIRL, WHIRL_TOL, _fix_phases, _lateral, _stage_element_bodies, _ties, \
-    _whirl_ratios
+    _whirl_ratios, point_senses
 
 #: |lambda| at or below this fraction of the largest is a rigid-body eigenvalue (left out).
 RIGID_RTOL = 1e-7
@@ -106,6 +106,9 @@ class DampedModes:
     expansions: Mapping[str, Any] | None = field(default=None, repr=False, compare=False)
     #: a reduced beam shaft's modal coordinates that count as lateral (`geardyn.modes`' rule)
     lateral_dofs: tuple[str, ...] = ()
+    #: each body's sense of rotation (body name -> +1 or -1, `geardyn.modes`' `senses`): the
+    #: whirl is read relative to it
+    senses: Mapping[str, float] | None = None
 
     @property
     def growing(self) -> np.ndarray:
@@ -159,7 +162,7 @@ class DampedModes:
         if not pairs:
             return (), np.zeros((n, 0)), np.zeros((n, 0))
         names, ix, iy = zip(*pairs)
-        X, Y = self.shapes[list(ix)], self.shapes[list(iy)]
+        X, Y = self.shapes[list(ix)], point_senses(self, names)[:, None] * self.shapes[list(iy)]
         amp2 = np.abs(X) ** 2 + np.abs(Y) ** 2
         ratio = np.where(amp2 > 0, -2.0 * np.imag(np.conj(X) * Y) / np.where(amp2 > 0, amp2, 1.0), 0.0)
         top = np.max(amp2, axis=0)
@@ -231,7 +234,7 @@ class DampedModes:
             k = [col[f"{shaft}.node{j}"] for j in at]
             return z[at], ratio[i, k], amp[i, k]
         q = e.expand(self.shapes[:, i], self.dofs, absent=set(e.block) - set(self.dofs))
-        X, Y = q[:, e.dofs.index("x")], q[:, e.dofs.index("y")]
+        X, Y = q[:, e.dofs.index("x")], point_senses(self, [f"{shaft}.node0"])[0] * q[:, e.dofs.index("y")]
         amp2 = np.abs(X) ** 2 + np.abs(Y) ** 2
         r = np.where(amp2 > 0, -2.0 * np.imag(np.conj(X) * Y) / np.where(amp2 > 0, amp2, 1.0), 0.0)
         where = {d: k for k, d in enumerate(self.dofs)}
@@ -428,7 +431,8 @@ def damped_modes(system: Any) -> DampedModes:
     return _modes(lin["M"], K, C, tuple(lin["labels"]), lin["elements"],
                   element_bodies=_element_bodies(d, lin["elements"]), reference=reference,
                   reference_rpm=float(system.speed_rpm), beam_positions=_beam_positions(d),
-                  expansions=shaft_expansions(system), lateral_dofs=lateral_modal_dofs(system))
+                  expansions=shaft_expansions(system), lateral_dofs=lateral_modal_dofs(system),
+                  senses=dict(lin.get("senses", ())))
 
 
 @dataclass(frozen=True)
@@ -612,6 +616,7 @@ def damped_campbell(system: Any, speeds_rpm: Any, n_curves: int = 12, order: flo
     nominal = float(system.speed_rpm)
     lin0 = None if tables else compiled(system).linearization()
     lateral = lateral_modal_dofs(system)
+    senses = dict((lin0 or compiled(system).linearization()).get("senses", ()))
 
     def matrices(rpm: float) -> tuple[Any, np.ndarray, np.ndarray, tuple[str, ...]]:
         if tables:
@@ -629,7 +634,7 @@ def damped_campbell(system: Any, speeds_rpm: Any, n_curves: int = 12, order: flo
     def modes_at(rpm: float) -> DampedModes:
         """The damped modes at `rpm` with their shapes (for the whirl), no energy shares."""
         M, K, C, labels = matrices(rpm)
-        return _modes(M, K, C, labels, lateral_dofs=lateral)
+        return _modes(M, K, C, labels, lateral_dofs=lateral, senses=senses)
 
     def whirl_at(rpm: float, value: complex) -> tuple[str, float, bool]:
         """The whirl (direction, ratio, mixed) of the mode at `rpm` whose eigenvalue is nearest `value`."""

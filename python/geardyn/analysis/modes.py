@@ -198,6 +198,9 @@ class Modes:
     reference: str = ""
     reference_rpm: float = float("nan")
     speed_ratios: Mapping[str, float] | None = None
+    #: each body's sense of rotation in the common lateral frame (body name -> +1 counter-clockwise
+    #: seen from +z, -1 clockwise; `[speed] senses`): the whirl is read relative to it
+    senses: Mapping[str, float] | None = None
     mesh_orders: tuple[float, ...] = ()
     #: each rolling bearing's ball pass over its fixed ring (the varying compliance) as an order
     #: of the reference speed: ((`bearing[i]` (body), order), ...)
@@ -404,8 +407,8 @@ class Modes:
             raise ParameterError(f"invalid reference_rpm = {mat['rpm']!r}: scaling the gyroscopic and centripetal "
                                  "matrices to another speed needs the positive speed (r/min) they belong to")
         kin = {"element_bodies": self.element_bodies, "reference": self.reference, "reference_rpm": rpm,
-               "speed_ratios": self.speed_ratios, "mesh_orders": self.mesh_orders, "lateral_dofs": self.lateral_dofs,
-               "expansions": self.expansions}
+               "speed_ratios": self.speed_ratios, "senses": self.senses, "mesh_orders": self.mesh_orders,
+               "lateral_dofs": self.lateral_dofs, "expansions": self.expansions}
         nominal = {"G": mat["G"], "Kc": mat["Kc"], "rpm": mat["rpm"]}
         return Modes._solve(mat["M"], mat["K"], self.dofs, mat["parts"], nominal, rpm / mat["rpm"], **kin)
 
@@ -525,6 +528,7 @@ class Modes:
             "reference": self.reference,
             "reference_rpm": self.reference_rpm,
             "speed_ratios": dict(self.speed_ratios or {}),
+            **({"senses": dict(self.senses)} if self.senses and any(v < 0 for v in self.senses.values()) else {}),
             "mesh_orders": list(self.mesh_orders),
         }
 
@@ -891,8 +895,8 @@ def _modes_of(system: System) -> Modes:
     reference = next((b["name"] for b in d["body"] if b.get("at") == lin["reference"]), lin["reference"])
     return _speed_tables(system, d, Modes.from_matrices(
         lin["M"], lin["K"], lin["labels"], lin["elements"], element_bodies=tuple(bodies), reference=reference,
-        reference_rpm=system.speed_rpm, speed_ratios=dict(lin["speed_ratios"]), mesh_orders=tuple(lin["mesh_orders"]),
-        bearing_orders=passes, lateral_dofs=lateral_modal_dofs(system), expansions=shaft_expansions(system),
+        reference_rpm=system.speed_rpm, speed_ratios=dict(lin["speed_ratios"]), senses=dict(lin.get("senses", ())),
+        mesh_orders=tuple(lin["mesh_orders"]), bearing_orders=passes, lateral_dofs=lateral_modal_dofs(system), expansions=shaft_expansions(system),
         **rotation))
 
 
@@ -927,11 +931,12 @@ def _whirl_ratios(m: "Modes") -> np.ndarray:
         # a reduced shaft's nodes all of them, from the kept ones and its modal coordinates
         own = {f"{e.name}.node{j}" for e in reduced for j in e.kept}
         pairs = [(a, b) for a, b in pairs if m.dofs[a][:-2] not in own]
-        X, Y = [m.shapes[[a for a, _ in pairs]]], [m.shapes[[b for _, b in pairs]]]
+        sense = point_senses(m, [m.dofs[a][:-2] for a, _ in pairs])[:, None]
+        X, Y = [m.shapes[[a for a, _ in pairs]]], [sense * m.shapes[[b for _, b in pairs]]]
         for e in reduced:
             q = e.expand(m.shapes.T, m.dofs, absent=set(e.block) - set(where))
             X.append(q[:, :, e.dofs.index("x")].T)
-            Y.append(q[:, :, e.dofs.index("y")].T)
+            Y.append(point_senses(m, [f"{e.name}.node0"])[0] * q[:, :, e.dofs.index("y")].T)
         out = _orbit_ratios(np.concatenate(X), np.concatenate(Y))
     else:
         out = _pair_ratios(m, pairs)
@@ -951,11 +956,32 @@ def _whirl_ratios(m: "Modes") -> np.ndarray:
 
 def _pair_ratios(m: "Modes", pairs: list) -> np.ndarray:
     """Each mode's whirl ratio `-2 Im(conj(X) Y) / (|X|^2 + |Y|^2)` at the pair `(X, Y)` of DOF
-    indices of largest `|X|^2 + |Y|^2` (0 where every pair is still)."""
+    indices of largest `|X|^2 + |Y|^2` (0 where every pair is still), relative to the spin of
+    the pair's body (`point_senses`)."""
     if not pairs or not len(m):
         return np.zeros(len(m))
     ix, iy = (np.array(v) for v in zip(*pairs))
-    return _orbit_ratios(m.shapes[ix], m.shapes[iy])
+    sense = point_senses(m, [m.dofs[a].rsplit(".", 1)[0] for a, _ in pairs])[:, None]
+    return _orbit_ratios(m.shapes[ix], sense * m.shapes[iy])
+
+
+def point_senses(m: Any, points: Sequence[str]) -> np.ndarray:
+    """The sense of rotation (+1 counter-clockwise seen from +z, -1 clockwise; `[speed] senses`)
+    of each body or beam node `points` names (`NAME.nodeK` of a shaft: the shaft's, its condensed
+    nodes too), from `m.senses`; +1 where it has none (the common convention). An orbit's ratio
+    read with its `y` times this sense counts positive turning with the body's own spin: a
+    clockwise body's orbit mirrored across x."""
+    senses = getattr(m, "senses", None) or {}
+    out = np.ones(len(points))
+    if not senses:
+        return out
+    for k, p in enumerate(points):
+        if p in senses:
+            out[k] = float(senses[p])
+        elif ".node" in p:
+            shaft = p.rsplit(".node", 1)[0] + ".node"
+            out[k] = next((float(v) for b, v in senses.items() if b.startswith(shaft)), 1.0)
+    return out
 
 
 def _orbit_ratios(X: np.ndarray, Y: np.ndarray) -> np.ndarray:

@@ -22,7 +22,9 @@ this response leaves out.
 An unbalance `me` (kg m) at phase `p` on a body of nominal speed `r W` (`r` its speed ratio)
 is the force `me (rW)^2 (cos(rW t + p), sin(rW t + p))` on the body's `x, y`
 (docs/model.md, "Unbalance"): a harmonic of frequency `Omega = r W`, complex amplitude
-`F_x = me Omega^2 e^{ip}`, `F_y = -i me Omega^2 e^{ip}` (`f(t) = Re(F e^{i Omega t})`). The
+`F_x = me Omega^2 e^{ip}`, `F_y = -i s me Omega^2 e^{ip}` (`f(t) = Re(F e^{i Omega t})`; `s` the
+body's sense, +1 but for a clockwise body of `[speed] senses = "physical"`, whose unbalance is at
+`-(r W t + p)`). The
 unbalances of one speed ratio excite together; those of bodies at other speeds excite at
 their own frequency, and the response is the sum of one harmonic per excitation frequency,
 each the solution of
@@ -30,7 +32,8 @@ each the solution of
     (K - s^2 Kc + s N - Omega^2 M + i Omega (C + s G)) X = F.
 
 A point's orbit at one frequency, `x + i y = f e^{i Omega t} + b e^{-i Omega t}`, has the
-forward radius `|f| = |X_x + i X_y| / 2`, the backward radius `|b| = |X_x - i X_y| / 2`, the
+forward radius `|f| = |X_x + i s X_y| / 2`, the backward radius `|b| = |X_x - i s X_y| / 2` (forward:
+turning with the point's own spin), the
 major semi-axis `|f| + |b|` and the minor `| |f| - |b| |`. With several frequencies the
 orbit is no ellipse: `major` is then the sum of the frequencies' major semi-axes (the
 largest displacement the harmonics can add up to). The peaks of the response are the
@@ -42,7 +45,7 @@ from __future__ import annotations
 import math
 import warnings
 from dataclasses import dataclass
-from typing import Any, Sequence
+from typing import Any, Mapping, Sequence
 
 import numpy as np
 
@@ -52,6 +55,7 @@ from ..model import compiled
 from ..system import System
 from ..system.node_rule import NodeRule
 from ..system.unbalance_record import unbalance_names, unbalance_target
+from .modes import point_senses
 
 #: Most speeds of one response (each a complex linear solve per excitation frequency).
 MAX_SPEEDS = 100_001
@@ -78,6 +82,8 @@ class UnbalanceResponse:
     excitations : (E,) the names of the unbalances of each excitation frequency
     amplitudes : (S, E, n) complex amplitudes `X` (m or rad): `q(t) = sum_e Re(X e^{i Omega_e t})`
     points : the lateral points (bodies and beam nodes with `x`, `y`), in DOF order
+    senses : each body's sense of rotation (body name -> +1 counter-clockwise seen from +z, -1
+        clockwise; `[speed] senses`): `orbit`'s forward turns with the point's own spin
     peaks_rpm, peak_amplitudes, peak_points : the critical speeds found from the response (r/min),
         the major semi-axis there (m) and the point it is largest at
     """
@@ -92,6 +98,7 @@ class UnbalanceResponse:
     peaks_rpm: np.ndarray
     peak_amplitudes: np.ndarray
     peak_points: tuple[str, ...]
+    senses: Mapping[str, float] | None = None
 
     def _xy(self, point: str) -> tuple[int, int]:
         if point not in self.points:
@@ -101,9 +108,10 @@ class UnbalanceResponse:
 
     def orbit(self, point: str) -> dict[str, np.ndarray]:
         """The orbit of `point` per speed and excitation frequency, (S, E) arrays (m): `forward`
-        and `backward` radii, `major` and `minor` semi-axes."""
+        and `backward` radii (turning with the point's own spin and against it: a clockwise body's,
+        `[speed] senses = "physical"`, forward is clockwise), `major` and `minor` semi-axes."""
         ix, iy = self._xy(point)
-        x, y = self.amplitudes[:, :, ix], self.amplitudes[:, :, iy]
+        x, y = self.amplitudes[:, :, ix], point_senses(self, [point])[0] * self.amplitudes[:, :, iy]
         fwd, bwd = 0.5 * np.abs(x + 1j * y), 0.5 * np.abs(x - 1j * y)
         return {"forward": fwd, "backward": bwd, "major": fwd + bwd, "minor": np.abs(fwd - bwd)}
 
@@ -213,6 +221,8 @@ class _Train:
         self.reference = at.get(lin["reference"], lin["reference"])
         self._set(lin)
         ratios = dict(lin["speed_ratios"])
+        #: each body's sense of rotation (+1 counter-clockwise seen from +z, -1 clockwise; `[speed] senses`)
+        self.senses = dict(lin.get("senses", ()))
         names = unbalance_names(d)
         # each unbalance and each eccentric body (its m rho at rho_phase): (name, body, me e^{ip})
         sources = [(names[i], unbalance_target(d, f"unbalance[{i}].at", e["at"]),
@@ -222,16 +232,17 @@ class _Train:
         groups: dict[float, list[tuple[str, int, int, complex]]] = {}
         for name, body, me in sources:
             ix, iy = self.dofs.index(f"{body}.x"), self.dofs.index(f"{body}.y")
-            groups.setdefault(float(ratios[body]), []).append((name, ix, iy, me))
+            # a clockwise body's unbalance at -(Omega t + p): F_y = +i me Omega^2 e^{ip}
+            groups.setdefault(float(ratios[body]), []).append((name, ix, iy, me, float(self.senses.get(body, 1.0))))
         self.orders = np.array(sorted(groups))
         self.excitations = tuple(tuple(u[0] for u in groups[r]) for r in self.orders)
         n = len(self.dofs)
         # each excitation frequency's force per Omega^2
         self.unit_forces = np.zeros((self.orders.size, n), dtype=complex)
         for k, r in enumerate(self.orders):
-            for _, ix, iy, me in groups[r]:
+            for _, ix, iy, me, sense in groups[r]:
                 self.unit_forces[k, ix] += me
-                self.unit_forces[k, iy] += -1j * me
+                self.unit_forces[k, iy] += -1j * sense * me
         self.points = tuple(dict.fromkeys(lab[:-2] for lab in self.dofs
                                           if lab.endswith(".x") and f"{lab[:-2]}.y" in self.dofs))
 
@@ -340,7 +351,7 @@ def unbalance_response(system: System, speeds_rpm: Sequence[float] | np.ndarray)
         a.setflags(write=False)
     return UnbalanceResponse(speeds_rpm=speeds, reference=t.reference, dofs=t.dofs, orders=t.orders,
                              excitations=t.excitations, amplitudes=amps, points=t.points, peaks_rpm=peaks_rpm,
-                             peak_amplitudes=peak_amp, peak_points=peak_pts)
+                             peak_amplitudes=peak_amp, peak_points=peak_pts, senses=t.senses)
 
 
 def default_speeds(system: System, n: int = 401) -> np.ndarray:

@@ -437,6 +437,12 @@ UNBALANCE = (
 SPEED_KEYS = (
     _k("body", "", BODY_NAME, "the body whose speed is given (every other speed follows from the tooth counts)"),
     _k("rpm", "r/min", SPEED, "its mean speed"),
+    _k("senses", "", R.choice("common", "physical"),
+       "which way the bodies turn in the common x-y frame: 'common' (every body counter-clockwise seen from +z, "
+       "each shaft the mirror image of the real one across its mesh's line of action) or 'physical' (the reference "
+       "counter-clockwise, an external mesh reverses the sense, a shaft or coupling keeps it: the gyroscopic "
+       "terms, unbalances, eccentric mass centres, rolling bearings' cages and the whirl labels turn each body's "
+       "own way; refused with a [[planetary]] stage)", "common"),
 )
 
 GRAVITY = _k("gravity", "", R.Rule("bool"), "gravity 9.81 m/s^2 along -y on the lateral bodies", True)

@@ -320,7 +320,8 @@ def assembled_record(d: dict[str, Any]) -> dict[str, Any]:
                      **({"slope": e["slope"]} if e["slope"] is not None else {}),
                      **({"ripple": e["ripple"]} if e.get("ripple") is not None else {})}
                     for i, e in enumerate(d["torque"])],
-        "reference": {"body": ix[d["speed"]["body"]], "speed_rpm": d["speed"]["rpm"]},
+        "reference": {"body": ix[d["speed"]["body"]], "speed_rpm": d["speed"]["rpm"],
+                      **({"senses": d["speed"]["senses"]} if d["speed"].get("senses", "common") != "common" else {})},
         "g": G if d["gravity"] else 0.0,
         **({"poincare_period": d["poincare_period"]} if d["poincare_period"] is not None else {}),
         **({"unbalances": unbalance_records(d, ix)} if d.get("unbalance") else {}),
