@@ -1,5 +1,5 @@
 """[[unbalance]] and the steady unbalance response (geardyn.analysis.unbalance): a lumped Jeffcott
-rotor against its closed form (round-off), a disc on a light beam shaft against the massless
+rotor against its closed form (round-off), in a sweep over speed and in analyze, a disc on a light beam shaft against the massless
 shaft's 48 EI / L^3 closed form, a time simulation's steady orbit against the response, the
 body-rho unbalance of a beam node against [[unbalance]] at the node, the figure and the
 command, bad input by name."""
@@ -274,3 +274,36 @@ def test_a_speed_table_bearing_is_linearised_at_each_speed():
     print(f"speed-table Jeffcott vs closed form: {err:.2g}")
     # measured 2.7e-16
     assert err < 1e-13, err
+
+
+def _circle(rpm: float) -> float:
+    """The isotropic Jeffcott disc's forward circle radius me w^2 / |k - m w^2 + i c w| (m)."""
+    w = 2 * np.pi * rpm / 60
+    return ME * w ** 2 / math.hypot(KX - M * w ** 2, C * w)
+
+
+def test_a_sweep_over_speed_carries_the_unbalance_at_each_speed():
+    """`geardyn.sweep` over `speed.rpm` with an [[unbalance]]: the isotropic disc's section points lie on
+    its closed-form circle at each speed, and the bearing force peaks at sqrt(k^2 + (c w)^2) times it."""
+    speeds = [2000.0, 4000.0]
+    ds = geardyn.sweep(jeffcott(ky=KX), "speed.rpm", speeds, coords=["disc.x", "disc.y"], progress=False)
+    p = ds.poincare.values
+    for j, rpm in enumerate(speeds):
+        r, want = np.hypot(p[j, :, 0], p[j, :, 1]), _circle(rpm)
+        # measured 1.2e-8 and 2.3e-5: what the default transient leaves (damping ratio 0.022)
+        assert np.max(np.abs(r / want - 1)) < 2e-4, (rpm, np.max(np.abs(r / want - 1)))
+        w = 2 * np.pi * rpm / 60
+        force = float(ds.bearing_force_max.values[j, 0])
+        # measured 1.4e-8 and 2.4e-5 (the transient's rest)
+        assert abs(force / (math.hypot(KX, C * w) * want) - 1) < 2e-4, (rpm, force)
+
+
+def test_analyze_finds_the_unbalance_orbit_period_one_at_the_spin_frequency():
+    """`geardyn.analyze` of the isotropic disc at 3000 r/min: period-1, its largest spectral peak the
+    spin frequency (50 Hz) with the closed-form circle's radius as the amplitude of y."""
+    a = geardyn.analyze(jeffcott(ky=KX, rpm=3000.0), lyapunov_periods=0, progress=False)
+    assert a.classification.kind == "period-n" and a.classification.period == 1
+    top = max(a.peaks, key=lambda pk: pk.amplitude)
+    assert abs(top.frequency - 50.0) < 1e-6
+    # measured 5.3e-10
+    assert abs(top.amplitude / _circle(3000.0) - 1) < 1e-7, top.amplitude
