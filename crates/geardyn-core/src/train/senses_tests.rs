@@ -196,3 +196,39 @@ fn the_closed_form_jacobians_hold_with_physical_senses() {
         assert!(fd < 2e-10 && col < 5e-15, "{name}: {fd:e} {col:e}");
     }
 }
+
+#[test]
+fn a_clockwise_bodys_rolling_elements_turn_clockwise() {
+    use super::elements::rolling::tests::pair_on_balls;
+    use std::f64::consts::PI;
+    // the wheel (40 teeth, one mesh from the 20-tooth pinion at 3000 r/min) on 9 balls, d/D = 0.2
+    let rpm = 3000.0;
+    let w = 2.0 * PI * rpm / 60.0 * 20.0 / 40.0;
+    let kc = 0.5 * (1.0 - 0.2);
+    let (mut worst, mut turned): (f64, f64) = (0.0, 0.0);
+    for (senses, s) in [(Senses::Common, 1.0), (Senses::Physical, -1.0)] {
+        let tr = Train::new(TrainRecord { senses, ..pair_on_balls(1e-5, rpm) }).unwrap();
+        assert_eq!(tr.elements.bodies[1].sense, s);
+        let x = tr.static_equilibrium().unwrap();
+        for t in [0.0, 1.3e-3, 4.1e-3] {
+            let got = tr.rolling_element_forces(1, t, &x).unwrap();
+            for (j, (a, _)) in got.iter().enumerate() {
+                // theta_j = 2 pi j / Z + s w_c t
+                let want = 2.0 * PI * j as f64 / 9.0 + s * kc * w * t;
+                let d = (a - want).rem_euclid(2.0 * PI);
+                worst = worst.max(d.min(2.0 * PI - d));
+                let other = 2.0 * PI * j as f64 / 9.0 - s * kc * w * t;
+                let d = (a - other).rem_euclid(2.0 * PI);
+                turned = turned.max(d.min(2.0 * PI - d));
+            }
+        }
+        let (fd, col) = jacobian_errors(&tr);
+        eprintln!("balls, {}: jvp vs differences {fd:e}, full Jacobian vs jvp {col:e}", senses.name());
+        // measured 6.9e-12 / 4.6e-15 for either sense (the worst at the pinion's bearing, which turns
+        // counter-clockwise in both)
+        assert!(fd < 2e-10 && col < 2e-14, "{fd:e} {col:e}");
+    }
+    eprintln!("rolling elements' angles against 2 pi j / Z + s w_c t: {worst:e} rad (the other way: {turned:e} rad)");
+    // measured 8.9e-16 rad (round-off of the angle's sum); the other sense is 0.52 rad off
+    assert!(worst < 1e-12 && turned > 0.1, "{worst:e} {turned:e}");
+}
