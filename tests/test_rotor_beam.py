@@ -1,5 +1,6 @@
 """The finite-element rotor (geardyn.rotor, crates/geardyn-core/src/rotor) against independent
-references: closed-form beam frequencies (Euler-Bernoulli pinned-pinned and free-free, the
+references: closed-form beam frequencies (Euler-Bernoulli pinned-pinned and free-free, Timoshenko
+free-free by its frequency determinant, the
 Timoshenko frequency equation of a simply supported beam, the Rayleigh beam and the shear beam)
 with the element's convergence rate; the Jeffcott rotor and the overhung disc on a cantilever
 (forward and backward whirl over speed, the synchronous critical speed) in closed form; and an
@@ -160,6 +161,65 @@ def test_timoshenko_pinned_pinned_against_the_frequency_equation(shear, rotary):
         eb = np.array([timoshenko_ss(L, od, id_, n, False, False) for n in (1, 2, 3)])
         # the effects are large here: measured 6, 19 and 32 percent below Euler-Bernoulli
         assert np.all(exact / eb < [0.98, 0.9, 0.8]), exact / eb
+
+
+def timoshenko_ff_determinant(w: float, L: float, od: float, id_: float) -> float:
+    """The free-free Timoshenko beam's frequency determinant at `w` (rad/s, below the shear cut-off
+    sqrt(k G A / (rho I))): `W = e^{s x}`, `psi = (s^2 + q) / s W` in `k G A (W'' - psi') + rho A w^2 W = 0`
+    and `E I psi'' + k G A (W' - psi) + rho I w^2 psi = 0` give `E I u^2 + u (rho I w^2 + E I q) + q (rho I
+    w^2 - k G A) = 0` in `u = s^2` (`q = rho A w^2 / (k G A)`), one root positive, one negative; the
+    four solutions cosh, sinh, cos, sin and the free ends' shear `W' - psi = 0` and moment `psi' = 0`."""
+    A, I = section(od, id_)
+    kga = cowper(od, id_) * G * A
+    q = RHO * A * w * w / kga
+    a, b, c = E * I, RHO * I * w * w + E * I * q, q * (RHO * I * w * w - kga)
+    root = math.sqrt(b * b - 4 * a * c)
+    u1, u2 = (-b + root) / (2 * a), (-b - root) / (2 * a)
+    l1, l2, g1, g2 = math.sqrt(u1), math.sqrt(-u2), u1 + q, u2 + q
+
+    def rows(x: float) -> list[list[float]]:
+        ch, sh, co, si = math.cosh(l1 * x), math.sinh(l1 * x), math.cos(l2 * x), math.sin(l2 * x)
+        dw = (l1 * sh, l1 * ch, -l2 * si, l2 * co)
+        psi = (g1 / l1 * sh, g1 / l1 * ch, g2 / l2 * si, -g2 / l2 * co)
+        dpsi = (g1 * ch, g1 * sh, g2 * co, g2 * si)
+        return [[dw[k] - psi[k] for k in range(4)], list(dpsi)]
+
+    return float(np.linalg.det(np.array(rows(0.0) + rows(L))))
+
+
+def test_timoshenko_free_free_against_the_frequency_determinant():
+    """The thick hollow shaft of the pinned-pinned test free at both ends (shear and rotary inertia
+    on): its three lowest flexural frequencies converge to the roots of the frequency determinant at
+    second order (the shear strain's interpolation, as pinned-pinned), Richardson's value within
+    about 1e-6; the six rigid motions stay at zero; shear and rotary inertia lower the frequencies
+    far below Euler-Bernoulli's (cos(bL) cosh(bL) = 1)."""
+    L, od, id_ = 0.5, 0.1, 0.04
+    grid = np.linspace(50.0, 2 * math.pi * 8000.0, 4000)
+    det = [timoshenko_ff_determinant(w, L, od, id_) for w in grid]
+    roots = [brentq(timoshenko_ff_determinant, grid[i], grid[i + 1], args=(L, od, id_), xtol=1e-10)
+             for i in range(len(grid) - 1) if det[i] * det[i + 1] < 0]
+    exact = np.array(roots[:3]) / (2 * math.pi)
+    opts = BeamOptions(shear=True, rotary_inertia=True, gyroscopic=False)
+    f = {}
+    for n in (16, 32, 64):
+        s = BeamShaft(Material(E, RHO, nu=NU), [Element(L / n, od, id_)] * n, options=opts)
+        m = s.whirl_modes(0.0)
+        assert m.rigid == 12, m.rigid
+        f[n] = lateral_hz(s, 3)
+    err = {n: f[n] / exact - 1 for n in f}
+    assert all(np.all(e > 0) for e in err.values())  # Rayleigh-Ritz: upper bounds
+    observed = np.log2(err[32] / err[64])
+    # measured: the roots 1768.26, 4122.25, 6830.08 Hz; errors with 64 elements 4.2e-5, 2.2e-4,
+    # 5.9e-4; observed orders 1.9992, 1.9980, 1.9971 (32 -> 64)
+    assert np.all(np.abs(observed - 2) < 0.03), observed
+    rich = (4 * f[64] - f[32]) / 3
+    # measured: Richardson's value within 3.1e-8, 4.1e-7, 1.6e-6
+    assert np.all(np.abs(rich / exact - 1) < 5e-6), rich / exact - 1
+    A, I = section(od, id_)
+    bl = np.array([brentq(lambda b: math.cos(b) * math.cosh(b) - 1, lo, hi) for lo, hi in ((4, 5), (7, 8), (10.5, 11.5))])
+    eb = bl ** 2 / L ** 2 * math.sqrt(E * I / (RHO * A)) / (2 * math.pi)
+    # measured 11, 25 and 36 percent below Euler-Bernoulli
+    assert np.all(exact / eb < [0.92, 0.78, 0.67]), exact / eb
 
 
 # ---------------------------------------------------------------- discs on (nearly) massless shafts
