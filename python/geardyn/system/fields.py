@@ -429,8 +429,8 @@ UNBALANCE = (
        "(lateral = true, or a body at a node); it turns with that body"),
     _k("me", "kg m", UNBALANCE_ME, "the unbalance: its mass times its radius from the axis, m e (its force is "
        "me phi'^2 at the body's rotation rate phi')"),
-    _k("phase_deg", "deg", R.within(1e4), "the unbalance's angle at t = 0, from x towards y in the sense of the "
-       "body's rotation", 0.0),
+    _k("phase_deg", "deg", R.within(1e4), "the unbalance's angle at t = 0, from x in the sense of the body's "
+       "rotation (towards y; towards -y on a body turning clockwise with [speed] senses = 'physical')", 0.0),
     _k("name", "", BODY_NAME, "a name for the unbalance in tables and figures (default: unbalance[i])", None),
 )
 
