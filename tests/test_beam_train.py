@@ -78,13 +78,17 @@ def test_the_trains_gyroscopic_modes_are_the_rotors_whirl_modes():
 J_JOURNAL = 1.0001e-6
 
 
-def _pair(E_factor: float | None, lumped: bool = False) -> geardyn.System:
+def _pair(E_factor: float | None, lumped: bool = False, mesh: dict | None = None) -> geardyn.System:
     """A spur pair; each gear at mid-span of a uniform beam shaft on two end bearings, or (lumped)
     a lumped lateral gear with the shaft's mass and polar inertia added and both bearings' springs."""
     l, od = 0.1, 0.04
     a = math.pi * od ** 2 / 4
     m_shaft, j_shaft = 7810.0 * a * 2 * l, 7810.0 * (math.pi * od ** 4 / 32) * 2 * l
     gears = [("pinion", 0.0376, 20, 1.2, 1.1e-3), ("wheel", 0.0658, 35, 3.5, 9.6e-3)]
+    if mesh and "geometry" in mesh:
+        # the base circles of the geometry's module and 20 degree pressure angle (near the radii above)
+        rb = {z: mesh["geometry"]["module"] * z * math.cos(math.radians(20.0)) / 2 for _, _, z, _, _ in gears}
+        gears = [(n, rb[z], z, m, j) for n, _, z, m, j in gears]
     if lumped:
         body = [{"name": n, "kind": "gear", "J": j + j_shaft + 2 * J_JOURNAL, "mass": m + m_shaft, "lateral": True,
                  "base_radius": rb, "teeth": z} for n, rb, z, m, j in gears]
@@ -103,7 +107,7 @@ def _pair(E_factor: float | None, lumped: bool = False) -> geardyn.System:
                              "at": f"s{k}.node{end}", "Id": 0.0})
                 bearing.append({"body": f"{n}_j{end}", "kx": 2e8, "ky": 2e8, "cx": 600.0, "cy": 600.0})
     return geardyn.System(body=body, bearing=bearing, shaft=shaft,
-                          mesh=[{"gear_a": "pinion", "gear_b": "wheel", "km": 3e8, "cm": 300.0, "b": 2e-5}],
+                          mesh=[{"gear_a": "pinion", "gear_b": "wheel", "km": 3e8, "cm": 300.0, "b": 2e-5, **(mesh or {})}],
                           torque=[{"body": "pinion", "mean": 100.0}, {"body": "wheel", "mean": -175.0}],
                           speed={"body": "pinion", "rpm": 3000.0}, gravity=False)
 
@@ -144,6 +148,31 @@ def test_a_short_response_on_very_stiff_beam_shafts_is_the_lumped_models():
     # measured 6.6e-7, the same at E x 100: over 10 ms from the static state the mesh deflection
     # follows the torsional dynamics, which the stiff shafts leave as the lumped model's
     assert err < 2e-6, err
+
+
+#: The mesh stiffness of the pair's involute geometry (module 4 mm, 20 mm face: a table over the
+#: mesh period with the jumps of the contact-ratio change) with an eccentric transmission error and a
+#: series of its harmonics.
+TABLE_MESH = {"stiffness": "table", "geometry": {"module": 0.004, "face_width": 0.02},
+              "er": 4e-6, "te_cos": [1.5e-6, 5e-7], "te_sin": [8e-7]}
+
+
+def test_a_table_stiffness_and_a_transmission_error_series_on_stiff_beam_shafts_are_the_lumped_models():
+    """The geometry's mesh options on beam nodes (the involute geometry's stiffness table with its
+    jumps, the eccentric TE and a TE series): over 10 ms from the static state the mesh deflection of
+    the pair on stiff beam shafts approaches the lumped pair's as 1/E, as the modes do with the
+    harmonic mesh above."""
+    t1 = 0.01
+    t_eval = np.linspace(0.0, t1, 41)
+    ref = np.asarray(geardyn.simulate(_pair(None, lumped=True, mesh=TABLE_MESH), t_end=t1, t_eval=t_eval, rtol=1e-9)["delta[0]"])
+    scale = np.max(np.abs(ref))
+    errs = [np.max(np.abs(np.asarray(geardyn.simulate(_pair(f, mesh=TABLE_MESH), t_end=t1, t_eval=t_eval,
+                                                      rtol=1e-9)["delta[0]"]) - ref)) / scale for f in (1e2, 1e3)]
+    # measured 5.1e-3 (E x 100) and 5.3e-4 (E x 1000): the table's jumps ring the shafts' stiff modes,
+    # which stiffer shafts push up and out (the harmonic mesh: 6.6e-7 at both)
+    assert errs[1] < 0.12 * errs[0] and errs[1] < 1e-3, errs
+    # the table's jumps and the TE make the mesh deflection vary: measured 32 % of its largest value
+    assert np.ptp(ref[10:]) > 0.2 * scale, np.ptp(ref[10:]) / scale
 
 
 @pytest.mark.parametrize("change, message", [
