@@ -179,3 +179,25 @@ def test_a_clockwise_unbalance_drives_a_clockwise_synchronous_orbit_of_the_close
         # forward: with the disc's own spin, the closed form's amplitude (measured 2.8e-16 relative; backward 0)
         assert o["forward"][1, 0] == pytest.approx(amplitude, rel=1e-12)
         assert o["backward"][1, 0] < 1e-12 * amplitude
+
+
+def test_the_integrated_clockwise_orbit_is_the_steady_response():
+    # the train's own equations (the unbalance force of the core) integrated from the linear steady
+    # state of the unbalance response stay on it: the orbit turns clockwise for "physical"
+    w = 2.0 * math.pi * 3000.0 / 60.0
+    for senses, turn in (("physical", -1.0), ("common", 1.0)):
+        s = _disc(senses)
+        r = geardyn.unbalance_response(s, [5000.0, 6000.0])
+        ix, iy = r.dofs.index("disc.x"), r.dofs.index("disc.y")
+        x, y = r.amplitudes[1, 0, ix], r.amplitudes[1, 0, iy]
+        n = len(r.dofs)
+        x0 = np.zeros(2 * n)
+        x0[[ix, iy]] = x.real, y.real
+        x0[[n + ix, n + iy]] = (1j * w * x).real, (1j * w * y).real
+        tr = geardyn.simulate(s, 0.1, x0=x0, rtol=1e-10)
+        t, xs, ys = np.asarray(tr.t), np.asarray(tr["disc.x"]), np.asarray(tr["disc.y"])
+        gap = max(np.max(np.abs(xs - (x * np.exp(1j * w * t)).real)), np.max(np.abs(ys - (y * np.exp(1j * w * t)).real)))
+        # measured 2.2e-10 of the radius (the integration's tolerance, rtol 1e-10)
+        assert gap < 2e-8 * abs(x), (senses, gap / abs(x))
+        angle = np.unwrap(np.arctan2(ys, xs))
+        assert (angle[-1] - angle[0]) / (t[-1] - t[0]) == pytest.approx(turn * w, rel=1e-9)
