@@ -157,7 +157,7 @@ TABLE_MESH = {"stiffness": "table", "geometry": {"module": 0.004, "face_width": 
               "er": 4e-6, "te_cos": [1.5e-6, 5e-7], "te_sin": [8e-7]}
 
 
-def test_a_table_stiffness_and_a_transmission_error_series_on_stiff_beam_shafts_are_the_lumped_models():
+def test_a_table_stiffness_and_a_transmission_error_series_on_stiff_beam_shafts_approach_the_lumped_models():
     """The geometry's mesh options on beam nodes (the involute geometry's stiffness table with its
     jumps, the eccentric TE and a TE series): over 10 ms from the static state the mesh deflection of
     the pair on stiff beam shafts approaches the lumped pair's as 1/E, as the modes do with the
