@@ -232,3 +232,21 @@ fn a_clockwise_bodys_rolling_elements_turn_clockwise() {
     // measured 8.9e-16 rad (round-off of the angle's sum); the other sense is 0.52 rad off
     assert!(worst < 1e-12 && turned > 0.1, "{worst:e} {turned:e}");
 }
+
+#[test]
+fn in_a_run_up_the_physical_train_is_still_the_mirrored_common_one() {
+    // the ramp's tangential unbalance force `me psi''` and the rates of the clock: psi'' = s a
+    use crate::models::drive::{ProfileShape, SpeedProfile};
+    let ramp = || SpeedProfile::new(ProfileShape::Linear, 800.0, 3000.0, 0.05).unwrap();
+    for (name, build, on) in [("beams", beams as fn(Senses, [f64; 4], [f64; 4], f64) -> TrainRecord, "s2."), ("lumped", lumped, "wheel.")] {
+        let probe = Train::new(build(Senses::Common, K_OUT, C_OUT, 0.0)).unwrap();
+        let n = line_of_action(&probe);
+        let physical = Train::new(build(Senses::Physical, K_OUT, C_OUT, 0.0)).unwrap().with_runup(ramp()).unwrap();
+        let common = Train::new(build(Senses::Common, reflected(K_OUT, n), reflected(C_OUT, n), 2.0 * n.1.atan2(n.0))).unwrap().with_runup(ramp()).unwrap();
+        let gap = mirror_gap(&physical, &common, on, n);
+        let plain = mirror_gap(&physical, &probe.with_runup(ramp()).unwrap(), on, (0.0, 1.0));
+        eprintln!("{name}, run-up: physical vs the mirrored common train {gap:e} (unmirrored {plain:e})");
+        // measured 1.0e-16 (beams) and 2.0e-16 (lumped); without the sense on the tangential term 1.9e-4
+        assert!(gap < 5e-15 && plain > 1e-6, "{name}: {gap:e} {plain:e}");
+    }
+}
