@@ -36,7 +36,9 @@ from the kept nodes and the modal coordinates, `geardyn.rotor.shaft_displacement
 `r = -2 Im(conj(X) Y) / (|X|^2 + |Y|^2)` is +1 for a circle turning from x towards y (with
 the spin: every body of a train turns the positive way of its own rotation `th`, and its
 lateral frame is the train's x-y plane, so "forward" is counter-clockwise seen from +z for
-every shaft, the convention of the eccentricities' `phi = w t + th`), -1 against it,
+every shaft, the convention of the eccentricities' `phi = w t + th`; with `[speed] senses =
+"physical"` a body turning clockwise has its ratio taken with `-Y`, `point_senses`, so that
+"forward" turns with its own spin, clockwise), -1 against it,
 0 for a straight line; a mode is lateral when its `x, y, rx, ry` hold at least half its
 kinetic energy (a beam node's tilts and a spatial body's alike; a reduced beam shaft's modal
 coordinates count with them when their fixed-interface modes bend the shaft). A spatial body's axial `z`
