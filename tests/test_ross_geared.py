@@ -112,11 +112,11 @@ def test_damped_modes_per_mode(rotor):
             assert all(w == "" for w, t in zip(d.whirl[:k], run["mode_type"]) if t == "Torsional")
         worst_f = np.maximum(worst_f, np.abs(f / want_f - 1))
         worst_z = np.maximum(worst_z, np.abs(z / want_z - 1))
-    # measured per mode (0 to 11), the largest over the four speeds: frequencies 3.5e-14 3.0e-14
-    # 8.4e-15 4.7e-14 1.8e-14 2.3e-14 1.7e-14 1.6e-13 2.8e-14 1.4e-14 5.8e-15 6.7e-15, damping ratios
-    # (relative) at most 1.2e-10
+    # measured per mode (0 to 11), the largest over the four speeds: frequencies 8.4e-14 5.2e-14 2.4e-14
+    # 2.1e-14 9.9e-14 4.7e-14 1.8e-14 2.1e-13 2.5e-14 1.5e-14 8.0e-15 3.8e-15; damping ratios (relative)
+    # 4.5e-12 3.1e-12 3.4e-12 1.0e-12 1.4e-12 6.8e-12 3.0e-12 2.5e-12 3.3e-12 3.5e-12 6.2e-13 1.8e-13
     assert np.all(worst_f < 1e-12), worst_f
-    assert np.all(worst_z < 1e-9), worst_z
+    assert np.all(worst_z < 5e-11), worst_z
 
 
 def test_undamped_modes_per_mode(rotor):
@@ -132,8 +132,9 @@ def test_undamped_modes_per_mode(rotor):
             m = geardyn.modes(free.replace({"speed.rpm": run["speed_rpm"]}))
             got = m.frequencies_hz[~m.rigid][:want.size]
         worst = np.maximum(worst, np.abs(got / want - 1))
-    # measured: at most 2.4e-13 (mode 7), the others 5.5e-15 ... 1.0e-13
-    assert np.all(worst < 1e-12), worst
+    # measured per mode: 6.6e-14 4.7e-14 3.0e-14 2.5e-14 3.5e-14 6.1e-14 2.1e-14 6.4e-14 2.3e-14 1.3e-14
+    # 3.8e-15 9.9e-15
+    assert np.all(worst < 5e-13), worst
 
 
 def orbit_errors(modes, run) -> tuple[float, int]:
@@ -189,7 +190,7 @@ def test_anisotropic_bearings_need_the_physical_sense_for_the_orbits(rotor):
     run = REFERENCE["anisotropic_modes"][1]
     assert run["speed_rpm"] == float(systems["physical"].speed_rpm) == 3000.0
     orbit = {senses: orbit_errors(damped_modes(system), run) for senses, system in systems.items()}
-    # measured: frequencies 9.0e-14 (physical) and 6.0e-14 (common) over 0 ... 12000 r/min; orbits at
+    # measured: frequencies 1.5e-13 (physical) and 1.4e-13 (common) over 0 ... 12000 r/min; orbits at
     # 3000 r/min 4.6e-12 (physical), 6.9e-2 (common: the mirror image's ellipses), 19 each
     assert worst["physical"] < 1e-12 and worst["common"] < 1e-12, worst
     assert orbit["physical"][1] == orbit["common"][1] == 19, orbit
@@ -210,8 +211,10 @@ def test_rosss_campbell_diagram(rotor):
         assert np.unique(rank).size == len(want), (rpm, rank)
         worst = max(worst, float(err.min(axis=1).max()))
         ranks.append(int(rank[3]))
-    # measured: 4.1e-9 at most (ARPACK's tolerance in ROSS: its run_modal with sparse=False agrees to 1.6e-13)
-    assert worst < 2e-8, worst
+    # measured: 1.8e-8 at most (0 r/min, the 362.8 Hz mode beside the 361.6 Hz one), 4.1e-9 at the other
+    # speeds: ROSS's run_campbell takes its eigenvalues from ARPACK; its run_modal with sparse=False, in
+    # the tests above, agrees to 2.1e-13
+    assert worst < 1e-7, worst
     assert ranks == [3] * 4 + [4] * 9, ranks
 
 
@@ -224,7 +227,8 @@ def test_rosss_critical_speeds(rotor):
     got = np.array([x.speed_rpm for x in c.crossings])
     want = np.array(crit["damped_rpm"])
     assert got.size == want.size == 6
-    # measured: 3.7e-10 relative at most (ROSS's Newton iteration to rtol 1e-10 on ARPACK's eigenvalues)
+    # measured: -3.0e-10 -9.7e-11 1.4e-10 2.7e-10 -3.3e-12 -2.8e-10 relative (ROSS's Newton iteration to
+    # rtol 1e-10 on ARPACK's eigenvalues)
     assert np.max(np.abs(got / want - 1)) < 2e-9, got / want - 1
     # the torsional crossing has no whirl; ROSS's 'Backward' (every node clockwise seen from +z) is forward
     # on the driven shaft, against its own clockwise spin, where that shaft's orbit is the largest
