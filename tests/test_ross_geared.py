@@ -154,6 +154,16 @@ def orbit_errors(modes, run) -> tuple[float, int]:
     return worst, count
 
 
+def global_signs(modes, frequency_hz: float) -> set[float]:
+    """The senses (+1 counter-clockwise, -1 clockwise seen from +z) of the orbits at every node of the mode
+    of `modes` nearest `frequency_hz`: geardyn's whirl ratios, read against each shaft's own sense, times
+    that sense (ROSS's frame); ratios within 1e-6 of 0 (lines) left out."""
+    i = int(np.argmin(np.abs(modes.frequency_hz - frequency_hz)))
+    sense = np.array([1.0 if p.startswith("s1.") else -1.0 for p in modes.points])
+    r = sense * modes.point_whirl_ratios[i]
+    return set(np.sign(r[np.abs(r) > 1e-6]))
+
+
 def test_orbits_and_rosss_whirl_labels(rotor):
     """Each shaft's orbit against ROSS's at its node of largest orbit, and ROSS's labels: 'Forward' or
     'Backward' (every node of both shafts counter-clockwise or clockwise seen from +z) is, in geardyn's
@@ -164,14 +174,12 @@ def test_orbits_and_rosss_whirl_labels(rotor):
         d = damped_modes(rotor.replace({"speed.rpm": run["speed_rpm"]}))
         e, n = orbit_errors(d, run)
         worst, count = max(worst, e), count + n
-        sense = np.array([1.0 if p.startswith("s1.") else -1.0 for p in d.points])
         for i, label in enumerate(run["whirl"]):
-            r = sense * d.point_whirl_ratios[i]
             if label == "None":
                 assert d.whirl[i] == ""
                 continue
-            signs = set(np.sign(r[np.abs(r) > 1e-6]))
-            assert signs == {"Forward": {1.0}, "Backward": {-1.0}, "Mixed": {-1.0, 1.0}}[label], (run["speed_rpm"], i)
+            assert global_signs(d, d.frequency_hz[i]) == {"Forward": {1.0}, "Backward": {-1.0},
+                                                          "Mixed": {-1.0, 1.0}}[label], (run["speed_rpm"], i)
     # measured: 8.1e-12 at most over 57 orbits (ROSS's kappa from the 2x2 eigenproblem of the orbit)
     assert count == 57 and worst < 5e-11, (count, worst)
 
@@ -230,6 +238,13 @@ def test_rosss_critical_speeds(rotor):
     # measured: -3.0e-10 -9.7e-11 1.4e-10 2.7e-10 -3.3e-12 -2.8e-10 relative (ROSS's Newton iteration to
     # rtol 1e-10 on ARPACK's eigenvalues)
     assert np.max(np.abs(got / want - 1)) < 2e-9, got / want - 1
-    # the torsional crossing has no whirl; ROSS's 'Backward' (every node clockwise seen from +z) is forward
-    # on the driven shaft, against its own clockwise spin, where that shaft's orbit is the largest
+    # the torsional crossing has no whirl; ROSS's labels are the sign pattern of geardyn's orbits in the
+    # global frame: its 'Backward' at 18736 r/min (every node clockwise seen from +z) is geardyn's forward
+    # (+0.99), the driven shaft's orbit the largest, turning with that shaft's clockwise spin
     assert [x.whirl == "" for x in c.crossings] == [w == "None" for w in crit["whirl"]]
+    for x, label in zip(c.crossings, crit["whirl"]):
+        if label == "None":
+            continue
+        assert global_signs(damped_modes(rotor.replace({"speed.rpm": x.speed_rpm})), x.frequency_hz) == {
+            "Forward": {1.0}, "Backward": {-1.0}, "Mixed": {-1.0, 1.0}}[label], (x.speed_rpm, label)
+    assert [x.whirl for x in c.crossings][2] == "forward" and crit["whirl"][2] == "Backward"
