@@ -203,6 +203,11 @@ def test_anisotropic_bearings_need_the_physical_sense_for_the_orbits(rotor):
     assert worst["physical"] < 1e-12 and worst["common"] < 1e-12, worst
     assert orbit["physical"][1] == orbit["common"][1] == 19, orbit
     assert orbit["physical"][0] < 5e-11 and orbit["common"][0] > 1e-2, orbit
+    # the argument's premise: with a circulatory bearing (kxy = -kyx on one driven bearing) Z^T is no longer
+    # the reversed spin's Z and the sense moves the frequencies (measured: up to 7.5e-4 at 3000 r/min)
+    lam = [eigenvalues(system.replace({"bearing.2.kxy": 2e7, "bearing.2.kyx": -2e7}), 3000.0)[:12]
+           for system in systems.values()]
+    assert np.max(np.abs(lam[0].imag / lam[1].imag - 1)) > 1e-4
 
 
 def test_rosss_campbell_diagram(rotor):
