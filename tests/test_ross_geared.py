@@ -12,7 +12,7 @@ without its gyroscopic term), the undamped frequencies of the same rotor without
 (geardyn.modes), each shaft's orbit (ROSS's Orbit.kappa = +-minor/major axis, geardyn's whirl
 ratio r = 2 kappa / (1 + kappa^2) of the same ellipse, the driven shaft's with the opposite sign:
 geardyn reads it against that shaft's own sense of rotation, ROSS in the global frame), ROSS's
-damped Campbell diagram (run_campbell, eigenvalues by ARPACK) and its six critical speeds
+damped Campbell diagram (run_campbell, eigenvalues by ARPACK; its whirl labels) and its six critical speeds
 (run_critical_speed) through geardyn.analysis.damped.damped_campbell; and the same rotor on
 anisotropic bearings, where the frequencies do not depend on the driven shaft's sense (one
 scalar mesh deflection couples the shafts: its driving-point compliance c^T Z(s)^-1 c is the same
@@ -229,6 +229,23 @@ def test_rosss_campbell_diagram(rotor):
     # the tests above, agrees to 2.1e-13
     assert worst < 1e-7, worst
     assert ranks == [3] * 4 + [4] * 9, ranks
+
+
+def test_rosss_campbell_whirl_labels(rotor):
+    """ROSS's whirl value of each Campbell curve at each speed above 0 (0 forward, 1 backward, 0.5 mixed
+    in its global frame, NaN for a torsional mode) is the sign pattern of geardyn's orbits of the mode of
+    that frequency (not lateral where ROSS's is NaN)."""
+    c = REFERENCE["campbell"]
+    count = 0
+    for rpm, freqs, values in zip(c["speed_rpm"][1:], c["damped_hz"][1:], c["whirl_values"][1:]):
+        d = damped_modes(rotor.replace({"speed.rpm": rpm}))
+        for f, v in zip(freqs, values):
+            if math.isnan(v):
+                assert d.whirl[int(np.argmin(np.abs(d.frequency_hz - f)))] == "", (rpm, f)
+                continue
+            assert global_signs(d, f) == {0.0: {1.0}, 1.0: {-1.0}, 0.5: {-1.0, 1.0}}[v], (rpm, f, v)
+            count += 1
+    assert count == 84  # 12 speeds, 7 lateral curves each
 
 
 def test_rosss_critical_speeds(rotor):
