@@ -33,12 +33,13 @@ centres from x,
 
 a the pressure angle and r_i the PITCH radius: the mesh deflection is
 delta = n . (p_1 - p_2) + cos(a) (r_1 theta_1 - r_2 theta_2), n = (sin a, cos a) at
-phi = 0, so the torsional lever is r_i cos(a), the base radius. Both thetas enter
-with the same sign structure as geardyn's external mesh, whose th counts each
-body's own sense; in ROSS's common frame the driven shaft's theta is the
-opposite of its true rotation, a sign change of its torsional DOFs alone, which
-a straight shaft's matrices do not couple to anything else, so the eigenvalues
-are those of the physical pair. The driven shaft turns at -(N_1 / N_2) times the
+phi = 0, so the torsional lever is r_i cos(a), the base radius. The two thetas
+enter with opposite signs, as in geardyn's external mesh, whose th counts each
+body's own sense; two gears turning about +z in one frame would enter with the
+same sign, so the mesh row counts the driven gear's theta in its own (clockwise)
+sense, against ROSS's +z rotation elsewhere: a sign change of the driven shaft's
+torsional DOFs alone, which a straight shaft's matrices do not couple to anything
+else, so the eigenvalues are those of the physical pair. The driven shaft turns at -(N_1 / N_2) times the
 driving speed (MultiRotor.G: -gear_ratio G_2; gear_ratio = n_teeth ratio): its
 true, opposite sense. No mesh damping. The speed ROSS is given is the driving
 shaft's. ROSS's whirl labels (Forward, Backward, Mixed) are read in the global
