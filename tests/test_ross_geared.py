@@ -108,7 +108,7 @@ def test_damped_modes_per_mode(rotor):
             assert np.allclose(d.damping_ratio[:k], z, rtol=1e-9, atol=0)
             # ROSS's torsional modes (over 90 % of its eigenvector's large entries on theta) are not lateral
             # in geardyn (under half the kinetic energy in x, y, rx, ry); geardyn also finds the 456 Hz mode
-            # (mode 8) not lateral, which ROSS's count of entries calls lateral
+            # (mode 8, 37 % lateral) not lateral, which ROSS's count of entries calls lateral
             assert all(w == "" for w, t in zip(d.whirl[:k], run["mode_type"]) if t == "Torsional")
         worst_f = np.maximum(worst_f, np.abs(f / want_f - 1))
         worst_z = np.maximum(worst_z, np.abs(z / want_z - 1))
