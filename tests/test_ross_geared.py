@@ -15,8 +15,8 @@ geardyn reads it against that shaft's own sense of rotation, ROSS in the global 
 damped Campbell diagram (run_campbell, eigenvalues by ARPACK; its whirl labels) and its six critical speeds
 (run_critical_speed) through geardyn.analysis.damped.damped_campbell; and the same rotor on
 anisotropic bearings, where the frequencies do not depend on the driven shaft's sense (one
-scalar mesh deflection couples the shafts: its driving-point compliance c^T Z(s)^-1 c is the same
-for Z and Z^T, the spin reversed) but its orbits do: `[speed] senses = "physical"` has ROSS's
+scalar mesh deflection couples the shafts: a shaft's det Z(s) and driving-point compliance
+c^T Z(s)^-1 c are the same for Z and Z^T, the spin reversed) but its orbits do: `[speed] senses = "physical"` has ROSS's
 orbits, the common sense the mirror image's."""
 
 from __future__ import annotations
