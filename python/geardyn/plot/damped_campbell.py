@@ -124,7 +124,7 @@ def damped_campbell_axes(c: DampedCampbell, *, fmax: float | None = None, log: b
         ax.plot([], [], "o", mfc="white", mec="black", mew=0.6, label="circular backward whirl on 1x (no unbalance "
                 "drives it)")
     ax.set_ylabel("damped frequency (Hz)")
-    ax.set_title("Damped Campbell diagram (bearing damping, cross-coupled stiffness)", fontsize=10)
+    ax.set_title("Damped Campbell diagram (the damped modes: damping and any cross-coupled stiffness included)", fontsize=10)
     ax.legend(fontsize=7.5, loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0)
     ax.grid(alpha=0.3)
     axg.axhline(0.0, color="black", lw=0.8)
