@@ -4,7 +4,7 @@
 //! balance of an undamped geared beam rotor with backlash and contact loss.
 
 use super::record::*;
-use super::test_records::{beam, Balance, energy_balance, harmonic_mesh, jacobian_errors, node, record, refused_field, steel};
+use super::test_records::{beam, Balance, energy_balance, harmonic_mesh, jacobian_errors, node, record, refused_field, renumber, steel};
 use super::Train;
 use crate::model::Model;
 use crate::rotor::{BeamShaft, Disc, Section};
@@ -187,16 +187,7 @@ fn reduced(r: TrainRecord, modes: usize) -> TrainRecord {
 fn reduced_tilts(mut r: TrainRecord, modes: usize, tilts: bool) -> TrainRecord {
     let new = |i: usize| [Some(0), Some(1), None, Some(2), Some(3), None, Some(4), Some(5)][i].expect("a kept node");
     r.bodies = r.bodies.iter().enumerate().filter(|(i, _)| *i != 2 && *i != 5).map(|(_, b)| b.clone()).collect();
-    for b in &mut r.bearings {
-        b.body = new(b.body);
-    }
-    for t in &mut r.torques {
-        (t.body, t.of) = (new(t.body), new(t.of));
-    }
-    for m in &mut r.meshes {
-        (m.gear_a, m.gear_b) = (new(m.gear_a), new(m.gear_b));
-    }
-    r.reference_body = new(r.reference_body);
+    renumber(&mut r, new);
     for (s, (first, kept)) in r.shafts.iter_mut().zip([(0, vec![0, 1, 3]), (3, vec![0, 2, 3])]) {
         s.body_a = first;
         let flags = if tilts { vec![] } else { vec![false; kept.len()] };

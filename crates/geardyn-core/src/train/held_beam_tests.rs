@@ -7,7 +7,7 @@
 
 use super::jacobian::tests::{difference, scaled_rel};
 use super::record::*;
-use super::test_records::{beam, harmonic_mesh, jacobian_errors, node, record};
+use super::test_records::{beam, harmonic_mesh, jacobian_errors, node, record, renumber};
 use super::tests::rel_diff;
 use super::Train;
 use crate::integrate::NoObserver;
@@ -60,21 +60,12 @@ fn driven(drive: Option<f64>, prescribed: bool) -> TrainRecord {
 fn reduced(mut r: TrainRecord) -> TrainRecord {
     let new = |i: usize| if i == 0 { 0 } else { assert!(i != 1, "node 1 is condensed"); i - 1 };
     r.bodies.remove(1);
-    for b in &mut r.bearings {
-        b.body = new(b.body);
-    }
-    for t in &mut r.torques {
-        (t.body, t.of) = (new(t.body), new(t.of));
-    }
-    for m in &mut r.meshes {
-        (m.gear_a, m.gear_b) = (new(m.gear_a), new(m.gear_b));
-    }
+    renumber(&mut r, new);
     for s in &mut r.shafts {
         s.body_a = new(s.body_a);
         s.body_b = s.body_b.map(new);
     }
     r.shafts[0].beam.as_mut().unwrap().reduction = Some(BeamReduction { kept: vec![0, 2, 3], modes: 2, tilts: vec![] });
-    r.reference_body = new(r.reference_body);
     r
 }
 

@@ -84,6 +84,21 @@ pub(crate) fn beam(name: &str, first: usize, id: [f64; 4], beta: f64) -> Shaft {
 }
 
 /// The field a record's [`crate::GearError::InvalidParameter`] names; panics on any other outcome.
+/// Renumbers what refers to bodies (the bearings, torques, meshes and the reference) by `new`, after
+/// bodies are removed from `r.bodies` (a reduced shaft's condensed nodes).
+pub(crate) fn renumber(r: &mut TrainRecord, new: impl Fn(usize) -> usize) {
+    for b in &mut r.bearings {
+        b.body = new(b.body);
+    }
+    for t in &mut r.torques {
+        (t.body, t.of) = (new(t.body), new(t.of));
+    }
+    for m in &mut r.meshes {
+        (m.gear_a, m.gear_b) = (new(m.gear_a), new(m.gear_b));
+    }
+    r.reference_body = new(r.reference_body);
+}
+
 pub(crate) fn refused_field(r: TrainRecord) -> String {
     match Train::new(r) {
         Err(crate::GearError::InvalidParameter { field, .. }) => field,
