@@ -154,11 +154,16 @@ def _fraction_bar(label: str, stream, bar_format: str, postfix: str):
 
 
 def _move(bar, fraction: float, postfix: str) -> None:
-    """Moves a fraction bar to `fraction` (0 ... 1) with the text `postfix`."""
+    """Moves a fraction bar to `fraction` (0 ... 1) with the text `postfix`; a new text (a new
+    stage) is drawn at once, which tqdm's update alone would skip within its minimum interval."""
     n = round(_STEPS * min(max(fraction, 0.0), 1.0))
+    new_stage = postfix != getattr(bar, "_geardyn_postfix", None)
+    bar._geardyn_postfix = postfix
     bar.set_postfix_str(postfix, refresh=False)
     if n != bar.n:
         bar.update(n - bar.n)  # tqdm's rate and ETA follow its updates (a step back is allowed)
+        if new_stage:
+            bar.refresh()
     else:
         bar.refresh()
 

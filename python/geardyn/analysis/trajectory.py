@@ -13,6 +13,8 @@ from .._html import block, number, table
 from .._rules import closest
 from ..errors import ParameterError
 from ..model import DIMENSIONLESS, compiled, facts
+from ..rotor.expansion import shaft_expansions
+from ..system import System
 
 
 @dataclass(frozen=True, eq=False)
@@ -65,9 +67,6 @@ class Trajectory:
         """`NAME.nodeK.q` or its rate `NAME.nodeK.dq` of a reduced beam shaft of the trajectory's
         train that is not a state: the row of the shaft's `T` times the block's states (or rates);
         None where `name` is no such DOF."""
-        from ..rotor.expansion import shaft_expansions
-        from ..system import System
-
         head, _, q = name.rpartition(".")
         shaft, _, node = head.rpartition(".")
         if not (isinstance(self.params, System) and node.startswith("node") and node[4:].isdigit()):
