@@ -239,6 +239,7 @@ class TimeProgress:
             return
         counter = _core.Progress()
         base = self.done
+        self._show(base)  # the call's stage, drawn as it begins (a call may end before the first poll)
         stop = threading.Event()
 
         def poll() -> None:
