@@ -286,3 +286,33 @@ def test_a_trajectory_gives_any_node_of_a_reduced_shaft_by_name(fine):
     assert np.array_equal(tr["s2.node10.y"], tr.x[:, tr.state_names.index("s2.node10.y")])
     with pytest.raises(ParameterError, match=r"unknown quantity 's2.node25.y'"):
         tr["s2.node25.y"]
+
+
+def test_the_unbalance_response_of_a_train_with_a_held_node_expands_with_that_node_still(fine):
+    """A prescribed speed at s1.node0 takes its rotation out of the unbalance response's DOFs: the
+    expansion reads it as 0 (it does not move), as for the mode shapes, and the rest as the response."""
+    s = fine.replace({"torque.0.law": "speed", "torque.0.mean": 0.0, "torque.0.ripple": 0.0})
+    r = geardyn.unbalance_response(s, [2000.0, 3000.0])
+    assert "s1.node0.th" not in r.dofs
+    d = rotor.shaft_displacements(s, r, "s1")
+    assert np.all(d.sel(node=0, dof="th").values == 0)
+    assert np.max(np.abs(d.sel(node=10, dof="y").values)) > 0
+
+
+def test_the_damped_whirl_is_read_at_every_node_in_the_mixed_flags_and_the_campbell_diagram(fine):
+    """`DampedModes.mixed` of a reduced shaft reads every node, as `whirl_changes` does: N = 12 gives
+    the full model's flags on the lowest 16 modes (before, 4 of them read at the kept nodes alone said
+    not mixed); `damped_campbell`'s whirl ratios at a speed are `damped_modes`' there."""
+    from geardyn.analysis.damped import damped_campbell, damped_modes
+
+    full = damped_modes(_reduced(fine, None))
+    red = damped_modes(_reduced(fine, 12))
+    for i in range(16):
+        j = int(np.argmin(np.abs(full.frequency_hz - red.frequency_hz[i])))
+        assert bool(red.mixed[i]) == bool(full.mixed[j]), (red.frequency_hz[i], red.mixed[i], full.mixed[j])
+    assert int(np.count_nonzero(red.mixed[:16])) >= 8  # the check sees mixed modes (measured 10)
+    s = _reduced(fine, 8)
+    dm = damped_modes(s)
+    dc = damped_campbell(s, [3000.0, 3001.0], n_curves=len(dm.whirl_ratios))
+    # measured 0 difference (the same eigenvectors read the same way)
+    assert np.max(np.abs(np.asarray(dm.whirl_ratios) - np.asarray(dc.whirl_ratio[0]))) < 1e-8

@@ -190,12 +190,25 @@ class DampedModes:
     @functools.cached_property
     def mixed(self) -> np.ndarray:
         """Which lateral modes whirl the other way at some body or node of amplitude at least
-        `MIXED_AMPLITUDE` of the largest (the sense changes along the train or shaft)."""
+        `MIXED_AMPLITUDE` of the largest (the sense changes along the train or shaft): with
+        `expansions` at every node of each beam shaft (its condensed ones too, as `shaft_whirl`
+        and `whirl_changes` read it), else at the bodies and nodes of `points`."""
         _, ratio, amp = self._points
-        sign = np.sign(self.whirl_ratios)[:, None]
-        other = (amp >= MIXED_AMPLITUDE) & (ratio * sign < -WHIRL_TOL)
-        out = np.isin(self.whirl, ("forward", "backward")) & np.any(other, axis=1) if ratio.size else \
-            np.zeros(len(self), dtype=bool)
+        if not ratio.size:
+            out = np.zeros(len(self), dtype=bool)
+            out.setflags(write=False)
+            return out
+        sign = np.sign(self.whirl_ratios)
+        other = np.any((amp >= MIXED_AMPLITUDE) & (ratio * sign[:, None] < -WHIRL_TOL), axis=1)
+        named = np.isin(self.whirl, ("forward", "backward"))
+        if self.expansions and self.beam_positions:
+            for i in np.flatnonzero(named & ~other):
+                for shaft in self.beam_positions:
+                    _, r, a = self.shaft_whirl(int(i), shaft)
+                    if np.any((a >= MIXED_AMPLITUDE) & (r * sign[i] < -WHIRL_TOL)):
+                        other[i] = True
+                        break
+        out = named & other
         out.setflags(write=False)
         return out
 
@@ -617,6 +630,8 @@ def damped_campbell(system: Any, speeds_rpm: Any, n_curves: int = 12, order: flo
     lin0 = None if tables else compiled(system).linearization()
     lateral = lateral_modal_dofs(system)
     senses = dict((lin0 or compiled(system).linearization()).get("senses", ()))
+    # the whirl read along every node of each beam shaft, as damped_modes reads it
+    expansions, positions = shaft_expansions(system), _beam_positions(system.to_dict())
 
     def matrices(rpm: float) -> tuple[Any, np.ndarray, np.ndarray, tuple[str, ...]]:
         if tables:
@@ -634,7 +649,8 @@ def damped_campbell(system: Any, speeds_rpm: Any, n_curves: int = 12, order: flo
     def modes_at(rpm: float) -> DampedModes:
         """The damped modes at `rpm` with their shapes (for the whirl), no energy shares."""
         M, K, C, labels = matrices(rpm)
-        return _modes(M, K, C, labels, lateral_dofs=lateral, senses=senses)
+        return _modes(M, K, C, labels, lateral_dofs=lateral, senses=senses, expansions=expansions,
+                      beam_positions=positions)
 
     def whirl_at(rpm: float, value: complex) -> tuple[str, float, bool]:
         """The whirl (direction, ratio, mixed) of the mode at `rpm` whose eigenvalue is nearest `value`."""

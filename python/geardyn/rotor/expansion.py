@@ -213,7 +213,8 @@ def shaft_displacements(system: System, result: Any, shaft: str | None = None):
                              "geardyn.static_equilibrium(system))")
     if not np.all(np.isfinite(values)):
         raise ParameterError(f"invalid argument 'result': the {kind} has values that are not finite")
-    out = s.expand(values, labels, absent=held_dofs(system) if kind == "mode shapes" else ())
+    # a held rotation (a prescribed speed) is no DOF of the modes or of the unbalance response: it does not move
+    out = s.expand(values, labels, absent=held_dofs(system) if kind in ("mode shapes", "unbalance response") else ())
     import xarray as xr  # heavy: imported on first use
 
     dims = tuple(lead) + ("node", "dof")
