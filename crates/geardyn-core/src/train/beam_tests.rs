@@ -296,4 +296,10 @@ fn what_acts_on_a_kept_nodes_tilts_needs_them_physical() {
     r.shafts[0].beam.as_mut().unwrap().reduction.as_mut().unwrap().tilts = vec![false];
     let err = Train::new(r).unwrap_err().to_string();
     assert!(err.contains("tilts") && err.contains("one flag per kept node (3)"), "{err}");
+    // a single kept node holds the shaft's rigid tilts by its own tilts
+    let mut shaft = beam("s", 0, [0.0; 4], 0.0);
+    shaft.beam.as_mut().unwrap().reduction = Some(BeamReduction { kept: vec![0], modes: 1, tilts: vec![false] });
+    let r = record(vec![node("s.node0", 2.0, 0.01, None, 0.0, 0.0)], vec![bearing(0, 1e8, 100.0)], vec![shaft], vec![], vec![]);
+    let err = Train::new(r).unwrap_err().to_string();
+    assert!(err.contains("tilts[0]") && err.contains("a single kept node"), "{err}");
 }

@@ -870,6 +870,9 @@ impl TrainRecord {
             if !r.tilts.is_empty() && r.tilts.len() != r.kept.len() {
                 return Err(invalid(e, "tilts", format!("{} flags", r.tilts.len()), &format!("allowed one flag per kept node ({}) or none", r.kept.len())));
             }
+            if r.kept.len() == 1 && !r.keeps_tilts(0) {
+                return Err(invalid(e, "tilts[0]", "false", "allowed true for a single kept node (its tilts hold the shaft's rigid tilts; two or more kept nodes hold them by their lateral DOFs)"));
+            }
             let condensed_tilts = 2 * (0..r.kept.len()).filter(|&k| !r.keeps_tilts(k)).count();
             let interior = b.node_dofs() * (b.nodes() - r.kept.len()) + condensed_tilts;
             if r.modes > interior {

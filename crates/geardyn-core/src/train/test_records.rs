@@ -83,10 +83,15 @@ pub(crate) fn beam(name: &str, first: usize, id: [f64; 4], beta: f64) -> Shaft {
     Shaft { body_a: first, body_b: None, kt: 0.0, ct: 0.0, beam: Some(Box::new(spec)) }
 }
 
-/// The field a record's [`crate::GearError::InvalidParameter`] names; panics on any other outcome.
-/// Renumbers what refers to bodies (the bearings, torques, meshes and the reference) by `new`, after
-/// bodies are removed from `r.bodies` (a reduced shaft's condensed nodes).
+/// Renumbers what refers to bodies (the bearings, torques, meshes, unbalances, couplings and the
+/// reference) by `new`, after bodies are removed from `r.bodies` (a reduced shaft's condensed nodes).
 pub(crate) fn renumber(r: &mut TrainRecord, new: impl Fn(usize) -> usize) {
+    for u in &mut r.unbalances {
+        u.body = new(u.body);
+    }
+    for c in &mut r.couplings {
+        (c.a, c.b) = (new(c.a), new(c.b));
+    }
     for b in &mut r.bearings {
         b.body = new(b.body);
     }
@@ -99,6 +104,7 @@ pub(crate) fn renumber(r: &mut TrainRecord, new: impl Fn(usize) -> usize) {
     r.reference_body = new(r.reference_body);
 }
 
+/// The field a record's [`crate::GearError::InvalidParameter`] names; panics on any other outcome.
 pub(crate) fn refused_field(r: TrainRecord) -> String {
     match Train::new(r) {
         Err(crate::GearError::InvalidParameter { field, .. }) => field,
