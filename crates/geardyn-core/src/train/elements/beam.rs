@@ -8,7 +8,7 @@
 //! shaft's consistent mass matrix with the bodies at its nodes (mass on `x, y` (and `z`),
 //! polar inertia `J` on `th`, diametral inertia `Id` on `rx, ry`) is one
 //! constant symmetric positive definite block `M`, factored once at assembly
-//! (`M = L L^T`, banded); [`Element::accelerate`] turns the forces on the
+//! (`M = L L^T`, its nonzeros kept: `sparse.rs`); [`Element::accelerate`] turns the forces on the
 //! block into accelerations by the two triangular solves, in place.
 //!
 //! Its forces on the block: `-K q - (beta K + w G) q'` (bending with shear, torsion;
@@ -67,8 +67,7 @@ pub struct BeamEl {
     pub m: Vec<f64>,
     pub k: Vec<f64>,
     pub g: Vec<f64>,
-    /// The lower Cholesky factor of `m` (row-major) and the half bandwidth of all three.
-    pub chol: Vec<f64>,
+    /// The half bandwidth of `m`, `k`, `g` and the factor of `m`.
     pub band: usize,
     /// The nonzeros of `k`, of `g` and of the factor, for the products and solves of every
     /// evaluation (`sparse.rs`: the bending planes, the torsion and the axial motion uncoupled).
@@ -105,14 +104,13 @@ pub struct BeamEl {
 /// A DOF `r` of the block whose motion is prescribed (docs/model.md, "Beam shafts"): the
 /// accelerations of the others solve `M_ff a_f = F_f - M_fr a_r` (`f` every DOF but `r`), the
 /// reaction on `r` is whatever keeps its motion. Formed once at assembly: the factor of `M_ff`
-/// (the block's `M` with row and column `r` replaced by the identity's, factored, within the
-/// block's band) and `c = M_ff^-1 M_fr` (0 at `r`), so that `a_f = M_ff^-1 F_f - c a_r`.
+/// (the block's `M` with row and column `r` replaced by the identity's, factored) and
+/// `c = M_ff^-1 M_fr` (0 at `r`), so that `a_f = M_ff^-1 F_f - c a_r`.
 #[derive(Clone, Debug)]
 pub struct Held {
     /// Its index within the block.
     pub r: usize,
-    /// The lower Cholesky factor of `M` with row and column `r` the identity's (row-major), and its nonzeros.
-    pub chol: Vec<f64>,
+    /// The nonzeros of the Cholesky factor of `M` with row and column `r` the identity's.
     pub factor: Factor,
     /// `c = M_ff^-1 M_fr`, the free DOFs' accelerations per unit acceleration of `r` (0 at `r`).
     pub c: Vec<f64>,
@@ -122,25 +120,6 @@ pub struct Held {
     /// the free rows get `M_ff^-1 (F_f - (M n)_f alpha) = M_ff^-1 F_f - n_f alpha - c n_r alpha`
     /// (`n_r = 1`, the reference; `runup.rs` subtracts `n alpha`).
     pub drive: Option<Prescribed>,
-}
-
-/// `A^{-1} f` in place over `nb` values, `A = L L^T` (`l` lower, row-major, half bandwidth `band`).
-#[inline(always)]
-fn solve_in(nb: usize, l: &[f64], band: usize, f: &mut [f64]) {
-    for i in 0..nb {
-        let mut s = f[i];
-        for j in i.saturating_sub(band)..i {
-            s -= l[i * nb + j] * f[j];
-        }
-        f[i] = s / l[i * nb + i];
-    }
-    for i in (0..nb).rev() {
-        let mut s = f[i];
-        for j in i + 1..(i + band + 1).min(nb) {
-            s -= l[j * nb + i] * f[j];
-        }
-        f[i] = s / l[i * nb + i];
-    }
 }
 
 impl BeamEl {
@@ -183,14 +162,10 @@ impl BeamEl {
         a[r * nb + r] = 1.0;
         // a principal submatrix of a positive definite M: positive definite
         let chol = cholesky(&a, nb).map_err(|i| GearError::InvalidArgument(format!("shaft[{}]: the mass matrix without its held DOF {r} is singular at the DOF {i} of the block", self.index)))?;
-        // the factor keeps the envelope of M: within the block's band (the solves read no further)
-        if (0..nb * nb).any(|p| chol[p] != 0.0 && (p / nb).abs_diff(p % nb) > self.band) {
-            return Err(GearError::InvalidArgument(format!("shaft[{}]: the factor with the held DOF {r} leaves the band {} (an assembly error)", self.index, self.band)));
-        }
-        let mut c: Vec<f64> = (0..nb).map(|i| if i == r { 0.0 } else { self.m[i * nb + r] }).collect();
-        solve_in(nb, &chol, self.band, &mut c);
         let factor = Factor::new(&chol, nb);
-        self.held = Some(Box::new(Held { r, chol, factor, c, drive }));
+        let mut c: Vec<f64> = (0..nb).map(|i| if i == r { 0.0 } else { self.m[i * nb + r] }).collect();
+        factor.solve(&mut c);
+        self.held = Some(Box::new(Held { r, factor, c, drive }));
         Ok(())
     }
 
@@ -301,7 +276,7 @@ impl FromRecord for BeamEl {
             let modes = nb - starts[nodes.len()];
             let tilts = (0..nodes.len()).map(|k_| spec.body_has_tilts(k_)).collect();
             let (k_rows, g_rows, factor) = (Rows::dense(&k, nb), Rows::dense(&g, nb), Factor::new(&chol, nb));
-            out.push(BeamEl { index, name: spec.name.clone(), offset, nb, nd, w: a.bodies[s.body_a].sense * a.bodies[s.body_a].w, beta: spec.beta, m, k, g, chol, band, k_rows, g_rows, factor, weight, unbalance, th, nodes: nodes.len(), starts, tilts, modes, fixed_interface, shaft_nodes: spec.nodes(), kept, t, held: None });
+            out.push(BeamEl { index, name: spec.name.clone(), offset, nb, nd, w: a.bodies[s.body_a].sense * a.bodies[s.body_a].w, beta: spec.beta, m, k, g, band, k_rows, g_rows, factor, weight, unbalance, th, nodes: nodes.len(), starts, tilts, modes, fixed_interface, shaft_nodes: spec.nodes(), kept, t, held: None });
         }
         Ok(out)
     }
@@ -313,7 +288,6 @@ impl Element for BeamEl {
             && self.m.len() == self.nb * self.nb
             && self.k.len() == self.nb * self.nb
             && self.g.len() == self.nb * self.nb
-            && self.chol.len() == self.nb * self.nb
             && self.weight.len() == self.nb
             && self.unbalance.iter().all(|u| u.slot < slots && u.ix < n && u.iy < n && u.th < n)
     }

@@ -99,11 +99,6 @@ impl Factor {
             f[i] = s / self.diagonal[i];
         }
     }
-
-    /// The size of the factored matrix.
-    pub fn size(&self) -> usize {
-        self.diagonal.len()
-    }
 }
 
 #[cfg(test)]
