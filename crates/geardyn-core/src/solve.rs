@@ -12,6 +12,7 @@
 use crate::error::{GearError, Result};
 use crate::integrate::dop853::{self, Dop853Options};
 use crate::integrate::rk4::{self, Rk4Options};
+use crate::integrate::rodas;
 use crate::integrate::{Interrupt, NoObserver, Observer, Stats};
 use crate::model::Model;
 use crate::models::GearModel;
@@ -35,6 +36,9 @@ pub enum Method {
     /// `atol`: one absolute tolerance per state; `None`: `rtol` times the
     /// model's state scale ([`dop853::default_atol`]).
     Dop853 { rtol: f64, atol: Option<Vec<f64>> },
+    /// Adaptive RODAS (linearly implicit, L-stable: for stiff trains) with
+    /// DOP853's events, breaks and tolerances (`atol` as there).
+    Rodas { rtol: f64, atol: Option<Vec<f64>> },
 }
 
 impl Method {
@@ -53,11 +57,26 @@ impl Method {
         Method::Dop853 { rtol, atol: None }
     }
 
-    /// The method with another relative tolerance (DOP853; RK4 unchanged).
+    /// RODAS at relative tolerance `rtol`, absolute tolerances from the model's state scale.
+    pub fn rodas(rtol: f64) -> Self {
+        Method::Rodas { rtol, atol: None }
+    }
+
+    /// The method with another relative tolerance (DOP853, RODAS; RK4 unchanged).
     pub fn with_rtol(&self, rtol: f64) -> Self {
         match self {
             Method::Rk4 { .. } => self.clone(),
             Method::Dop853 { atol, .. } => Method::Dop853 { rtol, atol: atol.clone() },
+            Method::Rodas { atol, .. } => Method::Rodas { rtol, atol: atol.clone() },
+        }
+    }
+
+    /// The method's name as the bindings take it ("rk4", "dop853", "rodas").
+    pub fn name(&self) -> &'static str {
+        match self {
+            Method::Rk4 { .. } => "rk4",
+            Method::Dop853 { .. } => "dop853",
+            Method::Rodas { .. } => "rodas",
         }
     }
 
@@ -87,7 +106,7 @@ impl Method {
                 }
                 Ok(Solver::Rk4(Rk4Options::new(dt)))
             }
-            Method::Dop853 { rtol, atol } => {
+            Method::Dop853 { rtol, atol } | Method::Rodas { rtol, atol } => {
                 if !(*rtol >= 0.0 && rtol.is_finite()) {
                     return bad(format!("rtol = {rtol}: allowed a finite value >= 0"));
                 }
@@ -103,7 +122,8 @@ impl Method {
                         a.clone()
                     }
                 };
-                Ok(Solver::Dop853(Dop853Options { rtol: *rtol, atol, ..Dop853Options::default() }))
+                let opts = Dop853Options { rtol: *rtol, atol, ..Dop853Options::default() };
+                Ok(if matches!(self, Method::Rodas { .. }) { Solver::Rodas(opts) } else { Solver::Dop853(opts) })
             }
         }
     }
@@ -115,6 +135,8 @@ impl Method {
 pub enum Solver {
     Rk4(Rk4Options),
     Dop853(Dop853Options),
+    /// RODAS with the adaptive driver's options (the same as DOP853's).
+    Rodas(Dop853Options),
 }
 
 impl Solver {
@@ -133,6 +155,7 @@ impl Solver {
         match self {
             Solver::Rk4(o) => Solver::Rk4(Rk4Options { stops, t_eval: Vec::new(), ..o.clone() }),
             Solver::Dop853(o) => Solver::Dop853(Dop853Options { stops, t_eval: Vec::new(), ..o.clone() }),
+            Solver::Rodas(o) => Solver::Rodas(Dop853Options { stops, t_eval: Vec::new(), ..o.clone() }),
         }
     }
 
@@ -141,6 +164,7 @@ impl Solver {
         match self {
             Solver::Rk4(o) => Solver::Rk4(Rk4Options { t_eval, ..o.clone() }),
             Solver::Dop853(o) => Solver::Dop853(Dop853Options { t_eval, ..o.clone() }),
+            Solver::Rodas(o) => Solver::Rodas(Dop853Options { t_eval, ..o.clone() }),
         }
     }
 
@@ -160,6 +184,7 @@ impl Solver {
         match self {
             Solver::Rk4(_) => self.clone(),
             Solver::Dop853(o) => Solver::Dop853(Dop853Options { max_steps, ..o.clone() }),
+            Solver::Rodas(o) => Solver::Rodas(Dop853Options { max_steps, ..o.clone() }),
         }
     }
 
@@ -168,7 +193,7 @@ impl Solver {
     pub fn with_save_every(&self, save_every: u64) -> Self {
         match self {
             Solver::Rk4(o) => Solver::Rk4(Rk4Options { save_every, ..o.clone() }),
-            Solver::Dop853(_) => self.clone(),
+            Solver::Dop853(_) | Solver::Rodas(_) => self.clone(),
         }
     }
 
@@ -177,6 +202,7 @@ impl Solver {
         match self {
             Solver::Rk4(_) => self.clone(),
             Solver::Dop853(o) => Solver::Dop853(Dop853Options { events, ..o.clone() }),
+            Solver::Rodas(o) => Solver::Rodas(Dop853Options { events, ..o.clone() }),
         }
     }
 
@@ -184,7 +210,7 @@ impl Solver {
     pub fn stops(&self) -> &[f64] {
         match self {
             Solver::Rk4(o) => &o.stops,
-            Solver::Dop853(o) => &o.stops,
+            Solver::Dop853(o) | Solver::Rodas(o) => &o.stops,
         }
     }
 
@@ -193,6 +219,7 @@ impl Solver {
         match self {
             Solver::Rk4(o) => Solver::Rk4(Rk4Options { interrupt, ..o.clone() }),
             Solver::Dop853(o) => Solver::Dop853(Dop853Options { interrupt, ..o.clone() }),
+            Solver::Rodas(o) => Solver::Rodas(Dop853Options { interrupt, ..o.clone() }),
         }
     }
 
@@ -201,6 +228,7 @@ impl Solver {
         match self {
             Solver::Rk4(_) => self.clone(),
             Solver::Dop853(o) => Solver::Dop853(Dop853Options { atol: dop853::default_atol(model, o.rtol), ..o.clone() }),
+            Solver::Rodas(o) => Solver::Rodas(Dop853Options { atol: dop853::default_atol(model, o.rtol), ..o.clone() }),
         }
     }
 
@@ -209,7 +237,7 @@ impl Solver {
     /// another one is an error; DOP853 (which lands on stops) is unchanged.
     pub fn fitted_to_period(&self, period: f64) -> Result<Self> {
         match self {
-            Solver::Dop853(_) => Ok(self.clone()),
+            Solver::Dop853(_) | Solver::Rodas(_) => Ok(self.clone()),
             Solver::Rk4(o) => {
                 let per = period / o.dt;
                 let steps = per.round();
@@ -228,6 +256,7 @@ pub fn propagate<M: Model + ?Sized, O: Observer>(model: &M, t0: f64, x: &mut [f6
     match solver {
         Solver::Rk4(o) => rk4::integrate(model, t0, x, t1, o, obs),
         Solver::Dop853(o) => dop853::integrate(model, t0, x, t1, o, obs),
+        Solver::Rodas(o) => rodas::integrate(model, t0, x, t1, o, obs),
     }
 }
 

@@ -264,8 +264,8 @@ pub(crate) enum Rk4Arg {
 }
 
 /// The integration method of an entry point's arguments, parsed here and
-/// nowhere else: `name` "rk4" with its step (`rk4`) or "dop853" with `rtol`
-/// and optional `atol` (one per state, checked when it is resolved). Each
+/// nowhere else: `name` "rk4" with its step (`rk4`) or "dop853" (or "rodas",
+/// for stiff trains) with `rtol` and optional `atol` (one per state, checked when it is resolved). Each
 /// setting is checked as the method reads it ([`rk4_dt`], [`dop853`]).
 pub(crate) fn method(name: &str, rk4: Rk4Arg, rtol: f64, atol: Option<Vec<f64>>) -> PyResult<Method> {
     let step = match rk4 {
@@ -279,7 +279,8 @@ pub(crate) fn method(name: &str, rk4: Rk4Arg, rtol: f64, atol: Option<Vec<f64>>)
             None => Err(crate::parameter_error("invalid argument 'dt': RK4 needs a step dt".to_string())),
         },
         "dop853" => dop853(rtol, atol),
-        other => Err(crate::parameter_error(format!("invalid argument 'method' = '{other}': allowed 'dop853', 'rk4'"))),
+        "rodas" => Ok(Method::Rodas { rtol: check::rtol("rtol", rtol)?, atol }),
+        other => Err(crate::parameter_error(format!("invalid argument 'method' = '{other}': allowed 'dop853', 'rodas', 'rk4'"))),
     }
 }
 

@@ -243,7 +243,7 @@ def steady_state(
     progress : a progress bar over the integrated time (transient, sampling) on stderr: None
         (default) in a terminal or a Jupyter notebook only, True or False to decide."""
     check_params(p)
-    method = check_method(method)
+    method = check_method(method, analysis=True)
     section = R.choice(*SECTIONS).check("section", section)
     samples = SAMPLES.check("samples", samples)
     if section == "excitation":

@@ -26,7 +26,7 @@ from ..progress import check_enabled, timed
 from ..system.series import check_run_span
 from .trajectory import Trajectory
 
-METHODS = ("dop853", "rk4")
+METHODS = ("dop853", "rodas", "rk4")
 
 #: Default memory budget of the recorded outputs of one call (bytes).
 DEFAULT_MAX_OUTPUT_BYTES = 2 << 30
@@ -50,10 +50,17 @@ _NO_TIMES = np.empty(0)
 
 
 METHOD = R.choice(*METHODS)
+#: The methods of the analyses (Poincare sections, Lyapunov exponents, sweeps): RODAS
+#: integrates a trajectory (`simulate`); their tangent runs are DOP853's or RK4's.
+ANALYSIS_METHOD = R.choice("dop853", "rk4")
 
 
-def check_method(method: Any) -> str:
-    return METHOD.check("method", method)
+def check_method(method: Any, analysis: bool = False) -> str:
+    """`method` checked: one of METHODS for `simulate`, of the analyses' for `analysis`."""
+    if analysis and method == "rodas":
+        raise ParameterError("invalid argument 'method' = 'rodas': the analyses (sections, Lyapunov exponents, sweeps) "
+                             "allowed 'dop853' or 'rk4'; RODAS integrates trajectories (geardyn.simulate, geardyn simulate)")
+    return (ANALYSIS_METHOD if analysis else METHOD).check("method", method)
 
 
 def static_equilibrium(p: GearParams | SdofParams) -> np.ndarray:
@@ -131,17 +138,20 @@ def simulate(
     x0 : start state (16 values for the 8-DOF model); default: `static_equilibrium(p)`.
     t0 : start time (s), |t0| <= 1e9.
     method : "dop853" (default: adaptive 8th order, contact events located, lands on
-        every stiffness switch) or "rk4" (fixed step, paper-faithful).
+        every stiffness switch), "rodas" (adaptive, linearly implicit order 4, L-stable,
+        the same events and landings: for stiff trains, whose fast modes, a rigid housing's
+        1e12 N/m supports or a stiff mesh, bound DOP853's step by stability however smooth
+        the motion; see docs/numerics.md) or "rk4" (fixed step, paper-faithful).
     steps_per_mesh : RK4 steps per mesh period, dt = T_m / steps_per_mesh (1 ... 1e6).
     save_every : RK4: record every N-th step (the first and last state always).
-    rtol, atol : DOP853 relative tolerance (1e-14 <= rtol <= 1e-2) and absolute
+    rtol, atol : DOP853's or RODAS's relative tolerance (1e-14 <= rtol <= 1e-2) and absolute
         tolerances (one positive value per state; default rtol times the model's
         state scale, see docs/numerics.md).
-    samples_per_mesh : DOP853: uniform outputs per mesh period from the dense
+    samples_per_mesh : DOP853, RODAS: uniform outputs per mesh period from the dense
         output (None: the natural step ends, which are not uniform).
-    t_eval : DOP853: explicit output times (absolute, increasing, inside the
+    t_eval : DOP853, RODAS: explicit output times (absolute, increasing, inside the
         recorded window [t0 + transient, t_end]), instead of samples_per_mesh.
-    max_steps : step limit (DOP853: attempts, else an IntegrationError; RK4: the
+    max_steps : step limit (DOP853, RODAS: attempts, else an IntegrationError; RK4: the
         run is refused up front if it needs more steps).
     revolutions : instead of `t_end`, record this many revolutions of gear 1 ...
     transient_revolutions : ... after discarding this many (integrated, not recorded).
@@ -237,7 +247,7 @@ def simulate(
             te = np.array([float(t_end)])  # an empty list would mean "every step end" to the core
         try:  # the transient (not recorded) and the recorded run in one core call
             with _bar(t0, t_rec, float(t_end), progress) as counter:
-                t, xs, stats = m.record_after_transient(x, t0, t_rec, float(t_end), rtol=rtol, atol=at, t_eval=te,
+                t, xs, stats = m.record_after_transient(x, t0, t_rec, float(t_end), method=method, rtol=rtol, atol=at, t_eval=te,
                                                         max_steps=max_steps, max_outputs=max_out, progress=counter)
         except OutputTooLarge:
             raise OutputTooLarge(

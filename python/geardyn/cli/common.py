@@ -85,12 +85,13 @@ def build_system(args: argparse.Namespace):
     return s.replace(changes) if changes else s
 
 
-def only_with_method(args: argparse.Namespace, options: dict[str, str]) -> None:
-    """Options that mean something for one method only are errors with the other."""
-    for dest, method in options.items():
-        if getattr(args, dest) is not None and args.method != method:
+def only_with_method(args: argparse.Namespace, options: dict[str, str | tuple[str, ...]]) -> None:
+    """Options that mean something for some methods only are errors with the others."""
+    for dest, methods in options.items():
+        methods = (methods,) if isinstance(methods, str) else methods
+        if getattr(args, dest) is not None and args.method not in methods:
             flag = "--" + dest.replace("_", "-")
-            raise ParameterError(f"{flag} applies to --method {method} only (this run uses --method {args.method})")
+            raise ParameterError(f"{flag} applies to --method {' or '.join(methods)} only (this run uses --method {args.method})")
 
 
 def check_coord(p, coord: str | None) -> str:

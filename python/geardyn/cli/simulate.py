@@ -21,9 +21,11 @@ def add_parser(sub) -> None:
     p.add_argument("--revolutions", type=float, help="revolutions of gear 1 (a train: of its reference body) to record (default 50)")
     p.add_argument("--transient", type=float, default=0.0, help="revolutions to discard first (default 0)")
     p.add_argument("--t-end", type=float, help="absolute end time in s (instead of --revolutions)")
-    p.add_argument("--method", default="dop853", choices=["dop853", "rk4"], help="integrator (default dop853)")
-    p.add_argument("--rtol", type=float, help="DOP853 relative tolerance, 1e-14 ... 1e-2 (default 1e-9)")
-    p.add_argument("--samples-per-mesh", type=int, help="DOP853 outputs per mesh period (default 50)")
+    p.add_argument("--method", default="dop853", choices=["dop853", "rodas", "rk4"],
+                   help="integrator (default dop853; rodas for stiff trains: a linearly implicit, L-stable method whose "
+                        "step the fast modes of a rigid housing or a stiff mesh do not bound)")
+    p.add_argument("--rtol", type=float, help="DOP853 / RODAS relative tolerance, 1e-14 ... 1e-2 (default 1e-9)")
+    p.add_argument("--samples-per-mesh", type=int, help="DOP853 / RODAS outputs per mesh period (default 50)")
     p.add_argument("--steps-per-mesh", type=int, help="RK4 steps per mesh period (default 200)")
     p.add_argument("--save-every", type=int, help="RK4: record every N-th step (default 1)")
     p.add_argument("--max-output", metavar="SIZE", help="memory budget of the recorded trajectory, e.g. 4GiB (default 2GiB)")
@@ -46,7 +48,8 @@ def run(args: argparse.Namespace) -> int:
     for name, rule in (("steps_per_mesh", STEPS_PER_MESH), ("save_every", SAVE_EVERY), ("samples_per_mesh", SAMPLES_PER_MESH)):
         if getattr(args, name) is not None:
             rule.check(name, getattr(args, name))
-    only_with_method(args, {"steps_per_mesh": "rk4", "save_every": "rk4", "rtol": "dop853", "samples_per_mesh": "dop853"})
+    adaptive = ("dop853", "rodas")
+    only_with_method(args, {"steps_per_mesh": "rk4", "save_every": "rk4", "rtol": adaptive, "samples_per_mesh": adaptive})
     coord = check_coord(p, args.coord)
     if args.coord and not args.plot:
         raise ParameterError("--coord chooses the plotted coordinate: it needs --plot DIR")

@@ -179,7 +179,7 @@ def make_spec(p, param, values, *, transient_revolutions: float = 200.0, samples
               transient_rtol: float | str | None = "auto", finish: str = "brute_force",
               fast_rtol: float | None = None) -> SweepSpec:
     """The checked `SweepSpec` of a sweep (arguments as `sweep`)."""
-    check_method(method)
+    check_method(method, analysis=True)
     if finish not in FINISHES:
         raise ParameterError(f"invalid argument 'finish' (--finish) = {finish!r}: allowed {', '.join(map(repr, FINISHES))}")
     if finish in ("shoot", "fast") and method != "dop853":

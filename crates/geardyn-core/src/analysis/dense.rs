@@ -13,35 +13,73 @@ pub struct Lu {
 impl Lu {
     /// Factorises `a` (`k x k`); `None` if a pivot is exactly zero or not finite.
     pub fn new(a: &[f64], k: usize) -> Option<Self> {
-        let mut lu = a.to_vec();
-        let mut piv: Vec<usize> = (0..k).collect();
+        let mut lu = Self::with_size(k);
+        lu.factor(a).then_some(lu)
+    }
+
+    /// The workspace of a `k x k` factorisation (not yet factorised: factorise
+    /// with [`Lu::factor`] before solving).
+    pub fn with_size(k: usize) -> Self {
+        Self { k, lu: vec![0.0; k * k], piv: (0..k).collect() }
+    }
+
+    /// Factorises `a` (`k x k`, row-major) in this workspace without
+    /// allocating; false if a pivot is exactly zero or not finite (the
+    /// factorisation is then unusable).
+    pub fn factor(&mut self, a: &[f64]) -> bool {
+        let k = self.k;
+        let lu = &mut self.lu;
+        lu.copy_from_slice(&a[..k * k]);
+        for (i, p) in self.piv.iter_mut().enumerate() {
+            *p = i;
+        }
         for c in 0..k {
-            let p = (c..k).max_by(|&i, &j| lu[i * k + c].abs().total_cmp(&lu[j * k + c].abs()))?;
+            let mut p = c;
+            let mut best = lu[c * k + c].abs();
+            for i in c + 1..k {
+                let v = lu[i * k + c].abs();
+                // the last of equal maxima, as `Iterator::max_by` picks
+                if v.total_cmp(&best).is_ge() {
+                    (p, best) = (i, v);
+                }
+            }
             let pivot = lu[p * k + c];
             if pivot == 0.0 || !pivot.is_finite() {
-                return None;
+                return false;
             }
             if p != c {
                 for j in 0..k {
                     lu.swap(p * k + j, c * k + j);
                 }
-                piv.swap(p, c);
+                self.piv.swap(p, c);
             }
-            for i in c + 1..k {
-                let f = lu[i * k + c] / pivot;
-                lu[i * k + c] = f;
+            let (top, below) = lu.split_at_mut((c + 1) * k);
+            let row_c = &top[c * k..];
+            for row in below.chunks_exact_mut(k) {
+                let f = row[c] / pivot;
+                row[c] = f;
                 for j in c + 1..k {
-                    lu[i * k + j] -= f * lu[c * k + j];
+                    row[j] -= f * row_c[j];
                 }
             }
         }
-        Some(Self { k, lu, piv })
+        true
     }
 
     /// The solution `x` of `A x = b`.
     pub fn solve(&self, b: &[f64]) -> Vec<f64> {
+        let mut x = vec![0.0; self.k];
+        self.solve_into(b, &mut x);
+        x
+    }
+
+    /// The solution of `A x = b` written into `x` (`b` and `x` distinct,
+    /// `k` long each), without allocating.
+    pub fn solve_into(&self, b: &[f64], x: &mut [f64]) {
         let k = self.k;
-        let mut x: Vec<f64> = self.piv.iter().map(|&i| b[i]).collect();
+        for (xi, &p) in x.iter_mut().zip(&self.piv) {
+            *xi = b[p];
+        }
         for i in 0..k {
             for j in 0..i {
                 x[i] -= self.lu[i * k + j] * x[j];
@@ -53,7 +91,6 @@ impl Lu {
             }
             x[i] /= self.lu[i * k + i];
         }
-        x
     }
 }
 

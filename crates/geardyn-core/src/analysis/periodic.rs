@@ -106,8 +106,12 @@ pub fn flow_map_columns<M: Model + ?Sized>(model: &M, t0: f64, x0: &[f64], durat
     if !(duration > 0.0 && duration.is_finite()) {
         return Err(GearError::InvalidArgument(format!("duration = {duration}: allowed a finite value > 0")));
     }
-    if !matches!(solver, Solver::Dop853(_)) {
-        return Err(GearError::InvalidArgument("method = rk4: the flow map needs 'dop853' (it locates the contact events)".into()));
+    match solver {
+        Solver::Dop853(_) => {}
+        Solver::Rk4(_) => return Err(GearError::InvalidArgument("method = rk4: the flow map needs 'dop853' (it locates the contact events)".into())),
+        Solver::Rodas(_) => {
+            return Err(GearError::InvalidArgument("method = rodas: the flow map needs 'dop853' (RODAS would form the Jacobian of the n (n + 1) variational equations at every step)".into()))
+        }
     }
     if t_eval.windows(2).any(|w| !(w[0] < w[1])) || t_eval.iter().any(|v| !v.is_finite()) {
         return Err(GearError::InvalidArgument("t_eval: allowed finite times in increasing order".into()));

@@ -206,8 +206,11 @@ pub fn run_point<M: GearModel + ?Sized>(model: &M, t0: f64, x0: Option<&[f64]>, 
         Finish::Fast(s, f) => (Some(s), Some(f)),
     };
     if let Some(sopts) = sopts {
-        if matches!(spec.method, crate::solve::Method::Rk4 { .. }) {
-            return Err(GearError::InvalidArgument("finish = shoot or fast needs method 'dop853' (the monodromy matrix needs the located contact events)".into()));
+        if !matches!(spec.method, crate::solve::Method::Dop853 { .. }) {
+            return Err(GearError::InvalidArgument(format!(
+                "finish = shoot or fast needs method 'dop853', not '{}' (the monodromy matrix needs the located contact events and DOP853's variational run)",
+                spec.method.name()
+            )));
         }
         let jacobian_solver = spec.method.with_rtol(sopts.jacobian_rtol).resolve(model)?.with_interrupt(spec.interrupt.clone());
         let a = shoot::attempt(model, t0, &x0, &opts, &solver, &transient_solver, &jacobian_solver, sopts)?;

@@ -32,6 +32,8 @@ pub const MAX_NONFINITE_RETRIES: u32 = 8;
 pub struct StepController {
     /// Exponent of the error (1/8 - 0.2 BETA, order 8 of DOP853).
     expo1: f64,
+    /// PI stabilisation exponent (BETA for DOP853).
+    beta: f64,
     /// The error of the last accepted step (at least 1e-4), for the PI term.
     err_old: f64,
     /// Whether the last trial step was rejected (or non-finite).
@@ -49,7 +51,14 @@ impl Default for StepController {
 impl StepController {
     /// The DOP853 controller (error exponent 1/8) before the first step.
     pub fn new() -> Self {
-        Self { expo1: 0.125 - 0.2 * BETA, err_old: 1e-4, last_rejected: false, nonfinite_tries: 0 }
+        Self::for_order(8.0, BETA)
+    }
+
+    /// The controller of a method whose error estimate is of order
+    /// `order - 1` (error exponent `1 / order`), PI exponent `beta` (0: the
+    /// classical controller). RODAS 4(3): `for_order(4.0, 0.0)`.
+    pub fn for_order(order: f64, beta: f64) -> Self {
+        Self { expo1: 1.0 / order - 0.2 * beta, beta, err_old: 1e-4, last_rejected: false, nonfinite_tries: 0 }
     }
 
     /// Step size after accepting a step of size `h` with error `err <= 1`.
@@ -60,7 +69,7 @@ impl StepController {
     pub fn accept(&mut self, err: f64, h: f64, landed_from: Option<f64>) -> f64 {
         self.nonfinite_tries = 0;
         let fac11 = err.powf(self.expo1);
-        let fac = (1.0 / FAC_MAX).max((1.0 / FAC_MIN).min(fac11 / self.err_old.powf(BETA) / SAFETY));
+        let fac = (1.0 / FAC_MAX).max((1.0 / FAC_MIN).min(fac11 / self.err_old.powf(self.beta) / SAFETY));
         self.err_old = err.max(1e-4);
         let mut h_next = h / fac;
         if self.last_rejected {

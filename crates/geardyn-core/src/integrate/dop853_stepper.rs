@@ -12,20 +12,10 @@
 //! counts its right-hand-side evaluations.
 
 use super::dop853_tableau::{A, B, BHH, C, D, E5, N_STAGES, N_STAGES_EXTENDED};
+pub use super::adaptive::StepOutcome;
+use super::adaptive::Stepper;
 use super::event_locator::DenseOutput;
 use crate::model::{Mode, Model};
-
-/// What became of one trial step.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub enum StepOutcome {
-    /// The scaled error is at most 1: the end state and its derivative (the
-    /// FSAL stage) are ready, and so is the dense output.
-    Accepted { err: f64 },
-    /// The scaled error exceeds 1.
-    Rejected { err: f64 },
-    /// The error estimate is not finite (the field left its domain in a stage).
-    NonFinite,
-}
 
 /// The DOP853 stepper: the current state, the stages of the last trial step
 /// and its dense output.
@@ -380,6 +370,50 @@ fn dense_eval(cont: &[f64], n: usize, theta: f64, full: bool, out: &mut [f64]) {
             0.0
         };
         out[i] = cont[i] + s * (cont[n + i] + s1 * (cont[2 * n + i] + s * (cont[3 * n + i] + s1 * conpar)));
+    }
+}
+
+impl Stepper for Dop853Stepper {
+    type Dense<'a, M: Model + ?Sized + 'a> = Dop853Dense<'a, M>;
+    #[inline]
+    fn state(&self) -> &[f64] {
+        Dop853Stepper::state(self)
+    }
+    #[inline]
+    fn state_mut(&mut self) -> &mut [f64] {
+        Dop853Stepper::state_mut(self)
+    }
+    #[inline]
+    fn end_state(&self) -> &[f64] {
+        Dop853Stepper::end_state(self)
+    }
+    #[inline]
+    fn first_stage<M: Model + ?Sized>(&mut self, model: &M, t: f64, mode: Mode) {
+        Dop853Stepper::first_stage(self, model, t, mode)
+    }
+    fn initial_step<M: Model + ?Sized>(&mut self, model: &M, t: f64, mode: Mode, h_max: f64, rtol: f64, atol: &[f64]) -> f64 {
+        Dop853Stepper::initial_step(self, model, t, mode, h_max, rtol, atol)
+    }
+    #[inline]
+    fn attempt<M: Model + ?Sized>(&mut self, model: &M, t: f64, h: f64, t_new: f64, mode: Mode, atol: &[f64], rtol: f64) -> StepOutcome {
+        Dop853Stepper::attempt(self, model, t, h, t_new, mode, atol, rtol)
+    }
+    fn first_non_finite(&self) -> usize {
+        Dop853Stepper::first_non_finite(self)
+    }
+    #[inline]
+    fn advance(&mut self) {
+        Dop853Stepper::advance(self)
+    }
+    fn restart_at<M: Model + ?Sized>(&mut self, model: &M, tau: f64) {
+        Dop853Stepper::restart_at(self, model, tau)
+    }
+    #[inline]
+    fn dense<'a, M: Model + ?Sized>(&'a mut self, model: &'a M) -> Dop853Dense<'a, M> {
+        Dop853Stepper::dense(self, model)
+    }
+    fn rhs_evals(&self) -> u64 {
+        self.rhs_evals
     }
 }
 

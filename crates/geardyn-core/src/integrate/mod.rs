@@ -1,4 +1,6 @@
-//! Integrators: fixed-step RK4 (paper-faithful) and adaptive, event-accurate DOP853.
+//! Integrators: fixed-step RK4 (paper-faithful), adaptive event-accurate DOP853,
+//! and RODAS (linearly implicit, L-stable) for stiff trains, the two adaptive
+//! ones on one driver ([`adaptive`]).
 //!
 //! Both drive an [`Observer`] with the states at output instants, so analyses
 //! (trajectory recording, Poincare sampling, spectra) need no stored trajectory.
@@ -6,6 +8,7 @@
 //! and what a state event means (a contact loss, an impact) is counted by the
 //! model's own observer, composed with the others by [`Tee`].
 
+pub mod adaptive;
 pub mod controller;
 pub mod dop853;
 pub mod dop853_stepper;
@@ -14,6 +17,10 @@ pub mod event_locator;
 pub mod events;
 pub mod progress;
 pub mod rk4;
+pub mod rodas;
+pub mod rodas_tableau;
+#[cfg(test)]
+mod rodas_tests;
 
 use crate::error::{GearError, Result};
 use crate::model::{Model, MAX_SWITCH};
