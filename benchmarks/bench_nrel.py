@@ -6,6 +6,9 @@ callgrind (the recording call alone, `--toggle-collect` on the binding's `record
 difference of a 0.2 s and a 0.4 s run over the difference of their step attempts, free of the
 start-up and of the machine's load).
 
+The same runs with DOP853 and RODAS (`method="rodas"`, the stiff method) in this build, and a load
+step (from 60 % of the rated deflections) with each, as a second table.
+
 Run: .venv/bin/python benchmarks/bench_nrel.py [--baseline OTHER/.venv/bin/python] [--rounds 3]
 (`benchmarks/run.py nrel` reads the baseline interpreter from GEARDYN_BASELINE_PYTHON.)
 
@@ -36,9 +39,13 @@ import numpy as np
 import geardyn
 s = geardyn.presets.nrel_5mw_gearbox()
 t_end = float(sys.argv[1])
-geardyn.simulate(s, t_end=1e-3)  # compiled and warm
+method = sys.argv[2] if len(sys.argv) > 2 else "dop853"
+load_step = len(sys.argv) > 3 and sys.argv[3] == "load_step"
+# a load step: from 60 % of the rated static deflections (the meshes lose contact and impact)
+x0 = 0.6 * geardyn.static_equilibrium(s) if load_step else None
+geardyn.simulate(s, t_end=1e-3, method=method)  # compiled and warm
 t = time.perf_counter()
-tr = geardyn.simulate(s, t_end=t_end)
+tr = geardyn.simulate(s, t_end=t_end, x0=x0, method=method)
 wall = time.perf_counter() - t
 st = tr.stats
 print("STEPS", st["steps"] + st["rejected"])
@@ -49,8 +56,8 @@ print(json.dumps({"wall": wall, "steps": st["steps"], "rejected": st["rejected"]
 """
 
 
-def run_probe(python: str, t_end: float) -> dict:
-    r = subprocess.run([python, "-c", PROBE, str(t_end)], capture_output=True, text=True, cwd="/",
+def run_probe(python: str, t_end: float, method: str = "dop853", case: str = "rated") -> dict:
+    r = subprocess.run([python, "-c", PROBE, str(t_end), method, case], capture_output=True, text=True, cwd="/",
                        env={**os.environ, "OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1"})
     if r.returncode != 0:
         sys.exit(f"NREL probe failed ({python}):\n{r.stderr[-2000:]}")
@@ -60,7 +67,7 @@ def run_probe(python: str, t_end: float) -> dict:
 def instructions(python: str, t_end: float) -> tuple[int, int]:
     """(instructions of the recording calls, step attempts) of the probe under callgrind."""
     r = subprocess.run(["valgrind", "--tool=callgrind", "--callgrind-out-file=/dev/null",
-                        "--toggle-collect=*PyModel::record*", python, "-c", PROBE, str(t_end)],
+                        "--toggle-collect=*PyModel>::record", python, "-c", PROBE, str(t_end)],
                        capture_output=True, text=True, cwd="/",
                        env={**os.environ, "OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1"})
     steps = [int(line.split()[1]) for line in r.stdout.splitlines() if line.startswith("STEPS ")]
@@ -84,6 +91,8 @@ def measure(builds: dict[str, str], rounds: int = 3) -> dict[str, dict]:
     if shutil.which("valgrind"):
         for name, python in builds.items():
             out[name]["ir_step"] = per_step(python)
+            if not out[name]["ir_step"] > 0:
+                sys.exit(f"callgrind counted no instruction in the binding's record ({python}): its symbol changed?")
     return out
 
 
@@ -112,6 +121,43 @@ def rev(python: str) -> str:
                          capture_output=True, text=True).stdout.strip()
     return subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True,
                           cwd=src or HERE).stdout.strip()
+
+
+#: The load step's simulated time (s): long enough for its impacts and the ringing of every mode.
+T_STEP = 0.05
+
+
+def methods_table(rounds: int) -> list[str]:
+    """DOP853 and RODAS in this build, alternating, on the rated-torque run above and on a load
+    step (from 60 % of the rated deflections: contact losses, impacts, every mode ringing), with
+    the two methods' end states compared (state scales)."""
+    cases = {"rated": T_END, "load_step": T_STEP}
+    res = {(c, m): {"wall": float("inf")} for c in cases for m in ("dop853", "rodas")}
+    for _ in range(rounds):
+        for (case, method) in res:
+            r = run_probe(sys.executable, cases[case], method, case)
+            res[case, method] = {**r, "wall": min(res[case, method]["wall"], r["wall"])}
+    import numpy as np
+    import geardyn
+    scale = np.array(geardyn.model_info(geardyn.presets.nrel_5mw_gearbox())["state_scale"])
+    lines = ["", "The same run and a load step (from 60 % of the rated static deflections, "
+             f"{T_STEP:g} s: the meshes lose contact and impact, every mode rings) with each adaptive method "
+             "at the same defaults (rtol 1e-9, events located, 50 samples per mesh period), this build, best of "
+             f"{rounds} alternating rounds:", "",
+             "| run | method | wall (s) | simulated s per wall s | step attempts | RHS evaluations | events | end states apart (state scales) |",
+             "|---|---|---|---|---|---|---|---|"]
+    for case, t_end in cases.items():
+        a, b = (np.frombuffer(bytes.fromhex(res[case, m]["x_end"])) for m in ("dop853", "rodas"))
+        apart = float(np.max(np.abs(a - b) / scale))
+        for method in ("dop853", "rodas"):
+            r = res[case, method]
+            lines.append(f"| {'rated torque' if case == 'rated' else 'load step'}, {t_end:g} s | {method} | {r['wall']:.3f} | "
+                         f"{t_end / r['wall']:.3g} | {r['steps'] + r['rejected']} | {r['rhs']} | {r['events']} | {apart:.1e} |")
+    rated, step = res["rated", "rodas"], res["load_step", "rodas"]
+    SUMMARY.append(f"NREL 5 MW gearbox with RODAS (`method=\"rodas\"`): {T_END / rated['wall']:.1f} simulated seconds "
+                   f"per wall second at rated torque, {T_STEP / step['wall']:.3g} on a load step "
+                   f"(DOP853 {T_STEP / res['load_step', 'dop853']['wall']:.3g}).")
+    return lines
 
 
 #: Key numbers of the last report() (see benchmarks/run.py).
@@ -144,6 +190,7 @@ def report(baseline: str | None = None, rounds: int = 3) -> str:
         ir = f"{r['ir_step']:.0f}" if "ir_step" in r else "n/a (no valgrind)"
         lines.append(f"| {name} | {r['wall']:.3f} | {T_END / r['wall']:.1f} | {r['steps'] + r['rejected']} | {r['rhs']} | "
                      f"{r['events']} | {ir} |")
+    lines += methods_table(rounds)
     by_rtol = attempts_by_rtol(sys.executable)
     lines += ["", "Step attempts over 0.2 s simulated against the tolerance (this build): "
               + ", ".join(f"rtol {k}: {v}" for k, v in by_rtol.items())

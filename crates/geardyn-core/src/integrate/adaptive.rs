@@ -179,6 +179,55 @@ pub trait Stepper {
     fn rhs_evals(&self) -> u64;
 }
 
+/// Hairer's initial step guess (`hinit` of his codes, RMS norms) for a method
+/// of order `order` from `(t, x)` in `mode` with `f0 = f(t, x)`: one
+/// evaluation, into the scratch `y1`, `f1` (each `n` long).
+#[allow(clippy::too_many_arguments)]
+pub fn initial_step<M: Model + ?Sized>(
+    model: &M,
+    t: f64,
+    mode: Mode,
+    h_max: f64,
+    rtol: f64,
+    atol: &[f64],
+    order: f64,
+    x: &[f64],
+    f0: &[f64],
+    y1: &mut [f64],
+    f1: &mut [f64],
+) -> f64 {
+    let n = x.len();
+    let nf = n as f64;
+    let (mut dnf, mut dny) = (0.0, 0.0);
+    for i in 0..n {
+        let sk = atol[i] + rtol * x[i].abs();
+        dnf += (f0[i] / sk).powi(2);
+        dny += (x[i] / sk).powi(2);
+    }
+    dnf /= nf;
+    dny /= nf;
+    let mut h = if dnf <= 1e-10 || dny <= 1e-10 { 1e-6 } else { (dny / dnf).sqrt() * 0.01 };
+    h = h.min(h_max);
+    for i in 0..n {
+        y1[i] = x[i] + h * f0[i];
+    }
+    model.rhs(t + h, y1, mode, f1);
+    let mut der2 = 0.0;
+    for i in 0..n {
+        let sk = atol[i] + rtol * x[i].abs();
+        der2 += ((f1[i] - f0[i]) / sk).powi(2);
+    }
+    let der2 = (der2 / nf).sqrt() / h;
+    let der12 = der2.abs().max(dnf.sqrt());
+    let h1 = if der12 <= 1e-15 { (h * 1e-3).max(1e-6) } else { (0.01 / der12).powf(1.0 / order) };
+    let h = (100.0 * h).min(h1).min(h_max);
+    if h.is_finite() && h > 0.0 {
+        h
+    } else {
+        1e-6f64.min(h_max)
+    }
+}
+
 /// What became of one trial step.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum StepOutcome {

@@ -48,7 +48,7 @@ mod tests {
     use crate::integrate::{rk4, NoObserver};
     use crate::model::MAX_SWITCH;
     use crate::models::mesh::ContactCounter;
-    use crate::models::reference::{LinearOscillator, Lorenz};
+    use crate::models::reference::{LinearOscillator, Lorenz, SignOscillator};
     use crate::models::{Gear8, Gear8Params};
 
     /// Records everything the integrator reports.
@@ -246,26 +246,6 @@ mod tests {
             assert!((x[0] - m.exact(*t)).abs() < 1e-13, "t = {t}");
         }
         assert!(st.steps >= 14, "at least one step per piece");
-    }
-
-    /// x'' = -1 above the switching surface x = 0, +1 below: events at
-    /// t_k = (2k + 1) sqrt(2) from x(0) = 1 at rest; piecewise quadratic, so the
-    /// dense output is exact and so must be the event times.
-    struct SignOscillator;
-    impl Model for SignOscillator {
-        fn dim(&self) -> usize {
-            2
-        }
-        fn n_switch(&self) -> usize {
-            1
-        }
-        fn rhs(&self, _t: f64, x: &[f64], mode: Mode, dx: &mut [f64]) {
-            dx[0] = x[1];
-            dx[1] = if mode.above(0) { -1.0 } else { 1.0 };
-        }
-        fn switching(&self, _t: f64, x: &[f64], g: &mut [f64]) {
-            g[0] = x[0];
-        }
     }
 
     #[test]

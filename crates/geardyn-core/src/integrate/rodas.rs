@@ -292,36 +292,7 @@ impl Stepper for RodasStepper {
     /// evaluation.
     fn initial_step<M: Model + ?Sized>(&mut self, model: &M, t: f64, mode: Mode, h_max: f64, rtol: f64, atol: &[f64]) -> f64 {
         self.rhs_evals += 1;
-        let n = self.n;
-        let nf = n as f64;
-        let (mut dnf, mut dny) = (0.0, 0.0);
-        for i in 0..n {
-            let sk = atol[i] + rtol * self.y[i].abs();
-            dnf += (self.f0[i] / sk).powi(2);
-            dny += (self.y[i] / sk).powi(2);
-        }
-        dnf /= nf;
-        dny /= nf;
-        let mut h = if dnf <= 1e-10 || dny <= 1e-10 { 1e-6 } else { (dny / dnf).sqrt() * 0.01 };
-        h = h.min(h_max);
-        for i in 0..n {
-            self.arg[i] = self.y[i] + h * self.f0[i];
-        }
-        model.rhs(t + h, &self.arg, mode, &mut self.rhs);
-        let mut der2 = 0.0;
-        for i in 0..n {
-            let sk = atol[i] + rtol * self.y[i].abs();
-            der2 += ((self.rhs[i] - self.f0[i]) / sk).powi(2);
-        }
-        let der2 = (der2 / nf).sqrt() / h;
-        let der12 = der2.abs().max(dnf.sqrt());
-        let h1 = if der12 <= 1e-15 { (h * 1e-3).max(1e-6) } else { (0.01 / der12).powf(0.25) };
-        let h = (100.0 * h).min(h1).min(h_max);
-        if h.is_finite() && h > 0.0 {
-            h
-        } else {
-            1e-6f64.min(h_max)
-        }
+        adaptive::initial_step(model, t, mode, h_max, rtol, atol, 4.0, &self.y, &self.f0, &mut self.arg, &mut self.rhs)
     }
 
     fn attempt<M: Model + ?Sized>(&mut self, model: &M, t: f64, h: f64, t_new: f64, mode: Mode, atol: &[f64], rtol: f64) -> StepOutcome {

@@ -8,7 +8,7 @@ use super::event_locator::DenseOutput;
 use super::rodas::{self, RodasStepper};
 use super::{dop853, NoObserver, Observer};
 use crate::model::{Mode, Model};
-use crate::models::reference::{ForcedOscillator, LinearOscillator};
+use crate::models::reference::{ForcedOscillator, LinearOscillator, SignOscillator};
 use crate::models::{Gear8, Gear8Params};
 
 const OSC: LinearOscillator = LinearOscillator { wn: 1.0, zeta: 0.1 };
@@ -103,25 +103,6 @@ fn a_stiff_problem_takes_accuracy_sized_steps() {
     assert!(off.abs() < 1e-4, "{off:e}");
 }
 
-/// x'' = -sign(x): from (1, 0) a parabola to x = 0 at t = sqrt 2, then
-/// alternately up and down; crossings at (2k + 1) sqrt 2.
-struct SignParabola;
-impl Model for SignParabola {
-    fn dim(&self) -> usize {
-        2
-    }
-    fn n_switch(&self) -> usize {
-        1
-    }
-    fn rhs(&self, _t: f64, x: &[f64], mode: Mode, dx: &mut [f64]) {
-        dx[0] = x[1];
-        dx[1] = if mode.above(0) { -1.0 } else { 1.0 };
-    }
-    fn switching(&self, _t: f64, x: &[f64], g: &mut [f64]) {
-        g[0] = x[0];
-    }
-}
-
 #[derive(Default)]
 struct Events(Vec<f64>);
 impl Observer for Events {
@@ -137,7 +118,7 @@ fn events_are_located_to_round_off_on_a_piecewise_polynomial_motion() {
     // the crossing times are known in closed form
     let mut x = [1.0, 0.0];
     let mut ev = Events::default();
-    let st = rodas::integrate(&SignParabola, 0.0, &mut x, 20.0, &AdaptiveOptions::new(&SignParabola, 1e-8), &mut ev).unwrap();
+    let st = rodas::integrate(&SignOscillator, 0.0, &mut x, 20.0, &AdaptiveOptions::new(&SignOscillator, 1e-8), &mut ev).unwrap();
     assert_eq!(st.events, 7);
     for (k, t) in ev.0.iter().enumerate() {
         let exact = (2 * k + 1) as f64 * 2f64.sqrt();

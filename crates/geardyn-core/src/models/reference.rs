@@ -63,6 +63,28 @@ impl Model for Lorenz {
     }
 }
 
+/// x'' = -1 above the switching surface x = 0, +1 below: events at
+/// t_k = (2k + 1) sqrt(2) from x(0) = 1 at rest; piecewise quadratic, so an
+/// integrator exact on quadratics and its dense output give exact event times.
+#[derive(Clone, Copy, Debug)]
+pub struct SignOscillator;
+
+impl Model for SignOscillator {
+    fn dim(&self) -> usize {
+        2
+    }
+    fn n_switch(&self) -> usize {
+        1
+    }
+    fn rhs(&self, _t: f64, x: &[f64], mode: Mode, dx: &mut [f64]) {
+        dx[0] = x[1];
+        dx[1] = if mode.above(0) { -1.0 } else { 1.0 };
+    }
+    fn switching(&self, _t: f64, x: &[f64], g: &mut [f64]) {
+        g[0] = x[0];
+    }
+}
+
 /// Harmonically forced damped oscillator x'' + 2 zeta wn x' + wn^2 x = f cos(w t).
 #[derive(Clone, Copy, Debug)]
 pub struct ForcedOscillator {
