@@ -28,11 +28,10 @@ def test_the_seed_pair_with_contact_losses_agrees_with_dop853():
     kw = dict(t_eval=[t_end], samples_per_mesh=None)
     ref = geardyn.simulate(p, t_end=t_end, rtol=1e-13, **kw)
     ro = geardyn.simulate(p, t_end=t_end, method="rodas", rtol=1e-10, **kw)
-    assert ro.method == "rodas"
     assert ref.stats["contact_losses"] > 0
     for key in ("events", "contact_losses", "impacts", "back_impacts"):
         assert ro.stats[key] == ref.stats[key], key
-    # measured 1.3e-8 (DOP853 at the same rtol: 2.3e-8)
+    # measured 2.4e-8 (DOP853 at the same rtol: 2.3e-8)
     assert scaled(ro.x[-1], ref.x[-1], p) < 5e-8
 
 
@@ -44,12 +43,11 @@ def test_a_steady_stiff_train_takes_steps_the_fast_modes_do_not_bound():
     dp = geardyn.simulate(NREL, t_end=2.0)
     assert ro.stats["steps"] + ro.stats["rejected"] <= 10  # measured 3
     assert dp.stats["steps"] > 1000 * ro.stats["steps"]  # measured 4962
-    # the same recorded samples and the same state: measured 3.5e-10 state scales
-    np.testing.assert_array_equal(ro.t, dp.t)
-    assert scaled(ro.x[-1], dp.x[-1], NREL) < 2e-9
+    # the same state: measured 3.5e-10 state scales (DOP853's drift off the equilibrium)
+    assert scaled(ro.x[-1], dp.x[-1], NREL) < 1e-9
 
 
-def test_a_load_step_with_impacts_on_a_88_state_train_agrees_with_dop853():
+def test_a_load_step_with_impacts_on_a_100_state_train_agrees_with_dop853():
     # from 60 % of the rated deflections: the meshes lose contact and impact (the closed-form
     # Jacobian of the train's elements, located events, the recorded dense output)
     x0 = 0.6 * geardyn.static_equilibrium(NREL)

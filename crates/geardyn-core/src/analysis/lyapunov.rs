@@ -134,6 +134,11 @@ pub fn tangent_observed<M: Model + ?Sized, O: Observer>(
 ) -> Result<LyapunovResult> {
     let n = model.dim();
     check(opts, n)?;
+    if matches!(solver, Solver::Rodas(_)) {
+        return Err(GearError::InvalidArgument(
+            "method = rodas: the tangent Lyapunov exponents need 'dop853' or 'rk4' (RODAS would form the Jacobian of the n (1 + k) variational equations at every step)".into(),
+        ));
+    }
     let k = opts.n_exponents;
     let var = Variational::new(model, k, opts.saltation);
     let solver = solver.for_model(&var);

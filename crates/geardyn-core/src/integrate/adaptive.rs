@@ -96,7 +96,8 @@ pub struct AdaptiveOptions {
     /// Time window of the chattering check (model time units).
     pub chatter_window: f64,
     /// Interior points per step at which the switching functions are checked
-    /// (on the cubic Hermite interpolant) to catch double crossings.
+    /// (on the stepper's cheap estimate: DOP853's cubic Hermite interpolant,
+    /// RODAS's dense output) to catch double crossings.
     pub interior_samples: u32,
     /// Checked before the first step and every [`INTERRUPT_STRIDE`] step
     /// attempts: a request stops the run with [`GearError::Interrupted`].

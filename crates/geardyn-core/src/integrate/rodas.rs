@@ -12,14 +12,16 @@
 //!
 //! Each step from `(t, y)` in the frozen mode: the Jacobian `J = df/dy` (by
 //! [`Model::jvp`] column by column where the model has it in closed form,
-//! otherwise by forward differences of `f`) and `df/dt` (a central difference
-//! in time over `eps^(1/3) h`, within the mode), both kept for a retried step from the same
+//! otherwise by forward differences of `f`) and `df/dt` (a one-sided
+//! second-order difference over `t, t + d, t + 2 d`, `d = eps^(1/3) h`, within
+//! the mode and inside the step), both kept for a retried step from the same
 //! state; the LU factorisation of `I / (h gamma) - J` (partial pivoting);
 //! six stages, each one right-hand side and one solve; the error estimate is
 //! the last stage (RMS norm of `u_6 / (atol + rtol max(|y|, |y_new|))`).
 //! Step control: the classical controller with exponent 1/4 (Hairer's safety
-//! and growth limits). Cost per step: one Jacobian (n products or n + 1
-//! evaluations), one `n^3 / 3` factorisation, 7 evaluations and 6 solves; no
+//! and growth limits). Cost per step: one Jacobian (n closed-form products, or
+//! n evaluations by differences), two evaluations for `df/dt`, one `n^3 / 3`
+//! factorisation, six stage evaluations (the first `f(t, y)`) and six solves; no
 //! allocation.
 
 use super::adaptive::{self, AdaptiveOptions, StepOutcome, Stepper};
@@ -149,25 +151,21 @@ impl RodasStepper {
             }
             self.rhs_evals += n as u64;
         }
-        // df/dt by a central difference in time inside the model's span (one-sided at its ends)
-        let (start, end) = model.time_span();
-        let d = f64::EPSILON.cbrt() * h.abs().max(f64::EPSILON * t.abs()).max(1e-300);
-        let (ta, tb) = if t - d < start { (t, t + d) } else if t + d > end { (t - d, t) } else { (t - d, t + d) };
+        // df/dt by a one-sided second-order difference over (t, t + 2d) inside the step (never
+        // across the break a step may start on: a torque series' sample, a ramp's end), backward
+        // at the end of the model's span; d at least 64 ulps of t (never a zero spacing)
+        let d = (f64::EPSILON.cbrt() * h.abs()).max(64.0 * f64::EPSILON * t.abs()).max(1e-300);
+        let d = if t + 2.0 * d > model.time_span().1 { -d } else { d };
+        let (a, b) = ((t + d) - t, (t + 2.0 * d) - t);
         let (fa, fb) = (&mut self.arg, &mut self.rhs);
-        if ta == t {
-            fa.copy_from_slice(f0);
-        } else {
-            model.rhs(ta, y, mode, fa);
-            self.rhs_evals += 1;
-        }
-        if tb == t {
-            fb.copy_from_slice(f0);
-        } else {
-            model.rhs(tb, y, mode, fb);
-            self.rhs_evals += 1;
-        }
+        model.rhs(t + a, y, mode, fa);
+        model.rhs(t + b, y, mode, fb);
+        self.rhs_evals += 2;
+        // the derivative at t of the parabola through (0, f0), (a, fa), (b, fb), on the
+        // differences (exactly 0 where f does not depend on t)
+        let (wa, wb) = (b / (a * (b - a)), -a / (b * (b - a)));
         for i in 0..n {
-            self.ft[i] = (fb[i] - fa[i]) / (tb - ta);
+            self.ft[i] = wa * (fa[i] - f0[i]) + wb * (fb[i] - f0[i]);
         }
         self.jac_mode = Some(mode);
     }
@@ -255,8 +253,9 @@ impl RodasStepper {
     fn dense_eval(&self, theta: f64, out: &mut [f64]) {
         let n = self.n;
         let th1 = 1.0 - theta;
-        for i in 0..n {
-            out[i] = th1 * self.y[i] + theta * (self.y_new[i] + th1 * (self.cont[i] + theta * self.cont[n + i]));
+        let (q1, q2) = self.cont.split_at(n);
+        for ((((o, &y), &yn), &a), &b) in out[..n].iter_mut().zip(&self.y[..n]).zip(&self.y_new[..n]).zip(q1).zip(&q2[..n]) {
+            *o = th1 * y + theta * (yn + th1 * (a + theta * b));
         }
     }
 }

@@ -99,8 +99,8 @@ fn a_stiff_problem_takes_accuracy_sized_steps() {
     s.first_stage(&m, 0.0, Mode::default());
     s.attempt(&m, 0.0, 100.0, 100.0, Mode::default(), &[1e30], 1.0);
     let off = s.end_state()[0] - 100f64.sin();
-    // measured 1.3e-6 (the local error of sin over one step of 100 is O(1e-4 / lambda))
-    assert!(off.abs() < 1e-4, "{off:e}");
+    // measured 1.3e-6 (without L-stability the start's distance 1 would stay, times R(-1e8))
+    assert!(off.abs() < 4e-6, "{off:e}");
 }
 
 #[derive(Default)]
@@ -128,8 +128,8 @@ fn events_are_located_to_round_off_on_a_piecewise_polynomial_motion() {
     // after the last crossing (13 sqrt 2, going down at -sqrt 2, x'' = +1)
     let tau = 20.0 - 13.0 * 2f64.sqrt();
     let (x_exact, v_exact) = (-(2f64.sqrt()) * tau + 0.5 * tau * tau, -(2f64.sqrt()) + tau);
-    // measured 1.2e-14
-    assert!((x[0] - x_exact).abs() < 1e-12 && (x[1] - v_exact).abs() < 1e-12, "{x:?} vs {x_exact} {v_exact}");
+    // measured 2.0e-14 and 5.3e-14
+    assert!((x[0] - x_exact).abs() < 2e-13 && (x[1] - v_exact).abs() < 2e-13, "{x:?} vs {x_exact} {v_exact}");
 }
 
 #[test]
@@ -148,7 +148,72 @@ fn the_gear_pair_with_backlash_agrees_with_dop853() {
     let mut scale = [0.0; 16];
     m.state_scale(&mut scale);
     let d = (0..16).map(|i| ((x[i] - r[i]) / scale[i]).abs()).fold(0.0, f64::max);
-    // measured 1.3e-8 (the scaled difference; DOP853 itself at 1e-10: 2.3e-8)
+    // measured 2.4e-8 (the scaled difference; DOP853 itself at 1e-10: 2.3e-8)
     assert!(d < 5e-8, "scaled difference {d:e}");
 }
 
+
+/// y' = T(t), T piecewise linear in time with kinks at t = 1, 2, 3 ... (a torque
+/// series' samples, declared as time breaks; the slope read from t, not from the
+/// mode): y is piecewise quadratic, which the method integrates exactly when
+/// df/dt is taken inside each piece.
+struct Ramps;
+impl Ramps {
+    /// T(t): a triangle wave between 0 and 1.
+    fn torque(t: f64) -> f64 {
+        let k = t.floor();
+        if (k as i64) % 2 == 0 {
+            t - k
+        } else {
+            1.0 - (t - k)
+        }
+    }
+    /// y(t) = int_0^t T from y(0) = 0.
+    fn exact(t: f64) -> f64 {
+        let k = t.floor();
+        let r = t - k;
+        0.5 * k + if (k as i64) % 2 == 0 { 0.5 * r * r } else { r - 0.5 * r * r }
+    }
+}
+impl Model for Ramps {
+    fn dim(&self) -> usize {
+        1
+    }
+    fn rhs(&self, t: f64, _x: &[f64], _mode: Mode, dx: &mut [f64]) {
+        dx[0] = Self::torque(t);
+    }
+    fn next_time_break(&self, t: f64) -> f64 {
+        let next = t.floor() + 1.0;
+        if next - t > 1e-12 {
+            next
+        } else {
+            next + 1.0
+        }
+    }
+}
+
+#[test]
+fn df_dt_is_taken_inside_the_step_at_a_kink_in_time() {
+    // every step after the first starts on a kink: a difference across it would mix the slopes
+    let mut x = [0.0];
+    let st = rodas::integrate(&Ramps, 0.0, &mut x, 6.5, &AdaptiveOptions::new(&Ramps, 1e-10), &mut NoObserver).unwrap();
+    // measured 3.1e-15 in 13 steps (the same difference taken backward, across the kinks:
+    // 1.2e-11 in 59 steps and 71 rejections)
+    assert!((x[0] - Ramps::exact(6.5)).abs() < 1e-14, "{} vs {} ({st:?})", x[0], Ramps::exact(6.5));
+    assert!(st.steps < 40, "{st:?}");
+}
+
+#[test]
+fn a_run_at_a_large_absolute_time_keeps_a_nonzero_time_difference() {
+    // at t = 1e9 a step of 1e-5 s is below eps^(1/3) h of t's spacing: the difference in time
+    // must still be taken over distinct times (a zero spacing would give 0 / 0)
+    let m = ForcedOscillator { wn: 200.0, zeta: 0.05, f: 1.0, w: 250.0 };
+    let (t0, t1) = (1e9, 1e9 + 0.1);
+    let mut x = m.steady(t0);
+    let st = rodas::integrate(&m, t0, &mut x, t1, &AdaptiveOptions::new(&m, 1e-6), &mut NoObserver).unwrap();
+    let ex = m.steady(t1);
+    let amp = ex[0].hypot(ex[1] / 250.0);
+    // measured: the steady state kept to 2.6e-5 of its amplitude (the time's own rounding,
+    // 1.2e-7 s at 1e9 s, is 3e-5 of the forcing's phase)
+    assert!((x[0] - ex[0]).abs() < 1e-4 * amp, "{x:?} vs {ex:?} ({st:?})");
+}
