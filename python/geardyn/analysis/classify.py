@@ -201,13 +201,17 @@ def distinct_points(points: np.ndarray, rel_tol: float = 1e-4, abs_floor: float 
     """Number of distinct section points (greedy clustering at the tolerance)."""
     pts = _as_points(points)
     tol = _tolerance(pts, scale, rel_tol, abs_floor)
-    centres: list[np.ndarray] = []
+    limit = 4 * MAX_PERIOD + 1  # more centres than any periodic orbit has: stop counting
+    centres = np.empty((limit,) + pts.shape[1:])
+    k = 0
     for p in pts:
-        if not any(np.all(np.abs(p - c) <= tol) for c in centres):
-            centres.append(p)
-            if len(centres) > 4 * MAX_PERIOD:
+        # p is a new centre unless it lies within the tolerance of one found before (in order)
+        if k == 0 or not np.any(np.all(np.abs(p - centres[:k]) <= tol, axis=tuple(range(1, pts.ndim)))):
+            centres[k] = p
+            k += 1
+            if k >= limit:
                 break
-    return len(centres)
+    return k
 
 
 @dataclass(frozen=True)

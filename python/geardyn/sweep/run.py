@@ -16,6 +16,7 @@ from pathlib import Path
 from typing import Any, Sequence
 
 import numpy as np
+from threadpoolctl import threadpool_limits
 
 from .. import _core
 from ..analysis import drift
@@ -46,7 +47,18 @@ def run_chunk(p, spec: SweepSpec, points: Sequence[tuple[float, ...]], threads: 
     """Runs and reduces a chunk of points (a pure function: also the Dask task).
 
     A continuation chunk starts from `x0` at time `t0`, reached at the excitation period
-    `t0_period` (None: the first point's own); the core restarts at the same excitation phase."""
+    `t0_period` (None: the first point's own); the core restarts at the same excitation phase.
+    BLAS is held to one thread meanwhile: the reduction's small products gain nothing from
+    more, and an idle BLAS thread pool spins on the cores the core's threads integrate on
+    (the Fig. 5 sweep's fast finish on 2 cores: 90 s of CPU time with the default pool,
+    70 s with one thread)."""
+    with threadpool_limits(limits=1, user_api="blas"):
+        return _run_chunk(p, spec, points, threads, x0, t0, t0_period)
+
+
+def _run_chunk(p, spec: SweepSpec, points: Sequence[tuple[float, ...]], threads: int,
+               x0: np.ndarray | None, t0: float, t0_period: float | None) -> list[dict]:
+    """`run_chunk`'s work."""
     models = [point_model(p, spec, pt) for pt in points]
     info = model_info(models[0])
     names = list(info["state_names"]) + list(info["observable_names"])
