@@ -31,11 +31,13 @@ SHRINK_PY = [
     ("geardyn.analyze(p)", "geardyn.analyze(p, transient_revolutions=2, samples=10, lyapunov_periods=10)"),
     ('np.linspace(0, 5e-5, 201), store="fig5.zarr"',
      'np.linspace(0, 5e-5, 3), store="fig5.zarr", transient_revolutions=2, samples=4'),
+    ('geardyn.simulate(s, t_end=20, method="rodas")', 'geardyn.simulate(s, t_end=0.2, method="rodas")'),
     ('geardyn.reproduce("out", quick=True)', 'geardyn.reproduce("out", sizes=__import__("geardyn.reproduce.studies", '
                                              'fromlist=["TEST"]).TEST, quiet=True)'),
 ]
 SHRINK_SH = [
     ("--transient 200 --revolutions 50", "--transient 2 --revolutions 2"),
+    ("--method rodas --t-end 20 --out nrel.nc", "--method rodas --t-end 0.2 --out nrel.nc"),
     ("--range 0:5e-5:201", "--range 0:5e-5:3 --transient 2 --samples 4"),
     ("analyze --preset zhou2015 --set er=4.8e-5 --out fig6",
      "analyze --preset zhou2015 --set er=4.8e-5 --transient 2 --samples 10 --lyapunov-periods 10 --out fig6"),
