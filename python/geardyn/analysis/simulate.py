@@ -144,7 +144,7 @@ def simulate(
         the motion; see docs/numerics.md) or "rk4" (fixed step, paper-faithful).
     steps_per_mesh : RK4 steps per mesh period, dt = T_m / steps_per_mesh (1 ... 1e6).
     save_every : RK4: record every N-th step (the first and last state always).
-    rtol, atol : DOP853's or RODAS's relative tolerance (1e-14 <= rtol <= 1e-2) and absolute
+    rtol, atol : DOP853 (and RODAS) relative tolerance (1e-14 <= rtol <= 1e-2) and absolute
         tolerances (one positive value per state; default rtol times the model's
         state scale, see docs/numerics.md).
     samples_per_mesh : DOP853, RODAS: uniform outputs per mesh period from the dense
