@@ -41,3 +41,25 @@ def test_large_values_stay_plain_below_1e7_and_get_their_own_labels_above():
     assert all("e" not in t for t in labels(np.array([250000.0, 650000.0])))
     got = labels(np.array([2e9, 6e9]))
     assert all(float(t) == 0.0 or 1e9 <= abs(float(t)) <= 1e10 for t in got), got
+
+
+def test_a_tiny_span_about_a_large_value_takes_an_offset():
+    # a steady state's round-off about its static deflection: 2e-10 um about -138 um; plain
+    # labels would need a dozen digits each and ran into each other on an x axis
+    for axis in ("x", "y"):
+        fig, ax = plt.subplots()
+        v = -138.0878575 + 1e-10 * np.array([-3.0, -1.0])
+        ax.plot(*((v, [0.0, 1.0]) if axis == "x" else ([0.0, 1.0], v)))
+        ax.set_xlabel("wheel3.y (um)")
+        plain_ticks(ax)
+        fig.canvas.draw()
+        a = getattr(ax, f"{axis}axis")
+        got = [t.get_text() for t in a.get_ticklabels() if t.get_text()]
+        offset = a.get_offset_text().get_text()
+        plt.close(fig)
+        assert len(set(got)) == len(got) >= 3 and all(len(t) <= 5 for t in got), (axis, got)
+        assert "1.380878575e2" in offset.replace("\u2212", "-"), (axis, offset)
+        if axis == "x":
+            assert a.labelpad >= 16.0  # the axis label below the offset
+    # a span of 1.7e-4 of the value stays plain (the test above it)
+    assert all("e" not in t for t in labels(np.array([1.0, 1.000166])))

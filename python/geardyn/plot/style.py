@@ -151,11 +151,28 @@ def frequency_label(source) -> str:
 class _PlainFormatter(ScalarFormatter):
     """Plain tick labels (no offset, no shared exponent) while the axis's values are of a size
     plain numbers show, |v| in [1e-3, 1e7); beyond it (a motion at round-off, 1e-15 um) each
-    tick carries its own value to 3 significant digits ("2.5e-15"), never a row of zeros."""
+    tick carries its own value to 3 significant digits ("2.5e-15"), never a row of zeros.
+    An axis whose span is below 1e-4 of its values (a steady state's round-off about a static
+    deflection: 1e-10 um about 138 um) takes an offset shown at its end instead of labels of
+    a dozen digits that run into each other."""
 
     def __init__(self) -> None:
         super().__init__(useOffset=False)
         self.set_scientific(False)
+
+    def set_locs(self, locs):
+        if self.axis is not None:
+            lo, hi = self.axis.get_view_interval()
+            size = max(abs(lo), abs(hi))
+            offset = bool(size > 0 and abs(hi - lo) < 1e-4 * size)
+            # the residuals about the offset in matplotlib's shared exponent (e.g. "1e-10")
+            self.set_useOffset(offset)
+            self.set_scientific(offset)
+            if offset and self.axis.axis_name == "x":
+                # the x offset sits under the tick labels, where the axis label is: the label
+                # moves down below it
+                self.axis.labelpad = max(self.axis.labelpad, 16.0)
+        super().set_locs(locs)
 
     def __call__(self, x, pos=None):
         lo, hi = self.axis.get_view_interval() if self.axis is not None else (x, x)
