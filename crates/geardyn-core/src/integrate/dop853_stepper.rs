@@ -70,97 +70,6 @@ impl Dop853Stepper {
         }
     }
 
-    /// The state at the start of the next step.
-    pub fn state(&self) -> &[f64] {
-        &self.y
-    }
-
-    /// The state at the start of the next step, to change at an event (jump maps).
-    pub fn state_mut(&mut self) -> &mut [f64] {
-        &mut self.y
-    }
-
-    /// The end state of the last trial step.
-    pub fn end_state(&self) -> &[f64] {
-        &self.y_new
-    }
-
-    /// Makes stage 0 hold `f(t, y)` in `mode` (one evaluation unless it
-    /// already does: first same as last).
-    #[inline]
-    pub fn first_stage<M: Model + ?Sized>(&mut self, model: &M, t: f64, mode: Mode) {
-        if self.k1_mode != Some(mode) {
-            model.rhs(t, &self.y, mode, &mut self.k[..self.n]);
-            self.rhs_evals += 1;
-            self.k1_mode = Some(mode);
-        }
-    }
-
-    /// Hairer's initial step guess (`hinit` of dop853.f, order 8, RMS norms)
-    /// from `(t, y)` in `mode`, with stage 0 set by [`Self::first_stage`].
-    /// One right-hand-side evaluation.
-    pub fn initial_step<M: Model + ?Sized>(&mut self, model: &M, t: f64, mode: Mode, h_max: f64, rtol: f64, atol: &[f64]) -> f64 {
-        self.rhs_evals += 1;
-        let n = self.n;
-        super::adaptive::initial_step(model, t, mode, h_max, rtol, atol, 8.0, &self.y, &self.k[..n], &mut self.ys, &mut self.y_new)
-    }
-
-    /// Attempts the step from `(t, y)` of size `h` ending at `t_new` (`t + h`,
-    /// or the target landed on exactly) in `mode`. Accepted: the end state
-    /// and the FSAL stage `f(t_new, y_new)` are computed.
-    #[allow(clippy::too_many_arguments)]
-    #[inline]
-    pub fn attempt<M: Model + ?Sized>(&mut self, model: &M, t: f64, h: f64, t_new: f64, mode: Mode, atol: &[f64], rtol: f64) -> StepOutcome {
-        self.first_stage(model, t, mode);
-        (self.t, self.h, self.t_new, self.mode) = (t, h, t_new, mode);
-        self.hermite_ready = false;
-        self.full_ready = false;
-        let err = self.trial(model, atol, rtol);
-        self.rhs_evals += (N_STAGES - 1) as u64;
-        if !err.is_finite() {
-            return StepOutcome::NonFinite;
-        }
-        if err > 1.0 {
-            return StepOutcome::Rejected { err };
-        }
-        let n = self.n;
-        model.rhs(t_new, &self.y_new, mode, &mut self.k[12 * n..13 * n]);
-        self.rhs_evals += 1;
-        StepOutcome::Accepted { err }
-    }
-
-    /// Index of the first non-finite component of the last trial's end state (0 if none).
-    pub fn first_non_finite(&self) -> usize {
-        self.y_new.iter().position(|v| !v.is_finite()).unwrap_or(0)
-    }
-
-    /// Moves to the end of the accepted step: the end state becomes the start
-    /// state, the FSAL stage the first stage.
-    #[inline]
-    pub fn advance(&mut self) {
-        std::mem::swap(&mut self.y, &mut self.y_new);
-        let n = self.n;
-        let (k1, rest) = self.k.split_at_mut(n);
-        k1.copy_from_slice(&rest[11 * n..12 * n]);
-    }
-
-    /// Restarts from the accurate dense-output state at `tau` of the accepted
-    /// step (an event): the first stage is discarded (the mode changes).
-    pub fn restart_at<M: Model + ?Sized>(&mut self, model: &M, tau: f64) {
-        if tau == self.t_new {
-            self.y.copy_from_slice(&self.y_new);
-        } else {
-            self.full(model);
-            dense_eval(&self.cont, self.n, (tau - self.t) / self.h, true, &mut self.y);
-        }
-        self.k1_mode = None;
-    }
-
-    /// The dense output of the accepted step.
-    pub fn dense<'a, M: Model + ?Sized>(&'a mut self, model: &'a M) -> Dop853Dense<'a, M> {
-        Dop853Dense { model, s: self }
-    }
-
     /// Stages 1..=11, `y_new`, and the scaled error (<= 1: accept).
     #[inline]
     fn trial<M: Model + ?Sized>(&mut self, model: &M, atol: &[f64], rtol: f64) -> f64 {
@@ -345,43 +254,97 @@ fn dense_eval(cont: &[f64], n: usize, theta: f64, full: bool, out: &mut [f64]) {
 
 impl Stepper for Dop853Stepper {
     type Dense<'a, M: Model + ?Sized + 'a> = Dop853Dense<'a, M>;
-    #[inline]
+
+    /// The state at the start of the next step.
     fn state(&self) -> &[f64] {
-        Dop853Stepper::state(self)
+        &self.y
     }
-    #[inline]
+
+    /// The state at the start of the next step, to change at an event (jump maps).
     fn state_mut(&mut self) -> &mut [f64] {
-        Dop853Stepper::state_mut(self)
+        &mut self.y
     }
-    #[inline]
+
+    /// The end state of the last trial step.
     fn end_state(&self) -> &[f64] {
-        Dop853Stepper::end_state(self)
+        &self.y_new
     }
+
+    /// Makes stage 0 hold `f(t, y)` in `mode` (one evaluation unless it
+    /// already does: first same as last).
     #[inline]
     fn first_stage<M: Model + ?Sized>(&mut self, model: &M, t: f64, mode: Mode) {
-        Dop853Stepper::first_stage(self, model, t, mode)
+        if self.k1_mode != Some(mode) {
+            model.rhs(t, &self.y, mode, &mut self.k[..self.n]);
+            self.rhs_evals += 1;
+            self.k1_mode = Some(mode);
+        }
     }
+
+    /// Hairer's initial step guess (`hinit` of dop853.f, order 8, RMS norms)
+    /// from `(t, y)` in `mode`, with stage 0 set by [`Self::first_stage`].
+    /// One right-hand-side evaluation.
     fn initial_step<M: Model + ?Sized>(&mut self, model: &M, t: f64, mode: Mode, h_max: f64, rtol: f64, atol: &[f64]) -> f64 {
-        Dop853Stepper::initial_step(self, model, t, mode, h_max, rtol, atol)
+        self.rhs_evals += 1;
+        let n = self.n;
+        super::adaptive::initial_step(model, t, mode, h_max, rtol, atol, 8.0, &self.y, &self.k[..n], &mut self.ys, &mut self.y_new)
     }
+
+    /// Attempts the step from `(t, y)` of size `h` ending at `t_new` (`t + h`,
+    /// or the target landed on exactly) in `mode`. Accepted: the end state
+    /// and the FSAL stage `f(t_new, y_new)` are computed.
     #[inline]
     fn attempt<M: Model + ?Sized>(&mut self, model: &M, t: f64, h: f64, t_new: f64, mode: Mode, atol: &[f64], rtol: f64) -> StepOutcome {
-        Dop853Stepper::attempt(self, model, t, h, t_new, mode, atol, rtol)
+        self.first_stage(model, t, mode);
+        (self.t, self.h, self.t_new, self.mode) = (t, h, t_new, mode);
+        self.hermite_ready = false;
+        self.full_ready = false;
+        let err = self.trial(model, atol, rtol);
+        self.rhs_evals += (N_STAGES - 1) as u64;
+        if !err.is_finite() {
+            return StepOutcome::NonFinite;
+        }
+        if err > 1.0 {
+            return StepOutcome::Rejected { err };
+        }
+        let n = self.n;
+        model.rhs(t_new, &self.y_new, mode, &mut self.k[12 * n..13 * n]);
+        self.rhs_evals += 1;
+        StepOutcome::Accepted { err }
     }
+
+    /// Index of the first non-finite component of the last trial's end state (0 if none).
     fn first_non_finite(&self) -> usize {
-        Dop853Stepper::first_non_finite(self)
+        self.y_new.iter().position(|v| !v.is_finite()).unwrap_or(0)
     }
+
+    /// Moves to the end of the accepted step: the end state becomes the start
+    /// state, the FSAL stage the first stage.
     #[inline]
     fn advance(&mut self) {
-        Dop853Stepper::advance(self)
+        std::mem::swap(&mut self.y, &mut self.y_new);
+        let n = self.n;
+        let (k1, rest) = self.k.split_at_mut(n);
+        k1.copy_from_slice(&rest[11 * n..12 * n]);
     }
+
+    /// Restarts from the accurate dense-output state at `tau` of the accepted
+    /// step (an event): the first stage is discarded (the mode changes).
     fn restart_at<M: Model + ?Sized>(&mut self, model: &M, tau: f64) {
-        Dop853Stepper::restart_at(self, model, tau)
+        if tau == self.t_new {
+            self.y.copy_from_slice(&self.y_new);
+        } else {
+            self.full(model);
+            dense_eval(&self.cont, self.n, (tau - self.t) / self.h, true, &mut self.y);
+        }
+        self.k1_mode = None;
     }
-    #[inline]
+
+    /// The dense output of the accepted step.
     fn dense<'a, M: Model + ?Sized>(&'a mut self, model: &'a M) -> Dop853Dense<'a, M> {
-        Dop853Stepper::dense(self, model)
+        Dop853Dense { model, s: self }
     }
+
     fn rhs_evals(&self) -> u64 {
         self.rhs_evals
     }
