@@ -16,13 +16,21 @@ point against the brute-force sweep:
   above it that a correct method shows (out of sample). (b), lambda_max, is checked on
   chosen points by tests/test_fast_sweep_rule.py (the sweep here computes no exponents).
 
+With GEARDYN_BASELINE=OTHER/.venv/bin/python (a second checkout of an earlier commit, set up
+with `make install`), the brute-force sweep also runs in that build, first, in the same run:
+the row "brute_force, baseline build" and the fast finish's speed-up against it ("today's brute
+force" of the commit that set the target).
+
 Run: .venv/bin/python benchmarks/run.py fast_sweep   (or this file alone, which prints the rows)
 """
 
 from __future__ import annotations
 
+import json
 import os
+import subprocess
 import time
+from pathlib import Path
 
 import numpy as np
 
@@ -50,6 +58,32 @@ def _sweep(finish: str):
     return time.perf_counter() - t, time.process_time() - c, ds
 
 
+_BASELINE_PROBE = r"""
+import json, time
+import numpy as np
+import geardyn
+p = geardyn.presets.zhou2015()
+t, c = time.perf_counter(), time.process_time()
+ds = geardyn.sweep(p, "er", np.linspace(0, 5e-5, 201), workers=2, progress=False, transient_revolutions=200,
+                   samples=100, coords=("y1",))
+print("RESULT " + json.dumps({"wall": time.perf_counter() - t, "cpu": time.process_time() - c,
+                              "rhs": int(ds["rhs_evals"].sum())}))
+"""
+
+
+def _baseline(python: str) -> tuple[float, float, int, str]:
+    """The brute-force sweep in another build: wall and CPU time, RHS evaluations, its commit."""
+    r = subprocess.run([python, "-c", _BASELINE_PROBE], capture_output=True, text=True, cwd="/")
+    lines = [x for x in r.stdout.splitlines() if x.startswith("RESULT ")]
+    if r.returncode != 0 or not lines:
+        raise SystemExit(f"the baseline build's sweep failed:\n{r.stderr[-2000:]}")
+    out = json.loads(lines[0][7:])
+    repo = Path(python).resolve().parent.parent.parent
+    commit = subprocess.run(["git", "-C", str(repo), "rev-parse", "--short", "HEAD"], capture_output=True,
+                            text=True).stdout.strip() or "unknown"
+    return out["wall"], out["cpu"], out["rhs"], commit
+
+
 def _perturbed(seed: int):
     """The brute-force sweep from the static equilibrium perturbed by 1e-9 per component."""
     p = geardyn.presets.zhou2015()
@@ -63,6 +97,8 @@ def _perturbed(seed: int):
 
 def report() -> str:
     load0 = os.getloadavg()[0]
+    base = os.environ.get("GEARDYN_BASELINE")
+    tb0 = _baseline(base) if base else None
     tb, cb, a = _sweep("brute_force")
     ts, cs, s = _sweep("shoot")
     tf, cf, f = _sweep("fast")
@@ -96,12 +132,16 @@ def report() -> str:
     rows = [
         "| finish | wall time (s) | CPU time, both threads (s) | plain RHS evaluations | variational evaluations |",
         "|---|---|---|---|---|",
+        *([f"| brute_force, baseline build (commit {tb0[3]}) | {tb0[0]:.1f} | {tb0[1]:.1f} | {tb0[2]:,} | 0 |"]
+          if tb0 else []),
         f"| brute_force (default) | {tb:.1f} | {cb:.1f} | {ra:,} | 0 |",
         f"| shoot | {ts:.1f} | {cs:.1f} | {rs:,} | {int(s['tangent_evals'].sum()):,} |",
         f"| fast | {tf:.1f} | {cf:.1f} | {rf:,} | {int(f['tangent_evals'].sum()):,} |",
         "",
         f"Speed-up against brute_force: shoot {tb / ts:.2f}x, fast {tb / tf:.2f}x in wall time ({cb / cs:.2f}x, "
-        f"{cb / cf:.2f}x in CPU time; {ra / rs:.2f}x, {ra / rf:.2f}x in plain RHS evaluations).",
+        f"{cb / cf:.2f}x in CPU time; {ra / rs:.2f}x, {ra / rf:.2f}x in plain RHS evaluations)."
+        + (f" Against the baseline build's brute force: fast {tb0[0] / tf:.2f}x in wall time, {tb0[1] / cf:.2f}x in "
+           f"CPU time; this build's brute force {tb0[0] / tb:.2f}x." if tb0 else ""),
         f"Brute-force classes: {int(periodic.sum())} periodic or not settled, {int(np.sum(ma == 1))} quasi-periodic, "
         f"{int(np.sum(ma == 2))} chaotic.",
         "Fast finish (record at the default fast_rtol, "
@@ -122,7 +162,9 @@ def report() -> str:
         "(other work shares the 2 cores: compare the rows, not with other sections).",
     ]
     SUMMARY[:] = [f"Fig. 5 sweep: fast finish {tf:.1f} s, shooting {ts:.1f} s, brute force {tb:.1f} s on 2 threads "
-                  f"({tb / tf:.2f}x and {tb / ts:.2f}x); points off in class: fast {differs['f']}, a perturbed "
+                  f"({tb / tf:.2f}x and {tb / ts:.2f}x"
+                  + (f"; the baseline build's brute force {tb0[0]:.1f} s, {tb0[0] / tf:.2f}x" if tb0 else "")
+                  + f"); points off in class: fast {differs['f']}, a perturbed "
                   f"brute-force sweep {differs['2']}; clouds above the null level: fast {over['f']}, a perturbed "
                   f"brute-force sweep {over['2']} of {n_non}."]
     return "\n".join(rows) + "\n"

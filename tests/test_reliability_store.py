@@ -320,8 +320,9 @@ def test_ctrl_c_says_resume_in_the_words_of_the_caller(tmp_path, monkeypatch, ca
 
     def interrupted(*a, **k):
         raise KeyboardInterrupt
+        yield  # a generator, as run_points is
 
-    monkeypatch.setattr(sw, "run_chunk", interrupted)
+    monkeypatch.setattr(sw, "run_points", interrupted)
     with pytest.raises(geardyn.errors.Interrupted) as e:
         tiny(store=tmp_path / "p.zarr")
     assert "continue with resume=True" in str(e.value) and "--resume" not in str(e.value)
@@ -467,6 +468,28 @@ def fail_points(monkeypatch, which):
         return raw
 
     monkeypatch.setattr(sw._core, "sweep_points", flaky)
+    real_stream = sw._core.sweep_stream
+
+    class FlakyStream:
+        """The points of a local sweep (`_core.sweep_stream`), the same ones failed."""
+
+        def __init__(self, models, *a, **k):
+            self.models, self.inner = models, real_stream(models, *a, **k)
+
+        def __iter__(self):
+            return self
+
+        def __next__(self):
+            k, r = next(self.inner)
+            d = self.models[k].params
+            if any(abs(d["omega"] - w) < 1e-12 for w in which):
+                r["error"] = f"step size collapsed to 1.000e-13 s at t = {d['omega'] * 7:.9e} s (injected)"
+            return k, r
+
+        def close(self):
+            self.inner.close()
+
+    monkeypatch.setattr(sw._core, "sweep_stream", FlakyStream)
 
 
 def test_failed_points_report_their_reasons_and_are_retried_on_resume(tmp_path, monkeypatch, capsys, caplog):
@@ -538,8 +561,9 @@ def test_reproduce_interrupt_message_suggests_only_what_it_has(tmp_path, monkeyp
 
     def interrupted(*a, **k):
         raise KeyboardInterrupt
+        yield  # a generator, as run_points is
 
-    monkeypatch.setattr(sw, "run_chunk", interrupted)
+    monkeypatch.setattr(sw, "run_points", interrupted)
     with pytest.raises(geardyn.errors.Interrupted) as e:
         run_sweep(by_fig("fig5"), TEST, tmp_path, None, None, True)
     assert "run the same reproduce command again" in str(e.value) and "--resume" not in str(e.value)

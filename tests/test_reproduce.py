@@ -119,19 +119,20 @@ def test_interrupted_reproduction_resumes_to_the_uninterrupted_result(run, tmp_p
 
     out, r = run
     sw = sys.modules["geardyn.sweep.run"]
-    real, calls = sw.run_chunk, []
+    real, calls = sw.run_points, []
 
     def interrupted(*a, **k):
         calls.append(1)
-        if len(calls) == 4:  # inside the third study's sweep (Fig. 7)
+        if len(calls) == 3:  # the third sweep, as its first point comes in
             raise KeyboardInterrupt
-        return real(*a, **k)
+        yield from real(*a, **k)
 
-    monkeypatch.setattr(sw, "run_chunk", interrupted)
+    monkeypatch.setattr(sw, "run_points", interrupted)
     with pytest.raises(Interrupted):
         geardyn.reproduce(tmp_path, sizes=TEST, quiet=True)
     assert not (tmp_path / "report.md").exists()
-    monkeypatch.setattr(sw, "run_chunk", real)
+    assert len(calls) == 3
+    monkeypatch.setattr(sw, "run_points", real)
     again = geardyn.reproduce(tmp_path, sizes=TEST, quiet=True)
     assert [(v.claim_id, v.verdict, v.evidence) for v in again["verdicts"]] == \
         [(v.claim_id, v.verdict, v.evidence) for v in r["verdicts"]]

@@ -61,6 +61,28 @@ def fail_points(monkeypatch, omegas):
         return raw
 
     monkeypatch.setattr(sw._core, "sweep_points", flaky)
+    real_stream = sw._core.sweep_stream
+
+    class FlakyStream:
+        """The points of a local sweep (`_core.sweep_stream`), the same ones failed."""
+
+        def __init__(self, models, *a, **k):
+            self.models, self.inner = models, real_stream(models, *a, **k)
+
+        def __iter__(self):
+            return self
+
+        def __next__(self):
+            k, r = next(self.inner)
+            d = self.models[k].params
+            if any(abs(d["omega"] - w) < 1e-12 for w in omegas):
+                r["error"] = "step size collapsed (injected)"
+            return k, r
+
+        def close(self):
+            self.inner.close()
+
+    monkeypatch.setattr(sw._core, "sweep_stream", FlakyStream)
 
 
 class DiskFull(OSError):

@@ -54,16 +54,23 @@ SCRIPT = textwrap.dedent("""
 
 
 def counting(monkeypatch):
-    """Counts the points `sweep` computes (every computation goes through run_chunk)."""
+    """Counts the points `sweep` computes (every computation goes through run_points on this
+    machine, run_chunk on a Dask worker or in a continuation)."""
     sw = sys.modules["geardyn.sweep.run"]  # the module (geardyn.sweep is the function)
     computed = []
-    real = sw.run_chunk
+    real, real_points = sw.run_chunk, sw.run_points
 
     def run_chunk(p, spec, points, *a, **k):
         computed.extend(points)
         return real(p, spec, points, *a, **k)
 
+    def run_points(p, spec, points, *a, **k):
+        for k_, out in real_points(p, spec, points, *a, **k):
+            computed.append(points[k_])
+            yield k_, out
+
     monkeypatch.setattr(sw, "run_chunk", run_chunk)
+    monkeypatch.setattr(sw, "run_points", run_points)
     return computed
 
 
@@ -170,14 +177,14 @@ def test_ctrl_c_keeps_finished_chunks_and_says_how_to_resume(tmp_path):
         import sys, numpy as np, geardyn
         from geardyn.cli import main
         sw = sys.modules["geardyn.sweep.run"]
-        real = sw.run_chunk
-        calls = []
+        real = sw.run_points
         def flaky(*a, **k):
-            calls.append(1)
-            if len(calls) == 3:
-                raise KeyboardInterrupt
-            return real(*a, **k)
-        sw.run_chunk = flaky
+            # Ctrl-C as the fifth point comes in (two chunks of 2 are written by then)
+            for n, got in enumerate(real(*a, **k)):
+                if n == 4:
+                    raise KeyboardInterrupt
+                yield got
+        sw.run_points = flaky
         sys.exit(main(["sweep", "--param", "er", "--range", "0:5e-5:12", "--transient", "5", "--samples", "4",
                        "--workers", "1", "--out", {str(store)!r}, "--quiet"]))
     """)
@@ -206,15 +213,17 @@ def test_cli_sweep_options_give_the_api_results(tmp_path, monkeypatch):
     assert not np.array_equal(r["poincare"].values, plain["poincare"].values)  # it is another integrator
     # --resume after an interrupt: only the missing chunk is computed
     sw = sys.modules["geardyn.sweep.run"]
-    real, calls = sw.run_chunk, []
+    real, seen = sw.run_points, []
 
     def interrupted(*a, **k):
-        calls.append(1)
-        if len(calls) == 2:
-            raise KeyboardInterrupt
-        return real(*a, **k)
+        # Ctrl-C once, as the third point comes in (one chunk of 2 is written by then)
+        for got in real(*a, **k):
+            seen.append(1)
+            if len(seen) == 3:
+                raise KeyboardInterrupt
+            yield got
 
-    monkeypatch.setattr(sw, "run_chunk", interrupted)
+    monkeypatch.setattr(sw, "run_points", interrupted)
     assert main(base + ["--workers", "1", "--out", str(tmp_path / "i.zarr")]) == 130
     assert int(open_sweep(tmp_path / "i.zarr")["done"].sum()) == 2  # one chunk of 2 points
     computed = counting(monkeypatch)

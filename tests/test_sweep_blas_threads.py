@@ -18,16 +18,16 @@ def blas_threads() -> list[int]:
     return [i["num_threads"] for i in threadpool_info() if i["user_api"] == "blas"]
 
 
-def test_blas_is_one_thread_inside_a_chunk_and_restored_after(monkeypatch):
+def test_blas_is_one_thread_while_points_are_reduced_and_restored_after(monkeypatch):
     assert blas_threads(), "numpy's BLAS is not seen by threadpoolctl"
     seen = []
-    real = run._run_chunk
+    real_reduce = run._reduce
 
     def spy(*args, **kwargs):
         seen.append(blas_threads())
-        return real(*args, **kwargs)
+        return real_reduce(*args, **kwargs)
 
-    monkeypatch.setattr(run, "_run_chunk", spy)
+    monkeypatch.setattr(run, "_reduce", spy)
     with threadpool_limits(limits=2, user_api="blas"):
         before = blas_threads()
         ds = geardyn.sweep(P, "er", [1e-5, 2e-5], workers=1, **KW)
@@ -35,7 +35,7 @@ def test_blas_is_one_thread_inside_a_chunk_and_restored_after(monkeypatch):
     assert seen and all(n == [1] * len(n) for n in seen), seen
     assert after == before
     # the same numbers as the chunk's work run with the pool as it was
-    monkeypatch.setattr(run, "_run_chunk", real)
+    monkeypatch.setattr(run, "_reduce", real_reduce)
     spec = make_spec(P, "er", [1e-5, 2e-5], transient_revolutions=2, samples=4, coords=("y1",))
     with threadpool_limits(limits=2, user_api="blas"):
         pts = run._run_chunk(P, spec, grid_points(spec), 1, None, 0.0, None)

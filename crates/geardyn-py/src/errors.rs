@@ -56,6 +56,11 @@ static TOO_MANY_STEPS: PyClass = PyClass::new("TooManyStepsError", PyRuntimeErro
 static CHATTERING: PyClass = PyClass::new("ChatteringError", PyRuntimeError::new_err);
 static INTERRUPTED: PyClass = PyClass::new("Interrupted", PyKeyboardInterrupt::new_err);
 
+/// geardyn's `Interrupted` (a `KeyboardInterrupt`) with `msg`.
+pub(crate) fn interrupted(msg: String) -> PyErr {
+    Python::attach(|py| INTERRUPTED.err(py, msg))
+}
+
 /// A geardyn `ParameterError` with `msg`.
 pub(crate) fn parameter_error(msg: String) -> PyErr {
     Python::attach(|py| PARAMETER_ERROR.err(py, msg))

@@ -10,6 +10,7 @@ mod model;
 mod progress;
 mod rotor;
 mod sweep;
+mod sweep_stream;
 mod train_record;
 
 use model::PyModel;
@@ -34,6 +35,8 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyModel>()?;
     m.add_class::<progress::PyProgress>()?;
     m.add_function(wrap_pyfunction!(sweep::sweep_points, m)?)?;
+    m.add_function(wrap_pyfunction!(sweep_stream::sweep_stream, m)?)?;
+    m.add_class::<sweep_stream::SweepStream>()?;
     m.add_function(wrap_pyfunction!(batch::rhs_batch, m)?)?;
     m.add_function(wrap_pyfunction!(batch::jacobian_batch, m)?)?;
     m.add_function(wrap_pyfunction!(model::periodic::flow_maps, m)?)?;

@@ -4,6 +4,7 @@ use crate::convert::{self, Rk4Arg};
 use crate::errors::run_interruptible;
 use crate::check;
 use crate::convert::point_dict;
+use crate::convert::AnyModel;
 use crate::model::PyModel;
 use crate::to_py_err;
 use geardyn_core::analysis::shoot::ShootOptions;
@@ -12,6 +13,69 @@ use geardyn_core::integrate::Interrupt;
 use geardyn_core::Model;
 use pyo3::prelude::*;
 use pyo3::types::PyList;
+
+/// The models, the core's sweep settings and the start state of a sweep call,
+/// every argument checked (shared by [`sweep_points`] and [`crate::sweep_stream`]).
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn sweep_spec<'py>(
+    models: &Bound<'py, PyList>,
+    transient_revolutions: f64,
+    samples: i64,
+    series_per_period: i64,
+    channels: Vec<i64>,
+    method: &str,
+    steps_per_mesh: i64,
+    rtol: f64,
+    mesh_section: bool,
+    lyapunov_periods: i64,
+    x0: Option<&Bound<'py, PyAny>>,
+    t0: f64,
+    transient_rtol: Option<f64>,
+    finish: &str,
+    fast_rtol: f64,
+) -> PyResult<(Vec<AnyModel>, SweepSpec, Option<Vec<f64>>)> {
+    let mut list = Vec::with_capacity(models.len());
+    for item in models.iter() {
+        let m = item.cast_into::<PyModel>().map_err(|_| crate::parameter_error("models must hold geardyn._core.Model objects".to_string()))?;
+        list.push(m.get().model.clone());
+    }
+    let models = list;
+    let Some(first) = models.first() else {
+        return Err(crate::parameter_error("invalid argument 'models': allowed at least one model".to_string()));
+    };
+    if !(transient_revolutions.is_finite() && transient_revolutions >= 0.0) {
+        return Err(crate::parameter_error(format!("invalid argument 'transient_revolutions' = {transient_revolutions}: allowed a finite number >= 0")));
+    }
+    let (samples, series_per_period, channels) = check::sampling(samples, series_per_period, &channels, first)?;
+    let method = convert::method(method, Rk4Arg::PerMesh(steps_per_mesh), rtol, None)?;
+    let lyapunov_periods = check::count("lyapunov_periods", lyapunov_periods, 0, 100_000_000)? as usize;
+    check::finite("t0", t0)?;
+    if let Some(r) = transient_rtol {
+        check::rtol("transient_rtol", r)?;
+    }
+    let spec = SweepSpec {
+        transient_revolutions,
+        samples,
+        mesh_section,
+        series_per_period,
+        channels,
+        method,
+        lyapunov_periods,
+        transient_rtol,
+        finish: match finish {
+            "brute_force" => Finish::BruteForce,
+            "shoot" => Finish::Shoot(ShootOptions::default()),
+            "fast" => Finish::Fast(ShootOptions::default(), FastOptions { record_rtol: check::rtol("fast_rtol", fast_rtol)?, ..FastOptions::default() }),
+            other => return Err(crate::parameter_error(format!("invalid argument 'finish' = '{other}': allowed 'brute_force', 'shoot' or 'fast'"))),
+        },
+        interrupt: Interrupt::none(),
+    };
+    let x0v = match x0 {
+        Some(a) => Some(check::state(a, "x0", first.dim())?),
+        None => None,
+    };
+    Ok((models, spec, x0v))
+}
 
 /// A sweep over compiled models (`Model`, one per point, all of one kind): each
 /// point run to steady state (in parallel on `threads`, or in sequence from the
@@ -45,47 +109,9 @@ pub fn sweep_points<'py>(
     finish: &str,
     fast_rtol: f64,
 ) -> PyResult<Bound<'py, PyList>> {
-    let mut list = Vec::with_capacity(models.len());
-    for item in models.iter() {
-        let m = item.cast_into::<PyModel>().map_err(|_| crate::parameter_error("models must hold geardyn._core.Model objects".to_string()))?;
-        list.push(m.get().model.clone());
-    }
-    let models = list;
-    let Some(first) = models.first() else {
-        return Err(crate::parameter_error("invalid argument 'models': allowed at least one model".to_string()));
-    };
-    if !(transient_revolutions.is_finite() && transient_revolutions >= 0.0) {
-        return Err(crate::parameter_error(format!("invalid argument 'transient_revolutions' = {transient_revolutions}: allowed a finite number >= 0")));
-    }
-    let (samples, series_per_period, channels) = check::sampling(samples, series_per_period, &channels, first)?;
-    let method = convert::method(method, Rk4Arg::PerMesh(steps_per_mesh), rtol, None)?;
-    let lyapunov_periods = check::count("lyapunov_periods", lyapunov_periods, 0, 100_000_000)? as usize;
     let threads = check::threads(threads)?;
-    check::finite("t0", t0)?;
-    if let Some(r) = transient_rtol {
-        check::rtol("transient_rtol", r)?;
-    }
-    let spec = SweepSpec {
-        transient_revolutions,
-        samples,
-        mesh_section,
-        series_per_period,
-        channels,
-        method,
-        lyapunov_periods,
-        transient_rtol,
-        finish: match finish {
-            "brute_force" => Finish::BruteForce,
-            "shoot" => Finish::Shoot(ShootOptions::default()),
-            "fast" => Finish::Fast(ShootOptions::default(), FastOptions { record_rtol: check::rtol("fast_rtol", fast_rtol)?, ..FastOptions::default() }),
-            other => return Err(crate::parameter_error(format!("invalid argument 'finish' = '{other}': allowed 'brute_force', 'shoot' or 'fast'"))),
-        },
-        interrupt: Interrupt::none(),
-    };
-    let x0v = match &x0 {
-        Some(a) => Some(check::state(a, "x0", first.dim())?),
-        None => None,
-    };
+    let (models, spec, x0v) = sweep_spec(models, transient_revolutions, samples, series_per_period, channels, method, steps_per_mesh, rtol,
+        mesh_section, lyapunov_periods, x0.as_ref(), t0, transient_rtol, finish, fast_rtol)?;
     // Ctrl-C: the points run on a pool of their own; this thread watches for signals and
     // raises an interruption before any result is converted (see run_interruptible)
     let results = run_interruptible(py, "sweep interrupted", |interrupt| {

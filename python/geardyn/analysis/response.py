@@ -347,6 +347,17 @@ def _size(lay: Layout, dim: str) -> int:
     return {"mesh": len(lay.meshes), "bearing": len(lay.bearings), "stage": len(lay.stages)}[dim]
 
 
+def _dot(g, used: list[int], rows: np.ndarray) -> np.ndarray:
+    """g . x over the samples: `rows[k]` the samples of DOF `used[k]`, every entry of `g`
+    outside `used` zero; summed over g's nonzero entries in order."""
+    g = np.asarray(g, float)
+    out = None
+    for k, i in enumerate(used):
+        if g[i] != 0.0:
+            out = g[i] * rows[k] if out is None else out + g[i] * rows[k]
+    return np.zeros(rows.shape[1]) if out is None else out
+
+
 def measures(lay: Layout, series: np.ndarray, static: np.ndarray, *, t0: float, dt: float,
              breaks: np.ndarray | None = None, periodic: bool = False) -> dict[str, np.ndarray]:
     """The measures of one run from `series` (samples x `lay.channels`, uniform at `dt` from
@@ -356,32 +367,34 @@ def measures(lay: Layout, series: np.ndarray, static: np.ndarray, *, t0: float, 
     nm = len(lay.meshes)
     s = np.asarray(series, dtype=float)
     n = s.shape[0]
-    delta, force = s[:, :nm], s[:, nm:2 * nm]
-    contact = np.sign(delta - lay.backlash) + np.sign(delta + lay.backlash) if nm else None
+    # the series' columns, each contiguous (copied in one pass: a strided column costs a pass
+    # over the whole series each time it is read)
+    cols = np.ascontiguousarray(s.T)
+    delta, force = cols[:nm], cols[nm:2 * nm]
+    contact = (np.sign(delta - lay.backlash[:, None]) + np.sign(delta + lay.backlash[:, None])).T if nm else None
     smooth = _smooth(n, t0, dt, np.zeros(0) if breaks is None else np.asarray(breaks, float), contact, periodic)
     out = empty(lay)
     sign = np.where(static < 0, -1.0, 1.0)
     for j in range(nm):
-        f = sign[j] * force[:, j]
+        f = sign[j] * force[j]
         fmax = _refined_max(f, smooth, periodic)
         out["mesh_force_max"][j] = fmax
         out["static_mesh_force"][j] = static[j]
         out["dynamic_factor"][j] = fmax / abs(static[j]) if static[j] != 0 else np.nan
-        d = delta[:, j]
+        d = delta[j]
         out["dte_rms"][j] = float(np.sqrt(np.mean((d - d.mean()) ** 2)))
         out["dte_pp"][j] = _refined_max(d, smooth, periodic) + _refined_max(-d, smooth, periodic)
         out["contact_loss_fraction"][j] = float(np.mean(np.abs(d) < lay.backlash[j]))
     used = sorted({i for br in lay.bearings for d in br.directions for g in d[2:] for i in np.flatnonzero(g)})
-    q = np.zeros((n, lay.dim))
-    v = np.zeros((n, lay.dim))
-    q[:, used] = s[:, 2 * nm:2 * nm + len(used)]
-    v[:, used] = s[:, 2 * nm + len(used):2 * nm + 2 * len(used)]
+    # the displacements and velocities of the DOFs the bearings act on (every other gradient entry is 0)
+    q = cols[2 * nm:2 * nm + len(used)]
+    v = cols[2 * nm + len(used):2 * nm + 2 * len(used)]
     col = 2 * nm + 2 * len(used)  # the rolling bearings' contact forces follow, two columns each
     for i, br in enumerate(lay.bearings):
         # (k, c, g) or (k, c, g, g_v): the force k g . q + c g_v . q' (g_v = g but for a cross-coupled bearing)
-        comps = [d[0] * (q @ d[2]) + d[1] * (v @ d[-1]) for d in br.directions]
+        comps = [d[0] * _dot(d[2], used, q) + d[1] * _dot(d[-1], used, v) for d in br.directions]
         if br.contact:
-            comps = [comps[0] + s[:, col], comps[1] + s[:, col + 1]]
+            comps = [comps[0] + cols[col], comps[1] + cols[col + 1]]
             col += 2
         mag = np.hypot(comps[0], comps[1])
         out["bearing_force_rms"][i] = float(np.sqrt(np.mean(mag ** 2)))
@@ -389,7 +402,7 @@ def measures(lay: Layout, series: np.ndarray, static: np.ndarray, *, t0: float, 
         for key, c in zip(("bearing_force_x_max", "bearing_force_y_max"), comps):
             out[key][i] = max(_refined_max(c, smooth, periodic), _refined_max(-c, smooth, periodic))
     for i, idx in enumerate(lay.stage_meshes):
-        means = np.array([np.mean(sign[j] * force[:, j]) for j in idx])
+        means = np.array([np.mean(sign[j] * force[j]) for j in idx])
         out["load_sharing"][i] = float(np.max(means) / np.mean(means)) if len(means) and np.mean(means) > 0 else np.nan
     return out
 

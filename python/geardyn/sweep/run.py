@@ -13,7 +13,8 @@ from __future__ import annotations
 import os
 import re
 from pathlib import Path
-from typing import Any, Sequence
+from dataclasses import dataclass
+from typing import Any, Iterator, Sequence
 
 import numpy as np
 from threadpoolctl import threadpool_limits
@@ -56,51 +57,126 @@ def run_chunk(p, spec: SweepSpec, points: Sequence[tuple[float, ...]], threads: 
         return _run_chunk(p, spec, points, threads, x0, t0, t0_period)
 
 
-def _run_chunk(p, spec: SweepSpec, points: Sequence[tuple[float, ...]], threads: int,
-               x0: np.ndarray | None, t0: float, t0_period: float | None) -> list[dict]:
-    """`run_chunk`'s work."""
-    models = [point_model(p, spec, pt) for pt in points]
-    info = model_info(models[0])
+@dataclass(frozen=True)
+class _Plan:
+    """What every point of one sweep shares: the channels the core samples (the stored
+    coordinates, the 0-1 test's, the response measures'), the series' sampling and the
+    core's settings."""
+    chan: list[int]
+    meas: list[int]
+    dim: int
+    per_period: int
+    lay: response.Layout
+    fine: int
+
+    def core_args(self, spec: SweepSpec) -> tuple[tuple, dict]:
+        """The positional and keyword arguments of `_core.sweep_points` / `sweep_stream`
+        (without the models, the threads and a continuation's start)."""
+        return ((spec.transient_revolutions, spec.samples, self.per_period * self.fine, self.chan + self.meas),
+                dict(method=spec.method, steps_per_mesh=spec.steps_per_mesh, rtol=spec.rtol,
+                     mesh_section=spec.section == "mesh",
+                     lyapunov_periods=spec.lyapunov_periods if spec.lyapunov else 0,
+                     transient_rtol=spec.transient_rtol))
+
+
+def sweep_plan(p, spec: SweepSpec) -> _Plan:
+    """The plan of a sweep, from its first point's model: the same for every point and every
+    chunking (a chunk run elsewhere, on a Dask worker, samples as the local run does)."""
+    model = point_model(p, spec, grid_points(spec)[0])
+    info = model_info(model)
     names = list(info["state_names"]) + list(info["observable_names"])
     chan = [names.index(c) for c in spec.coords]
     # the 0-1 test reads the model's default coordinate, whatever channels are stored
-    base = facts(models[0]).default_coordinate
+    base = facts(model).default_coordinate
     if base not in spec.coords:
         chan.append(names.index(base))
     period0 = info["mesh_period"] if spec.section == "mesh" else info["excitation_period"]
     meshes = max(int(round(period0 / info["mesh_period"])), 1)
     per_period = spec.series_per_mesh * meshes
     # the response measures' channels, sampled `fine` times finer (the series is every fine-th sample)
-    lay = response.layout(models[0])
-    fine = response.refinement(lay, spec, per_period, spec.samples, period0, response.fastest_mesh_period(models[0]))
-    meas = [names.index(c) for c in lay.channels]
-    raw = _core.sweep_points(
-        [compiled(m) for m in models], spec.transient_revolutions, spec.samples, per_period * fine, chan + meas,
-        method=spec.method, steps_per_mesh=spec.steps_per_mesh, rtol=spec.rtol, mesh_section=spec.section == "mesh",
-        lyapunov_periods=spec.lyapunov_periods if spec.lyapunov else 0, threads=threads, follow=spec.follow,
-        x0=x0, t0=t0, transient_rtol=spec.transient_rtol, t0_period=t0_period, finish=spec.finish,
-        fast_rtol=spec.record_rtol,
-    )
-    out = [_reduce(m, spec, r, chan, len(info["state_names"]), per_period, lay, fine) for m, r in zip(models, raw)]
-    # the fast finish's non-periodic path serves only points that are non-periodic: one classified
-    # otherwise (a transient longer than the short one, onto an orbit) is run again by brute force,
-    # so that every periodic point is the brute-force (or shot) result
-    redo = [i for i, (r, o) in enumerate(zip(raw, out)) if r["finish_used"] == "stationary" and o["motion"] not in NON_PERIODIC]
-    if redo:
-        again = _core.sweep_points(
-            [compiled(models[i]) for i in redo], spec.transient_revolutions, spec.samples, per_period * fine, chan + meas,
-            method=spec.method, steps_per_mesh=spec.steps_per_mesh, rtol=spec.rtol, mesh_section=spec.section == "mesh",
-            lyapunov_periods=spec.lyapunov_periods if spec.lyapunov else 0, threads=threads, follow=False,
-            x0=x0, t0=t0, transient_rtol=spec.transient_rtol, finish="brute_force",
-        )
-        for i, r in zip(redo, again):
-            first = raw[i]
-            r["finish_used"] = "fallback: classified periodic"
-            r["shoot_stats"] = {k: first["shoot_stats"][k] + first["stats"][k] + first["transient_stats"][k]
-                                for k in ("steps", "rhs_evals")}
-            r["tangent_stats"] = first["tangent_stats"]
-            out[i] = _reduce(models[i], spec, r, chan, len(info["state_names"]), per_period, lay, fine)
+    lay = response.layout(model)
+    fine = response.refinement(lay, spec, per_period, spec.samples, period0, response.fastest_mesh_period(model))
+    return _Plan(chan, [names.index(c) for c in lay.channels], len(info["state_names"]), per_period, lay, fine)
+
+
+def _run_chunk(p, spec: SweepSpec, points: Sequence[tuple[float, ...]], threads: int,
+               x0: np.ndarray | None, t0: float, t0_period: float | None) -> list[dict]:
+    """`run_chunk`'s work."""
+    models = [point_model(p, spec, pt) for pt in points]
+    plan = sweep_plan(p, spec)
+    args, kw = plan.core_args(spec)
+    raw = _core.sweep_points([compiled(m) for m in models], *args, **kw, threads=threads, follow=spec.follow,
+                             x0=x0, t0=t0, t0_period=t0_period, finish=spec.finish, fast_rtol=spec.record_rtol)
+    out = [_reduce(m, spec, r, plan) for m, r in zip(models, raw)]
+    _redo(models, spec, plan, raw, out, threads, x0, t0)
     return out
+
+
+def _redo(models: list, spec: SweepSpec, plan: _Plan, raw: list[dict], out: list[dict], threads: int,
+          x0: np.ndarray | None, t0: float) -> None:
+    """The fast finish's non-periodic path serves only points that are non-periodic: one
+    classified otherwise (a transient longer than the short one, onto an orbit) is run
+    again by brute force, so that every periodic point is the brute-force (or shot)
+    result. Replaces those points' entries of `out`."""
+    redo = [i for i, (r, o) in enumerate(zip(raw, out))
+            if r["finish_used"] == "stationary" and o["motion"] not in NON_PERIODIC]
+    if not redo:
+        return
+    args, kw = plan.core_args(spec)
+    again = _core.sweep_points([compiled(models[i]) for i in redo], *args, **kw, threads=threads, follow=False,
+                               x0=x0, t0=t0, finish="brute_force")
+    for i, r in zip(redo, again):
+        first = raw[i]
+        r["finish_used"] = "fallback: classified periodic"
+        r["shoot_stats"] = {k: first["shoot_stats"][k] + first["stats"][k] + first["transient_stats"][k]
+                            for k in ("steps", "rhs_evals")}
+        r["tangent_stats"] = first["tangent_stats"]
+        out[i] = _reduce(models[i], spec, r, plan)
+
+
+def run_points(p, spec: SweepSpec, points: Sequence[tuple[float, ...]], workers: int) -> Iterator[tuple[int, dict]]:
+    """Runs and reduces independent points on this machine, yielding `(k, result)` for the
+    k-th of `points` as each is finished: the points stream from the core's `workers`
+    threads (`_core.sweep_stream`, each thread taking the next point when it is free), and
+    each is reduced here while the threads integrate the next ones. Each result is the one
+    `run_chunk` gives for the point. Closing the generator (or Ctrl-C while it waits)
+    stops the points still running."""
+    if not points:
+        return
+    models = [point_model(p, spec, pt) for pt in points]
+    plan = sweep_plan(p, spec)
+    args, kw = plan.core_args(spec)
+    with threadpool_limits(limits=1, user_api="blas"):
+        stream = _core.sweep_stream([compiled(m) for m in models], *args, **kw, threads=workers,
+                                    finish=spec.finish, fast_rtol=spec.record_rtol)
+        try:
+            for k, r in stream:
+                out = [_reduce(models[k], spec, r, plan)]
+                _redo([models[k]], spec, plan, [r], out, 1, None, 0.0)
+                yield k, out[0]
+        finally:
+            stream.close()
+
+
+def _run_local(p, spec: SweepSpec, points: Sequence[tuple[float, ...]], target, workers: int, bar: Progress) -> None:
+    """The chunks still to do of a sweep of independent points, by `run_points`; a chunk is
+    written once all its points are in."""
+    todo = target.todo()
+    index = [i for a, b in todo for i in range(a, b)]
+    waiting = {a: [None] * (b - a) for a, b in todo}
+    chunk_of = {i: a for a, b in todo for i in range(a, b)}
+    for k, out in run_points(p, spec, [points[i] for i in index], workers):
+        i = index[k]
+        a = chunk_of[i]
+        slot = waiting[a]
+        slot[i - a] = out
+        if all(o is not None for o in slot):
+            target.write(a, slot)
+            bar.update(len(slot))
+            del waiting[a]
+    if waiting:
+        raise RuntimeError(f"sweep: the core's threads ended with {sum(o is None for w in waiting.values() for o in w)} "
+                           "points not run")
 
 
 def default_chunk(n_points: int, workers: int) -> int:
@@ -122,13 +198,12 @@ def point_model(p, spec: SweepSpec, pt: tuple[float, ...]):
     return timescales.sectioned(q) if spec.section == "excitation" else q
 
 
-def _reduce(p, spec: SweepSpec, r: dict, chan: list[int], dim: int, per_period: int,
-            lay: response.Layout | None = None, fine: int = 1) -> dict:
+def _reduce(p, spec: SweepSpec, r: dict, plan: _Plan) -> dict:
+    chan, dim, per_period, lay, fine = plan.chan, plan.dim, plan.per_period, plan.lay, plan.fine
     nc = len(spec.coords)
     k01 = nc if len(chan) > nc else 0  # the series column of the 0-1 test's channel
     out: dict[str, Any] = {"error": r["error"] or ""}
     n_ord = n_orders(spec, p) if spec.spectrum else 0
-    lay = response.layout(p) if lay is None else lay
     if r["error"]:
         out.update(response.empty(lay))
         out.update(
@@ -390,9 +465,7 @@ def sweep(
         elif follow:
             _run_follow(p, spec, target, bar)
         else:
-            for a, b in target.todo():
-                target.write(a, run_chunk(p, spec, points[a:b], threads=workers))
-                bar.update(b - a)
+            _run_local(p, spec, points, target, workers, bar)
     except KeyboardInterrupt:
         head = f"sweep interrupted after {bar.done}/{len(points)} points"
         where = f"; finished points are in {store}, continue with " if store else ""

@@ -15,6 +15,7 @@ use crate::models::mesh::ContactCounter;
 use crate::models::GearModel;
 use crate::solve::Method;
 use rayon::prelude::*;
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 
 /// What to compute at every point.
 #[derive(Clone, Debug, PartialEq)]
@@ -322,6 +323,35 @@ pub fn run_parallel<M: GearModel + Sync>(models: &[M], x0: Option<&[f64]>, spec:
     Ok(pool.install(|| models.par_iter().map(|m| run_point(m, 0.0, x0, spec).unwrap_or_else(failed)).collect()))
 }
 
+/// Runs independent points on `threads` threads (at least one), handing each
+/// result to `sink` with its index as soon as it is finished: each thread takes
+/// the next point in index order when it is free, so that points of unequal
+/// cost keep every thread busy to the end and the results arrive nearly in
+/// order. `sink` returning false (its consumer is gone) stops the threads after
+/// their current points. Each point's result is the one [`run_parallel`] gives
+/// (the same [`run_point`]), whatever the thread count.
+pub fn run_each<M, S>(models: &[M], x0: Option<&[f64]>, spec: &SweepSpec, threads: usize, sink: S)
+where
+    M: GearModel + Sync,
+    S: Fn(usize, PointResult) -> bool + Sync,
+{
+    let next = AtomicUsize::new(0);
+    let stop = AtomicBool::new(false);
+    std::thread::scope(|s| {
+        for _ in 0..threads.clamp(1, models.len().max(1)) {
+            s.spawn(|| {
+                while !stop.load(Ordering::Relaxed) {
+                    let i = next.fetch_add(1, Ordering::Relaxed);
+                    let Some(m) = models.get(i) else { break };
+                    if !sink(i, run_point(m, 0.0, x0, spec).unwrap_or_else(failed)) {
+                        stop.store(true, Ordering::Relaxed);
+                    }
+                }
+            });
+        }
+    });
+}
+
 /// The start time of a point that continues from time `t` of a point whose
 /// excitation period was `from`, when its own is `to`: `t * (to / from)`.
 ///
@@ -407,6 +437,30 @@ mod tests {
             assert_eq!(x.lyapunov.to_bits(), y.lyapunov.to_bits());
         }
         assert!(a.iter().all(|r| r.error.is_none() && r.steady.poincare.len() == 16));
+    }
+
+    #[test]
+    fn each_point_handed_over_as_it_finishes_is_the_parallel_result_and_a_refusing_sink_stops_the_rest() {
+        let models: Vec<Sdof> = (0..6).map(|i| sdof(0.4 + 0.1 * i as f64)).collect();
+        let want = run_parallel(&models, None, &spec(), 2).unwrap();
+        for threads in [1, 2, 3] {
+            let got = std::sync::Mutex::new(vec![None; models.len()]);
+            run_each(&models, None, &spec(), threads, |i, r| {
+                got.lock().unwrap()[i] = Some(r);
+                true
+            });
+            for (g, w) in got.into_inner().unwrap().into_iter().zip(&want) {
+                let g = g.expect("every point is handed over");
+                assert!(g.steady == w.steady && g.final_state == w.final_state, "{threads} threads: results differ");
+            }
+        }
+        // one thread, a sink that refuses the first result: no other point runs
+        let count = AtomicUsize::new(0);
+        run_each(&models, None, &spec(), 1, |_, _| {
+            count.fetch_add(1, Ordering::Relaxed);
+            false
+        });
+        assert_eq!(count.load(Ordering::Relaxed), 1);
     }
 
     #[test]
