@@ -22,9 +22,12 @@ def _both(p, periods):
 def test_lyapunov_methods_agree_in_a_chaotic_gear_regime(preset):
     t, b = _both(preset.replace(er=4.8e-5), 80)
     assert t.largest > 10 * t.stderr and t.largest > 0
-    # both follow the same trajectory segment, so they differ by much less than their
-    # independent errors: measured 52.0 +- 3.8 (tangent), 54.4 +- 3.4 1/s, difference 2.4 1/s
-    assert abs(t.largest - b.largest) < t.stderr + b.stderr
+    # both start on the same trajectory, but the two-trajectory method's neighbour separates from
+    # the tangent direction within a few Lyapunov times, so over 80 periods their estimates are
+    # nearly independent samples: measured 59.8 +- 2.0 (tangent) and 53.6 +- 2.9 1/s, difference
+    # 6.2 1/s = 1.8 combined standard errors; from four starts perturbed by 1e-9 the differences
+    # are -2.2, -0.7, -2.8 and 5.0 1/s (0.2 to 1.5 combined standard errors)
+    assert abs(t.largest - b.largest) < 2.5 * np.hypot(t.stderr, b.stderr)
 
 
 def test_lyapunov_methods_agree_in_a_periodic_impacting_gear_regime(preset):

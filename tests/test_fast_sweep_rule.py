@@ -99,11 +99,13 @@ def test_the_checker_accepts_perturbed_brute_force_runs_and_flags_another_attrac
         clouds = _clouds(brute, perturbed, i)
         # each perturbed run against the reference, the null level calibrated without it: a level
         # at the 95th percentile of 10 pairs is passed by a new pair of the same distribution
-        # about 9 times in 10 (measured: 5 of 5 and 5 of 5)
+        # about 9 times in 10, so at least 3 of 5 pass but for a chance below 1 % (binomial;
+        # 4 of 5 would fail a correct method 8 % of the time). Measured: 5 and 3 of 5 (before a
+        # round-off change of the excitation's sines, 5 and 5)
         verdicts = [agrees(brute[i], dict(brute[i], poincare=clouds[k]), null=_null(clouds, k)[0]) for k in range(1, 6)]
         print(f"point {i}: distances {[round(v.distance, 3) for v in verdicts]}, null {_null(clouds)[0]:.3f}, "
               f"passed {sum(v.ok for v in verdicts)}")
-        assert sum(v.ok for v in verdicts) >= 4, [v.reasons for v in verdicts]
+        assert sum(v.ok for v in verdicts) >= 3, [v.reasons for v in verdicts]
     # a different attractor: the quasi-periodic cloud against the chaotic one (same class forced),
     # and a period-2 cloud (two of the chaotic points alternating) under the chaotic class
     null, _ = _null(_clouds(brute, perturbed, 2))

@@ -256,11 +256,17 @@ def test_the_fundamental_matrix_of_a_stage_losing_contact_matches_the_flow():
     assert {"impact", "contact_loss"} <= set(r["event_kind"])
     sc = np.asarray(model_info(s)["state_scale"])
     rng = np.random.default_rng(7)
-    h, worst = 1e-5, 0.0
-    for _ in range(2):
-        v = sc * rng.standard_normal(len(x0))
-        fd = (m.flow_map(x0 + h * v, t0, tm)["x"] - m.flow_map(x0 - h * v, t0, tm)["x"]) / (2 * h)
-        worst = max(worst, float(np.max(np.abs(r["phi"] @ v - fd) / sc)))
-    # in state scales: measured 3.1e-4 (the differences' O(h^2) across the 80 events, h = 1e-5 as in the
-    # core's test of the same stage, train/planetary_tests.rs)
-    assert worst < 1e-3, worst
+    vs = [sc * rng.standard_normal(len(x0)) for _ in range(2)]
+
+    def worst(h):
+        """The largest difference, in state scales, of central differences at step h from phi v."""
+        out = 0.0
+        for v in vs:
+            fd = (m.flow_map(x0 + h * v, t0, tm)["x"] - m.flow_map(x0 - h * v, t0, tm)["x"]) / (2 * h)
+            out = max(out, float(np.max(np.abs(r["phi"] @ v - fd) / sc)))
+        return out
+
+    # the differences converge to phi v as h^2 across the 84 events (measured 5.6e-3 at h = 1e-5,
+    # 5.1e-4 at 3e-6, 5.8e-5 at 1e-6; round-off takes over below, 2.3e-4 at 1e-7)
+    coarse, fine = worst(3e-6), worst(1e-6)
+    assert fine < 2e-4 and coarse / fine > 5, (coarse, fine)

@@ -29,9 +29,11 @@ def both(p, param, values, **kw):
 @pytest.fixture(scope="module")
 def fig5_subset():
     # Fig. 5 settings (800 r/min, 200 + 100 revolutions): period-1 points at e_r = 0 and 1e-5 m,
-    # quasi-periodic at 2e-5 m, chaotic at 4.5e-5 m
+    # quasi-periodic at 2.925e-5 m (the middle of the band 2.875e-5 .. 2.975e-5 m that stays
+    # quasi-periodic under round-off changes of the integration; near 2e-5 m periodic windows and
+    # transient chaos alternate), chaotic at 4.5e-5 m
     p = geardyn.presets.zhou2015()
-    return both(p, "er", [0.0, 1e-5, 2e-5, 4.5e-5], transient_revolutions=200, samples=100, coords=("y1", "mesh_force"))
+    return both(p, "er", [0.0, 1e-5, 2.925e-5, 4.5e-5], transient_revolutions=200, samples=100, coords=("y1", "mesh_force"))
 
 
 def test_fig5_subset_shoots_the_periodic_points_and_agrees_with_brute_force(fig5_subset):

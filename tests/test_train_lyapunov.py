@@ -21,8 +21,10 @@ def test_the_seed_as_a_train_has_the_tangent_exponent_of_gear8():
     st = geardyn.steady_state(p, transient_revolutions=50, samples=2)
     a = geardyn.lyapunov(p, transient_revolutions=0, periods=10, x0=st.final_state, t0=st.final_time)
     b = geardyn.lyapunov(s, transient_revolutions=0, periods=10, x0=st.final_state, t0=st.final_time)
-    # measured: 6.0e-11 relative (both -1.464 1/s; the trajectories agree to round-off)
-    assert abs(b.largest / a.largest - 1) < 5e-10
+    # measured: 1.05e-9 relative (both -1.464 1/s; the trajectories agree to round-off). Round-off
+    # itself moves the exponent that much: gear8 from x0 perturbed by 4e-16 (relative) gives
+    # exponents 0.7e-9 to 3.7e-9 away from its own, so nothing tighter than a few 1e-9 can be asked
+    assert abs(b.largest / a.largest - 1) < 1e-8
     assert a.largest < 0
 
 

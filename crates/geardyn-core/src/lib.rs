@@ -13,6 +13,7 @@ pub mod models;
 pub mod rotor;
 pub mod solve;
 pub mod train;
+pub mod trig;
 
 pub use error::{GearError, Result};
 pub use facts::{ModelFacts, Quantity};

@@ -15,6 +15,7 @@
 //! torque (the operating point, the static equilibrium, the quadratic load's
 //! `k = mean / w2^2`).
 
+use crate::trig;
 use super::mesh::Harmonic;
 use super::torque_series::{SeriesSpec, TorqueSeries};
 use crate::error::{GearError, Result};
@@ -68,7 +69,7 @@ impl DriveLaw {
     pub fn prescribed(&self, th0: f64, h: &Harmonic, t: f64) -> (f64, f64, f64) {
         match *self {
             DriveLaw::Speed { ripple } if ripple != 0.0 => {
-                let (s, c) = (h.w * t + h.phase).sin_cos();
+                let (s, c) = trig::sin_cos(h.w * t + h.phase);
                 (th0 + ripple / h.w * (h.phase.cos() - c), ripple * s, ripple * h.w * c)
             }
             _ => (th0, 0.0, 0.0),

@@ -3,6 +3,7 @@
 //!
 //! State: `[th_d, x1, y1, th1, x2, y2, th2, th_l]` then their velocities.
 
+use crate::trig;
 use super::drive::{self, DriveLaw, LawSeries, LoadLaw, OperatingPoint};
 use super::mesh::{self, gcd, Harmonic, MeshDamping, MeshStiffness, StiffnessShape};
 use super::torque_series::SeriesSpec;
@@ -234,8 +235,8 @@ impl Gear8 {
         let p = &self.p;
         let (x1, y1, th1, x2, y2, th2) = (x[1], x[2], x[3], x[4], x[5], x[6]);
         let (vx1, vy1, v1, vx2, vy2, v2) = (x[9], x[10], x[11], x[12], x[13], x[14]);
-        let (sw1, cw1) = (self.w1 * t).sin_cos();
-        let (sw2, cw2) = if self.equal_speeds { (sw1, cw1) } else { (self.w2 * t).sin_cos() };
+        let (sw1, cw1) = trig::sin_cos(self.w1 * t);
+        let (sw2, cw2) = if self.equal_speeds { (sw1, cw1) } else { trig::sin_cos(self.w2 * t) };
         let (s1, c1) = rotate(sw1, cw1, th1);
         let (s2, c2) = rotate(sw2, cw2, th2);
         let dphi1 = self.w1 + v1;
@@ -470,7 +471,7 @@ fn sin_cos_small(x: f64) -> (f64, f64) {
         let c = 1.0 - x2 / 2.0 * (1.0 - x2 / 12.0 * (1.0 - x2 / 30.0 * (1.0 - x2 / 56.0 * (1.0 - x2 / 90.0))));
         (s, c)
     } else {
-        x.sin_cos()
+        trig::sin_cos(x)
     }
 }
 

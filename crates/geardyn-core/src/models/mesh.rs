@@ -4,6 +4,7 @@
 //! mesh read from the sign pattern of a [`crate::model::Mode`]) and the
 //! per-mesh counter of contact losses and impacts ([`ContactCounter`]).
 
+use crate::trig;
 use super::stiffness_table::StiffnessTable;
 use crate::error::{GearError, Result};
 use crate::integrate::Observer;
@@ -236,7 +237,7 @@ impl MeshStiffness {
     fn smooth_value(&self, t: f64, phase: u32) -> f64 {
         match &self.shape {
             StiffnessShape::Harmonic { amplitude } => {
-                self.km * (1.0 + amplitude * (self.wm * t + self.phi_k).cos())
+                self.km * (1.0 + amplitude * trig::sin_cos(self.wm * t + self.phi_k).1)
             }
             StiffnessShape::Fourier { cos, sin } => {
                 let th = self.wm * t + self.phi_k;
@@ -604,17 +605,17 @@ pub struct Harmonic {
 impl Harmonic {
     #[inline]
     pub fn value(&self, t: f64) -> f64 {
-        self.mean + self.amp * (self.w * t + self.phase).sin()
+        self.mean + self.amp * trig::sin_cos(self.w * t + self.phase).0
     }
     /// Value and rate from one `sin_cos`.
     #[inline]
     pub fn value_rate(&self, t: f64) -> (f64, f64) {
-        let (s, c) = (self.w * t + self.phase).sin_cos();
+        let (s, c) = trig::sin_cos(self.w * t + self.phase);
         (self.mean + self.amp * s, self.amp * self.w * c)
     }
     #[inline]
     pub fn rate(&self, t: f64) -> f64 {
-        self.amp * self.w * (self.w * t + self.phase).cos()
+        self.amp * self.w * trig::sin_cos(self.w * t + self.phase).1
     }
 }
 

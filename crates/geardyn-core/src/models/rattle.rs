@@ -32,6 +32,7 @@
 //! ripple), moving with the driving gear (`delta' = 0`); centred in the
 //! backlash (`delta = 0`) without drag.
 
+use crate::trig;
 use super::gear_model::GearModel;
 use super::mesh::{self, MeshDamping};
 use super::source::{FromParams, ParamSource};
@@ -154,7 +155,7 @@ impl Rattle {
     /// `(phi_a sin(n Omega t), phi_a n Omega cos(n Omega t))`.
     #[inline]
     pub fn driver(&self, t: f64) -> (f64, f64) {
-        let (s, c) = (self.w * t).sin_cos();
+        let (s, c) = trig::sin_cos(self.w * t);
         (self.p.phi_a * s, self.p.phi_a * self.w * c)
     }
 

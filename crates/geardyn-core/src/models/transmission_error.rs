@@ -13,6 +13,7 @@
 //! recurrence; nothing is allocated. Without a series the value and the rate are the
 //! single-harmonic expressions, bit for bit.
 
+use crate::trig;
 use crate::error::{GearError, Result};
 
 /// Most harmonics of a series.
@@ -85,7 +86,7 @@ impl StaticTe {
     #[inline]
     pub fn value(&self, t: f64) -> f64 {
         if self.cos.is_empty() {
-            return self.mean + self.amp * (self.w * t + self.phase).sin();
+            return self.mean + self.amp * trig::sin_cos(self.w * t + self.phase).0;
         }
         self.value_rate(t).0
     }
@@ -93,7 +94,7 @@ impl StaticTe {
     /// e(t) and de/dt from one `sin_cos`.
     #[inline]
     pub fn value_rate(&self, t: f64) -> (f64, f64) {
-        let (s, c) = (self.w * t + self.phase).sin_cos();
+        let (s, c) = trig::sin_cos(self.w * t + self.phase);
         let (e, de) = (self.mean + self.amp * s, self.amp * self.w * c);
         if self.cos.is_empty() {
             return (e, de);
@@ -106,7 +107,7 @@ impl StaticTe {
     #[inline]
     pub fn rate(&self, t: f64) -> f64 {
         if self.cos.is_empty() {
-            return self.amp * self.w * (self.w * t + self.phase).cos();
+            return self.amp * self.w * trig::sin_cos(self.w * t + self.phase).1;
         }
         self.value_rate(t).1
     }

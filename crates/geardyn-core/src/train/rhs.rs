@@ -8,6 +8,7 @@
 //! `w t`, each eccentric body's rotating geometry) lives on the stack, sized
 //! at assembly to the train (4 entries for the seed, at most `MAX_BODIES`).
 
+use crate::trig;
 use super::assembly::Train;
 use super::elements::{Element, Eval, OnElement, Spin, Vals, ValsMut};
 use crate::model::{Mode, Model};
@@ -104,7 +105,7 @@ impl Train {
         };
         let mut sg = [(0.0f64, 1.0f64); C];
         for (slot, &w) in sg.iter_mut().zip(&self.groups) {
-            *slot = (w * tau).sin_cos();
+            *slot = trig::sin_cos(w * tau);
         }
         let mut spin = [Spin::default(); C];
         for b in &self.eccentric_bodies {
