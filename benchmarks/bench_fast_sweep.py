@@ -78,7 +78,7 @@ def _baseline(python: str) -> tuple[float, float, int, str]:
     if r.returncode != 0 or not lines:
         raise SystemExit(f"the baseline build's sweep failed:\n{r.stderr[-2000:]}")
     out = json.loads(lines[0][7:])
-    repo = Path(python).resolve().parent.parent.parent
+    repo = Path(python).absolute().parent.parent.parent  # OTHER/.venv/bin/python (not resolved: a link to the interpreter)
     commit = subprocess.run(["git", "-C", str(repo), "rev-parse", "--short", "HEAD"], capture_output=True,
                             text=True).stdout.strip() or "unknown"
     return out["wall"], out["cpu"], out["rhs"], commit

@@ -399,10 +399,10 @@ def sweep(
         the same distribution of Poincare points: docs/numerics.md, "Fast sweeps";
         `geardyn.sweep.agreement` checks it). Such a point is classified as usual; one that is
         then periodic or not settled runs again by brute force. `finish_used` 3 marks the
-        stationary records. Not with follow=True. About 3x faster than "brute_force" on the
-        seed's Fig. 5 sweep (docs/benchmarks.md).
+        stationary records. Not with follow=True. On the seed's Fig. 5 sweep 2.1x faster than
+        "brute_force" (docs/benchmarks.md).
     fast_rtol : the DOP853 tolerance of a fast point's record and Lyapunov exponent (finish="fast"
-        only; default 1e-6, at least `rtol`).
+        only; default 1e-7, at least `rtol`).
     announce : a callable (e.g. `print`) that receives the plan before any point runs: the
         section, the transient and why, and the estimated cost (simulated time, steps, memory,
         wall time).
