@@ -18,6 +18,7 @@ SLOW_FIRST = (
     "test_reproduce.py",  # 600 s, with test_readme.py (450 s) and test_report_browser.py (15 s): one group
     "test_readme.py",
     "test_report_browser.py",
+    "test_readme_cli.py",  # 130 s on an idle machine (apart from test_readme.py, so on the other worker)
     "test_four_panel_trains.py",  # 255 s
     "test_reliability_store.py",  # 250 s
     "test_sweep.py",  # 230 s
