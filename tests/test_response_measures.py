@@ -239,3 +239,20 @@ def test_response_curves_from_the_command_line_overlay_a_follow_sweep_and_a_bran
     assert main(["plot", str(sweep_store), "--kind", "response", "--measure", "load_sharing", "--out",
                  str(tmp_path / "y.png")]) == 2
     assert "has no stage" in capsys.readouterr().err
+
+
+def test_each_point_of_a_sweep_is_measured_with_its_own_elements():
+    """A swept backlash or bearing stiffness moves the elements the measures read (the contact
+    threshold, the bearing's k): every point of one chunk is measured with its own, as when it
+    is swept alone (before, the chunk's first point's stood for all of them)."""
+    p = geardyn.presets.zhou2015().replace(er=3e-5)
+    kw = dict(transient_revolutions=20, samples=8, workers=1, progress=False)
+    for param, values in (("b", [5e-6, 1e-5, 2e-5]), ("kx1", [2e8, 6e8, 1.2e9])):
+        ds = geardyn.sweep(p, param, values, chunk_size=3, **kw)
+        for i, v in enumerate(values):
+            alone = geardyn.sweep(p, param, [v], **kw)
+            for key in ("contact_loss_fraction", "bearing_force_rms", "bearing_force_max", "dynamic_factor"):
+                np.testing.assert_array_equal(ds[key].values[i], alone[key].values[0], f"{param} = {v}: {key}")
+        # and the values do move with the swept element (the test is not idle)
+        key = "contact_loss_fraction" if param == "b" else "bearing_force_rms"
+        assert len({float(np.ravel(ds[key].values[i])[0]) for i in range(3)}) == 3, ds[key].values

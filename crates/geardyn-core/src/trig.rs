@@ -9,7 +9,7 @@
 //! argument to the C library:
 //!
 //! * the argument reduced by `pi/2` (Cody and Waite): `r = x - k pi/2` with
-//!   `pi/2` split into a 33-bit head, exact when multiplied by `|k| < 2^19`, and
+//!   `pi/2` split into a 33-bit head, exact when multiplied by `|k| < 2^20`, and
 //!   a tail, so that `r` carries an absolute error near `1e-16 |r|` + 1e-20;
 //! * sin and cos of `|r| <= pi/4` from their Taylor polynomials (to `r^17` and
 //!   `r^18`: truncation below `1e-19`), in Horner form;

@@ -13,6 +13,7 @@ from __future__ import annotations
 import os
 import re
 from pathlib import Path
+from contextlib import closing
 from dataclasses import dataclass
 from typing import Any, Iterator, Sequence
 
@@ -134,28 +135,43 @@ def _redo(models: list, spec: SweepSpec, plan: _Plan, raw: list[dict], out: list
         out[i] = _reduce(models[i], spec, r, plan)
 
 
+#: Points per core call of `run_points`: models are built a batch at a time (a large grid of trains
+#: is not compiled before its first point runs), at the cost of one wait for a batch's last point.
+STREAM_BATCH = 256
+
+
 def run_points(p, spec: SweepSpec, points: Sequence[tuple[float, ...]], workers: int) -> Iterator[tuple[int, dict]]:
     """Runs and reduces independent points on this machine, yielding `(k, result)` for the
     k-th of `points` as each is finished: the points stream from the core's `workers`
     threads (`_core.sweep_stream`, each thread taking the next point when it is free), and
     each is reduced here while the threads integrate the next ones. Each result is the one
-    `run_chunk` gives for the point. Closing the generator (or Ctrl-C while it waits)
-    stops the points still running."""
-    if not points:
-        return
-    models = [point_model(p, spec, pt) for pt in points]
-    plan = sweep_plan(p, spec)
-    args, kw = plan.core_args(spec)
-    with threadpool_limits(limits=1, user_api="blas"):
+    `run_chunk` gives for the point. The fast finish's points that are re-run by brute force
+    (`_redo`) are run together, on all the threads, after each batch of STREAM_BATCH points.
+    Closing the generator (or Ctrl-C while it waits) stops the points still running."""
+    plan = None
+    for a in range(0, len(points), STREAM_BATCH):
+        batch = points[a:a + STREAM_BATCH]
+        models = [point_model(p, spec, pt) for pt in batch]
+        plan = plan or sweep_plan(p, spec)
+        args, kw = plan.core_args(spec)
+        raw, out = {}, {}
         stream = _core.sweep_stream([compiled(m) for m in models], *args, **kw, threads=workers,
                                     finish=spec.finish, fast_rtol=spec.record_rtol)
-        try:
+        with closing(stream):
             for k, r in stream:
-                out = [_reduce(models[k], spec, r, plan)]
-                _redo([models[k]], spec, plan, [r], out, 1, None, 0.0)
-                yield k, out[0]
-        finally:
-            stream.close()
+                with threadpool_limits(limits=1, user_api="blas"):
+                    o = _reduce(models[k], spec, r, plan)
+                if r["finish_used"] == "stationary" and o["motion"] not in NON_PERIODIC:
+                    raw[k], out[k] = r, o  # run again by brute force below
+                else:
+                    yield a + k, o
+        if raw:
+            ks = sorted(raw)
+            redo_raw, redo_out = [raw[k] for k in ks], [out[k] for k in ks]
+            with threadpool_limits(limits=1, user_api="blas"):
+                _redo([models[k] for k in ks], spec, plan, redo_raw, redo_out, workers, None, 0.0)
+            for k, o in zip(ks, redo_out):
+                yield a + k, o
 
 
 def _run_local(p, spec: SweepSpec, points: Sequence[tuple[float, ...]], target, workers: int, bar: Progress) -> None:
@@ -165,18 +181,24 @@ def _run_local(p, spec: SweepSpec, points: Sequence[tuple[float, ...]], target, 
     index = [i for a, b in todo for i in range(a, b)]
     waiting = {a: [None] * (b - a) for a, b in todo}
     chunk_of = {i: a for a, b in todo for i in range(a, b)}
-    for k, out in run_points(p, spec, [points[i] for i in index], workers):
-        i = index[k]
-        a = chunk_of[i]
-        slot = waiting[a]
-        slot[i - a] = out
-        if all(o is not None for o in slot):
-            target.write(a, slot)
-            bar.update(len(slot))
-            del waiting[a]
+    with closing(run_points(p, spec, [points[i] for i in index], workers)) as results:
+        for k, out in results:
+            _keep(k, out, index, chunk_of, waiting, target, bar)
     if waiting:
         raise RuntimeError(f"sweep: the core's threads ended with {sum(o is None for w in waiting.values() for o in w)} "
                            "points not run")
+
+
+def _keep(k: int, out: dict, index: list[int], chunk_of: dict, waiting: dict, target, bar: Progress) -> None:
+    """Keeps the k-th point's result in its chunk, and writes the chunk once it is complete."""
+    i = index[k]
+    a = chunk_of[i]
+    slot = waiting[a]
+    slot[i - a] = out
+    if all(o is not None for o in slot):
+        target.write(a, slot)
+        bar.update(len(slot))
+        del waiting[a]
 
 
 def default_chunk(n_points: int, workers: int) -> int:
@@ -199,7 +221,13 @@ def point_model(p, spec: SweepSpec, pt: tuple[float, ...]):
 
 
 def _reduce(p, spec: SweepSpec, r: dict, plan: _Plan) -> dict:
-    chan, dim, per_period, lay, fine = plan.chan, plan.dim, plan.per_period, plan.lay, plan.fine
+    chan, dim, per_period, fine = plan.chan, plan.dim, plan.per_period, plan.fine
+    # the point's own elements (its backlash, mesh and bearing stiffnesses: a swept value moves them),
+    # on the sweep's channels
+    lay = response.layout(p)
+    if lay.channels != plan.lay.channels:
+        raise ParameterError(f"sweep: the point's measured channels {lay.channels} differ from the first point's "
+                             f"{plan.lay.channels}; a swept value may not add or remove meshes or bearings")
     nc = len(spec.coords)
     k01 = nc if len(chan) > nc else 0  # the series column of the 0-1 test's channel
     out: dict[str, Any] = {"error": r["error"] or ""}

@@ -70,7 +70,7 @@ impl DriveLaw {
         match *self {
             DriveLaw::Speed { ripple } if ripple != 0.0 => {
                 let (s, c) = trig::sin_cos(h.w * t + h.phase);
-                (th0 + ripple / h.w * (h.phase.cos() - c), ripple * s, ripple * h.w * c)
+                (th0 + ripple / h.w * (trig::sin_cos(h.phase).1 - c), ripple * s, ripple * h.w * c)
             }
             _ => (th0, 0.0, 0.0),
         }

@@ -318,7 +318,8 @@ impl Gear8 {
     pub fn rigid_start_speed(&self, op: &OperatingPoint) -> f64 {
         let p = &self.p;
         if let DriveLaw::Speed { ripple } = p.drive {
-            return p.rb1 * ripple * p.phi_d.sin();
+            // the prescribed speed's value at t = 0 (DriveLaw::prescribed), from the same sine
+            return p.rb1 * ripple * trig::sin_cos(p.phi_d).0;
         }
         let c = p.drive.damping() / (p.rb1 * p.rb1) + p.load.damping(self.tl.mean, op.u, self.w2) / (p.rb2 * p.rb2);
         // a series' fluctuation has no periodic motion to start on (Tdr, Tlr are 0 beside it)

@@ -15,6 +15,7 @@
 //! T_a = T_d(t), T_b = T_l(t) (docs/model.md section 5), the drive and load laws of
 //! the 8-DOF model, measured torque histories included ([`LawSeries`]).
 
+use crate::trig;
 use super::drive::{self, DriveLaw, LawSeries, LoadLaw, OperatingPoint};
 use super::gear8::Gear8Params;
 use super::mesh::{self, gcd, Harmonic, MeshDamping, MeshStiffness};
@@ -191,7 +192,8 @@ impl Torsional2 {
     /// harmonic torques; exactly 0.0 when they cancel in the rigid mode.
     pub fn rigid_start_speed(&self, op: &OperatingPoint) -> f64 {
         if let DriveLaw::Speed { ripple } = self.drive {
-            return self.ra * ripple * self.td.phase.sin();
+            // the prescribed speed's value at t = 0 (DriveLaw::prescribed), from the same sine
+            return self.ra * ripple * trig::sin_cos(self.td.phase).0;
         }
         let mass = self.ja / (self.ra * self.ra) + self.jb / (self.rb * self.rb);
         let c = self.drive.damping() / (self.ra * self.ra) + self.load.damping(self.tl.mean, op.u, self.w2) / (self.rb * self.rb);
