@@ -15,6 +15,7 @@ import numpy as np
 import pytest
 
 import geardyn
+import sweep_faults
 from geardyn.atomic import OutputExists
 from geardyn.cli import main
 from geardyn.reproduce import TEST
@@ -456,40 +457,9 @@ def test_an_empty_parameter_file_is_an_error_naming_it(tmp_path, capsys):
 
 # -- item 6: failed points keep their reason and are retried ------------------------------------
 def fail_points(monkeypatch, which):
-    sw = importlib.import_module("geardyn.sweep.run")
-
-    real = sw._core.sweep_points
-
-    def flaky(models, *a, **k):
-        raw = real(models, *a, **k)
-        for r, d in zip(raw, (m.params for m in models)):
-            if any(abs(d["omega"] - w) < 1e-12 for w in which):
-                r["error"] = f"step size collapsed to 1.000e-13 s at t = {d['omega'] * 7:.9e} s (injected)"
-        return raw
-
-    monkeypatch.setattr(sw._core, "sweep_points", flaky)
-    real_stream = sw._core.sweep_stream
-
-    class FlakyStream:
-        """The points of a local sweep (`_core.sweep_stream`), the same ones failed."""
-
-        def __init__(self, models, *a, **k):
-            self.models, self.inner = models, real_stream(models, *a, **k)
-
-        def __iter__(self):
-            return self
-
-        def __next__(self):
-            k, r = next(self.inner)
-            d = self.models[k].params
-            if any(abs(d["omega"] - w) < 1e-12 for w in which):
-                r["error"] = f"step size collapsed to 1.000e-13 s at t = {d['omega'] * 7:.9e} s (injected)"
-            return k, r
-
-        def close(self):
-            self.inner.close()
-
-    monkeypatch.setattr(sw._core, "sweep_stream", FlakyStream)
+    """Points at these omegas come back failed (as a step-size collapse would)."""
+    sweep_faults.fail_points(
+        monkeypatch, which, lambda d: f"step size collapsed to 1.000e-13 s at t = {d['omega'] * 7:.9e} s (injected)")
 
 
 def test_failed_points_report_their_reasons_and_are_retried_on_resume(tmp_path, monkeypatch, capsys, caplog):

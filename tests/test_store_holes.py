@@ -23,6 +23,7 @@ import numpy as np
 import pytest
 
 import geardyn
+import sweep_faults
 from geardyn.cli import main
 from geardyn.model import facts_of, params_of
 from geardyn.sweep.run import sweep
@@ -50,39 +51,7 @@ def clean():
 
 def fail_points(monkeypatch, omegas):
     """Points at these omegas come back failed (as a step-size collapse would)."""
-    sw = importlib.import_module("geardyn.sweep.run")
-    real = sw._core.sweep_points
-
-    def flaky(models, *a, **k):
-        raw = real(models, *a, **k)
-        for r, d in zip(raw, (m.params for m in models)):
-            if any(abs(d["omega"] - w) < 1e-12 for w in omegas):
-                r["error"] = "step size collapsed (injected)"
-        return raw
-
-    monkeypatch.setattr(sw._core, "sweep_points", flaky)
-    real_stream = sw._core.sweep_stream
-
-    class FlakyStream:
-        """The points of a local sweep (`_core.sweep_stream`), the same ones failed."""
-
-        def __init__(self, models, *a, **k):
-            self.models, self.inner = models, real_stream(models, *a, **k)
-
-        def __iter__(self):
-            return self
-
-        def __next__(self):
-            k, r = next(self.inner)
-            d = self.models[k].params
-            if any(abs(d["omega"] - w) < 1e-12 for w in omegas):
-                r["error"] = "step size collapsed (injected)"
-            return k, r
-
-        def close(self):
-            self.inner.close()
-
-    monkeypatch.setattr(sw._core, "sweep_stream", FlakyStream)
+    sweep_faults.fail_points(monkeypatch, omegas, lambda d: "step size collapsed (injected)")
 
 
 class DiskFull(OSError):
