@@ -12,10 +12,23 @@ from ..atomic import check_distinct, check_output, check_writable, write_netcdf
 from ..errors import GeardynError, ParameterError
 from ..export import check_csv, sweep_summary_csv
 from ..system import System
+from ..sweep.codes import FINISH_CODES
 from ..sweep.run import failure_reasons, sweep
 from ..varied import ALIASES
 from .common import add_param_args, build_params, parse_range
 
+
+
+
+def finish_summary(used) -> str:
+    """How the points of a shoot or fast sweep were finished, in one line (`finish_used` codes)."""
+    n = {name: int((used == code).sum()) for name, code in FINISH_CODES.items()}
+    parts = [f"{n['shoot']} shot", f"{n['fallback']} by the full transient (the shooting fell back)"]
+    if n["stationary"]:
+        parts.append(f"{n['stationary']} recorded once stationary")
+    if n["brute_force"]:
+        parts.append(f"{n['brute_force']} by brute force")
+    return "finish: " + ", ".join(parts)
 
 def add_parser(sub) -> None:
     """Register the command's parser on the subparsers `sub`."""
@@ -122,6 +135,8 @@ def run(args: argparse.Namespace) -> int:
     failed = int((ds["error"] != "").sum())
     done = int(ds["done"].sum())
     print(f"wrote {args.out} ({done} point{'s' if done != 1 else ''}" + (f", {failed} failed" if failed else "") + ")")
+    if "finish_used" in ds:
+        print(finish_summary(ds["finish_used"].values))
     if failed:
         print("failed points by reason (geardyn sweep ... --resume retries them):", file=sys.stderr)
         for line in failure_reasons(ds):
