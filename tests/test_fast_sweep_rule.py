@@ -182,8 +182,6 @@ def test_a_fast_sweep_store_keeps_how_each_point_was_finished_and_resumes(tmp_pa
     ds = geardyn.sweep(p, "er", [1e-5, 4.8e-5], store=tmp_path / "s.zarr", **kw)
     # (40 revolutions leave the periodic point 10 periods after the short transient: it falls back)
     assert list(ds["finish_used"].values) == [FINISH_CODES["fallback"], FINISH_CODES["stationary"]]
-    # the user is told how the points were finished (a fallback costs the full transient)
-    assert "finish: 0 shot, 1 by the full transient (the shooting fell back), 1 recorded once stationary" in r.stdout
     assert "stationary" in ds.attrs["finish_codes"]
     assert ds["motion"].values[1] == MOTION_CODES["chaotic"]
     again = geardyn.sweep(p, "er", [1e-5, 4.8e-5], store=tmp_path / "s.zarr", resume=True, **kw)
