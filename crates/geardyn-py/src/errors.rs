@@ -102,7 +102,7 @@ pub(crate) fn mapped_error(kind: &str) -> PyResult<PyErr> {
 }
 
 /// How often a running core call runs Python's signal handlers.
-const SIGNAL_CHECK_INTERVAL: Duration = Duration::from_millis(100);
+pub(crate) const SIGNAL_CHECK_INTERVAL: Duration = Duration::from_millis(100);
 
 /// Ctrl-C for one core call made with the GIL released: the [`Interrupt`] the
 /// core polls runs Python's signal check (taking the GIL briefly, at most every

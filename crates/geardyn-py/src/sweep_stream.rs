@@ -15,10 +15,8 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::mpsc::{self, Receiver, RecvTimeoutError};
 use std::sync::{Arc, Mutex};
 use std::thread::JoinHandle;
-use std::time::Duration;
 
-/// How often a wait for the next point runs Python's signal handlers.
-const SIGNAL_CHECK_INTERVAL: Duration = Duration::from_millis(100);
+use crate::errors::SIGNAL_CHECK_INTERVAL;
 
 /// A running sweep (`sweep_stream(...)`): iterating it gives `(index, point)`
 /// for each point as it finishes, `point` the dict of `sweep_points`, nearly in
@@ -80,16 +78,20 @@ pub fn sweep_stream<'py>(
 }
 
 impl SweepStream {
+    /// Asks the points still running to stop and lets go of the queue (a thread waiting to
+    /// hand over a point sees the consumer gone); the threads' handle, to be joined.
+    fn stopping(&mut self) -> Option<JoinHandle<()>> {
+        self.stop.store(true, Ordering::Relaxed);
+        self.rx = None;
+        self.worker.take()
+    }
+
     /// Stops the points still running and waits for the threads (the GIL released).
     fn shut(&mut self, py: Python<'_>) -> PyResult<()> {
-        self.stop.store(true, Ordering::Relaxed);
-        self.rx = None; // a thread waiting to hand over a point sees the consumer gone
-        if let Some(w) = self.worker.take() {
-            if py.detach(move || w.join()).is_err() {
-                return Err(PyRuntimeError::new_err("a sweep thread panicked"));
-            }
+        match self.stopping().map(|w| py.detach(move || w.join())) {
+            Some(Err(_)) => Err(PyRuntimeError::new_err("a sweep thread panicked")),
+            _ => Ok(()),
         }
-        Ok(())
     }
 }
 
@@ -140,9 +142,7 @@ impl SweepStream {
 
 impl Drop for SweepStream {
     fn drop(&mut self) {
-        self.stop.store(true, Ordering::Relaxed);
-        self.rx = None;
-        if let Some(w) = self.worker.take() {
+        if let Some(w) = self.stopping() {
             let _ = w.join();
         }
     }

@@ -202,11 +202,12 @@ def _keep(k: int, out: dict, index: list[int], chunk_of: dict, waiting: dict, ta
 
 
 def default_chunk(n_points: int, workers: int) -> int:
-    """Points per chunk: one per thread for a short sweep (progress from the first round of
-    points; an interruption loses at most one round), up to four per thread for a long one
-    (at least 16 chunks), so that the threads take the next point as they finish: points of
-    one sweep differ in cost up to 17x under the fast finish (shot against stationary), and a
-    chunk lasts as long as its slowest point (the Fig. 5 fast finish on 2 cores: 44.2 s in
+    """Points per chunk (the unit the store writes and a Dask worker runs): one per thread for a
+    short sweep (progress from the first round of points; an interruption loses at most one
+    round), up to four per thread for a long one (at least 16 chunks). On this machine the
+    points stream past the chunks (`run_points`); a Dask task lasts as long as its chunk's
+    slowest point, and points of one sweep differ in cost up to 17x under the fast finish
+    (shot against stationary: the Fig. 5 fast finish on 2 cores by chunks took 44.2 s in
     chunks of 2, 40.1 s in chunks of 8)."""
     per_round = max(workers, 2)
     return min(4 * per_round, max(per_round, n_points // 16))
