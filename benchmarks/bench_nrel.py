@@ -1,13 +1,14 @@
 """The NREL 5 MW gearbox (the preset `nrel_5mw_gearbox`, docs/gearboxes.md) simulated at the
 preset's rated torque: 20 s from the static equilibrium with `geardyn.simulate`'s defaults
-(DOP853, rtol 1e-9, contact events located, 50 recorded samples per mesh period), as
-simulated seconds per wall-clock second; and the instructions per DOP853 step attempt under
-callgrind (the recording call alone, `--toggle-collect` on the binding's `record`; the
-difference of a 0.2 s and a 0.4 s run over the difference of their step attempts, free of the
-start-up and of the machine's load).
+(this build: `method="auto"`, DOP853 switching to RODAS while stability bounds its step; a
+baseline from before it: DOP853; rtol 1e-9, contact events located, 50 recorded samples per
+mesh period), as simulated seconds per wall-clock second; and the instructions per DOP853 step
+attempt under callgrind (`method="dop853"`, the recording call alone, `--toggle-collect` on the
+binding's `record`; the difference of a 0.2 s and a 0.4 s run over the difference of their step
+attempts, free of the start-up and of the machine's load).
 
-The same runs with DOP853 and RODAS (`method="rodas"`, the stiff method) in this build, and a load
-step (from 60 % of the rated deflections) with each, as a second table.
+The same runs with each of `auto`, DOP853 and RODAS (`method="rodas"`, the stiff method) in this
+build, and a load step (from 60 % of the rated deflections) with each, as a second table.
 
 Run: .venv/bin/python benchmarks/bench_nrel.py [--baseline OTHER/.venv/bin/python] [--rounds 3]
 (`benchmarks/run.py nrel` reads the baseline interpreter from GEARDYN_BASELINE_PYTHON.)
@@ -39,24 +40,25 @@ import numpy as np
 import geardyn
 s = geardyn.presets.nrel_5mw_gearbox()
 t_end = float(sys.argv[1])
-method = sys.argv[2] if len(sys.argv) > 2 else "dop853"
+method = sys.argv[2] if len(sys.argv) > 2 else "default"
+kw = {} if method == "default" else {"method": method}  # "default": the build's own default method
 load_step = len(sys.argv) > 3 and sys.argv[3] == "load_step"
 # a load step: from 60 % of the rated static deflections (the meshes lose contact and impact)
 x0 = 0.6 * geardyn.static_equilibrium(s) if load_step else None
-geardyn.simulate(s, t_end=1e-3, method=method)  # compiled and warm
+geardyn.simulate(s, t_end=1e-3, **kw)  # compiled and warm
 t = time.perf_counter()
-tr = geardyn.simulate(s, t_end=t_end, x0=x0, method=method)
+tr = geardyn.simulate(s, t_end=t_end, x0=x0, **kw)
 wall = time.perf_counter() - t
 st = tr.stats
 print("STEPS", st["steps"] + st["rejected"])
 x = np.asarray(tr.x[-1])
 print(json.dumps({"wall": wall, "steps": st["steps"], "rejected": st["rejected"], "rhs": st["rhs_evals"],
-                  "events": st["events"], "samples": int(np.asarray(tr.t).size), "states": int(x.size),
+                  "events": st["events"], "implicit": st.get("implicit_steps", 0), "switches": st.get("method_switches", 0), "samples": int(np.asarray(tr.t).size), "states": int(x.size),
                   "x_end": x.tobytes().hex()}))
 """
 
 
-def run_probe(python: str, t_end: float, method: str = "dop853", case: str = "rated") -> dict:
+def run_probe(python: str, t_end: float, method: str = "default", case: str = "rated") -> dict:
     r = subprocess.run([python, "-c", PROBE, str(t_end), method, case], capture_output=True, text=True, cwd="/",
                        env={**os.environ, "OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1"})
     if r.returncode != 0:
@@ -67,7 +69,7 @@ def run_probe(python: str, t_end: float, method: str = "dop853", case: str = "ra
 def instructions(python: str, t_end: float) -> tuple[int, int]:
     """(instructions of the recording calls, step attempts) of the probe under callgrind."""
     r = subprocess.run(["valgrind", "--tool=callgrind", "--callgrind-out-file=/dev/null",
-                        "--toggle-collect=*PyModel>::record", python, "-c", PROBE, str(t_end)],
+                        "--toggle-collect=*PyModel>::record", python, "-c", PROBE, str(t_end), "dop853"],
                        capture_output=True, text=True, cwd="/",
                        env={**os.environ, "OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1"})
     steps = [int(line.split()[1]) for line in r.stdout.splitlines() if line.startswith("STEPS ")]
@@ -102,7 +104,7 @@ import geardyn
 s = geardyn.presets.nrel_5mw_gearbox()
 out = {}
 for rtol in (1e-9, 1e-6, 1e-4):
-    st = geardyn.simulate(s, t_end=0.2, rtol=rtol, samples_per_mesh=None).stats
+    st = geardyn.simulate(s, t_end=0.2, rtol=rtol, samples_per_mesh=None, method="dop853").stats
     out[str(rtol)] = st["steps"] + st["rejected"]
 print(json.dumps(out))
 """
@@ -128,11 +130,12 @@ T_STEP = 0.05
 
 
 def methods_table(rounds: int) -> list[str]:
-    """DOP853 and RODAS in this build, alternating, on the rated-torque run above and on a load
-    step (from 60 % of the rated deflections: contact losses, impacts, every mode ringing), with
-    the two methods' end states compared (state scales)."""
+    """auto, DOP853 and RODAS in this build, alternating, on the rated-torque run above and on a
+    load step (from 60 % of the rated deflections: contact losses, impacts, every mode ringing),
+    with the end states compared with DOP853's (state scales)."""
     cases = {"rated": T_END, "load_step": T_STEP}
-    res = {(c, m): {"wall": float("inf")} for c in cases for m in ("dop853", "rodas")}
+    methods = ("auto", "dop853", "rodas")
+    res = {(c, m): {"wall": float("inf")} for c in cases for m in methods}
     for _ in range(rounds):
         for (case, method) in res:
             r = run_probe(sys.executable, cases[case], method, case)
@@ -144,19 +147,21 @@ def methods_table(rounds: int) -> list[str]:
              f"{T_STEP:g} s: the meshes lose contact and impact, every mode rings) with each adaptive method "
              "at the same defaults (rtol 1e-9, events located, 50 samples per mesh period), this build, best of "
              f"{rounds} alternating rounds:", "",
-             "| run | method | wall (s) | simulated s per wall s | step attempts | RHS evaluations | events | end states apart (state scales) |",
-             "|---|---|---|---|---|---|---|---|"]
+             "| run | method | wall (s) | simulated s per wall s | step attempts | of them RODAS steps | switches | RHS evaluations | events | end state from DOP853's (state scales) |",
+             "|---|---|---|---|---|---|---|---|---|---|"]
     for case, t_end in cases.items():
-        a, b = (np.frombuffer(bytes.fromhex(res[case, m]["x_end"])) for m in ("dop853", "rodas"))
-        apart = float(np.max(np.abs(a - b) / scale))
-        for method in ("dop853", "rodas"):
+        ref = np.frombuffer(bytes.fromhex(res[case, "dop853"]["x_end"]))
+        for method in methods:
             r = res[case, method]
+            apart = float(np.max(np.abs(np.frombuffer(bytes.fromhex(r["x_end"])) - ref) / scale))
             lines.append(f"| {'rated torque' if case == 'rated' else 'load step'}, {t_end:g} s | {method} | {r['wall']:.3f} | "
-                         f"{t_end / r['wall']:.3g} | {r['steps'] + r['rejected']} | {r['rhs']} | {r['events']} | {apart:.1e} |")
+                         f"{t_end / r['wall']:.3g} | {r['steps'] + r['rejected']} | {r['implicit']} | {r['switches']} | "
+                         f"{r['rhs']} | {r['events']} | {apart:.1e} |")
     rated, step = res["rated", "rodas"], res["load_step", "rodas"]
-    SUMMARY.append(f"NREL 5 MW gearbox with RODAS (`method=\"rodas\"`): {T_END / rated['wall']:.1f} simulated seconds "
-                   f"per wall second at rated torque, {T_STEP / step['wall']:.3g} on a load step "
-                   f"(DOP853 {T_STEP / res['load_step', 'dop853']['wall']:.3g}).")
+    SUMMARY.append(f"NREL 5 MW gearbox with RODAS alone (`method=\"rodas\"`): {T_END / rated['wall']:.1f} simulated seconds "
+                   f"per wall second at rated torque, {T_STEP / step['wall']:.3g} on a load step; "
+                   f"`auto` {T_END / res['rated', 'auto']['wall']:.1f} and {T_STEP / res['load_step', 'auto']['wall']:.3g} "
+                   f"(DOP853 {T_END / res['rated', 'dop853']['wall']:.1f} and {T_STEP / res['load_step', 'dop853']['wall']:.3g}).")
     return lines
 
 
@@ -174,22 +179,23 @@ def report(baseline: str | None = None, rounds: int = 3) -> str:
     load = os.getloadavg()
     names = list(builds)
     now = res[names[-1]]
-    SUMMARY[:] = [f"NREL 5 MW gearbox, 20 s at rated torque (DOP853 defaults, events, recording): "
+    SUMMARY[:] = [f"NREL 5 MW gearbox, 20 s at rated torque (`simulate`'s defaults: events, recording): "
                   f"{T_END / now['wall']:.1f} simulated seconds per wall second"
-                  + (f" ({T_END / res[names[0]]['wall']:.1f} at the baseline)" if baseline else "")
-                  + (f", {now['ir_step']:.0f} instructions per step attempt" if "ir_step" in now else "") + "."]
+                  + (f" ({T_END / res[names[0]]['wall']:.1f} at the baseline, measured in the same run)" if baseline else "")
+                  + (f"; {now['ir_step']:.0f} instructions per DOP853 step attempt" if "ir_step" in now else "") + "."]
     lines = [f"{now['states']} states; {T_END:g} s simulated from the static equilibrium with `geardyn.simulate(s, "
-             f"t_end=20)`: DOP853 at rtol 1e-9, contact events located, {now['samples']} samples recorded (50 per "
-             f"mesh period); wall time best of {rounds} alternating rounds per build; instructions per step attempt "
-             f"under callgrind (the recording call only, 0.2 s against 0.4 s simulated). Load average during the "
+             f"t_end=20)`, each build's defaults (this build `method=\"auto\"`, a baseline from before it DOP853), rtol "
+             f"1e-9, contact events located, {now['samples']} samples recorded (50 per mesh period); wall time best of "
+             f"{rounds} alternating rounds per build; instructions per DOP853 step attempt under callgrind "
+             f"(`method=\"dop853\"`, the recording call only, 0.2 s against 0.4 s simulated). Load average during the "
              f"run {load[0]:.1f}, {load[1]:.1f}, {load[2]:.1f} on the cores the section names.", "",
-             "| build | wall (s) | simulated s per wall s | step attempts | RHS evaluations | events | instructions per step attempt |",
-             "|---|---|---|---|---|---|---|"]
+             "| build | wall (s) | simulated s per wall s | step attempts | of them RODAS steps | RHS evaluations | events | instructions per DOP853 step attempt |",
+             "|---|---|---|---|---|---|---|---|"]
     for name in names:
         r = res[name]
         ir = f"{r['ir_step']:.0f}" if "ir_step" in r else "n/a (no valgrind)"
-        lines.append(f"| {name} | {r['wall']:.3f} | {T_END / r['wall']:.1f} | {r['steps'] + r['rejected']} | {r['rhs']} | "
-                     f"{r['events']} | {ir} |")
+        lines.append(f"| {name} | {r['wall']:.3f} | {T_END / r['wall']:.1f} | {r['steps'] + r['rejected']} | "
+                     f"{r.get('implicit', 0)} | {r['rhs']} | {r['events']} | {ir} |")
     lines += methods_table(rounds)
     by_rtol = attempts_by_rtol(sys.executable)
     lines += ["", "Step attempts over 0.2 s simulated against the tolerance (this build): "
@@ -199,11 +205,13 @@ def report(baseline: str | None = None, rounds: int = 3) -> str:
               "fixed step count."]
     if baseline:
         a, b = res[names[0]], res[names[-1]]
-        same = a["x_end"] == b["x_end"] and a["steps"] == b["steps"] and a["rhs"] == b["rhs"]
+        import numpy as np
+        import geardyn
+        scale = np.array(geardyn.model_info(geardyn.presets.nrel_5mw_gearbox())["state_scale"])
+        apart = float(np.max(np.abs(np.frombuffer(bytes.fromhex(a["x_end"])) - np.frombuffer(bytes.fromhex(b["x_end"]))) / scale))
         lines += ["", f"Speed-up {a['wall'] / b['wall']:.2f}x in wall time"
-                  + (f", {a['ir_step'] / b['ir_step']:.2f}x in instructions per step attempt" if "ir_step" in b else "")
-                  + f"; end state {'bit-identical' if same else 'DIFFERENT'} between the builds "
-                  f"(same steps and evaluations: {a['steps'] == b['steps'] and a['rhs'] == b['rhs']})."]
+                  + (f", {a['ir_step'] / b['ir_step']:.2f}x in instructions per DOP853 step attempt" if "ir_step" in b else "")
+                  + f"; end states {apart:.1e} state scales apart between the builds' defaults."]
     return "\n".join(lines) + "\n"
 
 

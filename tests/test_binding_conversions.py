@@ -36,7 +36,7 @@ NAMED = {
 
 @pytest.mark.parametrize("entry", sorted(NAMED))
 def test_every_entry_point_names_a_bad_method_alike(sdof, entry):
-    with pytest.raises(ParameterError, match=re.escape("invalid argument 'method' = 'euler': allowed 'dop853', 'rodas', 'rk4'")):
+    with pytest.raises(ParameterError, match=re.escape("invalid argument 'method' = 'euler': allowed 'auto', 'dop853', 'rodas', 'rk4'")):
         NAMED[entry](sdof, method="euler")
 
 

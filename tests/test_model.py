@@ -87,9 +87,11 @@ def test_numerical_failure_is_reported_with_time_and_cause(preset):
         geardyn.simulate(preset, revolutions=1, max_steps=50)
 
 
-def test_default_method_is_dop853_with_events(preset):
+def test_default_method_is_auto_with_events(preset):
+    # "auto": DOP853 with located events (the seed is not stiff: no switch)
     tr = geardyn.simulate(preset.replace(er=4.8e-5), revolutions=2)
-    assert tr.method == "dop853" and tr.stats["events"] > 0 and tr.stats["impacts"] > 0
+    assert tr.method == "auto" and tr.stats["events"] > 0 and tr.stats["impacts"] > 0
+    assert tr.stats["method_switches"] == 0
     # uniform outputs from the dense output: 50 per mesh period
     assert np.allclose(np.diff(tr.t), preset.mesh_period / 50)
 

@@ -28,7 +28,7 @@ SHRINK_PY = [
     ("geardyn.analyze(p)", "geardyn.analyze(p, transient_revolutions=2, samples=10, lyapunov_periods=10)"),
     ('np.linspace(0, 5e-5, 201), store="fig5.zarr"',
      'np.linspace(0, 5e-5, 3), store="fig5.zarr", transient_revolutions=2, samples=4'),
-    ('geardyn.simulate(s, t_end=20, method="rodas")', 'geardyn.simulate(s, t_end=0.2, method="rodas")'),
+    ('geardyn.simulate(s, t_end=20)  ', 'geardyn.simulate(s, t_end=0.2)  '),
     ('geardyn.reproduce("out", quick=True)', 'geardyn.reproduce("out", sizes=__import__("geardyn.reproduce.studies", '
                                              'fromlist=["TEST"]).TEST, quiet=True)'),
 ]

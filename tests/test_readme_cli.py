@@ -19,7 +19,7 @@ from test_readme import PAGES, README, ROOT, _blocks, _shrink
 # (text in the pages, what the test runs instead): sizes only, never behaviour
 SHRINK_SH = [
     ("--transient 200 --revolutions 50", "--transient 2 --revolutions 2"),
-    ("--method rodas --t-end 20 --out nrel.nc", "--method rodas --t-end 0.2 --out nrel.nc"),
+    ("--t-end 20 --out nrel.nc", "--t-end 0.2 --out nrel.nc"),
     ("--range 0:5e-5:201", "--range 0:5e-5:3 --transient 2 --samples 4"),
     ("analyze --preset zhou2015 --set er=4.8e-5 --out fig6",
      "analyze --preset zhou2015 --set er=4.8e-5 --transient 2 --samples 10 --lyapunov-periods 10 --out fig6"),

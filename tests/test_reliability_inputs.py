@@ -43,7 +43,7 @@ CLI_CASES = [
     (["simulate", "--set", "er=1e-5", "--set", "er=2e-5"], "--set er is given twice"),
     (["simulate", "--speed", "900", "--set", "speed_rpm=800"], "--speed and --set speed_rpm"),
     (["simulate", "--save-every", "3"], "--save-every applies to --method rk4"),
-    (["simulate", "--method", "rk4", "--rtol", "1e-6"], "--rtol applies to --method dop853"),
+    (["simulate", "--method", "rk4", "--rtol", "1e-6"], "--rtol applies to --method auto or dop853 or rodas"),
     (["simulate", "--samples-per-mesh", "0"], "'samples_per_mesh' = 0"),
     (["simulate", "--max-output", "lots"], "--max-output"),
     (["simulate", "--set", "er=1e100"], "'er' = 1e+100"),

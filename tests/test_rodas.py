@@ -26,7 +26,7 @@ def test_the_seed_pair_with_contact_losses_agrees_with_dop853():
     p = SEED.replace(er=4.8e-5)
     t_end = 20 * p.mesh_period
     kw = dict(t_eval=[t_end], samples_per_mesh=None)
-    ref = geardyn.simulate(p, t_end=t_end, rtol=1e-13, **kw)
+    ref = geardyn.simulate(p, t_end=t_end, method="dop853", rtol=1e-13, **kw)
     ro = geardyn.simulate(p, t_end=t_end, method="rodas", rtol=1e-10, **kw)
     assert ref.stats["contact_losses"] > 0
     for key in ("events", "contact_losses", "impacts", "back_impacts"):
@@ -40,7 +40,7 @@ def test_a_steady_stiff_train_takes_steps_the_fast_modes_do_not_bound():
     # stability on the 2.3 kHz ring-support modes (thousands of steps over 2 s); RODAS's by the
     # motion, which is steady
     ro = geardyn.simulate(NREL, t_end=2.0, method="rodas")
-    dp = geardyn.simulate(NREL, t_end=2.0)
+    dp = geardyn.simulate(NREL, t_end=2.0, method="dop853")
     assert ro.stats["steps"] + ro.stats["rejected"] <= 10  # measured 3
     assert dp.stats["steps"] > 1000 * ro.stats["steps"]  # measured 4962
     # the same state: measured 3.5e-10 state scales (DOP853's drift off the equilibrium)
@@ -52,9 +52,9 @@ def test_a_load_step_with_impacts_on_a_100_state_train_agrees_with_dop853():
     # Jacobian of the train's elements, located events, the recorded dense output)
     x0 = 0.6 * geardyn.static_equilibrium(NREL)
     t_end = 0.004
-    ref = geardyn.simulate(NREL, t_end=t_end, x0=x0, rtol=1e-12)
+    ref = geardyn.simulate(NREL, t_end=t_end, x0=x0, method="dop853", rtol=1e-12)
     ro = geardyn.simulate(NREL, t_end=t_end, x0=x0, method="rodas", rtol=1e-9)
-    dp = geardyn.simulate(NREL, t_end=t_end, x0=x0, rtol=1e-9)
+    dp = geardyn.simulate(NREL, t_end=t_end, x0=x0, method="dop853", rtol=1e-9)
     assert ro.stats["events"] == ref.stats["events"] > 0
     f_ref = np.asarray(ref.mesh_force)
     err = lambda tr: float(np.max(np.abs(np.asarray(tr.mesh_force) - f_ref)) / np.max(np.abs(f_ref)))
@@ -81,5 +81,5 @@ def test_the_analyses_refuse_rodas_by_name():
         geardyn.steady_state(SEED, method="rodas")
     with pytest.raises(ParameterError, match="'method' = 'rodas'"):
         geardyn.sweep(SEED, "speed_rpm", [500.0, 600.0], method="rodas")
-    with pytest.raises(ParameterError, match="allowed one of 'dop853', 'rodas', 'rk4'"):
+    with pytest.raises(ParameterError, match="allowed one of 'auto', 'dop853', 'rodas', 'rk4'"):
         geardyn.simulate(SEED, t_end=SEED.mesh_period, method="radau")

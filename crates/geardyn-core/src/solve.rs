@@ -12,7 +12,7 @@
 use crate::error::{GearError, Result};
 use crate::integrate::dop853::{self, Dop853Options};
 use crate::integrate::rk4::{self, Rk4Options};
-use crate::integrate::rodas;
+use crate::integrate::{auto, rodas};
 use crate::integrate::{Interrupt, NoObserver, Observer, Stats};
 use crate::model::Model;
 use crate::models::GearModel;
@@ -39,6 +39,10 @@ pub enum Method {
     /// Adaptive RODAS (linearly implicit, L-stable: for stiff trains) with
     /// DOP853's events, breaks and tolerances (`atol` as there).
     Rodas { rtol: f64, atol: Option<Vec<f64>> },
+    /// DOP853, switching to RODAS while the steps are bounded by stability and
+    /// back ([`crate::integrate::auto`]), with DOP853's events, breaks and
+    /// tolerances (`atol` as there).
+    Auto { rtol: f64, atol: Option<Vec<f64>> },
 }
 
 impl Method {
@@ -68,15 +72,17 @@ impl Method {
             Method::Rk4 { .. } => self.clone(),
             Method::Dop853 { atol, .. } => Method::Dop853 { rtol, atol: atol.clone() },
             Method::Rodas { atol, .. } => Method::Rodas { rtol, atol: atol.clone() },
+            Method::Auto { atol, .. } => Method::Auto { rtol, atol: atol.clone() },
         }
     }
 
-    /// The method's name as the bindings take it ("rk4", "dop853", "rodas").
+    /// The method's name as the bindings take it ("rk4", "dop853", "rodas", "auto").
     pub fn name(&self) -> &'static str {
         match self {
             Method::Rk4 { .. } => "rk4",
             Method::Dop853 { .. } => "dop853",
             Method::Rodas { .. } => "rodas",
+            Method::Auto { .. } => "auto",
         }
     }
 
@@ -106,7 +112,7 @@ impl Method {
                 }
                 Ok(Solver::Rk4(Rk4Options::new(dt)))
             }
-            Method::Dop853 { rtol, atol } | Method::Rodas { rtol, atol } => {
+            Method::Dop853 { rtol, atol } | Method::Rodas { rtol, atol } | Method::Auto { rtol, atol } => {
                 if !(*rtol >= 0.0 && rtol.is_finite()) {
                     return bad(format!("rtol = {rtol}: allowed a finite value >= 0"));
                 }
@@ -123,7 +129,11 @@ impl Method {
                     }
                 };
                 let opts = Dop853Options { rtol: *rtol, atol, ..Dop853Options::default() };
-                Ok(if matches!(self, Method::Rodas { .. }) { Solver::Rodas(opts) } else { Solver::Dop853(opts) })
+                Ok(match self {
+                    Method::Rodas { .. } => Solver::Rodas(opts),
+                    Method::Auto { .. } => Solver::Auto(opts),
+                    _ => Solver::Dop853(opts),
+                })
             }
         }
     }
@@ -137,6 +147,8 @@ pub enum Solver {
     Dop853(Dop853Options),
     /// RODAS with the adaptive driver's options (the same as DOP853's).
     Rodas(Dop853Options),
+    /// DOP853 switching to RODAS and back, with the same options.
+    Auto(Dop853Options),
 }
 
 impl Solver {
@@ -156,6 +168,7 @@ impl Solver {
             Solver::Rk4(o) => Solver::Rk4(Rk4Options { stops, t_eval: Vec::new(), ..o.clone() }),
             Solver::Dop853(o) => Solver::Dop853(Dop853Options { stops, t_eval: Vec::new(), ..o.clone() }),
             Solver::Rodas(o) => Solver::Rodas(Dop853Options { stops, t_eval: Vec::new(), ..o.clone() }),
+            Solver::Auto(o) => Solver::Auto(Dop853Options { stops, t_eval: Vec::new(), ..o.clone() }),
         }
     }
 
@@ -165,6 +178,7 @@ impl Solver {
             Solver::Rk4(o) => Solver::Rk4(Rk4Options { t_eval, ..o.clone() }),
             Solver::Dop853(o) => Solver::Dop853(Dop853Options { t_eval, ..o.clone() }),
             Solver::Rodas(o) => Solver::Rodas(Dop853Options { t_eval, ..o.clone() }),
+            Solver::Auto(o) => Solver::Auto(Dop853Options { t_eval, ..o.clone() }),
         }
     }
 
@@ -185,6 +199,7 @@ impl Solver {
             Solver::Rk4(_) => self.clone(),
             Solver::Dop853(o) => Solver::Dop853(Dop853Options { max_steps, ..o.clone() }),
             Solver::Rodas(o) => Solver::Rodas(Dop853Options { max_steps, ..o.clone() }),
+            Solver::Auto(o) => Solver::Auto(Dop853Options { max_steps, ..o.clone() }),
         }
     }
 
@@ -193,7 +208,7 @@ impl Solver {
     pub fn with_save_every(&self, save_every: u64) -> Self {
         match self {
             Solver::Rk4(o) => Solver::Rk4(Rk4Options { save_every, ..o.clone() }),
-            Solver::Dop853(_) | Solver::Rodas(_) => self.clone(),
+            Solver::Dop853(_) | Solver::Rodas(_) | Solver::Auto(_) => self.clone(),
         }
     }
 
@@ -203,6 +218,7 @@ impl Solver {
             Solver::Rk4(_) => self.clone(),
             Solver::Dop853(o) => Solver::Dop853(Dop853Options { events, ..o.clone() }),
             Solver::Rodas(o) => Solver::Rodas(Dop853Options { events, ..o.clone() }),
+            Solver::Auto(o) => Solver::Auto(Dop853Options { events, ..o.clone() }),
         }
     }
 
@@ -210,7 +226,7 @@ impl Solver {
     pub fn stops(&self) -> &[f64] {
         match self {
             Solver::Rk4(o) => &o.stops,
-            Solver::Dop853(o) | Solver::Rodas(o) => &o.stops,
+            Solver::Dop853(o) | Solver::Rodas(o) | Solver::Auto(o) => &o.stops,
         }
     }
 
@@ -220,6 +236,7 @@ impl Solver {
             Solver::Rk4(o) => Solver::Rk4(Rk4Options { interrupt, ..o.clone() }),
             Solver::Dop853(o) => Solver::Dop853(Dop853Options { interrupt, ..o.clone() }),
             Solver::Rodas(o) => Solver::Rodas(Dop853Options { interrupt, ..o.clone() }),
+            Solver::Auto(o) => Solver::Auto(Dop853Options { interrupt, ..o.clone() }),
         }
     }
 
@@ -229,6 +246,7 @@ impl Solver {
             Solver::Rk4(_) => self.clone(),
             Solver::Dop853(o) => Solver::Dop853(Dop853Options { atol: dop853::default_atol(model, o.rtol), ..o.clone() }),
             Solver::Rodas(o) => Solver::Rodas(Dop853Options { atol: dop853::default_atol(model, o.rtol), ..o.clone() }),
+            Solver::Auto(o) => Solver::Auto(Dop853Options { atol: dop853::default_atol(model, o.rtol), ..o.clone() }),
         }
     }
 
@@ -237,7 +255,7 @@ impl Solver {
     /// another one is an error; DOP853 (which lands on stops) is unchanged.
     pub fn fitted_to_period(&self, period: f64) -> Result<Self> {
         match self {
-            Solver::Dop853(_) | Solver::Rodas(_) => Ok(self.clone()),
+            Solver::Dop853(_) | Solver::Rodas(_) | Solver::Auto(_) => Ok(self.clone()),
             Solver::Rk4(o) => {
                 let per = period / o.dt;
                 let steps = per.round();
@@ -257,6 +275,7 @@ pub fn propagate<M: Model + ?Sized, O: Observer>(model: &M, t0: f64, x: &mut [f6
         Solver::Rk4(o) => rk4::integrate(model, t0, x, t1, o, obs),
         Solver::Dop853(o) => dop853::integrate(model, t0, x, t1, o, obs),
         Solver::Rodas(o) => rodas::integrate(model, t0, x, t1, o, obs),
+        Solver::Auto(o) => auto::integrate(model, t0, x, t1, o, obs),
     }
 }
 
@@ -290,6 +309,8 @@ pub fn accumulate(a: &mut Stats, b: &Stats) {
     a.rejected += b.rejected;
     a.rhs_evals += b.rhs_evals;
     a.events += b.events;
+    a.implicit_steps += b.implicit_steps;
+    a.switches += b.switches;
 }
 
 #[cfg(test)]
@@ -427,10 +448,10 @@ mod tests {
 
     #[test]
     fn accumulate_adds_every_counter() {
-        let a0 = Stats { steps: 1, rejected: 2, rhs_evals: 3, events: 4 };
-        let b = Stats { steps: 10, rejected: 20, rhs_evals: 30, events: 40 };
+        let a0 = Stats { steps: 1, rejected: 2, rhs_evals: 3, events: 4, implicit_steps: 5, switches: 6 };
+        let b = Stats { steps: 10, rejected: 20, rhs_evals: 30, events: 40, implicit_steps: 50, switches: 60 };
         let mut a = a0;
         accumulate(&mut a, &b);
-        assert_eq!(a, Stats { steps: 11, rejected: 22, rhs_evals: 33, events: 44 });
+        assert_eq!(a, Stats { steps: 11, rejected: 22, rhs_evals: 33, events: 44, implicit_steps: 55, switches: 66 });
     }
 }

@@ -265,7 +265,7 @@ pub(crate) enum Rk4Arg {
 
 /// The integration method of an entry point's arguments, parsed here and
 /// nowhere else: `name` "rk4" with its step (`rk4`) or "dop853" (or "rodas",
-/// for stiff trains) with `rtol` and optional `atol` (one per state, checked when it is resolved). Each
+/// for stiff trains, or "auto", switching between the two) with `rtol` and optional `atol` (one per state, checked when it is resolved). Each
 /// setting is checked as the method reads it ([`rk4_dt`], [`dop853`]).
 pub(crate) fn method(name: &str, rk4: Rk4Arg, rtol: f64, atol: Option<Vec<f64>>) -> PyResult<Method> {
     let step = match rk4 {
@@ -280,7 +280,8 @@ pub(crate) fn method(name: &str, rk4: Rk4Arg, rtol: f64, atol: Option<Vec<f64>>)
         },
         "dop853" => dop853(rtol, atol),
         "rodas" => Ok(Method::Rodas { rtol: check::rtol("rtol", rtol)?, atol }),
-        other => Err(crate::parameter_error(format!("invalid argument 'method' = '{other}': allowed 'dop853', 'rodas', 'rk4'"))),
+        "auto" => Ok(Method::Auto { rtol: check::rtol("rtol", rtol)?, atol }),
+        other => Err(crate::parameter_error(format!("invalid argument 'method' = '{other}': allowed 'auto', 'dop853', 'rodas', 'rk4'"))),
     }
 }
 
@@ -322,6 +323,8 @@ pub fn stats_dict<'py>(py: Python<'py>, s: &Stats, contacts: &ContactCounter) ->
     d.set_item("rejected", s.rejected)?;
     d.set_item("rhs_evals", s.rhs_evals)?;
     d.set_item("events", s.events)?;
+    d.set_item("implicit_steps", s.implicit_steps)?;
+    d.set_item("method_switches", s.switches)?;
     let c = contacts.total();
     d.set_item("contact_losses", c.contact_losses)?;
     d.set_item("impacts", c.impacts)?;

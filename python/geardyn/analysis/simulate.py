@@ -26,7 +26,7 @@ from ..progress import check_enabled, timed
 from ..system.series import check_run_span
 from .trajectory import Trajectory
 
-METHODS = ("dop853", "rodas", "rk4")
+METHODS = ("auto", "dop853", "rodas", "rk4")
 
 #: Default memory budget of the recorded outputs of one call (bytes).
 DEFAULT_MAX_OUTPUT_BYTES = 2 << 30
@@ -57,9 +57,10 @@ ANALYSIS_METHOD = R.choice("dop853", "rk4")
 
 def check_method(method: Any, analysis: bool = False) -> str:
     """`method` checked: one of METHODS for `simulate`, of the analyses' for `analysis`."""
-    if analysis and method == "rodas":
-        raise ParameterError("invalid argument 'method' = 'rodas': the analyses (sections, Lyapunov exponents, sweeps) "
-                             "allowed 'dop853' or 'rk4'; RODAS integrates trajectories (geardyn.simulate, geardyn simulate)")
+    if analysis and method in ("rodas", "auto"):
+        raise ParameterError(f"invalid argument 'method' = '{method}': the analyses (sections, Lyapunov exponents, sweeps) "
+                             "allowed 'dop853' or 'rk4'; RODAS (alone or switched to by 'auto') integrates trajectories "
+                             "(geardyn.simulate, geardyn simulate)")
     return (ANALYSIS_METHOD if analysis else METHOD).check("method", method)
 
 
@@ -116,7 +117,7 @@ def simulate(
     *,
     x0: Sequence[float] | np.ndarray | None = None,
     t0: float = 0.0,
-    method: str = "dop853",
+    method: str = "auto",
     steps_per_mesh: int = 200,
     save_every: int = 1,
     revolutions: float | None = None,
@@ -137,11 +138,15 @@ def simulate(
     t_end : absolute end time (s). The run covers [t0, t_end]; excitations use absolute time.
     x0 : start state (16 values for the 8-DOF model); default: `static_equilibrium(p)`.
     t0 : start time (s), |t0| <= 1e9.
-    method : "dop853" (default: adaptive 8th order, contact events located, lands on
-        every stiffness switch), "rodas" (adaptive, linearly implicit order 4, L-stable,
-        the same events and landings: for stiff trains, whose fast modes, a rigid housing's
-        1e12 N/m supports or a stiff mesh, bound DOP853's step by stability however smooth
-        the motion; see docs/numerics.md) or "rk4" (fixed step, paper-faithful).
+    method : "auto" (default: DOP853, switching to RODAS while the train's fast modes bound
+        DOP853's step by stability and back once the motion is fast again; where nothing
+        is stiff, DOP853's run bit for bit; `stats["implicit_steps"]` and
+        `stats["method_switches"]` say what it did; docs/numerics.md section 3c),
+        "dop853" (adaptive 8th order, contact events located, lands on every stiffness
+        switch), "rodas" (adaptive, linearly implicit order 4, L-stable, the same events
+        and landings: for stiff trains, whose fast modes, a rigid housing's 1e12 N/m
+        supports or a stiff mesh, bound DOP853's step by stability however smooth the
+        motion; see docs/numerics.md) or "rk4" (fixed step, paper-faithful).
     steps_per_mesh : RK4 steps per mesh period, dt = T_m / steps_per_mesh (1 ... 1e6).
     save_every : RK4: record every N-th step (the first and last state always).
     rtol, atol : DOP853 (and RODAS) relative tolerance (1e-14 <= rtol <= 1e-2) and absolute

@@ -21,9 +21,10 @@ def add_parser(sub) -> None:
     p.add_argument("--revolutions", type=float, help="revolutions of gear 1 (a train: of its reference body) to record (default 50)")
     p.add_argument("--transient", type=float, default=0.0, help="revolutions to discard first (default 0)")
     p.add_argument("--t-end", type=float, help="absolute end time in s (instead of --revolutions)")
-    p.add_argument("--method", default="dop853", choices=["dop853", "rodas", "rk4"],
-                   help="integrator (default dop853; rodas for stiff trains: a linearly implicit, L-stable method whose "
-                        "step the fast modes of a rigid housing or a stiff mesh do not bound)")
+    p.add_argument("--method", default="auto", choices=["auto", "dop853", "rodas", "rk4"],
+                   help="integrator (default auto: DOP853, switching to RODAS while the fast modes of a rigid housing "
+                        "or a stiff mesh bound its step by stability, and back; rodas alone: a linearly implicit, "
+                        "L-stable method; rk4: fixed step)")
     p.add_argument("--rtol", type=float, help="DOP853 / RODAS relative tolerance, 1e-14 ... 1e-2 (default 1e-9)")
     p.add_argument("--samples-per-mesh", type=int, help="DOP853 / RODAS outputs per mesh period (default 50)")
     p.add_argument("--steps-per-mesh", type=int, help="RK4 steps per mesh period (default 200)")
@@ -39,6 +40,17 @@ def add_parser(sub) -> None:
     p.set_defaults(func=run)
 
 
+def method_summary(method: str, stats: dict) -> str:
+    """What `--method auto` did, for the summary line ('' for the other methods)."""
+    if method != "auto":
+        return ""
+    switches, implicit = stats.get("method_switches", 0), stats.get("implicit_steps", 0)
+    if switches == 0:
+        return " (auto: all DOP853, no stiffness found)"
+    return (f" (auto: {implicit} by RODAS, {stats['steps'] - implicit} by DOP853, {switches} "
+            f"switch{'es' if switches > 1 else ''} of method)")
+
+
 def run(args: argparse.Namespace) -> int:
     """Run the command; the exit status."""
     p = build_params(args)
@@ -48,7 +60,7 @@ def run(args: argparse.Namespace) -> int:
     for name, rule in (("steps_per_mesh", STEPS_PER_MESH), ("save_every", SAVE_EVERY), ("samples_per_mesh", SAMPLES_PER_MESH)):
         if getattr(args, name) is not None:
             rule.check(name, getattr(args, name))
-    adaptive = ("dop853", "rodas")
+    adaptive = ("auto", "dop853", "rodas")
     only_with_method(args, {"steps_per_mesh": "rk4", "save_every": "rk4", "rtol": adaptive, "samples_per_mesh": adaptive})
     coord = check_coord(p, args.coord)
     if args.coord and not args.plot:
@@ -82,7 +94,8 @@ def run(args: argparse.Namespace) -> int:
     )
     f = facts(p)
     t_unit = " (dimensionless time)" if f.dimensionless else f" {f.time_unit}"
-    print(f"simulated {len(traj)} outputs of model '{p.model}' to t = {traj.t[-1]:.6g}{t_unit}; {traj.stats['steps']} steps")
+    print(f"simulated {len(traj)} outputs of model '{p.model}' to t = {traj.t[-1]:.6g}{t_unit}; {traj.stats['steps']} steps"
+          + method_summary(args.method, traj.stats))
     if args.out:
         out = write_netcdf(traj.to_xarray(), args.out)
         print(f"wrote {out}")

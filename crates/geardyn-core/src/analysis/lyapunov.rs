@@ -134,10 +134,11 @@ pub fn tangent_observed<M: Model + ?Sized, O: Observer>(
 ) -> Result<LyapunovResult> {
     let n = model.dim();
     check(opts, n)?;
-    if matches!(solver, Solver::Rodas(_)) {
-        return Err(GearError::InvalidArgument(
-            "method = rodas: the tangent Lyapunov exponents need 'dop853' or 'rk4' (RODAS would form the Jacobian of the n (1 + k) variational equations at every step)".into(),
-        ));
+    if matches!(solver, Solver::Rodas(_) | Solver::Auto(_)) {
+        let name = if matches!(solver, Solver::Auto(_)) { "auto" } else { "rodas" };
+        return Err(GearError::InvalidArgument(format!(
+            "method = {name}: the tangent Lyapunov exponents need 'dop853' or 'rk4' (RODAS would form the Jacobian of the n (1 + k) variational equations at every step)"
+        )));
     }
     let k = opts.n_exponents;
     let var = Variational::new(model, k, opts.saltation);

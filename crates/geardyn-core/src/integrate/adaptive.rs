@@ -178,6 +178,21 @@ pub trait Stepper {
     fn dense<'a, M: Model + ?Sized>(&'a mut self, model: &'a M) -> Self::Dense<'a, M>;
     /// Right-hand-side evaluations so far.
     fn rhs_evals(&self) -> u64;
+    /// Accepted steps of an implicit method so far (RODAS; 0 for DOP853).
+    fn implicit_steps(&self) -> u64 {
+        0
+    }
+    /// Changes of method so far (a switching stepper; 0 otherwise).
+    fn switches(&self) -> u64 {
+        0
+    }
+    /// Called after each accepted step, once the next step's start `t`, its
+    /// tracked switching signs `signs` and its proposed size `h` are set: a
+    /// stepper that changes its method here (and may change `h`) returns the
+    /// step controller of the new method.
+    fn reconsider<M: Model + ?Sized>(&mut self, _model: &M, _t: f64, _signs: u64, _h: &mut f64) -> Option<StepController> {
+        None
+    }
 }
 
 /// Hairer's initial step guess (`hinit` of his codes, RMS norms) for a method
@@ -276,6 +291,8 @@ pub fn integrate<M: Model + ?Sized, O: Observer, S: Stepper>(
     let result = drive(model, t0, t_end, opts, atol, &mut stepper, &mut events, &mut ctl, &mut stats, obs);
     x.copy_from_slice(stepper.state());
     stats.rhs_evals += stepper.rhs_evals();
+    stats.implicit_steps += stepper.implicit_steps();
+    stats.switches += stepper.switches();
     result.map(|()| stats)
 }
 
@@ -411,6 +428,9 @@ fn drive<M: Model + ?Sized, O: Observer, S: Stepper>(
             }
             h = h_next;
             t = t_new;
+        }
+        if let Some(c) = stepper.reconsider(model, t, events.signs(), &mut h) {
+            *ctl = c;
         }
         h = h.min(opts.h_max);
 

@@ -70,6 +70,36 @@ impl Dop853Stepper {
         }
     }
 
+    /// The step size times the stiffness along the step's last two stage
+    /// points, `h |f(t_new, y_new) - f(t_new, y_11)| / |y_new - y_11|` (Euclidean
+    /// norms; stage 11 lies at `t_new` too): an estimate of `h rho(J)` along the
+    /// direction the step's error takes, which is the stiff one once stability
+    /// bounds the step (Hairer & Wanner, Solving ODEs II, Sec. IV.2, "stiffness
+    /// detection"). Valid right after an accepted [`Stepper::attempt`], before
+    /// the dense output's extra stages reuse the stage state; 0 when the two
+    /// points coincide.
+    pub fn stiffness_estimate(&self) -> f64 {
+        const _: () = assert!(C[11] == 1.0 && C[12] == 1.0);
+        let n = self.n;
+        let (f11, f12) = (&self.k[11 * n..12 * n], &self.k[12 * n..13 * n]);
+        let (mut num, mut den) = (0.0, 0.0);
+        for i in 0..n {
+            num += (f12[i] - f11[i]) * (f12[i] - f11[i]);
+            den += (self.y_new[i] - self.ys[i]) * (self.y_new[i] - self.ys[i]);
+        }
+        if den > 0.0 {
+            self.h.abs() * (num / den).sqrt()
+        } else {
+            0.0
+        }
+    }
+
+    /// Starts the next step from `y` (another method's state): the first stage is discarded.
+    pub fn restart_from(&mut self, y: &[f64]) {
+        self.y.copy_from_slice(y);
+        self.k1_mode = None;
+    }
+
     /// Stages 1..=11, `y_new`, and the scaled error (<= 1: accept).
     #[inline]
     fn trial<M: Model + ?Sized>(&mut self, model: &M, atol: &[f64], rtol: f64) -> f64 {

@@ -9,6 +9,9 @@
 //! model's own observer, composed with the others by [`Tee`].
 
 pub mod adaptive;
+pub mod auto;
+#[cfg(test)]
+mod auto_tests;
 pub mod controller;
 pub mod dop853;
 pub mod dop853_stepper;
@@ -179,6 +182,10 @@ pub struct Stats {
     /// what they mean, e.g. contact losses and impacts, the model's own
     /// observer counts, see [`crate::models::mesh::ContactCounter`]).
     pub events: u64,
+    /// Accepted steps of an implicit method (RODAS, alone or within "auto").
+    pub implicit_steps: u64,
+    /// Changes of method ("auto": DOP853 to RODAS and back).
+    pub switches: u64,
 }
 
 /// Receives the state at output instants.

@@ -85,6 +85,8 @@ pub struct RodasStepper {
     pub rhs_evals: u64,
     /// Jacobians formed so far.
     pub jacobians: u64,
+    /// Accepted steps so far.
+    pub accepted: u64,
 }
 
 impl RodasStepper {
@@ -114,7 +116,15 @@ impl RodasStepper {
             t_new: 0.0,
             rhs_evals: 0,
             jacobians: 0,
+            accepted: 0,
         }
+    }
+
+    /// Starts the next step from `y` (another method's state): nothing computed before is kept.
+    pub fn restart_from(&mut self, y: &[f64]) {
+        self.y.copy_from_slice(y);
+        self.f0_mode = None;
+        self.jac_mode = None;
     }
 
     /// `J` and `df/dt` at `(t, y)` in `mode` (with `f0` current).
@@ -309,6 +319,7 @@ impl Stepper for RodasStepper {
             return StepOutcome::Rejected { err };
         }
         self.dense_coefficients();
+        self.accepted += 1;
         StepOutcome::Accepted { err }
     }
 
@@ -341,6 +352,10 @@ impl Stepper for RodasStepper {
 
     fn rhs_evals(&self) -> u64 {
         self.rhs_evals
+    }
+
+    fn implicit_steps(&self) -> u64 {
+        self.accepted
     }
 }
 

@@ -61,7 +61,7 @@ impl RunSpec {
                 let capacity = (nsteps / save_every.max(1) as f64 + 2.0).min(1e7) as usize;
                 Ok(Self { solver, capacity, max_outputs })
             }
-            Method::Dop853 { .. } | Method::Rodas { .. } => {
+            Method::Dop853 { .. } | Method::Rodas { .. } | Method::Auto { .. } => {
                 let max_steps = check::count("max_steps", out.max_steps, 1, check::MAX_STEPS)?;
                 let max_outputs = check::max_outputs(out.max_outputs, m.dim())?;
                 let t_eval = convert::times(out.t_eval)?;
