@@ -74,14 +74,14 @@ def instructions(python: str, t_end: float) -> tuple[int, int]:
                        env={**os.environ, "OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1"})
     steps = [int(line.split()[1]) for line in r.stdout.splitlines() if line.startswith("STEPS ")]
     ir = [int(line.split(":")[-1].replace(",", "")) for line in r.stderr.splitlines() if "Collected" in line]
-    if r.returncode != 0 or not steps or not ir:
+    if r.returncode != 0 or not steps:
         sys.exit(f"callgrind NREL probe failed ({python}):\n{r.stderr[-2000:]}")
-    return ir[-1], steps[0]
+    return (ir[-1] if ir else 0), steps[0]
 
 
 def per_step(python: str) -> float:
     (i1, s1), (i2, s2) = instructions(python, 0.2), instructions(python, 0.4)
-    return (i2 - i1) / (s2 - s1)
+    return (i2 - i1) / (s2 - s1) if s2 > s1 else 0.0
 
 
 def measure(builds: dict[str, str], rounds: int = 3) -> dict[str, dict]:
@@ -92,9 +92,12 @@ def measure(builds: dict[str, str], rounds: int = 3) -> dict[str, dict]:
             out[name] = {**r, "wall": min(out[name]["wall"], r["wall"])}
     if shutil.which("valgrind"):
         for name, python in builds.items():
-            out[name]["ir_step"] = per_step(python)
-            if not out[name]["ir_step"] > 0:
+            ir = per_step(python)
+            if ir > 0:
+                out[name]["ir_step"] = ir
+            elif python == sys.executable:
                 sys.exit(f"callgrind counted no instruction in the binding's record ({python}): its symbol changed?")
+            # a baseline whose binding names its recording call otherwise: no count (n/a in the table)
     return out
 
 
@@ -189,12 +192,12 @@ def report(baseline: str | None = None, rounds: int = 3) -> str:
              f"{rounds} alternating rounds per build; instructions per DOP853 step attempt under callgrind "
              f"(`method=\"dop853\"`, the recording call only, 0.2 s against 0.4 s simulated). Load average during the "
              f"run {load[0]:.1f}, {load[1]:.1f}, {load[2]:.1f} on the cores the section names.", "",
-             "| build | wall (s) | simulated s per wall s | step attempts | of them RODAS steps | RHS evaluations | events | instructions per DOP853 step attempt |",
-             "|---|---|---|---|---|---|---|---|"]
+             "| build | states | wall (s) | simulated s per wall s | step attempts | of them RODAS steps | RHS evaluations | events | instructions per DOP853 step attempt |",
+             "|---|---|---|---|---|---|---|---|---|"]
     for name in names:
         r = res[name]
         ir = f"{r['ir_step']:.0f}" if "ir_step" in r else "n/a (no valgrind)"
-        lines.append(f"| {name} | {r['wall']:.3f} | {T_END / r['wall']:.1f} | {r['steps'] + r['rejected']} | "
+        lines.append(f"| {name} | {r['states']} | {r['wall']:.3f} | {T_END / r['wall']:.1f} | {r['steps'] + r['rejected']} | "
                      f"{r.get('implicit', 0)} | {r['rhs']} | {r['events']} | {ir} |")
     lines += methods_table(rounds)
     by_rtol = attempts_by_rtol(sys.executable)
@@ -208,10 +211,14 @@ def report(baseline: str | None = None, rounds: int = 3) -> str:
         import numpy as np
         import geardyn
         scale = np.array(geardyn.model_info(geardyn.presets.nrel_5mw_gearbox())["state_scale"])
-        apart = float(np.max(np.abs(np.frombuffer(bytes.fromhex(a["x_end"])) - np.frombuffer(bytes.fromhex(b["x_end"]))) / scale))
+        xa, xb = (np.frombuffer(bytes.fromhex(r["x_end"])) for r in (a, b))
+        same = (f"end states {float(np.max(np.abs(xa - xb) / scale)):.1e} state scales apart between the builds' defaults"
+                if xa.size == xb.size else
+                f"the baseline's gearbox has {xa.size} states, this build's {xb.size} (the preset changed between them)")
         lines += ["", f"Speed-up {a['wall'] / b['wall']:.2f}x in wall time"
-                  + (f", {a['ir_step'] / b['ir_step']:.2f}x in instructions per DOP853 step attempt" if "ir_step" in b else "")
-                  + f"; end states {apart:.1e} state scales apart between the builds' defaults."]
+                  + (f", {a['ir_step'] / b['ir_step']:.2f}x in instructions per DOP853 step attempt"
+                     if "ir_step" in b and "ir_step" in a else "")
+                  + f"; {same}."]
     return "\n".join(lines) + "\n"
 
 

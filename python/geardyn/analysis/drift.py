@@ -111,14 +111,49 @@ def _fitted_speed(p: Any, t: np.ndarray, th: np.ndarray) -> float:
     span = t[-1] - t[0]
     if len(t) < 16 or span * ws[0] < 2 * np.pi * (1 - 1e-9):
         return math.nan
-    tc = t - t[0]
-    cols = [np.ones_like(tc), tc]
-    for w in ws:
-        cols += [np.sin(w * tc), np.cos(w * tc)]
-    A = np.column_stack(cols)
-    scale = np.linalg.norm(A, axis=0)
-    coef, *_ = np.linalg.lstsq(A / scale, th, rcond=None)
-    return float(1.0 + coef[1] / scale[1] / _nominal_w(p))
+    coef = _least_squares(t - t[0], th, np.asarray(ws, dtype=float))
+    return float(1.0 + coef[1] / _nominal_w(p))
+
+
+#: Rows of one block of `_least_squares` (its memory: FIT_BLOCK x (2 + 2 len(ws)) floats).
+FIT_BLOCK = 1 << 12
+
+
+def _least_squares(tc: np.ndarray, th: np.ndarray, ws: np.ndarray) -> np.ndarray:
+    """The least-squares coefficients of `th ~ a + b tc + sum_k (c_k sin ws_k tc + d_k cos
+    ws_k tc)`, from the normal equations accumulated block by block (`FIT_BLOCK` rows: a long
+    record's design matrix is never held whole) and solved with the columns scaled to unit
+    norm (as a QR solve of the scaled matrix would take them; the columns are nearly
+    orthogonal, so squaring their condition costs no digit that the drift check uses)."""
+    k = 2 + 2 * len(ws)
+    gram, rhs = np.zeros((k, k)), np.zeros(k)
+    rows = min(FIT_BLOCK, len(tc))
+    block = np.empty((rows, k))
+    # uniform samples (samples_per_mesh): each block's harmonics are its first sample's
+    # exp(i w t_lo) times one table exp(i w dt j) (both evaluated directly: no recurrence, no
+    # error growth), instead of a sine and a cosine per sample and frequency
+    dt = (tc[-1] - tc[0]) / (len(tc) - 1)
+    uniform = bool(np.max(np.abs(tc - (tc[0] + dt * np.arange(len(tc)))), initial=0.0) <= 1e-12 * max(tc[-1] - tc[0], 1e-300))
+    table = np.exp(1j * np.multiply.outer(dt * np.arange(rows), ws)) if uniform else None
+    for lo in range(0, len(tc), FIT_BLOCK):
+        t = tc[lo:lo + FIT_BLOCK]
+        a = block[:len(t)]
+        a[:, 0] = 1.0
+        a[:, 1] = t
+        if uniform:
+            z = table[:len(t)] * np.exp(1j * ws * (tc[0] + dt * lo))
+            a[:, 2::2] = z.imag
+            a[:, 3::2] = z.real
+        else:
+            phase = np.multiply.outer(t, ws)
+            np.sin(phase, out=a[:, 2::2])
+            np.cos(phase, out=a[:, 3::2])
+        gram += a.T @ a
+        rhs += a.T @ th[lo:lo + FIT_BLOCK]
+    scale = np.sqrt(np.diag(gram))
+    scale[scale == 0.0] = 1.0
+    y, *_ = np.linalg.lstsq(gram / np.multiply.outer(scale, scale), rhs / scale, rcond=None)
+    return y / scale
 
 
 def _mean_torque(p: Any, side: str) -> float:
