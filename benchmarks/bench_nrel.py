@@ -201,7 +201,7 @@ def report(baseline: str | None = None, rounds: int = 3) -> str:
                      f"{r.get('implicit', 0)} | {r['rhs']} | {r['events']} | {ir} |")
     lines += methods_table(rounds)
     by_rtol = attempts_by_rtol(sys.executable)
-    lines += ["", "Step attempts over 0.2 s simulated against the tolerance (this build): "
+    lines += ["", "DOP853's step attempts over 0.2 s simulated against the tolerance (this build, `method=\"dop853\"`): "
               + ", ".join(f"rtol {k}: {v}" for k, v in by_rtol.items())
               + ". The step size hardly follows the tolerance: the explicit method's stability bound on the "
               "train's fastest modes sets it, so the cost per simulated second is the cost per step times a "

@@ -115,6 +115,19 @@ def _fitted_speed(p: Any, t: np.ndarray, th: np.ndarray) -> float:
     return float(1.0 + coef[1] / _nominal_w(p))
 
 
+def _grid_step(tc: np.ndarray) -> float:
+    """The step of a uniform grid that all samples but the last lie on (to 1e-12 of the
+    record's span; the last, a record's t_end, may fall anywhere after the one before); 0.0
+    where the samples are not such a grid."""
+    m = len(tc) - 1
+    if m < 2:
+        return 0.0
+    dt = (tc[m - 1] - tc[0]) / (m - 1)
+    tol = 1e-12 * max(tc[-1] - tc[0], 1e-300)
+    on_grid = bool(np.max(np.abs(tc[:m] - (tc[0] + dt * np.arange(m)))) <= tol)
+    return float(dt) if dt > 0 and on_grid else 0.0
+
+
 #: Rows of one block of `_least_squares` (its memory: FIT_BLOCK x (2 + 2 len(ws)) floats).
 FIT_BLOCK = 1 << 12
 
@@ -129,13 +142,15 @@ def _least_squares(tc: np.ndarray, th: np.ndarray, ws: np.ndarray) -> np.ndarray
     gram, rhs = np.zeros((k, k)), np.zeros(k)
     rows = min(FIT_BLOCK, len(tc))
     block = np.empty((rows, k))
-    # uniform samples (samples_per_mesh): each block's harmonics are its first sample's
-    # exp(i w t_lo) times one table exp(i w dt j) (both evaluated directly: no recurrence, no
-    # error growth), instead of a sine and a cosine per sample and frequency
-    dt = (tc[-1] - tc[0]) / (len(tc) - 1)
-    uniform = bool(np.max(np.abs(tc - (tc[0] + dt * np.arange(len(tc)))), initial=0.0) <= 1e-12 * max(tc[-1] - tc[0], 1e-300))
+    # uniform samples (samples_per_mesh; the last one, t_end, may fall between two of the grid's
+    # times): each block's harmonics are its first sample's exp(i w t_lo) times one table
+    # exp(i w dt j) (both evaluated directly: no recurrence, no error growth), instead of a sine
+    # and a cosine per sample and frequency
+    n = len(tc)
+    dt = _grid_step(tc)
+    uniform = dt > 0
     table = np.exp(1j * np.multiply.outer(dt * np.arange(rows), ws)) if uniform else None
-    for lo in range(0, len(tc), FIT_BLOCK):
+    for lo in range(0, n, FIT_BLOCK):
         t = tc[lo:lo + FIT_BLOCK]
         a = block[:len(t)]
         a[:, 0] = 1.0
@@ -144,6 +159,9 @@ def _least_squares(tc: np.ndarray, th: np.ndarray, ws: np.ndarray) -> np.ndarray
             z = table[:len(t)] * np.exp(1j * ws * (tc[0] + dt * lo))
             a[:, 2::2] = z.imag
             a[:, 3::2] = z.real
+            if lo + len(t) == n:  # the last sample at its own time
+                a[-1, 2::2] = np.sin(ws * tc[-1])
+                a[-1, 3::2] = np.cos(ws * tc[-1])
         else:
             phase = np.multiply.outer(t, ws)
             np.sin(phase, out=a[:, 2::2])
