@@ -13,14 +13,10 @@ import pytest
 
 import geardyn
 from geardyn.errors import ParameterError
+from state_scale import scaled
 
 SEED = geardyn.presets.zhou2015()
 NREL = geardyn.presets.nrel_5mw_gearbox()
-
-
-def scaled(a, b, p):
-    scale = np.array(geardyn.model_info(p)["state_scale"])
-    return float(np.max(np.abs((np.asarray(a) - np.asarray(b)) / scale)))
 
 
 def test_a_steady_stiff_train_switches_to_rodas_and_keeps_dop853s_motion():

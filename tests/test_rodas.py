@@ -12,14 +12,10 @@ import pytest
 
 import geardyn
 from geardyn.errors import ParameterError
+from state_scale import scaled
 
 SEED = geardyn.presets.zhou2015()
 NREL = geardyn.presets.nrel_5mw_gearbox()
-
-
-def scaled(a, b, p):
-    scale = np.array(geardyn.model_info(p)["state_scale"])
-    return float(np.max(np.abs((np.asarray(a) - np.asarray(b)) / scale)))
 
 
 def test_the_seed_pair_with_contact_losses_agrees_with_dop853():
