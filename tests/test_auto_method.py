@@ -26,11 +26,11 @@ def test_a_steady_stiff_train_switches_to_rodas_and_keeps_dop853s_motion():
     dp = geardyn.simulate(NREL, t_end=2.0, method="dop853")
     st = au.stats
     assert st["method_switches"] == 1 and st["implicit_steps"] > 0, st
-    # measured 32 steps (6 by RODAS) against DOP853's 4962
+    # measured 31 steps (7 by RODAS) against DOP853's 4962
     assert dp.stats["steps"] > 50 * st["steps"], (st, dp.stats)
     assert len(au.t) == len(dp.t) and np.array_equal(au.t, dp.t)
     # every recorded sample against DOP853 at rtol 1e-12: measured 2.2e-7 state scales (in the first
-    # DOP853 steps, a ring's velocity), DOP853 alone at the default rtol 3.2e-7; the end state 1.4e-11
+    # DOP853 steps, a ring's velocity), DOP853 alone at the default rtol 3.2e-7; the end state 2.5e-11
     ref = geardyn.simulate(NREL, t_end=2.0, method="dop853", rtol=1e-12)
     assert scaled(au.x, ref.x, NREL) < 5e-7
     assert scaled(au.x[-1], ref.x[-1], NREL) < 1e-10
@@ -59,7 +59,7 @@ def test_the_cli_says_what_auto_did():
     assert "by RODAS" in r.stdout and "1 switch of method" in r.stdout, r.stdout
     r = cli("--revolutions", "1", "--quiet")
     assert r.returncode == 0, r.stderr
-    assert "(auto: all DOP853, no stiffness found)" in r.stdout, r.stdout
+    assert "(auto: every step by DOP853)" in r.stdout, r.stdout
     r = cli("--method", "dop853", "--revolutions", "1", "--quiet")
     assert r.returncode == 0 and "auto" not in r.stdout, r.stdout
 

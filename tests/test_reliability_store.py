@@ -648,7 +648,7 @@ real = st.Target.write
 def write(self, a, res):
     real(self, a, res)
     print("wrote", a, flush=True)
-    time.sleep(60)  # sweep A, still running with its first chunk written
+    time.sleep(60)  # sweep A, still running with one chunk written
 st.Target.write = write
 from geardyn.sweep.run import sweep
 sweep(geardyn.presets.kahraman_singh1991(), "omega", np.linspace(0.8, 0.9, 4), transient_revolutions=5, samples=4,
@@ -660,7 +660,8 @@ def test_sweep_b_on_the_store_of_a_running_sweep_a_is_refused(tmp_path, capsys):
     store = tmp_path / "m.zarr"
     a = subprocess.Popen([sys.executable, "-c", HOLD_LOCK, str(store)], stdout=subprocess.PIPE, text=True)
     try:
-        assert a.stdout.readline().startswith("wrote 0")
+        # the first chunk written (0 or 2: the points run on threads and a chunk is written when complete)
+        assert a.stdout.readline() in ("wrote 0\n", "wrote 2\n")
         other = [x if x != "0.8:0.9:4" else "0.5:0.6:3" for x in TINY]
         for extra in ([], ["--resume"], ["--overwrite"]):
             rc = main(["sweep", *other, "--out", str(store), *extra])

@@ -149,14 +149,14 @@ def simulate(
         motion; see docs/numerics.md) or "rk4" (fixed step, paper-faithful).
     steps_per_mesh : RK4 steps per mesh period, dt = T_m / steps_per_mesh (1 ... 1e6).
     save_every : RK4: record every N-th step (the first and last state always).
-    rtol, atol : DOP853 (and RODAS) relative tolerance (1e-14 <= rtol <= 1e-2) and absolute
+    rtol, atol : the adaptive methods' (auto, DOP853, RODAS) relative tolerance (1e-14 <= rtol <= 1e-2) and absolute
         tolerances (one positive value per state; default rtol times the model's
         state scale, see docs/numerics.md).
-    samples_per_mesh : DOP853, RODAS: uniform outputs per mesh period from the dense
+    samples_per_mesh : auto, DOP853, RODAS: uniform outputs per mesh period from the dense
         output (None: the natural step ends, which are not uniform).
-    t_eval : DOP853, RODAS: explicit output times (absolute, increasing, inside the
+    t_eval : auto, DOP853, RODAS: explicit output times (absolute, increasing, inside the
         recorded window [t0 + transient, t_end]), instead of samples_per_mesh.
-    max_steps : step limit (DOP853, RODAS: attempts, else an IntegrationError; RK4: the
+    max_steps : step limit (auto, DOP853, RODAS: attempts, else an IntegrationError; RK4: the
         run is refused up front if it needs more steps).
     revolutions : instead of `t_end`, record this many revolutions of gear 1 ...
     transient_revolutions : ... after discarding this many (integrated, not recorded).

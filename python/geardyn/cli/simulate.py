@@ -25,8 +25,8 @@ def add_parser(sub) -> None:
                    help="integrator (default auto: DOP853, switching to RODAS while the fast modes of a rigid housing "
                         "or a stiff mesh bound its step by stability, and back; rodas alone: a linearly implicit, "
                         "L-stable method; rk4: fixed step)")
-    p.add_argument("--rtol", type=float, help="DOP853 / RODAS relative tolerance, 1e-14 ... 1e-2 (default 1e-9)")
-    p.add_argument("--samples-per-mesh", type=int, help="DOP853 / RODAS outputs per mesh period (default 50)")
+    p.add_argument("--rtol", type=float, help="relative tolerance of auto, DOP853 and RODAS, 1e-14 ... 1e-2 (default 1e-9)")
+    p.add_argument("--samples-per-mesh", type=int, help="outputs per mesh period of auto, DOP853 and RODAS (default 50)")
     p.add_argument("--steps-per-mesh", type=int, help="RK4 steps per mesh period (default 200)")
     p.add_argument("--save-every", type=int, help="RK4: record every N-th step (default 1)")
     p.add_argument("--max-output", metavar="SIZE", help="memory budget of the recorded trajectory, e.g. 4GiB (default 2GiB)")
@@ -41,12 +41,13 @@ def add_parser(sub) -> None:
 
 
 def method_summary(method: str, stats: dict) -> str:
-    """What `--method auto` did, for the summary line ('' for the other methods)."""
+    """What `--method auto` did in the recorded part (whose steps the summary line counts), for
+    the summary line ('' for the other methods)."""
     if method != "auto":
         return ""
     switches, implicit = stats.get("method_switches", 0), stats.get("implicit_steps", 0)
     if switches == 0:
-        return " (auto: all DOP853, no stiffness found)"
+        return " (auto: every step by DOP853)"
     return (f" (auto: {implicit} by RODAS, {stats['steps'] - implicit} by DOP853, {switches} "
             f"switch{'es' if switches > 1 else ''} of method)")
 

@@ -126,10 +126,7 @@ pub struct Attempt {
 }
 
 fn add(a: &mut Stats, b: &Stats) {
-    a.steps += b.steps;
-    a.rejected += b.rejected;
-    a.rhs_evals += b.rhs_evals;
-    a.events += b.events;
+    crate::solve::accumulate(a, b);
 }
 
 /// The outputs of a run with `t_eval`: the start, the `t_eval` points in

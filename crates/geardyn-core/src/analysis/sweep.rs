@@ -304,10 +304,7 @@ fn record_stationary<M: GearModel + ?Sized>(
 }
 
 fn add_stats(a: &mut Stats, b: &Stats) {
-    a.steps += b.steps;
-    a.rejected += b.rejected;
-    a.rhs_evals += b.rhs_evals;
-    a.events += b.events;
+    crate::solve::accumulate(a, b);
 }
 
 fn failed(e: GearError) -> PointResult {

@@ -429,8 +429,10 @@ fn drive<M: Model + ?Sized, O: Observer, S: Stepper>(
             h = h_next;
             t = t_new;
         }
-        if let Some(c) = stepper.reconsider(model, t, events.signs(), &mut h) {
-            *ctl = c;
+        if t < t_end {
+            if let Some(c) = stepper.reconsider(model, t, events.signs(), &mut h) {
+                *ctl = c;
+            }
         }
         h = h.min(opts.h_max);
 

@@ -14,25 +14,31 @@
 //!   of `h rho(J)` along the step's error direction
 //!   ([`Dop853Stepper::stiffness_estimate`]) is compared with [`STIFF_BOUND`]:
 //!   once it has exceeded the bound on [`STIFF_STEPS`] accepted steps with no
-//!   [`CALM_STEPS`] steps in a row below it in between (Hairer's rule), the
+//!   [`CALM_STEPS`] steps in a row below it in between (Hairer's counting, at a
+//!   lower bound than his 6.1), the
 //!   spectral radius `rho` of the Jacobian at the step end is computed (power
 //!   iteration on `J^2`, [`spectral_radius`]). RODAS takes over if the largest
 //!   of the flagged steps reaches [`NEAR_BOUND`] of DOP853's stability bound
 //!   ([`DOP853_IMAGINARY_BOUND`] / `rho`, the bound of the lightly damped modes);
 //!   otherwise the count starts again.
-//! - **RODAS to DOP853.** After each accepted RODAS step, a next step that
-//!   RODAS proposes below DOP853's stability bound for [`BACK_STEPS`] steps in
-//!   a row switches back (DOP853 takes such a step stably, at a fraction of the
-//!   cost), starting with a step of at most that bound.
-//! - Each switch back and each count that `rho` does not confirm doubles the
-//!   flagged steps the next switch needs, so that a motion for which neither
-//!   method is clearly cheaper costs a bounded number of short RODAS stints.
+//! - **RODAS to DOP853.** After each accepted RODAS step, a step that RODAS
+//!   took (landings and time breaks cap it) or proposes below DOP853's
+//!   stability bound for [`BACK_STEPS`] steps in a row switches back (DOP853
+//!   takes such a step stably, at a fraction of the cost), starting with a step
+//!   of at most that bound.
+//! - Each count that `rho` does not confirm and each switch back after a stint
+//!   that did not pay off (RODAS's mean step under [`PAYING_STEPS`] stable DOP853
+//!   steps) doubles the flagged steps the next check needs, so that a motion for
+//!   which neither method is clearly cheaper costs a bounded number of checks and
+//!   short RODAS stints; a stint that paid off resets the count.
 //!
 //! A switch carries the state at the end of the accepted step (after an event
 //! and its jump map) and the proposed step size; the new method's step
-//! controller starts afresh. A run that never switches is DOP853's run bit for
-//! bit: the estimate and the power iteration only read the state and evaluate
-//! the model.
+//! controller starts afresh. No switch is considered at the run's end. A run
+//! that never switches takes DOP853's steps bit for bit: the estimate and the
+//! power iteration only read the state and evaluate the model (the power
+//! iteration's evaluations, where the model has no closed-form Jacobian-vector
+//! product, are counted in the run's right-hand-side evaluations).
 
 use super::adaptive::{self, AdaptiveOptions, StepOutcome, Stepper};
 use super::controller::StepController;
@@ -43,8 +49,12 @@ use super::{Observer, Stats};
 use crate::error::Result;
 use crate::model::{Mode, Model};
 
-/// Hairer's bound on the stiffness estimate `h rho` of a DOP853 step (dop853.f).
-pub const STIFF_BOUND: f64 = 6.1;
+/// The stiffness estimate `h rho` above which a DOP853 step is flagged: [`NEAR_BOUND`] of
+/// DOP853's bound on the imaginary axis (4.77; Hairer's dop853.f flags above 6.1, past the
+/// bound of the lightly damped modes: 5.96 undamped, 6.09 at 2 % damping, so that a train's
+/// stability-bound steps would be flagged only where the estimate overshoots; the spectral
+/// radius confirms every count).
+pub const STIFF_BOUND: f64 = NEAR_BOUND * DOP853_IMAGINARY_BOUND;
 /// Flagged DOP853 steps that call for the check of `rho` (Hairer's count), before any back-off.
 pub const STIFF_STEPS: u32 = 15;
 /// Accepted DOP853 steps in a row below [`STIFF_BOUND`] that clear the count.
@@ -58,6 +68,8 @@ pub const NEAR_BOUND: f64 = 0.8;
 /// Accepted RODAS steps in a row proposing less than DOP853's stable step
 /// that switch back.
 pub const BACK_STEPS: u32 = 5;
+/// RODAS's mean step over DOP853's stable one above which a RODAS stint paid off.
+pub const PAYING_STEPS: f64 = 4.0;
 /// Power iterations of the spectral radius.
 pub const POWER_ITERATIONS: usize = 120;
 /// The back-off's largest doubling of [`STIFF_STEPS`].
@@ -96,8 +108,13 @@ pub struct AutoStepper {
     backoff: u32,
     /// The power iteration's vectors (`5 x n`).
     work: Vec<f64>,
-    /// RODAS steps in a row proposing less than `h_stable`.
+    /// RODAS steps in a row taking or proposing less than `h_stable`.
     short: u32,
+    /// The current RODAS stint's start and accepted steps.
+    stint_start: f64,
+    stint_steps: u64,
+    /// Right-hand-side evaluations of the spectral radius (its difference quotients).
+    check_evals: u64,
     /// The last accepted step's estimate (DOP853), kept until [`Stepper::reconsider`].
     accepted_h: f64,
     accepted_estimate: f64,
@@ -119,6 +136,9 @@ impl AutoStepper {
             backoff: 0,
             work: vec![0.0; 5 * x0.len()],
             short: 0,
+            stint_start: 0.0,
+            stint_steps: 0,
+            check_evals: 0,
             accepted_h: 0.0,
             accepted_estimate: 0.0,
             switches: 0,
@@ -258,7 +278,7 @@ impl Stepper for AutoStepper {
     }
 
     fn rhs_evals(&self) -> u64 {
-        self.explicit.rhs_evals() + self.implicit.as_ref().map_or(0, |r| r.rhs_evals())
+        self.explicit.rhs_evals() + self.implicit.as_ref().map_or(0, |r| r.rhs_evals()) + self.check_evals
     }
 
     fn implicit_steps(&self) -> u64 {
@@ -286,8 +306,11 @@ impl Stepper for AutoStepper {
             if self.flagged < STIFF_STEPS << self.backoff {
                 return None;
             }
-            let mode = Mode { signs, phase: model.time_phase(t + 0.5 * *h) };
-            let rho = spectral_radius(model, t, self.explicit.state(), mode, &mut self.work);
+            let next_break = model.next_time_break(t);
+            let h_next = if next_break > t { h.min(next_break - t) } else { *h };
+            let mode = Mode { signs, phase: model.time_phase(t + 0.5 * h_next) };
+            let (rho, evals) = spectral_radius(model, t, self.explicit.state(), mode, &mut self.work);
+            self.check_evals += evals;
             let h_stable = DOP853_IMAGINARY_BOUND / rho;
             let near = self.h_flagged >= NEAR_BOUND * h_stable;
             (self.flagged, self.calm, self.h_flagged) = (0, 0, 0.0);
@@ -301,19 +324,24 @@ impl Stepper for AutoStepper {
                 Some(r) => r.restart_from(y),
                 None => self.implicit = Some(RodasStepper::new(model, y)),
             }
-            (self.stiff, self.short) = (true, 0);
+            (self.stiff, self.short, self.stint_start, self.stint_steps) = (true, 0, t, 0);
             self.switches += 1;
             Some(StepController::for_order(4.0, 0.0))
         } else {
-            self.short = if *h < self.h_stable { self.short + 1 } else { 0 };
+            // the step RODAS took (landings and time breaks cap it) or the one it proposes
+            self.short = if self.accepted_h.min(*h) < self.h_stable { self.short + 1 } else { 0 };
+            self.stint_steps += 1;
             if self.short < BACK_STEPS {
                 return None;
             }
             let y = self.implicit.as_ref().expect("RODAS is active").state();
             self.explicit.restart_from(y);
             *h = h.min(self.h_stable);
+            // a stint whose steps averaged more than PAYING_STEPS of DOP853's stable ones paid
+            // off: the next switch needs the base count again; otherwise the count doubles
+            let paid = t - self.stint_start > PAYING_STEPS * self.stint_steps as f64 * self.h_stable;
+            self.backoff = if paid { 0 } else { (self.backoff + 1).min(MAX_BACKOFF) };
             (self.stiff, self.short) = (false, 0);
-            self.backoff = (self.backoff + 1).min(MAX_BACKOFF);
             self.switches += 1;
             Some(StepController::new())
         }
@@ -326,39 +354,49 @@ impl Stepper for AutoStepper {
 /// over [`POWER_ITERATIONS`] products from a fixed start vector (the result is
 /// deterministic), `rho^2` the geometric mean of the growth `|J^2 v_k| / |v_k|`
 /// over the second half of the iterations; 0 for a zero Jacobian. The products are [`Model::jvp`] where the model has it in closed
-/// form, otherwise forward differences of `f` over a step of `sqrt(eps)` times
-/// the size of `y` measured against the model's state scale.
-/// `work` holds `5 n` values.
-pub fn spectral_radius<M: Model + ?Sized>(model: &M, t: f64, y: &[f64], mode: Mode, work: &mut [f64]) -> f64 {
+/// form (every train without a run-up), otherwise forward differences of `f`
+/// whose step moves no component by more than `sqrt(eps)` of its size (its
+/// value or its state scale); with the right-hand-side evaluations that took
+/// (0 in closed form). `work` holds `5 n` values.
+pub fn spectral_radius<M: Model + ?Sized>(model: &M, t: f64, y: &[f64], mode: Mode, work: &mut [f64]) -> (f64, u64) {
     let n = y.len();
     let (v, rest) = work.split_at_mut(n);
     let (w, rest) = rest.split_at_mut(n);
     let (f0, rest) = rest.split_at_mut(n);
-    let (tmp, scale) = rest.split_at_mut(n);
-    let scale = &mut scale[..n];
+    let (tmp, size) = rest.split_at_mut(n);
+    let size = &mut size[..n];
     v.iter_mut().for_each(|x| *x = 0.0);
     let closed = model.jvp(t, y, mode, v, w);
-    let mut size = 0.0;
+    let mut evals = 0;
     if !closed {
         model.rhs(t, y, mode, f0);
-        scale.iter_mut().for_each(|x| *x = 1.0);
-        model.state_scale(scale);
-        size = y.iter().zip(scale.iter()).map(|(a, s)| a.abs().max(s.abs()).powi(2)).sum::<f64>().sqrt();
+        evals += 1;
+        // each component's size: its value or its state scale, whichever is larger
+        size.iter_mut().for_each(|x| *x = 1.0);
+        model.state_scale(size);
+        for (s, &yi) in size.iter_mut().zip(y) {
+            *s = yi.abs().max(s.abs()).max(f64::MIN_POSITIVE);
+        }
     }
-    // J u into out: closed form, or (f(y + e u) - f(y)) / e with |e u| = sqrt(eps) size
+    // J u into out: closed form, or (f(y + e u) - f(y)) / e with e such that no component
+    // moves by more than sqrt(eps) of its size (RODAS's difference Jacobian's step, along u)
     let product = |u: &[f64], out: &mut [f64], tmp: &mut [f64]| {
         if closed {
             model.jvp(t, y, mode, u, out);
-        } else {
-            let nu = u.iter().map(|x| x * x).sum::<f64>().sqrt();
-            let e = f64::EPSILON.sqrt() * size / nu.max(f64::MIN_POSITIVE);
-            for i in 0..n {
-                tmp[i] = y[i] + e * u[i];
-            }
-            model.rhs(t, tmp, mode, out);
-            for i in 0..n {
-                out[i] = (out[i] - f0[i]) / e;
-            }
+            return;
+        }
+        let reach = u.iter().zip(size.iter()).map(|(a, s)| a.abs() / s).fold(0.0, f64::max);
+        if !(reach > 0.0 && reach.is_finite()) {
+            out.iter_mut().for_each(|x| *x = 0.0);
+            return;
+        }
+        let e = f64::EPSILON.sqrt() / reach;
+        for i in 0..n {
+            tmp[i] = y[i] + e * u[i];
+        }
+        model.rhs(t, tmp, mode, out);
+        for i in 0..n {
+            out[i] = (out[i] - f0[i]) / e;
         }
     };
     for (i, x) in v.iter_mut().enumerate() {
@@ -376,6 +414,9 @@ pub fn spectral_radius<M: Model + ?Sized>(model: &M, t: f64, y: &[f64], mode: Mo
         v.iter_mut().for_each(|x| *x /= nv);
         product(v, tmp, w);
         product(tmp, w, v);
+        if !closed {
+            evals += 2;
+        }
         let nw = w.iter().map(|x| x * x).sum::<f64>().sqrt();
         if !(nw > 0.0 && nw.is_finite()) {
             break;
@@ -386,9 +427,6 @@ pub fn spectral_radius<M: Model + ?Sized>(model: &M, t: f64, y: &[f64], mode: Mo
         }
         v.copy_from_slice(w);
     }
-    if counted == 0 {
-        0.0
-    } else {
-        (0.5 * log_sum / counted as f64).exp()
-    }
+    let rho = if counted == 0 { 0.0 } else { (0.5 * log_sum / counted as f64).exp() };
+    (rho, evals)
 }

@@ -52,14 +52,16 @@ fn the_spectral_radius_is_the_largest_eigenvalue_modulus() {
     // a damped oscillator: |lambda| = wn for zeta < 1 (no closed-form jvp: differences)
     let m = LinearOscillator { wn: 3.0e3, zeta: 0.02 };
     let mut work = vec![0.0; 10];
-    let rho = spectral_radius(&m, 0.0, &[1e-3, 0.5], Mode::default(), &mut work);
+    let (rho, evals) = spectral_radius(&m, 0.0, &[1e-3, 0.5], Mode::default(), &mut work);
+    assert_eq!(evals, 1 + 2 * auto::POWER_ITERATIONS as u64);
     // measured relative error 3.2e-3: the damped pair's J^2 is far from normal in the state's
     // mixed units, and the mean growth over 60 iterations keeps a trace of its oscillation
     assert!((rho / 3.0e3 - 1.0).abs() < 1e-2, "rho {rho}");
     // two masses with closed-form jvp: the largest of the pair's moduli
     let m = StiffPair::default();
     let mut work = vec![0.0; 20];
-    let rho = spectral_radius(&m, 0.0, &[0.0; 4], Mode::default(), &mut work);
+    let (rho, evals) = spectral_radius(&m, 0.0, &[0.0; 4], Mode::default(), &mut work);
+    assert_eq!(evals, 0, "closed-form products");
     // J is block triangular (x2 does not act on x1): the fast block's |lambda| = w2 exactly
     let exact = m.w2;
     // measured relative error 5.5e-3 (as above: the fast pair's J^2 in mixed units)
@@ -134,7 +136,19 @@ impl Model for StiffPair {
 
 #[test]
 fn a_stiff_quiet_motion_switches_to_rodas_and_stays_on_the_exact_solution() {
-    let m = StiffPair::default();
+    quiet_stiff_run(StiffPair::default());
+}
+
+#[test]
+fn a_lightly_damped_or_undamped_fast_mode_switches_too() {
+    // below 2 % damping DOP853's bound (5.96 undamped) lies under Hairer's 6.1: the flag's bound
+    // is 0.8 of it, so that the stability-bound steps are flagged by the estimate itself
+    for z2 in [0.005, 0.0] {
+        quiet_stiff_run(StiffPair { z2, ..StiffPair::default() });
+    }
+}
+
+fn quiet_stiff_run(m: StiffPair) {
     let opts = AdaptiveOptions::new(&m, 1e-9);
     let t_end = 30.0;
     let mut x = m.steady(0.0);
@@ -148,9 +162,11 @@ fn a_stiff_quiet_motion_switches_to_rodas_and_stays_on_the_exact_solution() {
     // 9.7e-14 in 53,842 steps, 24x as many): RODAS's step follows the slow motion, DOP853's the
     // fast mode's stability
     assert_eq!(st.switches, 1, "{st:?}");
-    assert!(st.implicit_steps + 100 > st.steps, "{st:?}");
+    // DOP853's steps before the switch: measured 29 (5 % damping), 24 (0.5 %), 231 (undamped,
+    // where the estimate hovers about the flag's bound); DOP853 alone 53,842 to 57,439
+    assert!(50 * (st.steps - st.implicit_steps) < sd.steps, "{st:?} {sd:?}");
     assert!(sd.steps > 10 * st.steps, "{sd:?} vs {st:?}");
-    assert!(err < 1e-9, "auto {err:e}, dop853 {err_d:e}");
+    assert!(err < 1e-9, "auto {err:e}, dop853 {err_d:e} (z2 = {})", m.z2);
 }
 
 #[test]
