@@ -173,7 +173,7 @@ def test_api_pages_render_signatures_units_and_descriptions(site):
     assert row, "t_end's row: the type from the signature, the description with its unit"
     text = re.sub(r"\s+", " ", text)
     # `rtol, atol : ...` share a line: each keeps its own default from the signature
-    assert re.search(r" atol Sequence ?\[ ?float ?\] ?\| ?ndarray ?\| ?None DOP853 [^|]*? None samples_per_mesh ", text)
+    assert re.search(r" atol Sequence ?\[ ?float ?\] ?\| ?ndarray ?\| ?None the adaptive methods' [^|]*? None samples_per_mesh ", text)
     for stem, path, _ in _api_entries():
         assert f'id="{path}"' in _page(site_dir, f"api/{stem}.html"), path
 
