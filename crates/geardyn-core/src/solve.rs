@@ -222,6 +222,16 @@ impl Solver {
         }
     }
 
+    /// The method's name as the bindings take it ("rk4", "dop853", "rodas", "auto").
+    pub fn name(&self) -> &'static str {
+        match self {
+            Solver::Rk4(_) => "rk4",
+            Solver::Dop853(_) => "dop853",
+            Solver::Rodas(_) => "rodas",
+            Solver::Auto(_) => "auto",
+        }
+    }
+
     /// The stops of this solver.
     pub fn stops(&self) -> &[f64] {
         match self {

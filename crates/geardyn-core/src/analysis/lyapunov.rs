@@ -135,9 +135,9 @@ pub fn tangent_observed<M: Model + ?Sized, O: Observer>(
     let n = model.dim();
     check(opts, n)?;
     if matches!(solver, Solver::Rodas(_) | Solver::Auto(_)) {
-        let name = if matches!(solver, Solver::Auto(_)) { "auto" } else { "rodas" };
         return Err(GearError::InvalidArgument(format!(
-            "method = {name}: the tangent Lyapunov exponents need 'dop853' or 'rk4' (RODAS would form the Jacobian of the n (1 + k) variational equations at every step)"
+            "method = {}: the tangent Lyapunov exponents need 'dop853' or 'rk4' (RODAS would form the Jacobian of the n (1 + k) variational equations at every step)",
+            solver.name()
         )));
     }
     let k = opts.n_exponents;

@@ -110,8 +110,7 @@ pub fn flow_map_columns<M: Model + ?Sized>(model: &M, t0: f64, x0: &[f64], durat
         Solver::Dop853(_) => {}
         Solver::Rk4(_) => return Err(GearError::InvalidArgument("method = rk4: the flow map needs 'dop853' (it locates the contact events)".into())),
         Solver::Rodas(_) | Solver::Auto(_) => {
-            let name = if matches!(solver, Solver::Auto(_)) { "auto" } else { "rodas" };
-            return Err(GearError::InvalidArgument(format!("method = {name}: the flow map needs 'dop853' (RODAS would form the Jacobian of the n (n + 1) variational equations at every step)")));
+            return Err(GearError::InvalidArgument(format!("method = {}: the flow map needs 'dop853' (RODAS would form the Jacobian of the n (n + 1) variational equations at every step)", solver.name())));
         }
     }
     if t_eval.windows(2).any(|w| !(w[0] < w[1])) || t_eval.iter().any(|v| !v.is_finite()) {
