@@ -17,6 +17,7 @@ import xarray as xr
 import geardyn
 from geardyn import ParameterError
 from geardyn.cli import main
+from geardyn.model import compiled
 
 EXAMPLE = Path(__file__).resolve().parents[1] / "examples" / "helical_pair_spatial.toml"
 
@@ -188,12 +189,20 @@ def test_a_planar_helical_mesh_from_a_geometry_is_the_spur_mesh_of_its_transvers
         m.update(helix_angle_deg=beta, hand="right", b=m["b"] * cb, cm=m["cm"] / cb ** 2)
         s_spur, s_hel = geardyn.System.from_dict(spur), geardyn.System.from_dict(d)
         f1, f2 = geardyn.modes(s_spur).frequencies_hz, geardyn.modes(s_hel).frequencies_hz
-        x1 = np.asarray(geardyn.simulate(s_spur, revolutions=0.2, rtol=1e-12).final_state)
+        r1 = geardyn.simulate(s_spur, revolutions=0.2, rtol=1e-12)
+        x1 = np.asarray(r1.final_state)
         x2 = np.asarray(geardyn.simulate(s_hel, revolutions=0.2, rtol=1e-12).final_state)
         ef = np.abs(f1 - f2).max() / f1.max()
         ex = np.abs(x1 - x2).max() / np.abs(x1).max()
-        # measured: frequencies 0 (both), end states 1.2e-9 (table: its breaks) and 9.2e-13 at rtol 1e-12
-        assert ef < 1e-13 and ex < 1e-8, (stiffness, ef, ex)
+        # the right-hand sides at the spur run's samples, each component in its largest value
+        a = np.array([compiled(s_spur).rhs(t, x) for t, x in zip(r1.t, r1.x)])
+        b = np.array([compiled(s_hel).rhs(t, x) for t, x in zip(r1.t, r1.x)])
+        top = np.abs(a).max(axis=0)
+        er = (np.abs(a - b) / np.where(top > 0, top, 1.0)).max()
+        # measured: frequencies 0 (both); right-hand sides 1.9e-15 (table) and 2.8e-15 (constant); end
+        # states 1.4e-8 (table) and 8.0e-13 at rtol 1e-12. The table's end states differ by the two runs'
+        # own integration error (their steps differ: 620 and 609): 1.8e-7 at rtol 1e-9, 2.6e-9 at 1e-13
+        assert ef < 1e-13 and er < 2e-14 and ex < 5e-8, (stiffness, ef, er, ex)
     # a different hand from the geometry's is refused
     m["hand"] = "left"
     with pytest.raises(ParameterError, match=r"^invalid key 'mesh\[0\]\.hand' = 'left': allowed the hand of mesh\[0\]"):
