@@ -17,7 +17,7 @@ import xarray as xr  # noqa: E402
 import geardyn  # noqa: E402
 from geardyn.plot import style as S  # noqa: E402
 from geardyn.plot.analysis import four_panel  # noqa: E402
-from geardyn.plot.trajectory import phase_portrait, waveform  # noqa: E402
+from geardyn.plot.trajectory import PHASE_PIECE, draw_phase, phase_portrait, waveform  # noqa: E402
 from geardyn.reproduce.figures import fig_compare, fig_sensitivity, fig_sweep  # noqa: E402
 from geardyn.plot.sweep import bifurcation, classification_map, waterfall  # noqa: E402
 
@@ -218,3 +218,21 @@ def test_standalone_sweep_figures_name_the_operating_point(sweeps, tmp_path):
     assert bifurcation(one, "y1").get_title() == "Bifurcation diagram"  # the plain axes function is unchanged
     plt.close("all")
     assert plot_sweep(one, "waterfall", tmp_path / "w.png").exists()
+
+
+@pytest.mark.parametrize("n", [2, PHASE_PIECE + 1, 5 * PHASE_PIECE + 7, 1000])
+def test_the_phase_portrait_pieces_are_the_whole_curve_coloured_by_their_first_time(n):
+    # the pieces of PHASE_PIECE segments, each sharing its last sample with the next: together
+    # exactly the samples in order; each coloured by its first sample's time, the colour bar over the span
+    t = np.linspace(2.0, 3.0, n)
+    x, v = np.cos(7 * t), np.sin(5 * t)
+    fig, ax = plt.subplots()
+    lc = draw_phase(ax, x, v, t, "t (s)")
+    pieces = lc.get_segments()
+    assert all(len(q) <= PHASE_PIECE + 1 for q in pieces)
+    assert all(np.array_equal(a[-1], b[0]) for a, b in zip(pieces, pieces[1:]))
+    curve = np.concatenate([q[:-1] for q in pieces[:-1]] + [pieces[-1]])
+    assert np.array_equal(curve, np.column_stack([x, v]))
+    assert np.array_equal(lc.get_array(), t[np.arange(0, n - 1, PHASE_PIECE)])
+    assert lc.get_clim() == (2.0, 3.0)
+    plt.close(fig)

@@ -125,12 +125,16 @@ def _turning_99(ax, x, y):
     return float(np.degrees(np.percentile(np.abs((np.diff(a) + np.pi) % (2 * np.pi) - np.pi), 99)))
 
 
+def _portrait_curve(ax) -> np.ndarray:
+    """The phase portrait's samples (x, y), in order: its pieces, each sharing its last sample with the next."""
+    pieces = [lc for lc in ax.collections if isinstance(lc, LineCollection)][0].get_segments()
+    return np.concatenate([q[:-1] for q in pieces[:-1]] + [pieces[-1]])
+
+
 def test_phase_portrait_is_smooth(two_stage):
     an, fig = two_stage
     ax = fig.axes[2]
-    seg = [lc for lc in ax.collections if isinstance(lc, LineCollection)][0].get_segments()
-    x = np.array([s[0][0] for s in seg])
-    y = np.array([s[0][1] for s in seg])
+    x, y = _portrait_curve(ax).T
     smooth = _turning_99(ax, x, y)
     # measured 8.5 deg from the dense stretch; the analysis' own series (32 samples per mesh
     # period) turns by 169 deg between segments at the same percentile: a jagged polygon
@@ -148,8 +152,7 @@ def test_mesh_force_is_drawn_against_its_rate(stage_force):
     assert PT.partner(an.steady.params, c) is None  # no mesh_force_dot channel
     portrait, section = fig.axes[2], fig.axes[3]
     assert portrait.get_ylabel().startswith("d/dt") and portrait.get_ylabel().endswith("(N/s)")
-    seg = [lc for lc in portrait.collections if isinstance(lc, LineCollection)][0].get_segments()
-    assert len(seg) > 10_000
+    assert len(_portrait_curve(portrait)) > 10_000
     assert "(40 points," in section.get_title()
     pts = section.get_lines()[0]
     assert len(pts.get_xdata()) == 40 and np.all(np.isfinite(pts.get_ydata()))

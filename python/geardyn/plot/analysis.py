@@ -161,7 +161,7 @@ def fit_axis_labels(fig) -> None:
     """Wraps (and if need be shrinks) every axis label longer than its axes, and shrinks
     every axes title wider than its axes, so that none runs past its axes into a title, a
     neighbouring panel or off the figure."""
-    fig.canvas.draw()
+    fig.draw_without_rendering()  # the labels laid out, nothing rasterized
     renderer = fig.canvas.get_renderer()
     for ax in fig.axes:
         title = ax.title

@@ -200,7 +200,7 @@ def fit_ticks(ax, min_ticks: int = 3) -> None:
             continue
         n = len(axis.get_major_ticks())
         while n > min_ticks:
-            fig.canvas.draw()
+            fig.draw_without_rendering()  # the labels laid out, nothing rasterized
             r = fig.canvas.get_renderer()
             boxes = [t.label1.get_window_extent(r) for t in axis.get_major_ticks()
                      if t.label1.get_visible() and t.label1.get_text()]

@@ -69,10 +69,23 @@ def phase_portrait(traj: Trajectory, coord: str | None = None, ax=None):
     return ax
 
 
+#: Samples per drawn piece of a phase portrait, one colour each: a quarter of the fastest line's
+#: period at `portrait.POINTS_PER_PERIOD` (64), so a piece does not overlap itself, while 120000
+#: samples make 7500 paths instead of 120000 segments (the colour map has 256 colours anyway).
+PHASE_PIECE = 16
+
+
 def draw_phase(ax, x, v, t, t_label: str):
-    """Thin line segments coloured by time, with a colourbar."""
-    seg = np.stack([np.column_stack([x[:-1], v[:-1]]), np.column_stack([x[1:], v[1:]])], axis=1)
-    lc = LineCollection(seg, array=t[:-1], cmap="viridis", linewidths=0.3, alpha=0.5 if len(x) > 5000 else 0.8)
+    """Thin lines coloured by time, with a colourbar: the curve in pieces of PHASE_PIECE
+    segments, each coloured by its first sample's time (each piece shares its last
+    sample with the next, so the curve is unbroken)."""
+    x, v, t = np.asarray(x, float), np.asarray(v, float), np.asarray(t, float)
+    xy = np.column_stack([x, v])
+    starts = np.arange(0, max(len(x) - 1, 1), PHASE_PIECE)
+    pieces = [xy[a:a + PHASE_PIECE + 1] for a in starts]
+    lc = LineCollection(pieces, array=t[starts], cmap="viridis", linewidths=0.3, alpha=0.5 if len(x) > 5000 else 0.8)
+    if len(t) > 1 and t[-1] > t[0]:
+        lc.set_clim(t[0], t[-1])
     ax.add_collection(lc)
     ax.autoscale_view()
     ax.figure.colorbar(lc, ax=ax, label=t_label, pad=0.02)
@@ -97,4 +110,4 @@ def save_trajectory_figures(traj: Trajectory, out_dir: str | Path, coord: str | 
     return paths
 
 
-__all__ = ["waveform", "phase_portrait", "draw_phase", "save_trajectory_figures"]
+__all__ = ["waveform", "phase_portrait", "draw_phase", "save_trajectory_figures", "PHASE_PIECE"]
