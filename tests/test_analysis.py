@@ -125,3 +125,12 @@ def test_analyze_cli_writes_figure_and_numbers(tmp_path):
 
     ds = xr.open_dataset(tmp_path / "analysis.nc")
     assert ds.sizes["section_time"] == 20 and "y1" in ds
+
+
+def test_a_moving_coordinate_keeps_every_peak(preset):
+    # the seed's y1 at 800 r/min moves 1.2e-4 m peak to peak, far above its resolution (2.9e-11 m =
+    # 300 rtol |y1|, measured): it is not constant and its peaks are the spectrum's own eight
+    an = analyze(preset, lyapunov_periods=0, samples=40, transient_revolutions=50)
+    assert not an.constant and an.spread > 1e5 * an.resolution
+    assert an.peaks == an.spectrum.peaks(8) and an.resolution_text() == ""
+    assert an.to_dict()["constant"] is False

@@ -15,6 +15,8 @@ import pytest
 
 import geardyn
 from geardyn import ParameterError
+from geardyn.cli import main
+from geardyn.model import model_info
 
 FILE = Path(__file__).resolve().parents[1] / "examples" / "nrel_5mw_gearbox.toml"
 
@@ -161,3 +163,23 @@ def test_campbell_labels_do_not_overlap(modes):
                               and modes.frequencies_hz[g[0]] <= c.fmax_hz])
     assert all(a.y1 <= b.y0 + 1e-6 for a, b in zip(boxes, boxes[1:]))
     plt.close(fig)
+
+
+def test_a_coordinate_that_does_not_move_has_no_spectral_lines(gearbox, tmp_path, capsys):
+    # the preset has no time-varying excitation (constant mesh stiffness and torques, gravity off):
+    # its steady state is the static equilibrium, so wheel3.y's spectrum is round-off. The analysis
+    # lists no lines and says so; the series stays within its resolution of the static value
+    an = geardyn.analyze(gearbox, lyapunov_periods=0)
+    assert an.coord == "wheel3.y" and an.constant and an.peaks == []
+    assert an.spectrum.peaks(8)  # the round-off's own maxima, which are not listed
+    names = model_info(an.steady.params)["state_names"]
+    x_static = geardyn.static_equilibrium(an.steady.params)[names.index("wheel3.y")]
+    off = np.abs(np.asarray(an.steady["wheel3.y"]) - x_static).max()
+    # measured: peak to peak 1.46e-15 m, 7.6e-16 m from the static value, resolution 4.14e-11 m (300 rtol |y|)
+    assert an.spread < 1e-13 and off < 1e-13 and an.resolution == pytest.approx(300 * 1e-9 * abs(x_static), rel=1e-6)
+    d = an.to_dict()
+    assert d["peaks"] == [] and d["constant"] is True and d["peak_to_peak"] == an.spread
+    assert "is constant" in an._repr_html_()
+    assert main(["analyze", "--system", str(FILE), "--lyapunov-periods", "0", "--quiet", "--out", str(tmp_path / "a")]) == 0
+    out = capsys.readouterr().out
+    assert "leading peaks of wheel3.y: none, wheel3.y is constant (peak to peak " in out

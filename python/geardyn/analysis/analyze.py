@@ -15,8 +15,8 @@ from .. import _rules as R
 from . import timescales
 from .._html import block, number, table
 from .chaos01 import zero_one_test
-from .classify import (Classification, classify, lyapunov_interval, lyapunov_significance, noise_floor,
-                       state_section)
+from .classify import (NOISE_PER_RTOL, Classification, classify, lyapunov_interval, lyapunov_significance,
+                       noise_floor, state_section)
 from ..errors import ParameterError
 from ..model import DIMENSIONLESS, check_params, compiled, facts, joint_unit, model_info
 from ..params import GearParams, SdofParams
@@ -418,6 +418,30 @@ class Analysis:
     peaks: list = field(default_factory=list)
     section: Any = None  # timescales.Section: the section period and why
     transient: Any = None  # timescales.Transient: the transient and why
+    #: The smallest motion of `coord` the integration's tolerance vouches for (`classify.noise_floor`
+    #: of its series: NOISE_PER_RTOL x rtol x its largest magnitude, in its unit). A series whose
+    #: peak to peak is within it is `constant`, and `peaks` is then empty: its spectrum is the
+    #: integration's round-off. None: not computed.
+    resolution: float | None = None
+    #: Peak to peak of `coord` over the sampled series (its unit).
+    spread: float | None = None
+
+    @property
+    def constant(self) -> bool:
+        """Whether `coord` does not move: its series' peak to peak is within `resolution` (a
+        static equilibrium of that coordinate; the spectrum holds the integration's round-off only)."""
+        return self.resolution is not None and self.spread is not None and self.spread <= self.resolution
+
+    def resolution_text(self, factor: float = 1.0, unit: str | None = None) -> str:
+        """Why `peaks` is empty, in words, for a `constant` coordinate (else empty); the
+        amplitudes times `factor` in `unit` (default: the coordinate's own unit)."""
+        if not self.constant:
+            return ""
+        unit = (facts(self.steady.params).unit(self.coord) or "") if unit is None else unit
+        u = f" {unit}" if unit and unit != DIMENSIONLESS else ""
+        return (f"{self.coord} is constant (peak to peak {factor * self.spread:.3g}{u}, within the "
+                f"integration's resolution {factor * self.resolution:.3g}{u} = {NOISE_PER_RTOL:g} x rtol x its largest "
+                f"magnitude); its spectrum is round-off (a smaller rtol resolves smaller motions)")
 
     def headline(self) -> str:
         """The class, lambda_max with its 95 % interval (both methods where computed; "not
@@ -468,6 +492,8 @@ class Analysis:
         if peaks:
             amp = "" if unit == DIMENSIONLESS else f" ({unit})"
             parts.append(table(("peak", f"frequency ({f.frequency_unit})", f"amplitude of {self.coord}{amp}"), peaks))
+        elif self.resolution_text():
+            parts.append(table(("", "value", "unit"), [("spectral lines", self.resolution_text(), "")]))
         return block(f"Analysis of {self.coord}: {self.headline()}", *parts)
 
     def to_dict(self) -> dict[str, Any]:
@@ -479,6 +505,9 @@ class Analysis:
             "classification": self.classification.to_dict(),
             "K": self.K,
             "peaks": [{"frequency_hz": pk.frequency, "amplitude": pk.amplitude, "label": pk.label} for pk in self.peaks],
+            "peak_resolution": self.resolution,
+            "peak_to_peak": self.spread,
+            "constant": self.constant,
             "events": dict(self.steady.stats),
             "bearing_contacts_per_period": self.bearing_contacts(),
             "mean_speed_rpm": getattr(self.steady, "mean_speed_rpm", None),
@@ -549,7 +578,8 @@ def analyze(
     progress: bool | None = None,
 ) -> Analysis:
     """The paper's four views of one operating point, decided by numbers: Poincare
-    points, spectrum with labelled peaks, largest Lyapunov exponent (tangent and,
+    points, spectrum with labelled peaks (none for a coordinate that moves less than the
+    integration's tolerance vouches for: `Analysis.constant`), largest Lyapunov exponent (tangent and,
     with `both_methods`, two-trajectory, each with its 95 % interval), the 0-1 test and
     the classification.
 
@@ -646,4 +676,10 @@ def analyze(
                                           f"excitations ({sec.common_period:.4g} s)"),
         lyapunov_periods=lyapunov_periods or None,
     )
-    return Analysis(st, coord, spec, cls, lam_t, lam_b, K, spec.peaks(8), section=sec, transient=tr)
+    # a series that moves less than the tolerance vouches for has no lines, only round-off (classify.noise_floor)
+    shown = np.asarray(st[coord], dtype=float)
+    resolution = noise_floor(shown, rtol)
+    spread = float(np.ptp(shown)) if shown.size else None
+    peaks = [] if spread is not None and spread <= resolution else spec.peaks(8)
+    return Analysis(st, coord, spec, cls, lam_t, lam_b, K, peaks, section=sec, transient=tr, resolution=resolution,
+                    spread=spread)

@@ -58,8 +58,8 @@ def run(args: argparse.Namespace) -> int:
         print(f"note: {note}")
     unit = facts(p).unit(coord) or ""
     amp = f" {unit}" if unit and unit != DIMENSIONLESS else ""
-    print(f"leading peaks of {coord}: " + ", ".join(f"{pk.label or '?'} {pk.frequency:.1f} Hz ({pk.amplitude:.3g}{amp})"
-                                                  for pk in an.peaks[:5]))
+    print(f"leading peaks of {coord}: " + (", ".join(f"{pk.label or '?'} {pk.frequency:.1f} Hz ({pk.amplitude:.3g}{amp})"
+                                                   for pk in an.peaks[:5]) or f"none, {an.resolution_text()}"))
     for kind, path in save_analysis(an, args.out, overwrite=args.overwrite).items():
         print(f"wrote {path}")
     return 0

@@ -13,6 +13,7 @@ spectrum's axes, clear of each other."""
 
 from __future__ import annotations
 
+import textwrap
 from pathlib import Path
 
 import matplotlib.pyplot as plt  # noqa: E402
@@ -286,6 +287,11 @@ def four_panel(an: Analysis, path: str | Path | None = None, *, revolutions_show
     shown = [(pk.frequency, kc * pk.amplitude, _peak_label(sp, pk) if pk.label != BROAD_BAND else pk.label)
              for pk in an.peaks[:LABELLED_PEAKS] if 0 < pk.frequency <= fmax]
     _place_peak_labels(axs[0, 1], shown, fmax, top)
+    why = an.resolution_text(kc, S.scale(p, c)[1]) if hasattr(an, "resolution_text") else ""
+    if why:
+        # nothing above the integration's noise: the panel says so rather than show round-off as lines
+        axs[0, 1].text(0.5, 0.5, "\n".join(textwrap.fill(part, 46) for part in why.split("; ")), transform=axs[0, 1].transAxes, ha="center",
+                       va="center", fontsize=8.5, bbox=dict(boxstyle="round", fc="white", ec="0.6", alpha=0.9))
     if path is not None:
         save_figure(fig, path, dpi=110)
         plt.close(fig)
