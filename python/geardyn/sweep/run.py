@@ -18,7 +18,7 @@ from dataclasses import dataclass
 from typing import Any, Iterator, Sequence
 
 import numpy as np
-from threadpoolctl import threadpool_limits
+from threadpoolctl import ThreadpoolController, threadpool_limits
 
 from .. import _core
 from ..analysis import drift
@@ -149,6 +149,8 @@ def run_points(p, spec: SweepSpec, points: Sequence[tuple[float, ...]], workers:
     (`_redo`) are run together, on all the threads, after each batch of STREAM_BATCH points.
     Closing the generator (or Ctrl-C while it waits) stops the points still running."""
     plan = None
+    # the BLAS libraries found once (each `threadpool_limits` looks them up again: 4 ms a point)
+    blas = ThreadpoolController()
     for a in range(0, len(points), STREAM_BATCH):
         batch = points[a:a + STREAM_BATCH]
         models = [point_model(p, spec, pt) for pt in batch]
@@ -159,7 +161,7 @@ def run_points(p, spec: SweepSpec, points: Sequence[tuple[float, ...]], workers:
                                     finish=spec.finish, fast_rtol=spec.record_rtol)
         with closing(stream):
             for k, r in stream:
-                with threadpool_limits(limits=1, user_api="blas"):
+                with blas.limit(limits=1, user_api="blas"):
                     o = _reduce(models[k], spec, r, plan)
                 if r["finish_used"] == "stationary" and o["motion"] not in NON_PERIODIC:
                     raw[k], out[k] = r, o  # run again by brute force below
@@ -168,7 +170,7 @@ def run_points(p, spec: SweepSpec, points: Sequence[tuple[float, ...]], workers:
         if raw:
             ks = sorted(raw)
             redo_raw, redo_out = [raw[k] for k in ks], [out[k] for k in ks]
-            with threadpool_limits(limits=1, user_api="blas"):
+            with blas.limit(limits=1, user_api="blas"):
                 _redo([models[k] for k in ks], spec, plan, redo_raw, redo_out, workers, None, 0.0)
             for k, o in zip(ks, redo_out):
                 yield a + k, o
