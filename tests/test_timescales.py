@@ -2,6 +2,8 @@
 system's time scales"): the slowest damped mode against its closed form, the transient
 and section rules, the estimated cost against the run it estimates."""
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -99,3 +101,33 @@ def test_the_estimated_cost_is_within_a_factor_of_the_run(preset):
     ratio = cost.steps / stats["steps"]
     assert 0.5 <= ratio <= 2.0, ratio  # measured 0.993
     assert cost.simulated == pytest.approx(T) and cost.wall > 0
+
+
+def test_a_given_transient_is_lengthened_to_whole_section_periods_so_the_section_keeps_its_phase():
+    # examples/gearbox_two_stage.toml settles on a period-1 orbit: a transient of 100 or 112 motor
+    # revolutions ends between section times (35.85 and 40.2 section periods). Lengthened to whole
+    # periods, the section points are the default analysis' (before: -1.8842 and -1.8666 um against
+    # -1.8209 um, the section at another phase); the seed's 200 revolutions are whole and unchanged
+    s = geardyn.load_system(Path(__file__).resolve().parents[1] / "examples" / "gearbox_two_stage.toml")
+    period = ts.section(s).period
+    rev = model_info(s)["revolution_period"]
+    for given in (100.0, 112.0):
+        whole = ts.whole_periods(s, given, period)
+        k = whole * rev / period
+        assert whole > given and abs(k - round(k)) < 1e-9 and round(k) == int(np.ceil(given * rev / period))
+    seed = geardyn.presets.zhou2015()
+    assert ts.whole_periods(seed, 200.0, ts.section(seed).period) == 200.0
+    ref = geardyn.analyze(s, lyapunov_periods=0, samples=20).steady.section("pinion1.y")
+    for given in (100.0, 112.0):
+        an = geardyn.analyze(s, transient_revolutions=given, lyapunov_periods=0, samples=20)
+        assert "lengthened to" in an.transient.reason
+        pts = an.steady.section("pinion1.y")
+        # measured: 1.5e-14 m apart (the orbit's own settling); 6.3e-8 m before, the section at another phase
+        assert np.abs(pts - ref).max() < 1e-12, (given, np.abs(pts - ref).max())
+        st = geardyn.steady_state(s, transient_revolutions=given, samples=20, coords=("pinion1.y",))
+        assert np.array_equal(st.section("pinion1.y"), pts)
+    ds = geardyn.sweep(s, "speed_rpm", [float(s.value("speed.rpm"))], transient_revolutions=100.0, samples=20,
+                       coords=("pinion1.y",), progress=False, workers=1)
+    # the sweep's transient runs at its looser transient tolerance (1e-6): its first point is 2.1e-12 m
+    # off, the others 8.6e-15 (measured); at the wrong phase they were 6.3e-8 m off
+    assert np.abs(ds["poincare"].values.ravel() - ref).max() < 1e-11

@@ -276,6 +276,8 @@ def steady_state(
                           f", or a shorter section period (poincare_period, now {period:.4g} s: "
                           f"{meshes_per_period} mesh periods, {per_period} series samples each)"
                           if meshes_per_period > 64 else ""), what="the sampled steady state")
+    if transient_revolutions is not None:  # whole section periods: the sampling starts at the section's phase
+        transient_revolutions = timescales.whole_periods(p, transient_revolutions, period)
     t_tr = (timescales.transient(p, period).time if transient_revolutions is None
             else transient_revolutions * info["revolution_period"])
     _min_steps_check(p, t_tr + samples * period, info["mesh_period"], CORE_MAX_STEPS)
@@ -627,9 +629,12 @@ def analyze(
     if transient_revolutions is None:
         tr = timescales.transient(p, sec.period)
     else:
-        t = transient_revolutions * info["revolution_period"]
-        tr = timescales.Transient(t, transient_revolutions, f"given: {transient_revolutions:g} {facts(p).revolution_word}",
-                                  None, None)
+        whole = timescales.whole_periods(p, transient_revolutions, sec.period)
+        why = f"given: {transient_revolutions:g} {facts(p).revolution_word}"
+        if whole != transient_revolutions:
+            why += (f", lengthened to {round(whole * info['revolution_period'] / sec.period)} whole section periods "
+                    f"({whole:.6g} {facts(p).revolution_word}: the sampling starts at the section's phase)")
+        tr = timescales.Transient(whole * info["revolution_period"], whole, why, None, None)
     spm = timescales.series_per_mesh(p) if series_per_mesh is None else SERIES_PER_MESH.check("series_per_mesh",
                                                                                                 series_per_mesh)
     vel = velocity_of(p, coord)

@@ -213,6 +213,19 @@ def transient(p, period: float | None = None) -> Transient:
                      rate, fr)
 
 
+def whole_periods(p, revolutions: float, period: float) -> float:
+    """`revolutions` of the reference body of `p`, lengthened to a whole number of section
+    periods `period` (unchanged within 1e-9 of one), so that the sampled run after such a
+    transient starts at the section's phase of the excitations (phase 0), whatever transient
+    is given: a period-1 orbit then gives the same section point after any transient."""
+    rev = float(model_info(p)["revolution_period"])
+    k = revolutions * rev / period
+    n = round(k)
+    if abs(k - n) <= 1e-9 * max(1.0, abs(k)):
+        return revolutions
+    return float(np.ceil(k)) * period / rev
+
+
 @dataclass(frozen=True)
 class Cost:
     """What a run will take, estimated from a pilot stretch."""

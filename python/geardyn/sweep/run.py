@@ -14,7 +14,7 @@ import os
 import re
 from pathlib import Path
 from contextlib import closing
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any, Iterator, Sequence
 
 import numpy as np
@@ -450,6 +450,18 @@ def sweep(
                      method=method, rtol=rtol, steps_per_mesh=steps_per_mesh, series_per_mesh=series_per_mesh,
                      section=section, max_order=max_order, transient_rtol=transient_rtol, finish=finish,
                      fast_rtol=fast_rtol)
+    if tr is None and spec.section in ("excitation", "mesh"):
+        # a given transient: whole section periods (at every point: the section period and the
+        # revolution scale alike with the speed), so the sampling starts at the section's phase
+        period = timescales.section_period(p, spec.section)
+        given = spec.transient_revolutions
+        whole = timescales.whole_periods(p, given, period)
+        if whole != given:
+            spec = replace(spec, transient_revolutions=whole)
+            rev = model_info(p)["revolution_period"]
+            tr = timescales.Transient(whole * rev, whole, f"given: {given:g} {facts(p).revolution_word}, lengthened to "
+                                      f"{round(whole * rev / period)} whole section periods (the sampling starts at the "
+                                      "section's phase)", None, None)
     points = grid_points(spec)
     cores = os.cpu_count() or 1
     if workers is None:
