@@ -9,6 +9,7 @@ import pytest
 
 import geardyn
 from geardyn.analysis import timescales as ts
+from geardyn.cli import main
 from geardyn.model import facts, model_info
 
 # two rotors on a damped shaft, the speed given on the first: the only non-rigid mode is
@@ -131,3 +132,18 @@ def test_a_given_transient_is_lengthened_to_whole_section_periods_so_the_section
     # the sweep's transient runs at its looser transient tolerance (1e-6): its first point is 2.1e-12 m
     # off, the others 8.6e-15 (measured); at the wrong phase they were 6.3e-8 m off
     assert np.abs(ds["poincare"].values.ravel() - ref).max() < 1e-11
+
+
+def test_a_decay_within_the_eigenvalues_round_off_is_undamped_and_a_transient_over_the_step_limit_is_refused(
+        tmp_path, capsys):
+    # examples/ross_geared_rotor.toml: its 13.5 kHz beam mode "decays" at 9.3e-5 1/s, below the
+    # eigenvalues' round-off (10 eps ||A||_2 = 2.6e-3 1/s, measured): undamped. Its default transient
+    # is still capped (20000 section periods, about 8e7 steps): refused at once, with one that fits
+    path = Path(__file__).resolve().parents[1] / "examples" / "ross_geared_rotor.toml"
+    rate, freq = ts.slowest_decay(geardyn.load_system(path))
+    assert rate > 2.6e-3 and abs(freq - 13513.5) > 100.0, (rate, freq)
+    out = tmp_path / "a"
+    assert main(["analyze", "--system", str(path), "--out", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert "needs about" in err and "more than the 1e+07 one integration may take; give a shorter transient" in err
+    assert "Traceback" not in err and not out.exists()

@@ -565,6 +565,23 @@ def _jsonable(o: Any) -> Any:
     raise TypeError(type(o))
 
 
+def _refuse_a_transient_over_the_step_limit(p, tr, period: float, rate: float) -> None:
+    """Refuses, before anything is integrated, a transient whose estimated steps (`rate`: the
+    cost pilot's steps per time unit) exceed the step limit of one integration (CORE_MAX_STEPS),
+    which would fail only after it had run; says which transient fits."""
+    need = rate * tr.time
+    if not (np.isfinite(need) and need > CORE_MAX_STEPS):
+        return
+    f = facts(p)
+    rev = float(model_info(p)["revolution_period"])
+    periods = max(int(0.5 * CORE_MAX_STEPS / rate / period), 1)
+    raise ParameterError(
+        f"analyze: the transient, {tr.time:.4g} {f.time_unit} ({tr.reason}), needs about {need:.3g} steps "
+        f"(about {rate:.3g} per {f.time_unit}), more than the {CORE_MAX_STEPS:.0e} one integration may take; give a "
+        f"shorter transient: {periods} section periods ({periods * period / rev:.4g} {f.revolution_word}, "
+        f"--transient / transient_revolutions) take half of them, and the settling test says whether the motion settled")
+
+
 def analyze(
     p: GearParams | SdofParams,
     *,
@@ -654,6 +671,7 @@ def analyze(
         announce(f"transient: {tr.time:.4g} {unit} ({tr.reason})")
         announce(f"estimated cost: {cost.text(unit)} (transient, {samples} sampled periods"
                  + (f", Lyapunov exponents over {lyapunov_periods} periods" if lyapunov_periods else "") + ")")
+        _refuse_a_transient_over_the_step_limit(p, tr, sec.period, cost.rate)
     kinds = (("tangent", "two_trajectory") if both_methods else ("tangent",)) if lyapunov_periods else ()
     stages = [("transient", tr.time), ("sampling", samples * sec.period)]
     stages += [(_LYAPUNOV_STAGE[k], _LYAPUNOV_RUNS[k] * lyapunov_periods * sec.period) for k in kinds]

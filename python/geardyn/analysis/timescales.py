@@ -174,8 +174,11 @@ def slowest_decay(p) -> tuple[float, float] | None:
     lam = np.linalg.eigvals(A)
     big = float(np.max(np.abs(lam))) if lam.size else 0.0
     lam = lam[np.abs(lam) > RIGID_FRACTION * big]
-    # a mode with a damping ratio below 1e-9 is undamped (the eigenvalue's round-off)
-    damped = lam[lam.real < -1e-9 * np.abs(lam)]
+    # a mode with a damping ratio below 1e-9, or a decay within the eigenvalues' round-off
+    # (10 eps ||A||_2: examples/ross_geared_rotor.toml's 13.5 kHz beam mode "decays" at 9.3e-5 1/s
+    # against a round-off of 2.6e-3 1/s), is undamped
+    floor = 10.0 * np.finfo(float).eps * float(np.linalg.norm(A, 2))
+    damped = lam[lam.real < -np.maximum(1e-9 * np.abs(lam), floor)]
     if not damped.size:
         return None
     i = int(np.argmax(damped.real))  # the least negative real part: the slowest decay
@@ -234,6 +237,8 @@ class Cost:
     steps: float
     wall: float  # s
     memory: float  # bytes of results
+    #: The pilot's steps per model time unit (NaN where the pilot failed).
+    rate: float = float("nan")
 
     def text(self, unit: str = "s") -> str:
         return (f"{self.simulated:.4g} {unit} simulated, about {self.steps:.3g} steps, {format_bytes(self.memory)} of "
@@ -276,4 +281,4 @@ def estimate(p, simulated: float, memory: float, points: int = 1, workers: int =
     scale = work / pilot
     rounds = -(-int(points) // max(int(workers), 1))
     total = simulated + lyapunov_time * len(lyapunov_kinds)
-    return Cost(total * points, steps * scale * points, wall * scale * rounds, float(memory))
+    return Cost(total * points, steps * scale * points, wall * scale * rounds, float(memory), steps / pilot)
