@@ -2,6 +2,7 @@
 Poincare maps, classification of known regimes, the analyze command."""
 
 import json
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -11,6 +12,7 @@ from geardyn.analysis.analyze import analyze, lyapunov, poincare, steady_state
 from geardyn.analysis.chaos01 import zero_one_test
 from geardyn.analysis.classify import classify
 from geardyn.cli import main
+from geardyn.model import model_info
 
 
 def _both(p, periods):
@@ -134,3 +136,15 @@ def test_a_moving_coordinate_keeps_every_peak(preset):
     assert not an.constant and an.spread > 1e5 * an.resolution
     assert an.peaks == an.spectrum.peaks(8) and an.resolution_text() == ""
     assert an.to_dict()["constant"] is False
+
+
+def test_a_coordinate_at_rest_by_symmetry_is_measured_against_its_state_scale():
+    # examples/helical_planetary_stage.toml: the sun's y stays at rest by symmetry (8.8e-20 m peak to
+    # peak, measured); against its own size its round-off looked like motion (lines of 1e-21 m, K = 0.999).
+    # Against its state scale (3.7e-6 m: resolution 1.1e-12 m) it is constant; no 0-1 test on it
+    s = geardyn.load_system(Path(__file__).resolve().parents[1] / "examples" / "helical_planetary_stage.toml")
+    an = analyze(s, lyapunov_periods=0, samples=40)
+    info = model_info(an.steady.params)
+    scale = info["state_scale"][info["state_names"].index("stage_sun.y")]
+    assert an.coord == "stage_sun.y" and an.constant and an.peaks == [] and an.K is None
+    assert an.resolution == pytest.approx(300 * 1e-9 * scale, rel=1e-12) and an.spread < 1e-6 * an.resolution

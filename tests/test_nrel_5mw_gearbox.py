@@ -175,8 +175,11 @@ def test_a_coordinate_that_does_not_move_has_no_spectral_lines(gearbox, tmp_path
     names = model_info(an.steady.params)["state_names"]
     x_static = geardyn.static_equilibrium(an.steady.params)[names.index("wheel3.y")]
     off = np.abs(np.asarray(an.steady["wheel3.y"]) - x_static).max()
-    # measured: peak to peak 1.46e-15 m, 7.6e-16 m from the static value, resolution 4.14e-11 m (300 rtol |y|)
-    assert an.spread < 1e-13 and off < 1e-13 and an.resolution == pytest.approx(300 * 1e-9 * abs(x_static), rel=1e-6)
+    # measured: peak to peak 1.46e-15 m, 7.6e-16 m from the static value, resolution 6.0e-11 m (300 rtol
+    # times the state scale of wheel3.y, the half backlash 2e-4 m, larger than |y| = 1.38e-4 m)
+    scale = model_info(an.steady.params)["state_scale"][names.index("wheel3.y")]
+    assert an.spread < 1e-13 and off < 1e-13
+    assert an.resolution == pytest.approx(300 * 1e-9 * max(abs(x_static), scale), rel=1e-12)
     d = an.to_dict()
     assert d["peaks"] == [] and d["constant"] is True and d["peak_to_peak"] == an.spread
     assert "is constant" in an._repr_html_()

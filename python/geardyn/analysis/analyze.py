@@ -420,8 +420,8 @@ class Analysis:
     peaks: list = field(default_factory=list)
     section: Any = None  # timescales.Section: the section period and why
     transient: Any = None  # timescales.Transient: the transient and why
-    #: The smallest motion of `coord` the integration's tolerance vouches for (`classify.noise_floor`
-    #: of its series: NOISE_PER_RTOL x rtol x its largest magnitude, in its unit). A series whose
+    #: The smallest motion of `coord` the integration's tolerance vouches for (`series_resolution`:
+    #: NOISE_PER_RTOL x rtol x its largest magnitude or state scale, in its unit). A series whose
     #: peak to peak is within it is `constant`, and `peaks` is then empty: its spectrum is the
     #: integration's round-off. None: not computed.
     resolution: float | None = None
@@ -442,8 +442,8 @@ class Analysis:
         unit = (facts(self.steady.params).unit(self.coord) or "") if unit is None else unit
         u = f" {unit}" if unit and unit != DIMENSIONLESS else ""
         return (f"{self.coord} is constant (peak to peak {factor * self.spread:.3g}{u}, within the "
-                f"integration's resolution {factor * self.resolution:.3g}{u} = {NOISE_PER_RTOL:g} x rtol x its largest "
-                f"magnitude); its spectrum is round-off (a smaller rtol resolves smaller motions)")
+                f"integration's resolution {factor * self.resolution:.3g}{u} = {NOISE_PER_RTOL:g} x rtol x its magnitude "
+                f"or state scale); its spectrum is round-off (a smaller rtol resolves smaller motions)")
 
     def headline(self) -> str:
         """The class, lambda_max with its 95 % interval (both methods where computed; "not
@@ -563,6 +563,20 @@ def _jsonable(o: Any) -> Any:
     if isinstance(o, np.ndarray):
         return o.tolist()
     raise TypeError(type(o))
+
+
+def series_resolution(p, name: str, x, rtol: float) -> float:
+    """The smallest motion of channel `name` (its series `x`, integrated at `rtol`) the tolerance
+    vouches for: `classify.noise_floor` (NOISE_PER_RTOL x rtol x the magnitude) of the larger of
+    its largest |x| and, for a state, its state scale (the integrator's absolute error is relative
+    to it: a coordinate at rest by symmetry, as a stage's sun at 1e-21 m, is not measured
+    against its own round-off)."""
+    info = model_info(p)
+    x = np.asarray(x, dtype=float)
+    size = float(np.max(np.abs(x))) if x.size else 0.0
+    if name in info["state_names"]:
+        size = max(size, float(info["state_scale"][info["state_names"].index(name)]))
+    return noise_floor(np.array([size]), rtol)
 
 
 def _refuse_a_transient_over_the_step_limit(p, tr, period: float, rate: float) -> None:
@@ -685,7 +699,9 @@ def analyze(
     meshes = max(int(round(st.period / info["mesh_period"])), 1)
     per_mesh = len(st.t_series) // (samples * meshes)
     sig = st[base][::per_mesh]
-    K = zero_one_test(sig).K if len(sig) >= 100 and np.ptp(sig) > 0 else None
+    # (a base coordinate at rest, within its resolution, has no dynamics to test: its round-off gives K near 1)
+    K = (zero_one_test(sig).K if len(sig) >= 100 and np.ptp(sig) > series_resolution(p, base, st[base], rtol)
+         else None)
     pts, size = state_points(p, st)
     cls = classify(
         pts, period=st.period, scale=size,
@@ -699,9 +715,9 @@ def analyze(
                                           f"excitations ({sec.common_period:.4g} s)"),
         lyapunov_periods=lyapunov_periods or None,
     )
-    # a series that moves less than the tolerance vouches for has no lines, only round-off (classify.noise_floor)
+    # a series that moves less than the tolerance vouches for has no lines, only round-off
     shown = np.asarray(st[coord], dtype=float)
-    resolution = noise_floor(shown, rtol)
+    resolution = series_resolution(p, coord, shown, rtol)
     spread = float(np.ptp(shown)) if shown.size else None
     peaks = [] if spread is not None and spread <= resolution else spec.peaks(8)
     return Analysis(st, coord, spec, cls, lam_t, lam_b, K, peaks, section=sec, transient=tr, resolution=resolution,
