@@ -15,7 +15,9 @@ import pytest
 
 import geardyn
 from geardyn import ParameterError
+from geardyn.analysis import timescales as ts
 from geardyn.cli import main
+from geardyn.cli.simulate import default_revolutions
 from geardyn.model import model_info
 
 FILE = Path(__file__).resolve().parents[1] / "examples" / "nrel_5mw_gearbox.toml"
@@ -186,3 +188,16 @@ def test_a_coordinate_that_does_not_move_has_no_spectral_lines(gearbox, tmp_path
     assert main(["analyze", "--system", str(FILE), "--lyapunov-periods", "0", "--quiet", "--out", str(tmp_path / "a")]) == 0
     out = capsys.readouterr().out
     assert "leading peaks of wheel3.y: none, wheel3.y is constant (peak to peak " in out
+
+
+def test_simulate_records_50_section_periods_of_a_slow_rotor_by_default(tmp_path, capsys):
+    # 50 revolutions of the 12.1 r/min rotor are 248 s (7.2 GiB of outputs, refused): a train records
+    # 50 section periods where those are shorter (4.43 s here); the seed keeps its 50 revolutions
+    box = geardyn.presets.nrel_5mw_gearbox()
+    rev = model_info(box)["revolution_period"]
+    assert default_revolutions(box) * rev == pytest.approx(50 * ts.section(box).period, rel=1e-12)
+    assert default_revolutions(geardyn.presets.zhou2015()) == 50.0
+    out = tmp_path / "box.nc"
+    assert main(["simulate", "--system", str(FILE), "--quiet", "--out", str(out)]) == 0
+    t_end = float(capsys.readouterr().out.split(" to t = ")[1].split(" s")[0])
+    assert t_end == pytest.approx(50 * ts.section(box).period, rel=1e-5) and out.exists()

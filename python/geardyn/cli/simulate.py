@@ -7,7 +7,8 @@ import argparse
 from ..atomic import check_distinct, check_files_in, check_output, check_writable, write_netcdf
 from ..errors import ParameterError
 from ..export import check_csv, trajectory_csv
-from ..model import facts
+from ..analysis import timescales
+from ..model import facts, model_info
 from ..plot.trajectory import save_trajectory_figures
 from ..analysis.simulate import DEFAULT_MAX_OUTPUT_BYTES, SAMPLES_PER_MESH, SAVE_EVERY, STEPS_PER_MESH, simulate
 from .common import add_param_args, build_params, check_coord, only_with_method, parse_bytes
@@ -18,7 +19,10 @@ def add_parser(sub) -> None:
     p = sub.add_parser("simulate", help="integrate a model and write the trajectory (NetCDF) and figures",
                        description="Integrate a model from its static equilibrium and write the trajectory.")
     add_param_args(p)
-    p.add_argument("--revolutions", type=float, help="revolutions of gear 1 (a train: of its reference body) to record (default 50)")
+    p.add_argument("--revolutions", type=float,
+                   help="revolutions of gear 1 (a train: of its reference body) to record (default 50; a train: 50, "
+                        "or 50 of its section periods where those are shorter: 4.4 s, not 248 s, of the NREL 5 MW "
+                        "gearbox's 12.1 r/min rotor)")
     p.add_argument("--transient", type=float, default=0.0, help="revolutions to discard first (default 0)")
     p.add_argument("--t-end", type=float, help="absolute end time in s (instead of --revolutions)")
     p.add_argument("--method", default="auto", choices=["auto", "dop853", "rodas", "rk4"],
@@ -52,6 +56,22 @@ def method_summary(method: str, stats: dict) -> str:
             f"switch{'es' if switches > 1 else ''} of method)")
 
 
+#: Section periods a train records by default (the seed's models: revolutions of gear 1).
+DEFAULT_PERIODS = 50
+
+
+def default_revolutions(p) -> float:
+    """What `geardyn simulate` records without --revolutions or --t-end: 50 revolutions of gear 1
+    (a train: of its reference body), or for a train 50 section periods (`timescales.section`: the
+    common period of its excitations, or the longest of them) where those are shorter. A slow wind
+    rotor's 50 revolutions would be minutes of simulated time and gigabytes of outputs (the NREL
+    5 MW gearbox: 248 s and 7.2 GiB; 50 section periods are 4.4 s)."""
+    if not timescales.is_train(p):
+        return float(DEFAULT_PERIODS)
+    return min(float(DEFAULT_PERIODS),
+               DEFAULT_PERIODS * timescales.section(p).period / float(model_info(p)["revolution_period"]))
+
+
 def run(args: argparse.Namespace) -> int:
     """Run the command; the exit status."""
     p = build_params(args)
@@ -80,10 +100,13 @@ def run(args: argparse.Namespace) -> int:
         check_writable(args.csv, "--csv")
     check_distinct({"--out": args.out, "--csv": args.csv, "--plot": args.plot})
     kw = dict(samples_per_mesh=args.samples_per_mesh) if args.samples_per_mesh is not None else {}
+    revolutions = args.revolutions
+    if args.t_end is None and revolutions is None:
+        revolutions = default_revolutions(p)
     traj = simulate(
         p,
         t_end=args.t_end,
-        revolutions=None if args.t_end is not None else (50.0 if args.revolutions is None else args.revolutions),
+        revolutions=revolutions,
         transient_revolutions=args.transient,
         method=args.method,
         steps_per_mesh=200 if args.steps_per_mesh is None else args.steps_per_mesh,
