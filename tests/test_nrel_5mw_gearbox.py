@@ -191,12 +191,15 @@ def test_a_coordinate_that_does_not_move_has_no_spectral_lines(gearbox, tmp_path
 
 
 def test_simulate_records_50_section_periods_of_a_slow_rotor_by_default(tmp_path, capsys):
-    # 50 revolutions of the 12.1 r/min rotor are 248 s (7.2 GiB of outputs, refused): a train records
-    # 50 section periods where those are shorter (4.43 s here); the seed keeps its 50 revolutions
+    # 50 revolutions of the 12.1 r/min rotor are 248 s (7.2 GiB of outputs, refused): a train whose 50
+    # revolutions record over a million outputs records 50 section periods (4.43 s here); the seed and
+    # every other shipped example keep their 50 revolutions
     box = geardyn.presets.nrel_5mw_gearbox()
     rev = model_info(box)["revolution_period"]
     assert default_revolutions(box) * rev == pytest.approx(50 * ts.section(box).period, rel=1e-12)
     assert default_revolutions(geardyn.presets.zhou2015()) == 50.0
+    for name in ("pair", "planetary_stage", "gearbox_two_stage", "ross_geared_rotor"):
+        assert default_revolutions(geardyn.load_system(FILE.parent / f"{name}.toml")) == 50.0
     out = tmp_path / "box.nc"
     assert main(["simulate", "--system", str(FILE), "--quiet", "--out", str(out)]) == 0
     t_end = float(capsys.readouterr().out.split(" to t = ")[1].split(" s")[0])

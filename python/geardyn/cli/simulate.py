@@ -20,9 +20,9 @@ def add_parser(sub) -> None:
                        description="Integrate a model from its static equilibrium and write the trajectory.")
     add_param_args(p)
     p.add_argument("--revolutions", type=float,
-                   help="revolutions of gear 1 (a train: of its reference body) to record (default 50; a train: 50, "
-                        "or 50 of its section periods where those are shorter: 4.4 s, not 248 s, of the NREL 5 MW "
-                        "gearbox's 12.1 r/min rotor)")
+                   help="revolutions of gear 1 (a train: of its reference body) to record (default 50; a train whose "
+                        "50 revolutions would record over a million outputs, as a slow wind rotor's: 50 of its section "
+                        "periods, 4.4 s instead of 248 s of the NREL 5 MW gearbox)")
     p.add_argument("--transient", type=float, default=0.0, help="revolutions to discard first (default 0)")
     p.add_argument("--t-end", type=float, help="absolute end time in s (instead of --revolutions)")
     p.add_argument("--method", default="auto", choices=["auto", "dop853", "rodas", "rk4"],
@@ -56,20 +56,27 @@ def method_summary(method: str, stats: dict) -> str:
             f"switch{'es' if switches > 1 else ''} of method)")
 
 
-#: Section periods a train records by default (the seed's models: revolutions of gear 1).
+#: Revolutions recorded by default, or for a slow train section periods (`default_revolutions`).
 DEFAULT_PERIODS = 50
+#: The outputs (at 50 per mesh period) above which a train's default is section periods.
+DEFAULT_MAX_OUTPUTS = 1_000_000
 
 
 def default_revolutions(p) -> float:
     """What `geardyn simulate` records without --revolutions or --t-end: 50 revolutions of gear 1
-    (a train: of its reference body), or for a train 50 section periods (`timescales.section`: the
-    common period of its excitations, or the longest of them) where those are shorter. A slow wind
-    rotor's 50 revolutions would be minutes of simulated time and gigabytes of outputs (the NREL
-    5 MW gearbox: 248 s and 7.2 GiB; 50 section periods are 4.4 s)."""
+    (a train: of its reference body); for a train whose 50 revolutions would record more than
+    DEFAULT_MAX_OUTPUTS outputs at 50 per mesh period (a slow wind rotor: the NREL 5 MW gearbox's
+    are 248 s, 7.2 GiB, refused), 50 section periods (`timescales.section`: the common period of
+    its excitations, or the longest of them) where those are shorter (4.4 s there). Every shipped
+    example but the NREL gearbox and its spur equivalent keeps its 50 revolutions."""
+    n = float(DEFAULT_PERIODS)
     if not timescales.is_train(p):
-        return float(DEFAULT_PERIODS)
-    return min(float(DEFAULT_PERIODS),
-               DEFAULT_PERIODS * timescales.section(p).period / float(model_info(p)["revolution_period"]))
+        return n
+    info = model_info(p)
+    rev = float(info["revolution_period"])
+    if n * rev / float(info["mesh_period"]) * 50 <= DEFAULT_MAX_OUTPUTS:
+        return n
+    return min(n, DEFAULT_PERIODS * timescales.section(p).period / rev)
 
 
 def run(args: argparse.Namespace) -> int:
