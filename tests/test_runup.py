@@ -18,9 +18,11 @@ from __future__ import annotations
 
 import json
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
+import xarray as xr
 
 import geardyn
 from geardyn.cli import main
@@ -219,3 +221,21 @@ def test_command_line_errors_are_one_line(tmp_path, capsys):
         err = capsys.readouterr().err.strip()
         assert rc == 2 and err.startswith("geardyn: error:") and "\n" not in err and "Traceback" not in err, err
     assert not (tmp_path / "r.nc").exists()
+
+
+def test_the_run_up_summary_names_every_orders_largest_response_strongest_first(tmp_path, capsys):
+    # examples/gearbox_two_stage.toml from 1000 to 6000 r/min: the strongest response is the second
+    # mesh's order (401 N near 4300 r/min), which the summary of the first order alone left out
+    out = tmp_path / "box.nc"
+    box = Path(__file__).resolve().parents[1] / "examples" / "gearbox_two_stage.toml"
+    assert main(["runup", "--system", str(box), "--rpm", "1000:6000", "--duration", "0.5", "--quiet",
+                 "--out", str(out)]) == 0
+    lines = [ln for ln in capsys.readouterr().out.splitlines() if ln.startswith("largest ")]
+    with xr.open_dataset(out) as ds:
+        amp = ds["order_amplitude"].transpose("order", "speed_rpm").values
+        names = list(ds["order_name"].values)
+    read = [k for k in range(len(names)) if not np.all(np.isnan(amp[k]))]
+    tops = sorted(((float(np.nanmax(amp[k])), names[k]) for k in read), reverse=True)
+    assert len(lines) == len(read) and tops[0][1] == "mesh[1] (pinion2-wheel2)"
+    for line, (top, name) in zip(lines, tops):
+        assert line.startswith(f"largest {name} amplitude {top:.4g} N at ")

@@ -52,6 +52,15 @@ def parse_rpm_range(text: str) -> tuple[float, float]:
         raise ParameterError(f"--rpm {text!r}: allowed START:END in r/min, e.g. 500:3000 (a run-down: 3000:500)") from None
 
 
+#: Orders whose resonance speeds are printed: the first, and those reaching this share of the strongest response.
+RESONANCE_SHARE = 0.25
+
+
+def _duration_text(s: float) -> str:
+    """A window length: ms below a second, else s."""
+    return f"{s * 1e3:.3g} ms" if s < 1.0 else f"{s:.3g} s"
+
+
 def run(args: argparse.Namespace) -> int:
     """Run the command; the exit status."""
     s = build_system(args)
@@ -66,23 +75,36 @@ def run(args: argparse.Namespace) -> int:
                samples_per_mesh=args.samples_per_mesh, window=args.window, overlap=args.overlap,
                mesh_harmonics=args.mesh_harmonics, rtol=args.rtol, progress=False if args.quiet else None, **kw)
     sp = json.loads(ds.attrs["runup_json"])
-    first = ds["order_amplitude"].isel(order=0)
+    amp = ds["order_amplitude"].transpose("order", "speed_rpm").values
+    names, unit, rpm = ds["order_name"].values, ds["order_amplitude"].attrs["units"], ds["speed_rpm"].values
     print(f"{'run-up' if end > start else 'run-down'} {start:g} -> {end:g} r/min in {args.duration:g} s: "
           f"{ds.sizes['time']} outputs, {ds.attrs.get('stats_steps', 0)} steps; order map of {sp['channel']} over "
-          f"{ds.sizes['speed_rpm']} windows of {sp['window_s'] * 1e3:.3g} ms ({sp['frequency_resolution_hz']:.3g} Hz)")
-    if np.all(np.isnan(first.values)):
-        # every window too short for the order (fewer than MIN_CYCLES of it): nothing to rank
-        print(f"no {ds['order_name'].values[0]} amplitude read: the order turns fewer than {MIN_CYCLES:g} times "
-              f"within each window (a longer run, or a longer --window)")
+          f"{ds.sizes['speed_rpm']} windows of {_duration_text(sp['window_s'])} ({sp['frequency_resolution_hz']:.3g} Hz)")
+    read = [k for k in range(len(names)) if not np.all(np.isnan(amp[k]))]
+    if not read:
+        # every window too short for every order (fewer than MIN_CYCLES of it): nothing to rank
+        print(f"no order amplitude read: each order turns fewer than {MIN_CYCLES:g} times within each window "
+              "(a longer run, or a longer --window)")
     else:
-        i = int(np.nanargmax(first.values))
-        print(f"largest {ds['order_name'].values[0]} amplitude {float(first[i]):.4g} "
-              f"{ds['order_amplitude'].attrs['units']} at {float(ds['speed_rpm'][i]):.5g} r/min")
+        # every order's largest amplitude, largest first: the strongest response is never left out
+        tops = sorted(((float(np.nanmax(amp[k])), k) for k in read), reverse=True)
+        for top, k in tops:
+            i = int(np.nanargmax(amp[k]))
+            print(f"largest {names[k]} amplitude {top:.4g} {unit} at {float(rpm[i]):.5g} r/min")
+        skipped = len(names) - len(read)
+        if skipped:
+            print(f"  ({skipped} order(s) not read: fewer than {MIN_CYCLES:g} cycles within each window)")
     lo, hi = sorted((start, end))
-    for j, r in enumerate(ds["resonance_speed_rpm"].isel(order=0).values):
-        if lo <= r <= hi:
-            print(f"  resonance: {ds['order_name'].values[0]} meets f{j + 1} = "
-                  f"{float(ds['natural_frequency'][j]):.5g} Hz at {r:.5g} r/min")
+    res = ds["resonance_speed_rpm"].transpose("order", "mode").values
+    # the resonances of the first order and of every order whose largest response is at least
+    # RESONANCE_SHARE of the strongest one's
+    strong = {0} | {k for top, k in tops if top >= RESONANCE_SHARE * tops[0][0]} if read else {0}
+    for k, name in enumerate(names):
+        if k not in strong:
+            continue
+        for j, r in enumerate(res[k]):
+            if lo <= r <= hi:
+                print(f"  resonance: {name} meets f{j + 1} = {float(ds['natural_frequency'][j]):.5g} Hz at {r:.5g} r/min")
     print(f"wrote {write_netcdf(ds, args.out)}")
     if args.plot:
         print(f"wrote {plot_order_map(ds, args.plot, overwrite=args.overwrite)}")
