@@ -12,12 +12,15 @@ contact loss per mesh are tested in the core (crates/geardyn-core/src/train/plan
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
 
 import geardyn
 from geardyn import ParameterError
+from geardyn.analysis.response import static_mesh_forces, unloaded_note
+from geardyn.cli import main
 from geardyn.model import compiled
 
 ALPHA = 24.6  # deg, both meshes
@@ -270,3 +273,17 @@ def test_the_fundamental_matrix_of_a_stage_losing_contact_matches_the_flow():
     # 5.1e-4 at 3e-6, 5.8e-5 at 1e-6; round-off takes over below, 2.3e-4 at 1e-7)
     coarse, fine = worst(3e-6), worst(1e-6)
     assert fine < 2e-4 and coarse / fine > 5, (coarse, fine)
+
+
+def test_a_stage_that_nothing_loads_is_said_to_be_unloaded(capsys):
+    # examples/planetary_stage.toml has no torque (a file for geardyn modes): every mesh's static
+    # force is 0 and the motion a free rotation; simulate says so. Its geometry variant is loaded
+    # (a torque: static mesh forces of about 550 N) and gets no note
+    examples = Path(__file__).resolve().parents[1] / "examples"
+    free = geardyn.load_system(examples / "planetary_stage.toml")
+    assert np.all(static_mesh_forces(free) == 0.0) and "nothing loads this system" in unloaded_note(free)
+    loaded = geardyn.load_system(examples / "planetary_stage_geometry.toml")
+    assert np.all(np.abs(static_mesh_forces(loaded)) > 100.0) and unloaded_note(loaded) == ""
+    assert unloaded_note(geardyn.presets.zhou2015()) == ""
+    assert main(["simulate", "--system", str(examples / "planetary_stage.toml"), "--revolutions", "0.2", "--quiet"]) == 0
+    assert "note: nothing loads this system" in capsys.readouterr().out

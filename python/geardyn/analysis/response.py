@@ -338,6 +338,24 @@ def _smooth(n: int, t0: float, dt: float, breaks: np.ndarray, contact: np.ndarra
     return ~bad
 
 
+def unloaded_note(p) -> str:
+    """A note for a gear train that nothing loads: no torque and no unbalance, and every mesh's
+    static force 0 (`static_mesh_forces`). Its steady state is the free rotation at the reference
+    speed, with no dynamics for an analysis to show (`examples/planetary_stage.toml`, a file for
+    `geardyn modes`). Empty for any other system."""
+    if not isinstance(p, System):
+        return ""
+    d = p.to_dict()
+    if d.get("torque") or d.get("unbalance"):
+        return ""
+    lay = layout(p)
+    if not lay.meshes or np.any(static_mesh_forces(p, lay) != 0.0):
+        return ""
+    return ("nothing loads this system: it has no torque, and every mesh's static force is 0 N; its steady state is "
+            "the free rotation at the reference speed, with no dynamics to show (add a [[torque]]; geardyn modes "
+            "gives its natural frequencies)")
+
+
 def empty(lay: Layout) -> dict[str, np.ndarray]:
     """The measures of a failed run (NaN)."""
     return {k: np.full(_size(lay, DEFINITIONS[k][0]), np.nan) for k in DEFINITIONS}
@@ -428,5 +446,5 @@ def labels(p) -> dict[str, tuple[str, str]]:
     return out
 
 
-__all__ = ["labels", "Layout", "Bearing", "layout", "static_mesh_forces", "measures", "refinement", "fastest_mesh_period",
+__all__ = ["labels", "unloaded_note", "Layout", "Bearing", "layout", "static_mesh_forces", "measures", "refinement", "fastest_mesh_period",
            "DEFINITIONS", "MEASURES", "MEASURE_PER_MESH", "units", "empty"]

@@ -8,6 +8,7 @@ from ..atomic import check_distinct, check_files_in, check_output, check_writabl
 from ..errors import ParameterError
 from ..export import check_csv, trajectory_csv
 from ..analysis import timescales
+from ..analysis.response import unloaded_note
 from ..model import facts, model_info
 from ..plot.trajectory import save_trajectory_figures
 from ..analysis.simulate import DEFAULT_MAX_OUTPUT_BYTES, SAMPLES_PER_MESH, SAVE_EVERY, STEPS_PER_MESH, simulate
@@ -127,6 +128,8 @@ def run(args: argparse.Namespace) -> int:
     t_unit = " (dimensionless time)" if f.dimensionless else f" {f.time_unit}"
     print(f"simulated {len(traj)} outputs of model '{p.model}' to t = {traj.t[-1]:.6g}{t_unit}; {traj.stats['steps']} steps"
           + method_summary(args.method, traj.stats))
+    if unloaded_note(p):
+        print(f"note: {unloaded_note(p)}")
     if args.out:
         out = write_netcdf(traj.to_xarray(), args.out)
         print(f"wrote {out}")
