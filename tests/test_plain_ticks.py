@@ -63,3 +63,11 @@ def test_a_tiny_span_about_a_large_value_takes_an_offset():
             assert a.labelpad >= 16.0  # the axis label below the offset
     # a span of 1.7e-4 of the value stays plain (the test above it)
     assert all("e" not in t for t in labels(np.array([1.0, 1.000166])))
+
+
+def test_a_dynamic_factor_just_above_1_is_labelled_with_its_values():
+    # K_v of the NREL gearbox's meshes: 1 + 2e-5 at most. An offset ("1e-5+1" over ticks 0 ... 2)
+    # read as K_v = 2; the labels are the values themselves (at most 8 digits)
+    got = labels(np.array([1.0, 1.00002]))
+    assert len(set(got)) == len(got) >= 3 and all(0.99999 <= float(t) <= 1.00003 for t in got), got
+    assert all(len(t) <= 9 for t in got), got

@@ -26,6 +26,10 @@ from .style import label, plain_ticks, stability_runs
 
 #: Colours of the elements' lines (Okabe-Ito, then greys).
 COLORS = ("#0072B2", "#D55E00", "#009E73", "#CC79A7", "#E69F00", "#56B4E9", "#000000", "#F0E442")
+#: Past len(COLORS) elements the colours repeat with the next marker and line style (the NREL 5 MW
+#: gearbox has 13 meshes): every element's curve stays its own, up to 32 of them.
+MARKERS = ("o", "s", "^", "D")
+LINES = ("-", "--", "-.", ":")
 #: Parameters that are the reference speed (natural frequencies are marked where mesh orders meet them).
 SPEED_KEYS = ("speed_rpm", "speed.rpm")
 _SHOWN = {"N": (1e-3, "kN"), "m": (1e6, "um"), "1": (1.0, "dimensionless")}
@@ -114,8 +118,9 @@ def response_axes(stores: Sequence, measure: str = "dynamic_factor", *, select: 
                     ax.plot(ds[xname].values * fx, yb.values * fy, ls, marker=mk, ms=4, color=color, lw=0.9,
                             mfc="none" if b == "down" else color, label=once(f"{el}, sweep {b}"))
             else:
-                ax.plot(ds[xname].values * fx, y.values * fy, "-o", ms=3, color=color, lw=1.0,
-                        label=once(f"{el}" + (", sweep" if len(stores) > 1 else "")))
+                style = (k // len(COLORS)) % len(MARKERS)
+                ax.plot(ds[xname].values * fx, y.values * fy, ls=LINES[style], marker=MARKERS[style], ms=3,
+                        color=color, lw=1.0, label=once(f"{el}" + (", sweep" if len(stores) > 1 else "")))
     xlab = label(p, key) if p is not None else key
     if p is not None and key in SPEED_KEYS and isinstance(p, System) and natural:
         _mark_crossings(ax, p)

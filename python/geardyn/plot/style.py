@@ -148,11 +148,17 @@ def frequency_label(source) -> str:
     return f"frequency ({f.frequency_unit})" if not f.dimensionless else f"frequency (cycles per unit tau, {DIMENSIONLESS})"
 
 
+#: An axis spanning less than this share of its values takes an offset: its plain labels would need
+#: more than about eight significant digits (1.000020 for a dynamic factor 2e-5 above 1 stays plain,
+#: where an offset "1e-5+1" read as values 0 to 2; 138.0878575 um +- 1e-10 takes the offset).
+OFFSET_SPAN = 1e-6
+
+
 class _PlainFormatter(ScalarFormatter):
     """Plain tick labels (no offset, no shared exponent) while the axis's values are of a size
     plain numbers show, |v| in [1e-3, 1e7); beyond it (a motion at round-off, 1e-15 um) each
     tick carries its own value to 3 significant digits ("2.5e-15"), never a row of zeros.
-    An axis whose span is below 1e-4 of its values (a steady state's round-off about a static
+    An axis whose span is below OFFSET_SPAN (1e-6) of its values (a steady state's round-off about a static
     deflection: 1e-10 um about 138 um) takes an offset shown at its end instead of labels of
     a dozen digits that run into each other."""
 
@@ -164,7 +170,7 @@ class _PlainFormatter(ScalarFormatter):
         if self.axis is not None:
             lo, hi = self.axis.get_view_interval()
             size = max(abs(lo), abs(hi))
-            offset = bool(size > 0 and abs(hi - lo) < 1e-4 * size)
+            offset = bool(size > 0 and abs(hi - lo) < OFFSET_SPAN * size)
             # the residuals about the offset in matplotlib's shared exponent (e.g. "1e-10")
             self.set_useOffset(offset)
             self.set_scientific(offset)
