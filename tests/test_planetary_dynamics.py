@@ -275,7 +275,7 @@ def test_the_fundamental_matrix_of_a_stage_losing_contact_matches_the_flow():
     assert fine < 2e-4 and coarse / fine > 5, (coarse, fine)
 
 
-def test_a_stage_that_nothing_loads_is_said_to_be_unloaded(capsys):
+def test_a_stage_that_nothing_loads_is_said_to_be_unloaded(tmp_path, capsys):
     # examples/planetary_stage.toml has no torque (a file for geardyn modes): every mesh's static
     # force is 0 and the motion a free rotation; simulate says so. Its geometry variant is loaded
     # (a torque: static mesh forces of about 550 N) and gets no note
@@ -286,4 +286,7 @@ def test_a_stage_that_nothing_loads_is_said_to_be_unloaded(capsys):
     assert np.all(np.abs(static_mesh_forces(loaded)) > 100.0) and unloaded_note(loaded) == ""
     assert unloaded_note(geardyn.presets.zhou2015()) == ""
     assert main(["simulate", "--system", str(examples / "planetary_stage.toml"), "--revolutions", "0.2", "--quiet"]) == 0
+    assert "note: nothing loads this system" in capsys.readouterr().out
+    assert main(["analyze", "--system", str(examples / "planetary_stage.toml"), "--samples", "20", "--lyapunov-periods",
+                 "0", "--quiet", "--out", str(tmp_path / "an")]) == 0
     assert "note: nothing loads this system" in capsys.readouterr().out

@@ -323,7 +323,9 @@ calls = [
     ("steady_state_rk4_sampling", lambda: geardyn.steady_state(p, transient_revolutions=0, samples=100000,
                                                                method="rk4", series_per_mesh=1, coords=["x1"])),
     ("lyapunov_rk4", lambda: _core.Model(p.model, p.core_dict()).lyapunov_exponents(x0, 0.0, tm, 10**7, method="rk4")),
-    ("analyze", lambda: main(["analyze", "--transient", "20000", "--out", "an"])),
+    # (5000 revolutions: about 3.6e6 steps, long enough to interrupt; 20000 would be over the 1e7 steps one
+    # integration may take, which analyze now refuses before it starts)
+    ("analyze", lambda: main(["analyze", "--transient", "5000", "--out", "an"])),
 ]
 for name, call in calls:
     print("ready", name, flush=True)

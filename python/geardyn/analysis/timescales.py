@@ -242,7 +242,7 @@ class Cost:
 
     def text(self, unit: str = "s") -> str:
         return (f"{self.simulated:.4g} {unit} simulated, about {self.steps:.3g} steps, {format_bytes(self.memory)} of "
-                f"results, about {_duration(self.wall)} of wall time")
+                f"results, about {_duration(self.wall)} of wall time for the integration")
 
 
 def duration_text(s: float) -> str:

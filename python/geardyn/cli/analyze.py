@@ -55,7 +55,7 @@ def run(args: argparse.Namespace) -> int:
         print(f"0-1 test K = {an.K:.3f}")
     for name, c in an.bearing_contacts().items():
         print(f"{name}: {c['contact_losses']:.4g} rolling-element contact losses per period")
-    for note in cl.notes + ([unloaded_note(p)] if unloaded_note(p) else []):
+    for note in list(cl.notes) + ([unloaded_note(p)] if unloaded_note(p) else []):
         print(f"note: {note}")
     unit = facts(p).unit(coord) or ""
     amp = f" {unit}" if unit and unit != DIMENSIONLESS else ""
