@@ -197,8 +197,7 @@ def transient(p, period: float | None = None) -> Transient:
     sd = slowest_decay(p)
     lo, hi = MIN_SECTION_PERIODS * period, MAX_SECTION_PERIODS * period
     if sd is None:
-        t, why, rate, fr = lo, (f"no damped mode: nothing decays, so the transient is the least, "
-                                f"{MIN_SECTION_PERIODS} section periods"), None, None
+        t, why, rate, fr = lo, "no damped mode: nothing decays, so the transient is the least", None, None
     else:
         rate, fr = sd
         t = DECAY_TIMES / rate

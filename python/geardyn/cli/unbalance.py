@@ -84,5 +84,5 @@ def run(args: argparse.Namespace) -> int:
     if args.out:
 
         plot_unbalance_response(resp, args.out, nodes, phase=args.phase, overwrite=args.overwrite)
-        print(f"figure: {args.out}")
+        print(f"wrote {args.out}")
     return 0
