@@ -452,7 +452,9 @@ class Modes:
             ks = _ties(self.kinetic_shares[i])
             each = " each" if len(ks) > 1 else ""
             dof = f"{'+'.join(self.dofs[k] for k in ks)} {self.kinetic_shares[i, ks[0]]:.2f}{each}"
-            turn = f"  {self.whirl[i]} ({self.whirl_ratios[i]:+.2g})" if whirl and self.whirl[i] else ""
+            # a planar orbit's ratio is round-off (-2.1e-15): not printed
+            turn = (f"  {self.whirl[i]}" + ("" if self.whirl[i] == "planar" else f" ({self.whirl_ratios[i]:+.2g})")
+                    if whirl and self.whirl[i] else "")
             rows.append(f"{i:>4}  {self.frequencies_hz[i]:>14.3f}  {el:<56}  {dof:<32}{turn}".rstrip())
         if self.gyroscopic:
             rows.append(self.stability_line())
