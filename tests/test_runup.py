@@ -178,6 +178,9 @@ def test_command_line_run_up_and_its_order_map(tmp_path, capsys):
     text = capsys.readouterr().out
     assert "resonance: mesh[0] (pinion-wheel) meets f1 = 355.88 Hz at 1067.6 r/min" in text
     assert main(["plot", str(out), "--kind", "order-map", "--out", str(fig2)]) == 0
+    # without --kind, a run-up's file is named for what it is, with the kind that plots it
+    assert main(["plot", str(out), "--out", str(tmp_path / "x.png")]) == 2
+    assert "is a run-up result (geardyn runup), not a sweep store: plot it with --kind order-map" in capsys.readouterr().err
     import xarray as xr
 
     with xr.open_dataset(out) as ds:

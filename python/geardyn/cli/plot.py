@@ -6,6 +6,7 @@ import argparse
 from pathlib import Path
 
 from ..atomic import check_output, is_continuation_store
+from ..errors import ParameterError
 from ..analysis.periodic.store import open_continuation
 from ..plot.continuation import plot_continuation
 from ..plot.order_map import plot_order_map
@@ -38,6 +39,17 @@ def add_parser(sub) -> None:
     p.set_defaults(func=run)
 
 
+def _is_runup(path: str) -> bool:
+    """Whether the file at `path` is a run-up's NetCDF (its attribute runup_json)."""
+    import xarray as xr  # heavy: imported on first use
+
+    try:
+        with xr.open_dataset(path) as ds:
+            return "runup_json" in ds.attrs
+    except (OSError, ValueError):
+        return False
+
+
 def run(args: argparse.Namespace) -> int:
     """Run the command; the exit status."""
     check_output(args.out, "figure", args.overwrite)
@@ -54,6 +66,9 @@ def run(args: argparse.Namespace) -> int:
                       select=args.select.split(",") if args.select else None, overwrite=args.overwrite)
         print(f"wrote {args.out}")
         return 0
+    if Path(args.store).is_file() and _is_runup(args.store):
+        raise ParameterError(f"'{args.store}' is a run-up result (geardyn runup), not a sweep store: plot it with "
+                             "--kind order-map")
     if is_continuation_store(Path(args.store)):  # a branch of periodic orbits: its response curve
         sweeps = [open_sweep(s) for s in args.sweep]
         plot_continuation(open_continuation(args.store), args.out, measure=args.measure or "pp", sweeps=sweeps,
