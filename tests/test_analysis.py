@@ -148,3 +148,6 @@ def test_a_coordinate_at_rest_by_symmetry_is_measured_against_its_state_scale():
     scale = info["state_scale"][info["state_names"].index("stage_sun.y")]
     assert an.coord == "stage_sun.y" and an.constant and an.peaks == [] and an.K is None
     assert an.resolution == pytest.approx(300 * 1e-9 * scale, rel=1e-12) and an.spread < 1e-6 * an.resolution
+    # a sweep's point runs no 0-1 test on it either (the same point: K NaN, not the round-off's 0.999)
+    ds = geardyn.sweep(s, "speed_rpm", [float(s.value("speed.rpm"))], progress=False, workers=1)
+    assert np.isnan(float(ds["K"].values.ravel()[0]))

@@ -198,6 +198,7 @@ def test_simulate_records_50_section_periods_of_a_slow_rotor_by_default(tmp_path
     rev = model_info(box)["revolution_period"]
     assert default_revolutions(box) * rev == pytest.approx(50 * ts.section(box).period, rel=1e-12)
     assert default_revolutions(geardyn.presets.zhou2015()) == 50.0
+    assert default_revolutions(box, 5) == 50.0  # at 5 outputs per mesh period its 50 revolutions fit
     for name in ("pair", "planetary_stage", "gearbox_two_stage", "ross_geared_rotor"):
         assert default_revolutions(geardyn.load_system(FILE.parent / f"{name}.toml")) == 50.0
     out = tmp_path / "box.nc"

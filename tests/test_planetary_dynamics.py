@@ -281,10 +281,16 @@ def test_a_stage_that_nothing_loads_is_said_to_be_unloaded(tmp_path, capsys):
     # (a torque: static mesh forces of about 550 N) and gets no note
     examples = Path(__file__).resolve().parents[1] / "examples"
     free = geardyn.load_system(examples / "planetary_stage.toml")
-    assert np.all(static_mesh_forces(free) == 0.0) and "nothing loads this system" in unloaded_note(free)
+    run = geardyn.simulate(free, revolutions=0.2)
+    assert np.all(static_mesh_forces(free) == 0.0) and "nothing loads this system" in unloaded_note(free, run.mesh_force)
+    # an excitation without a load (a sun-planet transmission error) moves the meshes: no note
+    # (26 N of mesh force over 0.2 revolutions, measured)
+    excited = free.replace({"planetary.0.sun_planet.er": 5e-6})
+    moved = geardyn.simulate(excited, revolutions=0.2)
+    assert np.abs(moved.mesh_force).max() > 1.0 and unloaded_note(excited, moved.mesh_force) == ""
     loaded = geardyn.load_system(examples / "planetary_stage_geometry.toml")
-    assert np.all(np.abs(static_mesh_forces(loaded)) > 100.0) and unloaded_note(loaded) == ""
-    assert unloaded_note(geardyn.presets.zhou2015()) == ""
+    assert np.all(np.abs(static_mesh_forces(loaded)) > 100.0) and unloaded_note(loaded, np.zeros(3)) == ""
+    assert unloaded_note(geardyn.presets.zhou2015(), np.zeros(3)) == ""
     assert main(["simulate", "--system", str(examples / "planetary_stage.toml"), "--revolutions", "0.2", "--quiet"]) == 0
     assert "note: nothing loads this system" in capsys.readouterr().out
     assert main(["analyze", "--system", str(examples / "planetary_stage.toml"), "--samples", "20", "--lyapunov-periods",

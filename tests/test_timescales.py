@@ -2,6 +2,7 @@
 system's time scales"): the slowest damped mode against its closed form, the transient
 and section rules, the estimated cost against the run it estimates."""
 
+import json
 from pathlib import Path
 
 import numpy as np
@@ -11,6 +12,7 @@ import geardyn
 from geardyn.analysis import timescales as ts
 from geardyn.cli import main
 from geardyn.model import facts, model_info
+from geardyn.sweep.store import store_matches
 
 # two rotors on a damped shaft, the speed given on the first: the only non-rigid mode is
 # J_e th'' + c th' + k th = 0 (J_e = J1 J2 / (J1 + J2)): decay c / (2 J_e), damped frequency
@@ -104,7 +106,7 @@ def test_the_estimated_cost_is_within_a_factor_of_the_run(preset):
     assert cost.simulated == pytest.approx(T) and cost.wall > 0
 
 
-def test_a_given_transient_is_lengthened_to_whole_section_periods_so_the_section_keeps_its_phase():
+def test_a_given_transient_is_lengthened_to_whole_section_periods_so_the_section_keeps_its_phase(tmp_path):
     # examples/gearbox_two_stage.toml settles on a period-1 orbit: a transient of 100 or 112 motor
     # revolutions ends between section times (35.85 and 40.2 section periods). Lengthened to whole
     # periods, the section points are the default analysis' (before: -1.8842 and -1.8666 um against
@@ -127,8 +129,13 @@ def test_a_given_transient_is_lengthened_to_whole_section_periods_so_the_section
         assert np.abs(pts - ref).max() < 1e-12, (given, np.abs(pts - ref).max())
         st = geardyn.steady_state(s, transient_revolutions=given, samples=20, coords=("pinion1.y",))
         assert np.array_equal(st.section("pinion1.y"), pts)
-    ds = geardyn.sweep(s, "speed_rpm", [float(s.value("speed.rpm"))], transient_revolutions=100.0, samples=20,
-                       coords=("pinion1.y",), progress=False, workers=1)
+    kw = dict(transient_revolutions=100.0, samples=20, coords=("pinion1.y",))
+    ds = geardyn.sweep(s, "speed_rpm", [float(s.value("speed.rpm"))], progress=False, workers=1,
+                       store=tmp_path / "s.zarr", **kw)
+    # the store records the lengthened transient, and the same arguments match it
+    stored = json.loads(json.loads((tmp_path / "s.zarr" / "zarr.json").read_text())["attributes"]["spec_json"])
+    assert stored["transient_revolutions"] == ts.whole_periods(s, 100.0, period) > 100.0
+    assert store_matches(tmp_path / "s.zarr", s, "speed_rpm", [float(s.value("speed.rpm"))], **kw)
     # the sweep's transient runs at its looser transient tolerance (1e-6): its first point is 2.1e-12 m
     # off, the others 8.6e-15 (measured); at the wrong phase they were 6.3e-8 m off
     assert np.abs(ds["poincare"].values.ravel() - ref).max() < 1e-11
@@ -147,3 +154,7 @@ def test_a_decay_within_the_eigenvalues_round_off_is_undamped_and_a_transient_ov
     err = capsys.readouterr().err
     assert "needs about" in err and "more than the 1e+07 one integration may take; give a shorter transient" in err
     assert "Traceback" not in err and not out.exists()
+    # the same with --quiet and from Python: the refusal does not depend on the printed plan
+    assert main(["analyze", "--system", str(path), "--quiet", "--out", str(out)]) == 2
+    with pytest.raises(geardyn.ParameterError, match=r"needs about .* steps .* give a shorter transient: --transient"):
+        geardyn.analyze(geardyn.load_system(path))

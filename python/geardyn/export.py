@@ -71,7 +71,10 @@ def trajectory_csv(traj, path, *, overwrite: bool = False) -> Path:
     header = [f"t ({t_unit})"] + [f"{n} ({_unit(traj.params, n)})" for n in names]
     cols = np.column_stack([traj.t] + [np.asarray(traj[n]) for n in names])
     rows = ([repr(float(v)) for v in r] for r in cols)
-    return _write(path, f"trajectory of model '{model}' (geardyn {__version__})", header, rows)
+    # the angles and their rates are deviations from the nominal rotation (docs/model.md): say so where they are
+    note = "; angles th and rates dth are deviations from the nominal rotation w t" if any(
+        n.endswith((".th", ".dth")) or n.startswith(("th", "dth")) for n in names) and not f.dimensionless else ""
+    return _write(path, f"trajectory of model '{model}' (geardyn {__version__}){note}", header, rows)
 
 
 def sweep_summary_csv(ds, path, *, overwrite: bool = False) -> Path:

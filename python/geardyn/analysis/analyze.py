@@ -232,7 +232,8 @@ def steady_state(
 ) -> SteadyState:
     """Integrates a transient of `transient_revolutions` revolutions of the reference body
     (default None: from the system's time scales, `geardyn.analysis.timescales.transient`; 200
-    revolutions of gear 1 for the seed's models), then samples `samples` section periods
+    revolutions of gear 1 for the seed's models; a given one lengthened to whole section periods,
+    `timescales.whole_periods`, counted from `t0`), then samples `samples` section periods
     (the excitation period, a train's default section `timescales.section`, or with
     section="mesh" the mesh period): the Poincare points (full states, landed on
     exactly) and a uniform series of `coords` with `series_per_mesh` samples per
@@ -569,10 +570,11 @@ def series_resolution(p, name: str, x, rtol: float) -> float:
     """The smallest motion of channel `name` (its series `x`, integrated at `rtol`) the tolerance
     vouches for: `classify.noise_floor` (NOISE_PER_RTOL x rtol x the magnitude) of the larger of
     its largest |x| and, for a state, its state scale (the integrator's absolute error is relative
-    to it: a coordinate at rest by symmetry, as a stage's sun at 1e-21 m, is not measured
+    to it: a coordinate at rest by symmetry, as a stage's sun at 8.8e-20 m, is not measured
     against its own round-off)."""
     info = model_info(p)
     x = np.asarray(x, dtype=float)
+    x = x[np.isfinite(x)]
     size = float(np.max(np.abs(x))) if x.size else 0.0
     if name in info["state_names"]:
         size = max(size, float(info["state_scale"][info["state_names"].index(name)]))
@@ -589,11 +591,14 @@ def _refuse_a_transient_over_the_step_limit(p, tr, period: float, rate: float) -
     f = facts(p)
     rev = float(model_info(p)["revolution_period"])
     periods = max(int(0.5 * CORE_MAX_STEPS / rate / period), 1)
+    unit = "" if f.dimensionless else f" {f.time_unit}"
+    per = "per time unit" if f.dimensionless else f"per {f.time_unit}"
+    revs = periods * period / rev
     raise ParameterError(
-        f"analyze: the transient, {tr.time:.4g} {f.time_unit} ({tr.reason}), needs about {need:.3g} steps "
-        f"(about {rate:.3g} per {f.time_unit}), more than the {CORE_MAX_STEPS:.0e} one integration may take; give a "
-        f"shorter transient: {periods} section periods ({periods * period / rev:.4g} {f.revolution_word}, "
-        f"--transient / transient_revolutions) take half of them, and the settling test says whether the motion settled")
+        f"analyze: the transient, {tr.time:.4g}{unit} ({tr.reason}), needs about {need:.3g} steps (about {rate:.3g} "
+        f"{per}), more than the {CORE_MAX_STEPS:.0e} one integration may take; give a shorter transient: "
+        f"--transient {revs:.4g} (transient_revolutions: {periods} section periods) needs about half that limit, and "
+        "the settling test says whether the motion settled")
 
 
 def analyze(
@@ -674,18 +679,20 @@ def analyze(
     # the 0-1 test reads the model's default coordinate, whatever is shown
     base = default_coord(p)
     coords = tuple(dict.fromkeys((coord, vel, base)))
+    # the plan's cost, from a short pilot (a few section periods): printed with `announce`, and a
+    # transient over the step limit refused before anything else is integrated
+    unit = facts(p).time_unit
+    per_period = spm * max(int(round(sec.period / info["mesh_period"])), 1)
+    memory = samples * 8 * (info["dim"] + 2 + per_period * (len(coords) + 2))
+    kinds = ("tangent", "two_trajectory") if both_methods else ("tangent",)
+    cost = timescales.estimate(p, tr.time + samples * sec.period, memory, rtol=rtol,
+                               lyapunov_time=lyapunov_periods * sec.period, lyapunov_kinds=kinds if lyapunov_periods else ())
     if announce is not None:
-        unit = facts(p).time_unit
-        per_period = spm * max(int(round(sec.period / info["mesh_period"])), 1)
-        memory = samples * 8 * (info["dim"] + 2 + per_period * (len(coords) + 2))
-        kinds = ("tangent", "two_trajectory") if both_methods else ("tangent",)
-        cost = timescales.estimate(p, tr.time + samples * sec.period, memory, rtol=rtol,
-                                   lyapunov_time=lyapunov_periods * sec.period, lyapunov_kinds=kinds if lyapunov_periods else ())
         announce(f"section: every {sec.period:.4g} {unit} ({sec.reason})")
         announce(f"transient: {tr.time:.4g} {unit} ({tr.reason})")
         announce(f"estimated cost: {cost.text(unit)} (transient, {samples} sampled periods"
                  + (f", Lyapunov exponents over {lyapunov_periods} periods" if lyapunov_periods else "") + ")")
-        _refuse_a_transient_over_the_step_limit(p, tr, sec.period, cost.rate)
+    _refuse_a_transient_over_the_step_limit(p, tr, sec.period, cost.rate)
     kinds = (("tangent", "two_trajectory") if both_methods else ("tangent",)) if lyapunov_periods else ()
     stages = [("transient", tr.time), ("sampling", samples * sec.period)]
     stages += [(_LYAPUNOV_STAGE[k], _LYAPUNOV_RUNS[k] * lyapunov_periods * sec.period) for k in kinds]

@@ -338,22 +338,25 @@ def _smooth(n: int, t0: float, dt: float, breaks: np.ndarray, contact: np.ndarra
     return ~bad
 
 
-def unloaded_note(p) -> str:
-    """A note for a gear train that nothing loads: no torque and no unbalance, and every mesh's
-    static force 0 (`static_mesh_forces`). Its steady state is the free rotation at the reference
-    speed, with no dynamics for an analysis to show (`examples/planetary_stage.toml`, a file for
-    `geardyn modes`). Empty for any other system."""
+def unloaded_note(p, mesh_forces) -> str:
+    """A note for a gear train that nothing loads: no torque and no unbalance, every mesh's
+    static force 0 (`static_mesh_forces`), and every mesh force of the run (`mesh_forces`, any
+    shape: a trajectory's or the section points') 0 as well, so no excitation (an eccentricity,
+    a transmission error, a defect) moves it either. Its motion is then the free rotation at the
+    reference speed, with nothing for an analysis to show (`examples/planetary_stage.toml`, a
+    file for `geardyn modes`). Empty for any other system or run."""
     if not isinstance(p, System):
         return ""
     d = p.to_dict()
     if d.get("torque") or d.get("unbalance"):
         return ""
     lay = layout(p)
-    if not lay.meshes or np.any(static_mesh_forces(p, lay) != 0.0):
+    f = np.asarray(mesh_forces, dtype=float)
+    if not lay.meshes or f.size == 0 or np.any(f != 0.0) or np.any(static_mesh_forces(p, lay) != 0.0):
         return ""
-    return ("nothing loads this system: it has no torque, and every mesh's static force is 0 N; its steady state is "
-            "the free rotation at the reference speed, with no dynamics to show (add a [[torque]]; geardyn modes "
-            "gives its natural frequencies)")
+    return ("nothing loads this system: it has no torque, and every mesh force is 0 N, static and over the run; its "
+            "motion is the free rotation at the reference speed, with no dynamics to show (add a [[torque]]; "
+            "geardyn modes gives its natural frequencies)")
 
 
 def empty(lay: Layout) -> dict[str, np.ndarray]:

@@ -6,12 +6,14 @@ from __future__ import annotations
 import argparse
 import sys
 
-from ..analysis.analyze import analyze
+import numpy as np
+
+from ..analysis.analyze import analyze, observe_at_section
 from ..analysis.response import unloaded_note
 from ..atomic import check_files_in, check_writable
 from ..analysis.classify import lyapunov_interval, lyapunov_significance
 from ..export import ANALYSIS_FILES, save_analysis
-from ..model import DIMENSIONLESS, facts
+from ..model import DIMENSIONLESS, facts, model_info
 from .common import add_param_args, build_params, check_coord
 
 
@@ -22,7 +24,7 @@ def add_parser(sub) -> None:
     add_param_args(p)
     p.add_argument("--transient", type=float, default=None,
                    help="transient revolutions of gear 1 (a train: of its reference body; default: a train's from its slowest "
-                        "damped mode, docs/analysis.md; 200 for the seed's models)")
+                        "damped mode, docs/analysis.md; 200 for the seed's models; lengthened to whole section periods)")
     p.add_argument("--samples", type=int, default=100, help="sampled excitation periods = Poincare points (default 100)")
     p.add_argument("--lyapunov-periods", type=int, default=100, help="periods averaged for lambda_max (default 100; 0 = skip)")
     p.add_argument("--coord", help="response to show (default: the model's default coordinate, y1 for the 8-DOF model, "
@@ -32,6 +34,16 @@ def add_parser(sub) -> None:
     p.add_argument("--overwrite", action="store_true", help="replace an existing geardyn result of the same kind at the output path(s)")
     p.add_argument("--quiet", action="store_true", help="no plan lines and no progress bar (the bar shows only in a terminal)")
     p.set_defaults(func=run)
+
+
+def _section_mesh_forces(an) -> np.ndarray:
+    """Every mesh force of the analysed system at its section points (samples x meshes)."""
+    st = an.steady
+    names = list(model_info(st.params)["observable_names"])
+    cols = [i for i, n in enumerate(names) if n.startswith("mesh_force[")]
+    if not cols:
+        return np.zeros(0)
+    return np.asarray(observe_at_section(st.params, st.t_section, st.poincare))[:, cols]
 
 
 def run(args: argparse.Namespace) -> int:
@@ -55,12 +67,13 @@ def run(args: argparse.Namespace) -> int:
         print(f"0-1 test K = {an.K:.3f}")
     for name, c in an.bearing_contacts().items():
         print(f"{name}: {c['contact_losses']:.4g} rolling-element contact losses per period")
-    for note in list(cl.notes) + ([unloaded_note(p)] if unloaded_note(p) else []):
+    unloaded = unloaded_note(an.steady.params, _section_mesh_forces(an)) if p.model == "train" else ""
+    for note in list(cl.notes) + ([unloaded] if unloaded else []):
         print(f"note: {note}")
     unit = facts(p).unit(coord) or ""
     amp = f" {unit}" if unit and unit != DIMENSIONLESS else ""
     print(f"leading peaks of {coord}: " + (", ".join(f"{pk.label or '?'} {pk.frequency:.1f} Hz ({pk.amplitude:.3g}{amp})"
-                                                   for pk in an.peaks[:5]) or f"none, {an.resolution_text()}"))
+                                                   for pk in an.peaks[:5]) or (f"none, {an.resolution_text()}" if an.resolution_text() else "none")))
     for kind, path in save_analysis(an, args.out, overwrite=args.overwrite).items():
         print(f"wrote {path}")
     return 0

@@ -63,10 +63,11 @@ DEFAULT_PERIODS = 50
 DEFAULT_MAX_OUTPUTS = 1_000_000
 
 
-def default_revolutions(p) -> float:
+def default_revolutions(p, per_mesh: float = 50.0) -> float:
     """What `geardyn simulate` records without --revolutions or --t-end: 50 revolutions of gear 1
     (a train: of its reference body); for a train whose 50 revolutions would record more than
-    DEFAULT_MAX_OUTPUTS outputs at 50 per mesh period (a slow wind rotor: the NREL 5 MW gearbox's
+    DEFAULT_MAX_OUTPUTS outputs at `per_mesh` per mesh period (the run's output rate: 50 by default;
+    a slow wind rotor: the NREL 5 MW gearbox's
     are 248 s, 7.2 GiB, refused), 50 section periods (`timescales.section`: the common period of
     its excitations, or the longest of them) where those are shorter (4.4 s there). Every shipped
     example but the NREL gearbox and its spur equivalent keeps its 50 revolutions."""
@@ -75,7 +76,7 @@ def default_revolutions(p) -> float:
         return n
     info = model_info(p)
     rev = float(info["revolution_period"])
-    if n * rev / float(info["mesh_period"]) * 50 <= DEFAULT_MAX_OUTPUTS:
+    if n * rev / float(info["mesh_period"]) * per_mesh <= DEFAULT_MAX_OUTPUTS:
         return n
     return min(n, DEFAULT_PERIODS * timescales.section(p).period / rev)
 
@@ -110,7 +111,11 @@ def run(args: argparse.Namespace) -> int:
     kw = dict(samples_per_mesh=args.samples_per_mesh) if args.samples_per_mesh is not None else {}
     revolutions = args.revolutions
     if args.t_end is None and revolutions is None:
-        revolutions = default_revolutions(p)
+        # the run's own output rate: samples per mesh period, or RK4's recorded steps
+        per_mesh = (((200 if args.steps_per_mesh is None else args.steps_per_mesh) /
+                     (1 if args.save_every is None else args.save_every)) if args.method == "rk4"
+                    else (50 if args.samples_per_mesh is None else args.samples_per_mesh))
+        revolutions = default_revolutions(p, per_mesh)
     traj = simulate(
         p,
         t_end=args.t_end,
@@ -128,8 +133,9 @@ def run(args: argparse.Namespace) -> int:
     t_unit = " (dimensionless time)" if f.dimensionless else f" {f.time_unit}"
     print(f"simulated {len(traj)} outputs of model '{p.model}' to t = {traj.t[-1]:.6g}{t_unit}; {traj.stats['steps']} steps"
           + method_summary(args.method, traj.stats))
-    if unloaded_note(p):
-        print(f"note: {unloaded_note(p)}")
+    note = unloaded_note(p, traj.mesh_force) if p.model == "train" else ""
+    if note:
+        print(f"note: {note}")
     if args.out:
         out = write_netcdf(traj.to_xarray(), args.out)
         print(f"wrote {out}")

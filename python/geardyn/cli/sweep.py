@@ -53,7 +53,7 @@ def add_parser(sub) -> None:
                    help="give up when the Dask cluster has had no worker for this long (default 300)")
     p.add_argument("--transient", type=float, default=None,
                    help="transient revolutions of the reference body (default: a train's from its slowest damped mode, "
-                        "docs/analysis.md; 200 for the seed's models)")
+                        "docs/analysis.md; 200 for the seed's models; lengthened to whole section periods)")
     p.add_argument("--samples", type=int, default=100, help="sampled periods = Poincare points per value (default 100)")
     p.add_argument("--coords", help="channels, comma-separated (default: the model's default coordinate, y1 for the 8-DOF model)")
     p.add_argument("--method", default="dop853", choices=["dop853", "rk4"], help="integrator (default dop853)")

@@ -200,6 +200,7 @@ def fit_ticks(ax, min_ticks: int = 3) -> None:
     -500000 on a narrow panel): the tick count is lowered until neighbouring labels keep a gap
     of half a character, or `min_ticks` is reached. Call after the layout is final."""
     fig = ax.figure
+    fig = fig if hasattr(fig, "draw_without_rendering") else fig.figure  # a SubFigure's root figure
     for which in ("x", "y"):
         axis = getattr(ax, f"{which}axis")
         if getattr(ax, f"get_{which}scale")() != "linear":

@@ -13,6 +13,7 @@ import numpy as np  # noqa: E402
 from matplotlib.collections import LineCollection  # noqa: E402
 
 from ..atomic import check_files_in, make_folder, save_figure  # noqa: E402
+from ..errors import ParameterError  # noqa: E402
 from ..analysis import portrait as PT  # noqa: E402
 from ..analysis.analyze import default_coord, velocity_of  # noqa: E402
 from ..analysis.trajectory import Trajectory  # noqa: E402
@@ -80,6 +81,8 @@ def draw_phase(ax, x, v, t, t_label: str):
     segments, each coloured by its first sample's time (each piece shares its last
     sample with the next, so the curve is unbroken)."""
     x, v, t = np.asarray(x, float), np.asarray(v, float), np.asarray(t, float)
+    if len(x) < 2:
+        raise ParameterError(f"a phase portrait needs at least 2 samples, got {len(x)}")
     xy = np.column_stack([x, v])
     starts = np.arange(0, max(len(x) - 1, 1), PHASE_PIECE)
     pieces = [xy[a:a + PHASE_PIECE + 1] for a in starts]

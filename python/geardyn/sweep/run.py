@@ -14,7 +14,7 @@ import os
 import re
 from pathlib import Path
 from contextlib import closing
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from typing import Any, Iterator, Sequence
 
 import numpy as np
@@ -27,7 +27,7 @@ from ..analysis import timescales
 from ..analysis.chaos01 import zero_one_test
 from ..analysis.classify import classify, noise_floor, state_section
 from ..errors import Interrupted, ParameterError
-from ..analysis.analyze import observe_at_section
+from ..analysis.analyze import observe_at_section, series_resolution
 from ..atomic import is_sweep_store
 from ..model import compiled, facts, model_info
 from ..params import GearParams, SdofParams
@@ -277,7 +277,10 @@ def _reduce(p, spec: SweepSpec, r: dict, plan: _Plan) -> dict:
     # one sample per mesh period for the 0-1 test
     stride = max(per_period // max(int(round(r["period"] * facts(p).mesh_frequency)), 1), 1)
     sig = series_all[::stride, k01]
-    K = zero_one_test(sig, n_c=25).K if len(sig) >= 100 and np.ptp(sig) > 0 else np.nan
+    # (not on a channel at rest within its resolution: its round-off gives K near 1, `series_resolution`)
+    names = list(model_info(p)["state_names"]) + list(model_info(p)["observable_names"])
+    at_rest = np.ptp(sig) <= series_resolution(p, names[chan[k01]], sig, spec.record_rtol)
+    K = zero_one_test(sig, n_c=25).K if len(sig) >= 100 and np.ptp(sig) > 0 and not at_rest else np.nan
     # the class from the whole state (state scales, rigid-body rotation removed), not the stored channels
     info = model_info(p)
     spts, size = state_section(states, info["state_scale"], compiled(p).neutral_projection(), r["state_range"])
@@ -378,7 +381,8 @@ def sweep(
     transient_revolutions, samples : revolutions discarded, then section periods sampled
         (= Poincare points per value). Default transient (None): from the base system's time
         scales (`geardyn.analysis.timescales.transient`: 14 decay times of a train's slowest damped
-        mode; 200 revolutions for the seed's models), the same for every point and stored.
+        mode; 200 revolutions for the seed's models), the same for every point and stored; a given
+        one is lengthened to whole section periods of the base system (`timescales.whole_periods`).
         Every point is classified from its whole state (`geardyn.analysis.classify.state_section`);
         a point still settling at the end of its run is "not settled" (motion code 3).
     coords : channels sampled: states ("y1", "dx2", ...) or observables ("delta", "mesh_force");
@@ -450,18 +454,14 @@ def sweep(
                      method=method, rtol=rtol, steps_per_mesh=steps_per_mesh, series_per_mesh=series_per_mesh,
                      section=section, max_order=max_order, transient_rtol=transient_rtol, finish=finish,
                      fast_rtol=fast_rtol)
-    if tr is None and spec.section in ("excitation", "mesh"):
-        # a given transient: whole section periods (at every point: the section period and the
-        # revolution scale alike with the speed), so the sampling starts at the section's phase
+    if tr is None and spec.transient_revolutions != transient_revolutions:
+        # a given transient, lengthened by make_spec to whole section periods of the base system
         period = timescales.section_period(p, spec.section)
-        given = spec.transient_revolutions
-        whole = timescales.whole_periods(p, given, period)
-        if whole != given:
-            spec = replace(spec, transient_revolutions=whole)
-            rev = model_info(p)["revolution_period"]
-            tr = timescales.Transient(whole * rev, whole, f"given: {given:g} {facts(p).revolution_word}, lengthened to "
-                                      f"{round(whole * rev / period)} whole section periods (the sampling starts at the "
-                                      "section's phase)", None, None)
+        rev = model_info(p)["revolution_period"]
+        whole = spec.transient_revolutions
+        tr = timescales.Transient(whole * rev, whole, f"given: {transient_revolutions:g} {facts(p).revolution_word}, "
+                                  f"lengthened to {round(whole * rev / period)} whole section periods of the base system "
+                                  "(the sampling starts at the section's phase)", None, None)
     points = grid_points(spec)
     cores = os.cpu_count() or 1
     if workers is None:

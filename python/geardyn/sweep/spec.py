@@ -20,7 +20,7 @@ from .._rules import closest, dim_name
 from ..analysis.analyze import PERIODS, SAMPLES, SERIES_PER_MESH, _channels
 from ..errors import ParameterError
 from ..model import facts, model_info
-from ..analysis.timescales import section_period
+from ..analysis.timescales import section_period, whole_periods
 from ..varied import ALIASES, expand
 from ..system.system import System
 from ..analysis.simulate import RTOL, STEPS_PER_MESH, TRANSIENT, check_method, memory_limit
@@ -212,6 +212,9 @@ def make_spec(p, param, values, *, transient_revolutions: float = 200.0, samples
         raise ParameterError(f"invalid argument 'section' = {section!r}: allowed 'excitation', 'mesh'")
     samples = _option(SAMPLES, "samples", samples)
     transient_revolutions = _option(TRANSIENT, "transient_revolutions", transient_revolutions, "--transient")
+    # whole section periods of the base system, so the sampling starts at the section's phase
+    # (`whole_periods`: a transient that is already whole, as every default, is kept as it is)
+    transient_revolutions = whole_periods(p, float(transient_revolutions), section_period(p, section))
     steps_per_mesh = _option(STEPS_PER_MESH, "steps_per_mesh", steps_per_mesh)
     series_per_mesh = _option(SERIES_PER_MESH, "series_per_mesh", series_per_mesh)
     if lyapunov:

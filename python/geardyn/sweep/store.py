@@ -365,7 +365,9 @@ class Target:
                 if old.get(key) != new.get(key):
                     name = f"{what}'{key}'" + (f" ({SETTING_OPTIONS[key]})" if what == "" and key in SETTING_OPTIONS else "")
                     shown = _values if what == "" and key == "values" else (lambda v: show(v, 60))
-                    diffs.append(f"{name} stored {shown(old.get(key))}, requested {shown(new.get(key))}")
+                    diffs.append(f"{name} stored {shown(old.get(key))}, requested {shown(new.get(key))}" + (
+                        " (a given transient is lengthened to whole section periods since this store was made)"
+                        if key == "transient_revolutions" else ""))
         more = f"; and {len(diffs) - most} more" if len(diffs) > most else ""
         return "; ".join(diffs[:most]) + more if diffs else "its recorded settings differ"
 
