@@ -205,3 +205,22 @@ def test_simulate_records_50_section_periods_of_a_slow_rotor_by_default(tmp_path
     assert main(["simulate", "--system", str(FILE), "--quiet", "--out", str(out)]) == 0
     t_end = float(capsys.readouterr().out.split(" to t = ")[1].split(" s")[0])
     assert t_end == pytest.approx(50 * ts.section(box).period, rel=1e-5) and out.exists()
+
+
+def test_a_small_real_motion_above_the_resolution_keeps_its_line(gearbox):
+    # a transmission error on the stage-3 mesh (er, m) moves wheel3.y in proportion: its line sits at
+    # that mesh's frequency (the pinion's 24 teeth at the generator's speed) with an amplitude linear in
+    # er (measured: 2.1036e-10 and 2.1035e-11 m; peak to peak 6.18e-10 and 6.18e-11 m against the
+    # resolution 6.0e-11 m). Just above the resolution the line is kept; ten times below it, er = 1e-10,
+    # the motion is within it and the coordinate is constant
+    f_mesh = 24 * float(gearbox.value("speed.rpm")) * TEETH_3[1] / TEETH_3[0] * math.prod(
+        (1 + t[2] / t[0]) for t in (TEETH_1, TEETH_2)) / 60.0
+    amps = []
+    for er in (1e-8, 1e-9):
+        an = geardyn.analyze(gearbox.replace({"mesh.0.er": er}), lyapunov_periods=0)
+        assert not an.constant and an.spread > an.resolution
+        top = an.peaks[0]
+        assert abs(top.frequency - f_mesh) < 0.01 * f_mesh, (top.frequency, f_mesh)
+        amps.append(top.amplitude)
+    assert amps[0] / amps[1] == pytest.approx(10.0, rel=1e-3)
+    assert geardyn.analyze(gearbox.replace({"mesh.0.er": 1e-10}), lyapunov_periods=0).constant
