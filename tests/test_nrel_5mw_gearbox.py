@@ -10,15 +10,21 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
-import numpy as np
-import pytest
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+import pytest  # noqa: E402
 
 import geardyn
 from geardyn import ParameterError
 from geardyn.analysis import timescales as ts
 from geardyn.cli import main
 from geardyn.cli.simulate import default_revolutions
-from geardyn.model import model_info
+from geardyn.model import model_info, params_of as ds_params
+from geardyn.analysis.analyze import series_resolution
+from geardyn.plot.sweep import bifurcation
 
 FILE = Path(__file__).resolve().parents[1] / "examples" / "nrel_5mw_gearbox.toml"
 
@@ -224,3 +230,17 @@ def test_a_small_real_motion_above_the_resolution_keeps_its_line(gearbox):
         amps.append(top.amplitude)
     assert amps[0] / amps[1] == pytest.approx(10.0, rel=1e-3)
     assert geardyn.analyze(gearbox.replace({"mesh.0.er": 1e-10}), lyapunov_periods=0).constant
+
+
+def test_a_bifurcation_diagram_of_points_at_rest_spans_their_resolution(gearbox):
+    # a speed sweep at rated torque: wheel3.y's section points differ by round-off only (1.1e-10 um over
+    # 5 speeds from 8 to 12.1 r/min, measured). The diagram spans their resolution (6.0e-5 um either side) and says so,
+    # instead of spreading the round-off over its whole height
+    ds = geardyn.sweep(gearbox, "speed_rpm", [10.0, 12.1], samples=20, coords=("wheel3.y",), progress=False)
+    ax = bifurcation(ds, "wheel3.y")
+    pts = ds["poincare"].sel(coord="wheel3.y").values
+    res = series_resolution(ds_params(ds), "wheel3.y", pts.ravel(), 1e-9)
+    lo, hi = ax.get_ylim()
+    assert np.ptp(pts) <= res and hi - lo == pytest.approx(2e6 * res, rel=1e-9)
+    assert any("within the integration's resolution" in t.get_text() for t in ax.texts)
+    plt.close(ax.figure)

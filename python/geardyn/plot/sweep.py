@@ -17,6 +17,7 @@ from matplotlib.patches import Patch  # noqa: E402
 from matplotlib.ticker import MaxNLocator  # noqa: E402
 
 from ..atomic import check_output, save_figure  # noqa: E402
+from ..analysis.analyze import series_resolution  # noqa: E402
 from ..analysis.drift import SPEED_KEYS  # noqa: E402
 from ..errors import ParameterError  # noqa: E402
 from ..model import params_of  # noqa: E402
@@ -67,6 +68,7 @@ def bifurcation(ds, coord: str | None = None, ax=None, *, colored: bool = True):
             h = ax.plot(kx * xs, ky * pts[sel].ravel(), linestyle="none", color=color, marker=marker,
                         ms=ms if marker == "o" else ms + 1.5, mew=0.6 if marker == "x" else 0, alpha=0.7)[0]
             handles.setdefault((int(code), br), h)
+    _at_rest_axis(ds, spec, coord, ky, ax)
     ax.set_xlabel(S.label(ds, name))
     ax.set_ylabel(S.label(ds, coord, "Poincare points of"))
     ax.set_title("Bifurcation diagram")
@@ -78,6 +80,26 @@ def bifurcation(ds, coord: str | None = None, ax=None, *, colored: bool = True):
     S.plain_ticks(ax)
     ax.grid(alpha=0.3)
     return ax
+
+
+def _at_rest_axis(ds, spec: dict, coord: str, ky: float, ax) -> None:
+    """Where every Poincare point of `coord` lies within the integration's resolution
+    (`series_resolution` at the sweep's loosest tolerance: a train that nothing excites, whose
+    points are its round-off), the axis spans that resolution about them and says so, instead
+    of spreading the round-off (1e-10 um) over the whole height as if it were motion."""
+    pts = np.asarray(ds["poincare"].sel(coord=coord).values, dtype=float)
+    pts = pts[np.isfinite(pts)]
+    if not pts.size:
+        return
+    rtol = max(float(spec.get("rtol") or 1e-9), float(spec.get("fast_rtol") or 0.0))
+    res = series_resolution(params_of(ds), coord, pts, rtol)
+    if not (res > 0 and np.ptp(pts) <= res):
+        return
+    mid = 0.5 * (float(pts.min()) + float(pts.max()))
+    ax.set_ylim(ky * (mid - res), ky * (mid + res))
+    unit = S.scale(ds, coord)[1]
+    ax.text(0.02, 0.04, f"every point within the integration's resolution (+-{ky * res:.3g} {unit}): {coord} does not "
+                        f"move (spread {ky * np.ptp(pts):.2g} {unit})", transform=ax.transAxes, fontsize=8, va="bottom")
 
 
 def waterfall(ds, coord: str | None = None, ax=None, *, max_lines: int = 60):
