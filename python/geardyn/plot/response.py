@@ -26,8 +26,8 @@ from .style import label, plain_ticks, stability_runs
 
 #: Colours of the elements' lines (Okabe-Ito, then greys).
 COLORS = ("#0072B2", "#D55E00", "#009E73", "#CC79A7", "#E69F00", "#56B4E9", "#000000", "#F0E442")
-#: Past len(COLORS) elements the colours repeat with the next marker and line style (the NREL 5 MW
-#: gearbox has 13 meshes): every element's curve stays its own, up to 32 of them.
+#: Past 20 elements (the 20-colour palette that replaces COLORS past 8) the colours repeat with the
+#: next marker and line style: every element's curve stays its own, up to 80 of them.
 MARKERS = ("o", "s", "^", "D")
 LINES = ("-", "--", "-.", ":")
 #: Parameters that are the reference speed (natural frequencies are marked where mesh orders meet them).
@@ -104,8 +104,11 @@ def response_axes(stores: Sequence, measure: str = "dynamic_factor", *, select: 
 
     for ds in stores:
         _, xname = _param(ds)
+        # more elements than colours (the NREL gearbox's 13 meshes): a 20-colour palette, so the branch
+        # curves (whose markers and line styles say up/down or stable/unstable) stay apart too
+        palette = COLORS if len(elements) <= len(COLORS) else tuple(plt.get_cmap("tab20").colors)
         for k, el in enumerate(elements):
-            color = COLORS[k % len(COLORS)]
+            color = palette[k % len(palette)]
             y = ds[measure].sel({DEFINITIONS[measure][0]: el})
             if _is_branch(ds):
                 x, yy, st = ds["param"].values * fx, y.values * fy, ds["stable"].values.astype(bool)
@@ -118,7 +121,7 @@ def response_axes(stores: Sequence, measure: str = "dynamic_factor", *, select: 
                     ax.plot(ds[xname].values * fx, yb.values * fy, ls, marker=mk, ms=4, color=color, lw=0.9,
                             mfc="none" if b == "down" else color, label=once(f"{el}, sweep {b}"))
             else:
-                style = (k // len(COLORS)) % len(MARKERS)
+                style = (k // len(palette)) % len(MARKERS)
                 ax.plot(ds[xname].values * fx, y.values * fy, ls=LINES[style], marker=MARKERS[style], ms=3,
                         color=color, lw=1.0, label=once(f"{el}" + (", sweep" if len(stores) > 1 else "")))
     xlab = label(p, key) if p is not None else key
