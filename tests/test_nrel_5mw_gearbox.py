@@ -24,6 +24,7 @@ from geardyn.cli import main
 from geardyn.cli.simulate import default_revolutions
 from geardyn.model import model_info, params_of as ds_params
 from geardyn.analysis.analyze import series_resolution
+from geardyn.plot.response import response_axes
 from geardyn.plot.sweep import bifurcation
 
 FILE = Path(__file__).resolve().parents[1] / "examples" / "nrel_5mw_gearbox.toml"
@@ -244,3 +245,8 @@ def test_a_bifurcation_diagram_of_points_at_rest_spans_their_resolution(gearbox)
     assert np.ptp(pts) <= res and hi - lo == pytest.approx(2e6 * res, rel=1e-9)
     assert any("within the integration's resolution" in t.get_text() for t in ax.texts)
     plt.close(ax.figure)
+    # its 13 meshes' K_v curves: each its own colour (a 20-colour palette past 8 elements)
+    fig = response_axes([ds], "dynamic_factor")
+    curves = [ln for ln in fig.axes[0].get_lines() if ln.get_marker() not in ("None", "", None)]  # not the markers of crossings
+    assert len(curves) == 13 and len({(ln.get_color(), ln.get_marker(), ln.get_linestyle()) for ln in curves}) == 13
+    plt.close(fig)
