@@ -147,7 +147,7 @@ def campbell_axes(c: Campbell, ax=None, *, log: bool = False):
         f = e.order * s / 60.0
         ax.plot(s, np.where(f > 0, f, np.nan) if log else f, color=_COLORS[k % len(_COLORS)],
                 lw=1.4 if e.kind == "mesh" else 1.0, ls="-" if e.kind == "mesh" else "--",
-                label=f"{e.name}: {e.order:g}", zorder=2)
+                label=f"{e.name}: {e.order:.5g}", zorder=2)
     shown = [r for r in c.resonances if r.frequency_hz <= fmax]
     critical = {(r.speed_rpm, r.excitation) for r in c.critical_speeds}
     for r in shown:  # a critical speed (an unbalance's or the mesh's) filled, the others open
