@@ -296,7 +296,7 @@ def test_bad_modes_options_are_one_line_before_any_work(tmp_path, capsys, monkey
 
 
 def test_campbell_labels_write_each_indexed_element_once():
-    from geardyn.plot.campbell import _compact
+    from geardyn.analysis.modes import compact_elements as _compact
 
     # a planet mode lives in every sun-planet and ring-planet mesh, interleaved in element order
     names = [f"planetary[0].{m}[{n}]" for n in range(4) for m in ("sun_planet", "ring_planet")] + ["shaft[1]"]

@@ -162,7 +162,7 @@ def _cli(*args: str) -> subprocess.CompletedProcess:
 def test_the_example_runs_from_the_command_line(tmp_path):
     out = _cli("modes", "--system", str(EXAMPLE))
     assert out.returncode == 0, out.stderr
-    assert "planetary[0].sun_planet[0]" in out.stdout
+    assert "planetary[0].sun_planet[0" in out.stdout  # [0] or, for the planets together, [0,1,2,3]
     nc = tmp_path / "run.nc"
     out = _cli("simulate", "--system", str(EXAMPLE), "--revolutions", "0.02", "--out", str(nc), "--quiet")
     assert out.returncode == 0, out.stderr

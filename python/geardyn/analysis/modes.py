@@ -130,6 +130,19 @@ _SHAPE_UNITS = {"x": "m/kg^0.5", "y": "m/kg^0.5", "z": "m/kg^0.5", "th": "rad/(k
                 "rx": "rad/(kg m^2)^0.5", "ry": "rad/(kg m^2)^0.5"}
 
 
+def compact_elements(elements) -> str:
+    """Element names joined by '+', the indices of one indexed element written once, in the order
+    of its first appearance: `a[0]+b[0]+a[1]+c` -> `a[0,1]+b[0]+c`."""
+    out: dict[str, list[str]] = {}
+    for e in elements:
+        m = re.fullmatch(r"(.*)\[(\d+)\]", e)
+        head, index = (m.group(1), m.group(2)) if m else (e, None)
+        out.setdefault(head, [])
+        if index is not None and index not in out[head]:
+            out[head].append(index)
+    return "+".join(f"{h}[{','.join(sorted(i, key=int))}]" if i else h for h, i in out.items())
+
+
 @dataclass(frozen=True)
 class Modes:
     """The undamped modes of a linearised gear train (`geardyn.modes(system)`).
@@ -447,7 +460,7 @@ class Modes:
                 es = _ties(self.energy_shares[i])
                 bodies = ", ".join(self.element_bodies[e] for e in es if self.element_bodies[e])
                 each = " each" if len(es) > 1 else ""
-                el = (f"{'+'.join(self.elements[e] for e in es)}{f' ({bodies})' if bodies else ''} "
+                el = (f"{compact_elements(self.elements[e] for e in es)}{f' ({bodies})' if bodies else ''} "
                       f"{self.energy_shares[i, es[0]]:.2f}{each}")
             ks = _ties(self.kinetic_shares[i])
             each = " each" if len(ks) > 1 else ""

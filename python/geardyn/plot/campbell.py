@@ -21,7 +21,7 @@ from matplotlib.ticker import FuncFormatter, LogLocator, NullFormatter  # noqa: 
 
 from ..atomic import check_output, save_figure  # noqa: E402
 from ..errors import ParameterError  # noqa: E402
-from ..analysis.modes import Campbell  # noqa: E402
+from ..analysis.modes import Campbell, compact_elements  # noqa: E402
 from . import style as S  # noqa: E402
 
 #: Line colours of the excitations (Okabe-Ito, colour-blind safe; its yellow darkened to show on white); meshes solid, shaft orders dashed.
@@ -33,19 +33,6 @@ _WHIRL_STYLE = {"forward": "-", "backward": "--", "planar": "-.", "": ":"}
 
 #: Font size of the natural-frequency labels right of the axes (pt) and their least spacing (in font sizes).
 _LABEL_PT, _LABEL_GAP = 7.5, 1.2
-
-
-def _compact(elements) -> str:
-    """Element names joined by '+', the indices of one indexed element written once, in the order
-    of its first appearance: `a[0]+b[0]+a[1]+c` -> `a[0,1]+b[0]+c`."""
-    out: dict[str, list[str]] = {}
-    for e in elements:
-        m = re.fullmatch(r"(.*)\[(\d+)\]", e)
-        head, index = (m.group(1), m.group(2)) if m else (e, None)
-        out.setdefault(head, [])
-        if index is not None and index not in out[head]:
-            out[head].append(index)
-    return "+".join(f"{h}[{','.join(sorted(i, key=int))}]" if i else h for h, i in out.items())
 
 
 def _spread(targets: list[float], gap: float, lo: float, hi: float) -> list[float]:
@@ -119,7 +106,7 @@ def campbell_axes(c: Campbell, ax=None, *, log: bool = False):
         if not curved:
             ax.axhline(f, color="0.55", lw=0.9, ls=":", zorder=1)
         times = f" x{len(g)}" if len(g) > 1 else ""
-        where = _compact(dict.fromkeys(e for i in g for e in m.dominant_element(i).split("+")))
+        where = compact_elements(dict.fromkeys(e for i in g for e in m.dominant_element(i).split("+")))
         bad = ", unstable" if curved and np.any(m.unstable[g]) else ""
         labels.append((f, f"{f:.1f} Hz{times} ({where}{bad})"))
     whirls = set()
