@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import json
 import re
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any, Callable, Sequence
 
 import numpy as np
@@ -665,12 +665,7 @@ def analyze(
     if transient_revolutions is None:
         tr = timescales.transient(p, sec.period)
     else:
-        whole = timescales.whole_periods(p, transient_revolutions, sec.period)
-        why = f"given: {transient_revolutions:g} {facts(p).revolution_word}"
-        if whole != transient_revolutions:
-            why += (f", lengthened to {round(whole * info['revolution_period'] / sec.period)} whole section periods "
-                    f"({whole:.6g} {facts(p).revolution_word}: the sampling starts at the section's phase)")
-        tr = timescales.Transient(whole * info["revolution_period"], whole, why, None, None)
+        tr = timescales.given_transient(p, transient_revolutions, sec.period)
     spm = timescales.series_per_mesh(p) if series_per_mesh is None else SERIES_PER_MESH.check("series_per_mesh",
                                                                                                 series_per_mesh)
     vel = velocity_of(p, coord)
@@ -684,16 +679,15 @@ def analyze(
     unit = facts(p).time_unit
     per_period = spm * max(int(round(sec.period / info["mesh_period"])), 1)
     memory = samples * 8 * (info["dim"] + 2 + per_period * (len(coords) + 2))
-    kinds = ("tangent", "two_trajectory") if both_methods else ("tangent",)
+    kinds = (("tangent", "two_trajectory") if both_methods else ("tangent",)) if lyapunov_periods else ()
     cost = timescales.estimate(p, tr.time + samples * sec.period, memory, rtol=rtol,
-                               lyapunov_time=lyapunov_periods * sec.period, lyapunov_kinds=kinds if lyapunov_periods else ())
+                               lyapunov_time=lyapunov_periods * sec.period, lyapunov_kinds=kinds)
     if announce is not None:
         announce(f"section: every {sec.period:.4g} {unit} ({sec.reason})")
         announce(f"transient: {tr.time:.4g} {unit} ({tr.reason})")
         announce(f"estimated cost: {cost.text(unit)} (transient, {samples} sampled periods"
                  + (f", Lyapunov exponents over {lyapunov_periods} periods" if lyapunov_periods else "") + ")")
     _refuse_a_transient_over_the_step_limit(p, tr, sec.period, cost.rate)
-    kinds = (("tangent", "two_trajectory") if both_methods else ("tangent",)) if lyapunov_periods else ()
     stages = [("transient", tr.time), ("sampling", samples * sec.period)]
     stages += [(_LYAPUNOV_STAGE[k], _LYAPUNOV_RUNS[k] * lyapunov_periods * sec.period) for k in kinds]
     with timed("analyze", stages, progress):  # one bar over the calls below (each reports to it)
@@ -722,10 +716,8 @@ def analyze(
                                           f"excitations ({sec.common_period:.4g} s)"),
         lyapunov_periods=lyapunov_periods or None,
     )
-    # a series that moves less than the tolerance vouches for has no lines, only round-off
+    # a series that moves less than the tolerance vouches for has no lines, only round-off (Analysis.constant)
     shown = np.asarray(st[coord], dtype=float)
-    resolution = series_resolution(p, coord, shown, rtol)
-    spread = float(np.ptp(shown)) if shown.size else None
-    peaks = [] if spread is not None and spread <= resolution else spec.peaks(8)
-    return Analysis(st, coord, spec, cls, lam_t, lam_b, K, peaks, section=sec, transient=tr, resolution=resolution,
-                    spread=spread)
+    an = Analysis(st, coord, spec, cls, lam_t, lam_b, K, [], section=sec, transient=tr,
+                  resolution=series_resolution(p, coord, shown, rtol), spread=float(np.ptp(shown)) if shown.size else None)
+    return an if an.constant else replace(an, peaks=spec.peaks(8))

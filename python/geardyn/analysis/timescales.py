@@ -228,6 +228,20 @@ def whole_periods(p, revolutions: float, period: float) -> float:
     return float(np.ceil(k)) * period / rev
 
 
+def given_transient(p, revolutions: float, period: float, of: str = "") -> Transient:
+    """A transient of `revolutions` given by the user, lengthened to whole section periods
+    (`whole_periods`), with the reason saying so where it was (`of`: whose section periods,
+    e.g. " of the base system")."""
+    word = facts(p).revolution_word
+    rev = float(model_info(p)["revolution_period"])
+    whole = whole_periods(p, revolutions, period)
+    why = f"given: {revolutions:g} {word}"
+    if whole != revolutions:
+        why += (f", lengthened to {round(whole * rev / period)} whole section periods{of} ({whole:.6g} {word}: the "
+                "sampling starts at the section's phase)")
+    return Transient(whole * rev, whole, why, None, None)
+
+
 @dataclass(frozen=True)
 class Cost:
     """What a run will take, estimated from a pilot stretch."""

@@ -72,8 +72,9 @@ def run(args: argparse.Namespace) -> int:
         print(f"note: {note}")
     unit = facts(p).unit(coord) or ""
     amp = f" {unit}" if unit and unit != DIMENSIONLESS else ""
+    why = an.resolution_text()
     print(f"leading peaks of {coord}: " + (", ".join(f"{pk.label or '?'} {pk.frequency:.1f} Hz ({pk.amplitude:.3g}{amp})"
-                                                   for pk in an.peaks[:5]) or (f"none, {an.resolution_text()}" if an.resolution_text() else "none")))
+                                                   for pk in an.peaks[:5]) or ("none, " + why if why else "none")))
     for kind, path in save_analysis(an, args.out, overwrite=args.overwrite).items():
         print(f"wrote {path}")
     return 0

@@ -279,8 +279,8 @@ def _reduce(p, spec: SweepSpec, r: dict, plan: _Plan) -> dict:
     sig = series_all[::stride, k01]
     # (not on a channel at rest within its resolution: its round-off gives K near 1, `series_resolution`)
     names = list(model_info(p)["state_names"]) + list(model_info(p)["observable_names"])
-    at_rest = np.ptp(sig) <= series_resolution(p, names[chan[k01]], sig, spec.record_rtol)
-    K = zero_one_test(sig, n_c=25).K if len(sig) >= 100 and np.ptp(sig) > 0 and not at_rest else np.nan
+    at_rest = np.ptp(sig) <= series_resolution(p, names[chan[k01]], sig, spec.record_rtol)  # (a constant series too)
+    K = zero_one_test(sig, n_c=25).K if len(sig) >= 100 and not at_rest else np.nan
     # the class from the whole state (state scales, rigid-body rotation removed), not the stored channels
     info = model_info(p)
     spts, size = state_section(states, info["state_scale"], compiled(p).neutral_projection(), r["state_range"])
@@ -454,14 +454,9 @@ def sweep(
                      method=method, rtol=rtol, steps_per_mesh=steps_per_mesh, series_per_mesh=series_per_mesh,
                      section=section, max_order=max_order, transient_rtol=transient_rtol, finish=finish,
                      fast_rtol=fast_rtol)
-    if tr is None and spec.transient_revolutions != transient_revolutions:
-        # a given transient, lengthened by make_spec to whole section periods of the base system
-        period = timescales.section_period(p, spec.section)
-        rev = model_info(p)["revolution_period"]
-        whole = spec.transient_revolutions
-        tr = timescales.Transient(whole * rev, whole, f"given: {transient_revolutions:g} {facts(p).revolution_word}, "
-                                  f"lengthened to {round(whole * rev / period)} whole section periods of the base system "
-                                  "(the sampling starts at the section's phase)", None, None)
+    if tr is None:  # a given transient, as make_spec lengthened it (whole section periods of the base system)
+        tr = timescales.given_transient(p, float(transient_revolutions), timescales.section_period(p, spec.section),
+                                        " of the base system")
     points = grid_points(spec)
     cores = os.cpu_count() or 1
     if workers is None:
@@ -541,8 +536,7 @@ def _announce(p, spec: SweepSpec, points, workers: int, tr, announce) -> None:
     announce(f"section: every {period:.4g} {unit} (" + (sec.reason if sec else "the mesh period") + ")")
     t_tr = spec.transient_revolutions * model_info(q)["revolution_period"]
     announce(f"transient: {t_tr:.4g} {unit} at the first point, {spec.transient_revolutions:.4g} revolutions at every "
-             "point (" + (tr.reason if tr else
-             f"given: {spec.transient_revolutions:g} {facts(q).revolution_word}") + ")")
+             f"point ({tr.reason})")
     # pilots at the first, middle and last points (an unexcited first point, e_r = 0, costs next to
     # nothing): the costliest of them stands for every point
     picks = sorted({0, len(points) // 2, len(points) - 1})
