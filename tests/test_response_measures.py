@@ -256,3 +256,42 @@ def test_each_point_of_a_sweep_is_measured_with_its_own_elements():
         # and the values do move with the swept element (the test is not idle)
         key = "contact_loss_fraction" if param == "b" else "bearing_force_rms"
         assert len({float(np.ravel(ds[key].values[i])[0]) for i in range(3)}) == 3, ds[key].values
+
+
+def test_a_sweep_without_measures_is_the_same_sweep_without_them_and_its_store_says_so(tmp_path, capsys):
+    import json
+
+    from geardyn.cli import main
+    from geardyn.sweep.store import open_sweep
+
+    s = geardyn.load_system(str(EXAMPLES / "gearbox_two_stage.toml"))
+    kw = dict(transient_revolutions=20, samples=5, workers=2, progress=False, finish="fast")
+    full = geardyn.sweep(s, "speed_rpm", [2000.0, 3000.0], **kw)
+    store = tmp_path / "n.zarr"
+    bare = geardyn.sweep(s, "speed_rpm", [2000.0, 3000.0], store=store, measures=False, **kw)
+    assert set(full.data_vars) - set(bare.data_vars) == set(response.MEASURES)
+    # the same integration bit for bit; only the dense output's extra stages are counted less often
+    # (fewer series samples: steps without one need none)
+    for k in bare.data_vars:
+        if k != "rhs_evals":
+            assert np.array_equal(full[k].values, bare[k].values, equal_nan=full[k].dtype.kind in "fc"), k
+    assert np.all(bare["rhs_evals"].values <= full["rhs_evals"].values)
+    assert geardyn.verify(store).ok and json.loads(json.loads((store / "zarr.json").read_text())["attributes"]
+                                                   ["spec_json"])["measures"] is False
+    back = open_sweep(store)
+    assert not set(response.MEASURES) & set(back.data_vars)
+    assert np.array_equal(back["poincare"].values, full["poincare"].values)
+    # resuming with the measures is another sweep: refused, naming the setting and its option
+    with pytest.raises(geardyn.ParameterError, match=r"'measures' \(--no-measures\) stored False, requested True"):
+        geardyn.sweep(s, "speed_rpm", [2000.0, 3000.0], store=store, resume=True, **kw)
+    capsys.readouterr()
+    assert main(["plot", str(store), "--kind", "response", "--out", str(tmp_path / "kv.png")]) == 2
+    err = capsys.readouterr().err
+    assert "hold no 'dynamic_factor'" in err and "--no-measures" in err and "Traceback" not in err
+    # the command line's option, and a bad value named
+    out = tmp_path / "c.zarr"
+    assert main(["sweep", "--system", str(EXAMPLES / "gearbox_two_stage.toml"), "--param", "speed_rpm", "--range",
+                 "2000", "--transient", "20", "--samples", "5", "--out", str(out), "--no-measures", "--quiet"]) == 0
+    assert "dynamic_factor" not in open_sweep(out).data_vars
+    with pytest.raises(geardyn.ParameterError, match=r"'measures' \(--no-measures\) = 'no'"):
+        geardyn.sweep(s, "speed_rpm", [2000.0], measures="no", **kw)

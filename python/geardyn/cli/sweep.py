@@ -74,6 +74,10 @@ def add_parser(sub) -> None:
     p.add_argument("--fast-rtol", type=float, default=None,
                    help="DOP853 tolerance of a chaotic or quasi-periodic value's record with --finish fast "
                         "(default 1e-7)")
+    p.add_argument("--no-measures", action="store_true",
+                   help="leave out the response measures (dynamic factor K_v, transmission error, bearing forces, "
+                        "load sharing; sampled 64 times a mesh period): nothing else changes, and a bifurcation "
+                        "diagram needs none (the seed's Fig. 5 sweep 1.26x faster with --finish fast)")
     p.add_argument("--quiet", action="store_true", help="no progress line")
     p.set_defaults(func=run)
 
@@ -131,6 +135,7 @@ def run(args: argparse.Namespace) -> int:
                series_per_mesh=_series_per_mesh(args), progress=not args.quiet,
                transient_rtol="auto" if args.transient_rtol is None else args.transient_rtol,
                dask_timeout=300.0 if args.dask_timeout is None else args.dask_timeout, finish=args.finish, fast_rtol=args.fast_rtol,
+               measures=not args.no_measures,
                announce=None if args.quiet else (lambda line: print(line, file=sys.stderr, flush=True)))
     failed = int((ds["error"] != "").sum())
     done = int(ds["done"].sum())

@@ -81,7 +81,8 @@ def response_axes(stores: Sequence, measure: str = "dynamic_factor", *, select: 
     missing = [i for i, ds in enumerate(stores) if measure not in ds]
     if missing:
         raise ParameterError(f"the store{'s' if len(missing) > 1 else ''} {', '.join(str(i + 1) for i in missing)} "
-                             f"hold no '{measure}' (made before the response measures: run the sweep again)")
+                             f"hold no '{measure}' (made before the response measures, or with --no-measures: run the sweep "
+                             "again without it)")
     key, _ = _param(stores[0])
     for ds in stores[1:]:
         if _param(ds)[0] != key and {_param(ds)[0], key} != set(SPEED_KEYS):

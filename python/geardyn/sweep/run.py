@@ -96,6 +96,8 @@ def sweep_plan(p, spec: SweepSpec) -> _Plan:
     per_period = spec.series_per_mesh * meshes
     # the response measures' channels, sampled `fine` times finer (the series is every fine-th sample)
     lay = response.layout(model)
+    if not spec.measures:
+        return _Plan(chan, [], len(info["state_names"]), per_period, lay, 1)
     fine = response.refinement(lay, spec, per_period, spec.samples, period0, response.fastest_mesh_period(model))
     return _Plan(chan, [names.index(c) for c in lay.channels], len(info["state_names"]), per_period, lay, fine)
 
@@ -227,8 +229,8 @@ def _reduce(p, spec: SweepSpec, r: dict, plan: _Plan) -> dict:
     chan, dim, per_period, fine = plan.chan, plan.dim, plan.per_period, plan.fine
     # the point's own elements (its backlash, mesh and bearing stiffnesses: a swept value moves them),
     # on the sweep's channels
-    lay = response.layout(p)
-    if lay.channels != plan.lay.channels:
+    lay = response.layout(p) if spec.measures else plan.lay
+    if spec.measures and lay.channels != plan.lay.channels:
         raise ParameterError(f"sweep: the point's measured channels {lay.channels} differ from the first point's "
                              f"{plan.lay.channels}; a swept value may not add or remove meshes or bearings")
     nc = len(spec.coords)
@@ -236,7 +238,8 @@ def _reduce(p, spec: SweepSpec, r: dict, plan: _Plan) -> dict:
     out: dict[str, Any] = {"error": r["error"] or ""}
     n_ord = n_orders(spec, p) if spec.spectrum else 0
     if r["error"]:
-        out.update(response.empty(lay))
+        if spec.measures:
+            out.update(response.empty(lay))
         out.update(
             poincare=np.full((spec.samples, nc), np.nan), amplitude=np.full((nc, n_ord), np.nan),
             minimum=np.full(nc, np.nan), maximum=np.full(nc, np.nan), rms=np.full(nc, np.nan),
@@ -260,9 +263,10 @@ def _reduce(p, spec: SweepSpec, r: dict, plan: _Plan) -> dict:
             cols.append(obs[:, c - dim])
     pts = np.column_stack(cols)
     t_end = r["t_start"] + spec.samples * r["period"]
-    out.update(response.measures(lay, r["series"][:, len(chan):], response.static_mesh_forces(p, lay),
-                                 t0=r["t_start"], dt=r["period"] / (per_period * fine),
-                                 breaks=compiled(p).time_breaks(r["t_start"], t_end, 4 * len(r["series"]) + 1000)))
+    if spec.measures:
+        out.update(response.measures(lay, r["series"][:, len(chan):], response.static_mesh_forces(p, lay),
+                                     t0=r["t_start"], dt=r["period"] / (per_period * fine),
+                                     breaks=compiled(p).time_breaks(r["t_start"], t_end, 4 * len(r["series"]) + 1000)))
     series_all = r["series"][::fine, :len(chan)]
     series = series_all[:, :nc]
     dt = r["period"] / per_period
@@ -368,6 +372,7 @@ def sweep(
     dask_timeout: float = 300.0,
     finish: str = "brute_force",
     fast_rtol: float | None = None,
+    measures: bool = True,
     announce: Any = None,
 ):
     """Sweeps one parameter (or a 2-D grid of two) and returns an `xarray.Dataset`.
@@ -438,6 +443,14 @@ def sweep(
         "brute_force" (docs/benchmarks.md).
     fast_rtol : the DOP853 tolerance of a fast point's record and Lyapunov exponent (finish="fast"
         only; default 1e-7, at least `rtol`).
+    measures : the response measures at every point (default True): per mesh the dynamic factor
+        K_v, the dynamic transmission error's RMS and peak to peak, the largest mesh force and
+        the contact-loss fraction; per bearing the force's RMS and largest values; per planetary
+        stage the load sharing (`geardyn.analysis.response`). They sample the meshes' and
+        bearings' channels at least 64 times a mesh period. False leaves them out of the
+        Dataset and the store, and changes nothing else (the same integration, bit for bit):
+        a bifurcation diagram needs none (the seed's Fig. 5 sweep 1.26x faster with the fast
+        finish, docs/benchmarks.md).
     announce : a callable (e.g. `print`) that receives the plan before any point runs: the
         section, the transient and why, and the estimated cost (simulated time, steps, memory,
         wall time).
@@ -453,7 +466,7 @@ def sweep(
                      spectrum=spectrum, lyapunov=lyapunov, lyapunov_periods=lyapunov_periods, follow=follow,
                      method=method, rtol=rtol, steps_per_mesh=steps_per_mesh, series_per_mesh=series_per_mesh,
                      section=section, max_order=max_order, transient_rtol=transient_rtol, finish=finish,
-                     fast_rtol=fast_rtol)
+                     fast_rtol=fast_rtol, measures=measures)
     if tr is None:  # a given transient, as make_spec lengthened it (whole section periods of the base system)
         tr = timescales.given_transient(p, float(transient_revolutions), timescales.section_period(p, spec.section),
                                         " of the base system")

@@ -59,11 +59,14 @@ class SweepSpec:
     transient_rtol: float | None = None
     finish: str = "brute_force"
     fast_rtol: float | None = None
+    measures: bool = True
 
     def to_json(self) -> str:
-        # the default finish and the absent fast_rtol are left out: stores made before they existed keep their record
+        # the default finish and measures and the absent fast_rtol are left out: stores made before
+        # they existed keep their record
         d = {k: v for k, v in self.__dict__.items()
-             if not (k == "finish" and v == "brute_force") and not (k == "fast_rtol" and v is None)}
+             if not (k == "finish" and v == "brute_force") and not (k == "fast_rtol" and v is None)
+             and not (k == "measures" and v is True)}
         return json.dumps(d, sort_keys=True)
 
     @property
@@ -177,9 +180,11 @@ def make_spec(p, param, values, *, transient_revolutions: float = 200.0, samples
               follow: bool = False, method: str = "dop853", rtol: float = 1e-9, steps_per_mesh: int = 200,
               series_per_mesh: int = 16, section: str = "excitation", max_order: float | None = None,
               transient_rtol: float | str | None = "auto", finish: str = "brute_force",
-              fast_rtol: float | None = None) -> SweepSpec:
+              fast_rtol: float | None = None, measures: bool = True) -> SweepSpec:
     """The checked `SweepSpec` of a sweep (arguments as `sweep`)."""
     check_method(method, analysis=True)
+    if not isinstance(measures, (bool, np.bool_)):
+        raise ParameterError(f"invalid argument 'measures' (--no-measures) = {measures!r}: allowed True or False")
     if finish not in FINISHES:
         raise ParameterError(f"invalid argument 'finish' (--finish) = {finish!r}: allowed {', '.join(map(repr, FINISHES))}")
     if finish in ("shoot", "fast") and method != "dop853":
@@ -248,7 +253,7 @@ def make_spec(p, param, values, *, transient_revolutions: float = 200.0, samples
     return SweepSpec(params, vals, float(transient_revolutions), samples, tuple(coords), bool(spectrum), bool(lyapunov),
                      int(lyapunov_periods), bool(follow), method, float(rtol), int(steps_per_mesh), int(series_per_mesh),
                      section, float(max_order), None if transient_rtol is None else float(transient_rtol), finish,
-                     None if fast_rtol is None else float(fast_rtol))
+                     None if fast_rtol is None else float(fast_rtol), bool(measures))
 
 
 def spec_from_json(text: str):

@@ -92,7 +92,10 @@ SETTING_OPTIONS = {"params": "--param", "values": "--range", "transient_revoluti
                    "samples": "--samples", "coords": "--coords", "lyapunov": "--lyapunov",
                    "lyapunov_periods": "--lyapunov-periods", "follow": "--follow", "method": "--method",
                    "rtol": "--rtol", "steps_per_mesh": "--steps-per-mesh", "series_per_mesh": "--series-per-mesh",
-                   "transient_rtol": "--transient-rtol", "finish": "--finish"}
+                   "transient_rtol": "--transient-rtol", "finish": "--finish", "measures": "--no-measures"}
+
+#: The sweep settings a store's `spec_json` leaves out at these values (`SweepSpec.to_json`).
+SPEC_DEFAULTS = {"finish": "brute_force", "measures": True}
 
 
 class Target:
@@ -127,7 +130,7 @@ class Target:
             "mean_speed_rpm": np.full(n, np.nan),
             "settling_decay": np.full(n, np.nan),
             "settling_periods": np.full(n, np.nan),
-            **{k: np.full((n, response_size(self.layout, k)), np.nan) for k in response.MEASURES},
+            **{k: np.full((n, response_size(self.layout, k)), np.nan) for k in response.MEASURES if spec.measures},
             "error": np.full(n, "", dtype="<U240"),
             "done": np.zeros(n, dtype=bool),
         }
@@ -361,6 +364,8 @@ class Target:
                 diffs.append(f"{what or 'sweep '}settings unreadable in the store")
                 continue
             new = json.loads(asked) if what == "" else tomllib.loads(asked)
+            if what == "":  # the settings `SweepSpec.to_json` leaves out at their defaults
+                old, new = {**SPEC_DEFAULTS, **old}, {**SPEC_DEFAULTS, **new}
             for key in sorted(set(old) | set(new)):
                 if old.get(key) != new.get(key):
                     name = f"{what}'{key}'" + (f" ({SETTING_OPTIONS[key]})" if what == "" and key in SETTING_OPTIONS else "")

@@ -46,10 +46,12 @@ RESPONSE_FORMAT = 5
 
 def data_vars(spec, store_format: int = RESPONSE_FORMAT) -> tuple[str, ...]:
     """The data variables of a sweep store made with `spec` (in layout `store_format`;
-    older stores lack the settling variables, before format 5 the response measures),
+    older stores lack the settling variables, before format 5 the response measures, and so does a
+    sweep made with measures=False),
     the completion record `done` last."""
+    measured = store_format >= RESPONSE_FORMAT and getattr(spec, "measures", True)
     names = tuple(v for v in DATA_VARS[:-1] if (store_format >= SETTLE_FORMAT or v not in SETTLE_VARS)
-                  and (store_format >= RESPONSE_FORMAT or v not in MEASURES))
+                  and (measured or v not in MEASURES))
     if getattr(spec, "finish", "brute_force") in ("shoot", "fast"):
         names += SHOOT_VARS
     return names + ("done",)
