@@ -607,8 +607,11 @@ impl Model for Gear8 {
     }
 
     fn observe(&self, t: f64, x: &[f64], out: &mut [f64]) {
-        let mode = self.mode_at(t, x);
+        // the mode as `mode_at` reads it, from this one evaluation of the deflection
         let (d, dd) = self.delta(t, x);
+        let mut g = [0.0; 2];
+        mesh::backlash_switching(0, d, self.p.b, &mut g);
+        let mode = Mode { signs: Mode::signs_of(g.iter().map(|&v| v > 0.0)), phase: self.time_phase(t) };
         let k = self.mesh.value(t, mode.phase);
         out[0] = d;
         out[1] = dd;
@@ -632,6 +635,30 @@ mod tests {
         p.Tlr = 0.0;
         p.stiffness = StiffnessShape::Constant;
         Gear8::new(p).unwrap()
+    }
+
+    #[test]
+    fn observables_read_the_mode_as_mode_at_does_in_and_out_of_contact() {
+        // the mesh force of `observe` (its mode from its own deflection) against mode_at's
+        // mode: equal bit for bit at the static equilibrium, in contact loss and on the back flank
+        let m = Gear8::new(Gear8Params::zhou2015()).unwrap();
+        let x0 = m.static_equilibrium().unwrap();
+        let mut contacts = std::collections::BTreeSet::new();
+        for (k, shift) in [0.0, -5e-5, -1.2e-4, 3e-6, -8e-5].into_iter().enumerate() {
+            let mut x = x0.clone();
+            x[3] += shift / m.p.rb1; // th1 moves delta by rb1 th1
+            x[11] += 3.0 * shift; // and its rate
+            let t = 0.37e-3 * k as f64;
+            let mut out = [0.0; 7];
+            m.observe(t, &x, &mut out);
+            let mode = m.mode_at(t, &x);
+            let (d, dd) = m.delta(t, &x);
+            let k_t = m.mesh.value(t, mode.phase);
+            let f = mesh::mesh_force(mesh::contact(mode.signs, 0), d, dd, k_t, m.p.cm, m.p.b, m.p.mesh_damping);
+            assert_eq!((out[0], out[1], out[2], out[3]), (d, dd, f, k_t), "shift {shift}");
+            contacts.insert(mesh::contact(mode.signs, 0));
+        }
+        assert_eq!(contacts.len(), 3, "drive flank, contact loss and back flank each tried: {contacts:?}");
     }
 
     #[test]
