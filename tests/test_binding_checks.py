@@ -133,6 +133,7 @@ def test_states_of_any_layout_are_read_and_bad_ones_named(model):
     (lambda m, x: _core.sweep_points([m], 0.1, 2, 4, [0], threads=100_000), "'threads' = 100000: allowed 0 (all cores)"),
     (lambda m, x: _core.sweep_points([m], 0.1, 2, 4, [0], threads=-1), "'threads' = -1"),
     (lambda m, x: _core.sweep_points([m], 0.1, 0, 4, [0]), "'samples' = 0"),
+    (lambda m, x: _core.sweep_points([m], 0.1, 2, 4, [0], range_every=0), "'range_every' = 0"),
     (lambda m, x: _core.sweep_points([m], 0.1, 2, 4, [0], rtol=0.0), "'rtol' = 0"),
     (lambda m, x: _core.sweep_points([], 0.1, 2, 4, [0]), "'models': allowed at least one model"),
     (lambda m, x: _core.sweep_points([m], 0.1, 2, 4, [0], x0=[0.0]), "'x0': the state has 1 components, the model has 16"),

@@ -15,8 +15,11 @@ import numpy as np
 import pytest
 
 import geardyn
+from geardyn import _core
 from geardyn.analysis import response
 from geardyn.model import compiled
+from geardyn.sweep.run import point_model, sweep_plan
+from geardyn.sweep.spec import grid_points, make_spec
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 JA, JB, RA, RB = 0.01, 0.04, 0.05, 0.1  # kg m^2, m (examples/pair.toml)
@@ -282,12 +285,12 @@ def test_a_sweep_without_measures_is_the_same_sweep_without_them_and_its_store_s
     assert not set(response.MEASURES) & set(back.data_vars)
     assert np.array_equal(back["poincare"].values, full["poincare"].values)
     # resuming with the measures is another sweep: refused, naming the setting and its option
-    with pytest.raises(geardyn.ParameterError, match=r"'measures' \(--no-measures\) stored False, requested True"):
+    with pytest.raises(geardyn.ParameterError, match=r"made with --no-measures \(measures=False\): resume it with that"):
         geardyn.sweep(s, "speed_rpm", [2000.0, 3000.0], store=store, resume=True, **kw)
     capsys.readouterr()
     assert main(["plot", str(store), "--kind", "response", "--out", str(tmp_path / "kv.png")]) == 2
     err = capsys.readouterr().err
-    assert "hold no 'dynamic_factor'" in err and "--no-measures" in err and "Traceback" not in err
+    assert "the store holds no 'dynamic_factor'" in err and "--no-measures" in err and "Traceback" not in err
     # the command line's option, and a bad value named
     out = tmp_path / "c.zarr"
     assert main(["sweep", "--system", str(EXAMPLES / "gearbox_two_stage.toml"), "--param", "speed_rpm", "--range",
@@ -295,3 +298,25 @@ def test_a_sweep_without_measures_is_the_same_sweep_without_them_and_its_store_s
     assert "dynamic_factor" not in open_sweep(out).data_vars
     with pytest.raises(geardyn.ParameterError, match=r"'measures' \(--no-measures\) = 'no'"):
         geardyn.sweep(s, "speed_rpm", [2000.0], measures="no", **kw)
+
+
+def test_the_attractor_extent_the_classification_reads_is_the_same_with_and_without_the_measures():
+    # the core reads the state ranges at the series' own rate, so the 4x finer samples of the
+    # measures leave them (and the classification's tolerance) bit for bit as without them;
+    # read at every fine sample they differed by up to 8.5 % on these points
+    p = geardyn.presets.zhou2015()
+    ranges = {}
+    for measures in (True, False):
+        spec = make_spec(p, "er", [1e-5, 2.5e-5, 4.5e-5], transient_revolutions=3, samples=60, measures=measures)
+        plan = sweep_plan(p, spec)
+        args, kw = plan.core_args(spec)
+        assert plan.fine == (4 if measures else 1)
+        raw = _core.sweep_points([compiled(point_model(p, spec, pt)) for pt in grid_points(spec)], *args, **kw, threads=2)
+        ranges[measures] = np.array([r["state_range"] for r in raw])
+        if measures:
+            kw1 = dict(kw, range_every=1)
+            every = _core.sweep_points([compiled(point_model(p, spec, pt)) for pt in grid_points(spec)], *args, **kw1,
+                                       threads=2)
+            wider = np.array([r["state_range"] for r in every])
+    assert np.array_equal(ranges[True], ranges[False])
+    assert np.all(wider >= ranges[True]) and np.max(wider / np.where(ranges[True] > 0, ranges[True], 1.0)) > 1.01

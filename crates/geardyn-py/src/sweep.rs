@@ -33,6 +33,7 @@ pub(crate) fn sweep_spec<'py>(
     transient_rtol: Option<f64>,
     finish: &str,
     fast_rtol: f64,
+    range_every: i64,
 ) -> PyResult<(Vec<AnyModel>, SweepSpec, Option<Vec<f64>>)> {
     let mut list = Vec::with_capacity(models.len());
     for item in models.iter() {
@@ -53,12 +54,14 @@ pub(crate) fn sweep_spec<'py>(
     if let Some(r) = transient_rtol {
         check::rtol("transient_rtol", r)?;
     }
+    let range_every = check::count("range_every", range_every, 1, 1_000_000)? as usize;
     let spec = SweepSpec {
         transient_revolutions,
         samples,
         mesh_section,
         series_per_period,
         channels,
+        range_every,
         method,
         lyapunov_periods,
         transient_rtol,
@@ -86,7 +89,7 @@ pub(crate) fn sweep_spec<'py>(
 /// section points do not repeat after the short transient recorded at `fast_rtol`
 /// once its section statistics are stationary). Returns a list of point dicts.
 #[pyfunction]
-#[pyo3(signature = (models, transient_revolutions, samples, series_per_period, channels, method="dop853", steps_per_mesh=200, rtol=1e-9, mesh_section=false, lyapunov_periods=0, threads=0, follow=false, x0=None, t0=0.0, transient_rtol=None, t0_period=None, finish="brute_force", fast_rtol=1e-7))]
+#[pyo3(signature = (models, transient_revolutions, samples, series_per_period, channels, method="dop853", steps_per_mesh=200, rtol=1e-9, mesh_section=false, lyapunov_periods=0, threads=0, follow=false, x0=None, t0=0.0, transient_rtol=None, t0_period=None, finish="brute_force", fast_rtol=1e-7, range_every=1))]
 #[allow(clippy::too_many_arguments)]
 pub fn sweep_points<'py>(
     py: Python<'py>,
@@ -108,10 +111,11 @@ pub fn sweep_points<'py>(
     t0_period: Option<f64>,
     finish: &str,
     fast_rtol: f64,
+    range_every: i64,
 ) -> PyResult<Bound<'py, PyList>> {
     let threads = check::threads(threads)?;
     let (models, spec, x0v) = sweep_spec(models, transient_revolutions, samples, series_per_period, channels, method, steps_per_mesh, rtol,
-        mesh_section, lyapunov_periods, x0.as_ref(), t0, transient_rtol, finish, fast_rtol)?;
+        mesh_section, lyapunov_periods, x0.as_ref(), t0, transient_rtol, finish, fast_rtol, range_every)?;
     // Ctrl-C: the points run on a pool of their own; this thread watches for signals and
     // raises an interruption before any result is converted (see run_interruptible)
     let results = run_interruptible(py, "sweep interrupted", |interrupt| {

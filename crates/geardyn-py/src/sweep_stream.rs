@@ -38,7 +38,7 @@ pub struct SweepStream {
 /// Starts a streamed sweep of independent points (the arguments of
 /// `sweep_points`, without continuation).
 #[pyfunction]
-#[pyo3(signature = (models, transient_revolutions, samples, series_per_period, channels, method="dop853", steps_per_mesh=200, rtol=1e-9, mesh_section=false, lyapunov_periods=0, threads=0, x0=None, transient_rtol=None, finish="brute_force", fast_rtol=1e-7))]
+#[pyo3(signature = (models, transient_revolutions, samples, series_per_period, channels, method="dop853", steps_per_mesh=200, rtol=1e-9, mesh_section=false, lyapunov_periods=0, threads=0, x0=None, transient_rtol=None, finish="brute_force", fast_rtol=1e-7, range_every=1))]
 #[allow(clippy::too_many_arguments)]
 pub fn sweep_stream<'py>(
     models: &Bound<'py, PyList>,
@@ -56,11 +56,12 @@ pub fn sweep_stream<'py>(
     transient_rtol: Option<f64>,
     finish: &str,
     fast_rtol: f64,
+    range_every: i64,
 ) -> PyResult<SweepStream> {
     let threads = check::threads(threads)?;
     let threads = if threads == 0 { std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1) } else { threads };
     let (models, spec, x0v) = sweep_spec(models, transient_revolutions, samples, series_per_period, channels, method, steps_per_mesh,
-        rtol, mesh_section, lyapunov_periods, x0.as_ref(), 0.0, transient_rtol, finish, fast_rtol)?;
+        rtol, mesh_section, lyapunov_periods, x0.as_ref(), 0.0, transient_rtol, finish, fast_rtol, range_every)?;
     let dim = models.first().map(|m| m.dim()).unwrap_or(0);
     let nch = spec.channels.len();
     let stop = Arc::new(AtomicBool::new(false));

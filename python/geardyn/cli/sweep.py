@@ -76,7 +76,7 @@ def add_parser(sub) -> None:
                         "(default 1e-7)")
     p.add_argument("--no-measures", action="store_true",
                    help="leave out the response measures (dynamic factor K_v, transmission error, bearing forces, "
-                        "load sharing; sampled 64 times a mesh period): nothing else changes, and a bifurcation "
+                        "load sharing; sampled up to 64 times a mesh period): nothing else changes, and a bifurcation "
                         "diagram needs none (the seed's Fig. 5 sweep 1.26x faster with --finish fast)")
     p.add_argument("--quiet", action="store_true", help="no progress line")
     p.set_defaults(func=run)

@@ -80,9 +80,11 @@ def response_axes(stores: Sequence, measure: str = "dynamic_factor", *, select: 
         raise ParameterError("a response curve needs at least one store")
     missing = [i for i, ds in enumerate(stores) if measure not in ds]
     if missing:
-        raise ParameterError(f"the store{'s' if len(missing) > 1 else ''} {', '.join(str(i + 1) for i in missing)} "
-                             f"hold no '{measure}' (made before the response measures, or with --no-measures: run the sweep "
-                             "again without it)")
+        which = ("the store holds" if len(stores) == 1 else
+                 f"the store{'s' if len(missing) > 1 else ''} {', '.join(str(i + 1) for i in missing)} (in the order "
+                 f"given) hold{'' if len(missing) > 1 else 's'}")
+        raise ParameterError(f"{which} no '{measure}' (made before the response measures, or with --no-measures: run "
+                             "the sweep again without --no-measures)")
     key, _ = _param(stores[0])
     for ds in stores[1:]:
         if _param(ds)[0] != key and {_param(ds)[0], key} != set(SPEED_KEYS):

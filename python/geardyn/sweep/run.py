@@ -75,7 +75,7 @@ class _Plan:
         (without the models, the threads and a continuation's start)."""
         return ((spec.transient_revolutions, spec.samples, self.per_period * self.fine, self.chan + self.meas),
                 dict(method=spec.method, steps_per_mesh=spec.steps_per_mesh, rtol=spec.rtol,
-                     mesh_section=spec.section == "mesh",
+                     mesh_section=spec.section == "mesh", range_every=self.fine,
                      lyapunov_periods=spec.lyapunov_periods if spec.lyapunov else 0,
                      transient_rtol=spec.transient_rtol))
 
@@ -447,8 +447,10 @@ def sweep(
         K_v, the dynamic transmission error's RMS and peak to peak, the largest mesh force and
         the contact-loss fraction; per bearing the force's RMS and largest values; per planetary
         stage the load sharing (`geardyn.analysis.response`). They sample the meshes' and
-        bearings' channels at least 64 times a mesh period. False leaves them out of the
-        Dataset and the store, and changes nothing else (the same integration, bit for bit):
+        bearings' channels up to 64 times a mesh period (`response.refinement`). False leaves
+        them out of the Dataset and the store, and changes nothing else, bit for bit (the same
+        integration; the attractor's extent, which the classification's tolerance scales with,
+        is read at the series' own rate either way):
         a bifurcation diagram needs none (the seed's Fig. 5 sweep 1.26x faster with the fast
         finish, docs/benchmarks.md).
     announce : a callable (e.g. `print`) that receives the plan before any point runs: the

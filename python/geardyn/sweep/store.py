@@ -367,6 +367,11 @@ class Target:
             if what == "":  # the settings `SweepSpec.to_json` leaves out at their defaults
                 old, new = {**SPEC_DEFAULTS, **old}, {**SPEC_DEFAULTS, **new}
             for key in sorted(set(old) | set(new)):
+                if what == "" and key == "measures" and old.get(key) != new.get(key):
+                    diffs.append("the store was made with --no-measures (measures=False): resume it with that option"
+                                 if old.get(key) is False else "the store was made with the response measures: resume it "
+                                 "without --no-measures (measures=True)")
+                    continue
                 if old.get(key) != new.get(key):
                     name = f"{what}'{key}'" + (f" ({SETTING_OPTIONS[key]})" if what == "" and key in SETTING_OPTIONS else "")
                     shown = _values if what == "" and key == "values" else (lambda v: show(v, 60))

@@ -429,6 +429,7 @@ mod tests {
             samples: 8,
             series_per_period: 0,
             channels: vec![0],
+            range_every: 1,
         };
         let long = attempt(&m, 0.0, &x0, &opts(200.0), &solver, &solver, &jacobian, &shoot).unwrap();
         let shot = long.outcome.expect("200 revolutions: shot");

@@ -24,6 +24,11 @@ pub struct SteadyOptions {
     pub series_per_period: usize,
     /// Channels of the series: indices into `[state..., observables...]`.
     pub channels: Vec<usize>,
+    /// The state ranges ([`SteadyResult::state_min`]) are taken over every `range_every`-th
+    /// series sample, the section points and the end (1: every sample). A sweep that samples
+    /// its series `R` times finer for the response measures sets `R`: its ranges are then
+    /// those of the series' own rate, with or without the measures.
+    pub range_every: usize,
 }
 
 /// The sampled steady state.
@@ -43,7 +48,8 @@ pub struct SteadyResult {
     /// State at `t_s + samples T`.
     pub final_state: Vec<f64>,
     /// Smallest and largest value of each state over the outputs of the sampled part
-    /// (the series samples, the section points and the end), with the model's neutral
+    /// (every [`SteadyOptions::range_every`]-th series sample, the section points and the
+    /// end), with the model's neutral
     /// rigid-body motion removed ([`Model::remove_neutral`] applied to the state): the
     /// size of the attractor per state, whatever channels the series holds.
     pub state_min: Vec<f64>,
@@ -58,6 +64,9 @@ struct Sampler<'a, M: Model + ?Sized> {
     channels: &'a [usize],
     obs_buf: Vec<f64>,
     range_buf: Vec<f64>,
+    /// Outputs seen so far, and the stride of the series samples the ranges read.
+    outputs: usize,
+    range_every: usize,
     out: &'a mut SteadyResult,
     period: f64,
     poincare_len: usize,
@@ -95,8 +104,12 @@ impl<M: Model + ?Sized> Observer for Sampler<'_, M> {
         // dropped: every output is the next sample (no matching of times,
         // which would need a tolerance above the round-off of late times).
         // Without a series, the natural outputs, of which only t0 is kept.
+        let k = self.outputs;
+        self.outputs += 1;
         self.record_series(t, x);
-        self.record_range(x);
+        if self.n_series == 0 || k % self.range_every == 0 || k >= self.n_series {
+            self.record_range(x);
+        }
         if t == self.t_start {
             self.push_poincare(x);
         }
@@ -165,6 +178,9 @@ pub fn sample_observed<M: Model + ?Sized, A: Observer, B: Observer>(
     if opts.samples == 0 {
         return Err(GearError::InvalidArgument("samples must be >= 1".into()));
     }
+    if opts.range_every == 0 {
+        return Err(GearError::InvalidArgument("range_every must be >= 1".into()));
+    }
     if let Some(&c) = opts.channels.iter().find(|&&c| c >= n + nobs) {
         return Err(GearError::InvalidArgument(format!("channel {c} out of range (model has {} states and {nobs} observables)", n)));
     }
@@ -199,6 +215,8 @@ pub fn sample_observed<M: Model + ?Sized, A: Observer, B: Observer>(
             channels: &opts.channels,
             obs_buf: vec![0.0; nobs],
             range_buf: vec![0.0; n],
+            outputs: 0,
+            range_every: opts.range_every,
             out: &mut out,
             period: opts.period,
             poincare_len,
@@ -229,7 +247,7 @@ mod tests {
     fn poincare_and_series_of_a_forced_oscillator_match_the_steady_state() {
         let m = ForcedOscillator { wn: 2.0, zeta: 0.2, f: 1.0, w: 1.5 };
         let period = 2.0 * std::f64::consts::PI / m.w;
-        let opts = SteadyOptions { transient: 60.0 * period + 0.3, period, samples: 5, series_per_period: 16, channels: vec![0, 1] };
+        let opts = SteadyOptions { transient: 60.0 * period + 0.3, period, samples: 5, series_per_period: 16, channels: vec![0, 1], range_every: 1 };
         for method in [Solver::dop853(&m, 1e-11), Solver::rk4(period / 800.0)] {
             let r = sample(&m, 0.0, &[0.0, 0.0], &opts, &method).unwrap();
             assert_eq!(r.poincare.len(), 5 * 2);
@@ -253,7 +271,7 @@ mod tests {
         // (the sampling misses the peak by at most 1 - cos(pi / 64) = 1.2e-3 of A)
         let m = ForcedOscillator { wn: 2.0, zeta: 0.2, f: 1.0, w: 1.5 };
         let period = 2.0 * std::f64::consts::PI / m.w;
-        let opts = SteadyOptions { transient: 60.0 * period, period, samples: 3, series_per_period: 64, channels: vec![1] };
+        let opts = SteadyOptions { transient: 60.0 * period, period, samples: 3, series_per_period: 64, channels: vec![1], range_every: 1 };
         let r = sample(&m, 0.0, &[0.0, 0.0], &opts, &Solver::dop853(&m, 1e-11)).unwrap();
         let amp = m.f / ((m.wn * m.wn - m.w * m.w).powi(2) + (2.0 * m.zeta * m.wn * m.w).powi(2)).sqrt();
         for (i, a) in [amp, amp * m.w].into_iter().enumerate() {
@@ -264,12 +282,33 @@ mod tests {
     }
 
     #[test]
+    fn ranges_over_every_rth_sample_of_a_finer_series_are_those_of_the_coarser_series() {
+        // a series 4x finer read at every 4th sample: the same times bit for bit, so the same
+        // ranges bit for bit (a sweep's ranges with or without its response measures); read at
+        // every sample the finer series sees more of each peak (a wider range, or the same)
+        let m = ForcedOscillator { wn: 2.0, zeta: 0.2, f: 1.0, w: 1.5 };
+        let period = 2.0 * std::f64::consts::PI / m.w;
+        let run = |per: usize, every: usize| {
+            let opts = SteadyOptions { transient: 20.0 * period, period, samples: 3, series_per_period: per, channels: vec![0], range_every: every };
+            sample(&m, 0.0, &[0.0, 0.0], &opts, &Solver::dop853(&m, 1e-10)).unwrap()
+        };
+        let (coarse, strided, fine) = (run(8, 1), run(32, 4), run(32, 1));
+        assert_eq!((&coarse.state_min, &coarse.state_max), (&strided.state_min, &strided.state_max));
+        assert_eq!(coarse.poincare, strided.poincare);
+        for i in 0..2 {
+            assert!(fine.state_max[i] - fine.state_min[i] > coarse.state_max[i] - coarse.state_min[i], "state {i}");
+        }
+        let zero = SteadyOptions { transient: 0.0, period, samples: 2, series_per_period: 8, channels: vec![0], range_every: 0 };
+        assert!(sample(&m, 0.0, &[0.0, 0.0], &zero, &Solver::dop853(&m, 1e-10)).is_err());
+    }
+
+    #[test]
     fn late_fine_series_keep_every_sample() {
         // At t ~ 1e6 an ulp of t (1.2e-10) exceeds 1e-9 of the series spacing
         // (5e-12): the series is taken sample by sample, never by matching times.
         let m = ForcedOscillator { wn: 2.0, zeta: 0.2, f: 1.0, w: 1.5 };
         let period = 2.0 * std::f64::consts::PI / m.w;
-        let opts = SteadyOptions { transient: 0.0, period, samples: 3, series_per_period: 800, channels: vec![0] };
+        let opts = SteadyOptions { transient: 0.0, period, samples: 3, series_per_period: 800, channels: vec![0], range_every: 1 };
         let x0 = m.steady(1e6);
         for solver in [Solver::dop853(&m, 1e-11), Solver::rk4(period / 800.0)] {
             let r = sample(&m, 1e6, &x0, &opts, &solver).unwrap();
@@ -296,7 +335,7 @@ mod tests {
         let stop = Solver::rk4(period / 800.0).with_interrupt(Interrupt::from_flag(Arc::new(AtomicBool::new(true))));
         // in the transient (propagate) and in the sampled part (no transient)
         for transient in [10.0 * period, 0.0] {
-            let opts = SteadyOptions { transient, period, samples: 4, series_per_period: 16, channels: vec![0] };
+            let opts = SteadyOptions { transient, period, samples: 4, series_per_period: 16, channels: vec![0], range_every: 1 };
             let r = sample(&m, 0.0, &[0.0, 0.0], &opts, &stop);
             assert!(matches!(r, Err(GearError::Interrupted { .. })), "transient {transient}: {r:?}");
             // a flag that is never set changes no bit
@@ -310,7 +349,7 @@ mod tests {
     #[test]
     fn rk4_step_must_divide_the_period() {
         let m = ForcedOscillator { wn: 2.0, zeta: 0.2, f: 1.0, w: 1.5 };
-        let opts = SteadyOptions { transient: 0.0, period: 1.0, samples: 2, series_per_period: 0, channels: vec![] };
+        let opts = SteadyOptions { transient: 0.0, period: 1.0, samples: 2, series_per_period: 0, channels: vec![], range_every: 1 };
         assert!(sample(&m, 0.0, &[0.0, 0.0], &opts, &Solver::rk4(0.3)).is_err());
     }
 }

@@ -30,6 +30,8 @@ pub struct SweepSpec {
     pub series_per_period: usize,
     /// Series channels (indices into `[state..., observables...]`).
     pub channels: Vec<usize>,
+    /// The state ranges over every `range_every`-th series sample ([`SteadyOptions::range_every`]).
+    pub range_every: usize,
     /// The method, resolved against each point's own model.
     pub method: Method,
     /// Largest Lyapunov exponent (tangent method, with saltation) over this many
@@ -191,6 +193,7 @@ pub fn run_point<M: GearModel + ?Sized>(model: &M, t0: f64, x0: Option<&[f64]>, 
         samples: spec.samples,
         series_per_period: spec.series_per_period,
         channels: spec.channels.clone(),
+        range_every: spec.range_every,
     };
     let transient_solver = match spec.transient_rtol {
         Some(r) => spec.method.with_rtol(r).resolve(model)?.with_interrupt(spec.interrupt.clone()),
@@ -415,6 +418,7 @@ mod tests {
             mesh_section: false,
             series_per_period: 16,
             channels: vec![0],
+            range_every: 1,
             method: Method::dop853(1e-9),
             lyapunov_periods: 0,
             transient_rtol: None,

@@ -100,7 +100,7 @@ mod tests {
             // the advances telescope to the span: measured relative difference 0 (both methods)
             assert!((counter.time() / (4000.0 * tm) - 1.0).abs() < 1e-14, "{}", counter.time() / (4000.0 * tm));
             // a transient and a sampled stretch: both count
-            let opts = SteadyOptions { transient: 100.0 * tm, period: tm, samples: 50, series_per_period: 4, channels: vec![0] };
+            let opts = SteadyOptions { transient: 100.0 * tm, period: tm, samples: 50, series_per_period: 4, channels: vec![0], range_every: 1 };
             let before = counter.time();
             let ra = steady::sample(&m, 0.0, &x0, &opts, &plain).unwrap();
             let rb = steady::sample(&m, 0.0, &x0, &opts, &counted).unwrap();

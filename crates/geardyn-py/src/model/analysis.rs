@@ -43,7 +43,7 @@ impl PyModel {
         let method = convert::method(method, Rk4Arg::PerMesh(steps_per_mesh), rtol, None)?;
         check::finite("t0", t0)?;
         let (solver, watch) = watched(method.resolve(m).map_err(to_py_err)?, progress);
-        let opts = SteadyOptions { transient, period, samples, series_per_period, channels };
+        let opts = SteadyOptions { transient, period, samples, series_per_period, channels, range_every: 1 };
         let nch = opts.channels.len();
         let (mut transient_contacts, mut contacts) = (m.contact_counter(), m.contact_counter());
         let r = py
