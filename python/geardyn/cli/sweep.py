@@ -77,7 +77,7 @@ def add_parser(sub) -> None:
     p.add_argument("--no-measures", action="store_true",
                    help="leave out the response measures (dynamic factor K_v, transmission error, bearing forces, "
                         "load sharing; sampled up to 64 times a mesh period): nothing else changes, and a bifurcation "
-                        "diagram needs none (the seed's Fig. 5 sweep 1.26x faster with --finish fast)")
+                        "diagram needs none (the seed's Fig. 5 sweep about 1.2x faster with --finish fast)")
     p.add_argument("--quiet", action="store_true", help="no progress line")
     p.set_defaults(func=run)
 

@@ -439,8 +439,8 @@ def sweep(
         the same distribution of Poincare points: docs/numerics.md, "Fast sweeps";
         `geardyn.sweep.agreement` checks it). Such a point is classified as usual; one that is
         then periodic or not settled runs again by brute force. `finish_used` 3 marks the
-        stationary records. Not with follow=True. On the seed's Fig. 5 sweep 2.1x faster than
-        "brute_force" (docs/benchmarks.md).
+        stationary records. Not with follow=True. On the seed's Fig. 5 sweep 1.8x to 2.9x faster
+        than "brute_force" in the runs of docs/benchmarks.md.
     fast_rtol : the DOP853 tolerance of a fast point's record and Lyapunov exponent (finish="fast"
         only; default 1e-7, at least `rtol`).
     measures : the response measures at every point (default True): per mesh the dynamic factor
@@ -451,7 +451,7 @@ def sweep(
         them out of the Dataset and the store, and changes nothing else, bit for bit (the same
         integration; the attractor's extent, which the classification's tolerance scales with,
         is read at the series' own rate either way):
-        a bifurcation diagram needs none (the seed's Fig. 5 sweep 1.26x faster with the fast
+        a bifurcation diagram needs none (the seed's Fig. 5 sweep about 1.2x faster with the fast
         finish, docs/benchmarks.md).
     announce : a callable (e.g. `print`) that receives the plan before any point runs: the
         section, the transient and why, and the estimated cost (simulated time, steps, memory,
