@@ -290,7 +290,8 @@ def test_a_sweep_without_measures_is_the_same_sweep_without_them_and_its_store_s
     capsys.readouterr()
     assert main(["plot", str(store), "--kind", "response", "--out", str(tmp_path / "kv.png")]) == 2
     err = capsys.readouterr().err
-    assert "the store holds no 'dynamic_factor'" in err and "--no-measures" in err and "Traceback" not in err
+    assert "the store holds no 'dynamic_factor' (made with --no-measures: run the sweep again without it)" in err
+    assert "Traceback" not in err
     # the command line's option, and a bad value named
     out = tmp_path / "c.zarr"
     assert main(["sweep", "--system", str(EXAMPLES / "gearbox_two_stage.toml"), "--param", "speed_rpm", "--range",

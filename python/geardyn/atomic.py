@@ -320,7 +320,15 @@ def write_text(path: str | os.PathLike, text: str) -> Path:
 
 
 def write_netcdf(ds, path: str | os.PathLike) -> Path:
-    """Writes an xarray Dataset as NetCDF to `path` atomically."""
+    """Writes an xarray Dataset as NetCDF to `path` atomically. Variables along a dimension of
+    length 0 (a sweep's `load_sharing` of a system without a planetary stage) are left out and
+    named in the attribute `netcdf_omitted`: NetCDF-3 reads a length-0 dimension as its
+    unlimited one, and the file would not open."""
+    empty = [k for k, v in ds.variables.items() if 0 in v.shape]
+    if empty:
+        ds = ds.drop_vars(empty)
+        ds.attrs["netcdf_omitted"] = (", ".join(empty) + ": variables along a dimension of length 0 "
+                                      "(NetCDF-3 cannot hold one; the Zarr store keeps them)")
     with written(path) as tmp:
         ds.to_netcdf(tmp)
     return Path(path)

@@ -144,8 +144,11 @@ def layout(p) -> Layout:
         keys.append(c)
     bearings = []
     ix = {name: i for i, name in enumerate(states[:n])}
+    # a body on several [[bearing]]s names each by its place among them (wheel3_0, wheel3_1, ...)
+    on_body = [bodies[br["body"]] for br in d["bearings"]]
     for i, br in enumerate(d["bearings"]):
         body = bodies[br["body"]]
+        name = body if on_body.count(body) == 1 else f"{body}_{on_body[:i].count(body)}"
         rolling = (f"bearing_force_x[{i}]", f"bearing_force_y[{i}]") if br.get("kind", "linear") != "linear" else ()
         gx, gy = _unit_row(n, ix[f"{body}.x"]), _unit_row(n, ix[f"{body}.y"])
         if rolling or not any(k in br for k in ("kxy", "kyx", "cxy", "cyx", "speed_table")):
@@ -155,7 +158,7 @@ def layout(p) -> Layout:
             c = lateral_coefficients(br, abs(ratio) * d["reference"]["speed_rpm"])
             directions = ((1.0, 1.0, c["kx"] * gx + c["kxy"] * gy, c["cx"] * gx + c["cxy"] * gy),
                           (1.0, 1.0, c["kyx"] * gx + c["ky"] * gy, c["cyx"] * gx + c["cy"] * gy))
-        bearings.append(Bearing(body, f"bearing[{i}]", directions, rolling))
+        bearings.append(Bearing(name, f"bearing[{i}]", directions, rolling))
     stages, stage_meshes = [], []
     for s, st in enumerate(d["planetaries"]):
         name = st["name"]

@@ -22,7 +22,7 @@ def add_parser(sub) -> None:
                        description="Draw a figure from a sweep store without recomputing.")
     p.add_argument("store", help="sweep store or continuation store (.zarr); a continuation store is drawn as its "
                                  "response curve")
-    p.add_argument("--kind", default="bifurcation", choices=["bifurcation", "waterfall", "map", "response", "order-map"],
+    p.add_argument("--kind", default=None, choices=["bifurcation", "waterfall", "map", "response", "order-map"],
                    help="figure kind: bifurcation (default), waterfall (3-D spectrum) or map (two-parameter grids); "
                         "order-map for a run-up's NetCDF (geardyn runup)")
     p.add_argument("--coord", help="channel to draw (default: the first)")
@@ -50,8 +50,23 @@ def _is_runup(path: str) -> bool:
         return False
 
 
+def _checked_kind(args: argparse.Namespace) -> str:
+    """The figure kind (default bifurcation; response when --measure names a response
+    measure), every option checked against it: --select is the response curve's, a response
+    measure draws a response curve."""
+    kind = args.kind or ("response" if args.measure in MEASURES else "bifurcation")
+    if args.select and kind != "response":
+        raise ParameterError(f"--select {args.select} picks the elements of a response curve: allowed with --kind "
+                             f"response, not --kind {kind}")
+    if args.measure in MEASURES and kind != "response":
+        raise ParameterError(f"--measure {args.measure} is a response measure: allowed with --kind response (or "
+                             f"without --kind), not --kind {kind}")
+    return kind
+
+
 def run(args: argparse.Namespace) -> int:
     """Run the command; the exit status."""
+    args.kind = _checked_kind(args)
     check_output(args.out, "figure", args.overwrite)
     if args.kind == "order-map":  # a run-up's NetCDF (geardyn runup)
         import xarray as xr  # heavy: imported on first use

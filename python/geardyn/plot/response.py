@@ -9,6 +9,7 @@ which a mesh order meets a natural frequency (`geardyn.modes`) are marked."""
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 from typing import Sequence
 
@@ -22,7 +23,7 @@ from ..analysis.modes import modes as train_modes
 from ..analysis.response import DEFINITIONS, MEASURES, units
 from ..sweep.spec import swept_dims
 from ..system.system import System
-from .style import label, plain_ticks, stability_runs
+from .style import label, plain_ticks, scale, stability_runs
 
 #: Colours of the elements' lines (Okabe-Ito, then greys).
 COLORS = ("#0072B2", "#D55E00", "#009E73", "#CC79A7", "#E69F00", "#56B4E9", "#000000", "#F0E442")
@@ -83,8 +84,10 @@ def response_axes(stores: Sequence, measure: str = "dynamic_factor", *, select: 
         which = ("the store holds" if len(stores) == 1 else
                  f"the store{'s' if len(missing) > 1 else ''} {', '.join(str(i + 1) for i in missing)} (in the order "
                  f"given) hold{'' if len(missing) > 1 else 's'}")
-        raise ParameterError(f"{which} no '{measure}' (made before the response measures, or with --no-measures: run "
-                             "the sweep again without --no-measures)")
+        bare = any(json.loads(stores[i].attrs.get("spec_json", "{}")).get("measures", True) is False for i in missing)
+        why = ("made with --no-measures: run the sweep again without it" if bare else
+               "made before the response measures: run the sweep again")
+        raise ParameterError(f"{which} no '{measure}' ({why})")
     key, _ = _param(stores[0])
     for ds in stores[1:]:
         if _param(ds)[0] != key and {_param(ds)[0], key} != set(SPEED_KEYS):
@@ -96,7 +99,8 @@ def response_axes(stores: Sequence, measure: str = "dynamic_factor", *, select: 
     unit = units(p, measure) if p is not None else "1"
     fy, shown = _SHOWN.get(unit, (1.0, unit))
     fig, ax = plt.subplots(figsize=(7.5, 4.2))
-    fx = 1.0
+    # the swept values in the unit the axis label names (um for an error in m; r/min as stored)
+    fx = scale(p, key)[0] if p is not None else 1.0
     seen: set[str] = set()
 
     def once(text: str) -> str | None:
@@ -174,8 +178,9 @@ def _mark_crossings(ax, system: System) -> None:
     for k, (rpm, f, order) in enumerate(marks):
         ax.axvline(rpm, color="0.55", lw=0.8, ls="-.", zorder=0,
                    label="mesh order meets a natural frequency" if k == 0 else None)
+        # below the curves (zorder 1): the label's white box never hides the data
         ax.annotate(f"{f:.0f} Hz = {order:.3g}x", (rpm, 0.98), xycoords=("data", "axes fraction"), xytext=(2, 0),
-                    textcoords="offset points", fontsize=6, color="0.35", va="top", ha="left", rotation=90,
+                    textcoords="offset points", fontsize=6, color="0.35", va="top", ha="left", rotation=90, zorder=1,
                     bbox={"boxstyle": "square,pad=0.1", "fc": "white", "ec": "none", "alpha": 0.8})
     ax.set_xlim(lo, hi)
 

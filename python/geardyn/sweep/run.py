@@ -40,7 +40,7 @@ from .codes import FINISH_CODES, MOTION_CODES
 #: Motion codes of the points the fast finish's non-periodic path keeps (quasi-periodic, chaotic).
 NON_PERIODIC = (MOTION_CODES["quasi-periodic"], MOTION_CODES["chaotic"])
 from .spec import SweepSpec, apply_point, grid_points, make_spec, n_orders, point_bytes, refuse_memory
-from .store import Target
+from .store import Target, check_store
 
 
 
@@ -494,7 +494,11 @@ def sweep(
         dask_runner.check_address(dask)
     check_memory(p, spec, len(points))
     refuse_off_operating_points(p, spec, points)
-    if announce is not None:
+    # before the plan's pilot runs: a refusal costs nothing
+    complete = check_store(p, spec, store, resume, overwrite)
+    if announce is not None and complete:
+        announce(f"{store}: complete ({len(points)} points), nothing to compute")
+    elif announce is not None:
         try:  # the plan's cost comes from a pilot run of the first point
             _announce(p, spec, points, workers, tr, announce)
         except KeyboardInterrupt:
@@ -550,8 +554,10 @@ def _announce(p, spec: SweepSpec, points, workers: int, tr, announce) -> None:
     sec = timescales.section(first) if spec.section == "excitation" else None
     announce(f"section: every {period:.4g} {unit} (" + (sec.reason if sec else "the mesh period") + ")")
     t_tr = spec.transient_revolutions * model_info(q)["revolution_period"]
+    # (the reason is the base system's: a swept speed or stiffness moves the decay times it counts)
+    whose = "" if "base system" in tr.reason else ", for the base system"
     announce(f"transient: {t_tr:.4g} {unit} at the first point, {spec.transient_revolutions:.4g} revolutions at every "
-             f"point ({tr.reason})")
+             f"point ({tr.reason}{whose})")
     # pilots at the first, middle and last points (an unexcited first point, e_r = 0, costs next to
     # nothing): the costliest of them stands for every point
     picks = sorted({0, len(points) // 2, len(points) - 1})
@@ -559,9 +565,12 @@ def _announce(p, spec: SweepSpec, points, workers: int, tr, announce) -> None:
                                  result_bytes(p, spec, len(points)), points=len(points), workers=workers, rtol=spec.rtol,
                                  lyapunov_time=spec.lyapunov_periods * period if spec.lyapunov else 0.0,
                                  lyapunov_kinds=("tangent",) if spec.lyapunov else ()) for i in picks]
-    cost = max(costs, key=lambda c: (c.wall, c.steps))
+    # the costliest by its steps (the same pick in every run; the pilots' wall times are the machine's)
+    cost = max(costs, key=lambda c: (c.steps, c.wall))
+    skip = {"shoot": "shot points skip", "fast": "shot and stationary points skip"}.get(spec.finish)
+    bound = f"; an upper bound with finish='{spec.finish}', whose {skip} most of the transient" if skip else ""
     announce(f"estimated cost: {cost.text(unit)} ({len(points)} points on {workers} thread{'s' if workers != 1 else ''}, "
-             f"from pilots of {len(picks)} point{'s' if len(picks) != 1 else ''}: the costliest)")
+             f"from pilots of {len(picks)} point{'s' if len(picks) != 1 else ''}: the costliest{bound})")
 
 
 _NUMBER = re.compile(r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?")

@@ -195,8 +195,8 @@ def make_spec(p, param, values, *, transient_revolutions: float = 200.0, samples
                              "points start from the previous point's end, which a fast point leaves elsewhere; "
                              "allowed 'brute_force' or 'shoot' with follow")
     if fast_rtol is not None and finish != "fast":
-        raise ParameterError(f"invalid argument 'fast_rtol' = {fast_rtol!r} with finish = {finish!r}: allowed only "
-                             "with finish='fast'")
+        raise ParameterError(f"invalid argument 'fast_rtol' (--fast-rtol) = {fast_rtol!r} with finish = {finish!r}: "
+                             "allowed only with finish='fast' (--finish fast)")
     if coords is None:
         coords = (facts(p).default_coordinate,)
     params = (param,) if isinstance(param, str) else tuple(param)

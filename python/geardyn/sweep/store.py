@@ -348,38 +348,10 @@ class Target:
         return self._arrays_on_disk[name]
 
     def _matches(self, path: Path) -> bool:
-        attrs = json.loads((path / "zarr.json").read_text()).get("attributes", {})
-        return attrs.get("spec_json") == self.attrs["spec_json"] and attrs.get("params_toml") == self.attrs["params_toml"]
+        return _matches(path, self.attrs)
 
     def _differences(self, path: Path, most: int = 3) -> str:
-        """The settings in which the store at `path` differs from this sweep:
-        "NAME stored V, requested W; ..." (at most `most`, then a count)."""
-        attrs = json.loads((path / "zarr.json").read_text()).get("attributes", {})
-        diffs = []
-        for what, stored, asked in (("", attrs.get("spec_json"), self.attrs["spec_json"]),
-                                    ("parameter ", attrs.get("params_toml"), self.attrs["params_toml"])):
-            try:
-                old = json.loads(stored) if what == "" else tomllib.loads(stored)
-            except (TypeError, ValueError):
-                diffs.append(f"{what or 'sweep '}settings unreadable in the store")
-                continue
-            new = json.loads(asked) if what == "" else tomllib.loads(asked)
-            if what == "":  # the settings `SweepSpec.to_json` leaves out at their defaults
-                old, new = {**SPEC_DEFAULTS, **old}, {**SPEC_DEFAULTS, **new}
-            for key in sorted(set(old) | set(new)):
-                if what == "" and key == "measures" and old.get(key) != new.get(key):
-                    diffs.append("the store was made with --no-measures (measures=False): resume it with that option"
-                                 if old.get(key) is False else "the store was made with the response measures: resume it "
-                                 "without --no-measures (measures=True)")
-                    continue
-                if old.get(key) != new.get(key):
-                    name = f"{what}'{key}'" + (f" ({SETTING_OPTIONS[key]})" if what == "" and key in SETTING_OPTIONS else "")
-                    shown = _values if what == "" and key == "values" else (lambda v: show(v, 60))
-                    diffs.append(f"{name} stored {shown(old.get(key))}, requested {shown(new.get(key))}" + (
-                        " (a given transient is lengthened to whole section periods since this store was made)"
-                        if key == "transient_revolutions" else ""))
-        more = f"; and {len(diffs) - most} more" if len(diffs) > most else ""
-        return "; ".join(diffs[:most]) + more if diffs else "its recorded settings differ"
+        return _differences(path, self.attrs, most)
 
     def _load(self) -> None:
         """Reads the verified chunks of the store; damaged ones are named and recomputed,
@@ -583,6 +555,72 @@ def store_matches(store: str | Path, p, param, values, **settings) -> bool:
     except Exception:
         return False
     return attrs.get("spec_json") == spec.to_json() and attrs.get("params_toml") == p.to_toml()
+
+
+def _matches(path: Path, ours: dict) -> bool:
+    """Whether the store at `path` was made with the settings and parameters `ours` (a sweep's attributes)."""
+    attrs = json.loads((path / "zarr.json").read_text()).get("attributes", {})
+    return attrs.get("spec_json") == ours["spec_json"] and attrs.get("params_toml") == ours["params_toml"]
+
+
+def _differences(path: Path, ours: dict, most: int = 3) -> str:
+    """The settings in which the store at `path` differs from the sweep whose attributes are `ours`:
+    "NAME stored V, requested W; ..." (at most `most`, then a count)."""
+    attrs = json.loads((path / "zarr.json").read_text()).get("attributes", {})
+    diffs = []
+    for what, stored, asked in (("", attrs.get("spec_json"), ours["spec_json"]),
+                                ("parameter ", attrs.get("params_toml"), ours["params_toml"])):
+        try:
+            old = json.loads(stored) if what == "" else tomllib.loads(stored)
+        except (TypeError, ValueError):
+            diffs.append(f"{what or 'sweep '}settings unreadable in the store")
+            continue
+        new = json.loads(asked) if what == "" else tomllib.loads(asked)
+        if what == "":  # the settings `SweepSpec.to_json` leaves out at their defaults
+            old, new = {**SPEC_DEFAULTS, **old}, {**SPEC_DEFAULTS, **new}
+        for key in sorted(set(old) | set(new)):
+            if what == "" and key == "measures" and old.get(key) != new.get(key):
+                diffs.append("the store was made with --no-measures (measures=False): resume it with that option"
+                             if old.get(key) is False else "the store was made with the response measures: resume it "
+                             "without --no-measures (measures=True)")
+                continue
+            if old.get(key) != new.get(key):
+                name = f"{what}'{key}'" + (f" ({SETTING_OPTIONS[key]})" if what == "" and key in SETTING_OPTIONS else "")
+                shown = _values if what == "" and key == "values" else (lambda v: show(v, 60))
+                diffs.append(f"{name} stored {shown(old.get(key))}, requested {shown(new.get(key))}" + (
+                    " (a given transient is lengthened to whole section periods since this store was made)"
+                    if key == "transient_revolutions" else ""))
+    more = f"; and {len(diffs) - most} more" if len(diffs) > most else ""
+    return "; ".join(diffs[:most]) + more if diffs else "its recorded settings differ"
+
+
+def check_store(p, spec, store, resume: bool, overwrite: bool) -> bool:
+    """The refusals of the sweep store at `store` (None: none) that need no work, made before
+    any (the plan's pilot runs included): the working directory itself, nothing to resume, a
+    store of other settings to resume, an existing result without resume or overwrite.
+    `Target` makes them again when it opens the store. Returns whether the store is one to
+    resume that is already complete (nothing to compute)."""
+    if store is None:
+        return False
+    path = Path(store)
+    refuse_cwd(path, "sweep store")
+    if resume and not path.exists():
+        raise ParameterError(f"sweep store '{store}' does not exist: nothing to resume (start it without --resume)")
+    if resume and is_sweep_store(path):
+        ours = {"spec_json": spec.to_json(), "params_toml": p.to_toml()}
+        if _matches(path, ours):
+            done, n = store_progress(path)
+            return done == n > 0
+        if overwrite:
+            return False
+        raise ParameterError(f"cannot resume '{store}': it was made with other settings: {_differences(path, ours)} "
+                             "(use a new store, or replace it with --overwrite)")
+    hint = ""
+    if is_sweep_store(path) and not overwrite:
+        done, n = store_progress(path)
+        hint = "continue it with --resume" if done < n else "it is complete: read it with open_sweep or geardyn plot"
+    check_output(path, "sweep store", overwrite, hint=hint)
+    return False
 
 
 def response_size(lay, name: str) -> int:
