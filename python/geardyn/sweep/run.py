@@ -494,19 +494,16 @@ def sweep(
         dask_runner.check_address(dask)
     check_memory(p, spec, len(points))
     refuse_off_operating_points(p, spec, points)
-    # before the plan's pilot runs: a refusal costs nothing
-    complete = check_store(p, spec, store, resume, overwrite)
-    if announce is not None and complete:
-        announce(f"{store}: complete ({len(points)} points), nothing to compute")
-    elif announce is not None:
-        try:  # the plan's cost comes from a pilot run of the first point
-            _announce(p, spec, points, workers, tr, announce)
-        except KeyboardInterrupt:
-            raise _interrupted_before(store) from None
     conn = None
     if dask is not None:  # connected before the store exists: an unreachable scheduler leaves nothing behind
         conn = dask_runner.connect(dask, timeout=min(30.0, dask_timeout))
     try:
+        # the store's refusals before the plan's pilot runs (a refusal costs nothing), then the plan
+        complete = check_store(p, spec, store, resume, overwrite)
+        if announce is not None and complete:
+            announce(f"{store}: complete ({len(points)} points), nothing to compute")
+        elif announce is not None:  # the plan's cost comes from pilot runs
+            _announce(p, spec, points, workers, tr, announce)
         target = Target(p, spec, points, chunk, store, resume, overwrite)
     except BaseException as e:
         if conn is not None:

@@ -606,6 +606,8 @@ def check_store(p, spec, store, resume: bool, overwrite: bool) -> bool:
     refuse_cwd(path, "sweep store")
     if resume and not path.exists():
         raise ParameterError(f"sweep store '{store}' does not exist: nothing to resume (start it without --resume)")
+    if path.parent.exists():  # a store another sweep is writing: refused as `Target` refuses it
+        StoreLock(path).acquire().release()
     if resume and is_sweep_store(path):
         ours = {"spec_json": spec.to_json(), "params_toml": p.to_toml()}
         if _matches(path, ours):
