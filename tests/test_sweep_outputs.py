@@ -68,6 +68,11 @@ def test_a_store_is_refused_before_the_plan_and_a_complete_one_is_not_recomputed
     assert main([*SEED, "--out", str(out), "--resume"]) == 0
     err = capsys.readouterr().err
     assert "complete (2 points), nothing to compute" in err and "estimated cost" not in err
+    # resumed with other settings and --overwrite: replaced, and said so with what differed
+    assert main([*SEED, "--out", str(out), "--resume", "--overwrite", "--no-measures", "--quiet"]) == 0
+    err = capsys.readouterr().err
+    assert "replacing it (overwrite): it was made with other settings: the store was made with the response" in err
+    assert "dynamic_factor" not in open_sweep(out)
 
 
 def test_the_plot_refuses_options_its_kind_does_not_use(tmp_path, capsys):

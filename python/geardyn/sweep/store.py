@@ -198,6 +198,8 @@ class Target:
                     f"cannot resume '{self.store}': it was made with other settings: {self._differences(path)} "
                     "(use a new store, or replace it with --overwrite)"
                 )
+            log.warning(f"sweep store '{self.store}': replacing it (overwrite): it was made with other settings: "
+                        f"{self._differences(path)}")
         hint = ""
         if is_sweep_store(path) and not overwrite:
             done, n = store_progress(path)
