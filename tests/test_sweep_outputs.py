@@ -66,8 +66,9 @@ def test_a_store_is_refused_before_the_plan_and_a_complete_one_is_not_recomputed
     assert "estimated cost" not in err and "made with the response measures" in err
     # a complete store resumed: said so, nothing estimated or computed
     assert main([*SEED, "--out", str(out), "--resume"]) == 0
-    err = capsys.readouterr().err
-    assert "complete (2 points), nothing to compute" in err and "estimated cost" not in err
+    done = capsys.readouterr()
+    assert "complete (2 points), nothing to compute" in done.err and "estimated cost" not in done.err
+    assert f"{out} was complete (2 points): nothing computed" in done.out and "wrote" not in done.out
     # resumed with other settings and --overwrite: replaced, and said so with what differed
     assert main([*SEED, "--out", str(out), "--resume", "--overwrite", "--no-measures", "--quiet"]) == 0
     err = capsys.readouterr().err

@@ -4,11 +4,12 @@ Zarr store."""
 from __future__ import annotations
 
 import argparse
+from pathlib import Path
 import sys
 from typing import Sequence
 
 from .._rules import closest, show
-from ..atomic import check_distinct, check_output, check_writable, write_netcdf
+from ..atomic import check_distinct, check_output, check_writable, is_sweep_store, store_progress, write_netcdf
 from ..errors import GeardynError, ParameterError
 from ..export import check_csv, sweep_summary_csv
 from ..system import System
@@ -127,6 +128,8 @@ def run(args: argparse.Namespace) -> int:
     ranges = [parse_range(r) for r in args.range]
     if len(ranges) != len(params):
         raise GeardynError(f"--param names {len(params)} parameter(s) but --range was given {len(ranges)} time(s)")
+    # a store to resume that is complete already: nothing is computed, and the last line says so
+    before = store_progress(args.out) if args.resume and is_sweep_store(Path(args.out)) else (0, 0)
     ds = sweep(p, params[0] if len(params) == 1 else params, ranges[0] if len(params) == 1 else ranges,
                transient_revolutions=args.transient, samples=args.samples, coords=args.coords.split(",") if args.coords else None,
                lyapunov=args.lyapunov, lyapunov_periods=args.lyapunov_periods, workers=args.workers, store=args.out,
@@ -139,7 +142,10 @@ def run(args: argparse.Namespace) -> int:
                announce=None if args.quiet else (lambda line: print(line, file=sys.stderr, flush=True)))
     failed = int((ds["error"] != "").sum())
     done = int(ds["done"].sum())
-    print(f"wrote {args.out} ({done} point{'s' if done != 1 else ''}" + (f", {failed} failed" if failed else "") + ")")
+    if before[1] and before[0] == before[1] == done and not args.overwrite:
+        print(f"{args.out} was complete ({done} point{'s' if done != 1 else ''}): nothing computed")
+    else:
+        print(f"wrote {args.out} ({done} point{'s' if done != 1 else ''}" + (f", {failed} failed" if failed else "") + ")")
     if "finish_used" in ds:
         print(finish_summary(ds["finish_used"].values))
     if failed:
