@@ -988,3 +988,33 @@ fn an_undamped_spatial_helical_stage_keeps_its_energy_balance_through_contact_lo
     assert!(losses > 0, "no contact loss");
     assert!(fine < 1e-9 && coarse > 100.0 * fine, "{coarse:e} {fine:e}");
 }
+
+#[test]
+fn observables_read_the_mode_as_mode_at_does_from_their_one_evaluation() {
+    // `observe` takes the mode from the same evaluation as its values; against mode_at's mode
+    // and an evaluation of its own (the definition before), bit for bit, along a run that loses
+    // and regains contact: the seed as a train and a stage with backlash
+    let mut p = crate::models::Gear8Params::zhou2015();
+    p.er = 1.2e-4;
+    let mut mesh = dynamic_mesh(MeshDamping::ContactOnly);
+    (mesh.er, mesh.b, mesh.stiffness) = (3e-5, 1e-5, StiffnessShape::Constant);
+    let trains = [Train::new(super::tests::seed_record(&p)).unwrap(), Train::new(stage_train(stage(vec![0.0, 2.1, 4.2], mesh), 5.0, 5.0)).unwrap()];
+    for tr in &trains {
+        let (n, k) = (tr.dim(), tr.observable_names().len());
+        let mut x = tr.static_equilibrium().unwrap();
+        let (mut modes, mut t) = (std::collections::BTreeSet::new(), 0.0);
+        for _ in 0..60 {
+            let t1 = t + 0.37 * tr.mesh_period();
+            propagate(tr, t, &mut x, t1, &Solver::dop853(tr, 1e-9), &mut crate::integrate::NoObserver).unwrap();
+            t = t1;
+            let mut got = vec![0.0; k];
+            tr.observe(t, &x, &mut got);
+            let mode = tr.mode_at(t, &x);
+            modes.insert(mode.signs);
+            let mut want = vec![0.0; k];
+            tr.observe_in(t, &x, mode, &mut want);
+            assert_eq!(got, want, "t = {t}");
+        }
+        assert!(modes.len() > 1, "{n} states: the run changes contact: {modes:?}");
+    }
+}

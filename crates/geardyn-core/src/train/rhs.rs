@@ -11,7 +11,7 @@
 use crate::trig;
 use super::assembly::Train;
 use super::elements::{Element, Eval, OnElement, Spin, Vals, ValsMut};
-use crate::model::{Mode, Model};
+use crate::model::{Mode, Model, MAX_SWITCH};
 use crate::models::mesh;
 
 /// The forces of every element into `f`.
@@ -177,6 +177,40 @@ impl Train {
         } else {
             1e-6
         }
+    }
+}
+
+/// Each element's observables, placed where their names are.
+struct Observe<'a, 'b>(&'a Eval<'b>, &'a [usize], usize, &'a mut [f64]);
+
+impl OnElement for Observe<'_, '_> {
+    fn on<E: Element>(&mut self, e: &E) {
+        let k = e.quantities().len();
+        if k == 0 {
+            return;
+        }
+        let mut vals = [0.0; 8];
+        e.observe(self.0, &mut vals[..k]);
+        for (&place, v) in self.1[self.2..self.2 + k].iter().zip(&vals) {
+            self.3[place] = *v;
+        }
+        self.2 += k;
+    }
+}
+
+#[cfg(test)]
+impl Train {
+    /// The observables in the given `mode`, from an evaluation of their own (what `observe` did
+    /// with `mode_at`'s mode before it read the mode from its own evaluation).
+    pub(super) fn observe_in(&self, t_run: f64, x: &[f64], mode: Mode, out: &mut [f64]) {
+        struct Op<'a>(&'a mut [f64]);
+        impl Operation for Op<'_> {
+            type Out = ();
+            fn run(self, tr: &Train, cx: &Eval) {
+                tr.elements.each(Observe(cx, &tr.obs_places, 0, self.0));
+            }
+        }
+        self.evaluate(t_run, x, Some(mode), Op(out));
     }
 }
 
@@ -395,30 +429,29 @@ impl Model for Train {
     }
 
     fn observe(&self, t_run: f64, x: &[f64], out: &mut [f64]) {
-        // each element's values, placed where its names are
-        struct Observe<'a, 'b>(&'a Eval<'b>, &'a [usize], usize, &'a mut [f64]);
-        impl OnElement for Observe<'_, '_> {
+        struct Switch<'a, 'b, 'c>(&'a Eval<'b>, &'a mut ValsMut<'c>);
+        impl OnElement for Switch<'_, '_, '_> {
+            #[inline(always)]
             fn on<E: Element>(&mut self, e: &E) {
-                let k = e.quantities().len();
-                if k == 0 {
-                    return;
-                }
-                let mut vals = [0.0; 8];
-                e.observe(self.0, &mut vals[..k]);
-                for (&place, v) in self.1[self.2..self.2 + k].iter().zip(&vals) {
-                    self.3[place] = *v;
-                }
-                self.2 += k;
+                e.switching(self.0, self.1);
             }
         }
         struct Op<'a>(&'a mut [f64]);
         impl Operation for Op<'_> {
             type Out = ();
             fn run(self, tr: &Train, cx: &Eval) {
-                tr.elements.each(Observe(cx, &tr.obs_places, 0, self.0));
+                // the mode as `mode_at` reads it (the signs of the switching functions, the time
+                // phase), from this same evaluation: the excitation clock and the speed groups'
+                // sin_cos once (a run-up's ramp bit is the clock's own, so the evaluation is the same)
+                let ns = tr.n_switch;
+                assert!(ns <= MAX_SWITCH, "a model has at most {MAX_SWITCH} switching functions, this one {ns}");
+                let mut g = [0.0f64; MAX_SWITCH];
+                tr.elements.each(Switch(cx, &mut ValsMut::new(&mut g[..ns], ns)));
+                let mode = Mode { signs: Mode::signs_of(g[..ns].iter().map(|&v| v > 0.0)), phase: tr.time_phase(cx.t_run) };
+                let cx = Eval { mode: Some(mode), ..*cx };
+                tr.elements.each(Observe(&cx, &tr.obs_places, 0, self.0));
             }
         }
-        let mode = Some(self.mode_at(t_run, x));
-        self.evaluate(t_run, x, mode, Op(out));
+        self.evaluate(t_run, x, None, Op(out));
     }
 }
