@@ -38,6 +38,13 @@ impl Mode {
         above.into_iter().enumerate().fold(0, |s, (i, a)| s | (u64::from(a) << i))
     }
 
+    /// The mode of switching-function values `g` (each `g_i > 0` sets its bit) at the time
+    /// phase `phase`: what [`Model::mode_at`] reads from a state.
+    #[inline]
+    pub fn of(g: &[f64], phase: u32) -> Self {
+        Self { signs: Self::signs_of(g.iter().map(|&v| v > 0.0)), phase }
+    }
+
     /// The same mode with the sign of switching function `i` flipped.
     #[inline]
     pub fn flipped(self, i: usize) -> Self {
@@ -188,18 +195,17 @@ pub trait Model: Send + Sync {
     fn mode_at(&self, t: f64, x: &[f64]) -> Mode {
         let n = self.n_switch();
         assert!(n <= MAX_SWITCH, "a model has at most {MAX_SWITCH} switching functions, this one {n}");
-        let signs = if n == 0 {
-            0
+        if n == 0 {
+            Mode { signs: 0, phase: self.time_phase(t) }
         } else if n <= 8 {
             // the common small case without clearing the whole buffer
             let mut g = [0.0f64; 8];
             self.switching(t, x, &mut g[..n]);
-            Mode::signs_of(g[..n].iter().map(|&v| v > 0.0))
+            Mode::of(&g[..n], self.time_phase(t))
         } else {
             let mut g = [0.0f64; MAX_SWITCH];
             self.switching(t, x, &mut g[..n]);
-            Mode::signs_of(g[..n].iter().map(|&v| v > 0.0))
-        };
-        Mode { signs, phase: self.time_phase(t) }
+            Mode::of(&g[..n], self.time_phase(t))
+        }
     }
 }

@@ -37,6 +37,11 @@ FINISHES = ("brute_force", "shoot", "fast")
 FAST_RTOL = 1e-7
 
 
+#: The settings `SweepSpec.to_json` leaves out at these values: stores made before they existed
+#: keep their record (and a store's record reads them back at these values).
+OMITTED_AT = {"finish": "brute_force", "fast_rtol": None, "measures": True}
+
+
 @dataclass(frozen=True)
 class SweepSpec:
     """What is computed at every point (stored with the results, checked on resume)."""
@@ -62,11 +67,7 @@ class SweepSpec:
     measures: bool = True
 
     def to_json(self) -> str:
-        # the default finish and measures and the absent fast_rtol are left out: stores made before
-        # they existed keep their record
-        d = {k: v for k, v in self.__dict__.items()
-             if not (k == "finish" and v == "brute_force") and not (k == "fast_rtol" and v is None)
-             and not (k == "measures" and v is True)}
+        d = {k: v for k, v in self.__dict__.items() if not (k in OMITTED_AT and v == OMITTED_AT[k])}
         return json.dumps(d, sort_keys=True)
 
     @property

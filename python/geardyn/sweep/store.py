@@ -44,7 +44,7 @@ from ..store_lock import StoreLock, _alive
 from ..store_verify import StoreDamaged
 from .verify import DIGEST_VAR, data_vars, digest_row, read_store
 from .codes import FINISH_CODES, MOTION_CODES
-from .spec import apply_point, dim_name, grid_points, make_spec, n_orders, reference_frequency, spec_from_json
+from .spec import OMITTED_AT, apply_point, dim_name, grid_points, make_spec, n_orders, reference_frequency, spec_from_json
 
 log = logging.getLogger("geardyn")
 #: Layout version of the store (2: checksums, completion record, chunk size in the
@@ -93,9 +93,6 @@ SETTING_OPTIONS = {"params": "--param", "values": "--range", "transient_revoluti
                    "lyapunov_periods": "--lyapunov-periods", "follow": "--follow", "method": "--method",
                    "rtol": "--rtol", "steps_per_mesh": "--steps-per-mesh", "series_per_mesh": "--series-per-mesh",
                    "transient_rtol": "--transient-rtol", "finish": "--finish", "measures": "--no-measures"}
-
-#: The sweep settings a store's `spec_json` leaves out at these values (`SweepSpec.to_json`).
-SPEC_DEFAULTS = {"finish": "brute_force", "measures": True}
 
 
 class Target:
@@ -161,9 +158,7 @@ class Target:
         if self.store is not None:
             path = Path(self.store)
             refuse_cwd(path, "sweep store")
-            if resume and not path.exists():
-                raise ParameterError(f"sweep store '{self.store}' does not exist: nothing to resume (start it without "
-                                     "--resume)")
+            _missing(self.store, path, resume)
             if path.parent.exists():
                 self.lock = StoreLock(path).acquire()
             try:
@@ -182,29 +177,18 @@ class Target:
         """Resumes, replaces or creates the store; refuses whatever would lose data."""
         path = Path(self.store)
         self._clean_temporaries(path)
-        if resume and not path.exists():
-            raise ParameterError(f"sweep store '{self.store}' does not exist: nothing to resume (start it without --resume)")
-        if resume and is_sweep_store(path):
-            if self._matches(path):
-                try:
-                    self._load()
-                    return
-                except StoreDamaged as e:
-                    if not overwrite:
-                        raise
-                    log.warning(f"{e}: recomputing it (overwrite)")
-            if not overwrite:
-                raise ParameterError(
-                    f"cannot resume '{self.store}': it was made with other settings: {self._differences(path)} "
-                    "(use a new store, or replace it with --overwrite)"
-                )
+        if _refusals(self.store, path, self.attrs, resume, overwrite):
+            try:
+                self._load()
+                return
+            except StoreDamaged as e:
+                if not overwrite:
+                    raise
+                log.warning(f"{e}: recomputing it (overwrite)")
+                check_output(path, "sweep store", True)
+        elif resume and is_sweep_store(path):  # made with other settings: replaced (overwrite)
             log.warning(f"sweep store '{self.store}': replacing it (overwrite): it was made with other settings: "
                         f"{self._differences(path)}")
-        hint = ""
-        if is_sweep_store(path) and not overwrite:
-            done, n = store_progress(path)
-            hint = "continue it with --resume" if done < n else "it is complete: read it with open_sweep or geardyn plot"
-        check_output(path, "sweep store", overwrite, hint=hint)
         self._create()
 
     # -- bookkeeping ----------------------------------------------------------
@@ -579,7 +563,7 @@ def _differences(path: Path, ours: dict, most: int = 3) -> str:
             continue
         new = json.loads(asked) if what == "" else tomllib.loads(asked)
         if what == "":  # the settings `SweepSpec.to_json` leaves out at their defaults
-            old, new = {**SPEC_DEFAULTS, **old}, {**SPEC_DEFAULTS, **new}
+            old, new = {**OMITTED_AT, **old}, {**OMITTED_AT, **new}
         for key in sorted(set(old) | set(new)):
             if what == "" and key == "measures" and old.get(key) != new.get(key):
                 diffs.append("the store was made with --no-measures (measures=False): resume it with that option"
@@ -606,19 +590,33 @@ def check_store(p, spec, store, resume: bool, overwrite: bool) -> bool:
         return False
     path = Path(store)
     refuse_cwd(path, "sweep store")
-    if resume and not path.exists():
-        raise ParameterError(f"sweep store '{store}' does not exist: nothing to resume (start it without --resume)")
+    _missing(store, path, resume)
     if path.parent.exists():  # a store another sweep is writing: refused as `Target` refuses it
         StoreLock(path).acquire().release()
+    if _refusals(store, path, {"spec_json": spec.to_json(), "params_toml": p.to_toml()}, resume, overwrite):
+        done, n = store_progress(path)
+        return done == n > 0
+    return False
+
+
+def _missing(store, path: Path, resume: bool) -> None:
+    """Refuses to resume a store that does not exist."""
+    if resume and not path.exists():
+        raise ParameterError(f"sweep store '{store}' does not exist: nothing to resume (start it without --resume)")
+
+
+def _refusals(store, path: Path, ours: dict, resume: bool, overwrite: bool) -> bool:
+    """Refuses what would lose data at the store `path` for a sweep whose attributes are `ours`:
+    nothing to resume, a store of other settings to resume without `overwrite`, an existing
+    result without `resume` or `overwrite`. Returns whether the store is one to resume (made
+    with these settings)."""
+    _missing(store, path, resume)
     if resume and is_sweep_store(path):
-        ours = {"spec_json": spec.to_json(), "params_toml": p.to_toml()}
         if _matches(path, ours):
-            done, n = store_progress(path)
-            return done == n > 0
-        if overwrite:
-            return False
-        raise ParameterError(f"cannot resume '{store}': it was made with other settings: {_differences(path, ours)} "
-                             "(use a new store, or replace it with --overwrite)")
+            return True
+        if not overwrite:
+            raise ParameterError(f"cannot resume '{store}': it was made with other settings: "
+                                 f"{_differences(path, ours)} (use a new store, or replace it with --overwrite)")
     hint = ""
     if is_sweep_store(path) and not overwrite:
         done, n = store_progress(path)

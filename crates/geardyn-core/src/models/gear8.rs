@@ -611,7 +611,7 @@ impl Model for Gear8 {
         let (d, dd) = self.delta(t, x);
         let mut g = [0.0; 2];
         mesh::backlash_switching(0, d, self.p.b, &mut g);
-        let mode = Mode { signs: Mode::signs_of(g.iter().map(|&v| v > 0.0)), phase: self.time_phase(t) };
+        let mode = Mode::of(&g, self.time_phase(t));
         let k = self.mesh.value(t, mode.phase);
         out[0] = d;
         out[1] = dd;

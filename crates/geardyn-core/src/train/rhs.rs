@@ -180,6 +180,16 @@ impl Train {
     }
 }
 
+/// Each element's switching functions.
+struct SwitchingFunctions<'a, 'b, 'c>(&'a Eval<'b>, &'a mut ValsMut<'c>);
+
+impl OnElement for SwitchingFunctions<'_, '_, '_> {
+    #[inline(always)]
+    fn on<E: Element>(&mut self, e: &E) {
+        e.switching(self.0, self.1);
+    }
+}
+
 /// Each element's observables, placed where their names are.
 struct Observe<'a, 'b>(&'a Eval<'b>, &'a [usize], usize, &'a mut [f64]);
 
@@ -253,20 +263,13 @@ impl Model for Train {
     }
 
     fn switching(&self, t: f64, x: &[f64], g: &mut [f64]) {
-        struct Each<'a, 'b, 'c>(&'a Eval<'b>, &'a mut ValsMut<'c>);
-        impl OnElement for Each<'_, '_, '_> {
-            #[inline(always)]
-            fn on<E: Element>(&mut self, e: &E) {
-                e.switching(self.0, self.1);
-            }
-        }
         struct Switching<'a>(&'a mut [f64]);
         impl Operation for Switching<'_> {
             type Out = ();
             #[inline(always)]
             fn run(self, tr: &Train, cx: &Eval) {
                 let mut g = ValsMut::new(&mut self.0[..tr.n_switch], tr.n_switch);
-                tr.elements.each(Each(cx, &mut g));
+                tr.elements.each(SwitchingFunctions(cx, &mut g));
             }
         }
         self.evaluate(t, x, None, Switching(g));
@@ -429,13 +432,6 @@ impl Model for Train {
     }
 
     fn observe(&self, t_run: f64, x: &[f64], out: &mut [f64]) {
-        struct Switch<'a, 'b, 'c>(&'a Eval<'b>, &'a mut ValsMut<'c>);
-        impl OnElement for Switch<'_, '_, '_> {
-            #[inline(always)]
-            fn on<E: Element>(&mut self, e: &E) {
-                e.switching(self.0, self.1);
-            }
-        }
         struct Op<'a>(&'a mut [f64]);
         impl Operation for Op<'_> {
             type Out = ();
@@ -446,8 +442,8 @@ impl Model for Train {
                 let ns = tr.n_switch;
                 assert!(ns <= MAX_SWITCH, "a model has at most {MAX_SWITCH} switching functions, this one {ns}");
                 let mut g = [0.0f64; MAX_SWITCH];
-                tr.elements.each(Switch(cx, &mut ValsMut::new(&mut g[..ns], ns)));
-                let mode = Mode { signs: Mode::signs_of(g[..ns].iter().map(|&v| v > 0.0)), phase: tr.time_phase(cx.t_run) };
+                tr.elements.each(SwitchingFunctions(cx, &mut ValsMut::new(&mut g[..ns], ns)));
+                let mode = Mode::of(&g[..ns], tr.time_phase(cx.t_run));
                 let cx = Eval { mode: Some(mode), ..*cx };
                 tr.elements.each(Observe(&cx, &tr.obs_places, 0, self.0));
             }
